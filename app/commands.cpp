@@ -1,0 +1,236 @@
+#include "commands.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+
+#include <fmt/format.h>
+
+#include "cpmsim/cpmsim.hpp"
+
+namespace cpmsim::cli {
+
+namespace {
+
+std::string vec_str(const Eigen::Vector3d& v, const char* fmtspec = "{:.6f}") {
+  return fmt::format("({}, {}, {})", fmt::format(fmt::runtime(fmtspec), v.x()),
+                     fmt::format(fmt::runtime(fmtspec), v.y()),
+                     fmt::format(fmt::runtime(fmtspec), v.z()));
+}
+
+nlohmann::json vec_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+void print_status(const SimulationStatus& s) {
+  if (!s.ok()) std::cerr << "cpmsim: " << s.message() << "\n";
+}
+
+}  // namespace
+
+int run_table3(const Table3Args& args) {
+  SimulationOptions opt;
+  opt.dt = args.dt;
+  opt.sample_rate = args.sample_rate;
+  // Validate the options and the trajectory before any run.
+  validate_scenario([&] {
+    Scenario sc = paper_scenario();
+    sc.simulation = opt;
+    return sc;
+  }());
+  const std::vector<Table3Result> rows = cpmsim::run_table3(opt);
+
+  fmt::print("Table 3, reproduced: circle r = 0.175 m, w = pi/2 rad/s, 4 s; RK4 dt = {} s; "
+             "metrics over {} Hz samples; |F| <= 120 N\n\n",
+             opt.dt, opt.sample_rate);
+  fmt::print("{:<16} {:>9} {:>6} | {:>11} {:>11} {:>6} | {:>9} {:>9} {:>6} | {:>11} {:>8} {:>8} {:>6}\n",
+             "controller", "Kp", "Kd", "pos RSME", "paper", "ratio", "vel RSME", "paper",
+             "ratio", "max|e|>0.3s", "spec", "peak |F|", "sat %");
+  fmt::print("{:-<145}\n", "");
+  nlohmann::json out_rows = nlohmann::json::array();
+  bool all_ok = true;
+  for (const Table3Result& r : rows) {
+    const Metrics& m = r.result.metrics;
+    const PaperTable3Row& p = r.paper;
+    fmt::print("{:<16} {:>9.2f} {:>6.0f} | {:>11.4e} {:>11.4e} {:>6.3f} | {:>9.4f} {:>9.4f} {:>6.3f} | "
+               "{:>11.3e} {:>8} {:>8.2f} {:>6.2f}\n",
+               controller_name(p.type), p.kp, p.kd, m.position_rsme, p.position_rsme,
+               m.position_rsme / p.position_rsme, m.velocity_rsme, p.velocity_rsme,
+               m.velocity_rsme / p.velocity_rsme, m.max_position_error_after_settle,
+               p.error_spec ? fmt::format("{:.0e}", *p.error_spec) : std::string("-"),
+               m.peak_force, 100.0 * m.saturated_fraction);
+    nlohmann::json row = metrics_to_json(m);
+    row["controller"] = controller_name(p.type);
+    row["kp"] = p.kp;
+    row["kd"] = p.kd;
+    row["paper_position_rsme"] = p.position_rsme;
+    row["paper_velocity_rsme"] = p.velocity_rsme;
+    row["error_spec"] = p.error_spec ? nlohmann::json(*p.error_spec) : nlohmann::json(nullptr);
+    row["meets_error_spec"] =
+        p.error_spec ? nlohmann::json(m.max_position_error_after_settle < *p.error_spec)
+                     : nlohmann::json(nullptr);
+    row["status"] = status_to_json(r.result.status);
+    row["saturated_evaluations"] = r.result.saturated_evaluations;
+    row["controller_evaluations"] = r.result.controller_evaluations;
+    out_rows.push_back(row);
+    if (!r.result.status.ok()) {
+      all_ok = false;
+      print_status(r.result.status);
+    }
+  }
+  fmt::print(
+      "\nPosition RSMEs come out in the paper's order (PD worst, computed torque best). The\n"
+      "velocity RSMEs are lower than the paper's: both are dominated by the first ~0.1 s, where\n"
+      "e_dot(0) = 0.2749 m/s decays, so they depend on where the samples fall; the paper (Matlab)\n"
+      "states neither its sample times nor its integrator. We sample uniformly and report the\n"
+      "difference rather than fit it (see README, 'Table 3').\n");
+
+  if (!args.json.empty()) {
+    nlohmann::json j;
+    j["experiment"] = "paper Section 5, Table 3";
+    j["dt"] = opt.dt;
+    j["sample_rate"] = opt.sample_rate;
+    j["max_force"] = 120.0;
+    j["rows"] = out_rows;
+    write_file_atomic(args.json, j.dump(2) + "\n");
+  }
+  if (!args.csv_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(args.csv_dir, ec);
+    if (ec || !std::filesystem::is_directory(args.csv_dir)) {
+      throw InputError(fmt::format("--csv-dir {}: cannot create the folder ({})", args.csv_dir,
+                                   ec ? ec.message() : "not a directory"));
+    }
+    for (const Table3Result& r : rows) {
+      write_file_atomic(std::filesystem::path(args.csv_dir) /
+                            (std::string(controller_name(r.paper.type)) + ".csv"),
+                        trace_to_csv(r.result.trace));
+    }
+  }
+  return all_ok ? kOk : kSafetyStop;
+}
+
+int run_simulate(const SimulateArgs& args) {
+  const Scenario sc = load_scenario(args.scenario);
+  const Model model(sc.robot);
+  const SimulationResult res = simulate(model, sc.trajectory, sc.controller, sc.simulation);
+  const Metrics& m = res.metrics;
+  fmt::print("{}: {} controller on a {} trajectory, {} samples, status {}\n", sc.source,
+             controller_name(sc.controller.type), sc.trajectory.type_name(), m.samples,
+             status_name(res.status.code));
+  fmt::print("  position RSME                 {:.6e} m\n", m.position_rsme);
+  fmt::print("  velocity RSME                 {:.6e} m/s\n", m.velocity_rsme);
+  fmt::print("  max |e| for t >= {:<6g} s     {:.6e} m\n", sc.simulation.settle_time,
+             m.max_position_error_after_settle);
+  fmt::print("  peak |F|                      {:.3f} N (limit {} N)\n", m.peak_force,
+             sc.controller.max_force);
+  fmt::print("  samples with saturation       {:.2f} %\n", 100.0 * m.saturated_fraction);
+  print_status(res.status);
+  if (!args.json.empty()) {
+    nlohmann::json j;
+    j["scenario"] = scenario_to_json(sc);
+    j["status"] = status_to_json(res.status);
+    j["complete"] = res.trace.complete;
+    j["metrics"] = metrics_to_json(m);
+    j["steps"] = res.steps;
+    j["controller_evaluations"] = res.controller_evaluations;
+    j["saturated_evaluations"] = res.saturated_evaluations;
+    write_file_atomic(args.json, j.dump(2) + "\n");
+  }
+  if (!args.csv.empty()) write_file_atomic(args.csv, trace_to_csv(res.trace));
+  return res.status.ok() ? kOk : kSafetyStop;
+}
+
+int run_inverse_dynamics(const InverseDynamicsArgs& args) {
+  const Scenario sc = load_scenario(args.scenario);
+  const Model model(sc.robot);
+  const SimulationPlan plan = plan_simulation(sc.simulation, sc.trajectory.duration());
+  const double period = sc.simulation.dt * static_cast<double>(plan.steps_per_sample);
+  DynamicsData data;
+  std::string csv = "t,F_x,F_y,F_z,M_xx,M_yy,M_zz,K_x,K_y,K_z\n";
+  auto out = std::back_inserter(csv);
+  Eigen::Vector3d peak = Eigen::Vector3d::Zero();
+  Eigen::Vector3d peak_t = Eigen::Vector3d::Zero();
+  for (std::size_t k = 0; k < plan.samples; ++k) {
+    const double t = static_cast<double>(k) * period;
+    const TrajectoryPoint p = sc.trajectory.at(t);
+    Eigen::Vector3d F;
+    // check_trajectory (in load_scenario) has proved every sample reachable.
+    inverse_dynamics(model, p.q, p.qd, p.qdd, data, F);
+    const DynamicsTerms& d = data.terms;
+    fmt::format_to(out, "{},{},{},{},{},{},{},{},{},{}\n", t, F.x(), F.y(), F.z(), d.M(0, 0),
+                   d.M(1, 1), d.M(2, 2), d.K.x(), d.K.y(), d.K.z());
+    for (int i = 0; i < 3; ++i) {
+      if (std::abs(F[i]) > peak[i]) {
+        peak[i] = std::abs(F[i]);
+        peak_t[i] = t;
+      }
+    }
+  }
+  fmt::print("{}: inverse dynamics along the {} trajectory, {} samples\n", sc.source,
+             sc.trajectory.type_name(), plan.samples);
+  const char* axis = "xyz";
+  for (int i = 0; i < 3; ++i) {
+    fmt::print("  peak |F_{}| = {:9.3f} N at t = {:.3f} s{}\n", axis[i], peak[i], peak_t[i],
+               peak[i] > sc.controller.max_force ? "  (above actuators.max_force)" : "");
+  }
+  if (!args.csv.empty()) write_file_atomic(args.csv, csv);
+  return kOk;
+}
+
+int run_kinematics(const KinematicsArgs& args) {
+  RobotParams robot = args.scenario.empty() ? RobotParams{} : load_scenario(args.scenario).robot;
+  if (!args.posture.empty()) {
+    for (std::size_t i = 0; i < 3; ++i) {
+      if (args.posture[i] != 1 && args.posture[i] != -1) {
+        throw InputError(fmt::format("--posture: entry {} = {}: must be +1 or -1", i + 1,
+                                     args.posture[i]));
+      }
+      robot.posture[i] = args.posture[i];
+    }
+  }
+  const Model model(robot);
+  const Eigen::Vector3d q(args.x, args.y, args.z);
+  if (!q.allFinite()) throw InputError("X Y Z: must be finite numbers [m]");
+  KinematicsData kin;
+  if (inverse_kinematics(model, q, kin) != KinematicsStatus::ok) {
+    const int i = kin.failed_limb;
+    throw InputError(fmt::format(
+        "point {} m is outside the workspace: limb {} would need a reach of {:.6g} m, outside "
+        "[|L1 - L2|, L1 + L2] = [{:.6g}, {:.6g}] m",
+        vec_str(q, "{:.6g}"), i + 1, limb_plane_coordinates(model, q, i).norm(),
+        std::abs(model.L1() - model.L2()), model.L1() + model.L2()));
+  }
+  const PassiveAngles a = passive_angles(kin);
+  const JointPositions j = joint_positions(model, q, kin);
+  fmt::print("platform P = {} m, posture ({:+d}, {:+d}, {:+d})\n", vec_str(q), robot.posture[0],
+             robot.posture[1], robot.posture[2]);
+  fmt::print("{:<5} {:>10} {:>10} {:>10} {:>10} {:>12}   {:<28} {:<28} {:<28}\n", "limb",
+             "th_i1 rad", "th_i2 rad", "th_i1 deg", "th_i2 deg", "|sin(th1-th2)|", "A_i [m]",
+             "M_i [m]", "B_i [m]");
+  nlohmann::json limbs = nlohmann::json::array();
+  for (int i = 0; i < 3; ++i) {
+    const double deg = 180.0 / M_PI;
+    fmt::print("{:<5} {:>10.6f} {:>10.6f} {:>10.4f} {:>10.4f} {:>14.6f}   {:<28} {:<28} {:<28}\n",
+               i + 1, a.theta1[i], a.theta2[i], a.theta1[i] * deg, a.theta2[i] * deg,
+               singularity_measure(kin, i), vec_str(j.A.col(i)), vec_str(j.M.col(i)),
+               vec_str(j.B.col(i)));
+    limbs.push_back({{"limb", i + 1},
+                     {"theta1", a.theta1[i]},
+                     {"theta2", a.theta2[i]},
+                     {"singularity_measure", singularity_measure(kin, i)},
+                     {"A", vec_json(j.A.col(i))},
+                     {"M", vec_json(j.M.col(i))},
+                     {"B", vec_json(j.B.col(i))}});
+  }
+  if (!args.json.empty()) {
+    nlohmann::json out;
+    out["position"] = vec_json(q);
+    out["posture"] = {robot.posture[0], robot.posture[1], robot.posture[2]};
+    out["limbs"] = limbs;
+    out["Gamma"] = {vec_json(kin.Gamma.row(0).transpose()), vec_json(kin.Gamma.row(1).transpose()),
+                    vec_json(kin.Gamma.row(2).transpose())};
+    write_file_atomic(args.json, out.dump(2) + "\n");
+  }
+  return kOk;
+}
+
+}  // namespace cpmsim::cli

@@ -1,0 +1,78 @@
+#pragma once
+/// \file model.hpp
+/// Constant parameters of the 3-PRRR Cartesian Parallel Manipulator (geometry, masses, gravity,
+/// posture), validated once. Defaults are the paper's Tables 1 and 2.
+
+#include <array>
+
+#include <Eigen/Core>
+
+namespace cpmsim {
+
+/// Elbow choice of the three limbs: sigma_i = +1 or -1 (PAPER-NOTES, "Posture").
+using Posture = std::array<int, 3>;
+
+/// The 8 postures in a fixed order: index bit i set means sigma_{i+1} = -1.
+Posture posture_from_index(int index);
+int posture_index(const Posture& posture);
+
+/// User-facing description of a CPM. Lengths [m], masses [kg], gravity [m/s^2].
+struct RobotParams {
+  double L = 0.105;   ///< half side of the moving platform [m] (Table 1)
+  double L1 = 0.5;    ///< length of link 1 of each limb [m]
+  double L2 = 0.373;  ///< length of link 2 of each limb [m]
+  double D = 0.9144;  ///< offset of limb 3's guide along y [m]
+  double m1 = 1.892994;  ///< link 1 of each limb, a uniform rod [kg] (Table 2)
+  double m2 = 0.695528;  ///< link 2 of each limb, lumped half at M_i and half at B_i [kg]
+  double m3 = 0.2;       ///< each slider [kg]
+  double m4 = 0.3;       ///< tool / moving platform [kg]
+  /// Gravitational acceleration in the base frame [m/s^2]. The paper's potential V = -m g z puts it
+  /// along +z: (0, 0, 9.81).
+  Eigen::Vector3d gravity{0.0, 0.0, 9.81};
+  Posture posture{+1, -1, -1};  ///< default: the posture closest to Table 3 (PAPER-NOTES)
+};
+
+/// Validated, immutable model with the derived constants used by kinematics and dynamics.
+/// Construction throws InputError naming the first invalid field.
+class Model {
+ public:
+  Model() : Model(RobotParams{}) {}
+  explicit Model(const RobotParams& params);
+
+  const RobotParams& params() const { return params_; }
+  const Posture& posture() const { return params_.posture; }
+  double L() const { return params_.L; }
+  double L1() const { return params_.L1; }
+  double L2() const { return params_.L2; }
+  double D() const { return params_.D; }
+  const Eigen::Vector3d& gravity() const { return params_.gravity; }
+
+  /// A = (m1 + 2 m2 + m3 + m4) / 2 [kg] (eq. 20): M = 2A I + 2B Gamma^T Gamma.
+  double A() const { return A_; }
+  /// B = (m1/6 + m2/4) L1^2 [kg m^2] (eq. 20).
+  double B() const { return B_; }
+  /// First moment of link 1 plus the lumped mass at M_i about A_i: (m1 + m2) L1 / 2 [kg m].
+  /// The paper's C is this times g (eq. 20).
+  double link_moment() const { return link_moment_; }
+  /// Mass carried along each slider's axis only: slider, link 1, half of link 2 [kg].
+  double axis_mass() const { return axis_mass_; }
+  /// Mass moving with the platform: the tool and the three halves of link 2 at B_i [kg].
+  double platform_mass() const { return platform_mass_; }
+  /// Effective mass along each axis, m1 + 2 m2 + m3 + m4 = axis_mass + platform_mass = 2A [kg].
+  double translational_mass() const { return 2.0 * A_; }
+
+  /// The paper's constants C = (m1 + m2) g L1 / 2 and E = (m1 + 2 m2 + m3 + m4) g, with g the
+  /// z component of gravity (eq. 20 and PAPER-NOTES).
+  double paper_C() const { return link_moment_ * params_.gravity.z(); }
+  double paper_E() const { return translational_mass() * params_.gravity.z(); }
+
+ private:
+  RobotParams params_;
+  double A_ = 0.0;
+  double B_ = 0.0;
+  double link_moment_ = 0.0;
+  double axis_mass_ = 0.0;
+  double platform_mass_ = 0.0;
+};
+
+}  // namespace cpmsim

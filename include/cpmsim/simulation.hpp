@@ -1,0 +1,160 @@
+#pragma once
+/// \file simulation.hpp
+/// Closed-loop simulation of the CPM (the paper's Section 5): the Lagrangian model as plant,
+/// fixed-step RK4, a controller evaluated at every RK4 stage ("continuous") or at a control rate
+/// with a zero-order hold, and traces sampled at a fixed rate. After construction the run
+/// neither allocates nor throws; it ends early with a status on a non-finite value, a singular
+/// limb or a workspace exit.
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "cpmsim/controller.hpp"
+#include "cpmsim/dynamics.hpp"
+#include "cpmsim/kinematics.hpp"
+#include "cpmsim/model.hpp"
+#include "cpmsim/trajectory.hpp"
+
+namespace cpmsim {
+
+/// Settings of one run.
+struct SimulationOptions {
+  double dt = 1e-4;              ///< RK4 step [s]
+  double sample_rate = 1000.0;   ///< trace samples per second [Hz]; its period a multiple of dt
+  double settle_time = 0.3;      ///< start of the window of max_position_error_after_settle [s]
+  double control_rate = 0.0;     ///< [Hz]; 0 = continuous (every RK4 stage), else zero-order hold
+  std::optional<double> duration;                 ///< [s]; default: the trajectory's duration
+  std::optional<Eigen::Vector3d> initial_position;  ///< [m]; default: q_d(0)
+  std::optional<Eigen::Vector3d> initial_velocity;  ///< [m/s]; default: 0 (at rest)
+  /// A limb with |sin(th_i1 - th_i2)| below this is treated as singular and stops the run.
+  double singularity_margin = 0.01;
+};
+
+/// How a run ended.
+enum class SimulationStatusCode {
+  ok,                ///< reached the end
+  non_finite,        ///< a NaN or inf in the state, the force or the acceleration
+  singular,          ///< a limb came within singularity_margin of a singularity
+  left_workspace,    ///< a limb could not reach the platform position
+};
+
+const char* status_name(SimulationStatusCode code);
+
+struct SimulationStatus {
+  SimulationStatusCode code = SimulationStatusCode::ok;
+  double time = 0.0;  ///< [s] when the run stopped
+  int limb = -1;      ///< 0-based limb that caused the stop, -1 if none
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< platform position at the stop [m]
+  double singularity_measure = 0.0;  ///< |sin(th_i1 - th_i2)| of that limb at the stop
+
+  bool ok() const { return code == SimulationStatusCode::ok; }
+  /// Human-readable description (allocates; not for the hot path).
+  std::string message() const;
+};
+
+/// Samples of a run, t = 0 included, every 1/sample_rate up to and including the duration.
+struct Trace {
+  std::vector<double> t;             ///< [s]
+  std::vector<Eigen::Vector3d> q;    ///< platform position [m]
+  std::vector<Eigen::Vector3d> qd;   ///< platform velocity [m/s]
+  std::vector<Eigen::Vector3d> q_des;   ///< desired position q_d [m]
+  std::vector<Eigen::Vector3d> qd_des;  ///< desired velocity [m/s]
+  std::vector<Eigen::Vector3d> e;       ///< q_d - q [m]
+  std::vector<Eigen::Vector3d> edot;    ///< q_d_dot - q_dot [m/s]
+  std::vector<Eigen::Vector3d> force;   ///< applied actuator forces [N]
+  std::vector<PassiveAngles> angles;    ///< th_i1, th_i2 [rad]
+  std::vector<std::array<bool, 3>> saturated;
+  bool complete = true;  ///< false when the run stopped early
+
+  std::size_t size() const { return t.size(); }
+  void reserve(std::size_t n);
+  void clear();
+};
+
+/// Error metrics of a trace (eq. 48-49).
+struct Metrics {
+  double position_rsme = 0.0;  ///< sqrt(mean |e|^2) over the samples [m]
+  double velocity_rsme = 0.0;  ///< sqrt(mean |e_dot|^2) [m/s]
+  double max_position_error_after_settle = 0.0;  ///< max |e| for t >= settle_time [m]
+  double peak_force = 0.0;         ///< max |F_i| over samples and actuators [N]
+  double saturated_fraction = 0.0;  ///< fraction of samples with any actuator saturated
+  std::size_t samples = 0;
+};
+
+Metrics compute_metrics(const Trace& trace, double settle_time);
+
+struct SimulationResult {
+  SimulationStatus status;
+  Trace trace;
+  Metrics metrics;
+  std::int64_t steps = 0;                  ///< RK4 steps taken
+  std::int64_t controller_evaluations = 0;
+  std::int64_t saturated_evaluations = 0;  ///< evaluations with any actuator saturated
+};
+
+/// Step counts of a run, derived from validated options.
+struct SimulationPlan {
+  double duration = 0.0;                 ///< [s]
+  std::int64_t total_steps = 0;          ///< RK4 steps
+  std::int64_t steps_per_sample = 1;
+  std::int64_t steps_per_control = 0;    ///< 0: continuous
+  std::size_t samples = 0;               ///< trace length of a complete run
+};
+
+/// Validates the options for a trajectory lasting trajectory_duration [s] and derives the plan.
+/// Throws InputError whose key() names the option at fault.
+SimulationPlan plan_simulation(const SimulationOptions& options, double trajectory_duration);
+
+/// Checks that q_d at every sample time, and the initial position if set, is reachable and at
+/// least options.singularity_margin from a singularity. Throws InputError (key "trajectory" or
+/// "simulation.initial_position") naming the first time and point that fail.
+void check_trajectory(const Model& model, const Trajectory& trajectory,
+                      const SimulationOptions& options);
+
+/// A configured run. The constructor validates the options against the trajectory (throws
+/// InputError) and allocates the trace; run() then neither allocates nor throws.
+class Simulator {
+ public:
+  Simulator(const Model& model, Trajectory trajectory, const ControllerParams& controller,
+            const SimulationOptions& options);
+
+  /// Runs from the initial state to the end (or the first safety stop).
+  const SimulationResult& run();
+
+  const SimulationResult& result() const { return result_; }
+  const SimulationPlan& plan() const { return plan_; }
+
+ private:
+  // State derivative at (t, q, qd); fills qdd. Returns false (with result_.status set) to stop.
+  bool derivative(double t, const Eigen::Vector3d& q, const Eigen::Vector3d& qd,
+                  Eigen::Vector3d& qdd);
+  bool hold_control(double t, const Eigen::Vector3d& q, const Eigen::Vector3d& qd);
+  void record(double t, const Eigen::Vector3d& q, const Eigen::Vector3d& qd);
+  void stop(SimulationStatusCode code, double t, const Eigen::Vector3d& q, int limb,
+            double measure);
+
+  const Model* model_;
+  Trajectory trajectory_;
+  SimulationOptions options_;
+  Controller controller_;
+  SimulationPlan plan_;
+  // Work data of the last derivative evaluation (stage 1 of a step is what a sample records).
+  DynamicsData plant_;
+  TrajectoryPoint ref_;
+  ControlOutput applied_;
+  SimulationResult result_;
+};
+
+/// Convenience: build a Simulator and run it.
+SimulationResult simulate(const Model& model, const Trajectory& trajectory,
+                          const ControllerParams& controller, const SimulationOptions& options);
+
+/// Integer ratio a / b when it is one within a relative 1e-9, else std::nullopt.
+std::optional<std::int64_t> integer_ratio(double a, double b);
+
+}  // namespace cpmsim

@@ -1,0 +1,84 @@
+#pragma once
+/// \file trajectory.hpp
+/// Desired platform motions q_d(t), q_d_dot(t), q_d_ddot(t): the paper's circle (Section 5.1), a
+/// rest-to-rest straight line with quintic time scaling, and waypoints joined by such lines.
+/// Evaluation is allocation-free and never throws.
+
+#include <variant>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace cpmsim {
+
+/// Desired position [m], velocity [m/s] and acceleration [m/s^2] at one time.
+struct TrajectoryPoint {
+  Eigen::Vector3d q = Eigen::Vector3d::Zero();
+  Eigen::Vector3d qd = Eigen::Vector3d::Zero();
+  Eigen::Vector3d qdd = Eigen::Vector3d::Zero();
+};
+
+/// Circle in the plane z = center.z: x = cx + r cos(w t + phase), y = cy + r sin(w t + phase).
+struct CircleTrajectory {
+  Eigen::Vector3d center{0.425, 0.425, 0.3};  ///< [m]
+  double radius = 0.175;                      ///< [m]
+  double omega = 1.5707963267948966;          ///< [rad/s]
+  double phase = 0.0;                         ///< [rad]
+  double duration = 4.0;                      ///< [s]
+
+  TrajectoryPoint at(double t) const;
+};
+
+/// Rest-to-rest straight line, s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5 with tau = t / duration;
+/// holds the end point for t > duration (and the start for t < 0).
+struct LineTrajectory {
+  Eigen::Vector3d start{0.6, 0.425, 0.3};  ///< [m]
+  Eigen::Vector3d end{0.425, 0.6, 0.3};    ///< [m]
+  double duration = 1.0;                   ///< [s]
+
+  TrajectoryPoint at(double t) const;
+};
+
+/// Waypoints joined by rest-to-rest quintic lines; segment k lasts durations[k] [s].
+class WaypointTrajectory {
+ public:
+  WaypointTrajectory() = default;
+  /// Throws InputError unless there are >= 2 points and one positive duration per segment.
+  WaypointTrajectory(std::vector<Eigen::Vector3d> points, std::vector<double> durations);
+
+  TrajectoryPoint at(double t) const;
+  double duration() const { return ends_.empty() ? 0.0 : ends_.back(); }
+  const std::vector<Eigen::Vector3d>& points() const { return points_; }
+  const std::vector<double>& durations() const { return durations_; }
+
+ private:
+  std::vector<Eigen::Vector3d> points_;
+  std::vector<double> durations_;
+  std::vector<double> ends_;  // cumulative end time of each segment
+};
+
+/// Any of the trajectories above.
+class Trajectory {
+ public:
+  using Variant = std::variant<CircleTrajectory, LineTrajectory, WaypointTrajectory>;
+
+  Trajectory() : v_(CircleTrajectory{}) {}
+  Trajectory(CircleTrajectory c) : v_(std::move(c)) {}    // NOLINT(google-explicit-constructor)
+  Trajectory(LineTrajectory l) : v_(std::move(l)) {}      // NOLINT(google-explicit-constructor)
+  Trajectory(WaypointTrajectory w) : v_(std::move(w)) {}  // NOLINT(google-explicit-constructor)
+
+  TrajectoryPoint at(double t) const;
+  /// Length of the motion [s].
+  double duration() const;
+  /// "circle", "line" or "waypoints".
+  const char* type_name() const;
+  const Variant& variant() const { return v_; }
+
+ private:
+  Variant v_;
+};
+
+/// Quintic rest-to-rest time scaling: s, ds/dtau, d2s/dtau2 at tau in [0, 1] (clamped outside).
+Eigen::Vector3d quintic_scaling(double tau);
+
+}  // namespace cpmsim

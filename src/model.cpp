@@ -1,0 +1,74 @@
+#include "cpmsim/model.hpp"
+
+#include <cmath>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "cpmsim/error.hpp"
+
+namespace cpmsim {
+
+Posture posture_from_index(int index) {
+  if (index < 0 || index > 7) {
+    throw InputError(fmt::format("posture index {}: must be in 0..7", index));
+  }
+  Posture p{};
+  for (int i = 0; i < 3; ++i) p[static_cast<std::size_t>(i)] = (index >> i) & 1 ? -1 : +1;
+  return p;
+}
+
+int posture_index(const Posture& posture) {
+  int index = 0;
+  for (int i = 0; i < 3; ++i) {
+    if (posture[static_cast<std::size_t>(i)] < 0) index |= 1 << i;
+  }
+  return index;
+}
+
+namespace {
+
+void require_positive(const char* name, double value) {
+  if (!std::isfinite(value) || !(value > 0.0)) {
+    throw InputError(fmt::format("robot.{} = {}: must be a finite number > 0", name, value));
+  }
+}
+
+void require_non_negative(const char* name, double value) {
+  if (!std::isfinite(value) || value < 0.0) {
+    throw InputError(fmt::format("robot.{} = {}: must be a finite number >= 0", name, value));
+  }
+}
+
+}  // namespace
+
+Model::Model(const RobotParams& params) : params_(params) {
+  require_positive("L", params.L);
+  require_positive("L1", params.L1);
+  require_positive("L2", params.L2);
+  require_positive("D", params.D);
+  require_non_negative("m1", params.m1);
+  require_non_negative("m2", params.m2);
+  require_non_negative("m3", params.m3);
+  require_non_negative("m4", params.m4);
+  for (int i = 0; i < 3; ++i) {
+    if (!std::isfinite(params.gravity[i])) {
+      throw InputError(fmt::format("robot.gravity[{}] = {}: must be finite", i, params.gravity[i]));
+    }
+    const int s = params.posture[static_cast<std::size_t>(i)];
+    if (s != 1 && s != -1) {
+      throw InputError(fmt::format("robot.posture[{}] = {}: must be +1 or -1", i, s));
+    }
+  }
+  A_ = 0.5 * (params.m1 + 2.0 * params.m2 + params.m3 + params.m4);
+  B_ = (params.m1 / 6.0 + params.m2 / 4.0) * params.L1 * params.L1;
+  link_moment_ = 0.5 * (params.m1 + params.m2) * params.L1;
+  axis_mass_ = params.m1 + 0.5 * params.m2 + params.m3;
+  platform_mass_ = 1.5 * params.m2 + params.m4;
+  if (!(A_ > 0.0)) {
+    throw InputError("robot masses: m1 + 2 m2 + m3 + m4 must be > 0 (the inertia matrix would be "
+                     "singular)");
+  }
+}
+
+}  // namespace cpmsim

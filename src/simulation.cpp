@@ -1,0 +1,370 @@
+#include "cpmsim/simulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "cpmsim/error.hpp"
+
+namespace cpmsim {
+
+namespace {
+
+// Upper bound on trace length: about 240 bytes a sample, so 2.4 GB at most.
+constexpr std::int64_t kMaxSamples = 10'000'000;
+constexpr std::int64_t kMaxSteps = 4'000'000'000;
+
+}  // namespace
+
+const char* status_name(SimulationStatusCode code) {
+  switch (code) {
+    case SimulationStatusCode::ok:
+      return "ok";
+    case SimulationStatusCode::non_finite:
+      return "non_finite";
+    case SimulationStatusCode::singular:
+      return "singular";
+    case SimulationStatusCode::left_workspace:
+      return "left_workspace";
+  }
+  return "unknown";
+}
+
+std::string SimulationStatus::message() const {
+  const std::string where =
+      fmt::format("at t = {:.6g} s, platform at ({:.6g}, {:.6g}, {:.6g}) m", time, position.x(),
+                  position.y(), position.z());
+  switch (code) {
+    case SimulationStatusCode::ok:
+      return "completed";
+    case SimulationStatusCode::non_finite:
+      return fmt::format("stopped: non-finite state, force or acceleration {}", where);
+    case SimulationStatusCode::singular:
+      return fmt::format(
+          "stopped: limb {} is singular {} (|sin(th{}1 - th{}2)| = {:.3g}, below the margin)",
+          limb + 1, where, limb + 1, limb + 1, singularity_measure);
+    case SimulationStatusCode::left_workspace:
+      return fmt::format("stopped: limb {} cannot reach the platform {} (outside the workspace)",
+                         limb + 1, where);
+  }
+  return "unknown status";
+}
+
+void Trace::reserve(std::size_t n) {
+  t.reserve(n);
+  q.reserve(n);
+  qd.reserve(n);
+  q_des.reserve(n);
+  qd_des.reserve(n);
+  e.reserve(n);
+  edot.reserve(n);
+  force.reserve(n);
+  angles.reserve(n);
+  saturated.reserve(n);
+}
+
+void Trace::clear() {
+  t.clear();
+  q.clear();
+  qd.clear();
+  q_des.clear();
+  qd_des.clear();
+  e.clear();
+  edot.clear();
+  force.clear();
+  angles.clear();
+  saturated.clear();
+  complete = true;
+}
+
+Metrics compute_metrics(const Trace& trace, double settle_time) {
+  Metrics m;
+  m.samples = trace.size();
+  if (m.samples == 0) return m;
+  double sum_e2 = 0.0;
+  double sum_v2 = 0.0;
+  std::size_t saturated = 0;
+  for (std::size_t k = 0; k < m.samples; ++k) {
+    const double e2 = trace.e[k].squaredNorm();
+    sum_e2 += e2;
+    sum_v2 += trace.edot[k].squaredNorm();
+    if (trace.t[k] >= settle_time - 1e-12) {
+      m.max_position_error_after_settle = std::max(m.max_position_error_after_settle,
+                                                   std::sqrt(e2));
+    }
+    m.peak_force = std::max(m.peak_force, trace.force[k].cwiseAbs().maxCoeff());
+    const auto& s = trace.saturated[k];
+    if (s[0] || s[1] || s[2]) ++saturated;
+  }
+  const double n = static_cast<double>(m.samples);
+  m.position_rsme = std::sqrt(sum_e2 / n);
+  m.velocity_rsme = std::sqrt(sum_v2 / n);
+  m.saturated_fraction = static_cast<double>(saturated) / n;
+  return m;
+}
+
+std::optional<std::int64_t> integer_ratio(double a, double b) {
+  if (!(a > 0.0) || !(b > 0.0) || !std::isfinite(a) || !std::isfinite(b)) return std::nullopt;
+  const double r = a / b;
+  if (r > 9.0e15) return std::nullopt;
+  const double n = std::round(r);
+  if (n < 1.0 || std::abs(r - n) > 1e-9 * n) return std::nullopt;
+  return static_cast<std::int64_t>(n);
+}
+
+SimulationPlan plan_simulation(const SimulationOptions& o, double trajectory_duration) {
+  SimulationPlan plan;
+  if (!std::isfinite(o.dt) || !(o.dt > 0.0)) {
+    throw InputError(fmt::format("simulation.dt = {}: must be a finite number > 0 [s]", o.dt), "simulation.dt");
+  }
+  if (!std::isfinite(o.sample_rate) || !(o.sample_rate > 0.0)) {
+    throw InputError(fmt::format("simulation.sample_rate = {}: must be a finite number > 0 [Hz]",
+                                 o.sample_rate), "simulation.sample_rate");
+  }
+  if (!std::isfinite(o.settle_time) || o.settle_time < 0.0) {
+    throw InputError(fmt::format("simulation.settle_time = {}: must be a finite number >= 0 [s]",
+                                 o.settle_time), "simulation.settle_time");
+  }
+  if (!std::isfinite(o.control_rate) || o.control_rate < 0.0) {
+    throw InputError(fmt::format(
+        "simulation.control_rate = {}: must be a finite number >= 0 [Hz] (0 = continuous)",
+        o.control_rate), "simulation.control_rate");
+  }
+  if (!std::isfinite(o.singularity_margin) || o.singularity_margin < 0.0 ||
+      o.singularity_margin >= 1.0) {
+    throw InputError(fmt::format("simulation.singularity_margin = {}: must be in [0, 1)",
+                                 o.singularity_margin), "simulation.singularity_margin");
+  }
+  plan.duration = o.duration ? *o.duration : trajectory_duration;
+  if (!std::isfinite(plan.duration) || !(plan.duration > 0.0)) {
+    throw InputError(fmt::format("simulation duration = {}: must be a finite number > 0 [s]",
+                                 plan.duration), o.duration ? "simulation.duration" : "trajectory.duration");
+  }
+  const double sample_period = 1.0 / o.sample_rate;
+  if (sample_period < o.dt * (1.0 - 1e-9)) {
+    throw InputError(fmt::format(
+        "simulation.dt = {} s is larger than the sample period 1/sample_rate = {} s", o.dt,
+        sample_period), "simulation.dt");
+  }
+  const auto sps = integer_ratio(sample_period, o.dt);
+  if (!sps) {
+    throw InputError(fmt::format(
+        "simulation.sample_rate = {} Hz: the sample period {} s must be a whole multiple of "
+        "dt = {} s",
+        o.sample_rate, sample_period, o.dt), "simulation.sample_rate");
+  }
+  plan.steps_per_sample = *sps;
+  const auto samples = integer_ratio(plan.duration, sample_period);
+  if (!samples) {
+    throw InputError(fmt::format(
+        "duration = {} s: must be a whole multiple of the sample period {} s (sample_rate = {} "
+        "Hz)",
+        plan.duration, sample_period, o.sample_rate), "simulation.duration");
+  }
+  if (*samples + 1 > kMaxSamples || *samples * plan.steps_per_sample > kMaxSteps) {
+    throw InputError(fmt::format(
+        "duration = {} s: {} samples and {} RK4 steps exceed the limits of {} samples and {} "
+        "steps; lower sample_rate or duration, or raise dt",
+        plan.duration, *samples + 1, *samples * plan.steps_per_sample, kMaxSamples, kMaxSteps), "simulation.duration");
+  }
+  plan.total_steps = *samples * plan.steps_per_sample;
+  if (o.control_rate > 0.0) {
+    const double control_period = 1.0 / o.control_rate;
+    const auto spc = integer_ratio(control_period, o.dt);
+    if (!spc) {
+      throw InputError(fmt::format(
+          "simulation.control_rate = {} Hz: the control period {} s must be a whole multiple of "
+          "dt = {} s",
+          o.control_rate, control_period, o.dt), "simulation.control_rate");
+    }
+    plan.steps_per_control = *spc;
+  }
+  for (const auto* v : {&o.initial_position, &o.initial_velocity}) {
+    if (*v && !(*v)->allFinite()) {
+      throw InputError(fmt::format("simulation.{}: must be finite",
+                                   v == &o.initial_position ? "initial_position"
+                                                            : "initial_velocity"), v == &o.initial_position ? "simulation.initial_position" : "simulation.initial_velocity");
+    }
+  }
+  plan.samples = static_cast<std::size_t>(*samples + 1);
+  return plan;
+}
+
+Simulator::Simulator(const Model& model, Trajectory trajectory, const ControllerParams& controller,
+                     const SimulationOptions& options)
+    : model_(&model),
+      trajectory_(std::move(trajectory)),
+      options_(options),
+      controller_(model, controller),
+      plan_(plan_simulation(options_, trajectory_.duration())) {
+  result_.trace.reserve(plan_.samples);
+}
+
+void Simulator::stop(SimulationStatusCode code, double t, const Eigen::Vector3d& q, int limb,
+                     double measure) {
+  SimulationStatus& s = result_.status;
+  s.code = code;
+  s.time = t;
+  s.limb = limb;
+  s.position = q;
+  s.singularity_measure = measure;
+}
+
+bool Simulator::derivative(double t, const Eigen::Vector3d& q, const Eigen::Vector3d& qd,
+                           Eigen::Vector3d& qdd) {
+  if (!q.allFinite() || !qd.allFinite()) {
+    stop(SimulationStatusCode::non_finite, t, q, -1, 0.0);
+    return false;
+  }
+  if (compute_dynamics(*model_, q, qd, plant_) != KinematicsStatus::ok) {
+    stop(SimulationStatusCode::left_workspace, t, q, plant_.kin.failed_limb, 0.0);
+    return false;
+  }
+  for (int i = 0; i < 3; ++i) {
+    const double m = singularity_measure(plant_.kin, i);
+    if (m < options_.singularity_margin) {
+      stop(SimulationStatusCode::singular, t, q, i, m);
+      return false;
+    }
+  }
+  ref_ = trajectory_.at(t);
+  if (plan_.steps_per_control == 0) {
+    // The plant and the controller share one model: computed torque reuses the plant's terms.
+    applied_ = controller_.compute(ref_, q, qd, &plant_.terms);
+    ++result_.controller_evaluations;
+    if (applied_.any_saturated()) ++result_.saturated_evaluations;
+    if (applied_.status != ControlStatus::ok) {
+      stop(SimulationStatusCode::non_finite, t, q, -1, 0.0);
+      return false;
+    }
+  }
+  if (!forward_dynamics_from_terms(plant_.terms, applied_.force, plant_.llt, qdd) ||
+      !qdd.allFinite()) {
+    stop(SimulationStatusCode::non_finite, t, q, -1, 0.0);
+    return false;
+  }
+  return true;
+}
+
+bool Simulator::hold_control(double t, const Eigen::Vector3d& q, const Eigen::Vector3d& qd) {
+  const TrajectoryPoint ref = trajectory_.at(t);
+  applied_ = controller_.compute(ref, q, qd);
+  ++result_.controller_evaluations;
+  if (applied_.any_saturated()) ++result_.saturated_evaluations;
+  if (applied_.status != ControlStatus::ok) {
+    stop(applied_.status == ControlStatus::model_unreachable ? SimulationStatusCode::left_workspace
+                                                             : SimulationStatusCode::non_finite,
+         t, q, -1, 0.0);
+    return false;
+  }
+  return true;
+}
+
+void Simulator::record(double t, const Eigen::Vector3d& q, const Eigen::Vector3d& qd) {
+  // Valid right after derivative(t, q, qd): plant_, ref_ and applied_ belong to this state.
+  Trace& tr = result_.trace;
+  tr.t.push_back(t);
+  tr.q.push_back(q);
+  tr.qd.push_back(qd);
+  tr.q_des.push_back(ref_.q);
+  tr.qd_des.push_back(ref_.qd);
+  tr.e.push_back(ref_.q - q);
+  tr.edot.push_back(ref_.qd - qd);
+  tr.force.push_back(applied_.force);
+  tr.angles.push_back(passive_angles(plant_.kin));
+  tr.saturated.push_back(applied_.saturated);
+}
+
+const SimulationResult& Simulator::run() {
+  result_.status = SimulationStatus{};
+  result_.trace.clear();
+  result_.steps = 0;
+  result_.controller_evaluations = 0;
+  result_.saturated_evaluations = 0;
+
+  const TrajectoryPoint start = trajectory_.at(0.0);
+  Eigen::Vector3d q = options_.initial_position ? *options_.initial_position : start.q;
+  Eigen::Vector3d qd =
+      options_.initial_velocity ? *options_.initial_velocity : Eigen::Vector3d::Zero();
+  const double h = options_.dt;
+  Eigen::Vector3d k1v, k2v, k3v, k4v;  // accelerations of the four stages
+  Eigen::Vector3d q_stage, qd_stage;
+  for (std::int64_t k = 0;; ++k) {
+    const double t = static_cast<double>(k) * h;
+    if (plan_.steps_per_control > 0 && k % plan_.steps_per_control == 0 && !hold_control(t, q, qd)) break;
+    if (!derivative(t, q, qd, k1v)) break;
+    if (k % plan_.steps_per_sample == 0) record(t, q, qd);
+    if (k == plan_.total_steps) break;
+    // Classical RK4 on y = (q, qd), y' = (qd, qdd).
+    const Eigen::Vector3d k1q = qd;
+    q_stage = q + 0.5 * h * k1q;
+    qd_stage = qd + 0.5 * h * k1v;
+    const Eigen::Vector3d k2q = qd_stage;
+    if (!derivative(t + 0.5 * h, q_stage, qd_stage, k2v)) break;
+    q_stage = q + 0.5 * h * k2q;
+    qd_stage = qd + 0.5 * h * k2v;
+    const Eigen::Vector3d k3q = qd_stage;
+    if (!derivative(t + 0.5 * h, q_stage, qd_stage, k3v)) break;
+    q_stage = q + h * k3q;
+    qd_stage = qd + h * k3v;
+    const Eigen::Vector3d k4q = qd_stage;
+    if (!derivative(t + h, q_stage, qd_stage, k4v)) break;
+    q += (h / 6.0) * (k1q + 2.0 * k2q + 2.0 * k3q + k4q);
+    qd += (h / 6.0) * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+    ++result_.steps;
+  }
+  result_.trace.complete = result_.status.ok();
+  result_.metrics = compute_metrics(result_.trace, options_.settle_time);
+  return result_;
+}
+
+void check_trajectory(const Model& model, const Trajectory& trajectory,
+                      const SimulationOptions& options) {
+  const SimulationPlan plan = plan_simulation(options, trajectory.duration());
+  KinematicsData kin;
+  const auto check = [&](const Eigen::Vector3d& q, const std::string& what, const char* key) {
+    if (!q.allFinite()) {
+      throw InputError(fmt::format("{} is not finite", what), key);
+    }
+    if (inverse_kinematics(model, q, kin) != KinematicsStatus::ok) {
+      const int i = kin.failed_limb;
+      const double r = limb_plane_coordinates(model, q, i).norm();
+      throw InputError(
+          fmt::format("{} = ({:.6g}, {:.6g}, {:.6g}) m is outside the workspace: limb {} would "
+                      "need a reach of {:.6g} m, outside [|L1 - L2|, L1 + L2] = [{:.6g}, {:.6g}] m",
+                      what, q.x(), q.y(), q.z(), i + 1, r, std::abs(model.L1() - model.L2()),
+                      model.L1() + model.L2()),
+          key);
+    }
+    for (int i = 0; i < 3; ++i) {
+      const double m = singularity_measure(kin, i);
+      if (m < options.singularity_margin) {
+        throw InputError(
+            fmt::format("{} = ({:.6g}, {:.6g}, {:.6g}) m is too close to a singularity of limb "
+                        "{}: |sin(th{}1 - th{}2)| = {:.3g} < simulation.singularity_margin = {}",
+                        what, q.x(), q.y(), q.z(), i + 1, i + 1, i + 1, m,
+                        options.singularity_margin),
+            key);
+      }
+    }
+  };
+  if (options.initial_position) {
+    check(*options.initial_position, "simulation.initial_position", "simulation.initial_position");
+  }
+  const double period = options.dt * static_cast<double>(plan.steps_per_sample);
+  for (std::size_t k = 0; k < plan.samples; ++k) {
+    const double t = static_cast<double>(k) * period;
+    check(trajectory.at(t).q, fmt::format("trajectory: q_d(t = {:.6g} s)", t), "trajectory");
+  }
+}
+
+SimulationResult simulate(const Model& model, const Trajectory& trajectory,
+                          const ControllerParams& controller, const SimulationOptions& options) {
+  Simulator sim(model, trajectory, controller, options);
+  sim.run();
+  return sim.result();
+}
+
+}  // namespace cpmsim
