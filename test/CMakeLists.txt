@@ -19,3 +19,12 @@ foreach(name ${CPMSIM_TESTS})
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
   endif()
 endforeach()
+
+add_test(NAME package_consumer
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer_test.sh ${PROJECT_BINARY_DIR}
+                 ${PROJECT_SOURCE_DIR})
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh AND TARGET cpmsim_cli)
+  add_test(NAME cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:cpmsim_cli>
+                   ${PROJECT_SOURCE_DIR})
+endif()

@@ -1,0 +1,7 @@
+#!/usr/bin/env bash
+# Builds cpmsim with its tests and runs all of them.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+bash "$root/scripts/build.sh" -DCPMSIM_BUILD_TESTS=ON
+cd "$root/build"
+ctest --output-on-failure -j "$(nproc)"
