@@ -30,12 +30,24 @@ int run_table3(const Table3Args& args) {
   SimulationOptions opt;
   opt.dt = args.dt;
   opt.sample_rate = args.sample_rate;
-  // Validate the options and the trajectory before any run.
-  validate_scenario([&] {
+  // Validate the options, the trajectory and the outputs before any run.
+  try {
     Scenario sc = paper_scenario();
     sc.simulation = opt;
-    return sc;
-  }());
+    validate_scenario(sc);
+  } catch (const InputError& e) {
+    throw InputError(fmt::format("table3 --dt {} --sample-rate {}: {}", args.dt, args.sample_rate,
+                                 e.what()));
+  }
+  if (!args.json.empty()) check_output_path(args.json);
+  if (!args.csv_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(args.csv_dir, ec);
+    if (ec || !std::filesystem::is_directory(args.csv_dir)) {
+      throw InputError(fmt::format("--csv-dir {}: cannot create the folder ({})", args.csv_dir,
+                                   ec ? ec.message() : "a file of that name exists"));
+    }
+  }
   const std::vector<Table3Result> rows = cpmsim::run_table3(opt);
 
   fmt::print("Table 3, reproduced: circle r = 0.175 m, w = pi/2 rad/s, 4 s; RK4 dt = {} s; "
@@ -83,6 +95,7 @@ int run_table3(const Table3Args& args) {
       "states neither its sample times nor its integrator. We sample uniformly and report the\n"
       "difference rather than fit it (see README, 'Table 3').\n");
 
+  std::vector<std::pair<std::filesystem::path, std::string>> files;
   if (!args.json.empty()) {
     nlohmann::json j;
     j["experiment"] = "paper Section 5, Table 3";
@@ -90,26 +103,23 @@ int run_table3(const Table3Args& args) {
     j["sample_rate"] = opt.sample_rate;
     j["max_force"] = 120.0;
     j["rows"] = out_rows;
-    write_file_atomic(args.json, j.dump(2) + "\n");
+    files.emplace_back(args.json, j.dump(2) + "\n");
   }
   if (!args.csv_dir.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(args.csv_dir, ec);
-    if (ec || !std::filesystem::is_directory(args.csv_dir)) {
-      throw InputError(fmt::format("--csv-dir {}: cannot create the folder ({})", args.csv_dir,
-                                   ec ? ec.message() : "not a directory"));
-    }
     for (const Table3Result& r : rows) {
-      write_file_atomic(std::filesystem::path(args.csv_dir) /
-                            (std::string(controller_name(r.paper.type)) + ".csv"),
-                        trace_to_csv(r.result.trace));
+      files.emplace_back(std::filesystem::path(args.csv_dir) /
+                             (std::string(controller_name(r.paper.type)) + ".csv"),
+                         trace_to_csv(r.result.trace));
     }
   }
+  write_files_atomic(files);
   return all_ok ? kOk : kSafetyStop;
 }
 
 int run_simulate(const SimulateArgs& args) {
   const Scenario sc = load_scenario(args.scenario);
+  if (!args.json.empty()) check_output_path(args.json);
+  if (!args.csv.empty()) check_output_path(args.csv);
   const Model model(sc.robot);
   const SimulationResult res = simulate(model, sc.trajectory, sc.controller, sc.simulation);
   const Metrics& m = res.metrics;
@@ -124,6 +134,7 @@ int run_simulate(const SimulateArgs& args) {
              sc.controller.max_force);
   fmt::print("  samples with saturation       {:.2f} %\n", 100.0 * m.saturated_fraction);
   print_status(res.status);
+  std::vector<std::pair<std::filesystem::path, std::string>> files;
   if (!args.json.empty()) {
     nlohmann::json j;
     j["scenario"] = scenario_to_json(sc);
@@ -133,14 +144,16 @@ int run_simulate(const SimulateArgs& args) {
     j["steps"] = res.steps;
     j["controller_evaluations"] = res.controller_evaluations;
     j["saturated_evaluations"] = res.saturated_evaluations;
-    write_file_atomic(args.json, j.dump(2) + "\n");
+    files.emplace_back(args.json, j.dump(2) + "\n");
   }
-  if (!args.csv.empty()) write_file_atomic(args.csv, trace_to_csv(res.trace));
+  if (!args.csv.empty()) files.emplace_back(args.csv, trace_to_csv(res.trace));
+  write_files_atomic(files);
   return res.status.ok() ? kOk : kSafetyStop;
 }
 
 int run_inverse_dynamics(const InverseDynamicsArgs& args) {
   const Scenario sc = load_scenario(args.scenario);
+  if (!args.csv.empty()) check_output_path(args.csv);
   const Model model(sc.robot);
   const SimulationPlan plan = plan_simulation(sc.simulation, sc.trajectory.duration());
   const double period = sc.simulation.dt * static_cast<double>(plan.steps_per_sample);

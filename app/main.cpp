@@ -51,6 +51,16 @@ int main(int argc, char** argv) {
   kinematics->add_option("--scenario", kin.scenario, "Take the robot from this scenario file");
   kinematics->add_option("--json", kin.json, "Write the result as JSON to FILE");
 
+  if (argc >= 2 && argv[1][0] != '-') {
+    bool known = false;
+    for (const CLI::App* sub : app.get_subcommands({})) known = known || sub->check_name(argv[1]);
+    if (!known) {
+      std::cerr << "cpmsim: error: unknown command '" << argv[1]
+                << "'; expected one of: table3, simulate, inverse-dynamics, kinematics (see "
+                   "--help)\n";
+      return kBadInput;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

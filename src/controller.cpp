@@ -33,17 +33,20 @@ void validate(const ControllerParams& params) {
   for (int i = 0; i < 3; ++i) {
     if (!std::isfinite(params.kp[i]) || params.kp[i] < 0.0) {
       throw InputError(fmt::format("controller.kp[{}] = {}: must be a finite number >= 0", i,
-                                   params.kp[i]));
+                                   params.kp[i]),
+                       fmt::format("controller.kp[{}]", i));
     }
     if (!std::isfinite(params.kd[i]) || params.kd[i] < 0.0) {
       throw InputError(fmt::format("controller.kd[{}] = {}: must be a finite number >= 0", i,
-                                   params.kd[i]));
+                                   params.kd[i]),
+                       fmt::format("controller.kd[{}]", i));
     }
   }
   if (std::isnan(params.max_force) || !(params.max_force > 0.0)) {
     throw InputError(fmt::format("actuators.max_force = {}: must be > 0 [N] (inf disables the "
                                  "limit)",
-                                 params.max_force));
+                                 params.max_force),
+                     "actuators.max_force");
   }
 }
 

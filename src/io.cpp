@@ -12,9 +12,10 @@
 
 namespace cpmsim {
 
-void write_file_atomic(const std::filesystem::path& path, const std::string& content) {
+void check_output_path(const std::filesystem::path& path) {
   namespace fs = std::filesystem;
   std::error_code ec;
+  if (path.empty()) throw InputError("output path is empty");
   if (fs::is_directory(path, ec)) {
     throw InputError(fmt::format("{}: is a directory, expected a file name to write", path.string()));
   }
@@ -23,28 +24,60 @@ void write_file_atomic(const std::filesystem::path& path, const std::string& con
     throw InputError(fmt::format("{}: cannot write: folder {} does not exist", path.string(),
                                  dir.string()));
   }
+}
+
+namespace {
+
+// Writes content to a new temporary file beside path and returns its name.
+std::filesystem::path write_temporary(const std::filesystem::path& path, const std::string& content) {
+  namespace fs = std::filesystem;
+  check_output_path(path);
+  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
   std::random_device rd;
   const fs::path tmp =
       dir / fmt::format(".{}.tmp-{:08x}", path.filename().string(), static_cast<unsigned>(rd()));
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) {
-      throw InputError(fmt::format("{}: cannot write: {}", path.string(), std::strerror(errno)));
-    }
-    out.write(content.data(), static_cast<std::streamsize>(content.size()));
-    out.flush();
-    if (!out) {
-      const std::string reason = std::strerror(errno);
-      out.close();
-      fs::remove(tmp, ec);
-      throw InputError(fmt::format("{}: cannot write: {}", path.string(), reason));
-    }
+  std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+  if (!out) {
+    throw InputError(fmt::format("{}: cannot write: {}", path.string(), std::strerror(errno)));
   }
-  fs::rename(tmp, path, ec);
-  if (ec) {
+  out.write(content.data(), static_cast<std::streamsize>(content.size()));
+  out.flush();
+  if (!out) {
+    const std::string reason = std::strerror(errno);
+    out.close();
+    std::error_code ec;
     fs::remove(tmp, ec);
-    throw InputError(fmt::format("{}: cannot write: {}", path.string(), ec.message()));
+    throw InputError(fmt::format("{}: cannot write: {}", path.string(), reason));
   }
+  return tmp;
+}
+
+}  // namespace
+
+void write_files_atomic(
+    const std::vector<std::pair<std::filesystem::path, std::string>>& files) {
+  namespace fs = std::filesystem;
+  std::vector<fs::path> temps;
+  std::error_code ec;
+  try {
+    for (const auto& [path, content] : files) temps.push_back(write_temporary(path, content));
+  } catch (...) {
+    for (const fs::path& t : temps) fs::remove(t, ec);
+    throw;
+  }
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    fs::rename(temps[i], files[i].first, ec);
+    if (ec) {
+      const std::string reason = ec.message();
+      for (std::size_t j = i; j < temps.size(); ++j) fs::remove(temps[j], ec);
+      for (std::size_t j = 0; j < i; ++j) fs::remove(files[j].first, ec);
+      throw InputError(fmt::format("{}: cannot write: {}", files[i].first.string(), reason));
+    }
+  }
+}
+
+void write_file_atomic(const std::filesystem::path& path, const std::string& content) {
+  write_files_atomic({{path, content}});
 }
 
 std::string trace_to_csv(const Trace& tr) {

@@ -28,36 +28,33 @@ int posture_index(const Posture& posture) {
 
 namespace {
 
-void require_positive(const char* name, double value) {
+void require_positive(const char* name, double value, const char* unit) {
   if (!std::isfinite(value) || !(value > 0.0)) {
-    throw InputError(fmt::format("robot.{} = {}: must be a finite number > 0", name, value));
-  }
-}
-
-void require_non_negative(const char* name, double value) {
-  if (!std::isfinite(value) || value < 0.0) {
-    throw InputError(fmt::format("robot.{} = {}: must be a finite number >= 0", name, value));
+    throw InputError(fmt::format("robot.{} = {}: must be a finite number > 0 {}", name, value, unit),
+                     std::string("robot.") + name);
   }
 }
 
 }  // namespace
 
 Model::Model(const RobotParams& params) : params_(params) {
-  require_positive("L", params.L);
-  require_positive("L1", params.L1);
-  require_positive("L2", params.L2);
-  require_positive("D", params.D);
-  require_non_negative("m1", params.m1);
-  require_non_negative("m2", params.m2);
-  require_non_negative("m3", params.m3);
-  require_non_negative("m4", params.m4);
+  require_positive("L", params.L, "[m]");
+  require_positive("L1", params.L1, "[m]");
+  require_positive("L2", params.L2, "[m]");
+  require_positive("D", params.D, "[m]");
+  require_positive("m1", params.m1, "[kg]");
+  require_positive("m2", params.m2, "[kg]");
+  require_positive("m3", params.m3, "[kg]");
+  require_positive("m4", params.m4, "[kg]");
   for (int i = 0; i < 3; ++i) {
     if (!std::isfinite(params.gravity[i])) {
-      throw InputError(fmt::format("robot.gravity[{}] = {}: must be finite", i, params.gravity[i]));
+      throw InputError(fmt::format("robot.gravity[{}] = {}: must be finite", i, params.gravity[i]),
+                       fmt::format("robot.gravity[{}]", i));
     }
     const int s = params.posture[static_cast<std::size_t>(i)];
     if (s != 1 && s != -1) {
-      throw InputError(fmt::format("robot.posture[{}] = {}: must be +1 or -1", i, s));
+      throw InputError(fmt::format("robot.posture[{}] = {}: must be +1 or -1", i, s),
+                       fmt::format("robot.posture[{}]", i));
     }
   }
   A_ = 0.5 * (params.m1 + 2.0 * params.m2 + params.m3 + params.m4);
@@ -65,10 +62,6 @@ Model::Model(const RobotParams& params) : params_(params) {
   link_moment_ = 0.5 * (params.m1 + params.m2) * params.L1;
   axis_mass_ = params.m1 + 0.5 * params.m2 + params.m3;
   platform_mass_ = 1.5 * params.m2 + params.m4;
-  if (!(A_ > 0.0)) {
-    throw InputError("robot masses: m1 + 2 m2 + m3 + m4 must be > 0 (the inertia matrix would be "
-                     "singular)");
-  }
 }
 
 }  // namespace cpmsim

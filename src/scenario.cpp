@@ -34,6 +34,11 @@ class Reader {
     std::ostringstream os;
     if (n.is_table()) {
       os << "(a table)";
+    } else if (const auto* f = n.as_floating_point()) {
+      // Shortest form that reads back (-0.175, not -0.17499...), kept recognisably a float.
+      std::string v = fmt::format("{}", f->get());
+      if (v.find_first_of(".eEn") == std::string::npos) v += ".0";
+      os << v;
     } else {
       n.visit([&os](const auto& v) { os << v; });
     }
@@ -134,7 +139,7 @@ void read_robot(const Reader& rd, const toml::table& t, RobotParams& r) {
     if (const toml::node* n = t.get(l.key)) *l.value = rd.positive(*n, std::string("robot.") + l.key, "[m]");
   }
   for (const Length& m : {Length{"m1", &r.m1}, Length{"m2", &r.m2}, Length{"m3", &r.m3}, Length{"m4", &r.m4}}) {
-    if (const toml::node* n = t.get(m.key)) *m.value = rd.non_negative(*n, std::string("robot.") + m.key, "[kg]");
+    if (const toml::node* n = t.get(m.key)) *m.value = rd.positive(*n, std::string("robot.") + m.key, "[kg]");
   }
   const toml::node* g = t.get("g");
   const toml::node* gv = t.get("gravity");
@@ -302,7 +307,8 @@ Scenario parse_scenario(std::string_view text, const std::string& source) {
   {
     const double max_force = sc.controller.max_force;
     const toml::table* t = rd.section(root, "controller");
-    read_controller(rd, t != nullptr ? *t : toml::table{}, sc.controller);
+    static const toml::table empty;  // a copy would lose the source positions
+    read_controller(rd, t != nullptr ? *t : empty, sc.controller);
     sc.controller.max_force = max_force;
   }
   if (const toml::table* t = rd.section(root, "simulation")) read_simulation(rd, *t, sc.simulation);
@@ -353,7 +359,6 @@ nlohmann::json scenario_to_json(const Scenario& sc) {
                                       : json("inf")}};
   json tr;
   tr["type"] = sc.trajectory.type_name();
-  tr["duration"] = sc.trajectory.duration();
   std::visit(
       [&](const auto& t) {
         using T = std::decay_t<decltype(t)>;
@@ -362,9 +367,11 @@ nlohmann::json scenario_to_json(const Scenario& sc) {
           tr["radius"] = t.radius;
           tr["omega"] = t.omega;
           tr["phase"] = t.phase;
+          tr["duration"] = t.duration;
         } else if constexpr (std::is_same_v<T, LineTrajectory>) {
           tr["start"] = vec(t.start);
           tr["end"] = vec(t.end);
+          tr["duration"] = t.duration;
         } else {
           json pts = json::array();
           for (const auto& p : t.points()) pts.push_back(vec(p));

@@ -138,9 +138,12 @@ SimulationPlan plan_simulation(const SimulationOptions& o, double trajectory_dur
                                  o.singularity_margin), "simulation.singularity_margin");
   }
   plan.duration = o.duration ? *o.duration : trajectory_duration;
+  // The run lasts simulation.duration if set, else the trajectory's duration.
+  const char* duration_key = o.duration ? "simulation.duration" : "trajectory.duration";
   if (!std::isfinite(plan.duration) || !(plan.duration > 0.0)) {
-    throw InputError(fmt::format("simulation duration = {}: must be a finite number > 0 [s]",
-                                 plan.duration), o.duration ? "simulation.duration" : "trajectory.duration");
+    throw InputError(fmt::format("{} = {}: must be a finite number > 0 [s]", duration_key,
+                                 plan.duration),
+                     duration_key);
   }
   const double sample_period = 1.0 / o.sample_rate;
   if (sample_period < o.dt * (1.0 - 1e-9)) {
@@ -159,15 +162,16 @@ SimulationPlan plan_simulation(const SimulationOptions& o, double trajectory_dur
   const auto samples = integer_ratio(plan.duration, sample_period);
   if (!samples) {
     throw InputError(fmt::format(
-        "duration = {} s: must be a whole multiple of the sample period {} s (sample_rate = {} "
-        "Hz)",
-        plan.duration, sample_period, o.sample_rate), "simulation.duration");
+        "{} = {} s: the run must last a whole multiple of the sample period {} s (sample_rate "
+        "= {} Hz)",
+        duration_key, plan.duration, sample_period, o.sample_rate), duration_key);
   }
   if (*samples + 1 > kMaxSamples || *samples * plan.steps_per_sample > kMaxSteps) {
     throw InputError(fmt::format(
-        "duration = {} s: {} samples and {} RK4 steps exceed the limits of {} samples and {} "
-        "steps; lower sample_rate or duration, or raise dt",
-        plan.duration, *samples + 1, *samples * plan.steps_per_sample, kMaxSamples, kMaxSteps), "simulation.duration");
+        "{} = {} s: {} samples and {} RK4 steps exceed the limits of {} samples and {} "
+        "steps; lower sample_rate or the duration, or raise dt",
+        duration_key, plan.duration, *samples + 1, *samples * plan.steps_per_sample, kMaxSamples,
+        kMaxSteps), duration_key);
   }
   plan.total_steps = *samples * plan.steps_per_sample;
   if (o.control_rate > 0.0) {
@@ -324,9 +328,15 @@ void check_trajectory(const Model& model, const Trajectory& trajectory,
                       const SimulationOptions& options) {
   const SimulationPlan plan = plan_simulation(options, trajectory.duration());
   KinematicsData kin;
-  const auto check = [&](const Eigen::Vector3d& q, const std::string& what, const char* key) {
+  // t < 0 marks the initial position; messages are built only on failure.
+  const auto check = [&](const Eigen::Vector3d& q, double t) {
+    const char* key = t < 0.0 ? "simulation.initial_position" : "trajectory";
+    const auto what = [&] {
+      return t < 0.0 ? std::string("simulation.initial_position")
+                     : fmt::format("trajectory: q_d(t = {:.6g} s)", t);
+    };
     if (!q.allFinite()) {
-      throw InputError(fmt::format("{} is not finite", what), key);
+      throw InputError(fmt::format("{} is not finite", what()), key);
     }
     if (inverse_kinematics(model, q, kin) != KinematicsStatus::ok) {
       const int i = kin.failed_limb;
@@ -334,7 +344,7 @@ void check_trajectory(const Model& model, const Trajectory& trajectory,
       throw InputError(
           fmt::format("{} = ({:.6g}, {:.6g}, {:.6g}) m is outside the workspace: limb {} would "
                       "need a reach of {:.6g} m, outside [|L1 - L2|, L1 + L2] = [{:.6g}, {:.6g}] m",
-                      what, q.x(), q.y(), q.z(), i + 1, r, std::abs(model.L1() - model.L2()),
+                      what(), q.x(), q.y(), q.z(), i + 1, r, std::abs(model.L1() - model.L2()),
                       model.L1() + model.L2()),
           key);
     }
@@ -344,20 +354,22 @@ void check_trajectory(const Model& model, const Trajectory& trajectory,
         throw InputError(
             fmt::format("{} = ({:.6g}, {:.6g}, {:.6g}) m is too close to a singularity of limb "
                         "{}: |sin(th{}1 - th{}2)| = {:.3g} < simulation.singularity_margin = {}",
-                        what, q.x(), q.y(), q.z(), i + 1, i + 1, i + 1, m,
+                        what(), q.x(), q.y(), q.z(), i + 1, i + 1, i + 1, m,
                         options.singularity_margin),
             key);
       }
     }
   };
   if (options.initial_position) {
-    check(*options.initial_position, "simulation.initial_position", "simulation.initial_position");
+    check(*options.initial_position, -1.0);
   }
-  const double period = options.dt * static_cast<double>(plan.steps_per_sample);
-  for (std::size_t k = 0; k < plan.samples; ++k) {
-    const double t = static_cast<double>(k) * period;
-    check(trajectory.at(t).q, fmt::format("trajectory: q_d(t = {:.6g} s)", t), "trajectory");
+  // Every RK4 step time (the plant visits them all), thinned to at most 4e6 checks.
+  const std::int64_t stride = std::max<std::int64_t>(1, plan.total_steps / 4'000'000);
+  for (std::int64_t k = 0; k <= plan.total_steps; k += stride) {
+    const double t = static_cast<double>(k) * options.dt;
+    check(trajectory.at(t).q, t);
   }
+  check(trajectory.at(plan.duration).q, plan.duration);
 }
 
 SimulationResult simulate(const Model& model, const Trajectory& trajectory,

@@ -27,4 +27,5 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh AND TARGET cpmsim_cli)
   add_test(NAME cli
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:cpmsim_cli>
                    ${PROJECT_SOURCE_DIR})
+  set_tests_properties(cli PROPERTIES TIMEOUT 300)
 endif()

@@ -66,7 +66,7 @@ struct ControlOutput {
 /// A controller with its own work data (allocated once). compute() never throws or allocates.
 class Controller {
  public:
-  /// Validates params (throws InputError).
+  /// Validates params (throws InputError). The model must outlive the controller.
   Controller(const Model& model, const ControllerParams& params);
 
   /// F for measured (q, q_dot) and reference ref. When the caller has already evaluated the

@@ -110,14 +110,15 @@ struct SimulationPlan {
 /// Throws InputError whose key() names the option at fault.
 SimulationPlan plan_simulation(const SimulationOptions& options, double trajectory_duration);
 
-/// Checks that q_d at every sample time, and the initial position if set, is reachable and at
-/// least options.singularity_margin from a singularity. Throws InputError (key "trajectory" or
+/// Checks that q_d at every RK4 step time (at most 4e6 evenly spaced times), and the initial
+/// position if set, is reachable and at least options.singularity_margin from a singularity. Throws InputError (key "trajectory" or
 /// "simulation.initial_position") naming the first time and point that fail.
 void check_trajectory(const Model& model, const Trajectory& trajectory,
                       const SimulationOptions& options);
 
 /// A configured run. The constructor validates the options against the trajectory (throws
-/// InputError) and allocates the trace; run() then neither allocates nor throws.
+/// InputError) and allocates the trace; run() then neither allocates nor throws. The model must
+/// outlive the simulator.
 class Simulator {
  public:
   Simulator(const Model& model, Trajectory trajectory, const ControllerParams& controller,

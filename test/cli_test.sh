@@ -1,0 +1,245 @@
+#!/usr/bin/env bash
+# End-to-end checks of the cpmsim command line: exit codes (0 done, 2 bad input, 3 safety stop),
+# messages and output files. Run by ctest as: bash cli_test.sh <cpmsim binary> <repo root>
+set -u
+
+if [ $# -ne 2 ]; then
+  echo "usage: bash cli_test.sh <path-to-cpmsim> <repo-root>" >&2
+  exit 2
+fi
+BIN=$1
+ROOT=$2
+SCN="$ROOT/scenarios"
+if [ ! -x "$BIN" ]; then echo "not executable: $BIN" >&2; exit 2; fi
+if [ ! -d "$SCN" ]; then echo "no scenarios folder: $SCN" >&2; exit 2; fi
+
+TMP=$(mktemp -d "${TMPDIR:-/tmp}/cpmsim_cli_test.XXXXXX")
+trap 'rm -rf "$TMP"' EXIT
+OUT="$TMP/stdout"
+ERR="$TMP/stderr"
+
+checks=0
+failures=0
+ok() { checks=$((checks + 1)); echo "ok   $1"; }
+bad() {
+  checks=$((checks + 1)); failures=$((failures + 1)); echo "FAIL $1"
+  if [ -s "$ERR" ]; then sed 's/^/       stderr: /' "$ERR" | head -5; fi
+}
+check() {  # check NAME COMMAND...: passes when the command succeeds
+  local name=$1; shift
+  if "$@"; then ok "$name"; else bad "$name"; fi
+}
+
+RC=0
+run() {  # run ARGS...: runs the CLI, stdout to $OUT, stderr to $ERR, exit code to $RC
+  "$BIN" "$@" >"$OUT" 2>"$ERR"
+  RC=$?
+}
+rc_is() { [ "$RC" -eq "$1" ]; }
+has() { grep -qF -- "$2" "$1"; }       # has FILE STRING
+absent() { [ ! -e "$1" ]; }            # nothing at the path
+lines() { wc -l <"$1" | tr -d ' '; }
+
+# ---- help ----------------------------------------------------------------------------------
+run --help
+check "--help exits 0" rc_is 0
+check "--help lists every subcommand" \
+  bash -c 'for s in table3 simulate inverse-dynamics kinematics; do grep -qw -- "$s" "$0" || exit 1; done' "$OUT"
+for sub in table3 simulate inverse-dynamics kinematics; do
+  run "$sub" --help
+  check "$sub --help exits 0" rc_is 0
+  check "$sub --help prints its usage" has "$OUT" "$sub"
+done
+
+# ---- usage errors (exit 2) -------------------------------------------------------------------
+run frobnicate
+check "unknown subcommand exits 2 (rc=$RC)" rc_is 2
+check "unknown subcommand: message on stderr" test -s "$ERR"
+run
+check "no subcommand exits 2 (rc=$RC)" rc_is 2
+run simulate
+check "simulate without a scenario exits 2 (rc=$RC)" rc_is 2
+check "simulate without a scenario: stderr names the argument" has "$ERR" "scenario"
+run inverse-dynamics
+check "inverse-dynamics without a scenario exits 2 (rc=$RC)" rc_is 2
+run kinematics 0.6 0.425
+check "kinematics with two coordinates exits 2 (rc=$RC)" rc_is 2
+run kinematics 0.6 0.425 abc
+check "kinematics with a non-number exits 2 (rc=$RC)" rc_is 2
+run simulate "$TMP/no_such.toml"
+check "simulate on a missing file exits 2 (rc=$RC)" rc_is 2
+check "simulate on a missing file: stderr names it" has "$ERR" "$TMP/no_such.toml"
+
+# ---- simulate on bad scenarios: exit 2, file:line:col and key on stderr, no outputs ----------
+printf '# robot with a negative link\n[robot]\nL1 = -0.5\n' >"$TMP/bad_value.toml"
+run simulate "$TMP/bad_value.toml" --json "$TMP/bad_value.json" --csv "$TMP/bad_value.csv"
+check "bad value: exit 2 (rc=$RC)" rc_is 2
+check "bad value: stderr names file:line:col" has "$ERR" "bad_value.toml:3:6:"
+check "bad value: stderr names the key and value" has "$ERR" "robot.L1 = -0.5"
+check "bad value: no JSON written" absent "$TMP/bad_value.json"
+check "bad value: no CSV written" absent "$TMP/bad_value.csv"
+
+printf '[simulation]\ndt = 1e-4\nstep = 5\n' >"$TMP/bad_key.toml"
+run simulate "$TMP/bad_key.toml" --json "$TMP/bad_key.json" --csv "$TMP/bad_key.csv"
+check "unknown key: exit 2 (rc=$RC)" rc_is 2
+check "unknown key: stderr names file:line and key" has "$ERR" "bad_key.toml:3:1: unknown key 'simulation.step'"
+check "unknown key: no JSON written" absent "$TMP/bad_key.json"
+check "unknown key: no CSV written" absent "$TMP/bad_key.csv"
+
+printf '[trajectory]\nradius = 1.0\n' >"$TMP/bad_circle.toml"
+run simulate "$TMP/bad_circle.toml" --json "$TMP/bad_circle.json" --csv "$TMP/bad_circle.csv"
+check "circle outside the workspace: exit 2 (rc=$RC)" rc_is 2
+check "circle outside the workspace: stderr names file, trajectory, time" \
+  bash -c 'grep -qF "bad_circle.toml:1:1:" "$0" && grep -qF "trajectory" "$0" && grep -qF "t = 0" "$0"' "$ERR"
+check "circle outside the workspace: no outputs" bash -c '[ ! -e "$0" ] && [ ! -e "$1" ]' \
+  "$TMP/bad_circle.json" "$TMP/bad_circle.csv"
+
+# ---- simulate the paper's scenario ---------------------------------------------------------
+run simulate "$SCN/paper_circle.toml" --json "$TMP/paper.json" --csv "$TMP/paper.csv"
+check "paper_circle: exit 0 (rc=$RC)" rc_is 0
+check "paper_circle: JSON has scenario, status ok and the metrics" python3 - "$TMP/paper.json" <<'EOF'
+import json, math, sys
+d = json.load(open(sys.argv[1]))
+for k in ("scenario", "status", "metrics"):
+    assert k in d, k
+assert d["status"]["code"] == "ok", d["status"]
+m = d["metrics"]
+for k in ("position_rsme", "velocity_rsme", "max_position_error_after_settle", "peak_force",
+          "saturated_fraction"):
+    assert k in m and isinstance(m[k], (int, float)) and math.isfinite(m[k]), k
+# Section 5.3: every actuator force is limited to 120 N.
+assert 0 < m["peak_force"] <= 120.0 + 1e-9, m["peak_force"]
+assert 0.0 <= m["saturated_fraction"] <= 1.0
+# Table 3 and eq. 50: computed torque tracks the circle to well under a millimetre.
+assert 0 < m["position_rsme"] < 1e-3, m["position_rsme"]
+sc = d["scenario"]
+assert sc["controller"]["type"] == "computed_torque"
+assert sc["trajectory"]["type"] == "circle"
+assert sc["robot"]["L1"] == 0.5 and sc["robot"]["L2"] == 0.373
+EOF
+check "paper_circle: CSV header starts with t" bash -c 'head -n 1 "$0" | grep -q "^t,"' "$TMP/paper.csv"
+check "paper_circle: CSV has 4001 data rows ($(($(lines "$TMP/paper.csv") - 1)))" \
+  test "$(lines "$TMP/paper.csv")" -eq 4002
+check "paper_circle: every CSV row has the header's field count" \
+  bash -c 'awk -F, "NR==1{n=NF} NF!=n{exit 1}" "$0"' "$TMP/paper.csv"
+check "paper_circle: CSV runs from t = 0 to t = 4" \
+  bash -c 'awk -F, "NR==2{a=\$1} END{b=\$1} END{exit !(a==0 && b>3.9999 && b<4.0001)}" "$0"' "$TMP/paper.csv"
+
+for f in pd_circle line waypoints zoh_500hz; do
+  run simulate "$SCN/$f.toml"
+  check "scenarios/$f.toml: exit 0 (rc=$RC)" rc_is 0
+done
+
+# ---- a safety stop: exit 3 -----------------------------------------------------------------
+# PD with Kp = Kd = 1 cannot hold the platform against gravity (+z): starting at rest at a
+# reachable point away from q_d(0), it falls along +z until limb 1 (|(y - L, z)| <= L1 + L2)
+# becomes singular or leaves the workspace, long before the 4 s are over.
+cat >"$TMP/drift.toml" <<'EOF'
+[controller]
+type = "pd"
+kp = 1.0
+kd = 1.0
+[simulation]
+initial_position = [0.5, 0.5, 0.4]
+EOF
+run simulate "$TMP/drift.toml" --json "$TMP/drift.json" --csv "$TMP/drift.csv"
+check "safety stop: exit 3 (rc=$RC)" rc_is 3
+check "safety stop: stderr says it stopped" has "$ERR" "stopped"
+check "safety stop: JSON status is a stop, before the end, past z = 0.4" python3 - "$TMP/drift.json" <<'EOF'
+import json, sys
+d = json.load(open(sys.argv[1]))
+s = d["status"]
+assert s["code"] in ("singular", "left_workspace", "non_finite"), s
+assert 0 < s["time"] < 4.0, s
+assert s["position"][2] > 0.4, s   # drifted along +z, the direction of gravity
+assert d["complete"] is False
+EOF
+check "safety stop: CSV shorter than a full run" test "$(lines "$TMP/drift.csv")" -lt 4002
+
+# ---- kinematics ----------------------------------------------------------------------------
+run kinematics 0.6 0.425 0.3
+check "kinematics at P1: exit 0 (rc=$RC)" rc_is 0
+# PAPER-NOTES: th_11 = 1.5605, th_21 = 0.3345, th_31 = 0.0505 rad at P1, posture (+1, -1, -1).
+check "kinematics at P1: th_i1 = 1.5605, 0.3345, 0.0505" bash -c '
+  got=$(awk "\$1 ~ /^[123]\$/ && NF >= 3 {printf \"%.4f \", \$2}" "$0")
+  [ "$got" = "1.5605 0.3345 0.0505 " ] || { echo "       got: $got"; exit 1; }' "$OUT"
+run kinematics 0.6 0.425 0.3 --json "$TMP/kin.json"
+check "kinematics --json: theta1 = 1.5605, 0.3345, 0.0505" python3 - "$TMP/kin.json" <<'EOF'
+import json, sys
+d = json.load(open(sys.argv[1]))
+got = [round(l["theta1"], 4) for l in d["limbs"]]
+assert got == [1.5605, 0.3345, 0.0505], got
+EOF
+run kinematics 5 5 5
+check "kinematics at (5, 5, 5): exit 2 (rc=$RC)" rc_is 2
+check "kinematics at (5, 5, 5): says outside the workspace" has "$ERR" "outside the workspace"
+run kinematics 0.6 0.425 0.3 --posture 1 0 -1
+check "kinematics with posture entry 0: exit 2 (rc=$RC)" rc_is 2
+
+# ---- inverse dynamics ----------------------------------------------------------------------
+run inverse-dynamics "$SCN/paper_circle.toml" --csv "$TMP/id.csv"
+check "inverse-dynamics: exit 0 (rc=$RC)" rc_is 0
+check "inverse-dynamics: CSV header" \
+  test "$(head -n 1 "$TMP/id.csv")" = "t,F_x,F_y,F_z,M_xx,M_yy,M_zz,K_x,K_y,K_z"
+check "inverse-dynamics: 4001 rows ($(($(lines "$TMP/id.csv") - 1)))" test "$(lines "$TMP/id.csv")" -eq 4002
+check "inverse-dynamics: 10 fields per row" bash -c 'awk -F, "NF!=10{exit 1}" "$0"' "$TMP/id.csv"
+run inverse-dynamics "$TMP/bad_value.toml" --csv "$TMP/id_bad.csv"
+check "inverse-dynamics on a bad scenario: exit 2, no CSV (rc=$RC)" \
+  bash -c '[ "$1" -eq 2 ] && [ ! -e "$0" ]' "$TMP/id_bad.csv" "$RC"
+
+# ---- outputs into a missing folder: exit 2, nothing left -----------------------------------
+run simulate "$SCN/paper_circle.toml" --json "$TMP/missing/out.json"
+check "simulate --json into a missing folder: exit 2 (rc=$RC)" rc_is 2
+check "simulate --json into a missing folder: stderr names the path" has "$ERR" "$TMP/missing/out.json"
+check "simulate --json into a missing folder: nothing left" absent "$TMP/missing"
+run simulate "$SCN/paper_circle.toml" --csv "$TMP/missing/out.csv"
+check "simulate --csv into a missing folder: exit 2, nothing left (rc=$RC)" \
+  bash -c '[ "$1" -eq 2 ] && [ ! -e "$0" ]' "$TMP/missing" "$RC"
+run kinematics 0.6 0.425 0.3 --json "$TMP/missing/kin.json"
+check "kinematics --json into a missing folder: exit 2, nothing left (rc=$RC)" \
+  bash -c '[ "$1" -eq 2 ] && [ ! -e "$0" ]' "$TMP/missing" "$RC"
+run table3 --json "$TMP/missing/t3.json"
+check "table3 --json into a missing folder: exit 2, nothing left (rc=$RC)" \
+  bash -c '[ "$1" -eq 2 ] && [ ! -e "$0" ]' "$TMP/missing" "$RC"
+check "no temporary files left in the work folder" \
+  bash -c '[ -z "$(find "$0" -maxdepth 1 -name "*.tmp*" -print -quit)" ]' "$TMP"
+
+# ---- table3 --------------------------------------------------------------------------------
+run table3 --json "$TMP/t3.json" --csv-dir "$TMP/t3"
+check "table3: exit 0 (rc=$RC)" rc_is 0
+check "table3: JSON rows with the paper's Table 3 and our metrics" python3 - "$TMP/t3.json" <<'EOF'
+import json, math, sys
+d = json.load(open(sys.argv[1]))
+rows = d["rows"]
+# Table 3 (PAPER-NOTES): controller, Kp, Kd, position RSME, velocity RSME.
+paper = [("pd", 12691, 436, 0.0027, 0.0223),
+         ("pd_gravity", 8507, 436, 3.4804e-4, 0.021),
+         ("pd_feedforward", 7053, 436, 3.0256e-4, 0.0182),
+         ("computed_torque", 2550.25, 101, 2.3469e-4, 0.0161)]
+assert len(rows) == 4, len(rows)
+keys = ("controller", "kp", "kd", "position_rsme", "velocity_rsme",
+        "max_position_error_after_settle", "peak_force", "saturated_fraction",
+        "paper_position_rsme", "paper_velocity_rsme")
+for row, (name, kp, kd, prsme, vrsme) in zip(rows, paper):
+    for k in keys:
+        assert k in row, (name, k)
+    assert row["controller"] == name, (row["controller"], name)
+    assert row["kp"] == kp and row["kd"] == kd, (name, row["kp"], row["kd"])
+    assert math.isclose(row["paper_position_rsme"], prsme, rel_tol=1e-12), name
+    assert math.isclose(row["paper_velocity_rsme"], vrsme, rel_tol=1e-12), name
+    for k in ("position_rsme", "velocity_rsme", "max_position_error_after_settle"):
+        assert math.isfinite(row[k]) and row[k] > 0, (name, k, row[k])
+    assert 0 < row["peak_force"] <= 120.0 + 1e-9, (name, row["peak_force"])
+    assert 0.0 <= row["saturated_fraction"] <= 1.0
+# The paper's ranking of position RSMEs: PD worst, computed torque best.
+p = [r["position_rsme"] for r in rows]
+assert p[0] > p[1] > p[2] > p[3], p
+EOF
+for c in pd pd_gravity pd_feedforward computed_torque; do
+  check "table3: $c.csv has a header and 4001 rows" \
+    bash -c '[ -f "$0" ] && head -n 1 "$0" | grep -q "^t," && [ "$(wc -l <"$0")" -eq 4002 ]' "$TMP/t3/$c.csv"
+done
+check "table3: exactly four CSVs" test "$(find "$TMP/t3" -name '*.csv' | wc -l)" -eq 4
+
+echo "$checks checks, $failures failed"
+[ "$failures" -eq 0 ]
