@@ -6,31 +6,11 @@ namespace cpmsim {
 
 namespace {
 
-// In-plane normal of link 1, d e1 / d th_i1 = (-sin th_i1, cos th_i1), mapped to the base frame,
-// dotted with gravity: the only way the passive angles enter the potential.
+// Gravity along the in-plane normal of link 1, d e1 / d th_i1 = (-sin th_i1, cos th_i1), in the
+// base frame: the only way the passive angles enter the potential.
 inline double gravity_along_link1_normal(const Eigen::Vector3d& g, const LimbSolution& s,
                                          int limb) {
-  const double nx = -s.e1.y();
-  const double ny = s.e1.x();
-  switch (limb) {
-    case 0:  // plane -> base: (0, p, r)
-      return g.y() * nx + g.z() * ny;
-    case 1:  // (r, 0, p)
-      return g.x() * ny + g.z() * nx;
-    default:  // (p, -r, 0)
-      return g.x() * nx - g.y() * ny;
-  }
-}
-
-inline Eigen::Vector3d plane_to_base(int limb, const Eigen::Vector2d& w) {
-  switch (limb) {
-    case 0:
-      return {0.0, w.x(), w.y()};
-    case 1:
-      return {w.y(), 0.0, w.x()};
-    default:
-      return {w.x(), -w.y(), 0.0};
-  }
+  return g.dot(limb_plane_to_base(limb, Eigen::Vector2d(-s.e1.y(), s.e1.x())));
 }
 
 }  // namespace
@@ -110,7 +90,7 @@ double kinetic_energy(const Model& model, const KinematicsData& kin, const Eigen
     const double slider_speed = qd[i];  // A_i moves along axis i at q_dot_i
     const Eigen::Vector3d a_dot = slider_speed * Eigen::Vector3d::Unit(i);
     const Eigen::Vector2d n1(-s.e1.y(), s.e1.x());
-    const Eigen::Vector3d rot = plane_to_base(i, n1) * th1d[i];  // unit rate of M_i about A_i
+    const Eigen::Vector3d rot = limb_plane_to_base(i, n1) * th1d[i];  // unit rate of M_i about A_i
     T += 0.5 * p.m3 * slider_speed * slider_speed;
     // Uniform rod: centre at L1/2, moment of inertia m1 L1^2 / 12 about it.
     const Eigen::Vector3d v_centre = a_dot + 0.5 * p.L1 * rot;

@@ -36,18 +36,6 @@ inline Eigen::Vector2d plane_rate(int limb, const Eigen::Vector3d& qd) {
   }
 }
 
-// Maps a limb-plane vector (p, r) into the base frame.
-inline Eigen::Vector3d plane_to_base(int limb, const Eigen::Vector2d& w) {
-  switch (limb) {
-    case 0:
-      return {0.0, w.x(), w.y()};
-    case 1:
-      return {w.y(), 0.0, w.x()};
-    default:
-      return {w.x(), -w.y(), 0.0};
-  }
-}
-
 inline Eigen::Vector3d slider_position(const Model& model, const Eigen::Vector3d& q, int limb) {
   switch (limb) {
     case 0:
@@ -60,6 +48,17 @@ inline Eigen::Vector3d slider_position(const Model& model, const Eigen::Vector3d
 }
 
 }  // namespace
+
+Eigen::Vector3d limb_plane_to_base(int limb, const Eigen::Vector2d& w) {
+  switch (limb) {
+    case 0:
+      return {0.0, w.x(), w.y()};
+    case 1:
+      return {w.y(), 0.0, w.x()};
+    default:
+      return {w.x(), -w.y(), 0.0};
+  }
+}
 
 Eigen::Vector2d limb_plane_coordinates(const Model& model, const Eigen::Vector3d& q, int limb) {
   const double L = model.L();
@@ -143,8 +142,8 @@ JointPositions joint_positions(const Model& model, const Eigen::Vector3d& q,
     const LimbSolution& s = data.limb[static_cast<std::size_t>(i)];
     const Eigen::Vector3d a = slider_position(model, q, i);
     out.A.col(i) = a;
-    out.M.col(i) = a + plane_to_base(i, model.L1() * s.e1);
-    out.B.col(i) = a + plane_to_base(i, s.uv);
+    out.M.col(i) = a + limb_plane_to_base(i, model.L1() * s.e1);
+    out.B.col(i) = a + limb_plane_to_base(i, s.uv);
   }
   return out;
 }

@@ -16,6 +16,21 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// Largest |E(t) - E(0)| over a trace, E = T + V, relative to the largest kinetic energy.
+double relative_energy_drift(const Model& model, const Trace& trace) {
+  KinematicsData kin;
+  double E0 = 0, drift = 0, Tmax = 0;
+  for (std::size_t k = 0; k < trace.size(); ++k) {
+    inverse_kinematics(model, trace.q[k], kin);
+    const double T = kinetic_energy(model, kin, trace.q[k], trace.qd[k]);
+    const double E = T + potential_energy(model, kin, trace.q[k]);
+    if (k == 0) E0 = E;
+    drift = std::max(drift, std::abs(E - E0));
+    Tmax = std::max(Tmax, T);
+  }
+  return drift / Tmax;
+}
+
 ControllerParams zero_force() {
   ControllerParams p;
   p.type = ControllerType::pd;
@@ -42,21 +57,10 @@ struct FreeMotion {
     p.gravity = Eigen::Vector3d(0.01, -0.02, 0.05);
     return p;
   }
-  // Largest |E(t) - E(0)| over the samples, relative to the largest kinetic energy.
   double relative_drift() const {
     const SimulationResult r = simulate(model, CircleTrajectory{}, zero_force(), opt);
     EXPECT_TRUE(r.status.ok()) << r.status.message();
-    double E0 = 0, drift = 0, Tmax = 0;
-    for (std::size_t k = 0; k < r.trace.size(); ++k) {
-      KinematicsData kin;
-      inverse_kinematics(model, r.trace.q[k], kin);
-      const double T = kinetic_energy(model, kin, r.trace.q[k], r.trace.qd[k]);
-      const double E = T + potential_energy(model, kin, r.trace.q[k]);
-      if (k == 0) E0 = E;
-      drift = std::max(drift, std::abs(E - E0));
-      Tmax = std::max(Tmax, T);
-    }
-    return drift / Tmax;
+    return relative_energy_drift(model, r.trace);
   }
 };
 
@@ -83,18 +87,8 @@ TEST(Simulation, EnergyConservedUnderPaperGravity) {
   opt.duration = 0.2;
   const SimulationResult r = simulate(model, CircleTrajectory{}, zero_force(), opt);
   ASSERT_TRUE(r.status.ok()) << r.status.message();
-  KinematicsData kin;
-  double E0 = 0, drift = 0, Tmax = 0;
-  for (std::size_t k = 0; k < r.trace.size(); ++k) {
-    inverse_kinematics(model, r.trace.q[k], kin);
-    const double T = kinetic_energy(model, kin, r.trace.q[k], r.trace.qd[k]);
-    const double E = T + potential_energy(model, kin, r.trace.q[k]);
-    if (k == 0) E0 = E;
-    drift = std::max(drift, std::abs(E - E0));
-    Tmax = std::max(Tmax, T);
-  }
   EXPECT_GT(r.trace.q.back().z(), 0.35);  // it fell along +z
-  EXPECT_LT(drift / Tmax, 1e-8);
+  EXPECT_LT(relative_energy_drift(model, r.trace), 1e-8);
 }
 
 // Eq. 50: with computed torque, critical damping and no saturation, e(t) = e_dot0 t exp(-Kd t/2).

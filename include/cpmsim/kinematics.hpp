@@ -56,6 +56,9 @@ struct JointPositions {
 /// Limb-plane coordinates (u, v) of B_i relative to A_i for limb i (0-based) [m].
 Eigen::Vector2d limb_plane_coordinates(const Model& model, const Eigen::Vector3d& q, int limb);
 
+/// Maps a vector (p, r) of limb i's plane (u, v axes) into the base frame.
+Eigen::Vector3d limb_plane_to_base(int limb, const Eigen::Vector2d& w);
+
 /// Inverse kinematics at q: both link directions of every limb for the model's posture, and
 /// Gamma. Never throws or allocates; the status says whether every limb reaches q.
 KinematicsStatus inverse_kinematics(const Model& model, const Eigen::Vector3d& q,
