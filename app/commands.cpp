@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "cpmsim/cpmsim.hpp"
+#include "mujoco_commands.hpp"
 
 namespace cpmsim::cli {
 
@@ -40,6 +41,11 @@ int run_table3(const Table3Args& args) {
                                  e.what()));
   }
   if (!args.json.empty()) check_output_path(args.json);
+  const std::filesystem::path report_assets = report_assets_dir(args.report_assets);
+  if (!args.report.empty()) {
+    check_output_path(args.report);
+    check_report_assets(report_assets);
+  }
   if (!args.csv_dir.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(args.csv_dir, ec);
@@ -48,7 +54,7 @@ int run_table3(const Table3Args& args) {
                                    ec ? ec.message() : "a file of that name exists"));
     }
   }
-  const std::vector<Table3Result> rows = cpmsim::run_table3(opt);
+  const std::vector<Table3Result> rows = run_table3_on_plant({args.plant, args.link2}, opt);
 
   fmt::print("Table 3, reproduced: circle r = 0.175 m, w = pi/2 rad/s, 4 s; RK4 dt = {} s; "
              "metrics over {} Hz samples; |F| <= 120 N\n\n",
@@ -99,6 +105,7 @@ int run_table3(const Table3Args& args) {
   if (!args.json.empty()) {
     nlohmann::json j;
     j["experiment"] = "paper Section 5, Table 3";
+    j["plant"] = plant_json({args.plant, args.link2});
     j["dt"] = opt.dt;
     j["sample_rate"] = opt.sample_rate;
     j["max_force"] = 120.0;
@@ -112,6 +119,23 @@ int run_table3(const Table3Args& args) {
                          trace_to_csv(r.result.trace));
     }
   }
+  if (!args.report.empty()) {
+    const Scenario sc = paper_scenario();
+    const Model model(sc.robot);
+    ReportInput report;
+    report.title = "Table 3, reproduced: the four controllers of the paper on its circle";
+    report.description = fmt::format(
+        "cpmsim table3: Elkady et al., Section 5; RK4 dt = {} s, {} Hz samples, |F| <= {} N",
+        opt.dt, opt.sample_rate, sc.controller.max_force);
+    report.model = &model;
+    report.trajectory = sc.trajectory;
+    report.options = opt;
+    for (const Table3Result& r : rows) {
+      report.runs.push_back({controller_name(r.paper.type), paper_scenario(r.paper.type).controller,
+                             &r.result, r.paper});
+    }
+    files.emplace_back(args.report, render_report(report, report_assets));
+  }
   write_files_atomic(files);
   return all_ok ? kOk : kSafetyStop;
 }
@@ -120,8 +144,13 @@ int run_simulate(const SimulateArgs& args) {
   const Scenario sc = load_scenario(args.scenario);
   if (!args.json.empty()) check_output_path(args.json);
   if (!args.csv.empty()) check_output_path(args.csv);
+  const std::filesystem::path report_assets = report_assets_dir(args.report_assets);
+  if (!args.report.empty()) {
+    check_output_path(args.report);
+    check_report_assets(report_assets);
+  }
   const Model model(sc.robot);
-  const SimulationResult res = simulate(model, sc.trajectory, sc.controller, sc.simulation);
+  const SimulationResult res = simulate_on_plant({args.plant, args.link2}, model, sc);
   const Metrics& m = res.metrics;
   fmt::print("{}: {} controller on a {} trajectory, {} samples, status {}\n", sc.source,
              controller_name(sc.controller.type), sc.trajectory.type_name(), m.samples,
@@ -138,6 +167,7 @@ int run_simulate(const SimulateArgs& args) {
   if (!args.json.empty()) {
     nlohmann::json j;
     j["scenario"] = scenario_to_json(sc);
+    j["plant"] = plant_json({args.plant, args.link2});
     j["status"] = status_to_json(res.status);
     j["complete"] = res.trace.complete;
     j["metrics"] = metrics_to_json(m);
@@ -147,6 +177,18 @@ int run_simulate(const SimulateArgs& args) {
     files.emplace_back(args.json, j.dump(2) + "\n");
   }
   if (!args.csv.empty()) files.emplace_back(args.csv, trace_to_csv(res.trace));
+  if (!args.report.empty()) {
+    ReportInput report;
+    report.title = fmt::format("{}: {} on a {} trajectory", sc.source,
+                               controller_name(sc.controller.type), sc.trajectory.type_name());
+    report.description = fmt::format("cpmsim simulate {}; status {}", args.scenario,
+                                     status_name(res.status.code));
+    report.model = &model;
+    report.trajectory = sc.trajectory;
+    report.options = sc.simulation;
+    report.runs.push_back({controller_name(sc.controller.type), sc.controller, &res, std::nullopt});
+    files.emplace_back(args.report, render_report(report, report_assets));
+  }
   write_files_atomic(files);
   return res.status.ok() ? kOk : kSafetyStop;
 }

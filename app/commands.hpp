@@ -13,8 +13,12 @@ enum ExitCode : int { kOk = 0, kBadInput = 2, kSafetyStop = 3 };
 struct Table3Args {
   std::string json;
   std::string csv_dir;
+  std::string report;         // HTML report to write
+  std::string report_assets;  // folder of the report's npm libraries (default: see report.hpp)
   double dt = 1e-4;
   double sample_rate = 1000.0;
+  std::string plant = "model";  // model or mujoco (see mujoco_commands.hpp)
+  std::string link2 = "lumped";  // lumped or rod (MuJoCo plant)
 };
 int run_table3(const Table3Args& args);
 
@@ -22,6 +26,10 @@ struct SimulateArgs {
   std::string scenario;
   std::string json;
   std::string csv;
+  std::string report;         // HTML report to write
+  std::string report_assets;  // folder of the report's npm libraries (default: see report.hpp)
+  std::string plant = "model";  // model or mujoco (see mujoco_commands.hpp)
+  std::string link2 = "lumped";  // lumped or rod (MuJoCo plant)
 };
 int run_simulate(const SimulateArgs& args);
 

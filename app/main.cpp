@@ -7,6 +7,8 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
+#include "study_commands.hpp"
+#include "mujoco_commands.hpp"
 #include "cpmsim/error.hpp"
 
 int main(int argc, char** argv) {
@@ -26,12 +28,34 @@ int main(int argc, char** argv) {
   table3->add_option("--dt", t3.dt, "RK4 step [s]")->capture_default_str();
   table3->add_option("--sample-rate", t3.sample_rate, "Trace and metric sample rate [Hz]")
       ->capture_default_str();
+  table3->add_option("--report", t3.report,
+                     "Write an HTML report (plots, metrics, 3D animation) to FILE.html");
+  table3->add_option("--report-assets", t3.report_assets,
+                     "Folder of the report's npm libraries (default: $CPMSIM_REPORT_ASSETS, else "
+                     "web/node_modules of the source tree)");
+  table3->add_option("--plant", t3.plant,
+                     "model (the paper's, RK4) or mujoco (the MJCF model in MuJoCo; controller "
+                     "held over each step)")
+      ->capture_default_str();
+  table3->add_option("--link2", t3.link2, "Link 2 of the MuJoCo plant: lumped or rod")
+      ->capture_default_str();
 
   SimulateArgs sim;
   CLI::App* simulate = app.add_subcommand("simulate", "Run one scenario file (TOML)");
   simulate->add_option("scenario", sim.scenario, "Scenario file (TOML)")->required();
   simulate->add_option("--json", sim.json, "Write scenario as understood, status and metrics");
   simulate->add_option("--csv", sim.csv, "Write the sampled trace");
+  simulate->add_option("--report", sim.report,
+                       "Write an HTML report (plots, metrics, 3D animation) to FILE.html");
+  simulate->add_option("--report-assets", sim.report_assets,
+                       "Folder of the report's npm libraries (default: $CPMSIM_REPORT_ASSETS, "
+                       "else web/node_modules of the source tree)");
+  simulate->add_option("--plant", sim.plant,
+                       "model (the paper's, RK4) or mujoco (the MJCF model in MuJoCo; controller "
+                       "held over each step)")
+      ->capture_default_str();
+  simulate->add_option("--link2", sim.link2, "Link 2 of the MuJoCo plant: lumped or rod")
+      ->capture_default_str();
 
   InverseDynamicsArgs id;
   CLI::App* inverse = app.add_subcommand(
@@ -51,13 +75,77 @@ int main(int argc, char** argv) {
   kinematics->add_option("--scenario", kin.scenario, "Take the robot from this scenario file");
   kinematics->add_option("--json", kin.json, "Write the result as JSON to FILE");
 
+  TuneArgs tu;
+  CLI::App* tune = app.add_subcommand(
+      "tune", "Gains by the paper's procedure (Kd from the force limit at t = 0, the smallest Kp "
+              "meeting an error spec; critical damping for computed torque), or minimum RSME");
+  tune->add_option("scenario", tu.scenario, "Scenario file (TOML)")->required();
+  tune->add_option("--controller", tu.controller,
+                   "pd, pd_gravity, pd_feedforward, computed_torque or all")
+      ->capture_default_str();
+  tune->add_option("--spec", tu.spec,
+                   "Bound on |e| for t >= settle_time [m] (default: the paper's, 3e-3, 3e-4, 1e-5)");
+  tune->add_option("--objective", tu.objective,
+                   "paper (the procedure above) or rsme (minimum position RSME with no actuator "
+                   "beyond max_force, NLopt COBYLA)")
+      ->capture_default_str();
+  tune->add_option("--tolerance", tu.tolerance, "Relative tolerance of the searches")
+      ->capture_default_str();
+  tune->add_flag("--no-round", tu.no_round,
+                 "Keep fractional gains (default: whole numbers, rounded to the safe side)");
+  tune->add_option("--threads", tu.threads, "Worker threads (0 = all cores)")->capture_default_str();
+  tune->add_option("--json", tu.json, "Write the gains and their metrics as JSON");
+
+  FeasibilityArgs fe;
+  CLI::App* feasibility = app.add_subcommand(
+      "feasibility", "Forces the trajectory needs against max_force, the fastest feasible time "
+                     "scaling, and the smallest singularity margin");
+  feasibility->add_option("scenario", fe.scenario, "Scenario file (TOML)")->required();
+  feasibility->add_option("--json", fe.json, "Write the analysis as JSON");
+
+  ExportMjcfArgs mj;
+  CLI::App* export_mjcf = app.add_subcommand(
+      "export-mjcf", "MuJoCo model (MJCF) of the scenario's robot, at its start in its posture");
+  export_mjcf->add_option("scenario", mj.scenario, "Scenario file (TOML)")->required();
+  export_mjcf->add_option("-o,--output", mj.output, "MJCF file to write")->required();
+  export_mjcf->add_option("--link2", mj.link2, "lumped (the paper's m2/2 at M_i and B_i) or rod")
+      ->capture_default_str();
+  export_mjcf->add_option("--solref", mj.solref,
+                          "Loop equalities: time constant [s] and damping ratio (default 2e-4 1)")
+      ->expected(2);
+  export_mjcf->add_option("--solimp", mj.solimp,
+                          "Loop equalities: dmin dmax width midpoint power (default 0.9999 "
+                          "0.9999 0.001 0.5 2)")
+      ->expected(5);
+  export_mjcf->add_option("--integrator", mj.integrator, "RK4, Euler or implicit")
+      ->capture_default_str();
+
+  ValidateArgs va;
+  CLI::App* validate = app.add_subcommand(
+      "validate", "Cross-validation against MuJoCo: inverse dynamics, closed-loop runs, lumped "
+                  "against rod link 2");
+  validate->add_option("scenario", va.scenario, "Scenario file (TOML)")->required();
+  validate->add_option("--json", va.json, "Write every figure as JSON");
+  validate->add_option("--controller", va.controller,
+                       "all (the four with Table 3's gains) or scenario (its own)")
+      ->capture_default_str();
+
+  PosturesArgs po;
+  CLI::App* postures = app.add_subcommand(
+      "postures", "The scenario's controller on each of the 8 postures, and the best one");
+  postures->add_option("scenario", po.scenario, "Scenario file (TOML)")->required();
+  postures->add_flag("--tune", po.tune, "Tune the gains per posture (paper's procedure)");
+  postures->add_option("--threads", po.threads, "Worker threads (0 = all cores)")
+      ->capture_default_str();
+  postures->add_option("--json", po.json, "Write the rows as JSON");
+
   if (argc >= 2 && argv[1][0] != '-') {
     bool known = false;
     for (const CLI::App* sub : app.get_subcommands({})) known = known || sub->check_name(argv[1]);
     if (!known) {
       std::cerr << "cpmsim: error: unknown command '" << argv[1]
-                << "'; expected one of: table3, simulate, inverse-dynamics, kinematics (see "
-                   "--help)\n";
+                << "'; expected one of: table3, simulate, inverse-dynamics, kinematics, tune, "
+                   "feasibility, postures, export-mjcf, validate (see --help)\n";
       return kBadInput;
     }
   }
@@ -72,6 +160,11 @@ int main(int argc, char** argv) {
     if (*simulate) return run_simulate(sim);
     if (*inverse) return run_inverse_dynamics(id);
     if (*kinematics) return run_kinematics(kin);
+    if (*tune) return run_tune(tu);
+    if (*feasibility) return run_feasibility(fe);
+    if (*postures) return run_postures(po);
+    if (*export_mjcf) return run_export_mjcf(mj);
+    if (*validate) return run_validate(va);
   } catch (const cpmsim::InputError& e) {
     std::cerr << "cpmsim: error: " << e.what() << "\n";
     return kBadInput;

@@ -1,12 +1,23 @@
 #!/usr/bin/env bash
 # Installs the Debian packages cpmsim needs that are missing (run as root on Debian 12).
+# Usage: install-deps.sh [--fuzz]
 set -euo pipefail
 
 packages=(
   g++ make cmake
   libeigen3-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libfmt-dev
-  libgtest-dev
+  libgtest-dev libnlopt-dev libbenchmark-dev
+  # MuJoCo 2.2.2 (validate, --plant mujoco); its CMake config also needs qhull's headers and
+  # OpenGL's (find_dependency(OpenGL)).
+  libmujoco-dev libqhull-dev libgl-dev
 )
+# --fuzz (scripts/fuzz.sh): clang and its runtimes for libFuzzer, ASan and UBSan as well.
+if [ "${1:-}" = "--fuzz" ]; then packages+=(clang libclang-rt-14-dev); fi
+# The HTML report's npm libraries (scripts/web-deps.sh): node and npm from Debian unless on PATH;
+# CPMSIM_WITH_BROWSER=1 (scripts/test.sh) adds chromium, in which the report test opens it.
+command -v node >/dev/null 2>&1 || packages+=(nodejs)
+command -v npm >/dev/null 2>&1 || packages+=(npm)
+if [ "${CPMSIM_WITH_BROWSER:-0}" = 1 ]; then packages+=(chromium); fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

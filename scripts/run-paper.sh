@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # The main job: builds cpmsim and runs the paper's experiment (Section 5, Table 3), writing
-# out/table3.json and one trace per controller in out/table3/.
+# out/table3.json, one trace per controller in out/table3/ and the HTML report out/report.html.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bash "$root/scripts/build.sh"
 mkdir -p "$root/out"
-"$root/build/cpmsim" table3 --json "$root/out/table3.json" --csv-dir "$root/out/table3"
-echo "wrote $root/out/table3.json and $root/out/table3/*.csv"
+"$root/build/cpmsim" table3 --json "$root/out/table3.json" --csv-dir "$root/out/table3" \
+  --report "$root/out/report.html"
+echo "wrote $root/out/table3.json, $root/out/table3/*.csv and $root/out/report.html"

@@ -2,6 +2,7 @@
 # Builds cpmsim with its tests and runs all of them.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-bash "$root/scripts/build.sh" -DCPMSIM_BUILD_TESTS=ON
+# chromium for the report test (test/report_browser_test.mjs).
+CPMSIM_WITH_BROWSER=1 bash "$root/scripts/build.sh" -DCPMSIM_BUILD_TESTS=ON
 cd "$root/build"
 ctest --output-on-failure -j "$(nproc)"

@@ -15,6 +15,8 @@ namespace {
 // Upper bound on trace length: about 240 bytes a sample, so 2.4 GB at most.
 constexpr std::int64_t kMaxSamples = 10'000'000;
 constexpr std::int64_t kMaxSteps = 4'000'000'000;
+// check_trajectory's share: about 0.1 us a check in a Release build, so about 20 ms at most.
+constexpr std::int64_t kMaxTrajectoryChecks = 200'000;
 
 }  // namespace
 
@@ -28,6 +30,8 @@ const char* status_name(SimulationStatusCode code) {
       return "singular";
     case SimulationStatusCode::left_workspace:
       return "left_workspace";
+    case SimulationStatusCode::stopped_early:
+      return "stopped_early";
   }
   return "unknown";
 }
@@ -48,6 +52,8 @@ std::string SimulationStatus::message() const {
     case SimulationStatusCode::left_workspace:
       return fmt::format("stopped: limb {} cannot reach the platform {} (outside the workspace)",
                          limb + 1, where);
+    case SimulationStatusCode::stopped_early:
+      return fmt::format("stopped early {}: a stop condition of the search was met", where);
   }
   return "unknown status";
 }
@@ -166,11 +172,13 @@ SimulationPlan plan_simulation(const SimulationOptions& o, double trajectory_dur
         "= {} Hz)",
         duration_key, plan.duration, sample_period, o.sample_rate), duration_key);
   }
-  if (*samples + 1 > kMaxSamples || *samples * plan.steps_per_sample > kMaxSteps) {
+  // samples * steps_per_sample can exceed the int64 range (dt = 1e-15 s): compare by division.
+  if (*samples + 1 > kMaxSamples || *samples > kMaxSteps / plan.steps_per_sample) {
     throw InputError(fmt::format(
-        "{} = {} s: {} samples and {} RK4 steps exceed the limits of {} samples and {} "
+        "{} = {} s: {} samples and {:.6g} RK4 steps exceed the limits of {} samples and {} "
         "steps; lower sample_rate or the duration, or raise dt",
-        duration_key, plan.duration, *samples + 1, *samples * plan.steps_per_sample, kMaxSamples,
+        duration_key, plan.duration, *samples + 1,
+        static_cast<double>(*samples) * static_cast<double>(plan.steps_per_sample), kMaxSamples,
         kMaxSteps), duration_key);
   }
   plan.total_steps = *samples * plan.steps_per_sample;
@@ -237,10 +245,13 @@ bool Simulator::derivative(double t, const Eigen::Vector3d& q, const Eigen::Vect
   if (plan_.steps_per_control == 0) {
     // The plant and the controller share one model: computed torque reuses the plant's terms.
     applied_ = controller_.compute(ref_, q, qd, &plant_.terms);
-    ++result_.controller_evaluations;
-    if (applied_.any_saturated()) ++result_.saturated_evaluations;
+    count_evaluation();
     if (applied_.status != ControlStatus::ok) {
       stop(SimulationStatusCode::non_finite, t, q, -1, 0.0);
+      return false;
+    }
+    if (options_.stop_on_saturation && applied_.any_saturated()) {
+      stop(SimulationStatusCode::stopped_early, t, q, -1, 0.0);
       return false;
     }
   }
@@ -255,15 +266,25 @@ bool Simulator::derivative(double t, const Eigen::Vector3d& q, const Eigen::Vect
 bool Simulator::hold_control(double t, const Eigen::Vector3d& q, const Eigen::Vector3d& qd) {
   const TrajectoryPoint ref = trajectory_.at(t);
   applied_ = controller_.compute(ref, q, qd);
-  ++result_.controller_evaluations;
-  if (applied_.any_saturated()) ++result_.saturated_evaluations;
+  count_evaluation();
   if (applied_.status != ControlStatus::ok) {
     stop(applied_.status == ControlStatus::model_unreachable ? SimulationStatusCode::left_workspace
                                                              : SimulationStatusCode::non_finite,
          t, q, -1, 0.0);
     return false;
   }
+  if (options_.stop_on_saturation && applied_.any_saturated()) {
+    stop(SimulationStatusCode::stopped_early, t, q, -1, 0.0);
+    return false;
+  }
   return true;
+}
+
+void Simulator::count_evaluation() {
+  ++result_.controller_evaluations;
+  if (applied_.any_saturated()) ++result_.saturated_evaluations;
+  const double peak = applied_.requested.cwiseAbs().maxCoeff();
+  if (peak > result_.peak_requested_force) result_.peak_requested_force = peak;
 }
 
 void Simulator::record(double t, const Eigen::Vector3d& q, const Eigen::Vector3d& qd) {
@@ -287,6 +308,7 @@ const SimulationResult& Simulator::run() {
   result_.steps = 0;
   result_.controller_evaluations = 0;
   result_.saturated_evaluations = 0;
+  result_.peak_requested_force = 0.0;
 
   const TrajectoryPoint start = trajectory_.at(0.0);
   Eigen::Vector3d q = options_.initial_position ? *options_.initial_position : start.q;
@@ -299,7 +321,14 @@ const SimulationResult& Simulator::run() {
     const double t = static_cast<double>(k) * h;
     if (plan_.steps_per_control > 0 && k % plan_.steps_per_control == 0 && !hold_control(t, q, qd)) break;
     if (!derivative(t, q, qd, k1v)) break;
-    if (k % plan_.steps_per_sample == 0) record(t, q, qd);
+    if (k % plan_.steps_per_sample == 0) {
+      record(t, q, qd);
+      if (options_.stop_if_error_after_settle_exceeds && t >= options_.settle_time - 1e-12 &&
+          result_.trace.e.back().norm() >= *options_.stop_if_error_after_settle_exceeds) {
+        stop(SimulationStatusCode::stopped_early, t, q, -1, 0.0);
+        break;
+      }
+    }
     if (k == plan_.total_steps) break;
     // Classical RK4 on y = (q, qd), y' = (qd, qdd).
     const Eigen::Vector3d k1q = qd;
@@ -363,8 +392,9 @@ void check_trajectory(const Model& model, const Trajectory& trajectory,
   if (options.initial_position) {
     check(*options.initial_position, -1.0);
   }
-  // Every RK4 step time (the plant visits them all), thinned to at most 4e6 checks.
-  const std::int64_t stride = std::max<std::int64_t>(1, plan.total_steps / 4'000'000);
+  // Every RK4 step time (the plant visits them all), thinned to at most kMaxTrajectoryChecks + 1
+  // evenly spaced ones (the stride rounds up), which bounds the cost of a validation.
+  const std::int64_t stride = (plan.total_steps + kMaxTrajectoryChecks - 1) / kMaxTrajectoryChecks;
   for (std::int64_t k = 0; k <= plan.total_steps; k += stride) {
     const double t = static_cast<double>(k) * options.dt;
     check(trajectory.at(t).q, t);

@@ -8,7 +8,16 @@ set(CPMSIM_TESTS
   controller_test
   simulation_test
   scenario_test
-  paper_test)
+  paper_test
+  batch_test
+  tuning_test
+  feasibility_test
+  mjcf_test
+  report_test
+  robustness_test)
+if(CPMSIM_WITH_MUJOCO)
+  list(APPEND CPMSIM_TESTS mujoco_test)
+endif()
 foreach(name ${CPMSIM_TESTS})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp)
     add_executable(${name} ${name}.cpp)
@@ -19,6 +28,16 @@ foreach(name ${CPMSIM_TESTS})
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
   endif()
 endforeach()
+if(CPMSIM_WITH_MUJOCO)
+  # mujoco_test also calls MuJoCo itself (loads the exported file, reads its kinematics).
+  target_link_libraries(mujoco_test PRIVATE mujoco::mujoco)
+  if(TARGET cpmsim_cli)
+    add_test(NAME mujoco_cli
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mujoco_cli_test.sh
+                     $<TARGET_FILE:cpmsim_cli> ${PROJECT_SOURCE_DIR})
+    set_tests_properties(mujoco_cli PROPERTIES TIMEOUT 300)
+  endif()
+endif()
 
 add_test(NAME package_consumer
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer_test.sh ${PROJECT_BINARY_DIR}
@@ -28,4 +47,32 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh AND TARGET cpmsim_cli)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:cpmsim_cli>
                    ${PROJECT_SOURCE_DIR})
   set_tests_properties(cli PROPERTIES TIMEOUT 300)
+  add_test(NAME study_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/study_cli_test.sh $<TARGET_FILE:cpmsim_cli>
+                   ${PROJECT_SOURCE_DIR})
+  set_tests_properties(study_cli PROPERTIES TIMEOUT 300)
+endif()
+# Edge inputs of the command line (odd files and output paths, a full disk, huge numbers) and
+# bit-identical outputs across processes.
+if(TARGET cpmsim_cli)
+  add_test(NAME robustness_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/robustness_cli_test.sh
+                   $<TARGET_FILE:cpmsim_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(robustness_cli PROPERTIES TIMEOUT 600)
+endif()
+
+# The HTML report (--report) opened in headless chromium: needs node, Debian's chromium and
+# `npm ci` in web/ (scripts/test.sh sets all three up).
+if(TARGET cpmsim_cli)
+  find_program(CPMSIM_NODE node)
+  find_program(CPMSIM_CHROMIUM NAMES chromium chromium-browser)
+  if(NOT CPMSIM_NODE OR NOT CPMSIM_CHROMIUM)
+    message(WARNING "node or chromium not found: the report test will fail "
+                    "(CPMSIM_WITH_BROWSER=1 bash scripts/install-deps.sh installs them)")
+  endif()
+  add_test(NAME report_browser
+           COMMAND ${CPMSIM_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/report_browser_test.mjs
+                   --cpmsim $<TARGET_FILE:cpmsim_cli> --root ${PROJECT_SOURCE_DIR}
+                   --web ${PROJECT_SOURCE_DIR}/web --chromium ${CPMSIM_CHROMIUM})
+  set_tests_properties(report_browser PROPERTIES TIMEOUT 600)
 endif()

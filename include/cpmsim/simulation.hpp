@@ -33,6 +33,11 @@ struct SimulationOptions {
   std::optional<Eigen::Vector3d> initial_velocity;  ///< [m/s]; default: 0 (at rest)
   /// A limb with |sin(th_i1 - th_i2)| below this is treated as singular and stops the run.
   double singularity_margin = 0.01;
+  /// For searches (tuning): end the run early, with status stopped_early, at the first sample
+  /// with t >= settle_time and |e| >= this [m]...
+  std::optional<double> stop_if_error_after_settle_exceeds;
+  /// ... or at the first controller evaluation that saturates an actuator.
+  bool stop_on_saturation = false;
 };
 
 /// How a run ended.
@@ -41,6 +46,7 @@ enum class SimulationStatusCode {
   non_finite,        ///< a NaN or inf in the state, the force or the acceleration
   singular,          ///< a limb came within singularity_margin of a singularity
   left_workspace,    ///< a limb could not reach the platform position
+  stopped_early,     ///< a stop condition of a search was met (not a safety status)
 };
 
 const char* status_name(SimulationStatusCode code);
@@ -95,6 +101,8 @@ struct SimulationResult {
   std::int64_t steps = 0;                  ///< RK4 steps taken
   std::int64_t controller_evaluations = 0;
   std::int64_t saturated_evaluations = 0;  ///< evaluations with any actuator saturated
+  /// Largest |F_i| the control law asked for, before saturation, over every evaluation [N].
+  double peak_requested_force = 0.0;
 };
 
 /// Step counts of a run, derived from validated options.
@@ -110,7 +118,8 @@ struct SimulationPlan {
 /// Throws InputError whose key() names the option at fault.
 SimulationPlan plan_simulation(const SimulationOptions& options, double trajectory_duration);
 
-/// Checks that q_d at every RK4 step time (at most 4e6 evenly spaced times), and the initial
+/// Checks that q_d at every RK4 step time (runs over 200000 steps: 200000 evenly spaced ones and
+/// the end; the run's own safety stops cover the rest), and the initial
 /// position if set, is reachable and at least options.singularity_margin from a singularity. Throws InputError (key "trajectory" or
 /// "simulation.initial_position") naming the first time and point that fail.
 void check_trajectory(const Model& model, const Trajectory& trajectory,
@@ -135,6 +144,7 @@ class Simulator {
   bool derivative(double t, const Eigen::Vector3d& q, const Eigen::Vector3d& qd,
                   Eigen::Vector3d& qdd);
   bool hold_control(double t, const Eigen::Vector3d& q, const Eigen::Vector3d& qd);
+  void count_evaluation();
   void record(double t, const Eigen::Vector3d& q, const Eigen::Vector3d& qd);
   void stop(SimulationStatusCode code, double t, const Eigen::Vector3d& q, int limb,
             double measure);

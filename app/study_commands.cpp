@@ -1,0 +1,257 @@
+#include "study_commands.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <filesystem>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "cpmsim/cpmsim.hpp"
+
+namespace cpmsim::cli {
+
+namespace {
+
+std::atomic<bool> g_cancel{false};
+
+extern "C" void on_interrupt(int) { g_cancel.store(true); }
+
+// Ctrl-C stops a study between simulations instead of killing it mid-write.
+BatchOptions interruptible(unsigned threads) {
+  std::signal(SIGINT, on_interrupt);
+  BatchOptions b;
+  b.threads = threads;
+  b.progress = true;
+  b.cancel = &g_cancel;
+  return b;
+}
+
+nlohmann::json vec_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+nlohmann::json outcome_json(const BatchOutcome& o) {
+  nlohmann::json j = metrics_to_json(o.metrics);
+  j["status"] = status_to_json(o.status);
+  j["peak_requested_force"] = o.peak_requested_force;
+  j["saturated_evaluations"] = o.saturated_evaluations;
+  return j;
+}
+
+void write_json(const std::string& path, const nlohmann::json& j) {
+  if (!path.empty()) write_file_atomic(path, j.dump(2) + "\n");
+}
+
+}  // namespace
+
+int run_tune(const TuneArgs& args) {
+  const Scenario sc = load_scenario(args.scenario);
+  if (!args.json.empty()) check_output_path(args.json);
+  std::vector<ControllerType> types;
+  if (args.controller == "all") {
+    types.assign(kAllControllers.begin(), kAllControllers.end());
+  } else if (const auto t = controller_from_name(args.controller)) {
+    types.push_back(*t);
+  } else {
+    throw InputError(fmt::format("--controller {}: expected all, pd, pd_gravity, pd_feedforward "
+                                 "or computed_torque",
+                                 args.controller));
+  }
+  TuneObjective objective;
+  if (args.objective == "paper") {
+    objective = TuneObjective::paper;
+  } else if (args.objective == "rsme") {
+    objective = TuneObjective::rsme;
+  } else {
+    throw InputError(fmt::format("--objective {}: expected paper or rsme", args.objective));
+  }
+  TuneOptions opt;
+  opt.spec = args.spec;
+  opt.rel_tol = args.tolerance;
+  opt.round_gains = !args.no_round;
+  opt.batch = interruptible(args.threads);
+
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<TuneResult> results;
+  for (ControllerType t : types) {
+    try {
+      results.push_back(tune(sc, t, objective, opt));
+    } catch (const InputError&) {
+      if (g_cancel.load()) {
+        std::fprintf(stderr, "cpmsim: tune cancelled\n");
+        return kCancelled;
+      }
+      throw;
+    }
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  fmt::print("{}: tuning ({} objective), max_force {} N, settle_time {} s\n\n", sc.source,
+             args.objective, sc.controller.max_force, sc.simulation.settle_time);
+  fmt::print("{:<16} {:>11} {:>9} | {:>11} {:>9} {:>11} {:>8} {:>5} | {:>8} {:>6} {:>5}\n",
+             "controller", "Kp", "Kd", "pos RSME", "vel RSME", "max|e|>set", "spec", "ok",
+             "peak |F|", "sat %", "sims");
+  fmt::print("{:-<118}\n", "");
+  nlohmann::json rows = nlohmann::json::array();
+  int total = 0;
+  bool all_ok = true;
+  for (const TuneResult& r : results) {
+    const Metrics& m = r.outcome.metrics;
+    fmt::print("{:<16} {:>11.6g} {:>9.6g} | {:>11.4e} {:>9.4f} {:>11.3e} {:>8} {:>5} | {:>8.2f} "
+               "{:>6.2f} {:>5}\n",
+               controller_name(r.type), r.kp, r.kd, m.position_rsme, m.velocity_rsme,
+               m.max_position_error_after_settle,
+               r.spec ? fmt::format("{:.0e}", *r.spec) : std::string("-"), r.ok ? "yes" : "NO",
+               m.peak_force, 100.0 * m.saturated_fraction, r.simulations);
+    total += r.simulations;
+    all_ok = all_ok && r.ok;
+    nlohmann::json j = outcome_json(r.outcome);
+    j["controller"] = controller_name(r.type);
+    j["kp"] = r.kp;
+    j["kd"] = r.kd;
+    j["objective"] = args.objective;
+    j["ok"] = r.ok;
+    j["spec"] = r.spec ? nlohmann::json(*r.spec) : nlohmann::json(nullptr);
+    j["simulations"] = r.simulations;
+    j["message"] = r.message;
+    rows.push_back(j);
+  }
+  fmt::print("\n");
+  for (const TuneResult& r : results) fmt::print("{}: {}\n", controller_name(r.type), r.message);
+  fmt::print("\n{} simulations in {:.2f} s on {} thread(s)\n", total, wall,
+             batch_threads(opt.batch));
+  write_json(args.json, {{"scenario", scenario_to_json(sc)},
+                         {"results", rows},
+                         {"simulations", total},
+                         {"wall_time", wall}});
+  return all_ok ? 0 : kNoSolution;
+}
+
+int run_feasibility(const FeasibilityArgs& args) {
+  const Scenario sc = load_scenario(args.scenario);
+  if (!args.json.empty()) check_output_path(args.json);
+  const FeasibilityReport f = analyse_feasibility(sc);
+  const double T = plan_simulation(sc.simulation, sc.trajectory.duration()).duration;
+  fmt::print("{}: {} trajectory, {} s, inverse dynamics at {} times (every RK4 step)\n\n",
+             sc.source, sc.trajectory.type_name(), T, f.times);
+  const char* axis = "xyz";
+  for (int i = 0; i < 3; ++i) {
+    fmt::print("  actuator {} (F_{}): peak {:9.3f} N at t = {:.4f} s  ({:.1f}% of {} N)\n", i + 1,
+               axis[i], f.peak_force[i], f.peak_time[i], 100.0 * f.peak_force[i] / f.max_force,
+               f.max_force);
+  }
+  fmt::print("\n  at the nominal speed: {}\n",
+             f.feasible ? "feasible" : "INFEASIBLE (an actuator needs more than max_force)");
+  std::string speed;
+  if (std::isinf(f.max_speed_factor)) {
+    speed = "no speed is limiting: the forces do not grow with speed beyond max_force";
+  } else if (f.max_speed_factor == 0.0) {
+    speed = "no uniform time scaling is feasible: gravity alone needs more than max_force";
+  } else if (f.max_speed_factor >= 1.0) {
+    speed = fmt::format(
+        "the path can run up to {:.4f}x faster (in {:.4g} s instead of {:.4g} s); actuator {} "
+        "then reaches max_force near t = {:.4f} s of the nominal timing",
+        f.max_speed_factor, T / f.max_speed_factor, T, f.limiting_actuator + 1, f.limiting_time);
+  } else {
+    speed = fmt::format(
+        "the path must be slowed down {:.4f}x (to {:.4g} s instead of {:.4g} s) to keep actuator "
+        "{} within max_force (limiting near t = {:.4f} s of the nominal timing)",
+        1.0 / f.max_speed_factor, T / f.max_speed_factor, T, f.limiting_actuator + 1,
+        f.limiting_time);
+  }
+  fmt::print("  fastest uniform time scaling: {}\n", speed);
+  if (f.min_speed_factor > 0.0) {
+    fmt::print("  and it must run at least {:.4f}x the nominal speed\n", f.min_speed_factor);
+  }
+  fmt::print("  smallest singularity margin: |sin(th{}1 - th{}2)| = {:.4f} at t = {:.4f} s, "
+             "point ({:.4f}, {:.4f}, {:.4f}) m (limb {})\n",
+             f.min_singularity_limb + 1, f.min_singularity_limb + 1, f.min_singularity_measure,
+             f.min_singularity_time, f.min_singularity_point.x(), f.min_singularity_point.y(),
+             f.min_singularity_point.z(), f.min_singularity_limb + 1);
+  nlohmann::json j;
+  j["scenario"] = scenario_to_json(sc);
+  j["times"] = f.times;
+  j["max_force"] = f.max_force;
+  j["peak_force"] = vec_json(f.peak_force);
+  j["peak_time"] = vec_json(f.peak_time);
+  j["feasible"] = f.feasible;
+  j["max_speed_factor"] = std::isinf(f.max_speed_factor) ? nlohmann::json("inf")
+                                                         : nlohmann::json(f.max_speed_factor);
+  j["min_speed_factor"] = f.min_speed_factor;
+  j["limiting_actuator"] = f.limiting_actuator >= 0 ? nlohmann::json(f.limiting_actuator + 1)
+                                                    : nlohmann::json(nullptr);
+  j["limiting_time"] = f.limiting_time;
+  j["min_singularity_measure"] = f.min_singularity_measure;
+  j["min_singularity_limb"] = f.min_singularity_limb + 1;
+  j["min_singularity_time"] = f.min_singularity_time;
+  j["min_singularity_point"] = vec_json(f.min_singularity_point);
+  write_json(args.json, j);
+  return 0;
+}
+
+int run_postures(const PosturesArgs& args) {
+  const Scenario sc = load_scenario(args.scenario);
+  if (!args.json.empty()) check_output_path(args.json);
+  std::optional<TuneOptions> tune_opt;
+  if (args.tune) tune_opt = TuneOptions{};
+  const BatchOptions batch = interruptible(args.threads);
+  PostureStudy st;
+  try {
+    st = study_postures(sc, tune_opt, batch);
+  } catch (const InputError&) {
+    if (g_cancel.load()) {
+      std::fprintf(stderr, "cpmsim: postures cancelled\n");
+      return kCancelled;
+    }
+    throw;
+  }
+  if (g_cancel.load()) {
+    std::fprintf(stderr, "cpmsim: postures cancelled\n");
+    return kCancelled;
+  }
+  fmt::print("{}: {} controller on the 8 postures, {} gains\n\n", sc.source,
+             controller_name(sc.controller.type), args.tune ? "tuned (paper's procedure)" : "the scenario's");
+  fmt::print("{:<12} {:>10} {:>8} | {:>11} {:>9} {:>11} {:>8} {:>6} | {:>9} {:>9} {:<14}\n",
+             "posture", "Kp", "Kd", "pos RSME", "vel RSME", "max|e|>set", "peak |F|", "sat %",
+             "min |s12|", "ID peak", "status");
+  fmt::print("{:-<125}\n", "");
+  nlohmann::json rows = nlohmann::json::array();
+  for (int k = 0; k < 8; ++k) {
+    const PostureResult& r = st.rows[static_cast<std::size_t>(k)];
+    const Metrics& m = r.outcome.metrics;
+    const std::string name =
+        fmt::format("({:+d},{:+d},{:+d}){}", r.posture[0], r.posture[1], r.posture[2],
+                    k == st.best ? " *" : "");
+    fmt::print("{:<12} {:>10.6g} {:>8.6g} | {:>11.4e} {:>9.4f} {:>11.3e} {:>8.2f} {:>6.2f} | "
+               "{:>9.4f} {:>9.3f} {:<14}\n",
+               name, r.kp.maxCoeff(), r.kd.maxCoeff(), m.position_rsme, m.velocity_rsme,
+               m.max_position_error_after_settle, m.peak_force, 100.0 * m.saturated_fraction,
+               r.min_singularity_measure, r.peak_inverse_dynamics_force,
+               status_name(r.outcome.status.code));
+    nlohmann::json j = outcome_json(r.outcome);
+    j["posture"] = {r.posture[0], r.posture[1], r.posture[2]};
+    j["kp"] = vec_json(r.kp);
+    j["kd"] = vec_json(r.kd);
+    j["tuned"] = r.tuned;
+    j["min_singularity_measure"] = r.min_singularity_measure;
+    j["peak_inverse_dynamics_force"] = r.peak_inverse_dynamics_force;
+    if (r.tuned) j["tune_message"] = r.tune_message;
+    rows.push_back(j);
+  }
+  fmt::print("\nbest (*): {}\ncriterion: {}\n",
+             st.best >= 0 ? fmt::format("({:+d}, {:+d}, {:+d})", st.rows[st.best].posture[0],
+                                        st.rows[st.best].posture[1], st.rows[st.best].posture[2])
+                          : std::string("none qualifies"),
+             st.criterion);
+  nlohmann::json j;
+  j["scenario"] = scenario_to_json(sc);
+  j["rows"] = rows;
+  j["best"] = st.best >= 0 ? nlohmann::json(rows[static_cast<std::size_t>(st.best)]["posture"])
+                           : nlohmann::json(nullptr);
+  j["criterion"] = st.criterion;
+  write_json(args.json, j);
+  return st.best >= 0 ? 0 : kNoSolution;
+}
+
+}  // namespace cpmsim::cli

@@ -1,0 +1,41 @@
+#pragma once
+// Study subcommands of the cpmsim CLI (tune, feasibility, postures): each returns the exit code
+// and throws cpmsim::InputError for bad input.
+
+#include <optional>
+#include <string>
+
+namespace cpmsim::cli {
+
+/// Exit code of a study that found no gain or posture meeting its criterion.
+inline constexpr int kNoSolution = 4;
+/// Exit code after Ctrl-C cancelled a study.
+inline constexpr int kCancelled = 130;
+
+struct TuneArgs {
+  std::string scenario;
+  std::string controller = "all";
+  std::optional<double> spec;
+  std::string objective = "paper";
+  double tolerance = 1e-3;
+  bool no_round = false;
+  unsigned threads = 0;
+  std::string json;
+};
+int run_tune(const TuneArgs& args);
+
+struct FeasibilityArgs {
+  std::string scenario;
+  std::string json;
+};
+int run_feasibility(const FeasibilityArgs& args);
+
+struct PosturesArgs {
+  std::string scenario;
+  bool tune = false;
+  unsigned threads = 0;
+  std::string json;
+};
+int run_postures(const PosturesArgs& args);
+
+}  // namespace cpmsim::cli

@@ -1,0 +1,90 @@
+#!/usr/bin/env bash
+# End-to-end checks of export-mjcf, validate and --plant mujoco: exit codes, messages, outputs.
+# Run by ctest (builds with MuJoCo only) as: bash mujoco_cli_test.sh <cpmsim binary> <repo root>
+set -u
+
+if [ $# -ne 2 ]; then
+  echo "usage: bash mujoco_cli_test.sh <path-to-cpmsim> <repo-root>" >&2
+  exit 2
+fi
+BIN=$1
+SCN="$2/scenarios"
+TMP=$(mktemp -d "${TMPDIR:-/tmp}/cpmsim_mujoco_cli_test.XXXXXX")
+trap 'rm -rf "$TMP"' EXIT
+OUT="$TMP/stdout"
+ERR="$TMP/stderr"
+
+checks=0
+failures=0
+ok() { checks=$((checks + 1)); echo "ok   $1"; }
+bad() {
+  checks=$((checks + 1)); failures=$((failures + 1)); echo "FAIL $1"
+  if [ -s "$ERR" ]; then sed 's/^/       stderr: /' "$ERR" | head -5; fi
+}
+check() { local name=$1; shift; if "$@"; then ok "$name"; else bad "$name"; fi; }
+RC=0
+run() { "$BIN" "$@" >"$OUT" 2>"$ERR"; RC=$?; }
+rc_is() { [ "$RC" -eq "$1" ]; }
+has() { grep -qF -- "$2" "$1"; }
+
+# ---- export-mjcf ----------------------------------------------------------------------------
+run export-mjcf "$SCN/paper_circle.toml" -o "$TMP/lumped.xml"
+check "export-mjcf exits 0 (rc=$RC)" rc_is 0
+check "export-mjcf writes an MJCF model" has "$TMP/lumped.xml" '<mujoco model="cpm_3prrr">'
+check "export-mjcf: motors limited to max_force" has "$TMP/lumped.xml" 'ctrlrange="-120 120"'
+check "export-mjcf: gravity along +z" has "$TMP/lumped.xml" 'gravity="0 0 9.8100000000000005"'
+run export-mjcf "$SCN/paper_circle.toml" -o "$TMP/rod.xml" --link2 rod
+check "export-mjcf --link2 rod exits 0" rc_is 0
+check "rod and lumped models differ" bash -c '! cmp -s "$0" "$1"' "$TMP/lumped.xml" "$TMP/rod.xml"
+run export-mjcf "$SCN/paper_circle.toml" -o "$TMP/x.xml" --link2 beam
+check "export-mjcf --link2 beam exits 2 (rc=$RC)" rc_is 2
+check "  and names the option" has "$ERR" "--link2 beam"
+check "  and writes nothing" test ! -e "$TMP/x.xml"
+run export-mjcf "$SCN/paper_circle.toml" -o "$TMP/x.xml" --solref 0 1
+check "export-mjcf --solref 0 1 exits 2 (rc=$RC)" rc_is 2
+run export-mjcf "$SCN/paper_circle.toml" -o "$TMP/no/such/folder/x.xml"
+check "export-mjcf to a missing folder exits 2 (rc=$RC)" rc_is 2
+run export-mjcf "$SCN/paper_circle.toml"
+check "export-mjcf without -o exits 2 (rc=$RC)" rc_is 2
+
+# ---- validate -------------------------------------------------------------------------------
+run validate "$SCN/paper_circle.toml" --controller scenario --json "$TMP/validate.json"
+check "validate exits 0 (rc=$RC)" rc_is 0
+check "validate reports the inverse dynamics" has "$OUT" "Inverse dynamics"
+check "validate JSON: lumped within 1e-6 N, rod visibly different, runs within the bound" \
+  python3 - "$TMP/validate.json" <<'EOF'
+import json, sys
+j = json.load(open(sys.argv[1]))
+lumped, rod = j["inverse_dynamics"]
+assert lumped["link2"] == "lumped" and rod["link2"] == "rod"
+assert lumped["max_abs_difference"] < 1e-6, lumped
+assert rod["max_abs_difference"] > 1e-3, rod
+assert j["agree"] is True
+runs = j["forward"]["runs"]
+assert len(runs) == 1 and runs[0]["controller"] == "computed_torque"
+bound = j["forward"]["predicted_loop_residual"]
+assert runs[0]["mujoco_lumped"]["max_position_difference"] <= bound
+assert runs[0]["mujoco_rod"]["max_position_difference"] > bound
+assert len(j["sensitivity"]) >= 5
+EOF
+run validate "$SCN/paper_circle.toml" --controller none
+check "validate --controller none exits 2 (rc=$RC)" rc_is 2
+
+# ---- --plant mujoco ---------------------------------------------------------------------------
+run simulate "$SCN/paper_circle.toml" --plant mujoco --json "$TMP/sim.json" --csv "$TMP/sim.csv"
+check "simulate --plant mujoco exits 0 (rc=$RC)" rc_is 0
+check "simulate --plant mujoco: JSON names the plant" \
+  python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); assert j["plant"]["plant"]=="mujoco" and j["complete"]' "$TMP/sim.json"
+check "simulate --plant mujoco: 4001 samples" test "$(wc -l <"$TMP/sim.csv")" -eq 4002
+run simulate "$SCN/paper_circle.toml" --link2 rod
+check "simulate --link2 rod without --plant mujoco exits 2 (rc=$RC)" rc_is 2
+check "  and says why" has "$ERR" "--plant mujoco"
+run simulate "$SCN/paper_circle.toml" --plant gazebo
+check "simulate --plant gazebo exits 2 (rc=$RC)" rc_is 2
+run table3 --plant mujoco --link2 rod --json "$TMP/t3.json"
+check "table3 --plant mujoco --link2 rod exits 0 (rc=$RC)" rc_is 0
+check "table3 on the rod plant: four rows, JSON names the plant" \
+  python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); assert len(j["rows"])==4 and j["plant"]["link2"]=="rod"' "$TMP/t3.json"
+
+echo "$checks checks, $failures failed"
+[ "$failures" -eq 0 ]

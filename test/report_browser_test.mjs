@@ -1,0 +1,507 @@
+// End-to-end test of the HTML report (--report): writes reports with the CLI, opens them in
+// headless chromium and checks them against the CSV, JSON and inverse-dynamics/kinematics
+// outputs of the same runs (never against values the page computed about itself).
+// Run by ctest as:
+//   node report_browser_test.mjs --cpmsim <binary> --root <repo root> --web <repo>/web [--chromium PATH]
+import { execFileSync, spawnSync } from 'node:child_process';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import { createRequire } from 'node:module';
+import { pathToFileURL } from 'node:url';
+
+// ---- arguments and set-up ------------------------------------------------------------------
+
+const args = {};
+for (let i = 2; i < process.argv.length; i += 2) args[process.argv[i].replace(/^--/, '')] = process.argv[i + 1];
+for (const k of ['cpmsim', 'root', 'web']) {
+  if (!args[k]) {
+    console.error('usage: node report_browser_test.mjs --cpmsim BIN --root REPO --web REPO/web [--chromium PATH]');
+    process.exit(2);
+  }
+}
+if (!fs.existsSync(path.join(args.web, 'node_modules', 'playwright-core'))) {
+  console.error(`report test: ${args.web}/node_modules has no playwright-core; run \`npm ci\` in ${args.web} ` +
+    '(scripts/build.sh does)');
+  process.exit(2);
+}
+const require = createRequire(path.join(args.web, 'package.json'));
+const { PNG } = require('pngjs');
+const { launchChromium } = await import(pathToFileURL(path.join(args.web, 'chromium.mjs')).href);
+
+const BIN = args.cpmsim;
+const SCN = path.join(args.root, 'scenarios');
+const TMP = fs.mkdtempSync(path.join(os.tmpdir(), 'cpmsim_report_browser_test.'));
+
+let passed = 0;
+let failed = 0;
+function check(name, cond, detail) {
+  if (cond) {
+    passed++;
+    console.log(`ok   ${name}`);
+  } else {
+    failed++;
+    console.log(`FAIL ${name}${detail !== undefined ? `\n       ${detail}` : ''}`);
+  }
+}
+
+function run(argv, env = {}) {
+  const r = spawnSync(BIN, argv, { encoding: 'utf8', env: { ...process.env, ...env }, maxBuffer: 1 << 26 });
+  return { rc: r.status, stdout: r.stdout, stderr: r.stderr };
+}
+
+// CSV with a header line -> { name: [numbers] }, plus the row count.
+function readCsv(file) {
+  const lines = fs.readFileSync(file, 'utf8').trim().split('\n');
+  const head = lines[0].split(',');
+  const cols = Object.fromEntries(head.map((h) => [h, []]));
+  for (const line of lines.slice(1)) {
+    const cells = line.split(',');
+    head.forEach((h, i) => cols[h].push(Number(cells[i])));
+  }
+  return { cols, rows: lines.length - 1 };
+}
+
+function sameArrays(a, b) {
+  if (!Array.isArray(a) || a.length !== b.length) return `lengths ${a && a.length} and ${b.length}`;
+  for (let i = 0; i < a.length; i++) if (a[i] !== b[i]) return `index ${i}: ${a[i]} != ${b[i]}`;
+  return null;
+}
+
+function closeArrays(a, b, tol) {
+  if (!Array.isArray(a) || a.length !== b.length) return `lengths ${a && a.length} and ${b.length}`;
+  for (let i = 0; i < a.length; i++) {
+    if (!(Math.abs(a[i] - b[i]) <= tol * Math.max(1, Math.abs(b[i])))) return `index ${i}: ${a[i]} vs ${b[i]}`;
+  }
+  return null;
+}
+
+const rel = (a, b) => Math.abs(a - b) / Math.max(Math.abs(b), 1e-300);
+
+// Decoded screenshot -> fraction of pixels unlike the most common colour, number of colours.
+function pixelStats(png) {
+  const img = PNG.sync.read(png);
+  const counts = new Map();
+  for (let i = 0; i < img.data.length; i += 4) {
+    const key = (img.data[i] << 16) | (img.data[i + 1] << 8) | img.data[i + 2];
+    counts.set(key, (counts.get(key) || 0) + 1);
+  }
+  const total = img.width * img.height;
+  const top = Math.max(...counts.values());
+  return { other: 1 - top / total, colours: counts.size, width: img.width, height: img.height };
+}
+
+// Pixels of a screenshot within `tol` (RGB distance) of each colour '#rrggbb'.
+function colourCounts(png, colours, tol = 60) {
+  const img = PNG.sync.read(png);
+  const rgb = colours.map((c) => [1, 3, 5].map((i) => parseInt(c.slice(i, i + 2), 16)));
+  const counts = colours.map(() => 0);
+  for (let i = 0; i < img.data.length; i += 4) {
+    rgb.forEach(([r, g, b], k) => {
+      if (Math.hypot(img.data[i] - r, img.data[i + 1] - g, img.data[i + 2] - b) <= tol) counts[k]++;
+    });
+  }
+  return counts;
+}
+
+function differingFraction(pngA, pngB) {
+  const a = PNG.sync.read(pngA);
+  const b = PNG.sync.read(pngB);
+  if (a.width !== b.width || a.height !== b.height) return 1;
+  let diff = 0;
+  for (let i = 0; i < a.data.length; i += 4) {
+    if (a.data[i] !== b.data[i] || a.data[i + 1] !== b.data[i + 1] || a.data[i + 2] !== b.data[i + 2]) diff++;
+  }
+  return diff / (a.width * a.height);
+}
+
+// ---- the runs --------------------------------------------------------------------------------
+
+const t3Report = path.join(TMP, 'table3.html');
+let r = run(['table3', '--csv-dir', path.join(TMP, 't3'), '--json', path.join(TMP, 't3.json'), '--report', t3Report]);
+check(`table3 --report exits 0 (rc=${r.rc})`, r.rc === 0, r.stderr);
+check('table3 --report writes the report', fs.existsSync(t3Report));
+const t3Json = JSON.parse(fs.readFileSync(path.join(TMP, 't3.json'), 'utf8'));
+
+const wpScenario = path.join(SCN, 'waypoints.toml');
+const wpReport = path.join(TMP, 'waypoints.html');
+r = run(['simulate', wpScenario, '--csv', path.join(TMP, 'wp.csv'), '--json', path.join(TMP, 'wp.json'), '--report', wpReport]);
+check(`simulate --report exits 0 (rc=${r.rc})`, r.rc === 0, r.stderr);
+check('simulate --report writes the report', fs.existsSync(wpReport));
+const wpJson = JSON.parse(fs.readFileSync(path.join(TMP, 'wp.json'), 'utf8'));
+
+r = run(['inverse-dynamics', path.join(SCN, 'paper_circle.toml'), '--csv', path.join(TMP, 'id_circle.csv')]);
+check(`inverse-dynamics (paper circle) exits 0 (rc=${r.rc})`, r.rc === 0, r.stderr);
+r = run(['inverse-dynamics', wpScenario, '--csv', path.join(TMP, 'id_wp.csv')]);
+check(`inverse-dynamics (waypoints) exits 0 (rc=${r.rc})`, r.rc === 0, r.stderr);
+
+// ---- missing assets and bad paths: exit 2 before the run, the file named, nothing written ----
+
+const none = path.join(TMP, 'no_assets');
+r = run(['simulate', path.join(SCN, 'line.toml'), '--csv', path.join(TMP, 'x.csv'), '--report', path.join(TMP, 'x.html')],
+  { CPMSIM_REPORT_ASSETS: none });
+check(`missing assets (CPMSIM_REPORT_ASSETS): exit 2 (rc=${r.rc})`, r.rc === 2);
+check('missing assets: stderr names the missing file',
+  r.stderr.includes(path.join(none, 'three', 'build', 'three.min.js')), r.stderr);
+check('missing assets: no report and no CSV written',
+  !fs.existsSync(path.join(TMP, 'x.html')) && !fs.existsSync(path.join(TMP, 'x.csv')));
+r = run(['table3', '--report-assets', none, '--report', path.join(TMP, 'y.html'), '--json', path.join(TMP, 'y.json')]);
+check(`missing assets (--report-assets): exit 2 (rc=${r.rc})`, r.rc === 2);
+check('missing assets (--report-assets): stderr names the folder given', r.stderr.includes(none), r.stderr);
+check('missing assets (--report-assets): nothing written',
+  !fs.existsSync(path.join(TMP, 'y.html')) && !fs.existsSync(path.join(TMP, 'y.json')));
+r = run(['simulate', path.join(SCN, 'line.toml'), '--report', path.join(TMP, 'no_such_dir', 'r.html')]);
+check(`report in a missing folder: exit 2 (rc=${r.rc})`, r.rc === 2 && r.stderr.includes('no_such_dir'), r.stderr);
+r = run(['simulate', path.join(SCN, 'line.toml'), '--report', path.join(TMP, 'line.html')], { CPMSIM_REPORT_ASSETS: '' });
+check(`empty CPMSIM_REPORT_ASSETS falls back to the default (rc=${r.rc})`, r.rc === 0, r.stderr);
+
+// ---- the reports in the browser --------------------------------------------------------------
+
+// expected: { file, runs: [{label, csv}], idCsv, json rows (or null), hasPaper }
+const reports = [
+  {
+    name: 'table3',
+    file: t3Report,
+    runs: t3Json.rows.map((row) => ({ label: row.controller, csv: readCsv(path.join(TMP, 't3', `${row.controller}.csv`)), json: row })),
+    idCsv: readCsv(path.join(TMP, 'id_circle.csv')),
+    hasPaper: true,
+  },
+  {
+    name: 'simulate',
+    file: wpReport,
+    runs: [{ label: wpJson.scenario.controller.type, csv: readCsv(path.join(TMP, 'wp.csv')), json: wpJson.metrics }],
+    idCsv: readCsv(path.join(TMP, 'id_wp.csv')),
+    hasPaper: false,
+  },
+];
+
+let browser;
+try {
+  browser = await launchChromium(args.chromium);
+} catch (err) {
+  console.error(`report test: cannot start chromium: ${err.message}`);
+  process.exit(1);
+}
+const { context, close } = browser;
+const started = Date.now();
+try {
+  for (const rep of reports) {
+    try {
+      await checkReport(rep);
+    } catch (err) {
+      check(`${rep.name}: the checks ran to the end`, false, err.stack);
+    }
+  }
+} finally {
+  await close();
+}
+console.log(`browser checks took ${((Date.now() - started) / 1000).toFixed(1)} s`);
+if (failed === 0) fs.rmSync(TMP, { recursive: true, force: true });
+else console.log(`outputs kept in ${TMP}`);
+console.log(`${passed} passed, ${failed} failed`);
+process.exit(failed === 0 ? 0 : 1);
+
+async function checkReport(rep) {
+  const N = rep.name;
+  const page = await context.newPage();
+  await page.setViewportSize({ width: 1440, height: 900 });
+  const consoleErrors = [];
+  const foreignRequests = [];
+  page.on('console', (m) => {
+    if (m.type() === 'error') consoleErrors.push(m.text());
+  });
+  page.on('pageerror', (e) => consoleErrors.push(`page error: ${e.message}`));
+  await page.route('**/*', (route) => {
+    const url = route.request().url();
+    if (url.startsWith('file:') || url.startsWith('data:') || url.startsWith('blob:')) return route.continue();
+    foreignRequests.push(url);
+    return route.abort();
+  });
+  await page.goto(pathToFileURL(rep.file).href);
+  const ready = await page
+    .waitForFunction(() => window.cpmsimReport && window.cpmsimReport.ready, null, { timeout: 60000 })
+    .then(() => true, () => false);
+  check(`${N}: page loads and builds (cpmsimReport.ready)`, ready, consoleErrors.join('\n'));
+  if (!ready) return;
+  await page.waitForTimeout(200);
+
+  // Every plot and both 3D views render: a screenshot of each canvas is not blank.
+  const ids = ['desired_force', 'top_view'];
+  if (rep.runs.length > 1) ids.push('compare_position_error', 'compare_velocity_error');
+  for (const run of rep.runs) ids.push(`position_error/${run.label}`, `velocity_error/${run.label}`, `force/${run.label}`);
+  const present = await page.evaluate(() => Object.keys(window.cpmsimReport.plots));
+  check(`${N}: the page has exactly the expected plots`, JSON.stringify([...present].sort()) === JSON.stringify([...ids].sort()),
+    `page: ${present.join(', ')}`);
+  for (const id of ids) {
+    const canvas = await page.evaluateHandle((id) => window.cpmsimReport.plots[id] && window.cpmsimReport.plots[id].ctx.canvas, id);
+    const el = canvas.asElement();
+    if (!el) {
+      check(`${N}: plot ${id} exists`, false);
+      continue;
+    }
+    const png = await el.screenshot();
+    const s = pixelStats(png);
+    check(`${N}: plot ${id} renders (${(100 * s.other).toFixed(1)}% drawn, ${s.colours} colours)`,
+      s.other > 0.01 && s.colours >= 8 && s.width >= 300);
+    // Each series draws its line: shown alone (as clicks on the legend do), its colour covers
+    // more of the canvas than with every series hidden (axes and labels alone).
+    const strokes = await page.evaluate((id) => window.cpmsimReport.plots[id].series.slice(1).map((x) => x._stroke), id);
+    const showOnly = async (i) => {
+      await page.evaluate(({ id, i }) => {
+        const u = window.cpmsimReport.plots[id];
+        u.series.forEach((_, j) => j > 0 && u.setSeries(j, { show: j === i + 1 }));
+      }, { id, i });
+      await page.evaluate(() => new Promise((res) => requestAnimationFrame(() => res())));
+      return el.screenshot();
+    };
+    const baseline = colourCounts(await showOnly(-1), strokes);
+    const counts = [];
+    for (let i = 0; i < strokes.length; i++) {
+      counts.push(colourCounts(await showOnly(i), [strokes[i]])[0] - baseline[i]);
+    }
+    await page.evaluate((id) => {
+      const u = window.cpmsimReport.plots[id];
+      u.series.forEach((_, j) => j > 0 && u.setSeries(j, { show: true }));
+    }, id);
+    check(`${N}: plot ${id} draws each series (pixels of its colour: ${counts.join(', ')})`, counts.every((n) => n >= 20));
+  }
+  await page.addStyleTag({ content: '.view3d .overlay { visibility: hidden; }' });  // WebGL pixels only
+  const glInfo = await page.evaluate(() => window.cpmsimReport.view3d && window.cpmsimReport.view3d.glInfo());
+  check(`${N}: the 3D view has a WebGL context (${glInfo && glInfo.renderer})`, !!(glInfo && glInfo.version));
+  for (const [name, expr] of [['3D view of the CPM', 'view3d'], ['3D path view', 'pathView']]) {
+    const handle = await page.evaluateHandle((k) => window.cpmsimReport[k] && window.cpmsimReport[k].canvas, expr);
+    const el = handle.asElement();
+    if (!el) {
+      check(`${N}: ${name} exists`, false);
+      continue;
+    }
+    const s = pixelStats(await el.screenshot());
+    check(`${N}: ${name} renders (${(100 * s.other).toFixed(1)}% drawn, ${s.colours} colours)`, s.other > 0.02 && s.colours >= 30);
+  }
+
+  // The page's data equals the traces the same run wrote as CSV.
+  const pageRuns = await page.evaluate(() => window.cpmsimReport.data.runs.map((r) => r.label));
+  check(`${N}: runs in the page are the runs of the CSV files`, JSON.stringify(pageRuns) === JSON.stringify(rep.runs.map((x) => x.label)),
+    pageRuns.join(', '));
+  for (let i = 0; i < rep.runs.length; i++) await checkRunData(page, rep, i);
+
+  // Desired forces against `cpmsim inverse-dynamics` of the same scenario.
+  const df = await page.evaluate(() => window.cpmsimReport.plots.desired_force.data);
+  check(`${N}: desired-force plot has the inverse-dynamics sample count (${rep.idCsv.rows})`, df[0].length === rep.idCsv.rows);
+  check(`${N}: desired-force plot times equal inverse-dynamics t`, !closeArrays(df[0], rep.idCsv.cols.t, 1e-12), closeArrays(df[0], rep.idCsv.cols.t, 1e-12));
+  ['F_x', 'F_y', 'F_z'].forEach((c, k) => {
+    const d = closeArrays(df[k + 1], rep.idCsv.cols[c], 1e-9);
+    check(`${N}: desired-force plot ${c} equals inverse-dynamics ${c}`, !d, d);
+  });
+
+  // Metrics table against the JSON of the same run.
+  const rows = await page.evaluate(() =>
+    [...document.querySelectorAll('table[data-table=metrics] tbody tr')].map((tr) => ({
+      run: tr.dataset.run,
+      cells: Object.fromEntries([...tr.querySelectorAll('td[data-metric]')].map((td) => [td.dataset.metric, td.textContent])),
+    })),
+  );
+  for (const run of rep.runs) {
+    const row = rows.find((x) => x.run === run.label);
+    if (!row) {
+      check(`${N}: metrics table has a row for ${run.label}`, false);
+      continue;
+    }
+    const m = run.json;
+    for (const key of ['position_rsme', 'velocity_rsme', 'max_position_error_after_settle']) {
+      const shown = Number(row.cells[key]);
+      check(`${N}: table ${run.label} ${key} = ${row.cells[key]} (JSON ${m[key]})`, rel(shown, m[key]) < 1e-3);
+    }
+    check(`${N}: table ${run.label} peak |F| (JSON ${m.peak_force})`, Math.abs(Number(row.cells.peak_force) - m.peak_force) < 0.006);
+    check(`${N}: table ${run.label} samples = CSV rows (${run.csv.rows})`, Number(row.cells.samples) === run.csv.rows);
+    if (rep.hasPaper) {
+      check(`${N}: table ${run.label} paper position RSME (JSON ${m.paper_position_rsme})`,
+        rel(Number(row.cells.paper_position_rsme), m.paper_position_rsme) < 1e-3);
+      check(`${N}: table ${run.label} paper velocity RSME (JSON ${m.paper_velocity_rsme})`,
+        rel(Number(row.cells.paper_velocity_rsme), m.paper_velocity_rsme) < 1e-3);
+    } else {
+      check(`${N}: table has no paper column`, row.cells.paper_position_rsme === undefined);
+    }
+  }
+
+  await checkInteraction(page, rep);
+
+  check(`${N}: no console errors`, consoleErrors.length === 0, consoleErrors.join('\n'));
+  check(`${N}: no network requests (offline)`, foreignRequests.length === 0, foreignRequests.join('\n'));
+  await page.close();
+}
+
+async function checkRunData(page, rep, i) {
+  const N = rep.name;
+  const { label, csv } = rep.runs[i];
+  const c = csv.cols;
+  const embedded = await page.evaluate((i) => window.cpmsimReport.data.runs[i].trace, i);
+  check(`${N}/${label}: embedded trace has the CSV's ${csv.rows} samples`, embedded.t.length === csv.rows, embedded.t.length);
+  const cols = Object.keys(embedded).filter((k) => k !== 'sat');
+  const bad = cols.map((k) => [k, c[k] ? sameArrays(embedded[k], c[k]) : 'not in the CSV']).filter(([, d]) => d);
+  check(`${N}/${label}: embedded trace equals the CSV in every sample of ${cols.length} columns`, bad.length === 0,
+    bad.map(([k, d]) => `${k}: ${d}`).join('; '));
+  const sat = c.sat_x.map((x, k) => x | (c.sat_y[k] << 1) | (c.sat_z[k] << 2));
+  check(`${N}/${label}: embedded saturation flags equal the CSV`, !sameArrays(embedded.sat, sat));
+
+  // What the plots draw.
+  const plotData = await page.evaluate((label) => {
+    const P = window.cpmsimReport.plots;
+    return ['position_error', 'velocity_error', 'force'].map((k) => P[`${k}/${label}`].data);
+  }, label);
+  const norm = (p) => c[`${p}_x`].map((x, k) => Math.sqrt(x * x + c[`${p}_y`][k] ** 2 + c[`${p}_z`][k] ** 2));
+  [['position_error', 'e'], ['velocity_error', 'edot'], ['force', 'F']].forEach(([plot, p], j) => {
+    const d = plotData[j];
+    check(`${N}/${label}: ${plot} plot has ${csv.rows} samples at the CSV's times`, !sameArrays(d[0], c.t), sameArrays(d[0], c.t));
+    const first = p === 'F' ? 1 : 2;  // the error plots show the norm first
+    ['x', 'y', 'z'].forEach((a, k) => {
+      const diff = sameArrays(d[k + first], c[`${p}_${a}`]);
+      check(`${N}/${label}: ${plot} plot ${p}_${a} equals the CSV`, !diff, diff);
+    });
+    if (p !== 'F') {
+      const diff = closeArrays(d[1], norm(p), 1e-14);
+      check(`${N}/${label}: ${plot} plot |${p}| equals the norm of the CSV's columns`, !diff, diff);
+    }
+  });
+
+  // The value at a known time: t = 1 s, read where the user reads it (the legend at the cursor).
+  const k1 = c.t.findIndex((t) => Math.abs(t - 1.0) < 1e-12);
+  check(`${N}/${label}: the CSV has a sample at t = 1 s`, k1 >= 0);
+  const legend = await page.evaluate(({ label }) => {
+    const u = window.cpmsimReport.plots[`position_error/${label}`];
+    u.setCursor({ left: u.valToPos(1.0, 'x'), top: 20 });
+    const values = [...u.root.querySelectorAll('.u-legend .u-series .u-value')].map((e) => e.textContent);
+    return { idx: u.cursor.idx, values };
+  }, { label });
+  check(`${N}/${label}: cursor at t = 1 s selects the CSV's sample ${k1}`, legend.idx === k1, legend.idx);
+  // Legend rows: t, |e|, e_x, e_y, e_z.
+  ['e_x', 'e_y', 'e_z'].forEach((col, k) => {
+    const shown = Number(legend.values[k + 2]);
+    check(`${N}/${label}: legend at t = 1 s shows ${col} = ${legend.values[k + 2]} (CSV ${c[col][k1]})`,
+      Math.abs(shown - c[col][k1]) <= 1e-4 * Math.abs(c[col][k1]) + 1e-300);
+  });
+
+  // Top view: the run's path is the CSV's x and y; the desired path is the CSV's x_d, y_d.
+  const top = await page.evaluate((i) => window.cpmsimReport.plots.top_view.data, i);
+  const diffXY = sameArrays(top[i + 2][0], c.x) || sameArrays(top[i + 2][1], c.y);
+  check(`${N}/${label}: top view draws the CSV's x, y`, !diffXY, diffXY);
+  if (i === 0) {
+    const n = Math.min(top[1][0].length, c.x_d.length);
+    const diffD = closeArrays(top[1][0].slice(0, n), c.x_d.slice(0, n), 1e-12) || closeArrays(top[1][1].slice(0, n), c.y_d.slice(0, n), 1e-12);
+    check(`${N}: top view's desired path is the CSV's x_d, y_d`, !diffD && top[1][0].length === rep.idCsv.rows, diffD);
+  }
+
+  // 3D view at t = 1 s: the platform at the CSV's position, the joints where
+  // `cpmsim kinematics` puts them for that position.
+  const pose = await page.evaluate(({ i, k }) => {
+    const v = window.cpmsimReport.view3d;
+    v.selectRun(i);
+    v.setSample(k);
+    return { state: v.state(), platform: v.platformPosition(), joints: v.joints() };
+  }, { i, k: k1 });
+  const q = [c.x[k1], c.y[k1], c.z[k1]];
+  check(`${N}/${label}: 3D view shows sample ${k1} (t = ${pose.state.time})`, pose.state.sample === k1 && pose.state.time === c.t[k1]);
+  check(`${N}/${label}: 3D platform at the CSV's position at t = 1 s`, !closeArrays(pose.platform, q, 1e-12),
+    `${pose.platform} vs ${q}`);
+  const kinFile = path.join(TMP, `kin_${N}_${i}.json`);
+  execFileSync(BIN, ['kinematics', ...q.map(String), '--json', kinFile, ...(rep.name === 'simulate' ? ['--scenario', wpScenario] : [])]);
+  const kin = JSON.parse(fs.readFileSync(kinFile, 'utf8'));
+  for (const J of ['A', 'M', 'B']) {
+    const want = kin.limbs.map((l) => l[J]).flat();
+    const got = pose.joints[J].flat();
+    const d = closeArrays(got, want, 1e-9);
+    check(`${N}/${label}: 3D joints ${J}_1..3 match \`cpmsim kinematics\` at that position`, !d, d);
+  }
+}
+
+async function checkInteraction(page, rep) {
+  const N = rep.name;
+  const last = rep.runs.length - 1;
+  const { csv } = rep.runs[last];
+  const c = csv.cols;
+  const canvas = (await page.evaluateHandle(() => window.cpmsimReport.view3d.canvas)).asElement();
+
+  // Play moves the platform (and the picture); pause stops it.
+  await page.evaluate((i) => {
+    const v = window.cpmsimReport.view3d;
+    v.selectRun(i);
+    v.setSample(0);
+  }, last);
+  await page.waitForTimeout(100);
+  const before = await canvas.screenshot();
+  const p0 = await page.evaluate(() => window.cpmsimReport.view3d.platformPosition());
+  await page.click('[data-control=play]');
+  await page.waitForTimeout(800);
+  const playing = await page.evaluate(() => ({ s: window.cpmsimReport.view3d.state(), p: window.cpmsimReport.view3d.platformPosition() }));
+  check(`${N}: play starts the animation (t = ${playing.s.time.toFixed(3)} s)`, playing.s.playing && playing.s.time > 0.1);
+  check(`${N}: play moves the platform`, Math.hypot(playing.p[0] - p0[0], playing.p[1] - p0[1], playing.p[2] - p0[2]) > 1e-3);
+  const k = playing.s.sample;
+  check(`${N}: the moving platform follows the CSV (sample ${k})`, !closeArrays(playing.p, [c.x[k], c.y[k], c.z[k]], 1e-12));
+  const after = await canvas.screenshot();
+  const moved = differingFraction(before, after);
+  check(`${N}: play changes the 3D picture (${(100 * moved).toFixed(2)}% of the pixels)`, moved > 0.002);
+  await page.click('[data-control=play]');
+  const t1 = await page.evaluate(() => window.cpmsimReport.view3d.state());
+  await page.waitForTimeout(300);
+  const t2 = await page.evaluate(() => window.cpmsimReport.view3d.state());
+  check(`${N}: pause stops the animation`, !t1.playing && t1.time === t2.time);
+
+  // Scrub, speed and run selection through the controls.
+  const target = Math.min(2000, csv.rows - 1);
+  await page.$eval('[data-control=scrub]', (e, v) => {
+    e.value = String(v);
+    e.dispatchEvent(new Event('input', { bubbles: true }));
+  }, target);
+  const scrub = await page.evaluate(() => ({ s: window.cpmsimReport.view3d.state(), p: window.cpmsimReport.view3d.platformPosition() }));
+  check(`${N}: the time slider scrubs to sample ${target}`, scrub.s.sample === target && scrub.s.time === c.t[target] &&
+    !closeArrays(scrub.p, [c.x[target], c.y[target], c.z[target]], 1e-12));
+  await page.selectOption('[data-control=speed]', '2');
+  check(`${N}: speed select sets 2x`, (await page.evaluate(() => window.cpmsimReport.view3d.state().speed)) === 2);
+  if (rep.runs.length > 1) {
+    await page.selectOption('[data-control=run]', '1');
+    check(`${N}: run select picks run 1`, (await page.evaluate(() => window.cpmsimReport.view3d.state().run)) === 1);
+  }
+
+  // Orbit: dragging the 3D view moves the camera.
+  const cam0 = await page.evaluate(() => window.cpmsimReport.view3d.camera());
+  const box = await canvas.boundingBox();
+  await canvas.scrollIntoViewIfNeeded();
+  const b2 = await canvas.boundingBox();
+  await page.mouse.move(b2.x + b2.width / 2, b2.y + b2.height / 2);
+  await page.mouse.down();
+  await page.mouse.move(b2.x + b2.width / 2 + 120, b2.y + b2.height / 2 + 40, { steps: 8 });
+  await page.mouse.up();
+  const cam1 = await page.evaluate(() => window.cpmsimReport.view3d.camera());
+  check(`${N}: dragging the 3D view orbits the camera`, box && Math.hypot(cam1[0] - cam0[0], cam1[1] - cam0[1], cam1[2] - cam0[2]) > 1e-3);
+
+  // Zoom: a drag across a plot narrows its time axis, a double click restores it.
+  const id = `position_error/${rep.runs[0].label}`;
+  const over = (await page.evaluateHandle((id) => window.cpmsimReport.plots[id].over, id)).asElement();
+  await over.scrollIntoViewIfNeeded();
+  const ob = await over.boundingBox();
+  await page.mouse.move(ob.x + ob.width * 0.3, ob.y + ob.height * 0.5);
+  await page.mouse.down();
+  await page.mouse.move(ob.x + ob.width * 0.6, ob.y + ob.height * 0.52, { steps: 6 });
+  await page.mouse.up();
+  const zoomed = await page.evaluate((id) => window.cpmsimReport.plots[id].scales.x, id);
+  const tEnd = rep.runs[0].csv.cols.t[rep.runs[0].csv.rows - 1];
+  check(`${N}: drag zooms the time axis to [${zoomed.min.toFixed(3)}, ${zoomed.max.toFixed(3)}] s`,
+    Math.abs(zoomed.min - 0.3 * tEnd) < 0.05 * tEnd && Math.abs(zoomed.max - 0.6 * tEnd) < 0.05 * tEnd);
+  await page.mouse.dblclick(ob.x + ob.width * 0.5, ob.y + ob.height * 0.5);
+  const reset = await page.evaluate((id) => window.cpmsimReport.plots[id].scales.x, id);
+  check(`${N}: double click resets the zoom`, Math.abs(reset.min) < 1e-9 && Math.abs(reset.max - tEnd) < 1e-9);
+
+  // Log scale: magnitudes of the CSV's errors on a log axis, zeros left out.
+  await page.click(`[data-log-toggle="${id}"]`);
+  const logPlot = await page.evaluate((id) => {
+    const u = window.cpmsimReport.plots[id];
+    return { distr: u.scales.y.distr, ex: u.data[2] };
+  }, id);
+  const c0 = rep.runs[0].csv.cols;
+  const wantAbs = c0.e_x.map((v) => (v === 0 ? null : Math.abs(v)));
+  check(`${N}: log toggle puts ${id} on a log axis with |e_x| of the CSV`, logPlot.distr === 3 && !sameArrays(logPlot.ex, wantAbs),
+    sameArrays(logPlot.ex, wantAbs));
+  const logCanvas = (await page.evaluateHandle((id) => window.cpmsimReport.plots[id].ctx.canvas, id)).asElement();
+  const s = pixelStats(await logCanvas.screenshot());
+  check(`${N}: the log-scale plot renders`, s.other > 0.01 && s.colours >= 8);
+}

@@ -1,0 +1,201 @@
+#!/usr/bin/env bash
+# Edge inputs of the cpmsim command line, beyond cli_test.sh: odd scenario files (a directory,
+# empty, binary, a path through a file), output paths that cannot be written (under a regular
+# file, in /proc, a directory), a full disk (a file-size limit), huge and non-finite numbers,
+# a run plan that overflows int64, a non-finite reference; and bit-identical outputs across
+# processes. Run by ctest as: bash robustness_cli_test.sh <cpmsim binary> <repo root>
+set -u
+
+if [ $# -ne 2 ]; then
+  echo "usage: bash robustness_cli_test.sh <path-to-cpmsim> <repo-root>" >&2
+  exit 2
+fi
+BIN=$1
+ROOT=$2
+SCN="$ROOT/scenarios"
+if [ ! -x "$BIN" ]; then echo "not executable: $BIN" >&2; exit 2; fi
+if [ ! -d "$SCN" ]; then echo "no scenarios folder: $SCN" >&2; exit 2; fi
+
+TMP=$(mktemp -d "${TMPDIR:-/tmp}/cpmsim_robustness_cli_test.XXXXXX")
+trap 'rm -rf "$TMP"' EXIT
+OUT="$TMP/stdout"
+ERR="$TMP/stderr"
+
+checks=0
+failures=0
+ok() { checks=$((checks + 1)); echo "ok   $1"; }
+bad() {
+  checks=$((checks + 1)); failures=$((failures + 1)); echo "FAIL $1"
+  if [ -s "$ERR" ]; then sed 's/^/       stderr: /' "$ERR" | head -5; fi
+}
+check() {  # check NAME COMMAND...: passes when the command succeeds
+  local name=$1; shift
+  if "$@"; then ok "$name"; else bad "$name"; fi
+}
+
+RC=0
+run() {  # run ARGS...: runs the CLI (at most 120 s), stdout to $OUT, stderr to $ERR, exit code to $RC
+  timeout 120 "$BIN" "$@" >"$OUT" 2>"$ERR"
+  RC=$?
+}
+rc_is() { [ "$RC" -eq "$1" ]; }
+has() { grep -qF -- "$2" "$1"; }       # has FILE STRING
+absent() { [ ! -e "$1" ]; }            # nothing at the path
+no_temporaries() { [ -z "$(find "$1" -maxdepth 1 -name '.*.tmp-*' -print -quit)" ]; }
+same() { cmp -s "$1" "$2"; }           # byte for byte
+
+# ---- odd scenario files: exit 2, the message names the file ---------------------------------
+mkdir "$TMP/a_folder.toml"
+run simulate "$TMP/a_folder.toml"
+check "directory as the scenario: exit 2 (rc=$RC)" rc_is 2
+check "directory as the scenario: says it is a directory" has "$ERR" "$TMP/a_folder.toml: is a directory"
+run kinematics 0.6 0.425 0.3 --scenario "$TMP/a_folder.toml"
+check "directory as kinematics --scenario: exit 2 (rc=$RC)" rc_is 2
+
+printf '\000\001\002\377\376[robot]\000' >"$TMP/binary.toml"
+run simulate "$TMP/binary.toml"
+check "binary scenario: exit 2 (rc=$RC)" rc_is 2
+check "binary scenario: file:line:col and invalid TOML" has "$ERR" "$TMP/binary.toml:1:1: invalid TOML"
+
+printf '[robot]\nL1 = 0.5\n' >"$TMP/plain.toml"
+run simulate "$TMP/plain.toml/inner.toml"
+check "scenario path through a regular file: exit 2 (rc=$RC)" rc_is 2
+check "scenario path through a regular file: names it" has "$ERR" "$TMP/plain.toml/inner.toml: cannot open"
+run simulate ""
+check "empty scenario path: exit 2 (rc=$RC)" rc_is 2
+
+# README: every key defaults to the paper's value, and scenarios/paper_circle.toml spells out
+# every default, so an empty file is the same run, to the byte.
+: >"$TMP/empty.toml"
+run simulate "$TMP/empty.toml" --csv "$TMP/empty.csv"
+check "empty scenario: exit 0 (rc=$RC)" rc_is 0
+run simulate "$SCN/paper_circle.toml" --csv "$TMP/paper_ref.csv"
+check "empty scenario: the CSV of scenarios/paper_circle.toml, byte for byte" \
+  same "$TMP/empty.csv" "$TMP/paper_ref.csv"
+
+# ---- numbers: exit 2 -------------------------------------------------------------------------
+# 10000 s at dt = 1e-15 s: 1e19 RK4 steps, beyond int64 (this once ran for ever).
+printf '[simulation]\ndt = 1e-15\nsample_rate = 1\nduration = 10000\n' >"$TMP/overflow.toml"
+run simulate "$TMP/overflow.toml"
+check "1e19 RK4 steps: exit 2 at once (rc=$RC)" rc_is 2
+check "1e19 RK4 steps: names file:line:col, the key and the limits" \
+  has "$ERR" "overflow.toml:4:12: simulation.duration = 10000 s: 10001 samples and 1e+19 RK4 steps exceed the limits"
+printf '[robot]\nL1 = 99999999999999999999\n' >"$TMP/int_overflow.toml"
+run simulate "$TMP/int_overflow.toml"
+check "integer beyond int64 in a scenario: exit 2, file:line (rc=$RC)" \
+  bash -c '[ "$1" -eq 2 ] && grep -qF "int_overflow.toml:2:" "$0"' "$ERR" "$RC"
+printf '[robot]\nL1 = 1e400\n' >"$TMP/float_overflow.toml"
+run simulate "$TMP/float_overflow.toml"
+check "float beyond double in a scenario: exit 2, file:line (rc=$RC)" \
+  bash -c '[ "$1" -eq 2 ] && grep -qF "float_overflow.toml:2:" "$0"' "$ERR" "$RC"
+
+for args in "1e400 0.425 0.3" "0.6 -1e400 0.3" "nan 0.425 0.3" "0.6 0.425 inf" \
+            "99999999999999999999 0.425 0.3"; do
+  # shellcheck disable=SC2086
+  run kinematics $args
+  check "kinematics $args: exit 2 (rc=$RC)" rc_is 2
+done
+run kinematics 0.6 0.425 0.3 --posture 99999999999999999999 -1 -1
+check "kinematics --posture 99999999999999999999 -1 -1: exit 2 (rc=$RC)" rc_is 2
+for args in "--dt 0" "--dt -1e-4" "--dt nan" "--dt inf" "--dt 1e-300" "--dt 1e400" \
+            "--sample-rate 0" "--sample-rate -1000" "--sample-rate nan" "--sample-rate 1e400" \
+            "--sample-rate 99999999999999999999"; do
+  # shellcheck disable=SC2086
+  run table3 $args --json "$TMP/t3_bad.json"
+  check "table3 $args: exit 2, no JSON (rc=$RC)" bash -c '[ "$1" -eq 2 ] && [ ! -e "$0" ]' \
+    "$TMP/t3_bad.json" "$RC"
+done
+
+# ---- a non-finite reference: a safe stop (exit 3) at t = 0 ----------------------------------
+# omega = 1e200 rad/s: the reference acceleration r omega^2 = 1.75e399 m/s^2 is inf.
+printf '[trajectory]\nomega = 1e200\n' >"$TMP/inf_reference.toml"
+run simulate "$TMP/inf_reference.toml" --json "$TMP/inf_reference.json" --csv "$TMP/inf_reference.csv"
+check "non-finite reference: exit 3 (rc=$RC)" rc_is 3
+check "non-finite reference: JSON says non_finite at t = 0, incomplete" \
+  python3 - "$TMP/inf_reference.json" <<'EOF'
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["status"]["code"] == "non_finite", d["status"]
+assert d["status"]["time"] == 0, d["status"]
+assert d["complete"] is False
+EOF
+check "non-finite reference: the CSV holds the header only" \
+  bash -c '[ "$(wc -l <"$0")" -eq 1 ] && head -n 1 "$0" | grep -q "^t,"' "$TMP/inf_reference.csv"
+
+# ---- output paths that cannot be written: exit 2, nothing left -------------------------------
+run simulate "$SCN/line.toml" --json "$TMP/plain.toml/out.json"
+check "--json under a regular file: exit 2 (rc=$RC)" rc_is 2
+check "--json under a regular file: names the path" has "$ERR" "$TMP/plain.toml/out.json"
+check "--json under a regular file: the file is untouched" \
+  test "$(cat "$TMP/plain.toml")" = "$(printf '[robot]\nL1 = 0.5')"
+run simulate "$SCN/line.toml" --csv "$TMP/a_folder.toml"
+check "--csv is a directory: exit 2 (rc=$RC)" rc_is 2
+check "--csv is a directory: says so" has "$ERR" "is a directory"
+# /proc takes no new files, not even from root.
+run simulate "$SCN/line.toml" --csv /proc/cpmsim_robustness_test.csv
+check "--csv in /proc: exit 2 (rc=$RC)" rc_is 2
+check "--csv in /proc: names the path" has "$ERR" "/proc/cpmsim_robustness_test.csv: cannot write"
+check "--csv in /proc: nothing there" absent /proc/cpmsim_robustness_test.csv
+cp /proc/version "$TMP/version.before"
+run kinematics 0.6 0.425 0.3 --json /proc/version
+check "--json over /proc/version: exit 2 (rc=$RC)" rc_is 2
+check "--json over /proc/version: unchanged" same /proc/version "$TMP/version.before"
+run table3 --csv-dir "$TMP/plain.toml" --json "$TMP/t3_file.json"
+check "table3 --csv-dir is a regular file: exit 2, no JSON (rc=$RC)" \
+  bash -c '[ "$1" -eq 2 ] && [ ! -e "$0" ]' "$TMP/t3_file.json" "$RC"
+
+# ---- a full disk: a 64 KiB file-size limit (write fails with EFBIG, SIGXFSZ ignored) ----------
+# The JSON (a few KiB) fits, the 4001-row CSV (about 2 MB) does not: neither may be left.
+limited() { (trap '' XFSZ; ulimit -f 64; "$@"); }
+mkdir "$TMP/full"
+printf 'old\n' >"$TMP/full/kept.csv"
+limited "$BIN" simulate "$SCN/paper_circle.toml" --json "$TMP/full/sim.json" \
+  --csv "$TMP/full/kept.csv" >"$OUT" 2>"$ERR"
+RC=$?
+check "full disk, simulate: exit 2 (rc=$RC)" rc_is 2
+check "full disk, simulate: names the CSV and says it cannot write" \
+  has "$ERR" "$TMP/full/kept.csv: cannot write"
+check "full disk, simulate: no JSON either (all or nothing)" absent "$TMP/full/sim.json"
+check "full disk, simulate: the earlier file under the CSV's name is kept" \
+  test "$(cat "$TMP/full/kept.csv")" = "old"
+limited "$BIN" inverse-dynamics "$SCN/paper_circle.toml" --csv "$TMP/full/id.csv" >"$OUT" 2>"$ERR"
+RC=$?
+check "full disk, inverse-dynamics: exit 2, no CSV (rc=$RC)" \
+  bash -c '[ "$1" -eq 2 ] && [ ! -e "$0" ]' "$TMP/full/id.csv" "$RC"
+limited "$BIN" table3 --json "$TMP/full/t3.json" --csv-dir "$TMP/full/t3" >"$OUT" 2>"$ERR"
+RC=$?
+check "full disk, table3: exit 2 (rc=$RC)" rc_is 2
+check "full disk, table3: no JSON, no CSV" \
+  bash -c '[ ! -e "$0" ] && [ -z "$(find "$1" -type f -print -quit)" ]' "$TMP/full/t3.json" "$TMP/full/t3"
+check "full disk: no temporary files left" \
+  bash -c 'for d in "$@"; do [ -z "$(find "$d" -maxdepth 1 -name ".*.tmp-*" -print -quit)" ] || exit 1; done' \
+  _ "$TMP/full" "$TMP/full/t3"
+
+# ---- determinism: the same run gives the same bytes in another process -----------------------
+for f in paper_circle zoh_500hz; do
+  run simulate "$SCN/$f.toml" --json "$TMP/$f.1.json" --csv "$TMP/$f.1.csv"
+  check "simulate $f, run 1: exit 0 (rc=$RC)" rc_is 0
+  run simulate "$SCN/$f.toml" --json "$TMP/$f.2.json" --csv "$TMP/$f.2.csv"
+  check "simulate $f, run 2: exit 0 (rc=$RC)" rc_is 0
+  check "simulate $f: identical JSON" same "$TMP/$f.1.json" "$TMP/$f.2.json"
+  check "simulate $f: identical CSV" same "$TMP/$f.1.csv" "$TMP/$f.2.csv"
+done
+# A third run from another folder with another environment (locale, no TMPDIR).
+(cd / && env -i PATH=/usr/bin:/bin LC_ALL=C.UTF-8 "$BIN" simulate "$SCN/paper_circle.toml" \
+   --json "$TMP/paper_circle.3.json" --csv "$TMP/paper_circle.3.csv" >/dev/null 2>&1)
+check "simulate paper_circle from / with env -i: identical JSON" \
+  same "$TMP/paper_circle.1.json" "$TMP/paper_circle.3.json"
+check "simulate paper_circle from / with env -i: identical CSV" \
+  same "$TMP/paper_circle.1.csv" "$TMP/paper_circle.3.csv"
+run table3 --json "$TMP/t3.1.json" --csv-dir "$TMP/t3.1"
+check "table3, run 1: exit 0 (rc=$RC)" rc_is 0
+run table3 --json "$TMP/t3.2.json" --csv-dir "$TMP/t3.2"
+check "table3, run 2: exit 0 (rc=$RC)" rc_is 0
+check "table3: identical JSON" same "$TMP/t3.1.json" "$TMP/t3.2.json"
+for c in pd pd_gravity pd_feedforward computed_torque; do
+  check "table3: identical $c.csv" same "$TMP/t3.1/$c.csv" "$TMP/t3.2/$c.csv"
+done
+check "no temporary files left in the work folder" no_temporaries "$TMP"
+
+echo "$checks checks, $failures failed"
+[ "$failures" -eq 0 ]

@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# End-to-end checks of the study commands (tune, feasibility, postures): exit codes, the JSON
+# keys the issue fixes, and the paper's gain rules. Run by ctest as:
+#   bash study_cli_test.sh <cpmsim binary> <repo root>
+set -u
+BIN=$1
+SCN="$2/scenarios"
+TMP=$(mktemp -d "${TMPDIR:-/tmp}/cpmsim_study_test.XXXXXX")
+trap 'rm -rf "$TMP"' EXIT
+checks=0
+failures=0
+result() {  # result NAME STATUS
+  checks=$((checks + 1))
+  if [ "$2" -eq 0 ]; then echo "ok   $1"; else failures=$((failures + 1)); echo "FAIL $1"; sed 's/^/       /' "$TMP/err" | head -5; fi
+}
+run() { "$BIN" "$@" >"$TMP/out" 2>"$TMP/err"; RC=$?; }
+json() { python3 -c "import json,sys; d=json.load(open('$1')); sys.exit(0 if ($2) else 1)"; }
+
+run tune "$SCN/paper_circle.toml" --controller pd --json "$TMP/tune.json"
+result "tune pd exits 0" $RC
+json "$TMP/tune.json" "all(k in d['results'][0] for k in ['controller','kp','kd','position_rsme','velocity_rsme','max_position_error_after_settle','peak_force','saturated_fraction','simulations'])"
+result "tune JSON has controller, kp, kd, the metric keys and the simulation count" $?
+# Section 5.3: Kd = floor(120 / (0.175 pi / 2)) = 436; Table 3's Kp = 12691, within 15%.
+json "$TMP/tune.json" "d['results'][0]['kd'] == 436 and abs(d['results'][0]['kp'] / 12691 - 1) < 0.15 and d['results'][0]['max_position_error_after_settle'] < 3e-3"
+result "tune pd: Kd = 436, Kp within 15% of 12691, spec met" $?
+
+run tune "$SCN/paper_circle.toml" --controller pd --spec 1e-12
+[ $RC -eq 4 ] && grep -q "no Kp up to" "$TMP/out"
+result "an unmeetable spec gets exit 4 and says so" $?
+
+run tune "$SCN/paper_circle.toml" --controller pid
+[ $RC -eq 2 ] && grep -q -- "--controller pid" "$TMP/err"
+result "unknown --controller: exit 2 naming it" $?
+
+run tune "$SCN/paper_circle.toml" --objective fastest
+[ $RC -eq 2 ] && grep -q -- "--objective fastest" "$TMP/err"
+result "unknown --objective: exit 2 naming it" $?
+
+run feasibility "$SCN/paper_circle.toml" --json "$TMP/feas.json"
+result "feasibility exits 0" $RC
+json "$TMP/feas.json" "d['feasible'] and d['max_speed_factor'] > 1 and len(d['peak_force']) == 3 and 0 < d['min_singularity_measure'] <= 1"
+result "feasibility JSON: feasible, faster possible, peaks, margin" $?
+
+run postures "$SCN/paper_circle.toml" --json "$TMP/post.json"
+result "postures exits 0" $RC
+json "$TMP/post.json" "len(d['rows']) == 8 and len({tuple(r['posture']) for r in d['rows']}) == 8 and d['best'] is not None"
+result "postures JSON: 8 distinct postures and a best one" $?
+
+run postures "$TMP/missing.toml"
+[ $RC -eq 2 ]
+result "postures on a missing file: exit 2" $?
+
+echo "$((checks - failures)) passed, $failures failed"
+[ "$failures" -eq 0 ]

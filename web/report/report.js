@@ -1,0 +1,1159 @@
+/* cpmsim HTML report: builds the page from the data embedded by src/report.cpp (schema
+ * "cpmsim-report/1") with uPlot (plots) and three.js (3D views). Works from file:// without
+ * network. window.cpmsimReport exposes the data, the plots and the 3D views (the tests read it). */
+(function () {
+  'use strict';
+
+  const R = (window.cpmsimReport = { ready: false, plots: {}, plotBoxes: {}, data: null });
+  const D = JSON.parse(document.getElementById('cpmsim-data').textContent);
+  R.data = D;
+
+  const AXES = ['x', 'y', 'z'];
+  const AXIS_COLORS = ['#1d4ed8', '#dc2626', '#059669'];
+  const NORM_COLOR = '#111827';
+  const RUN_COLORS = ['#7c3aed', '#0891b2', '#d97706', '#db2777', '#4d7c0f', '#475569', '#9333ea', '#0d9488'];
+  const LIMB_COLORS = [0x1d4ed8, 0xea580c, 0x059669];
+  const CONTROLLER_TITLES = {
+    pd: 'PD (eq. 40)',
+    pd_gravity: 'PD + gravity compensation (eq. 41)',
+    pd_feedforward: 'PD + dynamics feedforward (eq. 42)',
+    computed_torque: 'Computed torque (eq. 43)',
+  };
+  const PLOT_HEIGHT = 290;
+
+  // ---- small helpers --------------------------------------------------------------------------
+
+  function el(tag, attrs, ...children) {
+    const e = document.createElement(tag);
+    for (const [k, v] of Object.entries(attrs || {})) {
+      if (v == null) continue;
+      if (k === 'class') e.className = v;
+      else if (k === 'text') e.textContent = v;
+      else if (k.startsWith('on')) e.addEventListener(k.slice(2), v);
+      else e.setAttribute(k, v);
+    }
+    for (const c of children) {
+      if (c == null) continue;
+      e.append(c instanceof Node ? c : document.createTextNode(String(c)));
+    }
+    return e;
+  }
+
+  // Number with `sig` significant digits; exponent form for very small or large magnitudes.
+  function fmt(v, sig = 4) {
+    if (v == null || !Number.isFinite(v)) return '–';
+    if (v === 0) return '0';
+    const a = Math.abs(v);
+    if (a < 1e-3 || a >= 1e6) return v.toExponential(sig - 1);
+    return String(Number(v.toPrecision(sig)));
+  }
+
+  function fmtGain(v) {
+    return String(Number(v.toFixed(2)));
+  }
+
+  function fmtVecGain(v) {
+    if (v[0] === v[1] && v[1] === v[2]) return fmtGain(v[0]);
+    return '(' + v.map(fmtGain).join(', ') + ')';
+  }
+
+  function runTitle(run) {
+    const t = CONTROLLER_TITLES[run.controller] || run.controller;
+    return run.label === run.controller ? t : run.label + ': ' + t;
+  }
+
+  function runColor(i) {
+    return RUN_COLORS[i % RUN_COLORS.length];
+  }
+
+  function runId(i) {
+    return D.runs[i].label;
+  }
+
+  function norm3(a, b, c) {
+    return a.map((_, k) => Math.hypot(a[k], b[k], c[k]));
+  }
+
+  // Tick labels for linear axes: plain numbers, or exponent form for small/large magnitudes
+  // with as many digits as the tick spacing needs.
+  function linearTicks(u, splits) {
+    const m = Math.max(...splits.map(Math.abs));
+    if (m === 0 || !Number.isFinite(m)) return splits.map(String);
+    const incr = splits.length > 1 ? Math.abs(splits[1] - splits[0]) : m;
+    if (m < 1e-2 || m >= 1e5) {
+      const d = Math.max(0, Math.min(6, Math.floor(Math.log10(m)) - Math.floor(Math.log10(incr))));
+      return splits.map((v) => (v === 0 ? '0' : v.toExponential(d)));
+    }
+    return splits.map((v) => String(Number(v.toPrecision(6))));
+  }
+
+  // Tick labels for log axes: the powers of ten (all ticks when fewer than two are).
+  function logTicks(u, splits) {
+    const isPow = (v) => {
+      const p = Math.log10(v);
+      return Math.abs(p - Math.round(p)) < 1e-9;
+    };
+    const pows = splits.filter(isPow).length;
+    return splits.map((v) => (pows >= 2 ? (isPow(v) ? '1e' + Math.round(Math.log10(v)) : '') : v.toExponential(1)));
+  }
+
+  // Ticks of log axes at powers of ten only (every n-th decade when there are many).
+  function logSplits(u, axisIdx, min, max) {
+    const lo = Math.ceil(Math.log10(min) - 1e-9);
+    const hi = Math.floor(Math.log10(max) + 1e-9);
+    const every = Math.max(1, Math.ceil((hi - lo + 1) / 8));
+    const out = [];
+    for (let p = lo; p <= hi; p++) if ((p - lo) % every === 0) out.push(Math.pow(10, p));
+    return out.length >= 2 ? out : [min, max];
+  }
+
+  function axisSize(u, values) {
+    if (!values) return 50;
+    const w = Math.max(0, ...values.map((v) => (v == null ? 0 : String(v).length)));
+    return Math.max(44, 14 + 7.2 * w);
+  }
+
+  // ---- time plots (uPlot) ---------------------------------------------------------------------
+
+  // A time plot that can switch between signed values on a linear axis and magnitudes on a log
+  // axis (zeros left out). `spec`: {id, title, yLabel, t, series: [{label, values, color, dash,
+  // width}], band (±limit drawn), log (initial), logToggle, syncKey}.
+  class PlotBox {
+    constructor(parent, spec) {
+      this.spec = spec;
+      this.log = !!spec.log;
+      this.box = el('div', { class: 'plot-box', 'data-plot': spec.id });
+      const head = el('div', { class: 'plot-head' }, el('span', { class: 'plot-title', text: spec.title }));
+      if (spec.logToggle) {
+        const cb = el('input', { type: 'checkbox', 'data-log-toggle': spec.id });
+        cb.checked = this.log;
+        cb.addEventListener('change', () => this.setLog(cb.checked));
+        this.checkbox = cb;
+        head.append(el('label', { class: 'toggle' }, cb, ' log scale (magnitudes)'));
+      }
+      this.host = el('div', { class: 'plot-host' });
+      this.box.append(head, this.host);
+      parent.append(this.box);
+      R.plotBoxes[spec.id] = this;
+    }
+
+    build() {
+      if (this.u) this.u.destroy();
+      const spec = this.spec;
+      const log = this.log;
+      const data = [spec.t];
+      for (const s of spec.series) {
+        data.push(log ? s.values.map((v) => (v == null || v === 0 ? null : Math.abs(v))) : s.values);
+      }
+      const band = spec.band;
+      const yScale = log
+        ? { distr: 3, log: 10 }
+        : {
+            range: (u, min, max) => {
+              let lo = min;
+              let hi = max;
+              if (band != null) {
+                lo = Math.min(lo, -band);
+                hi = Math.max(hi, band);
+              }
+              if (lo == null || hi == null) return [-1, 1];
+              return uPlot.rangeNum(lo, hi, 0.08, true);
+            },
+          };
+      const opts = {
+        width: Math.max(300, this.host.clientWidth),
+        height: spec.height || PLOT_HEIGHT,
+        scales: { x: { time: false }, y: yScale },
+        axes: [
+          { label: 't [s]', labelSize: 18, size: 36 },
+          {
+            label: log ? spec.yLogLabel || '|' + spec.yLabel + '|' : spec.yLabel,
+            labelSize: 18,
+            size: axisSize,
+            values: log ? logTicks : linearTicks,
+            splits: log ? logSplits : undefined,
+          },
+        ],
+        series: [
+          { label: 't [s]', value: (u, v) => (v == null ? '–' : v.toFixed(3)) },
+          ...spec.series.map((s) => ({
+            label: log && !s.isNorm ? '|' + s.label + '|' : s.label,
+            stroke: s.color,
+            width: s.width || 1.5,
+            dash: s.dash,
+            pxAlign: 0,
+            points: { show: false },
+            value: (u, v) => fmt(v, 5),
+          })),
+        ],
+        cursor: {
+          drag: { x: true, y: true, uni: 40 },
+          sync: spec.syncKey ? { key: spec.syncKey } : undefined,
+        },
+        legend: { live: true },
+        hooks: band != null && !log ? { drawClear: [(u) => drawBand(u, band)] } : {},
+      };
+      this.u = new uPlot(opts, data, this.host);
+      R.plots[spec.id] = this.u;
+      if (!this.observer) {
+        this.observer = new ResizeObserver(() => {
+          const w = Math.max(300, this.host.clientWidth);
+          if (this.u && Math.abs(w - this.u.width) > 1) this.u.setSize({ width: w, height: this.u.height });
+        });
+        this.observer.observe(this.host);
+      }
+      return this;
+    }
+
+    setLog(on) {
+      this.log = on;
+      if (this.checkbox) this.checkbox.checked = on;
+      this.build();
+    }
+  }
+
+  // Shades the forces beyond ±limit and marks the limit with dashed lines.
+  function drawBand(u, limit) {
+    const ctx = u.ctx;
+    const { left, top, width, height } = u.bbox;
+    const yHi = u.valToPos(limit, 'y', true);
+    const yLo = u.valToPos(-limit, 'y', true);
+    const px = devicePixelRatio || 1;
+    ctx.save();
+    ctx.beginPath();
+    ctx.rect(left, top, width, height);
+    ctx.clip();
+    ctx.fillStyle = 'rgba(220, 38, 38, 0.08)';
+    if (yHi > top) ctx.fillRect(left, top, width, yHi - top);
+    if (yLo < top + height) ctx.fillRect(left, yLo, width, top + height - yLo);
+    ctx.fillStyle = 'rgba(5, 150, 105, 0.05)';
+    ctx.fillRect(left, Math.max(top, yHi), width, Math.min(top + height, yLo) - Math.max(top, yHi));
+    ctx.strokeStyle = '#b91c1c';
+    ctx.lineWidth = 1.2 * px;
+    ctx.setLineDash([6 * px, 4 * px]);
+    for (const y of [yHi, yLo]) {
+      ctx.beginPath();
+      ctx.moveTo(left, y);
+      ctx.lineTo(left + width, y);
+      ctx.stroke();
+    }
+    ctx.setLineDash([]);
+    ctx.fillStyle = '#b91c1c';
+    ctx.font = `${12 * px}px system-ui, sans-serif`;
+    ctx.textAlign = 'right';
+    ctx.fillText(`+${fmt(limit)} N limit`, left + width - 6 * px, yHi - 4 * px);
+    ctx.fillText(`−${fmt(limit)} N limit`, left + width - 6 * px, yLo + 14 * px);
+    ctx.restore();
+  }
+
+  // Components x, y, z of a trace quantity, and its norm first so that it is drawn under them.
+  function xyzSeries(trace, prefix, unit, withNorm, normLabel) {
+    const series = AXES.map((a, i) => ({
+      label: `${prefix}_${a} [${unit}]`,
+      values: trace[`${prefix}_${a}`],
+      color: AXIS_COLORS[i],
+    }));
+    if (withNorm) {
+      series.unshift({
+        label: `${normLabel} [${unit}]`,
+        values: norm3(trace[`${prefix}_x`], trace[`${prefix}_y`], trace[`${prefix}_z`]),
+        color: NORM_COLOR,
+        width: 3,
+        isNorm: true,
+      });
+    }
+    return series;
+  }
+
+  // ---- top view of the path (uPlot in x-y mode) ------------------------------------------------
+
+  function xyPaths(u, sidx) {
+    const [xs, ys] = u.data[sidx];
+    const p = new Path2D();
+    for (let i = 0; i < xs.length; i++) {
+      const X = u.valToPos(xs[i], 'x', true);
+      const Y = u.valToPos(ys[i], 'y', true);
+      if (i === 0) p.moveTo(X, Y);
+      else p.lineTo(X, Y);
+    }
+    return { stroke: p, fill: null, clip: null, band: null, gaps: null, flags: 0 };
+  }
+
+  // Path of run i shown with its deviation from the desired path multiplied by `gain`.
+  function shownPath(i, gain) {
+    const tr = D.runs[i].trace;
+    if (gain === 1) return [tr.x, tr.y, tr.z];
+    return AXES.map((a) => tr[a].map((v, k) => v + tr['e_' + a][k] * (1 - gain)));
+  }
+
+  class TopView {
+    constructor(parent) {
+      this.gain = 1;
+      this.box = el('div', { class: 'plot-box', 'data-plot': 'top_view' });
+      this.box.append(
+        el('div', { class: 'plot-head' }, el('span', { class: 'plot-title', text: 'Top view: y against x' })),
+      );
+      this.host = el('div', { class: 'plot-host' });
+      this.box.append(this.host);
+      const legend = el('div', { class: 'legend' });
+      legend.append(el('span', {}, el('span', { class: 'swatch', style: 'background:#6b7280' }), 'desired'));
+      D.runs.forEach((r, i) =>
+        legend.append(el('span', {}, el('span', { class: 'swatch', style: `background:${runColor(i)}` }), r.label)),
+      );
+      this.box.append(legend);
+      parent.append(this.box);
+      R.plotBoxes.top_view = this;
+    }
+
+    // Equal scales on x and y: one span for both, widened to the plot's aspect ratio.
+    ranges(u) {
+      const xs = [];
+      const ys = [];
+      for (const d of u.data.slice(1)) {
+        xs.push(Math.min(...d[0]), Math.max(...d[0]));
+        ys.push(Math.min(...d[1]), Math.max(...d[1]));
+      }
+      const cx = (Math.min(...xs) + Math.max(...xs)) / 2;
+      const cy = (Math.min(...ys) + Math.max(...ys)) / 2;
+      let hx = Math.max((Math.max(...xs) - Math.min(...xs)) / 2, 1e-6) * 1.08;
+      let hy = Math.max((Math.max(...ys) - Math.min(...ys)) / 2, 1e-6) * 1.08;
+      const w = u.bbox && u.bbox.width > 0 ? u.bbox.width : 1;
+      const h = u.bbox && u.bbox.height > 0 ? u.bbox.height : 1;
+      const perPx = Math.max(hx / w, hy / h);
+      hx = perPx * w;
+      hy = perPx * h;
+      return { x: [cx - hx, cx + hx], y: [cy - hy, cy + hy] };
+    }
+
+    build() {
+      if (this.u) this.u.destroy();
+      const data = [null, [D.desired.x_d, D.desired.y_d]];
+      D.runs.forEach((r, i) => {
+        const p = shownPath(i, this.gain);
+        data.push([p[0], p[1]]);
+      });
+      const width = Math.max(300, this.host.clientWidth);
+      const opts = {
+        mode: 2,
+        width,
+        height: Math.min(460, Math.max(300, Math.round(width * 0.8))),
+        scales: {
+          x: { time: false, range: (u) => this.ranges(u).x },
+          y: { range: (u) => this.ranges(u).y },
+        },
+        axes: [
+          { label: 'x [m]', labelSize: 18, size: 36, values: linearTicks },
+          { label: 'y [m]', labelSize: 18, size: axisSize, values: linearTicks },
+        ],
+        series: [
+          {},
+          {
+            label: 'desired',
+            stroke: '#6b7280',
+            width: 2,
+            dash: [6, 4],
+            paths: xyPaths,
+            points: { show: false },
+            facets: [{ scale: 'x', auto: true }, { scale: 'y', auto: true }],
+          },
+          ...D.runs.map((r, i) => ({
+            label: r.label,
+            stroke: runColor(i),
+            width: 1.5,
+            paths: xyPaths,
+            points: { show: false },
+            facets: [{ scale: 'x', auto: true }, { scale: 'y', auto: true }],
+          })),
+        ],
+        legend: { show: false },
+        cursor: { drag: { x: true, y: true, uni: 40 }, points: { show: false } },
+      };
+      this.u = new uPlot(opts, data, this.host);
+      R.plots.top_view = this.u;
+      if (!this.observer) {
+        this.observer = new ResizeObserver(() => {
+          const w = Math.max(300, this.host.clientWidth);
+          if (this.u && Math.abs(w - this.u.width) > 1) this.build();
+        });
+        this.observer.observe(this.host);
+      }
+      return this;
+    }
+
+    setGain(g) {
+      this.gain = g;
+      this.build();
+    }
+  }
+
+  // ---- three.js helpers -----------------------------------------------------------------------
+
+  const V3 = (a) => new THREE.Vector3(a[0], a[1], a[2]);
+  const Y_AXIS = new THREE.Vector3(0, 1, 0);
+
+  function textSprite(text, color, height, onTop = true) {
+    const px = 48;
+    const c = document.createElement('canvas');
+    const ctx = c.getContext('2d');
+    ctx.font = `${px}px system-ui, sans-serif`;
+    const w = Math.ceil(ctx.measureText(text).width) + 16;
+    c.width = w;
+    c.height = px + 16;
+    ctx.font = `${px}px system-ui, sans-serif`;
+    ctx.fillStyle = color;
+    ctx.textBaseline = 'middle';
+    ctx.fillText(text, 8, c.height / 2);
+    const tex = new THREE.CanvasTexture(c);
+    tex.minFilter = THREE.LinearFilter;
+    const s = new THREE.Sprite(new THREE.SpriteMaterial({ map: tex, depthTest: !onTop, transparent: true }));
+    s.scale.set((height * c.width) / c.height, height, 1);
+    s.renderOrder = 10;
+    return s;
+  }
+
+  function lineFrom(points, material) {
+    const g = new THREE.BufferGeometry();
+    const arr = new Float32Array(points.length * 3);
+    points.forEach((p, i) => arr.set(p, 3 * i));
+    g.setAttribute('position', new THREE.BufferAttribute(arr, 3));
+    const line = new THREE.Line(g, material);
+    if (material.isLineDashedMaterial) line.computeLineDistances();
+    return line;
+  }
+
+  function columnsToPoints(xs, ys, zs) {
+    return xs.map((x, k) => [x, ys[k], zs[k]]);
+  }
+
+  function gravityUp() {
+    const g = V3(D.model.gravity);
+    return g.lengthSq() > 0 ? g.normalize().negate() : new THREE.Vector3(0, 0, 1);
+  }
+
+  // Renderer, camera and orbit controls in `host`, rendering on demand.
+  class Stage {
+    constructor(host, target, distance, direction) {
+      this.host = host;
+      this.renderer = new THREE.WebGLRenderer({ antialias: true });
+      this.renderer.setPixelRatio(Math.min(2, window.devicePixelRatio || 1));
+      this.renderer.setClearColor(0xf8fafc, 1);
+      host.append(this.renderer.domElement);
+      this.scene = new THREE.Scene();
+      this.camera = new THREE.PerspectiveCamera(38, 1, distance / 100, distance * 20);
+      this.camera.up.copy(gravityUp());
+      this.camera.position.copy(target).add(direction.clone().normalize().multiplyScalar(distance));
+      this.controls = new THREE.OrbitControls(this.camera, this.renderer.domElement);
+      this.controls.target.copy(target);
+      this.controls.enableDamping = false;
+      this.controls.update();
+      this.controls.addEventListener('change', () => this.invalidate());
+      this.scene.add(new THREE.AmbientLight(0xffffff, 0.65));
+      const sun = new THREE.DirectionalLight(0xffffff, 0.7);
+      sun.position.copy(target).add(this.camera.up.clone().multiplyScalar(distance)).add(new THREE.Vector3(distance, distance, 0));
+      this.scene.add(sun);
+      this.dirty = true;
+      this.resize();
+      new ResizeObserver(() => this.resize()).observe(host);
+    }
+
+    resize() {
+      const w = Math.max(200, this.host.clientWidth);
+      const h = Math.max(200, this.host.clientHeight);
+      if (w === this.width && h === this.height) return;
+      this.width = w;
+      this.height = h;
+      this.renderer.setSize(w, h);
+      this.camera.aspect = w / h;
+      this.camera.updateProjectionMatrix();
+      this.invalidate();
+    }
+
+    invalidate() {
+      this.dirty = true;
+    }
+
+    renderIfNeeded() {
+      if (!this.dirty) return;
+      this.dirty = false;
+      this.renderer.render(this.scene, this.camera);
+    }
+
+    glInfo() {
+      const gl = this.renderer.getContext();
+      const ext = gl.getExtension('WEBGL_debug_renderer_info');
+      return {
+        version: gl.getParameter(gl.VERSION),
+        renderer: ext ? gl.getParameter(ext.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER),
+      };
+    }
+  }
+
+  // Labelled axis arrows at `origin` and a grid in the base plane with tick labels [m].
+  function addFrame(scene, origin, length, grid) {
+    const o = V3(origin);
+    AXES.forEach((a, i) => {
+      const dir = new THREE.Vector3();
+      dir.setComponent(i, 1);
+      scene.add(new THREE.ArrowHelper(dir, o, length, AXIS_COLORS[i], length * 0.12, length * 0.06));
+      const label = textSprite(`${a} [m]`, AXIS_COLORS[i], length * 0.25);
+      label.position.copy(o).add(dir.multiplyScalar(length * 1.18));
+      scene.add(label);
+    });
+    if (grid) {
+      const { size, step, z } = grid;
+      const n = Math.round(size / step);
+      const g = new THREE.GridHelper(size, n, 0xb0b7c3, 0xdde1e7);
+      g.rotation.x = Math.PI / 2;
+      g.position.set(size / 2, size / 2, z);
+      scene.add(g);
+      for (let k = 0; k <= n; k += 2) {
+        const v = k * step;
+        const lx = textSprite(fmt(v, 3), '#6b7280', step * 0.4, false);
+        lx.position.set(v, -step * 0.45, z);
+        scene.add(lx);
+        if (k > 0) {
+          const ly = textSprite(fmt(v, 3), '#6b7280', step * 0.4, false);
+          ly.position.set(-step * 0.45, v, z);
+          scene.add(ly);
+        }
+      }
+    }
+  }
+
+  // Index of the last sample at or before time t.
+  function sampleAt(ts, t) {
+    let lo = 0;
+    let hi = ts.length - 1;
+    if (t >= ts[hi]) return hi;
+    while (lo < hi) {
+      const mid = (lo + hi + 1) >> 1;
+      if (ts[mid] <= t) lo = mid;
+      else hi = mid - 1;
+    }
+    return lo;
+  }
+
+  // Joint positions A_i, M_i, B_i of sample k of a trace, from q and the passive angles:
+  // A_i = slider_origin + slider_axis (slider_axis . q), M_i = A_i + L1 (cos th_i1 u + sin th_i1 v),
+  // B_i = M_i + L2 (cos th_i2 u + sin th_i2 v), with (u, v) the axes of limb i's plane.
+  function jointsAt(tr, k) {
+    const m = D.model;
+    const q = new THREE.Vector3(tr.x[k], tr.y[k], tr.z[k]);
+    return m.limbs.map((limb, i) => {
+      const axis = V3(limb.slider_axis);
+      const u = V3(limb.u_axis);
+      const v = V3(limb.v_axis);
+      const th1 = tr[`th${i + 1}1`][k];
+      const th2 = tr[`th${i + 1}2`][k];
+      const A = V3(limb.slider_origin).add(axis.clone().multiplyScalar(axis.dot(q)));
+      const M = A.clone()
+        .add(u.clone().multiplyScalar(m.L1 * Math.cos(th1)))
+        .add(v.clone().multiplyScalar(m.L1 * Math.sin(th1)));
+      const B = M.clone()
+        .add(u.clone().multiplyScalar(m.L2 * Math.cos(th2)))
+        .add(v.clone().multiplyScalar(m.L2 * Math.sin(th2)));
+      return { A, M, B };
+    });
+  }
+
+  // ---- 3D view of the CPM ---------------------------------------------------------------------
+
+  class CPMView {
+    constructor(parent) {
+      const m = D.model;
+      this.state = { run: 0, sample: 0, time: 0, playing: false, speed: 1 };
+      const controls = el('div', { class: 'controls' });
+      this.runSelect = el('select', { 'data-control': 'run', 'aria-label': 'run' });
+      D.runs.forEach((r, i) => this.runSelect.append(el('option', { value: i, text: runTitle(r) })));
+      this.runSelect.addEventListener('change', () => this.selectRun(Number(this.runSelect.value)));
+      this.playButton = el('button', { type: 'button', 'data-control': 'play', text: 'Play' });
+      this.playButton.addEventListener('click', () => (this.state.playing ? this.pause() : this.play()));
+      this.slider = el('input', { type: 'range', min: 0, max: 0, step: 1, value: 0, 'data-control': 'scrub', 'aria-label': 'time' });
+      this.slider.addEventListener('input', () => {
+        this.pause();
+        this.setSample(Number(this.slider.value));
+      });
+      this.speedSelect = el('select', { 'data-control': 'speed', 'aria-label': 'speed' });
+      for (const s of [0.05, 0.1, 0.25, 0.5, 1, 2]) {
+        const o = el('option', { value: s, text: `${s}× real time` });
+        if (s === 1) o.selected = true;
+        this.speedSelect.append(o);
+      }
+      this.speedSelect.addEventListener('change', () => (this.state.speed = Number(this.speedSelect.value)));
+      this.timeLabel = el('span', { class: 'time' });
+      controls.append(
+        el('label', {}, 'Run ', this.runSelect),
+        this.playButton,
+        this.slider,
+        this.timeLabel,
+        el('label', {}, 'Speed ', this.speedSelect),
+      );
+      this.host = el('div', { class: 'view3d', 'data-view': 'cpm' });
+      this.overlay = el('div', { class: 'overlay' });
+      parent.append(controls, this.host);
+      const legend = el('div', { class: 'legend' });
+      const sw = (c) => el('span', { class: 'swatch', style: `background:${c}` });
+      const hex = (c) => '#' + c.toString(16).padStart(6, '0');
+      legend.append(
+        el('span', {}, sw('#9ca3af'), 'guide rods'),
+        el('span', {}, sw('#374151'), 'sliders A_i'),
+        ...LIMB_COLORS.map((c, i) => el('span', {}, sw(hex(c)), `limb ${i + 1}: link 1 A${i + 1}–M${i + 1}, link 2 M${i + 1}–B${i + 1}`)),
+        el('span', {}, sw('#94a3b8'), 'platform (side 2L)'),
+        el('span', {}, sw('#6b7280'), 'desired path (dashed)'),
+        el('span', {}, sw('#111827'), 'actual path so far'),
+        el('span', {}, sw('#f59e0b'), 'gravity g'),
+      );
+      parent.append(legend);
+
+      // Guide rods along each slider axis, from the base to beyond the farthest slider position
+      // of the desired and the actual paths.
+      const pts = columnsToPoints(D.desired.x_d, D.desired.y_d, D.desired.z_d);
+      const paths = [pts, ...D.runs.map((r) => columnsToPoints(r.trace.x, r.trace.y, r.trace.z))];
+      const box = new THREE.Box3();
+      const rods = m.limbs.map((limb) => {
+        const axis = V3(limb.slider_axis);
+        let far = 0;
+        for (const p of paths) for (const q of p) far = Math.max(far, axis.dot(V3(q)));
+        const a = V3(limb.slider_origin);
+        const b = a.clone().add(axis.multiplyScalar(far + 0.25));
+        box.expandByPoint(a);
+        box.expandByPoint(b);
+        return [a, b];
+      });
+      pts.forEach((p) => box.expandByPoint(V3(p)));
+      const tr0 = D.runs[0].trace;
+      jointsAt(tr0, 0).forEach((j) => [j.A, j.M, j.B].forEach((p) => box.expandByPoint(p)));
+      const size = box.getSize(new THREE.Vector3()).length();
+      const up = gravityUp();
+      // Aim a little above the centre: the rods at the top leave more room below.
+      const target = box.getCenter(new THREE.Vector3()).add(up.clone().multiplyScalar(0.08 * size));
+      const dir = new THREE.Vector3(1.1, 1.5, 0).add(up.clone().multiplyScalar(1.0));
+      this.stage = new Stage(this.host, target, size * 1.12, dir);
+      this.host.append(this.overlay);
+      const scene = this.stage.scene;
+      const rodMat = new THREE.MeshStandardMaterial({ color: 0x9ca3af, metalness: 0.3, roughness: 0.5 });
+      for (const [a, b] of rods) {
+        const rod = new THREE.Mesh(new THREE.CylinderGeometry(0.008, 0.008, 1, 16), rodMat);
+        placeCylinder(rod, a, b);
+        scene.add(rod);
+      }
+      const gridSize = Math.ceil(Math.max(box.max.x, box.max.y) * 10) / 10;
+      addFrame(scene, [0, 0, 0], 0.2, { size: gridSize, step: 0.1, z: 0 });
+      const g = V3(D.model.gravity);
+      if (g.lengthSq() > 0) {
+        const gDir = g.clone().normalize();
+        const gFrom = new THREE.Vector3(0, m.D, 0).add(gDir.clone().multiplyScalar(-0.05)).add(new THREE.Vector3(0.25, 0, 0));
+        scene.add(new THREE.ArrowHelper(gDir, gFrom, 0.15, 0xf59e0b, 0.04, 0.025));
+        const gl = textSprite('g', '#b45309', 0.05);
+        gl.position.copy(gFrom).add(gDir.clone().multiplyScalar(0.19));
+        scene.add(gl);
+      }
+
+      // Moving parts.
+      this.sliders = [];
+      this.links1 = [];
+      this.links2 = [];
+      this.joints = [];
+      const sliderMat = new THREE.MeshStandardMaterial({ color: 0x374151, roughness: 0.6 });
+      m.limbs.forEach((limb, i) => {
+        const s = new THREE.Mesh(new THREE.BoxGeometry(0.07, 0.07, 0.07), sliderMat);
+        scene.add(s);
+        this.sliders.push(s);
+        const mat = new THREE.MeshStandardMaterial({ color: LIMB_COLORS[i], roughness: 0.45 });
+        const l1 = new THREE.Mesh(new THREE.CylinderGeometry(0.012, 0.012, 1, 16), mat);
+        const l2 = new THREE.Mesh(new THREE.CylinderGeometry(0.009, 0.009, 1, 16), mat);
+        scene.add(l1, l2);
+        this.links1.push(l1);
+        this.links2.push(l2);
+        const jm = new THREE.MeshStandardMaterial({ color: 0x111827 });
+        const js = ['A', 'M', 'B'].map(() => {
+          const j = new THREE.Mesh(new THREE.SphereGeometry(0.016, 16, 12), jm);
+          scene.add(j);
+          return j;
+        });
+        this.joints.push(js);
+      });
+      const side = 2 * m.L;
+      this.platform = new THREE.Mesh(
+        new THREE.BoxGeometry(side, side, side),
+        new THREE.MeshStandardMaterial({ color: 0x94a3b8, transparent: true, opacity: 0.55, roughness: 0.7 }),
+      );
+      this.platform.add(
+        new THREE.LineSegments(new THREE.EdgesGeometry(this.platform.geometry), new THREE.LineBasicMaterial({ color: 0x334155 })),
+      );
+      scene.add(this.platform);
+      const tool = new THREE.Mesh(new THREE.SphereGeometry(0.012, 16, 12), new THREE.MeshStandardMaterial({ color: 0xdc2626 }));
+      this.platform.add(tool);
+
+      scene.add(lineFrom(pts, new THREE.LineDashedMaterial({ color: 0x6b7280, dashSize: 0.015, gapSize: 0.01 })));
+      this.desiredMarker = new THREE.Mesh(new THREE.SphereGeometry(0.009, 12, 10), new THREE.MeshBasicMaterial({ color: 0x6b7280 }));
+      scene.add(this.desiredMarker);
+      this.actualPath = null;
+
+      this.selectRun(0);
+      this.lastFrame = null;
+      const tick = (now) => {
+        if (this.state.playing) {
+          if (this.lastFrame != null) this.advance(((now - this.lastFrame) / 1000) * this.state.speed);
+          this.lastFrame = now;
+        }
+        this.stage.renderIfNeeded();
+        requestAnimationFrame(tick);
+      };
+      requestAnimationFrame(tick);
+    }
+
+    trace() {
+      return D.runs[this.state.run].trace;
+    }
+
+    selectRun(i) {
+      this.state.run = i;
+      this.runSelect.value = String(i);
+      const tr = this.trace();
+      if (this.actualPath) {
+        this.stage.scene.remove(this.actualPath);
+        this.actualPath.geometry.dispose();
+      }
+      this.actualPath = lineFrom(columnsToPoints(tr.x, tr.y, tr.z), new THREE.LineBasicMaterial({ color: 0x111827 }));
+      this.stage.scene.add(this.actualPath);
+      this.slider.max = String(tr.t.length - 1);
+      this.setSample(Math.min(this.state.sample, tr.t.length - 1));
+    }
+
+    advance(seconds) {
+      const ts = this.trace().t;
+      let t = this.state.time + seconds;
+      if (t >= ts[ts.length - 1]) {
+        t = ts[ts.length - 1];
+        this.pause();
+      }
+      this.state.time = t;
+      this.showSample(sampleAt(ts, t));
+    }
+
+    setSample(k) {
+      const ts = this.trace().t;
+      k = Math.max(0, Math.min(ts.length - 1, Math.round(k)));
+      this.state.time = ts[k];
+      this.showSample(k);
+    }
+
+    // Poses every moving part at sample k of the selected run from q and the passive angles.
+    showSample(k) {
+      const tr = this.trace();
+      this.state.sample = k;
+      const q = new THREE.Vector3(tr.x[k], tr.y[k], tr.z[k]);
+      this.platform.position.copy(q);
+      jointsAt(tr, k).forEach(({ A, M, B }, i) => {
+        this.sliders[i].position.copy(A);
+        placeCylinder(this.links1[i], A, M);
+        placeCylinder(this.links2[i], M, B);
+        [A, M, B].forEach((p, j) => this.joints[i][j].position.copy(p));
+      });
+      this.desiredMarker.position.set(tr.x[k] + tr.e_x[k], tr.y[k] + tr.e_y[k], tr.z[k] + tr.e_z[k]);
+      this.actualPath.geometry.setDrawRange(0, k + 1);
+      this.slider.value = String(k);
+      const tEnd = tr.t[tr.t.length - 1];
+      this.timeLabel.textContent = `t = ${tr.t[k].toFixed(3)} s of ${tEnd.toFixed(3)} s`;
+      const e = Math.hypot(tr.e_x[k], tr.e_y[k], tr.e_z[k]);
+      const F = [tr.F_x[k], tr.F_y[k], tr.F_z[k]].map((f) => fmt(f, 4)).join(', ');
+      this.overlay.textContent = `${D.runs[this.state.run].label}   t = ${tr.t[k].toFixed(3)} s   |e| = ${fmt(e, 3)} m   F = (${F}) N`;
+      this.stage.invalidate();
+    }
+
+    play() {
+      const ts = this.trace().t;
+      if (this.state.sample >= ts.length - 1) this.setSample(0);
+      this.state.playing = true;
+      this.lastFrame = null;
+      this.playButton.textContent = 'Pause';
+    }
+
+    pause() {
+      this.state.playing = false;
+      this.playButton.textContent = 'Play';
+    }
+
+    // For tests and scripts: where the drawn parts are.
+    api() {
+      const pos = (o) => o.position.toArray();
+      return {
+        canvas: this.stage.renderer.domElement,
+        state: () => Object.assign({}, this.state),
+        selectRun: (i) => this.selectRun(i),
+        setSample: (k) => {
+          this.pause();
+          this.setSample(k);
+        },
+        play: () => this.play(),
+        pause: () => this.pause(),
+        platformPosition: () => pos(this.platform),
+        joints: () => ({
+          A: this.joints.map((j) => pos(j[0])),
+          M: this.joints.map((j) => pos(j[1])),
+          B: this.joints.map((j) => pos(j[2])),
+        }),
+        camera: () => this.stage.camera.position.toArray(),
+        glInfo: () => this.stage.glInfo(),
+      };
+    }
+  }
+
+  function placeCylinder(mesh, a, b) {
+    const d = b.clone().sub(a);
+    const len = d.length();
+    mesh.position.copy(a).add(b).multiplyScalar(0.5);
+    mesh.scale.set(1, Math.max(len, 1e-9), 1);
+    if (len > 0) mesh.quaternion.setFromUnitVectors(Y_AXIS, d.multiplyScalar(1 / len));
+  }
+
+  // ---- 3D view of the paths -------------------------------------------------------------------
+
+  class PathView {
+    constructor(parent) {
+      this.gain = 1;
+      this.host = el('div', { class: 'view3d small', 'data-view': 'path' });
+      parent.append(this.host);
+      const legend = el('div', { class: 'legend' });
+      legend.append(el('span', {}, el('span', { class: 'swatch', style: 'background:#6b7280' }), 'desired (dashed)'));
+      D.runs.forEach((r, i) =>
+        legend.append(el('span', {}, el('span', { class: 'swatch', style: `background:${runColor(i)}` }), r.label)),
+      );
+      parent.append(legend);
+      const pts = columnsToPoints(D.desired.x_d, D.desired.y_d, D.desired.z_d);
+      const box = new THREE.Box3();
+      pts.forEach((p) => box.expandByPoint(V3(p)));
+      D.runs.forEach((r) => columnsToPoints(r.trace.x, r.trace.y, r.trace.z).forEach((p) => box.expandByPoint(V3(p))));
+      const size = Math.max(box.getSize(new THREE.Vector3()).length(), 0.05);
+      this.box = box;
+      const target = box.getCenter(new THREE.Vector3());
+      const up = gravityUp();
+      this.stage = new Stage(this.host, target, size * 1.35, new THREE.Vector3(1, -1.4, 0).add(up.clone().multiplyScalar(1.1)));
+      const scene = this.stage.scene;
+      scene.add(lineFrom(pts, new THREE.LineDashedMaterial({ color: 0x6b7280, dashSize: size / 80, gapSize: size / 120 })));
+      this.addBoxAxes(scene, box, size);
+      this.lines = [];
+      this.build();
+      const tick = () => {
+        this.stage.renderIfNeeded();
+        requestAnimationFrame(tick);
+      };
+      requestAnimationFrame(tick);
+    }
+
+    // Edges of the bounding box with tick labels along x, y and z [m].
+    addBoxAxes(scene, box, size) {
+      const pad = size * 0.04;
+      const lo = box.min.clone().subScalar(pad);
+      const hi = box.max.clone().addScalar(pad);
+      const helper = new THREE.Box3Helper(new THREE.Box3(lo, hi), 0xcbd5e1);
+      scene.add(helper);
+      const h = size * 0.036;
+      AXES.forEach((a, i) => {
+        const span = hi.getComponent(i) - lo.getComponent(i);
+        const ticks = niceTicks(lo.getComponent(i), hi.getComponent(i), span > 0.3 * size ? 4 : 2);
+        ticks.forEach((v) => {
+          const p = lo.clone();
+          p.setComponent(i, v);
+          p.setComponent((i + 1) % 3, lo.getComponent((i + 1) % 3) - h * 1.2);
+          const s = textSprite(fmt(v, 4), '#6b7280', h);
+          s.position.copy(p);
+          scene.add(s);
+        });
+        const p = lo.clone();
+        p.setComponent(i, lo.getComponent(i) + span / 2);
+        p.setComponent((i + 1) % 3, lo.getComponent((i + 1) % 3) - h * 3.2);
+        const s = textSprite(`${a} [m]`, AXIS_COLORS[i], h * 1.3);
+        s.position.copy(p);
+        scene.add(s);
+      });
+    }
+
+    build() {
+      this.lines.forEach((l) => {
+        this.stage.scene.remove(l);
+        l.geometry.dispose();
+      });
+      this.lines = D.runs.map((r, i) => {
+        const p = shownPath(i, this.gain);
+        const line = lineFrom(columnsToPoints(p[0], p[1], p[2]), new THREE.LineBasicMaterial({ color: runColor(i) }));
+        this.stage.scene.add(line);
+        return line;
+      });
+      this.stage.invalidate();
+    }
+
+    setGain(g) {
+      this.gain = g;
+      this.build();
+    }
+  }
+
+  function niceTicks(lo, hi, count) {
+    const span = hi - lo;
+    if (!(span > 0)) return [lo];
+    const raw = span / count;
+    const p = Math.pow(10, Math.floor(Math.log10(raw)));
+    const step = [1, 2, 5, 10].map((f) => f * p).find((s) => s >= raw) || 10 * p;
+    const out = [];
+    for (let v = Math.ceil(lo / step) * step; v <= hi + 1e-12; v += step) out.push(Number(v.toPrecision(12)));
+    return out;
+  }
+
+  // ---- page -----------------------------------------------------------------------------------
+
+  function metricsTable() {
+    const hasPaper = D.runs.some((r) => r.paper);
+    const settle = D.simulation.settle_time;
+    const head = ['run', 'Kp', 'Kd', 'position RSME [m]'];
+    if (hasPaper) head.push('paper', 'ratio');
+    head.push('velocity RSME [m/s]');
+    if (hasPaper) head.push('paper', 'ratio');
+    head.push(`max |e|, t ≥ ${settle} s [m]`);
+    if (hasPaper) head.push('spec [m]');
+    head.push('peak |F| [N]', 'limit [N]', 'saturated samples [%]', 'samples', 'status');
+    const table = el('table', { class: 'metrics', 'data-table': 'metrics' });
+    table.append(el('thead', {}, el('tr', {}, ...head.map((h) => el('th', { text: h })))));
+    const body = el('tbody');
+    D.runs.forEach((r, i) => {
+      const m = r.metrics;
+      const cells = [
+        el('td', {}, el('span', { class: 'swatch', style: `background:${runColor(i)}` }), runTitle(r)),
+        el('td', { text: fmtVecGain(r.kp) }),
+        el('td', { text: fmtVecGain(r.kd) }),
+        el('td', { text: fmt(m.position_rsme, 5), 'data-metric': 'position_rsme' }),
+      ];
+      const p = r.paper;
+      if (hasPaper) {
+        cells.push(el('td', { text: p ? fmt(p.position_rsme, 5) : '–', 'data-metric': 'paper_position_rsme' }));
+        cells.push(el('td', { text: p ? (m.position_rsme / p.position_rsme).toFixed(3) : '–' }));
+      }
+      cells.push(el('td', { text: fmt(m.velocity_rsme, 5), 'data-metric': 'velocity_rsme' }));
+      if (hasPaper) {
+        cells.push(el('td', { text: p ? fmt(p.velocity_rsme, 5) : '–', 'data-metric': 'paper_velocity_rsme' }));
+        cells.push(el('td', { text: p ? (m.velocity_rsme / p.velocity_rsme).toFixed(3) : '–' }));
+      }
+      cells.push(el('td', { text: fmt(m.max_position_error_after_settle, 4), 'data-metric': 'max_position_error_after_settle' }));
+      if (hasPaper) {
+        const spec = p && p.error_spec != null ? p.error_spec : null;
+        const td = el('td', { text: spec == null ? '–' : fmt(spec, 2) });
+        if (spec != null) {
+          const met = m.max_position_error_after_settle < spec;
+          td.append(el('span', { class: met ? 'met' : 'unmet', text: met ? ' met' : ' exceeded' }));
+        }
+        cells.push(td);
+      }
+      cells.push(el('td', { text: m.peak_force.toFixed(2), 'data-metric': 'peak_force' }));
+      cells.push(el('td', { text: r.max_force == null ? '∞' : fmt(r.max_force, 4) }));
+      cells.push(el('td', { text: (100 * m.saturated_fraction).toFixed(2), 'data-metric': 'saturated_percent' }));
+      cells.push(el('td', { text: String(m.samples), 'data-metric': 'samples' }));
+      cells.push(el('td', { class: 'status', text: r.status.code === 'ok' ? 'ok' : r.status.message }));
+      body.append(el('tr', { 'data-run': r.label }, ...cells));
+    });
+    table.append(body);
+    return el('div', { class: 'table-wrap' }, table);
+  }
+
+  function section(id, title, ...intro) {
+    const s = el('section', { class: 'card', id });
+    s.append(el('h2', { text: title }));
+    for (const p of intro) s.append(el('p', { class: 'hint' }, p));
+    document.getElementById('app').append(s);
+    return s;
+  }
+
+  function describeSetup() {
+    const tr = D.trajectory;
+    const sim = D.simulation;
+    let path = tr.type;
+    if (tr.type === 'circle') path = `circle, centre (${tr.center.join(', ')}) m, radius ${tr.radius} m, ω = ${fmt(tr.omega, 6)} rad/s`;
+    else if (tr.type === 'line') path = `line from (${tr.start.join(', ')}) to (${tr.end.join(', ')}) m`;
+    else if (tr.type === 'waypoints') path = `${tr.points.length} waypoints`;
+    const rb = D.robot;
+    const control = sim.control_rate > 0 ? `controller at ${sim.control_rate} Hz (zero-order hold)` : 'controller at every RK4 stage';
+    return (
+      `Trajectory: ${path}, ${sim.duration} s. Robot: L = ${rb.L}, L1 = ${rb.L1}, L2 = ${rb.L2}, D = ${rb.D} m; ` +
+      `posture (${rb.posture.join(', ')}); gravity (${rb.gravity.join(', ')}) m/s². ` +
+      `RK4 with dt = ${sim.dt} s, ${control}; samples at ${sim.sample_rate} Hz.`
+    );
+  }
+
+  function build() {
+    const app = document.getElementById('app');
+    app.append(el('h1', { text: D.title }));
+    if (D.description) app.append(el('div', { class: 'subtitle', text: D.description }));
+    app.append(el('div', { class: 'subtitle', text: describeSetup() }));
+    const toc = el('nav', { class: 'toc' });
+    app.append(toc);
+    const link = (id, text) => toc.append(el('a', { href: '#' + id, text }));
+    link('metrics', 'Metrics');
+    if (D.runs.length > 1) link('compare', 'Comparison');
+    link('cpm', '3D view');
+    link('path', 'Path');
+    link('desired-forces', 'Desired forces');
+    D.runs.forEach((r, i) => link('run-' + i, r.label));
+
+    for (const r of D.runs) {
+      if (!r.complete || r.status.code !== 'ok') {
+        app.append(el('div', { class: 'warning', text: `${r.label}: ${r.status.message}; its trace ends there.` }));
+      }
+    }
+
+    const mt = section('metrics', 'Metrics (eq. 48-49)');
+    mt.append(metricsTable());
+    mt.append(
+      el(
+        'p',
+        { class: 'hint' },
+        'RSME = sqrt(mean |e|²) over the samples. Kp in N/m and Kd in N s/m for the PD family; 1/s² and 1/s for computed torque (its gains act on accelerations).' +
+          (D.runs.some((r) => r.paper) ? ' "paper": the values printed in the paper (Table 3, Section 5.4).' : ''),
+      ),
+    );
+
+    if (D.runs.length > 1) {
+      const cmp = section('compare', 'Comparison of the runs', 'The error magnitudes |e| and |ė| of every run on one axis (log scale; untick for linear). Drag to zoom, double-click to reset.');
+      const g = el('div', { class: 'grid two' });
+      cmp.append(g);
+      const normSeries = (prefix) =>
+        D.runs.map((r, i) => ({
+          label: `${r.label} [${prefix === 'e' ? 'm' : 'm/s'}]`,
+          values: norm3(r.trace[prefix + '_x'], r.trace[prefix + '_y'], r.trace[prefix + '_z']),
+          color: runColor(i),
+          isNorm: true,
+        }));
+      // Runs may stop at different times; plot each against the longest time axis.
+      const longest = D.runs.reduce((a, r) => (r.trace.t.length > a.length ? r.trace.t : a), []);
+      const pad = (s) => Object.assign(s, { values: longest.map((_, k) => (k < s.values.length ? s.values[k] : null)) });
+      new PlotBox(g, {
+        id: 'compare_position_error',
+        title: 'Position error |e| of every run',
+        yLabel: '|e| [m]',
+        yLogLabel: '|e| [m]',
+        t: longest,
+        series: normSeries('e').map(pad),
+        log: true,
+        logToggle: true,
+        syncKey: 'compare',
+      }).build();
+      new PlotBox(g, {
+        id: 'compare_velocity_error',
+        title: 'Velocity error |ė| of every run',
+        yLabel: '|ė| [m/s]',
+        yLogLabel: '|ė| [m/s]',
+        t: longest,
+        series: normSeries('edot').map(pad),
+        log: true,
+        logToggle: true,
+        syncKey: 'compare',
+      }).build();
+    }
+
+    const cpm = section(
+      'cpm',
+      '3D view of the CPM',
+      'Animated from the trace: the sliders move on their guide rods, the links follow the passive angles th_i1, th_i2 of the trace. Drag to orbit, right-drag (or shift-drag) to pan, wheel to zoom.',
+    );
+    try {
+      R.view3d = new CPMView(cpm).api();
+    } catch (err) {
+      cpm.append(el('div', { class: 'warning', text: `The 3D view could not be shown: ${err.message}` }));
+      console.error(err);
+    }
+
+    const path = section(
+      'path',
+      'Path of the platform: desired and actual',
+      'The deviations are small next to the path; "deviation ×" magnifies them (desired + factor × (actual − desired)) in both views. Top view: drag to zoom, double-click to reset.',
+    );
+    const gainSel = el('select', { 'data-control': 'path-gain' });
+    for (const g of [1, 10, 100, 1000]) gainSel.append(el('option', { value: g, text: `deviation ×${g}` }));
+    path.append(el('div', { class: 'controls' }, el('label', {}, 'Show ', gainSel)));
+    const pathGrid = el('div', { class: 'grid two' });
+    path.append(pathGrid);
+    const left = el('div', { class: 'plot-box' }, el('div', { class: 'plot-head' }, el('span', { class: 'plot-title', text: '3D path' })));
+    pathGrid.append(left);
+    let pathView = null;
+    try {
+      pathView = new PathView(left);
+      R.pathView = { canvas: pathView.stage.renderer.domElement, setGain: (g) => pathView.setGain(g) };
+    } catch (err) {
+      left.append(el('div', { class: 'warning', text: `The 3D path could not be shown: ${err.message}` }));
+      console.error(err);
+    }
+    const top = new TopView(pathGrid).build();
+    gainSel.addEventListener('change', () => {
+      const g = Number(gainSel.value);
+      top.setGain(g);
+      if (pathView) pathView.setGain(g);
+    });
+
+    const maxForce = D.runs[0].max_force;
+    const df = section(
+      'desired-forces',
+      'Desired actuator forces from inverse dynamics',
+      'F_d = M(q_d) q_d_ddot + G(q_d, q_d_dot) q_d_dot + K(q_d) along the trajectory (the paper\'s Fig. 10), the forces the motion needs without any error.',
+    );
+    new PlotBox(df, {
+      id: 'desired_force',
+      title: 'Desired forces F_d',
+      yLabel: 'F_d [N]',
+      t: D.desired.t,
+      band: maxForce,
+      series: AXES.map((a, i) => ({ label: `F_d,${a} [N]`, values: D.desired['F_' + a], color: AXIS_COLORS[i] })),
+    }).build();
+
+    D.runs.forEach((r, i) => {
+      const tr = r.trace;
+      const s = section(
+        'run-' + i,
+        runTitle(r),
+        `Kp = ${fmtVecGain(r.kp)}, Kd = ${fmtVecGain(r.kd)}; e = q_d − q, ė = q̇_d − q̇. Drag on a plot to zoom (x and y), double-click to reset; the cursors of the three plots move together.`,
+      );
+      const g = el('div', { class: 'grid' });
+      s.append(g);
+      const id = runId(i);
+      new PlotBox(g, {
+        id: `position_error/${id}`,
+        title: 'Position error',
+        yLabel: 'e [m]',
+        t: tr.t,
+        series: xyzSeries(tr, 'e', 'm', true, '|e|'),
+        logToggle: true,
+        syncKey: 'run-' + i,
+      }).build();
+      new PlotBox(g, {
+        id: `velocity_error/${id}`,
+        title: 'Velocity error',
+        yLabel: 'ė [m/s]',
+        t: tr.t,
+        series: xyzSeries(tr, 'edot', 'm/s', true, '|ė|'),
+        logToggle: true,
+        syncKey: 'run-' + i,
+      }).build();
+      new PlotBox(g, {
+        id: `force/${id}`,
+        title: r.max_force == null ? 'Actuator forces (no limit)' : `Actuator forces, limit ±${fmt(r.max_force)} N`,
+        yLabel: 'F [N]',
+        t: tr.t,
+        band: r.max_force,
+        series: AXES.map((a, k) => ({ label: `F_${a} [N]`, values: tr['F_' + a], color: AXIS_COLORS[k] })),
+        syncKey: 'run-' + i,
+      }).build();
+    });
+
+    const libs = D.libraries || {};
+    app.append(
+      el(
+        'footer',
+        {},
+        `Written by cpmsim. Plots: uPlot ${libs.uplot || ''} (MIT licence); 3D: three.js ${libs.three || ''} (MIT licence); both inlined, the file needs no network.`,
+      ),
+    );
+  }
+
+  build();
+  // Ready once the plots and both 3D views have drawn (uPlot commits in a microtask, three.js
+  // renders in the next animation frame).
+  requestAnimationFrame(() => requestAnimationFrame(() => (R.ready = true)));
+})();
