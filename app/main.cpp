@@ -103,6 +103,15 @@ int main(int argc, char** argv) {
   feasibility->add_option("scenario", fe.scenario, "Scenario file (TOML)")->required();
   feasibility->add_option("--json", fe.json, "Write the analysis as JSON");
 
+  PosturesArgs po;
+  CLI::App* postures = app.add_subcommand(
+      "postures", "The scenario's controller on each of the 8 postures, and the best one");
+  postures->add_option("scenario", po.scenario, "Scenario file (TOML)")->required();
+  postures->add_flag("--tune", po.tune, "Tune the gains per posture (paper's procedure)");
+  postures->add_option("--threads", po.threads, "Worker threads (0 = all cores)")
+      ->capture_default_str();
+  postures->add_option("--json", po.json, "Write the rows as JSON");
+
   ExportMjcfArgs mj;
   CLI::App* export_mjcf = app.add_subcommand(
       "export-mjcf", "MuJoCo model (MJCF) of the scenario's robot, at its start in its posture");
@@ -129,15 +138,6 @@ int main(int argc, char** argv) {
   validate->add_option("--controller", va.controller,
                        "all (the four with Table 3's gains) or scenario (its own)")
       ->capture_default_str();
-
-  PosturesArgs po;
-  CLI::App* postures = app.add_subcommand(
-      "postures", "The scenario's controller on each of the 8 postures, and the best one");
-  postures->add_option("scenario", po.scenario, "Scenario file (TOML)")->required();
-  postures->add_flag("--tune", po.tune, "Tune the gains per posture (paper's procedure)");
-  postures->add_option("--threads", po.threads, "Worker threads (0 = all cores)")
-      ->capture_default_str();
-  postures->add_option("--json", po.json, "Write the rows as JSON");
 
   if (argc >= 2 && argv[1][0] != '-') {
     bool known = false;

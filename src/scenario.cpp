@@ -31,20 +31,35 @@ class Reader {
   }
 
   static std::string show(const toml::node& n) {
-    std::ostringstream os;
+    std::string s;
+    append_value(n, s);
+    if (s.size() > 80) s = s.substr(0, 77) + "...";
+    return s;
+  }
+
+  // Arrays are spelled out here, not by toml++'s printer: toml++ 3.3.0 casts the negative
+  // logarithm of a float below 1 to size_t while laying an array out (undefined behaviour,
+  // found by fuzz/scenario_fuzzer.cpp). Stops once past the 80 characters show() keeps.
+  static void append_value(const toml::node& n, std::string& s) {
     if (n.is_table()) {
-      os << "(a table)";
+      s += "(a table)";
+    } else if (const auto* a = n.as_array()) {
+      s += '[';
+      for (std::size_t i = 0; i < a->size() && s.size() <= 80; ++i) {
+        if (i > 0) s += ", ";
+        append_value(*a->get(i), s);
+      }
+      s += ']';
     } else if (const auto* f = n.as_floating_point()) {
       // Shortest form that reads back (-0.175, not -0.17499...), kept recognisably a float.
       std::string v = fmt::format("{}", f->get());
       if (v.find_first_of(".eEn") == std::string::npos) v += ".0";
-      os << v;
+      s += v;
     } else {
+      std::ostringstream os;
       n.visit([&os](const auto& v) { os << v; });
+      s += os.str();
     }
-    std::string s = os.str();
-    if (s.size() > 80) s = s.substr(0, 77) + "...";
-    return s;
   }
 
   // The table `name` of root, or nullptr when absent; anything but a table is an error.

@@ -10,6 +10,7 @@ set(CPMSIM_TESTS
   scenario_test
   paper_test
   batch_test
+  allocation_test
   tuning_test
   feasibility_test
   mjcf_test

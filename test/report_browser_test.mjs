@@ -431,7 +431,11 @@ async function checkInteraction(page, rep) {
   const before = await canvas.screenshot();
   const p0 = await page.evaluate(() => window.cpmsimReport.view3d.platformPosition());
   await page.click('[data-control=play]');
-  await page.waitForTimeout(800);
+  // Wait for the animation to advance (not a fixed delay: software WebGL on a loaded machine can
+  // draw only a few frames a second).
+  await page
+    .waitForFunction(() => window.cpmsimReport.view3d.state().time > 0.1, null, { timeout: 30000 })
+    .catch(() => {});
   const playing = await page.evaluate(() => ({ s: window.cpmsimReport.view3d.state(), p: window.cpmsimReport.view3d.platformPosition() }));
   check(`${N}: play starts the animation (t = ${playing.s.time.toFixed(3)} s)`, playing.s.playing && playing.s.time > 0.1);
   check(`${N}: play moves the platform`, Math.hypot(playing.p[0] - p0[0], playing.p[1] - p0[1], playing.p[2] - p0[2]) > 1e-3);

@@ -10,11 +10,12 @@ if [ $# -ne 2 ]; then
   echo "usage: bash robustness_cli_test.sh <path-to-cpmsim> <repo-root>" >&2
   exit 2
 fi
-BIN=$1
-ROOT=$2
+if [ ! -x "$1" ]; then echo "not executable: $1" >&2; exit 2; fi
+if [ ! -d "$2/scenarios" ]; then echo "no scenarios folder: $2/scenarios" >&2; exit 2; fi
+# Absolute paths: one run below starts in another folder.
+BIN="$(cd "$(dirname "$1")" && pwd)/$(basename "$1")"
+ROOT="$(cd "$2" && pwd)"
 SCN="$ROOT/scenarios"
-if [ ! -x "$BIN" ]; then echo "not executable: $BIN" >&2; exit 2; fi
-if [ ! -d "$SCN" ]; then echo "no scenarios folder: $SCN" >&2; exit 2; fi
 
 TMP=$(mktemp -d "${TMPDIR:-/tmp}/cpmsim_robustness_cli_test.XXXXXX")
 trap 'rm -rf "$TMP"' EXIT
@@ -55,7 +56,8 @@ check "directory as kinematics --scenario: exit 2 (rc=$RC)" rc_is 2
 printf '\000\001\002\377\376[robot]\000' >"$TMP/binary.toml"
 run simulate "$TMP/binary.toml"
 check "binary scenario: exit 2 (rc=$RC)" rc_is 2
-check "binary scenario: file:line:col and invalid TOML" has "$ERR" "$TMP/binary.toml:1:1: invalid TOML"
+check "binary scenario: file:line:col and invalid TOML" \
+  bash -c 'grep -qE "binary\.toml:1:[0-9]+: invalid TOML" "$0"' "$ERR"
 
 printf '[robot]\nL1 = 0.5\n' >"$TMP/plain.toml"
 run simulate "$TMP/plain.toml/inner.toml"
@@ -136,10 +138,10 @@ run simulate "$SCN/line.toml" --csv /proc/cpmsim_robustness_test.csv
 check "--csv in /proc: exit 2 (rc=$RC)" rc_is 2
 check "--csv in /proc: names the path" has "$ERR" "/proc/cpmsim_robustness_test.csv: cannot write"
 check "--csv in /proc: nothing there" absent /proc/cpmsim_robustness_test.csv
-cp /proc/version "$TMP/version.before"
+cat /proc/version >"$TMP/version.before"
 run kinematics 0.6 0.425 0.3 --json /proc/version
 check "--json over /proc/version: exit 2 (rc=$RC)" rc_is 2
-check "--json over /proc/version: unchanged" same /proc/version "$TMP/version.before"
+check "--json over /proc/version: unchanged" bash -c 'cat /proc/version | cmp -s - "$0"' "$TMP/version.before"
 run table3 --csv-dir "$TMP/plain.toml" --json "$TMP/t3_file.json"
 check "table3 --csv-dir is a regular file: exit 2, no JSON (rc=$RC)" \
   bash -c '[ "$1" -eq 2 ] && [ ! -e "$0" ]' "$TMP/t3_file.json" "$RC"

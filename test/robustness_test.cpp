@@ -62,6 +62,12 @@ struct EdgeInput {
 
 std::ostream& operator<<(std::ostream& os, const EdgeInput& b) { return os << b.name; }
 
+std::string Repeated(const std::string& piece, int n) {
+  std::string s;
+  for (int i = 0; i < n; ++i) s += piece;
+  return s;
+}
+
 std::string Nested(int depth) {
   return "[controller]\nkp = " + std::string(static_cast<std::size_t>(depth), '[') + "1" +
          std::string(static_cast<std::size_t>(depth), ']') + "\n";
@@ -155,6 +161,20 @@ const std::vector<EdgeInput>& EdgeInputs() {
       {"lone_carriage_return", "[robot]\rL1 = 0.5\n", {"sc.toml:1:", "invalid TOML"}},
       {"non_ascii_string_value", "[controller]\ntype = \"p\xc3\xa9\"\n",
        {"sc.toml:2:8:", "controller.type", "p\xc3\xa9", "computed_torque"}},
+      // Arrays echoed in messages, as written: floats below 1 (toml++ 3.3.0's own printer has
+      // undefined behaviour on them), the most negative int64, nested arrays and tables.
+      {"echo_small_floats", "[trajectory]\ncenter = [0.4, 0.005]\n",
+       {"sc.toml:2:10:", "trajectory.center = [0.4, 0.005]: expected an array of 3 numbers"}},
+      {"echo_one_point", "[trajectory]\ntype = \"waypoints\"\npoints = [[1.405, 0.005, 3]]\n"
+                         "segment_duration = 1\n",
+       {"sc.toml:3:10:", "trajectory.points = [[1.405, 0.005, 3]]: expected an array of at least 2"}},
+      {"echo_int64_min", "[robot]\nposture = [-9223372036854775808]\n",
+       {"sc.toml:2:11:", "robot.posture = [-9223372036854775808]: expected an array of 3 entries"}},
+      {"echo_table_in_array", "[controller]\nkp = [1, { x = 2 }]\n",
+       {"sc.toml:2:6:", "controller.kp = [1, (a table)]: expected an array of 3 numbers"}},
+      {"echo_long_array", "[robot]\ngravity = [" + Repeated("0.123456789, ", 12) + "1]\n",
+       {"sc.toml:2:11:", "robot.gravity = [0.123456789, 0.123456789, ",
+        "...: expected an array of 3 numbers"}},
   };
   return cases;
 }

@@ -1,0 +1,91 @@
+// The simulation's hot path allocates nothing: a counting global operator new is armed after
+// the Simulator is set up and disarmed after run(). Every controller, continuous and
+// zero-order-hold control, a trajectory of each type, and a run ending on a safety stop.
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include <gtest/gtest.h>
+
+#include "cpmsim/paper.hpp"
+#include "cpmsim/simulation.hpp"
+
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+void* operator new(std::size_t size) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size) { return operator new(size); }
+void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
+  return std::malloc(size == 0 ? 1 : size);
+}
+void* operator new[](std::size_t size, const std::nothrow_t& t) noexcept { return operator new(size, t); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace cpmsim {
+namespace {
+
+long allocations_during_run(Simulator& sim) {
+  g_allocations.store(0);
+  g_counting.store(true);
+  const SimulationResult& r = sim.run();
+  g_counting.store(false);
+  EXPECT_GT(r.trace.size(), 1u);
+  return g_allocations.load();
+}
+
+TEST(Allocation, CountingAllocatorSeesAllocations) {
+  g_allocations.store(0);
+  g_counting.store(true);
+  auto* v = new std::vector<double>(100);
+  g_counting.store(false);
+  delete v;
+  EXPECT_GE(g_allocations.load(), 2);  // the vector and its buffer: the oracle works
+}
+
+TEST(Allocation, WholeRunsAllocateNothingAfterSetUp) {
+  const Model model;
+  for (ControllerType type : kAllControllers) {
+    for (double control_rate : {0.0, 1000.0}) {
+      const Scenario sc = paper_scenario(type);
+      SimulationOptions o = sc.simulation;
+      o.control_rate = control_rate;
+      Simulator sim(model, sc.trajectory, sc.controller, o);
+      EXPECT_EQ(allocations_during_run(sim), 0) << controller_name(type) << " " << control_rate;
+      // A second run of the same simulator reuses its trace.
+      EXPECT_EQ(allocations_during_run(sim), 0) << controller_name(type) << " again";
+    }
+  }
+  const std::vector<Eigen::Vector3d> pts{{0.6, 0.425, 0.3}, {0.5, 0.5, 0.3}, {0.45, 0.4, 0.35}};
+  const Trajectory trajectories[] = {LineTrajectory{{0.6, 0.425, 0.3}, {0.45, 0.55, 0.35}, 1.5},
+                                     WaypointTrajectory(pts, {1.0, 1.0})};
+  for (const Trajectory& tr : trajectories) {
+    Simulator sim(model, tr, ControllerParams{}, SimulationOptions{});
+    EXPECT_EQ(allocations_during_run(sim), 0) << tr.type_name();
+  }
+}
+
+TEST(Allocation, SafetyStopAllocatesNothing) {
+  const Model model;
+  ControllerParams none;
+  none.type = ControllerType::pd;
+  none.kp.setZero();
+  none.kd.setZero();
+  SimulationOptions o;
+  o.duration = 2.0;
+  Simulator sim(model, CircleTrajectory{}, none, o);  // falls along +z to a singular limb
+  EXPECT_EQ(allocations_during_run(sim), 0);
+  EXPECT_FALSE(sim.result().status.ok());
+}
+
+}  // namespace
+}  // namespace cpmsim
