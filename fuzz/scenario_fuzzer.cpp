@@ -1,13 +1,15 @@
 // libFuzzer target over the scenario parser and its validation (cpmsim::parse_scenario).
 //
 // Expected outcomes: a scenario, or a cpmsim::InputError whose message starts with the source
-// name. Findings (the input is saved as crash-*, timeout-* or oom-*):
+// name. Findings (the input is saved as crash-*, leak-*, timeout-* or oom-*):
 //   - any other exception, a crash, or a report of AddressSanitizer, LeakSanitizer or
 //     UndefinedBehaviorSanitizer (all fatal in this build);
 //   - parse_scenario slower than the budget, 100 ms in a Release build. This build is instrumented
 //     (ASan, UBSan, coverage) and some 20-50 times slower, so the budget is relative: 25 times the
 //     paper's scenario (the empty document, 40001 trajectory checks), timed at start-up, which
-//     takes about 4 ms in a Release build (test/robustness_test.cpp checks both figures there).
+//     takes about 3-4 ms in a Release build. test/robustness_test.cpp checks the worst plans
+//     the limits allow against both bounds: 25 times the paper's scenario in every build, and
+//     100 ms in a Release build.
 //     CPMSIM_FUZZ_BUDGET_MS=N sets an absolute budget instead. A slow input is timed twice and the
 //     faster run counts, so that one preempted run is not a finding;
 //   - for an accepted scenario, a broken promise of the validation: its run plan fails or
