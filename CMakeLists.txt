@@ -94,6 +94,10 @@ if(CPMSIM_WITH_MUJOCO)
   target_compile_definitions(cpmsim PUBLIC CPMSIM_WITH_MUJOCO=1)
 endif()
 target_compile_options(cpmsim PRIVATE -Wall -Wextra -Wpedantic)
+# The library never reads errno, so sqrt compiles to one instruction without a check for a
+# negative argument (the hot path checks its arguments itself).
+set(CPMSIM_HOT_PATH_FLAGS -fno-math-errno)
+target_compile_options(cpmsim PRIVATE ${CPMSIM_HOT_PATH_FLAGS})
 set_target_properties(cpmsim PROPERTIES POSITION_INDEPENDENT_CODE ON)
 include(cmake/report.cmake)
 

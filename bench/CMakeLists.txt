@@ -1,3 +1,13 @@
+# Google Benchmark suite (scripts/benchmarks.sh runs it and writes BENCHMARKS.md). MuJoCo's
+# mj_step and mj_forward are in the same binary when cpmsim is built with MuJoCo.
 find_package(benchmark REQUIRED)
-add_executable(cpmsim_bench batch_bench.cpp)
+add_executable(cpmsim_bench kernels_bench.cpp batch_bench.cpp)
 target_link_libraries(cpmsim_bench PRIVATE cpmsim::cpmsim benchmark::benchmark)
+string(TOUPPER "${CMAKE_BUILD_TYPE}" _cpmsim_bench_type)
+target_compile_definitions(cpmsim_bench PRIVATE
+  "CPMSIM_BENCH_COMPILER=\"${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}\""
+  "CPMSIM_BENCH_FLAGS=\"${CMAKE_BUILD_TYPE}: ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_cpmsim_bench_type}} ${CPMSIM_HOT_PATH_FLAGS}\"")
+if(CPMSIM_WITH_MUJOCO)
+  target_sources(cpmsim_bench PRIVATE mujoco_bench.cpp)
+  target_link_libraries(cpmsim_bench PRIVATE mujoco::mujoco)
+endif()

@@ -49,5 +49,3 @@ void BM_TunePaperAll(benchmark::State& state) {
 BENCHMARK(BM_TunePaperAll)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(4.0);
 
 }  // namespace
-
-BENCHMARK_MAIN();

@@ -61,6 +61,23 @@ inline bool finite(const Eigen::Vector3d& v) { return v.allFinite(); }
 
 }  // namespace
 
+bool Controller::reference_model(const TrajectoryPoint& ref, bool with_velocity) {
+  // An RK4 step asks twice for the same reference (stages 2 and 3 at t + h/2; stage 4 and the
+  // next step's stage 1 at t + h): the terms of the last one are kept.
+  if (ref_valid_ && ref.q == ref_q_ && (!with_velocity || ref.qd == ref_qd_)) return true;
+  ref_valid_ = false;
+  if (with_velocity) {
+    if (compute_dynamics(*model_, ref.q, ref.qd, ref_data_) != KinematicsStatus::ok) return false;
+  } else {
+    if (inverse_kinematics(*model_, ref.q, ref_data_.kin) != KinematicsStatus::ok) return false;
+    ref_data_.terms.K = gravity_terms(*model_, ref_data_.kin);
+  }
+  ref_q_ = ref.q;
+  ref_qd_ = ref.qd;
+  ref_valid_ = true;
+  return true;
+}
+
 const ControlOutput& Controller::compute(const TrajectoryPoint& ref, const Eigen::Vector3d& q,
                                          const Eigen::Vector3d& qd,
                                          const DynamicsTerms* at_state) {
@@ -77,14 +94,14 @@ const ControlOutput& Controller::compute(const TrajectoryPoint& ref, const Eigen
         out.requested = pd;
         break;
       case ControllerType::pd_gravity:
-        if (inverse_kinematics(*model_, ref.q, ref_data_.kin) != KinematicsStatus::ok) {
+        if (!reference_model(ref, false)) {
           out.status = ControlStatus::model_unreachable;
         } else {
-          out.requested = pd + gravity_terms(*model_, ref_data_.kin);
+          out.requested = pd + ref_data_.terms.K;
         }
         break;
       case ControllerType::pd_feedforward:
-        if (compute_dynamics(*model_, ref.q, ref.qd, ref_data_) != KinematicsStatus::ok) {
+        if (!reference_model(ref, true)) {
           out.status = ControlStatus::model_unreachable;
         } else {
           const DynamicsTerms& d = ref_data_.terms;

@@ -62,6 +62,12 @@ Model::Model(const RobotParams& params) : params_(params) {
   link_moment_ = 0.5 * (params.m1 + params.m2) * params.L1;
   axis_mass_ = params.m1 + 0.5 * params.m2 + params.m3;
   platform_mass_ = 1.5 * params.m2 + params.m4;
+  inv_L1_ = 1.0 / params.L1;
+  inv_L2_ = 1.0 / params.L2;
+  L1_squared_ = params.L1 * params.L1;
+  L1sq_minus_L2sq_ = L1_squared_ - params.L2 * params.L2;
+  for (std::size_t i = 0; i < 3; ++i) sigma_[i] = static_cast<double>(params.posture[i]);
+  K0_ = -(axis_mass_ + platform_mass_) * params.gravity;
 }
 
 }  // namespace cpmsim

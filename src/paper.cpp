@@ -1,5 +1,7 @@
 #include "cpmsim/paper.hpp"
 
+#include "cpmsim/batch.hpp"
+
 namespace cpmsim {
 
 const std::array<PaperTable3Row, 4>& paper_table3() {
@@ -33,14 +35,21 @@ Scenario paper_scenario(ControllerType type) {
   return sc;
 }
 
-std::vector<Table3Result> run_table3(const SimulationOptions& options) {
-  std::vector<Table3Result> out;
+std::vector<Table3Result> run_table3(const SimulationOptions& options, unsigned threads) {
   const Model model{RobotParams{}};
-  for (const PaperTable3Row& row : paper_table3()) {
-    Scenario sc = paper_scenario(row.type);
-    sc.simulation = options;
-    out.push_back({row, simulate(model, sc.trajectory, sc.controller, sc.simulation)});
-  }
+  const auto& rows = paper_table3();
+  std::vector<Table3Result> out(rows.size());
+  // Each run is independent and writes its own slot: the same results on any thread count.
+  BatchOptions batch;
+  batch.threads = threads;
+  parallel_for(
+      rows.size(),
+      [&](std::size_t i) {
+        Scenario sc = paper_scenario(rows[i].type);
+        sc.simulation = options;
+        out[i] = {rows[i], simulate(model, sc.trajectory, sc.controller, sc.simulation)};
+      },
+      batch);
   return out;
 }
 

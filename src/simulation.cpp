@@ -224,8 +224,8 @@ void Simulator::stop(SimulationStatusCode code, double t, const Eigen::Vector3d&
   s.singularity_measure = measure;
 }
 
-bool Simulator::derivative(double t, const Eigen::Vector3d& q, const Eigen::Vector3d& qd,
-                           Eigen::Vector3d& qdd) {
+bool Simulator::derivative(double t, const TrajectoryPoint& ref, const Eigen::Vector3d& q,
+                           const Eigen::Vector3d& qd, Eigen::Vector3d& qdd) {
   if (!q.allFinite() || !qd.allFinite()) {
     stop(SimulationStatusCode::non_finite, t, q, -1, 0.0);
     return false;
@@ -241,10 +241,9 @@ bool Simulator::derivative(double t, const Eigen::Vector3d& q, const Eigen::Vect
       return false;
     }
   }
-  ref_ = trajectory_.at(t);
   if (plan_.steps_per_control == 0) {
     // The plant and the controller share one model: computed torque reuses the plant's terms.
-    applied_ = controller_.compute(ref_, q, qd, &plant_.terms);
+    applied_ = controller_.compute(ref, q, qd, &plant_.terms);
     count_evaluation();
     if (applied_.status != ControlStatus::ok) {
       stop(SimulationStatusCode::non_finite, t, q, -1, 0.0);
@@ -255,16 +254,15 @@ bool Simulator::derivative(double t, const Eigen::Vector3d& q, const Eigen::Vect
       return false;
     }
   }
-  if (!forward_dynamics_from_terms(plant_.terms, applied_.force, plant_.llt, qdd) ||
-      !qdd.allFinite()) {
+  if (!forward_dynamics_from_terms(plant_.terms, applied_.force, qdd) || !qdd.allFinite()) {
     stop(SimulationStatusCode::non_finite, t, q, -1, 0.0);
     return false;
   }
   return true;
 }
 
-bool Simulator::hold_control(double t, const Eigen::Vector3d& q, const Eigen::Vector3d& qd) {
-  const TrajectoryPoint ref = trajectory_.at(t);
+bool Simulator::hold_control(double t, const TrajectoryPoint& ref, const Eigen::Vector3d& q,
+                             const Eigen::Vector3d& qd) {
   applied_ = controller_.compute(ref, q, qd);
   count_evaluation();
   if (applied_.status != ControlStatus::ok) {
@@ -288,7 +286,7 @@ void Simulator::count_evaluation() {
 }
 
 void Simulator::record(double t, const Eigen::Vector3d& q, const Eigen::Vector3d& qd) {
-  // Valid right after derivative(t, q, qd): plant_, ref_ and applied_ belong to this state.
+  // Valid right after derivative(t, ref_, q, qd): plant_, ref_ and applied_ belong to this state.
   Trace& tr = result_.trace;
   tr.t.push_back(t);
   tr.q.push_back(q);
@@ -302,54 +300,76 @@ void Simulator::record(double t, const Eigen::Vector3d& q, const Eigen::Vector3d
   tr.saturated.push_back(applied_.saturated);
 }
 
-const SimulationResult& Simulator::run() {
+void Simulator::reset() {
   result_.status = SimulationStatus{};
   result_.trace.clear();
+  result_.metrics = Metrics{};
   result_.steps = 0;
   result_.controller_evaluations = 0;
   result_.saturated_evaluations = 0;
   result_.peak_requested_force = 0.0;
+  step_ = 0;
+  finished_ = false;
+  ref_ = trajectory_.at(0.0);
+  q_ = options_.initial_position ? *options_.initial_position : ref_.q;
+  qd_ = options_.initial_velocity ? *options_.initial_velocity : Eigen::Vector3d::Zero();
+}
 
-  const TrajectoryPoint start = trajectory_.at(0.0);
-  Eigen::Vector3d q = options_.initial_position ? *options_.initial_position : start.q;
-  Eigen::Vector3d qd =
-      options_.initial_velocity ? *options_.initial_velocity : Eigen::Vector3d::Zero();
+bool Simulator::step() {
+  if (finished_) return false;
+  const std::int64_t k = step_;
   const double h = options_.dt;
-  Eigen::Vector3d k1v, k2v, k3v, k4v;  // accelerations of the four stages
-  Eigen::Vector3d q_stage, qd_stage;
-  for (std::int64_t k = 0;; ++k) {
-    const double t = static_cast<double>(k) * h;
-    if (plan_.steps_per_control > 0 && k % plan_.steps_per_control == 0 && !hold_control(t, q, qd)) break;
-    if (!derivative(t, q, qd, k1v)) break;
-    if (k % plan_.steps_per_sample == 0) {
-      record(t, q, qd);
-      if (options_.stop_if_error_after_settle_exceeds && t >= options_.settle_time - 1e-12 &&
-          result_.trace.e.back().norm() >= *options_.stop_if_error_after_settle_exceeds) {
-        stop(SimulationStatusCode::stopped_early, t, q, -1, 0.0);
-        break;
-      }
-    }
-    if (k == plan_.total_steps) break;
-    // Classical RK4 on y = (q, qd), y' = (qd, qdd).
-    const Eigen::Vector3d k1q = qd;
-    q_stage = q + 0.5 * h * k1q;
-    qd_stage = qd + 0.5 * h * k1v;
-    const Eigen::Vector3d k2q = qd_stage;
-    if (!derivative(t + 0.5 * h, q_stage, qd_stage, k2v)) break;
-    q_stage = q + 0.5 * h * k2q;
-    qd_stage = qd + 0.5 * h * k2v;
-    const Eigen::Vector3d k3q = qd_stage;
-    if (!derivative(t + 0.5 * h, q_stage, qd_stage, k3v)) break;
-    q_stage = q + h * k3q;
-    qd_stage = qd + h * k3v;
-    const Eigen::Vector3d k4q = qd_stage;
-    if (!derivative(t + h, q_stage, qd_stage, k4v)) break;
-    q += (h / 6.0) * (k1q + 2.0 * k2q + 2.0 * k3q + k4q);
-    qd += (h / 6.0) * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
-    ++result_.steps;
+  const double t = static_cast<double>(k) * h;
+  // ref_ holds q_d(t): from reset(), or the end of the previous step.
+  if (plan_.steps_per_control > 0 && k % plan_.steps_per_control == 0 &&
+      !hold_control(t, ref_, q_, qd_)) {
+    return finish();
   }
+  Eigen::Vector3d k1v, k2v, k3v, k4v;  // accelerations of the four stages
+  if (!derivative(t, ref_, q_, qd_, k1v)) return finish();
+  if (k % plan_.steps_per_sample == 0) {
+    record(t, q_, qd_);
+    if (options_.stop_if_error_after_settle_exceeds && t >= options_.settle_time - 1e-12 &&
+        result_.trace.e.back().norm() >= *options_.stop_if_error_after_settle_exceeds) {
+      stop(SimulationStatusCode::stopped_early, t, q_, -1, 0.0);
+      return finish();
+    }
+  }
+  if (k == plan_.total_steps) return finish();
+  // Classical RK4 on y = (q, qd), y' = (qd, qdd). The reference is evaluated once per distinct
+  // stage time: t + h/2 serves stages 2 and 3, t + h stage 4 and the next step's stage 1.
+  const double t_mid = (static_cast<double>(k) + 0.5) * h;
+  const double t_end = static_cast<double>(k + 1) * h;
+  ref_mid_ = trajectory_.at(t_mid);
+  const Eigen::Vector3d k1q = qd_;
+  Eigen::Vector3d q_stage = q_ + 0.5 * h * k1q;
+  const Eigen::Vector3d k2q = qd_ + 0.5 * h * k1v;
+  if (!derivative(t_mid, ref_mid_, q_stage, k2q, k2v)) return finish();
+  q_stage = q_ + 0.5 * h * k2q;
+  const Eigen::Vector3d k3q = qd_ + 0.5 * h * k2v;
+  if (!derivative(t_mid, ref_mid_, q_stage, k3q, k3v)) return finish();
+  ref_ = trajectory_.at(t_end);
+  q_stage = q_ + h * k3q;
+  const Eigen::Vector3d k4q = qd_ + h * k3v;
+  if (!derivative(t_end, ref_, q_stage, k4q, k4v)) return finish();
+  q_ += (h / 6.0) * (k1q + 2.0 * k2q + 2.0 * k3q + k4q);
+  qd_ += (h / 6.0) * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+  ++result_.steps;
+  step_ = k + 1;
+  return true;
+}
+
+bool Simulator::finish() {
+  finished_ = true;
   result_.trace.complete = result_.status.ok();
   result_.metrics = compute_metrics(result_.trace, options_.settle_time);
+  return false;
+}
+
+const SimulationResult& Simulator::run() {
+  reset();
+  while (step()) {
+  }
   return result_;
 }
 

@@ -80,9 +80,16 @@ class Controller {
   const ControlOutput& last() const { return out_; }
 
  private:
+  // Evaluates the model at the reference into ref_data_ (K only, or all terms with q_d_dot),
+  // unless the last call was for the same reference. False if q_d is unreachable.
+  bool reference_model(const TrajectoryPoint& ref, bool with_velocity);
+
   const Model* model_;
   ControllerParams params_;
   DynamicsData ref_data_;    // model at the reference (gravity / feedforward)
+  Eigen::Vector3d ref_q_ = Eigen::Vector3d::Zero();   // the reference ref_data_ belongs to
+  Eigen::Vector3d ref_qd_ = Eigen::Vector3d::Zero();
+  bool ref_valid_ = false;
   DynamicsData state_data_;  // model at the measured state (computed torque)
   ControlOutput out_;
 };

@@ -8,7 +8,6 @@
 /// Every function here is allocation-free; the status-returning ones never throw.
 
 #include <Eigen/Core>
-#include <Eigen/Cholesky>
 
 #include "cpmsim/kinematics.hpp"
 #include "cpmsim/model.hpp"
@@ -22,11 +21,10 @@ struct DynamicsTerms {
   Eigen::Vector3d K = Eigen::Vector3d::Zero();       ///< gravity vector K(q) [N]
 };
 
-/// Work data of one dynamics evaluation: kinematics, terms and a Cholesky workspace.
+/// Work data of one dynamics evaluation: kinematics and terms.
 struct DynamicsData {
   KinematicsData kin;
   DynamicsTerms terms;
-  Eigen::LLT<Eigen::Matrix3d> llt;
 };
 
 /// Computes M, G q_dot and K from kinematics already solved at q. Never throws or allocates.
@@ -47,9 +45,10 @@ KinematicsStatus inverse_dynamics(const Model& model, const Eigen::Vector3d& q,
                                   DynamicsData& data, Eigen::Vector3d& force);
 
 /// Forward dynamics from terms already computed: q_ddot = M^-1 (F - G q_dot - K) [m/s^2].
-/// Returns false if M is not positive definite (which a valid model cannot produce).
+/// Solved in closed form (adjugate of the symmetric 3x3 M, one division). Returns false, qdd
+/// untouched, if M is not positive definite (which a valid model cannot produce) or not finite.
 bool forward_dynamics_from_terms(const DynamicsTerms& terms, const Eigen::Vector3d& force,
-                                 Eigen::LLT<Eigen::Matrix3d>& llt, Eigen::Vector3d& qdd);
+                                 Eigen::Vector3d& qdd);
 
 /// Forward dynamics q_ddot(q, q_dot, F) [m/s^2].
 KinematicsStatus forward_dynamics(const Model& model, const Eigen::Vector3d& q,

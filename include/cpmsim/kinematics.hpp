@@ -4,8 +4,9 @@
 /// slider as a planar two-link arm from A_i to B_i; in limb-plane coordinates (u, v):
 ///   (u, v) = L1 (cos th_i1, sin th_i1) + L2 (cos th_i2, sin th_i2),
 /// limb 1: (u, v) = (y - L, z); limb 2: (z, x - L); limb 3: (x, D - L - y).
-/// The closed form used here needs one square root and one division per limb and no
-/// trigonometry; angles are produced only on request (passive_angles).
+/// The closed form used here needs, per limb, one square root and two divisions and no
+/// trigonometry (not even the reach r = |A_i B_i| itself); angles are produced only on request
+/// (passive_angles).
 
 #include <array>
 
@@ -28,12 +29,14 @@ struct LimbSolution {
   Eigen::Vector2d e2 = Eigen::Vector2d::UnitX();  ///< (cos th_i2, sin th_i2)
   double s12 = 0.0;  ///< sin(th_i1 - th_i2); 0 at a singularity (links aligned)
   double c12 = 1.0;  ///< cos(th_i1 - th_i2)
+  double inv_s12 = 0.0;  ///< 1 / sin(th_i1 - th_i2) (inf at a singularity)
 };
 
 /// Work data of inverse kinematics at one platform position q.
 struct KinematicsData {
   std::array<LimbSolution, 3> limb;
-  /// Gamma = d th_1 / d q (eq. 30): row i maps q_dot to th_dot_i1 [rad/m].
+  /// Gamma = d th_1 / d q (eq. 30): row i maps q_dot to th_dot_i1 [rad/m]. Limb i's row does not
+  /// depend on q_i (its slider's own axis), so Gamma(0,0) = Gamma(1,1) = Gamma(2,2) = 0.
   Eigen::Matrix3d Gamma = Eigen::Matrix3d::Zero();
   KinematicsStatus status = KinematicsStatus::unreachable;
   int failed_limb = -1;  ///< 0-based index of the first limb that failed, -1 if none
@@ -91,6 +94,18 @@ inline double singularity_measure(const KinematicsData& data, int limb) {
 /// analytic, for solved data at q. Never throws or allocates.
 Eigen::Vector3d gamma_dot_times_qd(const Model& model, const KinematicsData& data,
                                    const Eigen::Vector3d& qd);
+
+namespace detail {
+/// Limb i's entry of dGamma/dt q_dot for its limb-plane velocity (w_u, w_v) (plane_rate): the
+/// velocity part of th_i1_ddot [rad/s^2]. From the e2-component of the limb's acceleration:
+/// -(L1 c12 th1d^2 + L2 th2d^2) / (L1 s12), th1d = -(e2 . w) / (L1 s12), th2d = (e1 . w) / (L2 s12).
+inline double limb_gamma_dot_qd(const Model& model, const LimbSolution& s, double wu, double wv) {
+  const double ka = s.inv_s12 * model.inv_L1();
+  const double th1d = -(s.e2.x() * wu + s.e2.y() * wv) * ka;
+  const double th2d = (s.e1.x() * wu + s.e1.y() * wv) * (s.inv_s12 * model.inv_L2());
+  return -(model.L1() * s.c12 * th1d * th1d + model.L2() * th2d * th2d) * ka;
+}
+}  // namespace detail
 
 /// The full matrix dGamma/dt along q_dot (analytic) [rad/(m s)].
 Eigen::Matrix3d gamma_dot(const Model& model, const KinematicsData& data,

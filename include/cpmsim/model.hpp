@@ -61,6 +61,16 @@ class Model {
   /// Effective mass along each axis, m1 + 2 m2 + m3 + m4 = axis_mass + platform_mass = 2A [kg].
   double translational_mass() const { return 2.0 * A_; }
 
+  /// Constants of the hot path, derived once: 1/L1, 1/L2, L1^2, L1^2 - L2^2 [1/m, m^2], the
+  /// posture as +-1.0, and the part of K(q) that does not depend on q,
+  /// -(axis_mass + platform_mass) g [N].
+  double inv_L1() const { return inv_L1_; }
+  double inv_L2() const { return inv_L2_; }
+  double L1_squared() const { return L1_squared_; }
+  double L1sq_minus_L2sq() const { return L1sq_minus_L2sq_; }
+  double sigma(int limb) const { return sigma_[static_cast<std::size_t>(limb)]; }
+  const Eigen::Vector3d& constant_gravity_force() const { return K0_; }
+
   /// The paper's constants C = (m1 + m2) g L1 / 2 and E = (m1 + 2 m2 + m3 + m4) g, with g the
   /// z component of gravity (eq. 20 and PAPER-NOTES).
   double paper_C() const { return link_moment_ * params_.gravity.z(); }
@@ -73,6 +83,12 @@ class Model {
   double link_moment_ = 0.0;
   double axis_mass_ = 0.0;
   double platform_mass_ = 0.0;
+  double inv_L1_ = 0.0;
+  double inv_L2_ = 0.0;
+  double L1_squared_ = 0.0;
+  double L1sq_minus_L2sq_ = 0.0;
+  std::array<double, 3> sigma_{1.0, 1.0, 1.0};
+  Eigen::Vector3d K0_ = Eigen::Vector3d::Zero();
 };
 
 }  // namespace cpmsim

@@ -38,7 +38,8 @@ struct Table3Result {
   SimulationResult result;
 };
 
-/// Runs the four controllers of Table 3 on the paper's scenario with the given options.
-std::vector<Table3Result> run_table3(const SimulationOptions& options = {});
+/// Runs the four controllers of Table 3 on the paper's scenario with the given options, on
+/// `threads` threads (0: one per hardware thread); the results do not depend on the count.
+std::vector<Table3Result> run_table3(const SimulationOptions& options = {}, unsigned threads = 0);
 
 }  // namespace cpmsim

@@ -133,17 +133,32 @@ class Simulator {
   Simulator(const Model& model, Trajectory trajectory, const ControllerParams& controller,
             const SimulationOptions& options);
 
-  /// Runs from the initial state to the end (or the first safety stop).
+  /// Runs from the initial state to the end (or the first safety stop): reset(), then step()
+  /// until it returns false.
   const SimulationResult& run();
+
+  /// Back to the initial state at t = 0, with an empty trace and zero counts.
+  void reset();
+  /// Advances the run by one RK4 step from time() (recording the sample at time() when one is
+  /// due). Returns false, and takes no step, once the run has ended: at the end (after its last
+  /// sample) or at a stop (result().status says which); the metrics are then computed. Never
+  /// throws or allocates. Call reset() once before the first step().
+  bool step();
+  /// Time of the current state [s] and the state itself.
+  double time() const { return static_cast<double>(step_) * options_.dt; }
+  const Eigen::Vector3d& position() const { return q_; }
+  const Eigen::Vector3d& velocity() const { return qd_; }
 
   const SimulationResult& result() const { return result_; }
   const SimulationPlan& plan() const { return plan_; }
 
  private:
   // State derivative at (t, q, qd); fills qdd. Returns false (with result_.status set) to stop.
-  bool derivative(double t, const Eigen::Vector3d& q, const Eigen::Vector3d& qd,
-                  Eigen::Vector3d& qdd);
-  bool hold_control(double t, const Eigen::Vector3d& q, const Eigen::Vector3d& qd);
+  bool derivative(double t, const TrajectoryPoint& ref, const Eigen::Vector3d& q,
+                  const Eigen::Vector3d& qd, Eigen::Vector3d& qdd);
+  bool hold_control(double t, const TrajectoryPoint& ref, const Eigen::Vector3d& q,
+                    const Eigen::Vector3d& qd);
+  bool finish();
   void count_evaluation();
   void record(double t, const Eigen::Vector3d& q, const Eigen::Vector3d& qd);
   void stop(SimulationStatusCode code, double t, const Eigen::Vector3d& q, int limb,
@@ -156,9 +171,14 @@ class Simulator {
   SimulationPlan plan_;
   // Work data of the last derivative evaluation (stage 1 of a step is what a sample records).
   DynamicsData plant_;
-  TrajectoryPoint ref_;
+  TrajectoryPoint ref_;      // q_d at the current step's start (stage 1)
+  TrajectoryPoint ref_mid_;  // q_d at its middle (stages 2 and 3)
   ControlOutput applied_;
   SimulationResult result_;
+  Eigen::Vector3d q_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d qd_ = Eigen::Vector3d::Zero();
+  std::int64_t step_ = 0;
+  bool finished_ = true;
 };
 
 /// Convenience: build a Simulator and run it.
