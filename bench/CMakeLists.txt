@@ -11,3 +11,10 @@ if(CPMSIM_WITH_MUJOCO)
   target_sources(cpmsim_bench PRIVATE mujoco_bench.cpp)
   target_link_libraries(cpmsim_bench PRIVATE mujoco::mujoco)
 endif()
+
+# Writes BENCHMARKS.md from a run of cpmsim_bench (scripts/benchmarks.sh).
+find_package(fmt REQUIRED)
+find_package(nlohmann_json 3.9 REQUIRED)
+add_executable(benchmarks_md benchmarks_md.cpp)
+target_link_libraries(benchmarks_md PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
+target_compile_options(benchmarks_md PRIVATE -Wall -Wextra -Wpedantic)

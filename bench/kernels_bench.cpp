@@ -288,11 +288,37 @@ void BM_MachineMul(benchmark::State& state) {
 }
 BENCHMARK(BM_MachineMul);
 
-// One multiplication and one addition per item: do the two kinds overlap?
-void BM_MachineMulAdd(benchmark::State& state) {
-  machine_throughput(state, [](double x) { return x * 0.99999999 + 1e-9; }, 1.0);
+// Multiplications and additions together: six chains of each (twelve in flight; the sixteen
+// SSE registers hold them and the two constants). Items = operations (half of each kind): do
+// the two kinds run on separate units?
+void BM_MachineMulAndAdd(benchmark::State& state) {
+  constexpr int kRounds = 64;
+  double m0 = 1.0, m1 = 1.01, m2 = 1.02, m3 = 1.03, m4 = 1.04, m5 = 1.05;
+  double a0 = 1.0, a1 = 1.01, a2 = 1.02, a3 = 1.03, a4 = 1.04, a5 = 1.05;
+  const double f = 0.99999999;
+  const double d = 1e-9;
+  for (auto _ : state) {
+    for (int r = 0; r < kRounds; ++r) {
+      m0 *= f;
+      a0 += d;
+      m1 *= f;
+      a1 += d;
+      m2 *= f;
+      a2 += d;
+      m3 *= f;
+      a3 += d;
+      m4 *= f;
+      a4 += d;
+      m5 *= f;
+      a5 += d;
+      asm volatile("" : "+x"(m0), "+x"(m1), "+x"(m2), "+x"(m3), "+x"(m4), "+x"(m5));
+      asm volatile("" : "+x"(a0), "+x"(a1), "+x"(a2), "+x"(a3), "+x"(a4), "+x"(a5));
+    }
+  }
+  benchmark::DoNotOptimize(m0 + m1 + m2 + m3 + m4 + m5 + a0 + a1 + a2 + a3 + a4 + a5);
+  state.SetItemsProcessed(state.iterations() * kRounds * 12);
 }
-BENCHMARK(BM_MachineMulAdd);
+BENCHMARK(BM_MachineMulAndAdd);
 
 void BM_MachineDiv(benchmark::State& state) {
   machine_throughput(state, [](double x) { return 1.37 / x; }, 1.0);
@@ -307,7 +333,14 @@ BENCHMARK(BM_MachineSqrt);
 
 }  // namespace
 
+#if defined(CPMSIM_WITH_MUJOCO)
+const char* mujoco_bench_version();  // mujoco_bench.cpp
+#endif
+
 int main(int argc, char** argv) {
+#if defined(CPMSIM_WITH_MUJOCO)
+  benchmark::AddCustomContext("mujoco_version", mujoco_bench_version());
+#endif
   benchmark::AddCustomContext("cpmsim_compiler", CPMSIM_BENCH_COMPILER);
   benchmark::AddCustomContext("cpmsim_flags", CPMSIM_BENCH_FLAGS);
   benchmark::Initialize(&argc, argv);

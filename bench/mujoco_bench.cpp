@@ -123,3 +123,5 @@ void BM_MujocoForward(benchmark::State& state) {
 BENCHMARK(BM_MujocoForward);
 
 }  // namespace
+
+const char* mujoco_bench_version() { return mj_versionString(); }

@@ -303,6 +303,7 @@ void Simulator::record(double t, const Eigen::Vector3d& q, const Eigen::Vector3d
 void Simulator::reset() {
   result_.status = SimulationStatus{};
   result_.trace.clear();
+  result_.trace.reserve(plan_.samples);  // allocates only after release_result()
   result_.metrics = Metrics{};
   result_.steps = 0;
   result_.controller_evaluations = 0;
@@ -366,6 +367,11 @@ bool Simulator::finish() {
   return false;
 }
 
+SimulationResult Simulator::release_result() {
+  finished_ = true;
+  return std::move(result_);
+}
+
 const SimulationResult& Simulator::run() {
   reset();
   while (step()) {
@@ -426,7 +432,7 @@ SimulationResult simulate(const Model& model, const Trajectory& trajectory,
                           const ControllerParams& controller, const SimulationOptions& options) {
   Simulator sim(model, trajectory, controller, options);
   sim.run();
-  return sim.result();
+  return sim.release_result();
 }
 
 }  // namespace cpmsim

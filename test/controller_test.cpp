@@ -2,6 +2,7 @@
 // linearisation identity of computed torque (eq. 44), and safe commands on bad measurements.
 #include "cpmsim/controller.hpp"
 
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -164,6 +165,35 @@ TEST(Controller, RejectsBadParameters) {
   // +inf disables the limit.
   EXPECT_NO_THROW(Controller(model, params(ControllerType::pd, 1, 10,
                                            std::numeric_limits<double>::infinity())));
+}
+
+// The controller keeps the model at the last reference: a repeated reference gives the output a
+// fresh controller gives, and a changed one (position, or velocity for the feedforward) is
+// evaluated anew.
+TEST(Controller, ReferenceCacheGivesTheSameOutputsAsAFreshController) {
+  const Model model;
+  const Case c = sample_case();
+  TrajectoryPoint other = c.ref;
+  other.q.x() += 1e-3;
+  TrajectoryPoint other_velocity = c.ref;
+  other_velocity.qd.y() += 0.05;
+  for (ControllerType type : {ControllerType::pd_gravity, ControllerType::pd_feedforward}) {
+    Controller cached(model, params(type, 5000.0, 300.0));
+    const auto fresh = [&](const TrajectoryPoint& ref) {
+      Controller f(model, params(type, 5000.0, 300.0));
+      return f.compute(ref, c.q, c.qd).force;
+    };
+    const std::array<const TrajectoryPoint*, 7> sequence{
+        &c.ref, &c.ref, &other, &c.ref, &other_velocity, &other_velocity, &c.ref};
+    for (const TrajectoryPoint* ref : sequence) {
+      EXPECT_EQ(cached.compute(*ref, c.q, c.qd).force, fresh(*ref)) << controller_name(type);
+    }
+  }
+  // The feedforward term does change with the reference velocity (so the cache must see it).
+  Controller a(model, params(ControllerType::pd_feedforward, 0.0, 0.0));
+  const Eigen::Vector3d f0 = a.compute(c.ref, c.ref.q, c.ref.qd).force;
+  const Eigen::Vector3d f1 = a.compute(other_velocity, other_velocity.q, other_velocity.qd).force;
+  EXPECT_GT((f1 - f0).norm(), 1e-6);
 }
 
 }  // namespace

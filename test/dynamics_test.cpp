@@ -208,5 +208,70 @@ TEST(Dynamics, UnreachableStateIsReportedNotThrown) {
             KinematicsStatus::unreachable);
 }
 
+// The closed-form solve (adjugate of M) against Eigen's pivoting LU on the model's own M, at
+// random states across the workspace and 8 postures, down to the singularity margin.
+TEST(Dynamics, ForwardSolveMatchesPivotingLu) {
+  for (int posture = 0; posture < 8; ++posture) {
+    RobotParams p;
+    p.posture = posture_from_index(posture);
+    const Model model(p);
+    int k = 0;
+    for (const Eigen::Vector3d& q : test::random_reachable_points(model, 40, 100 + posture, 0.01)) {
+      const Eigen::Vector3d qd(0.3 * std::sin(k), -0.2 * std::cos(2.0 * k), 0.25);
+      const Eigen::Vector3d force(40.0 * std::cos(k), -15.0, 60.0 * std::sin(3.0 * k));
+      ++k;
+      DynamicsData d;
+      ASSERT_EQ(compute_dynamics(model, q, qd, d), KinematicsStatus::ok);
+      Eigen::Vector3d qdd;
+      ASSERT_TRUE(forward_dynamics_from_terms(d.terms, force, qdd));
+      const Eigen::Vector3d rhs = force - d.terms.Gqd - d.terms.K;
+      const Eigen::Vector3d lu = d.terms.M.fullPivLu().solve(rhs);
+      // Both backward stable: they agree to the condition number times the rounding unit.
+      const double cond = d.terms.M.norm() * d.terms.M.inverse().norm();
+      EXPECT_LE((qdd - lu).norm(), 1e-14 * cond * lu.norm() + 1e-14) << q.transpose();
+      EXPECT_LE((d.terms.M * qdd - rhs).norm(), 1e-12 * (d.terms.M.norm() * qdd.norm() + rhs.norm()));
+    }
+  }
+}
+
+TEST(Dynamics, ForwardSolveRefusesAnIndefiniteOrNonFiniteM) {
+  DynamicsTerms t;
+  Eigen::Vector3d qdd(7.0, 8.0, 9.0);
+  const Eigen::Vector3d f(1.0, 2.0, 3.0);
+  t.M = Eigen::Vector3d(1.0, -1.0, 1.0).asDiagonal();  // indefinite, det < 0
+  EXPECT_FALSE(forward_dynamics_from_terms(t, f, qdd));
+  t.M = Eigen::Vector3d(-1.0, -1.0, 1.0).asDiagonal();  // det > 0 but not positive definite
+  EXPECT_FALSE(forward_dynamics_from_terms(t, f, qdd));
+  t.M = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();  // det > 0, m00 > 0, 2x2 minor < 0
+  EXPECT_FALSE(forward_dynamics_from_terms(t, f, qdd));
+  t.M.setIdentity();
+  t.M(1, 1) = std::nan("");
+  EXPECT_FALSE(forward_dynamics_from_terms(t, f, qdd));
+  EXPECT_EQ(qdd, Eigen::Vector3d(7.0, 8.0, 9.0));  // untouched on failure
+  t.M = Eigen::Vector3d(2.0, 4.0, 8.0).asDiagonal();
+  ASSERT_TRUE(forward_dynamics_from_terms(t, f, qdd));
+  EXPECT_EQ(qdd, Eigen::Vector3d(0.5, 0.5, 0.375));
+}
+
+// Gamma's structure, used by the sparse products: limb i's row is zero in column i, and the
+// products over the six entries equal the dense ones.
+TEST(Dynamics, SparseTermsEqualDenseProducts) {
+  const Model model;
+  for (const Eigen::Vector3d& q : test::random_reachable_points(model, 30, 77, 0.01)) {
+    const Eigen::Vector3d qd(0.1, -0.3, 0.2);
+    DynamicsData d;
+    ASSERT_EQ(compute_dynamics(model, q, qd, d), KinematicsStatus::ok);
+    const Eigen::Matrix3d& G = d.kin.Gamma;
+    EXPECT_EQ(G(0, 0), 0.0);
+    EXPECT_EQ(G(1, 1), 0.0);
+    EXPECT_EQ(G(2, 2), 0.0);
+    const Eigen::Matrix3d M = 2.0 * model.A() * Eigen::Matrix3d::Identity() +
+                              2.0 * model.B() * G.transpose() * G;
+    EXPECT_LE((d.terms.M - M).norm(), 1e-13 * M.norm());
+    const Eigen::Vector3d Gqd = 2.0 * model.B() * G.transpose() * gamma_dot_times_qd(model, d.kin, qd);
+    EXPECT_LE((d.terms.Gqd - Gqd).norm(), 1e-13 * (Gqd.norm() + 1.0));
+  }
+}
+
 }  // namespace
 }  // namespace cpmsim

@@ -281,5 +281,58 @@ TEST(Simulation, BitIdenticalAcrossRuns) {
   EXPECT_EQ(std::memcmp(a.trace.force.data(), b.trace.force.data(), a.trace.size() * sizeof(Eigen::Vector3d)), 0);
 }
 
+// Stepping by hand (reset, step) is the run: bit-identical traces and counts, time() advancing by
+// dt, and no step past the end or a stop.
+TEST(Simulation, StepByStepEqualsRun) {
+  const Model model;
+  for (ControllerType type : kAllControllers) {
+    ControllerParams c;
+    c.type = type;
+    SimulationOptions o;
+    o.duration = 0.05;
+    o.control_rate = type == ControllerType::pd ? 2000.0 : 0.0;
+    const SimulationResult ref = simulate(model, CircleTrajectory{}, c, o);
+    Simulator sim(model, CircleTrajectory{}, c, o);
+    sim.reset();
+    std::int64_t steps = 0;
+    while (sim.step()) {
+      ++steps;
+      EXPECT_EQ(sim.time(), static_cast<double>(steps) * o.dt);
+    }
+    EXPECT_FALSE(sim.step());
+    EXPECT_EQ(steps, 500);
+    const SimulationResult& r = sim.result();
+    EXPECT_TRUE(r.status.ok());
+    EXPECT_EQ(r.steps, ref.steps);
+    EXPECT_EQ(r.controller_evaluations, ref.controller_evaluations);
+    ASSERT_EQ(r.trace.size(), ref.trace.size());
+    EXPECT_EQ(std::memcmp(r.trace.q.data(), ref.trace.q.data(), r.trace.size() * sizeof(Eigen::Vector3d)), 0);
+    EXPECT_EQ(std::memcmp(r.trace.force.data(), ref.trace.force.data(), r.trace.size() * sizeof(Eigen::Vector3d)), 0);
+    EXPECT_EQ(r.metrics.position_rsme, ref.metrics.position_rsme);
+    EXPECT_EQ(sim.position(), ref.trace.q.back());
+    // After release_result() no step is taken; reset() makes the same run again.
+    const SimulationResult taken = sim.release_result();
+    EXPECT_EQ(taken.trace.size(), ref.trace.size());
+    EXPECT_FALSE(sim.step());
+    EXPECT_EQ(sim.run().metrics.position_rsme, ref.metrics.position_rsme);
+  }
+}
+
+TEST(Simulation, StepStopsAtASafetyStop) {
+  const Model model;
+  SimulationOptions o;
+  o.initial_position = Eigen::Vector3d(0.6, 0.425, 0.3);
+  o.initial_velocity = Eigen::Vector3d(0.0, 0.0, 50.0);  // flung upwards: leaves the workspace
+  ControllerParams c = zero_force();
+  Simulator sim(model, CircleTrajectory{}, c, o);
+  sim.reset();
+  int steps = 0;
+  while (sim.step()) ++steps;
+  EXPECT_FALSE(sim.result().status.ok());
+  EXPECT_FALSE(sim.result().trace.complete);
+  EXPECT_LT(steps, 40000);
+  EXPECT_FALSE(sim.step());
+}
+
 }  // namespace
 }  // namespace cpmsim

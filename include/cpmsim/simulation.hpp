@@ -150,6 +150,9 @@ class Simulator {
   const Eigen::Vector3d& velocity() const { return qd_; }
 
   const SimulationResult& result() const { return result_; }
+  /// Moves the result out (no copy of the trace). The simulator keeps an empty result, and
+  /// step() returns false until the next reset() or run() (which allocates the trace again).
+  SimulationResult release_result();
   const SimulationPlan& plan() const { return plan_; }
 
  private:

@@ -1,0 +1,344 @@
+// Writes BENCHMARKS.md from one run of cpmsim_bench (Google Benchmark JSON with repetitions and
+// aggregates), the floating-point operation count of the compiled dynamics evaluation
+// (scripts/benchmarks.sh counts it in the disassembly) and the wall times of `cpmsim table3`.
+// Every figure of the file comes from those inputs; ratios are of medians from the same run.
+//
+//   benchmarks_md --json run.json --ops ops.txt --machine machine.txt [--table3-ms "41 40 ..."]
+//                 --out BENCHMARKS.md
+// ops.txt: lines "key value" (mul, add, div, sqrt, neg, functions, backward_jumps).
+// machine.txt: free text lines (CPU, kernel, versions), copied as a list.
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+struct Args {
+  std::string json, ops, machine, out, table3_ms;
+};
+
+struct Figure {
+  double median_ns = 0.0;   // real time per iteration [ns]
+  double cv = 0.0;          // coefficient of variation of the repetitions
+  double items_per_s = 0.0;
+  int repetitions = 0;
+  std::map<std::string, double> counters;
+};
+
+double to_ns(double t, const std::string& unit) {
+  if (unit == "ns") return t;
+  if (unit == "us") return t * 1e3;
+  if (unit == "ms") return t * 1e6;
+  if (unit == "s") return t * 1e9;
+  throw std::runtime_error("unknown time unit " + unit);
+}
+
+std::map<std::string, Figure> read_figures(const nlohmann::json& j) {
+  std::map<std::string, Figure> out;
+  for (const auto& b : j.at("benchmarks")) {
+    if (b.value("run_type", "") != "aggregate") continue;
+    const std::string name = b.at("run_name").get<std::string>();
+    const std::string agg = b.at("aggregate_name").get<std::string>();
+    Figure& f = out[name];
+    f.repetitions = b.value("repetitions", 0);
+    if (agg == "median") {
+      f.median_ns = to_ns(b.at("real_time").get<double>(), b.at("time_unit").get<std::string>());
+      f.items_per_s = b.value("items_per_second", 0.0);
+      for (const auto& [key, value] : b.items()) {
+        static const std::vector<std::string> known{
+            "name", "family_index", "per_family_instance_index", "run_name", "run_type",
+            "repetitions", "threads", "aggregate_name", "aggregate_unit", "iterations",
+            "real_time", "cpu_time", "time_unit", "items_per_second", "label"};
+        if (value.is_number() &&
+            std::find(known.begin(), known.end(), key) == known.end()) {
+          f.counters[key] = value.get<double>();
+        }
+      }
+    } else if (agg == "cv") {
+      f.cv = b.at("real_time").get<double>();
+    }
+  }
+  return out;
+}
+
+std::map<std::string, std::string> read_ops(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot read");
+  std::map<std::string, std::string> out;
+  std::string key, value;
+  while (in >> key >> value) out[key] = value;
+  for (const char* k : {"mul", "add", "div", "sqrt", "neg", "functions", "backward_jumps"}) {
+    if (!out.count(k)) throw std::runtime_error(fmt::format("{}: no '{}' line", path, k));
+  }
+  return out;
+}
+
+std::string time_text(double ns) {
+  if (ns < 1e3) return fmt::format("{:.1f} ns", ns);
+  if (ns < 1e6) return fmt::format("{:.2f} us", ns / 1e3);
+  return fmt::format("{:.2f} ms", ns / 1e6);
+}
+
+const Figure& need(const std::map<std::string, Figure>& f, const std::string& name) {
+  const auto it = f.find(name);
+  if (it == f.end() || it->second.median_ns <= 0.0) {
+    throw std::runtime_error("the benchmark run has no median for " + name);
+  }
+  return it->second;
+}
+
+// What each benchmark measures, in the order of the table.
+const std::vector<std::pair<std::string, std::string>>& descriptions() {
+  static const std::vector<std::pair<std::string, std::string>> d{
+      {"BM_InverseKinematics", "inverse kinematics: both link directions of 3 limbs, Gamma"},
+      {"BM_GammaDotTimesQd", "dGamma/dt q_dot from solved kinematics"},
+      {"BM_DynamicsTermsFromKinematics", "M, G q_dot, K from solved kinematics"},
+      {"BM_DynamicsEvaluation", "one dynamics evaluation: inverse kinematics + M, G q_dot, K"},
+      {"BM_InverseDynamics", "inverse dynamics F(q, q_dot, q_ddot)"},
+      {"BM_ForwardDynamics", "forward dynamics q_ddot(q, q_dot, F)"},
+      {"BM_ForwardSolve", "q_ddot = M^-1 (F - G q_dot - K) from the terms"},
+      {"BM_CircleReference", "the circle's q_d, q_d_dot, q_d_ddot at one time"},
+      {"BM_Controller/0", "controller step, PD"},
+      {"BM_Controller/1", "controller step, PD + gravity (model at q_d)"},
+      {"BM_Controller/2", "controller step, PD + feedforward (model at q_d, q_d_dot)"},
+      {"BM_Controller/3", "controller step, computed torque (model at q, q_dot)"},
+      {"BM_Rk4Step/0/0", "one RK4 step of the closed loop, PD, controller at every stage"},
+      {"BM_Rk4Step/1/0", "one RK4 step, PD + gravity, continuous"},
+      {"BM_Rk4Step/2/0", "one RK4 step, PD + feedforward, continuous"},
+      {"BM_Rk4Step/3/0", "one RK4 step, computed torque, continuous"},
+      {"BM_Rk4Step/3/1", "one RK4 step, computed torque held over the step (as MuJoCo's)"},
+      {"BM_Run/0", "whole 4 s run (40000 steps, 4001 samples), PD"},
+      {"BM_Run/1", "whole 4 s run, PD + gravity"},
+      {"BM_Run/2", "whole 4 s run, PD + feedforward"},
+      {"BM_Run/3", "whole 4 s run, computed torque"},
+      {"BM_Table3/1/real_time", "the four runs of Table 3 (library), 1 thread"},
+      {"BM_Table3/2/real_time", "the four runs of Table 3 (library), 2 threads"},
+      {"BM_Batch/1/real_time", "batch of eight 4 s runs, 1 thread"},
+      {"BM_Batch/2/real_time", "batch of eight 4 s runs, 2 threads"},
+      {"BM_TunePaperAll/1/real_time", "tuner, paper procedure, all four controllers, 1 thread"},
+      {"BM_TunePaperAll/2/real_time", "tuner, paper procedure, all four controllers, 2 threads"},
+      {"BM_MujocoStep", "MuJoCo mj_step, closed chain, RK4, dt = 1e-4 s (+ our controller)"},
+      {"BM_MujocoForward", "MuJoCo mj_forward, closed chain"},
+      {"BM_MachineAdd", "machine: scalar double additions, 8 independent chains"},
+      {"BM_MachineMul", "machine: scalar double multiplications, 8 chains"},
+      {"BM_MachineMulAndAdd", "machine: 6 multiplication and 6 addition chains together"},
+      {"BM_MachineDiv", "machine: scalar double divisions, 8 chains"},
+      {"BM_MachineSqrt", "machine: scalar double square roots (+1 multiplication), 8 chains"},
+  };
+  return d;
+}
+
+std::string render(const Args& a, const nlohmann::json& j) {
+  const auto figs = read_figures(j);
+  const auto ops = read_ops(a.ops);
+  const nlohmann::json& ctx = j.at("context");
+  std::ostringstream md;
+  md << "# Benchmarks\n\n"
+     << "Written by `scripts/benchmarks.sh` from one run of `build/bench/cpmsim_bench` (Google "
+        "Benchmark); do not edit by hand. Every time is the median over repetitions of the "
+        "real time per iteration, every ratio is of two medians of the same run.\n\n";
+  md << "## Machine and build\n\n";
+  md << fmt::format("- date of the run: {}\n", ctx.value("date", "?"));
+  {
+    std::ifstream in(a.machine);
+    if (!in) throw std::runtime_error(a.machine + ": cannot read");
+    std::string line;
+    while (std::getline(in, line)) {
+      if (!line.empty()) md << "- " << line << "\n";
+    }
+  }
+  md << fmt::format("- CPUs seen by Google Benchmark: {} at a nominal {} MHz\n",
+                    ctx.value("num_cpus", 0), ctx.value("mhz_per_cpu", 0));
+  md << fmt::format("- compiler: {}; flags of the library and benchmarks: `{}`\n",
+                    ctx.value("cpmsim_compiler", "?"), ctx.value("cpmsim_flags", "?"));
+  if (ctx.contains("mujoco_version")) {
+    md << fmt::format("- MuJoCo {} (Debian's libmujoco-dev), the model of `cpmsim export-mjcf` "
+                      "(lumped link 2, RK4, timestep 1e-4 s)\n",
+                      ctx.value("mujoco_version", "?"));
+  }
+  md << fmt::format("- Google Benchmark reports its own library built as `{}` (Debian's "
+                    "package); this does not affect the code measured\n",
+                    ctx.value("library_build_type", "?"));
+  md << "\n## Method\n\n"
+        "Kernels cycle through 1024 states near the paper's circle (off it by up to 5 mm and "
+        "0.05 m/s), so nothing is hoisted out of the loop and the controllers' caches of the "
+        "reference never hit. A step benchmark advances the paper's simulation (dt = 1e-4 s, "
+        "1 kHz trace samples) one RK4 step per iteration and starts it again after 4 s. "
+        "MuJoCo steps its closed chain along the same circle under computed torque (cpmsim's "
+        "controller, one call per step, about 0.1% of the step). Repetitions are interleaved "
+        "at random (`--benchmark_enable_random_interleaving`), so that a slow phase of the "
+        "shared machine falls on all benchmarks alike; `cv` is the coefficient of variation "
+        "over the repetitions.\n\n";
+
+  // Headline figures.
+  const Figure& ct = need(figs, "BM_Rk4Step/3/0");
+  const Figure& ct_hold = need(figs, "BM_Rk4Step/3/1");
+  md << "## Results against the targets\n\n| target | measured | |\n|---|---|---|\n";
+  if (figs.count("BM_MujocoStep")) {
+    const Figure& mj = need(figs, "BM_MujocoStep");
+    const double r = mj.median_ns / ct.median_ns;
+    const double rh = mj.median_ns / ct_hold.median_ns;
+    md << fmt::format(
+        "| one RK4 step with computed torque >= 50x faster than MuJoCo's mj_step | {} vs {}: "
+        "**{:.0f}x** (controller at every stage); {:.0f}x with it held over the step | {} |\n",
+        time_text(ct.median_ns), time_text(mj.median_ns), r, rh, r >= 50.0 ? "met" : "NOT met");
+  }
+  const double n_mul = std::stod(ops.at("mul"));
+  const double n_add = std::stod(ops.at("add"));
+  const double n_div = std::stod(ops.at("div"));
+  const double n_sqrt = std::stod(ops.at("sqrt"));
+  const Figure& dyn = need(figs, "BM_DynamicsEvaluation");
+  const double add_rate = need(figs, "BM_MachineAdd").items_per_s;
+  const double mul_rate = need(figs, "BM_MachineMul").items_per_s;
+  const double mixed_rate = need(figs, "BM_MachineMulAndAdd").items_per_s;
+  const double div_rate = need(figs, "BM_MachineDiv").items_per_s;
+  const double sqrt_rate = need(figs, "BM_MachineSqrt").items_per_s;
+  const double t_mul = n_mul / mul_rate * 1e9;
+  const double t_add = n_add / add_rate * 1e9;
+  const double t_mixed = (n_mul + n_add) / mixed_rate * 1e9;
+  const double t_divider = (n_div / div_rate + n_sqrt / sqrt_rate) * 1e9;
+  const double bound = std::max({t_mul, t_add, t_mixed, t_divider});
+  const double dyn_ratio = dyn.median_ns / bound;
+  md << fmt::format(
+      "| one dynamics evaluation (M, G q_dot, K) within 3x of its operation-count bound | {} "
+      "vs a bound of {:.1f} ns: **{:.2f}x** | {} |\n",
+      time_text(dyn.median_ns), bound, dyn_ratio, dyn_ratio <= 3.0 ? "met" : "NOT met");
+  if (!a.table3_ms.empty()) {
+    std::istringstream in(a.table3_ms);
+    std::vector<double> ms;
+    double v;
+    while (in >> v) ms.push_back(v);
+    if (ms.empty()) throw std::runtime_error("--table3-ms: no times");
+    std::sort(ms.begin(), ms.end());
+    const double med = ms[ms.size() / 2];
+    md << fmt::format(
+        "| `cpmsim table3` well under 100 ms of wall time (read here as under 50 ms) | median "
+        "{:.0f} ms over {} runs of the whole command (min {:.0f}, max {:.0f}) | {} |\n",
+        med, ms.size(), ms.front(), ms.back(), med < 50.0 ? "met" : "NOT met");
+  }
+  md << "| whole runs allocate nothing after set-up | `test/allocation_test.cpp` (counting "
+        "operator new), run by CI | tested |\n\n";
+
+  md << "## Operation count of one dynamics evaluation\n\n"
+     << fmt::format(
+            "Counted in the compiled code (`objdump -d` of `{}`): every floating-point "
+            "arithmetic instruction, a packed one as two. These functions have {} backward "
+            "jumps (no loops), so each instruction runs at most once per evaluation; the count "
+            "is exact for a reachable state.\n\n",
+            ops.at("functions"), ops.at("backward_jumps"))
+     << "| operation | count | machine throughput (this run) | time at that throughput |\n"
+        "|---|---|---|---|\n"
+     << fmt::format("| multiplication | {:.0f} | {:.2f} G/s | {:.1f} ns |\n", n_mul,
+                    mul_rate / 1e9, t_mul)
+     << fmt::format("| addition, subtraction | {:.0f} | {:.2f} G/s | {:.1f} ns |\n", n_add,
+                    add_rate / 1e9, t_add)
+     << fmt::format("| both kinds together | {:.0f} | {:.2f} G/s | {:.1f} ns |\n",
+                    n_mul + n_add, mixed_rate / 1e9, t_mixed)
+     << fmt::format("| division | {:.0f} | {:.3f} G/s | {:.1f} ns |\n", n_div, div_rate / 1e9,
+                    n_div / div_rate * 1e9)
+     << fmt::format("| square root | {:.0f} | {:.3f} G/s | {:.1f} ns |\n", n_sqrt,
+                    sqrt_rate / 1e9, n_sqrt / sqrt_rate * 1e9)
+     << fmt::format("| sign changes (xor, not counted as flops) | {} | | |\n", ops.at("neg"))
+     << fmt::format(
+            "\n{:.0f} floating-point operations. The bound is the largest of the times the "
+            "operations need on their units at the machine's measured throughput: "
+            "multiplications {:.1f} ns, additions {:.1f} ns, both together {:.1f} ns, the "
+            "divide/square-root unit (shared) {:.1f} ns: **{:.1f} ns**. Measured: {}, "
+            "{:.2f}x the bound. The rest is latency: per limb the square root, then a "
+            "division, then the products that use them form one dependent chain.\n\n",
+            n_mul + n_add + n_div + n_sqrt, t_mul, t_add, t_mixed, t_divider, bound,
+            time_text(dyn.median_ns), dyn_ratio);
+
+  md << "## All benchmarks\n\n| benchmark | what | median | cv | items/s | counters |\n"
+        "|---|---|---|---|---|---|\n";
+  for (const auto& [name, what] : descriptions()) {
+    const auto it = figs.find(name);
+    if (it == figs.end()) continue;
+    const Figure& f = it->second;
+    std::string counters;
+    for (const auto& [k, v] : f.counters) counters += fmt::format("{} = {:.4g} ", k, v);
+    md << fmt::format("| `{}` | {} | {} | {:.1f}% | {} | {} |\n", name, what,
+                      time_text(f.median_ns), 100.0 * f.cv,
+                      f.items_per_s > 0.0 ? fmt::format("{:.4g}", f.items_per_s) : "",
+                      counters);
+  }
+  md << "\n## Ratios\n\n| ratio | value |\n|---|---|\n";
+  const auto ratio = [&](const std::string& what, const std::string& num,
+                         const std::string& den) {
+    if (!figs.count(num) || !figs.count(den)) return;
+    md << fmt::format("| {} | {:.2f} |\n", what, need(figs, num).median_ns / need(figs, den).median_ns);
+  };
+  ratio("mj_step / our RK4 step, computed torque, continuous", "BM_MujocoStep", "BM_Rk4Step/3/0");
+  ratio("mj_step / our RK4 step, computed torque, held", "BM_MujocoStep", "BM_Rk4Step/3/1");
+  ratio("mj_forward / our forward dynamics", "BM_MujocoForward", "BM_ForwardDynamics");
+  ratio("our RK4 step / our dynamics evaluation (4 stages + the rest)", "BM_Rk4Step/3/0",
+        "BM_DynamicsEvaluation");
+  ratio("Table 3 library runs, 1 thread / 2 threads", "BM_Table3/1/real_time",
+        "BM_Table3/2/real_time");
+  ratio("batch, 1 thread / 2 threads", "BM_Batch/1/real_time", "BM_Batch/2/real_time");
+  ratio("tuner, 1 thread / 2 threads", "BM_TunePaperAll/1/real_time",
+        "BM_TunePaperAll/2/real_time");
+  md << "\nSee the README's 'Performance' section for what these mean for a control loop.\n";
+  return md.str();
+}
+
+Args parse(int argc, char** argv) {
+  Args a;
+  for (int i = 1; i < argc; ++i) {
+    const std::string k = argv[i];
+    if (i + 1 >= argc) throw std::runtime_error(k + ": missing value");
+    const std::string v = argv[++i];
+    if (k == "--json") a.json = v;
+    else if (k == "--ops") a.ops = v;
+    else if (k == "--machine") a.machine = v;
+    else if (k == "--out") a.out = v;
+    else if (k == "--table3-ms") a.table3_ms = v;
+    else throw std::runtime_error("unknown option " + k);
+  }
+  if (a.json.empty() || a.ops.empty() || a.machine.empty() || a.out.empty()) {
+    throw std::runtime_error(
+        "usage: benchmarks_md --json FILE --ops FILE --machine FILE [--table3-ms \"T ...\"] "
+        "--out FILE");
+  }
+  return a;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    const Args a = parse(argc, argv);
+    std::ifstream in(a.json);
+    if (!in) throw std::runtime_error(a.json + ": cannot read");
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(in);
+    } catch (const nlohmann::json::exception& e) {
+      throw std::runtime_error(a.json + ": not Google Benchmark JSON: " + e.what());
+    }
+    const std::string text = render(a, j);
+    // All or nothing: a temporary beside the target, renamed.
+    const std::string tmp = a.out + ".tmp";
+    {
+      std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+      out << text;
+      if (!out.flush()) throw std::runtime_error(a.out + ": cannot write");
+    }
+    std::filesystem::rename(tmp, a.out);
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "benchmarks_md: " << e.what() << "\n";
+    return 2;
+  }
+}

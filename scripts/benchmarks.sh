@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# Runs the benchmark suite (Release build, with MuJoCo) and writes BENCHMARKS.md at the top of
+# the repository: machine, compiler, flags, method, medians and ratios, all from one run.
+#   scripts/benchmarks.sh            5 interleaved repetitions (about 4 minutes here)
+#   scripts/benchmarks.sh --quick    2 repetitions of shorter runs, for a smoke test
+# Run it on an otherwise idle machine. BENCHMARKS.md is replaced only when every step succeeded.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+reps=5
+min_time=0.5
+if [[ "${1:-}" == "--quick" ]]; then
+  reps=2
+  min_time=0.05
+elif [[ $# -gt 0 ]]; then
+  echo "benchmarks.sh: unknown argument '$1' (expected --quick or nothing)" >&2
+  exit 2
+fi
+bash "$root/scripts/build.sh" -DCPMSIM_BUILD_BENCHMARKS=ON -DCPMSIM_WITH_MUJOCO=ON
+build="$root/build"
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+
+echo "benchmarks.sh: running build/bench/cpmsim_bench ($reps repetitions)..." >&2
+"$build/bench/cpmsim_bench" --benchmark_repetitions="$reps" --benchmark_min_time="$min_time" \
+  --benchmark_enable_random_interleaving=true --benchmark_report_aggregates_only=true \
+  --benchmark_out="$work/run.json" --benchmark_out_format=json >&2
+
+bash "$root/scripts/count-flops.sh" "$build/bench/cpmsim_bench" cpmsim::compute_dynamics \
+  > "$work/ops.txt"
+
+# Wall time of the whole `cpmsim table3` command (process start to exit), 11 runs.
+times=""
+(cd "$work" && for _ in $(seq 11); do
+  t0=$(date +%s%N)
+  "$build/cpmsim" table3 > /dev/null
+  t1=$(date +%s%N)
+  echo $(( (t1 - t0) / 1000000 ))
+done) > "$work/table3_ms.txt"
+times="$(tr '\n' ' ' < "$work/table3_ms.txt")"
+
+pkg() { dpkg-query -W -f='${Version}' "$1" 2>/dev/null || echo "not from dpkg"; }
+{
+  vm=""
+  grep -qw hypervisor /proc/cpuinfo && vm=" (a virtual machine: the CPU flags include 'hypervisor')"
+  echo "CPU: $(lscpu | sed -n 's/^Model name: *//p' | head -1), $(nproc) cores$vm"
+  echo "system: $(. /etc/os-release && echo "$PRETTY_NAME"), Linux $(uname -r)"
+  echo "Debian packages: libbenchmark-dev $(pkg libbenchmark-dev), libeigen3-dev $(pkg libeigen3-dev), libmujoco-dev $(pkg libmujoco-dev)"
+  echo "command: scripts/benchmarks.sh${1:+ $1} ($reps repetitions of at least $min_time s each, where a benchmark does not set its own minimum)"
+} > "$work/machine.txt"
+
+"$build/bench/benchmarks_md" --json "$work/run.json" --ops "$work/ops.txt" \
+  --machine "$work/machine.txt" --table3-ms "$times" --out "$work/BENCHMARKS.md"
+mv "$work/BENCHMARKS.md" "$root/BENCHMARKS.md"
+echo "benchmarks.sh: wrote $root/BENCHMARKS.md" >&2
