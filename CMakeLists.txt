@@ -136,13 +136,14 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/cpmsimConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/cpmsimConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cpmsim)
 
-if(CPMSIM_BUILD_BENCHMARKS)
-  add_subdirectory(bench)
-endif()
-
 if(CPMSIM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(test)
+endif()
+
+# After the tests: bench/ adds a test of its tools.
+if(CPMSIM_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
 endif()
 
 if(CPMSIM_SANITIZE)

@@ -18,3 +18,9 @@ find_package(nlohmann_json 3.9 REQUIRED)
 add_executable(benchmarks_md benchmarks_md.cpp)
 target_link_libraries(benchmarks_md PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_options(benchmarks_md PRIVATE -Wall -Wextra -Wpedantic)
+
+if(CPMSIM_BUILD_TESTS AND TARGET cpmsim_cli)
+  add_test(NAME benchmark_tools
+           COMMAND bash ${PROJECT_SOURCE_DIR}/test/benchmark_tools_test.sh
+                   $<TARGET_FILE:cpmsim_cli> $<TARGET_FILE:benchmarks_md> $<TARGET_FILE:cpmsim_bench>)
+endif()

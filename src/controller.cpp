@@ -59,6 +59,15 @@ namespace {
 
 inline bool finite(const Eigen::Vector3d& v) { return v.allFinite(); }
 
+// All fifteen inputs finite, in one test: x - x is 0 for a finite x and NaN otherwise, and a
+// sum with a NaN is NaN.
+inline bool inputs_finite(const TrajectoryPoint& ref, const Eigen::Vector3d& q,
+                          const Eigen::Vector3d& qd) {
+  const Eigen::Vector3d z =
+      (q - q) + (qd - qd) + (ref.q - ref.q) + (ref.qd - ref.qd) + (ref.qdd - ref.qdd);
+  return z.x() == 0.0 && z.y() == 0.0 && z.z() == 0.0;
+}
+
 }  // namespace
 
 bool Controller::reference_model(const TrajectoryPoint& ref, bool with_velocity) {
@@ -83,7 +92,7 @@ const ControlOutput& Controller::compute(const TrajectoryPoint& ref, const Eigen
                                          const DynamicsTerms* at_state) {
   ControlOutput& out = out_;
   out.status = ControlStatus::ok;
-  if (!finite(q) || !finite(qd) || !finite(ref.q) || !finite(ref.qd) || !finite(ref.qdd)) {
+  if (!inputs_finite(ref, q, qd)) {
     out.status = ControlStatus::non_finite_input;
   } else {
     const Eigen::Vector3d e = ref.q - q;

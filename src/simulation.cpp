@@ -225,7 +225,7 @@ void Simulator::stop(SimulationStatusCode code, double t, const Eigen::Vector3d&
 }
 
 bool Simulator::derivative(double t, const TrajectoryPoint& ref, const Eigen::Vector3d& q,
-                           const Eigen::Vector3d& qd, Eigen::Vector3d& qdd) {
+                           const Eigen::Vector3d& qd, bool control_tick, Eigen::Vector3d& qdd) {
   if (!q.allFinite() || !qd.allFinite()) {
     stop(SimulationStatusCode::non_finite, t, q, -1, 0.0);
     return false;
@@ -241,19 +241,7 @@ bool Simulator::derivative(double t, const TrajectoryPoint& ref, const Eigen::Ve
       return false;
     }
   }
-  if (plan_.steps_per_control == 0) {
-    // The plant and the controller share one model: computed torque reuses the plant's terms.
-    applied_ = controller_.compute(ref, q, qd, &plant_.terms);
-    count_evaluation();
-    if (applied_.status != ControlStatus::ok) {
-      stop(SimulationStatusCode::non_finite, t, q, -1, 0.0);
-      return false;
-    }
-    if (options_.stop_on_saturation && applied_.any_saturated()) {
-      stop(SimulationStatusCode::stopped_early, t, q, -1, 0.0);
-      return false;
-    }
-  }
+  if ((plan_.steps_per_control == 0 || control_tick) && !control(t, ref, q, qd)) return false;
   if (!forward_dynamics_from_terms(plant_.terms, applied_.force, qdd) || !qdd.allFinite()) {
     stop(SimulationStatusCode::non_finite, t, q, -1, 0.0);
     return false;
@@ -261,9 +249,12 @@ bool Simulator::derivative(double t, const TrajectoryPoint& ref, const Eigen::Ve
   return true;
 }
 
-bool Simulator::hold_control(double t, const TrajectoryPoint& ref, const Eigen::Vector3d& q,
-                             const Eigen::Vector3d& qd) {
-  applied_ = controller_.compute(ref, q, qd);
+bool Simulator::control(double t, const TrajectoryPoint& ref, const Eigen::Vector3d& q,
+                        const Eigen::Vector3d& qd) {
+  // The plant and the controller share one model, just evaluated at (q, q_dot): computed
+  // torque reuses the plant's terms (continuous, or at a tick of the hold, which falls on a
+  // step's first stage).
+  applied_ = controller_.compute(ref, q, qd, &plant_.terms);
   count_evaluation();
   if (applied_.status != ControlStatus::ok) {
     stop(applied_.status == ControlStatus::model_unreachable ? SimulationStatusCode::left_workspace
@@ -322,12 +313,9 @@ bool Simulator::step() {
   const double h = options_.dt;
   const double t = static_cast<double>(k) * h;
   // ref_ holds q_d(t): from reset(), or the end of the previous step.
-  if (plan_.steps_per_control > 0 && k % plan_.steps_per_control == 0 &&
-      !hold_control(t, ref_, q_, qd_)) {
-    return finish();
-  }
+  const bool tick = plan_.steps_per_control > 0 && k % plan_.steps_per_control == 0;
   Eigen::Vector3d k1v, k2v, k3v, k4v;  // accelerations of the four stages
-  if (!derivative(t, ref_, q_, qd_, k1v)) return finish();
+  if (!derivative(t, ref_, q_, qd_, tick, k1v)) return finish();
   if (k % plan_.steps_per_sample == 0) {
     record(t, q_, qd_);
     if (options_.stop_if_error_after_settle_exceeds && t >= options_.settle_time - 1e-12 &&
@@ -345,14 +333,14 @@ bool Simulator::step() {
   const Eigen::Vector3d k1q = qd_;
   Eigen::Vector3d q_stage = q_ + 0.5 * h * k1q;
   const Eigen::Vector3d k2q = qd_ + 0.5 * h * k1v;
-  if (!derivative(t_mid, ref_mid_, q_stage, k2q, k2v)) return finish();
+  if (!derivative(t_mid, ref_mid_, q_stage, k2q, false, k2v)) return finish();
   q_stage = q_ + 0.5 * h * k2q;
   const Eigen::Vector3d k3q = qd_ + 0.5 * h * k2v;
-  if (!derivative(t_mid, ref_mid_, q_stage, k3q, k3v)) return finish();
+  if (!derivative(t_mid, ref_mid_, q_stage, k3q, false, k3v)) return finish();
   ref_ = trajectory_.at(t_end);
   q_stage = q_ + h * k3q;
   const Eigen::Vector3d k4q = qd_ + h * k3v;
-  if (!derivative(t_end, ref_, q_stage, k4q, k4v)) return finish();
+  if (!derivative(t_end, ref_, q_stage, k4q, false, k4v)) return finish();
   q_ += (h / 6.0) * (k1q + 2.0 * k2q + 2.0 * k3q + k4q);
   qd_ += (h / 6.0) * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
   ++result_.steps;

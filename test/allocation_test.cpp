@@ -1,6 +1,7 @@
 // The simulation's hot path allocates nothing: a counting global operator new is armed after
-// the Simulator is set up and disarmed after run(). Every controller, continuous and
-// zero-order-hold control, a trajectory of each type, and a run ending on a safety stop.
+// the Simulator is set up and disarmed after run() (or after stepping it by hand). Every
+// controller, continuous and zero-order-hold control, a trajectory of each type, and a run ending
+// on a safety stop.
 #include <atomic>
 #include <cstdlib>
 #include <new>
@@ -71,6 +72,30 @@ TEST(Allocation, WholeRunsAllocateNothingAfterSetUp) {
   for (const Trajectory& tr : trajectories) {
     Simulator sim(model, tr, ControllerParams{}, SimulationOptions{});
     EXPECT_EQ(allocations_during_run(sim), 0) << tr.type_name();
+  }
+}
+
+// A real-time loop steps the simulator itself: reset() and every step() allocate nothing, held
+// control at the paper's rate and at one tick per step.
+TEST(Allocation, SteppingByHandAllocatesNothing) {
+  const Model model;
+  for (ControllerType type : kAllControllers) {
+    for (double control_rate : {0.0, 1e4}) {
+      const Scenario sc = paper_scenario(type);
+      SimulationOptions o = sc.simulation;
+      o.control_rate = control_rate;
+      Simulator sim(model, sc.trajectory, sc.controller, o);
+      sim.run();  // the first run may fault its pages in; none allocates
+      g_allocations.store(0);
+      g_counting.store(true);
+      sim.reset();
+      std::int64_t steps = 0;
+      while (sim.step()) ++steps;
+      g_counting.store(false);
+      EXPECT_EQ(g_allocations.load(), 0) << controller_name(type) << " " << control_rate;
+      EXPECT_EQ(steps, 40000);
+      EXPECT_TRUE(sim.result().status.ok());
+    }
   }
 }
 

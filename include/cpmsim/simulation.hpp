@@ -156,11 +156,14 @@ class Simulator {
   const SimulationPlan& plan() const { return plan_; }
 
  private:
-  // State derivative at (t, q, qd); fills qdd. Returns false (with result_.status set) to stop.
+  // State derivative at (t, q, qd) with the reference ref; the controller runs at every stage
+  // (continuous) or, held, when control_tick. Fills qdd. Returns false (with result_.status
+  // set) to stop.
   bool derivative(double t, const TrajectoryPoint& ref, const Eigen::Vector3d& q,
-                  const Eigen::Vector3d& qd, Eigen::Vector3d& qdd);
-  bool hold_control(double t, const TrajectoryPoint& ref, const Eigen::Vector3d& q,
-                    const Eigen::Vector3d& qd);
+                  const Eigen::Vector3d& qd, bool control_tick, Eigen::Vector3d& qdd);
+  // The controller at the state whose plant terms were just computed; false to stop.
+  bool control(double t, const TrajectoryPoint& ref, const Eigen::Vector3d& q,
+               const Eigen::Vector3d& qd);
   bool finish();
   void count_evaluation();
   void record(double t, const Eigen::Vector3d& q, const Eigen::Vector3d& qd);
