@@ -4,7 +4,7 @@
 // Every figure of the file comes from those inputs; ratios are of medians from the same run.
 //
 //   benchmarks_md --json run.json --ops ops.txt --machine machine.txt [--table3-ms "41 40 ..."]
-//                 --out BENCHMARKS.md
+//                 [--startup-ms "8 9 ..."] --out BENCHMARKS.md
 // ops.txt: lines "key value" (mul, add, div, sqrt, neg, functions, backward_jumps).
 // machine.txt: free text lines (CPU, kernel, versions), copied as a list.
 #include <algorithm>
@@ -25,7 +25,7 @@
 namespace {
 
 struct Args {
-  std::string json, ops, machine, out, table3_ms;
+  std::string json, ops, machine, out, table3_ms, startup_ms;
 };
 
 struct Figure {
@@ -82,6 +82,18 @@ std::map<std::string, std::string> read_ops(const std::string& path) {
     if (!out.count(k)) throw std::runtime_error(fmt::format("{}: no '{}' line", path, k));
   }
   return out;
+}
+
+std::vector<double> sorted_times(const std::string& text, const char* option) {
+  std::istringstream in(text);
+  std::vector<double> ms;
+  double v;
+  while (in >> v) ms.push_back(v);
+  if (ms.empty() || !in.eof()) {
+    throw std::runtime_error(fmt::format("{} \"{}\": expected times in ms", option, text));
+  }
+  std::sort(ms.begin(), ms.end());
+  return ms;
 }
 
 std::string time_text(double ns) {
@@ -215,17 +227,19 @@ std::string render(const Args& a, const nlohmann::json& j) {
       "vs a bound of {:.1f} ns: **{:.2f}x** | {} |\n",
       time_text(dyn.median_ns), bound, dyn_ratio, dyn_ratio <= 3.0 ? "met" : "NOT met");
   if (!a.table3_ms.empty()) {
-    std::istringstream in(a.table3_ms);
-    std::vector<double> ms;
-    double v;
-    while (in >> v) ms.push_back(v);
-    if (ms.empty()) throw std::runtime_error("--table3-ms: no times");
-    std::sort(ms.begin(), ms.end());
+    const std::vector<double> ms = sorted_times(a.table3_ms, "--table3-ms");
     const double med = ms[ms.size() / 2];
+    std::string startup;
+    if (!a.startup_ms.empty()) {
+      const std::vector<double> st = sorted_times(a.startup_ms, "--startup-ms");
+      startup = fmt::format("; of it, the start-up of the process (`cpmsim --version`, median) "
+                            "{:.1f} ms",
+                            st[st.size() / 2]);
+    }
     md << fmt::format(
-        "| `cpmsim table3` well under 100 ms of wall time (read here as under 50 ms) | median "
-        "{:.0f} ms over {} runs of the whole command (min {:.0f}, max {:.0f}) | {} |\n",
-        med, ms.size(), ms.front(), ms.back(), med < 50.0 ? "met" : "NOT met");
+        "| `cpmsim table3` well under 100 ms of wall time | median {:.1f} ms over {} runs of the "
+        "whole command (min {:.1f}, max {:.1f}){}; {:.0f}% of the 100 ms | {} |\n",
+        med, ms.size(), ms.front(), ms.back(), startup, med, med < 100.0 ? "under" : "NOT under");
   }
   md << "| whole runs allocate nothing after set-up | `test/allocation_test.cpp` (counting "
         "operator new), run by CI | tested |\n\n";
@@ -304,12 +318,13 @@ Args parse(int argc, char** argv) {
     else if (k == "--machine") a.machine = v;
     else if (k == "--out") a.out = v;
     else if (k == "--table3-ms") a.table3_ms = v;
+    else if (k == "--startup-ms") a.startup_ms = v;
     else throw std::runtime_error("unknown option " + k);
   }
   if (a.json.empty() || a.ops.empty() || a.machine.empty() || a.out.empty()) {
     throw std::runtime_error(
         "usage: benchmarks_md --json FILE --ops FILE --machine FILE [--table3-ms \"T ...\"] "
-        "--out FILE");
+        "[--startup-ms \"T ...\"] --out FILE");
   }
   return a;
 }

@@ -28,15 +28,19 @@ echo "benchmarks.sh: running build/bench/cpmsim_bench ($reps repetitions)..." >&
 bash "$root/scripts/count-flops.sh" "$build/bench/cpmsim_bench" cpmsim::compute_dynamics \
   > "$work/ops.txt"
 
-# Wall time of the whole `cpmsim table3` command (process start to exit), 11 runs.
-times=""
-(cd "$work" && for _ in $(seq 11); do
-  t0=$(date +%s%N)
-  "$build/cpmsim" table3 > /dev/null
-  t1=$(date +%s%N)
-  echo $(( (t1 - t0) / 1000000 ))
-done) > "$work/table3_ms.txt"
-times="$(tr '\n' ' ' < "$work/table3_ms.txt")"
+# Wall time of whole commands (process start to exit), 11 runs each, timed by bash itself
+# ($EPOCHREALTIME, no extra process): `cpmsim table3`, and `cpmsim --version` (the start-up).
+wall_ms() {
+  local t0 t1
+  for _ in $(seq 11); do
+    t0=$EPOCHREALTIME
+    "$@" > /dev/null
+    t1=$EPOCHREALTIME
+    awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.1f ", (b - a) * 1000 }'
+  done
+}
+times="$(cd "$work" && wall_ms "$build/cpmsim" table3)"
+startup="$(cd "$work" && wall_ms "$build/cpmsim" --version)"
 
 pkg() { dpkg-query -W -f='${Version}' "$1" 2>/dev/null || echo "not from dpkg"; }
 {
@@ -49,6 +53,6 @@ pkg() { dpkg-query -W -f='${Version}' "$1" 2>/dev/null || echo "not from dpkg"; 
 } > "$work/machine.txt"
 
 "$build/bench/benchmarks_md" --json "$work/run.json" --ops "$work/ops.txt" \
-  --machine "$work/machine.txt" --table3-ms "$times" --out "$work/BENCHMARKS.md"
+  --machine "$work/machine.txt" --table3-ms "$times" --startup-ms "$startup" --out "$work/BENCHMARKS.md"
 mv "$work/BENCHMARKS.md" "$root/BENCHMARKS.md"
 echo "benchmarks.sh: wrote $root/BENCHMARKS.md" >&2

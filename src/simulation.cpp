@@ -409,11 +409,26 @@ void check_trajectory(const Model& model, const Trajectory& trajectory,
   // Every RK4 step time (the plant visits them all), thinned to at most kMaxTrajectoryChecks + 1
   // evenly spaced ones (the stride rounds up), which bounds the cost of a validation.
   const std::int64_t stride = (plan.total_steps + kMaxTrajectoryChecks - 1) / kMaxTrajectoryChecks;
+  // The controllers also read q_d_dot and q_d_ddot: a reference that overflows (a circle at
+  // omega = 1e200 rad/s has r omega^2 = inf) is bad input, not a run-time stop.
+  const auto check_point = [&](double t) {
+    const TrajectoryPoint p = trajectory.at(t);
+    check(p.q, t);
+    for (const auto& [v, name] : {std::pair<const Eigen::Vector3d*, const char*>{&p.qd, "q_d_dot"},
+                                  {&p.qdd, "q_d_ddot"}}) {
+      if (!v->allFinite()) {
+        throw InputError(
+            fmt::format("trajectory: {}(t = {:.6g} s) = ({:.6g}, {:.6g}, {:.6g}) is not finite: "
+                        "the motion is too fast to represent (check its speed: omega, durations)",
+                        name, t, v->x(), v->y(), v->z()),
+            "trajectory");
+      }
+    }
+  };
   for (std::int64_t k = 0; k <= plan.total_steps; k += stride) {
-    const double t = static_cast<double>(k) * options.dt;
-    check(trajectory.at(t).q, t);
+    check_point(static_cast<double>(k) * options.dt);
   }
-  check(trajectory.at(plan.duration).q, plan.duration);
+  check_point(plan.duration);
 }
 
 SimulationResult simulate(const Model& model, const Trajectory& trajectory,

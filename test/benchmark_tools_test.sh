@@ -51,13 +51,13 @@ agg() {  # name time unit items_per_second
 printf 'mul 100\nadd 50\ndiv 2\nsqrt 1\nneg 4\nbackward_jumps 0\nfunctions cpmsim::compute_dynamics\n' > "$work/ops.txt"
 echo "CPU: test machine" > "$work/machine.txt"
 "$md_tool" --json "$work/run.json" --ops "$work/ops.txt" --machine "$work/machine.txt" \
-  --table3-ms "30 20 40" --out "$work/B.md"
+  --table3-ms "30 20 40" --startup-ms "7.5 8 9" --out "$work/B.md"
 # mj_step / step = 6000 / 100 = 60 (held: 6000 / 200 = 30). Bound: max(100 mul / 1e9 = 100 ns,
 # 50 add / 1e9 = 50 ns, 150 / 2e9 = 75 ns, 2 / 1e8 + 1 / 1e8 = 30 ns) = 100 ns; 250 / 100 = 2.50.
 grep -q '\*\*60x\*\* (controller at every stage); 30x' "$work/B.md" || fail "step ratio"
 grep -q 'bound of 100.0 ns: \*\*2.50x\*\* | met' "$work/B.md" || fail "dynamics bound"
 grep -q '153 floating-point operations' "$work/B.md" || fail "operation total"
-grep -q 'median 30 ms over 3 runs of the whole command (min 20, max 40) | met' "$work/B.md" \
+grep -q 'median 30.0 ms over 3 runs of the whole command (min 20.0, max 40.0); of it, the start-up of the process (`cpmsim --version`, median) 8.0 ms; 30% of the 100 ms | under' "$work/B.md" \
   || fail "table3 wall time"
 grep -q 'CPU: test machine' "$work/B.md" || fail "machine lines"
 grep -q '| `BM_MujocoStep` | .* | 6.00 us | 2.0% |' "$work/B.md" || fail "unit conversion"

@@ -108,21 +108,16 @@ for args in "--dt 0" "--dt -1e-4" "--dt nan" "--dt inf" "--dt 1e-300" "--dt 1e40
     "$TMP/t3_bad.json" "$RC"
 done
 
-# ---- a non-finite reference: a safe stop (exit 3) at t = 0 ----------------------------------
-# omega = 1e200 rad/s: the reference acceleration r omega^2 = 1.75e399 m/s^2 is inf.
+# ---- a non-finite reference: rejected before the run (exit 2), nothing written ---------------
+# omega = 1e200 rad/s: q_d stays finite but the reference acceleration r omega^2 = 1.75e399 m/s^2
+# is inf, which the controllers would read.
 printf '[trajectory]\nomega = 1e200\n' >"$TMP/inf_reference.toml"
 run simulate "$TMP/inf_reference.toml" --json "$TMP/inf_reference.json" --csv "$TMP/inf_reference.csv"
-check "non-finite reference: exit 3 (rc=$RC)" rc_is 3
-check "non-finite reference: JSON says non_finite at t = 0, incomplete" \
-  python3 - "$TMP/inf_reference.json" <<'EOF'
-import json, sys
-d = json.load(open(sys.argv[1]))
-assert d["status"]["code"] == "non_finite", d["status"]
-assert d["status"]["time"] == 0, d["status"]
-assert d["complete"] is False
-EOF
-check "non-finite reference: the CSV holds the header only" \
-  bash -c '[ "$(wc -l <"$0")" -eq 1 ] && head -n 1 "$0" | grep -q "^t,"' "$TMP/inf_reference.csv"
+check "non-finite reference: exit 2 (rc=$RC)" rc_is 2
+check "non-finite reference: names q_d_ddot, t = 0 and 'not finite'" \
+  bash -c 'grep -q "q_d_ddot(t = 0 s)" "$0" && grep -q "not finite" "$0" && grep -q "omega" "$0"' "$ERR"
+check "non-finite reference: no output" \
+  bash -c '[ ! -e "$0" ] && [ ! -e "$1" ]' "$TMP/inf_reference.json" "$TMP/inf_reference.csv"
 
 # ---- output paths that cannot be written: exit 2, nothing left -------------------------------
 run simulate "$SCN/line.toml" --json "$TMP/plain.toml/out.json"
