@@ -139,6 +139,22 @@ int main(int argc, char** argv) {
                        "all (the four with Table 3's gains) or scenario (its own)")
       ->capture_default_str();
 
+  // Every option that names a file or folder: an empty name (`--json ""`) is an error, not
+  // "no output".
+  const CLI::Validator non_empty_path(
+      [](std::string& value) {
+        return value.empty() ? std::string("an empty name; expected a file or folder path")
+                             : std::string();
+      },
+      "PATH");
+  for (CLI::App* sub : app.get_subcommands({})) {
+    for (CLI::Option* opt : sub->get_options()) {
+      for (const char* name : {"json", "csv", "csv-dir", "report", "report-assets", "output"}) {
+        if (opt->check_lname(name)) opt->check(non_empty_path);
+      }
+    }
+  }
+
   if (argc >= 2 && argv[1][0] != '-') {
     bool known = false;
     for (const CLI::App* sub : app.get_subcommands({})) known = known || sub->check_name(argv[1]);

@@ -48,7 +48,14 @@ std::map<std::string, Figure> read_figures(const nlohmann::json& j) {
   std::map<std::string, Figure> out;
   for (const auto& b : j.at("benchmarks")) {
     if (b.value("run_type", "") != "aggregate") continue;
-    const std::string name = b.at("run_name").get<std::string>();
+    // Google Benchmark puts a benchmark's own minimum time in its name
+    // ("BM_Batch/1/min_time:2.000/real_time"): leave it out.
+    std::string name = b.at("run_name").get<std::string>();
+    const std::size_t mt = name.find("/min_time:");
+    if (mt != std::string::npos) {
+      const std::size_t end = name.find('/', mt + 1);
+      name.erase(mt, end == std::string::npos ? std::string::npos : end - mt);
+    }
     const std::string agg = b.at("aggregate_name").get<std::string>();
     Figure& f = out[name];
     f.repetitions = b.value("repetitions", 0);

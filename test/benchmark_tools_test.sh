@@ -46,6 +46,8 @@ agg() {  # name time unit items_per_second
   agg BM_MachineMulAndAdd 0.5 ns 2e9
   agg BM_MachineDiv 10 ns 1e8
   agg BM_MachineSqrt 10 ns 1e8
+  agg BM_Batch/1/min_time:2.000/real_time 300 ms 0
+  agg BM_Batch/2/min_time:2.000/real_time 160 ms 0
   echo '{"name":"BM_ForwardSolve","run_name":"BM_ForwardSolve","run_type":"iteration","real_time":5,"time_unit":"ns"}]}'
 } > "$work/run.json"
 printf 'mul 100\nadd 50\ndiv 2\nsqrt 1\nneg 4\nbackward_jumps 0\nfunctions cpmsim::compute_dynamics\n' > "$work/ops.txt"
@@ -60,6 +62,9 @@ grep -q '153 floating-point operations' "$work/B.md" || fail "operation total"
 grep -q 'median 30.0 ms over 3 runs of the whole command (min 20.0, max 40.0); of it, the start-up of the process (`cpmsim --version`, median) 8.0 ms; 30% of the 100 ms | under' "$work/B.md" \
   || fail "table3 wall time"
 grep -q 'CPU: test machine' "$work/B.md" || fail "machine lines"
+# Names with a benchmark's own minimum time: found under the plain name (300 / 160 = 1.875).
+grep -q '| batch, 1 thread / 2 threads | 1.88 |' "$work/B.md" || fail "min_time in a name"
+grep -q '| `BM_Batch/2/real_time` | .* | 160.00 ms |' "$work/B.md" || fail "batch row"
 grep -q '| `BM_MujocoStep` | .* | 6.00 us | 2.0% |' "$work/B.md" || fail "unit conversion"
 # A slower step breaks the 50x target, and says so.
 sed 's/"real_time":100,"cpu_time":100/"real_time":150,"cpu_time":150/' "$work/run.json" > "$work/slow.json"

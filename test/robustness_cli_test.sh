@@ -119,6 +119,15 @@ check "non-finite reference: names q_d_ddot, t = 0 and 'not finite'" \
 check "non-finite reference: no output" \
   bash -c '[ ! -e "$0" ] && [ ! -e "$1" ]' "$TMP/inf_reference.json" "$TMP/inf_reference.csv"
 
+# ---- an empty output name: exit 2 (not "no output") ------------------------------------------
+for args in "table3 --json" "table3 --csv-dir" "table3 --report" "simulate $SCN/line.toml --csv" \
+            "simulate $SCN/line.toml --json" "export-mjcf $SCN/line.toml -o"; do
+  # shellcheck disable=SC2086
+  run $args ""
+  check "$args \"\": exit 2 (rc=$RC)" rc_is 2
+  check "$args \"\": says the name is empty" has "$ERR" "an empty name"
+done
+
 # ---- output paths that cannot be written: exit 2, nothing left -------------------------------
 run simulate "$SCN/line.toml" --json "$TMP/plain.toml/out.json"
 check "--json under a regular file: exit 2 (rc=$RC)" rc_is 2
