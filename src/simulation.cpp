@@ -212,6 +212,12 @@ Simulator::Simulator(const Model& model, Trajectory trajectory, const Controller
       controller_(model, controller),
       plan_(plan_simulation(options_, trajectory_.duration())) {
   result_.trace.reserve(plan_.samples);
+  if (const auto* circle = std::get_if<CircleTrajectory>(&trajectory_.variant())) {
+    circle_ = true;
+    circle_center_ = circle->center;
+    half_turn_cos_ = std::cos(0.5 * circle->omega * options_.dt);
+    half_turn_sin_ = std::sin(0.5 * circle->omega * options_.dt);
+  }
 }
 
 void Simulator::stop(SimulationStatusCode code, double t, const Eigen::Vector3d& q, int limb,
@@ -242,7 +248,7 @@ bool Simulator::derivative(double t, const TrajectoryPoint& ref, const Eigen::Ve
     }
   }
   if ((plan_.steps_per_control == 0 || control_tick) && !control(t, ref, q, qd)) return false;
-  if (!forward_dynamics_from_terms(plant_.terms, applied_.force, qdd) || !qdd.allFinite()) {
+  if (!forward_dynamics_from_terms(plant_.terms, applied().force, qdd) || !qdd.allFinite()) {
     stop(SimulationStatusCode::non_finite, t, q, -1, 0.0);
     return false;
   }
@@ -254,15 +260,15 @@ bool Simulator::control(double t, const TrajectoryPoint& ref, const Eigen::Vecto
   // The plant and the controller share one model, just evaluated at (q, q_dot): computed
   // torque reuses the plant's terms (continuous, or at a tick of the hold, which falls on a
   // step's first stage).
-  applied_ = controller_.compute(ref, q, qd, &plant_.terms);
+  const ControlOutput& applied = controller_.compute(ref, q, qd, &plant_.terms);
   count_evaluation();
-  if (applied_.status != ControlStatus::ok) {
-    stop(applied_.status == ControlStatus::model_unreachable ? SimulationStatusCode::left_workspace
+  if (applied.status != ControlStatus::ok) {
+    stop(applied.status == ControlStatus::model_unreachable ? SimulationStatusCode::left_workspace
                                                              : SimulationStatusCode::non_finite,
          t, q, -1, 0.0);
     return false;
   }
-  if (options_.stop_on_saturation && applied_.any_saturated()) {
+  if (options_.stop_on_saturation && applied.any_saturated()) {
     stop(SimulationStatusCode::stopped_early, t, q, -1, 0.0);
     return false;
   }
@@ -271,13 +277,13 @@ bool Simulator::control(double t, const TrajectoryPoint& ref, const Eigen::Vecto
 
 void Simulator::count_evaluation() {
   ++result_.controller_evaluations;
-  if (applied_.any_saturated()) ++result_.saturated_evaluations;
-  const double peak = applied_.requested.cwiseAbs().maxCoeff();
+  if (applied().any_saturated()) ++result_.saturated_evaluations;
+  const double peak = applied().requested.cwiseAbs().maxCoeff();
   if (peak > result_.peak_requested_force) result_.peak_requested_force = peak;
 }
 
 void Simulator::record(double t, const Eigen::Vector3d& q, const Eigen::Vector3d& qd) {
-  // Valid right after derivative(t, ref_, q, qd): plant_, ref_ and applied_ belong to this state.
+  // Valid right after derivative(t, ref_, q, qd): plant_, ref_ and applied() belong to this state.
   Trace& tr = result_.trace;
   tr.t.push_back(t);
   tr.q.push_back(q);
@@ -286,9 +292,9 @@ void Simulator::record(double t, const Eigen::Vector3d& q, const Eigen::Vector3d
   tr.qd_des.push_back(ref_.qd);
   tr.e.push_back(ref_.q - q);
   tr.edot.push_back(ref_.qd - qd);
-  tr.force.push_back(applied_.force);
+  tr.force.push_back(applied().force);
   tr.angles.push_back(passive_angles(plant_.kin));
-  tr.saturated.push_back(applied_.saturated);
+  tr.saturated.push_back(applied().saturated);
 }
 
 void Simulator::reset() {
@@ -329,7 +335,25 @@ bool Simulator::step() {
   // stage time: t + h/2 serves stages 2 and 3, t + h stage 4 and the next step's stage 1.
   const double t_mid = (static_cast<double>(k) + 0.5) * h;
   const double t_end = static_cast<double>(k + 1) * h;
-  ref_mid_ = trajectory_.at(t_mid);
+  // (Stage 1 and its sample are done with ref_: it now takes q_d(t + h).)
+  ref_ = trajectory_.at(t_end);
+  if (circle_) {
+    // On a circle q_d(t + h/2) is q_d(t + h) turned back by omega h / 2 about the centre: no
+    // second sine and cosine (equal to trajectory_.at(t_mid) to a few ulp, not bit for bit).
+    const auto back = [this](double x, double y) {
+      return Eigen::Vector2d(x * half_turn_cos_ + y * half_turn_sin_,
+                             y * half_turn_cos_ - x * half_turn_sin_);
+    };
+    const Eigen::Vector3d& c = circle_center_;
+    const Eigen::Vector2d p = back(ref_.q.x() - c.x(), ref_.q.y() - c.y());
+    ref_mid_.q = {c.x() + p.x(), c.y() + p.y(), ref_.q.z()};
+    const Eigen::Vector2d v = back(ref_.qd.x(), ref_.qd.y());
+    ref_mid_.qd = {v.x(), v.y(), ref_.qd.z()};
+    const Eigen::Vector2d a = back(ref_.qdd.x(), ref_.qdd.y());
+    ref_mid_.qdd = {a.x(), a.y(), ref_.qdd.z()};
+  } else {
+    ref_mid_ = trajectory_.at(t_mid);
+  }
   const Eigen::Vector3d k1q = qd_;
   Eigen::Vector3d q_stage = q_ + 0.5 * h * k1q;
   const Eigen::Vector3d k2q = qd_ + 0.5 * h * k1v;
@@ -337,7 +361,6 @@ bool Simulator::step() {
   q_stage = q_ + 0.5 * h * k2q;
   const Eigen::Vector3d k3q = qd_ + 0.5 * h * k2v;
   if (!derivative(t_mid, ref_mid_, q_stage, k3q, false, k3v)) return finish();
-  ref_ = trajectory_.at(t_end);
   q_stage = q_ + h * k3q;
   const Eigen::Vector3d k4q = qd_ + h * k3v;
   if (!derivative(t_end, ref_, q_stage, k4q, false, k4v)) return finish();

@@ -179,7 +179,12 @@ class Simulator {
   DynamicsData plant_;
   TrajectoryPoint ref_;      // q_d at the current step's start (stage 1)
   TrajectoryPoint ref_mid_;  // q_d at its middle (stages 2 and 3)
-  ControlOutput applied_;
+  bool circle_ = false;  // the trajectory is a circle: its centre, cos and sin of omega dt / 2
+  Eigen::Vector3d circle_center_ = Eigen::Vector3d::Zero();
+  double half_turn_cos_ = 1.0;
+  double half_turn_sin_ = 0.0;
+  // The force applied now: the controller's last output (held between ticks).
+  const ControlOutput& applied() const { return controller_.last(); }
   SimulationResult result_;
   Eigen::Vector3d q_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d qd_ = Eigen::Vector3d::Zero();
