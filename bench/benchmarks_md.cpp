@@ -4,7 +4,9 @@
 // Every figure of the file comes from those inputs; ratios are of medians from the same run.
 //
 //   benchmarks_md --json run.json --ops ops.txt --machine machine.txt [--table3-ms "41 40 ..."]
-//                 [--startup-ms "8 9 ..."] --out BENCHMARKS.md
+//                 [--startup-ms "8 9 ..."] [--processes p1.json,p2.json,...] --out BENCHMARKS.md
+// --processes: runs of the headline benchmarks in separate processes (the target figures are
+// also given as their median and range over those).
 // ops.txt: lines "key value" (mul, add, div, sqrt, neg, functions, backward_jumps).
 // machine.txt: free text lines (CPU, kernel, versions), copied as a list.
 #include <algorithm>
@@ -25,7 +27,7 @@
 namespace {
 
 struct Args {
-  std::string json, ops, machine, out, table3_ms, startup_ms;
+  std::string json, ops, machine, out, table3_ms, startup_ms, processes;
 };
 
 struct Figure {
@@ -158,6 +160,65 @@ const std::vector<std::pair<std::string, std::string>>& descriptions() {
   return d;
 }
 
+nlohmann::json load_json(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot read");
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(path + ": not Google Benchmark JSON: " + e.what());
+  }
+}
+
+std::vector<std::string> split_list(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+// The figures of the targets from one run.
+struct Headline {
+  bool has_mujoco = false;
+  double step_ns = 0, held_ns = 0, mujoco_ns = 0, step_ratio = 0, held_ratio = 0;
+  double n_mul = 0, n_add = 0, n_div = 0, n_sqrt = 0;
+  double add_rate = 0, mul_rate = 0, mixed_rate = 0, div_rate = 0, sqrt_rate = 0;
+  double t_mul = 0, t_add = 0, t_mixed = 0, t_divider = 0, bound = 0, dyn_ns = 0, dyn_ratio = 0;
+};
+
+Headline headline(const std::map<std::string, Figure>& figs,
+                  const std::map<std::string, std::string>& ops) {
+  Headline h;
+  h.step_ns = need(figs, "BM_Rk4Step/3/0").median_ns;
+  h.held_ns = need(figs, "BM_Rk4Step/3/1").median_ns;
+  h.has_mujoco = figs.count("BM_MujocoStep") > 0;
+  if (h.has_mujoco) {
+    h.mujoco_ns = need(figs, "BM_MujocoStep").median_ns;
+    h.step_ratio = h.mujoco_ns / h.step_ns;
+    h.held_ratio = h.mujoco_ns / h.held_ns;
+  }
+  h.n_mul = std::stod(ops.at("mul"));
+  h.n_add = std::stod(ops.at("add"));
+  h.n_div = std::stod(ops.at("div"));
+  h.n_sqrt = std::stod(ops.at("sqrt"));
+  h.add_rate = need(figs, "BM_MachineAdd").items_per_s;
+  h.mul_rate = need(figs, "BM_MachineMul").items_per_s;
+  h.mixed_rate = need(figs, "BM_MachineMulAndAdd").items_per_s;
+  h.div_rate = need(figs, "BM_MachineDiv").items_per_s;
+  h.sqrt_rate = need(figs, "BM_MachineSqrt").items_per_s;
+  h.t_mul = h.n_mul / h.mul_rate * 1e9;
+  h.t_add = h.n_add / h.add_rate * 1e9;
+  h.t_mixed = (h.n_mul + h.n_add) / h.mixed_rate * 1e9;
+  h.t_divider = (h.n_div / h.div_rate + h.n_sqrt / h.sqrt_rate) * 1e9;
+  h.bound = std::max({h.t_mul, h.t_add, h.t_mixed, h.t_divider});
+  h.dyn_ns = need(figs, "BM_DynamicsEvaluation").median_ns;
+  h.dyn_ratio = h.dyn_ns / h.bound;
+  return h;
+}
+
 std::string render(const Args& a, const nlohmann::json& j) {
   const auto figs = read_figures(j);
   const auto ops = read_ops(a.ops);
@@ -198,41 +259,61 @@ std::string render(const Args& a, const nlohmann::json& j) {
         "controller, one call per step, about 0.1% of the step). Repetitions are interleaved "
         "at random (`--benchmark_enable_random_interleaving`), so that a slow phase of the "
         "shared machine falls on all benchmarks alike; `cv` is the coefficient of variation "
-        "over the repetitions.\n\n";
+        "over the repetitions.";
+  if (!a.processes.empty()) {
+    md << fmt::format(
+        " Timings here also depend on where the system places a process's memory (the address "
+        "layout changes from process to process; one layout can make a kernel up to 1.5x slower "
+        "than another, steadily): the benchmarks of the targets were therefore run again in {} "
+        "separate processes, and their ratios are given with the median and range over those.",
+        split_list(a.processes).size());
+  }
+  md << "\n\n";
 
-  // Headline figures.
-  const Figure& ct = need(figs, "BM_Rk4Step/3/0");
-  const Figure& ct_hold = need(figs, "BM_Rk4Step/3/1");
+  // Headline figures: of the main run, and of each separate process run (a new address
+  // layout each: the machine's timings depend on it, see the method).
+  const Headline h = headline(figs, ops);
+  std::vector<Headline> hs;
+  for (const std::string& file : split_list(a.processes)) hs.push_back(headline(read_figures(load_json(file)), ops));
+  const auto spread = [&](double Headline::*field, const char* fmt_one) -> std::string {
+    if (hs.empty()) return "";
+    std::vector<double> v;
+    for (const Headline& x : hs) v.push_back(x.*field);
+    std::sort(v.begin(), v.end());
+    return fmt::format("; over {} separate processes: median {}, from {} to {}", v.size(),
+                       fmt::format(fmt::runtime(fmt_one), v[v.size() / 2]),
+                       fmt::format(fmt::runtime(fmt_one), v.front()),
+                       fmt::format(fmt::runtime(fmt_one), v.back()));
+  };
+  const auto median_of = [&](double Headline::*field, double fallback) {
+    if (hs.empty()) return fallback;
+    std::vector<double> v;
+    for (const Headline& x : hs) v.push_back(x.*field);
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
   md << "## Results against the targets\n\n| target | measured | |\n|---|---|---|\n";
-  if (figs.count("BM_MujocoStep")) {
-    const Figure& mj = need(figs, "BM_MujocoStep");
-    const double r = mj.median_ns / ct.median_ns;
-    const double rh = mj.median_ns / ct_hold.median_ns;
+  if (h.has_mujoco) {
+    const double r = median_of(&Headline::step_ratio, h.step_ratio);
     md << fmt::format(
         "| one RK4 step with computed torque >= 50x faster than MuJoCo's mj_step | {} vs {}: "
-        "**{:.0f}x** (controller at every stage); {:.0f}x with it held over the step | {} |\n",
-        time_text(ct.median_ns), time_text(mj.median_ns), r, rh, r >= 50.0 ? "met" : "NOT met");
+        "**{:.0f}x** (controller at every stage); {:.0f}x with it held over the step{} | {} |\n",
+        time_text(h.step_ns), time_text(h.mujoco_ns), h.step_ratio, h.held_ratio,
+        spread(&Headline::step_ratio, "{:.0f}x"), r >= 50.0 && h.step_ratio >= 50.0 ? "met" : "NOT met");
   }
-  const double n_mul = std::stod(ops.at("mul"));
-  const double n_add = std::stod(ops.at("add"));
-  const double n_div = std::stod(ops.at("div"));
-  const double n_sqrt = std::stod(ops.at("sqrt"));
+  const double n_mul = h.n_mul, n_add = h.n_add, n_div = h.n_div, n_sqrt = h.n_sqrt;
+  const double add_rate = h.add_rate, mul_rate = h.mul_rate, mixed_rate = h.mixed_rate;
+  const double div_rate = h.div_rate, sqrt_rate = h.sqrt_rate;
+  const double t_mul = h.t_mul, t_add = h.t_add, t_mixed = h.t_mixed, t_divider = h.t_divider;
+  const double bound = h.bound;
+  const double dyn_ratio = h.dyn_ratio;
   const Figure& dyn = need(figs, "BM_DynamicsEvaluation");
-  const double add_rate = need(figs, "BM_MachineAdd").items_per_s;
-  const double mul_rate = need(figs, "BM_MachineMul").items_per_s;
-  const double mixed_rate = need(figs, "BM_MachineMulAndAdd").items_per_s;
-  const double div_rate = need(figs, "BM_MachineDiv").items_per_s;
-  const double sqrt_rate = need(figs, "BM_MachineSqrt").items_per_s;
-  const double t_mul = n_mul / mul_rate * 1e9;
-  const double t_add = n_add / add_rate * 1e9;
-  const double t_mixed = (n_mul + n_add) / mixed_rate * 1e9;
-  const double t_divider = (n_div / div_rate + n_sqrt / sqrt_rate) * 1e9;
-  const double bound = std::max({t_mul, t_add, t_mixed, t_divider});
-  const double dyn_ratio = dyn.median_ns / bound;
+  const double dyn_median = median_of(&Headline::dyn_ratio, dyn_ratio);
   md << fmt::format(
       "| one dynamics evaluation (M, G q_dot, K) within 3x of its operation-count bound | {} "
-      "vs a bound of {:.1f} ns: **{:.2f}x** | {} |\n",
-      time_text(dyn.median_ns), bound, dyn_ratio, dyn_ratio <= 3.0 ? "met" : "NOT met");
+      "vs a bound of {:.1f} ns: **{:.2f}x**{} | {} |\n",
+      time_text(dyn.median_ns), bound, dyn_ratio, spread(&Headline::dyn_ratio, "{:.2f}x"),
+      dyn_ratio <= 3.0 && dyn_median <= 3.0 ? "met" : "NOT met");
   if (!a.table3_ms.empty()) {
     const std::vector<double> ms = sorted_times(a.table3_ms, "--table3-ms");
     const double med = ms[ms.size() / 2];
@@ -326,12 +407,13 @@ Args parse(int argc, char** argv) {
     else if (k == "--out") a.out = v;
     else if (k == "--table3-ms") a.table3_ms = v;
     else if (k == "--startup-ms") a.startup_ms = v;
+    else if (k == "--processes") a.processes = v;
     else throw std::runtime_error("unknown option " + k);
   }
   if (a.json.empty() || a.ops.empty() || a.machine.empty() || a.out.empty()) {
     throw std::runtime_error(
         "usage: benchmarks_md --json FILE --ops FILE --machine FILE [--table3-ms \"T ...\"] "
-        "[--startup-ms \"T ...\"] --out FILE");
+        "[--startup-ms \"T ...\"] [--processes FILE,FILE...] --out FILE");
   }
   return a;
 }
@@ -341,14 +423,7 @@ Args parse(int argc, char** argv) {
 int main(int argc, char** argv) {
   try {
     const Args a = parse(argc, argv);
-    std::ifstream in(a.json);
-    if (!in) throw std::runtime_error(a.json + ": cannot read");
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(in);
-    } catch (const nlohmann::json::exception& e) {
-      throw std::runtime_error(a.json + ": not Google Benchmark JSON: " + e.what());
-    }
+    const nlohmann::json j = load_json(a.json);
     const std::string text = render(a, j);
     // All or nothing: a temporary beside the target, renamed.
     const std::string tmp = a.out + ".tmp";

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Runs the benchmark suite (Release build, with MuJoCo) and writes BENCHMARKS.md at the top of
 # the repository: machine, compiler, flags, method, medians and ratios, all from one run.
-#   scripts/benchmarks.sh            5 interleaved repetitions (about 4 minutes here)
+#   scripts/benchmarks.sh            5 interleaved repetitions, then the benchmarks of the targets
+#                                    in 5 more processes (about 6 minutes here)
 #   scripts/benchmarks.sh --quick    2 repetitions of shorter runs, for a smoke test
 # Run it on an otherwise idle machine. BENCHMARKS.md is replaced only when every step succeeded.
 set -euo pipefail
@@ -24,6 +25,17 @@ echo "benchmarks.sh: running build/bench/cpmsim_bench ($reps repetitions)..." >&
 "$build/bench/cpmsim_bench" --benchmark_repetitions="$reps" --benchmark_min_time="$min_time" \
   --benchmark_enable_random_interleaving=true --benchmark_report_aggregates_only=true \
   --benchmark_out="$work/run.json" --benchmark_out_format=json >&2
+
+# The benchmarks of the targets again, in separate processes (each its own address layout).
+processes=""
+for p in 1 2 3 4 5; do
+  echo "benchmarks.sh: headline benchmarks, process $p of 5..." >&2
+  "$build/bench/cpmsim_bench" --benchmark_filter='BM_Rk4Step/3/|BM_MujocoStep|BM_DynamicsEvaluation|BM_Machine' \
+    --benchmark_repetitions=3 --benchmark_min_time="$min_time" \
+    --benchmark_enable_random_interleaving=true --benchmark_report_aggregates_only=true \
+    --benchmark_out="$work/process_$p.json" --benchmark_out_format=json > /dev/null
+  processes="$processes${processes:+,}$work/process_$p.json"
+done
 
 bash "$root/scripts/count-flops.sh" "$build/bench/cpmsim_bench" cpmsim::compute_dynamics \
   > "$work/ops.txt"
@@ -53,6 +65,6 @@ pkg() { dpkg-query -W -f='${Version}' "$1" 2>/dev/null || echo "not from dpkg"; 
 } > "$work/machine.txt"
 
 "$build/bench/benchmarks_md" --json "$work/run.json" --ops "$work/ops.txt" \
-  --machine "$work/machine.txt" --table3-ms "$times" --startup-ms "$startup" --out "$work/BENCHMARKS.md"
+  --machine "$work/machine.txt" --table3-ms "$times" --startup-ms "$startup" --processes "$processes" --out "$work/BENCHMARKS.md"
 mv "$work/BENCHMARKS.md" "$root/BENCHMARKS.md"
 echo "benchmarks.sh: wrote $root/BENCHMARKS.md" >&2

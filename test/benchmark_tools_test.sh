@@ -70,6 +70,17 @@ grep -q '| `BM_MujocoStep` | .* | 6.00 us | 2.0% |' "$work/B.md" || fail "unit c
 sed 's/"real_time":100,"cpu_time":100/"real_time":150,"cpu_time":150/' "$work/run.json" > "$work/slow.json"
 "$md_tool" --json "$work/slow.json" --ops "$work/ops.txt" --machine "$work/machine.txt" --out "$work/S.md"
 grep -q '\*\*40x\*\* .* | NOT met |' "$work/S.md" || fail "a missed target must read NOT met"
+# Separate processes: the median and range of their ratios (40x, 60x, 90x).
+for us in 4 6 9; do
+  sed "s/\"real_time\":6,\"cpu_time\":6,\"time_unit\":\"us\"/\"real_time\":$us,\"cpu_time\":$us,\"time_unit\":\"us\"/" \
+    "$work/run.json" > "$work/p$us.json"
+done
+"$md_tool" --json "$work/run.json" --ops "$work/ops.txt" --machine "$work/machine.txt" \
+  --processes "$work/p4.json,$work/p6.json,$work/p9.json" --out "$work/M.md"
+grep -q 'over 3 separate processes: median 60x, from 40x to 90x | met' "$work/M.md" \
+  || fail "median over processes"
+grep -q 'run again in 3 separate processes' "$work/M.md" || fail "method names the processes"
+
 # Incomplete input: exit 2, a message naming what is missing, no file.
 grep -v 'BM_MachineSqrt' "$work/run.json" > "$work/partial.json"
 if "$md_tool" --json "$work/partial.json" --ops "$work/ops.txt" --machine "$work/machine.txt" \
