@@ -64,7 +64,7 @@ struct ControlOutput {
 };
 
 /// A controller with its own work data (allocated once). compute() never throws or allocates.
-class Controller {
+class alignas(64) Controller {
  public:
   /// Validates params (throws InputError). The model must outlive the controller.
   Controller(const Model& model, const ControllerParams& params);

@@ -22,7 +22,7 @@ struct DynamicsTerms {
 };
 
 /// Work data of one dynamics evaluation: kinematics and terms.
-struct DynamicsData {
+struct alignas(64) DynamicsData {
   KinematicsData kin;
   DynamicsTerms terms;
 };

@@ -33,7 +33,7 @@ struct LimbSolution {
 };
 
 /// Work data of inverse kinematics at one platform position q.
-struct KinematicsData {
+struct alignas(64) KinematicsData {
   std::array<LimbSolution, 3> limb;
   /// Gamma = d th_1 / d q (eq. 30): row i maps q_dot to th_dot_i1 [rad/m]. Limb i's row does not
   /// depend on q_i (its slider's own axis), so Gamma(0,0) = Gamma(1,1) = Gamma(2,2) = 0.

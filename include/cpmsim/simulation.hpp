@@ -128,7 +128,7 @@ void check_trajectory(const Model& model, const Trajectory& trajectory,
 /// A configured run. The constructor validates the options against the trajectory (throws
 /// InputError) and allocates the trace; run() then neither allocates nor throws. The model must
 /// outlive the simulator.
-class Simulator {
+class alignas(64) Simulator {
  public:
   Simulator(const Model& model, Trajectory trajectory, const ControllerParams& controller,
             const SimulationOptions& options);
