@@ -262,10 +262,11 @@ std::string render(const Args& a, const nlohmann::json& j) {
         "over the repetitions.";
   if (!a.processes.empty()) {
     md << fmt::format(
-        " Timings here also depend on where the system places a process's memory (the address "
-        "layout changes from process to process; one layout can make a kernel up to 1.5x slower "
-        "than another, steadily): the benchmarks of the targets were therefore run again in {} "
-        "separate processes, and their ratios are given with the median and range over those.",
+        " Timings can also depend on where the system places a process's memory, which changes "
+        "from process to process (before cpmsim aligned its hot structures to cache lines, one "
+        "layout in two made an RK4 step 1.35x slower): the benchmarks of the targets were "
+        "therefore run again in {} separate processes, and their ratios are given with the "
+        "median and range over those.",
         split_list(a.processes).size());
   }
   md << "\n\n";

@@ -4,7 +4,8 @@
 #   scripts/benchmarks.sh            5 interleaved repetitions, then the benchmarks of the targets
 #                                    in 5 more processes (about 6 minutes here)
 #   scripts/benchmarks.sh --quick    2 repetitions of shorter runs, for a smoke test
-# Run it on an otherwise idle machine. BENCHMARKS.md is replaced only when every step succeeded.
+# Run it on an otherwise idle machine. BENCHMARKS.md is replaced only when every step succeeded;
+# the raw results are kept in out/benchmarks/.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 reps=5
@@ -18,8 +19,11 @@ elif [[ $# -gt 0 ]]; then
 fi
 bash "$root/scripts/build.sh" -DCPMSIM_BUILD_BENCHMARKS=ON -DCPMSIM_WITH_MUJOCO=ON
 build="$root/build"
-work="$(mktemp -d)"
-trap 'rm -rf "$work"' EXIT
+# The raw results stay in out/benchmarks/ (Google Benchmark JSON, the operation count, the
+# command times), so that BENCHMARKS.md can be traced to them.
+work="$root/out/benchmarks"
+rm -rf "$work"
+mkdir -p "$work"
 
 echo "benchmarks.sh: running build/bench/cpmsim_bench ($reps repetitions)..." >&2
 "$build/bench/cpmsim_bench" --benchmark_repetitions="$reps" --benchmark_min_time="$min_time" \
@@ -53,6 +57,8 @@ wall_ms() {
 }
 times="$(cd "$work" && wall_ms "$build/cpmsim" table3)"
 startup="$(cd "$work" && wall_ms "$build/cpmsim" --version)"
+echo "$times" > "$work/table3_ms.txt"
+echo "$startup" > "$work/startup_ms.txt"
 
 pkg() { dpkg-query -W -f='${Version}' "$1" 2>/dev/null || echo "not from dpkg"; }
 {
