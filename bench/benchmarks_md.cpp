@@ -358,10 +358,18 @@ std::string render(const Args& a, const nlohmann::json& j) {
             "operations need on their units at the machine's measured throughput: "
             "multiplications {:.1f} ns, additions {:.1f} ns, both together {:.1f} ns, the "
             "divide/square-root unit (shared) {:.1f} ns: **{:.1f} ns**. Measured: {}, "
-            "{:.2f}x the bound. The rest is latency: per limb the square root, then a "
-            "division, then the products that use them form one dependent chain.\n\n",
+            "{:.2f}x the bound.{}\n\n",
             n_mul + n_add + n_div + n_sqrt, t_mul, t_add, t_mixed, t_divider, bound,
-            time_text(dyn.median_ns), dyn_ratio);
+            time_text(dyn.median_ns), dyn_ratio,
+            ops.count("instructions")
+                ? fmt::format(
+                      " The arithmetic is {:.0f} of the {} instructions on the evaluation's "
+                      "path; the others (register copies of the two-operand SSE2 code, loads "
+                      "and stores of the kinematics and terms, the reachability checks) share "
+                      "the core's issue slots, and each limb's square root and divisions form a "
+                      "dependent chain.",
+                      n_mul + n_add + n_div + n_sqrt, ops.at("instructions"))
+                : std::string());
 
   md << "## All benchmarks\n\n| benchmark | what | median | cv | items/s | counters |\n"
         "|---|---|---|---|---|---|\n";

@@ -4,24 +4,45 @@
 #   scripts/benchmarks.sh            5 interleaved repetitions, then the benchmarks of the targets
 #                                    in 5 more processes (about 6 minutes here)
 #   scripts/benchmarks.sh --quick    2 repetitions of shorter runs, for a smoke test
+#   scripts/benchmarks.sh --regenerate   BENCHMARKS.md again from the raw results in out/benchmarks/
 # Run it on an otherwise idle machine. BENCHMARKS.md is replaced only when every step succeeded;
 # the raw results are kept in out/benchmarks/.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 reps=5
 min_time=0.5
+regenerate=0
 if [[ "${1:-}" == "--quick" ]]; then
   reps=2
   min_time=0.05
+elif [[ "${1:-}" == "--regenerate" ]]; then
+  regenerate=1
 elif [[ $# -gt 0 ]]; then
-  echo "benchmarks.sh: unknown argument '$1' (expected --quick or nothing)" >&2
+  echo "benchmarks.sh: unknown argument '$1' (expected --quick, --regenerate or nothing)" >&2
   exit 2
 fi
-bash "$root/scripts/build.sh" -DCPMSIM_BUILD_BENCHMARKS=ON -DCPMSIM_WITH_MUJOCO=ON
 build="$root/build"
+work="$root/out/benchmarks"
+write_md() {
+  "$build/bench/benchmarks_md" --json "$work/run.json" --ops "$work/ops.txt" \
+    --machine "$work/machine.txt" --table3-ms "$(cat "$work/table3_ms.txt")" \
+    --startup-ms "$(cat "$work/startup_ms.txt")" \
+    --processes "$(ls "$work"/process_*.json | tr '\n' ',' | sed 's/,$//')" --out "$work/BENCHMARKS.md"
+  mv "$work/BENCHMARKS.md" "$root/BENCHMARKS.md"
+  echo "benchmarks.sh: wrote $root/BENCHMARKS.md" >&2
+}
+if [[ $regenerate == 1 ]]; then
+  # BENCHMARKS.md again from the raw results of the last run (after a change of the writer).
+  for f in run.json ops.txt machine.txt table3_ms.txt startup_ms.txt process_1.json; do
+    [[ -f "$work/$f" ]] || { echo "benchmarks.sh: $work/$f missing: run without --regenerate" >&2; exit 2; }
+  done
+  cmake --build "$build" --target benchmarks_md
+  write_md
+  exit 0
+fi
+bash "$root/scripts/build.sh" -DCPMSIM_BUILD_BENCHMARKS=ON -DCPMSIM_WITH_MUJOCO=ON
 # The raw results stay in out/benchmarks/ (Google Benchmark JSON, the operation count, the
 # command times), so that BENCHMARKS.md can be traced to them.
-work="$root/out/benchmarks"
 rm -rf "$work"
 mkdir -p "$work"
 
@@ -70,7 +91,4 @@ pkg() { dpkg-query -W -f='${Version}' "$1" 2>/dev/null || echo "not from dpkg"; 
   echo "command: scripts/benchmarks.sh${1:+ $1} ($reps repetitions of at least $min_time s each, where a benchmark does not set its own minimum)"
 } > "$work/machine.txt"
 
-"$build/bench/benchmarks_md" --json "$work/run.json" --ops "$work/ops.txt" \
-  --machine "$work/machine.txt" --table3-ms "$times" --startup-ms "$startup" --processes "$processes" --out "$work/BENCHMARKS.md"
-mv "$work/BENCHMARKS.md" "$root/BENCHMARKS.md"
-echo "benchmarks.sh: wrote $root/BENCHMARKS.md" >&2
+write_md

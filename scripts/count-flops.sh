@@ -7,6 +7,7 @@
 # it (jumps among those are counted apart, backward_jumps_after_return). With none on the main
 # path, each of its instructions runs at most once per call, and the static count is the dynamic
 # one of a call that succeeds. GCC's "[clone .cold]" parts (failures) are left out.
+# "instructions": every instruction of the main paths (up to each function's first return).
 # Usage: scripts/count-flops.sh BINARY [FUNCTION]   (default cpmsim::compute_dynamics)
 # Prints lines "key value" (the --ops input of bench/benchmarks_md).
 set -euo pipefail
@@ -37,12 +38,13 @@ objdump -d -C --no-show-raw-insn "$bin" | awk -v root="$root_fn" '
     # (Not a "[clone .cold]" part: GCC moves paths it expects not to run there.)
     for (f in start) if (index(f, root "(") == 1 && f !~ /\[clone/) { stack[++sp] = f; queued[f] = 1; found = 1; break }
     if (!found) { print "count-flops.sh: no function " root " in the binary" > "/dev/stderr"; exit 2 }
-    mul = add = dv = sq = neg = back = back_late = 0; names = ""
+    mul = add = dv = sq = neg = back = back_late = total = 0; names = ""
     while (sp > 0) {
       f = stack[sp--]; seen_ret = 0
       short = f; sub(/\(.*/, "", short); names = names (names == "" ? "" : ",") short
       for (k = 1; k <= n[f]; k++) {
         ins = I[f, k]; split(ins, w, /[ \t]+/); m = w[1]
+        if (!seen_ret && m !~ /^nop/) total++
         if (m ~ /^v?mul(sd|pd)$/)      mul += (m ~ /pd$/) ? 2 : 1
         else if (m ~ /^v?(add|sub)(sd|pd)$/) add += (m ~ /pd$/) ? 2 : 1
         else if (m ~ /^v?div(sd|pd)$/) dv += (m ~ /pd$/) ? 2 : 1
@@ -61,5 +63,5 @@ objdump -d -C --no-show-raw-insn "$bin" | awk -v root="$root_fn" '
         }
       }
     }
-    printf "mul %d\nadd %d\ndiv %d\nsqrt %d\nneg %d\nbackward_jumps %d\nbackward_jumps_after_return %d\nfunctions %s\n", mul, add, dv, sq, neg, back, back_late, names
+    printf "mul %d\nadd %d\ndiv %d\nsqrt %d\nneg %d\ninstructions %d\nbackward_jumps %d\nbackward_jumps_after_return %d\nfunctions %s\n", mul, add, dv, sq, neg, total, back, back_late, names
   }'

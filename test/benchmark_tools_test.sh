@@ -21,6 +21,7 @@ cat "$work/ops.txt"
 [[ "$(val backward_jumps)" == 0 ]] || fail "backward jumps on the main path: $(val backward_jumps)"
 ma=$(( $(val mul) + $(val add) ))
 (( ma >= 190 && ma <= 230 )) || fail "multiplications + additions: $ma, the source has 210"
+(( $(val instructions) > ma )) || fail "instructions: $(val instructions), fewer than the arithmetic"
 for f in cpmsim::inverse_kinematics cpmsim::dynamics_terms; do
   grep -q "$f" <<< "$(val functions)" || fail "$f not among the counted functions"
 done
@@ -50,7 +51,7 @@ agg() {  # name time unit items_per_second
   agg BM_Batch/2/min_time:2.000/real_time 160 ms 0
   echo '{"name":"BM_ForwardSolve","run_name":"BM_ForwardSolve","run_type":"iteration","real_time":5,"time_unit":"ns"}]}'
 } > "$work/run.json"
-printf 'mul 100\nadd 50\ndiv 2\nsqrt 1\nneg 4\nbackward_jumps 0\nfunctions cpmsim::compute_dynamics\n' > "$work/ops.txt"
+printf 'mul 100\nadd 50\ndiv 2\nsqrt 1\nneg 4\ninstructions 400\nbackward_jumps 0\nfunctions cpmsim::compute_dynamics\n' > "$work/ops.txt"
 echo "CPU: test machine" > "$work/machine.txt"
 "$md_tool" --json "$work/run.json" --ops "$work/ops.txt" --machine "$work/machine.txt" \
   --table3-ms "30 20 40" --startup-ms "7.5 8 9" --out "$work/B.md"
@@ -59,6 +60,7 @@ echo "CPU: test machine" > "$work/machine.txt"
 grep -q '\*\*60x\*\* (controller at every stage); 30x' "$work/B.md" || fail "step ratio"
 grep -q 'bound of 100.0 ns: \*\*2.50x\*\* | met' "$work/B.md" || fail "dynamics bound"
 grep -q '153 floating-point operations' "$work/B.md" || fail "operation total"
+grep -q 'The arithmetic is 153 of the 400 instructions' "$work/B.md" || fail "instruction total"
 grep -q 'median 30.0 ms over 3 runs of the whole command (min 20.0, max 40.0); of it, the start-up of the process (`cpmsim --version`, median) 8.0 ms; 30% of the 100 ms | under' "$work/B.md" \
   || fail "table3 wall time"
 grep -q 'CPU: test machine' "$work/B.md" || fail "machine lines"
