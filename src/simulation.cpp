@@ -165,6 +165,15 @@ SimulationPlan plan_simulation(const SimulationOptions& o, double trajectory_dur
         o.sample_rate, sample_period, o.dt), "simulation.sample_rate");
   }
   plan.steps_per_sample = *sps;
+  // A run too long for any trace (simulation.duration = 1e300 s) says so, not "not a whole
+  // multiple" (the ratio is beyond the exact integers of a double).
+  if (!(plan.duration / sample_period <= 9.0e15)) {
+    throw InputError(fmt::format(
+        "{} = {} s: {:.6g} samples at sample_rate = {} Hz exceed the limit of {} samples; "
+        "lower sample_rate or the duration",
+        duration_key, plan.duration, plan.duration / sample_period, o.sample_rate, kMaxSamples),
+        duration_key);
+  }
   const auto samples = integer_ratio(plan.duration, sample_period);
   if (!samples) {
     throw InputError(fmt::format(

@@ -340,6 +340,8 @@ const std::vector<BadInput>& BadInputs() {
        {"sc.toml:2:6:", "robot.L1", "1e+200", "square overflows"}},
       {"reference_acceleration_overflows", "[trajectory]\nomega = 1e200\n",
        {"sc.toml:", "q_d_ddot(t = 0 s)", "not finite", "omega"}},
+      {"endless_run", "[simulation]\nduration = 1.7e308\n",
+       {"sc.toml:2:12:", "simulation.duration", "1.7e+308", "exceed the limit of 10000000 samples"}},
       {"nan_phase", "[trajectory]\nphase = nan\n",
        {"sc.toml:2:9:", "trajectory.phase", "nan", "finite"}},
       {"inf_duration", "[trajectory]\nduration = inf\n",
