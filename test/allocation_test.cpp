@@ -3,6 +3,8 @@
 // controller, continuous and zero-order-hold control, a trajectory of each type, and a run ending
 // on a safety stop.
 #include <atomic>
+#include <cstdint>
+#include <cstddef>
 #include <cstdlib>
 #include <new>
 
@@ -27,6 +29,19 @@ void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
   return std::malloc(size == 0 ? 1 : size);
 }
 void* operator new[](std::size_t size, const std::nothrow_t& t) noexcept { return operator new(size, t); }
+// Over-aligned types (cpmsim's work structures are aligned to cache lines) go through the
+// aligned forms.
+void* operator new(std::size_t size, std::align_val_t align) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
+  const std::size_t a = static_cast<std::size_t>(align);
+  if (void* p = std::aligned_alloc(a, (size + a - 1) / a * a)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size, std::align_val_t align) { return operator new(size, align); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
@@ -51,6 +66,15 @@ TEST(Allocation, CountingAllocatorSeesAllocations) {
   g_counting.store(false);
   delete v;
   EXPECT_GE(g_allocations.load(), 2);  // the vector and its buffer: the oracle works
+  // Over-aligned objects too.
+  static_assert(alignof(cpmsim::DynamicsData) > alignof(std::max_align_t));
+  g_allocations.store(0);
+  g_counting.store(true);
+  auto* d = new cpmsim::DynamicsData;
+  g_counting.store(false);
+  EXPECT_EQ(reinterpret_cast<std::uintptr_t>(d) % alignof(cpmsim::DynamicsData), 0u);
+  delete d;
+  EXPECT_EQ(g_allocations.load(), 1);
 }
 
 TEST(Allocation, WholeRunsAllocateNothingAfterSetUp) {
