@@ -77,3 +77,13 @@ if(TARGET cpmsim_cli)
                    --web ${PROJECT_SOURCE_DIR}/web --chromium ${CPMSIM_CHROMIUM})
   set_tests_properties(report_browser PROPERTIES TIMEOUT 600)
 endif()
+
+# Every JSON and CSV output of the CLI on the committed scenarios, byte for byte against the
+# reference in golden/expected (taken from the main before the Plant/Controller split). Only in
+# an uninstrumented Release build: other flags may change the last bits of the results.
+if(TARGET cpmsim_cli AND NOT CPMSIM_SANITIZE AND CMAKE_BUILD_TYPE STREQUAL "Release")
+  add_test(NAME golden_outputs
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden/compare.sh $<TARGET_FILE:cpmsim_cli>
+                   ${PROJECT_SOURCE_DIR})
+  set_tests_properties(golden_outputs PROPERTIES TIMEOUT 600)
+endif()
