@@ -63,20 +63,20 @@ option(CPMSIM_WITH_MUJOCO "Build the MuJoCo cross-validation (default: ON when M
 message(STATUS "cpmsim: CPMSIM_WITH_MUJOCO=${CPMSIM_WITH_MUJOCO} (MuJoCo ${mujoco_VERSION})")
 
 add_library(cpmsim
-  src/batch.cpp
-  src/controller.cpp
-  src/dynamics.cpp
-  src/feasibility.cpp
-  src/io.cpp
-  src/kinematics.cpp
-  src/mjcf.cpp
-  src/model.cpp
-  src/paper.cpp
-  src/report.cpp
-  src/scenario.cpp
-  src/simulation.cpp
-  src/trajectory.cpp
-  src/tuning.cpp)
+  src/model/model.cpp
+  src/kinematics/kinematics.cpp
+  src/dynamics/dynamics.cpp
+  src/trajectory/trajectory.cpp
+  src/control/controller.cpp
+  src/plant/mjcf.cpp
+  src/sim/simulation.cpp
+  src/study/batch.cpp
+  src/study/feasibility.cpp
+  src/study/paper.cpp
+  src/study/tuning.cpp
+  src/io/output.cpp
+  src/io/report.cpp
+  src/io/scenario.cpp)
 add_library(cpmsim::cpmsim ALIAS cpmsim)
 target_compile_features(cpmsim PUBLIC cxx_std_17)
 target_include_directories(cpmsim PUBLIC
@@ -89,7 +89,7 @@ if(CPMSIM_WITH_MUJOCO)
   if(NOT mujoco_FOUND)
     message(FATAL_ERROR "CPMSIM_WITH_MUJOCO=ON but MuJoCo was not found (apt-get install libmujoco-dev)")
   endif()
-  target_sources(cpmsim PRIVATE src/mujoco_check.cpp)
+  target_sources(cpmsim PRIVATE src/plant/mujoco_plant.cpp)
   target_link_libraries(cpmsim PRIVATE mujoco::mujoco)
   target_compile_definitions(cpmsim PUBLIC CPMSIM_WITH_MUJOCO=1)
 endif()

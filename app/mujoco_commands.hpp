@@ -6,10 +6,10 @@
 #include <string>
 #include <vector>
 
-#include "cpmsim/model.hpp"
-#include "cpmsim/paper.hpp"
-#include "cpmsim/scenario.hpp"
-#include "cpmsim/simulation.hpp"
+#include "cpmsim/model/model.hpp"
+#include "cpmsim/study/paper.hpp"
+#include "cpmsim/io/scenario.hpp"
+#include "cpmsim/sim/simulation.hpp"
 
 namespace cpmsim::cli {
 

@@ -21,6 +21,6 @@ target_compile_options(benchmarks_md PRIVATE -Wall -Wextra -Wpedantic)
 
 if(CPMSIM_BUILD_TESTS AND TARGET cpmsim_cli)
   add_test(NAME benchmark_tools
-           COMMAND bash ${PROJECT_SOURCE_DIR}/test/benchmark_tools_test.sh
+           COMMAND bash ${PROJECT_SOURCE_DIR}/test/cli/benchmark_tools_test.sh
                    $<TARGET_FILE:cpmsim_cli> $<TARGET_FILE:benchmarks_md> $<TARGET_FILE:cpmsim_bench>)
 endif()

@@ -3,9 +3,9 @@
 // ratio measured in one run. Report it with: build/bench/cpmsim_bench --benchmark_filter=Batch
 #include <benchmark/benchmark.h>
 
-#include "cpmsim/batch.hpp"
-#include "cpmsim/paper.hpp"
-#include "cpmsim/tuning.hpp"
+#include "cpmsim/study/batch.hpp"
+#include "cpmsim/study/paper.hpp"
+#include "cpmsim/study/tuning.hpp"
 
 namespace {
 

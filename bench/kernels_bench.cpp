@@ -11,12 +11,12 @@
 #include <cmath>
 #include <vector>
 
-#include "cpmsim/controller.hpp"
-#include "cpmsim/dynamics.hpp"
-#include "cpmsim/kinematics.hpp"
-#include "cpmsim/paper.hpp"
-#include "cpmsim/simulation.hpp"
-#include "cpmsim/trajectory.hpp"
+#include "cpmsim/control/controller.hpp"
+#include "cpmsim/dynamics/dynamics.hpp"
+#include "cpmsim/kinematics/kinematics.hpp"
+#include "cpmsim/study/paper.hpp"
+#include "cpmsim/sim/simulation.hpp"
+#include "cpmsim/trajectory/trajectory.hpp"
 
 #ifndef CPMSIM_BENCH_COMPILER
 #define CPMSIM_BENCH_COMPILER "unknown"

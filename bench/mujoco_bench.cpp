@@ -11,9 +11,9 @@
 #include <stdexcept>
 #include <string>
 
-#include "cpmsim/controller.hpp"
-#include "cpmsim/mjcf.hpp"
-#include "cpmsim/paper.hpp"
+#include "cpmsim/control/controller.hpp"
+#include "cpmsim/plant/mjcf.hpp"
+#include "cpmsim/study/paper.hpp"
 
 namespace {
 

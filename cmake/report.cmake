@@ -1,4 +1,4 @@
-# HTML reports (include/cpmsim/report.hpp). The page's own script and style (web/report/) are
+# HTML reports (include/cpmsim/io/report.hpp). The page's own script and style (web/report/) are
 # compiled into the library; the npm libraries it inlines (three.js, uPlot) are read when a
 # report is written, from CPMSIM_REPORT_ASSETS_DIR (default: web/node_modules, made by `npm ci`
 # in web/), which the environment variable CPMSIM_REPORT_ASSETS or --report-assets override.

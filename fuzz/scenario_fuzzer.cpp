@@ -35,8 +35,8 @@
 #include <nlohmann/json.hpp>
 
 #include "cpmsim/error.hpp"
-#include "cpmsim/scenario.hpp"
-#include "cpmsim/simulation.hpp"
+#include "cpmsim/io/scenario.hpp"
+#include "cpmsim/sim/simulation.hpp"
 
 namespace {
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Fuzzes the scenario parser and its validation (fuzz/scenario_fuzzer.cpp) with libFuzzer for
 # SECONDS (default 60), built with clang -fsanitize=fuzzer,address,undefined in build-fuzz/.
-# Seeds: fuzz/corpus/ (the bad-input table of test/scenario_test.cpp and more) and scenarios/;
+# Seeds: fuzz/corpus/ (the bad-input table of test/io/scenario_test.cpp and more) and scenarios/;
 # new inputs go to build-fuzz/corpus/, findings to build-fuzz/artifacts/ (crash-*, timeout-*,
 # oom-*, leak-*). Exits non-zero on a finding. Extra arguments go to libFuzzer, e.g. a longer run
 # on two cores: bash scripts/fuzz.sh 3600 -fork=2

@@ -1,55 +1,57 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# One folder a module, as in include/cpmsim/ and src/. A listed file that is missing fails the
+# configure (add_executable), so a test cannot silently drop out.
 set(CPMSIM_TESTS
-  kinematics_test
-  dynamics_test
-  trajectory_test
-  controller_test
-  simulation_test
-  scenario_test
-  paper_test
-  batch_test
-  allocation_test
-  tuning_test
-  feasibility_test
-  mjcf_test
-  report_test
-  robustness_test)
+  kinematics/kinematics_test
+  dynamics/dynamics_test
+  trajectory/trajectory_test
+  control/controller_test
+  sim/simulation_test
+  sim/allocation_test
+  sim/robustness_test
+  io/scenario_test
+  io/report_test
+  study/paper_test
+  study/batch_test
+  study/tuning_test
+  study/feasibility_test
+  plant/mjcf_test)
 if(CPMSIM_WITH_MUJOCO)
-  list(APPEND CPMSIM_TESTS mujoco_test)
+  list(APPEND CPMSIM_TESTS plant/mujoco_test)
 endif()
-foreach(name ${CPMSIM_TESTS})
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp)
-    add_executable(${name} ${name}.cpp)
-    target_link_libraries(${name} PRIVATE cpmsim::cpmsim GTest::gtest GTest::gtest_main)
-    target_compile_options(${name} PRIVATE -Wall -Wextra)
-    target_compile_definitions(${name} PRIVATE
-      CPMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
-  endif()
+foreach(path ${CPMSIM_TESTS})
+  get_filename_component(name ${path} NAME)
+  add_executable(${name} ${path}.cpp)
+  target_link_libraries(${name} PRIVATE cpmsim::cpmsim GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_options(${name} PRIVATE -Wall -Wextra)
+  target_compile_definitions(${name} PRIVATE
+    CPMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endforeach()
 if(CPMSIM_WITH_MUJOCO)
   # mujoco_test also calls MuJoCo itself (loads the exported file, reads its kinematics).
   target_link_libraries(mujoco_test PRIVATE mujoco::mujoco)
   if(TARGET cpmsim_cli)
     add_test(NAME mujoco_cli
-             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mujoco_cli_test.sh
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mujoco_cli_test.sh
                      $<TARGET_FILE:cpmsim_cli> ${PROJECT_SOURCE_DIR})
     set_tests_properties(mujoco_cli PROPERTIES TIMEOUT 300)
   endif()
 endif()
 
 add_test(NAME package_consumer
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer_test.sh ${PROJECT_BINARY_DIR}
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/package_consumer_test.sh ${PROJECT_BINARY_DIR}
                  ${PROJECT_SOURCE_DIR})
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh AND TARGET cpmsim_cli)
+if(TARGET cpmsim_cli)
   add_test(NAME cli
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:cpmsim_cli>
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:cpmsim_cli>
                    ${PROJECT_SOURCE_DIR})
   set_tests_properties(cli PROPERTIES TIMEOUT 300)
   add_test(NAME study_cli
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/study_cli_test.sh $<TARGET_FILE:cpmsim_cli>
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/study_cli_test.sh $<TARGET_FILE:cpmsim_cli>
                    ${PROJECT_SOURCE_DIR})
   set_tests_properties(study_cli PROPERTIES TIMEOUT 300)
 endif()
@@ -57,7 +59,7 @@ endif()
 # bit-identical outputs across processes.
 if(TARGET cpmsim_cli)
   add_test(NAME robustness_cli
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/robustness_cli_test.sh
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/robustness_cli_test.sh
                    $<TARGET_FILE:cpmsim_cli> ${PROJECT_SOURCE_DIR})
   set_tests_properties(robustness_cli PROPERTIES TIMEOUT 600)
 endif()
@@ -72,7 +74,7 @@ if(TARGET cpmsim_cli)
                     "(CPMSIM_WITH_BROWSER=1 bash scripts/install-deps.sh installs them)")
   endif()
   add_test(NAME report_browser
-           COMMAND ${CPMSIM_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/report_browser_test.mjs
+           COMMAND ${CPMSIM_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/report_browser_test.mjs
                    --cpmsim $<TARGET_FILE:cpmsim_cli> --root ${PROJECT_SOURCE_DIR}
                    --web ${PROJECT_SOURCE_DIR}/web --chromium ${CPMSIM_CHROMIUM})
   set_tests_properties(report_browser PROPERTIES TIMEOUT 600)

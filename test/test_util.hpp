@@ -6,8 +6,8 @@
 
 #include <Eigen/Core>
 
-#include "cpmsim/kinematics.hpp"
-#include "cpmsim/model.hpp"
+#include "cpmsim/kinematics/kinematics.hpp"
+#include "cpmsim/model/model.hpp"
 
 namespace cpmsim::test {
 

@@ -1,6 +1,6 @@
 // Launches Debian's chromium headless through playwright-core (no browser download), with
 // WebGL on SwiftShader so that the report's 3D views render without a GPU. Shared by the
-// report test (test/report_browser_test.mjs) and the screenshot script (web/screenshot.mjs).
+// report test (test/cli/report_browser_test.mjs) and the screenshot script (web/screenshot.mjs).
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';

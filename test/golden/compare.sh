@@ -5,8 +5,9 @@
 # and, to take the current outputs as the new reference after a deliberate change,
 #   bash compare.sh <cpmsim binary> <repo root> --regenerate
 set -uo pipefail
-BIN=$1
-ROOT=$2
+# Absolute paths: the scenario files are named in the JSON outputs as given.
+BIN=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
+ROOT=$(cd "$2" && pwd)
 EXP="$ROOT/test/golden/expected"
 TMP=$(mktemp -d "${TMPDIR:-/tmp}/cpmsim_golden.XXXXXX")
 trap 'rm -rf "$TMP"' EXIT
@@ -28,7 +29,7 @@ while read -r sum name; do
     passed=$((passed + 1))
   else
     failed=$((failed + 1))
-    echo "FAIL $name differs from the committed output${got:- (not written)}"
+    echo "FAIL $name differs from the committed output${got:+ (sha256 $got)}${got:- (not written)}"
     if [[ "$name" == *.json ]] && [ -f "$TMP/out/$name" ]; then
       diff -u "$EXP/$name" "$TMP/out/$name" | head -20
     fi

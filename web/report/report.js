@@ -1,4 +1,4 @@
-/* cpmsim HTML report: builds the page from the data embedded by src/report.cpp (schema
+/* cpmsim HTML report: builds the page from the data embedded by src/io/report.cpp (schema
  * "cpmsim-report/1") with uPlot (plots) and three.js (3D views). Works from file:// without
  * network. window.cpmsimReport exposes the data, the plots and the 3D views (the tests read it). */
 (function () {

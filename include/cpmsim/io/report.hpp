@@ -1,0 +1,64 @@
+#pragma once
+/// \file report.hpp
+/// Self-contained HTML reports of simulation runs: plots of the path, errors and forces, the
+/// desired forces from inverse dynamics, the metrics (with the paper's values where given) and an
+/// animated 3D view of the CPM. Everything the page needs is inlined: the run data as JSON, the
+/// page's own script and style (compiled into the library) and the npm libraries uPlot and
+/// three.js, read from an assets folder (a node_modules folder made by `npm ci` in web/).
+/// Writing a report is separate from simulating: it reads finished results.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "cpmsim/control/controller.hpp"
+#include "cpmsim/model/model.hpp"
+#include "cpmsim/study/paper.hpp"
+#include "cpmsim/sim/simulation.hpp"
+#include "cpmsim/trajectory/trajectory.hpp"
+
+namespace cpmsim {
+
+/// One run shown in a report.
+struct ReportRun {
+  std::string label;            ///< name shown for the run, e.g. its controller ("pd")
+  ControllerParams controller;  ///< type, gains and max_force of the run
+  const SimulationResult* result = nullptr;  ///< status, trace, metrics; must outlive the call
+  std::optional<PaperTable3Row> paper;       ///< the paper's values for this run, if any
+};
+
+/// What a report is about: the runs share one robot, trajectory and simulation settings.
+struct ReportInput {
+  std::string title;        ///< page heading
+  std::string description;  ///< one line under the heading
+  const Model* model = nullptr;  ///< must outlive the call
+  Trajectory trajectory;
+  SimulationOptions options;
+  std::vector<ReportRun> runs;
+};
+
+/// Files read from the assets folder, relative to it (three.js, its OrbitControls, uPlot).
+const std::vector<std::string>& report_asset_files();
+
+/// Assets folder: `override_dir` when not empty, else the environment variable
+/// CPMSIM_REPORT_ASSETS when set and not empty, else the default configured at build time (the
+/// source tree's web/node_modules).
+std::filesystem::path report_assets_dir(const std::filesystem::path& override_dir = {});
+
+/// Throws InputError naming the first file of report_asset_files() missing under dir, and how
+/// to install it.
+void check_report_assets(const std::filesystem::path& dir);
+
+/// The report as one HTML document. Throws InputError for a missing asset, no runs or a run
+/// without a result.
+std::string render_report(const ReportInput& input, const std::filesystem::path& assets_dir);
+
+/// The data embedded in the page (schema "cpmsim-report/1"): model geometry, trajectory,
+/// settings, the desired forces F_d(t) from inverse dynamics at the sample times, and per run
+/// its gains, status, metrics, paper values and trace columns (named as in trace_to_csv).
+nlohmann::json report_data(const ReportInput& input);
+
+}  // namespace cpmsim

@@ -1,0 +1,45 @@
+#pragma once
+/// \file scenario.hpp
+/// Scenario files (TOML): robot, actuators, trajectory, controller and simulation settings.
+/// Every key is optional with the paper's value as default; unknown keys, wrong types and
+/// invalid values are rejected with an InputError naming file:line:col, the key, the value and
+/// what was expected.
+
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+#include <nlohmann/json.hpp>
+
+#include "cpmsim/control/controller.hpp"
+#include "cpmsim/model/model.hpp"
+#include "cpmsim/sim/simulation.hpp"
+#include "cpmsim/trajectory/trajectory.hpp"
+
+namespace cpmsim {
+
+/// Everything one run needs.
+struct Scenario {
+  RobotParams robot;
+  Trajectory trajectory;
+  ControllerParams controller;  ///< includes actuators.max_force
+  SimulationOptions simulation;
+  std::string source = "<defaults>";  ///< file the scenario came from
+};
+
+/// Reads and validates a scenario file (see parse_scenario). Throws InputError.
+Scenario load_scenario(const std::filesystem::path& path);
+
+/// Parses TOML text; `source` names it in messages. Validates every value, then the whole
+/// scenario (validate_scenario). Throws InputError.
+Scenario parse_scenario(std::string_view text, const std::string& source);
+
+/// Checks a scenario as a whole: model, controller, simulation options against the trajectory,
+/// and the trajectory (and initial position) reachable and clear of singularities at every
+/// sample time. Throws InputError naming the first failure (time and point for the trajectory).
+void validate_scenario(const Scenario& scenario);
+
+/// The scenario as understood, defaults filled in, in the layout of the TOML file.
+nlohmann::json scenario_to_json(const Scenario& scenario);
+
+}  // namespace cpmsim

@@ -1,0 +1,59 @@
+#pragma once
+/// \file batch.hpp
+/// A batch runner for studies of many simulations (gain grids, parameter variations,
+/// postures): jobs spread over threads, results stored by job index so that they are identical,
+/// bit for bit, whatever the thread count; cancellable; an optional progress bar on a terminal.
+
+#include <atomic>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "cpmsim/control/controller.hpp"
+#include "cpmsim/model/model.hpp"
+#include "cpmsim/sim/simulation.hpp"
+#include "cpmsim/trajectory/trajectory.hpp"
+
+namespace cpmsim {
+
+struct BatchOptions {
+  unsigned threads = 0;   ///< worker threads; 0 = one per hardware thread
+  bool progress = false;  ///< draw a progress bar with the time left on stderr, if a terminal
+  /// When it becomes true, no new job starts; running jobs finish.
+  const std::atomic<bool>* cancel = nullptr;
+};
+
+/// Number of threads options.threads resolves to (at least 1).
+unsigned batch_threads(const BatchOptions& options);
+
+/// Runs job(i) for every i in [0, n) on a pool of threads. Each job must write only its own
+/// results (slot i). Returns how many jobs ran (fewer than n after a cancellation). An exception
+/// thrown by a job stops the batch and is rethrown (the one of the lowest job index).
+std::size_t parallel_for(std::size_t n, const std::function<void(std::size_t)>& job,
+                         const BatchOptions& options = {});
+
+/// One simulation of a batch.
+struct BatchJob {
+  RobotParams robot;
+  Trajectory trajectory;
+  ControllerParams controller;
+  SimulationOptions options;
+};
+
+/// What a batch keeps of a run: everything but the trace, unless asked for.
+struct BatchOutcome {
+  bool ran = false;  ///< false if the batch was cancelled before this job started
+  SimulationStatus status;
+  Metrics metrics;
+  std::int64_t controller_evaluations = 0;
+  std::int64_t saturated_evaluations = 0;
+  double peak_requested_force = 0.0;  ///< [N], before saturation
+  Trace trace;                        ///< empty unless keep_traces
+};
+
+/// Runs the jobs (each validated by its Simulator: InputError is rethrown).
+std::vector<BatchOutcome> run_batch(const std::vector<BatchJob>& jobs,
+                                    const BatchOptions& options = {}, bool keep_traces = false);
+
+}  // namespace cpmsim

@@ -1,0 +1,73 @@
+#pragma once
+/// \file feasibility.hpp
+/// Feasibility of a trajectory under the actuator limit, from inverse dynamics along it, and the
+/// comparison of the 8 postures.
+///
+/// Time scaling: running the same path s times faster, q_s(t) = q(s t), scales velocities by s
+/// and accelerations by s^2, and since G(q, q_dot) q_dot is quadratic in q_dot,
+///   F_s(t) = s^2 [M q_ddot + G q_dot](s t) + K(q(s t)).
+/// Each actuator and time bounds s^2 to an interval; their intersection gives the fastest
+/// uniform scaling that stays within max_force, exactly for the times examined.
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cpmsim/io/scenario.hpp"
+#include "cpmsim/study/tuning.hpp"
+
+namespace cpmsim {
+
+struct FeasibilityReport {
+  std::size_t times = 0;       ///< times examined (every RK4 step of the run)
+  double max_force = 0.0;      ///< [N]
+  Eigen::Vector3d peak_force = Eigen::Vector3d::Zero();  ///< max |F_i| over the trajectory [N]
+  Eigen::Vector3d peak_time = Eigen::Vector3d::Zero();   ///< when it occurs [s]
+  bool feasible = false;       ///< every |F_i| <= max_force at the nominal speed
+  /// Largest uniform speed factor s that keeps every |F_i| <= max_force (> 1: the path can be
+  /// run faster; < 1: it must be slowed down by 1/s). +inf if no speed is limiting, 0 if gravity
+  /// alone exceeds max_force somewhere (no speed is feasible).
+  double max_speed_factor = 0.0;
+  /// Slowest speed factor that is feasible (usually 0); > 0 when gravity alone exceeds the
+  /// limit and only motion can bring the force back within it.
+  double min_speed_factor = 0.0;
+  int limiting_actuator = -1;   ///< 0-based actuator that sets max_speed_factor
+  double limiting_time = 0.0;   ///< [s] at nominal speed
+  double min_singularity_measure = 1.0;  ///< smallest |sin(th_i1 - th_i2)| along the path
+  int min_singularity_limb = -1;
+  double min_singularity_time = 0.0;
+  Eigen::Vector3d min_singularity_point = Eigen::Vector3d::Zero();
+};
+
+/// Inverse dynamics along the scenario's trajectory at every RK4 step time. The scenario must
+/// be valid (validate_scenario).
+FeasibilityReport analyse_feasibility(const Scenario& scenario);
+
+/// One posture's results.
+struct PostureResult {
+  Posture posture{1, 1, 1};
+  bool tuned = false;
+  Eigen::Vector3d kp = Eigen::Vector3d::Zero();
+  Eigen::Vector3d kd = Eigen::Vector3d::Zero();
+  BatchOutcome outcome;                  ///< the run with those gains
+  double min_singularity_measure = 0.0;  ///< along the desired path
+  double peak_inverse_dynamics_force = 0.0;  ///< [N], largest |F_i| the path needs
+  std::string tune_message;
+};
+
+struct PostureStudy {
+  std::array<PostureResult, 8> rows;  ///< in posture_from_index order
+  int best = -1;                      ///< index into rows, -1 if no posture qualifies
+  std::string criterion;              ///< how best was chosen
+};
+
+/// The scenario's controller on each of the 8 postures, with the scenario's gains or, with
+/// tune_options, gains tuned per posture by the paper's procedure. Best: the lowest position
+/// RSME among postures whose run completes and whose path needs no more than max_force, ties to
+/// the larger singularity margin.
+PostureStudy study_postures(const Scenario& scenario,
+                            const std::optional<TuneOptions>& tune_options,
+                            const BatchOptions& batch = {});
+
+}  // namespace cpmsim

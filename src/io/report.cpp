@@ -1,0 +1,345 @@
+#include "cpmsim/io/report.hpp"
+
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "cpmsim/dynamics/dynamics.hpp"
+#include "cpmsim/error.hpp"
+#include "cpmsim/io/output.hpp"
+#include "cpmsim/kinematics/kinematics.hpp"
+#include "cpmsim/io/scenario.hpp"
+#include "report_page.hpp"
+
+#ifndef CPMSIM_REPORT_ASSETS_DIR
+#define CPMSIM_REPORT_ASSETS_DIR ""
+#endif
+
+namespace cpmsim {
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+constexpr const char* kThreeJs = "three/build/three.min.js";
+constexpr const char* kOrbitControlsJs = "three/examples/js/controls/OrbitControls.js";
+constexpr const char* kUplotJs = "uplot/dist/uPlot.iife.min.js";
+constexpr const char* kUplotCss = "uplot/dist/uPlot.min.css";
+
+json vec_json(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+json finite_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(fmt::format("report assets: cannot read {}", path.string()));
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Version of an npm package in the assets folder, from its package.json ("unknown" without one).
+std::string package_version(const fs::path& assets_dir, const std::string& package) {
+  const fs::path manifest = assets_dir / package / "package.json";
+  std::error_code ec;
+  if (!fs::is_regular_file(manifest, ec)) return "unknown";
+  try {
+    const json j = json::parse(read_text(manifest));
+    return j.value("version", "unknown");
+  } catch (const json::exception&) {
+    return "unknown";
+  }
+}
+
+// Replaces every case-insensitive occurrence of `needle` (lower case) in s with `with`.
+std::string replace_all_icase(const std::string& s, const std::string& needle,
+                              const std::string& with) {
+  std::string out;
+  out.reserve(s.size());
+  std::size_t i = 0;
+  while (i < s.size()) {
+    bool match = i + needle.size() <= s.size();
+    for (std::size_t k = 0; match && k < needle.size(); ++k) {
+      match = std::tolower(static_cast<unsigned char>(s[i + k])) == needle[k];
+    }
+    if (match) {
+      out += with;
+      i += needle.size();
+    } else {
+      out += s[i++];
+    }
+  }
+  return out;
+}
+
+// Text that can stand inside <script>: "</script" and "<!--" cannot end or confuse the element.
+// Both only occur inside string, regex or template literals, where the escaped forms mean the
+// same.
+std::string script_safe(const std::string& js) {
+  return replace_all_icase(replace_all_icase(js, "</script", "<\\/script"), "<!--", "<\\!--");
+}
+
+std::string style_safe(const std::string& css) {
+  return replace_all_icase(css, "</style", "<\\/style");
+}
+
+// JSON that can stand inside <script type="application/json">: '<' only occurs in strings,
+// where \u003c is the same character.
+std::string json_safe(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  for (char c : text) {
+    if (c == '<') {
+      out += "\\u003c";
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+std::string html_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+template <class F>
+json column(std::size_t n, F&& value) {
+  json a = json::array();
+  a.get_ref<json::array_t&>().reserve(n);
+  for (std::size_t k = 0; k < n; ++k) a.push_back(value(k));
+  return a;
+}
+
+// The trace's columns under the names of trace_to_csv. Velocities and the desired motion are
+// left out: the page shows the errors, and q_d = q + e.
+json trace_json(const Trace& tr) {
+  const std::size_t n = tr.size();
+  json j;
+  j["t"] = column(n, [&](std::size_t k) { return tr.t[k]; });
+  const char* axis[3] = {"x", "y", "z"};
+  for (int i = 0; i < 3; ++i) {
+    j[axis[i]] = column(n, [&](std::size_t k) { return tr.q[k][i]; });
+  }
+  for (int i = 0; i < 3; ++i) {
+    j[fmt::format("e_{}", axis[i])] = column(n, [&](std::size_t k) { return tr.e[k][i]; });
+  }
+  for (int i = 0; i < 3; ++i) {
+    j[fmt::format("edot_{}", axis[i])] = column(n, [&](std::size_t k) { return tr.edot[k][i]; });
+  }
+  for (int i = 0; i < 3; ++i) {
+    j[fmt::format("F_{}", axis[i])] = column(n, [&](std::size_t k) { return tr.force[k][i]; });
+  }
+  for (int i = 0; i < 3; ++i) {
+    j[fmt::format("th{}1", i + 1)] =
+        column(n, [&](std::size_t k) { return tr.angles[k].theta1[i]; });
+    j[fmt::format("th{}2", i + 1)] =
+        column(n, [&](std::size_t k) { return tr.angles[k].theta2[i]; });
+  }
+  // Saturation flags as a bit mask: bit i set when actuator i was saturated.
+  j["sat"] = column(n, [&](std::size_t k) {
+    const auto& s = tr.saturated[k];
+    return int(s[0]) | (int(s[1]) << 1) | (int(s[2]) << 2);
+  });
+  return j;
+}
+
+// Geometry for drawing the limbs from q and the passive angles, taken from the kinematics:
+// A_i = slider_origin + slider_axis * q, M_i = A_i + L1 (cos th_i1 u + sin th_i1 v),
+// B_i = M_i + L2 (cos th_i2 u + sin th_i2 v).
+json model_json(const Model& model) {
+  json j;
+  j["L"] = model.L();
+  j["L1"] = model.L1();
+  j["L2"] = model.L2();
+  j["D"] = model.D();
+  j["gravity"] = vec_json(model.gravity());
+  j["posture"] = json::array({model.posture()[0], model.posture()[1], model.posture()[2]});
+  // A_i is affine in q and independent of the passive angles: read it off joint_positions.
+  const KinematicsData no_angles;
+  const JointPositions at_zero = joint_positions(model, Eigen::Vector3d::Zero(), no_angles);
+  json limbs = json::array();
+  for (int i = 0; i < 3; ++i) {
+    Eigen::Vector3d slider_axis = Eigen::Vector3d::Zero();
+    for (int c = 0; c < 3; ++c) {
+      const JointPositions at_unit = joint_positions(model, Eigen::Vector3d::Unit(c), no_angles);
+      slider_axis += at_unit.A.col(i) - at_zero.A.col(i);
+    }
+    limbs.push_back({{"slider_origin", vec_json(at_zero.A.col(i))},
+                     {"slider_axis", vec_json(slider_axis)},
+                     {"u_axis", vec_json(limb_plane_to_base(i, Eigen::Vector2d::UnitX()))},
+                     {"v_axis", vec_json(limb_plane_to_base(i, Eigen::Vector2d::UnitY()))}});
+  }
+  j["limbs"] = limbs;
+  return j;
+}
+
+// q_d and the inverse-dynamics forces F_d = M q_d_ddot + G q_d_dot + K at the trace's sample
+// times (the paper's Fig. 10); null where the model cannot be evaluated.
+json desired_json(const Model& model, const Trajectory& trajectory,
+                  const SimulationOptions& options) {
+  const SimulationPlan plan = plan_simulation(options, trajectory.duration());
+  const std::size_t n = plan.samples;
+  std::vector<double> t(n);
+  std::vector<TrajectoryPoint> ref(n);
+  std::vector<Eigen::Vector3d> force(n);
+  std::vector<bool> valid(n);
+  DynamicsData data;
+  for (std::size_t k = 0; k < n; ++k) {
+    // The simulator's sample times: step index times dt.
+    t[k] = static_cast<double>(static_cast<std::int64_t>(k) * plan.steps_per_sample) * options.dt;
+    ref[k] = trajectory.at(t[k]);
+    valid[k] = inverse_dynamics(model, ref[k].q, ref[k].qd, ref[k].qdd, data, force[k]) ==
+                   KinematicsStatus::ok &&
+               force[k].allFinite();
+  }
+  json j;
+  j["t"] = t;
+  const char* axis[3] = {"x", "y", "z"};
+  for (int i = 0; i < 3; ++i) {
+    j[fmt::format("{}_d", axis[i])] = column(n, [&](std::size_t k) { return ref[k].q[i]; });
+  }
+  for (int i = 0; i < 3; ++i) {
+    j[fmt::format("F_{}", axis[i])] = column(n, [&](std::size_t k) {
+      return valid[k] ? json(force[k][i]) : json(nullptr);
+    });
+  }
+  return j;
+}
+
+}  // namespace
+
+const std::vector<std::string>& report_asset_files() {
+  static const std::vector<std::string> files{kThreeJs, kOrbitControlsJs, kUplotJs, kUplotCss};
+  return files;
+}
+
+fs::path report_assets_dir(const fs::path& override_dir) {
+  if (!override_dir.empty()) return override_dir;
+  const char* env = std::getenv("CPMSIM_REPORT_ASSETS");
+  if (env != nullptr && *env != '\0') return fs::path(env);
+  return fs::path(CPMSIM_REPORT_ASSETS_DIR);
+}
+
+void check_report_assets(const fs::path& dir) {
+  if (dir.empty()) {
+    throw InputError(
+        "report assets: no folder given and none configured at build time; set "
+        "CPMSIM_REPORT_ASSETS or --report-assets to a node_modules folder made by `npm ci` in "
+        "cpmsim's web/ folder");
+  }
+  for (const std::string& f : report_asset_files()) {
+    const fs::path p = dir / f;
+    std::error_code ec;
+    if (!fs::is_regular_file(p, ec)) {
+      throw InputError(fmt::format(
+          "report assets: {} not found; install them with `npm ci` in cpmsim's web/ folder "
+          "(scripts/build.sh does), or set CPMSIM_REPORT_ASSETS or --report-assets to the "
+          "node_modules folder that has them",
+          p.string()));
+    }
+  }
+}
+
+json report_data(const ReportInput& input) {
+  if (input.model == nullptr) throw InputError("report: no model given");
+  if (input.runs.empty()) throw InputError("report: no runs to show");
+  for (const ReportRun& r : input.runs) {
+    if (r.result == nullptr) throw InputError(fmt::format("report: run '{}' has no result", r.label));
+  }
+  const Model& model = *input.model;
+  Scenario sc;
+  sc.robot = model.params();
+  sc.trajectory = input.trajectory;
+  sc.controller = input.runs.front().controller;
+  sc.simulation = input.options;
+  const json scenario = scenario_to_json(sc);
+
+  json j;
+  j["schema"] = "cpmsim-report/1";
+  j["title"] = input.title;
+  j["description"] = input.description;
+  j["model"] = model_json(model);
+  j["robot"] = scenario["robot"];
+  j["trajectory"] = scenario["trajectory"];
+  j["simulation"] = scenario["simulation"];
+  j["desired"] = desired_json(model, input.trajectory, input.options);
+  json runs = json::array();
+  for (const ReportRun& r : input.runs) {
+    const SimulationResult& res = *r.result;
+    json run;
+    run["label"] = r.label;
+    run["controller"] = controller_name(r.controller.type);
+    run["kp"] = vec_json(r.controller.kp);
+    run["kd"] = vec_json(r.controller.kd);
+    run["max_force"] = finite_or_null(r.controller.max_force);
+    run["status"] = status_to_json(res.status);
+    run["complete"] = res.trace.complete;
+    run["metrics"] = metrics_to_json(res.metrics);
+    run["saturated_evaluations"] = res.saturated_evaluations;
+    run["controller_evaluations"] = res.controller_evaluations;
+    if (r.paper) {
+      const PaperTable3Row& p = *r.paper;
+      run["paper"] = {{"kp", p.kp},
+                      {"kd", p.kd},
+                      {"position_rsme", p.position_rsme},
+                      {"velocity_rsme", p.velocity_rsme},
+                      {"error_spec", p.error_spec ? json(*p.error_spec) : json(nullptr)}};
+    } else {
+      run["paper"] = nullptr;
+    }
+    run["trace"] = trace_json(res.trace);
+    runs.push_back(std::move(run));
+  }
+  j["runs"] = std::move(runs);
+  return j;
+}
+
+std::string render_report(const ReportInput& input, const fs::path& assets_dir) {
+  check_report_assets(assets_dir);
+  json data = report_data(input);
+  data["libraries"] = {{"three", package_version(assets_dir, "three")},
+                       {"uplot", package_version(assets_dir, "uplot")}};
+  const std::string three = read_text(assets_dir / kThreeJs);
+  const std::string orbit = read_text(assets_dir / kOrbitControlsJs);
+  const std::string uplot = read_text(assets_dir / kUplotJs);
+  const std::string uplot_css = read_text(assets_dir / kUplotCss);
+
+  std::string html;
+  const std::string payload =
+      json_safe(data.dump(-1, ' ', false, json::error_handler_t::replace));
+  html.reserve(payload.size() + three.size() + orbit.size() + uplot.size() + 100000);
+  html += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
+  html += "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n";
+  html += "<meta name=\"generator\" content=\"cpmsim\">\n";
+  html += "<title>" + html_escape(input.title) + "</title>\n";
+  html += "<style>\n" + style_safe(uplot_css) + "\n</style>\n";
+  html += "<style>\n" + style_safe(detail::report_page_style()) + "\n</style>\n";
+  html += "</head>\n<body>\n";
+  html += "<noscript>This report draws its plots and 3D view with JavaScript; please enable "
+          "it.</noscript>\n";
+  html += "<div id=\"app\"></div>\n";
+  html += "<script type=\"application/json\" id=\"cpmsim-data\">" + payload + "</script>\n";
+  html += "<script>\n" + script_safe(three) + "\n</script>\n";
+  html += "<script>\n" + script_safe(orbit) + "\n</script>\n";
+  html += "<script>\n" + script_safe(uplot) + "\n</script>\n";
+  html += "<script>\n" + script_safe(detail::report_page_script()) + "\n</script>\n";
+  html += "</body>\n</html>\n";
+  return html;
+}
+
+}  // namespace cpmsim

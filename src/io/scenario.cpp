@@ -1,0 +1,416 @@
+#include "cpmsim/io/scenario.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <initializer_list>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+#include "cpmsim/error.hpp"
+#include "cpmsim/study/paper.hpp"
+
+namespace cpmsim {
+
+namespace {
+
+// Reads typed values out of a parsed TOML document, with messages that name the location.
+class Reader {
+ public:
+  explicit Reader(std::string source) : source_(std::move(source)) {}
+
+  std::string where(const toml::source_region& r) const {
+    if (r.begin.line == 0) return source_;
+    return fmt::format("{}:{}:{}", source_, r.begin.line, r.begin.column);
+  }
+
+  [[noreturn]] void fail(const toml::node& n, const std::string& key,
+                         const std::string& what) const {
+    throw InputError(fmt::format("{}: {} = {}: {}", where(n.source()), key, show(n), what), key);
+  }
+
+  static std::string show(const toml::node& n) {
+    std::string s;
+    append_value(n, s);
+    if (s.size() > 80) s = s.substr(0, 77) + "...";
+    return s;
+  }
+
+  // Arrays are spelled out here, not by toml++'s printer: toml++ 3.3.0 casts the negative
+  // logarithm of a float below 1 to size_t while laying an array out (undefined behaviour,
+  // found by fuzz/scenario_fuzzer.cpp). Stops once past the 80 characters show() keeps.
+  static void append_value(const toml::node& n, std::string& s) {
+    if (n.is_table()) {
+      s += "(a table)";
+    } else if (const auto* a = n.as_array()) {
+      s += '[';
+      for (std::size_t i = 0; i < a->size() && s.size() <= 80; ++i) {
+        if (i > 0) s += ", ";
+        append_value(*a->get(i), s);
+      }
+      s += ']';
+    } else if (const auto* f = n.as_floating_point()) {
+      // Shortest form that reads back (-0.175, not -0.17499...), kept recognisably a float.
+      std::string v = fmt::format("{}", f->get());
+      if (v.find_first_of(".eEn") == std::string::npos) v += ".0";
+      s += v;
+    } else {
+      std::ostringstream os;
+      n.visit([&os](const auto& v) { os << v; });
+      s += os.str();
+    }
+  }
+
+  // The table `name` of root, or nullptr when absent; anything but a table is an error.
+  const toml::table* section(const toml::table& root, const char* name) const {
+    const toml::node* n = root.get(name);
+    if (n == nullptr) return nullptr;
+    if (!n->is_table()) fail(*n, name, "expected a table [" + std::string(name) + "]");
+    return n->as_table();
+  }
+
+  void only_keys(const toml::table& t, const std::string& prefix,
+                 std::initializer_list<const char*> allowed) const {
+    for (auto&& [k, v] : t) {
+      bool ok = false;
+      for (const char* a : allowed) ok = ok || k.str() == a;
+      if (!ok) {
+        std::string list;
+        for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+        const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+        throw InputError(fmt::format("{}: unknown key '{}'; expected one of: {}",
+                                     where(k.source()), key, list),
+                         key);
+      }
+    }
+  }
+
+  double number(const toml::node& n, const std::string& key) const {
+    if (const auto* i = n.as_integer()) return static_cast<double>(i->get());
+    if (const auto* f = n.as_floating_point()) return f->get();
+    fail(n, key, "expected a number");
+  }
+
+  double finite(const toml::node& n, const std::string& key, const char* unit) const {
+    const double v = number(n, key);
+    if (!std::isfinite(v)) fail(n, key, fmt::format("must be a finite number {}", unit));
+    return v;
+  }
+
+  double positive(const toml::node& n, const std::string& key, const char* unit) const {
+    const double v = number(n, key);
+    if (!std::isfinite(v) || !(v > 0.0)) fail(n, key, fmt::format("must be a finite number > 0 {}", unit));
+    return v;
+  }
+
+  double non_negative(const toml::node& n, const std::string& key, const char* unit) const {
+    const double v = number(n, key);
+    if (!std::isfinite(v) || v < 0.0) fail(n, key, fmt::format("must be a finite number >= 0 {}", unit));
+    return v;
+  }
+
+  Eigen::Vector3d vec3(const toml::node& n, const std::string& key, const char* unit) const {
+    const toml::array* a = n.as_array();
+    if (a == nullptr || a->size() != 3) fail(n, key, fmt::format("expected an array of 3 numbers {}", unit));
+    Eigen::Vector3d v;
+    for (std::size_t i = 0; i < 3; ++i) {
+      v[static_cast<Eigen::Index>(i)] = finite(*a->get(i), fmt::format("{}[{}]", key, i), unit);
+    }
+    return v;
+  }
+
+  // A scalar gain (same on every axis) or [kx, ky, kz], each finite and >= 0.
+  Eigen::Vector3d gains(const toml::node& n, const std::string& key) const {
+    if (n.is_array()) {
+      const Eigen::Vector3d v = vec3(n, key, "");
+      for (int i = 0; i < 3; ++i) {
+        if (v[i] < 0.0) fail(*n.as_array()->get(static_cast<std::size_t>(i)), fmt::format("{}[{}]", key, i), "must be >= 0");
+      }
+      return v;
+    }
+    if (!n.is_number()) fail(n, key, "expected a number or an array of 3 numbers");
+    return Eigen::Vector3d::Constant(non_negative(n, key, ""));
+  }
+
+  std::string string(const toml::node& n, const std::string& key) const {
+    if (const auto* s = n.as_string()) return s->get();
+    fail(n, key, "expected a string");
+  }
+
+  const std::string& source() const { return source_; }
+
+ private:
+  std::string source_;
+};
+
+void read_robot(const Reader& rd, const toml::table& t, RobotParams& r) {
+  rd.only_keys(t, "robot", {"L", "L1", "L2", "D", "m1", "m2", "m3", "m4", "g", "gravity", "posture"});
+  struct Length {
+    const char* key;
+    double* value;
+  };
+  for (const Length& l : {Length{"L", &r.L}, Length{"L1", &r.L1}, Length{"L2", &r.L2}, Length{"D", &r.D}}) {
+    if (const toml::node* n = t.get(l.key)) *l.value = rd.positive(*n, std::string("robot.") + l.key, "[m]");
+  }
+  for (const Length& m : {Length{"m1", &r.m1}, Length{"m2", &r.m2}, Length{"m3", &r.m3}, Length{"m4", &r.m4}}) {
+    if (const toml::node* n = t.get(m.key)) *m.value = rd.positive(*n, std::string("robot.") + m.key, "[kg]");
+  }
+  const toml::node* g = t.get("g");
+  const toml::node* gv = t.get("gravity");
+  if (g != nullptr && gv != nullptr) {
+    rd.fail(*gv, "robot.gravity", "give either robot.g (magnitude along +z, as in the paper) or "
+                                  "robot.gravity (a vector), not both");
+  }
+  if (g != nullptr) r.gravity = Eigen::Vector3d(0.0, 0.0, rd.finite(*g, "robot.g", "[m/s^2]"));
+  if (gv != nullptr) r.gravity = rd.vec3(*gv, "robot.gravity", "[m/s^2]");
+  if (const toml::node* p = t.get("posture")) {
+    const toml::array* a = p->as_array();
+    if (a == nullptr || a->size() != 3) rd.fail(*p, "robot.posture", "expected an array of 3 entries, each +1 or -1");
+    for (std::size_t i = 0; i < 3; ++i) {
+      const toml::node& e = *a->get(i);
+      const std::string key = fmt::format("robot.posture[{}]", i);
+      const auto* iv = e.as_integer();
+      if (iv == nullptr || (iv->get() != 1 && iv->get() != -1)) rd.fail(e, key, "must be +1 or -1");
+      r.posture[i] = static_cast<int>(iv->get());
+    }
+  }
+}
+
+Trajectory read_trajectory(const Reader& rd, const toml::table& t) {
+  std::string type = "circle";
+  if (const toml::node* n = t.get("type")) {
+    type = rd.string(*n, "trajectory.type");
+    if (type != "circle" && type != "line" && type != "waypoints") {
+      rd.fail(*n, "trajectory.type", "expected \"circle\", \"line\" or \"waypoints\"");
+    }
+  }
+  const auto required = [&](const char* key) -> const toml::node& {
+    const toml::node* n = t.get(key);
+    if (n == nullptr) {
+      throw InputError(fmt::format("{}: trajectory.{} is required for type = \"{}\"",
+                                   rd.where(t.source()), key, type),
+                       std::string("trajectory.") + key);
+    }
+    return *n;
+  };
+  if (type == "circle") {
+    rd.only_keys(t, "trajectory", {"type", "center", "radius", "omega", "phase", "duration"});
+    CircleTrajectory c;
+    if (const toml::node* n = t.get("center")) c.center = rd.vec3(*n, "trajectory.center", "[m]");
+    if (const toml::node* n = t.get("radius")) c.radius = rd.positive(*n, "trajectory.radius", "[m]");
+    if (const toml::node* n = t.get("omega")) c.omega = rd.finite(*n, "trajectory.omega", "[rad/s]");
+    if (const toml::node* n = t.get("phase")) c.phase = rd.finite(*n, "trajectory.phase", "[rad]");
+    if (const toml::node* n = t.get("duration")) c.duration = rd.positive(*n, "trajectory.duration", "[s]");
+    return c;
+  }
+  if (type == "line") {
+    rd.only_keys(t, "trajectory", {"type", "start", "end", "duration"});
+    LineTrajectory l;
+    l.start = rd.vec3(required("start"), "trajectory.start", "[m]");
+    l.end = rd.vec3(required("end"), "trajectory.end", "[m]");
+    l.duration = rd.positive(required("duration"), "trajectory.duration", "[s]");
+    return l;
+  }
+  rd.only_keys(t, "trajectory", {"type", "points", "segment_duration", "durations"});
+  const toml::node& pn = required("points");
+  const toml::array* pa = pn.as_array();
+  if (pa == nullptr || pa->size() < 2) {
+    rd.fail(pn, "trajectory.points", "expected an array of at least 2 points [x, y, z] [m]");
+  }
+  std::vector<Eigen::Vector3d> points;
+  for (std::size_t i = 0; i < pa->size(); ++i) {
+    points.push_back(rd.vec3(*pa->get(i), fmt::format("trajectory.points[{}]", i), "[m]"));
+  }
+  const toml::node* sd = t.get("segment_duration");
+  const toml::node* ds = t.get("durations");
+  if ((sd == nullptr) == (ds == nullptr)) {
+    throw InputError(fmt::format("{}: waypoints need exactly one of trajectory.segment_duration "
+                                 "(one value for every segment) or trajectory.durations (one per "
+                                 "segment)",
+                                 rd.where(t.source())),
+                     "trajectory.durations");
+  }
+  std::vector<double> durations;
+  if (sd != nullptr) {
+    durations.assign(points.size() - 1, rd.positive(*sd, "trajectory.segment_duration", "[s]"));
+  } else {
+    const toml::array* da = ds->as_array();
+    if (da == nullptr || da->size() != points.size() - 1) {
+      rd.fail(*ds, "trajectory.durations",
+              fmt::format("expected an array of {} durations [s], one per segment", points.size() - 1));
+    }
+    for (std::size_t i = 0; i < da->size(); ++i) {
+      durations.push_back(rd.positive(*da->get(i), fmt::format("trajectory.durations[{}]", i), "[s]"));
+    }
+  }
+  return WaypointTrajectory(std::move(points), std::move(durations));
+}
+
+void read_controller(const Reader& rd, const toml::table& t, ControllerParams& c) {
+  rd.only_keys(t, "controller", {"type", "kp", "kd"});
+  if (const toml::node* n = t.get("type")) {
+    const std::string name = rd.string(*n, "controller.type");
+    const auto type = controller_from_name(name);
+    if (!type) {
+      rd.fail(*n, "controller.type",
+              "expected \"pd\", \"pd_gravity\", \"pd_feedforward\" or \"computed_torque\"");
+    }
+    c.type = *type;
+  }
+  // Gains default to the paper's Table 3 values for the chosen controller.
+  const PaperTable3Row& row = paper_table3_row(c.type);
+  c.kp = Eigen::Vector3d::Constant(row.kp);
+  c.kd = Eigen::Vector3d::Constant(row.kd);
+  if (const toml::node* n = t.get("kp")) c.kp = rd.gains(*n, "controller.kp");
+  if (const toml::node* n = t.get("kd")) c.kd = rd.gains(*n, "controller.kd");
+}
+
+void read_simulation(const Reader& rd, const toml::table& t, SimulationOptions& s) {
+  rd.only_keys(t, "simulation", {"dt", "sample_rate", "settle_time", "control_rate", "duration",
+                                 "initial_position", "initial_velocity", "singularity_margin"});
+  if (const toml::node* n = t.get("dt")) s.dt = rd.positive(*n, "simulation.dt", "[s]");
+  if (const toml::node* n = t.get("sample_rate")) s.sample_rate = rd.positive(*n, "simulation.sample_rate", "[Hz]");
+  if (const toml::node* n = t.get("settle_time")) s.settle_time = rd.non_negative(*n, "simulation.settle_time", "[s]");
+  if (const toml::node* n = t.get("control_rate")) s.control_rate = rd.non_negative(*n, "simulation.control_rate", "[Hz] (0 = continuous)");
+  if (const toml::node* n = t.get("duration")) s.duration = rd.positive(*n, "simulation.duration", "[s]");
+  if (const toml::node* n = t.get("initial_position")) s.initial_position = rd.vec3(*n, "simulation.initial_position", "[m]");
+  if (const toml::node* n = t.get("initial_velocity")) s.initial_velocity = rd.vec3(*n, "simulation.initial_velocity", "[m/s]");
+  if (const toml::node* n = t.get("singularity_margin")) {
+    const double v = rd.non_negative(*n, "simulation.singularity_margin", "");
+    if (v >= 1.0) rd.fail(*n, "simulation.singularity_margin", "must be in [0, 1): |sin(th_i1 - th_i2)| never exceeds 1");
+    s.singularity_margin = v;
+  }
+}
+
+// The node a dotted key ("simulation.dt", "trajectory") points at, for locating a message.
+const toml::node* find_node(const toml::table& root, const std::string& key) {
+  if (key.empty()) return nullptr;
+  const std::size_t dot = key.find('.');
+  const toml::node* sec = root.get(key.substr(0, dot));
+  if (sec == nullptr || dot == std::string::npos || !sec->is_table()) return sec;
+  std::string leaf = key.substr(dot + 1);
+  leaf = leaf.substr(0, leaf.find('['));
+  const toml::node* n = sec->as_table()->get(leaf);
+  return n != nullptr ? n : sec;
+}
+
+}  // namespace
+
+Scenario parse_scenario(std::string_view text, const std::string& source) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    throw InputError(fmt::format("{}:{}:{}: invalid TOML: {}", source, e.source().begin.line,
+                                 e.source().begin.column, e.description()));
+  }
+  const Reader rd(source);
+  Scenario sc;
+  sc.source = source;
+  rd.only_keys(root, "", {"robot", "actuators", "trajectory", "controller", "simulation"});
+  if (const toml::table* t = rd.section(root, "robot")) read_robot(rd, *t, sc.robot);
+  if (const toml::table* t = rd.section(root, "actuators")) {
+    rd.only_keys(*t, "actuators", {"max_force"});
+    if (const toml::node* n = t->get("max_force")) {
+      const double v = rd.number(*n, "actuators.max_force");
+      if (std::isnan(v) || !(v > 0.0)) rd.fail(*n, "actuators.max_force", "must be > 0 [N] (inf: no limit)");
+      sc.controller.max_force = v;
+    }
+  }
+  if (const toml::table* t = rd.section(root, "trajectory")) sc.trajectory = read_trajectory(rd, *t);
+  {
+    const double max_force = sc.controller.max_force;
+    const toml::table* t = rd.section(root, "controller");
+    static const toml::table empty;  // a copy would lose the source positions
+    read_controller(rd, t != nullptr ? *t : empty, sc.controller);
+    sc.controller.max_force = max_force;
+  }
+  if (const toml::table* t = rd.section(root, "simulation")) read_simulation(rd, *t, sc.simulation);
+  try {
+    validate_scenario(sc);
+  } catch (const InputError& e) {
+    const toml::node* n = find_node(root, e.key());
+    const std::string loc = n != nullptr ? rd.where(n->source()) : source;
+    throw InputError(fmt::format("{}: {}", loc, e.what()), e.key());
+  }
+  return sc;
+}
+
+Scenario load_scenario(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw InputError(fmt::format("{}: is a directory, expected a scenario file (TOML)", path.string()));
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    throw InputError(fmt::format("{}: cannot open the scenario file ({})", path.string(),
+                                 std::filesystem::exists(path, ec) ? "permission denied or unreadable"
+                                                                   : "no such file"));
+  }
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parse_scenario(ss.str(), path.string());
+}
+
+void validate_scenario(const Scenario& sc) {
+  const Model model(sc.robot);
+  validate(sc.controller);
+  check_trajectory(model, sc.trajectory, sc.simulation);
+}
+
+nlohmann::json scenario_to_json(const Scenario& sc) {
+  using nlohmann::json;
+  const auto vec = [](const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); };
+  json j;
+  j["source"] = sc.source;
+  const RobotParams& r = sc.robot;
+  j["robot"] = {{"L", r.L},   {"L1", r.L1}, {"L2", r.L2}, {"D", r.D},
+                {"m1", r.m1}, {"m2", r.m2}, {"m3", r.m3}, {"m4", r.m4},
+                {"gravity", vec(r.gravity)},
+                {"posture", json::array({r.posture[0], r.posture[1], r.posture[2]})}};
+  j["actuators"] = {{"max_force", std::isfinite(sc.controller.max_force)
+                                      ? json(sc.controller.max_force)
+                                      : json("inf")}};
+  json tr;
+  tr["type"] = sc.trajectory.type_name();
+  std::visit(
+      [&](const auto& t) {
+        using T = std::decay_t<decltype(t)>;
+        if constexpr (std::is_same_v<T, CircleTrajectory>) {
+          tr["center"] = vec(t.center);
+          tr["radius"] = t.radius;
+          tr["omega"] = t.omega;
+          tr["phase"] = t.phase;
+          tr["duration"] = t.duration;
+        } else if constexpr (std::is_same_v<T, LineTrajectory>) {
+          tr["start"] = vec(t.start);
+          tr["end"] = vec(t.end);
+          tr["duration"] = t.duration;
+        } else {
+          json pts = json::array();
+          for (const auto& p : t.points()) pts.push_back(vec(p));
+          tr["points"] = pts;
+          tr["durations"] = t.durations();
+        }
+      },
+      sc.trajectory.variant());
+  j["trajectory"] = tr;
+  j["controller"] = {{"type", controller_name(sc.controller.type)},
+                     {"kp", vec(sc.controller.kp)},
+                     {"kd", vec(sc.controller.kd)}};
+  const SimulationOptions& s = sc.simulation;
+  json sim = {{"dt", s.dt},
+              {"sample_rate", s.sample_rate},
+              {"settle_time", s.settle_time},
+              {"control_rate", s.control_rate},
+              {"duration", s.duration ? *s.duration : sc.trajectory.duration()},
+              {"singularity_margin", s.singularity_margin}};
+  // Defaults: at rest at the trajectory's start.
+  sim["initial_position"] = vec(s.initial_position ? *s.initial_position : sc.trajectory.at(0.0).q);
+  sim["initial_velocity"] = vec(s.initial_velocity ? *s.initial_velocity : Eigen::Vector3d::Zero());
+  j["simulation"] = sim;
+  return j;
+}
+
+}  // namespace cpmsim

@@ -1,0 +1,100 @@
+#include "cpmsim/model/model.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <utility>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "cpmsim/error.hpp"
+
+namespace cpmsim {
+
+Posture posture_from_index(int index) {
+  if (index < 0 || index > 7) {
+    throw InputError(fmt::format("posture index {}: must be in 0..7", index));
+  }
+  Posture p{};
+  for (int i = 0; i < 3; ++i) p[static_cast<std::size_t>(i)] = (index >> i) & 1 ? -1 : +1;
+  return p;
+}
+
+int posture_index(const Posture& posture) {
+  int index = 0;
+  for (int i = 0; i < 3; ++i) {
+    if (posture[static_cast<std::size_t>(i)] < 0) index |= 1 << i;
+  }
+  return index;
+}
+
+namespace {
+
+void require_positive(const char* name, double value, const char* unit) {
+  if (!std::isfinite(value) || !(value > 0.0)) {
+    throw InputError(fmt::format("robot.{} = {}: must be a finite number > 0 {}", name, value, unit),
+                     std::string("robot.") + name);
+  }
+}
+
+}  // namespace
+
+Model::Model(const RobotParams& params) : params_(params) {
+  require_positive("L", params.L, "[m]");
+  require_positive("L1", params.L1, "[m]");
+  require_positive("L2", params.L2, "[m]");
+  require_positive("D", params.D, "[m]");
+  require_positive("m1", params.m1, "[kg]");
+  require_positive("m2", params.m2, "[kg]");
+  require_positive("m3", params.m3, "[kg]");
+  require_positive("m4", params.m4, "[kg]");
+  for (int i = 0; i < 3; ++i) {
+    if (!std::isfinite(params.gravity[i])) {
+      throw InputError(fmt::format("robot.gravity[{}] = {}: must be finite", i, params.gravity[i]),
+                       fmt::format("robot.gravity[{}]", i));
+    }
+    const int s = params.posture[static_cast<std::size_t>(i)];
+    if (s != 1 && s != -1) {
+      throw InputError(fmt::format("robot.posture[{}] = {}: must be +1 or -1", i, s),
+                       fmt::format("robot.posture[{}]", i));
+    }
+  }
+  A_ = 0.5 * (params.m1 + 2.0 * params.m2 + params.m3 + params.m4);
+  B_ = (params.m1 / 6.0 + params.m2 / 4.0) * params.L1 * params.L1;
+  link_moment_ = 0.5 * (params.m1 + params.m2) * params.L1;
+  axis_mass_ = params.m1 + 0.5 * params.m2 + params.m3;
+  platform_mass_ = 1.5 * params.m2 + params.m4;
+  for (const auto& [name, value] : {std::pair<const char*, double>{"L1", params.L1}, {"L2", params.L2}}) {
+    if (!std::isfinite(value * value)) {
+      throw InputError(fmt::format("robot.{} = {}: its square overflows; lengths must be physical, "
+                                   "well below 1e150 m",
+                                   name, value),
+                       std::string("robot.") + name);
+    }
+  }
+  // Each mass is finite, but a sum or product of them may not be (m2 = 1e308 makes 2 m2 = inf,
+  // m4 = 1.7e308 a weight m4 g = inf): name the largest.
+  K0_ = -(axis_mass_ + platform_mass_) * params.gravity;
+  if (!std::isfinite(A_) || !std::isfinite(B_) || !std::isfinite(link_moment_) ||
+      !std::isfinite(axis_mass_) || !std::isfinite(platform_mass_) || !K0_.allFinite() ||
+      !(link_moment_ * params.gravity).allFinite()) {
+    const std::array<std::pair<const char*, double>, 4> masses{
+        {{"m1", params.m1}, {"m2", params.m2}, {"m3", params.m3}, {"m4", params.m4}}};
+    const auto largest = *std::max_element(
+        masses.begin(), masses.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
+    throw InputError(fmt::format("robot.{} = {}: the robot's masses, inertias or weights overflow "
+                                 "(m1 + 2 m2 + m3 + m4 = {}, (m1/6 + m2/4) L1^2 = {}, weight {} "
+                                 "N); masses must be physical, far below 1e300 kg",
+                                 largest.first, largest.second, 2.0 * A_, B_,
+                                 2.0 * A_ * params.gravity.norm()),
+                     std::string("robot.") + largest.first);
+  }
+  inv_L1_ = 1.0 / params.L1;
+  inv_L2_ = 1.0 / params.L2;
+  L1_squared_ = params.L1 * params.L1;
+  L1sq_minus_L2sq_ = L1_squared_ - params.L2 * params.L2;
+  for (std::size_t i = 0; i < 3; ++i) sigma_[i] = static_cast<double>(params.posture[i]);
+}
+
+}  // namespace cpmsim

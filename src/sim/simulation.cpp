@@ -1,0 +1,473 @@
+#include "cpmsim/sim/simulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "cpmsim/error.hpp"
+
+namespace cpmsim {
+
+namespace {
+
+// Upper bound on trace length: about 240 bytes a sample, so 2.4 GB at most.
+constexpr std::int64_t kMaxSamples = 10'000'000;
+constexpr std::int64_t kMaxSteps = 4'000'000'000;
+// check_trajectory's share: about 0.1 us a check in a Release build, so about 20 ms at most.
+constexpr std::int64_t kMaxTrajectoryChecks = 200'000;
+
+}  // namespace
+
+const char* status_name(SimulationStatusCode code) {
+  switch (code) {
+    case SimulationStatusCode::ok:
+      return "ok";
+    case SimulationStatusCode::non_finite:
+      return "non_finite";
+    case SimulationStatusCode::singular:
+      return "singular";
+    case SimulationStatusCode::left_workspace:
+      return "left_workspace";
+    case SimulationStatusCode::stopped_early:
+      return "stopped_early";
+  }
+  return "unknown";
+}
+
+std::string SimulationStatus::message() const {
+  const std::string where =
+      fmt::format("at t = {:.6g} s, platform at ({:.6g}, {:.6g}, {:.6g}) m", time, position.x(),
+                  position.y(), position.z());
+  switch (code) {
+    case SimulationStatusCode::ok:
+      return "completed";
+    case SimulationStatusCode::non_finite:
+      return fmt::format("stopped: non-finite state, force or acceleration {}", where);
+    case SimulationStatusCode::singular:
+      return fmt::format(
+          "stopped: limb {} is singular {} (|sin(th{}1 - th{}2)| = {:.3g}, below the margin)",
+          limb + 1, where, limb + 1, limb + 1, singularity_measure);
+    case SimulationStatusCode::left_workspace:
+      return fmt::format("stopped: limb {} cannot reach the platform {} (outside the workspace)",
+                         limb + 1, where);
+    case SimulationStatusCode::stopped_early:
+      return fmt::format("stopped early {}: a stop condition of the search was met", where);
+  }
+  return "unknown status";
+}
+
+void Trace::reserve(std::size_t n) {
+  t.reserve(n);
+  q.reserve(n);
+  qd.reserve(n);
+  q_des.reserve(n);
+  qd_des.reserve(n);
+  e.reserve(n);
+  edot.reserve(n);
+  force.reserve(n);
+  angles.reserve(n);
+  saturated.reserve(n);
+}
+
+void Trace::clear() {
+  t.clear();
+  q.clear();
+  qd.clear();
+  q_des.clear();
+  qd_des.clear();
+  e.clear();
+  edot.clear();
+  force.clear();
+  angles.clear();
+  saturated.clear();
+  complete = true;
+}
+
+Metrics compute_metrics(const Trace& trace, double settle_time) {
+  Metrics m;
+  m.samples = trace.size();
+  if (m.samples == 0) return m;
+  double sum_e2 = 0.0;
+  double sum_v2 = 0.0;
+  std::size_t saturated = 0;
+  for (std::size_t k = 0; k < m.samples; ++k) {
+    const double e2 = trace.e[k].squaredNorm();
+    sum_e2 += e2;
+    sum_v2 += trace.edot[k].squaredNorm();
+    if (trace.t[k] >= settle_time - 1e-12) {
+      m.max_position_error_after_settle = std::max(m.max_position_error_after_settle,
+                                                   std::sqrt(e2));
+    }
+    m.peak_force = std::max(m.peak_force, trace.force[k].cwiseAbs().maxCoeff());
+    const auto& s = trace.saturated[k];
+    if (s[0] || s[1] || s[2]) ++saturated;
+  }
+  const double n = static_cast<double>(m.samples);
+  m.position_rsme = std::sqrt(sum_e2 / n);
+  m.velocity_rsme = std::sqrt(sum_v2 / n);
+  m.saturated_fraction = static_cast<double>(saturated) / n;
+  return m;
+}
+
+std::optional<std::int64_t> integer_ratio(double a, double b) {
+  if (!(a > 0.0) || !(b > 0.0) || !std::isfinite(a) || !std::isfinite(b)) return std::nullopt;
+  const double r = a / b;
+  if (r > 9.0e15) return std::nullopt;
+  const double n = std::round(r);
+  if (n < 1.0 || std::abs(r - n) > 1e-9 * n) return std::nullopt;
+  return static_cast<std::int64_t>(n);
+}
+
+SimulationPlan plan_simulation(const SimulationOptions& o, double trajectory_duration) {
+  SimulationPlan plan;
+  if (!std::isfinite(o.dt) || !(o.dt > 0.0)) {
+    throw InputError(fmt::format("simulation.dt = {}: must be a finite number > 0 [s]", o.dt), "simulation.dt");
+  }
+  if (!std::isfinite(o.sample_rate) || !(o.sample_rate > 0.0)) {
+    throw InputError(fmt::format("simulation.sample_rate = {}: must be a finite number > 0 [Hz]",
+                                 o.sample_rate), "simulation.sample_rate");
+  }
+  if (!std::isfinite(o.settle_time) || o.settle_time < 0.0) {
+    throw InputError(fmt::format("simulation.settle_time = {}: must be a finite number >= 0 [s]",
+                                 o.settle_time), "simulation.settle_time");
+  }
+  if (!std::isfinite(o.control_rate) || o.control_rate < 0.0) {
+    throw InputError(fmt::format(
+        "simulation.control_rate = {}: must be a finite number >= 0 [Hz] (0 = continuous)",
+        o.control_rate), "simulation.control_rate");
+  }
+  if (!std::isfinite(o.singularity_margin) || o.singularity_margin < 0.0 ||
+      o.singularity_margin >= 1.0) {
+    throw InputError(fmt::format("simulation.singularity_margin = {}: must be in [0, 1)",
+                                 o.singularity_margin), "simulation.singularity_margin");
+  }
+  plan.duration = o.duration ? *o.duration : trajectory_duration;
+  // The run lasts simulation.duration if set, else the trajectory's duration.
+  const char* duration_key = o.duration ? "simulation.duration" : "trajectory.duration";
+  if (!std::isfinite(plan.duration) || !(plan.duration > 0.0)) {
+    throw InputError(fmt::format("{} = {}: must be a finite number > 0 [s]", duration_key,
+                                 plan.duration),
+                     duration_key);
+  }
+  const double sample_period = 1.0 / o.sample_rate;
+  if (sample_period < o.dt * (1.0 - 1e-9)) {
+    throw InputError(fmt::format(
+        "simulation.dt = {} s is larger than the sample period 1/sample_rate = {} s", o.dt,
+        sample_period), "simulation.dt");
+  }
+  const auto sps = integer_ratio(sample_period, o.dt);
+  if (!sps) {
+    throw InputError(fmt::format(
+        "simulation.sample_rate = {} Hz: the sample period {} s must be a whole multiple of "
+        "dt = {} s",
+        o.sample_rate, sample_period, o.dt), "simulation.sample_rate");
+  }
+  plan.steps_per_sample = *sps;
+  // A run too long for any trace (simulation.duration = 1e300 s) says so, not "not a whole
+  // multiple" (the ratio is beyond the exact integers of a double).
+  if (!(plan.duration / sample_period <= 9.0e15)) {
+    throw InputError(fmt::format(
+        "{} = {} s: {:.6g} samples at sample_rate = {} Hz exceed the limit of {} samples; "
+        "lower sample_rate or the duration",
+        duration_key, plan.duration, plan.duration / sample_period, o.sample_rate, kMaxSamples),
+        duration_key);
+  }
+  const auto samples = integer_ratio(plan.duration, sample_period);
+  if (!samples) {
+    throw InputError(fmt::format(
+        "{} = {} s: the run must last a whole multiple of the sample period {} s (sample_rate "
+        "= {} Hz)",
+        duration_key, plan.duration, sample_period, o.sample_rate), duration_key);
+  }
+  // samples * steps_per_sample can exceed the int64 range (dt = 1e-15 s): compare by division.
+  if (*samples + 1 > kMaxSamples || *samples > kMaxSteps / plan.steps_per_sample) {
+    throw InputError(fmt::format(
+        "{} = {} s: {} samples and {:.6g} RK4 steps exceed the limits of {} samples and {} "
+        "steps; lower sample_rate or the duration, or raise dt",
+        duration_key, plan.duration, *samples + 1,
+        static_cast<double>(*samples) * static_cast<double>(plan.steps_per_sample), kMaxSamples,
+        kMaxSteps), duration_key);
+  }
+  plan.total_steps = *samples * plan.steps_per_sample;
+  if (o.control_rate > 0.0) {
+    const double control_period = 1.0 / o.control_rate;
+    const auto spc = integer_ratio(control_period, o.dt);
+    if (!spc) {
+      throw InputError(fmt::format(
+          "simulation.control_rate = {} Hz: the control period {} s must be a whole multiple of "
+          "dt = {} s",
+          o.control_rate, control_period, o.dt), "simulation.control_rate");
+    }
+    plan.steps_per_control = *spc;
+  }
+  for (const auto* v : {&o.initial_position, &o.initial_velocity}) {
+    if (*v && !(*v)->allFinite()) {
+      throw InputError(fmt::format("simulation.{}: must be finite",
+                                   v == &o.initial_position ? "initial_position"
+                                                            : "initial_velocity"), v == &o.initial_position ? "simulation.initial_position" : "simulation.initial_velocity");
+    }
+  }
+  plan.samples = static_cast<std::size_t>(*samples + 1);
+  return plan;
+}
+
+Simulator::Simulator(const Model& model, Trajectory trajectory, const ControllerParams& controller,
+                     const SimulationOptions& options)
+    : model_(&model),
+      trajectory_(std::move(trajectory)),
+      options_(options),
+      controller_(model, controller),
+      plan_(plan_simulation(options_, trajectory_.duration())) {
+  result_.trace.reserve(plan_.samples);
+  if (const auto* circle = std::get_if<CircleTrajectory>(&trajectory_.variant())) {
+    circle_ = true;
+    circle_center_ = circle->center;
+    half_turn_cos_ = std::cos(0.5 * circle->omega * options_.dt);
+    half_turn_sin_ = std::sin(0.5 * circle->omega * options_.dt);
+  }
+}
+
+void Simulator::stop(SimulationStatusCode code, double t, const Eigen::Vector3d& q, int limb,
+                     double measure) {
+  SimulationStatus& s = result_.status;
+  s.code = code;
+  s.time = t;
+  s.limb = limb;
+  s.position = q;
+  s.singularity_measure = measure;
+}
+
+bool Simulator::derivative(double t, const TrajectoryPoint& ref, const Eigen::Vector3d& q,
+                           const Eigen::Vector3d& qd, bool control_tick, Eigen::Vector3d& qdd) {
+  if (!q.allFinite() || !qd.allFinite()) {
+    stop(SimulationStatusCode::non_finite, t, q, -1, 0.0);
+    return false;
+  }
+  if (compute_dynamics(*model_, q, qd, plant_) != KinematicsStatus::ok) {
+    stop(SimulationStatusCode::left_workspace, t, q, plant_.kin.failed_limb, 0.0);
+    return false;
+  }
+  for (int i = 0; i < 3; ++i) {
+    const double m = singularity_measure(plant_.kin, i);
+    if (m < options_.singularity_margin) {
+      stop(SimulationStatusCode::singular, t, q, i, m);
+      return false;
+    }
+  }
+  if ((plan_.steps_per_control == 0 || control_tick) && !control(t, ref, q, qd)) return false;
+  if (!forward_dynamics_from_terms(plant_.terms, applied().force, qdd) || !qdd.allFinite()) {
+    stop(SimulationStatusCode::non_finite, t, q, -1, 0.0);
+    return false;
+  }
+  return true;
+}
+
+bool Simulator::control(double t, const TrajectoryPoint& ref, const Eigen::Vector3d& q,
+                        const Eigen::Vector3d& qd) {
+  // The plant and the controller share one model, just evaluated at (q, q_dot): computed
+  // torque reuses the plant's terms (continuous, or at a tick of the hold, which falls on a
+  // step's first stage).
+  const ControlOutput& applied = controller_.compute(ref, q, qd, &plant_.terms);
+  count_evaluation();
+  if (applied.status != ControlStatus::ok) {
+    stop(applied.status == ControlStatus::model_unreachable ? SimulationStatusCode::left_workspace
+                                                             : SimulationStatusCode::non_finite,
+         t, q, -1, 0.0);
+    return false;
+  }
+  if (options_.stop_on_saturation && applied.any_saturated()) {
+    stop(SimulationStatusCode::stopped_early, t, q, -1, 0.0);
+    return false;
+  }
+  return true;
+}
+
+void Simulator::count_evaluation() {
+  ++result_.controller_evaluations;
+  if (applied().any_saturated()) ++result_.saturated_evaluations;
+  const double peak = applied().requested.cwiseAbs().maxCoeff();
+  if (peak > result_.peak_requested_force) result_.peak_requested_force = peak;
+}
+
+void Simulator::record(double t, const Eigen::Vector3d& q, const Eigen::Vector3d& qd) {
+  // Valid right after derivative(t, ref_, q, qd): plant_, ref_ and applied() belong to this state.
+  Trace& tr = result_.trace;
+  tr.t.push_back(t);
+  tr.q.push_back(q);
+  tr.qd.push_back(qd);
+  tr.q_des.push_back(ref_.q);
+  tr.qd_des.push_back(ref_.qd);
+  tr.e.push_back(ref_.q - q);
+  tr.edot.push_back(ref_.qd - qd);
+  tr.force.push_back(applied().force);
+  tr.angles.push_back(passive_angles(plant_.kin));
+  tr.saturated.push_back(applied().saturated);
+}
+
+void Simulator::reset() {
+  result_.status = SimulationStatus{};
+  result_.trace.clear();
+  result_.trace.reserve(plan_.samples);  // allocates only after release_result()
+  result_.metrics = Metrics{};
+  result_.steps = 0;
+  result_.controller_evaluations = 0;
+  result_.saturated_evaluations = 0;
+  result_.peak_requested_force = 0.0;
+  step_ = 0;
+  finished_ = false;
+  ref_ = trajectory_.at(0.0);
+  q_ = options_.initial_position ? *options_.initial_position : ref_.q;
+  qd_ = options_.initial_velocity ? *options_.initial_velocity : Eigen::Vector3d::Zero();
+}
+
+bool Simulator::step() {
+  if (finished_) return false;
+  const std::int64_t k = step_;
+  const double h = options_.dt;
+  const double t = static_cast<double>(k) * h;
+  // ref_ holds q_d(t): from reset(), or the end of the previous step.
+  const bool tick = plan_.steps_per_control > 0 && k % plan_.steps_per_control == 0;
+  Eigen::Vector3d k1v, k2v, k3v, k4v;  // accelerations of the four stages
+  if (!derivative(t, ref_, q_, qd_, tick, k1v)) return finish();
+  if (k % plan_.steps_per_sample == 0) {
+    record(t, q_, qd_);
+    if (options_.stop_if_error_after_settle_exceeds && t >= options_.settle_time - 1e-12 &&
+        result_.trace.e.back().norm() >= *options_.stop_if_error_after_settle_exceeds) {
+      stop(SimulationStatusCode::stopped_early, t, q_, -1, 0.0);
+      return finish();
+    }
+  }
+  if (k == plan_.total_steps) return finish();
+  // Classical RK4 on y = (q, qd), y' = (qd, qdd). The reference is evaluated once per distinct
+  // stage time: t + h/2 serves stages 2 and 3, t + h stage 4 and the next step's stage 1.
+  const double t_mid = (static_cast<double>(k) + 0.5) * h;
+  const double t_end = static_cast<double>(k + 1) * h;
+  // (Stage 1 and its sample are done with ref_: it now takes q_d(t + h).)
+  ref_ = trajectory_.at(t_end);
+  if (circle_) {
+    // On a circle q_d(t + h/2) is q_d(t + h) turned back by omega h / 2 about the centre: no
+    // second sine and cosine (equal to trajectory_.at(t_mid) to a few ulp, not bit for bit).
+    const auto back = [this](double x, double y) {
+      return Eigen::Vector2d(x * half_turn_cos_ + y * half_turn_sin_,
+                             y * half_turn_cos_ - x * half_turn_sin_);
+    };
+    const Eigen::Vector3d& c = circle_center_;
+    const Eigen::Vector2d p = back(ref_.q.x() - c.x(), ref_.q.y() - c.y());
+    ref_mid_.q = {c.x() + p.x(), c.y() + p.y(), ref_.q.z()};
+    const Eigen::Vector2d v = back(ref_.qd.x(), ref_.qd.y());
+    ref_mid_.qd = {v.x(), v.y(), ref_.qd.z()};
+    const Eigen::Vector2d a = back(ref_.qdd.x(), ref_.qdd.y());
+    ref_mid_.qdd = {a.x(), a.y(), ref_.qdd.z()};
+  } else {
+    ref_mid_ = trajectory_.at(t_mid);
+  }
+  const Eigen::Vector3d k1q = qd_;
+  Eigen::Vector3d q_stage = q_ + 0.5 * h * k1q;
+  const Eigen::Vector3d k2q = qd_ + 0.5 * h * k1v;
+  if (!derivative(t_mid, ref_mid_, q_stage, k2q, false, k2v)) return finish();
+  q_stage = q_ + 0.5 * h * k2q;
+  const Eigen::Vector3d k3q = qd_ + 0.5 * h * k2v;
+  if (!derivative(t_mid, ref_mid_, q_stage, k3q, false, k3v)) return finish();
+  q_stage = q_ + h * k3q;
+  const Eigen::Vector3d k4q = qd_ + h * k3v;
+  if (!derivative(t_end, ref_, q_stage, k4q, false, k4v)) return finish();
+  q_ += (h / 6.0) * (k1q + 2.0 * k2q + 2.0 * k3q + k4q);
+  qd_ += (h / 6.0) * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+  ++result_.steps;
+  step_ = k + 1;
+  return true;
+}
+
+bool Simulator::finish() {
+  finished_ = true;
+  result_.trace.complete = result_.status.ok();
+  result_.metrics = compute_metrics(result_.trace, options_.settle_time);
+  return false;
+}
+
+SimulationResult Simulator::release_result() {
+  finished_ = true;
+  return std::move(result_);
+}
+
+const SimulationResult& Simulator::run() {
+  reset();
+  while (step()) {
+  }
+  return result_;
+}
+
+void check_trajectory(const Model& model, const Trajectory& trajectory,
+                      const SimulationOptions& options) {
+  const SimulationPlan plan = plan_simulation(options, trajectory.duration());
+  KinematicsData kin;
+  // t < 0 marks the initial position; messages are built only on failure.
+  const auto check = [&](const Eigen::Vector3d& q, double t) {
+    const char* key = t < 0.0 ? "simulation.initial_position" : "trajectory";
+    const auto what = [&] {
+      return t < 0.0 ? std::string("simulation.initial_position")
+                     : fmt::format("trajectory: q_d(t = {:.6g} s)", t);
+    };
+    if (!q.allFinite()) {
+      throw InputError(fmt::format("{} is not finite", what()), key);
+    }
+    if (inverse_kinematics(model, q, kin) != KinematicsStatus::ok) {
+      const int i = kin.failed_limb;
+      const double r = limb_plane_coordinates(model, q, i).norm();
+      throw InputError(
+          fmt::format("{} = ({:.6g}, {:.6g}, {:.6g}) m is outside the workspace: limb {} would "
+                      "need a reach of {:.6g} m, outside [|L1 - L2|, L1 + L2] = [{:.6g}, {:.6g}] m",
+                      what(), q.x(), q.y(), q.z(), i + 1, r, std::abs(model.L1() - model.L2()),
+                      model.L1() + model.L2()),
+          key);
+    }
+    for (int i = 0; i < 3; ++i) {
+      const double m = singularity_measure(kin, i);
+      if (m < options.singularity_margin) {
+        throw InputError(
+            fmt::format("{} = ({:.6g}, {:.6g}, {:.6g}) m is too close to a singularity of limb "
+                        "{}: |sin(th{}1 - th{}2)| = {:.3g} < simulation.singularity_margin = {}",
+                        what(), q.x(), q.y(), q.z(), i + 1, i + 1, i + 1, m,
+                        options.singularity_margin),
+            key);
+      }
+    }
+  };
+  if (options.initial_position) {
+    check(*options.initial_position, -1.0);
+  }
+  // Every RK4 step time (the plant visits them all), thinned to at most kMaxTrajectoryChecks + 1
+  // evenly spaced ones (the stride rounds up), which bounds the cost of a validation.
+  const std::int64_t stride = (plan.total_steps + kMaxTrajectoryChecks - 1) / kMaxTrajectoryChecks;
+  // The controllers also read q_d_dot and q_d_ddot: a reference that overflows (a circle at
+  // omega = 1e200 rad/s has r omega^2 = inf) is bad input, not a run-time stop.
+  const auto check_point = [&](double t) {
+    const TrajectoryPoint p = trajectory.at(t);
+    check(p.q, t);
+    for (const auto& [v, name] : {std::pair<const Eigen::Vector3d*, const char*>{&p.qd, "q_d_dot"},
+                                  {&p.qdd, "q_d_ddot"}}) {
+      if (!v->allFinite()) {
+        throw InputError(
+            fmt::format("trajectory: {}(t = {:.6g} s) = ({:.6g}, {:.6g}, {:.6g}) is not finite: "
+                        "the motion is too fast to represent (check its speed: omega, durations)",
+                        name, t, v->x(), v->y(), v->z()),
+            "trajectory");
+      }
+    }
+  };
+  for (std::int64_t k = 0; k <= plan.total_steps; k += stride) {
+    check_point(static_cast<double>(k) * options.dt);
+  }
+  check_point(plan.duration);
+}
+
+SimulationResult simulate(const Model& model, const Trajectory& trajectory,
+                          const ControllerParams& controller, const SimulationOptions& options) {
+  Simulator sim(model, trajectory, controller, options);
+  sim.run();
+  return sim.release_result();
+}
+
+}  // namespace cpmsim

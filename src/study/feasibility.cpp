@@ -1,0 +1,124 @@
+#include "cpmsim/study/feasibility.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "cpmsim/dynamics/dynamics.hpp"
+
+namespace cpmsim {
+
+FeasibilityReport analyse_feasibility(const Scenario& sc) {
+  const Model model(sc.robot);
+  const SimulationPlan plan = plan_simulation(sc.simulation, sc.trajectory.duration());
+  const double fmax = sc.controller.max_force;
+  const double inf = std::numeric_limits<double>::infinity();
+  FeasibilityReport rep;
+  rep.max_force = fmax;
+  rep.feasible = true;
+  // Feasible s^2 in [lo2, hi2].
+  double lo2 = 0.0, hi2 = inf;
+  DynamicsData data;
+  for (std::int64_t k = 0; k <= plan.total_steps; ++k) {
+    const double t = static_cast<double>(k) * sc.simulation.dt;
+    const TrajectoryPoint p = sc.trajectory.at(t);
+    Eigen::Vector3d F;
+    if (inverse_dynamics(model, p.q, p.qd, p.qdd, data, F) != KinematicsStatus::ok) continue;
+    ++rep.times;
+    const Eigen::Vector3d& K = data.terms.K;
+    const Eigen::Vector3d Dv = F - K;  // the part that scales with s^2
+    for (int i = 0; i < 3; ++i) {
+      const double m = singularity_measure(data.kin, i);
+      if (m < rep.min_singularity_measure) {
+        rep.min_singularity_measure = m;
+        rep.min_singularity_limb = i;
+        rep.min_singularity_time = t;
+        rep.min_singularity_point = p.q;
+      }
+      if (std::abs(F[i]) > rep.peak_force[i]) {
+        rep.peak_force[i] = std::abs(F[i]);
+        rep.peak_time[i] = t;
+      }
+      if (std::abs(F[i]) > fmax) rep.feasible = false;
+      // |s^2 D + K| <= fmax.
+      const double d = Dv[i];
+      if (d == 0.0) {
+        if (std::abs(K[i]) > fmax) hi2 = -1.0;  // no speed helps
+        continue;
+      }
+      double a = (-fmax - K[i]) / d;
+      double b = (fmax - K[i]) / d;
+      if (a > b) std::swap(a, b);
+      lo2 = std::max(lo2, a);
+      if (b < hi2) {
+        hi2 = b;
+        rep.limiting_actuator = i;
+        rep.limiting_time = t;
+      }
+    }
+  }
+  if (hi2 < lo2 || hi2 < 0.0) {
+    rep.max_speed_factor = 0.0;
+    rep.min_speed_factor = 0.0;
+  } else {
+    rep.max_speed_factor = std::isinf(hi2) ? inf : std::sqrt(hi2);
+    rep.min_speed_factor = std::sqrt(lo2);
+  }
+  return rep;
+}
+
+PostureStudy study_postures(const Scenario& sc, const std::optional<TuneOptions>& tune_options,
+                            const BatchOptions& batch) {
+  PostureStudy study;
+  std::vector<BatchJob> jobs(8);
+  for (int k = 0; k < 8; ++k) {
+    PostureResult& row = study.rows[static_cast<std::size_t>(k)];
+    Scenario s = sc;
+    s.robot.posture = posture_from_index(k);
+    row.posture = s.robot.posture;
+    const FeasibilityReport f = analyse_feasibility(s);
+    row.min_singularity_measure = f.min_singularity_measure;
+    row.peak_inverse_dynamics_force = f.peak_force.maxCoeff();
+    row.kp = sc.controller.kp;
+    row.kd = sc.controller.kd;
+    if (tune_options) {
+      TuneOptions opt = *tune_options;
+      opt.batch = batch;
+      const TuneResult t = tune(s, sc.controller.type, TuneObjective::paper, opt);
+      row.tuned = true;
+      row.tune_message = t.message;
+      row.kp = Eigen::Vector3d::Constant(t.kp);
+      row.kd = Eigen::Vector3d::Constant(t.kd);
+    }
+    BatchJob& j = jobs[static_cast<std::size_t>(k)];
+    j.robot = s.robot;
+    j.trajectory = s.trajectory;
+    j.controller = s.controller;
+    j.controller.kp = row.kp;
+    j.controller.kd = row.kd;
+    j.options = s.simulation;
+  }
+  const std::vector<BatchOutcome> out = run_batch(jobs, batch);
+  for (int k = 0; k < 8; ++k) study.rows[static_cast<std::size_t>(k)].outcome = out[static_cast<std::size_t>(k)];
+  study.criterion = fmt::format(
+      "lowest position RSME among postures whose run completes and whose path needs at most "
+      "max_force = {} N (inverse dynamics); ties to the larger singularity margin",
+      sc.controller.max_force);
+  for (int k = 0; k < 8; ++k) {
+    const PostureResult& r = study.rows[static_cast<std::size_t>(k)];
+    if (!r.outcome.ran || !r.outcome.status.ok()) continue;
+    if (r.peak_inverse_dynamics_force > sc.controller.max_force) continue;
+    if (study.best < 0) {
+      study.best = k;
+      continue;
+    }
+    const PostureResult& b = study.rows[static_cast<std::size_t>(study.best)];
+    const double e = r.outcome.metrics.position_rsme, eb = b.outcome.metrics.position_rsme;
+    if (e < eb || (e == eb && r.min_singularity_measure > b.min_singularity_measure)) study.best = k;
+  }
+  return study;
+}
+
+}  // namespace cpmsim

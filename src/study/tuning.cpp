@@ -1,0 +1,370 @@
+#include "cpmsim/study/tuning.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include <fmt/format.h>
+#include <nlopt.h>
+
+#include "cpmsim/error.hpp"
+#include "cpmsim/study/paper.hpp"
+
+namespace cpmsim {
+
+namespace {
+
+// The scenario's run with other gains, as a batch job.
+BatchJob job_for(const Scenario& sc, ControllerType type, double kp, double kd) {
+  BatchJob j;
+  j.robot = sc.robot;
+  j.trajectory = sc.trajectory;
+  j.controller = sc.controller;
+  j.controller.type = type;
+  j.controller.kp = Eigen::Vector3d::Constant(kp);
+  j.controller.kd = Eigen::Vector3d::Constant(kd);
+  j.options = sc.simulation;
+  j.options.stop_if_error_after_settle_exceeds.reset();
+  j.options.stop_on_saturation = false;
+  return j;
+}
+
+// Evaluates a monotone predicate at several points in one batch.
+class Prober {
+ public:
+  Prober(const Scenario& sc, ControllerType type, const TuneOptions& opt, int& simulations)
+      : sc_(sc), type_(type), opt_(opt), simulations_(simulations) {}
+
+  // pass[i] for gains (kp[i], kd[i]); early stops make failing runs short.
+  template <class Pred>
+  std::vector<bool> probe(const std::vector<std::pair<double, double>>& gains,
+                          const SimulationOptions& early, Pred pass) {
+    std::vector<BatchJob> jobs;
+    for (const auto& [kp, kd] : gains) {
+      BatchJob j = job_for(sc_, type_, kp, kd);
+      j.options.stop_if_error_after_settle_exceeds = early.stop_if_error_after_settle_exceeds;
+      j.options.stop_on_saturation = early.stop_on_saturation;
+      jobs.push_back(std::move(j));
+    }
+    const std::vector<BatchOutcome> out = run_batch(jobs, opt_.batch);
+    simulations_ += static_cast<int>(jobs.size());
+    std::vector<bool> result;
+    for (const BatchOutcome& o : out) {
+      if (!o.ran) throw InputError("tuning cancelled");
+      result.push_back(pass(o));
+    }
+    return result;
+  }
+
+ private:
+  const Scenario& sc_;
+  ControllerType type_;
+  const TuneOptions& opt_;
+  int& simulations_;
+};
+
+// Narrows [lo, hi], with pass(lo) false and pass(hi) true for a predicate that is false below a
+// threshold and true above it, by two probes a round. With integers, stops at hi - lo <= 1.
+template <class Probe2>
+std::pair<double, double> narrow(double lo, double hi, bool integers, double rel_tol,
+                                 Probe2 probe2) {
+  for (;;) {
+    if (integers ? hi - lo <= 1.0 : hi - lo <= rel_tol * hi) return {lo, hi};
+    double p1 = lo + (hi - lo) / 3.0;
+    double p2 = lo + 2.0 * (hi - lo) / 3.0;
+    if (integers) {
+      p1 = std::max(std::floor(lo) + 1.0, std::round(p1));
+      p2 = std::min(std::ceil(hi) - 1.0, std::max(p1 + 1.0, std::round(p2)));
+      if (p2 <= p1) p2 = p1;
+    }
+    const std::vector<bool> r = probe2(p1, p2);
+    if (r[0]) {
+      hi = p1;
+    } else if (r[1]) {
+      lo = p1;
+      hi = p2;
+    } else {
+      lo = p2;
+    }
+  }
+}
+
+bool completed(const BatchOutcome& o) { return o.status.ok(); }
+
+void finish(TuneResult& r, const Scenario& sc, const TuneOptions& opt) {
+  const std::vector<BatchOutcome> out =
+      run_batch({job_for(sc, r.type, r.kp, r.kd)}, opt.batch);
+  r.outcome = out.front();
+  ++r.simulations;
+}
+
+TuneResult tune_pd_family(const Scenario& sc, ControllerType type, const TuneOptions& opt) {
+  TuneResult r;
+  r.type = type;
+  r.objective = TuneObjective::paper;
+  r.spec = opt.spec ? opt.spec : paper_table3_row(type).error_spec;
+  const double fmax = sc.controller.max_force;
+  // Kd: the largest value whose force at t = 0 is within max_force (no simulation needed).
+  const auto within = [&](double kd) { return force_at_start(sc, type, 0.0, kd) <= fmax; };
+  if (!within(0.0)) {
+    r.message = fmt::format(
+        "infeasible: at t = 0 the {} law needs {:.4g} N > max_force = {} N even with Kd = 0",
+        controller_name(type), force_at_start(sc, type, 0.0, 0.0), fmax);
+    return r;
+  }
+  double kd;
+  if (within(opt.kd_max)) {
+    kd = sc.controller.kd.maxCoeff();
+    r.message = fmt::format(
+        "the force at t = 0 does not bound Kd (e_dot(0) = 0 or max_force unlimited): Kd = {} "
+        "from the scenario; ",
+        kd);
+  } else {
+    double lo = 0.0, hi = 1.0;
+    while (within(hi)) {
+      lo = hi;
+      hi *= 2.0;
+    }
+    // Bisection on an evaluation of the control law: cheap, so to full precision.
+    for (int it = 0; it < 200 && hi - lo > 1e-12 * hi; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (within(mid) ? lo : hi) = mid;
+    }
+    kd = lo;
+    if (opt.round_gains && kd >= 1.0) kd = std::floor(kd);
+    r.message = fmt::format("Kd = {} keeps |F| at t = 0 within {} N; ", kd, fmax);
+  }
+  r.kd = kd;
+  if (!r.spec) {
+    r.message += "no error spec given for this controller";
+    return r;
+  }
+  const double spec = *r.spec;
+  if (!(spec > 0.0) || !std::isfinite(spec)) {
+    throw InputError(fmt::format("--spec = {}: must be a finite number > 0 [m]", spec));
+  }
+  SimulationOptions early;
+  early.stop_if_error_after_settle_exceeds = spec;
+  Prober prober(sc, type, opt, r.simulations);
+  const auto meets = [spec](const BatchOutcome& o) {
+    return completed(o) && o.metrics.max_position_error_after_settle < spec;
+  };
+  const auto probe = [&](double a, double b) {
+    return prober.probe({{a, kd}, {b, kd}}, early, meets);
+  };
+  // Bracket Kp by powers of 4, two probes a round.
+  double lo = 0.0, hi = -1.0;
+  for (double c = 1.0; c <= opt.kp_max && hi < 0.0; c *= 16.0) {
+    const std::vector<bool> p = probe(c, 4.0 * c);
+    if (p[0]) {
+      hi = c;
+    } else if (p[1]) {
+      lo = c;
+      hi = 4.0 * c;
+    } else {
+      lo = 4.0 * c;
+    }
+  }
+  if (hi < 0.0) {
+    r.kp = opt.kp_max;
+    finish(r, sc, opt);
+    r.message += fmt::format(
+        "no Kp up to {:.3g} keeps |e| below {} m for t >= {} s (at Kp = {:.3g}: max |e| = {:.4g} "
+        "m, status {})",
+        opt.kp_max, spec, sc.simulation.settle_time, opt.kp_max,
+        r.outcome.metrics.max_position_error_after_settle, status_name(r.outcome.status.code));
+    return r;
+  }
+  const bool integers = opt.round_gains && hi >= 100.0;
+  if (integers) lo = std::floor(lo);
+  const auto [lo2, hi2] = narrow(lo, hi, integers, opt.rel_tol, probe);
+  (void)lo2;
+  r.kp = hi2;
+  finish(r, sc, opt);
+  r.ok = meets(r.outcome);
+  r.message += fmt::format("Kp = {} is the smallest {}that keeps |e| < {} m for t >= {} s", r.kp,
+                           integers ? "whole number " : "", spec, sc.simulation.settle_time);
+  if (!r.ok) r.message += " (but the final run does not meet it: the criterion is not monotone)";
+  return r;
+}
+
+TuneResult tune_computed_torque(const Scenario& sc, const TuneOptions& opt) {
+  TuneResult r;
+  r.type = ControllerType::computed_torque;
+  r.objective = TuneObjective::paper;
+  const double fmax = sc.controller.max_force;
+  SimulationOptions early;
+  early.stop_on_saturation = true;
+  Prober prober(sc, r.type, opt, r.simulations);
+  // Scan Kd = 1, 2, 4, ...: a Kd too small lets the platform drift off the path (and out of
+  // the workspace), one too large saturates at the start; the answer is the top of the range in
+  // between.
+  double lo = -1.0, hi = -1.0;
+  for (double c = 1.0; c <= opt.kd_max && hi < 0.0; c *= 4.0) {
+    const std::vector<BatchOutcome> o = [&] {
+      std::vector<BatchJob> jobs{job_for(sc, r.type, c * c / 4, c),
+                                 job_for(sc, r.type, 4 * c * c / 4, 2 * c)};
+      for (BatchJob& j : jobs) j.options.stop_on_saturation = true;
+      r.simulations += 2;
+      return run_batch(jobs, opt.batch);
+    }();
+    const double kds[2] = {c, 2 * c};
+    for (int i = 0; i < 2 && hi < 0.0; ++i) {
+      if (!o[static_cast<std::size_t>(i)].ran) throw InputError("tuning cancelled");
+      const bool sat = o[static_cast<std::size_t>(i)].saturated_evaluations > 0;
+      const bool ok = completed(o[static_cast<std::size_t>(i)]) && !sat;
+      if (ok) lo = kds[i];
+      else if (sat && lo > 0.0) hi = kds[i];
+    }
+  }
+  if (lo < 0.0) {
+    r.message = fmt::format(
+        "infeasible: no Kd from 1 to {:.3g} (Kp = Kd^2 / 4) runs to the end without an actuator "
+        "beyond max_force = {} N",
+        opt.kd_max, fmax);
+    return r;
+  }
+  if (hi < 0.0) {
+    r.kd = lo;
+    r.kp = r.kd * r.kd / 4;
+    finish(r, sc, opt);
+    r.ok = completed(r.outcome) && r.outcome.saturated_evaluations == 0;
+    r.message = fmt::format("no actuator saturates up to Kd = {:.3g}; Kd capped there", lo);
+    return r;
+  }
+  const auto probe = [&](double a, double b) {
+    return prober.probe({{a * a / 4, a}, {b * b / 4, b}}, early,
+                        [](const BatchOutcome& o) { return o.saturated_evaluations > 0; });
+  };
+  const bool integers = opt.round_gains && lo >= 1.0;
+  const auto [lo2, hi2] = narrow(lo, hi, integers, opt.rel_tol, probe);
+  (void)hi2;
+  r.kd = integers ? std::floor(lo2) : lo2;
+  r.kp = r.kd * r.kd / 4;
+  finish(r, sc, opt);
+  r.ok = completed(r.outcome) && r.outcome.saturated_evaluations == 0;
+  r.message = fmt::format(
+      "Kd = {} is the largest {}with no actuator beyond {} N over the run; Kp = Kd^2 / 4 = {} "
+      "(critical damping)",
+      r.kd, integers ? "whole number " : "", fmax, r.kp);
+  return r;
+}
+
+struct RsmeProblem {
+  const Scenario* sc = nullptr;
+  ControllerType type = ControllerType::pd;
+  const TuneOptions* opt = nullptr;
+  int simulations = 0;
+  BatchOutcome last;
+  double last_x[2] = {0, 0};
+};
+
+BatchOutcome run_log_gains(RsmeProblem& p, const double* x) {
+  if (p.simulations > 0 && x[0] == p.last_x[0] && x[1] == p.last_x[1]) return p.last;
+  const std::vector<BatchOutcome> out = run_batch(
+      {job_for(*p.sc, p.type, std::pow(10.0, x[0]), std::pow(10.0, x[1]))}, p.opt->batch);
+  ++p.simulations;
+  p.last = out.front();
+  p.last_x[0] = x[0];
+  p.last_x[1] = x[1];
+  return p.last;
+}
+
+double rsme_objective(unsigned, const double* x, double*, void* data) {
+  auto& p = *static_cast<RsmeProblem*>(data);
+  const BatchOutcome o = run_log_gains(p, x);
+  if (!o.ran) throw InputError("tuning cancelled");
+  return o.status.ok() ? o.metrics.position_rsme : 1.0;  // 1 m: far worse than any completed run
+}
+
+double force_constraint(unsigned, const double* x, double*, void* data) {
+  auto& p = *static_cast<RsmeProblem*>(data);
+  const BatchOutcome o = run_log_gains(p, x);
+  return (o.peak_requested_force - p.sc->controller.max_force) / p.sc->controller.max_force;
+}
+
+TuneResult tune_rsme(const Scenario& sc, ControllerType type, const TuneOptions& opt) {
+  TuneResult r;
+  r.type = type;
+  r.objective = TuneObjective::rsme;
+  RsmeProblem prob;
+  prob.sc = &sc;
+  prob.type = type;
+  prob.opt = &opt;
+  nlopt_opt o = nlopt_create(NLOPT_LN_COBYLA, 2);
+  const double lb[2] = {0.0, -1.0};
+  const double ub[2] = {std::log10(opt.kp_max), std::log10(opt.kd_max)};
+  nlopt_set_lower_bounds(o, lb);
+  nlopt_set_upper_bounds(o, ub);
+  nlopt_set_min_objective(o, rsme_objective, &prob);
+  nlopt_add_inequality_constraint(o, force_constraint, &prob, 1e-6);
+  nlopt_set_xtol_rel(o, opt.rel_tol);
+  nlopt_set_maxeval(o, 300);
+  const double step[2] = {0.25, 0.25};
+  nlopt_set_initial_step(o, step);
+  // Start from the scenario's gains (the paper's for its controller by default).
+  const PaperTable3Row& row = paper_table3_row(type);
+  const bool same = type == sc.controller.type;
+  double x[2] = {std::log10(std::max(1.0, same ? sc.controller.kp.maxCoeff() : row.kp)),
+                 std::log10(std::max(0.1, same ? sc.controller.kd.maxCoeff() : row.kd))};
+  for (int i = 0; i < 2; ++i) x[i] = std::clamp(x[i], lb[i], ub[i]);
+  double fmin = 0.0;
+  const nlopt_result res = nlopt_optimize(o, x, &fmin);
+  nlopt_destroy(o);
+  r.simulations = prob.simulations;
+  r.kp = std::pow(10.0, x[0]);
+  r.kd = std::pow(10.0, x[1]);
+  finish(r, sc, opt);
+  // COBYLA may end a hair outside the constraint: scale the gains back until it holds (the
+  // forces grow with the gains).
+  const double fmax = sc.controller.max_force;
+  for (int i = 0; i < 20 && r.outcome.peak_requested_force > fmax; ++i) {
+    const double s = std::min(0.9999, fmax / r.outcome.peak_requested_force);
+    r.kp *= s;
+    r.kd *= s;
+    finish(r, sc, opt);
+  }
+  r.ok = res > 0 && r.outcome.status.ok() && r.outcome.peak_requested_force <= fmax;
+  r.message = fmt::format(
+      "COBYLA (NLopt) over log10 Kp in [{}, {:.3g}], log10 Kd in [{}, {:.3g}]: result code {}; "
+      "position RSME {:.6g} m with peak requested force {:.6g} N (limit {} N){}",
+      lb[0], ub[0], lb[1], ub[1], static_cast<int>(res), r.outcome.metrics.position_rsme,
+      r.outcome.peak_requested_force, sc.controller.max_force,
+      x[0] >= ub[0] - 1e-9 || x[1] >= ub[1] - 1e-9 ? "; at an upper bound of the search" : "");
+  return r;
+}
+
+}  // namespace
+
+double force_at_start(const Scenario& sc, ControllerType type, double kp, double kd) {
+  const Model model(sc.robot);
+  ControllerParams p = sc.controller;
+  p.type = type;
+  p.kp = Eigen::Vector3d::Constant(kp);
+  p.kd = Eigen::Vector3d::Constant(kd);
+  p.max_force = std::numeric_limits<double>::infinity();
+  Controller c(model, p);
+  const TrajectoryPoint ref = sc.trajectory.at(0.0);
+  const Eigen::Vector3d q0 = sc.simulation.initial_position ? *sc.simulation.initial_position : ref.q;
+  const Eigen::Vector3d qd0 =
+      sc.simulation.initial_velocity ? *sc.simulation.initial_velocity : Eigen::Vector3d::Zero();
+  const ControlOutput& out = c.compute(ref, q0, qd0);
+  return out.status == ControlStatus::ok ? out.requested.cwiseAbs().maxCoeff()
+                                         : std::numeric_limits<double>::infinity();
+}
+
+TuneResult tune(const Scenario& scenario, ControllerType type, TuneObjective objective,
+                const TuneOptions& options) {
+  if (!(options.rel_tol > 0.0) || !(options.rel_tol < 1.0)) {
+    throw InputError(fmt::format("--tolerance = {}: must be in (0, 1)", options.rel_tol));
+  }
+  if (options.spec && (!std::isfinite(*options.spec) || !(*options.spec > 0.0))) {
+    throw InputError(fmt::format("--spec = {}: must be a finite number > 0 [m]", *options.spec));
+  }
+  if (objective == TuneObjective::rsme) return tune_rsme(scenario, type, options);
+  if (type == ControllerType::computed_torque) return tune_computed_torque(scenario, options);
+  return tune_pd_family(scenario, type, options);
+}
+
+}  // namespace cpmsim

@@ -1,0 +1,200 @@
+// Controllers: the laws of eq. 40-43 written out here from the paper, saturation, the
+// linearisation identity of computed torque (eq. 44), and safe commands on bad measurements.
+#include "cpmsim/control/controller.hpp"
+
+#include <array>
+#include <cmath>
+#include <limits>
+
+#include <gtest/gtest.h>
+
+#include "cpmsim/error.hpp"
+#include "test_util.hpp"
+
+namespace cpmsim {
+namespace {
+
+struct Case {
+  TrajectoryPoint ref;
+  Eigen::Vector3d q, qd;
+};
+
+Case sample_case() {
+  Case c;
+  c.ref.q = {0.6, 0.425, 0.3};
+  c.ref.qd = {0.0, 0.2749, 0.0};
+  c.ref.qdd = {-0.43, 0.0, 0.0};
+  c.q = {0.599, 0.4262, 0.3005};
+  c.qd = {0.01, 0.25, -0.02};
+  return c;
+}
+
+ControllerParams params(ControllerType type, double kp, double kd, double fmax = 1e9) {
+  ControllerParams p;
+  p.type = type;
+  p.kp = Eigen::Vector3d::Constant(kp);
+  p.kd = Eigen::Vector3d::Constant(kd);
+  p.max_force = fmax;
+  return p;
+}
+
+TEST(Controller, Names) {
+  for (ControllerType t : kAllControllers) EXPECT_EQ(controller_from_name(controller_name(t)), t);
+  EXPECT_FALSE(controller_from_name("pid"));
+}
+
+TEST(Controller, PdLaw) {
+  const Model model;
+  const Case c = sample_case();
+  ControllerParams p = params(ControllerType::pd, 0, 0);
+  p.kp = {100, 200, 300};
+  p.kd = {10, 20, 30};
+  Controller ctl(model, p);
+  const ControlOutput& out = ctl.compute(c.ref, c.q, c.qd);
+  ASSERT_EQ(out.status, ControlStatus::ok);
+  const Eigen::Vector3d e = c.ref.q - c.q, ed = c.ref.qd - c.qd;
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(out.force[i], p.kp[i] * e[i] + p.kd[i] * ed[i], 1e-12);
+}
+
+TEST(Controller, GravityAndFeedforwardTermsAreTheModelsAtTheReference) {
+  const Model model;
+  const Case c = sample_case();
+  DynamicsData at_ref;
+  ASSERT_EQ(compute_dynamics(model, c.ref.q, c.ref.qd, at_ref), KinematicsStatus::ok);
+  const Eigen::Vector3d pd = 50.0 * (c.ref.q - c.q) + 5.0 * (c.ref.qd - c.qd);
+  Controller g(model, params(ControllerType::pd_gravity, 50, 5));
+  EXPECT_LT((g.compute(c.ref, c.q, c.qd).force - (pd + at_ref.terms.K)).norm(), 1e-12);
+  Controller ff(model, params(ControllerType::pd_feedforward, 50, 5));
+  Eigen::Vector3d F_ref;
+  inverse_dynamics(model, c.ref.q, c.ref.qd, c.ref.qdd, at_ref, F_ref);
+  EXPECT_LT((ff.compute(c.ref, c.q, c.qd).force - (pd + F_ref)).norm(), 1e-12);
+}
+
+// Eq. 44: computed torque applied to the same model gives e_ddot + Kd e_dot + Kp e = 0.
+TEST(Controller, ComputedTorqueLinearisesTheModel) {
+  std::mt19937 rng(8);
+  for (int k = 0; k < 8; ++k) {
+    const Model model = test::model_with_posture(k);
+    Controller ct(model, params(ControllerType::computed_torque, 2550.25, 101.0));
+    for (const Eigen::Vector3d& q : test::random_reachable_points(model, 20, 80 + k, 0.05)) {
+      TrajectoryPoint ref;
+      ref.q = q + test::random_vector(rng, 0.002);
+      ref.qd = test::random_vector(rng, 0.3);
+      ref.qdd = test::random_vector(rng, 2.0);
+      const Eigen::Vector3d qd = test::random_vector(rng, 0.3);
+      const ControlOutput& out = ct.compute(ref, q, qd);
+      ASSERT_EQ(out.status, ControlStatus::ok);
+      DynamicsData d;
+      Eigen::Vector3d qdd;
+      forward_dynamics(model, q, qd, out.force, d, qdd);
+      const Eigen::Vector3d e = ref.q - q, ed = ref.qd - qd, edd = ref.qdd - qdd;
+      const Eigen::Vector3d residual = edd + 101.0 * ed + 2550.25 * e;
+      EXPECT_LT(residual.norm(), 1e-9 * (1 + ref.qdd.norm() + 101.0 * ed.norm()));
+      // Passing the model terms at the state gives the same command.
+      DynamicsData at_state;
+      compute_dynamics(model, q, qd, at_state);
+      Eigen::Vector3d again = ct.compute(ref, q, qd, &at_state.terms).force;
+      EXPECT_LT((again - out.force).norm(), 1e-12 * (1 + out.force.norm()));
+    }
+  }
+}
+
+TEST(Controller, SaturatesEachActuatorAfterTheLaw) {
+  const Model model;
+  const Case c = sample_case();
+  ControllerParams p = params(ControllerType::pd, 0.0, 436.0, 120.0);
+  p.kp = {1e5, 1e6, 1e3};  // x below the limit, y far above, z below
+  Controller pd(model, p);
+  const ControlOutput& out = pd.compute(c.ref, c.q, c.qd);
+  const Eigen::Vector3d raw = p.kp.cwiseProduct(c.ref.q - c.q) + 436.0 * (c.ref.qd - c.qd);
+  EXPECT_FALSE(out.saturated[0]);
+  EXPECT_TRUE(out.saturated[1]);
+  EXPECT_FALSE(out.saturated[2]);
+  EXPECT_LT((out.requested - raw).norm(), 1e-9);
+  for (int i = 0; i < 3; ++i) {
+    const bool expect_sat = std::abs(raw[i]) > 120.0;
+    EXPECT_EQ(out.saturated[i], expect_sat) << i;
+    EXPECT_NEAR(out.force[i], expect_sat ? std::copysign(120.0, raw[i]) : raw[i], 1e-12);
+  }
+  EXPECT_TRUE(out.any_saturated());
+  // The paper's Kd = 436 keeps the force at t = 0 (e = 0, e_dot = (0, 0.2749, 0)) within 120 N;
+  // Kd = 437 does not (PAPER-NOTES).
+  TrajectoryPoint ref0;
+  ref0.q = {0.6, 0.425, 0.3};
+  ref0.qd = {0.0, 0.175 * 3.14159265358979323846 / 2, 0.0};
+  Controller k436(model, params(ControllerType::pd, 12691, 436.0, 120.0));
+  Controller k437(model, params(ControllerType::pd, 12691, 437.0, 120.0));
+  EXPECT_FALSE(k436.compute(ref0, ref0.q, Eigen::Vector3d::Zero()).any_saturated());
+  EXPECT_TRUE(k437.compute(ref0, ref0.q, Eigen::Vector3d::Zero()).any_saturated());
+}
+
+TEST(Controller, NonFiniteMeasurementGivesSafeCommand) {
+  const Model model;
+  const Case c = sample_case();
+  for (ControllerType t : kAllControllers) {
+    Controller ctl(model, params(t, 100, 10, 120));
+    Eigen::Vector3d q = c.q;
+    q.y() = std::numeric_limits<double>::quiet_NaN();
+    const ControlOutput& out = ctl.compute(c.ref, q, c.qd);
+    EXPECT_EQ(out.status, ControlStatus::non_finite_input);
+    EXPECT_TRUE(out.force.allFinite());
+    EXPECT_EQ(out.force, Eigen::Vector3d::Zero());
+    Eigen::Vector3d qd = c.qd;
+    qd.x() = std::numeric_limits<double>::infinity();
+    EXPECT_EQ(ctl.compute(c.ref, c.q, qd).status, ControlStatus::non_finite_input);
+  }
+  // A measurement outside the workspace: model-based laws cannot be evaluated.
+  Controller ct(model, params(ControllerType::computed_torque, 100, 10, 120));
+  const ControlOutput& out = ct.compute(c.ref, Eigen::Vector3d(5, 5, 5), c.qd);
+  EXPECT_EQ(out.status, ControlStatus::model_unreachable);
+  EXPECT_EQ(out.force, Eigen::Vector3d::Zero());
+}
+
+TEST(Controller, RejectsBadParameters) {
+  const Model model;
+  EXPECT_THROW(Controller(model, params(ControllerType::pd, -1, 10)), InputError);
+  EXPECT_THROW(Controller(model, params(ControllerType::pd, 1, -10)), InputError);
+  EXPECT_THROW(Controller(model, params(ControllerType::pd, std::nan(""), 10)), InputError);
+  EXPECT_THROW(Controller(model, params(ControllerType::pd, 1, 10, 0.0)), InputError);
+  EXPECT_THROW(Controller(model, params(ControllerType::pd, 1, 10, -5.0)), InputError);
+  try {
+    Controller(model, params(ControllerType::pd, -1, 10));
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("controller.kp[0] = -1"), std::string::npos) << e.what();
+  }
+  // +inf disables the limit.
+  EXPECT_NO_THROW(Controller(model, params(ControllerType::pd, 1, 10,
+                                           std::numeric_limits<double>::infinity())));
+}
+
+// The controller keeps the model at the last reference: a repeated reference gives the output a
+// fresh controller gives, and a changed one (position, or velocity for the feedforward) is
+// evaluated anew.
+TEST(Controller, ReferenceCacheGivesTheSameOutputsAsAFreshController) {
+  const Model model;
+  const Case c = sample_case();
+  TrajectoryPoint other = c.ref;
+  other.q.x() += 1e-3;
+  TrajectoryPoint other_velocity = c.ref;
+  other_velocity.qd.y() += 0.05;
+  for (ControllerType type : {ControllerType::pd_gravity, ControllerType::pd_feedforward}) {
+    Controller cached(model, params(type, 5000.0, 300.0));
+    const auto fresh = [&](const TrajectoryPoint& ref) {
+      Controller f(model, params(type, 5000.0, 300.0));
+      return f.compute(ref, c.q, c.qd).force;
+    };
+    const std::array<const TrajectoryPoint*, 7> sequence{
+        &c.ref, &c.ref, &other, &c.ref, &other_velocity, &other_velocity, &c.ref};
+    for (const TrajectoryPoint* ref : sequence) {
+      EXPECT_EQ(cached.compute(*ref, c.q, c.qd).force, fresh(*ref)) << controller_name(type);
+    }
+  }
+  // The feedforward term does change with the reference velocity (so the cache must see it).
+  Controller a(model, params(ControllerType::pd_feedforward, 0.0, 0.0));
+  const Eigen::Vector3d f0 = a.compute(c.ref, c.ref.q, c.ref.qd).force;
+  const Eigen::Vector3d f1 = a.compute(other_velocity, other_velocity.q, other_velocity.qd).force;
+  EXPECT_GT((f1 - f0).norm(), 1e-6);
+}
+
+}  // namespace
+}  // namespace cpmsim
