@@ -69,11 +69,13 @@ add_library(cpmsim
   src/trajectory/trajectory.cpp
   src/control/controller.cpp
   src/plant/mjcf.cpp
+  src/plant/plant.cpp
   src/sim/simulation.cpp
   src/study/batch.cpp
   src/study/feasibility.cpp
   src/study/paper.cpp
   src/study/tuning.cpp
+  src/io/json.cpp
   src/io/output.cpp
   src/io/report.cpp
   src/io/scenario.cpp)
@@ -89,7 +91,7 @@ if(CPMSIM_WITH_MUJOCO)
   if(NOT mujoco_FOUND)
     message(FATAL_ERROR "CPMSIM_WITH_MUJOCO=ON but MuJoCo was not found (apt-get install libmujoco-dev)")
   endif()
-  target_sources(cpmsim PRIVATE src/plant/mujoco_plant.cpp)
+  target_sources(cpmsim PRIVATE src/plant/mujoco_plant.cpp src/validation/mujoco_validation.cpp)
   target_link_libraries(cpmsim PRIVATE mujoco::mujoco)
   target_compile_definitions(cpmsim PUBLIC CPMSIM_WITH_MUJOCO=1)
 endif()

@@ -19,8 +19,6 @@ std::string vec_str(const Eigen::Vector3d& v, const char* fmtspec = "{:.6f}") {
                      fmt::format(fmt::runtime(fmtspec), v.z()));
 }
 
-nlohmann::json vec_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-
 void print_status(const SimulationStatus& s) {
   if (!s.ok()) std::cerr << "cpmsim: " << s.message() << "\n";
 }
@@ -54,7 +52,11 @@ int run_table3(const Table3Args& args) {
                                    ec ? ec.message() : "a file of that name exists"));
     }
   }
-  const std::vector<Table3Result> rows = run_table3_on_plant({args.plant, args.link2}, opt);
+  const PlantSpec plant = resolve_plant(PlantSpec{}, args.plant, args.link2);
+  if (plant.kind == PlantKind::mujoco) {
+    fmt::print("plant: {}\n", describe(plant, opt.dt));
+  }
+  const std::vector<Table3Result> rows = run_table3(opt, 0, plant);
 
   fmt::print("Table 3, reproduced: circle r = 0.175 m, w = pi/2 rad/s, 4 s; RK4 dt = {} s; "
              "metrics over {} Hz samples; |F| <= 120 N\n\n",
@@ -105,7 +107,7 @@ int run_table3(const Table3Args& args) {
   if (!args.json.empty()) {
     nlohmann::json j;
     j["experiment"] = "paper Section 5, Table 3";
-    j["plant"] = plant_json({args.plant, args.link2});
+    j["plant"] = plant_to_json(plant);
     j["dt"] = opt.dt;
     j["sample_rate"] = opt.sample_rate;
     j["max_force"] = 120.0;
@@ -126,13 +128,13 @@ int run_table3(const Table3Args& args) {
     report.title = "Table 3, reproduced: the four controllers of the paper on its circle";
     report.description = fmt::format(
         "cpmsim table3: Elkady et al., Section 5; RK4 dt = {} s, {} Hz samples, |F| <= {} N",
-        opt.dt, opt.sample_rate, sc.controller.max_force);
+        opt.dt, opt.sample_rate, sc.actuators.max_force);
     report.model = &model;
     report.trajectory = sc.trajectory;
     report.options = opt;
     for (const Table3Result& r : rows) {
       report.runs.push_back({controller_name(r.paper.type), paper_scenario(r.paper.type).controller,
-                             &r.result, r.paper});
+                             &r.result, r.paper, sc.actuators});
     }
     files.emplace_back(args.report, render_report(report, report_assets));
   }
@@ -150,7 +152,12 @@ int run_simulate(const SimulateArgs& args) {
     check_report_assets(report_assets);
   }
   const Model model(sc.robot);
-  const SimulationResult res = simulate_on_plant({args.plant, args.link2}, model, sc);
+  BatchJob job = job_from_scenario(sc);
+  job.plant = resolve_plant(sc.plant, args.plant, args.link2);
+  if (job.plant.kind == PlantKind::mujoco) {
+    fmt::print("plant: {}\n", describe(job.plant, sc.simulation.dt));
+  }
+  const SimulationResult res = simulate(job);
   const Metrics& m = res.metrics;
   fmt::print("{}: {} controller on a {} trajectory, {} samples, status {}\n", sc.source,
              controller_name(sc.controller.type), sc.trajectory.type_name(), m.samples,
@@ -160,14 +167,14 @@ int run_simulate(const SimulateArgs& args) {
   fmt::print("  max |e| for t >= {:<6g} s     {:.6e} m\n", sc.simulation.settle_time,
              m.max_position_error_after_settle);
   fmt::print("  peak |F|                      {:.3f} N (limit {} N)\n", m.peak_force,
-             sc.controller.max_force);
+             sc.actuators.max_force);
   fmt::print("  samples with saturation       {:.2f} %\n", 100.0 * m.saturated_fraction);
   print_status(res.status);
   std::vector<std::pair<std::filesystem::path, std::string>> files;
   if (!args.json.empty()) {
     nlohmann::json j;
     j["scenario"] = scenario_to_json(sc);
-    j["plant"] = plant_json({args.plant, args.link2});
+    j["plant"] = plant_to_json(job.plant);
     j["status"] = status_to_json(res.status);
     j["complete"] = res.trace.complete;
     j["metrics"] = metrics_to_json(m);
@@ -186,7 +193,8 @@ int run_simulate(const SimulateArgs& args) {
     report.model = &model;
     report.trajectory = sc.trajectory;
     report.options = sc.simulation;
-    report.runs.push_back({controller_name(sc.controller.type), sc.controller, &res, std::nullopt});
+    report.runs.push_back(
+        {controller_name(sc.controller.type), sc.controller, &res, std::nullopt, sc.actuators});
     files.emplace_back(args.report, render_report(report, report_assets));
   }
   write_files_atomic(files);
@@ -225,7 +233,7 @@ int run_inverse_dynamics(const InverseDynamicsArgs& args) {
   const char* axis = "xyz";
   for (int i = 0; i < 3; ++i) {
     fmt::print("  peak |F_{}| = {:9.3f} N at t = {:.3f} s{}\n", axis[i], peak[i], peak_t[i],
-               peak[i] > sc.controller.max_force ? "  (above actuators.max_force)" : "");
+               peak[i] > sc.actuators.max_force ? "  (above actuators.max_force)" : "");
   }
   if (!args.csv.empty()) write_file_atomic(args.csv, csv);
   return kOk;
@@ -272,17 +280,17 @@ int run_kinematics(const KinematicsArgs& args) {
                      {"theta1", a.theta1[i]},
                      {"theta2", a.theta2[i]},
                      {"singularity_measure", singularity_measure(kin, i)},
-                     {"A", vec_json(j.A.col(i))},
-                     {"M", vec_json(j.M.col(i))},
-                     {"B", vec_json(j.B.col(i))}});
+                     {"A", vec_to_json(j.A.col(i))},
+                     {"M", vec_to_json(j.M.col(i))},
+                     {"B", vec_to_json(j.B.col(i))}});
   }
   if (!args.json.empty()) {
     nlohmann::json out;
-    out["position"] = vec_json(q);
+    out["position"] = vec_to_json(q);
     out["posture"] = {robot.posture[0], robot.posture[1], robot.posture[2]};
     out["limbs"] = limbs;
-    out["Gamma"] = {vec_json(kin.Gamma.row(0).transpose()), vec_json(kin.Gamma.row(1).transpose()),
-                    vec_json(kin.Gamma.row(2).transpose())};
+    out["Gamma"] = {vec_to_json(kin.Gamma.row(0).transpose()), vec_to_json(kin.Gamma.row(1).transpose()),
+                    vec_to_json(kin.Gamma.row(2).transpose())};
     write_file_atomic(args.json, out.dump(2) + "\n");
   }
   return kOk;

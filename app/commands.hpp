@@ -17,8 +17,8 @@ struct Table3Args {
   std::string report_assets;  // folder of the report's npm libraries (default: see report.hpp)
   double dt = 1e-4;
   double sample_rate = 1000.0;
-  std::string plant = "model";  // model or mujoco (see mujoco_commands.hpp)
-  std::string link2 = "lumped";  // lumped or rod (MuJoCo plant)
+  std::string plant;  // model or mujoco; empty: the scenario's [plant] (resolve_plant)
+  std::string link2;  // lumped or rod (MuJoCo plant); empty: the scenario's
 };
 int run_table3(const Table3Args& args);
 
@@ -28,8 +28,8 @@ struct SimulateArgs {
   std::string csv;
   std::string report;         // HTML report to write
   std::string report_assets;  // folder of the report's npm libraries (default: see report.hpp)
-  std::string plant = "model";  // model or mujoco (see mujoco_commands.hpp)
-  std::string link2 = "lumped";  // lumped or rod (MuJoCo plant)
+  std::string plant;  // model or mujoco; empty: the scenario's [plant] (resolve_plant)
+  std::string link2;  // lumped or rod (MuJoCo plant); empty: the scenario's
 };
 int run_simulate(const SimulateArgs& args);
 

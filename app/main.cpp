@@ -11,6 +11,22 @@
 #include "mujoco_commands.hpp"
 #include "cpmsim/error.hpp"
 
+namespace {
+
+// --plant and --link2 of the commands that run simulations: empty unless given, so that the
+// scenario's [plant] holds otherwise (cpmsim::cli::resolve_plant).
+void add_plant_options(CLI::App* cmd, std::string& plant, std::string& link2) {
+  cmd->add_option("--plant", plant,
+                  "The plant: model (the paper's Lagrangian model, RK4) or mujoco (the MJCF model "
+                  "in MuJoCo; controller held over each step); default: the scenario's [plant] "
+                  "type, else model");
+  cmd->add_option("--link2", link2,
+                  "Link 2 of the MuJoCo plant: lumped or rod; default: the scenario's [plant] "
+                  "link2, else lumped");
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace cpmsim::cli;
   CLI::App app{"cpmsim: model, control and simulation of the 3-PRRR Cartesian Parallel "
@@ -33,12 +49,7 @@ int main(int argc, char** argv) {
   table3->add_option("--report-assets", t3.report_assets,
                      "Folder of the report's npm libraries (default: $CPMSIM_REPORT_ASSETS, else "
                      "web/node_modules of the source tree)");
-  table3->add_option("--plant", t3.plant,
-                     "model (the paper's, RK4) or mujoco (the MJCF model in MuJoCo; controller "
-                     "held over each step)")
-      ->capture_default_str();
-  table3->add_option("--link2", t3.link2, "Link 2 of the MuJoCo plant: lumped or rod")
-      ->capture_default_str();
+  add_plant_options(table3, t3.plant, t3.link2);
 
   SimulateArgs sim;
   CLI::App* simulate = app.add_subcommand("simulate", "Run one scenario file (TOML)");
@@ -50,12 +61,7 @@ int main(int argc, char** argv) {
   simulate->add_option("--report-assets", sim.report_assets,
                        "Folder of the report's npm libraries (default: $CPMSIM_REPORT_ASSETS, "
                        "else web/node_modules of the source tree)");
-  simulate->add_option("--plant", sim.plant,
-                       "model (the paper's, RK4) or mujoco (the MJCF model in MuJoCo; controller "
-                       "held over each step)")
-      ->capture_default_str();
-  simulate->add_option("--link2", sim.link2, "Link 2 of the MuJoCo plant: lumped or rod")
-      ->capture_default_str();
+  add_plant_options(simulate, sim.plant, sim.link2);
 
   InverseDynamicsArgs id;
   CLI::App* inverse = app.add_subcommand(
@@ -95,6 +101,7 @@ int main(int argc, char** argv) {
                  "Keep fractional gains (default: whole numbers, rounded to the safe side)");
   tune->add_option("--threads", tu.threads, "Worker threads (0 = all cores)")->capture_default_str();
   tune->add_option("--json", tu.json, "Write the gains and their metrics as JSON");
+  add_plant_options(tune, tu.plant, tu.link2);
 
   FeasibilityArgs fe;
   CLI::App* feasibility = app.add_subcommand(
@@ -111,6 +118,7 @@ int main(int argc, char** argv) {
   postures->add_option("--threads", po.threads, "Worker threads (0 = all cores)")
       ->capture_default_str();
   postures->add_option("--json", po.json, "Write the rows as JSON");
+  add_plant_options(postures, po.plant, po.link2);
 
   ExportMjcfArgs mj;
   CLI::App* export_mjcf = app.add_subcommand(

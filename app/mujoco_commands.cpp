@@ -31,11 +31,6 @@ MjcfIntegrator parse_integrator(const std::string& name) {
   throw InputError(fmt::format("--integrator {}: expected RK4, Euler or implicit", name));
 }
 
-// Where the exported model starts: the scenario's initial position, else its trajectory's start.
-Eigen::Vector3d start_position(const Scenario& sc) {
-  return sc.simulation.initial_position ? *sc.simulation.initial_position
-                                        : sc.trajectory.at(0.0).q;
-}
 
 }  // namespace
 
@@ -46,13 +41,13 @@ int run_export_mjcf(const ExportMjcfArgs& args) {
   o.link2 = parse_link2(args.link2);
   o.integrator = parse_integrator(args.integrator);
   o.timestep = sc.simulation.dt;
-  o.max_force = sc.controller.max_force;
+  o.max_force = sc.actuators.max_force;
   if (!args.solref.empty()) o.solref = {args.solref[0], args.solref[1]};
   if (!args.solimp.empty()) {
     std::copy(args.solimp.begin(), args.solimp.end(), o.solimp.begin());
   }
   const Model model(sc.robot);
-  const Eigen::Vector3d q0 = start_position(sc);
+  const Eigen::Vector3d q0 = sc.simulation.start_position(sc.trajectory);
   const std::string xml = export_mjcf(model, q0, o);
   write_file_atomic(args.output, xml);
   fmt::print("{}: MJCF written to {} (link 2 {}, posture ({:+d}, {:+d}, {:+d}), qpos0 at "
@@ -63,42 +58,31 @@ int run_export_mjcf(const ExportMjcfArgs& args) {
   return kOk;
 }
 
-void check_plant(const PlantChoice& choice) {
-  if (choice.plant != "model" && choice.plant != "mujoco") {
-    throw InputError(fmt::format("--plant {}: expected model or mujoco", choice.plant));
+PlantSpec resolve_plant(const PlantSpec& scenario_plant, const std::string& plant,
+                        const std::string& link2) {
+  PlantSpec spec = scenario_plant;
+  if (!plant.empty()) {
+    const auto kind = plant_kind_from_name(plant);
+    if (!kind) throw InputError(fmt::format("--plant {}: expected model or mujoco", plant));
+    spec.kind = *kind;
   }
-  parse_link2(choice.link2);
-  if (choice.plant == "model" && choice.link2 != "lumped") {
+  if (!link2.empty()) spec.link2 = parse_link2(link2);
+  if (spec.kind == PlantKind::analytic && spec.link2 != Link2Mass::lumped) {
     throw InputError(fmt::format("--link2 {}: the model plant is the paper's (lumped link 2); "
                                  "use --plant mujoco",
-                                 choice.link2));
+                                 link2_mass_name(spec.link2)));
   }
 #if !defined(CPMSIM_WITH_MUJOCO)
-  if (choice.plant == "mujoco") throw InputError(fmt::format("--plant mujoco: {}", kNoMujoco));
-#endif
-}
-
-nlohmann::json plant_json(const PlantChoice& choice) {
-  nlohmann::json j;
-  j["plant"] = choice.plant;
-  j["link2"] = choice.link2;
-#if defined(CPMSIM_WITH_MUJOCO)
-  j["mujoco"] = choice.plant == "mujoco" ? nlohmann::json(mujoco_version()) : nlohmann::json();
-#else
-  j["mujoco"] = nullptr;
-#endif
-  if (choice.plant == "mujoco") {
-    j["note"] = "controller held over each MuJoCo step (zero-order hold at 1/dt unless "
-                "simulation.control_rate is set); MuJoCo RK4, loops closed by connect equalities";
+  if (spec.kind == PlantKind::mujoco) {
+    throw InputError(fmt::format("--plant mujoco: {}", kNoMujoco));
   }
-  return j;
+#endif
+  return spec;
 }
 
 #if defined(CPMSIM_WITH_MUJOCO)
 
 namespace {
-
-nlohmann::json vec_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 nlohmann::json id_json(const InverseDynamicsComparison& c) {
   return {{"link2", link2_mass_name(c.link2)},
@@ -109,21 +93,13 @@ nlohmann::json id_json(const InverseDynamicsComparison& c) {
           {"max_pointwise_relative", c.max_pointwise_relative},
           {"time_of_max", c.time_of_max},
           {"actuator_of_max", c.actuator_of_max + 1},
-          {"max_abs_per_actuator", vec_json(c.max_abs_per_actuator)},
-          {"peak_per_actuator", vec_json(c.peak_per_actuator)},
+          {"max_abs_per_actuator", vec_to_json(c.max_abs_per_actuator)},
+          {"peak_per_actuator", vec_to_json(c.peak_per_actuator)},
           {"max_position_closure", c.max_position_closure},
           {"max_velocity_closure", c.max_velocity_closure},
           {"max_acceleration_consistency", c.max_acceleration_consistency},
           {"seconds_ours", c.seconds_ours},
           {"seconds_mujoco", c.seconds_mujoco}};
-}
-
-nlohmann::json run_json(const SimulationResult& r) {
-  nlohmann::json j = metrics_to_json(r.metrics);
-  j["status"] = status_to_json(r.status);
-  j["saturated_evaluations"] = r.saturated_evaluations;
-  j["controller_evaluations"] = r.controller_evaluations;
-  return j;
 }
 
 struct Engine {
@@ -155,21 +131,23 @@ std::string solimp_str(const std::array<double, 5>& s) {
 int run_validate(const ValidateArgs& args) {
   const Scenario sc = load_scenario(args.scenario);
   if (!args.json.empty()) check_output_path(args.json);
-  if (args.controller != "all" && args.controller != "scenario") {
+  ValidationControllers which;
+  if (args.controller == "all") {
+    which = ValidationControllers::all;
+  } else if (args.controller == "scenario") {
+    which = ValidationControllers::scenario;
+  } else {
     throw InputError(fmt::format("--controller {}: expected all or scenario", args.controller));
   }
-  const Model model(sc.robot);
-  const SimulationPlan plan = plan_simulation(sc.simulation, sc.trajectory.duration());
   const double dt = sc.simulation.dt;
-  bool agree = true;
-  bool all_complete = true;
   nlohmann::json out;
   out["scenario"] = scenario_to_json(sc);
   out["mujoco"] = mujoco_version();
+  const ValidationReport rep = validate_against_mujoco(sc, which);
 
   // 1. Inverse dynamics.
   fmt::print("{}: cross-validation against MuJoCo {} ({} trajectory, {} s)\n\n", sc.source,
-             mujoco_version(), sc.trajectory.type_name(), plan.duration);
+             mujoco_version(), sc.trajectory.type_name(), rep.duration);
   fmt::print("Inverse dynamics: MuJoCo's mj_inverse on the open tree (loops cut, joint motion "
              "from our kinematics),\nprojected on the sliders by virtual work, F = A^T "
              "qfrc_inverse, against eq. 39, every {} s:\n\n",
@@ -179,13 +157,11 @@ int run_validate(const ValidateArgs& args) {
              "closure m", "m/s", "us ours", "us MuJoCo");
   fmt::print("{:-<125}\n", "");
   nlohmann::json ids = nlohmann::json::array();
-  for (Link2Mass l : {Link2Mass::lumped, Link2Mass::rod}) {
-    const InverseDynamicsComparison c =
-        compare_inverse_dynamics(model, sc.trajectory, plan.duration, dt, l);
+  for (const InverseDynamicsComparison& c : rep.inverse_dynamics) {
     const double n = static_cast<double>(c.samples);
     fmt::print("{:<8} {:>8} {:>11.4f} {:>11.3e} {:>11.3e} {:>9.4f} {:>4} | {:>10.2e} {:>10.2e} | "
                "{:>9.3f} {:>9.3f}\n",
-               link2_mass_name(l), c.samples, c.peak_force, c.max_abs_difference,
+               link2_mass_name(c.link2), c.samples, c.peak_force, c.max_abs_difference,
                c.max_relative_difference, c.time_of_max, c.actuator_of_max + 1,
                c.max_position_closure, c.max_velocity_closure, 1e6 * c.seconds_ours / n,
                1e6 * c.seconds_mujoco / n);
@@ -193,9 +169,6 @@ int run_validate(const ValidateArgs& args) {
                "{:.3e} / {:.3f} N\n",
                "", c.max_abs_per_actuator.x(), c.peak_per_actuator.x(), c.max_abs_per_actuator.y(),
                c.peak_per_actuator.y(), c.max_abs_per_actuator.z(), c.peak_per_actuator.z());
-    if (l == Link2Mass::lumped) {
-      agree = agree && (c.max_abs_difference <= 1e-6 || c.max_relative_difference <= 1e-6);
-    }
     ids.push_back(id_json(c));
   }
   out["inverse_dynamics"] = ids;
@@ -204,64 +177,43 @@ int run_validate(const ValidateArgs& args) {
              "of m2 L2^2/4).\n\n");
 
   // 2. Forward simulation.
-  std::vector<std::pair<std::string, ControllerParams>> controllers;
-  if (args.controller == "scenario") {
-    controllers.emplace_back(controller_name(sc.controller.type), sc.controller);
-  } else {
-    for (ControllerType t : kAllControllers) {
-      ControllerParams p = paper_scenario(t).controller;
-      p.max_force = sc.controller.max_force;
-      controllers.emplace_back(controller_name(t), p);
-    }
-  }
-  MjcfOptions mo;
-  mo.timestep = dt;
-  const double bound = predicted_loop_residual(model, sc.trajectory, plan.duration, dt, mo);
+  const MjcfOptions& mo = rep.forward_mjcf;
+  const double bound = rep.predicted_loop_residual;
   fmt::print("Forward simulation: the controllers read MuJoCo's platform position and velocity and "
              "command its motors, held\nover each {} s step (ours with the same zero-order hold); "
              "MuJoCo RK4, loops closed by connect equalities,\nsolref ({:g}, {:g}), solimp {}. "
-             "A priori bound of the loop-closure residual: {:.3e} m.\n\n",
+             "Estimated loop-closure residual (a heuristic, see below): {:.3e} m.\n\n",
              dt, mo.solref[0], mo.solref[1], solimp_str(mo.solimp), bound);
   fmt::print("{:<16} {:<14} {:>11} {:>11} {:>11} {:>8} {:>6} | {:>10} {:>10} {:>10} {:>7}\n",
              "controller", "plant", "pos RSME", "vel RSME", "max|e|>set", "peak |F|", "sat %",
              "max |dq| m", "loop m", "slider m", "time s");
   fmt::print("{:-<125}\n", "");
   nlohmann::json fwd = nlohmann::json::array();
-  for (const auto& [name, params] : controllers) {
-    MjcfOptions lumped = mo;
-    MjcfOptions rod = mo;
-    rod.link2 = Link2Mass::rod;
-    const ForwardComparison a = compare_forward(model, sc.trajectory, params, sc.simulation, lumped);
-    const MujocoRun b = simulate_mujoco(model, sc.trajectory, params, sc.simulation, rod);
+  for (const ForwardValidationRow& row : rep.forward) {
+    const ForwardComparison& a = row.lumped;
     const MujocoRun& ml = a.mujoco;
-    double dq_rod = 0.0;
-    for (std::size_t k = 0; k < std::min(a.ours.trace.size(), b.result.trace.size()); ++k) {
-      dq_rod = std::max(dq_rod, (a.ours.trace.q[k] - b.result.trace.q[k]).norm());
-    }
-    print_run(name.c_str(), {"cpmsim", &a.ours, -1.0, -1.0, -1.0, a.seconds_ours});
+    const MujocoRun& b = row.rod;
+    const char* name = row.controller.c_str();
+    print_run(name, {"cpmsim", &a.ours, -1.0, -1.0, -1.0, a.seconds_ours});
     print_run("", {"MuJoCo lumped", &ml.result, a.max_position_difference, ml.max_loop_residual,
                    ml.max_slider_mismatch, ml.seconds});
-    print_run("", {"MuJoCo rod", &b.result, dq_rod, b.max_loop_residual, b.max_slider_mismatch,
-                   b.seconds});
-    const bool complete = a.ours.status.ok() && ml.result.status.ok() && b.result.status.ok();
-    all_complete = all_complete && complete;
-    agree = agree && (!complete || (a.max_position_difference <= bound &&
-                                    ml.max_loop_residual <= bound));
+    print_run("", {"MuJoCo rod", &b.result, row.max_position_difference_rod, b.max_loop_residual,
+                   b.max_slider_mismatch, b.seconds});
     nlohmann::json j;
-    j["controller"] = name;
-    j["kp"] = vec_json(params.kp);
-    j["kd"] = vec_json(params.kd);
-    j["cpmsim"] = run_json(a.ours);
+    j["controller"] = row.controller;
+    j["kp"] = vec_to_json(row.params.kp);
+    j["kd"] = vec_to_json(row.params.kd);
+    j["cpmsim"] = run_to_json(a.ours);
     j["cpmsim"]["seconds"] = a.seconds_ours;
-    j["mujoco_lumped"] = run_json(ml.result);
+    j["mujoco_lumped"] = run_to_json(ml.result);
     j["mujoco_lumped"]["max_position_difference"] = a.max_position_difference;
     j["mujoco_lumped"]["max_velocity_difference"] = a.max_velocity_difference;
     j["mujoco_lumped"]["max_loop_residual"] = ml.max_loop_residual;
     j["mujoco_lumped"]["max_slider_mismatch"] = ml.max_slider_mismatch;
     j["mujoco_lumped"]["mean_solver_iterations"] = ml.mean_solver_iterations;
     j["mujoco_lumped"]["seconds"] = ml.seconds;
-    j["mujoco_rod"] = run_json(b.result);
-    j["mujoco_rod"]["max_position_difference"] = dq_rod;
+    j["mujoco_rod"] = run_to_json(b.result);
+    j["mujoco_rod"]["max_position_difference"] = row.max_position_difference_rod;
     j["mujoco_rod"]["max_loop_residual"] = b.max_loop_residual;
     j["mujoco_rod"]["max_slider_mismatch"] = b.max_slider_mismatch;
     j["mujoco_rod"]["seconds"] = b.seconds;
@@ -283,23 +235,6 @@ int run_validate(const ValidateArgs& args) {
              "constant tau (at least 2 steps) sets it.\n\n");
 
   // 3. What limits the agreement: the scenario's controller under other constraint settings.
-  struct Setting {
-    const char* label;
-    std::array<double, 2> solref;
-    std::array<double, 5> solimp;
-    double dt;
-    MjcfIntegrator integrator;
-  };
-  const std::array<double, 5> soft{0.9, 0.95, 0.001, 0.5, 2.0};
-  const std::array<double, 5> stiff = mo.solimp;
-  const std::vector<Setting> settings{
-      {"MuJoCo's defaults", {0.02, 1.0}, soft, dt, MjcfIntegrator::rk4},
-      {"", {0.002, 1.0}, {0.99, 0.99, 0.001, 0.5, 2.0}, dt, MjcfIntegrator::rk4},
-      {"export default", mo.solref, stiff, dt, MjcfIntegrator::rk4},
-      {"", {0.02, 1.0}, stiff, dt, MjcfIntegrator::rk4},
-      {"half step", {mo.solref[0] / 2.0, 1.0}, stiff, dt / 2.0, MjcfIntegrator::rk4},
-      {"semi-implicit Euler", mo.solref, stiff, dt, MjcfIntegrator::euler},
-  };
   fmt::print("What limits the agreement ({}, MuJoCo lumped, against ours at the same step):\n\n",
              controller_name(sc.controller.type));
   fmt::print("{:<20} {:>9} {:>6} {:>34} {:>8} {:>9} | {:>10} {:>10} {:>10} {:>7}\n", "setting",
@@ -307,21 +242,9 @@ int run_validate(const ValidateArgs& args) {
              "time s");
   fmt::print("{:-<135}\n", "");
   nlohmann::json sweep = nlohmann::json::array();
-  for (const Setting& s : settings) {
-    SimulationOptions so = sc.simulation;
-    so.dt = s.dt;
-    MjcfOptions m2;
-    m2.solref = s.solref;
-    m2.solimp = s.solimp;
-    m2.integrator = s.integrator;
-    m2.timestep = s.dt;
-    try {
-      (void)plan_simulation(so, sc.trajectory.duration());
-    } catch (const InputError&) {
-      continue;  // dt / 2 not compatible with the sample rate: skip this row
-    }
-    const ForwardComparison c = compare_forward(model, sc.trajectory, sc.controller, so, m2);
-    const double pred = predicted_loop_residual(model, sc.trajectory, plan.duration, s.dt, m2);
+  for (const SensitivityRow& s : rep.sensitivity) {
+    const ForwardComparison& c = s.comparison;
+    const double pred = s.predicted_loop_residual;
     const char* integ = s.integrator == MjcfIntegrator::rk4 ? "RK4" : "Euler";
     fmt::print("{:<20} {:>9.2e} {:>6g} {:>34} {:>8.1e} {:>9} | {:>10.3e} {:>10.3e} {:>10.3e} "
                "{:>7.2f}\n",
@@ -339,66 +262,24 @@ int run_validate(const ValidateArgs& args) {
                      {"seconds", c.mujoco.seconds}});
   }
   out["sensitivity"] = sweep;
-  fmt::print("\n'predicted' assumes dmax near 1; with softer solimp the violation also carries "
-             "(1 - d) of the unconstrained\nacceleration. Semi-implicit Euler adds its own "
-             "first-order error in dt.\n");
+  fmt::print("\n'predicted' is an estimate, not a bound: it assumes dmax near 1 and a violation "
+             "that has settled (with softer\nsolimp the violation also carries (1 - d) of the "
+             "unconstrained acceleration); semi-implicit Euler adds its own\nfirst-order error in "
+             "dt.\n");
+  const bool agree = rep.agree();
   out["agree"] = agree;
   fmt::print("\n{}\n", agree ? "MuJoCo and cpmsim agree within the stated tolerances (lumped "
                                "inverse dynamics within 1e-6 N or 1e-6 relative; max |dq| and "
-                               "loop residual within the a priori bound)."
+                               "loop residual within the estimate)."
                              : "DISAGREEMENT beyond the stated tolerances (see above).");
   if (!args.json.empty()) write_file_atomic(args.json, out.dump(2) + "\n");
-  if (!all_complete) return kSafetyStop;
+  if (!rep.all_complete) return kSafetyStop;
   return agree ? kOk : kDisagreement;
-}
-
-SimulationResult simulate_on_plant(const PlantChoice& choice, const Model& model,
-                                   const Scenario& sc) {
-  check_plant(choice);
-  if (choice.plant == "model") {
-    return simulate(model, sc.trajectory, sc.controller, sc.simulation);
-  }
-  MjcfOptions mo;
-  mo.link2 = parse_link2(choice.link2);
-  fmt::print("plant: MuJoCo {}, link 2 {}; the controller held over each {} s MuJoCo step\n",
-             mujoco_version(), choice.link2, sc.simulation.dt);
-  return simulate_mujoco(model, sc.trajectory, sc.controller, sc.simulation, mo).result;
-}
-
-std::vector<Table3Result> run_table3_on_plant(const PlantChoice& choice,
-                                              const SimulationOptions& options) {
-  check_plant(choice);
-  if (choice.plant == "model") return run_table3(options);
-  MjcfOptions mo;
-  mo.link2 = parse_link2(choice.link2);
-  fmt::print("plant: MuJoCo {}, link 2 {}; each controller held over each {} s MuJoCo step\n",
-             mujoco_version(), choice.link2, options.dt);
-  std::vector<Table3Result> out;
-  const Model model{RobotParams{}};
-  for (const PaperTable3Row& row : paper_table3()) {
-    Scenario sc = paper_scenario(row.type);
-    sc.simulation = options;
-    out.push_back({row, simulate_mujoco(model, sc.trajectory, sc.controller, sc.simulation, mo)
-                            .result});
-  }
-  return out;
 }
 
 #else  // without MuJoCo
 
 int run_validate(const ValidateArgs&) { throw InputError(fmt::format("validate: {}", kNoMujoco)); }
-
-SimulationResult simulate_on_plant(const PlantChoice& choice, const Model& model,
-                                   const Scenario& sc) {
-  check_plant(choice);
-  return simulate(model, sc.trajectory, sc.controller, sc.simulation);
-}
-
-std::vector<Table3Result> run_table3_on_plant(const PlantChoice& choice,
-                                              const SimulationOptions& options) {
-  check_plant(choice);
-  return run_table3(options);
-}
 
 #endif
 

@@ -6,10 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "cpmsim/model/model.hpp"
-#include "cpmsim/study/paper.hpp"
-#include "cpmsim/io/scenario.hpp"
-#include "cpmsim/sim/simulation.hpp"
+#include "cpmsim/plant/plant_spec.hpp"
 
 namespace cpmsim::cli {
 
@@ -33,22 +30,11 @@ struct ValidateArgs {
 };
 int run_validate(const ValidateArgs& args);
 
-/// Plant of simulate / table3: "model" (the paper's Lagrangian model, RK4) or "mujoco"; link2
-/// "lumped" or "rod" (MuJoCo only).
-struct PlantChoice {
-  std::string plant = "model";
-  std::string link2 = "lumped";
-};
-/// Throws InputError for an unknown plant or link2, or rod with the model plant, or mujoco in a
-/// build without MuJoCo.
-void check_plant(const PlantChoice& choice);
-/// One closed-loop run of the scenario on the chosen plant.
-SimulationResult simulate_on_plant(const PlantChoice& choice, const Model& model,
-                                   const Scenario& scenario);
-/// Table 3's four runs on the chosen plant.
-std::vector<Table3Result> run_table3_on_plant(const PlantChoice& choice,
-                                              const SimulationOptions& options);
-/// {"plant": ..., "link2": ..., "mujoco": version or null} for JSON outputs.
-nlohmann::json plant_json(const PlantChoice& choice);
+/// The plant of a command: the scenario's [plant] with --plant ("model" or "mujoco") and
+/// --link2 ("lumped" or "rod") on top when given (empty: not given). Throws InputError naming
+/// the option for an unknown name, a rod link 2 on the model plant, or mujoco in a build
+/// without MuJoCo.
+PlantSpec resolve_plant(const PlantSpec& scenario_plant, const std::string& plant,
+                        const std::string& link2);
 
 }  // namespace cpmsim::cli

@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "cpmsim/cpmsim.hpp"
+#include "mujoco_commands.hpp"
 
 namespace cpmsim::cli {
 
@@ -29,14 +30,19 @@ BatchOptions interruptible(unsigned threads) {
   return b;
 }
 
-nlohmann::json vec_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+// The scenario with the plant of --plant / --link2; printed when it is not the default.
+Scenario with_plant(Scenario sc, const std::string& plant, const std::string& link2) {
+  sc.plant = resolve_plant(sc.plant, plant, link2);
+  if (sc.plant.kind != PlantKind::analytic) {
+    fmt::print("plant: {}\n", describe(sc.plant, sc.simulation.dt));
+  }
+  return sc;
+}
 
-nlohmann::json outcome_json(const BatchOutcome& o) {
-  nlohmann::json j = metrics_to_json(o.metrics);
-  j["status"] = status_to_json(o.status);
-  j["peak_requested_force"] = o.peak_requested_force;
-  j["saturated_evaluations"] = o.saturated_evaluations;
-  return j;
+// The plant in a study's JSON, when it is not the default (the analytic plant's outputs keep
+// their layout).
+void add_plant(nlohmann::json& j, const PlantSpec& plant) {
+  if (plant.kind != PlantKind::analytic) j["plant"] = plant_to_json(plant);
 }
 
 void write_json(const std::string& path, const nlohmann::json& j) {
@@ -46,7 +52,7 @@ void write_json(const std::string& path, const nlohmann::json& j) {
 }  // namespace
 
 int run_tune(const TuneArgs& args) {
-  const Scenario sc = load_scenario(args.scenario);
+  const Scenario sc = with_plant(load_scenario(args.scenario), args.plant, args.link2);
   if (!args.json.empty()) check_output_path(args.json);
   std::vector<ControllerType> types;
   if (args.controller == "all") {
@@ -74,21 +80,20 @@ int run_tune(const TuneArgs& args) {
 
   const auto start = std::chrono::steady_clock::now();
   std::vector<TuneResult> results;
+  bool cancelled = false;
   for (ControllerType t : types) {
-    try {
-      results.push_back(tune(sc, t, objective, opt));
-    } catch (const InputError&) {
-      if (g_cancel.load()) {
-        std::fprintf(stderr, "cpmsim: tune cancelled\n");
-        return kCancelled;
-      }
-      throw;
+    TuneResult r = tune(sc, t, objective, opt);
+    if (r.cancelled) {
+      // Ctrl-C: the rows finished before it are kept (printed and written).
+      cancelled = true;
+      break;
     }
+    results.push_back(std::move(r));
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   fmt::print("{}: tuning ({} objective), max_force {} N, settle_time {} s\n\n", sc.source,
-             args.objective, sc.controller.max_force, sc.simulation.settle_time);
+             args.objective, sc.actuators.max_force, sc.simulation.settle_time);
   fmt::print("{:<16} {:>11} {:>9} | {:>11} {:>9} {:>11} {:>8} {:>5} | {:>8} {:>6} {:>5}\n",
              "controller", "Kp", "Kd", "pos RSME", "vel RSME", "max|e|>set", "spec", "ok",
              "peak |F|", "sat %", "sims");
@@ -106,7 +111,7 @@ int run_tune(const TuneArgs& args) {
                m.peak_force, 100.0 * m.saturated_fraction, r.simulations);
     total += r.simulations;
     all_ok = all_ok && r.ok;
-    nlohmann::json j = outcome_json(r.outcome);
+    nlohmann::json j = outcome_to_json(r.outcome);
     j["controller"] = controller_name(r.type);
     j["kp"] = r.kp;
     j["kd"] = r.kd;
@@ -121,10 +126,19 @@ int run_tune(const TuneArgs& args) {
   for (const TuneResult& r : results) fmt::print("{}: {}\n", controller_name(r.type), r.message);
   fmt::print("\n{} simulations in {:.2f} s on {} thread(s)\n", total, wall,
              batch_threads(opt.batch));
-  write_json(args.json, {{"scenario", scenario_to_json(sc)},
-                         {"results", rows},
-                         {"simulations", total},
-                         {"wall_time", wall}});
+  nlohmann::json j = {{"scenario", scenario_to_json(sc)},
+                      {"results", rows},
+                      {"simulations", total},
+                      {"wall_time", wall}};
+  add_plant(j, sc.plant);
+  if (cancelled) {
+    j["cancelled"] = true;
+    write_json(args.json, j);
+    std::fprintf(stderr, "cpmsim: tune cancelled after %zu of %zu controllers (their rows are "
+                 "kept)\n", results.size(), types.size());
+    return kCancelled;
+  }
+  write_json(args.json, j);
   return all_ok ? 0 : kNoSolution;
 }
 
@@ -173,8 +187,8 @@ int run_feasibility(const FeasibilityArgs& args) {
   j["scenario"] = scenario_to_json(sc);
   j["times"] = f.times;
   j["max_force"] = f.max_force;
-  j["peak_force"] = vec_json(f.peak_force);
-  j["peak_time"] = vec_json(f.peak_time);
+  j["peak_force"] = vec_to_json(f.peak_force);
+  j["peak_time"] = vec_to_json(f.peak_time);
   j["feasible"] = f.feasible;
   j["max_speed_factor"] = std::isinf(f.max_speed_factor) ? nlohmann::json("inf")
                                                          : nlohmann::json(f.max_speed_factor);
@@ -185,28 +199,19 @@ int run_feasibility(const FeasibilityArgs& args) {
   j["min_singularity_measure"] = f.min_singularity_measure;
   j["min_singularity_limb"] = f.min_singularity_limb + 1;
   j["min_singularity_time"] = f.min_singularity_time;
-  j["min_singularity_point"] = vec_json(f.min_singularity_point);
+  j["min_singularity_point"] = vec_to_json(f.min_singularity_point);
   write_json(args.json, j);
   return 0;
 }
 
 int run_postures(const PosturesArgs& args) {
-  const Scenario sc = load_scenario(args.scenario);
+  const Scenario sc = with_plant(load_scenario(args.scenario), args.plant, args.link2);
   if (!args.json.empty()) check_output_path(args.json);
   std::optional<TuneOptions> tune_opt;
   if (args.tune) tune_opt = TuneOptions{};
   const BatchOptions batch = interruptible(args.threads);
-  PostureStudy st;
-  try {
-    st = study_postures(sc, tune_opt, batch);
-  } catch (const InputError&) {
-    if (g_cancel.load()) {
-      std::fprintf(stderr, "cpmsim: postures cancelled\n");
-      return kCancelled;
-    }
-    throw;
-  }
-  if (g_cancel.load()) {
+  const PostureStudy st = study_postures(sc, tune_opt, batch);
+  if (st.cancelled) {
     std::fprintf(stderr, "cpmsim: postures cancelled\n");
     return kCancelled;
   }
@@ -229,10 +234,10 @@ int run_postures(const PosturesArgs& args) {
                m.max_position_error_after_settle, m.peak_force, 100.0 * m.saturated_fraction,
                r.min_singularity_measure, r.peak_inverse_dynamics_force,
                status_name(r.outcome.status.code));
-    nlohmann::json j = outcome_json(r.outcome);
+    nlohmann::json j = outcome_to_json(r.outcome);
     j["posture"] = {r.posture[0], r.posture[1], r.posture[2]};
-    j["kp"] = vec_json(r.kp);
-    j["kd"] = vec_json(r.kd);
+    j["kp"] = vec_to_json(r.kp);
+    j["kd"] = vec_to_json(r.kd);
     j["tuned"] = r.tuned;
     j["min_singularity_measure"] = r.min_singularity_measure;
     j["peak_inverse_dynamics_force"] = r.peak_inverse_dynamics_force;
@@ -250,6 +255,7 @@ int run_postures(const PosturesArgs& args) {
   j["best"] = st.best >= 0 ? nlohmann::json(rows[static_cast<std::size_t>(st.best)]["posture"])
                            : nlohmann::json(nullptr);
   j["criterion"] = st.criterion;
+  add_plant(j, sc.plant);
   write_json(args.json, j);
   return st.best >= 0 ? 0 : kNoSolution;
 }

@@ -21,6 +21,8 @@ struct TuneArgs {
   bool no_round = false;
   unsigned threads = 0;
   std::string json;
+  std::string plant;  // empty: the scenario's [plant]
+  std::string link2;
 };
 int run_tune(const TuneArgs& args);
 
@@ -35,6 +37,8 @@ struct PosturesArgs {
   bool tune = false;
   unsigned threads = 0;
   std::string json;
+  std::string plant;  // empty: the scenario's [plant]
+  std::string link2;
 };
 int run_postures(const PosturesArgs& args);
 

@@ -187,10 +187,16 @@ void BM_Controller(benchmark::State& state) {
   const auto type = cpmsim::kAllControllers[static_cast<std::size_t>(state.range(0))];
   cpmsim::ControllerParams p = cpmsim::paper_scenario(type).controller;
   cpmsim::Controller c(model(), p);
+  const cpmsim::ActuatorParams actuators;
+  cpmsim::ActuatorOutput out;
   std::size_t i = 0;
   for (auto _ : state) {
     const std::size_t k = i++ & (kStates - 1);
-    const cpmsim::ControlOutput& out = c.compute(s.ref[k], s.q[k], s.qd[k]);
+    // The law and the actuators' saturation, as the loop evaluates them.
+    const cpmsim::ControlStatus st =
+        c.compute(0.0, s.ref[k], s.q[k], s.qd[k], nullptr, out.requested);
+    cpmsim::saturate(actuators, out);
+    benchmark::DoNotOptimize(st);
     benchmark::DoNotOptimize(out.force);
   }
   per_call(state);

@@ -75,8 +75,10 @@ void BM_MujocoStep(benchmark::State& state) {
   std::int64_t k = 0;
   std::int64_t iterations = 0;
   for (auto _ : state) {
-    const cpmsim::ControlOutput& u = c.compute(sc.trajectory.at(static_cast<double>(k) * dt),
-                                               p.q(), p.qd());
+    cpmsim::ActuatorOutput u;
+    c.compute(static_cast<double>(k) * dt, sc.trajectory.at(static_cast<double>(k) * dt), p.q(),
+              p.qd(), nullptr, u.requested);
+    cpmsim::saturate(sc.actuators, u);
     for (int i = 0; i < 3; ++i) p.d->ctrl[p.motor[i]] = u.force[i];
     mj_step(p.m, p.d);
     iterations += p.d->solver_iter;
@@ -101,8 +103,10 @@ void BM_MujocoForward(benchmark::State& state) {
   const int nv = p.m->nv;
   std::vector<double> qpos, qvel, ctrl;
   for (int k = 0; k < 1024; ++k) {
-    const cpmsim::ControlOutput& u =
-        c.compute(sc.trajectory.at(static_cast<double>(k) * p.m->opt.timestep), p.q(), p.qd());
+    const double t = static_cast<double>(k) * p.m->opt.timestep;
+    cpmsim::ActuatorOutput u;
+    c.compute(t, sc.trajectory.at(t), p.q(), p.qd(), nullptr, u.requested);
+    cpmsim::saturate(sc.actuators, u);
     for (int i = 0; i < 3; ++i) p.d->ctrl[p.motor[i]] = u.force[i];
     qpos.insert(qpos.end(), p.d->qpos, p.d->qpos + nq);
     qvel.insert(qvel.end(), p.d->qvel, p.d->qvel + nv);

@@ -19,7 +19,7 @@ set(CPMSIM_TESTS
   study/feasibility_test
   plant/mjcf_test)
 if(CPMSIM_WITH_MUJOCO)
-  list(APPEND CPMSIM_TESTS plant/mujoco_test)
+  list(APPEND CPMSIM_TESTS validation/mujoco_test)
 endif()
 foreach(path ${CPMSIM_TESTS})
   get_filename_component(name ${path} NAME)

@@ -1,23 +1,30 @@
 #pragma once
 /// \file cpmsim.hpp
-/// Everything of the cpmsim library: model, kinematics, dynamics, trajectories, controllers,
-/// simulation, scenario files, the paper's experiment, output helpers and HTML reports.
+/// Everything of the cpmsim library, in the order of the data flow (docs/architecture.md):
+/// model, kinematics, dynamics, trajectories, control laws, plants, the closed loop, studies,
+/// scenario files and outputs, and (with MuJoCo) the cross-validation.
 
-#include "cpmsim/study/batch.hpp"
-#include "cpmsim/control/controller.hpp"
-#include "cpmsim/dynamics/dynamics.hpp"
 #include "cpmsim/error.hpp"
-#include "cpmsim/study/feasibility.hpp"
-#include "cpmsim/io/output.hpp"
-#include "cpmsim/kinematics/kinematics.hpp"
-#include "cpmsim/plant/mjcf.hpp"
 #include "cpmsim/model/model.hpp"
-#include "cpmsim/study/paper.hpp"
-#include "cpmsim/io/report.hpp"
-#include "cpmsim/io/scenario.hpp"
-#include "cpmsim/sim/simulation.hpp"
+#include "cpmsim/kinematics/kinematics.hpp"
+#include "cpmsim/dynamics/dynamics.hpp"
 #include "cpmsim/trajectory/trajectory.hpp"
+#include "cpmsim/control/controller.hpp"
+#include "cpmsim/plant/actuators.hpp"
+#include "cpmsim/plant/plant.hpp"
+#include "cpmsim/plant/analytic_plant.hpp"
+#include "cpmsim/plant/mjcf.hpp"
+#include "cpmsim/plant/plant_spec.hpp"
+#include "cpmsim/sim/simulation.hpp"
+#include "cpmsim/study/batch.hpp"
 #include "cpmsim/study/tuning.hpp"
+#include "cpmsim/study/feasibility.hpp"
+#include "cpmsim/study/paper.hpp"
+#include "cpmsim/io/scenario.hpp"
+#include "cpmsim/io/output.hpp"
+#include "cpmsim/io/json.hpp"
+#include "cpmsim/io/report.hpp"
 #if defined(CPMSIM_WITH_MUJOCO)
 #include "cpmsim/plant/mujoco_plant.hpp"
+#include "cpmsim/validation/mujoco_validation.hpp"
 #endif

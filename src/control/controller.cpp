@@ -42,16 +42,10 @@ void validate(const ControllerParams& params) {
                        fmt::format("controller.kd[{}]", i));
     }
   }
-  if (std::isnan(params.max_force) || !(params.max_force > 0.0)) {
-    throw InputError(fmt::format("actuators.max_force = {}: must be > 0 [N] (inf disables the "
-                                 "limit)",
-                                 params.max_force),
-                     "actuators.max_force");
-  }
 }
 
 Controller::Controller(const Model& model, const ControllerParams& params)
-    : model_(&model), params_(params) {
+    : model_(model), params_(params) {
   validate(params_);
 }
 
@@ -76,10 +70,10 @@ bool Controller::reference_model(const TrajectoryPoint& ref, bool with_velocity)
   if (ref_valid_ && ref.q == ref_q_ && (!with_velocity || ref.qd == ref_qd_)) return true;
   ref_valid_ = false;
   if (with_velocity) {
-    if (compute_dynamics(*model_, ref.q, ref.qd, ref_data_) != KinematicsStatus::ok) return false;
+    if (compute_dynamics(model_, ref.q, ref.qd, ref_data_) != KinematicsStatus::ok) return false;
   } else {
-    if (inverse_kinematics(*model_, ref.q, ref_data_.kin) != KinematicsStatus::ok) return false;
-    ref_data_.terms.K = gravity_terms(*model_, ref_data_.kin);
+    if (inverse_kinematics(model_, ref.q, ref_data_.kin) != KinematicsStatus::ok) return false;
+    ref_data_.terms.K = gravity_terms(model_, ref_data_.kin);
   }
   ref_q_ = ref.q;
   ref_qd_ = ref.qd;
@@ -87,72 +81,44 @@ bool Controller::reference_model(const TrajectoryPoint& ref, bool with_velocity)
   return true;
 }
 
-const ControlOutput& Controller::compute(const TrajectoryPoint& ref, const Eigen::Vector3d& q,
-                                         const Eigen::Vector3d& qd,
-                                         const DynamicsTerms* at_state) {
-  ControlOutput& out = out_;
-  out.status = ControlStatus::ok;
-  if (!inputs_finite(ref, q, qd)) {
-    out.status = ControlStatus::non_finite_input;
-  } else {
-    const Eigen::Vector3d e = ref.q - q;
-    const Eigen::Vector3d edot = ref.qd - qd;
-    const Eigen::Vector3d pd = params_.kp.cwiseProduct(e) + params_.kd.cwiseProduct(edot);
-    switch (params_.type) {
-      case ControllerType::pd:
-        out.requested = pd;
-        break;
-      case ControllerType::pd_gravity:
-        if (!reference_model(ref, false)) {
-          out.status = ControlStatus::model_unreachable;
-        } else {
-          out.requested = pd + ref_data_.terms.K;
+ControlStatus Controller::compute(double /*t*/, const TrajectoryPoint& ref,
+                                  const Eigen::Vector3d& q, const Eigen::Vector3d& qd,
+                                  const DynamicsTerms* model_terms, Eigen::Vector3d& requested) {
+  if (!inputs_finite(ref, q, qd)) return ControlStatus::non_finite_input;
+  const Eigen::Vector3d e = ref.q - q;
+  const Eigen::Vector3d edot = ref.qd - qd;
+  const Eigen::Vector3d pd = params_.kp.cwiseProduct(e) + params_.kd.cwiseProduct(edot);
+  switch (params_.type) {
+    case ControllerType::pd:
+      requested = pd;
+      break;
+    case ControllerType::pd_gravity:
+      if (!reference_model(ref, false)) return ControlStatus::model_unreachable;
+      requested = pd + ref_data_.terms.K;
+      break;
+    case ControllerType::pd_feedforward: {
+      if (!reference_model(ref, true)) return ControlStatus::model_unreachable;
+      const DynamicsTerms& d = ref_data_.terms;
+      requested.noalias() = d.M * ref.qdd;
+      requested += d.Gqd + d.K + pd;
+      break;
+    }
+    case ControllerType::computed_torque: {
+      const DynamicsTerms* d = model_terms;
+      if (d == nullptr) {
+        if (compute_dynamics(model_, q, qd, state_data_) != KinematicsStatus::ok) {
+          return ControlStatus::model_unreachable;
         }
-        break;
-      case ControllerType::pd_feedforward:
-        if (!reference_model(ref, true)) {
-          out.status = ControlStatus::model_unreachable;
-        } else {
-          const DynamicsTerms& d = ref_data_.terms;
-          out.requested.noalias() = d.M * ref.qdd;
-          out.requested += d.Gqd + d.K + pd;
-        }
-        break;
-      case ControllerType::computed_torque: {
-        const DynamicsTerms* d = at_state;
-        if (d == nullptr) {
-          if (compute_dynamics(*model_, q, qd, state_data_) != KinematicsStatus::ok) {
-            out.status = ControlStatus::model_unreachable;
-            break;
-          }
-          d = &state_data_.terms;
-        }
-        const Eigen::Vector3d v = ref.qdd + params_.kd.cwiseProduct(edot) +
-                                  params_.kp.cwiseProduct(e);
-        out.requested.noalias() = d->M * v;
-        out.requested += d->Gqd + d->K;
-        break;
+        d = &state_data_.terms;
       }
+      const Eigen::Vector3d v = ref.qdd + params_.kd.cwiseProduct(edot) +
+                                params_.kp.cwiseProduct(e);
+      requested.noalias() = d->M * v;
+      requested += d->Gqd + d->K;
+      break;
     }
-    if (out.status == ControlStatus::ok && !finite(out.requested)) {
-      out.status = ControlStatus::non_finite_output;
-    }
   }
-  if (out.status != ControlStatus::ok) {
-    // Safe command: no force. The caller decides whether to stop.
-    out.requested.setZero();
-    out.force.setZero();
-    out.saturated = {false, false, false};
-    return out;
-  }
-  const double fmax = params_.max_force;
-  for (int i = 0; i < 3; ++i) {
-    const double f = out.requested[i];
-    const bool sat = f > fmax || f < -fmax;
-    out.saturated[static_cast<std::size_t>(i)] = sat;
-    out.force[i] = sat ? (f > 0.0 ? fmax : -fmax) : f;
-  }
-  return out;
+  return finite(requested) ? ControlStatus::ok : ControlStatus::non_finite_output;
 }
 
 }  // namespace cpmsim

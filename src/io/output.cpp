@@ -106,20 +106,4 @@ std::string trace_to_csv(const Trace& tr) {
   return s;
 }
 
-nlohmann::json metrics_to_json(const Metrics& m) {
-  return {{"position_rsme", m.position_rsme},
-          {"velocity_rsme", m.velocity_rsme},
-          {"max_position_error_after_settle", m.max_position_error_after_settle},
-          {"peak_force", m.peak_force},
-          {"saturated_fraction", m.saturated_fraction},
-          {"samples", m.samples}};
-}
-
-nlohmann::json status_to_json(const SimulationStatus& s) {
-  nlohmann::json j = {{"code", status_name(s.code)}, {"message", s.message()}, {"time", s.time}};
-  j["limb"] = s.limb >= 0 ? nlohmann::json(s.limb + 1) : nlohmann::json(nullptr);
-  j["position"] = {s.position.x(), s.position.y(), s.position.z()};
-  return j;
-}
-
 }  // namespace cpmsim

@@ -10,6 +10,7 @@
 
 #include "cpmsim/dynamics/dynamics.hpp"
 #include "cpmsim/error.hpp"
+#include "cpmsim/io/json.hpp"
 #include "cpmsim/io/output.hpp"
 #include "cpmsim/kinematics/kinematics.hpp"
 #include "cpmsim/io/scenario.hpp"
@@ -286,7 +287,7 @@ json report_data(const ReportInput& input) {
     run["controller"] = controller_name(r.controller.type);
     run["kp"] = vec_json(r.controller.kp);
     run["kd"] = vec_json(r.controller.kd);
-    run["max_force"] = finite_or_null(r.controller.max_force);
+    run["max_force"] = finite_or_null(r.actuators.max_force);
     run["status"] = status_to_json(res.status);
     run["complete"] = res.trace.complete;
     run["metrics"] = metrics_to_json(res.metrics);

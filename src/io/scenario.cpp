@@ -283,6 +283,20 @@ void read_simulation(const Reader& rd, const toml::table& t, SimulationOptions& 
   }
 }
 
+void read_plant(const Reader& rd, const toml::table& t, PlantSpec& p) {
+  rd.only_keys(t, "plant", {"type", "link2"});
+  if (const toml::node* n = t.get("type")) {
+    const auto kind = plant_kind_from_name(rd.string(*n, "plant.type"));
+    if (!kind) rd.fail(*n, "plant.type", "expected \"model\" or \"mujoco\"");
+    p.kind = *kind;
+  }
+  if (const toml::node* n = t.get("link2")) {
+    const auto link2 = link2_mass_from_name(rd.string(*n, "plant.link2"));
+    if (!link2) rd.fail(*n, "plant.link2", "expected \"lumped\" or \"rod\"");
+    p.link2 = *link2;
+  }
+}
+
 // The node a dotted key ("simulation.dt", "trajectory") points at, for locating a message.
 const toml::node* find_node(const toml::table& root, const std::string& key) {
   if (key.empty()) return nullptr;
@@ -308,23 +322,22 @@ Scenario parse_scenario(std::string_view text, const std::string& source) {
   const Reader rd(source);
   Scenario sc;
   sc.source = source;
-  rd.only_keys(root, "", {"robot", "actuators", "trajectory", "controller", "simulation"});
+  rd.only_keys(root, "", {"robot", "actuators", "trajectory", "controller", "simulation", "plant"});
   if (const toml::table* t = rd.section(root, "robot")) read_robot(rd, *t, sc.robot);
   if (const toml::table* t = rd.section(root, "actuators")) {
     rd.only_keys(*t, "actuators", {"max_force"});
     if (const toml::node* n = t->get("max_force")) {
       const double v = rd.number(*n, "actuators.max_force");
       if (std::isnan(v) || !(v > 0.0)) rd.fail(*n, "actuators.max_force", "must be > 0 [N] (inf: no limit)");
-      sc.controller.max_force = v;
+      sc.actuators.max_force = v;
     }
   }
+  if (const toml::table* t = rd.section(root, "plant")) read_plant(rd, *t, sc.plant);
   if (const toml::table* t = rd.section(root, "trajectory")) sc.trajectory = read_trajectory(rd, *t);
   {
-    const double max_force = sc.controller.max_force;
     const toml::table* t = rd.section(root, "controller");
     static const toml::table empty;  // a copy would lose the source positions
     read_controller(rd, t != nullptr ? *t : empty, sc.controller);
-    sc.controller.max_force = max_force;
   }
   if (const toml::table* t = rd.section(root, "simulation")) read_simulation(rd, *t, sc.simulation);
   try {
@@ -356,6 +369,8 @@ Scenario load_scenario(const std::filesystem::path& path) {
 void validate_scenario(const Scenario& sc) {
   const Model model(sc.robot);
   validate(sc.controller);
+  validate(sc.actuators);
+  validate(sc.plant);
   check_trajectory(model, sc.trajectory, sc.simulation);
 }
 
@@ -369,8 +384,8 @@ nlohmann::json scenario_to_json(const Scenario& sc) {
                 {"m1", r.m1}, {"m2", r.m2}, {"m3", r.m3}, {"m4", r.m4},
                 {"gravity", vec(r.gravity)},
                 {"posture", json::array({r.posture[0], r.posture[1], r.posture[2]})}};
-  j["actuators"] = {{"max_force", std::isfinite(sc.controller.max_force)
-                                      ? json(sc.controller.max_force)
+  j["actuators"] = {{"max_force", std::isfinite(sc.actuators.max_force)
+                                      ? json(sc.actuators.max_force)
                                       : json("inf")}};
   json tr;
   tr["type"] = sc.trajectory.type_name();
@@ -407,8 +422,8 @@ nlohmann::json scenario_to_json(const Scenario& sc) {
               {"duration", s.duration ? *s.duration : sc.trajectory.duration()},
               {"singularity_margin", s.singularity_margin}};
   // Defaults: at rest at the trajectory's start.
-  sim["initial_position"] = vec(s.initial_position ? *s.initial_position : sc.trajectory.at(0.0).q);
-  sim["initial_velocity"] = vec(s.initial_velocity ? *s.initial_velocity : Eigen::Vector3d::Zero());
+  sim["initial_position"] = vec(s.start_position(sc.trajectory));
+  sim["initial_velocity"] = vec(s.start_velocity());
   j["simulation"] = sim;
   return j;
 }

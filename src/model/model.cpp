@@ -40,6 +40,12 @@ void require_positive(const char* name, double value, const char* unit) {
 
 }  // namespace
 
+bool operator==(const RobotParams& a, const RobotParams& b) {
+  return a.L == b.L && a.L1 == b.L1 && a.L2 == b.L2 && a.D == b.D && a.m1 == b.m1 &&
+         a.m2 == b.m2 && a.m3 == b.m3 && a.m4 == b.m4 && a.gravity == b.gravity &&
+         a.posture == b.posture;
+}
+
 Model::Model(const RobotParams& params) : params_(params) {
   require_positive("L", params.L, "[m]");
   require_positive("L1", params.L1, "[m]");

@@ -77,7 +77,8 @@ Eigen::Vector3d connect_point(const mjModel* m, const mjData* d, int eq, int sid
 std::string mujoco_version() { return mj_versionString(); }
 
 struct MujocoPlant::Impl {
-  const Model* model = nullptr;
+  explicit Impl(const Model& m) : model(m) {}
+  Model model;
   MjcfOptions options;
   std::string xml;
   ModelPtr closed;  // loops closed by the equalities
@@ -93,15 +94,20 @@ struct MujocoPlant::Impl {
   TreeState tree;
   Eigen::Vector3d q_last = Eigen::Vector3d::Zero();
   std::vector<mjtNum> jac1, jac2;  // 3 x nv point Jacobians
+  // The state observed last, as a Plant.
+  Eigen::Vector3d q = Eigen::Vector3d::Zero();
+  Eigen::Vector3d qd = Eigen::Vector3d::Zero();
+  PassiveAngles angles;
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();
+  MujocoRunStats stats;
 };
 
 MujocoPlant::MujocoPlant(const Model& model, const Eigen::Vector3d& q0,
                          const MjcfOptions& options)
-    : impl_(std::make_unique<Impl>()) {
+    : impl_(std::make_unique<Impl>(model)) {
   Impl& s = *impl_;
-  s.model = &model;
   s.options = options;
-  s.xml = export_mjcf(model, q0, options);
+  s.xml = export_mjcf(s.model, q0, options);
   s.closed = compile(s.xml);
   s.open.reset(mj_copyModel(nullptr, s.closed.get()));
   s.open->opt.disableflags |= mjDSBL_CONSTRAINT;
@@ -145,7 +151,7 @@ KinematicsStatus MujocoPlant::inverse_dynamics(const Eigen::Vector3d& q,
                                                const Eigen::Vector3d& qdd,
                                                Eigen::Vector3d& force) {
   Impl& s = *impl_;
-  const KinematicsStatus st = tree_state(*s.model, q, qd, qdd, s.kin, s.tree);
+  const KinematicsStatus st = tree_state(s.model, q, qd, qdd, s.kin, s.tree);
   if (st != KinematicsStatus::ok) return st;
   mjData* d = s.dopen.get();
   for (std::size_t j = 0; j < kTreeJoints; ++j) {
@@ -204,7 +210,7 @@ void MujocoPlant::reset() {
 KinematicsStatus MujocoPlant::set_state(const Eigen::Vector3d& q, const Eigen::Vector3d& qd) {
   Impl& s = *impl_;
   const KinematicsStatus st =
-      tree_state(*s.model, q, qd, Eigen::Vector3d::Zero(), s.kin, s.tree);
+      tree_state(s.model, q, qd, Eigen::Vector3d::Zero(), s.kin, s.tree);
   if (st != KinematicsStatus::ok) return st;
   mjData* d = s.dc.get();
   for (std::size_t j = 0; j < kTreeJoints; ++j) {
@@ -245,7 +251,7 @@ double MujocoPlant::slider_mismatch() const {
   return std::max(std::abs(d->qpos[s.qadr[4]] - P[1]), std::abs(d->qpos[s.qadr[7]] - P[2]));
 }
 
-PassiveAngles MujocoPlant::angles() const {
+PassiveAngles MujocoPlant::sensed_angles() const {
   const Impl& s = *impl_;
   const mjData* d = s.dc.get();
   PassiveAngles a;
@@ -275,234 +281,49 @@ double MujocoPlant::time() const { return impl_->dc->time; }
 
 int MujocoPlant::solver_iterations() const { return impl_->dc->solver_iter; }
 
-InverseDynamicsComparison compare_inverse_dynamics(const Model& model,
-                                                   const Trajectory& trajectory, double duration,
-                                                   double dt, Link2Mass link2) {
-  if (!(dt > 0.0) || !(duration >= 0.0) || !std::isfinite(duration) || !std::isfinite(dt)) {
-    throw InputError(fmt::format("inverse-dynamics comparison: duration = {} s, dt = {} s: "
-                                 "need duration >= 0 and dt > 0",
-                                 duration, dt));
-  }
-  MjcfOptions mo;
-  mo.link2 = link2;
-  mo.max_force = std::numeric_limits<double>::infinity();
-  MujocoPlant plant(model, trajectory.at(0.0).q, mo);
-  InverseDynamicsComparison c;
-  c.link2 = link2;
-  const auto n = static_cast<std::size_t>(std::floor(duration / dt * (1.0 + 1e-12))) + 1;
-  c.samples = n;
-  std::vector<TrajectoryPoint> points(n);
-  for (std::size_t k = 0; k < n; ++k) points[k] = trajectory.at(static_cast<double>(k) * dt);
-  std::vector<Eigen::Vector3d> ours(n), theirs(n);
-  DynamicsData data;
-  using Clock = std::chrono::steady_clock;
-  const auto t0 = Clock::now();
-  for (std::size_t k = 0; k < n; ++k) {
-    if (inverse_dynamics(model, points[k].q, points[k].qd, points[k].qdd, data, ours[k]) !=
-        KinematicsStatus::ok) {
-      throw InputError(fmt::format("inverse-dynamics comparison: q_d(t = {} s) is outside the "
-                                   "workspace",
-                                   static_cast<double>(k) * dt));
-    }
-  }
-  const auto t1 = Clock::now();
-  for (std::size_t k = 0; k < n; ++k) {
-    plant.inverse_dynamics(points[k].q, points[k].qd, points[k].qdd, theirs[k]);
-  }
-  const auto t2 = Clock::now();
-  c.seconds_ours = std::chrono::duration<double>(t1 - t0).count();
-  c.seconds_mujoco = std::chrono::duration<double>(t2 - t1).count();
-
-  KinematicsData kin;
-  TreeState lo, hi;
-  const double h = 1e-4;
-  for (std::size_t k = 0; k < n; ++k) {
-    const double t = static_cast<double>(k) * dt;
-    const Eigen::Vector3d diff = theirs[k] - ours[k];
-    Eigen::Index imax = 0;
-    const double dmax = diff.cwiseAbs().maxCoeff(&imax);
-    c.peak_force = std::max(c.peak_force, ours[k].cwiseAbs().maxCoeff());
-    c.max_abs_per_actuator = c.max_abs_per_actuator.cwiseMax(diff.cwiseAbs());
-    c.peak_per_actuator = c.peak_per_actuator.cwiseMax(ours[k].cwiseAbs());
-    if (dmax > c.max_abs_difference) {
-      c.max_abs_difference = dmax;
-      c.time_of_max = t;
-      c.actuator_of_max = static_cast<int>(imax);
-    }
-    c.max_pointwise_relative =
-        std::max(c.max_pointwise_relative, dmax / std::max(ours[k].cwiseAbs().maxCoeff(), 1.0));
-    Eigen::Vector3d F;
-    plant.inverse_dynamics(points[k].q, points[k].qd, points[k].qdd, F);
-    c.max_position_closure = std::max(c.max_position_closure, plant.open_tree_position_closure());
-    c.max_velocity_closure = std::max(c.max_velocity_closure, plant.open_tree_velocity_closure());
-    // qacc against central differences of qvel along the motion (error O(h^2)).
-    const TrajectoryPoint a = trajectory.at(t - h);
-    const TrajectoryPoint b = trajectory.at(t + h);
-    TreeState mid;
-    if (tree_state(model, a.q, a.qd, a.qdd, kin, lo) == KinematicsStatus::ok &&
-        tree_state(model, b.q, b.qd, b.qdd, kin, hi) == KinematicsStatus::ok &&
-        tree_state(model, points[k].q, points[k].qd, points[k].qdd, kin, mid) ==
-            KinematicsStatus::ok) {
-      const TreeVector fd = (hi.qvel - lo.qvel) / (2.0 * h);
-      c.max_acceleration_consistency =
-          std::max(c.max_acceleration_consistency, (fd - mid.qacc).cwiseAbs().maxCoeff());
-    }
-  }
-  c.max_relative_difference = c.peak_force > 0.0 ? c.max_abs_difference / c.peak_force : 0.0;
-  return c;
+bool MujocoPlant::reset(const Eigen::Vector3d& q0, const Eigen::Vector3d& qd0) {
+  clear_event();
+  Impl& s = *impl_;
+  s.stats = MujocoRunStats{};
+  s.force.setZero();
+  reset();
+  return set_state(q0, qd0) == KinematicsStatus::ok;
 }
 
-MujocoRun simulate_mujoco(const Model& model, const Trajectory& trajectory,
-                          const ControllerParams& controller, const SimulationOptions& options,
-                          const MjcfOptions& mjcf) {
-  const SimulationPlan plan = plan_simulation(options, trajectory.duration());
-  const TrajectoryPoint start = trajectory.at(0.0);
-  const Eigen::Vector3d q0 = options.initial_position ? *options.initial_position : start.q;
-  const Eigen::Vector3d v0 =
-      options.initial_velocity ? *options.initial_velocity : Eigen::Vector3d::Zero();
-  MjcfOptions mo = mjcf;
-  mo.timestep = options.dt;
-  mo.max_force = controller.max_force;
-  MujocoPlant plant(model, q0, mo);
-  Controller ctl(model, controller);
-  MujocoRun run;
-  SimulationResult& res = run.result;
-  res.trace.reserve(plan.samples);
-  if (plant.set_state(q0, v0) != KinematicsStatus::ok) {
-    throw InputError("simulation.initial_position: outside the workspace");
+bool MujocoPlant::observe(double t) {
+  Impl& s = *impl_;
+  sense(s.q, s.qd);
+  if (!s.q.allFinite() || !s.qd.allFinite()) return fail(PlantEventCode::non_finite, t, s.q);
+  s.stats.max_loop_residual = std::max(s.stats.max_loop_residual, loop_residual());
+  s.stats.max_slider_mismatch = std::max(s.stats.max_slider_mismatch, slider_mismatch());
+  s.angles = sensed_angles();
+  for (int i = 0; i < 3; ++i) {
+    const double m = std::abs(std::sin(s.angles.theta1[i] - s.angles.theta2[i]));
+    if (m < singularity_margin()) return fail(PlantEventCode::singular, t, s.q, i, m);
   }
-  const std::int64_t per_control = plan.steps_per_control > 0 ? plan.steps_per_control : 1;
-  const double h = options.dt;
-  ControlOutput applied;
-  TrajectoryPoint ref;
-  Eigen::Vector3d q, qd;
-  double iterations = 0.0;
-  const auto stop = [&](SimulationStatusCode code, double t, int limb, double measure) {
-    res.status.code = code;
-    res.status.time = t;
-    res.status.limb = limb;
-    res.status.position = q;
-    res.status.singularity_measure = measure;
-  };
-  const auto t_start = std::chrono::steady_clock::now();
-  for (std::int64_t k = 0;; ++k) {
-    const double t = static_cast<double>(k) * h;
-    plant.sense(q, qd);
-    if (!q.allFinite() || !qd.allFinite()) {
-      stop(SimulationStatusCode::non_finite, t, -1, 0.0);
-      break;
-    }
-    run.max_loop_residual = std::max(run.max_loop_residual, plant.loop_residual());
-    run.max_slider_mismatch = std::max(run.max_slider_mismatch, plant.slider_mismatch());
-    const PassiveAngles ang = plant.angles();
-    int singular = -1;
-    double measure = 1.0;
-    for (int i = 0; i < 3; ++i) {
-      const double m = std::abs(std::sin(ang.theta1[i] - ang.theta2[i]));
-      if (m < options.singularity_margin && singular < 0) {
-        singular = i;
-        measure = m;
-      }
-    }
-    if (singular >= 0) {
-      stop(SimulationStatusCode::singular, t, singular, measure);
-      break;
-    }
-    ref = trajectory.at(t);
-    if (k % per_control == 0) {
-      applied = ctl.compute(ref, q, qd);
-      ++res.controller_evaluations;
-      if (applied.any_saturated()) ++res.saturated_evaluations;
-      res.peak_requested_force =
-          std::max(res.peak_requested_force, applied.requested.cwiseAbs().maxCoeff());
-      if (applied.status != ControlStatus::ok) {
-        stop(applied.status == ControlStatus::model_unreachable
-                 ? SimulationStatusCode::left_workspace
-                 : SimulationStatusCode::non_finite,
-             t, -1, 0.0);
-        break;
-      }
-      if (options.stop_on_saturation && applied.any_saturated()) {
-        stop(SimulationStatusCode::stopped_early, t, -1, 0.0);
-        break;
-      }
-    }
-    if (k % plan.steps_per_sample == 0) {
-      Trace& tr = res.trace;
-      tr.t.push_back(t);
-      tr.q.push_back(q);
-      tr.qd.push_back(qd);
-      tr.q_des.push_back(ref.q);
-      tr.qd_des.push_back(ref.qd);
-      tr.e.push_back(ref.q - q);
-      tr.edot.push_back(ref.qd - qd);
-      tr.force.push_back(applied.force);
-      tr.angles.push_back(ang);
-      tr.saturated.push_back(applied.saturated);
-      if (options.stop_if_error_after_settle_exceeds && t >= options.settle_time - 1e-12 &&
-          tr.e.back().norm() >= *options.stop_if_error_after_settle_exceeds) {
-        stop(SimulationStatusCode::stopped_early, t, -1, 0.0);
-        break;
-      }
-    }
-    if (k == plan.total_steps) break;
-    if (!plant.step(applied.force)) {
-      stop(SimulationStatusCode::non_finite, t + h, -1, 0.0);
-      break;
-    }
-    iterations += plant.solver_iterations();
-    ++res.steps;
-  }
-  run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-  run.mean_solver_iterations = res.steps > 0 ? iterations / static_cast<double>(res.steps) : 0.0;
-  res.trace.complete = res.status.ok();
-  res.metrics = compute_metrics(res.trace, options.settle_time);
-  return run;
+  return true;
 }
 
-ForwardComparison compare_forward(const Model& model, const Trajectory& trajectory,
-                                  const ControllerParams& controller,
-                                  const SimulationOptions& options, const MjcfOptions& mjcf) {
-  SimulationOptions matched = options;
-  if (matched.control_rate == 0.0) matched.control_rate = 1.0 / options.dt;
-  ForwardComparison c;
-  const auto t0 = std::chrono::steady_clock::now();
-  c.ours = simulate(model, trajectory, controller, matched);
-  c.seconds_ours = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  c.mujoco = simulate_mujoco(model, trajectory, controller, matched, mjcf);
-  const Trace& a = c.ours.trace;
-  const Trace& b = c.mujoco.result.trace;
-  for (std::size_t k = 0; k < std::min(a.size(), b.size()); ++k) {
-    c.max_position_difference = std::max(c.max_position_difference, (a.q[k] - b.q[k]).norm());
-    c.max_velocity_difference = std::max(c.max_velocity_difference, (a.qd[k] - b.qd[k]).norm());
-  }
-  return c;
+const Eigen::Vector3d& MujocoPlant::position() const { return impl_->q; }
+const Eigen::Vector3d& MujocoPlant::velocity() const { return impl_->qd; }
+PassiveAngles MujocoPlant::angles() const { return impl_->angles; }
+
+bool MujocoPlant::apply(double /*t*/, const Eigen::Vector3d& force) {
+  impl_->force = force;
+  return true;
 }
 
-double predicted_loop_residual(const Model& model, const Trajectory& trajectory, double duration,
-                               double dt, const MjcfOptions& mjcf) {
-  KinematicsData kin;
-  TreeState s;
-  double worst = 0.0;
-  const auto n = static_cast<std::size_t>(std::floor(duration / dt * (1.0 + 1e-12))) + 1;
-  for (std::size_t k = 0; k < n; ++k) {
-    const TrajectoryPoint p = trajectory.at(static_cast<double>(k) * dt);
-    if (tree_state(model, p.q, p.qd, p.qdd, kin, s) != KinematicsStatus::ok) continue;
-    std::array<double, 3> centripetal{};
-    for (std::size_t i = 0; i < 3; ++i) {
-      const Eigen::Index j = i == 0 ? 0 : (i == 1 ? 4 : 7);
-      const double th1d = s.qvel[j + 1];
-      const double th2d = th1d + s.qvel[j + 2];
-      centripetal[i] = model.L1() * th1d * th1d + model.L2() * th2d * th2d;
-    }
-    worst = std::max(worst, centripetal[0] + std::max(centripetal[1], centripetal[2]));
+bool MujocoPlant::advance(std::int64_t k, double h, StageForce* /*stages*/) {
+  Impl& s = *impl_;
+  // MuJoCo holds its controls over a step: the applied force, whatever the loop's stages.
+  if (!step(s.force)) {
+    return fail(PlantEventCode::non_finite, static_cast<double>(k) * h + h, s.q);
   }
-  // MuJoCo raises the time constant to 2 timesteps (mjDSBL_REFSAFE not set).
-  const double tau = std::max(mjcf.solref[0], 2.0 * mjcf.timestep);
-  // aref = -b r_dot - k d r with k = 1 / (dmax tau zeta)^2 and impedance d near dmax.
-  const double dmax = mjcf.solimp[1];
-  const double zeta = mjcf.solref[1];
-  return worst * dmax * tau * tau * zeta * zeta;
+  s.stats.solver_iterations += solver_iterations();
+  ++s.stats.steps;
+  return true;
 }
+
+const MujocoRunStats& MujocoPlant::run_stats() const { return impl_->stats; }
 
 }  // namespace cpmsim

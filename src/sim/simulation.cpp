@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include <fmt/format.h>
 
@@ -213,13 +214,49 @@ SimulationPlan plan_simulation(const SimulationOptions& o, double trajectory_dur
   return plan;
 }
 
-Simulator::Simulator(const Model& model, Trajectory trajectory, const ControllerParams& controller,
-                     const SimulationOptions& options)
-    : model_(&model),
+Simulator::Simulator(Plant& plant, ControlLaw& law, Trajectory trajectory,
+                     const SimulationOptions& options, const ActuatorParams& actuators)
+    : plant_(&plant),
+      law_(&law),
       trajectory_(std::move(trajectory)),
       options_(options),
-      controller_(model, controller),
+      actuator_params_(actuators),
       plan_(plan_simulation(options_, trajectory_.duration())) {
+  init();
+}
+
+Simulator::Simulator(const Model& model, Trajectory trajectory, const ControllerParams& controller,
+                     const SimulationOptions& options, const ActuatorParams& actuators)
+    : owned_plant_(std::make_unique<AnalyticPlant>(model)),
+      owned_law_(std::make_unique<Controller>(model, controller)),
+      plant_(owned_plant_.get()),
+      law_(owned_law_.get()),
+      trajectory_(std::move(trajectory)),
+      options_(options),
+      actuator_params_(actuators),
+      plan_(plan_simulation(options_, trajectory_.duration())) {
+  init();
+}
+
+Simulator::~Simulator() = default;
+
+void Simulator::init() {
+  validate(actuator_params_);
+  analytic_ = dynamic_cast<AnalyticPlant*>(plant_);
+  builtin_ = dynamic_cast<Controller*>(law_);
+  const Model* pm = plant_->model();
+  const Model* lm = law_->model();
+  share_terms_ = pm != nullptr && lm != nullptr && pm->params() == lm->params();
+  stages_ = plan_.steps_per_control == 0 && plant_->evaluates_stages();
+  plant_->set_singularity_margin(options_.singularity_margin);
+  q0_ = options_.start_position(trajectory_);
+  qd0_ = options_.start_velocity();
+  if (!plant_->reset(q0_, qd0_)) {
+    throw InputError(fmt::format("simulation.initial_position = ({:.6g}, {:.6g}, {:.6g}) m: the "
+                                 "plant cannot be placed there (outside its workspace)",
+                                 q0_.x(), q0_.y(), q0_.z()),
+                     "simulation.initial_position");
+  }
   result_.trace.reserve(plan_.samples);
   if (const auto* circle = std::get_if<CircleTrajectory>(&trajectory_.variant())) {
     circle_ = true;
@@ -239,61 +276,97 @@ void Simulator::stop(SimulationStatusCode code, double t, const Eigen::Vector3d&
   s.singularity_measure = measure;
 }
 
-bool Simulator::derivative(double t, const TrajectoryPoint& ref, const Eigen::Vector3d& q,
-                           const Eigen::Vector3d& qd, bool control_tick, Eigen::Vector3d& qdd) {
-  if (!q.allFinite() || !qd.allFinite()) {
-    stop(SimulationStatusCode::non_finite, t, q, -1, 0.0);
-    return false;
+bool Simulator::plant_stopped(const Plant& plant) {
+  const PlantEvent& e = plant.event();
+  switch (e.code) {
+    case PlantEventCode::none:
+    case PlantEventCode::interrupted:  // the loop has recorded why
+      break;
+    case PlantEventCode::non_finite:
+      stop(SimulationStatusCode::non_finite, e.time, e.position, e.limb, e.measure);
+      break;
+    case PlantEventCode::singular:
+      stop(SimulationStatusCode::singular, e.time, e.position, e.limb, e.measure);
+      break;
+    case PlantEventCode::left_workspace:
+      stop(SimulationStatusCode::left_workspace, e.time, e.position, e.limb, e.measure);
+      break;
   }
-  if (compute_dynamics(*model_, q, qd, plant_) != KinematicsStatus::ok) {
-    stop(SimulationStatusCode::left_workspace, t, q, plant_.kin.failed_limb, 0.0);
-    return false;
-  }
-  for (int i = 0; i < 3; ++i) {
-    const double m = singularity_measure(plant_.kin, i);
-    if (m < options_.singularity_margin) {
-      stop(SimulationStatusCode::singular, t, q, i, m);
-      return false;
-    }
-  }
-  if ((plan_.steps_per_control == 0 || control_tick) && !control(t, ref, q, qd)) return false;
-  if (!forward_dynamics_from_terms(plant_.terms, applied().force, qdd) || !qdd.allFinite()) {
-    stop(SimulationStatusCode::non_finite, t, q, -1, 0.0);
-    return false;
-  }
-  return true;
+  return finish();
 }
 
-bool Simulator::control(double t, const TrajectoryPoint& ref, const Eigen::Vector3d& q,
-                        const Eigen::Vector3d& qd) {
-  // The plant and the controller share one model, just evaluated at (q, q_dot): computed
-  // torque reuses the plant's terms (continuous, or at a tick of the hold, which falls on a
-  // step's first stage).
-  const ControlOutput& applied = controller_.compute(ref, q, qd, &plant_.terms);
-  count_evaluation();
-  if (applied.status != ControlStatus::ok) {
-    stop(applied.status == ControlStatus::model_unreachable ? SimulationStatusCode::left_workspace
-                                                             : SimulationStatusCode::non_finite,
+// The control law at a state, then the actuators; false (status set) to stop.
+template <class L>
+bool Simulator::control(L& law, double t, const TrajectoryPoint& ref, const Eigen::Vector3d& q,
+                        const Eigen::Vector3d& qd, const DynamicsTerms* plant_terms) {
+  const ControlStatus status =
+      law.compute(t, ref, q, qd, share_terms_ ? plant_terms : nullptr, out_.requested);
+  if (status != ControlStatus::ok) {
+    // Safe command: no force.
+    out_.requested.setZero();
+    out_.force.setZero();
+    out_.saturated = {false, false, false};
+  } else {
+    saturate(actuator_params_, out_);
+  }
+  ++result_.controller_evaluations;
+  if (out_.any_saturated()) ++result_.saturated_evaluations;
+  const double peak = out_.requested.cwiseAbs().maxCoeff();
+  if (peak > result_.peak_requested_force) result_.peak_requested_force = peak;
+  if (status != ControlStatus::ok) {
+    stop(status == ControlStatus::model_unreachable ? SimulationStatusCode::left_workspace
+                                                    : SimulationStatusCode::non_finite,
          t, q, -1, 0.0);
     return false;
   }
-  if (options_.stop_on_saturation && applied.any_saturated()) {
+  if (options_.stop_on_saturation && out_.any_saturated()) {
     stop(SimulationStatusCode::stopped_early, t, q, -1, 0.0);
     return false;
   }
   return true;
 }
 
-void Simulator::count_evaluation() {
-  ++result_.controller_evaluations;
-  if (applied().any_saturated()) ++result_.saturated_evaluations;
-  const double peak = applied().requested.cwiseAbs().maxCoeff();
-  if (peak > result_.peak_requested_force) result_.peak_requested_force = peak;
+const TrajectoryPoint& Simulator::reference_at(double t) {
+  // The plant's stages come at the times the loop prepared (RK4: t + h/2 and t + h, computed
+  // the same way); any other integrator's stage gets the trajectory at its own time.
+  if (t == t_end_) return ref_;
+  if (t == t_mid_) return ref_mid_;
+  ref_other_ = trajectory_.at(t);
+  return ref_other_;
 }
 
-void Simulator::record(double t, const Eigen::Vector3d& q, const Eigen::Vector3d& qd) {
-  // Valid right after derivative(t, ref_, q, qd): plant_, ref_ and applied() belong to this state.
+template <class L>
+bool Simulator::stage_control(L& law, double t, const Eigen::Vector3d& q,
+                              const Eigen::Vector3d& qd, const DynamicsTerms* plant_terms,
+                              Eigen::Vector3d& force) {
+  if (!control(law, t, reference_at(t), q, qd, plant_terms)) return false;
+  force = out_.force;
+  return true;
+}
+
+// The stages of a known law type, so that the plant's calls to it are direct.
+template <class L>
+struct Simulator::Stages final : StageForce {
+  Simulator* sim;
+  L* law;
+  Stages(Simulator* s, L* l) : sim(s), law(l) {}
+  bool stage_force(double t, const Eigen::Vector3d& q, const Eigen::Vector3d& qd,
+                   const DynamicsTerms* plant_terms, Eigen::Vector3d& force) override {
+    return sim->stage_control(*law, t, q, qd, plant_terms, force);
+  }
+};
+
+bool Simulator::stage_force(double t, const Eigen::Vector3d& q, const Eigen::Vector3d& qd,
+                            const DynamicsTerms* plant_terms, Eigen::Vector3d& force) {
+  return stage_control(*law_, t, q, qd, plant_terms, force);
+}
+
+void Simulator::record(double t, const Plant& plant) {
+  // Valid right after the step's observation and control: the plant's state and angles, ref_
+  // and the actuators' output belong to time t.
   Trace& tr = result_.trace;
+  const Eigen::Vector3d& q = plant.position();
+  const Eigen::Vector3d& qd = plant.velocity();
   tr.t.push_back(t);
   tr.q.push_back(q);
   tr.qd.push_back(qd);
@@ -301,9 +374,9 @@ void Simulator::record(double t, const Eigen::Vector3d& q, const Eigen::Vector3d
   tr.qd_des.push_back(ref_.qd);
   tr.e.push_back(ref_.q - q);
   tr.edot.push_back(ref_.qd - qd);
-  tr.force.push_back(applied().force);
-  tr.angles.push_back(passive_angles(plant_.kin));
-  tr.saturated.push_back(applied().saturated);
+  tr.force.push_back(out_.force);
+  tr.angles.push_back(plant.angles());
+  tr.saturated.push_back(out_.saturated);
 }
 
 void Simulator::reset() {
@@ -317,64 +390,76 @@ void Simulator::reset() {
   result_.peak_requested_force = 0.0;
   step_ = 0;
   finished_ = false;
+  out_ = ActuatorOutput{};
+  law_->reset();
+  plant_->reset(q0_, qd0_);  // succeeded once in the constructor
   ref_ = trajectory_.at(0.0);
-  q_ = options_.initial_position ? *options_.initial_position : ref_.q;
-  qd_ = options_.initial_velocity ? *options_.initial_velocity : Eigen::Vector3d::Zero();
 }
 
 bool Simulator::step() {
+  // The analytic plant with the paper's controller: the same loop without virtual calls.
+  if (analytic_ != nullptr && builtin_ != nullptr) return step_with(*analytic_, *builtin_);
+  return step_with(*plant_, *law_);
+}
+
+template <class P, class L>
+bool Simulator::step_with(P& plant, L& law) {
   if (finished_) return false;
   const std::int64_t k = step_;
   const double h = options_.dt;
   const double t = static_cast<double>(k) * h;
   // ref_ holds q_d(t): from reset(), or the end of the previous step.
-  const bool tick = plan_.steps_per_control > 0 && k % plan_.steps_per_control == 0;
-  Eigen::Vector3d k1v, k2v, k3v, k4v;  // accelerations of the four stages
-  if (!derivative(t, ref_, q_, qd_, tick, k1v)) return finish();
+  if (!plant.observe(t)) return plant_stopped(plant);
+  const bool tick = plan_.steps_per_control == 0 || k % plan_.steps_per_control == 0;
+  if (tick && !control(law, t, ref_, plant.position(), plant.velocity(), plant.terms())) {
+    return finish();
+  }
+  if (!plant.apply(t, out_.force)) return plant_stopped(plant);
   if (k % plan_.steps_per_sample == 0) {
-    record(t, q_, qd_);
+    record(t, plant);
     if (options_.stop_if_error_after_settle_exceeds && t >= options_.settle_time - 1e-12 &&
         result_.trace.e.back().norm() >= *options_.stop_if_error_after_settle_exceeds) {
-      stop(SimulationStatusCode::stopped_early, t, q_, -1, 0.0);
+      stop(SimulationStatusCode::stopped_early, t, plant.position(), -1, 0.0);
       return finish();
     }
   }
   if (k == plan_.total_steps) return finish();
-  // Classical RK4 on y = (q, qd), y' = (qd, qdd). The reference is evaluated once per distinct
-  // stage time: t + h/2 serves stages 2 and 3, t + h stage 4 and the next step's stage 1.
-  const double t_mid = (static_cast<double>(k) + 0.5) * h;
-  const double t_end = static_cast<double>(k + 1) * h;
-  // (Stage 1 and its sample are done with ref_: it now takes q_d(t + h).)
-  ref_ = trajectory_.at(t_end);
-  if (circle_) {
-    // On a circle q_d(t + h/2) is q_d(t + h) turned back by omega h / 2 about the centre: no
-    // second sine and cosine (equal to trajectory_.at(t_mid) to a few ulp, not bit for bit).
-    const auto back = [this](double x, double y) {
-      return Eigen::Vector2d(x * half_turn_cos_ + y * half_turn_sin_,
-                             y * half_turn_cos_ - x * half_turn_sin_);
-    };
-    const Eigen::Vector3d& c = circle_center_;
-    const Eigen::Vector2d p = back(ref_.q.x() - c.x(), ref_.q.y() - c.y());
-    ref_mid_.q = {c.x() + p.x(), c.y() + p.y(), ref_.q.z()};
-    const Eigen::Vector2d v = back(ref_.qd.x(), ref_.qd.y());
-    ref_mid_.qd = {v.x(), v.y(), ref_.qd.z()};
-    const Eigen::Vector2d a = back(ref_.qdd.x(), ref_.qdd.y());
-    ref_mid_.qdd = {a.x(), a.y(), ref_.qdd.z()};
+  // The reference once per distinct stage time: t + h/2 serves stages 2 and 3 of RK4, t + h
+  // stage 4 and the next step's start. (The step's start is done with ref_: it now takes
+  // q_d(t + h).)
+  t_mid_ = (static_cast<double>(k) + 0.5) * h;
+  t_end_ = static_cast<double>(k + 1) * h;
+  ref_ = trajectory_.at(t_end_);
+  bool advanced;
+  if (stages_) {
+    if (circle_) {
+      // On a circle q_d(t + h/2) is q_d(t + h) turned back by omega h / 2 about the centre: no
+      // second sine and cosine (equal to trajectory_.at(t_mid) to a few ulp, not bit for bit).
+      const auto back = [this](double x, double y) {
+        return Eigen::Vector2d(x * half_turn_cos_ + y * half_turn_sin_,
+                               y * half_turn_cos_ - x * half_turn_sin_);
+      };
+      const Eigen::Vector3d& c = circle_center_;
+      const Eigen::Vector2d p = back(ref_.q.x() - c.x(), ref_.q.y() - c.y());
+      ref_mid_.q = {c.x() + p.x(), c.y() + p.y(), ref_.q.z()};
+      const Eigen::Vector2d v = back(ref_.qd.x(), ref_.qd.y());
+      ref_mid_.qd = {v.x(), v.y(), ref_.qd.z()};
+      const Eigen::Vector2d a = back(ref_.qdd.x(), ref_.qdd.y());
+      ref_mid_.qdd = {a.x(), a.y(), ref_.qdd.z()};
+    } else {
+      ref_mid_ = trajectory_.at(t_mid_);
+    }
+    if constexpr (std::is_same_v<P, AnalyticPlant> && std::is_same_v<L, Controller>) {
+      Stages<Controller> stages(this, &law);
+      advanced = plant.advance_with(k, h, &stages);
+    } else {
+      advanced = plant.advance(k, h, this);
+    }
   } else {
-    ref_mid_ = trajectory_.at(t_mid);
+    // Held: the plant keeps the applied force over the step.
+    advanced = plant.advance(k, h, nullptr);
   }
-  const Eigen::Vector3d k1q = qd_;
-  Eigen::Vector3d q_stage = q_ + 0.5 * h * k1q;
-  const Eigen::Vector3d k2q = qd_ + 0.5 * h * k1v;
-  if (!derivative(t_mid, ref_mid_, q_stage, k2q, false, k2v)) return finish();
-  q_stage = q_ + 0.5 * h * k2q;
-  const Eigen::Vector3d k3q = qd_ + 0.5 * h * k2v;
-  if (!derivative(t_mid, ref_mid_, q_stage, k3q, false, k3v)) return finish();
-  q_stage = q_ + h * k3q;
-  const Eigen::Vector3d k4q = qd_ + h * k3v;
-  if (!derivative(t_end, ref_, q_stage, k4q, false, k4v)) return finish();
-  q_ += (h / 6.0) * (k1q + 2.0 * k2q + 2.0 * k3q + k4q);
-  qd_ += (h / 6.0) * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+  if (!advanced) return plant_stopped(plant);
   ++result_.steps;
   step_ = k + 1;
   return true;
@@ -464,8 +549,16 @@ void check_trajectory(const Model& model, const Trajectory& trajectory,
 }
 
 SimulationResult simulate(const Model& model, const Trajectory& trajectory,
-                          const ControllerParams& controller, const SimulationOptions& options) {
-  Simulator sim(model, trajectory, controller, options);
+                          const ControllerParams& controller, const SimulationOptions& options,
+                          const ActuatorParams& actuators) {
+  Simulator sim(model, trajectory, controller, options, actuators);
+  sim.run();
+  return sim.release_result();
+}
+
+SimulationResult simulate(Plant& plant, ControlLaw& law, const Trajectory& trajectory,
+                          const SimulationOptions& options, const ActuatorParams& actuators) {
+  Simulator sim(plant, law, trajectory, options, actuators);
   sim.run();
   return sim.release_result();
 }

@@ -58,6 +58,29 @@ class ProgressBar {
 
 }  // namespace
 
+BatchJob job_from_scenario(const Scenario& sc) {
+  BatchJob j;
+  j.robot = sc.robot;
+  j.trajectory = sc.trajectory;
+  j.controller = sc.controller;
+  j.options = sc.simulation;
+  j.actuators = sc.actuators;
+  j.plant = sc.plant;
+  return j;
+}
+
+SimulationResult simulate(const BatchJob& job) {
+  const Model model(job.robot);
+  if (job.plant.kind == PlantKind::analytic) {
+    // The same model on both sides: the simulator owns the plant and the controller.
+    return simulate(model, job.trajectory, job.controller, job.options, job.actuators);
+  }
+  const std::unique_ptr<Plant> plant = make_plant(
+      job.plant, model, job.options.start_position(job.trajectory), job.options, job.actuators);
+  Controller law(model, job.controller);
+  return simulate(*plant, law, job.trajectory, job.options, job.actuators);
+}
+
 unsigned batch_threads(const BatchOptions& options) {
   if (options.threads > 0) return options.threads;
   const unsigned hw = std::thread::hardware_concurrency();
@@ -114,10 +137,7 @@ std::vector<BatchOutcome> run_batch(const std::vector<BatchJob>& jobs, const Bat
   parallel_for(
       jobs.size(),
       [&](std::size_t i) {
-        const BatchJob& job = jobs[i];
-        const Model model(job.robot);
-        Simulator sim(model, job.trajectory, job.controller, job.options);
-        const SimulationResult& r = sim.run();
+        SimulationResult r = simulate(jobs[i]);
         BatchOutcome& o = out[i];
         o.ran = true;
         o.status = r.status;
@@ -125,7 +145,7 @@ std::vector<BatchOutcome> run_batch(const std::vector<BatchJob>& jobs, const Bat
         o.controller_evaluations = r.controller_evaluations;
         o.saturated_evaluations = r.saturated_evaluations;
         o.peak_requested_force = r.peak_requested_force;
-        if (keep_traces) o.trace = r.trace;
+        if (keep_traces) o.trace = std::move(r.trace);
       },
       options);
   return out;

@@ -13,7 +13,7 @@ namespace cpmsim {
 FeasibilityReport analyse_feasibility(const Scenario& sc) {
   const Model model(sc.robot);
   const SimulationPlan plan = plan_simulation(sc.simulation, sc.trajectory.duration());
-  const double fmax = sc.controller.max_force;
+  const double fmax = sc.actuators.max_force;
   const double inf = std::numeric_limits<double>::infinity();
   FeasibilityReport rep;
   rep.max_force = fmax;
@@ -87,29 +87,31 @@ PostureStudy study_postures(const Scenario& sc, const std::optional<TuneOptions>
       TuneOptions opt = *tune_options;
       opt.batch = batch;
       const TuneResult t = tune(s, sc.controller.type, TuneObjective::paper, opt);
+      if (t.cancelled) {
+        study.cancelled = true;
+        return study;
+      }
       row.tuned = true;
       row.tune_message = t.message;
       row.kp = Eigen::Vector3d::Constant(t.kp);
       row.kd = Eigen::Vector3d::Constant(t.kd);
     }
     BatchJob& j = jobs[static_cast<std::size_t>(k)];
-    j.robot = s.robot;
-    j.trajectory = s.trajectory;
-    j.controller = s.controller;
+    j = job_from_scenario(s);
     j.controller.kp = row.kp;
     j.controller.kd = row.kd;
-    j.options = s.simulation;
   }
   const std::vector<BatchOutcome> out = run_batch(jobs, batch);
+  for (const BatchOutcome& o : out) study.cancelled = study.cancelled || !o.ran;
   for (int k = 0; k < 8; ++k) study.rows[static_cast<std::size_t>(k)].outcome = out[static_cast<std::size_t>(k)];
   study.criterion = fmt::format(
       "lowest position RSME among postures whose run completes and whose path needs at most "
       "max_force = {} N (inverse dynamics); ties to the larger singularity margin",
-      sc.controller.max_force);
+      sc.actuators.max_force);
   for (int k = 0; k < 8; ++k) {
     const PostureResult& r = study.rows[static_cast<std::size_t>(k)];
     if (!r.outcome.ran || !r.outcome.status.ok()) continue;
-    if (r.peak_inverse_dynamics_force > sc.controller.max_force) continue;
+    if (r.peak_inverse_dynamics_force > sc.actuators.max_force) continue;
     if (study.best < 0) {
       study.best = k;
       continue;

@@ -31,12 +31,13 @@ Scenario paper_scenario(ControllerType type) {
   sc.controller.type = type;
   sc.controller.kp = Eigen::Vector3d::Constant(row.kp);
   sc.controller.kd = Eigen::Vector3d::Constant(row.kd);
-  sc.controller.max_force = 120.0;
+  sc.actuators.max_force = 120.0;
   return sc;
 }
 
-std::vector<Table3Result> run_table3(const SimulationOptions& options, unsigned threads) {
-  const Model model{RobotParams{}};
+std::vector<Table3Result> run_table3(const SimulationOptions& options, unsigned threads,
+                                     const PlantSpec& plant) {
+  validate(plant);
   const auto& rows = paper_table3();
   std::vector<Table3Result> out(rows.size());
   // Each run is independent and writes its own slot: the same results on any thread count.
@@ -47,7 +48,8 @@ std::vector<Table3Result> run_table3(const SimulationOptions& options, unsigned 
       [&](std::size_t i) {
         Scenario sc = paper_scenario(rows[i].type);
         sc.simulation = options;
-        out[i] = {rows[i], simulate(model, sc.trajectory, sc.controller, sc.simulation)};
+        sc.plant = plant;
+        out[i] = {rows[i], simulate(job_from_scenario(sc))};
       },
       batch);
   return out;

@@ -17,18 +17,18 @@ namespace {
 
 // The scenario's run with other gains, as a batch job.
 BatchJob job_for(const Scenario& sc, ControllerType type, double kp, double kd) {
-  BatchJob j;
-  j.robot = sc.robot;
-  j.trajectory = sc.trajectory;
-  j.controller = sc.controller;
+  BatchJob j = job_from_scenario(sc);
   j.controller.type = type;
   j.controller.kp = Eigen::Vector3d::Constant(kp);
   j.controller.kd = Eigen::Vector3d::Constant(kd);
-  j.options = sc.simulation;
   j.options.stop_if_error_after_settle_exceeds.reset();
   j.options.stop_on_saturation = false;
   return j;
 }
+
+// Thrown inside a search (never through NLopt's C code) when the batch was cancelled; tune()
+// turns it into a cancelled result.
+struct Cancelled {};
 
 // Evaluates a monotone predicate at several points in one batch.
 class Prober {
@@ -51,7 +51,7 @@ class Prober {
     simulations_ += static_cast<int>(jobs.size());
     std::vector<bool> result;
     for (const BatchOutcome& o : out) {
-      if (!o.ran) throw InputError("tuning cancelled");
+      if (!o.ran) throw Cancelled{};
       result.push_back(pass(o));
     }
     return result;
@@ -95,6 +95,7 @@ bool completed(const BatchOutcome& o) { return o.status.ok(); }
 void finish(TuneResult& r, const Scenario& sc, const TuneOptions& opt) {
   const std::vector<BatchOutcome> out =
       run_batch({job_for(sc, r.type, r.kp, r.kd)}, opt.batch);
+  if (!out.front().ran) throw Cancelled{};
   r.outcome = out.front();
   ++r.simulations;
 }
@@ -104,7 +105,7 @@ TuneResult tune_pd_family(const Scenario& sc, ControllerType type, const TuneOpt
   r.type = type;
   r.objective = TuneObjective::paper;
   r.spec = opt.spec ? opt.spec : paper_table3_row(type).error_spec;
-  const double fmax = sc.controller.max_force;
+  const double fmax = sc.actuators.max_force;
   // Kd: the largest value whose force at t = 0 is within max_force (no simulation needed).
   const auto within = [&](double kd) { return force_at_start(sc, type, 0.0, kd) <= fmax; };
   if (!within(0.0)) {
@@ -193,7 +194,7 @@ TuneResult tune_computed_torque(const Scenario& sc, const TuneOptions& opt) {
   TuneResult r;
   r.type = ControllerType::computed_torque;
   r.objective = TuneObjective::paper;
-  const double fmax = sc.controller.max_force;
+  const double fmax = sc.actuators.max_force;
   SimulationOptions early;
   early.stop_on_saturation = true;
   Prober prober(sc, r.type, opt, r.simulations);
@@ -256,6 +257,8 @@ struct RsmeProblem {
   ControllerType type = ControllerType::pd;
   const TuneOptions* opt = nullptr;
   int simulations = 0;
+  nlopt_opt nlopt = nullptr;
+  bool cancelled = false;  // the batch was cancelled: NLopt was asked to stop
   BatchOutcome last;
   double last_x[2] = {0, 0};
 };
@@ -271,17 +274,29 @@ BatchOutcome run_log_gains(RsmeProblem& p, const double* x) {
   return p.last;
 }
 
+// NLopt's callbacks are called from C: nothing may be thrown through them. A cancelled batch
+// asks NLopt to stop (nlopt_force_stop) and is reported after nlopt_optimize returns.
+bool cancelled(RsmeProblem& p, const BatchOutcome& o) {
+  if (o.ran) return false;
+  p.cancelled = true;
+  nlopt_force_stop(p.nlopt);
+  return true;
+}
+
 double rsme_objective(unsigned, const double* x, double*, void* data) {
   auto& p = *static_cast<RsmeProblem*>(data);
+  if (p.cancelled) return 1.0;
   const BatchOutcome o = run_log_gains(p, x);
-  if (!o.ran) throw InputError("tuning cancelled");
+  if (cancelled(p, o)) return 1.0;
   return o.status.ok() ? o.metrics.position_rsme : 1.0;  // 1 m: far worse than any completed run
 }
 
 double force_constraint(unsigned, const double* x, double*, void* data) {
   auto& p = *static_cast<RsmeProblem*>(data);
+  if (p.cancelled) return 0.0;
   const BatchOutcome o = run_log_gains(p, x);
-  return (o.peak_requested_force - p.sc->controller.max_force) / p.sc->controller.max_force;
+  if (cancelled(p, o)) return 0.0;
+  return (o.peak_requested_force - p.sc->actuators.max_force) / p.sc->actuators.max_force;
 }
 
 TuneResult tune_rsme(const Scenario& sc, ControllerType type, const TuneOptions& opt) {
@@ -293,6 +308,7 @@ TuneResult tune_rsme(const Scenario& sc, ControllerType type, const TuneOptions&
   prob.type = type;
   prob.opt = &opt;
   nlopt_opt o = nlopt_create(NLOPT_LN_COBYLA, 2);
+  prob.nlopt = o;
   const double lb[2] = {0.0, -1.0};
   const double ub[2] = {std::log10(opt.kp_max), std::log10(opt.kd_max)};
   nlopt_set_lower_bounds(o, lb);
@@ -313,12 +329,13 @@ TuneResult tune_rsme(const Scenario& sc, ControllerType type, const TuneOptions&
   const nlopt_result res = nlopt_optimize(o, x, &fmin);
   nlopt_destroy(o);
   r.simulations = prob.simulations;
+  if (prob.cancelled) throw Cancelled{};
   r.kp = std::pow(10.0, x[0]);
   r.kd = std::pow(10.0, x[1]);
   finish(r, sc, opt);
   // COBYLA may end a hair outside the constraint: scale the gains back until it holds (the
   // forces grow with the gains).
-  const double fmax = sc.controller.max_force;
+  const double fmax = sc.actuators.max_force;
   for (int i = 0; i < 20 && r.outcome.peak_requested_force > fmax; ++i) {
     const double s = std::min(0.9999, fmax / r.outcome.peak_requested_force);
     r.kp *= s;
@@ -330,7 +347,7 @@ TuneResult tune_rsme(const Scenario& sc, ControllerType type, const TuneOptions&
       "COBYLA (NLopt) over log10 Kp in [{}, {:.3g}], log10 Kd in [{}, {:.3g}]: result code {}; "
       "position RSME {:.6g} m with peak requested force {:.6g} N (limit {} N){}",
       lb[0], ub[0], lb[1], ub[1], static_cast<int>(res), r.outcome.metrics.position_rsme,
-      r.outcome.peak_requested_force, sc.controller.max_force,
+      r.outcome.peak_requested_force, sc.actuators.max_force,
       x[0] >= ub[0] - 1e-9 || x[1] >= ub[1] - 1e-9 ? "; at an upper bound of the search" : "");
   return r;
 }
@@ -343,15 +360,13 @@ double force_at_start(const Scenario& sc, ControllerType type, double kp, double
   p.type = type;
   p.kp = Eigen::Vector3d::Constant(kp);
   p.kd = Eigen::Vector3d::Constant(kd);
-  p.max_force = std::numeric_limits<double>::infinity();
   Controller c(model, p);
   const TrajectoryPoint ref = sc.trajectory.at(0.0);
-  const Eigen::Vector3d q0 = sc.simulation.initial_position ? *sc.simulation.initial_position : ref.q;
-  const Eigen::Vector3d qd0 =
-      sc.simulation.initial_velocity ? *sc.simulation.initial_velocity : Eigen::Vector3d::Zero();
-  const ControlOutput& out = c.compute(ref, q0, qd0);
-  return out.status == ControlStatus::ok ? out.requested.cwiseAbs().maxCoeff()
-                                         : std::numeric_limits<double>::infinity();
+  Eigen::Vector3d requested;
+  const ControlStatus status = c.compute(0.0, ref, sc.simulation.start_position(sc.trajectory),
+                                         sc.simulation.start_velocity(), nullptr, requested);
+  return status == ControlStatus::ok ? requested.cwiseAbs().maxCoeff()
+                                     : std::numeric_limits<double>::infinity();
 }
 
 TuneResult tune(const Scenario& scenario, ControllerType type, TuneObjective objective,
@@ -362,9 +377,18 @@ TuneResult tune(const Scenario& scenario, ControllerType type, TuneObjective obj
   if (options.spec && (!std::isfinite(*options.spec) || !(*options.spec > 0.0))) {
     throw InputError(fmt::format("--spec = {}: must be a finite number > 0 [m]", *options.spec));
   }
-  if (objective == TuneObjective::rsme) return tune_rsme(scenario, type, options);
-  if (type == ControllerType::computed_torque) return tune_computed_torque(scenario, options);
-  return tune_pd_family(scenario, type, options);
+  try {
+    if (objective == TuneObjective::rsme) return tune_rsme(scenario, type, options);
+    if (type == ControllerType::computed_torque) return tune_computed_torque(scenario, options);
+    return tune_pd_family(scenario, type, options);
+  } catch (const Cancelled&) {
+    TuneResult r;
+    r.type = type;
+    r.objective = objective;
+    r.cancelled = true;
+    r.message = "cancelled before the search ended";
+    return r;
+  }
 }
 
 }  // namespace cpmsim

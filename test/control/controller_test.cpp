@@ -1,6 +1,9 @@
-// Controllers: the laws of eq. 40-43 written out here from the paper, saturation, the
-// linearisation identity of computed torque (eq. 44), and safe commands on bad measurements.
+// Controllers: the laws of eq. 40-43 written out here from the paper, the actuators'
+// saturation, the linearisation identity of computed torque (eq. 44), and safe commands on bad
+// measurements.
 #include "cpmsim/control/controller.hpp"
+
+#include "cpmsim/plant/actuators.hpp"
 
 #include <array>
 #include <cmath>
@@ -29,13 +32,32 @@ Case sample_case() {
   return c;
 }
 
-ControllerParams params(ControllerType type, double kp, double kd, double fmax = 1e9) {
+ControllerParams params(ControllerType type, double kp, double kd) {
   ControllerParams p;
   p.type = type;
   p.kp = Eigen::Vector3d::Constant(kp);
   p.kd = Eigen::Vector3d::Constant(kd);
-  p.max_force = fmax;
   return p;
+}
+
+// One evaluation as the closed loop makes it: the law, then the actuators (limit fmax); a
+// status other than ok gives the safe command (no force).
+struct Eval {
+  ControlStatus status = ControlStatus::ok;
+  ActuatorOutput act;
+  const Eigen::Vector3d& force() const { return act.force; }
+};
+
+Eval eval(Controller& c, const TrajectoryPoint& ref, const Eigen::Vector3d& q,
+          const Eigen::Vector3d& qd, double fmax = 1e9, const DynamicsTerms* terms = nullptr) {
+  Eval e;
+  e.status = c.compute(0.0, ref, q, qd, terms, e.act.requested);
+  if (e.status == ControlStatus::ok) {
+    saturate(ActuatorParams{fmax}, e.act);
+  } else {
+    e.act = ActuatorOutput{};
+  }
+  return e;
 }
 
 TEST(Controller, Names) {
@@ -50,10 +72,10 @@ TEST(Controller, PdLaw) {
   p.kp = {100, 200, 300};
   p.kd = {10, 20, 30};
   Controller ctl(model, p);
-  const ControlOutput& out = ctl.compute(c.ref, c.q, c.qd);
+  const Eval out = eval(ctl, c.ref, c.q, c.qd);
   ASSERT_EQ(out.status, ControlStatus::ok);
   const Eigen::Vector3d e = c.ref.q - c.q, ed = c.ref.qd - c.qd;
-  for (int i = 0; i < 3; ++i) EXPECT_NEAR(out.force[i], p.kp[i] * e[i] + p.kd[i] * ed[i], 1e-12);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(out.force()[i], p.kp[i] * e[i] + p.kd[i] * ed[i], 1e-12);
 }
 
 TEST(Controller, GravityAndFeedforwardTermsAreTheModelsAtTheReference) {
@@ -63,11 +85,11 @@ TEST(Controller, GravityAndFeedforwardTermsAreTheModelsAtTheReference) {
   ASSERT_EQ(compute_dynamics(model, c.ref.q, c.ref.qd, at_ref), KinematicsStatus::ok);
   const Eigen::Vector3d pd = 50.0 * (c.ref.q - c.q) + 5.0 * (c.ref.qd - c.qd);
   Controller g(model, params(ControllerType::pd_gravity, 50, 5));
-  EXPECT_LT((g.compute(c.ref, c.q, c.qd).force - (pd + at_ref.terms.K)).norm(), 1e-12);
+  EXPECT_LT((eval(g, c.ref, c.q, c.qd).force() - (pd + at_ref.terms.K)).norm(), 1e-12);
   Controller ff(model, params(ControllerType::pd_feedforward, 50, 5));
   Eigen::Vector3d F_ref;
   inverse_dynamics(model, c.ref.q, c.ref.qd, c.ref.qdd, at_ref, F_ref);
-  EXPECT_LT((ff.compute(c.ref, c.q, c.qd).force - (pd + F_ref)).norm(), 1e-12);
+  EXPECT_LT((eval(ff, c.ref, c.q, c.qd).force() - (pd + F_ref)).norm(), 1e-12);
 }
 
 // Eq. 44: computed torque applied to the same model gives e_ddot + Kd e_dot + Kp e = 0.
@@ -82,19 +104,19 @@ TEST(Controller, ComputedTorqueLinearisesTheModel) {
       ref.qd = test::random_vector(rng, 0.3);
       ref.qdd = test::random_vector(rng, 2.0);
       const Eigen::Vector3d qd = test::random_vector(rng, 0.3);
-      const ControlOutput& out = ct.compute(ref, q, qd);
+      const Eval out = eval(ct, ref, q, qd);
       ASSERT_EQ(out.status, ControlStatus::ok);
       DynamicsData d;
       Eigen::Vector3d qdd;
-      forward_dynamics(model, q, qd, out.force, d, qdd);
+      forward_dynamics(model, q, qd, out.force(), d, qdd);
       const Eigen::Vector3d e = ref.q - q, ed = ref.qd - qd, edd = ref.qdd - qdd;
       const Eigen::Vector3d residual = edd + 101.0 * ed + 2550.25 * e;
       EXPECT_LT(residual.norm(), 1e-9 * (1 + ref.qdd.norm() + 101.0 * ed.norm()));
       // Passing the model terms at the state gives the same command.
       DynamicsData at_state;
       compute_dynamics(model, q, qd, at_state);
-      Eigen::Vector3d again = ct.compute(ref, q, qd, &at_state.terms).force;
-      EXPECT_LT((again - out.force).norm(), 1e-12 * (1 + out.force.norm()));
+      const Eigen::Vector3d again = eval(ct, ref, q, qd, 1e9, &at_state.terms).force();
+      EXPECT_LT((again - out.force()).norm(), 1e-12 * (1 + out.force().norm()));
     }
   }
 }
@@ -102,10 +124,10 @@ TEST(Controller, ComputedTorqueLinearisesTheModel) {
 TEST(Controller, SaturatesEachActuatorAfterTheLaw) {
   const Model model;
   const Case c = sample_case();
-  ControllerParams p = params(ControllerType::pd, 0.0, 436.0, 120.0);
+  ControllerParams p = params(ControllerType::pd, 0.0, 436.0);
   p.kp = {1e5, 1e6, 1e3};  // x below the limit, y far above, z below
   Controller pd(model, p);
-  const ControlOutput& out = pd.compute(c.ref, c.q, c.qd);
+  const ActuatorOutput out = eval(pd, c.ref, c.q, c.qd, 120.0).act;
   const Eigen::Vector3d raw = p.kp.cwiseProduct(c.ref.q - c.q) + 436.0 * (c.ref.qd - c.qd);
   EXPECT_FALSE(out.saturated[0]);
   EXPECT_TRUE(out.saturated[1]);
@@ -122,32 +144,32 @@ TEST(Controller, SaturatesEachActuatorAfterTheLaw) {
   TrajectoryPoint ref0;
   ref0.q = {0.6, 0.425, 0.3};
   ref0.qd = {0.0, 0.175 * 3.14159265358979323846 / 2, 0.0};
-  Controller k436(model, params(ControllerType::pd, 12691, 436.0, 120.0));
-  Controller k437(model, params(ControllerType::pd, 12691, 437.0, 120.0));
-  EXPECT_FALSE(k436.compute(ref0, ref0.q, Eigen::Vector3d::Zero()).any_saturated());
-  EXPECT_TRUE(k437.compute(ref0, ref0.q, Eigen::Vector3d::Zero()).any_saturated());
+  Controller k436(model, params(ControllerType::pd, 12691, 436.0));
+  Controller k437(model, params(ControllerType::pd, 12691, 437.0));
+  EXPECT_FALSE(eval(k436, ref0, ref0.q, Eigen::Vector3d::Zero(), 120.0).act.any_saturated());
+  EXPECT_TRUE(eval(k437, ref0, ref0.q, Eigen::Vector3d::Zero(), 120.0).act.any_saturated());
 }
 
 TEST(Controller, NonFiniteMeasurementGivesSafeCommand) {
   const Model model;
   const Case c = sample_case();
   for (ControllerType t : kAllControllers) {
-    Controller ctl(model, params(t, 100, 10, 120));
+    Controller ctl(model, params(t, 100, 10));
     Eigen::Vector3d q = c.q;
     q.y() = std::numeric_limits<double>::quiet_NaN();
-    const ControlOutput& out = ctl.compute(c.ref, q, c.qd);
+    const Eval out = eval(ctl, c.ref, q, c.qd, 120.0);
     EXPECT_EQ(out.status, ControlStatus::non_finite_input);
-    EXPECT_TRUE(out.force.allFinite());
-    EXPECT_EQ(out.force, Eigen::Vector3d::Zero());
+    EXPECT_TRUE(out.force().allFinite());
+    EXPECT_EQ(out.force(), Eigen::Vector3d::Zero());
     Eigen::Vector3d qd = c.qd;
     qd.x() = std::numeric_limits<double>::infinity();
-    EXPECT_EQ(ctl.compute(c.ref, c.q, qd).status, ControlStatus::non_finite_input);
+    EXPECT_EQ(eval(ctl, c.ref, c.q, qd, 120.0).status, ControlStatus::non_finite_input);
   }
   // A measurement outside the workspace: model-based laws cannot be evaluated.
-  Controller ct(model, params(ControllerType::computed_torque, 100, 10, 120));
-  const ControlOutput& out = ct.compute(c.ref, Eigen::Vector3d(5, 5, 5), c.qd);
+  Controller ct(model, params(ControllerType::computed_torque, 100, 10));
+  const Eval out = eval(ct, c.ref, Eigen::Vector3d(5, 5, 5), c.qd, 120.0);
   EXPECT_EQ(out.status, ControlStatus::model_unreachable);
-  EXPECT_EQ(out.force, Eigen::Vector3d::Zero());
+  EXPECT_EQ(out.force(), Eigen::Vector3d::Zero());
 }
 
 TEST(Controller, RejectsBadParameters) {
@@ -155,16 +177,16 @@ TEST(Controller, RejectsBadParameters) {
   EXPECT_THROW(Controller(model, params(ControllerType::pd, -1, 10)), InputError);
   EXPECT_THROW(Controller(model, params(ControllerType::pd, 1, -10)), InputError);
   EXPECT_THROW(Controller(model, params(ControllerType::pd, std::nan(""), 10)), InputError);
-  EXPECT_THROW(Controller(model, params(ControllerType::pd, 1, 10, 0.0)), InputError);
-  EXPECT_THROW(Controller(model, params(ControllerType::pd, 1, 10, -5.0)), InputError);
+  EXPECT_THROW(validate(ActuatorParams{0.0}), InputError);
+  EXPECT_THROW(validate(ActuatorParams{-5.0}), InputError);
+  EXPECT_THROW(validate(ActuatorParams{std::nan("")}), InputError);
   try {
     Controller(model, params(ControllerType::pd, -1, 10));
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("controller.kp[0] = -1"), std::string::npos) << e.what();
   }
   // +inf disables the limit.
-  EXPECT_NO_THROW(Controller(model, params(ControllerType::pd, 1, 10,
-                                           std::numeric_limits<double>::infinity())));
+  EXPECT_NO_THROW(validate(ActuatorParams{std::numeric_limits<double>::infinity()}));
 }
 
 // The controller keeps the model at the last reference: a repeated reference gives the output a
@@ -181,18 +203,18 @@ TEST(Controller, ReferenceCacheGivesTheSameOutputsAsAFreshController) {
     Controller cached(model, params(type, 5000.0, 300.0));
     const auto fresh = [&](const TrajectoryPoint& ref) {
       Controller f(model, params(type, 5000.0, 300.0));
-      return f.compute(ref, c.q, c.qd).force;
+      return eval(f, ref, c.q, c.qd).force();
     };
     const std::array<const TrajectoryPoint*, 7> sequence{
         &c.ref, &c.ref, &other, &c.ref, &other_velocity, &other_velocity, &c.ref};
     for (const TrajectoryPoint* ref : sequence) {
-      EXPECT_EQ(cached.compute(*ref, c.q, c.qd).force, fresh(*ref)) << controller_name(type);
+      EXPECT_EQ(eval(cached, *ref, c.q, c.qd).force(), fresh(*ref)) << controller_name(type);
     }
   }
   // The feedforward term does change with the reference velocity (so the cache must see it).
   Controller a(model, params(ControllerType::pd_feedforward, 0.0, 0.0));
-  const Eigen::Vector3d f0 = a.compute(c.ref, c.ref.q, c.ref.qd).force;
-  const Eigen::Vector3d f1 = a.compute(other_velocity, other_velocity.q, other_velocity.qd).force;
+  const Eigen::Vector3d f0 = eval(a, c.ref, c.ref.q, c.ref.qd).force();
+  const Eigen::Vector3d f1 = eval(a, other_velocity, other_velocity.q, other_velocity.qd).force();
   EXPECT_GT((f1 - f0).norm(), 1e-6);
 }
 

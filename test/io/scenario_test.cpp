@@ -77,7 +77,7 @@ void ExpectDefaults(const Scenario& sc) {
   EXPECT_EQ(sc.controller.type, ControllerType::computed_torque);
   ExpectVec(sc.controller.kp, 2550.25, 2550.25, 2550.25);
   ExpectVec(sc.controller.kd, 101.0, 101.0, 101.0);
-  EXPECT_DOUBLE_EQ(sc.controller.max_force, 120.0);
+  EXPECT_DOUBLE_EQ(sc.actuators.max_force, 120.0);
   // Simulation options.
   EXPECT_DOUBLE_EQ(sc.simulation.dt, 1e-4);
   EXPECT_DOUBLE_EQ(sc.simulation.sample_rate, 1000.0);
@@ -119,7 +119,7 @@ TEST(ScenarioParse, ControllerTypeWithoutGainsTakesTable3Gains) {
     EXPECT_EQ(sc.controller.type, r.type);
     ExpectVec(sc.controller.kp, r.kp, r.kp, r.kp);
     ExpectVec(sc.controller.kd, r.kd, r.kd, r.kd);
-    EXPECT_DOUBLE_EQ(sc.controller.max_force, 120.0);
+    EXPECT_DOUBLE_EQ(sc.actuators.max_force, 120.0);
   }
 }
 
@@ -231,7 +231,7 @@ TEST(ScenarioParse, ActuatorsAndSimulationValues) {
       "duration = 3.0\ninitial_position = [0.59, 0.43, 0.31]\ninitial_velocity = [0.1, 0, -0.2]\n"
       "singularity_margin = 0.05\n",
       "sc.toml");
-  EXPECT_DOUBLE_EQ(sc.controller.max_force, 80.0);
+  EXPECT_DOUBLE_EQ(sc.actuators.max_force, 80.0);
   EXPECT_DOUBLE_EQ(sc.simulation.dt, 2e-4);
   EXPECT_DOUBLE_EQ(sc.simulation.sample_rate, 500.0);
   EXPECT_DOUBLE_EQ(sc.simulation.settle_time, 0.5);
@@ -246,7 +246,7 @@ TEST(ScenarioParse, ActuatorsAndSimulationValues) {
 }
 
 TEST(ScenarioParse, InfiniteMaxForceDisablesSaturation) {
-  EXPECT_TRUE(std::isinf(parse_scenario("[actuators]\nmax_force = inf\n", "sc").controller.max_force));
+  EXPECT_TRUE(std::isinf(parse_scenario("[actuators]\nmax_force = inf\n", "sc").actuators.max_force));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -587,7 +587,7 @@ TEST(ValidateScenario, RejectsBadFieldsWithTheirKey) {
   }
   {
     Scenario sc;
-    sc.controller.max_force = 0.0;
+    sc.actuators.max_force = 0.0;
     EXPECT_EQ(key_of(sc), "actuators.max_force");
   }
   {

@@ -36,7 +36,6 @@ ControllerParams zero_force() {
   p.type = ControllerType::pd;
   p.kp.setZero();
   p.kd.setZero();
-  p.max_force = kInf;
   return p;
 }
 
@@ -95,8 +94,8 @@ TEST(Simulation, EnergyConservedUnderPaperGravity) {
 TEST(Simulation, ComputedTorqueFollowsAnalyticError) {
   const Model model;
   ControllerParams ct;  // Kp = 2550.25, Kd = 101
-  ct.max_force = kInf;
-  const SimulationResult r = simulate(model, CircleTrajectory{}, ct, SimulationOptions{});
+  const SimulationResult r =
+      simulate(model, CircleTrajectory{}, ct, SimulationOptions{}, ActuatorParams{kInf});
   ASSERT_TRUE(r.status.ok());
   const double ed0 = 0.175 * kPi / 2, kd = 101.0;
   std::size_t checked = 0;
@@ -139,7 +138,6 @@ TEST(Simulation, SamplesIncludeBothEnds) {
 TEST(Simulation, ClosedLoopConvergesAtFourthOrder) {
   const Model model;
   ControllerParams ct;
-  ct.max_force = kInf;
   Eigen::Vector3d q[3];
   const double dts[3] = {1e-3, 5e-4, 2.5e-4};
   for (int k = 0; k < 3; ++k) {
@@ -148,7 +146,7 @@ TEST(Simulation, ClosedLoopConvergesAtFourthOrder) {
     o.sample_rate = 100.0;
     o.duration = 0.5;
     o.initial_velocity = Eigen::Vector3d(0.3, -0.2, 0.1);
-    const SimulationResult r = simulate(model, CircleTrajectory{}, ct, o);
+    const SimulationResult r = simulate(model, CircleTrajectory{}, ct, o, ActuatorParams{kInf});
     q[k] = r.trace.q.back();
   }
   const double ratio = (q[0] - q[1]).norm() / (q[1] - q[2]).norm();

@@ -64,7 +64,7 @@ TEST(Feasibility, SlowDownWhenTooFast) {
 
 TEST(Feasibility, GravityAloneBeyondTheLimit) {
   Scenario sc = paper_scenario();
-  sc.controller.max_force = 30.0;  // |K_z| is about 40 N
+  sc.actuators.max_force = 30.0;  // |K_z| is about 40 N
   const FeasibilityReport f = analyse_feasibility(sc);
   EXPECT_FALSE(f.feasible);
   EXPECT_EQ(f.max_speed_factor, 0.0);

@@ -87,7 +87,7 @@ TEST(Tuning, UnmeetableSpecGetsAClearAnswer) {
 
 TEST(Tuning, InfeasibleWhenGravityAloneExceedsTheLimit) {
   Scenario sc = paper_scenario(ControllerType::pd_gravity);
-  sc.controller.max_force = 30.0;  // K_z(q_d(0)) is about -40 N along z
+  sc.actuators.max_force = 30.0;  // K_z(q_d(0)) is about -40 N along z
   const TuneResult r = tune(sc, ControllerType::pd_gravity, TuneObjective::paper);
   EXPECT_FALSE(r.ok);
   EXPECT_NE(r.message.find("infeasible"), std::string::npos) << r.message;

@@ -1,8 +1,8 @@
 #pragma once
 /// \file controller.hpp
-/// The four controllers of the paper's Section 4 (eq. 40-43), with e = q_d - q,
-/// e_dot = q_d_dot - q_dot and diagonal gains, each actuator force saturated at +-max_force after
-/// the control law (Section 5.3).
+/// Control laws: the interface of the closed loop (ControlLaw) and the four controllers of the
+/// paper's Section 4 (eq. 40-43), with e = q_d - q, e_dot = q_d_dot - q_dot and diagonal gains.
+/// The force limit of Section 5.3 is applied by the loop's actuator stage, after the law.
 
 #include <array>
 #include <optional>
@@ -34,15 +34,15 @@ const char* controller_name(ControllerType type);
 std::optional<ControllerType> controller_from_name(std::string_view name);
 
 /// Controller settings. Gains per axis (x, y, z); units N/m and N s/m for the PD family, 1/s^2
-/// and 1/s for computed torque (its gains act on accelerations).
+/// and 1/s for computed torque (its gains act on accelerations). The actuators' force limit is
+/// the plant's (ActuatorParams, plant/actuators.hpp): the loop saturates what a law requests.
 struct ControllerParams {
   ControllerType type = ControllerType::computed_torque;
   Eigen::Vector3d kp = Eigen::Vector3d::Constant(2550.25);
   Eigen::Vector3d kd = Eigen::Vector3d::Constant(101.0);
-  double max_force = 120.0;  ///< [N] per actuator; +inf disables saturation
 };
 
-/// Throws InputError for negative or non-finite gains or a non-positive max_force.
+/// Throws InputError for negative or non-finite gains.
 void validate(const ControllerParams& params);
 
 /// Outcome of one controller evaluation.
@@ -53,45 +53,59 @@ enum class ControlStatus {
   non_finite_output,   ///< the law produced a NaN or inf: safe command
 };
 
-/// One evaluation: the saturated force that is applied and what the law asked for.
-struct ControlOutput {
-  Eigen::Vector3d force = Eigen::Vector3d::Zero();      ///< applied, |F_i| <= max_force [N]
-  Eigen::Vector3d requested = Eigen::Vector3d::Zero();  ///< before saturation [N]
-  std::array<bool, 3> saturated{false, false, false};
-  ControlStatus status = ControlStatus::ok;
+/// A control law of the closed loop (sim/simulation.hpp): the force it requests for the measured
+/// state and the reference, before the actuators' saturation. Derive from it to plug your own
+/// law into the loop (examples/02_custom_control_law.cpp). compute() is called at every control
+/// evaluation of the run: it must not throw or allocate; a status other than ok stops the run
+/// with the loop's safe command (no force).
+class ControlLaw {
+ public:
+  virtual ~ControlLaw() = default;
 
-  bool any_saturated() const { return saturated[0] || saturated[1] || saturated[2]; }
+  /// The force requested at time t [s] for the measured position q [m] and velocity qd [m/s]
+  /// and the reference ref, into `requested` [N]. model_terms: the terms M, G q_dot, K of this
+  /// law's model() at (q, q_dot) when the loop has them already (the plant integrates the same
+  /// model), else nullptr.
+  virtual ControlStatus compute(double t, const TrajectoryPoint& ref, const Eigen::Vector3d& q,
+                                const Eigen::Vector3d& qd, const DynamicsTerms* model_terms,
+                                Eigen::Vector3d& requested) = 0;
+
+  /// The model the law was designed on, or nullptr (a law that uses none). When it equals the
+  /// plant's model, the loop passes the plant's terms as model_terms.
+  virtual const Model* model() const { return nullptr; }
+
+  /// Called by the loop when a run starts: forget any state of a previous run.
+  virtual void reset() {}
 };
 
-/// A controller with its own work data (allocated once). compute() never throws or allocates.
-class alignas(64) Controller {
+/// The four laws of the paper (eq. 40-43) on the controller's own model, the nominal robot,
+/// which may differ from the plant's. Work data allocated once; compute() never throws or
+/// allocates.
+class alignas(64) Controller final : public ControlLaw {
  public:
-  /// Validates params (throws InputError). The model must outlive the controller.
+  /// Validates params (throws InputError). The controller keeps its own copy of the model.
   Controller(const Model& model, const ControllerParams& params);
 
-  /// F for measured (q, q_dot) and reference ref. When the caller has already evaluated the
-  /// dynamics of the same model at (q, q_dot), it may pass them as at_state (computed torque
-  /// uses them instead of evaluating the model again).
-  const ControlOutput& compute(const TrajectoryPoint& ref, const Eigen::Vector3d& q,
-                               const Eigen::Vector3d& qd,
-                               const DynamicsTerms* at_state = nullptr);
+  ControlStatus compute(double t, const TrajectoryPoint& ref, const Eigen::Vector3d& q,
+                        const Eigen::Vector3d& qd, const DynamicsTerms* model_terms,
+                        Eigen::Vector3d& requested) override;
+  const Model* model() const override { return &model_; }
+  void reset() override { ref_valid_ = false; }
 
   const ControllerParams& params() const { return params_; }
-  const ControlOutput& last() const { return out_; }
 
  private:
   // Evaluates the model at the reference into ref_data_ (K only, or all terms with q_d_dot),
   // unless the last call was for the same reference. False if q_d is unreachable.
   bool reference_model(const TrajectoryPoint& ref, bool with_velocity);
 
-  const Model* model_;
+  Model model_;
   ControllerParams params_;
   DynamicsData ref_data_;    // model at the reference (gravity / feedforward)
   Eigen::Vector3d ref_q_ = Eigen::Vector3d::Zero();   // the reference ref_data_ belongs to
   Eigen::Vector3d ref_qd_ = Eigen::Vector3d::Zero();
   bool ref_valid_ = false;
   DynamicsData state_data_;  // model at the measured state (computed torque)
-  ControlOutput out_;
 };
 
 }  // namespace cpmsim

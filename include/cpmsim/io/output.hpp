@@ -1,14 +1,12 @@
 #pragma once
 /// \file io.hpp
-/// Output files: traces as CSV, metrics as JSON, written atomically (a temporary file in the
+/// Output files: traces as CSV, written atomically (a temporary file in the
 /// target folder, renamed when complete) so that a failed run leaves no partial file.
 
 #include <filesystem>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "cpmsim/sim/simulation.hpp"
 
@@ -30,11 +28,5 @@ void check_output_path(const std::filesystem::path& path);
 /// The trace as CSV: t, q, q_dot, q_d, q_d_dot, e, e_dot, F, the six passive angles and the
 /// saturation flags, with a header line. Full round-trip precision.
 std::string trace_to_csv(const Trace& trace);
-
-/// Metrics under the keys used in every JSON output.
-nlohmann::json metrics_to_json(const Metrics& metrics);
-
-/// Status as JSON: code, message, time, limb (1-based, null if none), position.
-nlohmann::json status_to_json(const SimulationStatus& status);
 
 }  // namespace cpmsim

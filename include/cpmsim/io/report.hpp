@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cpmsim/control/controller.hpp"
+#include "cpmsim/plant/actuators.hpp"
 #include "cpmsim/model/model.hpp"
 #include "cpmsim/study/paper.hpp"
 #include "cpmsim/sim/simulation.hpp"
@@ -25,9 +26,10 @@ namespace cpmsim {
 /// One run shown in a report.
 struct ReportRun {
   std::string label;            ///< name shown for the run, e.g. its controller ("pd")
-  ControllerParams controller;  ///< type, gains and max_force of the run
+  ControllerParams controller;  ///< type and gains of the run
   const SimulationResult* result = nullptr;  ///< status, trace, metrics; must outlive the call
   std::optional<PaperTable3Row> paper;       ///< the paper's values for this run, if any
+  ActuatorParams actuators;                  ///< the force limit of the run
 };
 
 /// What a report is about: the runs share one robot, trajectory and simulation settings.

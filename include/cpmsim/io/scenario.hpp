@@ -13,6 +13,8 @@
 
 #include "cpmsim/control/controller.hpp"
 #include "cpmsim/model/model.hpp"
+#include "cpmsim/plant/actuators.hpp"
+#include "cpmsim/plant/plant_spec.hpp"
 #include "cpmsim/sim/simulation.hpp"
 #include "cpmsim/trajectory/trajectory.hpp"
 
@@ -22,8 +24,12 @@ namespace cpmsim {
 struct Scenario {
   RobotParams robot;
   Trajectory trajectory;
-  ControllerParams controller;  ///< includes actuators.max_force
+  ControllerParams controller;  ///< the law, designed on `robot` (the controller's model)
+  ActuatorParams actuators;     ///< [actuators]: the force limit
   SimulationOptions simulation;
+  /// [plant]: the robot simulated (type "model" or "mujoco", MuJoCo's link 2). It integrates
+  /// `robot` (the controller's model) today; the CLI's --plant overrides it.
+  PlantSpec plant;
   std::string source = "<defaults>";  ///< file the scenario came from
 };
 

@@ -32,6 +32,10 @@ struct RobotParams {
   Posture posture{+1, -1, -1};  ///< default: the posture closest to Table 3 (PAPER-NOTES)
 };
 
+/// Exact equality of every field (lengths, masses, gravity, posture).
+bool operator==(const RobotParams& a, const RobotParams& b);
+inline bool operator!=(const RobotParams& a, const RobotParams& b) { return !(a == b); }
+
 /// Validated, immutable model with the derived constants used by kinematics and dynamics.
 /// Construction throws InputError naming the first invalid field.
 class Model {

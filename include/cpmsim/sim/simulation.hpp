@@ -1,10 +1,13 @@
 #pragma once
 /// \file simulation.hpp
-/// Closed-loop simulation of the CPM (the paper's Section 5): the Lagrangian model as plant,
-/// fixed-step RK4, a controller evaluated at every RK4 stage ("continuous") or at a control rate
-/// with a zero-order hold, and traces sampled at a fixed rate. After construction the run
-/// neither allocates nor throws; it ends early with a status on a non-finite value, a singular
-/// limb or a workspace exit.
+/// The closed loop (the paper's Section 5, and every study built on it): a plant (the robot
+/// simulated; plant/plant.hpp), a control law with its own model (control/controller.hpp), the
+/// actuators' saturation between them (plant/actuators.hpp), a reference trajectory, fixed steps
+/// of dt, the controller evaluated at every stage of the plant's integrator ("continuous") or at
+/// a control rate with a zero-order hold, and traces sampled at a fixed rate. This is the one
+/// implementation of stepping, control ticks, hold, saturation, sampling, stops, trace and
+/// metrics, for every plant. After construction a run neither allocates nor throws; it ends
+/// early with a status on a non-finite value, a singular limb or a workspace exit.
 
 #include <array>
 #include <cstdint>
@@ -14,10 +17,15 @@
 
 #include <Eigen/Core>
 
+#include <memory>
+
 #include "cpmsim/control/controller.hpp"
 #include "cpmsim/dynamics/dynamics.hpp"
 #include "cpmsim/kinematics/kinematics.hpp"
 #include "cpmsim/model/model.hpp"
+#include "cpmsim/plant/actuators.hpp"
+#include "cpmsim/plant/analytic_plant.hpp"
+#include "cpmsim/plant/plant.hpp"
 #include "cpmsim/trajectory/trajectory.hpp"
 
 namespace cpmsim {
@@ -31,6 +39,14 @@ struct SimulationOptions {
   std::optional<double> duration;                 ///< [s]; default: the trajectory's duration
   std::optional<Eigen::Vector3d> initial_position;  ///< [m]; default: q_d(0)
   std::optional<Eigen::Vector3d> initial_velocity;  ///< [m/s]; default: 0 (at rest)
+  /// The initial position and velocity of a run on trajectory: the options' if set, else q_d(0)
+  /// and rest.
+  Eigen::Vector3d start_position(const Trajectory& trajectory) const {
+    return initial_position ? *initial_position : trajectory.at(0.0).q;
+  }
+  Eigen::Vector3d start_velocity() const {
+    return initial_velocity ? *initial_velocity : Eigen::Vector3d::Zero();
+  }
   /// A limb with |sin(th_i1 - th_i2)| below this is treated as singular and stops the run.
   double singularity_margin = 0.01;
   /// For searches (tuning): end the run early, with status stopped_early, at the first sample
@@ -125,13 +141,30 @@ SimulationPlan plan_simulation(const SimulationOptions& options, double trajecto
 void check_trajectory(const Model& model, const Trajectory& trajectory,
                       const SimulationOptions& options);
 
-/// A configured run. The constructor validates the options against the trajectory (throws
-/// InputError) and allocates the trace; run() then neither allocates nor throws. The model must
-/// outlive the simulator.
-class alignas(64) Simulator {
+/// A configured run: the closed loop over a plant and a control law. The constructor validates
+/// the options against the trajectory and places the plant at the initial state (throws
+/// InputError); run() and step() then neither allocate nor throw.
+///
+/// Each step at t = k dt: the plant is observed (a safety stop ends the run); at a control tick
+/// (every step when continuous, else every 1/control_rate) the law computes its request from the
+/// observed state and the reference, the actuators saturate it, and the result is applied (and
+/// held until the next tick); a sample is recorded when due; then the plant advances by dt,
+/// asking for the force at each stage of its integrator when the control is continuous. When
+/// the plant integrates the same model as the law's (same RobotParams), the law receives the
+/// plant's dynamics terms at the state instead of evaluating its model again.
+class alignas(64) Simulator final : private StageForce {
  public:
+  /// The general loop. plant and law must outlive the simulator; the actuators' limit is
+  /// applied between them.
+  Simulator(Plant& plant, ControlLaw& law, Trajectory trajectory,
+            const SimulationOptions& options, const ActuatorParams& actuators = {});
+  /// The analytic plant of `model` driven by the paper's controller designed on the same model
+  /// (both owned by the simulator).
   Simulator(const Model& model, Trajectory trajectory, const ControllerParams& controller,
-            const SimulationOptions& options);
+            const SimulationOptions& options, const ActuatorParams& actuators = {});
+  ~Simulator();
+  Simulator(const Simulator&) = delete;
+  Simulator& operator=(const Simulator&) = delete;
 
   /// Runs from the initial state to the end (or the first safety stop): reset(), then step()
   /// until it returns false.
@@ -139,62 +172,86 @@ class alignas(64) Simulator {
 
   /// Back to the initial state at t = 0, with an empty trace and zero counts.
   void reset();
-  /// Advances the run by one RK4 step from time() (recording the sample at time() when one is
+  /// Advances the run by one step from time() (recording the sample at time() when one is
   /// due). Returns false, and takes no step, once the run has ended: at the end (after its last
   /// sample) or at a stop (result().status says which); the metrics are then computed. Never
   /// throws or allocates. Call reset() once before the first step().
   bool step();
   /// Time of the current state [s] and the state itself.
   double time() const { return static_cast<double>(step_) * options_.dt; }
-  const Eigen::Vector3d& position() const { return q_; }
-  const Eigen::Vector3d& velocity() const { return qd_; }
+  const Eigen::Vector3d& position() const { return plant_->position(); }
+  const Eigen::Vector3d& velocity() const { return plant_->velocity(); }
+  /// The actuators' last output: the force applied now (held between ticks) and what the law
+  /// requested.
+  const ActuatorOutput& actuators() const { return out_; }
+  /// Whether the law receives the plant's dynamics terms (same model).
+  bool shares_plant_terms() const { return share_terms_; }
 
   const SimulationResult& result() const { return result_; }
   /// Moves the result out (no copy of the trace). The simulator keeps an empty result, and
   /// step() returns false until the next reset() or run() (which allocates the trace again).
   SimulationResult release_result();
   const SimulationPlan& plan() const { return plan_; }
+  Plant& plant() { return *plant_; }
+  ControlLaw& law() { return *law_; }
 
  private:
-  // State derivative at (t, q, qd) with the reference ref; the controller runs at every stage
-  // (continuous) or, held, when control_tick. Fills qdd. Returns false (with result_.status
-  // set) to stop.
-  bool derivative(double t, const TrajectoryPoint& ref, const Eigen::Vector3d& q,
-                  const Eigen::Vector3d& qd, bool control_tick, Eigen::Vector3d& qdd);
-  // The controller at the state whose plant terms were just computed; false to stop.
-  bool control(double t, const TrajectoryPoint& ref, const Eigen::Vector3d& q,
-               const Eigen::Vector3d& qd);
+  template <class P, class L>
+  bool step_with(P& plant, L& law);
+  template <class L>
+  bool control(L& law, double t, const TrajectoryPoint& ref, const Eigen::Vector3d& q,
+               const Eigen::Vector3d& qd, const DynamicsTerms* plant_terms);
+  template <class L>
+  bool stage_control(L& law, double t, const Eigen::Vector3d& q, const Eigen::Vector3d& qd,
+                     const DynamicsTerms* plant_terms, Eigen::Vector3d& force);
+  template <class L>
+  struct Stages;
+  // StageForce for any plant and law (the generic path).
+  bool stage_force(double t, const Eigen::Vector3d& q, const Eigen::Vector3d& qd,
+                   const DynamicsTerms* plant_terms, Eigen::Vector3d& force) override;
+  const TrajectoryPoint& reference_at(double t);
+  void init();
   bool finish();
-  void count_evaluation();
-  void record(double t, const Eigen::Vector3d& q, const Eigen::Vector3d& qd);
+  bool plant_stopped(const Plant& plant);
+  void record(double t, const Plant& plant);
   void stop(SimulationStatusCode code, double t, const Eigen::Vector3d& q, int limb,
             double measure);
 
-  const Model* model_;
+  std::unique_ptr<AnalyticPlant> owned_plant_;
+  std::unique_ptr<Controller> owned_law_;
+  Plant* plant_;
+  ControlLaw* law_;
+  AnalyticPlant* analytic_ = nullptr;  // plant_ when it is the analytic plant (fast path)
+  Controller* builtin_ = nullptr;      // law_ when it is the paper's controller (fast path)
+  bool share_terms_ = false;
+  bool stages_ = false;  // the law runs at the plant's stages (continuous, plant with stages)
   Trajectory trajectory_;
   SimulationOptions options_;
-  Controller controller_;
+  ActuatorParams actuator_params_;
   SimulationPlan plan_;
-  // Work data of the last derivative evaluation (stage 1 of a step is what a sample records).
-  DynamicsData plant_;
-  TrajectoryPoint ref_;      // q_d at the current step's start (stage 1)
-  TrajectoryPoint ref_mid_;  // q_d at its middle (stages 2 and 3)
+  ActuatorOutput out_;       // the actuators' output: applied now, and requested
+  TrajectoryPoint ref_;      // q_d at the current step's start, then at its end
+  TrajectoryPoint ref_mid_;  // q_d at its middle (stages 2 and 3 of RK4)
+  TrajectoryPoint ref_other_;  // q_d at a stage time of another integrator
+  double t_mid_ = 0.0;
+  double t_end_ = 0.0;
   bool circle_ = false;  // the trajectory is a circle: its centre, cos and sin of omega dt / 2
   Eigen::Vector3d circle_center_ = Eigen::Vector3d::Zero();
   double half_turn_cos_ = 1.0;
   double half_turn_sin_ = 0.0;
-  // The force applied now: the controller's last output (held between ticks).
-  const ControlOutput& applied() const { return controller_.last(); }
+  Eigen::Vector3d q0_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d qd0_ = Eigen::Vector3d::Zero();
   SimulationResult result_;
-  Eigen::Vector3d q_ = Eigen::Vector3d::Zero();
-  Eigen::Vector3d qd_ = Eigen::Vector3d::Zero();
   std::int64_t step_ = 0;
   bool finished_ = true;
 };
 
 /// Convenience: build a Simulator and run it.
 SimulationResult simulate(const Model& model, const Trajectory& trajectory,
-                          const ControllerParams& controller, const SimulationOptions& options);
+                          const ControllerParams& controller, const SimulationOptions& options,
+                          const ActuatorParams& actuators = {});
+SimulationResult simulate(Plant& plant, ControlLaw& law, const Trajectory& trajectory,
+                          const SimulationOptions& options, const ActuatorParams& actuators = {});
 
 /// Integer ratio a / b when it is one within a relative 1e-9, else std::nullopt.
 std::optional<std::int64_t> integer_ratio(double a, double b);

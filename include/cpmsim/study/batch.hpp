@@ -11,6 +11,9 @@
 #include <vector>
 
 #include "cpmsim/control/controller.hpp"
+#include "cpmsim/io/scenario.hpp"
+#include "cpmsim/plant/actuators.hpp"
+#include "cpmsim/plant/plant_spec.hpp"
 #include "cpmsim/model/model.hpp"
 #include "cpmsim/sim/simulation.hpp"
 #include "cpmsim/trajectory/trajectory.hpp"
@@ -33,13 +36,24 @@ unsigned batch_threads(const BatchOptions& options);
 std::size_t parallel_for(std::size_t n, const std::function<void(std::size_t)>& job,
                          const BatchOptions& options = {});
 
-/// One simulation of a batch.
+/// One simulation of a batch: the paper's controller designed on `robot` (the controller's
+/// model) driving the plant `plant` of the same robot, through the actuators.
 struct BatchJob {
   RobotParams robot;
   Trajectory trajectory;
   ControllerParams controller;
   SimulationOptions options;
+  ActuatorParams actuators;
+  PlantSpec plant;
 };
+
+/// The job of a scenario as it stands (its robot, trajectory, controller, actuators, options and
+/// plant).
+BatchJob job_from_scenario(const Scenario& scenario);
+
+/// Builds the job's plant and controller and runs the closed loop (throws InputError for an
+/// invalid job, a plant that cannot be built or placed at the start).
+SimulationResult simulate(const BatchJob& job);
 
 /// What a batch keeps of a run: everything but the trace, unless asked for.
 struct BatchOutcome {
@@ -52,7 +66,7 @@ struct BatchOutcome {
   Trace trace;                        ///< empty unless keep_traces
 };
 
-/// Runs the jobs (each validated by its Simulator: InputError is rethrown).
+/// Runs the jobs, each by simulate(job) (InputError is rethrown).
 std::vector<BatchOutcome> run_batch(const std::vector<BatchJob>& jobs,
                                     const BatchOptions& options = {}, bool keep_traces = false);
 

@@ -60,6 +60,7 @@ struct PostureStudy {
   std::array<PostureResult, 8> rows;  ///< in posture_from_index order
   int best = -1;                      ///< index into rows, -1 if no posture qualifies
   std::string criterion;              ///< how best was chosen
+  bool cancelled = false;             ///< the batch was cancelled: some rows did not run
 };
 
 /// The scenario's controller on each of the 8 postures, with the scenario's gains or, with

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "cpmsim/control/controller.hpp"
+#include "cpmsim/plant/plant_spec.hpp"
 #include "cpmsim/io/scenario.hpp"
 #include "cpmsim/sim/simulation.hpp"
 
@@ -38,8 +39,9 @@ struct Table3Result {
   SimulationResult result;
 };
 
-/// Runs the four controllers of Table 3 on the paper's scenario with the given options, on
-/// `threads` threads (0: one per hardware thread); the results do not depend on the count.
-std::vector<Table3Result> run_table3(const SimulationOptions& options = {}, unsigned threads = 0);
+/// Runs the four controllers of Table 3 on the paper's scenario with the given options and plant,
+/// on `threads` threads (0: one per hardware thread); the results do not depend on the count.
+std::vector<Table3Result> run_table3(const SimulationOptions& options = {}, unsigned threads = 0,
+                                     const PlantSpec& plant = {});
 
 }  // namespace cpmsim

@@ -36,6 +36,8 @@ struct TuneResult {
   ControllerType type = ControllerType::pd;
   TuneObjective objective = TuneObjective::paper;
   bool ok = false;       ///< false: no gain meets the criterion (see message)
+  /// The batch was cancelled (BatchOptions::cancel) before the search ended: no gains.
+  bool cancelled = false;
   std::string message;   ///< how the gains were found, or why none could be
   double kp = 0.0;
   double kd = 0.0;

@@ -1,8 +1,9 @@
 // MuJoCo (an engine no one here wrote) as the oracle of our model: the exported MJCF loads and
 // has the paper's geometry, its inverse dynamics equals eq. 39 for the lumped link 2 and differs
 // from it by exactly link 2's extra inertia for the rod, and closed-loop runs on the MuJoCo plant
-// agree with ours within the a priori bound of MuJoCo's soft loop closure.
+// agree with ours within the estimate of MuJoCo's soft loop closure (predicted_loop_residual).
 #include "cpmsim/plant/mujoco_plant.hpp"
+#include "cpmsim/validation/mujoco_validation.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -233,7 +234,7 @@ TEST(Mujoco, ClosedLoopRunsAgreeWithinTheLoopClosureBound) {
     ASSERT_LT(r, 1e-7);
     const double tau = o.solref[0];
     const ForwardComparison c =
-        compare_forward(model, sc.trajectory, sc.controller, sc.simulation, o);
+        compare_forward(model, sc.trajectory, sc.controller, sc.simulation, sc.actuators, o);
     const Metrics& ours = c.ours.metrics;
     const Metrics& mj = c.mujoco.result.metrics;
     SCOPED_TRACE(controller_name(type));
@@ -263,7 +264,7 @@ TEST(Mujoco, LoopResidualScalesWithTheTimeConstantSquared) {
     so.dt = k == 0 ? 1e-4 : 5e-5;
     MjcfOptions o;
     o.solref[0] = 2.0 * so.dt;
-    residual[k] = simulate_mujoco(model, sc.trajectory, sc.controller, so, o).max_loop_residual;
+    residual[k] = run_on_mujoco(model, sc.trajectory, sc.controller, so, sc.actuators, o).max_loop_residual;
   }
   // tau^2 law: 4; the two runs differ otherwise only by O(dt^4) integration error.
   EXPECT_NEAR(residual[0] / residual[1], 4.0, 0.4);
@@ -279,7 +280,7 @@ TEST(Mujoco, RodPlantIsOutsideTheBound) {
     o.link2 = Link2Mass::rod;
     const double r = predicted_loop_residual(model, sc.trajectory, 4.0, sc.simulation.dt, o);
     const ForwardComparison c =
-        compare_forward(model, sc.trajectory, sc.controller, sc.simulation, o);
+        compare_forward(model, sc.trajectory, sc.controller, sc.simulation, sc.actuators, o);
     ASSERT_TRUE(c.mujoco.result.status.ok());
     EXPECT_GT(c.max_position_difference, 100.0 * r) << controller_name(type);
   }
@@ -295,7 +296,7 @@ TEST(Mujoco, FallingRobotStopsAtTheSameSingularity) {
   sc.simulation.singularity_margin = 0.05;
   const Model model(sc.robot);
   const SimulationResult ours = simulate(model, sc.trajectory, sc.controller, sc.simulation);
-  const MujocoRun mj = simulate_mujoco(model, sc.trajectory, sc.controller, sc.simulation, {});
+  const MujocoRun mj = run_on_mujoco(model, sc.trajectory, sc.controller, sc.simulation, sc.actuators, {});
   ASSERT_EQ(ours.status.code, SimulationStatusCode::singular);
   ASSERT_EQ(mj.result.status.code, SimulationStatusCode::singular);
   EXPECT_EQ(ours.status.limb, mj.result.status.limb);

@@ -1,0 +1,57 @@
+#pragma once
+/// \file plant_spec.hpp
+/// A description of the plant of a run, as a scenario's [plant] section or the CLI's --plant
+/// give it, and the factory that builds the Plant it describes. The plant integrates its own
+/// robot; today that is the scenario's [robot] (the controller's model), so the two agree.
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include <Eigen/Core>
+
+#include "cpmsim/model/model.hpp"
+#include "cpmsim/plant/actuators.hpp"
+#include "cpmsim/plant/mjcf.hpp"
+#include "cpmsim/plant/plant.hpp"
+
+namespace cpmsim {
+
+struct SimulationOptions;
+
+enum class PlantKind {
+  analytic,  ///< the paper's Lagrangian model, RK4 ("model" in scenarios and on the CLI)
+  mujoco,    ///< MuJoCo's closed chain (needs a build with MuJoCo)
+};
+
+/// "model" or "mujoco".
+const char* plant_kind_name(PlantKind kind);
+/// Inverse of plant_kind_name; std::nullopt for an unknown name.
+std::optional<PlantKind> plant_kind_from_name(std::string_view name);
+/// Whether this build can make plants of that kind (MuJoCo: CPMSIM_WITH_MUJOCO).
+bool plant_available(PlantKind kind);
+
+struct PlantSpec {
+  PlantKind kind = PlantKind::analytic;
+  /// Link 2 of the MuJoCo plant: the paper's lumped masses or a uniform rod. The analytic plant
+  /// is the lumped model only.
+  Link2Mass link2 = Link2Mass::lumped;
+};
+
+/// Throws InputError (key "plant.type" or "plant.link2") for a rod link 2 on the analytic plant
+/// or a MuJoCo plant in a build without MuJoCo.
+void validate(const PlantSpec& spec);
+
+/// A one-line description, e.g. "MuJoCo 2.2.2, link 2 rod; the controller held over each
+/// 0.0001 s MuJoCo step" or "the paper's Lagrangian model, RK4".
+std::string describe(const PlantSpec& spec, double dt);
+
+/// Builds the plant of robot `model` for a run with these options (MuJoCo: timestep = dt,
+/// motors limited to actuators.max_force, qpos0 at q0). Throws InputError if the spec is invalid
+/// or MuJoCo refuses the model.
+std::unique_ptr<Plant> make_plant(const PlantSpec& spec, const Model& model,
+                                  const Eigen::Vector3d& q0, const SimulationOptions& options,
+                                  const ActuatorParams& actuators);
+
+}  // namespace cpmsim
