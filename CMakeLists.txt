@@ -118,6 +118,8 @@ endif()
 if(CPMSIM_BUILD_EXAMPLES)
   add_executable(example_01_circle_tracking examples/01_circle_tracking.cpp)
   target_link_libraries(example_01_circle_tracking PRIVATE cpmsim::cpmsim)
+  add_executable(example_02_custom_control_law examples/02_custom_control_law.cpp)
+  target_link_libraries(example_02_custom_control_law PRIVATE cpmsim::cpmsim)
 endif()
 
 # Installation as a CMake package: find_package(cpmsim) gives cpmsim::cpmsim.

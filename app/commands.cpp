@@ -255,12 +255,7 @@ int run_kinematics(const KinematicsArgs& args) {
   if (!q.allFinite()) throw InputError("X Y Z: must be finite numbers [m]");
   KinematicsData kin;
   if (inverse_kinematics(model, q, kin) != KinematicsStatus::ok) {
-    const int i = kin.failed_limb;
-    throw InputError(fmt::format(
-        "point {} m is outside the workspace: limb {} would need a reach of {:.6g} m, outside "
-        "[|L1 - L2|, L1 + L2] = [{:.6g}, {:.6g}] m",
-        vec_str(q, "{:.6g}"), i + 1, limb_plane_coordinates(model, q, i).norm(),
-        std::abs(model.L1() - model.L2()), model.L1() + model.L2()));
+    throw InputError("point " + workspace_exit_message(model, q, kin.failed_limb));
   }
   const PassiveAngles a = passive_angles(kin);
   const JointPositions j = joint_positions(model, q, kin);

@@ -9,6 +9,7 @@ set(CPMSIM_TESTS
   trajectory/trajectory_test
   control/controller_test
   sim/simulation_test
+  sim/closed_loop_test
   sim/allocation_test
   sim/robustness_test
   io/scenario_test
@@ -78,6 +79,11 @@ if(TARGET cpmsim_cli)
                    --cpmsim $<TARGET_FILE:cpmsim_cli> --root ${PROJECT_SOURCE_DIR}
                    --web ${PROJECT_SOURCE_DIR}/web --chromium ${CPMSIM_CHROMIUM})
   set_tests_properties(report_browser PROPERTIES TIMEOUT 600)
+endif()
+
+# The examples run and check their own claims (exit code).
+if(TARGET example_02_custom_control_law)
+  add_test(NAME example_custom_control_law COMMAND example_02_custom_control_law)
 endif()
 
 # Every JSON and CSV output of the CLI on the committed scenarios, byte for byte against the

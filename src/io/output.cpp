@@ -83,7 +83,7 @@ void write_file_atomic(const std::filesystem::path& path, const std::string& con
 std::string trace_to_csv(const Trace& tr) {
   std::string s =
       "t,x,y,z,vx,vy,vz,x_d,y_d,z_d,vx_d,vy_d,vz_d,e_x,e_y,e_z,edot_x,edot_y,edot_z,F_x,F_y,F_z,"
-      "th11,th12,th21,th22,th31,th32,sat_x,sat_y,sat_z\n";
+      "th11,th12,th21,th22,th31,th32,sat_x,sat_y,sat_z,F_req_x,F_req_y,F_req_z\n";
   s.reserve(s.size() + tr.size() * 520);
   auto out = std::back_inserter(s);
   const auto v3 = [&out](const Eigen::Vector3d& v) {
@@ -101,7 +101,9 @@ std::string trace_to_csv(const Trace& tr) {
     const PassiveAngles& a = tr.angles[k];
     for (int i = 0; i < 3; ++i) fmt::format_to(out, ",{},{}", a.theta1[i], a.theta2[i]);
     const auto& sat = tr.saturated[k];
-    fmt::format_to(out, ",{},{},{}\n", int(sat[0]), int(sat[1]), int(sat[2]));
+    fmt::format_to(out, ",{},{},{}", int(sat[0]), int(sat[1]), int(sat[2]));
+    v3(tr.requested[k]);
+    fmt::format_to(out, "\n");
   }
   return s;
 }

@@ -1,5 +1,7 @@
 #include "cpmsim/kinematics/kinematics.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <limits>
 
@@ -246,6 +248,14 @@ Eigen::Matrix3d gamma_dot(const Model& model, const KinematicsData& data,
 bool is_reachable(const Model& model, const Eigen::Vector3d& q) {
   KinematicsData data;
   return inverse_kinematics(model, q, data) == KinematicsStatus::ok;
+}
+
+std::string workspace_exit_message(const Model& model, const Eigen::Vector3d& q, int limb) {
+  return fmt::format(
+      "({:.6g}, {:.6g}, {:.6g}) m is outside the workspace: limb {} would need a reach of {:.6g} "
+      "m, outside [|L1 - L2|, L1 + L2] = [{:.6g}, {:.6g}] m",
+      q.x(), q.y(), q.z(), limb + 1, limb_plane_coordinates(model, q, limb).norm(),
+      std::abs(model.L1() - model.L2()), model.L1() + model.L2());
 }
 
 }  // namespace cpmsim

@@ -68,6 +68,7 @@ void Trace::reserve(std::size_t n) {
   e.reserve(n);
   edot.reserve(n);
   force.reserve(n);
+  requested.reserve(n);
   angles.reserve(n);
   saturated.reserve(n);
 }
@@ -81,6 +82,7 @@ void Trace::clear() {
   e.clear();
   edot.clear();
   force.clear();
+  requested.clear();
   angles.clear();
   saturated.clear();
   complete = true;
@@ -375,6 +377,7 @@ void Simulator::record(double t, const Plant& plant) {
   tr.e.push_back(ref_.q - q);
   tr.edot.push_back(ref_.qd - qd);
   tr.force.push_back(out_.force);
+  tr.requested.push_back(out_.requested);
   tr.angles.push_back(plant.angles());
   tr.saturated.push_back(out_.saturated);
 }
@@ -499,14 +502,8 @@ void check_trajectory(const Model& model, const Trajectory& trajectory,
       throw InputError(fmt::format("{} is not finite", what()), key);
     }
     if (inverse_kinematics(model, q, kin) != KinematicsStatus::ok) {
-      const int i = kin.failed_limb;
-      const double r = limb_plane_coordinates(model, q, i).norm();
       throw InputError(
-          fmt::format("{} = ({:.6g}, {:.6g}, {:.6g}) m is outside the workspace: limb {} would "
-                      "need a reach of {:.6g} m, outside [|L1 - L2|, L1 + L2] = [{:.6g}, {:.6g}] m",
-                      what(), q.x(), q.y(), q.z(), i + 1, r, std::abs(model.L1() - model.L2()),
-                      model.L1() + model.L2()),
-          key);
+          fmt::format("{} = {}", what(), workspace_exit_message(model, q, kin.failed_limb)), key);
     }
     for (int i = 0; i < 3; ++i) {
       const double m = singularity_measure(kin, i);

@@ -4,11 +4,14 @@
 # (they differ run to run); CSV files are kept whole.
 # Usage: bash outputs.sh <cpmsim binary> <repo root> <outdir>
 set -euo pipefail
-BIN=$1
+BIN=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
 ROOT=$2
-OUT=$3
-SCN="$ROOT/scenarios"
-mkdir -p "$OUT"
+mkdir -p "$3"
+OUT=$(cd "$3" && pwd)
+# From the top of the tree with relative scenario paths: the JSON files name their scenario
+# as given ("scenarios/line.toml"), the same in any clone.
+cd "$ROOT"
+SCN=scenarios
 q() { "$BIN" "$@" >/dev/null; }
 q table3 --json "$OUT/table3.json" --csv-dir "$OUT/table3"
 for s in "$SCN"/*.toml; do

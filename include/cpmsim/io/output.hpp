@@ -25,8 +25,9 @@ void write_files_atomic(
 /// not a directory. Lets a command fail before a long run rather than after it.
 void check_output_path(const std::filesystem::path& path);
 
-/// The trace as CSV: t, q, q_dot, q_d, q_d_dot, e, e_dot, F, the six passive angles and the
-/// saturation flags, with a header line. Full round-trip precision.
+/// The trace as CSV: t, q, q_dot, q_d, q_d_dot, e, e_dot, F (applied), the six passive angles,
+/// the saturation flags and the requested force (before saturation), with a header line. Full
+/// round-trip precision.
 std::string trace_to_csv(const Trace& trace);
 
 }  // namespace cpmsim

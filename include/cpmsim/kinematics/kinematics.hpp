@@ -10,6 +10,8 @@
 
 #include <array>
 
+#include <string>
+
 #include <Eigen/Core>
 
 #include "cpmsim/model/model.hpp"
@@ -117,5 +119,10 @@ Eigen::Vector3d link2_rates(const Model& model, const KinematicsData& data,
 
 /// True when every limb reaches q in the model's posture.
 bool is_reachable(const Model& model, const Eigen::Vector3d& q);
+
+/// Why q is outside the workspace for `limb` (0-based, as KinematicsData::failed_limb):
+/// "(x, y, z) m is outside the workspace: limb i would need a reach of r m, outside
+/// [|L1 - L2|, L1 + L2] = [a, b] m". For messages (allocates; not for the hot path).
+std::string workspace_exit_message(const Model& model, const Eigen::Vector3d& q, int limb);
 
 }  // namespace cpmsim

@@ -89,6 +89,7 @@ struct Trace {
   std::vector<Eigen::Vector3d> e;       ///< q_d - q [m]
   std::vector<Eigen::Vector3d> edot;    ///< q_d_dot - q_dot [m/s]
   std::vector<Eigen::Vector3d> force;   ///< applied actuator forces [N]
+  std::vector<Eigen::Vector3d> requested;  ///< what the law asked for, before saturation [N]
   std::vector<PassiveAngles> angles;    ///< th_i1, th_i2 [rad]
   std::vector<std::array<bool, 3>> saturated;
   bool complete = true;  ///< false when the run stopped early
