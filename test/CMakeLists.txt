@@ -12,6 +12,7 @@ set(CPMSIM_TESTS
   sim/allocation_test
   sim/robustness_test
   io/scenario_test
+  io/output_test
   io/report_test
   study/paper_test
   study/batch_test

@@ -1,7 +1,19 @@
 #pragma once
-/// \file io.hpp
-/// Output files: traces as CSV, metrics as JSON, written atomically (a temporary file in the
-/// target folder, renamed when complete) so that a failed run leaves no partial file.
+/// \file output.hpp
+/// Output files: traces as CSV, metrics as JSON, written so that a failed run leaves no partial
+/// file.
+///
+/// What a path names decides how it is written:
+/// - a new file or a regular file: atomically, through a temporary file in the same folder
+///   renamed onto it when complete;
+/// - a symbolic link (a chain of them): the same, at its final target, so that the link stays
+///   and the file it points at is replaced. A dangling link creates its target (as `>` in a
+///   shell does) when the target's folder exists, else it is an error naming link and target;
+/// - "-", /dev/stdout, /dev/stderr, /dev/fd/N and /proc/self/fd/N: the process's file
+///   descriptor (1, 2, N) itself, at its current position ("-" is standard output);
+/// - a character device (/dev/null, a terminal), a FIFO or a Unix socket: opened and written
+///   directly, never replaced (a FIFO waits for its reader);
+/// - a directory or a block device: refused (InputError), as is a missing folder.
 
 #include <filesystem>
 #include <string>
@@ -14,18 +26,27 @@
 
 namespace cpmsim {
 
-/// Writes content to path through a temporary file in the same folder and a rename. Throws
-/// InputError naming the path and the reason when it cannot be written; leaves nothing behind.
+/// Writes content to path as described above (atomically for a regular file). Throws
+/// InputError naming the path (and a link's target) and the reason; leaves nothing behind.
 void write_file_atomic(const std::filesystem::path& path, const std::string& content);
 
-/// Writes several files all or nothing: every temporary file first, then the renames. On a
-/// failure no file of the set is left under its requested name (unless it existed before).
+/// Writes several outputs, the regular files among them all or nothing: every temporary file
+/// first, then the renames; on a failure no regular file of the set is left under its
+/// requested name (unless it existed before). Streams (standard output, devices, FIFOs,
+/// sockets) are written last, in the order given, once every regular file is in place: a
+/// failure before that writes nothing to them; a failing stream is reported (InputError) and
+/// leaves the regular files of the set in place, complete.
 void write_files_atomic(
     const std::vector<std::pair<std::filesystem::path, std::string>>& files);
 
-/// Throws InputError unless path can be created as a file: its folder exists and the path is
-/// not a directory. Lets a command fail before a long run rather than after it.
+/// Throws InputError unless path can be written as above: a file name in an existing folder, a
+/// link whose target can be, a stream; not a directory. Lets a command fail before a long run
+/// rather than after it.
 void check_output_path(const std::filesystem::path& path);
+
+/// True when path names the standard output: "-", /dev/stdout, /dev/fd/1 or /proc/self/fd/1
+/// (spelled so; links to them are not followed).
+bool is_standard_output(const std::filesystem::path& path);
 
 /// The trace as CSV: t, q, q_dot, q_d, q_d_dot, e, e_dot, F, the six passive angles and the
 /// saturation flags, with a header line. Full round-trip precision.
