@@ -13,6 +13,8 @@ namespace cpmsim::cli {
 
 namespace {
 
+std::FILE* g_summary = stdout;
+
 std::string vec_str(const Eigen::Vector3d& v, const char* fmtspec = "{:.6f}") {
   return fmt::format("({}, {}, {})", fmt::format(fmt::runtime(fmtspec), v.x()),
                      fmt::format(fmt::runtime(fmtspec), v.y()),
@@ -26,6 +28,9 @@ void print_status(const SimulationStatus& s) {
 }
 
 }  // namespace
+
+std::FILE* summary() { return g_summary; }
+void set_summary(std::FILE* stream) { g_summary = stream; }
 
 int run_table3(const Table3Args& args) {
   SimulationOptions opt;
@@ -56,19 +61,22 @@ int run_table3(const Table3Args& args) {
   }
   const std::vector<Table3Result> rows = run_table3_on_plant({args.plant, args.link2}, opt);
 
-  fmt::print("Table 3, reproduced: circle r = 0.175 m, w = pi/2 rad/s, 4 s; RK4 dt = {} s; "
+  fmt::print(summary(),
+             "Table 3, reproduced: circle r = 0.175 m, w = pi/2 rad/s, 4 s; RK4 dt = {} s; "
              "metrics over {} Hz samples; |F| <= 120 N\n\n",
              opt.dt, opt.sample_rate);
-  fmt::print("{:<16} {:>9} {:>6} | {:>11} {:>11} {:>6} | {:>9} {:>9} {:>6} | {:>11} {:>8} {:>8} {:>6}\n",
+  fmt::print(summary(),
+             "{:<16} {:>9} {:>6} | {:>11} {:>11} {:>6} | {:>9} {:>9} {:>6} | {:>11} {:>8} {:>8} {:>6}\n",
              "controller", "Kp", "Kd", "pos RSME", "paper", "ratio", "vel RSME", "paper",
              "ratio", "max|e|>0.3s", "spec", "peak |F|", "sat %");
-  fmt::print("{:-<145}\n", "");
+  fmt::print(summary(), "{:-<145}\n", "");
   nlohmann::json out_rows = nlohmann::json::array();
   bool all_ok = true;
   for (const Table3Result& r : rows) {
     const Metrics& m = r.result.metrics;
     const PaperTable3Row& p = r.paper;
-    fmt::print("{:<16} {:>9.2f} {:>6.0f} | {:>11.4e} {:>11.4e} {:>6.3f} | {:>9.4f} {:>9.4f} {:>6.3f} | "
+    fmt::print(summary(),
+               "{:<16} {:>9.2f} {:>6.0f} | {:>11.4e} {:>11.4e} {:>6.3f} | {:>9.4f} {:>9.4f} {:>6.3f} | "
                "{:>11.3e} {:>8} {:>8.2f} {:>6.2f}\n",
                controller_name(p.type), p.kp, p.kd, m.position_rsme, p.position_rsme,
                m.position_rsme / p.position_rsme, m.velocity_rsme, p.velocity_rsme,
@@ -94,7 +102,7 @@ int run_table3(const Table3Args& args) {
       print_status(r.result.status);
     }
   }
-  fmt::print(
+  fmt::print(summary(),
       "\nPosition RSMEs come out in the paper's order (PD worst, computed torque best). The\n"
       "velocity RSMEs are lower than the paper's: both are dominated by the first ~0.1 s, where\n"
       "e_dot(0) = 0.2749 m/s decays, so they depend on where the samples fall; the paper (Matlab)\n"
@@ -152,16 +160,16 @@ int run_simulate(const SimulateArgs& args) {
   const Model model(sc.robot);
   const SimulationResult res = simulate_on_plant({args.plant, args.link2}, model, sc);
   const Metrics& m = res.metrics;
-  fmt::print("{}: {} controller on a {} trajectory, {} samples, status {}\n", sc.source,
+  fmt::print(summary(), "{}: {} controller on a {} trajectory, {} samples, status {}\n", sc.source,
              controller_name(sc.controller.type), sc.trajectory.type_name(), m.samples,
              status_name(res.status.code));
-  fmt::print("  position RSME                 {:.6e} m\n", m.position_rsme);
-  fmt::print("  velocity RSME                 {:.6e} m/s\n", m.velocity_rsme);
-  fmt::print("  max |e| for t >= {:<6g} s     {:.6e} m\n", sc.simulation.settle_time,
+  fmt::print(summary(), "  position RSME                 {:.6e} m\n", m.position_rsme);
+  fmt::print(summary(), "  velocity RSME                 {:.6e} m/s\n", m.velocity_rsme);
+  fmt::print(summary(), "  max |e| for t >= {:<6g} s     {:.6e} m\n", sc.simulation.settle_time,
              m.max_position_error_after_settle);
-  fmt::print("  peak |F|                      {:.3f} N (limit {} N)\n", m.peak_force,
+  fmt::print(summary(), "  peak |F|                      {:.3f} N (limit {} N)\n", m.peak_force,
              sc.controller.max_force);
-  fmt::print("  samples with saturation       {:.2f} %\n", 100.0 * m.saturated_fraction);
+  fmt::print(summary(), "  samples with saturation       {:.2f} %\n", 100.0 * m.saturated_fraction);
   print_status(res.status);
   std::vector<std::pair<std::filesystem::path, std::string>> files;
   if (!args.json.empty()) {
@@ -220,11 +228,12 @@ int run_inverse_dynamics(const InverseDynamicsArgs& args) {
       }
     }
   }
-  fmt::print("{}: inverse dynamics along the {} trajectory, {} samples\n", sc.source,
+  fmt::print(summary(), "{}: inverse dynamics along the {} trajectory, {} samples\n", sc.source,
              sc.trajectory.type_name(), plan.samples);
   const char* axis = "xyz";
   for (int i = 0; i < 3; ++i) {
-    fmt::print("  peak |F_{}| = {:9.3f} N at t = {:.3f} s{}\n", axis[i], peak[i], peak_t[i],
+    fmt::print(summary(),
+               "  peak |F_{}| = {:9.3f} N at t = {:.3f} s{}\n", axis[i], peak[i], peak_t[i],
                peak[i] > sc.controller.max_force ? "  (above actuators.max_force)" : "");
   }
   if (!args.csv.empty()) write_file_atomic(args.csv, csv);
@@ -256,15 +265,17 @@ int run_kinematics(const KinematicsArgs& args) {
   }
   const PassiveAngles a = passive_angles(kin);
   const JointPositions j = joint_positions(model, q, kin);
-  fmt::print("platform P = {} m, posture ({:+d}, {:+d}, {:+d})\n", vec_str(q), robot.posture[0],
+  fmt::print(summary(),
+             "platform P = {} m, posture ({:+d}, {:+d}, {:+d})\n", vec_str(q), robot.posture[0],
              robot.posture[1], robot.posture[2]);
-  fmt::print("{:<5} {:>10} {:>10} {:>10} {:>10} {:>12}   {:<28} {:<28} {:<28}\n", "limb",
+  fmt::print(summary(), "{:<5} {:>10} {:>10} {:>10} {:>10} {:>12}   {:<28} {:<28} {:<28}\n", "limb",
              "th_i1 rad", "th_i2 rad", "th_i1 deg", "th_i2 deg", "|sin(th1-th2)|", "A_i [m]",
              "M_i [m]", "B_i [m]");
   nlohmann::json limbs = nlohmann::json::array();
   for (int i = 0; i < 3; ++i) {
     const double deg = 180.0 / M_PI;
-    fmt::print("{:<5} {:>10.6f} {:>10.6f} {:>10.4f} {:>10.4f} {:>14.6f}   {:<28} {:<28} {:<28}\n",
+    fmt::print(summary(),
+               "{:<5} {:>10.6f} {:>10.6f} {:>10.4f} {:>10.4f} {:>14.6f}   {:<28} {:<28} {:<28}\n",
                i + 1, a.theta1[i], a.theta2[i], a.theta1[i] * deg, a.theta2[i] * deg,
                singularity_measure(kin, i), vec_str(j.A.col(i)), vec_str(j.M.col(i)),
                vec_str(j.B.col(i)));

@@ -2,6 +2,7 @@
 // Subcommands of the cpmsim CLI: each returns the process exit code and throws
 // cpmsim::InputError for bad input (exit 2, printed by main).
 
+#include <cstdio>
 #include <optional>
 #include <string>
 #include <vector>
@@ -9,6 +10,12 @@
 namespace cpmsim::cli {
 
 enum ExitCode : int { kOk = 0, kBadInput = 2, kSafetyStop = 3 };
+
+/// Where the commands print their human summary (tables, messages): stdout, unless an output
+/// goes to standard output (`--json -`), which then carries that output alone and the summary
+/// goes to stderr. Chosen once per command by main (set_summary).
+std::FILE* summary();
+void set_summary(std::FILE* stream);
 
 struct Table3Args {
   std::string json;

@@ -1,15 +1,57 @@
 // cpmsim: command-line front end of the library. Exit codes: 0 done, 2 bad input (usage, file,
 // value), 3 a simulation ended on a safety status. Messages go to stderr.
 
+#include <algorithm>
+#include <cstdio>
 #include <exception>
 #include <iostream>
+#include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
+#include <fmt/format.h>
 
 #include "commands.hpp"
 #include "study_commands.hpp"
 #include "mujoco_commands.hpp"
 #include "cpmsim/error.hpp"
+#include "cpmsim/io/output.hpp"
+
+namespace {
+
+using cpmsim::cli::kBadInput;
+
+// Options whose value is a file to write; "-" (standard output) is allowed on each.
+constexpr const char* kOutputOptions[] = {"json", "csv", "report", "output"};
+
+// Standard output carries at most one output, and then that output alone: the human summary
+// goes to stderr. Throws InputError (exit 2) for two outputs on standard output, or a folder
+// there.
+void route_standard_output(const CLI::App& sub) {
+  std::vector<std::string> on_stdout;
+  for (const CLI::Option* opt : sub.get_options()) {
+    if (opt->count() == 0) continue;
+    if (opt->check_lname("csv-dir") && opt->as<std::string>() == "-") {
+      throw cpmsim::InputError(
+          "--csv-dir -: standard output cannot hold a folder of CSV files; give a folder name "
+          "(./- for a folder named '-')");
+    }
+    for (const char* name : kOutputOptions) {
+      if (opt->check_lname(name) && cpmsim::is_standard_output(opt->as<std::string>())) {
+        on_stdout.push_back(fmt::format("--{} {}", name, opt->as<std::string>()));
+      }
+    }
+  }
+  if (on_stdout.size() > 1) {
+    std::string list;
+    for (const std::string& o : on_stdout) list += (list.empty() ? "" : ", ") + o;
+    throw cpmsim::InputError(fmt::format(
+        "{}: standard output can carry one output only; write the others to files", list));
+  }
+  if (!on_stdout.empty()) cpmsim::cli::set_summary(stderr);
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace cpmsim::cli;
@@ -172,6 +214,7 @@ int main(int argc, char** argv) {
     return code == 0 ? kOk : kBadInput;
   }
   try {
+    for (const CLI::App* sub : app.get_subcommands()) route_standard_output(*sub);
     if (*table3) return run_table3(t3);
     if (*simulate) return run_simulate(sim);
     if (*inverse) return run_inverse_dynamics(id);

@@ -55,7 +55,8 @@ int run_export_mjcf(const ExportMjcfArgs& args) {
   const Eigen::Vector3d q0 = start_position(sc);
   const std::string xml = export_mjcf(model, q0, o);
   write_file_atomic(args.output, xml);
-  fmt::print("{}: MJCF written to {} (link 2 {}, posture ({:+d}, {:+d}, {:+d}), qpos0 at "
+  fmt::print(summary(),
+             "{}: MJCF written to {} (link 2 {}, posture ({:+d}, {:+d}, {:+d}), qpos0 at "
              "({:.6g}, {:.6g}, {:.6g}) m, timestep {} s, {})\n",
              sc.source, args.output, link2_mass_name(o.link2), sc.robot.posture[0],
              sc.robot.posture[1], sc.robot.posture[2], q0.x(), q0.y(), q0.z(), o.timestep,
@@ -137,7 +138,8 @@ struct Engine {
 
 void print_run(const char* controller, const Engine& e) {
   const Metrics& m = e.result->metrics;
-  fmt::print("{:<16} {:<14} {:>11.5e} {:>11.5e} {:>11.4e} {:>8.2f} {:>6.2f} | {:>10} {:>10} {:>10} "
+  fmt::print(summary(),
+             "{:<16} {:<14} {:>11.5e} {:>11.5e} {:>11.4e} {:>8.2f} {:>6.2f} | {:>10} {:>10} {:>10} "
              "{:>7.2f}\n",
              controller, e.name, m.position_rsme, m.velocity_rsme,
              m.max_position_error_after_settle, m.peak_force, 100.0 * m.saturated_fraction,
@@ -168,28 +170,33 @@ int run_validate(const ValidateArgs& args) {
   out["mujoco"] = mujoco_version();
 
   // 1. Inverse dynamics.
-  fmt::print("{}: cross-validation against MuJoCo {} ({} trajectory, {} s)\n\n", sc.source,
+  fmt::print(summary(),
+             "{}: cross-validation against MuJoCo {} ({} trajectory, {} s)\n\n", sc.source,
              mujoco_version(), sc.trajectory.type_name(), plan.duration);
-  fmt::print("Inverse dynamics: MuJoCo's mj_inverse on the open tree (loops cut, joint motion "
+  fmt::print(summary(),
+             "Inverse dynamics: MuJoCo's mj_inverse on the open tree (loops cut, joint motion "
              "from our kinematics),\nprojected on the sliders by virtual work, F = A^T "
              "qfrc_inverse, against eq. 39, every {} s:\n\n",
              dt);
-  fmt::print("{:<8} {:>8} {:>11} {:>11} {:>11} {:>9} {:>4} | {:>10} {:>10} | {:>9} {:>9}\n",
+  fmt::print(summary(),
+             "{:<8} {:>8} {:>11} {:>11} {:>11} {:>9} {:>4} | {:>10} {:>10} | {:>9} {:>9}\n",
              "link 2", "samples", "peak |F| N", "max |dF| N", "relative", "at t s", "F_i",
              "closure m", "m/s", "us ours", "us MuJoCo");
-  fmt::print("{:-<125}\n", "");
+  fmt::print(summary(), "{:-<125}\n", "");
   nlohmann::json ids = nlohmann::json::array();
   for (Link2Mass l : {Link2Mass::lumped, Link2Mass::rod}) {
     const InverseDynamicsComparison c =
         compare_inverse_dynamics(model, sc.trajectory, plan.duration, dt, l);
     const double n = static_cast<double>(c.samples);
-    fmt::print("{:<8} {:>8} {:>11.4f} {:>11.3e} {:>11.3e} {:>9.4f} {:>4} | {:>10.2e} {:>10.2e} | "
+    fmt::print(summary(),
+               "{:<8} {:>8} {:>11.4f} {:>11.3e} {:>11.3e} {:>9.4f} {:>4} | {:>10.2e} {:>10.2e} | "
                "{:>9.3f} {:>9.3f}\n",
                link2_mass_name(l), c.samples, c.peak_force, c.max_abs_difference,
                c.max_relative_difference, c.time_of_max, c.actuator_of_max + 1,
                c.max_position_closure, c.max_velocity_closure, 1e6 * c.seconds_ours / n,
                1e6 * c.seconds_mujoco / n);
-    fmt::print("{:<8} per actuator: max |dF_i| / peak |F_i| = {:.3e} / {:.3f}, {:.3e} / {:.3f}, "
+    fmt::print(summary(),
+               "{:<8} per actuator: max |dF_i| / peak |F_i| = {:.3e} / {:.3f}, {:.3e} / {:.3f}, "
                "{:.3e} / {:.3f} N\n",
                "", c.max_abs_per_actuator.x(), c.peak_per_actuator.x(), c.max_abs_per_actuator.y(),
                c.peak_per_actuator.y(), c.max_abs_per_actuator.z(), c.peak_per_actuator.z());
@@ -199,7 +206,8 @@ int run_validate(const ValidateArgs& args) {
     ids.push_back(id_json(c));
   }
   out["inverse_dynamics"] = ids;
-  fmt::print("\nlumped: the paper's model, so the two must agree to rounding; rod: the cost of "
+  fmt::print(summary(),
+             "\nlumped: the paper's model, so the two must agree to rounding; rod: the cost of "
              "lumping link 2 (same mass and centre,\ninertia about the centre m2 L2^2/12 instead "
              "of m2 L2^2/4).\n\n");
 
@@ -217,15 +225,17 @@ int run_validate(const ValidateArgs& args) {
   MjcfOptions mo;
   mo.timestep = dt;
   const double bound = predicted_loop_residual(model, sc.trajectory, plan.duration, dt, mo);
-  fmt::print("Forward simulation: the controllers read MuJoCo's platform position and velocity and "
+  fmt::print(summary(),
+             "Forward simulation: the controllers read MuJoCo's platform position and velocity and "
              "command its motors, held\nover each {} s step (ours with the same zero-order hold); "
              "MuJoCo RK4, loops closed by connect equalities,\nsolref ({:g}, {:g}), solimp {}. "
              "A priori bound of the loop-closure residual: {:.3e} m.\n\n",
              dt, mo.solref[0], mo.solref[1], solimp_str(mo.solimp), bound);
-  fmt::print("{:<16} {:<14} {:>11} {:>11} {:>11} {:>8} {:>6} | {:>10} {:>10} {:>10} {:>7}\n",
+  fmt::print(summary(),
+             "{:<16} {:<14} {:>11} {:>11} {:>11} {:>8} {:>6} | {:>10} {:>10} {:>10} {:>7}\n",
              "controller", "plant", "pos RSME", "vel RSME", "max|e|>set", "peak |F|", "sat %",
              "max |dq| m", "loop m", "slider m", "time s");
-  fmt::print("{:-<125}\n", "");
+  fmt::print(summary(), "{:-<125}\n", "");
   nlohmann::json fwd = nlohmann::json::array();
   for (const auto& [name, params] : controllers) {
     MjcfOptions lumped = mo;
@@ -275,7 +285,8 @@ int run_validate(const ValidateArgs& args) {
                     {"timestep", dt},
                     {"predicted_loop_residual", bound},
                     {"runs", fwd}};
-  fmt::print("\nmax |dq|: largest distance between MuJoCo's platform and ours over the samples; "
+  fmt::print(summary(),
+             "\nmax |dq|: largest distance between MuJoCo's platform and ours over the samples; "
              "loop: largest separation of\nthe connect points; slider: largest |d_i - P_i| of "
              "limbs 2 and 3. MuJoCo's constraints are soft: it drives the\nviolation r to "
              "aref = -b r_dot - k r (k = 1/tau^2) and leaves the velocity product J_dot qvel out "
@@ -300,12 +311,14 @@ int run_validate(const ValidateArgs& args) {
       {"half step", {mo.solref[0] / 2.0, 1.0}, stiff, dt / 2.0, MjcfIntegrator::rk4},
       {"semi-implicit Euler", mo.solref, stiff, dt, MjcfIntegrator::euler},
   };
-  fmt::print("What limits the agreement ({}, MuJoCo lumped, against ours at the same step):\n\n",
+  fmt::print(summary(),
+             "What limits the agreement ({}, MuJoCo lumped, against ours at the same step):\n\n",
              controller_name(sc.controller.type));
-  fmt::print("{:<20} {:>9} {:>6} {:>34} {:>8} {:>9} | {:>10} {:>10} {:>10} {:>7}\n", "setting",
+  fmt::print(summary(),
+             "{:<20} {:>9} {:>6} {:>34} {:>8} {:>9} | {:>10} {:>10} {:>10} {:>7}\n", "setting",
              "tau s", "zeta", "solimp", "dt s", "integr.", "max |dq| m", "loop m", "predicted",
              "time s");
-  fmt::print("{:-<135}\n", "");
+  fmt::print(summary(), "{:-<135}\n", "");
   nlohmann::json sweep = nlohmann::json::array();
   for (const Setting& s : settings) {
     SimulationOptions so = sc.simulation;
@@ -323,7 +336,8 @@ int run_validate(const ValidateArgs& args) {
     const ForwardComparison c = compare_forward(model, sc.trajectory, sc.controller, so, m2);
     const double pred = predicted_loop_residual(model, sc.trajectory, plan.duration, s.dt, m2);
     const char* integ = s.integrator == MjcfIntegrator::rk4 ? "RK4" : "Euler";
-    fmt::print("{:<20} {:>9.2e} {:>6g} {:>34} {:>8.1e} {:>9} | {:>10.3e} {:>10.3e} {:>10.3e} "
+    fmt::print(summary(),
+               "{:<20} {:>9.2e} {:>6g} {:>34} {:>8.1e} {:>9} | {:>10.3e} {:>10.3e} {:>10.3e} "
                "{:>7.2f}\n",
                s.label, s.solref[0], s.solref[1], solimp_str(s.solimp), s.dt, integ,
                c.max_position_difference, c.mujoco.max_loop_residual, pred, c.mujoco.seconds);
@@ -339,11 +353,13 @@ int run_validate(const ValidateArgs& args) {
                      {"seconds", c.mujoco.seconds}});
   }
   out["sensitivity"] = sweep;
-  fmt::print("\n'predicted' assumes dmax near 1; with softer solimp the violation also carries "
+  fmt::print(summary(),
+             "\n'predicted' assumes dmax near 1; with softer solimp the violation also carries "
              "(1 - d) of the unconstrained\nacceleration. Semi-implicit Euler adds its own "
              "first-order error in dt.\n");
   out["agree"] = agree;
-  fmt::print("\n{}\n", agree ? "MuJoCo and cpmsim agree within the stated tolerances (lumped "
+  fmt::print(summary(),
+             "\n{}\n", agree ? "MuJoCo and cpmsim agree within the stated tolerances (lumped "
                                "inverse dynamics within 1e-6 N or 1e-6 relative; max |dq| and "
                                "loop residual within the a priori bound)."
                              : "DISAGREEMENT beyond the stated tolerances (see above).");
@@ -360,7 +376,8 @@ SimulationResult simulate_on_plant(const PlantChoice& choice, const Model& model
   }
   MjcfOptions mo;
   mo.link2 = parse_link2(choice.link2);
-  fmt::print("plant: MuJoCo {}, link 2 {}; the controller held over each {} s MuJoCo step\n",
+  fmt::print(summary(),
+             "plant: MuJoCo {}, link 2 {}; the controller held over each {} s MuJoCo step\n",
              mujoco_version(), choice.link2, sc.simulation.dt);
   return simulate_mujoco(model, sc.trajectory, sc.controller, sc.simulation, mo).result;
 }
@@ -371,7 +388,8 @@ std::vector<Table3Result> run_table3_on_plant(const PlantChoice& choice,
   if (choice.plant == "model") return run_table3(options);
   MjcfOptions mo;
   mo.link2 = parse_link2(choice.link2);
-  fmt::print("plant: MuJoCo {}, link 2 {}; each controller held over each {} s MuJoCo step\n",
+  fmt::print(summary(),
+             "plant: MuJoCo {}, link 2 {}; each controller held over each {} s MuJoCo step\n",
              mujoco_version(), choice.link2, options.dt);
   std::vector<Table3Result> out;
   const Model model{RobotParams{}};

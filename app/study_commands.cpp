@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 
+#include "commands.hpp"
 #include "cpmsim/cpmsim.hpp"
 
 namespace cpmsim::cli {
@@ -87,18 +88,21 @@ int run_tune(const TuneArgs& args) {
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
-  fmt::print("{}: tuning ({} objective), max_force {} N, settle_time {} s\n\n", sc.source,
+  fmt::print(summary(),
+             "{}: tuning ({} objective), max_force {} N, settle_time {} s\n\n", sc.source,
              args.objective, sc.controller.max_force, sc.simulation.settle_time);
-  fmt::print("{:<16} {:>11} {:>9} | {:>11} {:>9} {:>11} {:>8} {:>5} | {:>8} {:>6} {:>5}\n",
+  fmt::print(summary(),
+             "{:<16} {:>11} {:>9} | {:>11} {:>9} {:>11} {:>8} {:>5} | {:>8} {:>6} {:>5}\n",
              "controller", "Kp", "Kd", "pos RSME", "vel RSME", "max|e|>set", "spec", "ok",
              "peak |F|", "sat %", "sims");
-  fmt::print("{:-<118}\n", "");
+  fmt::print(summary(), "{:-<118}\n", "");
   nlohmann::json rows = nlohmann::json::array();
   int total = 0;
   bool all_ok = true;
   for (const TuneResult& r : results) {
     const Metrics& m = r.outcome.metrics;
-    fmt::print("{:<16} {:>11.6g} {:>9.6g} | {:>11.4e} {:>9.4f} {:>11.3e} {:>8} {:>5} | {:>8.2f} "
+    fmt::print(summary(),
+               "{:<16} {:>11.6g} {:>9.6g} | {:>11.4e} {:>9.4f} {:>11.3e} {:>8} {:>5} | {:>8.2f} "
                "{:>6.2f} {:>5}\n",
                controller_name(r.type), r.kp, r.kd, m.position_rsme, m.velocity_rsme,
                m.max_position_error_after_settle,
@@ -117,9 +121,10 @@ int run_tune(const TuneArgs& args) {
     j["message"] = r.message;
     rows.push_back(j);
   }
-  fmt::print("\n");
-  for (const TuneResult& r : results) fmt::print("{}: {}\n", controller_name(r.type), r.message);
-  fmt::print("\n{} simulations in {:.2f} s on {} thread(s)\n", total, wall,
+  fmt::print(summary(), "\n");
+  for (const TuneResult& r : results) fmt::print(summary(),
+                                                 "{}: {}\n", controller_name(r.type), r.message);
+  fmt::print(summary(), "\n{} simulations in {:.2f} s on {} thread(s)\n", total, wall,
              batch_threads(opt.batch));
   write_json(args.json, {{"scenario", scenario_to_json(sc)},
                          {"results", rows},
@@ -133,15 +138,17 @@ int run_feasibility(const FeasibilityArgs& args) {
   if (!args.json.empty()) check_output_path(args.json);
   const FeasibilityReport f = analyse_feasibility(sc);
   const double T = plan_simulation(sc.simulation, sc.trajectory.duration()).duration;
-  fmt::print("{}: {} trajectory, {} s, inverse dynamics at {} times (every RK4 step)\n\n",
+  fmt::print(summary(),
+             "{}: {} trajectory, {} s, inverse dynamics at {} times (every RK4 step)\n\n",
              sc.source, sc.trajectory.type_name(), T, f.times);
   const char* axis = "xyz";
   for (int i = 0; i < 3; ++i) {
-    fmt::print("  actuator {} (F_{}): peak {:9.3f} N at t = {:.4f} s  ({:.1f}% of {} N)\n", i + 1,
+    fmt::print(summary(),
+               "  actuator {} (F_{}): peak {:9.3f} N at t = {:.4f} s  ({:.1f}% of {} N)\n", i + 1,
                axis[i], f.peak_force[i], f.peak_time[i], 100.0 * f.peak_force[i] / f.max_force,
                f.max_force);
   }
-  fmt::print("\n  at the nominal speed: {}\n",
+  fmt::print(summary(), "\n  at the nominal speed: {}\n",
              f.feasible ? "feasible" : "INFEASIBLE (an actuator needs more than max_force)");
   std::string speed;
   if (std::isinf(f.max_speed_factor)) {
@@ -160,11 +167,13 @@ int run_feasibility(const FeasibilityArgs& args) {
         1.0 / f.max_speed_factor, T / f.max_speed_factor, T, f.limiting_actuator + 1,
         f.limiting_time);
   }
-  fmt::print("  fastest uniform time scaling: {}\n", speed);
+  fmt::print(summary(), "  fastest uniform time scaling: {}\n", speed);
   if (f.min_speed_factor > 0.0) {
-    fmt::print("  and it must run at least {:.4f}x the nominal speed\n", f.min_speed_factor);
+    fmt::print(summary(),
+               "  and it must run at least {:.4f}x the nominal speed\n", f.min_speed_factor);
   }
-  fmt::print("  smallest singularity margin: |sin(th{}1 - th{}2)| = {:.4f} at t = {:.4f} s, "
+  fmt::print(summary(),
+             "  smallest singularity margin: |sin(th{}1 - th{}2)| = {:.4f} at t = {:.4f} s, "
              "point ({:.4f}, {:.4f}, {:.4f}) m (limb {})\n",
              f.min_singularity_limb + 1, f.min_singularity_limb + 1, f.min_singularity_measure,
              f.min_singularity_time, f.min_singularity_point.x(), f.min_singularity_point.y(),
@@ -210,12 +219,13 @@ int run_postures(const PosturesArgs& args) {
     std::fprintf(stderr, "cpmsim: postures cancelled\n");
     return kCancelled;
   }
-  fmt::print("{}: {} controller on the 8 postures, {} gains\n\n", sc.source,
+  fmt::print(summary(), "{}: {} controller on the 8 postures, {} gains\n\n", sc.source,
              controller_name(sc.controller.type), args.tune ? "tuned (paper's procedure)" : "the scenario's");
-  fmt::print("{:<12} {:>10} {:>8} | {:>11} {:>9} {:>11} {:>8} {:>6} | {:>9} {:>9} {:<14}\n",
+  fmt::print(summary(),
+             "{:<12} {:>10} {:>8} | {:>11} {:>9} {:>11} {:>8} {:>6} | {:>9} {:>9} {:<14}\n",
              "posture", "Kp", "Kd", "pos RSME", "vel RSME", "max|e|>set", "peak |F|", "sat %",
              "min |s12|", "ID peak", "status");
-  fmt::print("{:-<125}\n", "");
+  fmt::print(summary(), "{:-<125}\n", "");
   nlohmann::json rows = nlohmann::json::array();
   for (int k = 0; k < 8; ++k) {
     const PostureResult& r = st.rows[static_cast<std::size_t>(k)];
@@ -223,7 +233,8 @@ int run_postures(const PosturesArgs& args) {
     const std::string name =
         fmt::format("({:+d},{:+d},{:+d}){}", r.posture[0], r.posture[1], r.posture[2],
                     k == st.best ? " *" : "");
-    fmt::print("{:<12} {:>10.6g} {:>8.6g} | {:>11.4e} {:>9.4f} {:>11.3e} {:>8.2f} {:>6.2f} | "
+    fmt::print(summary(),
+               "{:<12} {:>10.6g} {:>8.6g} | {:>11.4e} {:>9.4f} {:>11.3e} {:>8.2f} {:>6.2f} | "
                "{:>9.4f} {:>9.3f} {:<14}\n",
                name, r.kp.maxCoeff(), r.kd.maxCoeff(), m.position_rsme, m.velocity_rsme,
                m.max_position_error_after_settle, m.peak_force, 100.0 * m.saturated_fraction,
@@ -239,7 +250,7 @@ int run_postures(const PosturesArgs& args) {
     if (r.tuned) j["tune_message"] = r.tune_message;
     rows.push_back(j);
   }
-  fmt::print("\nbest (*): {}\ncriterion: {}\n",
+  fmt::print(summary(), "\nbest (*): {}\ncriterion: {}\n",
              st.best >= 0 ? fmt::format("({:+d}, {:+d}, {:+d})", st.rows[st.best].posture[0],
                                         st.rows[st.best].posture[1], st.rows[st.best].posture[2])
                           : std::string("none qualifies"),

@@ -2,8 +2,9 @@
 # Edge inputs of the cpmsim command line, beyond cli_test.sh: odd scenario files (a directory,
 # empty, binary, a path through a file), output paths that cannot be written (under a regular
 # file, in /proc, a directory), a full disk (a file-size limit), huge and non-finite numbers,
-# a run plan that overflows int64, a non-finite reference; and bit-identical outputs across
-# processes. Run by ctest as: bash robustness_cli_test.sh <cpmsim binary> <repo root>
+# a run plan that overflows int64, a non-finite reference; outputs through symlinks (kept) and
+# into FIFOs and /dev/null (written in place), '-' for standard output (that output alone, the
+# summary on stderr; at most one); and bit-identical outputs across processes. Run by ctest as: bash robustness_cli_test.sh <cpmsim binary> <repo root>
 set -u
 
 if [ $# -ne 2 ]; then
@@ -173,9 +174,97 @@ RC=$?
 check "full disk, table3: exit 2 (rc=$RC)" rc_is 2
 check "full disk, table3: no JSON, no CSV" \
   bash -c '[ ! -e "$0" ] && [ -z "$(find "$1" -type f -print -quit)" ]' "$TMP/full/t3.json" "$TMP/full/t3"
+limited "$BIN" simulate "$SCN/paper_circle.toml" --json - --csv "$TMP/full/with_stdout.csv" \
+  >"$OUT" 2>"$ERR"
+RC=$?
+check "full disk, simulate --json -: exit 2, nothing on stdout, no CSV (rc=$RC)" \
+  bash -c '[ "$1" -eq 2 ] && [ ! -s "$0" ] && [ ! -e "$2" ]' "$OUT" "$RC" "$TMP/full/with_stdout.csv"
 check "full disk: no temporary files left" \
   bash -c 'for d in "$@"; do [ -z "$(find "$d" -maxdepth 1 -name ".*.tmp-*" -print -quit)" ] || exit 1; done' \
   _ "$TMP/full" "$TMP/full/t3"
+
+# ---- what an output path names: a link stays a link, a FIFO or device stays what it is ----------
+# The reference: the same command's output written to a plain new file.
+run simulate "$SCN/line.toml" --json "$TMP/line.json" --csv "$TMP/line.csv"
+check "plain outputs for the references: exit 0 (rc=$RC)" rc_is 0
+mkdir "$TMP/links"
+printf 'old\n' >"$TMP/links/target.json"
+ln -s target.json "$TMP/links/link.json"
+run simulate "$SCN/line.toml" --json "$TMP/links/link.json"
+check "--json through a symlink: exit 0 (rc=$RC)" rc_is 0
+check "--json through a symlink: the link is still a link to target.json" \
+  bash -c '[ -L "$0" ] && [ "$(readlink "$0")" = target.json ]' "$TMP/links/link.json"
+check "--json through a symlink: the target holds the JSON, byte for byte" \
+  same "$TMP/links/target.json" "$TMP/line.json"
+check "--json through a symlink: no temporary file left" no_temporaries "$TMP/links"
+ln -s made.csv "$TMP/links/dangling.csv"
+run simulate "$SCN/line.toml" --csv "$TMP/links/dangling.csv"
+check "--csv on a dangling symlink: exit 0, the target is created (rc=$RC)" \
+  bash -c '[ "$1" -eq 0 ] && [ -L "$0" ] && [ -f "${0%/*}/made.csv" ]' "$TMP/links/dangling.csv" "$RC"
+check "--csv on a dangling symlink: the new target holds the CSV" \
+  same "$TMP/links/made.csv" "$TMP/line.csv"
+ln -s no_folder/x.json "$TMP/links/nowhere.json"
+run simulate "$SCN/line.toml" --json "$TMP/links/nowhere.json" --csv "$TMP/links/beside.csv"
+check "--json on a link into a missing folder: exit 2 (rc=$RC)" rc_is 2
+check "--json on a link into a missing folder: names the link and the folder" \
+  bash -c 'grep -qF "$1 (a link to" "$0" && grep -qF "folder" "$0"' "$ERR" "$TMP/links/nowhere.json"
+check "--json on a link into a missing folder: nothing written, the link kept" \
+  bash -c '[ -L "$0" ] && [ ! -e "$1" ] && [ ! -e "${0%/*}/no_folder" ]' \
+  "$TMP/links/nowhere.json" "$TMP/links/beside.csv"
+mkfifo "$TMP/fifo"
+cat "$TMP/fifo" >"$TMP/fifo.out" &
+reader=$!
+run simulate "$SCN/line.toml" --json "$TMP/fifo"
+wait "$reader"
+check "--json into a FIFO: exit 0 (rc=$RC)" rc_is 0
+check "--json into a FIFO: still a FIFO" test -p "$TMP/fifo"
+check "--json into a FIFO: the reader got the JSON, byte for byte" same "$TMP/fifo.out" "$TMP/line.json"
+run simulate "$SCN/line.toml" --json /dev/null --csv /dev/null
+check "--json and --csv /dev/null: exit 0 (rc=$RC)" rc_is 0
+check "--json and --csv /dev/null: /dev/null is still a character device" test -c /dev/null
+
+# ---- '-': standard output carries that output alone, the summary goes to stderr -------------
+"$BIN" simulate "$SCN/line.toml" --json - 2>"$ERR" | /usr/bin/python3 -m json.tool >"$OUT"
+piped="${PIPESTATUS[0]} ${PIPESTATUS[1]}"
+check "simulate --json - | python3 -m json.tool: both exit 0, stdout is JSON alone ($piped)" \
+  test "$piped" = "0 0"
+run simulate "$SCN/line.toml" --json -
+check "simulate --json -: exit 0 (rc=$RC)" rc_is 0
+check "simulate --json -: stdout is the JSON of --json FILE, byte for byte" same "$OUT" "$TMP/line.json"
+check "simulate --json -: the summary is on stderr" has "$ERR" "position RSME"
+run simulate "$SCN/line.toml" --csv - --json "$TMP/with_stdout.json"
+check "simulate --csv - --json FILE: exit 0 (rc=$RC)" rc_is 0
+check "simulate --csv -: stdout is the CSV, byte for byte" same "$OUT" "$TMP/line.csv"
+check "simulate --csv - --json FILE: the file is written too" same "$TMP/with_stdout.json" "$TMP/line.json"
+run kinematics 0.6 0.425 0.3 --json -
+check "kinematics --json -: exit 0, JSON alone on stdout (rc=$RC)" \
+  bash -c '[ "$1" -eq 0 ] && /usr/bin/python3 -m json.tool "$0" >/dev/null' "$OUT" "$RC"
+check "kinematics --json -: the table is on stderr" has "$ERR" "th_i1 rad"
+run table3 --json -
+check "table3 --json -: exit 0, JSON alone on stdout with 4 rows (rc=$RC)" \
+  bash -c '[ "$1" -eq 0 ] && /usr/bin/python3 -c "import json,sys; assert len(json.load(open(sys.argv[1]))[\"rows\"]) == 4" "$0"' \
+  "$OUT" "$RC"
+check "table3 --json -: the table is on stderr" has "$ERR" "Table 3, reproduced"
+run inverse-dynamics "$SCN/line.toml" --csv -
+check "inverse-dynamics --csv -: exit 0, the CSV header first on stdout (rc=$RC)" \
+  bash -c '[ "$1" -eq 0 ] && [ "$(head -n 1 "$0")" = "t,F_x,F_y,F_z,M_xx,M_yy,M_zz,K_x,K_y,K_z" ]' "$OUT" "$RC"
+check "inverse-dynamics --csv -: the peaks are on stderr" has "$ERR" "peak |F_x|"
+run export-mjcf "$SCN/line.toml" -o "$TMP/line.xml"
+run export-mjcf "$SCN/line.toml" -o -
+check "export-mjcf -o -: exit 0, the MJCF of -o FILE on stdout (rc=$RC)" \
+  bash -c '[ "$1" -eq 0 ] && cmp -s "$0" "$2"' "$OUT" "$RC" "$TMP/line.xml"
+run feasibility "$SCN/line.toml" --json -
+check "feasibility --json -: exit 0, JSON alone on stdout (rc=$RC)" \
+  bash -c '[ "$1" -eq 0 ] && /usr/bin/python3 -m json.tool "$0" >/dev/null' "$OUT" "$RC"
+run simulate "$SCN/line.toml" --json - --csv -
+check "two outputs on '-': exit 2 (rc=$RC)" rc_is 2
+check "two outputs on '-': says standard output takes one" has "$ERR" "standard output can carry one output only"
+check "two outputs on '-': nothing on stdout" test ! -s "$OUT"
+run table3 --csv-dir -
+check "table3 --csv-dir -: exit 2, no folder named '-' (rc=$RC)" bash -c '[ "$0" -eq 2 ] && [ ! -e ./- ]' "$RC"
+run simulate "$TMP/bad_value_for_stdout.toml" --json - --csv "$TMP/bad_stdout.csv"
+check "--json - on a missing scenario: exit 2, nothing on stdout, no CSV (rc=$RC)" \
+  bash -c '[ "$1" -eq 2 ] && [ ! -s "$0" ] && [ ! -e "$2" ]' "$OUT" "$RC" "$TMP/bad_stdout.csv"
 
 # ---- determinism: the same run gives the same bytes in another process -----------------------
 for f in paper_circle zoh_500hz; do
