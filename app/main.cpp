@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <iostream>
 #include <string>
@@ -19,10 +20,79 @@
 
 namespace {
 
-using cpmsim::cli::kBadInput;
-
 // Options whose value is a file to write; "-" (standard output) is allowed on each.
 constexpr const char* kOutputOptions[] = {"json", "csv", "report", "output"};
+
+// Edit distance (insertions, deletions, substitutions) between a and b.
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// The candidate closest to word, if it is close enough to be a likely typo (at most one edit in
+// three characters), else "".
+std::string closest(const std::string& word, const std::vector<std::string>& candidates) {
+  std::string best;
+  std::size_t best_distance = std::max<std::size_t>(1, (word.size() + 2) / 3) + 1;
+  for (const std::string& c : candidates) {
+    const std::size_t d = edit_distance(word, c);
+    if (d < best_distance) {
+      best = c;
+      best_distance = d;
+    }
+  }
+  return best;
+}
+
+bool is_number(const std::string& s) {
+  char* end = nullptr;
+  (void)std::strtod(s.c_str(), &end);
+  return !s.empty() && end == s.c_str() + s.size();
+}
+
+// A usage error in CLI11's words, as the other errors are printed: "cpmsim: error: ...", with
+// what was wrong (an unknown option and the closest valid one) and where to look.
+void print_usage_error(CLI::App& app, const CLI::ParseError& e, int argc, char** argv) {
+  CLI::App* sub = nullptr;
+  if (argc >= 2) {
+    for (CLI::App* s : app.get_subcommands({})) {
+      if (s->check_name(argv[1])) sub = s;
+    }
+  }
+  CLI::App& scope = sub != nullptr ? *sub : app;
+  const std::string command = sub != nullptr ? "cpmsim " + sub->get_name() : "cpmsim";
+  std::vector<std::string> names;
+  for (const CLI::Option* opt : scope.get_options()) {
+    for (const std::string& l : opt->get_lnames()) names.push_back("--" + l);
+  }
+  std::string what;
+  for (int i = sub != nullptr ? 2 : 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--") break;
+    if (arg.size() < 2 || arg[0] != '-' || is_number(arg)) continue;
+    const std::string name = arg[1] == '-' ? arg.substr(0, arg.find('=')) : arg.substr(0, 2);
+    if (scope.get_option_no_throw(name) != nullptr) continue;
+    const std::string hint = arg[1] == '-' ? closest(name, names) : std::string();
+    what += fmt::format("{}unknown option '{}'{}", what.empty() ? "" : "; ", name,
+                        hint.empty() ? std::string() : fmt::format(" (did you mean '{}'?)", hint));
+  }
+  // CLI11's own words when they say more than "not expected" (a missing argument, a bad value).
+  if (what.empty() || dynamic_cast<const CLI::ExtrasError*>(&e) == nullptr) {
+    what += (what.empty() ? "" : "; ") + std::string(e.what());
+  }
+  std::cerr << "cpmsim: error: " << (sub != nullptr ? sub->get_name() + ": " : std::string())
+            << what << "; run '" << command << " --help' for the usage\n";
+}
 
 // Standard output carries at most one output, and then that output alone: the human summary
 // goes to stderr. Throws InputError (exit 2) for two outputs on standard output, or a folder
@@ -201,8 +271,12 @@ int main(int argc, char** argv) {
     bool known = false;
     for (const CLI::App* sub : app.get_subcommands({})) known = known || sub->check_name(argv[1]);
     if (!known) {
-      std::cerr << "cpmsim: error: unknown command '" << argv[1]
-                << "'; expected one of: table3, simulate, inverse-dynamics, kinematics, tune, "
+      std::vector<std::string> commands;
+      for (const CLI::App* sub : app.get_subcommands({})) commands.push_back(sub->get_name());
+      const std::string hint = closest(argv[1], commands);
+      std::cerr << "cpmsim: error: unknown command '" << argv[1] << "'"
+                << (hint.empty() ? std::string() : " (did you mean '" + hint + "'?)")
+                << "; expected one of: table3, simulate, inverse-dynamics, kinematics, tune, "
                    "feasibility, postures, export-mjcf, validate (see --help)\n";
       return kBadInput;
     }
@@ -210,8 +284,9 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? kOk : kBadInput;
+    if (e.get_exit_code() == 0) return app.exit(e) == 0 ? kOk : kBadInput;  // --help, --version
+    print_usage_error(app, e, argc, argv);
+    return kBadInput;
   }
   try {
     for (const CLI::App* sub : app.get_subcommands()) route_standard_output(*sub);

@@ -70,6 +70,35 @@ run simulate "$TMP/no_such.toml"
 check "simulate on a missing file exits 2 (rc=$RC)" rc_is 2
 check "simulate on a missing file: stderr names it" has "$ERR" "$TMP/no_such.toml"
 
+# A mistyped option, a missing argument, a bad value: "cpmsim: error: <command>: ...", the
+# closest valid option when one is a likely typo, and where the usage is; exit 2, nothing on stdout.
+run simulate "$SCN/line.toml" --jsn "$TMP/typo.json"
+check "mistyped option: exit 2 (rc=$RC)" rc_is 2
+check "mistyped option: one line, prefixed 'cpmsim: error: simulate:'" \
+  bash -c '[ "$(wc -l <"$0")" -eq 1 ] && grep -q "^cpmsim: error: simulate: " "$0"' "$ERR"
+check "mistyped option: names it and the closest option" \
+  has "$ERR" "unknown option '--jsn' (did you mean '--json'?)"
+check "mistyped option: points at the command's --help" has "$ERR" "run 'cpmsim simulate --help'"
+check "mistyped option: nothing on stdout, no file" \
+  bash -c '[ ! -s "$0" ] && [ ! -e "$1" ]' "$OUT" "$TMP/typo.json"
+run table3 --sample_rate 500
+check "table3 --sample_rate: exit 2, suggests --sample-rate (rc=$RC)" \
+  bash -c '[ "$1" -eq 2 ] && grep -qF "(did you mean '"'"'--sample-rate'"'"'?)" "$0"' "$ERR" "$RC"
+run simulate "$SCN/line.toml" --frobnicate
+check "unknown option far from any: exit 2, no guess (rc=$RC)" \
+  bash -c '[ "$1" -eq 2 ] && grep -qF "unknown option '"'"'--frobnicate'"'"';" "$0" && ! grep -q "did you mean" "$0"' \
+  "$ERR" "$RC"
+run kinematics 0.6 0.425 abc
+check "kinematics with a non-number: prefixed, CLI11's reason, the --help hint" \
+  bash -c 'grep -q "^cpmsim: error: kinematics: .*abc.*; run '"'"'cpmsim kinematics --help'"'"'" "$0"' "$ERR"
+run simulate
+check "simulate without a scenario: prefixed 'cpmsim: error: simulate:'" \
+  has "$ERR" "cpmsim: error: simulate: scenario is required"
+run simulat "$SCN/line.toml"
+check "mistyped command: exit 2, suggests simulate (rc=$RC)" \
+  bash -c '[ "$1" -eq 2 ] && grep -qF "unknown command '"'"'simulat'"'"' (did you mean '"'"'simulate'"'"'?)" "$0"' \
+  "$ERR" "$RC"
+
 # ---- simulate on bad scenarios: exit 2, file:line:col and key on stderr, no outputs ----------
 printf '# robot with a negative link\n[robot]\nL1 = -0.5\n' >"$TMP/bad_value.toml"
 run simulate "$TMP/bad_value.toml" --json "$TMP/bad_value.json" --csv "$TMP/bad_value.csv"
