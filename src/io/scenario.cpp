@@ -1,9 +1,12 @@
 #include "cpmsim/io/scenario.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <initializer_list>
+#include <optional>
 #include <sstream>
+#include <vector>
 
 #include <fmt/format.h>
 #include <toml++/toml.h>
@@ -185,12 +188,19 @@ Trajectory read_trajectory(const Reader& rd, const toml::table& t) {
       rd.fail(*n, "trajectory.type", "expected \"circle\", \"line\" or \"waypoints\"");
     }
   }
-  const auto required = [&](const char* key) -> const toml::node& {
+  // A missing key is reported at the [trajectory] table that lacks it, with the type that
+  // requires it and the form it takes.
+  const auto required = [&](const char* key, const char* form) -> const toml::node& {
     const toml::node* n = t.get(key);
     if (n == nullptr) {
-      throw InputError(fmt::format("{}: trajectory.{} is required for type = \"{}\"",
-                                   rd.where(t.source()), key, type),
-                       std::string("trajectory.") + key);
+      const toml::node* type_node = t.get("type");
+      throw InputError(
+          fmt::format("{}: trajectory.{} is required for type = \"{}\"{} and missing from this "
+                      "[trajectory] table; expected {} = {}",
+                      rd.where(t.source()), key, type,
+                      type_node != nullptr ? " (" + rd.where(type_node->source()) + ")" : "",
+                      key, form),
+          std::string("trajectory.") + key);
     }
     return *n;
   };
@@ -207,13 +217,14 @@ Trajectory read_trajectory(const Reader& rd, const toml::table& t) {
   if (type == "line") {
     rd.only_keys(t, "trajectory", {"type", "start", "end", "duration"});
     LineTrajectory l;
-    l.start = rd.vec3(required("start"), "trajectory.start", "[m]");
-    l.end = rd.vec3(required("end"), "trajectory.end", "[m]");
-    l.duration = rd.positive(required("duration"), "trajectory.duration", "[s]");
+    l.start = rd.vec3(required("start", "[x, y, z] [m]"), "trajectory.start", "[m]");
+    l.end = rd.vec3(required("end", "[x, y, z] [m]"), "trajectory.end", "[m]");
+    l.duration =
+        rd.positive(required("duration", "a number > 0 [s]"), "trajectory.duration", "[s]");
     return l;
   }
   rd.only_keys(t, "trajectory", {"type", "points", "segment_duration", "durations"});
-  const toml::node& pn = required("points");
+  const toml::node& pn = required("points", "[[x, y, z], ...] [m], at least 2");
   const toml::array* pa = pn.as_array();
   if (pa == nullptr || pa->size() < 2) {
     rd.fail(pn, "trajectory.points", "expected an array of at least 2 points [x, y, z] [m]");
@@ -295,6 +306,179 @@ const toml::node* find_node(const toml::table& root, const std::string& key) {
   return n != nullptr ? n : sec;
 }
 
+// The node of `section.key` when the file sets it, else nullptr (no fallback to the section).
+const toml::node* written(const toml::table& root, const char* section, const char* key) {
+  const toml::node* sec = root.get(section);
+  return sec != nullptr && sec->is_table() ? sec->as_table()->get(key) : nullptr;
+}
+
+// The run's duration and the key it comes from, for a message: "4 s (trajectory.duration, the
+// default)", "2 s (simulation.duration, sc.toml:5:12)".
+std::string duration_origin(const Reader& rd, const toml::table& root, const Scenario& sc) {
+  if (sc.simulation.duration) {
+    return fmt::format("{} s (simulation.duration, {})", *sc.simulation.duration,
+                       rd.where(written(root, "simulation", "duration")->source()));
+  }
+  const double d = sc.trajectory.duration();
+  for (const char* key : {"duration", "segment_duration", "durations"}) {
+    if (const toml::node* n = written(root, "trajectory", key)) {
+      return fmt::format("{} s (trajectory.{}, {})", d, key, rd.where(n->source()));
+    }
+  }
+  return fmt::format("{} s (trajectory.duration, the default)", d);
+}
+
+// simulation.sample_rate, when it is what makes the run's duration no whole number of sample
+// periods: plan_simulation blames the duration, but a sample_rate of 0.001 (Hz taken for a
+// period in seconds) on the paper's 4 s circle is the sample rate's fault. The rule: the file
+// sets sample_rate, and either its period is longer than the whole run, or the duration would
+// be a whole number of periods at the default 1000 Hz (or comes from no key of the file), so
+// only the rate breaks it. Otherwise the duration stays at fault. Returns nullopt when the
+// rule does not apply.
+std::optional<InputError> blame_sample_rate(const Reader& rd, const toml::table& root,
+                                            const Scenario& sc, const InputError& e) {
+  const toml::node* rate = written(root, "simulation", "sample_rate");
+  if (rate == nullptr || (e.key() != "trajectory.duration" && e.key() != "simulation.duration")) {
+    return std::nullopt;
+  }
+  const SimulationOptions& o = sc.simulation;
+  const double duration = o.duration ? *o.duration : sc.trajectory.duration();
+  const double period = 1.0 / o.sample_rate;
+  if (!std::isfinite(duration) || !(duration > 0.0) || integer_ratio(duration, period)) {
+    return std::nullopt;  // not a matter of whole periods (non-positive, or too many samples)
+  }
+  const bool duration_written =
+      o.duration || written(root, "trajectory", "duration") ||
+      written(root, "trajectory", "segment_duration") || written(root, "trajectory", "durations");
+  const double default_period = 1.0 / SimulationOptions{}.sample_rate;
+  const std::string head = fmt::format("{}: simulation.sample_rate = {} Hz",
+                                       rd.where(rate->source()), Reader::show(*rate));
+  if (period > duration * (1.0 + 1e-9)) {
+    return InputError(
+        fmt::format("{}: the sample period 1/sample_rate = {} s is longer than the run, {}; "
+                    "sample_rate is in Hz (samples per second): expected at least {} Hz, such "
+                    "that the run is a whole number of sample periods",
+                    head, period, duration_origin(rd, root, sc), 1.0 / duration),
+        "simulation.sample_rate");
+  }
+  const bool whole_at_default = integer_ratio(duration, default_period).has_value();
+  if (duration_written && !whole_at_default) return std::nullopt;
+  const bool default_fits = whole_at_default && integer_ratio(default_period, o.dt).has_value();
+  return InputError(
+      fmt::format("{}: the run, {}, is not a whole number of sample periods 1/sample_rate = {} s; "
+                  "expected a rate at which sample_rate x duration is a whole number{}",
+                  head, duration_origin(rd, root, sc), period,
+                  default_fits ? fmt::format(" (such as the default {} Hz)", 1.0 / default_period)
+                               : std::string()),
+      "simulation.sample_rate");
+}
+
+// Lengths out of scale. The paper's robot (Table 1) has L/D = 0.115, L1/D = 0.547 and
+// L2/D = 0.408. Robots of other proportions are fine, but a length 20 times or more off its
+// paper proportion to the frame D is all but surely a unit mistake (L1 = 500 meaning 500 mm):
+// those are factors of 25.4 (inches for mm), 39.4 (inches for m), 100 (cm), 1000 (mm). D is the
+// reference, the frame the trajectory is given in; when both links, left at the paper's values,
+// are out of scale with a D the file sets, D is the one off.
+//
+// When the trajectory (or the initial position) is unreachable or singular, and the lengths the
+// file sets are the cause, the message points at them:
+// - a length out of scale, when putting it in the paper's proportion makes the scenario valid:
+//   the message names it (file:line:col, value, its ratio to D and the paper's);
+// - else, when the paper's four lengths make the scenario valid: the lengths set, each with
+//   its line, at the one farthest from the paper's proportion.
+// Otherwise the trajectory stays at fault, with a note naming any length out of scale.
+struct Length {
+  const char* name;
+  double RobotParams::*field;
+};
+constexpr Length kLengths[] = {{"L", &RobotParams::L}, {"L1", &RobotParams::L1},
+                               {"L2", &RobotParams::L2}, {"D", &RobotParams::D}};
+constexpr double kOutOfScale = 20.0;
+
+bool scenario_valid(const Scenario& sc) {
+  try {
+    validate_scenario(sc);
+    return true;
+  } catch (const InputError&) {
+    return false;
+  }
+}
+
+std::optional<InputError> blame_robot_lengths(const Reader& rd, const toml::table& root,
+                                              const Scenario& sc, const InputError& e) {
+  if (e.key() != "trajectory" && e.key() != "simulation.initial_position") return std::nullopt;
+  const RobotParams paper;
+  const RobotParams& r = sc.robot;
+  // Ratio of each length to D, over the paper's (1 for the paper's proportions); D's is 1.
+  const auto proportion = [&](const Length& l) {
+    return (r.*l.field / r.D) / (paper.*l.field / paper.D);
+  };
+  const auto off = [](double ratio) { return std::abs(std::log(ratio)); };
+  const Length* worst_set = nullptr;  // the length set farthest from the paper's proportion
+  std::vector<const Length*> out_set, out_default;
+  for (const Length& l : kLengths) {
+    const bool set = written(root, "robot", l.name) != nullptr;
+    const double p = proportion(l);
+    if (set && (worst_set == nullptr || off(p) > off(proportion(*worst_set)))) worst_set = &l;
+    if (off(p) < std::log(kOutOfScale)) continue;
+    (set ? out_set : out_default).push_back(&l);
+  }
+  if (worst_set == nullptr) return std::nullopt;  // the file sets no length
+  const auto is_out_default = [&](const Length& l) {
+    return std::find(out_default.begin(), out_default.end(), &l) != out_default.end();
+  };
+  const bool d_off = out_set.empty() && written(root, "robot", "D") != nullptr &&
+                     is_out_default(kLengths[1]) && is_out_default(kLengths[2]);
+  if (d_off) out_set = {&kLengths[3]};
+  const auto where_set = [&](const Length& l) {
+    return rd.where(written(root, "robot", l.name)->source());
+  };
+  std::string scale;  // "robot.L1 = 500 m is out of scale: ..." for each length out of scale
+  std::string fixes;  // "L1 = 0.5 m": the same lengths in the paper's proportion
+  Scenario fixed = sc;
+  for (const Length* l : out_set) {
+    const double in_proportion =
+        d_off ? paper.D * r.L1 / paper.L1 : paper.*l->field / paper.D * r.D;
+    fixed.robot.*l->field = in_proportion;
+    const Length& versus = d_off ? kLengths[1] : *l;
+    scale += fmt::format(
+        "{}robot.{} = {} m is out of scale: {}/D = {:.4g} where the paper's robot has {:.4g} "
+        "(lengths are in metres)",
+        scale.empty() ? "" : "; ", l->name, r.*l->field, versus.name, r.*versus.field / r.D,
+        paper.*versus.field / paper.D);
+    fixes += fmt::format("{}{} = {:.4g} m", fixes.empty() ? "" : " and ", l->name, in_proportion);
+  }
+  if (!out_set.empty() && scenario_valid(fixed)) {
+    return InputError(
+        fmt::format("{}: {}; with {}, {}; with {} (the paper's proportion) the scenario is "
+                    "valid",
+                    where_set(*out_set.front()), scale, out_set.size() > 1 ? "them" : "it",
+                    e.what(), fixes),
+        std::string("robot.") + out_set.front()->name);
+  }
+  Scenario with_paper_lengths = sc;
+  for (const Length& l : kLengths) with_paper_lengths.robot.*l.field = paper.*l.field;
+  if (scenario_valid(with_paper_lengths)) {
+    std::string set;
+    for (const Length& l : kLengths) {
+      if (written(root, "robot", l.name) == nullptr) continue;
+      set += fmt::format("{}robot.{} = {} m ({})", set.empty() ? "" : ", ", l.name, r.*l.field,
+                         where_set(l));
+    }
+    return InputError(
+        fmt::format("{}: the robot's lengths {} cannot follow the scenario's motion, which the "
+                    "paper's L, L1, L2 and D can{}: {}",
+                    where_set(*worst_set), set, scale.empty() ? "" : " (" + scale + ")", e.what()),
+        std::string("robot.") + worst_set->name);
+  }
+  if (scale.empty()) return std::nullopt;
+  const toml::node* n = find_node(root, e.key());
+  return InputError(fmt::format("{}: {} (note: {})", n != nullptr ? rd.where(n->source())
+                                                                  : rd.source(),
+                                e.what(), scale),
+                    e.key());
+}
+
 }  // namespace
 
 Scenario parse_scenario(std::string_view text, const std::string& source) {
@@ -330,6 +514,9 @@ Scenario parse_scenario(std::string_view text, const std::string& source) {
   try {
     validate_scenario(sc);
   } catch (const InputError& e) {
+    // Point at the key the file sets that is at fault, else at the one validation names.
+    if (auto blamed = blame_sample_rate(rd, root, sc, e)) throw *blamed;
+    if (auto blamed = blame_robot_lengths(rd, root, sc, e)) throw *blamed;
     const toml::node* n = find_node(root, e.key());
     const std::string loc = n != nullptr ? rd.where(n->source()) : source;
     throw InputError(fmt::format("{}: {}", loc, e.what()), e.key());

@@ -123,6 +123,28 @@ check "circle outside the workspace: stderr names file, trajectory, time" \
 check "circle outside the workspace: no outputs" bash -c '[ ! -e "$0" ] && [ ! -e "$1" ]' \
   "$TMP/bad_circle.json" "$TMP/bad_circle.csv"
 
+# The message points at the key the file sets that is at fault (file:line:col), not at the
+# start of the file nor at the key the validation happened to check.
+printf '# a line below a robot table\n[robot]\nL1 = 0.5\n\n[trajectory]\ntype = "line"\nstart = [0.6, 0.425, 0.3]\nduration = 1.0\n' \
+  >"$TMP/no_end.toml"
+run simulate "$TMP/no_end.toml"
+check "missing trajectory.end: exit 2, at the [trajectory] header (5:1), not 1:1 (rc=$RC)" \
+  bash -c '[ "$1" -eq 2 ] && grep -qF "no_end.toml:5:1: trajectory.end is required" "$0"' "$ERR" "$RC"
+# L1 = 500 (mm for m): 500 / 0.9144 = 546.8 times D where the paper's robot has 0.5468.
+printf '[robot]\nL1 = 500\n' >"$TMP/mm.toml"
+run simulate "$TMP/mm.toml" --json "$TMP/mm.json"
+check "L1 = 500: exit 2, names robot.L1 at 2:6 with its value (rc=$RC)" \
+  bash -c '[ "$1" -eq 2 ] && grep -qF "mm.toml:2:6: robot.L1 = 500 m is out of scale" "$0"' "$ERR" "$RC"
+check "L1 = 500: says L1 = 0.5 m is the paper's proportion, no JSON" \
+  bash -c 'grep -qF "with L1 = 0.5 m" "$0" && [ ! -e "$1" ]' "$ERR" "$TMP/mm.json"
+# sample_rate = 0.001 Hz: a period of 1000 s, longer than the 4 s circle.
+printf '[simulation]\ndt = 1e-4\nsample_rate = 0.001\n' >"$TMP/rate.toml"
+run simulate "$TMP/rate.toml"
+check "sample_rate = 0.001: exit 2, names simulation.sample_rate at 3:15 (rc=$RC)" \
+  bash -c '[ "$1" -eq 2 ] && grep -qF "rate.toml:3:15: simulation.sample_rate = 0.001 Hz" "$0"' "$ERR" "$RC"
+check "sample_rate = 0.001: not blamed on trajectory.duration" \
+  bash -c '! grep -qF "trajectory.duration = 4" "$0"' "$ERR"
+
 # ---- simulate the paper's scenario ---------------------------------------------------------
 run simulate "$SCN/paper_circle.toml" --json "$TMP/paper.json" --csv "$TMP/paper.csv"
 check "paper_circle: exit 0 (rc=$RC)" rc_is 0

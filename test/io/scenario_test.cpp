@@ -424,6 +424,22 @@ const std::vector<BadInput>& BadInputs() {
        {"sc.toml:2:12:", "trajectory.duration", "samples", "limit"}},
       {"duration_not_multiple_of_sample_period", "[simulation]\nduration = 4.0005\n",
        {"sc.toml:2:12:", "simulation.duration", "4.0005", "multiple", "sample period"}},
+      // The sample rate at fault (scenario.cpp, blame_sample_rate): its period 1/0.001 = 1000 s
+      // (a period in seconds taken for Hz) is longer than the 4 s run, which needs at least
+      // 1/4 = 0.25 Hz.
+      {"sample_rate_in_seconds", "[simulation]\nsample_rate = 0.001\n",
+       {"sc.toml:2:15:", "simulation.sample_rate = 0.001 Hz", "1000 s is longer than the run",
+        "4 s (trajectory.duration, the default)", "at least 0.25 Hz"}},
+      // 1/3.2 = 0.3125 s (3125 steps of dt) does not divide the line's 1 s, which 1000 Hz does.
+      {"sample_rate_not_dividing_the_run",
+       kLineHead + "start = [0.6, 0.425, 0.3]\nend = [0.5, 0.5, 0.3]\nduration = 1\n"
+                   "[simulation]\nsample_rate = 3.2\n",
+       {"sc.toml:7:15:", "simulation.sample_rate = 3.2 Hz",
+        "1 s (trajectory.duration, sc.toml:5:12)", "0.3125 s", "whole number", "1000 Hz"}},
+      // 4.0005 s is no whole number of 1 ms periods either: the duration stays at fault.
+      {"duration_not_multiple_of_default_sample_period",
+       "[simulation]\nsample_rate = 1000\nduration = 4.0005\n",
+       {"sc.toml:3:12:", "simulation.duration = 4.0005", "multiple", "sample period"}},
       // Gains.
       {"negative_kp_scalar", "[controller]\nkp = -1\n",
        {"sc.toml:2:6:", "controller.kp = -1", ">= 0"}},
@@ -448,6 +464,16 @@ const std::vector<BadInput>& BadInputs() {
        {"sc.toml:1:1:", "trajectory.start", "required", "line"}},
       {"line_missing_duration", kLineHead + "start = [0.6, 0.425, 0.3]\nend = [0.5, 0.5, 0.3]\n",
        {"sc.toml:1:1:", "trajectory.duration", "required", "line"}},
+      // Below other tables: the message points at the [trajectory] header (line 5), not at the
+      // file's start, and at the type that requires the key (line 6, column 8).
+      {"line_missing_end_below_other_tables",
+       "# a comment\n[robot]\nL1 = 0.5\n\n[trajectory]\ntype = \"line\"\n"
+       "start = [0.6, 0.425, 0.3]\nduration = 1.0\n",
+       {"sc.toml:5:1:", "trajectory.end is required for type = \"line\" (sc.toml:6:8)",
+        "missing from this [trajectory] table", "end = [x, y, z] [m]"}},
+      {"waypoints_missing_points_below_other_tables",
+       "[simulation]\ndt = 1e-4\n[trajectory]\ntype = \"waypoints\"\nsegment_duration = 1\n",
+       {"sc.toml:3:1:", "trajectory.points is required", "(sc.toml:4:8)"}},
       // Waypoints.
       {"waypoints_one_point", kWaypointsHead + "points = [[0.6, 0.425, 0.3]]\nsegment_duration = 1\n",
        {"sc.toml:3:10:", "trajectory.points", "at least 2"}},
@@ -477,10 +503,32 @@ const std::vector<BadInput>& BadInputs() {
       {"circle_leaves_workspace_between_samples",
        "[trajectory]\nradius = 0.31\n[simulation]\nsample_rate = 1\n",
        {"sc.toml", "trajectory", "t = ", "singularity of limb 3"}},
-      // L1 + L2 = 0.3 m < the reach 0.4386 m limb 1 needs at P1.
+      // L1 + L2 = 0.3 m < the reach 0.4386 m limb 1 needs at P1, which the paper's lengths reach:
+      // the lengths set are at fault, each named with its line; the message is at L2's line,
+      // the length farthest from the paper's proportion (0.1 / 0.373 against 0.2 / 0.5).
       {"links_too_short", "[robot]\nL1 = 0.2\nL2 = 0.1\n",
-       {"sc.toml", "trajectory", "t = 0", "(0.6, 0.425, 0.3)", "outside the workspace", "L1 + L2",
-        "0.3"}},
+       {"sc.toml:3:6:", "robot.L1 = 0.2 m (sc.toml:2:6)", "robot.L2 = 0.1 m (sc.toml:3:6)",
+        "trajectory", "t = 0", "(0.6, 0.425, 0.3)", "outside the workspace", "L1 + L2", "0.3"}},
+      // Lengths out of scale (scenario.cpp, "Lengths out of scale"): 20 times or more off the
+      // paper's proportion to D, and in that proportion the scenario is valid. L1 = 500 (mm for
+      // m): L1/D = 500 / 0.9144 = 546.8 against the paper's 0.5 / 0.9144 = 0.5468, and the
+      // proportion gives back 0.5 m; limb 1 needs a reach of 0.4386 m at P1, inside
+      // [0.127, 0.873] m but not [499.627, 500.373] m.
+      {"L1_in_millimetres", "[robot]\nL1 = 500\n",
+       {"sc.toml:2:6:", "robot.L1 = 500 m is out of scale", "L1/D = 546.8", "0.5468",
+        "outside the workspace", "[499.627, 500.373]", "with L1 = 0.5 m"}},
+      {"links_in_millimetres", "# lengths in mm\n[robot]\nL1 = 500\nL2 = 373\n",
+       {"sc.toml:3:6:", "robot.L1 = 500 m is out of scale", "robot.L2 = 373 m is out of scale",
+        "with L1 = 0.5 m and L2 = 0.373 m"}},
+      // D = 914.4 (mm): the links the file does not set are off against it, so D is; limb 3 needs
+      // |(x, D - L - y)| = |(0.6, 913.87)| at P1.
+      {"D_in_millimetres", "[robot]\nD = 914.4\n",
+       {"sc.toml:2:5:", "robot.D = 914.4 m is out of scale", "913.87", "with D = 0.9144 m"}},
+      // Out of scale, but the circle (radius 1.0) is out of reach with any of these lengths: the
+      // trajectory stays at fault, with a note on L1.
+      {"L1_in_millimetres_and_circle_too_large", "[robot]\nL1 = 500\n[trajectory]\nradius = 1.0\n",
+       {"sc.toml:3:1:", "trajectory: q_d(t = 0 s) = (1.425, 0.425, 0.3)", "outside the workspace",
+        "(note: robot.L1 = 500 m is out of scale"}},
       // A line from P1 along +x: limb 3 needs |(x, D - L - y)| = |(x, 0.3844)| <= 0.873 m, so
       // x <= 0.78381 m; x(t) = 0.6 + 1.4 s(t) with the quintic s gives x(0.2747) = 0.78376 and
       // x(0.2748) = 0.78393: the first RK4 step time (dt = 1e-4 s) outside is t = 0.2748 s.
@@ -554,6 +602,32 @@ TEST(ScenarioParse, ErrorKeyNamesTheInput) {
   EXPECT_EQ(key_of("[trajectory]\nradius = 1.0\n"), "trajectory");
   EXPECT_EQ(key_of("[simulation]\ninitial_position = [2.0, 0.425, 0.3]\n"),
             "simulation.initial_position");
+  // The key the file sets that is at fault, not the one the validation checked.
+  EXPECT_EQ(key_of("[robot]\nL1 = 500\n"), "robot.L1");
+  EXPECT_EQ(key_of("[robot]\nD = 914.4\n"), "robot.D");
+  EXPECT_EQ(key_of("[robot]\nL1 = 0.2\nL2 = 0.1\n"), "robot.L2");
+  EXPECT_EQ(key_of("[robot]\nL1 = 500\n[trajectory]\nradius = 1.0\n"), "trajectory");
+  EXPECT_EQ(key_of("[robot]\nL1 = 500\n[simulation]\ninitial_position = [0.6, 0.425, 0.3]\n"),
+            "robot.L1");
+  EXPECT_EQ(key_of("[simulation]\nsample_rate = 0.001\n"), "simulation.sample_rate");
+  EXPECT_EQ(key_of("[simulation]\nduration = 4.0005\n"), "simulation.duration");
+}
+
+// A robot of other proportions that can follow the motion is accepted: the scale rule only
+// decides where a failure is reported. Twice the paper's lengths on the paper's circle moved
+// by the same factor, and a robot 10 times the paper's (within 20x of its proportions,
+// everything scaled alike) on a circle 10 times the paper's.
+TEST(ScenarioParse, OtherProportionsAreAccepted) {
+  EXPECT_NO_THROW(parse_scenario(
+      "[robot]\nL = 0.21\nL1 = 1.0\nL2 = 0.746\nD = 1.8288\n"
+      "[trajectory]\ncenter = [0.85, 0.85, 0.6]\nradius = 0.35\n"
+      "[simulation]\nsingularity_margin = 0\n",
+      "sc.toml"));
+  EXPECT_NO_THROW(parse_scenario(
+      "[robot]\nL = 1.05\nL1 = 5.0\nL2 = 3.73\nD = 9.144\n"
+      "[trajectory]\ncenter = [4.25, 4.25, 3.0]\nradius = 1.75\n"
+      "[simulation]\nsingularity_margin = 0\n",
+      "sc.toml"));
 }
 
 // ---------------------------------------------------------------------------------------------
