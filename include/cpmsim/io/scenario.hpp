@@ -31,7 +31,10 @@ struct Scenario {
 Scenario load_scenario(const std::filesystem::path& path);
 
 /// Parses TOML text; `source` names it in messages. Validates every value, then the whole
-/// scenario (validate_scenario). Throws InputError.
+/// scenario (validate_scenario). Throws InputError located at the key the text sets that is at
+/// fault: a missing key at its table; a sample_rate whose period does not fit the run at
+/// simulation.sample_rate; a trajectory that the robot's lengths cannot reach, at the length
+/// (out of scale with D, e.g. mm for m) or lengths set.
 Scenario parse_scenario(std::string_view text, const std::string& source);
 
 /// Checks a scenario as a whole: model, controller, simulation options against the trajectory,
