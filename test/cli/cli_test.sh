@@ -70,6 +70,35 @@ run simulate "$TMP/no_such.toml"
 check "simulate on a missing file exits 2 (rc=$RC)" rc_is 2
 check "simulate on a missing file: stderr names it" has "$ERR" "$TMP/no_such.toml"
 
+# A mistyped option, a missing argument, a bad value: "cpmsim: error: <command>: ...", the
+# closest valid option when one is a likely typo, and where the usage is; exit 2, nothing on stdout.
+run simulate "$SCN/line.toml" --jsn "$TMP/typo.json"
+check "mistyped option: exit 2 (rc=$RC)" rc_is 2
+check "mistyped option: one line, prefixed 'cpmsim: error: simulate:'" \
+  bash -c '[ "$(wc -l <"$0")" -eq 1 ] && grep -q "^cpmsim: error: simulate: " "$0"' "$ERR"
+check "mistyped option: names it and the closest option" \
+  has "$ERR" "unknown option '--jsn' (did you mean '--json'?)"
+check "mistyped option: points at the command's --help" has "$ERR" "run 'cpmsim simulate --help'"
+check "mistyped option: nothing on stdout, no file" \
+  bash -c '[ ! -s "$0" ] && [ ! -e "$1" ]' "$OUT" "$TMP/typo.json"
+run table3 --sample_rate 500
+check "table3 --sample_rate: exit 2, suggests --sample-rate (rc=$RC)" \
+  bash -c '[ "$1" -eq 2 ] && grep -qF "(did you mean '"'"'--sample-rate'"'"'?)" "$0"' "$ERR" "$RC"
+run simulate "$SCN/line.toml" --frobnicate
+check "unknown option far from any: exit 2, no guess (rc=$RC)" \
+  bash -c '[ "$1" -eq 2 ] && grep -qF "unknown option '"'"'--frobnicate'"'"';" "$0" && ! grep -q "did you mean" "$0"' \
+  "$ERR" "$RC"
+run kinematics 0.6 0.425 abc
+check "kinematics with a non-number: prefixed, CLI11's reason, the --help hint" \
+  bash -c 'grep -q "^cpmsim: error: kinematics: .*abc.*; run '"'"'cpmsim kinematics --help'"'"'" "$0"' "$ERR"
+run simulate
+check "simulate without a scenario: prefixed 'cpmsim: error: simulate:'" \
+  has "$ERR" "cpmsim: error: simulate: scenario is required"
+run simulat "$SCN/line.toml"
+check "mistyped command: exit 2, suggests simulate (rc=$RC)" \
+  bash -c '[ "$1" -eq 2 ] && grep -qF "unknown command '"'"'simulat'"'"' (did you mean '"'"'simulate'"'"'?)" "$0"' \
+  "$ERR" "$RC"
+
 # ---- simulate on bad scenarios: exit 2, file:line:col and key on stderr, no outputs ----------
 printf '# robot with a negative link\n[robot]\nL1 = -0.5\n' >"$TMP/bad_value.toml"
 run simulate "$TMP/bad_value.toml" --json "$TMP/bad_value.json" --csv "$TMP/bad_value.csv"
@@ -93,6 +122,28 @@ check "circle outside the workspace: stderr names file, trajectory, time" \
   bash -c 'grep -qF "bad_circle.toml:1:1:" "$0" && grep -qF "trajectory" "$0" && grep -qF "t = 0" "$0"' "$ERR"
 check "circle outside the workspace: no outputs" bash -c '[ ! -e "$0" ] && [ ! -e "$1" ]' \
   "$TMP/bad_circle.json" "$TMP/bad_circle.csv"
+
+# The message points at the key the file sets that is at fault (file:line:col), not at the
+# start of the file nor at the key the validation happened to check.
+printf '# a line below a robot table\n[robot]\nL1 = 0.5\n\n[trajectory]\ntype = "line"\nstart = [0.6, 0.425, 0.3]\nduration = 1.0\n' \
+  >"$TMP/no_end.toml"
+run simulate "$TMP/no_end.toml"
+check "missing trajectory.end: exit 2, at the [trajectory] header (5:1), not 1:1 (rc=$RC)" \
+  bash -c '[ "$1" -eq 2 ] && grep -qF "no_end.toml:5:1: trajectory.end is required" "$0"' "$ERR" "$RC"
+# L1 = 500 (mm for m): 500 / 0.9144 = 546.8 times D where the paper's robot has 0.5468.
+printf '[robot]\nL1 = 500\n' >"$TMP/mm.toml"
+run simulate "$TMP/mm.toml" --json "$TMP/mm.json"
+check "L1 = 500: exit 2, names robot.L1 at 2:6 with its value (rc=$RC)" \
+  bash -c '[ "$1" -eq 2 ] && grep -qF "mm.toml:2:6: robot.L1 = 500 m is out of scale" "$0"' "$ERR" "$RC"
+check "L1 = 500: says L1 = 0.5 m is the paper's proportion, no JSON" \
+  bash -c 'grep -qF "with L1 = 0.5 m" "$0" && [ ! -e "$1" ]' "$ERR" "$TMP/mm.json"
+# sample_rate = 0.001 Hz: a period of 1000 s, longer than the 4 s circle.
+printf '[simulation]\ndt = 1e-4\nsample_rate = 0.001\n' >"$TMP/rate.toml"
+run simulate "$TMP/rate.toml"
+check "sample_rate = 0.001: exit 2, names simulation.sample_rate at 3:15 (rc=$RC)" \
+  bash -c '[ "$1" -eq 2 ] && grep -qF "rate.toml:3:15: simulation.sample_rate = 0.001 Hz" "$0"' "$ERR" "$RC"
+check "sample_rate = 0.001: not blamed on trajectory.duration" \
+  bash -c '! grep -qF "trajectory.duration = 4" "$0"' "$ERR"
 
 # ---- simulate the paper's scenario ---------------------------------------------------------
 run simulate "$SCN/paper_circle.toml" --json "$TMP/paper.json" --csv "$TMP/paper.csv"
