@@ -2,8 +2,11 @@
 
 #include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -117,12 +120,92 @@ std::string html_escape(const std::string& s) {
   return out;
 }
 
+// ---- compact columns ---------------------------------------------------------------------
+// A numeric column is embedded as {"type", "n", "base64"} (the layout is documented at
+// report_data in report.hpp): times as raw little-endian float64, every other column rounded to
+// float32 and coded as the second differences of order-preserving integer keys, zigzag-mapped
+// and written as LEB128 varints. A smooth signal sampled finely has second differences of a
+// few units in its last place, so most samples take one byte.
+
+std::string base64(const std::string& bytes) {
+  static const char digits[] =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  std::size_t i = 0;
+  for (; i + 2 < bytes.size(); i += 3) {
+    const std::uint32_t w = (std::uint32_t(std::uint8_t(bytes[i])) << 16) |
+                            (std::uint32_t(std::uint8_t(bytes[i + 1])) << 8) |
+                            std::uint32_t(std::uint8_t(bytes[i + 2]));
+    out += digits[(w >> 18) & 63];
+    out += digits[(w >> 12) & 63];
+    out += digits[(w >> 6) & 63];
+    out += digits[w & 63];
+  }
+  if (i < bytes.size()) {
+    const bool two = i + 1 < bytes.size();
+    const std::uint32_t w = (std::uint32_t(std::uint8_t(bytes[i])) << 16) |
+                            (two ? std::uint32_t(std::uint8_t(bytes[i + 1])) << 8 : 0u);
+    out += digits[(w >> 18) & 63];
+    out += digits[(w >> 12) & 63];
+    out += two ? digits[(w >> 6) & 63] : '=';
+    out += '=';
+  }
+  return out;
+}
+
+json float64_column(const std::vector<double>& v) {
+  std::string bytes;
+  bytes.reserve(8 * v.size());
+  for (double x : v) {
+    std::uint64_t b;
+    std::memcpy(&b, &x, sizeof b);
+    for (int k = 0; k < 8; ++k) bytes += static_cast<char>((b >> (8 * k)) & 0xff);
+  }
+  return {{"type", "float64"}, {"n", v.size()}, {"base64", base64(bytes)}};
+}
+
+// The float32 nearest to v, or NaN when v is not finite or beyond the float32 range.
+float to_float32(double v) {
+  if (!std::isfinite(v) || std::abs(v) > double(std::numeric_limits<float>::max())) {
+    return std::numeric_limits<float>::quiet_NaN();
+  }
+  return static_cast<float>(v);
+}
+
+// Key of a float32 that orders as the floats do: its bits for +0 and above, the complement of
+// its magnitude's bits below (-0 -> 0xffffffff, i.e. -1).
+std::uint32_t float32_key(float f) {
+  std::uint32_t b;
+  std::memcpy(&b, &f, sizeof b);
+  return (b & 0x80000000u) ? ~(b & 0x7fffffffu) : b;
+}
+
+json float32_column(const std::vector<double>& v) {
+  std::string bytes;
+  bytes.reserve(v.size() + v.size() / 4);
+  std::uint32_t key1 = 0;  // key of the previous sample (0 before the first)
+  std::uint32_t key2 = 0;  // and of the one before
+  for (double x : v) {
+    const std::uint32_t key = float32_key(to_float32(x));
+    const std::uint32_t d2 = key - 2u * key1 + key2;  // modulo 2^32
+    std::uint32_t z = (d2 << 1) ^ (0u - (d2 >> 31));  // zigzag: small magnitudes, small codes
+    while (z >= 0x80u) {
+      bytes += static_cast<char>((z & 0x7fu) | 0x80u);
+      z >>= 7;
+    }
+    bytes += static_cast<char>(z);
+    key2 = key1;
+    key1 = key;
+  }
+  return {{"type", "float32-delta2"}, {"n", v.size()}, {"base64", base64(bytes)}};
+}
+
 template <class F>
-json column(std::size_t n, F&& value) {
-  json a = json::array();
-  a.get_ref<json::array_t&>().reserve(n);
-  for (std::size_t k = 0; k < n; ++k) a.push_back(value(k));
-  return a;
+std::vector<double> gather(std::size_t n, F&& value) {
+  std::vector<double> out(n);
+  for (std::size_t k = 0; k < n; ++k) out[k] = value(k);
+  return out;
 }
 
 // The trace's columns under the names of trace_to_csv. Velocities and the desired motion are
@@ -130,31 +213,34 @@ json column(std::size_t n, F&& value) {
 json trace_json(const Trace& tr) {
   const std::size_t n = tr.size();
   json j;
-  j["t"] = column(n, [&](std::size_t k) { return tr.t[k]; });
+  j["t"] = float64_column(tr.t);
   const char* axis[3] = {"x", "y", "z"};
   for (int i = 0; i < 3; ++i) {
-    j[axis[i]] = column(n, [&](std::size_t k) { return tr.q[k][i]; });
+    j[axis[i]] = float32_column(gather(n, [&](std::size_t k) { return tr.q[k][i]; }));
   }
   for (int i = 0; i < 3; ++i) {
-    j[fmt::format("e_{}", axis[i])] = column(n, [&](std::size_t k) { return tr.e[k][i]; });
+    j[fmt::format("e_{}", axis[i])] =
+        float32_column(gather(n, [&](std::size_t k) { return tr.e[k][i]; }));
   }
   for (int i = 0; i < 3; ++i) {
-    j[fmt::format("edot_{}", axis[i])] = column(n, [&](std::size_t k) { return tr.edot[k][i]; });
+    j[fmt::format("edot_{}", axis[i])] =
+        float32_column(gather(n, [&](std::size_t k) { return tr.edot[k][i]; }));
   }
   for (int i = 0; i < 3; ++i) {
-    j[fmt::format("F_{}", axis[i])] = column(n, [&](std::size_t k) { return tr.force[k][i]; });
+    j[fmt::format("F_{}", axis[i])] =
+        float32_column(gather(n, [&](std::size_t k) { return tr.force[k][i]; }));
   }
   for (int i = 0; i < 3; ++i) {
     j[fmt::format("th{}1", i + 1)] =
-        column(n, [&](std::size_t k) { return tr.angles[k].theta1[i]; });
+        float32_column(gather(n, [&](std::size_t k) { return tr.angles[k].theta1[i]; }));
     j[fmt::format("th{}2", i + 1)] =
-        column(n, [&](std::size_t k) { return tr.angles[k].theta2[i]; });
+        float32_column(gather(n, [&](std::size_t k) { return tr.angles[k].theta2[i]; }));
   }
   // Saturation flags as a bit mask: bit i set when actuator i was saturated.
-  j["sat"] = column(n, [&](std::size_t k) {
+  j["sat"] = float32_column(gather(n, [&](std::size_t k) {
     const auto& s = tr.saturated[k];
-    return int(s[0]) | (int(s[1]) << 1) | (int(s[2]) << 2);
-  });
+    return double(int(s[0]) | (int(s[1]) << 1) | (int(s[2]) << 2));
+  }));
   return j;
 }
 
@@ -189,7 +275,7 @@ json model_json(const Model& model) {
 }
 
 // q_d and the inverse-dynamics forces F_d = M q_d_ddot + G q_d_dot + K at the trace's sample
-// times (the paper's Fig. 10); null where the model cannot be evaluated.
+// times (the paper's Fig. 10); NaN (null in the page) where the model cannot be evaluated.
 json desired_json(const Model& model, const Trajectory& trajectory,
                   const SimulationOptions& options) {
   const SimulationPlan plan = plan_simulation(options, trajectory.duration());
@@ -208,15 +294,16 @@ json desired_json(const Model& model, const Trajectory& trajectory,
                force[k].allFinite();
   }
   json j;
-  j["t"] = t;
+  j["t"] = float64_column(t);
   const char* axis[3] = {"x", "y", "z"};
   for (int i = 0; i < 3; ++i) {
-    j[fmt::format("{}_d", axis[i])] = column(n, [&](std::size_t k) { return ref[k].q[i]; });
+    j[fmt::format("{}_d", axis[i])] =
+        float32_column(gather(n, [&](std::size_t k) { return ref[k].q[i]; }));
   }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
   for (int i = 0; i < 3; ++i) {
-    j[fmt::format("F_{}", axis[i])] = column(n, [&](std::size_t k) {
-      return valid[k] ? json(force[k][i]) : json(nullptr);
-    });
+    j[fmt::format("F_{}", axis[i])] =
+        float32_column(gather(n, [&](std::size_t k) { return valid[k] ? force[k][i] : nan; }));
   }
   return j;
 }
@@ -270,7 +357,7 @@ json report_data(const ReportInput& input) {
   const json scenario = scenario_to_json(sc);
 
   json j;
-  j["schema"] = "cpmsim-report/1";
+  j["schema"] = "cpmsim-report/2";
   j["title"] = input.title;
   j["description"] = input.description;
   j["model"] = model_json(model);

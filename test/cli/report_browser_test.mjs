@@ -78,6 +78,50 @@ function closeArrays(a, b, tol) {
 
 const rel = (a, b) => Math.abs(a - b) / Math.max(Math.abs(b), 1e-300);
 
+// The report keeps its times exactly and every other column as float32 (include/cpmsim/io/
+// report.hpp, report_data): the CSV's values rounded to float32, as the page must hold them.
+const F32 = 2 ** -24;  // round to nearest float32: relative error at most 2^-24
+const fround = (a) => a.map((v) => Math.fround(v));
+
+// Like closeArrays, with the float32 rounding of the expected values added to the tolerance.
+function closeFloat32(a, b, tol) {
+  if (!Array.isArray(a) || a.length !== b.length) return `lengths ${a && a.length} and ${b.length}`;
+  for (let i = 0; i < a.length; i++) {
+    const t = tol * Math.max(1, Math.abs(b[i]));
+    if (!(Math.abs(a[i] - b[i]) <= t + F32 * (Math.abs(b[i]) + t))) return `index ${i}: ${a[i]} vs ${b[i]}`;
+  }
+  return null;
+}
+
+// Columns coded from the format documented at report_data, to feed the page's decoder.
+function float64Column(values) {
+  const b = Buffer.alloc(8 * values.length);
+  values.forEach((v, k) => b.writeDoubleLE(v, 8 * k));
+  return { type: 'float64', n: values.length, base64: b.toString('base64') };
+}
+
+function float32Delta2Column(values) {
+  const f = new Float32Array(1);
+  const u = new Uint32Array(f.buffer);
+  const bytes = [];
+  let key1 = 0;
+  let key2 = 0;
+  for (const v of values) {
+    f[0] = v;
+    const key = u[0] & 0x80000000 ? ~(u[0] & 0x7fffffff) >>> 0 : u[0];
+    const d2 = (key - 2 * key1 + key2) >>> 0;  // modulo 2^32
+    let z = ((d2 << 1) ^ (d2 & 0x80000000 ? -1 : 0)) >>> 0;
+    while (z >= 0x80) {
+      bytes.push((z & 0x7f) | 0x80);
+      z = Math.floor(z / 0x80);
+    }
+    bytes.push(z);
+    key2 = key1;
+    key1 = key;
+  }
+  return { type: 'float32-delta2', n: values.length, base64: Buffer.from(bytes).toString('base64') };
+}
+
 // Decoded screenshot -> fraction of pixels unlike the most common colour, number of colours.
 function pixelStats(png) {
   const img = PNG.sync.read(png);
@@ -121,6 +165,9 @@ const t3Report = path.join(TMP, 'table3.html');
 let r = run(['table3', '--csv-dir', path.join(TMP, 't3'), '--json', path.join(TMP, 't3.json'), '--report', t3Report]);
 check(`table3 --report exits 0 (rc=${r.rc})`, r.rc === 0, r.stderr);
 check('table3 --report writes the report', fs.existsSync(t3Report));
+// 7.3 MB while the data were JSON numbers; three.js and uPlot inlined take 0.69 MB of it.
+const t3Size = fs.existsSync(t3Report) ? fs.statSync(t3Report).size : Infinity;
+check(`table3 report is below 2 MB (${t3Size} bytes)`, t3Size < 2e6);
 const t3Json = JSON.parse(fs.readFileSync(path.join(TMP, 't3.json'), 'utf8'));
 
 const wpScenario = path.join(SCN, 'waypoints.toml');
@@ -290,8 +337,8 @@ async function checkReport(rep) {
   check(`${N}: desired-force plot has the inverse-dynamics sample count (${rep.idCsv.rows})`, df[0].length === rep.idCsv.rows);
   check(`${N}: desired-force plot times equal inverse-dynamics t`, !closeArrays(df[0], rep.idCsv.cols.t, 1e-12), closeArrays(df[0], rep.idCsv.cols.t, 1e-12));
   ['F_x', 'F_y', 'F_z'].forEach((c, k) => {
-    const d = closeArrays(df[k + 1], rep.idCsv.cols[c], 1e-9);
-    check(`${N}: desired-force plot ${c} equals inverse-dynamics ${c}`, !d, d);
+    const d = closeFloat32(df[k + 1], rep.idCsv.cols[c], 1e-9);
+    check(`${N}: desired-force plot ${c} equals inverse-dynamics ${c} (to float32)`, !d, d);
   });
 
   // Metrics table against the JSON of the same run.
@@ -324,6 +371,7 @@ async function checkReport(rep) {
     }
   }
 
+  await checkDecoder(page, rep);
   await checkInteraction(page, rep);
 
   check(`${N}: no console errors`, consoleErrors.length === 0, consoleErrors.join('\n'));
@@ -337,10 +385,11 @@ async function checkRunData(page, rep, i) {
   const c = csv.cols;
   const embedded = await page.evaluate((i) => window.cpmsimReport.data.runs[i].trace, i);
   check(`${N}/${label}: embedded trace has the CSV's ${csv.rows} samples`, embedded.t.length === csv.rows, embedded.t.length);
-  const cols = Object.keys(embedded).filter((k) => k !== 'sat');
-  const bad = cols.map((k) => [k, c[k] ? sameArrays(embedded[k], c[k]) : 'not in the CSV']).filter(([, d]) => d);
-  check(`${N}/${label}: embedded trace equals the CSV in every sample of ${cols.length} columns`, bad.length === 0,
-    bad.map(([k, d]) => `${k}: ${d}`).join('; '));
+  check(`${N}/${label}: embedded times equal the CSV's t exactly`, !sameArrays(embedded.t, c.t), sameArrays(embedded.t, c.t));
+  const cols = Object.keys(embedded).filter((k) => k !== 'sat' && k !== 't');
+  const bad = cols.map((k) => [k, c[k] ? sameArrays(embedded[k], fround(c[k])) : 'not in the CSV']).filter(([, d]) => d);
+  check(`${N}/${label}: embedded trace equals the CSV rounded to float32 in every sample of ${cols.length} columns`,
+    bad.length === 0 && cols.length === 18, bad.map(([k, d]) => `${k}: ${d}`).join('; '));
   const sat = c.sat_x.map((x, k) => x | (c.sat_y[k] << 1) | (c.sat_z[k] << 2));
   check(`${N}/${label}: embedded saturation flags equal the CSV`, !sameArrays(embedded.sat, sat));
 
@@ -349,18 +398,19 @@ async function checkRunData(page, rep, i) {
     const P = window.cpmsimReport.plots;
     return ['position_error', 'velocity_error', 'force'].map((k) => P[`${k}/${label}`].data);
   }, label);
-  const norm = (p) => c[`${p}_x`].map((x, k) => Math.sqrt(x * x + c[`${p}_y`][k] ** 2 + c[`${p}_z`][k] ** 2));
+  const f = Object.fromEntries(Object.entries(c).map(([k, v]) => [k, fround(v)]));
+  const norm = (p) => f[`${p}_x`].map((x, k) => Math.sqrt(x * x + f[`${p}_y`][k] ** 2 + f[`${p}_z`][k] ** 2));
   [['position_error', 'e'], ['velocity_error', 'edot'], ['force', 'F']].forEach(([plot, p], j) => {
     const d = plotData[j];
     check(`${N}/${label}: ${plot} plot has ${csv.rows} samples at the CSV's times`, !sameArrays(d[0], c.t), sameArrays(d[0], c.t));
     const first = p === 'F' ? 1 : 2;  // the error plots show the norm first
     ['x', 'y', 'z'].forEach((a, k) => {
-      const diff = sameArrays(d[k + first], c[`${p}_${a}`]);
-      check(`${N}/${label}: ${plot} plot ${p}_${a} equals the CSV`, !diff, diff);
+      const diff = sameArrays(d[k + first], f[`${p}_${a}`]);
+      check(`${N}/${label}: ${plot} plot ${p}_${a} equals the CSV (to float32)`, !diff, diff);
     });
     if (p !== 'F') {
       const diff = closeArrays(d[1], norm(p), 1e-14);
-      check(`${N}/${label}: ${plot} plot |${p}| equals the norm of the CSV's columns`, !diff, diff);
+      check(`${N}/${label}: ${plot} plot |${p}| equals the norm of the CSV's columns (to float32)`, !diff, diff);
     }
   });
 
@@ -383,11 +433,11 @@ async function checkRunData(page, rep, i) {
 
   // Top view: the run's path is the CSV's x and y; the desired path is the CSV's x_d, y_d.
   const top = await page.evaluate((i) => window.cpmsimReport.plots.top_view.data, i);
-  const diffXY = sameArrays(top[i + 2][0], c.x) || sameArrays(top[i + 2][1], c.y);
-  check(`${N}/${label}: top view draws the CSV's x, y`, !diffXY, diffXY);
+  const diffXY = sameArrays(top[i + 2][0], f.x) || sameArrays(top[i + 2][1], f.y);
+  check(`${N}/${label}: top view draws the CSV's x, y (to float32)`, !diffXY, diffXY);
   if (i === 0) {
     const n = Math.min(top[1][0].length, c.x_d.length);
-    const diffD = closeArrays(top[1][0].slice(0, n), c.x_d.slice(0, n), 1e-12) || closeArrays(top[1][1].slice(0, n), c.y_d.slice(0, n), 1e-12);
+    const diffD = closeFloat32(top[1][0].slice(0, n), c.x_d.slice(0, n), 1e-12) || closeFloat32(top[1][1].slice(0, n), c.y_d.slice(0, n), 1e-12);
     check(`${N}: top view's desired path is the CSV's x_d, y_d`, !diffD && top[1][0].length === rep.idCsv.rows, diffD);
   }
 
@@ -401,16 +451,33 @@ async function checkRunData(page, rep, i) {
   }, { i, k: k1 });
   const q = [c.x[k1], c.y[k1], c.z[k1]];
   check(`${N}/${label}: 3D view shows sample ${k1} (t = ${pose.state.time})`, pose.state.sample === k1 && pose.state.time === c.t[k1]);
-  check(`${N}/${label}: 3D platform at the CSV's position at t = 1 s`, !closeArrays(pose.platform, q, 1e-12),
+  check(`${N}/${label}: 3D platform at the CSV's position at t = 1 s (to float32)`, !closeArrays(pose.platform, fround(q), 1e-12),
     `${pose.platform} vs ${q}`);
   const kinFile = path.join(TMP, `kin_${N}_${i}.json`);
   execFileSync(BIN, ['kinematics', ...q.map(String), '--json', kinFile, ...(rep.name === 'simulate' ? ['--scenario', wpScenario] : [])]);
   const kin = JSON.parse(fs.readFileSync(kinFile, 'utf8'));
+  // The page draws the joints from q and the angles th_i1, th_i2 as float32, each off by at most
+  // 2^-24 of itself: A_i moves by at most 2^-24 (|x| + |y| + |z|), M_i by L1 2^-24 |th_i1| more
+  // and B_i by L2 2^-24 |th_i2| more (|d cos|, |d sin| <= |d th|), with L1 = |M_i - A_i| and
+  // L2 = |B_i - M_i| from the kinematics.
+  const dist = (a, b) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+  const slack = { A: [], M: [], B: [] };
+  kin.limbs.forEach((l, j) => {
+    const th1 = c[`th${j + 1}1`][k1];
+    const th2 = c[`th${j + 1}2`][k1];
+    slack.A.push(F32 * (Math.abs(q[0]) + Math.abs(q[1]) + Math.abs(q[2])));
+    slack.M.push(slack.A[j] + dist(l.M, l.A) * F32 * Math.abs(th1));
+    slack.B.push(slack.M[j] + dist(l.B, l.M) * F32 * Math.abs(th2));
+  });
   for (const J of ['A', 'M', 'B']) {
-    const want = kin.limbs.map((l) => l[J]).flat();
-    const got = pose.joints[J].flat();
-    const d = closeArrays(got, want, 1e-9);
-    check(`${N}/${label}: 3D joints ${J}_1..3 match \`cpmsim kinematics\` at that position`, !d, d);
+    const bad = [];
+    kin.limbs.forEach((l, j) => {
+      for (let d = 0; d < 3; d++) {
+        const got = pose.joints[J][j][d];
+        if (!(Math.abs(got - l[J][d]) <= 1e-9 * Math.max(1, Math.abs(l[J][d])) + slack[J][j])) bad.push(`${J}${j + 1}[${d}]: ${got} vs ${l[J][d]}`);
+      }
+    });
+    check(`${N}/${label}: 3D joints ${J}_1..3 match \`cpmsim kinematics\` at that position (to float32)`, bad.length === 0, bad.join('; '));
   }
 }
 
@@ -440,7 +507,7 @@ async function checkInteraction(page, rep) {
   check(`${N}: play starts the animation (t = ${playing.s.time.toFixed(3)} s)`, playing.s.playing && playing.s.time > 0.1);
   check(`${N}: play moves the platform`, Math.hypot(playing.p[0] - p0[0], playing.p[1] - p0[1], playing.p[2] - p0[2]) > 1e-3);
   const k = playing.s.sample;
-  check(`${N}: the moving platform follows the CSV (sample ${k})`, !closeArrays(playing.p, [c.x[k], c.y[k], c.z[k]], 1e-12));
+  check(`${N}: the moving platform follows the CSV (sample ${k})`, !closeArrays(playing.p, fround([c.x[k], c.y[k], c.z[k]]), 1e-12));
   const after = await canvas.screenshot();
   const moved = differingFraction(before, after);
   check(`${N}: play changes the 3D picture (${(100 * moved).toFixed(2)}% of the pixels)`, moved > 0.002);
@@ -458,7 +525,7 @@ async function checkInteraction(page, rep) {
   }, target);
   const scrub = await page.evaluate(() => ({ s: window.cpmsimReport.view3d.state(), p: window.cpmsimReport.view3d.platformPosition() }));
   check(`${N}: the time slider scrubs to sample ${target}`, scrub.s.sample === target && scrub.s.time === c.t[target] &&
-    !closeArrays(scrub.p, [c.x[target], c.y[target], c.z[target]], 1e-12));
+    !closeArrays(scrub.p, fround([c.x[target], c.y[target], c.z[target]]), 1e-12));
   await page.selectOption('[data-control=speed]', '2');
   check(`${N}: speed select sets 2x`, (await page.evaluate(() => window.cpmsimReport.view3d.state().speed)) === 2);
   if (rep.runs.length > 1) {
@@ -502,10 +569,41 @@ async function checkInteraction(page, rep) {
     return { distr: u.scales.y.distr, ex: u.data[2] };
   }, id);
   const c0 = rep.runs[0].csv.cols;
-  const wantAbs = c0.e_x.map((v) => (v === 0 ? null : Math.abs(v)));
+  const wantAbs = fround(c0.e_x).map((v) => (v === 0 ? null : Math.abs(v)));
   check(`${N}: log toggle puts ${id} on a log axis with |e_x| of the CSV`, logPlot.distr === 3 && !sameArrays(logPlot.ex, wantAbs),
     sameArrays(logPlot.ex, wantAbs));
   const logCanvas = (await page.evaluateHandle((id) => window.cpmsimReport.plots[id].ctx.canvas, id)).asElement();
   const s = pixelStats(await logCanvas.screenshot());
   check(`${N}: the log-scale plot renders`, s.other > 0.01 && s.colours >= 8);
+}
+
+// The page's decoder on columns coded here from the documented format: both zeros, signs
+// changing, jumps across the float32 range, subnormals, NaN (read as null), and a ramp.
+async function checkDecoder(page, rep) {
+  const N = rep.name;
+  const tiny = 2 ** -149;  // smallest float32 subnormal
+  const big = 3.4028234663852886e38;  // largest float32
+  const values = [0, -0, 1, -1, tiny, -tiny, big, -big, NaN, 0.1, 1e-30, -1e30, 2.5, -0];
+  for (let k = 0; k < 50; k++) values.push(0.3 + 1e-3 * k * k);
+  const want32 = values.map((v) => (Number.isNaN(v) ? null : Math.fround(v)));
+  const want64 = values.map((v) => (Number.isNaN(v) ? null : v));
+  const got = await page.evaluate(
+    (cols) => cols.map((c) => window.cpmsimReport.decodeColumn(c)),
+    [float32Delta2Column(values), float64Column(values)],
+  );
+  const same = (a, b) => a.length === b.length && a.every((v, k) => Object.is(v, b[k]));
+  check(`${N}: the page decodes float32-delta2 columns (zeros with their signs, NaN as null)`, same(got[0], want32),
+    `${got[0].slice(0, 14)} vs ${want32.slice(0, 14)}`);
+  check(`${N}: the page decodes float64 columns exactly`, same(got[1], want64), `${got[1].slice(0, 14)}`);
+  const truncated = float32Delta2Column(values);
+  truncated.n += 1;
+  const error = await page.evaluate((c) => {
+    try {
+      window.cpmsimReport.decodeColumn(c);
+      return null;
+    } catch (e) {
+      return e.message;
+    }
+  }, truncated);
+  check(`${N}: a column shorter than its n is an error (${error})`, error && error.includes('ends after'));
 }

@@ -5,16 +5,21 @@
 
 #include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "cpmsim/dynamics/dynamics.hpp"
 #include "cpmsim/error.hpp"
 #include "cpmsim/kinematics/kinematics.hpp"
+#include "cpmsim/study/paper.hpp"
 
 namespace cpmsim {
 namespace {
@@ -55,6 +60,80 @@ std::size_t count(const std::string& s, const std::string& needle) {
   for (std::size_t i = lower.find(needle); i != std::string::npos; i = lower.find(needle, i + 1)) ++n;
   return n;
 }
+
+// ---- a decoder of the embedded columns, written from the format documented at report_data ----
+
+std::vector<std::uint8_t> from_base64(const std::string& text) {
+  const std::string digits = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  EXPECT_EQ(text.size() % 4, 0u);
+  std::vector<std::uint8_t> out;
+  std::uint32_t acc = 0;
+  int bits = 0;
+  for (char c : text) {
+    if (c == '=') break;
+    const std::size_t d = digits.find(c);
+    EXPECT_NE(d, std::string::npos) << "not a base64 digit: " << c;
+    acc = (acc << 6) | static_cast<std::uint32_t>(d);
+    bits += 6;
+    if (bits >= 8) {
+      bits -= 8;
+      out.push_back(static_cast<std::uint8_t>((acc >> bits) & 0xff));
+    }
+  }
+  return out;
+}
+
+// The values of an embedded column, NaN where the page reads null.
+std::vector<double> decode(const json& column) {
+  const std::size_t n = column.at("n").get<std::size_t>();
+  const std::vector<std::uint8_t> bytes = from_base64(column.at("base64").get<std::string>());
+  std::vector<double> out;
+  const std::string type = column.at("type");
+  if (type == "float64") {
+    EXPECT_EQ(bytes.size(), 8 * n);
+    for (std::size_t k = 0; 8 * k + 8 <= bytes.size(); ++k) {
+      std::uint64_t b = 0;
+      for (int i = 7; i >= 0; --i) b = (b << 8) | bytes[8 * k + i];
+      double v;
+      std::memcpy(&v, &b, sizeof v);
+      out.push_back(v);
+    }
+  } else if (type == "float32-delta2") {
+    std::size_t pos = 0;
+    std::int64_t key1 = 0, key2 = 0;
+    for (std::size_t k = 0; k < n && pos < bytes.size(); ++k) {
+      std::uint64_t z = 0;
+      for (int shift = 0;; shift += 7) {
+        const std::uint8_t b = bytes.at(pos++);
+        z |= std::uint64_t(b & 0x7f) << shift;
+        if (!(b & 0x80)) break;
+      }
+      const std::int64_t d2 = (z & 1) ? -std::int64_t(z >> 1) - 1 : std::int64_t(z >> 1);
+      // key = d2 + 2 key[k-1] - key[k-2], taken modulo 2^32 into the int32 range.
+      std::int64_t key = (d2 + 2 * key1 - key2) % (std::int64_t(1) << 32);
+      if (key < -(std::int64_t(1) << 31)) key += std::int64_t(1) << 32;
+      if (key >= (std::int64_t(1) << 31)) key -= std::int64_t(1) << 32;
+      const std::uint32_t b =
+          key >= 0 ? std::uint32_t(key) : (std::uint32_t(-1 - key) | 0x80000000u);
+      float f;
+      std::memcpy(&f, &b, sizeof f);
+      out.push_back(f);
+      key2 = key1;
+      key1 = key;
+    }
+    EXPECT_EQ(pos, bytes.size()) << "bytes left over or missing";
+  } else {
+    ADD_FAILURE() << "unknown column type " << type;
+  }
+  EXPECT_EQ(out.size(), n);
+  return out;
+}
+
+// The nearest float32 to v (v within the float32 range).
+double f32(double v) { return static_cast<double>(static_cast<float>(v)); }
+
+// Equal, or both NaN.
+bool same(double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); }
 
 // A short computed-torque run on a rest-to-rest line, sampled at 100 Hz.
 struct ShortRun {
@@ -152,31 +231,103 @@ TEST(Report, EscapesEndTagsInAssetsTitleAndData) {
   const json data = json::parse(html.substr(begin, end - begin));
   EXPECT_EQ(data["title"], title);
   EXPECT_EQ(data["runs"][0]["label"], "</script><!--");
-  EXPECT_EQ(data["runs"][0]["trace"]["t"].size(), run.result.trace.size());
+  EXPECT_EQ(decode(data["runs"][0]["trace"]["t"]).size(), run.result.trace.size());
 }
 
-TEST(Report, DataHoldsTheTraceExactly) {
+// Times exactly, every other column as the nearest float32 (the documented precision), the
+// saturation flags as a bit mask.
+TEST(Report, DataHoldsTheTraceAsDocumented) {
   ShortRun run;
   ASSERT_TRUE(run.result.status.ok());
   const Trace& tr = run.result.trace;
   const json j = report_data(run.input());
+  EXPECT_EQ(j["schema"], "cpmsim-report/2");
   const json& t = j["runs"][0]["trace"];
-  ASSERT_EQ(t["t"].size(), tr.size());
+  EXPECT_EQ(t["t"]["type"], "float64");
+  const std::vector<double> times = decode(t["t"]);
+  ASSERT_EQ(times.size(), tr.size());
   const char* axis[3] = {"x", "y", "z"};
+  for (int i = 0; i < 3; ++i) {
+    const std::string a = axis[i];
+    const std::string th1 = "th" + std::to_string(i + 1) + "1";
+    const std::string th2 = "th" + std::to_string(i + 1) + "2";
+    for (const std::string& c : {a, "e_" + a, "edot_" + a, "F_" + a, th1, th2}) {
+      EXPECT_EQ(t[c]["type"], "float32-delta2") << c;
+    }
+    const std::vector<double> q = decode(t[a]), e = decode(t["e_" + a]),
+                              edot = decode(t["edot_" + a]), F = decode(t["F_" + a]),
+                              theta1 = decode(t[th1]), theta2 = decode(t[th2]);
+    ASSERT_EQ(q.size(), tr.size());
+    for (std::size_t k = 0; k < tr.size(); ++k) {
+      EXPECT_EQ(q[k], f32(tr.q[k][i])) << a << " " << k;
+      EXPECT_EQ(e[k], f32(tr.e[k][i])) << a << " " << k;
+      EXPECT_EQ(edot[k], f32(tr.edot[k][i])) << a << " " << k;
+      EXPECT_EQ(F[k], f32(tr.force[k][i])) << a << " " << k;
+      EXPECT_EQ(theta1[k], f32(tr.angles[k].theta1[i])) << a << " " << k;
+      EXPECT_EQ(theta2[k], f32(tr.angles[k].theta2[i])) << a << " " << k;
+    }
+  }
+  const std::vector<double> sat = decode(t["sat"]);
   for (std::size_t k = 0; k < tr.size(); ++k) {
-    EXPECT_EQ(t["t"][k].get<double>(), tr.t[k]);
+    EXPECT_EQ(times[k], tr.t[k]);
     for (int i = 0; i < 3; ++i) {
-      const std::string a = axis[i];
-      EXPECT_EQ(t[a][k].get<double>(), tr.q[k][i]);
-      EXPECT_EQ(t["e_" + a][k].get<double>(), tr.e[k][i]);
-      EXPECT_EQ(t["edot_" + a][k].get<double>(), tr.edot[k][i]);
-      EXPECT_EQ(t["F_" + a][k].get<double>(), tr.force[k][i]);
-      EXPECT_EQ(t["th" + std::to_string(i + 1) + "1"][k].get<double>(), tr.angles[k].theta1[i]);
-      EXPECT_EQ(t["th" + std::to_string(i + 1) + "2"][k].get<double>(), tr.angles[k].theta2[i]);
-      EXPECT_EQ((t["sat"][k].get<int>() >> i) & 1, tr.saturated[k][i] ? 1 : 0);
+      EXPECT_EQ((static_cast<int>(sat[k]) >> i) & 1, tr.saturated[k][i] ? 1 : 0) << k;
     }
   }
   EXPECT_EQ(j["runs"][0]["metrics"]["samples"], tr.size());
+}
+
+// Values the coding must carry through its integer keys: both zeros, signs changing, jumps
+// across the whole float32 range, the smallest subnormal, the largest float32; NaN for what
+// float32 cannot hold.
+TEST(Report, ColumnsKeepSpecialValues) {
+  ShortRun run;
+  Trace& tr = run.result.trace;
+  const double inf = std::numeric_limits<double>::infinity();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double fmax = std::numeric_limits<float>::max();
+  const double fsub = std::numeric_limits<float>::denorm_min();
+  const std::vector<double> values{0.0,  -0.0,  1.0,   -1.0, fsub, -fsub, fmax, -fmax, 1e-30,
+                                   -1e30, 0.1,   nan,   inf,  -inf, 1e39,  -1e39, 2.5,  -0.0};
+  ASSERT_GE(tr.size(), values.size());
+  for (std::size_t k = 0; k < values.size(); ++k) tr.force[k].x() = values[k];
+  const std::vector<double> F = decode(report_data(run.input())["runs"][0]["trace"]["F_x"]);
+  for (std::size_t k = 0; k < values.size(); ++k) {
+    const double v = values[k];
+    const bool representable = std::isfinite(v) && std::abs(v) <= fmax;
+    const double want = representable ? f32(v) : nan;
+    EXPECT_TRUE(same(F[k], want)) << "sample " << k << ": " << v << " read as " << F[k];
+    if (want == 0.0) {
+      EXPECT_EQ(std::signbit(F[k]), std::signbit(v)) << "sample " << k;
+    }
+  }
+  for (std::size_t k = values.size(); k < tr.size(); ++k) EXPECT_EQ(F[k], f32(tr.force[k].x()));
+}
+
+// The paper's four runs (4001 samples each) and the desired motion embed in under 1 MB, about
+// 3 bytes per value at most, so that with the 0.7 MB of inlined libraries the table3 report
+// stays below 2 MB (the browser test bounds the whole file). As JSON numbers they took 6.5 MB.
+TEST(Report, PaperRunsEmbedCompactly) {
+  const std::vector<Table3Result> rows = run_table3();
+  const Scenario sc = paper_scenario();
+  const Model model(sc.robot);
+  ReportInput in;
+  in.title = "table3";
+  in.model = &model;
+  in.trajectory = sc.trajectory;
+  in.options = SimulationOptions{};
+  for (const Table3Result& r : rows) {
+    in.runs.push_back({controller_name(r.paper.type), paper_scenario(r.paper.type).controller,
+                       &r.result, r.paper});
+  }
+  TempDir assets;
+  fill_assets(assets.path, "");
+  const std::string html = render_report(in, assets.path);
+  std::size_t values = 0;
+  for (const Table3Result& r : rows) values += 19 * r.result.trace.size();  // t + 18 columns
+  values += 7 * rows.front().result.trace.size();  // the desired t, q_d and F_d
+  EXPECT_GT(values, 300000u);
+  EXPECT_LT(html.size(), 1000000u) << html.size() << " bytes for " << values << " values";
 }
 
 // The page draws limb i with A_i = slider_origin + slider_axis (slider_axis . q),
@@ -222,27 +373,27 @@ TEST(Report, EmbeddedGeometryGivesTheJointPositions) {
 TEST(Report, DesiredForcesFromInverseDynamics) {
   ShortRun run;
   const json d = report_data(run.input())["desired"];
-  ASSERT_EQ(d["t"].size(), run.result.trace.size());
+  const std::vector<double> t = decode(d["t"]);
+  ASSERT_EQ(t.size(), run.result.trace.size());
+  std::vector<double> F[3];
+  for (int i = 0; i < 3; ++i) F[i] = decode(d[std::string("F_") + "xyz"[i]]);
+  // Tolerance: 1e-9 relative for the dynamics, plus the float32 rounding, at most 2^-24 |F|.
+  const auto tol = [](double f) { return 1e-9 * (1 + std::abs(f)) + std::ldexp(std::abs(f), -24); };
   KinematicsData kin;
-  for (const std::size_t k : {std::size_t{0}, d["t"].size() - 1}) {
-    const double t = d["t"][k];
-    EXPECT_EQ(t, run.result.trace.t[k]);
-    const Eigen::Vector3d qd = run.line.at(t).q;
+  for (const std::size_t k : {std::size_t{0}, t.size() - 1}) {
+    EXPECT_EQ(t[k], run.result.trace.t[k]);
+    const Eigen::Vector3d qd = run.line.at(t[k]).q;
     ASSERT_EQ(inverse_kinematics(run.model, qd, kin), KinematicsStatus::ok);
     const Eigen::Vector3d K = gravity_terms(run.model, kin);
-    for (int i = 0; i < 3; ++i) {
-      EXPECT_NEAR(d[std::string("F_") + "xyz"[i]][k].get<double>(), K[i], 1e-9) << "t = " << t;
-    }
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(F[i][k], K[i], tol(K[i])) << "t = " << t[k];
   }
-  const std::size_t mid = d["t"].size() / 3;
-  const TrajectoryPoint p = run.line.at(d["t"][mid].get<double>());
+  const std::size_t mid = t.size() / 3;
+  const TrajectoryPoint p = run.line.at(t[mid]);
   ASSERT_EQ(inverse_kinematics(run.model, p.q, kin), KinematicsStatus::ok);
   DynamicsTerms terms;
   dynamics_terms(run.model, kin, p.qd, terms);
-  const Eigen::Vector3d F = terms.M * p.qdd + terms.Gqd + terms.K;
-  for (int i = 0; i < 3; ++i) {
-    EXPECT_NEAR(d[std::string("F_") + "xyz"[i]][mid].get<double>(), F[i], 1e-9 * (1 + std::abs(F[i])));
-  }
+  const Eigen::Vector3d Fd = terms.M * p.qdd + terms.Gqd + terms.K;
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(F[i][mid], Fd[i], tol(Fd[i]));
 }
 
 }  // namespace

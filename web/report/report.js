@@ -1,11 +1,77 @@
 /* cpmsim HTML report: builds the page from the data embedded by src/io/report.cpp (schema
- * "cpmsim-report/1") with uPlot (plots) and three.js (3D views). Works from file:// without
+ * "cpmsim-report/2") with uPlot (plots) and three.js (3D views). Works from file:// without
  * network. window.cpmsimReport exposes the data, the plots and the 3D views (the tests read it). */
 (function () {
   'use strict';
 
-  const R = (window.cpmsimReport = { ready: false, plots: {}, plotBoxes: {}, data: null });
-  const D = JSON.parse(document.getElementById('cpmsim-data').textContent);
+  // ---- embedded columns ------------------------------------------------------------------------
+  // The numeric columns arrive as {type, n, base64} (format in include/cpmsim/io/report.hpp,
+  // report_data): "float64" raw little-endian doubles (the times, exact), "float32-delta2" the
+  // other columns rounded to float32 as second differences of order-preserving integer keys,
+  // zigzag LEB128 varints. Both decode to plain arrays of numbers, NaN as null.
+
+  function base64Bytes(text) {
+    const bin = atob(text);
+    const bytes = new Uint8Array(bin.length);
+    for (let i = 0; i < bin.length; i++) bytes[i] = bin.charCodeAt(i);
+    return bytes;
+  }
+
+  function decodeFloat64(bytes, n) {
+    if (bytes.length !== 8 * n) throw new Error(`float64 column: ${bytes.length} bytes for ${n} values`);
+    const view = new DataView(bytes.buffer);
+    const out = new Array(n);
+    for (let k = 0; k < n; k++) {
+      const v = view.getFloat64(8 * k, true);
+      out[k] = Number.isNaN(v) ? null : v;
+    }
+    return out;
+  }
+
+  function decodeFloat32Delta2(bytes, n) {
+    const f = new Float32Array(1);
+    const bits = new Uint32Array(f.buffer);
+    const out = new Array(n);
+    let pos = 0;
+    let key = 0; // key[k-1], as int32
+    let slope = 0; // key[k-1] - key[k-2]
+    for (let k = 0; k < n; k++) {
+      let z = 0;
+      let scale = 1;
+      let b;
+      do {
+        if (pos >= bytes.length) throw new Error(`float32-delta2 column: ends after ${k} of ${n} values`);
+        b = bytes[pos++];
+        z += (b & 0x7f) * scale;
+        scale *= 128;
+      } while (b & 0x80);
+      const d2 = (z >>> 1) ^ -(z & 1);
+      slope = (slope + d2) | 0;
+      key = (key + slope) | 0;
+      bits[0] = key < 0 ? ~key | 0x80000000 : key;
+      out[k] = Number.isNaN(f[0]) ? null : f[0];
+    }
+    if (pos !== bytes.length) throw new Error(`float32-delta2 column: ${bytes.length - pos} bytes left after ${n} values`);
+    return out;
+  }
+
+  const DECODERS = { float64: decodeFloat64, 'float32-delta2': decodeFloat32Delta2 };
+
+  // A copy of the embedded data with every column decoded.
+  function decodeColumns(v) {
+    if (Array.isArray(v)) return v.map(decodeColumns);
+    if (v === null || typeof v !== 'object') return v;
+    if (typeof v.base64 === 'string' && DECODERS[v.type]) return DECODERS[v.type](base64Bytes(v.base64), v.n);
+    const out = {};
+    for (const [k, x] of Object.entries(v)) out[k] = decodeColumns(x);
+    return out;
+  }
+
+  // window.cpmsimReport.data: the embedded data with its columns as arrays (schema
+  // "cpmsim-report/2").
+  // window.cpmsimReport.decodeColumn(column): the values of one column object.
+  const R = (window.cpmsimReport = { ready: false, plots: {}, plotBoxes: {}, data: null, decodeColumn: decodeColumns });
+  const D = decodeColumns(JSON.parse(document.getElementById('cpmsim-data').textContent));
   R.data = D;
 
   const AXES = ['x', 'y', 'z'];

@@ -2,9 +2,11 @@
 /// \file report.hpp
 /// Self-contained HTML reports of simulation runs: plots of the path, errors and forces, the
 /// desired forces from inverse dynamics, the metrics (with the paper's values where given) and an
-/// animated 3D view of the CPM. Everything the page needs is inlined: the run data as JSON, the
+/// animated 3D view of the CPM. Everything the page needs is inlined: the run data, the
 /// page's own script and style (compiled into the library) and the npm libraries uPlot and
-/// three.js, read from an assets folder (a node_modules folder made by `npm ci` in web/).
+/// three.js, read from an assets folder (a node_modules folder made by `npm ci` in web/). The
+/// numeric columns are stored compactly (see report_data): the paper's four runs make a page of
+/// about 1.6 MB.
 /// Writing a report is separate from simulating: it reads finished results.
 
 #include <filesystem>
@@ -56,9 +58,19 @@ void check_report_assets(const std::filesystem::path& dir);
 /// without a result.
 std::string render_report(const ReportInput& input, const std::filesystem::path& assets_dir);
 
-/// The data embedded in the page (schema "cpmsim-report/1"): model geometry, trajectory,
-/// settings, the desired forces F_d(t) from inverse dynamics at the sample times, and per run
-/// its gains, status, metrics, paper values and trace columns (named as in trace_to_csv).
+/// The data embedded in the page (schema "cpmsim-report/2"): model geometry, trajectory,
+/// settings, the desired motion q_d and forces F_d(t) from inverse dynamics at the sample times,
+/// and per run its gains, status, metrics, paper values and trace columns (named as in
+/// trace_to_csv; "sat" is a bit mask, bit i for actuator i).
+/// Every column is an object {"type", "n" (samples), "base64"}, which the page decodes into a
+/// plain array of numbers in window.cpmsimReport.data:
+///  - "float64": the times t [s], exactly, as n little-endian IEEE doubles;
+///  - "float32-delta2": every other column, each value rounded to the nearest float32 (relative
+///    error <= 2^-24, about 6e-8; a value that is not finite or beyond +-3.4e38 is stored as NaN
+///    and read as null). Each float32 f maps to an order-preserving key, its bits b if f >= +0
+///    and ~(b & 0x7fffffff) if negative; the stream holds, for k = 0..n-1, the second
+///    difference key[k] - 2 key[k-1] + key[k-2] modulo 2^32 (keys before the first are 0),
+///    zigzag-mapped (d << 1) ^ -(d >> 31) and written as an unsigned LEB128 varint.
 nlohmann::json report_data(const ReportInput& input);
 
 }  // namespace cpmsim
