@@ -373,6 +373,7 @@ async function checkReport(rep) {
 
   await checkDecoder(page, rep);
   await checkInteraction(page, rep);
+  await checkLayout(page, rep);
 
   check(`${N}: no console errors`, consoleErrors.length === 0, consoleErrors.join('\n'));
   check(`${N}: no network requests (offline)`, foreignRequests.length === 0, foreignRequests.join('\n'));
@@ -606,4 +607,52 @@ async function checkDecoder(page, rep) {
     }
   }, truncated);
   check(`${N}: a column shorter than its n is an error (${error})`, error && error.includes('ends after'));
+}
+
+// Every plot and 3D view fills its panel, and each row of panels fills its section, at several
+// window widths (the window resized, not reloaded): where three plots wrap onto two rows, the
+// one alone on its row spans the whole row.
+async function checkLayout(page, rep) {
+  const N = rep.name;
+  for (const width of [1440, 1200, 900]) {
+    await page.setViewportSize({ width, height: 900 });
+    await page.evaluate(() => new Promise((res) => requestAnimationFrame(() => requestAnimationFrame(res))));
+    await page.waitForTimeout(150);
+    const m = await page.evaluate(() => {
+      const R = window.cpmsimReport;
+      const panels = Object.entries(R.plots).map(([id, u]) => ({
+        id,
+        drawn: u.ctx.canvas.getBoundingClientRect().width,
+        panel: u.root.closest('.plot-box').clientWidth,
+      }));
+      for (const [id, v] of [['3D view of the CPM', R.view3d], ['3D path view', R.pathView]]) {
+        panels.push({ id, drawn: v.canvas.getBoundingClientRect().width, panel: v.canvas.parentElement.clientWidth });
+      }
+      const rows = [];
+      for (const g of document.querySelectorAll('.grid')) {
+        const gr = g.getBoundingClientRect();
+        const byTop = new Map();
+        for (const c of g.children) {
+          const b = c.getBoundingClientRect();
+          const key = Math.round(b.top);
+          byTop.set(key, [...(byTop.get(key) || []), b]);
+        }
+        for (const bs of byTop.values()) {
+          rows.push({
+            section: g.closest('section').id,
+            n: bs.length,
+            left: Math.min(...bs.map((b) => b.left)) - gr.left,
+            right: gr.right - Math.max(...bs.map((b) => b.right)),
+          });
+        }
+      }
+      return { panels, rows };
+    });
+    const bad = m.panels.filter((p) => !(Math.abs(p.drawn - p.panel) <= 2)).map((p) => `${p.id}: ${p.drawn} of ${p.panel} px`);
+    check(`${N}: at ${width} px every plot and 3D view fills its panel (${m.panels.length})`, bad.length === 0, bad.join('; '));
+    const gaps = m.rows.filter((r) => !(Math.abs(r.left) <= 2 && Math.abs(r.right) <= 2))
+      .map((r) => `${r.section}: row of ${r.n}, ${r.left.toFixed(0)} px free left, ${r.right.toFixed(0)} px right`);
+    check(`${N}: at ${width} px every row of panels fills its section (${m.rows.length} rows)`, gaps.length === 0, gaps.join('; '));
+  }
+  await page.setViewportSize({ width: 1440, height: 900 });
 }
