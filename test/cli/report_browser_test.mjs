@@ -77,6 +77,7 @@ function closeArrays(a, b, tol) {
 }
 
 const rel = (a, b) => Math.abs(a - b) / Math.max(Math.abs(b), 1e-300);
+const fmtNum = (v) => String(Number(v.toPrecision(4)));
 
 // The report keeps its times exactly and every other column as float32 (include/cpmsim/io/
 // report.hpp, report_data): the CSV's values rounded to float32, as the page must hold them.
@@ -212,6 +213,7 @@ const reports = [
     runs: t3Json.rows.map((row) => ({ label: row.controller, csv: readCsv(path.join(TMP, 't3', `${row.controller}.csv`)), json: row })),
     idCsv: readCsv(path.join(TMP, 'id_circle.csv')),
     hasPaper: true,
+    maxForce: t3Json.max_force,
   },
   {
     name: 'simulate',
@@ -219,6 +221,7 @@ const reports = [
     runs: [{ label: wpJson.scenario.controller.type, csv: readCsv(path.join(TMP, 'wp.csv')), json: wpJson.metrics }],
     idCsv: readCsv(path.join(TMP, 'id_wp.csv')),
     hasPaper: false,
+    maxForce: wpJson.scenario.actuators.max_force,
   },
 ];
 
@@ -273,7 +276,7 @@ async function checkReport(rep) {
   await page.waitForTimeout(200);
 
   // Every plot and both 3D views render: a screenshot of each canvas is not blank.
-  const ids = ['desired_force', 'top_view'];
+  const ids = ['desired_force/x', 'desired_force/y', 'desired_force/z', 'top_view'];
   if (rep.runs.length > 1) ids.push('compare_position_error', 'compare_velocity_error');
   for (const run of rep.runs) ids.push(`position_error/${run.label}`, `velocity_error/${run.label}`, `force/${run.label}`);
   const present = await page.evaluate(() => Object.keys(window.cpmsimReport.plots));
@@ -332,14 +335,36 @@ async function checkReport(rep) {
     pageRuns.join(', '));
   for (let i = 0; i < rep.runs.length; i++) await checkRunData(page, rep, i);
 
-  // Desired forces against `cpmsim inverse-dynamics` of the same scenario.
-  const df = await page.evaluate(() => window.cpmsimReport.plots.desired_force.data);
-  check(`${N}: desired-force plot has the inverse-dynamics sample count (${rep.idCsv.rows})`, df[0].length === rep.idCsv.rows);
-  check(`${N}: desired-force plot times equal inverse-dynamics t`, !closeArrays(df[0], rep.idCsv.cols.t, 1e-12), closeArrays(df[0], rep.idCsv.cols.t, 1e-12));
-  ['F_x', 'F_y', 'F_z'].forEach((c, k) => {
-    const d = closeFloat32(df[k + 1], rep.idCsv.cols[c], 1e-9);
-    check(`${N}: desired-force plot ${c} equals inverse-dynamics ${c} (to float32)`, !d, d);
-  });
+  // Desired forces against `cpmsim inverse-dynamics` of the same scenario, one plot per axis,
+  // each with a y range fitted to its data: containing them and at most 1.5 times their spread
+  // (on the actuators' +-max_force scale F_d,x of the paper's circle, +-3.9 N, took 1/36 of it).
+  for (const a of ['x', 'y', 'z']) {
+    const id = `desired_force/${a}`;
+    const c = `F_${a}`;
+    const df = await page.evaluate((id) => {
+      const u = window.cpmsimReport.plots[id];
+      return { data: u.data, y: [u.scales.y.min, u.scales.y.max] };
+    }, id);
+    check(`${N}: ${id} has the inverse-dynamics sample count (${rep.idCsv.rows})`, df.data[0].length === rep.idCsv.rows);
+    const dt = closeArrays(df.data[0], rep.idCsv.cols.t, 1e-12);
+    check(`${N}: ${id} times equal inverse-dynamics t`, !dt, dt);
+    const d = closeFloat32(df.data[1], rep.idCsv.cols[c], 1e-9);
+    check(`${N}: ${id} equals inverse-dynamics ${c} (to float32)`, !d, d);
+    const lo = Math.min(...rep.idCsv.cols[c]);
+    const hi = Math.max(...rep.idCsv.cols[c]);
+    check(`${N}: ${id} y range [${df.y.map((v) => fmtNum(v)).join(', ')}] N holds its data [${fmtNum(lo)}, ${fmtNum(hi)}] N`,
+      df.y[0] <= lo && df.y[1] >= hi);
+    if (hi > lo) {
+      const factor = (df.y[1] - df.y[0]) / (hi - lo);
+      check(`${N}: ${id} y range is fitted to its data (${factor.toFixed(2)} times their spread)`, factor <= 1.5);
+    }
+  }
+  // The actuator forces keep the +-max_force band in view.
+  for (const run of rep.runs) {
+    const y = await page.evaluate((id) => [window.cpmsimReport.plots[id].scales.y.min, window.cpmsimReport.plots[id].scales.y.max], `force/${run.label}`);
+    check(`${N}: force/${run.label} y range [${y.map((v) => fmtNum(v)).join(', ')}] N shows +-max_force (${rep.maxForce} N)`,
+      y[0] <= -rep.maxForce && y[1] >= rep.maxForce);
+  }
 
   // Metrics table against the JSON of the same run.
   const rows = await page.evaluate(() =>

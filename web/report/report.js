@@ -1158,16 +1158,22 @@
     const df = section(
       'desired-forces',
       'Desired actuator forces from inverse dynamics',
-      'F_d = M(q_d) q_d_ddot + G(q_d, q_d_dot) q_d_dot + K(q_d) along the trajectory (the paper\'s Fig. 10), the forces the motion needs without any error.',
+      'F_d = M(q_d) q_d_ddot + G(q_d, q_d_dot) q_d_dot + K(q_d) along the trajectory (the paper\'s Fig. 10), the forces the motion needs without any error. ' +
+        'Each axis on its own scale, fitted to its data' +
+        (maxForce == null ? '.' : ` (the actuators' limit, ±${fmt(maxForce)} N, is drawn on the plots of each run).`),
     );
-    new PlotBox(df, {
-      id: 'desired_force',
-      title: 'Desired forces F_d',
-      yLabel: 'F_d [N]',
-      t: D.desired.t,
-      band: maxForce,
-      series: AXES.map((a, i) => ({ label: `F_d,${a} [N]`, values: D.desired['F_' + a], color: AXIS_COLORS[i] })),
-    }).build();
+    const dfGrid = el('div', { class: 'grid' });
+    df.append(dfGrid);
+    AXES.forEach((a, i) => {
+      new PlotBox(dfGrid, {
+        id: `desired_force/${a}`,
+        title: `Desired force F_d,${a}`,
+        yLabel: `F_d,${a} [N]`,
+        t: D.desired.t,
+        series: [{ label: `F_d,${a} [N]`, values: D.desired['F_' + a], color: AXIS_COLORS[i] }],
+        syncKey: 'desired',
+      }).build();
+    });
 
     D.runs.forEach((r, i) => {
       const tr = r.trace;
