@@ -123,6 +123,9 @@ function float32Delta2Column(values) {
   return { type: 'float32-delta2', n: values.length, base64: Buffer.from(bytes).toString('base64') };
 }
 
+// Do two rectangles [left, top, right, bottom] overlap?
+const intersects = (a, b) => a[0] < b[2] && b[0] < a[2] && a[1] < b[3] && b[1] < a[3];
+
 // Decoded screenshot -> fraction of pixels unlike the most common colour, number of colours.
 function pixelStats(png) {
   const img = PNG.sync.read(png);
@@ -397,6 +400,7 @@ async function checkReport(rep) {
   }
 
   await checkDecoder(page, rep);
+  await checkLabels3d(page, rep);
   await checkInteraction(page, rep);
   await checkLayout(page, rep);
 
@@ -632,6 +636,47 @@ async function checkDecoder(page, rep) {
     }
   }, truncated);
   check(`${N}: a column shorter than its n is an error (${error})`, error && error.includes('ends after'));
+}
+
+// The 3D views' axis names lie inside their canvases and clear of every tick label. The label
+// rectangles come from the views (projected sprite quads); each axis name's is checked against
+// the pixels: hiding that name changes pixels only inside its rectangle.
+async function checkLabels3d(page, rep) {
+  const N = rep.name;
+  for (const [name, key] of [['3D view of the CPM', 'view3d'], ['3D path view', 'pathView']]) {
+    const canvas = (await page.evaluateHandle((k) => window.cpmsimReport[k].canvas, key)).asElement();
+    await canvas.scrollIntoViewIfNeeded();
+    const { labels, width, height } = await page.evaluate((k) => {
+      const v = window.cpmsimReport[k];
+      return { labels: v.labels(), width: v.canvas.clientWidth, height: v.canvas.clientHeight };
+    }, key);
+    const axes = labels.map((l, i) => ({ ...l, i })).filter((l) => l.role === 'axis');
+    const ticks = labels.filter((l) => l.role === 'tick');
+    check(`${N}: ${name} names its three axes and has tick labels (${axes.length}, ${ticks.length})`, axes.length === 3 && ticks.length >= 3);
+    for (const a of axes) {
+      const r = a.rect;
+      check(`${N}: ${name}: "${a.text}" inside the canvas`, r[0] >= 0 && r[1] >= 0 && r[2] <= width && r[3] <= height, r.join(', '));
+      const hit = ticks.filter((t) => intersects(r, t.rect)).map((t) => t.text);
+      check(`${N}: ${name}: "${a.text}" clear of the tick labels`, hit.length === 0, `overlaps ${hit.join(', ')}`);
+      const shown = PNG.sync.read(await canvas.screenshot());
+      await page.evaluate(({ k, i }) => window.cpmsimReport[k].setLabelVisible(i, false), { k: key, i: a.i });
+      await page.evaluate(() => new Promise((res) => requestAnimationFrame(() => requestAnimationFrame(res))));
+      const hidden = PNG.sync.read(await canvas.screenshot());
+      await page.evaluate(({ k, i }) => window.cpmsimReport[k].setLabelVisible(i, true), { k: key, i: a.i });
+      await page.evaluate(() => new Promise((res) => requestAnimationFrame(() => requestAnimationFrame(res))));
+      let n = 0;
+      let outside = 0;
+      for (let y = 0; y < shown.height; y++) {
+        for (let x = 0; x < shown.width; x++) {
+          const o = 4 * (y * shown.width + x);
+          if (shown.data[o] === hidden.data[o] && shown.data[o + 1] === hidden.data[o + 1] && shown.data[o + 2] === hidden.data[o + 2]) continue;
+          n++;
+          if (x < r[0] - 1 || x > r[2] + 1 || y < r[1] - 1 || y > r[3] + 1) outside++;
+        }
+      }
+      check(`${N}: ${name}: "${a.text}" is drawn within its rectangle (${n} pixels, ${outside} outside)`, n >= 20 && outside === 0);
+    }
+  }
 }
 
 // Every plot and 3D view fills its panel, and each row of panels fills its section, at several

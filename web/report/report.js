@@ -457,7 +457,9 @@
   const V3 = (a) => new THREE.Vector3(a[0], a[1], a[2]);
   const Y_AXIS = new THREE.Vector3(0, 1, 0);
 
-  function textSprite(text, color, height, onTop = true) {
+  // A text label facing the camera, `height` tall in world units; `role` ('axis', 'tick' or
+  // 'other') is kept for Stage.labelRects.
+  function textSprite(text, color, height, onTop = true, role = 'other') {
     const px = 48;
     const c = document.createElement('canvas');
     const ctx = c.getContext('2d');
@@ -474,6 +476,7 @@
     const s = new THREE.Sprite(new THREE.SpriteMaterial({ map: tex, depthTest: !onTop, transparent: true }));
     s.scale.set((height * c.width) / c.height, height, 1);
     s.renderOrder = 10;
+    s.userData.label = { text, role };
     return s;
   }
 
@@ -538,10 +541,66 @@
       this.dirty = true;
     }
 
+    // Moves the camera along its line of sight, nearer or farther, until every point is in view
+    // with `margin` (a fraction of the view's half-width and half-height) to spare.
+    fitDistance(points, margin) {
+      const cam = this.camera;
+      const target = this.controls.target;
+      cam.updateMatrixWorld();
+      const right = new THREE.Vector3().setFromMatrixColumn(cam.matrixWorld, 0);
+      const up = new THREE.Vector3().setFromMatrixColumn(cam.matrixWorld, 1);
+      const back = new THREE.Vector3().setFromMatrixColumn(cam.matrixWorld, 2);
+      const ty = Math.tan(THREE.MathUtils.degToRad(cam.fov) / 2) * (1 - margin);
+      const tx = ty * cam.aspect;
+      let d = 0;
+      for (const p of points) {
+        const c = p.clone().sub(target);
+        d = Math.max(d, c.dot(back) + Math.max(Math.abs(c.dot(right)) / tx, Math.abs(c.dot(up)) / ty));
+      }
+      cam.position.copy(target).addScaledVector(back, d);
+      cam.near = d / 100;
+      cam.far = d * 20;
+      cam.updateProjectionMatrix();
+      this.controls.update();
+      this.invalidate();
+    }
+
     renderIfNeeded() {
       if (!this.dirty) return;
       this.dirty = false;
       this.renderer.render(this.scene, this.camera);
+    }
+
+    // Where the text labels are drawn: {text, role, rect: [left, top, right, bottom]} in CSS
+    // pixels of the canvas. A sprite is a quad in the camera's image plane, scale.x by scale.y
+    // around its position, so its corners lie along the camera's right and up axes.
+    labelRects() {
+      this.camera.updateMatrixWorld();
+      const right = new THREE.Vector3().setFromMatrixColumn(this.camera.matrixWorld, 0);
+      const up = new THREE.Vector3().setFromMatrixColumn(this.camera.matrixWorld, 1);
+      return this.labelSprites().map((o) => {
+        const c = o.getWorldPosition(new THREE.Vector3());
+        const xs = [];
+        const ys = [];
+        for (const [sx, sy] of [[-1, -1], [1, -1], [1, 1], [-1, 1]]) {
+          const p = c.clone().addScaledVector(right, (sx * o.scale.x) / 2).addScaledVector(up, (sy * o.scale.y) / 2).project(this.camera);
+          xs.push(((p.x + 1) / 2) * this.width);
+          ys.push(((1 - p.y) / 2) * this.height);
+        }
+        return { ...o.userData.label, rect: [Math.min(...xs), Math.min(...ys), Math.max(...xs), Math.max(...ys)] };
+      });
+    }
+
+    labelSprites() {
+      const out = [];
+      this.scene.traverse((o) => o.isSprite && o.userData.label && out.push(o));
+      return out;
+    }
+
+    // Shows or hides label i of labelRects().
+    setLabelVisible(i, on) {
+      this.labelSprites()[i].visible = on;
+      this.invalidate();
     }
 
     glInfo() {
@@ -554,36 +613,46 @@
     }
   }
 
-  // Labelled axis arrows at `origin` and a grid in the base plane with tick labels [m].
+  // Axis arrows at `origin` and a grid of `size` in the plane z = `z`, with tick labels [m] along
+  // its x and y edges. z is named at its arrow's tip; x and y at the far ends of their rows of
+  // tick labels, in their arrows' colours (at the tips of the arrows, one grid step from the
+  // origin, the names would sit on the tick labels).
   function addFrame(scene, origin, length, grid) {
     const o = V3(origin);
     AXES.forEach((a, i) => {
       const dir = new THREE.Vector3();
       dir.setComponent(i, 1);
       scene.add(new THREE.ArrowHelper(dir, o, length, AXIS_COLORS[i], length * 0.12, length * 0.06));
-      const label = textSprite(`${a} [m]`, AXIS_COLORS[i], length * 0.25);
-      label.position.copy(o).add(dir.multiplyScalar(length * 1.18));
-      scene.add(label);
     });
-    if (grid) {
-      const { size, step, z } = grid;
-      const n = Math.round(size / step);
-      const g = new THREE.GridHelper(size, n, 0xb0b7c3, 0xdde1e7);
-      g.rotation.x = Math.PI / 2;
-      g.position.set(size / 2, size / 2, z);
-      scene.add(g);
-      for (let k = 0; k <= n; k += 2) {
-        const v = k * step;
-        const lx = textSprite(fmt(v, 3), '#6b7280', step * 0.4, false);
-        lx.position.set(v, -step * 0.45, z);
-        scene.add(lx);
-        if (k > 0) {
-          const ly = textSprite(fmt(v, 3), '#6b7280', step * 0.4, false);
-          ly.position.set(-step * 0.45, v, z);
-          scene.add(ly);
-        }
+    const zLabel = textSprite('z [m]', AXIS_COLORS[2], length * 0.25, true, 'axis');
+    zLabel.position.copy(o).add(new THREE.Vector3(0, 0, length * 1.18));
+    scene.add(zLabel);
+    const { size, step, z } = grid;
+    const n = Math.round(size / step);
+    const g = new THREE.GridHelper(size, n, 0xb0b7c3, 0xdde1e7);
+    g.rotation.x = Math.PI / 2;
+    g.position.set(size / 2, size / 2, z);
+    scene.add(g);
+    const row = -step * 0.45; // the rows of tick labels, just outside the grid
+    let last = 0;
+    for (let k = 0; k <= n; k += 2) {
+      const v = k * step;
+      last = v;
+      const lx = textSprite(fmt(v, 3), '#6b7280', step * 0.4, false, 'tick');
+      lx.position.set(v, row, z);
+      scene.add(lx);
+      if (k > 0) {
+        const ly = textSprite(fmt(v, 3), '#6b7280', step * 0.4, false, 'tick');
+        ly.position.set(row, v, z);
+        scene.add(ly);
       }
     }
+    const xLabel = textSprite('x [m]', AXIS_COLORS[0], step * 0.45, true, 'axis');
+    xLabel.position.set(last + 1.1 * step, row, z);
+    scene.add(xLabel);
+    const yLabel = textSprite('y [m]', AXIS_COLORS[1], step * 0.45, true, 'axis');
+    yLabel.position.set(row, last + 1.1 * step, z);
+    scene.add(yLabel);
   }
 
   // Index of the last sample at or before time t.
@@ -861,6 +930,8 @@
           B: this.joints.map((j) => pos(j[2])),
         }),
         camera: () => this.stage.camera.position.toArray(),
+        labels: () => this.stage.labelRects(),
+        setLabelVisible: (i, on) => this.stage.setLabelVisible(i, on),
         glInfo: () => this.stage.glInfo(),
       };
     }
@@ -898,7 +969,8 @@
       this.stage = new Stage(this.host, target, size * 1.35, new THREE.Vector3(1, -1.4, 0).add(up.clone().multiplyScalar(1.1)));
       const scene = this.stage.scene;
       scene.add(lineFrom(pts, new THREE.LineDashedMaterial({ color: 0x6b7280, dashSize: size / 80, gapSize: size / 120 })));
-      this.addBoxAxes(scene, box, size);
+      const reach = this.addBoxAxes(scene, box, size);
+      this.stage.fitDistance(reach, 0.12);
       this.lines = [];
       this.build();
       const tick = () => {
@@ -908,7 +980,10 @@
       requestAnimationFrame(tick);
     }
 
-    // Edges of the bounding box with tick labels along x, y and z [m].
+    // Edges of the bounding box with tick labels along x, y and z [m], each axis named in its
+    // colour farther out than the middle of its row of ticks; an axis with a single tick (a flat
+    // path) is named at that tick instead ("z = 0.3 m"). Returns the box's corners and the
+    // labels' positions, for framing the view.
     addBoxAxes(scene, box, size) {
       const pad = size * 0.04;
       const lo = box.min.clone().subScalar(pad);
@@ -916,24 +991,34 @@
       const helper = new THREE.Box3Helper(new THREE.Box3(lo, hi), 0xcbd5e1);
       scene.add(helper);
       const h = size * 0.036;
+      const shown = [];
+      for (const x of [lo.x, hi.x]) for (const y of [lo.y, hi.y]) for (const z of [lo.z, hi.z]) shown.push(new THREE.Vector3(x, y, z));
+      // The edge of the box that carries each axis's labels, and the direction out of the box in
+      // which they stand off it: x along y = lo, z = lo; y along x = lo, z = lo; z up the corner
+      // x = hi, y = hi, away from the other two rows.
+      const edges = [
+        { at: lo, out: new THREE.Vector3(0, -1, 0) },
+        { at: lo, out: new THREE.Vector3(0, 0, -1) },
+        { at: new THREE.Vector3(hi.x, hi.y, lo.z), out: new THREE.Vector3(1, 1, 0).normalize() },
+      ];
+      const place = (s, i, v, offset) => {
+        s.position.copy(edges[i].at).addScaledVector(edges[i].out, offset);
+        s.position.setComponent(i, v);
+        scene.add(s);
+        shown.push(s.position);
+      };
       AXES.forEach((a, i) => {
         const span = hi.getComponent(i) - lo.getComponent(i);
         const ticks = niceTicks(lo.getComponent(i), hi.getComponent(i), span > 0.3 * size ? 4 : 2);
-        ticks.forEach((v) => {
-          const p = lo.clone();
-          p.setComponent(i, v);
-          p.setComponent((i + 1) % 3, lo.getComponent((i + 1) % 3) - h * 1.2);
-          const s = textSprite(fmt(v, 4), '#6b7280', h);
-          s.position.copy(p);
-          scene.add(s);
-        });
-        const p = lo.clone();
-        p.setComponent(i, lo.getComponent(i) + span / 2);
-        p.setComponent((i + 1) % 3, lo.getComponent((i + 1) % 3) - h * 3.2);
-        const s = textSprite(`${a} [m]`, AXIS_COLORS[i], h * 1.3);
-        s.position.copy(p);
-        scene.add(s);
+        if (ticks.length < 2) {
+          const v = ticks.length ? ticks[0] : lo.getComponent(i) + span / 2;
+          place(textSprite(`${a} = ${fmt(v, 4)} m`, AXIS_COLORS[i], h * 1.3, true, 'axis'), i, v, h * 1.6);
+          return;
+        }
+        ticks.forEach((v) => place(textSprite(fmt(v, 4), '#6b7280', h, true, 'tick'), i, v, h * 1.2));
+        place(textSprite(`${a} [m]`, AXIS_COLORS[i], h * 1.3, true, 'axis'), i, lo.getComponent(i) + span / 2, h * 4.4);
       });
+      return shown;
     }
 
     build() {
@@ -1142,7 +1227,12 @@
     let pathView = null;
     try {
       pathView = new PathView(left);
-      R.pathView = { canvas: pathView.stage.renderer.domElement, setGain: (g) => pathView.setGain(g) };
+      R.pathView = {
+        canvas: pathView.stage.renderer.domElement,
+        setGain: (g) => pathView.setGain(g),
+        labels: () => pathView.stage.labelRects(),
+        setLabelVisible: (i, on) => pathView.stage.setLabelVisible(i, on),
+      };
     } catch (err) {
       left.append(el('div', { class: 'warning', text: `The 3D path could not be shown: ${err.message}` }));
       console.error(err);
