@@ -518,7 +518,10 @@ async function checkInteraction(page, rep) {
   const c = csv.cols;
   const canvas = (await page.evaluateHandle(() => window.cpmsimReport.view3d.canvas)).asElement();
 
-  // Play moves the platform (and the picture); pause stops it.
+  // Play moves the platform (and the picture); pause stops it. At a quarter of real time, so
+  // that on a loaded machine the run does not reach its end (and stop by itself) before the
+  // pause is clicked.
+  await page.selectOption('[data-control=speed]', '0.25');
   await page.evaluate((i) => {
     const v = window.cpmsimReport.view3d;
     v.selectRun(i);
