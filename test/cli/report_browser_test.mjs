@@ -77,6 +77,54 @@ function closeArrays(a, b, tol) {
 }
 
 const rel = (a, b) => Math.abs(a - b) / Math.max(Math.abs(b), 1e-300);
+const fmtNum = (v) => String(Number(v.toPrecision(4)));
+
+// The report keeps its times exactly and every other column as float32 (include/cpmsim/io/
+// report.hpp, report_data): the CSV's values rounded to float32, as the page must hold them.
+const F32 = 2 ** -24;  // round to nearest float32: relative error at most 2^-24
+const fround = (a) => a.map((v) => Math.fround(v));
+
+// Like closeArrays, with the float32 rounding of the expected values added to the tolerance.
+function closeFloat32(a, b, tol) {
+  if (!Array.isArray(a) || a.length !== b.length) return `lengths ${a && a.length} and ${b.length}`;
+  for (let i = 0; i < a.length; i++) {
+    const t = tol * Math.max(1, Math.abs(b[i]));
+    if (!(Math.abs(a[i] - b[i]) <= t + F32 * (Math.abs(b[i]) + t))) return `index ${i}: ${a[i]} vs ${b[i]}`;
+  }
+  return null;
+}
+
+// Columns coded from the format documented at report_data, to feed the page's decoder.
+function float64Column(values) {
+  const b = Buffer.alloc(8 * values.length);
+  values.forEach((v, k) => b.writeDoubleLE(v, 8 * k));
+  return { type: 'float64', n: values.length, base64: b.toString('base64') };
+}
+
+function float32Delta2Column(values) {
+  const f = new Float32Array(1);
+  const u = new Uint32Array(f.buffer);
+  const bytes = [];
+  let key1 = 0;
+  let key2 = 0;
+  for (const v of values) {
+    f[0] = v;
+    const key = u[0] & 0x80000000 ? ~(u[0] & 0x7fffffff) >>> 0 : u[0];
+    const d2 = (key - 2 * key1 + key2) >>> 0;  // modulo 2^32
+    let z = ((d2 << 1) ^ (d2 & 0x80000000 ? -1 : 0)) >>> 0;
+    while (z >= 0x80) {
+      bytes.push((z & 0x7f) | 0x80);
+      z = Math.floor(z / 0x80);
+    }
+    bytes.push(z);
+    key2 = key1;
+    key1 = key;
+  }
+  return { type: 'float32-delta2', n: values.length, base64: Buffer.from(bytes).toString('base64') };
+}
+
+// Do two rectangles [left, top, right, bottom] overlap?
+const intersects = (a, b) => a[0] < b[2] && b[0] < a[2] && a[1] < b[3] && b[1] < a[3];
 
 // Decoded screenshot -> fraction of pixels unlike the most common colour, number of colours.
 function pixelStats(png) {
@@ -121,6 +169,9 @@ const t3Report = path.join(TMP, 'table3.html');
 let r = run(['table3', '--csv-dir', path.join(TMP, 't3'), '--json', path.join(TMP, 't3.json'), '--report', t3Report]);
 check(`table3 --report exits 0 (rc=${r.rc})`, r.rc === 0, r.stderr);
 check('table3 --report writes the report', fs.existsSync(t3Report));
+// 7.3 MB while the data were JSON numbers; three.js and uPlot inlined take 0.69 MB of it.
+const t3Size = fs.existsSync(t3Report) ? fs.statSync(t3Report).size : Infinity;
+check(`table3 report is below 2 MB (${t3Size} bytes)`, t3Size < 2e6);
 const t3Json = JSON.parse(fs.readFileSync(path.join(TMP, 't3.json'), 'utf8'));
 
 const wpScenario = path.join(SCN, 'waypoints.toml');
@@ -165,6 +216,7 @@ const reports = [
     runs: t3Json.rows.map((row) => ({ label: row.controller, csv: readCsv(path.join(TMP, 't3', `${row.controller}.csv`)), json: row })),
     idCsv: readCsv(path.join(TMP, 'id_circle.csv')),
     hasPaper: true,
+    maxForce: t3Json.max_force,
   },
   {
     name: 'simulate',
@@ -172,6 +224,7 @@ const reports = [
     runs: [{ label: wpJson.scenario.controller.type, csv: readCsv(path.join(TMP, 'wp.csv')), json: wpJson.metrics }],
     idCsv: readCsv(path.join(TMP, 'id_wp.csv')),
     hasPaper: false,
+    maxForce: wpJson.scenario.actuators.max_force,
   },
 ];
 
@@ -226,7 +279,7 @@ async function checkReport(rep) {
   await page.waitForTimeout(200);
 
   // Every plot and both 3D views render: a screenshot of each canvas is not blank.
-  const ids = ['desired_force', 'top_view'];
+  const ids = ['desired_force/x', 'desired_force/y', 'desired_force/z', 'top_view'];
   if (rep.runs.length > 1) ids.push('compare_position_error', 'compare_velocity_error');
   for (const run of rep.runs) ids.push(`position_error/${run.label}`, `velocity_error/${run.label}`, `force/${run.label}`);
   const present = await page.evaluate(() => Object.keys(window.cpmsimReport.plots));
@@ -285,14 +338,36 @@ async function checkReport(rep) {
     pageRuns.join(', '));
   for (let i = 0; i < rep.runs.length; i++) await checkRunData(page, rep, i);
 
-  // Desired forces against `cpmsim inverse-dynamics` of the same scenario.
-  const df = await page.evaluate(() => window.cpmsimReport.plots.desired_force.data);
-  check(`${N}: desired-force plot has the inverse-dynamics sample count (${rep.idCsv.rows})`, df[0].length === rep.idCsv.rows);
-  check(`${N}: desired-force plot times equal inverse-dynamics t`, !closeArrays(df[0], rep.idCsv.cols.t, 1e-12), closeArrays(df[0], rep.idCsv.cols.t, 1e-12));
-  ['F_x', 'F_y', 'F_z'].forEach((c, k) => {
-    const d = closeArrays(df[k + 1], rep.idCsv.cols[c], 1e-9);
-    check(`${N}: desired-force plot ${c} equals inverse-dynamics ${c}`, !d, d);
-  });
+  // Desired forces against `cpmsim inverse-dynamics` of the same scenario, one plot per axis,
+  // each with a y range fitted to its data: containing them and at most 1.5 times their spread
+  // (on the actuators' +-max_force scale F_d,x of the paper's circle, +-3.9 N, took 1/36 of it).
+  for (const a of ['x', 'y', 'z']) {
+    const id = `desired_force/${a}`;
+    const c = `F_${a}`;
+    const df = await page.evaluate((id) => {
+      const u = window.cpmsimReport.plots[id];
+      return { data: u.data, y: [u.scales.y.min, u.scales.y.max] };
+    }, id);
+    check(`${N}: ${id} has the inverse-dynamics sample count (${rep.idCsv.rows})`, df.data[0].length === rep.idCsv.rows);
+    const dt = closeArrays(df.data[0], rep.idCsv.cols.t, 1e-12);
+    check(`${N}: ${id} times equal inverse-dynamics t`, !dt, dt);
+    const d = closeFloat32(df.data[1], rep.idCsv.cols[c], 1e-9);
+    check(`${N}: ${id} equals inverse-dynamics ${c} (to float32)`, !d, d);
+    const lo = Math.min(...rep.idCsv.cols[c]);
+    const hi = Math.max(...rep.idCsv.cols[c]);
+    check(`${N}: ${id} y range [${df.y.map((v) => fmtNum(v)).join(', ')}] N holds its data [${fmtNum(lo)}, ${fmtNum(hi)}] N`,
+      df.y[0] <= lo && df.y[1] >= hi);
+    if (hi > lo) {
+      const factor = (df.y[1] - df.y[0]) / (hi - lo);
+      check(`${N}: ${id} y range is fitted to its data (${factor.toFixed(2)} times their spread)`, factor <= 1.5);
+    }
+  }
+  // The actuator forces keep the +-max_force band in view.
+  for (const run of rep.runs) {
+    const y = await page.evaluate((id) => [window.cpmsimReport.plots[id].scales.y.min, window.cpmsimReport.plots[id].scales.y.max], `force/${run.label}`);
+    check(`${N}: force/${run.label} y range [${y.map((v) => fmtNum(v)).join(', ')}] N shows +-max_force (${rep.maxForce} N)`,
+      y[0] <= -rep.maxForce && y[1] >= rep.maxForce);
+  }
 
   // Metrics table against the JSON of the same run.
   const rows = await page.evaluate(() =>
@@ -324,7 +399,10 @@ async function checkReport(rep) {
     }
   }
 
+  await checkDecoder(page, rep);
+  await checkLabels3d(page, rep);
   await checkInteraction(page, rep);
+  await checkLayout(page, rep);
 
   check(`${N}: no console errors`, consoleErrors.length === 0, consoleErrors.join('\n'));
   check(`${N}: no network requests (offline)`, foreignRequests.length === 0, foreignRequests.join('\n'));
@@ -337,10 +415,11 @@ async function checkRunData(page, rep, i) {
   const c = csv.cols;
   const embedded = await page.evaluate((i) => window.cpmsimReport.data.runs[i].trace, i);
   check(`${N}/${label}: embedded trace has the CSV's ${csv.rows} samples`, embedded.t.length === csv.rows, embedded.t.length);
-  const cols = Object.keys(embedded).filter((k) => k !== 'sat');
-  const bad = cols.map((k) => [k, c[k] ? sameArrays(embedded[k], c[k]) : 'not in the CSV']).filter(([, d]) => d);
-  check(`${N}/${label}: embedded trace equals the CSV in every sample of ${cols.length} columns`, bad.length === 0,
-    bad.map(([k, d]) => `${k}: ${d}`).join('; '));
+  check(`${N}/${label}: embedded times equal the CSV's t exactly`, !sameArrays(embedded.t, c.t), sameArrays(embedded.t, c.t));
+  const cols = Object.keys(embedded).filter((k) => k !== 'sat' && k !== 't');
+  const bad = cols.map((k) => [k, c[k] ? sameArrays(embedded[k], fround(c[k])) : 'not in the CSV']).filter(([, d]) => d);
+  check(`${N}/${label}: embedded trace equals the CSV rounded to float32 in every sample of ${cols.length} columns`,
+    bad.length === 0 && cols.length === 18, bad.map(([k, d]) => `${k}: ${d}`).join('; '));
   const sat = c.sat_x.map((x, k) => x | (c.sat_y[k] << 1) | (c.sat_z[k] << 2));
   check(`${N}/${label}: embedded saturation flags equal the CSV`, !sameArrays(embedded.sat, sat));
 
@@ -349,18 +428,19 @@ async function checkRunData(page, rep, i) {
     const P = window.cpmsimReport.plots;
     return ['position_error', 'velocity_error', 'force'].map((k) => P[`${k}/${label}`].data);
   }, label);
-  const norm = (p) => c[`${p}_x`].map((x, k) => Math.sqrt(x * x + c[`${p}_y`][k] ** 2 + c[`${p}_z`][k] ** 2));
+  const f = Object.fromEntries(Object.entries(c).map(([k, v]) => [k, fround(v)]));
+  const norm = (p) => f[`${p}_x`].map((x, k) => Math.sqrt(x * x + f[`${p}_y`][k] ** 2 + f[`${p}_z`][k] ** 2));
   [['position_error', 'e'], ['velocity_error', 'edot'], ['force', 'F']].forEach(([plot, p], j) => {
     const d = plotData[j];
     check(`${N}/${label}: ${plot} plot has ${csv.rows} samples at the CSV's times`, !sameArrays(d[0], c.t), sameArrays(d[0], c.t));
     const first = p === 'F' ? 1 : 2;  // the error plots show the norm first
     ['x', 'y', 'z'].forEach((a, k) => {
-      const diff = sameArrays(d[k + first], c[`${p}_${a}`]);
-      check(`${N}/${label}: ${plot} plot ${p}_${a} equals the CSV`, !diff, diff);
+      const diff = sameArrays(d[k + first], f[`${p}_${a}`]);
+      check(`${N}/${label}: ${plot} plot ${p}_${a} equals the CSV (to float32)`, !diff, diff);
     });
     if (p !== 'F') {
       const diff = closeArrays(d[1], norm(p), 1e-14);
-      check(`${N}/${label}: ${plot} plot |${p}| equals the norm of the CSV's columns`, !diff, diff);
+      check(`${N}/${label}: ${plot} plot |${p}| equals the norm of the CSV's columns (to float32)`, !diff, diff);
     }
   });
 
@@ -383,11 +463,11 @@ async function checkRunData(page, rep, i) {
 
   // Top view: the run's path is the CSV's x and y; the desired path is the CSV's x_d, y_d.
   const top = await page.evaluate((i) => window.cpmsimReport.plots.top_view.data, i);
-  const diffXY = sameArrays(top[i + 2][0], c.x) || sameArrays(top[i + 2][1], c.y);
-  check(`${N}/${label}: top view draws the CSV's x, y`, !diffXY, diffXY);
+  const diffXY = sameArrays(top[i + 2][0], f.x) || sameArrays(top[i + 2][1], f.y);
+  check(`${N}/${label}: top view draws the CSV's x, y (to float32)`, !diffXY, diffXY);
   if (i === 0) {
     const n = Math.min(top[1][0].length, c.x_d.length);
-    const diffD = closeArrays(top[1][0].slice(0, n), c.x_d.slice(0, n), 1e-12) || closeArrays(top[1][1].slice(0, n), c.y_d.slice(0, n), 1e-12);
+    const diffD = closeFloat32(top[1][0].slice(0, n), c.x_d.slice(0, n), 1e-12) || closeFloat32(top[1][1].slice(0, n), c.y_d.slice(0, n), 1e-12);
     check(`${N}: top view's desired path is the CSV's x_d, y_d`, !diffD && top[1][0].length === rep.idCsv.rows, diffD);
   }
 
@@ -401,16 +481,33 @@ async function checkRunData(page, rep, i) {
   }, { i, k: k1 });
   const q = [c.x[k1], c.y[k1], c.z[k1]];
   check(`${N}/${label}: 3D view shows sample ${k1} (t = ${pose.state.time})`, pose.state.sample === k1 && pose.state.time === c.t[k1]);
-  check(`${N}/${label}: 3D platform at the CSV's position at t = 1 s`, !closeArrays(pose.platform, q, 1e-12),
+  check(`${N}/${label}: 3D platform at the CSV's position at t = 1 s (to float32)`, !closeArrays(pose.platform, fround(q), 1e-12),
     `${pose.platform} vs ${q}`);
   const kinFile = path.join(TMP, `kin_${N}_${i}.json`);
   execFileSync(BIN, ['kinematics', ...q.map(String), '--json', kinFile, ...(rep.name === 'simulate' ? ['--scenario', wpScenario] : [])]);
   const kin = JSON.parse(fs.readFileSync(kinFile, 'utf8'));
+  // The page draws the joints from q and the angles th_i1, th_i2 as float32, each off by at most
+  // 2^-24 of itself: A_i moves by at most 2^-24 (|x| + |y| + |z|), M_i by L1 2^-24 |th_i1| more
+  // and B_i by L2 2^-24 |th_i2| more (|d cos|, |d sin| <= |d th|), with L1 = |M_i - A_i| and
+  // L2 = |B_i - M_i| from the kinematics.
+  const dist = (a, b) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+  const slack = { A: [], M: [], B: [] };
+  kin.limbs.forEach((l, j) => {
+    const th1 = c[`th${j + 1}1`][k1];
+    const th2 = c[`th${j + 1}2`][k1];
+    slack.A.push(F32 * (Math.abs(q[0]) + Math.abs(q[1]) + Math.abs(q[2])));
+    slack.M.push(slack.A[j] + dist(l.M, l.A) * F32 * Math.abs(th1));
+    slack.B.push(slack.M[j] + dist(l.B, l.M) * F32 * Math.abs(th2));
+  });
   for (const J of ['A', 'M', 'B']) {
-    const want = kin.limbs.map((l) => l[J]).flat();
-    const got = pose.joints[J].flat();
-    const d = closeArrays(got, want, 1e-9);
-    check(`${N}/${label}: 3D joints ${J}_1..3 match \`cpmsim kinematics\` at that position`, !d, d);
+    const bad = [];
+    kin.limbs.forEach((l, j) => {
+      for (let d = 0; d < 3; d++) {
+        const got = pose.joints[J][j][d];
+        if (!(Math.abs(got - l[J][d]) <= 1e-9 * Math.max(1, Math.abs(l[J][d])) + slack[J][j])) bad.push(`${J}${j + 1}[${d}]: ${got} vs ${l[J][d]}`);
+      }
+    });
+    check(`${N}/${label}: 3D joints ${J}_1..3 match \`cpmsim kinematics\` at that position (to float32)`, bad.length === 0, bad.join('; '));
   }
 }
 
@@ -421,7 +518,10 @@ async function checkInteraction(page, rep) {
   const c = csv.cols;
   const canvas = (await page.evaluateHandle(() => window.cpmsimReport.view3d.canvas)).asElement();
 
-  // Play moves the platform (and the picture); pause stops it.
+  // Play moves the platform (and the picture); pause stops it. At a quarter of real time, so
+  // that on a loaded machine the run does not reach its end (and stop by itself) before the
+  // pause is clicked.
+  await page.selectOption('[data-control=speed]', '0.25');
   await page.evaluate((i) => {
     const v = window.cpmsimReport.view3d;
     v.selectRun(i);
@@ -440,7 +540,7 @@ async function checkInteraction(page, rep) {
   check(`${N}: play starts the animation (t = ${playing.s.time.toFixed(3)} s)`, playing.s.playing && playing.s.time > 0.1);
   check(`${N}: play moves the platform`, Math.hypot(playing.p[0] - p0[0], playing.p[1] - p0[1], playing.p[2] - p0[2]) > 1e-3);
   const k = playing.s.sample;
-  check(`${N}: the moving platform follows the CSV (sample ${k})`, !closeArrays(playing.p, [c.x[k], c.y[k], c.z[k]], 1e-12));
+  check(`${N}: the moving platform follows the CSV (sample ${k})`, !closeArrays(playing.p, fround([c.x[k], c.y[k], c.z[k]]), 1e-12));
   const after = await canvas.screenshot();
   const moved = differingFraction(before, after);
   check(`${N}: play changes the 3D picture (${(100 * moved).toFixed(2)}% of the pixels)`, moved > 0.002);
@@ -458,7 +558,7 @@ async function checkInteraction(page, rep) {
   }, target);
   const scrub = await page.evaluate(() => ({ s: window.cpmsimReport.view3d.state(), p: window.cpmsimReport.view3d.platformPosition() }));
   check(`${N}: the time slider scrubs to sample ${target}`, scrub.s.sample === target && scrub.s.time === c.t[target] &&
-    !closeArrays(scrub.p, [c.x[target], c.y[target], c.z[target]], 1e-12));
+    !closeArrays(scrub.p, fround([c.x[target], c.y[target], c.z[target]]), 1e-12));
   await page.selectOption('[data-control=speed]', '2');
   check(`${N}: speed select sets 2x`, (await page.evaluate(() => window.cpmsimReport.view3d.state().speed)) === 2);
   if (rep.runs.length > 1) {
@@ -502,10 +602,130 @@ async function checkInteraction(page, rep) {
     return { distr: u.scales.y.distr, ex: u.data[2] };
   }, id);
   const c0 = rep.runs[0].csv.cols;
-  const wantAbs = c0.e_x.map((v) => (v === 0 ? null : Math.abs(v)));
+  const wantAbs = fround(c0.e_x).map((v) => (v === 0 ? null : Math.abs(v)));
   check(`${N}: log toggle puts ${id} on a log axis with |e_x| of the CSV`, logPlot.distr === 3 && !sameArrays(logPlot.ex, wantAbs),
     sameArrays(logPlot.ex, wantAbs));
   const logCanvas = (await page.evaluateHandle((id) => window.cpmsimReport.plots[id].ctx.canvas, id)).asElement();
   const s = pixelStats(await logCanvas.screenshot());
   check(`${N}: the log-scale plot renders`, s.other > 0.01 && s.colours >= 8);
+}
+
+// The page's decoder on columns coded here from the documented format: both zeros, signs
+// changing, jumps across the float32 range, subnormals, NaN (read as null), and a ramp.
+async function checkDecoder(page, rep) {
+  const N = rep.name;
+  const tiny = 2 ** -149;  // smallest float32 subnormal
+  const big = 3.4028234663852886e38;  // largest float32
+  const values = [0, -0, 1, -1, tiny, -tiny, big, -big, NaN, 0.1, 1e-30, -1e30, 2.5, -0];
+  for (let k = 0; k < 50; k++) values.push(0.3 + 1e-3 * k * k);
+  const want32 = values.map((v) => (Number.isNaN(v) ? null : Math.fround(v)));
+  const want64 = values.map((v) => (Number.isNaN(v) ? null : v));
+  const got = await page.evaluate(
+    (cols) => cols.map((c) => window.cpmsimReport.decodeColumn(c)),
+    [float32Delta2Column(values), float64Column(values)],
+  );
+  const same = (a, b) => a.length === b.length && a.every((v, k) => Object.is(v, b[k]));
+  check(`${N}: the page decodes float32-delta2 columns (zeros with their signs, NaN as null)`, same(got[0], want32),
+    `${got[0].slice(0, 14)} vs ${want32.slice(0, 14)}`);
+  check(`${N}: the page decodes float64 columns exactly`, same(got[1], want64), `${got[1].slice(0, 14)}`);
+  const truncated = float32Delta2Column(values);
+  truncated.n += 1;
+  const error = await page.evaluate((c) => {
+    try {
+      window.cpmsimReport.decodeColumn(c);
+      return null;
+    } catch (e) {
+      return e.message;
+    }
+  }, truncated);
+  check(`${N}: a column shorter than its n is an error (${error})`, error && error.includes('ends after'));
+}
+
+// The 3D views' axis names lie inside their canvases and clear of every tick label. The label
+// rectangles come from the views (projected sprite quads); each axis name's is checked against
+// the pixels: hiding that name changes pixels only inside its rectangle.
+async function checkLabels3d(page, rep) {
+  const N = rep.name;
+  for (const [name, key] of [['3D view of the CPM', 'view3d'], ['3D path view', 'pathView']]) {
+    const canvas = (await page.evaluateHandle((k) => window.cpmsimReport[k].canvas, key)).asElement();
+    await canvas.scrollIntoViewIfNeeded();
+    const { labels, width, height } = await page.evaluate((k) => {
+      const v = window.cpmsimReport[k];
+      return { labels: v.labels(), width: v.canvas.clientWidth, height: v.canvas.clientHeight };
+    }, key);
+    const axes = labels.map((l, i) => ({ ...l, i })).filter((l) => l.role === 'axis');
+    const ticks = labels.filter((l) => l.role === 'tick');
+    check(`${N}: ${name} names its three axes and has tick labels (${axes.length}, ${ticks.length})`, axes.length === 3 && ticks.length >= 3);
+    for (const a of axes) {
+      const r = a.rect;
+      check(`${N}: ${name}: "${a.text}" inside the canvas`, r[0] >= 0 && r[1] >= 0 && r[2] <= width && r[3] <= height, r.join(', '));
+      const hit = ticks.filter((t) => intersects(r, t.rect)).map((t) => t.text);
+      check(`${N}: ${name}: "${a.text}" clear of the tick labels`, hit.length === 0, `overlaps ${hit.join(', ')}`);
+      const shown = PNG.sync.read(await canvas.screenshot());
+      await page.evaluate(({ k, i }) => window.cpmsimReport[k].setLabelVisible(i, false), { k: key, i: a.i });
+      await page.evaluate(() => new Promise((res) => requestAnimationFrame(() => requestAnimationFrame(res))));
+      const hidden = PNG.sync.read(await canvas.screenshot());
+      await page.evaluate(({ k, i }) => window.cpmsimReport[k].setLabelVisible(i, true), { k: key, i: a.i });
+      await page.evaluate(() => new Promise((res) => requestAnimationFrame(() => requestAnimationFrame(res))));
+      let n = 0;
+      let outside = 0;
+      for (let y = 0; y < shown.height; y++) {
+        for (let x = 0; x < shown.width; x++) {
+          const o = 4 * (y * shown.width + x);
+          if (shown.data[o] === hidden.data[o] && shown.data[o + 1] === hidden.data[o + 1] && shown.data[o + 2] === hidden.data[o + 2]) continue;
+          n++;
+          if (x < r[0] - 1 || x > r[2] + 1 || y < r[1] - 1 || y > r[3] + 1) outside++;
+        }
+      }
+      check(`${N}: ${name}: "${a.text}" is drawn within its rectangle (${n} pixels, ${outside} outside)`, n >= 20 && outside === 0);
+    }
+  }
+}
+
+// Every plot and 3D view fills its panel, and each row of panels fills its section, at several
+// window widths (the window resized, not reloaded): where three plots wrap onto two rows, the
+// one alone on its row spans the whole row.
+async function checkLayout(page, rep) {
+  const N = rep.name;
+  for (const width of [1440, 1200, 900]) {
+    await page.setViewportSize({ width, height: 900 });
+    await page.evaluate(() => new Promise((res) => requestAnimationFrame(() => requestAnimationFrame(res))));
+    await page.waitForTimeout(150);
+    const m = await page.evaluate(() => {
+      const R = window.cpmsimReport;
+      const panels = Object.entries(R.plots).map(([id, u]) => ({
+        id,
+        drawn: u.ctx.canvas.getBoundingClientRect().width,
+        panel: u.root.closest('.plot-box').clientWidth,
+      }));
+      for (const [id, v] of [['3D view of the CPM', R.view3d], ['3D path view', R.pathView]]) {
+        panels.push({ id, drawn: v.canvas.getBoundingClientRect().width, panel: v.canvas.parentElement.clientWidth });
+      }
+      const rows = [];
+      for (const g of document.querySelectorAll('.grid')) {
+        const gr = g.getBoundingClientRect();
+        const byTop = new Map();
+        for (const c of g.children) {
+          const b = c.getBoundingClientRect();
+          const key = Math.round(b.top);
+          byTop.set(key, [...(byTop.get(key) || []), b]);
+        }
+        for (const bs of byTop.values()) {
+          rows.push({
+            section: g.closest('section').id,
+            n: bs.length,
+            left: Math.min(...bs.map((b) => b.left)) - gr.left,
+            right: gr.right - Math.max(...bs.map((b) => b.right)),
+          });
+        }
+      }
+      return { panels, rows };
+    });
+    const bad = m.panels.filter((p) => !(Math.abs(p.drawn - p.panel) <= 2)).map((p) => `${p.id}: ${p.drawn} of ${p.panel} px`);
+    check(`${N}: at ${width} px every plot and 3D view fills its panel (${m.panels.length})`, bad.length === 0, bad.join('; '));
+    const gaps = m.rows.filter((r) => !(Math.abs(r.left) <= 2 && Math.abs(r.right) <= 2))
+      .map((r) => `${r.section}: row of ${r.n}, ${r.left.toFixed(0)} px free left, ${r.right.toFixed(0)} px right`);
+    check(`${N}: at ${width} px every row of panels fills its section (${m.rows.length} rows)`, gaps.length === 0, gaps.join('; '));
+  }
+  await page.setViewportSize({ width: 1440, height: 900 });
 }

@@ -1,11 +1,77 @@
 /* cpmsim HTML report: builds the page from the data embedded by src/io/report.cpp (schema
- * "cpmsim-report/1") with uPlot (plots) and three.js (3D views). Works from file:// without
+ * "cpmsim-report/2") with uPlot (plots) and three.js (3D views). Works from file:// without
  * network. window.cpmsimReport exposes the data, the plots and the 3D views (the tests read it). */
 (function () {
   'use strict';
 
-  const R = (window.cpmsimReport = { ready: false, plots: {}, plotBoxes: {}, data: null });
-  const D = JSON.parse(document.getElementById('cpmsim-data').textContent);
+  // ---- embedded columns ------------------------------------------------------------------------
+  // The numeric columns arrive as {type, n, base64} (format in include/cpmsim/io/report.hpp,
+  // report_data): "float64" raw little-endian doubles (the times, exact), "float32-delta2" the
+  // other columns rounded to float32 as second differences of order-preserving integer keys,
+  // zigzag LEB128 varints. Both decode to plain arrays of numbers, NaN as null.
+
+  function base64Bytes(text) {
+    const bin = atob(text);
+    const bytes = new Uint8Array(bin.length);
+    for (let i = 0; i < bin.length; i++) bytes[i] = bin.charCodeAt(i);
+    return bytes;
+  }
+
+  function decodeFloat64(bytes, n) {
+    if (bytes.length !== 8 * n) throw new Error(`float64 column: ${bytes.length} bytes for ${n} values`);
+    const view = new DataView(bytes.buffer);
+    const out = new Array(n);
+    for (let k = 0; k < n; k++) {
+      const v = view.getFloat64(8 * k, true);
+      out[k] = Number.isNaN(v) ? null : v;
+    }
+    return out;
+  }
+
+  function decodeFloat32Delta2(bytes, n) {
+    const f = new Float32Array(1);
+    const bits = new Uint32Array(f.buffer);
+    const out = new Array(n);
+    let pos = 0;
+    let key = 0; // key[k-1], as int32
+    let slope = 0; // key[k-1] - key[k-2]
+    for (let k = 0; k < n; k++) {
+      let z = 0;
+      let scale = 1;
+      let b;
+      do {
+        if (pos >= bytes.length) throw new Error(`float32-delta2 column: ends after ${k} of ${n} values`);
+        b = bytes[pos++];
+        z += (b & 0x7f) * scale;
+        scale *= 128;
+      } while (b & 0x80);
+      const d2 = (z >>> 1) ^ -(z & 1);
+      slope = (slope + d2) | 0;
+      key = (key + slope) | 0;
+      bits[0] = key < 0 ? ~key | 0x80000000 : key;
+      out[k] = Number.isNaN(f[0]) ? null : f[0];
+    }
+    if (pos !== bytes.length) throw new Error(`float32-delta2 column: ${bytes.length - pos} bytes left after ${n} values`);
+    return out;
+  }
+
+  const DECODERS = { float64: decodeFloat64, 'float32-delta2': decodeFloat32Delta2 };
+
+  // A copy of the embedded data with every column decoded.
+  function decodeColumns(v) {
+    if (Array.isArray(v)) return v.map(decodeColumns);
+    if (v === null || typeof v !== 'object') return v;
+    if (typeof v.base64 === 'string' && DECODERS[v.type]) return DECODERS[v.type](base64Bytes(v.base64), v.n);
+    const out = {};
+    for (const [k, x] of Object.entries(v)) out[k] = decodeColumns(x);
+    return out;
+  }
+
+  // window.cpmsimReport.data: the embedded data with its columns as arrays (schema
+  // "cpmsim-report/2").
+  // window.cpmsimReport.decodeColumn(column): the values of one column object.
+  const R = (window.cpmsimReport = { ready: false, plots: {}, plotBoxes: {}, data: null, decodeColumn: decodeColumns });
+  const D = decodeColumns(JSON.parse(document.getElementById('cpmsim-data').textContent));
   R.data = D;
 
   const AXES = ['x', 'y', 'z'];
@@ -391,7 +457,9 @@
   const V3 = (a) => new THREE.Vector3(a[0], a[1], a[2]);
   const Y_AXIS = new THREE.Vector3(0, 1, 0);
 
-  function textSprite(text, color, height, onTop = true) {
+  // A text label facing the camera, `height` tall in world units; `role` ('axis', 'tick' or
+  // 'other') is kept for Stage.labelRects.
+  function textSprite(text, color, height, onTop = true, role = 'other') {
     const px = 48;
     const c = document.createElement('canvas');
     const ctx = c.getContext('2d');
@@ -408,6 +476,7 @@
     const s = new THREE.Sprite(new THREE.SpriteMaterial({ map: tex, depthTest: !onTop, transparent: true }));
     s.scale.set((height * c.width) / c.height, height, 1);
     s.renderOrder = 10;
+    s.userData.label = { text, role };
     return s;
   }
 
@@ -472,10 +541,66 @@
       this.dirty = true;
     }
 
+    // Moves the camera along its line of sight, nearer or farther, until every point is in view
+    // with `margin` (a fraction of the view's half-width and half-height) to spare.
+    fitDistance(points, margin) {
+      const cam = this.camera;
+      const target = this.controls.target;
+      cam.updateMatrixWorld();
+      const right = new THREE.Vector3().setFromMatrixColumn(cam.matrixWorld, 0);
+      const up = new THREE.Vector3().setFromMatrixColumn(cam.matrixWorld, 1);
+      const back = new THREE.Vector3().setFromMatrixColumn(cam.matrixWorld, 2);
+      const ty = Math.tan(THREE.MathUtils.degToRad(cam.fov) / 2) * (1 - margin);
+      const tx = ty * cam.aspect;
+      let d = 0;
+      for (const p of points) {
+        const c = p.clone().sub(target);
+        d = Math.max(d, c.dot(back) + Math.max(Math.abs(c.dot(right)) / tx, Math.abs(c.dot(up)) / ty));
+      }
+      cam.position.copy(target).addScaledVector(back, d);
+      cam.near = d / 100;
+      cam.far = d * 20;
+      cam.updateProjectionMatrix();
+      this.controls.update();
+      this.invalidate();
+    }
+
     renderIfNeeded() {
       if (!this.dirty) return;
       this.dirty = false;
       this.renderer.render(this.scene, this.camera);
+    }
+
+    // Where the text labels are drawn: {text, role, rect: [left, top, right, bottom]} in CSS
+    // pixels of the canvas. A sprite is a quad in the camera's image plane, scale.x by scale.y
+    // around its position, so its corners lie along the camera's right and up axes.
+    labelRects() {
+      this.camera.updateMatrixWorld();
+      const right = new THREE.Vector3().setFromMatrixColumn(this.camera.matrixWorld, 0);
+      const up = new THREE.Vector3().setFromMatrixColumn(this.camera.matrixWorld, 1);
+      return this.labelSprites().map((o) => {
+        const c = o.getWorldPosition(new THREE.Vector3());
+        const xs = [];
+        const ys = [];
+        for (const [sx, sy] of [[-1, -1], [1, -1], [1, 1], [-1, 1]]) {
+          const p = c.clone().addScaledVector(right, (sx * o.scale.x) / 2).addScaledVector(up, (sy * o.scale.y) / 2).project(this.camera);
+          xs.push(((p.x + 1) / 2) * this.width);
+          ys.push(((1 - p.y) / 2) * this.height);
+        }
+        return { ...o.userData.label, rect: [Math.min(...xs), Math.min(...ys), Math.max(...xs), Math.max(...ys)] };
+      });
+    }
+
+    labelSprites() {
+      const out = [];
+      this.scene.traverse((o) => o.isSprite && o.userData.label && out.push(o));
+      return out;
+    }
+
+    // Shows or hides label i of labelRects().
+    setLabelVisible(i, on) {
+      this.labelSprites()[i].visible = on;
+      this.invalidate();
     }
 
     glInfo() {
@@ -488,36 +613,46 @@
     }
   }
 
-  // Labelled axis arrows at `origin` and a grid in the base plane with tick labels [m].
+  // Axis arrows at `origin` and a grid of `size` in the plane z = `z`, with tick labels [m] along
+  // its x and y edges. z is named at its arrow's tip; x and y at the far ends of their rows of
+  // tick labels, in their arrows' colours (at the tips of the arrows, one grid step from the
+  // origin, the names would sit on the tick labels).
   function addFrame(scene, origin, length, grid) {
     const o = V3(origin);
     AXES.forEach((a, i) => {
       const dir = new THREE.Vector3();
       dir.setComponent(i, 1);
       scene.add(new THREE.ArrowHelper(dir, o, length, AXIS_COLORS[i], length * 0.12, length * 0.06));
-      const label = textSprite(`${a} [m]`, AXIS_COLORS[i], length * 0.25);
-      label.position.copy(o).add(dir.multiplyScalar(length * 1.18));
-      scene.add(label);
     });
-    if (grid) {
-      const { size, step, z } = grid;
-      const n = Math.round(size / step);
-      const g = new THREE.GridHelper(size, n, 0xb0b7c3, 0xdde1e7);
-      g.rotation.x = Math.PI / 2;
-      g.position.set(size / 2, size / 2, z);
-      scene.add(g);
-      for (let k = 0; k <= n; k += 2) {
-        const v = k * step;
-        const lx = textSprite(fmt(v, 3), '#6b7280', step * 0.4, false);
-        lx.position.set(v, -step * 0.45, z);
-        scene.add(lx);
-        if (k > 0) {
-          const ly = textSprite(fmt(v, 3), '#6b7280', step * 0.4, false);
-          ly.position.set(-step * 0.45, v, z);
-          scene.add(ly);
-        }
+    const zLabel = textSprite('z [m]', AXIS_COLORS[2], length * 0.25, true, 'axis');
+    zLabel.position.copy(o).add(new THREE.Vector3(0, 0, length * 1.18));
+    scene.add(zLabel);
+    const { size, step, z } = grid;
+    const n = Math.round(size / step);
+    const g = new THREE.GridHelper(size, n, 0xb0b7c3, 0xdde1e7);
+    g.rotation.x = Math.PI / 2;
+    g.position.set(size / 2, size / 2, z);
+    scene.add(g);
+    const row = -step * 0.45; // the rows of tick labels, just outside the grid
+    let last = 0;
+    for (let k = 0; k <= n; k += 2) {
+      const v = k * step;
+      last = v;
+      const lx = textSprite(fmt(v, 3), '#6b7280', step * 0.4, false, 'tick');
+      lx.position.set(v, row, z);
+      scene.add(lx);
+      if (k > 0) {
+        const ly = textSprite(fmt(v, 3), '#6b7280', step * 0.4, false, 'tick');
+        ly.position.set(row, v, z);
+        scene.add(ly);
       }
     }
+    const xLabel = textSprite('x [m]', AXIS_COLORS[0], step * 0.45, true, 'axis');
+    xLabel.position.set(last + 1.1 * step, row, z);
+    scene.add(xLabel);
+    const yLabel = textSprite('y [m]', AXIS_COLORS[1], step * 0.45, true, 'axis');
+    yLabel.position.set(row, last + 1.1 * step, z);
+    scene.add(yLabel);
   }
 
   // Index of the last sample at or before time t.
@@ -795,6 +930,8 @@
           B: this.joints.map((j) => pos(j[2])),
         }),
         camera: () => this.stage.camera.position.toArray(),
+        labels: () => this.stage.labelRects(),
+        setLabelVisible: (i, on) => this.stage.setLabelVisible(i, on),
         glInfo: () => this.stage.glInfo(),
       };
     }
@@ -832,7 +969,8 @@
       this.stage = new Stage(this.host, target, size * 1.35, new THREE.Vector3(1, -1.4, 0).add(up.clone().multiplyScalar(1.1)));
       const scene = this.stage.scene;
       scene.add(lineFrom(pts, new THREE.LineDashedMaterial({ color: 0x6b7280, dashSize: size / 80, gapSize: size / 120 })));
-      this.addBoxAxes(scene, box, size);
+      const reach = this.addBoxAxes(scene, box, size);
+      this.stage.fitDistance(reach, 0.12);
       this.lines = [];
       this.build();
       const tick = () => {
@@ -842,7 +980,10 @@
       requestAnimationFrame(tick);
     }
 
-    // Edges of the bounding box with tick labels along x, y and z [m].
+    // Edges of the bounding box with tick labels along x, y and z [m], each axis named in its
+    // colour farther out than the middle of its row of ticks; an axis with a single tick (a flat
+    // path) is named at that tick instead ("z = 0.3 m"). Returns the box's corners and the
+    // labels' positions, for framing the view.
     addBoxAxes(scene, box, size) {
       const pad = size * 0.04;
       const lo = box.min.clone().subScalar(pad);
@@ -850,24 +991,34 @@
       const helper = new THREE.Box3Helper(new THREE.Box3(lo, hi), 0xcbd5e1);
       scene.add(helper);
       const h = size * 0.036;
+      const shown = [];
+      for (const x of [lo.x, hi.x]) for (const y of [lo.y, hi.y]) for (const z of [lo.z, hi.z]) shown.push(new THREE.Vector3(x, y, z));
+      // The edge of the box that carries each axis's labels, and the direction out of the box in
+      // which they stand off it: x along y = lo, z = lo; y along x = lo, z = lo; z up the corner
+      // x = hi, y = hi, away from the other two rows.
+      const edges = [
+        { at: lo, out: new THREE.Vector3(0, -1, 0) },
+        { at: lo, out: new THREE.Vector3(0, 0, -1) },
+        { at: new THREE.Vector3(hi.x, hi.y, lo.z), out: new THREE.Vector3(1, 1, 0).normalize() },
+      ];
+      const place = (s, i, v, offset) => {
+        s.position.copy(edges[i].at).addScaledVector(edges[i].out, offset);
+        s.position.setComponent(i, v);
+        scene.add(s);
+        shown.push(s.position);
+      };
       AXES.forEach((a, i) => {
         const span = hi.getComponent(i) - lo.getComponent(i);
         const ticks = niceTicks(lo.getComponent(i), hi.getComponent(i), span > 0.3 * size ? 4 : 2);
-        ticks.forEach((v) => {
-          const p = lo.clone();
-          p.setComponent(i, v);
-          p.setComponent((i + 1) % 3, lo.getComponent((i + 1) % 3) - h * 1.2);
-          const s = textSprite(fmt(v, 4), '#6b7280', h);
-          s.position.copy(p);
-          scene.add(s);
-        });
-        const p = lo.clone();
-        p.setComponent(i, lo.getComponent(i) + span / 2);
-        p.setComponent((i + 1) % 3, lo.getComponent((i + 1) % 3) - h * 3.2);
-        const s = textSprite(`${a} [m]`, AXIS_COLORS[i], h * 1.3);
-        s.position.copy(p);
-        scene.add(s);
+        if (ticks.length < 2) {
+          const v = ticks.length ? ticks[0] : lo.getComponent(i) + span / 2;
+          place(textSprite(`${a} = ${fmt(v, 4)} m`, AXIS_COLORS[i], h * 1.3, true, 'axis'), i, v, h * 1.6);
+          return;
+        }
+        ticks.forEach((v) => place(textSprite(fmt(v, 4), '#6b7280', h, true, 'tick'), i, v, h * 1.2));
+        place(textSprite(`${a} [m]`, AXIS_COLORS[i], h * 1.3, true, 'axis'), i, lo.getComponent(i) + span / 2, h * 4.4);
       });
+      return shown;
     }
 
     build() {
@@ -1076,7 +1227,12 @@
     let pathView = null;
     try {
       pathView = new PathView(left);
-      R.pathView = { canvas: pathView.stage.renderer.domElement, setGain: (g) => pathView.setGain(g) };
+      R.pathView = {
+        canvas: pathView.stage.renderer.domElement,
+        setGain: (g) => pathView.setGain(g),
+        labels: () => pathView.stage.labelRects(),
+        setLabelVisible: (i, on) => pathView.stage.setLabelVisible(i, on),
+      };
     } catch (err) {
       left.append(el('div', { class: 'warning', text: `The 3D path could not be shown: ${err.message}` }));
       console.error(err);
@@ -1092,16 +1248,22 @@
     const df = section(
       'desired-forces',
       'Desired actuator forces from inverse dynamics',
-      'F_d = M(q_d) q_d_ddot + G(q_d, q_d_dot) q_d_dot + K(q_d) along the trajectory (the paper\'s Fig. 10), the forces the motion needs without any error.',
+      'F_d = M(q_d) q_d_ddot + G(q_d, q_d_dot) q_d_dot + K(q_d) along the trajectory (the paper\'s Fig. 10), the forces the motion needs without any error. ' +
+        'Each axis on its own scale, fitted to its data' +
+        (maxForce == null ? '.' : ` (the actuators' limit, ±${fmt(maxForce)} N, is drawn on the plots of each run).`),
     );
-    new PlotBox(df, {
-      id: 'desired_force',
-      title: 'Desired forces F_d',
-      yLabel: 'F_d [N]',
-      t: D.desired.t,
-      band: maxForce,
-      series: AXES.map((a, i) => ({ label: `F_d,${a} [N]`, values: D.desired['F_' + a], color: AXIS_COLORS[i] })),
-    }).build();
+    const dfGrid = el('div', { class: 'grid' });
+    df.append(dfGrid);
+    AXES.forEach((a, i) => {
+      new PlotBox(dfGrid, {
+        id: `desired_force/${a}`,
+        title: `Desired force F_d,${a}`,
+        yLabel: `F_d,${a} [N]`,
+        t: D.desired.t,
+        series: [{ label: `F_d,${a} [N]`, values: D.desired['F_' + a], color: AXIS_COLORS[i] }],
+        syncKey: 'desired',
+      }).build();
+    });
 
     D.runs.forEach((r, i) => {
       const tr = r.trace;
