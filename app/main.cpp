@@ -221,6 +221,7 @@ int main(int argc, char** argv) {
                      "scaling, and the smallest singularity margin");
   feasibility->add_option("scenario", fe.scenario, "Scenario file (TOML)")->required();
   feasibility->add_option("--json", fe.json, "Write the analysis as JSON");
+  add_plant_options(feasibility, fe.plant, fe.link2);
 
   PosturesArgs po;
   CLI::App* postures = app.add_subcommand(

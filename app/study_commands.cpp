@@ -148,7 +148,7 @@ int run_tune(const TuneArgs& args) {
 }
 
 int run_feasibility(const FeasibilityArgs& args) {
-  const Scenario sc = load_scenario(args.scenario);
+  const Scenario sc = with_plant(load_scenario(args.scenario), args.plant, args.link2);
   if (!args.json.empty()) check_output_path(args.json);
   const FeasibilityReport f = analyse_feasibility(sc);
   const double T = plan_simulation(sc.simulation, sc.trajectory.duration()).duration;
@@ -209,6 +209,7 @@ int run_feasibility(const FeasibilityArgs& args) {
   j["min_singularity_limb"] = f.min_singularity_limb + 1;
   j["min_singularity_time"] = f.min_singularity_time;
   j["min_singularity_point"] = vec_to_json(f.min_singularity_point);
+  add_plant(j, sc.plant);
   write_json(args.json, j);
   return 0;
 }

@@ -29,6 +29,8 @@ int run_tune(const TuneArgs& args);
 struct FeasibilityArgs {
   std::string scenario;
   std::string json;
+  std::string plant;  // empty: the scenario's [plant]
+  std::string link2;
 };
 int run_feasibility(const FeasibilityArgs& args);
 

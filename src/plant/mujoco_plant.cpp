@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <mutex>
 #include <vector>
 
 #include <fmt/format.h>
@@ -50,7 +51,14 @@ ModelPtr compile(const std::string& xml) {
   const int f = mj_findFileVFS(vfs.get(), name);
   std::memcpy(vfs->filedata[f], xml.data(), xml.size());
   char error[1024] = {0};
-  mjModel* m = mj_loadXML(name, vfs.get(), error, sizeof(error));
+  mjModel* m = nullptr;
+  {
+    // MuJoCo's XML compiler keeps global state: one compilation at a time (studies build plants
+    // on several threads; stepping separate models and data needs no lock).
+    static std::mutex compile_mutex;
+    const std::lock_guard<std::mutex> lock(compile_mutex);
+    m = mj_loadXML(name, vfs.get(), error, sizeof(error));
+  }
   mj_deleteVFS(vfs.get());
   if (m == nullptr) throw InputError(fmt::format("MuJoCo refused the MJCF model: {}", error));
   return ModelPtr(m);

@@ -1,5 +1,11 @@
 #include "cpmsim/study/feasibility.hpp"
 
+#include <memory>
+
+#if defined(CPMSIM_WITH_MUJOCO)
+#include "cpmsim/plant/mujoco_plant.hpp"
+#endif
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -21,13 +27,37 @@ FeasibilityReport analyse_feasibility(const Scenario& sc) {
   // Feasible s^2 in [lo2, hi2].
   double lo2 = 0.0, hi2 = inf;
   DynamicsData data;
+#if defined(CPMSIM_WITH_MUJOCO)
+  // On the MuJoCo plant its own inverse dynamics (open tree, projected on the sliders): F at the
+  // motion and K = F at rest at the same point (a rigid-body model, so the rest scales with s^2
+  // exactly as for ours).
+  validate(sc.plant);
+  std::unique_ptr<MujocoPlant> mujoco;
+  if (sc.plant.kind == PlantKind::mujoco) {
+    MjcfOptions mo;
+    mo.link2 = sc.plant.link2;
+    mo.timestep = sc.simulation.dt;
+    mo.max_force = std::numeric_limits<double>::infinity();
+    mujoco = std::make_unique<MujocoPlant>(model, sc.simulation.start_position(sc.trajectory), mo);
+  }
+#else
+  validate(sc.plant);
+#endif
+  [[maybe_unused]] const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
+  Eigen::Vector3d K;
   for (std::int64_t k = 0; k <= plan.total_steps; ++k) {
     const double t = static_cast<double>(k) * sc.simulation.dt;
     const TrajectoryPoint p = sc.trajectory.at(t);
     Eigen::Vector3d F;
     if (inverse_dynamics(model, p.q, p.qd, p.qdd, data, F) != KinematicsStatus::ok) continue;
+    K = data.terms.K;
+#if defined(CPMSIM_WITH_MUJOCO)
+    if (mujoco && (mujoco->inverse_dynamics(p.q, p.qd, p.qdd, F) != KinematicsStatus::ok ||
+                   mujoco->inverse_dynamics(p.q, zero, zero, K) != KinematicsStatus::ok)) {
+      continue;
+    }
+#endif
     ++rep.times;
-    const Eigen::Vector3d& K = data.terms.K;
     const Eigen::Vector3d Dv = F - K;  // the part that scales with s^2
     for (int i = 0; i < 3; ++i) {
       const double m = singularity_measure(data.kin, i);

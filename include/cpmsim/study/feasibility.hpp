@@ -40,8 +40,9 @@ struct FeasibilityReport {
   Eigen::Vector3d min_singularity_point = Eigen::Vector3d::Zero();
 };
 
-/// Inverse dynamics along the scenario's trajectory at every RK4 step time. The scenario must
-/// be valid (validate_scenario).
+/// Inverse dynamics along the scenario's trajectory at every RK4 step time, of the scenario's
+/// plant (ours, or MuJoCo's on the open tree for a MuJoCo plant). The scenario must be valid
+/// (validate_scenario).
 FeasibilityReport analyse_feasibility(const Scenario& scenario);
 
 /// One posture's results.
