@@ -82,12 +82,52 @@ TEST(Kinematics, InverseThenForwardRoundTrip) {
       KinematicsData kin;
       ASSERT_EQ(inverse_kinematics(model, q, kin), KinematicsStatus::ok);
       const PassiveAngles a = passive_angles(kin);
-      const Eigen::Vector3d d = q;  // slider displacements (eq. 10)
-      EXPECT_TRUE(forward_kinematics(d).isApprox(q, 0.0));
       for (int i = 0; i < 3; ++i) {
-        const Eigen::Vector3d p = platform_from_limb(model, d, a.theta1[i], a.theta2[i], i);
+        const Eigen::Vector3d p = platform_from_limb(model, q, a.theta1[i], a.theta2[i], i);
         EXPECT_LT((p - q).norm(), 1e-12) << "posture " << k << " limb " << i;
       }
+    }
+  }
+}
+
+// Eq. 10 through the joints. The slider displacements d_i are read off the sliders A_i, which
+// must lie on their guides: limb 1's on the X axis, limb 2's on the Y axis, limb 3's on the line
+// x = 0, y = D parallel to Z. Forward kinematics of those d must then put the platform where
+// every limb's chain from its slider, A_i + L1 e(th_i1) + L2 e(th_i2) in the limb's plane (eq. 1-2,
+// 4-5, 7-8 as vectors, written out here from the angles alone), meets its platform joint B_i on
+// the platform's edge: P - (0, L, 0), P - (L, 0, 0) and P + (0, L, 0).
+TEST(Kinematics, ForwardKinematicsOfTheSliderPositionsClosesEveryLimb) {
+  for (int k = 0; k < 8; ++k) {
+    const Model model = test::model_with_posture(k);
+    const RobotParams& rp = model.params();
+    for (const Eigen::Vector3d& q : test::random_reachable_points(model, 40, 250 + k, 0.0)) {
+      KinematicsData kin;
+      ASSERT_EQ(inverse_kinematics(model, q, kin), KinematicsStatus::ok);
+      const PassiveAngles a = passive_angles(kin);
+      const JointPositions j = joint_positions(model, q, kin);
+      const Eigen::Vector3d d(j.A(0, 0), j.A(1, 1), j.A(2, 2));
+      const Eigen::Vector3d A1(d[0], 0.0, 0.0), A2(0.0, d[1], 0.0), A3(0.0, rp.D, d[2]);
+      EXPECT_LT((j.A.col(0) - A1).norm(), 1e-15);
+      EXPECT_LT((j.A.col(1) - A2).norm(), 1e-15);
+      EXPECT_LT((j.A.col(2) - A3).norm(), 1e-15);
+      const Eigen::Vector3d P = forward_kinematics(d);
+      EXPECT_LT((P - q).norm(), 1e-15) << "posture " << k;
+      // (u, v) of each limb: L1 (cos th_i1, sin th_i1) + L2 (cos th_i2, sin th_i2).
+      Eigen::Vector3d u, v;
+      for (int i = 0; i < 3; ++i) {
+        u[i] = rp.L1 * std::cos(a.theta1[i]) + rp.L2 * std::cos(a.theta2[i]);
+        v[i] = rp.L1 * std::sin(a.theta1[i]) + rp.L2 * std::sin(a.theta2[i]);
+      }
+      const Eigen::Vector3d B1 = A1 + Eigen::Vector3d(0.0, u[0], v[0]);
+      const Eigen::Vector3d B2 = A2 + Eigen::Vector3d(v[1], 0.0, u[1]);
+      const Eigen::Vector3d B3 = A3 + Eigen::Vector3d(u[2], -v[2], 0.0);
+      EXPECT_LT((B1 - (P - Eigen::Vector3d(0.0, rp.L, 0.0))).norm(), 1e-12) << "posture " << k;
+      EXPECT_LT((B2 - (P - Eigen::Vector3d(rp.L, 0.0, 0.0))).norm(), 1e-12) << "posture " << k;
+      EXPECT_LT((B3 - (P + Eigen::Vector3d(0.0, rp.L, 0.0))).norm(), 1e-12) << "posture " << k;
+      // The library's B_i are the same points.
+      EXPECT_LT((j.B.col(0) - B1).norm(), 1e-12);
+      EXPECT_LT((j.B.col(1) - B2).norm(), 1e-12);
+      EXPECT_LT((j.B.col(2) - B3).norm(), 1e-12);
     }
   }
 }
