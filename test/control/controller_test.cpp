@@ -159,6 +159,7 @@ TEST(Controller, RejectsBadParameters) {
   EXPECT_THROW(Controller(model, params(ControllerType::pd, 1, 10, -5.0)), InputError);
   try {
     Controller(model, params(ControllerType::pd, -1, 10));
+    FAIL() << "expected InputError";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("controller.kp[0] = -1"), std::string::npos) << e.what();
   }

@@ -251,6 +251,7 @@ TEST(Simulation, RejectsBadOptions) {
     o = {};
     o.dt = 3e-4;
     make(o);
+    FAIL() << "expected InputError";
   } catch (const InputError& e) {
     EXPECT_EQ(e.key(), "simulation.sample_rate");
     EXPECT_NE(std::string(e.what()).find("multiple of dt = 0.0003"), std::string::npos) << e.what();

@@ -93,6 +93,7 @@ TEST(Batch, RethrowsTheErrorOfTheLowestIndex) {
   try {
     o.threads = 1;
     parallel_for(50, [](std::size_t i) { if (i >= 7) throw std::runtime_error(std::to_string(i)); }, o);
+    FAIL() << "expected std::runtime_error";
   } catch (const std::runtime_error& e) {
     EXPECT_STREQ(e.what(), "7");
   }
