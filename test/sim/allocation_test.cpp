@@ -1,51 +1,201 @@
-// The simulation's hot path allocates nothing: a counting global operator new is armed after
-// the Simulator is set up and disarmed after run() (or after stepping it by hand). Every
-// controller, continuous and zero-order-hold control, a trajectory of each type, and a run ending
-// on a safety stop.
+// The simulation's hot path allocates nothing: a counter of heap allocations is armed after the
+// Simulator is set up and disarmed after run() (or after stepping it by hand). Every controller,
+// continuous and zero-order-hold control, a trajectory of each type, and a run ending on a
+// safety stop.
+//
+// The counter sees both ways onto the heap: all forms of operator new and new[] (plain, nothrow,
+// aligned, aligned nothrow), replaced here, and the C allocation functions (malloc, calloc,
+// realloc, reallocarray, aligned_alloc, posix_memalign, memalign, valloc, pvalloc), interposed
+// in this executable and forwarded to glibc's own allocator (__libc_malloc and its siblings).
+// Eigen's dynamic matrices, for one, allocate through std::malloc, not operator new. Each
+// allocation is counted once: operator new takes its memory from glibc directly, not through
+// the counted malloc.
+//
+// Under AddressSanitizer the C functions must stay ASan's (memory taken from glibc behind its
+// back would reach ASan's free), so nothing is interposed: operator new takes its memory from
+// ASan's malloc, and a malloc hook of the sanitizer's allocator, which sees every allocation of
+// the program whichever function made it, does the counting instead.
 #include <atomic>
+#include <cerrno>
 #include <cstdint>
 #include <cstddef>
 #include <cstdlib>
+#include <cstring>
 #include <new>
 
+#include <malloc.h>
+
+#include <Eigen/Core>
 #include <gtest/gtest.h>
 
 #include "cpmsim/study/paper.hpp"
 #include "cpmsim/sim/simulation.hpp"
 
+#if defined(__SANITIZE_ADDRESS__)
+#define CPMSIM_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define CPMSIM_ASAN 1
+#endif
+#endif
+#ifndef CPMSIM_ASAN
+#define CPMSIM_ASAN 0
+#endif
+
 namespace {
+// Constant-initialised: the C functions below run before any dynamic initialisation.
 std::atomic<bool> g_counting{false};
 std::atomic<long> g_allocations{0};
+
+inline void count_allocation() {
+  if (g_counting.load(std::memory_order_relaxed)) {
+    g_allocations.fetch_add(1, std::memory_order_relaxed);
+  }
+}
 }  // namespace
 
+#if CPMSIM_ASAN
+// From <sanitizer/allocator_interface.h>, which gcc does not install.
+extern "C" int __sanitizer_install_malloc_and_free_hooks(
+    void (*malloc_hook)(const volatile void* p, std::size_t size),
+    void (*free_hook)(const volatile void* p));
+namespace {
+void on_sanitizer_malloc(const volatile void*, std::size_t) { count_allocation(); }
+void on_sanitizer_free(const volatile void*) {}
+const int g_hooks_installed =
+    __sanitizer_install_malloc_and_free_hooks(&on_sanitizer_malloc, &on_sanitizer_free);
+}  // namespace
+#else
+// glibc's allocator under its exported internal names (GLIBC_2.2.5).
+extern "C" {
+void* __libc_malloc(std::size_t size) noexcept;
+void* __libc_calloc(std::size_t n, std::size_t size) noexcept;
+void* __libc_realloc(void* p, std::size_t size) noexcept;
+void __libc_free(void* p) noexcept;
+void* __libc_memalign(std::size_t alignment, std::size_t size) noexcept;
+void* __libc_valloc(std::size_t size) noexcept;
+void* __libc_pvalloc(std::size_t size) noexcept;
+
+void* malloc(std::size_t size) noexcept {
+  count_allocation();
+  return __libc_malloc(size);
+}
+void* calloc(std::size_t n, std::size_t size) noexcept {
+  count_allocation();
+  return __libc_calloc(n, size);
+}
+void* realloc(void* p, std::size_t size) noexcept {
+  count_allocation();
+  return __libc_realloc(p, size);
+}
+void* reallocarray(void* p, std::size_t n, std::size_t size) noexcept {
+  count_allocation();
+  std::size_t bytes = 0;
+  if (__builtin_mul_overflow(n, size, &bytes)) {
+    errno = ENOMEM;
+    return nullptr;
+  }
+  return __libc_realloc(p, bytes);
+}
+void free(void* p) noexcept { __libc_free(p); }
+void* memalign(std::size_t alignment, std::size_t size) noexcept {
+  count_allocation();
+  return __libc_memalign(alignment, size);
+}
+void* aligned_alloc(std::size_t alignment, std::size_t size) noexcept {
+  count_allocation();
+  return __libc_memalign(alignment, size);
+}
+int posix_memalign(void** out, std::size_t alignment, std::size_t size) noexcept {
+  count_allocation();
+  if (alignment == 0 || alignment % sizeof(void*) != 0 || (alignment & (alignment - 1)) != 0) {
+    return EINVAL;
+  }
+  void* p = __libc_memalign(alignment, size);
+  if (p == nullptr) return ENOMEM;
+  *out = p;
+  return 0;
+}
+void* valloc(std::size_t size) noexcept {
+  count_allocation();
+  return __libc_valloc(size);
+}
+void* pvalloc(std::size_t size) noexcept {
+  count_allocation();
+  return __libc_pvalloc(size);
+}
+}  // extern "C"
+#endif
+
+namespace {
+// Memory for operator new. Outside ASan it is uncounted and operator new counts itself; under
+// ASan the sanitizer's hook counts it.
+inline void count_operator_new() {
+#if !CPMSIM_ASAN
+  count_allocation();
+#endif
+}
+void* raw_malloc(std::size_t size) {
+#if CPMSIM_ASAN
+  return std::malloc(size);
+#else
+  return __libc_malloc(size);
+#endif
+}
+void* raw_aligned(std::size_t alignment, std::size_t size) {
+#if CPMSIM_ASAN
+  return std::aligned_alloc(alignment, (size + alignment - 1) / alignment * alignment);
+#else
+  return __libc_memalign(alignment, size);
+#endif
+}
+// Not inlined: gcc would otherwise see operator new's memory reach std::free and warn
+// (-Wmismatched-new-delete), although both ends are ours.
+[[gnu::noinline]] void raw_free(void* p) {
+#if CPMSIM_ASAN
+  std::free(p);
+#else
+  __libc_free(p);
+#endif
+}
+}  // namespace
+
+void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
+  count_operator_new();
+  return raw_malloc(size == 0 ? 1 : size);
+}
 void* operator new(std::size_t size) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  if (void* p = operator new(size, std::nothrow)) return p;
   throw std::bad_alloc();
 }
 void* operator new[](std::size_t size) { return operator new(size); }
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-  return std::malloc(size == 0 ? 1 : size);
-}
 void* operator new[](std::size_t size, const std::nothrow_t& t) noexcept { return operator new(size, t); }
 // Over-aligned types (cpmsim's work structures are aligned to cache lines) go through the
 // aligned forms.
+void* operator new(std::size_t size, std::align_val_t align, const std::nothrow_t&) noexcept {
+  count_operator_new();
+  return raw_aligned(static_cast<std::size_t>(align), size == 0 ? 1 : size);
+}
 void* operator new(std::size_t size, std::align_val_t align) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-  const std::size_t a = static_cast<std::size_t>(align);
-  if (void* p = std::aligned_alloc(a, (size + a - 1) / a * a)) return p;
+  if (void* p = operator new(size, align, std::nothrow)) return p;
   throw std::bad_alloc();
 }
 void* operator new[](std::size_t size, std::align_val_t align) { return operator new(size, align); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void* operator new[](std::size_t size, std::align_val_t align, const std::nothrow_t& t) noexcept {
+  return operator new(size, align, t);
+}
+void operator delete(void* p) noexcept { raw_free(p); }
+void operator delete[](void* p) noexcept { raw_free(p); }
+void operator delete(void* p, std::size_t) noexcept { raw_free(p); }
+void operator delete[](void* p, std::size_t) noexcept { raw_free(p); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { raw_free(p); }
+void operator delete[](void* p, const std::nothrow_t&) noexcept { raw_free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { raw_free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { raw_free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { raw_free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { raw_free(p); }
+void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept { raw_free(p); }
+void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept { raw_free(p); }
 
 namespace cpmsim {
 namespace {
@@ -75,6 +225,121 @@ TEST(Allocation, CountingAllocatorSeesAllocations) {
   EXPECT_EQ(reinterpret_cast<std::uintptr_t>(d) % alignof(cpmsim::DynamicsData), 0u);
   delete d;
   EXPECT_EQ(g_allocations.load(), 1);
+}
+
+// The allocations counted while f runs.
+template <class F>
+long allocations_in(F&& f) {
+  g_allocations.store(0);
+  g_counting.store(true);
+  f();
+  g_counting.store(false);
+  return g_allocations.load();
+}
+
+// Results go out through volatile objects and the C functions are called through volatile
+// pointers, so that the compiler can neither drop an allocation nor see which function it calls.
+void* volatile g_sink = nullptr;
+
+bool aligned_to(const void* p, std::size_t a) {
+  return reinterpret_cast<std::uintptr_t>(p) % a == 0;
+}
+
+TEST(Allocation, CountingAllocatorSeesEveryFormOfOperatorNew) {
+  constexpr std::align_val_t a64{64};
+  EXPECT_EQ(allocations_in([] { g_sink = ::operator new(24); }), 1);
+  ::operator delete(g_sink);
+  EXPECT_EQ(allocations_in([] { g_sink = ::operator new[](24); }), 1);
+  ::operator delete[](g_sink);
+  EXPECT_EQ(allocations_in([] { g_sink = ::operator new(24, std::nothrow); }), 1);
+  ::operator delete(g_sink, std::nothrow);
+  EXPECT_EQ(allocations_in([] { g_sink = ::operator new[](24, std::nothrow); }), 1);
+  ::operator delete[](g_sink, std::nothrow);
+  EXPECT_EQ(allocations_in([&] { g_sink = ::operator new(24, a64); }), 1);
+  EXPECT_TRUE(aligned_to(g_sink, 64));
+  ::operator delete(g_sink, a64);
+  EXPECT_EQ(allocations_in([&] { g_sink = ::operator new[](24, a64); }), 1);
+  EXPECT_TRUE(aligned_to(g_sink, 64));
+  ::operator delete[](g_sink, a64);
+  EXPECT_EQ(allocations_in([&] { g_sink = ::operator new(24, a64, std::nothrow); }), 1);
+  EXPECT_TRUE(aligned_to(g_sink, 64));
+  ::operator delete(g_sink, a64, std::nothrow);
+  EXPECT_EQ(allocations_in([&] { g_sink = ::operator new[](24, a64, std::nothrow); }), 1);
+  EXPECT_TRUE(aligned_to(g_sink, 64));
+  ::operator delete[](g_sink, a64, std::nothrow);
+  // An over-aligned object created with new (std::nothrow).
+  EXPECT_EQ(allocations_in([] { g_sink = new (std::nothrow) cpmsim::KinematicsData; }), 1);
+  EXPECT_TRUE(aligned_to(g_sink, alignof(cpmsim::KinematicsData)));
+  delete static_cast<cpmsim::KinematicsData*>(g_sink);
+}
+
+// The allocation that operator new alone missed: an Eigen::VectorXd, whose storage comes from
+// std::malloc.
+TEST(Allocation, CountingAllocatorSeesEigenDynamicVectors) {
+  volatile Eigen::Index n = 100;
+  EXPECT_GE(allocations_in([&] {
+              Eigen::VectorXd v(n);
+              g_sink = v.data();
+            }),
+            1);
+  EXPECT_GE(allocations_in([&] {
+              Eigen::MatrixXd m = Eigen::MatrixXd::Zero(n, 3);
+              g_sink = m.data();
+            }),
+            1);
+}
+
+TEST(Allocation, CountingAllocatorSeesTheCAllocationFunctions) {
+#if CPMSIM_ASAN
+  ASSERT_NE(g_hooks_installed, 0) << "the sanitizer's malloc hook is not installed";
+#endif
+  void* (*volatile malloc_fn)(std::size_t) = &std::malloc;
+  void* (*volatile calloc_fn)(std::size_t, std::size_t) = &std::calloc;
+  void* (*volatile realloc_fn)(void*, std::size_t) = &std::realloc;
+  void* (*volatile reallocarray_fn)(void*, std::size_t, std::size_t) = &::reallocarray;
+  void* (*volatile aligned_alloc_fn)(std::size_t, std::size_t) = &std::aligned_alloc;
+  int (*volatile posix_memalign_fn)(void**, std::size_t, std::size_t) = &::posix_memalign;
+  void* (*volatile memalign_fn)(std::size_t, std::size_t) = &::memalign;
+  void* (*volatile valloc_fn)(std::size_t) = &::valloc;
+  void* (*volatile pvalloc_fn)(std::size_t) = &::pvalloc;
+  char* (*volatile strdup_fn)(const char*) = &::strdup;
+
+  EXPECT_EQ(allocations_in([&] { g_sink = malloc_fn(800); }), 1);
+  void* p = g_sink;
+  EXPECT_EQ(allocations_in([&] { g_sink = realloc_fn(p, 8000); }), 1);  // grows a block
+  std::free(g_sink);
+  EXPECT_EQ(allocations_in([&] { g_sink = realloc_fn(nullptr, 800); }), 1);
+  p = g_sink;
+  EXPECT_EQ(allocations_in([&] { g_sink = reallocarray_fn(p, 1000, 8); }), 1);
+  std::free(g_sink);
+  EXPECT_EQ(allocations_in([&] { g_sink = calloc_fn(100, 8); }), 1);
+  std::free(g_sink);
+  EXPECT_EQ(allocations_in([&] { g_sink = aligned_alloc_fn(64, 640); }), 1);
+  EXPECT_TRUE(aligned_to(g_sink, 64));
+  std::free(g_sink);
+  int rc = -1;
+  EXPECT_EQ(allocations_in([&] {
+              void* q = nullptr;
+              rc = posix_memalign_fn(&q, 64, 800);
+              g_sink = q;
+            }),
+            1);
+  EXPECT_EQ(rc, 0);
+  EXPECT_TRUE(aligned_to(g_sink, 64));
+  std::free(g_sink);
+  EXPECT_EQ(allocations_in([&] { g_sink = memalign_fn(128, 800); }), 1);
+  EXPECT_TRUE(aligned_to(g_sink, 128));
+  std::free(g_sink);
+  EXPECT_EQ(allocations_in([&] { g_sink = valloc_fn(800); }), 1);
+  std::free(g_sink);
+  EXPECT_EQ(allocations_in([&] { g_sink = pvalloc_fn(800); }), 1);
+  std::free(g_sink);
+  // Allocations made inside the C library reach the interposed malloc too.
+  EXPECT_GE(allocations_in([&] { g_sink = strdup_fn("the C library allocates too"); }), 1);
+  std::free(g_sink);
+  // Freeing is not an allocation.
+  p = malloc_fn(8);
+  EXPECT_EQ(allocations_in([&] { std::free(p); }), 0);
 }
 
 TEST(Allocation, WholeRunsAllocateNothingAfterSetUp) {
