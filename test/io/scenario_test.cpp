@@ -529,6 +529,35 @@ TEST(BadScenarioTable, NamesAreUnique) {
   for (const BadInput& b : BadInputs()) EXPECT_TRUE(names.insert(b.name).second) << b.name;
 }
 
+// The fuzzer's seeds (fuzz/corpus/, scripts/fuzz.sh) hold this table: case <name> is the file
+// bad_<name>.toml with exactly the case's text, and every bad_*.toml there is a case of the table.
+TEST(BadScenarioTable, EveryCaseIsAFuzzSeed) {
+  const fs::path corpus = fs::path(CPMSIM_SOURCE_DIR) / "fuzz" / "corpus";
+  std::set<std::string> names;
+  for (const BadInput& b : BadInputs()) {
+    names.insert(b.name);
+    const fs::path seed = corpus / ("bad_" + std::string(b.name) + ".toml");
+    std::ifstream in(seed, std::ios::binary);
+    if (!in) {
+      ADD_FAILURE() << "no seed " << seed << " for case " << b.name;
+      continue;
+    }
+    std::ostringstream bytes;
+    bytes << in.rdbuf();
+    EXPECT_EQ(bytes.str(), b.toml) << seed << " differs from case " << b.name;
+  }
+  for (const fs::directory_entry& e : fs::directory_iterator(corpus)) {
+    const std::string file = e.path().filename().string();
+    const std::string prefix = "bad_", suffix = ".toml";
+    if (file.rfind(prefix, 0) != 0 || file.size() < prefix.size() + suffix.size() ||
+        file.compare(file.size() - suffix.size(), suffix.size(), suffix) != 0) {
+      continue;
+    }
+    const std::string name = file.substr(prefix.size(), file.size() - prefix.size() - suffix.size());
+    EXPECT_EQ(names.count(name), 1u) << e.path() << " is not a case of the table";
+  }
+}
+
 // The huge duration is rejected up front, without walking 1e12 samples.
 TEST(ScenarioParse, HugeDurationIsRejectedQuickly) {
   const auto t0 = std::chrono::steady_clock::now();
