@@ -61,7 +61,7 @@ void ExpectDefaults(const Scenario& sc) {
   EXPECT_DOUBLE_EQ(sc.robot.m2, 0.695528);
   EXPECT_DOUBLE_EQ(sc.robot.m3, 0.2);
   EXPECT_DOUBLE_EQ(sc.robot.m4, 0.3);
-  // Gravity along +z (PAPER-NOTES), posture (+1, -1, -1).
+  // Gravity along +z (docs/paper-notes.md), posture (+1, -1, -1).
   ExpectVec(sc.robot.gravity, 0.0, 0.0, 9.81);
   EXPECT_EQ(sc.robot.posture, (Posture{1, -1, -1}));
   // Section 5.1: the circle.
@@ -108,7 +108,7 @@ TEST(ScenarioParse, ControllerTypeWithoutGainsTakesTable3Gains) {
     ControllerType type;
     double kp, kd;
   };
-  // Table 3 (PAPER-NOTES).
+  // Table 3 (docs/paper-notes.md).
   for (const Row& r : {Row{"pd", ControllerType::pd, 12691.0, 436.0},
                        Row{"pd_gravity", ControllerType::pd_gravity, 8507.0, 436.0},
                        Row{"pd_feedforward", ControllerType::pd_feedforward, 7053.0, 436.0},

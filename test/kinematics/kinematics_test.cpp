@@ -1,5 +1,5 @@
 // Kinematics against independent oracles: the paper's chain equations (eq. 1-9), its printed
-// Gamma (eq. 30), central differences, and the values of PAPER-NOTES.
+// Gamma (eq. 30), central differences, and the values of docs/paper-notes.md.
 #include "cpmsim/kinematics/kinematics.hpp"
 
 #include <cmath>
@@ -20,7 +20,7 @@ TEST(Kinematics, PaperNotesAnglesAtStartPoint) {
   KinematicsData kin;
   ASSERT_EQ(inverse_kinematics(model, {0.6, 0.425, 0.3}, kin), KinematicsStatus::ok);
   const PassiveAngles a = passive_angles(kin);
-  // PAPER-NOTES, rounded to 4 decimals.
+  // docs/paper-notes.md ("Postures"), rounded to 4 decimals.
   EXPECT_NEAR(a.theta1[0], 1.5605, 5e-5);
   EXPECT_NEAR(a.theta1[1], 0.3345, 5e-5);
   EXPECT_NEAR(a.theta1[2], 0.0505, 5e-5);
