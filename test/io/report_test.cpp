@@ -152,7 +152,7 @@ struct ShortRun {
     in.model = &model;
     in.trajectory = line;
     in.options = options;
-    in.runs.push_back({"ct", controller, &result, std::nullopt});
+    in.runs.push_back({"ct", controller, &result, std::nullopt, ActuatorParams{}});
     return in;
   }
 };
@@ -318,7 +318,7 @@ TEST(Report, PaperRunsEmbedCompactly) {
   in.options = SimulationOptions{};
   for (const Table3Result& r : rows) {
     in.runs.push_back({controller_name(r.paper.type), paper_scenario(r.paper.type).controller,
-                       &r.result, r.paper});
+                       &r.result, r.paper, ActuatorParams{}});
   }
   TempDir assets;
   fill_assets(assets.path, "");

@@ -19,7 +19,7 @@ std::vector<BatchJob> gain_grid() {
   for (double kp : {4000.0, 8000.0, 12000.0}) {
     for (ControllerType t : kAllControllers) {
       const Scenario sc = paper_scenario(t);
-      BatchJob j{sc.robot, sc.trajectory, sc.controller, sc.simulation};
+      BatchJob j = job_from_scenario(sc);
       if (t != ControllerType::computed_torque) j.controller.kp.setConstant(kp);
       j.options.duration = 1.0;
       jobs.push_back(j);
