@@ -28,6 +28,11 @@
 #include <Eigen/Core>
 #include <gtest/gtest.h>
 
+#include "cpmsim/plant/analytic_plant.hpp"
+#if defined(CPMSIM_WITH_MUJOCO)
+#include "cpmsim/plant/mujoco_plant.hpp"
+#endif
+
 #include "cpmsim/study/paper.hpp"
 #include "cpmsim/sim/simulation.hpp"
 
@@ -387,6 +392,58 @@ TEST(Allocation, SteppingByHandAllocatesNothing) {
     }
   }
 }
+
+// A law the loop does not know (its general path, virtual calls at every stage) on a plant whose
+// robot differs from the law's model: nothing allocated either.
+class ForwardingLaw final : public ControlLaw {
+ public:
+  ForwardingLaw(const Model& model, const ControllerParams& p) : inner_(model, p) {}
+  ControlStatus compute(double t, const TrajectoryPoint& ref, const Eigen::Vector3d& q,
+                        const Eigen::Vector3d& qd, const DynamicsTerms* terms,
+                        Eigen::Vector3d& requested) override {
+    return inner_.compute(t, ref, q, qd, terms, requested);
+  }
+  const Model* model() const override { return inner_.model(); }
+
+ private:
+  Controller inner_;
+};
+
+TEST(Allocation, GeneralLoopAllocatesNothing) {
+  const Model model;
+  RobotParams heavy;
+  heavy.m4 += 1.0;
+  for (ControllerType type : kAllControllers) {
+    for (double control_rate : {0.0, 1000.0}) {
+      const Scenario sc = paper_scenario(type);
+      SimulationOptions o = sc.simulation;
+      o.control_rate = control_rate;
+      AnalyticPlant plant{Model(heavy)};
+      ForwardingLaw law(model, sc.controller);
+      Simulator sim(plant, law, sc.trajectory, o);
+      EXPECT_FALSE(sim.shares_plant_terms());
+      EXPECT_EQ(allocations_during_run(sim), 0) << controller_name(type) << " " << control_rate;
+    }
+  }
+}
+
+#if defined(CPMSIM_WITH_MUJOCO)
+// The MuJoCo plant in the same loop: MuJoCo works in its own arena (mjData), so stepping it
+// allocates nothing once the model is compiled.
+TEST(Allocation, MujocoPlantStepsWithoutAllocating) {
+  const Model model;
+  const Scenario sc = paper_scenario(ControllerType::computed_torque);
+  SimulationOptions o = sc.simulation;
+  o.duration = 0.5;
+  MjcfOptions mo;
+  mo.timestep = o.dt;
+  MujocoPlant plant(model, o.start_position(sc.trajectory), mo);
+  Controller law(model, sc.controller);
+  Simulator sim(plant, law, sc.trajectory, o);
+  EXPECT_EQ(allocations_during_run(sim), 0);
+  EXPECT_TRUE(sim.result().status.ok()) << sim.result().status.message();
+}
+#endif
 
 TEST(Allocation, SafetyStopAllocatesNothing) {
   const Model model;
