@@ -114,12 +114,13 @@ int run_table3(const Table3Args& args) {
   std::vector<std::pair<std::filesystem::path, std::string>> files;
   if (!args.json.empty()) {
     nlohmann::json j;
+    j["schema"] = json_schema::table3;
     j["experiment"] = "paper Section 5, Table 3";
     j["plant"] = plant_to_json(plant);
     j["dt"] = opt.dt;
     j["sample_rate"] = opt.sample_rate;
     j["max_force"] = 120.0;
-    j["rows"] = out_rows;
+    j["results"] = out_rows;
     files.emplace_back(args.json, j.dump(2) + "\n");
   }
   if (!args.csv_dir.empty()) {
@@ -181,6 +182,7 @@ int run_simulate(const SimulateArgs& args) {
   std::vector<std::pair<std::filesystem::path, std::string>> files;
   if (!args.json.empty()) {
     nlohmann::json j;
+    j["schema"] = json_schema::simulate;
     j["scenario"] = scenario_to_json(sc);
     j["plant"] = plant_to_json(job.plant);
     j["status"] = status_to_json(res.status);
@@ -282,7 +284,7 @@ int run_kinematics(const KinematicsArgs& args) {
                i + 1, a.theta1[i], a.theta2[i], a.theta1[i] * deg, a.theta2[i] * deg,
                singularity_measure(kin, i), vec_str(j.A.col(i)), vec_str(j.M.col(i)),
                vec_str(j.B.col(i)));
-    limbs.push_back({{"limb", i + 1},
+    limbs.push_back({{"limb", limb_number(i)},
                      {"theta1", a.theta1[i]},
                      {"theta2", a.theta2[i]},
                      {"singularity_measure", singularity_measure(kin, i)},
@@ -292,6 +294,7 @@ int run_kinematics(const KinematicsArgs& args) {
   }
   if (!args.json.empty()) {
     nlohmann::json out;
+    out["schema"] = json_schema::kinematics;
     out["position"] = vec_to_json(q);
     out["posture"] = {robot.posture[0], robot.posture[1], robot.posture[2]};
     out["limbs"] = limbs;

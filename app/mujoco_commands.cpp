@@ -92,7 +92,7 @@ nlohmann::json id_json(const InverseDynamicsComparison& c) {
           {"max_relative_difference", c.max_relative_difference},
           {"max_pointwise_relative", c.max_pointwise_relative},
           {"time_of_max", c.time_of_max},
-          {"actuator_of_max", c.actuator_of_max + 1},
+          {"actuator_of_max", limb_number(c.actuator_of_max)},
           {"max_abs_per_actuator", vec_to_json(c.max_abs_per_actuator)},
           {"peak_per_actuator", vec_to_json(c.peak_per_actuator)},
           {"max_position_closure", c.max_position_closure},
@@ -141,6 +141,7 @@ int run_validate(const ValidateArgs& args) {
   }
   const double dt = sc.simulation.dt;
   nlohmann::json out;
+  out["schema"] = json_schema::validate;
   out["scenario"] = scenario_to_json(sc);
   out["mujoco"] = mujoco_version();
   const ValidationReport rep = validate_against_mujoco(sc, which);
@@ -226,7 +227,7 @@ int run_validate(const ValidateArgs& args) {
                     {"solimp", mo.solimp},
                     {"timestep", dt},
                     {"predicted_loop_residual", bound},
-                    {"runs", fwd}};
+                    {"results", fwd}};
   fmt::print(summary(), "\nmax |dq|: largest distance between MuJoCo's platform and ours over the samples; "
              "loop: largest separation of\nthe connect points; slider: largest |d_i - P_i| of "
              "limbs 2 and 3. MuJoCo's constraints are soft: it drives the\nviolation r to "

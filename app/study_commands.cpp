@@ -131,7 +131,8 @@ int run_tune(const TuneArgs& args) {
                                                  "{}: {}\n", controller_name(r.type), r.message);
   fmt::print(summary(), "\n{} simulations in {:.2f} s on {} thread(s)\n", total, wall,
              batch_threads(opt.batch));
-  nlohmann::json j = {{"scenario", scenario_to_json(sc)},
+  nlohmann::json j = {{"schema", json_schema::tune},
+                      {"scenario", scenario_to_json(sc)},
                       {"results", rows},
                       {"simulations", total},
                       {"wall_time", wall}};
@@ -193,6 +194,7 @@ int run_feasibility(const FeasibilityArgs& args) {
              f.min_singularity_time, f.min_singularity_point.x(), f.min_singularity_point.y(),
              f.min_singularity_point.z(), f.min_singularity_limb + 1);
   nlohmann::json j;
+  j["schema"] = json_schema::feasibility;
   j["scenario"] = scenario_to_json(sc);
   j["times"] = f.times;
   j["max_force"] = f.max_force;
@@ -202,11 +204,10 @@ int run_feasibility(const FeasibilityArgs& args) {
   j["max_speed_factor"] = std::isinf(f.max_speed_factor) ? nlohmann::json("inf")
                                                          : nlohmann::json(f.max_speed_factor);
   j["min_speed_factor"] = f.min_speed_factor;
-  j["limiting_actuator"] = f.limiting_actuator >= 0 ? nlohmann::json(f.limiting_actuator + 1)
-                                                    : nlohmann::json(nullptr);
+  j["limiting_actuator"] = limb_number(f.limiting_actuator);
   j["limiting_time"] = f.limiting_time;
   j["min_singularity_measure"] = f.min_singularity_measure;
-  j["min_singularity_limb"] = f.min_singularity_limb + 1;
+  j["min_singularity_limb"] = limb_number(f.min_singularity_limb);
   j["min_singularity_time"] = f.min_singularity_time;
   j["min_singularity_point"] = vec_to_json(f.min_singularity_point);
   add_plant(j, sc.plant);
@@ -262,8 +263,9 @@ int run_postures(const PosturesArgs& args) {
                           : std::string("none qualifies"),
              st.criterion);
   nlohmann::json j;
+  j["schema"] = json_schema::postures;
   j["scenario"] = scenario_to_json(sc);
-  j["rows"] = rows;
+  j["results"] = rows;
   j["best"] = st.best >= 0 ? nlohmann::json(rows[static_cast<std::size_t>(st.best)]["posture"])
                            : nlohmann::json(nullptr);
   j["criterion"] = st.criterion;

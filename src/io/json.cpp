@@ -17,10 +17,16 @@ nlohmann::json metrics_to_json(const Metrics& m) {
           {"samples", m.samples}};
 }
 
+nlohmann::json limb_number(int index) {
+  return index >= 0 ? nlohmann::json(index + 1) : nlohmann::json(nullptr);
+}
+
 nlohmann::json status_to_json(const SimulationStatus& s) {
-  nlohmann::json j = {{"code", status_name(s.code)}, {"message", s.message()}, {"time", s.time}};
-  j["limb"] = s.limb >= 0 ? nlohmann::json(s.limb + 1) : nlohmann::json(nullptr);
-  j["position"] = {s.position.x(), s.position.y(), s.position.z()};
+  nlohmann::json j = {{"code", status_name(s.code)}, {"message", s.message()}};
+  if (s.ok()) return j;  // SimulationStatus leaves time and position at 0 for a complete run
+  j["time"] = s.time;
+  j["position"] = vec_to_json(s.position);
+  j["limb"] = limb_number(s.limb);
   return j;
 }
 

@@ -258,10 +258,10 @@ check "no temporary files left in the work folder" \
 # ---- table3 --------------------------------------------------------------------------------
 run table3 --json "$TMP/t3.json" --csv-dir "$TMP/t3"
 check "table3: exit 0 (rc=$RC)" rc_is 0
-check "table3: JSON rows with the paper's Table 3 and our metrics" python3 - "$TMP/t3.json" <<'EOF'
+check "table3: JSON results with the paper's Table 3 and our metrics" python3 - "$TMP/t3.json" <<'EOF'
 import json, math, sys
 d = json.load(open(sys.argv[1]))
-rows = d["rows"]
+rows = d["results"]
 # Table 3 (PAPER-NOTES): controller, Kp, Kd, position RSME, velocity RSME.
 paper = [("pd", 12691, 436, 0.0027, 0.0223),
          ("pd_gravity", 8507, 436, 3.4804e-4, 0.021),

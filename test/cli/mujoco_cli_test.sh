@@ -60,12 +60,22 @@ assert lumped["link2"] == "lumped" and rod["link2"] == "rod"
 assert lumped["max_abs_difference"] < 1e-6, lumped
 assert rod["max_abs_difference"] > 1e-3, rod
 assert j["agree"] is True
-runs = j["forward"]["runs"]
+runs = j["forward"]["results"]
 assert len(runs) == 1 and runs[0]["controller"] == "computed_torque"
 bound = j["forward"]["predicted_loop_residual"]
 assert runs[0]["mujoco_lumped"]["max_position_difference"] <= bound
 assert runs[0]["mujoco_rod"]["max_position_difference"] > bound
 assert len(j["sensitivity"]) >= 5
+# The shape every JSON output shares: its schema, "results", an ok status without time and
+# position, actuators numbered 1-3 (actuator_of_max names the entry of max_abs_per_actuator
+# that holds max_abs_difference).
+assert j["schema"] == "cpmsim-validate/1", j.get("schema")
+for r in runs:
+    for plant in ("cpmsim", "mujoco_lumped", "mujoco_rod"):
+        assert r[plant]["status"] == {"code": "ok", "message": "completed"}, r[plant]["status"]
+for c in j["inverse_dynamics"]:
+    a = c["actuator_of_max"]
+    assert a in (1, 2, 3) and c["max_abs_per_actuator"][a - 1] == c["max_abs_difference"], c
 EOF
 run validate "$SCN/paper_circle.toml" --controller none
 check "validate --controller none exits 2 (rc=$RC)" rc_is 2
@@ -74,7 +84,7 @@ check "validate --controller none exits 2 (rc=$RC)" rc_is 2
 run simulate "$SCN/paper_circle.toml" --plant mujoco --json "$TMP/sim.json" --csv "$TMP/sim.csv"
 check "simulate --plant mujoco exits 0 (rc=$RC)" rc_is 0
 check "simulate --plant mujoco: JSON names the plant" \
-  python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); assert j["plant"]["plant"]=="mujoco" and j["complete"]' "$TMP/sim.json"
+  python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); assert j["plant"]["plant"]=="mujoco" and j["complete"] and j["schema"]=="cpmsim-simulate/1"' "$TMP/sim.json"
 check "simulate --plant mujoco: 4001 samples" test "$(wc -l <"$TMP/sim.csv")" -eq 4002
 run simulate "$SCN/paper_circle.toml" --link2 rod
 check "simulate --link2 rod without --plant mujoco exits 2 (rc=$RC)" rc_is 2
@@ -84,7 +94,7 @@ check "simulate --plant gazebo exits 2 (rc=$RC)" rc_is 2
 run table3 --plant mujoco --link2 rod --json "$TMP/t3.json"
 check "table3 --plant mujoco --link2 rod exits 0 (rc=$RC)" rc_is 0
 check "table3 on the rod plant: four rows, JSON names the plant" \
-  python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); assert len(j["rows"])==4 and j["plant"]["link2"]=="rod"' "$TMP/t3.json"
+  python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); assert len(j["results"])==4 and j["plant"]["link2"]=="rod" and j["schema"]=="cpmsim-table3/1"' "$TMP/t3.json"
 
 echo "$checks checks, $failures failed"
 [ "$failures" -eq 0 ]

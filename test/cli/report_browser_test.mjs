@@ -213,7 +213,7 @@ const reports = [
   {
     name: 'table3',
     file: t3Report,
-    runs: t3Json.rows.map((row) => ({ label: row.controller, csv: readCsv(path.join(TMP, 't3', `${row.controller}.csv`)), json: row })),
+    runs: t3Json.results.map((row) => ({ label: row.controller, csv: readCsv(path.join(TMP, 't3', `${row.controller}.csv`)), json: row })),
     idCsv: readCsv(path.join(TMP, 'id_circle.csv')),
     hasPaper: true,
     maxForce: t3Json.max_force,

@@ -241,8 +241,8 @@ check "kinematics --json -: exit 0, JSON alone on stdout (rc=$RC)" \
   bash -c '[ "$1" -eq 0 ] && /usr/bin/python3 -m json.tool "$0" >/dev/null' "$OUT" "$RC"
 check "kinematics --json -: the table is on stderr" has "$ERR" "th_i1 rad"
 run table3 --json -
-check "table3 --json -: exit 0, JSON alone on stdout with 4 rows (rc=$RC)" \
-  bash -c '[ "$1" -eq 0 ] && /usr/bin/python3 -c "import json,sys; assert len(json.load(open(sys.argv[1]))[\"rows\"]) == 4" "$0"' \
+check "table3 --json -: exit 0, JSON alone on stdout with 4 results (rc=$RC)" \
+  bash -c '[ "$1" -eq 0 ] && /usr/bin/python3 -c "import json,sys; assert len(json.load(open(sys.argv[1]))[\"results\"]) == 4" "$0"' \
   "$OUT" "$RC"
 check "table3 --json -: the table is on stderr" has "$ERR" "Table 3, reproduced"
 run inverse-dynamics "$SCN/line.toml" --csv -

@@ -43,7 +43,7 @@ result "feasibility JSON: feasible, faster possible, peaks, margin" $?
 
 run postures "$SCN/paper_circle.toml" --json "$TMP/post.json"
 result "postures exits 0" $RC
-json "$TMP/post.json" "len(d['rows']) == 8 and len({tuple(r['posture']) for r in d['rows']}) == 8 and d['best'] is not None"
+json "$TMP/post.json" "len(d['results']) == 8 and len({tuple(r['posture']) for r in d['results']}) == 8 and d['best'] is not None"
 result "postures JSON: 8 distinct postures and a best one" $?
 
 run postures "$TMP/missing.toml"

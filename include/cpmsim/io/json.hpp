@@ -2,6 +2,10 @@
 /// \file json.hpp
 /// The JSON forms shared by every output of the CLI (and the Python bindings): vectors, metrics,
 /// statuses, runs, batch outcomes and plants, under the same keys everywhere.
+///
+/// Conventions of every JSON output: a "schema" key names its form and version
+/// (json_schema below); a list of runs is "results"; limbs and actuators are numbered as in the
+/// paper, 1 to 3 (the library's 0-based index + 1, see limb_number); SI units and radians.
 
 #include <nlohmann/json.hpp>
 
@@ -13,13 +17,34 @@
 
 namespace cpmsim {
 
+/// The "schema" of each JSON output: "cpmsim-<form>/<version>" (as the report's embedded data,
+/// "cpmsim-report/2"). The version goes up when a key is renamed or removed or changes meaning;
+/// a new key leaves it. Outputs without a "schema" key predate these forms.
+namespace json_schema {
+inline constexpr const char* table3 = "cpmsim-table3/1";
+inline constexpr const char* simulate = "cpmsim-simulate/1";
+inline constexpr const char* tune = "cpmsim-tune/1";
+inline constexpr const char* postures = "cpmsim-postures/1";
+inline constexpr const char* feasibility = "cpmsim-feasibility/1";
+inline constexpr const char* kinematics = "cpmsim-kinematics/1";
+inline constexpr const char* validate = "cpmsim-validate/1";
+}  // namespace json_schema
+
 /// [x, y, z]
 nlohmann::json vec_to_json(const Eigen::Vector3d& v);
+
+/// A limb or actuator as JSON: the library's 0-based index (SimulationStatus::limb,
+/// KinematicsData::failed_limb, FeasibilityReport::limiting_actuator, ...) as the paper's number
+/// 1-3, index + 1; null for -1 (none). Actuator i drives limb i's slider.
+nlohmann::json limb_number(int index);
 
 /// Metrics under the keys used in every JSON output.
 nlohmann::json metrics_to_json(const Metrics& metrics);
 
-/// Status as JSON: code, message, time, limb (1-based, null if none), position.
+/// Status as JSON. A run that reached its end: {"code": "ok", "message": "completed"} alone
+/// (its end time and final position are the trace's last sample). A stop: also "time" [s] and
+/// "position" [m] of the stop and "limb", the paper's number of the limb that caused it
+/// (limb_number), null if none.
 nlohmann::json status_to_json(const SimulationStatus& status);
 
 /// A batch outcome: the metrics' keys, status, peak_requested_force, saturated_evaluations.
