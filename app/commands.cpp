@@ -222,6 +222,7 @@ int run_inverse_dynamics(const InverseDynamicsArgs& args) {
   auto out = std::back_inserter(csv);
   Eigen::Vector3d peak = Eigen::Vector3d::Zero();
   Eigen::Vector3d peak_t = Eigen::Vector3d::Zero();
+  const auto v = [](double x) { return x == 0.0 ? 0.0 : x; };  // -0 written as 0
   for (std::size_t k = 0; k < plan.samples; ++k) {
     const double t = static_cast<double>(k) * period;
     const TrajectoryPoint p = sc.trajectory.at(t);
@@ -229,8 +230,8 @@ int run_inverse_dynamics(const InverseDynamicsArgs& args) {
     // check_trajectory (in load_scenario) has proved every sample reachable.
     inverse_dynamics(model, p.q, p.qd, p.qdd, data, F);
     const DynamicsTerms& d = data.terms;
-    fmt::format_to(out, "{},{},{},{},{},{},{},{},{},{}\n", t, F.x(), F.y(), F.z(), d.M(0, 0),
-                   d.M(1, 1), d.M(2, 2), d.K.x(), d.K.y(), d.K.z());
+    fmt::format_to(out, "{},{},{},{},{},{},{},{},{},{}\n", v(t), v(F.x()), v(F.y()), v(F.z()),
+                   v(d.M(0, 0)), v(d.M(1, 1)), v(d.M(2, 2)), v(d.K.x()), v(d.K.y()), v(d.K.z()));
     for (int i = 0; i < 3; ++i) {
       if (std::abs(F[i]) > peak[i]) {
         peak[i] = std::abs(F[i]);

@@ -256,11 +256,13 @@ std::string trace_to_csv(const Trace& tr) {
       "th11,th12,th21,th22,th31,th32,sat_x,sat_y,sat_z,F_req_x,F_req_y,F_req_z\n";
   s.reserve(s.size() + tr.size() * 520);
   auto out = std::back_inserter(s);
-  const auto v3 = [&out](const Eigen::Vector3d& v) {
-    fmt::format_to(out, ",{},{},{}", v.x(), v.y(), v.z());
+  // -0 (e.g. -sin(0) in a desired velocity) is written as 0: the same value, one spelling.
+  const auto n = [](double x) { return x == 0.0 ? 0.0 : x; };
+  const auto v3 = [&out, &n](const Eigen::Vector3d& v) {
+    fmt::format_to(out, ",{},{},{}", n(v.x()), n(v.y()), n(v.z()));
   };
   for (std::size_t k = 0; k < tr.size(); ++k) {
-    fmt::format_to(out, "{}", tr.t[k]);
+    fmt::format_to(out, "{}", n(tr.t[k]));
     v3(tr.q[k]);
     v3(tr.qd[k]);
     v3(tr.q_des[k]);
@@ -269,7 +271,7 @@ std::string trace_to_csv(const Trace& tr) {
     v3(tr.edot[k]);
     v3(tr.force[k]);
     const PassiveAngles& a = tr.angles[k];
-    for (int i = 0; i < 3; ++i) fmt::format_to(out, ",{},{}", a.theta1[i], a.theta2[i]);
+    for (int i = 0; i < 3; ++i) fmt::format_to(out, ",{},{}", n(a.theta1[i]), n(a.theta2[i]));
     const auto& sat = tr.saturated[k];
     fmt::format_to(out, ",{},{},{}", int(sat[0]), int(sat[1]), int(sat[2]));
     v3(tr.requested[k]);
