@@ -7,6 +7,8 @@
 /// The closed form used here needs, per limb, one square root and two divisions and no
 /// trigonometry (not even the reach r = |A_i B_i| itself); angles are produced only on request
 /// (passive_angles).
+/// Limbs are numbered 1-3 as in the paper (and in the CLI's messages and JSON); a `limb`
+/// argument or field of the library is the 0-based index, limb number - 1.
 
 #include <array>
 
@@ -41,7 +43,9 @@ struct alignas(64) KinematicsData {
   /// depend on q_i (its slider's own axis), so Gamma(0,0) = Gamma(1,1) = Gamma(2,2) = 0.
   Eigen::Matrix3d Gamma = Eigen::Matrix3d::Zero();
   KinematicsStatus status = KinematicsStatus::unreachable;
-  int failed_limb = -1;  ///< 0-based index of the first limb that failed, -1 if none
+  /// 0-based index of the first limb that failed, -1 if none; the paper's limb number (used in
+  /// messages and JSON) is index + 1.
+  int failed_limb = -1;
 };
 
 /// Passive joint angles th_i1, th_i2 of the three limbs [rad], in (-pi, pi].
@@ -85,8 +89,8 @@ PassiveAngles passive_angles(const KinematicsData& data);
 JointPositions joint_positions(const Model& model, const Eigen::Vector3d& q,
                                const KinematicsData& data);
 
-/// Singularity measure of limb i: |sin(th_i1 - th_i2)|, 1 with the links at right angles and 0
-/// with them aligned (where Gamma is unbounded).
+/// Singularity measure of limb i (0-based index; the paper's limb i + 1): |sin(th_i1 - th_i2)|,
+/// 1 with the links at right angles and 0 with them aligned (where Gamma is unbounded).
 inline double singularity_measure(const KinematicsData& data, int limb) {
   const double s = data.limb[static_cast<std::size_t>(limb)].s12;
   return s < 0.0 ? -s : s;
@@ -120,7 +124,8 @@ Eigen::Vector3d link2_rates(const Model& model, const KinematicsData& data,
 /// True when every limb reaches q in the model's posture.
 bool is_reachable(const Model& model, const Eigen::Vector3d& q);
 
-/// Why q is outside the workspace for `limb` (0-based, as KinematicsData::failed_limb):
+/// Why q is outside the workspace for `limb` (0-based, as KinematicsData::failed_limb; the
+/// message names the paper's limb i = limb + 1):
 /// "(x, y, z) m is outside the workspace: limb i would need a reach of r m, outside
 /// [|L1 - L2|, L1 + L2] = [a, b] m". For messages (allocates; not for the hot path).
 std::string workspace_exit_message(const Model& model, const Eigen::Vector3d& q, int limb);

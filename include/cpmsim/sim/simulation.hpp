@@ -70,7 +70,9 @@ const char* status_name(SimulationStatusCode code);
 struct SimulationStatus {
   SimulationStatusCode code = SimulationStatusCode::ok;
   double time = 0.0;  ///< [s] when the run stopped
-  int limb = -1;      ///< 0-based limb that caused the stop, -1 if none
+  /// 0-based index of the limb that caused the stop, -1 if none; the paper's limb number (in
+  /// message() and in JSON, "limb") is index + 1.
+  int limb = -1;
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< platform position at the stop [m]
   double singularity_measure = 0.0;  ///< |sin(th_i1 - th_i2)| of that limb at the stop
 

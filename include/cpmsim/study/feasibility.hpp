@@ -32,9 +32,13 @@ struct FeasibilityReport {
   /// Slowest speed factor that is feasible (usually 0); > 0 when gravity alone exceeds the
   /// limit and only motion can bring the force back within it.
   double min_speed_factor = 0.0;
-  int limiting_actuator = -1;   ///< 0-based actuator that sets max_speed_factor
+  /// 0-based index of the actuator that sets max_speed_factor, -1 if none; the paper's
+  /// actuator (and limb) number, used in JSON, is index + 1.
+  int limiting_actuator = -1;
   double limiting_time = 0.0;   ///< [s] at nominal speed
   double min_singularity_measure = 1.0;  ///< smallest |sin(th_i1 - th_i2)| along the path
+  /// 0-based index of the limb of min_singularity_measure; the paper's limb number (in JSON)
+  /// is index + 1.
   int min_singularity_limb = -1;
   double min_singularity_time = 0.0;
   Eigen::Vector3d min_singularity_point = Eigen::Vector3d::Zero();

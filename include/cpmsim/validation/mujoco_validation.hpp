@@ -37,7 +37,7 @@ struct InverseDynamicsComparison {
   /// max over samples of |F_mujoco - F_ours|_inf / max(|F_ours|_inf, 1 N)
   double max_pointwise_relative = 0.0;
   double time_of_max = 0.0;              ///< [s]
-  int actuator_of_max = 0;               ///< 0-based
+  int actuator_of_max = 0;               ///< 0-based index; the paper's number (JSON) is + 1
   Eigen::Vector3d max_abs_per_actuator = Eigen::Vector3d::Zero();  ///< [N]
   Eigen::Vector3d peak_per_actuator = Eigen::Vector3d::Zero();     ///< max |F_i| of ours [N]
   double max_position_closure = 0.0;     ///< open_tree_position_closure over samples [m]
