@@ -292,5 +292,124 @@ for c in pd pd_gravity pd_feedforward computed_torque; do
 done
 check "table3: exactly four CSVs" test "$(find "$TMP/t3" -name '*.csv' | wc -l)" -eq 4
 
+# ---- one shape for every JSON output; CSV without -0 ------------------------------------------
+# Every JSON output names its form in "schema" ("cpmsim-<command>/<version>"), a list of runs is
+# "results", a complete run's status carries no time or position, and limbs and actuators are
+# numbered 1-3 as in the paper. The study commands' outputs here are small runs of each.
+cat >"$TMP/feas_line.toml" <<'EOF'
+# Zero gravity: F = M q_ddot + G q_dot scales by s^2, so the actuator with the largest peak
+# limits the speed-up. Along y at x = 0.68, limb 3 (reach |(x, D - L - y)|) is the most stretched.
+[robot]
+gravity = [0.0, 0.0, 0.0]
+[trajectory]
+type = "line"
+start = [0.68, 0.3, 0.35]
+end = [0.68, 0.55, 0.35]
+duration = 1.0
+EOF
+# PD with Kp = Kd = 1 lets gravity (+z) pull the platform up from (0.6, 0.3, 0.4): limb 2's
+# reach |(z, x - L)| grows fastest (x - L > y - L), so limb 2, as the paper numbers it, turns
+# singular first; the wide margin (0.2) makes it a singular stop rather than a workspace exit.
+cat >"$TMP/singular_limb2.toml" <<'EOF'
+[controller]
+type = "pd"
+kp = 1.0
+kd = 1.0
+[simulation]
+initial_position = [0.6, 0.3, 0.4]
+singularity_margin = 0.2
+EOF
+shape_ok=1
+run tune "$SCN/paper_circle.toml" --controller pd_gravity --json "$TMP/shape_tune.json"
+[ "$RC" -eq 0 ] || shape_ok=0
+run postures "$SCN/paper_circle.toml" --json "$TMP/shape_postures.json"
+[ "$RC" -eq 0 ] || shape_ok=0
+run feasibility "$TMP/feas_line.toml" --json "$TMP/shape_feas.json"
+[ "$RC" -eq 0 ] || shape_ok=0
+check "shape: tune, postures and feasibility run (exit 0)" test "$shape_ok" -eq 1
+run simulate "$TMP/singular_limb2.toml" --json "$TMP/shape_singular.json"
+check "shape: the drift towards limb 2's singularity is a safety stop (rc=$RC)" rc_is 3
+check "shape: schema on every JSON output, one list name, no fake position, paper's limb numbers" \
+  python3 - "$TMP" <<'EOF'
+import json, math, os, sys
+tmp = sys.argv[1]
+def load(name):
+    return json.load(open(os.path.join(tmp, name)))
+outputs = {"t3.json": "table3", "paper.json": "simulate", "kin.json": "kinematics",
+           "drift.json": "simulate", "shape_tune.json": "tune", "shape_postures.json": "postures",
+           "shape_feas.json": "feasibility", "shape_singular.json": "simulate"}
+for name, form in outputs.items():
+    d = load(name)
+    assert d.get("schema") == f"cpmsim-{form}/1", (name, d.get("schema"))
+    assert "rows" not in d, name
+
+# One name for the list of runs.
+for name, n in (("t3.json", 4), ("shape_tune.json", 1), ("shape_postures.json", 8)):
+    assert len(load(name)["results"]) == n, name
+
+# A complete run's status: code and message, no time, position or limb (they were 0, [0,0,0]).
+def statuses():
+    yield "paper.json", load("paper.json")["status"]
+    for name in ("t3.json", "shape_tune.json", "shape_postures.json"):
+        for r in load(name)["results"]:
+            yield name, r["status"]
+n_ok = 0
+for name, s in statuses():
+    if s["code"] == "ok":
+        assert s == {"code": "ok", "message": "completed"}, (name, s)
+        n_ok += 1
+assert n_ok >= 4 + 1 + 1 + 1, n_ok   # table3's four, simulate, tune, at least one posture
+
+# A stop keeps its time and position.
+s = load("drift.json")["status"]
+assert s["code"] != "ok" and s["time"] > 0 and len(s["position"]) == 3, s
+
+# Limbs: the paper's numbers. Oracle, independent of the library's closed form: the reach r of
+# limb i in its plane (limb 1: (y - L, z); limb 2: (z, x - L); limb 3: (x, D - L - y)) gives
+# cos(th_i1 - th_i2) = (r^2 - L1^2 - L2^2) / (2 L1 L2), hence |sin(th_i1 - th_i2)|.
+def measures(robot, p):
+    L, L1, L2, D = robot["L"], robot["L1"], robot["L2"], robot["D"]
+    x, y, z = p
+    out = []
+    for u, v in ((y - L, z), (z, x - L), (x, D - L - y)):
+        c = (u * u + v * v - L1 * L1 - L2 * L2) / (2 * L1 * L2)
+        out.append(math.sqrt(max(0.0, 1 - c * c)))
+    return out
+
+d = load("shape_singular.json")
+s = d["status"]
+m = measures(d["scenario"]["robot"], s["position"])
+assert s["code"] == "singular", s
+assert s["limb"] == 2 and min(range(3), key=lambda i: m[i]) + 1 == 2, (s, m)
+assert m[1] <= 0.2 + 1e-9 and m[1] > 0.19 and min(m[0], m[2]) > 0.3, m
+assert f"limb {s['limb']} is singular" in s["message"], s["message"]
+
+k = load("kin.json")
+assert [l["limb"] for l in k["limbs"]] == [1, 2, 3], k["limbs"]
+for l, want in zip(k["limbs"], measures({"L": 0.105, "L1": 0.5, "L2": 0.373, "D": 0.9144},
+                                         k["position"])):
+    assert abs(l["singularity_measure"] - want) < 1e-9, (l, want)
+
+f = load("shape_feas.json")
+m = measures(f["scenario"]["robot"], f["min_singularity_point"])
+assert f["min_singularity_limb"] == 3 == min(range(3), key=lambda i: m[i]) + 1, (f, m)
+assert abs(f["min_singularity_measure"] - m[2]) < 1e-9, (f["min_singularity_measure"], m)
+peak = f["peak_force"]
+assert f["limiting_actuator"] == 2 == max(range(3), key=lambda i: peak[i]) + 1, (f, peak)
+EOF
+
+# CSV: -0 is written 0. The paper's circle starts with vx_d = -r w sin(0) = -0 (and e_dot_x = -0).
+run inverse-dynamics "$TMP/feas_line.toml" --csv "$TMP/shape_id.csv"
+run simulate "$SCN/line.toml" --csv "$TMP/shape_line.csv"
+check "CSV: no -0 in the traces and inverse dynamics" bash -c '
+  for f in "$@"; do ! grep -qE -- "(^|,)-0(\.0*)?(,|$)" "$f" || { echo "       -0 in $f"; exit 1; }; done' \
+  _ "$TMP/paper.csv" "$TMP/shape_line.csv" "$TMP/shape_id.csv" "$TMP"/t3/*.csv
+check "CSV: the paper's circle at t = 0 has vx_d and edot_x written 0" python3 - "$TMP/paper.csv" <<'EOF'
+import csv, sys
+row = next(csv.DictReader(open(sys.argv[1])))
+assert row["t"] == "0" and row["vx_d"] == "0" and row["edot_x"] == "0", row
+assert float(row["vy_d"]) > 0.27, row   # r w = 0.175 pi / 2
+EOF
+
 echo "$checks checks, $failures failed"
 [ "$failures" -eq 0 ]
