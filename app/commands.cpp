@@ -114,12 +114,13 @@ int run_table3(const Table3Args& args) {
   std::vector<std::pair<std::filesystem::path, std::string>> files;
   if (!args.json.empty()) {
     nlohmann::json j;
+    j["schema"] = json_schema::table3;
     j["experiment"] = "paper Section 5, Table 3";
     j["plant"] = plant_to_json(plant);
     j["dt"] = opt.dt;
     j["sample_rate"] = opt.sample_rate;
     j["max_force"] = 120.0;
-    j["rows"] = out_rows;
+    j["results"] = out_rows;
     files.emplace_back(args.json, j.dump(2) + "\n");
   }
   if (!args.csv_dir.empty()) {
@@ -181,6 +182,7 @@ int run_simulate(const SimulateArgs& args) {
   std::vector<std::pair<std::filesystem::path, std::string>> files;
   if (!args.json.empty()) {
     nlohmann::json j;
+    j["schema"] = json_schema::simulate;
     j["scenario"] = scenario_to_json(sc);
     j["plant"] = plant_to_json(job.plant);
     j["status"] = status_to_json(res.status);
@@ -220,6 +222,7 @@ int run_inverse_dynamics(const InverseDynamicsArgs& args) {
   auto out = std::back_inserter(csv);
   Eigen::Vector3d peak = Eigen::Vector3d::Zero();
   Eigen::Vector3d peak_t = Eigen::Vector3d::Zero();
+  const auto v = [](double x) { return x == 0.0 ? 0.0 : x; };  // -0 written as 0
   for (std::size_t k = 0; k < plan.samples; ++k) {
     const double t = static_cast<double>(k) * period;
     const TrajectoryPoint p = sc.trajectory.at(t);
@@ -227,8 +230,8 @@ int run_inverse_dynamics(const InverseDynamicsArgs& args) {
     // check_trajectory (in load_scenario) has proved every sample reachable.
     inverse_dynamics(model, p.q, p.qd, p.qdd, data, F);
     const DynamicsTerms& d = data.terms;
-    fmt::format_to(out, "{},{},{},{},{},{},{},{},{},{}\n", t, F.x(), F.y(), F.z(), d.M(0, 0),
-                   d.M(1, 1), d.M(2, 2), d.K.x(), d.K.y(), d.K.z());
+    fmt::format_to(out, "{},{},{},{},{},{},{},{},{},{}\n", v(t), v(F.x()), v(F.y()), v(F.z()),
+                   v(d.M(0, 0)), v(d.M(1, 1)), v(d.M(2, 2)), v(d.K.x()), v(d.K.y()), v(d.K.z()));
     for (int i = 0; i < 3; ++i) {
       if (std::abs(F[i]) > peak[i]) {
         peak[i] = std::abs(F[i]);
@@ -282,7 +285,7 @@ int run_kinematics(const KinematicsArgs& args) {
                i + 1, a.theta1[i], a.theta2[i], a.theta1[i] * deg, a.theta2[i] * deg,
                singularity_measure(kin, i), vec_str(j.A.col(i)), vec_str(j.M.col(i)),
                vec_str(j.B.col(i)));
-    limbs.push_back({{"limb", i + 1},
+    limbs.push_back({{"limb", limb_number(i)},
                      {"theta1", a.theta1[i]},
                      {"theta2", a.theta2[i]},
                      {"singularity_measure", singularity_measure(kin, i)},
@@ -292,6 +295,7 @@ int run_kinematics(const KinematicsArgs& args) {
   }
   if (!args.json.empty()) {
     nlohmann::json out;
+    out["schema"] = json_schema::kinematics;
     out["position"] = vec_to_json(q);
     out["posture"] = {robot.posture[0], robot.posture[1], robot.posture[2]};
     out["limbs"] = limbs;
