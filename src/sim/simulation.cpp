@@ -100,6 +100,7 @@ Metrics compute_metrics(const Trace& trace, double settle_time) {
     sum_e2 += e2;
     sum_v2 += trace.edot[k].squaredNorm();
     if (trace.t[k] >= settle_time - 1e-12) {
+      ++m.samples_after_settle;
       m.max_position_error_after_settle = std::max(m.max_position_error_after_settle,
                                                    std::sqrt(e2));
     }

@@ -107,6 +107,9 @@ struct Metrics {
   double peak_force = 0.0;         ///< max |F_i| over samples and actuators [N]
   double saturated_fraction = 0.0;  ///< fraction of samples with any actuator saturated
   std::size_t samples = 0;
+  /// Samples with t >= settle_time, those max_position_error_after_settle covers (0: it covers
+  /// none and reads 0).
+  std::size_t samples_after_settle = 0;
 };
 
 Metrics compute_metrics(const Trace& trace, double settle_time);
