@@ -75,6 +75,7 @@ add_library(cpmsim
   src/study/feasibility.cpp
   src/study/paper.cpp
   src/study/tuning.cpp
+  src/study/warnings.cpp
   src/io/json.cpp
   src/io/output.cpp
   src/io/report.cpp

@@ -19,6 +19,7 @@ set(CPMSIM_TESTS
   study/batch_test
   study/tuning_test
   study/feasibility_test
+  study/warnings_test
   plant/mjcf_test)
 if(CPMSIM_WITH_MUJOCO)
   list(APPEND CPMSIM_TESTS validation/mujoco_test)

@@ -20,6 +20,7 @@
 #include "cpmsim/study/tuning.hpp"
 #include "cpmsim/study/feasibility.hpp"
 #include "cpmsim/study/paper.hpp"
+#include "cpmsim/study/warnings.hpp"
 #include "cpmsim/io/scenario.hpp"
 #include "cpmsim/io/output.hpp"
 #include "cpmsim/io/json.hpp"

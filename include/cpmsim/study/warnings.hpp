@@ -1,0 +1,64 @@
+#pragma once
+/// \file warnings.hpp
+/// Warnings: inputs that are valid and runs that finish, yet whose answers should not be read
+/// as a success (a run held at the force limit most of the time, a metric that covers no
+/// sample, an omega typed in degrees per second). Each warning is one sentence naming the key
+/// or the figure at fault; the CLI prints them on stderr ("cpmsim: warning: ...") and lists
+/// them in its JSON outputs ("warnings").
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "cpmsim/control/controller.hpp"
+#include "cpmsim/io/scenario.hpp"
+#include "cpmsim/sim/simulation.hpp"
+#include "cpmsim/study/batch.hpp"
+#include "cpmsim/trajectory/trajectory.hpp"
+
+namespace cpmsim {
+
+/// A run whose samples are saturated (any actuator) in more than this fraction is "saturated
+/// most of the time": its metrics describe the force limit rather than the control law.
+inline constexpr double kSaturatedMostOfTheTime = 0.5;
+/// Metrics over fewer samples than this are flagged: one sample more or less moves them.
+inline constexpr std::size_t kFewestSamples = 10;
+/// An |omega| above this [rad/s] (10 turns a second) is taken for degrees per second whatever
+/// its value.
+inline constexpr double kLargestPlausibleOmega = 20.0 * 3.14159265358979323846;
+
+/// Whether an angle [rad] or angular rate [rad/s] looks like a value typed in degrees: a
+/// whole multiple of 15 from 15 up in magnitude (15, 30, 45, 60, 90, 180, 360, ...: the round
+/// values people type in degrees). pi/2, pi, 2 pi and the whole numbers 1 to 14 are not.
+bool looks_like_degrees(double value);
+
+/// The trajectory's traps: a circle's omega that looks like degrees per second
+/// (looks_like_degrees, or |omega| > kLargestPlausibleOmega) and a phase that looks like
+/// degrees (looks_like_degrees).
+std::vector<std::string> trajectory_warnings(const Trajectory& trajectory);
+
+/// The run plan's traps: a settle_time after the last sample (max_position_error_after_settle
+/// then covers no sample and reads 0) and metrics over fewer than kFewestSamples samples. The
+/// options must be valid for the trajectory (plan_simulation).
+std::vector<std::string> simulation_warnings(const SimulationOptions& options,
+                                             const Trajectory& trajectory);
+
+/// The gains' traps: an axis with kp = 0 (no position feedback) or kd = 0 (no damping: the
+/// model has no friction, so the error never settles).
+std::vector<std::string> controller_warnings(const ControllerParams& controller);
+
+/// All of the above for a valid scenario, in that order.
+std::vector<std::string> scenario_warnings(const Scenario& scenario);
+
+/// A finished run's traps: saturated in more than kSaturatedMostOfTheTime of its samples; a
+/// run stopped (any status but ok) before its first sample at t >= settle_time, so that
+/// max_position_error_after_settle covers no sample. (A settle_time beyond a complete run is
+/// simulation_warnings'.)
+std::vector<std::string> run_warnings(const Metrics& metrics, const SimulationStatus& status,
+                                      const SimulationOptions& options);
+std::vector<std::string> run_warnings(const SimulationResult& result,
+                                      const SimulationOptions& options);
+std::vector<std::string> run_warnings(const BatchOutcome& outcome,
+                                      const SimulationOptions& options);
+
+}  // namespace cpmsim

@@ -1,0 +1,133 @@
+#include "cpmsim/study/warnings.hpp"
+
+#include <cmath>
+#include <variant>
+
+#include <fmt/format.h>
+
+namespace cpmsim {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// "x", "x, z", "x, y, z": the axes where a gain is exactly 0.
+std::string zero_axes(const Eigen::Vector3d& gain) {
+  std::string axes;
+  for (int i = 0; i < 3; ++i) {
+    if (gain[i] != 0.0) continue;
+    if (!axes.empty()) axes += ", ";
+    axes += "xyz"[i];
+  }
+  return axes;
+}
+
+}  // namespace
+
+bool looks_like_degrees(double value) {
+  const double a = std::abs(value);
+  if (!std::isfinite(a) || a < 15.0) return false;
+  const double n = std::round(a / 15.0);
+  return std::abs(a - 15.0 * n) <= 1e-9 * a;
+}
+
+std::vector<std::string> trajectory_warnings(const Trajectory& trajectory) {
+  std::vector<std::string> w;
+  const auto* c = std::get_if<CircleTrajectory>(&trajectory.variant());
+  if (c == nullptr) return w;
+  if (looks_like_degrees(c->omega) || std::abs(c->omega) > kLargestPlausibleOmega) {
+    w.push_back(fmt::format(
+        "trajectory.omega = {} rad/s looks like degrees per second: it is {:.3g} turns a second "
+        "({:.3g} m/s on the circle); {} deg/s would be {:.6g} rad/s",
+        c->omega, std::abs(c->omega) / (2.0 * kPi), std::abs(c->omega) * c->radius, c->omega,
+        c->omega * kPi / 180.0));
+  }
+  if (looks_like_degrees(c->phase)) {
+    w.push_back(fmt::format(
+        "trajectory.phase = {} rad looks like degrees: {} deg would be {:.6g} rad", c->phase,
+        c->phase, c->phase * kPi / 180.0));
+  }
+  return w;
+}
+
+std::vector<std::string> simulation_warnings(const SimulationOptions& options,
+                                             const Trajectory& trajectory) {
+  std::vector<std::string> w;
+  const SimulationPlan plan = plan_simulation(options, trajectory.duration());
+  // The last sample's time as the loop computes it, and compute_metrics' test for the window.
+  const double last = static_cast<double>(plan.total_steps) * options.dt;
+  if (last < options.settle_time - 1e-12) {
+    w.push_back(fmt::format(
+        "simulation.settle_time = {} s is after the run's last sample (t = {} s): "
+        "max_position_error_after_settle covers no sample and reads 0, and an error spec on it "
+        "is met by any gain",
+        options.settle_time, last));
+  }
+  if (plan.samples < kFewestSamples) {
+    w.push_back(fmt::format(
+        "the metrics cover only {} samples (sample_rate = {} Hz over {} s; fewer than {}): one "
+        "sample more or less moves them; raise simulation.sample_rate",
+        plan.samples, options.sample_rate, plan.duration, kFewestSamples));
+  }
+  return w;
+}
+
+std::vector<std::string> controller_warnings(const ControllerParams& controller) {
+  std::vector<std::string> w;
+  const std::string kp = zero_axes(controller.kp);
+  if (!kp.empty()) {
+    w.push_back(fmt::format(
+        "controller.kp = 0 on {}: no position feedback there, so the position error is never "
+        "corrected",
+        kp));
+  }
+  const std::string kd = zero_axes(controller.kd);
+  if (!kd.empty()) {
+    w.push_back(fmt::format(
+        "controller.kd = 0 on {}: nothing damps the error there (the plants have no friction), "
+        "so it does not settle",
+        kd));
+  }
+  return w;
+}
+
+std::vector<std::string> scenario_warnings(const Scenario& scenario) {
+  std::vector<std::string> w = trajectory_warnings(scenario.trajectory);
+  for (std::string& s : simulation_warnings(scenario.simulation, scenario.trajectory)) {
+    w.push_back(std::move(s));
+  }
+  for (std::string& s : controller_warnings(scenario.controller)) w.push_back(std::move(s));
+  return w;
+}
+
+std::vector<std::string> run_warnings(const Metrics& metrics, const SimulationStatus& status,
+                                      const SimulationOptions& options) {
+  std::vector<std::string> w;
+  if (metrics.samples > 0 && metrics.saturated_fraction > kSaturatedMostOfTheTime) {
+    w.push_back(fmt::format(
+        "an actuator is at its force limit in {:.1f}% of the samples (more than {:.0f}%): the "
+        "metrics describe the limit more than the controller; lower the gains or slow the path "
+        "down (cpmsim feasibility)",
+        100.0 * metrics.saturated_fraction, 100.0 * kSaturatedMostOfTheTime));
+  }
+  if (!status.ok() && metrics.samples_after_settle == 0) {
+    w.push_back(fmt::format(
+        "the run stopped ({}) at t = {} s, before its first sample at t >= settle_time = {} s: "
+        "max_position_error_after_settle covers no sample and reads 0",
+        status_name(status.code), status.time, options.settle_time));
+  }
+  return w;
+}
+
+std::vector<std::string> run_warnings(const SimulationResult& result,
+                                      const SimulationOptions& options) {
+  return run_warnings(result.metrics, result.status, options);
+}
+
+std::vector<std::string> run_warnings(const BatchOutcome& outcome,
+                                      const SimulationOptions& options) {
+  if (!outcome.ran) return {};
+  return run_warnings(outcome.metrics, outcome.status, options);
+}
+
+}  // namespace cpmsim

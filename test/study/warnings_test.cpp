@@ -1,0 +1,170 @@
+// Warnings: each trap warned about (and its message naming the key), the values next to it not
+// warned about, and a run saturated most of the time counted from its own trace.
+#include "cpmsim/study/warnings.hpp"
+
+#include <cmath>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "cpmsim/study/paper.hpp"
+
+namespace cpmsim {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+bool any_contains(const std::vector<std::string>& warnings, const std::string& text) {
+  for (const std::string& w : warnings) {
+    if (w.find(text) != std::string::npos) return true;
+  }
+  return false;
+}
+
+Trajectory circle_at(double omega, double phase = 0.0) {
+  CircleTrajectory c;
+  c.omega = omega;
+  c.phase = phase;
+  return c;
+}
+
+TEST(Warnings, RoundDegreeValuesLookLikeDegrees) {
+  for (double v : {15.0, 30.0, 45.0, 60.0, 90.0, 180.0, 270.0, 360.0, -90.0, 720.0}) {
+    EXPECT_TRUE(looks_like_degrees(v)) << v;
+  }
+  for (double v : {0.0, kPi / 4, kPi / 2, kPi, 2 * kPi, 4 * kPi, 1.0, 2.0, 10.0, 14.0, 22.5, 89.0,
+                   90.5, std::nan("")}) {
+    EXPECT_FALSE(looks_like_degrees(v)) << v;
+  }
+}
+
+TEST(Warnings, OmegaOfNinetyWarnsAndPiOverTwoDoesNot) {
+  const std::vector<std::string> w = trajectory_warnings(circle_at(90.0));
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("trajectory.omega = 90 rad/s looks like degrees per second"),
+            std::string::npos)
+      << w[0];
+  EXPECT_NE(w[0].find("1.5708 rad/s"), std::string::npos) << w[0];  // 90 deg/s
+  for (double omega : {kPi / 2, kPi, 2 * kPi, -kPi / 2, 4 * kPi, 10.0}) {
+    EXPECT_TRUE(trajectory_warnings(circle_at(omega)).empty()) << omega;
+  }
+  // Beyond 10 turns a second, round or not.
+  EXPECT_TRUE(any_contains(trajectory_warnings(circle_at(100.0)), "trajectory.omega = 100"));
+  EXPECT_TRUE(trajectory_warnings(circle_at(0.99 * kLargestPlausibleOmega)).empty());
+  EXPECT_FALSE(trajectory_warnings(circle_at(1.01 * kLargestPlausibleOmega)).empty());
+  // A phase of 90 (rad) is 90 degrees mistyped; pi/2 is not.
+  EXPECT_TRUE(any_contains(trajectory_warnings(circle_at(kPi / 2, 90.0)), "trajectory.phase = 90"));
+  EXPECT_TRUE(trajectory_warnings(circle_at(kPi / 2, kPi / 2)).empty());
+  // Lines and waypoints have no angle.
+  EXPECT_TRUE(trajectory_warnings(LineTrajectory{}).empty());
+}
+
+TEST(Warnings, SettleTimeAfterTheRunCoversNoSample) {
+  const Trajectory circle = circle_at(kPi / 2);  // 4 s
+  SimulationOptions o;
+  o.settle_time = 5.0;
+  const std::vector<std::string> w = simulation_warnings(o, circle);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("simulation.settle_time = 5 s is after the run's last sample (t = 4 s)"),
+            std::string::npos)
+      << w[0];
+  // At the last sample the window holds that one sample: no warning (and the run agrees).
+  o.settle_time = 4.0;
+  EXPECT_TRUE(simulation_warnings(o, circle).empty());
+  o.settle_time = 0.3;
+  EXPECT_TRUE(simulation_warnings(o, circle).empty());
+  // The run itself: settle_time 5 s leaves the window empty, 4 s holds the last sample.
+  const Model model;
+  for (double settle : {4.0, 5.0}) {
+    o.settle_time = settle;
+    o.sample_rate = 100.0;
+    const SimulationResult r = simulate(model, circle, ControllerParams{}, o);
+    ASSERT_TRUE(r.status.ok());
+    std::size_t after = 0;
+    for (double t : r.trace.t) after += t >= settle - 1e-9 ? 1 : 0;
+    EXPECT_EQ(r.metrics.samples_after_settle, after) << settle;
+    EXPECT_EQ(after, settle == 4.0 ? 1u : 0u);
+    EXPECT_EQ(simulation_warnings(o, circle).empty(), after > 0);
+  }
+}
+
+TEST(Warnings, FewSamples) {
+  SimulationOptions o;
+  o.sample_rate = 1.0;  // 5 samples over the 4 s circle
+  EXPECT_TRUE(any_contains(simulation_warnings(o, circle_at(kPi / 2)), "only 5 samples"));
+  o.sample_rate = 2.5;  // 11 samples
+  EXPECT_TRUE(simulation_warnings(o, circle_at(kPi / 2)).empty());
+}
+
+TEST(Warnings, ZeroGains) {
+  ControllerParams c;
+  EXPECT_TRUE(controller_warnings(c).empty());
+  c.kp.y() = 0.0;
+  c.kd = Eigen::Vector3d::Zero();
+  const std::vector<std::string> w = controller_warnings(c);
+  ASSERT_EQ(w.size(), 2u);
+  EXPECT_NE(w[0].find("controller.kp = 0 on y:"), std::string::npos) << w[0];
+  EXPECT_NE(w[1].find("controller.kd = 0 on x, y, z:"), std::string::npos) << w[1];
+}
+
+TEST(Warnings, ThePaperScenarioHasNone) {
+  EXPECT_TRUE(scenario_warnings(paper_scenario()).empty());
+  for (const Table3Result& r : run_table3()) {
+    EXPECT_TRUE(run_warnings(r.result, SimulationOptions{}).empty())
+        << controller_name(r.paper.type);
+  }
+}
+
+TEST(Warnings, SaturatedMostOfTheTime) {
+  // PD on one turn of the circle eight times faster with 41 N: gravity alone needs 40 N on z.
+  Scenario sc = paper_scenario(ControllerType::pd);
+  CircleTrajectory c;
+  c.omega = 4 * kPi;
+  c.duration = 0.5;
+  sc.trajectory = c;
+  sc.actuators.max_force = 41.0;
+  const SimulationResult r = simulate(job_from_scenario(sc));
+  ASSERT_TRUE(r.status.ok()) << r.status.message();
+  std::size_t saturated = 0;
+  for (const auto& s : r.trace.saturated) saturated += (s[0] || s[1] || s[2]) ? 1 : 0;
+  const double fraction = static_cast<double>(saturated) / static_cast<double>(r.trace.size());
+  ASSERT_GT(fraction, 0.5);
+  const std::vector<std::string> w = run_warnings(r, sc.simulation);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("at its force limit in"), std::string::npos) << w[0];
+  // The threshold: more than half, not half.
+  Metrics m;
+  m.samples = 100;
+  m.samples_after_settle = 70;
+  m.saturated_fraction = 0.5;
+  EXPECT_TRUE(run_warnings(m, SimulationStatus{}, sc.simulation).empty());
+  m.saturated_fraction = 0.51;
+  EXPECT_EQ(run_warnings(m, SimulationStatus{}, sc.simulation).size(), 1u);
+}
+
+TEST(Warnings, StoppedBeforeTheSettleWindow) {
+  Metrics m;
+  m.samples = 120;
+  m.samples_after_settle = 0;
+  SimulationStatus stop;
+  stop.code = SimulationStatusCode::singular;
+  stop.time = 0.12;
+  SimulationOptions o;
+  const std::vector<std::string> w = run_warnings(m, stop, o);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("the run stopped (singular) at t = 0.12 s, before its first sample at t >= "
+                      "settle_time = 0.3 s"),
+            std::string::npos)
+      << w[0];
+  // Stopped after the window opened: nothing to say beyond the status.
+  m.samples_after_settle = 3;
+  EXPECT_TRUE(run_warnings(m, stop, o).empty());
+  // A complete run with an empty window is simulation_warnings' (no double warning).
+  m.samples_after_settle = 0;
+  EXPECT_TRUE(run_warnings(m, SimulationStatus{}, o).empty());
+  // A job a cancelled batch never ran has no warnings.
+  EXPECT_TRUE(run_warnings(BatchOutcome{}, o).empty());
+}
+
+}  // namespace
+}  // namespace cpmsim
