@@ -5,6 +5,7 @@
 
 #include <array>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "cpmsim/control/controller.hpp"
@@ -43,5 +44,16 @@ struct Table3Result {
 /// on `threads` threads (0: one per hardware thread); the results do not depend on the count.
 std::vector<Table3Result> run_table3(const SimulationOptions& options = {}, unsigned threads = 0,
                                      const PlantSpec& plant = {});
+
+/// Samples before this time [s] are the velocity error's transient in table3_conclusions.
+inline constexpr double kTable3Transient = 0.1;
+
+/// What the rows say against the paper's Table 3, one sentence each, derived from their
+/// numbers: the order of the position RSMEs against the paper's order (worst to best), the
+/// range of the position ratios, whether the velocity RSMEs are all lower, all higher or mixed
+/// against the paper's and the range of their ratios, and (rows with a trace) the share of
+/// sum |e_dot|^2 in the samples before kTable3Transient. Rows whose run did not complete are
+/// named and left out of the comparison.
+std::vector<std::string> table3_conclusions(const std::vector<Table3Result>& rows);
 
 }  // namespace cpmsim
