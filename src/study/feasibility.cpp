@@ -10,6 +10,7 @@
 #include <cmath>
 #include <limits>
 
+#include <Eigen/Eigenvalues>
 #include <fmt/format.h>
 
 #include "cpmsim/dynamics/dynamics.hpp"
@@ -58,6 +59,14 @@ FeasibilityReport analyse_feasibility(const Scenario& sc) {
     }
 #endif
     ++rep.times;
+    // Our model's M at q (a valid model's is symmetric positive definite: eigenvalues > 0).
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(data.terms.M,
+                                                              Eigen::EigenvaluesOnly);
+    const double cond = eig.eigenvalues()(2) / eig.eigenvalues()(0);
+    if (cond > rep.max_mass_condition) {
+      rep.max_mass_condition = cond;
+      rep.max_mass_condition_time = t;
+    }
     const Eigen::Vector3d Dv = F - K;  // the part that scales with s^2
     for (int i = 0; i < 3; ++i) {
       const double m = singularity_measure(data.kin, i);
@@ -99,6 +108,24 @@ FeasibilityReport analyse_feasibility(const Scenario& sc) {
   return rep;
 }
 
+int best_posture(const std::array<PostureResult, 8>& rows, double max_force) {
+  int best = -1;
+  for (int k = 0; k < 8; ++k) {
+    const PostureResult& r = rows[static_cast<std::size_t>(k)];
+    if (!r.outcome.ran || !r.outcome.status.ok()) continue;
+    if (r.peak_inverse_dynamics_force > max_force) continue;
+    if (best < 0) {
+      best = k;
+      continue;
+    }
+    // Lexicographic (RSME, cond(M)); k > best, so an equal pair keeps the lower index.
+    const PostureResult& b = rows[static_cast<std::size_t>(best)];
+    const double e = r.outcome.metrics.position_rsme, eb = b.outcome.metrics.position_rsme;
+    if (e < eb || (e == eb && r.max_mass_condition < b.max_mass_condition)) best = k;
+  }
+  return best;
+}
+
 PostureStudy study_postures(const Scenario& sc, const std::optional<TuneOptions>& tune_options,
                             const BatchOptions& batch) {
   PostureStudy study;
@@ -110,6 +137,7 @@ PostureStudy study_postures(const Scenario& sc, const std::optional<TuneOptions>
     row.posture = s.robot.posture;
     const FeasibilityReport f = analyse_feasibility(s);
     row.min_singularity_measure = f.min_singularity_measure;
+    row.max_mass_condition = f.max_mass_condition;
     row.peak_inverse_dynamics_force = f.peak_force.maxCoeff();
     row.kp = sc.controller.kp;
     row.kd = sc.controller.kd;
@@ -136,20 +164,10 @@ PostureStudy study_postures(const Scenario& sc, const std::optional<TuneOptions>
   for (int k = 0; k < 8; ++k) study.rows[static_cast<std::size_t>(k)].outcome = out[static_cast<std::size_t>(k)];
   study.criterion = fmt::format(
       "lowest position RSME among postures whose run completes and whose path needs at most "
-      "max_force = {} N (inverse dynamics); ties to the larger singularity margin",
+      "max_force = {} N (inverse dynamics); equal RSMEs to the lower max cond(M) along the path, "
+      "then to the lower index (posture_from_index order)",
       sc.actuators.max_force);
-  for (int k = 0; k < 8; ++k) {
-    const PostureResult& r = study.rows[static_cast<std::size_t>(k)];
-    if (!r.outcome.ran || !r.outcome.status.ok()) continue;
-    if (r.peak_inverse_dynamics_force > sc.actuators.max_force) continue;
-    if (study.best < 0) {
-      study.best = k;
-      continue;
-    }
-    const PostureResult& b = study.rows[static_cast<std::size_t>(study.best)];
-    const double e = r.outcome.metrics.position_rsme, eb = b.outcome.metrics.position_rsme;
-    if (e < eb || (e == eb && r.min_singularity_measure > b.min_singularity_measure)) study.best = k;
-  }
+  study.best = best_posture(study.rows, sc.actuators.max_force);
   return study;
 }
 

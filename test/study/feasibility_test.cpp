@@ -2,8 +2,11 @@
 // the posture study against single runs.
 #include "cpmsim/study/feasibility.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <set>
 
+#include <Eigen/LU>
 #include <gtest/gtest.h>
 
 #include "cpmsim/study/paper.hpp"
@@ -90,6 +93,94 @@ TEST(Postures, EightRowsMatchingSingleRuns) {
     }
   }
   EXPECT_FALSE(st.criterion.empty());
+}
+
+// Condition number lambda_max / lambda_min of a symmetric positive definite 3x3 matrix from the
+// closed form of its eigenvalues (trigonometric solution of the characteristic cubic), another
+// algorithm than the study's iterative eigensolver.
+double condition_closed_form(const Eigen::Matrix3d& A) {
+  const double p1 = A(0, 1) * A(0, 1) + A(0, 2) * A(0, 2) + A(1, 2) * A(1, 2);
+  const double q = A.trace() / 3.0;
+  const double p2 = (A(0, 0) - q) * (A(0, 0) - q) + (A(1, 1) - q) * (A(1, 1) - q) +
+                    (A(2, 2) - q) * (A(2, 2) - q) + 2.0 * p1;
+  const double p = std::sqrt(p2 / 6.0);
+  if (p == 0.0) return 1.0;
+  const Eigen::Matrix3d B = (A - q * Eigen::Matrix3d::Identity()) / p;
+  const double r = std::clamp(B.determinant() / 2.0, -1.0, 1.0);
+  const double phi = std::acos(r) / 3.0;
+  const double largest = q + 2.0 * p * std::cos(phi);
+  const double smallest = q + 2.0 * p * std::cos(phi + 2.0 * 3.14159265358979323846 / 3.0);
+  return largest / smallest;
+}
+
+// The singularity margin cannot tell the postures apart (an elbow flip mirrors the triangle
+// A_i M_i B_i about A_i B_i); the condition number of M does.
+TEST(Postures, MassConditionDiffersWhereTheMarginDoesNot) {
+  const Scenario sc = paper_scenario(ControllerType::computed_torque);
+  const PostureStudy st = study_postures(sc, std::nullopt);
+  std::set<double> conditions;
+  for (int k = 0; k < 8; ++k) {
+    const PostureResult& r = st.rows[k];
+    EXPECT_NEAR(r.min_singularity_measure, st.rows[0].min_singularity_measure, 1e-12) << k;
+    EXPECT_GE(r.max_mass_condition, 1.0) << k;
+    conditions.insert(r.max_mass_condition);
+  }
+  EXPECT_EQ(conditions.size(), 8u);
+  // Posture (+1, -1, -1) at every 10th step time: the largest condition number of M.
+  Scenario s = sc;
+  s.robot.posture = {1, -1, -1};
+  const Model model(s.robot);
+  DynamicsData d;
+  double largest = 0.0;
+  for (int k = 0; k <= 40000; k += 10) {
+    const TrajectoryPoint p = s.trajectory.at(1e-4 * k);
+    Eigen::Vector3d F;
+    ASSERT_EQ(inverse_dynamics(model, p.q, p.qd, p.qdd, d, F), KinematicsStatus::ok);
+    largest = std::max(largest, condition_closed_form(d.terms.M));
+  }
+  const FeasibilityReport f = analyse_feasibility(s);
+  EXPECT_EQ(f.max_mass_condition, st.rows[6].max_mass_condition);
+  // Every 10th step of the 40000 sees the maximum up to its curvature over 1e-3 s (and the
+  // closed form's rounding, about 1e-12 here).
+  EXPECT_LE(largest, f.max_mass_condition * (1 + 1e-9));
+  EXPECT_GT(largest, f.max_mass_condition * (1 - 1e-6));
+}
+
+// best_posture on constructed rows: qualifying rows only, lowest RSME, then lowest cond(M),
+// then lowest index.
+TEST(Postures, TiesBrokenByMassConditionThenIndex) {
+  std::array<PostureResult, 8> rows;
+  for (int k = 0; k < 8; ++k) {
+    PostureResult& r = rows[k];
+    r.posture = posture_from_index(k);
+    r.outcome.ran = true;
+    r.outcome.metrics.position_rsme = 1e-3 + 1e-4 * k;
+    r.max_mass_condition = 2.0;
+    r.peak_inverse_dynamics_force = 50.0;
+  }
+  EXPECT_EQ(best_posture(rows, 120.0), 0);
+  // Rows 2 and 5 tie on the lowest RSME: the lower cond(M) wins, whichever index it has.
+  rows[2].outcome.metrics.position_rsme = rows[5].outcome.metrics.position_rsme = 1e-4;
+  rows[2].max_mass_condition = 1.9;
+  rows[5].max_mass_condition = 1.8;
+  EXPECT_EQ(best_posture(rows, 120.0), 5);
+  rows[2].max_mass_condition = 1.7;
+  EXPECT_EQ(best_posture(rows, 120.0), 2);
+  // Equal on both: the lower index.
+  rows[5].max_mass_condition = 1.7;
+  EXPECT_EQ(best_posture(rows, 120.0), 2);
+  // A lower RSME wins over a lower cond(M).
+  rows[7].outcome.metrics.position_rsme = 0.9e-4;
+  rows[7].max_mass_condition = 3.0;
+  EXPECT_EQ(best_posture(rows, 120.0), 7);
+  // Rows that need more than max_force, did not complete or did not run do not qualify.
+  rows[7].peak_inverse_dynamics_force = 130.0;
+  EXPECT_EQ(best_posture(rows, 120.0), 2);
+  rows[2].outcome.status.code = SimulationStatusCode::singular;
+  EXPECT_EQ(best_posture(rows, 120.0), 5);
+  rows[5].outcome.ran = false;
+  EXPECT_EQ(best_posture(rows, 120.0), 0);
+  EXPECT_EQ(best_posture(rows, 40.0), -1);
 }
 
 }  // namespace

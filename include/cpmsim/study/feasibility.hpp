@@ -38,6 +38,11 @@ struct FeasibilityReport {
   int min_singularity_limb = -1;
   double min_singularity_time = 0.0;
   Eigen::Vector3d min_singularity_point = Eigen::Vector3d::Zero();
+  /// Largest 2-norm condition number of the model's M(q) (eq. 39), lambda_max / lambda_min,
+  /// along the path, and when it occurs [s]. Unlike the singularity measure it depends on the
+  /// posture: flipping an elbow moves link 1, whose inertia M holds.
+  double max_mass_condition = 0.0;
+  double max_mass_condition_time = 0.0;
 };
 
 /// Inverse dynamics along the scenario's trajectory at every RK4 step time, of the scenario's
@@ -52,7 +57,10 @@ struct PostureResult {
   Eigen::Vector3d kp = Eigen::Vector3d::Zero();
   Eigen::Vector3d kd = Eigen::Vector3d::Zero();
   BatchOutcome outcome;                  ///< the run with those gains
-  double min_singularity_measure = 0.0;  ///< along the desired path
+  /// Along the desired path. The same for all 8 postures: flipping an elbow mirrors the
+  /// triangle A_i M_i B_i about A_i B_i, which changes the sign of th_i1 - th_i2, not |sin|.
+  double min_singularity_measure = 0.0;
+  double max_mass_condition = 0.0;  ///< max cond(M) along the desired path (FeasibilityReport)
   double peak_inverse_dynamics_force = 0.0;  ///< [N], largest |F_i| the path needs
   std::string tune_message;
 };
@@ -64,10 +72,13 @@ struct PostureStudy {
   bool cancelled = false;             ///< the batch was cancelled: some rows did not run
 };
 
+/// The best of the rows: among those whose run ran and completed (status ok) and whose path
+/// needs at most max_force [N], the lowest position RSME; equal RSMEs go to the lower
+/// max_mass_condition, then to the lower index. -1 if no row qualifies.
+int best_posture(const std::array<PostureResult, 8>& rows, double max_force);
+
 /// The scenario's controller on each of the 8 postures, with the scenario's gains or, with
-/// tune_options, gains tuned per posture by the paper's procedure. Best: the lowest position
-/// RSME among postures whose run completes and whose path needs no more than max_force, ties to
-/// the larger singularity margin.
+/// tune_options, gains tuned per posture by the paper's procedure; best by best_posture.
 PostureStudy study_postures(const Scenario& scenario,
                             const std::optional<TuneOptions>& tune_options,
                             const BatchOptions& batch = {});
