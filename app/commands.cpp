@@ -30,15 +30,26 @@ void print_status(const SimulationStatus& s) {
 std::FILE* summary() { return g_summary; }
 void set_summary(std::FILE* stream) { g_summary = stream; }
 
+void add_warnings(std::vector<std::string>& all, const std::vector<std::string>& more,
+                  const std::string& prefix) {
+  for (const std::string& w : more) all.push_back(prefix + w);
+}
+
+void print_warnings(const std::vector<std::string>& warnings) {
+  for (const std::string& w : warnings) std::cerr << "cpmsim: warning: " << w << "\n";
+}
+
 int run_table3(const Table3Args& args) {
   SimulationOptions opt;
   opt.dt = args.dt;
   opt.sample_rate = args.sample_rate;
   // Validate the options, the trajectory and the outputs before any run.
+  std::vector<std::string> warnings;
   try {
     Scenario sc = paper_scenario();
     sc.simulation = opt;
     validate_scenario(sc);
+    warnings = scenario_warnings(sc);
   } catch (const InputError& e) {
     throw InputError(fmt::format("table3 --dt {} --sample-rate {}: {}", args.dt, args.sample_rate,
                                  e.what()));
@@ -98,6 +109,9 @@ int run_table3(const Table3Args& args) {
     row["status"] = status_to_json(r.result.status);
     row["saturated_evaluations"] = r.result.saturated_evaluations;
     row["controller_evaluations"] = r.result.controller_evaluations;
+    const std::vector<std::string> row_warnings = run_warnings(r.result, opt);
+    row["warnings"] = row_warnings;
+    add_warnings(warnings, row_warnings, std::string(controller_name(p.type)) + ": ");
     out_rows.push_back(row);
     if (!r.result.status.ok()) {
       all_ok = false;
@@ -111,6 +125,8 @@ int run_table3(const Table3Args& args) {
       "states neither its sample times nor its integrator. We sample uniformly and report the\n"
       "difference rather than fit it (see README, 'Table 3').\n");
 
+  print_warnings(warnings);
+
   std::vector<std::pair<std::filesystem::path, std::string>> files;
   if (!args.json.empty()) {
     nlohmann::json j;
@@ -120,6 +136,7 @@ int run_table3(const Table3Args& args) {
     j["sample_rate"] = opt.sample_rate;
     j["max_force"] = 120.0;
     j["rows"] = out_rows;
+    j["warnings"] = warnings;
     files.emplace_back(args.json, j.dump(2) + "\n");
   }
   if (!args.csv_dir.empty()) {
@@ -178,6 +195,9 @@ int run_simulate(const SimulateArgs& args) {
              sc.actuators.max_force);
   fmt::print(summary(), "  samples with saturation       {:.2f} %\n", 100.0 * m.saturated_fraction);
   print_status(res.status);
+  std::vector<std::string> warnings = scenario_warnings(sc);
+  add_warnings(warnings, run_warnings(res, sc.simulation));
+  print_warnings(warnings);
   std::vector<std::pair<std::filesystem::path, std::string>> files;
   if (!args.json.empty()) {
     nlohmann::json j;
@@ -189,6 +209,7 @@ int run_simulate(const SimulateArgs& args) {
     j["steps"] = res.steps;
     j["controller_evaluations"] = res.controller_evaluations;
     j["saturated_evaluations"] = res.saturated_evaluations;
+    j["warnings"] = warnings;
     files.emplace_back(args.json, j.dump(2) + "\n");
   }
   if (!args.csv.empty()) files.emplace_back(args.csv, trace_to_csv(res.trace));

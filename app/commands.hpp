@@ -17,6 +17,12 @@ enum ExitCode : int { kOk = 0, kBadInput = 2, kSafetyStop = 3 };
 std::FILE* summary();
 void set_summary(std::FILE* stream);
 
+/// Appends `more` to `all`, each prefixed by `prefix` (e.g. "pd: " for a row's warnings).
+void add_warnings(std::vector<std::string>& all, const std::vector<std::string>& more,
+                  const std::string& prefix = "");
+/// Prints each warning on stderr as "cpmsim: warning: ...".
+void print_warnings(const std::vector<std::string>& warnings);
+
 struct Table3Args {
   std::string json;
   std::string csv_dir;

@@ -104,6 +104,9 @@ int run_tune(const TuneArgs& args) {
   nlohmann::json rows = nlohmann::json::array();
   int total = 0;
   bool all_ok = true;
+  // The gains are tune's own: the scenario's are no trap here.
+  std::vector<std::string> warnings = trajectory_warnings(sc.trajectory);
+  add_warnings(warnings, simulation_warnings(sc.simulation, sc.trajectory));
   for (const TuneResult& r : results) {
     const Metrics& m = r.outcome.metrics;
     fmt::print(summary(),
@@ -124,6 +127,9 @@ int run_tune(const TuneArgs& args) {
     j["spec"] = r.spec ? nlohmann::json(*r.spec) : nlohmann::json(nullptr);
     j["simulations"] = r.simulations;
     j["message"] = r.message;
+    const std::vector<std::string> row_warnings = run_warnings(r.outcome, sc.simulation);
+    j["warnings"] = row_warnings;
+    add_warnings(warnings, row_warnings, std::string(controller_name(r.type)) + ": ");
     rows.push_back(j);
   }
   fmt::print(summary(), "\n");
@@ -131,10 +137,12 @@ int run_tune(const TuneArgs& args) {
                                                  "{}: {}\n", controller_name(r.type), r.message);
   fmt::print(summary(), "\n{} simulations in {:.2f} s on {} thread(s)\n", total, wall,
              batch_threads(opt.batch));
+  print_warnings(warnings);
   nlohmann::json j = {{"scenario", scenario_to_json(sc)},
                       {"results", rows},
                       {"simulations", total},
-                      {"wall_time", wall}};
+                      {"wall_time", wall},
+                      {"warnings", warnings}};
   add_plant(j, sc.plant);
   if (cancelled) {
     j["cancelled"] = true;
@@ -209,6 +217,10 @@ int run_feasibility(const FeasibilityArgs& args) {
   j["min_singularity_limb"] = f.min_singularity_limb + 1;
   j["min_singularity_time"] = f.min_singularity_time;
   j["min_singularity_point"] = vec_to_json(f.min_singularity_point);
+  // Inverse dynamics only: the gains and the sampling are no trap here.
+  const std::vector<std::string> warnings = trajectory_warnings(sc.trajectory);
+  print_warnings(warnings);
+  j["warnings"] = warnings;
   add_plant(j, sc.plant);
   write_json(args.json, j);
   return 0;
@@ -233,6 +245,10 @@ int run_postures(const PosturesArgs& args) {
              "min |s12|", "ID peak", "status");
   fmt::print(summary(), "{:-<125}\n", "");
   nlohmann::json rows = nlohmann::json::array();
+  // With --tune the gains are tune's own: the scenario's are no trap then.
+  std::vector<std::string> warnings = args.tune ? trajectory_warnings(sc.trajectory)
+                                                : scenario_warnings(sc);
+  if (args.tune) add_warnings(warnings, simulation_warnings(sc.simulation, sc.trajectory));
   for (int k = 0; k < 8; ++k) {
     const PostureResult& r = st.rows[static_cast<std::size_t>(k)];
     const Metrics& m = r.outcome.metrics;
@@ -254,6 +270,10 @@ int run_postures(const PosturesArgs& args) {
     j["min_singularity_measure"] = r.min_singularity_measure;
     j["peak_inverse_dynamics_force"] = r.peak_inverse_dynamics_force;
     if (r.tuned) j["tune_message"] = r.tune_message;
+    const std::vector<std::string> row_warnings = run_warnings(r.outcome, sc.simulation);
+    j["warnings"] = row_warnings;
+    add_warnings(warnings, row_warnings,
+                 fmt::format("({:+d},{:+d},{:+d}): ", r.posture[0], r.posture[1], r.posture[2]));
     rows.push_back(j);
   }
   fmt::print(summary(), "\nbest (*): {}\ncriterion: {}\n",
@@ -261,9 +281,11 @@ int run_postures(const PosturesArgs& args) {
                                         st.rows[st.best].posture[1], st.rows[st.best].posture[2])
                           : std::string("none qualifies"),
              st.criterion);
+  print_warnings(warnings);
   nlohmann::json j;
   j["scenario"] = scenario_to_json(sc);
   j["rows"] = rows;
+  j["warnings"] = warnings;
   j["best"] = st.best >= 0 ? nlohmann::json(rows[static_cast<std::size_t>(st.best)]["posture"])
                            : nlohmann::json(nullptr);
   j["criterion"] = st.criterion;
