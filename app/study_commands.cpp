@@ -240,10 +240,10 @@ int run_postures(const PosturesArgs& args) {
   fmt::print(summary(), "{}: {} controller on the 8 postures, {} gains\n\n", sc.source,
              controller_name(sc.controller.type), args.tune ? "tuned (paper's procedure)" : "the scenario's");
   fmt::print(summary(),
-             "{:<12} {:>10} {:>8} | {:>11} {:>9} {:>11} {:>8} {:>6} | {:>9} {:>9} {:<14}\n",
+             "{:<12} {:>10} {:>8} | {:>11} {:>9} {:>11} {:>8} {:>6} | {:>9} {:>9} {:>9} {:<14}\n",
              "posture", "Kp", "Kd", "pos RSME", "vel RSME", "max|e|>set", "peak |F|", "sat %",
-             "min |s12|", "ID peak", "status");
-  fmt::print(summary(), "{:-<125}\n", "");
+             "cond(M)", "min |s12|", "ID peak", "status");
+  fmt::print(summary(), "{:-<135}\n", "");
   nlohmann::json rows = nlohmann::json::array();
   // With --tune the gains are tune's own: the scenario's are no trap then.
   std::vector<std::string> warnings = args.tune ? trajectory_warnings(sc.trajectory)
@@ -257,10 +257,10 @@ int run_postures(const PosturesArgs& args) {
                     k == st.best ? " *" : "");
     fmt::print(summary(),
                "{:<12} {:>10.6g} {:>8.6g} | {:>11.4e} {:>9.4f} {:>11.3e} {:>8.2f} {:>6.2f} | "
-               "{:>9.4f} {:>9.3f} {:<14}\n",
+               "{:>9.4f} {:>9.4f} {:>9.3f} {:<14}\n",
                name, r.kp.maxCoeff(), r.kd.maxCoeff(), m.position_rsme, m.velocity_rsme,
                m.max_position_error_after_settle, m.peak_force, 100.0 * m.saturated_fraction,
-               r.min_singularity_measure, r.peak_inverse_dynamics_force,
+               r.max_mass_condition, r.min_singularity_measure, r.peak_inverse_dynamics_force,
                status_name(r.outcome.status.code));
     nlohmann::json j = outcome_to_json(r.outcome);
     j["posture"] = {r.posture[0], r.posture[1], r.posture[2]};
@@ -268,6 +268,7 @@ int run_postures(const PosturesArgs& args) {
     j["kd"] = vec_to_json(r.kd);
     j["tuned"] = r.tuned;
     j["min_singularity_measure"] = r.min_singularity_measure;
+    j["max_mass_condition"] = r.max_mass_condition;
     j["peak_inverse_dynamics_force"] = r.peak_inverse_dynamics_force;
     if (r.tuned) j["tune_message"] = r.tune_message;
     const std::vector<std::string> row_warnings = run_warnings(r.outcome, sc.simulation);
@@ -281,6 +282,16 @@ int run_postures(const PosturesArgs& args) {
                                         st.rows[st.best].posture[1], st.rows[st.best].posture[2])
                           : std::string("none qualifies"),
              st.criterion);
+  fmt::print(summary(), "cond(M): the largest condition number of the mass matrix M along the path\n");
+  bool same_margin = true;
+  for (const PostureResult& r : st.rows) {
+    same_margin = same_margin && r.min_singularity_measure == st.rows[0].min_singularity_measure;
+  }
+  if (same_margin) {
+    fmt::print(summary(), "min |s12| (the singularity margin) is the same for every posture: "
+                          "flipping an elbow mirrors\nlink 1 and link 2 about A_i B_i, which "
+                          "changes the sign of th_i1 - th_i2, not |sin|\n");
+  }
   print_warnings(warnings);
   nlohmann::json j;
   j["scenario"] = scenario_to_json(sc);
