@@ -25,6 +25,26 @@ void print_status(const SimulationStatus& s) {
   if (!s.ok()) std::cerr << "cpmsim: " << s.message() << "\n";
 }
 
+// The sentences as one paragraph on the summary, wrapped at `width` columns.
+void print_paragraph(const std::vector<std::string>& sentences, std::size_t width = 96) {
+  std::string line;
+  for (const std::string& sentence : sentences) {
+    std::size_t from = 0;
+    while (from < sentence.size()) {
+      std::size_t to = sentence.find(' ', from);
+      if (to == std::string::npos) to = sentence.size();
+      const std::string word = sentence.substr(from, to - from);
+      if (!line.empty() && line.size() + 1 + word.size() > width) {
+        fmt::print(summary(), "{}\n", line);
+        line.clear();
+      }
+      line += (line.empty() ? "" : " ") + word;
+      from = to + 1;
+    }
+  }
+  if (!line.empty()) fmt::print(summary(), "{}\n", line);
+}
+
 }  // namespace
 
 std::FILE* summary() { return g_summary; }
@@ -118,13 +138,10 @@ int run_table3(const Table3Args& args) {
       print_status(r.result.status);
     }
   }
-  fmt::print(summary(),
-      "\nPosition RSMEs come out in the paper's order (PD worst, computed torque best). The\n"
-      "velocity RSMEs are lower than the paper's: both are dominated by the first ~0.1 s, where\n"
-      "e_dot(0) = 0.2749 m/s decays, so they depend on where the samples fall; the paper (Matlab)\n"
-      "states neither its sample times nor its integrator. We sample uniformly and report the\n"
-      "difference rather than fit it (see README, 'Table 3').\n");
-
+  // Every sentence from the numbers above.
+  const std::vector<std::string> conclusions = table3_conclusions(rows);
+  fmt::print(summary(), "\n");
+  print_paragraph(conclusions);
   print_warnings(warnings);
 
   std::vector<std::pair<std::filesystem::path, std::string>> files;
@@ -136,6 +153,7 @@ int run_table3(const Table3Args& args) {
     j["sample_rate"] = opt.sample_rate;
     j["max_force"] = 120.0;
     j["rows"] = out_rows;
+    j["conclusions"] = conclusions;
     j["warnings"] = warnings;
     files.emplace_back(args.json, j.dump(2) + "\n");
   }
