@@ -223,7 +223,8 @@ int run_feasibility(const FeasibilityArgs& args) {
   j["warnings"] = warnings;
   add_plant(j, sc.plant);
   write_json(args.json, j);
-  return 0;
+  // An infeasible path is a study that found nothing, as for tune and postures.
+  return f.feasible ? kOk : kNoSolution;
 }
 
 int run_postures(const PosturesArgs& args) {
