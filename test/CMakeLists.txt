@@ -57,6 +57,11 @@ if(TARGET cpmsim_cli)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/study_cli_test.sh $<TARGET_FILE:cpmsim_cli>
                    ${PROJECT_SOURCE_DIR})
   set_tests_properties(study_cli PROPERTIES TIMEOUT 300)
+  # Warnings, feasibility's exit 4, table3's sentences, postures' cond(M) and tie-break.
+  add_test(NAME answers_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/answers_cli_test.sh $<TARGET_FILE:cpmsim_cli>
+                   ${PROJECT_SOURCE_DIR})
+  set_tests_properties(answers_cli PROPERTIES TIMEOUT 300)
 endif()
 # Edge inputs of the command line (odd files and output paths, a full disk, huge numbers) and
 # bit-identical outputs across processes.

@@ -1,0 +1,154 @@
+#!/usr/bin/env bash
+# Answers that should not look like success: warnings on stderr and in the JSON ("warnings"),
+# feasibility's exit 4 on an infeasible path, table3's sentences against its own JSON ratios,
+# and postures' cond(M) and tie-break order. Run by ctest as:
+#   bash answers_cli_test.sh <cpmsim binary> <repo root>
+set -u
+BIN=$1
+SCN="$2/scenarios"
+TMP=$(mktemp -d "${TMPDIR:-/tmp}/cpmsim_answers_test.XXXXXX")
+trap 'rm -rf "$TMP"' EXIT
+checks=0
+failures=0
+result() {  # result NAME STATUS
+  checks=$((checks + 1))
+  if [ "$2" -eq 0 ]; then echo "ok   $1"; else failures=$((failures + 1)); echo "FAIL $1"; sed 's/^/       /' "$TMP/err" | head -5; fi
+}
+run() { "$BIN" "$@" >"$TMP/out" 2>"$TMP/err"; RC=$?; }
+json() { python3 -c "import json,sys; d=json.load(open('$1')); sys.exit(0 if ($2) else 1)"; }
+has() { grep -qF -- "$2" "$1"; }
+
+scenario() {  # scenario NAME TOML: writes $TMP/NAME.toml
+  printf '%s\n' "$2" >"$TMP/$1.toml"
+}
+
+# ---- warnings: none on the paper's scenario --------------------------------------------------
+run simulate "$SCN/paper_circle.toml" --json "$TMP/paper.json"
+[ $RC -eq 0 ] && ! has "$TMP/err" "warning" && json "$TMP/paper.json" "d['warnings'] == []"
+result "simulate paper_circle: no warning, \"warnings\": []" $?
+
+# ---- saturated most of the time --------------------------------------------------------------
+# PD on one turn at 8x the paper's speed with 41 N (gravity alone needs 40 N on z).
+scenario saturated '[actuators]
+max_force = 41.0
+[trajectory]
+omega = 12.566370614359172
+duration = 0.5
+[controller]
+type = "pd"
+kp = 12691.0
+kd = 436.0'
+run simulate "$TMP/saturated.toml" --json "$TMP/saturated.json"
+[ $RC -eq 0 ] && has "$TMP/err" "cpmsim: warning: an actuator is at its force limit in" &&
+  json "$TMP/saturated.json" "d['metrics']['saturated_fraction'] > 0.5 and len(d['warnings']) == 1 and 'at its force limit' in d['warnings'][0]"
+result "a run saturated most of the time warns (stderr and JSON)" $?
+
+# ---- settle_time after the run ---------------------------------------------------------------
+scenario settle '[simulation]
+settle_time = 5.0'
+run simulate "$TMP/settle.toml" --json "$TMP/settle.json"
+[ $RC -eq 0 ] && has "$TMP/err" "cpmsim: warning: simulation.settle_time = 5 s is after the run's last sample" &&
+  json "$TMP/settle.json" "d['metrics']['max_position_error_after_settle'] == 0 and any('covers no sample' in w for w in d['warnings'])"
+result "settle_time > duration warns: the metric covers no sample" $?
+
+# ---- omega in degrees ------------------------------------------------------------------------
+scenario deg90 '[trajectory]
+omega = 90.0'
+run feasibility "$TMP/deg90.toml" --json "$TMP/deg90.json"
+has "$TMP/err" "cpmsim: warning: trajectory.omega = 90 rad/s looks like degrees per second" &&
+  json "$TMP/deg90.json" "any('trajectory.omega = 90 rad/s' in w for w in d['warnings'])"
+result "omega = 90 warns (feasibility)" $?
+run simulate "$TMP/deg90.toml" --json "$TMP/deg90_sim.json"
+has "$TMP/err" "trajectory.omega = 90 rad/s looks like degrees" &&
+  json "$TMP/deg90_sim.json" "any('trajectory.omega = 90' in w for w in d['warnings'])"
+result "omega = 90 warns (simulate)" $?
+for w in 1.5707963267948966 6.283185307179586; do
+  scenario rad "[trajectory]
+omega = $w"
+  run feasibility "$TMP/rad.toml" --json "$TMP/rad.json"
+  [ $RC -eq 0 ] && ! has "$TMP/err" "warning" && json "$TMP/rad.json" "d['warnings'] == []"
+  result "omega = $w does not warn" $?
+done
+
+# ---- feasibility: an infeasible path exits 4 ---------------------------------------------------
+scenario fast '[trajectory]
+omega = 12.566370614359172
+duration = 0.5'
+run feasibility "$TMP/fast.toml" --json "$TMP/fast.json"
+[ $RC -eq 4 ] && has "$TMP/out" "INFEASIBLE" && json "$TMP/fast.json" "d['feasible'] is False and d['max_speed_factor'] < 1"
+result "feasibility on an infeasible path exits 4 (rc=$RC), JSON written" $?
+run feasibility "$TMP/deg90.toml"
+[ $RC -eq 4 ]
+result "feasibility at omega = 90 rad/s exits 4 (rc=$RC)" $?
+run feasibility "$SCN/paper_circle.toml" --json "$TMP/feas_ok.json"
+[ $RC -eq 0 ] && json "$TMP/feas_ok.json" "d['feasible'] and d['warnings'] == []"
+result "feasibility on a feasible path exits 0, no warning" $?
+
+# ---- table3: every sentence follows the numbers -------------------------------------------------
+# The velocity sentence expected from the JSON ratios (formatted here, 3 decimals), against the
+# printed paragraph (lines joined) and the JSON's "conclusions".
+table3_sentences='
+import json, sys
+d = json.load(open(sys.argv[1]))
+text = " ".join(open(sys.argv[2]).read().split())
+rows = d["rows"]
+v = [r["velocity_rsme"] / r["paper_velocity_rsme"] for r in rows]
+rng = "%.3f to %.3f times" % (min(v), max(v))
+if all(x > 1 for x in v):
+    want = "The velocity RSMEs are all higher than the paper\x27s: " + rng + "."
+    assert "lower than the paper" not in text, "a lower claim the ratios contradict"
+elif all(x < 1 for x in v):
+    want = "The velocity RSMEs are all lower than the paper\x27s: " + rng + "."
+    assert "higher than the paper" not in text
+else:
+    want = "The velocity RSMEs are " + rng + " the paper\x27s:"
+assert want in text, (want, text)
+assert any(s.startswith(want) for s in d["conclusions"]), d["conclusions"]
+p = [r["position_rsme"] for r in rows]
+q = [r["paper_position_rsme"] for r in rows]
+same = sorted(range(4), key=lambda i: -p[i]) == sorted(range(4), key=lambda i: -q[i])
+assert ("come out in the paper\x27s order" in text) == same, (same, text)
+assert ("do not come out in the paper\x27s order" in text) == (not same), (same, text)
+assert d["warnings"] == [] and all(r["warnings"] == [] for r in rows), d["warnings"]
+'
+run table3 --sample-rate 10 --json "$TMP/t3_10.json"
+[ $RC -eq 0 ] && json "$TMP/t3_10.json" "all(r['velocity_rsme'] > r['paper_velocity_rsme'] for r in d['rows'])" &&
+  python3 -c "$table3_sentences" "$TMP/t3_10.json" "$TMP/out"
+result "table3 --sample-rate 10: velocity RSMEs above the paper's and no 'lower' claim" $?
+run table3 --json "$TMP/t3.json"
+[ $RC -eq 0 ] && python3 -c "$table3_sentences" "$TMP/t3.json" "$TMP/out"
+result "table3: the sentences match the JSON ratios" $?
+run table3 --sample-rate 1 --json "$TMP/t3_1.json"
+[ $RC -eq 0 ] && has "$TMP/err" "cpmsim: warning: the metrics cover only 5 samples" &&
+  json "$TMP/t3_1.json" "any('only 5 samples' in w for w in d['warnings'])"
+result "table3 --sample-rate 1: warns that 5 samples are too few" $?
+
+# ---- postures: cond(M) differs, and the tie-break order ------------------------------------------
+run postures "$SCN/paper_circle.toml" --json "$TMP/post.json"
+[ $RC -eq 0 ] && python3 - "$TMP/post.json" <<'EOF'
+import json, sys
+d = json.load(open(sys.argv[1]))
+rows = d["rows"]
+cond = [r["max_mass_condition"] for r in rows]
+assert len(set(cond)) == 8, cond
+assert len({r["min_singularity_measure"] for r in rows}) == 1
+# The documented order: position RSME, then cond(M), then the index; rows that complete and
+# whose path needs at most max_force (120 N) only.
+ok = [k for k, r in enumerate(rows)
+      if r["status"]["code"] == "ok" and r["peak_inverse_dynamics_force"] <= 120.0]
+best = min(ok, key=lambda k: (rows[k]["position_rsme"], rows[k]["max_mass_condition"], k))
+assert d["best"] == rows[best]["posture"], (d["best"], rows[best]["posture"])
+assert "cond(M)" in d["criterion"], d["criterion"]
+assert d["warnings"] == [] and all(r["warnings"] == [] for r in rows)
+EOF
+result "postures: 8 distinct cond(M), best by (RSME, cond(M), index)" $?
+has "$TMP/out" "cond(M)" && has "$TMP/out" "min |s12| (the singularity margin) is the same for every posture"
+result "postures: the table shows cond(M) and says why min |s12| is the same" $?
+
+# ---- tune: the warnings keys --------------------------------------------------------------------
+run tune "$SCN/paper_circle.toml" --controller pd --json "$TMP/tune.json"
+[ $RC -eq 0 ] && json "$TMP/tune.json" "d['warnings'] == [] and d['results'][0]['warnings'] == []"
+result "tune: \"warnings\" at the top and per result" $?
+
+echo "$((checks - failures)) passed, $failures failed"
+[ "$failures" -eq 0 ]
