@@ -25,20 +25,51 @@ void print_status(const SimulationStatus& s) {
   if (!s.ok()) std::cerr << "cpmsim: " << s.message() << "\n";
 }
 
+// The sentences as one paragraph on the summary, wrapped at `width` columns.
+void print_paragraph(const std::vector<std::string>& sentences, std::size_t width = 96) {
+  std::string line;
+  for (const std::string& sentence : sentences) {
+    std::size_t from = 0;
+    while (from < sentence.size()) {
+      std::size_t to = sentence.find(' ', from);
+      if (to == std::string::npos) to = sentence.size();
+      const std::string word = sentence.substr(from, to - from);
+      if (!line.empty() && line.size() + 1 + word.size() > width) {
+        fmt::print(summary(), "{}\n", line);
+        line.clear();
+      }
+      line += (line.empty() ? "" : " ") + word;
+      from = to + 1;
+    }
+  }
+  if (!line.empty()) fmt::print(summary(), "{}\n", line);
+}
+
 }  // namespace
 
 std::FILE* summary() { return g_summary; }
 void set_summary(std::FILE* stream) { g_summary = stream; }
+
+void add_warnings(std::vector<std::string>& all, const std::vector<std::string>& more,
+                  const std::string& prefix) {
+  for (const std::string& w : more) all.push_back(prefix + w);
+}
+
+void print_warnings(const std::vector<std::string>& warnings) {
+  for (const std::string& w : warnings) std::cerr << "cpmsim: warning: " << w << "\n";
+}
 
 int run_table3(const Table3Args& args) {
   SimulationOptions opt;
   opt.dt = args.dt;
   opt.sample_rate = args.sample_rate;
   // Validate the options, the trajectory and the outputs before any run.
+  std::vector<std::string> warnings;
   try {
     Scenario sc = paper_scenario();
     sc.simulation = opt;
     validate_scenario(sc);
+    warnings = scenario_warnings(sc);
   } catch (const InputError& e) {
     throw InputError(fmt::format("table3 --dt {} --sample-rate {}: {}", args.dt, args.sample_rate,
                                  e.what()));
@@ -98,18 +129,20 @@ int run_table3(const Table3Args& args) {
     row["status"] = status_to_json(r.result.status);
     row["saturated_evaluations"] = r.result.saturated_evaluations;
     row["controller_evaluations"] = r.result.controller_evaluations;
+    const std::vector<std::string> row_warnings = run_warnings(r.result, opt);
+    row["warnings"] = row_warnings;
+    add_warnings(warnings, row_warnings, std::string(controller_name(p.type)) + ": ");
     out_rows.push_back(row);
     if (!r.result.status.ok()) {
       all_ok = false;
       print_status(r.result.status);
     }
   }
-  fmt::print(summary(),
-      "\nPosition RSMEs come out in the paper's order (PD worst, computed torque best). The\n"
-      "velocity RSMEs are lower than the paper's: both are dominated by the first ~0.1 s, where\n"
-      "e_dot(0) = 0.2749 m/s decays, so they depend on where the samples fall; the paper (Matlab)\n"
-      "states neither its sample times nor its integrator. We sample uniformly and report the\n"
-      "difference rather than fit it (see README, 'Table 3').\n");
+  // Every sentence from the numbers above.
+  const std::vector<std::string> conclusions = table3_conclusions(rows);
+  fmt::print(summary(), "\n");
+  print_paragraph(conclusions);
+  print_warnings(warnings);
 
   std::vector<std::pair<std::filesystem::path, std::string>> files;
   if (!args.json.empty()) {
@@ -121,6 +154,8 @@ int run_table3(const Table3Args& args) {
     j["sample_rate"] = opt.sample_rate;
     j["max_force"] = 120.0;
     j["results"] = out_rows;
+    j["conclusions"] = conclusions;
+    j["warnings"] = warnings;
     files.emplace_back(args.json, j.dump(2) + "\n");
   }
   if (!args.csv_dir.empty()) {
@@ -179,6 +214,9 @@ int run_simulate(const SimulateArgs& args) {
              sc.actuators.max_force);
   fmt::print(summary(), "  samples with saturation       {:.2f} %\n", 100.0 * m.saturated_fraction);
   print_status(res.status);
+  std::vector<std::string> warnings = scenario_warnings(sc);
+  add_warnings(warnings, run_warnings(res, sc.simulation));
+  print_warnings(warnings);
   std::vector<std::pair<std::filesystem::path, std::string>> files;
   if (!args.json.empty()) {
     nlohmann::json j;
@@ -191,6 +229,7 @@ int run_simulate(const SimulateArgs& args) {
     j["steps"] = res.steps;
     j["controller_evaluations"] = res.controller_evaluations;
     j["saturated_evaluations"] = res.saturated_evaluations;
+    j["warnings"] = warnings;
     files.emplace_back(args.json, j.dump(2) + "\n");
   }
   if (!args.csv.empty()) files.emplace_back(args.csv, trace_to_csv(res.trace));
