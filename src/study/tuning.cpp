@@ -156,11 +156,19 @@ TuneResult tune_pd_family(const Scenario& sc, ControllerType type, const TuneOpt
   double kd;
   std::string kd_reason;
   if (within(opt.kd_max)) {
-    kd = sc.controller.kd.maxCoeff();
-    kd_reason = fmt::format(
-        "the force at t = 0 does not bound Kd (e_dot(0) = 0 or max_force unlimited): Kd = {} "
-        "from the scenario",
-        kd);
+    // A gain of another kind of law has other units (computed torque's Kd is in 1/s): start
+    // from the paper's gain for this law then.
+    if (type == sc.controller.type) {
+      kd = sc.controller.kd.maxCoeff();
+      kd_reason = fmt::format("Kd = {} from the scenario", kd);
+    } else {
+      kd = paper_table3_row(type).kd;
+      kd_reason = fmt::format("Kd = {} from the paper's Table 3 for {} (the scenario's controller "
+                              "is {})",
+                              kd, controller_name(type), controller_name(sc.controller.type));
+    }
+    kd_reason = "the force at t = 0 does not bound Kd (e_dot(0) = 0 or max_force unlimited): " +
+                kd_reason;
   } else {
     double lo = 0.0, hi = 1.0;
     while (within(hi)) {
@@ -234,6 +242,16 @@ TuneResult tune_pd_family(const Scenario& sc, ControllerType type, const TuneOpt
                : fmt::format("{:.3g}", opt.kp_max),
         spec, sc.simulation.settle_time, r.kp, r.outcome.metrics.max_position_error_after_settle,
         status_name(r.outcome.status.code));
+    return r;
+  }
+  if (lo == 0.0 && prober.probe({{0.0, kd}}, early, meets)[0]) {
+    // Kp = 1 passes, and so does Kp = 0 (a feedforward of the exact model tracks by itself):
+    // no bracket to narrow.
+    r.kp = 0.0;
+    finish(r, sc, opt);
+    r.ok = meets(r.outcome);
+    r.message += fmt::format("Kp = 0 already keeps |e| < {} m for t >= {} s", spec,
+                             sc.simulation.settle_time);
     return r;
   }
   const bool integers = opt.round_gains && hi >= 100.0;

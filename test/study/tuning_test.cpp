@@ -320,6 +320,36 @@ TEST(SampledLoop, SimulationRingsAtTheLimitAndIsWellDampedAtTheCap) {
   EXPECT_GT(beyond_run.saturated_evaluations, 0);
 }
 
+TEST(Tuning, PdFamilyDoesNotTakeKdFromAComputedTorqueScenario) {
+  // The line starts at rest on the path: the force at t = 0 does not bound Kd. Its scenario's
+  // controller is computed torque (Kd = 101 1/s), which is no Kd for PD (N s/m): Table 3's is
+  // used.
+  const Scenario sc = line_scenario(0.0);
+  ASSERT_EQ(sc.controller.type, ControllerType::computed_torque);
+  for (const ControllerType type :
+       {ControllerType::pd, ControllerType::pd_gravity, ControllerType::pd_feedforward}) {
+    const TuneResult r = tune(sc, type, TuneObjective::paper);
+    EXPECT_EQ(r.kd, paper_table3_row(type).kd) << controller_name(type);
+    EXPECT_NE(r.message.find("from the paper's Table 3"), std::string::npos) << r.message;
+    EXPECT_EQ(r.message.find("from the scenario"), std::string::npos) << r.message;
+    EXPECT_TRUE(r.ok) << r.message;
+    if (type == ControllerType::pd_feedforward) {
+      // The feedforward of the exact model tracks the line by itself: Kp = 0 meets the spec, in
+      // a few simulations (narrowing towards 0 took 1361).
+      EXPECT_EQ(r.kp, 0.0) << r.message;
+      EXPECT_LT(r.simulations, 10);
+    }
+  }
+  // A PD scenario's own Kd is kept.
+  Scenario pd = sc;
+  pd.controller.type = ControllerType::pd;
+  pd.controller.kp.setConstant(10000.0);
+  pd.controller.kd.setConstant(250.0);
+  const TuneResult r = tune(pd, ControllerType::pd, TuneObjective::paper);
+  EXPECT_EQ(r.kd, 250.0);
+  EXPECT_NE(r.message.find("Kd = 250 from the scenario"), std::string::npos) << r.message;
+}
+
 TEST(Tuning, DeterministicWhateverTheThreadCount) {
   TuneOptions one, two;
   one.batch.threads = 1;

@@ -89,8 +89,10 @@ struct TuneResult {
 };
 
 /// Tunes the controller `type` for the scenario (its robot, trajectory, max_force and
-/// simulation options; its gains are the starting point of the rsme objective). Throws
-/// InputError for a bad spec or tolerance.
+/// simulation options). The scenario's gains are the starting point (of the rsme objective, and
+/// Kd of the PD family when the force at t = 0 does not bound it) only when its controller is
+/// `type`; otherwise the paper's Table 3 gains for `type` are (gains of other kinds have other
+/// units). Throws InputError for a bad spec or tolerance.
 TuneResult tune(const Scenario& scenario, ControllerType type, TuneObjective objective,
                 const TuneOptions& options = {});
 
