@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <mutex>
+#include <utility>
 #include <vector>
 
 #include <fmt/format.h>
@@ -22,12 +25,54 @@ namespace {
 // reads the warning counters of mjData instead, so warnings are silenced.
 void silent_warning(const char*) {}
 
+// MuJoCo's errors. mju_error calls mju_user_error, which must not return (MuJoCo's code after
+// the call goes on as if it had not); unset, MuJoCo prints the message, waits for Enter and
+// exits, so one bad run would end a whole study. Inside a guarded call on this thread the
+// handler keeps the message in thread-local storage and throws MujocoFailure, caught by the
+// guard. The exception unwinds MuJoCo's frames: Debian's libmujoco 2.2.2 has unwind tables
+// (.eh_frame) for its C code as for its C++ (test/validation/mujoco_test.cpp throws through
+// mj_step's collision, solver and callback frames), and those frames hold nothing to release
+// (MuJoCo's own XML compiler leaves them by a longjmp from a thread-local handler of its own);
+// what they leave half done is in the mjData, which the plant resets. Unlike a longjmp, the
+// exception also runs the destructors of our frames in between (the lock of the XML compiler).
+struct MujocoFailure {};
+
+thread_local int t_guards = 0;  // guarded calls in progress on this thread
+thread_local MujocoErrorText t_error{};
+void (*g_previous_error)(const char*) = nullptr;  // the handler installed before ours
+
+void on_mujoco_error(const char* msg) {
+  if (t_guards > 0) {
+    std::snprintf(t_error.data(), t_error.size(), "MuJoCo error: %s", msg);
+    throw MujocoFailure{};
+  }
+  // Outside a guarded call (a program's own MuJoCo calls): the handler it had, else MuJoCo's
+  // own ending, without the wait for Enter.
+  if (g_previous_error != nullptr) g_previous_error(msg);
+  std::fprintf(stderr, "MuJoCo error: %s\n", msg);
+  std::exit(EXIT_FAILURE);
+}
+
 void install_handlers() {
   static const bool done = [] {
     if (mju_user_warning == nullptr) mju_user_warning = silent_warning;
+    if (mju_user_error != on_mujoco_error) {
+      g_previous_error = mju_user_error;
+      mju_user_error = on_mujoco_error;
+    }
     return true;
   }();
   (void)done;
+}
+
+// mujoco_guarded for the plant's own calls: MuJoCo's message goes to `message`.
+template <class F>
+bool guarded(MujocoErrorText& message, F&& f) {
+  return mujoco_guarded(std::forward<F>(f), message);
+}
+
+[[noreturn]] void throw_mujoco(const MujocoErrorText& message, const char* what) {
+  throw InputError(fmt::format("{} ({})", message.data(), what));
 }
 
 struct ModelDeleter {
@@ -42,9 +87,17 @@ using DataPtr = std::unique_ptr<mjData, DataDeleter>;
 ModelPtr compile(const std::string& xml) {
   install_handlers();
   auto vfs = std::make_unique<mjVFS>();
-  mj_defaultVFS(vfs.get());
+  MujocoErrorText message{};
   const char* name = "cpm_3prrr.xml";
-  if (mj_makeEmptyFileVFS(vfs.get(), name, static_cast<int>(xml.size())) != 0) {
+  int made = 0;
+  if (!guarded(message, [&] {
+        mj_defaultVFS(vfs.get());
+        made = mj_makeEmptyFileVFS(vfs.get(), name, static_cast<int>(xml.size()));
+      })) {
+    mj_deleteVFS(vfs.get());
+    throw_mujoco(message, "creating the model file in MuJoCo's virtual file system");
+  }
+  if (made != 0) {
     mj_deleteVFS(vfs.get());
     throw InputError("MuJoCo: cannot create the model file in its virtual file system");
   }
@@ -52,14 +105,15 @@ ModelPtr compile(const std::string& xml) {
   std::memcpy(vfs->filedata[f], xml.data(), xml.size());
   char error[1024] = {0};
   mjModel* m = nullptr;
-  {
+  const bool loaded = guarded(message, [&] {
     // MuJoCo's XML compiler keeps global state: one compilation at a time (studies build plants
     // on several threads; stepping separate models and data needs no lock).
     static std::mutex compile_mutex;
     const std::lock_guard<std::mutex> lock(compile_mutex);
     m = mj_loadXML(name, vfs.get(), error, sizeof(error));
-  }
+  });
   mj_deleteVFS(vfs.get());
+  if (!loaded) throw_mujoco(message, "compiling the MJCF model");
   if (m == nullptr) throw InputError(fmt::format("MuJoCo refused the MJCF model: {}", error));
   return ModelPtr(m);
 }
@@ -83,6 +137,25 @@ Eigen::Vector3d connect_point(const mjModel* m, const mjData* d, int eq, int sid
 }  // namespace
 
 std::string mujoco_version() { return mj_versionString(); }
+
+bool mujoco_guarded_call(void (*f)(void*), void* context, MujocoErrorText& message) noexcept {
+  install_handlers();
+  ++t_guards;
+  try {
+    f(context);
+    --t_guards;
+    return true;
+  } catch (const MujocoFailure&) {
+    --t_guards;
+    message = t_error;
+  } catch (...) {
+    // Not MuJoCo's error: another exception thrown out of f (or out of a callback MuJoCo
+    // called). Still nothing may leave a guarded call.
+    --t_guards;
+    set_detail(message, "an exception escaped a MuJoCo call");
+  }
+  return false;
+}
 
 struct MujocoPlant::Impl {
   explicit Impl(const Model& m) : model(m) {}
@@ -108,6 +181,7 @@ struct MujocoPlant::Impl {
   PassiveAngles angles;
   Eigen::Vector3d force = Eigen::Vector3d::Zero();
   MujocoRunStats stats;
+  MujocoErrorText error{};  // MuJoCo's message of the last call it ended, or empty
 };
 
 MujocoPlant::MujocoPlant(const Model& model, const Eigen::Vector3d& q0,
@@ -117,10 +191,14 @@ MujocoPlant::MujocoPlant(const Model& model, const Eigen::Vector3d& q0,
   s.options = options;
   s.xml = export_mjcf(s.model, q0, options);
   s.closed = compile(s.xml);
-  s.open.reset(mj_copyModel(nullptr, s.closed.get()));
-  s.open->opt.disableflags |= mjDSBL_CONSTRAINT;
-  s.dc.reset(mj_makeData(s.closed.get()));
-  s.dopen.reset(mj_makeData(s.open.get()));
+  if (!guarded(s.error, [&] {
+        s.open.reset(mj_copyModel(nullptr, s.closed.get()));
+        s.open->opt.disableflags |= mjDSBL_CONSTRAINT;
+        s.dc.reset(mj_makeData(s.closed.get()));
+        s.dopen.reset(mj_makeData(s.open.get()));
+      })) {
+    throw_mujoco(s.error, "making the model's data");
+  }
   const mjModel* m = s.closed.get();
   if (m->nv != kTreeJoints || m->nq != kTreeJoints || m->nu != 3 || m->neq != 4) {
     throw InputError(fmt::format("MuJoCo model has nq = {}, nv = {}, nu = {}, neq = {}; expected "
@@ -146,7 +224,7 @@ MujocoPlant::MujocoPlant(const Model& model, const Eigen::Vector3d& q0,
   if (!named) throw InputError("MuJoCo model lacks a motor, the site P or a loop equality");
   s.jac1.resize(3 * static_cast<std::size_t>(m->nv));
   s.jac2.resize(3 * static_cast<std::size_t>(m->nv));
-  reset();
+  if (!reset()) throw_mujoco(s.error, "resetting the model's data");
 }
 
 MujocoPlant::~MujocoPlant() = default;
@@ -167,7 +245,12 @@ KinematicsStatus MujocoPlant::inverse_dynamics(const Eigen::Vector3d& q,
     d->qvel[s.vadr[j]] = s.tree.qvel[static_cast<Eigen::Index>(j)];
     d->qacc[s.vadr[j]] = s.tree.qacc[static_cast<Eigen::Index>(j)];
   }
-  mj_inverse(s.open.get(), d);
+  if (!guarded(s.error, [&] { mj_inverse(s.open.get(), d); })) {
+    mj_resetData(s.open.get(), d);
+    throw_mujoco(s.error, fmt::format("mj_inverse at q = ({:.6g}, {:.6g}, {:.6g}) m", q.x(),
+                                      q.y(), q.z())
+                              .c_str());
+  }
   TreeVector tau;
   for (std::size_t j = 0; j < kTreeJoints; ++j) {
     tau[static_cast<Eigen::Index>(j)] = d->qfrc_inverse[s.vadr[j]];
@@ -197,8 +280,12 @@ double MujocoPlant::open_tree_velocity_closure() const {
   for (int eq : s.connects) {
     const Eigen::Vector3d p1 = connect_point(m, d, eq, 0);
     const Eigen::Vector3d p2 = connect_point(m, d, eq, 1);
-    mj_jac(m, d, s.jac1.data(), nullptr, p1.data(), m->eq_obj1id[eq]);
-    mj_jac(m, d, s.jac2.data(), nullptr, p2.data(), m->eq_obj2id[eq]);
+    if (!guarded(s.error, [&] {
+          mj_jac(m, d, s.jac1.data(), nullptr, p1.data(), m->eq_obj1id[eq]);
+          mj_jac(m, d, s.jac2.data(), nullptr, p2.data(), m->eq_obj2id[eq]);
+        })) {
+      throw_mujoco(s.error, "mj_jac of a loop-closing point");
+    }
     Eigen::Vector3d v = Eigen::Vector3d::Zero();
     for (int r3 = 0; r3 < 3; ++r3) {
       for (int c = 0; c < nv; ++c) {
@@ -211,8 +298,9 @@ double MujocoPlant::open_tree_velocity_closure() const {
   return r;
 }
 
-void MujocoPlant::reset() {
-  mj_resetData(impl_->closed.get(), impl_->dc.get());
+bool MujocoPlant::reset() {
+  Impl& s = *impl_;
+  return guarded(s.error, [&] { mj_resetData(s.closed.get(), s.dc.get()); });
 }
 
 KinematicsStatus MujocoPlant::set_state(const Eigen::Vector3d& q, const Eigen::Vector3d& qd) {
@@ -228,17 +316,25 @@ KinematicsStatus MujocoPlant::set_state(const Eigen::Vector3d& q, const Eigen::V
   return st;
 }
 
-void MujocoPlant::sense(Eigen::Vector3d& q, Eigen::Vector3d& qd) {
+bool MujocoPlant::sense(Eigen::Vector3d& q, Eigen::Vector3d& qd) {
   Impl& s = *impl_;
   const mjModel* m = s.closed.get();
   mjData* d = s.dc.get();
-  mj_kinematics(m, d);
-  mj_comPos(m, d);
-  mj_comVel(m, d);
-  q = Eigen::Map<const Eigen::Vector3d>(d->site_xpos + 3 * s.site_p);
   mjtNum v[6];
-  mj_objectVelocity(m, d, mjOBJ_SITE, s.site_p, v, 0);
+  if (!guarded(s.error, [&] {
+        mj_kinematics(m, d);
+        mj_comPos(m, d);
+        mj_comVel(m, d);
+        mj_objectVelocity(m, d, mjOBJ_SITE, s.site_p, v, 0);
+      })) {
+    mj_resetData(m, d);  // MuJoCo stopped mid-way: its stack is half used
+    q.setConstant(std::numeric_limits<double>::quiet_NaN());
+    qd.setConstant(std::numeric_limits<double>::quiet_NaN());
+    return false;
+  }
+  q = Eigen::Map<const Eigen::Vector3d>(d->site_xpos + 3 * s.site_p);
   qd = Eigen::Vector3d(v[3], v[4], v[5]);
+  return true;
 }
 
 double MujocoPlant::loop_residual() const {
@@ -277,7 +373,12 @@ bool MujocoPlant::step(const Eigen::Vector3d& force) {
   Impl& s = *impl_;
   mjData* d = s.dc.get();
   for (std::size_t i = 0; i < 3; ++i) d->ctrl[s.motor[i]] = force[static_cast<Eigen::Index>(i)];
-  mj_step(s.closed.get(), d);
+  s.error[0] = '\0';  // a failure below is MuJoCo's error only if it says so
+  if (!guarded(s.error, [&] { mj_step(s.closed.get(), d); })) {
+    // MuJoCo stopped mid-step: its stack and stages are half done.
+    mj_resetData(s.closed.get(), d);
+    return false;
+  }
   if (warned(d)) return false;
   for (int j = 0; j < s.closed->nv; ++j) {
     if (!std::isfinite(d->qpos[j]) || !std::isfinite(d->qvel[j])) return false;
@@ -287,6 +388,8 @@ bool MujocoPlant::step(const Eigen::Vector3d& force) {
 
 double MujocoPlant::time() const { return impl_->dc->time; }
 
+const char* MujocoPlant::last_error() const { return impl_->error.data(); }
+
 int MujocoPlant::solver_iterations() const { return impl_->dc->solver_iter; }
 
 bool MujocoPlant::reset(const Eigen::Vector3d& q0, const Eigen::Vector3d& qd0) {
@@ -294,13 +397,18 @@ bool MujocoPlant::reset(const Eigen::Vector3d& q0, const Eigen::Vector3d& qd0) {
   Impl& s = *impl_;
   s.stats = MujocoRunStats{};
   s.force.setZero();
-  reset();
+  s.error[0] = '\0';
+  if (!reset()) return fail(PlantEventCode::non_finite, 0.0, q0, -1, 0.0, s.error.data());
   return set_state(q0, qd0) == KinematicsStatus::ok;
 }
 
 bool MujocoPlant::observe(double t) {
   Impl& s = *impl_;
-  sense(s.q, s.qd);
+  const Eigen::Vector3d before = s.q;
+  if (!sense(s.q, s.qd)) {
+    s.q = before;  // where it was last seen
+    return fail(PlantEventCode::non_finite, t, s.q, -1, 0.0, s.error.data());
+  }
   if (!s.q.allFinite() || !s.qd.allFinite()) return fail(PlantEventCode::non_finite, t, s.q);
   s.stats.max_loop_residual = std::max(s.stats.max_loop_residual, loop_residual());
   s.stats.max_slider_mismatch = std::max(s.stats.max_slider_mismatch, slider_mismatch());
@@ -325,7 +433,9 @@ bool MujocoPlant::advance(std::int64_t k, double h, StageForce* /*stages*/) {
   Impl& s = *impl_;
   // MuJoCo holds its controls over a step: the applied force, whatever the loop's stages.
   if (!step(s.force)) {
-    return fail(PlantEventCode::non_finite, static_cast<double>(k) * h + h, s.q);
+    // A warning (bad qacc, qpos, qvel) or an error, with MuJoCo's message.
+    return fail(PlantEventCode::non_finite, static_cast<double>(k) * h + h, s.q, -1, 0.0,
+                s.error.data());
   }
   s.stats.solver_iterations += solver_iterations();
   ++s.stats.steps;

@@ -45,6 +45,9 @@ std::string SimulationStatus::message() const {
     case SimulationStatusCode::ok:
       return "completed";
     case SimulationStatusCode::non_finite:
+      if (detail[0] != '\0') {
+        return fmt::format("stopped: the plant failed {}: {}", where, detail.data());
+      }
       return fmt::format("stopped: non-finite state, force or acceleration {}", where);
     case SimulationStatusCode::singular:
       return fmt::format(
@@ -269,13 +272,14 @@ void Simulator::init() {
 }
 
 void Simulator::stop(SimulationStatusCode code, double t, const Eigen::Vector3d& q, int limb,
-                     double measure) {
+                     double measure, const char* detail) {
   SimulationStatus& s = result_.status;
   s.code = code;
   s.time = t;
   s.limb = limb;
   s.position = q;
   s.singularity_measure = measure;
+  set_detail(s.detail, detail);
 }
 
 bool Simulator::plant_stopped(const Plant& plant) {
@@ -285,7 +289,8 @@ bool Simulator::plant_stopped(const Plant& plant) {
     case PlantEventCode::interrupted:  // the loop has recorded why
       break;
     case PlantEventCode::non_finite:
-      stop(SimulationStatusCode::non_finite, e.time, e.position, e.limb, e.measure);
+      stop(SimulationStatusCode::non_finite, e.time, e.position, e.limb, e.measure,
+           e.detail.data());
       break;
     case PlantEventCode::singular:
       stop(SimulationStatusCode::singular, e.time, e.position, e.limb, e.measure);

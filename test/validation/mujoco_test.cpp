@@ -2,14 +2,21 @@
 // has the paper's geometry, its inverse dynamics equals eq. 39 for the lumped link 2 and differs
 // from it by exactly link 2's extra inertia for the rod, and closed-loop runs on the MuJoCo plant
 // agree with ours within the estimate of MuJoCo's soft loop closure (predicted_loop_residual).
+// An error inside MuJoCo (mju_error) ends the call or the run that met it, with MuJoCo's message,
+// and the process and the other runs of a batch go on.
 #include "cpmsim/plant/mujoco_plant.hpp"
 #include "cpmsim/validation/mujoco_validation.hpp"
 
+#include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <string>
+#include <thread>
+#include <vector>
 
 #include <unistd.h>
 
@@ -17,6 +24,7 @@
 #include <mujoco/mujoco.h>
 
 #include "cpmsim/dynamics/dynamics.hpp"
+#include "cpmsim/study/batch.hpp"
 #include "cpmsim/study/paper.hpp"
 #include "test_util.hpp"
 
@@ -302,6 +310,179 @@ TEST(Mujoco, FallingRobotStopsAtTheSameSingularity) {
   EXPECT_EQ(ours.status.limb, mj.result.status.limb);
   EXPECT_NEAR(ours.status.time, mj.result.status.time, 5e-4);
   EXPECT_FALSE(mj.result.trace.complete);
+}
+
+// ---- Errors inside MuJoCo ----
+
+std::string text(const MujocoErrorText& t) { return std::string(t.data()); }
+
+// The guard itself: mju_error inside returns false with MuJoCo's message (through mju_error_i's
+// formatting too), and the next guarded call on the same thread works as before.
+TEST(MujocoErrors, GuardedCallTurnsMjuErrorIntoAResult) {
+  MujocoErrorText message{};
+  EXPECT_FALSE(mujoco_guarded([] { mju_error("cpmsim test: a deliberate error"); }, message));
+  EXPECT_EQ(text(message), "MuJoCo error: cpmsim test: a deliberate error");
+  EXPECT_FALSE(mujoco_guarded([] { mju_error_i("cpmsim test: error number %d", 17); }, message));
+  EXPECT_EQ(text(message), "MuJoCo error: cpmsim test: error number 17");
+  int calls = 0;
+  MujocoErrorText untouched{};
+  EXPECT_TRUE(mujoco_guarded([&] { ++calls; }, untouched));
+  EXPECT_EQ(calls, 1);
+  EXPECT_EQ(untouched[0], '\0');
+  // A message longer than the buffer is cut, still terminated.
+  const std::string longer(2 * kPlantDetailSize, 'x');
+  EXPECT_FALSE(mujoco_guarded([&] { mju_error(longer.c_str()); }, message));
+  EXPECT_EQ(text(message).size(), kPlantDetailSize - 1);
+}
+
+// A real error from deep inside the engine: spheres that fall onto a plane, in a model whose stack
+// (nstack, in mjtNum) is enough at rest (the compiler runs the model at qpos0) but not once the
+// contacts come: a few steps later, mj_step runs out of it, in the collision and constraint code
+// ("Stack overflow" from mj_stackAlloc). The exception unwinds MuJoCo's C frames to the guard,
+// and after mj_resetData the same data steps again.
+TEST(MujocoErrors, StackOverflowInsideMjStepEndsTheCallNotTheProcess) {
+  std::string xml = "<mujoco><size nstack=\"300\"/><worldbody>"
+                    "<geom type=\"plane\" size=\"5 5 0.1\"/>";
+  for (int i = 0; i < 4; ++i) {
+    xml += "<body pos=\"" + std::to_string(0.3 * i) +
+           " 0 0.102\"><freejoint/><geom size=\"0.1\"/></body>";
+  }
+  xml += "</worldbody></mujoco>";
+  Loaded l;
+  load_file(xml, l);
+  ASSERT_NE(l.m, nullptr) << l.error;
+  ASSERT_NE(l.d, nullptr);
+  ASSERT_EQ(l.d->ncon, 0);  // at rest above the plane
+  MujocoErrorText message{};
+  int steps = 0;
+  while (steps < 1000 && mujoco_guarded([&] { mj_step(l.m, l.d); }, message)) ++steps;
+  EXPECT_LT(steps, 1000) << "no error";
+  EXPECT_GT(steps, 0);
+  EXPECT_EQ(text(message), "MuJoCo error: Stack overflow");
+  EXPECT_GT(l.d->ncon, 0);     // the spheres touch the plane
+  EXPECT_GT(l.d->pstack, 0);   // the step's stack left as MuJoCo left it
+  mj_resetData(l.m, l.d);
+  EXPECT_EQ(l.d->pstack, 0);
+  EXPECT_TRUE(mujoco_guarded([&] { mj_step(l.m, l.d); }, message));  // at rest again
+  EXPECT_EQ(l.d->pstack, 0);
+}
+
+// The handler is global, the message is per thread: two threads raising errors at once each get
+// their own.
+TEST(MujocoErrors, MessagesArePerThread) {
+  std::atomic<int> wrong{0};
+  const auto work = [&](int id) {
+    for (int i = 0; i < 2000; ++i) {
+      MujocoErrorText message{};
+      const bool ok = mujoco_guarded([&] { mju_error_i("cpmsim test: thread %d", id); }, message);
+      if (ok || text(message) != "MuJoCo error: cpmsim test: thread " + std::to_string(id)) ++wrong;
+    }
+  };
+  std::thread a(work, 1), b(work, 2);
+  a.join();
+  b.join();
+  EXPECT_EQ(wrong.load(), 0);
+}
+
+// Outside a guarded call (a program's own MuJoCo calls) an error still ends the process, as
+// MuJoCo's default does, with the message on stderr (and without waiting for Enter).
+TEST(MujocoErrorsDeathTest, UnguardedErrorEndsTheProcessWithTheMessage) {
+  MujocoErrorText message{};
+  ASSERT_TRUE(mujoco_guarded([] {}, message));  // the handler is installed
+  EXPECT_EXIT(mju_error("cpmsim test: unguarded"), ::testing::ExitedWithCode(1),
+              "MuJoCo error: cpmsim test: unguarded");
+}
+
+// A run on the MuJoCo plant that meets an error inside mj_step. The error is raised by a control
+// callback (mjcb_control, which MuJoCo calls inside mj_step at every stage of its integrator), as
+// a user's callback or plugin would, for the runs whose motors are limited to 119 N, from
+// t = 0.050025 s on: in the step from t = 0.05 s (RK4 stages at t, t + h/2, t + h/2, t + h; the
+// step before ends at 0.05 s).
+void erring_control(const mjModel* m, mjData* d) {
+  if (m->nu > 0 && m->actuator_ctrlrange[1] == 119.0 && d->time >= 0.050025) {
+    mju_error("cpmsim test: the control callback failed");
+  }
+}
+
+struct ControlCallback {
+  explicit ControlCallback(mjfGeneric f) { mjcb_control = f; }
+  ~ControlCallback() { mjcb_control = nullptr; }
+};
+
+BatchJob mujoco_job(ControllerType type, double max_force) {
+  BatchJob j = job_from_scenario(paper_scenario(type));
+  j.plant.kind = PlantKind::mujoco;
+  j.actuators.max_force = max_force;
+  j.options.duration = 0.2;
+  return j;
+}
+
+TEST(MujocoErrors, AnErrorInsideMuJoCoEndsThatRunAndTheBatchGoesOn) {
+  const std::vector<BatchJob> good{mujoco_job(ControllerType::pd, 120.0),
+                                   mujoco_job(ControllerType::computed_torque, 120.0)};
+  const std::vector<BatchJob> with_bad{good[0], mujoco_job(ControllerType::pd_gravity, 119.0),
+                                       good[1]};
+  BatchOptions two;
+  two.threads = 2;
+  std::vector<BatchOutcome> alone, mixed;
+  {
+    const ControlCallback callback(erring_control);
+    alone = run_batch(good, two, true);
+    mixed = run_batch(with_bad, two, true);
+  }
+  ASSERT_EQ(mixed.size(), 3u);
+  // The bad run: stopped at the first step from t = 0.05 s, with MuJoCo's message.
+  const SimulationStatus& s = mixed[1].status;
+  EXPECT_TRUE(mixed[1].ran);
+  EXPECT_EQ(s.code, SimulationStatusCode::non_finite);
+  EXPECT_NEAR(s.time, 0.0501, 1e-9);
+  EXPECT_STREQ(s.detail.data(), "MuJoCo error: cpmsim test: the control callback failed");
+  EXPECT_NE(s.message().find("the plant failed at t = 0.0501 s"), std::string::npos)
+      << s.message();
+  EXPECT_NE(s.message().find("MuJoCo error: cpmsim test: the control callback failed"),
+            std::string::npos)
+      << s.message();
+  EXPECT_FALSE(mixed[1].trace.complete);
+  EXPECT_EQ(mixed[1].trace.size(), 51u);  // samples at 0, 1, ..., 50 ms
+  // The others ran to the end, bit for bit as without the bad run beside them.
+  for (std::size_t k = 0; k < 2; ++k) {
+    const BatchOutcome& a = alone[k];
+    const BatchOutcome& b = mixed[k == 0 ? 0 : 2];
+    ASSERT_TRUE(b.status.ok()) << b.status.message();
+    EXPECT_EQ(a.status.detail[0], '\0');
+    EXPECT_EQ(a.metrics.position_rsme, b.metrics.position_rsme);
+    EXPECT_EQ(a.metrics.velocity_rsme, b.metrics.velocity_rsme);
+    ASSERT_EQ(a.trace.size(), b.trace.size());
+    EXPECT_EQ(a.trace.q.back(), b.trace.q.back());
+    EXPECT_EQ(a.trace.force.back(), b.trace.force.back());
+  }
+  // The plant that failed is usable again: the same job without the callback runs to the end.
+  const std::vector<BatchOutcome> again = run_batch({with_bad[1]}, two);
+  EXPECT_TRUE(again.front().status.ok()) << again.front().status.message();
+}
+
+// The plant by hand: step() fails with MuJoCo's message in last_error(), reset to a state clears
+// it, and the plant steps again.
+TEST(MujocoErrors, PlantStepReportsTheErrorAndRecovers) {
+  const Scenario sc = paper_scenario(ControllerType::pd);
+  const Model model(sc.robot);
+  MjcfOptions o;
+  o.max_force = 119.0;
+  const Eigen::Vector3d q0 = sc.trajectory.at(0.0).q;
+  MujocoPlant plant(model, q0, o);
+  ASSERT_TRUE(plant.reset(q0, Eigen::Vector3d::Zero()));
+  EXPECT_STREQ(plant.last_error(), "");
+  {
+    const ControlCallback callback(erring_control);
+    bool failed = false;
+    for (int k = 0; k < 1000 && !failed; ++k) failed = !plant.step(Eigen::Vector3d::Zero());
+    EXPECT_TRUE(failed);
+    EXPECT_STREQ(plant.last_error(), "MuJoCo error: cpmsim test: the control callback failed");
+  }
+  ASSERT_TRUE(plant.reset(q0, Eigen::Vector3d::Zero()));
+  EXPECT_STREQ(plant.last_error(), "");
+  EXPECT_TRUE(plant.step(Eigen::Vector3d::Zero()));
+  EXPECT_TRUE(plant.observe(1e-4));
 }
 
 }  // namespace

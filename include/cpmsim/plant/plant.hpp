@@ -11,6 +11,8 @@
 /// Every call here is made on the loop's hot path: implementations must not throw or allocate
 /// after construction, and report what stops them as a PlantEvent.
 
+#include <array>
+#include <cstddef>
 #include <cstdint>
 
 #include <Eigen/Core>
@@ -30,12 +32,28 @@ enum class PlantEventCode {
   interrupted,     ///< the loop's StageForce asked to stop (the loop knows why)
 };
 
+/// Size of PlantEvent::detail [chars], its terminating NUL included.
+inline constexpr std::size_t kPlantDetailSize = 192;
+
+/// Copies the NUL-terminated text into a detail buffer, truncated to fit (nullptr: empty).
+/// Never allocates.
+inline void set_detail(std::array<char, kPlantDetailSize>& detail, const char* text) {
+  std::size_t n = 0;
+  if (text != nullptr) {
+    for (; n + 1 < detail.size() && text[n] != '\0'; ++n) detail[n] = text[n];
+  }
+  detail[n] = '\0';
+}
+
 struct PlantEvent {
   PlantEventCode code = PlantEventCode::none;
   double time = 0.0;  ///< [s]
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< platform position then [m]
   int limb = -1;                ///< 0-based limb at fault, -1 if none
   double measure = 0.0;         ///< |sin(th_i1 - th_i2)| of that limb (singular)
+  /// What the plant's engine said, NUL-terminated, or empty: e.g. "MuJoCo error: Stack
+  /// overflow" (non_finite). A fixed buffer, so that an event never allocates.
+  std::array<char, kPlantDetailSize> detail{};
 };
 
 /// The loop's side of a step whose integrator has stages: the force applied at an intermediate
@@ -91,14 +109,16 @@ class Plant {
   const PlantEvent& event() const { return event_; }
 
  protected:
-  // Records an event and returns false (for `return fail(...)`).
+  // Records an event and returns false (for `return fail(...)`); detail: the engine's message
+  // (copied, truncated), or nullptr.
   bool fail(PlantEventCode code, double t, const Eigen::Vector3d& q, int limb = -1,
-            double measure = 0.0) {
+            double measure = 0.0, const char* detail = nullptr) {
     event_.code = code;
     event_.time = t;
     event_.position = q;
     event_.limb = limb;
     event_.measure = measure;
+    set_detail(event_.detail, detail);
     return false;
   }
   void clear_event() { event_ = PlantEvent{}; }

@@ -73,6 +73,9 @@ struct SimulationStatus {
   int limb = -1;      ///< 0-based limb that caused the stop, -1 if none
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< platform position at the stop [m]
   double singularity_measure = 0.0;  ///< |sin(th_i1 - th_i2)| of that limb at the stop
+  /// The plant's own message (PlantEvent::detail), NUL-terminated, or empty: e.g. MuJoCo's
+  /// error for a non_finite stop of the MuJoCo plant.
+  std::array<char, kPlantDetailSize> detail{};
 
   bool ok() const { return code == SimulationStatusCode::ok; }
   /// Human-readable description (allocates; not for the hot path).
@@ -216,7 +219,7 @@ class alignas(64) Simulator final : private StageForce {
   bool plant_stopped(const Plant& plant);
   void record(double t, const Plant& plant);
   void stop(SimulationStatusCode code, double t, const Eigen::Vector3d& q, int limb,
-            double measure);
+            double measure, const char* detail = nullptr);
 
   std::unique_ptr<AnalyticPlant> owned_plant_;
   std::unique_ptr<Controller> owned_law_;
