@@ -30,6 +30,9 @@
 
 #include "cpmsim/study/paper.hpp"
 #include "cpmsim/sim/simulation.hpp"
+#if defined(CPMSIM_WITH_MUJOCO)
+#include "cpmsim/plant/mujoco_plant.hpp"
+#endif
 
 #if defined(__SANITIZE_ADDRESS__)
 #define CPMSIM_ASAN 1
@@ -387,6 +390,28 @@ TEST(Allocation, SteppingByHandAllocatesNothing) {
     }
   }
 }
+
+#if defined(CPMSIM_WITH_MUJOCO)
+// The MuJoCo plant's calls into MuJoCo go through the guard against MuJoCo's errors
+// (mujoco_guarded_call): on the normal path it allocates nothing either.
+TEST(Allocation, MujocoPlantRunsAllocateNothingAfterSetUp) {
+  for (ControllerType type : {ControllerType::pd, ControllerType::computed_torque}) {
+    const Scenario sc = paper_scenario(type);
+    const Model model(sc.robot);
+    SimulationOptions o = sc.simulation;
+    o.duration = 0.1;
+    MjcfOptions mo;
+    mo.timestep = o.dt;
+    mo.max_force = 120.0;
+    MujocoPlant plant(model, sc.trajectory.at(0.0).q, mo);
+    Controller law(model, sc.controller);
+    Simulator sim(plant, law, sc.trajectory, o);
+    sim.run();  // the first run may fault its pages in
+    EXPECT_EQ(allocations_during_run(sim), 0) << controller_name(type);
+    EXPECT_TRUE(sim.result().status.ok()) << sim.result().status.message();
+  }
+}
+#endif
 
 TEST(Allocation, SafetyStopAllocatesNothing) {
   const Model model;
