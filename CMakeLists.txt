@@ -62,15 +62,41 @@ option(CPMSIM_WITH_MUJOCO "Build the MuJoCo cross-validation (default: ON when M
        ${mujoco_FOUND})
 message(STATUS "cpmsim: CPMSIM_WITH_MUJOCO=${CPMSIM_WITH_MUJOCO} (MuJoCo ${mujoco_VERSION})")
 
-add_library(cpmsim
+# Three libraries, one a component of the CMake package (cmake/cpmsimConfig.cmake.in):
+#   cpmsim::core    model, kinematics, dynamics, trajectory, control, the actuators, the plant
+#                   interface and the analytic plant, the MJCF export and the closed loop
+#                   (src/sim); needs Eigen alone;
+#   cpmsim::mujoco  the MuJoCo plant (MujocoPlant, plant/mujoco_plant.hpp) on top of core; needs
+#                   MuJoCo (only when CPMSIM_WITH_MUJOCO);
+#   cpmsim::cpmsim  all of it: the plant factory (plant_spec.hpp), studies, scenario files, JSON,
+#                   outputs, reports and the MuJoCo validation; adds nlohmann_json, toml++, NLopt
+#                   and fmt.
+# fmt (messages): core and mujoco compile it from its headers (fmt::fmt-header-only, build
+# interface only, about 4 s of compiler time a file), so that their users need neither fmt nor
+# find_package(fmt); the whole library and the CLI link the shared libfmt, as before. Both forms
+# are the same code of the same fmt (its functions sit in a namespace named after its version,
+# fmt::v9 here, so another fmt version in a user's program stays apart).
+set(CPMSIM_FMT_HEADER_ONLY $<BUILD_INTERFACE:fmt::fmt-header-only>)
+set(CPMSIM_LIBRARIES cpmsim_core cpmsim)
+
+add_library(cpmsim_core
   src/model/model.cpp
   src/kinematics/kinematics.cpp
   src/dynamics/dynamics.cpp
   src/trajectory/trajectory.cpp
   src/control/controller.cpp
+  src/plant/actuators.cpp
   src/plant/mjcf.cpp
+  src/sim/simulation.cpp)
+add_library(cpmsim::core ALIAS cpmsim_core)
+set_target_properties(cpmsim_core PROPERTIES EXPORT_NAME core)
+target_include_directories(cpmsim_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(cpmsim_core PUBLIC Eigen3::Eigen PRIVATE ${CPMSIM_FMT_HEADER_ONLY})
+
+add_library(cpmsim
   src/plant/plant.cpp
-  src/sim/simulation.cpp
   src/study/batch.cpp
   src/study/feasibility.cpp
   src/study/paper.cpp
@@ -80,27 +106,33 @@ add_library(cpmsim
   src/io/report.cpp
   src/io/scenario.cpp)
 add_library(cpmsim::cpmsim ALIAS cpmsim)
-target_compile_features(cpmsim PUBLIC cxx_std_17)
-target_include_directories(cpmsim PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(cpmsim
-  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+  PUBLIC cpmsim::core nlohmann_json::nlohmann_json
   PRIVATE fmt::fmt tomlplusplus::tomlplusplus NLopt::nlopt Threads::Threads)
 if(CPMSIM_WITH_MUJOCO)
   if(NOT mujoco_FOUND)
     message(FATAL_ERROR "CPMSIM_WITH_MUJOCO=ON but MuJoCo was not found (apt-get install libmujoco-dev)")
   endif()
-  target_sources(cpmsim PRIVATE src/plant/mujoco_plant.cpp src/validation/mujoco_validation.cpp)
-  target_link_libraries(cpmsim PRIVATE mujoco::mujoco)
-  target_compile_definitions(cpmsim PUBLIC CPMSIM_WITH_MUJOCO=1)
+  add_library(cpmsim_mujoco src/plant/mujoco_plant.cpp)
+  add_library(cpmsim::mujoco ALIAS cpmsim_mujoco)
+  set_target_properties(cpmsim_mujoco PROPERTIES EXPORT_NAME mujoco)
+  target_link_libraries(cpmsim_mujoco
+    PUBLIC cpmsim::core
+    PRIVATE ${CPMSIM_FMT_HEADER_ONLY} mujoco::mujoco Threads::Threads)
+  target_compile_definitions(cpmsim_mujoco PUBLIC CPMSIM_WITH_MUJOCO=1)
+  # The validation compares against the studies' runs, so it is part of the whole library.
+  target_sources(cpmsim PRIVATE src/validation/mujoco_validation.cpp)
+  target_link_libraries(cpmsim PUBLIC cpmsim::mujoco)
+  list(APPEND CPMSIM_LIBRARIES cpmsim_mujoco)
 endif()
-target_compile_options(cpmsim PRIVATE -Wall -Wextra -Wpedantic)
 # The library never reads errno, so sqrt compiles to one instruction without a check for a
 # negative argument (the hot path checks its arguments itself).
 set(CPMSIM_HOT_PATH_FLAGS -fno-math-errno)
-target_compile_options(cpmsim PRIVATE ${CPMSIM_HOT_PATH_FLAGS})
-set_target_properties(cpmsim PROPERTIES POSITION_INDEPENDENT_CODE ON)
+foreach(lib IN LISTS CPMSIM_LIBRARIES)
+  target_compile_features(${lib} PUBLIC cxx_std_17)
+  target_compile_options(${lib} PRIVATE -Wall -Wextra -Wpedantic ${CPMSIM_HOT_PATH_FLAGS})
+  set_target_properties(${lib} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endforeach()
 include(cmake/report.cmake)
 
 if(CPMSIM_BUILD_CLI)
@@ -122,23 +154,33 @@ if(CPMSIM_BUILD_EXAMPLES)
   target_link_libraries(example_02_custom_control_law PRIVATE cpmsim::cpmsim)
 endif()
 
-# Installation as a CMake package: find_package(cpmsim) gives cpmsim::cpmsim.
+# Installation as a CMake package with one component per library (cmake/cpmsimConfig.cmake.in):
+# find_package(cpmsim) gives all of them, find_package(cpmsim COMPONENTS core) cpmsim::core
+# alone and looks for nothing but Eigen. Each library has its own export file, so that a
+# component's file names only the targets its own dependencies define.
 include(CMakePackageConfigHelpers)
-install(TARGETS cpmsim EXPORT cpmsimTargets
-        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+set(CPMSIM_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/cpmsim)
+function(cpmsim_install_library target export)
+  install(TARGETS ${target} EXPORT ${export}
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(EXPORT ${export} NAMESPACE cpmsim:: FILE ${export}.cmake DESTINATION ${CPMSIM_CMAKE_DIR})
+endfunction()
+cpmsim_install_library(cpmsim_core cpmsimCoreTargets)
+if(CPMSIM_WITH_MUJOCO)
+  cpmsim_install_library(cpmsim_mujoco cpmsimMujocoTargets)
+endif()
+cpmsim_install_library(cpmsim cpmsimTargets)
 install(DIRECTORY include/cpmsim DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(EXPORT cpmsimTargets NAMESPACE cpmsim:: FILE cpmsimTargets.cmake
-        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cpmsim)
 configure_package_config_file(cmake/cpmsimConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/cpmsimConfig.cmake
-  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cpmsim)
+  INSTALL_DESTINATION ${CPMSIM_CMAKE_DIR})
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/cpmsimConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/cpmsimConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/cpmsimConfigVersion.cmake
-        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cpmsim)
+        DESTINATION ${CPMSIM_CMAKE_DIR})
 
 if(CPMSIM_BUILD_TESTS)
   enable_testing()
@@ -151,8 +193,10 @@ if(CPMSIM_BUILD_BENCHMARKS)
 endif()
 
 if(CPMSIM_SANITIZE)
-  # An instrumented libcpmsim.a needs the sanitizer runtimes wherever it is linked, installed too.
-  target_link_options(cpmsim INTERFACE ${CPMSIM_SANITIZER_FLAGS})
+  # An instrumented library needs the sanitizer runtimes wherever it is linked, installed too.
+  foreach(lib IN LISTS CPMSIM_LIBRARIES)
+    target_link_options(${lib} INTERFACE ${CPMSIM_SANITIZER_FLAGS})
+  endforeach()
 endif()
 
 if(CPMSIM_BUILD_FUZZERS)

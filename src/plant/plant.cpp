@@ -13,15 +13,6 @@
 
 namespace cpmsim {
 
-void validate(const ActuatorParams& params) {
-  if (std::isnan(params.max_force) || !(params.max_force > 0.0)) {
-    throw InputError(fmt::format("actuators.max_force = {}: must be > 0 [N] (inf disables the "
-                                 "limit)",
-                                 params.max_force),
-                     "actuators.max_force");
-  }
-}
-
 const char* plant_kind_name(PlantKind kind) {
   switch (kind) {
     case PlantKind::analytic:
