@@ -173,6 +173,7 @@ if(CPMSIM_WITH_MUJOCO)
 endif()
 cpmsim_install_library(cpmsim cpmsimTargets)
 install(DIRECTORY include/cpmsim DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
 configure_package_config_file(cmake/cpmsimConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/cpmsimConfig.cmake
   INSTALL_DESTINATION ${CPMSIM_CMAKE_DIR})

@@ -22,6 +22,11 @@
 #ifndef CPMSIM_REPORT_ASSETS_DIR
 #define CPMSIM_REPORT_ASSETS_DIR ""
 #endif
+// Where an installed cpmsim keeps the assets, relative to the folder of the executable (e.g.
+// "../share/cpmsim/report-assets"; cmake/report.cmake), or absolute; empty: none installed.
+#ifndef CPMSIM_INSTALLED_REPORT_ASSETS
+#define CPMSIM_INSTALLED_REPORT_ASSETS ""
+#endif
 
 namespace cpmsim {
 
@@ -316,10 +321,28 @@ const std::vector<std::string>& report_asset_files() {
   return files;
 }
 
+namespace {
+
+// The installed assets beside the running executable (/proc/self/exe, its symlinks resolved),
+// when that folder exists; else empty.
+fs::path installed_report_assets_dir() {
+  const fs::path relative(CPMSIM_INSTALLED_REPORT_ASSETS);
+  if (relative.empty()) return {};
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (ec || exe.empty()) return {};
+  const fs::path dir = (exe.parent_path() / relative).lexically_normal();
+  return fs::is_directory(dir, ec) ? dir : fs::path();
+}
+
+}  // namespace
+
 fs::path report_assets_dir(const fs::path& override_dir) {
   if (!override_dir.empty()) return override_dir;
   const char* env = std::getenv("CPMSIM_REPORT_ASSETS");
   if (env != nullptr && *env != '\0') return fs::path(env);
+  fs::path installed = installed_report_assets_dir();
+  if (!installed.empty()) return installed;
   return fs::path(CPMSIM_REPORT_ASSETS_DIR);
 }
 

@@ -48,8 +48,9 @@ struct ReportInput {
 const std::vector<std::string>& report_asset_files();
 
 /// Assets folder: `override_dir` when not empty, else the environment variable
-/// CPMSIM_REPORT_ASSETS when set and not empty, else the default configured at build time (the
-/// source tree's web/node_modules).
+/// CPMSIM_REPORT_ASSETS when set and not empty, else the installed copy beside the running
+/// executable (<prefix>/bin/../share/cpmsim/report-assets) when that folder exists, else the
+/// default configured at build time (the source tree's web/node_modules).
 std::filesystem::path report_assets_dir(const std::filesystem::path& override_dir = {});
 
 /// Throws InputError naming the first file of report_asset_files() missing under dir, and how
