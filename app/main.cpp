@@ -214,6 +214,11 @@ int main(int argc, char** argv) {
   tune->add_option("--threads", tu.threads, "Worker threads (0 = all cores)")->capture_default_str();
   tune->add_option("--json", tu.json, "Write the gains and their metrics as JSON");
   add_plant_options(tune, tu.plant, tu.link2);
+  tune->add_option("--report", tu.report,
+                   "Write an HTML report of the tuned runs, side by side, to FILE.html");
+  tune->add_option("--report-assets", tu.report_assets,
+                   "Folder of the report's npm libraries (default: $CPMSIM_REPORT_ASSETS, else the "
+                   "installed copy, else web/node_modules of the source tree)");
 
   FeasibilityArgs fe;
   CLI::App* feasibility = app.add_subcommand(
@@ -232,6 +237,11 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   postures->add_option("--json", po.json, "Write the rows as JSON");
   add_plant_options(postures, po.plant, po.link2);
+  postures->add_option("--report", po.report,
+                       "Write an HTML report of the 8 postures' runs, side by side, to FILE.html");
+  postures->add_option("--report-assets", po.report_assets,
+                       "Folder of the report's npm libraries (default: $CPMSIM_REPORT_ASSETS, else "
+                       "the installed copy, else web/node_modules of the source tree)");
 
   ExportMjcfArgs mj;
   CLI::App* export_mjcf = app.add_subcommand(

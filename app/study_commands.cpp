@@ -31,6 +31,48 @@ BatchOptions interruptible(unsigned threads) {
   return b;
 }
 
+// Checks the report's output path and assets before a study runs (empty: no report).
+std::filesystem::path check_report(const std::string& report, const std::string& assets) {
+  if (report.empty()) return {};
+  check_output_path(report);
+  const std::filesystem::path dir = report_assets_dir(assets);
+  check_report_assets(dir);
+  return dir;
+}
+
+// The HTML report of a study: the runs it chose, side by side, each run again with its trace.
+// `gains` are the runs: a label, the controller with its gains, and the robot (posture) it ran.
+struct ChosenRun {
+  std::string label;
+  ControllerParams controller;
+  RobotParams robot;
+};
+void write_study_report(const std::string& path, const std::filesystem::path& assets,
+                        const Scenario& sc, const std::string& title,
+                        const std::vector<ChosenRun>& chosen) {
+  if (path.empty()) return;
+  std::vector<SimulationResult> results;
+  results.reserve(chosen.size());
+  for (const ChosenRun& c : chosen) {
+    BatchJob job = job_from_scenario(sc);
+    job.robot = c.robot;
+    job.controller = c.controller;
+    results.push_back(simulate(job));
+  }
+  const Model model(sc.robot);
+  ReportInput report;
+  report.title = title;
+  report.description = fmt::format("{}; {}", sc.source, describe(sc.plant, sc.simulation.dt));
+  report.model = &model;
+  report.trajectory = sc.trajectory;
+  report.options = sc.simulation;
+  for (std::size_t i = 0; i < chosen.size(); ++i) {
+    report.runs.push_back(
+        {chosen[i].label, chosen[i].controller, &results[i], std::nullopt, sc.actuators});
+  }
+  write_file_atomic(path, render_report(report, assets));
+}
+
 // The scenario with the plant of --plant / --link2; printed when it is not the default.
 Scenario with_plant(Scenario sc, const std::string& plant, const std::string& link2) {
   sc.plant = resolve_plant(sc.plant, plant, link2);
@@ -55,6 +97,7 @@ void write_json(const std::string& path, const nlohmann::json& j) {
 int run_tune(const TuneArgs& args) {
   const Scenario sc = with_plant(load_scenario(args.scenario), args.plant, args.link2);
   if (!args.json.empty()) check_output_path(args.json);
+  const std::filesystem::path assets = check_report(args.report, args.report_assets);
   std::vector<ControllerType> types;
   if (args.controller == "all") {
     types.assign(kAllControllers.begin(), kAllControllers.end());
@@ -153,6 +196,18 @@ int run_tune(const TuneArgs& args) {
     return kCancelled;
   }
   write_json(args.json, j);
+  std::vector<ChosenRun> chosen;
+  for (const TuneResult& r : results) {
+    ControllerParams c = sc.controller;
+    c.type = r.type;
+    c.kp = Eigen::Vector3d::Constant(r.kp);
+    c.kd = Eigen::Vector3d::Constant(r.kd);
+    chosen.push_back({fmt::format("{} (Kp {:.6g}, Kd {:.6g})", controller_name(r.type), r.kp, r.kd),
+                      c, sc.robot});
+  }
+  write_study_report(args.report, assets, sc,
+                     fmt::format("cpmsim tune: the gains found ({} objective)", args.objective),
+                     chosen);
   return all_ok ? 0 : kNoSolution;
 }
 
@@ -231,6 +286,7 @@ int run_feasibility(const FeasibilityArgs& args) {
 int run_postures(const PosturesArgs& args) {
   const Scenario sc = with_plant(load_scenario(args.scenario), args.plant, args.link2);
   if (!args.json.empty()) check_output_path(args.json);
+  const std::filesystem::path assets = check_report(args.report, args.report_assets);
   std::optional<TuneOptions> tune_opt;
   if (args.tune) tune_opt = TuneOptions{};
   const BatchOptions batch = interruptible(args.threads);
@@ -305,6 +361,22 @@ int run_postures(const PosturesArgs& args) {
   j["criterion"] = st.criterion;
   add_plant(j, sc.plant);
   write_json(args.json, j);
+  std::vector<ChosenRun> chosen;
+  for (int k = 0; k < 8; ++k) {
+    const PostureResult& r = st.rows[static_cast<std::size_t>(k)];
+    ControllerParams c = sc.controller;
+    c.kp = r.kp;
+    c.kd = r.kd;
+    RobotParams robot = sc.robot;
+    robot.posture = r.posture;
+    chosen.push_back({fmt::format("({:+d},{:+d},{:+d}){}", r.posture[0], r.posture[1],
+                                  r.posture[2], k == st.best ? " best" : ""),
+                      c, robot});
+  }
+  write_study_report(args.report, assets, sc,
+                     fmt::format("cpmsim postures: the {} controller on the 8 postures",
+                                 controller_name(sc.controller.type)),
+                     chosen);
   return st.best >= 0 ? 0 : kNoSolution;
 }
 

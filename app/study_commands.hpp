@@ -23,6 +23,8 @@ struct TuneArgs {
   std::string json;
   std::string plant;  // empty: the scenario's [plant]
   std::string link2;
+  std::string report;         // HTML report of the tuned runs, side by side
+  std::string report_assets;  // folder of the report's npm libraries (see report.hpp)
 };
 int run_tune(const TuneArgs& args);
 
@@ -41,6 +43,8 @@ struct PosturesArgs {
   std::string json;
   std::string plant;  // empty: the scenario's [plant]
   std::string link2;
+  std::string report;         // HTML report of the 8 postures' runs, side by side
+  std::string report_assets;  // folder of the report's npm libraries (see report.hpp)
 };
 int run_postures(const PosturesArgs& args);
 

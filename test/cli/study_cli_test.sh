@@ -46,6 +46,36 @@ result "postures exits 0" $RC
 json "$TMP/post.json" "len(d['results']) == 8 and len({tuple(r['posture']) for r in d['results']}) == 8 and d['best'] is not None"
 result "postures JSON: 8 distinct postures and a best one" $?
 
+# Reports of the runs a study chose, side by side: the four tuned gains, the eight postures (the
+# labels carry the gains and postures the JSON reports).
+run tune "$SCN/paper_circle.toml" --controller all --json "$TMP/tune_r.json" --report "$TMP/tune.html"
+result "tune --report exits 0" $RC
+python3 - "$TMP/tune.html" "$TMP/tune_r.json" <<'PY'
+import json, sys
+html = open(sys.argv[1]).read()
+rows = json.load(open(sys.argv[2]))["results"]
+for r in rows:
+    label = "%s (Kp %s, Kd %s)" % (r["controller"], format(r["kp"], ".6g"), format(r["kd"], ".6g"))
+    assert html.count('"label":"%s"' % label) == 1 or html.count(label) >= 1, label
+PY
+result "tune report: one run per tuned controller, labelled with its gains" $?
+run postures "$SCN/paper_circle.toml" --report "$TMP/post.html"
+result "postures --report exits 0" $RC
+python3 - "$TMP/post.html" "$TMP/post.json" <<'PY'
+import json, sys
+html = open(sys.argv[1]).read()
+d = json.load(open(sys.argv[2]))
+for r in d["results"]:
+    p = r["posture"]
+    assert "(%+d,%+d,%+d)" % tuple(p) in html, p
+b = d["best"]
+assert "(%+d,%+d,%+d) best" % tuple(b) in html
+PY
+result "postures report: the eight postures, the best one marked" $?
+run postures "$SCN/paper_circle.toml" --report "$TMP/no_such_folder/post.html"
+[ $RC -eq 2 ] && [ ! -e "$TMP/no_such_folder" ]
+result "postures --report into a missing folder: exit 2 before the study" $?
+
 run postures "$TMP/missing.toml"
 [ $RC -eq 2 ]
 result "postures on a missing file: exit 2" $?
