@@ -86,7 +86,10 @@ add_library(cpmsim_core
   src/trajectory/trajectory.cpp
   src/control/controller.cpp
   src/plant/actuators.cpp
+  src/plant/analytic_plant.cpp
+  src/plant/friction.cpp
   src/plant/mjcf.cpp
+  src/plant/sensors.cpp
   src/sim/simulation.cpp)
 add_library(cpmsim::core ALIAS cpmsim_core)
 set_target_properties(cpmsim_core PROPERTIES EXPORT_NAME core)

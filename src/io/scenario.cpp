@@ -147,26 +147,35 @@ class Reader {
   std::string source_;
 };
 
-void read_robot(const Reader& rd, const toml::table& t, RobotParams& r) {
-  rd.only_keys(t, "robot", {"L", "L1", "L2", "D", "m1", "m2", "m3", "m4", "g", "gravity", "posture"});
+// The robot's keys of table t, named `section`.<key> ("robot", or "plant" for the plant's own
+// robot, which takes the posture of [robot]). The caller checks the table's other keys.
+void read_robot_keys(const Reader& rd, const toml::table& t, const std::string& section,
+                     RobotParams& r) {
   struct Length {
     const char* key;
     double* value;
   };
   for (const Length& l : {Length{"L", &r.L}, Length{"L1", &r.L1}, Length{"L2", &r.L2}, Length{"D", &r.D}}) {
-    if (const toml::node* n = t.get(l.key)) *l.value = rd.positive(*n, std::string("robot.") + l.key, "[m]");
+    if (const toml::node* n = t.get(l.key)) *l.value = rd.positive(*n, section + "." + l.key, "[m]");
   }
   for (const Length& m : {Length{"m1", &r.m1}, Length{"m2", &r.m2}, Length{"m3", &r.m3}, Length{"m4", &r.m4}}) {
-    if (const toml::node* n = t.get(m.key)) *m.value = rd.positive(*n, std::string("robot.") + m.key, "[kg]");
+    if (const toml::node* n = t.get(m.key)) *m.value = rd.positive(*n, section + "." + m.key, "[kg]");
   }
   const toml::node* g = t.get("g");
   const toml::node* gv = t.get("gravity");
   if (g != nullptr && gv != nullptr) {
-    rd.fail(*gv, "robot.gravity", "give either robot.g (magnitude along +z, as in the paper) or "
-                                  "robot.gravity (a vector), not both");
+    rd.fail(*gv, section + ".gravity",
+            fmt::format("give either {0}.g (magnitude along +z, as in the paper) or {0}.gravity "
+                        "(a vector), not both",
+                        section));
   }
-  if (g != nullptr) r.gravity = Eigen::Vector3d(0.0, 0.0, rd.finite(*g, "robot.g", "[m/s^2]"));
-  if (gv != nullptr) r.gravity = rd.vec3(*gv, "robot.gravity", "[m/s^2]");
+  if (g != nullptr) r.gravity = Eigen::Vector3d(0.0, 0.0, rd.finite(*g, section + ".g", "[m/s^2]"));
+  if (gv != nullptr) r.gravity = rd.vec3(*gv, section + ".gravity", "[m/s^2]");
+}
+
+void read_robot(const Reader& rd, const toml::table& t, RobotParams& r) {
+  rd.only_keys(t, "robot", {"L", "L1", "L2", "D", "m1", "m2", "m3", "m4", "g", "gravity", "posture"});
+  read_robot_keys(rd, t, "robot", r);
   if (const toml::node* p = t.get("posture")) {
     const toml::array* a = p->as_array();
     if (a == nullptr || a->size() != 3) rd.fail(*p, "robot.posture", "expected an array of 3 entries, each +1 or -1");
@@ -294,8 +303,96 @@ void read_simulation(const Reader& rd, const toml::table& t, SimulationOptions& 
   }
 }
 
-void read_plant(const Reader& rd, const toml::table& t, PlantSpec& p) {
-  rd.only_keys(t, "plant", {"type", "link2"});
+// A value per slider: a number (the same on the three) or [x, y, z]; each finite and >= 0 (> 0
+// when strict).
+Eigen::Vector3d per_slider(const Reader& rd, const toml::node& n, const std::string& key,
+                           const char* unit, bool strict) {
+  const auto check = [&](const toml::node& e, const std::string& k) {
+    const double v = rd.number(e, k);
+    if (!std::isfinite(v) || (strict ? !(v > 0.0) : v < 0.0)) {
+      rd.fail(e, k, fmt::format("must be a finite number {} 0 {}", strict ? ">" : ">=", unit));
+    }
+    return v;
+  };
+  if (const toml::array* a = n.as_array()) {
+    if (a->size() != 3) {
+      rd.fail(n, key, fmt::format("expected a number or an array of 3 numbers (x, y, z) {}", unit));
+    }
+    Eigen::Vector3d v;
+    for (std::size_t i = 0; i < 3; ++i) {
+      v[static_cast<Eigen::Index>(i)] = check(*a->get(i), fmt::format("{}[{}]", key, i));
+    }
+    return v;
+  }
+  if (!n.is_number()) {
+    rd.fail(n, key, fmt::format("expected a number or an array of 3 numbers (x, y, z) {}", unit));
+  }
+  return Eigen::Vector3d::Constant(check(n, key));
+}
+
+void read_friction(const Reader& rd, const toml::table& t, FrictionParams& f) {
+  rd.only_keys(t, "plant.friction", {"model", "coulomb", "breakaway", "viscous",
+                                     "breakaway_velocity", "bristle_stiffness",
+                                     "bristle_damping"});
+  if (const toml::node* n = t.get("model")) {
+    const std::string name = rd.string(*n, "plant.friction.model");
+    if (name == "stribeck") {
+      f.model = FrictionModel::stribeck;
+    } else if (name == "lugre") {
+      f.model = FrictionModel::lugre;
+    } else {
+      rd.fail(*n, "plant.friction.model", "expected \"stribeck\" or \"lugre\"");
+    }
+  }
+  const auto read = [&](const char* name, Eigen::Vector3d& v, const char* unit, bool strict) {
+    if (const toml::node* n = t.get(name)) {
+      v = per_slider(rd, *n, std::string("plant.friction.") + name, unit, strict);
+    }
+  };
+  read("coulomb", f.coulomb, "[N]", false);
+  f.breakaway = f.coulomb;  // default: no Stribeck peak
+  read("breakaway", f.breakaway, "[N]", false);
+  read("viscous", f.viscous, "[N s/m]", false);
+  read("breakaway_velocity", f.breakaway_velocity, "[m/s]", true);
+  for (const char* name : {"bristle_stiffness", "bristle_damping"}) {
+    const toml::node* n = t.get(name);
+    if (n != nullptr && f.model != FrictionModel::lugre) {
+      rd.fail(*n, std::string("plant.friction.") + name,
+              "a parameter of the LuGre model: set plant.friction.model = \"lugre\"");
+    }
+  }
+  read("bristle_stiffness", f.bristle_stiffness, "[N/m]", true);
+  read("bristle_damping", f.bristle_damping, "[N s/m]", false);
+  if (const toml::node* n = t.get("breakaway")) {
+    for (int i = 0; i < 3; ++i) {
+      if (f.breakaway[i] < f.coulomb[i]) {
+        const toml::array* a = n->as_array();
+        rd.fail(a != nullptr ? *a->get(static_cast<std::size_t>(i)) : *n,
+                a != nullptr ? fmt::format("plant.friction.breakaway[{}]", i)
+                             : std::string("plant.friction.breakaway"),
+                fmt::format("must be >= plant.friction.coulomb = {} N on slider {} (breakaway is "
+                            "the peak, Coulomb the level the force falls to; equal: no Stribeck "
+                            "peak)",
+                            f.coulomb[i], "xyz"[i]));
+      }
+    }
+  }
+}
+
+void read_plant_actuators(const Reader& rd, const toml::table& t, ActuatorParams& a) {
+  rd.only_keys(t, "plant.actuators", {"time_constant", "delay"});
+  if (const toml::node* n = t.get("time_constant")) {
+    a.time_constant = rd.non_negative(*n, "plant.actuators.time_constant", "[s] (0: no lag)");
+  }
+  if (const toml::node* n = t.get("delay")) {
+    a.delay = rd.non_negative(*n, "plant.actuators.delay", "[s] (0: no delay)");
+  }
+}
+
+void read_plant(const Reader& rd, const toml::table& t, const RobotParams& model, PlantSpec& p,
+                ActuatorParams& actuators) {
+  rd.only_keys(t, "plant", {"type", "link2", "L", "L1", "L2", "D", "m1", "m2", "m3", "m4", "g",
+                            "gravity", "friction", "actuators"});
   if (const toml::node* n = t.get("type")) {
     const auto kind = plant_kind_from_name(rd.string(*n, "plant.type"));
     if (!kind) rd.fail(*n, "plant.type", "expected \"model\" or \"mujoco\"");
@@ -306,18 +403,70 @@ void read_plant(const Reader& rd, const toml::table& t, PlantSpec& p) {
     if (!link2) rd.fail(*n, "plant.link2", "expected \"lumped\" or \"rod\"");
     p.link2 = *link2;
   }
+  bool robot_keys = false;
+  for (const char* k : {"L", "L1", "L2", "D", "m1", "m2", "m3", "m4", "g", "gravity"}) {
+    robot_keys = robot_keys || t.get(k) != nullptr;
+  }
+  if (robot_keys) {
+    RobotParams r = model;  // each key defaults to [robot]'s
+    read_robot_keys(rd, t, "plant", r);
+    // Equal to the model: the same plant as without the keys (and the same results, bit for bit).
+    if (r != model) p.robot = r;
+  }
+  if (const toml::table* f = rd.section(t, "friction")) read_friction(rd, *f, p.friction);
+  if (const toml::table* a = rd.section(t, "actuators")) read_plant_actuators(rd, *a, actuators);
 }
 
-// The node a dotted key ("simulation.dt", "trajectory") points at, for locating a message.
+void read_sensors(const Reader& rd, const toml::table& t, SensorParams& s) {
+  rd.only_keys(t, "sensors", {"position_resolution", "position_noise", "seed", "velocity",
+                              "velocity_cutoff"});
+  if (const toml::node* n = t.get("position_resolution")) {
+    s.position_resolution = rd.non_negative(*n, "sensors.position_resolution", "[m] (0: none)");
+  }
+  if (const toml::node* n = t.get("position_noise")) {
+    s.position_noise = rd.non_negative(*n, "sensors.position_noise", "[m] (0: none)");
+  }
+  if (const toml::node* n = t.get("seed")) {
+    const auto* i = n->as_integer();
+    if (i == nullptr || i->get() < 0) rd.fail(*n, "sensors.seed", "expected an integer >= 0");
+    s.seed = static_cast<std::uint64_t>(i->get());
+  }
+  if (const toml::node* n = t.get("velocity")) {
+    const std::string name = rd.string(*n, "sensors.velocity");
+    if (name == "exact") {
+      s.velocity = VelocitySensing::exact;
+    } else if (name == "difference") {
+      s.velocity = VelocitySensing::difference;
+    } else {
+      rd.fail(*n, "sensors.velocity", "expected \"exact\" or \"difference\"");
+    }
+  }
+  if (const toml::node* n = t.get("velocity_cutoff")) {
+    s.velocity_cutoff = rd.non_negative(*n, "sensors.velocity_cutoff", "[Hz] (0: no filter)");
+  }
+}
+
+// The node a dotted key ("simulation.dt", "plant.friction.coulomb[1]", "trajectory") points
+// at, for locating a message: the deepest node of the path that the file has (the array, when
+// the key indexes one).
 const toml::node* find_node(const toml::table& root, const std::string& key) {
   if (key.empty()) return nullptr;
-  const std::size_t dot = key.find('.');
-  const toml::node* sec = root.get(key.substr(0, dot));
-  if (sec == nullptr || dot == std::string::npos || !sec->is_table()) return sec;
-  std::string leaf = key.substr(dot + 1);
-  leaf = leaf.substr(0, leaf.find('['));
-  const toml::node* n = sec->as_table()->get(leaf);
-  return n != nullptr ? n : sec;
+  const toml::node* at = nullptr;
+  const toml::table* table = &root;
+  std::size_t begin = 0;
+  while (table != nullptr && begin <= key.size()) {
+    const std::size_t dot = key.find('.', begin);
+    std::string part = key.substr(begin, dot == std::string::npos ? std::string::npos : dot - begin);
+    const bool indexed = part.find('[') != std::string::npos;
+    part = part.substr(0, part.find('['));
+    const toml::node* n = table->get(part);
+    if (n == nullptr) return at;
+    at = n;
+    if (indexed || dot == std::string::npos) return at;
+    table = n->as_table();
+    begin = dot + 1;
+  }
+  return at;
 }
 
 // The node of `section.key` when the file sets it, else nullptr (no fallback to the section).
@@ -506,7 +655,8 @@ Scenario parse_scenario(std::string_view text, const std::string& source) {
   const Reader rd(source);
   Scenario sc;
   sc.source = source;
-  rd.only_keys(root, "", {"robot", "actuators", "trajectory", "controller", "simulation", "plant"});
+  rd.only_keys(root, "", {"robot", "actuators", "trajectory", "controller", "simulation", "plant",
+                          "sensors"});
   if (const toml::table* t = rd.section(root, "robot")) read_robot(rd, *t, sc.robot);
   if (const toml::table* t = rd.section(root, "actuators")) {
     rd.only_keys(*t, "actuators", {"max_force"});
@@ -516,7 +666,9 @@ Scenario parse_scenario(std::string_view text, const std::string& source) {
       sc.actuators.max_force = v;
     }
   }
-  if (const toml::table* t = rd.section(root, "plant")) read_plant(rd, *t, sc.plant);
+  if (const toml::table* t = rd.section(root, "plant")) {
+    read_plant(rd, *t, sc.robot, sc.plant, sc.actuators);
+  }
   if (const toml::table* t = rd.section(root, "trajectory")) sc.trajectory = read_trajectory(rd, *t);
   {
     const toml::table* t = rd.section(root, "controller");
@@ -524,6 +676,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source) {
     read_controller(rd, t != nullptr ? *t : empty, sc.controller);
   }
   if (const toml::table* t = rd.section(root, "simulation")) read_simulation(rd, *t, sc.simulation);
+  if (const toml::table* t = rd.section(root, "sensors")) read_sensors(rd, *t, sc.simulation.sensors);
   try {
     validate_scenario(sc);
   } catch (const InputError& e) {
@@ -558,7 +711,12 @@ void validate_scenario(const Scenario& sc) {
   validate(sc.controller);
   validate(sc.actuators);
   validate(sc.plant);
+  delay_steps(sc.actuators, sc.simulation.dt);
   check_trajectory(model, sc.trajectory, sc.simulation);
+  if (sc.plant.robot) {
+    // The real robot must follow the motion too (its lengths may differ from the model's).
+    check_trajectory(Model(sc.plant.robot_for(sc.robot)), sc.trajectory, sc.simulation);
+  }
 }
 
 nlohmann::json scenario_to_json(const Scenario& sc) {
@@ -566,11 +724,13 @@ nlohmann::json scenario_to_json(const Scenario& sc) {
   const auto vec = [](const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); };
   json j;
   j["source"] = sc.source;
-  const RobotParams& r = sc.robot;
-  j["robot"] = {{"L", r.L},   {"L1", r.L1}, {"L2", r.L2}, {"D", r.D},
+  const auto robot = [&](const RobotParams& r) {
+    return json{{"L", r.L},   {"L1", r.L1}, {"L2", r.L2}, {"D", r.D},
                 {"m1", r.m1}, {"m2", r.m2}, {"m3", r.m3}, {"m4", r.m4},
                 {"gravity", vec(r.gravity)},
                 {"posture", json::array({r.posture[0], r.posture[1], r.posture[2]})}};
+  };
+  j["robot"] = robot(sc.robot);
   j["actuators"] = {{"max_force", std::isfinite(sc.actuators.max_force)
                                       ? json(sc.actuators.max_force)
                                       : json("inf")}};
@@ -612,6 +772,33 @@ nlohmann::json scenario_to_json(const Scenario& sc) {
   sim["initial_position"] = vec(s.start_position(sc.trajectory));
   sim["initial_velocity"] = vec(s.start_velocity());
   j["simulation"] = sim;
+  // The real robot: its own parameters (each [robot]'s unless [plant] sets it), friction and
+  // actuator dynamics.
+  const FrictionParams& f = sc.plant.friction;
+  json friction = {{"model", friction_model_name(f.model)},
+                   {"coulomb", vec(f.coulomb)},
+                   {"breakaway", vec(f.breakaway)},
+                   {"viscous", vec(f.viscous)},
+                   {"breakaway_velocity", vec(f.breakaway_velocity)}};
+  if (f.model == FrictionModel::lugre) {
+    friction["bristle_stiffness"] = vec(f.bristle_stiffness);
+    friction["bristle_damping"] = vec(f.bristle_damping);
+  }
+  json plant = robot(sc.plant.robot_for(sc.robot));
+  plant.erase("posture");  // always [robot]'s
+  plant["type"] = plant_kind_name(sc.plant.kind);
+  plant["link2"] = link2_mass_name(sc.plant.link2);
+  plant["same_as_model"] = !sc.plant.robot.has_value();
+  plant["friction"] = friction;
+  plant["actuators"] = {{"time_constant", sc.actuators.time_constant},
+                        {"delay", sc.actuators.delay}};
+  j["plant"] = plant;
+  const SensorParams& se = sc.simulation.sensors;
+  j["sensors"] = {{"position_resolution", se.position_resolution},
+                  {"position_noise", se.position_noise},
+                  {"seed", se.seed},
+                  {"velocity", velocity_sensing_name(se.velocity)},
+                  {"velocity_cutoff", se.velocity_cutoff}};
   return j;
 }
 

@@ -46,6 +46,42 @@ void validate(const PlantSpec& spec) {
                                  link2_mass_name(spec.link2)),
                      "plant.link2");
   }
+  if (spec.robot) {
+    try {
+      const Model check(*spec.robot);
+    } catch (const InputError& e) {
+      // The model names robot.<key>; here it is the plant's.
+      std::string key = e.key();
+      std::string what = e.what();
+      if (key.rfind("robot.", 0) == 0) key = "plant." + key.substr(6);
+      for (std::size_t at = what.find("robot."); at != std::string::npos;
+           at = what.find("robot.", at)) {
+        what.replace(at, 6, "plant.");
+      }
+      throw InputError(what, key);
+    }
+  }
+  validate(spec.friction);
+  if (spec.kind == PlantKind::mujoco && spec.friction.any()) {
+    const FrictionParams& f = spec.friction;
+    if (f.model == FrictionModel::lugre) {
+      throw InputError("plant.friction.model = lugre: the mujoco plant has no bristle state "
+                       "(MuJoCo's friction is a constraint: viscous as joint damping, Coulomb "
+                       "as frictionloss); use the model plant for LuGre",
+                       "plant.friction.model");
+    }
+    for (int i = 0; i < 3; ++i) {
+      if (f.breakaway[i] != f.coulomb[i]) {
+        const std::string key = fmt::format("plant.friction.breakaway[{}]", i);
+        throw InputError(fmt::format("{} = {} N differs from plant.friction.coulomb[{}] = {} N: "
+                                     "the mujoco plant has no Stribeck peak (its frictionloss is "
+                                     "a constant Coulomb force); set breakaway = coulomb or use "
+                                     "the model plant",
+                                     key, f.breakaway[i], i, f.coulomb[i]),
+                         key);
+      }
+    }
+  }
   if (!plant_available(spec.kind)) {
     throw InputError(
         "plant.type = mujoco: this cpmsim was built without MuJoCo (CMake option "
@@ -70,13 +106,16 @@ std::unique_ptr<Plant> make_plant(const PlantSpec& spec, const Model& model,
                                   const Eigen::Vector3d& q0, const SimulationOptions& options,
                                   const ActuatorParams& actuators) {
   validate(spec);
-  if (spec.kind == PlantKind::analytic) return std::make_unique<AnalyticPlant>(model);
+  const Model robot = spec.robot ? Model(spec.robot_for(model.params())) : model;
+  if (spec.kind == PlantKind::analytic) {
+    return std::make_unique<AnalyticPlant>(robot, spec.friction);
+  }
 #if defined(CPMSIM_WITH_MUJOCO)
   MjcfOptions mo;
   mo.link2 = spec.link2;
   mo.timestep = options.dt;
   mo.max_force = actuators.max_force;
-  return std::make_unique<MujocoPlant>(model, q0, mo);
+  return std::make_unique<MujocoPlant>(robot, q0, mo);
 #else
   (void)q0;
   (void)options;

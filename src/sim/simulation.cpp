@@ -72,6 +72,7 @@ void Trace::reserve(std::size_t n) {
   edot.reserve(n);
   force.reserve(n);
   requested.reserve(n);
+  friction.reserve(n);
   angles.reserve(n);
   saturated.reserve(n);
 }
@@ -86,6 +87,7 @@ void Trace::clear() {
   edot.clear();
   force.clear();
   requested.clear();
+  friction.clear();
   angles.clear();
   saturated.clear();
   complete = true;
@@ -216,6 +218,7 @@ SimulationPlan plan_simulation(const SimulationOptions& o, double trajectory_dur
                                                             : "initial_velocity"), v == &o.initial_position ? "simulation.initial_position" : "simulation.initial_velocity");
     }
   }
+  validate(o.sensors, o.control_rate);
   plan.samples = static_cast<std::size_t>(*samples + 1);
   return plan;
 }
@@ -252,8 +255,16 @@ void Simulator::init() {
   builtin_ = dynamic_cast<Controller*>(law_);
   const Model* pm = plant_->model();
   const Model* lm = law_->model();
-  share_terms_ = pm != nullptr && lm != nullptr && pm->params() == lm->params();
-  stages_ = plan_.steps_per_control == 0 && plant_->evaluates_stages();
+  // Sensors other than exact give the law another state than the plant's: its own terms then.
+  sensing_ = !options_.sensors.exact();
+  share_terms_ =
+      !sensing_ && pm != nullptr && lm != nullptr && pm->params() == lm->params();
+  dynamic_ = actuator_params_.dynamic();
+  if (dynamic_) actuators_.configure(actuator_params_, options_.dt);
+  sensors_ = Sensors(options_.sensors, plan_.steps_per_control > 0 ? 1.0 / options_.control_rate
+                                                                   : 0.0);
+  // With a lag or a delay the command is held over each step (actuators.hpp).
+  stages_ = plan_.steps_per_control == 0 && plant_->evaluates_stages() && !dynamic_;
   plant_->set_singularity_margin(options_.singularity_margin);
   q0_ = options_.start_position(trajectory_);
   qd0_ = options_.start_velocity();
@@ -369,6 +380,25 @@ bool Simulator::stage_force(double t, const Eigen::Vector3d& q, const Eigen::Vec
   return stage_control(*law_, t, q, qd, plant_terms, force);
 }
 
+// The stages of a step with actuator dynamics: the lag's response to the command held, at the
+// stage's time.
+struct Simulator::LagStages final : StageForce {
+  const Simulator* sim;
+  explicit LagStages(const Simulator* s) : sim(s) {}
+  bool stage_force(double t, const Eigen::Vector3d& /*q*/, const Eigen::Vector3d& /*qd*/,
+                   const DynamicsTerms* /*plant_terms*/, Eigen::Vector3d& force) override {
+    const ActuatorDynamics& a = sim->actuators_;
+    if (t == sim->t_mid_) {
+      force = a.force_half();
+    } else if (t == sim->t_end_) {
+      force = a.force_end();
+    } else {
+      force = a.force_at(t - sim->time());
+    }
+    return true;
+  }
+};
+
 void Simulator::record(double t, const Plant& plant) {
   // Valid right after the step's observation and control: the plant's state and angles, ref_
   // and the actuators' output belong to time t.
@@ -384,6 +414,7 @@ void Simulator::record(double t, const Plant& plant) {
   tr.edot.push_back(ref_.qd - qd);
   tr.force.push_back(out_.force);
   tr.requested.push_back(out_.requested);
+  tr.friction.push_back(plant.friction());
   tr.angles.push_back(plant.angles());
   tr.saturated.push_back(out_.saturated);
 }
@@ -402,6 +433,8 @@ void Simulator::reset() {
   out_ = ActuatorOutput{};
   law_->reset();
   plant_->reset(q0_, qd0_);  // succeeded once in the constructor
+  actuators_.reset();
+  sensors_.reset(qd0_);
   ref_ = trajectory_.at(0.0);
 }
 
@@ -420,10 +453,24 @@ bool Simulator::step_with(P& plant, L& law) {
   // ref_ holds q_d(t): from reset(), or the end of the previous step.
   if (!plant.observe(t)) return plant_stopped(plant);
   const bool tick = plan_.steps_per_control == 0 || k % plan_.steps_per_control == 0;
-  if (tick && !control(law, t, ref_, plant.position(), plant.velocity(), plant.terms())) {
-    return finish();
+  if (tick) {
+    const Eigen::Vector3d* q = &plant.position();
+    const Eigen::Vector3d* qd = &plant.velocity();
+    if (sensing_) {
+      sensors_.measure(*q, *qd);
+      q = &sensors_.position();
+      qd = &sensors_.velocity();
+    }
+    if (!control(law, t, ref_, *q, *qd, plant.terms())) return finish();
   }
-  if (!plant.apply(t, out_.force)) return plant_stopped(plant);
+  if (dynamic_) {
+    out_.force = actuators_.begin(out_.commanded);
+    // A plant that holds one force over the step gets the lag's mean (the step's impulse).
+    held_ = plant.evaluates_stages() ? out_.force : actuators_.mean_force();
+    if (!plant.apply(t, held_)) return plant_stopped(plant);
+  } else if (!plant.apply(t, out_.force)) {
+    return plant_stopped(plant);
+  }
   if (k % plan_.steps_per_sample == 0) {
     record(t, plant);
     if (options_.stop_if_error_after_settle_exceeds && t >= options_.settle_time - 1e-12 &&
@@ -464,10 +511,18 @@ bool Simulator::step_with(P& plant, L& law) {
     } else {
       advanced = plant.advance(k, h, this);
     }
+  } else if (dynamic_ && plant.evaluates_stages()) {
+    LagStages lag(this);
+    if constexpr (std::is_same_v<P, AnalyticPlant>) {
+      advanced = plant.advance_with(k, h, &lag);
+    } else {
+      advanced = plant.advance(k, h, &lag);
+    }
   } else {
     // Held: the plant keeps the applied force over the step.
     advanced = plant.advance(k, h, nullptr);
   }
+  if (dynamic_) actuators_.end();
   if (!advanced) return plant_stopped(plant);
   ++result_.steps;
   step_ = k + 1;

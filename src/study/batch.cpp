@@ -71,7 +71,7 @@ BatchJob job_from_scenario(const Scenario& sc) {
 
 SimulationResult simulate(const BatchJob& job) {
   const Model model(job.robot);
-  if (job.plant.kind == PlantKind::analytic) {
+  if (job.plant.kind == PlantKind::analytic && !job.plant.robot && !job.plant.friction.any()) {
     // The same model on both sides: the simulator owns the plant and the controller.
     return simulate(model, job.trajectory, job.controller, job.options, job.actuators);
   }

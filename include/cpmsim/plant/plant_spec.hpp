@@ -2,7 +2,8 @@
 /// \file plant_spec.hpp
 /// A description of the plant of a run, as a scenario's [plant] section or the CLI's --plant
 /// give it, and the factory that builds the Plant it describes. The plant integrates its own
-/// robot; today that is the scenario's [robot] (the controller's model), so the two agree.
+/// robot: the scenario's [plant] keys over its [robot] (the controller's model), and its sliders'
+/// friction ([plant.friction]).
 
 #include <memory>
 #include <optional>
@@ -13,6 +14,7 @@
 
 #include "cpmsim/model/model.hpp"
 #include "cpmsim/plant/actuators.hpp"
+#include "cpmsim/plant/friction.hpp"
 #include "cpmsim/plant/mjcf.hpp"
 #include "cpmsim/plant/plant.hpp"
 
@@ -37,19 +39,35 @@ struct PlantSpec {
   /// Link 2 of the MuJoCo plant: the paper's lumped masses or a uniform rod. The analytic plant
   /// is the lumped model only.
   Link2Mass link2 = Link2Mass::lumped;
+  /// The plant's own robot (the real one), when it differs from the controller's model; unset:
+  /// the controller's model. Its posture is always the model's (the robot is assembled once).
+  std::optional<RobotParams> robot;
+  /// Friction of the sliders (none by default).
+  FrictionParams friction;
+
+  /// The robot the plant integrates for a controller designed on `model`: `robot` if set, else
+  /// `model`, with the model's posture.
+  RobotParams robot_for(const RobotParams& model) const {
+    RobotParams r = robot ? *robot : model;
+    r.posture = model.posture;
+    return r;
+  }
 };
 
-/// Throws InputError (key "plant.type" or "plant.link2") for a rod link 2 on the analytic plant
-/// or a MuJoCo plant in a build without MuJoCo.
+/// Throws InputError (key "plant.type", "plant.link2", "plant.<robot key>" or
+/// "plant.friction.<key>") for a rod link 2 on the analytic plant, a MuJoCo plant in a build
+/// without MuJoCo, an invalid robot or friction, or friction the MuJoCo plant cannot represent
+/// (LuGre, a Stribeck peak).
 void validate(const PlantSpec& spec);
 
 /// A one-line description, e.g. "MuJoCo 2.2.2, link 2 rod; the controller held over each
 /// 0.0001 s MuJoCo step" or "the paper's Lagrangian model, RK4".
 std::string describe(const PlantSpec& spec, double dt);
 
-/// Builds the plant of robot `model` for a run with these options (MuJoCo: timestep = dt,
-/// motors limited to actuators.max_force, qpos0 at q0). Throws InputError if the spec is invalid
-/// or MuJoCo refuses the model.
+/// Builds the plant for a controller designed on `model` (the plant's robot is
+/// spec.robot_for(model.params())) for a run with these options (MuJoCo: timestep = dt, motors
+/// limited to actuators.max_force, qpos0 at q0). Throws InputError if the spec is invalid or
+/// MuJoCo refuses the model.
 std::unique_ptr<Plant> make_plant(const PlantSpec& spec, const Model& model,
                                   const Eigen::Vector3d& q0, const SimulationOptions& options,
                                   const ActuatorParams& actuators);

@@ -26,6 +26,7 @@
 #include "cpmsim/plant/actuators.hpp"
 #include "cpmsim/plant/analytic_plant.hpp"
 #include "cpmsim/plant/plant.hpp"
+#include "cpmsim/plant/sensors.hpp"
 #include "cpmsim/trajectory/trajectory.hpp"
 
 namespace cpmsim {
@@ -54,6 +55,8 @@ struct SimulationOptions {
   std::optional<double> stop_if_error_after_settle_exceeds;
   /// ... or at the first controller evaluation that saturates an actuator.
   bool stop_on_saturation = false;
+  /// What a sampled controller measures ([sensors]; default: the plant's state itself).
+  SensorParams sensors;
 };
 
 /// How a run ended.
@@ -95,6 +98,7 @@ struct Trace {
   std::vector<Eigen::Vector3d> edot;    ///< q_d_dot - q_dot [m/s]
   std::vector<Eigen::Vector3d> force;   ///< applied actuator forces [N]
   std::vector<Eigen::Vector3d> requested;  ///< what the law asked for, before saturation [N]
+  std::vector<Eigen::Vector3d> friction;   ///< the sliders' friction force (Plant::friction) [N]
   std::vector<PassiveAngles> angles;    ///< th_i1, th_i2 [rad]
   std::vector<std::array<bool, 3>> saturated;
   bool complete = true;  ///< false when the run stopped early
@@ -215,6 +219,7 @@ class alignas(64) Simulator final : private StageForce {
                      const DynamicsTerms* plant_terms, Eigen::Vector3d& force);
   template <class L>
   struct Stages;
+  struct LagStages;
   // StageForce for any plant and law (the generic path).
   bool stage_force(double t, const Eigen::Vector3d& q, const Eigen::Vector3d& qd,
                    const DynamicsTerms* plant_terms, Eigen::Vector3d& force) override;
@@ -233,6 +238,11 @@ class alignas(64) Simulator final : private StageForce {
   AnalyticPlant* analytic_ = nullptr;  // plant_ when it is the analytic plant (fast path)
   Controller* builtin_ = nullptr;      // law_ when it is the paper's controller (fast path)
   bool share_terms_ = false;
+  bool sensing_ = false;  // the law sees the sensors' measurement, not the plant's state
+  bool dynamic_ = false;  // the actuators have a lag or a delay
+  ActuatorDynamics actuators_;
+  Sensors sensors_;
+  Eigen::Vector3d held_ = Eigen::Vector3d::Zero();  // applied by a plant without stages
   bool stages_ = false;  // the law runs at the plant's stages (continuous, plant with stages)
   Trajectory trajectory_;
   SimulationOptions options_;
