@@ -12,6 +12,7 @@ set(CPMSIM_TESTS
   sim/closed_loop_test
   sim/allocation_test
   sim/robustness_test
+  sim/real_plant_test
   io/scenario_test
   io/output_test
   io/report_test
@@ -20,7 +21,8 @@ set(CPMSIM_TESTS
   study/tuning_test
   study/feasibility_test
   study/warnings_test
-  plant/mjcf_test)
+  plant/mjcf_test
+  plant/friction_test)
 if(CPMSIM_WITH_MUJOCO)
   list(APPEND CPMSIM_TESTS validation/mujoco_test)
 endif()

@@ -788,7 +788,6 @@ nlohmann::json scenario_to_json(const Scenario& sc) {
   plant.erase("posture");  // always [robot]'s
   plant["type"] = plant_kind_name(sc.plant.kind);
   plant["link2"] = link2_mass_name(sc.plant.link2);
-  plant["same_as_model"] = !sc.plant.robot.has_value();
   plant["friction"] = friction;
   plant["actuators"] = {{"time_constant", sc.actuators.time_constant},
                         {"delay", sc.actuators.delay}};

@@ -890,12 +890,21 @@ TEST(ScenarioToJson, ExplicitInitialStateAndWaypoints) {
 
 // The JSON is "in the layout of the TOML file": written back as TOML (without "source") it parses
 // to the same scenario.
+void TableToToml(const std::string& name, const nlohmann::json& table, std::ostringstream& os) {
+  os << "[" << name << "]\n";
+  for (const auto& [key, value] : table.items()) {
+    if (!value.is_object()) os << key << " = " << value.dump() << "\n";
+  }
+  for (const auto& [key, value] : table.items()) {
+    if (value.is_object()) TableToToml(name + "." + key, value, os);
+  }
+}
+
 std::string JsonToToml(const nlohmann::json& j) {
   std::ostringstream os;
   for (const auto& [section, table] : j.items()) {
     if (!table.is_object()) continue;  // "source"
-    os << "[" << section << "]\n";
-    for (const auto& [key, value] : table.items()) os << key << " = " << value.dump() << "\n";
+    TableToToml(section, table, os);
   }
   return os.str();
 }
@@ -905,7 +914,11 @@ TEST(ScenarioToJson, WrittenBackAsTomlGivesTheSameScenario) {
        {"",
         "[controller]\ntype = \"pd\"\nkp = [12000, 12100, 12200]\n[simulation]\ncontrol_rate = 500\n",
         "[trajectory]\ntype = \"line\"\nstart = [0.6, 0.425, 0.3]\nend = [0.45, 0.55, 0.35]\n"
-        "duration = 1.5\n[simulation]\nduration = 2.0\n"}) {
+        "duration = 1.5\n[simulation]\nduration = 2.0\n",
+        "[plant]\nm4 = 1.3\n[plant.friction]\nmodel = \"lugre\"\ncoulomb = [3, 3, 4]\n"
+        "breakaway = 5\nviscous = 10\n[plant.actuators]\ntime_constant = 0.002\ndelay = 0.001\n"
+        "[simulation]\ncontrol_rate = 1000\n[sensors]\nposition_resolution = 1e-6\n"
+        "position_noise = 2e-7\nseed = 7\nvelocity = \"difference\"\nvelocity_cutoff = 100\n"}) {
     SCOPED_TRACE(text);
     const nlohmann::json j1 = scenario_to_json(parse_scenario(text, "a.toml"));
     const std::string toml = JsonToToml(j1);
@@ -964,6 +977,75 @@ TEST(ScenarioFiles, ZeroOrderHoldAt500Hz) {
   const Scenario sc = load_scenario(kScenarios / "zoh_500hz.toml");
   EXPECT_EQ(sc.controller.type, ControllerType::computed_torque);
   EXPECT_DOUBLE_EQ(sc.simulation.control_rate, 500.0);
+}
+
+}  // namespace
+}  // namespace cpmsim
+
+// ---------------------------------------------------------------------------------------------
+// The real robot: [plant] robot keys, [plant.friction], [plant.actuators], [sensors].
+
+namespace cpmsim {
+namespace {
+
+TEST(ScenarioPlant, RobotKeysDefaultToTheModelsAndFollowItsPosture) {
+  const Scenario sc = parse_scenario(
+      "[robot]\nm4 = 0.5\nposture = [1, 1, -1]\n[plant]\nm4 = 1.3\nm3 = 0.25\n", "p.toml");
+  ASSERT_TRUE(sc.plant.robot.has_value());
+  const RobotParams real = sc.plant.robot_for(sc.robot);
+  EXPECT_EQ(real.m4, 1.3);
+  EXPECT_EQ(real.m3, 0.25);
+  EXPECT_EQ(real.m1, sc.robot.m1);
+  EXPECT_EQ(real.posture, sc.robot.posture);
+  EXPECT_EQ(sc.robot.m4, 0.5);  // the controller's model is untouched
+  // Friction: a scalar is the same on the three sliders; breakaway defaults to coulomb.
+  const Scenario f = parse_scenario("[plant.friction]\ncoulomb = 2\nviscous = [1, 2, 3]\n", "f.toml");
+  EXPECT_EQ(f.plant.friction.coulomb, Eigen::Vector3d(2, 2, 2));
+  EXPECT_EQ(f.plant.friction.breakaway, Eigen::Vector3d(2, 2, 2));
+  EXPECT_EQ(f.plant.friction.viscous, Eigen::Vector3d(1, 2, 3));
+  EXPECT_FALSE(f.plant.robot.has_value());
+}
+
+TEST(ScenarioPlant, BadValuesNameTheirKey) {
+  EXPECT_TRUE(ThrowsInputErrorWith("[plant]\nm4 = -1\n", {"p.toml:2:6", "plant.m4 = -1", "> 0"},
+                                   "p.toml"));
+  EXPECT_TRUE(ThrowsInputErrorWith("[plant]\nposture = [1, 1, 1]\n",
+                                   {"unknown key 'plant.posture'"}));
+  EXPECT_TRUE(ThrowsInputErrorWith("[plant.friction]\ncoulomb = [3, 3, 4]\nbreakaway = [4, 2, 5]\n",
+                                   {"sc.toml:3:17", "plant.friction.breakaway[1] = 2",
+                                    "must be >= plant.friction.coulomb = 3 N on slider y"}));
+  EXPECT_TRUE(ThrowsInputErrorWith("[plant.friction]\nviscous = -2\n",
+                                   {"plant.friction.viscous = -2", ">= 0 [N s/m]"}));
+  EXPECT_TRUE(ThrowsInputErrorWith("[plant.friction]\ncoulomb = [1, 2]\n",
+                                   {"plant.friction.coulomb", "array of 3 numbers"}));
+  EXPECT_TRUE(ThrowsInputErrorWith("[plant.friction]\nbreakaway_velocity = 0\n",
+                                   {"plant.friction.breakaway_velocity = 0", "> 0 [m/s]"}));
+  EXPECT_TRUE(ThrowsInputErrorWith("[plant.friction]\nmodel = \"dahl\"\n",
+                                   {"plant.friction.model", "\"stribeck\" or \"lugre\""}));
+  EXPECT_TRUE(ThrowsInputErrorWith("[plant.friction]\nbristle_stiffness = 1e5\n",
+                                   {"plant.friction.bristle_stiffness", "LuGre"}));
+  EXPECT_TRUE(ThrowsInputErrorWith("[plant.friction]\nstiction = 1\n",
+                                   {"unknown key 'plant.friction.stiction'"}));
+  EXPECT_TRUE(ThrowsInputErrorWith("[plant.actuators]\ndelay = 0.00015\n",
+                                   {"sc.toml:2:9", "plant.actuators.delay = 0.00015 s",
+                                    "whole multiple", "simulation.dt = 0.0001 s"}));
+  EXPECT_TRUE(ThrowsInputErrorWith("[plant.actuators]\ntime_constant = -0.1\n",
+                                   {"plant.actuators.time_constant = -0.1"}));
+  EXPECT_TRUE(ThrowsInputErrorWith("[sensors]\nposition_resolution = 1e-6\n",
+                                   {"sc.toml:2:23", "sensors.position_resolution",
+                                    "simulation.control_rate > 0"}));
+  EXPECT_TRUE(ThrowsInputErrorWith(
+      "[simulation]\ncontrol_rate = 1000\n[sensors]\nvelocity = \"difference\"\n"
+      "velocity_cutoff = 500\n",
+      {"sensors.velocity_cutoff = 500 Hz", "Nyquist", "500 Hz"}));
+  EXPECT_TRUE(ThrowsInputErrorWith(
+      "[simulation]\ncontrol_rate = 1000\n[sensors]\nvelocity_cutoff = 50\n",
+      {"sensors.velocity_cutoff", "velocity = \"difference\""}));
+  EXPECT_TRUE(ThrowsInputErrorWith("[simulation]\ncontrol_rate = 1000\n[sensors]\nseed = -1\n",
+                                   {"sensors.seed", "integer >= 0"}));
+  EXPECT_TRUE(ThrowsInputErrorWith("[plant]\ntype = \"mujoco\"\n[plant.friction]\ncoulomb = 3\n"
+                                   "breakaway = 4\n",
+                                   {"plant.friction.breakaway[0] = 4 N", "no Stribeck peak"}));
 }
 
 }  // namespace

@@ -427,6 +427,41 @@ TEST(Allocation, GeneralLoopAllocatesNothing) {
   }
 }
 
+// The realistic plant: friction (both models), actuator lag and delay, sensors with noise,
+// quantisation and velocity by difference, sampled and continuous control.
+TEST(Allocation, RealisticPlantAllocatesNothing) {
+  const Model model;
+  RobotParams heavy;
+  heavy.m4 += 1.0;
+  for (FrictionModel fm : {FrictionModel::stribeck, FrictionModel::lugre}) {
+    for (double control_rate : {0.0, 1000.0}) {
+      const Scenario sc = paper_scenario(ControllerType::computed_torque);
+      FrictionParams f;
+      f.model = fm;
+      f.coulomb = {3, 3, 4};
+      f.breakaway = {4, 4, 5};
+      f.viscous = {10, 10, 12};
+      ActuatorParams a;
+      a.time_constant = 2e-3;
+      a.delay = 1e-3;
+      SimulationOptions o = sc.simulation;
+      o.control_rate = control_rate;
+      if (control_rate > 0.0) {
+        o.sensors.position_resolution = 1e-6;
+        o.sensors.position_noise = 1e-6;
+        o.sensors.velocity = VelocitySensing::difference;
+        o.sensors.velocity_cutoff = 200.0;
+      }
+      AnalyticPlant plant(Model(heavy), f);
+      Controller law(model, sc.controller);
+      Simulator sim(plant, law, sc.trajectory, o, a);
+      sim.run();
+      EXPECT_EQ(allocations_during_run(sim), 0) << friction_model_name(fm) << " " << control_rate;
+      EXPECT_TRUE(sim.result().status.ok()) << sim.result().status.message();
+    }
+  }
+}
+
 #if defined(CPMSIM_WITH_MUJOCO)
 // The MuJoCo plant's calls into MuJoCo go through the guard against MuJoCo's errors
 // (mujoco_guarded_call): on the normal path it allocates nothing either.
