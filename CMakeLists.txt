@@ -194,6 +194,9 @@ if(CPMSIM_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
 
+# The Python bindings (option CPMSIM_WITH_PYTHON, defined there), after the tests: they add theirs.
+add_subdirectory(python)
+
 if(CPMSIM_SANITIZE)
   # An instrumented library needs the sanitizer runtimes wherever it is linked, installed too.
   foreach(lib IN LISTS CPMSIM_LIBRARIES)

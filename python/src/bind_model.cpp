@@ -1,0 +1,325 @@
+// Model, kinematics and dynamics for Python: Model(**robot keys) and the kernels on one state
+// (shape (3,)) or many (shape (N, 3)), looping in C++ with the GIL released.
+#include <chrono>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "common.hpp"
+#include "cpmsim/dynamics/dynamics.hpp"
+#include "cpmsim/error.hpp"
+#include "cpmsim/kinematics/kinematics.hpp"
+#include "cpmsim/model/model.hpp"
+
+namespace cpmsim::python {
+
+namespace {
+
+using Vec3Map = Eigen::Map<const Eigen::Vector3d>;
+
+const char* const kRobotKeys = "L, L1, L2, D, m1, m2, m3, m4, g, gravity, posture";
+
+double number_of(const py::handle& v, const std::string& key) {
+  if (py::isinstance<py::bool_>(v) || !(py::isinstance<py::float_>(v) || py::isinstance<py::int_>(v) ||
+                                        py::hasattr(v, "__float__"))) {
+    throw InputError(fmt::format("{} = {}: expected a number", key, py::str(py::repr(v)).cast<std::string>()),
+                     key);
+  }
+  return v.cast<double>();
+}
+
+// RobotParams from the keyword arguments of Model(), the keys of a scenario's [robot] table.
+RobotParams robot_from_kwargs(const py::kwargs& kw) {
+  RobotParams r;
+  bool has_g = false;
+  bool has_gravity = false;
+  for (const auto& item : kw) {
+    const std::string name = item.first.cast<std::string>();
+    const std::string key = "robot." + name;
+    const py::handle v = item.second;
+    if (name == "L") r.L = number_of(v, key);
+    else if (name == "L1") r.L1 = number_of(v, key);
+    else if (name == "L2") r.L2 = number_of(v, key);
+    else if (name == "D") r.D = number_of(v, key);
+    else if (name == "m1") r.m1 = number_of(v, key);
+    else if (name == "m2") r.m2 = number_of(v, key);
+    else if (name == "m3") r.m3 = number_of(v, key);
+    else if (name == "m4") r.m4 = number_of(v, key);
+    else if (name == "g") {
+      r.gravity = Eigen::Vector3d(0.0, 0.0, number_of(v, key));
+      has_g = true;
+    } else if (name == "gravity" || name == "posture") {
+      const py::sequence s = py::isinstance<py::sequence>(v) && !py::isinstance<py::str>(v)
+                                 ? py::reinterpret_borrow<py::sequence>(v)
+                                 : py::sequence(py::list());
+      if (py::len(s) != 3) {
+        throw InputError(fmt::format("{} = {}: expected 3 entries", key,
+                                     py::str(py::repr(v)).cast<std::string>()),
+                         key);
+      }
+      for (std::size_t i = 0; i < 3; ++i) {
+        const std::string ki = fmt::format("{}[{}]", key, i);
+        if (name == "gravity") {
+          r.gravity[static_cast<Eigen::Index>(i)] = number_of(s[i], ki);
+        } else {
+          const double p = number_of(s[i], ki);
+          if (p != 1.0 && p != -1.0) throw InputError(fmt::format("{} = {}: must be +1 or -1", ki, p), ki);
+          r.posture[i] = static_cast<int>(p);
+        }
+      }
+      has_gravity = has_gravity || name == "gravity";
+    } else {
+      throw InputError(fmt::format("Model({}=...): unknown key '{}'; expected one of: {}", name, key,
+                                   kRobotKeys),
+                       key);
+    }
+  }
+  if (has_g && has_gravity) {
+    throw InputError("robot.gravity: give either robot.g (magnitude along +z, as in the paper) or "
+                     "robot.gravity (a vector), not both",
+                     "robot.gravity");
+  }
+  return r;
+}
+
+py::array_t<double> vector_copy(const Eigen::Vector3d& v) {
+  py::array_t<double> a(3);
+  for (int i = 0; i < 3; ++i) a.mutable_at(i) = v[i];
+  return a;
+}
+
+// Input arrays of one kernel call: q and the others of its shape, checked finite.
+struct States {
+  std::size_t n = 0;
+  bool single = false;
+  std::vector<const double*> data;
+};
+
+States states(std::initializer_list<std::pair<const DoubleArray*, const char*>> arrays) {
+  States s;
+  const auto& first = *arrays.begin();
+  s.n = state_count(*first.first, first.second, s.single);
+  for (const auto& [a, name] : arrays) {
+    check_same_shape(*a, name, s.n, s.single);
+    const double* p = a->data();
+    for (std::size_t k = 0; k < 3 * s.n; ++k) {
+      if (!std::isfinite(p[k])) {
+        throw InputError(
+            s.single ? fmt::format("{}[{}] = {}: must be finite", name, k, p[k])
+                     : fmt::format("{}[{}, {}] = {}: must be finite", name, k / 3, k % 3, p[k]),
+            name);
+      }
+    }
+    s.data.push_back(p);
+  }
+  return s;
+}
+
+[[noreturn]] void unreachable(const Model& model, const States& s, std::size_t k, int limb) {
+  const Eigen::Vector3d q = Vec3Map(s.data[0] + 3 * k);
+  throw InputError(fmt::format("{}: {}", s.single ? std::string("q") : fmt::format("q[{}]", k),
+                               workspace_exit_message(model, q, limb)),
+                   "q");
+}
+
+// Column i of a 3x3 matrix as row i of 9 doubles (limb i's joint, as in the CLI's JSON).
+void write_transposed(const Eigen::Matrix3d& m, double* out) {
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) out[3 * i + j] = m(j, i);
+}
+
+void write_matrix(const Eigen::Matrix3d& m, double* out) {
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) out[3 * i + j] = m(i, j);
+}
+
+py::dict inverse_kinematics_py(const Model& model, const DoubleArray& q) {
+  const States s = states({{&q, "q"}});
+  DoubleArray theta1 = new_state_array(s.n, s.single), theta2 = new_state_array(s.n, s.single);
+  DoubleArray measure = new_state_array(s.n, s.single);
+  DoubleArray Gamma = new_state_array(s.n, s.single, true), A = new_state_array(s.n, s.single, true);
+  DoubleArray M = new_state_array(s.n, s.single, true), B = new_state_array(s.n, s.single, true);
+  double* t1 = theta1.mutable_data();
+  double* t2 = theta2.mutable_data();
+  double* sm = measure.mutable_data();
+  double* G = Gamma.mutable_data();
+  double* pa = A.mutable_data();
+  double* pm = M.mutable_data();
+  double* pb = B.mutable_data();
+  {
+    py::gil_scoped_release release;
+    KinematicsData kin;
+    for (std::size_t k = 0; k < s.n; ++k) {
+      const Eigen::Vector3d qk = Vec3Map(s.data[0] + 3 * k);
+      if (inverse_kinematics(model, qk, kin) != KinematicsStatus::ok) unreachable(model, s, k, kin.failed_limb);
+      const PassiveAngles a = passive_angles(kin);
+      const JointPositions j = joint_positions(model, qk, kin);
+      for (int i = 0; i < 3; ++i) {
+        t1[3 * k + i] = a.theta1[i];
+        t2[3 * k + i] = a.theta2[i];
+        sm[3 * k + i] = singularity_measure(kin, i);
+      }
+      write_matrix(kin.Gamma, G + 9 * k);
+      write_transposed(j.A, pa + 9 * k);
+      write_transposed(j.M, pm + 9 * k);
+      write_transposed(j.B, pb + 9 * k);
+    }
+  }
+  py::dict d;
+  d["theta1"] = theta1;
+  d["theta2"] = theta2;
+  d["singularity_measure"] = measure;
+  d["Gamma"] = Gamma;
+  d["A"] = A;
+  d["M"] = M;
+  d["B"] = B;
+  return d;
+}
+
+DoubleArray inverse_dynamics_py(const Model& model, const DoubleArray& q, const DoubleArray& qd,
+                                const DoubleArray& qdd) {
+  const States s = states({{&q, "q"}, {&qd, "qd"}, {&qdd, "qdd"}});
+  DoubleArray out = new_state_array(s.n, s.single);
+  double* f = out.mutable_data();
+  {
+    py::gil_scoped_release release;
+    DynamicsData data;
+    Eigen::Vector3d force;
+    for (std::size_t k = 0; k < s.n; ++k) {
+      if (inverse_dynamics(model, Vec3Map(s.data[0] + 3 * k), Vec3Map(s.data[1] + 3 * k),
+                           Vec3Map(s.data[2] + 3 * k), data, force) != KinematicsStatus::ok) {
+        unreachable(model, s, k, data.kin.failed_limb);
+      }
+      Eigen::Map<Eigen::Vector3d>(f + 3 * k) = force;
+    }
+  }
+  return out;
+}
+
+DoubleArray forward_dynamics_py(const Model& model, const DoubleArray& q, const DoubleArray& qd,
+                                const DoubleArray& F) {
+  const States s = states({{&q, "q"}, {&qd, "qd"}, {&F, "F"}});
+  DoubleArray out = new_state_array(s.n, s.single);
+  double* a = out.mutable_data();
+  {
+    py::gil_scoped_release release;
+    DynamicsData data;
+    Eigen::Vector3d qdd;
+    for (std::size_t k = 0; k < s.n; ++k) {
+      if (forward_dynamics(model, Vec3Map(s.data[0] + 3 * k), Vec3Map(s.data[1] + 3 * k),
+                           Vec3Map(s.data[2] + 3 * k), data, qdd) != KinematicsStatus::ok) {
+        unreachable(model, s, k, data.kin.failed_limb);
+      }
+      Eigen::Map<Eigen::Vector3d>(a + 3 * k) = qdd;
+    }
+  }
+  return out;
+}
+
+py::tuple dynamics_terms_py(const Model& model, const DoubleArray& q, const DoubleArray& qd) {
+  const States s = states({{&q, "q"}, {&qd, "qd"}});
+  DoubleArray M = new_state_array(s.n, s.single, true);
+  DoubleArray Gqd = new_state_array(s.n, s.single), K = new_state_array(s.n, s.single);
+  double* pm = M.mutable_data();
+  double* pg = Gqd.mutable_data();
+  double* pk = K.mutable_data();
+  {
+    py::gil_scoped_release release;
+    DynamicsData data;
+    for (std::size_t k = 0; k < s.n; ++k) {
+      if (compute_dynamics(model, Vec3Map(s.data[0] + 3 * k), Vec3Map(s.data[1] + 3 * k), data) !=
+          KinematicsStatus::ok) {
+        unreachable(model, s, k, data.kin.failed_limb);
+      }
+      write_matrix(data.terms.M, pm + 9 * k);
+      Eigen::Map<Eigen::Vector3d>(pg + 3 * k) = data.terms.Gqd;
+      Eigen::Map<Eigen::Vector3d>(pk + 3 * k) = data.terms.K;
+    }
+  }
+  return py::make_tuple(M, Gqd, K);
+}
+
+// The C++ kernel alone for the benchmark: inverse dynamics over std::vector copies of the
+// states (copied before the clock starts), timed in C++ [s].
+double inverse_dynamics_kernel_seconds(const Model& model, const DoubleArray& q, const DoubleArray& qd,
+                                       const DoubleArray& qdd) {
+  const States s = states({{&q, "q"}, {&qd, "qd"}, {&qdd, "qdd"}});
+  std::vector<Eigen::Vector3d> vq(s.n), vqd(s.n), vqdd(s.n), out(s.n);
+  for (std::size_t k = 0; k < s.n; ++k) {
+    vq[k] = Vec3Map(s.data[0] + 3 * k);
+    vqd[k] = Vec3Map(s.data[1] + 3 * k);
+    vqdd[k] = Vec3Map(s.data[2] + 3 * k);
+  }
+  py::gil_scoped_release release;
+  DynamicsData data;
+  const auto start = std::chrono::steady_clock::now();
+  for (std::size_t k = 0; k < s.n; ++k) {
+    if (inverse_dynamics(model, vq[k], vqd[k], vqdd[k], data, out[k]) != KinematicsStatus::ok) {
+      unreachable(model, s, k, data.kin.failed_limb);
+    }
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  volatile double sink = out.empty() ? 0.0 : out.back().x();
+  (void)sink;
+  return seconds;
+}
+
+}  // namespace
+
+void bind_model(py::module_& m) {
+  py::class_<Model>(m, "Model",
+                    "The validated, immutable model of a CPM (Tables 1-2 by default). Keyword "
+                    "arguments are the keys of a scenario's [robot] table: lengths L, L1, L2, D "
+                    "[m], masses m1-m4 [kg], g (along +z) or gravity (a vector) [m/s^2], "
+                    "posture (3 signs). Bad values raise InputError naming the key.")
+      .def(py::init([](const py::kwargs& kw) { return Model(robot_from_kwargs(kw)); }))
+      .def_property_readonly("L", &Model::L, "half side of the moving platform [m]")
+      .def_property_readonly("L1", &Model::L1, "link 1 of each limb [m]")
+      .def_property_readonly("L2", &Model::L2, "link 2 of each limb [m]")
+      .def_property_readonly("D", &Model::D, "offset of limb 3's guide along y [m]")
+      .def_property_readonly("m1", [](const Model& md) { return md.params().m1; }, "[kg]")
+      .def_property_readonly("m2", [](const Model& md) { return md.params().m2; }, "[kg]")
+      .def_property_readonly("m3", [](const Model& md) { return md.params().m3; }, "[kg]")
+      .def_property_readonly("m4", [](const Model& md) { return md.params().m4; }, "[kg]")
+      .def_property_readonly("gravity", [](const Model& md) { return vector_copy(md.gravity()); },
+                             "gravity in the base frame [m/s^2] (a copy)")
+      .def_property_readonly("posture",
+                             [](const Model& md) {
+                               return py::make_tuple(md.posture()[0], md.posture()[1], md.posture()[2]);
+                             })
+      .def_property_readonly("A", &Model::A, "(m1 + 2 m2 + m3 + m4) / 2 [kg] (eq. 20)")
+      .def_property_readonly("B", &Model::B, "(m1/6 + m2/4) L1^2 [kg m^2] (eq. 20)")
+      .def_property_readonly("paper_C", &Model::paper_C, "C = (m1 + m2) g L1 / 2 (eq. 20)")
+      .def_property_readonly("paper_E", &Model::paper_E, "E = (m1 + 2 m2 + m3 + m4) g (eq. 20)")
+      .def_property_readonly("translational_mass", &Model::translational_mass, "2A [kg]")
+      .def("__eq__", [](const Model& a, const Model& b) { return a.params() == b.params(); })
+      .def("__repr__", [](const Model& md) {
+        const RobotParams& p = md.params();
+        return fmt::format("cpmsim.Model(L={}, L1={}, L2={}, D={}, m1={}, m2={}, m3={}, m4={}, "
+                           "gravity=[{}, {}, {}], posture=[{}, {}, {}])",
+                           p.L, p.L1, p.L2, p.D, p.m1, p.m2, p.m3, p.m4, p.gravity.x(),
+                           p.gravity.y(), p.gravity.z(), p.posture[0], p.posture[1], p.posture[2]);
+      });
+
+  m.def("inverse_kinematics", &inverse_kinematics_py, py::arg("model"), py::arg("q"),
+        "Inverse kinematics (eq. 1-10, 30) at q, shape (3,) or (N, 3) [m]: a dict of theta1, "
+        "theta2 [rad] and singularity_measure (per limb: (3,) or (N, 3)), Gamma (eq. 30, (3, 3) or "
+        "(N, 3, 3)) and the joint positions A, M, B [m] (row i: limb i + 1, as in the CLI's JSON). "
+        "A point outside the workspace raises InputError (key 'q').");
+  m.def("inverse_dynamics", &inverse_dynamics_py, py::arg("model"), py::arg("q"), py::arg("qd"),
+        py::arg("qdd"),
+        "Actuator forces F = M qdd + G qd + K (eq. 39) [N], each argument of shape (3,) or (N, 3).");
+  m.def("forward_dynamics", &forward_dynamics_py, py::arg("model"), py::arg("q"), py::arg("qd"),
+        py::arg("F"), "Accelerations qdd = M^-1 (F - G qd - K) [m/s^2], shapes (3,) or (N, 3).");
+  m.def("dynamics_terms", &dynamics_terms_py, py::arg("model"), py::arg("q"), py::arg("qd"),
+        "The terms of eq. 39 at (q, qd): a tuple (M [kg], G qd [N], K [N]) of shapes (3, 3), (3,), "
+        "(3,), or (N, 3, 3), (N, 3), (N, 3).");
+  m.def("_inverse_dynamics_kernel_seconds", &inverse_dynamics_kernel_seconds, py::arg("model"),
+        py::arg("q"), py::arg("qd"), py::arg("qdd"),
+        "Benchmark helper: seconds the C++ loop of inverse dynamics takes over these states, "
+        "without the binding (timed in C++).");
+}
+
+}  // namespace cpmsim::python

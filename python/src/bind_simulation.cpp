@@ -1,0 +1,436 @@
+// Scenarios, runs and Table 3 for Python. A run's trace is handed out as numpy views of the
+// C++ trace (no copy), each holding the run alive; a Python control law runs through
+// PythonLaw, a ControlLaw that calls the function with the GIL held.
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+
+#include "common.hpp"
+#include "cpmsim/cpmsim.hpp"
+#include "scenario_text.hpp"
+#include "simulation_types.hpp"
+
+namespace cpmsim::python {
+
+namespace {
+
+// A Python value as a TOML value: bool, int, float (shortest text that reads back), str, or a
+// sequence of these.
+std::string toml_literal(const py::handle& v, const std::string& key) {
+  if (py::isinstance<py::bool_>(v)) return v.cast<bool>() ? "true" : "false";
+  if (py::isinstance<py::int_>(v) || (py::hasattr(v, "__index__") && !py::hasattr(v, "__len__"))) {
+    return py::str(py::int_(py::reinterpret_borrow<py::object>(v))).cast<std::string>();
+  }
+  if (py::isinstance<py::float_>(v) || (py::hasattr(v, "__float__") && !py::hasattr(v, "__len__"))) {
+    const double x = v.cast<double>();
+    if (std::isnan(x)) return "nan";
+    if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+    std::string s = fmt::format("{}", x);
+    if (s.find_first_of(".e") == std::string::npos) s += ".0";
+    return s;
+  }
+  if (py::isinstance<py::str>(v)) {
+    std::string out = "\"";
+    for (const char c : v.cast<std::string>()) {
+      const auto u = static_cast<unsigned char>(c);
+      if (c == '"' || c == '\\') {
+        out += '\\';
+        out += c;
+      } else if (u < 0x20 || u == 0x7F) {
+        out += fmt::format("\\u{:04X}", u);
+      } else {
+        out += c;
+      }
+    }
+    return out + "\"";
+  }
+  if (py::isinstance<py::iterable>(v)) {
+    std::string out = "[";
+    for (const py::handle e : py::reinterpret_borrow<py::iterable>(v)) {
+      out += (out.size() > 1 ? ", " : "") + toml_literal(e, key);
+    }
+    return out + "]";
+  }
+  throw InputError(fmt::format("{} = {}: expected a number, a string or a list of them", key,
+                               py::str(py::repr(v)).cast<std::string>()),
+                   key);
+}
+
+std::string read_text(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// A read-only numpy view of `count` rows of `cols` values of type T, `stride` bytes apart,
+// starting at `data`; its base keeps `owner` (the run) alive.
+template <class T>
+py::array view(const std::shared_ptr<Run>& owner, const T* data, std::size_t count,
+               py::ssize_t stride, py::ssize_t cols) {
+  static const T empty{};
+  if (data == nullptr || count == 0) data = &empty;
+  py::capsule base(new std::shared_ptr<Run>(owner),
+                   [](void* p) { delete static_cast<std::shared_ptr<Run>*>(p); });
+  const auto n = static_cast<py::ssize_t>(count);
+  py::array a = cols == 0 ? py::array(py::dtype::of<T>(), {n}, {stride}, data, base)
+                          : py::array(py::dtype::of<T>(), {n, cols},
+                                      {stride, static_cast<py::ssize_t>(sizeof(T))}, data, base);
+  py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  return a;
+}
+
+// The trace as numpy views: the CSV's columns (trace_to_csv) and the C++ fields as (N, 3).
+py::dict trace_views(const std::shared_ptr<Run>& run) {
+  const Trace& tr = run->result.trace;
+  const std::size_t n = tr.size();
+  py::dict d;
+  d["t"] = view(run, tr.t.data(), n, sizeof(double), 0);
+  const auto v3 = [&](const std::vector<Eigen::Vector3d>& v, const char* field,
+                      std::array<const char*, 3> columns) {
+    const double* p = v.empty() ? nullptr : v.front().data();
+    d[field] = view(run, p, n, sizeof(Eigen::Vector3d), 3);
+    for (int i = 0; i < 3; ++i) {
+      d[columns[static_cast<std::size_t>(i)]] =
+          view(run, p == nullptr ? nullptr : p + i, n, sizeof(Eigen::Vector3d), 0);
+    }
+  };
+  v3(tr.q, "q", {"x", "y", "z"});
+  v3(tr.qd, "qd", {"vx", "vy", "vz"});
+  v3(tr.q_des, "q_des", {"x_d", "y_d", "z_d"});
+  v3(tr.qd_des, "qd_des", {"vx_d", "vy_d", "vz_d"});
+  v3(tr.e, "e", {"e_x", "e_y", "e_z"});
+  v3(tr.edot, "edot", {"edot_x", "edot_y", "edot_z"});
+  v3(tr.force, "force", {"F_x", "F_y", "F_z"});
+  v3(tr.requested, "requested", {"F_req_x", "F_req_y", "F_req_z"});
+  static_assert(sizeof(PassiveAngles) == 2 * sizeof(Eigen::Vector3d), "PassiveAngles layout");
+  const double* th = tr.angles.empty() ? nullptr : tr.angles.front().theta1.data();
+  d["theta1"] = view(run, th, n, sizeof(PassiveAngles), 3);
+  d["theta2"] = view(run, th == nullptr ? nullptr : th + 3, n, sizeof(PassiveAngles), 3);
+  for (int i = 0; i < 3; ++i) {
+    d[py::str(fmt::format("th{}1", i + 1))] =
+        view(run, th == nullptr ? nullptr : th + i, n, sizeof(PassiveAngles), 0);
+    d[py::str(fmt::format("th{}2", i + 1))] =
+        view(run, th == nullptr ? nullptr : th + 3 + i, n, sizeof(PassiveAngles), 0);
+  }
+  static_assert(sizeof(std::array<bool, 3>) == 3, "saturated layout");
+  const bool* sat = tr.saturated.empty() ? nullptr : tr.saturated.front().data();
+  d["saturated"] = view(run, sat, n, 3, 3);
+  const char* sat_names[3] = {"sat_x", "sat_y", "sat_z"};
+  for (int i = 0; i < 3; ++i) d[sat_names[i]] = view(run, sat == nullptr ? nullptr : sat + i, n, 3, 0);
+  return d;
+}
+
+void add_warnings(std::vector<std::string>& all, const std::vector<std::string>& more) {
+  all.insert(all.end(), more.begin(), more.end());
+}
+
+// The JSON of `cpmsim simulate --json` for a run of the scenario (app/commands.cpp).
+nlohmann::json simulate_json(const Scenario& sc, const PlantSpec& plant, const SimulationResult& res,
+                             const std::vector<std::string>& warnings) {
+  nlohmann::json j;
+  j["schema"] = json_schema::simulate;
+  j["scenario"] = scenario_to_json(sc);
+  j["plant"] = plant_to_json(plant);
+  j["status"] = status_to_json(res.status);
+  j["complete"] = res.trace.complete;
+  j["metrics"] = metrics_to_json(res.metrics);
+  j["steps"] = res.steps;
+  j["controller_evaluations"] = res.controller_evaluations;
+  j["saturated_evaluations"] = res.saturated_evaluations;
+  j["warnings"] = warnings;
+  return j;
+}
+
+// A control law written in Python: F = f(t, q, qd, q_d, qd_d, qdd_d). Slow (a Python call, with
+// the GIL, and six small arrays at every evaluation). An exception in f ends the run (status
+// non_finite, as for a law's failure) and is kept to be raised to the caller.
+class PythonLaw final : public ControlLaw {
+ public:
+  explicit PythonLaw(py::object f) : f_(std::move(f)) {}
+  ~PythonLaw() override {
+    py::gil_scoped_acquire gil;
+    f_ = py::object();
+    error_.reset();
+  }
+
+  ControlStatus compute(double t, const TrajectoryPoint& ref, const Eigen::Vector3d& q,
+                        const Eigen::Vector3d& qd, const DynamicsTerms* /*model_terms*/,
+                        Eigen::Vector3d& requested) override {
+    py::gil_scoped_acquire gil;
+    try {
+      const py::object out = f_(t, vec(q), vec(qd), vec(ref.q), vec(ref.qd), vec(ref.qdd));
+      const DoubleArray F = DoubleArray::ensure(out);
+      if (!F || F.ndim() != 1 || F.shape(0) != 3) {
+        PyErr_Clear();
+        throw py::value_error(fmt::format("the controller returned {}: expected 3 forces [N] "
+                                          "(a sequence or an array of shape (3,))",
+                                          py::str(py::repr(out)).cast<std::string>()));
+      }
+      requested = Eigen::Map<const Eigen::Vector3d>(F.data());
+      return requested.allFinite() ? ControlStatus::ok : ControlStatus::non_finite_output;
+    } catch (py::error_already_set& e) {
+      error_.emplace(std::move(e));
+    } catch (const py::builtin_exception& e) {
+      e.set_error();
+      error_.emplace();
+    } catch (const std::exception& e) {
+      PyErr_SetString(PyExc_RuntimeError, e.what());
+      error_.emplace();
+    }
+    return ControlStatus::non_finite_output;
+  }
+
+  std::optional<py::error_already_set>& error() { return error_; }
+
+ private:
+  static py::array_t<double> vec(const Eigen::Vector3d& v) {
+    py::array_t<double> a(3);
+    std::copy(v.data(), v.data() + 3, a.mutable_data());
+    return a;
+  }
+  py::object f_;
+  std::optional<py::error_already_set> error_;
+};
+
+std::shared_ptr<Run> simulate_py(const PyScenario& s, const py::object& controller) {
+  auto run = std::make_shared<Run>();
+  run->scenario = s.scenario;
+  const Scenario& sc = run->scenario;
+  const BatchJob job = job_from_scenario(sc);
+  run->plant = job.plant;
+  std::vector<std::string> warnings;
+  if (controller.is_none()) {
+    {
+      py::gil_scoped_release release;
+      run->result = simulate(job);
+    }
+    warnings = scenario_warnings(sc);
+  } else {
+    if (!PyCallable_Check(controller.ptr())) {
+      throw InputError(fmt::format("controller = {}: expected None or a callable "
+                                   "f(t, q, qd, q_d, qd_d, qdd_d) -> F",
+                                   py::str(py::repr(controller)).cast<std::string>()),
+                       "controller");
+    }
+    PythonLaw law(controller);
+    {
+      py::gil_scoped_release release;
+      validate_scenario(sc);
+      const Model model(sc.robot);
+      const std::unique_ptr<Plant> plant = make_plant(job.plant, model, sc.simulation.start_position(sc.trajectory),
+                                                      sc.simulation, sc.actuators);
+      run->result = simulate(*plant, law, sc.trajectory, sc.simulation, sc.actuators);
+    }
+    // The scenario's gains are not this law's: only the trajectory's and the sampling's rules.
+    warnings = trajectory_warnings(sc.trajectory);
+    add_warnings(warnings, simulation_warnings(sc.simulation, sc.trajectory));
+    if (law.error()) {
+      // The run ended at the failing call; the caller gets the exception, with the partial
+      // run as its attribute cpmsim_result.
+      py::error_already_set e = std::move(*law.error());
+      law.error().reset();
+      run->json = simulate_json(sc, run->plant, run->result, warnings);
+      try {
+        e.value().attr("cpmsim_result") = py::cast(run);
+      } catch (py::error_already_set&) {
+        PyErr_Clear();  // an exception without attributes: raised as it is
+      }
+      throw e;
+    }
+  }
+  add_warnings(warnings, run_warnings(run->result, sc.simulation));
+  run->json = simulate_json(sc, run->plant, run->result, warnings);
+  return run;
+}
+
+PlantSpec plant_from(const std::string& plant, const std::string& link2) {
+  PlantSpec spec;
+  const auto kind = plant_kind_from_name(plant);
+  if (!kind) throw InputError(fmt::format("plant = {}: expected model or mujoco", plant), "plant.type");
+  spec.kind = *kind;
+  const auto l2 = link2_mass_from_name(link2);
+  if (!l2) throw InputError(fmt::format("link2 = {}: expected lumped or rod", link2), "plant.link2");
+  spec.link2 = *l2;
+  validate(spec);
+  return spec;
+}
+
+// Table 3's rows under the keys of `cpmsim table3 --json` (app/commands.cpp), each with its run.
+std::vector<std::shared_ptr<Run>> table3_runs(unsigned threads, double dt, double sample_rate,
+                                              const std::string& plant_name, const std::string& link2) {
+  SimulationOptions opt;
+  opt.dt = dt;
+  opt.sample_rate = sample_rate;
+  Scenario base = paper_scenario();
+  base.simulation = opt;
+  validate_scenario(base);
+  const PlantSpec plant = plant_from(plant_name, link2);
+  std::vector<Table3Result> rows;
+  {
+    py::gil_scoped_release release;
+    rows = run_table3(opt, threads, plant);
+  }
+  std::vector<std::shared_ptr<Run>> out;
+  for (Table3Result& r : rows) {
+    const PaperTable3Row& p = r.paper;
+    auto run = std::make_shared<Run>();
+    run->scenario = paper_scenario(p.type);
+    run->scenario.simulation = opt;
+    run->scenario.plant = plant;
+    run->plant = plant;
+    const Metrics& m = r.result.metrics;
+    nlohmann::json row = metrics_to_json(m);
+    row["controller"] = controller_name(p.type);
+    row["kp"] = p.kp;
+    row["kd"] = p.kd;
+    row["paper_position_rsme"] = p.position_rsme;
+    row["paper_velocity_rsme"] = p.velocity_rsme;
+    row["error_spec"] = p.error_spec ? nlohmann::json(*p.error_spec) : nlohmann::json(nullptr);
+    row["meets_error_spec"] = p.error_spec ? nlohmann::json(m.max_position_error_after_settle < *p.error_spec)
+                                           : nlohmann::json(nullptr);
+    row["status"] = status_to_json(r.result.status);
+    row["saturated_evaluations"] = r.result.saturated_evaluations;
+    row["controller_evaluations"] = r.result.controller_evaluations;
+    row["warnings"] = run_warnings(r.result, opt);
+    run->json = std::move(row);
+    run->result = std::move(r.result);
+    out.push_back(std::move(run));
+  }
+  return out;
+}
+
+double simulate_seconds(const PyScenario& s) {
+  const BatchJob job = job_from_scenario(s.scenario);
+  py::gil_scoped_release release;
+  const auto start = std::chrono::steady_clock::now();
+  const SimulationResult r = simulate(job);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  volatile double sink = r.metrics.position_rsme;
+  (void)sink;
+  return seconds;
+}
+
+}  // namespace
+
+PyScenario make_scenario(std::string text, std::string source) {
+  PyScenario s;
+  s.scenario = parse_scenario(text, source);
+  s.text = std::move(text);
+  s.source = std::move(source);
+  return s;
+}
+
+void bind_simulation(py::module_& m) {
+  py::class_<PyScenario>(m, "Scenario",
+                         "A validated scenario: its TOML text (text), where it came from (source) "
+                         "and what it means. set(key, value) changes one key of the text and "
+                         "validates the result as a file would be; to_dict() is the scenario as "
+                         "understood, the 'scenario' of the CLI's JSON.")
+      .def(py::init([](const std::string& text, const std::string& source) {
+             return make_scenario(text, source);
+           }),
+           py::arg("text") = "", py::arg("source") = "<defaults>")
+      .def_property_readonly("text", [](const PyScenario& s) { return s.text; })
+      .def_property_readonly("source", [](const PyScenario& s) { return s.source; })
+      .def_property_readonly("model", [](const PyScenario& s) { return Model(s.scenario.robot); },
+                             "the Model of [robot] (the controller's model and the plant's)")
+      .def(
+          "set",
+          [](PyScenario& s, const std::string& key, const py::object& value) -> PyScenario& {
+            const std::string text = set_scenario_key(s.text, s.source, key, toml_literal(value, key));
+            Scenario parsed = parse_scenario(text, s.source);
+            s.text = text;
+            s.scenario = std::move(parsed);
+            return s;
+          },
+          py::arg("key"), py::arg("value"), py::return_value_policy::reference_internal,
+          "Sets the dotted key ('robot.m4', 'controller.kp', 'simulation.dt', ...) to value (a "
+          "number, string or list) and validates the scenario; on InputError (whose .key names "
+          "the key) the scenario is unchanged. Returns the scenario, for chaining.")
+      .def("copy", [](const PyScenario& s) { return s; })
+      .def("__copy__", [](const PyScenario& s) { return s; })
+      .def("__deepcopy__", [](const PyScenario& s, const py::dict&) { return s; }, py::arg("memo"))
+      .def("to_dict", [](const PyScenario& s) { return json_to_python(scenario_to_json(s.scenario)); })
+      .def("__repr__", [](const PyScenario& s) {
+        return fmt::format("<cpmsim.Scenario from {}: {} controller, {} trajectory>", s.source,
+                           controller_name(s.scenario.controller.type), s.scenario.trajectory.type_name());
+      });
+
+  m.def("parse_scenario", &make_scenario, py::arg("text"), py::arg("source") = "<string>",
+        "Parses and validates scenario TOML text; source names it in messages. Raises InputError.");
+  m.def(
+      "load_scenario",
+      [](const std::filesystem::path& path) {
+        load_scenario(path);  // the CLI's checks and messages for the file itself
+        return make_scenario(read_text(path), path.string());
+      },
+      py::arg("path"), "Reads and validates a scenario file (TOML). Raises InputError.");
+  m.def(
+      "paper_scenario",
+      [](const std::string& controller) {
+        const auto type = controller_from_name(controller);
+        if (!type) {
+          throw InputError(fmt::format("controller = {}: expected pd, pd_gravity, pd_feedforward or "
+                                       "computed_torque",
+                                       controller),
+                           "controller.type");
+        }
+        const PaperTable3Row& p = paper_table3_row(*type);
+        const std::string text = fmt::format("[controller]\ntype = \"{}\"\nkp = {}\nkd = {}\n",
+                                             controller_name(*type), toml_literal(py::float_(p.kp), "kp"),
+                                             toml_literal(py::float_(p.kd), "kd"));
+        return make_scenario(text, fmt::format("<paper, {}>", controller_name(*type)));
+      },
+      py::arg("controller") = "computed_torque",
+      "The paper's Section 5 scenario with the controller's Table 3 gains.");
+
+  py::class_<Run, std::shared_ptr<Run>>(m, "SimulationResult",
+                                        "One run: status, metrics and trace (numpy views of the "
+                                        "C++ trace, read-only, valid as long as any of them lives).")
+      .def_property_readonly("status", [](const Run& r) { return json_to_python(status_to_json(r.result.status)); },
+                             "the JSON's status: code, message (and time, position, limb for a stop)")
+      .def_property_readonly("ok", [](const Run& r) { return r.result.status.ok(); })
+      .def_property_readonly("complete", [](const Run& r) { return r.result.trace.complete; })
+      .def_property_readonly("metrics", [](const Run& r) { return json_to_python(metrics_to_json(r.result.metrics)); })
+      .def_property_readonly("steps", [](const Run& r) { return r.result.steps; })
+      .def_property_readonly("controller_evaluations", [](const Run& r) { return r.result.controller_evaluations; })
+      .def_property_readonly("saturated_evaluations", [](const Run& r) { return r.result.saturated_evaluations; })
+      .def_property_readonly("peak_requested_force", [](const Run& r) { return r.result.peak_requested_force; })
+      .def_property_readonly("json", [](const Run& r) { return json_to_python(r.json); },
+                             "the CLI's JSON of this run: simulate --json, or a row of table3 --json")
+      .def_property_readonly("warnings", [](const Run& r) { return json_to_python(r.json.value("warnings", nlohmann::json::array())); })
+      .def_property_readonly("scenario", [](const Run& r) { return json_to_python(scenario_to_json(r.scenario)); })
+      .def_property_readonly("trace", [](const std::shared_ptr<Run>& r) { return trace_views(r); },
+                             "dict of numpy views: the CSV's columns (t, x, ..., F_req_z) as (N,) "
+                             "and the fields q, qd, q_des, qd_des, e, edot, force, requested, "
+                             "theta1, theta2, saturated as (N, 3)")
+      .def("__repr__", [](const Run& r) {
+        return fmt::format("<cpmsim.SimulationResult {}: {} samples, position RSME {:.6e} m>",
+                           status_name(r.result.status.code), r.result.metrics.samples,
+                           r.result.metrics.position_rsme);
+      });
+
+  m.def("simulate", &simulate_py, py::arg("scenario"), py::arg("controller") = py::none(),
+        "Runs the scenario's closed loop (GIL released). controller: None for the scenario's law, "
+        "or a Python callable f(t, q, qd, q_d, qd_d, qdd_d) -> F [N] (slow: one Python call per "
+        "evaluation; an exception in it ends the run and is raised, with the partial "
+        "SimulationResult as its attribute cpmsim_result).");
+  m.def("run_table3", &table3_runs, py::arg("threads") = 0u, py::arg("dt") = 1e-4,
+        py::arg("sample_rate") = 1000.0, py::arg("plant") = "model", py::arg("link2") = "lumped",
+        "The four runs of Table 3 (GIL released, on `threads` threads, 0: one per hardware "
+        "thread); each result's json is its row of `cpmsim table3 --json`.");
+  m.def("_simulate_seconds", &simulate_seconds, py::arg("scenario"),
+        "Benchmark helper: seconds the C++ run of the scenario takes (timed in C++).");
+}
+
+}  // namespace cpmsim::python

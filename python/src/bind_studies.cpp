@@ -1,0 +1,183 @@
+// The studies for Python: tune, postures and feasibility, each returning the document of the
+// CLI's --json (app/study_commands.cpp) as a dict, with the GIL released and threads= honoured.
+#include <chrono>
+#include <cmath>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <pybind11/stl.h>
+
+#include "common.hpp"
+#include "cpmsim/cpmsim.hpp"
+#include "simulation_types.hpp"
+
+namespace cpmsim::python {
+
+namespace {
+
+void add_warnings(std::vector<std::string>& all, const std::vector<std::string>& more,
+                  const std::string& prefix = {}) {
+  for (const std::string& w : more) all.push_back(prefix + w);
+}
+
+// The plant in a study's JSON, when it is not the default (as the CLI).
+void add_plant(nlohmann::json& j, const PlantSpec& plant) {
+  if (plant.kind != PlantKind::analytic) j["plant"] = plant_to_json(plant);
+}
+
+py::object tune_py(const PyScenario& s, const std::string& controller, const std::string& objective_name,
+                   std::optional<double> spec, double tolerance, bool round_gains, unsigned threads) {
+  const Scenario& sc = s.scenario;
+  std::vector<ControllerType> types;
+  if (controller == "all") {
+    types.assign(kAllControllers.begin(), kAllControllers.end());
+  } else if (const auto t = controller_from_name(controller)) {
+    types.push_back(*t);
+  } else {
+    throw InputError(fmt::format("controller = {}: expected all, pd, pd_gravity, pd_feedforward or "
+                                 "computed_torque",
+                                 controller),
+                     "controller");
+  }
+  TuneObjective objective;
+  if (objective_name == "paper") {
+    objective = TuneObjective::paper;
+  } else if (objective_name == "rsme") {
+    objective = TuneObjective::rsme;
+  } else {
+    throw InputError(fmt::format("objective = {}: expected paper or rsme", objective_name), "objective");
+  }
+  TuneOptions opt;
+  opt.spec = spec;
+  opt.rel_tol = tolerance;
+  opt.round_gains = round_gains;
+  opt.batch.threads = threads;
+  std::vector<TuneResult> results;
+  double wall = 0.0;
+  {
+    py::gil_scoped_release release;
+    const auto start = std::chrono::steady_clock::now();
+    for (ControllerType t : types) results.push_back(tune(sc, t, objective, opt));
+    wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+  nlohmann::json rows = nlohmann::json::array();
+  int total = 0;
+  std::vector<std::string> warnings = trajectory_warnings(sc.trajectory);
+  add_warnings(warnings, simulation_warnings(sc.simulation, sc.trajectory));
+  for (const TuneResult& r : results) {
+    total += r.simulations;
+    nlohmann::json j = outcome_to_json(r.outcome);
+    j["controller"] = controller_name(r.type);
+    j["kp"] = r.kp;
+    j["kd"] = r.kd;
+    j["objective"] = objective_name;
+    j["ok"] = r.ok;
+    j["spec"] = r.spec ? nlohmann::json(*r.spec) : nlohmann::json(nullptr);
+    j["simulations"] = r.simulations;
+    j["message"] = r.message;
+    const std::vector<std::string> row_warnings = run_warnings(r.outcome, sc.simulation);
+    j["warnings"] = row_warnings;
+    add_warnings(warnings, row_warnings, std::string(controller_name(r.type)) + ": ");
+    rows.push_back(j);
+  }
+  nlohmann::json j = {{"schema", json_schema::tune},
+                      {"scenario", scenario_to_json(sc)},
+                      {"results", rows},
+                      {"simulations", total},
+                      {"wall_time", wall},
+                      {"warnings", warnings}};
+  add_plant(j, sc.plant);
+  return json_to_python(j);
+}
+
+py::object feasibility_py(const PyScenario& s) {
+  const Scenario& sc = s.scenario;
+  FeasibilityReport f;
+  {
+    py::gil_scoped_release release;
+    f = analyse_feasibility(sc);
+  }
+  nlohmann::json j;
+  j["schema"] = json_schema::feasibility;
+  j["scenario"] = scenario_to_json(sc);
+  j["times"] = f.times;
+  j["max_force"] = f.max_force;
+  j["peak_force"] = vec_to_json(f.peak_force);
+  j["peak_time"] = vec_to_json(f.peak_time);
+  j["feasible"] = f.feasible;
+  j["max_speed_factor"] = std::isinf(f.max_speed_factor) ? nlohmann::json("inf") : nlohmann::json(f.max_speed_factor);
+  j["min_speed_factor"] = f.min_speed_factor;
+  j["limiting_actuator"] = limb_number(f.limiting_actuator);
+  j["limiting_time"] = f.limiting_time;
+  j["min_singularity_measure"] = f.min_singularity_measure;
+  j["min_singularity_limb"] = limb_number(f.min_singularity_limb);
+  j["min_singularity_time"] = f.min_singularity_time;
+  j["min_singularity_point"] = vec_to_json(f.min_singularity_point);
+  j["warnings"] = trajectory_warnings(sc.trajectory);
+  add_plant(j, sc.plant);
+  return json_to_python(j);
+}
+
+py::object postures_py(const PyScenario& s, bool tune_gains, unsigned threads) {
+  const Scenario& sc = s.scenario;
+  std::optional<TuneOptions> tune_opt;
+  if (tune_gains) {
+    tune_opt = TuneOptions{};
+    tune_opt->batch.threads = threads;
+  }
+  BatchOptions batch;
+  batch.threads = threads;
+  PostureStudy st;
+  {
+    py::gil_scoped_release release;
+    st = study_postures(sc, tune_opt, batch);
+  }
+  nlohmann::json rows = nlohmann::json::array();
+  std::vector<std::string> warnings = tune_gains ? trajectory_warnings(sc.trajectory) : scenario_warnings(sc);
+  if (tune_gains) add_warnings(warnings, simulation_warnings(sc.simulation, sc.trajectory));
+  for (const PostureResult& r : st.rows) {
+    nlohmann::json j = outcome_to_json(r.outcome);
+    j["posture"] = {r.posture[0], r.posture[1], r.posture[2]};
+    j["kp"] = vec_to_json(r.kp);
+    j["kd"] = vec_to_json(r.kd);
+    j["tuned"] = r.tuned;
+    j["min_singularity_measure"] = r.min_singularity_measure;
+    j["max_mass_condition"] = r.max_mass_condition;
+    j["peak_inverse_dynamics_force"] = r.peak_inverse_dynamics_force;
+    if (r.tuned) j["tune_message"] = r.tune_message;
+    const std::vector<std::string> row_warnings = run_warnings(r.outcome, sc.simulation);
+    j["warnings"] = row_warnings;
+    add_warnings(warnings, row_warnings,
+                 fmt::format("({:+d},{:+d},{:+d}): ", r.posture[0], r.posture[1], r.posture[2]));
+    rows.push_back(j);
+  }
+  nlohmann::json j;
+  j["schema"] = json_schema::postures;
+  j["scenario"] = scenario_to_json(sc);
+  j["results"] = rows;
+  j["warnings"] = warnings;
+  j["best"] = st.best >= 0 ? nlohmann::json(rows[static_cast<std::size_t>(st.best)]["posture"])
+                           : nlohmann::json(nullptr);
+  j["criterion"] = st.criterion;
+  add_plant(j, sc.plant);
+  return json_to_python(j);
+}
+
+}  // namespace
+
+void bind_studies(py::module_& m) {
+  m.def("tune", &tune_py, py::arg("scenario"), py::arg("controller") = "all",
+        py::arg("objective") = "paper", py::arg("spec") = py::none(), py::arg("tolerance") = 1e-3,
+        py::arg("round_gains") = true, py::arg("threads") = 0u,
+        "Gain tuning (study/tuning.hpp), as `cpmsim tune --json`: a dict with the same keys "
+        "(wall_time is this call's). GIL released; threads: 0 = one per hardware thread.");
+  m.def("postures", &postures_py, py::arg("scenario"), py::arg("tune") = false, py::arg("threads") = 0u,
+        "The scenario's controller on the 8 postures, as `cpmsim postures --json` (tune: gains "
+        "tuned per posture, --tune).");
+  m.def("feasibility", &feasibility_py, py::arg("scenario"),
+        "Inverse dynamics along the trajectory under the force limit, as `cpmsim feasibility --json`.");
+}
+
+}  // namespace cpmsim::python
