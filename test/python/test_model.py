@@ -1,0 +1,136 @@
+"""Model and the kernels: attributes, vectorised calls equal to single ones, physical identities."""
+import numpy as np
+import pytest
+
+import cpmsim
+
+RNG = np.random.default_rng(20260)
+
+
+def workspace_states(n):
+    """n states around the paper's circle (reachable in every posture)."""
+    phi = RNG.uniform(0, 2 * np.pi, n)
+    r = RNG.uniform(0, 0.175, n)
+    q = np.stack([0.425 + r * np.cos(phi), 0.425 + r * np.sin(phi), RNG.uniform(0.25, 0.35, n)], axis=1)
+    return q, RNG.normal(0, 0.3, (n, 3)), RNG.normal(0, 2.0, (n, 3))
+
+
+def test_model_defaults_are_the_papers_tables():
+    m = cpmsim.Model()
+    assert (m.L, m.L1, m.L2, m.D) == (0.105, 0.5, 0.373, 0.9144)
+    assert (m.m1, m.m2, m.m3, m.m4) == (1.892994, 0.695528, 0.2, 0.3)
+    assert m.posture == (1, -1, -1)
+    np.testing.assert_array_equal(m.gravity, [0, 0, 9.81])
+    # eq. 20
+    assert m.A == pytest.approx((1.892994 + 2 * 0.695528 + 0.2 + 0.3) / 2, rel=1e-15)
+    assert m.B == pytest.approx((1.892994 / 6 + 0.695528 / 4) * 0.25, rel=1e-15)
+
+
+def test_model_keywords_are_the_robot_keys():
+    m = cpmsim.Model(m4=1.3, posture=[1, 1, -1], gravity=[0, 0, -9.81])
+    assert m.m4 == 1.3 and m.posture == (1, 1, -1)
+    np.testing.assert_array_equal(m.gravity, [0, 0, -9.81])
+    assert cpmsim.Model(g=9.81) == cpmsim.Model()
+    assert cpmsim.Model(m4=1.3) != cpmsim.Model()
+
+
+@pytest.mark.parametrize("kwargs, key, text", [
+    ({"m4": -1.0}, "robot.m4", "robot.m4 = -1: must be a finite number > 0 [kg]"),
+    ({"L1": float("nan")}, "robot.L1", "robot.L1 = nan"),
+    ({"mass": 1.0}, "robot.mass", "unknown key 'robot.mass'"),
+    ({"posture": [1, 0, 1]}, "robot.posture[1]", "must be +1 or -1"),
+    ({"gravity": [0, 0]}, "robot.gravity", "expected 3 entries"),
+    ({"m2": "heavy"}, "robot.m2", "expected a number"),
+    ({"g": 9.81, "gravity": [0, 0, 9.81]}, "robot.gravity", "not both"),
+])
+def test_model_rejects_bad_keys(kwargs, key, text):
+    with pytest.raises(cpmsim.InputError, match=None) as err:
+        cpmsim.Model(**kwargs)
+    assert isinstance(err.value, ValueError)
+    assert err.value.key == key
+    assert text in str(err.value)
+
+
+def test_vectorised_calls_equal_single_calls():
+    m = cpmsim.Model()
+    q, qd, qdd = workspace_states(50)
+    F = cpmsim.inverse_dynamics(m, q, qd, qdd)
+    A = cpmsim.forward_dynamics(m, q, qd, F)
+    M, Gqd, K = cpmsim.dynamics_terms(m, q, qd)
+    kin = cpmsim.inverse_kinematics(m, q)
+    assert F.shape == (50, 3) and M.shape == (50, 3, 3) and kin["Gamma"].shape == (50, 3, 3)
+    for k in range(50):
+        np.testing.assert_array_equal(F[k], cpmsim.inverse_dynamics(m, q[k], qd[k], qdd[k]))
+        np.testing.assert_array_equal(A[k], cpmsim.forward_dynamics(m, q[k], qd[k], F[k]))
+        Mk, Gk, Kk = cpmsim.dynamics_terms(m, q[k], qd[k])
+        np.testing.assert_array_equal(M[k], Mk)
+        np.testing.assert_array_equal(Gqd[k], Gk)
+        np.testing.assert_array_equal(K[k], Kk)
+        single = cpmsim.inverse_kinematics(m, q[k])
+        for name, value in kin.items():
+            np.testing.assert_array_equal(value[k], single[name])
+
+
+def test_dynamics_identities():
+    m = cpmsim.Model()
+    q, qd, qdd = workspace_states(200)
+    M, Gqd, K = cpmsim.dynamics_terms(m, q, qd)
+    F = cpmsim.inverse_dynamics(m, q, qd, qdd)
+    # eq. 39 assembled in numpy from the terms; forward dynamics inverts it.
+    np.testing.assert_allclose(F, np.einsum("nij,nj->ni", M, qdd) + Gqd + K, rtol=0, atol=1e-11)
+    np.testing.assert_allclose(cpmsim.forward_dynamics(m, q, qd, F), qdd, rtol=0, atol=1e-9)
+    # M symmetric positive definite, M = 2A I + 2B Gamma^T Gamma (eq. 20, 39).
+    np.testing.assert_allclose(M, np.transpose(M, (0, 2, 1)), rtol=0, atol=1e-12)
+    assert np.all(np.linalg.eigvalsh(M) > 0)
+    G = cpmsim.inverse_kinematics(m, q)["Gamma"]
+    np.testing.assert_allclose(M, 2 * m.A * np.eye(3) + 2 * m.B * np.einsum("nki,nkj->nij", G, G),
+                               rtol=1e-13, atol=1e-12)
+    # At rest, off the nominal posture's symmetry: K alone.
+    np.testing.assert_array_equal(cpmsim.inverse_dynamics(m, q, 0 * qd, 0 * qdd), K)
+
+
+def test_inverse_kinematics_closes_the_chains():
+    m = cpmsim.Model()
+    q, _, _ = workspace_states(20)
+    kin = cpmsim.inverse_kinematics(m, q)
+    # |A_i M_i| = L1, |M_i B_i| = L2 for every limb.
+    np.testing.assert_allclose(np.linalg.norm(kin["M"] - kin["A"], axis=2), m.L1, rtol=1e-13)
+    np.testing.assert_allclose(np.linalg.norm(kin["B"] - kin["M"], axis=2), m.L2, rtol=1e-13)
+    assert np.all((kin["singularity_measure"] > 0) & (kin["singularity_measure"] <= 1))
+
+
+def test_kinematics_equals_the_cli(cli_json):
+    j = cli_json("kinematics", "0.6", "0.425", "0.3")
+    kin = cpmsim.inverse_kinematics(cpmsim.Model(), np.array(j["position"]))
+    for i, limb in enumerate(j["limbs"]):
+        assert kin["theta1"][i] == limb["theta1"] and kin["theta2"][i] == limb["theta2"]
+        assert kin["singularity_measure"][i] == limb["singularity_measure"]
+        for name in ("A", "M", "B"):
+            assert kin[name][i].tolist() == limb[name]
+    assert kin["Gamma"].tolist() == j["Gamma"]
+
+
+def test_bad_states_raise_input_error():
+    m = cpmsim.Model()
+    with pytest.raises(cpmsim.InputError) as err:
+        cpmsim.inverse_dynamics(m, [[0.6, 0.425, 0.3], [5.0, 5.0, 5.0]], np.zeros((2, 3)), np.zeros((2, 3)))
+    assert err.value.key == "q" and "q[1]" in str(err.value) and "outside the workspace" in str(err.value)
+    with pytest.raises(cpmsim.InputError) as err:
+        cpmsim.inverse_dynamics(m, np.zeros((4, 2)), np.zeros((4, 2)), np.zeros((4, 2)))
+    assert err.value.key == "q" and "(4, 2)" in str(err.value)
+    with pytest.raises(cpmsim.InputError) as err:
+        cpmsim.inverse_dynamics(m, [0.6, 0.425, 0.3], np.zeros((2, 3)), [0, 0, 0])
+    assert err.value.key == "qd"
+    with pytest.raises(cpmsim.InputError) as err:
+        cpmsim.forward_dynamics(m, [0.6, 0.425, 0.3], [0, float("nan"), 0], [0, 0, 0])
+    assert err.value.key == "qd" and "must be finite" in str(err.value)
+
+
+def test_other_dtypes_and_layouts_are_converted():
+    m = cpmsim.Model()
+    q, qd, qdd = workspace_states(10)
+    F = cpmsim.inverse_dynamics(m, q, qd, qdd)
+    np.testing.assert_array_equal(cpmsim.inverse_dynamics(m, np.asfortranarray(q), qd.tolist(), qdd), F)
+    q32 = q.astype(np.float32)
+    np.testing.assert_array_equal(cpmsim.inverse_dynamics(m, q32, qd, qdd),
+                                  cpmsim.inverse_dynamics(m, q32.astype(np.float64), qd, qdd))

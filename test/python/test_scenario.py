@@ -1,0 +1,86 @@
+"""Scenarios: files and text parsed as the CLI does, keys set and validated like the file."""
+import pytest
+
+import cpmsim
+
+
+def test_load_scenario_equals_the_defaults(source_dir):
+    s = cpmsim.load_scenario(source_dir / "scenarios/paper_circle.toml")
+    def meaning(scenario):
+        d = scenario.to_dict()
+        assert d.pop("source") == scenario.source
+        return d
+
+    assert meaning(s) == meaning(cpmsim.Scenario()) == meaning(cpmsim.paper_scenario())
+    assert s.source.endswith("paper_circle.toml")
+
+
+def test_parse_scenario_reports_file_line_and_key():
+    with pytest.raises(cpmsim.InputError) as err:
+        cpmsim.parse_scenario("[robot]\nm4 = -2.0\n", "mine.toml")
+    assert err.value.key == "robot.m4"
+    assert str(err.value) == "mine.toml:2:6: robot.m4 = -2.0: must be a finite number > 0 [kg]"
+
+
+def test_missing_file_is_input_error(tmp_path):
+    with pytest.raises(cpmsim.InputError) as err:
+        cpmsim.load_scenario(tmp_path / "none.toml")
+    assert "no such file" in str(err.value)
+
+
+def test_set_replaces_in_place_and_keeps_the_lines(source_dir):
+    s = cpmsim.load_scenario(source_dir / "scenarios/paper_circle.toml")
+    before = s.text.splitlines()
+    s.set("robot.m4", 1.3).set("controller.kp", [2000, 2100.5, 2200])
+    after = s.text.splitlines()
+    assert len(after) == len(before)
+    assert s.to_dict()["robot"]["m4"] == 1.3
+    assert s.to_dict()["controller"]["kp"] == [2000.0, 2100.5, 2200.0]
+    assert s.model.m4 == 1.3
+    # A later error is located on the file's own line.
+    with pytest.raises(cpmsim.InputError) as err:
+        s.set("robot.m3", -1.0)
+    line = next(i for i, l in enumerate(before, 1) if l.startswith("m3"))
+    assert str(err.value).startswith(f"{s.source}:{line}:")
+
+
+def test_set_adds_keys_and_tables():
+    s = cpmsim.Scenario()
+    s.set("plant.type", "model").set("simulation.duration", 1.0).set("robot.posture", (1, 1, 1))
+    d = s.to_dict()
+    assert d["simulation"]["duration"] == 1.0 and d["robot"]["posture"] == [1, 1, 1]
+    s.set("simulation.dt", 2e-4)  # an existing key of an added table
+    assert s.to_dict()["simulation"]["dt"] == 2e-4 and s.to_dict()["simulation"]["duration"] == 1.0
+
+
+@pytest.mark.parametrize("key, value, message", [
+    ("robot.m4", -1.0, "robot.m4 = -1.0: must be a finite number > 0 [kg]"),
+    ("robot.mass", 1.0, "unknown key 'robot.mass'"),
+    ("simulation.dt", 3e-4, "simulation.sample_rate"),
+    ("controller.type", "pid", "controller.type = 'pid': expected"),
+    ("controller.kp", [1, 2], "controller.kp"),
+    ("trajectory.radius", 5.0, ""),
+    ("robots.m4", 1.0, "unknown key 'robots'"),
+    ("robot..m4", 1.0, "expected a dotted key"),
+])
+def test_set_rejects_bad_keys_and_leaves_the_scenario(key, value, message):
+    s = cpmsim.Scenario()
+    text = s.text
+    with pytest.raises(cpmsim.InputError) as err:
+        s.set(key, value)
+    assert message in str(err.value)
+    assert err.value.key.split("[")[0] in (key, "trajectory", "simulation.sample_rate", "robots",
+                                           "controller.kp")
+    assert s.text == text and s.to_dict() == cpmsim.Scenario().to_dict()
+
+
+def test_set_key_error_names_the_key():
+    with pytest.raises(cpmsim.InputError) as err:
+        cpmsim.Scenario().set("actuators.max_force", -5)
+    assert err.value.key == "actuators.max_force"
+
+
+def test_copy_is_independent():
+    a = cpmsim.Scenario()
+    b = a.copy().set("robot.m4", 2.0)
+    assert a.to_dict()["robot"]["m4"] == 0.3 and b.to_dict()["robot"]["m4"] == 2.0

@@ -1,0 +1,40 @@
+"""The studies: the CLI's JSON numbers, independent of the thread count."""
+import pytest
+
+import cpmsim
+
+
+def without_wall_time(j):
+    j = dict(j)
+    j.pop("wall_time", None)
+    return j
+
+
+def test_feasibility_equals_the_cli(cli_json, source_dir):
+    path = source_dir / "scenarios/paper_circle.toml"
+    assert cpmsim.feasibility(cpmsim.load_scenario(path)) == cli_json("feasibility", str(path))
+
+
+def test_postures_equal_the_cli(cli_json, source_dir):
+    path = source_dir / "scenarios/line.toml"
+    py = cpmsim.postures(cpmsim.load_scenario(path), threads=2)
+    assert py == cli_json("postures", str(path))
+    assert py == cpmsim.postures(cpmsim.load_scenario(path), threads=1)
+
+
+def test_tune_equals_the_cli(cli_json, source_dir):
+    path = source_dir / "scenarios/paper_circle.toml"
+    py = cpmsim.tune(cpmsim.load_scenario(path), controller="computed_torque", threads=2)
+    cli = cli_json("tune", str(path), "--controller", "computed_torque")
+    assert without_wall_time(py) == without_wall_time(cli)
+    one = cpmsim.tune(cpmsim.load_scenario(path), controller="computed_torque", threads=1)
+    assert without_wall_time(one) == without_wall_time(py)
+
+
+def test_study_arguments_are_checked():
+    with pytest.raises(cpmsim.InputError) as err:
+        cpmsim.tune(cpmsim.Scenario(), controller="pid")
+    assert err.value.key == "controller"
+    with pytest.raises(cpmsim.InputError) as err:
+        cpmsim.tune(cpmsim.Scenario(), objective="fast")
+    assert err.value.key == "objective"
