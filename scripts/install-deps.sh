@@ -10,6 +10,8 @@ packages=(
   # MuJoCo 2.2.2 (validate, --plant mujoco); its CMake config also needs qhull's headers and
   # OpenGL's (find_dependency(OpenGL)).
   libmujoco-dev libqhull-dev libgl-dev
+  # The Python package cpmsim (python/): pybind11 against Debian's Python 3 and numpy.
+  pybind11-dev python3-dev python3-numpy
 )
 # --fuzz (scripts/fuzz.sh): clang and its runtimes for libFuzzer, ASan and UBSan as well.
 if [ "${1:-}" = "--fuzz" ]; then packages+=(clang libclang-rt-14-dev); fi
@@ -18,6 +20,9 @@ if [ "${1:-}" = "--fuzz" ]; then packages+=(clang libclang-rt-14-dev); fi
 command -v node >/dev/null 2>&1 || packages+=(nodejs)
 command -v npm >/dev/null 2>&1 || packages+=(npm)
 if [ "${CPMSIM_WITH_BROWSER:-0}" = 1 ]; then packages+=(chromium); fi
+# CPMSIM_WITH_PYTHON_TESTS=1 (scripts/test.sh): pytest and matplotlib for test/python and
+# examples/python.
+if [ "${CPMSIM_WITH_PYTHON_TESTS:-0}" = 1 ]; then packages+=(python3-pytest python3-matplotlib); fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

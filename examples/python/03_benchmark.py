@@ -1,0 +1,59 @@
+"""The cost of the bindings, measured in one run: inverse dynamics on 10^6 states from Python
+against the C++ kernel's loop over the same states (timed in C++), and simulate() of the
+paper's run against the same run timed in C++. Prints the rates and the ratios; exits 1 when
+the Python rate is below half the kernel's or the run costs more than 1.2 times the C++ run
+(--check).
+Run: PYTHONPATH=build/python /usr/bin/python3 examples/python/03_benchmark.py [--states N] [--check]
+"""
+import argparse
+import sys
+import time
+
+import numpy as np
+
+import cpmsim
+
+
+def best_of(repeats, f):
+    best = float("inf")
+    for _ in range(repeats):
+        start = time.perf_counter()
+        f()
+        best = min(best, time.perf_counter() - start)
+    return best
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--states", type=int, default=10**6)
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--check", action="store_true", help="exit 1 if a ratio misses its bound")
+    args = parser.parse_args()
+    rng = np.random.default_rng(1)
+    n = args.states
+    phi = rng.uniform(0, 2 * np.pi, n)
+    q = np.stack([0.425 + 0.175 * np.cos(phi), 0.425 + 0.175 * np.sin(phi), np.full(n, 0.3)], axis=1)
+    qd, qdd = rng.normal(0, 0.3, (n, 3)), rng.normal(0, 2.0, (n, 3))
+    model = cpmsim.Model()
+
+    py_s = best_of(args.repeats, lambda: cpmsim.inverse_dynamics(model, q, qd, qdd))
+    cpp_s = min(cpmsim._core._inverse_dynamics_kernel_seconds(model, q, qd, qdd) for _ in range(args.repeats))
+    id_ratio = cpp_s / py_s  # Python's rate over the kernel's
+    print(f"inverse_dynamics, {n} states: Python {n / py_s / 1e6:.2f} M states/s ({py_s * 1e3:.1f} ms), "
+          f"C++ kernel {n / cpp_s / 1e6:.2f} M states/s ({cpp_s * 1e3:.1f} ms): "
+          f"Python at {id_ratio:.2f} of the kernel's rate")
+
+    scenario = cpmsim.paper_scenario()
+    sim_py = best_of(args.repeats, lambda: cpmsim.simulate(scenario).trace)
+    sim_cpp = min(cpmsim._core._simulate_seconds(scenario) for _ in range(args.repeats))
+    sim_ratio = sim_py / sim_cpp
+    print(f"simulate, the paper's run (40000 RK4 steps, 4001 samples): Python {sim_py * 1e3:.1f} ms, "
+          f"C++ {sim_cpp * 1e3:.1f} ms: {sim_ratio:.3f}x")
+    if args.check and (id_ratio < 0.5 or sim_ratio > 1.2):
+        print("benchmark: a ratio misses its bound (>= 0.5 of the kernel's rate, <= 1.2x the run)")
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
