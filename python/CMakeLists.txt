@@ -60,7 +60,8 @@ install(FILES ${CPMSIM_PYTHON_FILES} DESTINATION ${CPMSIM_PYTHON_INSTALL_DIR}/cp
 if(CPMSIM_BUILD_TESTS)
   # The tests compare with the CLI's JSON (CPMSIM_CLI) when it is built.
   set(_cpmsim_python_env "PYTHONPATH=${CMAKE_BINARY_DIR}/python" "MPLBACKEND=Agg"
-      "CPMSIM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+      "CPMSIM_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "CPMSIM_BUILD_DIR=${CMAKE_BINARY_DIR}"
+      "CPMSIM_PYTHON_INSTALL_DIR=${CPMSIM_PYTHON_INSTALL_DIR}")
   if(TARGET cpmsim_cli)
     list(APPEND _cpmsim_python_env "CPMSIM_CLI=$<TARGET_FILE:cpmsim_cli>")
   endif()

@@ -1,11 +1,14 @@
 """The cost of the bindings, measured in one run: inverse dynamics on 10^6 states from Python
-against the C++ kernel's loop over the same states (timed in C++), and simulate() of the
-paper's run against the same run timed in C++. Prints the rates and the ratios; exits 1 when
+against the C++ kernel's rate (BM_InverseDynamics of build/bench/cpmsim_bench, Google Benchmark,
+run by this script), and simulate() of the paper's run against the same run timed in C++. Prints the rates and the ratios; exits 1 when
 the Python rate is below half the kernel's or the run costs more than 1.2 times the C++ run
 (--check).
 Run: PYTHONPATH=build/python /usr/bin/python3 examples/python/03_benchmark.py [--states N] [--check]
 """
 import argparse
+import json
+import pathlib
+import subprocess
 import sys
 import time
 
@@ -27,6 +30,8 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--states", type=int, default=10**6)
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--bench", default=str(pathlib.Path(__file__).parents[2] / "build/bench/cpmsim_bench"),
+                        help="the Google Benchmark binary of the C++ kernels")
     parser.add_argument("--check", action="store_true", help="exit 1 if a ratio misses its bound")
     args = parser.parse_args()
     rng = np.random.default_rng(1)
@@ -37,11 +42,16 @@ def main():
     model = cpmsim.Model()
 
     py_s = best_of(args.repeats, lambda: cpmsim.inverse_dynamics(model, q, qd, qdd))
-    cpp_s = min(cpmsim._core._inverse_dynamics_kernel_seconds(model, q, qd, qdd) for _ in range(args.repeats))
-    id_ratio = cpp_s / py_s  # Python's rate over the kernel's
-    print(f"inverse_dynamics, {n} states: Python {n / py_s / 1e6:.2f} M states/s ({py_s * 1e3:.1f} ms), "
-          f"C++ kernel {n / cpp_s / 1e6:.2f} M states/s ({cpp_s * 1e3:.1f} ms): "
-          f"Python at {id_ratio:.2f} of the kernel's rate")
+    bench = subprocess.run([args.bench, "--benchmark_filter=^BM_InverseDynamics$",
+                            "--benchmark_repetitions=3", "--benchmark_format=json"],
+                           check=True, capture_output=True, text=True)
+    runs = [b for b in json.loads(bench.stdout)["benchmarks"] if b.get("run_type") == "iteration"]
+    cpp_rate = max(b["items_per_second"] for b in runs)
+    py_rate = n / py_s
+    id_ratio = py_rate / cpp_rate
+    print(f"inverse_dynamics, {n} states: Python {py_rate / 1e6:.2f} M states/s ({py_s * 1e3:.1f} ms), "
+          f"C++ kernel (BM_InverseDynamics) {cpp_rate / 1e6:.2f} M states/s: Python at {id_ratio:.2f} "
+          f"of the kernel's rate")
 
     scenario = cpmsim.paper_scenario()
     sim_py = best_of(args.repeats, lambda: cpmsim.simulate(scenario).trace)

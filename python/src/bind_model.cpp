@@ -1,6 +1,5 @@
 // Model, kinematics and dynamics for Python: Model(**robot keys) and the kernels on one state
 // (shape (3,)) or many (shape (N, 3)), looping in C++ with the GIL released.
-#include <chrono>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -241,31 +240,6 @@ py::tuple dynamics_terms_py(const Model& model, const DoubleArray& q, const Doub
   return py::make_tuple(M, Gqd, K);
 }
 
-// The C++ kernel alone for the benchmark: inverse dynamics over std::vector copies of the
-// states (copied before the clock starts), timed in C++ [s].
-double inverse_dynamics_kernel_seconds(const Model& model, const DoubleArray& q, const DoubleArray& qd,
-                                       const DoubleArray& qdd) {
-  const States s = states({{&q, "q"}, {&qd, "qd"}, {&qdd, "qdd"}});
-  std::vector<Eigen::Vector3d> vq(s.n), vqd(s.n), vqdd(s.n), out(s.n);
-  for (std::size_t k = 0; k < s.n; ++k) {
-    vq[k] = Vec3Map(s.data[0] + 3 * k);
-    vqd[k] = Vec3Map(s.data[1] + 3 * k);
-    vqdd[k] = Vec3Map(s.data[2] + 3 * k);
-  }
-  py::gil_scoped_release release;
-  DynamicsData data;
-  const auto start = std::chrono::steady_clock::now();
-  for (std::size_t k = 0; k < s.n; ++k) {
-    if (inverse_dynamics(model, vq[k], vqd[k], vqdd[k], data, out[k]) != KinematicsStatus::ok) {
-      unreachable(model, s, k, data.kin.failed_limb);
-    }
-  }
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  volatile double sink = out.empty() ? 0.0 : out.back().x();
-  (void)sink;
-  return seconds;
-}
-
 }  // namespace
 
 void bind_model(py::module_& m) {
@@ -316,10 +290,6 @@ void bind_model(py::module_& m) {
   m.def("dynamics_terms", &dynamics_terms_py, py::arg("model"), py::arg("q"), py::arg("qd"),
         "The terms of eq. 39 at (q, qd): a tuple (M [kg], G qd [N], K [N]) of shapes (3, 3), (3,), "
         "(3,), or (N, 3, 3), (N, 3), (N, 3).");
-  m.def("_inverse_dynamics_kernel_seconds", &inverse_dynamics_kernel_seconds, py::arg("model"),
-        py::arg("q"), py::arg("qd"), py::arg("qdd"),
-        "Benchmark helper: seconds the C++ loop of inverse dynamics takes over these states, "
-        "without the binding (timed in C++).");
 }
 
 }  // namespace cpmsim::python
