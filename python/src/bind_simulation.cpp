@@ -112,6 +112,7 @@ py::dict trace_views(const std::shared_ptr<Run>& run) {
   v3(tr.edot, "edot", {"edot_x", "edot_y", "edot_z"});
   v3(tr.force, "force", {"F_x", "F_y", "F_z"});
   v3(tr.requested, "requested", {"F_req_x", "F_req_y", "F_req_z"});
+  v3(tr.friction, "friction", {"F_fric_x", "F_fric_y", "F_fric_z"});
   static_assert(sizeof(PassiveAngles) == 2 * sizeof(Eigen::Vector3d), "PassiveAngles layout");
   const double* th = tr.angles.empty() ? nullptr : tr.angles.front().theta1.data();
   d["theta1"] = view(run, th, n, sizeof(PassiveAngles), 3);
@@ -411,7 +412,7 @@ void bind_simulation(py::module_& m) {
       .def_property_readonly("warnings", [](const Run& r) { return json_to_python(r.json.value("warnings", nlohmann::json::array())); })
       .def_property_readonly("scenario", [](const Run& r) { return json_to_python(scenario_to_json(r.scenario)); })
       .def_property_readonly("trace", [](const std::shared_ptr<Run>& r) { return trace_views(r); },
-                             "dict of numpy views: the CSV's columns (t, x, ..., F_req_z) as (N,) "
+                             "dict of numpy views: the CSV's columns (t, x, ..., F_fric_z) as (N,) "
                              "and the fields q, qd, q_des, qd_des, e, edot, force, requested, "
                              "theta1, theta2, saturated as (N, 3)")
       .def("__repr__", [](const Run& r) {

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# The README's "A real robot" table: the paper's four controllers (Table 3's gains) on the
+# paper's circle, on four plants (scenarios/robot_*.toml), sampled 1 kHz control, 1 um encoders.
+# Usage: real-robot-table.sh [CPMSIM]   (default build/cpmsim). Prints a Markdown table.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cli="${1:-$root/build/cpmsim}"
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+py=/usr/bin/python3
+[ -x "$py" ] || py=python3
+echo "| controller | plant | position RSME [mm] | max error after 0.3 s [mm] | peak force [N] | status |"
+echo "| --- | --- | ---: | ---: | ---: | --- |"
+for c in pd pd_gravity pd_feedforward computed_torque; do
+  for case in exact_1khz payload friction payload_friction; do
+    # The scenarios have no [controller]: prepend one (Table 3's gains are the type's default).
+    { printf '[controller]\ntype = "%s"\n' "$c"; cat "$root/scenarios/robot_$case.toml"; } \
+      > "$tmp/$c-$case.toml"
+    "$cli" simulate "$tmp/$c-$case.toml" --json "$tmp/$c-$case.json" > /dev/null || true
+    "$py" - "$tmp/$c-$case.json" "$c" "$case" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+m = j["metrics"]
+names = {"exact_1khz": "(a) exact", "payload": "(b) 1.3 kg tool", "friction": "(c) friction",
+         "payload_friction": "(d) both"}
+print(f"| {sys.argv[2]} | {names[sys.argv[3]]} | {1e3 * m['position_rsme']:.4f} | "
+      f"{1e3 * m['max_position_error_after_settle']:.4f} | {m['peak_force']:.2f} | "
+      f"{j['status']['code']} |")
+PY
+  done
+done
