@@ -18,7 +18,10 @@
 namespace cpmsim {
 
 FeasibilityReport analyse_feasibility(const Scenario& sc) {
-  const Model model(sc.robot);
+  // The real robot: [plant]'s parameters (each [robot]'s unless set).
+  const Model model(sc.plant.robot_for(sc.robot));
+  const FrictionParams& friction = sc.plant.friction;
+  const bool with_friction = friction.any();
   const SimulationPlan plan = plan_simulation(sc.simulation, sc.trajectory.duration());
   const double fmax = sc.actuators.max_force;
   const double inf = std::numeric_limits<double>::infinity();
@@ -68,6 +71,13 @@ FeasibilityReport analyse_feasibility(const Scenario& sc) {
       rep.max_mass_condition_time = t;
     }
     const Eigen::Vector3d Dv = F - K;  // the part that scales with s^2
+    if (with_friction) {
+      // The sliders' friction at the nominal speed (LuGre: its steady state at that velocity).
+      for (int i = 0; i < 3; ++i) {
+        F[i] += friction.model == FrictionModel::lugre ? lugre_steady_force(friction, i, p.qd[i])
+                                                       : stribeck_force(friction, i, p.qd[i]);
+      }
+    }
     for (int i = 0; i < 3; ++i) {
       const double m = singularity_measure(data.kin, i);
       if (m < rep.min_singularity_measure) {

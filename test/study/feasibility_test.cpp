@@ -9,6 +9,7 @@
 #include <Eigen/LU>
 #include <gtest/gtest.h>
 
+#include "cpmsim/io/scenario.hpp"
 #include "cpmsim/study/paper.hpp"
 
 namespace cpmsim {
@@ -71,6 +72,33 @@ TEST(Feasibility, GravityAloneBeyondTheLimit) {
   const FeasibilityReport f = analyse_feasibility(sc);
   EXPECT_FALSE(f.feasible);
   EXPECT_EQ(f.max_speed_factor, 0.0);
+}
+
+// Feasibility is the real robot's: [plant] m4 = 1.3 needs what a robot of m4 = 1.3 needs, and
+// friction adds, at each time, at most its own largest value (Coulomb's tanh and the Stribeck
+// term are bounded by the breakaway force; viscous by f_v |v|).
+TEST(Feasibility, OfTheRealRobot) {
+  const FeasibilityReport heavy_plant =
+      analyse_feasibility(parse_scenario("[plant]\nm4 = 1.3\n", "p.toml"));
+  const FeasibilityReport heavy_model =
+      analyse_feasibility(parse_scenario("[robot]\nm4 = 1.3\n", "r.toml"));
+  EXPECT_EQ(heavy_plant.peak_force, heavy_model.peak_force);
+  EXPECT_EQ(heavy_plant.max_speed_factor, heavy_model.max_speed_factor);
+  const FeasibilityReport paper = analyse_feasibility(parse_scenario("", "a.toml"));
+  EXPECT_GT(heavy_plant.peak_force.z(), paper.peak_force.z() + 9.0);  // 1 kg more against g
+  const FeasibilityReport rough = analyse_feasibility(parse_scenario(
+      "[plant.friction]\ncoulomb = [3, 3, 4]\nbreakaway = [4, 4, 5]\nviscous = [10, 10, 12]\n",
+      "f.toml"));
+  // The circle's speed is 0.275 m/s: friction is at most breakaway + viscous 0.275 per axis.
+  const Eigen::Vector3d bound(4 + 2.75, 4 + 2.75, 5 + 3.3);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LE(rough.peak_force[i], paper.peak_force[i] + bound[i] + 1e-9) << i;
+  }
+  // The circle moves x and y (friction raises their peaks), never z (its slider stays put).
+  EXPECT_GT(rough.peak_force.x(), paper.peak_force.x() + 1.0);
+  EXPECT_GT(rough.peak_force.y(), paper.peak_force.y() + 1.0);
+  EXPECT_EQ(rough.peak_force.z(), paper.peak_force.z());
+  EXPECT_EQ(rough.max_speed_factor, paper.max_speed_factor);  // friction is left out of it
 }
 
 TEST(Postures, EightRowsMatchingSingleRuns) {

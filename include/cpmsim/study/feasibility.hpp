@@ -50,8 +50,11 @@ struct FeasibilityReport {
 };
 
 /// Inverse dynamics along the scenario's trajectory at every RK4 step time, of the scenario's
-/// plant (ours, or MuJoCo's on the open tree for a MuJoCo plant). The scenario must be valid
-/// (validate_scenario).
+/// plant: its own robot ([plant]'s keys over [robot]'s), ours or MuJoCo's on the open tree for a
+/// MuJoCo plant. With slider friction, the peak forces and `feasible` include the friction at
+/// the nominal speed (the static curve; LuGre's steady state); the speed factors do not (friction
+/// does not scale with s^2: they are those of the frictionless robot). The scenario must be
+/// valid (validate_scenario).
 FeasibilityReport analyse_feasibility(const Scenario& scenario);
 
 /// One posture's results.
