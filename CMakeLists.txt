@@ -102,7 +102,10 @@ add_library(cpmsim
   src/study/paper.cpp
   src/study/tuning.cpp
   src/study/warnings.cpp
+  src/study/uncertainty.cpp
+  src/study/study.cpp
   src/io/json.cpp
+  src/io/overrides.cpp
   src/io/output.cpp
   src/io/report.cpp
   src/io/scenario.cpp)
@@ -139,8 +142,21 @@ include(cmake/report.cmake)
 if(CPMSIM_BUILD_CLI)
   find_package(CLI11 REQUIRED)
   add_executable(cpmsim_cli app/main.cpp app/commands.cpp app/study_commands.cpp
-                            app/mujoco_commands.cpp)
+                            app/mujoco_commands.cpp app/sweep_commands.cpp app/mpi_study.cpp)
   target_link_libraries(cpmsim_cli PRIVATE cpmsim::cpmsim CLI11::CLI11 fmt::fmt)
+  # MPI (Debian: openmpi-bin, libopenmpi-dev) for `mpirun -np N cpmsim sweep|montecarlo`; only
+  # the CLI links it (app/mpi_study.cpp), the library stays free of it.
+  find_package(MPI COMPONENTS CXX QUIET)
+  option(CPMSIM_WITH_MPI "Distribute sweep and montecarlo over MPI ranks (default: ON when MPI is found)"
+         ${MPI_CXX_FOUND})
+  message(STATUS "cpmsim: CPMSIM_WITH_MPI=${CPMSIM_WITH_MPI}")
+  if(CPMSIM_WITH_MPI)
+    if(NOT MPI_CXX_FOUND)
+      message(FATAL_ERROR "CPMSIM_WITH_MPI=ON but MPI was not found (apt-get install libopenmpi-dev openmpi-bin)")
+    endif()
+    target_link_libraries(cpmsim_cli PRIVATE MPI::MPI_CXX)
+    target_compile_definitions(cpmsim_cli PRIVATE CPMSIM_WITH_MPI=1)
+  endif()
   target_compile_options(cpmsim_cli PRIVATE -Wall -Wextra -Wpedantic)
   # The tool is build/cpmsim, beside this file's build folder.
   set_target_properties(cpmsim_cli PROPERTIES OUTPUT_NAME cpmsim

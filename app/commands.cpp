@@ -59,6 +59,14 @@ void print_warnings(const std::vector<std::string>& warnings) {
   for (const std::string& w : warnings) std::cerr << "cpmsim: warning: " << w << "\n";
 }
 
+Scenario load_scenario_with(const std::string& path, const std::vector<std::string>& set) {
+  std::vector<Override> overrides;
+  for (const std::string& s : set) overrides.push_back(parse_override(s));
+  Scenario sc = load_scenario(path, overrides);
+  for (const std::string& n : sc.notes) std::cerr << "cpmsim: note: " << n << "\n";
+  return sc;
+}
+
 int run_table3(const Table3Args& args) {
   SimulationOptions opt;
   opt.dt = args.dt;
@@ -187,7 +195,7 @@ int run_table3(const Table3Args& args) {
 }
 
 int run_simulate(const SimulateArgs& args) {
-  const Scenario sc = load_scenario(args.scenario);
+  const Scenario sc = load_scenario_with(args.scenario, args.set);
   if (!args.json.empty()) check_output_path(args.json);
   if (!args.csv.empty()) check_output_path(args.csv);
   const std::filesystem::path report_assets = report_assets_dir(args.report_assets);
@@ -251,7 +259,7 @@ int run_simulate(const SimulateArgs& args) {
 }
 
 int run_inverse_dynamics(const InverseDynamicsArgs& args) {
-  const Scenario sc = load_scenario(args.scenario);
+  const Scenario sc = load_scenario_with(args.scenario, args.set);
   if (!args.csv.empty()) check_output_path(args.csv);
   const Model model(sc.robot);
   const SimulationPlan plan = plan_simulation(sc.simulation, sc.trajectory.duration());
@@ -291,7 +299,11 @@ int run_inverse_dynamics(const InverseDynamicsArgs& args) {
 }
 
 int run_kinematics(const KinematicsArgs& args) {
-  RobotParams robot = args.scenario.empty() ? RobotParams{} : load_scenario(args.scenario).robot;
+  if (args.scenario.empty() && !args.set.empty()) {
+    throw InputError(fmt::format("--set {}: kinematics reads no scenario without --scenario FILE",
+                                 args.set.front()));
+  }
+  RobotParams robot = args.scenario.empty() ? RobotParams{} : load_scenario_with(args.scenario, args.set).robot;
   if (!args.posture.empty()) {
     for (std::size_t i = 0; i < 3; ++i) {
       if (args.posture[i] != 1 && args.posture[i] != -1) {

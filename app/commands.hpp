@@ -7,6 +7,10 @@
 #include <string>
 #include <vector>
 
+namespace cpmsim {
+struct Scenario;
+}
+
 namespace cpmsim::cli {
 
 enum ExitCode : int { kOk = 0, kBadInput = 2, kSafetyStop = 3 };
@@ -23,6 +27,10 @@ void add_warnings(std::vector<std::string>& all, const std::vector<std::string>&
 /// Prints each warning on stderr as "cpmsim: warning: ...".
 void print_warnings(const std::vector<std::string>& warnings);
 
+/// Reads the scenario file with the --set overrides (each "KEY=VALUE"), and prints the notes
+/// they raise on stderr ("cpmsim: note: ..."). Throws InputError.
+Scenario load_scenario_with(const std::string& path, const std::vector<std::string>& set);
+
 struct Table3Args {
   std::string json;
   std::string csv_dir;
@@ -37,6 +45,7 @@ int run_table3(const Table3Args& args);
 
 struct SimulateArgs {
   std::string scenario;
+  std::vector<std::string> set;  // --set KEY=VALUE overrides, in order
   std::string json;
   std::string csv;
   std::string report;         // HTML report to write
@@ -48,6 +57,7 @@ int run_simulate(const SimulateArgs& args);
 
 struct InverseDynamicsArgs {
   std::string scenario;
+  std::vector<std::string> set;  // --set KEY=VALUE overrides, in order
   std::string csv;
 };
 int run_inverse_dynamics(const InverseDynamicsArgs& args);
@@ -56,6 +66,7 @@ struct KinematicsArgs {
   double x = 0.0, y = 0.0, z = 0.0;
   std::vector<int> posture;
   std::string scenario;
+  std::vector<std::string> set;  // --set KEY=VALUE overrides, in order
   std::string json;
 };
 int run_kinematics(const KinematicsArgs& args);

@@ -14,6 +14,8 @@
 
 #include "commands.hpp"
 #include "study_commands.hpp"
+#include "sweep_commands.hpp"
+#include "mpi_study.hpp"
 #include "mujoco_commands.hpp"
 #include "cpmsim/error.hpp"
 #include "cpmsim/io/output.hpp"
@@ -137,9 +139,25 @@ void add_plant_options(CLI::App* cmd, std::string& plant, std::string& link2) {
                   "link2, else lumped");
 }
 
+// --set KEY=VALUE (repeatable) of the commands that read a scenario.
+void add_set_option(CLI::App* cmd, std::vector<std::string>& set) {
+  cmd->add_option("--set", set,
+                  "Override a scenario key, KEY=VALUE (repeatable): robot.m4=1.3, "
+                  "controller.type=pd, plant.friction.coulomb=[3,3,4]; validated as the file's keys")
+      ->allow_extra_args(false)
+      ->type_name("KEY=VALUE");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  // MPI only for the studies that use it, and only under mpirun/srun (see mpi_study.hpp).
+  const bool study_command = argc >= 2 && (std::string(argv[1]) == "sweep" ||
+                                           std::string(argv[1]) == "montecarlo");
+  cpmsim::cli::mpi_start(argc, argv, study_command);
+  struct MpiGuard {
+    ~MpiGuard() { cpmsim::cli::mpi_stop(); }
+  } mpi_guard;
   using namespace cpmsim::cli;
   CLI::App app{"cpmsim: model, control and simulation of the 3-PRRR Cartesian Parallel "
                "Manipulator (Kim & Tsai; Elkady et al.)"};
@@ -174,12 +192,14 @@ int main(int argc, char** argv) {
                        "Folder of the report's npm libraries (default: $CPMSIM_REPORT_ASSETS, "
                        "else web/node_modules of the source tree)");
   add_plant_options(simulate, sim.plant, sim.link2);
+  add_set_option(simulate, sim.set);
 
   InverseDynamicsArgs id;
   CLI::App* inverse = app.add_subcommand(
       "inverse-dynamics", "Actuator forces the scenario's trajectory needs (the paper's Fig. 10)");
   inverse->add_option("scenario", id.scenario, "Scenario file (TOML)")->required();
   inverse->add_option("--csv", id.csv, "Write t, F_x, F_y, F_z, M_xx, M_yy, M_zz, K_x, K_y, K_z");
+  add_set_option(inverse, id.set);
 
   KinematicsArgs kin;
   CLI::App* kinematics = app.add_subcommand(
@@ -192,6 +212,7 @@ int main(int argc, char** argv) {
       ->expected(3);
   kinematics->add_option("--scenario", kin.scenario, "Take the robot from this scenario file");
   kinematics->add_option("--json", kin.json, "Write the result as JSON to FILE");
+  add_set_option(kinematics, kin.set);
 
   TuneArgs tu;
   CLI::App* tune = app.add_subcommand(
@@ -214,6 +235,7 @@ int main(int argc, char** argv) {
   tune->add_option("--threads", tu.threads, "Worker threads (0 = all cores)")->capture_default_str();
   tune->add_option("--json", tu.json, "Write the gains and their metrics as JSON");
   add_plant_options(tune, tu.plant, tu.link2);
+  add_set_option(tune, tu.set);
   tune->add_option("--report", tu.report,
                    "Write an HTML report of the tuned runs, side by side, to FILE.html");
   tune->add_option("--report-assets", tu.report_assets,
@@ -227,6 +249,7 @@ int main(int argc, char** argv) {
   feasibility->add_option("scenario", fe.scenario, "Scenario file (TOML)")->required();
   feasibility->add_option("--json", fe.json, "Write the analysis as JSON");
   add_plant_options(feasibility, fe.plant, fe.link2);
+  add_set_option(feasibility, fe.set);
 
   PosturesArgs po;
   CLI::App* postures = app.add_subcommand(
@@ -237,6 +260,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   postures->add_option("--json", po.json, "Write the rows as JSON");
   add_plant_options(postures, po.plant, po.link2);
+  add_set_option(postures, po.set);
   postures->add_option("--report", po.report,
                        "Write an HTML report of the 8 postures' runs, side by side, to FILE.html");
   postures->add_option("--report-assets", po.report_assets,
@@ -259,6 +283,7 @@ int main(int argc, char** argv) {
       ->expected(5);
   export_mjcf->add_option("--integrator", mj.integrator, "RK4, Euler or implicit")
       ->capture_default_str();
+  add_set_option(export_mjcf, mj.set);
 
   ValidateArgs va;
   CLI::App* validate = app.add_subcommand(
@@ -269,6 +294,63 @@ int main(int argc, char** argv) {
   validate->add_option("--controller", va.controller,
                        "all (the four with Table 3's gains) or scenario (its own)")
       ->capture_default_str();
+  add_set_option(validate, va.set);
+
+  SweepArgs sw;
+  std::vector<std::string> sweep_set, sweep_range;
+  CLI::App* sweep = app.add_subcommand(
+      "sweep", "Runs of a scenario over the cartesian product of key values (the first --set or "
+               "--range varies fastest), one row per run; with [uncertainty] and --runs, each "
+               "point with the Monte Carlo draws");
+  sweep->add_option("scenario", sw.scenario, "Scenario file (TOML)")->required();
+  sweep->add_option("--set", sweep_set,
+                    "KEY=V1,V2,... values of a key (split at top-level commas: "
+                    "[1,2,3],[4,5,6] is two values); repeatable")
+      ->allow_extra_args(false)
+      ->type_name("KEY=VALUES");
+  sweep->add_option("--range", sweep_range,
+                    "KEY=START:STOP:N, N values from START to STOP (both included); repeatable")
+      ->allow_extra_args(false)
+      ->type_name("KEY=START:STOP:N");
+  sweep->add_option("--runs", sw.runs, "Monte Carlo runs per point, drawn from [uncertainty]");
+  sweep->add_option("--seed", sw.seed, "Seed of the draws")->capture_default_str();
+  sweep->add_option("--csv", sw.csv, "Write the rows as CSV");
+  sweep->add_option("--json", sw.json, "Write the rows as JSON");
+  sweep->add_option("--threads", sw.threads, "Worker threads (0 = all cores)")->capture_default_str();
+  sweep->add_option("--shard", sw.shard, "I/N: run only the jobs whose index mod N is I");
+  sweep->add_option("--resume", sw.resume,
+                    "Results file (CSV or JSON) of an unfinished run: its rows are kept, the "
+                    "other jobs run");
+
+  SweepArgs mc;
+  CLI::App* montecarlo = app.add_subcommand(
+      "montecarlo", "Monte Carlo robustness: runs with the keys of [uncertainty] drawn, the "
+                    "metrics' statistics and the share meeting the error spec");
+  montecarlo->add_option("scenario", mc.scenario, "Scenario file (TOML) with [uncertainty]")->required();
+  montecarlo->add_option("--runs", mc.runs, "Number of runs")->required();
+  montecarlo->add_option("--seed", mc.seed, "Seed of the draws")->capture_default_str();
+  montecarlo->add_option("--threads", mc.threads, "Worker threads (0 = all cores)")->capture_default_str();
+  montecarlo->add_option("--json", mc.json, "Write the runs and the summary as JSON");
+  montecarlo->add_option("--csv", mc.csv, "Write the runs as CSV");
+  montecarlo->add_option("--spec", mc.spec,
+                         "Bound on max |e| after settle_time [m] (default: the paper's for the "
+                         "controller: 3e-3 pd, 3e-4 pd_gravity, 1e-5 pd_feedforward; none for "
+                         "computed_torque)");
+  montecarlo->add_option("--report", mc.report,
+                         "Write an HTML report (histograms, the worst 3 runs) to FILE.html");
+  montecarlo->add_option("--report-assets", mc.report_assets,
+                         "Folder of the report's npm libraries (default: see simulate --help)");
+  montecarlo->add_option("--shard", mc.shard, "I/N: run only the runs whose index mod N is I");
+  montecarlo->add_option("--resume", mc.resume,
+                         "Results file (CSV or JSON) of an unfinished run: its rows are kept");
+  add_set_option(montecarlo, mc.set);
+
+  MergeArgs me;
+  CLI::App* merge = app.add_subcommand(
+      "merge", "Joins results files of one sweep or montecarlo (shards) into the file one "
+               "process would have written");
+  merge->add_option("files", me.files, "Results files (all CSV or all JSON)")->required();
+  merge->add_option("-o,--output", me.output, "File to write")->required();
 
   // Every option that names a file or folder: an empty name (`--json ""`) is an error, not
   // "no output".
@@ -296,7 +378,8 @@ int main(int argc, char** argv) {
       std::cerr << "cpmsim: error: unknown command '" << argv[1] << "'"
                 << (hint.empty() ? std::string() : " (did you mean '" + hint + "'?)")
                 << "; expected one of: table3, simulate, inverse-dynamics, kinematics, tune, "
-                   "feasibility, postures, export-mjcf, validate (see --help)\n";
+                   "feasibility, postures, export-mjcf, validate, sweep, montecarlo, merge (see "
+                   "--help)\n";
       return kBadInput;
     }
   }
@@ -318,6 +401,17 @@ int main(int argc, char** argv) {
     if (*postures) return run_postures(po);
     if (*export_mjcf) return run_export_mjcf(mj);
     if (*validate) return run_validate(va);
+    if (*sweep) {
+      // The dimensions in command-line order.
+      std::size_t next_set = 0, next_range = 0;
+      for (const CLI::Option* opt : sweep->parse_order()) {
+        if (opt->check_lname("set")) sw.dimensions.emplace_back("--set", sweep_set.at(next_set++));
+        if (opt->check_lname("range")) sw.dimensions.emplace_back("--range", sweep_range.at(next_range++));
+      }
+      return run_sweep(sw);
+    }
+    if (*montecarlo) return run_montecarlo(mc);
+    if (*merge) return run_merge(me);
   } catch (const cpmsim::InputError& e) {
     std::cerr << "cpmsim: error: " << e.what() << "\n";
     return kBadInput;

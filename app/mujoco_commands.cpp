@@ -35,7 +35,7 @@ MjcfIntegrator parse_integrator(const std::string& name) {
 }  // namespace
 
 int run_export_mjcf(const ExportMjcfArgs& args) {
-  const Scenario sc = load_scenario(args.scenario);
+  const Scenario sc = load_scenario_with(args.scenario, args.set);
   check_output_path(args.output);
   MjcfOptions o;
   o.link2 = parse_link2(args.link2);
@@ -129,7 +129,7 @@ std::string solimp_str(const std::array<double, 5>& s) {
 }  // namespace
 
 int run_validate(const ValidateArgs& args) {
-  const Scenario sc = load_scenario(args.scenario);
+  const Scenario sc = load_scenario_with(args.scenario, args.set);
   if (!args.json.empty()) check_output_path(args.json);
   ValidationControllers which;
   if (args.controller == "all") {

@@ -15,6 +15,7 @@ inline constexpr int kDisagreement = 5;
 
 struct ExportMjcfArgs {
   std::string scenario;
+  std::vector<std::string> set;  // --set KEY=VALUE overrides, in order
   std::string output;
   std::string link2 = "lumped";
   std::vector<double> solref;  // 2 values, default MjcfOptions'
@@ -25,6 +26,7 @@ int run_export_mjcf(const ExportMjcfArgs& args);
 
 struct ValidateArgs {
   std::string scenario;
+  std::vector<std::string> set;  // --set KEY=VALUE overrides, in order
   std::string json;
   std::string controller = "all";  // all (Table 3's gains) or scenario
 };

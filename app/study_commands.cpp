@@ -95,7 +95,7 @@ void write_json(const std::string& path, const nlohmann::json& j) {
 }  // namespace
 
 int run_tune(const TuneArgs& args) {
-  const Scenario sc = with_plant(load_scenario(args.scenario), args.plant, args.link2);
+  const Scenario sc = with_plant(load_scenario_with(args.scenario, args.set), args.plant, args.link2);
   if (!args.json.empty()) check_output_path(args.json);
   const std::filesystem::path assets = check_report(args.report, args.report_assets);
   std::vector<ControllerType> types;
@@ -212,7 +212,7 @@ int run_tune(const TuneArgs& args) {
 }
 
 int run_feasibility(const FeasibilityArgs& args) {
-  const Scenario sc = with_plant(load_scenario(args.scenario), args.plant, args.link2);
+  const Scenario sc = with_plant(load_scenario_with(args.scenario, args.set), args.plant, args.link2);
   if (!args.json.empty()) check_output_path(args.json);
   const FeasibilityReport f = analyse_feasibility(sc);
   const double T = plan_simulation(sc.simulation, sc.trajectory.duration()).duration;
@@ -284,7 +284,7 @@ int run_feasibility(const FeasibilityArgs& args) {
 }
 
 int run_postures(const PosturesArgs& args) {
-  const Scenario sc = with_plant(load_scenario(args.scenario), args.plant, args.link2);
+  const Scenario sc = with_plant(load_scenario_with(args.scenario, args.set), args.plant, args.link2);
   if (!args.json.empty()) check_output_path(args.json);
   const std::filesystem::path assets = check_report(args.report, args.report_assets);
   std::optional<TuneOptions> tune_opt;

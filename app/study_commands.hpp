@@ -4,6 +4,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace cpmsim::cli {
 
@@ -14,6 +15,7 @@ inline constexpr int kCancelled = 130;
 
 struct TuneArgs {
   std::string scenario;
+  std::vector<std::string> set;  // --set KEY=VALUE overrides, in order
   std::string controller = "all";
   std::optional<double> spec;
   std::string objective = "paper";
@@ -30,6 +32,7 @@ int run_tune(const TuneArgs& args);
 
 struct FeasibilityArgs {
   std::string scenario;
+  std::vector<std::string> set;  // --set KEY=VALUE overrides, in order
   std::string json;
   std::string plant;  // empty: the scenario's [plant]
   std::string link2;
@@ -38,6 +41,7 @@ int run_feasibility(const FeasibilityArgs& args);
 
 struct PosturesArgs {
   std::string scenario;
+  std::vector<std::string> set;  // --set KEY=VALUE overrides, in order
   bool tune = false;
   unsigned threads = 0;
   std::string json;

@@ -10,6 +10,8 @@ packages=(
   # MuJoCo 2.2.2 (validate, --plant mujoco); its CMake config also needs qhull's headers and
   # OpenGL's (find_dependency(OpenGL)).
   libmujoco-dev libqhull-dev libgl-dev
+  # MPI for sweep and montecarlo over ranks (mpirun -np N cpmsim sweep ...; docs/cluster.md).
+  openmpi-bin libopenmpi-dev
 )
 # --fuzz (scripts/fuzz.sh): clang and its runtimes for libFuzzer, ASan and UBSan as well.
 if [ "${1:-}" = "--fuzz" ]; then packages+=(clang libclang-rt-14-dev); fi

@@ -417,6 +417,7 @@ json report_data(const ReportInput& input) {
     runs.push_back(std::move(run));
   }
   j["runs"] = std::move(runs);
+  if (!input.study.is_null()) j["study"] = input.study;
   return j;
 }
 

@@ -13,6 +13,8 @@
 
 #include "cpmsim/error.hpp"
 #include "cpmsim/study/paper.hpp"
+#include "../study/uncertainty_reader.hpp"
+#include "overrides_toml.hpp"
 
 namespace cpmsim {
 
@@ -24,6 +26,7 @@ class Reader {
   explicit Reader(std::string source) : source_(std::move(source)) {}
 
   std::string where(const toml::source_region& r) const {
+    if (r.path != nullptr && *r.path != source_) return *r.path;  // an override's origin
     if (r.begin.line == 0) return source_;
     return fmt::format("{}:{}:{}", source_, r.begin.line, r.begin.column);
   }
@@ -496,6 +499,11 @@ std::optional<InputError> blame_robot_lengths(const Reader& rd, const toml::tabl
 }  // namespace
 
 Scenario parse_scenario(std::string_view text, const std::string& source) {
+  return parse_scenario(text, source, {});
+}
+
+Scenario parse_scenario(std::string_view text, const std::string& source,
+                        const std::vector<Override>& overrides, bool check_uncertainty) {
   toml::table root;
   try {
     root = toml::parse(text, source);
@@ -506,7 +514,12 @@ Scenario parse_scenario(std::string_view text, const std::string& source) {
   const Reader rd(source);
   Scenario sc;
   sc.source = source;
-  rd.only_keys(root, "", {"robot", "actuators", "trajectory", "controller", "simulation", "plant"});
+  sc.notes = apply_overrides(root, overrides);
+  rd.only_keys(root, "", {"robot", "actuators", "trajectory", "controller", "simulation", "plant",
+                          "uncertainty"});
+  if (const toml::table* t = rd.section(root, "uncertainty")) {
+    sc.uncertainty = read_uncertainty(*t, [&](const toml::source_region& r) { return rd.where(r); });
+  }
   if (const toml::table* t = rd.section(root, "robot")) read_robot(rd, *t, sc.robot);
   if (const toml::table* t = rd.section(root, "actuators")) {
     rd.only_keys(*t, "actuators", {"max_force"});
@@ -534,10 +547,24 @@ Scenario parse_scenario(std::string_view text, const std::string& source) {
     const std::string loc = n != nullptr ? rd.where(n->source()) : source;
     throw InputError(fmt::format("{}: {}", loc, e.what()), e.key());
   }
+  if (check_uncertainty) {
+    for (const Distribution& d : sc.uncertainty.entries) {
+      std::vector<Override> with = overrides;
+      with.push_back(make_override(d.key, toml_float(d.centre()),
+                                   fmt::format("{} ([uncertainty] \"{}\" at its {} {})", d.origin,
+                                               d.key, d.kind == DistributionKind::uniform ? "midpoint" : "centre",
+                                               toml_float(d.centre()))));
+      parse_scenario(text, source, with, false);
+    }
+  }
   return sc;
 }
 
-Scenario load_scenario(const std::filesystem::path& path) {
+Scenario load_scenario(const std::filesystem::path& path, const std::vector<Override>& overrides) {
+  return parse_scenario(read_scenario_text(path), path.string(), overrides);
+}
+
+std::string read_scenario_text(const std::filesystem::path& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
     throw InputError(fmt::format("{}: is a directory, expected a scenario file (TOML)", path.string()));
@@ -550,7 +577,7 @@ Scenario load_scenario(const std::filesystem::path& path) {
   }
   std::ostringstream ss;
   ss << in.rdbuf();
-  return parse_scenario(ss.str(), path.string());
+  return ss.str();
 }
 
 void validate_scenario(const Scenario& sc) {
@@ -612,6 +639,14 @@ nlohmann::json scenario_to_json(const Scenario& sc) {
   sim["initial_position"] = vec(s.start_position(sc.trajectory));
   sim["initial_velocity"] = vec(s.start_velocity());
   j["simulation"] = sim;
+  if (!sc.uncertainty.empty()) {
+    json u = json::object();
+    for (const Distribution& d : sc.uncertainty.entries) {
+      const std::size_t n = d.kind == DistributionKind::truncated_normal ? 4 : 2;
+      u[d.key] = {{distribution_name(d.kind), std::vector<double>(d.p.begin(), d.p.begin() + n)}};
+    }
+    j["uncertainty"] = u;
+  }
   return j;
 }
 

@@ -1114,6 +1114,55 @@
     return s;
   }
 
+  // A study's histograms (D.study: a Monte Carlo summary and the values of its runs), as SVG.
+  function studySection() {
+    const st = D.study;
+    const s = section('study', `Monte Carlo: ${st.summary.runs} runs`,
+      `Histograms of the metrics over the ${st.summary.ok} runs that ended ok (20 bins each). ` +
+      `Stopped on a safety status: ${fmt(100 * st.summary.stopped, 3)}%; invalid draws: ${fmt(100 * st.summary.invalid, 3)}%; ` +
+      (st.summary.spec == null ? 'no error spec.' : `meeting the spec max |e| < ${fmt(st.summary.spec)} m: ${fmt(100 * st.summary.meeting_spec, 3)}%.`) +
+      ' The runs shown below are the worst three (stops first, then the largest max |e| after settle).');
+    const g = el('div', { class: 'grid two' });
+    s.append(g);
+    const NS = 'http://www.w3.org/2000/svg';
+    const svgEl = (tag, attrs) => {
+      const e = document.createElementNS(NS, tag);
+      for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, v);
+      return e;
+    };
+    for (const [name, values] of Object.entries(st.values)) {
+      const box = el('div', { class: 'histogram', 'data-metric': name });
+      const m = st.summary.metrics[name];
+      box.append(el('h3', { text: name }));
+      box.append(el('p', { class: 'hint', text: `mean ${fmt(m.mean)}, sd ${fmt(m.sd)}, p5 ${fmt(m.p5)}, p50 ${fmt(m.p50)}, p95 ${fmt(m.p95)}` }));
+      const W = 520, H = 200, pad = 36, bins = 20;
+      const svg = svgEl('svg', { viewBox: `0 0 ${W} ${H}`, width: '100%', role: 'img' });
+      if (values.length > 0) {
+        const lo = Math.min(...values), hi = Math.max(...values);
+        const span = hi > lo ? hi - lo : 1;
+        const counts = new Array(bins).fill(0);
+        for (const v of values) counts[Math.min(bins - 1, Math.floor(((v - lo) / span) * bins))]++;
+        const top = Math.max(...counts);
+        const bw = (W - 2 * pad) / bins;
+        counts.forEach((c, i) => {
+          const h = ((H - 2 * pad) * c) / top;
+          svg.append(svgEl('rect', { x: pad + i * bw + 1, y: H - pad - h, width: bw - 2, height: h, fill: runColor(0) }));
+        });
+        svg.append(svgEl('line', { x1: pad, y1: H - pad, x2: W - pad, y2: H - pad, stroke: 'currentColor' }));
+        for (const [x, t] of [[pad, fmt(lo)], [W - pad, fmt(hi)]]) {
+          const tx = svgEl('text', { x, y: H - pad + 16, 'text-anchor': 'middle', 'font-size': 12, fill: 'currentColor' });
+          tx.textContent = t;
+          svg.append(tx);
+        }
+        const ty = svgEl('text', { x: pad - 4, y: pad, 'text-anchor': 'end', 'font-size': 12, fill: 'currentColor' });
+        ty.textContent = String(top);
+        svg.append(ty);
+      }
+      box.append(svg);
+      g.append(box);
+    }
+  }
+
   function describeSetup() {
     const tr = D.trajectory;
     const sim = D.simulation;
@@ -1138,6 +1187,7 @@
     const toc = el('nav', { class: 'toc' });
     app.append(toc);
     const link = (id, text) => toc.append(el('a', { href: '#' + id, text }));
+    if (D.study) link('study', 'Monte Carlo');
     link('metrics', 'Metrics');
     if (D.runs.length > 1) link('compare', 'Comparison');
     link('cpm', '3D view');
@@ -1151,6 +1201,7 @@
       }
     }
 
+    if (D.study) studySection();
     const mt = section('metrics', 'Metrics (eq. 48-49)');
     mt.append(metricsTable());
     mt.append(

@@ -28,6 +28,8 @@ inline constexpr const char* postures = "cpmsim-postures/1";
 inline constexpr const char* feasibility = "cpmsim-feasibility/1";
 inline constexpr const char* kinematics = "cpmsim-kinematics/1";
 inline constexpr const char* validate = "cpmsim-validate/1";
+inline constexpr const char* sweep = "cpmsim-sweep/1";
+inline constexpr const char* montecarlo = "cpmsim-montecarlo/1";
 }  // namespace json_schema
 
 /// [x, y, z]

@@ -42,6 +42,9 @@ struct ReportInput {
   Trajectory trajectory;
   SimulationOptions options;
   std::vector<ReportRun> runs;
+  /// Optional (null: none): a study's summary and the values of its runs, shown as histograms:
+  /// {"summary": {...}, "values": {"<metric>": [numbers]}} (see montecarlo in the CLI).
+  nlohmann::json study;
 };
 
 /// Files read from the assets folder, relative to it (three.js, its OrbitControls, uPlot).

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -15,7 +16,9 @@
 #include "cpmsim/model/model.hpp"
 #include "cpmsim/plant/actuators.hpp"
 #include "cpmsim/plant/plant_spec.hpp"
+#include "cpmsim/io/overrides.hpp"
 #include "cpmsim/sim/simulation.hpp"
+#include "cpmsim/study/uncertainty.hpp"
 #include "cpmsim/trajectory/trajectory.hpp"
 
 namespace cpmsim {
@@ -31,10 +34,20 @@ struct Scenario {
   /// `robot` (the controller's model) today; the CLI's --plant overrides it.
   PlantSpec plant;
   std::string source = "<defaults>";  ///< file the scenario came from
+  /// [uncertainty]: distributions of keys for Monte Carlo studies (the other commands run the
+  /// values the file writes).
+  Uncertainty uncertainty;
+  /// What overrides changed beyond their key (see apply_overrides in overrides.hpp's notes).
+  std::vector<std::string> notes;
 };
 
-/// Reads and validates a scenario file (see parse_scenario). Throws InputError.
-Scenario load_scenario(const std::filesystem::path& path);
+/// Reads and validates a scenario file (see parse_scenario), with the overrides applied.
+/// Throws InputError.
+Scenario load_scenario(const std::filesystem::path& path,
+                       const std::vector<Override>& overrides = {});
+
+/// The text of a scenario file. Throws InputError for a folder or an unreadable file.
+std::string read_scenario_text(const std::filesystem::path& path);
 
 /// Parses TOML text; `source` names it in messages. Validates every value, then the whole
 /// scenario (validate_scenario). Throws InputError located at the key the text sets that is at
@@ -42,6 +55,16 @@ Scenario load_scenario(const std::filesystem::path& path);
 /// simulation.sample_rate; a trajectory that the robot's lengths cannot reach, at the length
 /// (out of scale with D, e.g. mm for m) or lengths set.
 Scenario parse_scenario(std::string_view text, const std::string& source);
+
+/// parse_scenario with overrides: each sets its key in the parsed document, in order, before
+/// the scenario is read, so that it is validated as the file's keys are; a message about an
+/// overridden key names the override's origin ("--set robot.m4=-1: robot.m4 = -1: ...") in place
+/// of file:line:col. An override of controller.type to another law drops the gains the file
+/// writes for its own law (Scenario::notes says so). Each [uncertainty] key is checked by
+/// reading the scenario with it set to its distribution's centre, unless !check_uncertainty (a
+/// study checks that once, then reads each run with its draws).
+Scenario parse_scenario(std::string_view text, const std::string& source,
+                        const std::vector<Override>& overrides, bool check_uncertainty = true);
 
 /// Checks a scenario as a whole: model, controller, simulation options against the trajectory,
 /// and the trajectory (and initial position) reachable and clear of singularities at every

@@ -1,0 +1,170 @@
+#include "mpi_study.hpp"
+
+#include <cstdlib>
+#include <string>
+
+#ifdef CPMSIM_WITH_MPI
+#include <mpi.h>
+
+#include <nlohmann/json.hpp>
+#endif
+
+namespace cpmsim::cli {
+
+#ifndef CPMSIM_WITH_MPI
+
+void mpi_start(int&, char**&, bool) {}
+void mpi_stop() {}
+int mpi_size() { return 1; }
+int mpi_rank() { return 0; }
+std::size_t run_study_mpi(const StudyPlan& plan, const std::vector<std::size_t>& jobs,
+                          std::vector<StudyOutcome>& outcomes) {
+  return run_study(plan, jobs, outcomes);
+}
+
+#else
+
+namespace {
+
+bool g_started = false;
+int g_size = 1;
+int g_rank = 0;
+
+constexpr int kTag = 7;
+// Messages to rank 0: "R" (a request for a job) or "D<job>\n<outcome as JSON>" (a finished job,
+// which is also a request for the next), "F" (done: every answer received). Answers from rank
+// 0: the job index as a long long, -1 for none left.
+
+std::string encode(std::size_t job, const StudyOutcome& o) {
+  nlohmann::json j = {{"status", o.status},
+                      {"message", o.message},
+                      {"m", {o.metrics.position_rsme, o.metrics.velocity_rsme,
+                             o.metrics.max_position_error_after_settle, o.metrics.peak_force,
+                             o.metrics.saturated_fraction, o.peak_requested_force}},
+                      {"samples", {o.metrics.samples, o.metrics.samples_after_settle}}};
+  return "D" + std::to_string(job) + "\n" + j.dump();
+}
+
+std::size_t decode(const std::string& msg, StudyOutcome& o) {
+  const std::size_t nl = msg.find('\n');
+  const std::size_t job = std::stoull(msg.substr(1, nl - 1));
+  const nlohmann::json j = nlohmann::json::parse(msg.substr(nl + 1));
+  o.ran = true;
+  o.status = j["status"];
+  o.message = j["message"];
+  const auto& m = j["m"];
+  o.metrics.position_rsme = m[0];
+  o.metrics.velocity_rsme = m[1];
+  o.metrics.max_position_error_after_settle = m[2];
+  o.metrics.peak_force = m[3];
+  o.metrics.saturated_fraction = m[4];
+  o.peak_requested_force = m[5];
+  o.metrics.samples = j["samples"][0];
+  o.metrics.samples_after_settle = j["samples"][1];
+  return job;
+}
+
+void send_text(const std::string& s) {
+  MPI_Send(s.data(), static_cast<int>(s.size()), MPI_CHAR, 0, kTag, MPI_COMM_WORLD);
+}
+
+}  // namespace
+
+void mpi_start(int& argc, char**& argv, bool wanted) {
+  // Only under a launcher: a plain run never initialises MPI (a singleton MPI_Init is slow).
+  const bool launched = std::getenv("OMPI_COMM_WORLD_SIZE") != nullptr ||
+                        std::getenv("PMI_SIZE") != nullptr || std::getenv("PMIX_RANK") != nullptr;
+  if (!wanted || !launched) return;
+  MPI_Init(&argc, &argv);
+  g_started = true;
+  MPI_Comm_size(MPI_COMM_WORLD, &g_size);
+  MPI_Comm_rank(MPI_COMM_WORLD, &g_rank);
+}
+
+void mpi_stop() {
+  if (g_started) MPI_Finalize();
+  g_started = false;
+}
+
+int mpi_size() { return g_size; }
+int mpi_rank() { return g_rank; }
+
+std::size_t run_study_mpi(const StudyPlan& plan, const std::vector<std::size_t>& jobs,
+                          std::vector<StudyOutcome>& outcomes) {
+  outcomes.resize(study_jobs(plan));
+  std::size_t ran = 0;
+  if (g_rank != 0) {
+    // Two requests in flight: the next job is on its way while this one runs.
+    int outstanding = 2;
+    send_text("R");
+    send_text("R");
+    bool finished = false;
+    while (outstanding > 0) {
+      long long job = -1;
+      MPI_Recv(&job, 1, MPI_LONG_LONG, 0, kTag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      --outstanding;
+      if (job < 0) {
+        finished = true;
+        continue;
+      }
+      if (finished) continue;  // cannot happen: rank 0 answers -1 only once none are left
+      const StudyOutcome o = run_study_job(plan, jobs[static_cast<std::size_t>(job)]);
+      send_text(encode(jobs[static_cast<std::size_t>(job)], o));
+      ++outstanding;
+      ++ran;
+    }
+    send_text("F");
+  } else {
+    std::size_t next = 0;
+    int workers_left = g_size - 1;
+    std::string buf;
+    const auto serve = [&](bool block) {
+      for (;;) {
+        int flag = 0;
+        MPI_Status st;
+        if (block) {
+          MPI_Probe(MPI_ANY_SOURCE, kTag, MPI_COMM_WORLD, &st);
+          flag = 1;
+        } else {
+          MPI_Iprobe(MPI_ANY_SOURCE, kTag, MPI_COMM_WORLD, &flag, &st);
+        }
+        if (flag == 0) return;
+        int count = 0;
+        MPI_Get_count(&st, MPI_CHAR, &count);
+        buf.assign(static_cast<std::size_t>(count), '\0');
+        MPI_Recv(buf.data(), count, MPI_CHAR, st.MPI_SOURCE, kTag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+        if (buf == "F") {
+          --workers_left;
+        } else {
+          if (buf[0] == 'D') {
+            StudyOutcome o;
+            const std::size_t job = decode(buf, o);
+            outcomes[job] = o;
+            ++ran;
+          }
+          long long answer = next < jobs.size() ? static_cast<long long>(next++) : -1;
+          MPI_Send(&answer, 1, MPI_LONG_LONG, st.MPI_SOURCE, kTag, MPI_COMM_WORLD);
+        }
+        if (block) return;
+      }
+    };
+    for (;;) {
+      serve(false);
+      if (next < jobs.size()) {
+        const std::size_t job = jobs[next++];
+        outcomes[job] = run_study_job(plan, job);
+        ++ran;
+      } else if (workers_left > 0) {
+        serve(true);
+      } else {
+        break;
+      }
+    }
+  }
+  MPI_Barrier(MPI_COMM_WORLD);
+  return ran;
+}
+
+#endif
+
+}  // namespace cpmsim::cli

@@ -1,0 +1,29 @@
+#pragma once
+// The study runner over MPI ranks (built with CPMSIM_WITH_MPI; a stub otherwise). Rank 0 hands
+// out job indices one at a time to the other ranks, which ask for the next one before they
+// start the current one, and runs jobs itself between answering; the outcomes travel back to
+// rank 0, which alone writes the outputs. A job that fails is an outcome (its status), never
+// the end of the study.
+
+#include <cstddef>
+#include <vector>
+
+#include "cpmsim/study/study.hpp"
+
+namespace cpmsim::cli {
+
+/// Starts MPI when the process was started by mpirun/srun (its environment says so) and
+/// `wanted`; a no-op otherwise. Call once, at the start of main.
+void mpi_start(int& argc, char**& argv, bool wanted);
+/// Ends MPI if started.
+void mpi_stop();
+/// The number of ranks (1 without MPI) and this one's (0 without MPI).
+int mpi_size();
+int mpi_rank();
+
+/// Runs the jobs over the ranks; on rank 0 outcomes[job] holds every job's outcome afterwards.
+/// Every rank must call it with the same plan and jobs. Returns how many jobs ran.
+std::size_t run_study_mpi(const StudyPlan& plan, const std::vector<std::size_t>& jobs,
+                          std::vector<StudyOutcome>& outcomes);
+
+}  // namespace cpmsim::cli

@@ -1,0 +1,316 @@
+#include "sweep_commands.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+
+#include <fmt/format.h>
+
+#include "commands.hpp"
+#include "cpmsim/cpmsim.hpp"
+#include "mpi_study.hpp"
+#include "study_commands.hpp"
+
+namespace cpmsim::cli {
+
+namespace {
+
+std::atomic<bool> g_cancel{false};
+extern "C" void on_study_interrupt(int) { g_cancel.store(true); }
+
+std::vector<StudyDimension> parse_dimensions(
+    const std::vector<std::pair<std::string, std::string>>& args) {
+  std::vector<StudyDimension> dims;
+  for (const auto& [flag, arg] : args) {
+    const std::string what = fmt::format("{} {}", flag, arg);
+    const std::size_t eq = arg.find('=');
+    if (eq == std::string::npos) {
+      throw InputError(fmt::format("{}: expected {}", what,
+                                   flag == "--range" ? "KEY=START:STOP:N" : "KEY=V1,V2,..."));
+    }
+    StudyDimension d;
+    d.key = arg.substr(0, eq);
+    d.flag = flag;
+    parse_key_path(d.key, what);
+    const std::string rhs = arg.substr(eq + 1);
+    d.values = flag == "--range" ? range_values(rhs, what) : split_values(rhs, what);
+    for (std::string& v : d.values) {
+      const std::size_t b = v.find_first_not_of(' ');
+      const std::size_t e = v.find_last_not_of(' ');
+      v = v.substr(b, e - b + 1);
+    }
+    dims.push_back(std::move(d));
+  }
+  return dims;
+}
+
+std::pair<std::size_t, std::size_t> parse_shard(const std::string& s) {
+  if (s.empty()) return {0, 1};
+  const std::size_t slash = s.find('/');
+  char* end = nullptr;
+  const auto whole = [&](const std::string& t) -> long {
+    end = nullptr;
+    const long v = std::strtol(t.c_str(), &end, 10);
+    return t.empty() || end != t.c_str() + t.size() ? -1 : v;
+  };
+  const long i = slash == std::string::npos ? -1 : whole(s.substr(0, slash));
+  const long n = slash == std::string::npos ? -1 : whole(s.substr(slash + 1));
+  if (i < 0 || n < 1 || i >= n) {
+    throw InputError(fmt::format("--shard {}: expected I/N with 0 <= I < N, e.g. 0/4 (the jobs "
+                                 "whose index mod N is I)",
+                                 s));
+  }
+  return {static_cast<std::size_t>(i), static_cast<std::size_t>(n)};
+}
+
+struct StudyRun {
+  StudyPlan plan;
+  std::vector<StudyOutcome> outcomes;
+  std::size_t resumed = 0;
+  std::size_t to_run = 0;
+  bool cancelled = false;
+  double seconds = 0.0;
+};
+
+// Plans, resumes, runs (threads or MPI ranks); prints what it does on the summary stream.
+StudyRun run_study_command(const SweepArgs& args, std::vector<StudyDimension> dims,
+                           std::vector<Override> fixed, std::size_t runs, const char* name) {
+  StudyRun s;
+  s.plan = plan_study(read_scenario_text(args.scenario), args.scenario, std::move(fixed),
+                      std::move(dims), runs, args.seed);
+  for (const std::string& n : s.plan.base.notes) std::cerr << "cpmsim: note: " << n << "\n";
+  const auto [shard, shards] = parse_shard(args.shard);
+  for (const std::string* out : {&args.csv, &args.json, &args.report}) {
+    if (!out->empty() && mpi_rank() == 0) check_output_path(*out);
+  }
+  s.outcomes.resize(study_jobs(s.plan));
+  if (!args.resume.empty()) {
+    std::error_code ec;
+    if (std::filesystem::exists(args.resume, ec)) {
+      read_study_results(s.plan, args.resume, s.outcomes);
+      for (const StudyOutcome& o : s.outcomes) s.resumed += o.ran ? 1 : 0;
+    } else if (mpi_rank() == 0) {
+      std::cerr << "cpmsim: note: --resume " << args.resume << ": no such file yet; running every job\n";
+    }
+  }
+  const std::vector<std::size_t> jobs = study_shard(s.plan, shard, shards, s.outcomes);
+  s.to_run = jobs.size();
+  BatchOptions batch;
+  batch.threads = args.threads;
+  batch.progress = true;
+  batch.cancel = &g_cancel;
+  std::signal(SIGINT, on_study_interrupt);
+  if (mpi_rank() == 0) {
+    fmt::print(summary(), "{} {}: {} jobs ({} points{}){}{}; running {} on {}\n", name,
+               args.scenario, study_jobs(s.plan), study_points(s.plan),
+               runs > 0 ? fmt::format(" x {} runs, seed {}", runs, args.seed) : std::string(),
+               shards > 1 ? fmt::format(", shard {}/{}", shard, shards) : std::string(),
+               s.resumed > 0 ? fmt::format(", {} resumed from {}", s.resumed, args.resume) : std::string(),
+               jobs.size(),
+               mpi_size() > 1 ? fmt::format("{} MPI ranks", mpi_size())
+                              : fmt::format("{} threads", batch_threads(batch)));
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  std::size_t ran = 0;
+  if (mpi_size() > 1) {
+    ran = run_study_mpi(s.plan, jobs, s.outcomes);
+  } else {
+    ran = run_study(s.plan, jobs, s.outcomes, batch);
+  }
+  s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  s.cancelled = ran < jobs.size();
+  return s;
+}
+
+void print_counts(const StudyRun& s) {
+  std::size_t ok = 0, stopped = 0, invalid = 0, done = 0;
+  for (const StudyOutcome& o : s.outcomes) {
+    if (!o.ran) continue;
+    ++done;
+    if (o.status == "ok") ++ok;
+    else if (o.status == "invalid" || o.status == "error") ++invalid;
+    else ++stopped;
+  }
+  fmt::print(summary(), "{} of {} jobs done: {} ok, {} stopped (safety status), {} invalid or "
+                        "failed; {} run in {:.2f} s ({:.1f} runs/s)\n",
+             done, s.outcomes.size(), ok, stopped, invalid, s.to_run, s.seconds,
+             s.seconds > 0 ? static_cast<double>(s.to_run) / s.seconds : 0.0);
+}
+
+}  // namespace
+
+int run_sweep(const SweepArgs& args) {
+  if (args.dimensions.empty()) {
+    throw InputError("sweep: nothing to sweep; give --set KEY=V1,V2,... or --range KEY=START:STOP:N");
+  }
+  StudyRun s = run_study_command(args, parse_dimensions(args.dimensions), {}, args.runs, "sweep");
+  if (mpi_rank() != 0) return kOk;
+  if (s.outcomes.size() <= 40) {
+    const auto& names = study_metric_names();
+    std::vector<std::string> heads;
+    for (const StudyDimension& d : s.plan.dimensions) heads.push_back(d.key);
+    std::string line = fmt::format("{:>5}", "job");
+    for (const std::string& h : heads) line += fmt::format(" {:>16}", h);
+    line += fmt::format(" {:>14} {:>12} {:>12} {:>10}", "status", "pos RSME", "max|e|>set", "peak |F|");
+    fmt::print(summary(), "\n{}\n", line);
+    const std::size_t runs = std::max<std::size_t>(s.plan.runs, 1);
+    for (std::size_t j = 0; j < s.outcomes.size(); ++j) {
+      const StudyOutcome& o = s.outcomes[j];
+      if (!o.ran) continue;
+      std::string row = fmt::format("{:>5}", j);
+      std::size_t p = j / runs;
+      for (const StudyDimension& d : s.plan.dimensions) {
+        row += fmt::format(" {:>16}", d.values[p % d.values.size()]);
+        p /= d.values.size();
+      }
+      row += fmt::format(" {:>14}", o.status);
+      if (o.status != "invalid" && o.status != "error") {
+        row += fmt::format(" {:>12.4e} {:>12.3e} {:>10.2f}", o.metrics.position_rsme,
+                           o.metrics.max_position_error_after_settle, o.metrics.peak_force);
+      }
+      fmt::print(summary(), "{}\n", row);
+    }
+    (void)names;
+    fmt::print(summary(), "\n");
+  }
+  print_counts(s);
+  std::vector<std::pair<std::filesystem::path, std::string>> files;
+  if (!args.csv.empty()) files.emplace_back(args.csv, study_csv(s.plan, s.outcomes));
+  if (!args.json.empty()) {
+    files.emplace_back(args.json, study_json(s.plan, s.outcomes, json_schema::sweep).dump(2) + "\n");
+  }
+  write_files_atomic(files);
+  if (s.cancelled) {
+    std::fprintf(stderr, "cpmsim: sweep cancelled; the finished rows are written; --resume FILE "
+                         "goes on from them\n");
+    return kCancelled;
+  }
+  return kOk;
+}
+
+int run_montecarlo(const SweepArgs& args) {
+  if (args.runs == 0) throw InputError("montecarlo: --runs N (N >= 1) is required");
+  std::vector<Override> fixed;
+  for (const std::string& a : args.set) fixed.push_back(parse_override(a));
+  const std::filesystem::path assets =
+      args.report.empty() ? std::filesystem::path() : report_assets_dir(args.report_assets);
+  if (!args.report.empty()) check_report_assets(assets);
+  StudyRun s = run_study_command(args, {}, std::move(fixed), args.runs, "montecarlo");
+  if (mpi_rank() != 0) return kOk;
+  const Scenario& sc = s.plan.base;
+  std::optional<double> spec = args.spec;
+  std::string spec_origin = "--spec";
+  if (!spec) {
+    spec = paper_table3_row(sc.controller.type).error_spec;
+    spec_origin = fmt::format("the paper's spec of {}", controller_name(sc.controller.type));
+  }
+  nlohmann::json j = study_json(s.plan, s.outcomes, json_schema::montecarlo);
+  j["summary"] = summarize_study_rows(j["results"], spec);
+  const nlohmann::json& sum = j["summary"];
+  fmt::print(summary(), "\n{:<32} {:>5} {:>12} {:>12} {:>12} {:>12} {:>12}\n", "metric (runs ended ok)",
+             "n", "mean", "sd", "p5", "p50", "p95");
+  for (const std::string& m : study_metric_names()) {
+    const nlohmann::json& x = sum["metrics"][m];
+    if (x["n"].get<std::size_t>() == 0) {
+      fmt::print(summary(), "{:<32} {:>5}\n", m, 0);
+      continue;
+    }
+    fmt::print(summary(), "{:<32} {:>5} {:>12.4e} {:>12.4e} {:>12.4e} {:>12.4e} {:>12.4e}\n", m,
+               x["n"].get<std::size_t>(), x["mean"].get<double>(), x["sd"].get<double>(),
+               x["p5"].get<double>(), x["p50"].get<double>(), x["p95"].get<double>());
+  }
+  fmt::print(summary(), "\nmeeting the spec (max |e| after {} s < {}): {}\n", sc.simulation.settle_time,
+             spec ? fmt::format("{:g} m, {}", *spec, spec_origin)
+                  : fmt::format("n/a: {} has no paper spec; give --spec", controller_name(sc.controller.type)),
+             spec ? fmt::format("{:.1f}%", 100.0 * sum["meeting_spec"].get<double>()) : std::string("n/a"));
+  if (sum["runs"].get<std::size_t>() > 0) {
+    fmt::print(summary(), "stopped on a safety status: {:.1f}%; invalid draws: {:.1f}%\n",
+               100.0 * sum["stopped"].get<double>(), 100.0 * sum["invalid"].get<double>());
+  }
+  print_counts(s);
+  std::vector<std::pair<std::filesystem::path, std::string>> files;
+  if (!args.csv.empty()) files.emplace_back(args.csv, study_csv(s.plan, s.outcomes));
+  if (!args.json.empty()) files.emplace_back(args.json, j.dump(2) + "\n");
+  if (!args.report.empty()) {
+    // The worst three runs again, with their traces: stops first, then the largest max error.
+    std::vector<std::size_t> order;
+    for (std::size_t k = 0; k < s.outcomes.size(); ++k) {
+      const StudyOutcome& o = s.outcomes[k];
+      if (o.ran && o.status != "invalid" && o.status != "error") order.push_back(k);
+    }
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      const StudyOutcome& x = s.outcomes[a];
+      const StudyOutcome& y = s.outcomes[b];
+      if ((x.status == "ok") != (y.status == "ok")) return y.status == "ok";
+      return x.metrics.max_position_error_after_settle > y.metrics.max_position_error_after_settle;
+    });
+    order.resize(std::min<std::size_t>(order.size(), 3));
+    std::vector<SimulationResult> results(order.size());
+    std::vector<Scenario> scenarios;
+    for (std::size_t k = 0; k < order.size(); ++k) {
+      run_study_job(s.plan, order[k], &results[k]);
+      scenarios.push_back(parse_scenario(s.plan.text, s.plan.source,
+                                         study_job_overrides(s.plan, order[k]), false));
+    }
+    const Model model(sc.robot);
+    ReportInput report;
+    report.title = fmt::format("cpmsim montecarlo: {} runs of {}, the worst {}", s.plan.runs,
+                               sc.source, order.size());
+    report.model = &model;
+    report.trajectory = sc.trajectory;
+    report.options = sc.simulation;
+    nlohmann::json values = nlohmann::json::object();
+    for (const std::string& m : study_metric_names()) {
+      nlohmann::json v = nlohmann::json::array();
+      for (const nlohmann::json& r : j["results"]) {
+        if (r["status"] == "ok") v.push_back(r[m]);
+      }
+      values[m] = v;
+    }
+    report.study = {{"summary", sum}, {"values", values}};
+    std::string desc = fmt::format("seed {}; draws:", s.plan.seed);
+    for (const Distribution& d : sc.uncertainty.entries) {
+      desc += fmt::format(" {} {} [{:g}, {:g}]", d.key, distribution_name(d.kind), d.p[0], d.p[1]);
+    }
+    report.description = desc;
+    for (std::size_t k = 0; k < order.size(); ++k) {
+      std::vector<double> draws;
+      study_job_overrides(s.plan, order[k], &draws);
+      std::string label = fmt::format("run {}", order[k] % s.plan.runs);
+      const std::vector<std::string> keys = study_draw_keys(s.plan, order[k]);
+      for (std::size_t i = 0; i < keys.size(); ++i) label += fmt::format(" {}={:.4g}", keys[i], draws[i]);
+      report.runs.push_back({label, scenarios[k].controller, &results[k], std::nullopt,
+                             scenarios[k].actuators});
+    }
+    files.emplace_back(args.report, render_report(report, assets));
+  }
+  write_files_atomic(files);
+  if (s.cancelled) {
+    std::fprintf(stderr, "cpmsim: montecarlo cancelled; the finished rows are written; --resume "
+                         "FILE goes on from them\n");
+    return kCancelled;
+  }
+  return kOk;
+}
+
+int run_merge(const MergeArgs& args) {
+  if (args.files.empty()) throw InputError("merge: give the results files to join");
+  check_output_path(args.output);
+  std::vector<std::filesystem::path> paths(args.files.begin(), args.files.end());
+  std::vector<std::size_t> missing;
+  const std::string merged = merge_study_files(paths, &missing);
+  write_file_atomic(args.output, merged);
+  if (!missing.empty()) {
+    std::cerr << fmt::format("cpmsim: warning: merge: {} jobs are in none of the files (the "
+                             "first: {}); the study is incomplete\n",
+                             missing.size(), missing.front());
+  }
+  fmt::print(summary(), "merged {} files into {}\n", args.files.size(), args.output);
+  return kOk;
+}
+
+}  // namespace cpmsim::cli

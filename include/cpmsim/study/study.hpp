@@ -1,0 +1,120 @@
+#pragma once
+/// \file study.hpp
+/// Studies at scale: one base scenario, a list of jobs, each the base with overrides (the
+/// values of a sweep's dimensions, the draws of a Monte Carlo run), run in parallel with results
+/// by job index, and written as CSV or JSON rows that are the same bytes whatever the threads,
+/// shards or ranks that ran them.
+///
+/// Job order: the first dimension varies fastest (the jobs of `--set controller.type=a,b
+/// --range robot.m4=0.3:2.3:5` are a@0.3, b@0.3, a@0.8, ...); with Monte Carlo draws the run
+/// varies fastest of all: job = point x runs + run. Run k draws the same values at every point
+/// (common random numbers), keyed by (seed, k, key).
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "cpmsim/io/overrides.hpp"
+#include "cpmsim/io/scenario.hpp"
+#include "cpmsim/study/batch.hpp"
+
+namespace cpmsim {
+
+/// One swept key and its values (TOML text each).
+struct StudyDimension {
+  std::string key;
+  std::vector<std::string> values;
+  std::string flag;  ///< "--set" or "--range", for messages: "--set controller.type=pd"
+};
+
+/// What a study runs. Built by plan_study, which checks it.
+struct StudyPlan {
+  std::string text;    ///< the base scenario's TOML
+  std::string source;  ///< its file name
+  std::vector<Override> overrides;         ///< fixed, applied before the dimensions
+  std::vector<StudyDimension> dimensions;  ///< the first varies fastest
+  std::size_t runs = 0;     ///< Monte Carlo runs per point (draws from [uncertainty]); 0: none
+  std::uint64_t seed = 1;   ///< of the draws
+  Scenario base;            ///< the base with the fixed overrides and every dimension's first value
+  bool draws_per_point = false;  ///< a dimension sets [uncertainty] itself
+};
+
+/// Checks and returns the plan: every value of every dimension read with the base scenario
+/// (the other dimensions at their first value), draws only from a scenario with [uncertainty]
+/// and never of a swept key. Throws InputError naming the flag and the value at fault.
+StudyPlan plan_study(std::string text, std::string source, std::vector<Override> overrides,
+                     std::vector<StudyDimension> dimensions, std::size_t runs, std::uint64_t seed);
+
+std::size_t study_points(const StudyPlan& plan);
+/// points x max(runs, 1)
+std::size_t study_jobs(const StudyPlan& plan);
+
+/// What a study keeps of a job.
+struct StudyOutcome {
+  bool ran = false;
+  /// status_name of the run's status, "invalid" (the job's scenario is not valid, e.g. a
+  /// negative drawn mass) or "error" (the run failed otherwise, e.g. the plant could not be
+  /// built)
+  std::string status;
+  std::string message;  ///< empty for "ok"
+  Metrics metrics;      ///< absent (zero) for invalid and error
+  double peak_requested_force = 0.0;  ///< [N]
+};
+
+/// The job's overrides (the fixed ones, the point's values, the run's draws) and, if asked, its
+/// drawn values in the order of the [uncertainty] keys.
+std::vector<Override> study_job_overrides(const StudyPlan& plan, std::size_t job,
+                                          std::vector<double>* draws = nullptr);
+/// The [uncertainty] keys the job draws (empty without runs).
+std::vector<std::string> study_draw_keys(const StudyPlan& plan, std::size_t job);
+
+/// Runs one job; never throws: an invalid scenario or a failing run is the outcome's status.
+/// `result`, if given, receives the whole run (trace included).
+StudyOutcome run_study_job(const StudyPlan& plan, std::size_t job, SimulationResult* result = nullptr);
+
+/// Runs the listed jobs in parallel (parallel_for: cancellable, progress bar) into
+/// outcomes[job] (resized to study_jobs); returns how many ran.
+std::size_t run_study(const StudyPlan& plan, const std::vector<std::size_t>& jobs,
+                      std::vector<StudyOutcome>& outcomes, const BatchOptions& options = {});
+
+/// The jobs of shard `index` of `count`: job mod count == index, minus those already done.
+std::vector<std::size_t> study_shard(const StudyPlan& plan, std::size_t index, std::size_t count,
+                                     const std::vector<StudyOutcome>& done);
+
+/// CSV: a header line (job, the dimensions' keys, [run and the drawn keys], status, the
+/// metrics, message) and one line per job that ran, in job order. Full round-trip precision.
+std::string study_csv(const StudyPlan& plan, const std::vector<StudyOutcome>& outcomes);
+
+/// JSON (schema `schema`): the study's description and "results", one row per job that ran.
+nlohmann::json study_json(const StudyPlan& plan, const std::vector<StudyOutcome>& outcomes,
+                          const char* schema);
+
+/// The outcomes a results file (CSV or JSON, as study_csv / study_json write them) holds for
+/// this plan, into outcomes[job] (ran = true). Throws InputError if the file is of another
+/// study (other columns, another scenario, a row whose values are not its job's).
+void read_study_results(const StudyPlan& plan, const std::filesystem::path& path,
+                        std::vector<StudyOutcome>& outcomes);
+
+/// Joins results files (shards, a resumed file) of one study into the file one process would
+/// write: the same header, the rows by job, each once. Throws InputError for files of different
+/// studies or two different rows of one job. `missing` receives the jobs absent (JSON, which
+/// knows the count; CSV up to its last row).
+std::string merge_study_files(const std::vector<std::filesystem::path>& paths,
+                              std::vector<std::size_t>* missing = nullptr);
+
+/// Summary of the rows of a study (JSON rows as study_json writes them): per metric the count,
+/// mean, standard deviation (n - 1), 5/50/95th percentiles (linear between order statistics) over
+/// the runs that ended ok; the shares of runs that meet `spec` (ok and max error after settle <
+/// spec; null without a spec), that stopped on a safety status, and that were invalid.
+nlohmann::json summarize_study_rows(const nlohmann::json& rows, std::optional<double> spec);
+
+/// The metrics a study writes per row, in column order.
+const std::vector<std::string>& study_metric_names();
+
+}  // namespace cpmsim

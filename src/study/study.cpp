@@ -1,0 +1,619 @@
+#include "cpmsim/study/study.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "cpmsim/error.hpp"
+#include "cpmsim/io/json.hpp"
+
+namespace cpmsim {
+
+namespace {
+
+// The draw stream of a key: FNV-1a of its name, so that adding an entry to [uncertainty]
+// leaves the draws of the others.
+std::uint64_t key_stream(const std::string& key) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (unsigned char c : key) h = (h ^ c) * 1099511628211ULL;
+  return h;
+}
+
+std::string number(double v) { return fmt::format("{}", v); }
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) {
+    if (c == '"') q += '"';
+    q += (c == '\n' || c == '\r') ? ' ' : c;
+  }
+  return q + '"';
+}
+
+std::vector<std::string> csv_split(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cur;
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+        cur += '"';
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        cur += c;
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      out.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  out.push_back(cur);
+  return out;
+}
+
+std::vector<std::string> split_lines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (!line.empty()) lines.push_back(line);
+  }
+  return lines;
+}
+
+std::string read_text(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(fmt::format("{}: cannot open the results file", path.string()));
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+bool looks_json(const std::string& text) {
+  const std::size_t i = text.find_first_not_of(" \t\r\n");
+  return i != std::string::npos && text[i] == '{';
+}
+
+double metric(const Metrics& m, double peak_requested, std::size_t i) {
+  switch (i) {
+    case 0: return m.position_rsme;
+    case 1: return m.velocity_rsme;
+    case 2: return m.max_position_error_after_settle;
+    case 3: return m.peak_force;
+    case 4: return m.saturated_fraction;
+    default: return peak_requested;
+  }
+}
+
+void set_metric(StudyOutcome& o, std::size_t i, double v) {
+  switch (i) {
+    case 0: o.metrics.position_rsme = v; break;
+    case 1: o.metrics.velocity_rsme = v; break;
+    case 2: o.metrics.max_position_error_after_settle = v; break;
+    case 3: o.metrics.peak_force = v; break;
+    case 4: o.metrics.saturated_fraction = v; break;
+    default: o.peak_requested_force = v; break;
+  }
+}
+
+bool has_metrics(const StudyOutcome& o) { return o.status != "invalid" && o.status != "error"; }
+
+double parse_double(const std::string& s, const std::string& what) {
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (s.empty() || end != s.c_str() + s.size()) {
+    throw InputError(fmt::format("{}: '{}' is not a number", what, s));
+  }
+  return v;
+}
+
+std::size_t parse_index(const std::string& s, const std::string& what) {
+  char* end = nullptr;
+  const unsigned long long v = std::strtoull(s.c_str(), &end, 10);
+  if (s.empty() || end != s.c_str() + s.size() || s[0] == '-') {
+    throw InputError(fmt::format("{}: job '{}' is not an index", what, s));
+  }
+  return static_cast<std::size_t>(v);
+}
+
+std::vector<std::size_t> point_indices(const StudyPlan& plan, std::size_t point) {
+  std::vector<std::size_t> idx;
+  for (const StudyDimension& d : plan.dimensions) {
+    idx.push_back(point % d.values.size());
+    point /= d.values.size();
+  }
+  return idx;
+}
+
+std::vector<Override> point_overrides(const StudyPlan& plan, std::size_t point) {
+  std::vector<Override> o = plan.overrides;
+  const std::vector<std::size_t> idx = point_indices(plan, point);
+  for (std::size_t k = 0; k < plan.dimensions.size(); ++k) {
+    const StudyDimension& d = plan.dimensions[k];
+    const std::string& v = d.values[idx[k]];
+    o.push_back(make_override(d.key, v, fmt::format("{} {}={}", d.flag, d.key, v)));
+  }
+  return o;
+}
+
+const Uncertainty& point_uncertainty(const StudyPlan& plan, std::size_t point, Uncertainty& buf) {
+  if (!plan.draws_per_point) return plan.base.uncertainty;
+  buf = parse_scenario(plan.text, plan.source, point_overrides(plan, point), false).uncertainty;
+  return buf;
+}
+
+}  // namespace
+
+const std::vector<std::string>& study_metric_names() {
+  static const std::vector<std::string> names = {
+      "position_rsme", "velocity_rsme",      "max_position_error_after_settle",
+      "peak_force",    "saturated_fraction", "peak_requested_force"};
+  return names;
+}
+
+StudyPlan plan_study(std::string text, std::string source, std::vector<Override> overrides,
+                     std::vector<StudyDimension> dimensions, std::size_t runs, std::uint64_t seed) {
+  StudyPlan plan;
+  plan.text = std::move(text);
+  plan.source = std::move(source);
+  plan.overrides = std::move(overrides);
+  plan.dimensions = std::move(dimensions);
+  plan.runs = runs;
+  plan.seed = seed;
+  for (const StudyDimension& d : plan.dimensions) {
+    if (d.values.empty()) throw InputError(fmt::format("{} {}: no values", d.flag, d.key));
+    if (!d.key.empty() && d.key.rfind("uncertainty", 0) == 0) plan.draws_per_point = true;
+  }
+  // The base with every dimension at its first value, then each value in turn.
+  plan.base = parse_scenario(plan.text, plan.source, point_overrides(plan, 0), true);
+  for (std::size_t k = 0; k < plan.dimensions.size(); ++k) {
+    for (std::size_t v = 1; v < plan.dimensions[k].values.size(); ++v) {
+      std::size_t point = v;
+      for (std::size_t j = 0; j < k; ++j) point *= plan.dimensions[j].values.size();
+      parse_scenario(plan.text, plan.source, point_overrides(plan, point), plan.draws_per_point);
+    }
+  }
+  if (runs > 0 && plan.base.uncertainty.empty() && !plan.draws_per_point) {
+    throw InputError(fmt::format("--runs {}: {} has no [uncertainty] section to draw from",
+                                 runs, plan.source));
+  }
+  for (const Distribution& u : plan.base.uncertainty.entries) {
+    for (const StudyDimension& d : plan.dimensions) {
+      if (runs > 0 && parse_key_path(d.key, d.flag) == parse_key_path(u.key, u.origin)) {
+        throw InputError(fmt::format("{} {}: the key is also drawn from [uncertainty] ({}); the "
+                                     "draws would replace the swept values",
+                                     d.flag, d.key, u.origin));
+      }
+    }
+  }
+  return plan;
+}
+
+std::size_t study_points(const StudyPlan& plan) {
+  std::size_t n = 1;
+  for (const StudyDimension& d : plan.dimensions) n *= d.values.size();
+  return n;
+}
+
+std::size_t study_jobs(const StudyPlan& plan) {
+  return study_points(plan) * std::max<std::size_t>(plan.runs, 1);
+}
+
+std::vector<std::string> study_draw_keys(const StudyPlan& plan, std::size_t job) {
+  std::vector<std::string> keys;
+  if (plan.runs == 0) return keys;
+  Uncertainty buf;
+  for (const Distribution& d : point_uncertainty(plan, job / plan.runs, buf).entries) keys.push_back(d.key);
+  return keys;
+}
+
+std::vector<Override> study_job_overrides(const StudyPlan& plan, std::size_t job,
+                                          std::vector<double>* draws) {
+  const std::size_t runs = std::max<std::size_t>(plan.runs, 1);
+  const std::size_t point = job / runs;
+  std::vector<Override> o = point_overrides(plan, point);
+  if (plan.runs == 0) return o;
+  const std::size_t run = job % runs;
+  Uncertainty buf;
+  for (const Distribution& d : point_uncertainty(plan, point, buf).entries) {
+    const double x = d.draw(plan.seed, run, key_stream(d.key));
+    if (draws != nullptr) draws->push_back(x);
+    const std::string v = toml_float(x);
+    o.push_back(make_override(
+        d.key, v, fmt::format("{} ([uncertainty] \"{}\", run {} drew {})", d.origin, d.key, run, v)));
+  }
+  return o;
+}
+
+StudyOutcome run_study_job(const StudyPlan& plan, std::size_t job, SimulationResult* result) {
+  StudyOutcome out;
+  out.ran = true;
+  try {
+    const Scenario sc = parse_scenario(plan.text, plan.source, study_job_overrides(plan, job), false);
+    SimulationResult r = simulate(job_from_scenario(sc));
+    out.status = status_name(r.status.code);
+    if (!r.status.ok()) out.message = r.status.message();
+    out.metrics = r.metrics;
+    out.peak_requested_force = r.peak_requested_force;
+    if (result != nullptr) *result = std::move(r);
+  } catch (const InputError& e) {
+    out.status = "invalid";
+    out.message = e.what();
+  } catch (const std::exception& e) {
+    out.status = "error";
+    out.message = e.what();
+  }
+  return out;
+}
+
+std::size_t run_study(const StudyPlan& plan, const std::vector<std::size_t>& jobs,
+                      std::vector<StudyOutcome>& outcomes, const BatchOptions& options) {
+  outcomes.resize(study_jobs(plan));
+  return parallel_for(
+      jobs.size(), [&](std::size_t i) { outcomes[jobs[i]] = run_study_job(plan, jobs[i]); },
+      options);
+}
+
+std::vector<std::size_t> study_shard(const StudyPlan& plan, std::size_t index, std::size_t count,
+                                     const std::vector<StudyOutcome>& done) {
+  std::vector<std::size_t> jobs;
+  const std::size_t n = study_jobs(plan);
+  for (std::size_t j = index; j < n; j += count) {
+    if (j < done.size() && done[j].ran) continue;
+    jobs.push_back(j);
+  }
+  return jobs;
+}
+
+namespace {
+
+std::vector<std::string> csv_header(const StudyPlan& plan) {
+  std::vector<std::string> h = {"job"};
+  for (const StudyDimension& d : plan.dimensions) h.push_back(d.key);
+  if (plan.runs > 0) {
+    h.push_back("run");
+    if (!plan.draws_per_point) {
+      for (const Distribution& d : plan.base.uncertainty.entries) h.push_back(d.key);
+    } else {
+      h.push_back("draws");
+    }
+  }
+  h.push_back("status");
+  for (const std::string& m : study_metric_names()) h.push_back(m);
+  h.push_back("message");
+  return h;
+}
+
+std::string join_csv(const std::vector<std::string>& fields) {
+  std::string s;
+  for (std::size_t i = 0; i < fields.size(); ++i) s += (i > 0 ? "," : "") + csv_field(fields[i]);
+  return s;
+}
+
+// The columns before status: job, values, [run, draws].
+std::vector<std::string> csv_job_fields(const StudyPlan& plan, std::size_t job) {
+  std::vector<std::string> f = {std::to_string(job)};
+  const std::size_t runs = std::max<std::size_t>(plan.runs, 1);
+  const std::vector<std::size_t> idx = point_indices(plan, job / runs);
+  for (std::size_t k = 0; k < plan.dimensions.size(); ++k) f.push_back(plan.dimensions[k].values[idx[k]]);
+  if (plan.runs > 0) {
+    f.push_back(std::to_string(job % runs));
+    std::vector<double> draws;
+    study_job_overrides(plan, job, &draws);
+    if (!plan.draws_per_point) {
+      for (double d : draws) f.push_back(number(d));
+    } else {
+      std::string all;
+      for (double d : draws) all += (all.empty() ? "" : " ") + number(d);
+      f.push_back(all);
+    }
+  }
+  return f;
+}
+
+nlohmann::json json_head(const StudyPlan& plan, const char* schema) {
+  nlohmann::json j;
+  j["schema"] = schema;
+  j["scenario"] = plan.source;
+  nlohmann::json o = nlohmann::json::array();
+  for (const Override& x : plan.overrides) o.push_back(x.origin);
+  j["overrides"] = o;
+  nlohmann::json dims = nlohmann::json::array();
+  for (const StudyDimension& d : plan.dimensions) {
+    nlohmann::json values = nlohmann::json::array();
+    for (const std::string& v : d.values) values.push_back(override_value_json(make_override(d.key, v, d.flag)));
+    dims.push_back({{"key", d.key}, {"flag", d.flag}, {"values", values}});
+  }
+  j["dimensions"] = dims;
+  j["order"] = "job = point x max(runs, 1) + run; the first dimension varies fastest";
+  j["runs"] = plan.runs;
+  j["seed"] = plan.seed;
+  if (plan.runs > 0 && !plan.base.uncertainty.empty()) {
+    j["uncertainty"] = scenario_to_json(plan.base)["uncertainty"];
+  }
+  j["jobs"] = study_jobs(plan);
+  return j;
+}
+
+nlohmann::json json_row(const StudyPlan& plan, std::size_t job, const StudyOutcome& o) {
+  nlohmann::json r;
+  r["job"] = job;
+  const std::size_t runs = std::max<std::size_t>(plan.runs, 1);
+  const std::vector<std::size_t> idx = point_indices(plan, job / runs);
+  nlohmann::json values = nlohmann::json::object();
+  for (std::size_t k = 0; k < plan.dimensions.size(); ++k) {
+    const StudyDimension& d = plan.dimensions[k];
+    values[d.key] = override_value_json(make_override(d.key, d.values[idx[k]], d.flag));
+  }
+  r["values"] = values;
+  if (plan.runs > 0) {
+    r["run"] = job % runs;
+    std::vector<double> draws;
+    study_job_overrides(plan, job, &draws);
+    const std::vector<std::string> keys = study_draw_keys(plan, job);
+    nlohmann::json dj = nlohmann::json::object();
+    for (std::size_t k = 0; k < keys.size(); ++k) dj[keys[k]] = draws[k];
+    r["draws"] = dj;
+  }
+  r["status"] = o.status;
+  r["message"] = o.message;
+  const auto& names = study_metric_names();
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    r[names[i]] = has_metrics(o) ? nlohmann::json(metric(o.metrics, o.peak_requested_force, i))
+                                 : nlohmann::json(nullptr);
+  }
+  return r;
+}
+
+}  // namespace
+
+std::string study_csv(const StudyPlan& plan, const std::vector<StudyOutcome>& outcomes) {
+  std::string s = join_csv(csv_header(plan)) + "\n";
+  const auto& names = study_metric_names();
+  for (std::size_t j = 0; j < outcomes.size(); ++j) {
+    const StudyOutcome& o = outcomes[j];
+    if (!o.ran) continue;
+    std::vector<std::string> f = csv_job_fields(plan, j);
+    f.push_back(o.status);
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      f.push_back(has_metrics(o) ? number(metric(o.metrics, o.peak_requested_force, i)) : "");
+    }
+    f.push_back(o.message);
+    s += join_csv(f) + "\n";
+  }
+  return s;
+}
+
+nlohmann::json study_json(const StudyPlan& plan, const std::vector<StudyOutcome>& outcomes,
+                          const char* schema) {
+  nlohmann::json j = json_head(plan, schema);
+  nlohmann::json rows = nlohmann::json::array();
+  for (std::size_t k = 0; k < outcomes.size(); ++k) {
+    if (outcomes[k].ran) rows.push_back(json_row(plan, k, outcomes[k]));
+  }
+  j["results"] = rows;
+  return j;
+}
+
+void read_study_results(const StudyPlan& plan, const std::filesystem::path& path,
+                        std::vector<StudyOutcome>& outcomes) {
+  const std::string text = read_text(path);
+  const std::string what = path.string();
+  const std::size_t n = study_jobs(plan);
+  outcomes.resize(n);
+  const auto& names = study_metric_names();
+  if (looks_json(text)) {
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(text);
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError(fmt::format("{}: not a results file ({})", what, e.what()));
+    }
+    nlohmann::json head = json_head(plan, j.value("schema", "").c_str());
+    for (auto& [k, v] : head.items()) {
+      if (!j.contains(k) || j[k] != v) {
+        throw InputError(fmt::format("{}: a results file of another study (its \"{}\" differs)", what, k));
+      }
+    }
+    for (const nlohmann::json& r : j.at("results")) {
+      const std::size_t job = r.at("job").get<std::size_t>();
+      if (job >= n || json_row(plan, job, StudyOutcome{true, r.at("status"), "", {}, 0.0})["values"] != r.at("values")) {
+        throw InputError(fmt::format("{}: job {} is not this study's", what, job));
+      }
+      StudyOutcome o;
+      o.ran = true;
+      o.status = r.at("status").get<std::string>();
+      o.message = r.at("message").get<std::string>();
+      for (std::size_t i = 0; i < names.size(); ++i) {
+        if (!r.at(names[i]).is_null()) set_metric(o, i, r.at(names[i]).get<double>());
+      }
+      outcomes[job] = o;
+    }
+    return;
+  }
+  const std::vector<std::string> lines = split_lines(text);
+  const std::vector<std::string> header = csv_header(plan);
+  if (lines.empty() || lines[0] != join_csv(header)) {
+    throw InputError(fmt::format("{}: a results file of another study (its header is not '{}')",
+                                 what, join_csv(header)));
+  }
+  for (std::size_t l = 1; l < lines.size(); ++l) {
+    const std::vector<std::string> f = csv_split(lines[l]);
+    const std::string where = fmt::format("{}:{}", what, l + 1);
+    if (f.size() != header.size()) throw InputError(fmt::format("{}: expected {} columns", where, header.size()));
+    const std::size_t job = parse_index(f[0], where);
+    if (job >= n) throw InputError(fmt::format("{}: job {} is not this study's ({} jobs)", where, job, n));
+    const std::vector<std::string> expect = csv_job_fields(plan, job);
+    if (!std::equal(expect.begin(), expect.end(), f.begin())) {
+      throw InputError(fmt::format("{}: job {} has other values than this study's", where, job));
+    }
+    StudyOutcome o;
+    o.ran = true;
+    std::size_t c = expect.size();
+    o.status = f[c++];
+    for (std::size_t i = 0; i < names.size(); ++i, ++c) {
+      if (!f[c].empty()) set_metric(o, i, parse_double(f[c], where));
+    }
+    o.message = f[c];
+    outcomes[job] = o;
+  }
+}
+
+std::string merge_study_files(const std::vector<std::filesystem::path>& paths,
+                              std::vector<std::size_t>* missing) {
+  if (paths.empty()) throw InputError("merge: no files");
+  const std::string first = read_text(paths[0]);
+  if (looks_json(first)) {
+    nlohmann::json head;
+    std::map<std::size_t, nlohmann::json> rows;
+    for (const auto& p : paths) {
+      nlohmann::json j;
+      try {
+        j = nlohmann::json::parse(read_text(p));
+      } catch (const nlohmann::json::exception& e) {
+        throw InputError(fmt::format("{}: not a JSON results file ({})", p.string(), e.what()));
+      }
+      if (!j.is_object() || !j.contains("results") || !j.contains("jobs")) {
+        throw InputError(fmt::format("{}: not a results file of sweep or montecarlo", p.string()));
+      }
+      nlohmann::json h = j;
+      h.erase("results");
+      h.erase("summary");
+      if (head.is_null()) {
+        head = h;
+      } else if (h != head) {
+        throw InputError(fmt::format("{}: a results file of another study than {}", p.string(),
+                                     paths[0].string()));
+      }
+      for (const nlohmann::json& r : j["results"]) {
+        const std::size_t job = r.at("job").get<std::size_t>();
+        auto [it, inserted] = rows.emplace(job, r);
+        if (!inserted && it->second != r) {
+          throw InputError(fmt::format("{}: job {} differs from the same job in another file", p.string(), job));
+        }
+      }
+    }
+    nlohmann::json out = head;
+    nlohmann::json results = nlohmann::json::array();
+    for (auto& [job, r] : rows) results.push_back(r);
+    const std::size_t n = head["jobs"].get<std::size_t>();
+    if (missing != nullptr) {
+      for (std::size_t k = 0; k < n; ++k) if (rows.count(k) == 0) missing->push_back(k);
+    }
+    if (head.value("schema", "") == std::string(json_schema::montecarlo)) {
+      // The summary of the merged rows, with the spec the shards used.
+      nlohmann::json spec = nlohmann::json::parse(read_text(paths[0])).at("summary").at("spec");
+      out["summary"] = summarize_study_rows(results, spec.is_null() ? std::nullopt
+                                                                    : std::optional<double>(spec.get<double>()));
+      // summary goes before results, as montecarlo writes it.
+    }
+    out["results"] = results;
+    return out.dump(2) + "\n";
+  }
+  std::string header;
+  std::map<std::size_t, std::string> rows;
+  for (const auto& p : paths) {
+    const std::vector<std::string> lines = split_lines(read_text(p));
+    if (lines.empty()) throw InputError(fmt::format("{}: empty, not a results file", p.string()));
+    if (header.empty()) {
+      header = lines[0];
+    } else if (lines[0] != header) {
+      throw InputError(fmt::format("{}: a results file of another study than {} (other columns)",
+                                   p.string(), paths[0].string()));
+    }
+    for (std::size_t l = 1; l < lines.size(); ++l) {
+      const std::size_t job = parse_index(csv_split(lines[l])[0], fmt::format("{}:{}", p.string(), l + 1));
+      auto [it, inserted] = rows.emplace(job, lines[l]);
+      if (!inserted && it->second != lines[l]) {
+        throw InputError(fmt::format("{}:{}: job {} differs from the same job in another file",
+                                     p.string(), l + 1, job));
+      }
+    }
+  }
+  std::string out = header + "\n";
+  std::size_t expect = 0;
+  for (auto& [job, line] : rows) {
+    if (missing != nullptr) for (; expect < job; ++expect) missing->push_back(expect);
+    expect = job + 1;
+    out += line + "\n";
+  }
+  return out;
+}
+
+nlohmann::json summarize_study_rows(const nlohmann::json& rows, std::optional<double> spec) {
+  const std::size_t total = rows.size();
+  std::size_t ok = 0, stopped = 0, invalid = 0, meeting = 0;
+  const auto& names = study_metric_names();
+  std::vector<std::vector<double>> values(names.size());
+  for (const nlohmann::json& r : rows) {
+    const std::string status = r.at("status").get<std::string>();
+    if (status == "ok") {
+      ++ok;
+      for (std::size_t i = 0; i < names.size(); ++i) values[i].push_back(r.at(names[i]).get<double>());
+      if (spec && r.at("max_position_error_after_settle").get<double>() < *spec) ++meeting;
+    } else if (status == "invalid" || status == "error") {
+      ++invalid;
+    } else {
+      ++stopped;
+    }
+  }
+  const auto share = [&](std::size_t k) {
+    return total > 0 ? nlohmann::json(static_cast<double>(k) / static_cast<double>(total))
+                     : nlohmann::json(nullptr);
+  };
+  nlohmann::json s;
+  s["runs"] = total;
+  s["ok"] = ok;
+  s["spec"] = spec ? nlohmann::json(*spec) : nlohmann::json(nullptr);
+  s["meeting_spec"] = spec ? share(meeting) : nlohmann::json(nullptr);
+  s["stopped"] = share(stopped);
+  s["invalid"] = share(invalid);
+  nlohmann::json metrics = nlohmann::json::object();
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    std::vector<double>& v = values[i];
+    nlohmann::json m;
+    m["n"] = v.size();
+    if (v.empty()) {
+      for (const char* k : {"mean", "sd", "p5", "p50", "p95", "min", "max"}) m[k] = nullptr;
+    } else {
+      double mean = 0.0;
+      for (double x : v) mean += x;
+      mean /= static_cast<double>(v.size());
+      double ss = 0.0;
+      for (double x : v) ss += (x - mean) * (x - mean);
+      std::sort(v.begin(), v.end());
+      const auto pct = [&](double p) {
+        const double h = (static_cast<double>(v.size()) - 1.0) * p;
+        const std::size_t lo = static_cast<std::size_t>(std::floor(h));
+        const std::size_t hi = std::min(lo + 1, v.size() - 1);
+        return v[lo] + (h - static_cast<double>(lo)) * (v[hi] - v[lo]);
+      };
+      m["mean"] = mean;
+      m["sd"] = v.size() > 1 ? std::sqrt(ss / static_cast<double>(v.size() - 1)) : 0.0;
+      m["p5"] = pct(0.05);
+      m["p50"] = pct(0.5);
+      m["p95"] = pct(0.95);
+      m["min"] = v.front();
+      m["max"] = v.back();
+    }
+    metrics[names[i]] = m;
+  }
+  s["metrics"] = metrics;
+  return s;
+}
+
+}  // namespace cpmsim
