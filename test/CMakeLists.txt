@@ -15,11 +15,13 @@ set(CPMSIM_TESTS
   io/scenario_test
   io/output_test
   io/report_test
+  io/overrides_test
   study/paper_test
   study/batch_test
   study/tuning_test
   study/feasibility_test
   study/warnings_test
+  study/uncertainty_test
   plant/mjcf_test)
 if(CPMSIM_WITH_MUJOCO)
   list(APPEND CPMSIM_TESTS validation/mujoco_test)
@@ -62,6 +64,11 @@ if(TARGET cpmsim_cli)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/answers_cli_test.sh $<TARGET_FILE:cpmsim_cli>
                    ${PROJECT_SOURCE_DIR})
   set_tests_properties(answers_cli PROPERTIES TIMEOUT 300)
+  # --set, sweep, merge, shards, resume after Ctrl-C, montecarlo and (when mpirun is there) 2 ranks.
+  add_test(NAME sweep_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep_cli_test.sh $<TARGET_FILE:cpmsim_cli>
+                   ${PROJECT_SOURCE_DIR})
+  set_tests_properties(sweep_cli PROPERTIES TIMEOUT 600)
 endif()
 # Edge inputs of the command line (odd files and output paths, a full disk, huge numbers) and
 # bit-identical outputs across processes.

@@ -538,14 +538,27 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
   }
   if (const toml::table* t = rd.section(root, "simulation")) read_simulation(rd, *t, sc.simulation);
   try {
-    validate_scenario(sc);
+    try {
+      validate_scenario(sc);
+    } catch (const InputError& e) {
+      // Point at the key the file sets that is at fault, else at the one validation names.
+      if (auto blamed = blame_sample_rate(rd, root, sc, e)) throw *blamed;
+      if (auto blamed = blame_robot_lengths(rd, root, sc, e)) throw *blamed;
+      const toml::node* n = find_node(root, e.key());
+      const std::string loc = n != nullptr ? rd.where(n->source()) : source;
+      throw InputError(fmt::format("{}: {}", loc, e.what()), e.key());
+    }
   } catch (const InputError& e) {
-    // Point at the key the file sets that is at fault, else at the one validation names.
-    if (auto blamed = blame_sample_rate(rd, root, sc, e)) throw *blamed;
-    if (auto blamed = blame_robot_lengths(rd, root, sc, e)) throw *blamed;
-    const toml::node* n = find_node(root, e.key());
-    const std::string loc = n != nullptr ? rd.where(n->source()) : source;
-    throw InputError(fmt::format("{}: {}", loc, e.what()), e.key());
+    // A whole-scenario failure located in the file, with overrides of that section: name them.
+    std::string origins;
+    const std::string section = e.key().substr(0, e.key().find_first_of(".["));
+    for (const Override& o : overrides) {
+      if (!o.path.empty() && o.path[0] == section && std::string(e.what()).find(o.origin) == std::string::npos) {
+        origins += (origins.empty() ? "" : ", ") + o.origin;
+      }
+    }
+    if (origins.empty()) throw;
+    throw InputError(fmt::format("{}: {}", origins, e.what()), e.key());
   }
   if (check_uncertainty) {
     for (const Distribution& d : sc.uncertainty.entries) {

@@ -1,0 +1,248 @@
+#!/usr/bin/env bash
+# End-to-end checks of --set, sweep, merge, --shard, --resume, montecarlo and MPI, each against an
+# independent oracle: the file edited by hand, table3's JSON, the same study on other threads,
+# shards or ranks, statistics recomputed here in Python. Run by ctest as:
+#   bash sweep_cli_test.sh <cpmsim binary> <repo root>
+set -u
+BIN=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
+ROOT=$2
+SCN="$ROOT/scenarios"
+TMP=$(mktemp -d "${TMPDIR:-/tmp}/cpmsim_sweep_test.XXXXXX")
+trap 'rm -rf "$TMP"' EXIT
+checks=0
+failures=0
+result() {  # result NAME STATUS
+  checks=$((checks + 1))
+  if [ "$2" -eq 0 ]; then echo "ok   $1"; else failures=$((failures + 1)); echo "FAIL $1"; sed 's/^/       /' "$TMP/err" | head -5; fi
+}
+run() { "$BIN" "$@" >"$TMP/out" 2>"$TMP/err"; RC=$?; }
+
+# --- --set ------------------------------------------------------------------------------------
+run simulate "$SCN/paper_circle.toml" --set robot.m4=-1
+[ $RC -eq 2 ] && grep -q -- "--set robot.m4=-1: robot.m4 = -1: must be" "$TMP/err"
+result "--set robot.m4=-1: exit 2, the message names the --set and the key" $?
+run simulate "$SCN/paper_circle.toml" --set robot.mass=1
+[ $RC -eq 2 ] && grep -q -- "--set robot.mass=1: unknown key 'robot.mass'" "$TMP/err"
+result "--set of an unknown key: exit 2 naming it and the --set" $?
+run simulate "$SCN/paper_circle.toml" --set robot.m4
+[ $RC -eq 2 ] && grep -q -- "expected KEY=VALUE" "$TMP/err"
+result "--set without '=': exit 2" $?
+run simulate "$SCN/paper_circle.toml" --set robot.m4.x=1
+[ $RC -eq 2 ] && grep -q -- "--set robot.m4.x=1: robot.m4 is a value, not a table" "$TMP/err"
+result "--set through a value: exit 2" $?
+run simulate "$SCN/paper_circle.toml" --set trajectory.radius=5
+[ $RC -eq 2 ] && grep -q -- "--set trajectory.radius=5" "$TMP/err"
+result "--set making the trajectory unreachable: exit 2 located at the --set" $?
+
+# An override equals editing the file: same outputs byte for byte (same file name, two folders).
+mkdir -p "$TMP/a" "$TMP/b"
+cp "$SCN/paper_circle.toml" "$TMP/a/s.toml"
+sed -e 's/^m4 = 0.3 /m4 = 1.3 /' -e 's/^radius = 0.175 /radius = 0.15 /' "$SCN/paper_circle.toml" >"$TMP/b/s.toml"
+grep -q "^m4 = 1.3" "$TMP/b/s.toml" && grep -q "^radius = 0.15" "$TMP/b/s.toml"
+result "the edited copy has m4 = 1.3 and radius = 0.15" $?
+(cd "$TMP/a" && "$BIN" simulate s.toml --set robot.m4=1.3 --set trajectory.radius=0.15 --json set.json --csv set.csv >/dev/null 2>"$TMP/err")
+(cd "$TMP/b" && "$BIN" simulate s.toml --json edit.json --csv edit.csv >/dev/null 2>>"$TMP/err")
+cmp -s "$TMP/a/set.json" "$TMP/b/edit.json" && cmp -s "$TMP/a/set.csv" "$TMP/b/edit.csv"
+result "simulate --set robot.m4=1.3 --set trajectory.radius=0.15 = the edited file, byte for byte" $?
+(cd "$TMP/a" && "$BIN" feasibility s.toml --set robot.m4=1.3 --set trajectory.radius=0.15 --json fs.json >/dev/null 2>"$TMP/err")
+(cd "$TMP/b" && "$BIN" feasibility s.toml --json fe.json >/dev/null 2>>"$TMP/err")
+cmp -s "$TMP/a/fs.json" "$TMP/b/fe.json"
+result "feasibility --set = the edited file, byte for byte" $?
+# An array value with commas is one value; a bare word is a string.
+run simulate "$SCN/paper_circle.toml" --set 'simulation.initial_position=[0.6,0.425,0.3]' --set controller.type=pd --json "$TMP/arr.json"
+[ $RC -eq 0 ] && python3 -c "
+import json; d=json.load(open('$TMP/arr.json'))['scenario']
+assert d['simulation']['initial_position'] == [0.6, 0.425, 0.3]
+assert d['controller']['type'] == 'pd' and d['controller']['kp'] == [12691.0]*3, d['controller']" 2>>"$TMP/err"
+result "--set of an array and of a bare string; pd takes Table 3's gains, not the file's" $?
+grep -q "not carried over to pd" "$TMP/err"
+result "a note says the file's computed-torque gains are not carried over to pd" $?
+
+# --- sweep ------------------------------------------------------------------------------------
+run sweep "$SCN/paper_circle.toml" --set controller.type=pd,pd_gravity,pd_feedforward,computed_torque --range robot.m4=0.3:2.3:5 --csv "$TMP/s1.csv" --json "$TMP/s1.json" --threads 1
+result "sweep on 1 thread exits 0" $RC
+"$BIN" table3 --json "$TMP/t3.json" >/dev/null 2>&1
+python3 - "$TMP/s1.csv" "$TMP/t3.json" <<'PY' 2>>"$TMP/err"
+import csv, json, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+t3 = json.load(open(sys.argv[2]))["results"]
+assert len(rows) == 20, len(rows)
+assert [r["job"] for r in rows] == [str(i) for i in range(20)]
+assert [float(r["robot.m4"]) for r in rows[::4]] == [0.3, 0.8, 1.3, 1.8, 2.3]
+for r, t in zip(rows[:4], t3):
+    assert r["controller.type"] == t["controller"] and r["robot.m4"] == "0.3", (r, t["controller"])
+    for k in ["position_rsme", "velocity_rsme", "max_position_error_after_settle", "peak_force", "saturated_fraction"]:
+        assert float(r[k]) == t[k], (k, r[k], t[k])
+# a heavier tool: every law's position RSME grows with m4 on this path
+for c in range(4):
+    e = [float(rows[c + 4 * i]["position_rsme"]) for i in range(5)]
+    assert e == sorted(e), e
+PY
+result "sweep: 20 rows in job order, the first varying fastest; the first four = table3's JSON" $?
+run sweep "$SCN/paper_circle.toml" --set controller.type=pd,pd_gravity,pd_feedforward,computed_torque --range robot.m4=0.3:2.3:5 --csv "$TMP/s2.csv" --json "$TMP/s2.json" --threads 2
+cmp -s "$TMP/s1.csv" "$TMP/s2.csv" && cmp -s "$TMP/s1.json" "$TMP/s2.json"
+result "sweep: the same bytes on 1 and 2 threads" $?
+for i in 0 1 2; do
+  "$BIN" sweep "$SCN/paper_circle.toml" --set controller.type=pd,pd_gravity,pd_feedforward,computed_torque --range robot.m4=0.3:2.3:5 --csv "$TMP/sh$i.csv" --json "$TMP/sh$i.json" --shard $i/3 --threads 1 >/dev/null 2>"$TMP/err"
+done
+python3 -c "
+import csv; n=[len(list(csv.DictReader(open('$TMP/sh%d.csv' % i)))) for i in range(3)]; assert n == [7, 7, 6], n" 2>>"$TMP/err"
+result "--shard I/3: jobs with index mod 3 = I (7, 7, 6 rows)" $?
+"$BIN" merge "$TMP/sh2.csv" "$TMP/sh0.csv" "$TMP/sh1.csv" -o "$TMP/m.csv" >/dev/null 2>"$TMP/err" &&
+  "$BIN" merge "$TMP/sh1.json" "$TMP/sh2.json" "$TMP/sh0.json" -o "$TMP/m.json" >/dev/null 2>>"$TMP/err"
+cmp -s "$TMP/m.csv" "$TMP/s1.csv" && cmp -s "$TMP/m.json" "$TMP/s1.json"
+result "merge of three shards (any order) = the file of one process (CSV and JSON)" $?
+run merge "$TMP/sh0.csv" "$TMP/sh1.csv" -o "$TMP/part.csv"
+[ $RC -eq 0 ] && grep -q "jobs are in none of the files" "$TMP/err"
+result "merge of an incomplete set warns about the missing jobs" $?
+run merge "$TMP/sh0.csv" "$TMP/mc_none.csv" -o "$TMP/x.csv"
+[ $RC -eq 2 ]
+result "merge of a missing file: exit 2" $?
+
+# Values with commas inside arrays: split at top-level commas only.
+run sweep "$SCN/paper_circle.toml" --set 'controller.kd=[90,90,90],[101,101,101]' --set controller.kp=2550.25 --csv "$TMP/arr.csv"
+[ $RC -eq 0 ] && python3 -c "
+import csv; r=list(csv.DictReader(open('$TMP/arr.csv')))
+assert [x['controller.kd'] for x in r] == ['[90,90,90]', '[101,101,101]'], r
+assert r[0]['position_rsme'] != r[1]['position_rsme']" 2>>"$TMP/err"
+result "sweep of array values: [90,90,90],[101,101,101] is two values" $?
+run sweep "$SCN/paper_circle.toml" --range robot.m4=1:-1:3
+[ $RC -eq 2 ] && grep -q -- "--range robot.m4=0.0: robot.m4 = 0.0: must be" "$TMP/err"
+result "sweep with an invalid value: exit 2 naming the --range and the key" $?
+run sweep "$SCN/paper_circle.toml" --range robot.m4=0.3:1:x
+[ $RC -eq 2 ] && grep -q "START:STOP:N" "$TMP/err"
+result "malformed --range: exit 2" $?
+
+# Resume: a file with some rows (as a stopped study leaves it) goes on to the complete file.
+head -1 "$TMP/s1.csv" >"$TMP/r.csv"; sed -n '2,6p;12,14p' "$TMP/s1.csv" >>"$TMP/r.csv"
+run sweep "$SCN/paper_circle.toml" --set controller.type=pd,pd_gravity,pd_feedforward,computed_torque --range robot.m4=0.3:2.3:5 --resume "$TMP/r.csv" --csv "$TMP/r.csv"
+[ $RC -eq 0 ] && cmp -s "$TMP/r.csv" "$TMP/s1.csv" && grep -q "running 12 on" "$TMP/out"
+result "--resume keeps 8 rows, runs the other 12, writes the complete file" $?
+run sweep "$SCN/paper_circle.toml" --set controller.type=pd,pd_gravity --resume "$TMP/s1.csv" --csv "$TMP/x.csv"
+[ $RC -eq 2 ] && grep -q "another study" "$TMP/err"
+result "--resume with a file of another study: exit 2" $?
+# Ctrl-C: the finished rows are written, exit 130; resuming ends with the uninterrupted file.
+"$BIN" sweep "$SCN/paper_circle.toml" --range robot.m4=0.3:2.3:300 --threads 2 --csv "$TMP/full.csv" >/dev/null 2>&1
+"$BIN" sweep "$SCN/paper_circle.toml" --range robot.m4=0.3:2.3:300 --threads 1 --csv "$TMP/int.csv" >/dev/null 2>"$TMP/err" &
+pid=$!
+sleep 2
+kill -INT $pid; wait $pid; rc=$?
+rows=$(($(wc -l <"$TMP/int.csv") - 1))
+[ $rc -eq 130 ] && [ "$rows" -gt 0 ] && [ "$rows" -lt 300 ]
+result "an interrupted sweep exits 130 with its finished rows ($rows of 300)" $?
+run sweep "$SCN/paper_circle.toml" --range robot.m4=0.3:2.3:300 --threads 2 --resume "$TMP/int.csv" --csv "$TMP/int.csv"
+[ $RC -eq 0 ] && cmp -s "$TMP/int.csv" "$TMP/full.csv"
+result "resumed after Ctrl-C: the same file as the uninterrupted run" $?
+
+# --- montecarlo -------------------------------------------------------------------------------
+MC="$SCN/montecarlo_payload.toml"
+run montecarlo "$MC" --runs 40 --seed 3 --threads 1 --json "$TMP/mc1.json" --csv "$TMP/mc1.csv"
+result "montecarlo exits 0" $RC
+"$BIN" montecarlo "$MC" --runs 40 --seed 3 --threads 2 --json "$TMP/mc2.json" --csv "$TMP/mc2.csv" >/dev/null 2>&1
+cmp -s "$TMP/mc1.json" "$TMP/mc2.json" && cmp -s "$TMP/mc1.csv" "$TMP/mc2.csv"
+result "montecarlo: the same bytes on 1 and 2 threads" $?
+"$BIN" montecarlo "$MC" --runs 40 --seed 4 --threads 2 --csv "$TMP/mc4.csv" >/dev/null 2>&1
+! cmp -s "$TMP/mc1.csv" "$TMP/mc4.csv"
+result "montecarlo: another seed, other draws" $?
+"$BIN" montecarlo "$MC" --runs 20 --seed 3 --threads 2 --csv "$TMP/mc20.csv" >/dev/null 2>&1
+[ "$(head -21 "$TMP/mc1.csv")" = "$(cat "$TMP/mc20.csv")" ]
+result "montecarlo: run k draws the same values whatever the number of runs" $?
+python3 - "$TMP/mc1.json" "$TMP/mc1.csv" "$MC" <<'PY' 2>>"$TMP/err"
+import csv, json, math, sys
+d = json.load(open(sys.argv[1])); rows = list(csv.DictReader(open(sys.argv[2])))
+s = d["summary"]
+assert len(rows) == 40 and s["runs"] == 40
+m4 = [float(r["robot.m4"]) for r in rows]; m3 = [float(r["robot.m3"]) for r in rows]
+assert all(0.05 <= x <= 2.0 for x in m4) and all(0.15 <= x <= 0.25 for x in m3)
+assert len(set(m4)) == 40
+def pct(v, p):
+    v = sorted(v); h = (len(v) - 1) * p; lo = math.floor(h); hi = min(lo + 1, len(v) - 1)
+    return v[lo] + (h - lo) * (v[hi] - v[lo])
+ok = [r for r in rows if r["status"] == "ok"]
+for k in ["position_rsme", "max_position_error_after_settle", "peak_force"]:
+    v = [float(r[k]) for r in ok]
+    mean = sum(v) / len(v); sd = math.sqrt(sum((x - mean) ** 2 for x in v) / (len(v) - 1))
+    got = s["metrics"][k]
+    for name, want in [("mean", mean), ("sd", sd), ("p5", pct(v, .05)), ("p50", pct(v, .5)), ("p95", pct(v, .95))]:
+        assert abs(got[name] - want) <= 1e-12 * max(abs(want), 1e-300) + 1e-300, (k, name, got[name], want)
+spec = 3e-4  # the paper's spec of pd_gravity (Section 5.4)
+assert s["spec"] == spec
+share = sum(1 for r in ok if float(r["max_position_error_after_settle"]) < spec) / 40
+assert s["meeting_spec"] == share, (s["meeting_spec"], share)
+assert s["stopped"] == sum(1 for r in rows if r["status"] not in ("ok", "invalid", "error")) / 40
+PY
+result "montecarlo summary = mean, sd, percentiles and the spec share recomputed from the CSV" $?
+python3 - "$TMP/mc1.csv" <<'PY' 2>>"$TMP/err"
+# The payload the model carries raises the tracking error of PD + gravity (eq. 44): the error
+# grows with the drawn m4 (rank correlation > 0.9).
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+m4 = [float(r["robot.m4"]) for r in rows]; e = [float(r["position_rsme"]) for r in rows]
+rank = lambda v: [sorted(v).index(x) for x in v]
+a, b = rank(m4), rank(e); n = len(a)
+rho = 1 - 6 * sum((x - y) ** 2 for x, y in zip(a, b)) / (n * (n * n - 1))
+assert rho > 0.9, rho
+PY
+result "montecarlo: the error grows with the drawn payload (rank correlation > 0.9)" $?
+run montecarlo "$MC" --runs 10 --set controller.type=computed_torque --json "$TMP/ct.json"
+[ $RC -eq 0 ] && python3 -c "
+import json; s=json.load(open('$TMP/ct.json'))['summary']; assert s['spec'] is None and s['meeting_spec'] is None" 2>>"$TMP/err" && grep -q "n/a" "$TMP/out"
+result "montecarlo of computed torque without --spec: the spec share is n/a" $?
+run montecarlo "$MC" --runs 10 --set controller.type=computed_torque --spec 1e-6 --json "$TMP/ct2.json"
+[ $RC -eq 0 ] && python3 -c "
+import json; s=json.load(open('$TMP/ct2.json'))['summary']; assert s['spec'] == 1e-6 and s['meeting_spec'] == 1.0" 2>>"$TMP/err"
+result "montecarlo --spec 1e-6: computed torque meets it on every run" $?
+printf '[uncertainty]\n"robot.mass" = {normal = [1.0, 0.2]}\n' >"$TMP/bad1.toml"
+run montecarlo "$TMP/bad1.toml" --runs 3
+[ $RC -eq 2 ] && grep -q "robot.mass" "$TMP/err" && grep -q "bad1.toml:2" "$TMP/err"
+result "[uncertainty] with an unknown key: exit 2 naming it and its line" $?
+printf '[uncertainty]\n"robot.m4" = {gauss = [1.0, 0.2]}\n' >"$TMP/bad2.toml"
+run montecarlo "$TMP/bad2.toml" --runs 3
+[ $RC -eq 2 ] && grep -q "unknown distribution 'gauss'" "$TMP/err"
+result "[uncertainty] with an unknown distribution: exit 2 naming it" $?
+printf '[uncertainty]\n"robot.m4" = {uniform = [1.0, 0.2]}\n' >"$TMP/bad3.toml"
+run simulate "$TMP/bad3.toml"
+[ $RC -eq 2 ] && grep -q "high must be >= low" "$TMP/err"
+result "[uncertainty] uniform with high < low: exit 2 (every command reads the section)" $?
+printf '[uncertainty]\n"robot.m4" = {normal = [0.3, 0.5]}\n' >"$TMP/neg.toml"
+run montecarlo "$TMP/neg.toml" --runs 30 --csv "$TMP/neg.csv"
+[ $RC -eq 0 ] && python3 -c "
+import csv; r=list(csv.DictReader(open('$TMP/neg.csv')))
+bad=[x for x in r if float(x['robot.m4']) <= 0]; assert bad and all(x['status']=='invalid' and 'robot.m4' in x['message'] for x in bad)
+assert all(x['status']=='ok' for x in r if float(x['robot.m4']) > 0)" 2>>"$TMP/err"
+result "a draw that makes the scenario invalid (m4 <= 0) is that run's row, not the study's end" $?
+for i in 0 1; do "$BIN" montecarlo "$MC" --runs 40 --seed 3 --shard $i/2 --json "$TMP/mcs$i.json" >/dev/null 2>&1; done
+"$BIN" merge "$TMP/mcs0.json" "$TMP/mcs1.json" -o "$TMP/mcm.json" >/dev/null 2>"$TMP/err"
+cmp -s "$TMP/mcm.json" "$TMP/mc1.json"
+result "montecarlo: two shards merged = one process, the summary included" $?
+run montecarlo "$MC" --runs 12 --seed 3 --report "$TMP/mc.html"
+[ $RC -eq 0 ] && grep -q '"study":' "$TMP/mc.html" && [ "$(grep -o '"label":"run [0-9]*' "$TMP/mc.html" | wc -l)" -eq 3 ]
+result "montecarlo --report: the histograms' data and the worst 3 runs" $?
+# A sweep over a scenario with [uncertainty]: each point with the same draws.
+run sweep "$MC" --set controller.type=pd,pd_gravity --runs 5 --seed 3 --csv "$TMP/sw_mc.csv"
+[ $RC -eq 0 ] && python3 - "$TMP/sw_mc.csv" "$TMP/mc1.csv" <<'PY' 2>>"$TMP/err"
+import csv, sys
+r = list(csv.DictReader(open(sys.argv[1]))); mc = list(csv.DictReader(open(sys.argv[2])))
+assert len(r) == 10 and [x["run"] for x in r] == [str(i % 5) for i in range(10)]
+assert [x["controller.type"] for x in r] == ["pd"] * 5 + ["pd_gravity"] * 5
+for x in r:  # the same draws as montecarlo with the same seed, at every point
+    assert x["robot.m4"] == mc[int(x["run"])]["robot.m4"]
+for a, b in zip(r[5:], mc[:5]):  # pd_gravity points = montecarlo of the same runs
+    assert a["position_rsme"] == b["position_rsme"]
+PY
+result "sweep x --runs: points x draws, run fastest, the draws of montecarlo at every point" $?
+
+# --- MPI --------------------------------------------------------------------------------------
+if command -v mpirun >/dev/null 2>&1 && "$BIN" --help >/dev/null 2>&1; then
+  MPIRUN=(mpirun --oversubscribe -np 2)
+  [ "$(id -u)" -eq 0 ] && MPIRUN+=(--allow-run-as-root)
+  "${MPIRUN[@]}" "$BIN" sweep "$SCN/paper_circle.toml" --set controller.type=pd,pd_gravity,pd_feedforward,computed_torque --range robot.m4=0.3:2.3:5 --csv "$TMP/mpi.csv" --json "$TMP/mpi.json" >"$TMP/out" 2>"$TMP/err"
+  cmp -s "$TMP/mpi.csv" "$TMP/s1.csv" && cmp -s "$TMP/mpi.json" "$TMP/s1.json" && grep -q "2 MPI ranks" "$TMP/out"
+  result "mpirun -np 2 sweep: the same bytes as one process" $?
+  "${MPIRUN[@]}" "$BIN" montecarlo "$MC" --runs 40 --seed 3 --json "$TMP/mpimc.json" >"$TMP/out" 2>"$TMP/err"
+  cmp -s "$TMP/mpimc.json" "$TMP/mc1.json"
+  result "mpirun -np 2 montecarlo: the same bytes as one process" $?
+fi
+
+echo "$checks checks, $failures failures"
+[ "$failures" -eq 0 ]
