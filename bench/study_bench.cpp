@@ -1,0 +1,70 @@
+// Studies at scale: the cost of reading a scenario with overrides (done once per job), and the
+// throughput of sweep/montecarlo jobs on 1 and 2 threads in one process, so that the speed-up is
+// a ratio of one run. build/bench/cpmsim_bench --benchmark_filter='Study|ParseScenario'
+#include <benchmark/benchmark.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "cpmsim/io/scenario.hpp"
+#include "cpmsim/study/study.hpp"
+
+namespace {
+
+std::string read(const char* name) {
+  std::ifstream in(std::string(CPMSIM_SOURCE_DIR) + "/scenarios/" + name);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// One job's reading: the paper's scenario with a drawn payload, validated as a file is
+// (trajectory reachability at every sample included).
+void BM_ParseScenarioWithOverride(benchmark::State& state) {
+  const std::string text = read("paper_circle.toml");
+  const std::vector<cpmsim::Override> o = {cpmsim::parse_override("robot.m4=1.3")};
+  for (auto _ : state) {
+    cpmsim::Scenario sc = cpmsim::parse_scenario(text, "paper_circle.toml", o, false);
+    benchmark::DoNotOptimize(sc.robot.m4);
+  }
+}
+BENCHMARK(BM_ParseScenarioWithOverride)->Unit(benchmark::kMicrosecond);
+
+// Monte Carlo jobs of scenarios/montecarlo_payload.toml (4 s runs of the paper's circle, payload
+// and slider masses drawn): 16 jobs an iteration, on 1 and 2 threads.
+void BM_StudyMonteCarlo(benchmark::State& state) {
+  const cpmsim::StudyPlan plan =
+      cpmsim::plan_study(read("montecarlo_payload.toml"), "montecarlo_payload.toml", {}, {}, 16, 1);
+  std::vector<std::size_t> jobs(16);
+  for (std::size_t k = 0; k < jobs.size(); ++k) jobs[k] = k;
+  cpmsim::BatchOptions opt;
+  opt.threads = static_cast<unsigned>(state.range(0));
+  for (auto _ : state) {
+    std::vector<cpmsim::StudyOutcome> out;
+    cpmsim::run_study(plan, jobs, out, opt);
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.counters["runs_per_s"] = benchmark::Counter(static_cast<double>(jobs.size()),
+                                                    benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_StudyMonteCarlo)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+
+// The figure: 1000 Monte Carlo runs of the paper's scenario with a payload spread, on
+// 2 threads (one iteration).
+void BM_StudyMonteCarlo1000(benchmark::State& state) {
+  const cpmsim::StudyPlan plan = cpmsim::plan_study(read("montecarlo_payload.toml"),
+                                                    "montecarlo_payload.toml", {}, {}, 1000, 1);
+  std::vector<std::size_t> jobs(1000);
+  for (std::size_t k = 0; k < jobs.size(); ++k) jobs[k] = k;
+  cpmsim::BatchOptions opt;
+  opt.threads = 2;
+  for (auto _ : state) {
+    std::vector<cpmsim::StudyOutcome> out;
+    cpmsim::run_study(plan, jobs, out, opt);
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.counters["runs_per_s"] = benchmark::Counter(1000.0, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_StudyMonteCarlo1000)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+
+}  // namespace
