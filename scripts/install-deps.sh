@@ -12,6 +12,8 @@ packages=(
   libmujoco-dev libqhull-dev libgl-dev
   # The Python package cpmsim (python/): pybind11 against Debian's Python 3 and numpy.
   pybind11-dev python3-dev python3-numpy
+  # MPI for sweep and montecarlo over ranks (mpirun -np N cpmsim sweep ...; docs/cluster.md).
+  openmpi-bin libopenmpi-dev
 )
 # --fuzz (scripts/fuzz.sh): clang and its runtimes for libFuzzer, ASan and UBSan as well.
 if [ "${1:-}" = "--fuzz" ]; then packages+=(clang libclang-rt-14-dev); fi

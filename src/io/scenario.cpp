@@ -13,6 +13,8 @@
 
 #include "cpmsim/error.hpp"
 #include "cpmsim/study/paper.hpp"
+#include "../study/uncertainty_reader.hpp"
+#include "overrides_toml.hpp"
 
 namespace cpmsim {
 
@@ -24,6 +26,7 @@ class Reader {
   explicit Reader(std::string source) : source_(std::move(source)) {}
 
   std::string where(const toml::source_region& r) const {
+    if (r.path != nullptr && *r.path != source_) return *r.path;  // an override's origin
     if (r.begin.line == 0) return source_;
     return fmt::format("{}:{}:{}", source_, r.begin.line, r.begin.column);
   }
@@ -645,6 +648,11 @@ std::optional<InputError> blame_robot_lengths(const Reader& rd, const toml::tabl
 }  // namespace
 
 Scenario parse_scenario(std::string_view text, const std::string& source) {
+  return parse_scenario(text, source, {});
+}
+
+Scenario parse_scenario(std::string_view text, const std::string& source,
+                        const std::vector<Override>& overrides, bool check_uncertainty) {
   toml::table root;
   try {
     root = toml::parse(text, source);
@@ -655,8 +663,12 @@ Scenario parse_scenario(std::string_view text, const std::string& source) {
   const Reader rd(source);
   Scenario sc;
   sc.source = source;
+  sc.notes = apply_overrides(root, overrides);
   rd.only_keys(root, "", {"robot", "actuators", "trajectory", "controller", "simulation", "plant",
-                          "sensors"});
+                          "sensors", "uncertainty"});
+  if (const toml::table* t = rd.section(root, "uncertainty")) {
+    sc.uncertainty = read_uncertainty(*t, [&](const toml::source_region& r) { return rd.where(r); });
+  }
   if (const toml::table* t = rd.section(root, "robot")) read_robot(rd, *t, sc.robot);
   if (const toml::table* t = rd.section(root, "actuators")) {
     rd.only_keys(*t, "actuators", {"max_force"});
@@ -678,19 +690,46 @@ Scenario parse_scenario(std::string_view text, const std::string& source) {
   if (const toml::table* t = rd.section(root, "simulation")) read_simulation(rd, *t, sc.simulation);
   if (const toml::table* t = rd.section(root, "sensors")) read_sensors(rd, *t, sc.simulation.sensors);
   try {
-    validate_scenario(sc);
+    try {
+      validate_scenario(sc);
+    } catch (const InputError& e) {
+      // Point at the key the file sets that is at fault, else at the one validation names.
+      if (auto blamed = blame_sample_rate(rd, root, sc, e)) throw *blamed;
+      if (auto blamed = blame_robot_lengths(rd, root, sc, e)) throw *blamed;
+      const toml::node* n = find_node(root, e.key());
+      const std::string loc = n != nullptr ? rd.where(n->source()) : source;
+      throw InputError(fmt::format("{}: {}", loc, e.what()), e.key());
+    }
   } catch (const InputError& e) {
-    // Point at the key the file sets that is at fault, else at the one validation names.
-    if (auto blamed = blame_sample_rate(rd, root, sc, e)) throw *blamed;
-    if (auto blamed = blame_robot_lengths(rd, root, sc, e)) throw *blamed;
-    const toml::node* n = find_node(root, e.key());
-    const std::string loc = n != nullptr ? rd.where(n->source()) : source;
-    throw InputError(fmt::format("{}: {}", loc, e.what()), e.key());
+    // A whole-scenario failure located in the file, with overrides of that section: name them.
+    std::string origins;
+    const std::string section = e.key().substr(0, e.key().find_first_of(".["));
+    for (const Override& o : overrides) {
+      if (!o.path.empty() && o.path[0] == section && std::string(e.what()).find(o.origin) == std::string::npos) {
+        origins += (origins.empty() ? "" : ", ") + o.origin;
+      }
+    }
+    if (origins.empty()) throw;
+    throw InputError(fmt::format("{}: {}", origins, e.what()), e.key());
+  }
+  if (check_uncertainty) {
+    for (const Distribution& d : sc.uncertainty.entries) {
+      std::vector<Override> with = overrides;
+      with.push_back(make_override(d.key, toml_float(d.centre()),
+                                   fmt::format("{} ([uncertainty] \"{}\" at its {} {})", d.origin,
+                                               d.key, d.kind == DistributionKind::uniform ? "midpoint" : "centre",
+                                               toml_float(d.centre()))));
+      parse_scenario(text, source, with, false);
+    }
   }
   return sc;
 }
 
-Scenario load_scenario(const std::filesystem::path& path) {
+Scenario load_scenario(const std::filesystem::path& path, const std::vector<Override>& overrides) {
+  return parse_scenario(read_scenario_text(path), path.string(), overrides);
+}
+
+std::string read_scenario_text(const std::filesystem::path& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
     throw InputError(fmt::format("{}: is a directory, expected a scenario file (TOML)", path.string()));
@@ -703,7 +742,7 @@ Scenario load_scenario(const std::filesystem::path& path) {
   }
   std::ostringstream ss;
   ss << in.rdbuf();
-  return parse_scenario(ss.str(), path.string());
+  return ss.str();
 }
 
 void validate_scenario(const Scenario& sc) {
@@ -798,6 +837,14 @@ nlohmann::json scenario_to_json(const Scenario& sc) {
                   {"seed", se.seed},
                   {"velocity", velocity_sensing_name(se.velocity)},
                   {"velocity_cutoff", se.velocity_cutoff}};
+  if (!sc.uncertainty.empty()) {
+    json u = json::object();
+    for (const Distribution& d : sc.uncertainty.entries) {
+      const std::size_t n = d.kind == DistributionKind::truncated_normal ? 4 : 2;
+      u[d.key] = {{distribution_name(d.kind), std::vector<double>(d.p.begin(), d.p.begin() + n)}};
+    }
+    j["uncertainty"] = u;
+  }
   return j;
 }
 
