@@ -22,7 +22,7 @@ set(CPMSIM_TESTS
   study/warnings_test
   plant/mjcf_test)
 if(CPMSIM_WITH_MUJOCO)
-  list(APPEND CPMSIM_TESTS validation/mujoco_test)
+  list(APPEND CPMSIM_TESTS validation/mujoco_test plant/mujoco_friction_test)
 endif()
 foreach(path ${CPMSIM_TESTS})
   get_filename_component(name ${path} NAME)
@@ -37,6 +37,7 @@ endforeach()
 if(CPMSIM_WITH_MUJOCO)
   # mujoco_test also calls MuJoCo itself (loads the exported file, reads its kinematics).
   target_link_libraries(mujoco_test PRIVATE mujoco::mujoco)
+  target_link_libraries(mujoco_friction_test PRIVATE mujoco::mujoco)
   if(TARGET cpmsim_cli)
     add_test(NAME mujoco_cli
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mujoco_cli_test.sh

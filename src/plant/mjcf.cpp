@@ -90,23 +90,39 @@ void validate(const MjcfOptions& o) {
   if (!(o.max_force > 0.0)) {
     fail(fmt::format("actuators.max_force = {}: must be > 0 [N] (inf: no limit)", o.max_force));
   }
-  if (!(o.solref[0] > 0.0) || !(o.solref[1] > 0.0) || !std::isfinite(o.solref[0]) ||
-      !std::isfinite(o.solref[1])) {
-    fail(fmt::format("solref = ({}, {}): time constant and damping ratio must be finite and > 0",
-                     o.solref[0], o.solref[1]));
-  }
+  const auto check_solref = [&](const char* name, const std::array<double, 2>& r) {
+    if (!(r[0] > 0.0) || !(r[1] > 0.0) || !std::isfinite(r[0]) || !std::isfinite(r[1])) {
+      fail(fmt::format("{} = ({}, {}): time constant and damping ratio must be finite and > 0",
+                       name, r[0], r[1]));
+    }
+  };
+  const auto check_solimp = [&](const char* name, const std::array<double, 5>& s) {
+    const bool ok = s[0] > 0.0 && s[0] < 1.0 && s[1] > 0.0 && s[1] < 1.0 && s[2] > 0.0 &&
+                    std::isfinite(s[2]) && s[3] > 0.0 && s[3] < 1.0 && s[4] >= 1.0 &&
+                    std::isfinite(s[4]);
+    if (!ok) {
+      fail(fmt::format("{} = ({}, {}, {}, {}, {}): need 0 < dmin, dmax < 1, width > 0, "
+                       "0 < midpoint < 1, power >= 1",
+                       name, s[0], s[1], s[2], s[3], s[4]));
+    }
+  };
+  check_solref("solref", o.solref);
   if (!(o.axial_inertia_fraction > 0.0) || !(o.axial_inertia_fraction <= 2.0)) {
     fail(fmt::format("axial_inertia_fraction = {}: must be in (0, 2]", o.axial_inertia_fraction));
   }
-  const auto& s = o.solimp;
-  const bool ok = s[0] > 0.0 && s[0] < 1.0 && s[1] > 0.0 && s[1] < 1.0 && s[2] > 0.0 &&
-                  std::isfinite(s[2]) && s[3] > 0.0 && s[3] < 1.0 && s[4] >= 1.0 &&
-                  std::isfinite(s[4]);
-  if (!ok) {
-    fail(fmt::format("solimp = ({}, {}, {}, {}, {}): need 0 < dmin, dmax < 1, width > 0, "
-                     "0 < midpoint < 1, power >= 1",
-                     s[0], s[1], s[2], s[3], s[4]));
+  check_solimp("solimp", o.solimp);
+  for (int i = 0; i < 3; ++i) {
+    const double b = o.slider_damping[i];
+    const double f = o.slider_frictionloss[i];
+    if (!(b >= 0.0) || !std::isfinite(b)) {
+      fail(fmt::format("slider_damping[{}] = {}: must be a finite number >= 0 [N s/m]", i, b));
+    }
+    if (!(f >= 0.0) || !std::isfinite(f)) {
+      fail(fmt::format("slider_frictionloss[{}] = {}: must be a finite number >= 0 [N]", i, f));
+    }
   }
+  check_solref("friction_solref", o.friction_solref);
+  check_solimp("friction_solimp", o.friction_solimp);
 }
 
 std::string export_mjcf(const Model& model, const Eigen::Vector3d& q0,
@@ -179,8 +195,21 @@ std::string export_mjcf(const Model& model, const Eigen::Vector3d& q0,
     const std::string ind(4, ' ');
     fmt::format_to(out, "{}<body name=\"slider{}\" pos=\"{}\" quat=\"{}\">\n", ind, n,
                    vec(jp.A.col(i)), quat(q_slider));
-    fmt::format_to(out, "{}  <joint name=\"d{}\" type=\"slide\" axis=\"{}\" ref=\"{}\"/>\n", ind,
-                   n, vec(slide_axis), num(q0[i]));
+    // Limb i's slider moves along axis i: its friction is component i.
+    std::string friction;
+    if (options.slider_damping[i] > 0.0) {
+      friction += fmt::format(" damping=\"{}\"", num(options.slider_damping[i]));
+    }
+    if (options.slider_frictionloss[i] > 0.0) {
+      const auto& r = options.friction_solref;
+      const auto& m = options.friction_solimp;
+      friction += fmt::format(
+          " frictionloss=\"{}\" solreffriction=\"{} {}\" solimpfriction=\"{} {} {} {} {}\"",
+          num(options.slider_frictionloss[i]), num(r[0]), num(r[1]), num(m[0]), num(m[1]),
+          num(m[2]), num(m[3]), num(m[4]));
+    }
+    fmt::format_to(out, "{}  <joint name=\"d{}\" type=\"slide\" axis=\"{}\" ref=\"{}\"{}/>\n",
+                   ind, n, vec(slide_axis), num(q0[i]), friction);
     fmt::format_to(out, "{}  <inertial pos=\"0 0 0\" mass=\"{}\" diaginertia=\"{} {} {}\"/>\n",
                    ind, num(p.m3), num(Is), num(Is), num(Is));
     fmt::format_to(out, "{}  <geom type=\"box\" size=\"{} {} {}\" rgba=\"0.8 0.5 0.2 1\"/>\n",

@@ -182,6 +182,14 @@ struct MujocoPlant::Impl {
   Eigen::Vector3d force = Eigen::Vector3d::Zero();
   MujocoRunStats stats;
   MujocoErrorText error{};  // MuJoCo's message of the last call it ended, or empty
+  // Slider friction: dof address of each slider, whether any slider has damping or
+  // frictionloss, MuJoCo's warm start kept over friction()'s mj_forward, and whether that
+  // mj_forward failed (the next advance() stops).
+  std::array<int, 3> slider_dof{};
+  bool has_damping = false;
+  bool has_frictionloss = false;
+  std::vector<mjtNum> warmstart;
+  bool friction_failed = false;
 };
 
 MujocoPlant::MujocoPlant(const Model& model, const Eigen::Vector3d& q0,
@@ -193,7 +201,9 @@ MujocoPlant::MujocoPlant(const Model& model, const Eigen::Vector3d& q0,
   s.closed = compile(s.xml);
   if (!guarded(s.error, [&] {
         s.open.reset(mj_copyModel(nullptr, s.closed.get()));
-        s.open->opt.disableflags |= mjDSBL_CONSTRAINT;
+        s.open->opt.disableflags |= mjDSBL_CONSTRAINT;  // frictionloss too
+        // The open tree's inverse dynamics is the rigid bodies' (eq. 39): no damping either.
+        for (int j = 0; j < s.open->nv; ++j) s.open->dof_damping[j] = 0.0;
         s.dc.reset(mj_makeData(s.closed.get()));
         s.dopen.reset(mj_makeData(s.open.get()));
       })) {
@@ -222,6 +232,14 @@ MujocoPlant::MujocoPlant(const Model& model, const Eigen::Vector3d& q0,
                      std::all_of(s.motor.begin(), s.motor.end(), [](int id) { return id >= 0; }) &&
                      std::all_of(s.connects.begin(), s.connects.end(), [](int id) { return id >= 0; });
   if (!named) throw InputError("MuJoCo model lacks a motor, the site P or a loop equality");
+  constexpr std::array<std::size_t, 3> first{0, 4, 7};
+  for (std::size_t i = 0; i < 3; ++i) {
+    const int dof = s.vadr[first[i]];
+    s.slider_dof[i] = dof;
+    s.has_damping = s.has_damping || m->dof_damping[dof] > 0.0;
+    s.has_frictionloss = s.has_frictionloss || m->dof_frictionloss[dof] > 0.0;
+  }
+  s.warmstart.resize(static_cast<std::size_t>(m->nv));
   s.jac1.resize(3 * static_cast<std::size_t>(m->nv));
   s.jac2.resize(3 * static_cast<std::size_t>(m->nv));
   if (!reset()) throw_mujoco(s.error, "resetting the model's data");
@@ -398,6 +416,7 @@ bool MujocoPlant::reset(const Eigen::Vector3d& q0, const Eigen::Vector3d& qd0) {
   s.stats = MujocoRunStats{};
   s.force.setZero();
   s.error[0] = '\0';
+  s.friction_failed = false;
   if (!reset()) return fail(PlantEventCode::non_finite, 0.0, q0, -1, 0.0, s.error.data());
   return set_state(q0, qd0) == KinematicsStatus::ok;
 }
@@ -424,6 +443,37 @@ const Eigen::Vector3d& MujocoPlant::position() const { return impl_->q; }
 const Eigen::Vector3d& MujocoPlant::velocity() const { return impl_->qd; }
 PassiveAngles MujocoPlant::angles() const { return impl_->angles; }
 
+Eigen::Vector3d MujocoPlant::friction() const {
+  Impl& s = *impl_;
+  Eigen::Vector3d f = Eigen::Vector3d::Zero();
+  if (!s.has_damping && !s.has_frictionloss) return f;
+  const mjModel* m = s.closed.get();
+  mjData* d = s.dc.get();
+  for (std::size_t i = 0; i < 3; ++i) {
+    const int dof = s.slider_dof[i];
+    f[static_cast<Eigen::Index>(i)] = m->dof_damping[dof] * d->qvel[dof];
+  }
+  if (!s.has_frictionloss) return f;
+  // The constraint force of the step from here: mj_forward with the applied force, MuJoCo's
+  // warm start (which mj_fwdConstraint overwrites) put back for the step's own mj_forward.
+  const int nv = m->nv;
+  std::copy(d->qacc_warmstart, d->qacc_warmstart + nv, s.warmstart.begin());
+  for (std::size_t i = 0; i < 3; ++i) d->ctrl[s.motor[i]] = s.force[static_cast<Eigen::Index>(i)];
+  if (!guarded(s.error, [&] { mj_forward(m, d); })) {
+    s.friction_failed = true;
+    return Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  }
+  std::copy(s.warmstart.begin(), s.warmstart.end(), d->qacc_warmstart);
+  for (int r = 0; r < d->nefc; ++r) {
+    if (d->efc_type[r] != mjCNSTR_FRICTION_DOF) continue;
+    for (std::size_t i = 0; i < 3; ++i) {
+      // The row's Jacobian is +1 on the dof: the force on the slider is efc_force.
+      if (d->efc_id[r] == s.slider_dof[i]) f[static_cast<Eigen::Index>(i)] -= d->efc_force[r];
+    }
+  }
+  return f;
+}
+
 bool MujocoPlant::apply(double /*t*/, const Eigen::Vector3d& force) {
   impl_->force = force;
   return true;
@@ -432,6 +482,13 @@ bool MujocoPlant::apply(double /*t*/, const Eigen::Vector3d& force) {
 bool MujocoPlant::advance(std::int64_t k, double h, StageForce* /*stages*/) {
   Impl& s = *impl_;
   // MuJoCo holds its controls over a step: the applied force, whatever the loop's stages.
+  if (s.friction_failed) {
+    // friction()'s mj_forward met an error: MuJoCo's data are half done.
+    s.friction_failed = false;
+    mj_resetData(s.closed.get(), s.dc.get());
+    return fail(PlantEventCode::non_finite, static_cast<double>(k) * h, s.q, -1, 0.0,
+                s.error.data());
+  }
   if (!step(s.force)) {
     // A warning (bad qacc, qpos, qvel) or an error, with MuJoCo's message.
     return fail(PlantEventCode::non_finite, static_cast<double>(k) * h + h, s.q, -1, 0.0,

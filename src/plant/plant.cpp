@@ -115,6 +115,7 @@ std::unique_ptr<Plant> make_plant(const PlantSpec& spec, const Model& model,
   mo.link2 = spec.link2;
   mo.timestep = options.dt;
   mo.max_force = actuators.max_force;
+  set_slider_friction(spec.friction, mo);  // viscous: damping, Coulomb: frictionloss
   return std::make_unique<MujocoPlant>(robot, q0, mo);
 #else
   (void)q0;

@@ -10,6 +10,8 @@
 
 #include "cpmsim/dynamics/dynamics.hpp"
 #include "cpmsim/error.hpp"
+#include "cpmsim/plant/analytic_plant.hpp"
+#include "cpmsim/plant/plant_spec.hpp"
 #include "cpmsim/study/paper.hpp"
 
 namespace cpmsim {
@@ -114,21 +116,48 @@ MujocoRun run_on_mujoco(const Model& model, const Trajectory& trajectory,
 ForwardComparison compare_forward(const Model& model, const Trajectory& trajectory,
                                   const ControllerParams& controller,
                                   const SimulationOptions& options,
-                                  const ActuatorParams& actuators, const MjcfOptions& mjcf) {
+                                  const ActuatorParams& actuators, const MjcfOptions& mjcf,
+                                  const FrictionParams& friction) {
+  if (friction.any()) {
+    PlantSpec spec;
+    spec.kind = PlantKind::mujoco;
+    spec.friction = friction;
+    validate(spec);  // one that MuJoCo can represent
+  }
   SimulationOptions matched = options;
   if (matched.control_rate == 0.0) matched.control_rate = 1.0 / options.dt;
   ForwardComparison c;
   const auto t0 = std::chrono::steady_clock::now();
-  c.ours = simulate(model, trajectory, controller, matched, actuators);
+  if (friction.any()) {
+    AnalyticPlant plant(model, friction);
+    Controller law(model, controller);
+    c.ours = simulate(plant, law, trajectory, matched, actuators);
+  } else {
+    c.ours = simulate(model, trajectory, controller, matched, actuators);
+  }
   c.seconds_ours = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  c.mujoco = run_on_mujoco(model, trajectory, controller, matched, actuators, mjcf);
+  MjcfOptions mo = mjcf;
+  set_slider_friction(friction, mo);
+  c.mujoco = run_on_mujoco(model, trajectory, controller, matched, actuators, mo);
   const Trace& a = c.ours.trace;
   const Trace& b = c.mujoco.result.trace;
   for (std::size_t k = 0; k < std::min(a.size(), b.size()); ++k) {
     c.max_position_difference = std::max(c.max_position_difference, (a.q[k] - b.q[k]).norm());
     c.max_velocity_difference = std::max(c.max_velocity_difference, (a.qd[k] - b.qd[k]).norm());
+    c.max_friction_difference =
+        std::max(c.max_friction_difference, (a.friction[k] - b.friction[k]).cwiseAbs().maxCoeff());
+  }
+  for (const Eigen::Vector3d& f : a.friction) {
+    c.peak_friction = std::max(c.peak_friction, f.cwiseAbs().maxCoeff());
   }
   return c;
+}
+
+FrictionParams viscous_part(const FrictionParams& friction) {
+  FrictionParams v = friction;
+  v.coulomb.setZero();
+  v.breakaway.setZero();
+  return v;
 }
 
 double predicted_loop_residual(const Model& model, const Trajectory& trajectory, double duration,
@@ -160,10 +189,19 @@ double predicted_loop_residual(const Model& model, const Trajectory& trajectory,
 ValidationReport validate_against_mujoco(const Scenario& sc, ValidationControllers which) {
   const Model model(sc.robot);
   const SimulationPlan plan = plan_simulation(sc.simulation, sc.trajectory.duration());
+  {
+    PlantSpec spec;  // the friction must be one MuJoCo can represent
+    spec.kind = PlantKind::mujoco;
+    spec.friction = sc.plant.friction;
+    validate(spec);
+  }
+  const FrictionParams viscous = viscous_part(sc.plant.friction);
+  const bool coulomb = (sc.plant.friction.coulomb.array() != 0.0).any();
   const double dt = sc.simulation.dt;
   ValidationReport r;
   r.duration = plan.duration;
   r.dt = dt;
+  r.friction = sc.plant.friction;
   // 1. Inverse dynamics, both link 2 models.
   r.inverse_dynamics[0] =
       compare_inverse_dynamics(model, sc.trajectory, plan.duration, dt, Link2Mass::lumped);
@@ -194,7 +232,9 @@ ValidationReport validate_against_mujoco(const Scenario& sc, ValidationControlle
     row.params = params;
     MjcfOptions rod = mo;
     rod.link2 = Link2Mass::rod;
-    row.lumped = compare_forward(model, sc.trajectory, params, sc.simulation, sc.actuators, mo);
+    set_slider_friction(viscous, rod);
+    row.lumped =
+        compare_forward(model, sc.trajectory, params, sc.simulation, sc.actuators, mo, viscous);
     row.rod = run_on_mujoco(model, sc.trajectory, params, sc.simulation, sc.actuators, rod);
     const Trace& ours = row.lumped.ours.trace;
     const Trace& rt = row.rod.result.trace;
@@ -209,6 +249,10 @@ ValidationReport validate_against_mujoco(const Scenario& sc, ValidationControlle
         r.forward_agree && (!row.complete ||
                             (row.lumped.max_position_difference <= r.predicted_loop_residual &&
                              row.lumped.mujoco.max_loop_residual <= r.predicted_loop_residual));
+    if (coulomb) {
+      row.coulomb = compare_forward(model, sc.trajectory, params, sc.simulation, sc.actuators, mo,
+                                    sc.plant.friction);
+    }
     r.forward.push_back(std::move(row));
   }
 
@@ -249,7 +293,8 @@ ValidationReport validate_against_mujoco(const Scenario& sc, ValidationControlle
     row.solimp = s.solimp;
     row.dt = s.dt;
     row.integrator = s.integrator;
-    row.comparison = compare_forward(model, sc.trajectory, sc.controller, so, sc.actuators, m2);
+    row.comparison =
+        compare_forward(model, sc.trajectory, sc.controller, so, sc.actuators, m2, viscous);
     row.predicted_loop_residual =
         predicted_loop_residual(model, sc.trajectory, plan.duration, s.dt, m2);
     r.sensitivity.push_back(std::move(row));

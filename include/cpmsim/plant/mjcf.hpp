@@ -28,6 +28,7 @@
 
 #include "cpmsim/kinematics/kinematics.hpp"
 #include "cpmsim/model/model.hpp"
+#include "cpmsim/plant/friction.hpp"
 
 namespace cpmsim {
 
@@ -59,11 +60,31 @@ struct MjcfOptions {
   /// Inertia of each link about its own axis as a fraction of its transverse inertia, in
   /// (0, 2] (triangle inequality). It never enters the motion (see the file comment).
   double axial_inertia_fraction = 1e-6;
+  /// Friction of the sliders (x, y, z: slider d_i of limb i moves along axis i), on the slide
+  /// joints d1..d3 (written only where non-zero): joint `damping`, a viscous force b v
+  /// [N s/m], and `frictionloss`, MuJoCo's dry friction: a constraint force of at most this
+  /// magnitude [N] that opposes the slider's velocity (docs/mujoco-validation.md, "Friction").
+  Eigen::Vector3d slider_damping = Eigen::Vector3d::Zero();
+  Eigen::Vector3d slider_frictionloss = Eigen::Vector3d::Zero();
+  /// solreffriction and solimpfriction of the frictionloss constraints (as solref and solimp).
+  /// The defaults are the loops': as stiff as the step allows, so that a slider held by less
+  /// than its frictionloss creeps at v = (1 - dmin) / dmin * invweight0 * F * dmax * tau / 2
+  /// (about 1e-8 m/s here; MuJoCo's own defaults (0.02, 1), (0.9, 0.95, ...) give ~1e-3 m/s).
+  std::array<double, 2> friction_solref{2e-4, 1.0};
+  std::array<double, 5> friction_solimp{0.9999, 0.9999, 0.001, 0.5, 2.0};
 };
 
+/// The plant's slider friction in MuJoCo: viscous as joint damping, Coulomb as frictionloss
+/// (a Stribeck peak and LuGre have no MuJoCo counterpart; validate(PlantSpec) rejects them).
+inline void set_slider_friction(const FrictionParams& friction, MjcfOptions& options) {
+  options.slider_damping = friction.viscous;
+  options.slider_frictionloss = friction.coulomb;
+}
+
 /// Throws InputError naming the field unless timestep > 0, max_force > 0, solref[0] > 0,
-/// solref[1] > 0, 0 < dmin, dmax < 1, width > 0, 0 < midpoint < 1, power >= 1 and
-/// 0 < axial_inertia_fraction <= 2.
+/// solref[1] > 0, 0 < dmin, dmax < 1, width > 0, 0 < midpoint < 1, power >= 1,
+/// 0 < axial_inertia_fraction <= 2, the slider damping and frictionloss are finite and >= 0, and
+/// friction_solref and friction_solimp meet the conditions of solref and solimp.
 void validate(const MjcfOptions& options);
 
 /// The MJCF text of the CPM at platform position q0 (qpos0 = the inverse kinematics of q0 in the

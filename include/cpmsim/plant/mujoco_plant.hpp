@@ -73,7 +73,10 @@ struct MujocoRunStats {
 /// and the passive angles, and stops at a non-finite state or a singular limb; advance() is one
 /// mj_step with the motors commanded to the applied force (held over the step: MuJoCo's controls
 /// are constant within a step), stopping if MuJoCo warns (bad qacc, qpos, qvel) or the state is
-/// not finite. The step is MjcfOptions::timestep, which must be the loop's dt. An error inside
+/// not finite. The step is MjcfOptions::timestep, which must be the loop's dt. The sliders'
+/// friction (MjcfOptions::slider_damping, slider_frictionloss) is MuJoCo's: damping in the
+/// passive force, integrated explicitly by RK4 (implicitly by MuJoCo's Euler and implicit
+/// integrators), and frictionloss as a constraint solved with the loop closures. An error inside
 /// MuJoCo (mju_error) ends the run, not the process: observe() and advance() stop with a
 /// non_finite event whose detail is MuJoCo's message (see mujoco_guarded_call).
 class MujocoPlant final : public Plant {
@@ -97,13 +100,24 @@ class MujocoPlant final : public Plant {
   const Eigen::Vector3d& position() const override;
   const Eigen::Vector3d& velocity() const override;
   PassiveAngles angles() const override;
+  /// The sliders' friction at the observed state with the applied force [N], opposing their
+  /// motion: the joint damping b v (v the slider's own velocity) plus the frictionloss
+  /// constraint force of the slider's dof (efc_force of its mjCNSTR_FRICTION_DOF row, sign
+  /// reversed), which depends on the applied force (a slider held below its frictionloss
+  /// carries exactly the force that holds it). With frictionloss it runs mj_forward at the
+  /// observed state, keeping MuJoCo's warm start (qacc_warmstart), so that the step that
+  /// follows, and the run, are bit for bit the same whether friction() is called or not. Call
+  /// it after apply(). Zero without slider friction; NaN if MuJoCo raised an error (the next
+  /// advance() then stops with its message).
+  Eigen::Vector3d friction() const override;
   bool apply(double t, const Eigen::Vector3d& force) override;
   bool advance(std::int64_t k, double h, StageForce* stages) override;
   const MujocoRunStats& run_stats() const;
 
   /// Inverse dynamics on the open tree: the tree state of (q, q_dot, q_ddot) (tree_state) set in
   /// MuJoCo, mj_inverse with constraints disabled, and the slider forces equivalent by virtual
-  /// work, F = A^T qfrc_inverse [N]. Returns the kinematics status (F valid only when ok).
+  /// work, F = A^T qfrc_inverse [N], of the rigid bodies (without the sliders' damping and
+  /// frictionloss). Returns the kinematics status (F valid only when ok).
   /// Throws InputError with MuJoCo's message if MuJoCo raises an error (not a loop call).
   KinematicsStatus inverse_dynamics(const Eigen::Vector3d& q, const Eigen::Vector3d& qd,
                                     const Eigen::Vector3d& qdd, Eigen::Vector3d& force);

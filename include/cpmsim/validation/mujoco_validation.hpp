@@ -10,6 +10,7 @@
 #endif
 
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,7 @@
 #include "cpmsim/io/scenario.hpp"
 #include "cpmsim/model/model.hpp"
 #include "cpmsim/plant/actuators.hpp"
+#include "cpmsim/plant/friction.hpp"
 #include "cpmsim/plant/mjcf.hpp"
 #include "cpmsim/plant/mujoco_plant.hpp"
 #include "cpmsim/sim/simulation.hpp"
@@ -74,19 +76,25 @@ MujocoRun run_on_mujoco(const Model& model, const Trajectory& trajectory,
 
 /// Our closed-loop run beside MuJoCo's for the same controller and options. Ours uses the
 /// same zero-order hold as MuJoCo's (control_rate = 1/dt unless options set one), so that the
-/// two differ by their plants and integration only.
+/// two differ by their plants and integration only. Both plants have the sliders' `friction`:
+/// ours the static model of plant/friction.hpp, MuJoCo's set_slider_friction (joint damping
+/// and frictionloss, replacing mjcf's); a Stribeck peak or LuGre throws InputError.
 struct ForwardComparison {
   SimulationResult ours;
   MujocoRun mujoco;
   double max_position_difference = 0.0;  ///< max over samples |q_mujoco - q_ours| [m]
   double max_velocity_difference = 0.0;  ///< max over samples |q_dot_mujoco - q_dot_ours| [m/s]
+  /// max over samples and sliders |F_f,mujoco - F_f,ours| (Plant::friction, in the traces) [N]
+  double max_friction_difference = 0.0;
+  double peak_friction = 0.0;            ///< max over samples and sliders |F_f,ours| [N]
   double seconds_ours = 0.0;             ///< wall time of our run [s]
 };
 
 ForwardComparison compare_forward(const Model& model, const Trajectory& trajectory,
                                   const ControllerParams& controller,
                                   const SimulationOptions& options,
-                                  const ActuatorParams& actuators, const MjcfOptions& mjcf);
+                                  const ActuatorParams& actuators, const MjcfOptions& mjcf,
+                                  const FrictionParams& friction = {});
 
 /// An estimate (a heuristic, not a bound) of MuJoCo's loop-closure violation along a trajectory followed exactly. MuJoCo
 /// drives a constraint's acceleration J qacc towards aref = -b r_dot - k d r with
@@ -107,7 +115,10 @@ double predicted_loop_residual(const Model& model, const Trajectory& trajectory,
 inline constexpr double kInverseDynamicsAbsTol = 1e-6;
 inline constexpr double kInverseDynamicsRelTol = 1e-6;
 
-/// One controller of the forward comparison: ours, MuJoCo lumped, MuJoCo rod.
+/// One controller of the forward comparison: ours, MuJoCo lumped, MuJoCo rod, all three with
+/// the viscous part of the scenario's slider friction (the part MuJoCo's joint damping models
+/// exactly), and, when the scenario has Coulomb friction, ours beside MuJoCo lumped with the
+/// whole friction (a report: frictionloss is not our tanh).
 struct ForwardValidationRow {
   std::string controller;
   ControllerParams params;
@@ -115,6 +126,7 @@ struct ForwardValidationRow {
   MujocoRun rod;                   ///< MuJoCo rod
   double max_position_difference_rod = 0.0;  ///< max over samples |q_rod - q_ours| [m]
   bool complete = false;           ///< all three runs completed
+  std::optional<ForwardComparison> coulomb;  ///< with Coulomb friction (not judged)
 };
 
 /// One row of the sensitivity sweep: the scenario's controller under other MuJoCo settings.
@@ -137,6 +149,9 @@ struct ValidationReport {
   double predicted_loop_residual = 0.0;  ///< estimate for the forward runs [m]
   std::vector<ForwardValidationRow> forward;
   std::vector<SensitivityRow> sensitivity;
+  /// The scenario's slider friction ([plant.friction]); the forward runs and the sensitivity
+  /// sweep have its viscous part, the rows' `coulomb` runs all of it.
+  FrictionParams friction;
   bool inverse_dynamics_agree = false;  ///< lumped within the thresholds
   bool forward_agree = false;  ///< every complete lumped run within the estimate
   bool all_complete = false;   ///< every forward run completed
@@ -149,8 +164,12 @@ enum class ValidationControllers {
   scenario,  ///< the scenario's controller
 };
 
+/// The viscous part of a friction (coulomb and breakaway zero).
+FrictionParams viscous_part(const FrictionParams& friction);
+
 /// Runs the whole validation of the scenario (a valid one). Throws InputError if MuJoCo refuses
-/// the model or the trajectory leaves the workspace.
+/// the model, the trajectory leaves the workspace, or the scenario's friction is one MuJoCo
+/// cannot represent (key plant.friction.model or plant.friction.breakaway[i]).
 ValidationReport validate_against_mujoco(const Scenario& scenario,
                                          ValidationControllers controllers);
 
