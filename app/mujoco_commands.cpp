@@ -126,6 +126,69 @@ std::string solimp_str(const std::array<double, 5>& s) {
   return fmt::format("({:g}, {:g}, {:g}, {:g}, {:g})", s[0], s[1], s[2], s[3], s[4]);
 }
 
+std::string vec_str(const Eigen::Vector3d& v) {
+  return fmt::format("({:g}, {:g}, {:g})", v.x(), v.y(), v.z());
+}
+
+nlohmann::json coulomb_json(const ForwardComparison& c) {
+  return {{"max_friction_difference", c.max_friction_difference},
+          {"peak_friction", c.peak_friction},
+          {"max_position_difference", c.max_position_difference},
+          {"max_velocity_difference", c.max_velocity_difference},
+          {"cpmsim", run_to_json(c.ours)},
+          {"mujoco_lumped", run_to_json(c.mujoco.result)}};
+}
+
+// The sliders' friction: how it maps to MuJoCo, the viscous part's agreement (judged with the
+// forward runs) and, with Coulomb friction, the difference of MuJoCo's frictionloss from our
+// tanh (reported, not judged).
+void print_friction(const ValidationReport& rep, nlohmann::json& out) {
+  const FrictionParams& f = rep.friction;
+  const MjcfOptions& mo = rep.forward_mjcf;
+  const bool coulomb = (f.coulomb.array() != 0.0).any();
+  fmt::print(summary(), "Slider friction ([plant.friction]): viscous f_v = {} N s/m as MuJoCo's joint "
+             "damping (explicit in RK4, as ours),\nCoulomb F_C = {} N as frictionloss, a "
+             "dry-friction constraint (solreffriction ({:g}, {:g}), solimpfriction {}).\n",
+             vec_str(f.viscous), vec_str(f.coulomb), mo.friction_solref[0], mo.friction_solref[1],
+             solimp_str(mo.friction_solimp));
+  fmt::print(summary(), "The forward runs above have the viscous part only (MuJoCo's damping is ours "
+             "exactly: judged within the estimate);\nmax |dF_f| of the viscous runs:");
+  for (const ForwardValidationRow& row : rep.forward) {
+    fmt::print(summary(), " {} {:.3e} N", row.controller, row.lumped.max_friction_difference);
+  }
+  fmt::print(summary(), ".\n");
+  nlohmann::json j = {{"viscous", vec_to_json(f.viscous)},
+                      {"coulomb", vec_to_json(f.coulomb)},
+                      {"breakaway_velocity", vec_to_json(f.breakaway_velocity)},
+                      {"mujoco_damping", vec_to_json(f.viscous)},
+                      {"mujoco_frictionloss", vec_to_json(f.coulomb)},
+                      {"friction_solref", mo.friction_solref},
+                      {"friction_solimp", mo.friction_solimp},
+                      {"forward_runs", coulomb ? "viscous part" : "all of it"},
+                      {"coulomb_judged", false}};
+  if (coulomb) {
+    fmt::print(summary(), "\nCoulomb friction (a report, not judged): ours F_C tanh(v / v_C) + f_v v, v_C = "
+               "v_brk / 10 = {} m/s, smooth, creeps under any force;\nMuJoCo's frictionloss sticks "
+               "(up to its soft constraint's creep) and takes any force in [-F_C, F_C] at v = 0:\n\n",
+               vec_str(0.1 * f.breakaway_velocity));
+    fmt::print(summary(), "{:<16} {:>12} {:>11} {:>11} {:>11} {:>11} {:>11}\n", "controller",
+               "max |dF_f| N", "peak |F_f|", "max |dq| m", "max |dqd|", "RSME ours", "RSME MuJoCo");
+    fmt::print(summary(), "{:-<90}\n", "");
+    for (const ForwardValidationRow& row : rep.forward) {
+      const ForwardComparison& c = *row.coulomb;
+      fmt::print(summary(), "{:<16} {:>12.4f} {:>11.4f} {:>11.3e} {:>11.3e} {:>11.4e} {:>11.4e}\n",
+                 row.controller, c.max_friction_difference, c.peak_friction,
+                 c.max_position_difference, c.max_velocity_difference, c.ours.metrics.position_rsme,
+                 c.mujoco.result.metrics.position_rsme);
+    }
+    fmt::print(summary(), "\nmax |dF_f| reaches F_C where a slider is at rest or reverses (our tanh is 0 "
+               "at v = 0, MuJoCo's constraint holds);\nsee docs/mujoco-validation.md, "
+               "\"Friction\".\n");
+  }
+  fmt::print(summary(), "\n");
+  out["friction"] = j;
+}
+
 }  // namespace
 
 int run_validate(const ValidateArgs& args) {
@@ -218,9 +281,22 @@ int run_validate(const ValidateArgs& args) {
     j["mujoco_rod"]["max_loop_residual"] = b.max_loop_residual;
     j["mujoco_rod"]["max_slider_mismatch"] = b.max_slider_mismatch;
     j["mujoco_rod"]["seconds"] = b.seconds;
+    if (rep.friction.any()) {
+      j["mujoco_lumped"]["max_friction_difference"] = a.max_friction_difference;
+      j["mujoco_lumped"]["peak_friction"] = a.peak_friction;
+    }
+    if (row.coulomb) j["coulomb"] = coulomb_json(*row.coulomb);
     fwd.push_back(j);
     for (const SimulationResult* r : {&a.ours, &ml.result, &b.result}) {
       if (!r->status.ok()) std::cerr << "cpmsim: " << name << ": " << r->status.message() << "\n";
+    }
+    if (row.coulomb) {
+      for (const SimulationResult* r : {&row.coulomb->ours, &row.coulomb->mujoco.result}) {
+        if (!r->status.ok()) {
+          std::cerr << "cpmsim: " << name << " with Coulomb friction: " << r->status.message()
+                    << "\n";
+        }
+      }
     }
   }
   out["forward"] = {{"solref", mo.solref},
@@ -234,6 +310,8 @@ int run_validate(const ValidateArgs& args) {
              "aref = -b r_dot - k r (k = 1/tau^2) and leaves the velocity product J_dot qvel out "
              "of the\nconstraint acceleration, so r settles near J_dot qvel tau^2: the time "
              "constant tau (at least 2 steps) sets it.\n\n");
+
+  if (rep.friction.any()) print_friction(rep, out);
 
   // 3. What limits the agreement: the scenario's controller under other constraint settings.
   fmt::print(summary(), "What limits the agreement ({}, MuJoCo lumped, against ours at the same step):\n\n",

@@ -77,6 +77,33 @@ for c in j["inverse_dynamics"]:
     a = c["actuator_of_max"]
     assert a in (1, 2, 3) and c["max_abs_per_actuator"][a - 1] == c["max_abs_difference"], c
 EOF
+# Slider friction: the viscous part judged as usual, the Coulomb difference reported (not judged).
+printf '[controller]\ntype = "computed_torque"\n[plant.friction]\ncoulomb = [3, 3, 4]\nviscous = [10, 10, 12]\n' >"$TMP/friction.toml"
+run validate "$TMP/friction.toml" --controller scenario --json "$TMP/friction.json"
+check "validate with friction exits 0 (rc=$RC)" rc_is 0
+check "  and reports the Coulomb difference" has "$OUT" "Coulomb friction (a report, not judged)"
+check "validate JSON with friction: viscous runs within the bound, Coulomb reported" \
+  python3 - "$TMP/friction.json" <<'EOF'
+import json, math, sys
+j = json.load(open(sys.argv[1]))
+f = j["friction"]
+assert f["mujoco_damping"] == [10, 10, 12] and f["mujoco_frictionloss"] == [3, 3, 4], f
+assert f["forward_runs"] == "viscous part" and f["coulomb_judged"] is False, f
+assert j["agree"] is True
+r = j["forward"]["results"][0]
+bound = j["forward"]["predicted_loop_residual"]
+assert r["mujoco_lumped"]["max_position_difference"] <= bound, r["mujoco_lumped"]
+assert 0 < r["mujoco_lumped"]["max_friction_difference"] < 1e-3, r["mujoco_lumped"]
+c = r["coulomb"]
+# Two forces of at most F_C + f_v |v| (|v| < 0.3 m/s here) differ by at most 2 (4 + 12 * 0.3) N.
+assert math.isfinite(c["max_friction_difference"]) and c["max_friction_difference"] <= 15.2, c
+assert c["max_position_difference"] > bound, c  # the two Coulomb models do differ
+EOF
+printf '[plant.friction]\ncoulomb = 3\nbreakaway = 4\n' >"$TMP/stribeck.toml"
+run validate "$TMP/stribeck.toml" --controller scenario
+check "validate with a Stribeck peak exits 2 (rc=$RC)" rc_is 2
+check "  and names the key" has "$ERR" "plant.friction.breakaway[0]"
+
 run validate "$SCN/paper_circle.toml" --controller none
 check "validate --controller none exits 2 (rc=$RC)" rc_is 2
 
