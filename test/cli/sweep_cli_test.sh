@@ -135,7 +135,15 @@ run sweep "$SCN/paper_circle.toml" --range robot.m4=0.3:2.3:300 --threads 2 --re
 result "resumed after Ctrl-C: the same file as the uninterrupted run" $?
 
 # --- montecarlo -------------------------------------------------------------------------------
-MC="$SCN/montecarlo_payload.toml"
+# The real robot's tool and sliders spread, the controller's model the paper's ([robot]); and a
+# model that follows the draws (robot.*), on which computed torque is exact.
+MC="$TMP/mc_plant.toml"
+printf '[controller]\ntype = "pd_gravity"\n[uncertainty]\n"plant.m4" = {truncated_normal = [0.8, 0.4, 0.05, 2.0]}\n"plant.m3" = {uniform = [0.15, 0.25]}\n' >"$MC"
+MC_MODEL="$TMP/mc_model.toml"
+sed 's/"plant\./"robot./' "$MC" >"$MC_MODEL"
+run montecarlo "$SCN/montecarlo_payload.toml" --runs 4 --seed 1 --csv "$TMP/mc_example.csv"
+[ $RC -eq 0 ] && head -1 "$TMP/mc_example.csv" | grep -q "plant.friction.coulomb"
+result "montecarlo of scenarios/montecarlo_payload.toml (the real robot's keys drawn)" $?
 run montecarlo "$MC" --runs 40 --seed 3 --threads 1 --json "$TMP/mc1.json" --csv "$TMP/mc1.csv"
 result "montecarlo exits 0" $RC
 "$BIN" montecarlo "$MC" --runs 40 --seed 3 --threads 2 --json "$TMP/mc2.json" --csv "$TMP/mc2.csv" >/dev/null 2>&1
@@ -152,7 +160,7 @@ import csv, json, math, sys
 d = json.load(open(sys.argv[1])); rows = list(csv.DictReader(open(sys.argv[2])))
 s = d["summary"]
 assert len(rows) == 40 and s["runs"] == 40
-m4 = [float(r["robot.m4"]) for r in rows]; m3 = [float(r["robot.m3"]) for r in rows]
+m4 = [float(r["plant.m4"]) for r in rows]; m3 = [float(r["plant.m3"]) for r in rows]
 assert all(0.05 <= x <= 2.0 for x in m4) and all(0.15 <= x <= 0.25 for x in m3)
 assert len(set(m4)) == 40
 def pct(v, p):
@@ -173,11 +181,12 @@ assert s["stopped"] == sum(1 for r in rows if r["status"] not in ("ok", "invalid
 PY
 result "montecarlo summary = mean, sd, percentiles and the spec share recomputed from the CSV" $?
 python3 - "$TMP/mc1.csv" <<'PY' 2>>"$TMP/err"
-# The payload the model carries raises the tracking error of PD + gravity (eq. 44): the error
-# grows with the drawn m4 (rank correlation > 0.9).
+# A payload the model does not know raises the tracking error of PD + gravity (its gravity
+# compensation is the model's: the sag is about (m4 - 0.3) g / Kp): the error grows with the
+# drawn m4 (rank correlation > 0.9).
 import csv, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
-m4 = [float(r["robot.m4"]) for r in rows]; e = [float(r["position_rsme"]) for r in rows]
+m4 = [float(r["plant.m4"]) for r in rows]; e = [float(r["position_rsme"]) for r in rows]
 rank = lambda v: [sorted(v).index(x) for x in v]
 a, b = rank(m4), rank(e); n = len(a)
 rho = 1 - 6 * sum((x - y) ** 2 for x, y in zip(a, b)) / (n * (n * n - 1))
@@ -188,10 +197,10 @@ run montecarlo "$MC" --runs 10 --set controller.type=computed_torque --json "$TM
 [ $RC -eq 0 ] && python3 -c "
 import json; s=json.load(open('$TMP/ct.json'))['summary']; assert s['spec'] is None and s['meeting_spec'] is None" 2>>"$TMP/err" && grep -q "n/a" "$TMP/out"
 result "montecarlo of computed torque without --spec: the spec share is n/a" $?
-run montecarlo "$MC" --runs 10 --set controller.type=computed_torque --spec 1e-6 --json "$TMP/ct2.json"
+run montecarlo "$MC_MODEL" --runs 10 --set controller.type=computed_torque --spec 1e-6 --json "$TMP/ct2.json"
 [ $RC -eq 0 ] && python3 -c "
 import json; s=json.load(open('$TMP/ct2.json'))['summary']; assert s['spec'] == 1e-6 and s['meeting_spec'] == 1.0" 2>>"$TMP/err"
-result "montecarlo --spec 1e-6: computed torque meets it on every run" $?
+result "montecarlo --spec 1e-6: computed torque on its own (drawn) model meets it on every run" $?
 printf '[uncertainty]\n"robot.mass" = {normal = [1.0, 0.2]}\n' >"$TMP/bad1.toml"
 run montecarlo "$TMP/bad1.toml" --runs 3
 [ $RC -eq 2 ] && grep -q "robot.mass" "$TMP/err" && grep -q "bad1.toml:2" "$TMP/err"
@@ -226,7 +235,7 @@ r = list(csv.DictReader(open(sys.argv[1]))); mc = list(csv.DictReader(open(sys.a
 assert len(r) == 10 and [x["run"] for x in r] == [str(i % 5) for i in range(10)]
 assert [x["controller.type"] for x in r] == ["pd"] * 5 + ["pd_gravity"] * 5
 for x in r:  # the same draws as montecarlo with the same seed, at every point
-    assert x["robot.m4"] == mc[int(x["run"])]["robot.m4"]
+    assert x["plant.m4"] == mc[int(x["run"])]["plant.m4"]
 for a, b in zip(r[5:], mc[:5]):  # pd_gravity points = montecarlo of the same runs
     assert a["position_rsme"] == b["position_rsme"]
 PY
