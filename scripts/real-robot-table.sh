@@ -13,10 +13,9 @@ echo "| controller | plant | position RSME [mm] | max error after 0.3 s [mm] | p
 echo "| --- | --- | ---: | ---: | ---: | --- |"
 for c in pd pd_gravity pd_feedforward computed_torque; do
   for case in exact_1khz payload friction payload_friction; do
-    # The scenarios have no [controller]: prepend one (Table 3's gains are the type's default).
-    { printf '[controller]\ntype = "%s"\n' "$c"; cat "$root/scenarios/robot_$case.toml"; } \
-      > "$tmp/$c-$case.toml"
-    "$cli" simulate "$tmp/$c-$case.toml" --json "$tmp/$c-$case.json" > /dev/null || true
+    # The scenarios set no gains: each law runs with Table 3's.
+    "$cli" simulate "$root/scenarios/robot_$case.toml" --set "controller.type=$c" \
+      --json "$tmp/$c-$case.json" > /dev/null 2>&1 || true
     "$py" - "$tmp/$c-$case.json" "$c" "$case" <<'PY'
 import json, sys
 j = json.load(open(sys.argv[1]))

@@ -73,6 +73,14 @@ if(TARGET cpmsim_cli)
                    ${PROJECT_SOURCE_DIR})
   set_tests_properties(sweep_cli PROPERTIES TIMEOUT 600)
 endif()
+# The README's real-robot table (scripts/real-robot-table.sh) is this build's output (Release
+# only, as golden_outputs: other flags may change the last digits).
+if(TARGET cpmsim_cli AND NOT CPMSIM_SANITIZE AND CMAKE_BUILD_TYPE STREQUAL "Release")
+  add_test(NAME real_robot_table
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/real_robot_table_test.sh
+                   $<TARGET_FILE:cpmsim_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(real_robot_table PROPERTIES TIMEOUT 300)
+endif()
 # Edge inputs of the command line (odd files and output paths, a full disk, huge numbers) and
 # bit-identical outputs across processes.
 if(TARGET cpmsim_cli)
