@@ -1,6 +1,7 @@
 #include "cpmsim/io/report.hpp"
 
 #include <cctype>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -235,6 +236,15 @@ json trace_json(const Trace& tr) {
   for (int i = 0; i < 3; ++i) {
     j[fmt::format("F_{}", axis[i])] =
         float32_column(gather(n, [&](std::size_t k) { return tr.force[k][i]; }));
+  }
+  // The sliders' friction, when the plant has any (a plot of its own).
+  const bool friction = std::any_of(tr.friction.begin(), tr.friction.end(),
+                                    [](const Eigen::Vector3d& f) { return !f.isZero(0.0); });
+  if (friction) {
+    for (int i = 0; i < 3; ++i) {
+      j[fmt::format("F_fric_{}", axis[i])] =
+          float32_column(gather(n, [&](std::size_t k) { return tr.friction[k][i]; }));
+    }
   }
   for (int i = 0; i < 3; ++i) {
     j[fmt::format("th{}1", i + 1)] =

@@ -280,6 +280,22 @@ TEST(Report, DataHoldsTheTraceAsDocumented) {
 // Values the coding must carry through its integer keys: both zeros, signs changing, jumps
 // across the whole float32 range, the smallest subnormal, the largest float32; NaN for what
 // float32 cannot hold.
+// The sliders' friction is in the data only for a plant with friction, column by column.
+TEST(Report, FrictionColumnsOnlyWithFriction) {
+  ShortRun run;
+  EXPECT_FALSE(report_data(run.input())["runs"][0]["trace"].contains("F_fric_x"));
+  Trace& tr = run.result.trace;
+  for (std::size_t k = 0; k < tr.size(); ++k) tr.friction[k] = Eigen::Vector3d(0.5 * k, -1.0, 3.25);
+  const json t = report_data(run.input())["runs"][0]["trace"];
+  const std::vector<double> fx = decode(t["F_fric_x"]), fy = decode(t["F_fric_y"]),
+                            fz = decode(t["F_fric_z"]);
+  for (std::size_t k = 0; k < tr.size(); ++k) {
+    EXPECT_EQ(fx[k], f32(0.5 * k));
+    EXPECT_EQ(fy[k], -1.0);
+    EXPECT_EQ(fz[k], 3.25);
+  }
+}
+
 TEST(Report, ColumnsKeepSpecialValues) {
   ShortRun run;
   Trace& tr = run.result.trace;

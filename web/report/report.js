@@ -1353,6 +1353,16 @@
         series: AXES.map((a, k) => ({ label: `F_${a} [N]`, values: tr['F_' + a], color: AXIS_COLORS[k] })),
         syncKey: 'run-' + i,
       }).build();
+      if (tr.F_fric_x) {
+        new PlotBox(g, {
+          id: `friction/${id}`,
+          title: 'Slider friction (opposing the motion)',
+          yLabel: 'F_fric [N]',
+          t: tr.t,
+          series: AXES.map((a, k) => ({ label: `F_fric,${a} [N]`, values: tr['F_fric_' + a], color: AXIS_COLORS[k] })),
+          syncKey: 'run-' + i,
+        }).build();
+      }
     });
 
     const libs = D.libraries || {};
