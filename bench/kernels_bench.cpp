@@ -15,6 +15,7 @@
 #include "cpmsim/dynamics/dynamics.hpp"
 #include "cpmsim/kinematics/kinematics.hpp"
 #include "cpmsim/study/paper.hpp"
+#include "cpmsim/plant/analytic_plant.hpp"
 #include "cpmsim/sim/simulation.hpp"
 #include "cpmsim/trajectory/trajectory.hpp"
 
@@ -229,6 +230,48 @@ void BM_Rk4Step(benchmark::State& state) {
   state.SetLabel(std::string(cpmsim::controller_name(type)) + (hold ? ", held" : ", continuous"));
 }
 BENCHMARK(BM_Rk4Step)->ArgsProduct({{0, 1, 2, 3}, {0}})->Args({3, 1});
+
+// One step of the loop on the real robot (computed torque at 1 kHz, held): range(0) = 0, the
+// plant equal to the model and exact sensing (the reference); 1, Stribeck friction; 2, LuGre
+// friction; 3, all of it: a 1.3 kg tool, Stribeck friction, a 2 ms lag and 1 ms delay, 1 um
+// encoders with 1 um noise and velocity by difference low-passed at 200 Hz.
+void BM_RealPlantStep(benchmark::State& state) {
+  const int which = static_cast<int>(state.range(0));
+  const cpmsim::Scenario sc = cpmsim::paper_scenario(cpmsim::ControllerType::computed_torque);
+  cpmsim::RobotParams real = sc.robot;
+  cpmsim::FrictionParams f;
+  cpmsim::ActuatorParams a;
+  cpmsim::SimulationOptions o = paper_options(false);
+  o.control_rate = 1000.0;
+  if (which > 0) {
+    f.model = which == 2 ? cpmsim::FrictionModel::lugre : cpmsim::FrictionModel::stribeck;
+    f.coulomb = {3, 3, 4};
+    f.breakaway = {4, 4, 5};
+    f.viscous = {10, 10, 12};
+  }
+  if (which == 3) {
+    real.m4 = 1.3;
+    a.time_constant = 2e-3;
+    a.delay = 1e-3;
+    o.sensors.position_resolution = 1e-6;
+    o.sensors.position_noise = 1e-6;
+    o.sensors.velocity = cpmsim::VelocitySensing::difference;
+    o.sensors.velocity_cutoff = 200.0;
+  }
+  cpmsim::AnalyticPlant plant(cpmsim::Model(real), f);
+  cpmsim::Controller law(model(), sc.controller);
+  cpmsim::Simulator sim(plant, law, sc.trajectory, o, a);
+  sim.reset();
+  for (auto _ : state) {
+    if (!sim.step()) sim.reset();
+    benchmark::DoNotOptimize(sim.position());
+  }
+  per_call(state);
+  static const char* const labels[] = {"exact plant", "Stribeck friction", "LuGre friction",
+                                       "payload, friction, lag, delay, sensors"};
+  state.SetLabel(labels[which]);
+}
+BENCHMARK(BM_RealPlantStep)->DenseRange(0, 3);
 
 // A whole 4 s run (40000 RK4 steps, 4001 samples, metrics) of each controller.
 void BM_Run(benchmark::State& state) {
