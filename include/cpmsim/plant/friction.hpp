@@ -70,21 +70,29 @@ inline bool operator!=(const FrictionParams& a, const FrictionParams& b) { retur
 /// bristle_stiffness > 0 and bristle_damping >= 0.
 void validate(const FrictionParams& params);
 
-/// The static (Stribeck) friction force of slider i at velocity v [N].
+/// The static (Stribeck) friction force of slider i at velocity v [N]. Past |v/v_St| = 8.5 the
+/// Stribeck term is below 1e-29 (F_brk - F_C) and past |v/v_C| = 19.5 tanh is 1 in double
+/// precision: both are then skipped, which leaves the result's bits as they are and saves an
+/// exponential and a tanh at the speeds of a motion.
 inline double stribeck_force(const FrictionParams& p, int i, double v) {
   const double fc = p.coulomb[i];
   const double vbrk = p.breakaway_velocity[i];
   const double v_st = 1.4142135623730951 * vbrk;  // sqrt(2) v_brk
   const double v_c = 0.1 * vbrk;
   const double x = v / v_st;
+  const double y = v / v_c;
   // sqrt(2 e) = 2.3316439815971242
-  return 2.3316439815971242 * (p.breakaway[i] - fc) * std::exp(-x * x) * x +
-         fc * std::tanh(v / v_c) + p.viscous[i] * v;
+  const double stribeck =
+      std::abs(x) < 8.5 ? 2.3316439815971242 * (p.breakaway[i] - fc) * std::exp(-x * x) * x : 0.0;
+  const double coulomb = std::abs(y) < 19.5 ? fc * std::tanh(y) : (y > 0.0 ? fc : -fc);
+  return stribeck + coulomb + p.viscous[i] * v;
 }
 
-/// LuGre's g(v) = F_C + (F_brk - F_C) exp(-(v/v_St)^2) of slider i [N].
+/// LuGre's g(v) = F_C + (F_brk - F_C) exp(-(v/v_St)^2) of slider i [N] (the exponential skipped
+/// past |v/v_St| = 8.5, where it is below 1e-31).
 inline double lugre_g(const FrictionParams& p, int i, double v) {
   const double x = v / (1.4142135623730951 * p.breakaway_velocity[i]);
+  if (!(std::abs(x) < 8.5)) return p.coulomb[i];
   return p.coulomb[i] + (p.breakaway[i] - p.coulomb[i]) * std::exp(-x * x);
 }
 
