@@ -1,5 +1,6 @@
 #include "cpmsim/study/warnings.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <variant>
 
@@ -84,15 +85,42 @@ std::vector<std::string> controller_warnings(const ControllerParams& controller)
   const std::string kd = zero_axes(controller.kd);
   if (!kd.empty()) {
     w.push_back(fmt::format(
-        "controller.kd = 0 on {}: nothing damps the error there (the plants have no friction), "
-        "so it does not settle",
+        "controller.kd = 0 on {}: nothing damps the error there (but the plant's friction, if "
+        "any), so it may not settle",
         kd));
+  }
+  return w;
+}
+
+std::vector<std::string> sensor_warnings(const SimulationOptions& options,
+                                         const Trajectory& trajectory) {
+  std::vector<std::string> w;
+  const SensorParams& s = options.sensors;
+  if (s.velocity != VelocitySensing::difference || !(s.position_resolution > 0.0) ||
+      !(options.control_rate > 0.0)) {
+    return w;
+  }
+  // The motion's peak speed, from 1001 evenly spaced samples of the reference.
+  const double T = trajectory.duration();
+  double peak = 0.0;
+  for (int k = 0; k <= 1000; ++k) peak = std::max(peak, trajectory.at(T * k / 1000.0).qd.norm());
+  const double quantum = s.position_resolution * options.control_rate;
+  if (peak > 0.0 && quantum > kCoarseVelocityQuantum * peak) {
+    w.push_back(fmt::format(
+        "sensors: velocity by difference of {} m counts at {} Hz moves in steps of {:.3g} m/s, "
+        "{:.0f}% of the motion's peak speed {:.3g} m/s; {}a finer sensors.position_resolution "
+        "makes it usable",
+        s.position_resolution, options.control_rate, quantum, 100.0 * quantum / peak, peak,
+        s.velocity_cutoff > 0.0 ? "" : "sensors.velocity_cutoff or "));
   }
   return w;
 }
 
 std::vector<std::string> scenario_warnings(const Scenario& scenario) {
   std::vector<std::string> w = trajectory_warnings(scenario.trajectory);
+  for (std::string& s : sensor_warnings(scenario.simulation, scenario.trajectory)) {
+    w.push_back(std::move(s));
+  }
   for (std::string& s : simulation_warnings(scenario.simulation, scenario.trajectory)) {
     w.push_back(std::move(s));
   }

@@ -107,6 +107,24 @@ TEST(Warnings, ZeroGains) {
   EXPECT_NE(w[1].find("controller.kd = 0 on x, y, z:"), std::string::npos) << w[1];
 }
 
+// Velocity by difference: 1 um counts at 1 kHz are steps of 1 mm/s (0.4% of the circle's
+// 0.275 m/s), 100 um counts 0.1 m/s (36%).
+TEST(Warnings, CoarseVelocityByDifference) {
+  SimulationOptions o;
+  o.control_rate = 1000.0;
+  o.sensors.velocity = VelocitySensing::difference;
+  o.sensors.position_resolution = 1e-6;
+  EXPECT_TRUE(sensor_warnings(o, CircleTrajectory{}).empty());
+  o.sensors.position_resolution = 1e-4;
+  const std::vector<std::string> w = sensor_warnings(o, CircleTrajectory{});
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("steps of 0.1 m/s, 36% of the motion's peak speed 0.275 m/s"),
+            std::string::npos)
+      << w[0];
+  o.sensors.velocity = VelocitySensing::exact;
+  EXPECT_TRUE(sensor_warnings(o, CircleTrajectory{}).empty());
+}
+
 TEST(Warnings, ThePaperScenarioHasNone) {
   EXPECT_TRUE(scenario_warnings(paper_scenario()).empty());
   for (const Table3Result& r : run_table3()) {

@@ -27,6 +27,10 @@ inline constexpr std::size_t kFewestSamples = 10;
 /// its value.
 inline constexpr double kLargestPlausibleOmega = 20.0 * 3.14159265358979323846;
 
+/// A velocity estimated by difference whose quantum (encoder resolution x control rate) exceeds
+/// this fraction of the motion's peak speed is "coarse".
+inline constexpr double kCoarseVelocityQuantum = 0.05;
+
 /// Whether an angle [rad] or angular rate [rad/s] looks like a value typed in degrees: a
 /// whole multiple of 15 from 15 up in magnitude (15, 30, 45, 60, 90, 180, 360, ...: the round
 /// values people type in degrees). pi/2, pi, 2 pi and the whole numbers 1 to 14 are not.
@@ -49,6 +53,11 @@ std::vector<std::string> controller_warnings(const ControllerParams& controller)
 
 /// All of the above for a valid scenario, in that order.
 std::vector<std::string> scenario_warnings(const Scenario& scenario);
+
+/// The sensors' traps: a velocity by difference whose quantum, position_resolution x
+/// control_rate, exceeds kCoarseVelocityQuantum of the trajectory's peak speed.
+std::vector<std::string> sensor_warnings(const SimulationOptions& options,
+                                         const Trajectory& trajectory);
 
 /// A finished run's traps: saturated in more than kSaturatedMostOfTheTime of its samples; a
 /// run stopped (any status but ok) before its first sample at t >= settle_time, so that
