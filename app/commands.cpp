@@ -209,6 +209,9 @@ int run_simulate(const SimulateArgs& args) {
   if (job.plant.kind == PlantKind::mujoco) {
     fmt::print(summary(), "plant: {}\n", describe(job.plant, sc.simulation.dt));
   }
+  if (const std::string real = describe_real_robot(sc); !real.empty()) {
+    fmt::print(summary(), "real robot: {}\n", real);
+  }
   const SimulationResult res = simulate(job);
   const Metrics& m = res.metrics;
   fmt::print(summary(), "{}: {} controller on a {} trajectory, {} samples, status {}\n", sc.source,

@@ -758,6 +758,59 @@ void validate_scenario(const Scenario& sc) {
   }
 }
 
+std::string describe_real_robot(const Scenario& sc) {
+  std::vector<std::string> parts;
+  const auto v3 = [](const Eigen::Vector3d& v) {
+    return v.x() == v.y() && v.y() == v.z() ? fmt::format("{}", v.x())
+                                            : fmt::format("[{}, {}, {}]", v.x(), v.y(), v.z());
+  };
+  if (sc.plant.robot) {
+    const RobotParams& r = *sc.plant.robot;
+    const RobotParams& m = sc.robot;
+    std::string d;
+    const auto diff = [&](const char* name, double a, double b, const char* unit) {
+      if (a != b) d += fmt::format("{}{} = {} {} (model {})", d.empty() ? "" : ", ", name, a, unit, b);
+    };
+    diff("L", r.L, m.L, "m");
+    diff("L1", r.L1, m.L1, "m");
+    diff("L2", r.L2, m.L2, "m");
+    diff("D", r.D, m.D, "m");
+    diff("m1", r.m1, m.m1, "kg");
+    diff("m2", r.m2, m.m2, "kg");
+    diff("m3", r.m3, m.m3, "kg");
+    diff("m4", r.m4, m.m4, "kg");
+    if (r.gravity != m.gravity) d += (d.empty() ? "" : ", ") + std::string("gravity differs");
+    parts.push_back("its own robot: " + d);
+  }
+  const FrictionParams& f = sc.plant.friction;
+  if (f.any()) {
+    parts.push_back(fmt::format("{} friction: coulomb {} N, breakaway {} N, viscous {} N s/m",
+                                f.model == FrictionModel::lugre ? "LuGre" : "Stribeck",
+                                v3(f.coulomb), v3(f.breakaway), v3(f.viscous)));
+  }
+  if (sc.actuators.dynamic()) {
+    parts.push_back(fmt::format("actuators: lag {} s, delay {} s", sc.actuators.time_constant,
+                                sc.actuators.delay));
+  }
+  const SensorParams& se = sc.simulation.sensors;
+  if (!se.exact()) {
+    std::string d;
+    if (se.position_resolution > 0.0) d += fmt::format("encoders of {} m", se.position_resolution);
+    if (se.position_noise > 0.0) {
+      d += fmt::format("{}noise of {} m (seed {})", d.empty() ? "" : ", ", se.position_noise, se.seed);
+    }
+    if (se.velocity == VelocitySensing::difference) {
+      d += fmt::format("{}velocity by difference{}", d.empty() ? "" : ", ",
+                       se.velocity_cutoff > 0.0 ? fmt::format(", low-passed at {} Hz", se.velocity_cutoff)
+                                                : std::string());
+    }
+    parts.push_back("sensors: " + d);
+  }
+  std::string out;
+  for (const std::string& p : parts) out += (out.empty() ? "" : "; ") + p;
+  return out;
+}
+
 nlohmann::json scenario_to_json(const Scenario& sc) {
   using nlohmann::json;
   const auto vec = [](const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); };

@@ -1050,3 +1050,21 @@ TEST(ScenarioPlant, BadValuesNameTheirKey) {
 
 }  // namespace
 }  // namespace cpmsim
+
+namespace cpmsim {
+namespace {
+
+TEST(ScenarioPlant, DescribeTheRealRobot) {
+  EXPECT_EQ(describe_real_robot(parse_scenario("", "a.toml")), "");
+  EXPECT_EQ(describe_real_robot(parse_scenario(
+                "[plant]\nm4 = 1.3\n[plant.friction]\ncoulomb = [3, 3, 4]\nviscous = 10\n"
+                "[plant.actuators]\ndelay = 0.001\n[simulation]\ncontrol_rate = 1000\n"
+                "[sensors]\nposition_resolution = 1e-6\n",
+                "b.toml")),
+            "its own robot: m4 = 1.3 kg (model 0.3); Stribeck friction: coulomb [3, 3, 4] N, "
+            "breakaway [3, 3, 4] N, viscous 10 N s/m; actuators: lag 0 s, delay 0.001 s; "
+            "sensors: encoders of 1e-06 m");
+}
+
+}  // namespace
+}  // namespace cpmsim

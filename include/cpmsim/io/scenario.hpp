@@ -71,6 +71,11 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
 /// sample time. Throws InputError naming the first failure (time and point for the trajectory).
 void validate_scenario(const Scenario& scenario);
 
+/// One paragraph on how the simulated robot differs from the controller's model: the [plant]
+/// keys that differ from [robot], the friction, the actuators' lag and delay, the sensors;
+/// empty when the plant is the model with exact sensing.
+std::string describe_real_robot(const Scenario& scenario);
+
 /// The scenario as understood, defaults filled in, in the layout of the TOML file.
 nlohmann::json scenario_to_json(const Scenario& scenario);
 
