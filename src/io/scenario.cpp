@@ -196,8 +196,8 @@ Trajectory read_trajectory(const Reader& rd, const toml::table& t) {
   std::string type = "circle";
   if (const toml::node* n = t.get("type")) {
     type = rd.string(*n, "trajectory.type");
-    if (type != "circle" && type != "line" && type != "waypoints") {
-      rd.fail(*n, "trajectory.type", "expected \"circle\", \"line\" or \"waypoints\"");
+    if (type != "circle" && type != "line" && type != "waypoints" && type != "spline") {
+      rd.fail(*n, "trajectory.type", "expected \"circle\", \"line\", \"waypoints\" or \"spline\"");
     }
   }
   // A missing key is reported at the [trajectory] table that lacks it, with the type that
@@ -248,10 +248,11 @@ Trajectory read_trajectory(const Reader& rd, const toml::table& t) {
   const toml::node* sd = t.get("segment_duration");
   const toml::node* ds = t.get("durations");
   if ((sd == nullptr) == (ds == nullptr)) {
-    throw InputError(fmt::format("{}: waypoints need exactly one of trajectory.segment_duration "
+    throw InputError(fmt::format("{}: {} needs exactly one of trajectory.segment_duration "
                                  "(one value for every segment) or trajectory.durations (one per "
                                  "segment)",
-                                 rd.where(t.source())),
+                                 rd.where(t.source()),
+                                 type == "spline" ? "a spline" : "waypoints"),
                      "trajectory.durations");
   }
   std::vector<double> durations;
@@ -267,6 +268,7 @@ Trajectory read_trajectory(const Reader& rd, const toml::table& t) {
       durations.push_back(rd.positive(*da->get(i), fmt::format("trajectory.durations[{}]", i), "[s]"));
     }
   }
+  if (type == "spline") return SplineTrajectory(std::move(points), std::move(durations));
   return WaypointTrajectory(std::move(points), std::move(durations));
 }
 

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/SparseCore>
+#include <Eigen/SparseLU>
 #include <fmt/format.h>
 
 #include "cpmsim/error.hpp"
@@ -81,6 +83,163 @@ TrajectoryPoint WaypointTrajectory::at(double t) const {
   return segment_at(points_[k], points_[k + 1], durations_[k], t - t0);
 }
 
+namespace {
+
+// The map from the ends' (q0, v0, a0, q1, v1, a1) to the coefficients c0..c5 of the quintic
+// q(s) = sum c_i s^i on [0, h] that takes those values at s = 0 and s = h (quintic Hermite).
+Eigen::Matrix<double, 6, 6> hermite_map(double h) {
+  const double h2 = h * h, h3 = h2 * h, h4 = h3 * h, h5 = h4 * h;
+  Eigen::Matrix<double, 6, 6> c = Eigen::Matrix<double, 6, 6>::Zero();
+  c(0, 0) = 1.0;
+  c(1, 1) = 1.0;
+  c(2, 2) = 0.5;
+  // c3 = (20 (q1 - q0) - (8 v1 + 12 v0) h - (3 a0 - a1) h^2) / (2 h^3)
+  c.row(3) << -20.0, -12.0 * h, -3.0 * h2, 20.0, -8.0 * h, h2;
+  c.row(3) /= 2.0 * h3;
+  // c4 = (30 (q0 - q1) + (14 v1 + 16 v0) h + (3 a0 - 2 a1) h^2) / (2 h^4)
+  c.row(4) << 30.0, 16.0 * h, 3.0 * h2, -30.0, 14.0 * h, -2.0 * h2;
+  c.row(4) /= 2.0 * h4;
+  // c5 = (12 (q1 - q0) - 6 (v1 + v0) h - (a0 - a1) h^2) / (2 h^5)
+  c.row(5) << -12.0, -6.0 * h, -h2, 12.0, -6.0 * h, h2;
+  c.row(5) /= 2.0 * h5;
+  return c;
+}
+
+void check_points_and_durations(const std::vector<Eigen::Vector3d>& points,
+                                const std::vector<double>& durations, const char* what) {
+  if (points.size() < 2) {
+    throw InputError(fmt::format("trajectory.points: {} point(s): a {} trajectory needs at least 2",
+                                 points.size(), what));
+  }
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (!points[i].allFinite()) {
+      throw InputError(fmt::format("trajectory.points[{}] = [{}, {}, {}]: must be finite [m]", i,
+                                   points[i].x(), points[i].y(), points[i].z()));
+    }
+  }
+  if (durations.size() != points.size() - 1) {
+    throw InputError(fmt::format("trajectory.durations: {} value(s) for {} segment(s): expected one "
+                                 "duration per segment",
+                                 durations.size(), points.size() - 1));
+  }
+  for (std::size_t k = 0; k < durations.size(); ++k) {
+    if (!std::isfinite(durations[k]) || !(durations[k] > 0.0)) {
+      throw InputError(fmt::format("trajectory.durations[{}] = {}: must be a finite number > 0 [s]",
+                                   k, durations[k]));
+    }
+  }
+}
+
+}  // namespace
+
+SplineTrajectory::SplineTrajectory(std::vector<Eigen::Vector3d> points,
+                                   std::vector<double> durations)
+    : points_(std::move(points)), durations_(std::move(durations)) {
+  check_points_and_durations(points_, durations_, "spline");
+  const std::size_t n = durations_.size();  // segments; knots 0..n, interior knots 1..n-1
+  double end = 0.0;
+  for (double d : durations_) {
+    end += d;
+    ends_.push_back(end);
+  }
+  // Jerk and snap at both ends of each segment as linear forms of its Hermite data:
+  // rows jerk(0), snap(0), jerk(h), snap(h).
+  std::vector<Eigen::Matrix<double, 4, 6>> forms(n);
+  std::vector<Eigen::Matrix<double, 6, 6>> maps(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double h = durations_[k];
+    maps[k] = hermite_map(h);
+    const Eigen::Matrix<double, 6, 6>& c = maps[k];
+    forms[k].row(0) = 6.0 * c.row(3);
+    forms[k].row(1) = 24.0 * c.row(4);
+    forms[k].row(2) = 6.0 * c.row(3) + 24.0 * h * c.row(4) + 60.0 * h * h * c.row(5);
+    forms[k].row(3) = 24.0 * c.row(4) + 120.0 * h * c.row(5);
+  }
+  // Unknowns: (v_j, a_j) of the interior knots j = 1..n-1 at 2 (j - 1), 2 (j - 1) + 1; the end
+  // knots rest (v = a = 0). At knot j, jerk and snap of segment j - 1 at its end equal those of
+  // segment j at its start. Per axis the right-hand side differs, the matrix does not.
+  std::vector<Eigen::Vector3d> v(n + 1, Eigen::Vector3d::Zero());
+  std::vector<Eigen::Vector3d> a(n + 1, Eigen::Vector3d::Zero());
+  if (n >= 2) {
+    const Eigen::Index m = static_cast<Eigen::Index>(2 * (n - 1));
+    std::vector<Eigen::Triplet<double>> entries;
+    entries.reserve(static_cast<std::size_t>(m) * 6);
+    Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(m, 3);
+    for (std::size_t j = 1; j < n; ++j) {
+      for (int e = 0; e < 2; ++e) {  // e = 0: jerk, e = 1: snap
+        const Eigen::Index row = static_cast<Eigen::Index>(2 * (j - 1)) + e;
+        // The term of knot i's data (column base: 0 for the segment's start, 3 for its end).
+        const auto add = [&](std::size_t i, const Eigen::Matrix<double, 1, 6>& form, int base,
+                             double sign) {
+          rhs.row(row) -= sign * form(base) * points_[i].transpose();
+          if (i == 0 || i == n) return;  // at rest: v = a = 0
+          const Eigen::Index col = static_cast<Eigen::Index>(2 * (i - 1));
+          entries.emplace_back(row, col, sign * form(base + 1));
+          entries.emplace_back(row, col + 1, sign * form(base + 2));
+        };
+        const Eigen::Matrix<double, 1, 6> left = forms[j - 1].row(2 + e);
+        const Eigen::Matrix<double, 1, 6> right = forms[j].row(e);
+        add(j - 1, left, 0, 1.0);
+        add(j, left, 3, 1.0);
+        add(j, right, 0, -1.0);
+        add(j + 1, right, 3, -1.0);
+      }
+    }
+    Eigen::SparseMatrix<double> A(m, m);
+    A.setFromTriplets(entries.begin(), entries.end());  // sums the duplicates at knot j
+    Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
+    lu.compute(A);
+    if (lu.info() != Eigen::Success) {
+      throw InputError("trajectory.durations: the spline's system is singular for these durations");
+    }
+    const Eigen::MatrixXd x = lu.solve(rhs);
+    if (lu.info() != Eigen::Success || !x.allFinite()) {
+      throw InputError("trajectory.durations: the spline's system has no finite solution for these "
+                       "durations");
+    }
+    for (std::size_t j = 1; j < n; ++j) {
+      v[j] = x.row(static_cast<Eigen::Index>(2 * (j - 1))).transpose();
+      a[j] = x.row(static_cast<Eigen::Index>(2 * (j - 1)) + 1).transpose();
+    }
+  }
+  coeffs_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    for (int axis = 0; axis < 3; ++axis) {
+      Eigen::Matrix<double, 6, 1> data;
+      data << points_[k][axis], v[k][axis], a[k][axis], points_[k + 1][axis], v[k + 1][axis],
+          a[k + 1][axis];
+      const Eigen::Matrix<double, 6, 1> c = maps[k] * data;
+      for (int i = 0; i < 6; ++i) coeffs_[k][static_cast<std::size_t>(i)][axis] = c[i];
+    }
+  }
+}
+
+TrajectoryPoint SplineTrajectory::segment_at(std::size_t k, double s) const {
+  const std::array<Eigen::Vector3d, 6>& c = coeffs_[k];
+  TrajectoryPoint p;
+  p.q = c[5];
+  p.qd = 5.0 * c[5];
+  p.qdd = 20.0 * c[5];
+  for (int i = 4; i >= 0; --i) {  // Horner on q, q', q''
+    const std::size_t u = static_cast<std::size_t>(i);
+    p.q = p.q * s + c[u];
+    if (i >= 1) p.qd = p.qd * s + static_cast<double>(i) * c[u];
+    if (i >= 2) p.qdd = p.qdd * s + static_cast<double>(i * (i - 1)) * c[u];
+  }
+  return p;
+}
+
+TrajectoryPoint SplineTrajectory::at(double t) const {
+  if (ends_.empty()) return {};
+  const auto it = std::lower_bound(ends_.begin(), ends_.end(), t);
+  const std::size_t k =
+      it == ends_.end() ? ends_.size() - 1 : static_cast<std::size_t>(it - ends_.begin());
+  const double t0 = ends_[k] - durations_[k];
+  // Outside [0, duration()] hold the end point at rest.
+  const double s = std::clamp(t - t0, 0.0, durations_[k]);
+  return segment_at(k, s);
+}
+
 TrajectoryPoint Trajectory::at(double t) const {
   return std::visit([t](const auto& tr) { return tr.at(t); }, v_);
 }
@@ -90,6 +249,7 @@ double Trajectory::duration() const {
     double operator()(const CircleTrajectory& c) const { return c.duration; }
     double operator()(const LineTrajectory& l) const { return l.duration; }
     double operator()(const WaypointTrajectory& w) const { return w.duration(); }
+    double operator()(const SplineTrajectory& s) const { return s.duration(); }
   };
   return std::visit(Visitor{}, v_);
 }
@@ -99,6 +259,7 @@ const char* Trajectory::type_name() const {
     const char* operator()(const CircleTrajectory&) const { return "circle"; }
     const char* operator()(const LineTrajectory&) const { return "line"; }
     const char* operator()(const WaypointTrajectory&) const { return "waypoints"; }
+    const char* operator()(const SplineTrajectory&) const { return "spline"; }
   };
   return std::visit(Visitor{}, v_);
 }

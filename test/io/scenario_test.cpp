@@ -224,6 +224,30 @@ TEST(ScenarioParse, WaypointsWithDurations) {
   EXPECT_DOUBLE_EQ(sc.trajectory.duration(), 1.75);
 }
 
+TEST(ScenarioParse, SplineWithDurations) {
+  const Scenario sc = parse_scenario(
+      std::string("[trajectory]\ntype = \"spline\"\n") + kSquare + "durations = [0.5, 1, 0.25]\n",
+      "sc.toml");
+  const auto* w = std::get_if<SplineTrajectory>(&sc.trajectory.variant());
+  ASSERT_NE(w, nullptr);
+  EXPECT_STREQ(sc.trajectory.type_name(), "spline");
+  ASSERT_EQ(w->points().size(), 4u);
+  ExpectVec(w->points()[2], 0.35, 0.5, 0.3);
+  EXPECT_EQ(w->durations(), (std::vector<double>{0.5, 1.0, 0.25}));
+  EXPECT_DOUBLE_EQ(sc.trajectory.duration(), 1.75);
+  // Through the points at their times.
+  EXPECT_LT((sc.trajectory.at(1.5).q - Eigen::Vector3d(0.35, 0.5, 0.3)).norm(), 1e-14);
+}
+
+TEST(ScenarioParse, SplineWithSegmentDuration) {
+  const Scenario sc = parse_scenario(
+      std::string("[trajectory]\ntype = \"spline\"\n") + kSquare + "segment_duration = 0.5\n",
+      "sc.toml");
+  const auto* w = std::get_if<SplineTrajectory>(&sc.trajectory.variant());
+  ASSERT_NE(w, nullptr);
+  EXPECT_EQ(w->durations(), (std::vector<double>{0.5, 0.5, 0.5}));
+}
+
 TEST(ScenarioParse, ActuatorsAndSimulationValues) {
   const Scenario sc = parse_scenario(
       "[actuators]\nmax_force = 80\n"
@@ -262,6 +286,7 @@ std::ostream& operator<<(std::ostream& os, const BadInput& b) { return os << b.n
 
 const std::string kLineHead = "[trajectory]\ntype = \"line\"\n";
 const std::string kWaypointsHead = "[trajectory]\ntype = \"waypoints\"\n";
+const std::string kSplineHead = "[trajectory]\ntype = \"spline\"\n";
 
 // Columns are 1-based and point at the first character of the value (or of the key for
 // unknown keys); a message about a whole section points at its header.
@@ -456,7 +481,7 @@ const std::vector<BadInput>& BadInputs() {
        {"sc.toml:2:8:", "controller.type", "pid", "pd", "pd_gravity", "pd_feedforward",
         "computed_torque"}},
       {"unknown_trajectory_type", "[trajectory]\ntype = \"spiral\"\n",
-       {"sc.toml:2:8:", "trajectory.type", "spiral", "circle", "line", "waypoints"}},
+       {"sc.toml:2:8:", "trajectory.type", "spiral", "circle", "line", "waypoints", "spline"}},
       // Line.
       {"line_missing_end", kLineHead + "start = [0.6, 0.425, 0.3]\nduration = 1.0\n",
        {"sc.toml:1:1:", "trajectory.end", "required", "line"}},
@@ -492,6 +517,28 @@ const std::vector<BadInput>& BadInputs() {
        {"sc.toml:4:17:", "trajectory.durations[1]", "-1", "> 0"}},
       {"waypoints_zero_segment_duration", kWaypointsHead + kSquare + "segment_duration = 0\n",
        {"sc.toml:4:20:", "trajectory.segment_duration = 0", "> 0"}},
+      // Spline: the keys and checks of waypoints.
+      {"spline_one_point", kSplineHead + "points = [[0.6, 0.425, 0.3]]\nsegment_duration = 1\n",
+       {"sc.toml:3:10:", "trajectory.points", "at least 2"}},
+      {"spline_missing_points", kSplineHead + "segment_duration = 1\n",
+       {"sc.toml:1:1:", "trajectory.points", "required", "spline"}},
+      {"spline_non_finite_point",
+       kSplineHead + "points = [[0.6, 0.425, 0.3], [0.5, nan, 0.3]]\nsegment_duration = 1\n",
+       {"sc.toml:3:", "trajectory.points[1]"}},
+      {"spline_no_durations", kSplineHead + kSquare,
+       {"sc.toml:1:1:", "a spline", "trajectory.segment_duration", "trajectory.durations",
+        "exactly one"}},
+      {"spline_durations_wrong_length", kSplineHead + kSquare + "durations = [1, 1]\n",
+       {"sc.toml:4:13:", "trajectory.durations", "3 durations"}},
+      {"spline_zero_duration_entry", kSplineHead + kSquare + "durations = [1, 0, 1]\n",
+       {"sc.toml:4:17:", "trajectory.durations[1]", "0", "> 0"}},
+      {"spline_negative_segment_duration", kSplineHead + kSquare + "segment_duration = -2\n",
+       {"sc.toml:4:20:", "trajectory.segment_duration = -2", "> 0"}},
+      {"spline_unknown_key", kSplineHead + kSquare + "segment_duration = 1\nradius = 0.1\n",
+       {"trajectory.radius"}},
+      {"spline_point_out_of_reach",
+       kSplineHead + "points = [[0.5, 0.35, 0.3], [1.5, 0.35, 0.3]]\nsegment_duration = 1\n",
+       {"sc.toml:1:1:", "trajectory", "outside the workspace"}},
       // Reachability. P1 + radius 1.0 along x: (1.425, 0.425, 0.3); limb 2 needs
       // |(z, x - L)| = |(0.3, 1.32)| = 1.354 m > L1 + L2 = 0.873 m.
       {"circle_leaves_workspace", "[trajectory]\nradius = 1.0\n",
@@ -868,6 +915,19 @@ TEST(ScenarioToJson, FieldsEqualTheParsedValues) {
   EXPECT_DOUBLE_EQ(s.at("singularity_margin").get<double>(), 0.02);
   ExpectJsonVec(s.at("initial_position"), {0.6, 0.425, 0.3});  // q_d(0) = start
   ExpectJsonVec(s.at("initial_velocity"), Eigen::Vector3d::Zero());
+}
+
+TEST(ScenarioToJson, Spline) {
+  const Scenario sc = parse_scenario(
+      std::string("[trajectory]\ntype = \"spline\"\n") + kSquare + "durations = [0.5, 1, 0.25]\n",
+      "sc.toml");
+  const nlohmann::json j = scenario_to_json(sc);
+  const auto& t = j.at("trajectory");
+  EXPECT_EQ(t.at("type"), "spline");
+  ASSERT_EQ(t.at("points").size(), 4u);
+  ExpectJsonVec(t.at("points")[1], {0.5, 0.5, 0.3});
+  EXPECT_EQ(t.at("durations").get<std::vector<double>>(), (std::vector<double>{0.5, 1.0, 0.25}));
+  EXPECT_DOUBLE_EQ(j.at("simulation").at("duration").get<double>(), 1.75);
 }
 
 TEST(ScenarioToJson, ExplicitInitialStateAndWaypoints) {

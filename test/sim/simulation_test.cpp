@@ -2,9 +2,11 @@
 // error (eq. 50), sampling, zero-order hold, safety stops and determinism.
 #include "cpmsim/sim/simulation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -112,6 +114,28 @@ TEST(Simulation, ComputedTorqueFollowsAnalyticError) {
     }
   }
   EXPECT_EQ(checked, 300u);
+}
+
+// Computed torque on the exact model, starting at rest at the spline's first point: the error
+// obeys e'' + Kd e' + Kp e = 0 with e(0) = e'(0) = 0, so it stays at zero up to the integrator's
+// error (RK4, dt = 1e-4 s, on a reference smooth up to its snap, also across the points).
+TEST(Simulation, ComputedTorqueTracksASpline) {
+  const Model model;
+  const std::vector<Eigen::Vector3d> pts{
+      {0.5, 0.35, 0.3}, {0.5, 0.5, 0.3}, {0.35, 0.5, 0.32}, {0.35, 0.35, 0.3}, {0.5, 0.35, 0.3}};
+  const SplineTrajectory spline(pts, {1.0, 0.8, 1.2, 1.0});
+  ControllerParams ct;  // computed torque, Kp = 2550.25, Kd = 101
+  const SimulationResult r =
+      simulate(model, spline, ct, SimulationOptions{}, ActuatorParams{kInf});
+  ASSERT_TRUE(r.status.ok());
+  EXPECT_DOUBLE_EQ(r.trace.t.back(), 4.0);
+  double max_e = 0.0, max_edot = 0.0;
+  for (std::size_t k = 0; k < r.trace.size(); ++k) {
+    max_e = std::max(max_e, r.trace.e[k].norm());
+    max_edot = std::max(max_edot, r.trace.edot[k].norm());
+  }
+  EXPECT_LT(max_e, 1e-9);
+  EXPECT_LT(max_edot, 1e-8);
 }
 
 TEST(Simulation, SamplesIncludeBothEnds) {

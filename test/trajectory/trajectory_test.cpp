@@ -2,7 +2,13 @@
 // against central differences, boundary conditions of rest-to-rest motion.
 #include "cpmsim/trajectory/trajectory.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
+#include <vector>
+
+#include <Eigen/LU>
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
@@ -112,6 +118,193 @@ TEST(Trajectory, WaypointsRejectBadInput) {
   EXPECT_THROW(WaypointTrajectory(two, {0.0}), InputError);
   EXPECT_THROW(WaypointTrajectory(two, {-1.0}), InputError);
   EXPECT_THROW(WaypointTrajectory(two, {std::nan("")}), InputError);
+}
+
+// A spline's test points: a skew path in space with unequal durations.
+const std::vector<Eigen::Vector3d> kSplinePoints{
+    {0.6, 0.425, 0.3}, {0.5, 0.5, 0.3}, {0.45, 0.4, 0.35}, {0.55, 0.45, 0.3}, {0.5, 0.42, 0.32}};
+const std::vector<double> kSplineDurations{1.0, 0.5, 2.0, 0.8};
+
+double max_norm(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::max({1.0, a.norm(), b.norm()});
+}
+
+TEST(Trajectory, SplinePassesThroughPointsAtTheirTimesAndRestsAtTheEnds) {
+  const Trajectory tr = SplineTrajectory(kSplinePoints, kSplineDurations);
+  EXPECT_STREQ(tr.type_name(), "spline");
+  EXPECT_DOUBLE_EQ(tr.duration(), 4.3);
+  double t = 0.0;
+  for (std::size_t k = 0; k < kSplinePoints.size(); ++k) {
+    EXPECT_LT((tr.at(t).q - kSplinePoints[k]).norm(), 1e-14) << k;
+    if (k < kSplineDurations.size()) t += kSplineDurations[k];
+  }
+  // At rest at both ends (and held outside the motion); moving at the interior points.
+  for (double te : {0.0, 4.3, -1.0, 10.0}) {
+    const TrajectoryPoint p = tr.at(te);
+    EXPECT_LT(p.qd.norm(), 1e-12) << te;
+    EXPECT_LT(p.qdd.norm(), 1e-12) << te;
+  }
+  EXPECT_LT((tr.at(-1.0).q - kSplinePoints.front()).norm(), 1e-15);
+  EXPECT_LT((tr.at(10.0).q - kSplinePoints.back()).norm(), 1e-14);
+  EXPECT_GT(tr.at(1.0).qd.norm(), 1e-3);
+  EXPECT_GT(tr.at(1.5).qd.norm(), 1e-3);
+}
+
+TEST(Trajectory, SplineIsContinuousAtTheInteriorPoints) {
+  const SplineTrajectory s(kSplinePoints, kSplineDurations);
+  for (std::size_t k = 0; k + 1 < kSplineDurations.size(); ++k) {
+    const double h = kSplineDurations[k];
+    const TrajectoryPoint left = s.segment_at(k, h), right = s.segment_at(k + 1, 0.0);
+    EXPECT_LT((left.q - right.q).norm(), 1e-12 * max_norm(left.q, right.q)) << k;
+    EXPECT_LT((left.qd - right.qd).norm(), 1e-12 * max_norm(left.qd, right.qd)) << k;
+    EXPECT_LT((left.qdd - right.qdd).norm(), 1e-12 * max_norm(left.qdd, right.qdd)) << k;
+    // The jerk too (the quintic spline is C4): one-sided second-order differences of the
+    // acceleration, step d = 1e-4 s, truncation O(d^2) ~ 1e-8 of the jerk's scale.
+    const double d = 1e-4;
+    const Eigen::Vector3d jerk_left =
+        (3.0 * left.qdd - 4.0 * s.segment_at(k, h - d).qdd + s.segment_at(k, h - 2 * d).qdd) /
+        (2 * d);
+    const Eigen::Vector3d jerk_right = (-3.0 * right.qdd + 4.0 * s.segment_at(k + 1, d).qdd -
+                                        s.segment_at(k + 1, 2 * d).qdd) /
+                                       (2 * d);
+    EXPECT_LT((jerk_left - jerk_right).norm(), 1e-5 * max_norm(jerk_left, jerk_right)) << k;
+  }
+}
+
+TEST(Trajectory, SplineDerivativesAreThoseOfItsPosition) {
+  const Trajectory tr = SplineTrajectory(kSplinePoints, kSplineDurations);
+  // Across the interior points as well: the motion is smooth there.
+  expect_consistent_derivatives(tr, 1e-3, 4.3 - 1e-3);
+}
+
+// Independent construction: the 6 n polynomial coefficients of all segments from one dense
+// system (interpolation, continuity of derivatives 1 to 4 at the interior points, rest at the
+// ends), solved per axis by full-pivoting LU.
+TEST(Trajectory, SplineEqualsTheQuinticSplineOfTheDenseSystem) {
+  const std::size_t n = kSplineDurations.size();
+  const int N = static_cast<int>(6 * n);
+  // Row of the d-th derivative of segment k at local time s, in the unknowns' layout.
+  const auto deriv_row = [&](std::size_t k, int d, double s) {
+    Eigen::RowVectorXd r = Eigen::RowVectorXd::Zero(N);
+    for (int i = d; i < 6; ++i) {
+      double f = 1.0;
+      for (int j = 0; j < d; ++j) f *= i - j;
+      r(static_cast<int>(6 * k) + i) = f * std::pow(s, i - d);
+    }
+    return r;
+  };
+  Eigen::MatrixXd A(N, N);
+  Eigen::MatrixXd b = Eigen::MatrixXd::Zero(N, 3);
+  int row = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    A.row(row) = deriv_row(k, 0, 0.0);
+    b.row(row++) = kSplinePoints[k].transpose();
+    A.row(row) = deriv_row(k, 0, kSplineDurations[k]);
+    b.row(row++) = kSplinePoints[k + 1].transpose();
+  }
+  for (std::size_t k = 0; k + 1 < n; ++k) {
+    for (int d = 1; d <= 4; ++d) A.row(row++) = deriv_row(k, d, kSplineDurations[k]) - deriv_row(k + 1, d, 0.0);
+  }
+  for (int d = 1; d <= 2; ++d) {
+    A.row(row++) = deriv_row(0, d, 0.0);
+    A.row(row++) = deriv_row(n - 1, d, kSplineDurations[n - 1]);
+  }
+  ASSERT_EQ(row, N);
+  const Eigen::FullPivLU<Eigen::MatrixXd> lu(A);
+  ASSERT_TRUE(lu.isInvertible());
+  const Eigen::MatrixXd c = lu.solve(b);
+  const SplineTrajectory s(kSplinePoints, kSplineDurations);
+  for (std::size_t k = 0; k < n; ++k) {
+    for (int m = 0; m <= 10; ++m) {
+      const double u = kSplineDurations[k] * m / 10.0;
+      const TrajectoryPoint p = s.segment_at(k, u);
+      const Eigen::Vector3d q = (deriv_row(k, 0, u) * c).transpose();
+      const Eigen::Vector3d qd = (deriv_row(k, 1, u) * c).transpose();
+      const Eigen::Vector3d qdd = (deriv_row(k, 2, u) * c).transpose();
+      EXPECT_LT((p.q - q).norm(), 1e-12) << k << " " << u;
+      EXPECT_LT((p.qd - qd).norm(), 1e-11 * (1 + qd.norm())) << k << " " << u;
+      EXPECT_LT((p.qdd - qdd).norm(), 1e-10 * (1 + qdd.norm())) << k << " " << u;
+    }
+  }
+}
+
+TEST(Trajectory, SplineOfTwoPointsIsTheQuinticLine) {
+  const Eigen::Vector3d a(0.6, 0.425, 0.3), b(0.45, 0.55, 0.35);
+  const Trajectory spline = SplineTrajectory({a, b}, {1.5});
+  const Trajectory line = LineTrajectory{a, b, 1.5};
+  for (int k = 0; k <= 30; ++k) {
+    const double t = 1.5 * k / 30.0;
+    const TrajectoryPoint p = spline.at(t), l = line.at(t);
+    EXPECT_LT((p.q - l.q).norm(), 1e-14) << t;
+    EXPECT_LT((p.qd - l.qd).norm(), 1e-13) << t;
+    EXPECT_LT((p.qdd - l.qdd).norm(), 1e-12) << t;
+  }
+}
+
+TEST(Trajectory, SplineThroughCollinearPointsMovesAlongTheLine) {
+  const Eigen::Vector3d start(0.55, 0.35, 0.3), step(-0.04, 0.03, 0.01);
+  std::vector<Eigen::Vector3d> pts;
+  for (int k = 0; k < 6; ++k) pts.push_back(start + k * step);
+  const Trajectory tr = SplineTrajectory(pts, std::vector<double>(5, 0.7));
+  const Eigen::Vector3d u = step.normalized();
+  for (int k = 0; k <= 100; ++k) {
+    const double t = 3.5 * k / 100.0;
+    const TrajectoryPoint p = tr.at(t);
+    EXPECT_LT((p.q - start).cross(u).norm(), 1e-14) << t;
+    EXPECT_LT(p.qd.cross(u).norm(), 1e-13) << t;
+    EXPECT_LT(p.qdd.cross(u).norm(), 1e-12) << t;
+  }
+  // Symmetric in time about the middle: q(T/2) is halfway, q(T - t) mirrors q(t).
+  EXPECT_LT((tr.at(1.75).q - 0.5 * (pts.front() + pts.back())).norm(), 1e-14);
+  for (double t : {0.3, 1.0, 1.6}) {
+    EXPECT_LT((tr.at(3.5 - t).q + tr.at(t).q - pts.front() - pts.back()).norm(), 1e-14) << t;
+  }
+}
+
+// The point of the feature: through the same points at the same times, not stopping at each one
+// needs less acceleration (so less force) than the waypoints' stop-and-go.
+TEST(Trajectory, SplineNeedsLessPeakAccelerationThanStopAndGoWaypoints) {
+  // The square of scenarios/waypoints.toml and scenarios/spline.toml, 1 s a side.
+  const std::vector<Eigen::Vector3d> square{
+      {0.5, 0.35, 0.3}, {0.5, 0.5, 0.3}, {0.35, 0.5, 0.3}, {0.35, 0.35, 0.3}, {0.5, 0.35, 0.3}};
+  const std::vector<double> durations(4, 1.0);
+  for (const auto& [pts, ds] : {std::pair{square, durations}, std::pair{kSplinePoints, kSplineDurations}}) {
+    const Trajectory spline = SplineTrajectory(pts, ds);
+    const Trajectory stops = WaypointTrajectory(pts, ds);
+    double peak_spline = 0.0, peak_stops = 0.0;
+    for (int k = 0; k <= 100000; ++k) {
+      const double t = spline.duration() * k / 100000.0;
+      peak_spline = std::max(peak_spline, spline.at(t).qdd.norm());
+      peak_stops = std::max(peak_stops, stops.at(t).qdd.norm());
+    }
+    std::printf("peak |q''|: spline %.4f m/s^2, waypoints %.4f m/s^2\n", peak_spline, peak_stops);
+    EXPECT_LT(peak_spline, peak_stops);
+  }
+}
+
+TEST(Trajectory, SplineRejectsBadInput) {
+  const std::vector<Eigen::Vector3d> two{{0.6, 0.4, 0.3}, {0.5, 0.4, 0.3}};
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  const auto message = [](const std::vector<Eigen::Vector3d>& p, const std::vector<double>& d) {
+    try {
+      SplineTrajectory s(p, d);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message({{0.6, 0.4, 0.3}}, {}).find("trajectory.points: 1 point(s)"), std::string::npos);
+  EXPECT_NE(message(two, {1.0, 2.0}).find("trajectory.durations: 2 value(s) for 1 segment(s)"),
+            std::string::npos);
+  EXPECT_NE(message(two, {0.0}).find("trajectory.durations[0] = 0"), std::string::npos);
+  EXPECT_NE(message(two, {-1.0}).find("trajectory.durations[0] = -1"), std::string::npos);
+  EXPECT_NE(message(two, {nan}).find("trajectory.durations[0]"), std::string::npos);
+  EXPECT_NE(message(two, {inf}).find("trajectory.durations[0]"), std::string::npos);
+  EXPECT_NE(message({{0.6, 0.4, 0.3}, {0.5, nan, 0.3}}, {1.0}).find("trajectory.points[1]"),
+            std::string::npos);
+  EXPECT_NE(message({{inf, 0.4, 0.3}, {0.5, 0.4, 0.3}}, {1.0}).find("trajectory.points[0]"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -1170,6 +1170,7 @@
     if (tr.type === 'circle') path = `circle, centre (${tr.center.join(', ')}) m, radius ${tr.radius} m, ω = ${fmt(tr.omega, 6)} rad/s`;
     else if (tr.type === 'line') path = `line from (${tr.start.join(', ')}) to (${tr.end.join(', ')}) m`;
     else if (tr.type === 'waypoints') path = `${tr.points.length} waypoints`;
+    else if (tr.type === 'spline') path = `spline through ${tr.points.length} points`;
     const rb = D.robot;
     const control = sim.control_rate > 0 ? `controller at ${sim.control_rate} Hz (zero-order hold)` : 'controller at every RK4 stage';
     return (

@@ -1,9 +1,12 @@
 #pragma once
 /// \file trajectory.hpp
 /// Desired platform motions q_d(t), q_d_dot(t), q_d_ddot(t): the paper's circle (Section 5.1), a
-/// rest-to-rest straight line with quintic time scaling, and waypoints joined by such lines.
+/// rest-to-rest straight line with quintic time scaling, waypoints joined by such lines, and a
+/// smooth spline through points.
 /// Evaluation is allocation-free and never throws.
 
+#include <array>
+#include <cstddef>
 #include <variant>
 #include <vector>
 
@@ -57,20 +60,51 @@ class WaypointTrajectory {
   std::vector<double> ends_;  // cumulative end time of each segment
 };
 
+/// Piecewise quintic through points, at rest at both ends (zero velocity and acceleration at the
+/// first and last point) and C4 inside (position to snap continuous at the interior points): the
+/// quintic spline, which minimizes the integral of the squared jerk among the motions through the
+/// points at their times with those end conditions. Each segment is the quintic Hermite
+/// polynomial of the position, velocity and acceleration at its two ends; the interior
+/// velocities and accelerations solve the jerk and snap continuity conditions, one banded
+/// (2x2 block-tridiagonal) system shared by the three axes, solved once at construction.
+/// Segment k lasts durations[k] [s]; holds the end points outside [0, duration()].
+class SplineTrajectory {
+ public:
+  SplineTrajectory() = default;
+  /// Throws InputError unless there are >= 2 finite points and one finite duration > 0 per
+  /// segment.
+  SplineTrajectory(std::vector<Eigen::Vector3d> points, std::vector<double> durations);
+
+  TrajectoryPoint at(double t) const;
+  /// Segment k (0 <= k < durations().size()) at its local time s [s] (s = 0 at its start), not
+  /// clamped: the one-sided limits at the interior points.
+  TrajectoryPoint segment_at(std::size_t k, double s) const;
+  double duration() const { return ends_.empty() ? 0.0 : ends_.back(); }
+  const std::vector<Eigen::Vector3d>& points() const { return points_; }
+  const std::vector<double>& durations() const { return durations_; }
+
+ private:
+  std::vector<Eigen::Vector3d> points_;
+  std::vector<double> durations_;
+  std::vector<double> ends_;                             // cumulative end time of each segment
+  std::vector<std::array<Eigen::Vector3d, 6>> coeffs_;  // q(s) = sum_i coeffs_[k][i] s^i
+};
+
 /// Any of the trajectories above.
 class Trajectory {
  public:
-  using Variant = std::variant<CircleTrajectory, LineTrajectory, WaypointTrajectory>;
+  using Variant = std::variant<CircleTrajectory, LineTrajectory, WaypointTrajectory, SplineTrajectory>;
 
   Trajectory() : v_(CircleTrajectory{}) {}
   Trajectory(CircleTrajectory c) : v_(std::move(c)) {}    // NOLINT(google-explicit-constructor)
   Trajectory(LineTrajectory l) : v_(std::move(l)) {}      // NOLINT(google-explicit-constructor)
   Trajectory(WaypointTrajectory w) : v_(std::move(w)) {}  // NOLINT(google-explicit-constructor)
+  Trajectory(SplineTrajectory s) : v_(std::move(s)) {}    // NOLINT(google-explicit-constructor)
 
   TrajectoryPoint at(double t) const;
   /// Length of the motion [s].
   double duration() const;
-  /// "circle", "line" or "waypoints".
+  /// "circle", "line", "waypoints" or "spline".
   const char* type_name() const;
   const Variant& variant() const { return v_; }
 
