@@ -207,7 +207,10 @@ int run_validate(const ValidateArgs& args) {
   out["schema"] = json_schema::validate;
   out["scenario"] = scenario_to_json(sc);
   out["mujoco"] = mujoco_version();
-  const ValidationReport rep = validate_against_mujoco(sc, which);
+  Progress progress(stderr);  // one bar for the command's comparisons, on a terminal only
+  progress.begin(0, "validate");
+  const ValidationReport rep = validate_against_mujoco(sc, which, &progress);
+  progress.finish();
 
   // 1. Inverse dynamics.
   fmt::print(summary(), "{}: cross-validation against MuJoCo {} ({} trajectory, {} s)\n\n", sc.source,

@@ -125,8 +125,18 @@ int run_tune(const TuneArgs& args) {
   const auto start = std::chrono::steady_clock::now();
   std::vector<TuneResult> results;
   bool cancelled = false;
-  for (ControllerType t : types) {
+  // One bar for the command: the searches' lengths are not known in advance, so the total is
+  // estimated (about 35 simulations a search for the paper's objective, 100 for the RSME's; the
+  // searches done so far once there are some) and corrected after each search.
+  Progress progress(stderr);
+  const std::size_t per_search = objective == TuneObjective::rsme ? 100 : 35;
+  progress.begin(types.size() * per_search);
+  opt.batch.overall = &progress;
+  for (std::size_t i = 0; i < types.size(); ++i) {
+    const ControllerType t = types[i];
+    progress.set_label(fmt::format("tune {}/{}: {}", i + 1, types.size(), controller_name(t)));
     TuneResult r = tune(sc, t, objective, opt);
+    progress.set_total(progress.done() + (types.size() - i - 1) * (progress.done() / (i + 1)));
     if (r.cancelled) {
       // Ctrl-C: the rows finished before it are kept (printed and written).
       cancelled = true;
@@ -134,6 +144,7 @@ int run_tune(const TuneArgs& args) {
     }
     results.push_back(std::move(r));
   }
+  progress.finish();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   fmt::print(summary(),
@@ -289,8 +300,12 @@ int run_postures(const PosturesArgs& args) {
   const std::filesystem::path assets = check_report(args.report, args.report_assets);
   std::optional<TuneOptions> tune_opt;
   if (args.tune) tune_opt = TuneOptions{};
-  const BatchOptions batch = interruptible(args.threads);
+  BatchOptions batch = interruptible(args.threads);
+  Progress progress(stderr);  // one bar for the command; study_postures sets its total
+  progress.begin(8, "postures");
+  batch.overall = &progress;
   const PostureStudy st = study_postures(sc, tune_opt, batch);
+  progress.finish();
   if (st.cancelled) {
     std::fprintf(stderr, "cpmsim: postures cancelled\n");
     return kCancelled;

@@ -114,6 +114,15 @@ StudyRun run_study_command(const SweepArgs& args, std::vector<StudyDimension> di
                mpi_size() > 1 ? fmt::format("{} MPI ranks", mpi_size())
                               : fmt::format("{} threads", batch_threads(batch)));
   }
+  // One bar for the command (on a terminal only): the jobs this process runs.
+  Progress progress(stderr);
+  if (mpi_size() <= 1) {
+    progress.begin(jobs.size(), name);
+    batch.overall = &progress;
+    batch.job_label = [&](std::size_t i) {
+      return fmt::format("{} job {} ({}/{})", name, jobs[i], i + 1, jobs.size());
+    };
+  }
   const auto t0 = std::chrono::steady_clock::now();
   std::size_t ran = 0;
   if (mpi_size() > 1) {
@@ -121,6 +130,7 @@ StudyRun run_study_command(const SweepArgs& args, std::vector<StudyDimension> di
   } else {
     ran = run_study(s.plan, jobs, s.outcomes, batch);
   }
+  progress.finish();
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   s.cancelled = ran < jobs.size();
   return s;

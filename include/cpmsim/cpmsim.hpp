@@ -17,6 +17,7 @@
 #include "cpmsim/plant/plant_spec.hpp"
 #include "cpmsim/sim/simulation.hpp"
 #include "cpmsim/study/batch.hpp"
+#include "cpmsim/study/progress.hpp"
 #include "cpmsim/study/tuning.hpp"
 #include "cpmsim/study/feasibility.hpp"
 #include "cpmsim/study/paper.hpp"

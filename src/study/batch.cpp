@@ -1,62 +1,12 @@
 #include "cpmsim/study/batch.hpp"
 
-#include <unistd.h>
-
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <exception>
 #include <mutex>
 #include <thread>
 
 namespace cpmsim {
-
-namespace {
-
-// A one-line progress bar with an estimate of the time left, drawn on stderr at most ten times
-// a second, and only when stderr is a terminal.
-class ProgressBar {
- public:
-  ProgressBar(std::size_t total, bool wanted)
-      : total_(total), enabled_(wanted && total > 0 && isatty(fileno(stderr)) != 0),
-        start_(std::chrono::steady_clock::now()) {}
-
-  void advance() {
-    if (!enabled_) return;
-    std::lock_guard<std::mutex> lock(mutex_);
-    ++done_;
-    const auto now = std::chrono::steady_clock::now();
-    if (done_ < total_ && now - last_ < std::chrono::milliseconds(100)) return;
-    last_ = now;
-    const double elapsed = std::chrono::duration<double>(now - start_).count();
-    const double left = elapsed / static_cast<double>(done_) * static_cast<double>(total_ - done_);
-    const int width = 30;
-    const int filled = static_cast<int>(width * done_ / total_);
-    std::fprintf(stderr, "\r  [%.*s%.*s] %3d%%  %zu/%zu  %.1f s left ", filled,
-                 "##############################", width - filled,
-                 "..............................", static_cast<int>(100 * done_ / total_), done_,
-                 total_, left);
-    if (done_ == total_) std::fprintf(stderr, "\n");
-    std::fflush(stderr);
-  }
-
-  void finish() {
-    if (enabled_ && done_ < total_) {
-      std::fprintf(stderr, "\n");
-      std::fflush(stderr);
-    }
-  }
-
- private:
-  std::size_t total_;
-  bool enabled_;
-  std::size_t done_ = 0;
-  std::chrono::steady_clock::time_point start_;
-  std::chrono::steady_clock::time_point last_{};
-  std::mutex mutex_;
-};
-
-}  // namespace
 
 BatchJob job_from_scenario(const Scenario& sc) {
   BatchJob j;
@@ -91,7 +41,14 @@ std::size_t parallel_for(std::size_t n, const std::function<void(std::size_t)>& 
                          const BatchOptions& options) {
   if (n == 0) return 0;
   const unsigned threads = static_cast<unsigned>(std::min<std::size_t>(batch_threads(options), n));
-  ProgressBar bar(n, options.progress);
+  // The command's bar, or one of this batch's own.
+  Progress own(stderr);
+  Progress* bar = options.overall;
+  if (bar == nullptr && options.progress && own.enabled()) {
+    own.begin(n);
+    bar = &own;
+  }
+  const bool labels = bar != nullptr && bar->enabled() && options.job_label;
   std::atomic<std::size_t> next{0};
   std::atomic<std::size_t> ran{0};
   std::atomic<bool> failed{false};
@@ -105,9 +62,10 @@ std::size_t parallel_for(std::size_t n, const std::function<void(std::size_t)>& 
       const std::size_t i = next.fetch_add(1);
       if (i >= n) return;
       try {
+        if (labels) bar->set_label(options.job_label(i));
         job(i);
         ran.fetch_add(1);
-        bar.advance();
+        if (bar != nullptr) bar->advance();
       } catch (...) {
         std::lock_guard<std::mutex> lock(error_mutex);
         if (i < error_index) {
@@ -126,7 +84,7 @@ std::size_t parallel_for(std::size_t n, const std::function<void(std::size_t)>& 
     for (unsigned t = 0; t < threads; ++t) pool.emplace_back(worker);
     for (std::thread& t : pool) t.join();
   }
-  bar.finish();
+  if (bar == &own) own.finish();
   if (error) std::rethrow_exception(error);
   return ran.load();
 }

@@ -140,6 +140,11 @@ PostureStudy study_postures(const Scenario& sc, const std::optional<TuneOptions>
                             const BatchOptions& batch) {
   PostureStudy study;
   std::vector<BatchJob> jobs(8);
+  // The command's bar, if any: the 8 searches (when tuning, lengths estimated from those done)
+  // and the 8 runs.
+  Progress* progress = batch.overall;
+  constexpr std::size_t kSearchEstimate = 35;
+  if (progress != nullptr) progress->set_total(tune_options ? 8 * kSearchEstimate + 8 : 8);
   for (int k = 0; k < 8; ++k) {
     PostureResult& row = study.rows[static_cast<std::size_t>(k)];
     Scenario s = sc;
@@ -154,7 +159,16 @@ PostureStudy study_postures(const Scenario& sc, const std::optional<TuneOptions>
     if (tune_options) {
       TuneOptions opt = *tune_options;
       opt.batch = batch;
+      if (progress != nullptr) {
+        progress->set_label(
+            fmt::format("posture {}/8: tuning {}", k + 1, controller_name(sc.controller.type)));
+      }
       const TuneResult t = tune(s, sc.controller.type, TuneObjective::paper, opt);
+      if (progress != nullptr) {
+        const std::size_t done = progress->done();
+        progress->set_total(done + static_cast<std::size_t>(7 - k) * done /
+                                       static_cast<std::size_t>(k + 1) + 8);
+      }
       if (t.cancelled) {
         study.cancelled = true;
         return study;
@@ -169,7 +183,9 @@ PostureStudy study_postures(const Scenario& sc, const std::optional<TuneOptions>
     j.controller.kp = row.kp;
     j.controller.kd = row.kd;
   }
-  const std::vector<BatchOutcome> out = run_batch(jobs, batch);
+  BatchOptions runs = batch;
+  runs.job_label = [](std::size_t i) { return fmt::format("posture {}/8: run", i + 1); };
+  const std::vector<BatchOutcome> out = run_batch(jobs, runs);
   for (const BatchOutcome& o : out) study.cancelled = study.cancelled || !o.ran;
   for (int k = 0; k < 8; ++k) study.rows[static_cast<std::size_t>(k)].outcome = out[static_cast<std::size_t>(k)];
   study.criterion = fmt::format(

@@ -186,7 +186,14 @@ double predicted_loop_residual(const Model& model, const Trajectory& trajectory,
   return worst * dmax * tau * tau * zeta * zeta;
 }
 
-ValidationReport validate_against_mujoco(const Scenario& sc, ValidationControllers which) {
+ValidationReport validate_against_mujoco(const Scenario& sc, ValidationControllers which,
+                                         Progress* progress) {
+  const auto step = [progress](const std::string& label) {
+    if (progress != nullptr) progress->set_label(label);
+  };
+  const auto done = [progress] {
+    if (progress != nullptr) progress->advance();
+  };
   const Model model(sc.robot);
   const SimulationPlan plan = plan_simulation(sc.simulation, sc.trajectory.duration());
   {
@@ -202,11 +209,21 @@ ValidationReport validate_against_mujoco(const Scenario& sc, ValidationControlle
   r.duration = plan.duration;
   r.dt = dt;
   r.friction = sc.plant.friction;
+  const std::size_t n_controllers = which == ValidationControllers::scenario ? 1 : kAllControllers.size();
+  const bool coulomb_rows = (sc.plant.friction.coulomb.array() != 0.0).any();
+  const std::size_t kSettings = 6;  // the settings of part 3
+  if (progress != nullptr) {
+    progress->set_total(progress->done() + 2 + n_controllers * (coulomb_rows ? 3 : 2) + kSettings);
+  }
   // 1. Inverse dynamics, both link 2 models.
+  step("inverse dynamics (lumped link 2)");
   r.inverse_dynamics[0] =
       compare_inverse_dynamics(model, sc.trajectory, plan.duration, dt, Link2Mass::lumped);
+  done();
+  step("inverse dynamics (rod link 2)");
   r.inverse_dynamics[1] =
       compare_inverse_dynamics(model, sc.trajectory, plan.duration, dt, Link2Mass::rod);
+  done();
   const InverseDynamicsComparison& lumped_id = r.inverse_dynamics[0];
   r.inverse_dynamics_agree = lumped_id.max_abs_difference <= kInverseDynamicsAbsTol ||
                              lumped_id.max_relative_difference <= kInverseDynamicsRelTol;
@@ -233,9 +250,13 @@ ValidationReport validate_against_mujoco(const Scenario& sc, ValidationControlle
     MjcfOptions rod = mo;
     rod.link2 = Link2Mass::rod;
     set_slider_friction(viscous, rod);
+    step(fmt::format("closed loop {}: cpmsim and MuJoCo", name));
     row.lumped =
         compare_forward(model, sc.trajectory, params, sc.simulation, sc.actuators, mo, viscous);
+    done();
+    step(fmt::format("closed loop {}: MuJoCo, rod link 2", name));
     row.rod = run_on_mujoco(model, sc.trajectory, params, sc.simulation, sc.actuators, rod);
+    done();
     const Trace& ours = row.lumped.ours.trace;
     const Trace& rt = row.rod.result.trace;
     for (std::size_t k = 0; k < std::min(ours.size(), rt.size()); ++k) {
@@ -250,8 +271,10 @@ ValidationReport validate_against_mujoco(const Scenario& sc, ValidationControlle
                             (row.lumped.max_position_difference <= r.predicted_loop_residual &&
                              row.lumped.mujoco.max_loop_residual <= r.predicted_loop_residual));
     if (coulomb) {
+      step(fmt::format("closed loop {}: Coulomb friction", name));
       row.coulomb = compare_forward(model, sc.trajectory, params, sc.simulation, sc.actuators, mo,
                                     sc.plant.friction);
+      done();
     }
     r.forward.push_back(std::move(row));
   }
@@ -282,9 +305,11 @@ ValidationReport validate_against_mujoco(const Scenario& sc, ValidationControlle
     m2.solimp = s.solimp;
     m2.integrator = s.integrator;
     m2.timestep = s.dt;
+    step(fmt::format("MuJoCo setting {}/{}", &s - settings.data() + 1, settings.size()));
     try {
       (void)plan_simulation(so, sc.trajectory.duration());
     } catch (const InputError&) {
+      done();
       continue;  // dt / 2 not compatible with the sample rate: skip this row
     }
     SensitivityRow row;
@@ -298,6 +323,7 @@ ValidationReport validate_against_mujoco(const Scenario& sc, ValidationControlle
     row.predicted_loop_residual =
         predicted_loop_residual(model, sc.trajectory, plan.duration, s.dt, m2);
     r.sensitivity.push_back(std::move(row));
+    done();
   }
   return r;
 }

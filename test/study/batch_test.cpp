@@ -2,14 +2,18 @@
 // cancellation, and errors passed on.
 #include "cpmsim/study/batch.hpp"
 
+#include <algorithm>
 #include <atomic>
+#include <cstdio>
 #include <cstring>
+#include <string>
 #include <stdexcept>
 
 #include <gtest/gtest.h>
 
 #include "cpmsim/error.hpp"
 #include "cpmsim/study/paper.hpp"
+#include "cpmsim/study/progress.hpp"
 
 namespace cpmsim {
 namespace {
@@ -101,6 +105,72 @@ TEST(Batch, RethrowsTheErrorOfTheLowestIndex) {
   std::vector<BatchJob> jobs = gain_grid();
   jobs[3].options.dt = -1.0;
   EXPECT_THROW(run_batch(jobs, o), InputError);
+}
+
+// The whole of what a stream received.
+std::string contents(std::FILE* f) {
+  std::fflush(f);
+  std::rewind(f);
+  std::string s;
+  char buf[4096];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) s.append(buf, n);
+  return s;
+}
+
+TEST(Progress, CountsLabelsAndEstimates) {
+  Progress p(nullptr);  // no stream: never draws
+  EXPECT_FALSE(p.enabled());
+  p.begin(10, "posture 1/8: tuning pd");
+  p.advance(3);
+  EXPECT_EQ(p.done(), 3u);
+  EXPECT_EQ(p.total(), 10u);
+  const std::string line = p.line();
+  EXPECT_NE(line.find("  30%  3/10  posture 1/8: tuning pd  "), std::string::npos) << line;
+  EXPECT_NE(line.find("[#########.....................]"), std::string::npos) << line;
+  EXPECT_NE(line.find(" s left"), std::string::npos) << line;
+  // A new estimate never drops below what is done; more jobs than estimated raise the total.
+  p.set_total(2);
+  EXPECT_EQ(p.total(), 3u);
+  p.advance(2);
+  EXPECT_EQ(p.total(), 5u);
+  EXPECT_NE(p.line().find("100%  5/5"), std::string::npos) << p.line();
+  EXPECT_NE(p.line().find("done in"), std::string::npos) << p.line();
+}
+
+TEST(Progress, DrawsOnlyOnATerminalOrWhenForced) {
+  std::FILE* f = std::tmpfile();
+  ASSERT_NE(f, nullptr);
+  {
+    Progress quiet(f);  // a file is no terminal
+    EXPECT_FALSE(quiet.enabled());
+    quiet.begin(2, "x");
+    quiet.advance(2);
+  }
+  EXPECT_EQ(contents(f), "");
+  {
+    Progress drawn(f, /*force=*/true);
+    drawn.begin(2, "job");
+    drawn.advance(2);
+  }
+  const std::string s = contents(f);
+  std::fclose(f);
+  EXPECT_EQ(s.front(), '\r');
+  EXPECT_NE(s.find("100%  2/2  job  done in"), std::string::npos) << s;
+  EXPECT_EQ(s.back(), '\n');
+  EXPECT_EQ(std::count(s.begin(), s.end(), '\n'), 1);  // one line, ended once
+}
+
+TEST(Progress, BatchesAdvanceTheCommandsBar) {
+  Progress p(nullptr);
+  p.begin(7, "study");
+  BatchOptions o;
+  o.threads = 2;
+  o.overall = &p;
+  parallel_for(4, [](std::size_t) {}, o);
+  parallel_for(3, [](std::size_t) {}, o);
+  EXPECT_EQ(p.done(), 7u);
+  EXPECT_EQ(p.total(), 7u);
 }
 
 }  // namespace

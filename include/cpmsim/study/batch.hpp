@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <string>
 #include <vector>
 
 #include "cpmsim/control/controller.hpp"
@@ -16,6 +17,7 @@
 #include "cpmsim/plant/plant_spec.hpp"
 #include "cpmsim/model/model.hpp"
 #include "cpmsim/sim/simulation.hpp"
+#include "cpmsim/study/progress.hpp"
 #include "cpmsim/trajectory/trajectory.hpp"
 
 namespace cpmsim {
@@ -23,6 +25,11 @@ namespace cpmsim {
 struct BatchOptions {
   unsigned threads = 0;   ///< worker threads; 0 = one per hardware thread
   bool progress = false;  ///< draw a progress bar with the time left on stderr, if a terminal
+  /// The whole command's bar (progress.hpp): each finished job advances it, and no bar of the
+  /// batch's own is drawn. Not owned; nullptr: none.
+  Progress* overall = nullptr;
+  /// The label of job i on the overall bar, set as the job starts (only when the bar draws).
+  std::function<std::string(std::size_t)> job_label;
   /// When it becomes true, no new job starts; running jobs finish.
   const std::atomic<bool>* cancel = nullptr;
 };

@@ -24,6 +24,7 @@
 #include "cpmsim/plant/mjcf.hpp"
 #include "cpmsim/plant/mujoco_plant.hpp"
 #include "cpmsim/sim/simulation.hpp"
+#include "cpmsim/study/progress.hpp"
 #include "cpmsim/trajectory/trajectory.hpp"
 
 namespace cpmsim {
@@ -169,8 +170,10 @@ FrictionParams viscous_part(const FrictionParams& friction);
 
 /// Runs the whole validation of the scenario (a valid one). Throws InputError if MuJoCo refuses
 /// the model, the trajectory leaves the workspace, or the scenario's friction is one MuJoCo
-/// cannot represent (key plant.friction.model or plant.friction.breakaway[i]).
+/// cannot represent (key plant.friction.model or plant.friction.breakaway[i]). `progress`, if
+/// given, is set to the comparisons' count and advanced after each, with its label.
 ValidationReport validate_against_mujoco(const Scenario& scenario,
-                                         ValidationControllers controllers);
+                                         ValidationControllers controllers,
+                                         Progress* progress = nullptr);
 
 }  // namespace cpmsim
