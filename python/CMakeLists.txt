@@ -33,6 +33,7 @@ pybind11_add_module(cpmsim_python
   src/bind_model.cpp
   src/bind_simulation.cpp
   src/bind_studies.cpp
+  src/bind_sweeps.cpp
   src/scenario_text.cpp)
 target_link_libraries(cpmsim_python PRIVATE cpmsim::cpmsim fmt::fmt tomlplusplus::tomlplusplus)
 target_compile_options(cpmsim_python PRIVATE -Wall -Wextra)

@@ -14,8 +14,8 @@ CLI's JSON):
   be a Python function ``f(t, q, qd, q_d, qd_d, qdd_d) -> F`` (slow: one Python call per
   evaluation, about 10^5 per second of simulated time with the paper's settings);
 - ``table3()`` (the rows of ``cpmsim table3 --json``), ``run_table3()`` (the runs, with
-  traces), ``tune``, ``postures``, ``feasibility`` (the CLI's JSON as dicts), each releasing the
-  GIL and honouring ``threads=``.
+  traces), ``tune``, ``postures``, ``feasibility``, ``sweep``, ``montecarlo`` (the CLI's JSON as
+  dicts), each releasing the GIL and honouring ``threads=``; ``merge`` joins results files.
 
 Bad input raises ``InputError``, a ``ValueError`` whose ``key`` names the input at fault.
 """
@@ -31,11 +31,14 @@ from ._core import (  # noqa: F401
     inverse_dynamics,
     inverse_kinematics,
     load_scenario,
+    merge,
+    montecarlo,
     paper_scenario,
     parse_scenario,
     postures,
     run_table3,
     simulate,
+    sweep,
     tune,
 )
 
@@ -53,6 +56,6 @@ def table3(threads=0, dt=1e-4, sample_rate=1000.0, plant="model", link2="lumped"
 __all__ = [
     "CONTROLLERS", "InputError", "Model", "Scenario", "SimulationResult", "dynamics_terms",
     "feasibility", "forward_dynamics", "inverse_dynamics", "inverse_kinematics",
-    "load_scenario", "paper_scenario", "parse_scenario", "postures", "run_table3", "simulate",
-    "table3", "tune",
+    "load_scenario", "merge", "montecarlo", "paper_scenario", "parse_scenario", "postures", "run_table3", "simulate",
+    "sweep", "table3", "tune",
 ]

@@ -21,10 +21,8 @@
 
 namespace cpmsim::python {
 
-namespace {
-
-// A Python value as a TOML value: bool, int, float (shortest text that reads back), str, or a
-// sequence of these.
+// A Python value as a TOML value: bool, int, float (shortest text that reads back), str, a
+// sequence of these (an array) or a dict of them (an inline table, e.g. {"normal": [0.3, 0.05]}).
 std::string toml_literal(const py::handle& v, const std::string& key) {
   if (py::isinstance<py::bool_>(v)) return v.cast<bool>() ? "true" : "false";
   if (py::isinstance<py::int_>(v) || (py::hasattr(v, "__index__") && !py::hasattr(v, "__len__"))) {
@@ -53,6 +51,18 @@ std::string toml_literal(const py::handle& v, const std::string& key) {
     }
     return out + "\"";
   }
+  if (py::isinstance<py::dict>(v)) {
+    std::string out = "{";
+    for (const auto& [k, e] : py::reinterpret_borrow<py::dict>(v)) {
+      const std::string name = py::str(k).cast<std::string>();
+      const bool bare = !name.empty() && name.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                                                "abcdefghijklmnopqrstuvwxyz0123456789_-") ==
+                                             std::string::npos;
+      out += (out.size() > 1 ? ", " : "") + (bare ? name : toml_literal(py::str(name), key)) + " = " +
+             toml_literal(e, key);
+    }
+    return out + "}";
+  }
   if (py::isinstance<py::iterable>(v)) {
     std::string out = "[";
     for (const py::handle e : py::reinterpret_borrow<py::iterable>(v)) {
@@ -64,6 +74,8 @@ std::string toml_literal(const py::handle& v, const std::string& key) {
                                py::str(py::repr(v)).cast<std::string>()),
                    key);
 }
+
+namespace {
 
 std::string read_text(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);

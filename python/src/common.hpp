@@ -22,6 +22,11 @@ using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecas
 /// float (the same double), bool, None.
 py::object json_to_python(const nlohmann::json& j);
 
+/// A Python value as the text of a TOML value: bool, int, float (the shortest text that reads
+/// back to the same double), str, a sequence (array) or a dict (inline table) of these. Throws
+/// InputError (key `key`) for anything else.
+std::string toml_literal(const py::handle& v, const std::string& key);
+
 /// The number of states in an array of shape (3,) (one: returns 0 and sets single) or (N, 3)
 /// (returns N). Throws InputError (key `name`) for any other shape.
 std::size_t state_count(const DoubleArray& a, const char* name, bool& single);
@@ -35,5 +40,6 @@ DoubleArray new_state_array(std::size_t n, bool single, bool matrix = false);
 void bind_model(py::module_& m);
 void bind_simulation(py::module_& m);
 void bind_studies(py::module_& m);
+void bind_sweeps(py::module_& m);
 
 }  // namespace cpmsim::python

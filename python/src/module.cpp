@@ -106,4 +106,5 @@ PYBIND11_MODULE(_core, m) {
   cp::bind_model(m);
   cp::bind_simulation(m);
   cp::bind_studies(m);
+  cp::bind_sweeps(m);
 }

@@ -7,6 +7,7 @@
 #include <toml++/toml.h>
 
 #include "cpmsim/error.hpp"
+#include "cpmsim/io/overrides.hpp"
 
 namespace cpmsim::python {
 
@@ -41,24 +42,62 @@ bool bare_key(const std::string& part) {
   return true;
 }
 
+// A key segment as TOML writes it: bare when it can be, else a quoted string.
+std::string key_segment(const std::string& part) {
+  if (bare_key(part)) return part;
+  std::string out = "\"";
+  for (const char c : part) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string dotted(const std::vector<std::string>& parts, std::size_t count) {
+  std::string name;
+  for (std::size_t i = 0; i < count; ++i) name += (i > 0 ? "." : "") + key_segment(parts[i]);
+  return name;
+}
+
+// Whether the table at `parts[0..count)` has a header of its own ([a.b]) at `begin`: a table
+// created implicitly by a sub-table's header ([a.b.c]) or by dotted keys (b.c = 1) has its
+// source there instead.
+bool own_header(const std::string& text, std::size_t begin, const std::vector<std::string>& parts,
+                std::size_t count) {
+  if (begin >= text.size() || text[begin] != '[' || (begin + 1 < text.size() && text[begin + 1] == '[')) {
+    return false;
+  }
+  const std::size_t close = text.find(']', begin);
+  if (close == std::string::npos) return false;
+  std::string inside = text.substr(begin + 1, close - begin - 1);
+  std::string compact;
+  char quote = 0;
+  for (const char c : inside) {  // spaces around the dots are allowed in a header
+    if (quote == 0 && (c == ' ' || c == '\t')) continue;
+    if (quote == 0 && (c == '"' || c == '\'')) quote = c;
+    else if (quote != 0 && c == quote) quote = 0;
+    compact += c;
+  }
+  try {
+    const std::vector<std::string> header = parse_key_path(compact, "header");
+    return header == std::vector<std::string>(parts.begin(), parts.begin() + static_cast<std::ptrdiff_t>(count));
+  } catch (const InputError&) {
+    return false;
+  }
+}
+
 }  // namespace
 
 std::string set_scenario_key(const std::string& text, const std::string& source,
                              const std::string& key, const std::string& literal) {
   std::vector<std::string> parts;
-  for (std::size_t from = 0;;) {
-    const std::size_t dot = key.find('.', from);
-    parts.push_back(key.substr(from, dot == std::string::npos ? std::string::npos : dot - from));
-    if (dot == std::string::npos) break;
-    from = dot + 1;
-  }
-  for (const std::string& p : parts) {
-    if (!bare_key(p)) {
-      throw InputError(fmt::format("{}: set('{}'): expected a dotted key of letters, digits, _ and - "
-                                   "such as robot.m4",
-                                   source, key),
-                       key);
-    }
+  try {
+    parts = parse_key_path(key, "set");
+  } catch (const InputError&) {
+    throw InputError(fmt::format("{}: set('{}'): expected a dotted key such as robot.m4 or "
+                                 "uncertainty.\"robot.m4\"",
+                                 source, key),
+                     key);
   }
   toml::table root;
   try {
@@ -72,13 +111,12 @@ std::string set_scenario_key(const std::string& text, const std::string& source,
     const toml::node* n = table->get(parts[depth]);
     if (n == nullptr) break;
     if (!n->is_table()) {
-      std::string prefix;
-      for (std::size_t i = 0; i <= depth; ++i) prefix += (i > 0 ? "." : "") + parts[i];
+      const std::string prefix = dotted(parts, depth + 1);
       throw InputError(fmt::format("{}: set('{}'): {} is not a table", source, key, prefix), key);
     }
     table = n->as_table();
   }
-  const std::string line = fmt::format("{} = {}\n", parts.back(), literal);
+  const std::string line = fmt::format("{} = {}\n", key_segment(parts.back()), literal);
   if (depth + 1 == parts.size()) {
     if (const toml::node* n = table->get(parts.back())) {
       // Replace the value where it stands.
@@ -93,16 +131,22 @@ std::string set_scenario_key(const std::string& text, const std::string& source,
                        key);
     }
     if (table == &root) return line + text;
-    // A table of its own header: the key goes on the line after the header.
     const std::size_t header = offset_of(text, table->source().begin);
+    if (!own_header(text, header, parts, depth)) {
+      // A table without a header of its own ([plant] made by [plant.friction]): its header at
+      // the end (TOML allows a table after its sub-tables).
+      std::string out = text;
+      if (!out.empty() && out.back() != '\n') out += '\n';
+      return out + "[" + dotted(parts, depth) + "]\n" + line;
+    }
+    // A table of its own header: the key goes on the line after the header.
     const std::size_t at = after_line(text, header);
     std::string head = text.substr(0, at);
     if (!head.empty() && head.back() != '\n') head += '\n';
     return head + line + text.substr(at);
   }
   // The table (or a parent of it) is missing: a new one at the end.
-  std::string name;
-  for (std::size_t i = 0; i + 1 < parts.size(); ++i) name += (i > 0 ? "." : "") + parts[i];
+  const std::string name = dotted(parts, parts.size() - 1);
   std::string out = text;
   if (!out.empty() && out.back() != '\n') out += '\n';
   return out + "[" + name + "]\n" + line;

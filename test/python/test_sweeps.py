@@ -1,0 +1,177 @@
+"""sweep, montecarlo and merge: the documents of the CLI's --json, whatever the thread count; the
+realistic plant's keys through Scenario.set. The oracle is the CLI (CPMSIM_CLI) run on the same
+inputs."""
+import json
+import os
+import subprocess
+
+import pytest
+
+import cpmsim
+
+
+@pytest.fixture(scope="session")
+def cli(source_dir):
+    """Runs `cpmsim ARGS` and returns the completed process (skips without the CLI)."""
+    exe = os.environ.get("CPMSIM_CLI")
+    if not exe:
+        pytest.skip("CPMSIM_CLI is not set (the tests under ctest set it)")
+
+    def run(*args):
+        return subprocess.run([exe, *map(str, args)], cwd=source_dir, capture_output=True, text=True)
+
+    return run
+
+
+def cli_error(cli, *args):
+    """The message of `cpmsim ARGS` failing with exit code 2 (bad input)."""
+    p = cli(*args)
+    assert p.returncode == 2, p.stderr
+    prefix = "cpmsim: error: "
+    line = next(l for l in p.stderr.splitlines() if l.startswith(prefix))
+    return line[len(prefix):]
+
+
+@pytest.fixture(scope="session")
+def circle(source_dir):
+    return str(source_dir / "scenarios/paper_circle.toml")
+
+
+@pytest.fixture(scope="session")
+def payload(source_dir):
+    return str(source_dir / "scenarios/montecarlo_payload.toml")
+
+
+def test_sweep_equals_the_cli(cli_json, circle):
+    cli = cli_json("sweep", circle, "--set", "controller.type=pd,pd_gravity", "--range",
+                   "robot.m4=0.3:1.3:3")
+    with pytest.warns(UserWarning, match="gains of computed_torque .* are not carried over to pd"):
+        py = cpmsim.sweep(circle, set={"controller.type": ["pd", "pd_gravity"]},
+                          ranges={"robot.m4": (0.3, 1.3, 3)}, threads=2)  # the CLI's note
+    assert py == cli  # every key, every number bit for bit
+    assert [r["values"] for r in py["results"][:3]] == [
+        {"controller.type": "pd", "robot.m4": 0.3}, {"controller.type": "pd_gravity", "robot.m4": 0.3},
+        {"controller.type": "pd", "robot.m4": 0.8}]
+    # A Scenario of the same file, ranges as text, one thread: the same document.
+    with pytest.warns(UserWarning):
+        assert cpmsim.sweep(cpmsim.load_scenario(circle), set={"controller.type": ("pd", "pd_gravity")},
+                            ranges={"robot.m4": "0.3:1.3:3"}, threads=1) == cli
+
+
+@pytest.mark.filterwarnings("ignore:cpmsim. note")
+def test_sweep_of_the_plant_keys_equals_the_cli(cli_json, circle):
+    cli = cli_json("sweep", circle, "--set", "plant.m4=0.3,1.3", "--set", "controller.type=pd,pd_gravity")
+    py = cpmsim.sweep(circle, set={"plant.m4": [0.3, 1.3], "controller.type": ["pd", "pd_gravity"]})
+    assert py == cli
+    assert py["results"][1]["values"] == {"plant.m4": 1.3, "controller.type": "pd"}
+    # The plant's payload is not the controller's: the runs differ from the nominal ones.
+    assert py["results"][0]["position_rsme"] != py["results"][1]["position_rsme"]
+
+
+def test_sweep_with_monte_carlo_draws_equals_the_cli(cli_json, payload):
+    cli = cli_json("sweep", payload, "--set", "controller.type=pd_gravity,pd_feedforward", "--runs", "2",
+                   "--seed", "5")
+    one = cpmsim.sweep(payload, set={"controller.type": ["pd_gravity", "pd_feedforward"]}, runs=2, seed=5,
+                       threads=1)
+    two = cpmsim.sweep(payload, set={"controller.type": ["pd_gravity", "pd_feedforward"]}, runs=2, seed=5,
+                       threads=2)
+    assert one == two == cli
+    assert len(one["results"]) == 4 and set(one["results"][0]["draws"]) == {
+        "plant.m4", "plant.m3", "plant.friction.coulomb", "plant.friction.viscous"}
+
+
+def test_montecarlo_equals_the_cli(cli_json, payload):
+    cli = cli_json("montecarlo", payload, "--runs", "6", "--seed", "7")
+    one = cpmsim.montecarlo(payload, runs=6, seed=7, threads=1)
+    two = cpmsim.montecarlo(cpmsim.load_scenario(payload), runs=6, seed=7, threads=2)
+    assert one == two == cli
+    assert one["summary"]["runs"] == 6 and one["summary"]["spec"] == 3e-4  # the paper's, pd_gravity
+
+
+def test_montecarlo_spec_and_overrides_equal_the_cli(cli_json, payload):
+    cli = cli_json("montecarlo", payload, "--runs", "4", "--seed", "3", "--spec", "4e-4", "--set",
+                   "controller.type=pd_feedforward", "--set", "plant.friction.breakaway_velocity=0.02")
+    py = cpmsim.montecarlo(payload, runs=4, seed=3, spec=4e-4,
+                           set={"controller.type": "pd_feedforward",
+                                "plant.friction.breakaway_velocity": 0.02})
+    assert py == cli
+    assert py["overrides"] == ["--set controller.type=pd_feedforward",
+                               "--set plant.friction.breakaway_velocity=0.02"]
+
+
+def test_merge_equals_the_cli(cli, circle, tmp_path):
+    args = [circle, "--set", "controller.type=pd,computed_torque", "--range", "robot.m4=0.3:2.3:2"]
+    for i in range(2):
+        assert cli("sweep", *args, "--shard", f"{i}/2", "--json", tmp_path / f"{i}.json",
+                   "--csv", tmp_path / f"{i}.csv").returncode == 0
+    for ext in ("json", "csv"):
+        out = tmp_path / f"merged.{ext}"
+        assert cli("merge", tmp_path / f"0.{ext}", tmp_path / f"1.{ext}", "-o", out).returncode == 0
+        py = cpmsim.merge([tmp_path / f"0.{ext}", str(tmp_path / f"1.{ext}")])
+        assert py == (json.loads(out.read_text()) if ext == "json" else out.read_text())
+    with pytest.warns(UserWarning, match="2 jobs are in none of the files"):
+        assert len(cpmsim.merge([tmp_path / "0.json"])["results"]) == 2
+
+
+def test_set_of_the_plant_keys_equals_the_cli_override(cli_json, circle, payload):
+    s = cpmsim.load_scenario(circle).set("plant.m4", 1.3)
+    assert cpmsim.simulate(s).json == cli_json("simulate", circle, "--set", "plant.m4=1.3")
+    # [plant] made only by [plant.friction]: the key goes to [plant], not to [plant.friction].
+    s = cpmsim.load_scenario(payload)
+    s.set("plant.m4", 1.3).set("plant.friction.coulomb", [3, 3, 4]).set("plant.actuators.time_constant", 0.002)
+    s.set("simulation.control_rate", 1000).set("sensors.position_resolution", 1e-6)
+    s.set("sensors.velocity", "difference").set('uncertainty."plant.m3"', {"uniform": [0.1, 0.3]})
+    cli = cli_json("simulate", payload, "--set", "plant.m4=1.3", "--set", "plant.friction.coulomb=[3,3,4]",
+                   "--set", "plant.actuators.time_constant=0.002", "--set", "simulation.control_rate=1000",
+                   "--set", "sensors.position_resolution=1e-6", "--set", "sensors.velocity=difference",
+                   "--set", 'uncertainty."plant.m3"={uniform=[0.1,0.3]}')
+    assert cpmsim.simulate(s).json == cli
+    assert cli["scenario"]["plant"]["m4"] == 1.3
+
+
+def test_parse_scenario_reads_the_plant_sections(cli_json, source_dir):
+    path = source_dir / "scenarios/robot_payload_friction.toml"
+    s = cpmsim.parse_scenario(path.read_text(), str(path))
+    r = cpmsim.simulate(s)
+    assert r.json == cli_json("simulate", str(path))
+    assert abs(r.trace["F_fric_z"]).max() > 0
+
+
+@pytest.mark.parametrize("kwargs, cli_args, key", [
+    (dict(set={"robot.m4": [0.3, -1.0]}), ["--set", "robot.m4=0.3,-1.0"], "robot.m4"),
+    (dict(set={"robot.mass": [1.0, 2.0]}), ["--set", "robot.mass=1.0,2.0"], "robot.mass"),
+    (dict(ranges={"robot.m4": "0.3:1.3"}), ["--range", "robot.m4=0.3:1.3"], "robot.m4"),
+    (dict(set={"controller.type": ["pd", "pid"]}), ["--set", "controller.type=pd,pid"], "controller.type"),
+    (dict(set={"robot.m4": [0.3]}, runs=3), ["--set", "robot.m4=0.3", "--runs", "3"], "runs"),
+])
+def test_sweep_rejects_bad_input_with_the_cli_message(cli, circle, kwargs, cli_args, key):
+    with pytest.raises(cpmsim.InputError) as err:
+        cpmsim.sweep(circle, **kwargs)
+    assert err.value.key == key
+    assert str(err.value) == cli_error(cli, "sweep", circle, *cli_args)
+
+
+def test_montecarlo_rejects_bad_input(cli, circle, payload):
+    with pytest.raises(cpmsim.InputError) as err:
+        cpmsim.montecarlo(circle, runs=3)  # no [uncertainty]
+    assert err.value.key == "runs" and str(err.value) == cli_error(cli, "montecarlo", circle, "--runs", "3")
+    with pytest.raises(cpmsim.InputError) as err:
+        cpmsim.montecarlo(payload, runs=0)
+    assert err.value.key == "runs"
+    with pytest.raises(cpmsim.InputError) as err:
+        cpmsim.montecarlo(payload, runs=2, set={"plant.m4": -1.0})
+    assert err.value.key == "plant.m4"
+    assert str(err.value) == cli_error(cli, "montecarlo", payload, "--runs", "2", "--set", "plant.m4=-1.0")
+
+
+def test_study_arguments_are_checked(tmp_path):
+    for call, key in [(lambda: cpmsim.sweep(cpmsim.Scenario()), "set"),
+                      (lambda: cpmsim.sweep(42, set={"robot.m4": [1.0]}), "scenario"),
+                      (lambda: cpmsim.sweep(tmp_path / "none.toml", set={"robot.m4": [1.0]}), "scenario"),
+                      (lambda: cpmsim.sweep(cpmsim.Scenario(), ranges={"robot.m4": (1, 2)}), "robot.m4"),
+                      (lambda: cpmsim.sweep(cpmsim.Scenario(), set={"robot..m4": [1.0]}), "robot..m4"),
+                      (lambda: cpmsim.sweep(cpmsim.Scenario(), set={"robot.m4": []}), "robot.m4"),
+                      (lambda: cpmsim.sweep(cpmsim.Scenario(), set={"robot.m4": [1.0]}, runs=-1), "runs")]:
+        with pytest.raises(cpmsim.InputError) as err:
+            call()
+        assert err.value.key == key
