@@ -1,9 +1,10 @@
 """A payload sweep: the position RSME of each controller as the tool's mass m4 grows.
 
-Two cases for each mass: the built-in laws designed on the heavier robot itself (scenario key
-robot.m4 sets both the plant and the controller's model: a payload the controller knows), and
-a Python law, PD + gravity compensation computed on the paper's nominal 0.3 kg robot (a payload
-it does not know; slow, one Python call per evaluation, but exact).
+Two sweeps of the four built-in laws (cpmsim.sweep, the study of `cpmsim sweep`, on all cores):
+robot.m4 sets the robot of the controller's model and of the plant (a payload the controller
+knows); plant.m4 sets the simulated robot's alone (a payload it does not know, the law designed
+on the paper's 0.3 kg). A Python law, PD + gravity computed on the nominal robot (slow, one
+Python call per evaluation, but exact), checks the second sweep's pd_gravity.
 Writes payload_sweep.json and payload_sweep.png into --out.
 Run: PYTHONPATH=build/python /usr/bin/python3 examples/python/02_payload_sweep.py --out out/
 """
@@ -39,20 +40,23 @@ def main():
     out.mkdir(parents=True, exist_ok=True)
 
     masses = [0.3, 0.8, 1.3, 2.0, 3.0]
-    results = {c: [] for c in cpmsim.CONTROLLERS}
-    results["pd_gravity (nominal model, Python law)"] = []
+    # No gains in the base: each law takes Table 3's.
+    base = cpmsim.Scenario().set("simulation.duration", args.duration)
+    results = {}
+    for key, case in [("robot.m4", "known payload"), ("plant.m4", "unknown payload")]:
+        doc = cpmsim.sweep(base, set={"controller.type": list(cpmsim.CONTROLLERS), key: masses})
+        for row in doc["results"]:  # controller.type varies fastest, then the mass
+            results.setdefault(f"{row['values']['controller.type']} ({case})", []).append(row["position_rsme"])
+    python_law = []
     for m4 in masses:
-        for c in cpmsim.CONTROLLERS:
-            s = cpmsim.paper_scenario(c).set("robot.m4", m4).set("simulation.duration", args.duration)
-            results[c].append(cpmsim.simulate(s).metrics["position_rsme"])
         s = cpmsim.paper_scenario("pd_gravity").set("robot.m4", m4).set("simulation.duration", args.duration)
-        r = cpmsim.simulate(s, controller=nominal_pd_gravity(8507.0, 436.0))
-        results["pd_gravity (nominal model, Python law)"].append(r.metrics["position_rsme"])
+        python_law.append(cpmsim.simulate(s, controller=nominal_pd_gravity(8507.0, 436.0)).metrics["position_rsme"])
     (out / "payload_sweep.json").write_text(json.dumps({"m4": masses, "position_rsme": results}, indent=2) + "\n")
 
     fig, ax = plt.subplots(figsize=(6.5, 3.8))
-    for name, rsme in results.items():
-        ax.semilogy(masses, rsme, "o-", lw=1, label=name)
+    for name, rsme in results.items():  # one colour per law; dashed: the payload it does not know
+        colour = f"C{cpmsim.CONTROLLERS.index(name.split()[0])}"
+        ax.semilogy(masses, rsme, "o--" if "unknown" in name else "o-", color=colour, lw=1, label=name)
     ax.set(xlabel="tool mass m4 [kg]", ylabel="position RSME [m]",
            title=f"Payload sweep, the paper's circle ({args.duration:g} s)")
     ax.legend(fontsize=7)
@@ -60,10 +64,12 @@ def main():
     fig.savefig(out / "payload_sweep.png", dpi=90)
     for name, rsme in results.items():
         print(f"{name:<40} " + " ".join(f"{v:.3e}" for v in rsme))
-    # At the nominal mass the Python law on the nominal model is the built-in PD + gravity.
-    assert abs(results["pd_gravity (nominal model, Python law)"][0] - results["pd_gravity"][0]) < 1e-9
+    print(f"{'pd_gravity (Python law, nominal model)':<40} " + " ".join(f"{v:.3e}" for v in python_law))
+    # The Python law on the nominal model is the built-in PD + gravity on a plant of that mass.
+    unknown = results["pd_gravity (unknown payload)"]
+    assert all(abs(p - b) <= 1e-9 * b for p, b in zip(python_law, unknown)), (python_law, unknown)
     # A payload the law does not know costs accuracy.
-    assert results["pd_gravity (nominal model, Python law)"][-1] > results["pd_gravity"][-1]
+    assert unknown[-1] > results["pd_gravity (known payload)"][-1]
     print(f"wrote {out}/payload_sweep.json, payload_sweep.png")
 
 

@@ -56,6 +56,6 @@ def table3(threads=0, dt=1e-4, sample_rate=1000.0, plant="model", link2="lumped"
 __all__ = [
     "CONTROLLERS", "InputError", "Model", "Scenario", "SimulationResult", "dynamics_terms",
     "feasibility", "forward_dynamics", "inverse_dynamics", "inverse_kinematics",
-    "load_scenario", "merge", "montecarlo", "paper_scenario", "parse_scenario", "postures", "run_table3", "simulate",
-    "sweep", "table3", "tune",
+    "load_scenario", "merge", "montecarlo", "paper_scenario", "parse_scenario", "postures",
+    "run_table3", "simulate", "sweep", "table3", "tune",
 ]
