@@ -175,3 +175,24 @@ def test_study_arguments_are_checked(tmp_path):
         with pytest.raises(cpmsim.InputError) as err:
             call()
         assert err.value.key == key
+
+
+def test_ctrl_c_stops_a_study(payload):
+    """SIGINT during the runs (GIL released) raises KeyboardInterrupt between jobs, promptly."""
+    import signal
+    import sys
+    import time
+    code = ("import signal, sys, cpmsim\n"
+            "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
+            "print('ready', flush=True)\n"
+            "try:\n"
+            f"    cpmsim.montecarlo({payload!r}, runs=5000, threads=1)\n"
+            "except KeyboardInterrupt:\n"
+            "    sys.exit(42)\n")
+    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    assert p.stdout.readline() == "ready\n"
+    time.sleep(1.0)  # in the runs by now (5000 of them take minutes)
+    p.send_signal(signal.SIGINT)
+    t = time.monotonic()
+    assert p.wait(timeout=30) == 42
+    assert time.monotonic() - t < 10
