@@ -122,15 +122,17 @@ run sweep "$SCN/paper_circle.toml" --set controller.type=pd,pd_gravity --resume 
 [ $RC -eq 2 ] && grep -q "another study" "$TMP/err"
 result "--resume with a file of another study: exit 2" $?
 # Ctrl-C: the finished rows are written, exit 130; resuming ends with the uninterrupted file.
-"$BIN" sweep "$SCN/paper_circle.toml" --range robot.m4=0.3:2.3:300 --threads 2 --csv "$TMP/full.csv" >/dev/null 2>&1
-"$BIN" sweep "$SCN/paper_circle.toml" --range robot.m4=0.3:2.3:300 --threads 1 --csv "$TMP/int.csv" >/dev/null 2>"$TMP/err" &
+# 1000 jobs of about 12 ms on one thread: 12 s, interrupted after 1 s (a loaded machine is only
+# slower; the whole study cannot end first).
+"$BIN" sweep "$SCN/paper_circle.toml" --range robot.m4=0.3:2.3:1000 --threads 2 --csv "$TMP/full.csv" >/dev/null 2>&1
+"$BIN" sweep "$SCN/paper_circle.toml" --range robot.m4=0.3:2.3:1000 --threads 1 --csv "$TMP/int.csv" >/dev/null 2>"$TMP/err" &
 pid=$!
-sleep 2
+sleep 1
 kill -INT $pid; wait $pid; rc=$?
 rows=$(($(wc -l <"$TMP/int.csv") - 1))
-[ $rc -eq 130 ] && [ "$rows" -gt 0 ] && [ "$rows" -lt 300 ]
-result "an interrupted sweep exits 130 with its finished rows ($rows of 300)" $?
-run sweep "$SCN/paper_circle.toml" --range robot.m4=0.3:2.3:300 --threads 2 --resume "$TMP/int.csv" --csv "$TMP/int.csv"
+[ $rc -eq 130 ] && [ "$rows" -gt 0 ] && [ "$rows" -lt 1000 ]
+result "an interrupted sweep exits 130 with its finished rows ($rows of 1000)" $?
+run sweep "$SCN/paper_circle.toml" --range robot.m4=0.3:2.3:1000 --threads 2 --resume "$TMP/int.csv" --csv "$TMP/int.csv"
 [ $RC -eq 0 ] && cmp -s "$TMP/int.csv" "$TMP/full.csv"
 result "resumed after Ctrl-C: the same file as the uninterrupted run" $?
 
