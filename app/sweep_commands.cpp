@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
@@ -80,6 +81,9 @@ struct StudyRun {
 StudyRun run_study_command(const SweepArgs& args, std::vector<StudyDimension> dims,
                            std::vector<Override> fixed, std::size_t runs, const char* name) {
   StudyRun s;
+  // Ctrl-C from the start: planning reads every job's scenario (seconds for 10^4 jobs), and a
+  // process started in the background of a script ignores SIGINT until it sets a handler.
+  std::signal(SIGINT, on_study_interrupt);
   s.plan = plan_study(read_scenario_text(args.scenario), args.scenario, std::move(fixed),
                       std::move(dims), runs, args.seed);
   for (const std::string& n : s.plan.base.notes) std::cerr << "cpmsim: note: " << n << "\n";
@@ -103,7 +107,6 @@ StudyRun run_study_command(const SweepArgs& args, std::vector<StudyDimension> di
   batch.threads = args.threads;
   batch.progress = true;
   batch.cancel = &g_cancel;
-  std::signal(SIGINT, on_study_interrupt);
   if (mpi_rank() == 0) {
     fmt::print(summary(), "{} {}: {} jobs ({} points{}){}{}; running {} on {}\n", name,
                args.scenario, study_jobs(s.plan), study_points(s.plan),
@@ -113,6 +116,7 @@ StudyRun run_study_command(const SweepArgs& args, std::vector<StudyDimension> di
                jobs.size(),
                mpi_size() > 1 ? fmt::format("{} MPI ranks", mpi_size())
                               : fmt::format("{} threads", batch_threads(batch)));
+    std::fflush(summary());  // a script watching the output sees the jobs start
   }
   // One bar for the command (on a terminal only): the jobs this process runs.
   Progress progress(stderr);
