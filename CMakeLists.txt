@@ -90,6 +90,7 @@ add_library(cpmsim_core
   src/plant/friction.cpp
   src/plant/mjcf.cpp
   src/plant/sensors.cpp
+  src/identification/regressor.cpp
   src/sim/simulation.cpp)
 add_library(cpmsim::core ALIAS cpmsim_core)
 set_target_properties(cpmsim_core PROPERTIES EXPORT_NAME core)
@@ -107,6 +108,7 @@ add_library(cpmsim
   src/study/warnings.cpp
   src/study/uncertainty.cpp
   src/study/study.cpp
+  src/identification/identify.cpp
   src/io/json.cpp
   src/io/overrides.cpp
   src/io/output.cpp

@@ -24,7 +24,9 @@ set(CPMSIM_TESTS
   study/warnings_test
   study/uncertainty_test
   plant/mjcf_test
-  plant/friction_test)
+  plant/friction_test
+  identification/regressor_test
+  identification/identify_test)
 if(CPMSIM_WITH_MUJOCO)
   list(APPEND CPMSIM_TESTS validation/mujoco_test plant/mujoco_friction_test)
 endif()
