@@ -17,6 +17,7 @@
 #include "sweep_commands.hpp"
 #include "mpi_study.hpp"
 #include "mujoco_commands.hpp"
+#include "identify_commands.hpp"
 #include "cpmsim/error.hpp"
 #include "cpmsim/io/output.hpp"
 
@@ -286,6 +287,25 @@ int main(int argc, char** argv) {
   add_set_option(export_mjcf, mj.set);
 
   ValidateArgs va;
+  cpmsim::cli::IdentifyArgs ida;
+  CLI::App* identify = app.add_subcommand(
+      "identify", "Base parameters A, B, C, E and slider friction from measured positions and "
+                  "forces (CSV with t, x, y, z, F_x, F_y, F_z), by least squares");
+  identify->add_option("data", ida.data, "Measurements (CSV, as cpmsim simulate --csv writes)")
+      ->required();
+  identify->add_option("--scenario", ida.scenario,
+                       "The robot's geometry, posture and gravity ([robot]); default: Tables 1-2");
+  add_set_option(identify, ida.set);
+  identify->add_option("--json", ida.json, "Write the estimates as JSON (cpmsim-identify/1)");
+  identify->add_option("--cutoff", ida.cutoff, "Zero-phase low-pass cut-off [Hz] (default 20)");
+  identify->add_option("--holdout", ida.holdout,
+                       "Fraction at the end held out for cross-validation (default 0.2)");
+  identify->add_option("--min-speed", ida.min_speed,
+                       "Rows within 1/cutoff of |v| below this are left out [m/s] (default 0.01)");
+  identify->add_flag("--zoh", ida.zoh,
+                     "The forces were held from each sample to the next (sampled control at the "
+                     "sample rate, as control_rate = sample_rate in a scenario)");
+
   CLI::App* validate = app.add_subcommand(
       "validate", "Cross-validation against MuJoCo: inverse dynamics, closed-loop runs, lumped "
                   "against rod link 2");
@@ -378,7 +398,7 @@ int main(int argc, char** argv) {
       std::cerr << "cpmsim: error: unknown command '" << argv[1] << "'"
                 << (hint.empty() ? std::string() : " (did you mean '" + hint + "'?)")
                 << "; expected one of: table3, simulate, inverse-dynamics, kinematics, tune, "
-                   "feasibility, postures, export-mjcf, validate, sweep, montecarlo, merge (see "
+                   "feasibility, postures, export-mjcf, validate, identify, sweep, montecarlo, merge (see "
                    "--help)\n";
       return kBadInput;
     }
@@ -401,6 +421,7 @@ int main(int argc, char** argv) {
     if (*postures) return run_postures(po);
     if (*export_mjcf) return run_export_mjcf(mj);
     if (*validate) return run_validate(va);
+    if (*identify) return cpmsim::cli::run_identify(ida);
     if (*sweep) {
       // The dimensions in command-line order.
       std::size_t next_set = 0, next_range = 0;

@@ -60,6 +60,10 @@ if(TARGET cpmsim_cli)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:cpmsim_cli>
                    ${PROJECT_SOURCE_DIR})
   set_tests_properties(cli PROPERTIES TIMEOUT 300)
+  add_test(NAME identify_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/identify_cli_test.sh $<TARGET_FILE:cpmsim_cli>
+                   ${PROJECT_SOURCE_DIR})
+  set_tests_properties(identify_cli PROPERTIES TIMEOUT 300)
   add_test(NAME study_cli
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/study_cli_test.sh $<TARGET_FILE:cpmsim_cli>
                    ${PROJECT_SOURCE_DIR})

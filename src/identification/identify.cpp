@@ -414,6 +414,10 @@ IdentificationResult identify(const Model& model, const Measurements& data,
     auto& v = f[static_cast<std::size_t>(i)];
     v.resize(n);
     for (std::size_t k = 0; k < n; ++k) v[k] = data.force[k][i];
+    if (options.zoh_forces) {
+      // Held over [t_k, t_k+1): around t_k the force is the mean of the two holds.
+      for (std::size_t k = n; k-- > 1;) v[k] = 0.5 * (v[k] + v[k - 1]);
+    }
     filter(v);
   }
   KinematicsData kin;

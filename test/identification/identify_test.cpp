@@ -230,7 +230,9 @@ TEST(Identify, SimulatedPlantGivesThePlantsParameters) {
     m.force.push_back(run.trace.force[k] + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
   }
   m.dt = (m.t.back() - m.t.front()) / static_cast<double>(m.t.size() - 1);
-  const IdentificationResult r = identify(Model(sc.robot), m);
+  IdentifyOptions opt;
+  opt.zoh_forces = true;  // control_rate = sample_rate: each force held to the next sample
+  const IdentificationResult r = identify(Model(sc.robot), m, opt);
   for (int j = 0; j < kNumBaseParameters; ++j) {
     const double err = std::abs(r.wls.theta[j] - truth[j]);
     if (j < kParamViscous) {

@@ -70,6 +70,10 @@ struct IdentifyOptions {
   /// nearly uncorrelated and the standard deviations honest (test: over 30 noisy records the RMS
   /// of (estimate - truth) / std is within [0.7, 1.4] for every parameter; at 2.5 it is 1.5).
   double decimation_per_cutoff = 1.0;
+  /// The forces were held from each sample to the next (a sampled controller at the sample
+  /// rate): F[k] acts on [t_k, t_k+1), so the force at t_k is taken as (F[k-1] + F[k]) / 2
+  /// (without it such data bias A by about 0.1% and viscous friction by about 1%).
+  bool zoh_forces = false;
 };
 
 /// One least-squares solution.
