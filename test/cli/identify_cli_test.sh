@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# cpmsim identify end to end: simulate scenarios/identification.toml (a plant with a 1.3 kg tool
+# cpmsim identify end to end: simulate test/identification/experiment.toml (a plant with a 1.3 kg tool
 # and friction), identify from the CSV's positions and forces, and compare with the plant's true
 # A, B, C, E (from its masses, PAPER-NOTES' formulas) and friction; then bad CSVs (exit 2, the
 # message names the file and line).
@@ -10,8 +10,8 @@ tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 fail() { echo "identify_cli_test: $*" >&2; exit 1; }
 
-"$cli" simulate "$root/scenarios/identification.toml" --csv "$tmp/run.csv" > /dev/null
-"$cli" identify "$tmp/run.csv" --scenario "$root/scenarios/identification.toml" \
+"$cli" simulate "$root/test/identification/experiment.toml" --csv "$tmp/run.csv" > /dev/null
+"$cli" identify "$tmp/run.csv" --scenario "$root/test/identification/experiment.toml" \
   --json "$tmp/id.json" --zoh > "$tmp/summary.txt"
 grep -q "condition number" "$tmp/summary.txt" || fail "no condition number in the summary"
 grep -q "cross-validation" "$tmp/summary.txt" || fail "no cross-validation in the summary"
