@@ -90,6 +90,7 @@ add_library(cpmsim_core
   src/plant/friction.cpp
   src/plant/mjcf.cpp
   src/plant/sensors.cpp
+  src/identification/regressor.cpp
   src/sim/simulation.cpp)
 add_library(cpmsim::core ALIAS cpmsim_core)
 set_target_properties(cpmsim_core PROPERTIES EXPORT_NAME core)
@@ -108,6 +109,7 @@ add_library(cpmsim
   src/study/warnings.cpp
   src/study/uncertainty.cpp
   src/study/study.cpp
+  src/identification/identify.cpp
   src/io/json.cpp
   src/io/overrides.cpp
   src/io/output.cpp
@@ -146,7 +148,8 @@ include(cmake/report.cmake)
 if(CPMSIM_BUILD_CLI)
   find_package(CLI11 REQUIRED)
   add_executable(cpmsim_cli app/main.cpp app/commands.cpp app/study_commands.cpp
-                            app/mujoco_commands.cpp app/sweep_commands.cpp app/mpi_study.cpp)
+                            app/mujoco_commands.cpp app/sweep_commands.cpp app/mpi_study.cpp
+                            app/identify_commands.cpp)
   target_link_libraries(cpmsim_cli PRIVATE cpmsim::cpmsim CLI11::CLI11 fmt::fmt)
   # MPI (Debian: openmpi-bin, libopenmpi-dev) for `mpirun -np N cpmsim sweep|montecarlo`; only
   # the CLI links it (app/mpi_study.cpp), the library stays free of it.
