@@ -15,8 +15,15 @@ set(_cpmsim_python_found OFF)
 if(Python3_FOUND AND pybind11_FOUND)
   set(_cpmsim_python_found ON)
 endif()
-option(CPMSIM_WITH_PYTHON "Build the Python bindings (default: ON when pybind11 and Python 3 with numpy are found)"
-       ${_cpmsim_python_found})
+# A sanitized build (scripts/sanitize.sh, the fuzzers) leaves the bindings out by default: an
+# extension built with AddressSanitizer cannot load into Debian's uninstrumented Python (ASan's
+# runtime must come first), so its tests could only fail there.
+set(_cpmsim_python_default ${_cpmsim_python_found})
+if(CPMSIM_SANITIZE OR CPMSIM_BUILD_FUZZERS)
+  set(_cpmsim_python_default OFF)
+endif()
+option(CPMSIM_WITH_PYTHON "Build the Python bindings (default: ON when pybind11 and Python 3 with numpy are found, OFF in a sanitized build)"
+       ${_cpmsim_python_default})
 message(STATUS "cpmsim: CPMSIM_WITH_PYTHON=${CPMSIM_WITH_PYTHON} (Python ${Python3_VERSION} "
                "${Python3_EXECUTABLE}, numpy ${Python3_NumPy_VERSION}, pybind11 ${pybind11_VERSION})")
 if(NOT CPMSIM_WITH_PYTHON)
