@@ -71,16 +71,27 @@ bool parse(std::string_view text, std::string_view input, cpmsim::Scenario& out)
   }
 }
 
+// One table of the scenario JSON and its sub-tables ([plant.friction], [uncertainty."robot.m4"])
+// as TOML; keys quoted (JSON's string escapes are TOML's basic string's).
+void table_to_toml(const std::string& header, const nlohmann::json& table, std::ostringstream& os) {
+  os << "[" << header << "]\n";
+  for (const auto& [key, value] : table.items()) {
+    if (value.is_object()) continue;
+    // An unlimited actuator force is written as the string "inf" in JSON, inf in TOML.
+    os << nlohmann::json(key).dump() << " = "
+       << (value == "inf" ? std::string("inf") : value.dump()) << "\n";
+  }
+  for (const auto& [key, value] : table.items()) {
+    if (value.is_object()) table_to_toml(header + "." + nlohmann::json(key).dump(), value, os);
+  }
+}
+
 // The scenario JSON (scenario_to_json's layout is the TOML file's) written back as TOML.
 std::string json_to_toml(const nlohmann::json& j) {
   std::ostringstream os;
   for (const auto& [section, table] : j.items()) {
     if (!table.is_object()) continue;  // "source"
-    os << "[" << section << "]\n";
-    for (const auto& [key, value] : table.items()) {
-      // An unlimited actuator force is written as the string "inf" in JSON, inf in TOML.
-      os << key << " = " << (value == "inf" ? std::string("inf") : value.dump()) << "\n";
-    }
+    table_to_toml(nlohmann::json(section).dump(), table, os);
   }
   return os.str();
 }
@@ -102,13 +113,18 @@ void check_accepted(const cpmsim::Scenario& sc, std::string_view input) {
                 std::to_string(plan.samples),
             input);
   }
-  const nlohmann::json j1 = cpmsim::scenario_to_json(sc);
+  // [uncertainty] is left out of the round trip: its draws are checked against the file's own
+  // keys (a drawn plant.friction.coulomb with breakaway unset moves breakaway with it), and the
+  // echo writes every key explicitly.
+  nlohmann::json j1 = cpmsim::scenario_to_json(sc);
+  j1.erase("uncertainty");
   const std::string toml = json_to_toml(j1);
   cpmsim::Scenario again;
   if (!parse(toml, input, again)) {
     finding("the accepted scenario, written back as TOML, is rejected:\n" + toml, input);
   }
-  const nlohmann::json j2 = cpmsim::scenario_to_json(again);
+  nlohmann::json j2 = cpmsim::scenario_to_json(again);
+  j2.erase("uncertainty");
   if (j1 != j2) {
     finding("written back as TOML, the scenario parses differently:\n" + j1.dump(1) + "\n" +
                 j2.dump(1),

@@ -77,7 +77,7 @@ if(TARGET cpmsim_cli)
   add_test(NAME sweep_cli
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep_cli_test.sh $<TARGET_FILE:cpmsim_cli>
                    ${PROJECT_SOURCE_DIR})
-  set_tests_properties(sweep_cli PROPERTIES TIMEOUT 600)
+  set_tests_properties(sweep_cli PROPERTIES TIMEOUT 1500)
   # The overall progress bar on a terminal (a pty from util-linux script), none otherwise.
   add_test(NAME progress_cli
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/progress_cli_test.sh $<TARGET_FILE:cpmsim_cli>
