@@ -121,4 +121,16 @@ ControlStatus Controller::compute(double /*t*/, const TrajectoryPoint& ref,
   return finite(requested) ? ControlStatus::ok : ControlStatus::non_finite_output;
 }
 
+std::unique_ptr<ControlLaw> make_control_law(const Model& model, const ControllerParams& params) {
+  switch (params.type) {
+    case ControllerType::pd:
+    case ControllerType::pd_gravity:
+    case ControllerType::pd_feedforward:
+    case ControllerType::computed_torque:
+      return std::make_unique<Controller>(model, params);
+  }
+  throw InputError(fmt::format("controller.type = {}: unknown", static_cast<int>(params.type)),
+                   "controller.type");
+}
+
 }  // namespace cpmsim

@@ -237,7 +237,7 @@ Simulator::Simulator(Plant& plant, ControlLaw& law, Trajectory trajectory,
 Simulator::Simulator(const Model& model, Trajectory trajectory, const ControllerParams& controller,
                      const SimulationOptions& options, const ActuatorParams& actuators)
     : owned_plant_(std::make_unique<AnalyticPlant>(model)),
-      owned_law_(std::make_unique<Controller>(model, controller)),
+      owned_law_(make_control_law(model, controller)),
       plant_(owned_plant_.get()),
       law_(owned_law_.get()),
       trajectory_(std::move(trajectory)),

@@ -27,8 +27,8 @@ SimulationResult simulate(const BatchJob& job) {
   }
   const std::unique_ptr<Plant> plant = make_plant(
       job.plant, model, job.options.start_position(job.trajectory), job.options, job.actuators);
-  Controller law(model, job.controller);
-  return simulate(*plant, law, job.trajectory, job.options, job.actuators);
+  const std::unique_ptr<ControlLaw> law = make_control_law(model, job.controller);
+  return simulate(*plant, *law, job.trajectory, job.options, job.actuators);
 }
 
 unsigned batch_threads(const BatchOptions& options) {

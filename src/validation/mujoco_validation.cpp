@@ -101,10 +101,10 @@ MujocoRun run_on_mujoco(const Model& model, const Trajectory& trajectory,
   mo.timestep = options.dt;
   mo.max_force = actuators.max_force;
   MujocoPlant plant(model, options.start_position(trajectory), mo);
-  Controller law(model, controller);
+  const std::unique_ptr<ControlLaw> law = make_control_law(model, controller);
   MujocoRun run;
   const auto t0 = std::chrono::steady_clock::now();
-  run.result = simulate(plant, law, trajectory, options, actuators);
+  run.result = simulate(plant, *law, trajectory, options, actuators);
   run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const MujocoRunStats& st = plant.run_stats();
   run.max_loop_residual = st.max_loop_residual;
@@ -130,8 +130,8 @@ ForwardComparison compare_forward(const Model& model, const Trajectory& trajecto
   const auto t0 = std::chrono::steady_clock::now();
   if (friction.any()) {
     AnalyticPlant plant(model, friction);
-    Controller law(model, controller);
-    c.ours = simulate(plant, law, trajectory, matched, actuators);
+    const std::unique_ptr<ControlLaw> law = make_control_law(model, controller);
+    c.ours = simulate(plant, *law, trajectory, matched, actuators);
   } else {
     c.ours = simulate(model, trajectory, controller, matched, actuators);
   }

@@ -5,6 +5,7 @@
 /// The force limit of Section 5.3 is applied by the loop's actuator stage, after the law.
 
 #include <array>
+#include <memory>
 #include <optional>
 #include <string_view>
 
@@ -107,5 +108,10 @@ class alignas(64) Controller final : public ControlLaw {
   bool ref_valid_ = false;
   DynamicsData state_data_;  // model at the measured state (computed torque)
 };
+
+/// The control law that params.type names, designed on `model` (the controller's model): the
+/// paper's four are a Controller. Validates params (throws InputError naming the key). Every
+/// place that runs a scenario's controller builds it here.
+std::unique_ptr<ControlLaw> make_control_law(const Model& model, const ControllerParams& params);
 
 }  // namespace cpmsim

@@ -232,7 +232,7 @@ class alignas(64) Simulator final : private StageForce {
             double measure, const char* detail = nullptr);
 
   std::unique_ptr<AnalyticPlant> owned_plant_;
-  std::unique_ptr<Controller> owned_law_;
+  std::unique_ptr<ControlLaw> owned_law_;
   Plant* plant_;
   ControlLaw* law_;
   AnalyticPlant* analytic_ = nullptr;  // plant_ when it is the analytic plant (fast path)
