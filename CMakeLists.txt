@@ -111,6 +111,7 @@ add_library(cpmsim
   src/study/study.cpp
   src/identification/identify.cpp
   src/io/json.cpp
+  src/io/documents.cpp
   src/io/overrides.cpp
   src/io/output.cpp
   src/io/report.cpp

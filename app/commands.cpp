@@ -124,22 +124,9 @@ int run_table3(const Table3Args& args) {
                m.velocity_rsme / p.velocity_rsme, m.max_position_error_after_settle,
                p.error_spec ? fmt::format("{:.0e}", *p.error_spec) : std::string("-"),
                m.peak_force, 100.0 * m.saturated_fraction);
-    nlohmann::json row = metrics_to_json(m);
-    row["controller"] = controller_name(p.type);
-    row["kp"] = p.kp;
-    row["kd"] = p.kd;
-    row["paper_position_rsme"] = p.position_rsme;
-    row["paper_velocity_rsme"] = p.velocity_rsme;
-    row["error_spec"] = p.error_spec ? nlohmann::json(*p.error_spec) : nlohmann::json(nullptr);
-    row["meets_error_spec"] =
-        p.error_spec ? nlohmann::json(m.max_position_error_after_settle < *p.error_spec)
-                     : nlohmann::json(nullptr);
-    row["status"] = status_to_json(r.result.status);
-    row["saturated_evaluations"] = r.result.saturated_evaluations;
-    row["controller_evaluations"] = r.result.controller_evaluations;
-    const std::vector<std::string> row_warnings = run_warnings(r.result, opt);
-    row["warnings"] = row_warnings;
-    add_warnings(warnings, row_warnings, std::string(controller_name(p.type)) + ": ");
+    nlohmann::json row = table3_row(r, opt);
+    add_warnings(warnings, row["warnings"].get<std::vector<std::string>>(),
+                 std::string(controller_name(p.type)) + ": ");
     out_rows.push_back(row);
     if (!r.result.status.ok()) {
       all_ok = false;
@@ -230,18 +217,7 @@ int run_simulate(const SimulateArgs& args) {
   print_warnings(warnings);
   std::vector<std::pair<std::filesystem::path, std::string>> files;
   if (!args.json.empty()) {
-    nlohmann::json j;
-    j["schema"] = json_schema::simulate;
-    j["scenario"] = scenario_to_json(sc);
-    j["plant"] = plant_to_json(job.plant);
-    j["status"] = status_to_json(res.status);
-    j["complete"] = res.trace.complete;
-    j["metrics"] = metrics_to_json(m);
-    j["steps"] = res.steps;
-    j["controller_evaluations"] = res.controller_evaluations;
-    j["saturated_evaluations"] = res.saturated_evaluations;
-    j["warnings"] = warnings;
-    files.emplace_back(args.json, j.dump(2) + "\n");
+    files.emplace_back(args.json, simulate_document(sc, job.plant, res, warnings).dump(2) + "\n");
   }
   if (!args.csv.empty()) files.emplace_back(args.csv, trace_to_csv(res.trace));
   if (!args.report.empty()) {

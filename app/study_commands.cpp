@@ -84,9 +84,6 @@ Scenario with_plant(Scenario sc, const std::string& plant, const std::string& li
 
 // The plant in a study's JSON, when it is not the default (the analytic plant's outputs keep
 // their layout).
-void add_plant(nlohmann::json& j, const PlantSpec& plant) {
-  if (plant.kind != PlantKind::analytic) j["plant"] = plant_to_json(plant);
-}
 
 void write_json(const std::string& path, const nlohmann::json& j) {
   if (!path.empty()) write_file_atomic(path, j.dump(2) + "\n");
@@ -172,18 +169,9 @@ int run_tune(const TuneArgs& args) {
                m.peak_force, 100.0 * m.saturated_fraction, r.simulations);
     total += r.simulations;
     all_ok = all_ok && r.ok;
-    nlohmann::json j = outcome_to_json(r.outcome);
-    j["controller"] = controller_name(r.type);
-    j["kp"] = r.kp;
-    j["kd"] = r.kd;
-    j["objective"] = args.objective;
-    j["ok"] = r.ok;
-    j["spec"] = r.spec ? nlohmann::json(*r.spec) : nlohmann::json(nullptr);
-    j["simulations"] = r.simulations;
-    j["message"] = r.message;
-    const std::vector<std::string> row_warnings = run_warnings(r.outcome, sc.simulation);
-    j["warnings"] = row_warnings;
-    add_warnings(warnings, row_warnings, std::string(controller_name(r.type)) + ": ");
+    nlohmann::json j = tune_row(r, args.objective, sc.simulation);
+    add_warnings(warnings, j["warnings"].get<std::vector<std::string>>(),
+                 std::string(controller_name(r.type)) + ": ");
     rows.push_back(j);
   }
   fmt::print(summary(), "\n");
@@ -198,7 +186,7 @@ int run_tune(const TuneArgs& args) {
                       {"simulations", total},
                       {"wall_time", wall},
                       {"warnings", warnings}};
-  add_plant(j, sc.plant);
+  add_plant_if_not_default(j, sc.plant);
   if (cancelled) {
     j["cancelled"] = true;
     write_json(args.json, j);
@@ -267,28 +255,12 @@ int run_feasibility(const FeasibilityArgs& args) {
              f.min_singularity_limb + 1, f.min_singularity_limb + 1, f.min_singularity_measure,
              f.min_singularity_time, f.min_singularity_point.x(), f.min_singularity_point.y(),
              f.min_singularity_point.z(), f.min_singularity_limb + 1);
-  nlohmann::json j;
-  j["schema"] = json_schema::feasibility;
-  j["scenario"] = scenario_to_json(sc);
-  j["times"] = f.times;
-  j["max_force"] = f.max_force;
-  j["peak_force"] = vec_to_json(f.peak_force);
-  j["peak_time"] = vec_to_json(f.peak_time);
-  j["feasible"] = f.feasible;
-  j["max_speed_factor"] = std::isinf(f.max_speed_factor) ? nlohmann::json("inf")
-                                                         : nlohmann::json(f.max_speed_factor);
-  j["min_speed_factor"] = f.min_speed_factor;
-  j["limiting_actuator"] = limb_number(f.limiting_actuator);
-  j["limiting_time"] = f.limiting_time;
-  j["min_singularity_measure"] = f.min_singularity_measure;
-  j["min_singularity_limb"] = limb_number(f.min_singularity_limb);
-  j["min_singularity_time"] = f.min_singularity_time;
-  j["min_singularity_point"] = vec_to_json(f.min_singularity_point);
+  nlohmann::json j = feasibility_document(sc, f);
   // Inverse dynamics only: the gains and the sampling are no trap here.
   const std::vector<std::string> warnings = trajectory_warnings(sc.trajectory);
   print_warnings(warnings);
   j["warnings"] = warnings;
-  add_plant(j, sc.plant);
+  add_plant_if_not_default(j, sc.plant);
   write_json(args.json, j);
   // An infeasible path is a study that found nothing, as for tune and postures.
   return f.feasible ? kOk : kNoSolution;
@@ -335,18 +307,8 @@ int run_postures(const PosturesArgs& args) {
                m.max_position_error_after_settle, m.peak_force, 100.0 * m.saturated_fraction,
                r.max_mass_condition, r.min_singularity_measure, r.peak_inverse_dynamics_force,
                status_name(r.outcome.status.code));
-    nlohmann::json j = outcome_to_json(r.outcome);
-    j["posture"] = {r.posture[0], r.posture[1], r.posture[2]};
-    j["kp"] = vec_to_json(r.kp);
-    j["kd"] = vec_to_json(r.kd);
-    j["tuned"] = r.tuned;
-    j["min_singularity_measure"] = r.min_singularity_measure;
-    j["max_mass_condition"] = r.max_mass_condition;
-    j["peak_inverse_dynamics_force"] = r.peak_inverse_dynamics_force;
-    if (r.tuned) j["tune_message"] = r.tune_message;
-    const std::vector<std::string> row_warnings = run_warnings(r.outcome, sc.simulation);
-    j["warnings"] = row_warnings;
-    add_warnings(warnings, row_warnings,
+    nlohmann::json j = posture_row(r, sc.simulation);
+    add_warnings(warnings, j["warnings"].get<std::vector<std::string>>(),
                  fmt::format("({:+d},{:+d},{:+d}): ", r.posture[0], r.posture[1], r.posture[2]));
     rows.push_back(j);
   }
@@ -374,7 +336,7 @@ int run_postures(const PosturesArgs& args) {
   j["best"] = st.best >= 0 ? nlohmann::json(rows[static_cast<std::size_t>(st.best)]["posture"])
                            : nlohmann::json(nullptr);
   j["criterion"] = st.criterion;
-  add_plant(j, sc.plant);
+  add_plant_if_not_default(j, sc.plant);
   write_json(args.json, j);
   std::vector<ChosenRun> chosen;
   for (int k = 0; k < 8; ++k) {

@@ -30,6 +30,7 @@
 #include "cpmsim/io/overrides.hpp"
 #include "cpmsim/io/output.hpp"
 #include "cpmsim/io/json.hpp"
+#include "cpmsim/io/documents.hpp"
 #include "cpmsim/io/report.hpp"
 #if defined(CPMSIM_WITH_MUJOCO)
 #include "cpmsim/plant/mujoco_plant.hpp"

@@ -147,22 +147,6 @@ void add_warnings(std::vector<std::string>& all, const std::vector<std::string>&
   all.insert(all.end(), more.begin(), more.end());
 }
 
-// The JSON of `cpmsim simulate --json` for a run of the scenario (app/commands.cpp).
-nlohmann::json simulate_json(const Scenario& sc, const PlantSpec& plant, const SimulationResult& res,
-                             const std::vector<std::string>& warnings) {
-  nlohmann::json j;
-  j["schema"] = json_schema::simulate;
-  j["scenario"] = scenario_to_json(sc);
-  j["plant"] = plant_to_json(plant);
-  j["status"] = status_to_json(res.status);
-  j["complete"] = res.trace.complete;
-  j["metrics"] = metrics_to_json(res.metrics);
-  j["steps"] = res.steps;
-  j["controller_evaluations"] = res.controller_evaluations;
-  j["saturated_evaluations"] = res.saturated_evaluations;
-  j["warnings"] = warnings;
-  return j;
-}
 
 // A control law written in Python: F = f(t, q, qd, q_d, qd_d, qdd_d). Slow (a Python call, with
 // the GIL, and six small arrays at every evaluation). An exception in f ends the run (status
@@ -252,7 +236,7 @@ std::shared_ptr<Run> simulate_py(const PyScenario& s, const py::object& controll
       // run as its attribute cpmsim_result.
       py::error_already_set e = std::move(*law.error());
       law.error().reset();
-      run->json = simulate_json(sc, run->plant, run->result, warnings);
+      run->json = simulate_document(sc, run->plant, run->result, warnings);
       try {
         e.value().attr("cpmsim_result") = py::cast(run);
       } catch (py::error_already_set&) {
@@ -262,7 +246,7 @@ std::shared_ptr<Run> simulate_py(const PyScenario& s, const py::object& controll
     }
   }
   add_warnings(warnings, run_warnings(run->result, sc.simulation));
-  run->json = simulate_json(sc, run->plant, run->result, warnings);
+  run->json = simulate_document(sc, run->plant, run->result, warnings);
   return run;
 }
 
@@ -301,21 +285,7 @@ std::vector<std::shared_ptr<Run>> table3_runs(unsigned threads, double dt, doubl
     run->scenario.simulation = opt;
     run->scenario.plant = plant;
     run->plant = plant;
-    const Metrics& m = r.result.metrics;
-    nlohmann::json row = metrics_to_json(m);
-    row["controller"] = controller_name(p.type);
-    row["kp"] = p.kp;
-    row["kd"] = p.kd;
-    row["paper_position_rsme"] = p.position_rsme;
-    row["paper_velocity_rsme"] = p.velocity_rsme;
-    row["error_spec"] = p.error_spec ? nlohmann::json(*p.error_spec) : nlohmann::json(nullptr);
-    row["meets_error_spec"] = p.error_spec ? nlohmann::json(m.max_position_error_after_settle < *p.error_spec)
-                                           : nlohmann::json(nullptr);
-    row["status"] = status_to_json(r.result.status);
-    row["saturated_evaluations"] = r.result.saturated_evaluations;
-    row["controller_evaluations"] = r.result.controller_evaluations;
-    row["warnings"] = run_warnings(r.result, opt);
-    run->json = std::move(row);
+    run->json = table3_row(r, opt);
     run->result = std::move(r.result);
     out.push_back(std::move(run));
   }

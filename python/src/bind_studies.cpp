@@ -22,10 +22,6 @@ void add_warnings(std::vector<std::string>& all, const std::vector<std::string>&
   for (const std::string& w : more) all.push_back(prefix + w);
 }
 
-// The plant in a study's JSON, when it is not the default (as the CLI).
-void add_plant(nlohmann::json& j, const PlantSpec& plant) {
-  if (plant.kind != PlantKind::analytic) j["plant"] = plant_to_json(plant);
-}
 
 py::object tune_py(const PyScenario& s, const std::string& controller, const std::string& objective_name,
                    std::optional<double> spec, double tolerance, bool round_gains, unsigned threads) {
@@ -68,18 +64,9 @@ py::object tune_py(const PyScenario& s, const std::string& controller, const std
   add_warnings(warnings, simulation_warnings(sc.simulation, sc.trajectory));
   for (const TuneResult& r : results) {
     total += r.simulations;
-    nlohmann::json j = outcome_to_json(r.outcome);
-    j["controller"] = controller_name(r.type);
-    j["kp"] = r.kp;
-    j["kd"] = r.kd;
-    j["objective"] = objective_name;
-    j["ok"] = r.ok;
-    j["spec"] = r.spec ? nlohmann::json(*r.spec) : nlohmann::json(nullptr);
-    j["simulations"] = r.simulations;
-    j["message"] = r.message;
-    const std::vector<std::string> row_warnings = run_warnings(r.outcome, sc.simulation);
-    j["warnings"] = row_warnings;
-    add_warnings(warnings, row_warnings, std::string(controller_name(r.type)) + ": ");
+    nlohmann::json j = tune_row(r, objective_name, sc.simulation);
+    add_warnings(warnings, j["warnings"].get<std::vector<std::string>>(),
+                 std::string(controller_name(r.type)) + ": ");
     rows.push_back(j);
   }
   nlohmann::json j = {{"schema", json_schema::tune},
@@ -88,7 +75,7 @@ py::object tune_py(const PyScenario& s, const std::string& controller, const std
                       {"simulations", total},
                       {"wall_time", wall},
                       {"warnings", warnings}};
-  add_plant(j, sc.plant);
+  add_plant_if_not_default(j, sc.plant);
   return json_to_python(j);
 }
 
@@ -99,24 +86,9 @@ py::object feasibility_py(const PyScenario& s) {
     py::gil_scoped_release release;
     f = analyse_feasibility(sc);
   }
-  nlohmann::json j;
-  j["schema"] = json_schema::feasibility;
-  j["scenario"] = scenario_to_json(sc);
-  j["times"] = f.times;
-  j["max_force"] = f.max_force;
-  j["peak_force"] = vec_to_json(f.peak_force);
-  j["peak_time"] = vec_to_json(f.peak_time);
-  j["feasible"] = f.feasible;
-  j["max_speed_factor"] = std::isinf(f.max_speed_factor) ? nlohmann::json("inf") : nlohmann::json(f.max_speed_factor);
-  j["min_speed_factor"] = f.min_speed_factor;
-  j["limiting_actuator"] = limb_number(f.limiting_actuator);
-  j["limiting_time"] = f.limiting_time;
-  j["min_singularity_measure"] = f.min_singularity_measure;
-  j["min_singularity_limb"] = limb_number(f.min_singularity_limb);
-  j["min_singularity_time"] = f.min_singularity_time;
-  j["min_singularity_point"] = vec_to_json(f.min_singularity_point);
+  nlohmann::json j = feasibility_document(sc, f);
   j["warnings"] = trajectory_warnings(sc.trajectory);
-  add_plant(j, sc.plant);
+  add_plant_if_not_default(j, sc.plant);
   return json_to_python(j);
 }
 
@@ -138,18 +110,8 @@ py::object postures_py(const PyScenario& s, bool tune_gains, unsigned threads) {
   std::vector<std::string> warnings = tune_gains ? trajectory_warnings(sc.trajectory) : scenario_warnings(sc);
   if (tune_gains) add_warnings(warnings, simulation_warnings(sc.simulation, sc.trajectory));
   for (const PostureResult& r : st.rows) {
-    nlohmann::json j = outcome_to_json(r.outcome);
-    j["posture"] = {r.posture[0], r.posture[1], r.posture[2]};
-    j["kp"] = vec_to_json(r.kp);
-    j["kd"] = vec_to_json(r.kd);
-    j["tuned"] = r.tuned;
-    j["min_singularity_measure"] = r.min_singularity_measure;
-    j["max_mass_condition"] = r.max_mass_condition;
-    j["peak_inverse_dynamics_force"] = r.peak_inverse_dynamics_force;
-    if (r.tuned) j["tune_message"] = r.tune_message;
-    const std::vector<std::string> row_warnings = run_warnings(r.outcome, sc.simulation);
-    j["warnings"] = row_warnings;
-    add_warnings(warnings, row_warnings,
+    nlohmann::json j = posture_row(r, sc.simulation);
+    add_warnings(warnings, j["warnings"].get<std::vector<std::string>>(),
                  fmt::format("({:+d},{:+d},{:+d}): ", r.posture[0], r.posture[1], r.posture[2]));
     rows.push_back(j);
   }
@@ -161,7 +123,7 @@ py::object postures_py(const PyScenario& s, bool tune_gains, unsigned threads) {
   j["best"] = st.best >= 0 ? nlohmann::json(rows[static_cast<std::size_t>(st.best)]["posture"])
                            : nlohmann::json(nullptr);
   j["criterion"] = st.criterion;
-  add_plant(j, sc.plant);
+  add_plant_if_not_default(j, sc.plant);
   return json_to_python(j);
 }
 

@@ -1,0 +1,45 @@
+#pragma once
+/// \file documents.hpp
+/// The JSON documents of the CLI's --json outputs (and of the Python bindings, which return the
+/// same dicts): one builder per document or row, so that both front ends write the same keys.
+/// The key conventions are json.hpp's.
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "cpmsim/io/scenario.hpp"
+#include "cpmsim/plant/plant_spec.hpp"
+#include "cpmsim/sim/simulation.hpp"
+#include "cpmsim/study/feasibility.hpp"
+#include "cpmsim/study/paper.hpp"
+#include "cpmsim/study/tuning.hpp"
+
+namespace cpmsim {
+
+/// `simulate --json`: the scenario, the plant it ran on, status, metrics, counts and warnings.
+nlohmann::json simulate_document(const Scenario& scenario, const PlantSpec& plant,
+                                 const SimulationResult& result,
+                                 const std::vector<std::string>& warnings);
+
+/// A row of `table3 --json`: the metrics, the paper's gains and values, the error spec and
+/// whether it is met, status, counts and the run's warnings (run_warnings with `options`).
+nlohmann::json table3_row(const Table3Result& row, const SimulationOptions& options);
+
+/// A row of `tune --json`: the run's outcome, the gains found, the objective's name, the spec,
+/// the search's message and count, and the run's warnings.
+nlohmann::json tune_row(const TuneResult& result, const std::string& objective,
+                        const SimulationOptions& options);
+
+/// A row of `postures --json`: the run's outcome, the posture, its gains, the path's singularity
+/// margin, mass-matrix condition and inverse-dynamics peak, the tuning message, the warnings.
+nlohmann::json posture_row(const PostureResult& result, const SimulationOptions& options);
+
+/// `feasibility --json` without its "warnings" and "plant" (the caller's).
+nlohmann::json feasibility_document(const Scenario& scenario, const FeasibilityReport& report);
+
+/// The "plant" key of a study's document, set only when the plant is not the default one.
+void add_plant_if_not_default(nlohmann::json& document, const PlantSpec& plant);
+
+}  // namespace cpmsim

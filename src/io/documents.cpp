@@ -1,0 +1,101 @@
+#include "cpmsim/io/documents.hpp"
+
+#include <cmath>
+
+#include "cpmsim/io/json.hpp"
+#include "cpmsim/study/warnings.hpp"
+
+namespace cpmsim {
+
+nlohmann::json simulate_document(const Scenario& scenario, const PlantSpec& plant,
+                                 const SimulationResult& result,
+                                 const std::vector<std::string>& warnings) {
+  nlohmann::json j;
+  j["schema"] = json_schema::simulate;
+  j["scenario"] = scenario_to_json(scenario);
+  j["plant"] = plant_to_json(plant);
+  j["status"] = status_to_json(result.status);
+  j["complete"] = result.trace.complete;
+  j["metrics"] = metrics_to_json(result.metrics);
+  j["steps"] = result.steps;
+  j["controller_evaluations"] = result.controller_evaluations;
+  j["saturated_evaluations"] = result.saturated_evaluations;
+  j["warnings"] = warnings;
+  return j;
+}
+
+nlohmann::json table3_row(const Table3Result& row, const SimulationOptions& options) {
+  const Metrics& m = row.result.metrics;
+  const PaperTable3Row& p = row.paper;
+  nlohmann::json j = metrics_to_json(m);
+  j["controller"] = controller_name(p.type);
+  j["kp"] = p.kp;
+  j["kd"] = p.kd;
+  j["paper_position_rsme"] = p.position_rsme;
+  j["paper_velocity_rsme"] = p.velocity_rsme;
+  j["error_spec"] = p.error_spec ? nlohmann::json(*p.error_spec) : nlohmann::json(nullptr);
+  j["meets_error_spec"] = p.error_spec
+                              ? nlohmann::json(m.max_position_error_after_settle < *p.error_spec)
+                              : nlohmann::json(nullptr);
+  j["status"] = status_to_json(row.result.status);
+  j["saturated_evaluations"] = row.result.saturated_evaluations;
+  j["controller_evaluations"] = row.result.controller_evaluations;
+  j["warnings"] = run_warnings(row.result, options);
+  return j;
+}
+
+nlohmann::json tune_row(const TuneResult& r, const std::string& objective,
+                        const SimulationOptions& options) {
+  nlohmann::json j = outcome_to_json(r.outcome);
+  j["controller"] = controller_name(r.type);
+  j["kp"] = r.kp;
+  j["kd"] = r.kd;
+  j["objective"] = objective;
+  j["ok"] = r.ok;
+  j["spec"] = r.spec ? nlohmann::json(*r.spec) : nlohmann::json(nullptr);
+  j["simulations"] = r.simulations;
+  j["message"] = r.message;
+  j["warnings"] = run_warnings(r.outcome, options);
+  return j;
+}
+
+nlohmann::json posture_row(const PostureResult& r, const SimulationOptions& options) {
+  nlohmann::json j = outcome_to_json(r.outcome);
+  j["posture"] = {r.posture[0], r.posture[1], r.posture[2]};
+  j["kp"] = vec_to_json(r.kp);
+  j["kd"] = vec_to_json(r.kd);
+  j["tuned"] = r.tuned;
+  j["min_singularity_measure"] = r.min_singularity_measure;
+  j["max_mass_condition"] = r.max_mass_condition;
+  j["peak_inverse_dynamics_force"] = r.peak_inverse_dynamics_force;
+  if (r.tuned) j["tune_message"] = r.tune_message;
+  j["warnings"] = run_warnings(r.outcome, options);
+  return j;
+}
+
+nlohmann::json feasibility_document(const Scenario& scenario, const FeasibilityReport& f) {
+  nlohmann::json j;
+  j["schema"] = json_schema::feasibility;
+  j["scenario"] = scenario_to_json(scenario);
+  j["times"] = f.times;
+  j["max_force"] = f.max_force;
+  j["peak_force"] = vec_to_json(f.peak_force);
+  j["peak_time"] = vec_to_json(f.peak_time);
+  j["feasible"] = f.feasible;
+  j["max_speed_factor"] = std::isinf(f.max_speed_factor) ? nlohmann::json("inf")
+                                                         : nlohmann::json(f.max_speed_factor);
+  j["min_speed_factor"] = f.min_speed_factor;
+  j["limiting_actuator"] = limb_number(f.limiting_actuator);
+  j["limiting_time"] = f.limiting_time;
+  j["min_singularity_measure"] = f.min_singularity_measure;
+  j["min_singularity_limb"] = limb_number(f.min_singularity_limb);
+  j["min_singularity_time"] = f.min_singularity_time;
+  j["min_singularity_point"] = vec_to_json(f.min_singularity_point);
+  return j;
+}
+
+void add_plant_if_not_default(nlohmann::json& document, const PlantSpec& plant) {
+  if (plant.kind != PlantKind::analytic) document["plant"] = plant_to_json(plant);
+}
+
+}  // namespace cpmsim
