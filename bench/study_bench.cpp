@@ -18,17 +18,21 @@ std::string read(const char* name) {
   return ss.str();
 }
 
-// One job's reading: the paper's scenario with a drawn payload, validated as a file is
-// (trajectory reachability at every sample included).
+// One job's reading: the paper's scenario with a drawn payload, validated as a file is, with
+// (arg 1) and without (arg 0) the trajectory's reachability at every step time; a study whose
+// keys cannot change it (StudyPlan::check_reachability_per_job false) reads its jobs without.
 void BM_ParseScenarioWithOverride(benchmark::State& state) {
   const std::string text = read("paper_circle.toml");
   const std::vector<cpmsim::Override> o = {cpmsim::parse_override("robot.m4=1.3")};
+  cpmsim::ScenarioChecks checks;
+  checks.uncertainty = false;
+  checks.reachability = state.range(0) != 0;
   for (auto _ : state) {
-    cpmsim::Scenario sc = cpmsim::parse_scenario(text, "paper_circle.toml", o, false);
+    cpmsim::Scenario sc = cpmsim::parse_scenario(text, "paper_circle.toml", o, checks);
     benchmark::DoNotOptimize(sc.robot.m4);
   }
 }
-BENCHMARK(BM_ParseScenarioWithOverride)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ParseScenarioWithOverride)->Arg(1)->Arg(0)->Unit(benchmark::kMicrosecond);
 
 // Monte Carlo jobs of scenarios/montecarlo_payload.toml (4 s runs of the paper's circle, payload
 // and slider masses drawn): 16 jobs an iteration, on 1 and 2 threads.

@@ -23,6 +23,7 @@ set(CPMSIM_TESTS
   study/feasibility_test
   study/warnings_test
   study/uncertainty_test
+  study/study_test
   plant/mjcf_test
   plant/friction_test
   identification/regressor_test

@@ -655,6 +655,13 @@ Scenario parse_scenario(std::string_view text, const std::string& source) {
 
 Scenario parse_scenario(std::string_view text, const std::string& source,
                         const std::vector<Override>& overrides, bool check_uncertainty) {
+  ScenarioChecks checks;
+  checks.uncertainty = check_uncertainty;
+  return parse_scenario(text, source, overrides, checks);
+}
+
+Scenario parse_scenario(std::string_view text, const std::string& source,
+                        const std::vector<Override>& overrides, const ScenarioChecks& checks) {
   toml::table root;
   try {
     root = toml::parse(text, source);
@@ -693,7 +700,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
   if (const toml::table* t = rd.section(root, "sensors")) read_sensors(rd, *t, sc.simulation.sensors);
   try {
     try {
-      validate_scenario(sc);
+      validate_scenario(sc, checks.reachability);
     } catch (const InputError& e) {
       // Point at the key the file sets that is at fault, else at the one validation names.
       if (auto blamed = blame_sample_rate(rd, root, sc, e)) throw *blamed;
@@ -714,7 +721,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
     if (origins.empty()) throw;
     throw InputError(fmt::format("{}: {}", origins, e.what()), e.key());
   }
-  if (check_uncertainty) {
+  if (checks.uncertainty) {
     for (const Distribution& d : sc.uncertainty.entries) {
       std::vector<Override> with = overrides;
       with.push_back(make_override(d.key, toml_float(d.centre()),
@@ -747,12 +754,19 @@ std::string read_scenario_text(const std::filesystem::path& path) {
   return ss.str();
 }
 
-void validate_scenario(const Scenario& sc) {
+void validate_scenario(const Scenario& sc) { validate_scenario(sc, true); }
+
+void validate_scenario(const Scenario& sc, bool check_reachability) {
   const Model model(sc.robot);
   validate(sc.controller);
   validate(sc.actuators);
   validate(sc.plant);
   delay_steps(sc.actuators, sc.simulation.dt);
+  if (!check_reachability) {
+    // What check_trajectory would derive from the options alone (plan_simulation's errors).
+    (void)plan_simulation(sc.simulation, sc.trajectory.duration());
+    return;
+  }
   check_trajectory(model, sc.trajectory, sc.simulation);
   if (sc.plant.robot) {
     // The real robot must follow the motion too (its lengths may differ from the model's).

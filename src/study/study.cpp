@@ -158,6 +158,22 @@ const Uncertainty& point_uncertainty(const StudyPlan& plan, std::size_t point, U
 
 }  // namespace
 
+bool key_keeps_reachability(const std::string& key) {
+  const std::vector<std::string> path = parse_key_path(key, key);
+  if (path.empty()) return false;
+  const std::string& section = path[0];
+  if (section == "controller" || section == "actuators" || section == "sensors") return true;
+  const auto is_mass_or_gravity = [](const std::string& k) {
+    return k == "m1" || k == "m2" || k == "m3" || k == "m4" || k == "g" || k == "gravity";
+  };
+  if (section == "robot") return path.size() == 2 && is_mass_or_gravity(path[1]);
+  if (section == "plant" && path.size() >= 2) {
+    if (path[1] == "friction" || path[1] == "actuators") return true;
+    return path.size() == 2 && is_mass_or_gravity(path[1]);
+  }
+  return false;
+}
+
 const std::vector<std::string>& study_metric_names() {
   static const std::vector<std::string> names = {
       "position_rsme", "velocity_rsme",      "max_position_error_after_settle",
@@ -187,6 +203,14 @@ StudyPlan plan_study(std::string text, std::string source, std::vector<Override>
       parse_scenario(plan.text, plan.source, point_overrides(plan, point), plan.draws_per_point);
     }
   }
+  bool keeps = !plan.draws_per_point;
+  for (const StudyDimension& d : plan.dimensions) keeps = keeps && key_keeps_reachability(d.key);
+  if (runs > 0) {
+    for (const Distribution& u : plan.base.uncertainty.entries) {
+      keeps = keeps && key_keeps_reachability(u.key);
+    }
+  }
+  plan.check_reachability_per_job = !keeps;
   if (runs > 0 && plan.base.uncertainty.empty() && !plan.draws_per_point) {
     throw InputError(fmt::format("--runs {}: {} has no [uncertainty] section to draw from",
                                  runs, plan.source));
@@ -243,7 +267,10 @@ StudyOutcome run_study_job(const StudyPlan& plan, std::size_t job, SimulationRes
   StudyOutcome out;
   out.ran = true;
   try {
-    const Scenario sc = parse_scenario(plan.text, plan.source, study_job_overrides(plan, job), false);
+    ScenarioChecks checks;
+    checks.uncertainty = false;
+    checks.reachability = plan.check_reachability_per_job;
+    const Scenario sc = parse_scenario(plan.text, plan.source, study_job_overrides(plan, job), checks);
     SimulationResult r = simulate(job_from_scenario(sc));
     out.status = status_name(r.status.code);
     if (!r.status.ok()) out.message = r.status.message();

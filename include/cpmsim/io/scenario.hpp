@@ -66,10 +66,24 @@ Scenario parse_scenario(std::string_view text, const std::string& source);
 Scenario parse_scenario(std::string_view text, const std::string& source,
                         const std::vector<Override>& overrides, bool check_uncertainty = true);
 
+/// What parse_scenario checks beyond each key's own value and the scenario's consistency.
+struct ScenarioChecks {
+  /// Each [uncertainty] key read at its distribution's centre.
+  bool uncertainty = true;
+  /// The trajectory (and initial position) reachable and clear of singularities on the model
+  /// and on the plant's robot (check_trajectory). A study whose runs differ only in keys that
+  /// cannot change that (masses, friction, controller, ...) checks it once, on its base.
+  bool reachability = true;
+};
+Scenario parse_scenario(std::string_view text, const std::string& source,
+                        const std::vector<Override>& overrides, const ScenarioChecks& checks);
+
 /// Checks a scenario as a whole: model, controller, simulation options against the trajectory,
 /// and the trajectory (and initial position) reachable and clear of singularities at every
 /// sample time. Throws InputError naming the first failure (time and point for the trajectory).
 void validate_scenario(const Scenario& scenario);
+/// validate_scenario without check_trajectory when !check_reachability.
+void validate_scenario(const Scenario& scenario, bool check_reachability);
 
 /// One paragraph on how the simulated robot differs from the controller's model: the [plant]
 /// keys that differ from [robot], the friction, the actuators' lag and delay, the sensors;

@@ -43,7 +43,15 @@ struct StudyPlan {
   std::uint64_t seed = 1;   ///< of the draws
   Scenario base;            ///< the base with the fixed overrides and every dimension's first value
   bool draws_per_point = false;  ///< a dimension sets [uncertainty] itself
+  /// Some swept or drawn key can change whether the trajectory is reachable (a length, the
+  /// posture, the trajectory, the simulation options, ...): each job's scenario is checked for
+  /// it. Otherwise the base's check holds for every job and is not repeated.
+  bool check_reachability_per_job = true;
 };
+
+/// Whether a scenario key (dotted, as --set writes it) cannot change the reachability check
+/// (check_trajectory): masses, gravity, friction, actuators, sensors, controller keys.
+bool key_keeps_reachability(const std::string& key);
 
 /// Checks and returns the plan: every value of every dimension read with the base scenario
 /// (the other dimensions at their first value), draws only from a scenario with [uncertainty]
