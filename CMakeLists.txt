@@ -110,6 +110,7 @@ add_library(cpmsim
   src/study/uncertainty.cpp
   src/study/study.cpp
   src/identification/identify.cpp
+  src/identification/excitation.cpp
   src/io/json.cpp
   src/io/overrides.cpp
   src/io/output.cpp

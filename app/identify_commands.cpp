@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "cpmsim/identification/excitation.hpp"
 #include "cpmsim/identification/identify.hpp"
 #include "cpmsim/io/json.hpp"
 #include "cpmsim/io/output.hpp"
@@ -31,6 +32,32 @@ nlohmann::json parameters_json(const BaseParameters& p) {
   j["viscous"] = vec_to_json(p.segment<3>(kParamViscous));
   j["coulomb"] = vec_to_json(p.segment<3>(kParamCoulomb));
   return j;
+}
+
+std::string parameter_list(const std::vector<int>& idx) {
+  std::string s;
+  for (int j : idx) s += (s.empty() ? "" : ", ") + std::string(base_parameter_name(j));
+  return s;
+}
+
+nlohmann::json condition_json(const RegressorCondition& c) {
+  nlohmann::json names = nlohmann::json::array();
+  for (int j : c.weakest) names.push_back(base_parameter_name(j));
+  return {{"condition_number", std::isfinite(c.condition_number) ? nlohmann::json(c.condition_number)
+                                                                 : nlohmann::json("inf")},
+          {"rank", c.rank},
+          {c.rank < kNumBaseParameters ? "null_space" : "weakest_direction", names},
+          {"samples", c.samples},
+          {"rows", c.rows}};
+}
+
+std::string describe_condition(const RegressorCondition& c) {
+  if (c.rank < kNumBaseParameters) {
+    return fmt::format("inf: rank {} of {}, cannot separate {} (the null space)", c.rank,
+                       kNumBaseParameters, parameter_list(c.weakest));
+  }
+  return fmt::format("{:.4g} (weakest direction: {})", c.condition_number,
+                     parameter_list(c.weakest));
 }
 
 }  // namespace
@@ -116,6 +143,124 @@ int run_identify(const IdentifyArgs& args) {
     j["warnings"] = r.warnings;
     write_file_atomic(args.json, j.dump(2) + "\n");
   }
+  return kOk;
+}
+
+int run_excite(const ExciteArgs& args) {
+  const Scenario sc = load_scenario_with(args.scenario, {});
+  if (!args.output.empty()) check_output_path(args.output);
+  if (!args.json.empty()) check_output_path(args.json);
+  ExcitationOptions opt;
+  opt.duration = args.duration;
+  opt.harmonics = args.harmonics;
+  opt.base_frequency = args.base_frequency;
+  opt.restarts = args.restarts;
+  opt.max_evaluations = args.max_evaluations;
+  opt.max_time = args.max_time;
+  opt.force_margin = args.force_margin;
+  opt.min_speed = args.min_speed;
+  const ExcitationResult r = optimise_excitation(sc, opt);
+  const FourierTrajectory& f = r.trajectory;
+  const std::size_t own_samples = static_cast<std::size_t>(std::clamp(
+      std::ceil(sc.trajectory.duration() * r.condition.samples * f.base_frequency()), 10.0, 1e5));
+  const Model model(sc.robot);
+  const RegressorCondition own = regressor_condition(model, sc.trajectory, 0.0,
+                                                     sc.trajectory.duration(), own_samples,
+                                                     opt.min_speed);
+  const RegressorCondition own_all = regressor_condition(model, sc.trajectory, 0.0,
+                                                         sc.trajectory.duration(), own_samples, 0.0);
+
+  std::vector<std::string> warnings;
+  if (r.hit_time_limit) {
+    warnings.push_back(fmt::format("the search stopped at --max-time {} s: the result depends on "
+                                   "the machine's speed (raise --max-time or lower "
+                                   "--max-evaluations for a reproducible result)",
+                                   args.max_time));
+  }
+  if (sc.simulation.duration && *sc.simulation.duration != f.duration()) {
+    warnings.push_back(fmt::format("{}: simulation.duration = {} s is kept, but the excitation "
+                                   "lasts {} s",
+                                   sc.source, *sc.simulation.duration, f.duration()));
+  }
+  if (sc.simulation.initial_position) {
+    warnings.push_back(fmt::format("{}: simulation.initial_position is kept; the excitation "
+                                   "starts at rest at q_d(0) = ({}, {}, {}) m",
+                                   sc.source, f.at(0.0).q.x(), f.at(0.0).q.y(), f.at(0.0).q.z()));
+  }
+
+  std::string text;
+  if (!args.output.empty()) {
+    const std::string header = fmt::format(
+        "# Made by: cpmsim excite {} --duration {} --harmonics {} --base-frequency {}\n"
+        "# The [trajectory] is a Fourier excitation whose coefficients minimise the condition "
+        "number\n# of the stacked regressor ({:.4g}; columns scaled to unit norm); the rest is "
+        "the input's.\n",
+        sc.source, args.duration, args.harmonics, f.base_frequency(), r.condition.condition_number);
+    text = replace_trajectory(read_scenario_text(sc.source), sc.source, f, header);
+    // What is written must be a valid scenario (reachable at every step, within the margins).
+    parse_scenario(text, args.output);
+  }
+
+  std::FILE* out = summary();
+  fmt::print(out, "{}: Fourier excitation, {} harmonics of f_f = {} Hz (period {} s), {} "
+                  "period(s) = {} s\n",
+             sc.source, f.harmonics(), f.base_frequency(), f.period(), f.periods(), f.duration());
+  fmt::print(out, "stacked regressor: rows of actuators slower than {} m/s left out, columns "
+                  "scaled to unit norm\n",
+             opt.min_speed);
+  fmt::print(out, "condition number, optimised (one period, {} samples, {} rows): {}\n",
+             r.condition.samples, r.condition.rows, describe_condition(r.condition));
+  fmt::print(out, "condition number, first feasible start: {}\n", describe_condition(r.initial));
+  fmt::print(out, "condition number, the scenario's {} trajectory ({} s, {} samples, {} rows): "
+                  "{}\n",
+             sc.trajectory.type_name(), sc.trajectory.duration(), own.samples, own.rows,
+             describe_condition(own));
+  fmt::print(out, "  with every row (none left out near rest): {}\n", describe_condition(own_all));
+  fmt::print(out, "search: NLopt Sbplx, {} start(s) (best: {}), {} evaluations\n", r.starts,
+             r.best_start == 0 ? std::string("the deterministic one")
+                               : fmt::format("seed {}", r.best_start),
+             r.evaluations);
+  fmt::print(out, "peak |F| by inverse dynamics of the plant with its friction [N]: x {:.4g}, y "
+                  "{:.4g}, z {:.4g} (limit {:.4g})\n",
+             r.peak_force[0], r.peak_force[1], r.peak_force[2], r.force_limit);
+  fmt::print(out, "smallest |sin(th_i1 - th_i2)|: {:.4g} (bound {:.4g})\n",
+             r.min_singularity_measure, r.singularity_bound);
+  print_warnings(warnings);
+
+  std::vector<std::pair<std::filesystem::path, std::string>> files;
+  if (!args.output.empty()) files.emplace_back(args.output, text);
+  if (!args.json.empty()) {
+    nlohmann::json j;
+    j["schema"] = json_schema::excite;
+    j["source"] = sc.source;
+    j["harmonics"] = f.harmonics();
+    j["base_frequency"] = f.base_frequency();
+    j["periods"] = f.periods();
+    j["duration"] = f.duration();
+    j["min_speed"] = opt.min_speed;
+    j["optimised"] = condition_json(r.condition);
+    j["start"] = condition_json(r.initial);
+    j["scenario_trajectory"] = condition_json(own);
+    j["scenario_trajectory"]["type"] = sc.trajectory.type_name();
+    j["scenario_trajectory_every_row"] = condition_json(own_all);
+    j["search"] = {{"algorithm", "NLOPT_LN_SBPLX"},
+                   {"starts", r.starts},
+                   {"best_start", r.best_start},
+                   {"evaluations", r.evaluations},
+                   {"hit_time_limit", r.hit_time_limit}};
+    j["peak_force"] = vec_to_json(r.peak_force);
+    j["force_limit"] = std::isfinite(r.force_limit) ? nlohmann::json(r.force_limit) : nlohmann::json("inf");
+    j["min_singularity_measure"] = r.min_singularity_measure;
+    j["singularity_bound"] = r.singularity_bound;
+    j["trajectory"] = [&] {
+      Scenario with = sc;
+      with.trajectory = f;
+      return scenario_to_json(with).at("trajectory");
+    }();
+    j["warnings"] = warnings;
+    files.emplace_back(args.json, j.dump(2) + "\n");
+  }
+  write_files_atomic(files);
   return kOk;
 }
 

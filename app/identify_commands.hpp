@@ -19,4 +19,21 @@ struct IdentifyArgs {
 };
 int run_identify(const IdentifyArgs& args);
 
+// cpmsim excite: a Fourier trajectory whose coefficients minimise the condition number of the
+// stacked regressor (identification/excitation.hpp), written into a copy of the scenario.
+struct ExciteArgs {
+  std::string scenario;
+  double duration = 0.0;        // [s], required
+  int harmonics = 5;
+  double base_frequency = 0.0;  // [Hz]; 0: nearest 0.2 Hz with whole periods in the duration
+  std::string output;           // the scenario to write (-o); empty: none
+  std::string json;
+  int restarts = 2;
+  int max_evaluations = 4000;   // per start
+  double max_time = 60.0;       // [s]
+  double force_margin = 0.1;
+  double min_speed = 0.01;      // [m/s]
+};
+int run_excite(const ExciteArgs& args);
+
 }  // namespace cpmsim::cli

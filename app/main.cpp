@@ -306,6 +306,34 @@ int main(int argc, char** argv) {
                      "The forces were held from each sample to the next (sampled control at the "
                      "sample rate, as control_rate = sample_rate in a scenario)");
 
+  cpmsim::cli::ExciteArgs exa;
+  CLI::App* excite = app.add_subcommand(
+      "excite", "A Fourier trajectory for identification: coefficients that minimise the "
+                "condition number of the stacked regressor, within the workspace and max_force "
+                "(NLopt); writes the scenario with it");
+  excite->add_option("scenario", exa.scenario, "Scenario (robot, plant, limits) to excite")
+      ->required();
+  excite->add_option("--duration", exa.duration, "Length of the experiment [s]")->required();
+  excite->add_option("--harmonics", exa.harmonics, "Harmonics per axis, N >= 2 (default 5)");
+  excite->add_option("--base-frequency", exa.base_frequency,
+                     "f_f [Hz]; the duration must hold whole periods (default: nearest 0.2 Hz "
+                     "that does)");
+  excite->add_option("-o,--output", exa.output,
+                     "Scenario to write: the input with its [trajectory] replaced");
+  excite->add_option("--json", exa.json, "Write the figures as JSON (cpmsim-excite/1)");
+  excite->add_option("--restarts", exa.restarts,
+                     "Seeded starts after the deterministic one (default 2)");
+  excite->add_option("--max-evaluations", exa.max_evaluations,
+                     "Cost evaluations per start (default 4000)");
+  excite->add_option("--max-time", exa.max_time,
+                     "Safety cap on the search [s] (default 60; reaching it makes the result "
+                     "depend on timing)");
+  excite->add_option("--force-margin", exa.force_margin,
+                     "Keep |F_i| <= (1 - margin) max_force (default 0.1)");
+  excite->add_option("--min-speed", exa.min_speed,
+                     "Rows of actuators slower than this are left out, as identify does [m/s] "
+                     "(default 0.01)");
+
   CLI::App* validate = app.add_subcommand(
       "validate", "Cross-validation against MuJoCo: inverse dynamics, closed-loop runs, lumped "
                   "against rod link 2");
@@ -398,7 +426,7 @@ int main(int argc, char** argv) {
       std::cerr << "cpmsim: error: unknown command '" << argv[1] << "'"
                 << (hint.empty() ? std::string() : " (did you mean '" + hint + "'?)")
                 << "; expected one of: table3, simulate, inverse-dynamics, kinematics, tune, "
-                   "feasibility, postures, export-mjcf, validate, identify, sweep, montecarlo, merge (see "
+                   "feasibility, postures, export-mjcf, validate, identify, excite, sweep, montecarlo, merge (see "
                    "--help)\n";
       return kBadInput;
     }
@@ -422,6 +450,7 @@ int main(int argc, char** argv) {
     if (*export_mjcf) return run_export_mjcf(mj);
     if (*validate) return run_validate(va);
     if (*identify) return cpmsim::cli::run_identify(ida);
+    if (*excite) return cpmsim::cli::run_excite(exa);
     if (*sweep) {
       // The dimensions in command-line order.
       std::size_t next_set = 0, next_range = 0;

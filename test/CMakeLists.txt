@@ -26,7 +26,8 @@ set(CPMSIM_TESTS
   plant/mjcf_test
   plant/friction_test
   identification/regressor_test
-  identification/identify_test)
+  identification/identify_test
+  identification/excitation_test)
 if(CPMSIM_WITH_MUJOCO)
   list(APPEND CPMSIM_TESTS validation/mujoco_test plant/mujoco_friction_test)
 endif()
@@ -64,6 +65,10 @@ if(TARGET cpmsim_cli)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/identify_cli_test.sh $<TARGET_FILE:cpmsim_cli>
                    ${PROJECT_SOURCE_DIR})
   set_tests_properties(identify_cli PROPERTIES TIMEOUT 300)
+  add_test(NAME excite_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/excite_cli_test.sh $<TARGET_FILE:cpmsim_cli>
+                   ${PROJECT_SOURCE_DIR})
+  set_tests_properties(excite_cli PROPERTIES TIMEOUT 300)
   add_test(NAME study_cli
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/study_cli_test.sh $<TARGET_FILE:cpmsim_cli>
                    ${PROJECT_SOURCE_DIR})

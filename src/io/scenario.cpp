@@ -192,12 +192,86 @@ void read_robot(const Reader& rd, const toml::table& t, RobotParams& r) {
   }
 }
 
+// [trajectory] type = "fourier": center, base_frequency, periods, a, b (FourierTrajectory).
+FourierTrajectory read_fourier(const Reader& rd, const toml::table& t) {
+  rd.only_keys(t, "trajectory", {"type", "center", "base_frequency", "periods", "a", "b"});
+  const FourierTrajectory def;
+  Eigen::Vector3d center = def.center();
+  double base_frequency = def.base_frequency();
+  int periods = def.periods();
+  if (const toml::node* n = t.get("center")) center = rd.vec3(*n, "trajectory.center", "[m]");
+  if (const toml::node* n = t.get("base_frequency")) {
+    base_frequency = rd.positive(*n, "trajectory.base_frequency", "[Hz]");
+  }
+  if (const toml::node* n = t.get("periods")) {
+    const auto* i = n->as_integer();
+    if (i == nullptr || i->get() < 1 || i->get() > FourierTrajectory::kMaxPeriods) {
+      rd.fail(*n, "trajectory.periods",
+              fmt::format("expected a whole number of periods in [1, {}]",
+                          FourierTrajectory::kMaxPeriods));
+    }
+    periods = static_cast<int>(i->get());
+  }
+  // 3 rows (x, y, z) of N coefficients each [m/s].
+  const auto coefficients = [&](const toml::node& n, const char* name) {
+    const std::string key = std::string("trajectory.") + name;
+    const toml::array* rows = n.as_array();
+    const auto form = [&] {
+      return fmt::format("expected 3 arrays (x, y, z) of 1 to {} coefficients each [m/s]",
+                         FourierTrajectory::kMaxHarmonics);
+    };
+    if (rows == nullptr || rows->size() != 3) rd.fail(n, key, form());
+    const toml::array* r0 = rows->get(0)->as_array();
+    if (r0 == nullptr || r0->empty() || r0->size() > FourierTrajectory::kMaxHarmonics) {
+      rd.fail(*rows->get(0), key + "[0]", form());
+    }
+    FourierTrajectory::Coefficients c(3, static_cast<Eigen::Index>(r0->size()));
+    for (std::size_t i = 0; i < 3; ++i) {
+      const std::string ki = fmt::format("{}[{}]", key, i);
+      const toml::array* r = rows->get(i)->as_array();
+      if (r == nullptr || r->size() != r0->size()) {
+        rd.fail(*rows->get(i), ki,
+                fmt::format("expected an array of {} coefficients [m/s] (as many as {}[0])",
+                            r0->size(), key));
+      }
+      for (std::size_t l = 0; l < r->size(); ++l) {
+        c(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(l)) =
+            rd.finite(*r->get(l), fmt::format("{}[{}]", ki, l), "[m/s]");
+      }
+    }
+    return c;
+  };
+  const toml::node* an = t.get("a");
+  const toml::node* bn = t.get("b");
+  FourierTrajectory::Coefficients a = def.a();
+  FourierTrajectory::Coefficients b = def.b();
+  if (an != nullptr || bn != nullptr) {
+    // One given alone: the other is zero, with as many harmonics.
+    if (an != nullptr) a = coefficients(*an, "a");
+    if (bn != nullptr) b = coefficients(*bn, "b");
+    if (an == nullptr) a = FourierTrajectory::Coefficients::Zero(3, b.cols());
+    if (bn == nullptr) b = FourierTrajectory::Coefficients::Zero(3, a.cols());
+  }
+  try {
+    return FourierTrajectory(center, base_frequency, periods, std::move(a), std::move(b));
+  } catch (const InputError& e) {
+    // Located at the key at fault, else at the [trajectory] table.
+    const std::string& key = e.key();
+    const toml::node* n = key.rfind("trajectory.", 0) == 0 ? t.get(key.substr(11)) : nullptr;
+    throw InputError(fmt::format("{}: {}", rd.where(n != nullptr ? n->source() : t.source()),
+                                 e.what()),
+                     key);
+  }
+}
+
 Trajectory read_trajectory(const Reader& rd, const toml::table& t) {
   std::string type = "circle";
   if (const toml::node* n = t.get("type")) {
     type = rd.string(*n, "trajectory.type");
-    if (type != "circle" && type != "line" && type != "waypoints" && type != "spline") {
-      rd.fail(*n, "trajectory.type", "expected \"circle\", \"line\", \"waypoints\" or \"spline\"");
+    if (type != "circle" && type != "line" && type != "waypoints" && type != "spline" &&
+        type != "fourier") {
+      rd.fail(*n, "trajectory.type",
+              "expected \"circle\", \"line\", \"waypoints\", \"spline\" or \"fourier\"");
     }
   }
   // A missing key is reported at the [trajectory] table that lacks it, with the type that
@@ -235,6 +309,7 @@ Trajectory read_trajectory(const Reader& rd, const toml::table& t) {
         rd.positive(required("duration", "a number > 0 [s]"), "trajectory.duration", "[s]");
     return l;
   }
+  if (type == "fourier") return read_fourier(rd, t);
   rd.only_keys(t, "trajectory", {"type", "points", "segment_duration", "durations"});
   const toml::node& pn = required("points", "[[x, y, z], ...] [m], at least 2");
   const toml::array* pa = pn.as_array();
@@ -843,6 +918,21 @@ nlohmann::json scenario_to_json(const Scenario& sc) {
           tr["start"] = vec(t.start);
           tr["end"] = vec(t.end);
           tr["duration"] = t.duration;
+        } else if constexpr (std::is_same_v<T, FourierTrajectory>) {
+          tr["center"] = vec(t.center());
+          tr["base_frequency"] = t.base_frequency();
+          tr["periods"] = t.periods();
+          const auto rows = [](const FourierTrajectory::Coefficients& c) {
+            json m = json::array();
+            for (Eigen::Index i = 0; i < 3; ++i) {
+              json r = json::array();
+              for (Eigen::Index l = 0; l < c.cols(); ++l) r.push_back(c(i, l));
+              m.push_back(r);
+            }
+            return m;
+          };
+          tr["a"] = rows(t.a());
+          tr["b"] = rows(t.b());
         } else {
           json pts = json::array();
           for (const auto& p : t.points()) pts.push_back(vec(p));

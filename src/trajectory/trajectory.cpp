@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
+#include <utility>
 
 #include <Eigen/SparseCore>
 #include <Eigen/SparseLU>
@@ -240,6 +242,132 @@ TrajectoryPoint SplineTrajectory::at(double t) const {
   return segment_at(k, s);
 }
 
+namespace {
+
+constexpr double kTwoPi = 6.283185307179586;
+
+FourierTrajectory::Coefficients coefficients(std::initializer_list<std::initializer_list<double>> rows) {
+  FourierTrajectory::Coefficients c(3, static_cast<Eigen::Index>(rows.begin()->size()));
+  Eigen::Index i = 0;
+  for (const auto& row : rows) {
+    Eigen::Index l = 0;
+    for (double v : row) c(i, l++) = v;
+    ++i;
+  }
+  return c;
+}
+
+}  // namespace
+
+FourierTrajectory::FourierTrajectory()
+    : FourierTrajectory(Eigen::Vector3d(0.47, 0.41, 0.35), 0.2, 1,
+                        coefficients({{0.08, -0.08}, {0.07, -0.07}, {0.05, -0.05}}),
+                        coefficients({{0.06, -0.03}, {-0.08, 0.04}, {0.05, -0.025}})) {}
+
+FourierTrajectory::FourierTrajectory(const Eigen::Vector3d& center, double base_frequency,
+                                     int periods, Coefficients a, Coefficients b)
+    : center_(center), base_frequency_(base_frequency), periods_(periods), a_(std::move(a)),
+      b_(std::move(b)) {
+  if (!center_.allFinite()) {
+    throw InputError(fmt::format("trajectory.center = [{}, {}, {}]: must be finite [m]",
+                                 center_.x(), center_.y(), center_.z()),
+                     "trajectory.center");
+  }
+  if (!std::isfinite(base_frequency_) || !(base_frequency_ > 0.0)) {
+    throw InputError(fmt::format("trajectory.base_frequency = {}: must be a finite number > 0 [Hz]",
+                                 base_frequency_),
+                     "trajectory.base_frequency");
+  }
+  if (periods_ < 1 || periods_ > kMaxPeriods) {
+    throw InputError(fmt::format("trajectory.periods = {}: must be a whole number in [1, {}]",
+                                 periods_, kMaxPeriods),
+                     "trajectory.periods");
+  }
+  const Eigen::Index n = a_.cols();
+  if (n < 1 || n > kMaxHarmonics) {
+    throw InputError(fmt::format("trajectory.a: {} harmonic(s) per axis: expected 1 to {}", n,
+                                 kMaxHarmonics),
+                     "trajectory.a");
+  }
+  if (b_.cols() != n) {
+    throw InputError(fmt::format("trajectory.b: {} harmonic(s) per axis where trajectory.a has {}: "
+                                 "a and b need one coefficient per harmonic each",
+                                 b_.cols(), n),
+                     "trajectory.b");
+  }
+  for (const auto& [c, name] : {std::pair<const Coefficients*, const char*>{&a_, "a"}, {&b_, "b"}}) {
+    for (int i = 0; i < 3; ++i) {
+      for (Eigen::Index l = 0; l < n; ++l) {
+        if (!std::isfinite((*c)(i, l))) {
+          throw InputError(fmt::format("trajectory.{}[{}][{}] = {}: must be finite [m/s]", name, i,
+                                       l, (*c)(i, l)),
+                           fmt::format("trajectory.{}", name));
+        }
+      }
+    }
+  }
+  // At rest at t = 0: q'(0) = sum_l a_il, q''(0) = omega_f sum_l l b_il.
+  for (int i = 0; i < 3; ++i) {
+    double sa = 0.0, sa_abs = 0.0, sb = 0.0, sb_abs = 0.0;
+    for (Eigen::Index l = 0; l < n; ++l) {
+      const double k = static_cast<double>(l + 1);
+      sa += a_(i, l);
+      sa_abs += std::abs(a_(i, l));
+      sb += k * b_(i, l);
+      sb_abs += k * std::abs(b_(i, l));
+    }
+    if (std::abs(sa) > 1e-9 * sa_abs) {
+      throw InputError(
+          fmt::format("trajectory.a[{}]: the sine coefficients of axis {} sum to {} m/s: the "
+                      "motion would not start at rest (q'(0) = sum_l a_il); they must sum to 0",
+                      i, "xyz"[i], sa),
+          "trajectory.a");
+    }
+    if (std::abs(sb) > 1e-9 * sb_abs) {
+      throw InputError(
+          fmt::format("trajectory.b[{}]: sum_l l b_il of axis {} is {} m/s: the motion would not "
+                      "start with zero acceleration (q''(0) = omega_f sum_l l b_il); it must be 0",
+                      i, "xyz"[i], sb),
+          "trajectory.b");
+    }
+  }
+}
+
+TrajectoryPoint FourierTrajectory::series_at(double t) const {
+  const double w = kTwoPi * base_frequency_;
+  t = std::fmod(t, 1.0 / base_frequency_);  // periodic; keeps the phase accurate for long runs
+  // sin and cos of l w t by the angle-addition recurrence from those of w t.
+  const double s1 = std::sin(w * t);
+  const double c1 = std::cos(w * t);
+  double s = s1, c = c1;
+  TrajectoryPoint p;
+  p.q = center_;
+  for (Eigen::Index l = 0; l < a_.cols(); ++l) {
+    const double k = static_cast<double>(l + 1);
+    const double wl = w * k;
+    for (int i = 0; i < 3; ++i) {
+      const double a = a_(i, l), b = b_(i, l);
+      p.q[i] += (a * s - b * c) / wl;
+      p.qd[i] += a * c + b * s;
+      p.qdd[i] += wl * (b * c - a * s);
+    }
+    const double s_next = s * c1 + c * s1;
+    c = c * c1 - s * s1;
+    s = s_next;
+  }
+  return p;
+}
+
+TrajectoryPoint FourierTrajectory::at(double t) const {
+  if (t <= 0.0 || t >= duration()) {
+    TrajectoryPoint p = series_at(0.0);  // q(0) = q(duration), at rest
+    p.qd.setZero();
+    p.qdd.setZero();
+    return p;
+  }
+  return series_at(t);
+}
+
 TrajectoryPoint Trajectory::at(double t) const {
   return std::visit([t](const auto& tr) { return tr.at(t); }, v_);
 }
@@ -250,6 +378,7 @@ double Trajectory::duration() const {
     double operator()(const LineTrajectory& l) const { return l.duration; }
     double operator()(const WaypointTrajectory& w) const { return w.duration(); }
     double operator()(const SplineTrajectory& s) const { return s.duration(); }
+    double operator()(const FourierTrajectory& f) const { return f.duration(); }
   };
   return std::visit(Visitor{}, v_);
 }
@@ -260,6 +389,7 @@ const char* Trajectory::type_name() const {
     const char* operator()(const LineTrajectory&) const { return "line"; }
     const char* operator()(const WaypointTrajectory&) const { return "waypoints"; }
     const char* operator()(const SplineTrajectory&) const { return "spline"; }
+    const char* operator()(const FourierTrajectory&) const { return "fourier"; }
   };
   return std::visit(Visitor{}, v_);
 }

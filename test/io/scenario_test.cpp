@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include "cpmsim/error.hpp"
+#include "cpmsim/study/batch.hpp"
 
 namespace cpmsim {
 namespace {
@@ -287,6 +288,7 @@ std::ostream& operator<<(std::ostream& os, const BadInput& b) { return os << b.n
 const std::string kLineHead = "[trajectory]\ntype = \"line\"\n";
 const std::string kWaypointsHead = "[trajectory]\ntype = \"waypoints\"\n";
 const std::string kSplineHead = "[trajectory]\ntype = \"spline\"\n";
+const std::string kFourierHead = "[trajectory]\ntype = \"fourier\"\n";
 
 // Columns are 1-based and point at the first character of the value (or of the key for
 // unknown keys); a message about a whole section points at its header.
@@ -481,7 +483,8 @@ const std::vector<BadInput>& BadInputs() {
        {"sc.toml:2:8:", "controller.type", "pid", "pd", "pd_gravity", "pd_feedforward",
         "computed_torque"}},
       {"unknown_trajectory_type", "[trajectory]\ntype = \"spiral\"\n",
-       {"sc.toml:2:8:", "trajectory.type", "spiral", "circle", "line", "waypoints", "spline"}},
+       {"sc.toml:2:8:", "trajectory.type", "spiral", "circle", "line", "waypoints", "spline",
+        "fourier"}},
       // Line.
       {"line_missing_end", kLineHead + "start = [0.6, 0.425, 0.3]\nduration = 1.0\n",
        {"sc.toml:1:1:", "trajectory.end", "required", "line"}},
@@ -525,6 +528,27 @@ const std::vector<BadInput>& BadInputs() {
       {"spline_non_finite_point",
        kSplineHead + "points = [[0.6, 0.425, 0.3], [0.5, nan, 0.3]]\nsegment_duration = 1\n",
        {"sc.toml:3:", "trajectory.points[1]"}},
+      // Fourier.
+      {"fourier_periods_not_whole", kFourierHead + "periods = 1.5\n",
+       {"sc.toml:3:11:", "trajectory.periods = 1.5", "whole number"}},
+      {"fourier_zero_frequency", kFourierHead + "base_frequency = 0\n",
+       {"sc.toml:3:18:", "trajectory.base_frequency = 0", "> 0"}},
+      {"fourier_rows_of_unequal_length", kFourierHead + "a = [[0.1, -0.1], [0.1], [0, 0]]\n",
+       {"sc.toml:3:19:", "trajectory.a[1]", "2 coefficients"}},
+      {"fourier_two_rows", kFourierHead + "b = [[0.1, -0.05], [0, 0]]\n",
+       {"sc.toml:3:5:", "trajectory.b", "3 arrays (x, y, z)"}},
+      {"fourier_not_at_rest",
+       kFourierHead + "a = [[0.1, -0.1], [0.1, -0.05], [0, 0]]\nb = [[0, 0], [0, 0], [0, 0]]\n",
+       {"sc.toml:3:5:", "trajectory.a[1]", "axis y", "0.05 m/s", "start at rest"}},
+      {"fourier_harmonics_differ", kFourierHead + "a = [[0.1, -0.1], [0, 0], [0, 0]]\n"
+                                                  "b = [[0, 0, 0], [0, 0, 0], [0, 0, 0]]\n",
+       {"sc.toml:4:5:", "trajectory.b: 3 harmonic(s)", "trajectory.a has 2"}},
+      {"fourier_non_finite", kFourierHead + "a = [[0.1, -0.1], [0, nan], [0, 0]]\n",
+       {"sc.toml:3:", "trajectory.a[1][1]", "finite"}},
+      {"fourier_unknown_key", kFourierHead + "duration = 10\n",
+       {"sc.toml:3:1:", "trajectory.duration", "base_frequency", "periods"}},
+      {"fourier_unreachable", kFourierHead + "center = [0.47, 0.41, 1.5]\n",
+       {"trajectory", "q_d(t = 0 s)"}},
       {"spline_no_durations", kSplineHead + kSquare,
        {"sc.toml:1:1:", "a spline", "trajectory.segment_duration", "trajectory.durations",
         "exactly one"}},
@@ -928,6 +952,38 @@ TEST(ScenarioToJson, Spline) {
   ExpectJsonVec(t.at("points")[1], {0.5, 0.5, 0.3});
   EXPECT_EQ(t.at("durations").get<std::vector<double>>(), (std::vector<double>{0.5, 1.0, 0.25}));
   EXPECT_DOUBLE_EQ(j.at("simulation").at("duration").get<double>(), 1.75);
+}
+
+TEST(ScenarioParse, FourierAloneRunsWithItsDefaults) {
+  const Scenario sc = parse_scenario("[trajectory]\ntype = \"fourier\"\n", "sc.toml");
+  const auto* f = std::get_if<FourierTrajectory>(&sc.trajectory.variant());
+  ASSERT_NE(f, nullptr);
+  EXPECT_EQ(f->harmonics(), 2);
+  EXPECT_DOUBLE_EQ(sc.trajectory.duration(), 5.0);  // one period at 0.2 Hz
+  // The default simulation starts at q_d(0), at rest.
+  const SimulationResult r = simulate(job_from_scenario(sc));
+  EXPECT_TRUE(r.status.ok()) << r.status.message();
+}
+
+TEST(ScenarioParse, FourierKeys) {
+  const Scenario sc = parse_scenario(std::string(kFourierHead) +
+                                         "center = [0.45, 0.4, 0.33]\nbase_frequency = 0.5\n"
+                                         "periods = 3\na = [[0.1, -0.1], [0, 0], [0.02, -0.02]]\n",
+                                     "sc.toml");
+  const auto* f = std::get_if<FourierTrajectory>(&sc.trajectory.variant());
+  ASSERT_NE(f, nullptr);
+  ExpectVec(f->center(), 0.45, 0.4, 0.33);
+  EXPECT_DOUBLE_EQ(f->duration(), 6.0);
+  EXPECT_EQ(f->a()(2, 1), -0.02);
+  EXPECT_EQ(f->b(), FourierTrajectory::Coefficients::Zero(3, 2));  // b alone omitted: zero
+  // Echoed under the same keys, and read back to the same trajectory.
+  const nlohmann::json j = scenario_to_json(sc);
+  const auto& t = j.at("trajectory");
+  EXPECT_EQ(t.at("type"), "fourier");
+  EXPECT_EQ(t.at("periods"), 3);
+  EXPECT_DOUBLE_EQ(t.at("base_frequency").get<double>(), 0.5);
+  EXPECT_EQ(t.at("a").at(0).get<std::vector<double>>(), (std::vector<double>{0.1, -0.1}));
+  EXPECT_DOUBLE_EQ(j.at("simulation").at("duration").get<double>(), 6.0);
 }
 
 TEST(ScenarioToJson, ExplicitInitialStateAndWaypoints) {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <random>
 #include <vector>
 
 #include <Eigen/LU>
@@ -304,6 +305,143 @@ TEST(Trajectory, SplineRejectsBadInput) {
   EXPECT_NE(message({{0.6, 0.4, 0.3}, {0.5, nan, 0.3}}, {1.0}).find("trajectory.points[1]"),
             std::string::npos);
   EXPECT_NE(message({{inf, 0.4, 0.3}, {0.5, 0.4, 0.3}}, {1.0}).find("trajectory.points[0]"),
+            std::string::npos);
+}
+
+// A Fourier trajectory with N harmonics whose coefficients satisfy the start conditions:
+// a_iN = -sum_{l<N} a_il, b_iN = -sum_{l<N} l b_il / N.
+FourierTrajectory seeded_fourier(int harmonics, int periods, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-0.02, 0.02);
+  FourierTrajectory::Coefficients a(3, harmonics), b(3, harmonics);
+  for (int i = 0; i < 3; ++i) {
+    double sa = 0.0, sb = 0.0;
+    for (int l = 0; l + 1 < harmonics; ++l) {
+      a(i, l) = u(rng);
+      b(i, l) = u(rng);
+      sa += a(i, l);
+      sb += (l + 1) * b(i, l);
+    }
+    a(i, harmonics - 1) = -sa;
+    b(i, harmonics - 1) = -sb / harmonics;
+  }
+  return FourierTrajectory({0.47, 0.41, 0.35}, 0.25, periods, a, b);
+}
+
+TEST(Trajectory, FourierMatchesItsSeriesTermByTerm) {
+  // The recurrence for sin, cos of l w t against std::sin / std::cos of each harmonic.
+  const FourierTrajectory f = seeded_fourier(7, 2, 1);
+  const double w = 2.0 * kPi * f.base_frequency();
+  for (int k = 1; k < 200; ++k) {
+    const double t = f.duration() * k / 200.0;
+    Eigen::Vector3d q = f.center(), qd = Eigen::Vector3d::Zero(), qdd = Eigen::Vector3d::Zero();
+    for (int l = 1; l <= f.harmonics(); ++l) {
+      for (int i = 0; i < 3; ++i) {
+        const double a = f.a()(i, l - 1), b = f.b()(i, l - 1);
+        const double sn = std::sin(w * l * t), cs = std::cos(w * l * t);
+        q[i] += a / (w * l) * sn - b / (w * l) * cs;
+        qd[i] += a * cs + b * sn;
+        qdd[i] += -a * w * l * sn + b * w * l * cs;
+      }
+    }
+    const TrajectoryPoint p = f.at(t);
+    EXPECT_LT((p.q - q).norm(), 1e-13) << t;
+    EXPECT_LT((p.qd - qd).norm(), 1e-13) << t;
+    EXPECT_LT((p.qdd - qdd).norm(), 1e-12) << t;
+  }
+}
+
+TEST(Trajectory, FourierDerivativesMatchFiniteDifferences) {
+  for (unsigned seed : {2u, 3u, 4u}) {
+    const Trajectory tr = seeded_fourier(5, 2, seed);
+    EXPECT_STREQ(tr.type_name(), "fourier");
+    expect_consistent_derivatives(tr, 0.01, tr.duration() - 0.01);
+  }
+  const Trajectory def = FourierTrajectory{};
+  expect_consistent_derivatives(def, 0.01, def.duration() - 0.01);
+}
+
+TEST(Trajectory, FourierIsPeriodicWithTheCenterAsMean) {
+  const FourierTrajectory f = seeded_fourier(6, 3, 5);
+  EXPECT_DOUBLE_EQ(f.duration(), 3.0 / 0.25);
+  const double T = f.period();
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  const int n = 400;
+  for (int k = 0; k < n; ++k) {
+    const double t = T * (k + 0.3) / n;
+    const TrajectoryPoint p = f.at(t), p1 = f.at(t + T), p2 = f.at(t + 2.0 * T);
+    for (const TrajectoryPoint* o : {&p1, &p2}) {
+      EXPECT_LT((o->q - p.q).norm(), 1e-12);
+      EXPECT_LT((o->qd - p.qd).norm(), 1e-12);
+      EXPECT_LT((o->qdd - p.qdd).norm(), 1e-11);
+    }
+    mean += p.q / n;
+  }
+  // The rectangle rule over a whole period integrates harmonics below n exactly.
+  EXPECT_LT((mean - f.center()).norm(), 1e-13);
+}
+
+TEST(Trajectory, FourierStartsAndEndsAtRest) {
+  const FourierTrajectory f = seeded_fourier(5, 2, 6);
+  const double w = 2.0 * kPi * f.base_frequency();
+  Eigen::Vector3d q0 = f.center();  // q(0) = q_0 - sum_l b_il / (w l)
+  for (int l = 1; l <= f.harmonics(); ++l) q0 -= f.b().col(l - 1) / (w * l);
+  for (double t : {-1.0, 0.0, f.duration(), f.duration() + 3.0}) {
+    const TrajectoryPoint p = f.at(t);
+    EXPECT_LT((p.q - q0).norm(), 1e-14) << t;
+    EXPECT_EQ(p.qd, Eigen::Vector3d::Zero()) << t;
+    EXPECT_EQ(p.qdd, Eigen::Vector3d::Zero()) << t;
+  }
+  // Continuous into the motion: q' = O(t^2) (q'' = 0 at 0), q'' = O(t) after the start and
+  // before the end (jerk bounded by w^2 sum l^2 |a| + ...).
+  double jerk = 0.0;
+  for (int l = 1; l <= f.harmonics(); ++l) {
+    jerk = std::max(jerk, (w * l) * (w * l) * (f.a().col(l - 1).cwiseAbs() + f.b().col(l - 1).cwiseAbs()).maxCoeff());
+  }
+  jerk *= f.harmonics();
+  for (double h : {1e-3, 1e-4}) {
+    for (double t : {h, f.duration() - h, f.period() + h}) {
+      const TrajectoryPoint p = f.series_at(t);
+      EXPECT_LT(p.qdd.norm(), 2.0 * jerk * h) << t;
+      EXPECT_LT(p.qd.norm(), 2.0 * jerk * h * h) << t;
+    }
+  }
+}
+
+TEST(Trajectory, FourierRejectsBadInput) {
+  FourierTrajectory::Coefficients a(3, 2), b(3, 2);
+  a << 0.1, -0.1, 0.0, 0.0, 0.05, -0.05;
+  b << 0.1, -0.05, 0.0, 0.0, 0.02, -0.01;
+  const Eigen::Vector3d c(0.47, 0.41, 0.35);
+  const auto message = [](const auto& make) {
+    try {
+      make();
+    } catch (const InputError& e) {
+      return e.key() + ": " + e.what();
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(message([&] { FourierTrajectory(c, 0.2, 1, a, b); }), "no error");
+  FourierTrajectory::Coefficients a_moving = a;
+  a_moving(2, 1) = -0.04;  // z: sum a = 0.01 m/s, q'(0) != 0
+  const std::string m1 = message([&] { FourierTrajectory(c, 0.2, 1, a_moving, b); });
+  EXPECT_NE(m1.find("trajectory.a[2]"), std::string::npos) << m1;
+  EXPECT_NE(m1.find("start at rest"), std::string::npos) << m1;
+  FourierTrajectory::Coefficients b_accel = b;
+  b_accel(0, 1) = -0.04;  // x: 1 * 0.1 + 2 * (-0.04) = 0.02
+  const std::string m2 = message([&] { FourierTrajectory(c, 0.2, 1, a, b_accel); });
+  EXPECT_NE(m2.find("trajectory.b[0]"), std::string::npos) << m2;
+  EXPECT_NE(m2.find("zero acceleration"), std::string::npos) << m2;
+  EXPECT_NE(message([&] { FourierTrajectory(c, 0.0, 1, a, b); }).find("trajectory.base_frequency = 0"),
+            std::string::npos);
+  EXPECT_NE(message([&] { FourierTrajectory(c, 0.2, 0, a, b); }).find("trajectory.periods = 0"),
+            std::string::npos);
+  EXPECT_NE(message([&] { FourierTrajectory(c, 0.2, 1, a, FourierTrajectory::Coefficients(3, 3)); })
+                .find("trajectory.b: 3 harmonic(s)"),
+            std::string::npos);
+  FourierTrajectory::Coefficients a_nan = a;
+  a_nan(1, 0) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_NE(message([&] { FourierTrajectory(c, 0.2, 1, a_nan, b); }).find("trajectory.a[1][0]"),
             std::string::npos);
 }
 

@@ -1,8 +1,8 @@
 #pragma once
 /// \file trajectory.hpp
 /// Desired platform motions q_d(t), q_d_dot(t), q_d_ddot(t): the paper's circle (Section 5.1), a
-/// rest-to-rest straight line with quintic time scaling, waypoints joined by such lines, and a
-/// smooth spline through points.
+/// rest-to-rest straight line with quintic time scaling, waypoints joined by such lines, a
+/// smooth spline through points, and a periodic finite Fourier series for identification.
 /// Evaluation is allocation-free and never throws.
 
 #include <array>
@@ -90,21 +90,68 @@ class SplineTrajectory {
   std::vector<std::array<Eigen::Vector3d, 6>> coeffs_;  // q(s) = sum_i coeffs_[k][i] s^i
 };
 
+/// Periodic excitation for identification (Swevers et al. 1997): per axis i a mean q_i0 and N
+/// harmonics of the base frequency f_f, with omega_f = 2 pi f_f,
+///   q_i(t) = q_i0 + sum_{l=1..N} a_il / (omega_f l) sin(omega_f l t) - b_il / (omega_f l) cos(omega_f l t),
+///   q_i'(t) = sum_l a_il cos(omega_f l t) + b_il sin(omega_f l t),
+///   q_i''(t) = omega_f sum_l l (b_il cos(omega_f l t) - a_il sin(omega_f l t)).
+/// It starts and ends at rest: the coefficients must satisfy sum_l a_il = 0 (q'(0) = 0) and
+/// sum_l l b_il = 0 (q''(0) = 0), so the motion starts at q(0) = q_0 - sum_l b_il / (omega_f l)
+/// with zero velocity and acceleration and returns there, at rest, after each period. It lasts
+/// `periods` whole periods, duration = periods / f_f, and holds q(0) at rest outside
+/// [0, duration]. Coefficients a, b are [m/s] (velocity amplitudes).
+class FourierTrajectory {
+ public:
+  using Coefficients = Eigen::Matrix<double, 3, Eigen::Dynamic>;  ///< row i: axis, column l-1
+
+  /// The default: 2 harmonics at 0.2 Hz around (0.47, 0.41, 0.35) m, one period (5 s).
+  FourierTrajectory();
+  /// Throws InputError (key trajectory.<name>) unless center is finite, base_frequency > 0 and
+  /// finite, periods >= 1, a and b have the same 1 to kMaxHarmonics columns of finite values, and
+  /// the start conditions hold (to 1e-9 of sum |a|, sum l |b|).
+  FourierTrajectory(const Eigen::Vector3d& center, double base_frequency, int periods,
+                    Coefficients a, Coefficients b);
+
+  TrajectoryPoint at(double t) const;
+  double duration() const { return static_cast<double>(periods_) / base_frequency_; }
+  double period() const { return 1.0 / base_frequency_; }
+  const Eigen::Vector3d& center() const { return center_; }
+  double base_frequency() const { return base_frequency_; }  ///< f_f [Hz]
+  int periods() const { return periods_; }
+  int harmonics() const { return static_cast<int>(a_.cols()); }
+  const Coefficients& a() const { return a_; }  ///< sine coefficients [m/s]
+  const Coefficients& b() const { return b_; }  ///< cosine coefficients [m/s]
+  /// The series at any t, not held outside [0, duration] (periodic).
+  TrajectoryPoint series_at(double t) const;
+
+  static constexpr int kMaxHarmonics = 50;
+  static constexpr int kMaxPeriods = 1000000;
+
+ private:
+  Eigen::Vector3d center_;
+  double base_frequency_ = 0.2;
+  int periods_ = 1;
+  Coefficients a_;
+  Coefficients b_;
+};
+
 /// Any of the trajectories above.
 class Trajectory {
  public:
-  using Variant = std::variant<CircleTrajectory, LineTrajectory, WaypointTrajectory, SplineTrajectory>;
+  using Variant = std::variant<CircleTrajectory, LineTrajectory, WaypointTrajectory,
+                               SplineTrajectory, FourierTrajectory>;
 
   Trajectory() : v_(CircleTrajectory{}) {}
   Trajectory(CircleTrajectory c) : v_(std::move(c)) {}    // NOLINT(google-explicit-constructor)
   Trajectory(LineTrajectory l) : v_(std::move(l)) {}      // NOLINT(google-explicit-constructor)
   Trajectory(WaypointTrajectory w) : v_(std::move(w)) {}  // NOLINT(google-explicit-constructor)
   Trajectory(SplineTrajectory s) : v_(std::move(s)) {}    // NOLINT(google-explicit-constructor)
+  Trajectory(FourierTrajectory f) : v_(std::move(f)) {}   // NOLINT(google-explicit-constructor)
 
   TrajectoryPoint at(double t) const;
   /// Length of the motion [s].
   double duration() const;
-  /// "circle", "line", "waypoints" or "spline".
+  /// "circle", "line", "waypoints", "spline" or "fourier".
   const char* type_name() const;
   const Variant& variant() const { return v_; }
 
