@@ -244,6 +244,45 @@ TEST(Identify, SimulatedPlantGivesThePlantsParameters) {
   }
 }
 
+// The experiment `cpmsim excite` made (scenarios/identification_fourier.toml: a Fourier
+// excitation on a plant with a 1.3 kg tool and friction, PD + gravity at 1 kHz, 1 um encoders),
+// identified from its trace with the positions rounded to 1 um and 0.5 N noise on the forces:
+// A, B, C, E within 1% and friction within 3 standard deviations of the plant's.
+TEST(Identify, FourierExcitationScenarioWithinTheIssuesBounds) {
+  const Scenario sc = load_scenario(std::string(CPMSIM_SOURCE_DIR) + "/scenarios/identification_fourier.toml");
+  ASSERT_NE(std::get_if<FourierTrajectory>(&sc.trajectory.variant()), nullptr);
+  ASSERT_EQ(sc.plant.robot_for(sc.robot).m4, 1.3);
+  ASSERT_EQ(sc.simulation.sensors.position_resolution, 1e-6);
+  const SimulationResult run = simulate(job_from_scenario(sc));
+  ASSERT_TRUE(run.status.ok()) << run.status.message();
+  const Model plant_model(sc.plant.robot_for(sc.robot));
+  const BaseParameters truth = base_parameters(plant_model, sc.plant.friction);
+  for (unsigned seed : {5u, 6u}) {
+    Measurements m;
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> noise(0.0, 0.5);
+    for (std::size_t k = 0; k < run.trace.size(); ++k) {
+      m.t.push_back(run.trace.t[k]);
+      m.q.push_back((run.trace.q[k] / 1e-6).array().round().matrix() * 1e-6);
+      m.force.push_back(run.trace.force[k] + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
+    }
+    m.dt = (m.t.back() - m.t.front()) / static_cast<double>(m.t.size() - 1);
+    IdentifyOptions opt;
+    opt.zoh_forces = true;  // control_rate = sample_rate
+    const IdentificationResult r = identify(Model(sc.robot), m, opt);
+    for (int j = 0; j < kNumBaseParameters; ++j) {
+      const double err = std::abs(r.wls.theta[j] - truth[j]);
+      if (j < kParamViscous) {
+        EXPECT_LE(err, 1e-2 * std::abs(truth[j])) << base_parameter_name(j);
+      } else {
+        EXPECT_LE(err, 3.0 * r.wls.std[j])
+            << base_parameter_name(j) << " = " << r.wls.theta[j] << " +- " << r.wls.std[j]
+            << ", truth " << truth[j];
+      }
+    }
+  }
+}
+
 TEST(Identify, MotionInAPlaneCannotSeparateTheFrictionOfTheFixedAxis) {
   const Model model;
   const FrictionParams fr = plant_friction();
