@@ -57,7 +57,7 @@ expect_error() {  # text expected in the message, then the arguments
   rc=$?
   set -e
   [ "$rc" -eq 2 ] || fail "$*: exit $rc, expected 2"
-  grep -qF "$want" "$tmp/err.txt" || fail "$*: expected '$want' in: $(cat "$tmp/err.txt")"
+  grep -qF -- "$want" "$tmp/err.txt" || fail "$*: expected '$want' in: $(cat "$tmp/err.txt")"
 }
 expect_error "--harmonics = 1" "$input" --duration 5 --harmonics 1
 expect_error "--base-frequency = 0.3 Hz" "$input" --duration 5 --base-frequency 0.3
