@@ -1171,6 +1171,7 @@
     else if (tr.type === 'line') path = `line from (${tr.start.join(', ')}) to (${tr.end.join(', ')}) m`;
     else if (tr.type === 'waypoints') path = `${tr.points.length} waypoints`;
     else if (tr.type === 'spline') path = `spline through ${tr.points.length} points`;
+    else if (tr.type === 'fourier') path = `Fourier series of ${tr.a[0].length} harmonics of ${tr.base_frequency} Hz around (${tr.center.join(', ')}) m, ${tr.periods} period(s)`;
     const rb = D.robot;
     const control = sim.control_rate > 0 ? `controller at ${sim.control_rate} Hz (zero-order hold)` : 'controller at every RK4 stage';
     return (
