@@ -57,7 +57,8 @@ std::string describe_condition(const RegressorCondition& c) {
                        kNumBaseParameters, parameter_list(c.weakest));
   }
   return fmt::format("{:.4g} (weakest direction: {})", c.condition_number,
-                     parameter_list(c.weakest));
+                     c.weakest.empty() ? std::string("no parameter dominates it")
+                                       : parameter_list(c.weakest));
 }
 
 }  // namespace
