@@ -124,7 +124,8 @@ class FourierTrajectory {
   /// The series at any t, not held outside [0, duration] (periodic).
   TrajectoryPoint series_at(double t) const;
 
-  static constexpr int kMaxHarmonics = 50;
+  /// Bounds the cost of a validation, which evaluates up to 200001 points (check_trajectory).
+  static constexpr int kMaxHarmonics = 20;
   static constexpr int kMaxPeriods = 1000000;
 
  private:
