@@ -36,8 +36,9 @@ nlohmann::json parameters_json(const BaseParameters& p) {
 }  // namespace
 
 int run_identify(const IdentifyArgs& args) {
-  RobotParams robot;
-  if (!args.scenario.empty()) robot = load_scenario_with(args.scenario, args.set).robot;
+  Scenario scenario;
+  if (!args.scenario.empty()) scenario = load_scenario_with(args.scenario, args.set);
+  const RobotParams& robot = scenario.robot;
   const Model model(robot);
   const Measurements data = read_measurements_csv(args.data);
   IdentifyOptions opt;
@@ -83,6 +84,29 @@ int run_identify(const IdentifyArgs& args) {
                   "{:.3g} to {:.3g}\n",
              worst_shift, ratio_min, ratio_max);
   print_warnings(r.warnings);
+
+  if (!args.scenario_out.empty()) {
+    // The scenario with the identified model as the controller's; the plant (the real robot)
+    // stays what it was, written out when it was [robot]'s.
+    std::vector<std::string> notes;
+    Scenario out = scenario;
+    if (!out.plant.robot) out.plant.robot = scenario.robot;
+    out.robot = identified_model(scenario.robot, r.wls.theta, notes);
+    out.controller.friction_compensation = true;
+    print_warnings(notes);
+    std::string header = fmt::format(
+        "# Written by cpmsim identify from {}\n# ({}):\n# [robot] is the identified model (WLS, "
+        "+- one standard deviation), friction compensation on;\n# every other key is the "
+        "scenario's.\n",
+        data.source, args.scenario.empty() ? "the default scenario" : "scenario " + args.scenario);
+    for (int j = 0; j < kNumBaseParameters; ++j) {
+      header += fmt::format("#   {:<10} {:>13.9g} +- {:.3g} {}\n", base_parameter_name(j),
+                            r.wls.theta[j], r.wls.std[j], unit_of(j));
+    }
+    const std::string text = header + "\n" + scenario_to_toml(out);
+    parse_scenario(text, args.scenario_out);  // the file must read back (throws InputError)
+    write_file_atomic(args.scenario_out, text);
+  }
 
   if (!args.json.empty()) {
     nlohmann::json j;

@@ -12,6 +12,7 @@ struct IdentifyArgs {
   std::string scenario;  // geometry, posture and gravity of the robot; empty: Tables 1-2
   std::vector<std::string> set;
   std::string json;
+  std::string scenario_out;  // the scenario with the identified model, TOML
   double cutoff = 20.0;    // [Hz]
   double holdout = 0.2;    // fraction at the end
   double min_speed = 0.01; // [m/s]

@@ -17,6 +17,7 @@
 #include "sweep_commands.hpp"
 #include "mpi_study.hpp"
 #include "mujoco_commands.hpp"
+#include "compare_commands.hpp"
 #include "identify_commands.hpp"
 #include "cpmsim/error.hpp"
 #include "cpmsim/io/output.hpp"
@@ -297,6 +298,10 @@ int main(int argc, char** argv) {
                        "The robot's geometry, posture and gravity ([robot]); default: Tables 1-2");
   add_set_option(identify, ida.set);
   identify->add_option("--json", ida.json, "Write the estimates as JSON (cpmsim-identify/1)");
+  identify->add_option("--scenario-out", ida.scenario_out,
+                       "Write the scenario (--scenario's, else the defaults) with the identified "
+                       "model as [robot] (A, B, C, E, viscous, coulomb) and "
+                       "controller.friction_compensation = true; its plant stays the scenario's");
   identify->add_option("--cutoff", ida.cutoff, "Zero-phase low-pass cut-off [Hz] (default 20)");
   identify->add_option("--holdout", ida.holdout,
                        "Fraction at the end held out for cross-validation (default 0.2)");
@@ -365,6 +370,28 @@ int main(int argc, char** argv) {
                          "Results file (CSV or JSON) of an unfinished run: its rows are kept");
   add_set_option(montecarlo, mc.set);
 
+  cpmsim::cli::CompareArgs cmp;
+  CLI::App* compare = app.add_subcommand(
+      "compare", "Every control law on the scenario's plant, without and with friction "
+                 "compensation (and with --runs N over its [uncertainty]): errors, forces, "
+                 "saturation, chattering");
+  compare->add_option("scenario", cmp.scenario, "Scenario file (TOML)")->required();
+  compare->add_option("--controllers", cmp.controllers,
+                      "all, or laws separated by commas (pd,pd_gravity,pd_feedforward,"
+                      "computed_torque); each runs without and with friction compensation")
+      ->capture_default_str();
+  compare->add_option("--runs", cmp.runs,
+                      "Also run each law on N robots drawn from [uncertainty] (the same N for all)");
+  compare->add_option("--seed", cmp.seed, "Seed of the draws")->capture_default_str();
+  compare->add_option("--threads", cmp.threads, "Worker threads (0 = all cores)")->capture_default_str();
+  compare->add_option("--json", cmp.json, "Write the table and the Monte Carlo summaries as JSON");
+  compare->add_option("--csv", cmp.csv, "Write every run as CSV");
+  compare->add_option("--report", cmp.report,
+                      "Write an HTML report of the laws' runs on the scenario to FILE.html");
+  compare->add_option("--report-assets", cmp.report_assets,
+                      "Folder of the report's npm libraries (default: see simulate --help)");
+  add_set_option(compare, cmp.set);
+
   MergeArgs me;
   CLI::App* merge = app.add_subcommand(
       "merge", "Joins results files of one sweep or montecarlo (shards) into the file one "
@@ -398,7 +425,8 @@ int main(int argc, char** argv) {
       std::cerr << "cpmsim: error: unknown command '" << argv[1] << "'"
                 << (hint.empty() ? std::string() : " (did you mean '" + hint + "'?)")
                 << "; expected one of: table3, simulate, inverse-dynamics, kinematics, tune, "
-                   "feasibility, postures, export-mjcf, validate, identify, sweep, montecarlo, merge (see "
+                   "feasibility, postures, export-mjcf, validate, identify, compare, sweep, montecarlo, "
+                   "merge (see "
                    "--help)\n";
       return kBadInput;
     }
@@ -432,6 +460,7 @@ int main(int argc, char** argv) {
       return run_sweep(sw);
     }
     if (*montecarlo) return run_montecarlo(mc);
+    if (*compare) return cpmsim::cli::run_compare(cmp);
     if (*merge) return run_merge(me);
   } catch (const cpmsim::InputError& e) {
     std::cerr << "cpmsim: error: " << e.what() << "\n";

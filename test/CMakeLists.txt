@@ -64,6 +64,14 @@ if(TARGET cpmsim_cli)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/identify_cli_test.sh $<TARGET_FILE:cpmsim_cli>
                    ${PROJECT_SOURCE_DIR})
   set_tests_properties(identify_cli PROPERTIES TIMEOUT 300)
+  add_test(NAME compare_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/compare_cli_test.sh $<TARGET_FILE:cpmsim_cli>
+                   ${PROJECT_SOURCE_DIR})
+  set_tests_properties(compare_cli PROPERTIES TIMEOUT 300)
+  add_test(NAME closed_loop_table
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/closed_loop_table_test.sh
+                   $<TARGET_FILE:cpmsim_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(closed_loop_table PROPERTIES TIMEOUT 300)
   add_test(NAME study_cli
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/study_cli_test.sh $<TARGET_FILE:cpmsim_cli>
                    ${PROJECT_SOURCE_DIR})

@@ -29,7 +29,23 @@ std::optional<ControllerType> controller_from_name(std::string_view name) {
   return std::nullopt;
 }
 
+const char* friction_velocity_name(FrictionVelocity v) {
+  return v == FrictionVelocity::measured ? "measured" : "desired";
+}
+
+std::optional<FrictionVelocity> friction_velocity_from_name(std::string_view name) {
+  if (name == "desired") return FrictionVelocity::desired;
+  if (name == "measured") return FrictionVelocity::measured;
+  return std::nullopt;
+}
+
 void validate(const ControllerParams& params) {
+  if (!std::isfinite(params.friction_smoothing) || !(params.friction_smoothing > 0.0)) {
+    throw InputError(fmt::format("controller.friction_smoothing = {}: must be a finite number > 0 "
+                                 "[m/s] (v_eps of tanh(v / v_eps))",
+                                 params.friction_smoothing),
+                     "controller.friction_smoothing");
+  }
   for (int i = 0; i < 3; ++i) {
     if (!std::isfinite(params.kp[i]) || params.kp[i] < 0.0) {
       throw InputError(fmt::format("controller.kp[{}] = {}: must be a finite number >= 0", i,
@@ -47,6 +63,16 @@ void validate(const ControllerParams& params) {
 Controller::Controller(const Model& model, const ControllerParams& params)
     : model_(model), params_(params) {
   validate(params_);
+}
+
+void Controller::add_friction(const TrajectoryPoint& ref, const Eigen::Vector3d& qd,
+                              Eigen::Vector3d& requested) const {
+  const Eigen::Vector3d& v = params_.friction_velocity == FrictionVelocity::measured ? qd : ref.qd;
+  const Eigen::Vector3d& fv = model_.viscous();
+  const Eigen::Vector3d& fc = model_.coulomb();
+  for (int i = 0; i < 3; ++i) {
+    requested[i] += fv[i] * v[i] + fc[i] * std::tanh(v[i] / params_.friction_smoothing);
+  }
 }
 
 namespace {
@@ -118,6 +144,7 @@ ControlStatus Controller::compute(double /*t*/, const TrajectoryPoint& ref,
       break;
     }
   }
+  if (params_.friction_compensation) add_friction(ref, qd, requested);
   return finite(requested) ? ControlStatus::ok : ControlStatus::non_finite_output;
 }
 

@@ -132,6 +132,11 @@ double kinetic_energy(const Model& model, const KinematicsData& kin, const Eigen
                       const Eigen::Vector3d& qd) {
   (void)q;
   const RobotParams& p = model.params();
+  if (p.base) {
+    // No masses to sum body by body: T = q_dot^T M q_dot / 2 with M = 2A I + 2B Gamma^T Gamma.
+    const Eigen::Vector3d th1d = kin.Gamma * qd;
+    return model.A() * qd.squaredNorm() + model.B() * th1d.squaredNorm();
+  }
   const Eigen::Vector3d th1d = kin.Gamma * qd;
   double T = 0.5 * (p.m4 + 1.5 * p.m2) * qd.squaredNorm();  // tool, halves of link 2 at B_i
   for (int i = 0; i < 3; ++i) {
@@ -153,6 +158,15 @@ double kinetic_energy(const Model& model, const KinematicsData& kin, const Eigen
 double potential_energy(const Model& model, const KinematicsData& kin, const Eigen::Vector3d& q) {
   const RobotParams& p = model.params();
   const JointPositions j = joint_positions(model, q, kin);
+  if (p.base) {
+    // V = -E g_hat . q - C g_hat . sum_i (M_i - A_i) / L1, whose gradient is K (up to a
+    // constant it is the masses' V below).
+    const double g = model.gravity().norm();
+    if (g == 0.0) return 0.0;
+    const Eigen::Vector3d g_hat = model.gravity() / g;
+    const Eigen::Vector3d links = (j.M - j.A).rowwise().sum() * model.inv_L1();
+    return -model.E() * g_hat.dot(q) - model.C() * g_hat.dot(links);
+  }
   // Mass-weighted sum of positions; V = -g . sum(m p).
   Eigen::Vector3d moment = p.m4 * q;
   for (int i = 0; i < 3; ++i) {

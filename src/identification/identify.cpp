@@ -489,4 +489,33 @@ IdentificationResult identify(const Model& model, const Measurements& data,
   return r;
 }
 
+RobotParams identified_model(const RobotParams& robot, const BaseParameters& theta,
+                             std::vector<std::string>& warnings) {
+  for (const int j : {static_cast<int>(kParamA), static_cast<int>(kParamB)}) {
+    if (!std::isfinite(theta[j]) || !(theta[j] > 0.0)) {
+      throw InputError(fmt::format("robot.{} = {}: the identified {} must be a finite number > 0 "
+                                   "to make a model (the data do not excite it, or are not of "
+                                   "this robot)",
+                                   base_parameter_name(j), theta[j], base_parameter_name(j)),
+                       std::string("robot.") + base_parameter_name(j));
+    }
+  }
+  RobotParams r = robot;
+  r.base = DynamicBaseParameters{theta[kParamA], theta[kParamB], theta[kParamC], theta[kParamE]};
+  for (int i = 0; i < 3; ++i) {
+    for (const int j : {kParamViscous + i, kParamCoulomb + i}) {
+      double v = theta[j];
+      if (v < 0.0) {
+        warnings.push_back(fmt::format("{} = {:.4g} is negative: the model's friction there is "
+                                       "set to 0",
+                                       base_parameter_name(j), v));
+        v = 0.0;
+      }
+      (j < kParamCoulomb ? r.viscous : r.coulomb)[i] = v;
+    }
+  }
+  return r;
+}
+
 }  // namespace cpmsim
+

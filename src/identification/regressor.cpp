@@ -56,10 +56,14 @@ const char* base_parameter_name(int j) {
 }
 
 BaseParameters base_parameters(const Model& model, const FrictionParams& friction) {
-  const double g = model.gravity().norm();
   BaseParameters theta;
-  theta << model.A(), model.B(), model.link_moment() * g, model.translational_mass() * g,
-      friction.viscous, friction.coulomb;
+  theta << model.A(), model.B(), model.C(), model.E(), friction.viscous, friction.coulomb;
+  return theta;
+}
+
+BaseParameters base_parameters(const Model& model) {
+  BaseParameters theta;
+  theta << model.A(), model.B(), model.C(), model.E(), model.viscous(), model.coulomb();
   return theta;
 }
 

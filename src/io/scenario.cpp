@@ -139,6 +139,11 @@ class Reader {
     return Eigen::Vector3d::Constant(non_negative(n, key, ""));
   }
 
+  bool boolean(const toml::node& n, const std::string& key) const {
+    if (const auto* b = n.as_boolean()) return b->get();
+    fail(n, key, "expected true or false");
+  }
+
   std::string string(const toml::node& n, const std::string& key) const {
     if (const auto* s = n.as_string()) return s->get();
     fail(n, key, "expected a string");
@@ -149,6 +154,33 @@ class Reader {
  private:
   std::string source_;
 };
+
+// A value per slider: a number (the same on the three) or [x, y, z]; each finite and >= 0 (> 0
+// when strict).
+Eigen::Vector3d per_slider(const Reader& rd, const toml::node& n, const std::string& key,
+                           const char* unit, bool strict) {
+  const auto check = [&](const toml::node& e, const std::string& k) {
+    const double v = rd.number(e, k);
+    if (!std::isfinite(v) || (strict ? !(v > 0.0) : v < 0.0)) {
+      rd.fail(e, k, fmt::format("must be a finite number {} 0 {}", strict ? ">" : ">=", unit));
+    }
+    return v;
+  };
+  if (const toml::array* a = n.as_array()) {
+    if (a->size() != 3) {
+      rd.fail(n, key, fmt::format("expected a number or an array of 3 numbers (x, y, z) {}", unit));
+    }
+    Eigen::Vector3d v;
+    for (std::size_t i = 0; i < 3; ++i) {
+      v[static_cast<Eigen::Index>(i)] = check(*a->get(i), fmt::format("{}[{}]", key, i));
+    }
+    return v;
+  }
+  if (!n.is_number()) {
+    rd.fail(n, key, fmt::format("expected a number or an array of 3 numbers (x, y, z) {}", unit));
+  }
+  return Eigen::Vector3d::Constant(check(n, key));
+}
 
 // The robot's keys of table t, named `section`.<key> ("robot", or "plant" for the plant's own
 // robot, which takes the posture of [robot]). The caller checks the table's other keys.
@@ -174,11 +206,45 @@ void read_robot_keys(const Reader& rd, const toml::table& t, const std::string& 
   }
   if (g != nullptr) r.gravity = Eigen::Vector3d(0.0, 0.0, rd.finite(*g, section + ".g", "[m/s^2]"));
   if (gv != nullptr) r.gravity = rd.vec3(*gv, section + ".gravity", "[m/s^2]");
+  // The dynamics from the masses or from the base parameters A, B, C, E, never both in one
+  // table. Base parameters not given default to those of the table's defaults (for [robot] the
+  // paper's masses at this |g|; for [plant] [robot]'s); masses in [plant] replace [robot]'s
+  // base parameters (the masses not given are then the paper's).
+  const char* mass_key = nullptr;
+  const char* base_key = nullptr;
+  for (const char* k : {"m1", "m2", "m3", "m4"}) {
+    if (mass_key == nullptr && t.get(k) != nullptr) mass_key = k;
+  }
+  for (const char* k : {"A", "B", "C", "E"}) {
+    if (base_key == nullptr && t.get(k) != nullptr) base_key = k;
+  }
+  if (mass_key != nullptr && base_key != nullptr) {
+    rd.fail(*t.get(mass_key), section + "." + mass_key,
+            fmt::format("give either the masses m1-m4 or the base parameters A, B, C, E, not both "
+                        "({}.{} is set at {})",
+                        section, base_key, rd.where(t.get(base_key)->source())));
+  }
+  if (mass_key != nullptr) r.base.reset();
+  if (base_key != nullptr) {
+    DynamicBaseParameters b = base_parameters_of(r);
+    if (const toml::node* n = t.get("A")) b.A = rd.positive(*n, section + ".A", "[kg]");
+    if (const toml::node* n = t.get("B")) b.B = rd.positive(*n, section + ".B", "[kg m^2]");
+    if (const toml::node* n = t.get("C")) b.C = rd.finite(*n, section + ".C", "[N m]");
+    if (const toml::node* n = t.get("E")) b.E = rd.finite(*n, section + ".E", "[N]");
+    r.base = b;
+  }
 }
 
 void read_robot(const Reader& rd, const toml::table& t, RobotParams& r) {
-  rd.only_keys(t, "robot", {"L", "L1", "L2", "D", "m1", "m2", "m3", "m4", "g", "gravity", "posture"});
+  rd.only_keys(t, "robot", {"L", "L1", "L2", "D", "m1", "m2", "m3", "m4", "A", "B", "C", "E", "g",
+                            "gravity", "posture", "viscous", "coulomb"});
   read_robot_keys(rd, t, "robot", r);
+  if (const toml::node* n = t.get("viscous")) {
+    r.viscous = per_slider(rd, *n, "robot.viscous", "[N s/m]", false);
+  }
+  if (const toml::node* n = t.get("coulomb")) {
+    r.coulomb = per_slider(rd, *n, "robot.coulomb", "[N]", false);
+  }
   if (const toml::node* p = t.get("posture")) {
     const toml::array* a = p->as_array();
     if (a == nullptr || a->size() != 3) rd.fail(*p, "robot.posture", "expected an array of 3 entries, each +1 or -1");
@@ -273,7 +339,8 @@ Trajectory read_trajectory(const Reader& rd, const toml::table& t) {
 }
 
 void read_controller(const Reader& rd, const toml::table& t, ControllerParams& c) {
-  rd.only_keys(t, "controller", {"type", "kp", "kd"});
+  rd.only_keys(t, "controller", {"type", "kp", "kd", "friction_compensation", "friction_velocity",
+                                 "friction_smoothing"});
   if (const toml::node* n = t.get("type")) {
     const std::string name = rd.string(*n, "controller.type");
     const auto type = controller_from_name(name);
@@ -289,6 +356,18 @@ void read_controller(const Reader& rd, const toml::table& t, ControllerParams& c
   c.kd = Eigen::Vector3d::Constant(row.kd);
   if (const toml::node* n = t.get("kp")) c.kp = rd.gains(*n, "controller.kp");
   if (const toml::node* n = t.get("kd")) c.kd = rd.gains(*n, "controller.kd");
+  if (const toml::node* n = t.get("friction_compensation")) {
+    c.friction_compensation = rd.boolean(*n, "controller.friction_compensation");
+  }
+  if (const toml::node* n = t.get("friction_velocity")) {
+    const auto v = friction_velocity_from_name(rd.string(*n, "controller.friction_velocity"));
+    if (!v) rd.fail(*n, "controller.friction_velocity", "expected \"desired\" or \"measured\"");
+    c.friction_velocity = *v;
+  }
+  if (const toml::node* n = t.get("friction_smoothing")) {
+    c.friction_smoothing =
+        rd.positive(*n, "controller.friction_smoothing", "[m/s] (v_eps of tanh(v / v_eps))");
+  }
 }
 
 void read_simulation(const Reader& rd, const toml::table& t, SimulationOptions& s) {
@@ -306,33 +385,6 @@ void read_simulation(const Reader& rd, const toml::table& t, SimulationOptions& 
     if (v >= 1.0) rd.fail(*n, "simulation.singularity_margin", "must be in [0, 1): |sin(th_i1 - th_i2)| never exceeds 1");
     s.singularity_margin = v;
   }
-}
-
-// A value per slider: a number (the same on the three) or [x, y, z]; each finite and >= 0 (> 0
-// when strict).
-Eigen::Vector3d per_slider(const Reader& rd, const toml::node& n, const std::string& key,
-                           const char* unit, bool strict) {
-  const auto check = [&](const toml::node& e, const std::string& k) {
-    const double v = rd.number(e, k);
-    if (!std::isfinite(v) || (strict ? !(v > 0.0) : v < 0.0)) {
-      rd.fail(e, k, fmt::format("must be a finite number {} 0 {}", strict ? ">" : ">=", unit));
-    }
-    return v;
-  };
-  if (const toml::array* a = n.as_array()) {
-    if (a->size() != 3) {
-      rd.fail(n, key, fmt::format("expected a number or an array of 3 numbers (x, y, z) {}", unit));
-    }
-    Eigen::Vector3d v;
-    for (std::size_t i = 0; i < 3; ++i) {
-      v[static_cast<Eigen::Index>(i)] = check(*a->get(i), fmt::format("{}[{}]", key, i));
-    }
-    return v;
-  }
-  if (!n.is_number()) {
-    rd.fail(n, key, fmt::format("expected a number or an array of 3 numbers (x, y, z) {}", unit));
-  }
-  return Eigen::Vector3d::Constant(check(n, key));
 }
 
 void read_friction(const Reader& rd, const toml::table& t, FrictionParams& f) {
@@ -396,8 +448,8 @@ void read_plant_actuators(const Reader& rd, const toml::table& t, ActuatorParams
 
 void read_plant(const Reader& rd, const toml::table& t, const RobotParams& model, PlantSpec& p,
                 ActuatorParams& actuators) {
-  rd.only_keys(t, "plant", {"type", "link2", "L", "L1", "L2", "D", "m1", "m2", "m3", "m4", "g",
-                            "gravity", "friction", "actuators"});
+  rd.only_keys(t, "plant", {"type", "link2", "L", "L1", "L2", "D", "m1", "m2", "m3", "m4", "A",
+                            "B", "C", "E", "g", "gravity", "friction", "actuators"});
   if (const toml::node* n = t.get("type")) {
     const auto kind = plant_kind_from_name(rd.string(*n, "plant.type"));
     if (!kind) rd.fail(*n, "plant.type", "expected \"model\" or \"mujoco\"");
@@ -409,7 +461,8 @@ void read_plant(const Reader& rd, const toml::table& t, const RobotParams& model
     p.link2 = *link2;
   }
   bool robot_keys = false;
-  for (const char* k : {"L", "L1", "L2", "D", "m1", "m2", "m3", "m4", "g", "gravity"}) {
+  for (const char* k : {"L", "L1", "L2", "D", "m1", "m2", "m3", "m4", "A", "B", "C", "E", "g",
+                        "gravity"}) {
     robot_keys = robot_keys || t.get(k) != nullptr;
   }
   if (robot_keys) {
@@ -758,6 +811,13 @@ void validate_scenario(const Scenario& sc) {
     // The real robot must follow the motion too (its lengths may differ from the model's).
     check_trajectory(Model(sc.plant.robot_for(sc.robot)), sc.trajectory, sc.simulation);
   }
+  if (sc.plant.kind == PlantKind::mujoco && sc.plant.robot_for(sc.robot).base) {
+    throw InputError(fmt::format("plant.type = mujoco: MuJoCo's model needs the masses m1-m4, and "
+                                 "the plant's robot is given by base parameters A, B, C, E{}; "
+                                 "set the plant's masses in [plant] or use plant.type = \"model\"",
+                                 sc.plant.robot ? "" : " (those of [robot])"),
+                     "plant.type");
+  }
 }
 
 std::string describe_real_robot(const Scenario& sc) {
@@ -777,10 +837,20 @@ std::string describe_real_robot(const Scenario& sc) {
     diff("L1", r.L1, m.L1, "m");
     diff("L2", r.L2, m.L2, "m");
     diff("D", r.D, m.D, "m");
-    diff("m1", r.m1, m.m1, "kg");
-    diff("m2", r.m2, m.m2, "kg");
-    diff("m3", r.m3, m.m3, "kg");
-    diff("m4", r.m4, m.m4, "kg");
+    if (!r.base && !m.base) {
+      diff("m1", r.m1, m.m1, "kg");
+      diff("m2", r.m2, m.m2, "kg");
+      diff("m3", r.m3, m.m3, "kg");
+      diff("m4", r.m4, m.m4, "kg");
+    } else {
+      // One or both given by base parameters: compare A, B, C, E.
+      const DynamicBaseParameters rb = base_parameters_of(r), mb = base_parameters_of(m);
+      diff("A", rb.A, mb.A, "kg");
+      diff("B", rb.B, mb.B, "kg m^2");
+      diff("C", rb.C, mb.C, "N m");
+      diff("E", rb.E, mb.E, "N");
+      if (!r.base) d += (d.empty() ? "" : ", ") + std::string("from its masses");
+    }
     if (r.gravity != m.gravity) d += (d.empty() ? "" : ", ") + std::string("gravity differs");
     parts.push_back("its own robot: " + d);
   }
@@ -819,10 +889,25 @@ nlohmann::json scenario_to_json(const Scenario& sc) {
   json j;
   j["source"] = sc.source;
   const auto robot = [&](const RobotParams& r) {
-    return json{{"L", r.L},   {"L1", r.L1}, {"L2", r.L2}, {"D", r.D},
-                {"m1", r.m1}, {"m2", r.m2}, {"m3", r.m3}, {"m4", r.m4},
-                {"gravity", vec(r.gravity)},
-                {"posture", json::array({r.posture[0], r.posture[1], r.posture[2]})}};
+    json out{{"L", r.L}, {"L1", r.L1}, {"L2", r.L2}, {"D", r.D}, {"gravity", vec(r.gravity)},
+             {"posture", json::array({r.posture[0], r.posture[1], r.posture[2]})}};
+    if (r.base) {
+      out["A"] = r.base->A;
+      out["B"] = r.base->B;
+      out["C"] = r.base->C;
+      out["E"] = r.base->E;
+    } else {
+      out["m1"] = r.m1;
+      out["m2"] = r.m2;
+      out["m3"] = r.m3;
+      out["m4"] = r.m4;
+    }
+    // The model's friction, written when it has some (the echo of a scenario without is as it was).
+    if ((r.viscous.array() != 0.0).any() || (r.coulomb.array() != 0.0).any()) {
+      out["viscous"] = vec(r.viscous);
+      out["coulomb"] = vec(r.coulomb);
+    }
+    return out;
   };
   j["robot"] = robot(sc.robot);
   j["actuators"] = {{"max_force", std::isfinite(sc.actuators.max_force)
@@ -855,6 +940,11 @@ nlohmann::json scenario_to_json(const Scenario& sc) {
   j["controller"] = {{"type", controller_name(sc.controller.type)},
                      {"kp", vec(sc.controller.kp)},
                      {"kd", vec(sc.controller.kd)}};
+  if (sc.controller.friction_compensation) {  // written when on (else as it was)
+    j["controller"]["friction_compensation"] = true;
+    j["controller"]["friction_velocity"] = friction_velocity_name(sc.controller.friction_velocity);
+    j["controller"]["friction_smoothing"] = sc.controller.friction_smoothing;
+  }
   const SimulationOptions& s = sc.simulation;
   json sim = {{"dt", s.dt},
               {"sample_rate", s.sample_rate},
@@ -880,6 +970,8 @@ nlohmann::json scenario_to_json(const Scenario& sc) {
   }
   json plant = robot(sc.plant.robot_for(sc.robot));
   plant.erase("posture");  // always [robot]'s
+  plant.erase("viscous");  // the model's belief; the plant's friction is [plant.friction]
+  plant.erase("coulomb");
   plant["type"] = plant_kind_name(sc.plant.kind);
   plant["link2"] = link2_mass_name(sc.plant.link2);
   plant["friction"] = friction;
@@ -901,6 +993,75 @@ nlohmann::json scenario_to_json(const Scenario& sc) {
     j["uncertainty"] = u;
   }
   return j;
+}
+
+}  // namespace cpmsim
+
+namespace cpmsim {
+
+namespace {
+
+// A key as TOML writes it: bare when it can be, else a basic string (JSON's escapes are TOML's).
+std::string toml_key(const std::string& key) {
+  const bool bare = !key.empty() && std::all_of(key.begin(), key.end(), [](char c) {
+    return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') ||
+           c == '_' || c == '-';
+  });
+  return bare ? key : nlohmann::json(key).dump();
+}
+
+// A value of the scenario's JSON as TOML: JSON's numbers (shortest round-trip form), strings,
+// booleans and arrays are TOML's; the unlimited force "inf" is TOML's inf.
+std::string toml_value(const std::string& key, const nlohmann::json& v) {
+  if (key == "max_force" && v.is_string() && v.get<std::string>() == "inf") return "inf";
+  return v.dump();
+}
+
+void write_toml_table(const std::string& header, const nlohmann::json& table, std::string& out) {
+  out += "[" + header + "]\n";
+  for (const auto& [key, value] : table.items()) {
+    if (!value.is_object()) out += toml_key(key) + " = " + toml_value(key, value) + "\n";
+  }
+  for (const auto& [key, value] : table.items()) {
+    if (value.is_object()) write_toml_table(header + "." + toml_key(key), value, out);
+  }
+}
+
+}  // namespace
+
+std::string scenario_to_toml(const Scenario& scenario) {
+  nlohmann::json j = scenario_to_json(scenario);
+  // Keys whose default follows another key are left out when at that default, so that the file
+  // means what the scenario does under [uncertainty]'s draws and --set too: the run's duration
+  // and start (the trajectory's), the breakaway force (coulomb), and the plant's robot keys that
+  // are [robot]'s.
+  nlohmann::json& sim = j["simulation"];
+  if (!scenario.simulation.duration) sim.erase("duration");
+  if (!scenario.simulation.initial_position) sim.erase("initial_position");
+  if (!scenario.simulation.initial_velocity) sim.erase("initial_velocity");
+  nlohmann::json& friction = j["plant"]["friction"];
+  if (friction["breakaway"] == friction["coulomb"]) friction.erase("breakaway");
+  nlohmann::json& plant = j["plant"];
+  const nlohmann::json& robot = j["robot"];
+  const RobotParams real = scenario.plant.robot_for(scenario.robot);
+  const bool same_kind = real.base.has_value() == scenario.robot.base.has_value();
+  for (const char* k : {"L", "L1", "L2", "D", "gravity", "m1", "m2", "m3", "m4", "A", "B", "C", "E"}) {
+    if (!plant.contains(k)) continue;
+    const bool mass_key = std::string(k).size() == 2 && k[0] == 'm';
+    const bool base_key = std::string(k).size() == 1 && std::string("ABCE").find(k[0]) != std::string::npos;
+    const bool keep_kind = !same_kind && (mass_key || base_key);  // all of the plant's own kind
+    if (!scenario.plant.robot || (!keep_kind && robot.contains(k) && plant[k] == robot[k])) {
+      plant.erase(k);
+    }
+  }
+  std::string out;
+  for (const char* section : {"robot", "actuators", "plant", "trajectory", "controller",
+                              "simulation", "sensors", "uncertainty"}) {
+    if (!j.contains(section)) continue;
+    if (!out.empty()) out += "\n";
+    write_toml_table(section, j.at(section), out);
+  }
+  return out;
 }
 
 }  // namespace cpmsim

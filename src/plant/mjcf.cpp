@@ -128,6 +128,12 @@ void validate(const MjcfOptions& o) {
 std::string export_mjcf(const Model& model, const Eigen::Vector3d& q0,
                         const MjcfOptions& options) {
   validate(options);
+  if (model.from_base_parameters()) {
+    throw InputError("robot.A: the MJCF model (and the mujoco plant) needs the masses m1-m4: a "
+                     "robot given by its base parameters A, B, C, E has no mass distribution to "
+                     "place on bodies",
+                     "robot.A");
+  }
   KinematicsData kin;
   if (!q0.allFinite() || inverse_kinematics(model, q0, kin) != KinematicsStatus::ok) {
     throw InputError(fmt::format("MJCF initial position ({}, {}, {}) m: outside the workspace",

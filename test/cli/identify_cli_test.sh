@@ -36,6 +36,45 @@ assert j["condition_number"] > 1
 assert j["warnings"] == []
 PY
 
+# --scenario-out: the scenario with the identified model. Read back by cpmsim, its [robot] is the
+# identify JSON's parameters bit for bit (the friction floored at 0), friction compensation is
+# on, and everything else (the plant, the motion, the gains, the sampling) is the scenario's.
+"$cli" identify "$tmp/run.csv" --scenario "$root/test/identification/experiment.toml" --zoh \
+  --scenario-out "$tmp/identified.toml" > /dev/null
+grep -q "^# Written by cpmsim identify" "$tmp/identified.toml" || fail "no header in the scenario"
+"$cli" simulate "$tmp/identified.toml" --json "$tmp/identified_sim.json" > /dev/null
+"$cli" simulate "$root/test/identification/experiment.toml" --json "$tmp/original_sim.json" > /dev/null
+python3 - "$tmp/id.json" "$tmp/identified_sim.json" "$tmp/original_sim.json" <<'PY'
+import json, sys
+ident = json.load(open(sys.argv[1]))["parameters"]
+new = json.load(open(sys.argv[2]))["scenario"]
+old = json.load(open(sys.argv[3]))["scenario"]
+r = new["robot"]
+for k in "ABCE":
+    assert r[k] == ident[k], (k, r[k], ident[k])
+for k in ("viscous", "coulomb"):
+    assert r[k] == [max(0.0, v) for v in ident[k]], (k, r[k], ident[k])
+assert "m1" not in r, r
+for k in ("L", "L1", "L2", "D", "gravity", "posture"):
+    assert r[k] == old["robot"][k], k
+assert new["controller"]["friction_compensation"] is True
+for k in ("type", "kp", "kd"):
+    assert new["controller"][k] == old["controller"][k], k
+assert new["plant"] == old["plant"], (new["plant"], old["plant"])
+for section in ("trajectory", "simulation", "sensors", "actuators"):
+    assert new[section] == old[section], section
+PY
+# The same model through the loop: the written file runs (the 8 s experiment, now with the
+# identified model and friction compensation) and is reproduced by writing it again.
+"$cli" identify "$tmp/run.csv" --scenario "$root/test/identification/experiment.toml" --zoh \
+  --scenario-out "$tmp/identified2.toml" > /dev/null
+cmp -s "$tmp/identified.toml" "$tmp/identified2.toml" || fail "--scenario-out is not reproducible"
+set +e
+"$cli" identify "$tmp/run.csv" --scenario-out "$tmp/no/such/dir/x.toml" 2> "$tmp/err.txt" > /dev/null
+rc=$?
+set -e
+[ "$rc" -eq 2 ] || fail "--scenario-out into a missing folder: exit $rc, expected 2"
+
 # Bad CSVs: exit 2, naming the file, the line and the column.
 expect_error() {  # file, text expected in the message
   set +e

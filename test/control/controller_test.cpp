@@ -219,5 +219,66 @@ TEST(Controller, ReferenceCacheGivesTheSameOutputsAsAFreshController) {
   EXPECT_GT((f1 - f0).norm(), 1e-6);
 }
 
+// friction_compensation adds f_v v + F_C tanh(v / v_eps) per slider, with v the desired or the
+// measured velocity, to each of the four laws (written out here from the header's formula),
+// and nothing when the model has no friction.
+TEST(FrictionCompensation, AddsTheModelsFrictionAtTheChosenVelocity) {
+  RobotParams rp;
+  rp.viscous = {10, 10, 12};
+  rp.coulomb = {3, 3, 4};
+  const Model model(rp);
+  const Model frictionless;
+  Case c = sample_case();
+  c.ref.qd = {-0.002, 0.2749, 0.0004};  // one slider reversing, one at speed, one near rest
+  c.qd = {0.01, 0.25, -0.0003};
+  for (ControllerType type : kAllControllers) {
+    for (FrictionVelocity fv : {FrictionVelocity::desired, FrictionVelocity::measured}) {
+      for (double eps : {1e-3, 0.05}) {
+        ControllerParams p = params(type, 5000.0, 300.0);
+        Controller plain(model, p);
+        p.friction_compensation = true;
+        p.friction_velocity = fv;
+        p.friction_smoothing = eps;
+        Controller comp(model, p);
+        const Eigen::Vector3d base = eval(plain, c.ref, c.q, c.qd).force();
+        const Eigen::Vector3d with = eval(comp, c.ref, c.q, c.qd).force();
+        const Eigen::Vector3d& v = fv == FrictionVelocity::measured ? c.qd : c.ref.qd;
+        for (int i = 0; i < 3; ++i) {
+          const double expected = rp.viscous[i] * v[i] + rp.coulomb[i] * std::tanh(v[i] / eps);
+          EXPECT_NEAR(with[i] - base[i], expected, 1e-12 * (1.0 + std::abs(base[i])))
+              << controller_name(type) << " " << friction_velocity_name(fv) << " " << eps << " " << i;
+        }
+        // The model's friction is the controller's; without it compensation adds nothing.
+        Controller none(frictionless, p);
+        Controller none_plain(frictionless, params(type, 5000.0, 300.0));
+        EXPECT_EQ(eval(none, c.ref, c.q, c.qd).force(), eval(none_plain, c.ref, c.q, c.qd).force());
+      }
+    }
+  }
+  // Off (the default): the model's friction is not used.
+  Controller off(model, params(ControllerType::pd, 5000.0, 300.0));
+  Controller bare(frictionless, params(ControllerType::pd, 5000.0, 300.0));
+  EXPECT_EQ(eval(off, c.ref, c.q, c.qd).force(), eval(bare, c.ref, c.q, c.qd).force());
+}
+
+TEST(FrictionCompensation, RejectsABadSmoothingVelocity) {
+  const Model model;
+  for (double eps : {0.0, -1e-3, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    ControllerParams p;
+    p.friction_smoothing = eps;
+    try {
+      Controller ctl(model, p);
+      ADD_FAILURE() << "accepted friction_smoothing = " << eps;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.key(), "controller.friction_smoothing");
+      EXPECT_NE(std::string(e.what()).find("must be a finite number > 0 [m/s]"), std::string::npos)
+          << e.what();
+    }
+  }
+  EXPECT_EQ(friction_velocity_from_name("measured"), FrictionVelocity::measured);
+  EXPECT_EQ(friction_velocity_from_name("desired"), FrictionVelocity::desired);
+  EXPECT_FALSE(friction_velocity_from_name("actual"));
+}
+
 }  // namespace
 }  // namespace cpmsim

@@ -7,6 +7,7 @@
 #include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
+#include "cpmsim/error.hpp"
 #include "test_util.hpp"
 
 namespace cpmsim {
@@ -271,6 +272,145 @@ TEST(Dynamics, SparseTermsEqualDenseProducts) {
     const Eigen::Vector3d Gqd = 2.0 * model.B() * G.transpose() * gamma_dot_times_qd(model, d.kin, qd);
     EXPECT_LE((d.terms.Gqd - Gqd).norm(), 1e-13 * (Gqd.norm() + 1.0));
   }
+}
+
+// A model given by base parameters (RobotParams::base) with the values its masses imply is the
+// masses' model: the same M, G q_dot and K at every state, every posture, any gravity.
+TEST(BaseParameterModel, EqualsTheModelOfTheMassesItComesFrom) {
+  std::mt19937 rng(5);
+  RobotParams heavy;
+  heavy.m4 = 1.3;
+  RobotParams odd;
+  odd.m1 = 2.5;
+  odd.m2 = 0.4;
+  odd.m3 = 0.7;
+  for (RobotParams masses : {RobotParams{}, heavy, odd}) {
+    for (const Eigen::Vector3d& g : {Eigen::Vector3d(0, 0, 9.81), Eigen::Vector3d(1.5, -4.0, 8.0),
+                                    Eigen::Vector3d(0, -9.81, 0)}) {
+      for (int k : {0, 3, 6}) {
+        masses.gravity = g;
+        const Model from_masses = test::model_with_posture(k, masses);
+        RobotParams base = masses;
+        // The formulas of PAPER-NOTES, written out (not base_parameters_of).
+        const double m1 = masses.m1, m2 = masses.m2, m3 = masses.m3, m4 = masses.m4;
+        base.base = DynamicBaseParameters{(m1 + 2 * m2 + m3 + m4) / 2, (m1 / 6 + m2 / 4) * 0.25,
+                                          (m1 + m2) * g.norm() * 0.5 / 2,
+                                          (m1 + 2 * m2 + m3 + m4) * g.norm()};
+        base.m1 = base.m2 = base.m3 = base.m4 = 123.0;  // ignored with base parameters
+        const Model from_base = test::model_with_posture(k, base);
+        EXPECT_TRUE(from_base.from_base_parameters());
+        EXPECT_NEAR(from_base.C(), from_masses.C(), 1e-14 * from_masses.C());
+        EXPECT_NEAR(from_base.E(), from_masses.E(), 1e-14 * from_masses.E());
+        EXPECT_NEAR(from_base.paper_E(), from_masses.paper_E(), 1e-13 * from_masses.E());
+        for (const Eigen::Vector3d& q : test::random_reachable_points(from_masses, 20, 50 + k, 0.02)) {
+          const Eigen::Vector3d qd = test::random_vector(rng, 1.0);
+          DynamicsData a, b;
+          ASSERT_EQ(compute_dynamics(from_masses, q, qd, a), KinematicsStatus::ok);
+          ASSERT_EQ(compute_dynamics(from_base, q, qd, b), KinematicsStatus::ok);
+          EXPECT_LE((a.terms.M - b.terms.M).norm(), 1e-13 * a.terms.M.norm());
+          EXPECT_LE((a.terms.Gqd - b.terms.Gqd).norm(), 1e-13 * (a.terms.Gqd.norm() + 1.0));
+          EXPECT_LE((a.terms.K - b.terms.K).norm(), 1e-13 * a.terms.K.norm());
+          EXPECT_NEAR(kinetic_energy(from_base, b.kin, q, qd), kinetic_energy(from_masses, a.kin, q, qd),
+                      1e-12 * (1.0 + kinetic_energy(from_masses, a.kin, q, qd)));
+        }
+      }
+    }
+  }
+}
+
+// Independent base parameters (E is not 2A |g|, nor C the masses' moment): K is the gradient of
+// the base model's potential, by central differences (h = 1e-6 m, truncation O(h^2)), and only
+// the direction of gravity counts.
+TEST(BaseParameterModel, GravityIsGradientOfItsPotentialAndUsesOnlyTheDirection) {
+  const double h = 1e-6;
+  for (const Eigen::Vector3d& g : {Eigen::Vector3d(0, 0, 1.0), Eigen::Vector3d(3.0, -8.0, 16.0),
+                                  Eigen::Vector3d(0, 0, -9.81)}) {
+    RobotParams p;
+    p.gravity = g;
+    p.base = DynamicBaseParameters{2.1, 0.09, 7.5, 61.0};
+    RobotParams scaled = p;
+    scaled.gravity = 9.81 * g;  // same direction, another magnitude
+    for (int k = 0; k < 8; ++k) {
+      const Model model = test::model_with_posture(k, p);
+      const Model model_scaled = test::model_with_posture(k, scaled);
+      const Energies en{model};
+      for (const Eigen::Vector3d& q : test::random_reachable_points(model, 15, 60 + k, 0.05)) {
+        KinematicsData kin;
+        inverse_kinematics(model, q, kin);
+        const Eigen::Vector3d K = gravity_terms(model, kin);
+        Eigen::Vector3d fd;
+        for (int j = 0; j < 3; ++j) {
+          const Eigen::Vector3d dq = h * Eigen::Vector3d::Unit(j);
+          fd[j] = (en.V(q + dq) - en.V(q - dq)) / (2 * h);
+        }
+        EXPECT_LT((K - fd).norm(), 1e-6 * (1.0 + K.norm()));
+        EXPECT_LT((gravity_terms(model_scaled, kin) - K).norm(), 1e-13 * K.norm());
+        // The constant part is -E g_hat.
+        EXPECT_LT((model.constant_gravity_force() + 61.0 * g.normalized()).norm(), 1e-13 * 61.0);
+      }
+    }
+  }
+}
+
+TEST(BaseParameterModel, BadBaseParametersNameTheKey) {
+  const auto key_of = [](const RobotParams& p) -> std::string {
+    try {
+      const Model m(p);
+    } catch (const InputError& e) {
+      return e.key();
+    }
+    return "<no throw>";
+  };
+  const auto with = [](double A, double B, double C, double E) {
+    RobotParams p;
+    p.base = DynamicBaseParameters{A, B, C, E};
+    return p;
+  };
+  EXPECT_EQ(key_of(with(0.0, 0.1, 1, 1)), "robot.A");
+  EXPECT_EQ(key_of(with(-1.0, 0.1, 1, 1)), "robot.A");
+  EXPECT_EQ(key_of(with(1.0, std::nan(""), 1, 1)), "robot.B");
+  EXPECT_EQ(key_of(with(1.0, 0.0, 1, 1)), "robot.B");
+  EXPECT_EQ(key_of(with(1.0, 0.1, INFINITY, 1)), "robot.C");
+  EXPECT_EQ(key_of(with(1.0, 0.1, 1, std::nan(""))), "robot.E");
+  EXPECT_EQ(key_of(with(1e308, 0.1, 1, 1)), "robot.A");  // 2A overflows
+  RobotParams zero_g = with(1.0, 0.1, 1.0, 0.0);
+  zero_g.gravity.setZero();
+  EXPECT_EQ(key_of(zero_g), "robot.gravity");
+  zero_g.base->C = 0.0;
+  EXPECT_EQ(key_of(zero_g), "<no throw>");  // no weight at all: K = 0
+  const Model weightless(zero_g);
+  KinematicsData kin;
+  ASSERT_EQ(inverse_kinematics(weightless, {0.6, 0.425, 0.3}, kin), KinematicsStatus::ok);
+  EXPECT_EQ(gravity_terms(weightless, kin), Eigen::Vector3d::Zero());
+  RobotParams fr;
+  fr.viscous = {1, -1, 1};
+  EXPECT_EQ(key_of(fr), "robot.viscous[1]");
+  fr.viscous.setZero();
+  fr.coulomb = {0, 0, std::nan("")};
+  EXPECT_EQ(key_of(fr), "robot.coulomb[2]");
+  try {
+    const Model m(with(-1.0, 0.1, 1, 1));
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("robot.A = -1: must be a finite number > 0 [kg]"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// The loop's "same model" test: base parameters compared, the masses they replace not.
+TEST(BaseParameterModel, EqualityComparesBaseParametersNotTheMassesTheyReplace) {
+  RobotParams a;
+  a.base = DynamicBaseParameters{2.0, 0.1, 7.0, 40.0};
+  RobotParams b = a;
+  b.m4 = 5.0;
+  EXPECT_EQ(a, b);
+  b.base->E = 41.0;
+  EXPECT_NE(a, b);
+  EXPECT_NE(a, RobotParams{});  // base parameters against masses
+  RobotParams c;
+  c.coulomb = {3, 3, 4};
+  EXPECT_NE(c, RobotParams{});  // the model's friction is part of it
+  EXPECT_EQ(RobotParams{}, RobotParams{});
 }
 
 }  // namespace

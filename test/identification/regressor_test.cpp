@@ -245,5 +245,41 @@ TEST(Regressor, CoulombColumnIsSignWithZeroAtRest) {
   EXPECT_EQ(Y(0, kParamCoulomb + 1), 0.0);
 }
 
+// A model given by base parameters (as `identify --scenario-out` writes it) has exactly the
+// identified theta as its own (base_parameters), and its inverse dynamics plus its friction
+// equal those of a model built from masses that realise the same theta (params_from_theta), and
+// Y theta. C and E are moved off the values the case's masses give, so they are independent.
+TEST(Regressor, BaseParameterModelHasTheDynamicsOfItsTheta) {
+  std::mt19937 rng(17);
+  for (const Case& c : cases()) {
+    BaseParameters theta = base_parameters(Model(c.params), c.friction);
+    theta[kParamC] *= 1.1;
+    theta[kParamE] *= 0.95;
+    RobotParams base = c.params;
+    base.base = DynamicBaseParameters{theta[kParamA], theta[kParamB], theta[kParamC], theta[kParamE]};
+    base.viscous = theta.segment<3>(kParamViscous);
+    base.coulomb = theta.segment<3>(kParamCoulomb);
+    const Model model(base);
+    EXPECT_EQ(base_parameters(model), theta);
+    for (const Eigen::Vector3d& q : points(model, 30, 19)) {
+      const Eigen::Vector3d qd = random_velocity(rng);
+      const Eigen::Vector3d qdd = test::random_vector(rng, 5.0);
+      DynamicsData data;
+      Eigen::Vector3d F;
+      ASSERT_EQ(inverse_dynamics(model, q, qd, qdd, data, F), KinematicsStatus::ok);
+      for (int i = 0; i < 3; ++i) {
+        F[i] += model.viscous()[i] * qd[i] + model.coulomb()[i] * (qd[i] > 0 ? 1.0 : -1.0);
+      }
+      const Eigen::Vector3d oracle = id_plus_friction(c.params, theta, q, qd, qdd);
+      KinematicsData kin;
+      Regressor Y;
+      ASSERT_EQ(compute_regressor(model, q, qd, qdd, kin, Y), KinematicsStatus::ok);
+      const double scale = (Y.cwiseAbs() * theta.cwiseAbs()).maxCoeff();
+      EXPECT_LE((F - oracle).cwiseAbs().maxCoeff(), 1e-12 * scale) << q.transpose();
+      EXPECT_LE((Y * theta - F).cwiseAbs().maxCoeff(), 1e-12 * scale) << q.transpose();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace cpmsim

@@ -604,6 +604,31 @@ const std::vector<BadInput>& BadInputs() {
       // The paper's start point P1 is at |sin| ~ 0.3-1 for every limb: a margin of 0.999 rejects it.
       {"singularity_margin_rejects_trajectory", "[simulation]\nsingularity_margin = 0.999\n",
        {"sc.toml", "trajectory", "t = 0", "singularity", "0.999"}},
+      // Base parameters, the model's friction, friction compensation.
+      {"masses_and_base_parameters", "[robot]\nA = 2.4\nm4 = 1.3\n",
+       {"sc.toml:3:6:", "robot.m4 = 1.3", "masses m1-m4 or the base parameters A, B, C, E, not both", "robot.A is set at sc.toml:2:5"}},
+      {"negative_base_A", "[robot]\nA = -1\n",
+       {"sc.toml:2:5:", "robot.A = -1", "finite number > 0 [kg]"}},
+      {"zero_base_B", "[robot]\nB = 0\n",
+       {"sc.toml:2:5:", "robot.B = 0", "finite number > 0 [kg m^2]"}},
+      {"nan_base_C", "[robot]\nC = nan\n",
+       {"sc.toml:2:5:", "robot.C = nan", "finite"}},
+      {"inf_base_E", "[robot]\nE = inf\n",
+       {"sc.toml:2:5:", "robot.E = inf", "finite"}},
+      {"base_parameters_without_gravity", "[robot]\nE = 40\ngravity = [0, 0, 0]\n",
+       {"sc.toml:3:11:", "robot.gravity", "direction of the weight", "C = E = 0"}},
+      {"negative_model_viscous", "[robot]\nviscous = [1, -2, 1]\n",
+       {"sc.toml:2:15:", "robot.viscous[1] = -2", ">= 0 [N s/m]"}},
+      {"model_coulomb_wrong_length", "[robot]\ncoulomb = [3, 3]\n",
+       {"sc.toml:2:11:", "robot.coulomb", "array of 3 numbers"}},
+      {"friction_compensation_not_boolean", "[controller]\nfriction_compensation = 1\n",
+       {"sc.toml:2:25:", "controller.friction_compensation = 1", "true or false"}},
+      {"unknown_friction_velocity", "[controller]\nfriction_velocity = \"actual\"\n",
+       {"sc.toml:2:21:", "controller.friction_velocity", "\"desired\" or \"measured\""}},
+      {"zero_friction_smoothing", "[controller]\nfriction_smoothing = 0\n",
+       {"sc.toml:2:22:", "controller.friction_smoothing = 0", "> 0 [m/s]"}},
+      {"plant_masses_and_base_parameters", "[plant]\nB = 0.1\nm1 = 2\n",
+       {"sc.toml:3:6:", "plant.m1 = 2", "not both"}},
   };
   return cases;
 }
@@ -1124,6 +1149,125 @@ TEST(ScenarioPlant, DescribeTheRealRobot) {
             "its own robot: m4 = 1.3 kg (model 0.3); Stribeck friction: coulomb [3, 3, 4] N, "
             "breakaway [3, 3, 4] N, viscous 10 N s/m; actuators: lag 0 s, delay 0.001 s; "
             "sensors: encoders of 1e-06 m");
+}
+
+// ---------------------------------------------------------------------------------------------
+// [robot] by base parameters, the model's friction, friction compensation.
+
+TEST(ScenarioBaseParameters, ReadsThemAndDefaultsTheRestToThePapers) {
+  const Scenario sc = parse_scenario("[robot]\nA = 2.4\nB = 0.1\nC = 8\nE = 47\n", "b.toml");
+  ASSERT_TRUE(sc.robot.base.has_value());
+  EXPECT_EQ(*sc.robot.base, (DynamicBaseParameters{2.4, 0.1, 8.0, 47.0}));
+  EXPECT_FALSE(sc.plant.robot.has_value());  // the plant is the model, base parameters and all
+  EXPECT_TRUE(sc.plant.robot_for(sc.robot).base.has_value());
+  // Only A given: B, C, E are the paper's (Tables 1-2, PAPER-NOTES' formulas at |g| = 9.81).
+  const double m1 = 1.892994, m2 = 0.695528, m3 = 0.2, m4 = 0.3, L1 = 0.5, g = 9.81;
+  const Scenario a = parse_scenario("[robot]\nA = 2.4\n", "a.toml");
+  ASSERT_TRUE(a.robot.base.has_value());
+  EXPECT_EQ(a.robot.base->A, 2.4);
+  EXPECT_NEAR(a.robot.base->B, (m1 / 6 + m2 / 4) * L1 * L1, 1e-15);
+  EXPECT_NEAR(a.robot.base->C, (m1 + m2) * g * L1 / 2, 1e-13);
+  EXPECT_NEAR(a.robot.base->E, (m1 + 2 * m2 + m3 + m4) * g, 1e-13);
+  // The model's friction: a scalar or one value per slider.
+  const Scenario f = parse_scenario("[robot]\nviscous = [10, 10, 12]\ncoulomb = 3\n", "f.toml");
+  EXPECT_EQ(f.robot.viscous, Eigen::Vector3d(10, 10, 12));
+  EXPECT_EQ(f.robot.coulomb, Eigen::Vector3d(3, 3, 3));
+  EXPECT_FALSE(f.robot.base.has_value());
+  // Compensation keys, with their defaults.
+  const Scenario c = parse_scenario("[controller]\nfriction_compensation = true\n", "c.toml");
+  EXPECT_TRUE(c.controller.friction_compensation);
+  EXPECT_EQ(c.controller.friction_velocity, FrictionVelocity::desired);
+  EXPECT_EQ(c.controller.friction_smoothing, 1e-3);
+  const Scenario m = parse_scenario(
+      "[controller]\nfriction_compensation = true\nfriction_velocity = \"measured\"\n"
+      "friction_smoothing = 0.01\n",
+      "m.toml");
+  EXPECT_EQ(m.controller.friction_velocity, FrictionVelocity::measured);
+  EXPECT_EQ(m.controller.friction_smoothing, 0.01);
+}
+
+// [plant] masses replace [robot]'s base parameters (the masses not given are the paper's);
+// [plant] base parameters default to [robot]'s.
+TEST(ScenarioBaseParameters, PlantMassesOrBaseParametersOverTheModels) {
+  const Scenario sc = parse_scenario("[robot]\nA = 2.4\nB = 0.1\nC = 8\nE = 47\n[plant]\nm4 = 1.3\n",
+                                     "p.toml");
+  ASSERT_TRUE(sc.plant.robot.has_value());
+  EXPECT_FALSE(sc.plant.robot->base.has_value());
+  EXPECT_EQ(sc.plant.robot->m4, 1.3);
+  EXPECT_EQ(sc.plant.robot->m1, RobotParams{}.m1);
+  const Scenario b = parse_scenario("[plant]\nE = 50\n", "q.toml");
+  ASSERT_TRUE(b.plant.robot.has_value());
+  ASSERT_TRUE(b.plant.robot->base.has_value());
+  const Model paper;
+  EXPECT_EQ(b.plant.robot->base->A, paper.A());
+  EXPECT_EQ(b.plant.robot->base->C, paper.C());
+  EXPECT_EQ(b.plant.robot->base->E, 50.0);
+  EXPECT_NE(describe_real_robot(b).find("E = 50 N (model "), std::string::npos)
+      << describe_real_robot(b);
+}
+
+TEST(ScenarioBaseParameters, TheMujocoPlantNeedsMasses) {
+  if (!plant_available(PlantKind::mujoco)) GTEST_SKIP() << "built without MuJoCo";
+  EXPECT_TRUE(ThrowsInputErrorWith("[robot]\nA = 2.4\n[plant]\ntype = \"mujoco\"\n",
+                                   {"sc.toml:4:8", "plant.type = mujoco", "needs the masses m1-m4"}));
+  // With the plant's own masses it runs on MuJoCo while the controller keeps its base parameters.
+  EXPECT_NO_THROW(parse_scenario("[robot]\nA = 2.4\n[plant]\ntype = \"mujoco\"\nm4 = 0.3\n", "ok.toml"));
+}
+
+// The echo: base parameters in place of the masses, the model's friction and the compensation
+// keys when they are used; a scenario without them echoes as before (the golden outputs).
+TEST(ScenarioBaseParameters, JsonEchoesWhatTheModelIs) {
+  const nlohmann::json plain = scenario_to_json(parse_scenario("", "a.toml"));
+  EXPECT_TRUE(plain["robot"].contains("m1"));
+  EXPECT_FALSE(plain["robot"].contains("A"));
+  EXPECT_FALSE(plain["robot"].contains("viscous"));
+  EXPECT_FALSE(plain["controller"].contains("friction_compensation"));
+  const nlohmann::json j = scenario_to_json(parse_scenario(
+      "[robot]\nA = 2.4\nB = 0.1\nC = 8\nE = 47\nviscous = [10, 10, 12]\ncoulomb = [3, 3, 4]\n"
+      "[controller]\nfriction_compensation = true\n",
+      "b.toml"));
+  EXPECT_EQ(j["robot"]["A"], 2.4);
+  EXPECT_EQ(j["robot"]["E"], 47.0);
+  EXPECT_FALSE(j["robot"].contains("m1"));
+  EXPECT_EQ(j["robot"]["viscous"], nlohmann::json::array({10.0, 10.0, 12.0}));
+  EXPECT_EQ(j["plant"]["A"], 2.4);  // the plant is the model
+  EXPECT_FALSE(j["plant"].contains("viscous"));  // the plant's friction is [plant.friction]'s
+  EXPECT_EQ(j["controller"]["friction_compensation"], true);
+  EXPECT_EQ(j["controller"]["friction_velocity"], "desired");
+  EXPECT_EQ(j["controller"]["friction_smoothing"], 1e-3);
+}
+
+// scenario_to_toml reads back to the same scenario (compared through scenario_to_json) for every
+// example file and for scenarios using the new keys.
+TEST(ScenarioToToml, ReadsBackToTheSameScenario) {
+  std::vector<std::pair<std::string, std::string>> texts = {
+      {"base.toml", "[robot]\nA = 2.39271\nB = 0.1078\nC = 7.93\nE = 46.93\n"
+                    "gravity = [0, 0, 9.81]\nviscous = [10.01, 9.99, 12]\ncoulomb = [3, 2.99, 4.01]\n"
+                    "[plant]\nm4 = 1.3\n[plant.friction]\ncoulomb = [3, 3, 4]\nbreakaway = [4, 4, 5]\n"
+                    "viscous = [10, 10, 12]\n[controller]\nfriction_compensation = true\n"
+                    "friction_velocity = \"measured\"\nfriction_smoothing = 0.004\n"
+                    "[simulation]\ncontrol_rate = 1000\n[sensors]\nposition_resolution = 1e-6\n"
+                    "velocity = \"difference\"\n"},
+      {"inherit.toml", "[robot]\nB = 0.11\n[actuators]\nmax_force = inf\n"},
+      {"uncertain.toml", "[uncertainty]\n\"plant.m4\" = {normal = [1.3, 0.1]}\n"}};
+  for (const auto& entry : fs::directory_iterator(fs::path(CPMSIM_SOURCE_DIR) / "scenarios")) {
+    if (entry.path().extension() != ".toml") continue;
+    texts.emplace_back(entry.path().filename().string(), read_scenario_text(entry.path()));
+  }
+  for (const auto& [name, text] : texts) {
+    SCOPED_TRACE(name);
+    const nlohmann::json j1 = scenario_to_json(parse_scenario(text, name));
+    const std::string toml = scenario_to_toml(parse_scenario(text, name));
+    nlohmann::json j2;
+    ASSERT_NO_THROW(j2 = scenario_to_json(parse_scenario(toml, name))) << toml;
+    EXPECT_EQ(j1, j2) << toml;
+  }
+  // Sections in the file's order, bare keys, the unlimited force as TOML's inf.
+  const std::string t = scenario_to_toml(parse_scenario(texts[1].second, "inherit.toml"));
+  EXPECT_EQ(t.rfind("[robot]\n", 0), 0u) << t;
+  EXPECT_NE(t.find("\nmax_force = inf\n"), std::string::npos) << t;
+  EXPECT_LT(t.find("[plant]"), t.find("[trajectory]"));
+  EXPECT_LT(t.find("[plant.friction]"), t.find("[trajectory]"));
 }
 
 }  // namespace

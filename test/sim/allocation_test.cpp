@@ -463,6 +463,46 @@ TEST(Allocation, RealisticPlantAllocatesNothing) {
   }
 }
 
+// An identified model (base parameters A, B, C, E and friction) with friction compensation at
+// either velocity, on a plant with a heavier tool and friction, continuous and sampled with
+// sensors: nothing allocated.
+TEST(Allocation, FrictionCompensationOnABaseParameterModelAllocatesNothing) {
+  RobotParams identified;
+  identified.base = DynamicBaseParameters{2.39, 0.1, 7.9, 46.9};
+  identified.viscous = {10, 10, 12};
+  identified.coulomb = {3, 3, 4};
+  const Model model(identified);
+  RobotParams heavy;
+  heavy.m4 = 1.3;
+  FrictionParams f;
+  f.coulomb = {3, 3, 4};
+  f.breakaway = {4, 4, 5};
+  f.viscous = {10, 10, 12};
+  for (ControllerType type : kAllControllers) {
+    for (FrictionVelocity v : {FrictionVelocity::desired, FrictionVelocity::measured}) {
+      for (double control_rate : {0.0, 1000.0}) {
+        const Scenario sc = paper_scenario(type);
+        ControllerParams p = sc.controller;
+        p.friction_compensation = true;
+        p.friction_velocity = v;
+        SimulationOptions o = sc.simulation;
+        o.control_rate = control_rate;
+        if (control_rate > 0.0) {
+          o.sensors.position_resolution = 1e-6;
+          o.sensors.velocity = VelocitySensing::difference;
+        }
+        AnalyticPlant plant(Model(heavy), f);
+        Controller law(model, p);
+        Simulator sim(plant, law, sc.trajectory, o);
+        sim.run();
+        EXPECT_EQ(allocations_during_run(sim), 0)
+            << controller_name(type) << " " << friction_velocity_name(v) << " " << control_rate;
+        EXPECT_TRUE(sim.result().status.ok()) << sim.result().status.message();
+      }
+    }
+  }
+}
+
 #if defined(CPMSIM_WITH_MUJOCO)
 // The MuJoCo plant's calls into MuJoCo go through the guard against MuJoCo's errors
 // (mujoco_guarded_call): on the normal path it allocates nothing either.

@@ -3,6 +3,7 @@
 // run bit for bit; a heavier tool under PD + gravity settles at the offset statics predicts; the
 // actuators' lag and delay follow their analytic step responses; the sensors quantise, add
 // noise of the stated spread and estimate velocity with the lag a first-order filter has.
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -294,6 +295,88 @@ TEST(Sensors, NeedSampledControl) {
     FAIL();
   } catch (const InputError& e) {
     EXPECT_EQ(e.key(), "sensors.position_resolution");
+  }
+}
+
+// Friction compensation in closed loop. The plant's Stribeck curve with breakaway = coulomb is
+// F_C tanh(v / v_C) + f_v v, v_C = v_brk / 10; a law compensating f_v v + F_C tanh(v / v_eps) at
+// the measured velocity with the same f_v, F_C and v_eps = v_C cancels it at every RK4 stage
+// (continuous control sees the stage's velocity), so the run is the frictionless plant's up to
+// rounding, for each of the four laws. Without compensation the same friction moves the path by
+// F_C / Kp or more (3 N / 7053 N/m = 0.4 mm for PD + feedforward).
+struct FrictionRuns {
+  Trace frictionless, compensated, uncompensated;
+};
+
+FrictionRuns friction_runs(ControllerType type, FrictionVelocity velocity) {
+  const Scenario sc = paper_scenario(type);
+  FrictionParams f;
+  f.coulomb = {3, 3, 4};
+  f.breakaway = f.coulomb;
+  f.viscous = {10, 10, 12};
+  f.breakaway_velocity.setConstant(0.01);
+  RobotParams believed = sc.robot;
+  believed.viscous = f.viscous;
+  believed.coulomb = f.coulomb;
+  const Model model(believed);
+  ControllerParams comp = sc.controller;
+  comp.friction_compensation = true;
+  comp.friction_velocity = velocity;
+  comp.friction_smoothing = 0.1 * 0.01;  // the plant's v_C, computed as friction.hpp does
+  FrictionRuns out;
+  {
+    AnalyticPlant plant(Model(sc.robot), FrictionParams{});
+    Controller law(model, sc.controller);
+    out.frictionless = simulate(plant, law, sc.trajectory, sc.simulation, sc.actuators).trace;
+  }
+  {
+    AnalyticPlant plant(Model(sc.robot), f);
+    Controller law(model, comp);
+    out.compensated = simulate(plant, law, sc.trajectory, sc.simulation, sc.actuators).trace;
+  }
+  {
+    AnalyticPlant plant(Model(sc.robot), f);
+    Controller law(model, sc.controller);
+    out.uncompensated = simulate(plant, law, sc.trajectory, sc.simulation, sc.actuators).trace;
+  }
+  return out;
+}
+
+double max_deviation(const Trace& a, const Trace& b) {
+  EXPECT_EQ(a.size(), b.size());
+  double d = 0.0;
+  for (std::size_t k = 0; k < std::min(a.size(), b.size()); ++k) d = std::max(d, (a.q[k] - b.q[k]).norm());
+  return d;
+}
+
+double max_error_after(const Trace& tr, double t0) {
+  double m = 0.0;
+  for (std::size_t k = 0; k < tr.size(); ++k) {
+    if (tr.t[k] >= t0) m = std::max(m, tr.e[k].norm());
+  }
+  return m;
+}
+
+TEST(FrictionCompensation, MeasuredVelocityCancelsEqualPlantFrictionToRounding) {
+  for (ControllerType type : kAllControllers) {
+    const FrictionRuns r = friction_runs(type, FrictionVelocity::measured);
+    ASSERT_EQ(r.compensated.size(), 4001u);
+    // Rounding: force differences of about 1e-15 N accumulated over 40000 steps.
+    EXPECT_LT(max_deviation(r.compensated, r.frictionless), 1e-10) << controller_name(type);
+    EXPECT_GT(max_deviation(r.uncompensated, r.frictionless), 1e-5) << controller_name(type);
+  }
+}
+
+// With the desired velocity (the default, a feedforward) the cancellation is not exact: the
+// force left is f_v e' + F_C (tanh(q_d'/v_eps) - tanh(q'/v_eps)), small once the law tracks,
+// and the error after 0.3 s falls at least 5-fold against no compensation for every law.
+TEST(FrictionCompensation, DesiredVelocityRemovesMostOfTheFrictionError) {
+  for (ControllerType type : kAllControllers) {
+    const FrictionRuns r = friction_runs(type, FrictionVelocity::desired);
+    const double base = max_error_after(r.frictionless, 0.3);
+    const double with = max_error_after(r.compensated, 0.3) - base;
+    const double without = max_error_after(r.uncompensated, 0.3) - base;
+    EXPECT_LT(5.0 * std::abs(with), without) << controller_name(type) << ": " << with << " vs " << without;
   }
 }
 

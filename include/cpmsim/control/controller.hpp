@@ -34,16 +34,40 @@ const char* controller_name(ControllerType type);
 /// Inverse of controller_name; std::nullopt for an unknown name.
 std::optional<ControllerType> controller_from_name(std::string_view name);
 
+/// The slider velocity at which friction compensation evaluates the model's friction.
+enum class FrictionVelocity {
+  desired,   ///< q_d': a feedforward, smooth and free of sensor noise (the default)
+  measured,  ///< q' as the law receives it: cancels the plant's friction exactly if the model is right
+};
+
+/// "desired" or "measured".
+const char* friction_velocity_name(FrictionVelocity v);
+/// Inverse of friction_velocity_name; std::nullopt for an unknown name.
+std::optional<FrictionVelocity> friction_velocity_from_name(std::string_view name);
+
 /// Controller settings. Gains per axis (x, y, z); units N/m and N s/m for the PD family, 1/s^2
 /// and 1/s for computed torque (its gains act on accelerations). The actuators' force limit is
 /// the plant's (ActuatorParams, plant/actuators.hpp): the loop saturates what a law requests.
+///
+/// Friction compensation (friction_compensation = true) adds the model's slider friction
+/// (RobotParams::viscous, coulomb) to any of the four laws:
+///   F += f_v v + F_C tanh(v / v_eps),   v = q_d' (desired) or q' (measured), per slider,
+/// with v_eps = friction_smoothing: the tanh is a smooth sign, so the force passes from -F_C to
+/// +F_C over about 2 v_eps around a reversal instead of jumping (no chattering on a noisy
+/// measured velocity). The default 1e-3 m/s is the plant's own smoothing v_C = v_brk / 10 at its
+/// default v_brk = 0.01 m/s (plant/friction.hpp): with measured velocity, equal friction and
+/// equal smoothing, the compensation cancels the plant's Stribeck-free friction exactly.
 struct ControllerParams {
   ControllerType type = ControllerType::computed_torque;
   Eigen::Vector3d kp = Eigen::Vector3d::Constant(2550.25);
   Eigen::Vector3d kd = Eigen::Vector3d::Constant(101.0);
+  bool friction_compensation = false;  ///< add the model's friction (above)
+  FrictionVelocity friction_velocity = FrictionVelocity::desired;
+  double friction_smoothing = 1e-3;  ///< v_eps of tanh(v / v_eps) [m/s], > 0
 };
 
-/// Throws InputError for negative or non-finite gains.
+/// Throws InputError for negative or non-finite gains, or a friction_smoothing that is not a
+/// finite number > 0.
 void validate(const ControllerParams& params);
 
 /// Outcome of one controller evaluation.
@@ -99,6 +123,10 @@ class alignas(64) Controller final : public ControlLaw {
   // Evaluates the model at the reference into ref_data_ (K only, or all terms with q_d_dot),
   // unless the last call was for the same reference. False if q_d is unreachable.
   bool reference_model(const TrajectoryPoint& ref, bool with_velocity);
+
+  // Adds the model's friction at the chosen velocity to `requested` (friction_compensation).
+  void add_friction(const TrajectoryPoint& ref, const Eigen::Vector3d& qd,
+                    Eigen::Vector3d& requested) const;
 
   Model model_;
   ControllerParams params_;

@@ -111,6 +111,15 @@ IdentificationResult solve_identification(const std::vector<Regressor>& Y,
                                           double holdout,
                                           const std::vector<std::array<bool, 3>>* use = nullptr);
 
+/// The controller's model an identification gives: `robot`'s lengths, posture and gravity
+/// (its direction), the base parameters A, B, C, E of theta (RobotParams::base) and its
+/// viscous and Coulomb friction (RobotParams::viscous, coulomb). A negative friction estimate
+/// (not physical; noise on a slider that barely moves) is set to 0 with a sentence in
+/// `warnings`. Throws InputError (key "robot.A" or "robot.B") if A or B is not a finite number
+/// > 0: such an estimate is no model to control with.
+RobotParams identified_model(const RobotParams& robot, const BaseParameters& theta,
+                             std::vector<std::string>& warnings);
+
 /// The whole processing above on measurements, for the model's geometry, posture and gravity.
 /// Throws InputError for bad options, a position outside the workspace, too short a record or
 /// unidentifiable data.

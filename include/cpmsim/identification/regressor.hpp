@@ -64,9 +64,13 @@ enum BaseParameter : int {
 /// "A", "B", "C", "E", "viscous_x", ..., "coulomb_z" for index j in [0, 10).
 const char* base_parameter_name(int j);
 
-/// theta of a model and slider friction: A, B, C = link_moment |g|, E = 2A |g|, viscous, coulomb.
+/// theta of a model and slider friction: A, B, C, E of the model (Model::C, E: from masses
+/// C = link_moment |g|, E = 2A |g|; or the base parameters it was given), viscous, coulomb.
 /// (Breakaway above coulomb and LuGre's bristles are outside the regressor's model.)
 BaseParameters base_parameters(const Model& model, const FrictionParams& friction);
+
+/// theta of a model with its own belief about the sliders' friction (Model::viscous, coulomb).
+BaseParameters base_parameters(const Model& model);
 
 /// Y(q, q', q'') from kinematics already solved at q: Y theta is inverse dynamics plus viscous
 /// and Coulomb (sign) friction.

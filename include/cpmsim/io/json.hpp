@@ -31,6 +31,7 @@ inline constexpr const char* validate = "cpmsim-validate/1";
 inline constexpr const char* sweep = "cpmsim-sweep/1";
 inline constexpr const char* montecarlo = "cpmsim-montecarlo/1";
 inline constexpr const char* identify = "cpmsim-identify/1";
+inline constexpr const char* compare = "cpmsim-compare/1";
 }  // namespace json_schema
 
 /// [x, y, z]

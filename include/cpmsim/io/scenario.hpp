@@ -79,4 +79,11 @@ std::string describe_real_robot(const Scenario& scenario);
 /// The scenario as understood, defaults filled in, in the layout of the TOML file.
 nlohmann::json scenario_to_json(const Scenario& scenario);
 
+/// The scenario as TOML text that parse_scenario reads back to the same scenario: the keys of
+/// scenario_to_json (every default written out, numbers in the shortest form that reads back to
+/// the same double), in the order [robot], [actuators], [plant] (with [plant.friction],
+/// [plant.actuators]), [trajectory], [controller], [simulation], [sensors], [uncertainty]
+/// (each key a sub-table). No comments.
+std::string scenario_to_toml(const Scenario& scenario);
+
 }  // namespace cpmsim

@@ -1,0 +1,136 @@
+#include "compare_commands.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <filesystem>
+
+#include <fmt/format.h>
+
+#include "commands.hpp"
+#include "cpmsim/cpmsim.hpp"
+#include "cpmsim/study/compare.hpp"
+#include "study_commands.hpp"
+
+namespace cpmsim::cli {
+
+namespace {
+
+std::atomic<bool> g_compare_cancel{false};
+
+extern "C" void on_compare_interrupt(int) { g_compare_cancel.store(true); }
+
+}  // namespace
+
+int run_compare(const CompareArgs& args) {
+  std::signal(SIGINT, on_compare_interrupt);
+  std::vector<Override> fixed;
+  for (const std::string& a : args.set) fixed.push_back(parse_override(a));
+  for (const std::string* out : {&args.csv, &args.json, &args.report}) {
+    if (!out->empty()) check_output_path(*out);
+  }
+  const std::filesystem::path assets =
+      args.report.empty() ? std::filesystem::path() : report_assets_dir(args.report_assets);
+  if (!args.report.empty()) check_report_assets(assets);
+  const ComparePlan plan =
+      plan_compare(read_scenario_text(args.scenario), args.scenario, std::move(fixed),
+                   parse_compare_controllers(args.controllers), args.runs, args.seed);
+  const Scenario& sc = plan.nominal.base;
+  for (const std::string& n : sc.notes) std::fprintf(stderr, "cpmsim: note: %s\n", n.c_str());
+
+  BatchOptions batch;
+  batch.threads = args.threads;
+  batch.progress = true;
+  batch.cancel = &g_compare_cancel;
+  const std::size_t jobs = plan.entries.size() * (1 + args.runs);
+  fmt::print(summary(), "compare {}: {} laws{}; {} runs on {} threads\n", args.scenario,
+             plan.entries.size(),
+             args.runs > 0 ? fmt::format(", each on the scenario and {} drawn robots (seed {})",
+                                         args.runs, args.seed)
+                           : std::string(),
+             jobs, batch_threads(batch));
+  std::fflush(summary());
+  Progress progress(stderr);
+  progress.begin(jobs, "compare");
+  batch.overall = &progress;
+  batch.job_label = [&](std::size_t i) {
+    const std::size_t n = plan.entries.size();
+    return i < n ? fmt::format("compare: {}", plan.entries[i].label())
+                 : fmt::format("compare: {} run {}", plan.entries[(i - n) / args.runs].label(),
+                               (i - n) % args.runs);
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  const CompareResult result = cpmsim::run_compare(plan, batch, !args.report.empty());
+  progress.finish();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  fmt::print(summary(), "\n{:<22} {:>11} {:>11} | {:>8} {:>8} {:>6} {:>10} | {}\n", "controller",
+             "pos RSME", "max|e|>set", "peak |F|", "RMS |F|", "sat %", "chatter", "status");
+  fmt::print(summary(), "{:-<100}\n", "");
+  for (std::size_t e = 0; e < plan.entries.size(); ++e) {
+    const CompareRun& r = result.nominal[e];
+    if (!r.outcome.ran) continue;
+    const Metrics& m = r.outcome.metrics;
+    fmt::print(summary(), "{:<22} {:>11.4e} {:>11.3e} | {:>8.2f} {:>8.2f} {:>6.2f} {:>10.1f} | {}\n",
+               plan.entries[e].label(), m.position_rsme, m.max_position_error_after_settle,
+               m.peak_force, r.rms_force, 100.0 * m.saturated_fraction, r.chattering,
+               r.outcome.status);
+  }
+  fmt::print(summary(), "(m, N; chatter: total variation of the force per second after {} s, "
+                        "N/s; +fc: with friction compensation)\n",
+             sc.simulation.settle_time);
+  const nlohmann::json j = compare_json(plan, result);
+  if (args.runs > 0) {
+    fmt::print(summary(), "\nover {} drawn robots (runs ended ok): max|e|>set p50, p95 [m]; pos RSME "
+                          "p50; stopped, invalid\n",
+               args.runs);
+    for (const nlohmann::json& r : j["results"]) {
+      const nlohmann::json& s = r["montecarlo"];
+      const nlohmann::json& me = s["metrics"]["max_position_error_after_settle"];
+      const nlohmann::json& pr = s["metrics"]["position_rsme"];
+      if (me["n"].get<std::size_t>() == 0) {
+        fmt::print(summary(), "{:<22} no run ended ok\n", r["controller"].get<std::string>());
+        continue;
+      }
+      fmt::print(summary(), "{:<22} {:>11.3e} {:>11.3e} {:>11.4e}   {:>5.1f}% {:>5.1f}%\n",
+                 r["controller"].get<std::string>(), me["p50"].get<double>(),
+                 me["p95"].get<double>(), pr["p50"].get<double>(),
+                 100.0 * s["stopped"].get<double>(), 100.0 * s["invalid"].get<double>());
+    }
+  }
+  fmt::print(summary(), "\n{} runs in {:.2f} s\n", result.ran, seconds);
+
+  std::vector<std::pair<std::filesystem::path, std::string>> files;
+  if (!args.json.empty()) files.emplace_back(args.json, j.dump(2) + "\n");
+  if (!args.csv.empty()) files.emplace_back(args.csv, compare_csv(plan, result));
+  if (!args.report.empty()) {
+    const Model model(sc.robot);
+    ReportInput report;
+    report.title = fmt::format("cpmsim compare: {} laws on {}", plan.entries.size(), sc.source);
+    report.description = fmt::format("{}; +fc: with friction compensation", describe(sc.plant, sc.simulation.dt));
+    report.model = &model;
+    report.trajectory = sc.trajectory;
+    report.options = sc.simulation;
+    std::vector<Scenario> scenarios;
+    scenarios.reserve(plan.entries.size());
+    for (std::size_t e = 0; e < plan.entries.size(); ++e) {
+      scenarios.push_back(parse_scenario(plan.nominal.text, plan.nominal.source,
+                                         study_job_overrides(plan.nominal, e), false));
+    }
+    for (std::size_t e = 0; e < plan.entries.size(); ++e) {
+      if (!result.nominal[e].outcome.ran || result.nominal_results[e].trace.size() == 0) continue;
+      report.runs.push_back({plan.entries[e].label(), scenarios[e].controller,
+                             &result.nominal_results[e], std::nullopt, scenarios[e].actuators});
+    }
+    files.emplace_back(args.report, render_report(report, assets));
+  }
+  write_files_atomic(files);
+  if (result.ran < jobs) {
+    std::fprintf(stderr, "cpmsim: compare cancelled; the runs finished are written\n");
+    return kCancelled;
+  }
+  return kOk;
+}
+
+}  // namespace cpmsim::cli

@@ -1,0 +1,26 @@
+#pragma once
+// cpmsim compare: every control law on one scenario's plant, with and without friction
+// compensation, optionally over the robots of its [uncertainty] (study/compare.hpp).
+// Returns the exit code; throws cpmsim::InputError for bad input.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace cpmsim::cli {
+
+struct CompareArgs {
+  std::string scenario;
+  std::vector<std::string> set;  // --set KEY=VALUE overrides, in order
+  std::string controllers = "all";
+  std::size_t runs = 0;  // Monte Carlo runs per law; 0: none
+  std::uint64_t seed = 1;
+  unsigned threads = 0;
+  std::string json;
+  std::string csv;
+  std::string report;
+  std::string report_assets;
+};
+int run_compare(const CompareArgs& args);
+
+}  // namespace cpmsim::cli
