@@ -248,13 +248,16 @@ TEST(Regressor, CoulombColumnIsSignWithZeroAtRest) {
 // A model given by base parameters (as `identify --scenario-out` writes it) has exactly the
 // identified theta as its own (base_parameters), and its inverse dynamics plus its friction
 // equal those of a model built from masses that realise the same theta (params_from_theta), and
-// Y theta. C and E are moved off the values the case's masses give, so they are independent.
+// Y theta. A, C and E are moved off the values the case's masses give (E is then not 2A |g|).
 TEST(Regressor, BaseParameterModelHasTheDynamicsOfItsTheta) {
   std::mt19937 rng(17);
   for (const Case& c : cases()) {
     BaseParameters theta = base_parameters(Model(c.params), c.friction);
-    theta[kParamC] *= 1.1;
-    theta[kParamE] *= 0.95;
+    // Off the masses' values, yet realisable by positive masses (params_from_theta): m1 + m2
+    // moves with C A / E, by 1%.
+    theta[kParamA] *= 1.03;
+    theta[kParamC] *= 1.07;
+    theta[kParamE] *= 1.09;
     RobotParams base = c.params;
     base.base = DynamicBaseParameters{theta[kParamA], theta[kParamB], theta[kParamC], theta[kParamE]};
     base.viscous = theta.segment<3>(kParamViscous);
