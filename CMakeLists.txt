@@ -85,6 +85,7 @@ add_library(cpmsim_core
   src/dynamics/dynamics.cpp
   src/trajectory/trajectory.cpp
   src/control/controller.cpp
+  src/control/anfis.cpp
   src/plant/actuators.cpp
   src/plant/analytic_plant.cpp
   src/plant/friction.cpp
@@ -149,7 +150,7 @@ if(CPMSIM_BUILD_CLI)
   find_package(CLI11 REQUIRED)
   add_executable(cpmsim_cli app/main.cpp app/commands.cpp app/study_commands.cpp
                             app/mujoco_commands.cpp app/sweep_commands.cpp app/mpi_study.cpp
-                            app/identify_commands.cpp)
+                            app/identify_commands.cpp app/anfis_commands.cpp)
   target_link_libraries(cpmsim_cli PRIVATE cpmsim::cpmsim CLI11::CLI11 fmt::fmt)
   # MPI (Debian: openmpi-bin, libopenmpi-dev) for `mpirun -np N cpmsim sweep|montecarlo`; only
   # the CLI links it (app/mpi_study.cpp), the library stays free of it.

@@ -18,6 +18,7 @@
 #include "mpi_study.hpp"
 #include "mujoco_commands.hpp"
 #include "identify_commands.hpp"
+#include "anfis_commands.hpp"
 #include "cpmsim/error.hpp"
 #include "cpmsim/io/output.hpp"
 
@@ -306,6 +307,28 @@ int main(int argc, char** argv) {
                      "The forces were held from each sample to the next (sampled control at the "
                      "sample rate, as control_rate = sample_rate in a scenario)");
 
+  cpmsim::cli::TrainAnfisArgs ta;
+  CLI::App* train_anfis = app.add_subcommand(
+      "train-anfis", "The ANFIS feedforward of [controller] type = \"anfis_pd\": one network per "
+                     "joint trained on measured positions and forces (CSV, as identify reads)");
+  train_anfis->add_option("data", ta.data, "Measurements (CSV, as cpmsim simulate --csv writes)")
+      ->required();
+  train_anfis->add_option("-o,--output", ta.output, "The model file to write (JSON, cpmsim-anfis/1)")
+      ->required();
+  train_anfis->add_option("--membership", ta.membership,
+                          "Gaussian memberships per premise input (default 3)");
+  train_anfis->add_option("--epochs", ta.epochs, "Hybrid-learning epochs at most (default 100)");
+  train_anfis->add_option("--cutoff", ta.cutoff, "Zero-phase low-pass cut-off [Hz] (default 20)");
+  train_anfis->add_option("--holdout", ta.holdout,
+                          "Fraction at the end held out for validation and stopping (default 0.2)");
+  train_anfis->add_option("--inputs", ta.inputs,
+                          "positions: (x, y, z, q_i', q_i''), memberships on x, y, z (default); "
+                          "joint: (q_i, q_i', q_i'')");
+  train_anfis->add_option("--evaluate", ta.evaluate,
+                          "Scenario(s): the feedforward's error along their trajectory against "
+                          "their plant's inverse dynamics");
+  train_anfis->add_option("--json", ta.json, "Write a summary as JSON (cpmsim-train-anfis/1)");
+
   CLI::App* validate = app.add_subcommand(
       "validate", "Cross-validation against MuJoCo: inverse dynamics, closed-loop runs, lumped "
                   "against rod link 2");
@@ -398,7 +421,7 @@ int main(int argc, char** argv) {
       std::cerr << "cpmsim: error: unknown command '" << argv[1] << "'"
                 << (hint.empty() ? std::string() : " (did you mean '" + hint + "'?)")
                 << "; expected one of: table3, simulate, inverse-dynamics, kinematics, tune, "
-                   "feasibility, postures, export-mjcf, validate, identify, sweep, montecarlo, merge (see "
+                   "feasibility, postures, export-mjcf, validate, identify, train-anfis, sweep, montecarlo, merge (see "
                    "--help)\n";
       return kBadInput;
     }
@@ -422,6 +445,7 @@ int main(int argc, char** argv) {
     if (*export_mjcf) return run_export_mjcf(mj);
     if (*validate) return run_validate(va);
     if (*identify) return cpmsim::cli::run_identify(ida);
+    if (*train_anfis) return cpmsim::cli::run_train_anfis(ta);
     if (*sweep) {
       // The dimensions in command-line order.
       std::size_t next_set = 0, next_range = 0;

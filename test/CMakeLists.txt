@@ -8,6 +8,7 @@ set(CPMSIM_TESTS
   dynamics/dynamics_test
   trajectory/trajectory_test
   control/controller_test
+  control/anfis_test
   sim/simulation_test
   sim/closed_loop_test
   sim/allocation_test
@@ -64,6 +65,10 @@ if(TARGET cpmsim_cli)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/identify_cli_test.sh $<TARGET_FILE:cpmsim_cli>
                    ${PROJECT_SOURCE_DIR})
   set_tests_properties(identify_cli PROPERTIES TIMEOUT 300)
+  add_test(NAME anfis_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/anfis_cli_test.sh $<TARGET_FILE:cpmsim_cli>
+                   ${PROJECT_SOURCE_DIR})
+  set_tests_properties(anfis_cli PROPERTIES TIMEOUT 600)
   add_test(NAME study_cli
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/study_cli_test.sh $<TARGET_FILE:cpmsim_cli>
                    ${PROJECT_SOURCE_DIR})

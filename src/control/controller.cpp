@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "cpmsim/control/anfis.hpp"
 #include "cpmsim/error.hpp"
 
 namespace cpmsim {
@@ -18,6 +19,8 @@ const char* controller_name(ControllerType type) {
       return "pd_feedforward";
     case ControllerType::computed_torque:
       return "computed_torque";
+    case ControllerType::anfis_pd:
+      return "anfis_pd";
   }
   return "unknown";
 }
@@ -26,6 +29,7 @@ std::optional<ControllerType> controller_from_name(std::string_view name) {
   for (ControllerType t : kAllControllers) {
     if (name == controller_name(t)) return t;
   }
+  if (name == controller_name(ControllerType::anfis_pd)) return ControllerType::anfis_pd;
   return std::nullopt;
 }
 
@@ -41,6 +45,12 @@ void validate(const ControllerParams& params) {
                                    params.kd[i]),
                        fmt::format("controller.kd[{}]", i));
     }
+  }
+  if (params.type == ControllerType::anfis_pd && !params.anfis) {
+    throw InputError(fmt::format("controller.anfis_model = \"{}\": anfis_pd needs the networks of a "
+                                 "model file written by cpmsim train-anfis",
+                                 params.anfis_model),
+                     "controller.anfis_model");
   }
 }
 
@@ -117,6 +127,8 @@ ControlStatus Controller::compute(double /*t*/, const TrajectoryPoint& ref,
       requested += d->Gqd + d->K;
       break;
     }
+    case ControllerType::anfis_pd:  // an AnfisPdLaw (make_control_law), not a Controller
+      return ControlStatus::model_unreachable;
   }
   return finite(requested) ? ControlStatus::ok : ControlStatus::non_finite_output;
 }
@@ -128,6 +140,9 @@ std::unique_ptr<ControlLaw> make_control_law(const Model& model, const Controlle
     case ControllerType::pd_feedforward:
     case ControllerType::computed_torque:
       return std::make_unique<Controller>(model, params);
+    case ControllerType::anfis_pd:
+      validate(params);
+      return std::make_unique<AnfisPdLaw>(params.anfis, params.kp, params.kd);
   }
   throw InputError(fmt::format("controller.type = {}: unknown", static_cast<int>(params.type)),
                    "controller.type");

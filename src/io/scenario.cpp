@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
+#include "cpmsim/control/anfis.hpp"
 #include "cpmsim/error.hpp"
 #include "cpmsim/study/paper.hpp"
 #include "../study/uncertainty_reader.hpp"
@@ -273,22 +274,44 @@ Trajectory read_trajectory(const Reader& rd, const toml::table& t) {
 }
 
 void read_controller(const Reader& rd, const toml::table& t, ControllerParams& c) {
-  rd.only_keys(t, "controller", {"type", "kp", "kd"});
+  rd.only_keys(t, "controller", {"type", "kp", "kd", "anfis_model"});
   if (const toml::node* n = t.get("type")) {
     const std::string name = rd.string(*n, "controller.type");
     const auto type = controller_from_name(name);
     if (!type) {
       rd.fail(*n, "controller.type",
-              "expected \"pd\", \"pd_gravity\", \"pd_feedforward\" or \"computed_torque\"");
+              "expected \"pd\", \"pd_gravity\", \"pd_feedforward\", \"computed_torque\" or "
+              "\"anfis_pd\"");
     }
     c.type = *type;
   }
-  // Gains default to the paper's Table 3 values for the chosen controller.
-  const PaperTable3Row& row = paper_table3_row(c.type);
+  // Gains default to the paper's Table 3 values for the chosen controller (anfis_pd: PD's).
+  const PaperTable3Row& row =
+      paper_table3_row(c.type == ControllerType::anfis_pd ? ControllerType::pd : c.type);
   c.kp = Eigen::Vector3d::Constant(row.kp);
   c.kd = Eigen::Vector3d::Constant(row.kd);
   if (const toml::node* n = t.get("kp")) c.kp = rd.gains(*n, "controller.kp");
   if (const toml::node* n = t.get("kd")) c.kd = rd.gains(*n, "controller.kd");
+  // The ANFIS networks, read now so that a bad file is reported at its key. Other laws ignore
+  // the key (an override of controller.type may leave it behind).
+  c.anfis_model.clear();
+  c.anfis.reset();
+  if (const toml::node* n = t.get("anfis_model"); n != nullptr && c.type == ControllerType::anfis_pd) {
+    const std::string file = rd.string(*n, "controller.anfis_model");
+    if (file.empty()) rd.fail(*n, "controller.anfis_model", "expected the path of a model file");
+    std::filesystem::path p(file);
+    if (p.is_relative()) p = std::filesystem::path(rd.source()).parent_path() / p;
+    std::error_code ec;
+    const std::filesystem::path abs = std::filesystem::absolute(p, ec);
+    if (!ec) p = abs;
+    p = p.lexically_normal();
+    try {
+      c.anfis = std::make_shared<const AnfisFeedforward>(read_anfis_model(p));
+    } catch (const InputError& e) {
+      rd.fail(*n, "controller.anfis_model", e.what());
+    }
+    c.anfis_model = p.string();
+  }
 }
 
 void read_simulation(const Reader& rd, const toml::table& t, SimulationOptions& s) {
@@ -855,6 +878,7 @@ nlohmann::json scenario_to_json(const Scenario& sc) {
   j["controller"] = {{"type", controller_name(sc.controller.type)},
                      {"kp", vec(sc.controller.kp)},
                      {"kd", vec(sc.controller.kd)}};
+  if (!sc.controller.anfis_model.empty()) j["controller"]["anfis_model"] = sc.controller.anfis_model;
   const SimulationOptions& s = sc.simulation;
   json sim = {{"dt", s.dt},
               {"sample_rate", s.sample_rate},

@@ -28,6 +28,7 @@
 #include <Eigen/Core>
 #include <gtest/gtest.h>
 
+#include "cpmsim/control/anfis.hpp"
 #include "cpmsim/plant/analytic_plant.hpp"
 #if defined(CPMSIM_WITH_MUJOCO)
 #include "cpmsim/plant/mujoco_plant.hpp"
@@ -460,6 +461,34 @@ TEST(Allocation, RealisticPlantAllocatesNothing) {
       EXPECT_EQ(allocations_during_run(sim), 0) << friction_model_name(fm) << " " << control_rate;
       EXPECT_TRUE(sim.result().status.ok()) << sim.result().status.message();
     }
+  }
+}
+
+// anfis_pd (control/anfis.hpp): 27 rules per joint evaluated at every control step, built by
+// make_control_law as every runner builds it; continuous and 1 kHz held control.
+TEST(Allocation, AnfisPdAllocatesNothing) {
+  Eigen::MatrixXd X(64, 5);
+  for (int s = 0; s < 64; ++s) {
+    for (int k = 0; k < 5; ++k) X(s, k) = (k < 3 ? 0.425 : 0.0) + 0.2 * std::sin(0.7 * s + 1.3 * k);
+  }
+  auto ff = std::make_shared<AnfisFeedforward>();
+  for (int i = 0; i < 3; ++i) {
+    AnfisNetwork net = anfis_grid({0, 1, 2, 3 + i, 6 + i}, {3, 3, 3, 0, 0}, X);
+    for (Eigen::Index r = 0; r < net.consequents.rows(); ++r) {
+      net.consequents.row(r) << 1.0, -2.0, 0.5, 3.0, 1.5, i == 2 ? 40.0 : 0.1 * r;
+    }
+    ff->joint[static_cast<std::size_t>(i)] = net;
+  }
+  for (double control_rate : {0.0, 1000.0}) {
+    Scenario sc = paper_scenario(ControllerType::pd);
+    sc.controller.type = ControllerType::anfis_pd;
+    sc.controller.anfis = ff;
+    SimulationOptions o = sc.simulation;
+    o.control_rate = control_rate;
+    Simulator sim(Model(sc.robot), sc.trajectory, sc.controller, o);
+    sim.run();
+    EXPECT_EQ(allocations_during_run(sim), 0) << control_rate;
+    EXPECT_TRUE(sim.result().status.ok()) << sim.result().status.message();
   }
 }
 

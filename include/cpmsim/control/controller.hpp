@@ -6,6 +6,7 @@
 
 #include <array>
 #include <memory>
+#include <string>
 #include <optional>
 #include <string_view>
 
@@ -17,11 +18,14 @@
 
 namespace cpmsim {
 
+struct AnfisFeedforward;  // control/anfis.hpp
+
 enum class ControllerType {
   pd,               ///< eq. 40: F = Kp e + Kd e_dot
   pd_gravity,       ///< eq. 41: F = Kp e + Kd e_dot + K(q_d)
   pd_feedforward,   ///< eq. 42: F = M(q_d) q_d_ddot + G(q_d, q_d_dot) q_d_dot + K(q_d) + Kp e + Kd e_dot
   computed_torque,  ///< eq. 43: F = M(q) (q_d_ddot + Kd e_dot + Kp e) + G(q, q_dot) q_dot + K(q)
+  anfis_pd,         ///< F = ANFIS_i(q_d, q_d', q_d'') + Kp e + Kd e_dot (control/anfis.hpp)
 };
 
 /// All four, in the paper's order.
@@ -29,7 +33,7 @@ inline constexpr std::array<ControllerType, 4> kAllControllers{
     ControllerType::pd, ControllerType::pd_gravity, ControllerType::pd_feedforward,
     ControllerType::computed_torque};
 
-/// "pd", "pd_gravity", "pd_feedforward", "computed_torque".
+/// "pd", "pd_gravity", "pd_feedforward", "computed_torque", "anfis_pd".
 const char* controller_name(ControllerType type);
 /// Inverse of controller_name; std::nullopt for an unknown name.
 std::optional<ControllerType> controller_from_name(std::string_view name);
@@ -41,9 +45,14 @@ struct ControllerParams {
   ControllerType type = ControllerType::computed_torque;
   Eigen::Vector3d kp = Eigen::Vector3d::Constant(2550.25);
   Eigen::Vector3d kd = Eigen::Vector3d::Constant(101.0);
+  /// anfis_pd only: the model file (cpmsim train-anfis; a scenario's relative path is resolved
+  /// against the scenario's directory) and the networks read from it.
+  std::string anfis_model;
+  std::shared_ptr<const AnfisFeedforward> anfis;
 };
 
-/// Throws InputError for negative or non-finite gains.
+/// Throws InputError for negative or non-finite gains, and for anfis_pd without networks
+/// (key controller.anfis_model).
 void validate(const ControllerParams& params);
 
 /// Outcome of one controller evaluation.
@@ -110,7 +119,7 @@ class alignas(64) Controller final : public ControlLaw {
 };
 
 /// The control law that params.type names, designed on `model` (the controller's model): the
-/// paper's four are a Controller. Validates params (throws InputError naming the key). Every
+/// paper's four are a Controller, anfis_pd an AnfisPdLaw. Validates params (throws InputError naming the key). Every
 /// place that runs a scenario's controller builds it here.
 std::unique_ptr<ControlLaw> make_control_law(const Model& model, const ControllerParams& params);
 
