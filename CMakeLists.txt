@@ -111,6 +111,7 @@ add_library(cpmsim
   src/study/uncertainty.cpp
   src/study/study.cpp
   src/identification/identify.cpp
+  src/control/anfis_model.cpp
   src/io/json.cpp
   src/io/overrides.cpp
   src/io/output.cpp

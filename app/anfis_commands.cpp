@@ -1,10 +1,12 @@
 #include "anfis_commands.hpp"
 
+#include <cmath>
+
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
-#include "cpmsim/control/anfis.hpp"
+#include "cpmsim/control/anfis_model.hpp"
 #include "cpmsim/dynamics/dynamics.hpp"
 #include "cpmsim/error.hpp"
 #include "cpmsim/io/json.hpp"
@@ -23,6 +25,11 @@ int run_train_anfis(const TrainAnfisArgs& args) {
     throw InputError(fmt::format("--inputs = {}: expected positions or joint", args.inputs), "inputs");
   }
   opt.memberships = args.membership;
+  opt.velocity_memberships = args.velocity_membership;
+  opt.train.ridge = args.ridge;
+  if (!(args.ridge >= 0.0) || !std::isfinite(args.ridge)) {
+    throw InputError(fmt::format("--ridge = {}: must be a finite number >= 0", args.ridge), "ridge");
+  }
   opt.holdout = args.holdout;
   opt.train.epochs = args.epochs;
   // Check the options before the (long) reading and training.
@@ -41,7 +48,7 @@ int run_train_anfis(const TrainAnfisArgs& args) {
 
   std::FILE* out = summary();
   const auto& net = model.joint[0];
-  fmt::print(out, "{}: {} samples at {} Hz; cut-off {} Hz; {} training samples kept ({} held out)\n",
+  fmt::print(out, "{}: {} samples at {} Hz; cut-off {} Hz; {} samples kept, the last {} held out\n",
              data.source, data.t.size(), 1.0 / data.dt, args.cutoff, samples.motion.rows(),
              static_cast<long>(std::floor(opt.holdout * static_cast<double>(samples.motion.rows()))));
   std::string names;
@@ -104,6 +111,8 @@ int run_train_anfis(const TrainAnfisArgs& args) {
     j["model"] = args.output;
     j["inputs"] = anfis_inputs_name(model.inputs);
     j["memberships"] = model.memberships;
+    j["velocity_memberships"] = model.velocity_memberships;
+    j["ridge"] = opt.train.ridge;
     j["rules"] = net.rules();
     j["cutoff_hz"] = args.cutoff;
     j["holdout"] = opt.holdout;

@@ -12,7 +12,9 @@ struct TrainAnfisArgs {
   std::string output;      // the model file (cpmsim-anfis/1)
   std::string json;        // a summary (cpmsim-train-anfis/1)
   std::string inputs = "positions";  // or "joint"
-  int membership = 3;      // per premise input
+  int membership = 2;      // per premise input
+  int velocity_membership = 2;  // on q_i' (inputs = positions)
+  double ridge = 1e-3;     // towards the shared linear model
   int epochs = 100;
   double cutoff = 20.0;    // [Hz]
   double holdout = 0.2;    // fraction at the end

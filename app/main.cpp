@@ -316,13 +316,17 @@ int main(int argc, char** argv) {
   train_anfis->add_option("-o,--output", ta.output, "The model file to write (JSON, cpmsim-anfis/1)")
       ->required();
   train_anfis->add_option("--membership", ta.membership,
-                          "Gaussian memberships per premise input (default 3)");
+                          "Gaussian memberships per position input (default 2)");
+  train_anfis->add_option("--velocity-membership", ta.velocity_membership,
+                          "With --inputs positions: memberships on q_i' too (default 2; 0: q_i' linear only)");
+  train_anfis->add_option("--ridge", ta.ridge,
+                          "Ridge of the least squares, towards the shared linear model (default 1e-3)");
   train_anfis->add_option("--epochs", ta.epochs, "Hybrid-learning epochs at most (default 100)");
   train_anfis->add_option("--cutoff", ta.cutoff, "Zero-phase low-pass cut-off [Hz] (default 20)");
   train_anfis->add_option("--holdout", ta.holdout,
                           "Fraction at the end held out for validation and stopping (default 0.2)");
   train_anfis->add_option("--inputs", ta.inputs,
-                          "positions: (x, y, z, q_i', q_i''), memberships on x, y, z (default); "
+                          "positions: (x, y, z, q_i', q_i''), memberships on x, y, z and q_i' (default); "
                           "joint: (q_i, q_i', q_i'')");
   train_anfis->add_option("--evaluate", ta.evaluate,
                           "Scenario(s): the feedforward's error along their trajectory against "

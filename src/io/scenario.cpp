@@ -11,7 +11,7 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
-#include "cpmsim/control/anfis.hpp"
+#include "cpmsim/control/anfis_model.hpp"
 #include "cpmsim/error.hpp"
 #include "cpmsim/study/paper.hpp"
 #include "../study/uncertainty_reader.hpp"

@@ -18,6 +18,8 @@ grep -q "ANFIS - plant" "$tmp/summary.txt" || fail "no feedforward error in the 
 cp "$root/test/anfis/circle_anfis.toml" "$tmp/circle_anfis.toml"  # anfis_model = "model.json"
 "$cli" simulate "$tmp/circle_anfis.toml" --json "$tmp/anfis.json" > /dev/null
 "$cli" simulate "$root/test/anfis/circle_pd.toml" --json "$tmp/pd.json" > /dev/null
+# The committed model (test/anfis/model.json, the defaults on the same data) loads and runs.
+"$cli" simulate "$root/test/anfis/circle_anfis.toml" --json "$tmp/committed.json" > /dev/null
 python3 - "$tmp" <<'PY'
 import json, sys
 d = sys.argv[1]
@@ -26,18 +28,21 @@ assert m["schema"] == "cpmsim-anfis/1", m["schema"]
 assert m["inputs"] == "positions" and len(m["joints"]) == 3
 for j in m["joints"]:
     assert [i["name"] for i in j["inputs"]][:3] == ["x", "y", "z"]
-    assert len(j["consequents"]) == 27 and all(len(r) == 6 for r in j["consequents"])
+    # The defaults: 2 memberships on x, y, z and on q_i': 16 rules of 5 coefficients and a constant.
+    assert len(j["consequents"]) == 16 and all(len(r) == 6 for r in j["consequents"])
 t = json.load(open(d + "/train.json"))
 assert t["schema"] == "cpmsim-train-anfis/1"
 e = t["evaluations"][0]
-# The feedforward's error along the circle is a fraction of the plant's force on every joint.
-for err, force in zip(e["anfis_error_rms"], e["plant_force_rms"]):
-    assert err < 0.25 * force, (err, force)
-a = json.load(open(d + "/anfis.json"))["metrics"]
+# Learnt from the real plant's data, the feedforward is closer to the plant's force along the
+# circle than the nominal model (no tool, no friction) on every joint.
+for err, nominal in zip(e["anfis_error_rms"], e["nominal_error_rms"]):
+    assert err < 0.5 * nominal, (err, nominal)
 p = json.load(open(d + "/pd.json"))["metrics"]
-# anfis_pd beats PD alone (same gains, same plant) on both measures of the paper.
-assert a["max_position_error_after_settle"] < p["max_position_error_after_settle"] / 2, (a, p)
-assert a["position_rsme"] < p["position_rsme"] / 2, (a, p)
+for run in ("anfis", "committed"):
+    a = json.load(open(d + "/" + run + ".json"))["metrics"]
+    # anfis_pd beats PD alone (same gains, same plant) on both measures of the paper.
+    assert a["max_position_error_after_settle"] < p["max_position_error_after_settle"] / 2, (run, a, p)
+    assert a["position_rsme"] < p["position_rsme"] / 2, (run, a, p)
 PY
 
 expect_error() {  # text expected in the message, then the command's arguments
@@ -48,7 +53,7 @@ expect_error() {  # text expected in the message, then the command's arguments
   rc=$?
   set -e
   [ "$rc" -eq 2 ] || fail "$*: exit $rc, expected 2"
-  grep -qF "$want" "$tmp/err.txt" || fail "$*: expected '$want' in: $(cat "$tmp/err.txt")"
+  grep -qF -- "$want" "$tmp/err.txt" || fail "$*: expected '$want' in: $(cat "$tmp/err.txt")"
 }
 expect_error "none.csv: cannot read the file" train-anfis "$tmp/none.csv" -o "$tmp/m.json"
 expect_error "--membership = 0" train-anfis "$tmp/train.csv" -o "$tmp/m.json" --membership 0

@@ -11,7 +11,8 @@
 #include <Eigen/Core>
 #include <gtest/gtest.h>
 
-#include "cpmsim/control/anfis.hpp"
+#include "cpmsim/control/anfis_model.hpp"
+#include "cpmsim/dynamics/dynamics.hpp"
 #include "cpmsim/error.hpp"
 #include "cpmsim/io/scenario.hpp"
 #include "cpmsim/plant/analytic_plant.hpp"
@@ -291,9 +292,19 @@ TEST(Anfis, TrainedOnWaypointsBeatsPdOnThePapersCircle) {
         return true;
       },
       circle_plant, circle.plant.friction, circle.trajectory, circle.trajectory.duration(), 1e-3);
-  // The feedforward explains most of the force: its error is below 20% of the force's RMS on
-  // every joint (z carries the weight, x and y mostly inertia and friction).
-  for (int i = 0; i < 3; ++i) EXPECT_LT(e.rms_error[i], 0.2 * e.rms_force[i]) << "joint " << i;
+  // The second feedforward: the nominal model's inverse dynamics (eq. 42's terms), which knows
+  // neither the tool nor the friction.
+  const Model nominal(circle.robot);
+  DynamicsData d;
+  const FeedforwardError en = feedforward_error(
+      [&](const TrajectoryPoint& p, Eigen::Vector3d& f) {
+        return inverse_dynamics(nominal, p.q, p.qd, p.qdd, d, f) == KinematicsStatus::ok;
+      },
+      circle_plant, circle.plant.friction, circle.trajectory, circle.trajectory.duration(), 1e-3);
+  // Learnt from data of the real plant, the feedforward is at least twice as close to the
+  // plant's force as the nominal model on every joint, and on z (the weight) within 5% of it.
+  for (int i = 0; i < 3; ++i) EXPECT_LT(e.rms_error[i], 0.5 * en.rms_error[i]) << "joint " << i;
+  EXPECT_LT(e.rms_error[2], 0.05 * e.rms_force[2]);
 
   ControllerParams pd = circle.controller;
   ControllerParams apd = pd;

@@ -15,8 +15,8 @@
 /// outside the training range falls back on its nearest rule instead of 0 / 0.
 ///
 /// Training (hybrid learning): every epoch, (1) forward pass: premises fixed, the consequents p
-/// are the ridge-regularised least-squares solution (Householder QR with column pivoting of the
-/// design matrix stacked on sqrt(N lambda) I, exact for lambda = 0); (2) backward pass:
+/// are the least-squares solution, ridge-regularised towards the shared linear model (see
+/// anfis_solve_consequents; Householder QR with column pivoting, exact for lambda = 0); (2) backward pass:
 /// consequents fixed, the centres and widths take one gradient step of length kappa (in
 /// normalised units) along -grad L / |grad L|, L = (1/2N) sum (y - t)^2, the gradient by
 /// backpropagation. kappa follows Jang's rule: x1.1 after four consecutive decreases of the
@@ -25,30 +25,18 @@
 /// for `patience` epochs; the network returned is the one with the lowest validation RMS (the
 /// training RMS when nothing is held out). Training is deterministic (no random numbers).
 ///
-/// Model file (JSON, schema "cpmsim-anfis/1"), written by `cpmsim train-anfis`:
-///   {"schema": "cpmsim-anfis/1", "inputs": "positions" | "joint", "cutoff_hz", "source", ...,
-///    "joints": [ {"joint": "x", "inputs": [ {"name": "x", "offset", "scale",
-///                 "centres": [...], "widths": [...]}, ... ],
-///                 "consequents": [[p_r1, ..., p_rn, p_r0], ...],
-///                 "training_rms", "validation_rms"}, x3 ] }
-/// Input names: x, y, z (desired positions [m]), x_dot, y_dot, z_dot [m/s], x_ddot, y_ddot,
-/// z_ddot [m/s^2]. centres and widths are in normalised units; an input whose arrays are empty is
-/// consequent-only. Rules are numbered with the first premise input varying slowest; row r of
-/// consequents holds the coefficients of the normalised inputs in the order of "inputs", then
-/// the constant [N].
+/// The model file, the training data and the whole training of the three networks:
+/// control/anfis_model.hpp.
 
 #include <array>
-#include <filesystem>
 #include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
-#include <nlohmann/json.hpp>
 
 #include "cpmsim/control/controller.hpp"
-#include "cpmsim/identification/identify.hpp"
 #include "cpmsim/plant/friction.hpp"
 
 namespace cpmsim {
@@ -107,8 +95,11 @@ double anfis_loss(const AnfisNetwork& net, const Eigen::MatrixXd& X, const Eigen
 /// Root mean square of y(X_s) - t_s.
 double anfis_rms(const AnfisNetwork& net, const Eigen::MatrixXd& X, const Eigen::VectorXd& t);
 
-/// Forward pass of the hybrid rule: the consequents minimising (1/N) |Phi p - t|^2 + lambda |p|^2
-/// for the current premises, written into net.consequents.
+/// Forward pass of the hybrid rule, premises fixed: with ridge lambda = 0 the least-squares
+/// consequents (min |Phi p - t|^2); with lambda > 0 first the shared linear model p_0 (one
+/// consequent for every rule, ordinary least squares), then the rules' deviations d_r from it
+/// minimising (1/N) |Phi (p_0 + d) - t|^2 + lambda |d|^2: a rule that the data hardly reach stays
+/// near the global linear fit instead of extrapolating wildly. Written into net.consequents.
 void anfis_solve_consequents(AnfisNetwork& net, const Eigen::MatrixXd& X, const Eigen::VectorXd& t,
                              double ridge);
 
@@ -122,7 +113,7 @@ AnfisPremiseGradient anfis_premise_gradient(const AnfisNetwork& net, const Eigen
 
 struct AnfisTrainOptions {
   int epochs = 100;         ///< premise steps at most
-  double ridge = 1e-6;      ///< lambda of the least squares (on normalised inputs)
+  double ridge = 1e-3;      ///< lambda of the least squares (on normalised inputs)
   double step = 0.05;       ///< initial kappa [normalised units]
   int patience = 15;        ///< epochs without validation improvement before stopping
   double min_width = 0.05;  ///< widths are kept >= this [normalised units]
@@ -143,7 +134,7 @@ AnfisTrainResult train_anfis(const AnfisNetwork& initial, const Eigen::MatrixXd&
 
 /// The inputs of each joint's network.
 enum class AnfisInputs {
-  positions,  ///< (x, y, z, q_i', q_i''), memberships on x, y, z only (the default)
+  positions,  ///< (x, y, z, q_i', q_i''), memberships on x, y, z and (velocity_memberships) q_i' (the default)
   joint,      ///< (q_i, q_i', q_i''), memberships on all three (the issue's choice)
 };
 const char* anfis_inputs_name(AnfisInputs inputs);
@@ -152,41 +143,13 @@ const char* anfis_inputs_name(AnfisInputs inputs);
 struct AnfisFeedforward {
   std::array<AnfisNetwork, 3> joint;
   AnfisInputs inputs = AnfisInputs::positions;
-  int memberships = 3;
+  int memberships = 2;
+  int velocity_memberships = 2;
   double cutoff_hz = 20.0;
   std::string source;  ///< the training data
   Eigen::Vector3d training_rms = Eigen::Vector3d::Zero(), validation_rms = Eigen::Vector3d::Zero();
   std::array<int, 3> epochs_run{}, best_epoch{};
 };
-
-/// Motion and force samples for training: positions low-passed (zero-phase, as identify does),
-/// velocities and accelerations by 5-point central differences, forces low-passed alike; 6 / f_c
-/// seconds dropped at either end, then every n-th sample kept, n = floor(1 / (10 f_c dt)).
-struct AnfisSamples {
-  Eigen::MatrixXd motion;  ///< rows: (x, y, z, x', y', z', x'', y'', z'')
-  Eigen::MatrixXd force;   ///< rows: (F_x, F_y, F_z) [N]
-};
-AnfisSamples anfis_samples(const Measurements& data, double cutoff_hz);
-
-struct AnfisFeedforwardOptions {
-  AnfisInputs inputs = AnfisInputs::positions;
-  int memberships = 3;   ///< per premise input, [1, 9]
-  double holdout = 0.2;  ///< last fraction of the samples, for validation, [0, 0.9]
-  AnfisTrainOptions train;
-};
-
-/// Trains the three networks on the samples' first 1 - holdout (validation on the rest).
-/// Throws InputError (key "membership", "holdout", "epochs") for bad options.
-AnfisFeedforward train_anfis_feedforward(const AnfisSamples& samples, double cutoff_hz,
-                                         const std::string& source,
-                                         const AnfisFeedforwardOptions& options = {});
-
-/// The model file's JSON (schema cpmsim-anfis/1) and back. anfis_from_json throws InputError
-/// "SOURCE: KEY: ..." naming the key that is missing or invalid.
-nlohmann::json anfis_to_json(const AnfisFeedforward& model);
-AnfisFeedforward anfis_from_json(const nlohmann::json& j, const std::string& source);
-/// Reads a model file; InputError naming the file for an unreadable file or invalid JSON.
-AnfisFeedforward read_anfis_model(const std::filesystem::path& path);
 
 /// F = ANFIS_i(q_d, q_d', q_d'') + Kp e + Kd e' (no model of the robot). Allocation- and
 /// exception-free compute().
