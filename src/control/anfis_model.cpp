@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <sstream>
 
@@ -270,10 +271,20 @@ AnfisFeedforward anfis_from_json(const nlohmann::json& j, const std::string& sou
 
 AnfisFeedforward read_anfis_model(const std::filesystem::path& path) {
   std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) {
+    throw InputError(fmt::format("{}: cannot read the ANFIS model file (no such file)", path.string()));
+  }
+  // A regular file of sane size only: not a directory, a device or a pipe that would never end.
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    throw InputError(fmt::format("{}: not a regular file, expected an ANFIS model file (JSON)", path.string()));
+  }
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (ec || size > (std::uintmax_t{64} << 20)) {
+    throw InputError(fmt::format("{}: larger than 64 MiB or unreadable, expected an ANFIS model file", path.string()));
+  }
   std::ifstream in(path, std::ios::binary);
-  if (!in || std::filesystem::is_directory(path, ec)) {
-    throw InputError(fmt::format("{}: cannot read the ANFIS model file ({})", path.string(),
-                                 std::filesystem::exists(path, ec) ? "unreadable" : "no such file"));
+  if (!in) {
+    throw InputError(fmt::format("{}: cannot read the ANFIS model file (unreadable)", path.string()));
   }
   std::ostringstream ss;
   ss << in.rdbuf();

@@ -250,6 +250,13 @@ TEST(Anfis, ScenarioKeysAreValidated) {
     EXPECT_NE(what.find("missing.toml:3:"), std::string::npos) << what;
     EXPECT_NE(what.find("nope.json"), std::string::npos) << what;
   }
+  dir.write("dir.toml", "[controller]\ntype = \"anfis_pd\"\nanfis_model = \".\"\n");
+  try {
+    load_scenario(dir.path / "dir.toml");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("not a regular file"), std::string::npos) << e.what();
+  }
   dir.write("bad.json", "{\"schema\": \"cpmsim-anfis/1\", \"inputs\": \"positions\"}");
   dir.write("bad.toml", "[controller]\ntype = \"anfis_pd\"\nanfis_model = \"bad.json\"\n");
   try {
