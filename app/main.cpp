@@ -19,6 +19,7 @@
 #include "mujoco_commands.hpp"
 #include "compare_commands.hpp"
 #include "identify_commands.hpp"
+#include "anfis_commands.hpp"
 #include "cpmsim/error.hpp"
 #include "cpmsim/io/output.hpp"
 
@@ -338,6 +339,31 @@ int main(int argc, char** argv) {
   excite->add_option("--min-speed", exa.min_speed,
                      "Rows of actuators slower than this are left out, as identify does [m/s] "
                      "(default 0.01)");
+  cpmsim::cli::TrainAnfisArgs ta;
+  CLI::App* train_anfis = app.add_subcommand(
+      "train-anfis", "The ANFIS feedforward of [controller] type = \"anfis_pd\": one network per "
+                     "joint trained on measured positions and forces (CSV, as identify reads)");
+  train_anfis->add_option("data", ta.data, "Measurements (CSV, as cpmsim simulate --csv writes)")
+      ->required();
+  train_anfis->add_option("-o,--output", ta.output, "The model file to write (JSON, cpmsim-anfis/1)")
+      ->required();
+  train_anfis->add_option("--membership", ta.membership,
+                          "Gaussian memberships per position input (default 2)");
+  train_anfis->add_option("--velocity-membership", ta.velocity_membership,
+                          "With --inputs positions: memberships on q_i' too (default 2; 0: q_i' linear only)");
+  train_anfis->add_option("--ridge", ta.ridge,
+                          "Ridge of the least squares, towards the shared linear model (default 1e-3)");
+  train_anfis->add_option("--epochs", ta.epochs, "Hybrid-learning epochs at most (default 100)");
+  train_anfis->add_option("--cutoff", ta.cutoff, "Zero-phase low-pass cut-off [Hz] (default 20)");
+  train_anfis->add_option("--holdout", ta.holdout,
+                          "Fraction at the end held out for validation and stopping (default 0.2)");
+  train_anfis->add_option("--inputs", ta.inputs,
+                          "positions: (x, y, z, q_i', q_i''), memberships on x, y, z and q_i' (default); "
+                          "joint: (q_i, q_i', q_i'')");
+  train_anfis->add_option("--evaluate", ta.evaluate,
+                          "Scenario(s): the feedforward's error along their trajectory against "
+                          "their plant's inverse dynamics");
+  train_anfis->add_option("--json", ta.json, "Write a summary as JSON (cpmsim-train-anfis/1)");
 
   CLI::App* validate = app.add_subcommand(
       "validate", "Cross-validation against MuJoCo: inverse dynamics, closed-loop runs, lumped "
@@ -453,8 +479,8 @@ int main(int argc, char** argv) {
       std::cerr << "cpmsim: error: unknown command '" << argv[1] << "'"
                 << (hint.empty() ? std::string() : " (did you mean '" + hint + "'?)")
                 << "; expected one of: table3, simulate, inverse-dynamics, kinematics, tune, "
-                   "feasibility, postures, export-mjcf, validate, identify, excite, compare, sweep, "
-                   "montecarlo, merge (see "
+                   "feasibility, postures, export-mjcf, validate, identify, excite, train-anfis, "
+                   "compare, sweep, montecarlo, merge (see "
                    "--help)\n";
       return kBadInput;
     }
@@ -479,6 +505,7 @@ int main(int argc, char** argv) {
     if (*validate) return run_validate(va);
     if (*identify) return cpmsim::cli::run_identify(ida);
     if (*excite) return cpmsim::cli::run_excite(exa);
+    if (*train_anfis) return cpmsim::cli::run_train_anfis(ta);
     if (*sweep) {
       // The dimensions in command-line order.
       std::size_t next_set = 0, next_range = 0;

@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
+#include "cpmsim/control/anfis_model.hpp"
 #include "cpmsim/error.hpp"
 #include "cpmsim/study/paper.hpp"
 #include "../study/uncertainty_reader.hpp"
@@ -415,18 +416,20 @@ Trajectory read_trajectory(const Reader& rd, const toml::table& t) {
 
 void read_controller(const Reader& rd, const toml::table& t, ControllerParams& c) {
   rd.only_keys(t, "controller", {"type", "kp", "kd", "friction_compensation", "friction_velocity",
-                                 "friction_smoothing"});
+                                 "friction_smoothing", "anfis_model"});
   if (const toml::node* n = t.get("type")) {
     const std::string name = rd.string(*n, "controller.type");
     const auto type = controller_from_name(name);
     if (!type) {
       rd.fail(*n, "controller.type",
-              "expected \"pd\", \"pd_gravity\", \"pd_feedforward\" or \"computed_torque\"");
+              "expected \"pd\", \"pd_gravity\", \"pd_feedforward\", \"computed_torque\" or "
+              "\"anfis_pd\"");
     }
     c.type = *type;
   }
-  // Gains default to the paper's Table 3 values for the chosen controller.
-  const PaperTable3Row& row = paper_table3_row(c.type);
+  // Gains default to the paper's Table 3 values for the chosen controller (anfis_pd: PD's).
+  const PaperTable3Row& row =
+      paper_table3_row(c.type == ControllerType::anfis_pd ? ControllerType::pd : c.type);
   c.kp = Eigen::Vector3d::Constant(row.kp);
   c.kd = Eigen::Vector3d::Constant(row.kd);
   if (const toml::node* n = t.get("kp")) c.kp = rd.gains(*n, "controller.kp");
@@ -442,6 +445,26 @@ void read_controller(const Reader& rd, const toml::table& t, ControllerParams& c
   if (const toml::node* n = t.get("friction_smoothing")) {
     c.friction_smoothing =
         rd.positive(*n, "controller.friction_smoothing", "[m/s] (v_eps of tanh(v / v_eps))");
+  }
+  // The ANFIS networks, read now so that a bad file is reported at its key. Other laws ignore
+  // the key (an override of controller.type may leave it behind).
+  c.anfis_model.clear();
+  c.anfis.reset();
+  if (const toml::node* n = t.get("anfis_model"); n != nullptr && c.type == ControllerType::anfis_pd) {
+    const std::string file = rd.string(*n, "controller.anfis_model");
+    if (file.empty()) rd.fail(*n, "controller.anfis_model", "expected the path of a model file");
+    std::filesystem::path p(file);
+    if (p.is_relative()) p = std::filesystem::path(rd.source()).parent_path() / p;
+    std::error_code ec;
+    const std::filesystem::path abs = std::filesystem::absolute(p, ec);
+    if (!ec) p = abs;
+    p = p.lexically_normal();
+    try {
+      c.anfis = std::make_shared<const AnfisFeedforward>(read_anfis_model(p));
+    } catch (const InputError& e) {
+      rd.fail(*n, "controller.anfis_model", e.what());
+    }
+    c.anfis_model = p.string();
   }
 }
 
@@ -1049,6 +1072,7 @@ nlohmann::json scenario_to_json(const Scenario& sc) {
     j["controller"]["friction_velocity"] = friction_velocity_name(sc.controller.friction_velocity);
     j["controller"]["friction_smoothing"] = sc.controller.friction_smoothing;
   }
+  if (!sc.controller.anfis_model.empty()) j["controller"]["anfis_model"] = sc.controller.anfis_model;
   const SimulationOptions& s = sc.simulation;
   json sim = {{"dt", s.dt},
               {"sample_rate", s.sample_rate},
