@@ -85,13 +85,16 @@ add_library(cpmsim_core
   src/dynamics/dynamics.cpp
   src/trajectory/trajectory.cpp
   src/control/controller.cpp
+  src/control/adaptive.cpp
+  src/control/sliding_mode.cpp
   src/plant/actuators.cpp
   src/plant/analytic_plant.cpp
   src/plant/friction.cpp
   src/plant/mjcf.cpp
   src/plant/sensors.cpp
   src/identification/regressor.cpp
-  src/sim/simulation.cpp)
+  src/sim/simulation.cpp
+  src/sim/chattering.cpp)
 add_library(cpmsim::core ALIAS cpmsim_core)
 set_target_properties(cpmsim_core PROPERTIES EXPORT_NAME core)
 target_include_directories(cpmsim_core PUBLIC

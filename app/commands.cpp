@@ -224,6 +224,14 @@ int run_simulate(const SimulateArgs& args) {
   fmt::print(summary(), "  peak |F|                      {:.3f} N (limit {} N)\n", m.peak_force,
              sc.actuators.max_force);
   fmt::print(summary(), "  samples with saturation       {:.2f} %\n", 100.0 * m.saturated_fraction);
+  if (!res.trace.state_names.empty() && res.trace.size() > 0) {
+    std::string line;
+    for (std::size_t i = 0; i < res.trace.state_names.size(); ++i) {
+      line += fmt::format("{}{} {:.6g}", i == 0 ? "" : ", ", res.trace.state_names[i],
+                          res.trace.state_at(res.trace.size() - 1, i));
+    }
+    fmt::print(summary(), "  final estimates               {}\n", line);
+  }
   print_status(res.status);
   std::vector<std::string> warnings = scenario_warnings(sc);
   add_warnings(warnings, run_warnings(res, sc.simulation));
@@ -240,6 +248,14 @@ int run_simulate(const SimulateArgs& args) {
     j["steps"] = res.steps;
     j["controller_evaluations"] = res.controller_evaluations;
     j["saturated_evaluations"] = res.saturated_evaluations;
+    // A law with an internal state (the adaptive law's estimates): its value at the last sample.
+    if (!res.trace.state_names.empty() && res.trace.size() > 0) {
+      nlohmann::json fin = nlohmann::json::object();
+      for (std::size_t i = 0; i < res.trace.state_names.size(); ++i) {
+        fin[res.trace.state_names[i]] = res.trace.state_at(res.trace.size() - 1, i);
+      }
+      j["final_estimates"] = fin;
+    }
     j["warnings"] = warnings;
     files.emplace_back(args.json, j.dump(2) + "\n");
   }

@@ -101,7 +101,7 @@ int run_tune(const TuneArgs& args) {
   std::vector<ControllerType> types;
   if (args.controller == "all") {
     types.assign(kAllControllers.begin(), kAllControllers.end());
-  } else if (const auto t = controller_from_name(args.controller)) {
+  } else if (const auto t = controller_from_name(args.controller); t && is_paper_controller(*t)) {
     types.push_back(*t);
   } else {
     throw InputError(fmt::format("--controller {}: expected all, pd, pd_gravity, pd_feedforward "

@@ -8,6 +8,9 @@ set(CPMSIM_TESTS
   dynamics/dynamics_test
   trajectory/trajectory_test
   control/controller_test
+  control/adaptive_test
+  control/sliding_mode_test
+  sim/law_state_test
   sim/simulation_test
   sim/closed_loop_test
   sim/allocation_test

@@ -392,7 +392,7 @@ void bind_simulation(py::module_& m) {
       "paper_scenario",
       [](const std::string& controller) {
         const auto type = controller_from_name(controller);
-        if (!type) {
+        if (!type || !is_paper_controller(*type)) {
           throw InputError(fmt::format("controller = {}: expected pd, pd_gravity, pd_feedforward or "
                                        "computed_torque",
                                        controller),

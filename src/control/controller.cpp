@@ -4,6 +4,8 @@
 
 #include <fmt/format.h>
 
+#include "cpmsim/control/adaptive.hpp"
+#include "cpmsim/control/sliding_mode.hpp"
 #include "cpmsim/error.hpp"
 
 namespace cpmsim {
@@ -18,12 +20,26 @@ const char* controller_name(ControllerType type) {
       return "pd_feedforward";
     case ControllerType::computed_torque:
       return "computed_torque";
+    case ControllerType::adaptive:
+      return "adaptive";
+    case ControllerType::sliding_mode:
+      return "sliding_mode";
   }
   return "unknown";
 }
 
+bool is_paper_controller(ControllerType type) {
+  for (ControllerType t : kAllControllers) {
+    if (t == type) return true;
+  }
+  return false;
+}
+
 std::optional<ControllerType> controller_from_name(std::string_view name) {
   for (ControllerType t : kAllControllers) {
+    if (name == controller_name(t)) return t;
+  }
+  for (ControllerType t : {ControllerType::adaptive, ControllerType::sliding_mode}) {
     if (name == controller_name(t)) return t;
   }
   return std::nullopt;
@@ -42,11 +58,19 @@ void validate(const ControllerParams& params) {
                        fmt::format("controller.kd[{}]", i));
     }
   }
+  if (params.type == ControllerType::adaptive) validate_adaptive(params);
+  if (params.type == ControllerType::sliding_mode) validate_sliding_mode(params);
 }
 
 Controller::Controller(const Model& model, const ControllerParams& params)
     : model_(model), params_(params) {
   validate(params_);
+  if (!is_paper_controller(params_.type)) {
+    throw InputError(fmt::format("controller.type = {}: Controller runs the paper's four laws; "
+                                 "build this one with make_control_law",
+                                 controller_name(params_.type)),
+                     "controller.type");
+  }
 }
 
 namespace {
@@ -117,6 +141,9 @@ ControlStatus Controller::compute(double /*t*/, const TrajectoryPoint& ref,
       requested += d->Gqd + d->K;
       break;
     }
+    case ControllerType::adaptive:
+    case ControllerType::sliding_mode:
+      return ControlStatus::model_unreachable;  // refused by the constructor
   }
   return finite(requested) ? ControlStatus::ok : ControlStatus::non_finite_output;
 }
@@ -128,6 +155,10 @@ std::unique_ptr<ControlLaw> make_control_law(const Model& model, const Controlle
     case ControllerType::pd_feedforward:
     case ControllerType::computed_torque:
       return std::make_unique<Controller>(model, params);
+    case ControllerType::adaptive:
+      return std::make_unique<AdaptiveController>(model, params);
+    case ControllerType::sliding_mode:
+      return std::make_unique<SlidingModeController>(model, params);
   }
   throw InputError(fmt::format("controller.type = {}: unknown", static_cast<int>(params.type)),
                    "controller.type");

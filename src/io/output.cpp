@@ -254,8 +254,12 @@ std::string trace_to_csv(const Trace& tr) {
   std::string s =
       "t,x,y,z,vx,vy,vz,x_d,y_d,z_d,vx_d,vy_d,vz_d,e_x,e_y,e_z,edot_x,edot_y,edot_z,F_x,F_y,F_z,"
       "th11,th12,th21,th22,th31,th32,sat_x,sat_y,sat_z,F_req_x,F_req_y,F_req_z,F_fric_x,F_fric_y,"
-      "F_fric_z\n";
-  s.reserve(s.size() + tr.size() * 560);
+      "F_fric_z";
+  // The control law's internal state (the adaptive law's estimates), only when it has one.
+  for (const std::string& name : tr.state_names) s += "," + name;
+  s += "\n";
+  const std::size_t ns = tr.state_names.size();
+  s.reserve(s.size() + tr.size() * (560 + 24 * ns));
   auto out = std::back_inserter(s);
   // -0 (e.g. -sin(0) in a desired velocity) is written as 0: the same value, one spelling.
   const auto n = [](double x) { return x == 0.0 ? 0.0 : x; };
@@ -277,6 +281,9 @@ std::string trace_to_csv(const Trace& tr) {
     fmt::format_to(out, ",{},{},{}", int(sat[0]), int(sat[1]), int(sat[2]));
     v3(tr.requested[k]);
     v3(tr.friction[k]);
+    for (std::size_t i = 0; i < ns && tr.state.size() >= (k + 1) * ns; ++i) {
+      fmt::format_to(out, ",{}", n(tr.state_at(k, i)));
+    }
     fmt::format_to(out, "\n");
   }
   return s;

@@ -11,6 +11,8 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
+#include "cpmsim/control/adaptive.hpp"
+#include "cpmsim/control/sliding_mode.hpp"
 #include "cpmsim/error.hpp"
 #include "cpmsim/study/paper.hpp"
 #include "../study/uncertainty_reader.hpp"
@@ -272,23 +274,87 @@ Trajectory read_trajectory(const Reader& rd, const toml::table& t) {
   return WaypointTrajectory(std::move(points), std::move(durations));
 }
 
+// An array of the ten base parameters (identification/regressor.hpp's order), each finite.
+BaseParameters read_parameters(const Reader& rd, const toml::node& n, const std::string& key) {
+  const toml::array* a = n.as_array();
+  if (a == nullptr || a->size() != static_cast<std::size_t>(kNumBaseParameters)) {
+    rd.fail(n, key,
+            "expected an array of 10 numbers, one per base parameter: A [kg], B [kg m^2], C [N m], "
+            "E [N], viscous x, y, z [N s/m], coulomb x, y, z [N]");
+  }
+  BaseParameters v;
+  for (int j = 0; j < kNumBaseParameters; ++j) {
+    v[j] = rd.finite(*a->get(static_cast<std::size_t>(j)), fmt::format("{}[{}]", key, j), "");
+  }
+  return v;
+}
+
 void read_controller(const Reader& rd, const toml::table& t, ControllerParams& c) {
-  rd.only_keys(t, "controller", {"type", "kp", "kd"});
+  // The keys of the type named (the paper's four by default).
+  std::string name = controller_name(c.type);
   if (const toml::node* n = t.get("type")) {
-    const std::string name = rd.string(*n, "controller.type");
+    name = rd.string(*n, "controller.type");
     const auto type = controller_from_name(name);
     if (!type) {
       rd.fail(*n, "controller.type",
-              "expected \"pd\", \"pd_gravity\", \"pd_feedforward\" or \"computed_torque\"");
+              "expected \"pd\", \"pd_gravity\", \"pd_feedforward\", \"computed_torque\", "
+              "\"adaptive\" or \"sliding_mode\"");
     }
     c.type = *type;
   }
-  // Gains default to the paper's Table 3 values for the chosen controller.
-  const PaperTable3Row& row = paper_table3_row(c.type);
-  c.kp = Eigen::Vector3d::Constant(row.kp);
-  c.kd = Eigen::Vector3d::Constant(row.kd);
-  if (const toml::node* n = t.get("kp")) c.kp = rd.gains(*n, "controller.kp");
+  if (c.type == ControllerType::adaptive) {
+    rd.only_keys(t, "controller", {"type", "lambda", "kd", "gain", "initial_estimates",
+                                   "lower_bounds", "upper_bounds", "dead_zone"});
+    c.lambda = Eigen::Vector3d::Constant(25.0);
+    c.kd = Eigen::Vector3d::Constant(250.0);
+    AdaptiveParams& a = c.adaptive;
+    a = AdaptiveParams{};
+    if (const toml::node* n = t.get("gain")) {
+      a.gain = read_parameters(rd, *n, "controller.gain");
+      for (int j = 0; j < kNumBaseParameters; ++j) {
+        if ((*a.gain)[j] < 0.0) {
+          rd.fail(*n->as_array()->get(static_cast<std::size_t>(j)),
+                  fmt::format("controller.gain[{}]", j), "must be >= 0 (0: not adapted)");
+        }
+      }
+    }
+    if (const toml::node* n = t.get("initial_estimates")) {
+      a.initial = read_parameters(rd, *n, "controller.initial_estimates");
+    }
+    if (const toml::node* n = t.get("lower_bounds")) a.lower = read_parameters(rd, *n, "controller.lower_bounds");
+    if (const toml::node* n = t.get("upper_bounds")) a.upper = read_parameters(rd, *n, "controller.upper_bounds");
+    if (const toml::node* n = t.get("dead_zone")) a.dead_zone = rd.non_negative(*n, "controller.dead_zone", "[m/s]");
+  } else if (c.type == ControllerType::sliding_mode) {
+    rd.only_keys(t, "controller", {"type", "lambda", "kd", "rho", "eta", "phi"});
+    c.lambda = Eigen::Vector3d::Constant(25.0);
+    c.kd = Eigen::Vector3d::Constant(100.0);
+    SlidingModeParams& m = c.sliding_mode;
+    m = SlidingModeParams{};
+    if (const toml::node* n = t.get("rho")) m.rho = rd.gains(*n, "controller.rho");
+    if (const toml::node* n = t.get("eta")) m.eta = rd.gains(*n, "controller.eta");
+    if (const toml::node* n = t.get("phi")) m.phi = rd.gains(*n, "controller.phi");
+  } else {
+    rd.only_keys(t, "controller", {"type", "kp", "kd"});
+    // Gains default to the paper's Table 3 values for the chosen controller.
+    const PaperTable3Row& row = paper_table3_row(c.type);
+    c.kp = Eigen::Vector3d::Constant(row.kp);
+    c.kd = Eigen::Vector3d::Constant(row.kd);
+    if (const toml::node* n = t.get("kp")) c.kp = rd.gains(*n, "controller.kp");
+  }
   if (const toml::node* n = t.get("kd")) c.kd = rd.gains(*n, "controller.kd");
+  if (c.type == ControllerType::adaptive || c.type == ControllerType::sliding_mode) {
+    if (const toml::node* n = t.get("lambda")) {
+      c.lambda = rd.gains(*n, "controller.lambda");
+      for (int i = 0; i < 3; ++i) {
+        if (!(c.lambda[i] > 0.0)) {
+          const toml::node& at = n->is_array() ? *n->as_array()->get(static_cast<std::size_t>(i)) : *n;
+          rd.fail(at, fmt::format("controller.lambda[{}]", i), "must be > 0 [1/s]");
+        }
+      }
+    }
+    // The law's equivalent position gain (F holds K_D e' + K_D lambda e), for reports and warnings.
+    c.kp = c.lambda.cwiseProduct(c.kd);
+  }
 }
 
 void read_simulation(const Reader& rd, const toml::table& t, SimulationOptions& s) {
@@ -750,6 +816,8 @@ std::string read_scenario_text(const std::filesystem::path& path) {
 void validate_scenario(const Scenario& sc) {
   const Model model(sc.robot);
   validate(sc.controller);
+  // What the adaptive law's settings need of the model (its box against its theta).
+  if (sc.controller.type == ControllerType::adaptive) adaptive_settings(model, sc.controller);
   validate(sc.actuators);
   validate(sc.plant);
   delay_steps(sc.actuators, sc.simulation.dt);
@@ -852,9 +920,27 @@ nlohmann::json scenario_to_json(const Scenario& sc) {
       },
       sc.trajectory.variant());
   j["trajectory"] = tr;
-  j["controller"] = {{"type", controller_name(sc.controller.type)},
-                     {"kp", vec(sc.controller.kp)},
-                     {"kd", vec(sc.controller.kd)}};
+  const ControllerParams& c = sc.controller;
+  if (c.type == ControllerType::adaptive) {
+    // Every setting resolved on the controller's model.
+    const AdaptiveSettings a = adaptive_settings(Model(sc.robot), c);
+    const auto par = [](const BaseParameters& v) {
+      return std::vector<double>(v.data(), v.data() + kNumBaseParameters);
+    };
+    j["controller"] = {{"type", controller_name(c.type)},  {"lambda", vec(c.lambda)},
+                       {"kd", vec(c.kd)},                  {"gain", par(a.gain)},
+                       {"initial_estimates", par(a.initial)}, {"lower_bounds", par(a.lower)},
+                       {"upper_bounds", par(a.upper)},     {"dead_zone", a.dead_zone}};
+  } else if (c.type == ControllerType::sliding_mode) {
+    const SlidingModeSettings m = sliding_mode_settings(Model(sc.robot), c);
+    j["controller"] = {{"type", controller_name(c.type)}, {"lambda", vec(c.lambda)},
+                       {"kd", vec(c.kd)},                 {"rho", vec(m.rho)},
+                       {"eta", vec(m.eta)},               {"phi", vec(m.phi)}};
+  } else {
+    j["controller"] = {{"type", controller_name(c.type)},
+                       {"kp", vec(c.kp)},
+                       {"kd", vec(c.kd)}};
+  }
   const SimulationOptions& s = sc.simulation;
   json sim = {{"dt", s.dt},
               {"sample_rate", s.sample_rate},

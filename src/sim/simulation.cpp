@@ -75,6 +75,7 @@ void Trace::reserve(std::size_t n) {
   friction.reserve(n);
   angles.reserve(n);
   saturated.reserve(n);
+  state.reserve(n * state_names.size());
 }
 
 void Trace::clear() {
@@ -90,6 +91,7 @@ void Trace::clear() {
   friction.clear();
   angles.clear();
   saturated.clear();
+  state.clear();
   complete = true;
 }
 
@@ -265,6 +267,14 @@ void Simulator::init() {
                                                                    : 0.0);
   // With a lag or a delay the command is held over each step (actuators.hpp).
   stages_ = plan_.steps_per_control == 0 && plant_->evaluates_stages() && !dynamic_;
+  law_states_ = law_->state_size();
+  if (law_states_ < 0 || law_states_ > kMaxLawState) {
+    throw InputError(fmt::format("the control law's state_size() = {}: must be in [0, {}]",
+                                 law_states_, kMaxLawState));
+  }
+  // The analytic plant's RK4 calls the stages in a known order (t + h/2 twice, then t + h).
+  law_rk4_ = law_states_ > 0 && stages_ && analytic_ != nullptr;
+  for (int i = 0; i < law_states_; ++i) result_.trace.state_names.emplace_back(law_->state_name(i));
   plant_->set_singularity_margin(options_.singularity_margin);
   q0_ = options_.start_position(trajectory_);
   qd0_ = options_.start_velocity();
@@ -354,11 +364,64 @@ const TrajectoryPoint& Simulator::reference_at(double t) {
   return ref_other_;
 }
 
+// The law's internal state before an evaluation at step k: at RK4 stage j (2-4) the state of
+// that stage, x0 + c_j h k_{j-1} (c = 1/2, 1/2, 1); at a control tick the Euler update over the
+// hold just ended, x += (steps since the last tick) h x'.
+template <class L>
+void Simulator::law_state_before(L& law, std::int64_t k) {
+  if (law_rk4_) {
+    if (law_stage_ >= 1 && law_stage_ <= 3) {
+      const double c = law_stage_ == 3 ? options_.dt : 0.5 * options_.dt;
+      law_tmp_ = law_x0_ + c * law_k_;
+      law.set_state(law_tmp_);
+    }
+    return;
+  }
+  if (law_pending_) {
+    law.get_state(law_tmp_);
+    law_tmp_ += (static_cast<double>(k - law_tick_step_) * options_.dt) * law_k_;
+    law.set_state(law_tmp_);
+    law_pending_ = false;
+  }
+}
+
+// ... and after it: x' of the stage, RK4's weights, and at stage 4 the step's new state,
+// x0 + h/6 (k1 + 2 k2 + 2 k3 + k4); or x' of the tick for the next Euler update.
+template <class L>
+void Simulator::law_state_after(L& law, std::int64_t k) {
+  law.state_derivative(law_k_);
+  if (!law_rk4_) {
+    law_tick_step_ = k;
+    law_pending_ = true;
+    return;
+  }
+  if (law_stage_ == 0) {  // stage 1, at the step's start
+    law.get_state(law_x0_);
+    law_sum_ = law_k_;
+    law_stage_ = 1;
+  } else if (law_stage_ <= 3) {
+    law_sum_ += (law_stage_ == 3 ? 1.0 : 2.0) * law_k_;
+    if (law_stage_ == 3) {
+      law_tmp_ = law_x0_ + (options_.dt / 6.0) * law_sum_;
+      law.set_state(law_tmp_);
+      law_stage_ = 0;
+    } else {
+      ++law_stage_;
+    }
+  }
+}
+
 template <class L>
 bool Simulator::stage_control(L& law, double t, const Eigen::Vector3d& q,
                               const Eigen::Vector3d& qd, const DynamicsTerms* plant_terms,
                               Eigen::Vector3d& force) {
+  if constexpr (!std::is_same_v<L, Controller>) {
+    if (law_rk4_) law_state_before(law, step_);
+  }
   if (!control(law, t, reference_at(t), q, qd, plant_terms)) return false;
+  if constexpr (!std::is_same_v<L, Controller>) {
+    if (law_rk4_) law_state_after(law, step_);
+  }
   force = out_.force;
   return true;
 }
@@ -417,11 +480,20 @@ void Simulator::record(double t, const Plant& plant) {
   tr.friction.push_back(plant.friction());
   tr.angles.push_back(plant.angles());
   tr.saturated.push_back(out_.saturated);
+  if (law_states_ > 0) {
+    law_->get_state(law_tmp_);
+    for (int i = 0; i < law_states_; ++i) tr.state.push_back(law_tmp_[i]);
+  }
 }
 
 void Simulator::reset() {
   result_.status = SimulationStatus{};
   result_.trace.clear();
+  if (static_cast<int>(result_.trace.state_names.size()) != law_states_) {  // after release_result()
+    for (int i = 0; i < law_states_; ++i) {
+      result_.trace.state_names.emplace_back(law_->state_name(i));
+    }
+  }
   result_.trace.reserve(plan_.samples);  // allocates only after release_result()
   result_.metrics = Metrics{};
   result_.steps = 0;
@@ -432,6 +504,8 @@ void Simulator::reset() {
   finished_ = false;
   out_ = ActuatorOutput{};
   law_->reset();
+  law_pending_ = false;
+  law_stage_ = 0;
   plant_->reset(q0_, qd0_);  // succeeded once in the constructor
   actuators_.reset();
   sensors_.reset(qd0_);
@@ -461,7 +535,16 @@ bool Simulator::step_with(P& plant, L& law) {
       q = &sensors_.position();
       qd = &sensors_.velocity();
     }
+    if constexpr (!std::is_same_v<L, Controller>) {
+      if (law_states_ > 0) {
+        law_stage_ = 0;
+        law_state_before(law, k);
+      }
+    }
     if (!control(law, t, ref_, *q, *qd, plant.terms())) return finish();
+    if constexpr (!std::is_same_v<L, Controller>) {
+      if (law_states_ > 0) law_state_after(law, k);
+    }
   }
   if (dynamic_) {
     out_.force = actuators_.begin(out_.commanded);

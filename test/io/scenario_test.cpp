@@ -479,7 +479,7 @@ const std::vector<BadInput>& BadInputs() {
       // Types of controller and trajectory.
       {"unknown_controller_type", "[controller]\ntype = \"pid\"\n",
        {"sc.toml:2:8:", "controller.type", "pid", "pd", "pd_gravity", "pd_feedforward",
-        "computed_torque"}},
+        "computed_torque", "\"adaptive\" or \"sliding_mode\""}},
       {"unknown_trajectory_type", "[trajectory]\ntype = \"spiral\"\n",
        {"sc.toml:2:8:", "trajectory.type", "spiral", "circle", "line", "waypoints", "spline"}},
       // Line.
@@ -604,6 +604,39 @@ const std::vector<BadInput>& BadInputs() {
       // The paper's start point P1 is at |sin| ~ 0.3-1 for every limb: a margin of 0.999 rejects it.
       {"singularity_margin_rejects_trajectory", "[simulation]\nsingularity_margin = 0.999\n",
        {"sc.toml", "trajectory", "t = 0", "singularity", "0.999"}},
+      // The adaptive and sliding-mode laws' own keys.
+      {"adaptive_kp", "[controller]\ntype = \"adaptive\"\nkp = 100\n",
+       {"sc.toml:3:1:", "controller.kp", "lambda", "kd", "gain", "initial_estimates"}},
+      {"adaptive_gain_length", "[controller]\ntype = \"adaptive\"\ngain = [1, 2]\n",
+       {"sc.toml:3:8:", "controller.gain", "[1, 2]", "10 numbers", "coulomb x, y, z [N]"}},
+      {"adaptive_negative_gain",
+       "[controller]\ntype = \"adaptive\"\ngain = [1, 1, 1, -1, 1, 1, 1, 1, 1, 1]\n",
+       {"sc.toml:3:18:", "controller.gain[3] = -1", ">= 0"}},
+      {"adaptive_nan_initial",
+       "[controller]\ntype = \"adaptive\"\ninitial_estimates = [1, 1, nan, 1, 1, 1, 1, 1, 1, 1]\n",
+       {"sc.toml:3:28:", "controller.initial_estimates[2]", "nan", "finite"}},
+      {"adaptive_zero_lambda", "[controller]\ntype = \"adaptive\"\nlambda = 0\n",
+       {"sc.toml:3:10:", "controller.lambda[0] = 0", "> 0 [1/s]"}},
+      {"adaptive_negative_dead_zone", "[controller]\ntype = \"adaptive\"\ndead_zone = -0.1\n",
+       {"sc.toml:3:13:", "controller.dead_zone = -0.1", ">= 0"}},
+      {"adaptive_zero_lower_B",
+       "[controller]\ntype = \"adaptive\"\nlower_bounds = [0.1, 0, -100, -400, 0, 0, 0, 0, 0, 0]\n",
+       {"sc.toml:3:16:", "controller.lower_bounds[1] = 0 (B)", "must be > 0", "positive definite"}},
+      {"adaptive_negative_friction_floor",
+       "[controller]\ntype = \"adaptive\"\nlower_bounds = [0.1, 0.01, -100, -400, 0, 0, 0, -1, 0, 0]\n",
+       {"sc.toml:3:16:", "controller.lower_bounds[7] = -1 (coulomb_x)", ">= 0"}},
+      {"adaptive_initial_outside_box",
+       "[controller]\ntype = \"adaptive\"\ninitial_estimates = [100, 0.12, 6, 37, 0, 0, 0, 0, 0, 0]\n",
+       {"sc.toml:3:21:", "controller.initial_estimates[0] = 100 (A)", "projection bounds"}},
+      {"adaptive_upper_below_lower",
+       "[controller]\ntype = \"adaptive\"\nupper_bounds = [10, 1, 60, 400, 100, 100, 100, 100, 100, -1]\n",
+       {"sc.toml:3:16:", "controller.upper_bounds[9] = -1 (coulomb_z)", ">= controller.lower_bounds[9]"}},
+      {"sliding_mode_kp", "[controller]\ntype = \"sliding_mode\"\nkp = 100\n",
+       {"sc.toml:3:1:", "controller.kp", "lambda", "rho", "eta", "phi"}},
+      {"sliding_mode_negative_phi", "[controller]\ntype = \"sliding_mode\"\nphi = -0.01\n",
+       {"sc.toml:3:7:", "controller.phi = -0.01", ">= 0"}},
+      {"sliding_mode_rho_entry", "[controller]\ntype = \"sliding_mode\"\nrho = [1, -2, 3]\n",
+       {"sc.toml:3:11:", "controller.rho[1]", "-2", ">= 0"}},
   };
   return cases;
 }

@@ -485,6 +485,36 @@ TEST(Allocation, MujocoPlantRunsAllocateNothingAfterSetUp) {
 }
 #endif
 
+// The adaptive law (its estimates integrated with the RK4 stages, or by Euler over each hold)
+// and sliding mode, on the plant with a tool and friction, continuous and sampled.
+TEST(Allocation, AdaptiveAndSlidingModeAllocateNothing) {
+  const Model model;
+  RobotParams heavy;
+  heavy.m4 = 1.3;
+  FrictionParams f;
+  f.coulomb = {3, 3, 4};
+  f.breakaway = f.coulomb;
+  f.viscous = {10, 10, 12};
+  for (ControllerType type : {ControllerType::adaptive, ControllerType::sliding_mode}) {
+    for (double control_rate : {0.0, 1000.0}) {
+      ControllerParams p;
+      p.type = type;
+      SimulationOptions o;
+      o.control_rate = control_rate;
+      AnalyticPlant plant(Model(heavy), f);
+      std::unique_ptr<ControlLaw> law = make_control_law(model, p);
+      Simulator sim(plant, *law, CircleTrajectory{}, o);
+      sim.run();
+      EXPECT_EQ(allocations_during_run(sim), 0) << controller_name(type) << " " << control_rate;
+      EXPECT_TRUE(sim.result().status.ok()) << sim.result().status.message();
+      // The simulator that owns its plant and law.
+      Simulator own(model, CircleTrajectory{}, p, o);
+      own.run();
+      EXPECT_EQ(allocations_during_run(own), 0) << controller_name(type) << " owned";
+    }
+  }
+}
+
 TEST(Allocation, SafetyStopAllocatesNothing) {
   const Model model;
   ControllerParams none;

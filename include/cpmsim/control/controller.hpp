@@ -3,6 +3,8 @@
 /// Control laws: the interface of the closed loop (ControlLaw) and the four controllers of the
 /// paper's Section 4 (eq. 40-43), with e = q_d - q, e_dot = q_d_dot - q_dot and diagonal gains.
 /// The force limit of Section 5.3 is applied by the loop's actuator stage, after the law.
+/// Beyond the paper: adaptive computed torque (Slotine-Li, control/adaptive.hpp) and sliding
+/// mode (control/sliding_mode.hpp), built by the same factory, make_control_law.
 
 #include <array>
 #include <memory>
@@ -12,6 +14,7 @@
 #include <Eigen/Core>
 
 #include "cpmsim/dynamics/dynamics.hpp"
+#include "cpmsim/identification/regressor.hpp"
 #include "cpmsim/model/model.hpp"
 #include "cpmsim/trajectory/trajectory.hpp"
 
@@ -22,28 +25,59 @@ enum class ControllerType {
   pd_gravity,       ///< eq. 41: F = Kp e + Kd e_dot + K(q_d)
   pd_feedforward,   ///< eq. 42: F = M(q_d) q_d_ddot + G(q_d, q_d_dot) q_d_dot + K(q_d) + Kp e + Kd e_dot
   computed_torque,  ///< eq. 43: F = M(q) (q_d_ddot + Kd e_dot + Kp e) + G(q, q_dot) q_dot + K(q)
+  adaptive,         ///< Slotine-Li: F = Y(q, q', q_r', q_r'') theta_hat + K_D s (adaptive.hpp)
+  sliding_mode,     ///< computed torque on q_r plus K_D s + k sat(s / phi) (sliding_mode.hpp)
 };
 
-/// All four, in the paper's order.
+/// The paper's four (kAllControllers); the studies that tune Kp and Kd take only these.
+bool is_paper_controller(ControllerType type);
+
+/// All four of the paper, in its order (Table 3 and the tuning iterate these).
 inline constexpr std::array<ControllerType, 4> kAllControllers{
     ControllerType::pd, ControllerType::pd_gravity, ControllerType::pd_feedforward,
     ControllerType::computed_torque};
 
-/// "pd", "pd_gravity", "pd_feedforward", "computed_torque".
+/// "pd", "pd_gravity", "pd_feedforward", "computed_torque", "adaptive", "sliding_mode".
 const char* controller_name(ControllerType type);
 /// Inverse of controller_name; std::nullopt for an unknown name.
 std::optional<ControllerType> controller_from_name(std::string_view name);
 
+/// Settings of the adaptive law beyond lambda and kd (control/adaptive.hpp, where the defaults of
+/// the unset ones are defined: they follow from the controller's model). Vectors over theta =
+/// (A, B, C, E, f_v x3, F_C x3), identification/regressor.hpp.
+struct AdaptiveParams {
+  std::optional<BaseParameters> gain;     ///< P, the adaptation gain's diagonal (0: not adapted)
+  std::optional<BaseParameters> initial;  ///< theta_hat(0); default: the model's theta
+  std::optional<BaseParameters> lower;    ///< projection box, lower bounds
+  std::optional<BaseParameters> upper;    ///< projection box, upper bounds
+  double dead_zone = 0.0;                 ///< no adaptation while |s| <= this [m/s]
+};
+
+/// Settings of the sliding-mode law beyond lambda and kd (control/sliding_mode.hpp).
+struct SlidingModeParams {
+  /// Bound on the model's error force per axis, rho [N] (default: half the model's weight E).
+  std::optional<Eigen::Vector3d> rho;
+  Eigen::Vector3d eta = Eigen::Vector3d::Constant(1.0);   ///< reaching margin [N]
+  Eigen::Vector3d phi = Eigen::Vector3d::Constant(0.02);  ///< boundary layer [m/s]; 0: sign(s)
+};
+
 /// Controller settings. Gains per axis (x, y, z); units N/m and N s/m for the PD family, 1/s^2
-/// and 1/s for computed torque (its gains act on accelerations). The actuators' force limit is
-/// the plant's (ActuatorParams, plant/actuators.hpp): the loop saturates what a law requests.
+/// and 1/s for computed torque (its gains act on accelerations). For adaptive and sliding_mode,
+/// kd is K_D [N s/m] on s = e_dot + lambda e, lambda [1/s], and kp is not read by the law: the
+/// scenario reader sets it to lambda kd, the law's equivalent position gain [N/m] (F holds
+/// K_D e_dot + K_D lambda e), for reports and warnings. The actuators' force limit is the
+/// plant's (ActuatorParams, plant/actuators.hpp): the loop saturates what a law requests.
 struct ControllerParams {
   ControllerType type = ControllerType::computed_torque;
   Eigen::Vector3d kp = Eigen::Vector3d::Constant(2550.25);
   Eigen::Vector3d kd = Eigen::Vector3d::Constant(101.0);
+  Eigen::Vector3d lambda = Eigen::Vector3d::Constant(25.0);  ///< adaptive, sliding_mode [1/s]
+  AdaptiveParams adaptive;
+  SlidingModeParams sliding_mode;
 };
 
-/// Throws InputError for negative or non-finite gains.
+/// Throws InputError for negative or non-finite gains (and, for adaptive and sliding_mode, their
+/// own settings: those that need the model are checked when the law is built).
 void validate(const ControllerParams& params);
 
 /// Outcome of one controller evaluation.
@@ -54,11 +88,26 @@ enum class ControlStatus {
   non_finite_output,   ///< the law produced a NaN or inf: safe command
 };
 
+/// Largest internal state of a law that the loop integrates (ControlLaw::state_size()).
+inline constexpr int kMaxLawState = 16;
+/// A law's internal state; only its first state_size() entries are used.
+using LawState = Eigen::Matrix<double, kMaxLawState, 1>;
+
 /// A control law of the closed loop (sim/simulation.hpp): the force it requests for the measured
 /// state and the reference, before the actuators' saturation. Derive from it to plug your own
 /// law into the loop (examples/02_custom_control_law.cpp). compute() is called at every control
 /// evaluation of the run: it must not throw or allocate; a status other than ok stops the run
 /// with the loop's safe command (no force).
+///
+/// A law with an internal state x (the adaptive law's estimates) declares its size (at most
+/// kMaxLawState) and lets the loop integrate it: x is part of the state of the closed loop.
+/// compute() evaluates x' at its inputs and the current x (state_derivative() returns it), and
+/// never changes x itself; the loop sets x (set_state) before each evaluation that needs another
+/// value. Continuous control on the analytic plant: x advances with the plant's RK4 (each stage's
+/// x from the previous stage's x', weights 1/6, 1/3, 1/3, 1/6). Otherwise (sampled control, a
+/// command held over the step, another plant): x advances by forward Euler over each hold,
+/// x(t_k+1) = x(t_k) + (t_k+1 - t_k) x'(t_k), applied at the next evaluation. A law without a
+/// state (size 0, the default) costs the loop nothing.
 class ControlLaw {
  public:
   virtual ~ControlLaw() = default;
@@ -75,8 +124,20 @@ class ControlLaw {
   /// plant's model, the loop passes the plant's terms as model_terms.
   virtual const Model* model() const { return nullptr; }
 
-  /// Called by the loop when a run starts: forget any state of a previous run.
+  /// Called by the loop when a run starts: forget any state of a previous run (an internal
+  /// state goes back to its initial value).
   virtual void reset() {}
+
+  /// Number of entries of the internal state, 0 to kMaxLawState (constant over a law's life).
+  virtual int state_size() const { return 0; }
+  /// Name of entry i (a string of static storage, a column of the trace), e.g. "A_hat".
+  virtual const char* state_name(int /*i*/) const { return ""; }
+  /// The internal state now, into x (first state_size() entries).
+  virtual void get_state(LawState& /*x*/) const {}
+  /// Sets the internal state (the law may project it onto its admissible set).
+  virtual void set_state(const LawState& /*x*/) {}
+  /// x' at the last compute() [units of x per second].
+  virtual void state_derivative(LawState& /*xdot*/) const {}
 };
 
 /// The four laws of the paper (eq. 40-43) on the controller's own model, the nominal robot,

@@ -46,8 +46,9 @@ void check_output_path(const std::filesystem::path& path);
 bool is_standard_output(const std::filesystem::path& path);
 
 /// The trace as CSV: t, q, q_dot, q_d, q_d_dot, e, e_dot, F (applied), the six passive angles,
-/// the saturation flags and the requested force (before saturation), with a header line. Full
-/// round-trip precision.
+/// the saturation flags, the requested force (before saturation) and the friction, with a header
+/// line; then, only for a law with an internal state, its entries (Trace::state_names: A_hat,
+/// B_hat, C_hat, E_hat, fv_x_hat, ..., FC_z_hat for the adaptive law). Full round-trip precision.
 std::string trace_to_csv(const Trace& trace);
 
 }  // namespace cpmsim

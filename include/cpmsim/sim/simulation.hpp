@@ -101,10 +101,18 @@ struct Trace {
   std::vector<Eigen::Vector3d> friction;   ///< the sliders' friction force (Plant::friction) [N]
   std::vector<PassiveAngles> angles;    ///< th_i1, th_i2 [rad]
   std::vector<std::array<bool, 3>> saturated;
+  /// The names of the control law's internal state (ControlLaw::state_name: "A_hat", ... for the
+  /// adaptive law); empty for a law without one.
+  std::vector<std::string> state_names;
+  /// That state at each sample: state_names.size() values a sample, sample after sample.
+  std::vector<double> state;
   bool complete = true;  ///< false when the run stopped early
 
   std::size_t size() const { return t.size(); }
+  /// Entry i of the law's state at sample k.
+  double state_at(std::size_t k, std::size_t i) const { return state[k * state_names.size() + i]; }
   void reserve(std::size_t n);
+  /// Empties the samples (state_names, which describe the columns, stay).
   void clear();
 };
 
@@ -164,7 +172,10 @@ void check_trajectory(const Model& model, const Trajectory& trajectory,
 /// held until the next tick); a sample is recorded when due; then the plant advances by dt,
 /// asking for the force at each stage of its integrator when the control is continuous. When
 /// the plant integrates the same model as the law's (same RobotParams), the law receives the
-/// plant's dynamics terms at the state instead of evaluating its model again.
+/// plant's dynamics terms at the state instead of evaluating its model again. A law with an
+/// internal state (ControlLaw::state_size) has it integrated with the plant: with the analytic
+/// plant's RK4 stages when the control is continuous, else by forward Euler over each hold
+/// (control/controller.hpp); the trace records it at each sample.
 class alignas(64) Simulator final : private StageForce {
  public:
   /// The general loop. plant and law must outlive the simulator; the actuators' limit is
@@ -218,6 +229,10 @@ class alignas(64) Simulator final : private StageForce {
   bool stage_control(L& law, double t, const Eigen::Vector3d& q, const Eigen::Vector3d& qd,
                      const DynamicsTerms* plant_terms, Eigen::Vector3d& force);
   template <class L>
+  void law_state_before(L& law, std::int64_t k);
+  template <class L>
+  void law_state_after(L& law, std::int64_t k);
+  template <class L>
   struct Stages;
   struct LagStages;
   // StageForce for any plant and law (the generic path).
@@ -254,6 +269,17 @@ class alignas(64) Simulator final : private StageForce {
   TrajectoryPoint ref_other_;  // q_d at a stage time of another integrator
   double t_mid_ = 0.0;
   double t_end_ = 0.0;
+  // The law's internal state (ControlLaw::state_size): its size, integrated with the plant's RK4
+  // stages (else by Euler over each hold, due at the next evaluation when pending).
+  int law_states_ = 0;
+  bool law_rk4_ = false;
+  bool law_pending_ = false;
+  int law_stage_ = 0;               // RK4: the stage whose x' comes next (1-3), 0 outside a step
+  std::int64_t law_tick_step_ = 0;  // Euler: the step of the evaluation that gave law_k_
+  LawState law_x0_ = LawState::Zero();   // x at the step's start
+  LawState law_k_ = LawState::Zero();    // x' of the last stage (or evaluation)
+  LawState law_sum_ = LawState::Zero();  // k1 + 2 k2 + 2 k3 + k4 so far
+  LawState law_tmp_ = LawState::Zero();
   bool circle_ = false;  // the trajectory is a circle: its centre, cos and sin of omega dt / 2
   Eigen::Vector3d circle_center_ = Eigen::Vector3d::Zero();
   double half_turn_cos_ = 1.0;

@@ -1,0 +1,91 @@
+#include "cpmsim/control/sliding_mode.hpp"
+
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "cpmsim/control/adaptive.hpp"
+#include "cpmsim/error.hpp"
+
+namespace cpmsim {
+
+namespace {
+
+void check_axes(const Eigen::Vector3d& v, const char* key, bool positive, const char* unit) {
+  for (int i = 0; i < 3; ++i) {
+    if (!std::isfinite(v[i]) || (positive ? !(v[i] > 0.0) : v[i] < 0.0)) {
+      throw InputError(fmt::format("controller.{}[{}] = {}: must be a finite number {} {}", key, i,
+                                   v[i], positive ? "> 0" : ">= 0", unit),
+                       fmt::format("controller.{}[{}]", key, i));
+    }
+  }
+}
+
+inline bool inputs_finite(const TrajectoryPoint& ref, const Eigen::Vector3d& q,
+                          const Eigen::Vector3d& qd) {
+  const Eigen::Vector3d z =
+      (q - q) + (qd - qd) + (ref.q - ref.q) + (ref.qd - ref.qd) + (ref.qdd - ref.qdd);
+  return z.x() == 0.0 && z.y() == 0.0 && z.z() == 0.0;
+}
+
+}  // namespace
+
+void validate_sliding_mode(const ControllerParams& params) {
+  check_axes(params.lambda, "lambda", true, "[1/s]");
+  const SlidingModeParams& p = params.sliding_mode;
+  if (p.rho) check_axes(*p.rho, "rho", false, "[N]");
+  check_axes(p.eta, "eta", false, "[N]");
+  check_axes(p.phi, "phi", false, "[m/s] (0: sign(s))");
+}
+
+SlidingModeSettings sliding_mode_settings(const Model& model, const ControllerParams& params) {
+  validate_sliding_mode(params);
+  SlidingModeSettings s;
+  s.lambda = params.lambda;
+  s.kd = params.kd;
+  s.rho = params.sliding_mode.rho
+              ? *params.sliding_mode.rho
+              : Eigen::Vector3d::Constant(0.5 * adaptive_parameter_scales(model)[kParamE]);
+  s.eta = params.sliding_mode.eta;
+  s.phi = params.sliding_mode.phi;
+  return s;
+}
+
+SlidingModeController::SlidingModeController(const Model& model, const ControllerParams& params)
+    : model_(model) {
+  validate(params);
+  settings_ = sliding_mode_settings(model_, params);
+  theta_ = base_parameters(model_, FrictionParams{});
+  k_ = settings_.rho + settings_.eta;
+}
+
+ControlStatus SlidingModeController::compute(double /*t*/, const TrajectoryPoint& ref,
+                                             const Eigen::Vector3d& q, const Eigen::Vector3d& qd,
+                                             const DynamicsTerms* /*model_terms*/,
+                                             Eigen::Vector3d& requested) {
+  if (!inputs_finite(ref, q, qd)) return ControlStatus::non_finite_input;
+  if (inverse_kinematics(model_, q, kin_) != KinematicsStatus::ok) {
+    return ControlStatus::model_unreachable;
+  }
+  const SlidingModeSettings& p = settings_;
+  const Eigen::Vector3d e = ref.q - q;
+  const Eigen::Vector3d edot = ref.qd - qd;
+  s_ = edot + p.lambda.cwiseProduct(e);
+  const Eigen::Vector3d qr_d = ref.qd + p.lambda.cwiseProduct(e);
+  const Eigen::Vector3d qr_dd = ref.qdd + p.lambda.cwiseProduct(edot);
+  slotine_li_regressor(model_, kin_, qd, qr_d, qr_dd, Y_);
+  requested.noalias() = Y_ * theta_;
+  for (int i = 0; i < 3; ++i) {
+    double sat;
+    if (p.phi[i] > 0.0) {
+      const double x = s_[i] / p.phi[i];
+      sat = x > 1.0 ? 1.0 : (x < -1.0 ? -1.0 : x);
+    } else {
+      sat = s_[i] > 0.0 ? 1.0 : (s_[i] < 0.0 ? -1.0 : 0.0);
+    }
+    requested[i] += p.kd[i] * s_[i] + k_[i] * sat;
+  }
+  return requested.allFinite() ? ControlStatus::ok : ControlStatus::non_finite_output;
+}
+
+}  // namespace cpmsim
