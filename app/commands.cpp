@@ -224,6 +224,9 @@ int run_simulate(const SimulateArgs& args) {
   fmt::print(summary(), "  peak |F|                      {:.3f} N (limit {} N)\n", m.peak_force,
              sc.actuators.max_force);
   fmt::print(summary(), "  samples with saturation       {:.2f} %\n", 100.0 * m.saturated_fraction);
+  const Eigen::Vector3d chat = chattering(res.trace, sc.simulation.settle_time);
+  fmt::print(summary(), "  chattering for t >= {:<6g} s  [{:.4g}, {:.4g}, {:.4g}] N/s (total variation of F)\n",
+             sc.simulation.settle_time, chat.x(), chat.y(), chat.z());
   if (!res.trace.state_names.empty() && res.trace.size() > 0) {
     std::string line;
     for (std::size_t i = 0; i < res.trace.state_names.size(); ++i) {
