@@ -299,6 +299,13 @@ int run_postures(const PosturesArgs& args) {
   if (!args.json.empty()) check_output_path(args.json);
   const std::filesystem::path assets = check_report(args.report, args.report_assets);
   std::optional<TuneOptions> tune_opt;
+  if (args.tune && !is_paper_controller(sc.controller.type)) {
+    throw InputError(fmt::format("postures --tune: controller.type = {}: the tuner chooses Kp and Kd "
+                                 "of the paper's four laws; {} has gains of its own "
+                                 "(docs/control.md)",
+                                 controller_name(sc.controller.type),
+                                 controller_name(sc.controller.type)));
+  }
   if (args.tune) tune_opt = TuneOptions{};
   BatchOptions batch = interruptible(args.threads);
   Progress progress(stderr);  // one bar for the command; study_postures sets its total
