@@ -211,6 +211,17 @@ int run_simulate(const SimulateArgs& args) {
   fmt::print(summary(), "  peak |F|                      {:.3f} N (limit {} N)\n", m.peak_force,
              sc.actuators.max_force);
   fmt::print(summary(), "  samples with saturation       {:.2f} %\n", 100.0 * m.saturated_fraction);
+  const Eigen::Vector3d chat = chattering(res.trace, sc.simulation.settle_time);
+  fmt::print(summary(), "  chattering for t >= {:<6g} s  [{:.4g}, {:.4g}, {:.4g}] N/s (total variation of F)\n",
+             sc.simulation.settle_time, chat.x(), chat.y(), chat.z());
+  if (!res.trace.state_names.empty() && res.trace.size() > 0) {
+    std::string line;
+    for (std::size_t i = 0; i < res.trace.state_names.size(); ++i) {
+      line += fmt::format("{}{} {:.6g}", i == 0 ? "" : ", ", res.trace.state_names[i],
+                          res.trace.state_at(res.trace.size() - 1, i));
+    }
+    fmt::print(summary(), "  final estimates               {}\n", line);
+  }
   print_status(res.status);
   std::vector<std::string> warnings = scenario_warnings(sc);
   add_warnings(warnings, run_warnings(res, sc.simulation));

@@ -9,6 +9,9 @@ set(CPMSIM_TESTS
   trajectory/trajectory_test
   control/controller_test
   control/anfis_test
+  control/adaptive_test
+  control/sliding_mode_test
+  sim/law_state_test
   sim/simulation_test
   sim/closed_loop_test
   sim/allocation_test

@@ -5,6 +5,8 @@
 #include <fmt/format.h>
 
 #include "cpmsim/control/anfis.hpp"
+#include "cpmsim/control/adaptive.hpp"
+#include "cpmsim/control/sliding_mode.hpp"
 #include "cpmsim/error.hpp"
 
 namespace cpmsim {
@@ -21,12 +23,26 @@ const char* controller_name(ControllerType type) {
       return "computed_torque";
     case ControllerType::anfis_pd:
       return "anfis_pd";
+    case ControllerType::adaptive:
+      return "adaptive";
+    case ControllerType::sliding_mode:
+      return "sliding_mode";
   }
   return "unknown";
 }
 
+bool is_paper_controller(ControllerType type) {
+  for (ControllerType t : kAllControllers) {
+    if (t == type) return true;
+  }
+  return false;
+}
+
 std::optional<ControllerType> controller_from_name(std::string_view name) {
   for (ControllerType t : kAllControllers) {
+    if (name == controller_name(t)) return t;
+  }
+  for (ControllerType t : {ControllerType::adaptive, ControllerType::sliding_mode}) {
     if (name == controller_name(t)) return t;
   }
   if (name == controller_name(ControllerType::anfis_pd)) return ControllerType::anfis_pd;
@@ -68,11 +84,19 @@ void validate(const ControllerParams& params) {
                                  params.anfis_model),
                      "controller.anfis_model");
   }
+  if (params.type == ControllerType::adaptive) validate_adaptive(params);
+  if (params.type == ControllerType::sliding_mode) validate_sliding_mode(params);
 }
 
 Controller::Controller(const Model& model, const ControllerParams& params)
     : model_(model), params_(params) {
   validate(params_);
+  if (!is_paper_controller(params_.type)) {
+    throw InputError(fmt::format("controller.type = {}: Controller runs the paper's four laws; "
+                                 "build this one with make_control_law",
+                                 controller_name(params_.type)),
+                     "controller.type");
+  }
 }
 
 void Controller::add_friction(const TrajectoryPoint& ref, const Eigen::Vector3d& qd,
@@ -154,6 +178,8 @@ ControlStatus Controller::compute(double /*t*/, const TrajectoryPoint& ref,
       break;
     }
     case ControllerType::anfis_pd:  // an AnfisPdLaw (make_control_law), not a Controller
+    case ControllerType::adaptive:  // refused by the constructor, as sliding_mode
+    case ControllerType::sliding_mode:
       return ControlStatus::model_unreachable;
   }
   if (params_.friction_compensation) add_friction(ref, qd, requested);
@@ -170,6 +196,10 @@ std::unique_ptr<ControlLaw> make_control_law(const Model& model, const Controlle
     case ControllerType::anfis_pd:
       validate(params);
       return std::make_unique<AnfisPdLaw>(params.anfis, params.kp, params.kd);
+    case ControllerType::adaptive:
+      return std::make_unique<AdaptiveController>(model, params);
+    case ControllerType::sliding_mode:
+      return std::make_unique<SlidingModeController>(model, params);
   }
   throw InputError(fmt::format("controller.type = {}: unknown", static_cast<int>(params.type)),
                    "controller.type");

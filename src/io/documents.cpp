@@ -20,6 +20,15 @@ nlohmann::json simulate_document(const Scenario& scenario, const PlantSpec& plan
   j["steps"] = result.steps;
   j["controller_evaluations"] = result.controller_evaluations;
   j["saturated_evaluations"] = result.saturated_evaluations;
+  // A law with an internal state (the adaptive law's estimates): its value at the last sample.
+  const Trace& trace = result.trace;
+  if (!trace.state_names.empty() && trace.size() > 0) {
+    nlohmann::json last = nlohmann::json::object();
+    for (std::size_t i = 0; i < trace.state_names.size(); ++i) {
+      last[trace.state_names[i]] = trace.state_at(trace.size() - 1, i);
+    }
+    j["final_estimates"] = last;
+  }
   j["warnings"] = warnings;
   return j;
 }

@@ -18,7 +18,8 @@
 
 namespace cpmsim {
 
-/// `simulate --json`: the scenario, the plant it ran on, status, metrics, counts and warnings.
+/// `simulate --json`: the scenario, the plant it ran on, status, metrics, counts, the final
+/// estimates of a law with a state (adaptive) and the warnings.
 nlohmann::json simulate_document(const Scenario& scenario, const PlantSpec& plant,
                                  const SimulationResult& result,
                                  const std::vector<std::string>& warnings);
