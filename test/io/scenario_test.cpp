@@ -481,7 +481,7 @@ const std::vector<BadInput>& BadInputs() {
       // Types of controller and trajectory.
       {"unknown_controller_type", "[controller]\ntype = \"pid\"\n",
        {"sc.toml:2:8:", "controller.type", "pid", "pd", "pd_gravity", "pd_feedforward",
-        "computed_torque", "\"adaptive\" or \"sliding_mode\""}},
+        "computed_torque", "\"adaptive\", \"sliding_mode\" or \"anfis_pd\""}},
       {"unknown_trajectory_type", "[trajectory]\ntype = \"spiral\"\n",
        {"sc.toml:2:8:", "trajectory.type", "spiral", "circle", "line", "waypoints", "spline",
         "fourier"}},
