@@ -84,7 +84,7 @@ AdaptiveSettings adaptive_settings(const Model& model, const ControllerParams& p
   BaseParameters gain = sigma.cwiseProduct(sigma) / kAdaptationEnergy;
   gain.head<2>() = sigma.head<2>().cwiseProduct(sigma.head<2>()) / kInertiaAdaptationEnergy;
   s.gain = a.gain ? *a.gain : gain;
-  s.initial = a.initial ? *a.initial : base_parameters(model, FrictionParams{});
+  s.initial = a.initial ? *a.initial : base_parameters(model);  // with [robot]'s friction
   BaseParameters lower;
   BaseParameters upper;
   lower << 0.1 * sigma[kParamA], 0.1 * sigma[kParamB], -10.0 * sigma[kParamC],

@@ -318,6 +318,17 @@ TEST(Adaptive, SettingsDefaultsAndBadValues) {
   }
   EXPECT_GT(s.lower[kParamA], 0.0);
   EXPECT_GT(s.lower[kParamB], 0.0);
+  // A model that believes in friction ([robot] viscous, coulomb) starts the estimates there.
+  RobotParams believed;
+  believed.viscous = {10.0, 10.0, 12.0};
+  believed.coulomb = {3.0, 3.0, 4.0};
+  const AdaptiveSettings f = adaptive_settings(Model(believed), adaptive_params());
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(f.initial[kParamViscous + i], believed.viscous[i]);
+    EXPECT_EQ(f.initial[kParamCoulomb + i], believed.coulomb[i]);
+    EXPECT_LE(f.initial[kParamCoulomb + i], f.upper[kParamCoulomb + i]);
+  }
+  EXPECT_EQ(f.initial.head<4>(), theta.head<4>());
   const auto throws_key = [&](ControllerParams p, const std::string& key) {
     try {
       AdaptiveController law(model, p);

@@ -40,7 +40,8 @@
 /// Defaults (a scenario that names only the type): Lambda = 25 1/s, K_D = 250 N s/m on every
 /// axis (the equivalent PD has Kp = K_D Lambda = 6250 N/m, Kd = 250 N s/m; on the paper's circle
 /// the force at t = 0, with e'(0) = 0.275 m/s, stays within the 120 N limit); theta_hat(0) = the
-/// controller's model ([robot]: base_parameters(model, no friction)). With the scales
+/// controller's model ([robot]: base_parameters(model), its friction viscous, coulomb included,
+/// 0 unless [robot] sets them). With the scales
 ///   sigma = (A0, B0, link_moment g, 2 A0 g, 2 A0 (5 1/s) x3, 0.2 A0 g x3)
 /// (A0, B0 the model's, g = |gravity| or 9.81 m/s^2 without gravity; for the paper's robot
 /// about 1.89 kg, 0.122 kg m^2, 6.35 N m, 37.1 N, 18.9 N s/m and 3.7 N), the gain is
