@@ -34,6 +34,46 @@ void BM_ParseScenarioWithOverride(benchmark::State& state) {
 }
 BENCHMARK(BM_ParseScenarioWithOverride)->Arg(1)->Arg(0)->Unit(benchmark::kMicrosecond);
 
+// The cost of validating a scenario (parse_scenario, the trajectory's reachability included):
+// the paper's scenario (arg 0, 40001 points of a circle) against the worst plans the limits
+// allow (check_trajectory's budget: 200000 points, fewer for heavier trajectories and a plant of
+// other lengths), the ratios that the fuzzer bounds by 25 and test/sim/robustness_test.cpp by
+// counting points.
+void BM_ValidateScenario(benchmark::State& state) {
+  static const char* const kPlans[] = {
+      "",
+      "[trajectory]\nduration = 400\n",
+      "[trajectory]\nduration = 400\n[plant]\nL1 = 0.49\n",
+      "[trajectory]\nduration = 400\n[uncertainty]\n\"trajectory.radius\" = {uniform = [0.1, 0.2]}\n"
+      "\"plant.L1\" = {uniform = [0.49, 0.51]}\n\"robot.m4\" = {uniform = [0.2, 0.4]}\n",
+      // 20 harmonics over 100 s (built as in robustness_test's FourierOf).
+      nullptr,
+  };
+  std::string text;
+  if (kPlans[state.range(0)] != nullptr) {
+    text = kPlans[state.range(0)];
+  } else {
+    std::string a = "[", b = "[";
+    for (int i = 0; i < 3; ++i) {
+      a += i ? ", [" : "[";
+      b += i ? ", [" : "[";
+      for (int l = 0; l < 20; ++l) {
+        a += (l ? ", " : "") + std::string(l < 19 ? "0.0005" : "-0.0095");
+        b += l ? ", 0" : "0";
+      }
+      a += "]";
+      b += "]";
+    }
+    text = "[trajectory]\ntype = \"fourier\"\ncenter = [0.45, 0.42, 0.35]\nbase_frequency = 0.01\n"
+           "a = " + a + "]\nb = " + b + "]\n[plant]\nL1 = 0.49\n";
+  }
+  for (auto _ : state) {
+    cpmsim::Scenario sc = cpmsim::parse_scenario(text, "plan.toml");
+    benchmark::DoNotOptimize(sc.robot.m4);
+  }
+}
+BENCHMARK(BM_ValidateScenario)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
+
 // Monte Carlo jobs of scenarios/montecarlo_payload.toml (4 s runs of the paper's circle, payload
 // and slider masses drawn): 16 jobs an iteration, on 1 and 2 threads.
 void BM_StudyMonteCarlo(benchmark::State& state) {

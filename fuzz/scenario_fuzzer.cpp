@@ -6,10 +6,10 @@
 //     UndefinedBehaviorSanitizer (all fatal in this build);
 //   - parse_scenario slower than the budget, 100 ms in a Release build. This build is instrumented
 //     (ASan, UBSan, coverage) and some 20-50 times slower, so the budget is relative: 25 times the
-//     paper's scenario (the empty document, 40001 trajectory checks), timed at start-up, which
-//     takes about 3-4 ms in a Release build. test/robustness_test.cpp checks the worst plans
-//     the limits allow against both bounds: 25 times the paper's scenario in every build, and
-//     100 ms in a Release build.
+//     paper's scenario (the empty document, 40002 trajectory points), timed at start-up, which
+//     takes about 2-4 ms in a Release build. The worst plans the limits allow evaluate 200002
+//     points (test/sim/robustness_test.cpp counts them; BM_ValidateScenario times them against
+//     the paper's: about 10 times in a Release build, 5-6 times in this one).
 //     CPMSIM_FUZZ_BUDGET_MS=N sets an absolute budget instead. A slow input is timed twice and the
 //     faster run counts, so that one preempted run is not a finding;
 //   - for an accepted scenario, a broken promise of the validation: its run plan fails or

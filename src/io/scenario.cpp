@@ -779,9 +779,12 @@ constexpr Length kLengths[] = {{"L", &RobotParams::L}, {"L1", &RobotParams::L1},
                                {"L2", &RobotParams::L2}, {"D", &RobotParams::D}};
 constexpr double kOutOfScale = 20.0;
 
+// Whether a variant of a rejected scenario (the message's proposed fix) passes validation, by a
+// quick reachability check (an eighth of the points), so that explaining a rejection costs at
+// most a quarter of a validation more.
 bool scenario_valid(const Scenario& sc) {
   try {
-    validate_scenario(sc);
+    validate_scenario(sc, true, kMaxTrajectoryChecks / 8);
     return true;
   } catch (const InputError&) {
     return false;
@@ -916,7 +919,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
   if (const toml::table* t = rd.section(root, "sensors")) read_sensors(rd, *t, sc.simulation.sensors);
   try {
     try {
-      validate_scenario(sc, checks.reachability);
+      validate_scenario(sc, checks.reachability, checks.max_trajectory_checks);
     } catch (const InputError& e) {
       // Point at the key the file sets that is at fault, else at the one validation names.
       if (auto blamed = blame_sample_rate(rd, root, sc, e)) throw *blamed;
@@ -937,14 +940,43 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
     if (origins.empty()) throw;
     throw InputError(fmt::format("{}: {}", origins, e.what()), e.key());
   }
-  if (checks.uncertainty) {
+  if (checks.uncertainty && !sc.uncertainty.empty()) {
+    // Each entry at its centre, alone: its key and value, and the scenario they make, without
+    // the reachability, which the file as written has passed and which a key that cannot move it
+    // keeps. The entries that can move it are checked together at their centres, by a quick
+    // check (an eighth of the points): a Monte Carlo checks each draw in full, so this is a
+    // warning ahead of the runs whose cost stays one validation whatever the number of entries.
+    ScenarioChecks alone;
+    alone.uncertainty = false;
+    alone.reachability = false;
+    std::vector<Override> together = overrides;
+    std::string moving, first_origin;
     for (const Distribution& d : sc.uncertainty.entries) {
       std::vector<Override> with = overrides;
       with.push_back(make_override(d.key, toml_float(d.centre()),
                                    fmt::format("{} ([uncertainty] \"{}\" at its {} {})", d.origin,
                                                d.key, d.kind == DistributionKind::uniform ? "midpoint" : "centre",
                                                toml_float(d.centre()))));
-      parse_scenario(text, source, with, false);
+      parse_scenario(text, source, with, alone);
+      if (!key_keeps_reachability(d.key)) {
+        if (moving.empty()) first_origin = d.origin;
+        together.push_back(with.back());
+        moving += fmt::format("{}\"{}\" = {}", moving.empty() ? "" : ", ", d.key,
+                              toml_float(d.centre()));
+      }
+    }
+    if (together.size() > overrides.size()) {
+      ScenarioChecks quick;
+      quick.uncertainty = false;
+      quick.max_trajectory_checks = kMaxTrajectoryChecks / 8;
+      try {
+        parse_scenario(text, source, together, quick);
+      } catch (const InputError& e) {
+        throw InputError(fmt::format("{}: [uncertainty] at the centres of its entries that move "
+                                     "the robot or the motion ({}) fails: {}",
+                                     first_origin, moving, e.what()),
+                         e.key());
+      }
     }
   }
   return sc;
@@ -970,9 +1002,41 @@ std::string read_scenario_text(const std::filesystem::path& path) {
   return ss.str();
 }
 
+bool key_keeps_reachability(const std::string& key) {
+  const std::vector<std::string> path = parse_key_path(key, key);
+  if (path.empty()) return false;
+  const std::string& section = path[0];
+  if (section == "controller" || section == "actuators" || section == "sensors") return true;
+  const auto is_mass_or_gravity = [](const std::string& k) {
+    return k == "m1" || k == "m2" || k == "m3" || k == "m4" || k == "g" || k == "gravity";
+  };
+  if (section == "robot") return path.size() == 2 && is_mass_or_gravity(path[1]);
+  if (section == "plant" && path.size() >= 2) {
+    if (path[1] == "friction" || path[1] == "actuators") return true;
+    return path.size() == 2 && is_mass_or_gravity(path[1]);
+  }
+  return false;
+}
+
+std::int64_t check_scenario_trajectory(const Scenario& sc, std::int64_t max_checks) {
+  const Model model(sc.robot);
+  const RobotParams& real = sc.plant.robot_for(sc.robot);
+  const bool same_geometry = real.L == sc.robot.L && real.L1 == sc.robot.L1 &&
+                             real.L2 == sc.robot.L2 && real.D == sc.robot.D &&
+                             real.posture == sc.robot.posture;
+  if (sc.plant.robot && !same_geometry) {
+    // The real robot must follow the motion too: its lengths (or elbows) differ from the
+    // model's, and they alone decide the reach and the singularities.
+    const Model plant_model(real);
+    return check_trajectory(model, sc.trajectory, sc.simulation, &plant_model, max_checks);
+  }
+  return check_trajectory(model, sc.trajectory, sc.simulation, nullptr, max_checks);
+}
+
 void validate_scenario(const Scenario& sc) { validate_scenario(sc, true); }
 
-void validate_scenario(const Scenario& sc, bool check_reachability) {
+void validate_scenario(const Scenario& sc, bool check_reachability,
+                       std::int64_t max_trajectory_checks) {
   const Model model(sc.robot);
   validate(sc.controller);
   // What the adaptive law's settings need of the model (its box against its theta).
@@ -985,11 +1049,7 @@ void validate_scenario(const Scenario& sc, bool check_reachability) {
     (void)plan_simulation(sc.simulation, sc.trajectory.duration());
     return;
   }
-  check_trajectory(model, sc.trajectory, sc.simulation);
-  if (sc.plant.robot) {
-    // The real robot must follow the motion too (its lengths may differ from the model's).
-    check_trajectory(Model(sc.plant.robot_for(sc.robot)), sc.trajectory, sc.simulation);
-  }
+  check_scenario_trajectory(sc, max_trajectory_checks);
   if (sc.plant.kind == PlantKind::mujoco && sc.plant.robot_for(sc.robot).base) {
     throw InputError(fmt::format("plant.type = mujoco: MuJoCo's model needs the masses m1-m4, and "
                                  "the plant's robot is given by base parameters A, B, C, E{}; "

@@ -16,8 +16,6 @@ namespace {
 // Upper bound on trace length: about 240 bytes a sample, so 2.4 GB at most.
 constexpr std::int64_t kMaxSamples = 10'000'000;
 constexpr std::int64_t kMaxSteps = 4'000'000'000;
-// check_trajectory's share: about 0.1 us a check in a Release build, so about 20 ms at most.
-constexpr std::int64_t kMaxTrajectoryChecks = 200'000;
 
 }  // namespace
 
@@ -631,46 +629,51 @@ const SimulationResult& Simulator::run() {
   return result_;
 }
 
-void check_trajectory(const Model& model, const Trajectory& trajectory,
-                      const SimulationOptions& options) {
+std::int64_t check_trajectory(const Model& model, const Trajectory& trajectory,
+                              const SimulationOptions& options, const Model* plant_model,
+                              std::int64_t max_checks) {
   const SimulationPlan plan = plan_simulation(options, trajectory.duration());
   KinematicsData kin;
   // t < 0 marks the initial position; messages are built only on failure.
-  const auto check = [&](const Eigen::Vector3d& q, double t) {
+  const auto check_on = [&](const Model& m, const Eigen::Vector3d& q, double t) {
     const char* key = t < 0.0 ? "simulation.initial_position" : "trajectory";
     const auto what = [&] {
-      return t < 0.0 ? std::string("simulation.initial_position")
-                     : fmt::format("trajectory: q_d(t = {:.6g} s)", t);
+      return fmt::format("{}{}", t < 0.0 ? std::string("simulation.initial_position")
+                                         : fmt::format("trajectory: q_d(t = {:.6g} s)", t),
+                         &m == plant_model ? " on the plant's robot" : "");
     };
     if (!q.allFinite()) {
       throw InputError(fmt::format("{} is not finite", what()), key);
     }
-    if (inverse_kinematics(model, q, kin) != KinematicsStatus::ok) {
+    if (inverse_kinematics(m, q, kin) != KinematicsStatus::ok) {
       throw InputError(
-          fmt::format("{} = {}", what(), workspace_exit_message(model, q, kin.failed_limb)), key);
+          fmt::format("{} = {}", what(), workspace_exit_message(m, q, kin.failed_limb)), key);
     }
     for (int i = 0; i < 3; ++i) {
-      const double m = singularity_measure(kin, i);
-      if (m < options.singularity_margin) {
+      const double measure = singularity_measure(kin, i);
+      if (measure < options.singularity_margin) {
         throw InputError(
             fmt::format("{} = ({:.6g}, {:.6g}, {:.6g}) m is too close to a singularity of limb "
                         "{}: |sin(th{}1 - th{}2)| = {:.3g} < simulation.singularity_margin = {}",
-                        what(), q.x(), q.y(), q.z(), i + 1, i + 1, i + 1, m,
+                        what(), q.x(), q.y(), q.z(), i + 1, i + 1, i + 1, measure,
                         options.singularity_margin),
             key);
       }
     }
   };
+  const auto check = [&](const Eigen::Vector3d& q, double t) {
+    check_on(model, q, t);
+    if (plant_model != nullptr) check_on(*plant_model, q, t);
+  };
   if (options.initial_position) {
     check(*options.initial_position, -1.0);
   }
-  // Every RK4 step time (the plant visits them all), thinned to at most kMaxTrajectoryChecks + 1
-  // evenly spaced ones (the stride rounds up), which bounds the cost of a validation.
-  const std::int64_t stride = (plan.total_steps + kMaxTrajectoryChecks - 1) / kMaxTrajectoryChecks;
   // The controllers also read q_d_dot and q_d_ddot: a reference that overflows (a circle at
   // omega = 1e200 rad/s has r omega^2 = inf) is bad input, not a run-time stop.
+  std::int64_t evaluated = 0;
   const auto check_point = [&](double t) {
     const TrajectoryPoint p = trajectory.at(t);
+    ++evaluated;
     check(p.q, t);
     for (const auto& [v, name] : {std::pair<const Eigen::Vector3d*, const char*>{&p.qd, "q_d_dot"},
                                   {&p.qdd, "q_d_ddot"}}) {
@@ -683,10 +686,23 @@ void check_trajectory(const Model& model, const Trajectory& trajectory,
       }
     }
   };
-  for (std::int64_t k = 0; k <= plan.total_steps; k += stride) {
+  // Every RK4 step time (the plant visits them all) up to the end, or up to the end of the first
+  // period of a periodic motion (the later ones repeat it), thinned to at most
+  // max_checks / (evaluation_weight x models) + 1 evenly spaced ones (the stride rounds up),
+  // which bounds the cost of a validation; then the end.
+  std::int64_t last = plan.total_steps;
+  if (const double period = trajectory.period(); period > 0.0 && period < plan.duration) {
+    // The step at or just after the period's end (a ratio within rounding of a whole number is it).
+    last = std::min(last, static_cast<std::int64_t>(std::ceil(period / options.dt - 1e-9)));
+  }
+  const std::int64_t budget = std::max<std::int64_t>(
+      1, max_checks / (trajectory.evaluation_weight() * (plant_model != nullptr ? 2 : 1)));
+  const std::int64_t stride = (last + budget - 1) / budget;
+  for (std::int64_t k = 0; k <= last; k += std::max<std::int64_t>(1, stride)) {
     check_point(static_cast<double>(k) * options.dt);
   }
   check_point(plan.duration);
+  return evaluated;
 }
 
 SimulationResult simulate(const Model& model, const Trajectory& trajectory,

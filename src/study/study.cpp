@@ -158,22 +158,6 @@ const Uncertainty& point_uncertainty(const StudyPlan& plan, std::size_t point, U
 
 }  // namespace
 
-bool key_keeps_reachability(const std::string& key) {
-  const std::vector<std::string> path = parse_key_path(key, key);
-  if (path.empty()) return false;
-  const std::string& section = path[0];
-  if (section == "controller" || section == "actuators" || section == "sensors") return true;
-  const auto is_mass_or_gravity = [](const std::string& k) {
-    return k == "m1" || k == "m2" || k == "m3" || k == "m4" || k == "g" || k == "gravity";
-  };
-  if (section == "robot") return path.size() == 2 && is_mass_or_gravity(path[1]);
-  if (section == "plant" && path.size() >= 2) {
-    if (path[1] == "friction" || path[1] == "actuators") return true;
-    return path.size() == 2 && is_mass_or_gravity(path[1]);
-  }
-  return false;
-}
-
 const std::vector<std::string>& study_metric_names() {
   static const std::vector<std::string> names = {
       "position_rsme", "velocity_rsme",      "max_position_error_after_settle",

@@ -340,21 +340,32 @@ TrajectoryPoint FourierTrajectory::series_at(double t) const {
   const double s1 = std::sin(w * t);
   const double c1 = std::cos(w * t);
   double s = s1, c = c1;
-  TrajectoryPoint p;
-  p.q = center_;
-  for (Eigen::Index l = 0; l < a_.cols(); ++l) {
+  // Sums in plain arrays over the column-major coefficients (3 per harmonic): the same
+  // operations in the same order as by element, without the per-element checks of a build
+  // with assertions (validation evaluates up to 40000 points of 20 harmonics).
+  double q[3] = {center_.x(), center_.y(), center_.z()};
+  double qd[3] = {0.0, 0.0, 0.0};
+  double qdd[3] = {0.0, 0.0, 0.0};
+  const double* pa = a_.data();
+  const double* pb = b_.data();
+  const Eigen::Index n = a_.cols();
+  for (Eigen::Index l = 0; l < n; ++l, pa += 3, pb += 3) {
     const double k = static_cast<double>(l + 1);
     const double wl = w * k;
     for (int i = 0; i < 3; ++i) {
-      const double a = a_(i, l), b = b_(i, l);
-      p.q[i] += (a * s - b * c) / wl;
-      p.qd[i] += a * c + b * s;
-      p.qdd[i] += wl * (b * c - a * s);
+      const double a = pa[i], b = pb[i];
+      q[i] += (a * s - b * c) / wl;
+      qd[i] += a * c + b * s;
+      qdd[i] += wl * (b * c - a * s);
     }
     const double s_next = s * c1 + c * s1;
     c = c * c1 - s * s1;
     s = s_next;
   }
+  TrajectoryPoint p;
+  p.q = Eigen::Vector3d(q[0], q[1], q[2]);
+  p.qd = Eigen::Vector3d(qd[0], qd[1], qd[2]);
+  p.qdd = Eigen::Vector3d(qdd[0], qdd[1], qdd[2]);
   return p;
 }
 
@@ -381,6 +392,16 @@ double Trajectory::duration() const {
     double operator()(const FourierTrajectory& f) const { return f.duration(); }
   };
   return std::visit(Visitor{}, v_);
+}
+
+double Trajectory::period() const {
+  const auto* f = std::get_if<FourierTrajectory>(&v_);
+  return f != nullptr ? f->period() : 0.0;
+}
+
+int Trajectory::evaluation_weight() const {
+  const auto* f = std::get_if<FourierTrajectory>(&v_);
+  return f != nullptr ? (f->harmonics() + 4) / 5 : 1;
 }
 
 const char* Trajectory::type_name() const {

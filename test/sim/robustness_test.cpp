@@ -381,54 +381,112 @@ TEST_F(ScenarioFile, EmptyPath) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The cost of a validation. check_trajectory visits every RK4 step time, thinned to at most
-// 200000 (+ the end); so no plan the limits allow may cost much more than 5 times the paper's
-// scenario (40001 step times), and none more than 100 ms in a Release build.
+// The cost of a validation, counted: check_trajectory evaluates every RK4 step time, thinned to
+// kMaxTrajectoryChecks / (evaluation weight x models) + the end, and a periodic motion over its
+// first period only. The time this takes is measured by BM_ValidateScenario (bench/), and the
+// fuzzer fails any input slower than 25 times the paper's scenario.
 
-double BestMs(const std::string& text, int runs = 3) {
-  double best = 1e300;
-  for (int i = 0; i < runs; ++i) {
-    const auto t0 = std::chrono::steady_clock::now();
-    try {
-      (void)parse_scenario(text, "sc.toml");
-    } catch (const InputError&) {
-    }
-    best = std::min(best, std::chrono::duration<double, std::milli>(
-                              std::chrono::steady_clock::now() - t0)
-                              .count());
-  }
-  return best;
+// The points that validation evaluates for the scenario as read.
+std::int64_t PointsChecked(const std::string& toml) {
+  return check_scenario_trajectory(parse_scenario(toml, "sc.toml"));
 }
 
-TEST(ValidationCost, BoundedWhateverTheStepCount) {
-  const double paper_ms = BestMs("");
+std::string FourierOf(int harmonics, double base_frequency, int periods) {
+  // Small coefficients that meet the rest constraints: sum_l a_il = 0 (the last one takes
+  // -(N - 1) a) and sum_l l b_il = 0 (b = 0).
+  std::string a = "[", b = "[";
+  for (int i = 0; i < 3; ++i) {
+    a += i ? ", [" : "[";
+    b += i ? ", [" : "[";
+    for (int l = 0; l < harmonics; ++l) {
+      a += (l ? ", " : "") + std::string(l + 1 < harmonics ? "0.0005" : std::to_string(-0.0005 * (harmonics - 1)));
+      b += l ? ", 0" : "0";
+    }
+    a += "]";
+    b += "]";
+  }
+  return "[trajectory]\ntype = \"fourier\"\ncenter = [0.45, 0.42, 0.35]\nbase_frequency = " +
+         std::to_string(base_frequency) + "\nperiods = " + std::to_string(periods) +
+         "\na = " + a + "]\nb = " + b + "]\n";
+}
+
+TEST(ValidationCost, PointsBoundedWhateverTheStepCount) {
   struct Plan {
     const char* what;
     std::string toml;
+    std::int64_t expected;  // the points the rule above gives
   };
+  const std::int64_t n = kMaxTrajectoryChecks;
   for (const Plan& p : {
-           // Just under twice 200000 steps: the stride must round up.
-           Plan{"399999 steps", "[trajectory]\nduration = 39.9999\n[simulation]\nsample_rate = 10000\n"},
-           Plan{"4e6 steps", "[trajectory]\nduration = 400\n"},
-           // 7999999 steps, just under twice the former cap of 4e6 checks.
-           Plan{"7999999 steps", "[simulation]\ndt = 1e-5\nsample_rate = 100000\nduration = 79.99999\n"},
-           // 3.9996e9 steps and 9999001 samples, both just under their limits.
-           Plan{"3.9996e9 steps", "[simulation]\ndt = 1e-5\nsample_rate = 250\nduration = 39996\n"},
+           // The paper's scenario: 4 s at 1e-4 s, every one of its 40001 step times + the end.
+           Plan{"the paper's scenario", "", 40001 + 1},
+           // Just under twice 200000 steps: the stride rounds up to 2, 200000 points + the end.
+           Plan{"399999 steps", "[trajectory]\nduration = 39.9999\n[simulation]\nsample_rate = 10000\n",
+                200000 + 1},
+           Plan{"4e6 steps", "[trajectory]\nduration = 400\n", n + 1 + 1},
+           Plan{"7999999 steps", "[simulation]\ndt = 1e-5\nsample_rate = 100000\nduration = 79.99999\n",
+                200000 + 1},
+           Plan{"3.9996e9 steps", "[simulation]\ndt = 1e-5\nsample_rate = 250\nduration = 39996\n",
+                200001 + 1},  // stride 19998, which divides 3.9996e9
            Plan{"4e9 steps, waypoints",
                 "[trajectory]\ntype = \"waypoints\"\npoints = [[0.5, 0.35, 0.3], [0.5, 0.5, 0.3], "
                 "[0.35, 0.5, 0.3]]\nsegment_duration = 2000\n[simulation]\ndt = 1e-6\n"
-                "sample_rate = 1\n"},
+                "sample_rate = 1\n",
+                n + 1 + 1},
+           // A plant with other lengths: both robots at each point, so half the points.
+           Plan{"4e6 steps, plant's own lengths", "[trajectory]\nduration = 400\n[plant]\nL1 = 0.49\n",
+                n / 2 + 1 + 1},
+           // A plant differing only in masses has the model's reach: one robot checked.
+           Plan{"4e6 steps, heavier plant", "[trajectory]\nduration = 400\n[plant]\nm4 = 1.3\n",
+                n + 1 + 1},
+           // 20 harmonics weigh 4: 50000 points of one period (100 s, 1e6 steps: stride 20).
+           Plan{"fourier, 20 harmonics, 1e6 steps", FourierOf(20, 0.01, 1), 50000 + 1 + 1},
+           // ... and a quarter of that with a plant of other lengths.
+           Plan{"fourier, 20 harmonics, plant's own lengths",
+                FourierOf(20, 0.01, 1) + "[plant]\nL1 = 0.49\n", 25000 + 1 + 1},
+           // 1000 periods of 1 s: the first period only, each of its 10001 step times.
+           Plan{"fourier, 1000 periods", FourierOf(2, 1.0, 1000), 10001 + 1},
        }) {
     SCOPED_TRACE(p.what);
-    ASSERT_NO_THROW((void)parse_scenario(p.toml, "sc.toml")) << "the plan must be valid";
-    const double ms = BestMs(p.toml);
-    std::printf("validation of %s: %.2f ms (the paper's scenario: %.2f ms)\n", p.what, ms,
-                paper_ms);
-    // The bound the fuzzer uses too (fuzz/scenario_fuzzer.cpp): 25 times the paper's scenario.
-    EXPECT_LT(ms, 25.0 * paper_ms);
-#ifndef CPMSIM_INSTRUMENTED
-    EXPECT_LT(ms, 100.0);
-#endif
+    EXPECT_EQ(PointsChecked(p.toml), p.expected);
+  }
+}
+
+// A periodic motion checked over its first period is checked everywhere: a point of any later
+// period is the same point of the first (the series is periodic to rounding).
+TEST(ValidationCost, FourierPeriodsRepeatTheFirst) {
+  const Scenario sc = parse_scenario(FourierOf(5, 2.0, 7), "sc.toml");
+  const auto& f = std::get<FourierTrajectory>(sc.trajectory.variant());
+  for (double t : {0.013, 0.1, 0.25, 0.377, 0.4999}) {
+    for (int k = 1; k < 7; ++k) {
+      const TrajectoryPoint a = f.at(t), b = f.at(t + 0.5 * k);
+      EXPECT_LT((a.q - b.q).norm(), 1e-13);
+      EXPECT_LT((a.qd - b.qd).norm(), 1e-12);
+      EXPECT_LT((a.qdd - b.qdd).norm(), 1e-10);
+    }
+  }
+}
+
+// [uncertainty]: however many entries, the ones that move the reach are checked together at
+// their centres (and a centre that leaves the workspace is rejected, naming them).
+TEST(ValidationCost, UncertaintyCentresCheckedTogether) {
+  const std::string base = "[trajectory]\nradius = 0.1\n[uncertainty]\n";
+  EXPECT_NO_THROW(parse_scenario(base + "\"trajectory.radius\" = {uniform = [0.1, 0.2]}\n"
+                                        "\"robot.m4\" = {uniform = [0.2, 0.4]}\n"
+                                        "\"plant.L1\" = {uniform = [0.49, 0.51]}\n",
+                                 "sc.toml"));
+  // radius 0.6 at the midpoint leaves the workspace (the paper's circle has 0.175 m).
+  try {
+    parse_scenario(base + "\"trajectory.radius\" = {uniform = [0.1, 1.1]}\n"
+                          "\"robot.m4\" = {uniform = [0.2, 0.4]}\n",
+                   "sc.toml");
+    FAIL() << "a centre outside the workspace must be rejected";
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    EXPECT_EQ(msg.rfind("sc.toml:", 0), 0u) << msg;
+    EXPECT_NE(msg.find("\"trajectory.radius\" = 0.6"), std::string::npos) << msg;
+    EXPECT_EQ(msg.find("robot.m4\" ="), std::string::npos) << msg;  // masses do not move it
+    EXPECT_NE(msg.find("outside the workspace"), std::string::npos) << msg;
   }
 }
 

@@ -5,6 +5,7 @@
 /// invalid values are rejected with an InputError naming file:line:col, the key, the value and
 /// what was expected.
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -74,16 +75,30 @@ struct ScenarioChecks {
   /// and on the plant's robot (check_trajectory). A study whose runs differ only in keys that
   /// cannot change that (masses, friction, controller, ...) checks it once, on its base.
   bool reachability = true;
+  /// The budget of that check (check_trajectory's max_checks).
+  std::int64_t max_trajectory_checks = kMaxTrajectoryChecks;
 };
 Scenario parse_scenario(std::string_view text, const std::string& source,
                         const std::vector<Override>& overrides, const ScenarioChecks& checks);
+
+/// Whether a scenario key (dotted, as --set writes it) cannot change the reachability check
+/// (check_trajectory): masses, gravity, friction, actuators, sensors, controller keys.
+bool key_keeps_reachability(const std::string& key);
+
+/// The reachability part of validate_scenario: check_trajectory on the model, and on the
+/// plant's robot too when its lengths or elbows differ from the model's (masses, gravity and
+/// friction do not move the workspace). Returns the points evaluated; throws InputError.
+std::int64_t check_scenario_trajectory(const Scenario& scenario,
+                                       std::int64_t max_checks = kMaxTrajectoryChecks);
 
 /// Checks a scenario as a whole: model, controller, simulation options against the trajectory,
 /// and the trajectory (and initial position) reachable and clear of singularities at every
 /// sample time. Throws InputError naming the first failure (time and point for the trajectory).
 void validate_scenario(const Scenario& scenario);
-/// validate_scenario without check_trajectory when !check_reachability.
-void validate_scenario(const Scenario& scenario, bool check_reachability);
+/// validate_scenario without check_trajectory when !check_reachability, else with at most
+/// max_trajectory_checks points.
+void validate_scenario(const Scenario& scenario, bool check_reachability,
+                       std::int64_t max_trajectory_checks = kMaxTrajectoryChecks);
 
 /// One paragraph on how the simulated robot differs from the controller's model: the [plant]
 /// keys that differ from [robot], the friction, the actuators' lag and delay, the sensors;

@@ -155,12 +155,25 @@ struct SimulationPlan {
 /// Throws InputError whose key() names the option at fault.
 SimulationPlan plan_simulation(const SimulationOptions& options, double trajectory_duration);
 
-/// Checks that q_d at every RK4 step time (runs over 200000 steps: 200000 evenly spaced ones and
-/// the end; the run's own safety stops cover the rest), and the initial
-/// position if set, is reachable and at least options.singularity_margin from a singularity. Throws InputError (key "trajectory" or
-/// "simulation.initial_position") naming the first time and point that fail.
-void check_trajectory(const Model& model, const Trajectory& trajectory,
-                      const SimulationOptions& options);
+/// Budget of check_trajectory: the trajectory points it evaluates (+ the end) for a trajectory
+/// of evaluation weight 1 (Trajectory::evaluation_weight: a Fourier series of N harmonics
+/// weighs ceil(N / 5)) checked on one model; with a weight w and two models, a budget of
+/// max_checks makes max_checks / (2 w) points. About 0.1 us a point and model in a Release
+/// build, so about 20 ms at most.
+inline constexpr std::int64_t kMaxTrajectoryChecks = 200'000;
+
+/// Checks that q_d at every RK4 step time, and the initial position if set, is reachable and at
+/// least options.singularity_margin from a singularity for `model`, and for `plant_model` too
+/// when not null (the real robot, whose lengths may differ; each point is evaluated once for
+/// both). The step times are thinned to at most max_checks / (evaluation_weight x models) evenly
+/// spaced ones and the end (the run's own safety stops cover the rest); a periodic trajectory
+/// (Trajectory::period) is checked over its first period, which every later one repeats.
+/// Throws InputError (key "trajectory" or "simulation.initial_position") naming the first time
+/// and point that fail, and for `plant_model` that it is the plant's robot. Returns the number
+/// of trajectory points evaluated.
+std::int64_t check_trajectory(const Model& model, const Trajectory& trajectory,
+                              const SimulationOptions& options, const Model* plant_model = nullptr,
+                              std::int64_t max_checks = kMaxTrajectoryChecks);
 
 /// A configured run: the closed loop over a plant and a control law. The constructor validates
 /// the options against the trajectory and places the plant at the initial state (throws

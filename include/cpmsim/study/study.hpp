@@ -49,10 +49,6 @@ struct StudyPlan {
   bool check_reachability_per_job = true;
 };
 
-/// Whether a scenario key (dotted, as --set writes it) cannot change the reachability check
-/// (check_trajectory): masses, gravity, friction, actuators, sensors, controller keys.
-bool key_keeps_reachability(const std::string& key);
-
 /// Checks and returns the plan: every value of every dimension read with the base scenario
 /// (the other dimensions at their first value), draws only from a scenario with [uncertainty]
 /// and never of a swept key. Throws InputError naming the flag and the value at fault.

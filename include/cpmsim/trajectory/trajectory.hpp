@@ -154,6 +154,13 @@ class Trajectory {
   double duration() const;
   /// "circle", "line", "waypoints", "spline" or "fourier".
   const char* type_name() const;
+  /// The time after which q_d, q_d' and q_d'' repeat exactly, 1 / f_f for a Fourier series
+  /// (over the whole of [0, duration]); 0 for the others.
+  double period() const;
+  /// Cost of one evaluation in evaluations of a circle, which bounds the points that a
+  /// validation evaluates (check_trajectory): ceil(N / 5) for a Fourier series of N harmonics
+  /// (20 harmonics cost about 3 times a circle's point in a Release build), 1 for the others.
+  int evaluation_weight() const;
   const Variant& variant() const { return v_; }
 
  private:
