@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "cpmsim/error.hpp"
+#include "slotine_li.hpp"
 
 namespace cpmsim {
 
@@ -151,16 +152,10 @@ ControlStatus AdaptiveController::compute(double /*t*/, const TrajectoryPoint& r
                                           const DynamicsTerms* /*model_terms*/,
                                           Eigen::Vector3d& requested) {
   if (!inputs_finite(ref, q, qd)) return ControlStatus::non_finite_input;
-  if (inverse_kinematics(model_, q, kin_) != KinematicsStatus::ok) {
+  const AdaptiveSettings& p = settings_;
+  if (!detail::slotine_li_reference(model_, ref, q, qd, p.lambda, kin_, s_, Y_)) {
     return ControlStatus::model_unreachable;
   }
-  const AdaptiveSettings& p = settings_;
-  const Eigen::Vector3d e = ref.q - q;
-  const Eigen::Vector3d edot = ref.qd - qd;
-  s_ = edot + p.lambda.cwiseProduct(e);
-  const Eigen::Vector3d qr_d = ref.qd + p.lambda.cwiseProduct(e);
-  const Eigen::Vector3d qr_dd = ref.qdd + p.lambda.cwiseProduct(edot);
-  slotine_li_regressor(model_, kin_, qd, qr_d, qr_dd, Y_);
   requested.noalias() = Y_ * theta_;
   requested += p.kd.cwiseProduct(s_);
   double w = 1.0;

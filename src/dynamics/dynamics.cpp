@@ -2,6 +2,8 @@
 
 #include <limits>
 
+#include "../kinematics/link_normal.hpp"
+
 namespace cpmsim {
 
 namespace {
@@ -18,23 +20,6 @@ inline Eigen::Vector3d gamma_transpose_times(const Eigen::Matrix3d& G, double w0
           G(0, 2) * w0 + G(1, 2) * w1};
 }
 
-// g . d(base position of M_i)/d th_i1 / L1: gravity along the in-plane normal of link 1,
-// (-sin th_i1, cos th_i1), mapped into the base frame (limb_plane_to_base). The only way the
-// passive angles enter the potential.
-inline double gravity_along_link1_normal(const Eigen::Vector3d& g, const LimbSolution& s,
-                                         int limb) {
-  const double nx = -s.e1.y();
-  const double ny = s.e1.x();
-  switch (limb) {
-    case 0:  // (u, v) -> (y, z)
-      return g.y() * nx + g.z() * ny;
-    case 1:  // (u, v) -> (z, x)
-      return g.z() * nx + g.x() * ny;
-    default:  // (u, v) -> (x, -y)
-      return g.x() * nx - g.y() * ny;
-  }
-}
-
 }  // namespace
 
 Eigen::Vector3d gravity_terms(const Model& model, const KinematicsData& kin) {
@@ -43,9 +28,9 @@ Eigen::Vector3d gravity_terms(const Model& model, const KinematicsData& kin) {
   // Link 1 and the lumped mass at M_i rotate with th_i1: dV/dq = -moment (g . n1) Gamma_i^T.
   const double mm = -model.link_moment();
   return model.constant_gravity_force() +
-         gamma_transpose_times(kin.Gamma, mm * gravity_along_link1_normal(g, kin.limb[0], 0),
-                               mm * gravity_along_link1_normal(g, kin.limb[1], 1),
-                               mm * gravity_along_link1_normal(g, kin.limb[2], 2));
+         gamma_transpose_times(kin.Gamma, mm * detail::along_link1_normal(g, kin.limb[0], 0),
+                               mm * detail::along_link1_normal(g, kin.limb[1], 1),
+                               mm * detail::along_link1_normal(g, kin.limb[2], 2));
 }
 
 void dynamics_terms(const Model& model, const KinematicsData& kin, const Eigen::Vector3d& qd,

@@ -2,25 +2,11 @@
 
 #include <cmath>
 
+#include "../kinematics/link_normal.hpp"
+
 namespace cpmsim {
 
 namespace {
-
-// g_hat . n_i1 with n_i1 = (-sin th_i1, cos th_i1) in limb i's plane mapped into the base frame
-// (as dynamics.cpp's gravity_along_link1_normal, for a unit direction).
-inline double direction_along_link1_normal(const Eigen::Vector3d& g, const LimbSolution& s,
-                                           int limb) {
-  const double nx = -s.e1.y();
-  const double ny = s.e1.x();
-  switch (limb) {
-    case 0:  // (u, v) -> (y, z)
-      return g.y() * nx + g.z() * ny;
-    case 1:  // (u, v) -> (z, x)
-      return g.z() * nx + g.x() * ny;
-    default:  // (u, v) -> (x, -y)
-      return g.x() * nx - g.y() * ny;
-  }
-}
 
 inline double sign_of(double v) { return v > 0.0 ? 1.0 : (v < 0.0 ? -1.0 : 0.0); }
 
@@ -35,7 +21,7 @@ inline void fill_gravity_and_friction(const Model& model, const KinematicsData& 
   const Eigen::Vector3d g_hat = gravity_direction(model);
   Eigen::Vector3d w;
   for (int i = 0; i < 3; ++i) {
-    w[i] = -direction_along_link1_normal(g_hat, kin.limb[static_cast<std::size_t>(i)], i);
+    w[i] = -detail::along_link1_normal(g_hat, kin.limb[static_cast<std::size_t>(i)], i);
   }
   Y.col(kParamC).noalias() = kin.Gamma.transpose() * w;
   Y.col(kParamE) = -g_hat;
