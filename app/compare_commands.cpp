@@ -34,15 +34,17 @@ int run_compare(const CompareArgs& args) {
   if (!args.report.empty()) check_report_assets(assets);
   const ComparePlan plan =
       plan_compare(read_scenario_text(args.scenario), args.scenario, std::move(fixed),
-                   parse_compare_controllers(args.controllers), args.runs, args.seed);
-  const Scenario& sc = plan.nominal.base;
+                   parse_compare_controllers(args.controllers), args.runs, args.seed,
+                   args.anfis_model);
+  const Scenario& sc = plan.nominal.front().base;
   for (const std::string& n : sc.notes) std::fprintf(stderr, "cpmsim: note: %s\n", n.c_str());
+  for (const std::string& n : plan.notes) std::fprintf(stderr, "cpmsim: note: %s\n", n.c_str());
 
   BatchOptions batch;
   batch.threads = args.threads;
   batch.progress = true;
   batch.cancel = &g_compare_cancel;
-  const std::size_t jobs = plan.entries.size() * (1 + args.runs);
+  const std::size_t jobs = compare_jobs(plan);
   fmt::print(summary(), "compare {}: {} laws{}; {} runs on {} threads\n", args.scenario,
              plan.entries.size(),
              args.runs > 0 ? fmt::format(", each on the scenario and {} drawn robots (seed {})",
@@ -112,16 +114,11 @@ int run_compare(const CompareArgs& args) {
     report.model = &model;
     report.trajectory = sc.trajectory;
     report.options = sc.simulation;
-    std::vector<Scenario> scenarios;
-    scenarios.reserve(plan.entries.size());
-    for (std::size_t e = 0; e < plan.entries.size(); ++e) {
-      scenarios.push_back(parse_scenario(plan.nominal.text, plan.nominal.source,
-                                         study_job_overrides(plan.nominal, e), false));
-    }
     for (std::size_t e = 0; e < plan.entries.size(); ++e) {
       if (!result.nominal[e].outcome.ran || result.nominal_results[e].trace.size() == 0) continue;
-      report.runs.push_back({plan.entries[e].label(), scenarios[e].controller,
-                             &result.nominal_results[e], std::nullopt, scenarios[e].actuators});
+      const Scenario& es = plan.nominal[e].base;
+      report.runs.push_back({plan.entries[e].label(), es.controller, &result.nominal_results[e],
+                             std::nullopt, es.actuators});
     }
     files.emplace_back(args.report, render_report(report, assets));
   }

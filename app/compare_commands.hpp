@@ -1,6 +1,7 @@
 #pragma once
-// cpmsim compare: every control law on one scenario's plant, with and without friction
-// compensation, optionally over the robots of its [uncertainty] (study/compare.hpp).
+// cpmsim compare: every control law on one scenario's plant (the paper's four with and without
+// friction compensation, adaptive, sliding_mode, anfis_pd given a model), optionally over the
+// robots of its [uncertainty] (study/compare.hpp).
 // Returns the exit code; throws cpmsim::InputError for bad input.
 
 #include <cstdint>
@@ -20,6 +21,7 @@ struct CompareArgs {
   std::string csv;
   std::string report;
   std::string report_assets;
+  std::string anfis_model;  // --anfis-model: the model file of anfis_pd (else the scenario's)
 };
 int run_compare(const CompareArgs& args);
 

@@ -426,14 +426,18 @@ int main(int argc, char** argv) {
 
   cpmsim::cli::CompareArgs cmp;
   CLI::App* compare = app.add_subcommand(
-      "compare", "Every control law on the scenario's plant, without and with friction "
-                 "compensation (and with --runs N over its [uncertainty]): errors, forces, "
-                 "saturation, chattering");
+      "compare", "Every control law on the scenario's plant: the paper's four without and "
+                 "with friction compensation, adaptive, sliding_mode and anfis_pd (and with "
+                 "--runs N over its [uncertainty]): errors, forces, saturation, chattering");
   compare->add_option("scenario", cmp.scenario, "Scenario file (TOML)")->required();
   compare->add_option("--controllers", cmp.controllers,
                       "all, or laws separated by commas (pd,pd_gravity,pd_feedforward,"
-                      "computed_torque); each runs without and with friction compensation")
+                      "computed_torque, each without and with friction compensation; adaptive, "
+                      "sliding_mode, anfis_pd); all leaves anfis_pd out without a model")
       ->capture_default_str();
+  compare->add_option("--anfis-model", cmp.anfis_model,
+                      "ANFIS model (cpmsim train-anfis) for anfis_pd; default: the scenario's "
+                      "controller.anfis_model");
   compare->add_option("--runs", cmp.runs,
                       "Also run each law on N robots drawn from [uncertainty] (the same N for all)");
   compare->add_option("--seed", cmp.seed, "Seed of the draws")->capture_default_str();

@@ -28,6 +28,7 @@ set(CPMSIM_TESTS
   study/warnings_test
   study/uncertainty_test
   study/study_test
+  study/compare_test
   plant/mjcf_test
   plant/friction_test
   identification/regressor_test

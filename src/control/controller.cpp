@@ -49,6 +49,28 @@ std::optional<ControllerType> controller_from_name(std::string_view name) {
   return std::nullopt;
 }
 
+const std::vector<std::string_view>& controller_keys(ControllerType type) {
+  static const std::vector<std::string_view> paper{"type", "kp", "kd", "friction_compensation",
+                                                   "friction_velocity", "friction_smoothing",
+                                                   "anfis_model"};
+  static const std::vector<std::string_view> adaptive{
+      "type", "lambda", "kd", "gain", "initial_estimates", "lower_bounds", "upper_bounds",
+      "dead_zone"};
+  static const std::vector<std::string_view> sliding_mode{"type", "lambda", "kd", "rho", "eta", "phi"};
+  switch (type) {
+    case ControllerType::adaptive:
+      return adaptive;
+    case ControllerType::sliding_mode:
+      return sliding_mode;
+    default:
+      return paper;
+  }
+}
+
+bool is_controller_gain_key(std::string_view key) {
+  return key == "kp" || key == "kd" || key == "lambda";
+}
+
 const char* friction_velocity_name(FrictionVelocity v) {
   return v == FrictionVelocity::measured ? "measured" : "desired";
 }

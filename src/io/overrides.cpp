@@ -1,8 +1,10 @@
 #include "cpmsim/io/overrides.hpp"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
+#include <optional>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -258,15 +260,19 @@ nlohmann::json override_value_json(const Override& o) {
 
 std::vector<std::string> apply_overrides(toml::table& root, const std::vector<Override>& overrides) {
   std::vector<std::string> notes;
-  // The document's law and whether it writes gains, before any override.
+  // The document's law and its [controller] keys, before any override.
   const toml::node* type_node = at(root, {"controller", "type"});
   const std::string file_type = type_node != nullptr && type_node->is_string()
                                     ? type_node->as_string()->get()
                                     : std::string(controller_name(ControllerParams{}.type));
-  const bool file_gains = at(root, {"controller", "kp"}) != nullptr ||
-                          at(root, {"controller", "kd"}) != nullptr;
+  std::vector<std::string> file_keys;
+  if (const toml::node* c = root.get("controller"); c != nullptr && c->is_table()) {
+    for (auto&& [k, v] : *c->as_table()) file_keys.emplace_back(k.str());
+  }
   const Override* type_override = nullptr;
   bool gains_overridden = false;
+  bool table_overridden = false;           // --set controller={...}: the table is the override's
+  std::vector<std::string> set_keys;       // [controller] keys an override sets
   for (const Override& o : overrides) {
     toml::table* t = &root;
     std::size_t depth = 0;
@@ -288,23 +294,59 @@ std::vector<std::string> apply_overrides(toml::table& root, const std::vector<Ov
     const toml::key k = it->first;
     it->second.visit([&](auto&& v) { t->insert_or_assign(k, std::move(v)); });
     if (o.path.size() >= 1 && o.path[0] == "controller") {
-      if (o.path.size() == 1 || o.path[1] == "kp" || o.path[1] == "kd") gains_overridden = true;
+      if (o.path.size() == 1) table_overridden = true;
+      if (o.path.size() == 1 || is_controller_gain_key(o.path[1])) gains_overridden = true;
+      if (o.path.size() >= 2) set_keys.push_back(o.path[1]);
       if (o.path.size() == 2 && o.path[1] == "type") type_override = &o;
     }
   }
-  if (type_override != nullptr && file_gains && !gains_overridden) {
-    const toml::node* n = at(root, {"controller", "type"});
-    const std::string new_type = n != nullptr && n->is_string() ? n->as_string()->get() : "";
-    if (new_type != file_type) {
-      toml::table* c = root.get("controller")->as_table();
-      c->erase("kp");
-      c->erase("kd");
-      notes.push_back(fmt::format(
-          "{}: the scenario's controller.kp and kd, gains of {} (in its units), are not carried "
-          "over to {}, which takes Table 3's gains; set controller.kp and controller.kd as well "
-          "to choose them",
-          type_override->origin, file_type, new_type));
+  if (type_override == nullptr || table_overridden) return notes;
+  const toml::node* n = at(root, {"controller", "type"});
+  const std::string new_type = n != nullptr && n->is_string() ? n->as_string()->get() : "";
+  const std::optional<ControllerType> law = controller_from_name(new_type);
+  toml::node* cn = root.get("controller");
+  if (new_type == file_type || !law || cn == nullptr || !cn->is_table()) return notes;
+  toml::table* c = cn->as_table();
+  const auto set_by_override = [&](const std::string& key) {
+    return std::find(set_keys.begin(), set_keys.end(), key) != set_keys.end();
+  };
+  const auto join = [](const std::vector<std::string>& keys) {
+    std::string s;
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+      s += (i == 0 ? "controller." : i + 1 == keys.size() ? " and " : ", ") + keys[i];
     }
+    return s;
+  };
+  // The gains of the document's law are not carried over to another (unless an override sets
+  // one of them: then the user chose the gains).
+  std::vector<std::string> gains;
+  if (!gains_overridden) {
+    for (const std::string& key : file_keys) {
+      if (is_controller_gain_key(key)) gains.push_back(key);
+    }
+  }
+  for (const std::string& key : gains) c->erase(key);
+  if (!gains.empty()) {
+    notes.push_back(fmt::format(
+        "{}: the scenario's {}, gains of {} (in its units), are not carried over to {}, which "
+        "takes its default gains (Table 3's for the paper's four); set them as well to choose "
+        "them",
+        type_override->origin, join(gains), file_type, new_type));
+  }
+  // The document's keys the new law does not accept (another law's own settings) are dropped;
+  // a key an override sets stays, and the reader judges it.
+  const std::vector<std::string_view>& accepted = controller_keys(*law);
+  std::vector<std::string> dropped;
+  for (const std::string& key : file_keys) {
+    if (c->get(key) == nullptr || set_by_override(key)) continue;
+    if (std::find(accepted.begin(), accepted.end(), key) != accepted.end()) continue;
+    dropped.push_back(key);
+  }
+  for (const std::string& key : dropped) c->erase(key);
+  if (!dropped.empty()) {
+    notes.push_back(fmt::format("{}: the scenario's {}, settings of {}, are dropped: {} does not "
+                                "take them",
+                                type_override->origin, join(dropped), file_type, new_type));
   }
   return notes;
 }

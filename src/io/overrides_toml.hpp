@@ -15,10 +15,16 @@ namespace cpmsim {
 /// those of the text "KEY = VALUE"), so that a message locating them names the override. Throws
 /// InputError naming the override when a table on its path is a value in the document.
 ///
-/// One rule keeps gains with their law: an override of controller.type to another law, without
-/// one of controller.kp / controller.kd / controller itself, drops the kp and kd the document
-/// writes (they are in the units of the document's law; the new law takes Table 3's gains).
-/// Returns a note for each such drop.
+/// Two rules keep a law's settings with their law when an override of controller.type names
+/// another (known) law, unless an override sets the [controller] table itself:
+/// - gains: without an override of one of controller.kp / kd / lambda, the kp, kd and lambda
+///   the document writes are dropped (they are tuned for the document's law; the new law takes
+///   its defaults: Table 3's for the paper's four, control/adaptive.hpp's and
+///   control/sliding_mode.hpp's for those);
+/// - other keys: the document's [controller] keys the new law does not accept
+///   (controller_keys, e.g. an adaptive scenario's gain or a sliding-mode one's rho) are
+///   dropped, and only those; a key an override sets is kept (and judged by the reader).
+/// Returns a note for each kind of drop.
 std::vector<std::string> apply_overrides(toml::table& root, const std::vector<Override>& overrides);
 
 }  // namespace cpmsim

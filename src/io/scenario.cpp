@@ -81,12 +81,16 @@ class Reader {
 
   void only_keys(const toml::table& t, const std::string& prefix,
                  std::initializer_list<const char*> allowed) const {
+    only_keys(t, prefix, std::vector<std::string_view>(allowed.begin(), allowed.end()));
+  }
+  void only_keys(const toml::table& t, const std::string& prefix,
+                 const std::vector<std::string_view>& allowed) const {
     for (auto&& [k, v] : t) {
       bool ok = false;
-      for (const char* a : allowed) ok = ok || k.str() == a;
+      for (std::string_view a : allowed) ok = ok || k.str() == a;
       if (!ok) {
         std::string list;
-        for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+        for (std::string_view a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
         const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
         throw InputError(fmt::format("{}: unknown key '{}'; expected one of: {}",
                                      where(k.source()), key, list),
@@ -445,8 +449,7 @@ void read_controller(const Reader& rd, const toml::table& t, ControllerParams& c
     c.type = *type;
   }
   if (c.type == ControllerType::adaptive) {
-    rd.only_keys(t, "controller", {"type", "lambda", "kd", "gain", "initial_estimates",
-                                   "lower_bounds", "upper_bounds", "dead_zone"});
+    rd.only_keys(t, "controller", controller_keys(c.type));
     c.lambda = Eigen::Vector3d::Constant(25.0);
     c.kd = Eigen::Vector3d::Constant(250.0);
     AdaptiveParams& a = c.adaptive;
@@ -467,7 +470,7 @@ void read_controller(const Reader& rd, const toml::table& t, ControllerParams& c
     if (const toml::node* n = t.get("upper_bounds")) a.upper = read_parameters(rd, *n, "controller.upper_bounds");
     if (const toml::node* n = t.get("dead_zone")) a.dead_zone = rd.non_negative(*n, "controller.dead_zone", "[m/s]");
   } else if (c.type == ControllerType::sliding_mode) {
-    rd.only_keys(t, "controller", {"type", "lambda", "kd", "rho", "eta", "phi"});
+    rd.only_keys(t, "controller", controller_keys(c.type));
     c.lambda = Eigen::Vector3d::Constant(25.0);
     c.kd = Eigen::Vector3d::Constant(100.0);
     SlidingModeParams& m = c.sliding_mode;
@@ -476,8 +479,7 @@ void read_controller(const Reader& rd, const toml::table& t, ControllerParams& c
     if (const toml::node* n = t.get("eta")) m.eta = rd.gains(*n, "controller.eta");
     if (const toml::node* n = t.get("phi")) m.phi = rd.gains(*n, "controller.phi");
   } else {
-    rd.only_keys(t, "controller", {"type", "kp", "kd", "friction_compensation", "friction_velocity",
-                                   "friction_smoothing", "anfis_model"});
+    rd.only_keys(t, "controller", controller_keys(c.type));
     // Gains default to the paper's Table 3 values for the chosen controller (anfis_pd: PD's).
     const PaperTable3Row& row =
         paper_table3_row(c.type == ControllerType::anfis_pd ? ControllerType::pd : c.type);

@@ -2,27 +2,24 @@
 
 #include <algorithm>
 #include <cmath>
-#include <set>
+#include <filesystem>
+#include <system_error>
 
 #include <fmt/format.h>
+#include <toml++/toml.h>
 
 #include "cpmsim/error.hpp"
 #include "cpmsim/io/json.hpp"
+#include "cpmsim/sim/chattering.hpp"
 
 namespace cpmsim {
 
+bool compared_with_friction_compensation(ControllerType type) {
+  return is_paper_controller(type);
+}
+
 double force_chattering(const Trace& trace, double settle_time) {
-  double variation = 0.0;
-  double first = 0.0, last = 0.0;
-  bool started = false;
-  for (std::size_t k = 0; k + 1 < trace.size(); ++k) {
-    if (trace.t[k] < settle_time) continue;
-    if (!started) first = trace.t[k];
-    started = true;
-    variation += (trace.force[k + 1] - trace.force[k]).cwiseAbs().sum();
-    last = trace.t[k + 1];
-  }
-  return started && last > first ? variation / (last - first) : 0.0;
+  return chattering(trace, settle_time).sum();
 }
 
 double force_rms(const Trace& trace) {
@@ -32,11 +29,15 @@ double force_rms(const Trace& trace) {
   return std::sqrt(sum / static_cast<double>(trace.size()));
 }
 
-std::vector<std::string> parse_compare_controllers(const std::string& list) {
+CompareSelection parse_compare_controllers(const std::string& list) {
   std::vector<std::string> known;
   for (ControllerType t : kComparedControllers) known.emplace_back(controller_name(t));
-  if (list == "all") return known;
-  std::vector<std::string> out;
+  CompareSelection out;
+  if (list == "all") {
+    out.types = known;
+    out.all = true;
+    return out;
+  }
   std::size_t begin = 0;
   while (begin <= list.size()) {
     const std::size_t comma = list.find(',', begin);
@@ -50,37 +51,99 @@ std::vector<std::string> parse_compare_controllers(const std::string& list) {
                                    list, name, names),
                        "--controllers");
     }
-    if (std::find(out.begin(), out.end(), name) != out.end()) {
+    if (std::find(out.types.begin(), out.types.end(), name) != out.types.end()) {
       throw InputError(fmt::format("--controllers {}: '{}' is given twice", list, name),
                        "--controllers");
     }
-    out.push_back(name);
+    out.types.push_back(name);
     if (comma == std::string::npos) break;
     begin = comma + 1;
   }
   return out;
 }
 
-ComparePlan plan_compare(std::string text, std::string source, std::vector<Override> overrides,
-                         const std::vector<std::string>& types, std::size_t runs,
-                         std::uint64_t seed) {
-  if (types.empty()) throw InputError("compare: no controller to compare", "--controllers");
-  ComparePlan plan;
-  // Dimensions: friction compensation varies fastest, so that job 2 i + c is law i without
-  // (c = 0) and with (c = 1) compensation.
-  StudyDimension fc{"controller.friction_compensation", {"false", "true"}, "compare"};
-  StudyDimension type{"controller.type", {}, "compare"};
-  for (const std::string& t : types) {
-    type.values.push_back(nlohmann::json(t).dump());
-    plan.entries.push_back({t, false});
-    plan.entries.push_back({t, true});
+namespace {
+
+// Whether the scenario, with the fixed overrides, names an ANFIS model itself
+// (controller.anfis_model in the file or set by an override).
+bool scenario_names_anfis_model(const std::string& text, const std::vector<Override>& overrides) {
+  bool named = false;
+  try {
+    const toml::table root = toml::parse(text);
+    named = root.at_path("controller.anfis_model").is_string();
+  } catch (const toml::parse_error&) {
+    // Not TOML: parse_scenario reports it with its location.
   }
-  plan.nominal = plan_study(text, source, overrides, {fc, type}, 0, seed);
-  if (runs > 0) {
-    plan.montecarlo = plan_study(std::move(text), std::move(source), std::move(overrides),
-                                 {fc, type}, runs, seed);
+  for (const Override& o : overrides) {
+    if (o.path.size() == 2 && o.path[0] == "controller" && o.path[1] == "anfis_model") named = true;
+  }
+  return named;
+}
+
+}  // namespace
+
+ComparePlan plan_compare(std::string text, std::string source, std::vector<Override> overrides,
+                         const CompareSelection& controllers, std::size_t runs,
+                         std::uint64_t seed, const std::string& anfis_model) {
+  if (controllers.types.empty()) {
+    throw InputError("compare: no controller to compare", "--controllers");
+  }
+  ComparePlan plan;
+  plan.runs = runs;
+  plan.seed = seed;
+  const bool has_model = !anfis_model.empty() || scenario_names_anfis_model(text, overrides);
+  const std::string anfis = controller_name(ControllerType::anfis_pd);
+  for (const std::string& t : controllers.types) {
+    const std::optional<ControllerType> type = controller_from_name(t);
+    const Override set_type =
+        make_override("controller.type", nlohmann::json(t).dump(), "compare: controller.type=" + t);
+    if (type && compared_with_friction_compensation(*type)) {
+      for (bool fc : {false, true}) {
+        plan.entries.push_back(
+            {t, fc,
+             {set_type, make_override("controller.friction_compensation", fc ? "true" : "false",
+                                      fmt::format("compare: controller.friction_compensation={}", fc))}});
+      }
+      continue;
+    }
+    if (t == anfis && !has_model) {
+      const std::string how =
+          "give --anfis-model FILE (a model written by cpmsim train-anfis) or set "
+          "controller.anfis_model in the scenario";
+      if (controllers.all) {
+        plan.notes.push_back(fmt::format("anfis_pd left out: it needs an ANFIS model; {}", how));
+        continue;
+      }
+      throw InputError(fmt::format("--controllers: anfis_pd needs an ANFIS model and {} names "
+                                   "none; {}",
+                                   source, how),
+                       "--anfis-model");
+    }
+    CompareEntry entry{t, false, {set_type}};
+    if (t == anfis && !anfis_model.empty()) {
+      // A path as given on the command line: from the working directory (the scenario's own
+      // key is relative to the scenario file).
+      std::error_code ec;
+      std::filesystem::path p = std::filesystem::absolute(anfis_model, ec);
+      if (ec) p = anfis_model;
+      entry.overrides.push_back(make_override("controller.anfis_model",
+                                              nlohmann::json(p.lexically_normal().string()).dump(),
+                                              "--anfis-model " + anfis_model));
+    }
+    plan.entries.push_back(std::move(entry));
+  }
+  if (plan.entries.empty()) throw InputError("compare: no controller to compare", "--controllers");
+  for (const CompareEntry& e : plan.entries) {
+    std::vector<Override> o = overrides;
+    o.insert(o.end(), e.overrides.begin(), e.overrides.end());
+    plan.nominal.push_back(plan_study(text, source, o, {}, 0, seed));
+    if (runs > 0) plan.montecarlo.push_back(plan_study(text, source, std::move(o), {}, runs, seed));
   }
   return plan;
+}
+
+std::size_t compare_jobs(const ComparePlan& plan) {
+  return plan.entries.size() * (1 + plan.runs);
 }
 
 namespace {
@@ -102,20 +165,22 @@ CompareRun compare_run(const StudyPlan& plan, std::size_t job, SimulationResult*
 CompareResult run_compare(const ComparePlan& plan, const BatchOptions& options,
                           bool keep_nominal_results) {
   CompareResult out;
-  const std::size_t n_nominal = study_jobs(plan.nominal);
-  const std::size_t n_mc = plan.montecarlo.runs > 0 ? study_jobs(plan.montecarlo) : 0;
+  const std::size_t n_nominal = plan.entries.size();
+  const std::size_t n_mc = plan.runs > 0 ? n_nominal * plan.runs : 0;
   out.nominal.resize(n_nominal);
   out.montecarlo.resize(n_mc);
   if (keep_nominal_results) out.nominal_results.resize(n_nominal);
-  // Nominal jobs first, then the draws; each writes only its own slot.
+  // Nominal jobs first, then the draws (entry e's run k is job n_nominal + e runs + k); each
+  // writes only its own slot.
   out.ran = parallel_for(
       n_nominal + n_mc,
       [&](std::size_t i) {
         if (i < n_nominal) {
-          out.nominal[i] = compare_run(plan.nominal, i,
+          out.nominal[i] = compare_run(plan.nominal[i], 0,
                                        keep_nominal_results ? &out.nominal_results[i] : nullptr);
         } else {
-          out.montecarlo[i - n_nominal] = compare_run(plan.montecarlo, i - n_nominal, nullptr);
+          const std::size_t j = i - n_nominal;
+          out.montecarlo[j] = compare_run(plan.montecarlo[j / plan.runs], j % plan.runs, nullptr);
         }
       },
       options);
@@ -137,61 +202,16 @@ std::vector<double> metric_values(const CompareRun& r) {
           r.rms_force,     m.saturated_fraction, r.chattering, r.outcome.peak_requested_force};
 }
 
-// Mean, sd (n - 1), 5/50/95th percentiles (linear between order statistics, as
-// summarize_study_rows), min and max over the runs that ended ok; shares stopped and invalid.
+// summarize_runs (study.hpp) of the runs that ran.
 nlohmann::json summarize(const std::vector<const CompareRun*>& runs) {
-  const auto& names = compare_metric_names();
-  std::vector<std::vector<double>> values(names.size());
-  std::size_t stopped = 0, invalid = 0;
+  std::vector<std::string> statuses;
+  std::vector<std::vector<double>> values;
   for (const CompareRun* r : runs) {
     if (!r->outcome.ran) continue;
-    if (r->outcome.status == "ok") {
-      const std::vector<double> v = metric_values(*r);
-      for (std::size_t i = 0; i < names.size(); ++i) values[i].push_back(v[i]);
-    } else if (r->outcome.status == "invalid" || r->outcome.status == "error") {
-      ++invalid;
-    } else {
-      ++stopped;
-    }
+    statuses.push_back(r->outcome.status);
+    values.push_back(metric_values(*r));
   }
-  const double total = static_cast<double>(runs.size());
-  nlohmann::json s;
-  s["runs"] = runs.size();
-  s["ok"] = values[0].size();
-  s["stopped"] = runs.empty() ? nlohmann::json(nullptr) : nlohmann::json(stopped / total);
-  s["invalid"] = runs.empty() ? nlohmann::json(nullptr) : nlohmann::json(invalid / total);
-  nlohmann::json metrics = nlohmann::json::object();
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    std::vector<double>& v = values[i];
-    nlohmann::json m;
-    m["n"] = v.size();
-    if (v.empty()) {
-      for (const char* k : {"mean", "sd", "p5", "p50", "p95", "min", "max"}) m[k] = nullptr;
-    } else {
-      double mean = 0.0;
-      for (double x : v) mean += x;
-      mean /= static_cast<double>(v.size());
-      double ss = 0.0;
-      for (double x : v) ss += (x - mean) * (x - mean);
-      std::sort(v.begin(), v.end());
-      const auto pct = [&](double p) {
-        const double h = (static_cast<double>(v.size()) - 1.0) * p;
-        const std::size_t lo = static_cast<std::size_t>(std::floor(h));
-        const std::size_t hi = std::min(lo + 1, v.size() - 1);
-        return v[lo] + (h - static_cast<double>(lo)) * (v[hi] - v[lo]);
-      };
-      m["mean"] = mean;
-      m["sd"] = v.size() > 1 ? std::sqrt(ss / static_cast<double>(v.size() - 1)) : 0.0;
-      m["p5"] = pct(0.05);
-      m["p50"] = pct(0.5);
-      m["p95"] = pct(0.95);
-      m["min"] = v.front();
-      m["max"] = v.back();
-    }
-    metrics[names[i]] = m;
-  }
-  s["metrics"] = metrics;
-  return s;
+  return summarize_runs(statuses, values, compare_metric_names());
 }
 
 std::string csv_field(const std::string& s) {
@@ -209,12 +229,14 @@ std::string csv_field(const std::string& s) {
 nlohmann::json compare_json(const ComparePlan& plan, const CompareResult& result) {
   nlohmann::json j;
   j["schema"] = json_schema::compare;
-  j["scenario"] = scenario_to_json(plan.nominal.base);
+  j["scenario"] = plan.nominal.empty() ? nlohmann::json(nullptr) : scenario_to_json(plan.nominal[0].base);
   nlohmann::json laws = nlohmann::json::array();
-  for (std::size_t e = 0; e < plan.entries.size(); e += 2) laws.push_back(plan.entries[e].type);
+  for (const CompareEntry& e : plan.entries) {
+    if (laws.empty() || laws.back() != e.type) laws.push_back(e.type);
+  }
   j["controllers"] = laws;
-  j["runs"] = plan.montecarlo.runs;
-  j["seed"] = plan.montecarlo.runs > 0 ? nlohmann::json(plan.montecarlo.seed) : nlohmann::json(nullptr);
+  j["runs"] = plan.runs;
+  j["seed"] = plan.runs > 0 ? nlohmann::json(plan.seed) : nlohmann::json(nullptr);
   j["chattering"] = "total variation of the applied force per second after settle_time, summed "
                     "over the actuators [N/s]";
   nlohmann::json rows = nlohmann::json::array();
@@ -227,23 +249,20 @@ nlohmann::json compare_json(const ComparePlan& plan, const CompareResult& result
     r["friction_compensation"] = entry.friction_compensation;
     const CompareRun& run = result.nominal[e];
     if (!run.outcome.ran) continue;
-    try {
-      const Scenario sc = parse_scenario(plan.nominal.text, plan.nominal.source,
-                                         study_job_overrides(plan.nominal, e), false);
-      r["kp"] = vec_to_json(sc.controller.kp);
-      r["kd"] = vec_to_json(sc.controller.kd);
-    } catch (const InputError&) {
-      r["kp"] = nullptr;
-      r["kd"] = nullptr;
+    const ControllerParams& c = plan.nominal[e].base.controller;
+    r["kp"] = vec_to_json(c.kp);
+    r["kd"] = vec_to_json(c.kd);
+    if (c.type == ControllerType::adaptive || c.type == ControllerType::sliding_mode) {
+      r["lambda"] = vec_to_json(c.lambda);
     }
     r["status"] = run.outcome.status;
     r["message"] = run.outcome.message;
     const std::vector<double> v = metric_values(run);
     for (std::size_t i = 0; i < names.size(); ++i) r[names[i]] = v[i];
-    if (plan.montecarlo.runs > 0) {
+    if (plan.runs > 0) {
       std::vector<const CompareRun*> runs;
-      for (std::size_t k = 0; k < plan.montecarlo.runs; ++k) {
-        const CompareRun& m = result.montecarlo[e * plan.montecarlo.runs + k];
+      for (std::size_t k = 0; k < plan.runs; ++k) {
+        const CompareRun& m = result.montecarlo[e * plan.runs + k];
         if (m.outcome.ran) runs.push_back(&m);
       }
       r["montecarlo"] = summarize(runs);
@@ -267,8 +286,8 @@ std::string compare_csv(const ComparePlan& plan, const CompareResult& result) {
   };
   for (std::size_t e = 0; e < plan.entries.size(); ++e) line(plan.entries[e], "", result.nominal[e]);
   for (std::size_t e = 0; e < plan.entries.size(); ++e) {
-    for (std::size_t k = 0; k < plan.montecarlo.runs; ++k) {
-      line(plan.entries[e], std::to_string(k), result.montecarlo[e * plan.montecarlo.runs + k]);
+    for (std::size_t k = 0; k < plan.runs; ++k) {
+      line(plan.entries[e], std::to_string(k), result.montecarlo[e * plan.runs + k]);
     }
   }
   return out;

@@ -581,17 +581,17 @@ std::string merge_study_files(const std::vector<std::filesystem::path>& paths,
   return out;
 }
 
-nlohmann::json summarize_study_rows(const nlohmann::json& rows, std::optional<double> spec) {
-  const std::size_t total = rows.size();
-  std::size_t ok = 0, stopped = 0, invalid = 0, meeting = 0;
-  const auto& names = study_metric_names();
-  std::vector<std::vector<double>> values(names.size());
-  for (const nlohmann::json& r : rows) {
-    const std::string status = r.at("status").get<std::string>();
+nlohmann::json summarize_runs(const std::vector<std::string>& statuses,
+                              const std::vector<std::vector<double>>& values,
+                              const std::vector<std::string>& names) {
+  const std::size_t total = statuses.size();
+  std::size_t ok = 0, stopped = 0, invalid = 0;
+  std::vector<std::vector<double>> by_metric(names.size());
+  for (std::size_t r = 0; r < total; ++r) {
+    const std::string& status = statuses[r];
     if (status == "ok") {
       ++ok;
-      for (std::size_t i = 0; i < names.size(); ++i) values[i].push_back(r.at(names[i]).get<double>());
-      if (spec && r.at("max_position_error_after_settle").get<double>() < *spec) ++meeting;
+      for (std::size_t i = 0; i < names.size(); ++i) by_metric[i].push_back(values[r][i]);
     } else if (status == "invalid" || status == "error") {
       ++invalid;
     } else {
@@ -605,13 +605,11 @@ nlohmann::json summarize_study_rows(const nlohmann::json& rows, std::optional<do
   nlohmann::json s;
   s["runs"] = total;
   s["ok"] = ok;
-  s["spec"] = spec ? nlohmann::json(*spec) : nlohmann::json(nullptr);
-  s["meeting_spec"] = spec ? share(meeting) : nlohmann::json(nullptr);
   s["stopped"] = share(stopped);
   s["invalid"] = share(invalid);
   nlohmann::json metrics = nlohmann::json::object();
   for (std::size_t i = 0; i < names.size(); ++i) {
-    std::vector<double>& v = values[i];
+    std::vector<double>& v = by_metric[i];
     nlohmann::json m;
     m["n"] = v.size();
     if (v.empty()) {
@@ -640,6 +638,29 @@ nlohmann::json summarize_study_rows(const nlohmann::json& rows, std::optional<do
     metrics[names[i]] = m;
   }
   s["metrics"] = metrics;
+  return s;
+}
+
+nlohmann::json summarize_study_rows(const nlohmann::json& rows, std::optional<double> spec) {
+  const auto& names = study_metric_names();
+  std::vector<std::string> statuses;
+  std::vector<std::vector<double>> values;
+  std::size_t meeting = 0;
+  for (const nlohmann::json& r : rows) {
+    statuses.push_back(r.at("status").get<std::string>());
+    std::vector<double> v;
+    if (statuses.back() == "ok") {
+      for (const std::string& n : names) v.push_back(r.at(n).get<double>());
+      if (spec && r.at("max_position_error_after_settle").get<double>() < *spec) ++meeting;
+    }
+    values.push_back(std::move(v));
+  }
+  nlohmann::json s = summarize_runs(statuses, values, names);
+  const std::size_t total = rows.size();
+  s["spec"] = spec ? nlohmann::json(*spec) : nlohmann::json(nullptr);
+  s["meeting_spec"] = spec && total > 0
+                          ? nlohmann::json(static_cast<double>(meeting) / static_cast<double>(total))
+                          : nlohmann::json(nullptr);
   return s;
 }
 

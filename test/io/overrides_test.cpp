@@ -5,6 +5,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <fmt/format.h>
+
 #include "cpmsim/error.hpp"
 #include "cpmsim/io/overrides.hpp"
 #include "cpmsim/io/scenario.hpp"
@@ -88,6 +90,70 @@ TEST(Overrides, AnotherLawDoesNotInheritTheFilesGains) {
                                                          parse_override("controller.kp=100")});
   EXPECT_EQ(mixed.controller.kp.x(), 100.0);
   EXPECT_EQ(mixed.controller.kd.x(), 101.0);
+}
+
+// Changing controller.type away from a law with keys of its own: the override equals the file
+// edited by hand, the type changed and the old law's settings (keys the new law rejects) and
+// gains (kp, kd, lambda) removed; every other key kept. The oracle is that hand-edited file.
+TEST(Overrides, ChangingTheTypeDropsTheKeysTheNewLawRejects) {
+  const std::string adaptive =
+      "[controller]\ntype = \"adaptive\"\nlambda = 20\nkd = 300\ngain = [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]\n"
+      "dead_zone = 1e-4\n";
+  const std::string sliding =
+      "[controller]\ntype = \"sliding_mode\"\nlambda = 30\nkd = 120\nrho = [10, 10, 25]\neta = 2\n"
+      "phi = 0.02\n";
+  const auto same = [](const std::string& text, const std::vector<std::string>& sets,
+                       const std::string& by_hand) {
+    std::vector<Override> o;
+    for (const std::string& s : sets) o.push_back(parse_override(s));
+    const Scenario a = parse_scenario(text, "s.toml", o);
+    const Scenario b = parse_scenario(by_hand, "s.toml");
+    EXPECT_EQ(scenario_to_json(a), scenario_to_json(b)) << text;
+    return a;
+  };
+  // adaptive -> sliding_mode: lambda and kd are gains (dropped), gain and dead_zone rejected.
+  const Scenario s1 = same(adaptive, {"controller.type=sliding_mode"}, "[controller]\ntype = \"sliding_mode\"\n");
+  ASSERT_EQ(s1.notes.size(), 2u);
+  EXPECT_NE(s1.notes[0].find("controller.lambda and kd"), std::string::npos) << s1.notes[0];
+  EXPECT_NE(s1.notes[1].find("controller.gain and dead_zone"), std::string::npos) << s1.notes[1];
+  // sliding_mode -> the paper's four and adaptive.
+  for (const char* t : {"pd", "pd_gravity", "pd_feedforward", "computed_torque", "adaptive"}) {
+    same(sliding, {std::string("controller.type=") + t},
+         fmt::format("[controller]\ntype = \"{}\"\n", t));
+  }
+  same(adaptive, {"controller.type=computed_torque"}, "[controller]\ntype = \"computed_torque\"\n");
+  // A gain the user sets keeps the file's other gains; the other law's settings still go.
+  same(sliding, {"controller.type=adaptive", "controller.kd=200"},
+       "[controller]\ntype = \"adaptive\"\nlambda = 30\nkd = 200\n");
+  // Only the rejected keys go: computed_torque + fc -> pd_gravity keeps the compensation's
+  // keys (and drops kp, kd); -> adaptive drops them (adaptive adapts friction itself).
+  const std::string ct = "[controller]\ntype = \"computed_torque\"\nkp = 2550.25\nkd = 101\n"
+                         "friction_compensation = true\nfriction_velocity = \"measured\"\n"
+                         "friction_smoothing = 0.002\n";
+  same(ct, {"controller.type=pd_gravity"},
+       "[controller]\ntype = \"pd_gravity\"\nfriction_compensation = true\n"
+       "friction_velocity = \"measured\"\nfriction_smoothing = 0.002\n");
+  const Scenario s2 = same(ct, {"controller.type=adaptive"}, "[controller]\ntype = \"adaptive\"\n");
+  EXPECT_FALSE(s2.controller.friction_compensation);
+  // The same type, or no type override: nothing dropped, the file's keys are judged as written.
+  EXPECT_TRUE(parse_scenario(sliding, "s.toml", {parse_override("controller.type=sliding_mode")}).notes.empty());
+  // A key set by an override is not dropped: the reader rejects it, naming it.
+  EXPECT_NE(message_of([&] {
+              parse_scenario(adaptive, "s.toml", {parse_override("controller.type=pd"),
+                                                  parse_override("controller.dead_zone=0.1")});
+            }).find("unknown key 'controller.dead_zone'"),
+            std::string::npos);
+  // A whole [controller] table given by an override is taken as it is.
+  EXPECT_NE(message_of([&] {
+              parse_scenario(adaptive, "s.toml",
+                             {parse_override("controller={type = \"pd\", rho = 1}")});
+            }).find("unknown key 'controller.rho'"),
+            std::string::npos);
+  // An unknown type drops nothing and is reported as such.
+  EXPECT_NE(message_of([&] {
+              parse_scenario(adaptive, "s.toml", {parse_override("controller.type=pid")});
+            }).find("controller.type"),
+            std::string::npos);
 }
 
 TEST(Overrides, UncertaintyKeysAreCheckedAgainstTheScenario) {

@@ -11,6 +11,7 @@
 #include <string>
 #include <optional>
 #include <string_view>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -45,6 +46,17 @@ inline constexpr std::array<ControllerType, 4> kAllControllers{
 const char* controller_name(ControllerType type);
 /// Inverse of controller_name; std::nullopt for an unknown name.
 std::optional<ControllerType> controller_from_name(std::string_view name);
+
+/// The keys a scenario's [controller] table may hold for this law (the scenario reader rejects
+/// any other): the paper's four and anfis_pd type, kp, kd, friction_compensation,
+/// friction_velocity, friction_smoothing, anfis_model; adaptive type, lambda, kd, gain,
+/// initial_estimates, lower_bounds, upper_bounds, dead_zone; sliding_mode type, lambda, kd, rho,
+/// eta, phi. An override of controller.type drops the document's keys the new law does not
+/// accept (io/overrides.hpp).
+const std::vector<std::string_view>& controller_keys(ControllerType type);
+/// Whether `key` (of [controller]) is one of a law's gains, kp, kd or lambda: values tuned for
+/// one law, which an override of controller.type does not carry over to another.
+bool is_controller_gain_key(std::string_view key);
 
 /// The slider velocity at which friction compensation evaluates the model's friction.
 enum class FrictionVelocity {

@@ -60,7 +60,8 @@ Scenario parse_scenario(std::string_view text, const std::string& source);
 /// the scenario is read, so that it is validated as the file's keys are; a message about an
 /// overridden key names the override's origin ("--set robot.m4=-1: robot.m4 = -1: ...") in place
 /// of file:line:col. An override of controller.type to another law drops the gains the file
-/// writes for its own law (Scenario::notes says so). Each [uncertainty] key is checked by
+/// writes for its own law (kp, kd, lambda) and the file's [controller] keys the new law does not
+/// accept (Scenario::notes says so; overrides_toml.hpp's apply_overrides). Each [uncertainty] key is checked by
 /// reading the scenario with it set to its distribution's centre, unless !check_uncertainty (a
 /// study checks that once, then reads each run with its draws).
 Scenario parse_scenario(std::string_view text, const std::string& source,

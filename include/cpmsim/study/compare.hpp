@@ -1,13 +1,17 @@
 #pragma once
 /// \file compare.hpp
-/// A benchmark of the control laws on one scenario's plant (`cpmsim compare`, issue 14): every
-/// law of kComparedControllers, each without and with friction compensation, on the scenario as
-/// written and, with runs > 0, on the robots its [uncertainty] draws (the same draws for every
-/// law: run k is the same robot for all of them). Built on the studies of study.hpp: each
-/// compared law is the scenario with `controller.type` and `controller.friction_compensation`
-/// set as by --set, so a law takes the scenario's gains when it is the scenario's own law and
-/// its defaults (Table 3's for the paper's four) otherwise. Results are stored by job, so that
-/// every output is the same bytes whatever the number of threads.
+/// A benchmark of the control laws on one scenario's plant (`cpmsim compare`, issue 14): the
+/// paper's four laws, each without and with friction compensation ("+fc"), then `adaptive`,
+/// `sliding_mode` and (given an ANFIS model) `anfis_pd`, on the scenario as written and, with
+/// runs > 0, on the robots its [uncertainty] draws (the same draws for every law: run k is the
+/// same robot for all of them). Built on the studies of study.hpp: each compared law is an
+/// entry, the scenario with the entry's own overrides (`controller.type`, and
+/// `controller.friction_compensation` for the paper's four) applied as --set applies them, so a
+/// law takes the scenario's gains when it is the scenario's own law and its documented defaults
+/// otherwise (Table 3's for the paper's four, control/adaptive.hpp's and
+/// control/sliding_mode.hpp's; the override rule of io/overrides_toml.hpp drops the scenario's
+/// gains and the keys the new law rejects). Results are stored by job, so that every output is
+/// the same bytes whatever the number of threads.
 
 #include <array>
 #include <cstddef>
@@ -18,6 +22,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cpmsim/control/controller.hpp"
+#include "cpmsim/io/overrides.hpp"
 #include "cpmsim/study/batch.hpp"
 #include "cpmsim/study/study.hpp"
 
@@ -25,49 +30,76 @@ namespace cpmsim {
 
 /// The laws `cpmsim compare` runs (and `--controllers all` means), in this order. A new law
 /// (a ControllerType that make_control_law builds and the scenario reader knows by name) joins
-/// the benchmark by being added here.
-inline constexpr std::array<ControllerType, 4> kComparedControllers{
-    ControllerType::pd, ControllerType::pd_gravity, ControllerType::pd_feedforward,
-    ControllerType::computed_torque};
+/// the benchmark by being added here. anfis_pd runs only with a model file (plan_compare).
+inline constexpr std::array<ControllerType, 7> kComparedControllers{
+    ControllerType::pd,         ControllerType::pd_gravity,   ControllerType::pd_feedforward,
+    ControllerType::computed_torque, ControllerType::adaptive, ControllerType::sliding_mode,
+    ControllerType::anfis_pd};
 
-/// Chattering of the applied force: its total variation per second after settling,
+/// Whether compare runs the law also with friction compensation ("+fc"): the paper's four.
+/// adaptive and sliding_mode reject controller.friction_compensation (adaptive adapts the
+/// friction itself); anfis_pd's networks learn it from the data.
+bool compared_with_friction_compensation(ControllerType type);
+
+/// Chattering of the applied force as compare reports it: chattering(trace, settle_time) of
+/// sim/chattering.hpp summed over the three actuators, i.e. the total variation per second
 ///   sum_i sum_k |F_i(t_k+1) - F_i(t_k)| / (t_last - t_first)
-/// over the samples with t >= settle_time, summed over the three actuators [N/s]. A constant
-/// force scores 0 and a smooth a sin(w t) 2 a w / pi per actuator (the paper's circle needs
-/// about 4 N at pi/2 rad/s on x and y: 8 N/s in all), while a force that flips by 2 F_C at every
-/// sample of a 1 kHz loop scores 2000 F_C per actuator. 0 with fewer than two samples after
-/// settle_time.
+/// over the samples with t >= settle_time (as the error metrics count them, to 1e-12 s) [N/s].
+/// A constant force scores 0 and a smooth a sin(w t) 2 a w / pi per actuator (the paper's
+/// circle needs about 4 N at pi/2 rad/s on x and y: 8 N/s in all), while a force that flips by
+/// 2 F_C at every sample of a 1 kHz loop scores 2000 F_C per actuator. 0 with fewer than two
+/// samples after settle_time.
 double force_chattering(const Trace& trace, double settle_time);
 
 /// RMS of the applied force's magnitude, sqrt(mean_k |F(t_k)|^2) over every sample [N].
 double force_rms(const Trace& trace);
 
-/// One compared law: a controller type (by name) with or without friction compensation.
+/// One compared law: a controller type (by name), with or without friction compensation, and
+/// the overrides that make it from the scenario.
 struct CompareEntry {
   std::string type;                    ///< controller.type, e.g. "computed_torque"
   bool friction_compensation = false;  ///< controller.friction_compensation
+  /// Applied after the fixed overrides: controller.type, controller.friction_compensation (the
+  /// paper's four), controller.anfis_model (anfis_pd with --anfis-model).
+  std::vector<Override> overrides;
   /// "computed_torque" or "computed_torque+fc".
   std::string label() const { return friction_compensation ? type + "+fc" : type; }
 };
 
-/// The laws of `--controllers`: "all" (kComparedControllers) or names separated by commas, each
-/// a law of kComparedControllers, once. Throws InputError naming the unknown or repeated name.
-std::vector<std::string> parse_compare_controllers(const std::string& list);
+/// The laws of `--controllers`.
+struct CompareSelection {
+  std::vector<std::string> types;  ///< in kComparedControllers' order for "all"
+  bool all = false;                ///< "all": anfis_pd is left out (with a note) without a model
+};
 
-/// What compare runs. Entry e is job e of `nominal` (the scenario as written, one job per entry)
-/// and jobs e x runs + k of `montecarlo` (run k of [uncertainty]'s draws).
+/// "all" (kComparedControllers) or names separated by commas, each a law of
+/// kComparedControllers, once. Throws InputError naming the unknown or repeated name.
+CompareSelection parse_compare_controllers(const std::string& list);
+
+/// What compare runs. Entry e is job e of the run (nominal[e]: the scenario as written with the
+/// entry's overrides) and, with runs, jobs E + e x runs + k (run k of montecarlo[e]'s draws).
 struct ComparePlan {
-  std::vector<CompareEntry> entries;  ///< each type without, then with friction compensation
-  StudyPlan nominal;
-  StudyPlan montecarlo;  ///< runs = 0: none
+  std::vector<CompareEntry> entries;  ///< the paper's four each without, then with +fc; the others
+  std::vector<StudyPlan> nominal;     ///< by entry
+  std::vector<StudyPlan> montecarlo;  ///< by entry; empty without runs
+  std::size_t runs = 0;               ///< Monte Carlo runs per entry
+  std::uint64_t seed = 1;             ///< of the draws
+  /// What the plan decided that the user should hear (anfis_pd left out, and how to include it).
+  std::vector<std::string> notes;
 };
 
 /// Checks and returns the plan: the base scenario (text and its source name, with the fixed
-/// overrides) read with every entry's keys. Throws InputError (an unknown law, runs > 0 without
-/// [uncertainty], a key the scenario rejects).
+/// overrides) read with every entry's keys. anfis_pd takes the model file `anfis_model` (a path
+/// as given on the command line: relative to the working directory) or, when that is empty,
+/// the scenario's own controller.anfis_model; without either it is left out of "all" (a note
+/// says so) and an InputError when named. Throws InputError (an unknown law, runs > 0 without
+/// [uncertainty], a key the scenario rejects, a bad model file).
 ComparePlan plan_compare(std::string text, std::string source, std::vector<Override> overrides,
-                         const std::vector<std::string>& types, std::size_t runs,
-                         std::uint64_t seed);
+                         const CompareSelection& controllers, std::size_t runs,
+                         std::uint64_t seed, const std::string& anfis_model = {});
+
+/// Jobs of the plan: entries x (1 + runs).
+std::size_t compare_jobs(const ComparePlan& plan);
 
 /// One run of a compared law.
 struct CompareRun {
@@ -78,7 +110,7 @@ struct CompareRun {
 
 struct CompareResult {
   std::vector<CompareRun> nominal;     ///< by entry
-  std::vector<CompareRun> montecarlo;  ///< by montecarlo job
+  std::vector<CompareRun> montecarlo;  ///< by entry and run: e x runs + k
   /// The nominal runs whole (traces), by entry, when run_compare was asked to keep them.
   std::vector<SimulationResult> nominal_results;
   std::size_t ran = 0;  ///< jobs that ran (fewer after a cancellation)
@@ -94,10 +126,11 @@ CompareResult run_compare(const ComparePlan& plan, const BatchOptions& options,
 /// peak_requested_force.
 const std::vector<std::string>& compare_metric_names();
 
-/// JSON (schema cpmsim-compare/1): the scenario, the laws, and `results`, one per entry: its
-/// label, type, friction_compensation, gains, status and metrics on the scenario as written,
-/// and with runs `montecarlo`: per metric n, mean, sd, p5, p50, p95, min, max over the runs that
-/// ended ok, and the shares that stopped or were invalid.
+/// JSON (schema cpmsim-compare/1): the scenario (as the first entry runs it), the laws, and
+/// `results`, one per entry: its label, type, friction_compensation, gains (kp, kd; lambda for
+/// adaptive and sliding_mode, whose kp is lambda kd), status and metrics on the scenario as written,
+/// and with runs `montecarlo` (summarize_runs of study.hpp): per metric n, mean, sd, p5, p50,
+/// p95, min, max over the runs that ended ok, and the shares that stopped or were invalid.
 nlohmann::json compare_json(const ComparePlan& plan, const CompareResult& result);
 
 /// CSV: one line per run, the nominal ones first (run empty), then the Monte Carlo runs by

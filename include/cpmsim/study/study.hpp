@@ -116,7 +116,18 @@ void read_study_results(const StudyPlan& plan, const std::filesystem::path& path
 std::string merge_study_files(const std::vector<std::filesystem::path>& paths,
                               std::vector<std::size_t>* missing = nullptr);
 
-/// Summary of the rows of a study (JSON rows as study_json writes them): per metric the count,
+/// Summary of a list of runs (a Monte Carlo study's, a compared law's): "runs", "ok", the shares
+/// of the runs that "stopped" on a safety status and that were "invalid" (status "invalid" or
+/// "error"; both null without runs), and "metrics": per metric names[i], over the runs that
+/// ended ok, "n", "mean", "sd" (n - 1; 0 for one value), "p5", "p50", "p95" (linear between
+/// order statistics), "min" and "max" (null without values). statuses[r] is run r's status,
+/// values[r] its metrics in the order of names (read only when the run is ok).
+nlohmann::json summarize_runs(const std::vector<std::string>& statuses,
+                              const std::vector<std::vector<double>>& values,
+                              const std::vector<std::string>& names);
+
+/// Summary of the rows of a study (JSON rows as study_json writes them): summarize_runs of
+/// their statuses and study_metric_names, with "spec" and "meeting_spec": per metric the count,
 /// mean, standard deviation (n - 1), 5/50/95th percentiles (linear between order statistics) over
 /// the runs that ended ok; the shares of runs that meet `spec` (ok and max error after settle <
 /// spec; null without a spec), that stopped on a safety status, and that were invalid.
