@@ -117,8 +117,42 @@ int run_compare(const CompareArgs& args) {
     for (std::size_t e = 0; e < plan.entries.size(); ++e) {
       if (!result.nominal[e].outcome.ran || result.nominal_results[e].trace.size() == 0) continue;
       const Scenario& es = plan.nominal[e].base;
-      report.runs.push_back({plan.entries[e].label(), es.controller, &result.nominal_results[e],
-                             std::nullopt, es.actuators});
+      ReportRun run{plan.entries[e].label(), es.controller, &result.nominal_results[e],
+                    std::nullopt, es.actuators, std::nullopt};
+      // The plant's true parameters for the estimates plot: the lumped model's A, B, C, E of
+      // the plant's robot and its friction (exact for the analytic plant only).
+      if (es.plant.kind == PlantKind::analytic) {
+        run.true_parameters =
+            base_parameters(Model(es.plant.robot_for(es.robot)), es.plant.friction);
+      }
+      report.runs.push_back(std::move(run));
+    }
+    if (plan.runs > 0) {
+      // The Monte Carlo runs that ended ok, by law, for the histograms.
+      const std::vector<std::string> shown = {"position_rsme", "max_position_error_after_settle",
+                                              "rms_force", "chattering"};
+      nlohmann::json laws = nlohmann::json::array();
+      for (std::size_t e = 0; e < plan.entries.size(); ++e) {
+        nlohmann::json values = nlohmann::json::object();
+        for (const std::string& m : shown) values[m] = nlohmann::json::array();
+        for (std::size_t k = 0; k < plan.runs; ++k) {
+          const CompareRun& r = result.montecarlo[e * plan.runs + k];
+          if (!r.outcome.ran || r.outcome.status != "ok") continue;
+          const Metrics& m = r.outcome.metrics;
+          values["position_rsme"].push_back(m.position_rsme);
+          values["max_position_error_after_settle"].push_back(m.max_position_error_after_settle);
+          values["rms_force"].push_back(r.rms_force);
+          values["chattering"].push_back(r.chattering);
+        }
+        const nlohmann::json* summary = nullptr;
+        for (const nlohmann::json& row : j["results"]) {
+          if (row["controller"] == plan.entries[e].label()) summary = &row["montecarlo"];
+        }
+        laws.push_back({{"label", plan.entries[e].label()},
+                        {"summary", summary != nullptr ? *summary : nlohmann::json(nullptr)},
+                        {"values", values}});
+      }
+      report.compare = {{"runs", plan.runs}, {"metrics", shown}, {"laws", laws}};
     }
     files.emplace_back(args.report, render_report(report, assets));
   }

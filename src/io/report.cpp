@@ -424,10 +424,26 @@ json report_data(const ReportInput& input) {
       run["paper"] = nullptr;
     }
     run["trace"] = trace_json(res.trace);
+    const std::vector<std::string>& names = res.trace.state_names;
+    if (!names.empty()) {
+      run["state_names"] = names;
+      const std::size_t n = res.trace.size();
+      for (std::size_t i = 0; i < names.size(); ++i) {
+        run["trace"][names[i]] =
+            float32_column(gather(n, [&](std::size_t k) { return res.trace.state_at(k, i); }));
+      }
+      // The estimates of the adaptive law are theta_hat, in the base parameters' order.
+      if (r.true_parameters && names.size() == static_cast<std::size_t>(kNumBaseParameters)) {
+        json truth = json::object();
+        for (std::size_t i = 0; i < names.size(); ++i) truth[names[i]] = (*r.true_parameters)[static_cast<int>(i)];
+        run["true_state"] = truth;
+      }
+    }
     runs.push_back(std::move(run));
   }
   j["runs"] = std::move(runs);
   if (!input.study.is_null()) j["study"] = input.study;
+  if (!input.compare.is_null()) j["compare"] = input.compare;
   return j;
 }
 

@@ -114,8 +114,8 @@ TEST(Overrides, ChangingTheTypeDropsTheKeysTheNewLawRejects) {
   // adaptive -> sliding_mode: lambda and kd are gains (dropped), gain and dead_zone rejected.
   const Scenario s1 = same(adaptive, {"controller.type=sliding_mode"}, "[controller]\ntype = \"sliding_mode\"\n");
   ASSERT_EQ(s1.notes.size(), 2u);
-  EXPECT_NE(s1.notes[0].find("controller.lambda and kd"), std::string::npos) << s1.notes[0];
-  EXPECT_NE(s1.notes[1].find("controller.gain and dead_zone"), std::string::npos) << s1.notes[1];
+  EXPECT_NE(s1.notes[0].find("controller.kd and lambda"), std::string::npos) << s1.notes[0];
+  EXPECT_NE(s1.notes[1].find("controller.dead_zone and gain"), std::string::npos) << s1.notes[1];
   // sliding_mode -> the paper's four and adaptive.
   for (const char* t : {"pd", "pd_gravity", "pd_feedforward", "computed_torque", "adaptive"}) {
     same(sliding, {std::string("controller.type=") + t},

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "cpmsim/error.hpp"
@@ -108,11 +109,14 @@ TEST(Compare, EachLawTakesTheScenariosGainsOnlyWhenItIsItsOwn) {
 
 // On the exact model (plant = model), with no force limit and continuous control, computed
 // torque and the adaptive law (starting from the model's parameters: s stays 0, nothing to
-// adapt) cancel the dynamics: from e(0) = 0 the error stays 0 but for the integrator's error.
+// adapt) cancel the dynamics: from e(0) = 0 and e'(0) = 0 (the robot starts on the circle at
+// its velocity (0, r w, 0)) the error stays 0 but for the integrator's error.
 TEST(Compare, ExactModelComputedTorqueAndAdaptiveTrackWithin1e5) {
+  const double v0 = 0.175 * M_PI / 2.0;  // r w [m/s] along y at P1
   const ComparePlan plan =
       plan_compare(scenario_text("paper_circle.toml"), "paper_circle.toml",
-                   {make_override("actuators.max_force", "inf", "test")},
+                   {make_override("actuators.max_force", "inf", "test"),
+                    make_override("simulation.initial_velocity", fmt::format("[0.0, {}, 0.0]", toml_float(v0)), "test")},
                    parse_compare_controllers("computed_torque,adaptive"), 0, 1);
   ASSERT_EQ(labels(plan), (std::vector<std::string>{"computed_torque", "computed_torque+fc", "adaptive"}));
   BatchOptions one;

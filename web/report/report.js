@@ -84,6 +84,9 @@
     pd_gravity: 'PD + gravity compensation (eq. 41)',
     pd_feedforward: 'PD + dynamics feedforward (eq. 42)',
     computed_torque: 'Computed torque (eq. 43)',
+    adaptive: 'Adaptive computed torque (Slotine-Li)',
+    sliding_mode: 'Sliding mode (boundary layer)',
+    anfis_pd: 'ANFIS feedforward + PD',
   };
   const PLOT_HEIGHT = 290;
 
@@ -1163,6 +1166,131 @@
     }
   }
 
+  // The estimates of a law with a state (the adaptive law's theta_hat: run.state_names, trace
+  // columns of the same names) against time, one plot a parameter, with the plant's value
+  // (run.true_state) as a dashed line when the page has it.
+  const ESTIMATE_UNITS = { A: 'kg', B: 'kg m²', C: 'N m', E: 'N', fv: 'N s/m', FC: 'N' };
+  function estimatesSection() {
+    const shown = D.runs.map((r, i) => [r, i]).filter(([r]) => (r.state_names || []).some((n) => n.endsWith('_hat')));
+    if (shown.length === 0) return false;
+    const s = section('estimates', 'Parameter estimates',
+      'The law\'s estimates θ̂ against time (A = (m1 + 2 m2 + m3 + m4)/2, B, C, E of docs/identification.md, then the sliders\' ' +
+      'viscous f_v and Coulomb F_C friction); dashed: the plant\'s value, from its masses and friction (drawn for the analytic plant only). ' +
+      'Drag to zoom, double-click to reset.');
+    for (const [r, i] of shown) {
+      s.append(el('h3', { text: runTitle(r) }));
+      const g = el('div', { class: 'grid' });
+      s.append(g);
+      for (const name of r.state_names) {
+        const base = name.replace(/_hat$/, '');
+        const unit = ESTIMATE_UNITS[base.split('_')[0]];
+        const y = unit ? `${name} [${unit}]` : name;
+        const series = [{ label: y, values: r.trace[name], color: runColor(i), width: 2 }];
+        const truth = r.true_state ? r.true_state[name] : null;
+        if (truth != null) {
+          series.push({ label: `plant ${base}`, values: r.trace.t.map(() => truth), color: '#6b7280', dash: [6, 4] });
+        }
+        new PlotBox(g, {
+          id: `estimate/${runId(i)}/${name}`,
+          title: truth != null ? `${name}, plant ${fmt(truth, 5)}` : name,
+          yLabel: y,
+          t: r.trace.t,
+          series,
+          height: 220,
+          syncKey: 'estimates-' + i,
+        }).build();
+      }
+    }
+    return true;
+  }
+
+  // compare's Monte Carlo runs (D.compare): one histogram a metric, one outline a law, on common
+  // bins, so that the laws' spreads over the same drawn robots sit side by side.
+  function compareStudySection() {
+    const C = D.compare;
+    const s = section('compare-study', `Monte Carlo: ${C.runs} drawn robots, every law on each`,
+      'Histograms of each metric over the runs that ended ok, 24 bins between the smallest and largest value of any law; ' +
+      'one outline a law (colours as in the other plots), the counts on the left axis. The table gives each law\'s mean and 95th percentile.');
+    const table = el('table', { class: 'metrics', 'data-table': 'compare-study' });
+    const head = ['law', 'runs ok', 'stopped [%]'];
+    for (const m of C.metrics) head.push(`${m}: mean`, 'p95');
+    table.append(el('thead', {}, el('tr', {}, ...head.map((h) => el('th', { text: h })))));
+    const body = el('tbody');
+    const colour = (label, k) => {
+      const i = D.runs.findIndex((r) => r.label === label);
+      return runColor(i >= 0 ? i : k);
+    };
+    C.laws.forEach((law, k) => {
+      const sm = law.summary;
+      const cells = [el('td', {}, el('span', { class: 'swatch', style: `background:${colour(law.label, k)}` }), law.label),
+        el('td', { text: sm ? String(sm.ok) : '–' }), el('td', { text: sm && sm.stopped != null ? fmt(100 * sm.stopped, 3) : '–' })];
+      for (const m of C.metrics) {
+        const v = sm && sm.metrics[m];
+        cells.push(el('td', { text: v && v.mean != null ? fmt(v.mean) : '–' }), el('td', { text: v && v.p95 != null ? fmt(v.p95) : '–' }));
+      }
+      body.append(el('tr', { 'data-run': law.label }, ...cells));
+    });
+    table.append(body);
+    s.append(el('div', { class: 'table-wrap' }, table));
+    const g = el('div', { class: 'grid two' });
+    s.append(g);
+    const NS = 'http://www.w3.org/2000/svg';
+    const svgEl = (tag, attrs) => {
+      const e = document.createElementNS(NS, tag);
+      for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, v);
+      return e;
+    };
+    R.histograms = {};
+    const bins = 24;
+    for (const name of C.metrics) {
+      const all = C.laws.flatMap((l) => l.values[name]);
+      const box = el('div', { class: 'histogram', 'data-metric': name });
+      box.append(el('h3', { text: name }));
+      const W = 560, H = 230, padL = 40, padR = 12, padT = 12, padB = 36;
+      const svg = svgEl('svg', { viewBox: `0 0 ${W} ${H}`, width: '100%', role: 'img' });
+      const hist = { lo: null, hi: null, bins, series: [] };
+      if (all.length > 0) {
+        const lo = Math.min(...all), hi = Math.max(...all);
+        const span = hi > lo ? hi - lo : 1;
+        hist.lo = lo;
+        hist.hi = hi;
+        const counts = C.laws.map((l) => {
+          const c = new Array(bins).fill(0);
+          for (const v of l.values[name]) c[Math.min(bins - 1, Math.floor(((v - lo) / span) * bins))]++;
+          return c;
+        });
+        const top = Math.max(1, ...counts.flat());
+        const bw = (W - padL - padR) / bins;
+        const yOf = (c) => H - padB - ((H - padT - padB) * c) / top;
+        counts.forEach((c, k) => {
+          let d = `M ${padL} ${yOf(0)}`;
+          c.forEach((n, b) => {
+            d += ` L ${padL + b * bw} ${yOf(n)} L ${padL + (b + 1) * bw} ${yOf(n)}`;
+          });
+          d += ` L ${W - padR} ${yOf(0)}`;
+          svg.append(svgEl('path', { d, fill: 'none', stroke: colour(C.laws[k].label, k), 'stroke-width': 2, 'data-law': C.laws[k].label }));
+          hist.series.push({ label: C.laws[k].label, counts: c });
+        });
+        svg.append(svgEl('line', { x1: padL, y1: H - padB, x2: W - padR, y2: H - padB, stroke: 'currentColor' }));
+        for (const [x, t, a] of [[padL, fmt(lo), 'start'], [W - padR, fmt(hi), 'end']]) {
+          const tx = svgEl('text', { x, y: H - padB + 16, 'text-anchor': a, 'font-size': 12, fill: 'currentColor' });
+          tx.textContent = t;
+          svg.append(tx);
+        }
+        const ty = svgEl('text', { x: padL - 4, y: padT + 10, 'text-anchor': 'end', 'font-size': 12, fill: 'currentColor' });
+        ty.textContent = String(top);
+        svg.append(ty);
+      }
+      R.histograms[name] = hist;
+      box.append(svg);
+      const legend = el('div', { class: 'legend' });
+      C.laws.forEach((l, k) =>
+        legend.append(el('span', {}, el('span', { class: 'swatch', style: `background:${colour(l.label, k)}` }), l.label)));
+      box.append(legend);
+      g.append(box);
+    }
+  }
+
   function describeSetup() {
     const tr = D.trajectory;
     const sim = D.simulation;
@@ -1190,8 +1318,10 @@
     app.append(toc);
     const link = (id, text) => toc.append(el('a', { href: '#' + id, text }));
     if (D.study) link('study', 'Monte Carlo');
+    if (D.compare) link('compare-study', 'Monte Carlo by law');
     link('metrics', 'Metrics');
     if (D.runs.length > 1) link('compare', 'Comparison');
+    if (D.runs.some((r) => (r.state_names || []).some((n) => n.endsWith('_hat')))) link('estimates', 'Estimates');
     link('cpm', '3D view');
     link('path', 'Path');
     link('desired-forces', 'Desired forces');
@@ -1204,6 +1334,7 @@
     }
 
     if (D.study) studySection();
+    if (D.compare) compareStudySection();
     const mt = section('metrics', 'Metrics (eq. 48-49)');
     mt.append(metricsTable());
     mt.append(
@@ -1251,6 +1382,10 @@
         logToggle: true,
         syncKey: 'compare',
       }).build();
+    }
+
+    if (D.runs.some((r) => (r.state_names || []).some((n) => n.endsWith('_hat')))) {
+      estimatesSection();
     }
 
     const cpm = section(

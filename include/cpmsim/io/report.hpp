@@ -32,6 +32,10 @@ struct ReportRun {
   const SimulationResult* result = nullptr;  ///< status, trace, metrics; must outlive the call
   std::optional<PaperTable3Row> paper;       ///< the paper's values for this run, if any
   ActuatorParams actuators;                  ///< the force limit of the run
+  /// The plant's true base parameters (A, B, C, E, viscous, coulomb: regressor.hpp's order),
+  /// drawn as lines on the plot of a law's estimates (the adaptive law's A_hat ... FC_z_hat);
+  /// unset: no lines (e.g. a plant the lumped model does not describe exactly).
+  std::optional<BaseParameters> true_parameters;
 };
 
 /// What a report is about: the runs share one robot, trajectory and simulation settings.
@@ -45,6 +49,11 @@ struct ReportInput {
   /// Optional (null: none): a study's summary and the values of its runs, shown as histograms:
   /// {"summary": {...}, "values": {"<metric>": [numbers]}} (see montecarlo in the CLI).
   nlohmann::json study;
+  /// Optional (null: none): compare's Monte Carlo runs by law, shown as one histogram per metric
+  /// with one series per law: {"runs": N, "metrics": ["<metric>", ...], "laws": [{"label",
+  /// "summary" (summarize_runs of study.hpp), "values": {"<metric>": [numbers of the runs that
+  /// ended ok]}}]} (see compare in the CLI).
+  nlohmann::json compare;
 };
 
 /// Files read from the assets folder, relative to it (three.js, its OrbitControls, uPlot).
@@ -67,7 +76,9 @@ std::string render_report(const ReportInput& input, const std::filesystem::path&
 /// The data embedded in the page (schema "cpmsim-report/2"): model geometry, trajectory,
 /// settings, the desired motion q_d and forces F_d(t) from inverse dynamics at the sample times,
 /// and per run its gains, status, metrics, paper values and trace columns (named as in
-/// trace_to_csv; "sat" is a bit mask, bit i for actuator i).
+/// trace_to_csv; "sat" is a bit mask, bit i for actuator i); a run whose law has a state (the
+/// adaptive law's estimates) also has "state_names", a trace column of each, and with
+/// ReportRun::true_parameters "true_state" {"<state name>": the plant's value}.
 /// Every column is an object {"type", "n" (samples), "base64"}, which the page decodes into a
 /// plain array of numbers in window.cpmsimReport.data:
 ///  - "float64": the times t [s], exactly, as n little-endian IEEE doubles;
