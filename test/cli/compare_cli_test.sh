@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
-# cpmsim compare against other commands of the tool and against the trace: its nominal rows are
-# `simulate --set controller.type=...` (the metrics bit for bit; RMS force and chattering
-# recomputed here from simulate's CSV), compensation of a model without friction changes nothing,
-# its Monte Carlo runs are `montecarlo`'s (the same draws, common random numbers), and the bytes
-# do not depend on --threads. Then bad input (exit 2).
+# cpmsim compare against other commands of the tool and against the trace: every law (the paper's
+# four with and without compensation, adaptive, sliding_mode, anfis_pd with --anfis-model); its
+# nominal rows are `simulate --set controller.type=...` (the metrics bit for bit; RMS force and
+# chattering recomputed here from simulate's CSV), compensation of a model without friction
+# changes nothing, its Monte Carlo runs are `montecarlo`'s (the same draws, common random
+# numbers), and the bytes do not depend on --threads. Then bad input (exit 2), and
+# --set controller.type away from a law with keys of its own (what compare relies on).
 # Usage: compare_cli_test.sh CPMSIM SOURCE_DIR
 set -euo pipefail
 cli="$1"
@@ -15,30 +17,51 @@ py=/usr/bin/python3
 [ -x "$py" ] || py=python3
 
 sc="$root/scenarios/robot_payload_friction.toml"
-"$cli" compare "$sc" --threads 1 --json "$tmp/c1.json" --csv "$tmp/c1.csv" > "$tmp/summary.txt"
-"$cli" compare "$sc" --threads 2 --json "$tmp/c2.json" --csv "$tmp/c2.csv" > /dev/null
+model="$(cd "$root" && pwd)/test/anfis/model.json"
+# Every law: the paper's four with and without compensation, adaptive, sliding_mode, and anfis_pd
+# with the model given by --anfis-model (a path from the working directory).
+(cd "$root" && "$cli" compare "$sc" --threads 1 --anfis-model test/anfis/model.json \
+  --json "$tmp/c1.json" --csv "$tmp/c1.csv") > "$tmp/summary.txt"
+"$cli" compare "$sc" --threads 2 --anfis-model "$model" --json "$tmp/c2.json" --csv "$tmp/c2.csv" > /dev/null
 cmp -s "$tmp/c1.json" "$tmp/c2.json" || fail "JSON differs between 1 and 2 threads"
 cmp -s "$tmp/c1.csv" "$tmp/c2.csv" || fail "CSV differs between 1 and 2 threads"
-grep -q "computed_torque+fc" "$tmp/summary.txt" || fail "no computed_torque+fc row in the table"
-for c in pd pd_gravity pd_feedforward computed_torque; do
+for c in computed_torque+fc adaptive sliding_mode anfis_pd; do
+  grep -q "^$c " "$tmp/summary.txt" || fail "no $c row in the table"
+done
+# Without a model, all runs the others and says on stderr how to include anfis_pd.
+"$cli" compare "$sc" --controllers all --threads 2 --json "$tmp/c3.json" > /dev/null 2> "$tmp/c3.err"
+grep -q "anfis_pd left out.*--anfis-model FILE" "$tmp/c3.err" || fail "no note on anfis_pd: $(cat "$tmp/c3.err")"
+for c in pd pd_gravity pd_feedforward computed_torque adaptive sliding_mode; do
   "$cli" simulate "$sc" --set "controller.type=$c" --json "$tmp/$c.json" --csv "$tmp/$c.csv" > /dev/null
 done
-"$py" - "$tmp/c1.json" "$tmp" <<'PY'
+"$cli" simulate "$sc" --set controller.type=anfis_pd --set "controller.anfis_model=\"$model\"" \
+  --json "$tmp/anfis_pd.json" --csv "$tmp/anfis_pd.csv" > /dev/null
+"$py" - "$tmp/c1.json" "$tmp" "$tmp/c3.json" <<'PY'
 import csv, json, math, sys
 j = json.load(open(sys.argv[1]))
 assert j["schema"] == "cpmsim-compare/1", j["schema"]
 rows = {r["controller"]: r for r in j["results"]}
 assert list(rows) == ["pd", "pd+fc", "pd_gravity", "pd_gravity+fc", "pd_feedforward",
-                      "pd_feedforward+fc", "computed_torque", "computed_torque+fc"], list(rows)
+                      "pd_feedforward+fc", "computed_torque", "computed_torque+fc", "adaptive",
+                      "sliding_mode", "anfis_pd"], list(rows)
+assert j["controllers"] == ["pd", "pd_gravity", "pd_feedforward", "computed_torque", "adaptive",
+                            "sliding_mode", "anfis_pd"], j["controllers"]
+j3 = json.load(open(sys.argv[3]))
+assert [r["controller"] for r in j3["results"]] == list(rows)[:-1], j3["results"]
 settle = j["scenario"]["simulation"]["settle_time"]
 for c in ["pd", "pd_gravity", "pd_feedforward", "computed_torque"]:
+    # The model ([robot]) has no friction: compensating it adds nothing.
+    for k in ["position_rsme", "max_position_error_after_settle", "chattering", "rms_force"]:
+        assert rows[c + "+fc"][k] == rows[c][k], (c, k)
+for c in ["adaptive", "sliding_mode"]:
+    assert rows[c]["friction_compensation"] is False and "lambda" in rows[c], rows[c]
+for c in ["pd", "pd_gravity", "pd_feedforward", "computed_torque", "adaptive", "sliding_mode",
+          "anfis_pd"]:
+    # The nominal row is `simulate --set controller.type=...`, bit for bit.
     sim = json.load(open(f"{sys.argv[2]}/{c}.json"))
     for k in ["position_rsme", "velocity_rsme", "max_position_error_after_settle", "peak_force",
               "saturated_fraction"]:
         assert rows[c][k] == sim["metrics"][k], (c, k, rows[c][k], sim["metrics"][k])
-    # The model ([robot]) has no friction: compensating it adds nothing.
-    for k in ["position_rsme", "max_position_error_after_settle", "chattering", "rms_force"]:
-        assert rows[c + "+fc"][k] == rows[c][k], (c, k)
     # RMS force and chattering from the trace.
     t, F = [], []
     for r in csv.DictReader(open(f"{sys.argv[2]}/{c}.csv")):
@@ -91,4 +114,31 @@ expect_error() {  # text expected, then the arguments
 expect_error "'pid' is not a compared law" "$sc" --controllers pd,pid
 expect_error "'pd' is given twice" "$sc" --controllers pd,pd
 expect_error "uncertainty" "$sc" --runs 2
+expect_error "anfis_pd needs an ANFIS model" "$sc" --controllers pd,anfis_pd
+expect_error "--anfis-model FILE" "$sc" --controllers anfis_pd
+expect_error "no_such_model.json" "$sc" --controllers anfis_pd --anfis-model "$tmp/no_such_model.json"
+
+# The adaptive and sliding-mode laws over drawn robots: the same bytes on 1 and 2 threads.
+for t in 1 2; do
+  "$cli" compare "$mc" --controllers adaptive,sliding_mode --runs 3 --seed 2 --threads $t \
+    --json "$tmp/am$t.json" --csv "$tmp/am$t.csv" > /dev/null
+done
+cmp -s "$tmp/am1.json" "$tmp/am2.json" || fail "adaptive/sliding_mode Monte Carlo JSON differs between 1 and 2 threads"
+cmp -s "$tmp/am1.csv" "$tmp/am2.csv" || fail "adaptive/sliding_mode Monte Carlo CSV differs between 1 and 2 threads"
+
+# --set controller.type away from a law with keys of its own equals the file edited by hand: the
+# sliding-mode scenario's rho, eta, phi (and its gains lambda, kd) dropped, a note says so.
+sm="$root/scenarios/sliding_mode_payload.toml"
+"$cli" simulate "$sm" --set controller.type=pd_gravity --json "$tmp/sm_set.json" > /dev/null 2> "$tmp/sm_set.err"
+grep -q "controller.eta, phi and rho, settings of sliding_mode, are dropped" "$tmp/sm_set.err" \
+  || fail "no note on the dropped keys: $(cat "$tmp/sm_set.err")"
+grep -v -E '^(type|rho|eta|phi) *=' "$sm" | sed 's/^\[controller\]$/[controller]\ntype = "pd_gravity"/' > "$tmp/sm_edit.toml"
+"$cli" simulate "$tmp/sm_edit.toml" --json "$tmp/sm_edit.json" > /dev/null
+"$py" - "$tmp/sm_set.json" "$tmp/sm_edit.json" <<'PY'
+import json, sys
+a, b = (json.load(open(f)) for f in sys.argv[1:])
+assert a["metrics"] == b["metrics"], (a["metrics"], b["metrics"])
+assert a["scenario"]["controller"] == b["scenario"]["controller"], (a["scenario"]["controller"], b["scenario"]["controller"])
+assert a["scenario"]["controller"]["type"] == "pd_gravity"
+PY
 echo "compare_cli_test: ok"
