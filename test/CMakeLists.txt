@@ -114,6 +114,12 @@ if(TARGET cpmsim_cli AND NOT CPMSIM_SANITIZE AND CMAKE_BUILD_TYPE STREQUAL "Rele
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/real_robot_table_test.sh
                    $<TARGET_FILE:cpmsim_cli> ${PROJECT_SOURCE_DIR})
   set_tests_properties(real_robot_table PROPERTIES TIMEOUT 300)
+  # The README's controller comparison (scripts/compare-table.sh): 3 x 11 laws, 200 robots in
+  # case (c), about a minute on two cores.
+  add_test(NAME compare_table
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/compare_table_test.sh
+                   $<TARGET_FILE:cpmsim_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(compare_table PROPERTIES TIMEOUT 900)
 endif()
 # Edge inputs of the command line (odd files and output paths, a full disk, huge numbers) and
 # bit-identical outputs across processes.
