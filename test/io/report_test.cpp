@@ -152,7 +152,7 @@ struct ShortRun {
     in.model = &model;
     in.trajectory = line;
     in.options = options;
-    in.runs.push_back({"ct", controller, &result, std::nullopt, ActuatorParams{}});
+    in.runs.push_back({"ct", controller, &result, std::nullopt, ActuatorParams{}, std::nullopt});
     return in;
   }
 };
@@ -296,6 +296,34 @@ TEST(Report, FrictionColumnsOnlyWithFriction) {
   }
 }
 
+// A law's state (the adaptive law's estimates) is embedded as columns named after it, and the
+// plant's true values, given, keyed by the same names (the base parameters' order).
+TEST(Report, StateColumnsAndTrueValues) {
+  ShortRun run;
+  EXPECT_FALSE(report_data(run.input())["runs"][0].contains("state_names"));
+  Trace& tr = run.result.trace;
+  tr.state_names = {"A_hat", "B_hat", "C_hat", "E_hat", "fv_x_hat", "fv_y_hat", "fv_z_hat",
+                    "FC_x_hat", "FC_y_hat", "FC_z_hat"};
+  tr.state.clear();
+  for (std::size_t k = 0; k < tr.size(); ++k) {
+    for (std::size_t i = 0; i < tr.state_names.size(); ++i) tr.state.push_back(0.25 * k + i);
+  }
+  ReportInput in = run.input();
+  BaseParameters truth;
+  for (int j = 0; j < kNumBaseParameters; ++j) truth[j] = 10.0 + j;
+  in.runs[0].true_parameters = truth;
+  const json r = report_data(in)["runs"][0];
+  ASSERT_EQ(r["state_names"].size(), 10u);
+  for (std::size_t i = 0; i < tr.state_names.size(); ++i) {
+    const std::vector<double> v = decode(r["trace"][tr.state_names[i]]);
+    ASSERT_EQ(v.size(), tr.size());
+    for (std::size_t k = 0; k < tr.size(); ++k) EXPECT_EQ(v[k], f32(0.25 * k + i));
+    EXPECT_EQ(r["true_state"][tr.state_names[i]].get<double>(), 10.0 + static_cast<double>(i));
+  }
+  // Without true values, no true_state.
+  EXPECT_FALSE(report_data(run.input())["runs"][0].contains("true_state"));
+}
+
 TEST(Report, ColumnsKeepSpecialValues) {
   ShortRun run;
   Trace& tr = run.result.trace;
@@ -334,7 +362,7 @@ TEST(Report, PaperRunsEmbedCompactly) {
   in.options = SimulationOptions{};
   for (const Table3Result& r : rows) {
     in.runs.push_back({controller_name(r.paper.type), paper_scenario(r.paper.type).controller,
-                       &r.result, r.paper, ActuatorParams{}});
+                       &r.result, r.paper, ActuatorParams{}, std::nullopt});
   }
   TempDir assets;
   fill_assets(assets.path, "");
