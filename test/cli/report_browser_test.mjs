@@ -228,6 +228,104 @@ const reports = [
   },
 ];
 
+// compare's page: every law's run, the adaptive law's estimates against time with the plant's
+// values, and with --runs a histogram per metric with one series per law. Checked against
+// `simulate` of the adaptive law (its trace CSV, the estimates' columns), the plant's masses and
+// friction of simulate's JSON through the closed forms of docs/identification.md, and compare's
+// own CSV (the values binned) and JSON (the counts of runs that ended ok).
+const cmpScenario = path.join(SCN, 'compare_montecarlo.toml');
+const cmpReport = path.join(TMP, 'compare.html');
+r = run(['compare', cmpScenario, '--controllers', 'computed_torque,adaptive,sliding_mode', '--runs', '6',
+  '--seed', '3', '--json', path.join(TMP, 'cmp.json'), '--csv', path.join(TMP, 'cmp.csv'), '--report', cmpReport]);
+check(`compare --report exits 0 (rc=${r.rc})`, r.rc === 0, r.stderr);
+r = run(['simulate', cmpScenario, '--set', 'controller.type=adaptive', '--csv', path.join(TMP, 'cmp_adaptive.csv'),
+  '--json', path.join(TMP, 'cmp_adaptive.json')]);
+check(`simulate of compare's adaptive law exits 0 (rc=${r.rc})`, r.rc === 0, r.stderr);
+
+async function checkComparePage() {
+  const N = 'compare';
+  const cmpJson = JSON.parse(fs.readFileSync(path.join(TMP, 'cmp.json'), 'utf8'));
+  const adCsv = readCsv(path.join(TMP, 'cmp_adaptive.csv'));
+  const plant = JSON.parse(fs.readFileSync(path.join(TMP, 'cmp_adaptive.json'), 'utf8')).scenario.plant;
+  const page = await context.newPage();
+  await page.setViewportSize({ width: 1440, height: 900 });
+  const consoleErrors = [];
+  page.on('console', (m) => {
+    if (m.type() === 'error') consoleErrors.push(m.text());
+  });
+  page.on('pageerror', (e) => consoleErrors.push(`page error: ${e.message}`));
+  await page.goto(pathToFileURL(cmpReport).href);
+  const ready = await page
+    .waitForFunction(() => window.cpmsimReport && window.cpmsimReport.ready, null, { timeout: 60000 })
+    .then(() => true, () => false);
+  check(`${N}: page loads and builds`, ready, consoleErrors.join('\n'));
+  if (!ready) return;
+  const labels = await page.evaluate(() => window.cpmsimReport.data.runs.map((x) => x.label));
+  check(`${N}: the page has every law's run`, JSON.stringify(labels) === JSON.stringify(['computed_torque', 'computed_torque+fc', 'adaptive', 'sliding_mode']),
+    labels.join(', '));
+
+  // The estimates: one plot per estimate, the law's trace (simulate's CSV, to float32) and the
+  // plant's value: A = (m1 + 2 m2 + m3 + m4)/2, B = (m1/6 + m2/4) L1^2, C = (m1 + m2) g L1 / 2,
+  // E = 2 A g, then the friction.
+  const { m1, m2, m3, m4, L1 } = plant;
+  const g = Math.hypot(...plant.gravity);
+  const A = (m1 + 2 * m2 + m3 + m4) / 2;
+  const truth = { A_hat: A, B_hat: (m1 / 6 + m2 / 4) * L1 * L1, C_hat: ((m1 + m2) * g * L1) / 2, E_hat: 2 * A * g };
+  ['x', 'y', 'z'].forEach((a, i) => {
+    truth[`fv_${a}_hat`] = plant.friction.viscous[i];
+    truth[`FC_${a}_hat`] = plant.friction.coulomb[i];
+  });
+  const names = Object.keys(adCsv.cols).filter((k) => k.endsWith('_hat'));
+  check(`${N}: simulate's CSV has the ten estimates (${names.length})`, names.length === 10);
+  for (const name of names) {
+    const id = `estimate/adaptive/${name}`;
+    const d = await page.evaluate((id) => {
+      const u = window.cpmsimReport.plots[id];
+      return u ? { data: u.data, canvas: true } : null;
+    }, id);
+    if (!d) {
+      check(`${N}: plot ${id} exists`, false);
+      continue;
+    }
+    const e = closeFloat32(d.data[1], adCsv.cols[name], 1e-9);
+    check(`${N}: ${id} is the adaptive law's ${name} (simulate's CSV)`, !e, e);
+    const want = truth[name];
+    check(`${N}: ${id} draws the plant's value ${want}`, d.data.length === 3 && d.data[2].every((v) => Math.abs(v - want) <= 1e-12 * Math.max(1, Math.abs(want))),
+      d.data[2] && d.data[2][0]);
+    const el = (await page.evaluateHandle((id) => window.cpmsimReport.plots[id].ctx.canvas, id)).asElement();
+    await el.scrollIntoViewIfNeeded();
+    const st = pixelStats(await el.screenshot());
+    check(`${N}: ${id} renders (${(100 * st.other).toFixed(1)}% drawn)`, st.other > 0.01 && st.colours >= 8);
+  }
+
+  // The histograms: one per metric, one series per law; each law's counts add up to its runs
+  // that ended ok (compare's JSON), and the bins span the values of compare's CSV.
+  const csvText = fs.readFileSync(path.join(TMP, 'cmp.csv'), 'utf8').trim().split('\n');
+  const head = csvText[0].split(',');
+  const mcRows = csvText.slice(1).map((l) => l.split(',')).filter((f) => f[head.indexOf('run')] !== '' && f[head.indexOf('status')] === 'ok');
+  const hist = await page.evaluate(() => window.cpmsimReport.histograms);
+  const metrics = ['position_rsme', 'max_position_error_after_settle', 'rms_force', 'chattering'];
+  check(`${N}: a histogram per metric (${Object.keys(hist || {}).join(', ')})`, hist && metrics.every((m) => hist[m]));
+  for (const m of metrics) {
+    const h = hist[m];
+    if (!h) continue;
+    const laws = cmpJson.results.map((x) => x.controller);
+    check(`${N}: ${m}: one series per law`, JSON.stringify(h.series.map((x) => x.label)) === JSON.stringify(laws));
+    for (const sr of h.series) {
+      const ok = cmpJson.results.find((x) => x.controller === sr.label).montecarlo.ok;
+      const sum = sr.counts.reduce((a, b) => a + b, 0);
+      check(`${N}: ${m}/${sr.label}: the counts add up to its ${ok} runs ended ok (${sum})`, sum === ok && ok > 0);
+    }
+    const vals = mcRows.map((f) => Number(f[head.indexOf(m)]));
+    check(`${N}: ${m}: the bins span the runs' values in compare's CSV`, h.lo === Math.min(...vals) && h.hi === Math.max(...vals),
+      `${h.lo}..${h.hi} vs ${Math.min(...vals)}..${Math.max(...vals)}`);
+    const paths = await page.evaluate((m) => document.querySelectorAll(`.histogram[data-metric="${m}"] path[data-law]`).length, m);
+    check(`${N}: ${m}: the SVG draws ${laws.length} outlines (${paths})`, paths === laws.length);
+  }
+  check(`${N}: no console errors`, consoleErrors.length === 0, consoleErrors.join('\n'));
+  await page.close();
+}
+
 let browser;
 try {
   browser = await launchChromium(args.chromium);
@@ -244,6 +342,11 @@ try {
     } catch (err) {
       check(`${rep.name}: the checks ran to the end`, false, err.stack);
     }
+  }
+  try {
+    await checkComparePage();
+  } catch (err) {
+    check('compare: the checks ran to the end', false, err.stack);
   }
 } finally {
   await close();
