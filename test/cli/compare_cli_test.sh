@@ -8,8 +8,8 @@
 # --set controller.type away from a law with keys of its own (what compare relies on).
 # Usage: compare_cli_test.sh CPMSIM SOURCE_DIR
 set -euo pipefail
-cli="$1"
-root="$2"
+cli="$(cd "$(dirname "$1")" && pwd)/$(basename "$1")"
+root="$(cd "$2" && pwd)"
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 fail() { echo "compare_cli_test: $*" >&2; exit 1; }
