@@ -181,10 +181,16 @@ StudyPlan plan_study(std::string text, std::string source, std::vector<Override>
   // The base with every dimension at its first value, then each value in turn.
   plan.base = parse_scenario(plan.text, plan.source, point_overrides(plan, 0), true);
   for (std::size_t k = 0; k < plan.dimensions.size(); ++k) {
+    // A value of a key that cannot move the reach differs from the base only in what reading
+    // checks: its trajectory check would repeat the base's (800 values cost 1.8 s of a sweep's
+    // start otherwise, on every MPI rank).
+    ScenarioChecks checks;
+    checks.uncertainty = plan.draws_per_point;
+    checks.reachability = !key_keeps_reachability(plan.dimensions[k].key);
     for (std::size_t v = 1; v < plan.dimensions[k].values.size(); ++v) {
       std::size_t point = v;
       for (std::size_t j = 0; j < k; ++j) point *= plan.dimensions[j].values.size();
-      parse_scenario(plan.text, plan.source, point_overrides(plan, point), plan.draws_per_point);
+      parse_scenario(plan.text, plan.source, point_overrides(plan, point), checks);
     }
   }
   bool keeps = !plan.draws_per_point;
