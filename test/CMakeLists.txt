@@ -80,8 +80,8 @@ if(TARGET cpmsim_cli)
                    ${PROJECT_SOURCE_DIR})
   set_tests_properties(compare_cli PROPERTIES TIMEOUT 300)
   add_test(NAME closed_loop_table
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/closed_loop_table_test.sh
-                   $<TARGET_FILE:cpmsim_cli> ${PROJECT_SOURCE_DIR})
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/readme_table_test.sh
+                   $<TARGET_FILE:cpmsim_cli> ${PROJECT_SOURCE_DIR} closed-loop-table.sh 26)
   set_tests_properties(closed_loop_table PROPERTIES TIMEOUT 300)
   add_test(NAME anfis_cli
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/anfis_cli_test.sh $<TARGET_FILE:cpmsim_cli>
@@ -111,14 +111,14 @@ endif()
 # only, as golden_outputs: other flags may change the last digits).
 if(TARGET cpmsim_cli AND NOT CPMSIM_SANITIZE AND CMAKE_BUILD_TYPE STREQUAL "Release")
   add_test(NAME real_robot_table
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/real_robot_table_test.sh
-                   $<TARGET_FILE:cpmsim_cli> ${PROJECT_SOURCE_DIR})
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/readme_table_test.sh
+                   $<TARGET_FILE:cpmsim_cli> ${PROJECT_SOURCE_DIR} real-robot-table.sh 18)
   set_tests_properties(real_robot_table PROPERTIES TIMEOUT 300)
   # The README's controller comparison (scripts/compare-table.sh): 3 x 11 laws, 200 robots in
   # case (c), about a minute on two cores.
   add_test(NAME compare_table
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/compare_table_test.sh
-                   $<TARGET_FILE:cpmsim_cli> ${PROJECT_SOURCE_DIR})
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/readme_table_test.sh
+                   $<TARGET_FILE:cpmsim_cli> ${PROJECT_SOURCE_DIR} compare-table.sh 42)
   set_tests_properties(compare_table PROPERTIES TIMEOUT 900)
 endif()
 # Edge inputs of the command line (odd files and output paths, a full disk, huge numbers) and

@@ -92,6 +92,13 @@
 
   // ---- small helpers --------------------------------------------------------------------------
 
+  // An SVG element with its attributes (the histograms).
+  function svgEl(tag, attrs) {
+    const e = document.createElementNS('http://www.w3.org/2000/svg', tag);
+    for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, v);
+    return e;
+  }
+
   function el(tag, attrs, ...children) {
     const e = document.createElement(tag);
     for (const [k, v] of Object.entries(attrs || {})) {
@@ -1127,12 +1134,6 @@
       ' The runs shown below are the worst three (stops first, then the largest max |e| after settle).');
     const g = el('div', { class: 'grid two' });
     s.append(g);
-    const NS = 'http://www.w3.org/2000/svg';
-    const svgEl = (tag, attrs) => {
-      const e = document.createElementNS(NS, tag);
-      for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, v);
-      return e;
-    };
     for (const [name, values] of Object.entries(st.values)) {
       const box = el('div', { class: 'histogram', 'data-metric': name });
       const m = st.summary.metrics[name];
@@ -1234,12 +1235,6 @@
     s.append(el('div', { class: 'table-wrap' }, table));
     const g = el('div', { class: 'grid two' });
     s.append(g);
-    const NS = 'http://www.w3.org/2000/svg';
-    const svgEl = (tag, attrs) => {
-      const e = document.createElementNS(NS, tag);
-      for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, v);
-      return e;
-    };
     R.histograms = {};
     const bins = 24;
     for (const name of C.metrics) {
