@@ -126,7 +126,13 @@ std::size_t run_study_mpi(const StudyPlan& plan, const std::vector<std::size_t>&
           MPI_Probe(MPI_ANY_SOURCE, kTag, MPI_COMM_WORLD, &st);
           flag = 1;
         } else {
+          // Asked twice: OpenMPI's MPI_Iprobe looks for a match before it makes progress, so a
+          // message that arrived during a job is seen only by a second call. With one call rank
+          // 0 answered a job late about one time in two: over 400 jobs of the paper's circle on
+          // 2 ranks, the worker waited 75 times for a whole job (0.3-0.6 s in MPI_Recv) and ran
+          // 160 jobs to rank 0's 240; with two calls it waits 0.01 s in all.
           MPI_Iprobe(MPI_ANY_SOURCE, kTag, MPI_COMM_WORLD, &flag, &st);
+          if (flag == 0) MPI_Iprobe(MPI_ANY_SOURCE, kTag, MPI_COMM_WORLD, &flag, &st);
         }
         if (flag == 0) return;
         int count = 0;

@@ -8,6 +8,16 @@ string(TOUPPER "${CMAKE_BUILD_TYPE}" _cpmsim_bench_type)
 target_compile_definitions(cpmsim_bench PRIVATE
   "CPMSIM_BENCH_COMPILER=\"${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}\""
   "CPMSIM_BENCH_FLAGS=\"${CMAKE_BUILD_TYPE}: ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_cpmsim_bench_type}} ${CPMSIM_HOT_PATH_FLAGS}\"")
+# The sweep command's throughput (sweep_bench.cpp) runs the built CLI, and mpirun when the CLI
+# has MPI.
+if(TARGET cpmsim_cli)
+  target_sources(cpmsim_bench PRIVATE sweep_bench.cpp)
+  add_dependencies(cpmsim_bench cpmsim_cli)
+  target_compile_definitions(cpmsim_bench PRIVATE "CPMSIM_BENCH_CLI=\"$<TARGET_FILE:cpmsim_cli>\"")
+  if(CPMSIM_WITH_MPI)
+    target_compile_definitions(cpmsim_bench PRIVATE "CPMSIM_BENCH_MPIEXEC=\"${MPIEXEC_EXECUTABLE}\"")
+  endif()
+endif()
 if(CPMSIM_WITH_MUJOCO)
   target_sources(cpmsim_bench PRIVATE mujoco_bench.cpp)
   target_link_libraries(cpmsim_bench PRIVATE mujoco::mujoco)

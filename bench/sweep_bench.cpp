@@ -1,0 +1,119 @@
+// Throughput of a sweep as a user runs it: the whole `cpmsim sweep` command (process start,
+// reading the plan, the runs, writing the CSV), on 1 and 2 threads of one process (arg 0 = 0)
+// and on 1 and 2 MPI ranks under mpirun (arg 0 = 1), so that the 2-way / 1-way ratios of
+// threads and of ranks come from one run of the suite. Each iteration is one command, timed from
+// its spawn to its exit (manual time). Every configuration must write the bytes the first one
+// wrote, or the benchmark stops with an error: a faster sweep that computes something else is
+// no result.
+//   build/bench/cpmsim_bench --benchmark_filter=BM_SweepCommand
+#include <benchmark/benchmark.h>
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+extern char** environ;
+
+namespace {
+
+// 800 runs of the paper's 4 s circle, the payload m4 swept: ~15 s on one core of this machine,
+// so that MPI's start (~0.5 s) weighs as it would on a study of that size, no more.
+constexpr int kSweepRuns = 800;
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Runs argv with stdout and stderr to /dev/null; returns the exit status (-1: not started or
+// killed by a signal).
+int run_quietly(const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
+  pid_t pid = 0;
+  const int err = posix_spawnp(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (err != 0) return -1;
+  int status = 0;
+  if (waitpid(pid, &status, 0) != pid || !WIFEXITED(status)) return -1;
+  return WEXITSTATUS(status);
+}
+
+void BM_SweepCommand(benchmark::State& state) {
+  const bool mpi = state.range(0) != 0;
+  const int ways = static_cast<int>(state.range(1));
+#ifndef CPMSIM_BENCH_MPIEXEC
+  if (mpi) {
+    state.SkipWithError("cpmsim was built without MPI (CPMSIM_WITH_MPI=OFF)");
+    return;
+  }
+#endif
+  static std::optional<std::string> first_bytes;  // the CSV of the first configuration run
+  const std::string csv = (std::filesystem::temp_directory_path() /
+                           ("cpmsim_bench_sweep_" + std::to_string(getpid()) + "_" +
+                            std::to_string(state.range(0)) + std::to_string(ways) + ".csv"))
+                              .string();
+  std::vector<std::string> cmd;
+#ifdef CPMSIM_BENCH_MPIEXEC
+  if (mpi) {
+    cmd = {CPMSIM_BENCH_MPIEXEC, "--oversubscribe", "-np", std::to_string(ways)};
+    if (geteuid() == 0) cmd.push_back("--allow-run-as-root");
+  }
+#endif
+  const std::vector<std::string> sweep = {
+      CPMSIM_BENCH_CLI, "sweep", std::string(CPMSIM_SOURCE_DIR) + "/scenarios/paper_circle.toml",
+      "--range", "robot.m4=0.3:2.3:" + std::to_string(kSweepRuns),
+      "--threads", std::to_string(mpi ? 1 : ways), "--csv", csv};
+  cmd.insert(cmd.end(), sweep.begin(), sweep.end());
+  double seconds = 0.0;
+  for (auto _ : state) {
+    std::filesystem::remove(csv);
+    const auto t0 = std::chrono::steady_clock::now();
+    const int code = run_quietly(cmd);
+    const auto t1 = std::chrono::steady_clock::now();
+    if (code != 0) {
+      state.SkipWithError(("the sweep exited with " + std::to_string(code)).c_str());
+      break;
+    }
+    const std::string bytes = slurp(csv);
+    if (!first_bytes) first_bytes = bytes;
+    if (bytes.empty() || bytes != *first_bytes) {
+      state.SkipWithError("the sweep wrote other bytes than the first configuration");
+      break;
+    }
+    const double s = std::chrono::duration<double>(t1 - t0).count();
+    state.SetIterationTime(s);
+    seconds += s;
+  }
+  std::filesystem::remove(csv);
+  // Runs per second of wall time (a rate counter would divide by this process's CPU time, which
+  // is not the sweep's).
+  if (seconds > 0.0) {
+    state.counters["runs_per_s"] =
+        static_cast<double>(kSweepRuns) * static_cast<double>(state.iterations()) / seconds;
+  }
+}
+BENCHMARK(BM_SweepCommand)
+    ->ArgsProduct({{0, 1}, {1, 2}})
+    ->ArgNames({"mpi", "ways"})
+    ->Unit(benchmark::kSecond)
+    ->UseManualTime()
+    ->Iterations(1);
+
+}  // namespace
