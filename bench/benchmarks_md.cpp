@@ -108,7 +108,8 @@ std::vector<double> sorted_times(const std::string& text, const char* option) {
 std::string time_text(double ns) {
   if (ns < 1e3) return fmt::format("{:.1f} ns", ns);
   if (ns < 1e6) return fmt::format("{:.2f} us", ns / 1e3);
-  return fmt::format("{:.2f} ms", ns / 1e6);
+  if (ns < 1e9) return fmt::format("{:.2f} ms", ns / 1e6);
+  return fmt::format("{:.2f} s", ns / 1e9);
 }
 
 const Figure& need(const std::map<std::string, Figure>& f, const std::string& name) {
@@ -149,6 +150,26 @@ const std::vector<std::pair<std::string, std::string>>& descriptions() {
       {"BM_Batch/2/real_time", "batch of eight 4 s runs, 2 threads"},
       {"BM_TunePaperAll/1/real_time", "tuner, paper procedure, all four controllers, 1 thread"},
       {"BM_TunePaperAll/2/real_time", "tuner, paper procedure, all four controllers, 2 threads"},
+      {"BM_RealPlantStep/0", "one step on the real robot, computed torque at 1 kHz: plant = model, exact sensing"},
+      {"BM_RealPlantStep/1", "one step on the real robot, Stribeck friction"},
+      {"BM_RealPlantStep/2", "one step on the real robot, LuGre friction"},
+      {"BM_RealPlantStep/3", "one step on the real robot: 1.3 kg tool, Stribeck, 2 ms lag, 1 ms delay, 1 um encoders"},
+      {"BM_ParseScenarioWithOverride/1", "reading the paper's scenario with one override, reachability checked"},
+      {"BM_ParseScenarioWithOverride/0", "the same without the reachability check (a study's job)"},
+      {"BM_ValidateScenario/0", "validating the paper's scenario (40001 circle points)"},
+      {"BM_ValidateScenario/1", "validating a 400 s circle (the point budget)"},
+      {"BM_ValidateScenario/2", "validating a 400 s circle on a plant of other lengths"},
+      {"BM_ValidateScenario/3", "validating a 400 s circle with [uncertainty] entries that move the reach"},
+      {"BM_ValidateScenario/4", "validating a 20-harmonic Fourier motion of 100 s on a plant of other lengths"},
+      {"BM_StudyMonteCarlo/1/real_time", "16 Monte Carlo jobs (payload drawn), 1 thread"},
+      {"BM_StudyMonteCarlo/2/real_time", "16 Monte Carlo jobs (payload drawn), 2 threads"},
+      {"BM_StudyMonteCarlo1000/iterations:1/real_time", "1000 Monte Carlo runs of the paper's scenario, 2 threads"},
+      {"BM_SweepCommand/mpi:0/ways:1/iterations:1/manual_time", "the `cpmsim sweep` command, 800 runs, 1 thread"},
+      {"BM_SweepCommand/mpi:0/ways:2/iterations:1/manual_time", "the `cpmsim sweep` command, 800 runs, 2 threads"},
+      {"BM_SweepCommand/mpi:1/ways:1/iterations:1/manual_time", "`mpirun -np 1 cpmsim sweep`, 800 runs"},
+      {"BM_SweepCommand/mpi:1/ways:2/iterations:1/manual_time", "`mpirun -np 2 cpmsim sweep`, 800 runs"},
+      {"BM_Identify60s/real_time", "identification from 60 s of 1 kHz measurements"},
+      {"BM_Identify60sFromCsvText/real_time", "the same, the measurements parsed from CSV text"},
       {"BM_MujocoStep", "MuJoCo mj_step, closed chain, RK4, dt = 1e-4 s (+ our controller)"},
       {"BM_MujocoForward", "MuJoCo mj_forward, closed chain"},
       {"BM_MachineAdd", "machine: scalar double additions, 8 independent chains"},
@@ -330,6 +351,25 @@ std::string render(const Args& a, const nlohmann::json& j) {
         "whole command (min {:.1f}, max {:.1f}){}; {:.0f}% of the 100 ms | {} |\n",
         med, ms.size(), ms.front(), ms.back(), startup, med, med < 100.0 ? "under" : "NOT under");
   }
+  // The sweep command's throughput (BM_SweepCommand, whole commands): 2-way against 1-way,
+  // for threads and for MPI ranks. Absent from a build without the CLI; the MPI pair from one
+  // without MPI.
+  const auto sweep_row = [&](const char* what, const std::string& one, const std::string& two) {
+    if (!figs.count(one) || !figs.count(two)) return;
+    const Figure& f1 = need(figs, one);
+    const Figure& f2 = need(figs, two);
+    const double r = f1.median_ns / f2.median_ns;
+    md << fmt::format(
+        "| `cpmsim sweep`, {}: 2-way at least 1.8x the 1-way | {:.2f} s vs {:.2f} s for 800 runs "
+        "of the paper's circle (the whole command, same bytes written): **{:.2f}x**; cv {:.1f}% "
+        "and {:.1f}% over {} repetitions | {} |\n",
+        what, f1.median_ns / 1e9, f2.median_ns / 1e9, r, 100.0 * f1.cv, 100.0 * f2.cv,
+        f1.repetitions, r >= 1.8 ? "met" : "NOT met");
+  };
+  sweep_row("2 threads against 1", "BM_SweepCommand/mpi:0/ways:1/iterations:1/manual_time",
+            "BM_SweepCommand/mpi:0/ways:2/iterations:1/manual_time");
+  sweep_row("2 MPI ranks against 1", "BM_SweepCommand/mpi:1/ways:1/iterations:1/manual_time",
+            "BM_SweepCommand/mpi:1/ways:2/iterations:1/manual_time");
   md << "| whole runs allocate nothing after set-up | `test/allocation_test.cpp` (counting "
         "operator new), run by CI | tested |\n\n";
 
@@ -400,6 +440,17 @@ std::string render(const Args& a, const nlohmann::json& j) {
   ratio("batch, 1 thread / 2 threads", "BM_Batch/1/real_time", "BM_Batch/2/real_time");
   ratio("tuner, 1 thread / 2 threads", "BM_TunePaperAll/1/real_time",
         "BM_TunePaperAll/2/real_time");
+  ratio("Monte Carlo jobs, 1 thread / 2 threads", "BM_StudyMonteCarlo/1/real_time",
+        "BM_StudyMonteCarlo/2/real_time");
+  ratio("sweep command, 1 thread / 2 threads", "BM_SweepCommand/mpi:0/ways:1/iterations:1/manual_time",
+        "BM_SweepCommand/mpi:0/ways:2/iterations:1/manual_time");
+  ratio("sweep command, 1 MPI rank / 2 MPI ranks",
+        "BM_SweepCommand/mpi:1/ways:1/iterations:1/manual_time",
+        "BM_SweepCommand/mpi:1/ways:2/iterations:1/manual_time");
+  ratio("reading a scenario, reachability checked / not",
+        "BM_ParseScenarioWithOverride/1", "BM_ParseScenarioWithOverride/0");
+  ratio("validating the worst plan / the paper's scenario", "BM_ValidateScenario/4",
+        "BM_ValidateScenario/0");
   md << "\nSee the README's 'Performance' section for what these mean for a control loop.\n";
   return md.str();
 }

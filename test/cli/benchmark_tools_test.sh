@@ -49,6 +49,10 @@ agg() {  # name time unit items_per_second
   agg BM_MachineSqrt 10 ns 1e8
   agg BM_Batch/1/min_time:2.000/real_time 300 ms 0
   agg BM_Batch/2/min_time:2.000/real_time 160 ms 0
+  agg BM_SweepCommand/mpi:0/ways:1/iterations:1/manual_time 16 s 0
+  agg BM_SweepCommand/mpi:0/ways:2/iterations:1/manual_time 8.5 s 0
+  agg BM_SweepCommand/mpi:1/ways:1/iterations:1/manual_time 16.5 s 0
+  agg BM_SweepCommand/mpi:1/ways:2/iterations:1/manual_time 10 s 0
   echo '{"name":"BM_ForwardSolve","run_name":"BM_ForwardSolve","run_type":"iteration","real_time":5,"time_unit":"ns"}]}'
 } > "$work/run.json"
 printf 'mul 100\nadd 50\ndiv 2\nsqrt 1\nneg 4\ninstructions 400\nbackward_jumps 0\nfunctions cpmsim::compute_dynamics\n' > "$work/ops.txt"
@@ -68,6 +72,14 @@ grep -q 'CPU: test machine' "$work/B.md" || fail "machine lines"
 grep -q '| batch, 1 thread / 2 threads | 1.88 |' "$work/B.md" || fail "min_time in a name"
 grep -q '| `BM_Batch/2/real_time` | .* | 160.00 ms |' "$work/B.md" || fail "batch row"
 grep -q '| `BM_MujocoStep` | .* | 6.00 us | 2.0% |' "$work/B.md" || fail "unit conversion"
+# The sweep command: 16 / 8.5 = 1.88 meets the 1.8x, 16.5 / 10 = 1.65 does not.
+grep -q '`cpmsim sweep`, 2 threads against 1: .* | 16.00 s vs 8.50 s .*\*\*1.88x\*\*.* | met |' "$work/B.md" \
+  || fail "sweep threads row"
+grep -q '`cpmsim sweep`, 2 MPI ranks against 1: .* | 16.50 s vs 10.00 s .*\*\*1.65x\*\*.* | NOT met |' "$work/B.md" \
+  || fail "sweep MPI row"
+grep -q '| sweep command, 1 MPI rank / 2 MPI ranks | 1.65 |' "$work/B.md" || fail "sweep ratio"
+grep -q '| `BM_SweepCommand/mpi:1/ways:2/iterations:1/manual_time` | .* | 8.50 s\|10.00 s |' "$work/B.md" \
+  || fail "seconds"
 # A slower step breaks the 50x target, and says so.
 sed 's/"real_time":100,"cpu_time":100/"real_time":150,"cpu_time":150/' "$work/run.json" > "$work/slow.json"
 "$md_tool" --json "$work/slow.json" --ops "$work/ops.txt" --machine "$work/machine.txt" --out "$work/S.md"
