@@ -78,8 +78,8 @@ grep -q '`cpmsim sweep`, 2 threads against 1: .* | 16.00 s vs 8.50 s .*\*\*1.88x
 grep -q '`cpmsim sweep`, 2 MPI ranks against 1: .* | 16.50 s vs 10.00 s .*\*\*1.65x\*\*.* | NOT met |' "$work/B.md" \
   || fail "sweep MPI row"
 grep -q '| sweep command, 1 MPI rank / 2 MPI ranks | 1.65 |' "$work/B.md" || fail "sweep ratio"
-grep -q '| `BM_SweepCommand/mpi:1/ways:2/iterations:1/manual_time` | .* | 8.50 s\|10.00 s |' "$work/B.md" \
-  || fail "seconds"
+grep -q '| `BM_SweepCommand/mpi:0/ways:2/iterations:1/manual_time` | .* | 8.50 s |' "$work/B.md" \
+  || fail "times of a second and more in seconds"
 # A slower step breaks the 50x target, and says so.
 sed 's/"real_time":100,"cpu_time":100/"real_time":150,"cpu_time":150/' "$work/run.json" > "$work/slow.json"
 "$md_tool" --json "$work/slow.json" --ops "$work/ops.txt" --machine "$work/machine.txt" --out "$work/S.md"
