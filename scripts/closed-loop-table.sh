@@ -12,17 +12,8 @@
 # Usage: closed-loop-table.sh [CPMSIM] [OUT_DIR]   (default build/cpmsim; OUT_DIR keeps the files).
 # Prints the identified parameters against the plant's, then a Markdown table.
 set -euo pipefail
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-cli="${1:-$root/build/cpmsim}"
-if [ -n "${2:-}" ]; then
-  tmp="$2"
-  mkdir -p "$tmp"
-else
-  tmp="$(mktemp -d)"
-  trap 'rm -rf "$tmp"' EXIT
-fi
-py=/usr/bin/python3
-[ -x "$py" ] || py=python3
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+table_script_setup closed-loop-table.sh "${1:-}" "${2:-}"
 "$cli" simulate "$root/scenarios/identification_experiment.toml" --csv "$tmp/run.csv" > /dev/null
 "$py" - "$tmp/run.csv" "$tmp/run_1um.csv" <<'PY'
 import csv, sys

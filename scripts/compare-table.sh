@@ -9,17 +9,8 @@
 # backward difference. Prints three Markdown tables from `cpmsim compare --json`.
 # Usage: compare-table.sh [CPMSIM] [OUT_DIR]   (default build/cpmsim; OUT_DIR keeps the JSON files)
 set -euo pipefail
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-cli="${1:-$root/build/cpmsim}"
-if [ -n "${2:-}" ]; then
-  tmp="$2"
-  mkdir -p "$tmp"
-else
-  tmp="$(mktemp -d)"
-  trap 'rm -rf "$tmp"' EXIT
-fi
-py=/usr/bin/python3
-[ -x "$py" ] || py=python3
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+table_script_setup compare-table.sh "${1:-}" "${2:-}"
 model="$root/test/anfis/model.json"
 "$cli" compare "$root/scenarios/compare_exact.toml" --anfis-model "$model" --json "$tmp/a.json" > /dev/null
 "$cli" compare "$root/scenarios/compare_payload.toml" --anfis-model "$model" --json "$tmp/b.json" > /dev/null

@@ -12,6 +12,9 @@ packages=(
   libmujoco-dev libqhull-dev libgl-dev
   # The Python package cpmsim (python/): pybind11 against Debian's Python 3 and numpy.
   pybind11-dev python3-dev python3-numpy
+  # Debian's Python 3 (/usr/bin/python3), with which the CLI tests read JSON and CSV and the
+  # README's table scripts compute their figures (test/cli/lib.sh, scripts/lib.sh).
+  python3
   # MPI for sweep and montecarlo over ranks (mpirun -np N cpmsim sweep ...; docs/cluster.md).
   openmpi-bin libopenmpi-dev
 )
@@ -29,8 +32,6 @@ missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
-# The CLI tests read JSON with python3 (any python3 on PATH will do).
-command -v python3 >/dev/null 2>&1 || missing+=(python3)
 
 if [ ${#missing[@]} -gt 0 ]; then
   echo "install-deps: installing ${missing[*]}"

@@ -3,12 +3,8 @@
 # paper's circle, on four plants (scenarios/robot_*.toml), sampled 1 kHz control, 1 um encoders.
 # Usage: real-robot-table.sh [CPMSIM]   (default build/cpmsim). Prints a Markdown table.
 set -euo pipefail
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-cli="${1:-$root/build/cpmsim}"
-tmp="$(mktemp -d)"
-trap 'rm -rf "$tmp"' EXIT
-py=/usr/bin/python3
-[ -x "$py" ] || py=python3
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+table_script_setup real-robot-table.sh "${1:-}"
 echo "| controller | plant | position RSME [mm] | max error after 0.3 s [mm] | peak force [N] | status |"
 echo "| --- | --- | ---: | ---: | ---: | --- |"
 for c in pd pd_gravity pd_feedforward computed_torque; do

@@ -20,7 +20,7 @@ cp "$root/test/anfis/circle_anfis.toml" "$tmp/circle_anfis.toml"  # anfis_model 
 "$cli" simulate "$root/test/anfis/circle_pd.toml" --json "$tmp/pd.json" > /dev/null
 # The committed model (test/anfis/model.json, the defaults on the same data) loads and runs.
 "$cli" simulate "$root/test/anfis/circle_anfis.toml" --json "$tmp/committed.json" > /dev/null
-python3 - "$tmp" <<'PY'
+/usr/bin/python3 - "$tmp" <<'PY'
 import json, sys
 d = sys.argv[1]
 m = json.load(open(d + "/model.json"))

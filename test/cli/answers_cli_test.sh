@@ -4,23 +4,8 @@
 # and postures' cond(M) and tie-break order. Run by ctest as:
 #   bash answers_cli_test.sh <cpmsim binary> <repo root>
 set -u
-BIN=$1
-SCN="$2/scenarios"
-TMP=$(mktemp -d "${TMPDIR:-/tmp}/cpmsim_answers_test.XXXXXX")
-trap 'rm -rf "$TMP"' EXIT
-checks=0
-failures=0
-result() {  # result NAME STATUS
-  checks=$((checks + 1))
-  if [ "$2" -eq 0 ]; then echo "ok   $1"; else failures=$((failures + 1)); echo "FAIL $1"; sed 's/^/       /' "$TMP/err" | head -5; fi
-}
-run() { "$BIN" "$@" >"$TMP/out" 2>"$TMP/err"; RC=$?; }
-json() { python3 -c "import json,sys; d=json.load(open('$1')); sys.exit(0 if ($2) else 1)"; }
-has() { grep -qF -- "$2" "$1"; }
-
-scenario() {  # scenario NAME TOML: writes $TMP/NAME.toml
-  printf '%s\n' "$2" >"$TMP/$1.toml"
-}
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+cli_test_setup answers_cli_test "$@"
 
 # ---- warnings: none on the paper's scenario --------------------------------------------------
 run simulate "$SCN/paper_circle.toml" --json "$TMP/paper.json"
@@ -113,10 +98,10 @@ assert d["warnings"] == [] and all(r["warnings"] == [] for r in rows), d["warnin
 '
 run table3 --sample-rate 10 --json "$TMP/t3_10.json"
 [ $RC -eq 0 ] && json "$TMP/t3_10.json" "all(r['velocity_rsme'] > r['paper_velocity_rsme'] for r in d['results'])" &&
-  python3 -c "$table3_sentences" "$TMP/t3_10.json" "$TMP/out"
+  "$PY" -c "$table3_sentences" "$TMP/t3_10.json" "$TMP/out"
 result "table3 --sample-rate 10: velocity RSMEs above the paper's and no 'lower' claim" $?
 run table3 --json "$TMP/t3.json"
-[ $RC -eq 0 ] && python3 -c "$table3_sentences" "$TMP/t3.json" "$TMP/out"
+[ $RC -eq 0 ] && "$PY" -c "$table3_sentences" "$TMP/t3.json" "$TMP/out"
 result "table3: the sentences match the JSON ratios" $?
 run table3 --sample-rate 1 --json "$TMP/t3_1.json"
 [ $RC -eq 0 ] && has "$TMP/err" "cpmsim: warning: the metrics cover only 5 samples" &&
@@ -125,7 +110,7 @@ result "table3 --sample-rate 1: warns that 5 samples are too few" $?
 
 # ---- postures: cond(M) differs, and the tie-break order ------------------------------------------
 run postures "$SCN/paper_circle.toml" --json "$TMP/post.json"
-[ $RC -eq 0 ] && python3 - "$TMP/post.json" <<'EOF'
+[ $RC -eq 0 ] && "$PY" - "$TMP/post.json" <<'EOF'
 import json, sys
 d = json.load(open(sys.argv[1]))
 rows = d["results"]
@@ -150,5 +135,4 @@ run tune "$SCN/paper_circle.toml" --controller pd --json "$TMP/tune.json"
 [ $RC -eq 0 ] && json "$TMP/tune.json" "d['warnings'] == [] and d['results'][0]['warnings'] == []"
 result "tune: \"warnings\" at the top and per result" $?
 
-echo "$((checks - failures)) passed, $failures failed"
-[ "$failures" -eq 0 ]
+cli_test_finish

@@ -2,43 +2,8 @@
 # End-to-end checks of the cpmsim command line: exit codes (0 done, 2 bad input, 3 safety stop),
 # messages and output files. Run by ctest as: bash cli_test.sh <cpmsim binary> <repo root>
 set -u
-
-if [ $# -ne 2 ]; then
-  echo "usage: bash cli_test.sh <path-to-cpmsim> <repo-root>" >&2
-  exit 2
-fi
-BIN=$1
-ROOT=$2
-SCN="$ROOT/scenarios"
-if [ ! -x "$BIN" ]; then echo "not executable: $BIN" >&2; exit 2; fi
-if [ ! -d "$SCN" ]; then echo "no scenarios folder: $SCN" >&2; exit 2; fi
-
-TMP=$(mktemp -d "${TMPDIR:-/tmp}/cpmsim_cli_test.XXXXXX")
-trap 'rm -rf "$TMP"' EXIT
-OUT="$TMP/stdout"
-ERR="$TMP/stderr"
-
-checks=0
-failures=0
-ok() { checks=$((checks + 1)); echo "ok   $1"; }
-bad() {
-  checks=$((checks + 1)); failures=$((failures + 1)); echo "FAIL $1"
-  if [ -s "$ERR" ]; then sed 's/^/       stderr: /' "$ERR" | head -5; fi
-}
-check() {  # check NAME COMMAND...: passes when the command succeeds
-  local name=$1; shift
-  if "$@"; then ok "$name"; else bad "$name"; fi
-}
-
-RC=0
-run() {  # run ARGS...: runs the CLI, stdout to $OUT, stderr to $ERR, exit code to $RC
-  "$BIN" "$@" >"$OUT" 2>"$ERR"
-  RC=$?
-}
-rc_is() { [ "$RC" -eq "$1" ]; }
-has() { grep -qF -- "$2" "$1"; }       # has FILE STRING
-absent() { [ ! -e "$1" ]; }            # nothing at the path
-lines() { wc -l <"$1" | tr -d ' '; }
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+cli_test_setup cli_test "$@"
 
 # ---- help ----------------------------------------------------------------------------------
 run --help
@@ -148,7 +113,7 @@ check "sample_rate = 0.001: not blamed on trajectory.duration" \
 # ---- simulate the paper's scenario ---------------------------------------------------------
 run simulate "$SCN/paper_circle.toml" --json "$TMP/paper.json" --csv "$TMP/paper.csv"
 check "paper_circle: exit 0 (rc=$RC)" rc_is 0
-check "paper_circle: JSON has scenario, status ok and the metrics" python3 - "$TMP/paper.json" <<'EOF'
+check "paper_circle: JSON has scenario, status ok and the metrics" "$PY" - "$TMP/paper.json" <<'EOF'
 import json, math, sys
 d = json.load(open(sys.argv[1]))
 for k in ("scenario", "status", "metrics"):
@@ -196,7 +161,7 @@ EOF
 run simulate "$TMP/drift.toml" --json "$TMP/drift.json" --csv "$TMP/drift.csv"
 check "safety stop: exit 3 (rc=$RC)" rc_is 3
 check "safety stop: stderr says it stopped" has "$ERR" "stopped"
-check "safety stop: JSON status is a stop, before the end, past z = 0.4" python3 - "$TMP/drift.json" <<'EOF'
+check "safety stop: JSON status is a stop, before the end, past z = 0.4" "$PY" - "$TMP/drift.json" <<'EOF'
 import json, sys
 d = json.load(open(sys.argv[1]))
 s = d["status"]
@@ -215,7 +180,7 @@ check "kinematics at P1: th_i1 = 1.5605, 0.3345, 0.0505" bash -c '
   got=$(awk "\$1 ~ /^[123]\$/ && NF >= 3 {printf \"%.4f \", \$2}" "$0")
   [ "$got" = "1.5605 0.3345 0.0505 " ] || { echo "       got: $got"; exit 1; }' "$OUT"
 run kinematics 0.6 0.425 0.3 --json "$TMP/kin.json"
-check "kinematics --json: theta1 = 1.5605, 0.3345, 0.0505" python3 - "$TMP/kin.json" <<'EOF'
+check "kinematics --json: theta1 = 1.5605, 0.3345, 0.0505" "$PY" - "$TMP/kin.json" <<'EOF'
 import json, sys
 d = json.load(open(sys.argv[1]))
 got = [round(l["theta1"], 4) for l in d["limbs"]]
@@ -258,7 +223,7 @@ check "no temporary files left in the work folder" \
 # ---- table3 --------------------------------------------------------------------------------
 run table3 --json "$TMP/t3.json" --csv-dir "$TMP/t3"
 check "table3: exit 0 (rc=$RC)" rc_is 0
-check "table3: JSON results with the paper's Table 3 and our metrics" python3 - "$TMP/t3.json" <<'EOF'
+check "table3: JSON results with the paper's Table 3 and our metrics" "$PY" - "$TMP/t3.json" <<'EOF'
 import json, math, sys
 d = json.load(open(sys.argv[1]))
 rows = d["results"]
@@ -330,7 +295,7 @@ check "shape: tune, postures and feasibility run (exit 0)" test "$shape_ok" -eq 
 run simulate "$TMP/singular_limb2.toml" --json "$TMP/shape_singular.json"
 check "shape: the drift towards limb 2's singularity is a safety stop (rc=$RC)" rc_is 3
 check "shape: schema on every JSON output, one list name, no fake position, paper's limb numbers" \
-  python3 - "$TMP" <<'EOF'
+  "$PY" - "$TMP" <<'EOF'
 import json, math, os, sys
 tmp = sys.argv[1]
 def load(name):
@@ -404,12 +369,11 @@ run simulate "$SCN/line.toml" --csv "$TMP/shape_line.csv"
 check "CSV: no -0 in the traces and inverse dynamics" bash -c '
   for f in "$@"; do ! grep -qE -- "(^|,)-0(\.0*)?(,|$)" "$f" || { echo "       -0 in $f"; exit 1; }; done' \
   _ "$TMP/paper.csv" "$TMP/shape_line.csv" "$TMP/shape_id.csv" "$TMP"/t3/*.csv
-check "CSV: the paper's circle at t = 0 has vx_d and edot_x written 0" python3 - "$TMP/paper.csv" <<'EOF'
+check "CSV: the paper's circle at t = 0 has vx_d and edot_x written 0" "$PY" - "$TMP/paper.csv" <<'EOF'
 import csv, sys
 row = next(csv.DictReader(open(sys.argv[1])))
 assert row["t"] == "0" and row["vx_d"] == "0" and row["edot_x"] == "0", row
 assert float(row["vy_d"]) > 0.27, row   # r w = 0.175 pi / 2
 EOF
 
-echo "$checks checks, $failures failed"
-[ "$failures" -eq 0 ]
+cli_test_finish

@@ -14,7 +14,6 @@ tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 fail() { echo "compare_cli_test: $*" >&2; exit 1; }
 py=/usr/bin/python3
-[ -x "$py" ] || py=python3
 
 sc="$root/scenarios/robot_payload_friction.toml"
 model="$(cd "$root" && pwd)/test/anfis/model.json"

@@ -23,7 +23,7 @@ grep -q '^m4 = 1.3' "$tmp/a.toml" || fail "the plant's table was not kept"
 grep -q '^position_resolution = 1e-6' "$tmp/a.toml" || fail "the sensors' table was not kept"
 if grep -q 'type = "circle"' "$tmp/a.toml"; then fail "the circle is still there"; fi
 "$cli" simulate "$tmp/a.toml" --json "$tmp/run.json" --csv "$tmp/run.csv" > /dev/null
-python3 - "$tmp/a.json" "$tmp/run.json" <<'PY'
+/usr/bin/python3 - "$tmp/a.json" "$tmp/run.json" <<'PY'
 import json, sys
 j = json.load(open(sys.argv[1]))
 run = json.load(open(sys.argv[2]))

@@ -15,7 +15,7 @@ fail() { echo "identify_cli_test: $*" >&2; exit 1; }
   --json "$tmp/id.json" --zoh > "$tmp/summary.txt"
 grep -q "condition number" "$tmp/summary.txt" || fail "no condition number in the summary"
 grep -q "cross-validation" "$tmp/summary.txt" || fail "no cross-validation in the summary"
-python3 - "$tmp/id.json" <<'PY'
+/usr/bin/python3 - "$tmp/id.json" <<'PY'
 import json, sys
 j = json.load(open(sys.argv[1]))
 assert j["schema"] == "cpmsim-identify/1", j["schema"]
@@ -44,7 +44,7 @@ PY
 grep -q "^# Written by cpmsim identify" "$tmp/identified.toml" || fail "no header in the scenario"
 "$cli" simulate "$tmp/identified.toml" --json "$tmp/identified_sim.json" > /dev/null
 "$cli" simulate "$root/test/identification/experiment.toml" --json "$tmp/original_sim.json" > /dev/null
-python3 - "$tmp/id.json" "$tmp/identified_sim.json" "$tmp/original_sim.json" <<'PY'
+/usr/bin/python3 - "$tmp/id.json" "$tmp/identified_sim.json" "$tmp/original_sim.json" <<'PY'
 import json, sys
 ident = json.load(open(sys.argv[1]))["parameters"]
 new = json.load(open(sys.argv[2]))["scenario"]

@@ -2,30 +2,8 @@
 # End-to-end checks of export-mjcf, validate and --plant mujoco: exit codes, messages, outputs.
 # Run by ctest (builds with MuJoCo only) as: bash mujoco_cli_test.sh <cpmsim binary> <repo root>
 set -u
-
-if [ $# -ne 2 ]; then
-  echo "usage: bash mujoco_cli_test.sh <path-to-cpmsim> <repo-root>" >&2
-  exit 2
-fi
-BIN=$1
-SCN="$2/scenarios"
-TMP=$(mktemp -d "${TMPDIR:-/tmp}/cpmsim_mujoco_cli_test.XXXXXX")
-trap 'rm -rf "$TMP"' EXIT
-OUT="$TMP/stdout"
-ERR="$TMP/stderr"
-
-checks=0
-failures=0
-ok() { checks=$((checks + 1)); echo "ok   $1"; }
-bad() {
-  checks=$((checks + 1)); failures=$((failures + 1)); echo "FAIL $1"
-  if [ -s "$ERR" ]; then sed 's/^/       stderr: /' "$ERR" | head -5; fi
-}
-check() { local name=$1; shift; if "$@"; then ok "$name"; else bad "$name"; fi; }
-RC=0
-run() { "$BIN" "$@" >"$OUT" 2>"$ERR"; RC=$?; }
-rc_is() { [ "$RC" -eq "$1" ]; }
-has() { grep -qF -- "$2" "$1"; }
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+cli_test_setup mujoco_cli_test "$@"
 
 # ---- export-mjcf ----------------------------------------------------------------------------
 run export-mjcf "$SCN/paper_circle.toml" -o "$TMP/lumped.xml"
@@ -52,7 +30,7 @@ run validate "$SCN/paper_circle.toml" --controller scenario --json "$TMP/validat
 check "validate exits 0 (rc=$RC)" rc_is 0
 check "validate reports the inverse dynamics" has "$OUT" "Inverse dynamics"
 check "validate JSON: lumped within 1e-6 N, rod visibly different, runs within the bound" \
-  python3 - "$TMP/validate.json" <<'EOF'
+  "$PY" - "$TMP/validate.json" <<'EOF'
 import json, sys
 j = json.load(open(sys.argv[1]))
 lumped, rod = j["inverse_dynamics"]
@@ -83,7 +61,7 @@ run validate "$TMP/friction.toml" --controller scenario --json "$TMP/friction.js
 check "validate with friction exits 0 (rc=$RC)" rc_is 0
 check "  and reports the Coulomb difference" has "$OUT" "Coulomb friction (a report, not judged)"
 check "validate JSON with friction: viscous runs within the bound, Coulomb reported" \
-  python3 - "$TMP/friction.json" <<'EOF'
+  "$PY" - "$TMP/friction.json" <<'EOF'
 import json, math, sys
 j = json.load(open(sys.argv[1]))
 f = j["friction"]
@@ -111,7 +89,7 @@ check "validate --controller none exits 2 (rc=$RC)" rc_is 2
 run simulate "$SCN/paper_circle.toml" --plant mujoco --json "$TMP/sim.json" --csv "$TMP/sim.csv"
 check "simulate --plant mujoco exits 0 (rc=$RC)" rc_is 0
 check "simulate --plant mujoco: JSON names the plant" \
-  python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); assert j["plant"]["plant"]=="mujoco" and j["complete"] and j["schema"]=="cpmsim-simulate/1"' "$TMP/sim.json"
+  "$PY" -c 'import json,sys; j=json.load(open(sys.argv[1])); assert j["plant"]["plant"]=="mujoco" and j["complete"] and j["schema"]=="cpmsim-simulate/1"' "$TMP/sim.json"
 check "simulate --plant mujoco: 4001 samples" test "$(wc -l <"$TMP/sim.csv")" -eq 4002
 run simulate "$SCN/paper_circle.toml" --link2 rod
 check "simulate --link2 rod without --plant mujoco exits 2 (rc=$RC)" rc_is 2
@@ -121,7 +99,6 @@ check "simulate --plant gazebo exits 2 (rc=$RC)" rc_is 2
 run table3 --plant mujoco --link2 rod --json "$TMP/t3.json"
 check "table3 --plant mujoco --link2 rod exits 0 (rc=$RC)" rc_is 0
 check "table3 on the rod plant: four rows, JSON names the plant" \
-  python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); assert len(j["results"])==4 and j["plant"]["link2"]=="rod" and j["schema"]=="cpmsim-table3/1"' "$TMP/t3.json"
+  "$PY" -c 'import json,sys; j=json.load(open(sys.argv[1])); assert len(j["results"])==4 and j["plant"]["link2"]=="rod" and j["schema"]=="cpmsim-table3/1"' "$TMP/t3.json"
 
-echo "$checks checks, $failures failed"
-[ "$failures" -eq 0 ]
+cli_test_finish

@@ -44,7 +44,7 @@ grep -q 's left' "$TMP/post.lines" || fail "postures: no time left"
 [ "$(grep -c 'done in' "$TMP/post.lines")" -eq 1 ] || fail "postures: not one bar for the command"
 if grep -q '%' "$TMP/post_plain.err"; then fail "postures: a bar without a terminal"; fi
 # The same results (wall times aside) and the same summary on stdout.
-strip() { python3 -c 'import json,sys
+strip() { /usr/bin/python3 -c 'import json,sys
 def s(v):
     if isinstance(v, dict): return {k: s(x) for k, x in v.items() if not (k.startswith("seconds") or k == "wall_time")}
     if isinstance(v, list): return [s(x) for x in v]

@@ -6,43 +6,8 @@
 # into FIFOs and /dev/null (written in place), '-' for standard output (that output alone, the
 # summary on stderr; at most one); and bit-identical outputs across processes. Run by ctest as: bash robustness_cli_test.sh <cpmsim binary> <repo root>
 set -u
-
-if [ $# -ne 2 ]; then
-  echo "usage: bash robustness_cli_test.sh <path-to-cpmsim> <repo-root>" >&2
-  exit 2
-fi
-if [ ! -x "$1" ]; then echo "not executable: $1" >&2; exit 2; fi
-if [ ! -d "$2/scenarios" ]; then echo "no scenarios folder: $2/scenarios" >&2; exit 2; fi
-# Absolute paths: one run below starts in another folder.
-BIN="$(cd "$(dirname "$1")" && pwd)/$(basename "$1")"
-ROOT="$(cd "$2" && pwd)"
-SCN="$ROOT/scenarios"
-
-TMP=$(mktemp -d "${TMPDIR:-/tmp}/cpmsim_robustness_cli_test.XXXXXX")
-trap 'rm -rf "$TMP"' EXIT
-OUT="$TMP/stdout"
-ERR="$TMP/stderr"
-
-checks=0
-failures=0
-ok() { checks=$((checks + 1)); echo "ok   $1"; }
-bad() {
-  checks=$((checks + 1)); failures=$((failures + 1)); echo "FAIL $1"
-  if [ -s "$ERR" ]; then sed 's/^/       stderr: /' "$ERR" | head -5; fi
-}
-check() {  # check NAME COMMAND...: passes when the command succeeds
-  local name=$1; shift
-  if "$@"; then ok "$name"; else bad "$name"; fi
-}
-
-RC=0
-run() {  # run ARGS...: runs the CLI (at most 120 s), stdout to $OUT, stderr to $ERR, exit code to $RC
-  timeout 120 "$BIN" "$@" >"$OUT" 2>"$ERR"
-  RC=$?
-}
-rc_is() { [ "$RC" -eq "$1" ]; }
-has() { grep -qF -- "$2" "$1"; }       # has FILE STRING
-absent() { [ ! -e "$1" ]; }            # nothing at the path
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+cli_test_setup robustness_cli_test "$@"
 no_temporaries() { [ -z "$(find "$1" -maxdepth 1 -name '.*.tmp-*' -print -quit)" ]; }
 same() { cmp -s "$1" "$2"; }           # byte for byte
 
@@ -224,7 +189,7 @@ check "--json and --csv /dev/null: exit 0 (rc=$RC)" rc_is 0
 check "--json and --csv /dev/null: /dev/null is still a character device" test -c /dev/null
 
 # ---- '-': standard output carries that output alone, the summary goes to stderr -------------
-"$BIN" simulate "$SCN/line.toml" --json - 2>"$ERR" | /usr/bin/python3 -m json.tool >"$OUT"
+"$BIN" simulate "$SCN/line.toml" --json - 2>"$ERR" | "$PY" -m json.tool >"$OUT"
 piped="${PIPESTATUS[0]} ${PIPESTATUS[1]}"
 check "simulate --json - | python3 -m json.tool: both exit 0, stdout is JSON alone ($piped)" \
   test "$piped" = "0 0"
@@ -292,5 +257,4 @@ for c in pd pd_gravity pd_feedforward computed_torque; do
 done
 check "no temporary files left in the work folder" no_temporaries "$TMP"
 
-echo "$checks checks, $failures failed"
-[ "$failures" -eq 0 ]
+cli_test_finish

@@ -3,18 +3,8 @@
 # keys the issue fixes, and the paper's gain rules. Run by ctest as:
 #   bash study_cli_test.sh <cpmsim binary> <repo root>
 set -u
-BIN=$1
-SCN="$2/scenarios"
-TMP=$(mktemp -d "${TMPDIR:-/tmp}/cpmsim_study_test.XXXXXX")
-trap 'rm -rf "$TMP"' EXIT
-checks=0
-failures=0
-result() {  # result NAME STATUS
-  checks=$((checks + 1))
-  if [ "$2" -eq 0 ]; then echo "ok   $1"; else failures=$((failures + 1)); echo "FAIL $1"; sed 's/^/       /' "$TMP/err" | head -5; fi
-}
-run() { "$BIN" "$@" >"$TMP/out" 2>"$TMP/err"; RC=$?; }
-json() { python3 -c "import json,sys; d=json.load(open('$1')); sys.exit(0 if ($2) else 1)"; }
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+cli_test_setup study_cli_test "$@"
 
 run tune "$SCN/paper_circle.toml" --controller pd --json "$TMP/tune.json"
 result "tune pd exits 0" $RC
@@ -50,7 +40,7 @@ result "postures JSON: 8 distinct postures and a best one" $?
 # labels carry the gains and postures the JSON reports).
 run tune "$SCN/paper_circle.toml" --controller all --json "$TMP/tune_r.json" --report "$TMP/tune.html"
 result "tune --report exits 0" $RC
-python3 - "$TMP/tune.html" "$TMP/tune_r.json" <<'PY'
+"$PY" - "$TMP/tune.html" "$TMP/tune_r.json" <<'PY'
 import json, sys
 html = open(sys.argv[1]).read()
 rows = json.load(open(sys.argv[2]))["results"]
@@ -61,7 +51,7 @@ PY
 result "tune report: one run per tuned controller, labelled with its gains" $?
 run postures "$SCN/paper_circle.toml" --report "$TMP/post.html"
 result "postures --report exits 0" $RC
-python3 - "$TMP/post.html" "$TMP/post.json" <<'PY'
+"$PY" - "$TMP/post.html" "$TMP/post.json" <<'PY'
 import json, sys
 html = open(sys.argv[1]).read()
 d = json.load(open(sys.argv[2]))
@@ -80,5 +70,4 @@ run postures "$TMP/missing.toml"
 [ $RC -eq 2 ]
 result "postures on a missing file: exit 2" $?
 
-echo "$((checks - failures)) passed, $failures failed"
-[ "$failures" -eq 0 ]
+cli_test_finish

@@ -4,18 +4,8 @@
 # shards or ranks, statistics recomputed here in Python. Run by ctest as:
 #   bash sweep_cli_test.sh <cpmsim binary> <repo root>
 set -u
-BIN=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
-ROOT=$2
-SCN="$ROOT/scenarios"
-TMP=$(mktemp -d "${TMPDIR:-/tmp}/cpmsim_sweep_test.XXXXXX")
-trap 'rm -rf "$TMP"' EXIT
-checks=0
-failures=0
-result() {  # result NAME STATUS
-  checks=$((checks + 1))
-  if [ "$2" -eq 0 ]; then echo "ok   $1"; else failures=$((failures + 1)); echo "FAIL $1"; sed 's/^/       /' "$TMP/err" | head -5; fi
-}
-run() { "$BIN" "$@" >"$TMP/out" 2>"$TMP/err"; RC=$?; }
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+cli_test_setup sweep_cli_test "$@"
 
 # --- --set ------------------------------------------------------------------------------------
 run simulate "$SCN/paper_circle.toml" --set robot.m4=-1
@@ -50,7 +40,7 @@ cmp -s "$TMP/a/fs.json" "$TMP/b/fe.json"
 result "feasibility --set = the edited file, byte for byte" $?
 # An array value with commas is one value; a bare word is a string.
 run simulate "$SCN/paper_circle.toml" --set 'simulation.initial_position=[0.6,0.425,0.3]' --set controller.type=pd --json "$TMP/arr.json"
-[ $RC -eq 0 ] && python3 -c "
+[ $RC -eq 0 ] && "$PY" -c "
 import json; d=json.load(open('$TMP/arr.json'))['scenario']
 assert d['simulation']['initial_position'] == [0.6, 0.425, 0.3]
 assert d['controller']['type'] == 'pd' and d['controller']['kp'] == [12691.0]*3, d['controller']" 2>>"$TMP/err"
@@ -62,7 +52,7 @@ result "a note says the file's computed-torque gains are not carried over to pd"
 run sweep "$SCN/paper_circle.toml" --set controller.type=pd,pd_gravity,pd_feedforward,computed_torque --range robot.m4=0.3:2.3:5 --csv "$TMP/s1.csv" --json "$TMP/s1.json" --threads 1
 result "sweep on 1 thread exits 0" $RC
 "$BIN" table3 --json "$TMP/t3.json" >/dev/null 2>&1
-python3 - "$TMP/s1.csv" "$TMP/t3.json" <<'PY' 2>>"$TMP/err"
+"$PY" - "$TMP/s1.csv" "$TMP/t3.json" <<'PY' 2>>"$TMP/err"
 import csv, json, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
 t3 = json.load(open(sys.argv[2]))["results"]
@@ -85,7 +75,7 @@ result "sweep: the same bytes on 1 and 2 threads" $?
 for i in 0 1 2; do
   "$BIN" sweep "$SCN/paper_circle.toml" --set controller.type=pd,pd_gravity,pd_feedforward,computed_torque --range robot.m4=0.3:2.3:5 --csv "$TMP/sh$i.csv" --json "$TMP/sh$i.json" --shard $i/3 --threads 1 >/dev/null 2>"$TMP/err"
 done
-python3 -c "
+"$PY" -c "
 import csv; n=[len(list(csv.DictReader(open('$TMP/sh%d.csv' % i)))) for i in range(3)]; assert n == [7, 7, 6], n" 2>>"$TMP/err"
 result "--shard I/3: jobs with index mod 3 = I (7, 7, 6 rows)" $?
 "$BIN" merge "$TMP/sh2.csv" "$TMP/sh0.csv" "$TMP/sh1.csv" -o "$TMP/m.csv" >/dev/null 2>"$TMP/err" &&
@@ -101,7 +91,7 @@ result "merge of a missing file: exit 2" $?
 
 # Values with commas inside arrays: split at top-level commas only.
 run sweep "$SCN/paper_circle.toml" --set 'controller.kd=[90,90,90],[101,101,101]' --set controller.kp=2550.25 --csv "$TMP/arr.csv"
-[ $RC -eq 0 ] && python3 -c "
+[ $RC -eq 0 ] && "$PY" -c "
 import csv; r=list(csv.DictReader(open('$TMP/arr.csv')))
 assert [x['controller.kd'] for x in r] == ['[90,90,90]', '[101,101,101]'], r
 assert r[0]['position_rsme'] != r[1]['position_rsme']" 2>>"$TMP/err"
@@ -158,7 +148,7 @@ result "montecarlo: another seed, other draws" $?
 "$BIN" montecarlo "$MC" --runs 20 --seed 3 --threads 2 --csv "$TMP/mc20.csv" >/dev/null 2>&1
 [ "$(head -21 "$TMP/mc1.csv")" = "$(cat "$TMP/mc20.csv")" ]
 result "montecarlo: run k draws the same values whatever the number of runs" $?
-python3 - "$TMP/mc1.json" "$TMP/mc1.csv" "$MC" <<'PY' 2>>"$TMP/err"
+"$PY" - "$TMP/mc1.json" "$TMP/mc1.csv" "$MC" <<'PY' 2>>"$TMP/err"
 import csv, json, math, sys
 d = json.load(open(sys.argv[1])); rows = list(csv.DictReader(open(sys.argv[2])))
 s = d["summary"]
@@ -183,7 +173,7 @@ assert s["meeting_spec"] == share, (s["meeting_spec"], share)
 assert s["stopped"] == sum(1 for r in rows if r["status"] not in ("ok", "invalid", "error")) / 40
 PY
 result "montecarlo summary = mean, sd, percentiles and the spec share recomputed from the CSV" $?
-python3 - "$TMP/mc1.csv" <<'PY' 2>>"$TMP/err"
+"$PY" - "$TMP/mc1.csv" <<'PY' 2>>"$TMP/err"
 # A payload the model does not know raises the tracking error of PD + gravity (its gravity
 # compensation is the model's: the sag is about (m4 - 0.3) g / Kp): the error grows with the
 # drawn m4 (rank correlation > 0.9).
@@ -197,11 +187,11 @@ assert rho > 0.9, rho
 PY
 result "montecarlo: the error grows with the drawn payload (rank correlation > 0.9)" $?
 run montecarlo "$MC" --runs 10 --set controller.type=computed_torque --json "$TMP/ct.json"
-[ $RC -eq 0 ] && python3 -c "
+[ $RC -eq 0 ] && "$PY" -c "
 import json; s=json.load(open('$TMP/ct.json'))['summary']; assert s['spec'] is None and s['meeting_spec'] is None" 2>>"$TMP/err" && grep -q "n/a" "$TMP/out"
 result "montecarlo of computed torque without --spec: the spec share is n/a" $?
 run montecarlo "$MC_MODEL" --runs 10 --set controller.type=computed_torque --spec 1e-6 --json "$TMP/ct2.json"
-[ $RC -eq 0 ] && python3 -c "
+[ $RC -eq 0 ] && "$PY" -c "
 import json; s=json.load(open('$TMP/ct2.json'))['summary']; assert s['spec'] == 1e-6 and s['meeting_spec'] == 1.0" 2>>"$TMP/err"
 result "montecarlo --spec 1e-6: computed torque on its own (drawn) model meets it on every run" $?
 printf '[uncertainty]\n"robot.mass" = {normal = [1.0, 0.2]}\n' >"$TMP/bad1.toml"
@@ -218,7 +208,7 @@ run simulate "$TMP/bad3.toml"
 result "[uncertainty] uniform with high < low: exit 2 (every command reads the section)" $?
 printf '[uncertainty]\n"robot.m4" = {normal = [0.3, 0.5]}\n' >"$TMP/neg.toml"
 run montecarlo "$TMP/neg.toml" --runs 30 --csv "$TMP/neg.csv"
-[ $RC -eq 0 ] && python3 -c "
+[ $RC -eq 0 ] && "$PY" -c "
 import csv; r=list(csv.DictReader(open('$TMP/neg.csv')))
 bad=[x for x in r if float(x['robot.m4']) <= 0]; assert bad and all(x['status']=='invalid' and 'robot.m4' in x['message'] for x in bad)
 assert all(x['status']=='ok' for x in r if float(x['robot.m4']) > 0)" 2>>"$TMP/err"
@@ -232,7 +222,7 @@ run montecarlo "$MC" --runs 12 --seed 3 --report "$TMP/mc.html"
 result "montecarlo --report: the histograms' data and the worst 3 runs" $?
 # A sweep over a scenario with [uncertainty]: each point with the same draws.
 run sweep "$MC" --set controller.type=pd,pd_gravity --runs 5 --seed 3 --csv "$TMP/sw_mc.csv"
-[ $RC -eq 0 ] && python3 - "$TMP/sw_mc.csv" "$TMP/mc1.csv" <<'PY' 2>>"$TMP/err"
+[ $RC -eq 0 ] && "$PY" - "$TMP/sw_mc.csv" "$TMP/mc1.csv" <<'PY' 2>>"$TMP/err"
 import csv, sys
 r = list(csv.DictReader(open(sys.argv[1]))); mc = list(csv.DictReader(open(sys.argv[2])))
 assert len(r) == 10 and [x["run"] for x in r] == [str(i % 5) for i in range(10)]
@@ -256,5 +246,4 @@ if command -v mpirun >/dev/null 2>&1 && "$BIN" --help >/dev/null 2>&1; then
   result "mpirun -np 2 montecarlo: the same bytes as one process" $?
 fi
 
-echo "$checks checks, $failures failures"
-[ "$failures" -eq 0 ]
+cli_test_finish
