@@ -9,6 +9,8 @@
 #include "common.hpp"
 #include "cpmsim/dynamics/dynamics.hpp"
 #include "cpmsim/error.hpp"
+#include "cpmsim/io/overrides.hpp"
+#include "cpmsim/io/scenario.hpp"
 #include "cpmsim/kinematics/kinematics.hpp"
 #include "cpmsim/model/model.hpp"
 
@@ -18,69 +20,22 @@ namespace {
 
 using Vec3Map = Eigen::Map<const Eigen::Vector3d>;
 
-const char* const kRobotKeys = "L, L1, L2, D, m1, m2, m3, m4, g, gravity, posture";
-
-double number_of(const py::handle& v, const std::string& key) {
-  if (py::isinstance<py::bool_>(v) || !(py::isinstance<py::float_>(v) || py::isinstance<py::int_>(v) ||
-                                        py::hasattr(v, "__float__"))) {
-    throw InputError(fmt::format("{} = {}: expected a number", key, py::str(py::repr(v)).cast<std::string>()),
-                     key);
-  }
-  return v.cast<double>();
-}
-
-// RobotParams from the keyword arguments of Model(), the keys of a scenario's [robot] table.
-RobotParams robot_from_kwargs(const py::kwargs& kw) {
-  RobotParams r;
-  bool has_g = false;
-  bool has_gravity = false;
+// Model(**kw): the keys of a scenario's [robot] table, read by the scenario reader itself, as
+// overrides of the default scenario (the paper's), so that every key a file accepts is accepted
+// here, with the file's checks, messages and InputError keys. Only the [robot] table is taken;
+// the trajectory's reachability is not checked (a model is no experiment).
+Model model_from_kwargs(const py::kwargs& kw) {
+  std::vector<Override> overrides;
   for (const auto& item : kw) {
     const std::string name = item.first.cast<std::string>();
     const std::string key = "robot." + name;
-    const py::handle v = item.second;
-    if (name == "L") r.L = number_of(v, key);
-    else if (name == "L1") r.L1 = number_of(v, key);
-    else if (name == "L2") r.L2 = number_of(v, key);
-    else if (name == "D") r.D = number_of(v, key);
-    else if (name == "m1") r.m1 = number_of(v, key);
-    else if (name == "m2") r.m2 = number_of(v, key);
-    else if (name == "m3") r.m3 = number_of(v, key);
-    else if (name == "m4") r.m4 = number_of(v, key);
-    else if (name == "g") {
-      r.gravity = Eigen::Vector3d(0.0, 0.0, number_of(v, key));
-      has_g = true;
-    } else if (name == "gravity" || name == "posture") {
-      const py::sequence s = py::isinstance<py::sequence>(v) && !py::isinstance<py::str>(v)
-                                 ? py::reinterpret_borrow<py::sequence>(v)
-                                 : py::sequence(py::list());
-      if (py::len(s) != 3) {
-        throw InputError(fmt::format("{} = {}: expected 3 entries", key,
-                                     py::str(py::repr(v)).cast<std::string>()),
-                         key);
-      }
-      for (std::size_t i = 0; i < 3; ++i) {
-        const std::string ki = fmt::format("{}[{}]", key, i);
-        if (name == "gravity") {
-          r.gravity[static_cast<Eigen::Index>(i)] = number_of(s[i], ki);
-        } else {
-          const double p = number_of(s[i], ki);
-          if (p != 1.0 && p != -1.0) throw InputError(fmt::format("{} = {}: must be +1 or -1", ki, p), ki);
-          r.posture[i] = static_cast<int>(p);
-        }
-      }
-      has_gravity = has_gravity || name == "gravity";
-    } else {
-      throw InputError(fmt::format("Model({}=...): unknown key '{}'; expected one of: {}", name, key,
-                                   kRobotKeys),
-                       key);
-    }
+    const std::string literal = toml_literal(item.second, key);
+    overrides.push_back(make_override(key, literal, fmt::format("Model({}={})", name, literal)));
   }
-  if (has_g && has_gravity) {
-    throw InputError("robot.gravity: give either robot.g (magnitude along +z, as in the paper) or "
-                     "robot.gravity (a vector), not both",
-                     "robot.gravity");
-  }
-  return r;
+  ScenarioChecks checks;
+  checks.uncertainty = false;
+  checks.reachability = false;
+  return Model(parse_scenario("", "Model()", overrides, checks).robot);
 }
 
 py::array_t<double> vector_copy(const Eigen::Vector3d& v) {
@@ -245,10 +200,13 @@ py::tuple dynamics_terms_py(const Model& model, const DoubleArray& q, const Doub
 void bind_model(py::module_& m) {
   py::class_<Model>(m, "Model",
                     "The validated, immutable model of a CPM (Tables 1-2 by default). Keyword "
-                    "arguments are the keys of a scenario's [robot] table: lengths L, L1, L2, D "
-                    "[m], masses m1-m4 [kg], g (along +z) or gravity (a vector) [m/s^2], "
-                    "posture (3 signs). Bad values raise InputError naming the key.")
-      .def(py::init([](const py::kwargs& kw) { return Model(robot_from_kwargs(kw)); }))
+                    "arguments are the keys of a scenario's [robot] table, read by the scenario "
+                    "reader: lengths L, L1, L2, D [m], masses m1-m4 [kg] or the base parameters "
+                    "A [kg], B [kg m^2], C [N m], E [N] (not both), g (along +z) or gravity (a "
+                    "vector) [m/s^2], posture (3 signs), the sliders' viscous [N s/m] and "
+                    "coulomb [N] friction (a number or 3). Bad values raise InputError naming "
+                    "the key, with the scenario file's message.")
+      .def(py::init([](const py::kwargs& kw) { return model_from_kwargs(kw); }))
       .def_property_readonly("L", &Model::L, "half side of the moving platform [m]")
       .def_property_readonly("L1", &Model::L1, "link 1 of each limb [m]")
       .def_property_readonly("L2", &Model::L2, "link 2 of each limb [m]")
@@ -263,18 +221,37 @@ void bind_model(py::module_& m) {
                              [](const Model& md) {
                                return py::make_tuple(md.posture()[0], md.posture()[1], md.posture()[2]);
                              })
-      .def_property_readonly("A", &Model::A, "(m1 + 2 m2 + m3 + m4) / 2 [kg] (eq. 20)")
-      .def_property_readonly("B", &Model::B, "(m1/6 + m2/4) L1^2 [kg m^2] (eq. 20)")
+      .def_property_readonly("A", &Model::A,
+                             "(m1 + 2 m2 + m3 + m4) / 2 [kg] (eq. 20), or the A given")
+      .def_property_readonly("B", &Model::B, "(m1/6 + m2/4) L1^2 [kg m^2] (eq. 20), or the B given")
+      .def_property_readonly("C", &Model::C,
+                             "(m1 + m2) |g| L1 / 2 [N m] (eq. 20 with |g|), or the C given")
+      .def_property_readonly("E", &Model::E, "(m1 + 2 m2 + m3 + m4) |g| [N], or the E given")
+      .def_property_readonly("from_base_parameters", &Model::from_base_parameters,
+                             "whether the dynamics come from A, B, C, E rather than the masses")
+      .def_property_readonly("viscous", [](const Model& md) { return vector_copy(md.viscous()); },
+                             "the model's viscous friction of each slider [N s/m] (a copy)")
+      .def_property_readonly("coulomb", [](const Model& md) { return vector_copy(md.coulomb()); },
+                             "the model's Coulomb friction of each slider [N] (a copy)")
       .def_property_readonly("paper_C", &Model::paper_C, "C = (m1 + m2) g L1 / 2 (eq. 20)")
       .def_property_readonly("paper_E", &Model::paper_E, "E = (m1 + 2 m2 + m3 + m4) g (eq. 20)")
       .def_property_readonly("translational_mass", &Model::translational_mass, "2A [kg]")
       .def("__eq__", [](const Model& a, const Model& b) { return a.params() == b.params(); })
       .def("__repr__", [](const Model& md) {
         const RobotParams& p = md.params();
-        return fmt::format("cpmsim.Model(L={}, L1={}, L2={}, D={}, m1={}, m2={}, m3={}, m4={}, "
-                           "gravity=[{}, {}, {}], posture=[{}, {}, {}])",
-                           p.L, p.L1, p.L2, p.D, p.m1, p.m2, p.m3, p.m4, p.gravity.x(),
-                           p.gravity.y(), p.gravity.z(), p.posture[0], p.posture[1], p.posture[2]);
+        const std::string dynamics =
+            p.base ? fmt::format("A={}, B={}, C={}, E={}", p.base->A, p.base->B, p.base->C, p.base->E)
+                   : fmt::format("m1={}, m2={}, m3={}, m4={}", p.m1, p.m2, p.m3, p.m4);
+        std::string friction;
+        if (!p.viscous.isZero() || !p.coulomb.isZero()) {
+          friction = fmt::format(", viscous=[{}, {}, {}], coulomb=[{}, {}, {}]", p.viscous.x(),
+                                 p.viscous.y(), p.viscous.z(), p.coulomb.x(), p.coulomb.y(),
+                                 p.coulomb.z());
+        }
+        return fmt::format("cpmsim.Model(L={}, L1={}, L2={}, D={}, {}, gravity=[{}, {}, {}], "
+                           "posture=[{}, {}, {}]{})",
+                           p.L, p.L1, p.L2, p.D, dynamics, p.gravity.x(), p.gravity.y(),
+                           p.gravity.z(), p.posture[0], p.posture[1], p.posture[2], friction);
       });
 
   m.def("inverse_kinematics", &inverse_kinematics_py, py::arg("model"), py::arg("q"),

@@ -34,12 +34,33 @@ def test_model_keywords_are_the_robot_keys():
     assert cpmsim.Model(m4=1.3) != cpmsim.Model()
 
 
+def test_model_takes_every_key_of_a_robot_table():
+    # The base parameters instead of the masses (as `identify --scenario-out` writes them) and
+    # the model's friction: the same model as the scenario file with that [robot] table.
+    m = cpmsim.Model(A=2.5, B=0.06, C=6.0, E=49.0, viscous=[1, 2, 3], coulomb=0.5, L1=0.45)
+    text = ("[robot]\nA = 2.5\nB = 0.06\nC = 6.0\nE = 49.0\nviscous = [1.0, 2.0, 3.0]\n"
+            "coulomb = 0.5\nL1 = 0.45\n[trajectory]\nradius = 0.05\n")
+    assert m == cpmsim.parse_scenario(text).model
+    assert m.from_base_parameters and not cpmsim.Model().from_base_parameters
+    assert (m.A, m.B, m.C, m.E, m.L1) == (2.5, 0.06, 6.0, 49.0, 0.45)
+    np.testing.assert_array_equal(m.viscous, [1, 2, 3])
+    np.testing.assert_array_equal(m.coulomb, [0.5, 0.5, 0.5])
+    # From the masses: eq. 20 with |g|.
+    p = cpmsim.Model()
+    assert p.C == pytest.approx((1.892994 + 0.695528) * 9.81 * 0.5 / 2, rel=1e-15)
+    assert p.E == pytest.approx((1.892994 + 2 * 0.695528 + 0.2 + 0.3) * 9.81, rel=1e-15)
+    assert "A=2.5" in repr(m) and "viscous=[1, 2, 3]" in repr(m)
+
+
 @pytest.mark.parametrize("kwargs, key, text", [
-    ({"m4": -1.0}, "robot.m4", "robot.m4 = -1: must be a finite number > 0 [kg]"),
+    # The scenario reader's messages, behind the call that gave the value.
+    ({"m4": -1.0}, "robot.m4", "Model(m4=-1.0): robot.m4 = -1.0: must be a finite number > 0 [kg]"),
     ({"L1": float("nan")}, "robot.L1", "robot.L1 = nan"),
     ({"mass": 1.0}, "robot.mass", "unknown key 'robot.mass'"),
     ({"posture": [1, 0, 1]}, "robot.posture[1]", "must be +1 or -1"),
-    ({"gravity": [0, 0]}, "robot.gravity", "expected 3 entries"),
+    ({"gravity": [0, 0]}, "robot.gravity", "expected an array of 3 numbers"),
+    ({"coulomb": -1}, "robot.coulomb", "robot.coulomb = -1: must be a finite number >= 0 [N]"),
+    ({"m1": 1.0, "A": 2.0}, "robot.m1", "the masses m1-m4 or the base parameters A, B, C, E, not both"),
     ({"m2": "heavy"}, "robot.m2", "expected a number"),
     ({"g": 9.81, "gravity": [0, 0, 9.81]}, "robot.gravity", "not both"),
 ])
