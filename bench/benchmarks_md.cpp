@@ -50,13 +50,15 @@ std::map<std::string, Figure> read_figures(const nlohmann::json& j) {
   std::map<std::string, Figure> out;
   for (const auto& b : j.at("benchmarks")) {
     if (b.value("run_type", "") != "aggregate") continue;
-    // Google Benchmark puts a benchmark's own minimum time in its name
-    // ("BM_Batch/1/min_time:2.000/real_time"): leave it out.
+    // Google Benchmark puts a benchmark's own minimum time and repetitions in its name
+    // ("BM_Batch/1/min_time:2.000/real_time", ".../repeats:7/manual_time"): leave them out.
     std::string name = b.at("run_name").get<std::string>();
-    const std::size_t mt = name.find("/min_time:");
-    if (mt != std::string::npos) {
-      const std::size_t end = name.find('/', mt + 1);
-      name.erase(mt, end == std::string::npos ? std::string::npos : end - mt);
+    for (const char* own : {"/min_time:", "/repeats:"}) {
+      const std::size_t mt = name.find(own);
+      if (mt != std::string::npos) {
+        const std::size_t end = name.find('/', mt + 1);
+        name.erase(mt, end == std::string::npos ? std::string::npos : end - mt);
+      }
     }
     const std::string agg = b.at("aggregate_name").get<std::string>();
     Figure& f = out[name];
@@ -164,10 +166,14 @@ const std::vector<std::pair<std::string, std::string>>& descriptions() {
       {"BM_StudyMonteCarlo/1/real_time", "16 Monte Carlo jobs (payload drawn), 1 thread"},
       {"BM_StudyMonteCarlo/2/real_time", "16 Monte Carlo jobs (payload drawn), 2 threads"},
       {"BM_StudyMonteCarlo1000/iterations:1/real_time", "1000 Monte Carlo runs of the paper's scenario, 2 threads"},
-      {"BM_SweepCommand/mpi:0/ways:1/iterations:1/manual_time", "the `cpmsim sweep` command, 800 runs, 1 thread"},
-      {"BM_SweepCommand/mpi:0/ways:2/iterations:1/manual_time", "the `cpmsim sweep` command, 800 runs, 2 threads"},
-      {"BM_SweepCommand/mpi:1/ways:1/iterations:1/manual_time", "`mpirun -np 1 cpmsim sweep`, 800 runs"},
-      {"BM_SweepCommand/mpi:1/ways:2/iterations:1/manual_time", "`mpirun -np 2 cpmsim sweep`, 800 runs"},
+      {"BM_SweepCommand/mpi:0/ways:1/runs:800/iterations:1/manual_time", "the `cpmsim sweep` command, 800 runs, 1 thread"},
+      {"BM_SweepCommand/mpi:0/ways:1/runs:2/iterations:1/manual_time", "the `cpmsim sweep` command, 2 runs, 1 thread (the command's fixed cost)"},
+      {"BM_SweepCommand/mpi:0/ways:2/runs:800/iterations:1/manual_time", "the `cpmsim sweep` command, 800 runs, 2 threads"},
+      {"BM_SweepCommand/mpi:0/ways:2/runs:2/iterations:1/manual_time", "the `cpmsim sweep` command, 2 runs, 2 threads (the command's fixed cost)"},
+      {"BM_SweepCommand/mpi:1/ways:1/runs:800/iterations:1/manual_time", "`mpirun -np 1 cpmsim sweep`, 800 runs"},
+      {"BM_SweepCommand/mpi:1/ways:1/runs:2/iterations:1/manual_time", "`mpirun -np 1 cpmsim sweep`, 2 runs (the command's fixed cost)"},
+      {"BM_SweepCommand/mpi:1/ways:2/runs:800/iterations:1/manual_time", "`mpirun -np 2 cpmsim sweep`, 800 runs"},
+      {"BM_SweepCommand/mpi:1/ways:2/runs:2/iterations:1/manual_time", "`mpirun -np 2 cpmsim sweep`, 2 runs (the command's fixed cost)"},
       {"BM_Identify60s/real_time", "identification from 60 s of 1 kHz measurements"},
       {"BM_Identify60sFromCsvText/real_time", "the same, the measurements parsed from CSV text"},
       {"BM_MujocoStep", "MuJoCo mj_step, closed chain, RK4, dt = 1e-4 s (+ our controller)"},
@@ -354,22 +360,32 @@ std::string render(const Args& a, const nlohmann::json& j) {
   // The sweep command's throughput (BM_SweepCommand, whole commands): 2-way against 1-way,
   // for threads and for MPI ranks. Absent from a build without the CLI; the MPI pair from one
   // without MPI.
-  const auto sweep_row = [&](const char* what, const std::string& one, const std::string& two) {
-    if (!figs.count(one) || !figs.count(two)) return;
-    const Figure& f1 = need(figs, one);
-    const Figure& f2 = need(figs, two);
-    const double r = f1.median_ns / f2.median_ns;
+  const auto sweep_row = [&](const char* what, const std::string& mode) {
+    const auto name = [&](int ways, int runs) {
+      return fmt::format("BM_SweepCommand/{}/ways:{}/runs:{}/iterations:1/manual_time", mode, ways, runs);
+    };
+    if (!figs.count(name(1, 800)) || !figs.count(name(2, 800))) return;
+    const double t1 = need(figs, name(1, 800)).median_ns / 1e9;
+    const double t2 = need(figs, name(2, 800)).median_ns / 1e9;
+    const double r = t1 / t2;
+    std::string net;
+    if (figs.count(name(1, 2)) && figs.count(name(2, 2))) {
+      const double f1 = need(figs, name(1, 2)).median_ns / 1e9;
+      const double f2 = need(figs, name(2, 2)).median_ns / 1e9;
+      net = fmt::format("; the command's fixed cost (the same with 2 runs) {:.2f} s and {:.2f} s, "
+                        "the 798 runs beyond it {:.2f}x",
+                        f1, f2, (t1 - f1) / (t2 - f2));
+    }
     md << fmt::format(
         "| `cpmsim sweep`, {}: 2-way at least 1.8x the 1-way | {:.2f} s vs {:.2f} s for 800 runs "
-        "of the paper's circle (the whole command, same bytes written): **{:.2f}x**; cv {:.1f}% "
+        "of the paper's circle (the whole command, same bytes written): **{:.2f}x**{}; cv {:.1f}% "
         "and {:.1f}% over {} repetitions | {} |\n",
-        what, f1.median_ns / 1e9, f2.median_ns / 1e9, r, 100.0 * f1.cv, 100.0 * f2.cv,
-        f1.repetitions, r >= 1.8 ? "met" : "NOT met");
+        what, t1, t2, r, net, 100.0 * need(figs, name(1, 800)).cv,
+        100.0 * need(figs, name(2, 800)).cv, need(figs, name(1, 800)).repetitions,
+        r >= 1.8 ? "met" : "NOT met");
   };
-  sweep_row("2 threads against 1", "BM_SweepCommand/mpi:0/ways:1/iterations:1/manual_time",
-            "BM_SweepCommand/mpi:0/ways:2/iterations:1/manual_time");
-  sweep_row("2 MPI ranks against 1", "BM_SweepCommand/mpi:1/ways:1/iterations:1/manual_time",
-            "BM_SweepCommand/mpi:1/ways:2/iterations:1/manual_time");
+  sweep_row("2 threads against 1", "mpi:0");
+  sweep_row("2 MPI ranks against 1", "mpi:1");
   md << "| whole runs allocate nothing after set-up | `test/allocation_test.cpp` (counting "
         "operator new), run by CI | tested |\n\n";
 
@@ -442,11 +458,12 @@ std::string render(const Args& a, const nlohmann::json& j) {
         "BM_TunePaperAll/2/real_time");
   ratio("Monte Carlo jobs, 1 thread / 2 threads", "BM_StudyMonteCarlo/1/real_time",
         "BM_StudyMonteCarlo/2/real_time");
-  ratio("sweep command, 1 thread / 2 threads", "BM_SweepCommand/mpi:0/ways:1/iterations:1/manual_time",
-        "BM_SweepCommand/mpi:0/ways:2/iterations:1/manual_time");
-  ratio("sweep command, 1 MPI rank / 2 MPI ranks",
-        "BM_SweepCommand/mpi:1/ways:1/iterations:1/manual_time",
-        "BM_SweepCommand/mpi:1/ways:2/iterations:1/manual_time");
+  ratio("sweep command, 800 runs, 1 thread / 2 threads",
+        "BM_SweepCommand/mpi:0/ways:1/runs:800/iterations:1/manual_time",
+        "BM_SweepCommand/mpi:0/ways:2/runs:800/iterations:1/manual_time");
+  ratio("sweep command, 800 runs, 1 MPI rank / 2 MPI ranks",
+        "BM_SweepCommand/mpi:1/ways:1/runs:800/iterations:1/manual_time",
+        "BM_SweepCommand/mpi:1/ways:2/runs:800/iterations:1/manual_time");
   ratio("reading a scenario, reachability checked / not",
         "BM_ParseScenarioWithOverride/1", "BM_ParseScenarioWithOverride/0");
   ratio("validating the worst plan / the paper's scenario", "BM_ValidateScenario/4",

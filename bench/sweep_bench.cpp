@@ -25,9 +25,10 @@ extern char** environ;
 
 namespace {
 
-// 800 runs of the paper's 4 s circle, the payload m4 swept: ~15 s on one core of this machine,
-// so that MPI's start (~0.5 s) weighs as it would on a study of that size, no more.
-constexpr int kSweepRuns = 800;
+// arg 2: the number of runs, 800 of the paper's 4 s circle with the payload m4 swept (~15 s on
+// one core of this machine), or 2: the cost of the command without its runs (process and MPI
+// start, reading the plan, writing the file), measured in the same run, so that the scaling of
+// the runs themselves can be told from that of the whole command.
 
 std::string slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -58,16 +59,20 @@ int run_quietly(const std::vector<std::string>& args) {
 void BM_SweepCommand(benchmark::State& state) {
   const bool mpi = state.range(0) != 0;
   const int ways = static_cast<int>(state.range(1));
+  const int runs = static_cast<int>(state.range(2));
 #ifndef CPMSIM_BENCH_MPIEXEC
   if (mpi) {
     state.SkipWithError("cpmsim was built without MPI (CPMSIM_WITH_MPI=OFF)");
     return;
   }
 #endif
-  static std::optional<std::string> first_bytes;  // the CSV of the first configuration run
+  // The CSV of the first configuration run, for each number of runs.
+  static std::optional<std::string> first_bytes[2];
+  std::optional<std::string>& first = first_bytes[runs > 2 ? 1 : 0];
   const std::string csv = (std::filesystem::temp_directory_path() /
                            ("cpmsim_bench_sweep_" + std::to_string(getpid()) + "_" +
-                            std::to_string(state.range(0)) + std::to_string(ways) + ".csv"))
+                            std::to_string(state.range(0)) + std::to_string(ways) + "_" +
+                            std::to_string(runs) + ".csv"))
                               .string();
   std::vector<std::string> cmd;
 #ifdef CPMSIM_BENCH_MPIEXEC
@@ -78,7 +83,7 @@ void BM_SweepCommand(benchmark::State& state) {
 #endif
   const std::vector<std::string> sweep = {
       CPMSIM_BENCH_CLI, "sweep", std::string(CPMSIM_SOURCE_DIR) + "/scenarios/paper_circle.toml",
-      "--range", "robot.m4=0.3:2.3:" + std::to_string(kSweepRuns),
+      "--range", "robot.m4=0.3:2.3:" + std::to_string(runs),
       "--threads", std::to_string(mpi ? 1 : ways), "--csv", csv};
   cmd.insert(cmd.end(), sweep.begin(), sweep.end());
   double seconds = 0.0;
@@ -92,8 +97,8 @@ void BM_SweepCommand(benchmark::State& state) {
       break;
     }
     const std::string bytes = slurp(csv);
-    if (!first_bytes) first_bytes = bytes;
-    if (bytes.empty() || bytes != *first_bytes) {
+    if (!first) first = bytes;
+    if (bytes.empty() || bytes != *first) {
       state.SkipWithError("the sweep wrote other bytes than the first configuration");
       break;
     }
@@ -106,14 +111,17 @@ void BM_SweepCommand(benchmark::State& state) {
   // is not the sweep's).
   if (seconds > 0.0) {
     state.counters["runs_per_s"] =
-        static_cast<double>(kSweepRuns) * static_cast<double>(state.iterations()) / seconds;
+        static_cast<double>(runs) * static_cast<double>(state.iterations()) / seconds;
   }
 }
 BENCHMARK(BM_SweepCommand)
-    ->ArgsProduct({{0, 1}, {1, 2}})
-    ->ArgNames({"mpi", "ways"})
+    ->ArgsProduct({{0, 1}, {1, 2}, {800, 2}})
+    ->ArgNames({"mpi", "ways", "runs"})
     ->Unit(benchmark::kSecond)
     ->UseManualTime()
-    ->Iterations(1);
+    ->Iterations(1)
+    // More repetitions than the suite's 5: a one-way run on this shared machine moves by up to
+    // 50% from one repetition to the next (12.4 to 18.8 s in one run), a two-way one by 10%.
+    ->Repetitions(7);
 
 }  // namespace

@@ -49,10 +49,12 @@ agg() {  # name time unit items_per_second
   agg BM_MachineSqrt 10 ns 1e8
   agg BM_Batch/1/min_time:2.000/real_time 300 ms 0
   agg BM_Batch/2/min_time:2.000/real_time 160 ms 0
-  agg BM_SweepCommand/mpi:0/ways:1/iterations:1/manual_time 16 s 0
-  agg BM_SweepCommand/mpi:0/ways:2/iterations:1/manual_time 8.5 s 0
-  agg BM_SweepCommand/mpi:1/ways:1/iterations:1/manual_time 16.5 s 0
-  agg BM_SweepCommand/mpi:1/ways:2/iterations:1/manual_time 10 s 0
+  agg BM_SweepCommand/mpi:0/ways:1/runs:800/iterations:1/manual_time 16 s 0
+  agg BM_SweepCommand/mpi:0/ways:2/runs:800/iterations:1/manual_time 8.5 s 0
+  agg BM_SweepCommand/mpi:1/ways:1/runs:800/iterations:1/manual_time 16.5 s 0
+  agg BM_SweepCommand/mpi:1/ways:2/runs:800/iterations:1/repeats:7/manual_time 10 s 0
+  agg BM_SweepCommand/mpi:1/ways:1/runs:2/iterations:1/manual_time 0.5 s 0
+  agg BM_SweepCommand/mpi:1/ways:2/runs:2/iterations:1/manual_time 1.5 s 0
   echo '{"name":"BM_ForwardSolve","run_name":"BM_ForwardSolve","run_type":"iteration","real_time":5,"time_unit":"ns"}]}'
 } > "$work/run.json"
 printf 'mul 100\nadd 50\ndiv 2\nsqrt 1\nneg 4\ninstructions 400\nbackward_jumps 0\nfunctions cpmsim::compute_dynamics\n' > "$work/ops.txt"
@@ -68,7 +70,8 @@ grep -q 'The arithmetic is 153 of the 400 instructions' "$work/B.md" || fail "in
 grep -q 'median 30.0 ms over 3 runs of the whole command (min 20.0, max 40.0); of it, the start-up of the process (`cpmsim --version`, median) 8.0 ms; 30% of the 100 ms | under' "$work/B.md" \
   || fail "table3 wall time"
 grep -q 'CPU: test machine' "$work/B.md" || fail "machine lines"
-# Names with a benchmark's own minimum time: found under the plain name (300 / 160 = 1.875).
+# Names with a benchmark's own minimum time or repetitions: found under the plain name
+# (300 / 160 = 1.875; the last sweep row below too).
 grep -q '| batch, 1 thread / 2 threads | 1.88 |' "$work/B.md" || fail "min_time in a name"
 grep -q '| `BM_Batch/2/real_time` | .* | 160.00 ms |' "$work/B.md" || fail "batch row"
 grep -q '| `BM_MujocoStep` | .* | 6.00 us | 2.0% |' "$work/B.md" || fail "unit conversion"
@@ -77,8 +80,12 @@ grep -q '`cpmsim sweep`, 2 threads against 1: .* | 16.00 s vs 8.50 s .*\*\*1.88x
   || fail "sweep threads row"
 grep -q '`cpmsim sweep`, 2 MPI ranks against 1: .* | 16.50 s vs 10.00 s .*\*\*1.65x\*\*.* | NOT met |' "$work/B.md" \
   || fail "sweep MPI row"
-grep -q '| sweep command, 1 MPI rank / 2 MPI ranks | 1.65 |' "$work/B.md" || fail "sweep ratio"
-grep -q '| `BM_SweepCommand/mpi:0/ways:2/iterations:1/manual_time` | .* | 8.50 s |' "$work/B.md" \
+# Net of the fixed cost (2 runs): (16.5 - 0.5) / (10 - 1.5) = 1.88; none given for threads.
+grep -q 'fixed cost (the same with 2 runs) 0.50 s and 1.50 s, the 798 runs beyond it 1.88x; cv' "$work/B.md" \
+  || fail "sweep net of the fixed cost"
+grep -q '2 threads against 1: .*\*\*1.88x\*\*; cv' "$work/B.md" || fail "sweep threads without fixed cost"
+grep -q '| sweep command, 800 runs, 1 MPI rank / 2 MPI ranks | 1.65 |' "$work/B.md" || fail "sweep ratio"
+grep -q '| `BM_SweepCommand/mpi:0/ways:2/runs:800/iterations:1/manual_time` | .* | 8.50 s |' "$work/B.md" \
   || fail "times of a second and more in seconds"
 # A slower step breaks the 50x target, and says so.
 sed 's/"real_time":100,"cpu_time":100/"real_time":150,"cpu_time":150/' "$work/run.json" > "$work/slow.json"
