@@ -2,7 +2,7 @@
 # Runs the benchmark suite (Release build, with MuJoCo) and writes BENCHMARKS.md at the top of
 # the repository: machine, compiler, flags, method, medians and ratios, all from one run.
 #   scripts/benchmarks.sh            5 interleaved repetitions, then the benchmarks of the targets
-#                                    in 5 more processes (about 6 minutes here)
+#                                    in 5 more processes (about 20 minutes here)
 #   scripts/benchmarks.sh --quick    2 repetitions of shorter runs, for a smoke test
 #   scripts/benchmarks.sh --regenerate   BENCHMARKS.md again from the raw results in out/benchmarks/
 # Run it on an otherwise idle machine. BENCHMARKS.md is replaced only when every step succeeded;
