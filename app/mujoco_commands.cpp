@@ -350,10 +350,20 @@ int run_validate(const ValidateArgs& args) {
              "dt.\n");
   const bool agree = rep.agree();
   out["agree"] = agree;
-  fmt::print(summary(), "\n{}\n", agree ? "MuJoCo and cpmsim agree within the stated tolerances (lumped "
-                               "inverse dynamics within 1e-6 N or 1e-6 relative; max |dq| and "
-                               "loop residual within the estimate)."
-                             : "DISAGREEMENT beyond the stated tolerances (see above).");
+  const bool rod = rep.judged == Link2Mass::rod;
+  if (rod) {
+    // Only then, so that the JSON of a lumped plant keeps its bytes.
+    out["judged_link2"] = link2_mass_name(rep.judged);
+    fmt::print(summary(), "\nThe scenario's plant has a rod link 2 ([plant] link2 = \"rod\"): judged on the "
+               "rod rows, which cpmsim's model\n(the paper's lumped link 2) does not reproduce.\n");
+  }
+  fmt::print(summary(), "\n{}\n",
+             agree ? fmt::format("MuJoCo and cpmsim agree within the stated tolerances ({} inverse "
+                                 "dynamics within 1e-6 N or 1e-6 relative; max |dq| and loop "
+                                 "residual within the estimate).",
+                                 link2_mass_name(rep.judged))
+                   : fmt::format("DISAGREEMENT beyond the stated tolerances ({} link 2, see above).",
+                                 link2_mass_name(rep.judged)));
   if (!args.json.empty()) write_file_atomic(args.json, out.dump(2) + "\n");
   if (!rep.all_complete) return kSafetyStop;
   return agree ? kOk : kDisagreement;

@@ -194,7 +194,8 @@ ValidationReport validate_against_mujoco(const Scenario& sc, ValidationControlle
   const auto done = [progress] {
     if (progress != nullptr) progress->advance();
   };
-  const Model model(sc.robot);
+  // The plant's robot (the controller's model unless [plant] has its own), in both engines.
+  const Model model(sc.plant.robot_for(sc.robot));
   const SimulationPlan plan = plan_simulation(sc.simulation, sc.trajectory.duration());
   {
     PlantSpec spec;  // the friction must be one MuJoCo can represent
@@ -209,6 +210,8 @@ ValidationReport validate_against_mujoco(const Scenario& sc, ValidationControlle
   r.duration = plan.duration;
   r.dt = dt;
   r.friction = sc.plant.friction;
+  r.judged = sc.plant.link2;
+  const bool rod_judged = r.judged == Link2Mass::rod;
   const std::size_t n_controllers = which == ValidationControllers::scenario ? 1 : kAllControllers.size();
   const bool coulomb_rows = (sc.plant.friction.coulomb.array() != 0.0).any();
   const std::size_t kSettings = 6;  // the settings of part 3
@@ -224,9 +227,9 @@ ValidationReport validate_against_mujoco(const Scenario& sc, ValidationControlle
   r.inverse_dynamics[1] =
       compare_inverse_dynamics(model, sc.trajectory, plan.duration, dt, Link2Mass::rod);
   done();
-  const InverseDynamicsComparison& lumped_id = r.inverse_dynamics[0];
-  r.inverse_dynamics_agree = lumped_id.max_abs_difference <= kInverseDynamicsAbsTol ||
-                             lumped_id.max_relative_difference <= kInverseDynamicsRelTol;
+  const InverseDynamicsComparison& judged_id = r.inverse_dynamics[rod_judged ? 1 : 0];
+  r.inverse_dynamics_agree = judged_id.max_abs_difference <= kInverseDynamicsAbsTol ||
+                             judged_id.max_relative_difference <= kInverseDynamicsRelTol;
 
   // 2. Forward simulation.
   std::vector<std::pair<std::string, ControllerParams>> controllers;
@@ -266,10 +269,13 @@ ValidationReport validate_against_mujoco(const Scenario& sc, ValidationControlle
     row.complete = row.lumped.ours.status.ok() && row.lumped.mujoco.result.status.ok() &&
                    row.rod.result.status.ok();
     r.all_complete = r.all_complete && row.complete;
-    r.forward_agree =
-        r.forward_agree && (!row.complete ||
-                            (row.lumped.max_position_difference <= r.predicted_loop_residual &&
-                             row.lumped.mujoco.max_loop_residual <= r.predicted_loop_residual));
+    const double judged_difference = rod_judged ? row.max_position_difference_rod
+                                                : row.lumped.max_position_difference;
+    const double judged_loop =
+        rod_judged ? row.rod.max_loop_residual : row.lumped.mujoco.max_loop_residual;
+    r.forward_agree = r.forward_agree && (!row.complete ||
+                                          (judged_difference <= r.predicted_loop_residual &&
+                                           judged_loop <= r.predicted_loop_residual));
     if (coulomb) {
       step(fmt::format("closed loop {}: Coulomb friction", name));
       row.coulomb = compare_forward(model, sc.trajectory, params, sc.simulation, sc.actuators, mo,

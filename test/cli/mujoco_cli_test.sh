@@ -55,6 +55,41 @@ for c in j["inverse_dynamics"]:
     a = c["actuator_of_max"]
     assert a in (1, 2, 3) and c["max_abs_per_actuator"][a - 1] == c["max_abs_difference"], c
 EOF
+# The plant is what both engines model. A rod link 2 ([plant] link2 = "rod") is a plant cpmsim's
+# model (the paper's lumped link 2) does not reproduce: judged on the rod rows, which the run
+# above shows beyond the thresholds (max |dF| > 1e-3 N against 1e-6, max |dq| above the bound),
+# so validate must disagree and exit 5. Half a second of the circle keeps it short.
+SHORT=(--controller scenario --set simulation.duration=0.5)
+printf '[plant]\ntype = "mujoco"\nlink2 = "rod"\n' >"$TMP/rod_plant.toml"
+run validate "$TMP/rod_plant.toml" "${SHORT[@]}" --json "$TMP/rod_plant.json"
+check "validate of a rod link 2 plant exits 5, a disagreement (rc=$RC)" rc_is 5
+check "  and says DISAGREEMENT for the rod link 2" has "$OUT" "DISAGREEMENT beyond the stated tolerances (rod link 2"
+check "  JSON: agree false, judged on the rod, whose rows exceed the thresholds" \
+  json "$TMP/rod_plant.json" 'd["agree"] is False and d["judged_link2"] == "rod" and d["inverse_dynamics"][1]["max_abs_difference"] > 1e-6'
+# [plant]'s own robot is the one both engines model: the same comparison as a scenario whose
+# [robot] is that robot, and not the paper's.
+printf '[plant]\nm4 = 1.3\n' >"$TMP/heavy_plant.toml"
+printf '[robot]\nm4 = 1.3\n' >"$TMP/heavy_robot.toml"
+run validate "$TMP/heavy_plant.toml" "${SHORT[@]}" --json "$TMP/heavy_plant.json"
+check "validate of a plant with its own m4 exits 0 (rc=$RC)" rc_is 0
+run validate "$TMP/heavy_robot.toml" "${SHORT[@]}" --json "$TMP/heavy_robot.json"
+check "validate of the same robot as [robot] exits 0 (rc=$RC)" rc_is 0
+# The oracle of the peak: inverse-dynamics of the heavy robot (its peak, |F_z| at t = 0.5 s, is a
+# sample of both), 1 kg more than the paper's robot on the z slider.
+run inverse-dynamics "$TMP/heavy_robot.toml" --set simulation.duration=0.5 --csv "$TMP/heavy_id.csv"
+run inverse-dynamics "$SCN/paper_circle.toml" --set simulation.duration=0.5 --csv "$TMP/paper_id.csv"
+check "  both model the plant's robot: the same inverse dynamics as inverse-dynamics of it" \
+  "$PY" - "$TMP/heavy_plant.json" "$TMP/heavy_robot.json" "$TMP/heavy_id.csv" "$TMP/paper_id.csv" <<'EOF'
+import csv, json, sys
+plant, robot = (json.load(open(f)) for f in sys.argv[1:3])
+peak = lambda f: max(abs(float(r[k])) for r in csv.DictReader(open(f)) for k in ("F_x", "F_y", "F_z"))
+heavy, paper = peak(sys.argv[3]), peak(sys.argv[4])
+for p, r in zip(plant["inverse_dynamics"], robot["inverse_dynamics"]):
+    assert p["peak_force"] == r["peak_force"] and p["max_abs_difference"] == r["max_abs_difference"], (p, r)
+ours = plant["inverse_dynamics"][0]["peak_force"]
+assert abs(ours - heavy) <= 1e-9 * heavy, (ours, heavy)
+assert heavy > paper + 9.0, (heavy, paper)  # m4 = 1.3 kg, not the paper's 0.3 kg
+EOF
 # Slider friction: the viscous part judged as usual, the Coulomb difference reported (not judged).
 printf '[controller]\ntype = "computed_torque"\n[plant.friction]\ncoulomb = [3, 3, 4]\nviscous = [10, 10, 12]\n' >"$TMP/friction.toml"
 run validate "$TMP/friction.toml" --controller scenario --json "$TMP/friction.json"

@@ -109,10 +109,10 @@ ForwardComparison compare_forward(const Model& model, const Trajectory& trajecto
 double predicted_loop_residual(const Model& model, const Trajectory& trajectory, double duration,
                                double dt, const MjcfOptions& mjcf);
 
-/// Thresholds of `cpmsim validate`: the lumped inverse dynamics must agree within
-/// kInverseDynamicsAbsTol N or kInverseDynamicsRelTol relative (the two are the same model, so
-/// to rounding), and a lumped closed-loop run's max |dq| and loop residual within the loop
-/// residual estimate (predicted_loop_residual).
+/// Thresholds of `cpmsim validate`: the judged (the plant's link 2; for the paper's lumped link
+/// 2 the two are the same model, so to rounding) inverse dynamics must agree within
+/// kInverseDynamicsAbsTol N or kInverseDynamicsRelTol relative, and a judged closed-loop run's
+/// max |dq| and loop residual within the loop residual estimate (predicted_loop_residual).
 inline constexpr double kInverseDynamicsAbsTol = 1e-6;
 inline constexpr double kInverseDynamicsRelTol = 1e-6;
 
@@ -141,10 +141,15 @@ struct SensitivityRow {
   double predicted_loop_residual = 0.0;  ///< [m]
 };
 
-/// Everything `cpmsim validate` computes and decides.
+/// Everything `cpmsim validate` computes and decides. Both engines model the scenario's plant:
+/// its own robot where [plant] has one (PlantSpec::robot_for), and the agreement is judged on
+/// the MuJoCo rows of the plant's link 2 (`judged`). cpmsim's model is the paper's lumped link 2
+/// only, so a plant with a rod link 2 is one it does not reproduce: a disagreement, with the
+/// size of it in the rod rows.
 struct ValidationReport {
   double duration = 0.0;  ///< [s]
   double dt = 0.0;        ///< [s]
+  Link2Mass judged = Link2Mass::lumped;  ///< the plant's link 2, on which agree() is judged
   std::array<InverseDynamicsComparison, 2> inverse_dynamics;  ///< lumped, rod
   MjcfOptions forward_mjcf;  ///< the settings of the forward runs (lumped)
   double predicted_loop_residual = 0.0;  ///< estimate for the forward runs [m]
@@ -153,8 +158,8 @@ struct ValidationReport {
   /// The scenario's slider friction ([plant.friction]); the forward runs and the sensitivity
   /// sweep have its viscous part, the rows' `coulomb` runs all of it.
   FrictionParams friction;
-  bool inverse_dynamics_agree = false;  ///< lumped within the thresholds
-  bool forward_agree = false;  ///< every complete lumped run within the estimate
+  bool inverse_dynamics_agree = false;  ///< the judged row within the thresholds
+  bool forward_agree = false;  ///< every complete judged run within the estimate
   bool all_complete = false;   ///< every forward run completed
   bool agree() const { return inverse_dynamics_agree && forward_agree; }
 };
