@@ -110,8 +110,13 @@ TEST(Compare, EachLawTakesTheScenariosGainsOnlyWhenItIsItsOwn) {
 // On the exact model (plant = model), with no force limit and continuous control, computed
 // torque and the adaptive law (starting from the model's parameters: s stays 0, nothing to
 // adapt) cancel the dynamics: from e(0) = 0 and e'(0) = 0 (the robot starts on the circle at
-// its velocity (0, r w, 0)) the error stays 0 but for the integrator's error.
-TEST(Compare, ExactModelComputedTorqueAndAdaptiveTrackWithin1e5) {
+// its velocity (0, r w, 0)) the error stays 0 but for the integrator's error and rounding: the
+// runs give 1.3e-15 m (computed torque) and 5e-14 m (adaptive). The bound, 1e-11 m, leaves 200
+// times that for other compilers and flags, and no more: a model force wrong by dF leaves a
+// tracking error of about dF / (m Kp) (m about 1-4 kg, Kp = 2550.25 1/s^2), so an error of 1e-7 N
+// in the law's model (a mass wrong in its 7th digit) fails it. 1e-5 m let 0.05 N through.
+TEST(Compare, ExactModelComputedTorqueAndAdaptiveTrackToRounding) {
+  constexpr double kRounding = 1e-11;  // [m]
   const double v0 = 0.175 * M_PI / 2.0;  // r w [m/s] along y at P1
   const ComparePlan plan =
       plan_compare(scenario_text("paper_circle.toml"), "paper_circle.toml",
@@ -126,8 +131,8 @@ TEST(Compare, ExactModelComputedTorqueAndAdaptiveTrackWithin1e5) {
   for (std::size_t e = 0; e < 3; ++e) {
     const CompareRun& run = r.nominal[e];
     EXPECT_EQ(run.outcome.status, "ok") << plan.entries[e].label() << ": " << run.outcome.message;
-    EXPECT_LT(run.outcome.metrics.max_position_error_after_settle, 1e-5) << plan.entries[e].label();
-    EXPECT_LT(run.outcome.metrics.position_rsme, 1e-5) << plan.entries[e].label();
+    EXPECT_LT(run.outcome.metrics.max_position_error_after_settle, kRounding) << plan.entries[e].label();
+    EXPECT_LT(run.outcome.metrics.position_rsme, kRounding) << plan.entries[e].label();
     EXPECT_EQ(run.outcome.metrics.saturated_fraction, 0.0);
   }
   // The adaptive law's trace has its estimates.
