@@ -17,6 +17,9 @@ packages=(
   python3
   # MPI for sweep and montecarlo over ranks (mpirun -np N cpmsim sweep ...; docs/cluster.md).
   openmpi-bin libopenmpi-dev
+  # util-linux's script (a pty for the progress bar's test, test/cli/progress_cli_test.sh) and
+  # unshare (a private mount namespace for the package test's hidden-assets check).
+  bsdutils util-linux
 )
 # --fuzz (scripts/fuzz.sh): clang and its runtimes for libFuzzer, ASan and UBSan as well.
 if [ "${1:-}" = "--fuzz" ]; then packages+=(clang libclang-rt-14-dev); fi

@@ -7,7 +7,8 @@
 #  3. copies the installed prefix elsewhere and writes a report with its cpmsim, with neither
 #     --report-assets nor CPMSIM_REPORT_ASSETS: the page must inline the installed assets (marked
 #     in the copy), also through a symlink to the tool, and with the build's default assets
-#     folder hidden when a private mount namespace is available (unshare, as root).
+#     folder hidden in a private mount namespace (unshare, as root; without one the test ends
+#     as skipped, exit 77, after the other checks).
 set -euo pipefail
 build_dir="$1"
 source_dir="$2"
@@ -141,7 +142,12 @@ rc=0
 [ "$rc" = 2 ] && grep -q "$tmp/no-such-folder" "$tmp/opt.err" ||
   fail "--report-assets was not used first (exit $rc: $(cat "$tmp/opt.err"))"
 # With the build's default folder hidden (a private mount namespace, where one can be made).
-if [ -d "$default_assets" ] && unshare --mount --propagation private true 2>/dev/null; then
+# Without one (unshare refused: not root, or a sandbox), the other checks still run and the test
+# ends with exit 77, which ctest reports as skipped (SKIP_RETURN_CODE) instead of as passed.
+[ -d "$default_assets" ] || fail "the build's default assets folder $default_assets is missing"
+hidden_checked=0
+if unshare --mount --propagation private true 2>/dev/null; then
+  hidden_checked=1
   mkdir "$tmp/empty"
   unshare --mount --propagation private bash -c \
     'mount --bind "$1" "$2" && test ! -e "$2/three" && env -u CPMSIM_REPORT_ASSETS "$3" simulate "$4" --report "$5" >/dev/null' \
@@ -155,3 +161,8 @@ rm -rf "$assets"
 report "$tmp/fallback.html"
 grep -q 'installed-three-marker' "$tmp/fallback.html" && fail "fallback report has the removed assets"
 echo "package consumer: find_package(cpmsim) and COMPONENTS core build and run; installed report assets found OK"
+if [ "$hidden_checked" = 0 ]; then
+  echo "package consumer: SKIPPED the hidden-assets check: no private mount namespace" \
+       "(unshare --mount failed); every other check passed"
+  exit 77
+fi

@@ -10,9 +10,8 @@ TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
 cd "$ROOT"
 fail() { echo "FAIL: $*" >&2; exit 1; }
-if ! command -v script >/dev/null 2>&1; then
-  echo "SKIP: util-linux script not found"; exit 0
-fi
+# A declared dependency (scripts/install-deps.sh: bsdutils), so its absence fails the test.
+command -v script >/dev/null 2>&1 || fail "util-linux's script is missing (apt-get install bsdutils)"
 # Under a terminal: stdout to a file (not the terminal), stderr on the pty, captured by script.
 on_tty() {  # <typescript> <stdout file> <command...>
   local ts=$1 out=$2

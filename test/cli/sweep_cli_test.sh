@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# End-to-end checks of --set, sweep, merge, --shard, --resume, montecarlo and MPI, each against an
+# End-to-end checks of --set, sweep, merge, --shard, --resume and montecarlo, each against an
 # independent oracle: the file edited by hand, table3's JSON, the same study on other threads,
-# shards or ranks, statistics recomputed here in Python. Run by ctest as:
+# shards, statistics recomputed here in Python. Run by ctest as:
 #   bash sweep_cli_test.sh <cpmsim binary> <repo root>
 set -u
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
@@ -234,16 +234,6 @@ for a, b in zip(r[5:], mc[:5]):  # pd_gravity points = montecarlo of the same ru
 PY
 result "sweep x --runs: points x draws, run fastest, the draws of montecarlo at every point" $?
 
-# --- MPI --------------------------------------------------------------------------------------
-if command -v mpirun >/dev/null 2>&1 && "$BIN" --help >/dev/null 2>&1; then
-  MPIRUN=(mpirun --oversubscribe -np 2)
-  [ "$(id -u)" -eq 0 ] && MPIRUN+=(--allow-run-as-root)
-  "${MPIRUN[@]}" "$BIN" sweep "$SCN/paper_circle.toml" --set controller.type=pd,pd_gravity,pd_feedforward,computed_torque --range robot.m4=0.3:2.3:5 --csv "$TMP/mpi.csv" --json "$TMP/mpi.json" >"$TMP/out" 2>"$TMP/err"
-  cmp -s "$TMP/mpi.csv" "$TMP/s1.csv" && cmp -s "$TMP/mpi.json" "$TMP/s1.json" && grep -q "2 MPI ranks" "$TMP/out"
-  result "mpirun -np 2 sweep: the same bytes as one process" $?
-  "${MPIRUN[@]}" "$BIN" montecarlo "$MC" --runs 40 --seed 3 --json "$TMP/mpimc.json" >"$TMP/out" 2>"$TMP/err"
-  cmp -s "$TMP/mpimc.json" "$TMP/mc1.json"
-  result "mpirun -np 2 montecarlo: the same bytes as one process" $?
-fi
+# MPI: test/cli/mpi_cli_test.sh (a test of its own, in a build with MPI).
 
 cli_test_finish
