@@ -34,4 +34,6 @@ if(CPMSIM_BUILD_TESTS AND TARGET cpmsim_cli)
   add_test(NAME benchmark_tools
            COMMAND bash ${PROJECT_SOURCE_DIR}/test/cli/benchmark_tools_test.sh
                    $<TARGET_FILE:cpmsim_cli> $<TARGET_FILE:benchmarks_md> $<TARGET_FILE:cpmsim_bench>)
+  # The benchmark-table tool: checked once, in the Release build (test/CMakeLists.txt's labels).
+  set_tests_properties(benchmark_tools PROPERTIES LABELS docs)
 endif()

@@ -82,5 +82,6 @@ if(CPMSIM_BUILD_TESTS)
            COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/python/02_payload_sweep.py
                    --out ${CMAKE_BINARY_DIR}/python-examples)
   set_tests_properties(python_pytest python_example_table3 python_example_payload PROPERTIES
-                       ENVIRONMENT "${_cpmsim_python_env}" TIMEOUT 600)
+                       ENVIRONMENT "${_cpmsim_python_env}" TIMEOUT 600
+                       LABELS python)
 endif()

@@ -1,0 +1,55 @@
+# Every case of these programs has the labels unit and sanitize (test/CMakeLists.txt): a folder's
+# labels are the only way to give discovered tests two.
+set_property(DIRECTORY PROPERTY LABELS unit sanitize)
+
+# One program a module, in test/<module>/ as in include/cpmsim/ and src/. A listed file that is
+# missing fails the configure (add_executable), so a test cannot silently drop out.
+set(CPMSIM_TESTS
+  kinematics/kinematics_test
+  dynamics/dynamics_test
+  trajectory/trajectory_test
+  control/controller_test
+  control/anfis_test
+  control/adaptive_test
+  control/sliding_mode_test
+  sim/law_state_test
+  sim/simulation_test
+  sim/closed_loop_test
+  sim/allocation_test
+  sim/robustness_test
+  sim/real_plant_test
+  io/scenario_test
+  io/output_test
+  io/report_test
+  io/overrides_test
+  study/paper_test
+  study/batch_test
+  study/tuning_test
+  study/feasibility_test
+  study/warnings_test
+  study/uncertainty_test
+  study/study_test
+  study/compare_test
+  plant/mjcf_test
+  plant/friction_test
+  identification/regressor_test
+  identification/identify_test
+  identification/excitation_test)
+if(CPMSIM_WITH_MUJOCO)
+  list(APPEND CPMSIM_TESTS validation/mujoco_test plant/mujoco_friction_test)
+endif()
+foreach(path ${CPMSIM_TESTS})
+  get_filename_component(name ${path} NAME)
+  add_executable(${name} ${CMAKE_CURRENT_SOURCE_DIR}/../${path}.cpp)
+  target_link_libraries(${name} PRIVATE cpmsim::cpmsim GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+  target_compile_options(${name} PRIVATE -Wall -Wextra)
+  target_compile_definitions(${name} PRIVATE
+    CPMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endforeach()
+if(CPMSIM_WITH_MUJOCO)
+  # mujoco_test also calls MuJoCo itself (loads the exported file, reads its kinematics).
+  target_link_libraries(mujoco_test PRIVATE mujoco::mujoco)
+  target_link_libraries(mujoco_friction_test PRIVATE mujoco::mujoco)
+endif()
