@@ -35,7 +35,9 @@ if(CPMSIM_BUILD_FUZZERS)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "CPMSIM_BUILD_FUZZERS needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
   endif()
-  add_compile_options(-fsanitize=fuzzer-no-link)
+  # On the libraries only (below): the fuzzer needs the coverage of the code it reaches, not of
+  # the tests and the tool, which then build and run faster in the same tree (scripts/sanitize.sh).
+  set(CPMSIM_FUZZ_COVERAGE_FLAGS -fsanitize=fuzzer-no-link)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -77,6 +79,12 @@ message(STATUS "cpmsim: CPMSIM_WITH_MUJOCO=${CPMSIM_WITH_MUJOCO} (MuJoCo ${mujoc
 # are the same code of the same fmt (its functions sit in a namespace named after its version,
 # fmt::v9 here, so another fmt version in a user's program stays apart).
 set(CPMSIM_FMT_HEADER_ONLY $<BUILD_INTERFACE:fmt::fmt-header-only>)
+if(CPMSIM_SANITIZE OR CPMSIM_BUILD_FUZZERS)
+  # Instrumented, fmt's header-only form costs 9 s of compiler time a file (1 s linked): these
+  # builds link the shared libfmt everywhere. Their installed package is no product (its core
+  # then asks for fmt), so the package test is left to the Release build (test/CMakeLists.txt).
+  set(CPMSIM_FMT_HEADER_ONLY fmt::fmt)
+endif()
 set(CPMSIM_LIBRARIES cpmsim_core cpmsim)
 
 add_library(cpmsim_core
@@ -148,7 +156,8 @@ endif()
 set(CPMSIM_HOT_PATH_FLAGS -fno-math-errno)
 foreach(lib IN LISTS CPMSIM_LIBRARIES)
   target_compile_features(${lib} PUBLIC cxx_std_17)
-  target_compile_options(${lib} PRIVATE -Wall -Wextra -Wpedantic ${CPMSIM_HOT_PATH_FLAGS})
+  target_compile_options(${lib} PRIVATE -Wall -Wextra -Wpedantic ${CPMSIM_HOT_PATH_FLAGS}
+                                        ${CPMSIM_FUZZ_COVERAGE_FLAGS})
   set_target_properties(${lib} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endforeach()
 include(cmake/report.cmake)
@@ -232,6 +241,17 @@ endif()
 
 # The Python bindings (option CPMSIM_WITH_PYTHON, defined there), after the tests: they add theirs.
 add_subdirectory(python)
+
+# The README's counted figures (test counts, seeds, cases) against scripts/readme_figures.py, in
+# the configuration that scripts/test.sh builds and the README describes (the counts depend on it).
+if(CPMSIM_BUILD_TESTS AND TARGET cpmsim_cli AND NOT CPMSIM_SANITIZE AND NOT CPMSIM_BUILD_FUZZERS
+   AND CMAKE_BUILD_TYPE STREQUAL "Release" AND CPMSIM_WITH_MUJOCO AND CPMSIM_WITH_PYTHON
+   AND CPMSIM_WITH_MPI AND CPMSIM_BUILD_BENCHMARKS)
+  add_test(NAME readme_figures
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/readme_figures.py --check
+                   --build ${PROJECT_BINARY_DIR})
+  set_tests_properties(readme_figures PROPERTIES LABELS docs)
+endif()
 
 if(CPMSIM_SANITIZE)
   # An instrumented library needs the sanitizer runtimes wherever it is linked, installed too.

@@ -15,6 +15,8 @@ include(GoogleTest)
 #   golden   the CLI's outputs byte for byte (Release only: other flags change the last bits)
 #   python   pytest and the Python examples
 set(CPMSIM_SANITIZED_KINDS unit cli example)
+# COST (where set): the test's seconds in a Release run on 2 cores, so that ctest starts the
+# longest first also in a cold build, which has no Testing/Temporary/CTestCostData.txt yet.
 function(cpmsim_test_kind kind)
   set(labels ${kind})
   if(kind IN_LIST CPMSIM_SANITIZED_KINDS)
@@ -33,16 +35,20 @@ if(CPMSIM_WITH_MUJOCO)
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mujoco_cli_test.sh
                      $<TARGET_FILE:cpmsim_cli> ${PROJECT_SOURCE_DIR})
     cpmsim_test_kind(cli mujoco_cli)
-    set_tests_properties(mujoco_cli PROPERTIES TIMEOUT 300)
+    set_tests_properties(mujoco_cli PROPERTIES TIMEOUT 300 COST 46)
   endif()
 endif()
 
-add_test(NAME package_consumer
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/package_consumer_test.sh ${PROJECT_BINARY_DIR}
-                 ${PROJECT_SOURCE_DIR})
-cpmsim_test_kind(package package_consumer)
-# Exit 77: every check ran but the one that needs a private mount namespace (see the script).
-set_tests_properties(package_consumer PROPERTIES SKIP_RETURN_CODE 77)
+# The installed package, consumed as a user would; not in an instrumented build, whose package
+# is no product (its core links the shared fmt instead of compiling it in: top CMakeLists.txt).
+if(NOT CPMSIM_SANITIZE AND NOT CPMSIM_BUILD_FUZZERS)
+  add_test(NAME package_consumer
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/package_consumer_test.sh ${PROJECT_BINARY_DIR}
+                   ${PROJECT_SOURCE_DIR})
+  cpmsim_test_kind(package package_consumer)
+  # Exit 77: every check ran but the one that needs a private mount namespace (see the script).
+  set_tests_properties(package_consumer PROPERTIES SKIP_RETURN_CODE 77)
+endif()
 if(TARGET cpmsim_cli)
   add_test(NAME cli
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:cpmsim_cli>
@@ -63,7 +69,7 @@ if(TARGET cpmsim_cli)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/compare_cli_test.sh $<TARGET_FILE:cpmsim_cli>
                    ${PROJECT_SOURCE_DIR})
   cpmsim_test_kind(cli compare_cli)
-  set_tests_properties(compare_cli PROPERTIES TIMEOUT 300)
+  set_tests_properties(compare_cli PROPERTIES TIMEOUT 300 COST 5)
   add_test(NAME closed_loop_table
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/readme_table_test.sh
                    $<TARGET_FILE:cpmsim_cli> ${PROJECT_SOURCE_DIR} closed-loop-table.sh 26)
@@ -78,7 +84,7 @@ if(TARGET cpmsim_cli)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/study_cli_test.sh $<TARGET_FILE:cpmsim_cli>
                    ${PROJECT_SOURCE_DIR})
   cpmsim_test_kind(cli study_cli)
-  set_tests_properties(study_cli PROPERTIES TIMEOUT 300)
+  set_tests_properties(study_cli PROPERTIES TIMEOUT 300 COST 4)
   # Warnings, feasibility's exit 4, table3's sentences, postures' cond(M) and tie-break.
   add_test(NAME answers_cli
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/answers_cli_test.sh $<TARGET_FILE:cpmsim_cli>
@@ -90,7 +96,7 @@ if(TARGET cpmsim_cli)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep_cli_test.sh $<TARGET_FILE:cpmsim_cli>
                    ${PROJECT_SOURCE_DIR})
   cpmsim_test_kind(cli sweep_cli)
-  set_tests_properties(sweep_cli PROPERTIES TIMEOUT 1500)
+  set_tests_properties(sweep_cli PROPERTIES TIMEOUT 1500 COST 24)
   # sweep and montecarlo on 2 MPI ranks: in every build with MPI (whose configure found mpirun).
   if(CPMSIM_WITH_MPI)
     add_test(NAME mpi_cli
@@ -120,7 +126,7 @@ if(TARGET cpmsim_cli AND NOT CPMSIM_SANITIZE AND CMAKE_BUILD_TYPE STREQUAL "Rele
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/readme_table_test.sh
                    $<TARGET_FILE:cpmsim_cli> ${PROJECT_SOURCE_DIR} compare-table.sh 42)
   cpmsim_test_kind(docs compare_table)
-  set_tests_properties(compare_table PROPERTIES TIMEOUT 900)
+  set_tests_properties(compare_table PROPERTIES TIMEOUT 900 COST 127)
 endif()
 # Edge inputs of the command line (odd files and output paths, a full disk, huge numbers) and
 # bit-identical outputs across processes.
@@ -146,7 +152,7 @@ if(TARGET cpmsim_cli)
                    --cpmsim $<TARGET_FILE:cpmsim_cli> --root ${PROJECT_SOURCE_DIR}
                    --web ${PROJECT_SOURCE_DIR}/web --chromium ${CPMSIM_CHROMIUM})
   cpmsim_test_kind(browser report_browser)
-  set_tests_properties(report_browser PROPERTIES TIMEOUT 600)
+  set_tests_properties(report_browser PROPERTIES TIMEOUT 600 COST 66)
 endif()
 
 # The examples run and check their own claims (exit code).
@@ -163,5 +169,5 @@ if(TARGET cpmsim_cli AND NOT CPMSIM_SANITIZE AND CMAKE_BUILD_TYPE STREQUAL "Rele
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden/compare.sh $<TARGET_FILE:cpmsim_cli>
                    ${PROJECT_SOURCE_DIR})
   cpmsim_test_kind(golden golden_outputs)
-  set_tests_properties(golden_outputs PROPERTIES TIMEOUT 600)
+  set_tests_properties(golden_outputs PROPERTIES TIMEOUT 600 COST 65)
 endif()
