@@ -22,6 +22,13 @@ if(CPMSIM_SANITIZE OR CPMSIM_BUILD_FUZZERS)
                              -fno-omit-frame-pointer)
   add_compile_options(${CPMSIM_SANITIZER_FLAGS})
   add_link_options(${CPMSIM_SANITIZER_FLAGS})
+  # In the libraries (below), Eigen's small functions (coefficient access, expression
+  # evaluators) always inlined: grown by the instrumentation, clang leaves them as calls, copying
+  # every Vector3d through __asan_memcpy, and the instrumented tests ran 20-30 times slower than
+  # in Release. Inlined, the same checks run about twice as fast (inverse dynamics under ASan +
+  # UBSan: 83 ms against 159 ms for 2e5 calls, 17 ms in Release). Not in the tests and the tool,
+  # where it would add a sixth to the build for little of the run time.
+  set(CPMSIM_INSTRUMENTED_LIBRARY_DEFINITIONS "EIGEN_STRONG_INLINE=inline __attribute__((always_inline))")
   # They compile the TOML parser from its headers instead of linking Debian's shared
   # libtomlplusplus, so that the sanitizers and the fuzzer see into it; find_package keeps an
   # existing target of this name. Its internal asserts are off, as in the Release library
@@ -158,6 +165,7 @@ foreach(lib IN LISTS CPMSIM_LIBRARIES)
   target_compile_features(${lib} PUBLIC cxx_std_17)
   target_compile_options(${lib} PRIVATE -Wall -Wextra -Wpedantic ${CPMSIM_HOT_PATH_FLAGS}
                                         ${CPMSIM_FUZZ_COVERAGE_FLAGS})
+  target_compile_definitions(${lib} PRIVATE ${CPMSIM_INSTRUMENTED_LIBRARY_DEFINITIONS})
   set_target_properties(${lib} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endforeach()
 include(cmake/report.cmake)

@@ -97,6 +97,10 @@ if(TARGET cpmsim_cli)
                    ${PROJECT_SOURCE_DIR})
   cpmsim_test_kind(cli sweep_cli)
   set_tests_properties(sweep_cli PROPERTIES TIMEOUT 1500 COST 24)
+  if(CPMSIM_SANITIZE OR CPMSIM_BUILD_FUZZERS)
+    # Its interrupted study is cut to the size that a 10-15 times slower job needs (the script).
+    set_tests_properties(sweep_cli PROPERTIES ENVIRONMENT CPMSIM_TEST_INSTRUMENTED=1)
+  endif()
   # sweep and montecarlo on 2 MPI ranks: in every build with MPI (whose configure found mpirun).
   if(CPMSIM_WITH_MPI)
     add_test(NAME mpi_cli

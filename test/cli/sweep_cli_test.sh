@@ -112,18 +112,22 @@ run sweep "$SCN/paper_circle.toml" --set controller.type=pd,pd_gravity --resume 
 [ $RC -eq 2 ] && grep -q "another study" "$TMP/err"
 result "--resume with a file of another study: exit 2" $?
 # Ctrl-C: the finished rows are written, exit 130; resuming ends with the uninterrupted file.
-# 300 jobs of about 12 ms on one thread (more under a sanitizer): 3.6 s or more, interrupted 1 s
-# after the jobs start (the line "running ..."; planning reads every job's scenario first).
-"$BIN" sweep "$SCN/paper_circle.toml" --range robot.m4=0.3:2.3:300 --threads 2 --csv "$TMP/full.csv" >/dev/null 2>&1
-"$BIN" sweep "$SCN/paper_circle.toml" --range robot.m4=0.3:2.3:300 --threads 1 --csv "$TMP/int.csv" 2>"$TMP/err" >"$TMP/int.out" &
+# 300 jobs of about 12 ms on one thread: 3.6 s, interrupted 1 s after the jobs start (the line
+# "running ..."; planning reads every job's scenario first). In an instrumented build
+# (CPMSIM_TEST_INSTRUMENTED=1, set by test/CMakeLists.txt) a job takes 10-15 times as long, and
+# 30 jobs are as long a run.
+N=300
+[ "${CPMSIM_TEST_INSTRUMENTED:-0}" = 1 ] && N=30
+"$BIN" sweep "$SCN/paper_circle.toml" --range robot.m4=0.3:2.3:$N --threads 2 --csv "$TMP/full.csv" >/dev/null 2>&1
+"$BIN" sweep "$SCN/paper_circle.toml" --range robot.m4=0.3:2.3:$N --threads 1 --csv "$TMP/int.csv" 2>"$TMP/err" >"$TMP/int.out" &
 pid=$!
 for _ in $(seq 600); do grep -q "running" "$TMP/int.out" "$TMP/err" 2>/dev/null && break; sleep 0.1; done
 sleep 1
 kill -INT $pid; wait $pid; rc=$?
 rows=$(($(wc -l <"$TMP/int.csv") - 1))
-[ $rc -eq 130 ] && [ "$rows" -gt 0 ] && [ "$rows" -lt 300 ]
-result "an interrupted sweep exits 130 with its finished rows ($rows of 300)" $?
-run sweep "$SCN/paper_circle.toml" --range robot.m4=0.3:2.3:300 --threads 2 --resume "$TMP/int.csv" --csv "$TMP/int.csv"
+[ $rc -eq 130 ] && [ "$rows" -gt 0 ] && [ "$rows" -lt $N ]
+result "an interrupted sweep exits 130 with its finished rows ($rows of $N)" $?
+run sweep "$SCN/paper_circle.toml" --range robot.m4=0.3:2.3:$N --threads 2 --resume "$TMP/int.csv" --csv "$TMP/int.csv"
 [ $RC -eq 0 ] && cmp -s "$TMP/int.csv" "$TMP/full.csv"
 result "resumed after Ctrl-C: the same file as the uninterrupted run" $?
 
