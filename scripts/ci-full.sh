@@ -2,9 +2,9 @@
 # Everything the per-submission CI (.ci/run) leaves out, for a person to run before a release or
 # after a change to the sanitizer or fuzzing set-up (a few hours on 2 cores):
 #   - the Release build and every test (scripts/test.sh), as .ci/run;
-#   - the whole test suite, every label, under ASan + LSan + UBSan in build-asan/, with
-#     detect_stack_use_after_return=1 (ASan's fake stacks: a use of a returned frame's local is
-#     found, at about a third more test time);
+#   - every test of the instrumented build, every label, under ASan + LSan + UBSan in build-asan/, with
+#     detect_stack_use_after_return=1 (ASan's fake stack frames: a use of a returned frame's
+#     local is found, at a cost in time that every submission need not pay);
 #   - the fuzzer for FUZZ_SECONDS (default 1800) on every core (-fork).
 # Usage: ci-full.sh [FUZZ_SECONDS]
 set -euo pipefail

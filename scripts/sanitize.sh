@@ -9,7 +9,8 @@
 #   --no-tests     configure and build only (scripts/fuzz.sh)
 #   --target NAME  build only NAME and what it needs (repeatable)
 # ASAN_OPTIONS from the environment come last, so that they win (scripts/ci-full.sh adds
-# detect_stack_use_after_return=1, which costs about a third more time).
+# detect_stack_use_after_return=1: fake stack frames for every call, too slow for every
+# submission).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="$root/build-asan"
@@ -35,9 +36,10 @@ bash "$root/scripts/install-deps.sh" --fuzz
 export ASAN_OPTIONS="detect_leaks=1:strict_string_checks=1:check_initialization_order=1:${ASAN_OPTIONS:-}"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:${UBSAN_OPTIONS:-}"
 # -O2 without NDEBUG: the asserts (Eigen's too) stay on. At -O1 clang leaves Eigen's coefficient
-# accessors as calls and the tests run 30-50 times slower than in Release; at -O2 they are
-# inlined, for the same compile time. -gline-tables-only: file and line (inlined frames too) in
-# every stack trace, without the type information that costs compile and link time.
+# accessors as calls and the tests ran 30-50 times slower than in Release; -O2 compiles as fast
+# (and the libraries force Eigen's small functions inline: top CMakeLists.txt).
+# -gline-tables-only: file and line (inlined frames too) in every stack trace, without the type
+# information that costs compile and link time.
 cmake -S "$root" -B "$build" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only" \
   -DCPMSIM_SANITIZE=ON -DCPMSIM_BUILD_FUZZERS=ON -DCPMSIM_BUILD_TESTS=ON \
