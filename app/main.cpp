@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <filesystem>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -124,6 +125,66 @@ void route_standard_output(const CLI::App& sub) {
         "{}: standard output can carry one output only; write the others to files", list));
   }
   if (!on_stdout.empty()) cpmsim::cli::set_summary(stderr);
+}
+
+// Options whose values are files the command reads (positional or not).
+constexpr const char* kInputOptions[] = {"scenario", "data", "files", "anfis-model", "evaluate"};
+
+// The same file, for two paths: both existing and equivalent, or the same lexically normal
+// absolute path (a file still to be written). Only regular files and names of files to be
+// made count: two outputs to /dev/null or to a FIFO are fine.
+bool same_file(const std::string& a, const std::string& b) {
+  namespace fs = std::filesystem;
+  std::error_code ea, eb;
+  const fs::file_status sa = fs::status(a, ea), sb = fs::status(b, eb);
+  if ((fs::exists(sa) && !fs::is_regular_file(sa)) || (fs::exists(sb) && !fs::is_regular_file(sb))) {
+    return false;
+  }
+  if (fs::exists(sa) && fs::exists(sb)) return fs::equivalent(a, b, ea) && !ea;
+  const fs::path ca = fs::weakly_canonical(fs::absolute(a), ea);
+  const fs::path cb = fs::weakly_canonical(fs::absolute(b), eb);
+  return !ea && !eb && ca == cb;
+}
+
+// No output may overwrite a file the command reads (simulate s.toml --csv s.toml wrote the trace
+// over the scenario) or be written by two options (--json a.json --csv a.json kept the last).
+// sweep's --resume FILE --csv FILE is a continuation, not a clash: --resume is no input here.
+void check_distinct_files(const CLI::App& sub) {
+  std::vector<std::pair<std::string, std::string>> inputs, outputs;  // (option, path)
+  for (const CLI::Option* opt : sub.get_options()) {
+    if (opt->count() == 0) continue;
+    const std::string label =
+        opt->get_lnames().empty() ? opt->get_name() : "--" + opt->get_lnames().front();
+    for (const char* name : kInputOptions) {
+      if (opt->check_name(name) || opt->check_lname(name)) {
+        for (const std::string& v : opt->results()) inputs.emplace_back(label, v);
+      }
+    }
+    for (const char* name : {"json", "csv", "report", "output", "scenario-out"}) {
+      if (!opt->check_lname(name)) continue;
+      for (const std::string& v : opt->results()) {
+        if (!cpmsim::is_standard_output(v)) outputs.emplace_back(label, v);
+      }
+    }
+  }
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    const auto& [out_opt, out] = outputs[i];
+    for (const auto& [in_opt, in] : inputs) {
+      if (same_file(out, in)) {
+        throw cpmsim::InputError(fmt::format(
+            "{} {}: the same file as the input {} {}, which it would overwrite; expected an output "
+            "file apart from the inputs",
+            out_opt, out, in_opt, in));
+      }
+    }
+    for (std::size_t j = 0; j < i; ++j) {
+      if (same_file(out, outputs[j].second)) {
+        throw cpmsim::InputError(fmt::format(
+            "{} {} and {} {}: the same file for two outputs; expected one file per output",
+            outputs[j].first, outputs[j].second, out_opt, out));
+      }
+    }
+  }
 }
 
 }  // namespace
@@ -497,7 +558,10 @@ int main(int argc, char** argv) {
     return kBadInput;
   }
   try {
-    for (const CLI::App* sub : app.get_subcommands()) route_standard_output(*sub);
+    for (const CLI::App* sub : app.get_subcommands()) {
+      check_distinct_files(*sub);
+      route_standard_output(*sub);
+    }
     if (*table3) return run_table3(t3);
     if (*simulate) return run_simulate(sim);
     if (*inverse) return run_inverse_dynamics(id);

@@ -148,6 +148,28 @@ check "full disk: no temporary files left" \
   bash -c 'for d in "$@"; do [ -z "$(find "$d" -maxdepth 1 -name ".*.tmp-*" -print -quit)" ] || exit 1; done' \
   _ "$TMP/full" "$TMP/full/t3"
 
+# ---- an output that is an input, or two outputs in one file: exit 2, nothing written ---------
+mkdir "$TMP/same"
+printf '[robot]\nm4 = 0.3\n' >"$TMP/same/self.toml"
+cp "$TMP/same/self.toml" "$TMP/same/self.orig"
+run simulate "$TMP/same/self.toml" --csv "$TMP/same/self.toml"
+check "--csv over the scenario: exit 2 (rc=$RC)" rc_is 2
+check "  the message names the option and the scenario" has "$ERR" "--csv $TMP/same/self.toml: the same file as the input scenario"
+check "  the scenario is unchanged" same "$TMP/same/self.toml" "$TMP/same/self.orig"
+ln -s self.toml "$TMP/same/link.toml"
+run simulate "$TMP/same/self.toml" --report "$TMP/same/link.toml"
+check "--report through a link to the scenario: exit 2 (rc=$RC)" rc_is 2
+check "  the scenario is unchanged" same "$TMP/same/self.toml" "$TMP/same/self.orig"
+run simulate "$TMP/same/self.toml" --json "$TMP/same/a.json" --csv "$TMP/same/./a.json"
+check "--json and --csv naming one file: exit 2 (rc=$RC)" rc_is 2
+check "  the message names both options" has "$ERR" "the same file for two outputs"
+check "  nothing written" absent "$TMP/same/a.json"
+run inverse-dynamics "$TMP/same/self.toml" --csv "$TMP/same/id.csv"
+run merge "$TMP/same/id.csv" -o "$TMP/same/id.csv"
+check "merge -o over one of its files: exit 2 (rc=$RC)" rc_is 2
+run simulate "$TMP/same/self.toml" --json /dev/null --csv /dev/null
+check "two outputs to /dev/null (a device, not a file): exit 0 (rc=$RC)" rc_is 0
+
 # ---- what an output path names: a link stays a link, a FIFO or device stays what it is ----------
 # The reference: the same command's output written to a plain new file.
 run simulate "$SCN/line.toml" --json "$TMP/line.json" --csv "$TMP/line.csv"
