@@ -120,9 +120,11 @@ target_link_libraries(cpmsim_core PUBLIC Eigen3::Eigen PRIVATE ${CPMSIM_FMT_HEAD
 
 add_library(cpmsim
   src/plant/plant.cpp
+  src/analysis/stability.cpp
   src/study/batch.cpp
   src/study/progress.cpp
   src/study/feasibility.cpp
+  src/study/stability.cpp
   src/study/paper.cpp
   src/study/tuning.cpp
   src/study/warnings.cpp

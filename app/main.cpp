@@ -12,6 +12,7 @@
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "commands.hpp"
 #include "study_commands.hpp"
@@ -315,6 +316,21 @@ int main(int argc, char** argv) {
   add_plant_options(feasibility, fe.plant, fe.link2);
   add_set_option(feasibility, fe.set);
 
+  StabilityArgs st;
+  CLI::App* stability = app.add_subcommand(
+      "stability", "Frozen-time linear stability of the closed loop along the trajectory: "
+                   "spectral radius, gain and delay margins, with sampling, lag, delay and sensing");
+  stability->add_option("scenario", st.scenario, "Scenario file (TOML)")->required();
+  stability->add_option("--points", st.points,
+                        "Times analysed, evenly spaced over the run, start and end included")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  stability->add_flag("--no-margins", st.no_margins,
+                      "Only the stability at the law's own gains (no gain or delay margin)");
+  stability->add_option("--json", st.json, "Write the analysis as JSON");
+  add_plant_options(stability, st.plant, st.link2);
+  add_set_option(stability, st.set);
+
   PosturesArgs po;
   CLI::App* postures = app.add_subcommand(
       "postures", "The scenario's controller on each of the 8 postures, and the best one");
@@ -543,10 +559,8 @@ int main(int argc, char** argv) {
       const std::string hint = closest(argv[1], commands);
       std::cerr << "cpmsim: error: unknown command '" << argv[1] << "'"
                 << (hint.empty() ? std::string() : " (did you mean '" + hint + "'?)")
-                << "; expected one of: table3, simulate, inverse-dynamics, kinematics, tune, "
-                   "feasibility, postures, export-mjcf, validate, identify, excite, train-anfis, "
-                   "compare, sweep, montecarlo, merge (see "
-                   "--help)\n";
+                << "; expected one of: " << fmt::format("{}", fmt::join(commands, ", "))
+                << " (see --help)\n";
       return kBadInput;
     }
   }
@@ -568,6 +582,7 @@ int main(int argc, char** argv) {
     if (*kinematics) return run_kinematics(kin);
     if (*tune) return run_tune(tu);
     if (*feasibility) return run_feasibility(fe);
+    if (*stability) return run_stability(st);
     if (*postures) return run_postures(po);
     if (*export_mjcf) return run_export_mjcf(mj);
     if (*validate) return run_validate(va);

@@ -1,5 +1,6 @@
 #include "study_commands.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -264,6 +265,131 @@ int run_feasibility(const FeasibilityArgs& args) {
   write_json(args.json, j);
   // An infeasible path is a study that found nothing, as for tune and postures.
   return f.feasible ? kOk : kNoSolution;
+}
+
+namespace {
+
+std::string timing_sentence(const LoopTiming& t) {
+  std::string s;
+  switch (t.kind) {
+    case LoopTimingKind::continuous:
+      s = fmt::format("the law at every RK4 stage (continuous control, dt = {} s)", t.dt);
+      break;
+    case LoopTimingKind::held:
+      s = fmt::format("the law held over each step of {} s (continuous control with actuator "
+                      "dynamics)",
+                      t.dt);
+      break;
+    case LoopTimingKind::sampled:
+      s = fmt::format("sampled at {:.6g} Hz with a zero-order hold (period {} s)", 1.0 / t.period,
+                      t.period);
+      break;
+  }
+  if (t.time_constant > 0.0 || t.delay > 0.0) {
+    s += fmt::format("; actuators: lag {} s, delay {} s", t.time_constant, t.delay);
+  }
+  if (t.velocity == VelocitySensing::difference) {
+    s += t.velocity_cutoff > 0.0
+             ? fmt::format("; velocity by difference, low-passed at {} Hz", t.velocity_cutoff)
+             : std::string("; velocity by difference");
+  }
+  return s;
+}
+
+std::string margin_text(const std::optional<double>& g) {
+  return g ? fmt::format("{:.4g}", *g) : std::string(">1e6");
+}
+
+std::string delay_text(double d, bool capped) {
+  if (!std::isfinite(d)) return "unbounded";
+  return fmt::format("{}{:.4g} ms", capped ? ">=" : "", 1e3 * d);
+}
+
+}  // namespace
+
+int run_stability(const StabilityArgs& args) {
+  const Scenario sc = with_plant(load_scenario_with(args.scenario, args.set), args.plant, args.link2);
+  if (!args.json.empty()) check_output_path(args.json);
+  StabilityOptions options;
+  options.points = args.points;
+  options.margins = !args.no_margins;
+  const StabilityReport r = analyze_stability(sc, options);
+  const LoopTiming& t = r.timing;
+  fmt::print(summary(), "{}: {} on {}, {} trajectory\n", sc.source,
+             controller_name(sc.controller.type),
+             sc.plant.robot || sc.plant.friction.any() ? "the plant's robot" : "the model",
+             sc.trajectory.type_name());
+  fmt::print(summary(), "  loop: {}\n", timing_sentence(t));
+  fmt::print(summary(),
+             "  linearised about q_d at {} times: the plant's M, G, K and viscous friction, the "
+             "law's own model and gains{}\n\n",
+             r.results.size(),
+             sc.controller.type == ControllerType::adaptive ? " (adaptation frozen at the initial "
+                                                              "estimates)"
+                                                            : "");
+  const bool continuous = t.kind == LoopTimingKind::continuous;
+  fmt::print(summary(), "  {:>9}  {:>16}  {:>8}  {:>11}  {:>12}\n", "t [s]",
+             continuous ? "max Re(l) [1/s]" : "spectral radius", "stable", "gain margin",
+             "delay margin");
+  // At most 12 rows on screen: evenly spaced, the worst and the limiting points included.
+  const std::size_t n = r.results.size();
+  std::vector<bool> shown(n, n <= 12);
+  if (n > 12) {
+    for (std::size_t k = 0; k < 10; ++k) shown[k * (n - 1) / 9] = true;
+    shown[r.worst] = true;
+    shown[r.gain_limiting] = true;
+    shown[r.delay_limiting] = true;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!shown[i]) continue;
+    const StabilityPoint& p = r.results[i];
+    const double score = continuous ? p.loop.max_real_part : p.loop.spectral_radius;
+    fmt::print(summary(), "  {:9.4f}  {:>16}  {:>8}  {:>11}  {:>12}{}\n", p.time,
+               std::isfinite(score) ? fmt::format("{:.6g}", score) : std::string("-"),
+               p.loop.stable ? "yes" : "NO",
+               options.margins ? margin_text(p.margins.gain_margin) : std::string("-"),
+               options.margins ? delay_text(p.margins.delay_margin, p.margins.delay_margin_capped)
+                               : std::string("-"),
+               i == r.worst ? "  <- worst" : "");
+  }
+  if (n > 12) {
+    fmt::print(summary(), "  ({} of {} points shown; --json has all)\n",
+               std::count(shown.begin(), shown.end(), true), n);
+  }
+  const StabilityPoint& w = r.results[r.worst];
+  fmt::print(summary(), "\n  verdict: {}", r.stable ? "stable at every point"
+                                                  : fmt::format("UNSTABLE (worst at t = {:.4f} s)",
+                                                                w.time));
+  if (options.margins) {
+    fmt::print(summary(), "; gain margin {} (at t = {:.4f} s), delay margin {} (at t = {:.4f} s)",
+               margin_text(r.gain_margin), r.results[r.gain_limiting].time,
+               delay_text(r.delay_margin, r.delay_margin_capped),
+               r.results[r.delay_limiting].time);
+  }
+  fmt::print(summary(), "\n");
+  std::vector<std::string> warnings;
+  if (sc.plant.kind == PlantKind::mujoco && sc.plant.link2 == Link2Mass::rod) {
+    warnings.push_back("the plant's link 2 is a rod in MuJoCo; the analysis linearises the lumped "
+                       "model of the same robot");
+  }
+  if (sc.plant.friction.coulomb.any() || sc.plant.friction.breakaway.any()) {
+    warnings.push_back("the plant's Coulomb and Stribeck friction are not in the linear analysis "
+                       "(only its viscous part)");
+  }
+  if (sc.simulation.sensors.position_resolution > 0.0 || sc.simulation.sensors.position_noise > 0.0) {
+    warnings.push_back("encoder quantisation and noise are not in the linear analysis");
+  }
+  if (options.margins && r.stable && r.gain_margin && *r.gain_margin < 1.5) {
+    warnings.push_back(fmt::format("gain margin {:.3g} is below 1.5: a small error in the model or "
+                                   "the gains can make the loop unstable",
+                                   *r.gain_margin));
+  }
+  print_warnings(warnings);
+  nlohmann::json j = stability_document(sc, r);
+  j["warnings"] = warnings;
+  add_plant_if_not_default(j, sc.plant);
+  write_json(args.json, j);
+  return r.stable ? kOk : kNoSolution;
 }
 
 int run_postures(const PosturesArgs& args) {

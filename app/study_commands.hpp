@@ -39,6 +39,17 @@ struct FeasibilityArgs {
 };
 int run_feasibility(const FeasibilityArgs& args);
 
+struct StabilityArgs {
+  std::string scenario;
+  std::vector<std::string> set;  // --set KEY=VALUE overrides, in order
+  int points = 50;
+  bool no_margins = false;
+  std::string json;
+  std::string plant;  // empty: the scenario's [plant]
+  std::string link2;
+};
+int run_stability(const StabilityArgs& args);
+
 struct PosturesArgs {
   std::string scenario;
   std::vector<std::string> set;  // --set KEY=VALUE overrides, in order

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "cpmsim/io/scenario.hpp"
+#include "cpmsim/study/stability.hpp"
 #include "cpmsim/study/study.hpp"
 
 namespace {
@@ -112,3 +113,17 @@ void BM_StudyMonteCarlo1000(benchmark::State& state) {
 BENCHMARK(BM_StudyMonteCarlo1000)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
 
 }  // namespace
+
+// The frozen-time stability analysis (cpmsim stability) at its default 50 points, margins
+// included: the paper's scenario (arg 0: continuous computed torque, its delay margin from the
+// held loop's return ratio) and the pick-and-place loop (arg 1: 1 kHz sampled, 2 ms lag,
+// difference velocity, the margins by bisection on exact maps).
+void BM_Stability(benchmark::State& state) {
+  const char* name = state.range(0) == 0 ? "paper_circle.toml" : "pick_and_place.toml";
+  const cpmsim::Scenario sc = cpmsim::parse_scenario(read(name), name);
+  for (auto _ : state) {
+    const cpmsim::StabilityReport r = cpmsim::analyze_stability(sc);
+    benchmark::DoNotOptimize(r.gain_margin);
+  }
+}
+BENCHMARK(BM_Stability)->DenseRange(0, 1)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -103,6 +103,60 @@ nlohmann::json feasibility_document(const Scenario& scenario, const FeasibilityR
   return j;
 }
 
+namespace {
+
+nlohmann::json finite_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+
+nlohmann::json stability_point(const StabilityPoint& p, bool margins) {
+  nlohmann::json j;
+  j["time"] = p.time;
+  j["position"] = vec_to_json(p.position);
+  j["stable"] = p.loop.stable;
+  j["spectral_radius"] = finite_or_null(p.loop.spectral_radius);
+  j["max_real_part"] = finite_or_null(p.loop.max_real_part);
+  j["rk4_amplification"] = finite_or_null(p.loop.rk4_amplification);
+  j["states"] = p.loop.states;
+  if (margins) {
+    j["gain_margin"] = p.margins.gain_margin ? finite_or_null(*p.margins.gain_margin)
+                                             : nlohmann::json(nullptr);
+    j["delay_margin"] = finite_or_null(p.margins.delay_margin);
+    j["delay_margin_capped"] = p.margins.delay_margin_capped;
+  }
+  return j;
+}
+
+}  // namespace
+
+nlohmann::json stability_document(const Scenario& scenario, const StabilityReport& r) {
+  nlohmann::json j;
+  j["schema"] = json_schema::stability;
+  j["scenario"] = scenario_to_json(scenario);
+  const LoopTiming& t = r.timing;
+  j["timing"] = {{"kind", loop_timing_name(t.kind)},
+                 {"period", t.period},
+                 {"dt", t.dt},
+                 {"time_constant", t.time_constant},
+                 {"delay", t.delay},
+                 {"velocity", velocity_sensing_name(t.velocity)},
+                 {"velocity_cutoff", t.velocity_cutoff}};
+  j["stable"] = r.stable;
+  const bool margins = !r.results.empty() && r.margins;
+  if (margins) {
+    j["gain_margin"] = r.gain_margin ? nlohmann::json(*r.gain_margin) : nlohmann::json(nullptr);
+    j["delay_margin"] = finite_or_null(r.delay_margin);
+    j["delay_margin_capped"] = r.delay_margin_capped;
+    j["gain_margin_time"] = r.results[r.gain_limiting].time;
+    j["delay_margin_time"] = r.results[r.delay_limiting].time;
+  }
+  nlohmann::json rows = nlohmann::json::array();
+  for (const StabilityPoint& p : r.results) rows.push_back(stability_point(p, margins));
+  j["worst"] = r.results.empty() ? nlohmann::json(nullptr) : rows[r.worst];
+  j["results"] = std::move(rows);
+  return j;
+}
+
 void add_plant_if_not_default(nlohmann::json& document, const PlantSpec& plant) {
   if (plant.kind != PlantKind::analytic) document["plant"] = plant_to_json(plant);
 }

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# End-to-end checks of the study commands (tune, feasibility, postures): exit codes, the JSON
+# End-to-end checks of the study commands (tune, feasibility, stability, postures): exit codes, the JSON
 # keys the issue fixes, and the paper's gain rules. Run by ctest as:
 #   bash study_cli_test.sh <cpmsim binary> <repo root>
 set -u
@@ -69,5 +69,28 @@ result "postures --report into a missing folder: exit 2 before the study" $?
 run postures "$TMP/missing.toml"
 [ $RC -eq 2 ]
 result "postures on a missing file: exit 2" $?
+# stability: the paper's computed torque on the exact model decouples into e'' + Kd e' + Kp e = 0,
+# so its gain margin is RK4's real-axis limit -2.785293563 at dt for the fast root; the
+# pick-and-place loop (lag, sampling, difference velocity) is stable with margins, and with the
+# Kp = 436000 a tuner once returned it is not (exit 4).
+run stability "$SCN/paper_circle.toml" --json "$TMP/stab.json"
+result "stability exits 0 on the paper's scenario" $RC
+json "$TMP/stab.json" "d['schema'] == 'cpmsim-stability/1' and d['stable'] and len(d['results']) == 50 and d['timing']['kind'] == 'continuous' and abs(d['results'][-1]['time'] - 4.0) < 1e-12"
+result "stability JSON: schema, 50 points start to end, continuous" $?
+json "$TMP/stab.json" "(lambda L: abs(d['gain_margin'] / (L * L / (101 * L - 2550.25)) - 1) < 2e-3)(2.785293563405282 / 1e-4)"
+result "stability: the paper's gain margin is RK4's limit on e'' + Kd e' + Kp e" $?
+run stability "$SCN/pick_and_place.toml" --json "$TMP/pp.json"
+result "stability exits 0 on the pick-and-place loop" $RC
+json "$TMP/pp.json" "d['timing']['kind'] == 'sampled' and d['timing']['time_constant'] == 0.002 and d['gain_margin'] > 2 and d['delay_margin'] > 0.002 and d['worst']['spectral_radius'] < 1"
+result "stability JSON: sampled with lag, margins above 2 and 2 periods" $?
+run stability "$SCN/pick_and_place.toml" --set controller.kp=436000 --json "$TMP/pp_bad.json"
+[ $RC -eq 4 ] && has "$OUT" "UNSTABLE" && json "$TMP/pp_bad.json" "not d['stable'] and d['gain_margin'] < 1 and d['delay_margin'] == 0"
+result "stability: Kp = 436000 on pick-and-place is unstable, exit 4" $?
+run stability "$SCN/paper_circle.toml" --points 0
+[ $RC -eq 2 ] && has "$ERR" "--points"
+result "stability --points 0: exit 2 naming it" $?
+run stability "$SCN/paper_circle.toml" --no-margins --points 3 --json "$TMP/stab3.json"
+[ $RC -eq 0 ] && json "$TMP/stab3.json" "len(d['results']) == 3 and 'gain_margin' not in d"
+result "stability --no-margins: no margins in the JSON" $?
 
 cli_test_finish

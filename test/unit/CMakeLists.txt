@@ -13,6 +13,7 @@ set(CPMSIM_TESTS
   control/adaptive_test
   control/sliding_mode_test
   sim/law_state_test
+  analysis/stability_test
   sim/simulation_test
   sim/closed_loop_test
   sim/allocation_test

@@ -14,6 +14,7 @@
 #include "cpmsim/sim/simulation.hpp"
 #include "cpmsim/study/feasibility.hpp"
 #include "cpmsim/study/paper.hpp"
+#include "cpmsim/study/stability.hpp"
 #include "cpmsim/study/tuning.hpp"
 
 namespace cpmsim {
@@ -39,6 +40,11 @@ nlohmann::json posture_row(const PostureResult& result, const SimulationOptions&
 
 /// `feasibility --json` without its "warnings" and "plant" (the caller's).
 nlohmann::json feasibility_document(const Scenario& scenario, const FeasibilityReport& report);
+
+/// `stability --json` without its "warnings" and "plant" (the caller's): the timing analysed,
+/// the verdict, the margins (null: unbounded; delay_margin_capped: at least the value), the
+/// worst point and one entry per analysed point (NaN entries as null).
+nlohmann::json stability_document(const Scenario& scenario, const StabilityReport& report);
 
 /// The "plant" key of a study's document, set only when the plant is not the default one.
 void add_plant_if_not_default(nlohmann::json& document, const PlantSpec& plant);

@@ -33,6 +33,7 @@ inline constexpr const char* montecarlo = "cpmsim-montecarlo/1";
 inline constexpr const char* identify = "cpmsim-identify/1";
 inline constexpr const char* excite = "cpmsim-excite/1";
 inline constexpr const char* compare = "cpmsim-compare/1";
+inline constexpr const char* stability = "cpmsim-stability/1";
 }  // namespace json_schema
 
 /// [x, y, z]
