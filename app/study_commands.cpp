@@ -367,23 +367,7 @@ int run_stability(const StabilityArgs& args) {
                r.results[r.delay_limiting].time);
   }
   fmt::print(summary(), "\n");
-  std::vector<std::string> warnings;
-  if (sc.plant.kind == PlantKind::mujoco && sc.plant.link2 == Link2Mass::rod) {
-    warnings.push_back("the plant's link 2 is a rod in MuJoCo; the analysis linearises the lumped "
-                       "model of the same robot");
-  }
-  if (sc.plant.friction.coulomb.any() || sc.plant.friction.breakaway.any()) {
-    warnings.push_back("the plant's Coulomb and Stribeck friction are not in the linear analysis "
-                       "(only its viscous part)");
-  }
-  if (sc.simulation.sensors.position_resolution > 0.0 || sc.simulation.sensors.position_noise > 0.0) {
-    warnings.push_back("encoder quantisation and noise are not in the linear analysis");
-  }
-  if (options.margins && r.stable && r.gain_margin && *r.gain_margin < 1.5) {
-    warnings.push_back(fmt::format("gain margin {:.3g} is below 1.5: a small error in the model or "
-                                   "the gains can make the loop unstable",
-                                   *r.gain_margin));
-  }
+  const std::vector<std::string> warnings = stability_warnings(sc, r);
   print_warnings(warnings);
   nlohmann::json j = stability_document(sc, r);
   j["warnings"] = warnings;

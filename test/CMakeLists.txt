@@ -75,6 +75,11 @@ if(TARGET cpmsim_cli)
                    $<TARGET_FILE:cpmsim_cli> ${PROJECT_SOURCE_DIR} closed-loop-table.sh 26)
   cpmsim_test_kind(docs closed_loop_table)
   set_tests_properties(closed_loop_table PROPERTIES TIMEOUT 300)
+  add_test(NAME stability_table
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/readme_table_test.sh
+                   $<TARGET_FILE:cpmsim_cli> ${PROJECT_SOURCE_DIR} stability-table.sh 21)
+  cpmsim_test_kind(docs stability_table)
+  set_tests_properties(stability_table PROPERTIES TIMEOUT 300)
   add_test(NAME anfis_cli
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/anfis_cli_test.sh $<TARGET_FILE:cpmsim_cli>
                    ${PROJECT_SOURCE_DIR})

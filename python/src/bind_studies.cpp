@@ -1,4 +1,4 @@
-// The studies for Python: tune, postures and feasibility, each returning the document of the
+// The studies for Python: tune, postures, feasibility and stability, each returning the document of the
 // CLI's --json (app/study_commands.cpp) as a dict, with the GIL released and threads= honoured.
 #include <chrono>
 #include <cmath>
@@ -92,6 +92,22 @@ py::object feasibility_py(const PyScenario& s) {
   return json_to_python(j);
 }
 
+py::object stability_py(const PyScenario& s, int points, bool margins) {
+  const Scenario& sc = s.scenario;
+  StabilityOptions options;
+  options.points = points;
+  options.margins = margins;
+  StabilityReport r;
+  {
+    py::gil_scoped_release release;
+    r = analyze_stability(sc, options);
+  }
+  nlohmann::json j = stability_document(sc, r);
+  j["warnings"] = stability_warnings(sc, r);
+  add_plant_if_not_default(j, sc.plant);
+  return json_to_python(j);
+}
+
 py::object postures_py(const PyScenario& s, bool tune_gains, unsigned threads) {
   const Scenario& sc = s.scenario;
   std::optional<TuneOptions> tune_opt;
@@ -140,6 +156,13 @@ void bind_studies(py::module_& m) {
         "tuned per posture, --tune).");
   m.def("feasibility", &feasibility_py, py::arg("scenario"),
         "Inverse dynamics along the trajectory under the force limit, as `cpmsim feasibility --json`.");
+  m.def("stability", &stability_py, py::arg("scenario"), py::arg("points") = 50,
+        py::arg("margins") = true,
+        "Frozen-time linear stability of the closed loop at `points` times along the trajectory, "
+        "as `cpmsim stability --json`: 'stable', 'gain_margin' (a factor on every feedback "
+        "gain; None above 1e6), 'delay_margin' [s] (None: unbounded), 'worst' and 'results' "
+        "(one dict a point: time [s], spectral_radius or max_real_part [1/s], "
+        "rk4_amplification, margins). margins=False skips the margins.");
 }
 
 }  // namespace cpmsim::python

@@ -4,7 +4,8 @@
 # Usage: readme_table_test.sh CPMSIM SOURCE_DIR SCRIPT LINES
 #   SCRIPT: a script of scripts/ taking CPMSIM (real-robot-table.sh: header, rule, 16 rows = 18;
 #   closed-loop-table.sh: the parameters' table, header, rule, 10 rows, and the loop's, header,
-#   rule, 12 rows = 26; compare-table.sh: three tables of a title, header, rule, 11 laws = 42).
+#   rule, 12 rows = 26; compare-table.sh: three tables of a title, header, rule, 11 laws = 42;
+#   stability-table.sh: header, rule, one row per shipped scenario = 21).
 set -uo pipefail
 BIN="$1"
 SRC="$2"

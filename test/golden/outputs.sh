@@ -20,6 +20,11 @@ for s in "$SCN"/*.toml; do
   q inverse-dynamics "$s" --csv "$OUT/inverse_dynamics_$n.csv"
   q feasibility "$s" --json "$OUT/feasibility_$n.json"
 done
+# The stability analysis of the loops of every kind: continuous, sampled with a lag and
+# difference velocity, a 500 Hz hold, the adaptive and sliding-mode laws.
+for n in paper_circle pick_and_place zoh_500hz adaptive_payload sliding_mode_payload; do
+  q stability "$SCN/$n.toml" --json "$OUT/stability_$n.json"
+done
 q kinematics 0.6 0.425 0.3 --json "$OUT/kinematics.json"
 q kinematics 0.5 0.4 0.35 --posture 1 1 -1 --json "$OUT/kinematics_posture.json"
 q tune "$SCN/paper_circle.toml" --json "$OUT/tune.json"

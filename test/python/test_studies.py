@@ -15,6 +15,19 @@ def test_feasibility_equals_the_cli(cli_json, source_dir):
     assert cpmsim.feasibility(cpmsim.load_scenario(path)) == cli_json("feasibility", str(path))
 
 
+def test_stability_equals_the_cli(cli_json, source_dir):
+    path = source_dir / "scenarios/pick_and_place.toml"
+    py = cpmsim.stability(cpmsim.load_scenario(path), points=5)
+    assert py == cli_json("stability", str(path), "--points", "5")
+    assert py["stable"] and py["gain_margin"] > 2 and len(py["results"]) == 5
+    # Gains past the margin: unstable at every point.
+    s = cpmsim.load_scenario(path)
+    k = 1.05 * py["gain_margin"]
+    s.set("controller.kp", 40000.0 * k).set("controller.kd", 800.0 * k)
+    bad = cpmsim.stability(s, points=5, margins=False)
+    assert not bad["stable"] and "gain_margin" not in bad
+
+
 def test_postures_equal_the_cli(cli_json, source_dir):
     path = source_dir / "scenarios/line.toml"
     py = cpmsim.postures(cpmsim.load_scenario(path), threads=2)
