@@ -39,7 +39,9 @@ pargs=(postures scenarios/pd_circle.toml --tune --threads 2 --set simulation.dur
 on_tty "$TMP/post.ts" "$TMP/post_tty.out" "$BIN" "${pargs[@]}" --json "$TMP/post_tty.json"
 "$BIN" "${pargs[@]}" --json "$TMP/post_plain.json" > "$TMP/post_plain.out" 2> "$TMP/post_plain.err"
 tr '\r' '\n' < "$TMP/post.ts" > "$TMP/post.lines"
-grep -q 'posture 3/8: tuning pd' "$TMP/post.lines" || fail "postures: no label 'posture 3/8: tuning pd'"
+# The bar redraws at most every 100 ms, so which searches' labels it shows depends on the
+# machine's speed (one search of the 1 s run can be shorter): some search's, of the form it has.
+grep -qE 'posture [1-8]/8: tuning pd' "$TMP/post.lines" || fail "postures: no label 'posture N/8: tuning pd...'"
 grep -q 'posture [1-8]/8: run' "$TMP/post.lines" || fail "postures: no label of the runs"
 grep -q 's left' "$TMP/post.lines" || fail "postures: no time left"
 [ "$(grep -c 'done in' "$TMP/post.lines")" -eq 1 ] || fail "postures: not one bar for the command"
