@@ -285,7 +285,8 @@ int main(int argc, char** argv) {
               "meeting an error spec; critical damping for computed torque), or minimum RSME");
   tune->add_option("scenario", tu.scenario, "Scenario file (TOML)")->required();
   tune->add_option("--controller", tu.controller,
-                   "pd, pd_gravity, pd_feedforward, computed_torque or all")
+                   "pd, pd_gravity, pd_feedforward, computed_torque, adaptive, sliding_mode, or all "
+                   "(the paper's four)")
       ->capture_default_str();
   tune->add_option("--spec", tu.spec,
                    "Bound on |e| for t >= settle_time [m] (default: the paper's, 3e-3, 3e-4, 1e-5)");
@@ -294,6 +295,14 @@ int main(int argc, char** argv) {
                    "beyond max_force, NLopt COBYLA)")
       ->capture_default_str();
   tune->add_option("--tolerance", tu.tolerance, "Relative tolerance of the searches")
+      ->capture_default_str();
+  tune->add_option("--min-gain-margin", tu.min_gain_margin,
+                   "Every search keeps the loop stable with all its gains times this "
+                   "(cpmsim stability's gain margin)")
+      ->capture_default_str();
+  tune->add_option("--min-delay-margin", tu.min_delay_margin,
+                   "... and with this many control periods (RK4 steps when continuous) of delay "
+                   "added to the actuators'")
       ->capture_default_str();
   tune->add_flag("--no-round", tu.no_round,
                  "Keep fractional gains (default: whole numbers, rounded to the safe side)");

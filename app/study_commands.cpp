@@ -99,11 +99,13 @@ int run_tune(const TuneArgs& args) {
   std::vector<ControllerType> types;
   if (args.controller == "all") {
     types.assign(kAllControllers.begin(), kAllControllers.end());
-  } else if (const auto t = controller_from_name(args.controller); t && is_paper_controller(*t)) {
+  } else if (const auto t = controller_from_name(args.controller);
+             t && *t != ControllerType::anfis_pd) {
     types.push_back(*t);
   } else {
-    throw InputError(fmt::format("--controller {}: expected all, pd, pd_gravity, pd_feedforward "
-                                 "or computed_torque",
+    throw InputError(fmt::format("--controller {}: expected all (the paper's four), pd, "
+                                 "pd_gravity, pd_feedforward, computed_torque, adaptive or "
+                                 "sliding_mode",
                                  args.controller));
   }
   TuneObjective objective;
@@ -118,6 +120,8 @@ int run_tune(const TuneArgs& args) {
   opt.spec = args.spec;
   opt.rel_tol = args.tolerance;
   opt.round_gains = !args.no_round;
+  opt.margins.gain = args.min_gain_margin;
+  opt.margins.delay_periods = args.min_delay_margin;
   opt.batch = interruptible(args.threads);
 
   const auto start = std::chrono::steady_clock::now();
@@ -149,10 +153,11 @@ int run_tune(const TuneArgs& args) {
              "{}: tuning ({} objective), max_force {} N, settle_time {} s\n\n", sc.source,
              args.objective, sc.actuators.max_force, sc.simulation.settle_time);
   fmt::print(summary(),
-             "{:<16} {:>11} {:>9} | {:>11} {:>9} {:>11} {:>8} {:>5} | {:>8} {:>6} {:>5}\n",
+             "{:<16} {:>11} {:>9} | {:>11} {:>9} {:>11} {:>8} {:>5} | {:>8} {:>6} {:>5} | {:>7} "
+             "{:>8}\n",
              "controller", "Kp", "Kd", "pos RSME", "vel RSME", "max|e|>set", "spec", "ok",
-             "peak |F|", "sat %", "sims");
-  fmt::print(summary(), "{:-<118}\n", "");
+             "peak |F|", "sat %", "sims", "GM", "DM [ms]");
+  fmt::print(summary(), "{:-<137}\n", "");
   nlohmann::json rows = nlohmann::json::array();
   int total = 0;
   bool all_ok = true;
@@ -163,11 +168,17 @@ int run_tune(const TuneArgs& args) {
     const Metrics& m = r.outcome.metrics;
     fmt::print(summary(),
                "{:<16} {:>11.6g} {:>9.6g} | {:>11.4e} {:>9.4f} {:>11.3e} {:>8} {:>5} | {:>8.2f} "
-               "{:>6.2f} {:>5}\n",
+               "{:>6.2f} {:>5} | {:>7} {:>8}\n",
                controller_name(r.type), r.kp, r.kd, m.position_rsme, m.velocity_rsme,
                m.max_position_error_after_settle,
                r.spec ? fmt::format("{:.0e}", *r.spec) : std::string("-"), r.ok ? "yes" : "NO",
-               m.peak_force, 100.0 * m.saturated_fraction, r.simulations);
+               m.peak_force, 100.0 * m.saturated_fraction, r.simulations,
+               !r.outcome.ran ? std::string("-")
+               : r.gain_margin ? fmt::format("{:.4g}", *r.gain_margin)
+                               : std::string(">1e6"),
+               !r.outcome.ran  ? std::string("-")
+               : r.delay_margin ? fmt::format("{:.4g}", 1e3 * *r.delay_margin)
+                                : std::string("inf"));
     total += r.simulations;
     all_ok = all_ok && r.ok;
     nlohmann::json j = tune_row(r, args.objective, sc.simulation);
@@ -199,9 +210,7 @@ int run_tune(const TuneArgs& args) {
   std::vector<ChosenRun> chosen;
   for (const TuneResult& r : results) {
     ControllerParams c = sc.controller;
-    c.type = r.type;
-    c.kp = Eigen::Vector3d::Constant(r.kp);
-    c.kd = Eigen::Vector3d::Constant(r.kd);
+    c = with_gains(sc, r.type, r.kp, r.kd, r.lambda);
     chosen.push_back({fmt::format("{} (Kp {:.6g}, Kd {:.6g})", controller_name(r.type), r.kp, r.kd),
                       c, sc.robot});
   }

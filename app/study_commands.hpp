@@ -20,6 +20,8 @@ struct TuneArgs {
   std::optional<double> spec;
   std::string objective = "paper";
   double tolerance = 1e-3;
+  double min_gain_margin = 2.0;
+  double min_delay_margin = 2.0;  // control periods
   bool no_round = false;
   unsigned threads = 0;
   std::string json;

@@ -24,7 +24,8 @@ void add_warnings(std::vector<std::string>& all, const std::vector<std::string>&
 
 
 py::object tune_py(const PyScenario& s, const std::string& controller, const std::string& objective_name,
-                   std::optional<double> spec, double tolerance, bool round_gains, unsigned threads) {
+                   std::optional<double> spec, double tolerance, bool round_gains, unsigned threads,
+                   double min_gain_margin, double min_delay_margin) {
   const Scenario& sc = s.scenario;
   std::vector<ControllerType> types;
   if (controller == "all") {
@@ -32,8 +33,9 @@ py::object tune_py(const PyScenario& s, const std::string& controller, const std
   } else if (const auto t = controller_from_name(controller)) {
     types.push_back(*t);
   } else {
-    throw InputError(fmt::format("controller = {}: expected all, pd, pd_gravity, pd_feedforward or "
-                                 "computed_torque",
+    throw InputError(fmt::format("controller = {}: expected all (the paper's four), pd, "
+                                 "pd_gravity, pd_feedforward, computed_torque, adaptive or "
+                                 "sliding_mode",
                                  controller),
                      "controller");
   }
@@ -49,6 +51,8 @@ py::object tune_py(const PyScenario& s, const std::string& controller, const std
   opt.spec = spec;
   opt.rel_tol = tolerance;
   opt.round_gains = round_gains;
+  opt.margins.gain = min_gain_margin;
+  opt.margins.delay_periods = min_delay_margin;
   opt.batch.threads = threads;
   std::vector<TuneResult> results;
   double wall = 0.0;
@@ -148,9 +152,12 @@ py::object postures_py(const PyScenario& s, bool tune_gains, unsigned threads) {
 void bind_studies(py::module_& m) {
   m.def("tune", &tune_py, py::arg("scenario"), py::arg("controller") = "all",
         py::arg("objective") = "paper", py::arg("spec") = py::none(), py::arg("tolerance") = 1e-3,
-        py::arg("round_gains") = true, py::arg("threads") = 0u,
+        py::arg("round_gains") = true, py::arg("threads") = 0u, py::arg("min_gain_margin") = 2.0,
+        py::arg("min_delay_margin") = 2.0,
         "Gain tuning (study/tuning.hpp), as `cpmsim tune --json`: a dict with the same keys "
-        "(wall_time is this call's). GIL released; threads: 0 = one per hardware thread.");
+        "(wall_time is this call's), each result with its gain_margin and delay_margin [s]. Every "
+        "search keeps the gains x min_gain_margin and min_delay_margin control periods of added "
+        "delay stable. GIL released; threads: 0 = one per hardware thread.");
   m.def("postures", &postures_py, py::arg("scenario"), py::arg("tune") = false, py::arg("threads") = 0u,
         "The scenario's controller on the 8 postures, as `cpmsim postures --json` (tune: gains "
         "tuned per posture, --tune).");

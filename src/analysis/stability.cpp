@@ -448,7 +448,8 @@ LoopMargins loop_margins(const LinearLoop& plant, const LawJacobian& jacobian,
     dlo = dhi;
     dhi *= 2.0;
   }
-  while (dhi - dlo > std::max(options.delay_tolerance * dlo, timing.dt)) {
+  // Fractions of a period are exact here: no floor at dt.
+  while (dhi - dlo > options.delay_tolerance * std::max(dlo, T)) {
     const double mid = 0.5 * (dlo + dhi);
     (stable_delay(mid) ? dlo : dhi) = mid;
   }
@@ -537,6 +538,21 @@ void law_jacobian(const Model& model, const ControllerParams& controller, const 
 }
 
 }  // namespace
+
+void linearize_law(const Model& model, const ControllerParams& controller,
+                   const Trajectory& trajectory, double t, double k, Eigen::Matrix3d& L_q,
+                   Eigen::Matrix3d& L_v) {
+  law_jacobian(model, controller, trajectory, t, k, L_q, L_v);
+}
+
+double instability(const LoopStability& s, const LoopTiming& timing) {
+  if (timing.kind == LoopTimingKind::continuous) {
+    if (std::isnan(s.max_real_part) || std::isnan(s.rk4_amplification)) return 1.0;
+    return std::max(s.max_real_part * timing.dt, s.rk4_amplification - 1.0);
+  }
+  if (std::isnan(s.spectral_radius)) return s.stable ? -1e-3 : 1.0;
+  return s.spectral_radius - 1.0;
+}
 
 void linearize_law(const StabilityProblem& problem, double t, double k, Eigen::Matrix3d& L_q,
                    Eigen::Matrix3d& L_v) {

@@ -59,7 +59,13 @@ nlohmann::json tune_row(const TuneResult& r, const std::string& objective,
   j["controller"] = controller_name(r.type);
   j["kp"] = r.kp;
   j["kd"] = r.kd;
-  j["objective"] = objective;
+  if (r.type == ControllerType::adaptive || r.type == ControllerType::sliding_mode) {
+    j["lambda"] = r.lambda;
+  }
+  j["objective"] = r.objective == TuneObjective::rsme ? std::string("rsme") : objective;
+  j["gain_margin"] = r.gain_margin ? nlohmann::json(*r.gain_margin) : nlohmann::json(nullptr);
+  j["delay_margin"] = r.delay_margin ? nlohmann::json(*r.delay_margin) : nlohmann::json(nullptr);
+  j["margins_ok"] = r.margins_ok;
   j["ok"] = r.ok;
   j["spec"] = r.spec ? nlohmann::json(*r.spec) : nlohmann::json(nullptr);
   j["simulations"] = r.simulations;

@@ -15,6 +15,7 @@
 #include "cpmsim/error.hpp"
 #include "cpmsim/sim/simulation.hpp"
 #include "cpmsim/study/paper.hpp"
+#include "cpmsim/study/stability.hpp"
 
 namespace cpmsim {
 
@@ -36,31 +37,67 @@ std::vector<double> bracket_candidates(double ratio, double max, double cap) {
   return c;
 }
 
-// "Kd = 1000 is the sampled loop's stability cap: 50% of its limit 2 / T = 2000 1/s (...)".
-std::string cap_sentence(const SampledLoopLimit& lim, ControllerType type, double kd) {
-  const double pct = 100.0 * kSampledLoopGainFraction;
-  if (type == ControllerType::computed_torque) {
-    return fmt::format(
-        "Kd = {} is the sampled loop's stability cap: {}% of its limit 2 / T = {:.6g} 1/s "
-        "(control period T = {:.6g} s), a gain margin of 2 (6 dB)",
-        kd, pct, lim.kd_limit, lim.period);
-  }
-  return fmt::format(
-      "Kd = {} is the sampled loop's stability cap: {}% of its limit 2 m / T = {:.6g} N s/m (m = "
-      "{:.6g} kg, the smallest eigenvalue of M along the path, at t = {:.6g} s; control period "
-      "T = {:.6g} s), a gain margin of 2 (6 dB)",
-      kd, pct, lim.kd_limit, lim.mass, lim.mass_time, lim.period);
+bool is_s_law(ControllerType type) {
+  return type == ControllerType::adaptive || type == ControllerType::sliding_mode;
+}
+
+// "gain x2 and 2 control periods (0.002 s) of delay".
+std::string margins_text(const MarginChecker& m) {
+  const MarginRequirement& r = m.requirement();
+  return fmt::format("gain x{:.3g} and {:.3g} {} ({:.3g} s) of added delay still stable at {} "
+                     "points", r.gain, r.delay_periods,
+                     m.period() > 0.0 ? "control periods" : "steps", r.delay_periods * m.period(),
+                     r.points);
 }
 
 // The scenario's run with other gains, as a batch job.
-BatchJob job_for(const Scenario& sc, ControllerType type, double kp, double kd) {
+BatchJob job_for(const Scenario& sc, ControllerType type, double kp, double kd,
+                 double lambda = 0.0) {
   BatchJob j = job_from_scenario(sc);
-  j.controller.type = type;
-  j.controller.kp = Eigen::Vector3d::Constant(kp);
-  j.controller.kd = Eigen::Vector3d::Constant(kd);
+  j.controller = with_gains(sc, type, kp, kd, lambda);
   j.options.stop_if_error_after_settle_exceeds.reset();
   j.options.stop_on_saturation = false;
   return j;
+}
+
+// The largest x in [lo, hi] (lo passing, hi failing) of a predicate true below a threshold,
+// by bisection to a relative width rel (whole numbers when integers).
+template <class Pred>
+double largest_passing(double lo, double hi, bool integers, double rel, Pred pass) {
+  for (int it = 0; it < 200; ++it) {
+    if (integers ? hi - lo <= 1.0 : hi - lo <= rel * hi) break;
+    double mid = integers ? std::floor(0.5 * (lo + hi)) : 0.5 * (lo + hi);
+    if (integers && (mid <= lo || mid >= hi)) break;
+    (pass(mid) ? lo : hi) = mid;
+  }
+  return lo;
+}
+
+// The first of 1, ratio, ratio^2, ... (up to max) with pass(), or std::nullopt: low gains can be
+// outside the margins too (gravity's gradient destabilises a PD whose Kp is below it).
+template <class Pred>
+std::optional<double> first_passing(double ratio, double max, Pred pass) {
+  for (double v = 1.0; v <= max; v *= ratio) {
+    if (pass(v)) return v;
+  }
+  return std::nullopt;
+}
+
+// The largest gain g >= from (up to max) with pass(g), from doubling then bisection; `from`
+// itself when it fails too (the caller says so), +inf when max passes.
+template <class Pred>
+double margin_cap(double from, double max, bool integers, double rel, Pred pass) {
+  if (!pass(from)) return from;
+  double lo = from, hi = from * 2.0;
+  while (hi <= max && pass(hi)) {
+    lo = hi;
+    hi *= 2.0;
+  }
+  if (hi > max) {
+    if (pass(max)) return kInf;
+    hi = max;
+  }
+  return largest_passing(lo, hi, integers, rel, pass);
 }
 
 // Thrown inside a search (never through NLopt's C code) when the batch was cancelled; tune()
@@ -131,20 +168,78 @@ bool completed(const BatchOutcome& o) { return o.status.ok(); }
 
 void finish(TuneResult& r, const Scenario& sc, const TuneOptions& opt) {
   const std::vector<BatchOutcome> out =
-      run_batch({job_for(sc, r.type, r.kp, r.kd)}, opt.batch);
+      run_batch({job_for(sc, r.type, r.kp, r.kd, r.lambda)}, opt.batch);
   if (!out.front().ran) throw Cancelled{};
   r.outcome = out.front();
   ++r.simulations;
 }
 
-TuneResult tune_pd_family(const Scenario& sc, ControllerType type, const TuneOptions& opt) {
+// The final verdict: the gains' margins at 50 points, the spec and the force limit; ok only
+// when the search's own criterion held (ok on entry) and these do too.
+void judge(TuneResult& r, const Scenario& sc, const TuneOptions& opt, double period,
+           bool spec_searched) {
+  Scenario s = sc;
+  s.controller = with_gains(sc, r.type, r.kp, r.kd, r.lambda);
+  const StabilityReport rep = analyze_stability(s);
+  r.gain_margin = rep.gain_margin;
+  r.delay_margin = std::isfinite(rep.delay_margin) ? std::optional<double>(rep.delay_margin)
+                                                   : std::nullopt;
+  const MarginRequirement& req = opt.margins;
+  // The search kept kMarginSlack above the requirement, more than the analysis's bisections
+  // lose: the margins read at least the requirement.
+  const bool gain_ok = !rep.gain_margin || *rep.gain_margin >= req.gain;
+  const double need = req.delay_periods * period;
+  const bool delay_ok = !std::isfinite(rep.delay_margin) || rep.delay_margin >= need * (1 - 1e-12);
+  r.margins_ok = rep.stable && gain_ok && delay_ok;
+  if (!r.margins_ok) {
+    r.ok = false;
+    r.message += fmt::format(
+        "; NOT within the margins at 50 points: {}gain margin {}, delay margin {}",
+        rep.stable ? "" : "the loop is UNSTABLE, ",
+        rep.gain_margin ? fmt::format("{:.4g}", *rep.gain_margin) : std::string("> 1e6"),
+        std::isfinite(rep.delay_margin) ? fmt::format("{:.4g} s", rep.delay_margin)
+                                        : std::string("unbounded"));
+  }
+  const Metrics& m = r.outcome.metrics;
+  if (r.spec && !spec_searched &&
+      !(r.outcome.status.ok() && m.max_position_error_after_settle < *r.spec)) {
+    // Searches that do not target the spec (computed torque, rsme) are held to it here.
+    r.ok = false;
+    r.message += fmt::format(
+        "; the spec is NOT met: max |e| = {:.4g} m for t >= {} s, spec {} m (no gains within the "
+        "force limit and the margins found meet it)",
+        m.max_position_error_after_settle, sc.simulation.settle_time, *r.spec);
+  }
+}
+
+// Kp of the PD family at critical damping for a Kd: Kd^2 / (4 m), m the largest eigenvalue of
+// M at the start (the slowest mode).
+double critical_kp(const Scenario& sc, double kd) {
+  const Model model(sc.robot);
+  DynamicsData data;
+  double m = 2.0 * model.A();
+  if (compute_dynamics(model, sc.simulation.start_position(sc.trajectory), Eigen::Vector3d::Zero(),
+                       data) == KinematicsStatus::ok) {
+    m = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(data.terms.M, Eigen::EigenvaluesOnly)
+            .eigenvalues()(2);
+  }
+  return kd * kd / (4.0 * m);
+}
+
+TuneResult tune_pd_family(const Scenario& sc, ControllerType type, const TuneOptions& opt,
+                          const MarginChecker& margins) {
   TuneResult r;
   r.type = type;
   r.objective = TuneObjective::paper;
   r.spec = opt.spec ? opt.spec : paper_table3_row(type).error_spec;
-  r.limit = sampled_loop_limit(sc, type);
-  const SampledLoopLimit& lim = r.limit;
   const double fmax = sc.actuators.max_force;
+  const auto within_margins = [&](double kp, double kd) {
+    return margins.met(with_gains(sc, type, kp, kd));
+  };
+  // At critical damping, the pair the Kp search will come near.
+  const auto kd_within_margins = [&](double kd) {
+    return within_margins(critical_kp(sc, kd), kd);
+  };
   // Kd: the largest value whose force at t = 0 is within max_force (no simulation needed).
   const auto within = [&](double kd) { return force_at_start(sc, type, 0.0, kd) <= fmax; };
   if (!within(0.0)) {
@@ -156,19 +251,23 @@ TuneResult tune_pd_family(const Scenario& sc, ControllerType type, const TuneOpt
   double kd;
   std::string kd_reason;
   if (within(opt.kd_max)) {
-    // A gain of another kind of law has other units (computed torque's Kd is in 1/s): start
-    // from the paper's gain for this law then.
-    if (type == sc.controller.type) {
-      kd = sc.controller.kd.maxCoeff();
-      kd_reason = fmt::format("Kd = {} from the scenario", kd);
-    } else {
-      kd = paper_table3_row(type).kd;
-      kd_reason = fmt::format("Kd = {} from the paper's Table 3 for {} (the scenario's controller "
-                              "is {})",
-                              kd, controller_name(type), controller_name(sc.controller.type));
+    // The force at t = 0 does not bound Kd (a rest-to-rest path: e_dot(0) = 0): the largest Kd
+    // within the margins at critical damping.
+    const std::optional<double> start = first_passing(2.0, opt.kd_max, kd_within_margins);
+    if (!start) {
+      r.message = fmt::format("infeasible: no Kd up to {:.3g} (Kp = Kd^2 / 4m) is within the "
+                              "margins ({})",
+                              opt.kd_max, margins_text(margins));
+      return r;
     }
-    kd_reason = "the force at t = 0 does not bound Kd (e_dot(0) = 0 or max_force unlimited): " +
-                kd_reason;
+    const double cap =
+        margin_cap(*start, opt.kd_max, opt.round_gains, opt.rel_tol, kd_within_margins);
+    kd = std::isinf(cap) ? opt.kd_max : cap;
+    kd_reason = fmt::format(
+        "the force at t = 0 does not bound Kd (e_dot(0) = 0 or max_force unlimited): Kd = {} is "
+        "the largest{} within the margins at critical damping (Kp = Kd^2 / 4m; {})",
+        kd, opt.round_gains ? " whole number" : "", margins_text(margins));
+    r.capped = !std::isinf(cap);
   } else {
     double lo = 0.0, hi = 1.0;
     while (within(hi)) {
@@ -183,24 +282,30 @@ TuneResult tune_pd_family(const Scenario& sc, ControllerType type, const TuneOpt
     kd = lo;
     if (opt.round_gains && kd >= 1.0) kd = std::floor(kd);
     kd_reason = fmt::format("Kd = {} keeps |F| at t = 0 within {} N", kd, fmax);
+    if (!kd_within_margins(kd)) {
+      const std::optional<double> start = first_passing(2.0, kd, kd_within_margins);
+      if (!start) {
+        r.message = fmt::format("{}, but no Kd up to it is within the margins at critical "
+                                "damping ({})",
+                                kd_reason, margins_text(margins));
+        return r;
+      }
+      const double cap = largest_passing(*start, kd, opt.round_gains, opt.rel_tol,
+                                         kd_within_margins);
+      kd_reason += fmt::format(", but Kd = {} is the largest within the margins at critical "
+                               "damping ({})",
+                               cap, margins_text(margins));
+      kd = cap;
+      r.capped = true;
+    }
   }
-  const double kd_cap = usable_cap(lim.kd_cap, opt.round_gains);
-  if (kd > kd_cap) {
-    r.capped = true;
-    r.message = fmt::format("{}, but {}; ", kd_reason, cap_sentence(lim, type, kd_cap));
-    kd = kd_cap;
-  } else {
-    r.message = kd_reason + "; ";
-  }
+  r.message = kd_reason + "; ";
   r.kd = kd;
   if (!r.spec) {
     r.message += "no error spec given for this controller";
     return r;
   }
   const double spec = *r.spec;
-  if (!(spec > 0.0) || !std::isfinite(spec)) {
-    throw InputError(fmt::format("--spec = {}: must be a finite number > 0 [m]", spec));
-  }
   SimulationOptions early;
   early.stop_if_error_after_settle_exceeds = spec;
   Prober prober(sc, type, opt, r.simulations);
@@ -210,8 +315,17 @@ TuneResult tune_pd_family(const Scenario& sc, ControllerType type, const TuneOpt
   const auto probe = [&](double a, double b) {
     return prober.probe({{a, kd}, {b, kd}}, early, meets);
   };
-  // Bracket Kp by powers of 4, two probes a round, up to kp_max and the sampled loop's cap.
-  const double kp_cap = usable_cap(lim.kp_cap(kd), opt.round_gains);
+  // The margins bound Kp for this Kd (from above: below the first Kp within them, the runs fail
+  // the spec anyway).
+  const auto kp_within = [&](double kp) { return within_margins(kp, kd); };
+  const std::optional<double> kp_start = first_passing(4.0, opt.kp_max, kp_within);
+  if (!kp_start) {
+    r.message += fmt::format("no Kp up to {:.3g} is within the margins ({}) with this Kd",
+                             opt.kp_max, margins_text(margins));
+    return r;
+  }
+  const double kp_cap = margin_cap(*kp_start, opt.kp_max, opt.round_gains, opt.rel_tol, kp_within);
+  // Bracket Kp by powers of 4, two probes a round, up to kp_max and the margins' cap.
   const std::vector<double> kps = bracket_candidates(4.0, opt.kp_max, kp_cap);
   double lo = 0.0, hi = -1.0;
   for (std::size_t i = 0; i < kps.size() && hi < 0.0; i += 2) {
@@ -236,9 +350,8 @@ TuneResult tune_pd_family(const Scenario& sc, ControllerType type, const TuneOpt
     r.message += fmt::format(
         "no Kp up to {} keeps |e| below {} m for t >= {} s (at Kp = {:.6g}: max |e| = {:.4g} "
         "m, status {})",
-        at_cap ? fmt::format("the sampled loop's stability cap {:.6g} ({}% of its limit 2 Kd / T "
-                             "= {:.6g} N/m)",
-                             kp_cap, 100.0 * kSampledLoopGainFraction, lim.kp_limit(kd))
+        at_cap ? fmt::format("{:.6g}, the largest within the margins ({})", kp_cap,
+                             margins_text(margins))
                : fmt::format("{:.3g}", opt.kp_max),
         spec, sc.simulation.settle_time, r.kp, r.outcome.metrics.max_position_error_after_settle,
         status_name(r.outcome.status.code));
@@ -267,19 +380,32 @@ TuneResult tune_pd_family(const Scenario& sc, ControllerType type, const TuneOpt
   return r;
 }
 
-TuneResult tune_computed_torque(const Scenario& sc, const TuneOptions& opt) {
+TuneResult tune_computed_torque(const Scenario& sc, const TuneOptions& opt,
+                                const MarginChecker& margins) {
   TuneResult r;
   r.type = ControllerType::computed_torque;
   r.objective = TuneObjective::paper;
-  r.limit = sampled_loop_limit(sc, r.type);
+  r.spec = opt.spec;
   const double fmax = sc.actuators.max_force;
   SimulationOptions early;
   early.stop_on_saturation = true;
   Prober prober(sc, r.type, opt, r.simulations);
-  // Scan Kd = 1, 2, 4, ... (up to kd_max and the sampled loop's cap, the cap included): a Kd too
+  // The margins bound Kd (Kp = Kd^2 / 4).
+  const auto kd_within_margins = [&](double kd) {
+    return margins.met(with_gains(sc, r.type, kd * kd / 4, kd));
+  };
+  const std::optional<double> start = first_passing(2.0, opt.kd_max, kd_within_margins);
+  if (!start) {
+    r.message = fmt::format("infeasible: no Kd up to {:.3g} (Kp = Kd^2 / 4) is within the margins "
+                            "({})",
+                            opt.kd_max, margins_text(margins));
+    return r;
+  }
+  const double cap =
+      margin_cap(*start, opt.kd_max, opt.round_gains, opt.rel_tol, kd_within_margins);
+  // Scan Kd = 1, 2, 4, ... (up to kd_max and the margins' cap, the cap included): a Kd too
   // small lets the platform drift off the path (and out of the workspace), one too large
   // saturates at the start; the answer is the top of the range in between.
-  const double cap = usable_cap(r.limit.kd_cap, opt.round_gains);
   const std::vector<double> kds = bracket_candidates(2.0, opt.kd_max, cap);
   double lo = -1.0, hi = -1.0;
   for (std::size_t i = 0; i < kds.size() && hi < 0.0; i += 2) {
@@ -312,9 +438,10 @@ TuneResult tune_computed_torque(const Scenario& sc, const TuneOptions& opt) {
     r.ok = completed(r.outcome) && r.outcome.saturated_evaluations == 0;
     if (lo == cap) {
       r.capped = true;
-      r.message = fmt::format("{}; no actuator goes beyond {} N up to there; Kp = Kd^2 / 4 = {} "
-                              "(critical damping)",
-                              cap_sentence(r.limit, r.type, r.kd), fmax, r.kp);
+      r.message = fmt::format("Kd = {} is the largest{} within the margins ({}); no actuator goes "
+                              "beyond {} N up to there; Kp = Kd^2 / 4 = {} (critical damping)",
+                              r.kd, opt.round_gains ? " whole number" : "", margins_text(margins),
+                              fmax, r.kp);
     } else {
       r.message = fmt::format("no actuator saturates up to Kd = {:.3g}; Kd capped there", lo);
     }
@@ -342,18 +469,36 @@ struct RsmeProblem {
   const Scenario* sc = nullptr;
   ControllerType type = ControllerType::pd;
   const TuneOptions* opt = nullptr;
+  const MarginChecker* margins = nullptr;
   int simulations = 0;
   nlopt_opt nlopt = nullptr;
   bool cancelled = false;  // the batch was cancelled: NLopt was asked to stop
   BatchOutcome last;
   double last_x[2] = {0, 0};
-  double log_kp_over_kd_cap = kInf;  // log10 of the sampled loop's cap on Kp / Kd
 };
+
+// The gains of a point of the search: x = (log10 Kp, log10 Kd), or (log10 lambda, log10 kd) for
+// the adaptive and sliding-mode laws.
+struct Gains {
+  double kp = 0.0, kd = 0.0, lambda = 0.0;
+};
+Gains gains_at(ControllerType type, const double* x) {
+  Gains g;
+  g.kd = std::pow(10.0, x[1]);
+  if (is_s_law(type)) {
+    g.lambda = std::pow(10.0, x[0]);
+    g.kp = g.lambda * g.kd;
+  } else {
+    g.kp = std::pow(10.0, x[0]);
+  }
+  return g;
+}
 
 BatchOutcome run_log_gains(RsmeProblem& p, const double* x) {
   if (p.simulations > 0 && x[0] == p.last_x[0] && x[1] == p.last_x[1]) return p.last;
-  const std::vector<BatchOutcome> out = run_batch(
-      {job_for(*p.sc, p.type, std::pow(10.0, x[0]), std::pow(10.0, x[1]))}, p.opt->batch);
+  const Gains g = gains_at(p.type, x);
+  const std::vector<BatchOutcome> out =
+      run_batch({job_for(*p.sc, p.type, g.kp, g.kd, g.lambda)}, p.opt->batch);
   ++p.simulations;
   p.last = out.front();
   p.last_x[0] = x[0];
@@ -386,87 +531,131 @@ double force_constraint(unsigned, const double* x, double*, void* data) {
   return (o.peak_requested_force - p.sc->actuators.max_force) / p.sc->actuators.max_force;
 }
 
-// The sampled loop's cap on Kp for a Kd, in log10 gains: log10 Kp - log10 Kd <= log10(cap ratio).
-double ratio_constraint(unsigned, const double* x, double*, void* data) {
+// The margins: the loop with the gains doubled, and with the extra delay, still stable.
+double margin_constraint(unsigned, const double* x, double*, void* data) {
   const auto& p = *static_cast<const RsmeProblem*>(data);
-  return x[0] - x[1] - p.log_kp_over_kd_cap;
+  const Gains g = gains_at(p.type, x);
+  try {
+    return p.margins->violation(with_gains(*p.sc, p.type, g.kp, g.kd, g.lambda));
+  } catch (...) {
+    return 1.0;  // a law that cannot be evaluated there: outside the feasible set
+  }
 }
 
-TuneResult tune_rsme(const Scenario& sc, ControllerType type, const TuneOptions& opt) {
+// What an NLopt result means, in words.
+std::string nlopt_outcome(nlopt_result res) {
+  switch (res) {
+    case NLOPT_SUCCESS:
+    case NLOPT_FTOL_REACHED:
+    case NLOPT_STOPVAL_REACHED:
+      return "converged";
+    case NLOPT_XTOL_REACHED:
+      return "converged (the gains moved by less than the tolerance)";
+    case NLOPT_MAXEVAL_REACHED:
+      return "stopped at its limit of 300 evaluations (the best point so far)";
+    case NLOPT_MAXTIME_REACHED:
+      return "stopped at its time limit";
+    case NLOPT_ROUNDOFF_LIMITED:
+      return "stopped by rounding errors (the best point so far)";
+    case NLOPT_FORCED_STOP:
+      return "stopped";
+    default:
+      return "failed (no feasible point found)";
+  }
+}
+
+TuneResult tune_rsme(const Scenario& sc, ControllerType type, const TuneOptions& opt,
+                     const MarginChecker& margins) {
   TuneResult r;
   r.type = type;
   r.objective = TuneObjective::rsme;
-  r.limit = sampled_loop_limit(sc, type);
+  r.spec = opt.spec;
   RsmeProblem prob;
   prob.sc = &sc;
   prob.type = type;
   prob.opt = &opt;
+  prob.margins = &margins;
   nlopt_opt o = nlopt_create(NLOPT_LN_COBYLA, 2);
   prob.nlopt = o;
-  const double lb[2] = {0.0, -1.0};
-  // The sampled loop's caps: Kd <= kd_cap, Kp <= kp_cap(Kd) (a ratio: linear in log10 gains).
-  const double ub[2] = {std::log10(opt.kp_max),
-                        std::max(lb[1], std::log10(std::min(opt.kd_max, r.limit.kd_cap)))};
+  const bool s_law = is_s_law(type);
+  // log10 of Kp (or lambda) and Kd.
+  const double lb[2] = {s_law ? -1.0 : 0.0, -1.0};
+  const double ub[2] = {s_law ? 4.0 : std::log10(opt.kp_max), std::log10(opt.kd_max)};
   nlopt_set_lower_bounds(o, lb);
   nlopt_set_upper_bounds(o, ub);
   nlopt_set_min_objective(o, rsme_objective, &prob);
   nlopt_add_inequality_constraint(o, force_constraint, &prob, 1e-6);
-  if (r.limit.sampled) {
-    prob.log_kp_over_kd_cap = std::log10(r.limit.kp_cap(1.0));
-    nlopt_add_inequality_constraint(o, ratio_constraint, &prob, 0.0);
-  }
+  nlopt_add_inequality_constraint(o, margin_constraint, &prob, 0.0);
   nlopt_set_xtol_rel(o, opt.rel_tol);
   nlopt_set_maxeval(o, 300);
   const double step[2] = {0.25, 0.25};
   nlopt_set_initial_step(o, step);
-  // Start from the scenario's gains (the paper's for its controller by default).
-  const PaperTable3Row& row = paper_table3_row(type);
+  // Start from the scenario's gains (the paper's, or the law's defaults, for another law).
   const bool same = type == sc.controller.type;
-  double x[2] = {std::log10(std::max(1.0, same ? sc.controller.kp.maxCoeff() : row.kp)),
-                 std::log10(std::max(0.1, same ? sc.controller.kd.maxCoeff() : row.kd))};
+  double x[2];
+  if (s_law) {
+    const double lambda0 = same ? sc.controller.lambda.maxCoeff() : 25.0;
+    const double kd0 = same ? sc.controller.kd.maxCoeff()
+                            : (type == ControllerType::adaptive ? 250.0 : 100.0);
+    x[0] = std::log10(lambda0);
+    x[1] = std::log10(kd0);
+  } else {
+    const PaperTable3Row& row = paper_table3_row(type);
+    x[0] = std::log10(std::max(1.0, same ? sc.controller.kp.maxCoeff() : row.kp));
+    x[1] = std::log10(std::max(0.1, same ? sc.controller.kd.maxCoeff() : row.kd));
+  }
   for (int i = 0; i < 2; ++i) x[i] = std::clamp(x[i], lb[i], ub[i]);
-  x[0] = std::clamp(x[0], lb[0], std::max(lb[0], x[1] + prob.log_kp_over_kd_cap));
+  // A start outside the margins: scale the gains down until it is inside (COBYLA starts
+  // better from a feasible point).
+  for (int i = 0; i < 40 && margin_constraint(2, x, nullptr, &prob) > 0.0; ++i) {
+    x[0] = std::max(lb[0], x[0] - 0.1);
+    x[1] = std::max(lb[1], x[1] - 0.1);
+  }
   double fmin = 0.0;
   const nlopt_result res = nlopt_optimize(o, x, &fmin);
   nlopt_destroy(o);
   r.simulations = prob.simulations;
   if (prob.cancelled) throw Cancelled{};
-  r.kp = std::pow(10.0, x[0]);
-  r.kd = std::pow(10.0, x[1]);
-  // Within the sampled loop's caps despite COBYLA's tolerances.
-  r.kd = std::min(r.kd, r.limit.kd_cap);
-  r.kp = std::min(r.kp, r.limit.kp_cap(r.kd));
+  Gains g = gains_at(type, x);
+  // COBYLA may end a hair outside a constraint: scale the gains back until both hold (the
+  // forces grow with the gains; the margins shrink with them).
+  const auto set = [&](const Gains& v) {
+    r.kp = v.kp;
+    r.kd = v.kd;
+    r.lambda = v.lambda;
+  };
+  set(g);
+  for (int i = 0; i < 50 && !margins.met(with_gains(sc, type, r.kp, r.kd, r.lambda)); ++i) {
+    x[0] -= 0.002;
+    x[1] -= 0.002;
+    g = gains_at(type, x);
+    set(g);
+  }
   finish(r, sc, opt);
-  // COBYLA may end a hair outside the constraint: scale the gains back until it holds (the
-  // forces grow with the gains).
   const double fmax = sc.actuators.max_force;
-  for (int i = 0; i < 20 && r.outcome.peak_requested_force > fmax; ++i) {
-    const double s = std::min(0.9999, fmax / r.outcome.peak_requested_force);
-    r.kp *= s;
-    r.kd *= s;
+  for (int i = 0; i < 20 && r.outcome.peak_requested_force > fmax * (1.0 + kForceTolerance); ++i) {
+    const double f = std::min(0.9999, fmax / r.outcome.peak_requested_force);
+    if (s_law) {
+      r.kd *= f;
+      r.kp = r.lambda * r.kd;
+    } else {
+      r.kp *= f;
+      r.kd *= f;
+    }
     finish(r, sc, opt);
   }
-  r.ok = res > 0 && r.outcome.status.ok() && r.outcome.peak_requested_force <= fmax;
-  const bool kd_capped = r.limit.sampled && r.kd >= r.limit.kd_cap * (1 - 1e-6);
-  const bool kp_capped = r.limit.sampled && r.kp >= r.limit.kp_cap(r.kd) * (1 - 1e-6);
-  r.capped = kd_capped || kp_capped;
+  const bool force_ok = r.outcome.peak_requested_force <= fmax * (1.0 + kForceTolerance);
+  r.ok = r.outcome.status.ok() && force_ok;
+  const char* p_name = s_law ? "lambda" : "Kp";
   r.message = fmt::format(
-      "COBYLA (NLopt) over log10 Kp in [{}, {:.3g}], log10 Kd in [{}, {:.3g}]{}: result code {}; "
-      "position RSME {:.6g} m with peak requested force {:.6g} N (limit {} N){}{}",
-      lb[0], ub[0], lb[1], ub[1],
-      r.limit.sampled
-          ? fmt::format(", Kp <= {}% of 2 Kd / T (T = {:.6g} s)", 100.0 * kSampledLoopGainFraction,
-                        r.limit.period)
-          : std::string(),
-      static_cast<int>(res), r.outcome.metrics.position_rsme, r.outcome.peak_requested_force,
-      sc.actuators.max_force,
-      x[0] >= ub[0] - 1e-9 || x[1] >= ub[1] - 1e-9 ? "; at an upper bound of the search" : "",
-      kd_capped   ? "; Kd at the sampled loop's stability cap (" +
-                        cap_sentence(r.limit, type, r.kd) + ")"
-      : kp_capped ? fmt::format("; Kp at the sampled loop's stability cap, {}% of its limit 2 Kd "
-                                "/ T = {:.6g}",
-                                100.0 * kSampledLoopGainFraction, r.limit.kp_limit(r.kd))
-                  : "");
+      "COBYLA (NLopt) over log10 {} in [{}, {:.3g}], log10 Kd in [{}, {:.3g}], within the margins "
+      "({}) and the force limit (peak requested force <= max_force x (1 + {:g})): {}; {} = "
+      "{:.6g}, Kd = {:.6g}: position RSME {:.6g} m with peak requested force {:.6g} N (limit {} "
+      "N{}){}",
+      p_name, lb[0], ub[0], lb[1], ub[1], margins_text(margins), kForceTolerance,
+      nlopt_outcome(res), p_name, s_law ? r.lambda : r.kp, r.kd, r.outcome.metrics.position_rsme,
+      r.outcome.peak_requested_force, fmax, force_ok ? "" : ": NOT within it",
+      x[0] >= ub[0] - 1e-9 || x[1] >= ub[1] - 1e-9 ? "; at an upper bound of the search" : "");
   return r;
 }
 
@@ -487,38 +676,68 @@ double force_at_start(const Scenario& sc, ControllerType type, double kp, double
                                      : std::numeric_limits<double>::infinity();
 }
 
-SampledLoopLimit sampled_loop_limit(const Scenario& sc, ControllerType type) {
-  SampledLoopLimit lim;
-  const SimulationPlan plan = plan_simulation(sc.simulation, sc.trajectory.duration());
-  if (plan.steps_per_control == 0) return lim;
-  lim.sampled = true;
-  lim.period = static_cast<double>(plan.steps_per_control) * sc.simulation.dt;
-  if (type != ControllerType::computed_torque) {
-    // The smallest eigenvalue of M over the ticks of the path (and the start, if elsewhere).
-    const Model model(sc.robot);
-    DynamicsData data;
-    double m = kInf;
-    const auto consider = [&](double t, const Eigen::Vector3d& q) {
-      if (compute_dynamics(model, q, Eigen::Vector3d::Zero(), data) != KinematicsStatus::ok) {
-        return;  // the run stops there anyway
-      }
-      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(data.terms.M,
-                                                               Eigen::EigenvaluesOnly);
-      if (eig.eigenvalues()(0) < m) {
-        m = eig.eigenvalues()(0);
-        lim.mass_time = t;
-      }
-    };
-    consider(0.0, sc.simulation.start_position(sc.trajectory));
-    for (std::int64_t k = 0; k <= plan.total_steps; k += plan.steps_per_control) {
-      const double t = static_cast<double>(k) * sc.simulation.dt;
-      consider(t, sc.trajectory.at(t).q);
-    }
-    lim.mass = std::isfinite(m) ? m : 2.0 * model.A();  // M >= 2A I everywhere (eq. 39)
+ControllerParams with_gains(const Scenario& sc, ControllerType type, double kp, double kd,
+                            double lambda) {
+  ControllerParams c = sc.controller;
+  if (c.type != type) {
+    // Another law: its own settings at their defaults, not the scenario's law's.
+    c.adaptive = AdaptiveParams{};
+    c.sliding_mode = SlidingModeParams{};
   }
-  lim.kd_limit = 2.0 * lim.mass / lim.period;
-  lim.kd_cap = kSampledLoopGainFraction * lim.kd_limit;
-  return lim;
+  c.type = type;
+  c.kd = Eigen::Vector3d::Constant(kd);
+  if (is_s_law(type)) {
+    c.lambda = Eigen::Vector3d::Constant(lambda);
+    c.kp = Eigen::Vector3d::Constant(lambda * kd);
+  } else {
+    c.kp = Eigen::Vector3d::Constant(kp);
+  }
+  return c;
+}
+
+MarginChecker::MarginChecker(const Scenario& sc, const MarginRequirement& req)
+    : requirement_(req), model_(sc.robot), trajectory_(sc.trajectory) {
+  if (!(req.gain >= 1.0) || !std::isfinite(req.gain)) {
+    throw InputError(fmt::format("--min-gain-margin = {}: must be a finite number >= 1", req.gain),
+                     "min-gain-margin");
+  }
+  if (!(req.delay_periods >= 0.0) || !std::isfinite(req.delay_periods)) {
+    throw InputError(fmt::format("--min-delay-margin = {}: must be a finite number >= 0 (control "
+                                 "periods)",
+                                 req.delay_periods),
+                     "min-delay-margin");
+  }
+  const StabilityProblem problem = stability_problem(sc);
+  timing_ = loop_timing(sc.simulation, sc.actuators);
+  period_ = timing_.kind == LoopTimingKind::sampled ? timing_.period : sc.simulation.dt;
+  delayed_ = timing_;
+  if (delayed_.kind == LoopTimingKind::continuous) {
+    delayed_.kind = LoopTimingKind::held;  // the simulator holds a delayed continuous law
+    delayed_.period = sc.simulation.dt;
+  }
+  delayed_.delay += (1.0 + kMarginSlack) * req.delay_periods * period_;
+  const double duration = plan_simulation(sc.simulation, sc.trajectory.duration()).duration;
+  const int n = std::max(1, req.points);
+  for (int i = 0; i < n; ++i) {
+    const double t = n == 1 ? 0.0 : duration * i / (n - 1);
+    times_.push_back(t);
+    plants_.push_back(linearize_plant(problem, t));
+  }
+}
+
+double MarginChecker::violation(const ControllerParams& controller) const {
+  double worst = -kInf;
+  for (std::size_t i = 0; i < times_.size(); ++i) {
+    LinearLoop l = plants_[i];
+    linearize_law(model_, controller, trajectory_, times_[i],
+                  (1.0 + kMarginSlack) * requirement_.gain, l.L_q, l.L_v);
+    worst = std::max(worst, instability(analyze_loop(l, timing_), timing_));
+    if (requirement_.delay_periods > 0.0) {
+      linearize_law(model_, controller, trajectory_, times_[i], 1.0, l.L_q, l.L_v);
+      worst = std::max(worst, instability(analyze_loop(l, delayed_), delayed_));
+    }
+  }
+  return worst;
 }
 
 TuneResult tune(const Scenario& scenario, ControllerType type, TuneObjective objective,
@@ -529,10 +748,31 @@ TuneResult tune(const Scenario& scenario, ControllerType type, TuneObjective obj
   if (options.spec && (!std::isfinite(*options.spec) || !(*options.spec > 0.0))) {
     throw InputError(fmt::format("--spec = {}: must be a finite number > 0 [m]", *options.spec));
   }
+  if (type == ControllerType::anfis_pd) {
+    throw InputError("--controller anfis_pd: its feedforward is trained, not tuned here; tune pd "
+                     "and use its gains (docs/anfis.md)",
+                     "controller");
+  }
+  const MarginChecker margins(scenario, options.margins);
   try {
-    if (objective == TuneObjective::rsme) return tune_rsme(scenario, type, options);
-    if (type == ControllerType::computed_torque) return tune_computed_torque(scenario, options);
-    return tune_pd_family(scenario, type, options);
+    TuneResult r;
+    bool spec_searched = false;
+    if (objective == TuneObjective::rsme || is_s_law(type)) {
+      r = tune_rsme(scenario, type, options, margins);
+      if (objective != TuneObjective::rsme) {
+        r.message = fmt::format("the paper's procedure tunes its four laws; {} is tuned by the "
+                                "rsme objective: ",
+                                controller_name(type)) +
+                    r.message;
+      }
+    } else if (type == ControllerType::computed_torque) {
+      r = tune_computed_torque(scenario, options, margins);
+    } else {
+      r = tune_pd_family(scenario, type, options, margins);
+      spec_searched = true;
+    }
+    if (r.simulations > 0 && r.outcome.ran) judge(r, scenario, options, margins.period(), spec_searched);
+    return r;
   } catch (const Cancelled&) {
     TuneResult r;
     r.type = type;

@@ -1,7 +1,7 @@
 // Tuning by the paper's procedure on its scenario: Table 3's Kd, Kp within 15%, and the
 // criteria proved at their boundaries by independent simulations. With a sampled controller:
-// the stability limits against the eigenvalues of the discretised loop, the caps they give the
-// searches, and simulations at the limit and at the cap.
+// the closed-form stability limit against the analysis the tuner's margins use, the margins of
+// the gains found (analysed again), and simulations at the limit and at half of it.
 #include "cpmsim/study/tuning.hpp"
 
 #include <algorithm>
@@ -14,6 +14,7 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "cpmsim/study/paper.hpp"
+#include "cpmsim/study/stability.hpp"
 
 namespace cpmsim {
 namespace {
@@ -106,7 +107,11 @@ TEST(Tuning, RsmeObjectiveStaysWithinTheForceLimit) {
   const TuneResult r = tune(paper_scenario(ControllerType::pd_feedforward),
                             ControllerType::pd_feedforward, TuneObjective::rsme, opt);
   ASSERT_TRUE(r.outcome.status.ok());
-  EXPECT_LE(r.outcome.peak_requested_force, 120.0) << r.message;
+  // The limit as the tuner states it: max_force x (1 + kForceTolerance), 0.012 N above 120 N.
+  EXPECT_LE(r.outcome.peak_requested_force, 120.0 * (1.0 + kForceTolerance)) << r.message;
+  EXPECT_NE(r.message.find("peak requested force <= max_force x (1 + 0.0001)"),
+            std::string::npos)
+      << r.message;
   EXPECT_TRUE(r.ok) << r.message;
   // No worse than the paper's gains, which also respect the limit here.
   const SimulationResult paper = run(ControllerType::pd_feedforward, 7053, 436);
@@ -154,18 +159,13 @@ double distance_to_minus_one(const Eigen::Matrix3d& M, double kp, double kd, dou
   return (loop_poles(M, kp, kd, T).array() + 1.0).abs().minCoeff();
 }
 
-// Computed torque on an exact model: M = I in acceleration units, Kp = Kd^2 / 4. The Kd where the
-// discretised loop's spectral radius reaches 1, found by bisection, is the analytic limit 2 / T;
-// at the cap (half of it) the poles are well inside the unit circle.
-TEST(SampledLoop, ComputedTorqueLimitMatchesTheEigenvaluesOfTheDiscretisedLoop) {
+// The closed forms of a sampled loop against the stability analysis the tuner uses. Computed
+// torque on an exact model, velocity exact, M = I in acceleration units, Kp = Kd^2 / 4: the
+// discretised loop's spectral radius (loop_poles, by bisection) reaches 1 at Kd = 2 / T; the
+// analysis of the robot's own linearised loop (analysis/stability.hpp) turns unstable there too.
+TEST(SampledLoop, ClosedFormLimitMatchesTheAnalysisOfTheRobotsLoop) {
   for (const double rate : {1000.0, 500.0, 250.0}) {
-    const SampledLoopLimit lim =
-        sampled_loop_limit(circle_scenario(ControllerType::computed_torque, rate),
-                           ControllerType::computed_torque);
-    ASSERT_TRUE(lim.sampled);
     const double T = 1.0 / rate;
-    EXPECT_NEAR(lim.period, T, 1e-15);
-    EXPECT_EQ(lim.mass, 1.0);
     const auto radius = [&](double kd) {
       return spectral_radius(Eigen::Matrix3d::Identity(), kd * kd / 4, kd, T);
     };
@@ -176,123 +176,101 @@ TEST(SampledLoop, ComputedTorqueLimitMatchesTheEigenvaluesOfTheDiscretisedLoop) 
       const double mid = 0.5 * (lo + hi);
       (radius(mid) < 1.0 ? lo : hi) = mid;
     }
-    EXPECT_NEAR(lim.kd_limit / lo, 1.0, 1e-6) << "rate " << rate;
-    EXPECT_DOUBLE_EQ(lim.kd_cap, 0.5 * lim.kd_limit);
-    // At the cap the slowest pole is at 0.695 (z^2 - 7/8 z + 1/8 = 0): an error shrinks by 2
-    // orders of magnitude in 13 ticks.
-    EXPECT_LT(radius(lim.kd_cap), 0.70);
-  }
-  // Continuous control: no limit.
-  const SampledLoopLimit cont = sampled_loop_limit(paper_scenario(), ControllerType::computed_torque);
-  EXPECT_FALSE(cont.sampled);
-  EXPECT_TRUE(std::isinf(cont.kd_cap));
-  EXPECT_TRUE(std::isinf(cont.kp_cap(100.0)));
-}
-
-// The PD family: the robot's own M(q) along the path, every tick. Just below kd_limit every
-// point of the path is stable, just above it one is not (the limit is tight); Kp's limit 2 Kd / T
-// holds at any M.
-TEST(SampledLoop, PdFamilyLimitMatchesTheEigenvaluesAlongThePath) {
-  const double rate = 100.0, T = 1.0 / rate;
-  const Scenario sc = circle_scenario(ControllerType::pd, rate);
-  const SampledLoopLimit lim = sampled_loop_limit(sc, ControllerType::pd);
-  ASSERT_TRUE(lim.sampled);
-  const Model model(sc.robot);
-  EXPECT_GE(lim.mass, 2.0 * model.A());      // M = 2A I + 2B Gamma^T Gamma >= 2A I
-  EXPECT_LT(lim.mass, 1.1 * 2.0 * model.A());
-  EXPECT_NEAR(lim.kd_limit, 2.0 * lim.mass / T, 1e-9 * lim.kd_limit);
-  DynamicsData data;
-  const double kp = 1000.0;
-  double worst_below = 0.0, worst_above = 0.0, nearest_at_cap = 2.0;
-  std::vector<Eigen::Matrix3d> masses;
-  for (int k = 0; k * T <= sc.trajectory.duration() + 1e-12; ++k) {
-    ASSERT_EQ(compute_dynamics(model, sc.trajectory.at(k * T).q, Eigen::Vector3d::Zero(), data),
-              KinematicsStatus::ok);
-    const Eigen::Matrix3d& M = data.terms.M;
-    masses.push_back(M);
-    worst_below = std::max(worst_below, spectral_radius(M, kp, (1 - 1e-4) * lim.kd_limit, T));
-    worst_above = std::max(worst_above, spectral_radius(M, kp, (1 + 1e-4) * lim.kd_limit, T));
-    nearest_at_cap = std::min(nearest_at_cap, distance_to_minus_one(M, kp, lim.kd_cap, T));
-  }
-  EXPECT_LT(worst_below, 1.0);
-  EXPECT_GT(worst_above, 1.0);
-  // At the cap the fast pole is near z = 0, far from -1 (the slow pole near 1 is the continuous
-  // loop's own, Kp / Kd small).
-  EXPECT_GT(nearest_at_cap, 0.9);
-  // Kp: at Kd = 436, the complex pair reaches the unit circle at 2 Kd / T whatever M.
-  const double kd = 436.0;
-  EXPECT_DOUBLE_EQ(lim.kp_limit(kd), 2.0 * kd / T);
-  for (const Eigen::Matrix3d& M : {masses.front(), masses[masses.size() / 3]}) {
-    EXPECT_LT(spectral_radius(M, (1 - 1e-4) * lim.kp_limit(kd), kd, T), 1.0);
-    EXPECT_GT(spectral_radius(M, (1 + 1e-4) * lim.kp_limit(kd), kd, T), 1.0);
+    EXPECT_NEAR(lo * T / 2.0, 1.0, 1e-6) << "rate " << rate;
+    const Scenario sc = circle_scenario(ControllerType::computed_torque, rate);
+    const StabilityProblem p = stability_problem(sc);
+    const LoopTiming timing = loop_timing(sc.simulation, sc.actuators);
+    for (double t : {0.0, 1.7}) {
+      for (const auto& [factor, stable] : {std::pair{0.999, true}, std::pair{1.001, false}}) {
+        const double kd = factor * 2.0 / T;
+        LinearLoop l = linearize_plant(p, t);
+        linearize_law(Model(sc.robot), with_gains(sc, ControllerType::computed_torque, kd * kd / 4, kd),
+                      sc.trajectory, t, 1.0, l.L_q, l.L_v);
+        EXPECT_EQ(analyze_loop(l, timing).stable, stable) << "rate " << rate << " x" << factor;
+      }
+    }
   }
 }
 
-// The case: computed torque on a 1 kHz controller went to Kd = 2003, past the limit
-// 2 / T = 2000. Now it stops at the cap, 1 / T = 1000, and says so.
-TEST(SampledLoop, TuneOnAOneKilohertzControllerStaysBelowTheCap) {
+// The tuner keeps the margins it promises: the analysis of the gains it returns (50 points,
+// independent of the 20-point checker of the searches) reads at least 2 and 2 control periods,
+// and the cap is tight (a little more gain is outside the margins).
+TEST(SampledLoop, TuneKeepsItsMarginsAndTheCapIsTight) {
   const Scenario sc = line_scenario(1000.0);
   const TuneResult r = tune(sc, ControllerType::computed_torque, TuneObjective::paper);
   ASSERT_TRUE(r.ok) << r.message;
-  EXPECT_TRUE(r.capped);
-  EXPECT_LE(r.kd, r.limit.kd_cap);
-  EXPECT_EQ(r.kd, 1000.0);
-  EXPECT_EQ(r.kp, 250000.0);
-  EXPECT_NE(r.message.find("stability cap"), std::string::npos) << r.message;
-  EXPECT_NE(r.message.find("2000"), std::string::npos) << r.message;
+  EXPECT_TRUE(r.capped) << r.message;
+  EXPECT_NE(r.message.find("within the margins"), std::string::npos) << r.message;
   EXPECT_EQ(r.outcome.saturated_evaluations, 0);
+  Scenario tuned = sc;
+  tuned.controller = with_gains(sc, r.type, r.kp, r.kd);
+  const StabilityReport rep = analyze_stability(tuned);
+  ASSERT_TRUE(rep.stable);
+  ASSERT_TRUE(rep.gain_margin.has_value());
+  EXPECT_GE(*rep.gain_margin, 2.0);
+  EXPECT_GE(rep.delay_margin, 2e-3);
+  EXPECT_EQ(*r.gain_margin, *rep.gain_margin);
+  // Kd 2% higher (Kp = Kd^2 / 4) leaves the margins.
+  const MarginChecker check(sc, MarginRequirement{});
+  const double kd = 1.02 * r.kd;
+  EXPECT_FALSE(check.met(with_gains(sc, r.type, kd * kd / 4, kd)));
+  EXPECT_TRUE(check.met(with_gains(sc, r.type, r.kp, r.kd)));
   // The paper's circle at 1 kHz: the force limit binds first (Kd = 75 as with continuous
-  // control), far below the cap, and the message does not mention it.
+  // control), far inside the margins, and the message does not speak of them.
   const TuneResult c = tune(circle_scenario(ControllerType::computed_torque, 1000.0),
                             ControllerType::computed_torque, TuneObjective::paper);
   ASSERT_TRUE(c.ok) << c.message;
   EXPECT_FALSE(c.capped);
-  EXPECT_LT(c.kd, c.limit.kd_cap);
-  EXPECT_EQ(c.message.find("stability cap"), std::string::npos) << c.message;
+  EXPECT_EQ(c.kd, 75.0);
+  EXPECT_EQ(c.message.find("margins"), std::string::npos) << c.message;
+  EXPECT_GT(*c.gain_margin, 2.0);
 }
 
-TEST(SampledLoop, PdFamilyKdStopsAtTheCapOfASlowController) {
-  // At 100 Hz the cap m / T (about 385 N s/m) is below the Kd that the force at t = 0 allows
+TEST(SampledLoop, PdFamilyKdStopsAtTheMarginsOfASlowController) {
+  // At 100 Hz two periods of delay (20 ms) bind below the Kd that the force at t = 0 allows
   // (436).
   const Scenario sc = circle_scenario(ControllerType::pd_gravity, 100.0);
-  const TuneResult r = tune(sc, ControllerType::pd_gravity, TuneObjective::paper);
+  TuneOptions loose;
+  loose.spec = 3e-3;
+  const TuneResult r = tune(sc, ControllerType::pd_gravity, TuneObjective::paper, loose);
   ASSERT_TRUE(r.ok) << r.message;
   EXPECT_TRUE(r.capped);
-  EXPECT_EQ(r.kd, std::floor(r.limit.kd_cap));
   EXPECT_LT(r.kd, 436.0);
-  EXPECT_LE(r.kp, r.limit.kp_cap(r.kd));
   EXPECT_NE(r.message.find("Kd = 436 keeps |F| at t = 0 within 120 N, but Kd = "),
             std::string::npos)
       << r.message;
-  EXPECT_NE(r.message.find("stability cap"), std::string::npos) << r.message;
-  // A spec that no Kp up to the cap meets: the search stops at the cap, Kd / T, and says so.
+  EXPECT_TRUE(r.margins_ok);
+  EXPECT_GE(*r.gain_margin, 2.0);
+  EXPECT_GE(*r.delay_margin, 0.02);
+  // A spec that no Kp within the margins meets: the search stops at the margins' cap and says so.
   TuneOptions opt;
   opt.spec = 1e-9;
   const TuneResult s = tune(sc, ControllerType::pd_gravity, TuneObjective::paper, opt);
   EXPECT_FALSE(s.ok);
   EXPECT_TRUE(s.capped);
-  EXPECT_EQ(s.kp, std::floor(s.kd / 0.01));
-  EXPECT_NE(s.message.find("no Kp up to the sampled loop's stability cap"), std::string::npos)
-      << s.message;
+  EXPECT_NE(s.message.find("the largest within the margins"), std::string::npos) << s.message;
+  EXPECT_TRUE(s.margins_ok) << s.message;
 }
 
-TEST(SampledLoop, RsmeObjectiveStaysWithinTheCaps) {
+TEST(SampledLoop, RsmeObjectiveStaysWithinTheMargins) {
   TuneOptions opt;
   opt.rel_tol = 1e-2;
   const Scenario sc = line_scenario(1000.0);
   const TuneResult r = tune(sc, ControllerType::computed_torque, TuneObjective::rsme, opt);
   ASSERT_TRUE(r.outcome.status.ok()) << r.message;
-  EXPECT_LE(r.kd, r.limit.kd_cap * (1 + 1e-12)) << r.message;
-  EXPECT_LE(r.kp, r.limit.kp_cap(r.kd) * (1 + 1e-12)) << r.message;
+  EXPECT_TRUE(r.margins_ok) << r.message;
+  EXPECT_GE(*r.gain_margin, 2.0) << r.message;
+  EXPECT_GE(*r.delay_margin, 2e-3) << r.message;
+  EXPECT_EQ(r.message.find("result code"), std::string::npos) << r.message;
 }
 
 // A run from 1 um off the path under computed torque at 1 kHz on the line. The first tick turns
-// the offset into a velocity error Kp T e0; at Kd = 2 / T a pole sits at z = -1 and that
-// velocity error rings on, tick after tick; a little beyond, it grows; at the cap it is gone
-// within a few ticks.
-TEST(SampledLoop, SimulationRingsAtTheLimitAndIsWellDampedAtTheCap) {
+// the offset into a velocity error Kp T e0; at Kd = 2 / T (the closed form above) a pole sits at
+// z = -1 and that velocity error rings on, tick after tick; a little beyond, it grows; at half of
+// it it is gone within a few ticks.
+TEST(SampledLoop, SimulationRingsAtTheLimitAndIsWellDampedAtHalfOfIt) {
   const Scenario base = line_scenario(1000.0);
-  const SampledLoopLimit lim = sampled_loop_limit(base, ControllerType::computed_torque);
+  const double period = 1e-3, kd_limit = 2.0 / period, kd_half = 0.5 * kd_limit;
   const double e0 = 1e-6;
   // max |e_dot| over [t0, t1], from a start e0 off q_d(0) along x.
   const auto late_error = [&](double kd, double t0, double t1) {
@@ -307,47 +285,89 @@ TEST(SampledLoop, SimulationRingsAtTheLimitAndIsWellDampedAtTheCap) {
     }
     return std::pair<double, SimulationResult>(m, res);
   };
-  const auto [at_cap, cap_run] = late_error(lim.kd_cap, 0.05, 0.1);
-  const auto [at_limit, limit_run] = late_error(lim.kd_limit, 0.05, 0.1);
-  const auto [beyond, beyond_run] = late_error(1.05 * lim.kd_limit, 0.05, 0.1);
-  const double kick = lim.kd_limit * lim.kd_limit / 4 * lim.period * e0;  // [m/s]
-  EXPECT_TRUE(cap_run.status.ok());
-  EXPECT_EQ(cap_run.saturated_evaluations, 0);
-  EXPECT_LT(at_cap, 1e-3 * kick) << "at the cap";
+  const auto [at_half, half_run] = late_error(kd_half, 0.05, 0.1);
+  const auto [at_limit, limit_run] = late_error(kd_limit, 0.05, 0.1);
+  const auto [beyond, beyond_run] = late_error(1.05 * kd_limit, 0.05, 0.1);
+  const double kick = kd_limit * kd_limit / 4 * period * e0;  // [m/s]
+  EXPECT_TRUE(half_run.status.ok());
+  EXPECT_EQ(half_run.saturated_evaluations, 0);
+  EXPECT_LT(at_half, 1e-3 * kick) << "at half the limit";
   EXPECT_EQ(limit_run.saturated_evaluations, 0);  // it rings by itself, not by saturating
   EXPECT_GT(at_limit, 0.1 * kick) << "at the limit";
   EXPECT_GT(beyond, kick) << "beyond the limit";
   EXPECT_GT(beyond_run.saturated_evaluations, 0);
 }
 
-TEST(Tuning, PdFamilyDoesNotTakeKdFromAComputedTorqueScenario) {
-  // The line starts at rest on the path: the force at t = 0 does not bound Kd. Its scenario's
-  // controller is computed torque (Kd = 101 1/s), which is no Kd for PD (N s/m): Table 3's is
-  // used.
-  const Scenario sc = line_scenario(0.0);
-  ASSERT_EQ(sc.controller.type, ControllerType::computed_torque);
-  for (const ControllerType type :
-       {ControllerType::pd, ControllerType::pd_gravity, ControllerType::pd_feedforward}) {
-    const TuneResult r = tune(sc, type, TuneObjective::paper);
-    EXPECT_EQ(r.kd, paper_table3_row(type).kd) << controller_name(type);
-    EXPECT_NE(r.message.find("from the paper's Table 3"), std::string::npos) << r.message;
-    EXPECT_EQ(r.message.find("from the scenario"), std::string::npos) << r.message;
-    EXPECT_TRUE(r.ok) << r.message;
-    if (type == ControllerType::pd_feedforward) {
-      // The feedforward of the exact model tracks the line by itself: Kp = 0 meets the spec, in
-      // a few simulations (narrowing towards 0 took 1361).
-      EXPECT_EQ(r.kp, 0.0) << r.message;
-      EXPECT_LT(r.simulations, 10);
+// The pick-and-place loop (a 2 kg tool, Stribeck friction, 1 kHz, 1 um encoders,
+// difference velocity, 2 ms lag): every law the tuner takes returns gains within the margins,
+// analysed again independently, with a run that completes without saturating. The adaptive law
+// is tuned too (by the rsme objective), and a spec is honoured or refused for every law.
+TEST(Tuning, PickAndPlaceGainsKeepTheirMarginsForEveryLaw) {
+  const Scenario sc =
+      load_scenario(std::filesystem::path(CPMSIM_SOURCE_DIR) / "scenarios/pick_and_place.toml");
+  TuneOptions opt;
+  opt.rel_tol = 1e-2;
+  for (const ControllerType type : {ControllerType::pd, ControllerType::computed_torque,
+                                    ControllerType::adaptive, ControllerType::sliding_mode}) {
+    const TuneResult r = tune(sc, type, TuneObjective::paper, opt);
+    ASSERT_TRUE(r.outcome.ran) << controller_name(type) << ": " << r.message;
+    EXPECT_TRUE(r.ok) << controller_name(type) << ": " << r.message;
+    EXPECT_TRUE(r.outcome.status.ok()) << controller_name(type);
+    EXPECT_EQ(r.outcome.saturated_evaluations, 0) << controller_name(type);
+    Scenario tuned = sc;
+    tuned.controller = with_gains(sc, type, r.kp, r.kd, r.lambda);
+    const StabilityReport rep = analyze_stability(tuned);
+    EXPECT_TRUE(rep.stable) << controller_name(type);
+    EXPECT_GE(rep.gain_margin.value_or(1e9), 2.0) << controller_name(type);
+    EXPECT_GE(rep.delay_margin, 2e-3) << controller_name(type);
+    if (type == ControllerType::adaptive) {
+      EXPECT_EQ(r.objective, TuneObjective::rsme);
+      EXPECT_GT(r.lambda, 0.0);
+      EXPECT_EQ(r.kp, r.lambda * r.kd);
     }
   }
-  // A PD scenario's own Kd is kept.
-  Scenario pd = sc;
-  pd.controller.type = ControllerType::pd;
-  pd.controller.kp.setConstant(10000.0);
-  pd.controller.kd.setConstant(250.0);
-  const TuneResult r = tune(pd, ControllerType::pd, TuneObjective::paper);
-  EXPECT_EQ(r.kd, 250.0);
-  EXPECT_NE(r.message.find("Kd = 250 from the scenario"), std::string::npos) << r.message;
+  // Computed torque with a spec it meets, and one nothing within the margins meets.
+  TuneOptions met = opt, unmet = opt;
+  met.spec = 5e-4;
+  unmet.spec = 1e-7;
+  const TuneResult a = tune(sc, ControllerType::computed_torque, TuneObjective::paper, met);
+  EXPECT_TRUE(a.ok) << a.message;
+  EXPECT_LT(a.outcome.metrics.max_position_error_after_settle, 5e-4);
+  const TuneResult b = tune(sc, ControllerType::computed_torque, TuneObjective::paper, unmet);
+  EXPECT_FALSE(b.ok);
+  EXPECT_NE(b.message.find("the spec is NOT met"), std::string::npos) << b.message;
+  const TuneResult c = tune(sc, ControllerType::sliding_mode, TuneObjective::rsme, unmet);
+  EXPECT_FALSE(c.ok);
+  EXPECT_NE(c.message.find("the spec is NOT met"), std::string::npos) << c.message;
+}
+
+TEST(Tuning, PdFamilySearchesKdOnARestToRestPath) {
+  // The line starts at rest on the path: the force at t = 0 does not bound Kd. The search takes
+  // the largest Kd within the margins at critical damping, whatever the scenario's controller
+  // (computed torque's Kd = 101 1/s is no Kd for PD, N s/m, and is not used).
+  const Scenario sc = line_scenario(1000.0);
+  ASSERT_EQ(sc.controller.type, ControllerType::computed_torque);
+  const MarginChecker check(sc, MarginRequirement{});
+  // Critical damping of the slowest mode: Kp = Kd^2 / (4 m), m the largest eigenvalue of M at
+  // the start.
+  DynamicsData data;
+  ASSERT_EQ(compute_dynamics(Model(sc.robot), sc.trajectory.at(0.0).q, Eigen::Vector3d::Zero(),
+                             data),
+            KinematicsStatus::ok);
+  const double m = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(data.terms.M).eigenvalues()(2);
+  const auto critical = [m](double kd) { return kd * kd / (4.0 * m); };
+  for (const ControllerType type : {ControllerType::pd, ControllerType::pd_gravity}) {
+    const TuneResult r = tune(sc, type, TuneObjective::paper);
+    EXPECT_TRUE(r.ok) << r.message;
+    EXPECT_NE(r.message.find("the largest whole number within the margins at critical damping"),
+              std::string::npos)
+        << r.message;
+    EXPECT_NE(r.kd, 101.0);
+    EXPECT_TRUE(r.margins_ok);
+    // Tight: 2% more Kd at critical damping is outside the margins.
+    EXPECT_TRUE(check.met(with_gains(sc, type, critical(r.kd), r.kd)));
+    EXPECT_FALSE(check.met(with_gains(sc, type, critical(1.02 * r.kd), 1.02 * r.kd)));
+  }
 }
 
 TEST(Tuning, DeterministicWhateverTheThreadCount) {

@@ -36,7 +36,7 @@
 /// - delay margin: the largest transport delay [s] that can be added to the actuators' own with
 ///   the loop still stable (0 when it is unstable already). Adding a delay to a continuous law
 ///   makes the simulator hold it over each step: that held loop is what is analysed. Sampled: by
-///   bisection to max(delay_tolerance relative, dt); held at dt: from the frequency where the
+///   bisection to delay_tolerance relative; held at dt: from the frequency where the
 ///   loop's return ratio has an eigenvalue of modulus 1, to one dt, then checked (below).
 ///
 /// Nothing here is on the simulation's hot path: it allocates and may throw InputError.
@@ -125,7 +125,7 @@ struct StabilityOptions {
   bool margins = true;             ///< compute the gain and delay margins
   double gain_tolerance = 1e-3;    ///< relative, of the gain margin's bisection
   double max_gain = 1e6;           ///< a gain margin above this is reported as std::nullopt
-  double delay_tolerance = 0.01;   ///< relative, of the delay margin (or one dt, if larger)
+  double delay_tolerance = 1e-3;   ///< relative, of a sampled loop's delay margin
 };
 
 /// The margins of one point's loop (above). `jacobian` gives the law's derivatives at a gain
@@ -181,6 +181,16 @@ ControllerParams scale_gains(const ControllerParams& controller, double k);
 LinearLoop linearize_plant(const StabilityProblem& problem, double t);
 void linearize_law(const StabilityProblem& problem, double t, double k, Eigen::Matrix3d& L_q,
                    Eigen::Matrix3d& L_v);
+/// The same for the law `controller` on `model` about trajectory(t).
+void linearize_law(const Model& model, const ControllerParams& controller,
+                   const Trajectory& trajectory, double t, double k, Eigen::Matrix3d& L_q,
+                   Eigen::Matrix3d& L_v);
+
+/// A signed distance to instability of one loop: < 0 when stable. Sampled and held: spectral
+/// radius - 1; continuous: max(max Re(lambda) dt, RK4 amplification - 1); a held loop judged by
+/// its crossing (spectral radius NaN): -1e-3 when stable, 1 when not. Continuous in the gains
+/// (for an optimiser's constraint).
+double instability(const LoopStability& stability, const LoopTiming& timing);
 
 /// The analysis at options.points times over the run's duration. Throws InputError for invalid
 /// options, an unreachable point or a law that cannot be evaluated there.
