@@ -125,6 +125,7 @@ add_library(cpmsim
   src/study/progress.cpp
   src/study/feasibility.cpp
   src/study/stability.cpp
+  src/study/health.cpp
   src/study/paper.cpp
   src/study/tuning.cpp
   src/study/warnings.cpp

@@ -223,12 +223,20 @@ int run_simulate(const SimulateArgs& args) {
     fmt::print(summary(), "  final estimates               {}\n", line);
   }
   print_status(res.status);
+  const Health health = assess_health(sc, res);
+  fmt::print(summary(), "  health                        {}\n",
+             health.healthy() ? std::string("healthy")
+                              : fmt::format("NOT healthy ({}): its numbers do not describe the "
+                                            "law's tracking",
+                                            health.label()));
   std::vector<std::string> warnings = scenario_warnings(sc);
   add_warnings(warnings, run_warnings(res, sc.simulation));
+  add_warnings(warnings, health.details, "not healthy: ");
   print_warnings(warnings);
   std::vector<std::pair<std::filesystem::path, std::string>> files;
   if (!args.json.empty()) {
-    files.emplace_back(args.json, simulate_document(sc, job.plant, res, warnings).dump(2) + "\n");
+    files.emplace_back(args.json,
+                       simulate_document(sc, job.plant, res, warnings, &health).dump(2) + "\n");
   }
   if (!args.csv.empty()) files.emplace_back(args.csv, trace_to_csv(res.trace));
   if (!args.report.empty()) {

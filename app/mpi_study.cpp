@@ -37,10 +37,13 @@ constexpr int kTag = 7;
 
 std::string encode(std::size_t job, const StudyOutcome& o) {
   nlohmann::json j = {{"status", o.status},
+                      {"health", o.health},
                       {"message", o.message},
                       {"m", {o.metrics.position_rsme, o.metrics.velocity_rsme,
                              o.metrics.max_position_error_after_settle, o.metrics.peak_force,
-                             o.metrics.saturated_fraction, o.peak_requested_force}},
+                             o.metrics.saturated_fraction, o.peak_requested_force,
+                             o.metrics.saturated_fraction_after_settle,
+                             o.metrics.force_step_after_settle}},
                       {"samples", {o.metrics.samples, o.metrics.samples_after_settle}}};
   return "D" + std::to_string(job) + "\n" + j.dump();
 }
@@ -51,6 +54,7 @@ std::size_t decode(const std::string& msg, StudyOutcome& o) {
   const nlohmann::json j = nlohmann::json::parse(msg.substr(nl + 1));
   o.ran = true;
   o.status = j["status"];
+  o.health = j["health"];
   o.message = j["message"];
   const auto& m = j["m"];
   o.metrics.position_rsme = m[0];
@@ -59,6 +63,8 @@ std::size_t decode(const std::string& msg, StudyOutcome& o) {
   o.metrics.peak_force = m[3];
   o.metrics.saturated_fraction = m[4];
   o.peak_requested_force = m[5];
+  o.metrics.saturated_fraction_after_settle = m[6];
+  o.metrics.force_step_after_settle = m[7];
   o.metrics.samples = j["samples"][0];
   o.metrics.samples_after_settle = j["samples"][1];
   return job;

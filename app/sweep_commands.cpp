@@ -237,10 +237,25 @@ int run_montecarlo(const SweepArgs& args) {
                x["n"].get<std::size_t>(), x["mean"].get<double>(), x["sd"].get<double>(),
                x["p5"].get<double>(), x["p50"].get<double>(), x["p95"].get<double>());
   }
-  fmt::print(summary(), "\nmeeting the spec (max |e| after {} s < {}): {}\n", sc.simulation.settle_time,
+  fmt::print(summary(), "\nmeeting the spec (max |e| after {} s < {}) and healthy: {}\n",
+             sc.simulation.settle_time,
              spec ? fmt::format("{:g} m, {}", *spec, spec_origin)
                   : fmt::format("n/a: {} has no paper spec; give --spec", controller_name(sc.controller.type)),
              spec ? fmt::format("{:.1f}%", 100.0 * sum["meeting_spec"].get<double>()) : std::string("n/a"));
+  if (sum["runs"].get<std::size_t>() > 0) {
+    std::string apart;
+    for (const auto& [name, share] : sum["unhealthy"].items()) {
+      apart += fmt::format("{}{} {:.1f}%", apart.empty() ? "" : ", ", name,
+                           100.0 * share.get<double>());
+    }
+    fmt::print(summary(), "healthy runs: {:.1f}%{}{}\n", 100.0 * sum["healthy"].get<double>(),
+               apart.empty() ? "" : "; not healthy: ", apart);
+    if (spec && sum["unhealthy_within_spec"].get<double>() > 0.0) {
+      fmt::print(summary(),
+                 "within the spec but not healthy (not counted as meeting it): {:.1f}%\n",
+                 100.0 * sum["unhealthy_within_spec"].get<double>());
+    }
+  }
   if (sum["runs"].get<std::size_t>() > 0) {
     fmt::print(summary(), "stopped on a safety status: {:.1f}%; invalid draws: {:.1f}%\n",
                100.0 * sum["stopped"].get<double>(), 100.0 * sum["invalid"].get<double>());

@@ -246,7 +246,16 @@ std::shared_ptr<Run> simulate_py(const PyScenario& s, const py::object& controll
     }
   }
   add_warnings(warnings, run_warnings(run->result, sc.simulation));
-  run->json = simulate_document(sc, run->plant, run->result, warnings);
+  // A Python law is not the scenario's: its stability is not analysed.
+  Health health;
+  if (controller.is_none()) {
+    health = assess_health(sc, run->result);
+  } else {
+    std::vector<double> state;
+    health = assess_health(sc, run->result.status, run->result.metrics, state);
+  }
+  for (const std::string& d : health.details) warnings.push_back("not healthy: " + d);
+  run->json = simulate_document(sc, run->plant, run->result, warnings, &health);
   return run;
 }
 

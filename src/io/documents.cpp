@@ -7,9 +7,13 @@
 
 namespace cpmsim {
 
+nlohmann::json health_to_json(const Health& h) {
+  return {{"healthy", h.healthy()}, {"violations", h.violations}, {"details", h.details}};
+}
+
 nlohmann::json simulate_document(const Scenario& scenario, const PlantSpec& plant,
                                  const SimulationResult& result,
-                                 const std::vector<std::string>& warnings) {
+                                 const std::vector<std::string>& warnings, const Health* health) {
   nlohmann::json j;
   j["schema"] = json_schema::simulate;
   j["scenario"] = scenario_to_json(scenario);
@@ -29,6 +33,7 @@ nlohmann::json simulate_document(const Scenario& scenario, const PlantSpec& plan
     }
     j["final_estimates"] = last;
   }
+  if (health != nullptr) j["health"] = health_to_json(*health);
   j["warnings"] = warnings;
   return j;
 }

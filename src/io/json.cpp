@@ -14,6 +14,8 @@ nlohmann::json metrics_to_json(const Metrics& m) {
           {"max_position_error_after_settle", m.max_position_error_after_settle},
           {"peak_force", m.peak_force},
           {"saturated_fraction", m.saturated_fraction},
+          {"saturated_fraction_after_settle", m.saturated_fraction_after_settle},
+          {"force_step_after_settle", m.force_step_after_settle},
           {"samples", m.samples}};
 }
 

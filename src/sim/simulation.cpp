@@ -99,24 +99,36 @@ Metrics compute_metrics(const Trace& trace, double settle_time) {
   if (m.samples == 0) return m;
   double sum_e2 = 0.0;
   double sum_v2 = 0.0;
-  std::size_t saturated = 0;
+  std::size_t saturated = 0, saturated_after = 0, steps = 0;
+  Eigen::Vector3d step_sum = Eigen::Vector3d::Zero();
   for (std::size_t k = 0; k < m.samples; ++k) {
     const double e2 = trace.e[k].squaredNorm();
     sum_e2 += e2;
     sum_v2 += trace.edot[k].squaredNorm();
+    const auto& s = trace.saturated[k];
+    const bool sat = s[0] || s[1] || s[2];
     if (trace.t[k] >= settle_time - 1e-12) {
       ++m.samples_after_settle;
       m.max_position_error_after_settle = std::max(m.max_position_error_after_settle,
                                                    std::sqrt(e2));
+      if (sat) ++saturated_after;
+      if (k > 0 && trace.t[k - 1] >= settle_time - 1e-12) {
+        step_sum += (trace.force[k] - trace.force[k - 1]).cwiseAbs();
+        ++steps;
+      }
     }
     m.peak_force = std::max(m.peak_force, trace.force[k].cwiseAbs().maxCoeff());
-    const auto& s = trace.saturated[k];
-    if (s[0] || s[1] || s[2]) ++saturated;
+    if (sat) ++saturated;
   }
   const double n = static_cast<double>(m.samples);
   m.position_rsme = std::sqrt(sum_e2 / n);
   m.velocity_rsme = std::sqrt(sum_v2 / n);
   m.saturated_fraction = static_cast<double>(saturated) / n;
+  if (m.samples_after_settle > 0) {
+    m.saturated_fraction_after_settle =
+        static_cast<double>(saturated_after) / static_cast<double>(m.samples_after_settle);
+  }
+  if (steps > 0) m.force_step_after_settle = step_sum.maxCoeff() / static_cast<double>(steps);
   return m;
 }
 

@@ -1,5 +1,7 @@
 #include "cpmsim/study/compare.hpp"
 
+#include <map>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -206,12 +208,37 @@ std::vector<double> metric_values(const CompareRun& r) {
 nlohmann::json summarize(const std::vector<const CompareRun*>& runs) {
   std::vector<std::string> statuses;
   std::vector<std::vector<double>> values;
+  std::size_t healthy = 0, total = 0;
+  std::map<std::string, std::size_t> violations;
   for (const CompareRun* r : runs) {
     if (!r->outcome.ran) continue;
+    ++total;
     statuses.push_back(r->outcome.status);
     values.push_back(metric_values(*r));
+    const std::string& h = r->outcome.health;
+    if (h == "healthy") {
+      ++healthy;
+    } else if (!h.empty()) {
+      std::size_t from = 0;
+      for (;;) {
+        const std::size_t plus = h.find('+', from);
+        ++violations[h.substr(from, plus == std::string::npos ? std::string::npos : plus - from)];
+        if (plus == std::string::npos) break;
+        from = plus + 1;
+      }
+    }
   }
-  return summarize_runs(statuses, values, compare_metric_names());
+  nlohmann::json s = summarize_runs(statuses, values, compare_metric_names());
+  const auto share = [&](std::size_t k) {
+    return total > 0 ? nlohmann::json(static_cast<double>(k) / static_cast<double>(total))
+                     : nlohmann::json(nullptr);
+  };
+  // Healthy robots apart from the others (health.hpp).
+  s["healthy"] = share(healthy);
+  nlohmann::json v = nlohmann::json::object();
+  for (const auto& [name, n] : violations) v[name] = share(n);
+  s["unhealthy"] = v;
+  return s;
 }
 
 std::string csv_field(const std::string& s) {
@@ -256,6 +283,7 @@ nlohmann::json compare_json(const ComparePlan& plan, const CompareResult& result
       r["lambda"] = vec_to_json(c.lambda);
     }
     r["status"] = run.outcome.status;
+    r["health"] = run.outcome.health;
     r["message"] = run.outcome.message;
     const std::vector<double> v = metric_values(run);
     for (std::size_t i = 0; i < names.size(); ++i) r[names[i]] = v[i];
@@ -274,13 +302,14 @@ nlohmann::json compare_json(const ComparePlan& plan, const CompareResult& result
 }
 
 std::string compare_csv(const ComparePlan& plan, const CompareResult& result) {
-  std::string out = "controller,type,friction_compensation,run,status";
+  std::string out = "controller,type,friction_compensation,run,status,health";
   for (const std::string& m : compare_metric_names()) out += "," + m;
   out += ",message\n";
   const auto line = [&](const CompareEntry& entry, const std::string& run, const CompareRun& r) {
     if (!r.outcome.ran) return;
-    out += fmt::format("{},{},{},{},{}", entry.label(), entry.type,
-                       entry.friction_compensation ? "true" : "false", run, r.outcome.status);
+    out += fmt::format("{},{},{},{},{},{}", entry.label(), entry.type,
+                       entry.friction_compensation ? "true" : "false", run, r.outcome.status,
+                       r.outcome.health);
     for (double v : metric_values(r)) out += fmt::format(",{}", v);
     out += "," + csv_field(r.outcome.message) + "\n";
   };

@@ -1,6 +1,9 @@
 #include "cpmsim/study/study.hpp"
 
+#include "cpmsim/study/health.hpp"
+
 #include <algorithm>
+#include <map>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -266,6 +269,7 @@ StudyOutcome run_study_job(const StudyPlan& plan, std::size_t job, SimulationRes
     if (!r.status.ok()) out.message = r.status.message();
     out.metrics = r.metrics;
     out.peak_requested_force = r.peak_requested_force;
+    out.health = assess_health(sc, r).label();
     if (result != nullptr) *result = std::move(r);
   } catch (const InputError& e) {
     out.status = "invalid";
@@ -310,6 +314,7 @@ std::vector<std::string> csv_header(const StudyPlan& plan) {
     }
   }
   h.push_back("status");
+  h.push_back("health");
   for (const std::string& m : study_metric_names()) h.push_back(m);
   h.push_back("message");
   return h;
@@ -387,6 +392,7 @@ nlohmann::json json_row(const StudyPlan& plan, std::size_t job, const StudyOutco
     r["draws"] = dj;
   }
   r["status"] = o.status;
+  r["health"] = o.health;
   r["message"] = o.message;
   const auto& names = study_metric_names();
   for (std::size_t i = 0; i < names.size(); ++i) {
@@ -406,6 +412,7 @@ std::string study_csv(const StudyPlan& plan, const std::vector<StudyOutcome>& ou
     if (!o.ran) continue;
     std::vector<std::string> f = csv_job_fields(plan, j);
     f.push_back(o.status);
+    f.push_back(o.health);
     for (std::size_t i = 0; i < names.size(); ++i) {
       f.push_back(has_metrics(o) ? number(metric(o.metrics, o.peak_requested_force, i)) : "");
     }
@@ -454,6 +461,7 @@ void read_study_results(const StudyPlan& plan, const std::filesystem::path& path
       StudyOutcome o;
       o.ran = true;
       o.status = r.at("status").get<std::string>();
+      o.health = r.at("health").get<std::string>();
       o.message = r.at("message").get<std::string>();
       for (std::size_t i = 0; i < names.size(); ++i) {
         if (!r.at(names[i]).is_null()) set_metric(o, i, r.at(names[i]).get<double>());
@@ -482,6 +490,7 @@ void read_study_results(const StudyPlan& plan, const std::filesystem::path& path
     o.ran = true;
     std::size_t c = expect.size();
     o.status = f[c++];
+    o.health = f[c++];
     for (std::size_t i = 0; i < names.size(); ++i, ++c) {
       if (!f[c].empty()) set_metric(o, i, parse_double(f[c], where));
     }
@@ -635,22 +644,45 @@ nlohmann::json summarize_study_rows(const nlohmann::json& rows, std::optional<do
   const auto& names = study_metric_names();
   std::vector<std::string> statuses;
   std::vector<std::vector<double>> values;
-  std::size_t meeting = 0;
+  std::size_t meeting = 0, healthy = 0, unhealthy_meeting = 0;
+  std::map<std::string, std::size_t> violations;
   for (const nlohmann::json& r : rows) {
     statuses.push_back(r.at("status").get<std::string>());
+    const std::string health = r.value("health", std::string());
+    const bool is_healthy = health == "healthy";
+    if (is_healthy) ++healthy;
+    if (!is_healthy && !health.empty()) {
+      std::size_t from = 0;
+      for (;;) {
+        const std::size_t plus = health.find('+', from);
+        ++violations[health.substr(from, plus == std::string::npos ? std::string::npos : plus - from)];
+        if (plus == std::string::npos) break;
+        from = plus + 1;
+      }
+    }
     std::vector<double> v;
     if (statuses.back() == "ok") {
       for (const std::string& n : names) v.push_back(r.at(n).get<double>());
-      if (spec && r.at("max_position_error_after_settle").get<double>() < *spec) ++meeting;
+      if (spec && r.at("max_position_error_after_settle").get<double>() < *spec) {
+        // A run meets the spec only when it is healthy (health.hpp).
+        (is_healthy ? meeting : unhealthy_meeting) += 1;
+      }
     }
     values.push_back(std::move(v));
   }
   nlohmann::json s = summarize_runs(statuses, values, names);
   const std::size_t total = rows.size();
+  const auto share = [&](std::size_t k) {
+    return total > 0 ? nlohmann::json(static_cast<double>(k) / static_cast<double>(total))
+                     : nlohmann::json(nullptr);
+  };
+  s["healthy"] = share(healthy);
+  nlohmann::json v = nlohmann::json::object();
+  for (const auto& [name, n] : violations) v[name] = share(n);
+  s["unhealthy"] = v;
   s["spec"] = spec ? nlohmann::json(*spec) : nlohmann::json(nullptr);
-  s["meeting_spec"] = spec && total > 0
-                          ? nlohmann::json(static_cast<double>(meeting) / static_cast<double>(total))
-                          : nlohmann::json(nullptr);
+  s["meeting_spec"] = spec ? share(meeting) : nlohmann::json(nullptr);
+  s["unhealthy_within_spec"] = spec ? share(unhealthy_meeting) : nlohmann::json(nullptr);
   return s;
 }
 

@@ -15,6 +15,7 @@
 #include "cpmsim/error.hpp"
 #include "cpmsim/sim/simulation.hpp"
 #include "cpmsim/study/paper.hpp"
+#include "cpmsim/study/health.hpp"
 #include "cpmsim/study/stability.hpp"
 
 namespace cpmsim {
@@ -199,6 +200,13 @@ void judge(TuneResult& r, const Scenario& sc, const TuneOptions& opt, double per
         rep.gain_margin ? fmt::format("{:.4g}", *rep.gain_margin) : std::string("> 1e6"),
         std::isfinite(rep.delay_margin) ? fmt::format("{:.4g} s", rep.delay_margin)
                                         : std::string("unbounded"));
+  }
+  // The final run must be healthy (health.hpp; its stability is the margins' above).
+  const Health health = assess_health(s, r.outcome.status, r.outcome.metrics, {});
+  if (!health.healthy()) {
+    r.ok = false;
+    r.message += "; the run is NOT healthy: " + health.details.front();
+    for (std::size_t i = 1; i < health.details.size(); ++i) r.message += "; " + health.details[i];
   }
   const Metrics& m = r.outcome.metrics;
   if (r.spec && !spec_searched &&

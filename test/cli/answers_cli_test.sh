@@ -25,8 +25,8 @@ kp = 12691.0
 kd = 436.0'
 run simulate "$TMP/saturated.toml" --json "$TMP/saturated.json"
 [ $RC -eq 0 ] && has "$TMP/err" "cpmsim: warning: an actuator is at its force limit in" &&
-  json "$TMP/saturated.json" "d['metrics']['saturated_fraction'] > 0.5 and len(d['warnings']) == 1 and 'at its force limit' in d['warnings'][0]"
-result "a run saturated most of the time warns (stderr and JSON)" $?
+  json "$TMP/saturated.json" "d['metrics']['saturated_fraction'] > 0.5 and 'at its force limit' in d['warnings'][0] and not d['health']['healthy'] and 'saturation' in d['health']['violations'] and any(w.startswith('not healthy: ') for w in d['warnings'])"
+result "a run saturated most of the time warns and is not healthy (stderr and JSON)" $?
 
 # ---- settle_time after the run ---------------------------------------------------------------
 scenario settle '[simulation]

@@ -13,6 +13,7 @@
 #include "cpmsim/plant/plant_spec.hpp"
 #include "cpmsim/sim/simulation.hpp"
 #include "cpmsim/study/feasibility.hpp"
+#include "cpmsim/study/health.hpp"
 #include "cpmsim/study/paper.hpp"
 #include "cpmsim/study/stability.hpp"
 #include "cpmsim/study/tuning.hpp"
@@ -21,9 +22,14 @@ namespace cpmsim {
 
 /// `simulate --json`: the scenario, the plant it ran on, status, metrics, counts, the final
 /// estimates of a law with a state (adaptive) and the warnings.
+/// With `health`, also "health": {"healthy", "violations" (names), "details"} (health.hpp).
 nlohmann::json simulate_document(const Scenario& scenario, const PlantSpec& plant,
                                  const SimulationResult& result,
-                                 const std::vector<std::string>& warnings);
+                                 const std::vector<std::string>& warnings,
+                                 const Health* health = nullptr);
+
+/// {"healthy": bool, "violations": [...], "details": [...]}.
+nlohmann::json health_to_json(const Health& health);
 
 /// A row of `table3 --json`: the metrics, the paper's gains and values, the error spec and
 /// whether it is met, status, counts and the run's warnings (run_warnings with `options`).

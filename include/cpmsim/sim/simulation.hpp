@@ -123,6 +123,12 @@ struct Metrics {
   double max_position_error_after_settle = 0.0;  ///< max |e| for t >= settle_time [m]
   double peak_force = 0.0;         ///< max |F_i| over samples and actuators [N]
   double saturated_fraction = 0.0;  ///< fraction of samples with any actuator saturated
+  /// The same over the samples with t >= settle_time (0 when there are none).
+  double saturated_fraction_after_settle = 0.0;
+  /// The applied force's mean step between consecutive samples with t >= settle_time, for the
+  /// actuator where it is largest [N]: a loop that limit-cycles jumps by a sizeable share of the
+  /// force limit every sample, a smooth one by a fraction of a newton.
+  double force_step_after_settle = 0.0;
   std::size_t samples = 0;
   /// Samples with t >= settle_time, those max_position_error_after_settle covers (0: it covers
   /// none and reads 0).

@@ -69,6 +69,9 @@ struct StudyOutcome {
   std::string message;  ///< empty for "ok"
   Metrics metrics;      ///< absent (zero) for invalid and error
   double peak_requested_force = 0.0;  ///< [N]
+  /// Health::label() of the run (health.hpp): "healthy" or the violations joined by "+"; empty
+  /// for invalid and error.
+  std::string health;
 };
 
 /// The job's overrides (the fixed ones, the point's values, the run's draws) and, if asked, its
