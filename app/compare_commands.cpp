@@ -25,7 +25,14 @@ extern "C" void on_compare_interrupt(int) { g_compare_cancel.store(true); }
 int run_compare(const CompareArgs& args) {
   std::signal(SIGINT, on_compare_interrupt);
   std::vector<Override> fixed;
-  for (const std::string& a : args.set) fixed.push_back(parse_override(a));
+  std::vector<LawOverride> per_law;
+  for (const std::string& a : args.set) {
+    if (std::optional<LawOverride> o = parse_law_override(a)) {
+      per_law.push_back(std::move(*o));
+    } else {
+      fixed.push_back(parse_override(a));
+    }
+  }
   for (const std::string* out : {&args.csv, &args.json, &args.report}) {
     if (!out->empty()) check_output_path(*out);
   }
@@ -35,7 +42,7 @@ int run_compare(const CompareArgs& args) {
   const ComparePlan plan =
       plan_compare(read_scenario_text(args.scenario), args.scenario, std::move(fixed),
                    parse_compare_controllers(args.controllers), args.runs, args.seed,
-                   args.anfis_model);
+                   args.anfis_model, per_law);
   const Scenario& sc = plan.nominal.front().base;
   for (const std::string& n : sc.notes) std::fprintf(stderr, "cpmsim: note: %s\n", n.c_str());
   for (const std::string& n : plan.notes) std::fprintf(stderr, "cpmsim: note: %s\n", n.c_str());

@@ -321,6 +321,14 @@ int main(int argc, char** argv) {
       "feasibility", "Forces the trajectory needs against max_force, the fastest feasible time "
                      "scaling, and the smallest singularity margin");
   feasibility->add_option("scenario", fe.scenario, "Scenario file (TOML)")->required();
+  feasibility->add_option("--margin", fe.margin,
+                          "Headroom asked of the actuators, a share of max_force: feasible when "
+                          "every |F_i| <= max_force x (1 - margin); the speed factor keeps it")
+      ->capture_default_str();
+  feasibility->add_option("--robot", fe.robot,
+                          "Whose inverse dynamics: plant (the robot simulated, with its friction) "
+                          "or model (the controller's, with its own)")
+      ->capture_default_str();
   feasibility->add_option("--json", fe.json, "Write the analysis as JSON");
   add_plant_options(feasibility, fe.plant, fe.link2);
   add_set_option(feasibility, fe.set);
@@ -534,7 +542,12 @@ int main(int argc, char** argv) {
                       "Write an HTML report of the laws' runs on the scenario to FILE.html");
   compare->add_option("--report-assets", cmp.report_assets,
                       "Folder of the report's npm libraries (default: see simulate --help)");
-  add_set_option(compare, cmp.set);
+  compare->add_option("--set", cmp.set,
+                      "Override a scenario key for every law, KEY=VALUE, or for one law only, "
+                      "LAW:KEY=VALUE (computed_torque:controller.kp=40000; LAW+fc: that entry "
+                      "alone); repeatable, validated as the file's keys")
+      ->allow_extra_args(false)
+      ->type_name("[LAW:]KEY=VALUE");
 
   MergeArgs me;
   CLI::App* merge = app.add_subcommand(

@@ -223,11 +223,20 @@ int run_tune(const TuneArgs& args) {
 int run_feasibility(const FeasibilityArgs& args) {
   const Scenario sc = with_plant(load_scenario_with(args.scenario, args.set), args.plant, args.link2);
   if (!args.json.empty()) check_output_path(args.json);
-  const FeasibilityReport f = analyse_feasibility(sc);
+  FeasibilityOptions options;
+  options.margin = args.margin;
+  if (args.robot == "model") {
+    options.robot = ForceRobot::model;
+  } else if (args.robot != "plant") {
+    throw InputError(fmt::format("--robot {}: expected plant or model", args.robot), "--robot");
+  }
+  const FeasibilityReport f = analyse_feasibility(sc, options);
   const double T = plan_simulation(sc.simulation, sc.trajectory.duration()).duration;
   fmt::print(summary(),
-             "{}: {} trajectory, {} s, inverse dynamics at {} times (every RK4 step)\n\n",
-             sc.source, sc.trajectory.type_name(), T, f.times);
+             "{}: {} trajectory, {} s, inverse dynamics at {} times (every RK4 step) of {}, {}\n\n",
+             sc.source, sc.trajectory.type_name(), T, f.times,
+             f.robot == ForceRobot::plant ? "the plant's robot" : "the controller's model",
+             f.with_friction ? "friction included" : "without friction");
   const char* axis = "xyz";
   for (int i = 0; i < 3; ++i) {
     fmt::print(summary(),
@@ -235,23 +244,36 @@ int run_feasibility(const FeasibilityArgs& args) {
                axis[i], f.peak_force[i], f.peak_time[i], 100.0 * f.peak_force[i] / f.max_force,
                f.max_force);
   }
-  fmt::print(summary(), "\n  at the nominal speed: {}\n",
-             f.feasible ? "feasible" : "INFEASIBLE (an actuator needs more than max_force)");
+  const double pct = 100.0 * f.margin;
+  std::string verdict;
+  if (!f.feasible) {
+    verdict = "INFEASIBLE (an actuator needs more than max_force)";
+  } else if (f.feasible_with_margin) {
+    verdict = fmt::format("feasible with {:.1f}% headroom (at least the {:g}% asked)",
+                          100.0 * f.headroom, pct);
+  } else {
+    verdict = fmt::format("feasible, but with only {:.1f}% headroom (less than the {:g}% asked: "
+                          "--margin)",
+                          100.0 * f.headroom, pct);
+  }
+  fmt::print(summary(), "\n  at the nominal speed: {}\n", verdict);
   std::string speed;
+  const std::string keep = pct > 0.0 ? fmt::format(" (keeping {:g}% headroom)", pct) : "";
   if (std::isinf(f.max_speed_factor)) {
-    speed = "no speed is limiting: the forces do not grow with speed beyond max_force";
+    speed = "no speed up to 1e6 times the nominal is limiting";
   } else if (f.max_speed_factor == 0.0) {
-    speed = "no uniform time scaling is feasible: gravity alone needs more than max_force";
+    speed = "no uniform time scaling is feasible" + keep;
   } else if (f.max_speed_factor >= 1.0) {
     speed = fmt::format(
-        "the path can run up to {:.4f}x faster (in {:.4g} s instead of {:.4g} s); actuator {} "
-        "then reaches max_force near t = {:.4f} s of the nominal timing",
-        f.max_speed_factor, T / f.max_speed_factor, T, f.limiting_actuator + 1, f.limiting_time);
+        "the path can run up to {:.4f}x faster{} (in {:.4g} s instead of {:.4g} s); actuator {} "
+        "then reaches the limit near t = {:.4f} s of the nominal timing",
+        f.max_speed_factor, keep, T / f.max_speed_factor, T, f.limiting_actuator + 1,
+        f.limiting_time);
   } else {
     speed = fmt::format(
-        "the path must be slowed down {:.4f}x (to {:.4g} s instead of {:.4g} s) to keep actuator "
-        "{} within max_force (limiting near t = {:.4f} s of the nominal timing)",
-        1.0 / f.max_speed_factor, T / f.max_speed_factor, T, f.limiting_actuator + 1,
+        "the path must be slowed down {:.4f}x{} (to {:.4g} s instead of {:.4g} s); actuator {} "
+        "limits near t = {:.4f} s of the nominal timing",
+        1.0 / f.max_speed_factor, keep, T / f.max_speed_factor, T, f.limiting_actuator + 1,
         f.limiting_time);
   }
   fmt::print(summary(), "  fastest uniform time scaling: {}\n", speed);
@@ -272,8 +294,9 @@ int run_feasibility(const FeasibilityArgs& args) {
   j["warnings"] = warnings;
   add_plant_if_not_default(j, sc.plant);
   write_json(args.json, j);
-  // An infeasible path is a study that found nothing, as for tune and postures.
-  return f.feasible ? kOk : kNoSolution;
+  // A path infeasible, or without the headroom asked, is a study that found nothing, as for tune
+  // and postures.
+  return f.feasible_with_margin ? kOk : kNoSolution;
 }
 
 namespace {

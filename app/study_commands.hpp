@@ -35,6 +35,8 @@ int run_tune(const TuneArgs& args);
 struct FeasibilityArgs {
   std::string scenario;
   std::vector<std::string> set;  // --set KEY=VALUE overrides, in order
+  double margin = 0.1;           // headroom asked, a share of max_force
+  std::string robot = "plant";   // plant or model
   std::string json;
   std::string plant;  // empty: the scenario's [plant]
   std::string link2;

@@ -101,7 +101,12 @@ nlohmann::json feasibility_document(const Scenario& scenario, const FeasibilityR
   j["max_force"] = f.max_force;
   j["peak_force"] = vec_to_json(f.peak_force);
   j["peak_time"] = vec_to_json(f.peak_time);
+  j["robot"] = force_robot_name(f.robot);
+  j["friction"] = f.with_friction;
   j["feasible"] = f.feasible;
+  j["margin"] = f.margin;
+  j["headroom"] = f.headroom;
+  j["feasible_with_margin"] = f.feasible_with_margin;
   j["max_speed_factor"] = std::isinf(f.max_speed_factor) ? nlohmann::json("inf")
                                                          : nlohmann::json(f.max_speed_factor);
   j["min_speed_factor"] = f.min_speed_factor;

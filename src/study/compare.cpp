@@ -84,9 +84,24 @@ bool scenario_names_anfis_model(const std::string& text, const std::vector<Overr
 
 }  // namespace
 
+std::optional<LawOverride> parse_law_override(const std::string& argument) {
+  const std::size_t eq = argument.find('=');
+  const std::size_t colon = argument.find(':');
+  if (colon == std::string::npos || (eq != std::string::npos && colon > eq)) return std::nullopt;
+  std::string law = argument.substr(0, colon);
+  const std::string type = law.size() > 3 && law.compare(law.size() - 3, 3, "+fc") == 0
+                               ? law.substr(0, law.size() - 3)
+                               : law;
+  if (!controller_from_name(type)) return std::nullopt;
+  LawOverride o{law, parse_override(argument.substr(colon + 1))};
+  o.override.origin = "--set " + argument;
+  return o;
+}
+
 ComparePlan plan_compare(std::string text, std::string source, std::vector<Override> overrides,
                          const CompareSelection& controllers, std::size_t runs,
-                         std::uint64_t seed, const std::string& anfis_model) {
+                         std::uint64_t seed, const std::string& anfis_model,
+                         const std::vector<LawOverride>& per_law) {
   if (controllers.types.empty()) {
     throw InputError("compare: no controller to compare", "--controllers");
   }
@@ -135,6 +150,22 @@ ComparePlan plan_compare(std::string text, std::string source, std::vector<Overr
     plan.entries.push_back(std::move(entry));
   }
   if (plan.entries.empty()) throw InputError("compare: no controller to compare", "--controllers");
+  for (const LawOverride& lo : per_law) {
+    bool any = false;
+    for (CompareEntry& e : plan.entries) {
+      if (e.type == lo.law || e.label() == lo.law) {
+        e.overrides.push_back(lo.override);
+        any = true;
+      }
+    }
+    if (!any) {
+      std::string laws;
+      for (const CompareEntry& e : plan.entries) laws += (laws.empty() ? "" : ", ") + e.label();
+      throw InputError(fmt::format("{}: {} is not one of the compared laws ({})",
+                                   lo.override.origin, lo.law, laws),
+                       "--set");
+    }
+  }
   for (const CompareEntry& e : plan.entries) {
     std::vector<Override> o = overrides;
     o.insert(o.end(), e.overrides.begin(), e.overrides.end());

@@ -9,27 +9,50 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include <Eigen/Eigenvalues>
 #include <fmt/format.h>
 
 #include "cpmsim/dynamics/dynamics.hpp"
+#include "cpmsim/error.hpp"
 
 namespace cpmsim {
 
-FeasibilityReport analyse_feasibility(const Scenario& sc) {
-  // The real robot: [plant]'s parameters (each [robot]'s unless set).
-  const Model model(sc.plant.robot_for(sc.robot));
+const char* force_robot_name(ForceRobot robot) {
+  return robot == ForceRobot::model ? "model" : "plant";
+}
+
+FeasibilityReport analyse_feasibility(const Scenario& sc, const FeasibilityOptions& options) {
+  if (!(options.margin >= 0.0) || !(options.margin < 1.0)) {
+    throw InputError(fmt::format("--margin = {}: must be in [0, 1) (a share of max_force)",
+                                 options.margin),
+                     "margin");
+  }
+  const bool on_plant = options.robot == ForceRobot::plant;
+  // The robot of the forces: the real one ([plant]'s parameters, each [robot]'s unless set), or
+  // the controller's model.
+  const Model model(on_plant ? sc.plant.robot_for(sc.robot) : sc.robot);
   const FrictionParams& friction = sc.plant.friction;
-  const bool with_friction = friction.any();
+  const Eigen::Vector3d& fv = sc.robot.viscous;
+  const Eigen::Vector3d& fc = sc.robot.coulomb;
+  const double eps = sc.controller.friction_smoothing;
+  const bool with_friction =
+      on_plant ? friction.any() : ((fv.array() != 0.0).any() || (fc.array() != 0.0).any());
+  const auto friction_force = [&](int i, double v) {
+    if (!on_plant) return fv[i] * v + fc[i] * std::tanh(v / eps);
+    return friction.model == FrictionModel::lugre ? lugre_steady_force(friction, i, v)
+                                                  : stribeck_force(friction, i, v);
+  };
   const SimulationPlan plan = plan_simulation(sc.simulation, sc.trajectory.duration());
   const double fmax = sc.actuators.max_force;
+  const double limit = fmax * (1.0 - options.margin);
   const double inf = std::numeric_limits<double>::infinity();
   FeasibilityReport rep;
   rep.max_force = fmax;
-  rep.feasible = true;
-  // Feasible s^2 in [lo2, hi2].
-  double lo2 = 0.0, hi2 = inf;
+  rep.margin = options.margin;
+  rep.robot = options.robot;
+  rep.with_friction = with_friction;
   DynamicsData data;
 #if defined(CPMSIM_WITH_MUJOCO)
   // On the MuJoCo plant its own inverse dynamics (open tree, projected on the sliders): F at the
@@ -37,7 +60,7 @@ FeasibilityReport analyse_feasibility(const Scenario& sc) {
   // exactly as for ours).
   validate(sc.plant);
   std::unique_ptr<MujocoPlant> mujoco;
-  if (sc.plant.kind == PlantKind::mujoco) {
+  if (on_plant && sc.plant.kind == PlantKind::mujoco) {
     MjcfOptions mo;
     mo.link2 = sc.plant.link2;
     mo.timestep = sc.simulation.dt;
@@ -48,7 +71,13 @@ FeasibilityReport analyse_feasibility(const Scenario& sc) {
   validate(sc.plant);
 #endif
   [[maybe_unused]] const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
+  // Per examined time: the part of the force that scales with s^2 (M q'' + G q' q'), gravity,
+  // the velocity (friction at s times it), and the time.
+  std::vector<Eigen::Vector3d> D, Kv, V;
+  std::vector<double> T;
   Eigen::Vector3d K;
+  double lo2 = 0.0;
+  bool gravity_alone = false;
   for (std::int64_t k = 0; k <= plan.total_steps; ++k) {
     const double t = static_cast<double>(k) * sc.simulation.dt;
     const TrajectoryPoint p = sc.trajectory.at(t);
@@ -70,14 +99,6 @@ FeasibilityReport analyse_feasibility(const Scenario& sc) {
       rep.max_mass_condition = cond;
       rep.max_mass_condition_time = t;
     }
-    const Eigen::Vector3d Dv = F - K;  // the part that scales with s^2
-    if (with_friction) {
-      // The sliders' friction at the nominal speed (LuGre: its steady state at that velocity).
-      for (int i = 0; i < 3; ++i) {
-        F[i] += friction.model == FrictionModel::lugre ? lugre_steady_force(friction, i, p.qd[i])
-                                                       : stribeck_force(friction, i, p.qd[i]);
-      }
-    }
     for (int i = 0; i < 3; ++i) {
       const double m = singularity_measure(data.kin, i);
       if (m < rep.min_singularity_measure) {
@@ -86,35 +107,94 @@ FeasibilityReport analyse_feasibility(const Scenario& sc) {
         rep.min_singularity_time = t;
         rep.min_singularity_point = p.q;
       }
-      if (std::abs(F[i]) > rep.peak_force[i]) {
-        rep.peak_force[i] = std::abs(F[i]);
-        rep.peak_time[i] = t;
-      }
-      if (std::abs(F[i]) > fmax) rep.feasible = false;
-      // |s^2 D + K| <= fmax.
-      const double d = Dv[i];
+      // The slowest feasible speed (frictionless): |s^2 d + K| <= limit.
+      const double d = F[i] - K[i];
       if (d == 0.0) {
-        if (std::abs(K[i]) > fmax) hi2 = -1.0;  // no speed helps
+        if (std::abs(K[i]) > limit) gravity_alone = true;
         continue;
       }
-      double a = (-fmax - K[i]) / d;
-      double b = (fmax - K[i]) / d;
+      double a = (-limit - K[i]) / d, b = (limit - K[i]) / d;
       if (a > b) std::swap(a, b);
       lo2 = std::max(lo2, a);
-      if (b < hi2) {
-        hi2 = b;
-        rep.limiting_actuator = i;
-        rep.limiting_time = t;
+    }
+    D.push_back(F - K);
+    Kv.push_back(K);
+    V.push_back(p.qd);
+    T.push_back(t);
+  }
+  // The largest |F_i| / bound at speed factor s, and where.
+  struct Worst {
+    double ratio = 0.0;
+    int actuator = -1;
+    std::size_t index = 0;
+  };
+  const auto worst_at = [&](double s, double bound) {
+    Worst w;
+    for (std::size_t k = 0; k < D.size(); ++k) {
+      for (int i = 0; i < 3; ++i) {
+        const double f = s * s * D[k][i] + Kv[k][i] + (with_friction ? friction_force(i, s * V[k][i]) : 0.0);
+        const double r = std::abs(f) / bound;
+        if (r > w.ratio) {
+          w = {r, i, k};
+        }
+      }
+    }
+    return w;
+  };
+  // The nominal speed: the peaks (friction included), the verdicts.
+  for (std::size_t k = 0; k < D.size(); ++k) {
+    for (int i = 0; i < 3; ++i) {
+      const double f = std::abs(D[k][i] + Kv[k][i] + (with_friction ? friction_force(i, V[k][i]) : 0.0));
+      if (f > rep.peak_force[i]) {
+        rep.peak_force[i] = f;
+        rep.peak_time[i] = T[k];
       }
     }
   }
-  if (hi2 < lo2 || hi2 < 0.0) {
-    rep.max_speed_factor = 0.0;
-    rep.min_speed_factor = 0.0;
+  const double peak = rep.peak_force.maxCoeff();
+  rep.feasible = peak <= fmax;
+  rep.feasible_with_margin = peak <= limit;
+  rep.headroom = std::isfinite(fmax) ? 1.0 - peak / fmax : 1.0;
+  // The fastest uniform time scaling within the limit with its headroom: bisection on the same
+  // force function (at s = 1 it is the peaks'), so the factor is >= 1 exactly when the nominal
+  // speed is feasible with the margin.
+  const auto ok = [&](double s) { return worst_at(s, limit).ratio <= 1.0; };
+  if (!std::isfinite(limit) || D.empty()) {
+    rep.max_speed_factor = inf;
   } else {
-    rep.max_speed_factor = std::isinf(hi2) ? inf : std::sqrt(hi2);
-    rep.min_speed_factor = std::sqrt(lo2);
+    double lo = 0.0, hi = 0.0;
+    if (rep.feasible_with_margin) {
+      lo = 1.0;
+      hi = 2.0;
+      while (hi <= 1e6 && ok(hi)) {
+        lo = hi;
+        hi *= 2.0;
+      }
+    } else {
+      hi = 1.0;
+      lo = 0.5;
+      while (lo >= 1e-6 && !ok(lo)) {
+        hi = lo;
+        lo *= 0.5;
+      }
+    }
+    if (hi > 1e6) {
+      rep.max_speed_factor = inf;
+    } else if (lo < 1e-6) {
+      rep.max_speed_factor = 0.0;
+    } else {
+      for (int it = 0; it < 200 && hi - lo > 1e-9 * lo; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (ok(mid) ? lo : hi) = mid;
+      }
+      rep.max_speed_factor = lo;
+      // The binding actuator just past the factor.
+      const Worst w = worst_at(hi, limit);
+      rep.limiting_actuator = w.actuator;
+      rep.limiting_time = T[w.index];
+    }
   }
+  rep.min_speed_factor = gravity_alone || rep.max_speed_factor == 0.0 ? 0.0 : std::sqrt(lo2);
   return rep;
 }
 

@@ -140,4 +140,26 @@ assert a["metrics"] == b["metrics"], (a["metrics"], b["metrics"])
 assert a["scenario"]["controller"] == b["scenario"]["controller"], (a["scenario"]["controller"], b["scenario"]["controller"])
 assert a["scenario"]["controller"]["type"] == "pd_gravity"
 PY
+# Per-law overrides: `--set LAW:KEY=VALUE` changes that law only, its row equal to simulate with
+# the key set; LAW+fc that entry alone; a law not compared, or a key the law rejects, is exit 2
+# naming it.
+"$cli" compare "$sc" --controllers pd,computed_torque --set computed_torque:controller.kp=40000 \
+  --set computed_torque:controller.kd=400 --set pd+fc:controller.kd=300 --json "$tmp/law.json" > /dev/null
+"$cli" simulate "$sc" --set controller.type=computed_torque --set controller.kp=40000 \
+  --set controller.kd=400 --json "$tmp/ct_law.json" > /dev/null
+"$py" - "$tmp/law.json" "$tmp/ct_law.json" "$tmp/c1.json" <<'PY'
+import json, sys
+law, ct, base = (json.load(open(f)) for f in sys.argv[1:])
+rows = {r["controller"]: r for r in law["results"]}
+ref = {r["controller"]: r for r in base["results"]}
+for name in ("computed_torque", "computed_torque+fc"):
+    assert rows[name]["kp"] == [40000.0] * 3 and rows[name]["kd"] == [400.0] * 3, rows[name]
+assert rows["computed_torque"]["position_rsme"] == ct["metrics"]["position_rsme"]
+# pd keeps its own gains; pd+fc alone takes Kd = 300.
+assert rows["pd"]["kd"] == ref["pd"]["kd"] and rows["pd"]["position_rsme"] == ref["pd"]["position_rsme"]
+assert rows["pd+fc"]["kd"] == [300.0] * 3 and rows["pd+fc"]["kp"] == ref["pd+fc"]["kp"]
+PY
+expect_error "adaptive is not one of the compared laws" "$sc" --controllers pd --set adaptive:controller.kd=10
+expect_error "--set adaptive:controller.kp=1" "$sc" --controllers adaptive --set adaptive:controller.kp=1
+
 echo "compare_cli_test: ok"

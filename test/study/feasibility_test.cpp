@@ -30,7 +30,9 @@ double peak_force(const Model& model, const Trajectory& tr, double duration, int
 
 TEST(Feasibility, SpeedFactorOfThePaperCircle) {
   const Scenario sc = paper_scenario();
-  const FeasibilityReport f = analyse_feasibility(sc);
+  FeasibilityOptions full;
+  full.margin = 0.0;  // to max_force itself
+  const FeasibilityReport f = analyse_feasibility(sc, full);
   EXPECT_EQ(f.times, 40001u);
   EXPECT_TRUE(f.feasible);
   const Model model(sc.robot);
@@ -48,6 +50,11 @@ TEST(Feasibility, SpeedFactorOfThePaperCircle) {
   EXPECT_NEAR(faster(f.max_speed_factor), 120.0, 1e-3);
   EXPECT_LT(faster(0.99 * f.max_speed_factor), 120.0);
   EXPECT_GT(faster(1.01 * f.max_speed_factor), 120.0);
+  // With the default 10% headroom: 108 N at its factor.
+  const FeasibilityReport h = analyse_feasibility(sc);
+  EXPECT_NEAR(faster(h.max_speed_factor), 108.0, 1e-3);
+  EXPECT_TRUE(h.feasible_with_margin);
+  EXPECT_NEAR(h.headroom, 1.0 - f.peak_force.maxCoeff() / 120.0, 1e-15);
   EXPECT_GT(f.min_singularity_measure, 0.0);
   EXPECT_LE(f.min_singularity_measure, 1.0);
 }
@@ -74,6 +81,54 @@ TEST(Feasibility, GravityAloneBeyondTheLimit) {
   EXPECT_EQ(f.max_speed_factor, 0.0);
 }
 
+// With friction the factor is the real one: the circle re-timed by it needs, by the plant's
+// inverse dynamics plus its friction at the new speed (computed here), the limit to 0.1%; and at
+// the boundary the verdict and the factor agree (the 1.0747x claimed, 1.0021x true).
+TEST(Feasibility, WithFrictionTheFactorIsTheRealOneAndAgreesWithTheVerdict) {
+  const Scenario sc = parse_scenario(
+      "[plant.friction]\ncoulomb = [3, 3, 4]\nbreakaway = [4, 4, 5]\nviscous = [10, 10, 12]\n",
+      "f.toml");
+  FeasibilityOptions full;
+  full.margin = 0.0;
+  const FeasibilityReport f = analyse_feasibility(sc, full);
+  ASSERT_TRUE(f.with_friction);
+  ASSERT_GT(f.max_speed_factor, 1.0);
+  const Model model(sc.plant.robot_for(sc.robot));
+  const auto needed = [&](double s) {
+    CircleTrajectory c;
+    c.omega *= s;
+    c.duration = 4.0 / s;
+    DynamicsData d;
+    double peak = 0.0;
+    for (int k = 0; k <= 40000; ++k) {
+      const TrajectoryPoint p = c.at(c.duration * k / 40000);
+      Eigen::Vector3d F;
+      EXPECT_EQ(inverse_dynamics(model, p.q, p.qd, p.qdd, d, F), KinematicsStatus::ok);
+      for (int i = 0; i < 3; ++i) {
+        peak = std::max(peak, std::abs(F[i] + stribeck_force(sc.plant.friction, i, p.qd[i])));
+      }
+    }
+    return peak;
+  };
+  EXPECT_NEAR(needed(f.max_speed_factor) / 120.0, 1.0, 1e-3);
+  EXPECT_GT(needed(1.01 * f.max_speed_factor), 120.0);
+  // The boundary: max_force a hair above and below the peak.
+  for (const double rel : {1.0 + 1e-9, 1.0 - 1e-9}) {
+    Scenario b = sc;
+    b.actuators.max_force = f.peak_force.maxCoeff() * rel;
+    const FeasibilityReport r = analyse_feasibility(b, full);
+    EXPECT_EQ(r.feasible_with_margin, rel > 1.0);
+    EXPECT_EQ(r.max_speed_factor >= 1.0, rel > 1.0) << r.max_speed_factor;
+  }
+  // Of the controller's model: no friction, the model's peaks.
+  FeasibilityOptions of_model = full;
+  of_model.robot = ForceRobot::model;
+  const FeasibilityReport m = analyse_feasibility(sc, of_model);
+  EXPECT_FALSE(m.with_friction);
+  EXPECT_EQ(m.robot, ForceRobot::model);
+  EXPECT_LT(m.peak_force.x(), f.peak_force.x());
+}
+
 // Feasibility is the real robot's: [plant] m4 = 1.3 needs what a robot of m4 = 1.3 needs, and
 // friction adds, at each time, at most its own largest value (Coulomb's tanh and the Stribeck
 // term are bounded by the breakaway force; viscous by f_v |v|).
@@ -98,7 +153,8 @@ TEST(Feasibility, OfTheRealRobot) {
   EXPECT_GT(rough.peak_force.x(), paper.peak_force.x() + 1.0);
   EXPECT_GT(rough.peak_force.y(), paper.peak_force.y() + 1.0);
   EXPECT_EQ(rough.peak_force.z(), paper.peak_force.z());
-  EXPECT_EQ(rough.max_speed_factor, paper.max_speed_factor);  // friction is left out of it
+  // Friction is in the speed factor too: the rough robot cannot run as fast.
+  EXPECT_LT(rough.max_speed_factor, paper.max_speed_factor);
 }
 
 TEST(Postures, EightRowsMatchingSingleRuns) {

@@ -16,6 +16,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -94,9 +95,23 @@ struct ComparePlan {
 /// the scenario's own controller.anfis_model; without either it is left out of "all" (a note
 /// says so) and an InputError when named. Throws InputError (an unknown law, runs > 0 without
 /// [uncertainty], a key the scenario rejects, a bad model file).
+/// `per_law`: overrides for one law only (`--set computed_torque:controller.kp=40000`), applied
+/// after that law's own overrides: `law` is a type (every entry of it, +fc included) or an
+/// entry's label ("computed_torque+fc": that entry alone). A law that is not compared is an
+/// InputError; a key the law rejects is too, its message naming the override's origin (the law).
+struct LawOverride {
+  std::string law;
+  Override override;
+};
 ComparePlan plan_compare(std::string text, std::string source, std::vector<Override> overrides,
                          const CompareSelection& controllers, std::size_t runs,
-                         std::uint64_t seed, const std::string& anfis_model = {});
+                         std::uint64_t seed, const std::string& anfis_model = {},
+                         const std::vector<LawOverride>& per_law = {});
+
+/// Splits `--set LAW:KEY=VALUE` into its law and override when the text before the first ':'
+/// (itself before the first '=') names a law (controller_from_name, with an optional "+fc");
+/// std::nullopt for a plain `--set KEY=VALUE`. Throws InputError as parse_override.
+std::optional<LawOverride> parse_law_override(const std::string& argument);
 
 /// Jobs of the plan: entries x (1 + runs).
 std::size_t compare_jobs(const ComparePlan& plan);

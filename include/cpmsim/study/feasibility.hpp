@@ -19,18 +19,33 @@
 
 namespace cpmsim {
 
+/// Which robot a force output uses.
+enum class ForceRobot {
+  plant,  ///< the robot simulated: [plant]'s keys over [robot]'s, with [plant.friction]
+  model,  ///< the controller's model: [robot], with its own friction (robot.viscous, coulomb)
+};
+/// "plant" or "model".
+const char* force_robot_name(ForceRobot robot);
+
 struct FeasibilityReport {
   std::size_t times = 0;       ///< times examined (every RK4 step of the run)
   double max_force = 0.0;      ///< [N]
   Eigen::Vector3d peak_force = Eigen::Vector3d::Zero();  ///< max |F_i| over the trajectory [N]
   Eigen::Vector3d peak_time = Eigen::Vector3d::Zero();   ///< when it occurs [s]
   bool feasible = false;       ///< every |F_i| <= max_force at the nominal speed
-  /// Largest uniform speed factor s that keeps every |F_i| <= max_force (> 1: the path can be
-  /// run faster; < 1: it must be slowed down by 1/s). +inf if no speed is limiting, 0 if gravity
-  /// alone exceeds max_force somewhere (no speed is feasible).
+  double margin = 0.0;         ///< the headroom asked (FeasibilityOptions::margin)
+  /// 1 - max_i peak_force_i / max_force: the headroom at the nominal speed (< 0: infeasible).
+  double headroom = 0.0;
+  /// feasible with at least `margin` of headroom: every |F_i| <= max_force x (1 - margin).
+  bool feasible_with_margin = false;
+  ForceRobot robot = ForceRobot::plant;  ///< the robot the forces are of
+  bool with_friction = false;            ///< whether its friction is in them
+  /// Largest uniform speed factor s that keeps every |F_i| <= max_force x (1 - margin), friction
+  /// included (> 1: the path can be run faster; < 1: it must be slowed down by 1/s). +inf if no
+  /// speed up to 1e6 is limiting, 0 if no speed factor from 1e-6 up is feasible.
   double max_speed_factor = 0.0;
   /// Slowest speed factor that is feasible (usually 0); > 0 when gravity alone exceeds the
-  /// limit and only motion can bring the force back within it.
+  /// limit and only motion can bring the force back within it (friction left out of this one).
   double min_speed_factor = 0.0;
   /// 0-based index of the actuator that sets max_speed_factor, -1 if none; the paper's
   /// actuator (and limb) number, used in JSON, is index + 1.
@@ -49,13 +64,25 @@ struct FeasibilityReport {
   double max_mass_condition_time = 0.0;
 };
 
-/// Inverse dynamics along the scenario's trajectory at every RK4 step time, of the scenario's
-/// plant: its own robot ([plant]'s keys over [robot]'s), ours or MuJoCo's on the open tree for a
-/// MuJoCo plant. With slider friction, the peak forces and `feasible` include the friction at
-/// the nominal speed (the static curve; LuGre's steady state); the speed factors do not (friction
-/// does not scale with s^2: they are those of the frictionless robot). The scenario must be
-/// valid (validate_scenario).
-FeasibilityReport analyse_feasibility(const Scenario& scenario);
+struct FeasibilityOptions {
+  /// Headroom asked of the actuators: the path is feasible with headroom when every |F_i| <=
+  /// max_force x (1 - margin); the speed factor keeps it too. In [0, 1).
+  double margin = 0.1;
+  ForceRobot robot = ForceRobot::plant;
+};
+
+/// Inverse dynamics along the scenario's trajectory at every RK4 step time, of `options.robot`:
+/// the plant (its own robot, ours or MuJoCo's on the open tree for a MuJoCo plant, with the
+/// sliders' friction: the static curve, LuGre's steady state) or the controller's model (with
+/// its friction, F_C tanh(v / friction_smoothing) + f_v v). The peaks include the friction at
+/// the nominal speed, and so does the speed factor: at s times the speed the force is
+/// s^2 (F - K - F_f(v)) + K + F_f(s v), so the largest s is found by bisection (to 1e-9) on the
+/// same function that gives the peaks (at s = 1), and no verdict contradicts its factor. The
+/// scenario must be valid (validate_scenario).
+FeasibilityReport analyse_feasibility(const Scenario& scenario, const FeasibilityOptions& options);
+inline FeasibilityReport analyse_feasibility(const Scenario& scenario) {
+  return analyse_feasibility(scenario, FeasibilityOptions{});
+}
 
 /// One posture's results.
 struct PostureResult {
