@@ -258,12 +258,14 @@ int run_simulate(const SimulateArgs& args) {
 
 int run_inverse_dynamics(const InverseDynamicsArgs& args) {
   const Scenario sc = load_scenario_with(args.scenario, args.set);
+  const ForceRobot robot = force_robot_from_name(args.robot, "--robot");
   if (!args.csv.empty()) check_output_path(args.csv);
-  const Model model(sc.robot);
+  const Model model(force_robot_params(sc, robot));
+  const bool with_friction = has_friction(sc, robot);
   const SimulationPlan plan = plan_simulation(sc.simulation, sc.trajectory.duration());
   const double period = sc.simulation.dt * static_cast<double>(plan.steps_per_sample);
   DynamicsData data;
-  std::string csv = "t,F_x,F_y,F_z,M_xx,M_yy,M_zz,K_x,K_y,K_z\n";
+  std::string csv = "t,F_x,F_y,F_z,M_xx,M_yy,M_zz,K_x,K_y,K_z,F_fric_x,F_fric_y,F_fric_z\n";
   auto out = std::back_inserter(csv);
   Eigen::Vector3d peak = Eigen::Vector3d::Zero();
   Eigen::Vector3d peak_t = Eigen::Vector3d::Zero();
@@ -274,9 +276,13 @@ int run_inverse_dynamics(const InverseDynamicsArgs& args) {
     Eigen::Vector3d F;
     // check_trajectory (in load_scenario) has proved every sample reachable.
     inverse_dynamics(model, p.q, p.qd, p.qdd, data, F);
+    const Eigen::Vector3d Ff =
+        with_friction ? robot_friction(sc, robot, p.qd) : Eigen::Vector3d::Zero();
+    F += Ff;
     const DynamicsTerms& d = data.terms;
-    fmt::format_to(out, "{},{},{},{},{},{},{},{},{},{}\n", v(t), v(F.x()), v(F.y()), v(F.z()),
-                   v(d.M(0, 0)), v(d.M(1, 1)), v(d.M(2, 2)), v(d.K.x()), v(d.K.y()), v(d.K.z()));
+    fmt::format_to(out, "{},{},{},{},{},{},{},{},{},{},{},{},{}\n", v(t), v(F.x()), v(F.y()),
+                   v(F.z()), v(d.M(0, 0)), v(d.M(1, 1)), v(d.M(2, 2)), v(d.K.x()), v(d.K.y()),
+                   v(d.K.z()), v(Ff.x()), v(Ff.y()), v(Ff.z()));
     for (int i = 0; i < 3; ++i) {
       if (std::abs(F[i]) > peak[i]) {
         peak[i] = std::abs(F[i]);
@@ -284,7 +290,9 @@ int run_inverse_dynamics(const InverseDynamicsArgs& args) {
       }
     }
   }
-  fmt::print(summary(), "{}: inverse dynamics along the {} trajectory, {} samples\n", sc.source,
+  fmt::print(summary(), "{}: inverse dynamics of {}, {}, along the {} trajectory, {} samples\n",
+             sc.source, robot == ForceRobot::plant ? "the plant's robot" : "the controller's model",
+             with_friction ? "friction included (columns F_fric)" : "without friction",
              sc.trajectory.type_name(), plan.samples);
   const char* axis = "xyz";
   for (int i = 0; i < 3; ++i) {

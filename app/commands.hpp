@@ -58,6 +58,7 @@ int run_simulate(const SimulateArgs& args);
 struct InverseDynamicsArgs {
   std::string scenario;
   std::vector<std::string> set;  // --set KEY=VALUE overrides, in order
+  std::string robot = "plant";   // plant or model
   std::string csv;
 };
 int run_inverse_dynamics(const InverseDynamicsArgs& args);

@@ -263,7 +263,13 @@ int main(int argc, char** argv) {
   CLI::App* inverse = app.add_subcommand(
       "inverse-dynamics", "Actuator forces the scenario's trajectory needs (the paper's Fig. 10)");
   inverse->add_option("scenario", id.scenario, "Scenario file (TOML)")->required();
-  inverse->add_option("--csv", id.csv, "Write t, F_x, F_y, F_z, M_xx, M_yy, M_zz, K_x, K_y, K_z");
+  inverse->add_option("--csv", id.csv,
+                      "Write t, F_x, F_y, F_z (friction included), M_xx, M_yy, M_zz, K_x, K_y, "
+                      "K_z, F_fric_x, F_fric_y, F_fric_z (the friction)");
+  inverse->add_option("--robot", id.robot,
+                      "Whose inverse dynamics: plant (the robot simulated, with its friction) or "
+                      "model (the controller's, with its own)")
+      ->capture_default_str();
   add_set_option(inverse, id.set);
 
   KinematicsArgs kin;

@@ -225,11 +225,7 @@ int run_feasibility(const FeasibilityArgs& args) {
   if (!args.json.empty()) check_output_path(args.json);
   FeasibilityOptions options;
   options.margin = args.margin;
-  if (args.robot == "model") {
-    options.robot = ForceRobot::model;
-  } else if (args.robot != "plant") {
-    throw InputError(fmt::format("--robot {}: expected plant or model", args.robot), "--robot");
-  }
+  options.robot = force_robot_from_name(args.robot, "--robot");
   const FeasibilityReport f = analyse_feasibility(sc, options);
   const double T = plan_simulation(sc.simulation, sc.trajectory.duration()).duration;
   fmt::print(summary(),

@@ -23,6 +23,39 @@ const char* force_robot_name(ForceRobot robot) {
   return robot == ForceRobot::model ? "model" : "plant";
 }
 
+Eigen::Vector3d robot_friction(const Scenario& sc, ForceRobot robot, const Eigen::Vector3d& v) {
+  Eigen::Vector3d f;
+  for (int i = 0; i < 3; ++i) {
+    if (robot == ForceRobot::model) {
+      f[i] = sc.robot.viscous[i] * v[i] +
+             sc.robot.coulomb[i] * std::tanh(v[i] / sc.controller.friction_smoothing);
+    } else {
+      const FrictionParams& p = sc.plant.friction;
+      f[i] = p.model == FrictionModel::lugre ? lugre_steady_force(p, i, v[i])
+                                             : stribeck_force(p, i, v[i]);
+    }
+  }
+  return f;
+}
+
+bool has_friction(const Scenario& sc, ForceRobot robot) {
+  if (robot == ForceRobot::plant) return sc.plant.friction.any();
+  return (sc.robot.viscous.array() != 0.0).any() || (sc.robot.coulomb.array() != 0.0).any();
+}
+
+RobotParams force_robot_params(const Scenario& sc, ForceRobot robot) {
+  return robot == ForceRobot::plant ? sc.plant.robot_for(sc.robot) : sc.robot;
+}
+
+ForceRobot force_robot_from_name(const std::string& name, const std::string& option) {
+  if (name == "plant") return ForceRobot::plant;
+  if (name == "model") return ForceRobot::model;
+  throw InputError(fmt::format("{} {}: expected plant (the robot simulated, with its friction) or "
+                               "model (the controller's, with its own)",
+                               option, name),
+                   option);
+}
+
 FeasibilityReport analyse_feasibility(const Scenario& sc, const FeasibilityOptions& options) {
   if (!(options.margin >= 0.0) || !(options.margin < 1.0)) {
     throw InputError(fmt::format("--margin = {}: must be in [0, 1) (a share of max_force)",
@@ -32,13 +65,13 @@ FeasibilityReport analyse_feasibility(const Scenario& sc, const FeasibilityOptio
   const bool on_plant = options.robot == ForceRobot::plant;
   // The robot of the forces: the real one ([plant]'s parameters, each [robot]'s unless set), or
   // the controller's model.
-  const Model model(on_plant ? sc.plant.robot_for(sc.robot) : sc.robot);
+  const Model model(force_robot_params(sc, options.robot));
   const FrictionParams& friction = sc.plant.friction;
   const Eigen::Vector3d& fv = sc.robot.viscous;
   const Eigen::Vector3d& fc = sc.robot.coulomb;
   const double eps = sc.controller.friction_smoothing;
-  const bool with_friction =
-      on_plant ? friction.any() : ((fv.array() != 0.0).any() || (fc.array() != 0.0).any());
+  const bool with_friction = has_friction(sc, options.robot);
+  // Per slider (robot_friction's, one axis at a time in the hot loop of the bisection).
   const auto friction_force = [&](int i, double v) {
     if (!on_plant) return fv[i] * v + fc[i] * std::tanh(v / eps);
     return friction.model == FrictionModel::lugre ? lugre_steady_force(friction, i, v)

@@ -196,9 +196,25 @@ check "kinematics with posture entry 0: exit 2 (rc=$RC)" rc_is 2
 run inverse-dynamics "$SCN/paper_circle.toml" --csv "$TMP/id.csv"
 check "inverse-dynamics: exit 0 (rc=$RC)" rc_is 0
 check "inverse-dynamics: CSV header" \
-  test "$(head -n 1 "$TMP/id.csv")" = "t,F_x,F_y,F_z,M_xx,M_yy,M_zz,K_x,K_y,K_z"
+  test "$(head -n 1 "$TMP/id.csv")" = "t,F_x,F_y,F_z,M_xx,M_yy,M_zz,K_x,K_y,K_z,F_fric_x,F_fric_y,F_fric_z"
 check "inverse-dynamics: 4001 rows ($(($(lines "$TMP/id.csv") - 1)))" test "$(lines "$TMP/id.csv")" -eq 4002
-check "inverse-dynamics: 10 fields per row" bash -c 'awk -F, "NF!=10{exit 1}" "$0"' "$TMP/id.csv"
+check "inverse-dynamics: 13 fields per row" bash -c 'awk -F, "NF!=13{exit 1}" "$0"' "$TMP/id.csv"
+# Of the plant (default) or of the model: the friction of [plant.friction] in F, and said so.
+run inverse-dynamics "$SCN/robot_friction.toml" --csv "$TMP/id_plant.csv"
+check "inverse-dynamics of the plant: says so, friction included" has "$OUT" "of the plant's robot, friction included"
+run inverse-dynamics "$SCN/robot_friction.toml" --robot model --csv "$TMP/id_model.csv"
+check "inverse-dynamics --robot model: says so, without friction" has "$OUT" "of the controller's model, without friction"
+check "inverse-dynamics: plant F = model F + F_fric" "$PY" -c '
+import csv, sys
+p = list(csv.DictReader(open(sys.argv[1]))); m = list(csv.DictReader(open(sys.argv[2])))
+assert len(p) == len(m) > 100
+assert any(float(r["F_fric_x"]) != 0 for r in p) and all(float(r["F_fric_x"]) == 0 for r in m)
+for a, b in zip(p, m):
+    for c in "xyz":
+        assert abs(float(a["F_" + c]) - float(b["F_" + c]) - float(a["F_fric_" + c])) < 1e-9, (a, b)
+' "$TMP/id_plant.csv" "$TMP/id_model.csv"
+run inverse-dynamics "$SCN/robot_friction.toml" --robot real
+check "inverse-dynamics --robot real: exit 2 naming it" bash -c '[ "$0" -eq 2 ] && grep -q -- "--robot real" "$1"' "$RC" "$ERR"
 run inverse-dynamics "$TMP/bad_value.toml" --csv "$TMP/id_bad.csv"
 check "inverse-dynamics on a bad scenario: exit 2, no CSV (rc=$RC)" \
   bash -c '[ "$1" -eq 2 ] && [ ! -e "$0" ]' "$TMP/id_bad.csv" "$RC"

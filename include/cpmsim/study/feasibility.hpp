@@ -64,6 +64,17 @@ struct FeasibilityReport {
   double max_mass_condition_time = 0.0;
 };
 
+/// The sliders' friction of `robot` at slider velocity v [N]: the plant's ([plant.friction]: the
+/// static Stribeck curve, LuGre's steady state) or the controller's model's (robot.viscous and
+/// coulomb, f_v v + F_C tanh(v / controller.friction_smoothing)).
+Eigen::Vector3d robot_friction(const Scenario& scenario, ForceRobot robot, const Eigen::Vector3d& v);
+/// Whether that friction is not zero.
+bool has_friction(const Scenario& scenario, ForceRobot robot);
+/// The robot's parameters: the plant's ([plant] over [robot]) or the model's ([robot]).
+RobotParams force_robot_params(const Scenario& scenario, ForceRobot robot);
+/// "plant" or "model" into a ForceRobot; throws InputError naming `option` otherwise.
+ForceRobot force_robot_from_name(const std::string& name, const std::string& option);
+
 struct FeasibilityOptions {
   /// Headroom asked of the actuators: the path is feasible with headroom when every |F_i| <=
   /// max_force x (1 - margin); the speed factor keeps it too. In [0, 1).
