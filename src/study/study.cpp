@@ -455,7 +455,7 @@ void read_study_results(const StudyPlan& plan, const std::filesystem::path& path
     }
     for (const nlohmann::json& r : j.at("results")) {
       const std::size_t job = r.at("job").get<std::size_t>();
-      if (job >= n || json_row(plan, job, StudyOutcome{true, r.at("status"), "", {}, 0.0})["values"] != r.at("values")) {
+      if (job >= n || json_row(plan, job, StudyOutcome{true, r.at("status"), "", {}, 0.0, ""})["values"] != r.at("values")) {
         throw InputError(fmt::format("{}: job {} is not this study's", what, job));
       }
       StudyOutcome o;

@@ -24,11 +24,6 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// A gain cap as the searches use it: whole numbers (rounded down) when gains are rounded.
-double usable_cap(double cap, bool round_gains) {
-  return round_gains && std::isfinite(cap) && cap >= 1.0 ? std::floor(cap) : cap;
-}
-
 // Candidates for a bracket: 1, ratio, ratio^2, ... while <= max and below cap, then the cap
 // (when it is <= max).
 std::vector<double> bracket_candidates(double ratio, double max, double cap) {

@@ -154,11 +154,6 @@ double spectral_radius(const Eigen::Matrix3d& M, double kp, double kd, double T)
   return loop_poles(M, kp, kd, T).cwiseAbs().maxCoeff();
 }
 
-// The distance of the pole nearest z = -1, where the loop at its Kd limit loses stability.
-double distance_to_minus_one(const Eigen::Matrix3d& M, double kp, double kd, double T) {
-  return (loop_poles(M, kp, kd, T).array() + 1.0).abs().minCoeff();
-}
-
 // The closed forms of a sampled loop against the stability analysis the tuner uses. Computed
 // torque on an exact model, velocity exact, M = I in acceleration units, Kp = Kd^2 / 4: the
 // discretised loop's spectral radius (loop_poles, by bisection) reaches 1 at Kd = 2 / T; the
