@@ -234,7 +234,7 @@ check "table3 --json -: exit 0, JSON alone on stdout with 4 results (rc=$RC)" \
 check "table3 --json -: the table is on stderr" has "$ERR" "Table 3, reproduced"
 run inverse-dynamics "$SCN/line.toml" --csv -
 check "inverse-dynamics --csv -: exit 0, the CSV header first on stdout (rc=$RC)" \
-  bash -c '[ "$1" -eq 0 ] && [ "$(head -n 1 "$0")" = "t,F_x,F_y,F_z,M_xx,M_yy,M_zz,K_x,K_y,K_z" ]' "$OUT" "$RC"
+  bash -c '[ "$1" -eq 0 ] && [ "$(head -n 1 "$0")" = "t,F_x,F_y,F_z,M_xx,M_yy,M_zz,K_x,K_y,K_z,F_fric_x,F_fric_y,F_fric_z" ]' "$OUT" "$RC"
 check "inverse-dynamics --csv -: the peaks are on stderr" has "$ERR" "peak |F_x|"
 run export-mjcf "$SCN/line.toml" -o "$TMP/line.xml"
 run export-mjcf "$SCN/line.toml" -o -
