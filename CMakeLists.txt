@@ -124,6 +124,7 @@ add_library(cpmsim
   src/study/batch.cpp
   src/study/progress.cpp
   src/study/feasibility.cpp
+  src/study/retime.cpp
   src/study/stability.cpp
   src/study/health.cpp
   src/study/paper.cpp

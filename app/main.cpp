@@ -339,6 +339,29 @@ int main(int argc, char** argv) {
   add_plant_options(feasibility, fe.plant, fe.link2);
   add_set_option(feasibility, fe.set);
 
+  RetimeArgs rt;
+  CLI::App* retime = app.add_subcommand(
+      "retime", "The fastest timing of the trajectory's path within the actuators' force (and "
+                "speed) limits: time-optimal path parameterisation, checked, and written as a "
+                "scenario");
+  retime->add_option("scenario", rt.scenario, "Scenario file (TOML)")->required();
+  retime->add_option("--margin", rt.margin,
+                     "Headroom kept on the actuators, a share of max_force: every |F_i| <= "
+                     "max_force x (1 - margin)")
+      ->capture_default_str();
+  retime->add_option("--grid", rt.grid, "Grid cells along the path (over all its moves)")
+      ->capture_default_str()
+      ->check(CLI::Range(10, 100000));
+  retime->add_option("--robot", rt.robot,
+                     "Whose inverse dynamics: plant (the robot simulated, with its friction) or "
+                     "model (the controller's, with its own)")
+      ->capture_default_str();
+  retime->add_option("--json", rt.json, "Write the result and its grid as JSON");
+  retime->add_option("--scenario-out", rt.scenario_out,
+                     "Write the scenario with the retimed trajectory (type = \"retimed\") to FILE");
+  add_plant_options(retime, rt.plant, rt.link2);
+  add_set_option(retime, rt.set);
+
   StabilityArgs st;
   CLI::App* stability = app.add_subcommand(
       "stability", "Frozen-time linear stability of the closed loop along the trajectory: "
@@ -611,6 +634,7 @@ int main(int argc, char** argv) {
     if (*tune) return run_tune(tu);
     if (*feasibility) return run_feasibility(fe);
     if (*stability) return run_stability(st);
+    if (*retime) return run_retime(rt);
     if (*postures) return run_postures(po);
     if (*export_mjcf) return run_export_mjcf(mj);
     if (*validate) return run_validate(va);

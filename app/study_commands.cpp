@@ -295,6 +295,118 @@ int run_feasibility(const FeasibilityArgs& args) {
   return f.feasible_with_margin ? kOk : kNoSolution;
 }
 
+int run_retime(const RetimeArgs& args) {
+  const Scenario sc = with_plant(load_scenario_with(args.scenario, args.set), args.plant, args.link2);
+  if (!args.json.empty()) check_output_path(args.json);
+  if (!args.scenario_out.empty()) check_output_path(args.scenario_out);
+  {
+    // No output over the input or over the other output.
+    namespace fs = std::filesystem;
+    const auto same = [](const std::string& a, const std::string& b) {
+      return !a.empty() && !b.empty() && fs::weakly_canonical(a) == fs::weakly_canonical(b);
+    };
+    for (const auto& [option, path] : {std::pair<const char*, const std::string*>{"--json", &args.json},
+                                       {"--scenario-out", &args.scenario_out}}) {
+      if (same(*path, args.scenario)) {
+        throw InputError(fmt::format("{} {}: is the scenario read; write to another file", option,
+                                     *path),
+                         option);
+      }
+    }
+    if (same(args.json, args.scenario_out)) {
+      throw InputError(fmt::format("--json and --scenario-out are both {}: give two files",
+                                   args.json),
+                       "--scenario-out");
+    }
+  }
+  RetimeOptions options;
+  options.margin = args.margin;
+  options.grid = args.grid;
+  options.robot = force_robot_from_name(args.robot, "--robot");
+  const RetimeResult r = retime(sc, options);
+  const char* axis = "xyz";
+  std::string limits;
+  if (std::isfinite(r.limit)) {
+    limits = fmt::format("|F| <= {:g} N ({:g} N less {:g}% headroom)", r.limit,
+                         sc.actuators.max_force, 100.0 * r.margin);
+  }
+  for (int i = 0; i < 3; ++i) {
+    if (std::isfinite(r.max_speed[i])) {
+      limits += fmt::format("{}|v_{}| <= {:g} m/s", limits.empty() ? "" : ", ", axis[i],
+                            r.max_speed[i]);
+    }
+  }
+  fmt::print(summary(),
+             "{}: the {} path retimed on {} grid points, {} of {}, {}\n  limits: {}\n\n",
+             sc.source, (std::holds_alternative<RetimedTrajectory>(sc.trajectory.variant())
+                             ? std::get<RetimedTrajectory>(sc.trajectory.variant()).path()
+                             : sc.trajectory)
+                            .type_name(),
+             r.grid.size(),
+             "inverse dynamics",
+             r.robot == ForceRobot::plant ? "the plant's robot" : "the controller's model",
+             r.with_friction ? fmt::format("friction included ({} fixed-point iterations)",
+                                           r.iterations)
+                             : std::string("without friction"),
+             limits);
+  fmt::print(summary(), "  time-optimal duration T*     {:10.4f} s\n", r.optimal_duration);
+  fmt::print(summary(),
+             "  written (smooth) duration    {:10.4f} s  ({:+.2f}% of T*: C2 through the grid, "
+             "limits lowered where it overshot, {:.4f}x slower to whole sample periods)\n",
+             r.written_duration, 100.0 * (r.written_duration / r.optimal_duration - 1.0),
+             r.slowdown);
+  if (std::isfinite(r.uniform_duration)) {
+    fmt::print(summary(),
+               "  uniform time scaling         {:10.4f} s  (the scenario's own timing, {:.4g} s, "
+               "scaled; {:.3f}x T*)\n",
+               r.uniform_duration, r.original_duration, r.uniform_duration / r.optimal_duration);
+  } else {
+    fmt::print(summary(), "  uniform time scaling         none is feasible\n");
+  }
+  if (!r.original_at_rest) {
+    fmt::print(summary(),
+               "  (the scenario's own timing does not start and end at rest, its scaling keeps "
+               "that; T* starts and ends at rest)\n");
+  }
+  if (r.limiting_actuator >= 0) {
+    fmt::print(summary(), "  limiting actuator            {} (F_{}): at its limit {:.1f}% of T*",
+               r.limiting_actuator + 1, axis[r.limiting_actuator],
+               100.0 * r.actuator_share[r.limiting_actuator]);
+  } else {
+    fmt::print(summary(), "  limiting actuator            none");
+  }
+  fmt::print(summary(), " (x {:.1f}%, y {:.1f}%, z {:.1f}%, speed {:.1f}%)\n",
+             100.0 * r.actuator_share[0], 100.0 * r.actuator_share[1],
+             100.0 * r.actuator_share[2], 100.0 * r.speed_share);
+  fmt::print(summary(),
+             "  check at {} points (10 a cell): worst |F| / limit = {:.6f} at t = {:.4f} s{}\n",
+             r.checked_points, r.worst_force_ratio, r.worst_force_time,
+             r.max_speed.allFinite() || (r.max_speed.array() < 1e300).any()
+                 ? fmt::format(", worst |v| / max_speed = {:.6f}", r.worst_speed_ratio)
+                 : std::string());
+  nlohmann::json j = retime_document(sc, r);
+  const std::vector<std::string> warnings = trajectory_warnings(sc.trajectory);
+  print_warnings(warnings);
+  j["warnings"] = warnings;
+  add_plant_if_not_default(j, sc.plant);
+  // Every output is made before any is written, so that a failure leaves none.
+  std::string toml;
+  if (!args.scenario_out.empty()) {
+    const Scenario out = with_trajectory(sc, r.trajectory);
+    validate_scenario(out);
+    toml = fmt::format("# Written by cpmsim retime from {}: its path with the time-optimal "
+                       "timing ({:.6g} s instead of {:.6g} s)\n\n",
+                       sc.source, r.written_duration, r.original_duration) +
+           scenario_to_toml(out);
+  }
+  write_json(args.json, j);
+  if (!args.scenario_out.empty()) {
+    write_file_atomic(args.scenario_out, toml);
+    fmt::print(summary(), "  wrote {} (cpmsim simulate runs it)\n", args.scenario_out);
+  }
+  return kOk;
+}
+
 namespace {
 
 std::string timing_sentence(const LoopTiming& t) {

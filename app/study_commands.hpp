@@ -43,6 +43,19 @@ struct FeasibilityArgs {
 };
 int run_feasibility(const FeasibilityArgs& args);
 
+struct RetimeArgs {
+  std::string scenario;
+  std::vector<std::string> set;  // --set KEY=VALUE overrides, in order
+  double margin = 0.1;           // headroom kept, a share of max_force
+  int grid = 200;                // cells along the path
+  std::string robot = "plant";   // plant or model
+  std::string json;
+  std::string scenario_out;  // the scenario with the retimed trajectory (TOML)
+  std::string plant;         // empty: the scenario's [plant]
+  std::string link2;
+};
+int run_retime(const RetimeArgs& args);
+
 struct StabilityArgs {
   std::string scenario;
   std::vector<std::string> set;  // --set KEY=VALUE overrides, in order

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "cpmsim/io/scenario.hpp"
+#include "cpmsim/study/retime.hpp"
 #include "cpmsim/study/stability.hpp"
 #include "cpmsim/study/study.hpp"
 
@@ -127,3 +128,21 @@ void BM_Stability(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_Stability)->DenseRange(0, 1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// `retime` of the paper's circle on 200 grid cells (the target: under 20 ms), without
+// (arg 0) and with (arg 1) Stribeck friction on the sliders, whose fixed point repeats the
+// solution: the whole command's work, the check at 10 points a cell and the uniform scaling
+// (inverse dynamics at every RK4 step of the original run) included.
+void BM_Retime(benchmark::State& state) {
+  cpmsim::Scenario sc = cpmsim::parse_scenario(read("paper_circle.toml"), "paper_circle.toml");
+  if (state.range(0) == 1) {
+    sc.plant.friction.coulomb = Eigen::Vector3d(3.0, 3.0, 4.0);
+    sc.plant.friction.breakaway = Eigen::Vector3d(4.0, 4.0, 5.0);
+    sc.plant.friction.viscous = Eigen::Vector3d(10.0, 10.0, 12.0);
+  }
+  for (auto _ : state) {
+    const cpmsim::RetimeResult r = cpmsim::retime(sc, cpmsim::RetimeOptions{});
+    benchmark::DoNotOptimize(r.optimal_duration);
+  }
+}
+BENCHMARK(BM_Retime)->DenseRange(0, 1)->Unit(benchmark::kMillisecond)->UseRealTime();

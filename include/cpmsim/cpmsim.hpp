@@ -25,6 +25,7 @@
 #include "cpmsim/study/progress.hpp"
 #include "cpmsim/study/tuning.hpp"
 #include "cpmsim/study/feasibility.hpp"
+#include "cpmsim/study/retime.hpp"
 #include "cpmsim/study/stability.hpp"
 #include "cpmsim/study/paper.hpp"
 #include "cpmsim/study/warnings.hpp"

@@ -101,7 +101,11 @@ struct HeldLoop {
   Mat Phi, Gamma, C;
 };
 
-HeldLoop held_loop(const LinearLoop& loop, const LoopTiming& timing) {
+// `full`, when given, is the plant's discretisation over the period (discretize(continuous_plant(
+// loop, tau), T)), which depends on the plant alone: the margins' searches, which change the
+// law's gains only, compute it once.
+HeldLoop held_loop(const LinearLoop& loop, const LoopTiming& timing,
+                   const Discrete* plant_map = nullptr) {
   const double T = timing.period;
   HeldLoop h;
   h.plant = continuous_plant(loop, timing.time_constant);
@@ -109,7 +113,7 @@ HeldLoop held_loop(const LinearLoop& loop, const LoopTiming& timing) {
   const bool diff = timing.velocity == VelocitySensing::difference;
   h.ns = diff ? 6 : 0;
   const int n = np + h.ns;
-  const Discrete full = discretize(h.plant, T);
+  const Discrete full = plant_map != nullptr ? *plant_map : discretize(h.plant, T);
   h.Phi = Mat::Zero(n, n);
   h.Phi.topLeftCorner(np, np) = full.Phi;
   h.Gamma = Mat::Zero(n, 3);
@@ -135,9 +139,10 @@ HeldLoop held_loop(const LinearLoop& loop, const LoopTiming& timing) {
 }
 
 // The one-period map of the sampled (or held) loop with a delay: z = (y, c_{k-1} ... c_{k-nb}).
-Mat sampled_map(const LinearLoop& loop, const LoopTiming& timing, double delay) {
+Mat sampled_map(const LinearLoop& loop, const LoopTiming& timing, double delay,
+                const Discrete* plant_map = nullptr) {
   const double T = timing.period;
-  const HeldLoop h = held_loop(loop, timing);
+  const HeldLoop h = held_loop(loop, timing, plant_map);
   const DelaySplit d = split_delay(delay, T);
   const int nb = delay_commands(d);
   const int ny = static_cast<int>(h.Phi.rows());
@@ -249,11 +254,13 @@ double crossing_delay(const HeldLoop& r) {
 
 LoopStability continuous_stability(const LinearLoop& loop, double dt) {
   LoopStability s;
-  Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
+  // Dynamic size: the one EigenSolver this file instantiates (a 6x6 one of its own doubled the
+  // sanitizer build's time for this file).
+  Mat A = Mat::Zero(6, 6);
   A.block<3, 3>(0, 3).setIdentity();
   A.block<3, 3>(3, 0) = loop.A_q + loop.M_inv * loop.L_q;
   A.block<3, 3>(3, 3) = loop.A_v + loop.M_inv * loop.L_v;
-  const Eigen::EigenSolver<Eigen::Matrix<double, 6, 6>> es(A, false);
+  const Eigen::EigenSolver<Mat> es(A, false);
   s.states = 6;
   s.spectral_radius = kNaN;
   if (es.info() != Eigen::Success) {
@@ -326,7 +333,10 @@ double rk4_amplification(std::complex<double> z) {
   return std::abs(r);
 }
 
-LoopStability analyze_loop(const LinearLoop& loop, const LoopTiming& timing) {
+namespace {
+
+LoopStability analyze_loop(const LinearLoop& loop, const LoopTiming& timing,
+                           const Discrete* plant_map) {
   if (!finite_loop(loop)) {
     LoopStability s;
     s.spectral_radius = s.max_real_part = s.rk4_amplification = kNaN;
@@ -343,7 +353,7 @@ LoopStability analyze_loop(const LinearLoop& loop, const LoopTiming& timing) {
         "plant.actuators.delay");
   }
   LoopStability s;
-  const Mat A = sampled_map(loop, timing, timing.delay);
+  const Mat A = sampled_map(loop, timing, timing.delay, plant_map);
   s.states = static_cast<int>(A.rows());
   s.spectral_radius = spectral_radius(A);
   s.max_real_part = kNaN;
@@ -352,13 +362,23 @@ LoopStability analyze_loop(const LinearLoop& loop, const LoopTiming& timing) {
   return s;
 }
 
+}  // namespace
+
+LoopStability analyze_loop(const LinearLoop& loop, const LoopTiming& timing) {
+  return analyze_loop(loop, timing, nullptr);
+}
+
 LoopMargins loop_margins(const LinearLoop& plant, const LawJacobian& jacobian,
                          const LoopTiming& timing, const StabilityOptions& options) {
   LoopMargins out;
+  // The plant's map over a period, the same for every gain tried.
+  Discrete plant_map;
+  const bool sampled = timing.kind != LoopTimingKind::continuous && finite_loop(plant);
+  if (sampled) plant_map = discretize(continuous_plant(plant, timing.time_constant), timing.period);
   const auto stable_at = [&](double k, const LoopTiming& t) {
     LinearLoop l = plant;
     jacobian(k, l.L_q, l.L_v);
-    return analyze_loop(l, t).stable;
+    return analyze_loop(l, t, sampled ? &plant_map : nullptr).stable;
   };
   // The gain margin.
   double lo, hi;

@@ -119,6 +119,53 @@ nlohmann::json feasibility_document(const Scenario& scenario, const FeasibilityR
   return j;
 }
 
+nlohmann::json retime_document(const Scenario& scenario, const RetimeResult& r) {
+  nlohmann::json j;
+  j["schema"] = json_schema::retime;
+  j["scenario"] = scenario_to_json(scenario);
+  j["robot"] = force_robot_name(r.robot);
+  j["friction"] = r.with_friction;
+  j["max_force"] = scenario.actuators.max_force;
+  j["margin"] = r.margin;
+  j["limit"] = r.limit;
+  nlohmann::json speed = nlohmann::json::array();
+  for (int i = 0; i < 3; ++i) {
+    speed.push_back(std::isfinite(r.max_speed[i]) ? nlohmann::json(r.max_speed[i])
+                                                  : nlohmann::json(nullptr));
+  }
+  j["max_speed"] = speed;
+  j["optimal_duration"] = r.optimal_duration;
+  j["written_duration"] = r.written_duration;
+  j["uniform_duration"] =
+      std::isfinite(r.uniform_duration) ? nlohmann::json(r.uniform_duration) : nlohmann::json(nullptr);
+  j["original_duration"] = r.original_duration;
+  j["original_at_rest"] = r.original_at_rest;
+  j["uniform_over_optimal"] = std::isfinite(r.uniform_duration)
+                                  ? nlohmann::json(r.uniform_duration / r.optimal_duration)
+                                  : nlohmann::json(nullptr);
+  j["slowdown"] = r.slowdown;
+  j["limiting_actuator"] = limb_number(r.limiting_actuator);
+  j["actuator_share"] = vec_to_json(r.actuator_share);
+  j["speed_share"] = r.speed_share;
+  j["friction_iterations"] = r.iterations;
+  j["friction_change"] = r.friction_change;
+  j["check"] = {{"points", r.checked_points},
+                {"worst_force_ratio", r.worst_force_ratio},
+                {"worst_force_time", r.worst_force_time},
+                {"worst_speed_ratio", r.worst_speed_ratio}};
+  nlohmann::json grid = nlohmann::json::array();
+  for (const RetimeGridPoint& g : r.grid) {
+    grid.push_back({{"s", g.s},
+                    {"t", g.t},
+                    {"s_dot", g.s_dot},
+                    {"s_ddot", g.s_ddot},
+                    {"force", vec_to_json(g.force)},
+                    {"bound", retime_bound_name(g.bound)}});
+  }
+  j["grid"] = grid;
+  return j;
+}
+
 namespace {
 
 nlohmann::json finite_or_null(double v) {

@@ -266,20 +266,21 @@ void read_robot(const Reader& rd, const toml::table& t, RobotParams& r) {
 }
 
 // [trajectory] type = "fourier": center, base_frequency, periods, a, b (FourierTrajectory).
-FourierTrajectory read_fourier(const Reader& rd, const toml::table& t) {
-  rd.only_keys(t, "trajectory", {"type", "center", "base_frequency", "periods", "a", "b"});
+FourierTrajectory read_fourier(const Reader& rd, const toml::table& t, const std::string& table) {
+  const std::string pre = table + ".";
+  rd.only_keys(t, table, {"type", "center", "base_frequency", "periods", "a", "b"});
   const FourierTrajectory def;
   Eigen::Vector3d center = def.center();
   double base_frequency = def.base_frequency();
   int periods = def.periods();
-  if (const toml::node* n = t.get("center")) center = rd.vec3(*n, "trajectory.center", "[m]");
+  if (const toml::node* n = t.get("center")) center = rd.vec3(*n, pre + "center", "[m]");
   if (const toml::node* n = t.get("base_frequency")) {
-    base_frequency = rd.positive(*n, "trajectory.base_frequency", "[Hz]");
+    base_frequency = rd.positive(*n, pre + "base_frequency", "[Hz]");
   }
   if (const toml::node* n = t.get("periods")) {
     const auto* i = n->as_integer();
     if (i == nullptr || i->get() < 1 || i->get() > FourierTrajectory::kMaxPeriods) {
-      rd.fail(*n, "trajectory.periods",
+      rd.fail(*n, pre + "periods",
               fmt::format("expected a whole number of periods in [1, {}]",
                           FourierTrajectory::kMaxPeriods));
     }
@@ -287,7 +288,7 @@ FourierTrajectory read_fourier(const Reader& rd, const toml::table& t) {
   }
   // 3 rows (x, y, z) of N coefficients each [m/s].
   const auto coefficients = [&](const toml::node& n, const char* name) {
-    const std::string key = std::string("trajectory.") + name;
+    const std::string key = pre + name;
     const toml::array* rows = n.as_array();
     const auto form = [&] {
       return fmt::format("expected 3 arrays (x, y, z) of 1 to {} coefficients each [m/s]",
@@ -330,21 +331,82 @@ FourierTrajectory read_fourier(const Reader& rd, const toml::table& t) {
   } catch (const InputError& e) {
     // Located at the key at fault, else at the [trajectory] table.
     const std::string& key = e.key();
-    const toml::node* n = key.rfind("trajectory.", 0) == 0 ? t.get(key.substr(11)) : nullptr;
+    const toml::node* n = key.rfind(pre, 0) == 0 ? t.get(key.substr(pre.size())) : nullptr;
     throw InputError(fmt::format("{}: {}", rd.where(n != nullptr ? n->source() : t.source()),
                                  e.what()),
                      key);
   }
 }
 
-Trajectory read_trajectory(const Reader& rd, const toml::table& t) {
+Trajectory read_trajectory(const Reader& rd, const toml::table& t,
+                           const std::string& table = "trajectory");
+
+// [trajectory] type = "retimed": [trajectory.path] (any other type, read as [trajectory] is) and
+// [trajectory.timing] (time, s, s_dot, s_ddot: the knots of s(t), RetimedTrajectory).
+template <class Required>
+Trajectory read_retimed(const Reader& rd, const toml::table& t, const Required& required) {
+  rd.only_keys(t, "trajectory", {"type", "path", "timing"});
+  const toml::node& pn = required("path", "a table [trajectory.path] with the path's type and keys");
+  const toml::table* path_table = pn.as_table();
+  if (path_table == nullptr) {
+    rd.fail(pn, "trajectory.path", "expected a table [trajectory.path] (type and keys of the path)");
+  }
+  const Trajectory path = read_trajectory(rd, *path_table, "trajectory.path");
+  const toml::node& tn =
+      required("timing", "a table [trajectory.timing] with arrays time, s, s_dot, s_ddot");
+  const toml::table* timing_table = tn.as_table();
+  if (timing_table == nullptr) {
+    rd.fail(tn, "trajectory.timing", "expected a table [trajectory.timing] (time, s, s_dot, s_ddot)");
+  }
+  rd.only_keys(*timing_table, "trajectory.timing", {"time", "s", "s_dot", "s_ddot"});
+  RetimedTrajectory::Timing timing;
+  const auto array = [&](const char* name, const char* unit, std::vector<double>& out) {
+    const std::string key = std::string("trajectory.timing.") + name;
+    const toml::node* n = timing_table->get(name);
+    if (n == nullptr) {
+      throw InputError(fmt::format("{}: {} is missing from [trajectory.timing]; expected {} = "
+                                   "[...] {}, one value per knot",
+                                   rd.where(timing_table->source()), key, name, unit),
+                       key);
+    }
+    const toml::array* a = n->as_array();
+    if (a == nullptr) rd.fail(*n, key, fmt::format("expected an array of numbers {}", unit));
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      out.push_back(rd.finite(*a->get(i), fmt::format("{}[{}]", key, i), unit));
+    }
+  };
+  array("time", "[s]", timing.time);
+  array("s", "(the path parameter)", timing.s);
+  array("s_dot", "[1/s]", timing.s_dot);
+  array("s_ddot", "[1/s^2]", timing.s_ddot);
+  try {
+    return RetimedTrajectory(path, std::move(timing));
+  } catch (const InputError& e) {
+    // Located at the array at fault (its element when named), else at [trajectory.timing].
+    const std::string& key = e.key();
+    const std::string prefix = "trajectory.timing.";
+    const toml::node* n = nullptr;
+    if (key.rfind(prefix, 0) == 0) n = timing_table->get(key.substr(prefix.size()));
+    throw InputError(fmt::format("{}: {}",
+                                 rd.where(n != nullptr ? n->source() : timing_table->source()),
+                                 e.what()),
+                     key);
+  }
+}
+
+Trajectory read_trajectory(const Reader& rd, const toml::table& t, const std::string& table) {
+  const std::string pre = table + ".";
   std::string type = "circle";
   if (const toml::node* n = t.get("type")) {
-    type = rd.string(*n, "trajectory.type");
+    type = rd.string(*n, pre + "type");
+    const bool top = table == "trajectory";
     if (type != "circle" && type != "line" && type != "waypoints" && type != "spline" &&
-        type != "fourier") {
-      rd.fail(*n, "trajectory.type",
-              "expected \"circle\", \"line\", \"waypoints\", \"spline\" or \"fourier\"");
+        type != "fourier" && (type != "retimed" || !top)) {
+      rd.fail(*n, pre + "type",
+              top ? "expected \"circle\", \"line\", \"waypoints\", \"spline\", \"fourier\" or "
+                    "\"retimed\""
+                  : "expected \"circle\", \"line\", \"waypoints\", \"spline\" or \"fourier\" (a "
+                    "retimed trajectory's path is not itself retimed)");
     }
   }
   // A missing key is reported at the [trajectory] table that lacks it, with the type that
@@ -354,44 +416,45 @@ Trajectory read_trajectory(const Reader& rd, const toml::table& t) {
     if (n == nullptr) {
       const toml::node* type_node = t.get("type");
       throw InputError(
-          fmt::format("{}: trajectory.{} is required for type = \"{}\"{} and missing from this "
-                      "[trajectory] table; expected {} = {}",
-                      rd.where(t.source()), key, type,
+          fmt::format("{}: {}{} is required for type = \"{}\"{} and missing from this "
+                      "[{}] table; expected {} = {}",
+                      rd.where(t.source()), pre, key, type,
                       type_node != nullptr ? " (" + rd.where(type_node->source()) + ")" : "",
-                      key, form),
-          std::string("trajectory.") + key);
+                      table, key, form),
+          pre + key);
     }
     return *n;
   };
+  if (type == "retimed") return read_retimed(rd, t, required);
   if (type == "circle") {
-    rd.only_keys(t, "trajectory", {"type", "center", "radius", "omega", "phase", "duration"});
+    rd.only_keys(t, table, {"type", "center", "radius", "omega", "phase", "duration"});
     CircleTrajectory c;
-    if (const toml::node* n = t.get("center")) c.center = rd.vec3(*n, "trajectory.center", "[m]");
-    if (const toml::node* n = t.get("radius")) c.radius = rd.positive(*n, "trajectory.radius", "[m]");
-    if (const toml::node* n = t.get("omega")) c.omega = rd.finite(*n, "trajectory.omega", "[rad/s]");
-    if (const toml::node* n = t.get("phase")) c.phase = rd.finite(*n, "trajectory.phase", "[rad]");
-    if (const toml::node* n = t.get("duration")) c.duration = rd.positive(*n, "trajectory.duration", "[s]");
+    if (const toml::node* n = t.get("center")) c.center = rd.vec3(*n, pre + "center", "[m]");
+    if (const toml::node* n = t.get("radius")) c.radius = rd.positive(*n, pre + "radius", "[m]");
+    if (const toml::node* n = t.get("omega")) c.omega = rd.finite(*n, pre + "omega", "[rad/s]");
+    if (const toml::node* n = t.get("phase")) c.phase = rd.finite(*n, pre + "phase", "[rad]");
+    if (const toml::node* n = t.get("duration")) c.duration = rd.positive(*n, pre + "duration", "[s]");
     return c;
   }
   if (type == "line") {
-    rd.only_keys(t, "trajectory", {"type", "start", "end", "duration"});
+    rd.only_keys(t, table, {"type", "start", "end", "duration"});
     LineTrajectory l;
-    l.start = rd.vec3(required("start", "[x, y, z] [m]"), "trajectory.start", "[m]");
-    l.end = rd.vec3(required("end", "[x, y, z] [m]"), "trajectory.end", "[m]");
+    l.start = rd.vec3(required("start", "[x, y, z] [m]"), pre + "start", "[m]");
+    l.end = rd.vec3(required("end", "[x, y, z] [m]"), pre + "end", "[m]");
     l.duration =
-        rd.positive(required("duration", "a number > 0 [s]"), "trajectory.duration", "[s]");
+        rd.positive(required("duration", "a number > 0 [s]"), pre + "duration", "[s]");
     return l;
   }
-  if (type == "fourier") return read_fourier(rd, t);
-  rd.only_keys(t, "trajectory", {"type", "points", "segment_duration", "durations"});
+  if (type == "fourier") return read_fourier(rd, t, table);
+  rd.only_keys(t, table, {"type", "points", "segment_duration", "durations"});
   const toml::node& pn = required("points", "[[x, y, z], ...] [m], at least 2");
   const toml::array* pa = pn.as_array();
   if (pa == nullptr || pa->size() < 2) {
-    rd.fail(pn, "trajectory.points", "expected an array of at least 2 points [x, y, z] [m]");
+    rd.fail(pn, pre + "points", "expected an array of at least 2 points [x, y, z] [m]");
   }
   std::vector<Eigen::Vector3d> points;
   for (std::size_t i = 0; i < pa->size(); ++i) {
-    points.push_back(rd.vec3(*pa->get(i), fmt::format("trajectory.points[{}]", i), "[m]"));
+    points.push_back(rd.vec3(*pa->get(i), fmt::format("{}points[{}]", pre, i), "[m]"));
   }
   const toml::node* sd = t.get("segment_duration");
   const toml::node* ds = t.get("durations");
@@ -401,19 +464,19 @@ Trajectory read_trajectory(const Reader& rd, const toml::table& t) {
                                  "segment)",
                                  rd.where(t.source()),
                                  type == "spline" ? "a spline" : "waypoints"),
-                     "trajectory.durations");
+                     pre + "durations");
   }
   std::vector<double> durations;
   if (sd != nullptr) {
-    durations.assign(points.size() - 1, rd.positive(*sd, "trajectory.segment_duration", "[s]"));
+    durations.assign(points.size() - 1, rd.positive(*sd, pre + "segment_duration", "[s]"));
   } else {
     const toml::array* da = ds->as_array();
     if (da == nullptr || da->size() != points.size() - 1) {
-      rd.fail(*ds, "trajectory.durations",
+      rd.fail(*ds, pre + "durations",
               fmt::format("expected an array of {} durations [s], one per segment", points.size() - 1));
     }
     for (std::size_t i = 0; i < da->size(); ++i) {
-      durations.push_back(rd.positive(*da->get(i), fmt::format("trajectory.durations[{}]", i), "[s]"));
+      durations.push_back(rd.positive(*da->get(i), fmt::format("{}durations[{}]", pre, i), "[s]"));
     }
   }
   if (type == "spline") return SplineTrajectory(std::move(points), std::move(durations));
@@ -901,7 +964,10 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
   }
   if (const toml::table* t = rd.section(root, "robot")) read_robot(rd, *t, sc.robot);
   if (const toml::table* t = rd.section(root, "actuators")) {
-    rd.only_keys(*t, "actuators", {"max_force"});
+    rd.only_keys(*t, "actuators", {"max_force", "max_speed"});
+    if (const toml::node* n = t->get("max_speed")) {
+      sc.actuators.max_speed = per_slider(rd, *n, "actuators.max_speed", "[m/s]", true);
+    }
     if (const toml::node* n = t->get("max_force")) {
       const double v = rd.number(*n, "actuators.max_force");
       if (std::isnan(v) || !(v > 0.0)) rd.fail(*n, "actuators.max_force", "must be > 0 [N] (inf: no limit)");
@@ -1124,6 +1190,55 @@ std::string describe_real_robot(const Scenario& sc) {
   return out;
 }
 
+// A trajectory's keys as [trajectory] takes them (a retimed one with its path and timing).
+static nlohmann::json trajectory_json(const Trajectory& trajectory) {
+  using nlohmann::json;
+  const auto vec = [](const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); };
+  json tr;
+  tr["type"] = trajectory.type_name();
+  std::visit(
+      [&](const auto& t) {
+        using T = std::decay_t<decltype(t)>;
+        if constexpr (std::is_same_v<T, CircleTrajectory>) {
+          tr["center"] = vec(t.center);
+          tr["radius"] = t.radius;
+          tr["omega"] = t.omega;
+          tr["phase"] = t.phase;
+          tr["duration"] = t.duration;
+        } else if constexpr (std::is_same_v<T, LineTrajectory>) {
+          tr["start"] = vec(t.start);
+          tr["end"] = vec(t.end);
+          tr["duration"] = t.duration;
+        } else if constexpr (std::is_same_v<T, FourierTrajectory>) {
+          tr["center"] = vec(t.center());
+          tr["base_frequency"] = t.base_frequency();
+          tr["periods"] = t.periods();
+          const auto rows = [](const FourierTrajectory::Coefficients& c) {
+            json m = json::array();
+            for (Eigen::Index i = 0; i < 3; ++i) {
+              json r = json::array();
+              for (Eigen::Index l = 0; l < c.cols(); ++l) r.push_back(c(i, l));
+              m.push_back(r);
+            }
+            return m;
+          };
+          tr["a"] = rows(t.a());
+          tr["b"] = rows(t.b());
+        } else if constexpr (std::is_same_v<T, RetimedTrajectory>) {
+          tr["path"] = trajectory_json(t.path());
+          const RetimedTrajectory::Timing& g = t.timing();
+          tr["timing"] = {{"time", g.time}, {"s", g.s}, {"s_dot", g.s_dot}, {"s_ddot", g.s_ddot}};
+        } else {
+          json pts = json::array();
+          for (const auto& p : t.points()) pts.push_back(vec(p));
+          tr["points"] = pts;
+          tr["durations"] = t.durations();
+        }
+      },
+      trajectory.variant());
+  return tr;
+}
+
 nlohmann::json scenario_to_json(const Scenario& sc) {
   using nlohmann::json;
   const auto vec = [](const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); };
@@ -1154,45 +1269,8 @@ nlohmann::json scenario_to_json(const Scenario& sc) {
   j["actuators"] = {{"max_force", std::isfinite(sc.actuators.max_force)
                                       ? json(sc.actuators.max_force)
                                       : json("inf")}};
-  json tr;
-  tr["type"] = sc.trajectory.type_name();
-  std::visit(
-      [&](const auto& t) {
-        using T = std::decay_t<decltype(t)>;
-        if constexpr (std::is_same_v<T, CircleTrajectory>) {
-          tr["center"] = vec(t.center);
-          tr["radius"] = t.radius;
-          tr["omega"] = t.omega;
-          tr["phase"] = t.phase;
-          tr["duration"] = t.duration;
-        } else if constexpr (std::is_same_v<T, LineTrajectory>) {
-          tr["start"] = vec(t.start);
-          tr["end"] = vec(t.end);
-          tr["duration"] = t.duration;
-        } else if constexpr (std::is_same_v<T, FourierTrajectory>) {
-          tr["center"] = vec(t.center());
-          tr["base_frequency"] = t.base_frequency();
-          tr["periods"] = t.periods();
-          const auto rows = [](const FourierTrajectory::Coefficients& c) {
-            json m = json::array();
-            for (Eigen::Index i = 0; i < 3; ++i) {
-              json r = json::array();
-              for (Eigen::Index l = 0; l < c.cols(); ++l) r.push_back(c(i, l));
-              m.push_back(r);
-            }
-            return m;
-          };
-          tr["a"] = rows(t.a());
-          tr["b"] = rows(t.b());
-        } else {
-          json pts = json::array();
-          for (const auto& p : t.points()) pts.push_back(vec(p));
-          tr["points"] = pts;
-          tr["durations"] = t.durations();
-        }
-      },
-      sc.trajectory.variant());
-  j["trajectory"] = tr;
+  if (sc.actuators.max_speed.allFinite()) j["actuators"]["max_speed"] = vec(sc.actuators.max_speed);
+  j["trajectory"] = trajectory_json(sc.trajectory);
   const ControllerParams& c = sc.controller;
   if (c.type == ControllerType::adaptive) {
     // Every setting resolved on the controller's model.

@@ -379,6 +379,146 @@ TrajectoryPoint FourierTrajectory::at(double t) const {
   return series_at(t);
 }
 
+PathPoint path_point(const Trajectory& trajectory, double s) {
+  const Trajectory::Variant& v = trajectory.variant();
+  if (const auto* r = std::get_if<RetimedTrajectory>(&v)) return path_point(r->path(), s);
+  PathPoint p;
+  if (const auto* l = std::get_if<LineTrajectory>(&v)) {
+    const double c = std::clamp(s, 0.0, 1.0);
+    p.q = l->start + c * (l->end - l->start);
+    if (s >= 0.0 && s <= 1.0) p.q_s = l->end - l->start;
+    return p;
+  }
+  if (const auto* w = std::get_if<WaypointTrajectory>(&v)) {
+    const auto& pts = w->points();
+    const double n = static_cast<double>(pts.size() - 1);
+    if (!(s > 0.0)) {
+      p.q = pts.front();
+      if (s == 0.0) p.q_s = pts[1] - pts[0];
+      return p;
+    }
+    if (s >= n) {
+      p.q = pts.back();
+      if (s == n) p.q_s = pts[pts.size() - 1] - pts[pts.size() - 2];
+      return p;
+    }
+    const auto k = static_cast<std::size_t>(s);
+    const Eigen::Vector3d d = pts[k + 1] - pts[k];
+    p.q = pts[k] + (s - static_cast<double>(k)) * d;
+    p.q_s = d;
+    return p;
+  }
+  const double end = trajectory.duration();
+  const TrajectoryPoint tp = trajectory.at(std::clamp(s, 0.0, end));
+  p.q = tp.q;
+  if (s >= 0.0 && s <= end) {
+    p.q_s = tp.qd;
+    p.q_ss = tp.qdd;
+  }
+  return p;
+}
+
+double path_end(const Trajectory& trajectory) {
+  const Trajectory::Variant& v = trajectory.variant();
+  if (const auto* r = std::get_if<RetimedTrajectory>(&v)) return path_end(r->path());
+  if (std::holds_alternative<LineTrajectory>(v)) return 1.0;
+  if (const auto* w = std::get_if<WaypointTrajectory>(&v)) {
+    return static_cast<double>(w->points().size() - 1);
+  }
+  return trajectory.duration();
+}
+
+RetimedTrajectory::RetimedTrajectory(const Trajectory& path, Timing timing)
+    : path_(std::make_shared<const Trajectory>(path)), timing_(std::move(timing)) {
+  if (std::holds_alternative<RetimedTrajectory>(path.variant())) {
+    throw InputError("trajectory.path: a retimed trajectory's path cannot itself be retimed",
+                     "trajectory.path");
+  }
+  const Timing& g = timing_;
+  const std::size_t n = g.time.size();
+  const auto fail = [](const std::string& key, const std::string& what) {
+    throw InputError(fmt::format("trajectory.timing.{}: {}", key, what),
+                     "trajectory.timing." + key.substr(0, key.find('[')));
+  };
+  if (n < 2) fail("time", fmt::format("{} knot(s): a timing needs at least 2", n));
+  for (const auto& [name, arr] : {std::pair<const char*, const std::vector<double>*>{"s", &g.s},
+                                  {"s_dot", &g.s_dot},
+                                  {"s_ddot", &g.s_ddot}}) {
+    if (arr->size() != n) {
+      fail(name, fmt::format("{} value(s) for {} times: expected one per knot", arr->size(), n));
+    }
+  }
+  const double end = path_end(path);
+  const double tol = 1e-12 * std::max(1.0, end);
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto at = [k](const char* name) { return fmt::format("{}[{}]", name, k); };
+    if (!std::isfinite(g.time[k])) fail(at("time"), fmt::format("{} must be finite [s]", g.time[k]));
+    if (!std::isfinite(g.s[k])) fail(at("s"), fmt::format("{} must be finite", g.s[k]));
+    if (!std::isfinite(g.s_dot[k]) || g.s_dot[k] < 0.0) {
+      fail(at("s_dot"), fmt::format("{} must be finite and >= 0 [1/s]", g.s_dot[k]));
+    }
+    if (!std::isfinite(g.s_ddot[k])) {
+      fail(at("s_ddot"), fmt::format("{} must be finite [1/s^2]", g.s_ddot[k]));
+    }
+    if (k == 0) continue;
+    if (!(g.time[k] > g.time[k - 1])) {
+      fail(at("time"), fmt::format("{} s after {} s: the times must increase strictly", g.time[k],
+                                   g.time[k - 1]));
+    }
+    if (g.s[k] < g.s[k - 1]) {
+      fail(at("s"), fmt::format("{} after {}: s must not decrease", g.s[k], g.s[k - 1]));
+    }
+  }
+  if (g.time[0] != 0.0) fail("time[0]", fmt::format("{} s: the timing starts at 0", g.time[0]));
+  if (std::abs(g.s[0]) > tol) fail("s[0]", fmt::format("{}: the path starts at s = 0", g.s[0]));
+  if (std::abs(g.s[n - 1] - end) > tol) {
+    fail(fmt::format("s[{}]", n - 1),
+         fmt::format("{}: the path ends at s = {} (its path_end)", g.s[n - 1], end));
+  }
+  if (g.s_dot[0] != 0.0 || g.s_dot[n - 1] != 0.0) {
+    fail(g.s_dot[0] != 0.0 ? "s_dot[0]" : fmt::format("s_dot[{}]", n - 1),
+         "the timing is at rest at both ends: s_dot must be 0 there");
+  }
+  timing_.s.front() = 0.0;
+  timing_.s.back() = end;
+  coeffs_.resize(n - 1);
+  for (std::size_t k = 0; k + 1 < n; ++k) {
+    const double h = g.time[k + 1] - g.time[k];
+    Eigen::Matrix<double, 6, 1> ends;
+    ends << g.s[k], g.s_dot[k], g.s_ddot[k], g.s[k + 1], g.s_dot[k + 1], g.s_ddot[k + 1];
+    const Eigen::Matrix<double, 6, 1> c = hermite_map(h) * ends;
+    for (int i = 0; i < 6; ++i) coeffs_[k][static_cast<std::size_t>(i)] = c[i];
+  }
+}
+
+const Trajectory& RetimedTrajectory::path() const { return *path_; }
+
+Eigen::Vector3d RetimedTrajectory::scaling_at(double t) const {
+  const std::vector<double>& time = timing_.time;
+  if (coeffs_.empty()) return Eigen::Vector3d::Zero();
+  if (!(t > 0.0)) return {timing_.s.front(), 0.0, 0.0};
+  if (t >= time.back()) return {timing_.s.back(), 0.0, 0.0};
+  const auto it = std::upper_bound(time.begin(), time.end(), t);
+  const std::size_t k = static_cast<std::size_t>(it - time.begin()) - 1;
+  const double tau = t - time[k];
+  const std::array<double, 6>& c = coeffs_[k];
+  const double s = c[0] + tau * (c[1] + tau * (c[2] + tau * (c[3] + tau * (c[4] + tau * c[5]))));
+  const double sd =
+      c[1] + tau * (2.0 * c[2] + tau * (3.0 * c[3] + tau * (4.0 * c[4] + tau * 5.0 * c[5])));
+  const double sdd = 2.0 * c[2] + tau * (6.0 * c[3] + tau * (12.0 * c[4] + tau * 20.0 * c[5]));
+  return {s, sd, sdd};
+}
+
+TrajectoryPoint RetimedTrajectory::at(double t) const {
+  const Eigen::Vector3d sc = scaling_at(t);
+  const PathPoint p = path_point(*path_, sc[0]);
+  TrajectoryPoint tp;
+  tp.q = p.q;
+  tp.qd = p.q_s * sc[1];
+  tp.qdd = p.q_ss * (sc[1] * sc[1]) + p.q_s * sc[2];
+  return tp;
+}
+
 TrajectoryPoint Trajectory::at(double t) const {
   return std::visit([t](const auto& tr) { return tr.at(t); }, v_);
 }
@@ -390,6 +530,7 @@ double Trajectory::duration() const {
     double operator()(const WaypointTrajectory& w) const { return w.duration(); }
     double operator()(const SplineTrajectory& s) const { return s.duration(); }
     double operator()(const FourierTrajectory& f) const { return f.duration(); }
+    double operator()(const RetimedTrajectory& r) const { return r.duration(); }
   };
   return std::visit(Visitor{}, v_);
 }
@@ -400,6 +541,9 @@ double Trajectory::period() const {
 }
 
 int Trajectory::evaluation_weight() const {
+  if (const auto* r = std::get_if<RetimedTrajectory>(&v_)) {
+    return r->path().evaluation_weight() + 1;
+  }
   const auto* f = std::get_if<FourierTrajectory>(&v_);
   return f != nullptr ? (f->harmonics() + 4) / 5 : 1;
 }
@@ -411,6 +555,7 @@ const char* Trajectory::type_name() const {
     const char* operator()(const WaypointTrajectory&) const { return "waypoints"; }
     const char* operator()(const SplineTrajectory&) const { return "spline"; }
     const char* operator()(const FourierTrajectory&) const { return "fourier"; }
+    const char* operator()(const RetimedTrajectory&) const { return "retimed"; }
   };
   return std::visit(Visitor{}, v_);
 }

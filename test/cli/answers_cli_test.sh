@@ -135,4 +135,47 @@ run tune "$SCN/paper_circle.toml" --controller pd --json "$TMP/tune.json"
 [ $RC -eq 0 ] && json "$TMP/tune.json" "d['warnings'] == [] and d['results'][0]['warnings'] == []"
 result "tune: \"warnings\" at the top and per result" $?
 
+# ---- retime: the written scenario runs within the limit ------------------------------------------
+run retime "$SCN/line.toml" --json "$TMP/rt.json" --scenario-out "$TMP/rt.toml"
+[ $RC -eq 0 ] && has "$TMP/out" "time-optimal duration T*" && has "$TMP/out" "uniform time scaling" &&
+  "$PY" - "$TMP/rt.json" <<'EOF'
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["schema"] == "cpmsim-retime/1"
+assert 0 < d["optimal_duration"] <= d["written_duration"] and d["uniform_duration"] > d["optimal_duration"]
+assert abs(d["uniform_over_optimal"] - d["uniform_duration"] / d["optimal_duration"]) < 1e-12
+assert d["limit"] == d["max_force"] * (1 - d["margin"]) and d["check"]["worst_force_ratio"] <= 1.0
+assert d["limiting_actuator"] in (1, 2, 3)
+g = d["grid"]
+assert len(g) == 201 and g[0]["t"] == 0 and g[-1]["bound"] == "rest"
+assert all(p["bound"] in ("x", "y", "z", "speed", "envelope") for p in g[:-1])
+# every point bound by an actuator has it at the limit
+axis = {"x": 0, "y": 1, "z": 2}
+for p in g[:-1]:
+    if p["bound"] in axis:
+        assert abs(abs(p["force"][axis[p["bound"]]]) - d["limit"]) <= 1e-6 * d["limit"], p
+EOF
+result "retime of line.toml: T*, T_uniform and the ratio, the grid's bounds at the limit" $?
+run simulate "$TMP/rt.toml" --json "$TMP/rt_sim.json"
+[ $RC -eq 0 ] && "$PY" - "$TMP/rt_sim.json" "$TMP/rt.json" <<'EOF'
+import json, sys
+s = json.load(open(sys.argv[1])); r = json.load(open(sys.argv[2]))
+assert s["status"]["code"] == "ok" and s["scenario"]["trajectory"]["type"] == "retimed"
+assert abs(s["scenario"]["trajectory"]["timing"]["time"][-1] - r["written_duration"]) < 1e-12
+# no evaluation asked for more than max_force (none saturated)
+assert s["saturated_evaluations"] == 0, s["saturated_evaluations"]
+EOF
+result "retime --scenario-out: simulate runs it, the requested force within max_force" $?
+run retime "$SCN/paper_circle.toml" --margin 1.5
+[ $RC -eq 2 ] && has "$ERR" "--margin = 1.5"
+result "retime --margin 1.5: exit 2 naming the option" $?
+cp "$SCN/line.toml" "$TMP/line_in.toml"
+run retime "$TMP/line_in.toml" --scenario-out "$TMP/line_in.toml"
+[ $RC -eq 2 ] && cmp -s "$SCN/line.toml" "$TMP/line_in.toml"
+result "retime --scenario-out over its own input: exit 2, the input intact" $?
+printf '[actuators]\nmax_speed = [0.1, -1, 0.1]\n' > "$TMP/vbad.toml"
+run retime "$TMP/vbad.toml"
+[ $RC -eq 2 ] && has "$ERR" "actuators.max_speed[1]" && has "$ERR" "vbad.toml:2"
+result "actuators.max_speed with a negative entry: exit 2 at its line" $?
+
 cli_test_finish

@@ -135,7 +135,9 @@ result "resumed after Ctrl-C: the same file as the uninterrupted run" $?
 # The real robot's tool and sliders spread, the controller's model the paper's ([robot]); and a
 # model that follows the draws (robot.*), on which computed torque is exact.
 MC="$TMP/mc_plant.toml"
-printf '[controller]\ntype = "pd_gravity"\n[uncertainty]\n"plant.m4" = {truncated_normal = [0.8, 0.4, 0.05, 2.0]}\n"plant.m3" = {uniform = [0.15, 0.25]}\n' >"$MC"
+# Two seconds of the circle (half of it): the statistics, draws and bytes checked here do not
+# need the whole run, and the test runs under the sanitizers too.
+printf '[controller]\ntype = "pd_gravity"\n[simulation]\nduration = 2.0\n[uncertainty]\n"plant.m4" = {truncated_normal = [0.8, 0.4, 0.05, 2.0]}\n"plant.m3" = {uniform = [0.15, 0.25]}\n' >"$MC"
 MC_MODEL="$TMP/mc_model.toml"
 sed 's/"plant\./"robot./' "$MC" >"$MC_MODEL"
 run montecarlo "$SCN/montecarlo_payload.toml" --runs 4 --seed 1 --csv "$TMP/mc_example.csv"

@@ -27,6 +27,7 @@ set(CPMSIM_TESTS
   study/batch_test
   study/tuning_test
   study/feasibility_test
+  study/retime_test
   study/health_test
   study/warnings_test
   study/uncertainty_test

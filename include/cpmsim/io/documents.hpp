@@ -15,6 +15,7 @@
 #include "cpmsim/study/feasibility.hpp"
 #include "cpmsim/study/health.hpp"
 #include "cpmsim/study/paper.hpp"
+#include "cpmsim/study/retime.hpp"
 #include "cpmsim/study/stability.hpp"
 #include "cpmsim/study/tuning.hpp"
 
@@ -46,6 +47,12 @@ nlohmann::json posture_row(const PostureResult& result, const SimulationOptions&
 
 /// `feasibility --json` without its "warnings" and "plant" (the caller's).
 nlohmann::json feasibility_document(const Scenario& scenario, const FeasibilityReport& report);
+
+/// `retime --json` without its "warnings" and "plant" (the caller's): the durations (optimal,
+/// written, uniform, original) and ratios, the limits, the bound that binds longest and the
+/// shares, the check of the written trajectory, and the grid (s, t, s_dot, s_ddot, force,
+/// bound).
+nlohmann::json retime_document(const Scenario& scenario, const RetimeResult& result);
 
 /// `stability --json` without its "warnings" and "plant" (the caller's): the timing analysed,
 /// the verdict, the margins (null: unbounded; delay_margin_capped: at least the value), the

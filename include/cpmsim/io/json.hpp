@@ -34,6 +34,7 @@ inline constexpr const char* identify = "cpmsim-identify/1";
 inline constexpr const char* excite = "cpmsim-excite/1";
 inline constexpr const char* compare = "cpmsim-compare/1";
 inline constexpr const char* stability = "cpmsim-stability/1";
+inline constexpr const char* retime = "cpmsim-retime/1";
 }  // namespace json_schema
 
 /// [x, y, z]

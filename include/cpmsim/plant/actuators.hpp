@@ -16,6 +16,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include <Eigen/Core>
@@ -26,6 +27,9 @@ struct ActuatorParams {
   double max_force = 120.0;  ///< [N] per actuator; +inf disables saturation
   double time_constant = 0.0;  ///< tau of the first-order lag [s]; 0: none
   double delay = 0.0;          ///< transport delay [s], a whole number of steps dt; 0: none
+  /// Each slider's speed limit [m/s], +inf where none: a design limit, which the simulated
+  /// actuators do not enforce; `retime` keeps the motion within it.
+  Eigen::Vector3d max_speed = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
 
   /// Whether the command reaches the sliders through a lag or a delay.
   bool dynamic() const { return time_constant > 0.0 || delay > 0.0; }

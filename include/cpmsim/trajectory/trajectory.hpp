@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstddef>
+#include <memory>
 #include <variant>
 #include <vector>
 
@@ -136,11 +137,56 @@ class FourierTrajectory {
   Coefficients b_;
 };
 
+class Trajectory;
+
+/// A point of a trajectory's geometric path q(s) and its derivatives in the path parameter s.
+struct PathPoint {
+  Eigen::Vector3d q = Eigen::Vector3d::Zero();     ///< [m]
+  Eigen::Vector3d q_s = Eigen::Vector3d::Zero();   ///< dq/ds [m per unit of s]
+  Eigen::Vector3d q_ss = Eigen::Vector3d::Zero();  ///< d2q/ds2
+};
+
+/// A geometric path run with a timing of its own, s(t): what `cpmsim retime` writes. The path
+/// is one of the other trajectories, whose geometry alone is used (path_point): q_d(t) =
+/// q(s(t)), q_d' = q_s s', q_d'' = q_ss s'^2 + q_s s''. The timing is given at knots (t_k, s_k,
+/// s'_k, s''_k), and between two knots s(t) is the quintic that takes those values at both
+/// (quintic Hermite), so s(t) and the motion are twice continuously differentiable. It starts at
+/// s = 0 and ends at s = path_end(path), at rest at both ends; it holds the ends outside [0,
+/// duration()].
+class RetimedTrajectory {
+ public:
+  /// The knots of s(t), four arrays of the same length.
+  struct Timing {
+    std::vector<double> time;    ///< [s], from 0, strictly increasing
+    std::vector<double> s;       ///< path parameter, from 0 to path_end(path), non-decreasing
+    std::vector<double> s_dot;   ///< ds/dt >= 0 [1/s], 0 at both ends
+    std::vector<double> s_ddot;  ///< d2s/dt2 [1/s^2]
+  };
+
+  RetimedTrajectory() = default;
+  /// Throws InputError (key trajectory.timing.<array>[k] or trajectory.path) unless the path is
+  /// not itself retimed and the timing has at least 2 knots of finite values satisfying the
+  /// conditions above (s and s' at the ends to 1e-12 of path_end, s' >= 0).
+  RetimedTrajectory(const Trajectory& path, Timing timing);
+
+  TrajectoryPoint at(double t) const;
+  double duration() const { return timing_.time.empty() ? 0.0 : timing_.time.back(); }
+  const Trajectory& path() const;
+  const Timing& timing() const { return timing_; }
+  /// s, s', s'' at time t (the ends held outside [0, duration()]).
+  Eigen::Vector3d scaling_at(double t) const;
+
+ private:
+  std::shared_ptr<const Trajectory> path_;
+  Timing timing_;
+  std::vector<std::array<double, 6>> coeffs_;  // s(tau) = sum coeffs_[k][i] tau^i in cell k
+};
+
 /// Any of the trajectories above.
 class Trajectory {
  public:
   using Variant = std::variant<CircleTrajectory, LineTrajectory, WaypointTrajectory,
-                               SplineTrajectory, FourierTrajectory>;
+                               SplineTrajectory, FourierTrajectory, RetimedTrajectory>;
 
   Trajectory() : v_(CircleTrajectory{}) {}
   Trajectory(CircleTrajectory c) : v_(std::move(c)) {}    // NOLINT(google-explicit-constructor)
@@ -148,11 +194,12 @@ class Trajectory {
   Trajectory(WaypointTrajectory w) : v_(std::move(w)) {}  // NOLINT(google-explicit-constructor)
   Trajectory(SplineTrajectory s) : v_(std::move(s)) {}    // NOLINT(google-explicit-constructor)
   Trajectory(FourierTrajectory f) : v_(std::move(f)) {}   // NOLINT(google-explicit-constructor)
+  Trajectory(RetimedTrajectory r) : v_(std::move(r)) {}   // NOLINT(google-explicit-constructor)
 
   TrajectoryPoint at(double t) const;
   /// Length of the motion [s].
   double duration() const;
-  /// "circle", "line", "waypoints", "spline" or "fourier".
+  /// "circle", "line", "waypoints", "spline", "fourier" or "retimed".
   const char* type_name() const;
   /// The time after which q_d, q_d' and q_d'' repeat exactly, 1 / f_f for a Fourier series
   /// (over the whole of [0, duration]); 0 for the others.
@@ -166,6 +213,19 @@ class Trajectory {
  private:
   Variant v_;
 };
+
+/// The geometric path of a trajectory (of a retimed one: its path's), as a function of a path
+/// parameter s in [0, path_end(trajectory)]:
+/// - line: the segment start + s (end - start), s in [0, 1];
+/// - waypoints: segment k for s in [k, k + 1], p_k + (s - k)(p_{k+1} - p_k) (a segment between
+///   two equal points is a dwell: the path stays at the point); the path has corners at the
+///   integers, where any timing must be at rest;
+/// - circle, spline, fourier: the curve at its own time, s in [0, duration] (q(s) = at(s)).
+/// Clamped to the ends outside [0, path_end]. Allocation-free, never throws.
+PathPoint path_point(const Trajectory& trajectory, double s);
+/// The end of the path parameter: 1 for a line, the number of segments for waypoints, the
+/// duration for the others.
+double path_end(const Trajectory& trajectory);
 
 /// Quintic rest-to-rest time scaling: s, ds/dtau, d2s/dtau2 at tau in [0, 1] (clamped outside).
 Eigen::Vector3d quintic_scaling(double tau);
