@@ -34,6 +34,8 @@ constexpr double kBindingTolerance = 1e-6;
 // The friction's fixed point: stop when no grid point's friction moves by more than this [N].
 constexpr double kFrictionTolerance = 1e-9;
 constexpr int kMaxFrictionIterations = 30;
+// In the tightening rounds, which start from the last solution's friction.
+constexpr int kRoundFrictionIterations = 3;
 // Speeds at which the friction is sampled about each grid point.
 constexpr int kFrictionSamples = 16;
 constexpr int kUndampedIterations = 10;
@@ -43,7 +45,7 @@ constexpr double kRampTime = 1e-3;
 // Points of the check a cell of the grid.
 constexpr int kCheckPerCell = 10;
 // Golden-section steps of the search for a force peak between two check points.
-constexpr int kPeakSearchSteps = 20;
+constexpr int kPeakSearchSteps = 10;
 
 // One grid point's terms: F = a u + b x + c (+ friction, in c), and the speed bound on x.
 struct GridTerms {
@@ -366,7 +368,7 @@ RetimeResult retime(const Scenario& sc, const RetimeOptions& options) {
         mg.g[k].friction = f_hi;
         mg.g[k].friction_lo = f_lo;
       }
-      if (change <= kFrictionTolerance || iterations >= kMaxFrictionIterations) break;
+      if (change <= kFrictionTolerance || iterations >= (first ? kMaxFrictionIterations : kRoundFrictionIterations)) break;
     }
     if (first) {
       res.iterations = std::max(res.iterations, iterations);
@@ -608,7 +610,7 @@ RetimeResult retime(const Scenario& sc, const RetimeOptions& options) {
     if (force_ratio != nullptr) *force_ratio = worst;
     return std::max(worst, worst_v);
   };
-  constexpr int kTighteningRounds = 30;
+  constexpr int kTighteningRounds = 12;
   RetimedTrajectory::Timing timing;
   RetimedTrajectory written;
   for (int round = 0;; ++round) {
@@ -709,22 +711,55 @@ RetimeResult retime(const Scenario& sc, const RetimeOptions& options) {
   res.written_duration = written.duration();
   res.trajectory = written;
 
-  // The scenario's own timing scaled uniformly: the fastest factor within the force limit
-  // (analyse_feasibility, same margin, robot and friction) and within max_speed.
-  FeasibilityOptions fo;
-  fo.margin = options.margin;
-  fo.robot = options.robot;
-  double factor = analyse_feasibility(sc, fo).max_speed_factor;
-  if (vmax.allFinite() || (vmax.array() < kInf).any()) {
-    const SimulationPlan plan = plan_simulation(sc.simulation, sc.trajectory.duration());
-    double peak_ratio = 0.0;
-    for (std::int64_t k = 0; k <= plan.total_steps; ++k) {
-      const TrajectoryPoint p = sc.trajectory.at(static_cast<double>(k) * sc.simulation.dt);
-      for (int a = 0; a < 3; ++a) {
-        if (std::isfinite(vmax[a])) peak_ratio = std::max(peak_ratio, std::abs(p.qd[a]) / vmax[a]);
+  // The scenario's own timing scaled uniformly: the largest factor k (bisection to 1e-9) such
+  // that, at 20 evenly spaced times a grid cell, k^2 (F - K - F_f(v)) + K + F_f(k v) stays
+  // within the same limit (the same robot, margin and friction) and k |v| within max_speed
+  // (feasibility.hpp's time scaling, on the check's resolution rather than every RK4 step).
+  double factor = 0.0;
+  {
+    const int samples = 20 * options.grid;
+    const double T0 = sc.trajectory.duration();
+    std::vector<Eigen::Vector3d> D, K, V;
+    D.reserve(static_cast<std::size_t>(samples) + 1);
+    K.reserve(D.capacity());
+    V.reserve(D.capacity());
+    for (int i = 0; i <= samples; ++i) {
+      const TrajectoryPoint p = sc.trajectory.at(T0 * i / samples);
+      Eigen::Vector3d F;
+      if (inverse_dynamics(model, p.q, p.qd, p.qdd, data, F) != KinematicsStatus::ok) continue;
+      D.push_back(F - data.terms.K);
+      K.push_back(data.terms.K);
+      V.push_back(p.qd);
+    }
+    const auto feasible = [&](double k) {
+      for (std::size_t i = 0; i < D.size(); ++i) {
+        const Eigen::Vector3d v = k * V[i];
+        if (std::isfinite(limit)) {
+          const Eigen::Vector3d F = k * k * D[i] + K[i] + robot_friction(sc, options.robot, v);
+          if (F.cwiseAbs().maxCoeff() > limit) return false;
+        }
+        for (int a = 0; a < 3; ++a) {
+          if (std::abs(v[a]) > vmax[a]) return false;
+        }
+      }
+      return true;
+    };
+    if (feasible(1e-6)) {
+      double lo = 1e-6, hi = 1.0;
+      while (feasible(hi) && hi < 1e6) {
+        lo = hi;
+        hi *= 2.0;
+      }
+      if (hi >= 1e6 && feasible(hi)) {
+        factor = kInf;
+      } else {
+        while (hi - lo > 1e-9 * lo) {
+          const double mid = 0.5 * (lo + hi);
+          (feasible(mid) ? lo : hi) = mid;
+        }
+        factor = lo;
       }
     }
-    if (peak_ratio > 0.0) factor = std::min(factor, 1.0 / peak_ratio);
   }
   res.uniform_duration = factor > 0.0 ? sc.trajectory.duration() / factor : kInf;
   return res;
