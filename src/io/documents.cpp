@@ -144,6 +144,7 @@ nlohmann::json retime_document(const Scenario& scenario, const RetimeResult& r) 
                                   ? nlohmann::json(r.uniform_duration / r.optimal_duration)
                                   : nlohmann::json(nullptr);
   j["slowdown"] = r.slowdown;
+  j["tightening_rounds"] = r.tightening_rounds;
   j["limiting_actuator"] = limb_number(r.limiting_actuator);
   j["actuator_share"] = vec_to_json(r.actuator_share);
   j["speed_share"] = r.speed_share;

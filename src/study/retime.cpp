@@ -67,15 +67,50 @@ struct Interval {
   bool empty() const { return !(lo <= hi); }
 };
 
-// The interval of u allowed at x by the actuators' limits and by reaching [next.lo, next.hi]
-// after a cell of length ds; empty when none.
-Interval u_interval(const GridTerms& g, double limit, double x, double ds, const Interval* next) {
-  Interval u{-kInf, kInf};
+// A cell's constraints as rows -limit <= a u + b x + c <= limit (c in [c_lo, c_hi] with the
+// friction's range), over the cell's (x, u) = (x_i, u_i): the point's own (a_i, b_i, c_i), and
+// with `next` those of the cell's other end in the same variables, since x_{i+1} = x_i + 2 ds u_i
+// there: (a_{i+1} + 2 ds b_{i+1}) u + b_{i+1} x + c_{i+1}. Holding both ends ("interpolation"
+// discretisation, Pham & Pham 2018) keeps the force between grid points within the limit to
+// second order in ds, instead of first with the point's own alone.
+struct Rows {
+  double a[6], b[6], c_lo[6], c_hi[6], limit[6];
+  int n = 0;
+};
+
+Rows cell_rows(const GridTerms& g, double limit, const GridTerms* next, double next_limit,
+               double ds) {
+  Rows r;
   for (int j = 0; j < 3; ++j) {
+    r.a[r.n] = g.a[j];
+    r.b[r.n] = g.b[j];
+    r.c_lo[r.n] = g.k[j] + g.friction_lo[j];
+    r.c_hi[r.n] = g.k[j] + g.friction[j];
+    r.limit[r.n] = limit;
+    ++r.n;
+  }
+  if (next != nullptr) {
+    for (int j = 0; j < 3; ++j) {
+      r.a[r.n] = next->a[j] + 2.0 * ds * next->b[j];
+      r.b[r.n] = next->b[j];
+      r.c_lo[r.n] = next->k[j] + next->friction_lo[j];
+      r.c_hi[r.n] = next->k[j] + next->friction[j];
+      r.limit[r.n] = next_limit;
+      ++r.n;
+    }
+  }
+  return r;
+}
+
+// The interval of u allowed at x by the rows and by reaching [next.lo, next.hi] after a cell of
+// length ds; empty when none.
+Interval u_interval(const Rows& r, double x, double ds, const Interval* next) {
+  Interval u{-kInf, kInf};
+  for (int j = 0; j < r.n; ++j) {
     // -limit - c_lo <= a u + b x and a u + b x <= limit - c_hi.
-    const double top = limit - g.k[j] - g.friction[j] - g.b[j] * x;
-    const double bottom = -limit - g.k[j] - g.friction_lo[j] - g.b[j] * x;
-    const double a = g.a[j];
+    const double top = r.limit[j] - r.c_hi[j] - r.b[j] * x;
+    const double bottom = -r.limit[j] - r.c_lo[j] - r.b[j] * x;
+    const double a = r.a[j];
     if (a == 0.0) {
       if (top < 0.0 || bottom > 0.0) return {1.0, -1.0};
       continue;
@@ -93,14 +128,14 @@ Interval u_interval(const GridTerms& g, double limit, double x, double ds, const
   return u;
 }
 
-// The x in [0, x_max] at which some u satisfies the limits and reaches `next` (the controllable
+// The x in [0, x_max] at which some u satisfies the rows and reaches `next` (the controllable
 // interval of the point before it): every pair of a lower and an upper bound of u, each affine
 // in x, gives one linear inequality in x.
-Interval controllable(const GridTerms& g, double limit, double ds, const Interval& next) {
+Interval controllable(const Rows& r, double x_max, double ds, const Interval& next) {
   // u >= l0 + l1 x and u <= h0 + h1 x.
-  double l0[4], l1[4], h0[4], h1[4];
+  double l0[7], l1[7], h0[7], h1[7];
   int n = 0;
-  Interval x{0.0, g.x_max};
+  Interval x{0.0, x_max};
   const auto restrict = [&x](double coef, double rhs) {  // coef x <= rhs
     if (coef > 0.0) {
       x.hi = std::min(x.hi, rhs / coef);
@@ -110,19 +145,17 @@ Interval controllable(const GridTerms& g, double limit, double ds, const Interva
       x = {1.0, -1.0};
     }
   };
-  for (int j = 0; j < 3; ++j) {
-    const double a = g.a[j];
-    const double c_hi = g.k[j] + g.friction[j];
-    const double c_lo = g.k[j] + g.friction_lo[j];
+  for (int j = 0; j < r.n; ++j) {
+    const double a = r.a[j];
     if (a == 0.0) {
       // -limit <= b x + c_lo and b x + c_hi <= limit
-      restrict(g.b[j], limit - c_hi);
-      restrict(-g.b[j], limit + c_lo);
+      restrict(r.b[j], r.limit[j] - r.c_hi[j]);
+      restrict(-r.b[j], r.limit[j] + r.c_lo[j]);
       continue;
     }
     // (-limit - c_lo - b x) / a <= u <= (limit - c_hi - b x) / a, swapped for a < 0.
-    double lo0 = (-limit - c_lo) / a, hi0 = (limit - c_hi) / a;
-    const double slope = -g.b[j] / a;
+    double lo0 = (-r.limit[j] - r.c_lo[j]) / a, hi0 = (r.limit[j] - r.c_hi[j]) / a;
+    const double slope = -r.b[j] / a;
     if (a < 0.0) std::swap(lo0, hi0);
     l0[n] = lo0;
     l1[n] = slope;
@@ -309,7 +342,8 @@ RetimeResult retime(const Scenario& sc, const RetimeOptions& options) {
       }
       reach[n] = {0.0, 0.0};
       for (std::size_t k = n; k-- > 0;) {
-        reach[k] = controllable(gs[k], point_limit[k], mg.ds, reach[k + 1]);
+        reach[k] = controllable(cell_rows(gs[k], point_limit[k], &gs[k + 1], point_limit[k + 1], mg.ds),
+                                gs[k].x_max, mg.ds, reach[k + 1]);
         if (reach[k].empty() || (k == 0 && reach[k].lo > 0.0)) {
           const PathPoint p = path_point(path, gs[k].s);
           throw InputError(
@@ -323,7 +357,9 @@ RetimeResult retime(const Scenario& sc, const RetimeOptions& options) {
       }
       mg.x[0] = 0.0;
       for (std::size_t k = 0; k < n; ++k) {
-        const Interval ui = u_interval(gs[k], point_limit[k], mg.x[k], mg.ds, &reach[k + 1]);
+        const Interval ui =
+            u_interval(cell_rows(gs[k], point_limit[k], &gs[k + 1], point_limit[k + 1], mg.ds),
+                       mg.x[k], mg.ds, &reach[k + 1]);
         // Rounding can leave x a hair outside its interval: then the largest u that lands in
         // the next one.
         const double uk = ui.empty() ? (reach[k + 1].hi - mg.x[k]) / (2.0 * mg.ds) : ui.hi;
@@ -384,6 +420,14 @@ RetimeResult retime(const Scenario& sc, const RetimeOptions& options) {
   // cell's acceleration reached over a ramp of at most kRampTime (a jerk-limited start, which
   // delays it by half the ramp) and stops the same way, so that every rest (the ends, corners,
   // dwells) is at zero acceleration. Returns the duration.
+  // An interior knot's acceleration: the mean of its two cells', within what the limits allow
+  // at its own speed.
+  const auto knot_accel = [&](const MoveGrid& mg, std::size_t k) {
+    const double mean = 0.5 * (mg.u[k - 1] + mg.u[k]);
+    const Interval allowed =
+        u_interval(cell_rows(mg.g[k], mg.force_limit[k], nullptr, 0.0, mg.ds), mg.x[k], mg.ds, nullptr);
+    return allowed.empty() ? mean : std::clamp(mean, allowed.lo, allowed.hi);
+  };
   const auto knots = [&](RetimedTrajectory::Timing& timing, std::vector<double>* cell_start) {
     timing = {};
     double t = 0.0;
@@ -423,7 +467,7 @@ RetimeResult retime(const Scenario& sc, const RetimeOptions& options) {
           const double gap = mg.g[1].s - m.s0 - s_r0;
           const double v1 = std::sqrt(v_r0 * v_r0 + 2.0 * u0 * gap);
           t += (v1 - v_r0) / u0;
-          push(mg.g[1].s, v1, 0.5 * (mg.u[0] + mg.u[1]));
+          push(mg.g[1].s, v1, knot_accel(mg, 1));
           continue;
         }
         if (k + 1 == n) {
@@ -442,7 +486,7 @@ RetimeResult retime(const Scenario& sc, const RetimeOptions& options) {
                            "trajectory");
         }
         t += h;
-        push(mg.g[k + 1].s, std::sqrt(mg.x[k + 1]), 0.5 * (mg.u[k] + mg.u[k + 1]));
+        push(mg.g[k + 1].s, std::sqrt(mg.x[k + 1]), knot_accel(mg, k + 1));
       }
     }
     return t;
@@ -619,6 +663,7 @@ RetimeResult retime(const Scenario& sc, const RetimeOptions& options) {
     written = RetimedTrajectory(path, timing);
     std::vector<CellExcess> cells;
     const double worst = check(written, 1.0, &cells, nullptr, nullptr, nullptr);
+    res.tightening_rounds = round;
     if (worst <= 1.0 || round == kTighteningRounds) break;
     // Map the knots' cells back to the moves' grid points and lower their limits: the force
     // limit by the excess (not below what holding the point at rest needs), the speed limit by
@@ -630,20 +675,27 @@ RetimeResult retime(const Scenario& sc, const RetimeOptions& options) {
       const auto first = static_cast<std::size_t>(starts[si++]);
       for (std::size_t k = 0; k + 1 < mg.g.size(); ++k) {
         const CellExcess& e = cells[first + k];
-        for (std::size_t end : {k, k + 1}) {
+        // Its two ends by the excess, their outer neighbours by half of it (the overshoot of a
+        // smooth timing spreads over the cells next to a switch).
+        const std::size_t last = mg.g.size() - 1;
+        const std::array<std::pair<std::size_t, double>, 4> ends = {
+            {{k, 1.0}, {k + 1, 1.0}, {k > 0 ? k - 1 : k, k > 0 ? 0.25 : 0.0},
+             {std::min(last, k + 2), k + 2 <= last ? 0.25 : 0.0}}};
+        for (const auto& [end, share] : ends) {
+          if (share == 0.0) continue;
           if (e.force > 0.0 && std::isfinite(e.force)) {
             const double floor =
                 std::max((mg.g[end].k + mg.g[end].friction).cwiseAbs().maxCoeff(),
                          (mg.g[end].k + mg.g[end].friction_lo).cwiseAbs().maxCoeff()) +
                 1e-6 * limit;
             const double lowered_limit =
-                std::max(floor, mg.force_limit[end] - 1.001 * e.force - 1e-9 * limit);
+                std::max(floor, mg.force_limit[end] - share * 1.001 * e.force - 1e-9 * limit);
             if (lowered_limit < mg.force_limit[end]) {
               mg.force_limit[end] = lowered_limit;
               lowered = true;
             }
           }
-          if (e.speed > 1.0) {
+          if (e.speed > 1.0 && share == 1.0) {
             mg.speed_scale[end] /= e.speed * (1.0 + 1e-4);
             lowered = true;
           }

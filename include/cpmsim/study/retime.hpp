@@ -78,6 +78,8 @@ struct RetimeResult {
   /// starts at full speed, so that its uniform scaling can be shorter than a rest-to-rest T*).
   bool original_at_rest = true;
   double slowdown = 1.0;           ///< written / smooth timing's duration, >= 1
+  /// Rounds that lowered limits where the smooth timing overshot them (0: none needed).
+  int tightening_rounds = 0;
   double limit = 0.0;              ///< max_force (1 - margin) [N]
   Eigen::Vector3d max_speed = Eigen::Vector3d::Zero();  ///< [m/s], +inf where unlimited
   double margin = 0.0;
