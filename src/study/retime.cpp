@@ -521,10 +521,21 @@ RetimeResult retime(const Scenario& sc, const RetimeOptions& options) {
         const double uk = k < n ? mg.u[k] : mg.u[k - 1];
         // Each axis at the side of its limit nearer to binding: with the friction's largest or
         // smallest value (the same without friction).
-        const Eigen::Vector3d base = g.a * uk + g.b * mg.x[k] + g.k;
-        for (int a = 0; a < 3; ++a) {
-          const double hi = base[a] + g.friction[a], lo = base[a] + g.friction_lo[a];
-          gp.force[a] = std::abs(hi) >= std::abs(lo) ? hi : lo;
+        // For a cell, whichever of its two ends is nearer (the cell holds the limits at both
+        // with its one acceleration).
+        const auto worst_side = [](const Eigen::Vector3d& base, const GridTerms& t, int a) {
+          const double hi = base[a] + t.friction[a], lo = base[a] + t.friction_lo[a];
+          return std::abs(hi) >= std::abs(lo) ? hi : lo;
+        };
+        const Eigen::Vector3d own = g.a * uk + g.b * mg.x[k] + g.k;
+        for (int a = 0; a < 3; ++a) gp.force[a] = worst_side(own, g, a);
+        if (k < n) {
+          const GridTerms& g1 = mg.g[k + 1];
+          const Eigen::Vector3d other = g1.a * uk + g1.b * mg.x[k + 1] + g1.k;
+          for (int a = 0; a < 3; ++a) {
+            const double f1 = worst_side(other, g1, a);
+            if (std::abs(f1) > std::abs(gp.force[a])) gp.force[a] = f1;
+          }
         }
         if (k == n) {
           gp.bound = RetimeBound::rest;

@@ -58,8 +58,10 @@ struct RetimeGridPoint {
   double t = 0.0;      ///< time at which the time-optimal timing reaches it [s]
   double s_dot = 0.0;  ///< ds/dt [1/s]
   double s_ddot = 0.0;  ///< d2s/dt2 over the cell that starts here [1/s^2]
-  /// The actuator forces there [N], with the friction at its worst case for the limit over the
-  /// speeds about the point (the value the limit was applied to).
+  /// The actuator forces the limit was applied to for the cell that starts here [N]: per axis
+  /// the larger of those at this point and at the cell's other end under the cell's one
+  /// acceleration (the cell holds the limit at both), each with the friction at its worst case
+  /// over the speeds about the point.
   Eigen::Vector3d force = Eigen::Vector3d::Zero();
   RetimeBound bound = RetimeBound::envelope;
 };
