@@ -110,6 +110,7 @@ add_library(cpmsim_core
   src/plant/sensors.cpp
   src/identification/regressor.cpp
   src/sim/simulation.cpp
+  src/sim/moves.cpp
   src/sim/chattering.cpp)
 add_library(cpmsim::core ALIAS cpmsim_core)
 set_target_properties(cpmsim_core PROPERTIES EXPORT_NAME core)

@@ -20,6 +20,7 @@
 #include "cpmsim/plant/plant_spec.hpp"
 #include "cpmsim/sim/simulation.hpp"
 #include "cpmsim/sim/chattering.hpp"
+#include "cpmsim/sim/moves.hpp"
 #include "cpmsim/analysis/stability.hpp"
 #include "cpmsim/study/batch.hpp"
 #include "cpmsim/study/progress.hpp"

@@ -536,11 +536,13 @@ void read_controller(const Reader& rd, const toml::table& t, ControllerParams& c
 }
 
 void read_simulation(const Reader& rd, const toml::table& t, SimulationOptions& s) {
-  rd.only_keys(t, "simulation", {"dt", "sample_rate", "settle_time", "control_rate", "duration",
-                                 "initial_position", "initial_velocity", "singularity_margin"});
+  rd.only_keys(t, "simulation", {"dt", "sample_rate", "settle_time", "settle_band", "control_rate",
+                                 "duration", "initial_position", "initial_velocity",
+                                 "singularity_margin"});
   if (const toml::node* n = t.get("dt")) s.dt = rd.positive(*n, "simulation.dt", "[s]");
   if (const toml::node* n = t.get("sample_rate")) s.sample_rate = rd.positive(*n, "simulation.sample_rate", "[Hz]");
   if (const toml::node* n = t.get("settle_time")) s.settle_time = rd.non_negative(*n, "simulation.settle_time", "[s]");
+  if (const toml::node* n = t.get("settle_band")) s.settle_band = rd.positive(*n, "simulation.settle_band", "[m]");
   if (const toml::node* n = t.get("control_rate")) s.control_rate = rd.non_negative(*n, "simulation.control_rate", "[Hz] (0 = continuous)");
   if (const toml::node* n = t.get("duration")) s.duration = rd.positive(*n, "simulation.duration", "[s]");
   if (const toml::node* n = t.get("initial_position")) s.initial_position = rd.vec3(*n, "simulation.initial_position", "[m]");
@@ -1009,6 +1011,7 @@ bool key_keeps_reachability(const std::string& key) {
   if (path.empty()) return false;
   const std::string& section = path[0];
   if (section == "controller" || section == "actuators" || section == "sensors") return true;
+  if (section == "simulation") return path.size() == 2 && path[1] == "settle_band";
   const auto is_mass_or_gravity = [](const std::string& k) {
     return k == "m1" || k == "m2" || k == "m3" || k == "m4" || k == "g" || k == "gravity";
   };
@@ -1224,6 +1227,7 @@ nlohmann::json scenario_to_json(const Scenario& sc) {
   json sim = {{"dt", s.dt},
               {"sample_rate", s.sample_rate},
               {"settle_time", s.settle_time},
+              {"settle_band", s.settle_band},
               {"control_rate", s.control_rate},
               {"duration", s.duration ? *s.duration : sc.trajectory.duration()},
               {"singularity_margin", s.singularity_margin}};

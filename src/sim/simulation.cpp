@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "cpmsim/error.hpp"
+#include "cpmsim/sim/moves.hpp"
 
 namespace cpmsim {
 
@@ -93,10 +94,74 @@ void Trace::clear() {
   complete = true;
 }
 
-Metrics compute_metrics(const Trace& trace, double settle_time) {
+namespace {
+
+// The sizing figures of the trace's samples (ActuatorSizing), the per-period works over
+// [0, periods x period] when period > 0 and a sample lies at such an end.
+void compute_sizing(const Trace& trace, double period, Metrics& m) {
+  const std::size_t n = trace.size();
+  Eigen::Vector3d sum_f2 = Eigen::Vector3d::Zero(), sum_r2 = Eigen::Vector3d::Zero();
+  Eigen::Vector3d peak_f = Eigen::Vector3d::Zero(), peak_r = Eigen::Vector3d::Zero();
+  Eigen::Vector3d peak_v = Eigen::Vector3d::Zero(), peak_p = Eigen::Vector3d::Zero();
+  Eigen::Vector3d net = Eigen::Vector3d::Zero(), positive = Eigen::Vector3d::Zero();
+  Eigen::Vector3d net_at_period = Eigen::Vector3d::Zero(),
+                  positive_at_period = Eigen::Vector3d::Zero();
+  // The last whole period ending at a sample: its count, then the works up to that sample.
+  std::size_t periods = 0;
+  Eigen::Vector3d p_prev = Eigen::Vector3d::Zero();
+  for (std::size_t k = 0; k < n; ++k) {
+    const Eigen::Vector3d& F = trace.force[k];
+    const Eigen::Vector3d& v = trace.qd[k];
+    const Eigen::Vector3d p = F.cwiseProduct(v);
+    sum_f2 += F.cwiseAbs2();
+    sum_r2 += trace.requested[k].cwiseAbs2();
+    peak_f = peak_f.cwiseMax(F.cwiseAbs());
+    peak_r = peak_r.cwiseMax(trace.requested[k].cwiseAbs());
+    peak_v = peak_v.cwiseMax(v.cwiseAbs());
+    peak_p = peak_p.cwiseMax(p.cwiseAbs());
+    if (k > 0) {
+      const double h = trace.t[k] - trace.t[k - 1];
+      net += 0.5 * h * (p_prev + p);
+      positive += 0.5 * h * (p_prev.cwiseMax(0.0) + p.cwiseMax(0.0));
+    }
+    p_prev = p;
+    if (period > 0.0 && k > 0) {
+      const double r = trace.t[k] / period;
+      const double whole = std::round(r);
+      if (whole >= 1.0 && std::abs(r - whole) <= 1e-9 * whole) {
+        periods = static_cast<std::size_t>(whole);
+        net_at_period = net;
+        positive_at_period = positive;
+      }
+    }
+  }
+  const double count = static_cast<double>(n);
+  for (int i = 0; i < 3; ++i) {
+    ActuatorSizing& a = m.actuators[static_cast<std::size_t>(i)];
+    a.peak_force = peak_f[i];
+    a.rms_force = std::sqrt(sum_f2[i] / count);
+    a.peak_requested_force = peak_r[i];
+    a.rms_requested_force = std::sqrt(sum_r2[i] / count);
+    a.peak_speed = peak_v[i];
+    a.peak_power = peak_p[i];
+    a.positive_work = positive[i];
+    a.net_work = net[i];
+    if (periods > 0) {
+      a.positive_work_per_period = positive_at_period[i] / static_cast<double>(periods);
+      a.net_work_per_period = net_at_period[i] / static_cast<double>(periods);
+    }
+  }
+  m.period = period > 0.0 ? period : 0.0;
+  m.periods = periods;
+}
+
+}  // namespace
+
+Metrics compute_metrics(const Trace& trace, double settle_time, double period) {
   Metrics m;
   m.samples = trace.size();
   if (m.samples == 0) return m;
+  compute_sizing(trace, period, m);
   double sum_e2 = 0.0;
   double sum_v2 = 0.0;
   std::size_t saturated = 0, saturated_after = 0, steps = 0;
@@ -153,6 +218,10 @@ SimulationPlan plan_simulation(const SimulationOptions& o, double trajectory_dur
   if (!std::isfinite(o.settle_time) || o.settle_time < 0.0) {
     throw InputError(fmt::format("simulation.settle_time = {}: must be a finite number >= 0 [s]",
                                  o.settle_time), "simulation.settle_time");
+  }
+  if (!std::isfinite(o.settle_band) || !(o.settle_band > 0.0)) {
+    throw InputError(fmt::format("simulation.settle_band = {}: must be a finite number > 0 [m]",
+                                 o.settle_band), "simulation.settle_band");
   }
   if (!std::isfinite(o.control_rate) || o.control_rate < 0.0) {
     throw InputError(fmt::format(
@@ -295,6 +364,7 @@ void Simulator::init() {
                      "simulation.initial_position");
   }
   result_.trace.reserve(plan_.samples);
+  period_ = repeat_period(trajectory_);
   if (const auto* circle = std::get_if<CircleTrajectory>(&trajectory_.variant())) {
     circle_ = true;
     circle_center_ = circle->center;
@@ -625,7 +695,7 @@ bool Simulator::step_with(P& plant, L& law) {
 bool Simulator::finish() {
   finished_ = true;
   result_.trace.complete = result_.status.ok();
-  result_.metrics = compute_metrics(result_.trace, options_.settle_time);
+  result_.metrics = compute_metrics(result_.trace, options_.settle_time, period_);
   return false;
 }
 

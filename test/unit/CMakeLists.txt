@@ -15,6 +15,8 @@ set(CPMSIM_TESTS
   sim/law_state_test
   analysis/stability_test
   sim/simulation_test
+  sim/sizing_test
+  sim/moves_test
   sim/closed_loop_test
   sim/allocation_test
   sim/robustness_test

@@ -36,6 +36,9 @@ struct SimulationOptions {
   double dt = 1e-4;              ///< RK4 step [s]
   double sample_rate = 1000.0;   ///< trace samples per second [Hz]; its period a multiple of dt
   double settle_time = 0.3;      ///< start of the window of max_position_error_after_settle [s]
+  /// Band of the pick-and-place metrics (sim/moves.hpp): a move has settled once |e| stays
+  /// within it [m]; > 0 and finite.
+  double settle_band = 1e-4;
   double control_rate = 0.0;     ///< [Hz]; 0 = continuous (every RK4 stage), else zero-order hold
   std::optional<double> duration;                 ///< [s]; default: the trajectory's duration
   std::optional<Eigen::Vector3d> initial_position;  ///< [m]; default: q_d(0)
@@ -116,12 +119,32 @@ struct Trace {
   void clear();
 };
 
-/// Error metrics of a trace (eq. 48-49).
+/// Sizing figures of one actuator (slider i, whose speed is the platform's q_i' since the CPM's
+/// active joints are its Cartesian coordinates) over the samples of a trace. Peaks and RMS are
+/// over the samples (RMS = sqrt(mean F_i^2), every sample weighing the same); the power is
+/// p_i = F_i q_i' with the applied force; the works are trapezoidal integrals of p_i (net) and
+/// of max(p_i, 0) (positive) over consecutive samples. docs/sizing.md has the definitions.
+struct ActuatorSizing {
+  double peak_force = 0.0;            ///< max |F_i| of the applied force [N]
+  double rms_force = 0.0;             ///< sqrt(mean F_i^2) of the applied force [N]
+  double peak_requested_force = 0.0;  ///< max |F_i| the law requested, at the samples [N]
+  double rms_requested_force = 0.0;   ///< sqrt(mean F_i^2) of the requested force [N]
+  double peak_speed = 0.0;            ///< max |q_i'| [m/s]
+  double peak_power = 0.0;            ///< max |F_i q_i'| [W]
+  double positive_work = 0.0;         ///< trapezoid of max(F_i q_i', 0) over the run [J]
+  double net_work = 0.0;              ///< trapezoid of F_i q_i' over the run [J]
+  /// The same two over the whole periods of a periodic path, divided by their number
+  /// (Metrics::periods; 0 without one) [J].
+  double positive_work_per_period = 0.0;
+  double net_work_per_period = 0.0;
+};
+
+/// Error metrics of a trace (eq. 48-49) and the actuators' sizing figures.
 struct Metrics {
   double position_rsme = 0.0;  ///< sqrt(mean |e|^2) over the samples [m]
   double velocity_rsme = 0.0;  ///< sqrt(mean |e_dot|^2) [m/s]
   double max_position_error_after_settle = 0.0;  ///< max |e| for t >= settle_time [m]
-  double peak_force = 0.0;         ///< max |F_i| over samples and actuators [N]
+  double peak_force = 0.0;  ///< max |F_i| over samples and over the three actuators [N]
   double saturated_fraction = 0.0;  ///< fraction of samples with any actuator saturated
   /// The same over the samples with t >= settle_time (0 when there are none).
   double saturated_fraction_after_settle = 0.0;
@@ -133,9 +156,18 @@ struct Metrics {
   /// Samples with t >= settle_time, those max_position_error_after_settle covers (0: it covers
   /// none and reads 0).
   std::size_t samples_after_settle = 0;
+  /// Per actuator x, y, z (index 0, 1, 2).
+  std::array<ActuatorSizing, 3> actuators{};
+  /// The path's period that the per-period works use [s] (0: not periodic), and the whole
+  /// periods from t = 0 that the trace covers up to one of its samples (0: none, the per-period
+  /// works read 0).
+  double period = 0.0;
+  std::size_t periods = 0;
 };
 
-Metrics compute_metrics(const Trace& trace, double settle_time);
+/// The metrics of a trace; `period` > 0 [s] (a periodic path's, repeat_period of moves.hpp)
+/// adds the per-period works over the whole periods the trace covers. Allocates nothing.
+Metrics compute_metrics(const Trace& trace, double settle_time, double period = 0.0);
 
 struct SimulationResult {
   SimulationStatus status;
@@ -288,6 +320,7 @@ class alignas(64) Simulator final : private StageForce {
   TrajectoryPoint ref_other_;  // q_d at a stage time of another integrator
   double t_mid_ = 0.0;
   double t_end_ = 0.0;
+  double period_ = 0.0;  // repeat_period of the trajectory, for the per-period works
   // The law's internal state (ControlLaw::state_size): its size, integrated with the plant's RK4
   // stages (else by Euler over each hold, due at the next evaluation when pending).
   int law_states_ = 0;
