@@ -45,6 +45,52 @@ void print_paragraph(const std::vector<std::string>& sentences, std::size_t widt
   if (!line.empty()) fmt::print(summary(), "{}\n", line);
 }
 
+// The actuators' sizing figures, one line per actuator (docs/sizing.md).
+void print_sizing(const Metrics& m) {
+  fmt::print(summary(), "  actuators   peak |F|   RMS F  peak|F_req| RMS F_req  peak |v|  peak |Fv|"
+                        "   W+ run  W net run{}\n",
+             m.periods > 0 ? "  W+/period W net/period" : "");
+  for (std::size_t i = 0; i < 3; ++i) {
+    const ActuatorSizing& a = m.actuators[i];
+    std::string per_period;
+    if (m.periods > 0) {
+      per_period = fmt::format(" {:>10.4g} {:>12.4g}", a.positive_work_per_period,
+                               a.net_work_per_period);
+    }
+    fmt::print(summary(), "  {:<9} {:>9.3f} {:>7.3f} {:>11.3f} {:>9.3f} {:>9.4f} {:>10.3f} {:>8.4g} "
+                          "{:>10.4g}{}\n",
+               std::string(1, "xyz"[i]), a.peak_force, a.rms_force, a.peak_requested_force,
+               a.rms_requested_force, a.peak_speed, a.peak_power, a.positive_work, a.net_work,
+               per_period);
+  }
+  fmt::print(summary(), "  (N, m/s, W, J over the samples; W+: positive work{})\n",
+             m.periods > 0 ? fmt::format("; per period: mean over the {} whole period(s) of {:.6g} s",
+                                         m.periods, m.period)
+                           : std::string());
+}
+
+// The pick-and-place figures, one line per move (none for a path without moves).
+void print_moves(const MoveReport& r) {
+  if (r.moves.empty()) return;
+  const auto v = [](const std::optional<double>& x, const char* spec) {
+    return x ? fmt::format(fmt::runtime(spec), *x) : std::string("-");
+  };
+  fmt::print(summary(), "  moves       departure  arrival   |e| arrival   settling   max|e| move"
+                        "   max|e| rest  (band {:g} m)\n",
+             r.band);
+  for (std::size_t k = 0; k < r.moves.size(); ++k) {
+    const MoveMetrics& m = r.moves[k];
+    fmt::print(summary(), "  {:<9} {:>9.4f} {:>8.4f} {:>13} {:>10} {:>13} {:>13}\n", k + 1,
+               m.move.departure, m.move.arrival, v(m.arrival_error, "{:.4e}"),
+               m.settling_time ? fmt::format("{:.4f}", *m.settling_time) : std::string("not settled"),
+               v(m.max_error_moving, "{:.4e}"), v(m.max_error_at_rest, "{:.4e}"));
+  }
+  fmt::print(summary(), "  cycle time                    {}\n",
+             r.cycle_time ? fmt::format("{:.4f} s (first departure to the last move settled)",
+                                        *r.cycle_time)
+                          : std::string("- (the last move did not settle)"));
+}
+
 }  // namespace
 
 std::FILE* summary() { return g_summary; }
@@ -185,6 +231,8 @@ int run_simulate(const SimulateArgs& args) {
   const Scenario sc = load_scenario_with(args.scenario, args.set);
   if (!args.json.empty()) check_output_path(args.json);
   if (!args.csv.empty()) check_output_path(args.csv);
+  if (!args.sizing_csv.empty()) check_output_path(args.sizing_csv);
+  if (!args.moves_csv.empty()) check_output_path(args.moves_csv);
   const std::filesystem::path report_assets = report_assets_dir(args.report_assets);
   if (!args.report.empty()) {
     check_output_path(args.report);
@@ -208,7 +256,7 @@ int run_simulate(const SimulateArgs& args) {
   fmt::print(summary(), "  velocity RSME                 {:.6e} m/s\n", m.velocity_rsme);
   fmt::print(summary(), "  max |e| for t >= {:<6g} s     {:.6e} m\n", sc.simulation.settle_time,
              m.max_position_error_after_settle);
-  fmt::print(summary(), "  peak |F|                      {:.3f} N (limit {} N)\n", m.peak_force,
+  fmt::print(summary(), "  peak |F| (max over actuators) {:.3f} N (limit {} N)\n", m.peak_force,
              sc.actuators.max_force);
   fmt::print(summary(), "  samples with saturation       {:.2f} %\n", 100.0 * m.saturated_fraction);
   const Eigen::Vector3d chat = chattering(res.trace, sc.simulation.settle_time);
@@ -222,6 +270,9 @@ int run_simulate(const SimulateArgs& args) {
     }
     fmt::print(summary(), "  final estimates               {}\n", line);
   }
+  print_sizing(m);
+  const MoveReport moves = measure_moves(res.trace, sc.trajectory, sc.simulation.settle_band);
+  print_moves(moves);
   print_status(res.status);
   const Health health = assess_health(sc, res);
   fmt::print(summary(), "  health                        {}\n",
@@ -239,6 +290,8 @@ int run_simulate(const SimulateArgs& args) {
                        simulate_document(sc, job.plant, res, warnings, &health).dump(2) + "\n");
   }
   if (!args.csv.empty()) files.emplace_back(args.csv, trace_to_csv(res.trace));
+  if (!args.sizing_csv.empty()) files.emplace_back(args.sizing_csv, sizing_to_csv(m));
+  if (!args.moves_csv.empty()) files.emplace_back(args.moves_csv, moves_to_csv(moves));
   if (!args.report.empty()) {
     ReportInput report;
     report.title = fmt::format("{}: {} on a {} trajectory", sc.source,

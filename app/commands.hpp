@@ -48,6 +48,8 @@ struct SimulateArgs {
   std::vector<std::string> set;  // --set KEY=VALUE overrides, in order
   std::string json;
   std::string csv;
+  std::string sizing_csv;     // the actuators' sizing figures
+  std::string moves_csv;      // the pick-and-place figures
   std::string report;         // HTML report to write
   std::string report_assets;  // folder of the report's npm libraries (default: see report.hpp)
   std::string plant;  // model or mujoco; empty: the scenario's [plant] (resolve_plant)

@@ -86,9 +86,27 @@ int run_compare(const CompareArgs& args) {
                m.peak_force, r.rms_force, 100.0 * m.saturated_fraction, r.chattering,
                r.outcome.status);
   }
-  fmt::print(summary(), "(m, N; chatter: total variation of the force per second after {} s, "
-                        "N/s; +fc: with friction compensation)\n",
+  fmt::print(summary(), "(m, N; peak |F|: the max over the actuators; RMS |F|: of the norm over "
+                        "the actuators; chatter: total variation of the force per second after {} "
+                        "s, N/s; +fc: with friction compensation)\n",
              sc.simulation.settle_time);
+  // Each actuator's sizing figures (docs/sizing.md).
+  fmt::print(summary(), "\n{:<22} {:>3} {:>9} {:>8} {:>11} {:>9} {:>10} {:>9} {:>9}\n", "controller",
+             "act", "peak |F|", "RMS F", "peak|F_req|", "peak |v|", "peak |Fv|", "W+", "W net");
+  fmt::print(summary(), "{:-<100}\n", "");
+  for (std::size_t e = 0; e < plan.entries.size(); ++e) {
+    const CompareRun& r = result.nominal[e];
+    if (!r.outcome.ran || r.outcome.status == "invalid" || r.outcome.status == "error") continue;
+    for (std::size_t i = 0; i < 3; ++i) {
+      const ActuatorSizing& a = r.outcome.metrics.actuators[i];
+      fmt::print(summary(), "{:<22} {:>3} {:>9.2f} {:>8.2f} {:>11.2f} {:>9.4f} {:>10.2f} {:>9.4g} {:>9.4g}\n",
+                 i == 0 ? plan.entries[e].label() : std::string(), std::string(1, "xyz"[i]),
+                 a.peak_force, a.rms_force, a.peak_requested_force, a.peak_speed, a.peak_power,
+                 a.positive_work, a.net_work);
+    }
+  }
+  fmt::print(summary(), "(per actuator over the samples: N, m/s, W; W+ positive and W net work "
+                        "over the run, J)\n");
   const nlohmann::json j = compare_json(plan, result);
   if (args.runs > 0) {
     fmt::print(summary(), "\nover {} drawn robots (runs ended ok): max|e|>set p50, p95 [m]; pos RSME "

@@ -161,7 +161,8 @@ void check_distinct_files(const CLI::App& sub) {
         for (const std::string& v : opt->results()) inputs.emplace_back(label, v);
       }
     }
-    for (const char* name : {"json", "csv", "report", "output", "scenario-out"}) {
+    for (const char* name : {"json", "csv", "report", "output", "scenario-out", "sizing-csv",
+                             "moves-csv"}) {
       if (!opt->check_lname(name)) continue;
       for (const std::string& v : opt->results()) {
         if (!cpmsim::is_standard_output(v)) outputs.emplace_back(label, v);
@@ -251,6 +252,11 @@ int main(int argc, char** argv) {
   simulate->add_option("scenario", sim.scenario, "Scenario file (TOML)")->required();
   simulate->add_option("--json", sim.json, "Write scenario as understood, status and metrics");
   simulate->add_option("--csv", sim.csv, "Write the sampled trace");
+  simulate->add_option("--sizing-csv", sim.sizing_csv,
+                       "Write the actuators' sizing figures, one line per actuator x, y, z");
+  simulate->add_option("--moves-csv", sim.moves_csv,
+                       "Write the pick-and-place figures, one line per move (header only "
+                       "for a path without moves)");
   simulate->add_option("--report", sim.report,
                        "Write an HTML report (plots, metrics, 3D animation) to FILE.html");
   simulate->add_option("--report-assets", sim.report_assets,

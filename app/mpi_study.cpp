@@ -6,7 +6,11 @@
 #ifdef CPMSIM_WITH_MPI
 #include <mpi.h>
 
+#include <iterator>
+
 #include <nlohmann/json.hpp>
+
+#include "cpmsim/io/json.hpp"
 #endif
 
 namespace cpmsim::cli {
@@ -36,7 +40,14 @@ constexpr int kTag = 7;
 // 0: the job index as a long long, -1 for none left.
 
 std::string encode(std::size_t job, const StudyOutcome& o) {
+  // Every sizing figure of each actuator (ActuatorSizing, sizing_names' order).
+  nlohmann::json a = nlohmann::json::array();
+  for (const ActuatorSizing& s : o.metrics.actuators) {
+    for (std::size_t k = 0; k < sizing_names().size(); ++k) a.push_back(sizing_value(s, k));
+  }
   nlohmann::json j = {{"status", o.status},
+                      {"a", a},
+                      {"periods", {o.metrics.period, o.metrics.periods}},
                       {"health", o.health},
                       {"message", o.message},
                       {"m", {o.metrics.position_rsme, o.metrics.velocity_rsme,
@@ -65,6 +76,17 @@ std::size_t decode(const std::string& msg, StudyOutcome& o) {
   o.peak_requested_force = m[5];
   o.metrics.saturated_fraction_after_settle = m[6];
   o.metrics.force_step_after_settle = m[7];
+  const auto& a = j["a"];
+  for (std::size_t i = 0; i < 3; ++i) {
+    ActuatorSizing& s = o.metrics.actuators[i];
+    double* fields[] = {&s.peak_force,    &s.rms_force,  &s.peak_requested_force,
+                        &s.rms_requested_force, &s.peak_speed, &s.peak_power,
+                        &s.positive_work, &s.net_work,   &s.positive_work_per_period,
+                        &s.net_work_per_period};
+    for (std::size_t k = 0; k < std::size(fields); ++k) *fields[k] = a[i * std::size(fields) + k];
+  }
+  o.metrics.period = j["periods"][0];
+  o.metrics.periods = j["periods"][1];
   o.metrics.samples = j["samples"][0];
   o.metrics.samples_after_settle = j["samples"][1];
   return job;

@@ -169,7 +169,8 @@ int run_sweep(const SweepArgs& args) {
     for (const StudyDimension& d : s.plan.dimensions) heads.push_back(d.key);
     std::string line = fmt::format("{:>5}", "job");
     for (const std::string& h : heads) line += fmt::format(" {:>16}", h);
-    line += fmt::format(" {:>14} {:>12} {:>12} {:>10}", "status", "pos RSME", "max|e|>set", "peak |F|");
+    line += fmt::format(" {:>14} {:>12} {:>12} {:>10} {:>26}", "status", "pos RSME", "max|e|>set",
+                        "peak |F|", "RMS F_x, F_y, F_z [N]");
     fmt::print(summary(), "\n{}\n", line);
     const std::size_t runs = std::max<std::size_t>(s.plan.runs, 1);
     for (std::size_t j = 0; j < s.outcomes.size(); ++j) {
@@ -183,8 +184,11 @@ int run_sweep(const SweepArgs& args) {
       }
       row += fmt::format(" {:>14}", o.status);
       if (o.status != "invalid" && o.status != "error") {
-        row += fmt::format(" {:>12.4e} {:>12.3e} {:>10.2f}", o.metrics.position_rsme,
-                           o.metrics.max_position_error_after_settle, o.metrics.peak_force);
+        const auto& a = o.metrics.actuators;
+        row += fmt::format(" {:>12.4e} {:>12.3e} {:>10.2f} {:>26}", o.metrics.position_rsme,
+                           o.metrics.max_position_error_after_settle, o.metrics.peak_force,
+                           fmt::format("{:.2f}, {:.2f}, {:.2f}", a[0].rms_force, a[1].rms_force,
+                                       a[2].rms_force));
       }
       fmt::print(summary(), "{}\n", row);
     }
@@ -292,11 +296,13 @@ int run_montecarlo(const SweepArgs& args) {
     report.model = &model;
     report.trajectory = sc.trajectory;
     report.options = sc.simulation;
+    // Histograms of the error and norm metrics, and of each actuator's RMS force.
     nlohmann::json values = nlohmann::json::object();
     for (const std::string& m : study_metric_names()) {
+      if (m.find('.') != std::string::npos && m.substr(m.find('.') + 1) != "rms_force") continue;
       nlohmann::json v = nlohmann::json::array();
       for (const nlohmann::json& r : j["results"]) {
-        if (r["status"] == "ok") v.push_back(r[m]);
+        if (r["status"] == "ok") v.push_back(study_row_value(r, m));
       }
       values[m] = v;
     }

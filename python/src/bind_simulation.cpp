@@ -394,6 +394,17 @@ void bind_simulation(py::module_& m) {
       .def_property_readonly("ok", [](const Run& r) { return r.result.status.ok(); })
       .def_property_readonly("complete", [](const Run& r) { return r.result.trace.complete; })
       .def_property_readonly("metrics", [](const Run& r) { return json_to_python(metrics_to_json(r.result.metrics)); })
+      .def_property_readonly("moves", [](const Run& r) {
+        return json_to_python(moves_to_json(measure_moves(r.result.trace, r.scenario.trajectory,
+                                                          r.scenario.simulation.settle_band)));
+      }, "the pick-and-place figures, one dict per move, as simulate --json's \"moves\" "
+         "(empty for a path without moves)")
+      .def_property_readonly("cycle_time", [](const Run& r) {
+        const MoveReport m = measure_moves(r.result.trace, r.scenario.trajectory,
+                                           r.scenario.simulation.settle_band);
+        return json_to_python(m.cycle_time ? nlohmann::json(*m.cycle_time) : nlohmann::json(nullptr));
+      }, "from the first departure until the last move settled [s]; None without moves or "
+         "when it did not settle")
       .def_property_readonly("steps", [](const Run& r) { return r.result.steps; })
       .def_property_readonly("controller_evaluations", [](const Run& r) { return r.result.controller_evaluations; })
       .def_property_readonly("saturated_evaluations", [](const Run& r) { return r.result.saturated_evaluations; })

@@ -21,6 +21,10 @@ nlohmann::json simulate_document(const Scenario& scenario, const PlantSpec& plan
   j["status"] = status_to_json(result.status);
   j["complete"] = result.trace.complete;
   j["metrics"] = metrics_to_json(result.metrics);
+  const MoveReport moves =
+      measure_moves(result.trace, scenario.trajectory, scenario.simulation.settle_band);
+  j["moves"] = moves_to_json(moves);
+  j["cycle_time"] = moves.cycle_time ? nlohmann::json(*moves.cycle_time) : nlohmann::json(nullptr);
   j["steps"] = result.steps;
   j["controller_evaluations"] = result.controller_evaluations;
   j["saturated_evaluations"] = result.saturated_evaluations;

@@ -1,5 +1,9 @@
 #include "cpmsim/io/json.hpp"
 
+#include <cmath>
+
+#include <fmt/format.h>
+
 #if defined(CPMSIM_WITH_MUJOCO)
 #include "cpmsim/plant/mujoco_plant.hpp"
 #endif
@@ -7,6 +11,44 @@
 namespace cpmsim {
 
 nlohmann::json vec_to_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+const std::vector<std::string>& sizing_names() {
+  static const std::vector<std::string> names = {
+      "peak_force", "rms_force",     "peak_requested_force", "rms_requested_force",
+      "peak_speed", "peak_power",    "positive_work",        "net_work",
+      "positive_work_per_period",    "net_work_per_period"};
+  return names;
+}
+
+double sizing_value(const ActuatorSizing& a, std::size_t i) {
+  switch (i) {
+    case 0: return a.peak_force;
+    case 1: return a.rms_force;
+    case 2: return a.peak_requested_force;
+    case 3: return a.rms_requested_force;
+    case 4: return a.peak_speed;
+    case 5: return a.peak_power;
+    case 6: return a.positive_work;
+    case 7: return a.net_work;
+    case 8: return a.positive_work_per_period;
+    default: return a.net_work_per_period;
+  }
+}
+
+nlohmann::json sizing_to_json(const Metrics& m) {
+  nlohmann::json j = nlohmann::json::object();
+  const auto& names = sizing_names();
+  for (std::size_t i = 0; i < 3; ++i) {
+    nlohmann::json a = nlohmann::json::object();
+    for (std::size_t k = 0; k < names.size(); ++k) {
+      const bool per_period = k >= 8;
+      a[names[k]] = per_period && m.periods == 0 ? nlohmann::json(nullptr)
+                                                 : nlohmann::json(sizing_value(m.actuators[i], k));
+    }
+    j[std::string(1, "xyz"[i])] = a;
+  }
+  return j;
+}
 
 nlohmann::json metrics_to_json(const Metrics& m) {
   return {{"position_rsme", m.position_rsme},
@@ -16,7 +58,71 @@ nlohmann::json metrics_to_json(const Metrics& m) {
           {"saturated_fraction", m.saturated_fraction},
           {"saturated_fraction_after_settle", m.saturated_fraction_after_settle},
           {"force_step_after_settle", m.force_step_after_settle},
-          {"samples", m.samples}};
+          {"samples", m.samples},
+          {"actuators", sizing_to_json(m)},
+          {"period", m.period > 0.0 ? nlohmann::json(m.period) : nlohmann::json(nullptr)},
+          {"periods", m.periods}};
+}
+
+namespace {
+
+nlohmann::json optional_json(const std::optional<double>& v) {
+  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
+
+}  // namespace
+
+nlohmann::json moves_to_json(const MoveReport& r) {
+  nlohmann::json moves = nlohmann::json::array();
+  for (std::size_t k = 0; k < r.moves.size(); ++k) {
+    const MoveMetrics& m = r.moves[k];
+    moves.push_back({{"move", k + 1},
+                     {"departure", m.move.departure},
+                     {"arrival", m.move.arrival},
+                     {"rest_end", std::isinf(m.move.rest_end) ? nlohmann::json(nullptr)
+                                                              : nlohmann::json(m.move.rest_end)},
+                     {"arrival_error", optional_json(m.arrival_error)},
+                     {"settling_time", optional_json(m.settling_time)},
+                     {"settled", m.settling_time.has_value()},
+                     {"max_error_moving", optional_json(m.max_error_moving)},
+                     {"max_error_at_rest", optional_json(m.max_error_at_rest)}});
+  }
+  return moves;
+}
+
+std::string moves_to_csv(const MoveReport& r) {
+  std::string s =
+      "move,departure,arrival,rest_end,arrival_error,settling_time,max_error_moving,"
+      "max_error_at_rest\n";
+  const auto v = [](const std::optional<double>& x) {
+    return x ? fmt::format("{}", *x) : std::string();
+  };
+  for (std::size_t k = 0; k < r.moves.size(); ++k) {
+    const MoveMetrics& m = r.moves[k];
+    s += fmt::format("{},{},{},{},{},{},{},{}\n", k + 1, m.move.departure, m.move.arrival,
+                     std::isinf(m.move.rest_end) ? std::string() : fmt::format("{}", m.move.rest_end),
+                     v(m.arrival_error), v(m.settling_time), v(m.max_error_moving),
+                     v(m.max_error_at_rest));
+  }
+  return s;
+}
+
+std::string sizing_to_csv(const Metrics& m) {
+  std::string s = "actuator";
+  for (const std::string& n : sizing_names()) s += "," + n;
+  s += "\n";
+  for (std::size_t i = 0; i < 3; ++i) {
+    s += std::string(1, "xyz"[i]);
+    for (std::size_t k = 0; k < sizing_names().size(); ++k) {
+      if (k >= 8 && m.periods == 0) {
+        s += ",";
+      } else {
+        s += fmt::format(",{}", sizing_value(m.actuators[i], k));
+      }
+    }
+    s += "\n";
+  }
+  return s;
 }
 
 nlohmann::json limb_number(int index) {

@@ -225,6 +225,10 @@ json trace_json(const Trace& tr) {
   for (int i = 0; i < 3; ++i) {
     j[axis[i]] = float32_column(gather(n, [&](std::size_t k) { return tr.q[k][i]; }));
   }
+  for (int i = 0; i < 3; ++i) {  // the sliders' speeds, for the force-speed plots
+    j[fmt::format("v{}", axis[i])] =
+        float32_column(gather(n, [&](std::size_t k) { return tr.qd[k][i]; }));
+  }
   for (int i = 0; i < 3; ++i) {
     j[fmt::format("e_{}", axis[i])] =
         float32_column(gather(n, [&](std::size_t k) { return tr.e[k][i]; }));
@@ -411,6 +415,11 @@ json report_data(const ReportInput& input) {
     run["status"] = status_to_json(res.status);
     run["complete"] = res.trace.complete;
     run["metrics"] = metrics_to_json(res.metrics);
+    const MoveReport moves =
+        measure_moves(res.trace, input.trajectory, input.options.settle_band);
+    run["moves"] = moves_to_json(moves);
+    run["settle_band"] = moves.band;
+    run["cycle_time"] = moves.cycle_time ? json(*moves.cycle_time) : json(nullptr);
     run["saturated_evaluations"] = res.saturated_evaluations;
     run["controller_evaluations"] = res.controller_evaluations;
     if (r.paper) {

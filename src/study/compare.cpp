@@ -220,10 +220,27 @@ CompareResult run_compare(const ComparePlan& plan, const BatchOptions& options,
   return out;
 }
 
+namespace {
+
+// compare_metric_names before the actuators' figures, and the figures of each actuator there.
+constexpr std::size_t kBaseCompareMetrics = 8;
+constexpr std::size_t kSizingFigures = 8;
+
+}  // namespace
+
 const std::vector<std::string>& compare_metric_names() {
-  static const std::vector<std::string> names = {
-      "position_rsme", "velocity_rsme", "max_position_error_after_settle", "peak_force",
-      "rms_force",     "saturated_fraction", "chattering", "peak_requested_force"};
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n = {"position_rsme",      "velocity_rsme",
+                                  "max_position_error_after_settle", "peak_force",
+                                  "rms_force",          "saturated_fraction",
+                                  "chattering",         "peak_requested_force"};
+    for (const char* axis : {"x", "y", "z"}) {
+      for (std::size_t k = 0; k < kSizingFigures; ++k) {
+        n.push_back(std::string(axis) + "." + sizing_names()[k]);
+      }
+    }
+    return n;
+  }();
   return names;
 }
 
@@ -231,8 +248,14 @@ namespace {
 
 std::vector<double> metric_values(const CompareRun& r) {
   const Metrics& m = r.outcome.metrics;
-  return {m.position_rsme, m.velocity_rsme, m.max_position_error_after_settle, m.peak_force,
-          r.rms_force,     m.saturated_fraction, r.chattering, r.outcome.peak_requested_force};
+  std::vector<double> v = {m.position_rsme,      m.velocity_rsme,
+                           m.max_position_error_after_settle, m.peak_force,
+                           r.rms_force,          m.saturated_fraction,
+                           r.chattering,         r.outcome.peak_requested_force};
+  for (const ActuatorSizing& a : m.actuators) {
+    for (std::size_t k = 0; k < kSizingFigures; ++k) v.push_back(sizing_value(a, k));
+  }
+  return v;
 }
 
 // summarize_runs (study.hpp) of the runs that ran.
@@ -317,7 +340,12 @@ nlohmann::json compare_json(const ComparePlan& plan, const CompareResult& result
     r["health"] = run.outcome.health;
     r["message"] = run.outcome.message;
     const std::vector<double> v = metric_values(run);
-    for (std::size_t i = 0; i < names.size(); ++i) r[names[i]] = v[i];
+    for (std::size_t i = 0; i < kBaseCompareMetrics; ++i) r[names[i]] = v[i];
+    // Each actuator's figures, the per-period works with them (sizing_to_json).
+    r["actuators"] = sizing_to_json(run.outcome.metrics);
+    r["period"] = run.outcome.metrics.period > 0.0 ? nlohmann::json(run.outcome.metrics.period)
+                                                   : nlohmann::json(nullptr);
+    r["periods"] = run.outcome.metrics.periods;
     if (plan.runs > 0) {
       std::vector<const CompareRun*> runs;
       for (std::size_t k = 0; k < plan.runs; ++k) {

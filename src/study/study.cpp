@@ -91,7 +91,16 @@ bool looks_json(const std::string& text) {
   return i != std::string::npos && text[i] == '{';
 }
 
+// The metrics before the actuators' sizing figures in study_metric_names, and the figures of
+// each actuator there (sizing_names' first ones: those over the run).
+constexpr std::size_t kBaseMetrics = 6;
+constexpr std::size_t kSizingFigures = 8;
+
 double metric(const Metrics& m, double peak_requested, std::size_t i) {
+  if (i >= kBaseMetrics) {
+    const std::size_t j = i - kBaseMetrics;
+    return sizing_value(m.actuators[j / kSizingFigures], j % kSizingFigures);
+  }
   switch (i) {
     case 0: return m.position_rsme;
     case 1: return m.velocity_rsme;
@@ -102,7 +111,19 @@ double metric(const Metrics& m, double peak_requested, std::size_t i) {
   }
 }
 
+void set_sizing(ActuatorSizing& a, std::size_t k, double v) {
+  double* fields[kSizingFigures] = {&a.peak_force,  &a.rms_force,  &a.peak_requested_force,
+                                    &a.rms_requested_force, &a.peak_speed, &a.peak_power,
+                                    &a.positive_work, &a.net_work};
+  *fields[k] = v;
+}
+
 void set_metric(StudyOutcome& o, std::size_t i, double v) {
+  if (i >= kBaseMetrics) {
+    const std::size_t j = i - kBaseMetrics;
+    set_sizing(o.metrics.actuators[j / kSizingFigures], j % kSizingFigures, v);
+    return;
+  }
   switch (i) {
     case 0: o.metrics.position_rsme = v; break;
     case 1: o.metrics.velocity_rsme = v; break;
@@ -162,10 +183,30 @@ const Uncertainty& point_uncertainty(const StudyPlan& plan, std::size_t point, U
 }  // namespace
 
 const std::vector<std::string>& study_metric_names() {
-  static const std::vector<std::string> names = {
-      "position_rsme", "velocity_rsme",      "max_position_error_after_settle",
-      "peak_force",    "saturated_fraction", "peak_requested_force"};
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n = {"position_rsme", "velocity_rsme",
+                                  "max_position_error_after_settle", "peak_force",
+                                  "saturated_fraction", "peak_requested_force"};
+    for (const char* axis : {"x", "y", "z"}) {
+      for (std::size_t k = 0; k < kSizingFigures; ++k) {
+        n.push_back(std::string(axis) + "." + sizing_names()[k]);
+      }
+    }
+    return n;
+  }();
   return names;
+}
+
+nlohmann::json& study_row_value(nlohmann::json& row, const std::string& name) {
+  const std::size_t dot = name.find('.');
+  if (dot == std::string::npos) return row[name];
+  return row["actuators"][name.substr(0, dot)][name.substr(dot + 1)];
+}
+
+const nlohmann::json& study_row_value(const nlohmann::json& row, const std::string& name) {
+  const std::size_t dot = name.find('.');
+  if (dot == std::string::npos) return row.at(name);
+  return row.at("actuators").at(name.substr(0, dot)).at(name.substr(dot + 1));
 }
 
 StudyPlan plan_study(std::string text, std::string source, std::vector<Override> overrides,
@@ -396,8 +437,9 @@ nlohmann::json json_row(const StudyPlan& plan, std::size_t job, const StudyOutco
   r["message"] = o.message;
   const auto& names = study_metric_names();
   for (std::size_t i = 0; i < names.size(); ++i) {
-    r[names[i]] = has_metrics(o) ? nlohmann::json(metric(o.metrics, o.peak_requested_force, i))
-                                 : nlohmann::json(nullptr);
+    study_row_value(r, names[i]) =
+        has_metrics(o) ? nlohmann::json(metric(o.metrics, o.peak_requested_force, i))
+                       : nlohmann::json(nullptr);
   }
   return r;
 }
@@ -464,7 +506,8 @@ void read_study_results(const StudyPlan& plan, const std::filesystem::path& path
       o.health = r.at("health").get<std::string>();
       o.message = r.at("message").get<std::string>();
       for (std::size_t i = 0; i < names.size(); ++i) {
-        if (!r.at(names[i]).is_null()) set_metric(o, i, r.at(names[i]).get<double>());
+        const nlohmann::json& v = study_row_value(r, names[i]);
+        if (!v.is_null()) set_metric(o, i, v.get<double>());
       }
       outcomes[job] = o;
     }
@@ -662,7 +705,7 @@ nlohmann::json summarize_study_rows(const nlohmann::json& rows, std::optional<do
     }
     std::vector<double> v;
     if (statuses.back() == "ok") {
-      for (const std::string& n : names) v.push_back(r.at(n).get<double>());
+      for (const std::string& n : names) v.push_back(study_row_value(r, n).get<double>());
       if (spec && r.at("max_position_error_after_settle").get<double>() < *spec) {
         // A run meets the spec only when it is healthy (health.hpp).
         (is_healthy ? meeting : unhealthy_meeting) += 1;

@@ -392,4 +392,104 @@ assert row["t"] == "0" and row["vx_d"] == "0" and row["edot_x"] == "0", row
 assert float(row["vy_d"]) > 0.27, row   # r w = 0.175 pi / 2
 EOF
 
+# ---- sizing and pick-and-place figures (docs/sizing.md) --------------------------------------
+# A bad settle_band: exit 2, file:line:col, the key, the value and what is expected.
+printf '[simulation]\nsettle_band = -1e-4\n' >"$TMP/band.toml"
+run simulate "$TMP/band.toml" --json "$TMP/band.json"
+check "settle_band = -1e-4: exit 2, names simulation.settle_band at 2:15 and > 0 (rc=$RC)" \
+  bash -c '[ "$1" -eq 2 ] && grep -qF "band.toml:2:15: simulation.settle_band" "$0" && grep -qF "> 0" "$0" && [ ! -e "$2" ]' \
+  "$ERR" "$RC" "$TMP/band.json"
+run simulate "$SCN/line.toml" --set simulation.settle_band=0
+check "--set simulation.settle_band=0: exit 2, names the key (rc=$RC)" \
+  bash -c '[ "$1" -eq 2 ] && grep -qF "simulation.settle_band" "$0"' "$ERR" "$RC"
+# The waypoints of the pick-and-place cycle: one move a segment, the sizing figures per
+# actuator, in the JSON, the two CSVs and stdout; the JSON's figures recomputed from the trace.
+# The band is 0.5 mm: the controller does not know the 2 kg tool, which sags 0.49 mm at rest.
+run simulate "$SCN/pick_and_place.toml" --json "$TMP/pp.json" --csv "$TMP/pp.csv" \
+  --sizing-csv "$TMP/pp_sizing.csv" --moves-csv "$TMP/pp_moves.csv" --set simulation.settle_band=5e-4
+check "pick_and_place: exit 0 (rc=$RC)" rc_is 0
+check "pick_and_place: stdout has the actuators' and the moves' tables and the cycle time" \
+  bash -c 'grep -q "^  actuators " "$0" && grep -q "^  moves " "$0" && grep -q "^  cycle time " "$0" && grep -qF "peak |F| (max over actuators)" "$0"' "$OUT"
+check "pick_and_place: JSON sizing and moves agree with the trace CSV" "$PY" - "$TMP/pp.json" "$TMP/pp.csv" "$TMP/pp_sizing.csv" "$TMP/pp_moves.csv" <<'EOF'
+import csv, json, math, sys
+d = json.load(open(sys.argv[1]))
+rows = list(csv.DictReader(open(sys.argv[2])))
+t = [float(r["t"]) for r in rows]
+rel = lambda a, b: abs(a - b) <= 1e-9 * max(abs(b), 1e-300)
+names = ["peak_force", "rms_force", "peak_requested_force", "rms_requested_force", "peak_speed",
+         "peak_power", "positive_work", "net_work", "positive_work_per_period", "net_work_per_period"]
+acts = d["metrics"]["actuators"]
+assert sorted(acts) == ["x", "y", "z"], acts
+for a in "xyz":
+    A = acts[a]
+    assert sorted(A) == sorted(names), A
+    F = [float(r["F_" + a]) for r in rows]
+    R = [float(r["F_req_" + a]) for r in rows]
+    v = [float(r["v" + a]) for r in rows]
+    p = [f * s for f, s in zip(F, v)]
+    n = len(rows)
+    want = {"peak_force": max(map(abs, F)), "rms_force": math.sqrt(sum(f * f for f in F) / n),
+            "peak_requested_force": max(map(abs, R)), "rms_requested_force": math.sqrt(sum(f * f for f in R) / n),
+            "peak_speed": max(map(abs, v)), "peak_power": max(map(abs, p)),
+            "net_work": sum((t[k] - t[k - 1]) * (p[k] + p[k - 1]) / 2 for k in range(1, n)),
+            "positive_work": sum((t[k] - t[k - 1]) * (max(p[k], 0) + max(p[k - 1], 0)) / 2 for k in range(1, n))}
+    for k, w in want.items():
+        # The CSV holds the trace to round-trip precision: the same numbers.
+        assert rel(A[k], w), (a, k, A[k], w)
+    assert A["positive_work_per_period"] is None and A["net_work_per_period"] is None, A
+assert d["metrics"]["period"] is None and d["metrics"]["periods"] == 0
+# The norm figure keeps its name: the max over the actuators.
+assert d["metrics"]["peak_force"] == max(acts[a]["peak_force"] for a in "xyz")
+moves = d["moves"]
+assert [m["move"] for m in moves] == [1, 2, 3, 4], moves
+band = d["scenario"]["simulation"]["settle_band"]
+assert band == 5e-4, band
+e = [math.sqrt(sum(float(r["e_" + a]) ** 2 for a in "xyz")) for r in rows]
+arrivals = [0.35, 0.65, 1.0, 1.25]
+for j, m in enumerate(moves):
+    assert abs(m["arrival"] - arrivals[j]) < 1e-12, m
+    k = min(range(len(t)), key=lambda i: abs(t[i] - arrivals[j]))
+    assert abs(t[k] - arrivals[j]) < 1e-9
+    assert rel(m["arrival_error"], e[k]), (m, e[k])
+    end = arrivals[j] if j + 1 < 4 else t[-1]  # back to back: the next move departs on arrival
+    window = [i for i in range(len(t)) if arrivals[j] - 1e-9 <= t[i] <= end + 1e-9]
+    assert rel(m["max_error_at_rest"], max(e[i] for i in window)), m
+    out = [i for i in window if e[i] > band]
+    if not out:
+        assert m["settling_time"] == 0 and m["settled"], m
+    elif out[-1] == window[-1]:
+        assert m["settling_time"] is None and not m["settled"], m
+    else:
+        assert abs(m["settling_time"] - (t[out[-1] + 1] - arrivals[j])) < 1e-9, m
+last = moves[-1]
+assert last["settling_time"] is not None, last
+assert abs(d["cycle_time"] - (1.25 + last["settling_time"])) < 1e-12, d["cycle_time"]
+# The two CSVs: their headers, one line per actuator and per move, the JSON's numbers.
+sz = list(csv.DictReader(open(sys.argv[3])))
+assert [r["actuator"] for r in sz] == ["x", "y", "z"], sz
+assert list(sz[0]) == ["actuator"] + names, list(sz[0])
+for r in sz:
+    assert float(r["rms_force"]) == acts[r["actuator"]]["rms_force"], r
+    assert r["net_work_per_period"] == "", r
+mv = list(csv.DictReader(open(sys.argv[4])))
+assert list(mv[0]) == ["move", "departure", "arrival", "rest_end", "arrival_error", "settling_time",
+                       "max_error_moving", "max_error_at_rest"], list(mv[0])
+assert len(mv) == 4 and mv[3]["rest_end"] == "", mv
+for r, m in zip(mv, moves):
+    assert float(r["arrival_error"]) == m["arrival_error"], (r, m)
+EOF
+# The paper's circle: no moves; one whole period of 4 s, whose works are the run's.
+run simulate "$SCN/paper_circle.toml" --json "$TMP/pc.json" --moves-csv "$TMP/pc_moves.csv"
+check "paper_circle: no moves, one period, per-period works of the run (rc=$RC)" "$PY" - "$TMP/pc.json" "$TMP/pc_moves.csv" <<'EOF'
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["moves"] == [] and d["cycle_time"] is None, (d["moves"], d["cycle_time"])
+m = d["metrics"]
+assert abs(m["period"] - 4.0) < 1e-12 and m["periods"] == 1, m
+for a in "xyz":
+    A = m["actuators"][a]
+    assert A["net_work_per_period"] == A["net_work"] and A["positive_work_per_period"] == A["positive_work"], A
+assert open(sys.argv[2]).read().count("\n") == 1  # the header alone
+EOF
+
 cli_test_finish

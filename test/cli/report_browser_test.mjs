@@ -225,6 +225,7 @@ const reports = [
     idCsv: readCsv(path.join(TMP, 'id_wp.csv')),
     hasPaper: false,
     maxForce: wpJson.scenario.actuators.max_force,
+    moves: wpJson.moves,
   },
 ];
 
@@ -502,6 +503,54 @@ async function checkReport(rep) {
     }
   }
 
+  // Sizing table and force-speed plots against the JSON of the same run (docs/sizing.md).
+  const sizing = await page.evaluate(() => ({
+    rows: [...document.querySelectorAll('table[data-table=sizing] tbody tr')].map((tr) => ({
+      run: tr.dataset.run,
+      actuator: tr.dataset.actuator,
+      cells: Object.fromEntries([...tr.querySelectorAll('td[data-metric]')].map((td) => [td.dataset.metric, td.textContent])),
+    })),
+    plots: window.cpmsimReport.forceSpeed,
+  }));
+  for (const run of rep.runs) {
+    const acts = run.json.actuators;
+    for (const a of ['x', 'y', 'z']) {
+      const row = sizing.rows.find((x) => x.run === run.label && x.actuator === a);
+      check(`${N}: sizing table has ${run.label} ${a}`, !!row);
+      if (!row) continue;
+      for (const key of ['peak_force', 'rms_force', 'peak_speed', 'peak_power', 'positive_work', 'net_work']) {
+        check(`${N}: sizing ${run.label} ${a} ${key} = ${row.cells[key]} (JSON ${acts[a][key]})`,
+          rel(Number(row.cells[key]), acts[a][key]) < 1e-4 || Math.abs(acts[a][key]) < 1e-12);
+      }
+      const plot = sizing.plots[`force_speed/${run.label}/${a}`];
+      check(`${N}: force-speed plot ${run.label} ${a} has a point per sample (${plot && plot.points} of ${run.csv.rows})`,
+        plot && plot.points === run.csv.rows);
+      check(`${N}: force-speed plot ${run.label} ${a} shows the limit ${rep.maxForce} N and the run's peaks`,
+        plot && plot.limit === rep.maxForce && plot.fRange[1] >= Math.max(rep.maxForce, acts[a].peak_force) &&
+          plot.vRange[1] >= acts[a].peak_speed);
+    }
+  }
+  // Moves table against the JSON: one row per move (only runs on a path that stops have any).
+  if (rep.moves) {
+    const mrows = await page.evaluate(() =>
+      [...document.querySelectorAll('table[data-table=moves] tbody tr')].map((tr) => ({
+        move: Number(tr.dataset.move),
+        cells: Object.fromEntries([...tr.querySelectorAll('td[data-metric]')].map((td) => [td.dataset.metric, td.textContent])),
+      })),
+    );
+    check(`${N}: moves table has one row per move (${mrows.length} of ${rep.moves.length})`, mrows.length === rep.moves.length);
+    for (const m of rep.moves) {
+      const row = mrows.find((x) => x.move === m.move);
+      if (!row) continue;
+      check(`${N}: move ${m.move} arrival error ${row.cells.arrival_error} (JSON ${m.arrival_error})`,
+        rel(Number(row.cells.arrival_error), m.arrival_error) < 1e-3);
+      check(`${N}: move ${m.move} settling time ${row.cells.settling_time} (JSON ${m.settling_time})`,
+        m.settling_time == null ? row.cells.settling_time === 'not settled' : Math.abs(Number(row.cells.settling_time) - m.settling_time) < 1e-6);
+    }
+  } else {
+    check(`${N}: no moves section`, await page.evaluate(() => !document.getElementById('moves')));
+  }
+
   await checkDecoder(page, rep);
   await checkLabels3d(page, rep);
   await checkInteraction(page, rep);
@@ -522,7 +571,7 @@ async function checkRunData(page, rep, i) {
   const cols = Object.keys(embedded).filter((k) => k !== 'sat' && k !== 't');
   const bad = cols.map((k) => [k, c[k] ? sameArrays(embedded[k], fround(c[k])) : 'not in the CSV']).filter(([, d]) => d);
   check(`${N}/${label}: embedded trace equals the CSV rounded to float32 in every sample of ${cols.length} columns`,
-    bad.length === 0 && cols.length === 18, bad.map(([k, d]) => `${k}: ${d}`).join('; '));
+    bad.length === 0 && cols.length === 21, bad.map(([k, d]) => `${k}: ${d}`).join('; '));
   const sat = c.sat_x.map((x, k) => x | (c.sat_y[k] << 1) | (c.sat_z[k] << 2));
   check(`${N}/${label}: embedded saturation flags equal the CSV`, !sameArrays(embedded.sat, sat));
 

@@ -98,7 +98,15 @@ def test_python_pd_reproduces_the_builtin_pd():
     for name in ("q", "qd", "e", "force", "requested", "theta1"):
         np.testing.assert_allclose(python.trace[name], builtin.trace[name], rtol=0, atol=1e-12, err_msg=name)
     for key, value in builtin.metrics.items():
-        assert python.metrics[key] == pytest.approx(value, rel=1e-12, abs=1e-12), key
+        if key == "actuators":  # each actuator's sizing figures (None: no whole period)
+            for a, figures in value.items():
+                for k, v in figures.items():
+                    got = python.metrics[key][a][k]
+                    assert (got is None and v is None) or got == pytest.approx(v, rel=1e-12, abs=1e-12), (a, k)
+        elif value is None:
+            assert python.metrics[key] is None, key
+        else:
+            assert python.metrics[key] == pytest.approx(value, rel=1e-12, abs=1e-12), key
 
 
 def test_python_pd_with_a_sampled_controller():
@@ -143,3 +151,24 @@ def test_controller_must_be_callable():
     with pytest.raises(cpmsim.InputError) as err:
         cpmsim.simulate(cpmsim.Scenario(), controller=3)
     assert err.value.key == "controller"
+
+
+def test_sizing_and_moves_from_the_trace(source_dir):
+    # The figures of docs/sizing.md, recomputed from the run's own numpy trace.
+    r = cpmsim.simulate(cpmsim.load_scenario(source_dir / "scenarios/waypoints.toml"))
+    tr = r.trace
+    t, F, v, e = tr["t"], tr["force"], tr["qd"], np.linalg.norm(tr["e"], axis=1)
+    for i, a in enumerate("xyz"):
+        s = r.metrics["actuators"][a]
+        p = F[:, i] * v[:, i]
+        assert s["peak_force"] == pytest.approx(np.abs(F[:, i]).max(), rel=1e-9)
+        assert s["rms_force"] == pytest.approx(np.sqrt(np.mean(F[:, i] ** 2)), rel=1e-9)
+        assert s["peak_power"] == pytest.approx(np.abs(p).max(), rel=1e-9)
+        assert s["net_work"] == pytest.approx(np.sum(np.diff(t) * (p[1:] + p[:-1]) / 2),
+                                              rel=1e-9, abs=1e-12)
+    moves = r.moves
+    assert moves == r.json["moves"] and r.cycle_time == r.json["cycle_time"]
+    assert len(moves) >= 1
+    for m in moves:
+        k = int(np.argmin(np.abs(t - m["arrival"])))
+        assert m["arrival_error"] == pytest.approx(e[k], rel=1e-12)

@@ -1073,7 +1073,7 @@
     if (hasPaper) head.push('paper', 'ratio');
     head.push(`max |e|, t ≥ ${settle} s [m]`);
     if (hasPaper) head.push('spec [m]');
-    head.push('peak |F| [N]', 'limit [N]', 'saturated samples [%]', 'samples', 'status');
+    head.push('peak |F|, max over actuators [N]', 'limit [N]', 'saturated samples [%]', 'samples', 'status');
     const table = el('table', { class: 'metrics', 'data-table': 'metrics' });
     table.append(el('thead', {}, el('tr', {}, ...head.map((h) => el('th', { text: h })))));
     const body = el('tbody');
@@ -1114,6 +1114,155 @@
     });
     table.append(body);
     return el('div', { class: 'table-wrap' }, table);
+  }
+
+  // Each actuator's sizing figures (metrics.actuators, docs/sizing.md), one row per run and
+  // actuator.
+  const SIZING_COLUMNS = [
+    ['peak_force', 'peak |F| [N]'], ['rms_force', 'RMS F [N]'], ['peak_requested_force', 'peak |F_req| [N]'],
+    ['rms_requested_force', 'RMS F_req [N]'], ['peak_speed', 'peak |v| [m/s]'], ['peak_power', 'peak |F v| [W]'],
+    ['positive_work', 'positive work [J]'], ['net_work', 'net work [J]'],
+    ['positive_work_per_period', 'positive work / period [J]'], ['net_work_per_period', 'net work / period [J]'],
+  ];
+  function sizingTable() {
+    const table = el('table', { class: 'metrics', 'data-table': 'sizing' });
+    table.append(el('thead', {}, el('tr', {}, ...['run', 'actuator', ...SIZING_COLUMNS.map((c) => c[1])].map((h) => el('th', { text: h })))));
+    const body = el('tbody');
+    D.runs.forEach((r, i) => {
+      AXES.forEach((a) => {
+        const s = r.metrics.actuators[a];
+        const cells = [
+          el('td', {}, el('span', { class: 'swatch', style: `background:${runColor(i)}` }), runTitle(r)),
+          el('td', { text: a }),
+          ...SIZING_COLUMNS.map(([k]) => el('td', { text: s[k] == null ? '–' : fmt(s[k], 5), 'data-metric': k })),
+        ];
+        body.append(el('tr', { 'data-run': r.label, 'data-actuator': a }, ...cells));
+      });
+    });
+    table.append(body);
+    return el('div', { class: 'table-wrap' }, table);
+  }
+
+  // One actuator's force against its speed at every sample, as SVG: the points (v, F), the
+  // actuators' limit +-max_force, and the corners a motor must cover: the run's peak force and
+  // peak speed (a box) and its peak power |F v| (hyperbola). R.forceSpeed[id] has what is drawn.
+  function forceSpeedBox(r, i, a, k) {
+    const id = `force_speed/${runId(i)}/${a}`;
+    const F = r.trace['F_' + a], v = r.trace['v' + a];
+    const s = r.metrics.actuators[a];
+    const box = el('div', { class: 'histogram', 'data-plot': id });
+    box.append(el('h3', { text: `${a}: force against speed` }));
+    box.append(el('p', { class: 'hint', text: `peak |F| ${fmt(s.peak_force)} N, peak |v| ${fmt(s.peak_speed)} m/s, peak |F v| ${fmt(s.peak_power)} W` +
+      (r.max_force == null ? '; no force limit' : `; limit ±${fmt(r.max_force)} N`) }));
+    const W = 520, H = 300, padL = 52, padR = 12, padT = 12, padB = 40;
+    const svg = svgEl('svg', { viewBox: `0 0 ${W} ${H}`, width: '100%', role: 'img' });
+    const vMax = Math.max(1e-9, s.peak_speed) * 1.1;
+    const fMax = Math.max(1e-9, s.peak_force, r.max_force == null ? 0 : r.max_force) * 1.1;
+    const x = (vv) => padL + ((vv + vMax) / (2 * vMax)) * (W - padL - padR);
+    const y = (ff) => padT + ((fMax - ff) / (2 * fMax)) * (H - padT - padB);
+    svg.append(svgEl('line', { x1: x(0), y1: padT, x2: x(0), y2: H - padB, stroke: '#9ca3af' }));
+    svg.append(svgEl('line', { x1: padL, y1: y(0), x2: W - padR, y2: y(0), stroke: '#9ca3af' }));
+    let d = '';
+    let n = 0;
+    for (let j = 0; j < F.length; j++) {
+      if (F[j] == null || v[j] == null) continue;
+      d += `M${x(v[j]).toFixed(1)} ${y(F[j]).toFixed(1)}h0.01`;
+      n++;
+    }
+    svg.append(svgEl('path', { d, stroke: AXIS_COLORS[k], 'stroke-width': 3, 'stroke-linecap': 'round', fill: 'none', 'data-series': 'samples' }));
+    const limit = r.max_force;
+    if (limit != null) {
+      for (const f of [limit, -limit]) {
+        svg.append(svgEl('line', { x1: padL, y1: y(f), x2: W - padR, y2: y(f), stroke: '#dc2626', 'stroke-dasharray': '6 4', 'data-series': 'limit' }));
+      }
+    }
+    svg.append(svgEl('rect', { x: x(-s.peak_speed), y: y(s.peak_force), width: x(s.peak_speed) - x(-s.peak_speed),
+      height: y(-s.peak_force) - y(s.peak_force), fill: 'none', stroke: '#111827', 'stroke-dasharray': '2 3', 'data-series': 'envelope' }));
+    if (s.peak_power > 0) {
+      for (const sx of [1, -1]) {
+        for (const sy of [1, -1]) {
+          let p = '';
+          const v0 = s.peak_power / fMax;
+          for (let q = 0; q <= 40; q++) {
+            const vv = v0 + ((vMax - v0) * q) / 40;
+            p += `${q === 0 ? 'M' : 'L'}${x(sx * vv).toFixed(1)} ${y((sy * s.peak_power) / vv).toFixed(1)}`;
+          }
+          svg.append(svgEl('path', { d: p, fill: 'none', stroke: '#6b7280', 'stroke-dasharray': '1 3', 'data-series': 'power' }));
+        }
+      }
+    }
+    for (const [xx, t, anchor] of [[padL, fmt(-vMax, 3), 'start'], [W - padR, fmt(vMax, 3), 'end']]) {
+      const tx = svgEl('text', { x: xx, y: H - padB + 16, 'text-anchor': anchor, 'font-size': 12, fill: 'currentColor' });
+      tx.textContent = t;
+      svg.append(tx);
+    }
+    const xl = svgEl('text', { x: (padL + W - padR) / 2, y: H - 6, 'text-anchor': 'middle', 'font-size': 12, fill: 'currentColor' });
+    xl.textContent = `v_${a} [m/s]`;
+    svg.append(xl);
+    for (const [f, t] of [[fMax, fmt(fMax, 3)], [-fMax, fmt(-fMax, 3)]]) {
+      const ty = svgEl('text', { x: padL - 4, y: y(f) + (f > 0 ? 12 : -2), 'text-anchor': 'end', 'font-size': 12, fill: 'currentColor' });
+      ty.textContent = t;
+      svg.append(ty);
+    }
+    const yl = svgEl('text', { x: 12, y: (padT + H - padB) / 2, 'text-anchor': 'middle', 'font-size': 12, fill: 'currentColor',
+      transform: `rotate(-90 12 ${(padT + H - padB) / 2})` });
+    yl.textContent = `F_${a} [N]`;
+    svg.append(yl);
+    box.append(svg);
+    R.forceSpeed[id] = { points: n, limit, peak_force: s.peak_force, peak_speed: s.peak_speed, peak_power: s.peak_power,
+      fRange: [-fMax, fMax], vRange: [-vMax, vMax] };
+    return box;
+  }
+
+  function sizingSection() {
+    const s = section('sizing', 'Actuator sizing',
+      'Per actuator over the trace\'s samples: peak and RMS of the applied and the requested force, peak speed of the slider (the platform\'s v_i), ' +
+      'peak mechanical power |F v|, and the positive (of max(F v, 0)) and net work of F v by the trapezoid rule over the run and, on a periodic path, ' +
+      'per period (the mean over the whole periods from t = 0). The plots put each actuator\'s force against its speed at every sample: ' +
+      'a motor\'s force-speed curve must cover the points (dotted: the run\'s peak force and speed, and its peak power |F v|); dashed red: the actuators\' limit.');
+    s.append(sizingTable());
+    R.forceSpeed = {};
+    D.runs.forEach((r, i) => {
+      if (D.runs.length > 1) s.append(el('h3', { text: runTitle(r) }));
+      const g = el('div', { class: 'grid' });
+      s.append(g);
+      AXES.forEach((a, k) => g.append(forceSpeedBox(r, i, a, k)));
+    });
+  }
+
+  // The pick-and-place figures (run.moves), for the runs on a path that stops.
+  function movesSection() {
+    const shown = D.runs.map((r, i) => [r, i]).filter(([r]) => (r.moves || []).length > 0);
+    if (shown.length === 0) return false;
+    const band = shown[0][0].settle_band;
+    const s = section('moves', 'Moves (pick and place)',
+      `Per move: |e| at the scheduled arrival; the settling time, from the arrival until |e| stays within the band (${fmt(band)} m) ` +
+      'up to the end of the move\'s rest window (the next departure, through any dwell; the run\'s end for the last move); the largest |e| during the move and at rest. ' +
+      'Cycle time: from the first departure until the last move has settled.');
+    const head = ['run', 'move', 'departure [s]', 'arrival [s]', '|e| at arrival [m]', 'settling time [s]', 'max |e| moving [m]', 'max |e| at rest [m]'];
+    const table = el('table', { class: 'metrics', 'data-table': 'moves' });
+    table.append(el('thead', {}, el('tr', {}, ...head.map((h) => el('th', { text: h })))));
+    const body = el('tbody');
+    for (const [r, i] of shown) {
+      for (const m of r.moves) {
+        body.append(el('tr', { 'data-run': r.label, 'data-move': String(m.move) },
+          el('td', {}, el('span', { class: 'swatch', style: `background:${runColor(i)}` }), runTitle(r)),
+          el('td', { text: String(m.move) }),
+          el('td', { text: fmt(m.departure, 6), 'data-metric': 'departure' }),
+          el('td', { text: fmt(m.arrival, 6), 'data-metric': 'arrival' }),
+          el('td', { text: fmt(m.arrival_error, 5), 'data-metric': 'arrival_error' }),
+          el('td', { text: m.settling_time == null ? 'not settled' : fmt(m.settling_time, 5), 'data-metric': 'settling_time' }),
+          el('td', { text: fmt(m.max_error_moving, 5), 'data-metric': 'max_error_moving' }),
+          el('td', { text: fmt(m.max_error_at_rest, 5), 'data-metric': 'max_error_at_rest' })));
+      }
+    }
+    table.append(body);
+    s.append(el('div', { class: 'table-wrap' }, table));
+    for (const [r] of shown) {
+      s.append(el('p', { class: 'hint', 'data-cycle-time': r.label,
+        text: `${runTitle(r)}: cycle time ${r.cycle_time == null ? 'not reached (the last move did not settle)' : fmt(r.cycle_time, 5) + ' s'}.` }));
+    }
+    return true;
   }
 
   function section(id, title, ...intro) {
@@ -1315,6 +1464,8 @@
     if (D.study) link('study', 'Monte Carlo');
     if (D.compare) link('compare-study', 'Monte Carlo by law');
     link('metrics', 'Metrics');
+    link('sizing', 'Sizing');
+    if (D.runs.some((r) => (r.moves || []).length > 0)) link('moves', 'Moves');
     if (D.runs.length > 1) link('compare', 'Comparison');
     if (D.runs.some((r) => (r.state_names || []).some((n) => n.endsWith('_hat')))) link('estimates', 'Estimates');
     link('cpm', '3D view');
@@ -1337,9 +1488,12 @@
         'p',
         { class: 'hint' },
         'RSME = sqrt(mean |e|²) over the samples. Kp in N/m and Kd in N s/m for the PD family; 1/s² and 1/s for computed torque (its gains act on accelerations).' +
+          ' peak |F|: the largest |F_i| over the samples and the three actuators (each actuator\'s own under Actuator sizing).' +
           (D.runs.some((r) => r.paper) ? ' "paper": the values printed in the paper (Table 3, Section 5.4).' : ''),
       ),
     );
+    sizingSection();
+    movesSection();
 
     if (D.runs.length > 1) {
       const cmp = section('compare', 'Comparison of the runs', 'The error magnitudes |e| and |ė| of every run on one axis (log scale; untick for linear). Drag to zoom, double-click to reset.');

@@ -20,8 +20,10 @@
 
 namespace cpmsim {
 
-/// `simulate --json`: the scenario, the plant it ran on, status, metrics, counts, the final
-/// estimates of a law with a state (adaptive) and the warnings.
+/// `simulate --json`: the scenario, the plant it ran on, status, metrics (with the actuators'
+/// sizing figures), the moves and cycle time of a path that stops (measure_moves with
+/// simulation.settle_band; [] and null without moves), counts, the final estimates of a law
+/// with a state (adaptive) and the warnings.
 /// With `health`, also "health": {"healthy", "violations" (names), "details"} (health.hpp).
 nlohmann::json simulate_document(const Scenario& scenario, const PlantSpec& plant,
                                  const SimulationResult& result,

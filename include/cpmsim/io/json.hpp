@@ -11,7 +11,11 @@
 
 #include <Eigen/Core>
 
+#include <string>
+#include <vector>
+
 #include "cpmsim/plant/plant_spec.hpp"
+#include "cpmsim/sim/moves.hpp"
 #include "cpmsim/sim/simulation.hpp"
 #include "cpmsim/study/batch.hpp"
 
@@ -44,8 +48,30 @@ nlohmann::json vec_to_json(const Eigen::Vector3d& v);
 /// 1-3, index + 1; null for -1 (none). Actuator i drives limb i's slider.
 nlohmann::json limb_number(int index);
 
-/// Metrics under the keys used in every JSON output.
+/// Metrics under the keys used in every JSON output, with "actuators": {"x": {...}, "y", "z"},
+/// each actuator's sizing figures under sizing_names() (the per-period works null when the
+/// trace covers no whole period), "period" (null: not periodic) and "periods".
 nlohmann::json metrics_to_json(const Metrics& metrics);
+
+/// The keys of an actuator's sizing figures (ActuatorSizing), in its order: peak_force,
+/// rms_force, peak_requested_force, rms_requested_force, peak_speed, peak_power,
+/// positive_work, net_work, positive_work_per_period, net_work_per_period.
+const std::vector<std::string>& sizing_names();
+/// Figure i of sizing_names() of an actuator.
+double sizing_value(const ActuatorSizing& actuator, std::size_t i);
+/// {"x": {...}, "y": {...}, "z": {...}} as in metrics_to_json.
+nlohmann::json sizing_to_json(const Metrics& metrics);
+/// CSV: a header (actuator, sizing_names()) and one line per actuator x, y, z; the per-period
+/// works empty when the trace covers no whole period.
+std::string sizing_to_csv(const Metrics& metrics);
+
+/// One object per move (moves.hpp): "move" (1-based), "departure", "arrival", "rest_end" (null:
+/// the run's end), "arrival_error", "settling_time" (null: not settled), "settled",
+/// "max_error_moving", "max_error_at_rest" (null where the trace does not reach).
+nlohmann::json moves_to_json(const MoveReport& report);
+/// CSV: a header and one line per move, the keys of moves_to_json but "settled" (an empty
+/// field for null).
+std::string moves_to_csv(const MoveReport& report);
 
 /// Status as JSON. A run that reached its end: {"code": "ok", "message": "completed"} alone
 /// (its end time and final position are the trace's last sample). A stop: also "time" [s] and

@@ -75,7 +75,9 @@ std::string render_report(const ReportInput& input, const std::filesystem::path&
 
 /// The data embedded in the page (schema "cpmsim-report/2"): model geometry, trajectory,
 /// settings, the desired motion q_d and forces F_d(t) from inverse dynamics at the sample times,
-/// and per run its gains, status, metrics, paper values and trace columns (named as in
+/// and per run its gains, status, metrics (with the actuators' sizing figures), the moves of a
+/// path that stops ("moves", "settle_band", "cycle_time": moves_to_json of json.hpp), paper
+/// values and trace columns (the speeds vx, vy, vz among them; named as in
 /// trace_to_csv; "sat" is a bit mask, bit i for actuator i); a run whose law has a state (the
 /// adaptive law's estimates) also has "state_names", a trace column of each, and with
 /// ReportRun::true_parameters "true_state" {"<state name>": the plant's value}.

@@ -52,7 +52,8 @@ bool compared_with_friction_compensation(ControllerType type);
 /// samples after settle_time.
 double force_chattering(const Trace& trace, double settle_time);
 
-/// RMS of the applied force's magnitude, sqrt(mean_k |F(t_k)|^2) over every sample [N].
+/// RMS of the applied force's norm over the three actuators, sqrt(mean_k |F(t_k)|^2) over every
+/// sample [N]: not one motor's figure (ActuatorSizing::rms_force is, per actuator).
 double force_rms(const Trace& trace);
 
 /// One compared law: a controller type (by name), with or without friction compensation, and
@@ -137,8 +138,12 @@ CompareResult run_compare(const ComparePlan& plan, const BatchOptions& options,
                           bool keep_nominal_results = false);
 
 /// The metrics of a compared run, in column order: position_rsme, velocity_rsme,
-/// max_position_error_after_settle, peak_force, rms_force, saturated_fraction, chattering,
-/// peak_requested_force.
+/// max_position_error_after_settle, peak_force (the max over the actuators), rms_force (the
+/// norm over the actuators, force_rms), saturated_fraction, chattering, peak_requested_force
+/// (the max over the actuators), then per actuator x, y, z its sizing figures over the run as
+/// "<axis>.<figure>" (the first eight of sizing_names, json.hpp): CSV columns, and the keys of
+/// a Monte Carlo summary's metrics; a JSON result row holds them as "actuators" (sizing_to_json,
+/// with the per-period works).
 const std::vector<std::string>& compare_metric_names();
 
 /// JSON (schema cpmsim-compare/1): the scenario (as the first entry runs it), the laws, and

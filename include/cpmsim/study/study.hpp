@@ -132,7 +132,18 @@ nlohmann::json summarize_runs(const std::vector<std::string>& statuses,
 /// spec; null without a spec), that stopped on a safety status, and that were invalid.
 nlohmann::json summarize_study_rows(const nlohmann::json& rows, std::optional<double> spec);
 
-/// The metrics a study writes per row, in column order.
+/// The metrics a study writes per row, in column order: position_rsme, velocity_rsme,
+/// max_position_error_after_settle, peak_force (the max over the actuators), saturated_fraction,
+/// peak_requested_force (over every evaluation, the max over the actuators), then per actuator
+/// x, y, z its sizing figures over the run as "<axis>.<figure>" (the first eight of
+/// sizing_names, json.hpp; the per-period works are simulate's and compare's only). A CSV
+/// column has the name itself; a JSON row holds "<axis>.<figure>" as
+/// "actuators": {"<axis>": {"<figure>": ...}} (study_row_value).
 const std::vector<std::string>& study_metric_names();
+
+/// The value of a study_metric_names() entry in a JSON row (nested under "actuators" for an
+/// actuator's figure); the const form throws nlohmann's out_of_range when absent.
+nlohmann::json& study_row_value(nlohmann::json& row, const std::string& name);
+const nlohmann::json& study_row_value(const nlohmann::json& row, const std::string& name);
 
 }  // namespace cpmsim
