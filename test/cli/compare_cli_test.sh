@@ -61,6 +61,8 @@ for c in ["pd", "pd_gravity", "pd_feedforward", "computed_torque", "adaptive", "
     for k in ["position_rsme", "velocity_rsme", "max_position_error_after_settle", "peak_force",
               "saturated_fraction"]:
         assert rows[c][k] == sim["metrics"][k], (c, k, rows[c][k], sim["metrics"][k])
+    # Each actuator's sizing figures: simulate's (with the per-period works).
+    assert rows[c]["actuators"] == sim["metrics"]["actuators"], c
     # RMS force and chattering from the trace.
     t, F = [], []
     for r in csv.DictReader(open(f"{sys.argv[2]}/{c}.csv")):

@@ -63,6 +63,11 @@ for r, t in zip(rows[:4], t3):
     assert r["controller.type"] == t["controller"] and r["robot.m4"] == "0.3", (r, t["controller"])
     for k in ["position_rsme", "velocity_rsme", "max_position_error_after_settle", "peak_force", "saturated_fraction"]:
         assert float(r[k]) == t[k], (k, r[k], t[k])
+    # Each actuator's sizing figures over the run: columns <axis>.<figure>, table3's metrics.
+    for a in "xyz":
+        for k in ["peak_force", "rms_force", "peak_requested_force", "rms_requested_force",
+                  "peak_speed", "peak_power", "positive_work", "net_work"]:
+            assert float(r[a + "." + k]) == t["actuators"][a][k], (a, k, r[a + "." + k])
 # a heavier tool: every law's position RSME grows with m4 on this path
 for c in range(4):
     e = [float(rows[c + 4 * i]["position_rsme"]) for i in range(5)]
