@@ -126,6 +126,7 @@ add_library(cpmsim
   src/study/progress.cpp
   src/study/feasibility.cpp
   src/study/retime.cpp
+  src/study/size.cpp
   src/study/stability.cpp
   src/study/health.cpp
   src/study/paper.cpp

@@ -345,6 +345,27 @@ int main(int argc, char** argv) {
   add_plant_options(feasibility, fe.plant, fe.link2);
   add_set_option(feasibility, fe.set);
 
+  SizeArgs sz;
+  CLI::App* size = app.add_subcommand(
+      "size", "The smallest max_force with which the scenario meets its error spec with a "
+              "healthy run, on its robot or on a share of the robots [uncertainty] draws");
+  size->add_option("scenario", sz.scenario, "Scenario file (TOML)")->required();
+  size->add_option("--spec", sz.spec,
+                   "Error spec [m] on max |e| after settle_time (default: the paper's spec of the "
+                   "controller: 3e-3, 3e-4, 1e-5 m for pd, pd_gravity, pd_feedforward)");
+  size->add_option("--step", sz.step, "Resolution of the limit [N]")->capture_default_str();
+  size->add_option("--runs", sz.runs,
+                   "Robots drawn from [uncertainty] at each limit (0: the scenario's own)")
+      ->capture_default_str();
+  size->add_option("--quantile", sz.quantile,
+                   "Share of the drawn robots that must meet the spec (with --runs)")
+      ->capture_default_str();
+  size->add_option("--seed", sz.seed, "Seed of the draws")->capture_default_str();
+  size->add_option("--threads", sz.threads, "Worker threads (0 = all cores)")
+      ->capture_default_str();
+  size->add_option("--json", sz.json, "Write every limit tried and the result as JSON");
+  add_set_option(size, sz.set);
+
   RetimeArgs rt;
   CLI::App* retime = app.add_subcommand(
       "retime", "The fastest timing of the trajectory's path within the actuators' force (and "
@@ -641,6 +662,7 @@ int main(int argc, char** argv) {
     if (*feasibility) return run_feasibility(fe);
     if (*stability) return run_stability(st);
     if (*retime) return run_retime(rt);
+    if (*size) return run_size(sz);
     if (*postures) return run_postures(po);
     if (*export_mjcf) return run_export_mjcf(mj);
     if (*validate) return run_validate(va);

@@ -407,6 +407,64 @@ int run_retime(const RetimeArgs& args) {
   return kOk;
 }
 
+int run_size(const SizeArgs& args) {
+  if (!args.json.empty()) check_output_path(args.json);
+  std::vector<Override> overrides;
+  for (const std::string& a : args.set) overrides.push_back(parse_override(a));
+  const std::string text = read_scenario_text(args.scenario);
+  SizeOptions options;
+  options.spec = args.spec;
+  options.step = args.step;
+  options.runs = args.runs;
+  options.quantile = args.quantile;
+  options.seed = args.seed;
+  options.batch.threads = args.threads;
+  const SizeResult r = size_actuators(text, args.scenario, overrides, options);
+  const char* axis = "xyz";
+  std::string criterion =
+      fmt::format("max |e| after settle_time < {:g} m ({}) with a healthy run", r.spec, r.spec_origin);
+  if (r.runs > 0) {
+    criterion += fmt::format(", in at least {:g}% of {} robots drawn from [uncertainty]",
+                             100.0 * r.quantile, r.runs);
+  }
+  fmt::print(summary(), "{}: the smallest max_force, in steps of {:g} N, meeting {}\n\n",
+             args.scenario, r.step, criterion);
+  const auto describe = [&](const SizeProbe& p) {
+    if (r.runs > 0) {
+      return fmt::format("{:.1f}% of {} runs meet it", 100.0 * p.share, p.runs);
+    }
+    return fmt::format("{}, max |e| after settle {:.4g} m, {}, peak requested {:.2f} N", p.status,
+                       p.max_error, p.health, p.peak_requested_force);
+  };
+  if (!r.found) {
+    fmt::print(summary(), "  no limit up to {:g} N meets it: {}\n", kMaxSizeForce,
+               r.probes.empty() ? std::string() : describe(r.probes.back()));
+  } else {
+    fmt::print(summary(), "  max_force = {:g} N meets it: {}\n", r.at.max_force, describe(r.at));
+    if (r.below) {
+      fmt::print(summary(), "  max_force = {:g} N does not: {}\n", r.below->max_force,
+                 describe(*r.below));
+    } else {
+      fmt::print(summary(), "  (the lowest step, {:g} N, meets it)\n", r.at.max_force);
+    }
+    if (r.runs == 0) {
+      fmt::print(summary(), "\n  at {:g} N, per actuator (docs/sizing.md):\n", r.at.max_force);
+      for (int i = 0; i < 3; ++i) {
+        const ActuatorSizing& a = r.at.metrics.actuators[static_cast<std::size_t>(i)];
+        fmt::print(summary(),
+                   "    {}: peak |F| {:8.3f} N, RMS {:8.3f} N, peak speed {:.4f} m/s, peak |F v| "
+                   "{:.3f} W\n",
+                   axis[i], a.peak_force, a.rms_force, a.peak_speed, a.peak_power);
+      }
+    }
+    fmt::print(summary(), "  ({} limits tried)\n", r.probes.size());
+  }
+  nlohmann::json j = size_document(r);
+  j["scenario"] = scenario_to_json(parse_scenario(text, args.scenario, overrides));
+  write_json(args.json, j);
+  return r.found ? kOk : kNoSolution;
+}
+
 namespace {
 
 std::string timing_sentence(const LoopTiming& t) {

@@ -2,6 +2,7 @@
 // Study subcommands of the cpmsim CLI (tune, feasibility, postures): each returns the exit code
 // and throws cpmsim::InputError for bad input.
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -55,6 +56,19 @@ struct RetimeArgs {
   std::string link2;
 };
 int run_retime(const RetimeArgs& args);
+
+struct SizeArgs {
+  std::string scenario;
+  std::vector<std::string> set;  // --set KEY=VALUE overrides, in order
+  std::optional<double> spec;    // default: the paper's spec of the controller
+  double step = 0.5;             // [N]
+  std::size_t runs = 0;          // Monte Carlo draws at each limit (0: the scenario's robot)
+  double quantile = 0.95;
+  std::uint64_t seed = 1;
+  unsigned threads = 0;
+  std::string json;
+};
+int run_size(const SizeArgs& args);
 
 struct StabilityArgs {
   std::string scenario;

@@ -80,6 +80,12 @@ if(TARGET cpmsim_cli)
                    $<TARGET_FILE:cpmsim_cli> ${PROJECT_SOURCE_DIR} stability-table.sh 21)
   cpmsim_test_kind(docs stability_table)
   set_tests_properties(stability_table PROPERTIES TIMEOUT 300)
+  # The README's retime table (scripts/retime-table.sh): header, rule and 6 scenarios.
+  add_test(NAME retime_table
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/readme_table_test.sh
+                   $<TARGET_FILE:cpmsim_cli> ${PROJECT_SOURCE_DIR} retime-table.sh 8)
+  cpmsim_test_kind(docs retime_table)
+  set_tests_properties(retime_table PROPERTIES TIMEOUT 300)
   add_test(NAME anfis_cli
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/anfis_cli_test.sh $<TARGET_FILE:cpmsim_cli>
                    ${PROJECT_SOURCE_DIR})

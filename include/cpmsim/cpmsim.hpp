@@ -27,6 +27,7 @@
 #include "cpmsim/study/tuning.hpp"
 #include "cpmsim/study/feasibility.hpp"
 #include "cpmsim/study/retime.hpp"
+#include "cpmsim/study/size.hpp"
 #include "cpmsim/study/stability.hpp"
 #include "cpmsim/study/paper.hpp"
 #include "cpmsim/study/warnings.hpp"

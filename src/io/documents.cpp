@@ -173,6 +173,45 @@ nlohmann::json retime_document(const Scenario& scenario, const RetimeResult& r) 
 
 namespace {
 
+nlohmann::json size_probe(const SizeProbe& p, bool monte_carlo) {
+  nlohmann::json j = {{"max_force", p.max_force}, {"meets", p.meets}};
+  if (monte_carlo) {
+    j["share"] = p.share;
+    j["runs"] = p.runs;
+  } else {
+    j["status"] = p.status;
+    j["max_position_error_after_settle"] = p.max_error;
+    j["health"] = p.health;
+    j["peak_requested_force"] = p.peak_requested_force;
+    j["metrics"] = metrics_to_json(p.metrics);
+  }
+  return j;
+}
+
+}  // namespace
+
+nlohmann::json size_document(const SizeResult& r) {
+  nlohmann::json j;
+  j["schema"] = json_schema::size;
+  j["spec"] = r.spec;
+  j["spec_origin"] = r.spec_origin;
+  j["step"] = r.step;
+  j["runs"] = r.runs;
+  j["quantile"] = r.quantile;
+  j["found"] = r.found;
+  const bool mc = r.runs > 0;
+  j["max_force"] = r.found ? nlohmann::json(r.at.max_force) : nlohmann::json(nullptr);
+  j["at"] = r.found ? size_probe(r.at, mc) : nlohmann::json(nullptr);
+  j["below"] = r.below ? size_probe(*r.below, mc) : nlohmann::json(nullptr);
+  j["needed_speed"] = r.found && !mc ? vec_to_json(r.needed_speed) : nlohmann::json(nullptr);
+  nlohmann::json probes = nlohmann::json::array();
+  for (const SizeProbe& p : r.probes) probes.push_back(size_probe(p, mc));
+  j["probes"] = probes;
+  return j;
+}
+
+namespace {
+
 nlohmann::json finite_or_null(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
 }

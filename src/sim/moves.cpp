@@ -37,6 +37,24 @@ std::vector<Move> trajectory_moves(const Trajectory& trajectory) {
       if (w->points()[k] != w->points()[k + 1]) moves.push_back({t, end, 0.0});
       t = end;
     }
+  } else if (const auto* r = std::get_if<RetimedTrajectory>(&trajectory.variant());
+             r != nullptr && std::holds_alternative<WaypointTrajectory>(r->path().variant())) {
+    // Retimed waypoints: segment k is path parameter [k, k + 1]; it departs at the last knot at
+    // s <= k and arrives at the first at s >= k + 1 (the timing rests at the corners).
+    const auto& w = std::get<WaypointTrajectory>(r->path().variant());
+    const RetimedTrajectory::Timing& g = r->timing();
+    for (std::size_t k = 0; k + 1 < w.points().size(); ++k) {
+      if (w.points()[k] == w.points()[k + 1]) continue;
+      const double s0 = static_cast<double>(k), s1 = s0 + 1.0;
+      double dep = 0.0, arr = r->duration();
+      for (std::size_t i = 0; i < g.s.size(); ++i) {
+        if (g.s[i] <= s0) dep = g.time[i];
+      }
+      for (std::size_t i = g.s.size(); i-- > 0;) {
+        if (g.s[i] >= s1) arr = g.time[i];
+      }
+      moves.push_back({dep, arr, 0.0});
+    }
   } else if (const auto* l = std::get_if<LineTrajectory>(&trajectory.variant())) {
     if (l->start != l->end) moves.push_back({0.0, l->duration, 0.0});
   } else if (repeat_period(trajectory) == 0.0) {

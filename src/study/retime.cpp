@@ -742,15 +742,28 @@ RetimeResult retime(const Scenario& sc, const RetimeOptions& options) {
   std::int64_t quantum_steps = plan0.steps_per_sample;
   if (plan0.steps_per_control > 0) quantum_steps = std::lcm(quantum_steps, plan0.steps_per_control);
   const double quantum = static_cast<double>(quantum_steps) * sc.simulation.dt;
-  const double smooth_duration = timing.time.back();
+  // Dwells keep their duration: only the moves are slowed down. A dwell's cell is the one at
+  // rest with no acceleration at both ends.
   const RetimedTrajectory::Timing base = timing;
-  double periods = std::ceil(smooth_duration * slow / quantum - 1e-9);
+  const std::size_t cells_n = base.time.size() - 1;
+  std::vector<bool> dwell(cells_n, false);
+  double dwell_time = 0.0;
+  for (std::size_t c = 0; c < cells_n; ++c) {
+    dwell[c] = base.s_dot[c] == 0.0 && base.s_dot[c + 1] == 0.0 && base.s_ddot[c] == 0.0 &&
+               base.s_ddot[c + 1] == 0.0 && base.s[c + 1] > base.s[c];
+    if (dwell[c]) dwell_time += base.time[c + 1] - base.time[c];
+  }
+  const double moving = base.time.back() - dwell_time;
+  double periods = std::ceil((moving * slow + dwell_time) / quantum - 1e-9);
   for (int attempt = 0;; ++attempt, periods += 1.0) {
     const double target = periods * quantum;
-    const double k = target / smooth_duration;
+    const double k = (target - dwell_time) / moving;
     timing = base;
+    for (std::size_t c = 0; c < cells_n; ++c) {
+      const double h = base.time[c + 1] - base.time[c];
+      timing.time[c + 1] = timing.time[c] + (dwell[c] ? h : k * h);
+    }
     for (std::size_t i = 0; i < timing.time.size(); ++i) {
-      timing.time[i] *= k;
       timing.s_dot[i] /= k;
       timing.s_ddot[i] /= k * k;
     }

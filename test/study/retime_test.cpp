@@ -12,6 +12,7 @@
 
 #include "cpmsim/error.hpp"
 #include "cpmsim/io/scenario.hpp"
+#include "cpmsim/sim/moves.hpp"
 #include "cpmsim/study/batch.hpp"
 #include "cpmsim/study/paper.hpp"
 
@@ -203,6 +204,15 @@ TEST(Retime, WaypointsAreRetimedMoveByMoveAndDwellsKept) {
   }
   EXPECT_GT(tr.at(t_corner + 0.2 + 1e-3).qd.norm(), 0.0);
   EXPECT_LE(r.worst_force_ratio, 1.0 + 1e-12);
+  // Its moves (sim/moves.hpp): the two segments that move, the first arriving at the corner,
+  // the second leaving after the dwell and arriving at the end.
+  const std::vector<Move> moves = trajectory_moves(r.trajectory);
+  ASSERT_EQ(moves.size(), 2u);
+  EXPECT_EQ(moves[0].departure, 0.0);
+  EXPECT_EQ(moves[0].arrival, t_corner);
+  EXPECT_NEAR(moves[1].departure, t_corner + 0.2, 1e-12);  // the dwell kept exactly
+  EXPECT_EQ(moves[1].arrival, tr.duration());
+  EXPECT_NEAR(moves[0].rest_end, t_corner + 0.2, 1e-12);
 }
 
 TEST(Retime, BadInputIsRefused) {

@@ -30,6 +30,7 @@ set(CPMSIM_TESTS
   study/tuning_test
   study/feasibility_test
   study/retime_test
+  study/size_test
   study/health_test
   study/warnings_test
   study/uncertainty_test

@@ -16,6 +16,7 @@
 #include "cpmsim/study/health.hpp"
 #include "cpmsim/study/paper.hpp"
 #include "cpmsim/study/retime.hpp"
+#include "cpmsim/study/size.hpp"
 #include "cpmsim/study/stability.hpp"
 #include "cpmsim/study/tuning.hpp"
 
@@ -55,6 +56,11 @@ nlohmann::json feasibility_document(const Scenario& scenario, const FeasibilityR
 /// shares, the check of the written trajectory, and the grid (s, t, s_dot, s_ddot, force,
 /// bound).
 nlohmann::json retime_document(const Scenario& scenario, const RetimeResult& result);
+
+/// `size --json` without its "scenario" (the caller's): the spec, step, runs and quantile,
+/// whether a limit was found, the limit, the probe at it and one step below, the speeds needed,
+/// and every probe.
+nlohmann::json size_document(const SizeResult& result);
 
 /// `stability --json` without its "warnings" and "plant" (the caller's): the timing analysed,
 /// the verdict, the margins (null: unbounded; delay_margin_capped: at least the value), the

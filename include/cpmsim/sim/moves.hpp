@@ -30,7 +30,8 @@ struct Move {
 };
 
 /// The moves of a trajectory: waypoints give one a segment whose two points differ (a segment
-/// between equal points is a dwell, not a move); any other trajectory at rest at both ends
+/// between equal points is a dwell, not a move), retimed waypoints too (each segment from the
+/// timing's last knot before it to its first after it); any other trajectory at rest at both ends
 /// (|q_d'| and |q_d''| <= 1e-9 at t = 0 and at its duration) that is not periodic
 /// (repeat_period 0) is one move from 0 to its duration, except a line from a point to itself;
 /// circles and Fourier series have none.
