@@ -258,8 +258,11 @@ RetimeResult retime(const Scenario& sc, const RetimeOptions& options) {
   res.robot = options.robot;
   res.with_friction = with_friction;
   res.original_duration = sc.trajectory.duration();
-  res.original_at_rest = sc.trajectory.at(0.0).qd.isZero(0.0) &&
-                         sc.trajectory.at(res.original_duration).qd.isZero(0.0);
+  // At rest to rounding (a spline's end is, to 1e-17 m/s).
+  const auto at_rest = [&](double t) {
+    return sc.trajectory.at(t).qd.cwiseAbs().maxCoeff() <= 1e-9;
+  };
+  res.original_at_rest = at_rest(0.0) && at_rest(res.original_duration);
 
   // The grid: cells shared among the moves by their length (at least 10 each).
   std::vector<Move> moves = path_moves(path);

@@ -178,4 +178,29 @@ run retime "$TMP/vbad.toml"
 [ $RC -eq 2 ] && has "$ERR" "actuators.max_speed[1]" && has "$ERR" "vbad.toml:2"
 result "actuators.max_speed with a negative entry: exit 2 at its line" $?
 
+# ---- size: the limit found, and one step lower, checked by simulate's own runs ------------------
+SZ=(--set controller.type=pd_feedforward --set simulation.duration=2)
+run size "$SCN/paper_circle.toml" "${SZ[@]}" --json "$TMP/size.json"
+[ $RC -eq 0 ] && has "$TMP/out" "meets it" && has "$TMP/out" "does not" &&
+  json "$TMP/size.json" "d['schema'] == 'cpmsim-size/1' and d['found'] and d['spec'] == 1e-5 and d['below']['max_force'] == d['max_force'] - 0.5 and d['at']['meets'] and not d['below']['meets']"
+result "size: a limit that meets the spec and one 0.5 N lower that does not" $?
+F=$("$PY" -c "import json; print(json.load(open('$TMP/size.json'))['max_force'])")
+FB=$("$PY" -c "import json; print(json.load(open('$TMP/size.json'))['max_force'] - 0.5)")
+"$BIN" simulate "$SCN/paper_circle.toml" "${SZ[@]}" --set actuators.max_force="$F" --json "$TMP/sz_at.json" >/dev/null 2>&1
+"$BIN" simulate "$SCN/paper_circle.toml" "${SZ[@]}" --set actuators.max_force="$FB" --json "$TMP/sz_below.json" >/dev/null 2>&1
+"$PY" - "$TMP/sz_at.json" "$TMP/sz_below.json" <<'EOF' 2>>"$ERR"
+import json, sys
+ok = lambda d: d["status"]["code"] == "ok" and d["health"]["healthy"] and d["metrics"]["max_position_error_after_settle"] < 1e-5
+a, b = (json.load(open(f)) for f in sys.argv[1:3])
+assert ok(a) and not ok(b), (a["metrics"]["max_position_error_after_settle"], b["metrics"]["max_position_error_after_settle"])
+EOF
+result "size: simulate at the limit meets the spec and is healthy, 0.5 N lower it does not" $?
+# The README quotes this run's figures.
+F0=$("$PY" -c "print('%g' % $F)"); FB0=$("$PY" -c "print('%g' % $FB)")
+grep -q "meets the spec down to $F0 N and not at $FB0 N" "$ROOT/README.md"
+result "size: the README's figures ($F0 N, $FB0 N) are this run's" $?
+run size "$SCN/paper_circle.toml"
+[ $RC -eq 2 ] && has "$ERR" "give one with --spec"
+result "size of computed torque without --spec: exit 2 (the paper states none)" $?
+
 cli_test_finish
