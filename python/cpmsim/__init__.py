@@ -14,7 +14,8 @@ CLI's JSON):
   be a Python function ``f(t, q, qd, q_d, qd_d, qdd_d) -> F`` (slow: one Python call per
   evaluation, about 10^5 per second of simulated time with the paper's settings);
 - ``table3()`` (the rows of ``cpmsim table3 --json``), ``run_table3()`` (the runs, with
-  traces), ``tune``, ``postures``, ``feasibility``, ``stability``, ``sweep``, ``montecarlo`` (the CLI's JSON as
+  traces), ``tune``, ``postures``, ``feasibility``, ``retime`` (the time-optimal timing, with the
+  retimed scenario), ``size`` (the smallest force limit), ``stability``, ``sweep``, ``montecarlo`` (the CLI's JSON as
   dicts), each releasing the GIL and honouring ``threads=``; ``merge`` joins results files.
 
 Bad input raises ``InputError``, a ``ValueError`` whose ``key`` names the input at fault.
@@ -36,8 +37,10 @@ from ._core import (  # noqa: F401
     paper_scenario,
     parse_scenario,
     postures,
+    retime,
     run_table3,
     simulate,
+    size,
     stability,
     sweep,
     tune,
@@ -58,5 +61,5 @@ __all__ = [
     "CONTROLLERS", "InputError", "Model", "Scenario", "SimulationResult", "dynamics_terms",
     "feasibility", "forward_dynamics", "inverse_dynamics", "inverse_kinematics",
     "load_scenario", "merge", "montecarlo", "paper_scenario", "parse_scenario", "postures",
-    "run_table3", "simulate", "stability", "sweep", "table3", "tune",
+    "retime", "run_table3", "simulate", "size", "stability", "sweep", "table3", "tune",
 ]

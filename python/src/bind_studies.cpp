@@ -1,4 +1,4 @@
-// The studies for Python: tune, postures, feasibility and stability, each returning the document of the
+// The studies for Python: tune, postures, feasibility, retime, size and stability, each returning the document of the
 // CLI's --json (app/study_commands.cpp) as a dict, with the GIL released and threads= honoured.
 #include <chrono>
 #include <cmath>
@@ -112,6 +112,47 @@ py::object stability_py(const PyScenario& s, int points, bool margins) {
   return json_to_python(j);
 }
 
+py::object retime_py(const PyScenario& s, double margin, int grid, const std::string& robot) {
+  const Scenario& sc = s.scenario;
+  RetimeOptions options;
+  options.margin = margin;
+  options.grid = grid;
+  options.robot = force_robot_from_name(robot, "robot");
+  RetimeResult r;
+  {
+    py::gil_scoped_release release;
+    r = retime(sc, options);
+  }
+  nlohmann::json j = retime_document(sc, r);
+  j["warnings"] = trajectory_warnings(sc.trajectory);
+  add_plant_if_not_default(j, sc.plant);
+  py::dict d(json_to_python(j));
+  // The scenario with the retimed trajectory, ready for simulate().
+  const std::string toml = scenario_to_toml(with_trajectory(sc, r.trajectory));
+  d["retimed_scenario"] = make_scenario(toml, "<retimed " + s.source + ">");
+  return d;
+}
+
+py::object size_py(const PyScenario& s, std::optional<double> spec, double step, std::size_t runs,
+                   double quantile, std::uint64_t seed, unsigned threads) {
+  SizeOptions options;
+  options.spec = spec;
+  options.step = step;
+  options.runs = runs;
+  options.quantile = quantile;
+  options.seed = seed;
+  options.batch.threads = threads;
+  SizeResult r;
+  {
+    py::gil_scoped_release release;
+    // The scenario as it stands (Scenario.set changes it, not its text).
+    r = size_actuators(scenario_to_toml(s.scenario), s.source, {}, options);
+  }
+  nlohmann::json j = size_document(r);
+  j["scenario"] = scenario_to_json(s.scenario);
+  return json_to_python(j);
+}
+
 py::object postures_py(const PyScenario& s, bool tune_gains, unsigned threads) {
   const Scenario& sc = s.scenario;
   std::optional<TuneOptions> tune_opt;
@@ -163,6 +204,19 @@ void bind_studies(py::module_& m) {
         "tuned per posture, --tune).");
   m.def("feasibility", &feasibility_py, py::arg("scenario"),
         "Inverse dynamics along the trajectory under the force limit, as `cpmsim feasibility --json`.");
+  m.def("retime", &retime_py, py::arg("scenario"), py::arg("margin") = 0.1, py::arg("grid") = 200,
+        py::arg("robot") = "plant",
+        "The time-optimal timing of the scenario's path within max_force x (1 - margin) and "
+        "[actuators] max_speed, as `cpmsim retime --json` (docs/retime.md): optimal_duration, "
+        "written_duration, uniform_duration [s], limiting_actuator, the check and the grid; "
+        "'retimed_scenario' is the scenario with the retimed trajectory (a Scenario for "
+        "simulate()). robot: 'plant' (the robot simulated, with its friction) or 'model'.");
+  m.def("size", &size_py, py::arg("scenario"), py::arg("spec") = py::none(), py::arg("step") = 0.5,
+        py::arg("runs") = 0, py::arg("quantile") = 0.95, py::arg("seed") = 1, py::arg("threads") = 0u,
+        "The smallest max_force [N] (on a grid of `step` N) with which the scenario meets its "
+        "error spec [m] with a healthy run, or in a share `quantile` of `runs` robots drawn from "
+        "[uncertainty], as `cpmsim size --json`: 'max_force', 'at' and 'below' (the runs at it "
+        "and one step lower), 'needed_speed' [m/s], every probe. GIL released.");
   m.def("stability", &stability_py, py::arg("scenario"), py::arg("points") = 50,
         py::arg("margins") = true,
         "Frozen-time linear stability of the closed loop at `points` times along the trajectory, "

@@ -60,10 +60,36 @@ Discrete discretize(const ContinuousPlant& p, double h) {
   return {e.topLeftCorner(p.n, p.n), e.topRightCorner(p.n, 3)};
 }
 
+// The eigenvalues of A, false when none could be computed. Eigen's real Schur iteration can fail
+// to converge on a loop with a repeated, defective eigenvalue (computed torque critically damped
+// on every axis: -Kd / 2 six times, where it stalls on some rounding of the linearisation): then
+// A's transpose, then A shifted by a hundredth of its largest entry (and the shift taken back),
+// which have the same eigenvalues and other rounding.
+bool eigenvalues(const Mat& A, Eigen::VectorXcd& out) {
+  Eigen::EigenSolver<Mat> es;
+  es.compute(A, false);
+  if (es.info() == Eigen::Success) {
+    out = es.eigenvalues();
+    return true;
+  }
+  es.compute(A.transpose(), false);
+  if (es.info() == Eigen::Success) {
+    out = es.eigenvalues();
+    return true;
+  }
+  const double shift = 0.01 * A.cwiseAbs().maxCoeff();
+  Mat S = A;
+  S.diagonal().array() += shift;
+  es.compute(S, false);
+  if (es.info() != Eigen::Success) return false;
+  out = es.eigenvalues().array() - shift;
+  return true;
+}
+
 double spectral_radius(const Mat& A) {
-  const Eigen::EigenSolver<Mat> es(A, false);
-  if (es.info() != Eigen::Success) return kNaN;
-  return es.eigenvalues().cwiseAbs().maxCoeff();
+  Eigen::VectorXcd ev;
+  if (!eigenvalues(A, ev)) return kNaN;
+  return ev.cwiseAbs().maxCoeff();
 }
 
 bool finite_loop(const LinearLoop& l) {
@@ -260,10 +286,11 @@ LoopStability continuous_stability(const LinearLoop& loop, double dt) {
   A.block<3, 3>(0, 3).setIdentity();
   A.block<3, 3>(3, 0) = loop.A_q + loop.M_inv * loop.L_q;
   A.block<3, 3>(3, 3) = loop.A_v + loop.M_inv * loop.L_v;
-  const Eigen::EigenSolver<Mat> es(A, false);
+  Eigen::VectorXcd ev;
+  const bool solved = eigenvalues(A, ev);
   s.states = 6;
   s.spectral_radius = kNaN;
-  if (es.info() != Eigen::Success) {
+  if (!solved) {
     s.max_real_part = kNaN;
     s.rk4_amplification = kNaN;
     return s;
@@ -271,7 +298,7 @@ LoopStability continuous_stability(const LinearLoop& loop, double dt) {
   s.max_real_part = -std::numeric_limits<double>::infinity();
   s.rk4_amplification = 0.0;
   for (int i = 0; i < 6; ++i) {
-    const std::complex<double> l = es.eigenvalues()[i];
+    const std::complex<double> l = ev[i];
     s.max_real_part = std::max(s.max_real_part, l.real());
     s.rk4_amplification = std::max(s.rk4_amplification, rk4_amplification(l * dt));
   }

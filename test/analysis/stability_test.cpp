@@ -251,6 +251,36 @@ TEST(Linearization, ComputedTorqueOnTheExactModelDecouples) {
   }
 }
 
+// Computed torque critically damped on its exact model is e'' + 101 e' + 2550.25 e = 0 on every
+// axis: -50.5 six times, a defective eigenvalue on which Eigen's real Schur iteration can stall.
+// On this robot (a 0.051 kg tool, m3 = 0.176 kg) it does at t = 2/9 s of the circle; the verdict
+// must still be stable, with the eigenvalues' real parts at -50.5 (to the sqrt(rounding) that a
+// defective eigenvalue's perturbation is, 1e-3 here).
+TEST(LoopStability, RepeatedDefectiveEigenvalueIsStable) {
+  StabilityProblem p;
+  p.trajectory = Trajectory(CircleTrajectory{});
+  p.controller.type = ControllerType::computed_torque;
+  p.model.m4 = 0.05107704239663691;
+  p.model.m3 = 0.17641901033799068;
+  p.plant_robot = p.model;
+  const double t = 0.2222222222222222;
+  LinearLoop l = linearize_plant(p, t);
+  linearize_law(p, t, 1.0, l.L_q, l.L_v);
+  // Eigen itself does not converge on this matrix (the case this test keeps).
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(6, 6);
+  A.block<3, 3>(0, 3).setIdentity();
+  A.block<3, 3>(3, 0) = l.A_q + l.M_inv * l.L_q;
+  A.block<3, 3>(3, 3) = l.A_v + l.M_inv * l.L_v;
+  const Eigen::EigenSolver<Eigen::MatrixXd> plain(A, false);
+  EXPECT_NE(plain.info(), Eigen::Success);
+  LoopTiming timing;
+  timing.kind = LoopTimingKind::continuous;
+  timing.dt = 1e-4;
+  const LoopStability s = analyze_loop(l, timing);
+  EXPECT_TRUE(s.stable);
+  EXPECT_NEAR(s.max_real_part, -50.5, 1e-3);
+}
+
 // The simulation oracle: a robot holding a point from an offset start, with the analysis's
 // gain margin x0.9 (the error decays) and x1.1 (it grows, or the run stops).
 struct Case {

@@ -28,6 +28,32 @@ def test_stability_equals_the_cli(cli_json, source_dir):
     assert not bad["stable"] and "gain_margin" not in bad
 
 
+def test_retime_equals_the_cli_and_its_scenario_runs(cli_json, source_dir):
+    path = source_dir / "scenarios/line.toml"
+    py = cpmsim.retime(cpmsim.load_scenario(path))
+    retimed = py.pop("retimed_scenario")
+    assert py == cli_json("retime", str(path))
+    assert py["optimal_duration"] <= py["written_duration"] < py["uniform_duration"]
+    run = cpmsim.simulate(retimed)
+    # the run covers the written trajectory (and the rest line.toml keeps after it)
+    assert run.ok and run.trace["t"][-1] >= py["written_duration"] - 1e-12
+    # the forces the written timing asks for, within max_force: no sample saturated
+    assert run.metrics["saturated_fraction"] == 0.0
+
+
+def test_size_equals_the_cli(cli_json, source_dir):
+    path = source_dir / "scenarios/paper_circle.toml"
+    # The paper's scenario with PD and feedforward at Table 3's gains, as --set gives them.
+    s = cpmsim.paper_scenario("pd_feedforward")
+    s.set("simulation.duration", 2.0)
+    py = cpmsim.size(s, threads=2)
+    args = ["--set", "controller.type=pd_feedforward", "--set", "simulation.duration=2.0"]
+    cli = cli_json("size", str(path), *args)
+    tried = lambda d: [(p["max_force"], p["meets"]) for p in d["probes"]]
+    assert py["max_force"] == cli["max_force"] and tried(py) == tried(cli)
+    assert py["at"]["meets"] and not py["below"]["meets"]
+
+
 def test_postures_equal_the_cli(cli_json, source_dir):
     path = source_dir / "scenarios/line.toml"
     py = cpmsim.postures(cpmsim.load_scenario(path), threads=2)
