@@ -33,9 +33,9 @@ cmp "$TMP/sweep_tty.csv" "$TMP/sweep_plain.csv" || fail "sweep: the CSV differs 
 # Without a terminal nothing is drawn.
 if grep -q '%' "$TMP/sweep_plain.err"; then fail "sweep: a bar without a terminal"; fi
 # postures --tune: one bar over the 8 searches and the 8 runs, labelled by posture.
-# One second of the circle: the bar's labels and counts are the same as over the whole run, at an
-# eighth of the cost (the test runs under the sanitizers too).
-pargs=(postures scenarios/pd_circle.toml --tune --threads 2 --set simulation.duration=1)
+# Half a second of the circle (settle_time is 0.3 s): the bar's labels and counts are the same as
+# over the whole run, at a sixteenth of the cost (the test runs under the sanitizers too).
+pargs=(postures scenarios/pd_circle.toml --tune --threads 2 --set simulation.duration=0.5)
 on_tty "$TMP/post.ts" "$TMP/post_tty.out" "$BIN" "${pargs[@]}" --json "$TMP/post_tty.json"
 "$BIN" "${pargs[@]}" --json "$TMP/post_plain.json" > "$TMP/post_plain.out" 2> "$TMP/post_plain.err"
 tr '\r' '\n' < "$TMP/post.ts" > "$TMP/post.lines"
