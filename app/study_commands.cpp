@@ -319,6 +319,8 @@ int run_retime(const RetimeArgs& args) {
                        "--scenario-out");
     }
   }
+  // A scenario that cannot be written with the new trajectory is refused before any work.
+  if (!args.scenario_out.empty()) (void)with_trajectory(sc, sc.trajectory);
   RetimeOptions options;
   options.margin = args.margin;
   options.grid = args.grid;
@@ -437,7 +439,8 @@ int run_size(const SizeArgs& args) {
                        p.max_error, p.health, p.peak_requested_force);
   };
   if (!r.found) {
-    fmt::print(summary(), "  no limit up to {:g} N meets it: {}\n", kMaxSizeForce,
+    fmt::print(summary(), "  no limit up to {:g} N meets it: {}\n",
+               r.probes.empty() ? kMaxSizeForce : r.probes.back().max_force,
                r.probes.empty() ? std::string() : describe(r.probes.back()));
   } else {
     fmt::print(summary(), "  max_force = {:g} N meets it: {}\n", r.at.max_force, describe(r.at));

@@ -129,9 +129,11 @@ nlohmann::json retime_document(const Scenario& scenario, const RetimeResult& r) 
   j["scenario"] = scenario_to_json(scenario);
   j["robot"] = force_robot_name(r.robot);
   j["friction"] = r.with_friction;
-  j["max_force"] = scenario.actuators.max_force;
+  // An infinite limit as the scenario's JSON writes it ("inf").
+  const auto force = [](double f) { return std::isfinite(f) ? nlohmann::json(f) : nlohmann::json("inf"); };
+  j["max_force"] = force(scenario.actuators.max_force);
   j["margin"] = r.margin;
-  j["limit"] = r.limit;
+  j["limit"] = force(r.limit);
   nlohmann::json speed = nlohmann::json::array();
   for (int i = 0; i < 3; ++i) {
     speed.push_back(std::isfinite(r.max_speed[i]) ? nlohmann::json(r.max_speed[i])

@@ -329,8 +329,10 @@ FourierTrajectory read_fourier(const Reader& rd, const toml::table& t, const std
   try {
     return FourierTrajectory(center, base_frequency, periods, std::move(a), std::move(b));
   } catch (const InputError& e) {
-    // Located at the key at fault, else at the [trajectory] table.
-    const std::string& key = e.key();
+    // Located at the key at fault, else at the table; the class names trajectory.<key>, which
+    // in a retimed trajectory's path is trajectory.path.<key>.
+    std::string key = e.key();
+    if (pre != "trajectory." && key.rfind("trajectory.", 0) == 0) key = pre + key.substr(11);
     const toml::node* n = key.rfind(pre, 0) == 0 ? t.get(key.substr(pre.size())) : nullptr;
     throw InputError(fmt::format("{}: {}", rd.where(n != nullptr ? n->source() : t.source()),
                                  e.what()),

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numeric>
 #include <utility>
 #include <vector>
 
@@ -215,11 +214,24 @@ std::vector<Move> path_moves(const Trajectory& path) {
 }  // namespace
 
 Scenario with_trajectory(const Scenario& scenario, const Trajectory& trajectory) {
+  for (const Distribution& e : scenario.uncertainty.entries) {
+    if (e.key.rfind("trajectory", 0) == 0) {
+      throw InputError(fmt::format("[uncertainty] draws {}, a key of the trajectory the retimed "
+                                   "one replaces (its keys are trajectory.path.* and "
+                                   "trajectory.timing.*); retime a scenario that does not draw it",
+                                   e.key),
+                       "uncertainty");
+    }
+  }
   Scenario out = scenario;
   if (out.simulation.duration) {
-    // The rest after the motion is kept.
+    // The rest after the motion is kept, to a whole number of sample periods (the run must
+    // last one).
+    const SimulationPlan plan = plan_simulation(scenario.simulation, scenario.trajectory.duration());
+    const double period = static_cast<double>(plan.steps_per_sample) * scenario.simulation.dt;
     const double tail = std::max(0.0, *out.simulation.duration - scenario.trajectory.duration());
-    out.simulation.duration = trajectory.duration() + tail;
+    out.simulation.duration =
+        trajectory.duration() + period * std::ceil(tail / period - 1e-9);
   }
   out.trajectory = trajectory;
   return out;
@@ -279,8 +291,15 @@ RetimeResult retime(const Scenario& sc, const RetimeOptions& options) {
   }
 
   DynamicsData data;
-  const auto terms_at = [&](double s, GridTerms& g) {
-    const PathPoint p = path_point(path, s);
+  const auto* waypoints = std::get_if<WaypointTrajectory>(&path.variant());
+  // At the end of a waypoint move (a corner), its own segment's direction, not the next's.
+  const auto terms_at = [&](double s, GridTerms& g, bool move_end) {
+    PathPoint p = path_point(path, s);
+    if (move_end && waypoints != nullptr && s > 0.0) {
+      const auto k = static_cast<std::size_t>(std::lround(s)) - 1;
+      p.q_s = waypoints->points()[k + 1] - waypoints->points()[k];
+      p.q_ss.setZero();
+    }
     g.s = s;
     g.q_s = p.q_s;
     if (compute_dynamics(model, p.q, p.q_s, data) != KinematicsStatus::ok) {
@@ -297,6 +316,14 @@ RetimeResult retime(const Scenario& sc, const RetimeOptions& options) {
       if (std::isfinite(vmax[j]) && p.q_s[j] != 0.0) {
         g.x_max = std::min(g.x_max, (vmax[j] / p.q_s[j]) * (vmax[j] / p.q_s[j]));
       }
+    }
+    if (!std::isfinite(limit) && !std::isfinite(g.x_max)) {
+      throw InputError(
+          fmt::format("actuators.max_force = {}: at ({:.6g}, {:.6g}, {:.6g}) m the path stands "
+                      "still (or moves no slider with a max_speed), so nothing bounds its timing "
+                      "there; set a finite max_force",
+                      sc.actuators.max_force, p.q.x(), p.q.y(), p.q.z()),
+          "actuators.max_force");
     }
   };
   // Every move's grid, and per point a factor on its limits (1 at first; lowered where the
@@ -316,7 +343,9 @@ RetimeResult retime(const Scenario& sc, const RetimeOptions& options) {
     const int n = m.cells;
     mg.ds = (m.s1 - m.s0) / n;
     mg.g.resize(static_cast<std::size_t>(n) + 1);
-    for (int i = 0; i <= n; ++i) terms_at(i == n ? m.s1 : m.s0 + mg.ds * i, mg.g[static_cast<std::size_t>(i)]);
+    for (int i = 0; i <= n; ++i) {
+      terms_at(i == n ? m.s1 : m.s0 + mg.ds * i, mg.g[static_cast<std::size_t>(i)], i == n);
+    }
     mg.x.assign(mg.g.size(), 0.0);
     mg.u.assign(mg.g.size(), 0.0);
     mg.force_limit.assign(mg.g.size(), limit);
@@ -466,18 +495,32 @@ RetimeResult retime(const Scenario& sc, const RetimeOptions& options) {
       if (cell_start != nullptr) cell_start->push_back(static_cast<double>(timing.time.size() - 1));
       for (std::size_t k = 0; k < n; ++k) {
         if (k == 0) {
-          // To the first grid point at u_0 from the ramp's end.
+          // From the ramp's end to the first grid point at its own speed sqrt(x_1), at the
+          // constant acceleration that joins the two (u_0 but for the ramp's share).
           const double gap = mg.g[1].s - m.s0 - s_r0;
-          const double v1 = std::sqrt(v_r0 * v_r0 + 2.0 * u0 * gap);
-          t += (v1 - v_r0) / u0;
+          const double v1 = std::sqrt(mg.x[1]);
+          const double a = (v1 * v1 - v_r0 * v_r0) / (2.0 * gap);
+          if (!(gap > 0.0) || !(a > 0.0)) {
+            throw InputError("trajectory: the retimed path stalls (no acceleration from rest)",
+                             "trajectory");
+          }
+          t += (v1 - v_r0) / a;
           push(mg.g[1].s, v1, knot_accel(mg, 1));
           continue;
         }
         if (k + 1 == n) {
-          // At u_{n-1} to the start of the final ramp, which brings it to rest at the end.
+          // The mirror image: from the last grid point at the constant deceleration that
+          // reaches the final ramp's start (its speed -u_n r_n / 2, r_n from rest at the end:
+          // s = s1 + u_n r_n^2 / 6), which brings it to rest at the end.
           const double s_rn = -un * rn * rn / 6.0, v_rn = -0.5 * un * rn;
           const double v = std::sqrt(mg.x[k]);
-          t += (v_rn - v) / un;
+          const double gap = m.s1 - s_rn - mg.g[k].s;
+          const double a = (v_rn * v_rn - v * v) / (2.0 * gap);
+          if (!(gap > 0.0) || !(a < 0.0)) {
+            throw InputError("trajectory: the retimed path stalls (no braking to rest)",
+                             "trajectory");
+          }
+          t += (v_rn - v) / a;
           push(m.s1 - s_rn, v_rn, un);
           t += rn;
           push(m.s1, 0.0, 0.0);
@@ -689,7 +732,7 @@ RetimeResult retime(const Scenario& sc, const RetimeOptions& options) {
       const auto first = static_cast<std::size_t>(starts[si++]);
       for (std::size_t k = 0; k + 1 < mg.g.size(); ++k) {
         const CellExcess& e = cells[first + k];
-        // Its two ends by the excess, their outer neighbours by half of it (the overshoot of a
+        // Its two ends by the excess, their outer neighbours by a quarter of it (the overshoot of a
         // smooth timing spreads over the cells next to a switch).
         const std::size_t last = mg.g.size() - 1;
         const std::array<std::pair<std::size_t, double>, 4> ends = {
@@ -742,9 +785,7 @@ RetimeResult retime(const Scenario& sc, const RetimeOptions& options) {
     slow = hi;
   }
   const SimulationPlan plan0 = plan_simulation(sc.simulation, sc.trajectory.duration());
-  std::int64_t quantum_steps = plan0.steps_per_sample;
-  if (plan0.steps_per_control > 0) quantum_steps = std::lcm(quantum_steps, plan0.steps_per_control);
-  const double quantum = static_cast<double>(quantum_steps) * sc.simulation.dt;
+  const double quantum = static_cast<double>(plan0.steps_per_sample) * sc.simulation.dt;
   // Dwells keep their duration: only the moves are slowed down. A dwell's cell is the one at
   // rest with no acceleration at both ends.
   const RetimedTrajectory::Timing base = timing;

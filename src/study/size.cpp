@@ -22,8 +22,10 @@ bool meets(const std::string& status, const std::string& health, double max_erro
 
 SizeResult size_actuators(const std::string& text, const std::string& source,
                           const std::vector<Override>& overrides, const SizeOptions& options) {
-  if (!std::isfinite(options.step) || !(options.step > 0.0)) {
-    throw InputError(fmt::format("--step = {}: must be a finite number > 0 [N]", options.step),
+  if (!std::isfinite(options.step) || !(options.step >= 1e-3) ||
+      !(options.step <= kMaxSizeForce / 2.0)) {
+    throw InputError(fmt::format("--step = {}: must be in [0.001, {:g}] [N]", options.step,
+                                 kMaxSizeForce / 2.0),
                      "step");
   }
   if (!(options.quantile > 0.0) || !(options.quantile <= 1.0)) {
@@ -113,19 +115,23 @@ SizeResult size_actuators(const std::string& text, const std::string& source,
   // The grid k step, k >= 1: bracket from the scenario's limit, then bisect on k.
   const double step = options.step;
   const auto kmax = static_cast<long long>(std::floor(kMaxSizeForce / step));
-  const double start = std::isfinite(base.actuators.max_force) ? base.actuators.max_force : 120.0;
+  const double start = std::isfinite(base.actuators.max_force)
+                           ? std::min(base.actuators.max_force, kMaxSizeForce)
+                           : 120.0;
   long long hi = std::clamp(static_cast<long long>(std::ceil(start / step - 1e-9)), 1LL, kmax);
+  // The largest failing k below hi (0: none tried; the limit 0 is never run).
+  long long lo = 0;
+  std::optional<SizeProbe> lo_probe;
   SizeProbe hi_probe = probe(static_cast<double>(hi) * step);
   while (!hi_probe.meets) {
     if (hi == kmax) return res;  // found = false: not even kMaxSizeForce
+    lo = hi;
+    lo_probe = hi_probe;
     hi = std::min(kmax, hi * 2);
     hi_probe = probe(static_cast<double>(hi) * step);
   }
-  // The largest failing k below hi (0: none tried yet; the limit 0 is never run).
-  long long lo = 0;
-  std::optional<SizeProbe> lo_probe;
-  {
-    // Halve down from hi until a limit fails.
+  if (lo == 0) {
+    // The scenario's own limit meets it: halve down until a limit fails.
     long long k = hi / 2;
     while (k >= 1) {
       SizeProbe p = probe(static_cast<double>(k) * step);

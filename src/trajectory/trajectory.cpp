@@ -491,6 +491,8 @@ RetimedTrajectory::RetimedTrajectory(const Trajectory& path, Timing timing)
   }
 }
 
+RetimedTrajectory::RetimedTrajectory() : path_(std::make_shared<const Trajectory>()) {}
+
 const Trajectory& RetimedTrajectory::path() const { return *path_; }
 
 Eigen::Vector3d RetimedTrajectory::scaling_at(double t) const {

@@ -100,6 +100,28 @@ TEST(Retime, ConstantInertiaLineIsTheBangBangTimeInClosedForm) {
   EXPECT_GT(r.uniform_duration, r.optimal_duration);
 }
 
+TEST(Retime, WaypointCornersAreMovesOfTheirOwnInClosedForm) {
+  // Two moves at right angles on the constant-inertia robot: each is its own bang-bang, whose
+  // braking into the corner is along its own segment (not the next one's).
+  Scenario sc = constant_inertia_line(0.75, 20.0, 100.0);
+  const Eigen::Vector3d a(0.6, 0.425, 0.3), b(0.45, 0.425, 0.3), c(0.45, 0.6, 0.3);
+  sc.trajectory = WaypointTrajectory({a, b, c}, {1.0, 1.0});
+  validate_scenario(sc);
+  const RetimeResult r = retime(sc, RetimeOptions{});
+  // Each segment along one axis: a_max = 90 / (2A), T = 2 sqrt(L / a_max).
+  const double a_max = 90.0 / (2.0 * 0.75);
+  const double T = 2.0 * std::sqrt(0.15 / a_max) + 2.0 * std::sqrt(0.175 / a_max);
+  EXPECT_NEAR(r.optimal_duration, T, 0.005 * T);
+  // At the corner (the first move's end) the force is the braking of x alone.
+  for (const RetimeGridPoint& g : r.grid) {
+    if (g.bound == RetimeBound::rest && g.s == 1.0) {
+      EXPECT_NEAR(g.force.x(), 90.0, 1e-6 * 90.0);  // braking a motion towards -x
+      EXPECT_NEAR(g.force.y(), 0.0, 1e-9);
+    }
+  }
+  EXPECT_LE(r.worst_force_ratio, 1.0 + 1e-12);
+}
+
 TEST(Retime, SpeedLimitBindsOnTheCruise) {
   // A heavy robot (A = 20 kg), so that the acceleration to the speed limit spans many cells.
   Scenario sc = constant_inertia_line(20.0, 20.0, 100.0);
@@ -240,6 +262,36 @@ TEST(Retime, BadInputIsRefused) {
     EXPECT_EQ(e.key(), "actuators.max_force");
     EXPECT_NE(std::string(e.what()).find("not even slowly"), std::string::npos) << e.what();
   }
+}
+
+TEST(Retime, WrittenScenarioKeepsItsRestInWholeSamplePeriods) {
+  // A line of 1/3 s in a run of 1 s: the rest after it, 2/3 s, is not whole sample periods; the
+  // written scenario's run must still be (plan_simulation), and it validates.
+  Scenario sc = paper_scenario();
+  LineTrajectory l;
+  l.duration = 1.0 / 3.0;
+  sc.trajectory = l;
+  sc.simulation.duration = 1.0;
+  validate_scenario(sc);
+  const RetimeResult r = retime(sc, RetimeOptions{});
+  const Scenario out = with_trajectory(sc, r.trajectory);
+  EXPECT_NO_THROW(validate_scenario(out));
+  EXPECT_GE(*out.simulation.duration, r.written_duration + 2.0 / 3.0 - 1e-12);
+  // [uncertainty] drawing a trajectory key: refused (the retimed trajectory has other keys).
+  const Scenario drawn = parse_scenario(
+      "[trajectory]\ntype = \"line\"\nstart = [0.6, 0.425, 0.3]\nend = [0.425, 0.6, 0.3]\n"
+      "duration = 1.0\n[uncertainty]\n\"trajectory.duration\" = {uniform = [0.9, 1.1]}\n",
+      "drawn.toml");
+  try {
+    (void)with_trajectory(drawn, r.trajectory);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "uncertainty");
+  }
+  // A default retimed trajectory holds a path: evaluating it is safe.
+  const RetimedTrajectory empty;
+  EXPECT_TRUE(empty.at(0.0).q.allFinite());
+  EXPECT_EQ(empty.duration(), 0.0);
 }
 
 TEST(Retime, TimingIsValidated) {

@@ -115,8 +115,10 @@ struct RetimeResult {
 /// its duration.
 RetimeResult retime(const Scenario& scenario, const RetimeOptions& options);
 
-/// The scenario with its trajectory replaced by `trajectory` and [simulation] duration, when
-/// set, by the trajectory's.
+/// The scenario with its trajectory replaced by `trajectory`, and [simulation] duration, when
+/// set, by the trajectory's and the rest the scenario had after its own (rounded up to whole
+/// sample periods). Throws InputError (key uncertainty) when [uncertainty] draws a trajectory
+/// key, which the replaced trajectory no longer has.
 Scenario with_trajectory(const Scenario& scenario, const Trajectory& trajectory);
 
 }  // namespace cpmsim

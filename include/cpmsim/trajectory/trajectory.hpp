@@ -163,8 +163,10 @@ class RetimedTrajectory {
     std::vector<double> s_ddot;  ///< d2s/dt2 [1/s^2]
   };
 
-  RetimedTrajectory() = default;
-  /// Throws InputError (key trajectory.timing.<array>[k] or trajectory.path) unless the path is
+  /// A trajectory with no timing (it holds a default path at rest at its start).
+  RetimedTrajectory();
+  /// Throws InputError (key trajectory.timing.<array>, the message naming the element, or
+  /// trajectory.path) unless the path is
   /// not itself retimed and the timing has at least 2 knots of finite values satisfying the
   /// conditions above (s and s' at the ends to 1e-12 of path_end, s' >= 0).
   RetimedTrajectory(const Trajectory& path, Timing timing);
