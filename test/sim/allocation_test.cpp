@@ -362,10 +362,17 @@ TEST(Allocation, WholeRunsAllocateNothingAfterSetUp) {
     }
   }
   const std::vector<Eigen::Vector3d> pts{{0.6, 0.425, 0.3}, {0.5, 0.5, 0.3}, {0.45, 0.4, 0.35}};
+  // A retimed path (cpmsim retime's trajectory type): its timing's knots, a waypoints path.
+  RetimedTrajectory::Timing timing;
+  timing.time = {0.0, 0.5, 1.0, 1.5, 2.0};
+  timing.s = {0.0, 0.5, 1.0, 1.5, 2.0};
+  timing.s_dot = {0.0, 1.5, 0.0, 1.5, 0.0};
+  timing.s_ddot = {0.0, 0.0, 0.0, 0.0, 0.0};
   const Trajectory trajectories[] = {LineTrajectory{{0.6, 0.425, 0.3}, {0.45, 0.55, 0.35}, 1.5},
                                      WaypointTrajectory(pts, {1.0, 1.0}),
                                      SplineTrajectory(pts, {1.0, 1.0}),
-                                     FourierTrajectory{}};
+                                     FourierTrajectory{},
+                                     RetimedTrajectory(WaypointTrajectory(pts, {1.0, 1.0}), timing)};
   for (const Trajectory& tr : trajectories) {
     Simulator sim(model, tr, ControllerParams{}, SimulationOptions{});
     EXPECT_EQ(allocations_during_run(sim), 0) << tr.type_name();
