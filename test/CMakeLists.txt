@@ -23,6 +23,11 @@ function(cpmsim_test_kind kind)
     list(APPEND labels sanitize)
   endif()
   set_tests_properties(${ARGN} PROPERTIES LABELS "${labels}")
+  # In an instrumented build a run is 10-15 times slower: the CLI tests cut what only repeats
+  # code already run there (test/cli/lib.sh, INSTRUMENTED), and size their interrupted studies.
+  if(kind STREQUAL "cli" AND (CPMSIM_SANITIZE OR CPMSIM_BUILD_FUZZERS))
+    set_property(TEST ${ARGN} APPEND PROPERTY ENVIRONMENT CPMSIM_TEST_INSTRUMENTED=1)
+  endif()
 endfunction()
 
 # The GoogleTest programs (test/unit/CMakeLists.txt: their folder gives every discovered case the
@@ -108,10 +113,6 @@ if(TARGET cpmsim_cli)
                    ${PROJECT_SOURCE_DIR})
   cpmsim_test_kind(cli sweep_cli)
   set_tests_properties(sweep_cli PROPERTIES TIMEOUT 1500 COST 24)
-  if(CPMSIM_SANITIZE OR CPMSIM_BUILD_FUZZERS)
-    # Its interrupted study is cut to the size that a 10-15 times slower job needs (the script).
-    set_tests_properties(sweep_cli PROPERTIES ENVIRONMENT CPMSIM_TEST_INSTRUMENTED=1)
-  endif()
   # sweep and montecarlo on 2 MPI ranks: in every build with MPI (whose configure found mpirun).
   if(CPMSIM_WITH_MPI)
     add_test(NAME mpi_cli

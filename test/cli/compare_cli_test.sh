@@ -14,6 +14,10 @@ tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 fail() { echo "compare_cli_test: $*" >&2; exit 1; }
 py=/usr/bin/python3
+# Under the sanitizers (test/CMakeLists.txt sets CPMSIM_TEST_INSTRUMENTED=1, a run is 10-15 times
+# slower) the Monte Carlo comparisons run on the first second of the circle: the same code.
+short=()
+[ "${CPMSIM_TEST_INSTRUMENTED:-0}" = 1 ] && short=(--set simulation.duration=1)
 
 sc="$root/scenarios/robot_payload_friction.toml"
 model="$(cd "$root" && pwd)/test/anfis/model.json"
@@ -78,13 +82,13 @@ PY
 
 # Monte Carlo: run k of pd_gravity (the scenario's law, its gains) is montecarlo's run k.
 mc="$root/scenarios/montecarlo_payload.toml"
-"$cli" compare "$mc" --controllers pd_gravity,computed_torque --runs 3 --seed 5 --threads 1 \
+"$cli" compare "$mc" "${short[@]}" --controllers pd_gravity,computed_torque --runs 3 --seed 5 --threads 1 \
   --json "$tmp/m1.json" --csv "$tmp/m1.csv" > /dev/null
-"$cli" compare "$mc" --controllers pd_gravity,computed_torque --runs 3 --seed 5 --threads 2 \
+"$cli" compare "$mc" "${short[@]}" --controllers pd_gravity,computed_torque --runs 3 --seed 5 --threads 2 \
   --json "$tmp/m2.json" --csv "$tmp/m2.csv" > /dev/null
 cmp -s "$tmp/m1.json" "$tmp/m2.json" || fail "Monte Carlo JSON differs between 1 and 2 threads"
 cmp -s "$tmp/m1.csv" "$tmp/m2.csv" || fail "Monte Carlo CSV differs between 1 and 2 threads"
-"$cli" montecarlo "$mc" --runs 3 --seed 5 --json "$tmp/mc.json" > /dev/null
+"$cli" montecarlo "$mc" "${short[@]}" --runs 3 --seed 5 --json "$tmp/mc.json" > /dev/null
 "$py" - "$tmp/m1.json" "$tmp/m1.csv" "$tmp/mc.json" <<'PY'
 import csv, json, sys
 j = json.load(open(sys.argv[1]))
@@ -121,7 +125,7 @@ expect_error "no_such_model.json" "$sc" --controllers anfis_pd --anfis-model "$t
 
 # The adaptive and sliding-mode laws over drawn robots: the same bytes on 1 and 2 threads.
 for t in 1 2; do
-  "$cli" compare "$mc" --controllers adaptive,sliding_mode --runs 3 --seed 2 --threads $t \
+  "$cli" compare "$mc" "${short[@]}" --controllers adaptive,sliding_mode --runs 3 --seed 2 --threads $t \
     --json "$tmp/am$t.json" --csv "$tmp/am$t.csv" > /dev/null
 done
 cmp -s "$tmp/am1.json" "$tmp/am2.json" || fail "adaptive/sliding_mode Monte Carlo JSON differs between 1 and 2 threads"

@@ -31,6 +31,10 @@ cli_test_setup() {  # cli_test_setup NAME BIN ROOT
   OUT="$TMP/out"
   ERR="$TMP/err"
   RC=0
+  # 1 in the cli tests of a sanitized build (test/CMakeLists.txt), where a run is 10-15 times
+  # slower: a check that only repeats code already run there (the same study on other threads, a
+  # whole run where a short one takes the same branches) runs short or is left to the Release run.
+  INSTRUMENTED=${CPMSIM_TEST_INSTRUMENTED:-0}
   checks=0
   failures=0
 }

@@ -26,7 +26,11 @@ run export-mjcf "$SCN/paper_circle.toml"
 check "export-mjcf without -o exits 2 (rc=$RC)" rc_is 2
 
 # ---- validate -------------------------------------------------------------------------------
-run validate "$SCN/paper_circle.toml" --controller scenario --json "$TMP/validate.json"
+# The whole circle in Release; half a second under the sanitizers (INSTRUMENTED), whose largest
+# difference between the engines is in that first half second too (2.1e-9 m either way).
+WHOLE=()
+[ "$INSTRUMENTED" = 1 ] && WHOLE=(--set simulation.duration=0.5)
+run validate "$SCN/paper_circle.toml" --controller scenario "${WHOLE[@]}" --json "$TMP/validate.json"
 check "validate exits 0 (rc=$RC)" rc_is 0
 check "validate reports the inverse dynamics" has "$OUT" "Inverse dynamics"
 check "validate JSON: lumped within 1e-6 N, rod visibly different, runs within the bound" \
@@ -92,7 +96,7 @@ assert heavy > paper + 9.0, (heavy, paper)  # m4 = 1.3 kg, not the paper's 0.3 k
 EOF
 # Slider friction: the viscous part judged as usual, the Coulomb difference reported (not judged).
 printf '[controller]\ntype = "computed_torque"\n[plant.friction]\ncoulomb = [3, 3, 4]\nviscous = [10, 10, 12]\n' >"$TMP/friction.toml"
-run validate "$TMP/friction.toml" --controller scenario --json "$TMP/friction.json"
+run validate "$TMP/friction.toml" --controller scenario "${WHOLE[@]}" --json "$TMP/friction.json"
 check "validate with friction exits 0 (rc=$RC)" rc_is 0
 check "  and reports the Coulomb difference" has "$OUT" "Coulomb friction (a report, not judged)"
 check "validate JSON with friction: viscous runs within the bound, Coulomb reported" \

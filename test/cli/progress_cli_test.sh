@@ -37,7 +37,6 @@ if grep -q '%' "$TMP/sweep_plain.err"; then fail "sweep: a bar without a termina
 # over the whole run, at a sixteenth of the cost (the test runs under the sanitizers too).
 pargs=(postures scenarios/pd_circle.toml --tune --threads 2 --set simulation.duration=0.5)
 on_tty "$TMP/post.ts" "$TMP/post_tty.out" "$BIN" "${pargs[@]}" --json "$TMP/post_tty.json"
-"$BIN" "${pargs[@]}" --json "$TMP/post_plain.json" > "$TMP/post_plain.out" 2> "$TMP/post_plain.err"
 tr '\r' '\n' < "$TMP/post.ts" > "$TMP/post.lines"
 # The bar redraws at most every 100 ms, so which searches' labels it shows depends on the
 # machine's speed (one search of the 1 s run can be shorter): some search's, of the form it has.
@@ -45,8 +44,12 @@ grep -qE 'posture [1-8]/8: tuning pd' "$TMP/post.lines" || fail "postures: no la
 grep -q 'posture [1-8]/8: run' "$TMP/post.lines" || fail "postures: no label of the runs"
 grep -q 's left' "$TMP/post.lines" || fail "postures: no time left"
 [ "$(grep -c 'done in' "$TMP/post.lines")" -eq 1 ] || fail "postures: not one bar for the command"
+# The same study without a terminal: no bar, the same results (wall times aside) and the same
+# summary. Left to the Release run under the sanitizers (test/CMakeLists.txt sets
+# CPMSIM_TEST_INSTRUMENTED=1), where it would only repeat the 24 s study just run.
+if [ "${CPMSIM_TEST_INSTRUMENTED:-0}" = 1 ]; then echo "progress_cli: ok"; exit 0; fi
+"$BIN" "${pargs[@]}" --json "$TMP/post_plain.json" > "$TMP/post_plain.out" 2> "$TMP/post_plain.err"
 if grep -q '%' "$TMP/post_plain.err"; then fail "postures: a bar without a terminal"; fi
-# The same results (wall times aside) and the same summary on stdout.
 strip() { /usr/bin/python3 -c 'import json,sys
 def s(v):
     if isinstance(v, dict): return {k: s(x) for k, x in v.items() if not (k.startswith("seconds") or k == "wall_time")}

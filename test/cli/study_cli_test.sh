@@ -31,14 +31,18 @@ result "feasibility exits 0" $RC
 json "$TMP/feas.json" "d['feasible'] and d['max_speed_factor'] > 1 and len(d['peak_force']) == 3 and 0 < d['min_singularity_measure'] <= 1"
 result "feasibility JSON: feasible, faster possible, peaks, margin" $?
 
-run postures "$SCN/paper_circle.toml" --json "$TMP/post.json"
+# The reports below check labels, which any run length gives: under the sanitizers
+# (INSTRUMENTED) the postures and the tuned runs are the first second of the circle.
+SHORT=()
+[ "$INSTRUMENTED" = 1 ] && SHORT=(--set simulation.duration=1)
+run postures "$SCN/paper_circle.toml" "${SHORT[@]}" --json "$TMP/post.json"
 result "postures exits 0" $RC
 json "$TMP/post.json" "len(d['results']) == 8 and len({tuple(r['posture']) for r in d['results']}) == 8 and d['best'] is not None"
 result "postures JSON: 8 distinct postures and a best one" $?
 
 # Reports of the runs a study chose, side by side: the four tuned gains, the eight postures (the
 # labels carry the gains and postures the JSON reports).
-run tune "$SCN/paper_circle.toml" --controller all --json "$TMP/tune_r.json" --report "$TMP/tune.html"
+run tune "$SCN/paper_circle.toml" --controller all "${SHORT[@]}" --json "$TMP/tune_r.json" --report "$TMP/tune.html"
 result "tune --report exits 0" $RC
 "$PY" - "$TMP/tune.html" "$TMP/tune_r.json" <<'PY'
 import json, sys
@@ -49,7 +53,7 @@ for r in rows:
     assert html.count('"label":"%s"' % label) == 1 or html.count(label) >= 1, label
 PY
 result "tune report: one run per tuned controller, labelled with its gains" $?
-run postures "$SCN/paper_circle.toml" --report "$TMP/post.html"
+run postures "$SCN/paper_circle.toml" "${SHORT[@]}" --report "$TMP/post.html"
 result "postures --report exits 0" $RC
 "$PY" - "$TMP/post.html" "$TMP/post.json" <<'PY'
 import json, sys

@@ -49,13 +49,18 @@ grep -q "not carried over to pd" "$TMP/err"
 result "a note says the file's computed-torque gains are not carried over to pd" $?
 
 # --- sweep ------------------------------------------------------------------------------------
-run sweep "$SCN/paper_circle.toml" --set controller.type=pd,pd_gravity,pd_feedforward,computed_torque --range robot.m4=0.3:2.3:5 --csv "$TMP/s1.csv" --json "$TMP/s1.json" --threads 1
+# 20 jobs: the four laws of Table 3 at five tool masses. Under the sanitizers (INSTRUMENTED) on the
+# first second of the circle, and without the comparison with table3 (the 4 s runs), which the
+# Release run makes.
+SW=(--set controller.type=pd,pd_gravity,pd_feedforward,computed_torque --range robot.m4=0.3:2.3:5)
+[ "$INSTRUMENTED" = 1 ] && SW+=(--set simulation.duration=1)
+run sweep "$SCN/paper_circle.toml" "${SW[@]}" --csv "$TMP/s1.csv" --json "$TMP/s1.json" --threads 1
 result "sweep on 1 thread exits 0" $RC
-"$BIN" table3 --json "$TMP/t3.json" >/dev/null 2>&1
-"$PY" - "$TMP/s1.csv" "$TMP/t3.json" <<'PY' 2>>"$TMP/err"
+[ "$INSTRUMENTED" = 1 ] || "$BIN" table3 --json "$TMP/t3.json" >/dev/null 2>&1
+"$PY" - "$TMP/s1.csv" "$TMP/t3.json" "$INSTRUMENTED" <<'PY' 2>>"$TMP/err"
 import csv, json, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
-t3 = json.load(open(sys.argv[2]))["results"]
+t3 = [] if sys.argv[3] == "1" else json.load(open(sys.argv[2]))["results"]
 assert len(rows) == 20, len(rows)
 assert [r["job"] for r in rows] == [str(i) for i in range(20)]
 assert [float(r["robot.m4"]) for r in rows[::4]] == [0.3, 0.8, 1.3, 1.8, 2.3]
@@ -74,11 +79,11 @@ for c in range(4):
     assert e == sorted(e), e
 PY
 result "sweep: 20 rows in job order, the first varying fastest; the first four = table3's JSON" $?
-run sweep "$SCN/paper_circle.toml" --set controller.type=pd,pd_gravity,pd_feedforward,computed_torque --range robot.m4=0.3:2.3:5 --csv "$TMP/s2.csv" --json "$TMP/s2.json" --threads 2
+run sweep "$SCN/paper_circle.toml" "${SW[@]}" --csv "$TMP/s2.csv" --json "$TMP/s2.json" --threads 2
 cmp -s "$TMP/s1.csv" "$TMP/s2.csv" && cmp -s "$TMP/s1.json" "$TMP/s2.json"
 result "sweep: the same bytes on 1 and 2 threads" $?
 for i in 0 1 2; do
-  "$BIN" sweep "$SCN/paper_circle.toml" --set controller.type=pd,pd_gravity,pd_feedforward,computed_torque --range robot.m4=0.3:2.3:5 --csv "$TMP/sh$i.csv" --json "$TMP/sh$i.json" --shard $i/3 --threads 1 >/dev/null 2>"$TMP/err"
+  "$BIN" sweep "$SCN/paper_circle.toml" "${SW[@]}" --csv "$TMP/sh$i.csv" --json "$TMP/sh$i.json" --shard $i/3 --threads 1 >/dev/null 2>"$TMP/err"
 done
 "$PY" -c "
 import csv; n=[len(list(csv.DictReader(open('$TMP/sh%d.csv' % i)))) for i in range(3)]; assert n == [7, 7, 6], n" 2>>"$TMP/err"
@@ -110,7 +115,7 @@ result "malformed --range: exit 2" $?
 
 # Resume: a file with some rows (as a stopped study leaves it) goes on to the complete file.
 head -1 "$TMP/s1.csv" >"$TMP/r.csv"; sed -n '2,6p;12,14p' "$TMP/s1.csv" >>"$TMP/r.csv"
-run sweep "$SCN/paper_circle.toml" --set controller.type=pd,pd_gravity,pd_feedforward,computed_torque --range robot.m4=0.3:2.3:5 --resume "$TMP/r.csv" --csv "$TMP/r.csv"
+run sweep "$SCN/paper_circle.toml" "${SW[@]}" --resume "$TMP/r.csv" --csv "$TMP/r.csv"
 [ $RC -eq 0 ] && cmp -s "$TMP/r.csv" "$TMP/s1.csv" && grep -q "running 12 on" "$TMP/out"
 result "--resume keeps 8 rows, runs the other 12, writes the complete file" $?
 run sweep "$SCN/paper_circle.toml" --set controller.type=pd,pd_gravity --resume "$TMP/s1.csv" --csv "$TMP/x.csv"
@@ -122,7 +127,7 @@ result "--resume with a file of another study: exit 2" $?
 # (CPMSIM_TEST_INSTRUMENTED=1, set by test/CMakeLists.txt) a job takes 10-15 times as long, and
 # 30 jobs are as long a run.
 N=300
-[ "${CPMSIM_TEST_INSTRUMENTED:-0}" = 1 ] && N=30
+[ "$INSTRUMENTED" = 1 ] && N=30
 "$BIN" sweep "$SCN/paper_circle.toml" --range robot.m4=0.3:2.3:$N --threads 2 --csv "$TMP/full.csv" >/dev/null 2>&1
 "$BIN" sweep "$SCN/paper_circle.toml" --range robot.m4=0.3:2.3:$N --threads 1 --csv "$TMP/int.csv" 2>"$TMP/err" >"$TMP/int.out" &
 pid=$!
@@ -142,7 +147,9 @@ result "resumed after Ctrl-C: the same file as the uninterrupted run" $?
 MC="$TMP/mc_plant.toml"
 # Two seconds of the circle (half of it): the statistics, draws and bytes checked here do not
 # need the whole run, and the test runs under the sanitizers too.
-printf '[controller]\ntype = "pd_gravity"\n[simulation]\nduration = 2.0\n[uncertainty]\n"plant.m4" = {truncated_normal = [0.8, 0.4, 0.05, 2.0]}\n"plant.m3" = {uniform = [0.15, 0.25]}\n' >"$MC"
+MC_DURATION=2.0
+[ "$INSTRUMENTED" = 1 ] && MC_DURATION=1.0  # the rank correlation below is 0.99 either way
+printf '[controller]\ntype = "pd_gravity"\n[simulation]\nduration = %s\n[uncertainty]\n"plant.m4" = {truncated_normal = [0.8, 0.4, 0.05, 2.0]}\n"plant.m3" = {uniform = [0.15, 0.25]}\n' "$MC_DURATION" >"$MC"
 MC_MODEL="$TMP/mc_model.toml"
 sed 's/"plant\./"robot./' "$MC" >"$MC_MODEL"
 run montecarlo "$SCN/montecarlo_payload.toml" --runs 4 --seed 1 --csv "$TMP/mc_example.csv"
