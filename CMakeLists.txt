@@ -95,6 +95,7 @@ endif()
 set(CPMSIM_LIBRARIES cpmsim_core cpmsim)
 
 add_library(cpmsim_core
+  src/numeric.cpp
   src/model/model.cpp
   src/kinematics/kinematics.cpp
   src/dynamics/dynamics.cpp
@@ -105,7 +106,7 @@ add_library(cpmsim_core
   src/control/sliding_mode.cpp
   src/plant/actuators.cpp
   src/plant/analytic_plant.cpp
-  src/plant/friction.cpp
+  src/dynamics/friction.cpp
   src/plant/mjcf.cpp
   src/plant/sensors.cpp
   src/identification/regressor.cpp
@@ -132,17 +133,18 @@ add_library(cpmsim
   src/study/paper.cpp
   src/study/tuning.cpp
   src/study/warnings.cpp
-  src/study/uncertainty.cpp
+  src/io/uncertainty.cpp
   src/study/study.cpp
   src/study/compare.cpp
   src/identification/identify.cpp
-  src/identification/excitation.cpp
+  src/study/excitation.cpp
   src/control/anfis_model.cpp
   src/io/json.cpp
-  src/io/documents.cpp
+  src/output/documents.cpp
   src/io/overrides.cpp
+  src/io/paper.cpp
   src/io/output.cpp
-  src/io/report.cpp
+  src/output/report.cpp
   src/io/scenario.cpp)
 add_library(cpmsim::cpmsim ALIAS cpmsim)
 target_link_libraries(cpmsim

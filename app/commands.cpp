@@ -219,7 +219,7 @@ int run_table3(const Table3Args& args) {
     report.options = opt;
     for (const Table3Result& r : rows) {
       report.runs.push_back({controller_name(r.paper.type), paper_scenario(r.paper.type).controller,
-                             &r.result, r.paper, sc.actuators});
+                             &r.result, r.paper, sc.actuators, std::nullopt});
     }
     files.emplace_back(args.report, render_report(report, report_assets));
   }
@@ -249,8 +249,14 @@ int run_simulate(const SimulateArgs& args) {
   }
   const SimulationResult res = simulate(job);
   const Metrics& m = res.metrics;
-  fmt::print(summary(), "{}: {} controller on a {} trajectory, {} samples, status {}\n", sc.source,
-             controller_name(sc.controller.type), sc.trajectory.type_name(), m.samples,
+  // A stopped run recorded fewer samples than planned: both counts, as its warnings give them.
+  const std::size_t planned = plan_simulation(sc.simulation, sc.trajectory.duration()).samples;
+  const std::string samples =
+      res.status.ok() || m.samples == planned
+          ? fmt::format("{} sample{}", m.samples, m.samples == 1 ? "" : "s")
+          : fmt::format("{} of the {} planned samples", m.samples, planned);
+  fmt::print(summary(), "{}: {} controller on a {} trajectory, {}, status {}\n", sc.source,
+             controller_name(sc.controller.type), sc.trajectory.type_name(), samples,
              status_name(res.status.code));
   fmt::print(summary(), "  position RSME                 {:.6e} m\n", m.position_rsme);
   fmt::print(summary(), "  velocity RSME                 {:.6e} m/s\n", m.velocity_rsme);
@@ -282,6 +288,12 @@ int run_simulate(const SimulateArgs& args) {
                                             health.label()));
   std::vector<std::string> warnings = scenario_warnings(sc);
   add_warnings(warnings, run_warnings(res, sc.simulation));
+  if (res.status.ok()) {
+    // The step-size guard (step doubling over the first second, on the plant run here).
+    Scenario probed = sc;
+    probed.plant = job.plant;
+    add_warnings(warnings, step_size_warnings(probed, std::nullopt, m));
+  }
   add_warnings(warnings, health.details, "not healthy: ");
   print_warnings(warnings);
   std::vector<std::pair<std::filesystem::path, std::string>> files;
@@ -302,7 +314,7 @@ int run_simulate(const SimulateArgs& args) {
     report.trajectory = sc.trajectory;
     report.options = sc.simulation;
     report.runs.push_back(
-        {controller_name(sc.controller.type), sc.controller, &res, std::nullopt, sc.actuators});
+        {controller_name(sc.controller.type), sc.controller, &res, std::nullopt, sc.actuators, std::nullopt});
     files.emplace_back(args.report, render_report(report, report_assets));
   }
   write_files_atomic(files);
@@ -362,7 +374,8 @@ int run_kinematics(const KinematicsArgs& args) {
     throw InputError(fmt::format("--set {}: kinematics reads no scenario without --scenario FILE",
                                  args.set.front()));
   }
-  RobotParams robot = args.scenario.empty() ? RobotParams{} : load_scenario_with(args.scenario, args.set).robot;
+  const Scenario sc = args.scenario.empty() ? Scenario{} : load_scenario_with(args.scenario, args.set);
+  RobotParams robot = sc.robot;
   if (!args.posture.empty()) {
     for (std::size_t i = 0; i < 3; ++i) {
       if (args.posture[i] != 1 && args.posture[i] != -1) {
@@ -403,14 +416,42 @@ int run_kinematics(const KinematicsArgs& args) {
                      {"M", vec_to_json(j.M.col(i))},
                      {"B", vec_to_json(j.B.col(i))}});
   }
+  // A limb within the singularity margin (folded or stretched: its links aligned) is where a
+  // simulation stops (status singular); at the singularity itself Gamma (eq. 30) is unbounded.
+  // Non-finite values are never written as numbers (JSON has none): Gamma is then left out.
+  const double margin = sc.simulation.singularity_margin;
+  std::vector<std::string> warnings;
+  nlohmann::json singular = nlohmann::json::array();
+  for (int i = 0; i < 3; ++i) {
+    const double m = singularity_measure(kin, i);
+    if (m >= margin) continue;
+    singular.push_back(limb_number(i));
+    warnings.push_back(fmt::format(
+        "limb {}: |sin(th_{}1 - th_{}2)| = {:.3g} is below the singularity margin {} "
+        "(simulation.singularity_margin): its two links are (nearly) aligned, where a run stops "
+        "with status singular",
+        i + 1, i + 1, i + 1, m, margin));
+  }
+  const bool gamma_finite = kin.Gamma.allFinite();
+  if (!gamma_finite) {
+    warnings.push_back(
+        "Gamma (eq. 30) is not finite at this point (a limb's links are aligned): the JSON leaves "
+        "it out and lists the limb under singular_limbs");
+  }
+  print_warnings(warnings);
   if (!args.json.empty()) {
     nlohmann::json out;
     out["schema"] = json_schema::kinematics;
     out["position"] = vec_to_json(q);
     out["posture"] = {robot.posture[0], robot.posture[1], robot.posture[2]};
     out["limbs"] = limbs;
-    out["Gamma"] = {vec_to_json(kin.Gamma.row(0).transpose()), vec_to_json(kin.Gamma.row(1).transpose()),
-                    vec_to_json(kin.Gamma.row(2).transpose())};
+    if (gamma_finite) {
+      out["Gamma"] = {vec_to_json(kin.Gamma.row(0).transpose()),
+                      vec_to_json(kin.Gamma.row(1).transpose()),
+                      vec_to_json(kin.Gamma.row(2).transpose())};
+    }
+    out["singular_limbs"] = singular;
+    out["singularity_margin"] = margin;
     write_file_atomic(args.json, out.dump(2) + "\n");
   }
   return kOk;

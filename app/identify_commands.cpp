@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
-#include "cpmsim/identification/excitation.hpp"
+#include "cpmsim/study/excitation.hpp"
 #include "cpmsim/identification/identify.hpp"
 #include "cpmsim/io/json.hpp"
 #include "cpmsim/io/output.hpp"

@@ -21,7 +21,7 @@ struct IdentifyArgs {
 int run_identify(const IdentifyArgs& args);
 
 // cpmsim excite: a Fourier trajectory whose coefficients minimise the condition number of the
-// stacked regressor (identification/excitation.hpp), written into a copy of the scenario.
+// stacked regressor (study/excitation.hpp), written into a copy of the scenario.
 struct ExciteArgs {
   std::string scenario;
   double duration = 0.0;        // [s], required

@@ -194,7 +194,7 @@ void check_distinct_files(const CLI::App& sub) {
 namespace {
 
 // --plant and --link2 of the commands that run simulations: empty unless given, so that the
-// scenario's [plant] holds otherwise (cpmsim::cli::resolve_plant).
+// scenario's [plant] holds otherwise (cpmsim::resolve_plant, plant/plant_spec.hpp).
 void add_plant_options(CLI::App* cmd, std::string& plant, std::string& link2) {
   cmd->add_option("--plant", plant,
                   "The plant: model (the paper's Lagrangian model, RK4) or mujoco (the MJCF model "
@@ -288,7 +288,7 @@ int main(int argc, char** argv) {
   kinematics->add_option("--posture", kin.posture, "Elbow signs of limbs 1-3, e.g. 1 -1 -1")
       ->expected(3);
   kinematics->add_option("--scenario", kin.scenario, "Take the robot from this scenario file");
-  kinematics->add_option("--json", kin.json, "Write the result as JSON to FILE");
+  kinematics->add_option("--json", kin.json, "Write the result as JSON to FILE (singular_limbs: the limbs within simulation.singularity_margin; Gamma left out where it is not finite, as at an aligned limb)");
   add_set_option(kinematics, kin.set);
 
   TuneArgs tu;

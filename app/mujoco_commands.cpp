@@ -13,12 +13,6 @@ namespace cpmsim::cli {
 
 namespace {
 
-#if !defined(CPMSIM_WITH_MUJOCO)
-constexpr const char* kNoMujoco =
-    "this cpmsim was built without MuJoCo (CMake option CPMSIM_WITH_MUJOCO is off; on Debian: "
-    "apt-get install libmujoco-dev libqhull-dev libgl-dev, then reconfigure)";
-#endif
-
 Link2Mass parse_link2(const std::string& name) {
   if (const auto l = link2_mass_from_name(name)) return *l;
   throw InputError(fmt::format("--link2 {}: expected lumped or rod", name));
@@ -56,28 +50,6 @@ int run_export_mjcf(const ExportMjcfArgs& args) {
              sc.robot.posture[1], sc.robot.posture[2], q0.x(), q0.y(), q0.z(), o.timestep,
              args.integrator);
   return kOk;
-}
-
-PlantSpec resolve_plant(const PlantSpec& scenario_plant, const std::string& plant,
-                        const std::string& link2) {
-  PlantSpec spec = scenario_plant;
-  if (!plant.empty()) {
-    const auto kind = plant_kind_from_name(plant);
-    if (!kind) throw InputError(fmt::format("--plant {}: expected model or mujoco", plant));
-    spec.kind = *kind;
-  }
-  if (!link2.empty()) spec.link2 = parse_link2(link2);
-  if (spec.kind == PlantKind::analytic && spec.link2 != Link2Mass::lumped) {
-    throw InputError(fmt::format("--link2 {}: the model plant is the paper's (lumped link 2); "
-                                 "use --plant mujoco",
-                                 link2_mass_name(spec.link2)));
-  }
-#if !defined(CPMSIM_WITH_MUJOCO)
-  if (spec.kind == PlantKind::mujoco) {
-    throw InputError(fmt::format("--plant mujoco: {}", kNoMujoco));
-  }
-#endif
-  return spec;
 }
 
 #if defined(CPMSIM_WITH_MUJOCO)
@@ -371,7 +343,7 @@ int run_validate(const ValidateArgs& args) {
 
 #else  // without MuJoCo
 
-int run_validate(const ValidateArgs&) { throw InputError(fmt::format("validate: {}", kNoMujoco)); }
+int run_validate(const ValidateArgs&) { throw InputError(fmt::format("validate: {}", kNoMujocoBuild)); }
 
 #endif
 

@@ -32,11 +32,4 @@ struct ValidateArgs {
 };
 int run_validate(const ValidateArgs& args);
 
-/// The plant of a command: the scenario's [plant] with --plant ("model" or "mujoco") and
-/// --link2 ("lumped" or "rod") on top when given (empty: not given). Throws InputError naming
-/// the option for an unknown name, a rod link 2 on the model plant, or mujoco in a build
-/// without MuJoCo.
-PlantSpec resolve_plant(const PlantSpec& scenario_plant, const std::string& plant,
-                        const std::string& link2);
-
 }  // namespace cpmsim::cli

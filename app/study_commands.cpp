@@ -69,7 +69,7 @@ void write_study_report(const std::string& path, const std::filesystem::path& as
   report.options = sc.simulation;
   for (std::size_t i = 0; i < chosen.size(); ++i) {
     report.runs.push_back(
-        {chosen[i].label, chosen[i].controller, &results[i], std::nullopt, sc.actuators});
+        {chosen[i].label, chosen[i].controller, &results[i], std::nullopt, sc.actuators, std::nullopt});
   }
   write_file_atomic(path, render_report(report, assets));
 }
@@ -420,8 +420,15 @@ int run_size(const SizeArgs& args) {
   options.runs = args.runs;
   options.quantile = args.quantile;
   options.seed = args.seed;
-  options.batch.threads = args.threads;
+  options.batch = interruptible(args.threads);
+  options.batch.progress = false;
   const SizeResult r = size_actuators(text, args.scenario, overrides, options);
+  if (r.cancelled) {
+    std::fprintf(stderr, "cpmsim: size cancelled after %zu limits tried; a search cut short has "
+                         "no answer, so nothing is written\n",
+                 r.probes.size());
+    return kCancelled;
+  }
   const char* axis = "xyz";
   std::string criterion =
       fmt::format("max |e| after settle_time < {:g} m ({}) with a healthy run", r.spec, r.spec_origin);

@@ -73,6 +73,7 @@ struct StudyRun {
   std::vector<StudyOutcome> outcomes;
   std::size_t resumed = 0;
   std::size_t to_run = 0;
+  std::size_t ran = 0;  // of to_run, finished by this process before the end or a cancel
   bool cancelled = false;
   double seconds = 0.0;
 };
@@ -136,6 +137,7 @@ StudyRun run_study_command(const SweepArgs& args, std::vector<StudyDimension> di
   }
   progress.finish();
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  s.ran = ran;
   s.cancelled = ran < jobs.size();
   return s;
 }
@@ -149,10 +151,14 @@ void print_counts(const StudyRun& s) {
     else if (o.status == "invalid" || o.status == "error") ++invalid;
     else ++stopped;
   }
+  // The rate is over the jobs this process finished (of those it was to run: a cancelled
+  // study's are fewer).
+  const std::string ran = s.ran == s.to_run ? fmt::format("{}", s.ran)
+                                            : fmt::format("{} of {}", s.ran, s.to_run);
   fmt::print(summary(), "{} of {} jobs done: {} ok, {} stopped (safety status), {} invalid or "
                         "failed; {} run in {:.2f} s ({:.1f} runs/s)\n",
-             done, s.outcomes.size(), ok, stopped, invalid, s.to_run, s.seconds,
-             s.seconds > 0 ? static_cast<double>(s.to_run) / s.seconds : 0.0);
+             done, s.outcomes.size(), ok, stopped, invalid, ran, s.seconds,
+             s.seconds > 0 ? static_cast<double>(s.ran) / s.seconds : 0.0);
 }
 
 }  // namespace
@@ -319,7 +325,7 @@ int run_montecarlo(const SweepArgs& args) {
       const std::vector<std::string> keys = study_draw_keys(s.plan, order[k]);
       for (std::size_t i = 0; i < keys.size(); ++i) label += fmt::format(" {}={:.4g}", keys[i], draws[i]);
       report.runs.push_back({label, scenarios[k].controller, &results[k], std::nullopt,
-                             scenarios[k].actuators});
+                             scenarios[k].actuators, std::nullopt});
     }
     files.emplace_back(args.report, render_report(report, assets));
   }

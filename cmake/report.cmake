@@ -1,4 +1,4 @@
-# HTML reports (include/cpmsim/io/report.hpp). The page's own script and style (web/report/) are
+# HTML reports (include/cpmsim/output/report.hpp). The page's own script and style (web/report/) are
 # compiled into the library; the npm libraries it inlines (three.js, uPlot) are read when a
 # report is written, from CPMSIM_REPORT_ASSETS_DIR (default: web/node_modules, made by `npm ci`
 # in web/), which --report-assets, the environment variable CPMSIM_REPORT_ASSETS and an
@@ -24,7 +24,7 @@ target_compile_definitions(cpmsim PRIVATE
   CPMSIM_REPORT_ASSETS_DIR="${CPMSIM_REPORT_ASSETS_DIR}")
 
 # Installed, the report's npm libraries go to <prefix>/share/cpmsim/report-assets (the files of
-# report_asset_files() in src/io/report.cpp, the two package.json files that give their
+# report_asset_files() in src/output/report.cpp, the two package.json files that give their
 # versions, and their licences), where report_assets_dir() finds them relative to the running
 # executable (/proc/self/exe: <prefix>/bin/../share/cpmsim/report-assets), after --report-assets
 # and $CPMSIM_REPORT_ASSETS and before the build's default above.

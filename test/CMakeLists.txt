@@ -14,6 +14,7 @@ include(GoogleTest)
 #   package  the installed CMake package, consumed
 #   golden   the CLI's outputs byte for byte (Release only: other flags change the last bits)
 #   python   pytest and the Python examples
+#   layers   the includes against the layers of docs/architecture.md (a source check)
 set(CPMSIM_SANITIZED_KINDS unit cli example)
 # COST (where set): the test's seconds in a Release run on 2 cores, so that ctest starts the
 # longest first also in a cold build, which has no Testing/Temporary/CTestCostData.txt yet.
@@ -29,6 +30,13 @@ function(cpmsim_test_kind kind)
     set_property(TEST ${ARGN} APPEND PROPERTY ENVIRONMENT CPMSIM_TEST_INSTRUMENTED=1)
   endif()
 endfunction()
+
+# The layers of the tree: no #include climbs the order of docs/architecture.md (sources only).
+find_program(CPMSIM_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+find_program(CPMSIM_PYTHON3 python3)
+add_test(NAME layers COMMAND ${CPMSIM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/layers/layers_test.py
+                             ${PROJECT_SOURCE_DIR})
+cpmsim_test_kind(layers layers)
 
 # The GoogleTest programs (test/unit/CMakeLists.txt: their folder gives every discovered case the
 # labels unit and sanitize, which gtest_discover_tests cannot give two of).
@@ -122,6 +130,12 @@ if(TARGET cpmsim_cli)
     set_tests_properties(mpi_cli PROPERTIES TIMEOUT 300)
   endif()
   # The overall progress bar on a terminal (a pty from util-linux script), none otherwise.
+  # Ctrl-C in every study command: exit 130 and what finished written, or nothing.
+  add_test(NAME interrupt_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/interrupt_cli_test.sh $<TARGET_FILE:cpmsim_cli>
+                   ${PROJECT_SOURCE_DIR})
+  cpmsim_test_kind(cli interrupt_cli)
+  set_tests_properties(interrupt_cli PROPERTIES TIMEOUT 300)
   add_test(NAME progress_cli
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/progress_cli_test.sh $<TARGET_FILE:cpmsim_cli>
                    ${PROJECT_SOURCE_DIR})

@@ -225,7 +225,7 @@ std::shared_ptr<Run> simulate_py(const PyScenario& s, const py::object& controll
       validate_scenario(sc);
       const Model model(sc.robot);
       const std::unique_ptr<Plant> plant = make_plant(job.plant, model, sc.simulation.start_position(sc.trajectory),
-                                                      sc.simulation, sc.actuators);
+                                                      sc.simulation.dt, sc.actuators);
       run->result = simulate(*plant, law, sc.trajectory, sc.simulation, sc.actuators);
     }
     // The scenario's gains are not this law's: only the trajectory's and the sampling's rules.

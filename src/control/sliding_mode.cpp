@@ -56,7 +56,7 @@ SlidingModeController::SlidingModeController(const Model& model, const Controlle
     : model_(model) {
   validate(params);
   settings_ = sliding_mode_settings(model_, params);
-  theta_ = base_parameters(model_, FrictionParams{});
+  theta_ = base_parameters(model_);  // with [robot]'s slider friction, as the adaptive law's
   k_ = settings_.rho + settings_.eta;
 }
 

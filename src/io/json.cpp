@@ -138,14 +138,6 @@ nlohmann::json status_to_json(const SimulationStatus& s) {
   return j;
 }
 
-nlohmann::json outcome_to_json(const BatchOutcome& o) {
-  nlohmann::json j = metrics_to_json(o.metrics);
-  j["status"] = status_to_json(o.status);
-  j["peak_requested_force"] = o.peak_requested_force;
-  j["saturated_evaluations"] = o.saturated_evaluations;
-  return j;
-}
-
 nlohmann::json run_to_json(const SimulationResult& r) {
   nlohmann::json j = metrics_to_json(r.metrics);
   j["status"] = status_to_json(r.status);

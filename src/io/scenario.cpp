@@ -15,8 +15,8 @@
 #include "cpmsim/control/adaptive.hpp"
 #include "cpmsim/control/sliding_mode.hpp"
 #include "cpmsim/error.hpp"
-#include "cpmsim/study/paper.hpp"
-#include "../study/uncertainty_reader.hpp"
+#include "cpmsim/io/paper.hpp"
+#include "uncertainty_reader.hpp"
 #include "overrides_toml.hpp"
 
 namespace cpmsim {

@@ -5,7 +5,7 @@
 #include <fmt/format.h>
 
 #include "cpmsim/error.hpp"
-#include "cpmsim/sim/simulation.hpp"
+#include "cpmsim/numeric.hpp"
 
 namespace cpmsim {
 

@@ -6,7 +6,6 @@
 #include "cpmsim/plant/actuators.hpp"
 #include "cpmsim/plant/analytic_plant.hpp"
 #include "cpmsim/plant/plant_spec.hpp"
-#include "cpmsim/sim/simulation.hpp"
 #if defined(CPMSIM_WITH_MUJOCO)
 #include "cpmsim/plant/mujoco_plant.hpp"
 #endif
@@ -102,8 +101,36 @@ std::string describe(const PlantSpec& spec, double dt) {
                      version, link2_mass_name(spec.link2), dt);
 }
 
+const char* const kNoMujocoBuild =
+    "this cpmsim was built without MuJoCo (CMake option CPMSIM_WITH_MUJOCO is off; on Debian: "
+    "apt-get install libmujoco-dev libqhull-dev libgl-dev, then reconfigure)";
+
+PlantSpec resolve_plant(const PlantSpec& scenario_plant, std::string_view plant,
+                        std::string_view link2) {
+  PlantSpec spec = scenario_plant;
+  if (!plant.empty()) {
+    const auto kind = plant_kind_from_name(plant);
+    if (!kind) throw InputError(fmt::format("--plant {}: expected model or mujoco", plant));
+    spec.kind = *kind;
+  }
+  if (!link2.empty()) {
+    const auto l = link2_mass_from_name(link2);
+    if (!l) throw InputError(fmt::format("--link2 {}: expected lumped or rod", link2));
+    spec.link2 = *l;
+  }
+  if (spec.kind == PlantKind::analytic && spec.link2 != Link2Mass::lumped) {
+    throw InputError(fmt::format("--link2 {}: the model plant is the paper's (lumped link 2); "
+                                 "use --plant mujoco",
+                                 link2_mass_name(spec.link2)));
+  }
+  if (!plant_available(spec.kind)) {
+    throw InputError(fmt::format("--plant mujoco: {}", kNoMujocoBuild));
+  }
+  return spec;
+}
+
 std::unique_ptr<Plant> make_plant(const PlantSpec& spec, const Model& model,
-                                  const Eigen::Vector3d& q0, const SimulationOptions& options,
+                                  const Eigen::Vector3d& q0, double dt,
                                   const ActuatorParams& actuators) {
   validate(spec);
   const Model robot = spec.robot ? Model(spec.robot_for(model.params())) : model;
@@ -113,13 +140,13 @@ std::unique_ptr<Plant> make_plant(const PlantSpec& spec, const Model& model,
 #if defined(CPMSIM_WITH_MUJOCO)
   MjcfOptions mo;
   mo.link2 = spec.link2;
-  mo.timestep = options.dt;
+  mo.timestep = dt;
   mo.max_force = actuators.max_force;
   set_slider_friction(spec.friction, mo);  // viscous: damping, Coulomb: frictionloss
   return std::make_unique<MujocoPlant>(robot, q0, mo);
 #else
   (void)q0;
-  (void)options;
+  (void)dt;
   (void)actuators;
   return nullptr;  // validate() has thrown
 #endif

@@ -26,7 +26,7 @@ SimulationResult simulate(const BatchJob& job) {
     return simulate(model, job.trajectory, job.controller, job.options, job.actuators);
   }
   const std::unique_ptr<Plant> plant = make_plant(
-      job.plant, model, job.options.start_position(job.trajectory), job.options, job.actuators);
+      job.plant, model, job.options.start_position(job.trajectory), job.options.dt, job.actuators);
   const std::unique_ptr<ControlLaw> law = make_control_law(model, job.controller);
   return simulate(*plant, *law, job.trajectory, job.options, job.actuators);
 }

@@ -40,22 +40,42 @@ CompareSelection parse_compare_controllers(const std::string& list) {
     out.all = true;
     return out;
   }
+  // The tables' name of a compensated entry, "computed_torque+fc", selects that entry alone.
+  auto base_of = [](const std::string& name) {
+    const bool fc = name.size() > 3 && name.compare(name.size() - 3, 3, "+fc") == 0;
+    return fc ? name.substr(0, name.size() - 3) : name;
+  };
   std::size_t begin = 0;
   while (begin <= list.size()) {
     const std::size_t comma = list.find(',', begin);
     const std::string name =
         list.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin);
-    if (std::find(known.begin(), known.end(), name) == known.end()) {
+    const std::string base = base_of(name);
+    const std::optional<ControllerType> base_type = controller_from_name(base);
+    const bool known_name =
+        std::find(known.begin(), known.end(), base) != known.end() &&
+        (base == name || (base_type && compared_with_friction_compensation(*base_type)));
+    if (!known_name) {
       std::string names;
       for (const std::string& k : known) names += (names.empty() ? "" : ", ") + k;
       throw InputError(fmt::format("--controllers {}: '{}' is not a compared law; expected all or "
-                                   "names separated by commas among: {}",
+                                   "names separated by commas among: {} (pd, pd_gravity, "
+                                   "pd_feedforward and computed_torque run without and with "
+                                   "friction compensation; NAME+fc: that entry alone)",
                                    list, name, names),
                        "--controllers");
     }
     if (std::find(out.types.begin(), out.types.end(), name) != out.types.end()) {
       throw InputError(fmt::format("--controllers {}: '{}' is given twice", list, name),
                        "--controllers");
+    }
+    // "pd" already runs "pd+fc": both named is one entry twice.
+    for (const std::string& t : out.types) {
+      if (t != name && (t == base || base_of(t) == name)) {
+        throw InputError(fmt::format("--controllers {}: '{}' and '{}': {} already runs {}+fc",
+                                     list, t, name, base, base),
+                         "--controllers");
+      }
     }
     out.types.push_back(name);
     if (comma == std::string::npos) break;
@@ -110,12 +130,16 @@ ComparePlan plan_compare(std::string text, std::string source, std::vector<Overr
   plan.seed = seed;
   const bool has_model = !anfis_model.empty() || scenario_names_anfis_model(text, overrides);
   const std::string anfis = controller_name(ControllerType::anfis_pd);
-  for (const std::string& t : controllers.types) {
+  for (const std::string& name : controllers.types) {
+    // "computed_torque+fc": the compensated entry alone (parse_compare_controllers).
+    const bool fc_only = name.size() > 3 && name.compare(name.size() - 3, 3, "+fc") == 0;
+    const std::string t = fc_only ? name.substr(0, name.size() - 3) : name;
     const std::optional<ControllerType> type = controller_from_name(t);
     const Override set_type =
         make_override("controller.type", nlohmann::json(t).dump(), "compare: controller.type=" + t);
     if (type && compared_with_friction_compensation(*type)) {
       for (bool fc : {false, true}) {
+        if (fc_only && !fc) continue;
         plan.entries.push_back(
             {t, fc,
              {set_type, make_override("controller.friction_compensation", fc ? "true" : "false",

@@ -66,7 +66,12 @@ SizeResult size_actuators(const std::string& text, const std::string& source,
                      "runs");
   }
 
-  // One limit: the scenario's own run, or the Monte Carlo's share.
+  // One limit: the scenario's own run, or the Monte Carlo's share. A cancel (batch.cancel) is
+  // seen between limits and ends the search without an answer; a Monte Carlo cut short is no
+  // share, so its probe is dropped.
+  const auto cancel_requested = [&] {
+    return options.batch.cancel != nullptr && options.batch.cancel->load();
+  };
   const auto probe = [&](double force) {
     SizeProbe p;
     p.max_force = force;
@@ -97,7 +102,11 @@ SizeResult size_actuators(const std::string& text, const std::string& source,
       std::vector<std::size_t> jobs(study_jobs(plan));
       for (std::size_t i = 0; i < jobs.size(); ++i) jobs[i] = i;
       std::vector<StudyOutcome> out;
-      run_study(plan, jobs, out, options.batch);
+      const std::size_t ran = run_study(plan, jobs, out, options.batch);
+      if (ran < jobs.size()) {
+        res.cancelled = true;
+        return p;
+      }
       std::size_t good = 0;
       for (const StudyOutcome& o : out) {
         if (meets(o.status, o.health, o.metrics.max_position_error_after_settle, res.spec)) ++good;
@@ -123,18 +132,25 @@ SizeResult size_actuators(const std::string& text, const std::string& source,
   long long lo = 0;
   std::optional<SizeProbe> lo_probe;
   SizeProbe hi_probe = probe(static_cast<double>(hi) * step);
+  const auto stop = [&] {
+    if (cancel_requested()) res.cancelled = true;
+    return res.cancelled;
+  };
+  if (stop()) return res;
   while (!hi_probe.meets) {
     if (hi == kmax) return res;  // found = false: not even kMaxSizeForce
     lo = hi;
     lo_probe = hi_probe;
     hi = std::min(kmax, hi * 2);
     hi_probe = probe(static_cast<double>(hi) * step);
+    if (stop()) return res;
   }
   if (lo == 0) {
     // The scenario's own limit meets it: halve down until a limit fails.
     long long k = hi / 2;
     while (k >= 1) {
       SizeProbe p = probe(static_cast<double>(k) * step);
+      if (stop()) return res;
       if (!p.meets) {
         lo = k;
         lo_probe = p;
@@ -148,6 +164,7 @@ SizeResult size_actuators(const std::string& text, const std::string& source,
   while (hi - lo > 1) {
     const long long mid = lo + (hi - lo) / 2;
     SizeProbe p = probe(static_cast<double>(mid) * step);
+    if (stop()) return res;
     if (p.meets) {
       hi = mid;
       hi_probe = p;

@@ -6,6 +6,8 @@
 
 #include <fmt/format.h>
 
+#include "cpmsim/error.hpp"
+
 namespace cpmsim {
 
 namespace {
@@ -66,9 +68,17 @@ std::vector<std::string> simulation_warnings(const SimulationOptions& options,
   }
   if (plan.samples < kFewestSamples) {
     w.push_back(fmt::format(
-        "the metrics cover only {} samples (sample_rate = {} Hz over {} s; fewer than {}): one "
-        "sample more or less moves them; raise simulation.sample_rate",
+        "the metrics cover only {} planned samples (sample_rate = {} Hz over {} s; fewer than "
+        "{}): one sample more or less moves them; raise simulation.sample_rate",
         plan.samples, options.sample_rate, plan.duration, kFewestSamples));
+  }
+  // A run shorter than its path: the metrics are those of its beginning (the stop is no event).
+  const double path = trajectory.duration();
+  if (options.duration && plan.duration < path * (1.0 - 1e-12)) {
+    w.push_back(fmt::format(
+        "simulation.duration = {} s ends the run before the {} trajectory does (at {} s): the "
+        "metrics cover its first {:.3g}% only",
+        plan.duration, trajectory.type_name(), path, 100.0 * plan.duration / path));
   }
   return w;
 }
@@ -156,6 +166,49 @@ std::vector<std::string> run_warnings(const BatchOutcome& outcome,
                                       const SimulationOptions& options) {
   if (!outcome.ran) return {};
   return run_warnings(outcome.metrics, outcome.status, options);
+}
+
+std::optional<double> step_doubling_error(const Scenario& scenario, double window) {
+  Scenario probe = scenario;
+  const double path = scenario.trajectory.duration();
+  const double length = scenario.simulation.duration.value_or(path);
+  probe.simulation.duration = std::min(length, window);
+  Scenario half = probe;
+  half.simulation.dt = 0.5 * probe.simulation.dt;
+  SimulationResult a, b;
+  try {
+    a = simulate(job_from_scenario(probe));
+    b = simulate(job_from_scenario(half));
+  } catch (const InputError&) {
+    return std::nullopt;  // a plan the half step does not fit (it always does for RK4's plan)
+  }
+  if (!a.status.ok() || !b.status.ok()) return std::nullopt;
+  const std::size_t n = std::min(a.trace.size(), b.trace.size());
+  double worst = 0.0;
+  for (std::size_t k = 0; k < n; ++k) worst = std::max(worst, (a.trace.q[k] - b.trace.q[k]).norm());
+  return worst;
+}
+
+std::vector<std::string> step_size_warnings(const Scenario& scenario, std::optional<double> spec,
+                                            const Metrics& metrics) {
+  std::vector<std::string> w;
+  // MuJoCo's timestep also sets how soft its loop closure is: halving it changes the plant, so
+  // the difference is not the integrator's alone.
+  if (scenario.plant.kind != PlantKind::analytic) return w;
+  const double judged =
+      std::max(spec ? *spec : metrics.max_position_error_after_settle, kStepErrorFloor);
+  const std::optional<double> error = step_doubling_error(scenario);
+  if (!error || *error <= kStepErrorShare * judged) return w;
+  const double window =
+      std::min(scenario.simulation.duration.value_or(scenario.trajectory.duration()),
+               kStepProbeWindow);
+  w.push_back(fmt::format(
+      "simulation.dt = {} s integrates the loop with an error of about {:.3g} m (step doubling "
+      "over the first {} s: the run at dt / 2 differs by that much), more than {:.0f}% of {} "
+      "{:.3g} m: the metrics measure the integrator too; lower simulation.dt",
+      scenario.simulation.dt, *error, window, 100.0 * kStepErrorShare,
+      spec ? "the error spec" : "the run's max error after settle_time", judged));
+  return w;
 }
 
 }  // namespace cpmsim

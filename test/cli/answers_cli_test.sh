@@ -104,8 +104,8 @@ run table3 --json "$TMP/t3.json"
 [ $RC -eq 0 ] && "$PY" -c "$table3_sentences" "$TMP/t3.json" "$TMP/out"
 result "table3: the sentences match the JSON ratios" $?
 run table3 --sample-rate 1 --json "$TMP/t3_1.json"
-[ $RC -eq 0 ] && has "$TMP/err" "cpmsim: warning: the metrics cover only 5 samples" &&
-  json "$TMP/t3_1.json" "any('only 5 samples' in w for w in d['warnings'])"
+[ $RC -eq 0 ] && has "$TMP/err" "cpmsim: warning: the metrics cover only 5 planned samples" &&
+  json "$TMP/t3_1.json" "any('only 5 planned samples' in w for w in d['warnings'])"
 result "table3 --sample-rate 1: warns that 5 samples are too few" $?
 
 # ---- postures: cond(M) differs, and the tie-break order ------------------------------------------

@@ -10,7 +10,7 @@ root="$2"
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 fail() { echo "excite_cli_test: $*" >&2; exit 1; }
-input="$root/test/identification/excitation_input.toml"
+input="$root/test/study/excitation_input.toml"
 args=(--duration 5 --harmonics 3 --restarts 1 --max-evaluations 300)
 
 "$cli" excite "$input" "${args[@]}" -o "$tmp/a.toml" --json "$tmp/a.json" > "$tmp/summary.txt"

@@ -31,7 +31,7 @@ grep -q '\[##############################\]' "$TMP/sweep.lines" || fail "sweep: 
 [ "$(grep -c 'done in' "$TMP/sweep.lines")" -eq 1 ] || fail "sweep: more than one bar ended"
 cmp "$TMP/sweep_tty.csv" "$TMP/sweep_plain.csv" || fail "sweep: the CSV differs under a terminal"
 # Without a terminal nothing is drawn.
-if grep -q '%' "$TMP/sweep_plain.err"; then fail "sweep: a bar without a terminal"; fi
+if grep -qE 's left|done in|\[#' "$TMP/sweep_plain.err"; then fail "sweep: a bar without a terminal"; fi
 # postures --tune: one bar over the 8 searches and the 8 runs, labelled by posture.
 # Half a second of the circle (settle_time is 0.3 s): the bar's labels and counts are the same as
 # over the whole run, at a sixteenth of the cost (the test runs under the sanitizers too).
@@ -49,7 +49,7 @@ grep -q 's left' "$TMP/post.lines" || fail "postures: no time left"
 # CPMSIM_TEST_INSTRUMENTED=1), where it would only repeat the 24 s study just run.
 if [ "${CPMSIM_TEST_INSTRUMENTED:-0}" = 1 ]; then echo "progress_cli: ok"; exit 0; fi
 "$BIN" "${pargs[@]}" --json "$TMP/post_plain.json" > "$TMP/post_plain.out" 2> "$TMP/post_plain.err"
-if grep -q '%' "$TMP/post_plain.err"; then fail "postures: a bar without a terminal"; fi
+if grep -qE 's left|done in|\[#' "$TMP/post_plain.err"; then fail "postures: a bar without a terminal"; fi
 strip() { /usr/bin/python3 -c 'import json,sys
 def s(v):
     if isinstance(v, dict): return {k: s(x) for k, x in v.items() if not (k.startswith("seconds") or k == "wall_time")}

@@ -300,7 +300,9 @@ TEST(Adaptive, DeadZoneScalesTheUpdateByOneMinusItsWidthOverS) {
     for (int j = 0; j < kNumBaseParameters; ++j) {
       EXPECT_NEAR(d2[j], w * d1[j], 1e-12 * std::abs(d1[j])) << offset << " " << j;
     }
-    if (n <= delta) EXPECT_TRUE(d2.head<kNumBaseParameters>().isZero()) << offset;
+    if (n <= delta) {
+      EXPECT_TRUE(d2.head<kNumBaseParameters>().isZero()) << offset;
+    }
   }
 }
 

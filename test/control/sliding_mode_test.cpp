@@ -154,6 +154,31 @@ TEST(SlidingMode, ChatteringIsTheForcesTotalVariationPerSecond) {
   EXPECT_EQ(chattering(sw, 0.95).y(), 0.0);                 // one sample: nothing to vary
 }
 
+// [robot]'s slider friction is the law's model of it: at any state the law with viscous f_v and
+// Coulomb F_C in its model requests exactly f_v q' + F_C sign(q') more than the law without
+// (the oracle: the friction law written out here).
+TEST(SlidingMode, TheRobotsFrictionIsTheModelsFriction) {
+  RobotParams with = RobotParams{};
+  with.viscous = {10.0, 11.0, 12.0};
+  with.coulomb = {3.0, 3.5, 4.0};
+  const ControllerParams p = sliding(Eigen::Vector3d::Constant(5.0), 0.02);
+  SlidingModeController bare(Model{}, p);
+  SlidingModeController modelled(Model(with), p);
+  CircleTrajectory c;
+  for (double t : {0.3, 1.1, 2.7}) {
+    const TrajectoryPoint ref = c.at(t);
+    const Eigen::Vector3d q = ref.q + Eigen::Vector3d(1e-3, -2e-3, 5e-4);
+    const Eigen::Vector3d qd = ref.qd + Eigen::Vector3d(0.01, -0.02, 0.015);
+    Eigen::Vector3d f0, f1;
+    ASSERT_EQ(bare.compute(t, ref, q, qd, nullptr, f0), ControlStatus::ok);
+    ASSERT_EQ(modelled.compute(t, ref, q, qd, nullptr, f1), ControlStatus::ok);
+    for (int i = 0; i < 3; ++i) {
+      const double friction = with.viscous[i] * qd[i] + with.coulomb[i] * (qd[i] > 0 ? 1.0 : -1.0);
+      EXPECT_NEAR(f1[i] - f0[i], friction, 1e-9) << "t = " << t << ", axis " << i;
+    }
+  }
+}
+
 TEST(SlidingMode, DefaultsAndBadValues) {
   const Model model;
   ControllerParams p;

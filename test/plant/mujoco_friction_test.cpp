@@ -141,7 +141,7 @@ TEST(MujocoFriction, MakePlantPassesTheViscousFrictionToMuJoCo) {
   spec.friction = friction(Eigen::Vector3d::Zero(), kViscous);
   const Model model(sc.robot);
   const Eigen::Vector3d q0 = sc.trajectory.at(0.0).q;
-  std::unique_ptr<Plant> plant = make_plant(spec, model, q0, sc.simulation, sc.actuators);
+  std::unique_ptr<Plant> plant = make_plant(spec, model, q0, sc.simulation.dt, sc.actuators);
   const Eigen::Vector3d v(0.05, -0.02, 0.03);
   ASSERT_TRUE(plant->reset(q0, v));
   ASSERT_TRUE(plant->observe(0.0));

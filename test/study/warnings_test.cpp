@@ -2,7 +2,9 @@
 // warned about, and a run saturated most of the time counted from its own trace.
 #include "cpmsim/study/warnings.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -91,7 +93,7 @@ TEST(Warnings, SettleTimeAfterTheRunCoversNoSample) {
 TEST(Warnings, FewSamples) {
   SimulationOptions o;
   o.sample_rate = 1.0;  // 5 samples over the 4 s circle
-  EXPECT_TRUE(any_contains(simulation_warnings(o, circle_at(kPi / 2)), "only 5 samples"));
+  EXPECT_TRUE(any_contains(simulation_warnings(o, circle_at(kPi / 2)), "only 5 planned samples"));
   o.sample_rate = 2.5;  // 11 samples
   EXPECT_TRUE(simulation_warnings(o, circle_at(kPi / 2)).empty());
 }
@@ -182,6 +184,78 @@ TEST(Warnings, StoppedBeforeTheSettleWindow) {
   EXPECT_TRUE(run_warnings(m, SimulationStatus{}, o).empty());
   // A job a cancelled batch never ran has no warnings.
   EXPECT_TRUE(run_warnings(BatchOutcome{}, o).empty());
+}
+
+// The step-size guard's estimate against the true integration error: the paper's computed
+// torque on its exact model, continuous control, makes the error e = q_d - q follow
+// e'' + Kd e' + Kp e = 0 exactly (Kp = 50.5^2, Kd = 2 x 50.5: critically damped), whose solution
+// from the run's own e(0), e'(0) is (e0 + (e0' + a e0) t) exp(-a t). The run's distance from it
+// is RK4's error at dt; step doubling (dt against dt / 2) must find 15/16 of it, within 10%.
+TEST(Warnings, StepDoublingFindsTheIntegrationErrorOfAnExactSolution) {
+  Scenario sc = paper_scenario(ControllerType::computed_torque);
+  sc.simulation.dt = 4e-3;          // dt a = 0.2: RK4's error well above rounding
+  sc.simulation.sample_rate = 250;  // a sample every step
+  sc.simulation.duration = 1.0;
+  // Started on the path's velocity, 1 mm off its position: no force near the 120 N limit, so
+  // the loop stays the linear one above.
+  sc.simulation.initial_position = sc.trajectory.at(0.0).q + Eigen::Vector3d(1e-3, -0.5e-3, 0.8e-3);
+  sc.simulation.initial_velocity = sc.trajectory.at(0.0).qd;
+  const SimulationResult r = simulate(job_from_scenario(sc));
+  ASSERT_TRUE(r.status.ok());
+  ASSERT_EQ(r.saturated_evaluations, 0);
+  const double a = 50.5;
+  const Eigen::Vector3d e0 = r.trace.e[0], e0d = r.trace.edot[0];
+  double truth = 0.0;
+  for (std::size_t k = 0; k < r.trace.size(); ++k) {
+    const double t = r.trace.t[k];
+    const Eigen::Vector3d exact = (e0 + (e0d + a * e0) * t) * std::exp(-a * t);
+    truth = std::max(truth, (r.trace.e[k] - exact).norm());
+  }
+  const std::optional<double> estimate = step_doubling_error(sc);
+  ASSERT_TRUE(estimate.has_value());
+  EXPECT_GT(truth, 1e-9);  // an error to find
+  EXPECT_NEAR(*estimate / truth, 15.0 / 16.0, 0.1) << *estimate << " " << truth;
+}
+
+// The trial's trap: dt = 0.05 s (20 Hz sampling) runs "ok" with millimetres of error that are
+// the integrator's; warned about, naming simulation.dt. The paper's own dt is not, nor an exact
+// model whose errors are 1e-14 m (rounding, below the floor).
+TEST(Warnings, StepSizeGuardWarnsAtALargeStepOnly) {
+  Scenario coarse = paper_scenario(ControllerType::computed_torque);
+  coarse.simulation.dt = 0.05;
+  coarse.simulation.sample_rate = 20;
+  const SimulationResult rc = simulate(job_from_scenario(coarse));
+  ASSERT_TRUE(rc.status.ok());
+  const std::vector<std::string> w = step_size_warnings(coarse, std::nullopt, rc.metrics);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_TRUE(any_contains(w, "simulation.dt = 0.05 s")) << w[0];
+  const Scenario paper = paper_scenario(ControllerType::computed_torque);
+  const SimulationResult rp = simulate(job_from_scenario(paper));
+  EXPECT_TRUE(step_size_warnings(paper, std::nullopt, rp.metrics).empty());
+  // A rest-to-rest line on the exact model: errors of 1e-14 m either way, below the floor.
+  Scenario line = paper;
+  line.trajectory = LineTrajectory{};
+  const SimulationResult rl = simulate(job_from_scenario(line));
+  ASSERT_TRUE(rl.status.ok());
+  EXPECT_LT(rl.metrics.max_position_error_after_settle, 1e-12);
+  EXPECT_TRUE(step_size_warnings(line, std::nullopt, rl.metrics).empty());
+  // With a spec the guard judges against it: 3 mm of integration error against 1 m is no matter.
+  EXPECT_TRUE(step_size_warnings(coarse, 1.0, rc.metrics).empty());
+}
+
+// A run shorter than its trajectory is warned about (its metrics cover the beginning only); as
+// long or longer is not.
+TEST(Warnings, ADurationShorterThanThePathIsWarnedAbout) {
+  SimulationOptions o;
+  CircleTrajectory c;  // 4 s
+  o.duration = 2.0;
+  EXPECT_TRUE(any_contains(simulation_warnings(o, c), "ends the run before the circle trajectory"));
+  o.duration = 4.0;
+  EXPECT_FALSE(any_contains(simulation_warnings(o, c), "ends the run before"));
+  o.duration = 6.0;
+  EXPECT_FALSE(any_contains(simulation_warnings(o, c), "ends the run before"));
+  o.duration.reset();
+  EXPECT_FALSE(any_contains(simulation_warnings(o, c), "ends the run before"));
 }
 
 }  // namespace

@@ -23,7 +23,7 @@ set(CPMSIM_TESTS
   sim/real_plant_test
   io/scenario_test
   io/output_test
-  io/report_test
+  output/report_test
   io/overrides_test
   study/paper_test
   study/batch_test
@@ -33,14 +33,14 @@ set(CPMSIM_TESTS
   study/size_test
   study/health_test
   study/warnings_test
-  study/uncertainty_test
+  io/uncertainty_test
   study/study_test
   study/compare_test
   plant/mjcf_test
-  plant/friction_test
+  dynamics/friction_test
   identification/regressor_test
   identification/identify_test
-  identification/excitation_test)
+  study/excitation_test)
 if(CPMSIM_WITH_MUJOCO)
   list(APPEND CPMSIM_TESTS validation/mujoco_test plant/mujoco_friction_test)
 endif()

@@ -1,11 +1,11 @@
-/* cpmsim HTML report: builds the page from the data embedded by src/io/report.cpp (schema
+/* cpmsim HTML report: builds the page from the data embedded by src/output/report.cpp (schema
  * "cpmsim-report/2") with uPlot (plots) and three.js (3D views). Works from file:// without
  * network. window.cpmsimReport exposes the data, the plots and the 3D views (the tests read it). */
 (function () {
   'use strict';
 
   // ---- embedded columns ------------------------------------------------------------------------
-  // The numeric columns arrive as {type, n, base64} (format in include/cpmsim/io/report.hpp,
+  // The numeric columns arrive as {type, n, base64} (format in include/cpmsim/output/report.hpp,
   // report_data): "float64" raw little-endian doubles (the times, exact), "float32-delta2" the
   // other columns rounded to float32 as second differences of order-preserving integer keys,
   // zigzag LEB128 varints. Both decode to plain arrays of numbers, NaN as null.
@@ -77,7 +77,9 @@
   const AXES = ['x', 'y', 'z'];
   const AXIS_COLORS = ['#1d4ed8', '#dc2626', '#059669'];
   const NORM_COLOR = '#111827';
-  const RUN_COLORS = ['#7c3aed', '#0891b2', '#d97706', '#db2777', '#4d7c0f', '#475569', '#9333ea', '#0d9488'];
+  // 12 colours, pairwise at least 60 apart in RGB (test/output/report_test.cpp): a run each up to 12.
+  const RUN_COLORS = ['#7c3aed', '#0891b2', '#d97706', '#db2777', '#4d7c0f', '#475569', '#b91c1c', '#1e40af',
+    '#10b981', '#eab308', '#78350f', '#e879f9'];
   const LIMB_COLORS = [0x1d4ed8, 0xea580c, 0x059669];
   const CONTROLLER_TITLES = {
     pd: 'PD (eq. 40)',

@@ -53,7 +53,7 @@
 #include "cpmsim/control/controller.hpp"
 #include "cpmsim/model/model.hpp"
 #include "cpmsim/plant/actuators.hpp"
-#include "cpmsim/plant/friction.hpp"
+#include "cpmsim/dynamics/friction.hpp"
 #include "cpmsim/plant/sensors.hpp"
 #include "cpmsim/sim/simulation.hpp"
 #include "cpmsim/trajectory/trajectory.hpp"

@@ -37,7 +37,7 @@
 #include <Eigen/Core>
 
 #include "cpmsim/control/controller.hpp"
-#include "cpmsim/plant/friction.hpp"
+#include "cpmsim/dynamics/friction.hpp"
 
 namespace cpmsim {
 

@@ -101,7 +101,7 @@ struct SlidingModeParams {
 /// with v_eps = friction_smoothing: the tanh is a smooth sign, so the force passes from -F_C to
 /// +F_C over about 2 v_eps around a reversal instead of jumping (no chattering on a noisy
 /// measured velocity). The default 1e-3 m/s is the plant's own smoothing v_C = v_brk / 10 at its
-/// default v_brk = 0.01 m/s (plant/friction.hpp): with measured velocity, equal friction and
+/// default v_brk = 0.01 m/s (dynamics/friction.hpp): with measured velocity, equal friction and
 /// equal smoothing, the compensation cancels the plant's Stribeck-free friction exactly.
 struct ControllerParams {
   ControllerType type = ControllerType::computed_torque;

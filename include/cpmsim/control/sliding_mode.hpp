@@ -9,9 +9,12 @@
 ///   F = M^(q) q_r'' + G^(q, q') q_r' + K^(q) + K_D s + k sat(s / phi),   k = rho + eta
 ///
 /// per axis (sat(x) = x clamped to [-1, 1]; phi = 0: sign(s), the pure sliding mode). The
-/// model's part is Y(q, q', q_r', q_r'') theta_model (identification/regressor.hpp, no friction).
+/// model's part is Y(q, q', q_r', q_r'') theta_model (identification/regressor.hpp), which holds
+/// the model's slider friction F_f^ = f_v q' + F_C sign(q') at the measured velocity: [robot]'s
+/// viscous and coulomb (0 unless the scenario gives them), as the adaptive law starts from.
 ///
-/// The bound: with d = (M - M^) q_r'' + (G - G^) q_r' + (K - K^) + F_f (the plant's friction),
+/// The bound: with d = (M - M^) q_r'' + (G - G^) q_r' + (K - K^) + F_f - F_f^ (the plant's
+/// friction less the model's),
 /// the force the model misses, the closed loop is M s' = -(G + K_D) s - k sat(s / phi) + d. With
 /// |d_i| <= rho_i, outside the boundary layer (|s_i| > phi_i) the robust term overcomes d_i by
 /// eta_i, so that V = 1/2 s^T M s (M' - 2G skew-symmetric) decreases by at least
@@ -71,7 +74,7 @@ class alignas(64) SlidingModeController final : public ControlLaw {
  private:
   Model model_;
   SlidingModeSettings settings_;
-  BaseParameters theta_ = BaseParameters::Zero();  // the model's, no friction
+  BaseParameters theta_ = BaseParameters::Zero();  // the model's, with its friction
   Eigen::Vector3d k_ = Eigen::Vector3d::Zero();    // rho + eta
   Eigen::Vector3d s_ = Eigen::Vector3d::Zero();
   KinematicsData kin_;

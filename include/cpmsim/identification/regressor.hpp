@@ -17,7 +17,7 @@
 /// With zero gravity Y_C = Y_E = 0: C and E are then not identifiable (and not needed).
 ///
 /// Friction: the plant's sliders feel f_v v + F_C tanh(v / v_C) + a Stribeck term
-/// (plant/friction.hpp); the regressor models viscous + Coulomb with sign(v), which equals the
+/// (dynamics/friction.hpp); the regressor models viscous + Coulomb with sign(v), which equals the
 /// plant's Coulomb term for |v| >> v_C = v_brk / 10 and ignores the Stribeck bump (zero when
 /// breakaway = coulomb).
 ///
@@ -39,7 +39,7 @@
 
 #include "cpmsim/kinematics/kinematics.hpp"
 #include "cpmsim/model/model.hpp"
-#include "cpmsim/plant/friction.hpp"
+#include "cpmsim/dynamics/friction.hpp"
 
 namespace cpmsim {
 

@@ -17,7 +17,6 @@
 #include "cpmsim/plant/plant_spec.hpp"
 #include "cpmsim/sim/moves.hpp"
 #include "cpmsim/sim/simulation.hpp"
-#include "cpmsim/study/batch.hpp"
 
 namespace cpmsim {
 
@@ -80,9 +79,6 @@ std::string moves_to_csv(const MoveReport& report);
 /// "position" [m] of the stop and "limb", the paper's number of the limb that caused it
 /// (limb_number), null if none.
 nlohmann::json status_to_json(const SimulationStatus& status);
-
-/// A batch outcome: the metrics' keys, status, peak_requested_force, saturated_evaluations.
-nlohmann::json outcome_to_json(const BatchOutcome& outcome);
 
 /// A run: the metrics' keys, status, saturated_evaluations, controller_evaluations.
 nlohmann::json run_to_json(const SimulationResult& result);

@@ -19,7 +19,7 @@
 #include "cpmsim/plant/plant_spec.hpp"
 #include "cpmsim/io/overrides.hpp"
 #include "cpmsim/sim/simulation.hpp"
-#include "cpmsim/study/uncertainty.hpp"
+#include "cpmsim/io/uncertainty.hpp"
 #include "cpmsim/trajectory/trajectory.hpp"
 
 namespace cpmsim {

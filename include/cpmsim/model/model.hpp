@@ -38,7 +38,7 @@ inline bool operator!=(const DynamicBaseParameters& a, const DynamicBaseParamete
 /// set, from the base parameters A, B, C, E directly (an identified model); the masses are then
 /// ignored. viscous and coulomb are the model's belief about the sliders' friction, used only by
 /// a controller's friction compensation (ControllerParams::friction_compensation): the plant's
-/// friction is its own (plant/friction.hpp).
+/// friction is its own (dynamics/friction.hpp).
 struct RobotParams {
   double L = 0.105;   ///< half side of the moving platform [m] (Table 1)
   double L1 = 0.5;    ///< length of link 1 of each limb [m]

@@ -4,7 +4,7 @@
 /// classical RK4 on y = (q, q_dot). At each of the four stages it evaluates the dynamics, checks
 /// the state (finite, inside the workspace, clear of singularities) and, when the loop runs the
 /// controller continuously, asks the loop for the stage's force. The sliders' friction
-/// (plant/friction.hpp) opposes the applied force: M q'' + G q' + K = F - F_f(q'). Allocation-
+/// (dynamics/friction.hpp) opposes the applied force: M q'' + G q' + K = F - F_f(q'). Allocation-
 /// and exception-free.
 
 #include <cstdint>
@@ -14,7 +14,7 @@
 #include "cpmsim/dynamics/dynamics.hpp"
 #include "cpmsim/kinematics/kinematics.hpp"
 #include "cpmsim/model/model.hpp"
-#include "cpmsim/plant/friction.hpp"
+#include "cpmsim/dynamics/friction.hpp"
 #include "cpmsim/plant/plant.hpp"
 
 namespace cpmsim {

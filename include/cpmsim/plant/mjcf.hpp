@@ -28,7 +28,7 @@
 
 #include "cpmsim/kinematics/kinematics.hpp"
 #include "cpmsim/model/model.hpp"
-#include "cpmsim/plant/friction.hpp"
+#include "cpmsim/dynamics/friction.hpp"
 
 namespace cpmsim {
 

@@ -100,7 +100,7 @@ class Plant {
   /// The plant's dynamics terms at the observed state, when it has them (else nullptr).
   virtual const DynamicsTerms* terms() const { return nullptr; }
   /// The sliders' friction force at the observed state [N], opposing their motion (the force
-  /// the actuators must overcome; plant/friction.hpp); zero for a plant without friction.
+  /// the actuators must overcome; dynamics/friction.hpp); zero for a plant without friction.
   virtual Eigen::Vector3d friction() const { return Eigen::Vector3d::Zero(); }
   /// The actuator force applied from the observed state on [N]. False, with event() set, if the
   /// plant cannot take it (a non-finite acceleration).

@@ -14,13 +14,12 @@
 
 #include "cpmsim/model/model.hpp"
 #include "cpmsim/plant/actuators.hpp"
-#include "cpmsim/plant/friction.hpp"
+#include "cpmsim/dynamics/friction.hpp"
 #include "cpmsim/plant/mjcf.hpp"
 #include "cpmsim/plant/plant.hpp"
 
 namespace cpmsim {
 
-struct SimulationOptions;
 
 enum class PlantKind {
   analytic,  ///< the paper's Lagrangian model, RK4 ("model" in scenarios and on the CLI)
@@ -64,12 +63,22 @@ void validate(const PlantSpec& spec);
 /// 0.0001 s MuJoCo step" or "the paper's Lagrangian model, RK4".
 std::string describe(const PlantSpec& spec, double dt);
 
+/// What a build without MuJoCo says to a request for the MuJoCo plant (how to get one).
+extern const char* const kNoMujocoBuild;
+
+/// The plant of a command: the scenario's [plant] with a choice on top, `plant` ("model" or
+/// "mujoco") and `link2` ("lumped" or "rod"), each when not empty. Throws InputError naming the
+/// options --plant and --link2 for an unknown name, a rod link 2 on the model plant, or mujoco
+/// in a build without MuJoCo.
+PlantSpec resolve_plant(const PlantSpec& scenario_plant, std::string_view plant,
+                        std::string_view link2);
+
 /// Builds the plant for a controller designed on `model` (the plant's robot is
-/// spec.robot_for(model.params())) for a run with these options (MuJoCo: timestep = dt, motors
+/// spec.robot_for(model.params())) for a run with step dt [s] (MuJoCo: its timestep, motors
 /// limited to actuators.max_force, qpos0 at q0). Throws InputError if the spec is invalid or
 /// MuJoCo refuses the model.
 std::unique_ptr<Plant> make_plant(const PlantSpec& spec, const Model& model,
-                                  const Eigen::Vector3d& q0, const SimulationOptions& options,
+                                  const Eigen::Vector3d& q0, double dt,
                                   const ActuatorParams& actuators);
 
 }  // namespace cpmsim

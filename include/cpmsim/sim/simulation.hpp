@@ -19,6 +19,7 @@
 
 #include <memory>
 
+#include "cpmsim/numeric.hpp"
 #include "cpmsim/control/controller.hpp"
 #include "cpmsim/dynamics/dynamics.hpp"
 #include "cpmsim/kinematics/kinematics.hpp"
@@ -349,8 +350,5 @@ SimulationResult simulate(const Model& model, const Trajectory& trajectory,
                           const ActuatorParams& actuators = {});
 SimulationResult simulate(Plant& plant, ControlLaw& law, const Trajectory& trajectory,
                           const SimulationOptions& options, const ActuatorParams& actuators = {});
-
-/// Integer ratio a / b when it is one within a relative 1e-9, else std::nullopt.
-std::optional<std::int64_t> integer_ratio(double a, double b);
 
 }  // namespace cpmsim

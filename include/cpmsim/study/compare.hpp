@@ -75,7 +75,10 @@ struct CompareSelection {
 };
 
 /// "all" (kComparedControllers) or names separated by commas, each a law of
-/// kComparedControllers, once. Throws InputError naming the unknown or repeated name.
+/// kComparedControllers, once; a law run without and with friction compensation (the paper's
+/// four) runs both entries, and its entry's label ("computed_torque+fc", the tables' name) the
+/// compensated entry alone. Throws InputError naming the unknown or repeated name (a law and its
+/// +fc entry together are one entry twice).
 CompareSelection parse_compare_controllers(const std::string& list);
 
 /// What compare runs. Entry e is job e of the run (nominal[e]: the scenario as written with the

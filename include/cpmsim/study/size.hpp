@@ -56,6 +56,9 @@ struct SizeResult {
   std::size_t runs = 0;
   double quantile = 1.0;
   bool found = false;                 ///< some limit up to kMaxSizeForce meets the criterion
+  /// The search was cancelled (SizeOptions::batch.cancel) before it ended: no answer (found is
+  /// false), the limits tried so far in probes.
+  bool cancelled = false;
   SizeProbe at;                       ///< the smallest limit found
   std::optional<SizeProbe> below;     ///< one step lower (unset when `at` is the lowest step)
   std::vector<SizeProbe> probes;      ///< every limit tried, in order

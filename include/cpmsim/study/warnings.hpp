@@ -7,6 +7,7 @@
 /// them in its JSON outputs ("warnings").
 
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -69,5 +70,31 @@ std::vector<std::string> run_warnings(const SimulationResult& result,
                                       const SimulationOptions& options);
 std::vector<std::string> run_warnings(const BatchOutcome& outcome,
                                       const SimulationOptions& options);
+
+/// The step-size guard's window: the probe runs the first this many seconds of the run.
+inline constexpr double kStepProbeWindow = 1.0;
+/// The guard warns when the estimated integration error exceeds this fraction of the error the
+/// run is judged by,
+inline constexpr double kStepErrorShare = 0.1;
+/// and that error is taken as at least this [m]: a nanometre, below any position sensor, so that
+/// an exact model's errors of 1e-14 m do not make rounding an "integration error".
+inline constexpr double kStepErrorFloor = 1e-9;
+
+/// Step doubling: the scenario's run over its first `window` seconds (its duration, if shorter)
+/// at simulation.dt and at dt / 2, everything else the same; the largest distance between the
+/// two platform positions at the samples both recorded [m]. It estimates the integration error
+/// of the run at dt (for an error of order p in dt, it is 1 - 2^-p of it: 15/16 for RK4's own).
+/// nullopt when a run does not complete its window (its status says why) or dt / 2 is refused.
+std::optional<double> step_doubling_error(const Scenario& scenario,
+                                          double window = kStepProbeWindow);
+
+/// The guard of `simulate`: a warning when step_doubling_error exceeds kStepErrorShare of the
+/// error the run is judged by, the error spec when there is one (`spec`), else the run's own
+/// max_position_error_after_settle (the metrics then measure the integrator as much as the
+/// controller), at least kStepErrorFloor. None when the estimate is below it or cannot be made,
+/// and for the MuJoCo plant, whose timestep (dt) also sets the softness of its loop closure, so
+/// that halving it changes the plant itself (3.4 um on the paper's run), not only the integration.
+std::vector<std::string> step_size_warnings(const Scenario& scenario, std::optional<double> spec,
+                                            const Metrics& metrics);
 
 }  // namespace cpmsim

@@ -20,7 +20,7 @@
 #include "cpmsim/io/scenario.hpp"
 #include "cpmsim/model/model.hpp"
 #include "cpmsim/plant/actuators.hpp"
-#include "cpmsim/plant/friction.hpp"
+#include "cpmsim/dynamics/friction.hpp"
 #include "cpmsim/plant/mjcf.hpp"
 #include "cpmsim/plant/mujoco_plant.hpp"
 #include "cpmsim/sim/simulation.hpp"
@@ -78,7 +78,7 @@ MujocoRun run_on_mujoco(const Model& model, const Trajectory& trajectory,
 /// Our closed-loop run beside MuJoCo's for the same controller and options. Ours uses the
 /// same zero-order hold as MuJoCo's (control_rate = 1/dt unless options set one), so that the
 /// two differ by their plants and integration only. Both plants have the sliders' `friction`:
-/// ours the static model of plant/friction.hpp, MuJoCo's set_slider_friction (joint damping
+/// ours the static model of dynamics/friction.hpp, MuJoCo's set_slider_friction (joint damping
 /// and frictionloss, replacing mjcf's); a Stribeck peak or LuGre throws InputError.
 struct ForwardComparison {
   SimulationResult ours;

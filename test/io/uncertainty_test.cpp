@@ -5,7 +5,7 @@
 #include <cmath>
 #include <vector>
 
-#include "cpmsim/study/uncertainty.hpp"
+#include "cpmsim/io/uncertainty.hpp"
 
 namespace cpmsim {
 namespace {

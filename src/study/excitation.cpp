@@ -1,4 +1,4 @@
-#include "cpmsim/identification/excitation.hpp"
+#include "cpmsim/study/excitation.hpp"
 
 #include <algorithm>
 #include <chrono>

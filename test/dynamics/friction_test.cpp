@@ -1,4 +1,4 @@
-// Slider friction (plant/friction.hpp) against independent oracles: the closed forms of the
+// Slider friction (dynamics/friction.hpp) against independent oracles: the closed forms of the
 // Stribeck curve, LuGre's bristle equation integrated finely here, its published steady state
 // (Canudas de Wit et al. 1995) reached by a slider of the plant in the loop, the energy balance of
 // a coasting robot, and sticking: presliding below the breakaway force and stick-slip under a
@@ -14,7 +14,7 @@
 #include "cpmsim/error.hpp"
 #include "cpmsim/kinematics/kinematics.hpp"
 #include "cpmsim/plant/analytic_plant.hpp"
-#include "cpmsim/plant/friction.hpp"
+#include "cpmsim/dynamics/friction.hpp"
 #include "cpmsim/sim/simulation.hpp"
 
 namespace cpmsim {

@@ -6,7 +6,7 @@
 
 #include <toml++/toml.h>
 
-#include "cpmsim/study/uncertainty.hpp"
+#include "cpmsim/io/uncertainty.hpp"
 
 namespace cpmsim {
 

@@ -12,6 +12,7 @@
 #include "cpmsim/io/scenario.hpp"
 #include "cpmsim/plant/plant_spec.hpp"
 #include "cpmsim/sim/simulation.hpp"
+#include "cpmsim/study/batch.hpp"
 #include "cpmsim/study/feasibility.hpp"
 #include "cpmsim/study/health.hpp"
 #include "cpmsim/study/paper.hpp"
@@ -31,6 +32,9 @@ nlohmann::json simulate_document(const Scenario& scenario, const PlantSpec& plan
                                  const SimulationResult& result,
                                  const std::vector<std::string>& warnings,
                                  const Health* health = nullptr);
+
+/// A batch outcome: the metrics' keys, status, peak_requested_force, saturated_evaluations.
+nlohmann::json outcome_to_json(const BatchOutcome& outcome);
 
 /// {"healthy": bool, "violations": [...], "details": [...]}.
 nlohmann::json health_to_json(const Health& health);

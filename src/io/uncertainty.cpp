@@ -1,4 +1,4 @@
-#include "cpmsim/study/uncertainty.hpp"
+#include "cpmsim/io/uncertainty.hpp"
 
 #include <algorithm>
 #include <cmath>

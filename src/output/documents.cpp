@@ -1,4 +1,4 @@
-#include "cpmsim/io/documents.hpp"
+#include "cpmsim/output/documents.hpp"
 
 #include <cmath>
 
@@ -6,6 +6,14 @@
 #include "cpmsim/study/warnings.hpp"
 
 namespace cpmsim {
+
+nlohmann::json outcome_to_json(const BatchOutcome& o) {
+  nlohmann::json j = metrics_to_json(o.metrics);
+  j["status"] = status_to_json(o.status);
+  j["peak_requested_force"] = o.peak_requested_force;
+  j["saturated_evaluations"] = o.saturated_evaluations;
+  return j;
+}
 
 nlohmann::json health_to_json(const Health& h) {
   return {{"healthy", h.healthy()}, {"violations", h.violations}, {"details", h.details}};

@@ -2,7 +2,7 @@
 // the explicitly built, column-normalised matrix; the circle's null space from its geometry (z
 // never moves); the optimised motion's constraints by the simulator's own reachability check and
 // by inverse dynamics plus friction (not the regressor); the scenario text kept line for line.
-#include "cpmsim/identification/excitation.hpp"
+#include "cpmsim/study/excitation.hpp"
 
 #include <cmath>
 #include <sstream>

@@ -1,14 +1,16 @@
 // The report writer: asset lookup and its errors, the page's escaping, and the embedded data
 // against the kinematics and dynamics it is drawn from. The page itself is tested in a browser by
 // report_browser_test.mjs.
-#include "cpmsim/io/report.hpp"
+#include "cpmsim/output/report.hpp"
 
+#include <array>
 #include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <random>
 #include <string>
@@ -438,6 +440,31 @@ TEST(Report, DesiredForcesFromInverseDynamics) {
   dynamics_terms(run.model, kin, p.qd, terms);
   const Eigen::Vector3d Fd = terms.M * p.qdd + terms.Gqd + terms.K;
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(F[i][mid], Fd[i], tol(Fd[i]));
+}
+
+// The report's run colours (web/report/report.js, RUN_COLORS): twelve, pairwise at least 60
+// apart in RGB, so that compare's ten laws (and up to twelve runs) each get their own.
+TEST(Report, TwelveDistinctRunColours) {
+  std::ifstream in(std::string(CPMSIM_SOURCE_DIR) + "/web/report/report.js");
+  ASSERT_TRUE(in) << "web/report/report.js";
+  const std::string js((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t begin = js.find("RUN_COLORS = [");
+  ASSERT_NE(begin, std::string::npos);
+  const std::size_t end = js.find(']', begin);
+  std::vector<std::array<int, 3>> colours;
+  for (std::size_t k = js.find('#', begin); k < end; k = js.find('#', k + 1)) {
+    std::array<int, 3> rgb{};
+    for (int c = 0; c < 3; ++c) rgb[c] = std::stoi(js.substr(k + 1 + 2 * c, 2), nullptr, 16);
+    colours.push_back(rgb);
+  }
+  ASSERT_GE(colours.size(), 12u);
+  for (std::size_t a = 0; a < colours.size(); ++a) {
+    for (std::size_t b = a + 1; b < colours.size(); ++b) {
+      double d2 = 0.0;
+      for (int c = 0; c < 3; ++c) d2 += std::pow(colours[a][c] - colours[b][c], 2);
+      EXPECT_GE(std::sqrt(d2), 60.0) << "colours " << a << " and " << b;
+    }
+  }
 }
 
 }  // namespace

@@ -24,7 +24,7 @@
 ///   advanced to the stage's time with the stage's velocity; at the step's end z advances over
 ///   the whole step with the step's mean velocity (q(t + h) - q(t)) / h, so that the bristle
 ///   follows the slider's displacement exactly. First order in dt in z; at dt = 1e-4 s its
-///   steady state matches F_ss to 1e-9 relative (test/plant/friction_test.cpp).
+///   steady state matches F_ss to 1e-9 relative (test/dynamics/friction_test.cpp).
 ///
 /// Everything here is allocation- and exception-free but validate().
 

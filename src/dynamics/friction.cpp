@@ -1,4 +1,4 @@
-#include "cpmsim/plant/friction.hpp"
+#include "cpmsim/dynamics/friction.hpp"
 
 #include <fmt/format.h>
 

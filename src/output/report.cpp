@@ -1,4 +1,4 @@
-#include "cpmsim/io/report.hpp"
+#include "cpmsim/output/report.hpp"
 
 #include <cctype>
 #include <algorithm>
