@@ -203,4 +203,26 @@ run size "$SCN/paper_circle.toml"
 [ $RC -eq 2 ] && has "$ERR" "give one with --spec"
 result "size of computed torque without --spec: exit 2 (the paper states none)" $?
 
+# A folded limb (P = (0.3, 0.105, 0.127): limb 1's links aligned, |sin| = 0): a warning naming the
+# limb, its number under singular_limbs, and no Gamma in the JSON (no null anywhere).
+run kinematics 0.3 0.105 0.127 --json "$TMP/folded.json"
+[ $RC -eq 0 ] && has "$TMP/err" "warning: limb 1: |sin(th_11 - th_12)| = 0 is below the singularity margin 0.01" &&
+  ! grep -q null "$TMP/folded.json" &&
+  json "$TMP/folded.json" "'Gamma' not in d and d['singular_limbs'] == [1] and d['singularity_margin'] == 0.01"
+result "kinematics at a folded limb: warns, lists it, writes no null" $?
+run kinematics 0.6 0.425 0.3 --json "$TMP/p1.json"
+[ $RC -eq 0 ] && [ ! -s "$TMP/err" ] && json "$TMP/p1.json" "len(d['Gamma']) == 3 and d['singular_limbs'] == []"
+result "kinematics at P1: no warning, Gamma written" $?
+# A run that stops early: the samples it recorded of those planned, as the warning counts them.
+run simulate "$SCN/paper_circle.toml" --set simulation.sample_rate=2 --set simulation.dt=0.5
+has "$TMP/out" "1 of the 9 planned samples, status left_workspace" && has "$TMP/err" "only 9 planned samples"
+result "a stopped run: '1 of the 9 planned samples', as its warning counts them" $?
+# dt = 0.05 s at 20 Hz runs 'ok' with millimetres of integration error: the step-size guard.
+run simulate "$SCN/paper_circle.toml" --set simulation.sample_rate=20 --set simulation.dt=0.05
+[ $RC -eq 0 ] && has "$TMP/err" "warning: simulation.dt = 0.05 s integrates the loop with an error of about"
+result "simulate at dt = 0.05 s: the step-size guard warns" $?
+run simulate "$SCN/paper_circle.toml" --set simulation.duration=2
+[ $RC -eq 0 ] && has "$TMP/err" "simulation.duration = 2 s ends the run before the circle trajectory does (at 4 s)"
+result "a duration shorter than the trajectory warns" $?
+
 cli_test_finish

@@ -75,6 +75,30 @@ TEST(Compare, AllRunsEveryLawAndLeavesAnfisOutWithoutAModel) {
             (std::vector<std::string>{"sliding_mode", "pd"}));
 }
 
+// The tables' name of a compensated entry selects that entry alone; a law and its +fc entry
+// together, or +fc on a law compare runs without compensation, are refused naming them.
+TEST(Compare, AnEntrysLabelSelectsThatEntryAlone) {
+  const ComparePlan plan =
+      plan_compare(scenario_text("paper_circle.toml"), "paper_circle.toml", {},
+                   parse_compare_controllers("computed_torque+fc,pd"), 0, 1);
+  EXPECT_EQ(labels(plan), (std::vector<std::string>{"computed_torque+fc", "pd", "pd+fc"}));
+  EXPECT_TRUE(plan.entries[0].friction_compensation);
+  EXPECT_EQ(plan.nominal[0].base.controller.type, ControllerType::computed_torque);
+  EXPECT_TRUE(plan.nominal[0].base.controller.friction_compensation);
+  const auto refused = [](const std::string& list, const std::string& text) {
+    try {
+      parse_compare_controllers(list);
+      ADD_FAILURE() << list << " was accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
+    }
+  };
+  refused("pd,pd+fc", "pd already runs pd+fc");
+  refused("pd+fc,pd", "pd already runs pd+fc");
+  refused("adaptive+fc", "'adaptive+fc' is not a compared law");
+  refused("pd+fc,pd+fc", "'pd+fc' is given twice");
+}
+
 // A law keeps the scenario's settings when it is the scenario's own and takes its documented
 // defaults otherwise: the oracle is a scenario naming only that type.
 TEST(Compare, EachLawTakesTheScenariosGainsOnlyWhenItIsItsOwn) {
