@@ -4,7 +4,7 @@
 # ANFIS model test/anfis/model.json) on
 #   (a) scenarios/compare_exact.toml: the exact model (plant = model),
 #   (b) scenarios/compare_payload.toml: a 1.3 kg tool and slider friction the model does not know,
-#   (c) scenarios/compare_montecarlo.toml --runs 200 --seed 1: 200 robots drawn around (b),
+#   (c) scenarios/compare_montecarlo.toml --runs 100 --seed 1: 100 robots drawn around (b),
 # all on the paper's circle (10 s) with sampled 1 kHz control, 1 um encoders and velocities by
 # backward difference. Prints three Markdown tables from `cpmsim compare --json`.
 # Usage: compare-table.sh [CPMSIM] [OUT_DIR]   (default build/cpmsim; OUT_DIR keeps the JSON files)
@@ -14,7 +14,7 @@ table_script_setup compare-table.sh "${1:-}" "${2:-}"
 model="$root/test/anfis/model.json"
 "$cli" compare "$root/scenarios/compare_exact.toml" --anfis-model "$model" --json "$tmp/a.json" > /dev/null
 "$cli" compare "$root/scenarios/compare_payload.toml" --anfis-model "$model" --json "$tmp/b.json" > /dev/null
-"$cli" compare "$root/scenarios/compare_montecarlo.toml" --anfis-model "$model" --runs 200 --seed 1 \
+"$cli" compare "$root/scenarios/compare_montecarlo.toml" --anfis-model "$model" --runs 100 --seed 1 \
   --json "$tmp/c.json" > /dev/null
 "$py" - "$tmp/a.json" "$tmp/b.json" "$tmp/c.json" <<'PY'
 import json, sys

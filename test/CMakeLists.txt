@@ -156,7 +156,7 @@ if(TARGET cpmsim_cli AND NOT CPMSIM_SANITIZE AND CMAKE_BUILD_TYPE STREQUAL "Rele
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/readme_table_test.sh
                    $<TARGET_FILE:cpmsim_cli> ${PROJECT_SOURCE_DIR} compare-table.sh 42)
   cpmsim_test_kind(docs compare_table)
-  set_tests_properties(compare_table PROPERTIES TIMEOUT 900 COST 127)
+  set_tests_properties(compare_table PROPERTIES TIMEOUT 900 COST 60)
 endif()
 # Edge inputs of the command line (odd files and output paths, a full disk, huge numbers) and
 # bit-identical outputs across processes.
