@@ -42,8 +42,9 @@ if(CPMSIM_BUILD_FUZZERS)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "CPMSIM_BUILD_FUZZERS needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
   endif()
-  # On the libraries only (below): the fuzzer needs the coverage of the code it reaches, not of
-  # the tests and the tool, which then build and run faster in the same tree (scripts/sanitize.sh).
+  # On the library files a scenario's reading reaches only (below): the fuzzer needs the coverage
+  # of the code it explores, not of the tests, the tool or the studies, which then build and run
+  # faster in the same tree (scripts/sanitize.sh).
   set(CPMSIM_FUZZ_COVERAGE_FLAGS -fsanitize=fuzzer-no-link)
 endif()
 
@@ -171,11 +172,25 @@ endif()
 set(CPMSIM_HOT_PATH_FLAGS -fno-math-errno)
 foreach(lib IN LISTS CPMSIM_LIBRARIES)
   target_compile_features(${lib} PUBLIC cxx_std_17)
-  target_compile_options(${lib} PRIVATE -Wall -Wextra -Wpedantic ${CPMSIM_HOT_PATH_FLAGS}
-                                        ${CPMSIM_FUZZ_COVERAGE_FLAGS})
+  target_compile_options(${lib} PRIVATE -Wall -Wextra -Wpedantic ${CPMSIM_HOT_PATH_FLAGS})
   target_compile_definitions(${lib} PRIVATE ${CPMSIM_INSTRUMENTED_LIBRARY_DEFINITIONS})
   set_target_properties(${lib} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endforeach()
+# The fuzzer's coverage (CPMSIM_BUILD_FUZZERS): on the files a scenario's reading reaches (the
+# reader, its overrides and [uncertainty], and the checks it calls in the model, trajectory,
+# kinematics, laws and plant parts), not on the studies, the analysis, identification, the
+# outputs or the loop, which the fuzzer never runs: coverage makes a file a quarter slower to
+# compile, and the tests sharing the tree run those files (scripts/sanitize.sh).
+if(CPMSIM_FUZZ_COVERAGE_FLAGS)
+  set_property(SOURCE
+      src/numeric.cpp src/model/model.cpp src/trajectory/trajectory.cpp
+      src/kinematics/kinematics.cpp src/dynamics/friction.cpp src/control/controller.cpp
+      src/control/adaptive.cpp src/control/sliding_mode.cpp src/control/anfis.cpp
+      src/control/anfis_model.cpp src/plant/actuators.cpp src/plant/sensors.cpp
+      src/plant/plant.cpp src/io/scenario.cpp src/io/overrides.cpp src/io/uncertainty.cpp
+      src/io/paper.cpp src/io/json.cpp
+    APPEND PROPERTY COMPILE_OPTIONS ${CPMSIM_FUZZ_COVERAGE_FLAGS})
+endif()
 include(cmake/report.cmake)
 
 if(CPMSIM_BUILD_CLI)

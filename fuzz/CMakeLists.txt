@@ -1,7 +1,7 @@
 # libFuzzer targets (CPMSIM_BUILD_FUZZERS=ON, clang; see scripts/fuzz.sh). The library is built
-# with -fsanitize=fuzzer-no-link,address,undefined by the top-level file (coverage on the libraries
-# and the fuzzers only, not on the tests sharing the tree); the fuzzers link
-# libFuzzer's main.
+# with -fsanitize=address,undefined and, on the files a scenario's reading reaches, libFuzzer's
+# coverage (-fsanitize=fuzzer-no-link: the top-level file), not the tests sharing the tree; the
+# fuzzers link libFuzzer's main.
 add_executable(scenario_fuzzer scenario_fuzzer.cpp)
 target_link_libraries(scenario_fuzzer PRIVATE cpmsim::cpmsim)
 target_compile_options(scenario_fuzzer PRIVATE -Wall -Wextra -Wpedantic ${CPMSIM_FUZZ_COVERAGE_FLAGS})

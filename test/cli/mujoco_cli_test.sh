@@ -96,7 +96,11 @@ assert heavy > paper + 9.0, (heavy, paper)  # m4 = 1.3 kg, not the paper's 0.3 k
 EOF
 # Slider friction: the viscous part judged as usual, the Coulomb difference reported (not judged).
 printf '[controller]\ntype = "computed_torque"\n[plant.friction]\ncoulomb = [3, 3, 4]\nviscous = [10, 10, 12]\n' >"$TMP/friction.toml"
-run validate "$TMP/friction.toml" --controller scenario "${WHOLE[@]}" --json "$TMP/friction.json"
+# The first second (half of it under the sanitizers): the Coulomb difference and the viscous
+# agreement are there from the start, as on the whole circle (checked once, 16 s in Release).
+FIRST=(--set simulation.duration=1)
+[ "$INSTRUMENTED" = 1 ] && FIRST=(--set simulation.duration=0.5)
+run validate "$TMP/friction.toml" --controller scenario "${FIRST[@]}" --json "$TMP/friction.json"
 check "validate with friction exits 0 (rc=$RC)" rc_is 0
 check "  and reports the Coulomb difference" has "$OUT" "Coulomb friction (a report, not judged)"
 check "validate JSON with friction: viscous runs within the bound, Coulomb reported" \

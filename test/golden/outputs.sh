@@ -36,7 +36,8 @@ if "$BIN" validate --help >/dev/null 2>&1 && "$BIN" simulate "$SCN/line.toml" --
   q simulate "$SCN/paper_circle.toml" --plant mujoco --json "$OUT/simulate_mujoco.json" --csv "$OUT/simulate_mujoco.csv"
   q simulate "$SCN/pd_circle.toml" --plant mujoco --link2 rod --json "$OUT/simulate_mujoco_rod.json"
   q table3 --plant mujoco --json "$OUT/table3_mujoco.json"
-  q validate "$SCN/paper_circle.toml" --json "$OUT/validate.json"
+  # The first second of the circle: every law and setting of validate at a quarter of the cost.
+  q validate "$SCN/paper_circle.toml" --set simulation.duration=1 --json "$OUT/validate.json"
 fi
 # Wall times out of the JSON files, the rest as written (key order and number format kept).
 /usr/bin/python3 - "$OUT" <<'PY'
