@@ -15,6 +15,7 @@ import pathlib
 import re
 import subprocess
 import sys
+import tempfile
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 FIGURE = re.compile(r"<!--fig:([a-z0-9_]+)-->(.*?)<!--/fig-->")
@@ -71,6 +72,12 @@ def derive(build):
             # test/sim/robustness_test.cpp's table of edge scenarios.
             "edge_scenarios": ctest_count(build, "-R", r"^Table/EdgeScenario\."),
         })
+        # The size of the report `cpmsim table3 --report` writes with this build.
+        with tempfile.TemporaryDirectory() as tmp:
+            page = pathlib.Path(tmp) / "table3.html"
+            subprocess.run([str(build / "cpmsim"), "table3", "--report", str(page)], check=True,
+                           capture_output=True)
+            figs["report_bytes_table3"] = page.stat().st_size
         files = compiled_files(build)
         figs["files_all"] = sum(files.values())
         figs["files_main_job"] = sum(files.get(t, 0) for t in MAIN_JOB_TARGETS)
