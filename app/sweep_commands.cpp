@@ -267,8 +267,14 @@ int run_montecarlo(const SweepArgs& args) {
     }
   }
   if (sum["runs"].get<std::size_t>() > 0) {
-    fmt::print(summary(), "stopped on a safety status: {:.1f}%; invalid draws: {:.1f}%\n",
-               100.0 * sum["stopped"].get<double>(), 100.0 * sum["invalid"].get<double>());
+    // Invalid draws are no run and are in none of the statistics above: how many, and the keys.
+    std::string keys;
+    for (const auto& [key, share] : sum["invalid_by_key"].items()) {
+      keys += fmt::format("{}{} {:.1f}%", keys.empty() ? "" : ", ", key, 100.0 * share.get<double>());
+    }
+    fmt::print(summary(), "stopped on a safety status: {:.1f}%; invalid draws: {:.1f}%{}{}\n",
+               100.0 * sum["stopped"].get<double>(), 100.0 * sum["invalid"].get<double>(),
+               keys.empty() ? "" : " (left out of the statistics; by key: ", keys.empty() ? "" : keys + ")");
   }
   print_counts(s);
   std::vector<std::pair<std::filesystem::path, std::string>> files;

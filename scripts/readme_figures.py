@@ -66,9 +66,12 @@ def derive(build):
     if build is not None:
         figs.update({
             "tests": ctest_count(build),
-            "tests_sanitize": ctest_count(build, "-L", "sanitize"),
+            # What a CI run sanitizes: the label sanitize but the heavy programs
+            # (sanitize_heavy: test/unit/CMakeLists.txt), which only sanitize.sh --all builds.
+            "tests_sanitize": ctest_count(build, "-L", "sanitize") - ctest_count(build, "-L", "sanitize_heavy"),
             "tests_unit": ctest_count(build, "-L", "unit"),
-            "tests_release_only": ctest_count(build) - ctest_count(build, "-L", "sanitize"),
+            "tests_release_only": ctest_count(build) - ctest_count(build, "-L", "sanitize")
+                                  + ctest_count(build, "-L", "sanitize_heavy"),
             # test/sim/robustness_test.cpp's table of edge scenarios.
             "edge_scenarios": ctest_count(build, "-R", r"^Table/EdgeScenario\."),
         })

@@ -5,7 +5,8 @@
 # that exercise C++ code (ctest -L sanitize: the label test/CMakeLists.txt gives them); any
 # sanitizer report fails the test that triggered it.
 # Usage: sanitize.sh [--all] [--no-tests] [--target NAME]... [-- CTEST_ARGUMENT...]
-#   --all          every test, whatever its label (scripts/ci-full.sh), not only `sanitize`
+#   --all          every test, whatever its label (scripts/ci-full.sh), not only `sanitize`, and
+#                  the two heavy unit programs a CI run leaves out (CPMSIM_SANITIZE_HEAVY_TESTS)
 #   --no-tests     configure and build only (scripts/fuzz.sh)
 #   --target NAME  build only NAME and what it needs (repeatable)
 # ASAN_OPTIONS from the environment come last, so that they win (scripts/ci-full.sh adds
@@ -15,12 +16,13 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="$root/build-asan"
 labels=(-L sanitize)
+heavy=OFF  # CPMSIM_SANITIZE_HEAVY_TESTS (test/unit/CMakeLists.txt): ON with --all
 run_tests=1
 targets=()
 ctest_args=()
 while [ $# -gt 0 ]; do
   case "$1" in
-    --all) labels=(); shift ;;
+    --all) labels=(); heavy=ON; shift ;;
     --no-tests) run_tests=0; shift ;;
     --target)
       [ $# -ge 2 ] || { echo "sanitize.sh: --target needs a name" >&2; exit 2; }
@@ -43,6 +45,7 @@ export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:${UBSAN_OPTIONS:-}"
 cmake -S "$root" -B "$build" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only" \
   -DCPMSIM_SANITIZE=ON -DCPMSIM_BUILD_FUZZERS=ON -DCPMSIM_BUILD_TESTS=ON \
+  -DCPMSIM_SANITIZE_HEAVY_TESTS="$heavy" \
   -DCPMSIM_BUILD_BENCHMARKS=OFF >/dev/null
 cmake --build "$build" -j "$(nproc)" ${targets[@]+"${targets[@]}"}
 [ "$run_tests" = 1 ] || exit 0

@@ -689,8 +689,25 @@ nlohmann::json summarize_study_rows(const nlohmann::json& rows, std::optional<do
   std::vector<std::vector<double>> values;
   std::size_t meeting = 0, healthy = 0, unhealthy_meeting = 0;
   std::map<std::string, std::size_t> violations;
+  // An invalid draw's key: of the row's drawn keys, the one its message names first (the
+  // reader's message names the key it refused); "other" when it names none.
+  std::map<std::string, std::size_t> invalid_keys;
   for (const nlohmann::json& r : rows) {
     statuses.push_back(r.at("status").get<std::string>());
+    if (statuses.back() == "invalid" && r.contains("draws")) {
+      const std::string message = r.value("message", std::string());
+      std::string key = "other";
+      std::size_t first = std::string::npos;
+      for (const auto& [k, value] : r.at("draws").items()) {
+        (void)value;
+        const std::size_t at = message.find(k);
+        if (at < first) {
+          first = at;
+          key = k;
+        }
+      }
+      ++invalid_keys[key];
+    }
     const std::string health = r.value("health", std::string());
     const bool is_healthy = health == "healthy";
     if (is_healthy) ++healthy;
@@ -723,6 +740,9 @@ nlohmann::json summarize_study_rows(const nlohmann::json& rows, std::optional<do
   nlohmann::json v = nlohmann::json::object();
   for (const auto& [name, n] : violations) v[name] = share(n);
   s["unhealthy"] = v;
+  nlohmann::json ik = nlohmann::json::object();
+  for (const auto& [key, n] : invalid_keys) ik[key] = share(n);
+  s["invalid_by_key"] = ik;
   s["spec"] = spec ? nlohmann::json(*spec) : nlohmann::json(nullptr);
   s["meeting_spec"] = spec ? share(meeting) : nlohmann::json(nullptr);
   s["unhealthy_within_spec"] = spec ? share(unhealthy_meeting) : nlohmann::json(nullptr);

@@ -8,15 +8,14 @@ source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 cli_test_setup interrupt_cli_test "$@"
 
 # interrupt NAME ARGS...: runs the CLI in the background, sends SIGINT a while later (a second;
-# six under the sanitizers, where a job is 10-15 times slower: about the same share of the study
-# done) and waits; RC is its exit code, 0 if it had ended before the signal (a study too short
+# three under the sanitizers, where a job is 10-15 times slower: a few jobs done) and waits; RC is its exit code, 0 if it had ended before the signal (a study too short
 # for the test: it fails, saying so).
 interrupt() {
   local name=$1
   shift
   "$BIN" "$@" >"$TMP/$name.out" 2>"$TMP/$name.err" &
   local pid=$!
-  if [ "$INSTRUMENTED" = 1 ]; then sleep 6; else sleep 1; fi
+  if [ "$INSTRUMENTED" = 1 ]; then sleep 3; else sleep 1; fi
   if kill -INT $pid 2>/dev/null; then
     wait $pid
     RC=$?
@@ -31,13 +30,13 @@ interrupt() {
 rows() { echo $(($(wc -l <"$1") - 1)); }
 
 MC="$SCN/montecarlo_payload.toml"
-interrupt mc montecarlo "$MC" --runs 2000 --threads 1 --csv "$TMP/mc.csv" --json "$TMP/mc.json"
+interrupt mc montecarlo "$MC" --runs 300 --threads 1 --csv "$TMP/mc.csv" --json "$TMP/mc.json"
 n=$(rows "$TMP/mc.csv" 2>/dev/null || echo 0)
-[ $RC -eq 130 ] && has "$ERR" "montecarlo cancelled" && [ "$n" -gt 0 ] && [ "$n" -lt 2000 ] &&
-  json "$TMP/mc.json" "len(d['results']) == $n" && has "$TMP/mc.out" "of 2000 run in"
+[ $RC -eq 130 ] && has "$ERR" "montecarlo cancelled" && [ "$n" -gt 0 ] && [ "$n" -lt 300 ] &&
+  json "$TMP/mc.json" "len(d['results']) == $n" && has "$TMP/mc.out" "of 300 run in"
 result "montecarlo: exit 130, its $n finished rows in the CSV and the JSON, the rate over those" $?
 
-interrupt cmp compare "$MC" --controllers pd_gravity,computed_torque --runs 1000 --threads 1 \
+interrupt cmp compare "$MC" --controllers pd_gravity,computed_torque --runs 150 --threads 1 \
   --csv "$TMP/cmp.csv" --json "$TMP/cmp.json"
 n=$(rows "$TMP/cmp.csv" 2>/dev/null || echo 0)
 [ $RC -eq 130 ] && has "$ERR" "compare cancelled" && [ "$n" -gt 0 ] && [ -s "$TMP/cmp.json" ] &&

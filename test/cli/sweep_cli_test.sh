@@ -225,12 +225,15 @@ run simulate "$TMP/bad3.toml"
 [ $RC -eq 2 ] && grep -q "high must be >= low" "$TMP/err"
 result "[uncertainty] uniform with high < low: exit 2 (every command reads the section)" $?
 printf '[uncertainty]\n"robot.m4" = {normal = [0.3, 0.5]}\n' >"$TMP/neg.toml"
-run montecarlo "$TMP/neg.toml" --runs 30 --csv "$TMP/neg.csv"
+run montecarlo "$TMP/neg.toml" --runs 30 --csv "$TMP/neg.csv" --json "$TMP/neg.json"
 [ $RC -eq 0 ] && "$PY" -c "
-import csv; r=list(csv.DictReader(open('$TMP/neg.csv')))
+import csv, json; r=list(csv.DictReader(open('$TMP/neg.csv')))
 bad=[x for x in r if float(x['robot.m4']) <= 0]; assert bad and all(x['status']=='invalid' and 'robot.m4' in x['message'] for x in bad)
-assert all(x['status']=='ok' for x in r if float(x['robot.m4']) > 0)" 2>>"$TMP/err"
-result "a draw that makes the scenario invalid (m4 <= 0) is that run's row, not the study's end" $?
+assert all(x['status']=='ok' for x in r if float(x['robot.m4']) > 0)
+s=json.load(open('$TMP/neg.json'))['summary']
+assert s['invalid'] == len(bad) / 30 and s['invalid_by_key'] == {'robot.m4': len(bad) / 30}, s['invalid_by_key']" 2>>"$TMP/err" &&
+  grep -q "invalid draws: [0-9.]*% (left out of the statistics; by key: robot.m4 [0-9.]*%)" "$TMP/out"
+result "a draw that makes the scenario invalid (m4 <= 0) is that run's row, counted by key in the summary" $?
 for i in 0 1; do "$BIN" montecarlo "$MC" --runs 40 --seed 3 --shard $i/2 --json "$TMP/mcs$i.json" >/dev/null 2>&1; done
 "$BIN" merge "$TMP/mcs0.json" "$TMP/mcs1.json" -o "$TMP/mcm.json" >/dev/null 2>"$TMP/err"
 cmp -s "$TMP/mcm.json" "$TMP/mc1.json"

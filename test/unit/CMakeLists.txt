@@ -44,6 +44,15 @@ set(CPMSIM_TESTS
 if(CPMSIM_WITH_MUJOCO)
   list(APPEND CPMSIM_TESTS validation/mujoco_test plant/mujoco_friction_test)
 endif()
+# The two programs that cost the sanitized CI most (tuning_test: 55 s to compile and 110 s of
+# runs under ASan; excitation_test: 85 s to compile), whose code the CLI tests run under the
+# sanitizers as well (tune in study_cli, excite in excite_cli): in a sanitized tree only with
+# CPMSIM_SANITIZE_HEAVY_TESTS=ON, which scripts/sanitize.sh --all (scripts/ci-full.sh) sets.
+option(CPMSIM_SANITIZE_HEAVY_TESTS "Also build tuning_test and excitation_test in a sanitized tree" OFF)
+set(CPMSIM_HEAVY_TESTS study/tuning_test study/excitation_test)
+if((CPMSIM_SANITIZE OR CPMSIM_BUILD_FUZZERS) AND NOT CPMSIM_SANITIZE_HEAVY_TESTS)
+  list(REMOVE_ITEM CPMSIM_TESTS ${CPMSIM_HEAVY_TESTS})
+endif()
 foreach(path ${CPMSIM_TESTS})
   get_filename_component(name ${path} NAME)
   add_executable(${name} ${CMAKE_CURRENT_SOURCE_DIR}/../${path}.cpp)
@@ -52,7 +61,12 @@ foreach(path ${CPMSIM_TESTS})
   target_compile_options(${name} PRIVATE -Wall -Wextra)
   target_compile_definitions(${name} PRIVATE
     CPMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  if(path IN_LIST CPMSIM_HEAVY_TESTS)
+    # Also labelled sanitize_heavy: the sanitized CI leaves them out (above).
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS sanitize_heavy)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endif()
 endforeach()
 if(CPMSIM_WITH_MUJOCO)
   # mujoco_test also calls MuJoCo itself (loads the exported file, reads its kinematics).

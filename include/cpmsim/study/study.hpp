@@ -129,7 +129,9 @@ nlohmann::json summarize_runs(const std::vector<std::string>& statuses,
 /// their statuses and study_metric_names, with "spec" and "meeting_spec": per metric the count,
 /// mean, standard deviation (n - 1), 5/50/95th percentiles (linear between order statistics) over
 /// the runs that ended ok; the shares of runs that meet `spec` (ok and max error after settle <
-/// spec; null without a spec), that stopped on a safety status, and that were invalid.
+/// spec; null without a spec), that stopped on a safety status, and that were invalid, with
+/// "invalid_by_key": the share of the runs whose draw was invalid, by the drawn key its message
+/// names first ("other" when none; {} without invalid draws): invalid draws are in no statistic.
 nlohmann::json summarize_study_rows(const nlohmann::json& rows, std::optional<double> spec);
 
 /// The metrics a study writes per row, in column order: position_rsme, velocity_rsme,
