@@ -102,16 +102,15 @@ result "stability --no-margins: no margins in the JSON" $?
 run tune "$SCN/pick_and_place.toml" --controller computed_torque --json "$TMP/pp_tune.json"
 [ $RC -eq 0 ] && json "$TMP/pp_tune.json" "all(r['ok'] and r['margins_ok'] and r['gain_margin'] >= 2 and r['delay_margin'] >= 0.002 for r in d['results'])"
 result "tune pick-and-place: gains within the margins" $?
-# The two below repeat, through the CLI, what Tuning.PickAndPlaceGainsKeepTheirMarginsForEveryLaw
-# runs under the sanitizers too: left to the Release run there (INSTRUMENTED).
-if [ "$INSTRUMENTED" != 1 ]; then
+# These two also stand for tuning_test under the sanitizers, which a CI run leaves out there
+# (test/unit/CMakeLists.txt, CPMSIM_SANITIZE_HEAVY_TESTS): the adaptive law's rsme search and a
+# spec nothing meets.
 run tune "$SCN/pick_and_place.toml" --controller adaptive --tolerance 0.01 --json "$TMP/pp_ad.json"
 [ $RC -eq 0 ] && json "$TMP/pp_ad.json" "d['results'][0]['objective'] == 'rsme' and d['results'][0]['lambda'] > 0 and d['results'][0]['margins_ok']"
 result "tune --controller adaptive: tuned by the rsme objective, within the margins" $?
 run tune "$SCN/pick_and_place.toml" --controller computed_torque --spec 1e-7 --json "$TMP/pp_spec.json"
 [ $RC -eq 4 ] && has "$OUT" "the spec is NOT met" && json "$TMP/pp_spec.json" "not d['results'][0]['ok']"
 result "tune --spec nothing meets: exit 4, saying so" $?
-fi
 run tune "$SCN/pick_and_place.toml" --min-gain-margin 0.5
 [ $RC -eq 2 ] && has "$ERR" "--min-gain-margin"
 result "tune --min-gain-margin 0.5: exit 2 naming it" $?
