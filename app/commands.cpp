@@ -289,10 +289,11 @@ int run_simulate(const SimulateArgs& args) {
   std::vector<std::string> warnings = scenario_warnings(sc);
   add_warnings(warnings, run_warnings(res, sc.simulation));
   if (res.status.ok()) {
-    // The step-size guard (step doubling over the first second, on the plant run here).
+    // The step-size guard (step doubling over the first second, on the plant run here): the run
+    // just made is the one at dt, so only the run at dt / 2 is new.
     Scenario probed = sc;
     probed.plant = job.plant;
-    add_warnings(warnings, step_size_warnings(probed, std::nullopt, m));
+    add_warnings(warnings, step_size_warnings(probed, std::nullopt, m, &res.trace));
   }
   add_warnings(warnings, health.details, "not healthy: ");
   print_warnings(warnings);

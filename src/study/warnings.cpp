@@ -168,40 +168,50 @@ std::vector<std::string> run_warnings(const BatchOutcome& outcome,
   return run_warnings(outcome.metrics, outcome.status, options);
 }
 
-std::optional<double> step_doubling_error(const Scenario& scenario, double window) {
+namespace {
+
+// The probe's length: the window, or the run's duration if shorter [s].
+double probe_length(const Scenario& scenario, double window) {
+  return std::min(scenario.simulation.duration.value_or(scenario.trajectory.duration()), window);
+}
+
+}  // namespace
+
+std::optional<double> step_doubling_error(const Scenario& scenario, double window,
+                                          const Trace* at_dt) {
   Scenario probe = scenario;
-  const double path = scenario.trajectory.duration();
-  const double length = scenario.simulation.duration.value_or(path);
-  probe.simulation.duration = std::min(length, window);
+  probe.simulation.duration = probe_length(scenario, window);
   Scenario half = probe;
   half.simulation.dt = 0.5 * probe.simulation.dt;
   SimulationResult a, b;
   try {
-    a = simulate(job_from_scenario(probe));
+    if (at_dt == nullptr) {
+      a = simulate(job_from_scenario(probe));
+      if (!a.status.ok()) return std::nullopt;
+    }
     b = simulate(job_from_scenario(half));
   } catch (const InputError&) {
     return std::nullopt;  // a plan the half step does not fit (it always does for RK4's plan)
   }
-  if (!a.status.ok() || !b.status.ok()) return std::nullopt;
-  const std::size_t n = std::min(a.trace.size(), b.trace.size());
+  if (!b.status.ok()) return std::nullopt;
+  const Trace& coarse = at_dt != nullptr ? *at_dt : a.trace;
+  const std::size_t n = std::min(coarse.size(), b.trace.size());
   double worst = 0.0;
-  for (std::size_t k = 0; k < n; ++k) worst = std::max(worst, (a.trace.q[k] - b.trace.q[k]).norm());
+  for (std::size_t k = 0; k < n; ++k) worst = std::max(worst, (coarse.q[k] - b.trace.q[k]).norm());
   return worst;
 }
 
 std::vector<std::string> step_size_warnings(const Scenario& scenario, std::optional<double> spec,
-                                            const Metrics& metrics) {
+                                            const Metrics& metrics, const Trace* at_dt) {
   std::vector<std::string> w;
   // MuJoCo's timestep also sets how soft its loop closure is: halving it changes the plant, so
   // the difference is not the integrator's alone.
   if (scenario.plant.kind != PlantKind::analytic) return w;
   const double judged =
       std::max(spec ? *spec : metrics.max_position_error_after_settle, kStepErrorFloor);
-  const std::optional<double> error = step_doubling_error(scenario);
+  const std::optional<double> error = step_doubling_error(scenario, kStepProbeWindow, at_dt);
   if (!error || *error <= kStepErrorShare * judged) return w;
-  const double window =
-      std::min(scenario.simulation.duration.value_or(scenario.trajectory.duration()),
-               kStepProbeWindow);
+  const double window = probe_length(scenario, kStepProbeWindow);
   w.push_back(fmt::format(
       "simulation.dt = {} s integrates the loop with an error of about {:.3g} m (step doubling "
       "over the first {} s: the run at dt / 2 differs by that much), more than {:.0f}% of {} "

@@ -228,10 +228,15 @@ TEST(Warnings, StepSizeGuardWarnsAtALargeStepOnly) {
   ASSERT_TRUE(rc.status.ok());
   const std::vector<std::string> w = step_size_warnings(coarse, std::nullopt, rc.metrics);
   ASSERT_EQ(w.size(), 1u);
+  // The whole run's samples up to the window are the probe's at dt, bit for bit: given it, the
+  // estimate is the same number (what simulate passes).
+  EXPECT_EQ(*step_doubling_error(coarse, kStepProbeWindow, &rc.trace), *step_doubling_error(coarse));
+  EXPECT_EQ(step_size_warnings(coarse, std::nullopt, rc.metrics, &rc.trace), w);
   EXPECT_TRUE(any_contains(w, "simulation.dt = 0.05 s")) << w[0];
   const Scenario paper = paper_scenario(ControllerType::computed_torque);
   const SimulationResult rp = simulate(job_from_scenario(paper));
   EXPECT_TRUE(step_size_warnings(paper, std::nullopt, rp.metrics).empty());
+  EXPECT_EQ(*step_doubling_error(paper, kStepProbeWindow, &rp.trace), *step_doubling_error(paper));
   // A rest-to-rest line on the exact model: errors of 1e-14 m either way, below the floor.
   Scenario line = paper;
   line.trajectory = LineTrajectory{};

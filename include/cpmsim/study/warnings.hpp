@@ -85,8 +85,11 @@ inline constexpr double kStepErrorFloor = 1e-9;
 /// two platform positions at the samples both recorded [m]. It estimates the integration error
 /// of the run at dt (for an error of order p in dt, it is 1 - 2^-p of it: 15/16 for RK4's own).
 /// nullopt when a run does not complete its window (its status says why) or dt / 2 is refused.
+/// `at_dt`: the scenario's own run at dt when the caller has it (its samples up to the window
+/// are those of the shorter run, bit for bit), so that only the run at dt / 2 is made.
 std::optional<double> step_doubling_error(const Scenario& scenario,
-                                          double window = kStepProbeWindow);
+                                          double window = kStepProbeWindow,
+                                          const Trace* at_dt = nullptr);
 
 /// The guard of `simulate`: a warning when step_doubling_error exceeds kStepErrorShare of the
 /// error the run is judged by, the error spec when there is one (`spec`), else the run's own
@@ -95,6 +98,7 @@ std::optional<double> step_doubling_error(const Scenario& scenario,
 /// and for the MuJoCo plant, whose timestep (dt) also sets the softness of its loop closure, so
 /// that halving it changes the plant itself (3.4 um on the paper's run), not only the integration.
 std::vector<std::string> step_size_warnings(const Scenario& scenario, std::optional<double> spec,
-                                            const Metrics& metrics);
+                                            const Metrics& metrics,
+                                            const Trace* at_dt = nullptr);
 
 }  // namespace cpmsim
