@@ -160,9 +160,16 @@ int run_compare(const CompareArgs& args) {
       for (std::size_t e = 0; e < plan.entries.size(); ++e) {
         nlohmann::json values = nlohmann::json::object();
         for (const std::string& m : shown) values[m] = nlohmann::json::array();
+        // The drawn values of the same runs, for the scatter of each metric against each key.
+        const std::vector<std::string> keys = study_draw_keys(plan.montecarlo[e], 0);
+        nlohmann::json drawn = nlohmann::json::object();
+        for (const std::string& key : keys) drawn[key] = nlohmann::json::array();
         for (std::size_t k = 0; k < plan.runs; ++k) {
           const CompareRun& r = result.montecarlo[e * plan.runs + k];
           if (!r.outcome.ran || r.outcome.status != "ok") continue;
+          std::vector<double> draws;
+          study_job_overrides(plan.montecarlo[e], k, &draws);
+          for (std::size_t i = 0; i < keys.size(); ++i) drawn[keys[i]].push_back(draws[i]);
           const Metrics& m = r.outcome.metrics;
           values["position_rsme"].push_back(m.position_rsme);
           values["max_position_error_after_settle"].push_back(m.max_position_error_after_settle);
@@ -175,7 +182,8 @@ int run_compare(const CompareArgs& args) {
         }
         laws.push_back({{"label", plan.entries[e].label()},
                         {"summary", summary != nullptr ? *summary : nlohmann::json(nullptr)},
-                        {"values", values}});
+                        {"values", values},
+                        {"draws", drawn}});
       }
       report.compare = {{"runs", plan.runs}, {"metrics", shown}, {"laws", laws}};
     }

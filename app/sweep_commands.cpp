@@ -318,10 +318,23 @@ int run_montecarlo(const SweepArgs& args) {
       }
       values[m] = v;
     }
-    report.study = {{"summary", sum}, {"values", values}};
+    // The drawn values of the same runs, for the scatter of each metric against each key.
+    nlohmann::json drawn = nlohmann::json::object();
+    for (const Distribution& d : sc.uncertainty.entries) drawn[d.key] = nlohmann::json::array();
+    for (const nlohmann::json& r : j["results"]) {
+      if (r["status"] != "ok" || !r.contains("draws")) continue;
+      for (const auto& [k, v] : r["draws"].items()) {
+        if (drawn.contains(k)) drawn[k].push_back(v);
+      }
+    }
+    report.study = {{"summary", sum}, {"values", values}, {"draws", drawn}};
     std::string desc = fmt::format("seed {}; draws:", s.plan.seed);
     for (const Distribution& d : sc.uncertainty.entries) {
-      desc += fmt::format(" {} {} [{:g}, {:g}]", d.key, distribution_name(d.kind), d.p[0], d.p[1]);
+      desc += fmt::format(" {} {} [{:g}, {:g}]{}", d.key, distribution_name(d.kind), d.p[0], d.p[1],
+                          d.relative_to.empty() ? "" : " times " + d.relative_to);
+    }
+    for (const Correlation& c : sc.uncertainty.correlations) {
+      desc += fmt::format("; correlation of {} and {} {:g}", c.a, c.b, c.rho);
     }
     report.description = desc;
     for (std::size_t k = 0; k < order.size(); ++k) {

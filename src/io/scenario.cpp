@@ -1023,18 +1023,30 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
     alone.reachability = false;
     std::vector<Override> together = overrides;
     std::string moving, first_origin;
-    for (const Distribution& d : sc.uncertainty.entries) {
+    const std::vector<double> centres = sc.uncertainty.centres();
+    for (std::size_t i = 0; i < centres.size(); ++i) {
+      const Distribution& d = sc.uncertainty.entries[i];
+      const std::string at = d.relative_to.empty()
+                                 ? (d.kind == DistributionKind::uniform ? "midpoint" : "centre")
+                                 : fmt::format("centre relative to \"{}\"", d.relative_to);
       std::vector<Override> with = overrides;
-      with.push_back(make_override(d.key, toml_float(d.centre()),
+      // A relative entry with its references at their centres: the values it is drawn with.
+      for (std::size_t r = sc.uncertainty.reference.empty() ? i : sc.uncertainty.reference[i];
+           r < centres.size() && r != i; r = sc.uncertainty.reference[r]) {
+        const Distribution& ref = sc.uncertainty.entries[r];
+        with.push_back(make_override(ref.key, toml_float(centres[r]),
+                                     fmt::format("{} ([uncertainty] \"{}\" at its centre {})",
+                                                 ref.origin, ref.key, toml_float(centres[r]))));
+      }
+      with.push_back(make_override(d.key, toml_float(centres[i]),
                                    fmt::format("{} ([uncertainty] \"{}\" at its {} {})", d.origin,
-                                               d.key, d.kind == DistributionKind::uniform ? "midpoint" : "centre",
-                                               toml_float(d.centre()))));
+                                               d.key, at, toml_float(centres[i]))));
       parse_scenario(text, source, with, alone);
       if (!key_keeps_reachability(d.key)) {
         if (moving.empty()) first_origin = d.origin;
         together.push_back(with.back());
         moving += fmt::format("{}\"{}\" = {}", moving.empty() ? "" : ", ", d.key,
-                              toml_float(d.centre()));
+                              toml_float(centres[i]));
       }
     }
     if (together.size() > overrides.size()) {
@@ -1346,8 +1358,14 @@ nlohmann::json scenario_to_json(const Scenario& sc) {
   if (!sc.uncertainty.empty()) {
     json u = json::object();
     for (const Distribution& d : sc.uncertainty.entries) {
-      const std::size_t n = d.kind == DistributionKind::truncated_normal ? 4 : 2;
-      u[d.key] = {{distribution_name(d.kind), std::vector<double>(d.p.begin(), d.p.begin() + n)}};
+      u[d.key] = {{distribution_name(d.kind),
+                   std::vector<double>(d.p.begin(), d.p.begin() + static_cast<std::ptrdiff_t>(d.parameter_count()))}};
+      if (!d.relative_to.empty()) u[d.key]["relative_to"] = d.relative_to;
+    }
+    if (!sc.uncertainty.correlations.empty()) {
+      json c = json::array();
+      for (const Correlation& k : sc.uncertainty.correlations) c.push_back({k.a, k.b, k.rho});
+      u["correlation"] = c;
     }
     j["uncertainty"] = u;
   }

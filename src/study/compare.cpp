@@ -282,17 +282,22 @@ std::vector<double> metric_values(const CompareRun& r) {
   return v;
 }
 
-// summarize_runs (study.hpp) of the runs that ran.
-nlohmann::json summarize(const std::vector<const CompareRun*>& runs) {
+// summarize_runs (study.hpp) of the runs that ran, with the rank correlation of each metric
+// with each drawn key (draws[r]: run r's values of keys).
+nlohmann::json summarize(const std::vector<const CompareRun*>& runs,
+                         const std::vector<std::vector<double>>& draws,
+                         const std::vector<std::string>& keys) {
   std::vector<std::string> statuses;
-  std::vector<std::vector<double>> values;
+  std::vector<std::vector<double>> values, ran_draws;
   std::size_t healthy = 0, total = 0;
   std::map<std::string, std::size_t> violations;
-  for (const CompareRun* r : runs) {
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    const CompareRun* r = runs[k];
     if (!r->outcome.ran) continue;
     ++total;
     statuses.push_back(r->outcome.status);
     values.push_back(metric_values(*r));
+    ran_draws.push_back(draws[k]);
     const std::string& h = r->outcome.health;
     if (h == "healthy") {
       ++healthy;
@@ -316,6 +321,8 @@ nlohmann::json summarize(const std::vector<const CompareRun*>& runs) {
   nlohmann::json v = nlohmann::json::object();
   for (const auto& [name, n] : violations) v[name] = share(n);
   s["unhealthy"] = v;
+  s["rank_correlation"] =
+      rank_correlation_table(statuses, values, compare_metric_names(), ran_draws, keys);
   return s;
 }
 
@@ -372,11 +379,15 @@ nlohmann::json compare_json(const ComparePlan& plan, const CompareResult& result
     r["periods"] = run.outcome.metrics.periods;
     if (plan.runs > 0) {
       std::vector<const CompareRun*> runs;
+      std::vector<std::vector<double>> draws;
       for (std::size_t k = 0; k < plan.runs; ++k) {
         const CompareRun& m = result.montecarlo[e * plan.runs + k];
-        if (m.outcome.ran) runs.push_back(&m);
+        if (!m.outcome.ran) continue;
+        runs.push_back(&m);
+        draws.emplace_back();
+        study_job_overrides(plan.montecarlo[e], k, &draws.back());
       }
-      r["montecarlo"] = summarize(runs);
+      r["montecarlo"] = summarize(runs, draws, study_draw_keys(plan.montecarlo[e], 0));
     }
     rows.push_back(r);
   }

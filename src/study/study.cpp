@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <map>
 #include <cmath>
+#include <limits>
 #include <cstdlib>
 #include <fstream>
 #include <set>
@@ -18,14 +19,6 @@
 namespace cpmsim {
 
 namespace {
-
-// The draw stream of a key: FNV-1a of its name, so that adding an entry to [uncertainty]
-// leaves the draws of the others.
-std::uint64_t key_stream(const std::string& key) {
-  std::uint64_t h = 1469598103934665603ULL;
-  for (unsigned char c : key) h = (h ^ c) * 1099511628211ULL;
-  return h;
-}
 
 std::string number(double v) { return fmt::format("{}", v); }
 
@@ -287,10 +280,12 @@ std::vector<Override> study_job_overrides(const StudyPlan& plan, std::size_t job
   if (plan.runs == 0) return o;
   const std::size_t run = job % runs;
   Uncertainty buf;
-  for (const Distribution& d : point_uncertainty(plan, point, buf).entries) {
-    const double x = d.draw(plan.seed, run, key_stream(d.key));
-    if (draws != nullptr) draws->push_back(x);
-    const std::string v = toml_float(x);
+  const Uncertainty& u = point_uncertainty(plan, point, buf);
+  const std::vector<double> x = u.draw(plan.seed, run);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const Distribution& d = u.entries[i];
+    if (draws != nullptr) draws->push_back(x[i]);
+    const std::string v = toml_float(x[i]);
     o.push_back(make_override(
         d.key, v, fmt::format("{} ([uncertainty] \"{}\", run {} drew {})", d.origin, d.key, run, v)));
   }
@@ -683,6 +678,58 @@ nlohmann::json summarize_runs(const std::vector<std::string>& statuses,
   return s;
 }
 
+double rank_correlation(const std::vector<double>& x, const std::vector<double>& y) {
+  const std::size_t n = std::min(x.size(), y.size());
+  if (n < 3) return std::numeric_limits<double>::quiet_NaN();
+  const auto ranks = [n](const std::vector<double>& v) {
+    std::vector<std::size_t> idx(n);
+    for (std::size_t i = 0; i < n; ++i) idx[i] = i;
+    std::sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return v[a] < v[b]; });
+    std::vector<double> r(n);
+    for (std::size_t i = 0; i < n;) {
+      std::size_t j = i;
+      while (j + 1 < n && v[idx[j + 1]] == v[idx[i]]) ++j;
+      const double mid = 0.5 * static_cast<double>(i + j) + 1.0;
+      for (std::size_t k = i; k <= j; ++k) r[idx[k]] = mid;
+      i = j + 1;
+    }
+    return r;
+  };
+  const std::vector<double> rx = ranks(x), ry = ranks(y);
+  const double mean = 0.5 * static_cast<double>(n + 1);
+  double sxy = 0.0, sxx = 0.0, syy = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    sxy += (rx[i] - mean) * (ry[i] - mean);
+    sxx += (rx[i] - mean) * (rx[i] - mean);
+    syy += (ry[i] - mean) * (ry[i] - mean);
+  }
+  if (!(sxx > 0.0) || !(syy > 0.0)) return std::numeric_limits<double>::quiet_NaN();
+  return sxy / std::sqrt(sxx * syy);
+}
+
+nlohmann::json rank_correlation_table(const std::vector<std::string>& statuses,
+                                      const std::vector<std::vector<double>>& values,
+                                      const std::vector<std::string>& names,
+                                      const std::vector<std::vector<double>>& draws,
+                                      const std::vector<std::string>& keys) {
+  nlohmann::json table = nlohmann::json::object();
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    nlohmann::json row = nlohmann::json::object();
+    for (std::size_t k = 0; k < keys.size(); ++k) {
+      std::vector<double> x, y;
+      for (std::size_t r = 0; r < statuses.size(); ++r) {
+        if (statuses[r] != "ok" || k >= draws[r].size()) continue;
+        x.push_back(draws[r][k]);
+        y.push_back(values[r][i]);
+      }
+      const double rho = rank_correlation(x, y);
+      row[keys[k]] = std::isfinite(rho) ? nlohmann::json(rho) : nlohmann::json(nullptr);
+    }
+    table[names[i]] = row;
+  }
+  return table;
+}
+
 nlohmann::json summarize_study_rows(const nlohmann::json& rows, std::optional<double> spec) {
   const auto& names = study_metric_names();
   std::vector<std::string> statuses;
@@ -692,7 +739,22 @@ nlohmann::json summarize_study_rows(const nlohmann::json& rows, std::optional<do
   // An invalid draw's key: of the row's drawn keys, the one its message names first (the
   // reader's message names the key it refused); "other" when it names none.
   std::map<std::string, std::size_t> invalid_keys;
+  // The drawn values of each row, in the order of the first row's draws.
+  std::vector<std::string> keys;
+  std::vector<std::vector<double>> draws;
   for (const nlohmann::json& r : rows) {
+    if (keys.empty() && r.contains("draws")) {
+      for (const auto& [k, value] : r.at("draws").items()) {
+        (void)value;
+        keys.push_back(k);
+      }
+    }
+    std::vector<double> d;
+    for (const std::string& k : keys) {
+      if (!r.contains("draws") || !r.at("draws").contains(k)) break;
+      d.push_back(r.at("draws").at(k).get<double>());
+    }
+    draws.push_back(std::move(d));
     statuses.push_back(r.at("status").get<std::string>());
     if (statuses.back() == "invalid" && r.contains("draws")) {
       const std::string message = r.value("message", std::string());
@@ -743,6 +805,7 @@ nlohmann::json summarize_study_rows(const nlohmann::json& rows, std::optional<do
   nlohmann::json ik = nlohmann::json::object();
   for (const auto& [key, n] : invalid_keys) ik[key] = share(n);
   s["invalid_by_key"] = ik;
+  if (!keys.empty()) s["rank_correlation"] = rank_correlation_table(statuses, values, names, draws, keys);
   s["spec"] = spec ? nlohmann::json(*spec) : nlohmann::json(nullptr);
   s["meeting_spec"] = spec ? share(meeting) : nlohmann::json(nullptr);
   s["unhealthy_within_spec"] = spec ? share(unhealthy_meeting) : nlohmann::json(nullptr);

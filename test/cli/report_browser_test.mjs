@@ -239,6 +239,9 @@ const cmpReport = path.join(TMP, 'compare.html');
 r = run(['compare', cmpScenario, '--controllers', 'computed_torque,adaptive,sliding_mode', '--runs', '6',
   '--seed', '3', '--json', path.join(TMP, 'cmp.json'), '--csv', path.join(TMP, 'cmp.csv'), '--report', cmpReport]);
 check(`compare --report exits 0 (rc=${r.rc})`, r.rc === 0, r.stderr);
+// The same draws as compare's runs (same seed, run k draws the same values in any study).
+r = run(['montecarlo', cmpScenario, '--runs', '6', '--seed', '3', '--set', 'simulation.duration=0.5', '--csv', path.join(TMP, 'cmp_draws.csv')]);
+check(`montecarlo of compare's scenario exits 0 (rc=${r.rc})`, r.rc === 0, r.stderr);
 r = run(['simulate', cmpScenario, '--set', 'controller.type=adaptive', '--csv', path.join(TMP, 'cmp_adaptive.csv'),
   '--json', path.join(TMP, 'cmp_adaptive.json')]);
 check(`simulate of compare's adaptive law exits 0 (rc=${r.rc})`, r.rc === 0, r.stderr);
@@ -323,6 +326,68 @@ async function checkComparePage() {
     const paths = await page.evaluate((m) => document.querySelectorAll(`.histogram[data-metric="${m}"] path[data-law]`).length, m);
     check(`${N}: ${m}: the SVG draws ${laws.length} outlines (${paths})`, paths === laws.length);
   }
+
+  // The scatter of a metric against a drawn key: per law, the points (the key's draw in run k,
+  // the metric of the law's run k) of compare's CSV and montecarlo's draws; the table's rank
+  // correlations are the JSON's, which are Spearman's recomputed here from the same pairs.
+  const draws = readCsv(path.join(TMP, 'cmp_draws.csv')).cols;
+  const spearman = (x, y) => {
+    const ranks = (v) => {
+      const o = v.map((_, i) => i).sort((a, b) => v[a] - v[b]);
+      const rk = new Array(v.length);
+      for (let i = 0; i < o.length;) {
+        let j = i;
+        while (j + 1 < o.length && v[o[j + 1]] === v[o[i]]) j++;
+        for (let k = i; k <= j; k++) rk[o[k]] = (i + j) / 2 + 1;
+        i = j + 1;
+      }
+      return rk;
+    };
+    const a = ranks(x), b = ranks(y), n = x.length;
+    const ma = a.reduce((p, q) => p + q, 0) / n, mb = b.reduce((p, q) => p + q, 0) / n;
+    let sab = 0, saa = 0, sbb = 0;
+    for (let i = 0; i < n; i++) [sab, saa, sbb] = [sab + (a[i] - ma) * (b[i] - mb), saa + (a[i] - ma) ** 2, sbb + (b[i] - mb) ** 2];
+    return saa > 0 && sbb > 0 ? sab / Math.sqrt(saa * sbb) : null;
+  };
+  const pairsOf = (law, metric, key) => csvText.slice(1).map((l) => l.split(','))
+    .filter((f) => f[head.indexOf('controller')] === law && f[head.indexOf('run')] !== '' && f[head.indexOf('status')] === 'ok')
+    .map((f) => [draws[key][Number(f[head.indexOf('run')])], Number(f[head.indexOf(metric)])]);
+  const keys = ['plant.friction.coulomb', 'plant.friction.viscous', 'plant.m3', 'plant.m4'];
+  for (const law of cmpJson.results) {
+    for (const m of metrics) {
+      for (const k of keys) {
+        const p = pairsOf(law.controller, m, k);
+        const want = spearman(p.map((x) => x[0]), p.map((x) => x[1]));
+        const got = law.montecarlo.rank_correlation[m][k];
+        check(`${N}: ${law.controller}: rank correlation of ${m} with ${k} = Spearman's of the CSV's pairs (${got})`,
+          (got === null) === (want === null) && (got === null || Math.abs(got - want) <= 1e-12), `${got} vs ${want}`);
+      }
+    }
+  }
+  const checkScatter = async (what) => {
+    const sc = await page.evaluate(() => window.cpmsimReport.scatter);
+    if (!sc) return check(`${N}: ${what}: a scatter`, false);
+    check(`${N}: ${what}: one point series per law`, JSON.stringify(sc.series.map((x) => x.label)) === JSON.stringify(cmpJson.results.map((x) => x.controller)));
+    for (const sr of sc.series) {
+      const want = pairsOf(sr.label, sc.metric, sc.key).map(String).sort();
+      const got = sr.points.map(String).sort();
+      check(`${N}: ${what}: ${sr.label}: the points (${sc.key}, ${sc.metric}) are the CSV's runs (${got.length})`,
+        got.length > 0 && JSON.stringify(got) === JSON.stringify(want), `${got.slice(0, 2)} vs ${want.slice(0, 2)}`);
+    }
+    const circles = await page.evaluate(() => document.querySelectorAll('[data-plot="compare-scatter"] circle').length);
+    check(`${N}: ${what}: the SVG draws every point (${circles})`, circles === sc.series.reduce((a, x) => a + x.points.length, 0));
+    return sc;
+  };
+  const first = await checkScatter('the scatter shown first');
+  // It opens on the pair of largest |rho|.
+  let best = 0;
+  for (const law of cmpJson.results) for (const m of metrics) for (const k of keys) best = Math.max(best, Math.abs(law.montecarlo.rank_correlation[m][k] || 0));
+  check(`${N}: the scatter opens on the pair of largest |rank correlation| (${best})`, first &&
+    cmpJson.results.some((l) => Math.abs(l.montecarlo.rank_correlation[first.metric][first.key] || 0) === best));
+  const other = first && first.key === 'plant.m3' ? 'plant.m4' : 'plant.m3';
+  await page.click(`[data-table="compare-scatter"] td[data-key="${other}"]`);
+  const second = await checkScatter(`after a click on ${other}`);
+  check(`${N}: a click on a cell plots that key`, second && second.key === other);
   check(`${N}: no console errors`, consoleErrors.length === 0, consoleErrors.join('\n'));
   await page.close();
 }

@@ -191,6 +191,61 @@ assert s["meeting_spec"] == share, (s["meeting_spec"], share)
 assert s["stopped"] == sum(1 for r in rows if r["status"] not in ("ok", "invalid", "error")) / 40
 PY
 result "montecarlo summary = mean, sd, percentiles and the spec share recomputed from the CSV" $?
+"$PY" - "$TMP/mc1.json" "$TMP/mc1.csv" <<'PY' 2>>"$TMP/err"
+# Spearman's rank correlation of every metric with every drawn key, recomputed from the CSV
+# (Pearson's correlation of the mid-ranks, over the runs that ended ok).
+import csv, json, math, sys
+s = json.load(open(sys.argv[1]))["summary"]; rows = [r for r in csv.DictReader(open(sys.argv[2])) if r["status"] == "ok"]
+def ranks(v):
+    order = sorted(range(len(v)), key=lambda i: v[i]); r = [0.0] * len(v); i = 0
+    while i < len(v):
+        j = i
+        while j + 1 < len(v) and v[order[j + 1]] == v[order[i]]: j += 1
+        for k in range(i, j + 1): r[order[k]] = (i + j) / 2 + 1
+        i = j + 1
+    return r
+def spearman(x, y):
+    a, b = ranks(x), ranks(y); ma, mb = sum(a) / len(a), sum(b) / len(b)
+    sab = sum((p - ma) * (q - mb) for p, q in zip(a, b))
+    saa = sum((p - ma) ** 2 for p in a); sbb = sum((q - mb) ** 2 for q in b)
+    return None if saa == 0 or sbb == 0 else sab / math.sqrt(saa * sbb)
+table = s["rank_correlation"]
+assert sorted(table["position_rsme"]) == ["plant.m3", "plant.m4"], table["position_rsme"]
+n = 0
+for metric, row in table.items():
+    assert metric in rows[0], metric
+    for key, got in row.items():
+        want = spearman([float(r[key]) for r in rows], [float(r[metric]) for r in rows])
+        assert (got is None) == (want is None) and (got is None or abs(got - want) <= 1e-12), (metric, key, got, want)
+        n += 1
+assert n == 2 * len(table) and len(table) >= 6, n
+assert table["position_rsme"]["plant.m4"] > 0.9
+PY
+result "montecarlo: the summary's rank correlations (every metric, every drawn key) = Spearman's from the CSV" $?
+# A breakaway drawn relative to the drawn coulomb cannot fall below it (absolute draws of the two
+# made invalid runs), and a correlated pair draws together.
+REL="$TMP/mc_relative.toml"
+printf '[controller]\ntype = "pd_gravity"\n[simulation]\nduration = %s\n[uncertainty]\n"plant.friction.coulomb" = {uniform = [1, 4]}\n"plant.friction.breakaway" = {relative_to = "plant.friction.coulomb", uniform = [1.1, 1.5]}\n"plant.m4" = {normal = [0.8, 0.2]}\ncorrelation = [["plant.m4", "plant.friction.coulomb", 0.8]]\n' "$MC_DURATION" >"$REL"
+run montecarlo "$REL" --runs 40 --seed 3 --csv "$TMP/rel.csv" --json "$TMP/rel.json"
+[ $RC -eq 0 ] && "$PY" - "$TMP/rel.csv" "$TMP/rel.json" <<'PY' 2>>"$TMP/err"
+import csv, json, sys
+rows = list(csv.DictReader(open(sys.argv[1]))); s = json.load(open(sys.argv[2]))["summary"]
+assert len(rows) == 40 and all(r["status"] == "ok" for r in rows), [r["message"] for r in rows if r["status"] != "ok"]
+c = [float(r["plant.friction.coulomb"]) for r in rows]; b = [float(r["plant.friction.breakaway"]) for r in rows]
+m4 = [float(r["plant.m4"]) for r in rows]
+assert all(1 <= x <= 4 for x in c) and all(1.1 - 1e-12 <= y / x <= 1.5 + 1e-12 for x, y in zip(c, b))
+rank = lambda v: [sorted(v).index(x) for x in v]
+a, d = rank(m4), rank(c); n = len(a)
+rho = 1 - 6 * sum((x - y) ** 2 for x, y in zip(a, d)) / (n * (n * n - 1))
+# the copula's (6 / pi) asin(0.4) = 0.79; independent draws give 0 +- 0.16
+assert rho > 0.5, rho
+assert s["invalid"] == 0
+PY
+result "montecarlo: breakaway relative_to coulomb stays in [1.1, 1.5] x coulomb; m4 and coulomb correlated" $?
+printf '[uncertainty]\n"plant.friction.breakaway" = {relative_to = "plant.friction.coulomb", uniform = [1.1, 1.5]}\n' >"$TMP/bad_rel.toml"
+run montecarlo "$TMP/bad_rel.toml" --runs 3
+[ $RC -eq 2 ] && grep -q "bad_rel.toml:2:1" "$TMP/err" && grep -q 'relative_to = "plant.friction.coulomb" is not an entry of \[uncertainty\]' "$TMP/err"
+result "[uncertainty] relative_to a key it does not draw: exit 2 naming the file, line and key" $?
 "$PY" - "$TMP/mc1.csv" <<'PY' 2>>"$TMP/err"
 # A payload the model does not know raises the tracking error of PD + gravity (its gravity
 # compensation is the model's: the sag is about (m4 - 0.3) g / Kp): the error grows with the

@@ -1326,6 +1326,52 @@ TEST(ScenarioBaseParameters, JsonEchoesWhatTheModelIs) {
   EXPECT_EQ(j["controller"]["friction_smoothing"], 1e-3);
 }
 
+// [uncertainty]'s relative entries and correlations as read, and their errors located.
+TEST(ScenarioParse, UncertaintyRelativeEntriesAndCorrelations) {
+  const Scenario sc = parse_scenario(
+      "[uncertainty]\n\"plant.friction.coulomb\" = {uniform = [1, 4]}\n"
+      "\"plant.friction.breakaway\" = {relative_to = \"plant.friction.coulomb\", uniform = [1.1, 1.5]}\n"
+      "\"plant.m4\" = {normal = [0.8, 0.2]}\n"
+      "correlation = [[\"plant.m4\", \"plant.friction.coulomb\", 0.6]]\n",
+      "sc.toml");
+  ASSERT_EQ(sc.uncertainty.entries.size(), 3u);
+  // In the order of their keys: breakaway, coulomb, m4.
+  const Distribution& b = sc.uncertainty.entries[0];
+  EXPECT_EQ(b.key, "plant.friction.breakaway");
+  EXPECT_EQ(b.relative_to, "plant.friction.coulomb");
+  EXPECT_EQ(b.kind, DistributionKind::uniform);
+  ASSERT_EQ(sc.uncertainty.correlations.size(), 1u);
+  EXPECT_EQ(sc.uncertainty.correlations[0].a, "plant.m4");
+  EXPECT_EQ(sc.uncertainty.correlations[0].rho, 0.6);
+  EXPECT_EQ(sc.uncertainty.correlations[0].origin, "sc.toml:5:16");
+  // The centres the reader checks: the breakaway at 1.3 times the coulomb's midpoint 2.5.
+  EXPECT_DOUBLE_EQ(sc.uncertainty.centres()[0], 1.3 * 2.5);
+  EXPECT_TRUE(ThrowsInputErrorWith(
+      "[uncertainty]\n\"plant.m4\" = {relative_to = \"plant.m3\", normal = [1, 0.1]}\n",
+      {"sc.toml:2:1", "uncertainty.\"plant.m4\"", "relative_to = \"plant.m3\" is not an entry"}));
+  EXPECT_TRUE(ThrowsInputErrorWith(
+      "[uncertainty]\n\"plant.m4\" = {relative_to = 3, normal = [1, 0.1]}\n",
+      {"sc.toml:2:1", "relative_to expects a key of [uncertainty] as a string"}));
+  EXPECT_TRUE(ThrowsInputErrorWith(
+      "[uncertainty]\n\"plant.m4\" = {relative_to = \"plant.m3\"}\n",
+      {"sc.toml:2:1", "expected one distribution"}));
+  EXPECT_TRUE(ThrowsInputErrorWith(
+      "[uncertainty]\n\"plant.m4\" = {normal = [1, 0.1], uniform = [1, 2]}\n",
+      {"sc.toml:2:1", "expected one distribution"}));
+  EXPECT_TRUE(ThrowsInputErrorWith(
+      "[uncertainty]\n\"plant.m4\" = {normal = [1, 0.1]}\ncorrelation = [[\"plant.m4\", 0.5]]\n",
+      {"sc.toml:3:16", "uncertainty.correlation", "[\"KEY_A\", \"KEY_B\", rho] triples"}));
+  EXPECT_TRUE(ThrowsInputErrorWith(
+      "[uncertainty]\n\"plant.m4\" = {normal = [1, 0.1]}\n\"plant.m3\" = {normal = [0.2, 0.01]}\n"
+      "correlation = [[\"plant.m4\", \"plant.m3\", 1.5]]\n",
+      {"sc.toml:4:16", "is 1.5; expected a number in (-1, 1)"}));
+  // A breakaway drawn relative to the coulomb cannot fall below it: its centre is checked.
+  EXPECT_TRUE(ThrowsInputErrorWith(
+      "[uncertainty]\n\"plant.friction.coulomb\" = {uniform = [1, 4]}\n"
+      "\"plant.friction.breakaway\" = {relative_to = \"plant.friction.coulomb\", uniform = [0.5, 0.9]}\n",
+      {"sc.toml:3:1", "centre relative to \"plant.friction.coulomb\""}));
+}
+
 // scenario_to_toml reads back to the same scenario (compared through scenario_to_json) for every
 // example file and for scenarios using the new keys.
 TEST(ScenarioToToml, ReadsBackToTheSameScenario) {
@@ -1338,7 +1384,11 @@ TEST(ScenarioToToml, ReadsBackToTheSameScenario) {
                     "[simulation]\ncontrol_rate = 1000\n[sensors]\nposition_resolution = 1e-6\n"
                     "velocity = \"difference\"\n"},
       {"inherit.toml", "[robot]\nB = 0.11\n[actuators]\nmax_force = inf\n"},
-      {"uncertain.toml", "[uncertainty]\n\"plant.m4\" = {normal = [1.3, 0.1]}\n"}};
+      {"uncertain.toml", "[uncertainty]\n\"plant.m4\" = {normal = [1.3, 0.1]}\n"},
+      {"related.toml", "[uncertainty]\n\"plant.friction.coulomb\" = {uniform = [1, 4]}\n"
+                       "\"plant.friction.breakaway\" = {relative_to = \"plant.friction.coulomb\", "
+                       "uniform = [1.1, 1.5]}\n\"plant.m4\" = {normal = [0.8, 0.2]}\n"
+                       "correlation = [[\"plant.m4\", \"plant.friction.coulomb\", 0.6]]\n"}};
   for (const auto& entry : fs::directory_iterator(fs::path(CPMSIM_SOURCE_DIR) / "scenarios")) {
     if (entry.path().extension() != ".toml") continue;
     texts.emplace_back(entry.path().filename().string(), read_scenario_text(entry.path()));

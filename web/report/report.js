@@ -1316,6 +1316,120 @@
       box.append(svg);
       g.append(box);
     }
+    if (st.draws) {
+      scatterPanel(s, {
+        id: 'study-scatter',
+        metrics: Object.keys(st.values),
+        keys: Object.keys(st.draws),
+        series: [{ label: 'runs', color: runColor(0), values: st.values, draws: st.draws, rho: st.summary.rank_correlation }],
+      });
+    }
+  }
+
+  // Each metric against each drawn key: the rank correlation table (Spearman's, from the
+  // summary's rank_correlation) and the scatter of the pair chosen in it. `spec`: {id, metrics,
+  // keys, series: [{label, color, values: {metric: [...]}, draws: {key: [...]}, rho: {metric:
+  // {key: r}}}]}: with one series the table has a row a metric; with several, a row a series for
+  // the chosen metric. R.scatter holds what is drawn ({metric, key, series: [{label, points}]}).
+  function scatterPanel(s, spec) {
+    const keys = spec.keys.filter((k) => spec.series.some((sr) => (sr.draws[k] || []).length > 0));
+    if (keys.length === 0) return;
+    const box = el('div', { class: 'scatter', 'data-plot': spec.id });
+    s.append(box);
+    box.append(el('h3', { text: 'Metrics against the drawn keys' }));
+    box.append(el('p', { class: 'hint', text: 'Spearman\'s rank correlation of each metric with each drawn key over the runs that ended ok ' +
+      '(+1: the metric rises with the key, 0: no monotone link); click a cell to plot the pair.' }));
+    const pick = { metric: null, key: null };
+    let best = -1;
+    for (const m of spec.metrics) {
+      for (const k of keys) {
+        for (const sr of spec.series) {
+          const r = sr.rho && sr.rho[m] ? sr.rho[m][k] : null;
+          if (r != null && Math.abs(r) > best) [best, pick.metric, pick.key] = [Math.abs(r), m, k];
+        }
+      }
+    }
+    if (pick.metric == null) [pick.metric, pick.key] = [spec.metrics[0], keys[0]];
+    const tableWrap = el('div', { class: 'table-wrap' });
+    const plotWrap = el('div');
+    box.append(tableWrap, plotWrap);
+    const cell = (sr, m, k) => {
+      const r = sr.rho && sr.rho[m] ? sr.rho[m][k] : null;
+      const td = el('td', { text: r == null ? '–' : fmt(r, 3), 'data-metric': m, 'data-key': k, class: 'pick' });
+      if (m === pick.metric && k === pick.key) td.classList.add('chosen');
+      td.addEventListener('click', () => {
+        [pick.metric, pick.key] = [m, k];
+        draw();
+      });
+      return td;
+    };
+    function table() {
+      const t = el('table', { class: 'metrics', 'data-table': spec.id });
+      const several = spec.series.length > 1;
+      t.append(el('thead', {}, el('tr', {}, el('th', { text: several ? `law (${pick.metric})` : 'metric' }), ...keys.map((k) => el('th', { text: k })))));
+      const body = el('tbody');
+      if (several) {
+        for (const sr of spec.series) {
+          body.append(el('tr', { 'data-run': sr.label }, el('td', {}, el('span', { class: 'swatch', style: `background:${sr.color}` }), sr.label),
+            ...keys.map((k) => cell(sr, pick.metric, k))));
+        }
+      } else {
+        for (const m of spec.metrics) body.append(el('tr', {}, el('td', { text: m }), ...keys.map((k) => cell(spec.series[0], m, k))));
+      }
+      t.append(body);
+      return t;
+    }
+    function draw() {
+      tableWrap.replaceChildren(table());
+      const W = 620, H = 300, padL = 64, padR = 14, padT = 12, padB = 44;
+      const svg = svgEl('svg', { viewBox: `0 0 ${W} ${H}`, width: '100%', role: 'img' });
+      const drawn = { metric: pick.metric, key: pick.key, series: [] };
+      const pts = spec.series.map((sr) => {
+        const x = sr.draws[pick.key] || [], y = sr.values[pick.metric] || [];
+        const p = [];
+        for (let i = 0; i < Math.min(x.length, y.length); i++) if (x[i] != null && y[i] != null) p.push([x[i], y[i]]);
+        return p;
+      });
+      const all = pts.flat();
+      if (all.length > 0) {
+        const span = (v) => {
+          const lo = Math.min(...v), hi = Math.max(...v);
+          return hi > lo ? [lo, hi] : [lo - 1, hi + 1];
+        };
+        const [x0, x1] = span(all.map((p) => p[0]));
+        const [y0, y1] = span(all.map((p) => p[1]));
+        const X = (v) => padL + ((W - padL - padR) * (v - x0)) / (x1 - x0);
+        const Y = (v) => H - padB - ((H - padT - padB) * (v - y0)) / (y1 - y0);
+        svg.append(svgEl('line', { x1: padL, y1: H - padB, x2: W - padR, y2: H - padB, stroke: 'currentColor' }));
+        svg.append(svgEl('line', { x1: padL, y1: padT, x2: padL, y2: H - padB, stroke: 'currentColor' }));
+        const text = (x, y, t, a) => {
+          const tx = svgEl('text', { x, y, 'text-anchor': a, 'font-size': 12, fill: 'currentColor' });
+          tx.textContent = t;
+          svg.append(tx);
+        };
+        text(padL, H - padB + 16, fmt(x0), 'start');
+        text(W - padR, H - padB + 16, fmt(x1), 'end');
+        text((padL + W - padR) / 2, H - 8, pick.key, 'middle');
+        text(padL - 4, H - padB, fmt(y0), 'end');
+        text(padL - 4, padT + 10, fmt(y1), 'end');
+        text(padL + 6, padT + 10, pick.metric, 'start');
+        pts.forEach((p, k) => {
+          const sr = spec.series[k];
+          for (const [x, y] of p) {
+            svg.append(svgEl('circle', { cx: X(x), cy: Y(y), r: 2.5, fill: sr.color, 'fill-opacity': 0.7, 'data-law': sr.label }));
+          }
+          drawn.series.push({ label: sr.label, points: p });
+        });
+      }
+      plotWrap.replaceChildren(svg);
+      if (spec.series.length > 1) {
+        const legend = el('div', { class: 'legend' });
+        for (const sr of spec.series) legend.append(el('span', {}, el('span', { class: 'swatch', style: `background:${sr.color}` }), sr.label));
+        plotWrap.append(legend);
+      }
+      R.scatter = drawn;
+    }
+    draw();
   }
 
   // The estimates of a law with a state (the adaptive law's theta_hat: run.state_names, trace
@@ -1434,6 +1548,16 @@
         legend.append(el('span', {}, el('span', { class: 'swatch', style: `background:${colour(l.label, k)}` }), l.label)));
       box.append(legend);
       g.append(box);
+    }
+    const keys = [...new Set(C.laws.flatMap((l) => Object.keys(l.draws || {})))];
+    if (keys.length > 0) {
+      scatterPanel(s, {
+        id: 'compare-scatter',
+        metrics: C.metrics,
+        keys,
+        series: C.laws.map((l, k) => ({ label: l.label, color: colour(l.label, k), values: l.values, draws: l.draws || {},
+          rho: l.summary ? l.summary.rank_correlation : null })),
+      });
     }
   }
 

@@ -153,7 +153,8 @@ const std::vector<std::string>& compare_metric_names();
 /// `results`, one per entry: its label, type, friction_compensation, gains (kp, kd; lambda for
 /// adaptive and sliding_mode, whose kp is lambda kd), status and metrics on the scenario as written,
 /// and with runs `montecarlo` (summarize_runs of study.hpp): per metric n, mean, sd, p5, p50,
-/// p95, min, max over the runs that ended ok, and the shares that stopped or were invalid.
+/// p95, min, max over the runs that ended ok, the shares that stopped or were invalid, and
+/// "rank_correlation": each metric's with each drawn key over those runs (rank_correlation_table).
 nlohmann::json compare_json(const ComparePlan& plan, const CompareResult& result);
 
 /// CSV: one line per run, the nominal ones first (run empty), then the Monte Carlo runs by

@@ -125,6 +125,19 @@ nlohmann::json summarize_runs(const std::vector<std::string>& statuses,
                               const std::vector<std::vector<double>>& values,
                               const std::vector<std::string>& names);
 
+/// Spearman's rank correlation of the pairs (x[i], y[i]): Pearson's correlation of their ranks,
+/// ties at their mean rank. NaN for fewer than three pairs or a side whose values are all equal.
+double rank_correlation(const std::vector<double>& x, const std::vector<double>& y);
+
+/// The rank correlation of each metric with each drawn key over the runs that ended ok:
+/// {names[i]: {keys[k]: rho, or null where undefined}}. statuses and values as summarize_runs;
+/// draws[r] run r's drawn values in the order of keys.
+nlohmann::json rank_correlation_table(const std::vector<std::string>& statuses,
+                                      const std::vector<std::vector<double>>& values,
+                                      const std::vector<std::string>& names,
+                                      const std::vector<std::vector<double>>& draws,
+                                      const std::vector<std::string>& keys);
+
 /// Summary of the rows of a study (JSON rows as study_json writes them): summarize_runs of
 /// their statuses and study_metric_names, with "spec" and "meeting_spec": per metric the count,
 /// mean, standard deviation (n - 1), 5/50/95th percentiles (linear between order statistics) over
@@ -132,6 +145,8 @@ nlohmann::json summarize_runs(const std::vector<std::string>& statuses,
 /// spec; null without a spec), that stopped on a safety status, and that were invalid, with
 /// "invalid_by_key": the share of the runs whose draw was invalid, by the drawn key its message
 /// names first ("other" when none; {} without invalid draws): invalid draws are in no statistic.
+/// Rows with draws (a Monte Carlo study's) add "rank_correlation" (rank_correlation_table of the
+/// metrics against the keys of the first row's draws).
 nlohmann::json summarize_study_rows(const nlohmann::json& rows, std::optional<double> spec);
 
 /// The metrics a study writes per row, in column order: position_rsme, velocity_rsme,
