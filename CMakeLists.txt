@@ -97,6 +97,7 @@ set(CPMSIM_LIBRARIES cpmsim_core cpmsim)
 
 add_library(cpmsim_core
   src/numeric.cpp
+  src/version.cpp
   src/model/model.cpp
   src/kinematics/kinematics.cpp
   src/dynamics/dynamics.cpp
@@ -115,6 +116,8 @@ add_library(cpmsim_core
   src/sim/moves.cpp
   src/sim/chattering.cpp)
 add_library(cpmsim::core ALIAS cpmsim_core)
+# The one place the version is written: project() above.
+set_property(SOURCE src/version.cpp APPEND PROPERTY COMPILE_DEFINITIONS CPMSIM_VERSION="${PROJECT_VERSION}")
 set_target_properties(cpmsim_core PROPERTIES EXPORT_NAME core)
 target_include_directories(cpmsim_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -198,7 +201,7 @@ if(CPMSIM_BUILD_CLI)
   add_executable(cpmsim_cli app/main.cpp app/commands.cpp app/study_commands.cpp
                             app/mujoco_commands.cpp app/sweep_commands.cpp app/mpi_study.cpp
                             app/identify_commands.cpp app/compare_commands.cpp
-                            app/anfis_commands.cpp)
+                            app/anfis_commands.cpp app/provenance.cpp)
   target_link_libraries(cpmsim_cli PRIVATE cpmsim::cpmsim CLI11::CLI11 fmt::fmt)
   # MPI (Debian: openmpi-bin, libopenmpi-dev) for `mpirun -np N cpmsim sweep|montecarlo`; only
   # the CLI links it (app/mpi_study.cpp), the library stays free of it.

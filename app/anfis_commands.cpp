@@ -12,6 +12,7 @@
 #include "cpmsim/io/json.hpp"
 #include "cpmsim/io/output.hpp"
 #include "cpmsim/io/scenario.hpp"
+#include "provenance.hpp"
 
 namespace cpmsim::cli {
 
@@ -122,7 +123,7 @@ int run_train_anfis(const TrainAnfisArgs& args) {
     j["best_epoch"] = model.best_epoch;
     j["epochs_run"] = model.epochs_run;
     j["evaluations"] = evaluations;
-    write_file_atomic(args.json, j.dump(2) + "\n");
+    write_file_atomic(args.json, stamped(j).dump(2) + "\n");
   }
   return kOk;
 }

@@ -8,6 +8,7 @@
 
 #include "cpmsim/cpmsim.hpp"
 #include "mujoco_commands.hpp"
+#include "provenance.hpp"
 
 namespace cpmsim::cli {
 
@@ -197,7 +198,7 @@ int run_table3(const Table3Args& args) {
     j["results"] = out_rows;
     j["conclusions"] = conclusions;
     j["warnings"] = warnings;
-    files.emplace_back(args.json, j.dump(2) + "\n");
+    files.emplace_back(args.json, stamped(j).dump(2) + "\n");
   }
   if (!args.csv_dir.empty()) {
     for (const Table3Result& r : rows) {
@@ -210,6 +211,7 @@ int run_table3(const Table3Args& args) {
     const Scenario sc = paper_scenario();
     const Model model(sc.robot);
     ReportInput report;
+    report.command = recorded_command();
     report.title = "Table 3, reproduced: the four controllers of the paper on its circle";
     report.description = fmt::format(
         "cpmsim table3: Elkady et al., Section 5; RK4 dt = {} s, {} Hz samples, |F| <= {} N",
@@ -300,13 +302,14 @@ int run_simulate(const SimulateArgs& args) {
   std::vector<std::pair<std::filesystem::path, std::string>> files;
   if (!args.json.empty()) {
     files.emplace_back(args.json,
-                       simulate_document(sc, job.plant, res, warnings, &health).dump(2) + "\n");
+                       stamped(simulate_document(sc, job.plant, res, warnings, &health)).dump(2) + "\n");
   }
   if (!args.csv.empty()) files.emplace_back(args.csv, trace_to_csv(res.trace));
   if (!args.sizing_csv.empty()) files.emplace_back(args.sizing_csv, sizing_to_csv(m));
   if (!args.moves_csv.empty()) files.emplace_back(args.moves_csv, moves_to_csv(moves));
   if (!args.report.empty()) {
     ReportInput report;
+    report.command = recorded_command();
     report.title = fmt::format("{}: {} on a {} trajectory", sc.source,
                                controller_name(sc.controller.type), sc.trajectory.type_name());
     report.description = fmt::format("cpmsim simulate {}; status {}", args.scenario,
@@ -453,7 +456,7 @@ int run_kinematics(const KinematicsArgs& args) {
     }
     out["singular_limbs"] = singular;
     out["singularity_margin"] = margin;
-    write_file_atomic(args.json, out.dump(2) + "\n");
+    write_file_atomic(args.json, stamped(out).dump(2) + "\n");
   }
   return kOk;
 }

@@ -11,6 +11,7 @@
 #include "cpmsim/cpmsim.hpp"
 #include "cpmsim/study/compare.hpp"
 #include "study_commands.hpp"
+#include "provenance.hpp"
 
 namespace cpmsim::cli {
 
@@ -129,11 +130,12 @@ int run_compare(const CompareArgs& args) {
   fmt::print(summary(), "\n{} runs in {:.2f} s\n", result.ran, seconds);
 
   std::vector<std::pair<std::filesystem::path, std::string>> files;
-  if (!args.json.empty()) files.emplace_back(args.json, j.dump(2) + "\n");
+  if (!args.json.empty()) files.emplace_back(args.json, stamped(j).dump(2) + "\n");
   if (!args.csv.empty()) files.emplace_back(args.csv, compare_csv(plan, result));
   if (!args.report.empty()) {
     const Model model(sc.robot);
     ReportInput report;
+    report.command = recorded_command();
     report.title = fmt::format("cpmsim compare: {} laws on {}", plan.entries.size(), sc.source);
     report.description = fmt::format("{}; +fc: with friction compensation", describe(sc.plant, sc.simulation.dt));
     report.model = &model;

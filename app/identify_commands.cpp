@@ -12,6 +12,7 @@
 #include "cpmsim/io/json.hpp"
 #include "cpmsim/io/output.hpp"
 #include "cpmsim/io/scenario.hpp"
+#include "provenance.hpp"
 
 namespace cpmsim::cli {
 
@@ -166,7 +167,7 @@ int run_identify(const IdentifyArgs& args) {
                        {"std_ratio_min", ratio_min},
                        {"std_ratio_max", ratio_max}};
     j["warnings"] = r.warnings;
-    write_file_atomic(args.json, j.dump(2) + "\n");
+    write_file_atomic(args.json, stamped(j).dump(2) + "\n");
   }
   return kOk;
 }
@@ -283,7 +284,7 @@ int run_excite(const ExciteArgs& args) {
       return scenario_to_json(with).at("trajectory");
     }();
     j["warnings"] = warnings;
-    files.emplace_back(args.json, j.dump(2) + "\n");
+    files.emplace_back(args.json, stamped(j).dump(2) + "\n");
   }
   write_files_atomic(files);
   return kOk;

@@ -23,7 +23,9 @@
 #include "identify_commands.hpp"
 #include "anfis_commands.hpp"
 #include "cpmsim/error.hpp"
+#include "cpmsim/version.hpp"
 #include "cpmsim/io/output.hpp"
+#include "provenance.hpp"
 
 namespace {
 
@@ -228,7 +230,7 @@ int main(int argc, char** argv) {
   CLI::App app{"cpmsim: model, control and simulation of the 3-PRRR Cartesian Parallel "
                "Manipulator (Kim & Tsai; Elkady et al.)"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "cpmsim 0.1.0");
+  app.set_version_flag("--version", std::string("cpmsim ") + cpmsim::version());
 
   Table3Args t3;
   CLI::App* table3 = app.add_subcommand(
@@ -649,6 +651,7 @@ int main(int argc, char** argv) {
     print_usage_error(app, e, argc, argv);
     return kBadInput;
   }
+  set_recorded_command(recorded_command(std::vector<std::string>(argv + 1, argv + argc)));
   try {
     for (const CLI::App* sub : app.get_subcommands()) {
       check_distinct_files(*sub);

@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "cpmsim/cpmsim.hpp"
+#include "provenance.hpp"
 
 namespace cpmsim::cli {
 
@@ -336,7 +337,7 @@ int run_validate(const ValidateArgs& args) {
                                  link2_mass_name(rep.judged))
                    : fmt::format("DISAGREEMENT beyond the stated tolerances ({} link 2, see above).",
                                  link2_mass_name(rep.judged)));
-  if (!args.json.empty()) write_file_atomic(args.json, out.dump(2) + "\n");
+  if (!args.json.empty()) write_file_atomic(args.json, stamped(out).dump(2) + "\n");
   if (!rep.all_complete) return kSafetyStop;
   return agree ? kOk : kDisagreement;
 }

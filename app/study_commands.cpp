@@ -13,6 +13,7 @@
 #include "commands.hpp"
 #include "cpmsim/cpmsim.hpp"
 #include "mujoco_commands.hpp"
+#include "provenance.hpp"
 
 namespace cpmsim::cli {
 
@@ -62,6 +63,7 @@ void write_study_report(const std::string& path, const std::filesystem::path& as
   }
   const Model model(sc.robot);
   ReportInput report;
+  report.command = recorded_command();
   report.title = title;
   report.description = fmt::format("{}; {}", sc.source, describe(sc.plant, sc.simulation.dt));
   report.model = &model;
@@ -87,7 +89,7 @@ Scenario with_plant(Scenario sc, const std::string& plant, const std::string& li
 // their layout).
 
 void write_json(const std::string& path, const nlohmann::json& j) {
-  if (!path.empty()) write_file_atomic(path, j.dump(2) + "\n");
+  if (!path.empty()) write_file_atomic(path, stamped(j).dump(2) + "\n");
 }
 
 }  // namespace

@@ -15,6 +15,7 @@
 #include "cpmsim/cpmsim.hpp"
 #include "mpi_study.hpp"
 #include "study_commands.hpp"
+#include "provenance.hpp"
 
 namespace cpmsim::cli {
 
@@ -205,7 +206,7 @@ int run_sweep(const SweepArgs& args) {
   std::vector<std::pair<std::filesystem::path, std::string>> files;
   if (!args.csv.empty()) files.emplace_back(args.csv, study_csv(s.plan, s.outcomes));
   if (!args.json.empty()) {
-    files.emplace_back(args.json, study_json(s.plan, s.outcomes, json_schema::sweep).dump(2) + "\n");
+    files.emplace_back(args.json, stamped(study_json(s.plan, s.outcomes, json_schema::sweep)).dump(2) + "\n");
   }
   write_files_atomic(files);
   if (s.cancelled) {
@@ -279,7 +280,7 @@ int run_montecarlo(const SweepArgs& args) {
   print_counts(s);
   std::vector<std::pair<std::filesystem::path, std::string>> files;
   if (!args.csv.empty()) files.emplace_back(args.csv, study_csv(s.plan, s.outcomes));
-  if (!args.json.empty()) files.emplace_back(args.json, j.dump(2) + "\n");
+  if (!args.json.empty()) files.emplace_back(args.json, stamped(j).dump(2) + "\n");
   if (!args.report.empty()) {
     // The worst three runs again, with their traces: stops first, then the largest max error.
     std::vector<std::size_t> order;
@@ -303,6 +304,7 @@ int run_montecarlo(const SweepArgs& args) {
     }
     const Model model(sc.robot);
     ReportInput report;
+    report.command = recorded_command();
     report.title = fmt::format("cpmsim montecarlo: {} runs of {}, the worst {}", s.plan.runs,
                                sc.source, order.size());
     report.model = &model;

@@ -5,6 +5,7 @@
 /// scenario files and outputs, and (with MuJoCo) the cross-validation.
 
 #include "cpmsim/error.hpp"
+#include "cpmsim/version.hpp"
 #include "cpmsim/model/model.hpp"
 #include "cpmsim/kinematics/kinematics.hpp"
 #include "cpmsim/dynamics/dynamics.hpp"

@@ -18,6 +18,7 @@
 #include "cpmsim/io/output.hpp"
 #include "cpmsim/kinematics/kinematics.hpp"
 #include "cpmsim/io/scenario.hpp"
+#include "cpmsim/version.hpp"
 #include "report_page.hpp"
 
 #ifndef CPMSIM_REPORT_ASSETS_DIR
@@ -453,6 +454,8 @@ json report_data(const ReportInput& input) {
   j["runs"] = std::move(runs);
   if (!input.study.is_null()) j["study"] = input.study;
   if (!input.compare.is_null()) j["compare"] = input.compare;
+  j["tool_version"] = version();
+  j["command"] = input.command;
   return j;
 }
 
@@ -472,7 +475,7 @@ std::string render_report(const ReportInput& input, const fs::path& assets_dir) 
   html.reserve(payload.size() + three.size() + orbit.size() + uplot.size() + 100000);
   html += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
   html += "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n";
-  html += "<meta name=\"generator\" content=\"cpmsim\">\n";
+  html += fmt::format("<meta name=\"generator\" content=\"cpmsim {}\">\n", version());
   html += "<title>" + html_escape(input.title) + "</title>\n";
   html += "<style>\n" + style_safe(uplot_css) + "\n</style>\n";
   html += "<style>\n" + style_safe(detail::report_page_style()) + "\n</style>\n";

@@ -392,6 +392,46 @@ assert row["t"] == "0" and row["vx_d"] == "0" and row["edot_x"] == "0", row
 assert float(row["vy_d"]) > 0.27, row   # r w = 0.175 pi / 2
 EOF
 
+# ---- provenance: tool_version and command in every JSON output and report ---------------------
+# The version is project()'s in CMakeLists.txt (read here, not from the binary); the command is
+# the command line without the outputs' paths and the execution-only options, quoted for the
+# shell: run again (with an output added), it writes the same bytes.
+VERSION=$(sed -n 's/^project(cpmsim VERSION \([0-9.]*\).*/\1/p' "$ROOT/CMakeLists.txt")
+run --version
+check "--version prints project()'s version ($VERSION)" test "$(cat "$OUT")" = "cpmsim $VERSION"
+check "provenance: every JSON output above has tool_version $VERSION and its command" \
+  "$PY" - "$TMP" "$VERSION" <<'EOF'
+import json, os, sys
+tmp, version = sys.argv[1], sys.argv[2]
+for name, form in (("t3.json", "table3"), ("paper.json", "simulate"), ("kin.json", "kinematics"),
+                   ("shape_tune.json", "tune"), ("shape_postures.json", "postures"),
+                   ("shape_feas.json", "feasibility"), ("shape_singular.json", "simulate")):
+    d = json.load(open(os.path.join(tmp, name)))
+    assert d["tool_version"] == version, (name, d["tool_version"])
+    c = d["command"]
+    assert c.startswith(f"cpmsim {form}"), (name, c)
+    assert "--json" not in c and "--csv" not in c and name not in c, (name, c)
+EOF
+mkdir -p "$TMP/a dir"
+cp "$SCN/line.toml" "$TMP/a dir/it's.toml"
+run simulate "$TMP/a dir/it's.toml" --set simulation.duration=0.3 --set 'controller.type=pd' \
+  --json "$TMP/prov1.json" --csv="$TMP/prov1.csv" --report "$TMP/prov1.html"
+check "provenance: simulate with a quoted path exits 0 (rc=$RC)" rc_is 0
+CMD=$("$PY" -c "import json,sys; print(json.load(open(sys.argv[1]))['command'])" "$TMP/prov1.json")
+check "provenance: the command names the scenario and the overrides, not the outputs" \
+  test "$CMD" = "cpmsim simulate '$TMP/a dir/it'\''s.toml' --set simulation.duration=0.3 --set controller.type=pd"
+(cd "$TMP" && eval "'$BIN'${CMD#cpmsim} --json '$TMP/prov2.json'") >/dev/null 2>&1
+check "provenance: the recorded command, run again, writes the same JSON" cmp -s "$TMP/prov1.json" "$TMP/prov2.json"
+check "provenance: the report carries the version and the command" \
+  "$PY" - "$TMP/prov1.html" "$VERSION" "$CMD" <<'EOF'
+import json, re, sys
+html = open(sys.argv[1]).read()
+assert f'<meta name="generator" content="cpmsim {sys.argv[2]}">' in html
+m = re.search(r'<script type="application/json" id="cpmsim-data">(.*?)</script>', html, re.S)
+d = json.loads(m.group(1))
+assert d["tool_version"] == sys.argv[2] and d["command"] == sys.argv[3], (d["tool_version"], d["command"])
+EOF
+
 # ---- sizing and pick-and-place figures (docs/sizing.md) --------------------------------------
 # A bad settle_band: exit 2, file:line:col, the key, the value and what is expected.
 printf '[simulation]\nsettle_band = -1e-4\n' >"$TMP/band.toml"

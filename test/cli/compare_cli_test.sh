@@ -26,7 +26,9 @@ model="$(cd "$root" && pwd)/test/anfis/model.json"
 (cd "$root" && "$cli" compare "$sc" --threads 1 --anfis-model test/anfis/model.json \
   --json "$tmp/c1.json" --csv "$tmp/c1.csv") > "$tmp/summary.txt"
 "$cli" compare "$sc" --threads 2 --anfis-model "$model" --json "$tmp/c2.json" --csv "$tmp/c2.csv" > /dev/null
-cmp -s "$tmp/c1.json" "$tmp/c2.json" || fail "JSON differs between 1 and 2 threads"
+# The two name the model by other paths: their recorded commands differ, the rest is the same.
+no_command() { grep -v '^  "command": ' "$1"; }
+cmp -s <(no_command "$tmp/c1.json") <(no_command "$tmp/c2.json") || fail "JSON differs between 1 and 2 threads"
 cmp -s "$tmp/c1.csv" "$tmp/c2.csv" || fail "CSV differs between 1 and 2 threads"
 for c in computed_torque+fc adaptive sliding_mode anfis_pd; do
   grep -q "^$c " "$tmp/summary.txt" || fail "no $c row in the table"

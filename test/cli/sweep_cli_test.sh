@@ -32,12 +32,15 @@ grep -q "^m4 = 1.3" "$TMP/b/s.toml" && grep -q "^radius = 0.15" "$TMP/b/s.toml"
 result "the edited copy has m4 = 1.3 and radius = 0.15" $?
 (cd "$TMP/a" && "$BIN" simulate s.toml --set robot.m4=1.3 --set trajectory.radius=0.15 --json set.json --csv set.csv >/dev/null 2>"$TMP/err")
 (cd "$TMP/b" && "$BIN" simulate s.toml --json edit.json --csv edit.csv >/dev/null 2>>"$TMP/err")
-cmp -s "$TMP/a/set.json" "$TMP/b/edit.json" && cmp -s "$TMP/a/set.csv" "$TMP/b/edit.csv"
-result "simulate --set robot.m4=1.3 --set trajectory.radius=0.15 = the edited file, byte for byte" $?
+# The JSON files differ in their recorded command only (the --set options are in one of them).
+no_command() { grep -v '^  "command": ' "$1"; }
+cmp -s <(no_command "$TMP/a/set.json") <(no_command "$TMP/b/edit.json") && cmp -s "$TMP/a/set.csv" "$TMP/b/edit.csv" &&
+  grep -q '^  "command": "cpmsim simulate s.toml --set robot.m4=1.3 --set trajectory.radius=0.15",$' "$TMP/a/set.json"
+result "simulate --set robot.m4=1.3 --set trajectory.radius=0.15 = the edited file, byte for byte (but the command)" $?
 (cd "$TMP/a" && "$BIN" feasibility s.toml --set robot.m4=1.3 --set trajectory.radius=0.15 --json fs.json >/dev/null 2>"$TMP/err")
 (cd "$TMP/b" && "$BIN" feasibility s.toml --json fe.json >/dev/null 2>>"$TMP/err")
-cmp -s "$TMP/a/fs.json" "$TMP/b/fe.json"
-result "feasibility --set = the edited file, byte for byte" $?
+cmp -s <(no_command "$TMP/a/fs.json") <(no_command "$TMP/b/fe.json")
+result "feasibility --set = the edited file, byte for byte (but the command)" $?
 # An array value with commas is one value; a bare word is a string.
 run simulate "$SCN/paper_circle.toml" --set 'simulation.initial_position=[0.6,0.425,0.3]' --set controller.type=pd --json "$TMP/arr.json"
 [ $RC -eq 0 ] && "$PY" -c "

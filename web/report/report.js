@@ -1584,6 +1584,9 @@
     app.append(el('h1', { text: D.title }));
     if (D.description) app.append(el('div', { class: 'subtitle', text: D.description }));
     app.append(el('div', { class: 'subtitle', text: describeSetup() }));
+    if (D.command) {
+      app.append(el('div', { class: 'subtitle', 'data-provenance': '' }, `cpmsim ${D.tool_version}: `, el('code', { text: D.command })));
+    }
     const toc = el('nav', { class: 'toc' });
     app.append(toc);
     const link = (id, text) => toc.append(el('a', { href: '#' + id, text }));

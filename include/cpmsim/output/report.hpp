@@ -42,6 +42,9 @@ struct ReportRun {
 struct ReportInput {
   std::string title;        ///< page heading
   std::string description;  ///< one line under the heading
+  /// The command that made the page (the CLI's recorded command), shown with the tool's
+  /// version; empty: none shown.
+  std::string command;
   const Model* model = nullptr;  ///< must outlive the call
   Trajectory trajectory;
   SimulationOptions options;
