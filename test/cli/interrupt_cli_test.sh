@@ -43,7 +43,9 @@ n=$(rows "$TMP/cmp.csv" 2>/dev/null || echo 0)
   json "$TMP/cmp.json" "d['schema'] == 'cpmsim-compare/1'"
 result "compare: exit 130, the $n runs finished in the CSV and a whole JSON" $?
 
-interrupt tune tune "$SCN/paper_circle.toml" --controller all --threads 1 --json "$TMP/tune.json"
+# The rsme objective (NLopt COBYLA): about 3 s of work on a fast machine, where the paper's
+# procedure for the four laws ended before the interrupt.
+interrupt tune tune "$SCN/paper_circle.toml" --controller all --objective rsme --threads 1 --json "$TMP/tune.json"
 [ $RC -eq 130 ] && has "$ERR" "tune cancelled" &&
   json "$TMP/tune.json" "d.get('cancelled') is True and len(d['results']) < 4"
 result "tune: exit 130, the controllers tuned so far in the JSON, marked cancelled" $?

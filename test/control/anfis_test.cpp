@@ -207,22 +207,22 @@ TEST(Anfis, AnfisPdIsFeedforwardPlusPd) {
   EXPECT_THROW(AnfisPdLaw(nullptr, kp, kd), InputError);
 }
 
-struct TempDir {
+struct AnfisDir {
   std::filesystem::path path;
-  TempDir() {
+  AnfisDir() {
     path = std::filesystem::temp_directory_path() /
            ("cpmsim_anfis_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
             "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
     std::filesystem::create_directories(path);
   }
-  ~TempDir() { std::filesystem::remove_all(path); }
+  ~AnfisDir() { std::filesystem::remove_all(path); }
   void write(const std::string& name, const std::string& text) const {
     std::ofstream(path / name) << text;
   }
 };
 
 TEST(Anfis, ScenarioKeysAreValidated) {
-  TempDir dir;
+  AnfisDir dir;
   dir.write("m.json", anfis_to_json(constant_model({1, 2, 3})).dump());
   dir.write("ok.toml", "[controller]\ntype = \"anfis_pd\"\nanfis_model = \"m.json\"\n");
   const Scenario sc = load_scenario(dir.path / "ok.toml");

@@ -19,12 +19,12 @@
 namespace cpmsim {
 namespace {
 
-RobotParams payload_robot() {
+RobotParams sliding_payload_robot() {
   RobotParams r;
   r.m4 = 1.3;
   return r;
 }
-FrictionParams payload_friction() {
+FrictionParams sliding_payload_friction() {
   FrictionParams f;
   f.coulomb = {3, 3, 4};
   f.breakaway = f.coulomb;
@@ -45,7 +45,7 @@ ControllerParams sliding(const Eigen::Vector3d& rho, double phi) {
 
 SimulationResult run(const ControllerParams& p, double control_rate, double duration) {
   const Model model;
-  AnalyticPlant plant(Model(payload_robot()), payload_friction());
+  AnalyticPlant plant(Model(sliding_payload_robot()), sliding_payload_friction());
   SlidingModeController law(model, p);
   SimulationOptions o;
   o.control_rate = control_rate;
@@ -64,7 +64,7 @@ TEST(SlidingMode, WithTheModelErrorInsideItsBoundTheErrorStaysInTheBoundaryLayer
   // The premise: d = Y(q, q', q_r', q_r'') (theta_plant - theta_model) + the plant's friction,
   // the force the model misses at each sample, stays within rho.
   const Model model;
-  const Model plant_model(payload_robot());
+  const Model plant_model(sliding_payload_robot());
   const BaseParameters dtheta =
       base_parameters(plant_model, FrictionParams{}) - base_parameters(model, FrictionParams{});
   const CircleTrajectory c = [] {

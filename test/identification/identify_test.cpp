@@ -14,11 +14,12 @@
 #include "cpmsim/error.hpp"
 #include "cpmsim/io/scenario.hpp"
 #include "cpmsim/study/batch.hpp"
+#include "support/constants.hpp"
 
 namespace cpmsim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using test_constants::kPi;
 
 // A multisine per axis around a reachable centre: q, q', q'' exactly.
 struct Multisine {

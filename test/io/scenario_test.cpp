@@ -16,13 +16,14 @@
 
 #include "cpmsim/error.hpp"
 #include "cpmsim/study/batch.hpp"
+#include "support/constants.hpp"
 
 namespace cpmsim {
 namespace {
 
 namespace fs = std::filesystem;
 
-constexpr double kPi = 3.14159265358979323846;
+using test_constants::kPi;
 
 // Parses text; on InputError returns its message, else fails the calling test.
 ::testing::AssertionResult ThrowsInputErrorWith(const std::string& text,
@@ -848,7 +849,7 @@ TEST(ValidateScenario, RejectsBadFieldsWithTheirKey) {
 // ---------------------------------------------------------------------------------------------
 // load_scenario
 
-class TempDir : public ::testing::Test {
+class ScenarioDir : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
@@ -864,7 +865,7 @@ class TempDir : public ::testing::Test {
   fs::path dir_;
 };
 
-using LoadScenario = TempDir;
+using LoadScenario = ScenarioDir;
 
 TEST_F(LoadScenario, MissingFileNamesThePath) {
   const fs::path p = dir_ / "no_such_scenario.toml";

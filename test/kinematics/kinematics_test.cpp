@@ -1,6 +1,7 @@
 // Kinematics against independent oracles: the paper's chain equations (eq. 1-9), its printed
 // Gamma (eq. 30), central differences, and the values of docs/paper-notes.md.
 #include "cpmsim/kinematics/kinematics.hpp"
+#include "support/constants.hpp"
 
 #include <cmath>
 
@@ -11,7 +12,7 @@
 namespace cpmsim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using test_constants::kPi;
 
 double wrap(double a) { return std::atan2(std::sin(a), std::cos(a)); }
 

@@ -29,14 +29,14 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct TempDir {
+struct ReportDir {
   fs::path path;
-  TempDir() {
+  ReportDir() {
     std::random_device rd;
     path = fs::temp_directory_path() / ("cpmsim_report_test_" + std::to_string(rd()));
     fs::create_directories(path);
   }
-  ~TempDir() {
+  ~ReportDir() {
     std::error_code ec;
     fs::remove_all(path, ec);
   }
@@ -160,7 +160,7 @@ struct ShortRun {
 };
 
 TEST(ReportAssets, FirstMissingFileIsNamed) {
-  TempDir dir;
+  ReportDir dir;
   const auto message = [&] {
     try {
       check_report_assets(dir.path);
@@ -204,7 +204,7 @@ TEST(Report, RejectsMissingInputs) {
   in = run.input();
   in.model = nullptr;
   EXPECT_THROW(report_data(in), InputError);
-  TempDir empty;
+  ReportDir empty;
   EXPECT_THROW(render_report(run.input(), empty.path), InputError);
 }
 
@@ -212,7 +212,7 @@ TEST(Report, RejectsMissingInputs) {
 // "<!--" put a script into its escaped state): only the page's five scripts and two style
 // sheets end, there is one title, and the data parse back.
 TEST(Report, EscapesEndTagsInAssetsTitleAndData) {
-  TempDir assets;
+  ReportDir assets;
   fill_assets(assets.path, "var s = '</script><script>alert(1)</SCRIPT>'; // <!-- x",
               ".a { content: '</style><b>'; }");
   ShortRun run;
@@ -366,7 +366,7 @@ TEST(Report, PaperRunsEmbedCompactly) {
     in.runs.push_back({controller_name(r.paper.type), paper_scenario(r.paper.type).controller,
                        &r.result, r.paper, ActuatorParams{}, std::nullopt});
   }
-  TempDir assets;
+  ReportDir assets;
   fill_assets(assets.path, "");
   const std::string html = render_report(in, assets.path);
   std::size_t values = 0;

@@ -33,17 +33,17 @@ namespace {
 const Eigen::Vector3d kViscous(10.0, 10.0, 12.0);  // the f_v [N s/m]
 const Eigen::Vector3d kCoulomb(3.0, 3.0, 4.0);     // the F_C [N]
 
-struct Loaded {
+struct FrictionLoaded {
   mjModel* m = nullptr;
   mjData* d = nullptr;
-  ~Loaded() {
+  ~FrictionLoaded() {
     if (d) mj_deleteData(d);
     if (m) mj_deleteModel(m);
   }
 };
 
 // mj_loadXML from a file, as a user of the exported model would.
-void load(const std::string& xml, Loaded& out) {
+void load(const std::string& xml, FrictionLoaded& out) {
   const std::filesystem::path path = std::filesystem::temp_directory_path() /
                                      ("cpmsim_friction_test_" + std::to_string(::getpid()) + ".xml");
   std::ofstream(path) << xml;
@@ -77,7 +77,7 @@ TEST(MujocoFriction, EachAxisFrictionIsOnTheSliderThatMovesAlongIt) {
   MjcfOptions o;
   o.slider_damping = {10.0, 11.0, 12.0};
   o.slider_frictionloss = {3.0, 3.5, 4.0};
-  Loaded l;
+  FrictionLoaded l;
   load(export_mjcf(model, q0, o), l);
   mj_forward(l.m, l.d);
   int with_friction = 0;
@@ -330,7 +330,7 @@ TEST(MujocoFriction, CoulombHoldsASliderBelowItsFrictionlossWithTheSoftConstrain
     o.friction_solref = s.solref;
     o.friction_solimp = s.solimp;
     MujocoPlant plant(model, q0, o);
-    Loaded l;
+    FrictionLoaded l;
     load(plant.xml(), l);
     const int dof = l.m->jnt_dofadr[mj_name2id(l.m, mjOBJ_JOINT, "d1")];
     const double dmin = s.solimp[0];

@@ -26,6 +26,10 @@ def cli_json(tmp_path_factory):
         subprocess.run([cli, *args, "--json", str(out)], check=False, cwd=SOURCE_DIR,
                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         with open(out) as f:
-            return json.load(f)
+            d = json.load(f)
+        # The CLI's files also record what made them (tool_version, command: README, "JSON and
+        # CSV outputs"); the Python objects are their content.
+        assert isinstance(d.pop("tool_version"), str) and d.pop("command").startswith("cpmsim ")
+        return d
 
     return run

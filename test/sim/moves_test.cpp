@@ -14,12 +14,13 @@
 #include "cpmsim/error.hpp"
 #include "cpmsim/io/scenario.hpp"
 #include "cpmsim/study/batch.hpp"
+#include "support/constants.hpp"
 
 
 namespace cpmsim {
 namespace {
 
-const double kInf = std::numeric_limits<double>::infinity();
+using test_constants::kInf;
 
 WaypointTrajectory with_dwell() {
   // A -> B (0.3 s), dwell at B (0.2 s), B -> C (0.3 s), dwell at C (0.2 s).

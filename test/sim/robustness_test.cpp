@@ -297,7 +297,7 @@ TEST(RunPlanLimits, ExactlyTheStepLimitIsAccepted) {
 // ---------------------------------------------------------------------------------------------
 // Files
 
-class TempDir : public ::testing::Test {
+class RobustnessDir : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
@@ -325,7 +325,7 @@ class TempDir : public ::testing::Test {
   fs::path dir_;
 };
 
-using ScenarioFile = TempDir;
+using ScenarioFile = RobustnessDir;
 
 // README: every key is optional and defaults to the paper's value; scenarios/paper_circle.toml
 // spells out every default. An empty file is therefore the paper's scenario.

@@ -11,12 +11,13 @@
 #include <gtest/gtest.h>
 
 #include "cpmsim/error.hpp"
+#include "support/constants.hpp"
 
 namespace cpmsim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using test_constants::kPi;
+using test_constants::kInf;
 
 // Largest |E(t) - E(0)| over a trace, E = T + V, relative to the largest kinetic energy.
 double relative_energy_drift(const Model& model, const Trace& trace) {

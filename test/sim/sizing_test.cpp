@@ -9,11 +9,12 @@
 
 #include "cpmsim/sim/moves.hpp"
 #include "cpmsim/sim/simulation.hpp"
+#include "support/constants.hpp"
 
 namespace cpmsim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using test_constants::kPi;
 
 // A trace of n + 1 samples at t_k = k T / n with the force F(t) and speed v(t) of the functions
 // on every axis scaled by (1, 2, 3); the rest of the trace zero.

@@ -15,11 +15,12 @@
 
 #include "cpmsim/study/paper.hpp"
 #include "cpmsim/study/stability.hpp"
+#include "support/constants.hpp"
 
 namespace cpmsim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using test_constants::kPi;
 
 // A full run of the paper's scenario with other gains.
 SimulationResult run(ControllerType type, double kp, double kd) {

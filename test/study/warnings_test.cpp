@@ -10,11 +10,12 @@
 #include <gtest/gtest.h>
 
 #include "cpmsim/study/paper.hpp"
+#include "support/constants.hpp"
 
 namespace cpmsim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using test_constants::kPi;
 
 bool any_contains(const std::vector<std::string>& warnings, const std::string& text) {
   for (const std::string& w : warnings) {

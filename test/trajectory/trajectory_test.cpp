@@ -15,11 +15,12 @@
 #include <gtest/gtest.h>
 
 #include "cpmsim/error.hpp"
+#include "support/constants.hpp"
 
 namespace cpmsim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using test_constants::kPi;
 
 // Velocity and acceleration against central differences of position and velocity, h = 1e-6 s.
 void expect_consistent_derivatives(const Trajectory& tr, double t0, double t1) {
