@@ -285,6 +285,11 @@ if(CPMSIM_BUILD_TESTS AND TARGET cpmsim_cli AND NOT CPMSIM_SANITIZE AND NOT CPMS
            COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/readme_figures.py --check
                    --build ${PROJECT_BINARY_DIR})
   set_tests_properties(readme_figures PROPERTIES LABELS docs)
+  # docs/cli.md, the command-line reference, against the tool's --help (scripts/cli_reference.py).
+  add_test(NAME cli_reference
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/cli_reference.py --check
+                   --cli $<TARGET_FILE:cpmsim_cli>)
+  set_tests_properties(cli_reference PROPERTIES LABELS docs)
 endif()
 
 if(CPMSIM_SANITIZE)
