@@ -339,16 +339,26 @@ void bind_simulation(py::module_& m) {
       .def(
           "set",
           [](PyScenario& s, const std::string& key, const py::object& value) -> PyScenario& {
-            const std::string text = set_scenario_key(s.text, s.source, key, toml_literal(value, key));
+            std::string text = set_scenario_key(s.text, s.source, key, toml_literal(value, key));
+            std::vector<std::string> notes;
+            if (parse_key_path(key, "set") == std::vector<std::string>{"controller", "type"}) {
+              text = drop_for_type_change(s.text, text, s.source, notes);
+            }
             Scenario parsed = parse_scenario(text, s.source);
             s.text = text;
             s.scenario = std::move(parsed);
+            for (const std::string& note : notes) {
+              if (PyErr_WarnEx(PyExc_UserWarning, note.c_str(), 1) != 0) throw py::error_already_set();
+            }
             return s;
           },
           py::arg("key"), py::arg("value"), py::return_value_policy::reference_internal,
           "Sets the dotted key ('robot.m4', 'controller.kp', 'simulation.dt', ...) to value (a "
-          "number, string or list) and validates the scenario; on InputError (whose .key names "
-          "the key) the scenario is unchanged. Returns the scenario, for chaining.")
+          "number, string or list) in place and validates the scenario; on InputError (whose .key "
+          "names the key) the scenario is unchanged. Returns the scenario, for chaining. A new "
+          "controller.type drops what belongs to the old law, as --set does on the command line: "
+          "its gains kp, kd, lambda (in its units; the new law takes its defaults) and the keys "
+          "the new law does not take, with a UserWarning naming them.")
       .def("copy", [](const PyScenario& s) { return s; })
       .def("__copy__", [](const PyScenario& s) { return s; })
       .def("__deepcopy__", [](const PyScenario& s, const py::dict&) { return s; }, py::arg("memo"))

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
+#include "cpmsim/control/controller.hpp"
 #include "cpmsim/error.hpp"
 #include "cpmsim/io/overrides.hpp"
 
@@ -150,6 +151,64 @@ std::string set_scenario_key(const std::string& text, const std::string& source,
   std::string out = text;
   if (!out.empty() && out.back() != '\n') out += '\n';
   return out + "[" + name + "]\n" + line;
+}
+
+namespace {
+
+toml::table parse_text(const std::string& text, const std::string& source, const std::string& key) {
+  try {
+    return toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    throw InputError(fmt::format("{}: {}", source, e.description()), key);
+  }
+}
+
+// The law [controller] type names in a document (the reader's default when it names none) and
+// the table's keys.
+std::string law_of(const toml::table& root, std::vector<std::string>* keys) {
+  std::string law = controller_name(ControllerParams{}.type);
+  if (const toml::table* c = root["controller"].as_table()) {
+    if (const auto* t = c->get_as<std::string>("type")) law = t->get();
+    if (keys != nullptr) {
+      for (auto&& [k, v] : *c) keys->emplace_back(k.str());
+    }
+  }
+  return law;
+}
+
+}  // namespace
+
+std::string drop_for_type_change(const std::string& text, const std::string& changed,
+                                 const std::string& source, std::vector<std::string>& notes) {
+  const std::string key = "controller.type";
+  std::vector<std::string> keys;
+  const std::string from = law_of(parse_text(text, source, key), &keys);
+  const std::string to = law_of(parse_text(changed, source, key), nullptr);
+  const ControllerTypeChange change = controller_type_change(from, to, keys, {"type"}, false);
+  std::string out = changed;
+  std::vector<std::string> drop = change.gains;
+  drop.insert(drop.end(), change.others.begin(), change.others.end());
+  for (const std::string& k : drop) {
+    const toml::table root = parse_text(out, source, key);
+    const toml::table* c = root["controller"].as_table();
+    if (c == nullptr) break;
+    if (c->is_inline()) {
+      throw InputError(fmt::format("{}: set('controller.type', '{}'): controller.{} is in an inline "
+                                   "table and must go with the old law; write [controller] as a "
+                                   "section, or set the law's gains in the text",
+                                   source, to, k),
+                       key);
+    }
+    const auto it = c->find(k);
+    if (it == c->end()) continue;
+    // From the start of the key's line to the end of the line where its value ends.
+    std::size_t begin = offset_of(out, it->first.source().begin);
+    while (begin > 0 && out[begin - 1] != '\n') --begin;
+    const std::size_t end = after_line(out, offset_of(out, it->second.source().end));
+    out = out.substr(0, begin) + out.substr(end);
+  }
+  notes = controller_type_change_notes(change, fmt::format("set('controller.type', '{}')", to), from, to);
+  return out;
 }
 
 }  // namespace cpmsim::python

@@ -258,6 +258,57 @@ nlohmann::json override_value_json(const Override& o) {
   return to_json(*t.get(o.path.back()));
 }
 
+ControllerTypeChange controller_type_change(const std::string& from, const std::string& to,
+                                            const std::vector<std::string>& keys,
+                                            const std::vector<std::string>& chosen, bool gains_chosen) {
+  ControllerTypeChange change;
+  const std::optional<ControllerType> law = controller_from_name(to);
+  if (to == from || !law) return change;
+  const auto in = [](const std::vector<std::string>& list, const std::string& key) {
+    return std::find(list.begin(), list.end(), key) != list.end();
+  };
+  // The gains of the document's law are not carried over to another (they are in its units).
+  if (!gains_chosen) {
+    for (const std::string& key : keys) {
+      if (is_controller_gain_key(key)) change.gains.push_back(key);
+    }
+  }
+  // The document's keys the new law does not accept (another law's own settings).
+  const std::vector<std::string_view>& accepted = controller_keys(*law);
+  for (const std::string& key : keys) {
+    if (in(change.gains, key) || in(chosen, key)) continue;
+    if (std::find(accepted.begin(), accepted.end(), key) != accepted.end()) continue;
+    change.others.push_back(key);
+  }
+  return change;
+}
+
+std::vector<std::string> controller_type_change_notes(const ControllerTypeChange& change,
+                                                      const std::string& origin,
+                                                      const std::string& from, const std::string& to) {
+  const auto join = [](const std::vector<std::string>& keys) {
+    std::string s;
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+      s += (i == 0 ? "controller." : i + 1 == keys.size() ? " and " : ", ") + keys[i];
+    }
+    return s;
+  };
+  std::vector<std::string> notes;
+  if (!change.gains.empty()) {
+    notes.push_back(fmt::format(
+        "{}: the scenario's {}, gains of {} (in its units), are not carried over to {}, which "
+        "takes its default gains (Table 3's for the paper's four); set them as well to choose "
+        "them",
+        origin, join(change.gains), from, to));
+  }
+  if (!change.others.empty()) {
+    notes.push_back(fmt::format("{}: the scenario's {}, settings of {}, are dropped: {} does not "
+                                "take them",
+                                origin, join(change.others), from, to));
+  }
+  return notes;
+}
+
 std::vector<std::string> apply_overrides(toml::table& root, const std::vector<Override>& overrides) {
   std::vector<std::string> notes;
   // The document's law and its [controller] keys, before any override.
@@ -303,50 +354,14 @@ std::vector<std::string> apply_overrides(toml::table& root, const std::vector<Ov
   if (type_override == nullptr || table_overridden) return notes;
   const toml::node* n = at(root, {"controller", "type"});
   const std::string new_type = n != nullptr && n->is_string() ? n->as_string()->get() : "";
-  const std::optional<ControllerType> law = controller_from_name(new_type);
   toml::node* cn = root.get("controller");
-  if (new_type == file_type || !law || cn == nullptr || !cn->is_table()) return notes;
-  toml::table* c = cn->as_table();
-  const auto set_by_override = [&](const std::string& key) {
-    return std::find(set_keys.begin(), set_keys.end(), key) != set_keys.end();
-  };
-  const auto join = [](const std::vector<std::string>& keys) {
-    std::string s;
-    for (std::size_t i = 0; i < keys.size(); ++i) {
-      s += (i == 0 ? "controller." : i + 1 == keys.size() ? " and " : ", ") + keys[i];
-    }
-    return s;
-  };
-  // The gains of the document's law are not carried over to another (unless an override sets
-  // one of them: then the user chose the gains).
-  std::vector<std::string> gains;
-  if (!gains_overridden) {
-    for (const std::string& key : file_keys) {
-      if (is_controller_gain_key(key)) gains.push_back(key);
-    }
-  }
-  for (const std::string& key : gains) c->erase(key);
-  if (!gains.empty()) {
-    notes.push_back(fmt::format(
-        "{}: the scenario's {}, gains of {} (in its units), are not carried over to {}, which "
-        "takes its default gains (Table 3's for the paper's four); set them as well to choose "
-        "them",
-        type_override->origin, join(gains), file_type, new_type));
-  }
-  // The document's keys the new law does not accept (another law's own settings) are dropped;
-  // a key an override sets stays, and the reader judges it.
-  const std::vector<std::string_view>& accepted = controller_keys(*law);
-  std::vector<std::string> dropped;
-  for (const std::string& key : file_keys) {
-    if (c->get(key) == nullptr || set_by_override(key)) continue;
-    if (std::find(accepted.begin(), accepted.end(), key) != accepted.end()) continue;
-    dropped.push_back(key);
-  }
-  for (const std::string& key : dropped) c->erase(key);
-  if (!dropped.empty()) {
-    notes.push_back(fmt::format("{}: the scenario's {}, settings of {}, are dropped: {} does not "
-                                "take them",
-                                type_override->origin, join(dropped), file_type, new_type));
+  if (cn == nullptr || !cn->is_table()) return notes;
+  const ControllerTypeChange change =
+      controller_type_change(file_type, new_type, file_keys, set_keys, gains_overridden);
+  for (const std::string& key : change.gains) cn->as_table()->erase(key);
+  for (const std::string& key : change.others) cn->as_table()->erase(key);
+  for (std::string& note : controller_type_change_notes(change, type_override->origin, file_type, new_type)) {
+    notes.push_back(std::move(note));
   }
   return notes;
 }

@@ -135,8 +135,14 @@ double Distribution::at_score(double z) const {
 void Uncertainty::resolve() {
   const std::size_t n = entries.size();
   const auto find = [&](const std::string& key) {
+    std::vector<std::string> path;
+    try {
+      path = parse_key_path(key, key);
+    } catch (const InputError&) {
+      return kNone;  // no dotted key: no entry's (the caller says so, with the place)
+    }
     for (std::size_t i = 0; i < n; ++i) {
-      if (parse_key_path(entries[i].key, entries[i].origin) == parse_key_path(key, key)) return i;
+      if (parse_key_path(entries[i].key, entries[i].origin) == path) return i;
     }
     return kNone;
   };

@@ -84,3 +84,44 @@ def test_copy_is_independent():
     a = cpmsim.Scenario()
     b = a.copy().set("robot.m4", 2.0)
     assert a.to_dict()["robot"]["m4"] == 0.3 and b.to_dict()["robot"]["m4"] == 2.0
+
+
+@pytest.mark.parametrize("scenario, law, dropped", [
+    # PD + gravity's gains in N/m are no computed-torque gains (1/s^2): dropped, Table 3's taken.
+    ("spline.toml", "computed_torque", ["kp", "kd"]),
+    # Sliding mode's own settings are no PD's.
+    ("sliding_mode_payload.toml", "pd", ["rho", "eta", "phi"]),
+])
+def test_set_controller_type_drops_the_old_laws_keys_as_the_cli_does(cli_json, source_dir, scenario, law, dropped):
+    path = source_dir / "scenarios" / scenario
+    s = cpmsim.load_scenario(path)
+    before = s.text
+    with pytest.warns(UserWarning) as record:
+        s.set("controller.type", law)
+    messages = " ".join(str(w.message) for w in record)
+    assert f"set('controller.type', '{law}')" in messages
+    # "the scenario's controller.kd and kp, gains of ...": each key named once.
+    named = messages.split("the scenario's ")[1].split(", gains")[0].split(", settings")[0]
+    assert sorted(named.replace("controller.", "").replace(" and ", ", ").split(", ")) == sorted(dropped), named
+    for key in dropped:
+        assert not any(l.split("=")[0].strip() == key for l in s.text.splitlines()), key
+    # The other lines are kept as written.
+    kept = [l for l in before.splitlines() if l.split("=")[0].strip() not in dropped + ["type"]]
+    assert [l for l in s.text.splitlines() if not l.startswith("type")] == kept
+    # The scenario is what the command line's --set makes of the file (its notes say the same).
+    cli = cli_json("simulate", path, "--set", f"controller.type={law}", "--set", "simulation.duration=0.05")
+    s.set("simulation.duration", 0.05)
+    assert cpmsim.simulate(s).json["scenario"] == {**cli["scenario"], "source": s.source}
+
+
+def test_set_controller_type_to_the_same_law_or_gains_afterwards_warns_nothing(source_dir):
+    import warnings
+    s = cpmsim.load_scenario(source_dir / "scenarios/spline.toml")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        s.set("controller.type", "pd_gravity")  # the same law: its gains stay
+        assert s.to_dict()["controller"]["kp"] == [8507.0, 8507.0, 8507.0]
+    with pytest.warns(UserWarning):
+        s.set("controller.type", "computed_torque")
+    s.set("controller.kp", 400.0)  # then the new law's own gains
+    assert s.to_dict()["controller"]["kp"] == [400.0, 400.0, 400.0]

@@ -53,6 +53,24 @@ std::vector<std::string> range_values(std::string_view range, const std::string&
 /// reader sees it.
 nlohmann::json override_value_json(const Override& override_);
 
+/// What a change of controller.type from law `from` to law `to` drops from the document's
+/// [controller] keys `keys` (the rule of an override of controller.type, and of Python's
+/// Scenario.set): `gains`, the document's kp, kd and lambda (in the units of `from`'s law),
+/// unless `gains_chosen` (the user sets one of them too); `others`, the keys `to`'s law does not
+/// accept (controller_keys), but those in `chosen` (set by the user, judged by the reader).
+/// Nothing when `to` is `from` or no known law.
+struct ControllerTypeChange {
+  std::vector<std::string> gains;
+  std::vector<std::string> others;
+};
+ControllerTypeChange controller_type_change(const std::string& from, const std::string& to,
+                                            const std::vector<std::string>& keys,
+                                            const std::vector<std::string>& chosen, bool gains_chosen);
+/// The notes that say so (none for an empty change), each starting with `origin`.
+std::vector<std::string> controller_type_change_notes(const ControllerTypeChange& change,
+                                                      const std::string& origin,
+                                                      const std::string& from, const std::string& to);
+
 /// A double as a TOML float that reads back to the same double ("0.3", "1.0", "1e-05", "inf").
 std::string toml_float(double value);
 
