@@ -468,7 +468,7 @@ std::string render(const Args& a, const nlohmann::json& j) {
         "BM_ParseScenarioWithOverride/1", "BM_ParseScenarioWithOverride/0");
   ratio("validating the worst plan / the paper's scenario", "BM_ValidateScenario/4",
         "BM_ValidateScenario/0");
-  md << "\nSee the README's 'Performance' section for what these mean for a control loop.\n";
+  md << "\nSee docs/performance.md for what these mean for a control loop.\n";
   return md.str();
 }
 

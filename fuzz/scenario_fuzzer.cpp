@@ -20,7 +20,7 @@
 // (marzer/tomlplusplus #190, #295; fixed by PR #305) that cpmsim cannot fix: U+00A1-U+0499,
 // U+2C5E-U+3057 except U+3000, U+FB26-U+FEFE (only outside comments and strings do they reach
 // the bug; the harness skips them anywhere). Debian's Release library, built by gcc, reports
-// them as parse errors; see README, "Fuzzing and sanitizers".
+// them as parse errors; see docs/testing.md, "Fuzzing".
 #include <algorithm>
 #include <chrono>
 #include <cstdint>

@@ -21,7 +21,7 @@ HEAD = """# Command-line reference
 Every command of `cpmsim` and its options, as `cpmsim COMMAND --help` prints them. This page is
 generated: `python3 scripts/cli_reference.py` writes it from the tool, and the test
 `cli_reference` fails when it differs from what the tool prints. What the commands compute and
-their outputs are in the [README](../README.md) and the pages it links to.
+their outputs are in [outputs.md](outputs.md) and the pages the [README](../README.md) links to.
 
 """
 

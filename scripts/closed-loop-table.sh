@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The README's "Closing the loop" table: the paper's four controllers (Table 3's gains) on the real
+# The "Closing the loop" table of docs/real-robot.md: the paper's four controllers (Table 3's gains) on the real
 # robot of case (d) (scenarios/robot_payload_friction.toml: a 1.3 kg tool, Stribeck friction;
 # sampled 1 kHz control, 1 um encoders), first with the nominal model, then with the model
 # identified from a simulated experiment on that robot (scenarios/identification_experiment.toml),

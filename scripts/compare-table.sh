@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The README's controller comparison: every law of `cpmsim compare` (the paper's four,
+# The controller comparison of docs/controllers.md: every law of `cpmsim compare` (the paper's four,
 # each without and with friction compensation, adaptive, sliding_mode, anfis_pd with the committed
 # ANFIS model test/anfis/model.json) on
 #   (a) scenarios/compare_exact.toml: the exact model (plant = model),

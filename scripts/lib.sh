@@ -1,4 +1,4 @@
-# Sourced by the scripts that compute the README's tables and figures:
+# Sourced by the scripts that compute the tables and figures of the README and docs/:
 #   source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 #   table_script_setup NAME "${1:-}" "${2:-}"     # [CPMSIM] [OUT_DIR]
 # sets root (the repository), cli (CPMSIM, default build/cpmsim), tmp (OUT_DIR, created and kept,

@@ -1,14 +1,16 @@
 #!/usr/bin/python3
-"""The README's figures that a script can count, so that none of them is typed by hand.
+"""The figures of the README and docs/ that a script can count, so that none is typed by hand.
 
 Each such figure stands in the Markdown source as <!--fig:NAME-->VALUE<!--/fig--> (the comments
 do not render). This script derives every NAME from the repository and, where a build folder is
 given, from its CTest list, then:
   --check   exits 1 listing each figure whose VALUE differs from the derived one, or whose NAME
-            it does not know (the ctest `readme_figures`, label docs);
+            it does not know, each link to a file that does not exist, and a README longer than
+            a front page (the ctest `readme_figures`, label docs);
   --update  rewrites the VALUEs in place;
   (neither) prints NAME = VALUE for every figure it can derive.
-Usage: readme_figures.py [--check | --update] [--build DIR] [FILE.md ...]   (default: README.md)
+Usage: readme_figures.py [--check | --update] [--build DIR] [FILE.md ...]
+       (default: README.md and every docs/*.md)
 """
 import argparse
 import pathlib
@@ -19,6 +21,8 @@ import tempfile
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 FIGURE = re.compile(r"<!--fig:([a-z0-9_]+)-->(.*?)<!--/fig-->")
+# A Markdown link or image to a file of the repository: ](path) or ](path#anchor).
+LINK = re.compile(r"\]\(([^)\s#]+)(?:#[^)]*)?\)")
 
 
 def ctest_count(build, *args):
@@ -52,6 +56,17 @@ def compiled_files(build):
     return files
 
 
+def project_version():
+    m = re.search(r"^project\(cpmsim VERSION (\S+)", (ROOT / "CMakeLists.txt").read_text(), re.M)
+    if not m:
+        sys.exit("readme_figures: no 'project(cpmsim VERSION ...' in CMakeLists.txt")
+    return m.group(1)
+
+
+# The README is a front page: at most this many lines (the rest lives in docs/).
+README_MAX_LINES = 300
+
+
 def derive(build):
     files = lambda folder, pattern="*": sorted(p for p in (ROOT / folder).glob(pattern) if p.is_file())
     figs = {
@@ -62,6 +77,8 @@ def derive(build):
         # The fuzzer's seeds, as scripts/fuzz.sh passes them: fuzz/corpus/ and scenarios/.
         "fuzz_seeds": len(files("fuzz/corpus")) + len(files("scenarios")),
         "scenarios": len(files("scenarios", "*.toml")),
+        # The project's version, as project() in CMakeLists.txt declares it (cpmsim --version).
+        "version": project_version(),
     }
     if build is not None:
         figs.update({
@@ -84,7 +101,7 @@ def derive(build):
         files = compiled_files(build)
         figs["files_all"] = sum(files.values())
         figs["files_main_job"] = sum(files.get(t, 0) for t in MAIN_JOB_TARGETS)
-    return {k: f"{v:,}" for k, v in figs.items()}
+    return {k: v if isinstance(v, str) else f"{v:,}" for k, v in figs.items()}
 
 
 def main():
@@ -101,8 +118,19 @@ def main():
             print(f"{k} = {v}")
         return 0
     wrong = []
-    for path in a.files or [ROOT / "README.md"]:
+    readme_lines = (ROOT / "README.md").read_text(encoding="utf-8").count("\n")
+    if readme_lines > README_MAX_LINES:
+        wrong.append(f"README.md has {readme_lines} lines, more than the {README_MAX_LINES} of a front "
+                     "page: move the detail to docs/")
+    for path in a.files or [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]:
         text = path.read_text(encoding="utf-8")
+        for m in LINK.finditer(text):
+            target = m.group(1)
+            if re.match(r"^[a-z]+:", target):
+                continue  # http:, https:, mailto:
+            if not (path.parent / target).exists():
+                line = text.count("\n", 0, m.start()) + 1
+                wrong.append(f"{path}:{line}: the link to {target} leads to no file")
         for m in FIGURE.finditer(text):
             name, value = m.group(1), m.group(2)
             line = text.count("\n", 0, m.start()) + 1

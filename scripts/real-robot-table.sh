@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The README's "A real robot" table: the paper's four controllers (Table 3's gains) on the
+# The "A real robot" table of docs/real-robot.md: the paper's four controllers (Table 3's gains) on the
 # paper's circle, on four plants (scenarios/robot_*.toml), sampled 1 kHz control, 1 um encoders.
 # Usage: real-robot-table.sh [CPMSIM]   (default build/cpmsim). Prints a Markdown table.
 set -euo pipefail

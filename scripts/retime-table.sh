@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The README's retime table: `cpmsim retime` (200 cells, 10% headroom, the plant's robot and
+# The retime table of docs/design-questions.md: `cpmsim retime` (200 cells, 10% headroom, the plant's robot and
 # friction) on the shipped scenarios whose path it can time: the time-optimal duration T*, the
 # smooth trajectory written, the scenario's own timing scaled uniformly within the same limits,
 # their ratio, the actuator at its limit the longest, and the check of the written trajectory.

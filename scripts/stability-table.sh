@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The README's stability table: `cpmsim stability` (50 points, margins) on every shipped
+# The stability table of docs/design-questions.md: `cpmsim stability` (50 points, margins) on every shipped
 # scenario: how the law reaches the plant, the largest spectral radius (sampled or held) or real
 # part (continuous), the gain and delay margins and the verdict.
 # Usage: stability-table.sh [CPMSIM]   (default build/cpmsim). Prints a Markdown table.

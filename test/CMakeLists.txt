@@ -3,13 +3,14 @@ include(GoogleTest)
 
 # Every test has one label of its kind; the kinds that exercise the project's C++ code also get
 # the label `sanitize`, and scripts/sanitize.sh runs those (ctest -L sanitize) under ASan, LSan and
-# UBSan. The rest re-check an artefact that is not C++ (a page, a package, a README table, a
+# UBSan. The rest re-check an artefact that is not C++ (a page, a package, a documented table, a
 # Python binding that cannot load an instrumented library) and run once, in the Release build
 # (scripts/test.sh, which runs every label). This list is the one place that decides.
 #   unit     GoogleTest cases                          sanitize
 #   cli      the command-line tool end to end          sanitize
 #   example  the C++ examples checking their claims    sanitize
-#   docs     the README's tables, the benchmark-table tool
+#   docs     the tables and figures of the README and docs/, the generated references, the
+#            benchmark-table tool
 #   browser  the HTML report in headless chromium
 #   package  the installed CMake package, consumed
 #   golden   the CLI's outputs byte for byte (Release only: other flags change the last bits)
@@ -85,18 +86,21 @@ if(TARGET cpmsim_cli)
   set_tests_properties(compare_cli PROPERTIES TIMEOUT 300 COST 5)
   add_test(NAME closed_loop_table
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/readme_table_test.sh
-                   $<TARGET_FILE:cpmsim_cli> ${PROJECT_SOURCE_DIR} closed-loop-table.sh 26)
+                   $<TARGET_FILE:cpmsim_cli> ${PROJECT_SOURCE_DIR} closed-loop-table.sh 26
+                   docs/real-robot.md)
   cpmsim_test_kind(docs closed_loop_table)
   set_tests_properties(closed_loop_table PROPERTIES TIMEOUT 300)
   add_test(NAME stability_table
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/readme_table_test.sh
-                   $<TARGET_FILE:cpmsim_cli> ${PROJECT_SOURCE_DIR} stability-table.sh 21)
+                   $<TARGET_FILE:cpmsim_cli> ${PROJECT_SOURCE_DIR} stability-table.sh 21
+                   docs/design-questions.md)
   cpmsim_test_kind(docs stability_table)
   set_tests_properties(stability_table PROPERTIES TIMEOUT 300)
-  # The README's retime table (scripts/retime-table.sh): header, rule and 6 scenarios.
+  # The retime table of docs/design-questions.md (scripts/retime-table.sh): header, rule and 6 scenarios.
   add_test(NAME retime_table
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/readme_table_test.sh
-                   $<TARGET_FILE:cpmsim_cli> ${PROJECT_SOURCE_DIR} retime-table.sh 8)
+                   $<TARGET_FILE:cpmsim_cli> ${PROJECT_SOURCE_DIR} retime-table.sh 8
+                   docs/design-questions.md)
   cpmsim_test_kind(docs retime_table)
   set_tests_properties(retime_table PROPERTIES TIMEOUT 300)
   add_test(NAME anfis_cli
@@ -142,21 +146,37 @@ if(TARGET cpmsim_cli)
   cpmsim_test_kind(cli progress_cli)
   set_tests_properties(progress_cli PROPERTIES TIMEOUT 300)
 endif()
-# The README's real-robot table (scripts/real-robot-table.sh) is this build's output (Release
+# The real-robot table of docs/real-robot.md (scripts/real-robot-table.sh) is this build's output (Release
 # only, as golden_outputs: other flags may change the last digits).
 if(TARGET cpmsim_cli AND NOT CPMSIM_SANITIZE AND CMAKE_BUILD_TYPE STREQUAL "Release")
   add_test(NAME real_robot_table
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/readme_table_test.sh
-                   $<TARGET_FILE:cpmsim_cli> ${PROJECT_SOURCE_DIR} real-robot-table.sh 18)
+                   $<TARGET_FILE:cpmsim_cli> ${PROJECT_SOURCE_DIR} real-robot-table.sh 18
+                   docs/real-robot.md)
   cpmsim_test_kind(docs real_robot_table)
   set_tests_properties(real_robot_table PROPERTIES TIMEOUT 300)
-  # The README's controller comparison (scripts/compare-table.sh): 3 x 11 laws, 200 robots in
+  # The controller comparison of docs/controllers.md (scripts/compare-table.sh): 3 x 11 laws, 200 robots in
   # case (c), about a minute on two cores.
   add_test(NAME compare_table
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/readme_table_test.sh
-                   $<TARGET_FILE:cpmsim_cli> ${PROJECT_SOURCE_DIR} compare-table.sh 42)
+                   $<TARGET_FILE:cpmsim_cli> ${PROJECT_SOURCE_DIR} compare-table.sh 42
+                   docs/controllers.md)
   cpmsim_test_kind(docs compare_table)
   set_tests_properties(compare_table PROPERTIES TIMEOUT 900 COST 60)
+  # The README's Table 3 (scripts/table3-table.sh): header, rule and the four controllers.
+  add_test(NAME table3_table
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/readme_table_test.sh
+                   $<TARGET_FILE:cpmsim_cli> ${PROJECT_SOURCE_DIR} table3-table.sh 6 README.md)
+  cpmsim_test_kind(docs table3_table)
+  # The marked shell blocks of the README and the tutorial run, and print what they quote
+  # (test/docs/doc_commands_test.py); the Python one needs the bindings.
+  if(CPMSIM_WITH_PYTHON)
+    add_test(NAME docs_commands
+             COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/doc_commands_test.py
+                     --build ${PROJECT_BINARY_DIR} README.md docs/getting-started.md)
+    cpmsim_test_kind(docs docs_commands)
+    set_tests_properties(docs_commands PROPERTIES TIMEOUT 300 COST 10)
+  endif()
 endif()
 # Edge inputs of the command line (odd files and output paths, a full disk, huge numbers) and
 # bit-identical outputs across processes.

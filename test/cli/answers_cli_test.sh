@@ -195,10 +195,10 @@ a, b = (json.load(open(f)) for f in sys.argv[1:3])
 assert ok(a) and not ok(b), (a["metrics"]["max_position_error_after_settle"], b["metrics"]["max_position_error_after_settle"])
 EOF
 result "size: simulate at the limit meets the spec and is healthy, 0.5 N lower it does not" $?
-# The README quotes this run's figures.
+# docs/design-questions.md quotes this run's figures.
 F0=$("$PY" -c "print('%g' % $F)"); FB0=$("$PY" -c "print('%g' % $FB)")
-grep -q "meets the spec down to $F0 N and not at $FB0 N" "$ROOT/README.md"
-result "size: the README's figures ($F0 N, $FB0 N) are this run's" $?
+grep -q "meets the spec down to $F0 N and not at $FB0 N" "$ROOT/docs/design-questions.md"
+result "size: the figures of docs/design-questions.md ($F0 N, $FB0 N) are this run's" $?
 run size "$SCN/paper_circle.toml"
 [ $RC -eq 2 ] && has "$ERR" "give one with --spec"
 result "size of computed torque without --spec: exit 2 (the paper states none)" $?

@@ -32,7 +32,7 @@ check "scenario path through a regular file: names it" has "$ERR" "$TMP/plain.to
 run simulate ""
 check "empty scenario path: exit 2 (rc=$RC)" rc_is 2
 
-# README: every key defaults to the paper's value, and scenarios/paper_circle.toml spells out
+# docs/scenario.md: every key defaults to the paper's value, and scenarios/paper_circle.toml spells out
 # every default, so an empty file is the same run, to the byte.
 : >"$TMP/empty.toml"
 run simulate "$TMP/empty.toml" --csv "$TMP/empty.csv"

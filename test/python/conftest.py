@@ -27,7 +27,7 @@ def cli_json(tmp_path_factory):
                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         with open(out) as f:
             d = json.load(f)
-        # The CLI's files also record what made them (tool_version, command: README, "JSON and
+        # The CLI's files also record what made them (tool_version, command: docs/outputs.md, "JSON and
         # CSV outputs"); the Python objects are their content.
         assert isinstance(d.pop("tool_version"), str) and d.pop("command").startswith("cpmsim ")
         return d

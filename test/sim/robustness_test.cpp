@@ -204,7 +204,7 @@ TEST(BinaryInput, RandomBytesAreRejectedAsInvalidToml) {
     std::string text(static_cast<std::size_t>(length(rng)), '\0');
     for (char& c : text) {
       // No lead byte of a 2- or 3-byte UTF-8 sequence: toml++ 3.3.0 has undefined behaviour on
-      // some code points below U+FFFF outside strings and comments (README, "Fuzzing and
+      // some code points below U+FFFF outside strings and comments (docs/testing.md, "Fuzzing and
       // sanitizers"), which the sanitizer build would report.
       do {
         c = static_cast<char>(byte(rng));
@@ -327,7 +327,7 @@ class RobustnessDir : public ::testing::Test {
 
 using ScenarioFile = RobustnessDir;
 
-// README: every key is optional and defaults to the paper's value; scenarios/paper_circle.toml
+// docs/scenario.md: every key is optional and defaults to the paper's value; scenarios/paper_circle.toml
 // spells out every default. An empty file is therefore the paper's scenario.
 TEST_F(ScenarioFile, EmptyFileIsThePapersScenario) {
   const fs::path p = dir_ / "empty.toml";
