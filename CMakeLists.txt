@@ -149,7 +149,8 @@ add_library(cpmsim
   src/io/paper.cpp
   src/io/output.cpp
   src/output/report.cpp
-  src/io/scenario.cpp)
+  src/io/scenario.cpp
+  src/io/scenario_keys.cpp)
 add_library(cpmsim::cpmsim ALIAS cpmsim)
 target_link_libraries(cpmsim
   PUBLIC cpmsim::core nlohmann_json::nlohmann_json
@@ -190,7 +191,8 @@ if(CPMSIM_FUZZ_COVERAGE_FLAGS)
       src/kinematics/kinematics.cpp src/dynamics/friction.cpp src/control/controller.cpp
       src/control/adaptive.cpp src/control/sliding_mode.cpp src/control/anfis.cpp
       src/control/anfis_model.cpp src/plant/actuators.cpp src/plant/sensors.cpp
-      src/plant/plant.cpp src/io/scenario.cpp src/io/overrides.cpp src/io/uncertainty.cpp
+      src/plant/plant.cpp src/io/scenario.cpp src/io/scenario_keys.cpp src/io/overrides.cpp
+      src/io/uncertainty.cpp
       src/io/paper.cpp src/io/json.cpp
     APPEND PROPERTY COMPILE_OPTIONS ${CPMSIM_FUZZ_COVERAGE_FLAGS})
 endif()
@@ -290,6 +292,11 @@ if(CPMSIM_BUILD_TESTS AND TARGET cpmsim_cli AND NOT CPMSIM_SANITIZE AND NOT CPMS
            COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/cli_reference.py --check
                    --cli $<TARGET_FILE:cpmsim_cli>)
   set_tests_properties(cli_reference PROPERTIES LABELS docs)
+  # docs/scenario.md's key tables against the reader's own (scripts/scenario_reference.py).
+  add_test(NAME scenario_reference
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/scenario_reference.py --check
+                   --cli $<TARGET_FILE:cpmsim_cli>)
+  set_tests_properties(scenario_reference PROPERTIES LABELS docs)
 endif()
 
 if(CPMSIM_SANITIZE)

@@ -461,4 +461,59 @@ int run_kinematics(const KinematicsArgs& args) {
   return kOk;
 }
 
+int run_keys(const KeysArgs& args) {
+  const std::string& prefix = args.prefix;
+  std::vector<const ScenarioKey*> chosen;
+  for (const ScenarioKey& k : scenario_keys()) {
+    const std::string_view key = k.key;
+    if (prefix.empty() || key == prefix ||
+        (key.size() > prefix.size() && key.substr(0, prefix.size()) == prefix &&
+         key[prefix.size()] == '.')) {
+      chosen.push_back(&k);
+    }
+  }
+  if (chosen.empty()) {
+    std::string tables;
+    for (const std::string_view t : scenario_table_keys("")) {
+      tables += (tables.empty() ? "" : ", ") + std::string(t);
+    }
+    throw InputError(fmt::format("keys {}: no scenario key is or starts with '{}'; expected a key "
+                                 "or a table, e.g. robot, plant.friction, controller.kp (tables: "
+                                 "{})",
+                                 prefix, prefix, tables));
+  }
+  for (const ScenarioKey* k : chosen) {
+    std::string facts = std::string(k->type);
+    if (!k->unit.empty()) facts += ", " + std::string(k->unit);
+    if (!k->default_value.empty()) facts += ", default " + std::string(k->default_value);
+    if (!k->range.empty()) facts += ", " + std::string(k->range);
+    fmt::print(summary(), "{}{} ({}): {}\n", k->key,
+               k->when.empty() ? std::string() : fmt::format(" [{}]", k->when), facts, k->meaning);
+  }
+  if (!args.json.empty()) {
+    nlohmann::json keys = nlohmann::json::array();
+    for (const ScenarioKey* k : chosen) {
+      nlohmann::json when = nlohmann::json::array();
+      for (std::size_t b = 0; b < k->when.size();) {
+        const std::size_t e = std::min(k->when.find(' ', b), k->when.size());
+        when.push_back(std::string(k->when.substr(b, e - b)));
+        b = e + 1;
+      }
+      keys.push_back({{"key", k->key},
+                      {"when", when},
+                      {"type", k->type},
+                      {"unit", k->unit},
+                      {"default", k->default_value},
+                      {"default_is_value", k->literal},
+                      {"range", k->range},
+                      {"meaning", k->meaning}});
+    }
+    nlohmann::json out;
+    out["schema"] = json_schema::keys;
+    out["keys"] = keys;
+    write_file_atomic(args.json, stamped(out).dump(2) + "\n");
+  }
+  return kOk;
+}
+
 }  // namespace cpmsim::cli

@@ -74,4 +74,10 @@ struct KinematicsArgs {
 };
 int run_kinematics(const KinematicsArgs& args);
 
+struct KeysArgs {
+  std::string prefix;  // a table or key ("plant.friction", "robot.L"); empty: every key
+  std::string json;
+};
+int run_keys(const KeysArgs& args);
+
 }  // namespace cpmsim::cli

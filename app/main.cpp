@@ -422,6 +422,15 @@ int main(int argc, char** argv) {
                        "Folder of the report's npm libraries (default: $CPMSIM_REPORT_ASSETS, else "
                        "the installed copy, else web/node_modules of the source tree)");
 
+  KeysArgs ke;
+  CLI::App* keys = app.add_subcommand(
+      "keys", "The keys of a scenario file: type, unit, default, range and meaning (the reader's "
+              "own table, as docs/scenario.md shows it)");
+  keys->add_option("prefix", ke.prefix,
+                   "Only this table or key and the keys under it: robot, plant.friction, "
+                   "controller.kp, ...");
+  keys->add_option("--json", ke.json, "Write the keys as JSON");
+
   ExportMjcfArgs mj;
   CLI::App* export_mjcf = app.add_subcommand(
       "export-mjcf", "MuJoCo model (MJCF) of the scenario's robot, at its start in its posture");
@@ -667,6 +676,7 @@ int main(int argc, char** argv) {
     if (*retime) return run_retime(rt);
     if (*size) return run_size(sz);
     if (*postures) return run_postures(po);
+    if (*keys) return run_keys(ke);
     if (*export_mjcf) return run_export_mjcf(mj);
     if (*validate) return run_validate(va);
     if (*identify) return cpmsim::cli::run_identify(ida);

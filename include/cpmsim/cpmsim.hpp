@@ -36,6 +36,7 @@
 #include "cpmsim/study/study.hpp"
 #include "cpmsim/identification/identify.hpp"
 #include "cpmsim/io/scenario.hpp"
+#include "cpmsim/io/scenario_keys.hpp"
 #include "cpmsim/io/overrides.hpp"
 #include "cpmsim/io/output.hpp"
 #include "cpmsim/io/json.hpp"

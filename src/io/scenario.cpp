@@ -1,9 +1,9 @@
 #include "cpmsim/io/scenario.hpp"
+#include "cpmsim/io/scenario_keys.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <fstream>
-#include <initializer_list>
 #include <optional>
 #include <sstream>
 #include <vector>
@@ -79,10 +79,6 @@ class Reader {
     return n->as_table();
   }
 
-  void only_keys(const toml::table& t, const std::string& prefix,
-                 std::initializer_list<const char*> allowed) const {
-    only_keys(t, prefix, std::vector<std::string_view>(allowed.begin(), allowed.end()));
-  }
   void only_keys(const toml::table& t, const std::string& prefix,
                  const std::vector<std::string_view>& allowed) const {
     for (auto&& [k, v] : t) {
@@ -243,8 +239,7 @@ void read_robot_keys(const Reader& rd, const toml::table& t, const std::string& 
 }
 
 void read_robot(const Reader& rd, const toml::table& t, RobotParams& r) {
-  rd.only_keys(t, "robot", {"L", "L1", "L2", "D", "m1", "m2", "m3", "m4", "A", "B", "C", "E", "g",
-                            "gravity", "posture", "viscous", "coulomb"});
+  rd.only_keys(t, "robot", scenario_table_keys("robot"));
   read_robot_keys(rd, t, "robot", r);
   if (const toml::node* n = t.get("viscous")) {
     r.viscous = per_slider(rd, *n, "robot.viscous", "[N s/m]", false);
@@ -268,7 +263,7 @@ void read_robot(const Reader& rd, const toml::table& t, RobotParams& r) {
 // [trajectory] type = "fourier": center, base_frequency, periods, a, b (FourierTrajectory).
 FourierTrajectory read_fourier(const Reader& rd, const toml::table& t, const std::string& table) {
   const std::string pre = table + ".";
-  rd.only_keys(t, table, {"type", "center", "base_frequency", "periods", "a", "b"});
+  rd.only_keys(t, table, scenario_table_keys("trajectory", "fourier"));
   const FourierTrajectory def;
   Eigen::Vector3d center = def.center();
   double base_frequency = def.base_frequency();
@@ -347,7 +342,7 @@ Trajectory read_trajectory(const Reader& rd, const toml::table& t,
 // [trajectory.timing] (time, s, s_dot, s_ddot: the knots of s(t), RetimedTrajectory).
 template <class Required>
 Trajectory read_retimed(const Reader& rd, const toml::table& t, const Required& required) {
-  rd.only_keys(t, "trajectory", {"type", "path", "timing"});
+  rd.only_keys(t, "trajectory", scenario_table_keys("trajectory", "retimed"));
   const toml::node& pn = required("path", "a table [trajectory.path] with the path's type and keys");
   const toml::table* path_table = pn.as_table();
   if (path_table == nullptr) {
@@ -360,7 +355,7 @@ Trajectory read_retimed(const Reader& rd, const toml::table& t, const Required& 
   if (timing_table == nullptr) {
     rd.fail(tn, "trajectory.timing", "expected a table [trajectory.timing] (time, s, s_dot, s_ddot)");
   }
-  rd.only_keys(*timing_table, "trajectory.timing", {"time", "s", "s_dot", "s_ddot"});
+  rd.only_keys(*timing_table, "trajectory.timing", scenario_table_keys("trajectory.timing"));
   RetimedTrajectory::Timing timing;
   const auto array = [&](const char* name, const char* unit, std::vector<double>& out) {
     const std::string key = std::string("trajectory.timing.") + name;
@@ -429,7 +424,7 @@ Trajectory read_trajectory(const Reader& rd, const toml::table& t, const std::st
   };
   if (type == "retimed") return read_retimed(rd, t, required);
   if (type == "circle") {
-    rd.only_keys(t, table, {"type", "center", "radius", "omega", "phase", "duration"});
+    rd.only_keys(t, table, scenario_table_keys("trajectory", "circle"));
     CircleTrajectory c;
     if (const toml::node* n = t.get("center")) c.center = rd.vec3(*n, pre + "center", "[m]");
     if (const toml::node* n = t.get("radius")) c.radius = rd.positive(*n, pre + "radius", "[m]");
@@ -439,7 +434,7 @@ Trajectory read_trajectory(const Reader& rd, const toml::table& t, const std::st
     return c;
   }
   if (type == "line") {
-    rd.only_keys(t, table, {"type", "start", "end", "duration"});
+    rd.only_keys(t, table, scenario_table_keys("trajectory", "line"));
     LineTrajectory l;
     l.start = rd.vec3(required("start", "[x, y, z] [m]"), pre + "start", "[m]");
     l.end = rd.vec3(required("end", "[x, y, z] [m]"), pre + "end", "[m]");
@@ -448,7 +443,7 @@ Trajectory read_trajectory(const Reader& rd, const toml::table& t, const std::st
     return l;
   }
   if (type == "fourier") return read_fourier(rd, t, table);
-  rd.only_keys(t, table, {"type", "points", "segment_duration", "durations"});
+  rd.only_keys(t, table, scenario_table_keys("trajectory", type));
   const toml::node& pn = required("points", "[[x, y, z], ...] [m], at least 2");
   const toml::array* pa = pn.as_array();
   if (pa == nullptr || pa->size() < 2) {
@@ -514,7 +509,7 @@ void read_controller(const Reader& rd, const toml::table& t, ControllerParams& c
     c.type = *type;
   }
   if (c.type == ControllerType::adaptive) {
-    rd.only_keys(t, "controller", controller_keys(c.type));
+    rd.only_keys(t, "controller", scenario_table_keys("controller", controller_name(c.type)));
     c.lambda = Eigen::Vector3d::Constant(25.0);
     c.kd = Eigen::Vector3d::Constant(250.0);
     AdaptiveParams& a = c.adaptive;
@@ -535,7 +530,7 @@ void read_controller(const Reader& rd, const toml::table& t, ControllerParams& c
     if (const toml::node* n = t.get("upper_bounds")) a.upper = read_parameters(rd, *n, "controller.upper_bounds");
     if (const toml::node* n = t.get("dead_zone")) a.dead_zone = rd.non_negative(*n, "controller.dead_zone", "[m/s]");
   } else if (c.type == ControllerType::sliding_mode) {
-    rd.only_keys(t, "controller", controller_keys(c.type));
+    rd.only_keys(t, "controller", scenario_table_keys("controller", controller_name(c.type)));
     c.lambda = Eigen::Vector3d::Constant(25.0);
     c.kd = Eigen::Vector3d::Constant(100.0);
     SlidingModeParams& m = c.sliding_mode;
@@ -544,7 +539,7 @@ void read_controller(const Reader& rd, const toml::table& t, ControllerParams& c
     if (const toml::node* n = t.get("eta")) m.eta = rd.gains(*n, "controller.eta");
     if (const toml::node* n = t.get("phi")) m.phi = rd.gains(*n, "controller.phi");
   } else {
-    rd.only_keys(t, "controller", controller_keys(c.type));
+    rd.only_keys(t, "controller", scenario_table_keys("controller", controller_name(c.type)));
     // Gains default to the paper's Table 3 values for the chosen controller (anfis_pd: PD's).
     const PaperTable3Row& row =
         paper_table3_row(c.type == ControllerType::anfis_pd ? ControllerType::pd : c.type);
@@ -601,9 +596,7 @@ void read_controller(const Reader& rd, const toml::table& t, ControllerParams& c
 }
 
 void read_simulation(const Reader& rd, const toml::table& t, SimulationOptions& s) {
-  rd.only_keys(t, "simulation", {"dt", "sample_rate", "settle_time", "settle_band", "control_rate",
-                                 "duration", "initial_position", "initial_velocity",
-                                 "singularity_margin"});
+  rd.only_keys(t, "simulation", scenario_table_keys("simulation"));
   if (const toml::node* n = t.get("dt")) s.dt = rd.positive(*n, "simulation.dt", "[s]");
   if (const toml::node* n = t.get("sample_rate")) s.sample_rate = rd.positive(*n, "simulation.sample_rate", "[Hz]");
   if (const toml::node* n = t.get("settle_time")) s.settle_time = rd.non_negative(*n, "simulation.settle_time", "[s]");
@@ -620,9 +613,7 @@ void read_simulation(const Reader& rd, const toml::table& t, SimulationOptions& 
 }
 
 void read_friction(const Reader& rd, const toml::table& t, FrictionParams& f) {
-  rd.only_keys(t, "plant.friction", {"model", "coulomb", "breakaway", "viscous",
-                                     "breakaway_velocity", "bristle_stiffness",
-                                     "bristle_damping"});
+  rd.only_keys(t, "plant.friction", scenario_table_keys("plant.friction"));
   if (const toml::node* n = t.get("model")) {
     const std::string name = rd.string(*n, "plant.friction.model");
     if (name == "stribeck") {
@@ -669,7 +660,7 @@ void read_friction(const Reader& rd, const toml::table& t, FrictionParams& f) {
 }
 
 void read_plant_actuators(const Reader& rd, const toml::table& t, ActuatorParams& a) {
-  rd.only_keys(t, "plant.actuators", {"time_constant", "delay"});
+  rd.only_keys(t, "plant.actuators", scenario_table_keys("plant.actuators"));
   if (const toml::node* n = t.get("time_constant")) {
     a.time_constant = rd.non_negative(*n, "plant.actuators.time_constant", "[s] (0: no lag)");
   }
@@ -680,8 +671,7 @@ void read_plant_actuators(const Reader& rd, const toml::table& t, ActuatorParams
 
 void read_plant(const Reader& rd, const toml::table& t, const RobotParams& model, PlantSpec& p,
                 ActuatorParams& actuators) {
-  rd.only_keys(t, "plant", {"type", "link2", "L", "L1", "L2", "D", "m1", "m2", "m3", "m4", "A",
-                            "B", "C", "E", "g", "gravity", "friction", "actuators"});
+  rd.only_keys(t, "plant", scenario_table_keys("plant"));
   if (const toml::node* n = t.get("type")) {
     const auto kind = plant_kind_from_name(rd.string(*n, "plant.type"));
     if (!kind) rd.fail(*n, "plant.type", "expected \"model\" or \"mujoco\"");
@@ -708,8 +698,7 @@ void read_plant(const Reader& rd, const toml::table& t, const RobotParams& model
 }
 
 void read_sensors(const Reader& rd, const toml::table& t, SensorParams& s) {
-  rd.only_keys(t, "sensors", {"position_resolution", "position_noise", "seed", "velocity",
-                              "velocity_cutoff"});
+  rd.only_keys(t, "sensors", scenario_table_keys("sensors"));
   if (const toml::node* n = t.get("position_resolution")) {
     s.position_resolution = rd.non_negative(*n, "sensors.position_resolution", "[m] (0: none)");
   }
@@ -961,14 +950,13 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
   Scenario sc;
   sc.source = source;
   sc.notes = apply_overrides(root, overrides);
-  rd.only_keys(root, "", {"robot", "actuators", "trajectory", "controller", "simulation", "plant",
-                          "sensors", "uncertainty"});
+  rd.only_keys(root, "", scenario_table_keys(""));
   if (const toml::table* t = rd.section(root, "uncertainty")) {
     sc.uncertainty = read_uncertainty(*t, [&](const toml::source_region& r) { return rd.where(r); });
   }
   if (const toml::table* t = rd.section(root, "robot")) read_robot(rd, *t, sc.robot);
   if (const toml::table* t = rd.section(root, "actuators")) {
-    rd.only_keys(*t, "actuators", {"max_force", "max_speed"});
+    rd.only_keys(*t, "actuators", scenario_table_keys("actuators"));
     if (const toml::node* n = t->get("max_speed")) {
       sc.actuators.max_speed = per_slider(rd, *n, "actuators.max_speed", "[m/s]", true);
     }

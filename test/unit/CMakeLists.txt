@@ -22,6 +22,7 @@ set(CPMSIM_TESTS
   sim/robustness_test
   sim/real_plant_test
   io/scenario_test
+  io/scenario_keys_test
   io/output_test
   output/report_test
   io/overrides_test

@@ -39,6 +39,7 @@ inline constexpr const char* compare = "cpmsim-compare/1";
 inline constexpr const char* stability = "cpmsim-stability/1";
 inline constexpr const char* retime = "cpmsim-retime/1";
 inline constexpr const char* size = "cpmsim-size/1";
+inline constexpr const char* keys = "cpmsim-keys/1";
 }  // namespace json_schema
 
 /// [x, y, z]
