@@ -7,8 +7,10 @@ CLI's JSON):
   attributes;
 - ``inverse_kinematics``, ``inverse_dynamics``, ``forward_dynamics``, ``dynamics_terms``: on one
   state (arrays of shape (3,)) or many (shape (N, 3)), looping in C++;
-- ``load_scenario(path)``, ``parse_scenario(text)``, ``paper_scenario(controller)``, and
-  ``Scenario.set(key, value)`` to change a key before a run;
+- ``load_scenario(path)``, ``parse_scenario(text)``, ``paper_scenario(controller)``,
+  ``Scenario.set(key, value)`` to change a key in place and ``Scenario.with_(key, value)`` for a
+  changed copy; scenarios and models pickle, copy and compare by what they mean;
+- every function taking a scenario also takes the path of a scenario file;
 - ``simulate(scenario, controller=None)``: a ``SimulationResult`` with ``status``, ``metrics``
   and ``trace`` (numpy views of the C++ trace, named as the CSV's columns); ``controller`` may
   be a Python function ``f(t, q, qd, q_d, qd_d, qdd_d) -> F`` (slow: one Python call per
@@ -20,6 +22,9 @@ CLI's JSON):
 
 Bad input raises ``InputError``, a ``ValueError`` whose ``key`` names the input at fault.
 """
+
+import functools
+import os
 
 from ._core import (  # noqa: F401
     InputError,
@@ -47,6 +52,26 @@ from ._core import (  # noqa: F401
 )
 
 CONTROLLERS = ("pd", "pd_gravity", "pd_feedforward", "computed_torque")
+
+
+def _scenario_or_path(function):
+    """`function` taking a Scenario first, taking also the path of a scenario file (str or
+    os.PathLike), read with load_scenario, as sweep and montecarlo do."""
+    @functools.wraps(function)
+    def wrapper(scenario, *args, **kwargs):
+        if isinstance(scenario, (str, os.PathLike)):
+            scenario = load_scenario(scenario)
+        return function(scenario, *args, **kwargs)
+    return wrapper
+
+
+simulate = _scenario_or_path(simulate)
+tune = _scenario_or_path(tune)
+postures = _scenario_or_path(postures)
+feasibility = _scenario_or_path(feasibility)
+retime = _scenario_or_path(retime)
+size = _scenario_or_path(size)
+stability = _scenario_or_path(stability)
 
 
 def table3(threads=0, dt=1e-4, sample_rate=1000.0, plant="model", link2="lumped"):

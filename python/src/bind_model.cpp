@@ -24,7 +24,7 @@ using Vec3Map = Eigen::Map<const Eigen::Vector3d>;
 // overrides of the default scenario (the paper's), so that every key a file accepts is accepted
 // here, with the file's checks, messages and InputError keys. Only the [robot] table is taken;
 // the trajectory's reachability is not checked (a model is no experiment).
-Model model_from_kwargs(const py::kwargs& kw) {
+Model model_from_kwargs(const py::dict& kw) {
   std::vector<Override> overrides;
   for (const auto& item : kw) {
     const std::string name = item.first.cast<std::string>();
@@ -36,6 +36,33 @@ Model model_from_kwargs(const py::kwargs& kw) {
   checks.uncertainty = false;
   checks.reachability = false;
   return Model(parse_scenario("", "Model()", overrides, checks).robot);
+}
+
+// The [robot] keys that make `p` again through model_from_kwargs: the pickled state of a Model
+// (floats round-trip exactly through their shortest TOML text).
+py::dict robot_keys(const RobotParams& p) {
+  const auto vec = [](const Eigen::Vector3d& v) { return py::make_tuple(v.x(), v.y(), v.z()); };
+  py::dict d;
+  d["L"] = p.L;
+  d["L1"] = p.L1;
+  d["L2"] = p.L2;
+  d["D"] = p.D;
+  if (p.base) {
+    d["A"] = p.base->A;
+    d["B"] = p.base->B;
+    d["C"] = p.base->C;
+    d["E"] = p.base->E;
+  } else {
+    d["m1"] = p.m1;
+    d["m2"] = p.m2;
+    d["m3"] = p.m3;
+    d["m4"] = p.m4;
+  }
+  d["gravity"] = vec(p.gravity);
+  d["posture"] = py::make_tuple(p.posture[0], p.posture[1], p.posture[2]);
+  d["viscous"] = vec(p.viscous);
+  d["coulomb"] = vec(p.coulomb);
+  return d;
 }
 
 py::array_t<double> vector_copy(const Eigen::Vector3d& v) {
@@ -237,6 +264,10 @@ void bind_model(py::module_& m) {
       .def_property_readonly("paper_E", &Model::paper_E, "E = (m1 + 2 m2 + m3 + m4) g (eq. 20)")
       .def_property_readonly("translational_mass", &Model::translational_mass, "2A [kg]")
       .def("__eq__", [](const Model& a, const Model& b) { return a.params() == b.params(); })
+      .def("__copy__", [](const Model& md) { return md; })
+      .def("__deepcopy__", [](const Model& md, const py::dict&) { return md; }, py::arg("memo"))
+      .def(py::pickle([](const Model& md) { return robot_keys(md.params()); },
+                      [](const py::dict& keys) { return model_from_kwargs(keys); }))
       .def("__repr__", [](const Model& md) {
         const RobotParams& p = md.params();
         const std::string dynamics =

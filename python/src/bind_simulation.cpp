@@ -359,6 +359,41 @@ void bind_simulation(py::module_& m) {
           "controller.type drops what belongs to the old law, as --set does on the command line: "
           "its gains kp, kd, lambda (in its units; the new law takes its defaults) and the keys "
           "the new law does not take, with a UserWarning naming them.")
+      .def(
+          "with_",
+          [](const PyScenario& s, const std::string& key, const py::object& value) {
+            PyScenario copy = s;
+            py::cast(&copy, py::return_value_policy::reference).attr("set")(key, value);
+            return copy;
+          },
+          py::arg("key"), py::arg("value"),
+          "A new scenario with the dotted key set to value, as set() would (the same checks, "
+          "messages and warnings); this one is unchanged.")
+      .def(
+          "with_",
+          [](const PyScenario& s, const py::dict& changes) {
+            PyScenario copy = s;
+            py::object handle = py::cast(&copy, py::return_value_policy::reference);
+            for (const auto& item : changes) handle.attr("set")(item.first, item.second);
+            return copy;
+          },
+          py::arg("changes"),
+          "A new scenario with each key of the dict set to its value, in the dict's order; this "
+          "one is unchanged.")
+      .def("__eq__",
+           [](const PyScenario& a, const PyScenario& b) {
+             nlohmann::json ja = scenario_to_json(a.scenario), jb = scenario_to_json(b.scenario);
+             ja.erase("source");
+             jb.erase("source");
+             return ja == jb;
+           },
+           "Equal when the two mean the same scenario (to_dict() but the source), whatever their "
+           "texts' comments and order.")
+      .def(py::pickle([](const PyScenario& s) { return py::make_tuple(s.text, s.source); },
+                      [](const py::tuple& state) {
+                        if (state.size() != 2) throw std::runtime_error("cpmsim.Scenario: bad pickle state");
+                        return make_scenario(state[0].cast<std::string>(), state[1].cast<std::string>());
+                      }))
       .def("copy", [](const PyScenario& s) { return s; })
       .def("__copy__", [](const PyScenario& s) { return s; })
       .def("__deepcopy__", [](const PyScenario& s, const py::dict&) { return s; }, py::arg("memo"))

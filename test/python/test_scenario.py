@@ -125,3 +125,57 @@ def test_set_controller_type_to_the_same_law_or_gains_afterwards_warns_nothing(s
         s.set("controller.type", "computed_torque")
     s.set("controller.kp", 400.0)  # then the new law's own gains
     assert s.to_dict()["controller"]["kp"] == [400.0, 400.0, 400.0]
+
+
+def test_with_returns_a_changed_copy_and_leaves_the_scenario(source_dir):
+    s = cpmsim.load_scenario(source_dir / "scenarios/paper_circle.toml")
+    text = s.text
+    t = s.with_("plant.m4", 1.3)
+    assert s.text == text and s.to_dict()["plant"]["m4"] == 0.3
+    assert t.to_dict()["plant"]["m4"] == 1.3 and t != s
+    # The dict form sets the keys in order, as set() one after the other would.
+    u = s.with_({"plant.m4": 1.3, "controller.kd": 90})
+    v = s.copy()
+    v.set("plant.m4", 1.3).set("controller.kd", 90)
+    assert u == v and u.text == v.text
+    # A bad value raises as set() does, and nothing changes.
+    with pytest.raises(cpmsim.InputError) as err:
+        s.with_("robot.m4", -1.0)
+    assert err.value.key == "robot.m4" and s.text == text
+
+
+def test_scenarios_compare_by_meaning(source_dir):
+    s = cpmsim.load_scenario(source_dir / "scenarios/paper_circle.toml")
+    # The defaults written out or left out, comments, another source: the same scenario.
+    assert s == cpmsim.Scenario() == cpmsim.parse_scenario("# nothing set\n", "other.toml")
+    assert s != s.with_("simulation.dt", 2e-4)
+    with pytest.raises(TypeError):
+        hash(s)  # mutable (set), so not hashable
+
+
+def test_scenarios_and_models_pickle_and_copy(source_dir):
+    import copy
+    import pickle
+    s = cpmsim.load_scenario(source_dir / "scenarios/robot_payload_friction.toml").with_(
+        "controller.kd", 95.5)
+    for t in (pickle.loads(pickle.dumps(s)), copy.deepcopy(s), copy.copy(s)):
+        assert t == s and t.text == s.text and t.source == s.source
+        assert cpmsim.simulate(t).json["metrics"] == cpmsim.simulate(s).json["metrics"]
+    for m in (cpmsim.Model(), cpmsim.Model(L1=0.55, m4=1.0 / 3.0, posture=[1, 1, -1], viscous=[1, 2, 3]),
+              cpmsim.Model(A=1.9, B=0.12, C=6.3, E=37.1, gravity=[0.0, 9.81, 0.0])):
+        back = pickle.loads(pickle.dumps(m))
+        assert back == m and repr(back) == repr(m)
+        assert back.E == m.E and back.from_base_parameters == m.from_base_parameters
+        assert copy.deepcopy(m) == m
+
+
+def test_functions_take_a_scenario_files_path(source_dir):
+    import pathlib
+    path = source_dir / "scenarios/line.toml"
+    by_path = cpmsim.simulate(str(path))
+    by_scenario = cpmsim.simulate(cpmsim.load_scenario(path))
+    assert by_path.json == by_scenario.json
+    assert cpmsim.simulate(pathlib.Path(path)).json == by_scenario.json
+    assert cpmsim.feasibility(path) == cpmsim.feasibility(cpmsim.load_scenario(path))
+    with pytest.raises(cpmsim.InputError):
+        cpmsim.simulate(source_dir / "scenarios/no_such.toml")
