@@ -47,10 +47,22 @@ target_compile_options(cpmsim_python PRIVATE -Wall -Wextra)
 set_target_properties(cpmsim_python PROPERTIES OUTPUT_NAME _core
                       LIBRARY_OUTPUT_DIRECTORY ${CPMSIM_PYTHON_PACKAGE_DIR})
 # The package's Python files beside the module (copied again when they change).
-set(CPMSIM_PYTHON_FILES cpmsim/__init__.py)
+set(CPMSIM_PYTHON_FILES cpmsim/__init__.py cpmsim/py.typed)
 foreach(file IN LISTS CPMSIM_PYTHON_FILES)
   configure_file(${file} ${CMAKE_BINARY_DIR}/python/${file} COPYONLY)
 endforeach()
+# The module's type stubs, cpmsim/_core.pyi, made by mypy's stubgen from the built module (its
+# pybind11 signatures) after each build; with py.typed, type checkers read them.
+find_program(CPMSIM_STUBGEN stubgen DOC "mypy's stubgen, which writes cpmsim/_core.pyi")
+if(CPMSIM_STUBGEN)
+  add_custom_command(TARGET cpmsim_python POST_BUILD
+                     COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_BINARY_DIR}/python
+                             ${CPMSIM_STUBGEN} -q -m cpmsim._core -o ${CMAKE_BINARY_DIR}/python
+                     COMMENT "stubgen: python/cpmsim/_core.pyi" VERBATIM)
+  set(_cpmsim_python_stubs ${CPMSIM_PYTHON_PACKAGE_DIR}/_core.pyi)
+else()
+  message(STATUS "cpmsim: no stubgen (apt-get install mypy): the Python package has no type stubs")
+endif()
 
 # Installed for the Debian layout: <prefix>/lib/python3/dist-packages for prefix /usr (Debian's
 # own packages), else <prefix>/lib/python3.X/dist-packages (on Debian's sys.path for /usr/local).
@@ -62,7 +74,8 @@ endif()
 set(CPMSIM_PYTHON_INSTALL_DIR ${_cpmsim_python_dir} CACHE STRING
     "Where cmake --install puts the Python package cpmsim (relative to the prefix)")
 install(TARGETS cpmsim_python LIBRARY DESTINATION ${CPMSIM_PYTHON_INSTALL_DIR}/cpmsim)
-install(FILES ${CPMSIM_PYTHON_FILES} DESTINATION ${CPMSIM_PYTHON_INSTALL_DIR}/cpmsim)
+install(FILES ${CPMSIM_PYTHON_FILES} ${_cpmsim_python_stubs}
+        DESTINATION ${CPMSIM_PYTHON_INSTALL_DIR}/cpmsim)
 
 # pytest (test/python) and the examples (examples/python), with the build's package.
 if(CPMSIM_BUILD_TESTS)
@@ -84,4 +97,12 @@ if(CPMSIM_BUILD_TESTS)
   set_tests_properties(python_pytest python_example_table3 python_example_payload PROPERTIES
                        ENVIRONMENT "${_cpmsim_python_env}" TIMEOUT 600
                        LABELS python)
+  # pip install and the wheel from this checkout, offline, reusing this build (test/python/
+  # package_test.sh); mypy on the examples against the stubs. Needs stubgen, mypy, the CLI.
+  if(TARGET cpmsim_cli AND CPMSIM_STUBGEN)
+    add_test(NAME python_package
+             COMMAND bash ${PROJECT_SOURCE_DIR}/test/python/package_test.sh ${PROJECT_SOURCE_DIR}
+                     ${CMAKE_BINARY_DIR} $<TARGET_FILE:cpmsim_cli>)
+    set_tests_properties(python_package PROPERTIES TIMEOUT 300 LABELS python)
+  endif()
 endif()

@@ -29,8 +29,12 @@ command -v node >/dev/null 2>&1 || packages+=(nodejs)
 command -v npm >/dev/null 2>&1 || packages+=(npm)
 if [ "${CPMSIM_WITH_BROWSER:-0}" = 1 ]; then packages+=(chromium); fi
 # CPMSIM_WITH_PYTHON_TESTS=1 (scripts/test.sh): pytest and matplotlib for test/python and
-# examples/python.
-if [ "${CPMSIM_WITH_PYTHON_TESTS:-0}" = 1 ]; then packages+=(python3-pytest python3-matplotlib); fi
+# examples/python; venv, setuptools, wheel and build for pip install and the wheel
+# (pyproject.toml, test/python/package_test.sh); mypy for the stubs (stubgen) and their check.
+if [ "${CPMSIM_WITH_PYTHON_TESTS:-0}" = 1 ]; then
+  packages+=(python3-pytest python3-matplotlib python3-venv python3-setuptools python3-wheel
+             python3-build mypy)
+fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -42,7 +42,7 @@ def main():
     masses = [0.3, 0.8, 1.3, 2.0, 3.0]
     # No gains in the base: each law takes Table 3's.
     base = cpmsim.Scenario().set("simulation.duration", args.duration)
-    results = {}
+    results: dict[str, list[float]] = {}
     for key, case in [("robot.m4", "known payload"), ("plant.m4", "unknown payload")]:
         doc = cpmsim.sweep(base, set={"controller.type": list(cpmsim.CONTROLLERS), key: masses})
         for row in doc["results"]:  # controller.type varies fastest, then the mass

@@ -25,8 +25,10 @@ Bad input raises ``InputError``, a ``ValueError`` whose ``key`` names the input 
 
 import functools
 import os
+import typing
 
 from ._core import (  # noqa: F401
+    __version__,
     InputError,
     Model,
     Scenario,
@@ -54,7 +56,10 @@ from ._core import (  # noqa: F401
 CONTROLLERS = ("pd", "pd_gravity", "pd_feedforward", "computed_torque")
 
 
-def _scenario_or_path(function):
+_F = typing.TypeVar("_F", bound=typing.Callable[..., typing.Any])
+
+
+def _scenario_or_path(function: _F) -> _F:
     """`function` taking a Scenario first, taking also the path of a scenario file (str or
     os.PathLike), read with load_scenario, as sweep and montecarlo do."""
     @functools.wraps(function)
@@ -62,7 +67,7 @@ def _scenario_or_path(function):
         if isinstance(scenario, (str, os.PathLike)):
             scenario = load_scenario(scenario)
         return function(scenario, *args, **kwargs)
-    return wrapper
+    return typing.cast(_F, wrapper)
 
 
 simulate = _scenario_or_path(simulate)
@@ -83,7 +88,7 @@ def table3(threads=0, dt=1e-4, sample_rate=1000.0, plant="model", link2="lumped"
 
 
 __all__ = [
-    "CONTROLLERS", "InputError", "Model", "Scenario", "SimulationResult", "dynamics_terms",
+    "__version__", "CONTROLLERS", "InputError", "Model", "Scenario", "SimulationResult", "dynamics_terms",
     "feasibility", "forward_dynamics", "inverse_dynamics", "inverse_kinematics",
     "load_scenario", "merge", "montecarlo", "paper_scenario", "parse_scenario", "postures",
     "retime", "run_table3", "simulate", "size", "stability", "sweep", "table3", "tune",

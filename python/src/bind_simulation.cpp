@@ -397,7 +397,8 @@ void bind_simulation(py::module_& m) {
       .def("copy", [](const PyScenario& s) { return s; })
       .def("__copy__", [](const PyScenario& s) { return s; })
       .def("__deepcopy__", [](const PyScenario& s, const py::dict&) { return s; }, py::arg("memo"))
-      .def("to_dict", [](const PyScenario& s) { return json_to_python(scenario_to_json(s.scenario)); })
+      .def("to_dict", [](const PyScenario& s) { return py::dict(json_to_python(scenario_to_json(s.scenario))); },
+           "The scenario as understood, every default filled in: the \"scenario\" of the CLI's JSON.")
       .def("__repr__", [](const PyScenario& s) {
         return fmt::format("<cpmsim.Scenario from {}: {} controller, {} trajectory>", s.source,
                            controller_name(s.scenario.controller.type), s.scenario.trajectory.type_name());
@@ -434,14 +435,17 @@ void bind_simulation(py::module_& m) {
   py::class_<Run, std::shared_ptr<Run>>(m, "SimulationResult",
                                         "One run: status, metrics and trace (numpy views of the "
                                         "C++ trace, read-only, valid as long as any of them lives).")
-      .def_property_readonly("status", [](const Run& r) { return json_to_python(status_to_json(r.result.status)); },
+      .def_property_readonly("status", [](const Run& r) { return py::dict(json_to_python(status_to_json(r.result.status))); },
                              "the JSON's status: code, message (and time, position, limb for a stop)")
-      .def_property_readonly("ok", [](const Run& r) { return r.result.status.ok(); })
-      .def_property_readonly("complete", [](const Run& r) { return r.result.trace.complete; })
-      .def_property_readonly("metrics", [](const Run& r) { return json_to_python(metrics_to_json(r.result.metrics)); })
+      .def_property_readonly("ok", [](const Run& r) { return r.result.status.ok(); },
+                             "whether the run reached its end (status code \"ok\")")
+      .def_property_readonly("complete", [](const Run& r) { return r.result.trace.complete; },
+                             "whether the trace covers the whole planned run (false after a stop)")
+      .def_property_readonly("metrics", [](const Run& r) { return py::dict(json_to_python(metrics_to_json(r.result.metrics))); },
+                             "the metrics of eq. 48-49 and the run's figures, as simulate --json's \"metrics\" (SI units)")
       .def_property_readonly("moves", [](const Run& r) {
-        return json_to_python(moves_to_json(measure_moves(r.result.trace, r.scenario.trajectory,
-                                                          r.scenario.simulation.settle_band)));
+        return py::list(json_to_python(moves_to_json(measure_moves(
+            r.result.trace, r.scenario.trajectory, r.scenario.simulation.settle_band))));
       }, "the pick-and-place figures, one dict per move, as simulate --json's \"moves\" "
          "(empty for a path without moves)")
       .def_property_readonly("cycle_time", [](const Run& r) {
@@ -450,16 +454,21 @@ void bind_simulation(py::module_& m) {
         return json_to_python(m.cycle_time ? nlohmann::json(*m.cycle_time) : nlohmann::json(nullptr));
       }, "from the first departure until the last move settled [s]; None without moves or "
          "when it did not settle")
-      .def_property_readonly("steps", [](const Run& r) { return r.result.steps; })
-      .def_property_readonly("controller_evaluations", [](const Run& r) { return r.result.controller_evaluations; })
-      .def_property_readonly("saturated_evaluations", [](const Run& r) { return r.result.saturated_evaluations; })
-      .def_property_readonly("peak_requested_force", [](const Run& r) { return r.result.peak_requested_force; })
-      .def_property_readonly("json", [](const Run& r) { return json_to_python(r.json); },
+      .def_property_readonly("steps", [](const Run& r) { return r.result.steps; }, "integrator steps taken")
+      .def_property_readonly("controller_evaluations", [](const Run& r) { return r.result.controller_evaluations; },
+                             "times the law was evaluated")
+      .def_property_readonly("saturated_evaluations", [](const Run& r) { return r.result.saturated_evaluations; },
+                             "evaluations with an actuator at max_force")
+      .def_property_readonly("peak_requested_force", [](const Run& r) { return r.result.peak_requested_force; },
+                             "the largest force the law asked of an actuator, before saturation [N]")
+      .def_property_readonly("json", [](const Run& r) { return py::dict(json_to_python(r.json)); },
                              "the CLI's JSON of this run: simulate --json, or a row of table3 --json")
-      .def_property_readonly("warnings", [](const Run& r) { return json_to_python(r.json.value("warnings", nlohmann::json::array())); })
-      .def_property_readonly("scenario", [](const Run& r) { return json_to_python(scenario_to_json(r.scenario)); })
+      .def_property_readonly("warnings", [](const Run& r) { return py::list(json_to_python(r.json.value("warnings", nlohmann::json::array()))); },
+                             "the run's warnings, sentences (simulate --json's \"warnings\")")
+      .def_property_readonly("scenario", [](const Run& r) { return py::dict(json_to_python(scenario_to_json(r.scenario))); },
+                             "the scenario as understood, every default filled in (simulate --json's \"scenario\")")
       .def_property_readonly("trace", [](const std::shared_ptr<Run>& r) { return trace_views(r); },
-                             "dict of numpy views: the CSV's columns (t, x, ..., F_fric_z) as (N,) "
+                             "The trace as a dict of numpy views (read-only): the CSV's columns (t, x, ..., F_fric_z) as (N,) "
                              "and the fields q, qd, q_des, qd_des, e, edot, force, requested, "
                              "theta1, theta2, saturated as (N, 3)")
       .def("__repr__", [](const Run& r) {

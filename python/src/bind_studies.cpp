@@ -23,7 +23,7 @@ void add_warnings(std::vector<std::string>& all, const std::vector<std::string>&
 }
 
 
-py::object tune_py(const PyScenario& s, const std::string& controller, const std::string& objective_name,
+py::dict tune_py(const PyScenario& s, const std::string& controller, const std::string& objective_name,
                    std::optional<double> spec, double tolerance, bool round_gains, unsigned threads,
                    double min_gain_margin, double min_delay_margin) {
   const Scenario& sc = s.scenario;
@@ -83,7 +83,7 @@ py::object tune_py(const PyScenario& s, const std::string& controller, const std
   return json_to_python(j);
 }
 
-py::object feasibility_py(const PyScenario& s) {
+py::dict feasibility_py(const PyScenario& s) {
   const Scenario& sc = s.scenario;
   FeasibilityReport f;
   {
@@ -96,7 +96,7 @@ py::object feasibility_py(const PyScenario& s) {
   return json_to_python(j);
 }
 
-py::object stability_py(const PyScenario& s, int points, bool margins) {
+py::dict stability_py(const PyScenario& s, int points, bool margins) {
   const Scenario& sc = s.scenario;
   StabilityOptions options;
   options.points = points;
@@ -112,7 +112,7 @@ py::object stability_py(const PyScenario& s, int points, bool margins) {
   return json_to_python(j);
 }
 
-py::object retime_py(const PyScenario& s, double margin, int grid, const std::string& robot) {
+py::dict retime_py(const PyScenario& s, double margin, int grid, const std::string& robot) {
   const Scenario& sc = s.scenario;
   RetimeOptions options;
   options.margin = margin;
@@ -133,7 +133,7 @@ py::object retime_py(const PyScenario& s, double margin, int grid, const std::st
   return d;
 }
 
-py::object size_py(const PyScenario& s, std::optional<double> spec, double step, std::size_t runs,
+py::dict size_py(const PyScenario& s, std::optional<double> spec, double step, std::size_t runs,
                    double quantile, std::uint64_t seed, unsigned threads) {
   SizeOptions options;
   options.spec = spec;
@@ -153,7 +153,7 @@ py::object size_py(const PyScenario& s, std::optional<double> spec, double step,
   return json_to_python(j);
 }
 
-py::object postures_py(const PyScenario& s, bool tune_gains, unsigned threads) {
+py::dict postures_py(const PyScenario& s, bool tune_gains, unsigned threads) {
   const Scenario& sc = s.scenario;
   std::optional<TuneOptions> tune_opt;
   if (tune_gains) {

@@ -216,7 +216,7 @@ std::vector<StudyOutcome> run_all(const StudyPlan& p, unsigned threads) {
   return outcomes;
 }
 
-py::object sweep_py(const py::object& scenario, const py::object& set, const py::object& ranges,
+py::dict sweep_py(const py::object& scenario, const py::object& set, const py::object& ranges,
                     const py::object& runs, std::uint64_t seed, unsigned threads) {
   auto [text, source] = study_source(scenario);
   std::vector<StudyDimension> dims = dimensions_of(set, ranges);
@@ -236,7 +236,7 @@ py::object sweep_py(const py::object& scenario, const py::object& set, const py:
   return json_to_python(j);
 }
 
-py::object montecarlo_py(const py::object& scenario, const py::object& runs_arg, std::uint64_t seed,
+py::dict montecarlo_py(const py::object& scenario, const py::object& runs_arg, std::uint64_t seed,
                          unsigned threads, std::optional<double> spec, const py::object& set) {
   const std::size_t runs = runs_of(runs_arg);
   if (runs == 0) throw InputError("montecarlo: --runs N (N >= 1) is required", "runs");

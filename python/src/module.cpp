@@ -6,6 +6,7 @@
 
 #include "common.hpp"
 #include "cpmsim/error.hpp"
+#include "cpmsim/version.hpp"
 
 namespace cpmsim::python {
 
@@ -103,6 +104,7 @@ PYBIND11_MODULE(_core, m) {
       PyErr_SetObject(cp::g_input_error, exc.ptr());
     }
   });
+  m.attr("__version__") = cpmsim::version();  // cpmsim --version's
   cp::bind_model(m);
   cp::bind_simulation(m);
   cp::bind_studies(m);
