@@ -11,6 +11,8 @@ CLI's JSON):
   ``Scenario.set(key, value)`` to change a key in place and ``Scenario.with_(key, value)`` for a
   changed copy; scenarios and models pickle, copy and compare by what they mean;
 - every function taking a scenario also takes the path of a scenario file;
+- ``Simulator(scenario, controller=None)``: the same loop stepped from Python (``reset``,
+  ``step(n)``, ``state``, ``set_force`` with ``controller="external"``, ``result()``);
 - ``simulate(scenario, controller=None)``: a ``SimulationResult`` with ``status``, ``metrics``
   and ``trace`` (numpy views of the C++ trace, named as the CSV's columns); ``controller`` may
   be a Python function ``f(t, q, qd, q_d, qd_d, qdd_d) -> F`` (slow: one Python call per
@@ -33,6 +35,7 @@ from ._core import (  # noqa: F401
     Model,
     Scenario,
     SimulationResult,
+    Simulator,
     dynamics_terms,
     feasibility,
     forward_dynamics,
@@ -88,7 +91,7 @@ def table3(threads=0, dt=1e-4, sample_rate=1000.0, plant="model", link2="lumped"
 
 
 __all__ = [
-    "__version__", "CONTROLLERS", "InputError", "Model", "Scenario", "SimulationResult", "dynamics_terms",
+    "__version__", "CONTROLLERS", "InputError", "Model", "Scenario", "SimulationResult", "Simulator", "dynamics_terms",
     "feasibility", "forward_dynamics", "inverse_dynamics", "inverse_kinematics",
     "load_scenario", "merge", "montecarlo", "paper_scenario", "parse_scenario", "postures",
     "retime", "run_table3", "simulate", "size", "stability", "sweep", "table3", "tune",

@@ -140,6 +140,24 @@ py::dict trace_views(const std::shared_ptr<Run>& run) {
   d["saturated"] = view(run, sat, n, 3, 3);
   const char* sat_names[3] = {"sat_x", "sat_y", "sat_z"};
   for (int i = 0; i < 3; ++i) d[sat_names[i]] = view(run, sat == nullptr ? nullptr : sat + i, n, 3, 0);
+  // The law's internal state at each sample (the adaptive estimates: A_hat, ..., FC_z_hat), as the
+  // CSV's columns, and all of it as "law_state" (N, state size).
+  const std::size_t m = tr.state_names.size();
+  if (m > 0) {
+    const double* x = tr.state.empty() ? nullptr : tr.state.data();
+    for (std::size_t i = 0; i < m; ++i) {
+      d[py::str(tr.state_names[i])] =
+          view(run, x == nullptr ? nullptr : x + i, n, m * sizeof(double), 0);
+    }
+    const auto rows = static_cast<py::ssize_t>(n);
+    const auto cols = static_cast<py::ssize_t>(m);
+    py::object base = d["t"].attr("base");
+    py::array all(py::dtype::of<double>(), {rows, cols},
+                  {static_cast<py::ssize_t>(m * sizeof(double)), static_cast<py::ssize_t>(sizeof(double))},
+                  x, base);
+    py::detail::array_proxy(all.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+    d["law_state"] = all;
+  }
   return d;
 }
 
@@ -258,6 +276,171 @@ std::shared_ptr<Run> simulate_py(const PyScenario& s, const py::object& controll
   run->json = simulate_document(sc, run->plant, run->result, warnings, &health);
   return run;
 }
+
+// A law whose force the caller sets (Simulator(scenario, controller="external")): held until
+// set again, returned at every evaluation.
+class ExternalLaw final : public ControlLaw {
+ public:
+  ControlStatus compute(double /*t*/, const TrajectoryPoint& /*ref*/, const Eigen::Vector3d& /*q*/,
+                        const Eigen::Vector3d& /*qd*/, const DynamicsTerms* /*model_terms*/,
+                        Eigen::Vector3d& requested) override {
+    requested = force;
+    return ControlStatus::ok;
+  }
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();
+};
+
+// cpmsim.Simulator: the closed loop of a scenario, stepped from Python. The plant and the law are
+// built as simulate() builds them (the same numbers, bit for bit).
+class PySimulator {
+ public:
+  PySimulator(const PyScenario& s, py::object controller) : scenario_(s.scenario) {
+    if (py::isinstance<py::str>(controller)) {
+      if (controller.cast<std::string>() != "external") {
+        throw InputError(fmt::format("controller = {}: expected None (the scenario's law), "
+                                     "\"external\" (set_force) or a callable f(t, q, qd, q_d, "
+                                     "qd_d, qdd_d) -> F",
+                                     py::str(py::repr(controller)).cast<std::string>()),
+                         "controller");
+      }
+      external_ = std::make_unique<ExternalLaw>();
+    } else if (!controller.is_none()) {
+      if (!PyCallable_Check(controller.ptr())) {
+        throw InputError(fmt::format("controller = {}: expected None, \"external\" or a callable",
+                                     py::str(py::repr(controller)).cast<std::string>()),
+                         "controller");
+      }
+      python_ = std::make_unique<PythonLaw>(controller);
+    }
+    build();
+  }
+
+  // Back to the start; a new initial position or velocity rebuilds the loop there (validated as
+  // simulation.initial_position and initial_velocity are).
+  void reset(const py::object& q0, const py::object& qd0) {
+    if (!q0.is_none() || !qd0.is_none()) {
+      const auto vec = [](const py::object& v, const char* name) {
+        const DoubleArray a = DoubleArray::ensure(v);
+        if (!a || a.ndim() != 1 || a.shape(0) != 3) {
+          PyErr_Clear();
+          throw InputError(fmt::format("{}: expected 3 numbers (x, y, z)", name), name);
+        }
+        return Eigen::Vector3d(a.at(0), a.at(1), a.at(2));
+      };
+      if (!q0.is_none()) scenario_.simulation.initial_position = vec(q0, "q0");
+      if (!qd0.is_none()) scenario_.simulation.initial_velocity = vec(qd0, "qd0");
+      build();
+      return;
+    }
+    sim_->reset();
+    done_ = false;
+  }
+
+  // Up to n steps; false once the run has ended (its end or a safety stop).
+  bool step(std::int64_t n) {
+    if (n < 1) throw InputError(fmt::format("n = {}: expected a number of steps >= 1", n), "n");
+    bool going = true;
+    if (python_) {
+      for (std::int64_t i = 0; i < n && going; ++i) going = sim_->step();
+    } else {
+      py::gil_scoped_release release;
+      for (std::int64_t i = 0; i < n && going; ++i) going = sim_->step();
+    }
+    done_ = !going;
+    if (python_ && python_->error()) {
+      py::error_already_set e = std::move(*python_->error());
+      python_->error().reset();
+      throw e;
+    }
+    return going;
+  }
+
+  void set_force(const DoubleArray& f) {
+    if (!external_) {
+      throw InputError("set_force: this simulator runs the scenario's law or a Python one; "
+                       "build it with controller=\"external\"",
+                       "controller");
+    }
+    if (f.ndim() != 1 || f.shape(0) != 3 || !std::isfinite(f.at(0)) || !std::isfinite(f.at(1)) ||
+        !std::isfinite(f.at(2))) {
+      throw InputError("set_force: expected 3 finite forces [N] (x, y, z)", "F");
+    }
+    external_->force = Eigen::Vector3d(f.at(0), f.at(1), f.at(2));
+  }
+
+  py::dict state() const {
+    const auto vec = [](const Eigen::Vector3d& v) {
+      py::array_t<double> a(3);
+      std::copy(v.data(), v.data() + 3, a.mutable_data());
+      return a;
+    };
+    py::dict d;
+    d["t"] = sim_->time();
+    d["q"] = vec(sim_->position());
+    d["qd"] = vec(sim_->velocity());
+    d["force"] = vec(sim_->actuators().force);
+    d["requested"] = vec(sim_->actuators().requested);
+    ControlLaw& law = sim_->law();
+    py::dict law_state;
+    if (law.state_size() > 0) {
+      LawState x = LawState::Zero();
+      law.get_state(x);
+      for (int i = 0; i < law.state_size(); ++i) law_state[law.state_name(i)] = x[i];
+    }
+    d["law"] = law_state;
+    return d;
+  }
+
+  bool done() const { return done_; }
+
+  std::shared_ptr<Run> result() const {
+    auto run = std::make_shared<Run>();
+    run->scenario = scenario_;
+    run->plant = job_.plant;
+    run->result = sim_->result();
+    std::vector<std::string> warnings;
+    add_warnings(warnings, run_warnings(run->result, scenario_.simulation));
+    run->json = simulate_document(scenario_, run->plant, run->result, warnings);
+    return run;
+  }
+
+  double dt() const { return scenario_.simulation.dt; }
+
+ private:
+  void build() {
+    sim_.reset();
+    plant_.reset();
+    law_.reset();
+    job_ = job_from_scenario(scenario_);
+    validate_scenario(scenario_);
+    const Model model(job_.robot);
+    const bool own = !external_ && !python_ && job_.plant.kind == PlantKind::analytic &&
+                     !job_.plant.robot && !job_.plant.friction.any();
+    if (own) {  // as simulate(job): the simulator owns the model's plant and the paper's law
+      sim_ = std::make_unique<Simulator>(model, job_.trajectory, job_.controller, job_.options,
+                                         job_.actuators);
+    } else {
+      plant_ = make_plant(job_.plant, model, job_.options.start_position(job_.trajectory),
+                          job_.options.dt, job_.actuators);
+      ControlLaw* law = external_ ? static_cast<ControlLaw*>(external_.get())
+                        : python_ ? static_cast<ControlLaw*>(python_.get())
+                                  : (law_ = make_control_law(model, job_.controller)).get();
+      sim_ = std::make_unique<Simulator>(*plant_, *law, job_.trajectory, job_.options,
+                                         job_.actuators);
+    }
+    sim_->reset();
+    done_ = false;
+  }
+
+  Scenario scenario_;
+  BatchJob job_;
+  std::unique_ptr<ExternalLaw> external_;
+  std::unique_ptr<PythonLaw> python_;
+  std::unique_ptr<Plant> plant_;
+  std::unique_ptr<ControlLaw> law_;
+  std::unique_ptr<Simulator> sim_;
+  bool done_ = false;
+};
 
 PlantSpec plant_from(const std::string& plant, const std::string& link2) {
   PlantSpec spec;
@@ -468,7 +651,8 @@ void bind_simulation(py::module_& m) {
       .def_property_readonly("scenario", [](const Run& r) { return py::dict(json_to_python(scenario_to_json(r.scenario))); },
                              "the scenario as understood, every default filled in (simulate --json's \"scenario\")")
       .def_property_readonly("trace", [](const std::shared_ptr<Run>& r) { return trace_views(r); },
-                             "The trace as a dict of numpy views (read-only): the CSV's columns (t, x, ..., F_fric_z) as (N,) "
+                             "The trace as a dict of numpy views (read-only): the CSV's columns (t, x, ..., F_fric_z, and the "
+                             "adaptive law's A_hat ... FC_z_hat) as (N,), law_state (N, its size) "
                              "and the fields q, qd, q_des, qd_des, e, edot, force, requested, "
                              "theta1, theta2, saturated as (N, 3)")
       .def("__repr__", [](const Run& r) {
@@ -482,6 +666,34 @@ void bind_simulation(py::module_& m) {
         "or a Python callable f(t, q, qd, q_d, qd_d, qdd_d) -> F [N] (slow: one Python call per "
         "evaluation; an exception in it ends the run and is raised, with the partial "
         "SimulationResult as its attribute cpmsim_result).");
+  py::class_<PySimulator>(m, "Simulator",
+                          "The scenario's closed loop, stepped from Python (as mj_step): the "
+                          "plant and the law built as simulate() builds them, so that stepping a "
+                          "whole run gives simulate()'s trace bit for bit. controller: None (the "
+                          "scenario's law), \"external\" (the force set by set_force, held), or "
+                          "a callable f(t, q, qd, q_d, qd_d, qdd_d) -> F [N].")
+      .def(py::init<const PyScenario&, py::object>(), py::arg("scenario"),
+           py::arg("controller") = py::none())
+      .def("reset", &PySimulator::reset, py::arg("q0") = py::none(), py::arg("qd0") = py::none(),
+           "Back to t = 0 with an empty trace; q0 [m] and qd0 [m/s] start the run elsewhere "
+           "(checked as simulation.initial_position and initial_velocity are).")
+      .def("step", &PySimulator::step, py::arg("n") = 1,
+           "Advances up to n steps of dt (GIL released unless the law is Python's), recording the "
+           "samples due. Returns False once the run has ended (at its end or on a safety stop: "
+           "result().status says which); no step is taken then.")
+      .def("set_force", &PySimulator::set_force, py::arg("F"),
+           "The force [N] of the actuators x, y, z (controller=\"external\"), held until set "
+           "again; saturated at max_force and delayed by the plant's actuators as a law's.")
+      .def_property_readonly("state", &PySimulator::state,
+                             "The state now: t [s], q [m], qd [m/s], force (applied) and "
+                             "requested [N], and law (the law's internal state by name, e.g. the "
+                             "adaptive estimates).")
+      .def_property_readonly("done", &PySimulator::done,
+                             "Whether the run has ended (its end reached or a safety stop)")
+      .def_property_readonly("dt", &PySimulator::dt, "the step [s]")
+      .def("result", &PySimulator::result,
+           "The run so far as a SimulationResult (a copy): the trace up to now, and after the "
+           "end the metrics and status as simulate() gives them.");
   m.def("run_table3", &table3_runs, py::arg("threads") = 0u, py::arg("dt") = 1e-4,
         py::arg("sample_rate") = 1000.0, py::arg("plant") = "model", py::arg("link2") = "lumped",
         "The four runs of Table 3 (GIL released, on `threads` threads, 0: one per hardware "

@@ -31,21 +31,30 @@ def test_simulate_equals_the_cli(cli_json, source_dir):
     assert r.steps == cli["steps"] and r.complete == cli["complete"]
 
 
-def test_trace_equals_the_cli_csv(source_dir, tmp_path):
+@pytest.mark.parametrize("name, duration", [("zoh_500hz", None), ("adaptive_payload", 1.0)])
+def test_trace_equals_the_cli_csv(source_dir, tmp_path, name, duration):
+    """Every column of the CLI's CSV, the adaptive law's estimates too, is the trace's."""
     cli = os.environ.get("CPMSIM_CLI")
     if not cli:
         pytest.skip("CPMSIM_CLI is not set")
-    path = source_dir / "scenarios/zoh_500hz.toml"
+    path = source_dir / f"scenarios/{name}.toml"
     out = tmp_path / "trace.csv"
-    subprocess.run([cli, "simulate", str(path), "--csv", str(out)], check=True,
+    sets = ["--set", f"simulation.duration={duration}"] if duration else []
+    subprocess.run([cli, "simulate", str(path), "--csv", str(out), *sets], check=True,
                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     with open(out) as f:
         reader = csv.reader(f)
         header = next(reader)
         columns = np.array([[float(v) for v in row] for row in reader]).T
-    trace = cpmsim.simulate(cpmsim.load_scenario(path)).trace
-    for name, column in zip(header, columns):
-        np.testing.assert_array_equal(trace[name], column, err_msg=name)
+    scenario = cpmsim.load_scenario(path)
+    if duration:
+        scenario.set("simulation.duration", duration)
+    trace = cpmsim.simulate(scenario).trace
+    for column_name, column in zip(header, columns):
+        np.testing.assert_array_equal(trace[column_name], column, err_msg=column_name)
+    if name == "adaptive_payload":
+        assert "E_hat" in header and trace["law_state"].shape == (len(columns[0]), 10)
+        np.testing.assert_array_equal(trace["law_state"][:, 3], trace["E_hat"])
 
 
 def test_trace_arrays_are_views_that_outlive_the_result():
