@@ -19,7 +19,7 @@ CLI's JSON):
   evaluation, about 10^5 per second of simulated time with the paper's settings);
 - ``table3()`` (the rows of ``cpmsim table3 --json``), ``run_table3()`` (the runs, with
   traces), ``tune``, ``postures``, ``feasibility``, ``retime`` (the time-optimal timing, with the
-  retimed scenario), ``size`` (the smallest force limit), ``stability``, ``sweep``, ``montecarlo`` (the CLI's JSON as
+  retimed scenario), ``size`` (the smallest force limit), ``stability``, ``sweep``, ``montecarlo``, ``compare`` (the CLI's JSON as
   dicts), each releasing the GIL and honouring ``threads=``; ``merge`` joins results files.
 
 Bad input raises ``InputError``, a ``ValueError`` whose ``key`` names the input at fault.
@@ -35,6 +35,7 @@ from ._core import (  # noqa: F401
     Model,
     Scenario,
     SimulationResult,
+    compare,
     Simulator,
     dynamics_terms,
     feasibility,
@@ -93,6 +94,6 @@ def table3(threads=0, dt=1e-4, sample_rate=1000.0, plant="model", link2="lumped"
 __all__ = [
     "__version__", "CONTROLLERS", "InputError", "Model", "Scenario", "SimulationResult", "Simulator", "dynamics_terms",
     "feasibility", "forward_dynamics", "inverse_dynamics", "inverse_kinematics",
-    "load_scenario", "merge", "montecarlo", "paper_scenario", "parse_scenario", "postures",
+    "compare", "load_scenario", "merge", "montecarlo", "paper_scenario", "parse_scenario", "postures",
     "retime", "run_table3", "simulate", "size", "stability", "sweep", "table3", "tune",
 ]

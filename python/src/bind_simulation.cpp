@@ -600,11 +600,18 @@ void bind_simulation(py::module_& m) {
       "paper_scenario",
       [](const std::string& controller) {
         const auto type = controller_from_name(controller);
-        if (!type || !is_paper_controller(*type)) {
-          throw InputError(fmt::format("controller = {}: expected pd, pd_gravity, pd_feedforward or "
-                                       "computed_torque",
-                                       controller),
+        if (!type || *type == ControllerType::anfis_pd) {
+          throw InputError(fmt::format("controller = {}: expected pd, pd_gravity, pd_feedforward, "
+                                       "computed_torque, adaptive or sliding_mode{}",
+                                       controller,
+                                       type ? " (anfis_pd needs its model file: set "
+                                              "controller.anfis_model on a scenario)"
+                                            : ""),
                            "controller.type");
+        }
+        if (!is_paper_controller(*type)) {  // adaptive, sliding_mode: their documented defaults
+          return make_scenario(fmt::format("[controller]\ntype = \"{}\"\n", controller_name(*type)),
+                               fmt::format("<paper, {}>", controller_name(*type)));
         }
         const PaperTable3Row& p = paper_table3_row(*type);
         const std::string text = fmt::format("[controller]\ntype = \"{}\"\nkp = {}\nkd = {}\n",
@@ -613,7 +620,8 @@ void bind_simulation(py::module_& m) {
         return make_scenario(text, fmt::format("<paper, {}>", controller_name(*type)));
       },
       py::arg("controller") = "computed_torque",
-      "The paper's Section 5 scenario with the controller's Table 3 gains.");
+      "The paper's Section 5 scenario with the controller's Table 3 gains (adaptive and "
+      "sliding_mode: with their documented defaults, docs/control.md).");
 
   py::class_<Run, std::shared_ptr<Run>>(m, "SimulationResult",
                                         "One run: status, metrics and trace (numpy views of the "

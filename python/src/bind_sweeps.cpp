@@ -18,6 +18,7 @@
 
 #include "common.hpp"
 #include "cpmsim/cpmsim.hpp"
+#include "cpmsim/study/compare.hpp"
 #include "simulation_types.hpp"
 
 namespace cpmsim::python {
@@ -255,6 +256,66 @@ py::dict montecarlo_py(const py::object& scenario, const py::object& runs_arg, s
   return json_to_python(j);
 }
 
+// cpmsim compare: every law on the scenario's plant (the overrides as the CLI's --set, with
+// "LAW:KEY" for one law), GIL released; Ctrl-C as for the studies above.
+py::dict compare_py(const py::object& scenario, const std::string& controllers, std::size_t runs,
+                    std::uint64_t seed, unsigned threads, const py::object& set,
+                    const std::string& anfis_model) {
+  auto [text, source] = study_source(scenario);
+  std::vector<Override> fixed;
+  std::vector<LawOverride> per_law;
+  if (!set.is_none()) {
+    if (!py::isinstance<py::dict>(set)) {
+      throw InputError("set: expected a dict {KEY: value} (KEY may be \"LAW:KEY\" for one law)", "set");
+    }
+    for (const auto& item : set.cast<py::dict>()) {
+      const std::string key = py::str(item.first).cast<std::string>();
+      const std::string argument = key + "=" + toml_literal(item.second, key);
+      if (std::optional<LawOverride> o = parse_law_override(argument)) {
+        per_law.push_back(std::move(*o));
+      } else {
+        fixed.push_back(parse_override(argument));
+      }
+    }
+  }
+  ComparePlan plan;
+  {
+    py::gil_scoped_release release;
+    plan = plan_compare(std::move(text), std::move(source), std::move(fixed),
+                        parse_compare_controllers(controllers), runs, seed, anfis_model, per_law);
+  }
+  for (const std::string& n : plan.notes) {
+    if (PyErr_WarnEx(PyExc_UserWarning, ("cpmsim: note: " + n).c_str(), 1) != 0) throw py::error_already_set();
+  }
+  std::atomic<bool> cancel{false};
+  BatchOptions batch;
+  batch.threads = threads;
+  batch.cancel = &cancel;
+  bool interrupted = false;
+  CompareResult result;
+  {
+    py::gil_scoped_release release;
+    std::future<CompareResult> done =
+        std::async(std::launch::async, [&] { return run_compare(plan, batch); });
+    while (done.wait_for(std::chrono::milliseconds(100)) != std::future_status::ready) {
+      py::gil_scoped_acquire acquire;
+      if (PyErr_CheckSignals() != 0) {
+        interrupted = true;
+        cancel.store(true);
+        break;
+      }
+    }
+    result = done.get();
+  }
+  if (interrupted) throw py::error_already_set();
+  nlohmann::json j;
+  {
+    py::gil_scoped_release release;
+    j = compare_json(plan, result);
+  }
+  return json_to_python(j);
+}
+
 py::object merge_py(const std::vector<std::filesystem::path>& files) {
   if (files.empty()) throw InputError("merge: give the results files to join", "files");
   std::vector<std::size_t> missing;
@@ -277,6 +338,14 @@ py::object merge_py(const std::vector<std::filesystem::path>& files) {
 }  // namespace
 
 void bind_sweeps(py::module_& m) {
+  m.def("compare", &compare_py, py::arg("scenario"), py::arg("controllers") = "all",
+        py::arg("runs") = 0, py::arg("seed") = 1, py::arg("threads") = 0u, py::arg("set") = py::none(),
+        py::arg("anfis_model") = "",
+        "Every control law on the scenario's plant, as `cpmsim compare --json`: the paper's four "
+        "without and with friction compensation, adaptive, sliding_mode and anfis_pd (controllers: "
+        "'all', or a list as --controllers takes it, e.g. 'pd,computed_torque+fc'); with runs, "
+        "each also on `runs` robots drawn from [uncertainty] (seed). set: {KEY: value} overrides, "
+        "'LAW:KEY' for one law. scenario: a Scenario or a file's path. GIL released.");
   m.def("sweep", &sweep_py, py::arg("scenario"), py::arg("set") = py::none(),
         py::arg("ranges") = py::none(), py::arg("runs") = py::none(), py::arg("seed") = 1u,
         py::arg("threads") = 0u,

@@ -179,3 +179,15 @@ def test_functions_take_a_scenario_files_path(source_dir):
     assert cpmsim.feasibility(path) == cpmsim.feasibility(cpmsim.load_scenario(path))
     with pytest.raises(cpmsim.InputError):
         cpmsim.simulate(source_dir / "scenarios/no_such.toml")
+
+
+def test_paper_scenario_for_every_law():
+    for law in ("pd", "pd_gravity", "pd_feedforward", "computed_torque", "adaptive", "sliding_mode"):
+        s = cpmsim.paper_scenario(law)
+        assert s.to_dict()["controller"]["type"] == law
+        # The same scenario as the paper's with the type set (Table 3's gains or the law's defaults).
+        assert s == cpmsim.Scenario().with_("controller.type", law)
+    with pytest.raises(cpmsim.InputError, match="anfis_model"):
+        cpmsim.paper_scenario("anfis_pd")
+    with pytest.raises(cpmsim.InputError):
+        cpmsim.paper_scenario("pid")

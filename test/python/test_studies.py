@@ -77,3 +77,17 @@ def test_study_arguments_are_checked():
     with pytest.raises(cpmsim.InputError) as err:
         cpmsim.tune(cpmsim.Scenario(), objective="fast")
     assert err.value.key == "objective"
+
+
+def test_compare_is_the_cli_json(cli_json, source_dir):
+    """compare() returns `cpmsim compare --json`'s document, per-law overrides included."""
+    path = source_dir / "scenarios/compare_payload.toml"
+    doc = cpmsim.compare(path, controllers="pd,computed_torque+fc,sliding_mode",
+                         set={"simulation.duration": 1.0, "sliding_mode:controller.phi": 0.01})
+    cli = cli_json("compare", str(path), "--controllers", "pd,computed_torque+fc,sliding_mode",
+                   "--set", "simulation.duration=1.0", "--set", "sliding_mode:controller.phi=0.01")
+    assert doc == cli
+    # A law named alone is both its entries (without and with friction compensation).
+    assert [r["controller"] for r in doc["results"]] == ["pd", "pd+fc", "computed_torque+fc", "sliding_mode"]
+    with pytest.raises(cpmsim.InputError):
+        cpmsim.compare(path, controllers="pd,no_such_law")
