@@ -12,6 +12,7 @@
 #include "cpmsim/io/json.hpp"
 #include "cpmsim/io/output.hpp"
 #include "cpmsim/io/scenario.hpp"
+#include "cpmsim/output/documents.hpp"
 #include "provenance.hpp"
 
 namespace cpmsim::cli {
@@ -21,18 +22,6 @@ namespace {
 const char* unit_of(int j) {
   return j == kParamA ? "kg" : j == kParamB ? "kg m^2" : j == kParamC ? "N m" : j == kParamE ? "N"
          : j < kParamCoulomb ? "N s/m" : "N";
-}
-
-// {A, B, C, E, viscous [x, y, z], coulomb [x, y, z]}
-nlohmann::json parameters_json(const BaseParameters& p) {
-  nlohmann::json j;
-  j["A"] = p[kParamA];
-  j["B"] = p[kParamB];
-  j["C"] = p[kParamC];
-  j["E"] = p[kParamE];
-  j["viscous"] = vec_to_json(p.segment<3>(kParamViscous));
-  j["coulomb"] = vec_to_json(p.segment<3>(kParamCoulomb));
-  return j;
 }
 
 std::string parameter_list(const std::vector<int>& idx) {
@@ -88,15 +77,16 @@ int run_identify(const IdentifyArgs& args) {
   fmt::print(out, "condition number (columns scaled to unit norm): {:.4g}\n", r.condition_number);
   fmt::print(out, "{:<10} {:>13} {:>11} {:>8}  {:>13}  {}\n", "parameter", "WLS", "std",
              "rel std", "nominal", "unit");
-  double worst_shift = 0.0, ratio_min = 1e300, ratio_max = 0.0;
+  const nlohmann::json document = identify_document(data, opt, r);
+  const nlohmann::json& moved = document["wls_vs_ols"];
+  const double worst_shift = moved["max_shift_in_ols_std"].get<double>();
+  const double ratio_min = moved["std_ratio_min"].get<double>();
+  const double ratio_max = moved["std_ratio_max"].get<double>();
   for (int j = 0; j < kNumBaseParameters; ++j) {
     const double v = r.wls.theta[j], s = r.wls.std[j];
     const std::string nom = j < kParamViscous ? fmt::format("{:13.6g}", nominal[j]) : "";
     fmt::print(out, "{:<10} {:13.6g} {:11.3g} {:7.3f}%  {:>13}  {}\n", base_parameter_name(j), v,
                s, 100.0 * s / std::abs(v), nom, unit_of(j));
-    worst_shift = std::max(worst_shift, std::abs(r.wls.theta[j] - r.ols.theta[j]) / r.ols.std[j]);
-    ratio_min = std::min(ratio_min, r.wls.std[j] / r.ols.std[j]);
-    ratio_max = std::max(ratio_max, r.wls.std[j] / r.ols.std[j]);
   }
   fmt::print(out, "nominal: the {} robot's masses\n",
              args.scenario.empty() ? "default (Tables 1-2)" : "scenario's [robot]");
@@ -137,38 +127,7 @@ int run_identify(const IdentifyArgs& args) {
     write_file_atomic(args.scenario_out, text);
   }
 
-  if (!args.json.empty()) {
-    nlohmann::json j;
-    j["schema"] = json_schema::identify;
-    j["source"] = data.source;
-    j["samples"] = data.t.size();
-    j["dt"] = data.dt;
-    j["cutoff_hz"] = opt.cutoff_hz;
-    j["min_speed"] = opt.min_speed;
-    j["zoh_forces"] = opt.zoh_forces;
-    j["decimation"] = r.decimation;
-    j["fit_samples"] = r.fit_samples;
-    j["fit_rows"] = r.fit_rows;
-    j["validation_samples"] = r.validation_samples;
-    j["condition_number"] = r.condition_number;
-    j["parameters"] = parameters_json(r.wls.theta);
-    j["std"] = parameters_json(r.wls.std);
-    BaseParameters rel;
-    for (int k = 0; k < kNumBaseParameters; ++k) rel[k] = r.wls.std[k] / std::abs(r.wls.theta[k]);
-    j["relative_std"] = parameters_json(rel);
-    j["ols"] = {{"parameters", parameters_json(r.ols.theta)},
-                {"std", parameters_json(r.ols.std)},
-                {"residual_rms", vec_to_json(r.ols.residual_rms)}};
-    j["residual_rms"] = vec_to_json(r.wls.residual_rms);
-    j["validation"] = {{"fraction", opt.holdout},
-                       {"residual_rms", vec_to_json(r.validation_rms)},
-                       {"force_rms", vec_to_json(r.validation_force_rms)}};
-    j["wls_vs_ols"] = {{"max_shift_in_ols_std", worst_shift},
-                       {"std_ratio_min", ratio_min},
-                       {"std_ratio_max", ratio_max}};
-    j["warnings"] = r.warnings;
-    write_file_atomic(args.json, stamped(j).dump(2) + "\n");
-  }
+  if (!args.json.empty()) write_file_atomic(args.json, stamped(document).dump(2) + "\n");
   return kOk;
 }
 

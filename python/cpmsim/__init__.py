@@ -5,8 +5,11 @@ CLI's JSON):
 
 - ``Model(**robot_keys)``: the robot (defaults: the paper's, Tables 1-2), its parameters as
   attributes;
-- ``inverse_kinematics``, ``inverse_dynamics``, ``forward_dynamics``, ``dynamics_terms``: on one
-  state (arrays of shape (3,)) or many (shape (N, 3)), looping in C++;
+- ``inverse_kinematics``, ``inverse_dynamics``, ``forward_dynamics``, ``dynamics_terms``,
+  ``regressor`` (the identification's Y, theta = ``base_parameters(model)``): on one state
+  (arrays of shape (3,)) or many (shape (N, 3)), looping in C++;
+- ``identify(data, scenario=None, ...)``: the base parameters from measurements (a CSV path, a
+  ``SimulationResult`` or arrays), as ``cpmsim identify --json``;
 - ``load_scenario(path)``, ``parse_scenario(text)``, ``paper_scenario(controller)``,
   ``Scenario.set(key, value)`` to change a key in place and ``Scenario.with_(key, value)`` for a
   changed copy; scenarios and models pickle, copy and compare by what they mean;
@@ -35,11 +38,13 @@ from ._core import (  # noqa: F401
     Model,
     Scenario,
     SimulationResult,
+    base_parameters,
     compare,
     Simulator,
     dynamics_terms,
     feasibility,
     forward_dynamics,
+    identify,
     inverse_dynamics,
     inverse_kinematics,
     load_scenario,
@@ -48,6 +53,7 @@ from ._core import (  # noqa: F401
     paper_scenario,
     parse_scenario,
     postures,
+    regressor,
     retime,
     run_table3,
     simulate,
@@ -92,7 +98,8 @@ def table3(threads=0, dt=1e-4, sample_rate=1000.0, plant="model", link2="lumped"
 
 
 __all__ = [
-    "__version__", "CONTROLLERS", "InputError", "Model", "Scenario", "SimulationResult", "Simulator", "dynamics_terms",
+    "__version__", "CONTROLLERS", "InputError", "Model", "Scenario", "SimulationResult", "Simulator",
+    "base_parameters", "dynamics_terms", "identify", "regressor",
     "feasibility", "forward_dynamics", "inverse_dynamics", "inverse_kinematics",
     "compare", "load_scenario", "merge", "montecarlo", "paper_scenario", "parse_scenario", "postures",
     "retime", "run_table3", "simulate", "size", "stability", "sweep", "table3", "tune",

@@ -12,6 +12,7 @@
 #include "cpmsim/io/overrides.hpp"
 #include "cpmsim/io/scenario.hpp"
 #include "cpmsim/kinematics/kinematics.hpp"
+#include "cpmsim/identification/regressor.hpp"
 #include "cpmsim/model/model.hpp"
 
 namespace cpmsim::python {
@@ -199,6 +200,32 @@ DoubleArray forward_dynamics_py(const Model& model, const DoubleArray& q, const 
   return out;
 }
 
+// Y(q, q', q'') of the identification (regressor.hpp): Y theta = M q'' + G q' + K + f_v q' +
+// F_C sign(q'), theta = (A, B, C, E, f_v x3, F_C x3); (3, 10) or (N, 3, 10).
+DoubleArray regressor_py(const Model& model, const DoubleArray& q, const DoubleArray& qd,
+                         const DoubleArray& qdd) {
+  const States s = states({{&q, "q"}, {&qd, "qd"}, {&qdd, "qdd"}});
+  const auto P = static_cast<py::ssize_t>(kNumBaseParameters);
+  DoubleArray out = s.single ? DoubleArray({py::ssize_t{3}, P})
+                             : DoubleArray({static_cast<py::ssize_t>(s.n), py::ssize_t{3}, P});
+  double* y = out.mutable_data();
+  {
+    py::gil_scoped_release release;
+    KinematicsData kin;
+    Regressor Y;
+    for (std::size_t k = 0; k < s.n; ++k) {
+      if (compute_regressor(model, Vec3Map(s.data[0] + 3 * k), Vec3Map(s.data[1] + 3 * k),
+                            Vec3Map(s.data[2] + 3 * k), kin, Y) != KinematicsStatus::ok) {
+        unreachable(model, s, k, kin.failed_limb);
+      }
+      for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < kNumBaseParameters; ++j) y[(3 * k + i) * kNumBaseParameters + j] = Y(i, j);
+      }
+    }
+  }
+  return out;
+}
+
 py::tuple dynamics_terms_py(const Model& model, const DoubleArray& q, const DoubleArray& qd) {
   const States s = states({{&q, "q"}, {&qd, "qd"}});
   DoubleArray M = new_state_array(s.n, s.single, true);
@@ -295,6 +322,18 @@ void bind_model(py::module_& m) {
         "Actuator forces F = M qdd + G qd + K (eq. 39) [N], each argument of shape (3,) or (N, 3).");
   m.def("forward_dynamics", &forward_dynamics_py, py::arg("model"), py::arg("q"), py::arg("qd"),
         py::arg("F"), "Accelerations qdd = M^-1 (F - G qd - K) [m/s^2], shapes (3,) or (N, 3).");
+  m.def("regressor", &regressor_py, py::arg("model"), py::arg("q"), py::arg("qd"), py::arg("qdd"),
+        "The identification's regressor Y(q, qd, qdd), shape (3, 10) or (N, 3, 10): Y @ theta is "
+        "M qdd + G qd + K + f_v qd + F_C sign(qd) [N], theta = base_parameters(model) = (A [kg], "
+        "B [kg m^2], C [N m], E [N], viscous x, y, z [N s/m], coulomb x, y, z [N]).");
+  m.def("base_parameters", [](const Model& model) {
+          const BaseParameters th = base_parameters(model);
+          py::array_t<double> a(kNumBaseParameters);
+          for (int j = 0; j < kNumBaseParameters; ++j) a.mutable_at(j) = th[j];
+          return a;
+        }, py::arg("model"),
+        "theta of the model, shape (10,): A, B, C, E and its sliders' viscous and Coulomb friction "
+        "(the regressor's order).");
   m.def("dynamics_terms", &dynamics_terms_py, py::arg("model"), py::arg("q"), py::arg("qd"),
         "The terms of eq. 39 at (q, qd): a tuple (M [kg], G qd [N], K [N]) of shapes (3, 3), (3,), "
         "(3,), or (N, 3, 3), (N, 3), (N, 3).");

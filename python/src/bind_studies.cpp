@@ -1,6 +1,8 @@
 // The studies for Python: tune, postures, feasibility, retime, size and stability, each returning the document of the
 // CLI's --json (app/study_commands.cpp) as a dict, with the GIL released and threads= honoured.
 #include <chrono>
+#include <filesystem>
+#include <iterator>
 #include <cmath>
 #include <optional>
 #include <string>
@@ -8,6 +10,7 @@
 
 #include <fmt/format.h>
 #include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
 
 #include "common.hpp"
 #include "cpmsim/cpmsim.hpp"
@@ -188,9 +191,89 @@ py::dict postures_py(const PyScenario& s, bool tune_gains, unsigned threads) {
   return json_to_python(j);
 }
 
+// The measurements of identify(): a CSV file's path, a SimulationResult (its trace: t, q, the
+// applied force) or a dict of arrays t (N,), q (N, 3) and F (N, 3). Arrays are written as the
+// CLI's CSV (shortest round-trip numbers) and read by its parser: the same checks and messages,
+// and from a run the same bytes as `identify` on that run's `simulate --csv`.
+Measurements measurements_of(const py::object& data) {
+  if (py::isinstance<py::str>(data) || py::hasattr(data, "__fspath__")) {
+    return read_measurements_csv(data.cast<std::filesystem::path>());
+  }
+  py::object t, q, f;
+  std::string source = "<arrays>";
+  if (py::isinstance<Run>(data)) {
+    const py::dict trace = data.attr("trace");
+    t = trace["t"];
+    q = trace["q"];
+    f = trace["force"];
+    source = "<SimulationResult>";
+  } else if (py::isinstance<py::dict>(data)) {
+    const py::dict d = data.cast<py::dict>();
+    for (const char* k : {"t", "q", "F"}) {
+      if (!d.contains(k)) {
+        throw InputError(fmt::format("data: the dict has no '{}'; expected t (N,) [s], q (N, 3) [m] "
+                                     "and F (N, 3) [N]", k), "data");
+      }
+    }
+    t = d["t"];
+    q = d["q"];
+    f = d["F"];
+  } else {
+    throw InputError(fmt::format("data = {}: expected a CSV path, a SimulationResult or a dict of t, "
+                                 "q and F arrays", py::str(py::repr(data)).cast<std::string>()),
+                     "data");
+  }
+  const DoubleArray ta = DoubleArray::ensure(t), qa = DoubleArray::ensure(q), fa = DoubleArray::ensure(f);
+  if (!ta || !qa || !fa || ta.ndim() != 1 || qa.ndim() != 2 || fa.ndim() != 2 || qa.shape(1) != 3 ||
+      fa.shape(1) != 3 || qa.shape(0) != ta.shape(0) || fa.shape(0) != ta.shape(0)) {
+    PyErr_Clear();
+    throw InputError("data: expected t of shape (N,), q and F of shape (N, 3)", "data");
+  }
+  std::string csv = "t,x,y,z,F_x,F_y,F_z\n";
+  auto out = std::back_inserter(csv);
+  for (py::ssize_t k = 0; k < ta.shape(0); ++k) {
+    fmt::format_to(out, "{},{},{},{},{},{},{}\n", ta.at(k), qa.at(k, 0), qa.at(k, 1), qa.at(k, 2),
+                   fa.at(k, 0), fa.at(k, 1), fa.at(k, 2));
+  }
+  return parse_measurements_csv(csv, source);
+}
+
+py::dict identify_py(const py::object& data, const py::object& scenario, double cutoff,
+                     double holdout, double min_speed, bool zoh) {
+  const Measurements m = measurements_of(data);
+  RobotParams robot;
+  if (!scenario.is_none()) {
+    robot = (py::isinstance<PyScenario>(scenario)
+                 ? scenario.cast<const PyScenario&>().scenario
+                 : load_scenario(scenario.cast<std::filesystem::path>()))
+                .robot;
+  }
+  IdentifyOptions opt;
+  opt.cutoff_hz = cutoff;
+  opt.holdout = holdout;
+  opt.min_speed = min_speed;
+  opt.zoh_forces = zoh;
+  nlohmann::json j;
+  {
+    py::gil_scoped_release release;
+    const IdentificationResult r = identify(Model(robot), m, opt);
+    j = identify_document(m, opt, r);
+  }
+  return json_to_python(j);
+}
+
 }  // namespace
 
 void bind_studies(py::module_& m) {
+  m.def("identify", &identify_py, py::arg("data"), py::arg("scenario") = py::none(),
+        py::arg("cutoff") = 20.0, py::arg("holdout") = 0.2, py::arg("min_speed") = 0.01,
+        py::arg("zoh") = false,
+        "The base parameters A, B, C, E and the sliders' friction from measured positions and "
+        "forces, as `cpmsim identify --json`: data is a CSV path (t, x, y, z, F_x, F_y, F_z), a "
+        "SimulationResult or a dict of t (N,) [s], q (N, 3) [m] and F (N, 3) [N]; scenario gives "
+        "the robot's geometry, posture and gravity (default: Tables 1-2). cutoff [Hz], holdout "
+        "(the fraction kept at the end for cross-validation), min_speed [m/s], zoh (forces held "
+        "between samples) as the CLI's options. GIL released.");
   m.def("tune", &tune_py, py::arg("scenario"), py::arg("controller") = "all",
         py::arg("objective") = "paper", py::arg("spec") = py::none(), py::arg("tolerance") = 1e-3,
         py::arg("round_gains") = true, py::arg("threads") = 0u, py::arg("min_gain_margin") = 2.0,

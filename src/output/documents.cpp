@@ -1,5 +1,6 @@
 #include "cpmsim/output/documents.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "cpmsim/io/json.hpp"
@@ -276,6 +277,57 @@ nlohmann::json stability_document(const Scenario& scenario, const StabilityRepor
 
 void add_plant_if_not_default(nlohmann::json& document, const PlantSpec& plant) {
   if (plant.kind != PlantKind::analytic) document["plant"] = plant_to_json(plant);
+}
+
+nlohmann::json base_parameters_to_json(const BaseParameters& p) {
+  nlohmann::json j;
+  j["A"] = p[kParamA];
+  j["B"] = p[kParamB];
+  j["C"] = p[kParamC];
+  j["E"] = p[kParamE];
+  j["viscous"] = vec_to_json(p.segment<3>(kParamViscous));
+  j["coulomb"] = vec_to_json(p.segment<3>(kParamCoulomb));
+  return j;
+}
+
+nlohmann::json identify_document(const Measurements& data, const IdentifyOptions& options,
+                                 const IdentificationResult& r) {
+  double worst_shift = 0.0, ratio_min = 1e300, ratio_max = 0.0;
+  BaseParameters rel;
+  for (int j = 0; j < kNumBaseParameters; ++j) {
+    worst_shift = std::max(worst_shift, std::abs(r.wls.theta[j] - r.ols.theta[j]) / r.ols.std[j]);
+    ratio_min = std::min(ratio_min, r.wls.std[j] / r.ols.std[j]);
+    ratio_max = std::max(ratio_max, r.wls.std[j] / r.ols.std[j]);
+    rel[j] = r.wls.std[j] / std::abs(r.wls.theta[j]);
+  }
+  nlohmann::json j;
+  j["schema"] = json_schema::identify;
+  j["source"] = data.source;
+  j["samples"] = data.t.size();
+  j["dt"] = data.dt;
+  j["cutoff_hz"] = options.cutoff_hz;
+  j["min_speed"] = options.min_speed;
+  j["zoh_forces"] = options.zoh_forces;
+  j["decimation"] = r.decimation;
+  j["fit_samples"] = r.fit_samples;
+  j["fit_rows"] = r.fit_rows;
+  j["validation_samples"] = r.validation_samples;
+  j["condition_number"] = r.condition_number;
+  j["parameters"] = base_parameters_to_json(r.wls.theta);
+  j["std"] = base_parameters_to_json(r.wls.std);
+  j["relative_std"] = base_parameters_to_json(rel);
+  j["ols"] = {{"parameters", base_parameters_to_json(r.ols.theta)},
+              {"std", base_parameters_to_json(r.ols.std)},
+              {"residual_rms", vec_to_json(r.ols.residual_rms)}};
+  j["residual_rms"] = vec_to_json(r.wls.residual_rms);
+  j["validation"] = {{"fraction", options.holdout},
+                     {"residual_rms", vec_to_json(r.validation_rms)},
+                     {"force_rms", vec_to_json(r.validation_force_rms)}};
+  j["wls_vs_ols"] = {{"max_shift_in_ols_std", worst_shift},
+                     {"std_ratio_min", ratio_min},
+                     {"std_ratio_max", ratio_max}};
+  j["warnings"] = r.warnings;
+  return j;
 }
 
 }  // namespace cpmsim

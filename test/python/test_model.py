@@ -155,3 +155,20 @@ def test_other_dtypes_and_layouts_are_converted():
     q32 = q.astype(np.float32)
     np.testing.assert_array_equal(cpmsim.inverse_dynamics(m, q32, qd, qdd),
                                   cpmsim.inverse_dynamics(m, q32.astype(np.float64), qd, qdd))
+
+
+def test_regressor_times_theta_is_the_inverse_dynamics_with_friction():
+    """Y(q, qd, qdd) theta = M qdd + G qd + K + f_v qd + F_C sign(qd), one state and many."""
+    rng = np.random.default_rng(3)
+    m = cpmsim.Model(m4=1.1, viscous=[9.0, 10.0, 11.0], coulomb=[3.0, 3.5, 4.0])
+    q = np.array([0.6, 0.425, 0.3]) + rng.uniform(-0.05, 0.05, (50, 3))
+    qd = rng.uniform(-0.3, 0.3, (50, 3))
+    qdd = rng.uniform(-2.0, 2.0, (50, 3))
+    Y = cpmsim.regressor(m, q, qd, qdd)
+    theta = cpmsim.base_parameters(m)
+    assert Y.shape == (50, 3, 10) and theta.shape == (10,)
+    expected = (cpmsim.inverse_dynamics(m, q, qd, qdd) + np.array(m.viscous) * qd
+                + np.array(m.coulomb) * np.sign(qd))
+    np.testing.assert_allclose(Y @ theta, expected, rtol=1e-12, atol=1e-10)
+    np.testing.assert_array_equal(cpmsim.regressor(m, q[7], qd[7], qdd[7]), Y[7])
+    assert theta[0] == m.A and theta[3] == m.E

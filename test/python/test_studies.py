@@ -91,3 +91,24 @@ def test_compare_is_the_cli_json(cli_json, source_dir):
     assert [r["controller"] for r in doc["results"]] == ["pd", "pd+fc", "computed_torque+fc", "sliding_mode"]
     with pytest.raises(cpmsim.InputError):
         cpmsim.compare(path, controllers="pd,no_such_law")
+
+
+def test_identify_is_the_cli_json_on_the_same_data(cli_json, source_dir, tmp_path):
+    """identify() on a run, on its arrays and on its CSV gives `cpmsim identify --json` bit for bit."""
+    import os
+    import subprocess
+    path = source_dir / "scenarios/identification_experiment.toml"
+    run = cpmsim.simulate(path)
+    csv = tmp_path / "run.csv"
+    subprocess.run([os.environ["CPMSIM_CLI"], "simulate", str(path), "--csv", str(csv)], check=True,
+                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    cli = cli_json("identify", str(csv), "--scenario", str(path))
+    from_csv = cpmsim.identify(csv, scenario=path)
+    assert from_csv == cli
+    arrays = {"t": run.trace["t"], "q": run.trace["q"], "F": run.trace["force"]}
+    for data in (run, arrays):
+        doc = cpmsim.identify(data, scenario=path)
+        assert doc.pop("source") != cli["source"]
+        assert doc == {k: v for k, v in cli.items() if k != "source"}
+    with pytest.raises(cpmsim.InputError, match="no 'F'"):
+        cpmsim.identify({"t": arrays["t"], "q": arrays["q"]})

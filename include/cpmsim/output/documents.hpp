@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cpmsim/identification/identify.hpp"
 #include "cpmsim/io/scenario.hpp"
 #include "cpmsim/plant/plant_spec.hpp"
 #include "cpmsim/sim/simulation.hpp"
@@ -73,5 +74,15 @@ nlohmann::json stability_document(const Scenario& scenario, const StabilityRepor
 
 /// The "plant" key of a study's document, set only when the plant is not the default one.
 void add_plant_if_not_default(nlohmann::json& document, const PlantSpec& plant);
+
+/// {A, B, C, E, viscous [x, y, z], coulomb [x, y, z]}: ten base parameters by name.
+nlohmann::json base_parameters_to_json(const BaseParameters& p);
+
+/// `identify --json` (cpmsim-identify/1): the data's source, samples and period, the options,
+/// the fit's sizes, the condition number, the WLS parameters with their std and relative std, the
+/// OLS fit, the residual RMS, the cross-validation, how far WLS moved from OLS (in OLS std, and
+/// the std ratio's range) and the warnings.
+nlohmann::json identify_document(const Measurements& data, const IdentifyOptions& options,
+                                 const IdentificationResult& result);
 
 }  // namespace cpmsim
