@@ -7,7 +7,9 @@ CLI's JSON):
   attributes;
 - ``inverse_kinematics``, ``inverse_dynamics``, ``forward_dynamics``, ``dynamics_terms``,
   ``regressor`` (the identification's Y, theta = ``base_parameters(model)``): on one state
-  (arrays of shape (3,)) or many (shape (N, 3)), looping in C++;
+  (arrays of shape (3,)) or many (shape (N, 3); a (3,) argument is broadcast), looping in C++;
+  ``on_error="nan"`` puts NaN in the rows outside the workspace instead of raising, and
+  ``reachable(model, q)`` says which rows are in it;
 - ``identify(data, scenario=None, ...)``: the base parameters from measurements (a CSV path, a
   ``SimulationResult`` or arrays), as ``cpmsim identify --json``;
 - ``load_scenario(path)``, ``parse_scenario(text)``, ``paper_scenario(controller)``,
@@ -31,6 +33,7 @@ Bad input raises ``InputError``, a ``ValueError`` whose ``key`` names the input 
 import functools
 import os
 import typing
+import warnings
 
 from ._core import (  # noqa: F401
     __version__,
@@ -53,6 +56,7 @@ from ._core import (  # noqa: F401
     paper_scenario,
     parse_scenario,
     postures,
+    reachable,
     regressor,
     retime,
     run_table3,
@@ -80,6 +84,26 @@ def _scenario_or_path(function: _F) -> _F:
     return typing.cast(_F, wrapper)
 
 
+class _Kinematics(dict):
+    """inverse_kinematics' dict: its "M" (the elbow joints M_i, not a mass matrix) is "elbows" now;
+    reading "M" still works, with a DeprecationWarning, until a later release."""
+
+    def __getitem__(self, key):
+        if key == "M":
+            warnings.warn('inverse_kinematics(...)["M"] holds the elbow joints M_i (not the mass '
+                          'matrix): read "elbows"; "M" goes in a later release',
+                          DeprecationWarning, stacklevel=2)
+        return super().__getitem__(key)
+
+
+_inverse_kinematics = inverse_kinematics
+
+
+@functools.wraps(_inverse_kinematics)
+def inverse_kinematics(model, q, on_error="raise"):  # type: ignore[no-redef]
+    return _Kinematics(_inverse_kinematics(model, q, on_error))
+
+
 simulate = _scenario_or_path(simulate)
 tune = _scenario_or_path(tune)
 postures = _scenario_or_path(postures)
@@ -99,7 +123,7 @@ def table3(threads=0, dt=1e-4, sample_rate=1000.0, plant="model", link2="lumped"
 
 __all__ = [
     "__version__", "CONTROLLERS", "InputError", "Model", "Scenario", "SimulationResult", "Simulator",
-    "base_parameters", "dynamics_terms", "identify", "regressor",
+    "base_parameters", "dynamics_terms", "identify", "reachable", "regressor",
     "feasibility", "forward_dynamics", "inverse_dynamics", "inverse_kinematics",
     "compare", "load_scenario", "merge", "montecarlo", "paper_scenario", "parse_scenario", "postures",
     "retime", "run_table3", "simulate", "size", "stability", "sweep", "table3", "tune",

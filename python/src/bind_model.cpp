@@ -1,6 +1,8 @@
 // Model, kinematics and dynamics for Python: Model(**robot keys) and the kernels on one state
 // (shape (3,)) or many (shape (N, 3)), looping in C++ with the GIL released.
 #include <cmath>
+#include <algorithm>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -72,35 +74,66 @@ py::array_t<double> vector_copy(const Eigen::Vector3d& v) {
   return a;
 }
 
-// Input arrays of one kernel call: q and the others of its shape, checked finite.
+// Input arrays of one kernel call: q and the others, each of shape (3,) or (N, 3), checked
+// finite. A (3,) among (N, 3) ones is broadcast (the same state for every row), as numpy would.
 struct States {
   std::size_t n = 0;
   bool single = false;
   std::vector<const double*> data;
+  std::vector<std::size_t> stride;  ///< 3, or 0 for a broadcast (3,)
+  const double* at(std::size_t i, std::size_t k) const { return data[i] + stride[i] * k; }
 };
 
 States states(std::initializer_list<std::pair<const DoubleArray*, const char*>> arrays) {
   States s;
-  const auto& first = *arrays.begin();
-  s.n = state_count(*first.first, first.second, s.single);
+  s.single = true;
+  s.n = 1;
+  std::string batch;  // the first (N, 3) argument, for messages
   for (const auto& [a, name] : arrays) {
-    check_same_shape(*a, name, s.n, s.single);
+    bool single = false;
+    const std::size_t count = state_count(*a, name, single);
+    if (single) continue;
+    if (!s.single && count != s.n) {
+      throw InputError(fmt::format("{}: {} states, expected (3,) or the {} states of {}", name,
+                                   count, s.n, batch),
+                       name);
+    }
+    s.single = false;
+    s.n = count;
+    if (batch.empty()) batch = name;
+  }
+  for (const auto& [a, name] : arrays) {
+    bool single = false;
+    const std::size_t count = state_count(*a, name, single);
     const double* p = a->data();
-    for (std::size_t k = 0; k < 3 * s.n; ++k) {
+    for (std::size_t k = 0; k < 3 * count; ++k) {
       if (!std::isfinite(p[k])) {
         throw InputError(
-            s.single ? fmt::format("{}[{}] = {}: must be finite", name, k, p[k])
-                     : fmt::format("{}[{}, {}] = {}: must be finite", name, k / 3, k % 3, p[k]),
+            single ? fmt::format("{}[{}] = {}: must be finite", name, k, p[k])
+                   : fmt::format("{}[{}, {}] = {}: must be finite", name, k / 3, k % 3, p[k]),
             name);
       }
     }
     s.data.push_back(p);
+    s.stride.push_back(single ? 0 : 3);
   }
   return s;
 }
 
+// What a kernel does at a row outside the workspace: raise InputError (the default), or write
+// NaN in that row's outputs and go on (on_error="nan", for scans over a grid).
+bool nan_on_error(const std::string& on_error) {
+  if (on_error == "raise") return false;
+  if (on_error == "nan") return true;
+  throw InputError(fmt::format("on_error = {}: expected \"raise\" or \"nan\"", on_error), "on_error");
+}
+
+void fill_nan(double* row, std::size_t count) {
+  std::fill(row, row + count, std::numeric_limits<double>::quiet_NaN());
+}
+
 [[noreturn]] void unreachable(const Model& model, const States& s, std::size_t k, int limb) {
-  const Eigen::Vector3d q = Vec3Map(s.data[0] + 3 * k);
+  const Eigen::Vector3d q = Vec3Map(s.at(0, k));
   throw InputError(fmt::format("{}: {}", s.single ? std::string("q") : fmt::format("q[{}]", k),
                                workspace_exit_message(model, q, limb)),
                    "q");
@@ -117,7 +150,8 @@ void write_matrix(const Eigen::Matrix3d& m, double* out) {
     for (int j = 0; j < 3; ++j) out[3 * i + j] = m(i, j);
 }
 
-py::dict inverse_kinematics_py(const Model& model, const DoubleArray& q) {
+py::dict inverse_kinematics_py(const Model& model, const DoubleArray& q, const std::string& on_error) {
+  const bool nan = nan_on_error(on_error);
   const States s = states({{&q, "q"}});
   DoubleArray theta1 = new_state_array(s.n, s.single), theta2 = new_state_array(s.n, s.single);
   DoubleArray measure = new_state_array(s.n, s.single);
@@ -134,8 +168,13 @@ py::dict inverse_kinematics_py(const Model& model, const DoubleArray& q) {
     py::gil_scoped_release release;
     KinematicsData kin;
     for (std::size_t k = 0; k < s.n; ++k) {
-      const Eigen::Vector3d qk = Vec3Map(s.data[0] + 3 * k);
-      if (inverse_kinematics(model, qk, kin) != KinematicsStatus::ok) unreachable(model, s, k, kin.failed_limb);
+      const Eigen::Vector3d qk = Vec3Map(s.at(0, k));
+      if (inverse_kinematics(model, qk, kin) != KinematicsStatus::ok) {
+        if (!nan) unreachable(model, s, k, kin.failed_limb);
+        for (double* row : {t1 + 3 * k, t2 + 3 * k, sm + 3 * k}) fill_nan(row, 3);
+        for (double* row : {G + 9 * k, pa + 9 * k, pm + 9 * k, pb + 9 * k}) fill_nan(row, 9);
+        continue;
+      }
       const PassiveAngles a = passive_angles(kin);
       const JointPositions j = joint_positions(model, qk, kin);
       for (int i = 0; i < 3; ++i) {
@@ -156,12 +195,14 @@ py::dict inverse_kinematics_py(const Model& model, const DoubleArray& q) {
   d["Gamma"] = Gamma;
   d["A"] = A;
   d["M"] = M;
+  d["elbows"] = M;  // M_i, the elbow joints (not the mass matrix): the name to use
   d["B"] = B;
   return d;
 }
 
 DoubleArray inverse_dynamics_py(const Model& model, const DoubleArray& q, const DoubleArray& qd,
-                                const DoubleArray& qdd) {
+                                const DoubleArray& qdd, const std::string& on_error) {
+  const bool nan = nan_on_error(on_error);
   const States s = states({{&q, "q"}, {&qd, "qd"}, {&qdd, "qdd"}});
   DoubleArray out = new_state_array(s.n, s.single);
   double* f = out.mutable_data();
@@ -170,9 +211,11 @@ DoubleArray inverse_dynamics_py(const Model& model, const DoubleArray& q, const 
     DynamicsData data;
     Eigen::Vector3d force;
     for (std::size_t k = 0; k < s.n; ++k) {
-      if (inverse_dynamics(model, Vec3Map(s.data[0] + 3 * k), Vec3Map(s.data[1] + 3 * k),
-                           Vec3Map(s.data[2] + 3 * k), data, force) != KinematicsStatus::ok) {
-        unreachable(model, s, k, data.kin.failed_limb);
+      if (inverse_dynamics(model, Vec3Map(s.at(0, k)), Vec3Map(s.at(1, k)),
+                           Vec3Map(s.at(2, k)), data, force) != KinematicsStatus::ok) {
+        if (!nan) unreachable(model, s, k, data.kin.failed_limb);
+        fill_nan(f + 3 * k, 3);
+        continue;
       }
       Eigen::Map<Eigen::Vector3d>(f + 3 * k) = force;
     }
@@ -181,7 +224,8 @@ DoubleArray inverse_dynamics_py(const Model& model, const DoubleArray& q, const 
 }
 
 DoubleArray forward_dynamics_py(const Model& model, const DoubleArray& q, const DoubleArray& qd,
-                                const DoubleArray& F) {
+                                const DoubleArray& F, const std::string& on_error) {
+  const bool nan = nan_on_error(on_error);
   const States s = states({{&q, "q"}, {&qd, "qd"}, {&F, "F"}});
   DoubleArray out = new_state_array(s.n, s.single);
   double* a = out.mutable_data();
@@ -190,9 +234,11 @@ DoubleArray forward_dynamics_py(const Model& model, const DoubleArray& q, const 
     DynamicsData data;
     Eigen::Vector3d qdd;
     for (std::size_t k = 0; k < s.n; ++k) {
-      if (forward_dynamics(model, Vec3Map(s.data[0] + 3 * k), Vec3Map(s.data[1] + 3 * k),
-                           Vec3Map(s.data[2] + 3 * k), data, qdd) != KinematicsStatus::ok) {
-        unreachable(model, s, k, data.kin.failed_limb);
+      if (forward_dynamics(model, Vec3Map(s.at(0, k)), Vec3Map(s.at(1, k)),
+                           Vec3Map(s.at(2, k)), data, qdd) != KinematicsStatus::ok) {
+        if (!nan) unreachable(model, s, k, data.kin.failed_limb);
+        fill_nan(a + 3 * k, 3);
+        continue;
       }
       Eigen::Map<Eigen::Vector3d>(a + 3 * k) = qdd;
     }
@@ -203,7 +249,8 @@ DoubleArray forward_dynamics_py(const Model& model, const DoubleArray& q, const 
 // Y(q, q', q'') of the identification (regressor.hpp): Y theta = M q'' + G q' + K + f_v q' +
 // F_C sign(q'), theta = (A, B, C, E, f_v x3, F_C x3); (3, 10) or (N, 3, 10).
 DoubleArray regressor_py(const Model& model, const DoubleArray& q, const DoubleArray& qd,
-                         const DoubleArray& qdd) {
+                         const DoubleArray& qdd, const std::string& on_error) {
+  const bool nan = nan_on_error(on_error);
   const States s = states({{&q, "q"}, {&qd, "qd"}, {&qdd, "qdd"}});
   const auto P = static_cast<py::ssize_t>(kNumBaseParameters);
   DoubleArray out = s.single ? DoubleArray({py::ssize_t{3}, P})
@@ -214,9 +261,11 @@ DoubleArray regressor_py(const Model& model, const DoubleArray& q, const DoubleA
     KinematicsData kin;
     Regressor Y;
     for (std::size_t k = 0; k < s.n; ++k) {
-      if (compute_regressor(model, Vec3Map(s.data[0] + 3 * k), Vec3Map(s.data[1] + 3 * k),
-                            Vec3Map(s.data[2] + 3 * k), kin, Y) != KinematicsStatus::ok) {
-        unreachable(model, s, k, kin.failed_limb);
+      if (compute_regressor(model, Vec3Map(s.at(0, k)), Vec3Map(s.at(1, k)),
+                            Vec3Map(s.at(2, k)), kin, Y) != KinematicsStatus::ok) {
+        if (!nan) unreachable(model, s, k, kin.failed_limb);
+        fill_nan(y + 3 * k * kNumBaseParameters, 3 * kNumBaseParameters);
+        continue;
       }
       for (int i = 0; i < 3; ++i) {
         for (int j = 0; j < kNumBaseParameters; ++j) y[(3 * k + i) * kNumBaseParameters + j] = Y(i, j);
@@ -226,7 +275,9 @@ DoubleArray regressor_py(const Model& model, const DoubleArray& q, const DoubleA
   return out;
 }
 
-py::tuple dynamics_terms_py(const Model& model, const DoubleArray& q, const DoubleArray& qd) {
+py::tuple dynamics_terms_py(const Model& model, const DoubleArray& q, const DoubleArray& qd,
+                            const std::string& on_error) {
+  const bool nan = nan_on_error(on_error);
   const States s = states({{&q, "q"}, {&qd, "qd"}});
   DoubleArray M = new_state_array(s.n, s.single, true);
   DoubleArray Gqd = new_state_array(s.n, s.single), K = new_state_array(s.n, s.single);
@@ -237,9 +288,13 @@ py::tuple dynamics_terms_py(const Model& model, const DoubleArray& q, const Doub
     py::gil_scoped_release release;
     DynamicsData data;
     for (std::size_t k = 0; k < s.n; ++k) {
-      if (compute_dynamics(model, Vec3Map(s.data[0] + 3 * k), Vec3Map(s.data[1] + 3 * k), data) !=
+      if (compute_dynamics(model, Vec3Map(s.at(0, k)), Vec3Map(s.at(1, k)), data) !=
           KinematicsStatus::ok) {
-        unreachable(model, s, k, data.kin.failed_limb);
+        if (!nan) unreachable(model, s, k, data.kin.failed_limb);
+        fill_nan(pm + 9 * k, 9);
+        fill_nan(pg + 3 * k, 3);
+        fill_nan(pk + 3 * k, 3);
+        continue;
       }
       write_matrix(data.terms.M, pm + 9 * k);
       Eigen::Map<Eigen::Vector3d>(pg + 3 * k) = data.terms.Gqd;
@@ -247,6 +302,22 @@ py::tuple dynamics_terms_py(const Model& model, const DoubleArray& q, const Doub
     }
   }
   return py::make_tuple(M, Gqd, K);
+}
+
+// Whether each q is in the workspace: every limb reaches (inverse kinematics succeeds).
+py::object reachable_py(const Model& model, const DoubleArray& q) {
+  const States s = states({{&q, "q"}});
+  py::array_t<bool> out(static_cast<py::ssize_t>(s.n));
+  bool* r = out.mutable_data();
+  {
+    py::gil_scoped_release release;
+    KinematicsData kin;
+    for (std::size_t k = 0; k < s.n; ++k) {
+      r[k] = inverse_kinematics(model, Vec3Map(s.at(0, k)), kin) == KinematicsStatus::ok;
+    }
+  }
+  if (s.single) return py::bool_(r[0]);
+  return std::move(out);
 }
 
 }  // namespace
@@ -313,16 +384,25 @@ void bind_model(py::module_& m) {
       });
 
   m.def("inverse_kinematics", &inverse_kinematics_py, py::arg("model"), py::arg("q"),
+        py::arg("on_error") = "raise",
         "Inverse kinematics (eq. 1-10, 30) at q, shape (3,) or (N, 3) [m]: a dict of theta1, "
         "theta2 [rad] and singularity_measure (per limb: (3,) or (N, 3)), Gamma (eq. 30, (3, 3) or "
         "(N, 3, 3)) and the joint positions A, M, B [m] (row i: limb i + 1, as in the CLI's JSON). "
-        "A point outside the workspace raises InputError (key 'q').");
+        "A point outside the workspace raises InputError (key 'q'), or with on_error='nan' gets "
+        "NaN in its rows.");
+  m.def("reachable", &reachable_py, py::arg("model"), py::arg("q"),
+        "Whether q [m], shape (3,) or (N, 3), is in the workspace (every limb reaches): a bool, "
+        "or a bool array of shape (N,).");
   m.def("inverse_dynamics", &inverse_dynamics_py, py::arg("model"), py::arg("q"), py::arg("qd"),
-        py::arg("qdd"),
-        "Actuator forces F = M qdd + G qd + K (eq. 39) [N], each argument of shape (3,) or (N, 3).");
+        py::arg("qdd"), py::arg("on_error") = "raise",
+        "Actuator forces F = M qdd + G qd + K (eq. 39) [N], each argument of shape (3,) or (N, 3) (a (3,) "
+        "one among (N, 3) ones is the same for every row); on_error='nan': NaN rows outside the "
+        "workspace instead of InputError.");
   m.def("forward_dynamics", &forward_dynamics_py, py::arg("model"), py::arg("q"), py::arg("qd"),
-        py::arg("F"), "Accelerations qdd = M^-1 (F - G qd - K) [m/s^2], shapes (3,) or (N, 3).");
+        py::arg("F"), py::arg("on_error") = "raise", "Accelerations qdd = M^-1 (F - G qd - K) [m/s^2], shapes (3,) or (N, 3), broadcast as "
+        "inverse_dynamics'; on_error as there.");
   m.def("regressor", &regressor_py, py::arg("model"), py::arg("q"), py::arg("qd"), py::arg("qdd"),
+        py::arg("on_error") = "raise",
         "The identification's regressor Y(q, qd, qdd), shape (3, 10) or (N, 3, 10): Y @ theta is "
         "M qdd + G qd + K + f_v qd + F_C sign(qd) [N], theta = base_parameters(model) = (A [kg], "
         "B [kg m^2], C [N m], E [N], viscous x, y, z [N s/m], coulomb x, y, z [N]).");
@@ -335,6 +415,7 @@ void bind_model(py::module_& m) {
         "theta of the model, shape (10,): A, B, C, E and its sliders' viscous and Coulomb friction "
         "(the regressor's order).");
   m.def("dynamics_terms", &dynamics_terms_py, py::arg("model"), py::arg("q"), py::arg("qd"),
+        py::arg("on_error") = "raise",
         "The terms of eq. 39 at (q, qd): a tuple (M [kg], G qd [N], K [N]) of shapes (3, 3), (3,), "
         "(3,), or (N, 3, 3), (N, 3), (N, 3).");
 }

@@ -693,7 +693,7 @@ void bind_simulation(py::module_& m) {
            "The force [N] of the actuators x, y, z (controller=\"external\"), held until set "
            "again; saturated at max_force and delayed by the plant's actuators as a law's.")
       .def_property_readonly("state", &PySimulator::state,
-                             "The state now: t [s], q [m], qd [m/s], force (applied) and "
+                             "The state now, a dict of t [s], q [m], qd [m/s], force (applied) and "
                              "requested [N], and law (the law's internal state by name, e.g. the "
                              "adaptive estimates).")
       .def_property_readonly("done", &PySimulator::done,

@@ -115,8 +115,8 @@ def test_inverse_kinematics_closes_the_chains():
     q, _, _ = workspace_states(20)
     kin = cpmsim.inverse_kinematics(m, q)
     # |A_i M_i| = L1, |M_i B_i| = L2 for every limb.
-    np.testing.assert_allclose(np.linalg.norm(kin["M"] - kin["A"], axis=2), m.L1, rtol=1e-13)
-    np.testing.assert_allclose(np.linalg.norm(kin["B"] - kin["M"], axis=2), m.L2, rtol=1e-13)
+    np.testing.assert_allclose(np.linalg.norm(kin["elbows"] - kin["A"], axis=2), m.L1, rtol=1e-13)
+    np.testing.assert_allclose(np.linalg.norm(kin["B"] - kin["elbows"], axis=2), m.L2, rtol=1e-13)
     assert np.all((kin["singularity_measure"] > 0) & (kin["singularity_measure"] <= 1))
 
 
@@ -140,7 +140,7 @@ def test_bad_states_raise_input_error():
         cpmsim.inverse_dynamics(m, np.zeros((4, 2)), np.zeros((4, 2)), np.zeros((4, 2)))
     assert err.value.key == "q" and "(4, 2)" in str(err.value)
     with pytest.raises(cpmsim.InputError) as err:
-        cpmsim.inverse_dynamics(m, [0.6, 0.425, 0.3], np.zeros((2, 3)), [0, 0, 0])
+        cpmsim.inverse_dynamics(m, np.tile([0.6, 0.425, 0.3], (2, 1)), np.zeros((4, 3)), [0, 0, 0])
     assert err.value.key == "qd"
     with pytest.raises(cpmsim.InputError) as err:
         cpmsim.forward_dynamics(m, [0.6, 0.425, 0.3], [0, float("nan"), 0], [0, 0, 0])
@@ -172,3 +172,51 @@ def test_regressor_times_theta_is_the_inverse_dynamics_with_friction():
     np.testing.assert_allclose(Y @ theta, expected, rtol=1e-12, atol=1e-10)
     np.testing.assert_array_equal(cpmsim.regressor(m, q[7], qd[7], qdd[7]), Y[7])
     assert theta[0] == m.A and theta[3] == m.E
+
+
+def test_a_single_state_is_broadcast_against_a_batch():
+    m = cpmsim.Model()
+    rng = np.random.default_rng(5)
+    q = np.array([0.6, 0.425, 0.3]) + rng.uniform(-0.05, 0.05, (20, 3))
+    qd, qdd = np.array([0.1, -0.2, 0.05]), np.zeros(3)
+    batch = cpmsim.inverse_dynamics(m, q, qd, qdd)
+    one_by_one = np.array([cpmsim.inverse_dynamics(m, qk, qd, qdd) for qk in q])
+    np.testing.assert_array_equal(batch, one_by_one)
+    np.testing.assert_array_equal(cpmsim.forward_dynamics(m, q[3], qd, batch)[3],
+                                  cpmsim.forward_dynamics(m, q[3], qd, batch[3]))
+    M, Gqd, K = cpmsim.dynamics_terms(m, q, qd)
+    assert M.shape == (20, 3, 3) and Gqd.shape == K.shape == (20, 3)
+    np.testing.assert_array_equal(cpmsim.regressor(m, q, qd, qdd)[4], cpmsim.regressor(m, q[4], qd, qdd))
+    with pytest.raises(cpmsim.InputError, match="expected \\(3,\\) or the 20 states of q"):
+        cpmsim.inverse_dynamics(m, q, np.zeros((7, 3)), qdd)
+
+
+def test_rows_outside_the_workspace_are_nan_on_request_and_reachable_says_which():
+    m = cpmsim.Model()
+    q = np.array([[0.6, 0.425, 0.3], [5.0, 5.0, 5.0], [0.55, 0.4, 0.35]])
+    inside = cpmsim.reachable(m, q)
+    assert inside.dtype == bool and inside.tolist() == [True, False, True]
+    assert cpmsim.reachable(m, q[0]) is True and cpmsim.reachable(m, q[1]) is False
+    with pytest.raises(cpmsim.InputError) as err:
+        cpmsim.inverse_dynamics(m, q, np.zeros(3), np.zeros(3))
+    assert err.value.key == "q" and "q[1]" in str(err.value)
+    F = cpmsim.inverse_dynamics(m, q, np.zeros(3), np.zeros(3), on_error="nan")
+    assert np.isnan(F[1]).all() and np.isfinite(F[[0, 2]]).all()
+    np.testing.assert_array_equal(F[2], cpmsim.inverse_dynamics(m, q[2], np.zeros(3), np.zeros(3)))
+    kin = cpmsim.inverse_kinematics(m, q, on_error="nan")
+    assert np.isnan(kin["Gamma"][1]).all() and np.isfinite(kin["theta1"][0]).all()
+    for f, args in ((cpmsim.forward_dynamics, (np.zeros(3), np.zeros(3))),
+                    (cpmsim.regressor, (np.zeros(3), np.zeros(3)))):
+        out = f(m, q, *args, on_error="nan")
+        assert np.isnan(out[1]).all() and np.isfinite(out[0]).all()
+    M, Gqd, K = cpmsim.dynamics_terms(m, q, np.zeros(3), on_error="nan")
+    assert np.isnan(M[1]).all() and np.isnan(K[1]).all() and np.isfinite(M[2]).all()
+    with pytest.raises(cpmsim.InputError, match="on_error"):
+        cpmsim.inverse_dynamics(m, q, np.zeros(3), np.zeros(3), on_error="ignore")
+
+
+def test_the_elbows_key_and_the_deprecated_M():
+    kin = cpmsim.inverse_kinematics(cpmsim.Model(), [0.6, 0.425, 0.3])
+    with pytest.warns(DeprecationWarning, match="elbows"):
+        elbows = kin["M"]
+    np.testing.assert_array_equal(elbows, kin["elbows"])
