@@ -101,6 +101,7 @@ add_library(cpmsim_core
   src/model/model.cpp
   src/kinematics/kinematics.cpp
   src/dynamics/dynamics.cpp
+  src/dynamics/joint_forces.cpp
   src/trajectory/trajectory.cpp
   src/control/controller.cpp
   src/control/anfis.cpp
@@ -114,7 +115,8 @@ add_library(cpmsim_core
   src/identification/regressor.cpp
   src/sim/simulation.cpp
   src/sim/moves.cpp
-  src/sim/chattering.cpp)
+  src/sim/chattering.cpp
+  src/sim/trace_joint_forces.cpp)
 add_library(cpmsim::core ALIAS cpmsim_core)
 # The one place the version is written: project() above.
 set_property(SOURCE src/version.cpp APPEND PROPERTY COMPILE_DEFINITIONS CPMSIM_VERSION="${PROJECT_VERSION}")

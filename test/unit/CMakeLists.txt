@@ -7,6 +7,7 @@ set_property(DIRECTORY PROPERTY LABELS unit sanitize)
 set(CPMSIM_TESTS
   kinematics/kinematics_test
   dynamics/dynamics_test
+  dynamics/joint_forces_test
   trajectory/trajectory_test
   control/controller_test
   control/anfis_test
