@@ -92,6 +92,29 @@ void print_moves(const MoveReport& r) {
                           : std::string("- (the last move did not settle)"));
 }
 
+// The passive joints' peak forces, one line per joint (docs/joint-forces.md).
+void print_joint_force_peaks(const JointForcePeaks& peaks, const char* robot) {
+  fmt::print(summary(), "  joint forces ({}; N, base frame, inner body on outer): peak |F| at t\n",
+             robot);
+  const auto line = [](const char* name, const char* what, std::size_t i, const JointForcePeak& p) {
+    fmt::print(summary(), "    {}{}  {:<36} {:>10.3f} N at t = {:.3f} s\n", name, i + 1,
+               fmt::format(fmt::runtime(what), i + 1), p.peak, p.time);
+  };
+  for (std::size_t i = 0; i < 3; ++i) line("A", "slider {0} on link 1 of limb {0}", i, peaks.A[i]);
+  for (std::size_t i = 0; i < 3; ++i) line("M", "link 1 on link 2 of limb {0}", i, peaks.M[i]);
+  for (std::size_t i = 0; i < 3; ++i) line("B", "link 2 of limb {0} on the platform", i, peaks.B[i]);
+}
+
+// --joint-forces needs the masses of the robot whose forces they are.
+void check_joint_force_robot(const RobotParams& robot, const char* command, const char* whose) {
+  if (robot.base) {
+    throw InputError(fmt::format(
+        "{} --joint-forces: {} is given by its base parameters A, B, C, E, which do not say its "
+        "masses m1-m4; the forces at the passive joints need them (give the robot's masses)",
+        command, whose));
+  }
+}
+
 }  // namespace
 
 std::FILE* summary() { return g_summary; }
@@ -243,6 +266,15 @@ int run_simulate(const SimulateArgs& args) {
   const Model model(sc.robot);
   BatchJob job = job_from_scenario(sc);
   job.plant = resolve_plant(sc.plant, args.plant, args.link2);
+  if (args.joint_forces) {
+    if (job.plant.kind == PlantKind::mujoco) {
+      throw InputError(
+          "simulate --joint-forces --plant mujoco: the joint forces are those of the analytic "
+          "plant's model (docs/joint-forces.md); MuJoCo's closed chain carries its loads in "
+          "soft constraints that this option does not read. Use --plant model");
+    }
+    check_joint_force_robot(job.plant.robot_for(sc.robot), "simulate", "the plant's robot");
+  }
   if (job.plant.kind == PlantKind::mujoco) {
     fmt::print(summary(), "plant: {}\n", describe(job.plant, sc.simulation.dt));
   }
@@ -279,6 +311,11 @@ int run_simulate(const SimulateArgs& args) {
     fmt::print(summary(), "  final estimates               {}\n", line);
   }
   print_sizing(m);
+  std::optional<TraceJointForces> joint_forces;
+  if (args.joint_forces) {
+    joint_forces = trace_joint_forces(Model(job.plant.robot_for(sc.robot)), res.trace);
+    print_joint_force_peaks(joint_forces->peaks, "the plant's robot, at the applied force less friction");
+  }
   const MoveReport moves = measure_moves(res.trace, sc.trajectory, sc.simulation.settle_band);
   print_moves(moves);
   print_status(res.status);
@@ -302,9 +339,15 @@ int run_simulate(const SimulateArgs& args) {
   std::vector<std::pair<std::filesystem::path, std::string>> files;
   if (!args.json.empty()) {
     files.emplace_back(args.json,
-                       stamped(simulate_document(sc, job.plant, res, warnings, &health)).dump(2) + "\n");
+                       stamped(simulate_document(sc, job.plant, res, warnings, &health,
+                                                 joint_forces ? &joint_forces->peaks : nullptr))
+                               .dump(2) +
+                           "\n");
   }
-  if (!args.csv.empty()) files.emplace_back(args.csv, trace_to_csv(res.trace));
+  if (!args.csv.empty()) {
+    files.emplace_back(args.csv,
+                       trace_to_csv(res.trace, joint_forces ? &joint_forces->samples : nullptr));
+  }
   if (!args.sizing_csv.empty()) files.emplace_back(args.sizing_csv, sizing_to_csv(m));
   if (!args.moves_csv.empty()) files.emplace_back(args.moves_csv, moves_to_csv(moves));
   if (!args.report.empty()) {
@@ -319,6 +362,7 @@ int run_simulate(const SimulateArgs& args) {
     report.options = sc.simulation;
     report.runs.push_back(
         {controller_name(sc.controller.type), sc.controller, &res, std::nullopt, sc.actuators, std::nullopt});
+    if (joint_forces) report.runs.back().joint_forces = &*joint_forces;
     files.emplace_back(args.report, render_report(report, report_assets));
   }
   write_files_atomic(files);
@@ -329,12 +373,20 @@ int run_inverse_dynamics(const InverseDynamicsArgs& args) {
   const Scenario sc = load_scenario_with(args.scenario, args.set);
   const ForceRobot robot = force_robot_from_name(args.robot, "--robot");
   if (!args.csv.empty()) check_output_path(args.csv);
+  if (args.joint_forces) {
+    check_joint_force_robot(force_robot_params(sc, robot), "inverse-dynamics",
+                            robot == ForceRobot::plant ? "the plant's robot" : "the controller's model");
+  }
   const Model model(force_robot_params(sc, robot));
   const bool with_friction = has_friction(sc, robot);
   const SimulationPlan plan = plan_simulation(sc.simulation, sc.trajectory.duration());
   const double period = sc.simulation.dt * static_cast<double>(plan.steps_per_sample);
   DynamicsData data;
-  std::string csv = "t,F_x,F_y,F_z,M_xx,M_yy,M_zz,K_x,K_y,K_z,F_fric_x,F_fric_y,F_fric_z\n";
+  std::string csv = "t,F_x,F_y,F_z,M_xx,M_yy,M_zz,K_x,K_y,K_z,F_fric_x,F_fric_y,F_fric_z";
+  if (args.joint_forces) csv += joint_force_columns();
+  csv += "\n";
+  JointForces jf;
+  JointForcePeaks jf_peaks;
   auto out = std::back_inserter(csv);
   Eigen::Vector3d peak = Eigen::Vector3d::Zero();
   Eigen::Vector3d peak_t = Eigen::Vector3d::Zero();
@@ -345,6 +397,11 @@ int run_inverse_dynamics(const InverseDynamicsArgs& args) {
     Eigen::Vector3d F;
     // check_trajectory (in load_scenario) has proved every sample reachable.
     inverse_dynamics(model, p.q, p.qd, p.qdd, data, F);
+    if (args.joint_forces) {
+      // The sliders' net force is the rigid-body one, F before the friction is added.
+      joint_forces_from_kinematics(model, data.kin, p.qd, p.qdd, F, jf);
+      jf_peaks.add(t, jf);
+    }
     const Eigen::Vector3d Ff =
         with_friction ? robot_friction(sc, robot, p.qd) : Eigen::Vector3d::Zero();
     F += Ff;
@@ -352,6 +409,11 @@ int run_inverse_dynamics(const InverseDynamicsArgs& args) {
     fmt::format_to(out, "{},{},{},{},{},{},{},{},{},{},{},{},{}\n", v(t), v(F.x()), v(F.y()),
                    v(F.z()), v(d.M(0, 0)), v(d.M(1, 1)), v(d.M(2, 2)), v(d.K.x()), v(d.K.y()),
                    v(d.K.z()), v(Ff.x()), v(Ff.y()), v(Ff.z()));
+    if (args.joint_forces) {
+      csv.pop_back();  // the line's end, after the joint forces
+      append_joint_forces_csv(csv, jf);
+      csv += '\n';
+    }
     for (int i = 0; i < 3; ++i) {
       if (std::abs(F[i]) > peak[i]) {
         peak[i] = std::abs(F[i]);
@@ -368,6 +430,10 @@ int run_inverse_dynamics(const InverseDynamicsArgs& args) {
     fmt::print(summary(),
                "  peak |F_{}| = {:9.3f} N at t = {:.3f} s{}\n", axis[i], peak[i], peak_t[i],
                peak[i] > sc.actuators.max_force ? "  (above actuators.max_force)" : "");
+  }
+  if (args.joint_forces) {
+    print_joint_force_peaks(jf_peaks, robot == ForceRobot::plant ? "the plant's robot"
+                                                                 : "the controller's model");
   }
   if (!args.csv.empty()) write_file_atomic(args.csv, csv);
   return kOk;

@@ -54,6 +54,7 @@ struct SimulateArgs {
   std::string report_assets;  // folder of the report's npm libraries (default: see report.hpp)
   std::string plant;  // model or mujoco; empty: the scenario's [plant] (resolve_plant)
   std::string link2;  // lumped or rod (MuJoCo plant); empty: the scenario's
+  bool joint_forces = false;  // the passive joints' forces in the CSV, summary, JSON, report
 };
 int run_simulate(const SimulateArgs& args);
 
@@ -62,6 +63,7 @@ struct InverseDynamicsArgs {
   std::vector<std::string> set;  // --set KEY=VALUE overrides, in order
   std::string robot = "plant";   // plant or model
   std::string csv;
+  bool joint_forces = false;  // the passive joints' forces in the CSV and the summary
 };
 int run_inverse_dynamics(const InverseDynamicsArgs& args);
 

@@ -264,6 +264,10 @@ int main(int argc, char** argv) {
   simulate->add_option("--report-assets", sim.report_assets,
                        "Folder of the report's npm libraries (default: $CPMSIM_REPORT_ASSETS, "
                        "else web/node_modules of the source tree)");
+  simulate->add_flag("--joint-forces", sim.joint_forces,
+                     "Add the forces at the passive joints A_i, M_i, B_i (FA1_x ... FB3_z, N, base "
+                     "frame, inner body on outer) to --csv, their peaks to the summary, --json and "
+                     "--report (analytic plant only; docs/joint-forces.md)");
   add_plant_options(simulate, sim.plant, sim.link2);
   add_set_option(simulate, sim.set);
 
@@ -278,6 +282,10 @@ int main(int argc, char** argv) {
                       "Whose inverse dynamics: plant (the robot simulated, with its friction) or "
                       "model (the controller's, with its own)")
       ->capture_default_str();
+  inverse->add_flag("--joint-forces", id.joint_forces,
+                    "Add the forces at the passive joints A_i, M_i, B_i (FA1_x ... FB3_z, N, base "
+                    "frame, inner body on outer) to --csv and their peaks to the summary "
+                    "(docs/joint-forces.md)");
   add_set_option(inverse, id.set);
 
   KinematicsArgs kin;

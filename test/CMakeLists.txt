@@ -78,6 +78,11 @@ if(TARGET cpmsim_cli)
                    ${PROJECT_SOURCE_DIR})
   cpmsim_test_kind(cli excite_cli)
   set_tests_properties(excite_cli PROPERTIES TIMEOUT 300)
+  add_test(NAME joint_forces_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/joint_forces_cli_test.sh $<TARGET_FILE:cpmsim_cli>
+                   ${PROJECT_SOURCE_DIR})
+  cpmsim_test_kind(cli joint_forces_cli)
+  set_tests_properties(joint_forces_cli PROPERTIES TIMEOUT 300)
   add_test(NAME compare_cli
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/compare_cli_test.sh $<TARGET_FILE:cpmsim_cli>
                    ${PROJECT_SOURCE_DIR})

@@ -50,6 +50,19 @@ nlohmann::json sizing_to_json(const Metrics& m) {
   return j;
 }
 
+nlohmann::json joint_force_peaks_to_json(const JointForcePeaks& peaks) {
+  nlohmann::json j = nlohmann::json::object();
+  const auto put = [&j](char joint, const std::array<JointForcePeak, 3>& p) {
+    for (std::size_t i = 0; i < 3; ++i) {
+      j[std::string(1, joint) + std::to_string(i + 1)] = {{"peak", p[i].peak}, {"time", p[i].time}};
+    }
+  };
+  put('A', peaks.A);
+  put('M', peaks.M);
+  put('B', peaks.B);
+  return j;
+}
+
 nlohmann::json metrics_to_json(const Metrics& m) {
   return {{"position_rsme", m.position_rsme},
           {"velocity_rsme", m.velocity_rsme},

@@ -12,6 +12,7 @@
 #include <cstring>
 #include <optional>
 #include <random>
+#include <stdexcept>
 
 #include <fmt/format.h>
 
@@ -250,16 +251,45 @@ void write_file_atomic(const fs::path& path, const std::string& content) {
   write_files_atomic({{path, content}});
 }
 
-std::string trace_to_csv(const Trace& tr) {
+const std::string& joint_force_columns() {
+  static const std::string columns = [] {
+    std::string c;
+    for (const char joint : {'A', 'M', 'B'}) {
+      for (int limb = 1; limb <= 3; ++limb) {
+        for (const char axis : {'x', 'y', 'z'}) c += fmt::format(",F{}{}_{}", joint, limb, axis);
+      }
+    }
+    return c;
+  }();
+  return columns;
+}
+
+void append_joint_forces_csv(std::string& line, const JointForces& f) {
+  auto out = std::back_inserter(line);
+  const auto n = [](double x) { return x == 0.0 ? 0.0 : x; };
+  for (const Eigen::Matrix3d* m : {&f.A, &f.M, &f.B}) {
+    for (int i = 0; i < 3; ++i) {
+      fmt::format_to(out, ",{},{},{}", n((*m)(0, i)), n((*m)(1, i)), n((*m)(2, i)));
+    }
+  }
+}
+
+std::string trace_to_csv(const Trace& tr) { return trace_to_csv(tr, nullptr); }
+
+std::string trace_to_csv(const Trace& tr, const std::vector<JointForces>* joint_forces) {
+  if (joint_forces != nullptr && joint_forces->size() != tr.size()) {
+    throw std::invalid_argument("trace_to_csv: one JointForces a sample is needed");
+  }
   std::string s =
       "t,x,y,z,vx,vy,vz,x_d,y_d,z_d,vx_d,vy_d,vz_d,e_x,e_y,e_z,edot_x,edot_y,edot_z,F_x,F_y,F_z,"
       "th11,th12,th21,th22,th31,th32,sat_x,sat_y,sat_z,F_req_x,F_req_y,F_req_z,F_fric_x,F_fric_y,"
       "F_fric_z";
   // The control law's internal state (the adaptive law's estimates), only when it has one.
   for (const std::string& name : tr.state_names) s += "," + name;
+  if (joint_forces != nullptr) s += joint_force_columns();
   s += "\n";
   const std::size_t ns = tr.state_names.size();
-  s.reserve(s.size() + tr.size() * (560 + 24 * ns));
+  s.reserve(s.size() + tr.size() * (560 + 24 * ns + (joint_forces != nullptr ? 27 * 24 : 0)));
   auto out = std::back_inserter(s);
   // -0 (e.g. -sin(0) in a desired velocity) is written as 0: the same value, one spelling.
   const auto n = [](double x) { return x == 0.0 ? 0.0 : x; };
@@ -284,6 +314,7 @@ std::string trace_to_csv(const Trace& tr) {
     for (std::size_t i = 0; i < ns && tr.state.size() >= (k + 1) * ns; ++i) {
       fmt::format_to(out, ",{}", n(tr.state_at(k, i)));
     }
+    if (joint_forces != nullptr) append_joint_forces_csv(s, (*joint_forces)[k]);
     fmt::format_to(out, "\n");
   }
   return s;

@@ -21,7 +21,8 @@ nlohmann::json health_to_json(const Health& h) {
 
 nlohmann::json simulate_document(const Scenario& scenario, const PlantSpec& plant,
                                  const SimulationResult& result,
-                                 const std::vector<std::string>& warnings, const Health* health) {
+                                 const std::vector<std::string>& warnings, const Health* health,
+                                 const JointForcePeaks* joint_forces) {
   nlohmann::json j;
   j["schema"] = json_schema::simulate;
   j["scenario"] = scenario_to_json(scenario);
@@ -46,6 +47,15 @@ nlohmann::json simulate_document(const Scenario& scenario, const PlantSpec& plan
     j["final_estimates"] = last;
   }
   if (health != nullptr) j["health"] = health_to_json(*health);
+  if (joint_forces != nullptr) {
+    j["joint_forces"] = {
+        {"robot", "plant"},
+        {"convention",
+         "force [N] in the base frame exerted by the inner body on the outer one: A_i slider on "
+         "link 1, M_i link 1 on link 2, B_i link 2 on the platform; peak = max |F| over the "
+         "samples, time = its first sample"},
+        {"peaks", joint_force_peaks_to_json(*joint_forces)}};
+  }
   j["warnings"] = warnings;
   return j;
 }

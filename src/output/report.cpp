@@ -449,6 +449,18 @@ json report_data(const ReportInput& input) {
         run["true_state"] = truth;
       }
     }
+    if (r.joint_forces != nullptr) {
+      const std::vector<JointForces>& f = r.joint_forces->samples;
+      json norm = json::object();
+      for (int i = 0; i < 3; ++i) {
+        const std::string limb = std::to_string(i + 1);
+        norm["A" + limb] = float32_column(gather(f.size(), [&](std::size_t k) { return f[k].A.col(i).norm(); }));
+        norm["M" + limb] = float32_column(gather(f.size(), [&](std::size_t k) { return f[k].M.col(i).norm(); }));
+        norm["B" + limb] = float32_column(gather(f.size(), [&](std::size_t k) { return f[k].B.col(i).norm(); }));
+      }
+      run["joint_forces"] = {{"peaks", joint_force_peaks_to_json(r.joint_forces->peaks)},
+                             {"norm", std::move(norm)}};
+    }
     runs.push_back(std::move(run));
   }
   j["runs"] = std::move(runs);

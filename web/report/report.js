@@ -1232,6 +1232,59 @@
     });
   }
 
+  // The forces at the passive joints (run.joint_forces, simulate --joint-forces,
+  // docs/joint-forces.md): each joint's peak |F| and its time, and |F| against time, one plot a
+  // joint kind (A_i, M_i, B_i) with the three limbs.
+  const JOINT_KINDS = [
+    ['A', 'A_i: slider on link 1'], ['M', 'M_i: link 1 on link 2'], ['B', 'B_i: link 2 on the platform'],
+  ];
+  const LIMB_COLORS = ['#1f77b4', '#d62728', '#2ca02c'];
+  function jointForcesSection() {
+    const shown = D.runs.map((r, i) => [r, i]).filter(([r]) => r.joint_forces);
+    if (shown.length === 0) return false;
+    const s = section('joint-forces', 'Forces at the passive joints',
+      'The force each passive joint transmits, in the base frame, exerted by the inner body on the outer one (A_i: slider i on link 1, ' +
+      'M_i: link 1 on link 2, B_i: link 2 on the platform), from the plant\'s lumped-mass model at each sample\'s state and applied force ' +
+      'less friction. Peak: the largest |F| over the samples, at its first sample. The moments about the two axes normal to each pin are ' +
+      'statically indeterminate in this rigid model and not shown (docs/joint-forces.md). Drag to zoom, double-click to reset.');
+    const table = el('table', { class: 'metrics', 'data-table': 'joint-forces' });
+    table.append(el('thead', {}, el('tr', {}, ...['run', 'joint', 'peak |F| [N]', 'at t [s]'].map((h) => el('th', { text: h })))));
+    const body = el('tbody');
+    for (const [r, i] of shown) {
+      for (const [kind] of JOINT_KINDS) {
+        for (const limb of [1, 2, 3]) {
+          const p = r.joint_forces.peaks[kind + limb];
+          body.append(el('tr', { 'data-run': r.label, 'data-joint': kind + limb },
+            el('td', {}, el('span', { class: 'swatch', style: `background:${runColor(i)}` }), runTitle(r)),
+            el('td', { text: kind + limb }),
+            el('td', { text: fmt(p.peak, 5), 'data-metric': 'peak' }),
+            el('td', { text: fmt(p.time, 4), 'data-metric': 'time' })));
+        }
+      }
+    }
+    table.append(body);
+    s.append(el('div', { class: 'table-wrap' }, table));
+    for (const [r, i] of shown) {
+      if (D.runs.length > 1) s.append(el('h3', { text: runTitle(r) }));
+      const g = el('div', { class: 'grid' });
+      s.append(g);
+      for (const [kind, title] of JOINT_KINDS) {
+        new PlotBox(g, {
+          id: `joint-forces/${runId(i)}/${kind}`,
+          title: `|F| at ${title}`,
+          yLabel: '|F| [N]',
+          t: r.trace.t,
+          series: [1, 2, 3].map((limb) => ({
+            label: `|F_${kind}${limb}| [N]`, values: r.joint_forces.norm[kind + limb], color: LIMB_COLORS[limb - 1], width: 2,
+          })),
+          height: 220,
+          syncKey: 'joint-forces-' + i,
+        }).build();
+      }
+    }
+    return true;
+  }
+
   // The pick-and-place figures (run.moves), for the runs on a path that stops.
   function movesSection() {
     const shown = D.runs.map((r, i) => [r, i]).filter(([r]) => (r.moves || []).length > 0);
@@ -1594,6 +1647,7 @@
     if (D.compare) link('compare-study', 'Monte Carlo by law');
     link('metrics', 'Metrics');
     link('sizing', 'Sizing');
+    if (D.runs.some((r) => r.joint_forces)) link('joint-forces', 'Joint forces');
     if (D.runs.some((r) => (r.moves || []).length > 0)) link('moves', 'Moves');
     if (D.runs.length > 1) link('compare', 'Comparison');
     if (D.runs.some((r) => (r.state_names || []).some((n) => n.endsWith('_hat')))) link('estimates', 'Estimates');
@@ -1622,6 +1676,7 @@
       ),
     );
     sizingSection();
+    jointForcesSection();
     movesSection();
 
     if (D.runs.length > 1) {

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "cpmsim/dynamics/joint_forces.hpp"
 #include "cpmsim/plant/plant_spec.hpp"
 #include "cpmsim/sim/moves.hpp"
 #include "cpmsim/sim/simulation.hpp"
@@ -53,6 +54,10 @@ nlohmann::json limb_number(int index);
 /// each actuator's sizing figures under sizing_names() (the per-period works null when the
 /// trace covers no whole period), "period" (null: not periodic) and "periods".
 nlohmann::json metrics_to_json(const Metrics& metrics);
+
+/// The passive joints' peak forces (docs/joint-forces.md): {"A1": {"peak": N, "time": s}, "A2",
+/// "A3", "M1", ..., "B3"}, joint and limb number as in the CSV's columns (FA1_x, ...).
+nlohmann::json joint_force_peaks_to_json(const JointForcePeaks& peaks);
 
 /// The keys of an actuator's sizing figures (ActuatorSizing), in its order: peak_force,
 /// rms_force, peak_requested_force, rms_requested_force, peak_speed, peak_power,

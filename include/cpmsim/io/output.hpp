@@ -19,6 +19,7 @@
 #include <utility>
 #include <vector>
 
+#include "cpmsim/dynamics/joint_forces.hpp"
 #include "cpmsim/sim/simulation.hpp"
 
 namespace cpmsim {
@@ -50,5 +51,18 @@ bool is_standard_output(const std::filesystem::path& path);
 /// line; then, only for a law with an internal state, its entries (Trace::state_names: A_hat,
 /// B_hat, C_hat, E_hat, fv_x_hat, ..., FC_z_hat for the adaptive law). Full round-trip precision.
 std::string trace_to_csv(const Trace& trace);
+
+/// The same with, when joint_forces is not null (one entry per sample, trace_joint_forces of
+/// sim/trace_joint_forces.hpp), the 27 columns of joint_force_columns() appended to each line.
+std::string trace_to_csv(const Trace& trace, const std::vector<JointForces>* joint_forces);
+
+/// The names of the passive joints' force columns, each preceded by a comma: ",FA1_x,FA1_y,
+/// FA1_z,FA2_x,...,FA3_z,FM1_x,...,FM3_z,FB1_x,...,FB3_z" (joint A, M or B, limb 1-3, base-frame
+/// component; inner body on outer: docs/joint-forces.md).
+const std::string& joint_force_columns();
+
+/// Appends the 27 values of f in the order of joint_force_columns(), each preceded by a comma,
+/// at full round-trip precision.
+void append_joint_forces_csv(std::string& line, const JointForces& f);
 
 }  // namespace cpmsim

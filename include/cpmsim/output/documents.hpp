@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cpmsim/dynamics/joint_forces.hpp"
 #include "cpmsim/io/scenario.hpp"
 #include "cpmsim/plant/plant_spec.hpp"
 #include "cpmsim/sim/simulation.hpp"
@@ -28,10 +29,13 @@ namespace cpmsim {
 /// simulation.settle_band; [] and null without moves), counts, the final estimates of a law
 /// with a state (adaptive) and the warnings.
 /// With `health`, also "health": {"healthy", "violations" (names), "details"} (health.hpp).
+/// With `joint_forces` (simulate --joint-forces), also "joint_forces": {"robot": "plant",
+/// "convention", "peaks": joint_force_peaks_to_json} (docs/joint-forces.md).
 nlohmann::json simulate_document(const Scenario& scenario, const PlantSpec& plant,
                                  const SimulationResult& result,
                                  const std::vector<std::string>& warnings,
-                                 const Health* health = nullptr);
+                                 const Health* health = nullptr,
+                                 const JointForcePeaks* joint_forces = nullptr);
 
 /// A batch outcome: the metrics' keys, status, peak_requested_force, saturated_evaluations.
 nlohmann::json outcome_to_json(const BatchOutcome& outcome);

@@ -21,6 +21,7 @@
 #include "cpmsim/model/model.hpp"
 #include "cpmsim/study/paper.hpp"
 #include "cpmsim/sim/simulation.hpp"
+#include "cpmsim/sim/trace_joint_forces.hpp"
 #include "cpmsim/trajectory/trajectory.hpp"
 
 namespace cpmsim {
@@ -36,6 +37,9 @@ struct ReportRun {
   /// drawn as lines on the plot of a law's estimates (the adaptive law's A_hat ... FC_z_hat);
   /// unset: no lines (e.g. a plant the lumped model does not describe exactly).
   std::optional<BaseParameters> true_parameters;
+  /// The forces at the passive joints at the trace's samples (simulate --joint-forces), shown as
+  /// their peaks and |F| against time; null: not shown. Must outlive the call.
+  const TraceJointForces* joint_forces = nullptr;
 };
 
 /// What a report is about: the runs share one robot, trajectory and simulation settings.
@@ -83,7 +87,9 @@ std::string render_report(const ReportInput& input, const std::filesystem::path&
 /// values and trace columns (the speeds vx, vy, vz among them; named as in
 /// trace_to_csv; "sat" is a bit mask, bit i for actuator i); a run whose law has a state (the
 /// adaptive law's estimates) also has "state_names", a trace column of each, and with
-/// ReportRun::true_parameters "true_state" {"<state name>": the plant's value}.
+/// ReportRun::true_parameters "true_state" {"<state name>": the plant's value}; a run with
+/// ReportRun::joint_forces has "joint_forces": {"peaks": joint_force_peaks_to_json (io/json.hpp),
+/// "norm": {"A1": column of |F_A1|, ..., "B3"}} [N].
 /// Every column is an object {"type", "n" (samples), "base64"}, which the page decodes into a
 /// plain array of numbers in window.cpmsimReport.data:
 ///  - "float64": the times t [s], exactly, as n little-endian IEEE doubles;
