@@ -43,7 +43,8 @@ set(CPMSIM_TESTS
   identification/identify_test
   study/excitation_test)
 if(CPMSIM_WITH_MUJOCO)
-  list(APPEND CPMSIM_TESTS validation/mujoco_test plant/mujoco_friction_test)
+  list(APPEND CPMSIM_TESTS validation/mujoco_test plant/mujoco_friction_test
+       validation/mujoco_joint_forces_test)
 endif()
 # The two programs that cost the sanitized CI most (tuning_test: 55 s to compile and 110 s of
 # runs under ASan; excitation_test: 85 s to compile), whose code the CLI tests run under the
