@@ -5,8 +5,9 @@ CLI's JSON):
 
 - ``Model(**robot_keys)``: the robot (defaults: the paper's, Tables 1-2), its parameters as
   attributes;
-- ``inverse_kinematics``, ``inverse_dynamics``, ``forward_dynamics``, ``dynamics_terms``: on one
-  state (arrays of shape (3,)) or many (shape (N, 3)), looping in C++;
+- ``inverse_kinematics``, ``inverse_dynamics``, ``forward_dynamics``, ``dynamics_terms``,
+  ``joint_forces`` (the forces at the passive joints, docs/joint-forces.md): on one state
+  (arrays of shape (3,)) or many (shape (N, 3)), looping in C++;
 - ``load_scenario(path)``, ``parse_scenario(text)``, ``paper_scenario(controller)``, and
   ``Scenario.set(key, value)`` to change a key before a run;
 - ``simulate(scenario, controller=None)``: a ``SimulationResult`` with ``status``, ``metrics``
@@ -31,6 +32,7 @@ from ._core import (  # noqa: F401
     forward_dynamics,
     inverse_dynamics,
     inverse_kinematics,
+    joint_forces,
     load_scenario,
     merge,
     montecarlo,
@@ -59,7 +61,7 @@ def table3(threads=0, dt=1e-4, sample_rate=1000.0, plant="model", link2="lumped"
 
 __all__ = [
     "CONTROLLERS", "InputError", "Model", "Scenario", "SimulationResult", "dynamics_terms",
-    "feasibility", "forward_dynamics", "inverse_dynamics", "inverse_kinematics",
+    "feasibility", "forward_dynamics", "inverse_dynamics", "inverse_kinematics", "joint_forces",
     "load_scenario", "merge", "montecarlo", "paper_scenario", "parse_scenario", "postures",
     "retime", "run_table3", "simulate", "size", "stability", "sweep", "table3", "tune",
 ]

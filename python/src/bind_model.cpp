@@ -1,13 +1,17 @@
 // Model, kinematics and dynamics for Python: Model(**robot keys) and the kernels on one state
 // (shape (3,)) or many (shape (N, 3)), looping in C++ with the GIL released.
 #include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <fmt/format.h>
 
+#include <pybind11/stl.h>
+
 #include "common.hpp"
 #include "cpmsim/dynamics/dynamics.hpp"
+#include "cpmsim/dynamics/joint_forces.hpp"
 #include "cpmsim/error.hpp"
 #include "cpmsim/io/overrides.hpp"
 #include "cpmsim/io/scenario.hpp"
@@ -195,6 +199,49 @@ py::tuple dynamics_terms_py(const Model& model, const DoubleArray& q, const Doub
   return py::make_tuple(M, Gqd, K);
 }
 
+// joint_forces(model, q, qd, qdd, F=None): F the sliders' net force (actuator less friction);
+// None: the Lagrangian model's, inverse_dynamics at (q, qd, qdd).
+py::dict joint_forces_py(const Model& model, const DoubleArray& q, const DoubleArray& qd,
+                         const DoubleArray& qdd, const std::optional<DoubleArray>& F) {
+  if (model.from_base_parameters()) {
+    throw InputError(
+        "joint_forces: the model is given by its base parameters A, B, C, E, which do not say its "
+        "masses m1-m4; the forces at the passive joints need them",
+        "model");
+  }
+  const States s = F ? states({{&q, "q"}, {&qd, "qd"}, {&qdd, "qdd"}, {&*F, "F"}})
+                     : states({{&q, "q"}, {&qd, "qd"}, {&qdd, "qdd"}});
+  DoubleArray A = new_state_array(s.n, s.single, true), M = new_state_array(s.n, s.single, true);
+  DoubleArray B = new_state_array(s.n, s.single, true);
+  double* pa = A.mutable_data();
+  double* pm = M.mutable_data();
+  double* pb = B.mutable_data();
+  {
+    py::gil_scoped_release release;
+    DynamicsData data;
+    JointForces jf;
+    Eigen::Vector3d force;
+    for (std::size_t k = 0; k < s.n; ++k) {
+      const Eigen::Vector3d qk = Vec3Map(s.data[0] + 3 * k);
+      const Eigen::Vector3d qdk = Vec3Map(s.data[1] + 3 * k);
+      const Eigen::Vector3d qddk = Vec3Map(s.data[2] + 3 * k);
+      if (inverse_dynamics(model, qk, qdk, qddk, data, force) != KinematicsStatus::ok) {
+        unreachable(model, s, k, data.kin.failed_limb);
+      }
+      if (F) force = Vec3Map(s.data[3] + 3 * k);
+      joint_forces_from_kinematics(model, data.kin, qdk, qddk, force, jf);
+      write_transposed(jf.A, pa + 9 * k);
+      write_transposed(jf.M, pm + 9 * k);
+      write_transposed(jf.B, pb + 9 * k);
+    }
+  }
+  py::dict d;
+  d["A"] = A;
+  d["M"] = M;
+  d["B"] = B;
+  return d;
+}
+
 }  // namespace
 
 void bind_model(py::module_& m) {
@@ -262,6 +309,14 @@ void bind_model(py::module_& m) {
   m.def("inverse_dynamics", &inverse_dynamics_py, py::arg("model"), py::arg("q"), py::arg("qd"),
         py::arg("qdd"),
         "Actuator forces F = M qdd + G qd + K (eq. 39) [N], each argument of shape (3,) or (N, 3).");
+  m.def("joint_forces", &joint_forces_py, py::arg("model"), py::arg("q"), py::arg("qd"),
+        py::arg("qdd"), py::arg("F") = py::none(),
+        "Forces at the passive joints [N] (docs/joint-forces.md): a dict of A, M, B, each (3, 3) or "
+        "(N, 3, 3), row i the force of limb i + 1's joint in the base frame, exerted by the inner "
+        "body on the outer one (A: slider on link 1, M: link 1 on link 2, B: link 2 on the "
+        "platform). F: the sliders' net force (actuator less friction), shape of q; default: the "
+        "model's inverse dynamics at (q, qd, qdd). A model given by base parameters raises "
+        "InputError.");
   m.def("forward_dynamics", &forward_dynamics_py, py::arg("model"), py::arg("q"), py::arg("qd"),
         py::arg("F"), "Accelerations qdd = M^-1 (F - G qd - K) [m/s^2], shapes (3,) or (N, 3).");
   m.def("dynamics_terms", &dynamics_terms_py, py::arg("model"), py::arg("q"), py::arg("qd"),

@@ -176,7 +176,7 @@ const t3Json = JSON.parse(fs.readFileSync(path.join(TMP, 't3.json'), 'utf8'));
 
 const wpScenario = path.join(SCN, 'waypoints.toml');
 const wpReport = path.join(TMP, 'waypoints.html');
-r = run(['simulate', wpScenario, '--csv', path.join(TMP, 'wp.csv'), '--json', path.join(TMP, 'wp.json'), '--report', wpReport]);
+r = run(['simulate', wpScenario, '--joint-forces', '--csv', path.join(TMP, 'wp.csv'), '--json', path.join(TMP, 'wp.json'), '--report', wpReport]);
 check(`simulate --report exits 0 (rc=${r.rc})`, r.rc === 0, r.stderr);
 check('simulate --report writes the report', fs.existsSync(wpReport));
 const wpJson = JSON.parse(fs.readFileSync(path.join(TMP, 'wp.json'), 'utf8'));
@@ -226,6 +226,7 @@ const reports = [
     hasPaper: false,
     maxForce: wpJson.scenario.actuators.max_force,
     moves: wpJson.moves,
+    jointForces: wpJson.joint_forces,
   },
 ];
 
@@ -451,6 +452,8 @@ async function checkReport(rep) {
   const ids = ['desired_force/x', 'desired_force/y', 'desired_force/z', 'top_view'];
   if (rep.runs.length > 1) ids.push('compare_position_error', 'compare_velocity_error');
   for (const run of rep.runs) ids.push(`position_error/${run.label}`, `velocity_error/${run.label}`, `force/${run.label}`);
+  // simulate --joint-forces: |F| of each joint kind against time.
+  if (rep.jointForces) for (const run of rep.runs) ids.push(...['A', 'M', 'B'].map((k) => `joint-forces/${run.label}/${k}`));
   const present = await page.evaluate(() => Object.keys(window.cpmsimReport.plots));
   check(`${N}: the page has exactly the expected plots`, JSON.stringify([...present].sort()) === JSON.stringify([...ids].sort()),
     `page: ${present.join(', ')}`);
@@ -614,6 +617,28 @@ async function checkReport(rep) {
     }
   } else {
     check(`${N}: no moves section`, await page.evaluate(() => !document.getElementById('moves')));
+  }
+
+  // Joint forces (simulate --joint-forces): the table's nine peaks against the JSON's, and a
+  // plot per joint kind; none without the flag.
+  if (rep.jointForces) {
+    const jrows = await page.evaluate(() =>
+      [...document.querySelectorAll('table[data-table=joint-forces] tbody tr')].map((tr) => ({
+        joint: tr.dataset.joint,
+        peak: Number(tr.querySelector('td[data-metric=peak]').textContent),
+        time: Number(tr.querySelector('td[data-metric=time]').textContent),
+      })),
+    );
+    check(`${N}: joint forces table has nine rows (${jrows.length})`, jrows.length === 9);
+    for (const row of jrows) {
+      const want = rep.jointForces.peaks[row.joint];
+      check(`${N}: joint ${row.joint} peak ${row.peak} at ${row.time} (JSON ${want.peak} at ${want.time})`,
+        rel(row.peak, want.peak) < 1e-4 && Math.abs(row.time - want.time) < 1e-3);
+    }
+    const plots = await page.evaluate(() => [...document.querySelectorAll('[data-plot^="joint-forces/"]')].length);
+    check(`${N}: a joint-force plot per joint kind (${plots})`, plots === 3);
+  } else {
+    check(`${N}: no joint forces section`, await page.evaluate(() => !document.getElementById('joint-forces')));
   }
 
   await checkDecoder(page, rep);

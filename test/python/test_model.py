@@ -155,3 +155,41 @@ def test_other_dtypes_and_layouts_are_converted():
     q32 = q.astype(np.float32)
     np.testing.assert_array_equal(cpmsim.inverse_dynamics(m, q32, qd, qdd),
                                   cpmsim.inverse_dynamics(m, q32.astype(np.float64), qd, qdd))
+
+
+def test_joint_forces_balance_the_platform_and_link_2():
+    """docs/joint-forces.md: the platform's Newton equation and link 2's moment balance about
+    M_i, assembled here in numpy from the kinematics' joint positions."""
+    m = cpmsim.Model(m4=0.9, gravity=[1.0, -2.0, 9.5])
+    q, qd, qdd = workspace_states(40)
+    jf = cpmsim.joint_forces(m, q, qd, qdd)
+    assert set(jf) == {"A", "M", "B"} and jf["B"].shape == (40, 3, 3)
+    g = m.gravity
+    # sum_i F_Bi + m4 g = m4 q'' (row i: limb i + 1's joint).
+    res = jf["B"].sum(axis=1) + m.m4 * g - m.m4 * qdd
+    np.testing.assert_allclose(res, 0, atol=1e-9 * np.abs(jf["B"]).max())
+    # Link 2 (m2/2 at M_i and at B_i) about M_i along limb i's axis (axis i): the pin carries no
+    # moment about it, (B - M) x (-F_B + m2/2 (g - q'')) . e_i = 0.
+    kin = cpmsim.inverse_kinematics(m, q)
+    for i in range(3):
+        lever = kin["B"][:, i] - kin["M"][:, i]
+        moment = np.cross(lever, -jf["B"][:, i] + 0.5 * m.m2 * (g - qdd))[:, i]
+        np.testing.assert_allclose(moment, 0, atol=1e-9 * m.L2 * np.abs(jf["B"]).max())
+    # The default F is the model's inverse dynamics; F given is used as the sliders' force.
+    F = cpmsim.inverse_dynamics(m, q, qd, qdd)
+    given = cpmsim.joint_forces(m, q, qd, qdd, F)
+    for name in ("A", "M", "B"):
+        np.testing.assert_array_equal(given[name], jf[name])
+    single = cpmsim.joint_forces(m, q[3], qd[3], qdd[3])
+    np.testing.assert_array_equal(single["A"], jf["A"][3])
+    # One more newton on slider 1 passes along limb 1's axis to its three joints (x component).
+    more = cpmsim.joint_forces(m, q, qd, qdd, F + np.array([1.0, 0.0, 0.0]))
+    for name in ("A", "M", "B"):
+        np.testing.assert_allclose(more[name][:, 0, 0] - jf[name][:, 0, 0], 1.0, rtol=0, atol=1e-12)
+        np.testing.assert_array_equal(more[name][:, 1:], jf[name][:, 1:])
+
+
+def test_joint_forces_need_masses():
+    with pytest.raises(cpmsim.InputError, match="base parameters"):
+        cpmsim.joint_forces(cpmsim.Model(A=2.5, B=0.06, C=6.0, E=49.0), [0.6, 0.425, 0.3], [0, 0, 0],
+                            [0, 0, 0])

@@ -1234,11 +1234,10 @@
 
   // The forces at the passive joints (run.joint_forces, simulate --joint-forces,
   // docs/joint-forces.md): each joint's peak |F| and its time, and |F| against time, one plot a
-  // joint kind (A_i, M_i, B_i) with the three limbs.
+  // joint kind (A_i, M_i, B_i) with the three limbs in their colours of the 3D view.
   const JOINT_KINDS = [
     ['A', 'A_i: slider on link 1'], ['M', 'M_i: link 1 on link 2'], ['B', 'B_i: link 2 on the platform'],
   ];
-  const LIMB_COLORS = ['#1f77b4', '#d62728', '#2ca02c'];
   function jointForcesSection() {
     const shown = D.runs.map((r, i) => [r, i]).filter(([r]) => r.joint_forces);
     if (shown.length === 0) return false;
@@ -1275,7 +1274,7 @@
           yLabel: '|F| [N]',
           t: r.trace.t,
           series: [1, 2, 3].map((limb) => ({
-            label: `|F_${kind}${limb}| [N]`, values: r.joint_forces.norm[kind + limb], color: LIMB_COLORS[limb - 1], width: 2,
+            label: `|F_${kind}${limb}| [N]`, values: r.joint_forces.norm[kind + limb], color: '#' + LIMB_COLORS[limb - 1].toString(16).padStart(6, '0'), width: 2,
           })),
           height: 220,
           syncKey: 'joint-forces-' + i,
