@@ -16,6 +16,7 @@
 // ASan's malloc, and a malloc hook of the sanitizer's allocator, which sees every allocation of
 // the program whichever function made it, does the counting instead.
 #include <atomic>
+#include <cmath>
 #include <cerrno>
 #include <cstdint>
 #include <cstddef>
@@ -29,6 +30,7 @@
 #include <gtest/gtest.h>
 
 #include "cpmsim/control/anfis.hpp"
+#include "cpmsim/dynamics/joint_forces.hpp"
 #include "cpmsim/plant/analytic_plant.hpp"
 #if defined(CPMSIM_WITH_MUJOCO)
 #include "cpmsim/plant/mujoco_plant.hpp"
@@ -514,6 +516,33 @@ TEST(Allocation, FrictionCompensationOnABaseParameterModelAllocatesNothing) {
 
 // anfis_pd (control/anfis.hpp): 27 rules per joint evaluated at every control step, built by
 // make_control_law as every runner builds it; continuous and 1 kHz held control.
+// The forces at the passive joints (dynamics/joint_forces.hpp), with their peaks, on the states
+// of a run.
+TEST(Allocation, JointForcesAllocateNothing) {
+  const Model model;
+  KinematicsData kin;
+  JointForces f;
+  JointForcePeaks peaks;
+  int ok = 0;
+  g_allocations.store(0);
+  g_counting.store(true);
+  for (int k = 0; k < 100; ++k) {
+    const double t = 0.04 * k;
+    const Eigen::Vector3d q(0.425 + 0.175 * std::cos(t), 0.425 + 0.175 * std::sin(t), 0.3);
+    const Eigen::Vector3d qd(-0.175 * std::sin(t), 0.175 * std::cos(t), 0.0);
+    const Eigen::Vector3d qdd(-0.175 * std::cos(t), -0.175 * std::sin(t), 0.0);
+    if (joint_forces(model, q, qd, qdd, Eigen::Vector3d(1.0, 2.0, -30.0), kin, f) ==
+        KinematicsStatus::ok) {
+      ++ok;
+    }
+    peaks.add(t, f);
+  }
+  g_counting.store(false);
+  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_EQ(ok, 100);
+  EXPECT_GT(peaks.A[0].peak, 0.0);
+}
+
 TEST(Allocation, AnfisPdAllocatesNothing) {
   Eigen::MatrixXd X(64, 5);
   for (int s = 0; s < 64; ++s) {
