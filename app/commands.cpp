@@ -269,9 +269,10 @@ int run_simulate(const SimulateArgs& args) {
   if (args.joint_forces) {
     if (job.plant.kind == PlantKind::mujoco) {
       throw InputError(
-          "simulate --joint-forces --plant mujoco: the joint forces are those of the analytic "
-          "plant's model (docs/joint-forces.md); MuJoCo's closed chain carries its loads in "
-          "soft constraints that this option does not read. Use --plant model");
+          "simulate --joint-forces on the MuJoCo plant (--plant mujoco, or the scenario's "
+          "[plant] type): the joint forces are those of the analytic plant's model "
+          "(docs/joint-forces.md); MuJoCo's closed chain carries its loads in soft constraints "
+          "that this option does not read. Use --plant model");
     }
     check_joint_force_robot(job.plant.robot_for(sc.robot), "simulate", "the plant's robot");
   }

@@ -128,7 +128,7 @@ if grep -qF "MuJoCo" "$ERR" && ! grep -qF -- "--joint-forces" "$ERR"; then
   ok "no MuJoCo in this build: refused as before"
 else
   check "simulate --joint-forces --plant mujoco exits 2" rc_is 2
-  check "... naming the options" has "$ERR" "--joint-forces --plant mujoco"
+  check "... naming the options" has "$ERR" "--joint-forces on the MuJoCo plant (--plant mujoco"
 fi
 scenario base "[robot]
 A = 1.9
