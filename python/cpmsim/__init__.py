@@ -6,7 +6,8 @@ CLI's JSON):
 - ``Model(**robot_keys)``: the robot (defaults: the paper's, Tables 1-2), its parameters as
   attributes;
 - ``inverse_kinematics``, ``inverse_dynamics``, ``forward_dynamics``, ``dynamics_terms``,
-  ``regressor`` (the identification's Y, theta = ``base_parameters(model)``): on one state
+  ``regressor`` (the identification's Y, theta = ``base_parameters(model)``), ``joint_forces``
+  (the forces at the passive joints, docs/joint-forces.md): on one state
   (arrays of shape (3,)) or many (shape (N, 3); a (3,) argument is broadcast), looping in C++;
   ``on_error="nan"`` puts NaN in the rows outside the workspace instead of raising, and
   ``reachable(model, q)`` says which rows are in it;
@@ -50,6 +51,7 @@ from ._core import (  # noqa: F401
     identify,
     inverse_dynamics,
     inverse_kinematics,
+    joint_forces,
     load_scenario,
     merge,
     montecarlo,
@@ -124,7 +126,7 @@ def table3(threads=0, dt=1e-4, sample_rate=1000.0, plant="model", link2="lumped"
 __all__ = [
     "__version__", "CONTROLLERS", "InputError", "Model", "Scenario", "SimulationResult", "Simulator",
     "base_parameters", "dynamics_terms", "identify", "reachable", "regressor",
-    "feasibility", "forward_dynamics", "inverse_dynamics", "inverse_kinematics",
+    "feasibility", "forward_dynamics", "inverse_dynamics", "inverse_kinematics", "joint_forces",
     "compare", "load_scenario", "merge", "montecarlo", "paper_scenario", "parse_scenario", "postures",
     "retime", "run_table3", "simulate", "size", "stability", "sweep", "table3", "tune",
 ]

@@ -7,6 +7,7 @@ set_property(DIRECTORY PROPERTY LABELS unit sanitize)
 set(CPMSIM_TESTS
   kinematics/kinematics_test
   dynamics/dynamics_test
+  dynamics/joint_forces_test
   trajectory/trajectory_test
   control/controller_test
   control/anfis_test
@@ -43,7 +44,8 @@ set(CPMSIM_TESTS
   identification/identify_test
   study/excitation_test)
 if(CPMSIM_WITH_MUJOCO)
-  list(APPEND CPMSIM_TESTS validation/mujoco_test plant/mujoco_friction_test)
+  list(APPEND CPMSIM_TESTS validation/mujoco_test plant/mujoco_friction_test
+       validation/mujoco_joint_forces_test)
 endif()
 # The two programs that cost the sanitized CI most (tuning_test: 55 s to compile and 110 s of
 # runs under ASan; excitation_test: 85 s to compile), whose code the CLI tests run under the
