@@ -141,6 +141,7 @@ add_library(cpmsim
   src/study/warnings.cpp
   src/io/uncertainty.cpp
   src/study/study.cpp
+  src/study/journal.cpp
   src/study/compare.cpp
   src/identification/identify.cpp
   src/study/excitation.cpp

@@ -19,12 +19,18 @@ namespace {
 
 std::atomic<bool> g_compare_cancel{false};
 
-extern "C" void on_compare_interrupt(int) { g_compare_cancel.store(true); }
+volatile std::sig_atomic_t g_compare_signal = 0;
+
+extern "C" void on_compare_interrupt(int sig) {
+  g_compare_signal = sig;
+  g_compare_cancel.store(true);
+}
 
 }  // namespace
 
 int run_compare(const CompareArgs& args) {
   std::signal(SIGINT, on_compare_interrupt);
+  std::signal(SIGTERM, on_compare_interrupt);
   std::vector<Override> fixed;
   std::vector<LawOverride> per_law;
   for (const std::string& a : args.set) {
@@ -194,7 +200,7 @@ int run_compare(const CompareArgs& args) {
   write_files_atomic(files);
   if (result.ran < jobs) {
     std::fprintf(stderr, "cpmsim: compare cancelled; the runs finished are written\n");
-    return kCancelled;
+    return g_compare_signal == SIGTERM ? kTerminated : kCancelled;
   }
   return kOk;
 }

@@ -567,7 +567,8 @@ int main(int argc, char** argv) {
   sweep->add_option("--threads", sw.threads, "Worker threads (0 = all cores)")->capture_default_str();
   sweep->add_option("--shard", sw.shard, "I/N: run only the jobs whose index mod N is I");
   sweep->add_option("--resume", sw.resume,
-                    "Results file (CSV or JSON) of an unfinished run: its rows are kept, the "
+                    "Results file (CSV or JSON) of an unfinished run, or its journal OUT.partial (read too when "
+                    "it is beside FILE): its rows are kept, the "
                     "other jobs run");
 
   SweepArgs mc;

@@ -22,8 +22,9 @@ void mpi_stop() {}
 int mpi_size() { return 1; }
 int mpi_rank() { return 0; }
 std::size_t run_study_mpi(const StudyPlan& plan, const std::vector<std::size_t>& jobs,
-                          std::vector<StudyOutcome>& outcomes) {
-  return run_study(plan, jobs, outcomes);
+                          std::vector<StudyOutcome>& outcomes,
+                          const std::function<void(std::size_t)>& done) {
+  return run_study(plan, jobs, outcomes, {}, done);
 }
 
 #else
@@ -118,7 +119,8 @@ int mpi_size() { return g_size; }
 int mpi_rank() { return g_rank; }
 
 std::size_t run_study_mpi(const StudyPlan& plan, const std::vector<std::size_t>& jobs,
-                          std::vector<StudyOutcome>& outcomes) {
+                          std::vector<StudyOutcome>& outcomes,
+                          const std::function<void(std::size_t)>& done) {
   outcomes.resize(study_jobs(plan));
   std::size_t ran = 0;
   if (g_rank != 0) {
@@ -174,6 +176,7 @@ std::size_t run_study_mpi(const StudyPlan& plan, const std::vector<std::size_t>&
             StudyOutcome o;
             const std::size_t job = decode(buf, o);
             outcomes[job] = o;
+            if (done) done(job);
             ++ran;
           }
           long long answer = next < jobs.size() ? static_cast<long long>(next++) : -1;
@@ -187,6 +190,7 @@ std::size_t run_study_mpi(const StudyPlan& plan, const std::vector<std::size_t>&
       if (next < jobs.size()) {
         const std::size_t job = jobs[next++];
         outcomes[job] = run_study_job(plan, job);
+        if (done) done(job);
         ++ran;
       } else if (workers_left > 0) {
         serve(true);

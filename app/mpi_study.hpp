@@ -6,6 +6,7 @@
 // the end of the study.
 
 #include <cstddef>
+#include <functional>
 #include <vector>
 
 #include "cpmsim/study/study.hpp"
@@ -22,8 +23,10 @@ int mpi_size();
 int mpi_rank();
 
 /// Runs the jobs over the ranks; on rank 0 outcomes[job] holds every job's outcome afterwards.
-/// Every rank must call it with the same plan and jobs. Returns how many jobs ran.
+/// Every rank must call it with the same plan and jobs. Returns how many jobs ran. `done`: on
+/// rank 0, called with each job as its outcome arrives (the journal).
 std::size_t run_study_mpi(const StudyPlan& plan, const std::vector<std::size_t>& jobs,
-                          std::vector<StudyOutcome>& outcomes);
+                          std::vector<StudyOutcome>& outcomes,
+                          const std::function<void(std::size_t)>& done = {});
 
 }  // namespace cpmsim::cli

@@ -21,11 +21,20 @@ namespace {
 
 std::atomic<bool> g_cancel{false};
 
-extern "C" void on_interrupt(int) { g_cancel.store(true); }
+volatile std::sig_atomic_t g_signal = 0;
 
-// Ctrl-C stops a study between simulations instead of killing it mid-write.
+extern "C" void on_interrupt(int sig) {
+  g_signal = sig;
+  g_cancel.store(true);
+}
+
+// 130 after Ctrl-C, 143 after SIGTERM.
+int cancelled_code() { return g_signal == SIGTERM ? kTerminated : kCancelled; }
+
+// Ctrl-C and SIGTERM stop a study between simulations instead of killing it mid-write.
 BatchOptions interruptible(unsigned threads) {
   std::signal(SIGINT, on_interrupt);
+  std::signal(SIGTERM, on_interrupt);
   BatchOptions b;
   b.threads = threads;
   b.progress = true;
@@ -206,7 +215,7 @@ int run_tune(const TuneArgs& args) {
     write_json(args.json, j);
     std::fprintf(stderr, "cpmsim: tune cancelled after %zu of %zu controllers (their rows are "
                  "kept)\n", results.size(), types.size());
-    return kCancelled;
+    return cancelled_code();
   }
   write_json(args.json, j);
   std::vector<ChosenRun> chosen;
@@ -429,7 +438,7 @@ int run_size(const SizeArgs& args) {
     std::fprintf(stderr, "cpmsim: size cancelled after %zu limits tried; a search cut short has "
                          "no answer, so nothing is written\n",
                  r.probes.size());
-    return kCancelled;
+    return cancelled_code();
   }
   const char* axis = "xyz";
   std::string criterion =
@@ -607,7 +616,7 @@ int run_postures(const PosturesArgs& args) {
   progress.finish();
   if (st.cancelled) {
     std::fprintf(stderr, "cpmsim: postures cancelled\n");
-    return kCancelled;
+    return cancelled_code();
   }
   fmt::print(summary(), "{}: {} controller on the 8 postures, {} gains\n\n", sc.source,
              controller_name(sc.controller.type), args.tune ? "tuned (paper's procedure)" : "the scenario's");

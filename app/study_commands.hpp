@@ -13,6 +13,8 @@ namespace cpmsim::cli {
 inline constexpr int kNoSolution = 4;
 /// Exit code after Ctrl-C cancelled a study.
 inline constexpr int kCancelled = 130;
+/// A study stopped by SIGTERM (kill, scancel, a time limit): its finished rows are written.
+inline constexpr int kTerminated = 143;
 
 struct TuneArgs {
   std::string scenario;

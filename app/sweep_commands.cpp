@@ -8,11 +8,13 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 
 #include <fmt/format.h>
 
 #include "commands.hpp"
 #include "cpmsim/cpmsim.hpp"
+#include "cpmsim/study/journal.hpp"
 #include "mpi_study.hpp"
 #include "study_commands.hpp"
 #include "provenance.hpp"
@@ -22,7 +24,15 @@ namespace cpmsim::cli {
 namespace {
 
 std::atomic<bool> g_cancel{false};
-extern "C" void on_study_interrupt(int) { g_cancel.store(true); }
+volatile std::sig_atomic_t g_signal = 0;  // the signal that cancelled the study
+extern "C" void on_study_interrupt(int sig) {
+  g_signal = sig;
+  g_cancel.store(true);
+}
+
+// The exit code of a cancelled study: 130 for SIGINT (Ctrl-C), 143 for SIGTERM (kill, Slurm's
+// scancel and time limit).
+int cancelled_code() { return g_signal == SIGTERM ? kTerminated : kCancelled; }
 
 std::vector<StudyDimension> parse_dimensions(
     const std::vector<std::pair<std::string, std::string>>& args) {
@@ -72,7 +82,9 @@ std::pair<std::size_t, std::size_t> parse_shard(const std::string& s) {
 struct StudyRun {
   StudyPlan plan;
   std::vector<StudyOutcome> outcomes;
+  std::unique_ptr<StudyJournal> journal;  // beside the first output (rank 0), until it is written
   std::size_t resumed = 0;
+  std::string resumed_from;  // the files the resumed rows came from
   std::size_t to_run = 0;
   std::size_t ran = 0;  // of to_run, finished by this process before the end or a cancel
   bool cancelled = false;
@@ -86,6 +98,7 @@ StudyRun run_study_command(const SweepArgs& args, std::vector<StudyDimension> di
   // Ctrl-C from the start: planning reads every job's scenario (seconds for 10^4 jobs), and a
   // process started in the background of a script ignores SIGINT until it sets a handler.
   std::signal(SIGINT, on_study_interrupt);
+  std::signal(SIGTERM, on_study_interrupt);
   s.plan = plan_study(read_scenario_text(args.scenario), args.scenario, std::move(fixed),
                       std::move(dims), runs, args.seed);
   for (const std::string& n : s.plan.base.notes) std::cerr << "cpmsim: note: " << n << "\n";
@@ -94,14 +107,42 @@ StudyRun run_study_command(const SweepArgs& args, std::vector<StudyDimension> di
     if (!out->empty() && mpi_rank() == 0) check_output_path(*out);
   }
   s.outcomes.resize(study_jobs(s.plan));
+  // The journal: beside the first output written to a file (rank 0 writes the outputs).
+  std::filesystem::path journal;
+  for (const std::string* out : {&args.csv, &args.json, &args.report}) {
+    if (journal.empty() && !out->empty() && *out != "-") journal = study_journal_path(*out);
+  }
+  std::error_code ec;
+  const bool journal_exists = !journal.empty() && std::filesystem::exists(journal, ec);
+  std::size_t keep = 0;  // bytes of the existing journal to append after
+  std::vector<std::string> sources;  // what the resumed rows came from
   if (!args.resume.empty()) {
-    std::error_code ec;
     if (std::filesystem::exists(args.resume, ec)) {
-      read_study_results(s.plan, args.resume, s.outcomes);
-      for (const StudyOutcome& o : s.outcomes) s.resumed += o.ran ? 1 : 0;
-    } else if (mpi_rank() == 0) {
+      if (is_study_journal(args.resume)) {
+        const std::size_t k = read_study_journal(s.plan, args.resume, s.outcomes);
+        if (std::filesystem::equivalent(args.resume, journal, ec)) keep = k;
+      } else {
+        read_study_results(s.plan, args.resume, s.outcomes);
+      }
+      sources.push_back(args.resume);
+    } else if (mpi_rank() == 0 && !journal_exists) {
       std::cerr << "cpmsim: note: --resume " << args.resume << ": no such file yet; running every job\n";
     }
+    // The journal of the output resumed (a run killed before it wrote its outputs).
+    if (journal_exists && keep == 0 && !std::filesystem::equivalent(args.resume, journal, ec)) {
+      keep = read_study_journal(s.plan, journal, s.outcomes);
+      sources.push_back(journal.string());
+    }
+    for (const StudyOutcome& o : s.outcomes) s.resumed += o.ran ? 1 : 0;
+    for (const std::string& f : sources) s.resumed_from += (s.resumed_from.empty() ? "" : " and ") + f;
+  } else if (journal_exists && mpi_rank() == 0) {
+    throw InputError(fmt::format(
+        "{}: the journal of an unfinished run of a study is there (it keeps the jobs that "
+        "finished before a kill): run with --resume {} to go on from it, or delete it",
+        journal.string(), journal.string()));
+  }
+  if (!journal.empty() && mpi_rank() == 0) {
+    s.journal = std::make_unique<StudyJournal>(s.plan, journal, keep);
   }
   const std::vector<std::size_t> jobs = study_shard(s.plan, shard, shards, s.outcomes);
   s.to_run = jobs.size();
@@ -114,7 +155,7 @@ StudyRun run_study_command(const SweepArgs& args, std::vector<StudyDimension> di
                args.scenario, study_jobs(s.plan), study_points(s.plan),
                runs > 0 ? fmt::format(" x {} runs, seed {}", runs, args.seed) : std::string(),
                shards > 1 ? fmt::format(", shard {}/{}", shard, shards) : std::string(),
-               s.resumed > 0 ? fmt::format(", {} resumed from {}", s.resumed, args.resume) : std::string(),
+               s.resumed > 0 ? fmt::format(", {} resumed from {}", s.resumed, s.resumed_from) : std::string(),
                jobs.size(),
                mpi_size() > 1 ? fmt::format("{} MPI ranks", mpi_size())
                               : fmt::format("{} threads", batch_threads(batch)));
@@ -131,11 +172,15 @@ StudyRun run_study_command(const SweepArgs& args, std::vector<StudyDimension> di
   }
   const auto t0 = std::chrono::steady_clock::now();
   std::size_t ran = 0;
+  const std::function<void(std::size_t)> done = [&s](std::size_t job) {
+    if (s.journal) s.journal->append(job, s.outcomes[job]);
+  };
   if (mpi_size() > 1) {
-    ran = run_study_mpi(s.plan, jobs, s.outcomes);
+    ran = run_study_mpi(s.plan, jobs, s.outcomes, done);
   } else {
-    ran = run_study(s.plan, jobs, s.outcomes, batch);
+    ran = run_study(s.plan, jobs, s.outcomes, batch, done);
   }
+  if (s.journal) s.journal->sync();
   progress.finish();
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   s.ran = ran;
@@ -212,8 +257,9 @@ int run_sweep(const SweepArgs& args) {
   if (s.cancelled) {
     std::fprintf(stderr, "cpmsim: sweep cancelled; the finished rows are written; --resume FILE "
                          "goes on from them\n");
-    return kCancelled;
+    return cancelled_code();
   }
+  if (s.journal) s.journal->remove();  // the outputs hold every job now
   return kOk;
 }
 
@@ -354,8 +400,9 @@ int run_montecarlo(const SweepArgs& args) {
   if (s.cancelled) {
     std::fprintf(stderr, "cpmsim: montecarlo cancelled; the finished rows are written; --resume "
                          "FILE goes on from them\n");
-    return kCancelled;
+    return cancelled_code();
   }
+  if (s.journal) s.journal->remove();  // the outputs hold every job now
   return kOk;
 }
 

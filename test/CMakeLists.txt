@@ -145,6 +145,13 @@ if(TARGET cpmsim_cli)
                    ${PROJECT_SOURCE_DIR})
   cpmsim_test_kind(cli interrupt_cli)
   set_tests_properties(interrupt_cli PROPERTIES TIMEOUT 300)
+  # Crash-safe sweep and montecarlo: SIGKILL at several moments then --resume gives the
+  # uninterrupted run's bytes; SIGTERM exits 143; journals of other studies refused.
+  add_test(NAME journal_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/journal_cli_test.sh $<TARGET_FILE:cpmsim_cli>
+                   ${PROJECT_SOURCE_DIR})
+  cpmsim_test_kind(cli journal_cli)
+  set_tests_properties(journal_cli PROPERTIES TIMEOUT 300 COST 8)
   add_test(NAME progress_cli
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/progress_cli_test.sh $<TARGET_FILE:cpmsim_cli>
                    ${PROJECT_SOURCE_DIR})

@@ -36,6 +36,7 @@
 #include "cpmsim/study/warnings.hpp"
 #include "cpmsim/io/uncertainty.hpp"
 #include "cpmsim/study/study.hpp"
+#include "cpmsim/study/journal.hpp"
 #include "cpmsim/identification/identify.hpp"
 #include "cpmsim/io/scenario.hpp"
 #include "cpmsim/io/scenario_keys.hpp"

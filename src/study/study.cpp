@@ -318,10 +318,15 @@ StudyOutcome run_study_job(const StudyPlan& plan, std::size_t job, SimulationRes
 }
 
 std::size_t run_study(const StudyPlan& plan, const std::vector<std::size_t>& jobs,
-                      std::vector<StudyOutcome>& outcomes, const BatchOptions& options) {
+                      std::vector<StudyOutcome>& outcomes, const BatchOptions& options,
+                      const std::function<void(std::size_t)>& done) {
   outcomes.resize(study_jobs(plan));
   return parallel_for(
-      jobs.size(), [&](std::size_t i) { outcomes[jobs[i]] = run_study_job(plan, jobs[i]); },
+      jobs.size(),
+      [&](std::size_t i) {
+        outcomes[jobs[i]] = run_study_job(plan, jobs[i]);
+        if (done) done(jobs[i]);
+      },
       options);
 }
 
@@ -441,22 +446,56 @@ nlohmann::json json_row(const StudyPlan& plan, std::size_t job, const StudyOutco
 
 }  // namespace
 
-std::string study_csv(const StudyPlan& plan, const std::vector<StudyOutcome>& outcomes) {
-  std::string s = join_csv(csv_header(plan)) + "\n";
+std::string study_csv_header(const StudyPlan& plan) { return join_csv(csv_header(plan)); }
+
+std::string study_csv_row(const StudyPlan& plan, std::size_t job, const StudyOutcome& o) {
   const auto& names = study_metric_names();
+  std::vector<std::string> f = csv_job_fields(plan, job);
+  f.push_back(o.status);
+  f.push_back(o.health);
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    f.push_back(has_metrics(o) ? number(metric(o.metrics, o.peak_requested_force, i)) : "");
+  }
+  f.push_back(o.message);
+  return join_csv(f);
+}
+
+std::string study_csv(const StudyPlan& plan, const std::vector<StudyOutcome>& outcomes) {
+  std::string s = study_csv_header(plan) + "\n";
   for (std::size_t j = 0; j < outcomes.size(); ++j) {
-    const StudyOutcome& o = outcomes[j];
-    if (!o.ran) continue;
-    std::vector<std::string> f = csv_job_fields(plan, j);
-    f.push_back(o.status);
-    f.push_back(o.health);
-    for (std::size_t i = 0; i < names.size(); ++i) {
-      f.push_back(has_metrics(o) ? number(metric(o.metrics, o.peak_requested_force, i)) : "");
-    }
-    f.push_back(o.message);
-    s += join_csv(f) + "\n";
+    if (outcomes[j].ran) s += study_csv_row(plan, j, outcomes[j]) + "\n";
   }
   return s;
+}
+
+void read_study_csv_rows(const StudyPlan& plan, const std::vector<std::string>& lines,
+                         std::size_t first, const std::string& what,
+                         std::vector<StudyOutcome>& outcomes) {
+  const std::size_t n = study_jobs(plan);
+  outcomes.resize(n);
+  const auto& names = study_metric_names();
+  const std::size_t columns = csv_header(plan).size();
+  for (std::size_t l = first; l < lines.size(); ++l) {
+    const std::vector<std::string> f = csv_split(lines[l]);
+    const std::string where = fmt::format("{}:{}", what, l + 1);
+    if (f.size() != columns) throw InputError(fmt::format("{}: expected {} columns", where, columns));
+    const std::size_t job = parse_index(f[0], where);
+    if (job >= n) throw InputError(fmt::format("{}: job {} is not this study's ({} jobs)", where, job, n));
+    const std::vector<std::string> expect = csv_job_fields(plan, job);
+    if (!std::equal(expect.begin(), expect.end(), f.begin())) {
+      throw InputError(fmt::format("{}: job {} has other values than this study's", where, job));
+    }
+    StudyOutcome o;
+    o.ran = true;
+    std::size_t c = expect.size();
+    o.status = f[c++];
+    o.health = f[c++];
+    for (std::size_t i = 0; i < names.size(); ++i, ++c) {
+      if (!f[c].empty()) set_metric(o, i, parse_double(f[c], where));
+    }
+    o.message = f[c];
+    outcomes[job] = o;
+  }
 }
 
 nlohmann::json study_json(const StudyPlan& plan, const std::vector<StudyOutcome>& outcomes,
@@ -509,32 +548,11 @@ void read_study_results(const StudyPlan& plan, const std::filesystem::path& path
     return;
   }
   const std::vector<std::string> lines = split_lines(text);
-  const std::vector<std::string> header = csv_header(plan);
-  if (lines.empty() || lines[0] != join_csv(header)) {
+  if (lines.empty() || lines[0] != study_csv_header(plan)) {
     throw InputError(fmt::format("{}: a results file of another study (its header is not '{}')",
-                                 what, join_csv(header)));
+                                 what, study_csv_header(plan)));
   }
-  for (std::size_t l = 1; l < lines.size(); ++l) {
-    const std::vector<std::string> f = csv_split(lines[l]);
-    const std::string where = fmt::format("{}:{}", what, l + 1);
-    if (f.size() != header.size()) throw InputError(fmt::format("{}: expected {} columns", where, header.size()));
-    const std::size_t job = parse_index(f[0], where);
-    if (job >= n) throw InputError(fmt::format("{}: job {} is not this study's ({} jobs)", where, job, n));
-    const std::vector<std::string> expect = csv_job_fields(plan, job);
-    if (!std::equal(expect.begin(), expect.end(), f.begin())) {
-      throw InputError(fmt::format("{}: job {} has other values than this study's", where, job));
-    }
-    StudyOutcome o;
-    o.ran = true;
-    std::size_t c = expect.size();
-    o.status = f[c++];
-    o.health = f[c++];
-    for (std::size_t i = 0; i < names.size(); ++i, ++c) {
-      if (!f[c].empty()) set_metric(o, i, parse_double(f[c], where));
-    }
-    o.message = f[c];
-    outcomes[job] = o;
-  }
+  read_study_csv_rows(plan, lines, 1, what, outcomes);
 }
 
 std::string merge_study_files(const std::vector<std::filesystem::path>& paths,

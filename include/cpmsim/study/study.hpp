@@ -13,6 +13,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -86,9 +87,12 @@ std::vector<std::string> study_draw_keys(const StudyPlan& plan, std::size_t job)
 StudyOutcome run_study_job(const StudyPlan& plan, std::size_t job, SimulationResult* result = nullptr);
 
 /// Runs the listed jobs in parallel (parallel_for: cancellable, progress bar) into
-/// outcomes[job] (resized to study_jobs); returns how many ran.
+/// outcomes[job] (resized to study_jobs); returns how many ran. `done`, if set, is called with
+/// each job's index once its outcome is in place (from the worker threads: it must be
+/// thread-safe, e.g. StudyJournal::append).
 std::size_t run_study(const StudyPlan& plan, const std::vector<std::size_t>& jobs,
-                      std::vector<StudyOutcome>& outcomes, const BatchOptions& options = {});
+                      std::vector<StudyOutcome>& outcomes, const BatchOptions& options = {},
+                      const std::function<void(std::size_t)>& done = {});
 
 /// The jobs of shard `index` of `count`: job mod count == index, minus those already done.
 std::vector<std::size_t> study_shard(const StudyPlan& plan, std::size_t index, std::size_t count,
@@ -97,6 +101,15 @@ std::vector<std::size_t> study_shard(const StudyPlan& plan, std::size_t index, s
 /// CSV: a header line (job, the dimensions' keys, [run and the drawn keys], status, the
 /// metrics, message) and one line per job that ran, in job order. Full round-trip precision.
 std::string study_csv(const StudyPlan& plan, const std::vector<StudyOutcome>& outcomes);
+/// study_csv's header line and the line of one job that ran (without their newline).
+std::string study_csv_header(const StudyPlan& plan);
+std::string study_csv_row(const StudyPlan& plan, std::size_t job, const StudyOutcome& outcome);
+/// Reads study_csv rows lines[first..] into outcomes[job] (ran = true), checking each row's job
+/// fields against the plan; `what` names the file in messages (line numbers from 1). Throws
+/// InputError for a row of another study.
+void read_study_csv_rows(const StudyPlan& plan, const std::vector<std::string>& lines,
+                         std::size_t first, const std::string& what,
+                         std::vector<StudyOutcome>& outcomes);
 
 /// JSON (schema `schema`): the study's description and "results", one row per job that ran.
 nlohmann::json study_json(const StudyPlan& plan, const std::vector<StudyOutcome>& outcomes,
