@@ -591,7 +591,8 @@ int main(int argc, char** argv) {
                          "Folder of the report's npm libraries (default: see simulate --help)");
   montecarlo->add_option("--shard", mc.shard, "I/N: run only the runs whose index mod N is I");
   montecarlo->add_option("--resume", mc.resume,
-                         "Results file (CSV or JSON) of an unfinished run: its rows are kept");
+                         "Results file (CSV or JSON) of an unfinished run, or its journal "
+                         "OUT.partial (read too when it is beside FILE): its rows are kept");
   add_set_option(montecarlo, mc.set);
 
   cpmsim::cli::CompareArgs cmp;
