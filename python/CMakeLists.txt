@@ -47,7 +47,7 @@ target_compile_options(cpmsim_python PRIVATE -Wall -Wextra)
 set_target_properties(cpmsim_python PROPERTIES OUTPUT_NAME _core
                       LIBRARY_OUTPUT_DIRECTORY ${CPMSIM_PYTHON_PACKAGE_DIR})
 # The package's Python files beside the module (copied again when they change).
-set(CPMSIM_PYTHON_FILES cpmsim/__init__.py cpmsim/py.typed)
+set(CPMSIM_PYTHON_FILES cpmsim/__init__.py cpmsim/results.py cpmsim/py.typed)
 foreach(file IN LISTS CPMSIM_PYTHON_FILES)
   configure_file(${file} ${CMAKE_BINARY_DIR}/python/${file} COPYONLY)
 endforeach()

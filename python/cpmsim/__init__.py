@@ -28,6 +28,9 @@ CLI's JSON):
   retimed scenario), ``size`` (the smallest force limit), ``stability``, ``sweep``, ``montecarlo``, ``compare`` (the CLI's JSON as
   dicts), each releasing the GIL and honouring ``threads=``; ``merge`` joins results files.
 
+``results.columns(doc)`` and ``results.grid(doc, name)`` turn a study's rows into numpy columns
+and a sweep's metric into an array shaped by its dimensions (``results.to_pandas`` with pandas).
+
 Bad input raises ``InputError``, a ``ValueError`` whose ``key`` names the input at fault.
 """
 
@@ -68,6 +71,8 @@ from ._core import (  # noqa: F401
     sweep,
     tune,
 )
+
+from . import results  # noqa: E402  (columns and grids of the studies' documents)
 
 CONTROLLERS = ("pd", "pd_gravity", "pd_feedforward", "computed_torque")
 
@@ -128,5 +133,5 @@ __all__ = [
     "base_parameters", "dynamics_terms", "identify", "reachable", "regressor",
     "feasibility", "forward_dynamics", "inverse_dynamics", "inverse_kinematics", "joint_forces",
     "compare", "load_scenario", "merge", "montecarlo", "paper_scenario", "parse_scenario", "postures",
-    "retime", "run_table3", "simulate", "size", "stability", "sweep", "table3", "tune",
+    "results", "retime", "run_table3", "simulate", "size", "stability", "sweep", "table3", "tune",
 ]

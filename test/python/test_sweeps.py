@@ -196,3 +196,44 @@ def test_ctrl_c_stops_a_study(payload):
     t = time.monotonic()
     assert p.wait(timeout=30) == 42
     assert time.monotonic() - t < 10
+
+
+def test_results_as_columns_and_grids(source_dir, tmp_path):
+    """columns() are the CLI's CSV columns; grid() puts each job at its dimensions' values."""
+    import csv
+    import os
+    import subprocess
+    import numpy as np
+    from cpmsim import results
+    path = source_dir / "scenarios/paper_circle.toml"
+    doc = cpmsim.sweep(path, set={"controller.type": ["pd", "pd_gravity", "computed_torque"]},
+                       ranges={"plant.m4": (0.3, 1.3, 2), "simulation.duration": (1.0, 2.0, 2)})
+    cols = results.columns(doc)
+    cli = os.environ.get("CPMSIM_CLI")
+    if cli:
+        out = tmp_path / "s.csv"
+        subprocess.run([cli, "sweep", str(path), "--set", "controller.type=pd,pd_gravity,computed_torque",
+                        "--range", "plant.m4=0.3:1.3:2", "--range", "simulation.duration=1:2:2",
+                        "--csv", str(out)], check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        with open(out) as f:
+            rows = list(csv.DictReader(f))
+        for name in rows[0]:
+            if name in ("status", "health", "message", "controller.type"):
+                assert [r[name] for r in rows] == list(cols[name]), name
+            else:
+                np.testing.assert_array_equal(np.array([float(r[name]) for r in rows]), cols[name],
+                                              err_msg=name)
+    g = results.grid(doc, "position_rsme")
+    assert g.shape == (3, 2, 2)
+    laws = doc["dimensions"][0]["values"]
+    masses = doc["dimensions"][1]["values"]
+    durations = doc["dimensions"][2]["values"]
+    for r in doc["results"]:
+        i = laws.index(r["values"]["controller.type"])
+        j = masses.index(r["values"]["plant.m4"])
+        k = durations.index(r["values"]["simulation.duration"])
+        assert g[i, j, k] == r["position_rsme"]
+    mc = cpmsim.montecarlo(source_dir / "scenarios/montecarlo_payload.toml", runs=5, seed=2,
+                           set={"simulation.duration": 1.0})
+    assert results.columns(mc)["plant.m4"].shape == (5,)
+    assert results.grid(mc, "position_rsme").shape == (5,)
