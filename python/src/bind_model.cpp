@@ -392,7 +392,8 @@ void bind_model(py::module_& m) {
       .def_property_readonly("posture",
                              [](const Model& md) {
                                return py::make_tuple(md.posture()[0], md.posture()[1], md.posture()[2]);
-                             })
+                             },
+                             "the elbow signs of limbs 1-3, each +1 or -1 (one of the 8 postures)")
       .def_property_readonly("A", &Model::A,
                              "(m1 + 2 m2 + m3 + m4) / 2 [kg] (eq. 20), or the A given")
       .def_property_readonly("B", &Model::B, "(m1/6 + m2/4) L1^2 [kg m^2] (eq. 20), or the B given")

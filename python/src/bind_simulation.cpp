@@ -515,8 +515,10 @@ void bind_simulation(py::module_& m) {
              return make_scenario(text, source);
            }),
            py::arg("text") = "", py::arg("source") = "<defaults>")
-      .def_property_readonly("text", [](const PyScenario& s) { return s.text; })
-      .def_property_readonly("source", [](const PyScenario& s) { return s.source; })
+      .def_property_readonly("text", [](const PyScenario& s) { return s.text; },
+                             "the scenario's TOML text, as set() leaves it")
+      .def_property_readonly("source", [](const PyScenario& s) { return s.source; },
+                             "where the text came from (a file's path, or a name), as messages cite it")
       .def_property_readonly("model", [](const PyScenario& s) { return Model(s.scenario.robot); },
                              "the Model of [robot] (the controller's model and the plant's)")
       .def(
@@ -577,7 +579,7 @@ void bind_simulation(py::module_& m) {
                         if (state.size() != 2) throw std::runtime_error("cpmsim.Scenario: bad pickle state");
                         return make_scenario(state[0].cast<std::string>(), state[1].cast<std::string>());
                       }))
-      .def("copy", [](const PyScenario& s) { return s; })
+      .def("copy", [](const PyScenario& s) { return s; }, "An independent copy (set() on it leaves this one).")
       .def("__copy__", [](const PyScenario& s) { return s; })
       .def("__deepcopy__", [](const PyScenario& s, const py::dict&) { return s; }, py::arg("memo"))
       .def("to_dict", [](const PyScenario& s) { return py::dict(json_to_python(scenario_to_json(s.scenario))); },
