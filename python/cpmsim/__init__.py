@@ -49,6 +49,7 @@ from ._core import (  # noqa: F401
     compare,
     Simulator,
     dynamics_terms,
+    export_mjcf,
     feasibility,
     forward_dynamics,
     identify,
@@ -116,6 +117,7 @@ tune = _scenario_or_path(tune)
 postures = _scenario_or_path(postures)
 feasibility = _scenario_or_path(feasibility)
 retime = _scenario_or_path(retime)
+export_mjcf = _scenario_or_path(export_mjcf)
 size = _scenario_or_path(size)
 stability = _scenario_or_path(stability)
 
@@ -131,7 +133,7 @@ def table3(threads=0, dt=1e-4, sample_rate=1000.0, plant="model", link2="lumped"
 __all__ = [
     "__version__", "CONTROLLERS", "InputError", "Model", "Scenario", "SimulationResult", "Simulator",
     "base_parameters", "dynamics_terms", "identify", "reachable", "regressor",
-    "feasibility", "forward_dynamics", "inverse_dynamics", "inverse_kinematics", "joint_forces",
+    "export_mjcf", "feasibility", "forward_dynamics", "inverse_dynamics", "inverse_kinematics", "joint_forces",
     "compare", "load_scenario", "merge", "montecarlo", "paper_scenario", "parse_scenario", "postures",
     "results", "retime", "run_table3", "simulate", "size", "stability", "sweep", "table3", "tune",
 ]

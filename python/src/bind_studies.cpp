@@ -1,5 +1,6 @@
 // The studies for Python: tune, postures, feasibility, retime, size and stability, each returning the document of the
 // CLI's --json (app/study_commands.cpp) as a dict, with the GIL released and threads= honoured.
+#include <array>
 #include <chrono>
 #include <filesystem>
 #include <iterator>
@@ -262,9 +263,42 @@ py::dict identify_py(const py::object& data, const py::object& scenario, double 
   return json_to_python(j);
 }
 
+// cpmsim export-mjcf's text: the scenario's robot at its start in its posture, with the same
+// options and defaults as the command's.
+std::string export_mjcf_py(const PyScenario& s, const std::string& link2, const std::string& integrator,
+                           const std::optional<std::array<double, 2>>& solref,
+                           const std::optional<std::array<double, 5>>& solimp) {
+  const Scenario& sc = s.scenario;
+  MjcfOptions o;
+  const auto l2 = link2_mass_from_name(link2);
+  if (!l2) throw InputError(fmt::format("link2 = {}: expected lumped or rod", link2), "link2");
+  o.link2 = *l2;
+  if (integrator == "RK4") {
+    o.integrator = MjcfIntegrator::rk4;
+  } else if (integrator == "Euler") {
+    o.integrator = MjcfIntegrator::euler;
+  } else if (integrator == "implicit") {
+    o.integrator = MjcfIntegrator::implicit;
+  } else {
+    throw InputError(fmt::format("integrator = {}: expected RK4, Euler or implicit", integrator),
+                     "integrator");
+  }
+  o.timestep = sc.simulation.dt;
+  o.max_force = sc.actuators.max_force;
+  if (solref) o.solref = *solref;
+  if (solimp) o.solimp = *solimp;
+  return export_mjcf(Model(sc.robot), sc.simulation.start_position(sc.trajectory), o);
+}
+
 }  // namespace
 
 void bind_studies(py::module_& m) {
+  m.def("export_mjcf", &export_mjcf_py, py::arg("scenario"), py::arg("link2") = "lumped",
+        py::arg("integrator") = "RK4", py::arg("solref") = py::none(), py::arg("solimp") = py::none(),
+        "The MJCF text (MuJoCo's model) of the scenario's robot at its start in its posture, as "
+        "`cpmsim export-mjcf` writes it: link2 'lumped' or 'rod', integrator 'RK4', 'Euler' or "
+        "'implicit', the loops' solref (time constant [s], damping ratio) and solimp (5 numbers); "
+        "timestep = simulation.dt, motor limit = actuators.max_force.");
   m.def("identify", &identify_py, py::arg("data"), py::arg("scenario") = py::none(),
         py::arg("cutoff") = 20.0, py::arg("holdout") = 0.2, py::arg("min_speed") = 0.01,
         py::arg("zoh") = false,

@@ -112,3 +112,18 @@ def test_identify_is_the_cli_json_on_the_same_data(cli_json, source_dir, tmp_pat
         assert doc == {k: v for k, v in cli.items() if k != "source"}
     with pytest.raises(cpmsim.InputError, match="no 'F'"):
         cpmsim.identify({"t": arrays["t"], "q": arrays["q"]})
+
+
+def test_export_mjcf_is_the_cli_file(source_dir, tmp_path):
+    import os
+    import subprocess
+    cli = os.environ.get("CPMSIM_CLI")
+    if not cli:
+        pytest.skip("CPMSIM_CLI is not set")
+    path = source_dir / "scenarios/robot_payload.toml"
+    out = tmp_path / "m.xml"
+    subprocess.run([cli, "export-mjcf", str(path), "-o", str(out), "--link2", "rod",
+                    "--integrator", "implicit"], check=True, stdout=subprocess.DEVNULL)
+    assert cpmsim.export_mjcf(path, link2="rod", integrator="implicit") == out.read_text()
+    with pytest.raises(cpmsim.InputError, match="integrator"):
+        cpmsim.export_mjcf(path, integrator="rk4")
