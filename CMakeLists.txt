@@ -132,6 +132,7 @@ add_library(cpmsim
   src/study/batch.cpp
   src/study/progress.cpp
   src/study/feasibility.cpp
+  src/study/workspace.cpp
   src/study/retime.cpp
   src/study/size.cpp
   src/study/stability.cpp

@@ -415,6 +415,29 @@ int main(int argc, char** argv) {
   add_set_option(stability, st.set);
 
   PosturesArgs po;
+  WorkspaceArgs ws;
+  CLI::App* workspace = app.add_subcommand(
+      "workspace", "The usable workspace of the scenario's robot: its volume with an error bound, "
+                   "the singularity, inertia and force measures over it, and the task path in it");
+  workspace->add_option("scenario", ws.scenario, "Scenario file (TOML)")->required();
+  workspace->add_option("--resolution", ws.resolution, "Grid spacing [m]")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  workspace->add_option("--margin", ws.margin,
+                        "Least |sin(th_i1 - th_i2)| of every limb, in [0, 1) (default: "
+                        "robot.design_margin, else simulation.singularity_margin)");
+  workspace->add_option("--refine", ws.refine, "Bisections of the boundary cubes for the volume (0-6)")
+      ->capture_default_str();
+  workspace->add_option("--robot", ws.robot,
+                        "The robot measured: plant (the robot built) or model (the controller's)")
+      ->capture_default_str();
+  workspace->add_option("--threads", ws.threads, "Worker threads (0 = all cores)")
+      ->capture_default_str();
+  workspace->add_option("--json", ws.json, "Write the figures as JSON");
+  workspace->add_option("--csv", ws.csv, "Write every usable grid point and its measures as CSV");
+  add_plant_options(workspace, ws.plant, ws.link2);
+  add_set_option(workspace, ws.set);
+
   CLI::App* postures = app.add_subcommand(
       "postures", "The scenario's controller on each of the 8 postures, and the best one");
   postures->add_option("scenario", po.scenario, "Scenario file (TOML)")->required();
@@ -686,6 +709,7 @@ int main(int argc, char** argv) {
     if (*retime) return run_retime(rt);
     if (*size) return run_size(sz);
     if (*postures) return run_postures(po);
+    if (*workspace) return run_workspace(ws);
     if (*keys) return run_keys(ke);
     if (*export_mjcf) return run_export_mjcf(mj);
     if (*validate) return run_validate(va);

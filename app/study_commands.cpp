@@ -420,6 +420,107 @@ int run_retime(const RetimeArgs& args) {
   return kOk;
 }
 
+int run_workspace(const WorkspaceArgs& args) {
+  const Scenario sc = with_plant(load_scenario_with(args.scenario, args.set), args.plant, args.link2);
+  const std::vector<std::pair<const char*, const std::string*>> outputs{{"--json", &args.json},
+                                                                        {"--csv", &args.csv}};
+  {
+    namespace fs = std::filesystem;
+    const auto same = [](const std::string& a, const std::string& b) {
+      return !a.empty() && !b.empty() && !is_standard_output(a) &&
+             fs::weakly_canonical(a) == fs::weakly_canonical(b);
+    };
+    for (const auto& [option, path] : outputs) {
+      if (path->empty()) continue;
+      check_output_path(*path);
+      if (same(*path, args.scenario)) {
+        throw InputError(fmt::format("{} {}: is the scenario read; write to another file", option,
+                                     *path),
+                         option);
+      }
+    }
+    if (same(args.json, args.csv)) {
+      throw InputError(fmt::format("--json and --csv are both {}: give two files", args.json), "--csv");
+    }
+  }
+  const ForceRobot robot = force_robot_from_name(args.robot, "--robot");
+  WorkspaceOptions options;
+  options.resolution = args.resolution;
+  options.margin = args.margin;
+  options.refine = args.refine;
+  options.keep_points = !args.csv.empty();
+  const BatchOptions batch = interruptible(args.threads);
+  options.threads = batch.threads;
+  options.cancel = batch.cancel;
+  const WorkspaceResult w = analyse_workspace(sc, options, robot);
+  if (w.cancelled) {
+    fmt::print(stderr, "workspace: interrupted; nothing written\n");
+    return cancelled_code();
+  }
+  const WorkspacePathCheck path = check_workspace_path(sc, w.margin, 2, robot);
+  const RobotParams& params = force_robot_params(sc, robot);
+  fmt::print(summary(),
+             "{}: usable workspace of {} (posture {}), |sin(th_i1 - th_i2)| >= {:g}{}\n",
+             sc.source, robot == ForceRobot::plant ? "the plant's robot" : "the controller's model",
+             fmt::format("{:+d} {:+d} {:+d}", params.posture[0], params.posture[1], params.posture[2]),
+             w.margin, has_stroke(params) ? ", within the sliders' strokes" : "");
+  fmt::print(summary(),
+             "  grid: {} x {} x {} cubes of {:g} m over the bounding box [{:.4f}, {:.4f}] x "
+             "[{:.4f}, {:.4f}] x [{:.4f}, {:.4f}] m, boundary cubes bisected {} times\n\n",
+             w.cells[0], w.cells[1], w.cells[2], w.resolution, w.box_min.x(), w.box_max.x(),
+             w.box_min.y(), w.box_max.y(), w.box_min.z(), w.box_max.z(), w.refine);
+  fmt::print(summary(),
+             "  volume             {:.6f} m^3 +- {:.6f} (it lies in [{:.6f}, {:.6f}]; {:.1f}% of "
+             "the box)\n",
+             w.volume, w.volume_error_bound, w.volume_lower, w.volume_upper,
+             w.box_volume > 0.0 ? 100.0 * w.volume / w.box_volume : 0.0);
+  fmt::print(summary(), "  usable grid points {} of {}\n", w.usable_points, w.grid_points);
+  if (w.usable_points > 0) {
+    const auto at = [](const WorkspaceExtreme& e) {
+      return fmt::format("at ({:.4f}, {:.4f}, {:.4f}) m", e.q.x(), e.q.y(), e.q.z());
+    };
+    fmt::print(summary(), "  extent             [{:.4f}, {:.4f}] x [{:.4f}, {:.4f}] x [{:.4f}, {:.4f}] m\n",
+               w.usable_min.x(), w.usable_max.x(), w.usable_min.y(), w.usable_max.y(),
+               w.usable_min.z(), w.usable_max.z());
+    fmt::print(summary(), "  least |sin|        {:.4f} {}\n", w.min_measure.value, at(w.min_measure));
+    fmt::print(summary(), "  largest cond(M)    {:.4g} {}\n", w.max_mass_condition.value,
+               at(w.max_mass_condition));
+    fmt::print(summary(), "  largest |K_i|      {:.3f} N {} (the force holding the platform at rest)\n",
+               w.max_holding_force.value, at(w.max_holding_force));
+    if (std::isfinite(w.max_force)) {
+      fmt::print(summary(),
+                 "  least capability   {:.3f} m/s^2 {} (the acceleration {:g} N gives in every "
+                 "direction from rest{})\n",
+                 w.min_force_capability.value, at(w.min_force_capability), w.max_force,
+                 w.min_force_capability.value < 0.0 ? "; < 0: it cannot hold the platform there" : "");
+    }
+  }
+  if (path.inside) {
+    fmt::print(summary(),
+               "\n  the task path lies inside: its least |sin(th{}1 - th{}2)| is {:.4f} at t = "
+               "{:.4f} s\n",
+               path.min_singularity_limb + 1, path.min_singularity_limb + 1,
+               path.min_singularity_measure, path.min_singularity_time);
+  } else {
+    fmt::print(summary(),
+               "\n  the task path LEAVES the usable workspace at t = {:.4f} s, q_d = ({:.4f}, "
+               "{:.4f}, {:.4f}) m\n",
+               path.first_outside_time, path.first_outside_point.x(), path.first_outside_point.y(),
+               path.first_outside_point.z());
+  }
+  nlohmann::json j = workspace_document(sc, w, path, robot);
+  const std::vector<std::string> warnings = trajectory_warnings(sc.trajectory);
+  print_warnings(warnings);
+  j["warnings"] = warnings;
+  add_plant_if_not_default(j, sc.plant);
+  std::vector<std::pair<std::filesystem::path, std::string>> files;
+  if (!args.json.empty()) files.emplace_back(args.json, stamped(j).dump(2) + "\n");
+  if (!args.csv.empty()) files.emplace_back(args.csv, workspace_csv(w));
+  write_files_atomic(files);
+  // A task that leaves the usable workspace is a study that found no solution, as feasibility's.
+  return path.inside ? kOk : kNoSolution;
+}
+
 int run_size(const SizeArgs& args) {
   if (!args.json.empty()) check_output_path(args.json);
   std::vector<Override> overrides;

@@ -83,6 +83,21 @@ struct StabilityArgs {
 };
 int run_stability(const StabilityArgs& args);
 
+struct WorkspaceArgs {
+  std::string scenario;
+  std::vector<std::string> set;  // --set KEY=VALUE overrides, in order
+  double resolution = 0.02;      // [m]
+  std::optional<double> margin;  // default: robot.design_margin, else simulation.singularity_margin
+  int refine = 3;
+  std::string robot = "plant";   // plant or model
+  unsigned threads = 0;
+  std::string json;
+  std::string csv;
+  std::string plant;  // empty: the scenario's [plant]
+  std::string link2;
+};
+int run_workspace(const WorkspaceArgs& args);
+
 struct PosturesArgs {
   std::string scenario;
   std::vector<std::string> set;  // --set KEY=VALUE overrides, in order

@@ -29,6 +29,7 @@
 #include "cpmsim/study/progress.hpp"
 #include "cpmsim/study/tuning.hpp"
 #include "cpmsim/study/feasibility.hpp"
+#include "cpmsim/study/workspace.hpp"
 #include "cpmsim/study/retime.hpp"
 #include "cpmsim/study/size.hpp"
 #include "cpmsim/study/stability.hpp"

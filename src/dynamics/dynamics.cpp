@@ -2,6 +2,8 @@
 
 #include <limits>
 
+#include <Eigen/Eigenvalues>
+
 #include "../kinematics/link_normal.hpp"
 
 namespace cpmsim {
@@ -160,6 +162,12 @@ double potential_energy(const Model& model, const KinematicsData& kin, const Eig
     moment += p.m3 * a + p.m1 * 0.5 * (a + m) + 0.5 * p.m2 * m + 0.5 * p.m2 * j.B.col(i);
   }
   return -model.gravity().dot(moment);
+}
+
+double mass_condition(const Eigen::Matrix3d& M) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(M, Eigen::EigenvaluesOnly);
+  const double lo = eig.eigenvalues()(0);
+  return lo > 0.0 ? eig.eigenvalues()(2) / lo : std::numeric_limits<double>::infinity();
 }
 
 }  // namespace cpmsim

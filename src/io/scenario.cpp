@@ -238,9 +238,48 @@ void read_robot_keys(const Reader& rd, const toml::table& t, const std::string& 
   }
 }
 
+// robot.stroke: [min, max] for every slider, or [[min, max], [min, max], [min, max]] (x, y, z),
+// each finite with min < max [m].
+void read_stroke(const Reader& rd, const toml::node& n, RobotParams& r) {
+  const char* expected =
+      "expected [min, max] (every slider) or [[min, max], [min, max], [min, max]] (x, y, z) [m]";
+  const toml::array* a = n.as_array();
+  if (a == nullptr) rd.fail(n, "robot.stroke", expected);
+  const auto pair = [&](const toml::node& e, const std::string& key, int slider) {
+    const toml::array* p = e.as_array();
+    if (p == nullptr || p->size() != 2) rd.fail(e, key, expected);
+    const double lo = rd.finite(*p->get(0), key + "[0]", "[m]");
+    const double hi = rd.finite(*p->get(1), key + "[1]", "[m]");
+    if (!(lo < hi)) {
+      rd.fail(e, key, "[min, max]: the minimum must be below the maximum [m]");
+    }
+    for (int i = slider < 0 ? 0 : slider; i < (slider < 0 ? 3 : slider + 1); ++i) {
+      r.stroke_min[i] = lo;
+      r.stroke_max[i] = hi;
+    }
+  };
+  if (a->size() == 2 && a->get(0)->is_number()) {
+    pair(n, "robot.stroke", -1);
+  } else if (a->size() == 3 && a->get(0)->is_array()) {
+    for (std::size_t i = 0; i < 3; ++i) {
+      pair(*a->get(i), fmt::format("robot.stroke[{}]", i), static_cast<int>(i));
+    }
+  } else {
+    rd.fail(n, "robot.stroke", expected);
+  }
+}
+
 void read_robot(const Reader& rd, const toml::table& t, RobotParams& r) {
   rd.only_keys(t, "robot", scenario_table_keys("robot"));
   read_robot_keys(rd, t, "robot", r);
+  if (const toml::node* n = t.get("stroke")) read_stroke(rd, *n, r);
+  if (const toml::node* n = t.get("design_margin")) {
+    const double v = rd.non_negative(*n, "robot.design_margin", "");
+    if (v >= 1.0) {
+      rd.fail(*n, "robot.design_margin", "must be in [0, 1): |sin(th_i1 - th_i2)| never exceeds 1");
+    }
+    r.design_margin = v;
+  }
   if (const toml::node* n = t.get("viscous")) {
     r.viscous = per_slider(rd, *n, "robot.viscous", "[N s/m]", false);
   }
@@ -1271,6 +1310,13 @@ nlohmann::json scenario_to_json(const Scenario& sc) {
     return out;
   };
   j["robot"] = robot(sc.robot);
+  // The design limits, written when set (the echo of a scenario without them is as it was).
+  if (has_stroke(sc.robot)) {
+    json stroke = json::array();
+    for (int i = 0; i < 3; ++i) stroke.push_back({sc.robot.stroke_min[i], sc.robot.stroke_max[i]});
+    j["robot"]["stroke"] = stroke;
+  }
+  if (sc.robot.design_margin) j["robot"]["design_margin"] = *sc.robot.design_margin;
   j["actuators"] = {{"max_force", std::isfinite(sc.actuators.max_force)
                                       ? json(sc.actuators.max_force)
                                       : json("inf")}};

@@ -57,6 +57,12 @@ std::vector<ScenarioKey> make_keys() {
        "the model's viscous slider friction f_v (friction compensation, adaptive estimates)"},
       {"robot.coulomb", "", kPerSlider, "N", "0.0", true, ">= 0",
        "the model's Coulomb slider friction F_C (friction compensation, adaptive estimates)"},
+      {"robot.stroke", "", "[min, max] or [[min, max] x 3]", "m", "unbounded", false,
+       "finite, min < max",
+       "each slider's travel d_i = q_i (x, y, z; one pair: all three): trajectories, excite and "
+       "cpmsim workspace keep within it (the built machine's: [plant] has none of its own)"},
+      {"robot.design_margin", "", "number", "", "simulation.singularity_margin", false, "[0, 1)",
+       "the least |sin(th_i1 - th_i2)| of the usable workspace (cpmsim workspace)"},
 
       // [actuators]
       {"actuators.max_force", "", "number", "N", "120.0", true, "> 0 (inf: no limit)",

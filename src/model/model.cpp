@@ -50,7 +50,12 @@ bool operator==(const RobotParams& a, const RobotParams& b) {
                              : a.m1 == b.m1 && a.m2 == b.m2 && a.m3 == b.m3 && a.m4 == b.m4;
   return a.L == b.L && a.L1 == b.L1 && a.L2 == b.L2 && a.D == b.D && a.base == b.base &&
          masses && a.gravity == b.gravity && a.posture == b.posture && a.viscous == b.viscous &&
-         a.coulomb == b.coulomb;
+         a.coulomb == b.coulomb && a.stroke_min == b.stroke_min && a.stroke_max == b.stroke_max &&
+         a.design_margin == b.design_margin;
+}
+
+bool has_stroke(const RobotParams& p) {
+  return p.stroke_min.array().isFinite().any() || p.stroke_max.array().isFinite().any();
 }
 
 DynamicBaseParameters base_parameters_of(const RobotParams& p) {
@@ -144,6 +149,22 @@ Model::Model(const RobotParams& params) : params_(params) {
       throw InputError(fmt::format("robot.posture[{}] = {}: must be +1 or -1", i, s),
                        fmt::format("robot.posture[{}]", i));
     }
+  }
+  for (int i = 0; i < 3; ++i) {
+    const double lo = params.stroke_min[i], hi = params.stroke_max[i];
+    if (std::isnan(lo) || std::isnan(hi) || !(lo < hi) || lo == std::numeric_limits<double>::infinity() ||
+        hi == -std::numeric_limits<double>::infinity()) {
+      throw InputError(fmt::format("robot.stroke[{}] = [{}, {}]: must be [min, max] with min < max "
+                                   "[m]",
+                                   i, lo, hi),
+                       fmt::format("robot.stroke[{}]", i));
+    }
+  }
+  if (params.design_margin && !(*params.design_margin >= 0.0 && *params.design_margin < 1.0)) {
+    throw InputError(fmt::format("robot.design_margin = {}: must be in [0, 1): |sin(th_i1 - th_i2)| "
+                                 "never exceeds 1",
+                                 *params.design_margin),
+                     "robot.design_margin");
   }
   for (const auto& [name, value] : {std::pair<const char*, double>{"L1", params.L1}, {"L2", params.L2}}) {
     if (!std::isfinite(value * value)) {

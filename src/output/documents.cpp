@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include "cpmsim/io/json.hpp"
 #include "cpmsim/study/warnings.hpp"
 
@@ -338,6 +340,72 @@ nlohmann::json identify_document(const Measurements& data, const IdentifyOptions
                      {"std_ratio_max", ratio_max}};
   j["warnings"] = r.warnings;
   return j;
+}
+
+nlohmann::json workspace_document(const Scenario& scenario, const WorkspaceResult& r,
+                                  const WorkspacePathCheck& path, ForceRobot robot) {
+  using nlohmann::json;
+  const auto number = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  json j;
+  j["schema"] = json_schema::workspace;
+  j["scenario"] = scenario_to_json(scenario);
+  j["robot"] = force_robot_name(robot);
+  j["margin"] = r.margin;
+  j["resolution"] = r.resolution;
+  j["refine"] = r.refine;
+  j["max_force"] = std::isfinite(r.max_force) ? json(r.max_force) : json("inf");
+  j["box"] = {{"min", vec_to_json(r.box_min)}, {"max", vec_to_json(r.box_max)},
+              {"volume", r.box_volume}};
+  j["cells"] = r.cells;
+  j["grid_points"] = r.grid_points;
+  j["usable_points"] = r.usable_points;
+  j["inside_cells"] = r.inside_cells;
+  j["boundary_cells"] = r.boundary_cells;
+  j["boundary_leaves"] = r.boundary_leaves;
+  j["volume"] = r.volume;
+  j["volume_lower"] = r.volume_lower;
+  j["volume_upper"] = r.volume_upper;
+  j["volume_error_bound"] = r.volume_error_bound;
+  j["volume_share_of_box"] = r.box_volume > 0.0 ? json(r.volume / r.box_volume) : json(nullptr);
+  const bool any = r.usable_points > 0;
+  j["usable_extent"] = any ? json{{"min", vec_to_json(r.usable_min)}, {"max", vec_to_json(r.usable_max)}}
+                           : json(nullptr);
+  const auto extreme = [&](const WorkspaceExtreme& e) {
+    return any ? json{{"value", number(e.value)}, {"q", vec_to_json(e.q)}} : json(nullptr);
+  };
+  j["min_measure"] = extreme(r.min_measure);
+  j["max_mass_condition"] = extreme(r.max_mass_condition);
+  j["max_holding_force"] = extreme(r.max_holding_force);
+  j["min_force_capability"] = extreme(r.min_force_capability);
+  j["cancelled"] = r.cancelled;
+  json p;
+  p["inside"] = path.inside;
+  p["first_outside_time"] = path.inside ? json(nullptr) : json(path.first_outside_time);
+  p["first_outside_point"] = path.inside ? json(nullptr) : vec_to_json(path.first_outside_point);
+  p["min_singularity_measure"] = number(path.min_singularity_measure);
+  p["min_singularity_limb"] = limb_number(path.min_singularity_limb);
+  p["min_singularity_time"] = path.min_singularity_time;
+  p["min_singularity_point"] = vec_to_json(path.min_singularity_point);
+  j["path"] = p;
+  return j;
+}
+
+std::string workspace_csv(const WorkspaceResult& r) {
+  const WorkspacePoints& p = r.points;
+  std::string out =
+      "x,y,z,min_measure,min_limb,mass_condition,K_x,K_y,K_z,force_capability\n";
+  out.reserve(out.size() + p.size() * 200);
+  const auto num = [](double v) {
+    return std::isfinite(v) ? fmt::format("{:.17g}", v) : std::string(v > 0 ? "inf" : (v < 0 ? "-inf" : "nan"));
+  };
+  for (std::size_t n = 0; n < p.size(); ++n) {
+    const Eigen::Vector3d& q = p.q[n];
+    const Eigen::Vector3d& K = p.holding_force[n];
+    out += fmt::format("{},{},{},{},{},{},{},{},{},{}\n", num(q.x()), num(q.y()), num(q.z()),
+                       num(p.min_measure[n]), p.min_limb[n] + 1, num(p.mass_condition[n]),
+                       num(K.x()), num(K.y()), num(K.z()), num(p.force_capability[n]));
+  }
+  return out;
 }
 
 }  // namespace cpmsim

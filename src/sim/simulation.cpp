@@ -733,6 +733,14 @@ std::int64_t check_trajectory(const Model& model, const Trajectory& trajectory,
             key);
       }
     }
+    if (const int s = slider_outside_stroke(m.params(), q); s >= 0) {
+      throw InputError(
+          fmt::format("{} = ({:.6g}, {:.6g}, {:.6g}) m puts slider {} ({}) at {:.6g} m, outside its "
+                      "stroke robot.stroke[{}] = [{}, {}] m",
+                      what(), q.x(), q.y(), q.z(), s + 1, "xyz"[s], q[s], s,
+                      m.params().stroke_min[s], m.params().stroke_max[s]),
+          "robot.stroke");
+    }
   };
   const auto check = [&](const Eigen::Vector3d& q, double t) {
     check_on(model, q, t);

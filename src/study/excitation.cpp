@@ -185,6 +185,17 @@ Evaluation evaluate(Problem& p, const FourierTrajectory& f, int samples) {
   const double T = f.period();
   for (int k = 0; k < samples; ++k) {
     const TrajectoryPoint tp = f.series_at(T * k / samples);
+    // The sliders' strokes (the built machine's, [robot]'s): the excess relative to the stroke.
+    const RobotParams& design = p.model->params();
+    for (int i = 0; i < 3; ++i) {
+      const double excess = std::max(design.stroke_min[i] - tp.q[i], tp.q[i] - design.stroke_max[i]);
+      if (excess > 0.0) {
+        const double width = design.stroke_max[i] - design.stroke_min[i];
+        e.violation += excess / (std::isfinite(width) ? width : 1.0);
+      } else if (std::isnan(tp.q[i])) {
+        e.violation += 1.0;
+      }
+    }
     if (compute_regressor(*p.model, tp.q, tp.qd, tp.qdd, p.kin, Y) != KinematicsStatus::ok) {
       e.violation += 1.0;
       continue;
@@ -368,8 +379,8 @@ ExcitationResult optimise_excitation(const Scenario& sc, const ExcitationOptions
   if (best_x.empty() || best_cost >= 1000.0) {
     throw InputError(fmt::format("excite: no feasible start: the mean position ({:.6g}, {:.6g}, "
                                  "{:.6g}) m of the scenario's trajectory is outside the workspace, "
-                                 "within {} of a singularity or beyond the force limit {} N at "
-                                 "rest",
+                                 "outside a slider's stroke (robot.stroke), within {} of a "
+                                 "singularity or beyond the force limit {} N at rest",
                                  centre.x(), centre.y(), centre.z(), p.singularity_bound,
                                  p.force_limit),
                      "trajectory");

@@ -125,9 +125,7 @@ FeasibilityReport analyse_feasibility(const Scenario& sc, const FeasibilityOptio
 #endif
     ++rep.times;
     // Our model's M at q (a valid model's is symmetric positive definite: eigenvalues > 0).
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(data.terms.M,
-                                                              Eigen::EigenvaluesOnly);
-    const double cond = eig.eigenvalues()(2) / eig.eigenvalues()(0);
+    const double cond = mass_condition(data.terms.M);
     if (cond > rep.max_mass_condition) {
       rep.max_mass_condition = cond;
       rep.max_mass_condition_time = t;

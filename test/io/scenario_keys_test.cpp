@@ -119,6 +119,7 @@ std::string bad_value(const ScenarioKey& k) {
   if (t == "3 arrays of numbers") return "[[nan], [0.0], [0.0]]";
   if (t == "array of numbers") return "[nan]";
   if (t == "[[x, y, z], ...]") return "[[nan, 0.4, 0.3], [0.5, 0.4, 0.3]]";
+  if (t == "[min, max] or [[min, max] x 3]") return "[nan, 0.5]";
   if (t == "boolean" || t == "string") return "1";
   ADD_FAILURE() << k.key << ": no bad value for the type '" << t << "'";
   return "nan";

@@ -687,6 +687,22 @@ const std::vector<BadInput>& BadInputs() {
        {"sc.toml:3:7:", "controller.phi = -0.01", ">= 0"}},
       {"sliding_mode_rho_entry", "[controller]\ntype = \"sliding_mode\"\nrho = [1, -2, 3]\n",
        {"sc.toml:3:11:", "controller.rho[1]", "-2", ">= 0"}},
+      // Design limits.
+      {"stroke_min_above_max", "[robot]\nstroke = [0.6, 0.2]\n",
+       {"sc.toml:2:10:", "robot.stroke = [0.6, 0.2]", "minimum must be below the maximum [m]"}},
+      {"stroke_axis_min_above_max", "[robot]\nstroke = [[0, 1], [0.5, 0.5], [0, 1]]\n",
+       {"sc.toml:2:19:", "robot.stroke[1] = [0.5, 0.5]", "minimum must be below"}},
+      {"stroke_scalar", "[robot]\nstroke = 0.5\n",
+       {"sc.toml:2:10:", "robot.stroke = 0.5", "expected [min, max]", "[[min, max], [min, max], [min, max]]"}},
+      {"stroke_two_axes", "[robot]\nstroke = [[0, 1], [0, 1]]\n",
+       {"sc.toml:2:10:", "robot.stroke", "expected [min, max]"}},
+      {"stroke_nan", "[robot]\nstroke = [nan, 0.5]\n",
+       {"sc.toml:2:11:", "robot.stroke[0] = nan", "finite", "[m]"}},
+      {"design_margin_one", "[robot]\ndesign_margin = 1.0\n",
+       {"sc.toml:2:17:", "robot.design_margin = 1.0", "[0, 1)"}},
+      {"circle_leaves_stroke", "[robot]\nstroke = [[0.3, 0.7], [0, 1], [0, 1]]\n",
+       {"sc.toml:2:10:", "trajectory: q_d(t = 1.50", "slider 1 (x) at 0.2999",
+        "outside its stroke robot.stroke[0] = [0.3, 0.7] m"}},
   };
   return cases;
 }
@@ -1408,6 +1424,64 @@ TEST(ScenarioToToml, ReadsBackToTheSameScenario) {
   EXPECT_NE(t.find("\nmax_force = inf\n"), std::string::npos) << t;
   EXPECT_LT(t.find("[plant]"), t.find("[trajectory]"));
   EXPECT_LT(t.find("[plant.friction]"), t.find("[trajectory]"));
+}
+
+}  // namespace
+}  // namespace cpmsim
+
+namespace cpmsim {
+namespace {
+
+TEST(ScenarioParse, StrokesAndDesignMargin) {
+  // Unset: unbounded, no design margin, and nothing of them in the echo.
+  const Scenario none = parse_scenario("", "sc.toml");
+  EXPECT_FALSE(has_stroke(none.robot));
+  EXPECT_FALSE(none.robot.design_margin.has_value());
+  EXPECT_FALSE(scenario_to_json(none)["robot"].contains("stroke"));
+  EXPECT_FALSE(scenario_to_json(none)["robot"].contains("design_margin"));
+  // One pair: every slider; three: x, y, z.
+  const Scenario pair = parse_scenario("[robot]\nstroke = [0.0, 0.8]\ndesign_margin = 0.2\n", "sc.toml");
+  ExpectVec(pair.robot.stroke_min, 0.0, 0.0, 0.0);
+  ExpectVec(pair.robot.stroke_max, 0.8, 0.8, 0.8);
+  EXPECT_EQ(pair.robot.design_margin, 0.2);
+  const Scenario axes =
+      parse_scenario("[robot]\nstroke = [[0.1, 0.7], [0.2, 0.75], [0.25, 0.35]]\n", "sc.toml");
+  ExpectVec(axes.robot.stroke_min, 0.1, 0.2, 0.25);
+  ExpectVec(axes.robot.stroke_max, 0.7, 0.75, 0.35);
+  const nlohmann::json echo = scenario_to_json(axes)["robot"]["stroke"];
+  EXPECT_EQ(echo, nlohmann::json::parse("[[0.1, 0.7], [0.2, 0.75], [0.25, 0.35]]"));
+  // The TOML of the scenario reads back to it.
+  for (const Scenario* sc : {&pair, &axes}) {
+    const Scenario back = parse_scenario(scenario_to_toml(*sc), "back.toml");
+    EXPECT_EQ(back.robot, sc->robot);
+  }
+  // [plant] has no stroke of its own: the built machine's is [robot]'s.
+  EXPECT_TRUE(ThrowsInputErrorWith("[plant]\nstroke = [0, 1]\n", {"unknown key 'plant.stroke'"}));
+}
+
+// A stroke the circle stays within is accepted; one it leaves is refused at the first RK4 step
+// time past the crossing, which the circle's formula gives: y = 0.425 + 0.175 sin(pi t / 2).
+TEST(ScenarioParse, TrajectoryChecksKeepToTheStrokes) {
+  EXPECT_NO_THROW(parse_scenario("[robot]\nstroke = [[0.25, 0.6], [0.25, 0.6], [0.3, 0.3001]]\n", "sc.toml"));
+  for (double z_max : {0.299, 0.2999}) {
+    SCOPED_TRACE(z_max);
+    const std::string text = fmt::format("[robot]\nstroke = [[0.25, 0.6], [0.25, 0.6], [0.0, {}]]\n", z_max);
+    EXPECT_TRUE(ThrowsInputErrorWith(text, {"q_d(t = 0 s)", "slider 3 (z) at 0.3 m",
+                                            "robot.stroke[2]"}));
+  }
+  const double crossing = std::asin((0.5 - 0.425) / 0.175) * 2.0 / 3.14159265358979323846;
+  try {
+    parse_scenario("[robot]\nstroke = [[0.0, 1.0], [0.0, 0.5], [0.0, 1.0]]\n", "sc.toml");
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("slider 2 (y)"), std::string::npos) << m;
+    const std::size_t at = m.find("q_d(t = ");
+    ASSERT_NE(at, std::string::npos) << m;
+    const double t = std::stod(m.substr(at + 8));
+    EXPECT_GT(t, crossing);
+    EXPECT_LE(t, crossing + 1e-4 + 1e-6);  // the first step after it (dt = 1e-4 s)
+  }
 }
 
 }  // namespace

@@ -31,6 +31,7 @@ set(CPMSIM_TESTS
   study/batch_test
   study/tuning_test
   study/feasibility_test
+  study/workspace_test
   study/retime_test
   study/size_test
   study/health_test

@@ -55,6 +55,10 @@ KinematicsStatus forward_dynamics(const Model& model, const Eigen::Vector3d& q,
                                   const Eigen::Vector3d& qd, const Eigen::Vector3d& force,
                                   DynamicsData& data, Eigen::Vector3d& qdd);
 
+/// 2-norm condition number lambda_max / lambda_min of a symmetric positive definite M (eq. 39's
+/// inertia matrix); inf when lambda_min <= 0. Never throws or allocates.
+double mass_condition(const Eigen::Matrix3d& M);
+
 /// The Coriolis/centripetal matrix G(q, q_dot) = 2B Gamma^T dGamma/dt (eq. 39) [kg/s].
 Eigen::Matrix3d coriolis_matrix(const Model& model, const KinematicsData& kin,
                                 const Eigen::Vector3d& qd);

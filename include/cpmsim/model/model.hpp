@@ -4,6 +4,7 @@
 /// posture), validated once. Defaults are the paper's Tables 1 and 2.
 
 #include <array>
+#include <limits>
 #include <optional>
 
 #include <Eigen/Core>
@@ -59,14 +60,35 @@ struct RobotParams {
   Eigen::Vector3d viscous = Eigen::Vector3d::Zero();
   /// The model's Coulomb friction of each slider, F_C [N], >= 0 (default 0).
   Eigen::Vector3d coulomb = Eigen::Vector3d::Zero();
+  /// Design limits ([robot] stroke): slider i's travel, stroke_min_i <= d_i = q_i <= stroke_max_i
+  /// [m] (default unbounded, -inf and +inf). Trajectory checks, excite and the usable workspace
+  /// keep to them; the dynamics ignore them.
+  Eigen::Vector3d stroke_min = Eigen::Vector3d::Constant(-std::numeric_limits<double>::infinity());
+  Eigen::Vector3d stroke_max = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  /// The least singularity measure |sin(th_i1 - th_i2)| a design asks of each limb, in [0, 1)
+  /// ([robot] design_margin; unset: the simulation's singularity margin). Read by the usable
+  /// workspace (study/workspace.hpp).
+  std::optional<double> design_margin;
 };
+
+/// Whether any slider's stroke is bounded (RobotParams::stroke_min, stroke_max).
+bool has_stroke(const RobotParams& params);
+
+/// 0-based index of the first slider whose displacement q_i is outside its stroke, -1 if none
+/// (NaN counts as outside). Never throws or allocates.
+inline int slider_outside_stroke(const RobotParams& params, const Eigen::Vector3d& q) {
+  for (int i = 0; i < 3; ++i) {
+    if (!(q[i] >= params.stroke_min[i] && q[i] <= params.stroke_max[i])) return i;
+  }
+  return -1;
+}
 
 /// A, B, C, E of a robot: `base` when set, else from its masses, L1 and |gravity| (formulas of
 /// DynamicBaseParameters). Does not validate.
 DynamicBaseParameters base_parameters_of(const RobotParams& params);
 
 /// Exact equality of every field that defines the model: lengths, gravity, posture, the base
-/// parameters when set (else the masses), and the model's friction.
+/// parameters when set (else the masses), the model's friction and the design limits.
 bool operator==(const RobotParams& a, const RobotParams& b);
 inline bool operator!=(const RobotParams& a, const RobotParams& b) { return !(a == b); }
 

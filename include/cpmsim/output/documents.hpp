@@ -22,6 +22,7 @@
 #include "cpmsim/study/size.hpp"
 #include "cpmsim/study/stability.hpp"
 #include "cpmsim/study/tuning.hpp"
+#include "cpmsim/study/workspace.hpp"
 
 namespace cpmsim {
 
@@ -75,6 +76,19 @@ nlohmann::json size_document(const SizeResult& result);
 /// the verdict, the margins (null: unbounded; delay_margin_capped: at least the value), the
 /// worst point and one entry per analysed point (NaN entries as null).
 nlohmann::json stability_document(const Scenario& scenario, const StabilityReport& report);
+
+/// `workspace --json` without its "warnings" and "plant" (the caller's): the robot the figures are
+/// of, the margin, grid and bounding box, the volume (estimate, lower, upper, error bound, and the
+/// share of the box), the counts, the extent of the usable points, the extremes of the measures
+/// with where they are, and how the task path lies in it ("path"). The points themselves are
+/// the CSV's (workspace_csv).
+nlohmann::json workspace_document(const Scenario& scenario, const WorkspaceResult& result,
+                                  const WorkspacePathCheck& path, ForceRobot robot);
+
+/// `workspace --csv`: one row per usable grid point, in grid order (x fastest): x, y, z [m],
+/// min_measure, min_limb (1 to 3), mass_condition, K_x, K_y, K_z [N], force_capability [m/s^2]
+/// ("inf" without a force limit); every number with 17 significant digits.
+std::string workspace_csv(const WorkspaceResult& result);
 
 /// The "plant" key of a study's document, set only when the plant is not the default one.
 void add_plant_if_not_default(nlohmann::json& document, const PlantSpec& plant);

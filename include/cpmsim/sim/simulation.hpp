@@ -201,14 +201,15 @@ SimulationPlan plan_simulation(const SimulationOptions& options, double trajecto
 /// build, so about 20 ms at most.
 inline constexpr std::int64_t kMaxTrajectoryChecks = 200'000;
 
-/// Checks that q_d at every RK4 step time, and the initial position if set, is reachable and at
-/// least options.singularity_margin from a singularity for `model`, and for `plant_model` too
+/// Checks that q_d at every RK4 step time, and the initial position if set, is reachable, at
+/// least options.singularity_margin from a singularity and within every slider's stroke
+/// (RobotParams::stroke_min, stroke_max) for `model`, and for `plant_model` too
 /// when not null (the real robot, whose lengths may differ; each point is evaluated once for
 /// both). The step times are thinned to at most max_checks / (evaluation_weight x models) evenly
 /// spaced ones and the end (the run's own safety stops cover the rest); a periodic trajectory
 /// (Trajectory::period) is checked over its first period, which every later one repeats.
-/// Throws InputError (key "trajectory" or "simulation.initial_position") naming the first time
-/// and point that fail, and for `plant_model` that it is the plant's robot. Returns the number
+/// Throws InputError (key "trajectory" or "simulation.initial_position"; "robot.stroke" for a
+/// stroke) naming the first time and point that fail, and for `plant_model` that it is the plant's robot. Returns the number
 /// of trajectory points evaluated.
 std::int64_t check_trajectory(const Model& model, const Trajectory& trajectory,
                               const SimulationOptions& options, const Model* plant_model = nullptr,

@@ -15,7 +15,8 @@
 /// sum_l l b_il = 0) are solved for a_iN and b_iN, which leaves the centre and 2 (N - 1)
 /// coefficients per axis free (3 + 6 (N - 1) variables). The cost is log10 of the condition
 /// number over one period (the motion is periodic: more periods scale Y^T Y, not its condition).
-/// Constraints are penalties: a sample outside the workspace of the model or of the plant, a
+/// Constraints are penalties: a sample outside the workspace of the model or of the plant or
+/// outside a slider's stroke (robot.stroke: the excess relative to the stroke's length), a
 /// limb's |sin(th_i1 - th_i2)| below simulation.singularity_margin + singularity_margin_extra,
 /// or |F_i| above (1 - force_margin) actuators.max_force, where F = Y_plant theta_plant is the
 /// inverse dynamics of the plant's robot with its viscous and Coulomb friction, turns the cost
