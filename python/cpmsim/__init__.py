@@ -50,6 +50,7 @@ from ._core import (  # noqa: F401
     Simulator,
     dynamics_terms,
     export_mjcf,
+    workspace,
     feasibility,
     forward_dynamics,
     identify,
@@ -118,6 +119,7 @@ postures = _scenario_or_path(postures)
 feasibility = _scenario_or_path(feasibility)
 retime = _scenario_or_path(retime)
 export_mjcf = _scenario_or_path(export_mjcf)
+workspace = _scenario_or_path(workspace)
 size = _scenario_or_path(size)
 stability = _scenario_or_path(stability)
 
@@ -136,4 +138,5 @@ __all__ = [
     "export_mjcf", "feasibility", "forward_dynamics", "inverse_dynamics", "inverse_kinematics", "joint_forces",
     "compare", "load_scenario", "merge", "montecarlo", "paper_scenario", "parse_scenario", "postures",
     "results", "retime", "run_table3", "simulate", "size", "stability", "sweep", "table3", "tune",
+    "workspace",
 ]

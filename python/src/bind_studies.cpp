@@ -1,6 +1,8 @@
 // The studies for Python: tune, postures, feasibility, retime, size and stability, each returning the document of the
 // CLI's --json (app/study_commands.cpp) as a dict, with the GIL released and threads= honoured.
+#include <algorithm>
 #include <array>
+#include <cstdint>
 #include <chrono>
 #include <filesystem>
 #include <iterator>
@@ -263,6 +265,63 @@ py::dict identify_py(const py::object& data, const py::object& scenario, double 
   return json_to_python(j);
 }
 
+// An (n, 3) float64 array of the rows, or (n,) of the scalars, copied (the GIL held).
+py::array_t<double> rows_copy(const std::vector<Eigen::Vector3d>& v) {
+  py::array_t<double> a({static_cast<py::ssize_t>(v.size()), py::ssize_t{3}});
+  auto m = a.mutable_unchecked<2>();
+  for (std::size_t n = 0; n < v.size(); ++n) {
+    for (int i = 0; i < 3; ++i) m(static_cast<py::ssize_t>(n), i) = v[n][i];
+  }
+  return a;
+}
+template <typename T>
+py::array_t<T> column_copy(const std::vector<T>& v) {
+  py::array_t<T> a(static_cast<py::ssize_t>(v.size()));
+  std::copy(v.begin(), v.end(), a.mutable_data());
+  return a;
+}
+
+// `cpmsim workspace --json` as a dict, with the usable points' columns (as --csv's) as numpy
+// arrays under "points" (points=False: none) and the task path's samples under "path_samples".
+py::dict workspace_py(const PyScenario& s, double resolution, std::optional<double> margin,
+                      int refine, const std::string& robot, unsigned threads, bool points,
+                      std::size_t path_samples) {
+  const Scenario& sc = s.scenario;
+  WorkspaceOptions options;
+  options.resolution = resolution;
+  options.margin = margin;
+  options.refine = refine;
+  options.threads = threads;
+  options.keep_points = points;
+  const ForceRobot which = force_robot_from_name(robot, "robot");
+  WorkspaceResult w;
+  WorkspacePathCheck path;
+  {
+    py::gil_scoped_release release;
+    w = analyse_workspace(sc, options, which);
+    path = check_workspace_path(sc, w.margin, path_samples, which);
+  }
+  nlohmann::json j = workspace_document(sc, w, path, which);
+  j["warnings"] = trajectory_warnings(sc.trajectory);
+  add_plant_if_not_default(j, sc.plant);
+  py::dict d(json_to_python(j));
+  if (points) {
+    const WorkspacePoints& p = w.points;
+    std::vector<std::int64_t> limb(p.min_limb.begin(), p.min_limb.end());
+    for (std::int64_t& l : limb) ++l;  // numbered as the paper's limbs, 1 to 3
+    py::dict cols;
+    cols["q"] = rows_copy(p.q);
+    cols["min_measure"] = column_copy(p.min_measure);
+    cols["min_limb"] = column_copy(limb);
+    cols["mass_condition"] = column_copy(p.mass_condition);
+    cols["holding_force"] = rows_copy(p.holding_force);
+    cols["force_capability"] = column_copy(p.force_capability);
+    d["points"] = cols;
+  }
+  d["path_samples"] = rows_copy(path.samples);
+  return d;
+}
+
 // cpmsim export-mjcf's text: the scenario's robot at its start in its posture, with the same
 // options and defaults as the command's.
 std::string export_mjcf_py(const PyScenario& s, const std::string& link2, const std::string& integrator,
@@ -293,6 +352,17 @@ std::string export_mjcf_py(const PyScenario& s, const std::string& link2, const 
 }  // namespace
 
 void bind_studies(py::module_& m) {
+  m.def("workspace", &workspace_py, py::arg("scenario"), py::arg("resolution") = 0.02,
+        py::arg("margin") = py::none(), py::arg("refine") = 3, py::arg("robot") = "plant",
+        py::arg("threads") = 0, py::arg("points") = true, py::arg("path_samples") = 400,
+        "The usable workspace of the scenario's robot, as `cpmsim workspace --json` "
+        "(docs/workspace.md): volume [m^3] with volume_lower, volume_upper and "
+        "volume_error_bound, the bounding box, the extremes of the measures and 'path' (whether "
+        "the task path lies inside). 'points' holds the usable grid points as numpy arrays, as "
+        "--csv's columns: q (N, 3) [m], min_measure, min_limb (1-3), mass_condition, "
+        "holding_force (N, 3) [N], force_capability [m/s^2]; 'path_samples' (path_samples, 3) "
+        "the task path at evenly spaced times. margin: default robot.design_margin, else "
+        "simulation.singularity_margin; robot: 'plant' or 'model'.");
   m.def("export_mjcf", &export_mjcf_py, py::arg("scenario"), py::arg("link2") = "lumped",
         py::arg("integrator") = "RK4", py::arg("solref") = py::none(), py::arg("solimp") = py::none(),
         "The MJCF text (MuJoCo's model) of the scenario's robot at its start in its posture, as "

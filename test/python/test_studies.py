@@ -127,3 +127,38 @@ def test_export_mjcf_is_the_cli_file(source_dir, tmp_path):
     assert cpmsim.export_mjcf(path, link2="rod", integrator="implicit") == out.read_text()
     with pytest.raises(cpmsim.InputError, match="integrator"):
         cpmsim.export_mjcf(path, integrator="rk4")
+
+
+def test_workspace_is_the_cli_json_and_csv(cli_json, source_dir, tmp_path):
+    import os
+    import subprocess
+    import numpy as np
+    path = source_dir / "scenarios/paper_circle.toml"
+    args = ("--resolution", "0.05", "--margin", "0.2", "--refine", "2")
+    py = cpmsim.workspace(path, resolution=0.05, margin=0.2, refine=2)
+    points = py.pop("points")
+    samples = py.pop("path_samples")
+    assert py == cli_json("workspace", str(path), *args)
+    # The points are the CLI's CSV, column for column (17 digits: the same doubles).
+    csv = tmp_path / "w.csv"
+    subprocess.run([os.environ["CPMSIM_CLI"], "workspace", str(path), *args, "--csv", str(csv)],
+                   check=True, stdout=subprocess.DEVNULL)
+    rows = np.loadtxt(csv, delimiter=",", skiprows=1)
+    assert points["q"].shape == (py["usable_points"], 3) and rows.shape[0] == py["usable_points"]
+    np.testing.assert_array_equal(points["q"], rows[:, 0:3])
+    np.testing.assert_array_equal(points["min_measure"], rows[:, 3])
+    np.testing.assert_array_equal(points["min_limb"], rows[:, 4].astype(np.int64))
+    np.testing.assert_array_equal(points["mass_condition"], rows[:, 5])
+    np.testing.assert_array_equal(points["holding_force"], rows[:, 6:9])
+    np.testing.assert_array_equal(points["force_capability"], rows[:, 9])
+    assert points["min_measure"].min() >= 0.2
+    # The path samples run over the scenario's circle, of radius 0.175 m about (0.425, 0.425,
+    # 0.3) m, from its start P1 = (0.6, 0.425, 0.3) m, once round.
+    assert samples.shape == (400, 3)
+    np.testing.assert_allclose(np.linalg.norm(samples - [0.425, 0.425, 0.3], axis=1), 0.175,
+                               rtol=1e-12)
+    np.testing.assert_allclose(samples[0], [0.6, 0.425, 0.3], atol=1e-12)
+    np.testing.assert_allclose(samples.mean(axis=0)[:2], [0.425, 0.425], atol=2e-3)
+    assert "points" not in cpmsim.workspace(path, resolution=0.1, points=False)
+    with pytest.raises(cpmsim.InputError, match="resolution"):
+        cpmsim.workspace(path, resolution=0.0)
