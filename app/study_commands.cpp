@@ -422,27 +422,9 @@ int run_retime(const RetimeArgs& args) {
 
 int run_workspace(const WorkspaceArgs& args) {
   const Scenario sc = with_plant(load_scenario_with(args.scenario, args.set), args.plant, args.link2);
-  const std::vector<std::pair<const char*, const std::string*>> outputs{{"--json", &args.json},
-                                                                        {"--csv", &args.csv}};
-  {
-    namespace fs = std::filesystem;
-    const auto same = [](const std::string& a, const std::string& b) {
-      return !a.empty() && !b.empty() && !is_standard_output(a) &&
-             fs::weakly_canonical(a) == fs::weakly_canonical(b);
-    };
-    for (const auto& [option, path] : outputs) {
-      if (path->empty()) continue;
-      check_output_path(*path);
-      if (same(*path, args.scenario)) {
-        throw InputError(fmt::format("{} {}: is the scenario read; write to another file", option,
-                                     *path),
-                         option);
-      }
-    }
-    if (same(args.json, args.csv)) {
-      throw InputError(fmt::format("--json and --csv are both {}: give two files", args.json), "--csv");
-    }
-  }
+  // (The outputs apart from the input and from each other: main's check_distinct_files.)
+  if (!args.json.empty()) check_output_path(args.json);
+  if (!args.csv.empty()) check_output_path(args.csv);
   const ForceRobot robot = force_robot_from_name(args.robot, "--robot");
   WorkspaceOptions options;
   options.resolution = args.resolution;

@@ -113,6 +113,12 @@ if(TARGET cpmsim_cli)
                    ${PROJECT_SOURCE_DIR})
   cpmsim_test_kind(cli anfis_cli)
   set_tests_properties(anfis_cli PROPERTIES TIMEOUT 600)
+  # The design limits and the usable workspace (cpmsim workspace, strokes, excite within them).
+  add_test(NAME design_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/design_cli_test.sh $<TARGET_FILE:cpmsim_cli>
+                   ${PROJECT_SOURCE_DIR})
+  cpmsim_test_kind(cli design_cli)
+  set_tests_properties(design_cli PROPERTIES TIMEOUT 300 COST 3)
   add_test(NAME study_cli
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/study_cli_test.sh $<TARGET_FILE:cpmsim_cli>
                    ${PROJECT_SOURCE_DIR})

@@ -1,0 +1,159 @@
+#!/usr/bin/env bash
+# The design limits and the usable workspace end to end: cpmsim workspace's exit codes, its JSON
+# against its CSV and against the closed-form usable set (written out here again), the refusals of
+# bad options and outputs, the strokes in the trajectory checks and in excite. Run by ctest as:
+#   bash design_cli_test.sh <cpmsim binary> <repo root>
+set -u
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+cli_test_setup design_cli_test "$@"
+
+scenario strokes '[robot]
+stroke = [[0.2, 0.7], [0.2, 0.7], [0.1, 0.5]]
+design_margin = 0.3'
+
+run workspace "$TMP/strokes.toml" --resolution 0.03 --refine 2 --json "$TMP/w.json" --csv "$TMP/w.csv"
+result "workspace of a robot with strokes, the circle inside: exit 0" $RC
+# The oracle: the usable set from the geometry (the law of cosines per limb, the strokes), and the
+# file's rows against it; the JSON's counts and extremes against the rows.
+"$PY" - "$TMP/w.json" "$TMP/w.csv" <<'PY'
+import json, math, sys
+import numpy as np
+d = json.load(open(sys.argv[1]))
+rows = np.loadtxt(sys.argv[2], delimiter=",", skiprows=1, ndmin=2)
+L, L1, L2, D = 0.105, 0.5, 0.373, 0.9144
+lo, hi = np.array([0.2, 0.2, 0.1]), np.array([0.7, 0.7, 0.5])
+def measures(q):
+    x, y, z = q
+    out = []
+    for u, v in ((y - L, z), (z, x - L), (x, D - L - y)):
+        c = (u * u + v * v - L1 * L1 - L2 * L2) / (2 * L1 * L2)
+        out.append(math.sqrt(1 - c * c) if abs(c) <= 1 else -1.0)
+    return out
+assert d["schema"] == "cpmsim-workspace/1" and d["margin"] == 0.3 and d["robot"] == "plant"
+assert d["box"]["min"] == [0.2, 0.2, 0.1] and d["box"]["max"] == [0.7, 0.7, 0.5]
+assert d["volume_lower"] <= d["volume"] <= d["volume_upper"], d
+assert 0 < d["volume_error_bound"] < 0.05 * d["volume"]
+assert abs(d["box"]["volume"] - 0.5 * 0.5 * 0.4) < 1e-12
+assert rows.shape == (d["usable_points"], 10), rows.shape
+# Every grid centre of the box is in the file exactly when the closed form says it is usable.
+h, n = d["resolution"], d["cells"]
+listed = {tuple(np.rint((r[:3] - lo) / h - 0.5).astype(int)) for r in rows}
+assert len(listed) == len(rows)
+for i in range(n[0]):
+    for j in range(n[1]):
+        for k in range(n[2]):
+            q = lo + h * (np.array([i, j, k]) + 0.5)
+            m = measures(q)
+            usable = min(m) >= 0.3 and all(lo <= q) and all(q <= hi)
+            assert usable == ((i, j, k) in listed), (q, m)
+for r in rows:
+    m = measures(r[:3])
+    assert abs(min(m) - r[3]) < 1e-9 and int(r[4]) == 1 + m.index(min(m)), r
+assert d["min_measure"]["value"] == rows[:, 3].min()
+assert d["max_mass_condition"]["value"] == rows[:, 5].max()
+assert d["max_holding_force"]["value"] == np.abs(rows[:, 6:9]).max()
+assert d["min_force_capability"]["value"] == rows[:, 9].min()
+assert d["usable_extent"]["min"] == list(rows[:, :3].min(axis=0))
+assert d["path"]["inside"] and d["path"]["first_outside_time"] is None
+PY
+result "workspace: the CSV's rows are the closed form's usable grid points, the JSON's figures theirs" $?
+
+run workspace "$TMP/strokes.toml" --resolution 0.05 --margin 0.7 --json "$TMP/w7.json"
+rc_is 4 && has "$OUT" "the task path LEAVES the usable workspace at t = "
+result "a margin the circle does not keep: exit 4, and where it leaves" $?
+"$PY" - "$TMP/w7.json" <<'PY'
+import json, math, sys
+d = json.load(open(sys.argv[1]))
+p = d["path"]
+assert not p["inside"] and d["margin"] == 0.7
+x, y, z = p["first_outside_point"]
+L, L1, L2, D = 0.105, 0.5, 0.373, 0.9144
+worst = min(math.sqrt(max(0.0, 1 - ((u * u + v * v - L1 * L1 - L2 * L2) / (2 * L1 * L2)) ** 2))
+            for u, v in ((y - L, z), (z, x - L), (x, D - L - y)))
+assert worst < 0.7, worst
+# On the circle (centre (0.425, 0.425, 0.3), radius 0.175, omega pi/2) at that time.
+t = p["first_outside_time"]
+assert abs(x - (0.425 + 0.175 * math.cos(math.pi / 2 * t))) < 1e-9
+assert abs(y - (0.425 + 0.175 * math.sin(math.pi / 2 * t))) < 1e-9
+PY
+result "the first point outside is on the circle at that time, and its least measure is below 0.7" $?
+
+# --robot model measures the controller's model: a plant that carries a 2 kg payload needs more
+# force to hold the platform.
+run workspace "$SCN/robot_payload.toml" --resolution 0.06 --json "$TMP/plant.json"
+run workspace "$SCN/robot_payload.toml" --resolution 0.06 --robot model --json "$TMP/model.json"
+"$PY" - "$TMP/plant.json" "$TMP/model.json" <<'PY'
+import json, sys
+p, m = (json.load(open(f)) for f in sys.argv[1:])
+assert p["robot"] == "plant" and m["robot"] == "model"
+assert p["max_holding_force"]["value"] > m["max_holding_force"]["value"]
+assert p["volume"] == m["volume"]  # the same lengths: the same usable set
+PY
+result "--robot plant and model: the payload raises the holding force, not the volume" $?
+
+# Bad options and outputs: exit 2, the option named, nothing written.
+run workspace "$TMP/strokes.toml" --margin 1 --json "$TMP/bad.json"
+rc_is 2 && has "$ERR" "--margin = 1: must be in [0, 1)" && absent "$TMP/bad.json"
+result "--margin 1: exit 2, named, no JSON" $?
+run workspace "$TMP/strokes.toml" --refine 9
+rc_is 2 && has "$ERR" "--refine = 9"
+result "--refine 9: exit 2, named" $?
+run workspace "$TMP/strokes.toml" --resolution 0
+rc_is 2 && has "$ERR" "--resolution"
+result "--resolution 0: exit 2, named" $?
+run workspace "$TMP/strokes.toml" --resolution 1e-5
+rc_is 2 && has "$ERR" "use a coarser resolution"
+result "a grid too fine to hold: exit 2 before any work" $?
+run workspace "$TMP/strokes.toml" --robot both
+rc_is 2 && has "$ERR" "--robot both"
+result "--robot both: exit 2, named" $?
+run workspace "$TMP/strokes.toml" --json "$TMP/same" --csv "$TMP/same"
+rc_is 2 && has "$ERR" "the same file for two outputs" && absent "$TMP/same"
+result "--json and --csv on one file: exit 2, nothing written" $?
+run workspace "$TMP/strokes.toml" --csv "$TMP/strokes.toml"
+rc_is 2 && has "$ERR" "the same file as the input" && has "$TMP/strokes.toml" "design_margin = 0.3"
+result "--csv over the scenario: exit 2, the scenario kept" $?
+run workspace "$TMP/strokes.toml" --json "$TMP/ok.json" --csv "$TMP/no/such/dir/w.csv"
+rc_is 2 && absent "$TMP/ok.json"
+result "an unwritable --csv: exit 2, and no --json left behind" $?
+
+# The strokes in the scenario: refused with the place, kept by the trajectory checks.
+scenario badstroke '[robot]
+stroke = [0.6, 0.2]'
+run workspace "$TMP/badstroke.toml"
+rc_is 2 && has "$ERR" "badstroke.toml:2:10: robot.stroke = [0.6, 0.2]" && has "$ERR" "minimum must be below the maximum"
+result "stroke [max, min]: exit 2 with file, line, column and key" $?
+run simulate "$SCN/paper_circle.toml" --set 'robot.stroke=[[0.3, 0.7], [0, 1], [0, 1]]'
+rc_is 2 && has "$ERR" "slider 1 (x)" && has "$ERR" "outside its stroke robot.stroke[0] = [0.3, 0.7] m"
+result "--set a stroke the circle leaves: exit 2 naming the slider" $?
+
+# excite keeps the excitation inside the strokes; without them the same search leaves that box
+# (so the check has teeth). The desired positions of the run of the written scenario are the
+# oracle.
+scenario excite_box '[robot]
+stroke = [[0.3, 0.55], [0.3, 0.55], [0.2, 0.4]]
+[trajectory]
+type = "circle"
+center = [0.425, 0.425, 0.3]
+radius = 0.1'
+grep -v stroke "$TMP/excite_box.toml" > "$TMP/excite_free.toml"
+for s in box free; do
+  run excite "$TMP/excite_$s.toml" --duration 5 --restarts 0 --max-evaluations 500 -o "$TMP/ex_$s.toml"
+  run simulate "$TMP/ex_$s.toml" --csv "$TMP/ex_$s.csv"
+done
+"$PY" - "$TMP/ex_box.csv" "$TMP/ex_free.csv" <<'PY'
+import sys
+import numpy as np
+lo, hi = np.array([0.3, 0.3, 0.2]), np.array([0.55, 0.55, 0.4])
+def extent(path):
+    d = np.genfromtxt(path, delimiter=",", names=True)
+    q = np.column_stack([d["x_d"], d["y_d"], d["z_d"]])
+    return q.min(axis=0), q.max(axis=0)
+bmin, bmax = extent(sys.argv[1])
+assert (bmin >= lo).all() and (bmax <= hi).all(), (bmin, bmax)
+fmin, fmax = extent(sys.argv[2])
+assert (fmin < lo).any() or (fmax > hi).any(), (fmin, fmax)
+PY
+result "excite: the excitation stays within the strokes (and leaves them without)" $?
+
+cli_test_finish
