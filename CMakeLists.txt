@@ -53,6 +53,8 @@ find_package(fmt REQUIRED)
 find_package(nlohmann_json 3.9 REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(NLopt REQUIRED)
+# pagmo's NSGA-II for the design study (study/design); libpagmo-dev.
+find_package(pagmo REQUIRED)
 find_package(Threads REQUIRED)
 # MuJoCo (Debian: libmujoco-dev) for `cpmsim validate` and `--plant mujoco`; export-mjcf needs none.
 find_package(mujoco QUIET)
@@ -133,6 +135,7 @@ add_library(cpmsim
   src/study/progress.cpp
   src/study/feasibility.cpp
   src/study/workspace.cpp
+  src/study/design.cpp
   src/study/retime.cpp
   src/study/size.cpp
   src/study/stability.cpp
@@ -158,7 +161,7 @@ add_library(cpmsim
 add_library(cpmsim::cpmsim ALIAS cpmsim)
 target_link_libraries(cpmsim
   PUBLIC cpmsim::core nlohmann_json::nlohmann_json
-  PRIVATE fmt::fmt tomlplusplus::tomlplusplus NLopt::nlopt Threads::Threads)
+  PRIVATE fmt::fmt tomlplusplus::tomlplusplus NLopt::nlopt Pagmo::pagmo Threads::Threads)
 if(CPMSIM_WITH_MUJOCO)
   if(NOT mujoco_FOUND)
     message(FATAL_ERROR "CPMSIM_WITH_MUJOCO=ON but MuJoCo was not found (apt-get install libmujoco-dev)")

@@ -462,6 +462,38 @@ int main(int argc, char** argv) {
                    "controller.kp, ...");
   keys->add_option("--json", ke.json, "Write the keys as JSON");
 
+  DesignArgs de;
+  CLI::App* design = app.add_subcommand(
+      "design", "Multi-objective design of the robot's lengths and masses for the scenario's task "
+                "(NSGA-II): the Pareto front, and where the scenario's own design lies");
+  design->add_option("scenario", de.scenario, "Scenario file (TOML)")->required();
+  design->add_option("--vary", de.vary,
+                     "KEY=MIN:MAX, a design key and its range (repeatable): robot.L, robot.L1, "
+                     "robot.L2, robot.D [m], robot.m1 ... robot.m4 [kg]")
+      ->required();
+  design->add_option("--objectives", de.objectives,
+                     "Comma-separated: workspace_volume (max), peak_force (min), min_singularity "
+                     "(max), mass_condition (min), joint_force (min)")
+      ->required();
+  design->add_option("--generations", de.generations, "Generations")->capture_default_str();
+  design->add_option("--population", de.population, "Designs per generation (NSGA-II: a multiple of 4, >= 8)")
+      ->capture_default_str();
+  design->add_option("--seed", de.seed, "Seed of the search")->capture_default_str();
+  design->add_option("--threads", de.threads, "Worker threads (0 = all cores)")->capture_default_str();
+  design->add_option("--resolution", de.resolution, "Grid of the workspace volume [m]")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  design->add_option("--refine", de.refine, "Bisections of the volume's boundary cubes (0-6)")
+      ->capture_default_str();
+  design->add_option("--margin", de.margin,
+                     "Least |sin(th_i1 - th_i2)| of the usable workspace (default: "
+                     "robot.design_margin, else simulation.singularity_margin)");
+  design->add_option("--json", de.json, "Write the front and the scenario's design as JSON");
+  design->add_option("--csv", de.csv, "Write the front (and the scenario's design, last) as CSV");
+  design->add_option("--scenario-out", de.scenario_out,
+                     "Folder to write each front design's scenario to (front_000.toml, ...)");
+  add_set_option(design, de.set);
+
   ExportMjcfArgs mj;
   CLI::App* export_mjcf = app.add_subcommand(
       "export-mjcf", "MuJoCo model (MJCF) of the scenario's robot, at its start in its posture");
@@ -710,6 +742,7 @@ int main(int argc, char** argv) {
     if (*size) return run_size(sz);
     if (*postures) return run_postures(po);
     if (*workspace) return run_workspace(ws);
+    if (*design) return run_design(de);
     if (*keys) return run_keys(ke);
     if (*export_mjcf) return run_export_mjcf(mj);
     if (*validate) return run_validate(va);

@@ -776,4 +776,162 @@ int run_postures(const PosturesArgs& args) {
   return st.best >= 0 ? 0 : kNoSolution;
 }
 
+int run_design(const DesignArgs& args) {
+  const Scenario sc = load_scenario_with(args.scenario, args.set);
+  DesignOptions o;
+  for (const std::string& v : args.vary) o.vary.push_back(parse_design_variable(v));
+  {
+    std::size_t start = 0;
+    while (start <= args.objectives.size()) {
+      const std::size_t comma = std::min(args.objectives.find(',', start), args.objectives.size());
+      const std::string name = args.objectives.substr(start, comma - start);
+      if (!name.empty()) o.objectives.push_back(design_objective_from_name(name, "--objectives"));
+      start = comma + 1;
+    }
+  }
+  o.generations = args.generations;
+  o.population = args.population;
+  o.seed = args.seed;
+  o.resolution = args.resolution;
+  o.refine = args.refine;
+  o.margin = args.margin;
+  if (!args.json.empty()) check_output_path(args.json);
+  if (!args.csv.empty()) check_output_path(args.csv);
+  namespace fs = std::filesystem;
+  if (!args.scenario_out.empty()) {
+    const fs::path dir(args.scenario_out);
+    std::error_code ec;
+    if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
+      throw InputError(fmt::format("--scenario-out {}: is a file; expected a folder for the front's "
+                                   "scenarios",
+                                   args.scenario_out),
+                       "--scenario-out");
+    }
+    const fs::path parent = fs::absolute(dir).parent_path();
+    if (!fs::is_directory(parent, ec)) {
+      throw InputError(fmt::format("--scenario-out {}: the folder {} does not exist", args.scenario_out,
+                                   parent.string()),
+                       "--scenario-out");
+    }
+  }
+  const BatchOptions batch = interruptible(args.threads);
+  o.threads = batch.threads;
+  o.cancel = batch.cancel;
+  o.progress = true;
+  const DesignResult r = optimise_design(sc, o);
+  if (r.cancelled) {
+    fmt::print(stderr, "design: interrupted after {} of {} generations; nothing written\n",
+               r.generations, o.generations);
+    return cancelled_code();
+  }
+  const auto sense = [](DesignObjective d) { return design_objective_maximised(d) ? "max" : "min"; };
+  std::string objectives;
+  for (DesignObjective d : o.objectives) {
+    objectives += fmt::format("{}{} ({})", objectives.empty() ? "" : ", ", design_objective_name(d), sense(d));
+  }
+  fmt::print(summary(),
+             "{}: design of {} key(s) for the {} path, objectives {}; {} {} x {} generations, "
+             "seed {}, {} evaluations; the path inside the usable workspace at |sin| >= {:g}\n\n",
+             sc.source, o.vary.size(), sc.trajectory.type_name(), objectives,
+             o.objectives.size() >= 2 ? "NSGA-II" : "PSO", o.population, r.generations, o.seed,
+             r.evaluations, r.margin);
+  // The front as a table: the keys, then the objectives.
+  std::string head;
+  for (const DesignVariable& v : o.vary) head += fmt::format("{:>12}", v.key.substr(6));
+  for (DesignObjective d : o.objectives) head += fmt::format("{:>18}", design_objective_name(d));
+  fmt::print(summary(), "  front: {} non-dominated design(s)\n  {:>8}{}\n", r.front.size(), "", head);
+  const auto row = [&](const DesignEvaluation& e) {
+    std::string line;
+    for (double x : e.x) line += fmt::format("{:12.5g}", x);
+    for (double v : e.objectives) line += fmt::format("{:18.6g}", v);
+    return line;
+  };
+  for (std::size_t i = 0; i < r.front.size(); ++i) {
+    fmt::print(summary(), "  {:>8}{}\n", fmt::format("#{}", i), row(r.front[i]));
+  }
+  if (r.baseline.feasible) {
+    fmt::print(summary(), "  {:>8}{}\n  the scenario's design: {}\n", "scenario", row(r.baseline),
+               r.baseline_dominated_by > 0
+                   ? fmt::format("dominated by {} front design(s)", r.baseline_dominated_by)
+                   : std::string("on the front (no front design dominates it)"));
+  } else {
+    fmt::print(summary(),
+               "  the scenario's design: infeasible ({:.1f}% of the path outside the usable "
+               "workspace)\n",
+               100.0 * r.baseline.violation);
+  }
+  using nlohmann::json;
+  const auto number = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  const auto member = [&](const DesignEvaluation& e) {
+    json d = json::object(), f = json::object();
+    for (std::size_t i = 0; i < o.vary.size(); ++i) d[o.vary[i].key] = e.x[i];
+    for (std::size_t k = 0; k < o.objectives.size(); ++k) {
+      f[design_objective_name(o.objectives[k])] = number(e.objectives[k]);
+    }
+    return json{{"design", d}, {"objectives", f}, {"feasible", e.feasible}, {"violation", e.violation}};
+  };
+  json j;
+  j["schema"] = "cpmsim-design/1";
+  j["scenario"] = scenario_to_json(sc);
+  json vary = json::array();
+  for (const DesignVariable& v : o.vary) vary.push_back({{"key", v.key}, {"min", v.min}, {"max", v.max}});
+  j["vary"] = vary;
+  json objs = json::array();
+  for (DesignObjective d : o.objectives) objs.push_back({{"name", design_objective_name(d)}, {"sense", sense(d)}});
+  j["objectives"] = objs;
+  j["algorithm"] = o.objectives.size() >= 2 ? "nsga2" : "pso_gen";
+  j["population"] = o.population;
+  j["generations"] = r.generations;
+  j["seed"] = o.seed;
+  j["evaluations"] = r.evaluations;
+  j["margin"] = r.margin;
+  j["resolution"] = o.resolution;
+  j["refine"] = o.refine;
+  json front = json::array();
+  for (const DesignEvaluation& e : r.front) front.push_back(member(e));
+  j["front"] = front;
+  json base = member(r.baseline);
+  base["dominated_by"] = r.baseline_dominated_by;
+  base["on_front"] = r.baseline.feasible && r.baseline_dominated_by == 0;
+  j["baseline"] = base;
+  j["warnings"] = trajectory_warnings(sc.trajectory);
+  std::vector<std::pair<fs::path, std::string>> files;
+  if (!args.json.empty()) files.emplace_back(args.json, stamped(j).dump(2) + "\n");
+  if (!args.csv.empty()) {
+    std::string csv = "member";
+    for (const DesignVariable& v : o.vary) csv += "," + v.key;
+    for (DesignObjective d : o.objectives) csv += std::string(",") + design_objective_name(d);
+    csv += ",feasible\n";
+    const auto line = [&](const std::string& name, const DesignEvaluation& e) {
+      std::string l = name;
+      for (double x : e.x) l += fmt::format(",{:.17g}", x);
+      for (double v : e.objectives) l += std::isfinite(v) ? fmt::format(",{:.17g}", v) : std::string(",nan");
+      return l + (e.feasible ? ",1\n" : ",0\n");
+    };
+    for (std::size_t i = 0; i < r.front.size(); ++i) csv += line(fmt::format("front_{:03d}", i), r.front[i]);
+    csv += line("scenario", r.baseline);
+    files.emplace_back(args.csv, csv);
+  }
+  if (!args.scenario_out.empty()) {
+    std::error_code ec;
+    fs::create_directory(args.scenario_out, ec);
+    if (ec) {
+      throw InputError(fmt::format("--scenario-out {}: cannot create the folder ({})", args.scenario_out,
+                                   ec.message()),
+                       "--scenario-out");
+    }
+    for (std::size_t i = 0; i < r.front.size(); ++i) {
+      std::string comment = fmt::format("# Written by cpmsim design from {}: front design #{}", sc.source, i);
+      for (std::size_t k = 0; k < o.objectives.size(); ++k) {
+        comment += fmt::format("{} {} = {:.6g}", k == 0 ? ";" : ",", design_objective_name(o.objectives[k]),
+                               r.front[i].objectives[k]);
+      }
+      files.emplace_back(fs::path(args.scenario_out) / fmt::format("front_{:03d}.toml", i),
+                         comment + "\n\n" + scenario_to_toml(design_scenario(sc, o.vary, r.front[i].x)));
+    }
+  }
+  write_files_atomic(files);
+  return r.front.empty() ? kNoSolution : kOk;
+}
+
 }  // namespace cpmsim::cli

@@ -98,6 +98,24 @@ struct WorkspaceArgs {
 };
 int run_workspace(const WorkspaceArgs& args);
 
+struct DesignArgs {
+  std::string scenario;
+  std::vector<std::string> set;   // --set KEY=VALUE overrides, in order
+  std::vector<std::string> vary;  // KEY=MIN:MAX
+  std::string objectives;         // comma-separated names
+  unsigned generations = 50;
+  unsigned population = 48;
+  std::uint64_t seed = 1;
+  unsigned threads = 0;
+  double resolution = 0.04;  // of the workspace volume [m]
+  int refine = 2;
+  std::optional<double> margin;
+  std::string json;
+  std::string csv;
+  std::string scenario_out;  // a folder: one scenario per front member
+};
+int run_design(const DesignArgs& args);
+
 struct PosturesArgs {
   std::string scenario;
   std::vector<std::string> set;  // --set KEY=VALUE overrides, in order

@@ -7,6 +7,8 @@ packages=(
   g++ make cmake
   libeigen3-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libfmt-dev
   libgtest-dev libnlopt-dev libbenchmark-dev
+  # pagmo's NSGA-II for cpmsim design (with its Boost and TBB).
+  libpagmo-dev
   # MuJoCo 2.2.2 (validate, --plant mujoco); its CMake config also needs qhull's headers and
   # OpenGL's (find_dependency(OpenGL)).
   libmujoco-dev libqhull-dev libgl-dev

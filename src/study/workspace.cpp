@@ -294,7 +294,12 @@ WorkspaceResult compute_workspace(const RobotParams& robot, double max_force,
             if (usable) out.units.estimate += cube_units;
           }
         }
-        if (!usable || !measure_point(model, margin, max_force, centre, data, p)) continue;
+        if (!usable) continue;
+        if (!options.measures) {
+          ++out.usable;
+          continue;
+        }
+        if (!measure_point(model, margin, max_force, centre, data, p)) continue;
         ++out.usable;
         out.extremes.add(p);
         if (options.keep_points) out.points.push_back(p);
@@ -328,7 +333,7 @@ WorkspaceResult compute_workspace(const RobotParams& robot, double max_force,
   r.volume_upper = static_cast<double>(total.inside + total.leaf_units) * unit;
   r.volume = static_cast<double>(total.inside + total.estimate) * unit;
   r.volume_error_bound = std::max(r.volume - r.volume_lower, r.volume_upper - r.volume);
-  if (r.usable_points > 0) {
+  if (r.usable_points > 0 && options.measures) {
     r.usable_min = extremes.usable_min;
     r.usable_max = extremes.usable_max;
     r.min_measure = extremes.min_measure;

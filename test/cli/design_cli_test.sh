@@ -156,4 +156,120 @@ assert (fmin < lo).any() or (fmax > hi).any(), (fmin, fmax)
 PY
 result "excite: the excitation stays within the strokes (and leaves them without)" $?
 
+# cpmsim design: the issue's search, small. The front is checked pairwise for dominance, and each
+# member's figures are reproduced from its written scenario by other commands: the volume by
+# `workspace` at the same grid (which exits 0: the path lies inside), the peak force by
+# `inverse-dynamics`'s CSV, and the scenario's own design is placed by counting here.
+DESIGN=(--vary robot.L1=0.35:0.65 --vary robot.L2=0.25:0.5 --objectives workspace_volume,peak_force
+        --population 12 --generations 4)
+run design "$SCN/paper_circle.toml" "${DESIGN[@]}" --threads 2 --json "$TMP/d.json" --csv "$TMP/d.csv" --scenario-out "$TMP/front"
+result "design of L1 and L2 for volume and peak force: exit 0" $RC
+run design "$SCN/paper_circle.toml" "${DESIGN[@]}" --threads 1 --json "$TMP/d1.json"
+json "$TMP/d.json" "d['front'] == json.load(open('$TMP/d1.json'))['front'] and d['baseline'] == json.load(open('$TMP/d1.json'))['baseline']"
+result "design: the same front on 1 and 2 threads" $?
+ok_members=0
+n=$("$PY" -c "import json; print(len(json.load(open('$TMP/d.json'))['front']))")
+for i in $(seq 0 $((n - 1))); do
+  f=$(printf "%s/front/front_%03d.toml" "$TMP" "$i")
+  "$BIN" workspace "$f" --resolution 0.04 --refine 2 --json "$TMP/m_ws.json" >/dev/null 2>&1 || continue
+  "$BIN" inverse-dynamics "$f" --csv "$TMP/m_id.csv" >/dev/null 2>&1 || continue
+  "$PY" - "$TMP/d.json" "$i" "$TMP/m_ws.json" "$TMP/m_id.csv" <<'PY' || continue
+import json, sys
+import numpy as np
+d = json.load(open(sys.argv[1]))
+m = d["front"][int(sys.argv[2])]
+ws = json.load(open(sys.argv[3]))
+F = np.genfromtxt(sys.argv[4], delimiter=",", names=True)
+peak = max(np.abs(F[c]).max() for c in ("F_x", "F_y", "F_z"))
+assert ws["volume"] == m["objectives"]["workspace_volume"], (ws["volume"], m)
+assert abs(peak - m["objectives"]["peak_force"]) <= 1e-12 * peak, (peak, m)
+assert ws["scenario"]["robot"]["L1"] == m["design"]["robot.L1"]
+PY
+  ok_members=$((ok_members + 1))
+done
+[ "$n" -ge 2 ] && [ "$ok_members" -eq "$n" ]
+result "design: every front member's volume and peak force reproduced by workspace and inverse-dynamics ($ok_members of $n)" $?
+"$PY" - "$TMP/d.json" "$TMP/d.csv" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+front = d["front"]
+def dominates(a, b):
+    # volume maximised, peak force minimised
+    ge = a["workspace_volume"] >= b["workspace_volume"] and a["peak_force"] <= b["peak_force"]
+    gt = a["workspace_volume"] > b["workspace_volume"] or a["peak_force"] < b["peak_force"]
+    return ge and gt
+objs = [m["objectives"] for m in front]
+for i, a in enumerate(objs):
+    for j, b in enumerate(objs):
+        assert i == j or not dominates(a, b), (a, b)
+for m in front:
+    assert m["feasible"] and 0.35 <= m["design"]["robot.L1"] <= 0.65 and 0.25 <= m["design"]["robot.L2"] <= 0.5
+base = d["baseline"]
+assert base["design"] == {"robot.L1": 0.5, "robot.L2": 0.373} and base["feasible"]
+count = sum(dominates(a, base["objectives"]) for a in objs)
+assert base["dominated_by"] == count and base["on_front"] == (count == 0), (base, count)
+rows = open(sys.argv[2]).read().splitlines()
+assert rows[0] == "member,robot.L1,robot.L2,workspace_volume,peak_force,feasible"
+assert len(rows) == len(front) + 2 and rows[-1].startswith("scenario,0.5,0.373,")
+PY
+result "design: the front is non-dominated pairwise, in its box, and the scenario's design placed by count" $?
+# The scenario's own figures, by the same commands on the paper's scenario.
+run workspace "$SCN/paper_circle.toml" --resolution 0.04 --refine 2 --json "$TMP/p_ws.json"
+run inverse-dynamics "$SCN/paper_circle.toml" --csv "$TMP/p_id.csv"
+"$PY" - "$TMP/d.json" "$TMP/p_ws.json" "$TMP/p_id.csv" <<'PY'
+import json, sys
+import numpy as np
+base = json.load(open(sys.argv[1]))["baseline"]["objectives"]
+F = np.genfromtxt(sys.argv[3], delimiter=",", names=True)
+assert json.load(open(sys.argv[2]))["volume"] == base["workspace_volume"]
+peak = max(np.abs(F[c]).max() for c in ("F_x", "F_y", "F_z"))
+assert abs(peak - base["peak_force"]) <= 1e-12 * peak
+PY
+result "design: the scenario's own volume and peak force are workspace's and inverse-dynamics'" $?
+
+# The path objectives: the least singularity measure and the joints' peak force of a member,
+# from inverse-dynamics --joint-forces (the norms of the nine joints' columns) and from the
+# closed form of |sin| along the circle.
+run design "$SCN/paper_circle.toml" --vary robot.L2=0.3:0.45 --objectives min_singularity,joint_force \
+  --population 8 --generations 2 --json "$TMP/j.json" --scenario-out "$TMP/jfront"
+result "design for the singularity margin and the joints' force: exit 0" $RC
+run inverse-dynamics "$TMP/jfront/front_000.toml" --joint-forces --csv "$TMP/j_id.csv"
+"$PY" - "$TMP/j.json" "$TMP/j_id.csv" <<'PY'
+import json, math, sys
+import numpy as np
+m = json.load(open(sys.argv[1]))["front"][0]
+F = np.genfromtxt(sys.argv[2], delimiter=",", names=True)
+peak = 0.0
+for j in ("A", "M", "B"):
+    for i in (1, 2, 3):
+        peak = max(peak, np.sqrt(F[f"F{j}{i}_x"] ** 2 + F[f"F{j}{i}_y"] ** 2 + F[f"F{j}{i}_z"] ** 2).max())
+assert abs(peak - m["objectives"]["joint_force"]) <= 1e-9 * peak, (peak, m)
+L, L1, D, L2 = 0.105, 0.5, 0.9144, m["design"]["robot.L2"]
+least = 2.0
+for t in F["t"]:
+    x, y, z = 0.425 + 0.175 * math.cos(math.pi / 2 * t), 0.425 + 0.175 * math.sin(math.pi / 2 * t), 0.3
+    for u, v in ((y - L, z), (z, x - L), (x, D - L - y)):
+        c = (u * u + v * v - L1 * L1 - L2 * L2) / (2 * L1 * L2)
+        least = min(least, math.sqrt(1 - c * c))
+assert abs(least - m["objectives"]["min_singularity"]) < 1e-9, (least, m)
+PY
+result "design: a member's joint force is inverse-dynamics --joint-forces', its margin the closed form's" $?
+
+# Refusals: exit 2, named.
+run design "$SCN/paper_circle.toml" --vary robot.X=1:2 --objectives peak_force
+rc_is 2 && has "$ERR" "--vary robot.X=1:2: the key is not a design key"
+result "design --vary of an unknown key: exit 2, named" $?
+run design "$SCN/paper_circle.toml" --vary robot.L1=0.6:0.4 --objectives peak_force
+rc_is 2 && has "$ERR" "the minimum must be below the maximum"
+result "design --vary with min > max: exit 2" $?
+run design "$SCN/paper_circle.toml" --vary robot.L1=0.4:0.6 --objectives speed
+rc_is 2 && has "$ERR" "--objectives speed: expected workspace_volume"
+result "design --objectives speed: exit 2, the valid names listed" $?
+run design "$SCN/paper_circle.toml" --vary robot.L1=0.4:0.6 --objectives peak_force,workspace_volume --population 10
+rc_is 2 && has "$ERR" "--population = 10: NSGA-II needs a multiple of 4"
+result "design --population 10: exit 2" $?
+run design "$SCN/robot_payload.toml" --vary robot.L1=0.4:0.6 --objectives peak_force --json "$TMP/no.json"
+rc_is 2 && has "$ERR" "[plant] has robot keys of its own" && absent "$TMP/no.json"
+result "design of a scenario whose [plant] has its own robot: exit 2, nothing written" $?
+
 cli_test_finish

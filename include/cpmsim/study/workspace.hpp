@@ -47,6 +47,9 @@ struct WorkspaceOptions {
   std::optional<double> margin;
   int refine = 3;            ///< bisections of the boundary cubes for the volume, 0 to 6
   bool keep_points = true;   ///< keep the measures of every usable grid point
+  /// Compute the measures at the usable grid points (false: the volume and the counts alone,
+  /// the extremes and points left empty; a design search needs no more).
+  bool measures = true;
   unsigned threads = 0;      ///< 0: one per hardware thread; the result does not depend on it
   /// Stops the computation when it becomes true (the result is then marked cancelled).
   const std::atomic<bool>* cancel = nullptr;
