@@ -860,58 +860,11 @@ int run_design(const DesignArgs& args) {
                "workspace)\n",
                100.0 * r.baseline.violation);
   }
-  using nlohmann::json;
-  const auto number = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
-  const auto member = [&](const DesignEvaluation& e) {
-    json d = json::object(), f = json::object();
-    for (std::size_t i = 0; i < o.vary.size(); ++i) d[o.vary[i].key] = e.x[i];
-    for (std::size_t k = 0; k < o.objectives.size(); ++k) {
-      f[design_objective_name(o.objectives[k])] = number(e.objectives[k]);
-    }
-    return json{{"design", d}, {"objectives", f}, {"feasible", e.feasible}, {"violation", e.violation}};
-  };
-  json j;
-  j["schema"] = "cpmsim-design/1";
-  j["scenario"] = scenario_to_json(sc);
-  json vary = json::array();
-  for (const DesignVariable& v : o.vary) vary.push_back({{"key", v.key}, {"min", v.min}, {"max", v.max}});
-  j["vary"] = vary;
-  json objs = json::array();
-  for (DesignObjective d : o.objectives) objs.push_back({{"name", design_objective_name(d)}, {"sense", sense(d)}});
-  j["objectives"] = objs;
-  j["algorithm"] = o.objectives.size() >= 2 ? "nsga2" : "pso_gen";
-  j["population"] = o.population;
-  j["generations"] = r.generations;
-  j["seed"] = o.seed;
-  j["evaluations"] = r.evaluations;
-  j["margin"] = r.margin;
-  j["resolution"] = o.resolution;
-  j["refine"] = o.refine;
-  json front = json::array();
-  for (const DesignEvaluation& e : r.front) front.push_back(member(e));
-  j["front"] = front;
-  json base = member(r.baseline);
-  base["dominated_by"] = r.baseline_dominated_by;
-  base["on_front"] = r.baseline.feasible && r.baseline_dominated_by == 0;
-  j["baseline"] = base;
+  nlohmann::json j = design_document(sc, o, r);
   j["warnings"] = trajectory_warnings(sc.trajectory);
   std::vector<std::pair<fs::path, std::string>> files;
   if (!args.json.empty()) files.emplace_back(args.json, stamped(j).dump(2) + "\n");
-  if (!args.csv.empty()) {
-    std::string csv = "member";
-    for (const DesignVariable& v : o.vary) csv += "," + v.key;
-    for (DesignObjective d : o.objectives) csv += std::string(",") + design_objective_name(d);
-    csv += ",feasible\n";
-    const auto line = [&](const std::string& name, const DesignEvaluation& e) {
-      std::string l = name;
-      for (double x : e.x) l += fmt::format(",{:.17g}", x);
-      for (double v : e.objectives) l += std::isfinite(v) ? fmt::format(",{:.17g}", v) : std::string(",nan");
-      return l + (e.feasible ? ",1\n" : ",0\n");
-    };
-    for (std::size_t i = 0; i < r.front.size(); ++i) csv += line(fmt::format("front_{:03d}", i), r.front[i]);
-    csv += line("scenario", r.baseline);
-    files.emplace_back(args.csv, csv);
-  }
+  if (!args.csv.empty()) files.emplace_back(args.csv, design_csv(o, r));
   if (!args.scenario_out.empty()) {
     std::error_code ec;
     fs::create_directory(args.scenario_out, ec);

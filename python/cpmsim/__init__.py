@@ -49,6 +49,7 @@ from ._core import (  # noqa: F401
     compare,
     Simulator,
     dynamics_terms,
+    design,
     export_mjcf,
     workspace,
     feasibility,
@@ -120,6 +121,7 @@ feasibility = _scenario_or_path(feasibility)
 retime = _scenario_or_path(retime)
 export_mjcf = _scenario_or_path(export_mjcf)
 workspace = _scenario_or_path(workspace)
+design = _scenario_or_path(design)
 size = _scenario_or_path(size)
 stability = _scenario_or_path(stability)
 
@@ -138,5 +140,5 @@ __all__ = [
     "export_mjcf", "feasibility", "forward_dynamics", "inverse_dynamics", "inverse_kinematics", "joint_forces",
     "compare", "load_scenario", "merge", "montecarlo", "paper_scenario", "parse_scenario", "postures",
     "results", "retime", "run_table3", "simulate", "size", "stability", "sweep", "table3", "tune",
-    "workspace",
+    "design", "workspace",
 ]

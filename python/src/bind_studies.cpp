@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <iterator>
 #include <cmath>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -322,6 +323,54 @@ py::dict workspace_py(const PyScenario& s, double resolution, std::optional<doub
   return d;
 }
 
+// `cpmsim design --json` as a dict; vary: {key: (min, max)}, objectives: a list of names or one
+// comma-separated string. "front_scenarios" holds each front member's Scenario.
+py::dict design_py(const PyScenario& s, const std::map<std::string, std::pair<double, double>>& vary,
+                   const py::object& objectives, unsigned generations, unsigned population,
+                   std::uint64_t seed, unsigned threads, double resolution, int refine,
+                   std::optional<double> margin) {
+  const Scenario& sc = s.scenario;
+  DesignOptions o;
+  for (const auto& [key, range] : vary) {
+    o.vary.push_back(parse_design_variable(fmt::format("{}={:.17g}:{:.17g}", key, range.first, range.second)));
+  }
+  std::vector<std::string> names;
+  if (py::isinstance<py::str>(objectives)) {
+    const std::string all = objectives.cast<std::string>();
+    std::size_t start = 0;
+    while (start <= all.size()) {
+      const std::size_t comma = std::min(all.find(',', start), all.size());
+      if (comma > start) names.push_back(all.substr(start, comma - start));
+      start = comma + 1;
+    }
+  } else {
+    names = objectives.cast<std::vector<std::string>>();
+  }
+  for (const std::string& n : names) o.objectives.push_back(design_objective_from_name(n, "objectives"));
+  o.generations = generations;
+  o.population = population;
+  o.seed = seed;
+  o.threads = threads;
+  o.resolution = resolution;
+  o.refine = refine;
+  o.margin = margin;
+  DesignResult r;
+  {
+    py::gil_scoped_release release;
+    r = optimise_design(sc, o);
+  }
+  nlohmann::json j = design_document(sc, o, r);
+  j["warnings"] = trajectory_warnings(sc.trajectory);
+  py::dict d(json_to_python(j));
+  py::list scenarios;
+  for (std::size_t i = 0; i < r.front.size(); ++i) {
+    scenarios.append(make_scenario(scenario_to_toml(design_scenario(sc, o.vary, r.front[i].x)),
+                                   fmt::format("<design front {} of {}>", i, s.source)));
+  }
+  d["front_scenarios"] = scenarios;
+  return d;
+}
+
 // cpmsim export-mjcf's text: the scenario's robot at its start in its posture, with the same
 // options and defaults as the command's.
 std::string export_mjcf_py(const PyScenario& s, const std::string& link2, const std::string& integrator,
@@ -352,6 +401,15 @@ std::string export_mjcf_py(const PyScenario& s, const std::string& link2, const 
 }  // namespace
 
 void bind_studies(py::module_& m) {
+  m.def("design", &design_py, py::arg("scenario"), py::arg("vary"), py::arg("objectives"),
+        py::arg("generations") = 50, py::arg("population") = 48, py::arg("seed") = 1,
+        py::arg("threads") = 0, py::arg("resolution") = 0.04, py::arg("refine") = 2,
+        py::arg("margin") = py::none(),
+        "Multi-objective design of the robot for the scenario's task, as `cpmsim design --json` "
+        "(docs/design.md): vary {key: (min, max)} over robot.L, L1, L2, D, m1-m4; objectives "
+        "names (workspace_volume, peak_force, min_singularity, mass_condition, joint_force) as a "
+        "list or a comma-separated string. 'front' holds the non-dominated designs, 'baseline' "
+        "the scenario's own with 'dominated_by'; 'front_scenarios' each front design's Scenario.");
   m.def("workspace", &workspace_py, py::arg("scenario"), py::arg("resolution") = 0.02,
         py::arg("margin") = py::none(), py::arg("refine") = 3, py::arg("robot") = "plant",
         py::arg("threads") = 0, py::arg("points") = true, py::arg("path_samples") = 400,

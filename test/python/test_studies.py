@@ -162,3 +162,23 @@ def test_workspace_is_the_cli_json_and_csv(cli_json, source_dir, tmp_path):
     assert "points" not in cpmsim.workspace(path, resolution=0.1, points=False)
     with pytest.raises(cpmsim.InputError, match="resolution"):
         cpmsim.workspace(path, resolution=0.0)
+
+
+def test_design_is_the_cli_json(cli_json, source_dir):
+    path = source_dir / "scenarios/paper_circle.toml"
+    py = cpmsim.design(path, vary={"robot.L1": (0.35, 0.65), "robot.L2": (0.25, 0.5)},
+                       objectives=["workspace_volume", "peak_force"], population=8, generations=2)
+    scenarios = py.pop("front_scenarios")
+    cli = cli_json("design", str(path), "--vary", "robot.L1=0.35:0.65", "--vary", "robot.L2=0.25:0.5",
+                   "--objectives", "workspace_volume,peak_force", "--population", "8",
+                   "--generations", "2")
+    assert py == cli
+    # Each front member's Scenario has the member's lengths, and its volume is workspace()'s.
+    assert len(scenarios) == len(py["front"]) >= 1
+    for s, m in zip(scenarios, py["front"]):
+        robot = s.to_dict()["robot"]
+        assert (robot["L1"], robot["L2"]) == (m["design"]["robot.L1"], m["design"]["robot.L2"])
+    w = cpmsim.workspace(scenarios[0], resolution=0.04, refine=2, points=False)
+    assert w["volume"] == py["front"][0]["objectives"]["workspace_volume"]
+    with pytest.raises(cpmsim.InputError, match="objectives speed"):
+        cpmsim.design(path, vary={"robot.L1": (0.4, 0.6)}, objectives="speed")

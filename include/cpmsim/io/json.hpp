@@ -42,6 +42,7 @@ inline constexpr const char* retime = "cpmsim-retime/1";
 inline constexpr const char* size = "cpmsim-size/1";
 inline constexpr const char* keys = "cpmsim-keys/1";
 inline constexpr const char* workspace = "cpmsim-workspace/1";
+inline constexpr const char* design = "cpmsim-design/1";
 }  // namespace json_schema
 
 /// [x, y, z]

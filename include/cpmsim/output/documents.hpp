@@ -22,6 +22,7 @@
 #include "cpmsim/study/size.hpp"
 #include "cpmsim/study/stability.hpp"
 #include "cpmsim/study/tuning.hpp"
+#include "cpmsim/study/design.hpp"
 #include "cpmsim/study/workspace.hpp"
 
 namespace cpmsim {
@@ -89,6 +90,17 @@ nlohmann::json workspace_document(const Scenario& scenario, const WorkspaceResul
 /// min_measure, min_limb (1 to 3), mass_condition, K_x, K_y, K_z [N], force_capability [m/s^2]
 /// ("inf" without a force limit); every number with 17 significant digits.
 std::string workspace_csv(const WorkspaceResult& result);
+
+/// `design --json` without its "warnings" (the caller's): the varied keys and their ranges, the
+/// objectives and their sense, the search's settings and counts, the front (each member's
+/// "design" {key: value}, "objectives" {name: value}, "feasible", "violation") and the
+/// scenario's own design ("baseline", with "dominated_by" and "on_front").
+nlohmann::json design_document(const Scenario& scenario, const DesignOptions& options,
+                               const DesignResult& result);
+
+/// `design --csv`: "member" (front_000, ..., then "scenario" for the scenario's design), the
+/// varied keys, the objectives, "feasible" (1 or 0); 17 significant digits, NaN as "nan".
+std::string design_csv(const DesignOptions& options, const DesignResult& result);
 
 /// The "plant" key of a study's document, set only when the plant is not the default one.
 void add_plant_if_not_default(nlohmann::json& document, const PlantSpec& plant);
