@@ -471,9 +471,10 @@ json report_data(const ReportInput& input) {
   return j;
 }
 
-std::string render_report(const ReportInput& input, const fs::path& assets_dir) {
-  check_report_assets(assets_dir);
-  json data = report_data(input);
+namespace {
+
+// The page around `data`: the libraries of assets_dir, the page's script and style, all inlined.
+std::string render_page(const std::string& title, json data, const fs::path& assets_dir) {
   data["libraries"] = {{"three", package_version(assets_dir, "three")},
                        {"uplot", package_version(assets_dir, "uplot")}};
   const std::string three = read_text(assets_dir / kThreeJs);
@@ -488,7 +489,7 @@ std::string render_report(const ReportInput& input, const fs::path& assets_dir) 
   html += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
   html += "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n";
   html += fmt::format("<meta name=\"generator\" content=\"cpmsim {}\">\n", version());
-  html += "<title>" + html_escape(input.title) + "</title>\n";
+  html += "<title>" + html_escape(title) + "</title>\n";
   html += "<style>\n" + style_safe(uplot_css) + "\n</style>\n";
   html += "<style>\n" + style_safe(detail::report_page_style()) + "\n</style>\n";
   html += "</head>\n<body>\n";
@@ -502,6 +503,174 @@ std::string render_report(const ReportInput& input, const fs::path& assets_dir) 
   html += "<script>\n" + script_safe(detail::report_page_script()) + "\n</script>\n";
   html += "</body>\n</html>\n";
   return html;
+}
+
+// The robot's geometry as the scenario file has it (report_data's "robot").
+json robot_json(const RobotParams& robot) {
+  Scenario sc;
+  sc.robot = robot;
+  return scenario_to_json(sc)["robot"];
+}
+
+// Grid index of a usable point along axis a: q = box_min + h (i, j, k) + h / 2 exactly (the
+// arithmetic of compute_workspace), or -1 when q is not such a centre.
+std::int64_t grid_index(const WorkspaceResult& w, const Eigen::Vector3d& q, int a) {
+  const double h = w.resolution;
+  const double guess = std::round((q[a] - w.box_min[a]) / h - 0.5);
+  if (!(guess >= 0.0 && guess < static_cast<double>(w.cells[static_cast<std::size_t>(a)]))) return -1;
+  const double lo = w.box_min[a] + h * guess;
+  return lo + 0.5 * h == q[a] ? static_cast<std::int64_t>(guess) : -1;
+}
+
+json workspace_points_json(const WorkspaceResult& w) {
+  const WorkspacePoints& p = w.points;
+  const std::size_t n = p.size();
+  // Runs of consecutive cubes along x: a new run wherever the next point is not the next cube.
+  std::vector<double> ri, rj, rk, rn;
+  std::int64_t prev = -1;  // flat index i + nx (j + ny k) of the previous point
+  for (std::size_t m = 0; m < n; ++m) {
+    std::int64_t idx[3];
+    for (int a = 0; a < 3; ++a) {
+      idx[a] = grid_index(w, p.q[m], a);
+      if (idx[a] < 0) {
+        throw InputError(fmt::format(
+            "workspace report: point {} ({}, {}, {}) m is not the centre of a cube of the grid "
+            "(box_min ({}, {}, {}) m, resolution {} m)",
+            m, p.q[m].x(), p.q[m].y(), p.q[m].z(), w.box_min.x(), w.box_min.y(), w.box_min.z(),
+            w.resolution));
+      }
+    }
+    const std::int64_t flat = idx[0] + w.cells[0] * (idx[1] + w.cells[1] * idx[2]);
+    if (flat <= prev) {
+      throw InputError(fmt::format("workspace report: point {} is out of grid order (x fastest, "
+                                   "then y, then z)",
+                                   m));
+    }
+    if (flat == prev + 1 && idx[0] > 0) {
+      rn.back() += 1.0;
+    } else {
+      ri.push_back(static_cast<double>(idx[0]));
+      rj.push_back(static_cast<double>(idx[1]));
+      rk.push_back(static_cast<double>(idx[2]));
+      rn.push_back(1.0);
+    }
+    prev = flat;
+  }
+  json j;
+  j["n"] = n;
+  // Grid indices and lengths below 2^24 are exact as float32; a longer axis is refused by
+  // compute_workspace's limit on the cubes (2e9 in all) only together with short other axes.
+  for (int a = 0; a < 3; ++a) {
+    if (w.cells[static_cast<std::size_t>(a)] > (std::int64_t{1} << 24)) {
+      throw InputError(fmt::format("workspace report: {} cubes along {}: at most 2^24 can be "
+                                   "shown; use a coarser resolution",
+                                   w.cells[static_cast<std::size_t>(a)], "xyz"[a]));
+    }
+  }
+  j["runs"] = {{"i", float32_column(ri)},
+               {"j", float32_column(rj)},
+               {"k", float32_column(rk)},
+               {"n", float32_column(rn)}};
+  j["min_measure"] = float32_column(p.min_measure);
+  j["min_limb"] = float32_column(gather(n, [&](std::size_t m) { return double(p.min_limb[m] + 1); }));
+  j["mass_condition"] = float32_column(p.mass_condition);
+  const char* axis[3] = {"x", "y", "z"};
+  for (int i = 0; i < 3; ++i) {
+    j[fmt::format("K_{}", axis[i])] =
+        float32_column(gather(n, [&](std::size_t m) { return p.holding_force[m][i]; }));
+  }
+  j["force_capability"] = float32_column(p.force_capability);
+  return j;
+}
+
+json workspace_figures_json(const WorkspaceResult& w) {
+  const bool any = w.usable_points > 0;
+  const auto extreme = [&](const WorkspaceExtreme& e) {
+    return any ? json{{"value", finite_or_null(e.value)}, {"q", vec_json(e.q)}} : json(nullptr);
+  };
+  json j;
+  j["resolution"] = w.resolution;
+  j["margin"] = w.margin;
+  j["refine"] = w.refine;
+  j["max_force"] = finite_or_null(w.max_force);
+  j["box"] = {{"min", vec_json(w.box_min)}, {"max", vec_json(w.box_max)}, {"volume", w.box_volume}};
+  j["cells"] = w.cells;
+  j["grid_points"] = w.grid_points;
+  j["usable_points"] = w.usable_points;
+  j["inside_cells"] = w.inside_cells;
+  j["boundary_cells"] = w.boundary_cells;
+  j["boundary_leaves"] = w.boundary_leaves;
+  j["volume"] = w.volume;
+  j["volume_lower"] = w.volume_lower;
+  j["volume_upper"] = w.volume_upper;
+  j["volume_error_bound"] = w.volume_error_bound;
+  j["usable_extent"] = any ? json{{"min", vec_json(w.usable_min)}, {"max", vec_json(w.usable_max)}}
+                           : json(nullptr);
+  j["min_measure"] = extreme(w.min_measure);
+  j["max_mass_condition"] = extreme(w.max_mass_condition);
+  j["max_holding_force"] = extreme(w.max_holding_force);
+  j["min_force_capability"] = extreme(w.min_force_capability);
+  return j;
+}
+
+json workspace_path_json(const WorkspacePathCheck& path) {
+  json p;
+  p["inside"] = path.inside;
+  p["first_outside_time"] = path.inside ? json(nullptr) : json(path.first_outside_time);
+  p["first_outside_point"] = path.inside ? json(nullptr) : vec_json(path.first_outside_point);
+  p["min_singularity_measure"] = finite_or_null(path.min_singularity_measure);
+  p["min_singularity_limb"] =
+      path.min_singularity_limb >= 0 ? json(path.min_singularity_limb + 1) : json(nullptr);
+  p["min_singularity_time"] = path.min_singularity_time;
+  p["min_singularity_point"] = vec_json(path.min_singularity_point);
+  const std::vector<Eigen::Vector3d>& s = path.samples;
+  const char* axis[3] = {"x", "y", "z"};
+  json samples;
+  for (int i = 0; i < 3; ++i) {
+    samples[axis[i]] = float32_column(gather(s.size(), [&](std::size_t k) { return s[k][i]; }));
+  }
+  p["samples"] = std::move(samples);
+  return p;
+}
+
+}  // namespace
+
+std::string render_report(const ReportInput& input, const fs::path& assets_dir) {
+  check_report_assets(assets_dir);
+  return render_page(input.title, report_data(input), assets_dir);
+}
+
+json workspace_report_data(const WorkspaceReportInput& input) {
+  if (input.model == nullptr) throw InputError("workspace report: no model given");
+  if (input.workspace == nullptr) throw InputError("workspace report: no workspace given");
+  const WorkspaceResult& w = *input.workspace;
+  if (w.cancelled) {
+    throw InputError("workspace report: the workspace computation was cancelled; its figures are "
+                     "partial");
+  }
+  if (static_cast<std::int64_t>(w.points.size()) != w.usable_points) {
+    throw InputError(fmt::format("workspace report: the workspace has {} points for {} usable "
+                                 "ones; compute it with WorkspaceOptions::keep_points",
+                                 w.points.size(), w.usable_points));
+  }
+  json j;
+  j["schema"] = "cpmsim-workspace-report/1";
+  j["title"] = input.title;
+  j["description"] = input.description;
+  j["robot_label"] = input.robot_label;
+  j["model"] = model_json(*input.model);
+  j["robot"] = robot_json(input.model->params());
+  j["workspace"] = workspace_figures_json(w);
+  j["points"] = workspace_points_json(w);
+  j["path"] = input.path != nullptr ? workspace_path_json(*input.path) : json(nullptr);
+  j["tool_version"] = version();
+  j["command"] = input.command;
+  return j;
+}
+
+std::string render_workspace_report(const WorkspaceReportInput& input, const fs::path& assets_dir) {
+  check_report_assets(assets_dir);
+  return render_page(input.title, workspace_report_data(input), assets_dir);
 }
 
 }  // namespace cpmsim

@@ -1,5 +1,6 @@
 /* cpmsim HTML report: builds the page from the data embedded by src/output/report.cpp (schema
- * "cpmsim-report/2") with uPlot (plots) and three.js (3D views). Works from file:// without
+ * "cpmsim-report/2", or "cpmsim-workspace-report/1" for workspace --report) with uPlot (plots)
+ * and three.js (3D views). Works from file:// without
  * network. window.cpmsimReport exposes the data, the plots and the 3D views (the tests read it). */
 (function () {
   'use strict';
@@ -1844,7 +1845,586 @@
     );
   }
 
-  build();
+  // ---- workspace report (schema "cpmsim-workspace-report/1") -------------------------------------
+  // The usable workspace of workspace --report: its figures, slices of the grid coloured by a
+  // measure and its points in 3D. The points arrive as runs of consecutive cubes along x (grid
+  // index of the first, length) and per-point columns in grid order (report.hpp,
+  // workspace_report_data); they are rebuilt here with the arithmetic of compute_workspace, so
+  // that x, y, z are the very doubles of the CSV.
+
+  // Viridis at nine stops (matplotlib's), interpolated linearly in RGB: ordered in lightness,
+  // readable in grey and by the colour-blind.
+  const VIRIDIS = ['#440154', '#472d7b', '#3b528b', '#2c728e', '#21918c', '#28ae80', '#5ec962', '#addc30', '#fde725']
+    .map((c) => [1, 3, 5].map((i) => parseInt(c.slice(i, i + 2), 16)));
+  const NOT_USABLE = '#e5e7eb';
+  const NO_VALUE = '#9ca3af';
+  const PATH_COLOR = '#111827';
+  const OUTSIDE_COLOR = '#dc2626';
+
+  function viridis(t) {
+    const s = Math.max(0, Math.min(1, t)) * (VIRIDIS.length - 1);
+    const i = Math.min(VIRIDIS.length - 2, Math.floor(s));
+    const f = s - i;
+    return VIRIDIS[i].map((c, k) => Math.round(c + f * (VIRIDIS[i + 1][k] - c)));
+  }
+
+  // The usable points: x, y, z and the CSV's columns, plus each point's grid index (gi, gj, gk).
+  function workspacePoints() {
+    const P = D.points;
+    const W = D.workspace;
+    const h = W.resolution;
+    const b = W.box.min;
+    const n = P.n;
+    const pts = { n, x: new Array(n), y: new Array(n), z: new Array(n), gi: new Int32Array(n), gj: new Int32Array(n), gk: new Int32Array(n) };
+    let m = 0;
+    const runs = P.runs;
+    for (let r = 0; r < runs.n.length; r++) {
+      const j = runs.j[r];
+      const k = runs.k[r];
+      const yv = b[1] + h * j + 0.5 * h;
+      const zv = b[2] + h * k + 0.5 * h;
+      for (let t = 0; t < runs.n[r]; t++, m++) {
+        const i = runs.i[r] + t;
+        pts.x[m] = b[0] + h * i + 0.5 * h;
+        pts.y[m] = yv;
+        pts.z[m] = zv;
+        pts.gi[m] = i;
+        pts.gj[m] = j;
+        pts.gk[m] = k;
+      }
+    }
+    if (m !== n) throw new Error(`workspace points: the runs hold ${m} points, the columns ${n}`);
+    for (const c of ['min_measure', 'min_limb', 'mass_condition', 'K_x', 'K_y', 'K_z', 'force_capability']) {
+      if (P[c].length !== n) throw new Error(`workspace points: column ${c} has ${P[c].length} values for ${n} points`);
+      pts[c] = P[c];
+    }
+    pts.max_abs_K = pts.K_x.map((v, k) => Math.max(Math.abs(v), Math.abs(pts.K_y[k]), Math.abs(pts.K_z[k])));
+    return pts;
+  }
+
+  // The measures a slice and the 3D view can be coloured by: key of the point column, label,
+  // unit, log scale (cond(M) spans decades near the singular surfaces).
+  function workspaceMeasures(pts) {
+    const all = [
+      { key: 'min_measure', label: 'least singularity measure min_i |sin(th_i1 − th_i2)|', unit: '' },
+      { key: 'mass_condition', label: 'cond(M), λmax / λmin of the mass matrix', unit: '', log: true },
+      { key: 'max_abs_K', label: 'max_i |K_i|, the force holding the platform at rest', unit: 'N' },
+      { key: 'force_capability', label: 'force capability, the acceleration the actuators give in every direction', unit: 'm/s²' },
+    ];
+    const out = [];
+    for (const m of all) {
+      let lo = Infinity;
+      let hi = -Infinity;
+      for (const v of pts[m.key]) {
+        if (v == null || !Number.isFinite(v) || (m.log && !(v > 0))) continue;
+        if (v < lo) lo = v;
+        if (v > hi) hi = v;
+      }
+      if (!(lo <= hi)) continue; // no finite value (no force limit: the capability is infinite)
+      const log = m.log && hi / lo > 10;
+      out.push(Object.assign({}, m, { lo, hi, log }));
+    }
+    return out;
+  }
+
+  // Position in [0, 1] of v on measure m's colour scale, or null where v has no colour.
+  function scaleOf(m, v) {
+    if (v == null || !Number.isFinite(v)) return null;
+    if (m.log) return v > 0 ? (m.hi > m.lo ? Math.log(v / m.lo) / Math.log(m.hi / m.lo) : 0.5) : null;
+    return m.hi > m.lo ? (v - m.lo) / (m.hi - m.lo) : 0.5;
+  }
+
+  // The three orientations of a slice: the axes drawn across and up, and the one held.
+  const PLANES = [
+    { id: 'xy', name: 'x-y plane at a chosen z', u: 0, v: 1, w: 2 },
+    { id: 'yz', name: 'y-z plane at a chosen x', u: 1, v: 2, w: 0 },
+    { id: 'zx', name: 'z-x plane at a chosen y', u: 2, v: 0, w: 1 },
+  ];
+  const GRID_INDEX = ['gi', 'gj', 'gk'];
+
+  // A colour bar for measure m: the scale's ends and middle, and the two greys.
+  function colourLegend(host, m) {
+    host.replaceChildren();
+    const W = 320;
+    const c = el('canvas', { width: W, height: 14, class: 'colour-bar', 'data-legend': m.key });
+    const ctx = c.getContext('2d');
+    for (let x = 0; x < W; x++) {
+      const [r, g, b] = viridis(x / (W - 1));
+      ctx.fillStyle = `rgb(${r},${g},${b})`;
+      ctx.fillRect(x, 0, 1, 14);
+    }
+    const at = (t) => (m.log ? m.lo * Math.pow(m.hi / m.lo, t) : m.lo + t * (m.hi - m.lo));
+    const unit = m.unit ? ` ${m.unit}` : '';
+    host.append(
+      el('span', { class: 'legend-end' }, fmt(at(0), 4)),
+      c,
+      el('span', { class: 'legend-end' }, fmt(at(1), 4) + unit),
+      el('span', { class: 'hint' }, `middle ${fmt(at(0.5), 4)}${m.log ? ' (log scale)' : ''}`),
+      el('span', {}, el('span', { class: 'swatch', style: `background:${NOT_USABLE}` }), 'not usable'),
+    );
+    if (m.key === 'force_capability') host.append(el('span', {}, el('span', { class: 'swatch', style: `background:${NO_VALUE}` }), 'no value'));
+  }
+
+  // Slices of the grid: every cube of the bounding box in the plane, the usable ones coloured
+  // by the chosen measure, the task path projected onto the plane.
+  class SliceView {
+    // hooks: onMeasure(m) after the measure changed, onDraw(plane, index) after every drawing.
+    constructor(parent, pts, measures, hooks) {
+      this.pts = pts;
+      this.measures = measures;
+      this.hooks = hooks || {};
+      const W = D.workspace;
+      this.cells = W.cells;
+      // Per orientation, the points bucketed by their index along the held axis (CSR).
+      this.buckets = [0, 1, 2].map((a) => {
+        const idx = pts[GRID_INDEX[a]];
+        const start = new Int32Array(W.cells[a] + 1);
+        for (let m = 0; m < pts.n; m++) start[idx[m] + 1]++;
+        for (let k = 0; k < W.cells[a]; k++) start[k + 1] += start[k];
+        const fill = start.slice(0, W.cells[a]);
+        const order = new Int32Array(pts.n);
+        for (let m = 0; m < pts.n; m++) order[fill[idx[m]]++] = m;
+        return { start, order };
+      });
+      this.state = { plane: 'xy', index: 0, measure: measures.length ? measures[0].key : null, path: true };
+      const controls = el('div', { class: 'controls' });
+      this.planeSelect = el('select', { 'data-control': 'slice-plane', 'aria-label': 'slice orientation' });
+      for (const p of PLANES) this.planeSelect.append(el('option', { value: p.id, text: p.name }));
+      this.planeSelect.addEventListener('change', () => this.setPlane(this.planeSelect.value));
+      this.slider = el('input', { type: 'range', min: 0, max: 0, step: 1, value: 0, 'data-control': 'slice-index', 'aria-label': 'slice position' });
+      this.slider.addEventListener('input', () => this.setIndex(Number(this.slider.value)));
+      this.measureSelect = el('select', { 'data-control': 'measure', 'aria-label': 'measure' });
+      for (const m of measures) this.measureSelect.append(el('option', { value: m.key, text: m.label }));
+      this.measureSelect.addEventListener('change', () => this.setMeasure(this.measureSelect.value));
+      this.label = el('span', { class: 'time' });
+      controls.append(el('label', {}, 'Slice ', this.planeSelect), this.slider, this.label, el('label', {}, 'Colour by ', this.measureSelect));
+      this.legend = el('div', { class: 'legend colour-legend' });
+      this.host = el('div', { class: 'slice-host', 'data-view': 'slice' });
+      this.canvas = el('canvas', { class: 'slice' });
+      this.tip = el('div', { class: 'slice-tip hint', text: 'Point at a cube for its values.' });
+      this.host.append(this.canvas);
+      parent.append(controls, this.legend, this.host, this.tip);
+      this.canvas.addEventListener('mousemove', (e) => this.hover(e));
+      this.observer = new ResizeObserver(() => {
+        if (Math.abs(this.host.clientWidth - (this.drawnWidth || 0)) > 1) this.draw();
+      });
+      this.observer.observe(this.host);
+    }
+
+    plane() {
+      return PLANES.find((p) => p.id === this.state.plane);
+    }
+
+    measure() {
+      return this.measures.find((m) => m.key === this.state.measure) || null;
+    }
+
+    // The slice through the task path (its mean along the held axis) or else through the middle
+    // of the usable points.
+    defaultIndex(p) {
+      const W = D.workspace;
+      const h = W.resolution;
+      const S = D.path && D.path.samples;
+      let c;
+      if (S && S.x.length) {
+        const col = S[AXES[p.w]];
+        c = col.reduce((a, b) => a + b, 0) / col.length;
+      } else if (W.usable_extent) {
+        c = (W.usable_extent.min[p.w] + W.usable_extent.max[p.w]) / 2;
+      } else {
+        c = (W.box.min[p.w] + W.box.max[p.w]) / 2;
+      }
+      const k = Math.floor((c - W.box.min[p.w]) / h);
+      return Math.max(0, Math.min(W.cells[p.w] - 1, k));
+    }
+
+    setPlane(id, index) {
+      this.state.plane = id;
+      this.planeSelect.value = id;
+      const p = this.plane();
+      this.slider.max = String(Math.max(0, this.cells[p.w] - 1));
+      this.setIndex(index == null ? this.defaultIndex(p) : index);
+    }
+
+    setIndex(k) {
+      const p = this.plane();
+      this.state.index = Math.max(0, Math.min(this.cells[p.w] - 1, Math.round(k)));
+      this.slider.value = String(this.state.index);
+      this.draw();
+    }
+
+    setMeasure(key) {
+      this.state.measure = key;
+      this.measureSelect.value = key;
+      colourLegend(this.legend, this.measure());
+      this.draw();
+      if (this.hooks.onMeasure) this.hooks.onMeasure(this.measure());
+    }
+
+    // Centre of slice k along axis a [m].
+    sliceValue(a, k) {
+      const W = D.workspace;
+      return W.box.min[a] + W.resolution * k + 0.5 * W.resolution;
+    }
+
+    draw() {
+      const p = this.plane();
+      const W = D.workspace;
+      const h = W.resolution;
+      const nu = this.cells[p.u];
+      const nv = this.cells[p.v];
+      const width = Math.max(300, this.host.clientWidth);
+      this.drawnWidth = this.host.clientWidth;
+      const ml = 60, mr = 16, mt = 12, mb = 44;
+      const cell = Math.max(1, Math.min((width - ml - mr) / Math.max(1, nu), 560 / Math.max(1, nv)));
+      const pw = cell * nu;
+      const ph = cell * nv;
+      const height = Math.ceil(ph + mt + mb);
+      const dpr = Math.min(2, window.devicePixelRatio || 1);
+      this.canvas.width = Math.round(width * dpr);
+      this.canvas.height = Math.round(height * dpr);
+      this.canvas.style.width = `${width}px`;
+      this.canvas.style.height = `${height}px`;
+      const ctx = this.canvas.getContext('2d');
+      ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
+      ctx.fillStyle = '#ffffff';
+      ctx.fillRect(0, 0, width, height);
+      const x0 = ml;
+      const y0 = mt + ph; // the plot's bottom: v grows upwards
+      ctx.fillStyle = NOT_USABLE;
+      ctx.fillRect(x0, mt, pw, ph);
+      const m = this.measure();
+      const { start, order } = this.buckets[p.w];
+      const k = this.state.index;
+      const gu = this.pts[GRID_INDEX[p.u]];
+      const gv = this.pts[GRID_INDEX[p.v]];
+      const values = m ? this.pts[m.key] : null;
+      this.lookup = new Int32Array(nu * nv).fill(-1);
+      let drawn = 0;
+      for (let s = start[k]; s < start[k + 1]; s++) {
+        const q = order[s];
+        const t = m ? scaleOf(m, values[q]) : null;
+        if (t == null) {
+          ctx.fillStyle = NO_VALUE;
+        } else {
+          const [r, g, b] = viridis(t);
+          ctx.fillStyle = `rgb(${r},${g},${b})`;
+        }
+        // Whole pixels where the cubes are a pixel or more, so that neighbours leave no seams.
+        const left = Math.round(x0 + gu[q] * cell);
+        const right = Math.round(x0 + (gu[q] + 1) * cell);
+        const top = Math.round(y0 - (gv[q] + 1) * cell);
+        const bottom = Math.round(y0 - gv[q] * cell);
+        ctx.fillRect(left, top, Math.max(1, right - left), Math.max(1, bottom - top));
+        this.lookup[gu[q] + nu * gv[q]] = q;
+        drawn++;
+      }
+      ctx.strokeStyle = '#6b7280';
+      ctx.lineWidth = 1;
+      ctx.strokeRect(x0 - 0.5, mt - 0.5, pw + 1, ph + 1);
+      // Ticks [m] along both axes.
+      const umin = W.box.min[p.u];
+      const vmin = W.box.min[p.v];
+      const toX = (u) => x0 + ((u - umin) / h) * cell;
+      const toY = (v) => y0 - ((v - vmin) / h) * cell;
+      ctx.fillStyle = '#374151';
+      ctx.font = '12px system-ui, sans-serif';
+      ctx.textAlign = 'center';
+      ctx.textBaseline = 'top';
+      // Ticks summed in floating point land a hair off zero (-5.55e-17): shown as 0.
+      const ticks = (lo, hi, count) => niceTicks(lo, hi, count).map((t) => (Math.abs(t) < 1e-9 * (hi - lo) ? 0 : t));
+      for (const u of ticks(umin, umin + nu * h, Math.max(2, Math.floor(pw / 90)))) {
+        ctx.fillRect(toX(u), y0, 1, 5);
+        ctx.fillText(fmt(u, 3), toX(u), y0 + 7);
+      }
+      ctx.fillText(`${AXES[p.u]} [m]`, x0 + pw / 2, y0 + 24);
+      ctx.textAlign = 'right';
+      ctx.textBaseline = 'middle';
+      for (const v of ticks(vmin, vmin + nv * h, Math.max(2, Math.floor(ph / 60)))) {
+        ctx.fillRect(x0 - 5, toY(v), 5, 1);
+        ctx.fillText(fmt(v, 3), x0 - 7, toY(v));
+      }
+      ctx.save();
+      ctx.translate(14, mt + ph / 2);
+      ctx.rotate(-Math.PI / 2);
+      ctx.textAlign = 'center';
+      ctx.fillText(`${AXES[p.v]} [m]`, 0, 0);
+      ctx.restore();
+      // The task path, projected orthogonally onto the plane.
+      const S = D.path && D.path.samples;
+      let pathPoints = 0;
+      if (this.state.path && S && S.x.length > 0) {
+        const U = S[AXES[p.u]];
+        const V = S[AXES[p.v]];
+        ctx.save();
+        ctx.beginPath();
+        ctx.rect(x0, mt, pw, ph);
+        ctx.clip();
+        ctx.strokeStyle = PATH_COLOR;
+        ctx.lineWidth = 2;
+        ctx.setLineDash([6, 4]);
+        ctx.beginPath();
+        U.forEach((u, i) => (i === 0 ? ctx.moveTo(toX(u), toY(V[i])) : ctx.lineTo(toX(u), toY(V[i]))));
+        ctx.stroke();
+        pathPoints = U.length;
+        if (!D.path.inside && D.path.first_outside_point) {
+          const q = D.path.first_outside_point;
+          ctx.setLineDash([]);
+          ctx.fillStyle = OUTSIDE_COLOR;
+          ctx.beginPath();
+          ctx.arc(toX(q[p.u]), toY(q[p.v]), 5, 0, 2 * Math.PI);
+          ctx.fill();
+        }
+        ctx.restore();
+      }
+      const value = this.sliceValue(p.w, k);
+      this.label.textContent = `${AXES[p.w]} = ${fmt(value, 4)} m (slice ${k + 1} of ${this.cells[p.w]}): ${drawn} usable of ${nu * nv} cubes`;
+      this.drawn = { plane: p.id, axis: AXES[p.w], index: k, value, cells: drawn, planeCells: nu * nv, nu, nv, cellPx: cell,
+        plot: [x0, mt, x0 + pw, mt + ph], width, height, measure: m ? m.key : null, pathPoints };
+      if (this.hooks.onDraw) this.hooks.onDraw(p, k);
+    }
+
+    // The values of the cube under the pointer.
+    hover(e) {
+      const d = this.drawn;
+      if (!d) return;
+      const r = this.canvas.getBoundingClientRect();
+      const cx = e.clientX - r.left;
+      const cy = e.clientY - r.top;
+      const u = Math.floor((cx - d.plot[0]) / d.cellPx);
+      const v = Math.floor((d.plot[3] - cy) / d.cellPx);
+      if (u < 0 || v < 0 || u >= d.nu || v >= d.nv) return;
+      const q = this.lookup[u + d.nu * v];
+      const P = this.pts;
+      if (q < 0) {
+        this.tip.textContent = 'Not usable here.';
+        return;
+      }
+      this.tip.textContent = `(${fmt(P.x[q], 4)}, ${fmt(P.y[q], 4)}, ${fmt(P.z[q], 4)}) m: least |sin| ${fmt(P.min_measure[q], 4)} (limb ${P.min_limb[q]}), ` +
+        `cond(M) ${fmt(P.mass_condition[q], 4)}, K = (${[P.K_x[q], P.K_y[q], P.K_z[q]].map((v) => fmt(v, 4)).join(', ')}) N, ` +
+        `force capability ${P.force_capability[q] == null ? '∞' : fmt(P.force_capability[q], 4) + ' m/s²'}`;
+    }
+  }
+
+  // The usable points in 3D, coloured as the slice, with the task path, the guide rods, the base
+  // frame and the current slice's outline.
+  class WorkspaceView {
+    constructor(parent, pts) {
+      this.pts = pts;
+      const W = D.workspace;
+      const m = D.model;
+      this.host = el('div', { class: 'view3d', 'data-view': 'workspace' });
+      parent.append(this.host);
+      const legend = el('div', { class: 'legend' });
+      const sw = (c) => el('span', { class: 'swatch', style: `background:${c}` });
+      legend.append(
+        el('span', {}, sw('#9ca3af'), 'guide rods'),
+        el('span', {}, sw(PATH_COLOR), 'task path'),
+        el('span', {}, sw('#f97316'), 'the slice shown above'),
+        el('span', {}, 'points coloured as the slice'),
+      );
+      parent.append(legend);
+      const box = new THREE.Box3();
+      const lo = W.usable_extent ? W.usable_extent.min : W.box.min;
+      const hi = W.usable_extent ? W.usable_extent.max : W.box.max;
+      box.expandByPoint(V3(lo));
+      box.expandByPoint(V3(hi));
+      const rods = m.limbs.map((limb) => {
+        const a = V3(limb.slider_origin);
+        const axis = V3(limb.slider_axis);
+        const b = a.clone().add(axis.clone().multiplyScalar(axis.dot(V3(hi)) + 0.15));
+        return [a, b];
+      });
+      const frame = box.clone();
+      for (const [a, b] of rods) frame.expandByPoint(a).expandByPoint(b);
+      frame.expandByPoint(new THREE.Vector3(0, 0, 0));
+      const size = frame.getSize(new THREE.Vector3()).length();
+      const up = gravityUp();
+      const target = box.getCenter(new THREE.Vector3());
+      this.stage = new Stage(this.host, target, size * 1.1, new THREE.Vector3(1.3, 1.6, 0).add(up.clone().multiplyScalar(1.0)));
+      const scene = this.stage.scene;
+      const rodMat = new THREE.MeshStandardMaterial({ color: 0x9ca3af, metalness: 0.3, roughness: 0.5 });
+      for (const [a, b] of rods) {
+        const rod = new THREE.Mesh(new THREE.CylinderGeometry(0.008, 0.008, 1, 16), rodMat);
+        placeCylinder(rod, a, b);
+        scene.add(rod);
+      }
+      const gridSize = Math.max(0.1, Math.ceil(Math.max(frame.max.x, frame.max.y) * 10) / 10);
+      addFrame(scene, [0, 0, 0], 0.2, { size: gridSize, step: 0.1, z: 0 });
+
+      const n = pts.n;
+      const pos = new Float32Array(3 * n);
+      for (let k = 0; k < n; k++) {
+        pos[3 * k] = pts.x[k];
+        pos[3 * k + 1] = pts.y[k];
+        pos[3 * k + 2] = pts.z[k];
+      }
+      const g = new THREE.BufferGeometry();
+      g.setAttribute('position', new THREE.BufferAttribute(pos, 3));
+      g.setAttribute('color', new THREE.BufferAttribute(new Float32Array(3 * n), 3));
+      this.points = new THREE.Points(g, new THREE.PointsMaterial({ size: 0.8 * W.resolution, vertexColors: true, sizeAttenuation: true }));
+      scene.add(this.points);
+
+      const S = D.path && D.path.samples;
+      if (S && S.x.length > 1) {
+        this.path = lineFrom(columnsToPoints(S.x, S.y, S.z), new THREE.LineBasicMaterial({ color: PATH_COLOR, depthTest: false }));
+        this.path.renderOrder = 5;
+        scene.add(this.path);
+      }
+      if (D.path && !D.path.inside && D.path.first_outside_point) {
+        const mark = new THREE.Mesh(new THREE.SphereGeometry(Math.max(0.006, 0.4 * W.resolution), 16, 12), new THREE.MeshBasicMaterial({ color: OUTSIDE_COLOR }));
+        mark.position.copy(V3(D.path.first_outside_point));
+        scene.add(mark);
+      }
+      this.outline = new THREE.LineLoop(new THREE.BufferGeometry(), new THREE.LineBasicMaterial({ color: 0xf97316 }));
+      scene.add(this.outline);
+      const tick = () => {
+        this.stage.renderIfNeeded();
+        requestAnimationFrame(tick);
+      };
+      requestAnimationFrame(tick);
+    }
+
+    colour(m) {
+      const c = this.points.geometry.getAttribute('color');
+      const values = m ? this.pts[m.key] : null;
+      const grey = [156 / 255, 163 / 255, 175 / 255];
+      for (let k = 0; k < this.pts.n; k++) {
+        const t = m ? scaleOf(m, values[k]) : null;
+        if (t == null) {
+          c.setXYZ(k, grey[0], grey[1], grey[2]);
+        } else {
+          const [r, g, b] = viridis(t);
+          c.setXYZ(k, r / 255, g / 255, b / 255);
+        }
+      }
+      c.needsUpdate = true;
+      this.stage.invalidate();
+    }
+
+    // The outline of the slice of axis `a` at index k: the box's rectangle in that plane.
+    showSlice(p, k) {
+      const W = D.workspace;
+      const w = W.box.min[p.w] + W.resolution * k + 0.5 * W.resolution;
+      const corner = (u, v) => {
+        const c = [0, 0, 0];
+        c[p.u] = u;
+        c[p.v] = v;
+        c[p.w] = w;
+        return c;
+      };
+      const [u0, u1] = [W.box.min[p.u], W.box.min[p.u] + W.cells[p.u] * W.resolution];
+      const [v0, v1] = [W.box.min[p.v], W.box.min[p.v] + W.cells[p.v] * W.resolution];
+      const arr = new Float32Array([...corner(u0, v0), ...corner(u1, v0), ...corner(u1, v1), ...corner(u0, v1)]);
+      this.outline.geometry.setAttribute('position', new THREE.BufferAttribute(arr, 3));
+      this.outline.geometry.computeBoundingSphere();
+      this.stage.invalidate();
+    }
+  }
+
+  // The headline figures: volume, grid, robot, extremes and the task path.
+  function workspaceFigures() {
+    const W = D.workspace;
+    const P = D.path;
+    const rb = D.robot;
+    const vec = (q) => `(${q.map((v) => fmt(v, 4)).join(', ')}) m`;
+    const rows = [
+      ['volume', `${fmt(W.volume, 6)} m³ ± ${fmt(W.volume_error_bound, 3)} m³`, 'volume'],
+      ['enclosure', `${fmt(W.volume_lower, 6)} m³ ≤ V ≤ ${fmt(W.volume_upper, 6)} m³ (${fmt(100 * W.volume / W.box.volume, 3)}% of the bounding box)`, 'enclosure'],
+      ['usable grid points', `${W.usable_points} of ${W.grid_points} (${W.cells.join(' × ')} cubes of ${fmt(W.resolution, 4)} m; boundary cubes bisected ${W.refine} times)`, 'usable_points'],
+      ['margin', `every limb's |sin(th_i1 − th_i2)| ≥ ${fmt(W.margin, 4)}`, 'margin'],
+      ['robot', `${D.robot_label ? D.robot_label + ': ' : ''}L = ${rb.L}, L1 = ${rb.L1}, L2 = ${rb.L2}, D = ${rb.D} m; posture (${rb.posture.join(', ')})` +
+        (rb.stroke ? `; strokes ${JSON.stringify(rb.stroke)} m` : '') + (W.max_force == null ? '; no force limit' : `; max_force ${fmt(W.max_force, 4)} N`), 'robot'],
+    ];
+    if (W.usable_extent) rows.push(['extent', AXES.map((a, i) => `${a} ∈ [${fmt(W.usable_extent.min[i], 4)}, ${fmt(W.usable_extent.max[i], 4)}]`).join(', ') + ' m', 'extent']);
+    const ext = [
+      ['min_measure', 'least singularity measure', ''],
+      ['max_mass_condition', 'largest cond(M)', ''],
+      ['max_holding_force', 'largest |K_i|', ' N'],
+      ['min_force_capability', 'least force capability', ' m/s²'],
+    ];
+    for (const [k, name, unit] of ext) {
+      const e = W[k];
+      if (e && e.value != null) rows.push([name, `${fmt(e.value, 4)}${unit} at ${vec(e.q)}`, k]);
+    }
+    if (P) {
+      rows.push(['task path', P.inside ? 'lies inside the usable workspace' : `LEAVES the usable workspace at t = ${fmt(P.first_outside_time, 5)} s, q_d = ${vec(P.first_outside_point)}`, 'path_inside']);
+      if (P.min_singularity_measure != null) {
+        rows.push(['least measure on the path', `${fmt(P.min_singularity_measure, 4)} (limb ${P.min_singularity_limb}) at t = ${fmt(P.min_singularity_time, 5)} s, ${vec(P.min_singularity_point)}`, 'path_min_measure']);
+      }
+    }
+    const table = el('table', { class: 'metrics figures', 'data-table': 'workspace-figures' });
+    const body = el('tbody');
+    for (const [name, text, key] of rows) body.append(el('tr', { 'data-figure': key }, el('th', { text: name }), el('td', { text })));
+    table.append(body);
+    return el('div', { class: 'table-wrap' }, table);
+  }
+
+  function buildWorkspace() {
+    const app = document.getElementById('app');
+    app.append(el('h1', { text: D.title }));
+    if (D.description) app.append(el('div', { class: 'subtitle', text: D.description }));
+    if (D.command) {
+      app.append(el('div', { class: 'subtitle', 'data-provenance': '' }, `cpmsim ${D.tool_version}: `, el('code', { text: D.command })));
+    }
+    const toc = el('nav', { class: 'toc' });
+    app.append(toc);
+    for (const [id, text] of [['figures', 'Figures'], ['slices', 'Slices'], ['workspace-3d', '3D view']]) toc.append(el('a', { href: '#' + id, text }));
+    if (D.path && !D.path.inside) {
+      app.append(el('div', { class: 'warning', text: `The task path leaves the usable workspace at t = ${fmt(D.path.first_outside_time, 5)} s (red dot on the slices and in 3D).` }));
+    }
+    const pts = workspacePoints();
+    const measures = workspaceMeasures(pts);
+    const fig = section('figures', 'The usable workspace',
+      'Usable: every limb reaches, every limb\'s singularity measure is at least the margin and every slider is within its stroke. ' +
+      'The volume is counted on the grid, each cube classified exactly and the boundary cubes bisected, so that the true volume lies in the enclosure.');
+    fig.append(workspaceFigures());
+    const sl = section('slices', 'Slices of the grid',
+      'One plane of cubes of the grid at a time, the usable ones coloured by the chosen measure (over all the usable points, so that slices compare), the rest grey; ' +
+      'the task path (dashed) projected onto the plane. Pick the orientation, move the slider through the grid, point at a cube for its values.');
+    const ws = { points: pts, measures: measures.map((m) => ({ key: m.key, lo: m.lo, hi: m.hi, log: m.log })) };
+    R.workspace = ws;
+    let view = null;
+    const slices = new SliceView(sl, pts, measures, {
+      onMeasure: (m) => view && view.colour(m),
+      onDraw: (p, k) => view && view.showSlice(p, k),
+    });
+    const v3 = section('workspace-3d', '3D view of the usable workspace',
+      'Every usable grid point, coloured as the slices; the task path as a line, the current slice outlined, the guide rods and the base frame. Drag to orbit, right-drag (or shift-drag) to pan, wheel to zoom.');
+    try {
+      view = new WorkspaceView(v3, pts);
+      view.colour(measures[0] || null);
+      ws.view3d = {
+        canvas: view.stage.renderer.domElement,
+        points: () => view.points.geometry.getAttribute('position').count,
+        drawnPoints: () => Math.min(view.points.geometry.drawRange.count, view.points.geometry.getAttribute('position').count),
+        positions: () => Array.from(view.points.geometry.getAttribute('position').array),
+        labels: () => view.stage.labelRects(),
+        glInfo: () => view.stage.glInfo(),
+      };
+    } catch (err) {
+      v3.append(el('div', { class: 'warning', text: `The 3D view could not be shown: ${err.message}` }));
+      console.error(err);
+    }
+    if (measures.length) colourLegend(slices.legend, measures[0]);
+    slices.setPlane('xy');
+    ws.slice = () => Object.assign({}, slices.drawn);
+    ws.setSlice = (plane, index) => {
+      slices.setPlane(plane, index);
+      return Object.assign({}, slices.drawn);
+    };
+    ws.setMeasure = (key) => slices.setMeasure(key);
+    ws.setPathShown = (on) => {
+      slices.state.path = on;
+      slices.draw();
+    };
+    ws.sliceCanvas = slices.canvas;
+    const libs = D.libraries || {};
+    app.append(el('footer', {}, `Written by cpmsim. 3D: three.js ${libs.three || ''} (MIT licence), inlined; the file needs no network.`));
+  }
+
+  if (String(D.schema).startsWith('cpmsim-workspace-report/')) buildWorkspace();
+  else build();
   // Ready once the plots and both 3D views have drawn (uPlot commits in a microtask, three.js
   // renders in the next animation frame).
   requestAnimationFrame(() => requestAnimationFrame(() => (R.ready = true)));

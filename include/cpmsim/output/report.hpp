@@ -6,7 +6,8 @@
 /// page's own script and style (compiled into the library) and the npm libraries uPlot and
 /// three.js, read from an assets folder (a node_modules folder made by `npm ci` in web/). The
 /// numeric columns are stored compactly (see report_data): the paper's four runs make a page of
-/// about 1.6 MB.
+/// about 1.6 MB. A workspace report (render_workspace_report) shows a usable workspace instead:
+/// its figures, slices of its grid and a 3D view of its points.
 /// Writing a report is separate from simulating: it reads finished results.
 
 #include <filesystem>
@@ -22,6 +23,7 @@
 #include "cpmsim/study/paper.hpp"
 #include "cpmsim/sim/simulation.hpp"
 #include "cpmsim/sim/trace_joint_forces.hpp"
+#include "cpmsim/study/workspace.hpp"
 #include "cpmsim/trajectory/trajectory.hpp"
 
 namespace cpmsim {
@@ -100,5 +102,38 @@ std::string render_report(const ReportInput& input, const std::filesystem::path&
 ///    difference key[k] - 2 key[k-1] + key[k-2] modulo 2^32 (keys before the first are 0),
 ///    zigzag-mapped (d << 1) ^ -(d >> 31) and written as an unsigned LEB128 varint.
 nlohmann::json report_data(const ReportInput& input);
+
+/// What a workspace report is about: one robot's usable workspace and, optionally, the task path
+/// in it.
+struct WorkspaceReportInput {
+  std::string title;        ///< page heading
+  std::string description;  ///< one line under the heading
+  std::string command;      ///< as ReportInput's
+  /// Which robot was measured, in words (e.g. "the plant's robot"); empty: not said.
+  std::string robot_label;
+  const Model* model = nullptr;  ///< the robot measured (drawn in 3D); must outlive the call
+  /// Computed with WorkspaceOptions::keep_points and not cancelled; must outlive the call.
+  const WorkspaceResult* workspace = nullptr;
+  /// The task path against the workspace (its samples drawn on the slices and in 3D); null: none.
+  const WorkspacePathCheck* path = nullptr;
+};
+
+/// The data embedded in a workspace report (schema "cpmsim-workspace-report/1"): "model" and
+/// "robot" as report_data's; "workspace": the figures of workspace --json (grid, volume and its
+/// enclosure, extremes); "points": the usable grid points, n of them in grid order, as columns
+/// (the layout of report_data) named as the CSV's (workspace_csv): their positions as "runs" of
+/// consecutive usable cubes along x, {"i", "j", "k"} the grid index of a run's first cube and
+/// "n" its length (the page rebuilds x = box_min.x + h i + h / 2 and so on, the doubles of
+/// compute_workspace), then "min_measure", "min_limb" (1-based), "mass_condition", "K_x",
+/// "K_y", "K_z" and "force_capability" (null where infinite); "path": null, or the path check
+/// with its samples as columns "x", "y", "z". Throws InputError without a model or a workspace,
+/// for a cancelled workspace, one without its points or points off its grid.
+nlohmann::json workspace_report_data(const WorkspaceReportInput& input);
+
+/// The workspace report as one HTML document: the headline figures, slices of the grid coloured
+/// by a measure and the workspace in 3D. Throws InputError for a missing asset and as
+/// workspace_report_data.
+std::string render_workspace_report(const WorkspaceReportInput& input,
+                                    const std::filesystem::path& assets_dir);
 
 }  // namespace cpmsim
