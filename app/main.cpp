@@ -435,6 +435,12 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   workspace->add_option("--json", ws.json, "Write the figures as JSON");
   workspace->add_option("--csv", ws.csv, "Write every usable grid point and its measures as CSV");
+  workspace->add_option("--report", ws.report,
+                        "Write an HTML report (figures, slices of the grid coloured by a measure, "
+                        "the workspace and the task path in 3D) to FILE.html");
+  workspace->add_option("--report-assets", ws.report_assets,
+                        "Folder of the report's npm libraries (default: $CPMSIM_REPORT_ASSETS, "
+                        "else the installed copy, else web/node_modules of the source tree)");
   add_plant_options(workspace, ws.plant, ws.link2);
   add_set_option(workspace, ws.set);
 

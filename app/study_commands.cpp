@@ -422,8 +422,8 @@ int run_retime(const RetimeArgs& args) {
 
 int run_workspace(const WorkspaceArgs& args) {
   const Scenario sc = with_plant(load_scenario_with(args.scenario, args.set), args.plant, args.link2);
-  const std::vector<std::pair<const char*, const std::string*>> outputs{{"--json", &args.json},
-                                                                        {"--csv", &args.csv}};
+  const std::vector<std::pair<const char*, const std::string*>> outputs{
+      {"--json", &args.json}, {"--csv", &args.csv}, {"--report", &args.report}};
   {
     namespace fs = std::filesystem;
     const auto same = [](const std::string& a, const std::string& b) {
@@ -439,16 +439,24 @@ int run_workspace(const WorkspaceArgs& args) {
                          option);
       }
     }
-    if (same(args.json, args.csv)) {
-      throw InputError(fmt::format("--json and --csv are both {}: give two files", args.json), "--csv");
+    for (std::size_t a = 0; a < outputs.size(); ++a) {
+      for (std::size_t b = a + 1; b < outputs.size(); ++b) {
+        if (same(*outputs[a].second, *outputs[b].second)) {
+          throw InputError(fmt::format("{} and {} are both {}: give two files", outputs[a].first,
+                                       outputs[b].first, *outputs[a].second),
+                           outputs[b].first);
+        }
+      }
     }
   }
+  // The assets are checked before the computation, which takes minutes at a fine resolution.
+  const std::filesystem::path assets = check_report(args.report, args.report_assets);
   const ForceRobot robot = force_robot_from_name(args.robot, "--robot");
   WorkspaceOptions options;
   options.resolution = args.resolution;
   options.margin = args.margin;
   options.refine = args.refine;
-  options.keep_points = !args.csv.empty();
+  options.keep_points = !args.csv.empty() || !args.report.empty();
   const BatchOptions batch = interruptible(args.threads);
   options.threads = batch.threads;
   options.cancel = batch.cancel;
@@ -457,7 +465,9 @@ int run_workspace(const WorkspaceArgs& args) {
     fmt::print(stderr, "workspace: interrupted; nothing written\n");
     return cancelled_code();
   }
-  const WorkspacePathCheck path = check_workspace_path(sc, w.margin, 2, robot);
+  // The report draws the task path: 400 samples show a circle smoothly; otherwise 2 suffice.
+  const WorkspacePathCheck path =
+      check_workspace_path(sc, w.margin, args.report.empty() ? 2 : 400, robot);
   const RobotParams& params = force_robot_params(sc, robot);
   fmt::print(summary(),
              "{}: usable workspace of {} (posture {}), |sin(th_i1 - th_i2)| >= {:g}{}\n",
@@ -516,6 +526,19 @@ int run_workspace(const WorkspaceArgs& args) {
   std::vector<std::pair<std::filesystem::path, std::string>> files;
   if (!args.json.empty()) files.emplace_back(args.json, stamped(j).dump(2) + "\n");
   if (!args.csv.empty()) files.emplace_back(args.csv, workspace_csv(w));
+  if (!args.report.empty()) {
+    const Model model(params);
+    WorkspaceReportInput report;
+    report.title = fmt::format("cpmsim workspace: {}", sc.source);
+    report.description = fmt::format("{}; {}", sc.source, describe(sc.plant, sc.simulation.dt));
+    report.command = recorded_command();
+    report.robot_label = robot == ForceRobot::plant ? "the plant's robot" : "the controller's model";
+    report.model = &model;
+    report.workspace = &w;
+    report.path = &path;
+    files.emplace_back(args.report, render_workspace_report(report, assets));
+  }
+  // All or nothing: a report that cannot be written leaves no JSON or CSV behind either.
   write_files_atomic(files);
   // A task that leaves the usable workspace is a study that found no solution, as feasibility's.
   return path.inside ? kOk : kNoSolution;

@@ -95,6 +95,8 @@ struct WorkspaceArgs {
   std::string csv;
   std::string plant;  // empty: the scenario's [plant]
   std::string link2;
+  std::string report;         // HTML report: figures, slices and the workspace in 3D
+  std::string report_assets;  // folder of the report's npm libraries (see report.hpp)
 };
 int run_workspace(const WorkspaceArgs& args);
 
