@@ -118,6 +118,12 @@ if(TARGET cpmsim_cli)
                    ${PROJECT_SOURCE_DIR})
   cpmsim_test_kind(cli study_cli)
   set_tests_properties(study_cli PROPERTIES TIMEOUT 300 COST 4)
+  # workspace --report: the assets checked first, all outputs or none, the data the CSV's rows.
+  add_test(NAME workspace_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/workspace_cli_test.sh $<TARGET_FILE:cpmsim_cli>
+                   ${PROJECT_SOURCE_DIR})
+  cpmsim_test_kind(cli workspace_cli)
+  set_tests_properties(workspace_cli PROPERTIES TIMEOUT 300)
   # Warnings, feasibility's exit 4, table3's sentences, postures' cond(M) and tie-break.
   add_test(NAME answers_cli
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/answers_cli_test.sh $<TARGET_FILE:cpmsim_cli>
@@ -215,6 +221,13 @@ if(TARGET cpmsim_cli)
                    --web ${PROJECT_SOURCE_DIR}/web --chromium ${CPMSIM_CHROMIUM})
   cpmsim_test_kind(browser report_browser)
   set_tests_properties(report_browser PROPERTIES TIMEOUT 600 COST 66)
+  # The workspace report (workspace --report) against the CSV of the same run.
+  add_test(NAME workspace_report_browser
+           COMMAND ${CPMSIM_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/workspace_report_browser_test.mjs
+                   --cpmsim $<TARGET_FILE:cpmsim_cli> --root ${PROJECT_SOURCE_DIR}
+                   --web ${PROJECT_SOURCE_DIR}/web --chromium ${CPMSIM_CHROMIUM})
+  cpmsim_test_kind(browser workspace_report_browser)
+  set_tests_properties(workspace_report_browser PROPERTIES TIMEOUT 300 COST 10)
 endif()
 
 # The examples run and check their own claims (exit code).
