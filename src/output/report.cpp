@@ -1,5 +1,6 @@
 #include "cpmsim/output/report.hpp"
 
+#include <array>
 #include <cctype>
 #include <algorithm>
 #include <cmath>
@@ -522,14 +523,52 @@ std::int64_t grid_index(const WorkspaceResult& w, const Eigen::Vector3d& q, int 
   return lo + 0.5 * h == q[a] ? static_cast<std::int64_t>(guess) : -1;
 }
 
+// The points' permutation that has axis a fastest, then a + 1, then a + 2 (modulo 3): order[m]
+// is the grid-order index of the m-th point (a = 0: grid order itself).
+std::vector<std::size_t> axis_order(const std::vector<std::array<std::int64_t, 3>>& idx, int a) {
+  std::vector<std::size_t> order(idx.size());
+  for (std::size_t m = 0; m < order.size(); ++m) order[m] = m;
+  const int b = (a + 1) % 3;
+  const int c = (a + 2) % 3;
+  std::sort(order.begin(), order.end(), [&](std::size_t p, std::size_t q) {
+    const auto& u = idx[p];
+    const auto& v = idx[q];
+    if (u[c] != v[c]) return u[c] < v[c];
+    if (u[b] != v[b]) return u[b] < v[b];
+    return u[a] < v[a];
+  });
+  return order;
+}
+
+// Column v in the order of orders[a] (the axes' permutations) that codes it shortest: a smooth
+// measure's second differences are smallest along the axis it varies least along (K_x along y,
+// K_y along x: about a third of the bytes of x-fastest order). Sets `axis` to the one chosen.
+json shortest_column(const std::vector<double>& v,
+                     const std::array<std::vector<std::size_t>, 3>& orders, int& axis) {
+  json best;
+  std::size_t best_size = std::numeric_limits<std::size_t>::max();
+  for (int a = 0; a < 3; ++a) {
+    json c = float32_column(
+        gather(v.size(), [&](std::size_t m) { return v[orders[static_cast<std::size_t>(a)][m]]; }));
+    const std::size_t size = c["base64"].get_ref<const std::string&>().size();
+    if (size < best_size) {
+      best_size = size;
+      best = std::move(c);
+      axis = a;
+    }
+  }
+  return best;
+}
+
 json workspace_points_json(const WorkspaceResult& w) {
   const WorkspacePoints& p = w.points;
   const std::size_t n = p.size();
   // Runs of consecutive cubes along x: a new run wherever the next point is not the next cube.
   std::vector<double> ri, rj, rk, rn;
+  std::vector<std::array<std::int64_t, 3>> grid(n);
   std::int64_t prev = -1;  // flat index i + nx (j + ny k) of the previous point
   for (std::size_t m = 0; m < n; ++m) {
-    std::int64_t idx[3];
+    std::array<std::int64_t, 3>& idx = grid[m];
     for (int a = 0; a < 3; ++a) {
       idx[a] = grid_index(w, p.q[m], a);
       if (idx[a] < 0) {
@@ -571,15 +610,25 @@ json workspace_points_json(const WorkspaceResult& w) {
                {"j", float32_column(rj)},
                {"k", float32_column(rk)},
                {"n", float32_column(rn)}};
-  j["min_measure"] = float32_column(p.min_measure);
-  j["min_limb"] = float32_column(gather(n, [&](std::size_t m) { return double(p.min_limb[m] + 1); }));
-  j["mass_condition"] = float32_column(p.mass_condition);
+  const std::array<std::vector<std::size_t>, 3> orders{axis_order(grid, 0), axis_order(grid, 1),
+                                                       axis_order(grid, 2)};
   const char* axis[3] = {"x", "y", "z"};
+  std::vector<std::pair<std::string, std::vector<double>>> columns;
+  columns.emplace_back("min_measure", p.min_measure);
+  columns.emplace_back("min_limb", gather(n, [&](std::size_t m) { return double(p.min_limb[m] + 1); }));
+  columns.emplace_back("mass_condition", p.mass_condition);
   for (int i = 0; i < 3; ++i) {
-    j[fmt::format("K_{}", axis[i])] =
-        float32_column(gather(n, [&](std::size_t m) { return p.holding_force[m][i]; }));
+    columns.emplace_back(fmt::format("K_{}", axis[i]),
+                         gather(n, [&](std::size_t m) { return p.holding_force[m][i]; }));
   }
-  j["force_capability"] = float32_column(p.force_capability);
+  columns.emplace_back("force_capability", p.force_capability);
+  json order = json::object();
+  for (const auto& [name, values] : columns) {
+    int a = 0;
+    j[name] = shortest_column(values, orders, a);
+    order[name] = axis[a];
+  }
+  j["order"] = std::move(order);
   return j;
 }
 

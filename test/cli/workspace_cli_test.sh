@@ -98,18 +98,29 @@ w = d["workspace"]
 h, lo = w["resolution"], w["box"]["min"]
 runs = {k: column(v) for k, v in d["points"]["runs"].items()}
 expect("the runs hold every point", int(runs["n"].sum()) == n)
-xyz = [[], [], []]
+xyz, grid = [[], [], []], [[], [], []]
 for i, j, k, length in zip(runs["i"], runs["j"], runs["k"], runs["n"]):
     for t in range(int(length)):
         # compute_workspace's arithmetic: lo = box_min + h index, centre = lo + h / 2
         for a, index in enumerate((i + t, j, k)):
             xyz[a].append((lo[a] + h * index) + 0.5 * h)
+            grid[a].append(index)
 for a, name in enumerate("xyz"):
     expect(f"{name} rebuilt from the runs: the CSV's, exactly", np.array_equal(np.array(xyz[a]), rows[name]))
+orders = set()
 for name in ["min_measure", "min_limb", "mass_condition", "K_x", "K_y", "K_z", "force_capability"]:
     want = rows[name].astype(np.float32).astype(np.float64)
-    got = column(d["points"][name])
-    expect(f"{name}: the CSV's, rounded to float32", np.array_equal(np.where(np.isfinite(want), want, np.nan), got, equal_nan=True))
+    stored = column(d["points"][name])
+    # Stored with axis a fastest, then a + 1, then a + 2: back to grid order.
+    a = "xyz".index(d["points"]["order"][name])
+    orders.add(a)
+    perm = np.lexsort((grid[a], grid[(a + 1) % 3], grid[(a + 2) % 3]))
+    got = np.empty(n)
+    got[perm] = stored
+    expect(f"{name} (stored along {'xyz'[a]}): the CSV's, rounded to float32",
+           np.array_equal(np.where(np.isfinite(want), want, np.nan), got, equal_nan=True))
+# K_x varies least along y, K_y along x (the limbs' planes): both orders are exercised.
+expect(f"the columns use more than one order ({sorted(orders)})", len(orders) > 1)
 expect("the path: 400 samples", d["path"] is not None and d["path"]["samples"]["x"]["n"] == 400)
 expect("the path: inside as the JSON says", d["path"]["inside"] == figures["path"]["inside"])
 expect("the volume and its bound are the JSON's",

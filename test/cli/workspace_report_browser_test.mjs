@@ -221,6 +221,13 @@ try {
   }
   const other = 1 - Math.max(...colours.values()) / (img.width * img.height);
   check(`the 3D view renders (${(100 * other).toFixed(1)}% drawn, ${colours.size} colours)`, other > 0.05 && colours.size > 50);
+  // Cut at the slice: the points beyond its plane are clipped away, so the image changes.
+  await page.evaluate(() => window.cpmsimReport.workspace.view3d.setCut(true));
+  await page.evaluate(raf2);
+  const cut = PNG.sync.read(await view.screenshot());
+  let changed = 0;
+  for (let i = 0; i < img.data.length; i += 4) if (img.data[i] !== cut.data[i] || img.data[i + 1] !== cut.data[i + 1]) changed++;
+  check(`cut at the slice changes the 3D view (${changed} pixels)`, changed > 0.01 * img.width * img.height);
   check('no console errors', consoleErrors.length === 0, consoleErrors.join('\n'));
   await page.close();
 } catch (err) {

@@ -1894,9 +1894,33 @@
       }
     }
     if (m !== n) throw new Error(`workspace points: the runs hold ${m} points, the columns ${n}`);
+    // A column stored with axis a fastest (then a + 1, then a + 2) goes back to grid order
+    // through the same permutation as workspace_report_data's, made from the grid indices.
+    const orders = {};
+    const axisOrder = (a) => {
+      if (orders[a]) return orders[a];
+      const g = [pts.gi, pts.gj, pts.gk];
+      const b = (a + 1) % 3;
+      const c = (a + 2) % 3;
+      const key = new Float64Array(n);
+      for (let q = 0; q < n; q++) key[q] = (g[c][q] * W.cells[b] + g[b][q]) * W.cells[a] + g[a][q];
+      const order = new Int32Array(n);
+      for (let q = 0; q < n; q++) order[q] = q;
+      order.sort((p, q) => key[p] - key[q]);
+      return (orders[a] = order);
+    };
     for (const c of ['min_measure', 'min_limb', 'mass_condition', 'K_x', 'K_y', 'K_z', 'force_capability']) {
       if (P[c].length !== n) throw new Error(`workspace points: column ${c} has ${P[c].length} values for ${n} points`);
-      pts[c] = P[c];
+      const a = AXES.indexOf((P.order && P.order[c]) || 'x');
+      if (a < 0) throw new Error(`workspace points: column ${c} in an unknown order ${P.order[c]}`);
+      if (a === 0) {
+        pts[c] = P[c];
+      } else {
+        const order = axisOrder(a);
+        const out = new Array(n);
+        for (let q = 0; q < n; q++) out[order[q]] = P[c][q];
+        pts[c] = out;
+      }
     }
     pts.max_abs_K = pts.K_x.map((v, k) => Math.max(Math.abs(v), Math.abs(pts.K_y[k]), Math.abs(pts.K_z[k])));
     return pts;
@@ -2278,6 +2302,9 @@
       }
       this.outline = new THREE.LineLoop(new THREE.BufferGeometry(), new THREE.LineBasicMaterial({ color: 0xf97316 }));
       scene.add(this.outline);
+      // "Cut at the slice": the points beyond the slice's plane clipped away, the inside shown.
+      this.cut = new THREE.Plane(new THREE.Vector3(0, 0, -1), 0);
+      this.stage.renderer.localClippingEnabled = true;
       const tick = () => {
         this.stage.renderIfNeeded();
         requestAnimationFrame(tick);
@@ -2302,10 +2329,21 @@
       this.stage.invalidate();
     }
 
-    // The outline of the slice of axis `a` at index k: the box's rectangle in that plane.
+    // Clips the points beyond the slice's plane (on) or shows them all.
+    setCut(on) {
+      this.points.material.clippingPlanes = on ? [this.cut] : [];
+      this.points.material.needsUpdate = true;
+      this.stage.invalidate();
+    }
+
+    // The outline of the slice of axis `a` at index k: the box's rectangle in that plane; the cut
+    // keeps the points up to the slice's far face.
     showSlice(p, k) {
       const W = D.workspace;
       const w = W.box.min[p.w] + W.resolution * k + 0.5 * W.resolution;
+      const normal = new THREE.Vector3();
+      normal.setComponent(p.w, -1);
+      this.cut.set(normal, w + 0.5 * W.resolution);
       const corner = (u, v) => {
         const c = [0, 0, 0];
         c[p.u] = u;
@@ -2391,6 +2429,9 @@
     });
     const v3 = section('workspace-3d', '3D view of the usable workspace',
       'Every usable grid point, coloured as the slices; the task path as a line, the current slice outlined, the guide rods and the base frame. Drag to orbit, right-drag (or shift-drag) to pan, wheel to zoom.');
+    const cutBox = el('input', { type: 'checkbox', 'data-control': 'cut' });
+    v3.append(el('div', { class: 'controls' }, el('label', { class: 'toggle' }, cutBox, ' cut at the slice (hide the points beyond its plane)')));
+    cutBox.addEventListener('change', () => view && view.setCut(cutBox.checked));
     try {
       view = new WorkspaceView(v3, pts);
       view.colour(measures[0] || null);
@@ -2399,6 +2440,10 @@
         points: () => view.points.geometry.getAttribute('position').count,
         drawnPoints: () => Math.min(view.points.geometry.drawRange.count, view.points.geometry.getAttribute('position').count),
         positions: () => Array.from(view.points.geometry.getAttribute('position').array),
+        setCut: (on) => {
+          cutBox.checked = on;
+          view.setCut(on);
+        },
         labels: () => view.stage.labelRects(),
         glInfo: () => view.stage.glInfo(),
       };

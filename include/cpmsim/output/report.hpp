@@ -125,8 +125,10 @@ struct WorkspaceReportInput {
 /// consecutive usable cubes along x, {"i", "j", "k"} the grid index of a run's first cube and
 /// "n" its length (the page rebuilds x = box_min.x + h i + h / 2 and so on, the doubles of
 /// compute_workspace), then "min_measure", "min_limb" (1-based), "mass_condition", "K_x",
-/// "K_y", "K_z" and "force_capability" (null where infinite); "path": null, or the path check
-/// with its samples as columns "x", "y", "z". Throws InputError without a model or a workspace,
+/// "K_y", "K_z" and "force_capability" (null where infinite), each stored in the order that
+/// codes it shortest, named in "order": {"<column>": "x" (grid order), "y" (the points sorted y
+/// fastest, then z, then x) or "z" (z, then x, then y)}; "path": null, or the path check with
+/// its samples as columns "x", "y", "z". Throws InputError without a model or a workspace,
 /// for a cancelled workspace, one without its points or points off its grid.
 nlohmann::json workspace_report_data(const WorkspaceReportInput& input);
 
