@@ -597,8 +597,9 @@ json workspace_points_json(const WorkspaceResult& w) {
   }
   json j;
   j["n"] = n;
-  // Grid indices and lengths below 2^24 are exact as float32; a longer axis is refused by
-  // compute_workspace's limit on the cubes (2e9 in all) only together with short other axes.
+  // The grid indices and run lengths are stored as float32, exact below 2^24: a grid with more
+  // cubes along one axis (possible under compute_workspace's 2e9 in all only when the other axes
+  // have few) is refused.
   for (int a = 0; a < 3; ++a) {
     if (w.cells[static_cast<std::size_t>(a)] > (std::int64_t{1} << 24)) {
       throw InputError(fmt::format("workspace report: {} cubes along {}: at most 2^24 can be "

@@ -3,6 +3,7 @@
 // report_browser_test.mjs.
 #include "cpmsim/output/report.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cctype>
 #include <cmath>
@@ -14,6 +15,7 @@
 #include <limits>
 #include <random>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -351,8 +353,8 @@ TEST(Report, ColumnsKeepSpecialValues) {
 }
 
 // The paper's four runs (4001 samples each) and the desired motion embed in under 1 MB, about
-// 3 bytes per value at most, so that with the 0.7 MB of inlined libraries the table3 report
-// stays below 2 MB (the browser test bounds the whole file). As JSON numbers they took 6.5 MB.
+// 3 bytes per value at most, so that with the 0.7 MB of inlined libraries and the page's script
+// the table3 report stays below 2 MB (the browser test bounds the whole file). As JSON numbers they took 6.5 MB.
 TEST(Report, PaperRunsEmbedCompactly) {
   const std::vector<Table3Result> rows = run_table3();
   const Scenario sc = paper_scenario();
@@ -373,7 +375,10 @@ TEST(Report, PaperRunsEmbedCompactly) {
   for (const Table3Result& r : rows) values += 19 * r.result.trace.size();  // t + 18 columns
   values += 7 * rows.front().result.trace.size();  // the desired t, q_d and F_d
   EXPECT_GT(values, 300000u);
-  EXPECT_LT(html.size(), 1000000u) << html.size() << " bytes for " << values << " values";
+  // The data alone: the page's own script (which also builds the workspace report) comes on top.
+  const std::size_t data = report_data(in).dump().size();
+  EXPECT_LT(data, 3 * values) << data << " bytes of data for " << values << " values";
+  EXPECT_LT(html.size(), data + 250000u) << "the page around the data: " << html.size() - data;
 }
 
 // The page draws limb i with A_i = slider_origin + slider_axis (slider_axis . q),
@@ -465,6 +470,144 @@ TEST(Report, TwelveDistinctRunColours) {
       EXPECT_GE(std::sqrt(d2), 60.0) << "colours " << a << " and " << b;
     }
   }
+}
+
+
+// ---- the workspace report ---------------------------------------------------------------------
+
+// The paper's robot (RobotParams' defaults) on a coarse grid, with its points.
+WorkspaceResult coarse_workspace(double resolution = 0.1) {
+  WorkspaceOptions o;
+  o.resolution = resolution;
+  o.margin = 0.05;
+  o.refine = 1;
+  return compute_workspace(RobotParams{}, 120.0, o);
+}
+
+TEST(WorkspaceReport, RejectsMissingCancelledPointlessAndOffGridInputs) {
+  const Model model{RobotParams{}};
+  const WorkspaceResult w = coarse_workspace();
+  ASSERT_GT(w.points.size(), 100u);
+  WorkspaceReportInput in;
+  in.model = &model;
+  in.workspace = &w;
+  EXPECT_NO_THROW(workspace_report_data(in));
+  const auto message = [&](const WorkspaceReportInput& bad) {
+    try {
+      workspace_report_data(bad);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  WorkspaceReportInput no_model = in;
+  no_model.model = nullptr;
+  EXPECT_NE(message(no_model).find("no model"), std::string::npos);
+  WorkspaceReportInput no_workspace = in;
+  no_workspace.workspace = nullptr;
+  EXPECT_NE(message(no_workspace).find("no workspace"), std::string::npos);
+  WorkspaceResult cancelled = w;
+  cancelled.cancelled = true;
+  in.workspace = &cancelled;
+  EXPECT_NE(message(in).find("cancelled"), std::string::npos);
+  WorkspaceResult pointless = w;
+  pointless.points = WorkspacePoints{};
+  in.workspace = &pointless;
+  EXPECT_NE(message(in).find("keep_points"), std::string::npos) << message(in);
+  WorkspaceResult off_grid = w;
+  off_grid.points.q[7].y() += 1e-9;
+  in.workspace = &off_grid;
+  EXPECT_NE(message(in).find("point 7"), std::string::npos) << message(in);
+  WorkspaceResult swapped = w;
+  std::swap(swapped.points.q[3], swapped.points.q[4]);
+  in.workspace = &swapped;
+  EXPECT_NE(message(in).find("out of grid order"), std::string::npos) << message(in);
+  ReportDir empty;
+  in.workspace = &w;
+  EXPECT_THROW(render_workspace_report(in, empty.path), InputError);
+}
+
+// The points rebuilt as the page does (the runs' grid indices, each column put back from the
+// order it is stored in) are compute_workspace's: the positions exactly, the measures to float32.
+TEST(WorkspaceReport, PointsDecodeToTheWorkspacesPoints) {
+  const Model model{RobotParams{}};
+  const WorkspaceResult w = coarse_workspace();
+  WorkspacePathCheck path;
+  path.samples = {Eigen::Vector3d(0.25, 0.425, 0.3), Eigen::Vector3d(0.3, 0.4, 0.3)};
+  WorkspaceReportInput in;
+  in.model = &model;
+  in.workspace = &w;
+  in.path = &path;
+  const json d = workspace_report_data(in);
+  EXPECT_EQ(d["schema"], "cpmsim-workspace-report/1");
+  const json& P = d["points"];
+  const std::size_t n = w.points.size();
+  ASSERT_EQ(P["n"].get<std::size_t>(), n);
+  const std::vector<double> ri = decode(P["runs"]["i"]), rj = decode(P["runs"]["j"]),
+                            rk = decode(P["runs"]["k"]), rn = decode(P["runs"]["n"]);
+  std::vector<std::array<std::int64_t, 3>> grid;
+  const double h = w.resolution;
+  for (std::size_t r = 0; r < rn.size(); ++r) {
+    for (std::int64_t t = 0; t < std::int64_t(rn[r]); ++t) {
+      grid.push_back({std::int64_t(ri[r]) + t, std::int64_t(rj[r]), std::int64_t(rk[r])});
+    }
+  }
+  ASSERT_EQ(grid.size(), n);
+  for (std::size_t m = 0; m < n; ++m) {
+    for (int a = 0; a < 3; ++a) {
+      ASSERT_EQ(w.box_min[a] + h * double(grid[m][a]) + 0.5 * h, w.points.q[m][a]) << m << " " << a;
+    }
+  }
+  std::vector<std::pair<std::string, std::vector<double>>> columns{
+      {"min_measure", w.points.min_measure},
+      {"mass_condition", w.points.mass_condition},
+      {"force_capability", w.points.force_capability},
+      {"K_x", {}}, {"K_y", {}}, {"K_z", {}}, {"min_limb", {}}};
+  for (std::size_t m = 0; m < n; ++m) {
+    for (int i = 0; i < 3; ++i) columns[3 + i].second.push_back(w.points.holding_force[m][i]);
+    columns[6].second.push_back(w.points.min_limb[m] + 1);  // 1-based, as the CSV's
+  }
+  for (const auto& [name, want] : columns) {
+    const std::string axis = P["order"][name];
+    ASSERT_TRUE(axis == "x" || axis == "y" || axis == "z") << name << ": " << axis;
+    const int a = axis[0] - 'x', b = (a + 1) % 3, c = (a + 2) % 3;
+    // The m-th stored value belongs to the m-th point with axis a fastest, then b, then c.
+    std::vector<std::size_t> order(n);
+    for (std::size_t m = 0; m < n; ++m) order[m] = m;
+    std::sort(order.begin(), order.end(), [&](std::size_t p, std::size_t q) {
+      return std::make_tuple(grid[p][c], grid[p][b], grid[p][a]) <
+             std::make_tuple(grid[q][c], grid[q][b], grid[q][a]);
+    });
+    const std::vector<double> stored = decode(P[name]);
+    ASSERT_EQ(stored.size(), n) << name;
+    for (std::size_t m = 0; m < n; ++m) {
+      const double v = want[order[m]];
+      const double expect = std::isfinite(v) ? double(float(v)) : std::nan("");
+      if (std::isnan(expect)) {
+        EXPECT_TRUE(std::isnan(stored[m])) << name << " " << m;
+      } else {
+        EXPECT_EQ(stored[m], expect) << name << " " << m;
+      }
+    }
+  }
+  EXPECT_EQ(decode(d["path"]["samples"]["x"]).size(), 2u);
+  EXPECT_EQ(d["workspace"]["usable_points"].get<std::int64_t>(), std::int64_t(n));
+}
+
+// At the default resolution (0.02 m, about 210 000 points) the data stay a few MB: the page of
+// workspace --report adds 0.7 MB of libraries.
+TEST(WorkspaceReport, PaperRobotAtTheDefaultResolutionEmbedsCompactly) {
+  const Model model{RobotParams{}};
+  WorkspaceOptions o;
+  o.margin = 0.01;
+  o.refine = 0;
+  const WorkspaceResult w = compute_workspace(RobotParams{}, 120.0, o);
+  ASSERT_GT(w.points.size(), 200000u);
+  WorkspaceReportInput in;
+  in.model = &model;
+  in.workspace = &w;
+  const std::size_t bytes = workspace_report_data(in).dump().size();
+  EXPECT_LT(bytes, 4.5e6) << bytes << " bytes for " << w.points.size() << " points";
 }
 
 }  // namespace
