@@ -197,7 +197,7 @@ if(TARGET cpmsim_cli AND NOT CPMSIM_SANITIZE AND CMAKE_BUILD_TYPE STREQUAL "Rele
   if(CPMSIM_WITH_PYTHON)
     add_test(NAME docs_commands
              COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/doc_commands_test.py
-                     --build ${PROJECT_BINARY_DIR} README.md docs/getting-started.md docs/workspace.md)
+                     --build ${PROJECT_BINARY_DIR} README.md docs/getting-started.md docs/workspace.md docs/design.md)
     cpmsim_test_kind(docs docs_commands)
     set_tests_properties(docs_commands PROPERTIES TIMEOUT 300 COST 10)
   endif()

@@ -411,7 +411,8 @@ DesignResult optimise_design(const Scenario& sc, const DesignOptions& o) {
   r.evaluations = static_cast<std::uint64_t>(o.population) * (r.generations + 1) + 1;
 
   // The front: the first non-dominated front of the final population, its feasible members,
-  // each design once, re-evaluated for their natural-sense figures.
+  // each design once. A feasible design's scores are its figures, negated where maximised
+  // (exactly: a negation rounds nothing), so none is evaluated again.
   const std::vector<pagmo::vector_double>& f = pop.get_f();
   const std::vector<pagmo::vector_double>& xs = pop.get_x();
   std::vector<std::size_t> first;
@@ -423,9 +424,15 @@ DesignResult optimise_design(const Scenario& sc, const DesignOptions& o) {
   }
   std::set<std::vector<double>> seen;
   for (std::size_t i : first) {
-    if (f[i][0] >= kInfeasible) continue;
+    if (std::any_of(f[i].begin(), f[i].end(), [](double v) { return v >= kInfeasible; })) continue;
     if (!seen.insert(xs[i]).second) continue;
-    r.front.push_back(evaluate(*context, xs[i]));
+    DesignEvaluation e;
+    e.x = xs[i];
+    e.feasible = true;
+    for (std::size_t k = 0; k < o.objectives.size(); ++k) {
+      e.objectives.push_back(design_objective_maximised(o.objectives[k]) ? -f[i][k] : f[i][k]);
+    }
+    r.front.push_back(std::move(e));
   }
   // The first objective's order (its better end first), then the design's for ties.
   const bool max_first = design_objective_maximised(o.objectives[0]);
