@@ -30,17 +30,6 @@ std::string parameter_list(const std::vector<int>& idx) {
   return s;
 }
 
-nlohmann::json condition_json(const RegressorCondition& c) {
-  nlohmann::json names = nlohmann::json::array();
-  for (int j : c.weakest) names.push_back(base_parameter_name(j));
-  return {{"condition_number", std::isfinite(c.condition_number) ? nlohmann::json(c.condition_number)
-                                                                 : nlohmann::json("inf")},
-          {"rank", c.rank},
-          {c.rank < kNumBaseParameters ? "null_space" : "weakest_direction", names},
-          {"samples", c.samples},
-          {"rows", c.rows}};
-}
-
 std::string describe_condition(const RegressorCondition& c) {
   if (c.rank < kNumBaseParameters) {
     return fmt::format("inf: rank {} of {}, cannot separate {} (the null space)", c.rank,
@@ -146,32 +135,10 @@ int run_excite(const ExciteArgs& args) {
   opt.min_speed = args.min_speed;
   const ExcitationResult r = optimise_excitation(sc, opt);
   const FourierTrajectory& f = r.trajectory;
-  const std::size_t own_samples = static_cast<std::size_t>(std::clamp(
-      std::ceil(sc.trajectory.duration() * r.condition.samples * f.base_frequency()), 10.0, 1e5));
-  const Model model(sc.robot);
-  const RegressorCondition own = regressor_condition(model, sc.trajectory, 0.0,
-                                                     sc.trajectory.duration(), own_samples,
-                                                     opt.min_speed);
-  const RegressorCondition own_all = regressor_condition(model, sc.trajectory, 0.0,
-                                                         sc.trajectory.duration(), own_samples, 0.0);
-
-  std::vector<std::string> warnings;
-  if (r.hit_time_limit) {
-    warnings.push_back(fmt::format("the search stopped at --max-time {} s: the result depends on "
-                                   "the machine's speed (raise --max-time or lower "
-                                   "--max-evaluations for a reproducible result)",
-                                   args.max_time));
-  }
-  if (sc.simulation.duration && *sc.simulation.duration != f.duration()) {
-    warnings.push_back(fmt::format("{}: simulation.duration = {} s is kept, but the excitation "
-                                   "lasts {} s",
-                                   sc.source, *sc.simulation.duration, f.duration()));
-  }
-  if (sc.simulation.initial_position) {
-    warnings.push_back(fmt::format("{}: simulation.initial_position is kept; the excitation "
-                                   "starts at rest at q_d(0) = ({}, {}, {}) m",
-                                   sc.source, f.at(0.0).q.x(), f.at(0.0).q.y(), f.at(0.0).q.z()));
-  }
+  const TrajectoryCondition scenario_condition = scenario_trajectory_condition(sc, opt, r);
+  const RegressorCondition& own = scenario_condition.own;
+  const RegressorCondition& own_all = scenario_condition.every_row;
+  const std::vector<std::string> warnings = excitation_warnings(sc, opt, r);
 
   std::string text;
   if (!args.output.empty()) {
@@ -215,33 +182,7 @@ int run_excite(const ExciteArgs& args) {
   std::vector<std::pair<std::filesystem::path, std::string>> files;
   if (!args.output.empty()) files.emplace_back(args.output, text);
   if (!args.json.empty()) {
-    nlohmann::json j;
-    j["schema"] = json_schema::excite;
-    j["source"] = sc.source;
-    j["harmonics"] = f.harmonics();
-    j["base_frequency"] = f.base_frequency();
-    j["periods"] = f.periods();
-    j["duration"] = f.duration();
-    j["min_speed"] = opt.min_speed;
-    j["optimised"] = condition_json(r.condition);
-    j["start"] = condition_json(r.initial);
-    j["scenario_trajectory"] = condition_json(own);
-    j["scenario_trajectory"]["type"] = sc.trajectory.type_name();
-    j["scenario_trajectory_every_row"] = condition_json(own_all);
-    j["search"] = {{"algorithm", "NLOPT_LN_SBPLX"},
-                   {"starts", r.starts},
-                   {"best_start", r.best_start},
-                   {"evaluations", r.evaluations},
-                   {"hit_time_limit", r.hit_time_limit}};
-    j["peak_force"] = vec_to_json(r.peak_force);
-    j["force_limit"] = std::isfinite(r.force_limit) ? nlohmann::json(r.force_limit) : nlohmann::json("inf");
-    j["min_singularity_measure"] = r.min_singularity_measure;
-    j["singularity_bound"] = r.singularity_bound;
-    j["trajectory"] = [&] {
-      Scenario with = sc;
-      with.trajectory = f;
-      return scenario_to_json(with).at("trajectory");
-    }();
+    nlohmann::json j = excite_document(sc, opt, r, scenario_condition);
     j["warnings"] = warnings;
     files.emplace_back(args.json, stamped(j).dump(2) + "\n");
   }

@@ -48,8 +48,10 @@ from ._core import (  # noqa: F401
     base_parameters,
     compare,
     Simulator,
+    Trajectory,
     dynamics_terms,
     design,
+    excite,
     export_mjcf,
     workspace,
     feasibility,
@@ -122,6 +124,7 @@ retime = _scenario_or_path(retime)
 export_mjcf = _scenario_or_path(export_mjcf)
 workspace = _scenario_or_path(workspace)
 design = _scenario_or_path(design)
+excite = _scenario_or_path(excite)
 size = _scenario_or_path(size)
 stability = _scenario_or_path(stability)
 
@@ -135,10 +138,10 @@ def table3(threads=0, dt=1e-4, sample_rate=1000.0, plant="model", link2="lumped"
 
 
 __all__ = [
-    "__version__", "CONTROLLERS", "InputError", "Model", "Scenario", "SimulationResult", "Simulator",
+    "__version__", "CONTROLLERS", "InputError", "Model", "Scenario", "SimulationResult", "Simulator", "Trajectory",
     "base_parameters", "dynamics_terms", "identify", "reachable", "regressor",
     "export_mjcf", "feasibility", "forward_dynamics", "inverse_dynamics", "inverse_kinematics", "joint_forces",
     "compare", "load_scenario", "merge", "montecarlo", "paper_scenario", "parse_scenario", "postures",
     "results", "retime", "run_table3", "simulate", "size", "stability", "sweep", "table3", "tune",
-    "design", "workspace",
+    "design", "excite", "workspace",
 ]

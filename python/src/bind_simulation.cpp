@@ -506,6 +506,60 @@ PyScenario make_scenario(std::string text, std::string source) {
 }
 
 void bind_simulation(py::module_& m) {
+  py::class_<Trajectory>(m, "Trajectory",
+                         "A scenario's desired motion q_d(t) (its [trajectory]): at(t) evaluates "
+                         "it at one time or an array of times.")
+      .def_property_readonly("type", [](const Trajectory& t) { return std::string(t.type_name()); },
+                             "'circle', 'line', 'waypoints', 'spline', 'fourier' or 'retimed'.")
+      .def_property_readonly("duration", &Trajectory::duration, "Length of the motion [s].")
+      .def_property_readonly("period", &Trajectory::period,
+                             "The time after which the motion repeats exactly [s] (a Fourier "
+                             "series); 0 for the others.")
+      .def(
+          "at",
+          [](const Trajectory& tr, const py::array_t<double, py::array::c_style | py::array::forcecast>& t) {
+            // A scalar time gives (3,) rows, an array of N times (N, 3) ones.
+            const bool scalar = t.ndim() == 0;
+            if (t.ndim() > 1) {
+              throw InputError(fmt::format("t: expected a time or a 1-D array of times, got {} "
+                                           "dimensions",
+                                           t.ndim()),
+                               "t");
+            }
+            const py::ssize_t n = scalar ? 1 : t.shape(0);
+            const double* times = t.data();
+            for (py::ssize_t k = 0; k < n; ++k) {
+              if (!std::isfinite(times[k])) {
+                throw InputError(fmt::format("t[{}] = {}: times must be finite [s]", k, times[k]), "t");
+              }
+            }
+            std::vector<py::ssize_t> shape = scalar ? std::vector<py::ssize_t>{3}
+                                                    : std::vector<py::ssize_t>{n, 3};
+            py::array_t<double> q(shape), qd(shape), qdd(shape);
+            double* pq = q.mutable_data();
+            double* pqd = qd.mutable_data();
+            double* pqdd = qdd.mutable_data();
+            for (py::ssize_t k = 0; k < n; ++k) {
+              const TrajectoryPoint p = tr.at(times[k]);
+              for (int i = 0; i < 3; ++i) {
+                pq[3 * k + i] = p.q[i];
+                pqd[3 * k + i] = p.qd[i];
+                pqdd[3 * k + i] = p.qdd[i];
+              }
+            }
+            py::dict d;
+            d["q"] = q;
+            d["qd"] = qd;
+            d["qdd"] = qdd;
+            return d;
+          },
+          py::arg("t"),
+          "q_d, q_d' and q_d'' at t [s] (a number or a 1-D array): a dict of 'q' [m], 'qd' [m/s] "
+          "and 'qdd' [m/s^2], (3,) for a number, (N, 3) for N times.")
+      .def("__repr__", [](const Trajectory& t) {
+        return fmt::format("<cpmsim.Trajectory {}, {} s>", t.type_name(), t.duration());
+      });
+
   py::class_<PyScenario>(m, "Scenario",
                          "A validated scenario: its TOML text (text), where it came from (source) "
                          "and what it means. set(key, value) changes one key of the text and "
@@ -519,6 +573,8 @@ void bind_simulation(py::module_& m) {
                              "the scenario's TOML text, as set() leaves it")
       .def_property_readonly("source", [](const PyScenario& s) { return s.source; },
                              "where the text came from (a file's path, or a name), as messages cite it")
+      .def_property_readonly("trajectory", [](const PyScenario& s) { return s.scenario.trajectory; },
+                             "The desired motion, a Trajectory (a copy: it does not follow set()).")
       .def_property_readonly("model", [](const PyScenario& s) { return Model(s.scenario.robot); },
                              "the Model of [robot] (the controller's model and the plant's)")
       .def(

@@ -371,6 +371,42 @@ py::dict design_py(const PyScenario& s, const std::map<std::string, std::pair<do
   return d;
 }
 
+// `cpmsim excite --json` as a dict, with the scenario that runs the excitation ("scenario": the
+// input's text with its [trajectory] replaced, as -o writes it) for simulate() and identify().
+py::dict excite_py(const PyScenario& s, double duration, int harmonics, double base_frequency,
+                   int restarts, int max_evaluations, double max_time, double force_margin,
+                   double min_speed) {
+  const Scenario& sc = s.scenario;
+  ExcitationOptions opt;
+  opt.duration = duration;
+  opt.harmonics = harmonics;
+  opt.base_frequency = base_frequency;
+  opt.restarts = restarts;
+  opt.max_evaluations = max_evaluations;
+  opt.max_time = max_time;
+  opt.force_margin = force_margin;
+  opt.min_speed = min_speed;
+  ExcitationResult r;
+  TrajectoryCondition own;
+  {
+    py::gil_scoped_release release;
+    r = optimise_excitation(sc, opt);
+    own = scenario_trajectory_condition(sc, opt, r);
+  }
+  nlohmann::json j = excite_document(sc, opt, r, own);
+  j["warnings"] = excitation_warnings(sc, opt, r);
+  py::dict d(json_to_python(j));
+  const std::string header = fmt::format(
+      "# Made by: cpmsim.excite({}, duration={}, harmonics={}, base_frequency={})\n"
+      "# The [trajectory] is a Fourier excitation whose coefficients minimise the condition "
+      "number\n# of the stacked regressor ({:.4g}; columns scaled to unit norm); the rest is "
+      "the input's.\n",
+      s.source, duration, harmonics, r.trajectory.base_frequency(), r.condition.condition_number);
+  d["scenario"] = make_scenario(replace_trajectory(s.text, s.source, r.trajectory, header),
+                                "<excitation of " + s.source + ">");
+  return d;
+}
+
 // cpmsim export-mjcf's text: the scenario's robot at its start in its posture, with the same
 // options and defaults as the command's.
 std::string export_mjcf_py(const PyScenario& s, const std::string& link2, const std::string& integrator,
@@ -401,6 +437,15 @@ std::string export_mjcf_py(const PyScenario& s, const std::string& link2, const 
 }  // namespace
 
 void bind_studies(py::module_& m) {
+  m.def("excite", &excite_py, py::arg("scenario"), py::arg("duration"), py::arg("harmonics") = 5,
+        py::arg("base_frequency") = 0.0, py::arg("restarts") = 2, py::arg("max_evaluations") = 4000,
+        py::arg("max_time") = 60.0, py::arg("force_margin") = 0.1, py::arg("min_speed") = 0.01,
+        "A Fourier trajectory for identification, as `cpmsim excite --json` "
+        "(docs/identification.md): duration [s] (required), harmonics per axis (>= 2), "
+        "base_frequency [Hz] (0: the nearest 0.2 Hz with whole periods), the search's restarts, "
+        "max_evaluations per start and max_time [s], force_margin (a share of max_force), "
+        "min_speed [m/s]. 'scenario' is the input with the excitation as its trajectory (a "
+        "Scenario, as -o writes it).");
   m.def("design", &design_py, py::arg("scenario"), py::arg("vary"), py::arg("objectives"),
         py::arg("generations") = 50, py::arg("population") = 48, py::arg("seed") = 1,
         py::arg("threads") = 0, py::arg("resolution") = 0.04, py::arg("refine") = 2,

@@ -465,4 +465,46 @@ std::string design_csv(const DesignOptions& o, const DesignResult& r) {
   return csv;
 }
 
+nlohmann::json regressor_condition_json(const RegressorCondition& c) {
+  nlohmann::json names = nlohmann::json::array();
+  for (int j : c.weakest) names.push_back(base_parameter_name(j));
+  return {{"condition_number", std::isfinite(c.condition_number) ? nlohmann::json(c.condition_number)
+                                                                 : nlohmann::json("inf")},
+          {"rank", c.rank},
+          {c.rank < kNumBaseParameters ? "null_space" : "weakest_direction", names},
+          {"samples", c.samples},
+          {"rows", c.rows}};
+}
+
+nlohmann::json excite_document(const Scenario& sc, const ExcitationOptions& opt,
+                               const ExcitationResult& r, const TrajectoryCondition& own) {
+  const FourierTrajectory& f = r.trajectory;
+  nlohmann::json j;
+  j["schema"] = json_schema::excite;
+  j["source"] = sc.source;
+  j["harmonics"] = f.harmonics();
+  j["base_frequency"] = f.base_frequency();
+  j["periods"] = f.periods();
+  j["duration"] = f.duration();
+  j["min_speed"] = opt.min_speed;
+  j["optimised"] = regressor_condition_json(r.condition);
+  j["start"] = regressor_condition_json(r.initial);
+  j["scenario_trajectory"] = regressor_condition_json(own.own);
+  j["scenario_trajectory"]["type"] = sc.trajectory.type_name();
+  j["scenario_trajectory_every_row"] = regressor_condition_json(own.every_row);
+  j["search"] = {{"algorithm", "NLOPT_LN_SBPLX"},
+                 {"starts", r.starts},
+                 {"best_start", r.best_start},
+                 {"evaluations", r.evaluations},
+                 {"hit_time_limit", r.hit_time_limit}};
+  j["peak_force"] = vec_to_json(r.peak_force);
+  j["force_limit"] = std::isfinite(r.force_limit) ? nlohmann::json(r.force_limit) : nlohmann::json("inf");
+  j["min_singularity_measure"] = r.min_singularity_measure;
+  j["singularity_bound"] = r.singularity_bound;
+  Scenario with = sc;
+  with.trajectory = f;
+  j["trajectory"] = scenario_to_json(with).at("trajectory");
+  return j;
+}
+
 }  // namespace cpmsim

@@ -510,4 +510,40 @@ std::string replace_trajectory(std::string_view text, const std::string& source,
   return out;
 }
 
+TrajectoryCondition scenario_trajectory_condition(const Scenario& sc, const ExcitationOptions& opt,
+                                                  const ExcitationResult& r) {
+  const FourierTrajectory& f = r.trajectory;
+  const std::size_t samples = static_cast<std::size_t>(std::clamp(
+      std::ceil(sc.trajectory.duration() * r.condition.samples * f.base_frequency()), 10.0, 1e5));
+  const Model model(sc.robot);
+  TrajectoryCondition c;
+  c.own = regressor_condition(model, sc.trajectory, 0.0, sc.trajectory.duration(), samples,
+                              opt.min_speed);
+  c.every_row = regressor_condition(model, sc.trajectory, 0.0, sc.trajectory.duration(), samples, 0.0);
+  return c;
+}
+
+std::vector<std::string> excitation_warnings(const Scenario& sc, const ExcitationOptions& opt,
+                                             const ExcitationResult& r) {
+  const FourierTrajectory& f = r.trajectory;
+  std::vector<std::string> warnings;
+  if (r.hit_time_limit) {
+    warnings.push_back(fmt::format("the search stopped at --max-time {} s: the result depends on "
+                                   "the machine's speed (raise --max-time or lower "
+                                   "--max-evaluations for a reproducible result)",
+                                   opt.max_time));
+  }
+  if (sc.simulation.duration && *sc.simulation.duration != f.duration()) {
+    warnings.push_back(fmt::format("{}: simulation.duration = {} s is kept, but the excitation "
+                                   "lasts {} s",
+                                   sc.source, *sc.simulation.duration, f.duration()));
+  }
+  if (sc.simulation.initial_position) {
+    warnings.push_back(fmt::format("{}: simulation.initial_position is kept; the excitation "
+                                   "starts at rest at q_d(0) = ({}, {}, {}) m",
+                                   sc.source, f.at(0.0).q.x(), f.at(0.0).q.y(), f.at(0.0).q.z()));
+  }
+  return warnings;
+}
+
 }  // namespace cpmsim

@@ -108,9 +108,11 @@ rc_is 2
 result "montecarlo: resuming a file of another seed is refused (exit 2)" $?
 
 # SIGTERM stops the other studies as Ctrl-C does, exit 143: compare writes the laws' finished runs.
+# compare has no journal to watch for progress: the wait is long enough for runs to finish, 10
+# times longer under the sanitizers (10-15 times slower), where 1 s finished none.
 "$BIN" compare "$SCN/compare_montecarlo.toml" --runs 200 --csv c.csv >/dev/null 2>"$ERR" &
 pid=$!
-sleep 1
+if [ "$INSTRUMENTED" = 1 ]; then sleep 10; else sleep 1; fi
 kill -TERM "$pid"
 wait "$pid"
 rc=$?

@@ -191,3 +191,29 @@ def test_paper_scenario_for_every_law():
         cpmsim.paper_scenario("anfis_pd")
     with pytest.raises(cpmsim.InputError):
         cpmsim.paper_scenario("pid")
+
+
+def test_trajectory_is_the_circle_and_the_runs_desired_motion(source_dir):
+    import numpy as np
+    sc = cpmsim.load_scenario(source_dir / "scenarios/paper_circle.toml")
+    tr = sc.trajectory
+    assert (tr.type, tr.duration, tr.period) == ("circle", 4.0, 0.0)
+    # The closed form of the file's circle: centre (0.425, 0.425, 0.3) m, radius 0.175 m,
+    # omega = pi / 2 rad/s, phase 0.
+    t = np.linspace(0.0, 4.0, 41)
+    w, r = np.pi / 2, 0.175
+    d = tr.at(t)
+    assert d["q"].shape == d["qd"].shape == d["qdd"].shape == (41, 3)
+    np.testing.assert_allclose(d["q"][:, 0], 0.425 + r * np.cos(w * t), atol=1e-15)
+    np.testing.assert_allclose(d["q"][:, 1], 0.425 + r * np.sin(w * t), atol=1e-15)
+    np.testing.assert_allclose(d["qd"][:, 0], -r * w * np.sin(w * t), atol=1e-15)
+    np.testing.assert_allclose(d["qdd"][:, 1], -r * w * w * np.sin(w * t), atol=1e-15)
+    np.testing.assert_array_equal(d["q"][:, 2], 0.3)
+    one = tr.at(1.0)
+    assert one["q"].shape == (3,)
+    np.testing.assert_array_equal(one["q"], d["q"][10])
+    # The run's desired positions are the trajectory's at the trace's times, bit for bit.
+    run = cpmsim.simulate(sc)
+    np.testing.assert_array_equal(tr.at(run.trace["t"])["q"], run.trace["q_des"])
+    with pytest.raises(cpmsim.InputError, match="t\\[1\\] = nan"):
+        tr.at([0.0, float("nan")])

@@ -182,3 +182,22 @@ def test_design_is_the_cli_json(cli_json, source_dir):
     assert w["volume"] == py["front"][0]["objectives"]["workspace_volume"]
     with pytest.raises(cpmsim.InputError, match="objectives speed"):
         cpmsim.design(path, vary={"robot.L1": (0.4, 0.6)}, objectives="speed")
+
+
+def test_excite_is_the_cli_json_and_its_scenario_the_cli_file(cli_json, source_dir, tmp_path):
+    import os
+    import subprocess
+    path = source_dir / "scenarios/identification_fourier.toml"
+    args = {"duration": 5.0, "harmonics": 3, "restarts": 0, "max_evaluations": 300}
+    py = cpmsim.excite(path, **args)
+    scenario = py.pop("scenario")
+    cli_args = ("--duration", "5", "--harmonics", "3", "--restarts", "0", "--max-evaluations", "300")
+    assert py == cli_json("excite", str(path), *cli_args)
+    # The scenario runs the excitation that -o writes: the same [trajectory], key for key.
+    out = tmp_path / "e.toml"
+    subprocess.run([os.environ["CPMSIM_CLI"], "excite", str(path), *cli_args, "-o", str(out)],
+                   check=True, stdout=subprocess.DEVNULL)
+    assert scenario.to_dict()["trajectory"] == cpmsim.load_scenario(out).to_dict()["trajectory"]
+    assert scenario.to_dict()["trajectory"] == py["trajectory"]
+    with pytest.raises(cpmsim.InputError, match="harmonics"):
+        cpmsim.excite(path, duration=5.0, harmonics=1)

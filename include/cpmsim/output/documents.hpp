@@ -23,6 +23,7 @@
 #include "cpmsim/study/stability.hpp"
 #include "cpmsim/study/tuning.hpp"
 #include "cpmsim/study/design.hpp"
+#include "cpmsim/study/excitation.hpp"
 #include "cpmsim/study/workspace.hpp"
 
 namespace cpmsim {
@@ -101,6 +102,18 @@ nlohmann::json design_document(const Scenario& scenario, const DesignOptions& op
 /// `design --csv`: "member" (front_000, ..., then "scenario" for the scenario's design), the
 /// varied keys, the objectives, "feasible" (1 or 0); 17 significant digits, NaN as "nan".
 std::string design_csv(const DesignOptions& options, const DesignResult& result);
+
+/// A regressor's condition as identify's and excite's JSON write it: condition_number ("inf"
+/// when rank-deficient), rank, null_space (rank-deficient) or weakest_direction (the base
+/// parameters' names), samples, rows.
+nlohmann::json regressor_condition_json(const RegressorCondition& condition);
+
+/// `excite --json` without its "warnings" (excitation_warnings, the caller's): the excitation's
+/// frequency, harmonics, periods and duration, the condition of the optimised motion, of the
+/// first feasible start and of the scenario's own trajectory (`own`), the search, the peak forces
+/// and singularity measure, and the excitation as the scenario's "trajectory".
+nlohmann::json excite_document(const Scenario& scenario, const ExcitationOptions& options,
+                               const ExcitationResult& result, const TrajectoryCondition& own);
 
 /// The "plant" key of a study's document, set only when the plant is not the default one.
 void add_plant_if_not_default(nlohmann::json& document, const PlantSpec& plant);

@@ -93,6 +93,21 @@ struct ExcitationResult {
 /// no feasible start is found (the centre of sc's trajectory outside the workspace).
 ExcitationResult optimise_excitation(const Scenario& sc, const ExcitationOptions& options);
 
+/// How the scenario's own trajectory excites the regressor, to set beside an excitation: over its
+/// duration at the excitation's density of samples (at least 10, at most 1e5), with the rows
+/// slower than options.min_speed left out (`own`) and with every row (`every_row`).
+struct TrajectoryCondition {
+  RegressorCondition own;
+  RegressorCondition every_row;
+};
+TrajectoryCondition scenario_trajectory_condition(const Scenario& sc, const ExcitationOptions& options,
+                                                  const ExcitationResult& result);
+
+/// The warnings of an excitation of sc: a search stopped by max_time (the result then depends on
+/// the machine), a simulation.duration or initial_position that the excitation does not follow.
+std::vector<std::string> excitation_warnings(const Scenario& sc, const ExcitationOptions& options,
+                                             const ExcitationResult& result);
+
 /// The text of a scenario file: `text` (a scenario's TOML, from `source`) with its [trajectory]
 /// table replaced by `trajectory` (comments and everything else kept; the table appended when
 /// absent), and `header` (comment lines) at the top. Throws InputError if the file's
