@@ -103,6 +103,11 @@ if(CPMSIM_BUILD_TESTS)
     add_test(NAME python_package
              COMMAND bash ${PROJECT_SOURCE_DIR}/test/python/package_test.sh ${PROJECT_SOURCE_DIR}
                      ${CMAKE_BINARY_DIR} $<TARGET_FILE:cpmsim_cli>)
+    # Its `cmake --build --target cpmsim_python` in this build folder relinks _core.so when a
+    # source changed since the build (an edit during a ctest run): the module's other users then
+    # read a half-written file ("file too short"). The lock keeps them apart.
     set_tests_properties(python_package PROPERTIES TIMEOUT 300 LABELS python)
+    set_tests_properties(python_package python_pytest python_example_table3 python_example_payload
+                         PROPERTIES RESOURCE_LOCK cpmsim_python_module)
   endif()
 endif()
