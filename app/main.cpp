@@ -494,6 +494,10 @@ int main(int argc, char** argv) {
   design->add_option("--margin", de.margin,
                      "Least |sin(th_i1 - th_i2)| of the usable workspace (default: "
                      "robot.design_margin, else simulation.singularity_margin)");
+  design->add_option("--link1-density", de.link1_density,
+                     "Link 1's mass per length [kg/m]: robot.m1 = it x robot.L1 in every design");
+  design->add_option("--link2-density", de.link2_density,
+                     "Link 2's mass per length [kg/m]: robot.m2 = it x robot.L2 in every design");
   design->add_option("--json", de.json, "Write the front and the scenario's design as JSON");
   design->add_option("--csv", de.csv, "Write the front (and the scenario's design, last) as CSV");
   design->add_option("--scenario-out", de.scenario_out,

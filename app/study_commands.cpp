@@ -812,6 +812,8 @@ int run_design(const DesignArgs& args) {
   o.resolution = args.resolution;
   o.refine = args.refine;
   o.margin = args.margin;
+  o.link1_density = args.link1_density;
+  o.link2_density = args.link2_density;
   if (!args.json.empty()) check_output_path(args.json);
   if (!args.csv.empty()) check_output_path(args.csv);
   namespace fs = std::filesystem;
@@ -897,7 +899,7 @@ int run_design(const DesignArgs& args) {
                                r.front[i].objectives[k]);
       }
       files.emplace_back(fs::path(args.scenario_out) / fmt::format("front_{:03d}.toml", i),
-                         comment + "\n\n" + scenario_to_toml(design_scenario(sc, o.vary, r.front[i].x)));
+                         comment + "\n\n" + scenario_to_toml(design_scenario(sc, o, r.front[i].x)));
     }
   }
   write_files_atomic(files);

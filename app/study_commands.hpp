@@ -112,6 +112,8 @@ struct DesignArgs {
   double resolution = 0.04;  // of the workspace volume [m]
   int refine = 2;
   std::optional<double> margin;
+  std::optional<double> link1_density;  // [kg/m]
+  std::optional<double> link2_density;
   std::string json;
   std::string csv;
   std::string scenario_out;  // a folder: one scenario per front member

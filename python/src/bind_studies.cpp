@@ -328,7 +328,8 @@ py::dict workspace_py(const PyScenario& s, double resolution, std::optional<doub
 py::dict design_py(const PyScenario& s, const std::map<std::string, std::pair<double, double>>& vary,
                    const py::object& objectives, unsigned generations, unsigned population,
                    std::uint64_t seed, unsigned threads, double resolution, int refine,
-                   std::optional<double> margin) {
+                   std::optional<double> margin, std::optional<double> link1_density,
+                   std::optional<double> link2_density) {
   const Scenario& sc = s.scenario;
   DesignOptions o;
   for (const auto& [key, range] : vary) {
@@ -354,6 +355,8 @@ py::dict design_py(const PyScenario& s, const std::map<std::string, std::pair<do
   o.resolution = resolution;
   o.refine = refine;
   o.margin = margin;
+  o.link1_density = link1_density;
+  o.link2_density = link2_density;
   DesignResult r;
   {
     py::gil_scoped_release release;
@@ -364,7 +367,7 @@ py::dict design_py(const PyScenario& s, const std::map<std::string, std::pair<do
   py::dict d(json_to_python(j));
   py::list scenarios;
   for (std::size_t i = 0; i < r.front.size(); ++i) {
-    scenarios.append(make_scenario(scenario_to_toml(design_scenario(sc, o.vary, r.front[i].x)),
+    scenarios.append(make_scenario(scenario_to_toml(design_scenario(sc, o, r.front[i].x)),
                                    fmt::format("<design front {} of {}>", i, s.source)));
   }
   d["front_scenarios"] = scenarios;
@@ -449,12 +452,14 @@ void bind_studies(py::module_& m) {
   m.def("design", &design_py, py::arg("scenario"), py::arg("vary"), py::arg("objectives"),
         py::arg("generations") = 50, py::arg("population") = 48, py::arg("seed") = 1,
         py::arg("threads") = 0, py::arg("resolution") = 0.04, py::arg("refine") = 2,
-        py::arg("margin") = py::none(),
+        py::arg("margin") = py::none(), py::arg("link1_density") = py::none(),
+        py::arg("link2_density") = py::none(),
         "Multi-objective design of the robot for the scenario's task, as `cpmsim design --json` "
         "(docs/design.md): vary {key: (min, max)} over robot.L, L1, L2, D, m1-m4; objectives "
         "names (workspace_volume, peak_force, min_singularity, mass_condition, joint_force) as a "
         "list or a comma-separated string. 'front' holds the non-dominated designs, 'baseline' "
-        "the scenario's own with 'dominated_by'; 'front_scenarios' each front design's Scenario.");
+        "the scenario's own with 'dominated_by'; 'front_scenarios' each front design's Scenario. "
+        "link1_density, link2_density [kg/m]: m1 = link1_density L1, m2 = link2_density L2.");
   m.def("workspace", &workspace_py, py::arg("scenario"), py::arg("resolution") = 0.02,
         py::arg("margin") = py::none(), py::arg("refine") = 3, py::arg("robot") = "plant",
         py::arg("threads") = 0, py::arg("points") = true, py::arg("path_samples") = 400,

@@ -439,6 +439,8 @@ nlohmann::json design_document(const Scenario& sc, const DesignOptions& o, const
   j["margin"] = r.margin;
   j["resolution"] = o.resolution;
   j["refine"] = o.refine;
+  j["link1_density"] = o.link1_density ? json(*o.link1_density) : json(nullptr);
+  j["link2_density"] = o.link2_density ? json(*o.link2_density) : json(nullptr);
   json front = json::array();
   for (const DesignEvaluation& e : r.front) front.push_back(member(e));
   j["front"] = front;

@@ -5,6 +5,7 @@
 #include <limits>
 #include <memory>
 #include <set>
+#include <tuple>
 #include <utility>
 
 #include <fmt/format.h>
@@ -73,7 +74,7 @@ DesignEvaluation evaluate(const DesignContext& c, const std::vector<double>& x) 
   DesignEvaluation e;
   e.x = x;
   e.objectives.assign(c.options.objectives.size(), kNaN);
-  const Scenario sc = design_scenario(c.scenario, c.options.vary, x);
+  const Scenario sc = design_scenario(c.scenario, c.options, x);
   const RobotParams robot = force_robot_params(sc, ForceRobot::plant);
   std::optional<Model> model;
   try {
@@ -250,9 +251,25 @@ void check_options(const Scenario& sc, const DesignOptions& o) {
   const bool masses = std::any_of(o.vary.begin(), o.vary.end(), [](const DesignVariable& v) {
     return v.key.size() == 8 && v.key.compare(0, 7, "robot.m") == 0;
   });
-  if (sc.robot.base && (masses || objectives.count(DesignObjective::joint_force) > 0)) {
-    throw InputError("[robot] is given by its base parameters (A, B, C, E): varying its masses or "
-                     "scoring joint forces needs m1 ... m4",
+  for (const auto& [density, option, mass] :
+       {std::tuple<const std::optional<double>&, const char*, const char*>{o.link1_density,
+                                                                          "--link1-density", "robot.m1"},
+        {o.link2_density, "--link2-density", "robot.m2"}}) {
+    if (!density) continue;
+    if (!(*density > 0.0) || !std::isfinite(*density)) {
+      throw InputError(fmt::format("{} = {}: must be a finite number > 0 [kg/m]", option, *density),
+                       option);
+    }
+    if (keys.count(mass) > 0) {
+      throw InputError(fmt::format("{} and --vary {}: the density gives the mass; vary one of them",
+                                   option, mass),
+                       option);
+    }
+  }
+  const bool densities = o.link1_density || o.link2_density;
+  if (sc.robot.base && (masses || densities || objectives.count(DesignObjective::joint_force) > 0)) {
+    throw InputError("[robot] is given by its base parameters (A, B, C, E): varying its masses, "
+                     "deriving them from densities or scoring joint forces needs m1 ... m4",
                      "robot");
   }
 }
@@ -310,12 +327,14 @@ DesignVariable parse_design_variable(const std::string& text) {
   return v;
 }
 
-Scenario design_scenario(const Scenario& scenario, const std::vector<DesignVariable>& vary,
+Scenario design_scenario(const Scenario& scenario, const DesignOptions& options,
                          const std::vector<double>& x) {
   Scenario sc = scenario;
-  for (std::size_t i = 0; i < vary.size() && i < x.size(); ++i) {
-    *robot_field(sc.robot, vary[i].key) = x[i];
+  for (std::size_t i = 0; i < options.vary.size() && i < x.size(); ++i) {
+    *robot_field(sc.robot, options.vary[i].key) = x[i];
   }
+  if (options.link1_density) sc.robot.m1 = *options.link1_density * sc.robot.L1;
+  if (options.link2_density) sc.robot.m2 = *options.link2_density * sc.robot.L2;
   return sc;
 }
 

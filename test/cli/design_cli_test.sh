@@ -255,6 +255,41 @@ assert abs(least - m["objectives"]["min_singularity"]) < 1e-9, (least, m)
 PY
 result "design: a member's joint force is inverse-dynamics --joint-forces', its margin the closed form's" $?
 
+# Masses that follow the lengths: the paper's link 1 and link 2 per metre (1.892994 / 0.5 and
+# 0.695528 / 0.373 kg/m). Every written design has m1 = rho1 L1 and m2 = rho2 L2, and its peak force
+# is inverse-dynamics' on that file; the scenario's own design keeps the paper's masses (the
+# densities are the paper's), so its figures are the run's without densities.
+RHO1=3.785988
+RHO2=1.8646863270777480
+run design "$SCN/paper_circle.toml" --vary robot.L1=0.35:0.65 --vary robot.L2=0.25:0.5 \
+  --objectives workspace_volume,peak_force --population 8 --generations 2 \
+  --link1-density $RHO1 --link2-density $RHO2 --json "$TMP/rho.json" --scenario-out "$TMP/rho"
+result "design with link densities: exit 0" $RC
+run inverse-dynamics "$TMP/rho/front_000.toml" --csv "$TMP/rho_id.csv"
+"$PY" - "$TMP/rho.json" "$TMP/rho/front_000.toml" "$TMP/rho_id.csv" $RHO1 $RHO2 "$TMP/p_id.csv" <<'PY'
+import json, sys, tomllib
+import numpy as np
+d = json.load(open(sys.argv[1]))
+robot = tomllib.load(open(sys.argv[2], "rb"))["robot"]
+rho1, rho2 = float(sys.argv[4]), float(sys.argv[5])
+m = d["front"][0]
+assert robot["L1"] == m["design"]["robot.L1"] and robot["L2"] == m["design"]["robot.L2"]
+assert robot["m1"] == rho1 * robot["L1"] and robot["m2"] == rho2 * robot["L2"], robot
+assert d["link1_density"] == rho1 and d["link2_density"] == rho2
+F = np.genfromtxt(sys.argv[3], delimiter=",", names=True)
+peak = max(np.abs(F[c]).max() for c in ("F_x", "F_y", "F_z"))
+assert abs(peak - m["objectives"]["peak_force"]) <= 1e-12 * peak, (peak, m)
+# The scenario's design: its masses are the paper's to rounding, so its peak force is the one
+# inverse-dynamics gives for the paper's scenario.
+P = np.genfromtxt(sys.argv[6], delimiter=",", names=True)
+paper_peak = max(np.abs(P[c]).max() for c in ("F_x", "F_y", "F_z"))
+assert abs(d["baseline"]["objectives"]["peak_force"] - paper_peak) <= 1e-9 * paper_peak, d["baseline"]
+PY
+result "design with densities: each design's masses follow its lengths, its peak force inverse-dynamics'" $?
+run design "$SCN/paper_circle.toml" --vary robot.m1=1:3 --objectives peak_force --link1-density 3
+rc_is 2 && has "$ERR" "--link1-density and --vary robot.m1"
+result "design: a density and its mass varied together is refused" $?
+
 # Refusals: exit 2, named.
 run design "$SCN/paper_circle.toml" --vary robot.X=1:2 --objectives peak_force
 rc_is 2 && has "$ERR" "--vary robot.X=1:2: the key is not a design key"

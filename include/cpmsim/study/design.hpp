@@ -62,6 +62,10 @@ struct DesignOptions {
   int refine = 2;             ///< of the workspace volume
   /// The singularity measure of the usable workspace: unset, the scenario's (workspace_margin).
   std::optional<double> margin;
+  /// Links whose mass follows their length [kg/m]: m1 = link1_density L1, m2 = link2_density L2
+  /// for every design (the scenario's own too); unset: the masses are the scenario's or varied.
+  std::optional<double> link1_density;
+  std::optional<double> link2_density;
   const std::atomic<bool>* cancel = nullptr;  ///< stops between generations
   bool progress = false;      ///< a progress bar on stderr (a terminal only)
 };
@@ -85,9 +89,10 @@ struct DesignResult {
   bool cancelled = false;
 };
 
-/// The scenario with the design x applied to its [robot] (the plant's robot inherits it; a
+/// The scenario with the design x (values of options.vary's keys) applied to its [robot], and
+/// the links' masses from their densities when given (the plant's robot inherits [robot]; a
 /// [plant] with robot keys of its own is refused by optimise_design). Does not validate.
-Scenario design_scenario(const Scenario& scenario, const std::vector<DesignVariable>& vary,
+Scenario design_scenario(const Scenario& scenario, const DesignOptions& options,
                          const std::vector<double>& x);
 
 /// Scores one design (as the search does). Never throws for a design outside the workspace: it
