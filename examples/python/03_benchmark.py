@@ -1,8 +1,11 @@
 """The cost of the bindings, measured in one run: inverse dynamics on 10^6 states from Python
 against the C++ kernel's rate (BM_InverseDynamics of build/bench/cpmsim_bench, Google Benchmark,
-run by this script), and simulate() of the paper's run against the same run timed in C++. Prints the rates and the ratios; exits 1 when
-the Python rate is below half the kernel's or the run costs more than 1.2 times the C++ run
-(--check).
+run by this script), simulate() of the paper's run against the same run timed in C++,
+Scenario.with_ and one Simulator.step() per call, and identify() of a 60 s experiment sampled at
+1 kHz against `cpmsim identify` on the same CSV (the CLI's process included). Prints the rates
+and the ratios; with --check exits 1 when one misses its bound: the Python rate below half the
+kernel's, the run above 1.2 times the C++ run, with_ above 0.2 ms, a step above 2 us, identify
+above 1.2 times the CLI.
 Run: PYTHONPATH=build/python /usr/bin/python3 examples/python/03_benchmark.py [--states N] [--check]
 """
 import argparse
@@ -32,6 +35,8 @@ def main():
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--bench", default=str(pathlib.Path(__file__).parents[2] / "build/bench/cpmsim_bench"),
                         help="the Google Benchmark binary of the C++ kernels")
+    parser.add_argument("--cli", default=str(pathlib.Path(__file__).parents[2] / "build/cpmsim"),
+                        help="the cpmsim command, for identify's comparison")
     parser.add_argument("--check", action="store_true", help="exit 1 if a ratio misses its bound")
     args = parser.parse_args()
     rng = np.random.default_rng(1)
@@ -59,8 +64,48 @@ def main():
     sim_ratio = sim_py / sim_cpp
     print(f"simulate, the paper's run (40000 RK4 steps, 4001 samples): Python {sim_py * 1e3:.1f} ms, "
           f"C++ {sim_cpp * 1e3:.1f} ms: {sim_ratio:.3f}x")
-    if args.check and (id_ratio < 0.5 or sim_ratio > 1.2):
-        print("benchmark: a ratio misses its bound (>= 0.5 of the kernel's rate, <= 1.2x the run)")
+
+    # Scenario.with_: one key changed, the text parsed and validated again (the trajectory's
+    # reachability at every step time included), per call.
+    calls = 200
+    with_s = best_of(args.repeats, lambda: [scenario.with_("robot.m4", 0.3 + 1e-3 * k) for k in range(calls)])
+    with_ms = with_s / calls * 1e3
+    print(f"Scenario.with_('robot.m4', ...): {with_ms:.3f} ms a call")
+
+    # One step from Python: the closed loop advanced by dt, the GIL released and taken again.
+    sim = cpmsim.Simulator(scenario)
+    steps = 20000
+
+    def stepping():
+        sim.reset()
+        for _ in range(steps):
+            sim.step()
+    step_s = best_of(args.repeats, stepping)
+    step_us = step_s / steps * 1e6
+    print(f"Simulator.step(): {step_us:.3f} us a call ({steps} calls)")
+
+    # identify of 60 s at 1 kHz: the measurements of a simulated identification experiment (the
+    # CLI's simulate writes them), read and identified by Python and by the CLI's process.
+    import tempfile
+    with tempfile.TemporaryDirectory() as tmp:
+        root = pathlib.Path(__file__).parents[2]
+        long = cpmsim.load_scenario(root / "scenarios/identification_experiment.toml")
+        long = long.with_("simulation.duration", 60.0)
+        toml = pathlib.Path(tmp) / "s.toml"
+        toml.write_text(long.text)
+        csv = pathlib.Path(tmp) / "m.csv"
+        subprocess.run([args.cli, "simulate", str(toml), "--csv", str(csv)], check=True, capture_output=True)
+        samples = sum(1 for _ in open(csv)) - 1
+        py_id = best_of(args.repeats, lambda: cpmsim.identify(str(csv), long))
+        cli_id = best_of(args.repeats, lambda: subprocess.run(
+            [args.cli, "identify", str(csv), "--scenario", str(toml)], check=True, capture_output=True))
+    identify_ratio = py_id / cli_id
+    print(f"identify, {samples} samples (60 s at 1 kHz): Python {py_id * 1e3:.1f} ms, "
+          f"CLI {cli_id * 1e3:.1f} ms: {identify_ratio:.3f}x")
+    if args.check and (id_ratio < 0.5 or sim_ratio > 1.2 or with_ms > 0.2 or step_us > 2.0
+                       or identify_ratio > 1.2):
+        print("benchmark: a figure misses its bound (>= 0.5 of the kernel's rate, <= 1.2x the run, "
+              "with_ <= 0.2 ms, step <= 2 us, identify <= 1.2x the CLI)")
         return 1
     return 0
 

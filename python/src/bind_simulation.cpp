@@ -585,7 +585,12 @@ void bind_simulation(py::module_& m) {
             if (parse_key_path(key, "set") == std::vector<std::string>{"controller", "type"}) {
               text = drop_for_type_change(s.text, text, s.source, notes);
             }
-            Scenario parsed = parse_scenario(text, s.source);
+            // The scenario was valid: a key that cannot move the reach (masses, friction, the
+            // controller, ...) leaves the trajectory check as it was, so it is not repeated (as a
+            // study's jobs skip it: key_keeps_reachability); every other check runs.
+            ScenarioChecks checks;
+            checks.reachability = !key_keeps_reachability(key);
+            Scenario parsed = parse_scenario(text, s.source, {}, checks);
             s.text = text;
             s.scenario = std::move(parsed);
             for (const std::string& note : notes) {
