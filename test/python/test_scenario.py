@@ -217,3 +217,18 @@ def test_trajectory_is_the_circle_and_the_runs_desired_motion(source_dir):
     np.testing.assert_array_equal(tr.at(run.trace["t"])["q"], run.trace["q_des"])
     with pytest.raises(cpmsim.InputError, match="t\\[1\\] = nan"):
         tr.at([0.0, float("nan")])
+
+
+def test_with_checks_the_reach_only_for_keys_that_can_move_it():
+    # A mass cannot move the reach: its other checks still run. A length can: the trajectory
+    # check runs again and refuses a link 2 too short for the circle.
+    sc = cpmsim.paper_scenario()
+    with pytest.raises(cpmsim.InputError, match=r"robot.m4 = -1.0: must be a finite number > 0"):
+        sc.with_("robot.m4", -1.0)
+    with pytest.raises(cpmsim.InputError, match="cannot follow the scenario's motion"):
+        sc.with_("robot.L2", 0.2)
+    with pytest.raises(cpmsim.InputError, match="stroke"):
+        sc.with_("robot.stroke", [0.5, 0.6])
+    # What it skips is what the base passed: the changed scenario equals the one read whole.
+    heavy = sc.with_("robot.m4", 1.3)
+    assert heavy == cpmsim.parse_scenario(heavy.text)
