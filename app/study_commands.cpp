@@ -797,15 +797,7 @@ int run_design(const DesignArgs& args) {
   const Scenario sc = load_scenario_with(args.scenario, args.set);
   DesignOptions o;
   for (const std::string& v : args.vary) o.vary.push_back(parse_design_variable(v));
-  {
-    std::size_t start = 0;
-    while (start <= args.objectives.size()) {
-      const std::size_t comma = std::min(args.objectives.find(',', start), args.objectives.size());
-      const std::string name = args.objectives.substr(start, comma - start);
-      if (!name.empty()) o.objectives.push_back(design_objective_from_name(name, "--objectives"));
-      start = comma + 1;
-    }
-  }
+  o.objectives = parse_design_objectives(args.objectives, "--objectives");
   o.generations = args.generations;
   o.population = args.population;
   o.seed = args.seed;

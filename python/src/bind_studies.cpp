@@ -335,19 +335,13 @@ py::dict design_py(const PyScenario& s, const std::map<std::string, std::pair<do
   for (const auto& [key, range] : vary) {
     o.vary.push_back(parse_design_variable(fmt::format("{}={:.17g}:{:.17g}", key, range.first, range.second)));
   }
-  std::vector<std::string> names;
   if (py::isinstance<py::str>(objectives)) {
-    const std::string all = objectives.cast<std::string>();
-    std::size_t start = 0;
-    while (start <= all.size()) {
-      const std::size_t comma = std::min(all.find(',', start), all.size());
-      if (comma > start) names.push_back(all.substr(start, comma - start));
-      start = comma + 1;
-    }
+    o.objectives = parse_design_objectives(objectives.cast<std::string>(), "objectives");
   } else {
-    names = objectives.cast<std::vector<std::string>>();
+    for (const std::string& n : objectives.cast<std::vector<std::string>>()) {
+      o.objectives.push_back(design_objective_from_name(n, "objectives"));
+    }
   }
-  for (const std::string& n : names) o.objectives.push_back(design_objective_from_name(n, "objectives"));
   o.generations = generations;
   o.population = population;
   o.seed = seed;

@@ -290,6 +290,17 @@ DesignObjective design_objective_from_name(const std::string& name, const std::s
                    option);
 }
 
+std::vector<DesignObjective> parse_design_objectives(const std::string& list, const std::string& option) {
+  std::vector<DesignObjective> out;
+  std::size_t start = 0;
+  while (start <= list.size()) {
+    const std::size_t comma = std::min(list.find(',', start), list.size());
+    if (comma > start) out.push_back(design_objective_from_name(list.substr(start, comma - start), option));
+    start = comma + 1;
+  }
+  return out;
+}
+
 bool design_objective_maximised(DesignObjective o) {
   return o == DesignObjective::workspace_volume || o == DesignObjective::min_singularity;
 }

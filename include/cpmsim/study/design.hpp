@@ -37,6 +37,9 @@ enum class DesignObjective { workspace_volume, peak_force, min_singularity, mass
 const char* design_objective_name(DesignObjective objective);
 /// The objective of a name; throws InputError (key `option`) naming the valid ones otherwise.
 DesignObjective design_objective_from_name(const std::string& name, const std::string& option);
+/// A comma-separated list of names ("workspace_volume,peak_force"; empty items skipped) into
+/// objectives, each by design_objective_from_name (key `option`).
+std::vector<DesignObjective> parse_design_objectives(const std::string& list, const std::string& option);
 /// True for the objectives that are maximised (workspace_volume, min_singularity).
 bool design_objective_maximised(DesignObjective objective);
 
