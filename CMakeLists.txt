@@ -149,6 +149,7 @@ add_library(cpmsim
   src/study/compare.cpp
   src/identification/identify.cpp
   src/study/excitation.cpp
+  src/study/anfis_training.cpp
   src/control/anfis_model.cpp
   src/io/json.cpp
   src/output/documents.cpp

@@ -57,24 +57,6 @@ int run_export_mjcf(const ExportMjcfArgs& args) {
 
 namespace {
 
-nlohmann::json id_json(const InverseDynamicsComparison& c) {
-  return {{"link2", link2_mass_name(c.link2)},
-          {"samples", c.samples},
-          {"peak_force", c.peak_force},
-          {"max_abs_difference", c.max_abs_difference},
-          {"max_relative_difference", c.max_relative_difference},
-          {"max_pointwise_relative", c.max_pointwise_relative},
-          {"time_of_max", c.time_of_max},
-          {"actuator_of_max", limb_number(c.actuator_of_max)},
-          {"max_abs_per_actuator", vec_to_json(c.max_abs_per_actuator)},
-          {"peak_per_actuator", vec_to_json(c.peak_per_actuator)},
-          {"max_position_closure", c.max_position_closure},
-          {"max_velocity_closure", c.max_velocity_closure},
-          {"max_acceleration_consistency", c.max_acceleration_consistency},
-          {"seconds_ours", c.seconds_ours},
-          {"seconds_mujoco", c.seconds_mujoco}};
-}
-
 struct Engine {
   const char* name;
   const SimulationResult* result;
@@ -103,19 +85,10 @@ std::string vec_str(const Eigen::Vector3d& v) {
   return fmt::format("({:g}, {:g}, {:g})", v.x(), v.y(), v.z());
 }
 
-nlohmann::json coulomb_json(const ForwardComparison& c) {
-  return {{"max_friction_difference", c.max_friction_difference},
-          {"peak_friction", c.peak_friction},
-          {"max_position_difference", c.max_position_difference},
-          {"max_velocity_difference", c.max_velocity_difference},
-          {"cpmsim", run_to_json(c.ours)},
-          {"mujoco_lumped", run_to_json(c.mujoco.result)}};
-}
-
 // The sliders' friction: how it maps to MuJoCo, the viscous part's agreement (judged with the
 // forward runs) and, with Coulomb friction, the difference of MuJoCo's frictionloss from our
 // tanh (reported, not judged).
-void print_friction(const ValidationReport& rep, nlohmann::json& out) {
+void print_friction(const ValidationReport& rep) {
   const FrictionParams& f = rep.friction;
   const MjcfOptions& mo = rep.forward_mjcf;
   const bool coulomb = (f.coulomb.array() != 0.0).any();
@@ -130,15 +103,6 @@ void print_friction(const ValidationReport& rep, nlohmann::json& out) {
     fmt::print(summary(), " {} {:.3e} N", row.controller, row.lumped.max_friction_difference);
   }
   fmt::print(summary(), ".\n");
-  nlohmann::json j = {{"viscous", vec_to_json(f.viscous)},
-                      {"coulomb", vec_to_json(f.coulomb)},
-                      {"breakaway_velocity", vec_to_json(f.breakaway_velocity)},
-                      {"mujoco_damping", vec_to_json(f.viscous)},
-                      {"mujoco_frictionloss", vec_to_json(f.coulomb)},
-                      {"friction_solref", mo.friction_solref},
-                      {"friction_solimp", mo.friction_solimp},
-                      {"forward_runs", coulomb ? "viscous part" : "all of it"},
-                      {"coulomb_judged", false}};
   if (coulomb) {
     fmt::print(summary(), "\nCoulomb friction (a report, not judged): ours F_C tanh(v / v_C) + f_v v, v_C = "
                "v_brk / 10 = {} m/s, smooth, creeps under any force;\nMuJoCo's frictionloss sticks "
@@ -159,7 +123,6 @@ void print_friction(const ValidationReport& rep, nlohmann::json& out) {
                "\"Friction\".\n");
   }
   fmt::print(summary(), "\n");
-  out["friction"] = j;
 }
 
 }  // namespace
@@ -176,10 +139,6 @@ int run_validate(const ValidateArgs& args) {
     throw InputError(fmt::format("--controller {}: expected all or scenario", args.controller));
   }
   const double dt = sc.simulation.dt;
-  nlohmann::json out;
-  out["schema"] = json_schema::validate;
-  out["scenario"] = scenario_to_json(sc);
-  out["mujoco"] = mujoco_version();
   Progress progress(stderr);  // one bar for the command's comparisons, on a terminal only
   progress.begin(0, "validate");
   const ValidationReport rep = validate_against_mujoco(sc, which, &progress);
@@ -196,7 +155,6 @@ int run_validate(const ValidateArgs& args) {
              "link 2", "samples", "peak |F| N", "max |dF| N", "relative", "at t s", "F_i",
              "closure m", "m/s", "us ours", "us MuJoCo");
   fmt::print(summary(), "{:-<125}\n", "");
-  nlohmann::json ids = nlohmann::json::array();
   for (const InverseDynamicsComparison& c : rep.inverse_dynamics) {
     const double n = static_cast<double>(c.samples);
     fmt::print(summary(), "{:<8} {:>8} {:>11.4f} {:>11.3e} {:>11.3e} {:>9.4f} {:>4} | {:>10.2e} {:>10.2e} | "
@@ -209,9 +167,7 @@ int run_validate(const ValidateArgs& args) {
                "{:.3e} / {:.3f} N\n",
                "", c.max_abs_per_actuator.x(), c.peak_per_actuator.x(), c.max_abs_per_actuator.y(),
                c.peak_per_actuator.y(), c.max_abs_per_actuator.z(), c.peak_per_actuator.z());
-    ids.push_back(id_json(c));
   }
-  out["inverse_dynamics"] = ids;
   fmt::print(summary(), "\nlumped: the paper's model, so the two must agree to rounding; rod: the cost of "
              "lumping link 2 (same mass and centre,\ninertia about the centre m2 L2^2/12 instead "
              "of m2 L2^2/4).\n\n");
@@ -228,7 +184,6 @@ int run_validate(const ValidateArgs& args) {
              "controller", "plant", "pos RSME", "vel RSME", "max|e|>set", "peak |F|", "sat %",
              "max |dq| m", "loop m", "slider m", "time s");
   fmt::print(summary(), "{:-<125}\n", "");
-  nlohmann::json fwd = nlohmann::json::array();
   for (const ForwardValidationRow& row : rep.forward) {
     const ForwardComparison& a = row.lumped;
     const MujocoRun& ml = a.mujoco;
@@ -239,30 +194,6 @@ int run_validate(const ValidateArgs& args) {
                    ml.max_slider_mismatch, ml.seconds});
     print_run("", {"MuJoCo rod", &b.result, row.max_position_difference_rod, b.max_loop_residual,
                    b.max_slider_mismatch, b.seconds});
-    nlohmann::json j;
-    j["controller"] = row.controller;
-    j["kp"] = vec_to_json(row.params.kp);
-    j["kd"] = vec_to_json(row.params.kd);
-    j["cpmsim"] = run_to_json(a.ours);
-    j["cpmsim"]["seconds"] = a.seconds_ours;
-    j["mujoco_lumped"] = run_to_json(ml.result);
-    j["mujoco_lumped"]["max_position_difference"] = a.max_position_difference;
-    j["mujoco_lumped"]["max_velocity_difference"] = a.max_velocity_difference;
-    j["mujoco_lumped"]["max_loop_residual"] = ml.max_loop_residual;
-    j["mujoco_lumped"]["max_slider_mismatch"] = ml.max_slider_mismatch;
-    j["mujoco_lumped"]["mean_solver_iterations"] = ml.mean_solver_iterations;
-    j["mujoco_lumped"]["seconds"] = ml.seconds;
-    j["mujoco_rod"] = run_to_json(b.result);
-    j["mujoco_rod"]["max_position_difference"] = row.max_position_difference_rod;
-    j["mujoco_rod"]["max_loop_residual"] = b.max_loop_residual;
-    j["mujoco_rod"]["max_slider_mismatch"] = b.max_slider_mismatch;
-    j["mujoco_rod"]["seconds"] = b.seconds;
-    if (rep.friction.any()) {
-      j["mujoco_lumped"]["max_friction_difference"] = a.max_friction_difference;
-      j["mujoco_lumped"]["peak_friction"] = a.peak_friction;
-    }
-    if (row.coulomb) j["coulomb"] = coulomb_json(*row.coulomb);
-    fwd.push_back(j);
     for (const SimulationResult* r : {&a.ours, &ml.result, &b.result}) {
       if (!r->status.ok()) std::cerr << "cpmsim: " << name << ": " << r->status.message() << "\n";
     }
@@ -275,11 +206,6 @@ int run_validate(const ValidateArgs& args) {
       }
     }
   }
-  out["forward"] = {{"solref", mo.solref},
-                    {"solimp", mo.solimp},
-                    {"timestep", dt},
-                    {"predicted_loop_residual", bound},
-                    {"results", fwd}};
   fmt::print(summary(), "\nmax |dq|: largest distance between MuJoCo's platform and ours over the samples; "
              "loop: largest separation of\nthe connect points; slider: largest |d_i - P_i| of "
              "limbs 2 and 3. MuJoCo's constraints are soft: it drives the\nviolation r to "
@@ -287,7 +213,7 @@ int run_validate(const ValidateArgs& args) {
              "of the\nconstraint acceleration, so r settles near J_dot qvel tau^2: the time "
              "constant tau (at least 2 steps) sets it.\n\n");
 
-  if (rep.friction.any()) print_friction(rep, out);
+  if (rep.friction.any()) print_friction(rep);
 
   // 3. What limits the agreement: the scenario's controller under other constraint settings.
   fmt::print(summary(), "What limits the agreement ({}, MuJoCo lumped, against ours at the same step):\n\n",
@@ -296,7 +222,6 @@ int run_validate(const ValidateArgs& args) {
              "tau s", "zeta", "solimp", "dt s", "integr.", "max |dq| m", "loop m", "predicted",
              "time s");
   fmt::print(summary(), "{:-<135}\n", "");
-  nlohmann::json sweep = nlohmann::json::array();
   for (const SensitivityRow& s : rep.sensitivity) {
     const ForwardComparison& c = s.comparison;
     const double pred = s.predicted_loop_residual;
@@ -305,28 +230,14 @@ int run_validate(const ValidateArgs& args) {
                "{:>7.2f}\n",
                s.label, s.solref[0], s.solref[1], solimp_str(s.solimp), s.dt, integ,
                c.max_position_difference, c.mujoco.max_loop_residual, pred, c.mujoco.seconds);
-    sweep.push_back({{"setting", s.label},
-                     {"solref", s.solref},
-                     {"solimp", s.solimp},
-                     {"dt", s.dt},
-                     {"integrator", integ},
-                     {"max_position_difference", c.max_position_difference},
-                     {"max_loop_residual", c.mujoco.max_loop_residual},
-                     {"predicted_loop_residual", pred},
-                     {"status", status_name(c.mujoco.result.status.code)},
-                     {"seconds", c.mujoco.seconds}});
   }
-  out["sensitivity"] = sweep;
   fmt::print(summary(), "\n'predicted' is an estimate, not a bound: it assumes dmax near 1 and a violation "
              "that has settled (with softer\nsolimp the violation also carries (1 - d) of the "
              "unconstrained acceleration); semi-implicit Euler adds its own\nfirst-order error in "
              "dt.\n");
   const bool agree = rep.agree();
-  out["agree"] = agree;
   const bool rod = rep.judged == Link2Mass::rod;
   if (rod) {
-    // Only then, so that the JSON of a lumped plant keeps its bytes.
-    out["judged_link2"] = link2_mass_name(rep.judged);
     fmt::print(summary(), "\nThe scenario's plant has a rod link 2 ([plant] link2 = \"rod\"): judged on the "
                "rod rows, which cpmsim's model\n(the paper's lumped link 2) does not reproduce.\n");
   }
@@ -337,7 +248,9 @@ int run_validate(const ValidateArgs& args) {
                                  link2_mass_name(rep.judged))
                    : fmt::format("DISAGREEMENT beyond the stated tolerances ({} link 2, see above).",
                                  link2_mass_name(rep.judged)));
-  if (!args.json.empty()) write_file_atomic(args.json, stamped(out).dump(2) + "\n");
+  if (!args.json.empty()) {
+    write_file_atomic(args.json, stamped(validation_document(sc, rep)).dump(2) + "\n");
+  }
   if (!rep.all_complete) return kSafetyStop;
   return agree ? kOk : kDisagreement;
 }

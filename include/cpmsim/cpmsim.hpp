@@ -39,6 +39,7 @@
 #include "cpmsim/io/uncertainty.hpp"
 #include "cpmsim/study/study.hpp"
 #include "cpmsim/study/journal.hpp"
+#include "cpmsim/study/anfis_training.hpp"
 #include "cpmsim/identification/identify.hpp"
 #include "cpmsim/io/scenario.hpp"
 #include "cpmsim/io/scenario_keys.hpp"

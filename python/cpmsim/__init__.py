@@ -12,7 +12,8 @@ CLI's JSON):
   ``on_error="nan"`` puts NaN in the rows outside the workspace instead of raising, and
   ``reachable(model, q)`` says which rows are in it;
 - ``identify(data, scenario=None, ...)``: the base parameters from measurements (a CSV path, a
-  ``SimulationResult`` or arrays), as ``cpmsim identify --json``;
+  ``SimulationResult`` or arrays), as ``cpmsim identify --json``; ``train_anfis(data, output,
+  ...)`` the ANFIS feedforward from the same, as ``cpmsim train-anfis --json``;
 - ``load_scenario(path)``, ``parse_scenario(text)``, ``paper_scenario(controller)``,
   ``Scenario.set(key, value)`` to change a key in place and ``Scenario.with_(key, value)`` for a
   changed copy; scenarios and models pickle, copy and compare by what they mean;
@@ -25,8 +26,8 @@ CLI's JSON):
   evaluation, about 10^5 per second of simulated time with the paper's settings);
 - ``table3()`` (the rows of ``cpmsim table3 --json``), ``run_table3()`` (the runs, with
   traces), ``tune``, ``postures``, ``feasibility``, ``retime`` (the time-optimal timing, with the
-  retimed scenario), ``size`` (the smallest force limit), ``stability``, ``sweep``, ``montecarlo``, ``compare`` (the CLI's JSON as
-  dicts), each releasing the GIL and honouring ``threads=``; ``merge`` joins results files.
+  retimed scenario), ``size`` (the smallest force limit), ``stability``, ``sweep``, ``montecarlo``, ``compare``,
+  ``validate`` (against MuJoCo), ``workspace``, ``design``, ``excite`` (the CLI's JSON as dicts), each releasing the GIL and honouring ``threads=``; ``merge`` joins results files.
 
 ``results.columns(doc)`` and ``results.grid(doc, name)`` turn a study's rows into numpy columns
 and a sweep's metric into an array shaped by its dimensions (``results.to_pandas`` with pandas).
@@ -74,7 +75,9 @@ from ._core import (  # noqa: F401
     size,
     stability,
     sweep,
+    train_anfis,
     tune,
+    validate,
 )
 
 from . import results  # noqa: E402  (columns and grids of the studies' documents)
@@ -127,6 +130,7 @@ design = _scenario_or_path(design)
 excite = _scenario_or_path(excite)
 size = _scenario_or_path(size)
 stability = _scenario_or_path(stability)
+validate = _scenario_or_path(validate)
 
 
 def table3(threads=0, dt=1e-4, sample_rate=1000.0, plant="model", link2="lumped"):
@@ -143,5 +147,5 @@ __all__ = [
     "export_mjcf", "feasibility", "forward_dynamics", "inverse_dynamics", "inverse_kinematics", "joint_forces",
     "compare", "load_scenario", "merge", "montecarlo", "paper_scenario", "parse_scenario", "postures",
     "results", "retime", "run_table3", "simulate", "size", "stability", "sweep", "table3", "tune",
-    "design", "excite", "workspace",
+    "design", "excite", "train_anfis", "validate", "workspace",
 ]

@@ -125,6 +125,9 @@ py::dict trace_views(const std::shared_ptr<Run>& run) {
   v3(tr.force, "force", {"F_x", "F_y", "F_z"});
   v3(tr.requested, "requested", {"F_req_x", "F_req_y", "F_req_z"});
   v3(tr.friction, "friction", {"F_fric_x", "F_fric_y", "F_fric_z"});
+  v3(tr.qdd_des, "qdd_des", {"ax_d", "ay_d", "az_d"});
+  v3(tr.q_sensed, "q_sensed", {"x_s", "y_s", "z_s"});
+  v3(tr.qd_sensed, "qd_sensed", {"vx_s", "vy_s", "vz_s"});
   static_assert(sizeof(PassiveAngles) == 2 * sizeof(Eigen::Vector3d), "PassiveAngles layout");
   const double* th = tr.angles.empty() ? nullptr : tr.angles.front().theta1.data();
   d["theta1"] = view(run, th, n, sizeof(PassiveAngles), 3);
@@ -722,10 +725,12 @@ void bind_simulation(py::module_& m) {
       .def_property_readonly("scenario", [](const Run& r) { return py::dict(json_to_python(scenario_to_json(r.scenario))); },
                              "the scenario as understood, every default filled in (simulate --json's \"scenario\")")
       .def_property_readonly("trace", [](const std::shared_ptr<Run>& r) { return trace_views(r); },
-                             "The trace as a dict of numpy views (read-only): the CSV's columns (t, x, ..., F_fric_z, and the "
-                             "adaptive law's A_hat ... FC_z_hat) as (N,), law_state (N, its size) "
-                             "and the fields q, qd, q_des, qd_des, e, edot, force, requested, "
-                             "theta1, theta2, saturated as (N, 3)")
+                             "The trace as a dict of numpy views (read-only): the CSV's columns (t, x, ..., F_fric_z, "
+                             "ax_d, ..., vz_s, and the adaptive law's A_hat ... FC_z_hat) as (N,), "
+                             "law_state (N, its size) and the fields q [m], qd [m/s], q_des, "
+                             "qd_des, qdd_des [m/s^2], e, edot, force, requested, friction [N], "
+                             "q_sensed, qd_sensed (what the law read), theta1, theta2 [rad], "
+                             "saturated as (N, 3)")
       .def("__repr__", [](const Run& r) {
         return fmt::format("<cpmsim.SimulationResult {}: {} samples, position RSME {:.6e} m>",
                            status_name(r.result.status.code), r.result.metrics.samples,

@@ -431,6 +431,71 @@ std::string export_mjcf_py(const PyScenario& s, const std::string& link2, const 
   return export_mjcf(Model(sc.robot), sc.simulation.start_position(sc.trajectory), o);
 }
 
+// `cpmsim train-anfis --json` as a dict: the measurements as identify() takes them, the model
+// file written to `output` (as -o), the options and their checks the CLI's, and the
+// feedforward's error along each scenario of `evaluate` (Scenario objects or paths).
+py::dict train_anfis_py(const py::object& data, const std::filesystem::path& output, const std::string& inputs,
+                        int membership, int velocity_membership, double ridge, int epochs,
+                        double cutoff, double holdout, const py::list& evaluate) {
+  AnfisFeedforwardOptions opt;
+  const auto in = anfis_inputs_from_name(inputs);
+  if (!in) throw InputError(fmt::format("inputs = {}: expected positions or joint", inputs), "inputs");
+  opt.inputs = *in;
+  opt.memberships = membership;
+  opt.velocity_memberships = velocity_membership;
+  opt.train.ridge = ridge;
+  opt.train.epochs = epochs;
+  opt.holdout = holdout;
+  validate(opt);
+  if (output.empty()) throw InputError("output: the model file's path is needed", "output");
+  check_output_path(output);
+  std::vector<std::pair<Scenario, std::string>> scenarios;
+  for (const py::handle& e : evaluate) {
+    if (py::isinstance<PyScenario>(e)) {
+      const PyScenario& ps = e.cast<const PyScenario&>();
+      scenarios.emplace_back(ps.scenario, ps.source);
+    } else {
+      const auto path = e.cast<std::filesystem::path>();
+      scenarios.emplace_back(load_scenario(path), path.string());
+    }
+  }
+  const Measurements m = measurements_of(data);
+  nlohmann::json j;
+  {
+    py::gil_scoped_release release;
+    const AnfisTraining training = train_anfis_model(m, cutoff, opt);
+    write_file_atomic(output, anfis_to_json(training.model).dump(1) + "\n");
+    std::vector<AnfisEvaluation> evaluations;
+    for (const auto& [sc, name] : scenarios) evaluations.push_back(evaluate_anfis(training.model, sc, name));
+    j = train_anfis_document(training, output.string(), evaluations);
+  }
+  return json_to_python(j);
+}
+
+// `cpmsim validate --json` as a dict (builds with MuJoCo only).
+py::dict validate_py(const PyScenario& s, const std::string& controller) {
+#if defined(CPMSIM_WITH_MUJOCO)
+  ValidationControllers which;
+  if (controller == "all") {
+    which = ValidationControllers::all;
+  } else if (controller == "scenario") {
+    which = ValidationControllers::scenario;
+  } else {
+    throw InputError(fmt::format("controller = {}: expected all or scenario", controller), "controller");
+  }
+  nlohmann::json j;
+  {
+    py::gil_scoped_release release;
+    j = validation_document(s.scenario, validate_against_mujoco(s.scenario, which));
+  }
+  return json_to_python(j);
+#else
+  (void)s;
+  (void)controller;
+  throw InputError("validate: this cpmsim was built without MuJoCo (CPMSIM_WITH_MUJOCO=OFF)");
+#endif
+}
+
 }  // namespace
 
 void bind_studies(py::module_& m) {
@@ -480,6 +545,23 @@ void bind_studies(py::module_& m) {
         "the robot's geometry, posture and gravity (default: Tables 1-2). cutoff [Hz], holdout "
         "(the fraction kept at the end for cross-validation), min_speed [m/s], zoh (forces held "
         "between samples) as the CLI's options. GIL released.");
+  m.def("train_anfis", &train_anfis_py, py::arg("data"), py::arg("output"),
+        py::arg("inputs") = "positions", py::arg("membership") = 2,
+        py::arg("velocity_membership") = 2, py::arg("ridge") = 1e-3, py::arg("epochs") = 100,
+        py::arg("cutoff") = 20.0, py::arg("holdout") = 0.2, py::arg("evaluate") = py::list(),
+        "The ANFIS feedforward of controller.type = 'anfis_pd', trained on measurements, as "
+        "`cpmsim train-anfis --json` (docs/control.md): data as identify() takes it (a CSV path, "
+        "a SimulationResult or a dict of t, q, F); the model file (cpmsim-anfis/1) is written "
+        "to output, for controller.anfis_model. inputs 'positions' or 'joint', membership "
+        "Gaussians per premise input (1-9), velocity_membership (0-9), ridge (>= 0), epochs, "
+        "cutoff [Hz], holdout (the fraction at the end kept for validation). evaluate: "
+        "scenarios (or paths) whose trajectory the feedforward is checked along against their "
+        "plant ('evaluations', RMS and max errors [N]). GIL released.");
+  m.def("validate", &validate_py, py::arg("scenario"), py::arg("controller") = "all",
+        "Cross-validation against MuJoCo, as `cpmsim validate --json` (docs/mujoco-validation.md): "
+        "'inverse_dynamics' (lumped and rod link 2), 'forward' runs of the four laws "
+        "(controller='all') or the scenario's ('scenario'), 'sensitivity' to MuJoCo's settings, "
+        "'friction' with [plant.friction], and the verdict 'agree'. GIL released.");
   m.def("tune", &tune_py, py::arg("scenario"), py::arg("controller") = "all",
         py::arg("objective") = "paper", py::arg("spec") = py::none(), py::arg("tolerance") = 1e-3,
         py::arg("round_gains") = true, py::arg("threads") = 0u, py::arg("min_gain_margin") = 2.0,

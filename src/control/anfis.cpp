@@ -58,6 +58,12 @@ const char* anfis_inputs_name(AnfisInputs inputs) {
   return inputs == AnfisInputs::joint ? "joint" : "positions";
 }
 
+std::optional<AnfisInputs> anfis_inputs_from_name(const std::string& name) {
+  if (name == "positions") return AnfisInputs::positions;
+  if (name == "joint") return AnfisInputs::joint;
+  return std::nullopt;
+}
+
 int AnfisNetwork::rules() const {
   int r = 1;
   for (const Eigen::VectorXd& c : centres) {

@@ -69,9 +69,7 @@ AnfisSamples anfis_samples(const Measurements& data, double cutoff_hz) {
   return s;
 }
 
-AnfisFeedforward train_anfis_feedforward(const AnfisSamples& samples, double cutoff_hz,
-                                         const std::string& source,
-                                         const AnfisFeedforwardOptions& options) {
+void validate(const AnfisFeedforwardOptions& options) {
   if (options.memberships < 1 || options.memberships > 9) {
     throw InputError(fmt::format("--membership = {}: expected 1 to 9 memberships per premise input",
                                  options.memberships),
@@ -89,6 +87,16 @@ AnfisFeedforward train_anfis_feedforward(const AnfisSamples& samples, double cut
   if (options.train.epochs < 0) {
     throw InputError(fmt::format("--epochs = {}: must be >= 0", options.train.epochs), "epochs");
   }
+  if (!(options.train.ridge >= 0.0) || !std::isfinite(options.train.ridge)) {
+    throw InputError(fmt::format("--ridge = {}: must be a finite number >= 0", options.train.ridge),
+                     "ridge");
+  }
+}
+
+AnfisFeedforward train_anfis_feedforward(const AnfisSamples& samples, double cutoff_hz,
+                                         const std::string& source,
+                                         const AnfisFeedforwardOptions& options) {
+  validate(options);
   const Eigen::Index n = samples.motion.rows();
   const Eigen::Index nv = static_cast<Eigen::Index>(std::floor(options.holdout * static_cast<double>(n)));
   const Eigen::Index nt = n - nv;

@@ -283,13 +283,13 @@ std::string trace_to_csv(const Trace& tr, const std::vector<JointForces>* joint_
   std::string s =
       "t,x,y,z,vx,vy,vz,x_d,y_d,z_d,vx_d,vy_d,vz_d,e_x,e_y,e_z,edot_x,edot_y,edot_z,F_x,F_y,F_z,"
       "th11,th12,th21,th22,th31,th32,sat_x,sat_y,sat_z,F_req_x,F_req_y,F_req_z,F_fric_x,F_fric_y,"
-      "F_fric_z";
+      "F_fric_z,ax_d,ay_d,az_d,x_s,y_s,z_s,vx_s,vy_s,vz_s";
   // The control law's internal state (the adaptive law's estimates), only when it has one.
   for (const std::string& name : tr.state_names) s += "," + name;
   if (joint_forces != nullptr) s += joint_force_columns();
   s += "\n";
   const std::size_t ns = tr.state_names.size();
-  s.reserve(s.size() + tr.size() * (560 + 24 * ns + (joint_forces != nullptr ? 27 * 24 : 0)));
+  s.reserve(s.size() + tr.size() * (780 + 24 * ns + (joint_forces != nullptr ? 27 * 24 : 0)));
   auto out = std::back_inserter(s);
   // -0 (e.g. -sin(0) in a desired velocity) is written as 0: the same value, one spelling.
   const auto n = [](double x) { return x == 0.0 ? 0.0 : x; };
@@ -311,6 +311,9 @@ std::string trace_to_csv(const Trace& tr, const std::vector<JointForces>* joint_
     fmt::format_to(out, ",{},{},{}", int(sat[0]), int(sat[1]), int(sat[2]));
     v3(tr.requested[k]);
     v3(tr.friction[k]);
+    v3(tr.qdd_des[k]);
+    v3(tr.q_sensed[k]);
+    v3(tr.qd_sensed[k]);
     for (std::size_t i = 0; i < ns && tr.state.size() >= (k + 1) * ns; ++i) {
       fmt::format_to(out, ",{}", n(tr.state_at(k, i)));
     }

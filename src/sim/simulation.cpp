@@ -14,7 +14,7 @@ namespace cpmsim {
 
 namespace {
 
-// Upper bound on trace length: about 240 bytes a sample, so 2.4 GB at most.
+// Upper bound on trace length: about 310 bytes a sample, so 3.1 GB at most.
 constexpr std::int64_t kMaxSamples = 10'000'000;
 constexpr std::int64_t kMaxSteps = 4'000'000'000;
 
@@ -67,11 +67,14 @@ void Trace::reserve(std::size_t n) {
   qd.reserve(n);
   q_des.reserve(n);
   qd_des.reserve(n);
+  qdd_des.reserve(n);
   e.reserve(n);
   edot.reserve(n);
   force.reserve(n);
   requested.reserve(n);
   friction.reserve(n);
+  q_sensed.reserve(n);
+  qd_sensed.reserve(n);
   angles.reserve(n);
   saturated.reserve(n);
   state.reserve(n * state_names.size());
@@ -83,11 +86,14 @@ void Trace::clear() {
   qd.clear();
   q_des.clear();
   qd_des.clear();
+  qdd_des.clear();
   e.clear();
   edot.clear();
   force.clear();
   requested.clear();
   friction.clear();
+  q_sensed.clear();
+  qd_sensed.clear();
   angles.clear();
   saturated.clear();
   state.clear();
@@ -544,11 +550,14 @@ void Simulator::record(double t, const Plant& plant) {
   tr.qd.push_back(qd);
   tr.q_des.push_back(ref_.q);
   tr.qd_des.push_back(ref_.qd);
+  tr.qdd_des.push_back(ref_.qdd);
   tr.e.push_back(ref_.q - q);
   tr.edot.push_back(ref_.qd - qd);
   tr.force.push_back(out_.force);
   tr.requested.push_back(out_.requested);
   tr.friction.push_back(plant.friction());
+  tr.q_sensed.push_back(sensed_q_);
+  tr.qd_sensed.push_back(sensed_qd_);
   tr.angles.push_back(plant.angles());
   tr.saturated.push_back(out_.saturated);
   if (law_states_ > 0) {
@@ -580,6 +589,8 @@ void Simulator::reset() {
   plant_->reset(q0_, qd0_);  // succeeded once in the constructor
   actuators_.reset();
   sensors_.reset(qd0_);
+  sensed_q_ = q0_;
+  sensed_qd_ = qd0_;
   ref_ = trajectory_.at(0.0);
 }
 
@@ -606,6 +617,8 @@ bool Simulator::step_with(P& plant, L& law) {
       q = &sensors_.position();
       qd = &sensors_.velocity();
     }
+    sensed_q_ = *q;
+    sensed_qd_ = *qd;
     if constexpr (!std::is_same_v<L, Controller>) {
       if (law_states_ > 0) {
         law_stage_ = 0;

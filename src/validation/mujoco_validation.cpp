@@ -10,6 +10,7 @@
 
 #include "cpmsim/dynamics/dynamics.hpp"
 #include "cpmsim/error.hpp"
+#include "cpmsim/io/json.hpp"
 #include "cpmsim/plant/analytic_plant.hpp"
 #include "cpmsim/plant/plant_spec.hpp"
 #include "cpmsim/study/paper.hpp"
@@ -332,6 +333,121 @@ ValidationReport validate_against_mujoco(const Scenario& sc, ValidationControlle
     done();
   }
   return r;
+}
+
+}  // namespace cpmsim
+
+namespace cpmsim {
+
+namespace {
+
+nlohmann::json inverse_dynamics_json(const InverseDynamicsComparison& c) {
+  return {{"link2", link2_mass_name(c.link2)},
+          {"samples", c.samples},
+          {"peak_force", c.peak_force},
+          {"max_abs_difference", c.max_abs_difference},
+          {"max_relative_difference", c.max_relative_difference},
+          {"max_pointwise_relative", c.max_pointwise_relative},
+          {"time_of_max", c.time_of_max},
+          {"actuator_of_max", limb_number(c.actuator_of_max)},
+          {"max_abs_per_actuator", vec_to_json(c.max_abs_per_actuator)},
+          {"peak_per_actuator", vec_to_json(c.peak_per_actuator)},
+          {"max_position_closure", c.max_position_closure},
+          {"max_velocity_closure", c.max_velocity_closure},
+          {"max_acceleration_consistency", c.max_acceleration_consistency},
+          {"seconds_ours", c.seconds_ours},
+          {"seconds_mujoco", c.seconds_mujoco}};
+}
+
+nlohmann::json coulomb_json(const ForwardComparison& c) {
+  return {{"max_friction_difference", c.max_friction_difference},
+          {"peak_friction", c.peak_friction},
+          {"max_position_difference", c.max_position_difference},
+          {"max_velocity_difference", c.max_velocity_difference},
+          {"cpmsim", run_to_json(c.ours)},
+          {"mujoco_lumped", run_to_json(c.mujoco.result)}};
+}
+
+nlohmann::json forward_row_json(const ForwardValidationRow& row, bool friction) {
+  const ForwardComparison& a = row.lumped;
+  const MujocoRun& ml = a.mujoco;
+  const MujocoRun& b = row.rod;
+  nlohmann::json j;
+  j["controller"] = row.controller;
+  j["kp"] = vec_to_json(row.params.kp);
+  j["kd"] = vec_to_json(row.params.kd);
+  j["cpmsim"] = run_to_json(a.ours);
+  j["cpmsim"]["seconds"] = a.seconds_ours;
+  j["mujoco_lumped"] = run_to_json(ml.result);
+  j["mujoco_lumped"]["max_position_difference"] = a.max_position_difference;
+  j["mujoco_lumped"]["max_velocity_difference"] = a.max_velocity_difference;
+  j["mujoco_lumped"]["max_loop_residual"] = ml.max_loop_residual;
+  j["mujoco_lumped"]["max_slider_mismatch"] = ml.max_slider_mismatch;
+  j["mujoco_lumped"]["mean_solver_iterations"] = ml.mean_solver_iterations;
+  j["mujoco_lumped"]["seconds"] = ml.seconds;
+  j["mujoco_rod"] = run_to_json(b.result);
+  j["mujoco_rod"]["max_position_difference"] = row.max_position_difference_rod;
+  j["mujoco_rod"]["max_loop_residual"] = b.max_loop_residual;
+  j["mujoco_rod"]["max_slider_mismatch"] = b.max_slider_mismatch;
+  j["mujoco_rod"]["seconds"] = b.seconds;
+  if (friction) {
+    j["mujoco_lumped"]["max_friction_difference"] = a.max_friction_difference;
+    j["mujoco_lumped"]["peak_friction"] = a.peak_friction;
+  }
+  if (row.coulomb) j["coulomb"] = coulomb_json(*row.coulomb);
+  return j;
+}
+
+}  // namespace
+
+nlohmann::json validation_document(const Scenario& scenario, const ValidationReport& rep) {
+  nlohmann::json out;
+  out["schema"] = json_schema::validate;
+  out["scenario"] = scenario_to_json(scenario);
+  out["mujoco"] = mujoco_version();
+  nlohmann::json ids = nlohmann::json::array();
+  for (const InverseDynamicsComparison& c : rep.inverse_dynamics) ids.push_back(inverse_dynamics_json(c));
+  out["inverse_dynamics"] = ids;
+  const MjcfOptions& mo = rep.forward_mjcf;
+  nlohmann::json fwd = nlohmann::json::array();
+  for (const ForwardValidationRow& row : rep.forward) fwd.push_back(forward_row_json(row, rep.friction.any()));
+  out["forward"] = {{"solref", mo.solref},
+                    {"solimp", mo.solimp},
+                    {"timestep", scenario.simulation.dt},
+                    {"predicted_loop_residual", rep.predicted_loop_residual},
+                    {"results", fwd}};
+  if (rep.friction.any()) {
+    const FrictionParams& f = rep.friction;
+    const bool coulomb = (f.coulomb.array() != 0.0).any();
+    out["friction"] = {{"viscous", vec_to_json(f.viscous)},
+                       {"coulomb", vec_to_json(f.coulomb)},
+                       {"breakaway_velocity", vec_to_json(f.breakaway_velocity)},
+                       {"mujoco_damping", vec_to_json(f.viscous)},
+                       {"mujoco_frictionloss", vec_to_json(f.coulomb)},
+                       {"friction_solref", mo.friction_solref},
+                       {"friction_solimp", mo.friction_solimp},
+                       {"forward_runs", coulomb ? "viscous part" : "all of it"},
+                       {"coulomb_judged", false}};
+  }
+  nlohmann::json sweep = nlohmann::json::array();
+  for (const SensitivityRow& s : rep.sensitivity) {
+    const ForwardComparison& c = s.comparison;
+    sweep.push_back({{"setting", s.label},
+                     {"solref", s.solref},
+                     {"solimp", s.solimp},
+                     {"dt", s.dt},
+                     {"integrator", s.integrator == MjcfIntegrator::rk4 ? "RK4" : "Euler"},
+                     {"max_position_difference", c.max_position_difference},
+                     {"max_loop_residual", c.mujoco.max_loop_residual},
+                     {"predicted_loop_residual", s.predicted_loop_residual},
+                     {"status", status_name(c.mujoco.result.status.code)},
+                     {"seconds", c.mujoco.seconds}});
+  }
+  out["sensitivity"] = sweep;
+  out["agree"] = rep.agree();
+  // Only for a rod plant, so that the JSON of a lumped plant keeps its bytes.
+  if (rep.judged == Link2Mass::rod) out["judged_link2"] = link2_mass_name(rep.judged);
+  return out;
 }
 
 }  // namespace cpmsim

@@ -93,6 +93,34 @@ def test_trace_columns_are_consistent():
                                                        rel=1e-12)
 
 
+def test_trace_has_what_the_law_read_and_the_desired_acceleration():
+    """q_sensed, qd_sensed and qdd_des are what a Python law is given at each tick (an encoder of
+    1 um and velocity by difference, control at 500 Hz, samples at 1 kHz: each tick's values held
+    over two samples)."""
+    seen = []
+
+    def law(t, q, qd, q_d, qd_d, qdd_d):
+        seen.append((t, np.array(q), np.array(qd), np.array(qdd_d)))
+        return 400.0 * (q_d - q) + 40.0 * (qd_d - qd)
+
+    s = cpmsim.Scenario().with_({"simulation.duration": 0.2, "simulation.control_rate": 500.0,
+                                 "sensors.position_resolution": 1e-6, "sensors.velocity": "difference"})
+    tr = cpmsim.simulate(s, controller=law).trace
+    assert len(seen) == 101 and len(tr["t"]) == 201
+    for k in range(201):
+        t, q, qd, qdd = seen[k // 2]
+        assert t == tr["t"][k - k % 2]
+        np.testing.assert_array_equal(tr["q_sensed"][k], q)
+        np.testing.assert_array_equal(tr["qd_sensed"][k], qd)
+        if k % 2 == 0:
+            np.testing.assert_array_equal(tr["qdd_des"][k], qdd)
+    # The encoder: whole micrometres, within half a count of the plant's position at the ticks.
+    counts = tr["q_sensed"] / 1e-6
+    np.testing.assert_allclose(counts, np.round(counts), atol=1e-6)
+    assert np.abs(tr["q_sensed"][::2] - tr["q"][::2]).max() <= 0.5e-6 + 1e-15
+    assert tr["ax_d"] is not None and np.shares_memory(tr["ax_d"], tr["qdd_des"])
+
+
 def pd_law(kp, kd):
     def law(t, q, qd, q_d, qd_d, qdd_d):
         return kp * (q_d - q) + kd * (qd_d - qd)

@@ -201,3 +201,65 @@ def test_excite_is_the_cli_json_and_its_scenario_the_cli_file(cli_json, source_d
     assert scenario.to_dict()["trajectory"] == py["trajectory"]
     with pytest.raises(cpmsim.InputError, match="harmonics"):
         cpmsim.excite(path, duration=5.0, harmonics=1)
+
+
+def test_train_anfis_is_the_cli_json_and_model_on_the_same_data(cli_json, source_dir, tmp_path):
+    """train_anfis() on a run's CSV writes `cpmsim train-anfis -o`'s model file byte for byte and
+    returns its --json (the same evaluations); from the run itself only 'source' differs."""
+    import os
+    import subprocess
+    train = source_dir / "test/anfis/train.toml"
+    circle = source_dir / "test/anfis/circle_pd.toml"
+    csv = tmp_path / "train.csv"
+    subprocess.run([os.environ["CPMSIM_CLI"], "simulate", str(train), "--csv", str(csv)], check=True,
+                   stdout=subprocess.DEVNULL)
+    cli_model = tmp_path / "cli_model.json"
+    cli = cli_json("train-anfis", str(csv), "-o", str(cli_model), "--epochs", "4", "--membership", "3",
+                   "--evaluate", str(circle))
+    model = tmp_path / "py_model.json"
+    doc = cpmsim.train_anfis(csv, model, epochs=4, membership=3, evaluate=[circle])
+    assert model.read_bytes() == cli_model.read_bytes()
+    assert doc.pop("model") == str(model) and cli.pop("model") == str(cli_model)
+    assert doc == cli
+    assert doc["evaluations"][0]["scenario"] == str(circle)
+    # The same data from the run in memory, and a scenario object to evaluate along.
+    from_run = cpmsim.train_anfis(cpmsim.simulate(train), tmp_path / "m2.json", epochs=4, membership=3,
+                                  evaluate=[cpmsim.load_scenario(circle)])
+    assert from_run.pop("source") != doc["source"]
+    assert from_run.pop("model") == str(tmp_path / "m2.json")
+    assert from_run == {k: v for k, v in doc.items() if k != "source"}
+    with pytest.raises(cpmsim.InputError, match="--membership = 0") as e:
+        cpmsim.train_anfis(csv, tmp_path / "m3.json", membership=0)
+    assert e.value.key == "membership"
+    with pytest.raises(cpmsim.InputError, match="inputs = all"):
+        cpmsim.train_anfis(csv, tmp_path / "m3.json", inputs="all")
+    assert not (tmp_path / "m3.json").exists()
+
+
+def _without_timings(doc):
+    """A validate document without its wall times (seconds, seconds_ours, seconds_mujoco)."""
+    if isinstance(doc, dict):
+        return {k: _without_timings(v) for k, v in doc.items() if not k.startswith("seconds")}
+    if isinstance(doc, list):
+        return [_without_timings(v) for v in doc]
+    return doc
+
+
+def test_validate_is_the_cli_json(cli_json, source_dir):
+    """validate() gives `cpmsim validate --json` (every number but the wall times)."""
+    if not hasattr(cpmsim, "validate"):
+        pytest.skip("no validate")
+    path = source_dir / "scenarios/robot_friction.toml"
+    sets = ["plant.friction.breakaway=[3,3,4]", "simulation.duration=0.3"]
+    args = [a for s in sets for a in ("--set", s)]
+    cli = cli_json("validate", str(path), "--controller", "scenario", *args)
+    scenario = cpmsim.load_scenario(path).with_({"plant.friction.breakaway": [3, 3, 4],
+                                                 "simulation.duration": 0.3})
+    doc = cpmsim.validate(scenario, controller="scenario")
+    assert doc["schema"] == "cpmsim-validate/1" and "friction" in doc
+    # The scenario's source and its --set notes say how it was made; the rest is the same.
+    for d in (doc, cli):
+        d.pop("scenario")
+    assert _without_timings(doc) == _without_timings(cli)
+    with pytest.raises(cpmsim.InputError, match="controller = some"):
+        cpmsim.validate(scenario, controller="some")

@@ -152,7 +152,7 @@ TEST(LawState, ResetRestartsTheStateAndTheCsvHasItsColumns) {
   ASSERT_EQ(first.trace.state, second.trace.state);
   const std::string csv = trace_to_csv(second.trace);
   const std::string header = csv.substr(0, csv.find('\n'));
-  EXPECT_EQ(header.substr(header.size() - 23), "F_fric_y,F_fric_z,x0,x1");
+  EXPECT_EQ(header.substr(header.size() - 15), "vy_s,vz_s,x0,x1");
   // A released result keeps its names; the next run names its columns again.
   const SimulationResult released = sim.release_result();
   EXPECT_EQ(released.trace.state_names.size(), 2u);
@@ -167,7 +167,7 @@ TEST(LawState, AStatelessLawHasNoStateColumns) {
   EXPECT_TRUE(r.trace.state_names.empty());
   EXPECT_TRUE(r.trace.state.empty());
   const std::string csv = trace_to_csv(r.trace);
-  EXPECT_EQ(csv.substr(0, csv.find('\n')).substr(csv.find('\n') - 8), "F_fric_z");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')).substr(csv.find('\n') - 4), "vz_s");
 }
 
 }  // namespace

@@ -208,6 +208,14 @@ SensedRun run_sensed(const SensorParams& sensors) {
   out.qd = law.qd;
   EXPECT_TRUE(out.result.status.ok()) << out.result.status.message();
   EXPECT_EQ(out.q.size(), out.result.trace.size());
+  // The trace's sensed columns are what the law was given, tick by tick (one tick a sample).
+  const Trace& tr = out.result.trace;
+  EXPECT_EQ(tr.q_sensed.size(), tr.size());
+  EXPECT_EQ(tr.qd_sensed.size(), tr.size());
+  for (std::size_t k = 0; k < std::min(out.q.size(), tr.q_sensed.size()); ++k) {
+    EXPECT_EQ(tr.q_sensed[k], out.q[k]) << k;
+    EXPECT_EQ(tr.qd_sensed[k], out.qd[k]) << k;
+  }
   return out;
 }
 

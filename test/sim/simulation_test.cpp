@@ -205,6 +205,47 @@ TEST(Simulation, ZeroOrderHoldEvaluatesAtControlTicks) {
               0.05 * cont.metrics.position_rsme);
 }
 
+// The trace's desired acceleration is the circle's centripetal q_d'' = -omega^2 (q_d - c) (and
+// the rest-to-rest line's, by central differences of its desired velocity); what the law read is
+// the plant's state at each sample when continuous, and the state of the last tick when held.
+TEST(Simulation, TraceRecordsTheDesiredAccelerationAndWhatTheLawRead) {
+  const Model model;
+  const CircleTrajectory circle;
+  const SimulationResult r = simulate(model, circle, ControllerParams{}, SimulationOptions{});
+  ASSERT_TRUE(r.status.ok());
+  ASSERT_EQ(r.trace.qdd_des.size(), r.trace.size());
+  const double w2 = circle.omega * circle.omega;
+  for (std::size_t k = 0; k < r.trace.size(); ++k) {
+    const Eigen::Vector3d& a = r.trace.qdd_des[k];
+    const Eigen::Vector3d& q = r.trace.q_des[k];
+    ASSERT_NEAR(a.x(), -w2 * (q.x() - circle.center.x()), 1e-12) << k;
+    ASSERT_NEAR(a.y(), -w2 * (q.y() - circle.center.y()), 1e-12) << k;
+    ASSERT_EQ(a.z(), 0.0) << k;
+    ASSERT_EQ(r.trace.q_sensed[k], r.trace.q[k]) << k;
+    ASSERT_EQ(r.trace.qd_sensed[k], r.trace.qd[k]) << k;
+  }
+  SimulationOptions o;
+  o.sample_rate = 10000.0;
+  const LineTrajectory line;
+  const SimulationResult l = simulate(model, line, ControllerParams{}, o);
+  ASSERT_TRUE(l.status.ok());
+  const double h = 1e-4;
+  for (std::size_t k = 1; k + 1 < l.trace.size(); ++k) {
+    const Eigen::Vector3d fd = (l.trace.qd_des[k + 1] - l.trace.qd_des[k - 1]) / (2 * h);
+    // A central difference of the quintic errs by h^2 / 6 times its third derivative (at most
+    // 60 x 0.175 m/s^3 an axis here): below 2e-8 m/s^2.
+    ASSERT_LT((fd - l.trace.qdd_des[k]).cwiseAbs().maxCoeff(), 1e-6) << k;
+  }
+  o.control_rate = 1000.0;  // ten samples a tick
+  const SimulationResult held = simulate(model, circle, ControllerParams{}, o);
+  ASSERT_TRUE(held.status.ok());
+  for (std::size_t k = 0; k < held.trace.size(); ++k) {
+    const std::size_t tick = k - k % 10;
+    ASSERT_EQ(held.trace.q_sensed[k], held.trace.q[tick]) << k;
+    ASSERT_EQ(held.trace.qd_sensed[k], held.trace.qd[tick]) << k;
+  }
+}
+
 TEST(Simulation, StopsWhenLeavingTheWorkspace) {
   const Model model;  // gravity along +z drives the unpowered platform out through the top
   SimulationOptions o;

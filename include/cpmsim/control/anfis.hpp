@@ -29,6 +29,7 @@
 /// control/anfis_model.hpp.
 
 #include <array>
+#include <optional>
 #include <functional>
 #include <memory>
 #include <string>
@@ -138,6 +139,8 @@ enum class AnfisInputs {
   joint,      ///< (q_i, q_i', q_i''), memberships on all three (the issue's choice)
 };
 const char* anfis_inputs_name(AnfisInputs inputs);
+/// "positions" or "joint" as AnfisInputs; nullopt for any other name.
+std::optional<AnfisInputs> anfis_inputs_from_name(const std::string& name);
 
 /// Three networks, one per joint, and how they were made.
 struct AnfisFeedforward {

@@ -45,8 +45,12 @@ struct AnfisFeedforwardOptions {
   AnfisTrainOptions train;
 };
 
+/// Throws InputError (key "membership", "velocity_membership", "holdout", "epochs", "ridge")
+/// unless the options are in the ranges above and the ridge is finite and >= 0.
+void validate(const AnfisFeedforwardOptions& options);
+
 /// Trains the three networks on the samples' first 1 - holdout (validation on the rest).
-/// Throws InputError (key "membership", "holdout", "epochs") for bad options.
+/// Throws InputError as validate() for bad options.
 AnfisFeedforward train_anfis_feedforward(const AnfisSamples& samples, double cutoff_hz,
                                          const std::string& source,
                                          const AnfisFeedforwardOptions& options = {});

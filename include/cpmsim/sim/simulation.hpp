@@ -98,11 +98,18 @@ struct Trace {
   std::vector<Eigen::Vector3d> qd;   ///< platform velocity [m/s]
   std::vector<Eigen::Vector3d> q_des;   ///< desired position q_d [m]
   std::vector<Eigen::Vector3d> qd_des;  ///< desired velocity [m/s]
+  std::vector<Eigen::Vector3d> qdd_des;  ///< desired acceleration q_d'' [m/s^2]
   std::vector<Eigen::Vector3d> e;       ///< q_d - q [m]
   std::vector<Eigen::Vector3d> edot;    ///< q_d_dot - q_dot [m/s]
   std::vector<Eigen::Vector3d> force;   ///< applied actuator forces [N]
   std::vector<Eigen::Vector3d> requested;  ///< what the law asked for, before saturation [N]
   std::vector<Eigen::Vector3d> friction;   ///< the sliders' friction force (Plant::friction) [N]
+  /// What the law read at its last evaluation at or before the sample (the control tick whose
+  /// force is applied): the sensors' position and velocity ([sensors]), or the plant's own state
+  /// when sensing is exact. With continuous control the law reads the plant at each sample, so
+  /// these equal q and qd; with a zero-order hold they are the state of the last tick [m], [m/s].
+  std::vector<Eigen::Vector3d> q_sensed;
+  std::vector<Eigen::Vector3d> qd_sensed;
   std::vector<PassiveAngles> angles;    ///< th_i1, th_i2 [rad]
   std::vector<std::array<bool, 3>> saturated;
   /// The names of the control law's internal state (ControlLaw::state_name: "A_hat", ... for the
@@ -340,6 +347,8 @@ class alignas(64) Simulator final : private StageForce {
   double half_turn_sin_ = 0.0;
   Eigen::Vector3d q0_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d qd0_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sensed_q_ = Eigen::Vector3d::Zero();   // what the law read at its last tick
+  Eigen::Vector3d sensed_qd_ = Eigen::Vector3d::Zero();
   SimulationResult result_;
   std::int64_t step_ = 0;
   bool finished_ = true;
