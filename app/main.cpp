@@ -560,7 +560,7 @@ int main(int argc, char** argv) {
                      "that does)");
   excite->add_option("-o,--output", exa.output,
                      "Scenario to write: the input with its [trajectory] replaced");
-  excite->add_option("--json", exa.json, "Write the figures as JSON (cpmsim-excite/1)");
+  excite->add_option("--json", exa.json, "Write the figures as JSON (cpmsim-excite/2)");
   excite->add_option("--restarts", exa.restarts,
                      "Seeded starts after the deterministic one (default 2)");
   excite->add_option("--max-evaluations", exa.max_evaluations,

@@ -162,7 +162,7 @@ nlohmann::json run_to_json(const SimulationResult& r) {
 nlohmann::json plant_to_json(const PlantSpec& plant) {
   const bool mujoco = plant.kind == PlantKind::mujoco;
   nlohmann::json j;
-  j["plant"] = plant_kind_name(plant.kind);
+  j["type"] = plant_kind_name(plant.kind);
   j["link2"] = link2_mass_name(plant.link2);
 #if defined(CPMSIM_WITH_MUJOCO)
   j["mujoco"] = mujoco ? nlohmann::json(mujoco_version()) : nlohmann::json();

@@ -68,8 +68,8 @@ nlohmann::json table3_row(const Table3Result& row, const SimulationOptions& opti
   const PaperTable3Row& p = row.paper;
   nlohmann::json j = metrics_to_json(m);
   j["controller"] = controller_name(p.type);
-  j["kp"] = p.kp;
-  j["kd"] = p.kd;
+  j["kp"] = vec_to_json(Eigen::Vector3d::Constant(p.kp));
+  j["kd"] = vec_to_json(Eigen::Vector3d::Constant(p.kd));
   j["paper_position_rsme"] = p.position_rsme;
   j["paper_velocity_rsme"] = p.velocity_rsme;
   j["error_spec"] = p.error_spec ? nlohmann::json(*p.error_spec) : nlohmann::json(nullptr);
@@ -87,8 +87,8 @@ nlohmann::json tune_row(const TuneResult& r, const std::string& objective,
                         const SimulationOptions& options) {
   nlohmann::json j = outcome_to_json(r.outcome);
   j["controller"] = controller_name(r.type);
-  j["kp"] = r.kp;
-  j["kd"] = r.kd;
+  j["kp"] = vec_to_json(Eigen::Vector3d::Constant(r.kp));
+  j["kd"] = vec_to_json(Eigen::Vector3d::Constant(r.kd));
   if (r.type == ControllerType::adaptive || r.type == ControllerType::sliding_mode) {
     j["lambda"] = r.lambda;
   }
@@ -124,8 +124,9 @@ nlohmann::json feasibility_document(const Scenario& scenario, const FeasibilityR
   j["scenario"] = scenario_to_json(scenario);
   j["times"] = f.times;
   j["max_force"] = f.max_force;
-  j["peak_force"] = vec_to_json(f.peak_force);
-  j["peak_time"] = vec_to_json(f.peak_time);
+  j["peak_force"] = f.peak_force.maxCoeff();
+  j["peak_force_per_actuator"] = vec_to_json(f.peak_force);
+  j["peak_time_per_actuator"] = vec_to_json(f.peak_time);
   j["robot"] = force_robot_name(f.robot);
   j["friction"] = f.with_friction;
   j["feasible"] = f.feasible;
@@ -499,7 +500,8 @@ nlohmann::json excite_document(const Scenario& sc, const ExcitationOptions& opt,
                  {"best_start", r.best_start},
                  {"evaluations", r.evaluations},
                  {"hit_time_limit", r.hit_time_limit}};
-  j["peak_force"] = vec_to_json(r.peak_force);
+  j["peak_force"] = r.peak_force.maxCoeff();
+  j["peak_force_per_actuator"] = vec_to_json(r.peak_force);
   j["force_limit"] = std::isfinite(r.force_limit) ? nlohmann::json(r.force_limit) : nlohmann::json("inf");
   j["min_singularity_measure"] = r.min_singularity_measure;
   j["singularity_bound"] = r.singularity_bound;

@@ -349,7 +349,7 @@ nlohmann::json compare_json(const ComparePlan& plan, const CompareResult& result
   j["controllers"] = laws;
   j["runs"] = plan.runs;
   j["seed"] = plan.runs > 0 ? nlohmann::json(plan.seed) : nlohmann::json(nullptr);
-  j["chattering"] = "total variation of the applied force per second after settle_time, summed "
+  j["chattering_definition"] = "total variation of the applied force per second after settle_time, summed "
                     "over the actuators [N/s]";
   nlohmann::json rows = nlohmann::json::array();
   const auto& names = compare_metric_names();

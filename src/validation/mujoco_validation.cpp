@@ -440,7 +440,7 @@ nlohmann::json validation_document(const Scenario& scenario, const ValidationRep
                      {"max_position_difference", c.max_position_difference},
                      {"max_loop_residual", c.mujoco.max_loop_residual},
                      {"predicted_loop_residual", s.predicted_loop_residual},
-                     {"status", status_name(c.mujoco.result.status.code)},
+                     {"status", status_to_json(c.mujoco.result.status)},
                      {"seconds", c.mujoco.seconds}});
   }
   out["sensitivity"] = sweep;

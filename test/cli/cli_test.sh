@@ -256,7 +256,7 @@ for row, (name, kp, kd, prsme, vrsme) in zip(rows, paper):
     for k in keys:
         assert k in row, (name, k)
     assert row["controller"] == name, (row["controller"], name)
-    assert row["kp"] == kp and row["kd"] == kd, (name, row["kp"], row["kd"])
+    assert row["kp"] == [kp] * 3 and row["kd"] == [kd] * 3, (name, row["kp"], row["kd"])
     assert math.isclose(row["paper_position_rsme"], prsme, rel_tol=1e-12), name
     assert math.isclose(row["paper_velocity_rsme"], vrsme, rel_tol=1e-12), name
     for k in ("position_rsme", "velocity_rsme", "max_position_error_after_settle"):
@@ -319,9 +319,11 @@ def load(name):
 outputs = {"t3.json": "table3", "paper.json": "simulate", "kin.json": "kinematics",
            "drift.json": "simulate", "shape_tune.json": "tune", "shape_postures.json": "postures",
            "shape_feas.json": "feasibility", "shape_singular.json": "simulate"}
+# Version 2 gave each key one shape (docs/outputs.md); kinematics kept its first form.
+versions = {"table3": 2, "simulate": 2, "kinematics": 1, "tune": 2, "postures": 2, "feasibility": 2}
 for name, form in outputs.items():
     d = load(name)
-    assert d.get("schema") == f"cpmsim-{form}/1", (name, d.get("schema"))
+    assert d.get("schema") == f"cpmsim-{form}/{versions[form]}", (name, d.get("schema"))
     assert "rows" not in d, name
 
 # One name for the list of runs.
@@ -375,7 +377,7 @@ f = load("shape_feas.json")
 m = measures(f["scenario"]["robot"], f["min_singularity_point"])
 assert f["min_singularity_limb"] == 3 == min(range(3), key=lambda i: m[i]) + 1, (f, m)
 assert abs(f["min_singularity_measure"] - m[2]) < 1e-9, (f["min_singularity_measure"], m)
-peak = f["peak_force"]
+peak = f["peak_force_per_actuator"]
 assert f["limiting_actuator"] == 2 == max(range(3), key=lambda i: peak[i]) + 1, (f, peak)
 EOF
 

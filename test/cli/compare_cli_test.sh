@@ -44,7 +44,7 @@ done
 "$py" - "$tmp/c1.json" "$tmp" "$tmp/c3.json" <<'PY'
 import csv, json, math, sys
 j = json.load(open(sys.argv[1]))
-assert j["schema"] == "cpmsim-compare/1", j["schema"]
+assert j["schema"] == "cpmsim-compare/2", j["schema"]
 rows = {r["controller"]: r for r in j["results"]}
 assert list(rows) == ["pd", "pd+fc", "pd_gravity", "pd_gravity+fc", "pd_feedforward",
                       "pd_feedforward+fc", "computed_torque", "computed_torque+fc", "adaptive",

@@ -27,7 +27,7 @@ if grep -q 'type = "circle"' "$tmp/a.toml"; then fail "the circle is still there
 import json, sys
 j = json.load(open(sys.argv[1]))
 run = json.load(open(sys.argv[2]))
-assert j["schema"] == "cpmsim-excite/1", j["schema"]
+assert j["schema"] == "cpmsim-excite/2", j["schema"]
 opt, start, own = j["optimised"], j["start"], j["scenario_trajectory"]
 assert opt["rank"] == 10, opt
 assert opt["condition_number"] <= start["condition_number"], (opt, start)
@@ -43,7 +43,7 @@ for name in ("viscous_z", "coulomb_z"):
 # The run follows the 5 s motion to its end within the actuators' limit.
 assert run["status"]["code"] == "ok", run["status"]
 assert abs(j["duration"] - 5.0) < 1e-12
-assert max(j["peak_force"]) <= j["force_limit"] + 1e-9, j["peak_force"]
+assert j["peak_force"] == max(j["peak_force_per_actuator"]) <= j["force_limit"] + 1e-9, j
 assert j["min_singularity_measure"] >= j["singularity_bound"], j
 PY
 # The CSV is what identify reads.

@@ -40,7 +40,7 @@ interrupt cmp compare "$MC" --controllers pd_gravity,computed_torque --runs 150 
   --csv "$TMP/cmp.csv" --json "$TMP/cmp.json"
 n=$(rows "$TMP/cmp.csv" 2>/dev/null || echo 0)
 [ $RC -eq 130 ] && has "$ERR" "compare cancelled" && [ "$n" -gt 0 ] && [ -s "$TMP/cmp.json" ] &&
-  json "$TMP/cmp.json" "d['schema'] == 'cpmsim-compare/1'"
+  json "$TMP/cmp.json" "d['schema'] == 'cpmsim-compare/2'"
 result "compare: exit 130, the $n runs finished in the CSV and a whole JSON" $?
 
 # The rsme objective (NLopt COBYLA): about 3 s of work on a fast machine, where the paper's

@@ -51,7 +51,7 @@ assert len(j["sensitivity"]) >= 5
 # The shape every JSON output shares: its schema, "results", an ok status without time and
 # position, actuators numbered 1-3 (actuator_of_max names the entry of max_abs_per_actuator
 # that holds max_abs_difference).
-assert j["schema"] == "cpmsim-validate/1", j.get("schema")
+assert j["schema"] == "cpmsim-validate/2", j.get("schema")
 for r in runs:
     for plant in ("cpmsim", "mujoco_lumped", "mujoco_rod"):
         assert r[plant]["status"] == {"code": "ok", "message": "completed"}, r[plant]["status"]
@@ -132,7 +132,7 @@ check "validate --controller none exits 2 (rc=$RC)" rc_is 2
 run simulate "$SCN/paper_circle.toml" --plant mujoco --json "$TMP/sim.json" --csv "$TMP/sim.csv"
 check "simulate --plant mujoco exits 0 (rc=$RC)" rc_is 0
 check "simulate --plant mujoco: JSON names the plant" \
-  "$PY" -c 'import json,sys; j=json.load(open(sys.argv[1])); assert j["plant"]["plant"]=="mujoco" and j["complete"] and j["schema"]=="cpmsim-simulate/1"' "$TMP/sim.json"
+  "$PY" -c 'import json,sys; j=json.load(open(sys.argv[1])); assert j["plant"]["type"]=="mujoco" and j["complete"] and j["schema"]=="cpmsim-simulate/2"' "$TMP/sim.json"
 check "simulate --plant mujoco: 4001 samples" test "$(wc -l <"$TMP/sim.csv")" -eq 4002
 run simulate "$SCN/paper_circle.toml" --link2 rod
 check "simulate --link2 rod without --plant mujoco exits 2 (rc=$RC)" rc_is 2
@@ -142,6 +142,6 @@ check "simulate --plant gazebo exits 2 (rc=$RC)" rc_is 2
 run table3 --plant mujoco --link2 rod --json "$TMP/t3.json"
 check "table3 --plant mujoco --link2 rod exits 0 (rc=$RC)" rc_is 0
 check "table3 on the rod plant: four rows, JSON names the plant" \
-  "$PY" -c 'import json,sys; j=json.load(open(sys.argv[1])); assert len(j["results"])==4 and j["plant"]["link2"]=="rod" and j["schema"]=="cpmsim-table3/1"' "$TMP/t3.json"
+  "$PY" -c 'import json,sys; j=json.load(open(sys.argv[1])); assert len(j["results"])==4 and j["plant"]["link2"]=="rod" and j["schema"]=="cpmsim-table3/2"' "$TMP/t3.json"
 
 cli_test_finish

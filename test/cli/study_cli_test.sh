@@ -11,7 +11,7 @@ result "tune pd exits 0" $RC
 json "$TMP/tune.json" "all(k in d['results'][0] for k in ['controller','kp','kd','position_rsme','velocity_rsme','max_position_error_after_settle','peak_force','saturated_fraction','simulations'])"
 result "tune JSON has controller, kp, kd, the metric keys and the simulation count" $?
 # Section 5.3: Kd = floor(120 / (0.175 pi / 2)) = 436; Table 3's Kp = 12691, within 15%.
-json "$TMP/tune.json" "d['results'][0]['kd'] == 436 and abs(d['results'][0]['kp'] / 12691 - 1) < 0.15 and d['results'][0]['max_position_error_after_settle'] < 3e-3"
+json "$TMP/tune.json" "d['results'][0]['kd'] == [436] * 3 and len(set(d['results'][0]['kp'])) == 1 and abs(d['results'][0]['kp'][0] / 12691 - 1) < 0.15 and d['results'][0]['max_position_error_after_settle'] < 3e-3"
 result "tune pd: Kd = 436, Kp within 15% of 12691, spec met" $?
 
 run tune "$SCN/paper_circle.toml" --controller pd --spec 1e-12
@@ -28,7 +28,7 @@ result "unknown --objective: exit 2 naming it" $?
 
 run feasibility "$SCN/paper_circle.toml" --json "$TMP/feas.json"
 result "feasibility exits 0" $RC
-json "$TMP/feas.json" "d['feasible'] and d['max_speed_factor'] > 1 and len(d['peak_force']) == 3 and 0 < d['min_singularity_measure'] <= 1"
+json "$TMP/feas.json" "d['feasible'] and d['max_speed_factor'] > 1 and len(d['peak_force_per_actuator']) == 3 and d['peak_force'] == max(d['peak_force_per_actuator']) and 0 < d['min_singularity_measure'] <= 1"
 result "feasibility JSON: feasible, faster possible, peaks, margin" $?
 
 # The reports below check labels, which any run length gives: under the sanitizers
@@ -49,7 +49,7 @@ import json, sys
 html = open(sys.argv[1]).read()
 rows = json.load(open(sys.argv[2]))["results"]
 for r in rows:
-    label = "%s (Kp %s, Kd %s)" % (r["controller"], format(r["kp"], ".6g"), format(r["kd"], ".6g"))
+    label = "%s (Kp %s, Kd %s)" % (r["controller"], format(r["kp"][0], ".6g"), format(r["kd"][0], ".6g"))
     assert html.count('"label":"%s"' % label) == 1 or html.count(label) >= 1, label
 PY
 result "tune report: one run per tuned controller, labelled with its gains" $?

@@ -256,7 +256,7 @@ def test_validate_is_the_cli_json(cli_json, source_dir):
     scenario = cpmsim.load_scenario(path).with_({"plant.friction.breakaway": [3, 3, 4],
                                                  "simulation.duration": 0.3})
     doc = cpmsim.validate(scenario, controller="scenario")
-    assert doc["schema"] == "cpmsim-validate/1" and "friction" in doc
+    assert doc["schema"] == "cpmsim-validate/2" and "friction" in doc
     # The scenario's source and its --set notes say how it was made; the rest is the same.
     for d in (doc, cli):
         d.pop("scenario")

@@ -25,18 +25,18 @@ namespace cpmsim {
 /// "cpmsim-report/2"). The version goes up when a key is renamed or removed or changes meaning;
 /// a new key leaves it. Outputs without a "schema" key predate these forms.
 namespace json_schema {
-inline constexpr const char* table3 = "cpmsim-table3/1";
-inline constexpr const char* simulate = "cpmsim-simulate/1";
-inline constexpr const char* tune = "cpmsim-tune/1";
-inline constexpr const char* postures = "cpmsim-postures/1";
-inline constexpr const char* feasibility = "cpmsim-feasibility/1";
+inline constexpr const char* table3 = "cpmsim-table3/2";
+inline constexpr const char* simulate = "cpmsim-simulate/2";
+inline constexpr const char* tune = "cpmsim-tune/2";
+inline constexpr const char* postures = "cpmsim-postures/2";
+inline constexpr const char* feasibility = "cpmsim-feasibility/2";
 inline constexpr const char* kinematics = "cpmsim-kinematics/1";
-inline constexpr const char* validate = "cpmsim-validate/1";
+inline constexpr const char* validate = "cpmsim-validate/2";
 inline constexpr const char* sweep = "cpmsim-sweep/1";
 inline constexpr const char* montecarlo = "cpmsim-montecarlo/1";
 inline constexpr const char* identify = "cpmsim-identify/1";
-inline constexpr const char* excite = "cpmsim-excite/1";
-inline constexpr const char* compare = "cpmsim-compare/1";
+inline constexpr const char* excite = "cpmsim-excite/2";
+inline constexpr const char* compare = "cpmsim-compare/2";
 inline constexpr const char* stability = "cpmsim-stability/1";
 inline constexpr const char* retime = "cpmsim-retime/1";
 inline constexpr const char* size = "cpmsim-size/1";

@@ -149,7 +149,7 @@ CompareResult run_compare(const ComparePlan& plan, const BatchOptions& options,
 /// with the per-period works).
 const std::vector<std::string>& compare_metric_names();
 
-/// JSON (schema cpmsim-compare/1): the scenario (as the first entry runs it), the laws, and
+/// JSON (schema cpmsim-compare/2): the scenario (as the first entry runs it), the laws, and
 /// `results`, one per entry: its label, type, friction_compensation, gains (kp, kd; lambda for
 /// adaptive and sliding_mode, whose kp is lambda kd), status and metrics on the scenario as written,
 /// and with runs `montecarlo` (summarize_runs of study.hpp): per metric n, mean, sd, p5, p50,

@@ -182,7 +182,7 @@ ValidationReport validate_against_mujoco(const Scenario& scenario,
                                          ValidationControllers controllers,
                                          Progress* progress = nullptr);
 
-/// `cpmsim validate --json` (schema cpmsim-validate/1) for the report of the scenario, without
+/// `cpmsim validate --json` (schema cpmsim-validate/2) for the report of the scenario, without
 /// the provenance stamp: the scenario, MuJoCo's version, the inverse-dynamics rows, the forward
 /// runs, the friction's mapping (with [plant.friction]), the sensitivity sweep and the verdict.
 nlohmann::json validation_document(const Scenario& scenario, const ValidationReport& report);
