@@ -227,7 +227,14 @@ StudyPlan plan_study(std::string text, std::string source, std::vector<Override>
     for (std::size_t v = 1; v < plan.dimensions[k].values.size(); ++v) {
       std::size_t point = v;
       for (std::size_t j = 0; j < k; ++j) point *= plan.dimensions[j].values.size();
-      parse_scenario(plan.text, plan.source, point_overrides(plan, point), checks);
+      // What the value changes beyond its key (a controller.type dropping the file's gains) is
+      // said once, as for the base's.
+      for (std::string& note :
+           parse_scenario(plan.text, plan.source, point_overrides(plan, point), checks).notes) {
+        if (std::find(plan.base.notes.begin(), plan.base.notes.end(), note) == plan.base.notes.end()) {
+          plan.base.notes.push_back(std::move(note));
+        }
+      }
     }
   }
   bool keeps = !plan.draws_per_point;

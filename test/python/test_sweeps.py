@@ -42,6 +42,23 @@ def payload(source_dir):
     return str(source_dir / "scenarios/montecarlo_payload.toml")
 
 
+def test_a_swept_controller_type_drops_the_old_gains_with_a_warning_as_set_does(source_dir):
+    """The rule of Scenario.set (and --set) for controller.type holds for each swept value: the
+    file's gains, in another law's units, are dropped, said once per value; the run is the one
+    of the scenario changed by with_."""
+    pd = cpmsim.load_scenario(source_dir / "scenarios/pd_circle.toml").with_("simulation.duration", 0.5)
+    with pytest.warns(UserWarning) as swept:
+        doc = cpmsim.sweep(pd, set={"controller.type": ["pd", "computed_torque", "pd_gravity"]})
+    with pytest.warns(UserWarning) as changed:
+        ct = pd.with_("controller.type", "computed_torque")
+    notes = [str(w.message) for w in swept]
+    assert len(notes) == 2, notes  # computed_torque and pd_gravity; pd is the file's own law
+    assert "gains of pd (in its units), are not carried over to computed_torque" in notes[0]
+    assert "not carried over to pd_gravity" in notes[1]
+    assert str(changed[0].message).split(": ", 1)[1] == notes[0].split(": ", 3)[3]
+    assert doc["results"][1]["position_rsme"] == cpmsim.simulate(ct).metrics["position_rsme"]
+
+
 def test_sweep_equals_the_cli(cli_json, circle):
     cli = cli_json("sweep", circle, "--set", "controller.type=pd,pd_gravity", "--range",
                    "robot.m4=0.3:1.3:3")

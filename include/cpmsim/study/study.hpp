@@ -43,6 +43,7 @@ struct StudyPlan {
   std::size_t runs = 0;     ///< Monte Carlo runs per point (draws from [uncertainty]); 0: none
   std::uint64_t seed = 1;   ///< of the draws
   Scenario base;            ///< the base with the fixed overrides and every dimension's first value
+  /// (its notes: those of the fixed overrides and of every value of the dimensions, each once)
   bool draws_per_point = false;  ///< a dimension sets [uncertainty] itself
   /// Some swept or drawn key can change whether the trajectory is reachable (a length, the
   /// posture, the trajectory, the simulation options, ...): each job's scenario is checked for
