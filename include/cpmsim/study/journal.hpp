@@ -1,5 +1,10 @@
 #pragma once
 /// \file journal.hpp
+/// Journals: what a long command has finished, appended to a file beside its output as it
+/// finishes, so that a kill by any signal loses none of it. First what every journal shares (its
+/// fingerprint, its lines, its file), then the study's (sweep, montecarlo); the design search's
+/// is design_journal.hpp.
+///
 /// A study's journal: each finished job's CSV row (study_csv_row) appended to a file beside the
 /// study's output as the job finishes, so that a study killed by any signal (SIGKILL, a node's
 /// loss, a Slurm time limit) keeps its finished jobs, and the same command with --resume completes
@@ -14,6 +19,7 @@
 /// ignored when the journal is read, and overwritten when it is appended to.
 
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <mutex>
 #include <string>
@@ -22,6 +28,72 @@
 #include "cpmsim/study/study.hpp"
 
 namespace cpmsim {
+
+// ---- What every journal shares (the study's below, the design search's in design_journal.hpp) --
+
+/// A journal's identity: a 64-bit FNV-1a hash of a list of parts, each hashed with its length so
+/// that no two different lists hash the same text.
+class Fingerprint {
+ public:
+  void part(const std::string& text);
+  /// The hash as 16 hex digits.
+  std::string hex() const;
+
+ private:
+  std::uint64_t hash_ = 14695981039346656037ULL;
+};
+
+/// The complete lines of a journal (without their '\n'), `complete`, the bytes up to the end of
+/// the last complete line (where appending goes on), and `cut`, what follows it: a last line cut
+/// short by a kill (empty when none).
+struct JournalLines {
+  std::vector<std::string> lines;
+  std::size_t complete = 0;
+  std::string cut;
+};
+/// Reads them; throws InputError naming the file when it cannot be read.
+JournalLines read_journal_lines(const std::filesystem::path& path);
+
+/// A journal's file, appended to as work finishes: each append is one write(2), so a killed
+/// process loses nothing appended (the operating system holds the data); fsync(2) runs at most
+/// every `sync_interval` seconds.
+class JournalFile {
+ public:
+  /// Creates the file (replacing it), or with `keep` > 0 opens it, cuts it to its first `keep`
+  /// bytes (read_journal_lines' `complete`) and appends after them. `owner` says whose journal it
+  /// is in messages ("study", "design search"), `items` what a kill would lose ("jobs").
+  /// Throws InputError when the file cannot be written.
+  JournalFile(std::filesystem::path path, std::size_t keep, double sync_interval, std::string owner,
+              std::string items);
+  ~JournalFile();
+  JournalFile(const JournalFile&) = delete;
+  JournalFile& operator=(const JournalFile&) = delete;
+
+  /// Appends the text with one write (thread-safe). A failing write is reported once on stderr
+  /// and the work goes on (its outputs at the end are what counts).
+  void append(const std::string& text);
+  /// fsync now.
+  void sync();
+  /// Closes and deletes the file (once the outputs are written whole).
+  void remove();
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  void write_all(const std::string& text);  // the caller holds mutex_
+
+  std::filesystem::path path_;
+  double sync_interval_;
+  std::string owner_, items_;
+  std::mutex mutex_;
+  int fd_ = -1;
+  bool failed_ = false;
+  double last_sync_ = 0.0;
+};
+
+/// The journal beside an output file: "<output>.partial".
+std::filesystem::path study_journal_path(const std::filesystem::path& output);
+
+// ---- The study's journal ---------------------------------------------------------------------
 
 /// The study's identity: a 64-bit FNV-1a hash (16 hex digits) of cpmsim's version, the base
 /// scenario's text and name, the fixed overrides, the dimensions and their values, the runs and
@@ -46,7 +118,6 @@ class StudyJournal {
   /// Throws InputError when the file cannot be written.
   StudyJournal(const StudyPlan& plan, std::filesystem::path path, std::size_t keep = 0,
                double sync_interval = 2.0);
-  ~StudyJournal();
   StudyJournal(const StudyJournal&) = delete;
   StudyJournal& operator=(const StudyJournal&) = delete;
 
@@ -54,24 +125,14 @@ class StudyJournal {
   /// study goes on (the outputs at its end are what counts).
   void append(std::size_t job, const StudyOutcome& outcome);
   /// fsync now.
-  void sync();
+  void sync() { file_.sync(); }
   /// Closes and deletes the file (once the study's outputs are written whole).
-  void remove();
-  const std::filesystem::path& path() const { return path_; }
+  void remove() { file_.remove(); }
+  const std::filesystem::path& path() const { return file_.path(); }
 
  private:
-  void write_all(const std::string& text);
-
   const StudyPlan& plan_;
-  std::filesystem::path path_;
-  double sync_interval_;
-  std::mutex mutex_;
-  int fd_ = -1;
-  bool failed_ = false;
-  double last_sync_ = 0.0;
+  JournalFile file_;
 };
-
-/// The journal beside an output file: "<output>.partial".
-std::filesystem::path study_journal_path(const std::filesystem::path& output);
 
 }  // namespace cpmsim
