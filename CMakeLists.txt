@@ -136,6 +136,7 @@ add_library(cpmsim
   src/study/feasibility.cpp
   src/study/workspace.cpp
   src/study/design.cpp
+  src/study/design_journal.cpp
   src/study/retime.cpp
   src/study/size.cpp
   src/study/stability.cpp

@@ -825,14 +825,70 @@ int run_design(const DesignArgs& args) {
                        "--scenario-out");
     }
   }
+  // The journal: beside the first output written to a file (design_journal.hpp).
+  fs::path journal_path;
+  std::vector<std::string> outputs;
+  for (const std::string* out : {&args.json, &args.csv, &args.scenario_out}) {
+    if (out->empty() || is_standard_output(*out)) continue;
+    outputs.push_back(*out);
+    fs::path first = fs::path(*out).lexically_normal();
+    if (!first.has_filename()) first = first.parent_path();  // a folder given as "front/"
+    if (journal_path.empty()) journal_path = study_journal_path(first);
+  }
+  std::error_code ec;
+  const bool journal_exists = !journal_path.empty() && fs::exists(journal_path, ec);
+  if (!args.resume.empty()) {
+    if (journal_path.empty()) {
+      throw InputError(fmt::format("--resume {}: this search writes no file (--json, --csv or "
+                                   "--scenario-out), so it has no journal to resume from",
+                                   args.resume),
+                       "--resume");
+    }
+    // The journal itself, or one of the outputs it stands beside.
+    const auto same = [&](const fs::path& p) {
+      std::error_code e1;
+      if (fs::exists(args.resume, e1) && fs::exists(p, e1)) return fs::equivalent(args.resume, p, e1);
+      return fs::weakly_canonical(fs::absolute(args.resume), e1) == fs::weakly_canonical(fs::absolute(p), e1);
+    };
+    const bool ours = same(journal_path) || std::any_of(outputs.begin(), outputs.end(), same);
+    if (!ours) {
+      throw InputError(fmt::format("--resume {}: expected this search's journal, {} (or one of its "
+                                   "outputs, beside which it is kept)",
+                                   args.resume, journal_path.string()),
+                       "--resume");
+    }
+    if (!journal_exists) {
+      fmt::print(stderr, "cpmsim: note: --resume {}: no journal {} yet; running the whole search\n",
+                 args.resume, journal_path.string());
+    }
+  } else if (journal_exists) {
+    throw InputError(fmt::format(
+        "{}: the journal of an unfinished run of this design search is there (it keeps the "
+        "evaluations made before a kill): run with --resume {} to go on from it, or delete it",
+        journal_path.string(), journal_path.string()));
+  }
   const BatchOptions batch = interruptible(args.threads);
+  check_design_options(sc, o);  // before the journal is made: a bad option leaves no file
+  std::unique_ptr<DesignJournal> journal;
+  if (!journal_path.empty()) {
+    journal = std::make_unique<DesignJournal>(sc, o, journal_path, !args.resume.empty());
+    o.journal = journal.get();
+  }
   o.threads = batch.threads;
   o.cancel = batch.cancel;
   o.progress = true;
   const DesignResult r = optimise_design(sc, o);
   if (r.cancelled) {
-    fmt::print(stderr, "design: interrupted after {} of {} generations; nothing written\n",
-               r.generations, o.generations);
+    if (journal) {
+      fmt::print(stderr,
+                 "cpmsim: design interrupted after {} of {} generations; nothing written; its "
+                 "journal {} keeps the evaluations made: the same command with --resume {} goes "
+                 "on from them\n",
+                 r.generations, o.generations, journal->path().string(), journal->path().string());
+    } else {
+      fmt::print(stderr, "cpmsim: design interrupted after {} of {} generations; nothing written\n",
+                 r.generations, o.generations);
+    }
     return cancelled_code();
   }
   const auto sense = [](DesignObjective d) { return design_objective_maximised(d) ? "max" : "min"; };
@@ -842,10 +898,14 @@ int run_design(const DesignArgs& args) {
   }
   fmt::print(summary(),
              "{}: design of {} key(s) for the {} path, objectives {}; {} {} x {} generations, "
-             "seed {}, {} evaluations; the path inside the usable workspace at |sin| >= {:g}\n\n",
+             "seed {}, {} evaluations{}; the path inside the usable workspace at |sin| >= {:g}\n\n",
              sc.source, o.vary.size(), sc.trajectory.type_name(), objectives,
              o.objectives.size() >= 2 ? "NSGA-II" : "PSO", o.population, r.generations, o.seed,
-             r.evaluations, r.margin);
+             r.evaluations,
+             r.resumed_evaluations > 0
+                 ? fmt::format(" ({} read from the journal {})", r.resumed_evaluations, journal->path().string())
+                 : std::string(),
+             r.margin);
   // The front as a table: the keys, then the objectives.
   std::string head;
   for (const DesignVariable& v : o.vary) head += fmt::format("{:>12}", v.key.substr(6));
@@ -894,7 +954,9 @@ int run_design(const DesignArgs& args) {
                          comment + "\n\n" + scenario_to_toml(design_scenario(sc, o, r.front[i].x)));
     }
   }
+  // All or nothing: an output that cannot be written leaves none of the others behind.
   write_files_atomic(files);
+  if (journal) journal->remove();  // the outputs hold the search now
   return r.front.empty() ? kNoSolution : kOk;
 }
 

@@ -164,6 +164,14 @@ if(TARGET cpmsim_cli)
                    ${PROJECT_SOURCE_DIR})
   cpmsim_test_kind(cli journal_cli)
   set_tests_properties(journal_cli PROPERTIES TIMEOUT 300 COST 8)
+  # Crash-safe design search: SIGKILL at several moments then --resume gives the uninterrupted
+  # search's bytes; SIGTERM and Ctrl-C exit 143 and 130 writing nothing; other searches' journals
+  # refused.
+  add_test(NAME design_journal
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/design_journal_test.sh $<TARGET_FILE:cpmsim_cli>
+                   ${PROJECT_SOURCE_DIR})
+  cpmsim_test_kind(cli design_journal)
+  set_tests_properties(design_journal PROPERTIES TIMEOUT 300 COST 15)
   add_test(NAME progress_cli
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/progress_cli_test.sh $<TARGET_FILE:cpmsim_cli>
                    ${PROJECT_SOURCE_DIR})

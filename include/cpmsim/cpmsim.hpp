@@ -31,6 +31,7 @@
 #include "cpmsim/study/feasibility.hpp"
 #include "cpmsim/study/workspace.hpp"
 #include "cpmsim/study/design.hpp"
+#include "cpmsim/study/design_journal.hpp"
 #include "cpmsim/study/retime.hpp"
 #include "cpmsim/study/size.hpp"
 #include "cpmsim/study/stability.hpp"

@@ -23,6 +23,7 @@
 #include "cpmsim/kinematics/kinematics.hpp"
 #include "cpmsim/sim/simulation.hpp"
 #include "cpmsim/study/batch.hpp"
+#include "cpmsim/study/design_journal.hpp"
 #include "cpmsim/study/feasibility.hpp"
 #include "cpmsim/study/progress.hpp"
 #include "cpmsim/study/workspace.hpp"
@@ -68,9 +69,10 @@ struct DesignContext {
   std::vector<Eigen::Vector3d> steps;
   std::vector<TrajectoryPoint> samples;
   bool needs_path_scores = false;
+  mutable std::atomic<std::uint64_t> resumed{0};  // evaluations read from the journal
 };
 
-DesignEvaluation evaluate(const DesignContext& c, const std::vector<double>& x) {
+DesignEvaluation compute(const DesignContext& c, const std::vector<double>& x) {
   DesignEvaluation e;
   e.x = x;
   e.objectives.assign(c.options.objectives.size(), kNaN);
@@ -143,6 +145,21 @@ DesignEvaluation evaluate(const DesignContext& c, const std::vector<double>& x) 
         break;
     }
   }
+  return e;
+}
+
+// An evaluation: from the journal when it holds the design (its exact bits), else computed and
+// appended to it.
+DesignEvaluation evaluate(const DesignContext& c, const std::vector<double>& x) {
+  DesignJournal* journal = c.options.journal;
+  if (journal != nullptr) {
+    if (const DesignEvaluation* e = journal->find(x)) {
+      c.resumed.fetch_add(1, std::memory_order_relaxed);
+      return *e;
+    }
+  }
+  DesignEvaluation e = compute(c, x);
+  if (journal != nullptr) journal->record(e);
   return e;
 }
 
@@ -362,19 +379,26 @@ bool design_dominates(const std::vector<DesignObjective>& objectives, const std:
 
 namespace {
 
+void check_grid_options(double margin, const DesignOptions& o) {
+  if (!(margin >= 0.0 && margin < 1.0)) {
+    throw InputError(fmt::format("--margin = {}: must be in [0, 1)", margin), "--margin");
+  }
+  if (!(o.resolution > 0.0) || !std::isfinite(o.resolution)) {
+    throw InputError(fmt::format("--resolution = {} m: must be a finite number > 0", o.resolution),
+                     "--resolution");
+  }
+  if (o.refine < 0 || o.refine > 6) {
+    throw InputError(fmt::format("--refine = {}: must be an integer from 0 to 6", o.refine), "--refine");
+  }
+}
+
 std::shared_ptr<DesignContext> make_context(const Scenario& sc, const DesignOptions& o) {
   auto c = std::make_shared<DesignContext>();
   c->scenario = sc;
   c->options = o;
   c->options.cancel = nullptr;
   c->margin = workspace_margin(sc, o.margin);
-  if (!(c->margin >= 0.0 && c->margin < 1.0)) {
-    throw InputError(fmt::format("--margin = {}: must be in [0, 1)", c->margin), "--margin");
-  }
-  if (!(o.resolution > 0.0) || !std::isfinite(o.resolution)) {
-    throw InputError(fmt::format("--resolution = {} m: must be a finite number > 0", o.resolution),
-                     "--resolution");
-  }
+  check_grid_options(c->margin, o);
   const SimulationPlan plan = plan_simulation(sc.simulation, sc.trajectory.duration());
   c->steps.reserve(static_cast<std::size_t>(plan.total_steps) + 1);
   for (std::int64_t k = 0; k <= plan.total_steps; ++k) {
@@ -396,6 +420,11 @@ std::shared_ptr<DesignContext> make_context(const Scenario& sc, const DesignOpti
 DesignEvaluation evaluate_design(const Scenario& scenario, const DesignOptions& options,
                                  const std::vector<double>& x) {
   return evaluate(*make_context(scenario, options), x);
+}
+
+void check_design_options(const Scenario& sc, const DesignOptions& o) {
+  check_options(sc, o);
+  check_grid_options(workspace_margin(sc, o.margin), o);
 }
 
 DesignResult optimise_design(const Scenario& sc, const DesignOptions& o) {
@@ -439,6 +468,8 @@ DesignResult optimise_design(const Scenario& sc, const DesignOptions& o) {
   progress.finish();
   // The initial population, one offspring per member a generation, and the baseline.
   r.evaluations = static_cast<std::uint64_t>(o.population) * (r.generations + 1) + 1;
+  r.resumed_evaluations = context->resumed.load();
+  if (o.journal != nullptr) o.journal->sync();
 
   // The front: the first non-dominated front of the final population, its feasible members,
   // each design once. A feasible design's scores are its figures, negated where maximised

@@ -31,6 +31,8 @@
 
 namespace cpmsim {
 
+class DesignJournal;  // design_journal.hpp
+
 enum class DesignObjective { workspace_volume, peak_force, min_singularity, mass_condition, joint_force };
 
 /// "workspace_volume", "peak_force", ...: the names of the CLI and the JSON.
@@ -70,6 +72,9 @@ struct DesignOptions {
   std::optional<double> link1_density;
   std::optional<double> link2_density;
   const std::atomic<bool>* cancel = nullptr;  ///< stops between generations
+  /// The search's journal (design_journal.hpp): every evaluation it holds is read instead of
+  /// computed, every other one appended to it; null: none. Must outlive the search.
+  DesignJournal* journal = nullptr;
   bool progress = false;      ///< a progress bar on stderr (a terminal only)
 };
 
@@ -88,6 +93,7 @@ struct DesignResult {
   std::size_t baseline_dominated_by = 0;
   double margin = 0.0;                  ///< the workspace's singularity measure used
   std::uint64_t evaluations = 0;
+  std::uint64_t resumed_evaluations = 0;  ///< of them, read from DesignOptions::journal
   unsigned generations = 0;             ///< run (fewer than asked when cancelled)
   bool cancelled = false;
 };
@@ -106,6 +112,10 @@ DesignEvaluation evaluate_design(const Scenario& scenario, const DesignOptions& 
 /// True when a is at least as good as b on every objective and better on one (natural sense).
 bool design_dominates(const std::vector<DesignObjective>& objectives, const std::vector<double>& a,
                       const std::vector<double>& b);
+
+/// Checks the options against the scenario as optimise_design does first, without searching.
+/// Throws InputError as optimise_design.
+void check_design_options(const Scenario& scenario, const DesignOptions& options);
 
 /// The search. Throws InputError for bad options (key "--vary", "--objectives",
 /// "--population", "--generations", "--resolution", "--margin") or a scenario it cannot vary.
