@@ -6,40 +6,12 @@
 //   node workspace_report_browser_test.mjs --cpmsim <binary> --root <repo root> --web <repo>/web [--chromium PATH]
 import { spawnSync } from 'node:child_process';
 import fs from 'node:fs';
-import os from 'node:os';
 import path from 'node:path';
-import { createRequire } from 'node:module';
-import { pathToFileURL } from 'node:url';
+import { openReport, setupBrowserTest } from './browser_test_lib.mjs';
 
-const args = {};
-for (let i = 2; i < process.argv.length; i += 2) args[process.argv[i].replace(/^--/, '')] = process.argv[i + 1];
-for (const k of ['cpmsim', 'root', 'web']) {
-  if (!args[k]) {
-    console.error('usage: node workspace_report_browser_test.mjs --cpmsim BIN --root REPO --web REPO/web [--chromium PATH]');
-    process.exit(2);
-  }
-}
-if (!fs.existsSync(path.join(args.web, 'node_modules', 'playwright-core'))) {
-  console.error(`workspace report test: ${args.web}/node_modules has no playwright-core; run \`npm ci\` in ${args.web} ` +
-    '(scripts/build.sh does)');
-  process.exit(2);
-}
-const require = createRequire(path.join(args.web, 'package.json'));
+const { args, require, launchChromium, TMP, check, finish } =
+  await setupBrowserTest('workspace report test', 'workspace_report_browser_test.mjs');
 const { PNG } = require('pngjs');
-const { launchChromium } = await import(pathToFileURL(path.join(args.web, 'chromium.mjs')).href);
-
-const TMP = fs.mkdtempSync(path.join(os.tmpdir(), 'cpmsim_workspace_report_test.'));
-let passed = 0;
-let failed = 0;
-function check(name, cond, detail) {
-  if (cond) {
-    passed++;
-    console.log(`ok   ${name}`);
-  } else {
-    failed++;
-    console.log(`FAIL ${name}${detail !== undefined ? `\n       ${detail}` : ''}`);
-  }
-}
 
 // The CSV as { head, rows: [[cells as text]] }.
 function readCsv(file) {
@@ -71,8 +43,8 @@ const J = fs.existsSync(jsonFile) ? JSON.parse(fs.readFileSync(jsonFile, 'utf8')
 // Exit 0 when the task path lies inside, 4 when it leaves (a study without a solution).
 check(`workspace --report exits as its path check says (rc=${r.status})`, J && r.status === (J.path.inside ? 0 : 4), r.stderr);
 if (!J || !fs.existsSync(report)) {
-  console.log(`${passed} passed, ${failed + 1} failed (no report written; outputs in ${TMP})`);
-  process.exit(1);
+  console.log('no report written');
+  finish(1);
 }
 const csv = readCsv(csvFile);
 const size = fs.statSync(report).size;
@@ -96,17 +68,7 @@ try {
 }
 const started = Date.now();
 try {
-  const page = await browser.context.newPage();
-  await page.setViewportSize({ width: 1440, height: 900 });
-  const consoleErrors = [];
-  page.on('console', (m) => {
-    if (m.type() === 'error') consoleErrors.push(m.text());
-  });
-  page.on('pageerror', (e) => consoleErrors.push(`page error: ${e.message}`));
-  await page.goto(pathToFileURL(report).href);
-  const ready = await page
-    .waitForFunction(() => window.cpmsimReport && window.cpmsimReport.ready, null, { timeout: 60000 })
-    .then(() => true, () => false);
+  const { page, consoleErrors, ready } = await openReport(browser, report);
   check('the page loads and builds', ready, consoleErrors.join('\n'));
   if (!ready) throw new Error('the page did not build');
 
@@ -236,7 +198,4 @@ try {
   await browser.close();
 }
 console.log(`browser checks took ${((Date.now() - started) / 1000).toFixed(1)} s`);
-if (failed === 0) fs.rmSync(TMP, { recursive: true, force: true });
-else console.log(`outputs kept in ${TMP}`);
-console.log(`${passed} passed, ${failed} failed`);
-process.exit(failed === 0 ? 0 : 1);
+finish();
