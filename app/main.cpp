@@ -502,6 +502,9 @@ int main(int argc, char** argv) {
   design->add_option("--csv", de.csv, "Write the front (and the scenario's design, last) as CSV");
   design->add_option("--scenario-out", de.scenario_out,
                      "Folder to write each front design's scenario to (front_000.toml, ...)");
+  design->add_option("--report", de.report,
+                     "Write an HTML page of the front (its 2-D projections, each member's "
+                     "design, the scenario's own design) to FILE.html");
   design->add_option("--resume", de.resume,
                      "The journal OUT.partial of an interrupted search (or OUT, the first output it "
                      "is kept beside): its evaluations are read, not computed again");

@@ -808,6 +808,7 @@ int run_design(const DesignArgs& args) {
   o.link2_density = args.link2_density;
   if (!args.json.empty()) check_output_path(args.json);
   if (!args.csv.empty()) check_output_path(args.csv);
+  if (!args.report.empty()) check_output_path(args.report);
   namespace fs = std::filesystem;
   if (!args.scenario_out.empty()) {
     const fs::path dir(args.scenario_out);
@@ -828,7 +829,7 @@ int run_design(const DesignArgs& args) {
   // The journal: beside the first output written to a file (design_journal.hpp).
   fs::path journal_path;
   std::vector<std::string> outputs;
-  for (const std::string* out : {&args.json, &args.csv, &args.scenario_out}) {
+  for (const std::string* out : {&args.json, &args.csv, &args.report, &args.scenario_out}) {
     if (out->empty() || is_standard_output(*out)) continue;
     outputs.push_back(*out);
     fs::path first = fs::path(*out).lexically_normal();
@@ -839,8 +840,8 @@ int run_design(const DesignArgs& args) {
   const bool journal_exists = !journal_path.empty() && fs::exists(journal_path, ec);
   if (!args.resume.empty()) {
     if (journal_path.empty()) {
-      throw InputError(fmt::format("--resume {}: this search writes no file (--json, --csv or "
-                                   "--scenario-out), so it has no journal to resume from",
+      throw InputError(fmt::format("--resume {}: this search writes no file (--json, --csv, --report "
+                                   "or --scenario-out), so it has no journal to resume from",
                                    args.resume),
                        "--resume");
     }
@@ -953,6 +954,17 @@ int run_design(const DesignArgs& args) {
       files.emplace_back(fs::path(args.scenario_out) / fmt::format("front_{:03d}.toml", i),
                          comment + "\n\n" + scenario_to_toml(design_scenario(sc, o, r.front[i].x)));
     }
+  }
+  if (!args.report.empty()) {
+    DesignReportInput report;
+    report.title = fmt::format("cpmsim design: {}", sc.source);
+    report.description = fmt::format("{}; the {} path", sc.source, sc.trajectory.type_name());
+    report.command = recorded_command();
+    report.scenario = &sc;
+    report.options = &o;
+    report.result = &r;
+    report.warnings = j["warnings"].get<std::vector<std::string>>();
+    files.emplace_back(args.report, render_design_report(report));
   }
   // All or nothing: an output that cannot be written leaves none of the others behind.
   write_files_atomic(files);

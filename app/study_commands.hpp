@@ -117,6 +117,7 @@ struct DesignArgs {
   std::string json;
   std::string csv;
   std::string scenario_out;  // a folder: one scenario per front member
+  std::string report;        // the front as an HTML page (it needs no assets)
   std::string resume;        // the journal OUT.partial of an interrupted search, or OUT
 };
 int run_design(const DesignArgs& args);

@@ -242,6 +242,13 @@ if(TARGET cpmsim_cli)
                    --web ${PROJECT_SOURCE_DIR}/web --chromium ${CPMSIM_CHROMIUM})
   cpmsim_test_kind(browser workspace_report_browser)
   set_tests_properties(workspace_report_browser PROPERTIES TIMEOUT 300 COST 10)
+  # The design report (design --report) against the JSON of the same search.
+  add_test(NAME design_report_browser
+           COMMAND ${CPMSIM_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/design_report_browser_test.mjs
+                   --cpmsim $<TARGET_FILE:cpmsim_cli> --root ${PROJECT_SOURCE_DIR}
+                   --web ${PROJECT_SOURCE_DIR}/web --chromium ${CPMSIM_CHROMIUM})
+  cpmsim_test_kind(browser design_report_browser)
+  set_tests_properties(design_report_browser PROPERTIES TIMEOUT 300 COST 8)
 endif()
 
 # The examples run and check their own claims (exit code).

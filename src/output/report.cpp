@@ -19,6 +19,7 @@
 #include "cpmsim/io/output.hpp"
 #include "cpmsim/kinematics/kinematics.hpp"
 #include "cpmsim/io/scenario.hpp"
+#include "cpmsim/output/documents.hpp"
 #include "cpmsim/version.hpp"
 #include "report_page.hpp"
 
@@ -474,14 +475,19 @@ json report_data(const ReportInput& input) {
 
 namespace {
 
-// The page around `data`: the libraries of assets_dir, the page's script and style, all inlined.
+// The page around `data`: the libraries of assets_dir (none when assets_dir is empty: a page
+// that draws without them), the page's script and style, all inlined.
 std::string render_page(const std::string& title, json data, const fs::path& assets_dir) {
-  data["libraries"] = {{"three", package_version(assets_dir, "three")},
-                       {"uplot", package_version(assets_dir, "uplot")}};
-  const std::string three = read_text(assets_dir / kThreeJs);
-  const std::string orbit = read_text(assets_dir / kOrbitControlsJs);
-  const std::string uplot = read_text(assets_dir / kUplotJs);
-  const std::string uplot_css = read_text(assets_dir / kUplotCss);
+  const bool libraries = !assets_dir.empty();
+  std::string three, orbit, uplot, uplot_css;
+  if (libraries) {
+    data["libraries"] = {{"three", package_version(assets_dir, "three")},
+                         {"uplot", package_version(assets_dir, "uplot")}};
+    three = read_text(assets_dir / kThreeJs);
+    orbit = read_text(assets_dir / kOrbitControlsJs);
+    uplot = read_text(assets_dir / kUplotJs);
+    uplot_css = read_text(assets_dir / kUplotCss);
+  }
 
   std::string html;
   const std::string payload =
@@ -491,16 +497,18 @@ std::string render_page(const std::string& title, json data, const fs::path& ass
   html += "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n";
   html += fmt::format("<meta name=\"generator\" content=\"cpmsim {}\">\n", version());
   html += "<title>" + html_escape(title) + "</title>\n";
-  html += "<style>\n" + style_safe(uplot_css) + "\n</style>\n";
+  if (libraries) html += "<style>\n" + style_safe(uplot_css) + "\n</style>\n";
   html += "<style>\n" + style_safe(detail::report_page_style()) + "\n</style>\n";
   html += "</head>\n<body>\n";
   html += "<noscript>This report draws its plots and 3D view with JavaScript; please enable "
           "it.</noscript>\n";
   html += "<div id=\"app\"></div>\n";
   html += "<script type=\"application/json\" id=\"cpmsim-data\">" + payload + "</script>\n";
-  html += "<script>\n" + script_safe(three) + "\n</script>\n";
-  html += "<script>\n" + script_safe(orbit) + "\n</script>\n";
-  html += "<script>\n" + script_safe(uplot) + "\n</script>\n";
+  if (libraries) {
+    html += "<script>\n" + script_safe(three) + "\n</script>\n";
+    html += "<script>\n" + script_safe(orbit) + "\n</script>\n";
+    html += "<script>\n" + script_safe(uplot) + "\n</script>\n";
+  }
   html += "<script>\n" + script_safe(detail::report_page_script()) + "\n</script>\n";
   html += "</body>\n</html>\n";
   return html;
@@ -721,6 +729,34 @@ json workspace_report_data(const WorkspaceReportInput& input) {
 std::string render_workspace_report(const WorkspaceReportInput& input, const fs::path& assets_dir) {
   check_report_assets(assets_dir);
   return render_page(input.title, workspace_report_data(input), assets_dir);
+}
+
+json design_report_data(const DesignReportInput& input) {
+  if (input.scenario == nullptr || input.options == nullptr || input.result == nullptr) {
+    throw InputError("design report: no scenario, options or result given");
+  }
+  if (input.result->cancelled) {
+    throw InputError("design report: the search was cancelled; its front is not the search's");
+  }
+  const DesignOptions& o = *input.options;
+  json design = design_document(*input.scenario, o, *input.result);
+  design["warnings"] = input.warnings;
+  json units = json::object();
+  for (const DesignVariable& v : o.vary) units[v.key] = design_key_unit(v.key);
+  for (DesignObjective d : o.objectives) units[design_objective_name(d)] = design_objective_unit(d);
+  json j;
+  j["schema"] = "cpmsim-design-report/1";
+  j["title"] = input.title;
+  j["description"] = input.description;
+  j["design"] = std::move(design);
+  j["units"] = std::move(units);
+  j["tool_version"] = version();
+  j["command"] = input.command;
+  return j;
+}
+
+std::string render_design_report(const DesignReportInput& input) {
+  return render_page(input.title, design_report_data(input), fs::path());
 }
 
 }  // namespace cpmsim

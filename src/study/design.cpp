@@ -322,6 +322,24 @@ bool design_objective_maximised(DesignObjective o) {
   return o == DesignObjective::workspace_volume || o == DesignObjective::min_singularity;
 }
 
+const char* design_objective_unit(DesignObjective o) {
+  switch (o) {
+    case DesignObjective::workspace_volume:
+      return "m^3";
+    case DesignObjective::peak_force:
+    case DesignObjective::joint_force:
+      return "N";
+    case DesignObjective::min_singularity:
+    case DesignObjective::mass_condition:
+      return "";
+  }
+  return "";
+}
+
+const char* design_key_unit(const std::string& key) {
+  return key.compare(0, 7, "robot.m") == 0 ? "kg" : "m";
+}
+
 DesignVariable parse_design_variable(const std::string& text) {
   const std::size_t eq = text.find('=');
   const std::size_t colon = text.find(':', eq == std::string::npos ? 0 : eq);

@@ -162,8 +162,29 @@ result "excite: the excitation stays within the strokes (and leaves them without
 # `inverse-dynamics`'s CSV, and the scenario's own design is placed by counting here.
 DESIGN=(--vary robot.L1=0.35:0.65 --vary robot.L2=0.25:0.5 --objectives workspace_volume,peak_force
         --population 12 --generations 4)
-run design "$SCN/paper_circle.toml" "${DESIGN[@]}" --threads 2 --json "$TMP/d.json" --csv "$TMP/d.csv" --scenario-out "$TMP/front"
+run design "$SCN/paper_circle.toml" "${DESIGN[@]}" --threads 2 --json "$TMP/d.json" --csv "$TMP/d.csv" --scenario-out "$TMP/front" \
+  --report "$TMP/d.html"
 result "design of L1 and L2 for volume and peak force: exit 0" $RC
+# The report's embedded data against the JSON of the same search: the same document (members,
+# values, settings, baseline), the units of the keys and objectives; nothing loaded from outside.
+"$PY" - "$TMP/d.json" "$TMP/d.html" <<'PY'
+import json, re, sys
+d = json.load(open(sys.argv[1]))
+html = open(sys.argv[2]).read()
+m = re.search(r'<script type="application/json" id="cpmsim-data">(.*?)</script>', html, re.S)
+r = json.loads(m.group(1))
+assert r["schema"] == "cpmsim-design-report/1", r["schema"]
+g = r["design"]
+for k in set(d) | set(g):
+    if k in ("tool_version", "command"):
+        continue
+    assert d.get(k) == g.get(k), (k, d.get(k), g.get(k))
+assert len(g["front"]) == len(d["front"]) >= 2
+assert r["units"] == {"robot.L1": "m", "robot.L2": "m", "workspace_volume": "m^3", "peak_force": "N"}, r["units"]
+assert r["command"] == d["command"] and r["tool_version"] == d["tool_version"]
+assert not re.search(r'<script[^>]+src=|<link[^>]+href=', html), "an external resource"
+PY
+result "design --report: its data are the JSON's document (same members, same values) with the units" $?
 run design "$SCN/paper_circle.toml" "${DESIGN[@]}" --threads 1 --json "$TMP/d1.json"
 json "$TMP/d.json" "d['front'] == json.load(open('$TMP/d1.json'))['front'] and d['baseline'] == json.load(open('$TMP/d1.json'))['baseline']"
 result "design: the same front on 1 and 2 threads" $?
@@ -291,6 +312,9 @@ rc_is 2 && has "$ERR" "--link1-density and --vary robot.m1"
 result "design: a density and its mass varied together is refused" $?
 
 # Refusals: exit 2, named.
+run design "$SCN/paper_circle.toml" "${DESIGN[@]}" --json "$TMP/r.json" --report "$TMP/no/such/r.html"
+rc_is 2 && has "$ERR" "no/such" && absent "$TMP/r.json" && absent "$TMP/r.json.partial"
+result "design --report into a missing folder: exit 2 before the search, nothing written" $?
 run design "$SCN/paper_circle.toml" --vary robot.X=1:2 --objectives peak_force
 rc_is 2 && has "$ERR" "--vary robot.X=1:2: the key is not a design key"
 result "design --vary of an unknown key: exit 2, named" $?

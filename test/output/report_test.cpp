@@ -23,6 +23,8 @@
 #include "cpmsim/dynamics/dynamics.hpp"
 #include "cpmsim/error.hpp"
 #include "cpmsim/kinematics/kinematics.hpp"
+#include "cpmsim/output/documents.hpp"
+#include "cpmsim/study/design.hpp"
 #include "cpmsim/study/paper.hpp"
 
 namespace cpmsim {
@@ -608,6 +610,56 @@ TEST(WorkspaceReport, PaperRobotAtTheDefaultResolutionEmbedsCompactly) {
   in.workspace = &w;
   const std::size_t bytes = workspace_report_data(in).dump().size();
   EXPECT_LT(bytes, 4.5e6) << bytes << " bytes for " << w.points.size() << " points";
+}
+
+// The design report embeds the document of design --json as it is (the members' designs and
+// scores, null for a NaN), the units of its keys and objectives, and no library: its only
+// scripts are the data and the page's own.
+TEST(DesignReport, EmbedsTheDocumentWithUnitsAndNoLibrary) {
+  Scenario sc;
+  DesignOptions o;
+  o.vary = {{"robot.L1", 0.4, 0.6}, {"robot.m1", 1.0, 3.0}};
+  o.objectives = {DesignObjective::workspace_volume, DesignObjective::peak_force,
+                  DesignObjective::mass_condition};
+  o.population = 8;
+  o.generations = 3;
+  DesignResult r;
+  r.front.push_back({{0.55, 1.25}, true, 0.0, {1.5, 38.25, 12.5}});
+  r.front.push_back({{0.45, 2.75}, true, 0.0, {1.25, 37.5, 11.0}});
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  r.baseline = {{0.5, 1.892994}, false, 0.125, {nan, nan, nan}};
+  r.generations = 3;
+  r.evaluations = 33;
+  r.margin = 0.01;
+  DesignReportInput in;
+  in.title = "design </script> <b>";
+  in.scenario = &sc;
+  in.options = &o;
+  in.result = &r;
+  in.warnings = {"a warning"};
+  const std::string html = render_design_report(in);
+  EXPECT_EQ(count(html, "<script"), 2u);  // the data and the page's script
+  EXPECT_EQ(count(html, "</script"), 2u);
+  const std::string open = "<script type=\"application/json\" id=\"cpmsim-data\">";
+  const std::size_t begin = html.find(open) + open.size();
+  const json data = json::parse(html.substr(begin, html.find("</script>", begin) - begin));
+  EXPECT_EQ(data["schema"], "cpmsim-design-report/1");
+  EXPECT_EQ(data["title"], in.title);
+  json document = design_document(sc, o, r);
+  document["warnings"] = in.warnings;
+  EXPECT_EQ(data["design"], document);
+  const json& front = data["design"]["front"];
+  ASSERT_EQ(front.size(), 2u);
+  EXPECT_EQ(front[1]["design"]["robot.m1"].get<double>(), 2.75);
+  EXPECT_EQ(front[0]["objectives"]["peak_force"].get<double>(), 38.25);
+  EXPECT_TRUE(data["design"]["baseline"]["objectives"]["workspace_volume"].is_null());
+  EXPECT_FALSE(data["design"]["baseline"]["feasible"].get<bool>());
+  EXPECT_EQ(data["units"], (json{{"robot.L1", "m"}, {"robot.m1", "kg"}, {"workspace_volume", "m^3"},
+                                 {"peak_force", "N"}, {"mass_condition", ""}}));
+  r.cancelled = true;
+  EXPECT_THROW(design_report_data(in), InputError);
+  in.result = nullptr;
+  EXPECT_THROW(design_report_data(in), InputError);
 }
 
 }  // namespace

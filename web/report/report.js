@@ -1,6 +1,7 @@
 /* cpmsim HTML report: builds the page from the data embedded by src/output/report.cpp (schema
- * "cpmsim-report/2", or "cpmsim-workspace-report/1" for workspace --report) with uPlot (plots)
- * and three.js (3D views). Works from file:// without
+ * "cpmsim-report/2", "cpmsim-workspace-report/1" for workspace --report, or
+ * "cpmsim-design-report/1" for design --report, whose SVG plots need neither library) with uPlot
+ * (plots) and three.js (3D views). Works from file:// without
  * network. window.cpmsimReport exposes the data, the plots and the 3D views (the tests read it). */
 (function () {
   'use strict';
@@ -468,7 +469,8 @@
   // ---- three.js helpers -----------------------------------------------------------------------
 
   const V3 = (a) => new THREE.Vector3(a[0], a[1], a[2]);
-  const Y_AXIS = new THREE.Vector3(0, 1, 0);
+  // (The design report inlines no three.js: nothing of it is made before a 3D view is.)
+  const Y_AXIS = typeof THREE === 'undefined' ? null : new THREE.Vector3(0, 1, 0);
 
   // A text label facing the camera, `height` tall in world units; `role` ('axis', 'tick' or
   // 'other') is kept for Stage.labelRects.
@@ -2468,7 +2470,223 @@
     app.append(el('footer', {}, `Written by cpmsim. 3D: three.js ${libs.three || ''} (MIT licence), inlined; the file needs no network.`));
   }
 
+
+  // ---- design report (schema "cpmsim-design-report/1") ----------------------------------------
+  // The Pareto front of design --report: D.design is the document of design --json, D.units the
+  // unit of each varied key and objective. One SVG scatter per pair of objectives (with a single
+  // objective, the objective against each key), the front's members and the scenario's own
+  // design; pointing at a member shows its design and highlights it everywhere.
+
+  const FRONT_COLOR = '#1d4ed8';
+  const BASELINE_COLOR = '#dc2626';
+
+  function unitText(u) {
+    return u === 'm^3' ? 'm³' : u || '';
+  }
+
+  // "peak_force [N]", "min_singularity" (a ratio has no unit).
+  function withUnit(name) {
+    const u = unitText(D.units[name]);
+    return u ? `${name} [${u}]` : name;
+  }
+
+  function valueText(name, v) {
+    const u = unitText(D.units[name]);
+    return `${fmt(v, 6)}${u ? ' ' + u : ''}`;
+  }
+
+  // A member's design and objectives in one line (the tooltips and the table's title).
+  function memberText(G, label, m) {
+    const keys = G.vary.map((v) => `${v.key} = ${valueText(v.key, m.design[v.key])}`).join(', ');
+    const objs = G.objectives.map((o) => `${o.name} = ${valueText(o.name, m.objectives[o.name])}`).join(', ');
+    return `${label}: ${keys}; ${objs}`;
+  }
+
+  function designSettings(G) {
+    const sense = (o) => (o.sense === 'max' ? 'maximised' : 'minimised');
+    const b = G.baseline;
+    const rows = [
+      ['algorithm', G.algorithm === 'nsga2' ? 'NSGA-II (pagmo)' : 'particle swarm, pso_gen (pagmo): a single objective', 'algorithm'],
+      ['search', `${G.population} designs × ${G.generations} generations, seed ${G.seed}: ${G.evaluations} evaluations`, 'search'],
+      ['varied keys', G.vary.map((v) => `${v.key} ∈ [${fmt(v.min, 6)}, ${fmt(v.max, 6)}]${unitText(D.units[v.key]) ? ' ' + unitText(D.units[v.key]) : ''}`).join('; '), 'vary'],
+      ['objectives', G.objectives.map((o) => `${withUnit(o.name)} ${sense(o)}`).join('; '), 'objectives'],
+      ['constraint', `the task path inside the usable workspace at every step: every limb's |sin(th_i1 − th_i2)| ≥ ${fmt(G.margin, 4)}, the sliders within their strokes`, 'constraint'],
+      ['workspace volume', `grid of ${fmt(G.resolution, 4)} m, boundary cubes bisected ${G.refine} times`, 'grid'],
+      ['link masses', G.link1_density == null && G.link2_density == null ? 'as the scenario gives them, or varied' :
+        [['m1', 'L1', G.link1_density], ['m2', 'L2', G.link2_density]].filter((d) => d[2] != null).map((d) => `${d[0]} = ${fmt(d[2], 7)} kg/m × ${d[1]}`).join('; ') + ' in every design', 'densities'],
+      ['front', `${G.front.length} non-dominated feasible design(s)`, 'front'],
+      ['the scenario\'s design', !b.feasible ? `infeasible: ${fmt(100 * b.violation, 3)}% of the path outside the usable workspace` :
+        b.on_front ? 'on the front (no front design dominates it)' : `dominated by ${b.dominated_by} front design(s)`, 'baseline'],
+    ];
+    const table = el('table', { class: 'metrics figures', 'data-table': 'design-settings' });
+    const body = el('tbody');
+    for (const [name, text, key] of rows) body.append(el('tr', { 'data-figure': key }, el('th', { text: name }), el('td', { text })));
+    table.append(body);
+    return el('div', { class: 'table-wrap' }, table);
+  }
+
+  // One scatter of the members: `xName` against `yName` (objectives or keys; `xOf`/`yOf` read a
+  // member's value). The better end of each objective is said on its axis.
+  function designScatter(G, spec, hover) {
+    const W = 560, H = 400, padL = 78, padR = 16, padT = 26, padB = 58;
+    const box = el('div', { class: 'scatter-box', 'data-plot': spec.id });
+    box.append(el('h3', { text: `${spec.yName} against ${spec.xName}` }));
+    const svg = svgEl('svg', { viewBox: `0 0 ${W} ${H}`, width: '100%', role: 'img', 'data-plot': spec.id });
+    const members = G.front.map((m, i) => ({ label: `front_${String(i).padStart(3, '0')}`, index: i, m, x: spec.xOf(m), y: spec.yOf(m) }));
+    const b = G.baseline;
+    const base = b.feasible && spec.xOf(b) != null && spec.yOf(b) != null ? { label: 'scenario', m: b, x: spec.xOf(b), y: spec.yOf(b) } : null;
+    const all = members.concat(base ? [base] : []).filter((p) => p.x != null && p.y != null);
+    const span = (v) => {
+      let lo = Math.min(...v), hi = Math.max(...v);
+      if (!(hi > lo)) [lo, hi] = lo === 0 ? [-1, 1] : [lo - 0.05 * Math.abs(lo), hi + 0.05 * Math.abs(hi)];
+      const pad = 0.06 * (hi - lo);
+      return [lo - pad, hi + pad];
+    };
+    const drawn = { id: spec.id, x: spec.xName, y: spec.yName, members: 0, baseline: false, points: [] };
+    if (all.length > 0) {
+      const [x0, x1] = span(all.map((p) => p.x));
+      const [y0, y1] = span(all.map((p) => p.y));
+      const X = (v) => padL + ((W - padL - padR) * (v - x0)) / (x1 - x0);
+      const Y = (v) => H - padB - ((H - padT - padB) * (v - y0)) / (y1 - y0);
+      const text = (x, y, t, a, extra = {}) => {
+        const tx = svgEl('text', Object.assign({ x, y, 'text-anchor': a, 'font-size': 12, fill: 'currentColor' }, extra));
+        tx.textContent = t;
+        svg.append(tx);
+        return tx;
+      };
+      svg.append(svgEl('rect', { x: padL, y: padT, width: W - padL - padR, height: H - padT - padB, fill: 'none', stroke: '#d1d5db' }));
+      for (const v of niceTicks(x0, x1, 5)) {
+        svg.append(svgEl('line', { x1: X(v), y1: H - padB, x2: X(v), y2: H - padB + 5, stroke: 'currentColor' }));
+        text(X(v), H - padB + 18, fmt(v, 4), 'middle');
+      }
+      for (const v of niceTicks(y0, y1, 5)) {
+        svg.append(svgEl('line', { x1: padL - 5, y1: Y(v), x2: padL, y2: Y(v), stroke: 'currentColor' }));
+        text(padL - 8, Y(v) + 4, fmt(v, 4), 'end');
+      }
+      text((padL + W - padR) / 2, H - 10, spec.xLabel, 'middle', { 'data-axis': 'x' });
+      text(14, (padT + H - padB) / 2, spec.yLabel, 'middle', { 'data-axis': 'y', transform: `rotate(-90 14 ${(padT + H - padB) / 2})` });
+      for (const p of members) {
+        if (p.x == null || p.y == null) continue;
+        const c = svgEl('circle', { cx: X(p.x), cy: Y(p.y), r: 5, fill: FRONT_COLOR, 'fill-opacity': 0.75, stroke: '#fff', 'data-member': p.index });
+        const t = svgEl('title', {});
+        t.textContent = memberText(G, p.label, p.m);
+        c.append(t);
+        c.addEventListener('mouseenter', () => hover(p.index));
+        c.addEventListener('mouseleave', () => hover(null));
+        svg.append(c);
+        drawn.members++;
+        drawn.points.push({ member: p.index, x: p.x, y: p.y, cx: X(p.x), cy: Y(p.y) });
+      }
+      if (base) {
+        const cx = X(base.x), cy = Y(base.y), r = 7;
+        const d = svgEl('path', { d: `M${cx} ${cy - r}L${cx + r} ${cy}L${cx} ${cy + r}L${cx - r} ${cy}Z`, fill: BASELINE_COLOR, 'fill-opacity': 0.85, stroke: '#fff', 'data-member': 'scenario' });
+        const t = svgEl('title', {});
+        t.textContent = memberText(G, 'the scenario\'s design', base.m);
+        d.append(t);
+        d.addEventListener('mouseenter', () => hover('scenario'));
+        d.addEventListener('mouseleave', () => hover(null));
+        svg.append(d);
+        drawn.baseline = true;
+        drawn.points.push({ member: 'scenario', x: base.x, y: base.y, cx, cy });
+      }
+    }
+    box.append(svg);
+    return { box, drawn };
+  }
+
+  function designMembersTable(G, hover) {
+    const t = el('table', { class: 'metrics', 'data-table': 'design-front' });
+    const head = el('tr', {}, el('th', { text: 'member' }),
+      ...G.vary.map((v) => el('th', { text: withUnit(v.key) })),
+      ...G.objectives.map((o) => el('th', { text: `${withUnit(o.name)} (${o.sense})` })));
+    t.append(el('thead', {}, head));
+    const body = el('tbody');
+    const row = (label, key, m, marker) => {
+      const tr = el('tr', { 'data-member': key, title: memberText(G, label, m) },
+        el('td', {}, el('span', { class: 'swatch', style: `background:${marker}` }), label),
+        ...G.vary.map((v) => el('td', { text: fmt(m.design[v.key], 6), 'data-key': v.key })),
+        ...G.objectives.map((o) => el('td', { text: m.objectives[o.name] == null ? '–' : fmt(m.objectives[o.name], 6), 'data-objective': o.name })));
+      tr.addEventListener('mouseenter', () => hover(key));
+      tr.addEventListener('mouseleave', () => hover(null));
+      body.append(tr);
+    };
+    G.front.forEach((m, i) => row(`front_${String(i).padStart(3, '0')}`, String(i), m, FRONT_COLOR));
+    const b = G.baseline;
+    row(b.feasible ? 'scenario' : 'scenario (infeasible)', 'scenario', b, BASELINE_COLOR);
+    t.append(body);
+    return el('div', { class: 'table-wrap' }, t);
+  }
+
+  function buildDesign() {
+    const G = D.design;
+    const app = document.getElementById('app');
+    app.append(el('h1', { text: D.title }));
+    if (D.description) app.append(el('div', { class: 'subtitle', text: D.description }));
+    if (D.command) {
+      app.append(el('div', { class: 'subtitle', 'data-provenance': '' }, `cpmsim ${D.tool_version}: `, el('code', { text: D.command })));
+    }
+    const toc = el('nav', { class: 'toc' });
+    app.append(toc);
+    for (const [id, text] of [['design-settings', 'The search'], ['design-plots', 'The front'], ['design-members', 'Its members']]) toc.append(el('a', { href: '#' + id, text }));
+    if (G.front.length === 0) app.append(el('div', { class: 'warning', text: 'No feasible design was found: the front is empty (exit 4).' }));
+    if (!G.baseline.feasible) {
+      app.append(el('div', { class: 'warning', text: `The scenario's own design is infeasible (${fmt(100 * G.baseline.violation, 3)}% of its path outside the usable workspace): it is not drawn.` }));
+    }
+    for (const w of G.warnings || []) app.append(el('div', { class: 'warning', text: w }));
+    const st = section('design-settings', 'The search',
+      'The Pareto front holds the designs that no other design found beats on every objective at once; a design whose path leaves the usable workspace is infeasible and never on it.');
+    st.append(designSettings(G));
+    const better = (o, axis) => {
+      const up = o.sense === 'max';
+      return `${withUnit(o.name)}, ${up ? 'maximised' : 'minimised'} (better ${axis === 'x' ? (up ? '→' : '←') : (up ? '↑' : '↓')})`;
+    };
+    const specs = [];
+    const objs = G.objectives;
+    if (objs.length >= 2) {
+      for (let i = 0; i < objs.length; i++) {
+        for (let j = i + 1; j < objs.length; j++) {
+          specs.push({ id: `${objs[i].name}|${objs[j].name}`, xName: objs[i].name, yName: objs[j].name, xLabel: better(objs[i], 'x'), yLabel: better(objs[j], 'y'),
+            xOf: (m) => m.objectives[objs[i].name], yOf: (m) => m.objectives[objs[j].name] });
+        }
+      }
+    } else {
+      for (const v of G.vary) {
+        specs.push({ id: `${v.key}|${objs[0].name}`, xName: v.key, yName: objs[0].name, xLabel: withUnit(v.key), yLabel: better(objs[0], 'y'),
+          xOf: (m) => m.design[v.key], yOf: (m) => m.objectives[objs[0].name] });
+      }
+    }
+    const pl = section('design-plots', 'The front',
+      objs.length >= 2
+        ? `Each pair of objectives: the front's ${G.front.length} design(s) (blue dots) and the scenario's own design (red diamond). Each axis says whether its objective is maximised or minimised and which way is better. Point at a design for its keys and objectives.`
+        : `One objective: the best design found (blue) and the scenario's own (red diamond), against each varied key. Point at a design for its keys and objective.`);
+    const grid = el('div', { class: 'grid two' });
+    pl.append(grid);
+    const plots = [];
+    const rows = () => Array.from(document.querySelectorAll('[data-table="design-front"] tr[data-member]'));
+    const hover = (key) => {
+      const k = key == null ? null : String(key);
+      for (const c of document.querySelectorAll('svg[data-plot] [data-member]')) {
+        const on = k != null && c.getAttribute('data-member') === k;
+        c.setAttribute('stroke', on ? '#111827' : '#fff');
+        c.setAttribute('stroke-width', on ? 2.5 : 1);
+      }
+      for (const tr of rows()) tr.classList.toggle('chosen', k != null && tr.getAttribute('data-member') === k);
+      R.design.hovered = k;
+    };
+    R.design = { plots, hovered: null, hover };
+    for (const spec of specs) {
+      const { box, drawn } = designScatter(G, spec, hover);
+      grid.append(box);
+      plots.push(drawn);
+    }
+    const mt = section('design-members', 'Its members',
+      `The front, by its first objective (${objs[0].name}), best first, then the scenario's own design; 6 significant digits (the JSON and CSV outputs have them all). Point at a row to find the design in the plots.`);
+    mt.append(designMembersTable(G, hover));
+    app.append(el('footer', {}, 'Written by cpmsim. The plots are SVG drawn by the page itself: the file needs no library and no network.'));
+  }
+
   if (String(D.schema).startsWith('cpmsim-workspace-report/')) buildWorkspace();
+  else if (String(D.schema).startsWith('cpmsim-design-report/')) buildDesign();
   else build();
   // Ready once the plots and both 3D views have drawn (uPlot commits in a microtask, three.js
   // renders in the next animation frame).

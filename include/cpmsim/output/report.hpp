@@ -7,7 +7,9 @@
 /// three.js, read from an assets folder (a node_modules folder made by `npm ci` in web/). The
 /// numeric columns are stored compactly (see report_data): the paper's four runs make a page of
 /// about 1.6 MB. A workspace report (render_workspace_report) shows a usable workspace instead:
-/// its figures, slices of its grid and a 3D view of its points.
+/// its figures, slices of its grid and a 3D view of its points; a design report
+/// (render_design_report) the Pareto front of a design search, in scatter plots drawn by the
+/// page itself (it inlines no library).
 /// Writing a report is separate from simulating: it reads finished results.
 
 #include <filesystem>
@@ -23,6 +25,7 @@
 #include "cpmsim/study/paper.hpp"
 #include "cpmsim/sim/simulation.hpp"
 #include "cpmsim/sim/trace_joint_forces.hpp"
+#include "cpmsim/study/design.hpp"
 #include "cpmsim/study/workspace.hpp"
 #include "cpmsim/trajectory/trajectory.hpp"
 
@@ -137,5 +140,30 @@ nlohmann::json workspace_report_data(const WorkspaceReportInput& input);
 /// workspace_report_data.
 std::string render_workspace_report(const WorkspaceReportInput& input,
                                     const std::filesystem::path& assets_dir);
+
+/// What a design report is about: a finished design search (optimise_design, not cancelled) and
+/// its scenario.
+struct DesignReportInput {
+  std::string title;        ///< page heading
+  std::string description;  ///< one line under the heading
+  std::string command;      ///< as ReportInput's
+  const Scenario* scenario = nullptr;     ///< must outlive the call
+  const DesignOptions* options = nullptr; ///< the search's options; must outlive the call
+  const DesignResult* result = nullptr;   ///< must outlive the call
+  std::vector<std::string> warnings;      ///< as design --json's "warnings"
+};
+
+/// The data embedded in a design report (schema "cpmsim-design-report/1"): "design", the
+/// document of design --json (design_document, with "warnings"; its numbers the same doubles),
+/// and "units": {"<varied key or objective name>": "m", "kg", "m^3", "N" or "" (a ratio)}.
+/// Throws InputError without a scenario, options or result, or for a cancelled search.
+nlohmann::json design_report_data(const DesignReportInput& input);
+
+/// The design report as one HTML document: the search's settings, the front in a table (each
+/// member's design and objectives, the scenario's own design last) and one scatter plot per
+/// pair of objectives (one per varied key with a single objective), the scenario's design
+/// marked. Its plots are SVG drawn by the page's script: no assets folder is read. Throws as
+/// design_report_data.
+std::string render_design_report(const DesignReportInput& input);
 
 }  // namespace cpmsim

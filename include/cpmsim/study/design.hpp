@@ -44,6 +44,11 @@ DesignObjective design_objective_from_name(const std::string& name, const std::s
 std::vector<DesignObjective> parse_design_objectives(const std::string& list, const std::string& option);
 /// True for the objectives that are maximised (workspace_volume, min_singularity).
 bool design_objective_maximised(DesignObjective objective);
+/// The objective's unit as plain text: "m^3", "N", or "" for the ratios (min_singularity,
+/// mass_condition).
+const char* design_objective_unit(DesignObjective objective);
+/// A design key's unit: "kg" for the masses robot.m1 ... m4, "m" for the lengths.
+const char* design_key_unit(const std::string& key);
 
 /// One varied key and its range: robot.L, robot.L1, robot.L2, robot.D [m] or robot.m1 ... m4 [kg].
 struct DesignVariable {
