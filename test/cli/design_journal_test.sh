@@ -132,6 +132,12 @@ if killed_run $some && [ -f out.json.partial ]; then
   run "${design[@]}" --resume elsewhere.partial --json out.json --csv out.csv
   rc_is 2 && has "$ERR" "--resume elsewhere.partial: expected this search's journal, out.json.partial"
   result "design --resume of a file that is not this search's journal: exit 2, both named" $?
+  # A complete line that is no evaluation of this search: refused, its line named.
+  awk 'NR == 4 { print "0x1p-1,garbage,1,0x0p+0,0x1p+0,0x1p+5"; next } { print }' kept.partial >out.json.partial
+  run "${design[@]}" --resume out.json.partial --json out.json --csv out.csv
+  rc_is 2 && has "$ERR" "out.json.partial:4: field 2 'garbage' is not a number" && absent out.json
+  result "design: a journal line that is not an evaluation is refused (exit 2), file and line named" $?
+  cp kept.partial out.json.partial
   printf '0x1.0a3d70a3d70a4p-1,0x1.7' >>out.json.partial
   run "${design[@]}" --resume out.json.partial --json out.json --csv out.csv
   rc_is 0 && cmp -s out.json ref.json && cmp -s out.csv ref.csv
