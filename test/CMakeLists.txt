@@ -167,11 +167,11 @@ if(TARGET cpmsim_cli)
   # Crash-safe design search: SIGKILL at several moments then --resume gives the uninterrupted
   # search's bytes; SIGTERM and Ctrl-C exit 143 and 130 writing nothing; other searches' journals
   # refused.
-  add_test(NAME design_journal
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/design_journal_test.sh $<TARGET_FILE:cpmsim_cli>
+  add_test(NAME design_journal_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/design_journal_cli_test.sh $<TARGET_FILE:cpmsim_cli>
                    ${PROJECT_SOURCE_DIR})
-  cpmsim_test_kind(cli design_journal)
-  set_tests_properties(design_journal PROPERTIES TIMEOUT 300 COST 15)
+  cpmsim_test_kind(cli design_journal_cli)
+  set_tests_properties(design_journal_cli PROPERTIES TIMEOUT 300 COST 10)
   add_test(NAME progress_cli
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/progress_cli_test.sh $<TARGET_FILE:cpmsim_cli>
                    ${PROJECT_SOURCE_DIR})

@@ -6,9 +6,9 @@
 # write nothing, keep the journal and exit 143 and 130; a journal of another search is refused
 # (exit 2) and left as it was, and so is a new run over a journal left behind; --resume without a
 # journal runs the whole search; a line cut by the kill is dropped.
-# Usage: bash design_journal_test.sh <path-to-cpmsim> <repo-root>
+# Usage: bash design_journal_cli_test.sh <path-to-cpmsim> <repo-root>
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
-cli_test_setup design_journal "$@"
+cli_test_setup design_journal_cli "$@"
 cd "$TMP" || exit 2
 
 # 16 designs x 6 generations at a 6 cm grid: 113 evaluations, about 1 s on 2 threads; the box
