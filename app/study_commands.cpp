@@ -811,7 +811,8 @@ int run_design(const DesignArgs& args) {
   if (!args.report.empty()) check_output_path(args.report);
   namespace fs = std::filesystem;
   if (!args.scenario_out.empty()) {
-    const fs::path dir(args.scenario_out);
+    fs::path dir = fs::path(args.scenario_out).lexically_normal();
+    if (!dir.has_filename()) dir = dir.parent_path();  // "front/": the folder front
     std::error_code ec;
     if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
       throw InputError(fmt::format("--scenario-out {}: is a file; expected a folder for the front's "

@@ -311,6 +311,12 @@ run design "$SCN/paper_circle.toml" --vary robot.m1=1:3 --objectives peak_force 
 rc_is 2 && has "$ERR" "--link1-density and --vary robot.m1"
 result "design: a density and its mass varied together is refused" $?
 
+# A folder given with a trailing slash is that folder (its parent must exist), its journal beside it.
+run design "$SCN/paper_circle.toml" --vary robot.L1=0.35:0.65 --objectives workspace_volume,peak_force \
+  --population 8 --generations 1 --resolution 0.08 --scenario-out "$TMP/slash/"
+rc_is 0 && [ -f "$TMP/slash/front_000.toml" ] && absent "$TMP/slash.partial"
+result "design --scenario-out DIR/: the folder made, the journal removed" $?
+
 # Refusals: exit 2, named.
 run design "$SCN/paper_circle.toml" "${DESIGN[@]}" --json "$TMP/r.json" --report "$TMP/no/such/r.html"
 rc_is 2 && has "$ERR" "no/such" && absent "$TMP/r.json" && absent "$TMP/r.json.partial"
