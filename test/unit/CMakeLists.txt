@@ -32,6 +32,7 @@ set(CPMSIM_TESTS
   study/tuning_test
   study/feasibility_test
   study/workspace_test
+  study/design_journal_test
   study/retime_test
   study/size_test
   study/health_test
