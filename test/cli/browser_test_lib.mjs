@@ -1,5 +1,5 @@
-// What the report tests in headless chromium share (workspace_report_browser_test.mjs,
-// design_report_browser_test.mjs): their arguments, the checks and their count, and a report
+// What the report tests in headless chromium share (report_browser_test.mjs,
+// workspace_report_browser_test.mjs, design_report_browser_test.mjs): their arguments, the checks and their count, and a report
 // opened in a page that records its console errors.
 //   const T = await setupBrowserTest('design report test', 'design_report_browser_test.mjs');
 //   T.check(name, cond, detail); ...; T.finish();
@@ -54,19 +54,28 @@ export async function setupBrowserTest(name, script) {
 }
 
 // Opens the report file in a new page of the browser's context (1440 x 900) and waits until it
-// has built (window.cpmsimReport.ready, at most 60 s). Returns { page, consoleErrors, ready }:
-// consoleErrors collects the page's console errors and uncaught exceptions from the start.
+// has built (window.cpmsimReport.ready, at most 60 s). Returns { page, consoleErrors,
+// foreignRequests, ready }: consoleErrors collects the page's console errors and uncaught
+// exceptions from the start, foreignRequests the URLs it asked for beyond file:, data: and blob:
+// (refused: a self-contained page asks for none).
 export async function openReport(browser, file) {
   const page = await browser.context.newPage();
   await page.setViewportSize({ width: 1440, height: 900 });
   const consoleErrors = [];
+  const foreignRequests = [];
   page.on('console', (m) => {
     if (m.type() === 'error') consoleErrors.push(m.text());
   });
   page.on('pageerror', (e) => consoleErrors.push(`page error: ${e.message}`));
+  await page.route('**/*', (route) => {
+    const url = route.request().url();
+    if (url.startsWith('file:') || url.startsWith('data:') || url.startsWith('blob:')) return route.continue();
+    foreignRequests.push(url);
+    return route.abort();
+  });
   await page.goto(pathToFileURL(file).href);
   const ready = await page
     .waitForFunction(() => window.cpmsimReport && window.cpmsimReport.ready, null, { timeout: 60000 })
     .then(() => true, () => false);
-  return { page, consoleErrors, ready };
+  return { page, consoleErrors, foreignRequests, ready };
 }

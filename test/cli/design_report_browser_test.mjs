@@ -59,7 +59,7 @@ const started = Date.now();
 
 // The checks of one page against its search's JSON; `pairs`: the plots expected, [x, y] names.
 async function checkPage(tag, J, report, pairs) {
-  const { page, consoleErrors, ready } = await openReport(browser, report);
+  const { page, consoleErrors, foreignRequests, ready } = await openReport(browser, report);
   check(`${tag}: the page loads and builds`, ready, consoleErrors.join('\n'));
   if (!ready) throw new Error('the page did not build');
   const n = J.front.length;
@@ -152,6 +152,7 @@ async function checkPage(tag, J, report, pairs) {
   }
   check(`${tag}: the first plot is drawn (${blue} blue, ${red} red pixels)`, blue > 30 && (red > 30) === J.baseline.feasible);
   check(`${tag}: no console errors`, consoleErrors.length === 0, consoleErrors.join('\n'));
+  check(`${tag}: the page asks for nothing beyond its file`, foreignRequests.length === 0, foreignRequests.join('\n'));
   await page.close();
 }
 

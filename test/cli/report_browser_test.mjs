@@ -5,45 +5,17 @@
 //   node report_browser_test.mjs --cpmsim <binary> --root <repo root> --web <repo>/web [--chromium PATH]
 import { execFileSync, spawnSync } from 'node:child_process';
 import fs from 'node:fs';
-import os from 'node:os';
 import path from 'node:path';
-import { createRequire } from 'node:module';
-import { pathToFileURL } from 'node:url';
+import { openReport, setupBrowserTest } from './browser_test_lib.mjs';
 
 // ---- arguments and set-up ------------------------------------------------------------------
 
-const args = {};
-for (let i = 2; i < process.argv.length; i += 2) args[process.argv[i].replace(/^--/, '')] = process.argv[i + 1];
-for (const k of ['cpmsim', 'root', 'web']) {
-  if (!args[k]) {
-    console.error('usage: node report_browser_test.mjs --cpmsim BIN --root REPO --web REPO/web [--chromium PATH]');
-    process.exit(2);
-  }
-}
-if (!fs.existsSync(path.join(args.web, 'node_modules', 'playwright-core'))) {
-  console.error(`report test: ${args.web}/node_modules has no playwright-core; run \`npm ci\` in ${args.web} ` +
-    '(scripts/build.sh does)');
-  process.exit(2);
-}
-const require = createRequire(path.join(args.web, 'package.json'));
+const { args, require, launchChromium, TMP, check, finish } =
+  await setupBrowserTest('report test', 'report_browser_test.mjs');
 const { PNG } = require('pngjs');
-const { launchChromium } = await import(pathToFileURL(path.join(args.web, 'chromium.mjs')).href);
 
 const BIN = args.cpmsim;
 const SCN = path.join(args.root, 'scenarios');
-const TMP = fs.mkdtempSync(path.join(os.tmpdir(), 'cpmsim_report_browser_test.'));
-
-let passed = 0;
-let failed = 0;
-function check(name, cond, detail) {
-  if (cond) {
-    passed++;
-    console.log(`ok   ${name}`);
-  } else {
-    failed++;
-    console.log(`FAIL ${name}${detail !== undefined ? `\n       ${detail}` : ''}`);
-  }
-}
 
 function run(argv, env = {}) {
   const r = spawnSync(BIN, argv, { encoding: 'utf8', env: { ...process.env, ...env }, maxBuffer: 1 << 26 });
@@ -252,17 +224,7 @@ async function checkComparePage() {
   const cmpJson = JSON.parse(fs.readFileSync(path.join(TMP, 'cmp.json'), 'utf8'));
   const adCsv = readCsv(path.join(TMP, 'cmp_adaptive.csv'));
   const plant = JSON.parse(fs.readFileSync(path.join(TMP, 'cmp_adaptive.json'), 'utf8')).scenario.plant;
-  const page = await context.newPage();
-  await page.setViewportSize({ width: 1440, height: 900 });
-  const consoleErrors = [];
-  page.on('console', (m) => {
-    if (m.type() === 'error') consoleErrors.push(m.text());
-  });
-  page.on('pageerror', (e) => consoleErrors.push(`page error: ${e.message}`));
-  await page.goto(pathToFileURL(cmpReport).href);
-  const ready = await page
-    .waitForFunction(() => window.cpmsimReport && window.cpmsimReport.ready, null, { timeout: 60000 })
-    .then(() => true, () => false);
+  const { page, consoleErrors, ready } = await openReport(browser, cmpReport);
   check(`${N}: page loads and builds`, ready, consoleErrors.join('\n'));
   if (!ready) return;
   const labels = await page.evaluate(() => window.cpmsimReport.data.runs.map((x) => x.label));
@@ -400,7 +362,6 @@ try {
   console.error(`report test: cannot start chromium: ${err.message}`);
   process.exit(1);
 }
-const { context, close } = browser;
 const started = Date.now();
 try {
   for (const rep of reports) {
@@ -416,34 +377,14 @@ try {
     check('compare: the checks ran to the end', false, err.stack);
   }
 } finally {
-  await close();
+  await browser.close();
 }
 console.log(`browser checks took ${((Date.now() - started) / 1000).toFixed(1)} s`);
-if (failed === 0) fs.rmSync(TMP, { recursive: true, force: true });
-else console.log(`outputs kept in ${TMP}`);
-console.log(`${passed} passed, ${failed} failed`);
-process.exit(failed === 0 ? 0 : 1);
+finish();
 
 async function checkReport(rep) {
   const N = rep.name;
-  const page = await context.newPage();
-  await page.setViewportSize({ width: 1440, height: 900 });
-  const consoleErrors = [];
-  const foreignRequests = [];
-  page.on('console', (m) => {
-    if (m.type() === 'error') consoleErrors.push(m.text());
-  });
-  page.on('pageerror', (e) => consoleErrors.push(`page error: ${e.message}`));
-  await page.route('**/*', (route) => {
-    const url = route.request().url();
-    if (url.startsWith('file:') || url.startsWith('data:') || url.startsWith('blob:')) return route.continue();
-    foreignRequests.push(url);
-    return route.abort();
-  });
-  await page.goto(pathToFileURL(rep.file).href);
-  const ready = await page
-    .waitForFunction(() => window.cpmsimReport && window.cpmsimReport.ready, null, { timeout: 60000 })
-    .then(() => true, () => false);
+  const { page, consoleErrors, foreignRequests, ready } = await openReport(browser, rep.file);
   check(`${N}: page loads and builds (cpmsimReport.ready)`, ready, consoleErrors.join('\n'));
   if (!ready) return;
   await page.waitForTimeout(200);

@@ -68,7 +68,7 @@ try {
 }
 const started = Date.now();
 try {
-  const { page, consoleErrors, ready } = await openReport(browser, report);
+  const { page, consoleErrors, foreignRequests, ready } = await openReport(browser, report);
   check('the page loads and builds', ready, consoleErrors.join('\n'));
   if (!ready) throw new Error('the page did not build');
 
@@ -191,6 +191,7 @@ try {
   for (let i = 0; i < img.data.length; i += 4) if (img.data[i] !== cut.data[i] || img.data[i + 1] !== cut.data[i + 1]) changed++;
   check(`cut at the slice changes the 3D view (${changed} pixels)`, changed > 0.01 * img.width * img.height);
   check('no console errors', consoleErrors.length === 0, consoleErrors.join('\n'));
+  check('the page asks for nothing beyond its file', foreignRequests.length === 0, foreignRequests.join('\n'));
   await page.close();
 } catch (err) {
   check('the checks ran to the end', false, err.stack);
