@@ -252,10 +252,14 @@ DoubleArray forward_dynamics_py(const Model& model, const DoubleArray& q, const 
 
 // Y(q, q', q'') of the identification (regressor.hpp): Y theta = M q'' + G q' + K + f_v q' +
 // F_C sign(q'), theta = (A, B, C, E, f_v x3, F_C x3); (3, 10) or (N, 3, 10).
+// With qr_d: Slotine-Li's Y(q, q', q_r', q_r'') (qdd is q_r''), Y theta = M q_r'' + G q_r' + K +
+// the friction at q', the adaptive and sliding-mode laws' regressor.
 DoubleArray regressor_py(const Model& model, const DoubleArray& q, const DoubleArray& qd,
-                         const DoubleArray& qdd, const std::string& on_error) {
+                         const DoubleArray& qdd, const std::string& on_error,
+                         const std::optional<DoubleArray>& qr_d) {
   const bool nan = nan_on_error(on_error);
-  const States s = states({{&q, "q"}, {&qd, "qd"}, {&qdd, "qdd"}});
+  const States s = qr_d ? states({{&q, "q"}, {&qd, "qd"}, {&qdd, "qdd"}, {&*qr_d, "qr_d"}})
+                        : states({{&q, "q"}, {&qd, "qd"}, {&qdd, "qdd"}});
   const auto P = static_cast<py::ssize_t>(kNumBaseParameters);
   DoubleArray out = s.single ? DoubleArray({py::ssize_t{3}, P})
                              : DoubleArray({static_cast<py::ssize_t>(s.n), py::ssize_t{3}, P});
@@ -265,11 +269,18 @@ DoubleArray regressor_py(const Model& model, const DoubleArray& q, const DoubleA
     KinematicsData kin;
     Regressor Y;
     for (std::size_t k = 0; k < s.n; ++k) {
-      if (compute_regressor(model, Vec3Map(s.at(0, k)), Vec3Map(s.at(1, k)),
-                            Vec3Map(s.at(2, k)), kin, Y) != KinematicsStatus::ok) {
+      const KinematicsStatus status =
+          qr_d ? inverse_kinematics(model, Vec3Map(s.at(0, k)), kin)
+               : compute_regressor(model, Vec3Map(s.at(0, k)), Vec3Map(s.at(1, k)),
+                                   Vec3Map(s.at(2, k)), kin, Y);
+      if (status != KinematicsStatus::ok) {
         if (!nan) unreachable(model, s, k, kin.failed_limb);
         fill_nan(y + 3 * k * kNumBaseParameters, 3 * kNumBaseParameters);
         continue;
+      }
+      if (qr_d) {
+        slotine_li_regressor(model, kin, Vec3Map(s.at(1, k)), Vec3Map(s.at(3, k)),
+                             Vec3Map(s.at(2, k)), Y);
       }
       for (int i = 0; i < 3; ++i) {
         for (int j = 0; j < kNumBaseParameters; ++j) y[(3 * k + i) * kNumBaseParameters + j] = Y(i, j);
@@ -458,10 +469,12 @@ void bind_model(py::module_& m) {
         py::arg("F"), py::arg("on_error") = "raise", "Accelerations qdd = M^-1 (F - G qd - K) [m/s^2], shapes (3,) or (N, 3), broadcast as "
         "inverse_dynamics'; on_error as there.");
   m.def("regressor", &regressor_py, py::arg("model"), py::arg("q"), py::arg("qd"), py::arg("qdd"),
-        py::arg("on_error") = "raise",
+        py::arg("on_error") = "raise", py::arg("qr_d") = py::none(),
         "The identification's regressor Y(q, qd, qdd), shape (3, 10) or (N, 3, 10): Y @ theta is "
         "M qdd + G qd + K + f_v qd + F_C sign(qd) [N], theta = base_parameters(model) = (A [kg], "
-        "B [kg m^2], C [N m], E [N], viscous x, y, z [N s/m], coulomb x, y, z [N]).");
+        "B [kg m^2], C [N m], E [N], viscous x, y, z [N s/m], coulomb x, y, z [N]). With qr_d "
+        "[m/s], Slotine-Li's form (the adaptive and sliding-mode laws'): qdd is the reference "
+        "acceleration q_r'' and Y @ theta = M q_r'' + G(q, qd) q_r' + K + the friction at qd.");
   m.def("base_parameters", [](const Model& model) {
           const BaseParameters th = base_parameters(model);
           py::array_t<double> a(kNumBaseParameters);

@@ -237,7 +237,7 @@ def test_joint_forces_balance_the_platform_and_link_2():
     # moment about it, (B - M) x (-F_B + m2/2 (g - q'')) . e_i = 0.
     kin = cpmsim.inverse_kinematics(m, q)
     for i in range(3):
-        lever = kin["B"][:, i] - kin["M"][:, i]
+        lever = kin["B"][:, i] - kin["elbows"][:, i]
         moment = np.cross(lever, -jf["B"][:, i] + 0.5 * m.m2 * (g - qdd))[:, i]
         np.testing.assert_allclose(moment, 0, atol=1e-9 * m.L2 * np.abs(jf["B"]).max())
     # The default F is the model's inverse dynamics; F given is used as the sliders' force.
@@ -258,3 +258,38 @@ def test_joint_forces_need_masses():
     with pytest.raises(cpmsim.InputError, match="base parameters"):
         cpmsim.joint_forces(cpmsim.Model(A=2.5, B=0.06, C=6.0, E=49.0), [0.6, 0.425, 0.3], [0, 0, 0],
                             [0, 0, 0])
+
+
+def test_slotine_li_regressor_is_the_reference_form_and_its_g_passes_the_skew_test():
+    """regressor(..., qr_d=v) with qdd = a: Y theta = M a + G(q, qd) v + K + the friction at qd.
+    Oracles: v = qd gives the plain regressor; G v is affine in v with G qd = dynamics_terms' G qd;
+    and x^T (dM/dt - 2 G) x = 0 (the property Slotine and Li's adaptive law rests on), dM/dt by
+    central differences of M along qd."""
+    rng = np.random.default_rng(11)
+    m = cpmsim.Model(m4=0.9, viscous=[5.0, 6.0, 7.0], coulomb=[1.0, 2.0, 3.0])
+    theta = cpmsim.base_parameters(m)
+    q = np.array([0.6, 0.425, 0.3]) + rng.uniform(-0.05, 0.05, (30, 3))
+    qd = rng.uniform(-0.3, 0.3, (30, 3))
+    a = rng.uniform(-2.0, 2.0, (30, 3))
+    v = rng.uniform(-0.3, 0.3, (30, 3))
+    np.testing.assert_allclose(cpmsim.regressor(m, q, qd, a, qr_d=qd), cpmsim.regressor(m, q, qd, a),
+                               rtol=0, atol=1e-12)
+    f = lambda vr, ar: cpmsim.regressor(m, q, qd, ar, qr_d=vr) @ theta  # noqa: E731
+    rest = f(np.zeros(3), np.zeros(3))  # K + the friction at qd
+    M, Gqd, K = cpmsim.dynamics_terms(m, q, qd)
+    np.testing.assert_allclose(rest, K + np.array(m.viscous) * qd + np.array(m.coulomb) * np.sign(qd),
+                               rtol=1e-12, atol=1e-10)
+    np.testing.assert_allclose(f(np.zeros(3), a) - rest, np.einsum("nij,nj->ni", M, a), rtol=1e-12, atol=1e-10)
+    Gv = f(v, np.zeros(3)) - rest
+    np.testing.assert_allclose(f(2 * v, np.zeros(3)) - rest, 2 * Gv, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(f(qd, np.zeros(3)) - rest, Gqd, rtol=1e-9, atol=1e-12)
+    h = 1e-6
+    Mp, _, _ = cpmsim.dynamics_terms(m, q + h * qd, qd)
+    Mm, _, _ = cpmsim.dynamics_terms(m, q - h * qd, qd)
+    dM = (Mp - Mm) / (2 * h)
+    x = rng.uniform(-1.0, 1.0, (30, 3))
+    Gx = f(x, np.zeros(3)) - rest
+    lhs = np.einsum("ni,nij,nj->n", x, dM, x)
+    np.testing.assert_allclose(lhs, 2 * np.einsum("ni,ni->n", x, Gx), rtol=1e-6, atol=1e-7)
+    np.testing.assert_array_equal(cpmsim.regressor(m, q[3], qd[3], a[3], qr_d=v[3]),
+                                  cpmsim.regressor(m, q, qd, a, qr_d=v)[3])
