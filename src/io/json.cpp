@@ -71,6 +71,7 @@ nlohmann::json metrics_to_json(const Metrics& m) {
           {"saturated_fraction", m.saturated_fraction},
           {"saturated_fraction_after_settle", m.saturated_fraction_after_settle},
           {"force_step_after_settle", m.force_step_after_settle},
+          {"chattering", m.chattering},
           {"samples", m.samples},
           {"actuators", sizing_to_json(m)},
           {"period", m.period > 0.0 ? nlohmann::json(m.period) : nlohmann::json(nullptr)},

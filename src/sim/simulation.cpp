@@ -199,7 +199,12 @@ Metrics compute_metrics(const Trace& trace, double settle_time, double period) {
     m.saturated_fraction_after_settle =
         static_cast<double>(saturated_after) / static_cast<double>(m.samples_after_settle);
   }
-  if (steps > 0) m.force_step_after_settle = step_sum.maxCoeff() / static_cast<double>(steps);
+  if (steps > 0) {
+    m.force_step_after_settle = step_sum.maxCoeff() / static_cast<double>(steps);
+    // The steps run from the first sample after settle_time to the last (chattering.hpp).
+    const double span = trace.t.back() - trace.t[m.samples - 1 - steps];
+    m.chattering = (step_sum / span).sum();
+  }
   return m;
 }
 

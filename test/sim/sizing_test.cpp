@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "cpmsim/sim/chattering.hpp"
 #include "cpmsim/sim/moves.hpp"
 #include "cpmsim/sim/simulation.hpp"
 #include "support/constants.hpp"
@@ -179,6 +180,25 @@ TEST(Sizing, SimulatedRunAgreesWithItsTrace) {
   double norm2 = 0.0;
   for (const Eigen::Vector3d& F : tr.force) norm2 += F.squaredNorm();
   close(std::sqrt(norm2 / static_cast<double>(tr.size())), std::sqrt(norm_sum));
+}
+
+// chattering: the total variation per second of the applied force after settle_time, summed
+// over the actuators. On a hand-built force of steps +-1, +-2, +-3 N switching every sample it
+// is (1 + 2 + 3) x 2 N per sample period; on a sampled run it equals chattering.hpp's, bit for bit.
+TEST(Sizing, ChatteringIsTheForceTotalVariationPerSecondAfterSettle) {
+  const int n = 100;
+  const Trace tr = hand_trace(1.0, n, [n](double t) {
+    return (static_cast<int>(std::lround(t * n)) % 2 == 0) ? 1.0 : -1.0; }, [](double) { return 0.0; });
+  const Metrics m = compute_metrics(tr, 0.5);
+  // 50 samples after t = 0.5 s, 50 switches of 2 s_i N over 0.5 s.
+  EXPECT_NEAR(m.chattering, (2.0 + 4.0 + 6.0) * 50 / 0.5, 1e-9);
+  EXPECT_EQ(compute_metrics(tr, 2.0).chattering, 0.0);  // no sample after settle_time
+  SimulationOptions o;
+  o.control_rate = 500.0;
+  const SimulationResult r = simulate(Model(), CircleTrajectory{}, ControllerParams{}, o);
+  ASSERT_TRUE(r.status.ok());
+  EXPECT_EQ(r.metrics.chattering, chattering(r.trace, o.settle_time).sum());
+  EXPECT_GT(r.metrics.chattering, 0.0);
 }
 
 TEST(Sizing, RepeatPeriod) {

@@ -160,6 +160,9 @@ struct Metrics {
   /// actuator where it is largest [N]: a loop that limit-cycles jumps by a sizeable share of the
   /// force limit every sample, a smooth one by a fraction of a newton.
   double force_step_after_settle = 0.0;
+  /// The applied force's total variation per second over the samples with t >= settle_time,
+  /// summed over the actuators [N/s] (sim/chattering.hpp: chattering(trace, settle_time).sum()).
+  double chattering = 0.0;
   std::size_t samples = 0;
   /// Samples with t >= settle_time, those max_position_error_after_settle covers (0: it covers
   /// none and reads 0).
