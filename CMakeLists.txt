@@ -116,10 +116,35 @@ add_library(cpmsim_core
   src/plant/sensors.cpp
   src/identification/regressor.cpp
   src/sim/simulation.cpp
+  src/sim/lanes.cpp
+  src/sim/lane_kernel_scalar.cpp
   src/sim/moves.cpp
   src/sim/chattering.cpp
   src/sim/trace_joint_forces.cpp)
 add_library(cpmsim::core ALIAS cpmsim_core)
+# The lane engine's kernels (sim/lanes.hpp): one source, lane_kernel_impl.hpp, compiled once per
+# width. Every kernel file without contraction of a * b + c into an FMA (GCC contracts by default
+# once FMA is enabled, and -mavx512f enables it), so that the lanes round as the scalar loop,
+# which the baseline flags compile without FMA. On x86-64 the AVX2 and AVX-512F kernels, each
+# with its own instruction set alone (lanes.cpp picks one at run time with
+# __builtin_cpu_supports); elsewhere the scalar kernel only. xsimd (Debian's libxsimd-dev 8.1) is
+# a header-only build dependency of these files alone: the installed package does not need it.
+set_property(SOURCE src/sim/lane_kernel_scalar.cpp APPEND PROPERTY COMPILE_OPTIONS -ffp-contract=off)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  find_path(CPMSIM_XSIMD_INCLUDE_DIR xsimd/xsimd.hpp)
+  if(NOT CPMSIM_XSIMD_INCLUDE_DIR)
+    message(FATAL_ERROR "xsimd not found (apt-get install libxsimd-dev): the lane engine's kernels need it")
+  endif()
+  target_sources(cpmsim_core PRIVATE src/sim/lane_kernel_avx2.cpp src/sim/lane_kernel_avx512.cpp)
+  if(NOT CPMSIM_XSIMD_INCLUDE_DIR IN_LIST CMAKE_CXX_IMPLICIT_INCLUDE_DIRECTORIES)
+    # (A system folder given again as -I would break <cmath>'s #include_next.)
+    set_property(SOURCE src/sim/lane_kernel_avx2.cpp src/sim/lane_kernel_avx512.cpp
+                 APPEND PROPERTY INCLUDE_DIRECTORIES ${CPMSIM_XSIMD_INCLUDE_DIR})
+  endif()
+  set_property(SOURCE src/sim/lane_kernel_avx2.cpp APPEND PROPERTY COMPILE_OPTIONS -mavx2 -ffp-contract=off)
+  set_property(SOURCE src/sim/lane_kernel_avx512.cpp APPEND PROPERTY COMPILE_OPTIONS -mavx512f -ffp-contract=off)
+  set_property(SOURCE src/sim/lanes.cpp APPEND PROPERTY COMPILE_DEFINITIONS CPMSIM_LANES_X86=1)
+endif()
 # The one place the version is written: project() above.
 set_property(SOURCE src/version.cpp APPEND PROPERTY COMPILE_DEFINITIONS CPMSIM_VERSION="${PROJECT_VERSION}")
 set_target_properties(cpmsim_core PROPERTIES EXPORT_NAME core)

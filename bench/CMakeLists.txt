@@ -2,7 +2,7 @@
 # mj_step and mj_forward are in the same binary when cpmsim is built with MuJoCo.
 find_package(benchmark REQUIRED)
 add_executable(cpmsim_bench kernels_bench.cpp batch_bench.cpp study_bench.cpp identify_bench.cpp
-                            design_bench.cpp)
+                            design_bench.cpp lanes_bench.cpp)
 target_link_libraries(cpmsim_bench PRIVATE cpmsim::cpmsim benchmark::benchmark)
 target_compile_definitions(cpmsim_bench PRIVATE CPMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _cpmsim_bench_type)

@@ -7,6 +7,8 @@ packages=(
   g++ make cmake
   libeigen3-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libfmt-dev
   libgtest-dev libnlopt-dev libbenchmark-dev
+  # xsimd, headers only: the lane engine's AVX2 and AVX-512 kernels (sim/lanes.hpp).
+  libxsimd-dev
   # pagmo's NSGA-II for cpmsim design (with its Boost and TBB).
   libpagmo-dev
   # MuJoCo 2.2.2 (validate, --plant mujoco); its CMake config also needs qhull's headers and

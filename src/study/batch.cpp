@@ -31,6 +31,24 @@ SimulationResult simulate(const BatchJob& job) {
   return simulate(*plant, *law, job.trajectory, job.options, job.actuators);
 }
 
+LaneRun lane_run_from(const BatchJob& job) {
+  LaneRun run;
+  run.plant = job.plant.robot_for(job.robot);
+  run.friction = job.plant.friction;
+  run.model = job.robot;
+  run.controller = job.controller;
+  run.actuators = job.actuators;
+  return run;
+}
+
+std::string lanes_unsupported(const BatchJob& job) {
+  if (job.plant.kind != PlantKind::analytic) {
+    return std::string("plant.type = ") + plant_kind_name(job.plant.kind) +
+           ": the lanes run the analytic plant";
+  }
+  return lanes_unsupported(lane_run_from(job), job.options);
+}
+
 unsigned batch_threads(const BatchOptions& options) {
   if (options.threads > 0) return options.threads;
   const unsigned hw = std::thread::hardware_concurrency();

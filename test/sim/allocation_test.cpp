@@ -37,6 +37,7 @@
 #endif
 
 #include "cpmsim/study/paper.hpp"
+#include "cpmsim/sim/lanes.hpp"
 #include "cpmsim/sim/simulation.hpp"
 
 #if defined(__SANITIZE_ADDRESS__)
@@ -401,6 +402,56 @@ TEST(Allocation, SteppingByHandAllocatesNothing) {
       EXPECT_EQ(g_allocations.load(), 0) << controller_name(type) << " " << control_rate;
       EXPECT_EQ(steps, 40000);
       EXPECT_TRUE(sim.result().status.ok());
+    }
+  }
+}
+
+// The lane engine (sim/lanes.hpp) at every width this CPU runs: its steps allocate nothing, with
+// every law, continuous and held control, Stribeck and LuGre friction with the laws' friction
+// compensation, and a lane that stops early (PD without gains: the platform falls out of the
+// workspace) beside lanes that do not. The set-up (start) allocates the traces; it is not counted.
+TEST(Allocation, LaneStepsAllocateNothing) {
+  for (int width : {1, 4, 8}) {
+    if (!lane_width_supported(width)) continue;
+    for (ControllerType type : kAllControllers) {
+      for (double control_rate : {0.0, 1000.0}) {
+        const Scenario sc = paper_scenario(type);
+        SimulationOptions o = sc.simulation;
+        o.control_rate = control_rate;
+        std::vector<LaneRun> runs;
+        for (int l = 0; l < width; ++l) {
+          LaneRun r;
+          r.model = sc.robot;
+          r.plant = sc.robot;
+          r.plant.m4 += 0.05 * l;
+          r.controller = sc.controller;
+          r.controller.friction_compensation = l % 2 == 0;
+          r.friction.model = l % 3 == 0 ? FrictionModel::lugre : FrictionModel::stribeck;
+          r.friction.coulomb = Eigen::Vector3d::Constant(2.0 + l);
+          r.friction.breakaway = r.friction.coulomb * 1.5;
+          if (l == 1) {
+            r.controller.kp.setZero();
+            r.controller.kd.setZero();
+          }
+          runs.push_back(r);
+        }
+        LaneSimulator sim(sc.trajectory, o, width);
+        sim.start(runs.data(), width);
+        sim.run();  // the first run may fault its pages in
+        sim.start(runs.data(), width);
+        g_allocations.store(0);
+        g_counting.store(true);
+        std::int64_t steps = 0;
+        while (sim.step()) ++steps;
+        g_counting.store(false);
+        EXPECT_EQ(g_allocations.load(), 0)
+            << "width " << width << " " << controller_name(type) << " " << control_rate;
+        EXPECT_EQ(steps, 40000);
+        EXPECT_TRUE(sim.result(0).status.ok());
+        if (width > 1 && type == ControllerType::pd) {
+          EXPECT_FALSE(sim.result(1).status.ok());
+        }
+      }
     }
   }
 }

@@ -20,6 +20,7 @@ set(CPMSIM_TESTS
   sim/moves_test
   sim/closed_loop_test
   sim/allocation_test
+  sim/lanes_test
   sim/robustness_test
   sim/real_plant_test
   io/scenario_test

@@ -16,6 +16,7 @@
 #include "cpmsim/plant/actuators.hpp"
 #include "cpmsim/plant/plant_spec.hpp"
 #include "cpmsim/model/model.hpp"
+#include "cpmsim/sim/lanes.hpp"
 #include "cpmsim/sim/simulation.hpp"
 #include "cpmsim/study/progress.hpp"
 #include "cpmsim/trajectory/trajectory.hpp"
@@ -61,6 +62,13 @@ BatchJob job_from_scenario(const Scenario& scenario);
 /// Builds the job's plant and controller and runs the closed loop (throws InputError for an
 /// invalid job, a plant that cannot be built or placed at the start).
 SimulationResult simulate(const BatchJob& job);
+
+/// The job in the lane engine's form (sim/lanes.hpp): the plant's robot (PlantSpec::robot_for),
+/// its friction, the controller's model, the law and the actuators.
+LaneRun lane_run_from(const BatchJob& job);
+/// Why the job cannot run in lanes (empty: it can): a MuJoCo plant, or lanes_unsupported's
+/// reasons for its run and options. Such a job runs by simulate(job).
+std::string lanes_unsupported(const BatchJob& job);
 
 /// What a batch keeps of a run: everything but the trace, unless asked for.
 struct BatchOutcome {

@@ -1,0 +1,92 @@
+// The lane engine (sim/lanes.hpp) against the scalar Simulator, in one process so that the
+// ratios are measured in one run, on one thread:
+//   - the paper's 4 s run (scenarios/montecarlo_payload.toml as it stands: PD + gravity on the
+//     circle, its plant's slider friction at the base values) 8 times: 8 scalar runs
+//     (BM_Paper8Scalar) against 8 identical copies in lanes of width 1, 4 and 8
+//     (BM_Paper8Lanes/W);
+//   - 64 Monte Carlo draws of the same scenario (tool and slider masses, Coulomb and viscous
+//     friction), their jobs read once beforehand: one scalar run each (BM_MonteCarloScalar)
+//     against the lanes (BM_MonteCarloLanes/W).
+// A width this CPU cannot run is reported as skipped. Run with:
+//   build/bench/cpmsim_bench --benchmark_filter='Paper8|MonteCarlo' --benchmark_repetitions=3
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+
+#include "cpmsim/io/scenario.hpp"
+#include "cpmsim/sim/lanes.hpp"
+#include "cpmsim/study/batch.hpp"
+#include "cpmsim/study/study.hpp"
+
+namespace {
+
+const std::filesystem::path kScenario =
+    std::filesystem::path(CPMSIM_SOURCE_DIR) / "scenarios" / "montecarlo_payload.toml";
+
+const cpmsim::BatchJob& paper_job() {
+  static const cpmsim::BatchJob job = cpmsim::job_from_scenario(cpmsim::load_scenario(kScenario));
+  return job;
+}
+
+const std::vector<cpmsim::BatchJob>& draws() {
+  static const std::vector<cpmsim::BatchJob> jobs = [] {
+    const cpmsim::StudyPlan plan = cpmsim::plan_study(cpmsim::read_scenario_text(kScenario),
+                                                      kScenario.string(), {}, {}, 64, 1);
+    std::vector<cpmsim::BatchJob> out;
+    for (std::size_t j = 0; j < cpmsim::study_jobs(plan); ++j) {
+      cpmsim::ScenarioChecks checks;
+      checks.uncertainty = false;
+      checks.reachability = plan.check_reachability_per_job;
+      out.push_back(cpmsim::job_from_scenario(cpmsim::parse_scenario(
+          plan.text, plan.source, cpmsim::study_job_overrides(plan, j), checks)));
+    }
+    return out;
+  }();
+  return jobs;
+}
+
+void run_scalar(benchmark::State& state, const std::vector<cpmsim::BatchJob>& jobs) {
+  for (auto _ : state) {
+    for (const cpmsim::BatchJob& j : jobs) {
+      cpmsim::SimulationResult r = cpmsim::simulate(j);
+      benchmark::DoNotOptimize(r.metrics.position_rsme);
+    }
+  }
+  state.counters["runs_per_s"] = benchmark::Counter(static_cast<double>(jobs.size()),
+                                                    benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void run_lanes(benchmark::State& state, const std::vector<cpmsim::BatchJob>& jobs) {
+  const int width = static_cast<int>(state.range(0));
+  if (!cpmsim::lane_width_supported(width)) {
+    state.SkipWithError("this CPU cannot run the width");
+    return;
+  }
+  std::vector<cpmsim::LaneRun> runs;
+  for (const cpmsim::BatchJob& j : jobs) runs.push_back(cpmsim::lane_run_from(j));
+  for (auto _ : state) {
+    std::vector<cpmsim::SimulationResult> r =
+        cpmsim::simulate_lanes(jobs.front().trajectory, jobs.front().options, runs, width);
+    benchmark::DoNotOptimize(r.data());
+  }
+  state.counters["runs_per_s"] = benchmark::Counter(static_cast<double>(jobs.size()),
+                                                    benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void BM_Paper8Scalar(benchmark::State& state) {
+  run_scalar(state, std::vector<cpmsim::BatchJob>(8, paper_job()));
+}
+BENCHMARK(BM_Paper8Scalar)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+
+void BM_Paper8Lanes(benchmark::State& state) {
+  run_lanes(state, std::vector<cpmsim::BatchJob>(8, paper_job()));
+}
+BENCHMARK(BM_Paper8Lanes)->Arg(1)->Arg(4)->Arg(8)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+
+void BM_MonteCarloScalar(benchmark::State& state) { run_scalar(state, draws()); }
+BENCHMARK(BM_MonteCarloScalar)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+
+void BM_MonteCarloLanes(benchmark::State& state) { run_lanes(state, draws()); }
+BENCHMARK(BM_MonteCarloLanes)->Arg(1)->Arg(4)->Arg(8)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+
+}  // namespace

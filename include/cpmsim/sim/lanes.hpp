@@ -1,0 +1,126 @@
+#pragma once
+/// \file lanes.hpp
+/// The lane engine: W runs of the closed loop advanced in lockstep, one run per SIMD lane
+/// (structure of arrays), for the common case of the studies: the analytic plant with or without
+/// its slider friction, one of the paper's four laws (with its friction compensation if set),
+/// continuous or zero-order-hold, the actuators' saturation, the full trace and its Metrics, and
+/// the safety stops (non_finite, singular, left_workspace) masked per lane. The runs share the
+/// trajectory and the step plan (SimulationOptions) and differ in their parameters (each lane its
+/// plant robot, friction, controller model, gains and force limit).
+///
+/// Same answers: a lane run equals the scalar Simulator's run bit for bit (status, time, limb,
+/// position, every trace sample, Metrics, counts), whatever the lane width W. The kernels do
+/// only IEEE-exact operations (+ - * / sqrt, comparisons, selects) in the scalar code's order,
+/// compiled without contraction into FMA (-ffp-contract=off), and every transcendental (the
+/// friction's exp and tanh, the compensation's tanh, the trace's atan2) is computed lane by lane
+/// by the same libm call the scalar path makes. Runs the lanes cannot take (lanes_unsupported)
+/// go to the scalar Simulator.
+///
+/// Width: 8 doubles on AVX-512, 4 on AVX2, 1 elsewhere, chosen at run time
+/// (lane_width_available); each kernel is compiled for its instruction set alone, so the rest of
+/// the library keeps its baseline flags.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cpmsim/control/controller.hpp"
+#include "cpmsim/dynamics/friction.hpp"
+#include "cpmsim/model/model.hpp"
+#include "cpmsim/plant/actuators.hpp"
+#include "cpmsim/sim/simulation.hpp"
+#include "cpmsim/trajectory/trajectory.hpp"
+
+namespace cpmsim {
+
+/// One lane's own parameters: the analytic plant of `plant` with `friction`, driven by the
+/// paper's `controller` designed on `model`, through `actuators`.
+struct LaneRun {
+  RobotParams plant;  ///< the robot simulated (its posture is the model's, as make_plant does)
+  FrictionParams friction;
+  RobotParams model;  ///< the controller's model
+  ControllerParams controller;
+  ActuatorParams actuators;
+};
+
+/// Why the lanes cannot run this (empty: they can): a law other than the paper's four, sensors
+/// other than exact, actuator lag or delay, or a search's stop condition. The plant kind (MuJoCo)
+/// is the caller's to check: a LaneRun is always the analytic plant.
+std::string lanes_unsupported(const LaneRun& run, const SimulationOptions& options);
+
+/// Why two runs cannot share one batch of lanes (empty: they can): the law, its friction
+/// compensation and the velocity it compensates at must be the same in every lane.
+std::string lanes_incompatible(const LaneRun& a, const LaneRun& b);
+
+/// The widest lane width this machine runs: 8 (AVX-512F), 4 (AVX2) or 1.
+int lane_width_available();
+/// Whether width (1, 4 or 8) can run on this machine.
+bool lane_width_supported(int width);
+
+namespace lanes {
+struct Block;  // the kernels' structure of arrays (src/sim/lane_block.hpp)
+struct Kernel;
+}  // namespace lanes
+
+/// Up to width() runs in lockstep. The constructor validates the plan as the Simulator does
+/// (throws InputError); start() sets up the lanes (validates each run as the Simulator's plant
+/// and controller would, throws InputError; allocates the traces); step() then neither allocates
+/// nor throws.
+class LaneSimulator {
+ public:
+  /// width: 1, 4 or 8 (0: lane_width_available()); throws std::invalid_argument for a width
+  /// this machine cannot run.
+  LaneSimulator(Trajectory trajectory, const SimulationOptions& options, int width = 0);
+  ~LaneSimulator();
+  LaneSimulator(const LaneSimulator&) = delete;
+  LaneSimulator& operator=(const LaneSimulator&) = delete;
+
+  int width() const { return width_; }
+  const SimulationPlan& plan() const { return plan_; }
+
+  /// Places count <= width() runs in the lanes at the initial state. Throws InputError for a run
+  /// the lanes cannot take (lanes_unsupported) or an invalid one, std::invalid_argument for runs
+  /// that cannot share a batch (lanes_incompatible) or count out of range.
+  void start(const LaneRun* runs, int count);
+  /// One step of every running lane; false once every lane has ended (results are then final).
+  bool step();
+  /// Runs the lanes of start() to their end.
+  void run();
+  /// Lane i's result (final once step() returned false).
+  const SimulationResult& result(int i) const { return results_[static_cast<std::size_t>(i)]; }
+  /// Moves lane i's result out.
+  SimulationResult release_result(int i) { return std::move(results_[static_cast<std::size_t>(i)]); }
+
+ private:
+  void record(std::int64_t k, double t);
+  void finish_lane(int i);
+  void finish_stopped();
+
+  int width_ = 1;
+  const lanes::Kernel* kernel_ = nullptr;
+  Trajectory trajectory_;
+  SimulationOptions options_;
+  SimulationPlan plan_;
+  double period_ = 0.0;
+  bool circle_ = false;
+  Eigen::Vector3d circle_center_ = Eigen::Vector3d::Zero();
+  double half_turn_cos_ = 1.0;
+  double half_turn_sin_ = 0.0;
+  std::unique_ptr<lanes::Block> block_;
+  std::vector<FrictionParams> friction_;  // per lane, read by the friction callbacks
+  std::vector<SimulationResult> results_;
+  std::vector<bool> finished_;
+  int count_ = 0;
+  std::int64_t step_ = 0;
+  bool running_ = false;
+  TrajectoryPoint ref_, ref_mid_;
+};
+
+/// Runs every run, width() at a time (0: the machine's), in order; results[i] for runs[i].
+/// The runs must share one batch (lanes_incompatible) and be supported (lanes_unsupported).
+std::vector<SimulationResult> simulate_lanes(const Trajectory& trajectory,
+                                             const SimulationOptions& options,
+                                             const std::vector<LaneRun>& runs, int width = 0);
+
+}  // namespace cpmsim

@@ -1,0 +1,127 @@
+#pragma once
+// Internal to the lane engine (sim/lanes.hpp): the structure of arrays its kernels work on, and
+// the table of one kernel. Shared by the driver (lanes.cpp, baseline flags) and the kernels
+// (lane_kernel_*.cpp, each compiled for its instruction set), so it holds only trivial types:
+// no constructor, default member initialiser or inline function that a kernel's translation
+// unit could emit with its own instructions for the driver to link to (the driver zeroes a
+// Block with memset). Every array holds one value per lane, kMaxWidth lanes; a kernel of width W
+// reads and writes the first W.
+
+#include <cstdint>
+
+namespace cpmsim {
+struct FrictionParams;
+}
+
+namespace cpmsim::lanes {
+
+inline constexpr int kMaxWidth = 8;
+
+/// One value per lane.
+struct alignas(64) Row {
+  double v[kMaxWidth];
+};
+/// Three values per lane (x, y, z; or limbs 1-3), component-major.
+struct alignas(64) Vec {
+  Row c[3];
+};
+
+/// A Model's constants as kinematics and dynamics read them (model/model.hpp), per lane.
+struct ModelRows {
+  Row L, D_minus_L, L1, L2, inv_L1, inv_L2, L1sq, c, inv_L1L2, L1L2, minus_L2;
+  Row twoA, twoB, minus_moment;  // 2A, 2B, -link_moment
+  Vec sigma, gravity, K0;
+};
+
+/// The reference q_d, q_d', q_d'' at one time (shared by every lane).
+struct Ref {
+  double q[3], qd[3], qdd[3];
+};
+
+/// Law types as the kernels switch on them (ControllerType's paper four).
+enum LawKind : int { kPd = 0, kPdGravity = 1, kPdFeedforward = 2, kComputedTorque = 3 };
+
+/// Stop codes as the kernels record them (SimulationStatusCode's safety stops).
+enum StopCode : int { kRunning = 0, kNonFinite = 1, kSingular = 2, kLeftWorkspace = 3 };
+
+struct Block;
+
+/// The driver's per-lane functions for what is not IEEE-exact arithmetic: each computes, lane
+/// by lane, the same libm expression as the scalar path.
+struct Callbacks {
+  /// The plant's friction at velocity qd, s seconds into the step (AnalyticPlant's
+  /// friction_force; LuGre from the step's bristles Block::z), 0 for a lane without friction.
+  void (*friction)(const Block& b, const Vec& qd, double s, Vec& ff);
+  /// tanh(v_i / friction_smoothing) of each lane's controller (Controller::add_friction).
+  void (*compensation_tanh)(const Block& b, const Vec& v, Vec& out);
+  /// LuGre: the bristles advanced over the whole step with its mean velocity dq / h.
+  void (*lugre_end)(Block& b, const Vec& dq, double h);
+};
+
+struct Block {
+  int width;  // the kernel's W
+  // The shared plan.
+  double margin;  // singularity margin
+  int law;        // LawKind
+  bool compensate;        // friction compensation
+  bool measured_velocity; // ... at the measured velocity (else the desired)
+  bool any_friction;      // some lane's plant has friction
+  bool lugre;             // the plants' friction is LuGre
+  bool all_share;         // every lane's law takes its plant's terms
+  Callbacks cb;
+  const FrictionParams* friction;  // per lane (driver)
+
+  // Per-lane constants.
+  ModelRows plant, ctrl;
+  Vec kp, kd;      // gains
+  Vec fv, fc;      // the controller model's friction (compensation)
+  Row fmax;        // actuator limit [N]
+  Row has_friction;  // 1: the plant has friction
+  Row share;         // 1: the law takes the plant's terms (same RobotParams)
+  Row smoothing;     // the compensation's v_eps [m/s]
+
+  // State (AnalyticPlant's): q, q', q'' at the step's start, the force applied (held), the
+  // friction at the observed state, LuGre's bristles.
+  Vec q, qd, k1v, held, ff, z;
+  // The observed kinematics (for the trace's angles): link directions per limb.
+  Vec e1x, e1y, e2x, e2y;
+  // The actuators' output: requested, applied (= commanded), saturated (1/0).
+  Vec requested, force, saturated;
+  Row live;  // 1 while the lane runs
+
+  // Per-lane counts and the stop.
+  std::int64_t evaluations[kMaxWidth];
+  std::int64_t saturated_evaluations[kMaxWidth];
+  std::int64_t steps[kMaxWidth];
+  Row peak_requested;
+  int stop_code[kMaxWidth];
+  int stop_limb[kMaxWidth];
+  double stop_time[kMaxWidth];
+  double stop_measure[kMaxWidth];
+  double stop_position[3][kMaxWidth];
+
+  // The law's reference model, kept for the last reference (Controller::reference_model).
+  bool ref_valid;
+  bool ref_with_velocity;
+  double ref_q[3], ref_qd[3];
+  Vec ref_M[3];  // rows of M at q_d: ref_M[i].c[j] = M(i, j)
+  Vec ref_Gqd, ref_K;
+  Row ref_unreachable;  // 1: the controller's model cannot reach q_d
+};
+
+/// One kernel: a width and its two halves of a step (lane_kernel_impl.hpp).
+struct Kernel {
+  int width;
+  /// Observe, control (at a tick) and apply at t = k h; false when no lane runs any more.
+  bool (*begin_step)(Block& b, double t, bool tick, const Ref& ref);
+  /// Advance by RK4 to (k + 1) h: with stages, the law at each (references at k h + h/2 and
+  /// (k + 1) h), else the applied force held.
+  void (*advance)(Block& b, std::int64_t k, double h, bool stages, const Ref& mid, const Ref& end);
+};
+
+/// The kernels compiled for each instruction set (nullptr when not built).
+const Kernel* kernel_scalar();
+const Kernel* kernel_avx2();
+const Kernel* kernel_avx512();
+
+}  // namespace cpmsim::lanes

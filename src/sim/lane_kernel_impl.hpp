@@ -1,0 +1,510 @@
+// Internal to the lane engine: the kernel, one source for every width. A kernel file defines
+// CPMSIM_LANE_NS (its namespace, so that each instruction set's code has names of its own and
+// the linker can never mix them) and, for a SIMD width, CPMSIM_LANE_ARCH (an xsimd architecture
+// tag), then includes this file once. Compiled with -ffp-contract=off.
+//
+// Each function mirrors one of the scalar path, operation for operation and in the same order:
+// solve_limb and inverse_kinematics (kinematics.cpp), dynamics_terms and gravity_terms
+// (dynamics.cpp), forward_dynamics_from_terms, Controller::compute and reference_model
+// (controller.cpp), saturate (actuators.hpp), AnalyticPlant's evaluate, stage and advance_with,
+// and the loop's control and stop bookkeeping (simulation.cpp). Where the scalar code uses
+// Eigen's 3x3 matrix-vector product (M q_d'' and M v of the laws), the order is Eigen's own for
+// Matrix3d * Vector3d at the library's flags: rows 0 and 1 (a + b) + c (its packet path), row 2
+// a + (b + c) (its unrolled reduction); sim/lanes_test checks the whole run bit for bit. No
+// transcendental is computed here: friction and the compensation's tanh are the driver's
+// callbacks (Block::cb), which call the scalar functions lane by lane.
+//
+// A lane that stops is masked: its stop is recorded once, at the first failing check in the
+// scalar order (state, reach, singularity, law, acceleration), its state is no longer updated,
+// and the arithmetic still done on it (harmless, never read) is not counted.
+
+#include <cstdint>
+#include <limits>
+
+#include "lane_block.hpp"
+
+#if defined(CPMSIM_LANE_ARCH)
+#include <xsimd/xsimd.hpp>
+#else
+#include <cmath>
+#endif
+
+namespace cpmsim::lanes::CPMSIM_LANE_NS {
+
+namespace {
+
+#if defined(CPMSIM_LANE_ARCH)
+using V = xsimd::batch<double, CPMSIM_LANE_ARCH>;
+using Mask = xsimd::batch_bool<double, CPMSIM_LANE_ARCH>;
+constexpr int W = static_cast<int>(V::size);
+inline V load(const Row& r) { return V::load_aligned(r.v); }
+inline void store(Row& r, const V& x) { x.store_aligned(r.v); }
+inline V vsqrt(const V& x) { return xsimd::sqrt(x); }
+inline V vabs(const V& x) { return xsimd::abs(x); }  // clears the sign, as std::abs
+inline V sel(const Mask& m, const V& a, const V& b) { return xsimd::select(m, a, b); }
+inline unsigned bits(const Mask& m) {
+  alignas(64) bool b[W];
+  m.store_aligned(b);
+  unsigned u = 0;
+  for (int l = 0; l < W; ++l) u |= b[l] ? (1u << l) : 0u;
+  return u;
+}
+#else
+using V = double;
+using Mask = bool;
+constexpr int W = 1;
+inline V load(const Row& r) { return r.v[0]; }
+inline void store(Row& r, V x) { r.v[0] = x; }
+inline V vsqrt(V x) { return std::sqrt(x); }
+inline V vabs(V x) { return std::fabs(x); }
+inline V sel(Mask m, V a, V b) { return m ? a : b; }
+inline unsigned bits(Mask m) { return m ? 1u : 0u; }
+#endif
+static_assert(W <= kMaxWidth, "a kernel's width fits the Block");
+
+inline V splat(double x) { return V(x); }
+
+struct V3 {
+  V c[3];
+};
+inline V3 load3(const Vec& v) { return {{load(v.c[0]), load(v.c[1]), load(v.c[2])}}; }
+inline void store3(Vec& v, const V3& x) {
+  for (int i = 0; i < 3; ++i) store(v.c[i], x.c[i]);
+}
+inline V3 splat3(const double* x) { return {{splat(x[0]), splat(x[1]), splat(x[2])}}; }
+inline V3 select3(const Mask& m, const V3& a, const V3& b) {
+  return {{sel(m, a.c[0], b.c[0]), sel(m, a.c[1], b.c[1]), sel(m, a.c[2], b.c[2])}};
+}
+// Eigen's allFinite: x - x is 0 exactly when x is finite.
+inline Mask finite3(const V3& x) {
+  const V zero = splat(0.0);
+  return ((x.c[0] - x.c[0]) == zero) & ((x.c[1] - x.c[1]) == zero) &
+         ((x.c[2] - x.c[2]) == zero);
+}
+
+struct Limb {
+  V e1x, e1y, e2x, e2y, s12, c12, inv_s12, gu, gv;
+};
+struct Kin {
+  Limb limb[3];
+};
+// M (symmetric, all nine entries), G q', K.
+struct Terms {
+  V M[3][3];
+  V Gqd[3];
+  V K[3];
+};
+
+// solve_limb (kinematics.cpp); the lanes that cannot reach (u, v).
+inline Mask solve_limb(const ModelRows& m, const V& u, const V& v, const V& sigma, Limb& s) {
+  const V r2 = u * u + v * v;
+  const V p = splat(0.5) * (r2 + load(m.c));
+  const V hr2 = load(m.L1sq) * r2 - p * p;
+  const V zero = splat(0.0);
+  const Mask fail = (!(r2 > zero)) | (!(hr2 >= zero)) |
+                    (!(hr2 < splat(std::numeric_limits<double>::infinity())));
+  const V root = vsqrt(hr2);
+  const V hr = sigma * root;
+  const V inv_r2 = splat(1.0) / r2;
+  const V inv_hr = sigma / root;
+  const V k1 = load(m.inv_L1) * inv_r2;
+  const V e1x = (p * u - hr * v) * k1;
+  const V e1y = (p * v + hr * u) * k1;
+  const V L1 = load(m.L1);
+  const V inv_L2 = load(m.inv_L2);
+  s.e1x = e1x;
+  s.e1y = e1y;
+  s.e2x = (u - L1 * e1x) * inv_L2;
+  s.e2y = (v - L1 * e1y) * inv_L2;
+  s.s12 = hr * load(m.inv_L1L2);
+  s.inv_s12 = load(m.L1L2) * inv_hr;
+  s.c12 = e1x * s.e2x + e1y * s.e2y;
+  const V g = load(m.minus_L2) * inv_hr;
+  s.gu = g * s.e2x;
+  s.gv = g * s.e2y;
+  return fail;
+}
+
+// inverse_kinematics: the lanes whose first failing limb is 0, 1, 2.
+inline void inverse_kinematics(const ModelRows& m, const V3& q, Kin& k, Mask fail[3]) {
+  const V x = q.c[0], y = q.c[1], z = q.c[2];
+  const V L = load(m.L);
+  const Mask f0 = solve_limb(m, y - L, z, load(m.sigma.c[0]), k.limb[0]);
+  const Mask f1 = solve_limb(m, z, x - L, load(m.sigma.c[1]), k.limb[1]);
+  const Mask f2 = solve_limb(m, x, load(m.D_minus_L) - y, load(m.sigma.c[2]), k.limb[2]);
+  fail[0] = f0;
+  fail[1] = f1 & !f0;
+  fail[2] = f2 & !f0 & !f1;
+}
+
+// detail::limb_gamma_dot_qd.
+inline V limb_gamma_dot_qd(const ModelRows& m, const Limb& s, const V& wu, const V& wv) {
+  const V ka = s.inv_s12 * load(m.inv_L1);
+  const V th1d = -(s.e2x * wu + s.e2y * wv) * ka;
+  const V th2d = (s.e1x * wu + s.e1y * wv) * (s.inv_s12 * load(m.inv_L2));
+  return -(load(m.L1) * s.c12 * th1d * th1d + load(m.L2) * th2d * th2d) * ka;
+}
+
+// Gamma's entries (inverse_kinematics): G01 = gu0, G02 = gv0, G10 = gv1, G12 = gu1, G20 = gu2,
+// G21 = -gv2.
+// gravity_terms: K0 + Gamma^T (mm n_0, mm n_1, mm n_2), n_i = along_link1_normal(g, limb i).
+inline void gravity_terms(const ModelRows& m, const Kin& k, V K[3]) {
+  const V gx = load(m.gravity.c[0]), gy = load(m.gravity.c[1]), gz = load(m.gravity.c[2]);
+  const V mm = load(m.minus_moment);
+  const Limb& l0 = k.limb[0];
+  const Limb& l1 = k.limb[1];
+  const Limb& l2 = k.limb[2];
+  const V n0 = gy * (-l0.e1y) + gz * l0.e1x;
+  const V n1 = gz * (-l1.e1y) + gx * l1.e1x;
+  const V n2 = gx * (-l2.e1y) - gy * l2.e1x;
+  const V w0 = mm * n0, w1 = mm * n1, w2 = mm * n2;
+  const V G01 = l0.gu, G02 = l0.gv, G10 = l1.gv, G12 = l1.gu, G20 = l2.gu, G21 = -l2.gv;
+  K[0] = load(m.K0.c[0]) + (G10 * w1 + G20 * w2);
+  K[1] = load(m.K0.c[1]) + (G01 * w0 + G21 * w2);
+  K[2] = load(m.K0.c[2]) + (G02 * w0 + G12 * w1);
+}
+
+// dynamics_terms.
+inline void dynamics_terms(const ModelRows& m, const Kin& k, const V3& qd, Terms& T) {
+  const V twoA = load(m.twoA), twoB = load(m.twoB);
+  const V gd0 = limb_gamma_dot_qd(m, k.limb[0], qd.c[1], qd.c[2]);
+  const V gd1 = limb_gamma_dot_qd(m, k.limb[1], qd.c[2], qd.c[0]);
+  const V gd2 = limb_gamma_dot_qd(m, k.limb[2], qd.c[0], -qd.c[1]);
+  const V G01 = k.limb[0].gu, G02 = k.limb[0].gv, G10 = k.limb[1].gv, G12 = k.limb[1].gu,
+          G20 = k.limb[2].gu, G21 = -k.limb[2].gv;
+  const V g0u = G01, g0v = G02, g1v = G10, g1u = G12, g2u = G20, g2v = -G21;
+  T.M[0][0] = twoA + twoB * (g1v * g1v + g2u * g2u);
+  T.M[1][1] = twoA + twoB * (g0u * g0u + g2v * g2v);
+  T.M[2][2] = twoA + twoB * (g0v * g0v + g1u * g1u);
+  T.M[0][1] = T.M[1][0] = -twoB * (g2u * g2v);
+  T.M[0][2] = T.M[2][0] = twoB * (g1v * g1u);
+  T.M[1][2] = T.M[2][1] = twoB * (g0u * g0v);
+  const V w0 = twoB * gd0, w1 = twoB * gd1, w2 = twoB * gd2;
+  T.Gqd[0] = G10 * w1 + G20 * w2;
+  T.Gqd[1] = G01 * w0 + G21 * w2;
+  T.Gqd[2] = G02 * w0 + G12 * w1;
+  gravity_terms(m, k, T.K);
+}
+
+// Eigen's Matrix3d * Vector3d at the library's flags (see the file's comment).
+inline V3 times(const V M[3][3], const V3& v) {
+  return {{(M[0][0] * v.c[0] + M[0][1] * v.c[1]) + M[0][2] * v.c[2],
+           (M[1][0] * v.c[0] + M[1][1] * v.c[1]) + M[1][2] * v.c[2],
+           M[2][0] * v.c[0] + (M[2][1] * v.c[1] + M[2][2] * v.c[2])}};
+}
+
+// forward_dynamics_from_terms, then qdd's finiteness (AnalyticPlant::accelerate): the lanes that
+// fail.
+inline Mask accelerate(const Terms& T, const V3& f, V3& qdd) {
+  const V(&M)[3][3] = T.M;
+  const V b0 = (f.c[0] - T.Gqd[0]) - T.K[0];
+  const V b1 = (f.c[1] - T.Gqd[1]) - T.K[1];
+  const V b2 = (f.c[2] - T.Gqd[2]) - T.K[2];
+  const V c00 = M[1][1] * M[2][2] - M[1][2] * M[1][2];
+  const V c01 = M[0][2] * M[1][2] - M[0][1] * M[2][2];
+  const V c02 = M[0][1] * M[1][2] - M[0][2] * M[1][1];
+  const V c11 = M[0][0] * M[2][2] - M[0][2] * M[0][2];
+  const V c12 = M[0][1] * M[0][2] - M[0][0] * M[1][2];
+  const V c22 = M[0][0] * M[1][1] - M[0][1] * M[0][1];
+  const V det = M[0][0] * c00 + M[0][1] * c01 + M[0][2] * c02;
+  const V zero = splat(0.0);
+  const Mask bad = (!(M[0][0] > zero)) | (!(c22 > zero)) | (!(det > zero));
+  const V inv_det = splat(1.0) / det;
+  qdd.c[0] = (c00 * b0 + c01 * b1 + c02 * b2) * inv_det;
+  qdd.c[1] = (c01 * b0 + c11 * b1 + c12 * b2) * inv_det;
+  qdd.c[2] = (c02 * b0 + c12 * b1 + c22 * b2) * inv_det;
+  return bad | (!finite3(qdd));
+}
+
+// Records a stop in the lanes of m that still run (once, the first), and masks them.
+inline void stop(Block& b, Mask& live, const Mask& m, int code, double t, const V3& q, int limb,
+                 const V& measure) {
+  const unsigned hit = bits(m & live);
+  if (hit == 0) return;
+  alignas(64) Row qs[3];
+  alignas(64) Row ms;
+  for (int i = 0; i < 3; ++i) store(qs[i], q.c[i]);
+  store(ms, measure);
+  for (int l = 0; l < W; ++l) {
+    if (!(hit & (1u << l))) continue;
+    b.stop_code[l] = code;
+    b.stop_time[l] = t;
+    b.stop_limb[l] = limb;
+    b.stop_measure[l] = ms.v[l];
+    for (int i = 0; i < 3; ++i) b.stop_position[i][l] = qs[i].v[l];
+    b.live.v[l] = 0.0;
+  }
+  live = live & !m;
+}
+
+// AnalyticPlant::evaluate: finite state, reach, singularity; the kinematics and terms of the
+// plant at (q, qd).
+inline void evaluate(Block& b, Mask& live, double t, const V3& q, const V3& qd, Kin& k,
+                     Terms& T) {
+  const V zero = splat(0.0);
+  stop(b, live, !(finite3(q) & finite3(qd)), kNonFinite, t, q, -1, zero);
+  Mask fail[3];
+  inverse_kinematics(b.plant, q, k, fail);
+  for (int i = 0; i < 3; ++i) stop(b, live, fail[i], kLeftWorkspace, t, q, i, zero);
+  dynamics_terms(b.plant, k, qd, T);
+  const V margin = splat(b.margin);
+  for (int i = 0; i < 3; ++i) {
+    const V s = k.limb[i].s12;
+    const V measure = sel(s < zero, -s, s);  // singularity_measure
+    stop(b, live, measure < margin, kSingular, t, q, i, measure);
+  }
+}
+
+// Controller::reference_model for the shared reference: the controller's model at q_d (K alone,
+// or all terms with q_d'), kept until the reference changes.
+inline void reference_model(Block& b, const Ref& ref, bool with_velocity) {
+  if (b.ref_valid && ref.q[0] == b.ref_q[0] && ref.q[1] == b.ref_q[1] && ref.q[2] == b.ref_q[2] &&
+      (!with_velocity ||
+       (ref.qd[0] == b.ref_qd[0] && ref.qd[1] == b.ref_qd[1] && ref.qd[2] == b.ref_qd[2]))) {
+    return;
+  }
+  Kin k;
+  Mask fail[3];
+  inverse_kinematics(b.ctrl, splat3(ref.q), k, fail);
+  const Mask unreachable = fail[0] | fail[1] | fail[2];
+  store(b.ref_unreachable, sel(unreachable, splat(1.0), splat(0.0)));
+  if (with_velocity) {
+    Terms T;
+    dynamics_terms(b.ctrl, k, splat3(ref.qd), T);
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) store(b.ref_M[i].c[j], T.M[i][j]);
+      store(b.ref_Gqd.c[i], T.Gqd[i]);
+      store(b.ref_K.c[i], T.K[i]);
+    }
+  } else {
+    V K[3];
+    gravity_terms(b.ctrl, k, K);
+    for (int i = 0; i < 3; ++i) store(b.ref_K.c[i], K[i]);
+  }
+  for (int i = 0; i < 3; ++i) {
+    b.ref_q[i] = ref.q[i];
+    b.ref_qd[i] = ref.qd[i];
+  }
+  b.ref_valid = true;
+}
+
+// The loop's control(): the law (Controller::compute), the safe command or the saturation, the
+// counts, the stops. plant: the plant's terms at (q, qd).
+inline void control(Block& b, Mask& live, double t, const Ref& ref, const V3& q, const V3& qd,
+                    const Terms& plant) {
+  const V zero = splat(0.0);
+  const V3 rq = splat3(ref.q), rqd = splat3(ref.qd), rqdd = splat3(ref.qdd);
+  // inputs_finite.
+  Mask inputs_ok = Mask(true);
+  for (int i = 0; i < 3; ++i) {
+    const V s = (q.c[i] - q.c[i]) + (qd.c[i] - qd.c[i]) + (rq.c[i] - rq.c[i]) +
+                (rqd.c[i] - rqd.c[i]) + (rqdd.c[i] - rqdd.c[i]);
+    inputs_ok = inputs_ok & (s == zero);
+  }
+  V3 e, edot, pd, req;
+  for (int i = 0; i < 3; ++i) {
+    e.c[i] = rq.c[i] - q.c[i];
+    edot.c[i] = rqd.c[i] - qd.c[i];
+    pd.c[i] = load(b.kp.c[i]) * e.c[i] + load(b.kd.c[i]) * edot.c[i];
+  }
+  Mask unreachable = Mask(false);
+  switch (b.law) {
+    case kPd:
+      req = pd;
+      break;
+    case kPdGravity:
+      reference_model(b, ref, false);
+      unreachable = load(b.ref_unreachable) != zero;
+      for (int i = 0; i < 3; ++i) req.c[i] = pd.c[i] + load(b.ref_K.c[i]);
+      break;
+    case kPdFeedforward: {
+      reference_model(b, ref, true);
+      unreachable = load(b.ref_unreachable) != zero;
+      V M[3][3];
+      for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) M[i][j] = load(b.ref_M[i].c[j]);
+      }
+      req = times(M, rqdd);
+      for (int i = 0; i < 3; ++i) {
+        req.c[i] = req.c[i] + ((load(b.ref_Gqd.c[i]) + load(b.ref_K.c[i])) + pd.c[i]);
+      }
+      break;
+    }
+    case kComputedTorque:
+    default: {
+      Terms own;
+      const Terms* d = &plant;
+      if (!b.all_share) {
+        // The law's own model at the state where a lane does not share the plant's (the
+        // shared lanes' terms would be the same bits).
+        Kin k;
+        Mask fail[3];
+        inverse_kinematics(b.ctrl, q, k, fail);
+        const Mask share = load(b.share) != zero;
+        unreachable = (fail[0] | fail[1] | fail[2]) & !share;
+        dynamics_terms(b.ctrl, k, qd, own);
+        for (int i = 0; i < 3; ++i) {
+          for (int j = 0; j < 3; ++j) own.M[i][j] = sel(share, plant.M[i][j], own.M[i][j]);
+          own.Gqd[i] = sel(share, plant.Gqd[i], own.Gqd[i]);
+          own.K[i] = sel(share, plant.K[i], own.K[i]);
+        }
+        d = &own;
+      }
+      V3 v;
+      for (int i = 0; i < 3; ++i) {
+        v.c[i] = rqdd.c[i] + load(b.kd.c[i]) * edot.c[i] + load(b.kp.c[i]) * e.c[i];
+      }
+      req = times(d->M, v);
+      for (int i = 0; i < 3; ++i) req.c[i] = req.c[i] + (d->Gqd[i] + d->K[i]);
+      break;
+    }
+  }
+  if (b.compensate) {
+    alignas(64) Vec vv, th;
+    const V3& vel = b.measured_velocity ? qd : rqd;
+    store3(vv, vel);
+    b.cb.compensation_tanh(b, vv, th);
+    for (int i = 0; i < 3; ++i) {
+      req.c[i] = req.c[i] + (load(b.fv.c[i]) * vel.c[i] + load(b.fc.c[i]) * load(th.c[i]));
+    }
+  }
+  // The first failing status in Controller::compute's order.
+  const Mask bad_input = !inputs_ok;
+  const Mask model_fail = unreachable & inputs_ok;
+  const Mask bad_output = (!finite3(req)) & inputs_ok & (!unreachable);
+  const Mask failed = bad_input | model_fail | bad_output;
+  // saturate(), or the safe command (no force).
+  const V fmax = load(b.fmax);
+  V3 force, sat;
+  Mask any_sat = Mask(false);
+  for (int i = 0; i < 3; ++i) {
+    const V f = req.c[i];
+    const Mask s = ((f > fmax) | (f < -fmax)) & !failed;
+    any_sat = any_sat | s;
+    force.c[i] = sel(failed, zero, sel(s, sel(f > zero, fmax, -fmax), f));
+    req.c[i] = sel(failed, zero, f);
+    sat.c[i] = sel(s, splat(1.0), zero);
+  }
+  store3(b.requested, req);
+  store3(b.force, force);
+  store3(b.saturated, sat);
+  // The loop's counts over the lanes that run.
+  const unsigned ran = bits(live), saturated = bits(live & any_sat);
+  for (int l = 0; l < W; ++l) {
+    b.evaluations[l] += (ran >> l) & 1u;
+    b.saturated_evaluations[l] += (saturated >> l) & 1u;
+  }
+  const V a0 = vabs(req.c[0]), a1 = vabs(req.c[1]), a2 = vabs(req.c[2]);
+  const V peak = sel(a1 > a0, a1, a0);
+  const V peak3 = sel(a2 > peak, a2, peak);
+  const V old = load(b.peak_requested);
+  store(b.peak_requested, sel(live & (peak3 > old), peak3, old));
+  stop(b, live, model_fail, kLeftWorkspace, t, q, -1, zero);
+  stop(b, live, bad_input | bad_output, kNonFinite, t, q, -1, zero);
+}
+
+inline V3 friction(const Block& b, const V3& qd, double s) {
+  alignas(64) Vec v, ff;
+  store3(v, qd);
+  b.cb.friction(b, v, s, ff);
+  return load3(ff);
+}
+
+// The force less the friction where a lane's plant has some (AnalyticPlant's apply and stage).
+inline V3 net_force(const Block& b, const V3& f, const V3& ff) {
+  const Mask has = load(b.has_friction) != splat(0.0);
+  return {{sel(has, f.c[0] - ff.c[0], f.c[0]), sel(has, f.c[1] - ff.c[1], f.c[1]),
+           sel(has, f.c[2] - ff.c[2], f.c[2])}};
+}
+
+// AnalyticPlant::stage: evaluate, the stage's force (the law at the stage, or the held one),
+// friction, q''.
+inline void stage(Block& b, Mask& live, bool stages, double t, double s, const Ref& ref,
+                  const V3& q, const V3& qd, V3& qdd) {
+  Kin k;
+  Terms T;
+  evaluate(b, live, t, q, qd, k, T);
+  V3 f;
+  if (stages) {
+    control(b, live, t, ref, q, qd, T);
+    f = load3(b.force);
+  } else {
+    f = load3(b.held);
+  }
+  if (b.any_friction) f = net_force(b, f, friction(b, qd, s));
+  stop(b, live, accelerate(T, f, qdd), kNonFinite, t, q, -1, splat(0.0));
+}
+
+bool begin_step(Block& b, double t, bool tick, const Ref& ref) {
+  Mask live = load(b.live) != splat(0.0);
+  const V3 q = load3(b.q), qd = load3(b.qd);
+  Kin k;
+  Terms T;
+  evaluate(b, live, t, q, qd, k, T);  // observe()
+  for (int i = 0; i < 3; ++i) {
+    store(b.e1x.c[i], k.limb[i].e1x);
+    store(b.e1y.c[i], k.limb[i].e1y);
+    store(b.e2x.c[i], k.limb[i].e2x);
+    store(b.e2y.c[i], k.limb[i].e2y);
+  }
+  V3 ff = load3(b.ff);
+  if (b.any_friction) {
+    ff = friction(b, qd, 0.0);
+    store3(b.ff, select3(live, ff, load3(b.ff)));
+  }
+  if (tick) control(b, live, t, ref, q, qd, T);
+  const V3 force = load3(b.force);
+  store3(b.held, force);  // apply()
+  V3 k1v;
+  const V3 f = b.any_friction ? net_force(b, force, ff) : force;
+  stop(b, live, accelerate(T, f, k1v), kNonFinite, t, q, -1, splat(0.0));
+  store3(b.k1v, select3(live, k1v, load3(b.k1v)));
+  return bits(live) != 0;
+}
+
+void advance(Block& b, std::int64_t k, double h, bool stages, const Ref& mid, const Ref& end) {
+  Mask live = load(b.live) != splat(0.0);
+  const double t_mid = (static_cast<double>(k) + 0.5) * h;
+  const double t_end = static_cast<double>(k + 1) * h;
+  const V3 q = load3(b.q), qd = load3(b.qd), k1v = load3(b.k1v);
+  const V hh = splat(0.5 * h), hf = splat(h);
+  V3 k2v, k3v, k4v, qs, k2q, k3q, k4q;
+  const V3& k1q = qd;
+  for (int i = 0; i < 3; ++i) {
+    qs.c[i] = q.c[i] + hh * k1q.c[i];
+    k2q.c[i] = qd.c[i] + hh * k1v.c[i];
+  }
+  stage(b, live, stages, t_mid, 0.5 * h, mid, qs, k2q, k2v);
+  for (int i = 0; i < 3; ++i) {
+    qs.c[i] = q.c[i] + hh * k2q.c[i];
+    k3q.c[i] = qd.c[i] + hh * k2v.c[i];
+  }
+  stage(b, live, stages, t_mid, 0.5 * h, mid, qs, k3q, k3v);
+  for (int i = 0; i < 3; ++i) {
+    qs.c[i] = q.c[i] + hf * k3q.c[i];
+    k4q.c[i] = qd.c[i] + hf * k3v.c[i];
+  }
+  stage(b, live, stages, t_end, h, end, qs, k4q, k4v);
+  const V h6 = splat(h / 6.0), two = splat(2.0);
+  V3 dq, qn, qdn;
+  for (int i = 0; i < 3; ++i) {
+    dq.c[i] = h6 * (k1q.c[i] + two * k2q.c[i] + two * k3q.c[i] + k4q.c[i]);
+    qn.c[i] = q.c[i] + dq.c[i];
+    qdn.c[i] = qd.c[i] + h6 * (k1v.c[i] + two * k2v.c[i] + two * k3v.c[i] + k4v.c[i]);
+  }
+  store3(b.q, select3(live, qn, q));
+  store3(b.qd, select3(live, qdn, qd));
+  if (b.lugre) {
+    alignas(64) Vec d;
+    store3(d, dq);
+    b.cb.lugre_end(b, d, h);
+  }
+  const unsigned ran = bits(live);
+  for (int l = 0; l < W; ++l) b.steps[l] += (ran >> l) & 1u;
+}
+
+const Kernel kKernel{W, &begin_step, &advance};
+
+}  // namespace
+
+}  // namespace cpmsim::lanes::CPMSIM_LANE_NS

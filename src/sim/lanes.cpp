@@ -1,0 +1,412 @@
+#include "cpmsim/sim/lanes.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "cpmsim/error.hpp"
+#include "cpmsim/sim/moves.hpp"
+#include "lane_block.hpp"
+
+namespace cpmsim {
+
+namespace {
+
+using lanes::Block;
+using lanes::kMaxWidth;
+using lanes::Vec;
+
+// The plant's friction lane by lane, as AnalyticPlant::friction_force computes it.
+void lane_friction(const Block& b, const Vec& qd, double s, Vec& ff) {
+  for (int l = 0; l < b.width; ++l) {
+    if (b.has_friction.v[l] == 0.0) {
+      for (int i = 0; i < 3; ++i) ff.c[i].v[l] = 0.0;
+      continue;
+    }
+    const FrictionParams& p = b.friction[l];
+    if (p.model == FrictionModel::stribeck) {
+      for (int i = 0; i < 3; ++i) ff.c[i].v[l] = stribeck_force(p, i, qd.c[i].v[l]);
+    } else {
+      for (int i = 0; i < 3; ++i) {
+        double zdot = 0.0;
+        const double z = lugre_advance(p, i, b.z.c[i].v[l], qd.c[i].v[l], s, zdot);
+        ff.c[i].v[l] = lugre_force(p, i, z, zdot, qd.c[i].v[l]);
+      }
+    }
+  }
+}
+
+// tanh(v_i / v_eps) of Controller::add_friction, lane by lane.
+void lane_compensation_tanh(const Block& b, const Vec& v, Vec& out) {
+  for (int l = 0; l < b.width; ++l) {
+    for (int i = 0; i < 3; ++i) out.c[i].v[l] = std::tanh(v.c[i].v[l] / b.smoothing.v[l]);
+  }
+}
+
+// The end of AnalyticPlant::advance_with for LuGre: the bristles over the step.
+void lane_lugre_end(Block& b, const Vec& dq, double h) {
+  for (int l = 0; l < b.width; ++l) {
+    if (b.live.v[l] == 0.0 || b.has_friction.v[l] == 0.0) continue;
+    const FrictionParams& p = b.friction[l];
+    if (p.model != FrictionModel::lugre) continue;
+    for (int i = 0; i < 3; ++i) {
+      double zdot = 0.0;
+      b.z.c[i].v[l] = lugre_advance(p, i, b.z.c[i].v[l], dq.c[i].v[l] / h, h, zdot);
+    }
+  }
+}
+
+void set_model(lanes::ModelRows& r, int l, const Model& m) {
+  r.L.v[l] = m.L();
+  r.D_minus_L.v[l] = m.D() - m.L();
+  r.L1.v[l] = m.L1();
+  r.L2.v[l] = m.L2();
+  r.inv_L1.v[l] = m.inv_L1();
+  r.inv_L2.v[l] = m.inv_L2();
+  r.L1sq.v[l] = m.L1_squared();
+  r.c.v[l] = m.L1sq_minus_L2sq();
+  r.inv_L1L2.v[l] = m.inv_L1() * m.inv_L2();
+  r.L1L2.v[l] = m.L1() * m.L2();
+  r.minus_L2.v[l] = -m.L2();
+  r.twoA.v[l] = 2.0 * m.A();
+  r.twoB.v[l] = 2.0 * m.B();
+  r.minus_moment.v[l] = -m.link_moment();
+  for (int i = 0; i < 3; ++i) {
+    r.sigma.c[i].v[l] = m.sigma(i);
+    r.gravity.c[i].v[l] = m.gravity()[i];
+    r.K0.c[i].v[l] = m.constant_gravity_force()[i];
+  }
+}
+
+void set3(Vec& v, int l, const Eigen::Vector3d& x) {
+  for (int i = 0; i < 3; ++i) v.c[i].v[l] = x[i];
+}
+Eigen::Vector3d get3(const Vec& v, int l) { return {v.c[0].v[l], v.c[1].v[l], v.c[2].v[l]}; }
+
+lanes::Ref to_ref(const TrajectoryPoint& p) {
+  lanes::Ref r;
+  for (int i = 0; i < 3; ++i) {
+    r.q[i] = p.q[i];
+    r.qd[i] = p.qd[i];
+    r.qdd[i] = p.qdd[i];
+  }
+  return r;
+}
+
+const lanes::Kernel* kernel_for(int width) {
+  switch (width) {
+    case 1:
+      return lanes::kernel_scalar();
+#if defined(CPMSIM_LANES_X86)
+    case 4:
+      return __builtin_cpu_supports("avx2") ? lanes::kernel_avx2() : nullptr;
+    case 8:
+      return __builtin_cpu_supports("avx512f") ? lanes::kernel_avx512() : nullptr;
+#endif
+    default:
+      return nullptr;
+  }
+}
+
+}  // namespace
+
+std::string lanes_unsupported(const LaneRun& run, const SimulationOptions& options) {
+  if (!is_paper_controller(run.controller.type)) {
+    return fmt::format("controller.type = {}: the lanes run the paper's four laws",
+                       controller_name(run.controller.type));
+  }
+  if (!options.sensors.exact()) return "[sensors]: the lanes run with exact measurement only";
+  if (run.actuators.dynamic()) {
+    return "[plant.actuators]: the lanes run without actuator lag or delay";
+  }
+  if (options.stop_if_error_after_settle_exceeds || options.stop_on_saturation) {
+    return "a search's stop condition: the lanes run whole runs";
+  }
+  return {};
+}
+
+std::string lanes_incompatible(const LaneRun& a, const LaneRun& b) {
+  if (a.controller.type != b.controller.type) return "different laws (controller.type)";
+  if (a.controller.friction_compensation != b.controller.friction_compensation) {
+    return "friction compensation in some runs only (controller.friction_compensation)";
+  }
+  if (a.controller.friction_compensation &&
+      a.controller.friction_velocity != b.controller.friction_velocity) {
+    return "different compensated velocities (controller.friction_velocity)";
+  }
+  return {};
+}
+
+int lane_width_available() {
+  if (kernel_for(8) != nullptr) return 8;
+  if (kernel_for(4) != nullptr) return 4;
+  return 1;
+}
+
+bool lane_width_supported(int width) { return kernel_for(width) != nullptr; }
+
+LaneSimulator::LaneSimulator(Trajectory trajectory, const SimulationOptions& options, int width)
+    : trajectory_(std::move(trajectory)),
+      options_(options),
+      plan_(plan_simulation(options_, trajectory_.duration())),
+      block_(std::make_unique<Block>()) {
+  width_ = width == 0 ? lane_width_available() : width;
+  kernel_ = kernel_for(width_);
+  if (kernel_ == nullptr) {
+    throw std::invalid_argument(
+        fmt::format("lane width {}: not one this machine runs (1, 4 with AVX2, 8 with AVX-512F)",
+                    width));
+  }
+  period_ = repeat_period(trajectory_);
+  if (const auto* circle = std::get_if<CircleTrajectory>(&trajectory_.variant())) {
+    circle_ = true;
+    circle_center_ = circle->center;
+    half_turn_cos_ = std::cos(0.5 * circle->omega * options_.dt);
+    half_turn_sin_ = std::sin(0.5 * circle->omega * options_.dt);
+  }
+  friction_.resize(kMaxWidth);
+  results_.resize(static_cast<std::size_t>(width_));
+  finished_.assign(static_cast<std::size_t>(width_), true);
+}
+
+LaneSimulator::~LaneSimulator() = default;
+
+void LaneSimulator::start(const LaneRun* runs, int count) {
+  if (count < 1 || count > width_) {
+    throw std::invalid_argument(
+        fmt::format("LaneSimulator::start: {} runs for {} lanes", count, width_));
+  }
+  for (int i = 0; i < count; ++i) {
+    if (const std::string why = lanes_unsupported(runs[i], options_); !why.empty()) {
+      throw InputError(fmt::format("run {} cannot run in lanes: {}", i, why));
+    }
+    if (const std::string why = lanes_incompatible(runs[0], runs[i]); !why.empty()) {
+      throw std::invalid_argument(
+          fmt::format("runs 0 and {} cannot share lanes: {}", i, why));
+    }
+  }
+  Block& b = *block_;
+  std::memset(static_cast<void*>(&b), 0, sizeof(Block));
+  b.width = width_;
+  b.margin = options_.singularity_margin;
+  const ControllerParams& c0 = runs[0].controller;
+  switch (c0.type) {
+    case ControllerType::pd:
+      b.law = lanes::kPd;
+      break;
+    case ControllerType::pd_gravity:
+      b.law = lanes::kPdGravity;
+      break;
+    case ControllerType::pd_feedforward:
+      b.law = lanes::kPdFeedforward;
+      break;
+    default:
+      b.law = lanes::kComputedTorque;
+      break;
+  }
+  b.compensate = c0.friction_compensation;
+  b.measured_velocity = c0.friction_velocity == FrictionVelocity::measured;
+  b.cb = {&lane_friction, &lane_compensation_tanh, &lane_lugre_end};
+  b.all_share = true;
+  const Eigen::Vector3d q0 = options_.start_position(trajectory_);
+  const Eigen::Vector3d qd0 = options_.start_velocity();
+  for (int l = 0; l < width_; ++l) {
+    // Lanes past count run a copy of run 0, masked from the start.
+    const LaneRun& run = runs[l < count ? l : 0];
+    // As the Simulator's set-up: the actuators, the controller (validated by its constructor)
+    // and the plant of the run's robot in the model's posture, with its friction.
+    validate(run.actuators);
+    const Model model(run.model);
+    const Controller law(model, run.controller);
+    RobotParams plant_params = run.plant;
+    plant_params.posture = run.model.posture;
+    const Model plant(plant_params);
+    validate(run.friction);
+    friction_[static_cast<std::size_t>(l)] = run.friction;
+    set_model(b.plant, l, plant);
+    set_model(b.ctrl, l, model);
+    set3(b.kp, l, run.controller.kp);
+    set3(b.kd, l, run.controller.kd);
+    set3(b.fv, l, model.viscous());
+    set3(b.fc, l, model.coulomb());
+    b.fmax.v[l] = run.actuators.max_force;
+    b.smoothing.v[l] = run.controller.friction_smoothing;
+    const bool friction = run.friction.any();
+    b.has_friction.v[l] = friction ? 1.0 : 0.0;
+    if (friction) b.any_friction = true;
+    if (friction && run.friction.model == FrictionModel::lugre) b.lugre = true;
+    const bool share = plant.params() == model.params();
+    b.share.v[l] = share ? 1.0 : 0.0;
+    if (!share) b.all_share = false;
+    set3(b.q, l, q0);
+    set3(b.qd, l, qd0);
+    b.live.v[l] = l < count ? 1.0 : 0.0;
+    b.stop_limb[l] = -1;
+  }
+  b.friction = friction_.data();
+  count_ = count;
+  for (int l = 0; l < width_; ++l) {
+    SimulationResult& r = results_[static_cast<std::size_t>(l)];
+    r.status = SimulationStatus{};
+    r.trace.clear();
+    r.trace.reserve(l < count ? plan_.samples : 0);
+    r.metrics = Metrics{};
+    r.steps = 0;
+    r.controller_evaluations = 0;
+    r.saturated_evaluations = 0;
+    r.peak_requested_force = 0.0;
+    finished_[static_cast<std::size_t>(l)] = l >= count;
+  }
+  step_ = 0;
+  running_ = true;
+  ref_ = trajectory_.at(0.0);
+}
+
+void LaneSimulator::record(std::int64_t /*k*/, double t) {
+  const Block& b = *block_;
+  for (int l = 0; l < count_; ++l) {
+    if (b.live.v[l] == 0.0) continue;
+    Trace& tr = results_[static_cast<std::size_t>(l)].trace;
+    const Eigen::Vector3d q = get3(b.q, l);
+    const Eigen::Vector3d qd = get3(b.qd, l);
+    tr.t.push_back(t);
+    tr.q.push_back(q);
+    tr.qd.push_back(qd);
+    tr.q_des.push_back(ref_.q);
+    tr.qd_des.push_back(ref_.qd);
+    tr.e.push_back(ref_.q - q);
+    tr.edot.push_back(ref_.qd - qd);
+    tr.force.push_back(get3(b.force, l));
+    tr.requested.push_back(get3(b.requested, l));
+    tr.friction.push_back(get3(b.ff, l));
+    PassiveAngles a;  // passive_angles()
+    for (int i = 0; i < 3; ++i) {
+      a.theta1[i] = std::atan2(b.e1y.c[i].v[l], b.e1x.c[i].v[l]);
+      a.theta2[i] = std::atan2(b.e2y.c[i].v[l], b.e2x.c[i].v[l]);
+    }
+    tr.angles.push_back(a);
+    tr.saturated.push_back({b.saturated.c[0].v[l] != 0.0, b.saturated.c[1].v[l] != 0.0,
+                            b.saturated.c[2].v[l] != 0.0});
+  }
+}
+
+void LaneSimulator::finish_lane(int l) {
+  const Block& b = *block_;
+  SimulationResult& r = results_[static_cast<std::size_t>(l)];
+  SimulationStatus& s = r.status;
+  switch (b.stop_code[l]) {
+    case lanes::kNonFinite:
+      s.code = SimulationStatusCode::non_finite;
+      break;
+    case lanes::kSingular:
+      s.code = SimulationStatusCode::singular;
+      break;
+    case lanes::kLeftWorkspace:
+      s.code = SimulationStatusCode::left_workspace;
+      break;
+    default:
+      s.code = SimulationStatusCode::ok;
+      break;
+  }
+  if (!s.ok()) {
+    s.time = b.stop_time[l];
+    s.limb = b.stop_limb[l];
+    s.position = {b.stop_position[0][l], b.stop_position[1][l], b.stop_position[2][l]};
+    s.singularity_measure = b.stop_measure[l];
+  }
+  r.steps = b.steps[l];
+  r.controller_evaluations = b.evaluations[l];
+  r.saturated_evaluations = b.saturated_evaluations[l];
+  r.peak_requested_force = b.peak_requested.v[l];
+  r.trace.complete = s.ok();
+  r.metrics = compute_metrics(r.trace, options_.settle_time, period_);
+  finished_[static_cast<std::size_t>(l)] = true;
+}
+
+void LaneSimulator::finish_stopped() {
+  for (int l = 0; l < count_; ++l) {
+    if (!finished_[static_cast<std::size_t>(l)] && block_->live.v[l] == 0.0) finish_lane(l);
+  }
+}
+
+bool LaneSimulator::step() {
+  if (!running_) return false;
+  Block& b = *block_;
+  const std::int64_t k = step_;
+  const double h = options_.dt;
+  const double t = static_cast<double>(k) * h;
+  const bool tick = plan_.steps_per_control == 0 || k % plan_.steps_per_control == 0;
+  const bool any = kernel_->begin_step(b, t, tick, to_ref(ref_));
+  finish_stopped();
+  if (!any) {
+    running_ = false;
+    return false;
+  }
+  if (k % plan_.steps_per_sample == 0) record(k, t);
+  if (k == plan_.total_steps) {
+    for (int l = 0; l < count_; ++l) {
+      if (!finished_[static_cast<std::size_t>(l)]) finish_lane(l);
+    }
+    running_ = false;
+    return false;
+  }
+  // The references of the step's stages, as Simulator::step_with computes them.
+  const double t_mid = (static_cast<double>(k) + 0.5) * h;
+  const double t_end = static_cast<double>(k + 1) * h;
+  ref_ = trajectory_.at(t_end);
+  const bool stages = plan_.steps_per_control == 0;
+  if (stages) {
+    if (circle_) {
+      const auto back = [this](double x, double y) {
+        return Eigen::Vector2d(x * half_turn_cos_ + y * half_turn_sin_,
+                               y * half_turn_cos_ - x * half_turn_sin_);
+      };
+      const Eigen::Vector3d& c = circle_center_;
+      const Eigen::Vector2d p = back(ref_.q.x() - c.x(), ref_.q.y() - c.y());
+      ref_mid_.q = {c.x() + p.x(), c.y() + p.y(), ref_.q.z()};
+      const Eigen::Vector2d v = back(ref_.qd.x(), ref_.qd.y());
+      ref_mid_.qd = {v.x(), v.y(), ref_.qd.z()};
+      const Eigen::Vector2d a = back(ref_.qdd.x(), ref_.qdd.y());
+      ref_mid_.qdd = {a.x(), a.y(), ref_.qdd.z()};
+    } else {
+      ref_mid_ = trajectory_.at(t_mid);
+    }
+  }
+  kernel_->advance(b, k, h, stages, to_ref(ref_mid_), to_ref(ref_));
+  finish_stopped();
+  bool live = false;
+  for (int l = 0; l < count_; ++l) live = live || b.live.v[l] != 0.0;
+  if (!live) {
+    running_ = false;
+    return false;
+  }
+  step_ = k + 1;
+  return true;
+}
+
+void LaneSimulator::run() {
+  while (step()) {
+  }
+}
+
+std::vector<SimulationResult> simulate_lanes(const Trajectory& trajectory,
+                                             const SimulationOptions& options,
+                                             const std::vector<LaneRun>& runs, int width) {
+  std::vector<SimulationResult> out;
+  out.reserve(runs.size());
+  if (runs.empty()) return out;
+  LaneSimulator sim(trajectory, options, width);
+  const int w = sim.width();
+  for (std::size_t first = 0; first < runs.size(); first += static_cast<std::size_t>(w)) {
+    const int count = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(w),
+                                                             runs.size() - first));
+    sim.start(runs.data() + first, count);
+    sim.run();
+    for (int l = 0; l < count; ++l) out.push_back(sim.release_result(l));
+  }
+  return out;
+}
+
+}  // namespace cpmsim

@@ -1,0 +1,384 @@
+// The lane engine (sim/lanes.hpp) against its oracle, the scalar Simulator (simulate(BatchJob)):
+// every lane's run must equal the scalar run bit for bit (the bound stated in lanes.hpp is 0:
+// status, stop time, limb, position and measure, every sample of every trace column, every
+// field of Metrics with the per-actuator sizing, the counts), on every shipped scenario the
+// lanes take, on 200 Monte Carlo draws of montecarlo_payload.toml (plant masses and friction
+// differing lane by lane), on the four laws with and without friction compensation, Stribeck and
+// LuGre friction, continuous and held control, and on lanes that stop early beside lanes that do
+// not. Widths 1, 4 and 8 are each compared with the scalar run (so with each other); a width the
+// CPU cannot run is skipped.
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <limits>
+
+#include "cpmsim/error.hpp"
+#include "cpmsim/io/scenario.hpp"
+#include "cpmsim/sim/lanes.hpp"
+#include "cpmsim/study/batch.hpp"
+#include "cpmsim/study/study.hpp"
+
+namespace cpmsim {
+namespace {
+
+const std::filesystem::path kScenarios = std::filesystem::path(CPMSIM_SOURCE_DIR) / "scenarios";
+
+std::uint64_t bits_of(double x) {
+  std::uint64_t u = 0;
+  std::memcpy(&u, &x, sizeof u);
+  return u;
+}
+
+// Bit-for-bit equality (NaN and the sign of zero included), with the value in the message.
+::testing::AssertionResult same(double a, double b) {
+  if (bits_of(a) == bits_of(b)) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << a << " vs " << b << " (difference " << (a - b) << ")";
+}
+
+bool same3(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return bits_of(a.x()) == bits_of(b.x()) && bits_of(a.y()) == bits_of(b.y()) &&
+         bits_of(a.z()) == bits_of(b.z());
+}
+
+// The first sample where a column differs, or -1.
+template <class T, class Eq>
+long first_difference(const std::vector<T>& a, const std::vector<T>& b, Eq eq) {
+  if (a.size() != b.size()) return 0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    if (!eq(a[k], b[k])) return static_cast<long>(k);
+  }
+  return -1;
+}
+
+void expect_same_metrics(const Metrics& a, const Metrics& b, const std::string& what) {
+  SCOPED_TRACE(what);
+  EXPECT_TRUE(same(a.position_rsme, b.position_rsme)) << "position_rsme";
+  EXPECT_TRUE(same(a.velocity_rsme, b.velocity_rsme)) << "velocity_rsme";
+  EXPECT_TRUE(same(a.max_position_error_after_settle, b.max_position_error_after_settle));
+  EXPECT_TRUE(same(a.peak_force, b.peak_force)) << "peak_force";
+  EXPECT_TRUE(same(a.saturated_fraction, b.saturated_fraction));
+  EXPECT_TRUE(same(a.saturated_fraction_after_settle, b.saturated_fraction_after_settle));
+  EXPECT_TRUE(same(a.force_step_after_settle, b.force_step_after_settle));
+  EXPECT_EQ(a.samples, b.samples);
+  EXPECT_EQ(a.samples_after_settle, b.samples_after_settle);
+  EXPECT_TRUE(same(a.period, b.period));
+  EXPECT_EQ(a.periods, b.periods);
+  for (std::size_t i = 0; i < 3; ++i) {
+    const ActuatorSizing& x = a.actuators[i];
+    const ActuatorSizing& y = b.actuators[i];
+    SCOPED_TRACE("actuator " + std::to_string(i));
+    EXPECT_TRUE(same(x.peak_force, y.peak_force));
+    EXPECT_TRUE(same(x.rms_force, y.rms_force));
+    EXPECT_TRUE(same(x.peak_requested_force, y.peak_requested_force));
+    EXPECT_TRUE(same(x.rms_requested_force, y.rms_requested_force));
+    EXPECT_TRUE(same(x.peak_speed, y.peak_speed));
+    EXPECT_TRUE(same(x.peak_power, y.peak_power));
+    EXPECT_TRUE(same(x.positive_work, y.positive_work));
+    EXPECT_TRUE(same(x.net_work, y.net_work));
+    EXPECT_TRUE(same(x.positive_work_per_period, y.positive_work_per_period));
+    EXPECT_TRUE(same(x.net_work_per_period, y.net_work_per_period));
+  }
+}
+
+// The lane run `lane` equals the scalar run `scalar` bit for bit.
+void expect_same_run(const SimulationResult& lane, const SimulationResult& scalar,
+                     const std::string& what) {
+  SCOPED_TRACE(what);
+  const SimulationStatus& a = lane.status;
+  const SimulationStatus& b = scalar.status;
+  EXPECT_EQ(status_name(a.code), std::string(status_name(b.code)));
+  EXPECT_TRUE(same(a.time, b.time)) << "status time";
+  EXPECT_EQ(a.limb, b.limb);
+  EXPECT_TRUE(same3(a.position, b.position)) << "status position";
+  EXPECT_TRUE(same(a.singularity_measure, b.singularity_measure));
+  EXPECT_STREQ(a.detail.data(), b.detail.data());
+  EXPECT_EQ(lane.steps, scalar.steps);
+  EXPECT_EQ(lane.controller_evaluations, scalar.controller_evaluations);
+  EXPECT_EQ(lane.saturated_evaluations, scalar.saturated_evaluations);
+  EXPECT_TRUE(same(lane.peak_requested_force, scalar.peak_requested_force));
+  const Trace& x = lane.trace;
+  const Trace& y = scalar.trace;
+  EXPECT_EQ(x.complete, y.complete);
+  ASSERT_EQ(x.size(), y.size());
+  const auto eq1 = [](double p, double q) { return bits_of(p) == bits_of(q); };
+  EXPECT_EQ(first_difference(x.t, y.t, eq1), -1) << "t";
+  EXPECT_EQ(first_difference(x.q, y.q, same3), -1) << "q";
+  EXPECT_EQ(first_difference(x.qd, y.qd, same3), -1) << "qd";
+  EXPECT_EQ(first_difference(x.q_des, y.q_des, same3), -1) << "q_des";
+  EXPECT_EQ(first_difference(x.qd_des, y.qd_des, same3), -1) << "qd_des";
+  EXPECT_EQ(first_difference(x.e, y.e, same3), -1) << "e";
+  EXPECT_EQ(first_difference(x.edot, y.edot, same3), -1) << "edot";
+  EXPECT_EQ(first_difference(x.force, y.force, same3), -1) << "force";
+  EXPECT_EQ(first_difference(x.requested, y.requested, same3), -1) << "requested";
+  EXPECT_EQ(first_difference(x.friction, y.friction, same3), -1) << "friction";
+  EXPECT_EQ(first_difference(x.angles, y.angles,
+                             [](const PassiveAngles& p, const PassiveAngles& q) {
+                               return same3(p.theta1, q.theta1) && same3(p.theta2, q.theta2);
+                             }),
+            -1)
+      << "angles";
+  EXPECT_EQ(first_difference(x.saturated, y.saturated,
+                             [](const std::array<bool, 3>& p, const std::array<bool, 3>& q) {
+                               return p == q;
+                             }),
+            -1)
+      << "saturated";
+  expect_same_metrics(lane.metrics, scalar.metrics, what);
+}
+
+const std::vector<int>& widths() {
+  static const std::vector<int> w{1, 4, 8};
+  return w;
+}
+
+// The jobs in lanes of width w, each compared with its scalar run.
+void expect_lanes_equal_scalar(const std::vector<BatchJob>& jobs,
+                               const std::vector<SimulationResult>& scalar, int w,
+                               const std::string& what) {
+  std::vector<LaneRun> runs;
+  for (const BatchJob& j : jobs) runs.push_back(lane_run_from(j));
+  const std::vector<SimulationResult> lanes =
+      simulate_lanes(jobs.front().trajectory, jobs.front().options, runs, w);
+  ASSERT_EQ(lanes.size(), jobs.size());
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
+    expect_same_run(lanes[i], scalar[i], what + ", W = " + std::to_string(w) + ", run " +
+                                             std::to_string(i));
+  }
+}
+
+std::vector<SimulationResult> scalar_runs(const std::vector<BatchJob>& jobs) {
+  std::vector<SimulationResult> out;
+  for (const BatchJob& j : jobs) out.push_back(simulate(j));
+  return out;
+}
+
+TEST(Lanes, WidthsOfThisMachine) {
+  EXPECT_TRUE(lane_width_supported(1));
+  const int w = lane_width_available();
+  EXPECT_TRUE(w == 1 || w == 4 || w == 8);
+  EXPECT_TRUE(lane_width_supported(w));
+  EXPECT_FALSE(lane_width_supported(2));
+  EXPECT_THROW(LaneSimulator(Trajectory(CircleTrajectory{}), SimulationOptions{}, 3),
+               std::invalid_argument);
+}
+
+// Every shipped scenario: the lanes take those with the analytic plant, one of the paper's laws,
+// exact sensors and no actuator dynamics, and give the scalar run's bits, alone in its batch and
+// as W identical copies; the others say why not.
+TEST(Lanes, ShippedScenariosEqualTheScalarRunBitForBit) {
+  // Read from the files: these seven have none of [sensors], [plant.actuators] or a law beyond
+  // the paper's four.
+  const std::set<std::string> expected_in_lanes{
+      "line.toml", "montecarlo_payload.toml", "paper_circle.toml", "pd_circle.toml",
+      "spline.toml", "waypoints.toml", "zoh_500hz.toml"};
+  std::set<std::string> in_lanes;
+  for (const auto& entry : std::filesystem::directory_iterator(kScenarios)) {
+    if (entry.path().extension() != ".toml") continue;
+    const std::string name = entry.path().filename().string();
+    Scenario sc;
+    try {
+      sc = load_scenario(entry.path());
+    } catch (const InputError& e) {
+      // A scenario needing a file of its own (an ANFIS model) is not one the lanes could take.
+      ADD_FAILURE() << name << ": " << e.what();
+      continue;
+    }
+    const BatchJob job = job_from_scenario(sc);
+    const std::string why = lanes_unsupported(job);
+    if (!why.empty()) {
+      std::printf("  %-32s scalar: %s\n", name.c_str(), why.c_str());
+      continue;
+    }
+    in_lanes.insert(name);
+    std::printf("  %-32s lanes\n", name.c_str());
+    const SimulationResult scalar = simulate(job);
+    for (int w : widths()) {
+      if (!lane_width_supported(w)) continue;
+      const std::vector<BatchJob> copies(static_cast<std::size_t>(w), job);
+      expect_lanes_equal_scalar({job}, {scalar}, w, name + " alone");
+      if (w > 1) {
+        expect_lanes_equal_scalar(copies, std::vector<SimulationResult>(copies.size(), scalar), w,
+                                  name + " in copies");
+      }
+    }
+  }
+  EXPECT_EQ(in_lanes, expected_in_lanes);
+}
+
+std::vector<BatchJob> montecarlo_jobs(std::size_t runs) {
+  const std::filesystem::path path = kScenarios / "montecarlo_payload.toml";
+  const StudyPlan plan = plan_study(read_scenario_text(path), path.string(), {}, {}, runs, 1);
+  std::vector<BatchJob> jobs;
+  for (std::size_t j = 0; j < study_jobs(plan); ++j) {
+    ScenarioChecks checks;
+    checks.uncertainty = false;
+    checks.reachability = plan.check_reachability_per_job;
+    const Scenario sc =
+        parse_scenario(plan.text, plan.source, study_job_overrides(plan, j), checks);
+    jobs.push_back(job_from_scenario(sc));
+  }
+  return jobs;
+}
+
+// 200 draws of the Monte Carlo scenario (tool and slider masses, Coulomb and viscous friction of
+// the plant), W different plants side by side, in the machine's widest lanes.
+TEST(Lanes, TwoHundredMonteCarloDrawsEqualTheScalarRuns) {
+  const std::vector<BatchJob> jobs = montecarlo_jobs(200);
+  ASSERT_EQ(jobs.size(), 200u);
+  for (const BatchJob& j : jobs) ASSERT_EQ(lanes_unsupported(j), "");
+  // The draws do differ lane by lane (else the test would compare one run with itself).
+  EXPECT_NE(jobs[0].plant.robot->m4, jobs[1].plant.robot->m4);
+  EXPECT_NE(jobs[0].plant.friction.coulomb.x(), jobs[1].plant.friction.coulomb.x());
+  expect_lanes_equal_scalar(jobs, scalar_runs(jobs), lane_width_available(), "montecarlo");
+}
+
+// Widths 1, 4 and 8 on the same draws (31: the last batch of 4 and of 8 is partial), each equal to
+// the scalar runs and so to each other.
+TEST(Lanes, WidthsOneFourEightGiveTheSameRuns) {
+  const std::vector<BatchJob> jobs = montecarlo_jobs(31);
+  const std::vector<SimulationResult> scalar = scalar_runs(jobs);
+  int ran = 0;
+  for (int w : widths()) {
+    if (!lane_width_supported(w)) continue;
+    expect_lanes_equal_scalar(jobs, scalar, w, "montecarlo");
+    ++ran;
+  }
+  if (ran < 3) GTEST_SKIP() << "this CPU runs " << ran << " of the widths 1, 4, 8";
+}
+
+// Every law, with and without friction compensation (at the measured and the desired velocity),
+// on plants with Stribeck and LuGre friction, continuous and held at 1 kHz; the controller's
+// model equal to the plant's in some lanes (computed torque then takes the plant's terms) and
+// not in others.
+TEST(Lanes, LawsFrictionAndHoldEqualTheScalarRuns) {
+  const Scenario base = load_scenario(kScenarios / "paper_circle.toml");
+  for (ControllerType law : kAllControllers) {
+    for (int variant = 0; variant < 3; ++variant) {
+      for (double rate : {0.0, 1000.0}) {
+        std::vector<BatchJob> jobs;
+        for (int l = 0; l < 5; ++l) {
+          BatchJob j = job_from_scenario(base);
+          j.controller.type = law;
+          if (law != ControllerType::computed_torque) {
+            j.controller.kp = Eigen::Vector3d::Constant(8507.0);
+            j.controller.kd = Eigen::Vector3d::Constant(436.0);
+          }
+          j.options.control_rate = rate;
+          j.options.duration = 1.0;
+          j.robot.viscous = Eigen::Vector3d(8.0, 9.0, 10.0);
+          j.robot.coulomb = Eigen::Vector3d(2.0, 3.0, 4.0);
+          if (l % 2 == 1) {  // a real robot apart from the model
+            RobotParams r = j.robot;
+            r.m4 += 0.1 * l;
+            r.m3 += 0.01 * l;
+            j.plant.robot = r;
+          }
+          if (variant >= 1) {
+            j.controller.friction_compensation = true;
+            j.controller.friction_velocity =
+                variant == 1 ? FrictionVelocity::measured : FrictionVelocity::desired;
+            j.controller.friction_smoothing = 1e-3 * (1 + l);
+            FrictionParams& f = j.plant.friction;
+            f.model = variant == 1 ? FrictionModel::stribeck : FrictionModel::lugre;
+            f.coulomb = Eigen::Vector3d(2.0, 3.0, 4.0) * (0.5 + 0.25 * l);
+            f.breakaway = f.coulomb * 1.5;
+            f.viscous = Eigen::Vector3d(8.0, 9.0, 10.0);
+          }
+          jobs.push_back(j);
+        }
+        const std::vector<SimulationResult> scalar = scalar_runs(jobs);
+        const std::string what = std::string(controller_name(law)) + " variant " +
+                                 std::to_string(variant) + " rate " + std::to_string(rate);
+        for (int w : widths()) {
+          if (lane_width_supported(w)) expect_lanes_equal_scalar(jobs, scalar, w, what);
+        }
+      }
+    }
+  }
+}
+
+// Lanes that stop early (a plant left without control falls out of the workspace or into a
+// singularity; one driven by a gain far beyond RK4's stability blows up) stop as their scalar
+// runs stop, at the same time, limb, position and measure, while the lanes beside them run to
+// the end unchanged.
+TEST(Lanes, AStoppedLaneIsMaskedAndReportedAsTheScalarRun) {
+  const Scenario base = load_scenario(kScenarios / "pd_circle.toml");
+  for (double rate : {0.0, 500.0}) {
+    std::vector<BatchJob> jobs;
+    for (int l = 0; l < 8; ++l) {
+      BatchJob j = job_from_scenario(base);
+      j.options.control_rate = rate;
+      if (l == 1) {
+        j.controller.kp.setZero();
+        j.controller.kd.setZero();
+      }
+      if (l == 4) {
+        j.controller.kp = Eigen::Vector3d::Constant(1e11);
+        j.actuators.max_force = std::numeric_limits<double>::infinity();
+      }
+      if (l == 6) {
+        j.controller.kp = Eigen::Vector3d::Constant(3e4);
+        j.controller.kd = Eigen::Vector3d::Constant(0.0);
+        j.actuators.max_force = 1e4;
+      }
+      jobs.push_back(j);
+    }
+    const std::vector<SimulationResult> scalar = scalar_runs(jobs);
+    // The oracle's own verdicts: lanes 1 and 4 stop early, the rest run to the end.
+    EXPECT_FALSE(scalar[1].status.ok()) << status_name(scalar[1].status.code);
+    EXPECT_FALSE(scalar[4].status.ok()) << status_name(scalar[4].status.code);
+    EXPECT_LT(scalar[1].trace.size(), scalar[0].trace.size());
+    EXPECT_LT(scalar[4].trace.size(), scalar[0].trace.size());
+    for (int l : {0, 2, 3, 5, 7}) EXPECT_TRUE(scalar[static_cast<std::size_t>(l)].status.ok());
+    std::printf("  control_rate %g: lane 1 %s, lane 4 %s, lane 6 %s\n", rate,
+                scalar[1].status.message().c_str(), scalar[4].status.message().c_str(),
+                scalar[6].status.message().c_str());
+    for (int w : widths()) {
+      if (lane_width_supported(w)) {
+        expect_lanes_equal_scalar(jobs, scalar, w, "stops, rate " + std::to_string(rate));
+      }
+    }
+  }
+}
+
+TEST(Lanes, RefusesWhatTheLanesDoNotRun) {
+  const Scenario sc = load_scenario(kScenarios / "paper_circle.toml");
+  BatchJob j = job_from_scenario(sc);
+  EXPECT_EQ(lanes_unsupported(j), "");
+  BatchJob a = j;
+  a.controller.type = ControllerType::sliding_mode;
+  EXPECT_NE(lanes_unsupported(a).find("controller.type = sliding_mode"), std::string::npos);
+  BatchJob s = j;
+  s.options.control_rate = 1000.0;
+  s.options.sensors.position_resolution = 1e-6;
+  EXPECT_NE(lanes_unsupported(s).find("[sensors]"), std::string::npos);
+  BatchJob d = j;
+  d.actuators.time_constant = 2e-3;
+  EXPECT_NE(lanes_unsupported(d).find("[plant.actuators]"), std::string::npos);
+  BatchJob m = j;
+  m.plant.kind = PlantKind::mujoco;
+  EXPECT_NE(lanes_unsupported(m).find("plant.type = mujoco"), std::string::npos);
+  BatchJob e = j;
+  e.options.stop_on_saturation = true;
+  EXPECT_NE(lanes_unsupported(e), "");
+  // Runs of different laws cannot share a batch.
+  BatchJob p = j;
+  p.controller.type = ControllerType::pd;
+  const std::vector<LaneRun> mixed{lane_run_from(j), lane_run_from(p)};
+  LaneSimulator sim(j.trajectory, j.options, 4 <= lane_width_available() ? 4 : 1);
+  if (sim.width() >= 2) {
+    EXPECT_THROW(sim.start(mixed.data(), 2), std::invalid_argument);
+  }
+  const LaneRun bad = lane_run_from(a);
+  EXPECT_THROW(sim.start(&bad, 1), InputError);
+}
+
+}  // namespace
+}  // namespace cpmsim
