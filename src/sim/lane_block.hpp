@@ -56,6 +56,10 @@ struct Callbacks {
   void (*compensation_tanh)(const Block& b, const Vec& v, Vec& out);
   /// LuGre: the bristles advanced over the whole step with its mean velocity dq / h.
   void (*lugre_end)(Block& b, const Vec& dq, double h);
+  /// std::exp and std::tanh of x in the lanes whose bit is set in `lanes` (the others of out
+  /// untouched): the Stribeck friction's transcendentals, its arithmetic being the kernel's.
+  void (*exp_lanes)(const Row& x, unsigned lanes, int width, Row& out);
+  void (*tanh_lanes)(const Row& x, unsigned lanes, int width, Row& out);
 };
 
 struct Block {
@@ -77,6 +81,9 @@ struct Block {
   Vec fv, fc;      // the controller model's friction (compensation)
   Row fmax;        // actuator limit [N]
   Row has_friction;  // 1: the plant has friction
+  // The plants' Stribeck friction (stribeck_force), per slider: sqrt(2e) (F_brk - F_C), F_C,
+  // f_v, v_St = sqrt(2) v_brk, v_C = v_brk / 10, each as stribeck_force computes it.
+  Vec st_peak, st_fc, st_fv, st_vst, st_vc;
   Row share;         // 1: the law takes the plant's terms (same RobotParams)
   Row smoothing;     // the compensation's v_eps [m/s]
 

@@ -403,11 +403,46 @@ inline void control(Block& b, Mask& live, double t, const Ref& ref, const V3& q,
   stop(b, live, bad_input | bad_output, kNonFinite, t, q, -1, zero);
 }
 
+// stribeck_force (dynamics/friction.hpp) of slider i in every lane, its exponential and tanh
+// taken from libm (the driver's callbacks) in the lanes where the scalar code takes them.
+inline V stribeck(const Block& b, int i, const V& v) {
+  const V zero = splat(0.0);
+  const V fc = load(b.st_fc.c[i]);
+  const V x = v / load(b.st_vst.c[i]);
+  const V y = v / load(b.st_vc.c[i]);
+  const Mask with_exp = vabs(x) < splat(8.5);
+  const Mask with_tanh = vabs(y) < splat(19.5);
+  alignas(64) Row in, out;
+  V e = zero, th = zero;
+  if (const unsigned lanes = bits(with_exp)) {
+    store(in, -x * x);
+    b.cb.exp_lanes(in, lanes, W, out);
+    e = sel(with_exp, load(out), zero);
+  }
+  if (const unsigned lanes = bits(with_tanh)) {
+    store(in, y);
+    b.cb.tanh_lanes(in, lanes, W, out);
+    th = sel(with_tanh, load(out), zero);
+  }
+  const V peak = sel(with_exp, load(b.st_peak.c[i]) * e * x, zero);
+  const V coulomb = sel(with_tanh, fc * th, sel(y > zero, fc, -fc));
+  return peak + coulomb + load(b.st_fv.c[i]) * v;
+}
+
+// The plants' friction at velocity qd, s seconds into the step (AnalyticPlant::friction_force):
+// Stribeck in the kernel, LuGre (its bristles) lane by lane in the driver; 0 where a lane's
+// plant has none.
 inline V3 friction(const Block& b, const V3& qd, double s) {
-  alignas(64) Vec v, ff;
-  store3(v, qd);
-  b.cb.friction(b, v, s, ff);
-  return load3(ff);
+  if (b.lugre) {
+    alignas(64) Vec v, ff;
+    store3(v, qd);
+    b.cb.friction(b, v, s, ff);
+    return load3(ff);
+  }
+  const V zero = splat(0.0);
+  const Mask has = load(b.has_friction) != zero;
+  return {{sel(has, stribeck(b, 0, qd.c[0]), zero), sel(has, stribeck(b, 1, qd.c[1]), zero),
+           sel(has, stribeck(b, 2, qd.c[2]), zero)}};
 }
 
 // The force less the friction where a lane's plant has some (AnalyticPlant's apply and stage).

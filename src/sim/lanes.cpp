@@ -45,6 +45,18 @@ void lane_compensation_tanh(const Block& b, const Vec& v, Vec& out) {
   }
 }
 
+void lane_exp(const lanes::Row& x, unsigned lanes, int width, lanes::Row& out) {
+  for (int l = 0; l < width; ++l) {
+    if (lanes & (1u << l)) out.v[l] = std::exp(x.v[l]);
+  }
+}
+
+void lane_tanh(const lanes::Row& x, unsigned lanes, int width, lanes::Row& out) {
+  for (int l = 0; l < width; ++l) {
+    if (lanes & (1u << l)) out.v[l] = std::tanh(x.v[l]);
+  }
+}
+
 // The end of AnalyticPlant::advance_with for LuGre: the bristles over the step.
 void lane_lugre_end(Block& b, const Vec& dq, double h) {
   for (int l = 0; l < b.width; ++l) {
@@ -208,7 +220,7 @@ void LaneSimulator::start(const LaneRun* runs, int count) {
   }
   b.compensate = c0.friction_compensation;
   b.measured_velocity = c0.friction_velocity == FrictionVelocity::measured;
-  b.cb = {&lane_friction, &lane_compensation_tanh, &lane_lugre_end};
+  b.cb = {&lane_friction, &lane_compensation_tanh, &lane_lugre_end, &lane_exp, &lane_tanh};
   b.all_share = true;
   const Eigen::Vector3d q0 = options_.start_position(trajectory_);
   const Eigen::Vector3d qd0 = options_.start_velocity();
@@ -233,6 +245,15 @@ void LaneSimulator::start(const LaneRun* runs, int count) {
     set3(b.fc, l, model.coulomb());
     b.fmax.v[l] = run.actuators.max_force;
     b.smoothing.v[l] = run.controller.friction_smoothing;
+    for (int i = 0; i < 3; ++i) {
+      // As stribeck_force computes them.
+      const FrictionParams& p = run.friction;
+      b.st_peak.c[i].v[l] = 2.3316439815971242 * (p.breakaway[i] - p.coulomb[i]);
+      b.st_fc.c[i].v[l] = p.coulomb[i];
+      b.st_fv.c[i].v[l] = p.viscous[i];
+      b.st_vst.c[i].v[l] = 1.4142135623730951 * p.breakaway_velocity[i];
+      b.st_vc.c[i].v[l] = 0.1 * p.breakaway_velocity[i];
+    }
     const bool friction = run.friction.any();
     b.has_friction.v[l] = friction ? 1.0 : 0.0;
     if (friction) b.any_friction = true;
