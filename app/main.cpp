@@ -630,6 +630,11 @@ int main(int argc, char** argv) {
   sweep->add_option("--csv", sw.csv, "Write the rows as CSV");
   sweep->add_option("--json", sw.json, "Write the rows as JSON");
   sweep->add_option("--threads", sw.threads, "Worker threads (0 = all cores)")->capture_default_str();
+  sweep->add_option("--lanes", sw.lanes,
+                    "Runs per batch of SIMD lanes: 1 = one at a time (the scalar loop), 4 (AVX2) "
+                    "or 8 (AVX-512F); 0 = the widest this CPU runs. The outputs are the same "
+                    "bytes whatever N")
+      ->capture_default_str();
   sweep->add_option("--shard", sw.shard, "I/N: run only the jobs whose index mod N is I");
   sweep->add_option("--resume", sw.resume,
                     "Results file (CSV or JSON) of an unfinished run, or its journal OUT.partial (read too when "
@@ -644,6 +649,11 @@ int main(int argc, char** argv) {
   montecarlo->add_option("--runs", mc.runs, "Number of runs")->required();
   montecarlo->add_option("--seed", mc.seed, "Seed of the draws")->capture_default_str();
   montecarlo->add_option("--threads", mc.threads, "Worker threads (0 = all cores)")->capture_default_str();
+  montecarlo->add_option("--lanes", mc.lanes,
+                         "Runs per batch of SIMD lanes: 1 = one at a time (the scalar loop), 4 "
+                         "(AVX2) or 8 (AVX-512F); 0 = the widest this CPU runs. The outputs are "
+                         "the same bytes whatever N")
+      ->capture_default_str();
   montecarlo->add_option("--json", mc.json, "Write the runs and the summary as JSON");
   montecarlo->add_option("--csv", mc.csv, "Write the runs as CSV");
   montecarlo->add_option("--spec", mc.spec,

@@ -11,10 +11,10 @@ namespace cpmsim::cli {
 namespace {
 
 // The options that name an output or choose how the work runs; each takes one value.
-constexpr std::array<std::string_view, 13> kNotRecorded = {
+constexpr std::array<std::string_view, 14> kNotRecorded = {
     "--json",       "--csv",        "--report",    "--report-assets", "-o",
     "--output",     "--scenario-out", "--sizing-csv", "--moves-csv",  "--csv-dir",
-    "--threads",    "--shard",      "--resume"};
+    "--threads",    "--shard",      "--resume",    "--lanes"};
 
 std::string shell_quoted(const std::string& s) {
   const bool plain = !s.empty() && std::all_of(s.begin(), s.end(), [](char c) {

@@ -148,6 +148,8 @@ StudyRun run_study_command(const SweepArgs& args, std::vector<StudyDimension> di
   s.to_run = jobs.size();
   BatchOptions batch;
   batch.threads = args.threads;
+  batch.lanes = args.lanes;
+  study_lane_width(batch);  // a width this machine cannot run: refused before any job
   batch.progress = true;
   batch.cancel = &g_cancel;
   if (mpi_rank() == 0) {

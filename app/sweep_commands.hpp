@@ -18,6 +18,8 @@ struct SweepArgs {
   std::size_t runs = 0;          // Monte Carlo runs per point; 0: none
   std::uint64_t seed = 1;
   unsigned threads = 0;
+  /// Runs per batch of SIMD lanes (--lanes; BatchOptions::lanes): 0 the widest, 1 one at a time.
+  int lanes = 0;
   std::string csv;
   std::string json;
   std::string shard;   // "I/N"

@@ -142,6 +142,12 @@ if(TARGET cpmsim_cli)
                    ${PROJECT_SOURCE_DIR})
   cpmsim_test_kind(cli sweep_cli)
   set_tests_properties(sweep_cli PROPERTIES TIMEOUT 1500 COST 24)
+  # montecarlo and sweep in SIMD lanes: the bytes of --lanes 1.
+  add_test(NAME lanes_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/lanes_cli_test.sh $<TARGET_FILE:cpmsim_cli>
+                   ${PROJECT_SOURCE_DIR})
+  cpmsim_test_kind(cli lanes_cli)
+  set_tests_properties(lanes_cli PROPERTIES TIMEOUT 600 COST 30)
   # sweep and montecarlo on 2 MPI ranks: in every build with MPI (whose configure found mpirun).
   if(CPMSIM_WITH_MPI)
     add_test(NAME mpi_cli

@@ -3,6 +3,9 @@
 #include "cpmsim/study/health.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <optional>
+#include <string>
 #include <map>
 #include <cmath>
 #include <limits>
@@ -15,6 +18,8 @@
 
 #include "cpmsim/error.hpp"
 #include "cpmsim/io/json.hpp"
+#include "cpmsim/sim/lanes.hpp"
+#include "cpmsim/study/progress.hpp"
 
 namespace cpmsim {
 
@@ -292,21 +297,31 @@ std::vector<Override> study_job_overrides(const StudyPlan& plan, std::size_t job
   return o;
 }
 
-StudyOutcome run_study_job(const StudyPlan& plan, std::size_t job, SimulationResult* result) {
+namespace {
+
+Scenario study_job_scenario(const StudyPlan& plan, std::size_t job) {
+  ScenarioChecks checks;
+  checks.uncertainty = false;
+  checks.reachability = plan.check_reachability_per_job;
+  return parse_scenario(plan.text, plan.source, study_job_overrides(plan, job), checks);
+}
+
+// What a study keeps of a run of the job's scenario sc.
+void keep_run(const Scenario& sc, const SimulationResult& r, StudyOutcome& out) {
+  out.status = status_name(r.status.code);
+  if (!r.status.ok()) out.message = r.status.message();
+  out.metrics = r.metrics;
+  out.peak_requested_force = r.peak_requested_force;
+  out.health = assess_health(sc, r).label();
+}
+
+// The job's outcome from its scenario, or from the exception its reading or its run threw.
+template <class F>
+StudyOutcome study_outcome(F&& f) {
   StudyOutcome out;
   out.ran = true;
   try {
-    ScenarioChecks checks;
-    checks.uncertainty = false;
-    checks.reachability = plan.check_reachability_per_job;
-    const Scenario sc = parse_scenario(plan.text, plan.source, study_job_overrides(plan, job), checks);
-    SimulationResult r = simulate(job_from_scenario(sc));
-    out.status = status_name(r.status.code);
-    if (!r.status.ok()) out.message = r.status.message();
-    out.metrics = r.metrics;
-    out.peak_requested_force = r.peak_requested_force;
-    out.health = assess_health(sc, r).label();
-    if (result != nullptr) *result = std::move(r);
+    f(out);
   } catch (const InputError& e) {
     out.status = "invalid";
     out.message = e.what();
@@ -317,17 +332,164 @@ StudyOutcome run_study_job(const StudyPlan& plan, std::size_t job, SimulationRes
   return out;
 }
 
+// Whether every job of the plan has the base's trajectory and step plan (no swept or drawn key
+// of [trajectory], [simulation] or [sensors], no [uncertainty] of its own per point): the
+// condition for its runs to share lanes.
+bool jobs_share_plan(const StudyPlan& plan) {
+  if (plan.draws_per_point) return false;
+  const auto moves_plan = [](const std::string& key) {
+    for (const char* table : {"trajectory", "simulation", "sensors"}) {
+      const std::size_t n = std::char_traits<char>::length(table);
+      if (key.compare(0, n, table) == 0 && (key.size() == n || key[n] == '.')) return true;
+    }
+    return false;
+  };
+  for (const StudyDimension& d : plan.dimensions) {
+    if (moves_plan(d.key)) return false;
+  }
+  if (plan.runs > 0) {
+    for (const Distribution& d : plan.base.uncertainty.entries) {
+      if (moves_plan(d.key)) return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+StudyOutcome run_study_job(const StudyPlan& plan, std::size_t job, SimulationResult* result) {
+  return study_outcome([&](StudyOutcome& out) {
+    const Scenario sc = study_job_scenario(plan, job);
+    SimulationResult r = simulate(job_from_scenario(sc));
+    keep_run(sc, r, out);
+    if (result != nullptr) *result = std::move(r);
+  });
+}
+
+int study_lane_width(const BatchOptions& options) {
+  if (options.lanes == 1) return 1;
+  if (options.lanes == 0) return lane_width_available();
+  if (!lane_width_supported(options.lanes)) {
+    throw InputError(fmt::format("--lanes {}: this machine runs lanes of {} (1 = one run at a "
+                                 "time, 4 with AVX2, 8 with AVX-512F; 0 = the widest)",
+                                 options.lanes, lane_width_available() >= 8 ? "1, 4 or 8"
+                                 : lane_width_available() >= 4 ? "1 or 4" : "1"),
+                     "--lanes");
+  }
+  return options.lanes;
+}
+
 std::size_t run_study(const StudyPlan& plan, const std::vector<std::size_t>& jobs,
                       std::vector<StudyOutcome>& outcomes, const BatchOptions& options,
                       const std::function<void(std::size_t)>& done) {
   outcomes.resize(study_jobs(plan));
-  return parallel_for(
-      jobs.size(),
-      [&](std::size_t i) {
-        outcomes[jobs[i]] = run_study_job(plan, jobs[i]);
-        if (done) done(jobs[i]);
+  const int width = study_lane_width(options);
+  if (width <= 1 || !jobs_share_plan(plan)) {
+    return parallel_for(
+        jobs.size(),
+        [&](std::size_t i) {
+          outcomes[jobs[i]] = run_study_job(plan, jobs[i]);
+          if (done) done(jobs[i]);
+        },
+        options);
+  }
+  // Lanes: the jobs in consecutive groups of `width`, each group one task of the pool. In a
+  // group, the jobs the lanes take (lanes_unsupported, and the law of the group's first,
+  // lanes_incompatible) run together; the others, and all of a group whose lanes refuse to start
+  // (an invalid run), one at a time as above. A lane's run is the scalar run's bits
+  // (sim/lanes.hpp), so the outcomes are the same whatever the width.
+  const std::size_t w = static_cast<std::size_t>(width);
+  const std::size_t groups = (jobs.size() + w - 1) / w;
+  // The bar counts jobs: the pool's tasks are groups, so it is advanced here.
+  Progress own(stderr);
+  Progress* bar = options.overall;
+  if (bar == nullptr && options.progress && own.enabled()) {
+    own.begin(jobs.size());
+    bar = &own;
+  }
+  BatchOptions pool = options;
+  pool.overall = nullptr;
+  pool.progress = false;
+  pool.job_label = nullptr;
+  std::atomic<std::size_t> ran{0};
+  const auto finished = [&](std::size_t job) {
+    if (done) done(job);
+    ran.fetch_add(1);
+    if (bar != nullptr) bar->advance();
+  };
+  parallel_for(
+      groups,
+      [&](std::size_t g) {
+        const std::size_t first = g * w;
+        const std::size_t count = std::min(w, jobs.size() - first);
+        std::vector<Scenario> scenarios;
+        std::vector<BatchJob> lane_jobs;
+        std::vector<std::size_t> lane_of;  // the study job of each lane
+        nlohmann::json lane_plan;           // their trajectory, [simulation] and [sensors]
+        scenarios.reserve(count);
+        for (std::size_t i = first; i < first + count; ++i) {
+          if (bar != nullptr && options.job_label && bar->enabled()) {
+            bar->set_label(options.job_label(i));
+          }
+          const std::size_t job = jobs[i];
+          bool in_lanes = false;
+          outcomes[job] = study_outcome([&](StudyOutcome& out) {
+            Scenario sc = study_job_scenario(plan, job);
+            BatchJob j = job_from_scenario(sc);
+            in_lanes = lanes_unsupported(j).empty();
+            if (in_lanes) {
+              // The reference and the step plan, as the scenario writes them out: the lanes'
+              // (the plan's keys have told they are the base's; this holds each job to it).
+              const nlohmann::json js = scenario_to_json(sc);
+              nlohmann::json key = {js.value("trajectory", nlohmann::json()),
+                                    js.value("simulation", nlohmann::json()),
+                                    js.value("sensors", nlohmann::json())};
+              if (lane_jobs.empty()) {
+                lane_plan = std::move(key);
+              } else {
+                in_lanes = key == lane_plan &&
+                           lanes_incompatible(lane_run_from(lane_jobs.front()), lane_run_from(j))
+                               .empty();
+              }
+            }
+            if (in_lanes) {
+              scenarios.push_back(std::move(sc));
+              lane_jobs.push_back(std::move(j));
+              lane_of.push_back(job);
+            } else {
+              keep_run(sc, simulate(j), out);  // as run_study_job
+            }
+          });
+          if (!in_lanes) finished(job);
+        }
+        if (lane_jobs.empty()) return;
+        std::vector<LaneRun> runs;
+        for (const BatchJob& j : lane_jobs) runs.push_back(lane_run_from(j));
+        bool started = false;
+        std::optional<LaneSimulator> sim;
+        try {
+          sim.emplace(lane_jobs.front().trajectory, lane_jobs.front().options, width);
+          sim->start(runs.data(), static_cast<int>(runs.size()));
+          started = true;
+        } catch (const std::exception&) {
+          started = false;
+        }
+        for (std::size_t l = 0; l < lane_jobs.size(); ++l) {
+          const std::size_t job = lane_of[l];
+          if (!started) {
+            outcomes[job] = run_study_job(plan, job);
+          } else {
+            if (l == 0) sim->run();
+            outcomes[job] = study_outcome([&](StudyOutcome& out) {
+              keep_run(scenarios[l], sim->result(static_cast<int>(l)), out);
+            });
+          }
+          finished(job);
+        }
       },
-      options);
+      pool);
+  if (bar == &own) own.finish();
+  return ran.load();
 }
 
 std::vector<std::size_t> study_shard(const StudyPlan& plan, std::size_t index, std::size_t count,

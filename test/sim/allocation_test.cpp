@@ -408,8 +408,9 @@ TEST(Allocation, SteppingByHandAllocatesNothing) {
 
 // The lane engine (sim/lanes.hpp) at every width this CPU runs: its steps allocate nothing, with
 // every law, continuous and held control, Stribeck and LuGre friction with the laws' friction
-// compensation, and a lane that stops early (PD without gains: the platform falls out of the
-// workspace) beside lanes that do not. The set-up (start) allocates the traces; it is not counted.
+// compensation (at the desired velocity), and a lane that stops early (PD without gains: the
+// platform falls out of the workspace) beside lanes that do not. The set-up (start) allocates
+// the traces; it is not counted.
 TEST(Allocation, LaneStepsAllocateNothing) {
   for (int width : {1, 4, 8}) {
     if (!lane_width_supported(width)) continue;
@@ -425,7 +426,8 @@ TEST(Allocation, LaneStepsAllocateNothing) {
           r.plant = sc.robot;
           r.plant.m4 += 0.05 * l;
           r.controller = sc.controller;
-          r.controller.friction_compensation = l % 2 == 0;
+          r.model.coulomb = Eigen::Vector3d::Constant(2.0);
+          r.controller.friction_compensation = true;
           r.friction.model = l % 3 == 0 ? FrictionModel::lugre : FrictionModel::stribeck;
           r.friction.coulomb = Eigen::Vector3d::Constant(2.0 + l);
           r.friction.breakaway = r.friction.coulomb * 1.5;

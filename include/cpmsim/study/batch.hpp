@@ -33,6 +33,10 @@ struct BatchOptions {
   std::function<std::string(std::size_t)> job_label;
   /// When it becomes true, no new job starts; running jobs finish.
   const std::atomic<bool>* cancel = nullptr;
+  /// Runs a batch of lanes takes at once (sim/lanes.hpp), for the studies that use them
+  /// (run_study): 1 one at a time (the scalar Simulator), 4 (AVX2) or 8 (AVX-512F); 0 the widest
+  /// this machine runs. The results are the same bits whatever the width.
+  int lanes = 1;
 };
 
 /// Number of threads options.threads resolves to (at least 1).

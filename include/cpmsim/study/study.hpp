@@ -86,10 +86,16 @@ std::vector<std::string> study_draw_keys(const StudyPlan& plan, std::size_t job)
 /// `result`, if given, receives the whole run (trace included).
 StudyOutcome run_study_job(const StudyPlan& plan, std::size_t job, SimulationResult* result = nullptr);
 
+/// The lane width run_study takes for options.lanes (batch.hpp): 1, or 0 (the widest this
+/// machine runs), 4 or 8. Throws InputError (key "--lanes") for a width this machine cannot run.
+int study_lane_width(const BatchOptions& options);
+
 /// Runs the listed jobs in parallel (parallel_for: cancellable, progress bar) into
 /// outcomes[job] (resized to study_jobs); returns how many ran. `done`, if set, is called with
 /// each job's index once its outcome is in place (from the worker threads: it must be
-/// thread-safe, e.g. StudyJournal::append).
+/// thread-safe, e.g. StudyJournal::append). With options.lanes other than 1, when no swept or
+/// drawn key moves the trajectory or the step plan, the jobs run in lanes of that width
+/// (sim/lanes.hpp) where they can, the others one at a time: the same outcomes, bit for bit.
 std::size_t run_study(const StudyPlan& plan, const std::vector<std::size_t>& jobs,
                       std::vector<StudyOutcome>& outcomes, const BatchOptions& options = {},
                       const std::function<void(std::size_t)>& done = {});

@@ -1,0 +1,72 @@
+#!/usr/bin/env bash
+# montecarlo and sweep in SIMD lanes (--lanes, sim/lanes.hpp) write the same bytes as one run at
+# a time (--lanes 1): 40 runs of montecarlo_payload.toml (plant masses and friction drawn), and a
+# sweep of the controller's gains and the plant's tool mass; widths 4 and 8 where the CPU runs
+# them, on 1 and 2 threads, and a shard split. A sweep of a key that moves the step plan
+# (simulation.dt) runs one at a time whatever --lanes says, with the same bytes too. A width the
+# CPU cannot run, or no width at all, is refused with exit 2.
+# Usage: bash lanes_cli_test.sh <path-to-cpmsim> <repo-root>
+set -u
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+cli_test_setup lanes_cli "$@"
+
+# The widths this CPU runs, from /proc/cpuinfo's flags (an oracle apart from the tool's own
+# dispatch): 4 with avx2, 8 with avx512f.
+widths=(0)
+grep -qw avx2 /proc/cpuinfo && widths+=(4)
+grep -qw avx512f /proc/cpuinfo && widths+=(8)
+RUNS=40
+[ "$INSTRUMENTED" = 1 ] && RUNS=12
+
+same_files() {  # same_files NAME A B
+  if cmp -s "$2" "$3"; then ok "$1"; else bad "$1"; diff <(head -c 2000 "$2") <(head -c 2000 "$3") | head -8; fi
+}
+
+run montecarlo "$SCN/montecarlo_payload.toml" --runs $RUNS --seed 3 --lanes 1 --threads 1 \
+  --csv "$TMP/mc1.csv" --json "$TMP/mc1.json"
+result "montecarlo --lanes 1 runs" $RC
+check "montecarlo --lanes 1 wrote $RUNS rows" [ "$(lines "$TMP/mc1.csv")" -eq $((RUNS + 1)) ]
+for w in "${widths[@]}"; do
+  for t in 1 2; do
+    run montecarlo "$SCN/montecarlo_payload.toml" --runs $RUNS --seed 3 --lanes $w --threads $t \
+      --csv "$TMP/mc$w.$t.csv" --json "$TMP/mc$w.$t.json"
+    result "montecarlo --lanes $w --threads $t runs" $RC
+    same_files "montecarlo --lanes $w --threads $t: CSV bytes of --lanes 1" "$TMP/mc1.csv" "$TMP/mc$w.$t.csv"
+    same_files "montecarlo --lanes $w --threads $t: JSON bytes of --lanes 1" "$TMP/mc1.json" "$TMP/mc$w.$t.json"
+  done
+done
+# Shards in lanes, merged, give the unsharded run's rows.
+for i in 0 1; do
+  run montecarlo "$SCN/montecarlo_payload.toml" --runs $RUNS --seed 3 --shard $i/2 --csv "$TMP/sh$i.csv"
+  result "montecarlo --shard $i/2 in lanes runs" $RC
+done
+check "the shards' rows are those of --lanes 1" \
+  [ "$(tail -n +2 "$TMP/sh0.csv" "$TMP/sh1.csv" | grep -v '^==>' | grep -v '^$' | sort)" = "$(tail -n +2 "$TMP/mc1.csv" | sort)" ]
+
+# A sweep over the law's gains (the lanes' gains differ) and the plant's tool mass.
+SW=(--set "controller.kp=[8000,8000,8000],[8507,8507,8507],[9000,9000,9000]" --range plant.m4=0.3:1.3:3)
+run sweep "$SCN/montecarlo_payload.toml" "${SW[@]}" --lanes 1 --csv "$TMP/sw1.csv" --json "$TMP/sw1.json"
+result "sweep --lanes 1 runs" $RC
+for w in "${widths[@]}"; do
+  run sweep "$SCN/montecarlo_payload.toml" "${SW[@]}" --lanes $w --csv "$TMP/sw$w.csv" --json "$TMP/sw$w.json"
+  result "sweep --lanes $w runs" $RC
+  same_files "sweep --lanes $w: CSV bytes of --lanes 1" "$TMP/sw1.csv" "$TMP/sw$w.csv"
+  same_files "sweep --lanes $w: JSON bytes of --lanes 1" "$TMP/sw1.json" "$TMP/sw$w.json"
+done
+# A key of the step plan: one run at a time, the same bytes.
+run sweep "$SCN/paper_circle.toml" --set simulation.dt=1e-4,2e-4 --lanes 1 --csv "$TMP/dt1.csv"
+result "sweep of simulation.dt --lanes 1 runs" $RC
+run sweep "$SCN/paper_circle.toml" --set simulation.dt=1e-4,2e-4 --csv "$TMP/dt0.csv"
+result "sweep of simulation.dt --lanes 0 runs" $RC
+same_files "sweep of simulation.dt: the same bytes" "$TMP/dt1.csv" "$TMP/dt0.csv"
+
+# Refused: a width this CPU cannot run, and one that is no width.
+bad_width=8
+grep -qw avx512f /proc/cpuinfo && bad_width=3
+run montecarlo "$SCN/montecarlo_payload.toml" --runs 2 --lanes $bad_width
+check "--lanes $bad_width exits 2" rc_is 2
+check "--lanes $bad_width names the option" has "$ERR" "--lanes $bad_width"
+run sweep "$SCN/montecarlo_payload.toml" --set plant.m4=1,2 --lanes 2
+check "--lanes 2 exits 2" rc_is 2
+
+cli_test_finish
