@@ -149,7 +149,8 @@ StudyRun run_study_command(const SweepArgs& args, std::vector<StudyDimension> di
   BatchOptions batch;
   batch.threads = args.threads;
   batch.lanes = args.lanes;
-  study_lane_width(batch);  // a width this machine cannot run: refused before any job
+  // A width this machine cannot run: refused before any job.
+  const int lanes = mpi_size() > 1 ? 1 : study_lane_width(s.plan, batch);
   batch.progress = true;
   batch.cancel = &g_cancel;
   if (mpi_rank() == 0) {
@@ -160,7 +161,9 @@ StudyRun run_study_command(const SweepArgs& args, std::vector<StudyDimension> di
                s.resumed > 0 ? fmt::format(", {} resumed from {}", s.resumed, s.resumed_from) : std::string(),
                jobs.size(),
                mpi_size() > 1 ? fmt::format("{} MPI ranks", mpi_size())
-                              : fmt::format("{} threads", batch_threads(batch)));
+                              : fmt::format("{} threads{}", batch_threads(batch),
+                                            lanes > 1 ? fmt::format(", in lanes of {}", lanes)
+                                                      : std::string()));
     std::fflush(summary());  // a script watching the output sees the jobs start
   }
   // One bar for the command (on a terminal only): the jobs this process runs.

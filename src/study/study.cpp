@@ -366,9 +366,9 @@ StudyOutcome run_study_job(const StudyPlan& plan, std::size_t job, SimulationRes
   });
 }
 
-int study_lane_width(const BatchOptions& options) {
+int study_lane_width(const StudyPlan& plan, const BatchOptions& options) {
   if (options.lanes == 1) return 1;
-  if (options.lanes == 0) return lane_width_available();
+  if (options.lanes == 0) return jobs_share_plan(plan) ? lane_width_available() : 1;
   if (!lane_width_supported(options.lanes)) {
     throw InputError(fmt::format("--lanes {}: this machine runs lanes of {} (1 = one run at a "
                                  "time, 4 with AVX2, 8 with AVX-512F; 0 = the widest)",
@@ -376,15 +376,15 @@ int study_lane_width(const BatchOptions& options) {
                                  : lane_width_available() >= 4 ? "1 or 4" : "1"),
                      "--lanes");
   }
-  return options.lanes;
+  return jobs_share_plan(plan) ? options.lanes : 1;
 }
 
 std::size_t run_study(const StudyPlan& plan, const std::vector<std::size_t>& jobs,
                       std::vector<StudyOutcome>& outcomes, const BatchOptions& options,
                       const std::function<void(std::size_t)>& done) {
   outcomes.resize(study_jobs(plan));
-  const int width = study_lane_width(options);
-  if (width <= 1 || !jobs_share_plan(plan)) {
+  const int width = study_lane_width(plan, options);
+  if (width <= 1) {
     return parallel_for(
         jobs.size(),
         [&](std::size_t i) {

@@ -25,12 +25,17 @@ same_files() {  # same_files NAME A B
 run montecarlo "$SCN/montecarlo_payload.toml" --runs $RUNS --seed 3 --lanes 1 --threads 1 \
   --csv "$TMP/mc1.csv" --json "$TMP/mc1.json"
 result "montecarlo --lanes 1 runs" $RC
+check "montecarlo --lanes 1 runs one at a time" bash -c "! grep -q 'in lanes' '$OUT'"
 check "montecarlo --lanes 1 wrote $RUNS rows" [ "$(lines "$TMP/mc1.csv")" -eq $((RUNS + 1)) ]
 for w in "${widths[@]}"; do
   for t in 1 2; do
     run montecarlo "$SCN/montecarlo_payload.toml" --runs $RUNS --seed 3 --lanes $w --threads $t \
       --csv "$TMP/mc$w.$t.csv" --json "$TMP/mc$w.$t.json"
     result "montecarlo --lanes $w --threads $t runs" $RC
+    want=$w; [ "$w" = 0 ] && want=${widths[-1]}
+    if [ "$want" -gt 0 ]; then
+      check "montecarlo --lanes $w --threads $t runs in lanes of $want" has "$OUT" "in lanes of $want"
+    fi
     same_files "montecarlo --lanes $w --threads $t: CSV bytes of --lanes 1" "$TMP/mc1.csv" "$TMP/mc$w.$t.csv"
     same_files "montecarlo --lanes $w --threads $t: JSON bytes of --lanes 1" "$TMP/mc1.json" "$TMP/mc$w.$t.json"
   done
@@ -58,6 +63,7 @@ run sweep "$SCN/paper_circle.toml" --set simulation.dt=1e-4,2e-4 --lanes 1 --csv
 result "sweep of simulation.dt --lanes 1 runs" $RC
 run sweep "$SCN/paper_circle.toml" --set simulation.dt=1e-4,2e-4 --csv "$TMP/dt0.csv"
 result "sweep of simulation.dt --lanes 0 runs" $RC
+check "a sweep of simulation.dt runs one at a time" bash -c "! grep -q 'in lanes' '$OUT'"
 same_files "sweep of simulation.dt: the same bytes" "$TMP/dt1.csv" "$TMP/dt0.csv"
 
 # Refused: a width this CPU cannot run, and one that is no width.

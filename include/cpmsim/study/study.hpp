@@ -86,9 +86,11 @@ std::vector<std::string> study_draw_keys(const StudyPlan& plan, std::size_t job)
 /// `result`, if given, receives the whole run (trace included).
 StudyOutcome run_study_job(const StudyPlan& plan, std::size_t job, SimulationResult* result = nullptr);
 
-/// The lane width run_study takes for options.lanes (batch.hpp): 1, or 0 (the widest this
-/// machine runs), 4 or 8. Throws InputError (key "--lanes") for a width this machine cannot run.
-int study_lane_width(const BatchOptions& options);
+/// The lane width run_study takes for the plan's jobs and options.lanes (batch.hpp): 1 when
+/// options.lanes is 1 or a swept or drawn key moves the trajectory or the step plan, else
+/// options.lanes (0: the widest this machine runs). Throws InputError (key "--lanes") for a
+/// width this machine cannot run.
+int study_lane_width(const StudyPlan& plan, const BatchOptions& options);
 
 /// Runs the listed jobs in parallel (parallel_for: cancellable, progress bar) into
 /// outcomes[job] (resized to study_jobs); returns how many ran. `done`, if set, is called with
