@@ -96,10 +96,8 @@ struct Block {
   Vec requested, force, saturated;
   Row live;  // 1 while the lane runs
 
-  // Per-lane counts and the stop.
-  std::int64_t evaluations[kMaxWidth];
-  std::int64_t saturated_evaluations[kMaxWidth];
-  std::int64_t steps[kMaxWidth];
+  // Per-lane counts (whole numbers in doubles, exact below 2^53) and the stop.
+  Row evaluations, saturated_evaluations, steps;
   Row peak_requested;
   int stop_code[kMaxWidth];
   int stop_limb[kMaxWidth];

@@ -42,12 +42,13 @@ inline void store(Row& r, const V& x) { x.store_aligned(r.v); }
 inline V vsqrt(const V& x) { return xsimd::sqrt(x); }
 inline V vabs(const V& x) { return xsimd::abs(x); }  // clears the sign, as std::abs
 inline V sel(const Mask& m, const V& a, const V& b) { return xsimd::select(m, a, b); }
+// Bit l set when lane l's is: AVX-512's mask register itself, AVX2's sign bits.
 inline unsigned bits(const Mask& m) {
-  alignas(64) bool b[W];
-  m.store_aligned(b);
-  unsigned u = 0;
-  for (int l = 0; l < W; ++l) u |= b[l] ? (1u << l) : 0u;
-  return u;
+#if defined(__AVX512F__)  // the AVX-512F kernel
+  return static_cast<unsigned>(static_cast<__mmask8>(m));
+#else  // the AVX2 kernel
+  return static_cast<unsigned>(_mm256_movemask_pd(static_cast<__m256d>(m)));
+#endif
 }
 #else
 using V = double;
@@ -220,7 +221,7 @@ inline Mask accelerate(const Terms& T, const V3& f, V3& qdd) {
 inline void stop(Block& b, Mask& live, const Mask& m, int code, double t, const V3& q, int limb,
                  const V& measure) {
   const unsigned hit = bits(m & live);
-  if (hit == 0) return;
+  if (hit == 0) return;  // the common case: one mask test
   alignas(64) Row qs[3];
   alignas(64) Row ms;
   for (int i = 0; i < 3; ++i) store(qs[i], q.c[i]);
@@ -388,12 +389,10 @@ inline void control(Block& b, Mask& live, double t, const Ref& ref, const V3& q,
   store3(b.requested, req);
   store3(b.force, force);
   store3(b.saturated, sat);
-  // The loop's counts over the lanes that run.
-  const unsigned ran = bits(live), saturated = bits(live & any_sat);
-  for (int l = 0; l < W; ++l) {
-    b.evaluations[l] += (ran >> l) & 1u;
-    b.saturated_evaluations[l] += (saturated >> l) & 1u;
-  }
+  // The loop's counts over the lanes that run (whole numbers, exact in a double up to 2^53).
+  const V one = splat(1.0);
+  store(b.evaluations, load(b.evaluations) + sel(live, one, zero));
+  store(b.saturated_evaluations, load(b.saturated_evaluations) + sel(live & any_sat, one, zero));
   const V a0 = vabs(req.c[0]), a1 = vabs(req.c[1]), a2 = vabs(req.c[2]);
   const V peak = sel(a1 > a0, a1, a0);
   const V peak3 = sel(a2 > peak, a2, peak);
@@ -534,8 +533,7 @@ void advance(Block& b, std::int64_t k, double h, bool stages, const Ref& mid, co
     store3(d, dq);
     b.cb.lugre_end(b, d, h);
   }
-  const unsigned ran = bits(live);
-  for (int l = 0; l < W; ++l) b.steps[l] += (ran >> l) & 1u;
+  store(b.steps, load(b.steps) + sel(live, splat(1.0), splat(0.0)));
 }
 
 const Kernel kKernel{W, &begin_step, &advance};

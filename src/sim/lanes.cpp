@@ -337,9 +337,9 @@ void LaneSimulator::finish_lane(int l) {
     s.position = {b.stop_position[0][l], b.stop_position[1][l], b.stop_position[2][l]};
     s.singularity_measure = b.stop_measure[l];
   }
-  r.steps = b.steps[l];
-  r.controller_evaluations = b.evaluations[l];
-  r.saturated_evaluations = b.saturated_evaluations[l];
+  r.steps = static_cast<std::int64_t>(b.steps.v[l]);
+  r.controller_evaluations = static_cast<std::int64_t>(b.evaluations.v[l]);
+  r.saturated_evaluations = static_cast<std::int64_t>(b.saturated_evaluations.v[l]);
   r.peak_requested_force = b.peak_requested.v[l];
   r.trace.complete = s.ok();
   r.metrics = compute_metrics(r.trace, options_.settle_time, period_);

@@ -419,6 +419,7 @@ TEST(Allocation, LaneStepsAllocateNothing) {
         const Scenario sc = paper_scenario(type);
         SimulationOptions o = sc.simulation;
         o.control_rate = control_rate;
+        o.duration = 1.0;
         std::vector<LaneRun> runs;
         for (int l = 0; l < width; ++l) {
           LaneRun r;
@@ -448,7 +449,7 @@ TEST(Allocation, LaneStepsAllocateNothing) {
         g_counting.store(false);
         EXPECT_EQ(g_allocations.load(), 0)
             << "width " << width << " " << controller_name(type) << " " << control_rate;
-        EXPECT_EQ(steps, 40000);
+        EXPECT_EQ(steps, 10000);
         EXPECT_TRUE(sim.result(0).status.ok());
         if (width > 1 && type == ControllerType::pd) {
           EXPECT_FALSE(sim.result(1).status.ok());

@@ -25,8 +25,24 @@
 #include "cpmsim/study/batch.hpp"
 #include "cpmsim/study/study.hpp"
 
+#if defined(__SANITIZE_ADDRESS__)
+#define CPMSIM_LANES_INSTRUMENTED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(undefined_behavior_sanitizer)
+#define CPMSIM_LANES_INSTRUMENTED 1
+#endif
+#endif
+
 namespace cpmsim {
 namespace {
+
+// The Monte Carlo draws: 200 in a Release build; 40 under the sanitizers, where a run is 10-15
+// times slower (the same code paths).
+#if defined(CPMSIM_LANES_INSTRUMENTED)
+constexpr std::size_t kDraws = 40;
+#else
+constexpr std::size_t kDraws = 200;
+#endif
 
 const std::filesystem::path kScenarios = std::filesystem::path(CPMSIM_SOURCE_DIR) / "scenarios";
 
@@ -229,9 +245,9 @@ std::vector<BatchJob> montecarlo_jobs(std::size_t runs) {
 
 // 200 draws of the Monte Carlo scenario (tool and slider masses, Coulomb and viscous friction of
 // the plant), W different plants side by side, in the machine's widest lanes.
-TEST(Lanes, TwoHundredMonteCarloDrawsEqualTheScalarRuns) {
-  const std::vector<BatchJob> jobs = montecarlo_jobs(200);
-  ASSERT_EQ(jobs.size(), 200u);
+TEST(Lanes, MonteCarloDrawsEqualTheScalarRuns) {
+  const std::vector<BatchJob> jobs = montecarlo_jobs(kDraws);
+  ASSERT_EQ(jobs.size(), kDraws);
   for (const BatchJob& j : jobs) ASSERT_EQ(lanes_unsupported(j), "");
   // The draws do differ lane by lane (else the test would compare one run with itself).
   EXPECT_NE(jobs[0].plant.robot->m4, jobs[1].plant.robot->m4);
