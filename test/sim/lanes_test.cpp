@@ -20,6 +20,7 @@
 #include <limits>
 
 #include "cpmsim/error.hpp"
+#include "cpmsim/io/overrides.hpp"
 #include "cpmsim/io/scenario.hpp"
 #include "cpmsim/sim/lanes.hpp"
 #include "cpmsim/study/batch.hpp"
@@ -362,6 +363,55 @@ TEST(Lanes, AStoppedLaneIsMaskedAndReportedAsTheScalarRun) {
       }
     }
   }
+}
+
+// A study (run_study) in lanes and one at a time: the same outcomes, bit for bit, with jobs of
+// two laws in one group (the second law's jobs run alone), jobs the lanes do not take (actuator
+// lag: alone too), and jobs that stop early (a gain far beyond RK4's stability without a force
+// limit) beside jobs that do not. A sweep of a [simulation] key runs one at a time.
+TEST(Lanes, AStudyInLanesHasTheOutcomesOfOneRunAtATime) {
+  const std::filesystem::path path = kScenarios / "paper_circle.toml";
+  const StudyPlan plan = plan_study(
+      read_scenario_text(path), path.string(), {{make_override("simulation.duration", "1.0", "test")}},
+      {{"controller.type", {"pd", "pd_gravity"}, "--set"},
+       {"actuators.max_force", {"120", "1e12"}, "--set"},
+       {"controller.kp", {"[8507, 8507, 8507]", "[1e11, 1e11, 1e11]"}, "--set"},
+       {"plant.actuators.time_constant", {"0", "0.002"}, "--set"}},
+      0, 1);
+  std::vector<std::size_t> jobs(study_jobs(plan));
+  for (std::size_t j = 0; j < jobs.size(); ++j) jobs[j] = j;
+  BatchOptions one;
+  one.threads = 1;
+  one.lanes = 1;
+  std::vector<StudyOutcome> scalar;
+  ASSERT_EQ(run_study(plan, jobs, scalar, one), jobs.size());
+  std::size_t stopped = 0;
+  for (const StudyOutcome& o : scalar) stopped += o.status != "ok";
+  EXPECT_GT(stopped, 0u);
+  EXPECT_LT(stopped, jobs.size());
+  for (int w : {0, 4, 8}) {
+    if (w != 0 && !lane_width_supported(w)) continue;
+    BatchOptions lanes;
+    lanes.threads = 2;
+    lanes.lanes = w;
+    EXPECT_EQ(study_lane_width(plan, lanes), w == 0 ? lane_width_available() : w);
+    std::vector<StudyOutcome> out;
+    ASSERT_EQ(run_study(plan, jobs, out, lanes), jobs.size());
+    for (std::size_t j = 0; j < jobs.size(); ++j) {
+      const std::string what = "W = " + std::to_string(w) + ", job " + std::to_string(j);
+      EXPECT_TRUE(out[j].ran) << what;
+      EXPECT_EQ(out[j].status, scalar[j].status) << what;
+      EXPECT_EQ(out[j].message, scalar[j].message) << what;
+      EXPECT_EQ(out[j].health, scalar[j].health) << what;
+      EXPECT_TRUE(same(out[j].peak_requested_force, scalar[j].peak_requested_force)) << what;
+      expect_same_metrics(out[j].metrics, scalar[j].metrics, what);
+    }
+  }
+  const StudyPlan dt = plan_study(read_scenario_text(path), path.string(), {},
+                                  {{"simulation.dt", {"1e-4", "2e-4"}, "--set"}}, 0, 1);
+  BatchOptions widest;
+  widest.lanes = 0;
+  EXPECT_EQ(study_lane_width(dt, widest), 1);
 }
 
 TEST(Lanes, RefusesWhatTheLanesDoNotRun) {
