@@ -403,27 +403,32 @@ inline void control(Block& b, Mask& live, double t, const Ref& ref, const V3& q,
 }
 
 // stribeck_force (dynamics/friction.hpp) of slider i in every lane, its exponential and tanh
-// taken from libm (the driver's callbacks) in the lanes where the scalar code takes them.
+// taken from libm (the driver's callbacks) in the lanes where the scalar code takes them. One
+// exception, which changes no bit: without a Stribeck peak (F_brk = F_C, the scenarios'
+// default) the scalar term is (+0 e) x with e = exp(-x^2) in (0, 1] for |x| < 8.5, which is
+// (+0) x whatever e's bits, so e is not computed there (1 stands in for it).
 inline V stribeck(const Block& b, int i, const V& v) {
   const V zero = splat(0.0);
   const V fc = load(b.st_fc.c[i]);
+  const V peak_force = load(b.st_peak.c[i]);
   const V x = v / load(b.st_vst.c[i]);
   const V y = v / load(b.st_vc.c[i]);
   const Mask with_exp = vabs(x) < splat(8.5);
   const Mask with_tanh = vabs(y) < splat(19.5);
+  const Mask exp_needed = with_exp & (peak_force != zero);
   alignas(64) Row in, out;
-  V e = zero, th = zero;
-  if (const unsigned lanes = bits(with_exp)) {
+  V e = splat(1.0), th = zero;
+  if (const unsigned lanes = bits(exp_needed)) {
     store(in, -x * x);
     b.cb.exp_lanes(in, lanes, W, out);
-    e = sel(with_exp, load(out), zero);
+    e = sel(exp_needed, load(out), e);
   }
   if (const unsigned lanes = bits(with_tanh)) {
     store(in, y);
     b.cb.tanh_lanes(in, lanes, W, out);
     th = sel(with_tanh, load(out), zero);
   }
-  const V peak = sel(with_exp, load(b.st_peak.c[i]) * e * x, zero);
+  const V peak = sel(with_exp, peak_force * e * x, zero);
   const V coulomb = sel(with_tanh, fc * th, sel(y > zero, fc, -fc));
   return peak + coulomb + load(b.st_fv.c[i]) * v;
 }
