@@ -21,6 +21,7 @@
 #include "cpmsim/plant/mjcf.hpp"
 #include "cpmsim/plant/plant_spec.hpp"
 #include "cpmsim/sim/simulation.hpp"
+#include "cpmsim/sim/lanes.hpp"
 #include "cpmsim/sim/chattering.hpp"
 #include "cpmsim/sim/moves.hpp"
 #include "cpmsim/sim/trace_joint_forces.hpp"
