@@ -81,12 +81,14 @@ BENCHMARK(BM_Paper8Scalar)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTim
 void BM_Paper8Lanes(benchmark::State& state) {
   run_lanes(state, std::vector<cpmsim::BatchJob>(8, paper_job()));
 }
-BENCHMARK(BM_Paper8Lanes)->Arg(1)->Arg(4)->Arg(8)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+BENCHMARK(BM_Paper8Lanes)
+    ->Arg(1)->Arg(4)->Arg(8)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 
 void BM_MonteCarloScalar(benchmark::State& state) { run_scalar(state, draws()); }
 BENCHMARK(BM_MonteCarloScalar)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 
 void BM_MonteCarloLanes(benchmark::State& state) { run_lanes(state, draws()); }
-BENCHMARK(BM_MonteCarloLanes)->Arg(1)->Arg(4)->Arg(8)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(BM_MonteCarloLanes)
+    ->Arg(1)->Arg(4)->Arg(8)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 
 }  // namespace

@@ -19,7 +19,12 @@ RUNS=40
 [ "$INSTRUMENTED" = 1 ] && RUNS=12
 
 same_files() {  # same_files NAME A B
-  if cmp -s "$2" "$3"; then ok "$1"; else bad "$1"; diff <(head -c 2000 "$2") <(head -c 2000 "$3") | head -8; fi
+  if cmp -s "$2" "$3"; then
+    ok "$1"
+  else
+    bad "$1"
+    diff <(head -c 2000 "$2") <(head -c 2000 "$3") | head -8
+  fi
 }
 
 run montecarlo "$SCN/montecarlo_payload.toml" --runs $RUNS --seed 3 --lanes 1 --threads 1 \
@@ -36,8 +41,10 @@ for w in "${widths[@]}"; do
     if [ "$want" -gt 0 ]; then
       check "montecarlo --lanes $w --threads $t runs in lanes of $want" has "$OUT" "in lanes of $want"
     fi
-    same_files "montecarlo --lanes $w --threads $t: CSV bytes of --lanes 1" "$TMP/mc1.csv" "$TMP/mc$w.$t.csv"
-    same_files "montecarlo --lanes $w --threads $t: JSON bytes of --lanes 1" "$TMP/mc1.json" "$TMP/mc$w.$t.json"
+    same_files "montecarlo --lanes $w --threads $t: CSV bytes of --lanes 1" \
+      "$TMP/mc1.csv" "$TMP/mc$w.$t.csv"
+    same_files "montecarlo --lanes $w --threads $t: JSON bytes of --lanes 1" \
+      "$TMP/mc1.json" "$TMP/mc$w.$t.json"
   done
 done
 # Shards in lanes, merged, give the unsharded run's rows.

@@ -372,7 +372,8 @@ TEST(Lanes, AStoppedLaneIsMaskedAndReportedAsTheScalarRun) {
 TEST(Lanes, AStudyInLanesHasTheOutcomesOfOneRunAtATime) {
   const std::filesystem::path path = kScenarios / "paper_circle.toml";
   const StudyPlan plan = plan_study(
-      read_scenario_text(path), path.string(), {{make_override("simulation.duration", "1.0", "test")}},
+      read_scenario_text(path), path.string(),
+      {{make_override("simulation.duration", "1.0", "test")}},
       {{"controller.type", {"pd", "pd_gravity"}, "--set"},
        {"actuators.max_force", {"120", "1e12"}, "--set"},
        {"controller.kp", {"[8507, 8507, 8507]", "[1e11, 1e11, 1e11]"}, "--set"},

@@ -90,7 +90,9 @@ class LaneSimulator {
   /// Lane i's result (final once step() returned false).
   const SimulationResult& result(int i) const { return results_[static_cast<std::size_t>(i)]; }
   /// Moves lane i's result out.
-  SimulationResult release_result(int i) { return std::move(results_[static_cast<std::size_t>(i)]); }
+  SimulationResult release_result(int i) {
+    return std::move(results_[static_cast<std::size_t>(i)]);
+  }
 
  private:
   void record(std::int64_t k, double t);
