@@ -13,8 +13,9 @@
 /// only IEEE-exact operations (+ - * / sqrt, comparisons, selects) in the scalar code's order,
 /// compiled without contraction into FMA (-ffp-contract=off), and every transcendental (the
 /// friction's exp and tanh, the compensation's tanh, the trace's atan2) is computed lane by lane
-/// by the same libm call the scalar path makes. Runs the lanes cannot take (lanes_unsupported)
-/// go to the scalar Simulator.
+/// by the same libm call the scalar path makes (Stribeck's exp is skipped where the scalar
+/// result does not depend on its bits: no Stribeck peak). Runs the lanes cannot take
+/// (lanes_unsupported) go to the scalar Simulator.
 ///
 /// Width: 8 doubles on AVX-512, 4 on AVX2, 1 elsewhere, chosen at run time
 /// (lane_width_available); each kernel is compiled for its instruction set alone, so the rest of
