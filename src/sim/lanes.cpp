@@ -263,6 +263,8 @@ void LaneSimulator::start(const LaneRun* runs, int count) {
     if (!share) b.all_share = false;
     set3(b.q, l, q0);
     set3(b.qd, l, qd0);
+    sensed_q_[static_cast<std::size_t>(l)] = q0;
+    sensed_qd_[static_cast<std::size_t>(l)] = qd0;
     b.live.v[l] = l < count ? 1.0 : 0.0;
     b.stop_limb[l] = -1;
   }
@@ -297,11 +299,14 @@ void LaneSimulator::record(std::int64_t /*k*/, double t) {
     tr.qd.push_back(qd);
     tr.q_des.push_back(ref_.q);
     tr.qd_des.push_back(ref_.qd);
+    tr.qdd_des.push_back(ref_.qdd);
     tr.e.push_back(ref_.q - q);
     tr.edot.push_back(ref_.qd - qd);
     tr.force.push_back(get3(b.force, l));
     tr.requested.push_back(get3(b.requested, l));
     tr.friction.push_back(get3(b.ff, l));
+    tr.q_sensed.push_back(sensed_q_[static_cast<std::size_t>(l)]);
+    tr.qd_sensed.push_back(sensed_qd_[static_cast<std::size_t>(l)]);
     PassiveAngles a;  // passive_angles()
     for (int i = 0; i < 3; ++i) {
       a.theta1[i] = std::atan2(b.e1y.c[i].v[l], b.e1x.c[i].v[l]);
@@ -364,6 +369,13 @@ bool LaneSimulator::step() {
   if (!any) {
     running_ = false;
     return false;
+  }
+  if (tick) {
+    for (int l = 0; l < count_; ++l) {
+      if (b.live.v[l] == 0.0) continue;
+      sensed_q_[static_cast<std::size_t>(l)] = get3(b.q, l);
+      sensed_qd_[static_cast<std::size_t>(l)] = get3(b.qd, l);
+    }
   }
   if (k % plan_.steps_per_sample == 0) record(k, t);
   if (k == plan_.total_steps) {

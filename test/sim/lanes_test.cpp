@@ -135,6 +135,9 @@ void expect_same_run(const SimulationResult& lane, const SimulationResult& scala
   EXPECT_EQ(first_difference(x.force, y.force, same3), -1) << "force";
   EXPECT_EQ(first_difference(x.requested, y.requested, same3), -1) << "requested";
   EXPECT_EQ(first_difference(x.friction, y.friction, same3), -1) << "friction";
+  EXPECT_EQ(first_difference(x.qdd_des, y.qdd_des, same3), -1) << "qdd_des";
+  EXPECT_EQ(first_difference(x.q_sensed, y.q_sensed, same3), -1) << "q_sensed";
+  EXPECT_EQ(first_difference(x.qd_sensed, y.qd_sensed, same3), -1) << "qd_sensed";
   EXPECT_EQ(first_difference(x.angles, y.angles,
                              [](const PassiveAngles& p, const PassiveAngles& q) {
                                return same3(p.theta1, q.theta1) && same3(p.theta2, q.theta2);

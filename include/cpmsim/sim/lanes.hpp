@@ -21,6 +21,7 @@
 /// (lane_width_available); each kernel is compiled for its instruction set alone, so the rest of
 /// the library keeps its baseline flags.
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -118,6 +119,10 @@ class LaneSimulator {
   std::int64_t step_ = 0;
   bool running_ = false;
   TrajectoryPoint ref_, ref_mid_;
+  // What each lane's law read at its last tick (the trace's q_sensed, qd_sensed): the lanes
+  // sense exactly, so the plant's state then. 8 = lanes::kMaxWidth.
+  std::array<Eigen::Vector3d, 8> sensed_q_{};
+  std::array<Eigen::Vector3d, 8> sensed_qd_{};
 };
 
 /// Runs every run, width() at a time (0: the machine's), in order; results[i] for runs[i].
