@@ -191,13 +191,15 @@ void warn_notes(const StudyPlan& p) {
 // Every job of the plan, GIL released, on `threads` threads. The calling thread waits and looks
 // for signals every 0.1 s: on KeyboardInterrupt no new job starts, the running ones finish, and
 // the exception is raised.
-std::vector<StudyOutcome> run_all(const StudyPlan& p, unsigned threads) {
+std::vector<StudyOutcome> run_all(const StudyPlan& p, unsigned threads, int lanes) {
   std::vector<StudyOutcome> outcomes(study_jobs(p));
   const std::vector<std::size_t> jobs = study_shard(p, 0, 1, outcomes);
   std::atomic<bool> cancel{false};
   BatchOptions batch;
   batch.threads = threads;
   batch.cancel = &cancel;
+  batch.lanes = lanes;
+  study_lane_width(p, batch);  // a width this machine cannot run: InputError, before any job
   bool interrupted = false;
   {
     py::gil_scoped_release release;
@@ -218,7 +220,7 @@ std::vector<StudyOutcome> run_all(const StudyPlan& p, unsigned threads) {
 }
 
 py::dict sweep_py(const py::object& scenario, const py::object& set, const py::object& ranges,
-                    const py::object& runs, std::uint64_t seed, unsigned threads) {
+                    const py::object& runs, std::uint64_t seed, unsigned threads, int lanes) {
   auto [text, source] = study_source(scenario);
   std::vector<StudyDimension> dims = dimensions_of(set, ranges);
   if (dims.empty()) {
@@ -228,7 +230,7 @@ py::dict sweep_py(const py::object& scenario, const py::object& set, const py::o
   }
   const StudyPlan p = plan(std::move(text), std::move(source), {}, std::move(dims), runs_of(runs), seed);
   warn_notes(p);
-  const std::vector<StudyOutcome> outcomes = run_all(p, threads);
+  const std::vector<StudyOutcome> outcomes = run_all(p, threads, lanes);
   nlohmann::json j;
   {
     py::gil_scoped_release release;
@@ -238,13 +240,14 @@ py::dict sweep_py(const py::object& scenario, const py::object& set, const py::o
 }
 
 py::dict montecarlo_py(const py::object& scenario, const py::object& runs_arg, std::uint64_t seed,
-                         unsigned threads, std::optional<double> spec, const py::object& set) {
+                         unsigned threads, std::optional<double> spec, const py::object& set,
+                         int lanes) {
   const std::size_t runs = runs_of(runs_arg);
   if (runs == 0) throw InputError("montecarlo: --runs N (N >= 1) is required", "runs");
   auto [text, source] = study_source(scenario);
   const StudyPlan p = plan(std::move(text), std::move(source), overrides_of(set), {}, runs, seed);
   warn_notes(p);
-  const std::vector<StudyOutcome> outcomes = run_all(p, threads);
+  const std::vector<StudyOutcome> outcomes = run_all(p, threads, lanes);
   // As the CLI: without spec, the paper's for the law (none for computed torque).
   if (!spec) spec = paper_table3_row(p.base.controller.type).error_spec;
   nlohmann::json j;
@@ -348,20 +351,23 @@ void bind_sweeps(py::module_& m) {
         "'LAW:KEY' for one law. scenario: a Scenario or a file's path. GIL released.");
   m.def("sweep", &sweep_py, py::arg("scenario"), py::arg("set") = py::none(),
         py::arg("ranges") = py::none(), py::arg("runs") = py::none(), py::arg("seed") = 1u,
-        py::arg("threads") = 0u,
+        py::arg("threads") = 0u, py::arg("lanes") = 0,
         "The cartesian product of scenario keys, as `cpmsim sweep SCENARIO --set KEY=V1,V2,... "
         "--range KEY=START:STOP:N [--runs N --seed S] --json`: a dict with the same keys and "
         "numbers. scenario: a Scenario or a file's path. set: {key: [values]} (each value a "
         "number, string, list or dict, as Scenario.set takes it); ranges: {key: (start, stop, n)} "
         "or {key: 'START:STOP:N'}. The dimensions are set's keys, then ranges', in their order; "
         "the first varies fastest. runs: Monte Carlo draws from [uncertainty] per point. GIL "
-        "released; threads: 0 = one per hardware thread (the results do not depend on it).");
+        "released; threads: 0 = one per hardware thread; lanes: runs per batch of SIMD lanes, as the "
+        "CLI's --lanes (0: the widest this CPU runs, 1: one at a time; the results do not depend "
+        "on threads or lanes).");
   m.def("montecarlo", &montecarlo_py, py::arg("scenario"), py::arg("runs"), py::arg("seed") = 1u,
         py::arg("threads") = 0u, py::arg("spec") = py::none(), py::arg("set") = py::none(),
+        py::arg("lanes") = 0,
         "Monte Carlo runs drawing the scenario's [uncertainty], as `cpmsim montecarlo SCENARIO "
         "--runs N --seed S [--spec M] [--set KEY=VALUE ...] --json`: a dict with the rows and the "
         "summary. spec: bound on max |e| after settle [m] (default: the paper's for the law); "
-        "set: {key: value}, fixed overrides. GIL released; threads as in sweep.");
+        "set: {key: value}, fixed overrides. GIL released; threads and lanes as in sweep.");
   m.def("merge", &merge_py, py::arg("files"),
         "Joins results files of one sweep or montecarlo (shards, resumed runs), as `cpmsim merge "
         "FILES -o OUT`: the merged JSON document as a dict, or the merged CSV text as a str.");

@@ -254,3 +254,20 @@ def test_results_as_columns_and_grids(source_dir, tmp_path):
                            set={"simulation.duration": 1.0})
     assert results.columns(mc)["plant.m4"].shape == (5,)
     assert results.grid(mc, "position_rsme").shape == (5,)
+
+
+def test_studies_in_simd_lanes_give_the_same_documents(payload, circle):
+    """montecarlo and sweep run in SIMD lanes by default (lanes=0, the widest the CPU runs), and
+    the document is the same whatever the width and the threads (the lanes compute each run's
+    bits: test/sim/lanes_test.cpp)."""
+    one = cpmsim.montecarlo(payload, runs=12, seed=3, threads=1, lanes=1)
+    assert cpmsim.montecarlo(payload, runs=12, seed=3, threads=2) == one
+    for width in (4, 8):
+        try:
+            assert cpmsim.montecarlo(payload, runs=12, seed=3, threads=1, lanes=width) == one
+        except cpmsim.InputError as e:  # a CPU without AVX2 / AVX-512F
+            assert "this machine runs lanes of" in str(e)
+    sweep = dict(set={"controller.kd": [300.0, 436.0]}, ranges={"robot.m4": (0.3, 1.3, 3)})
+    assert cpmsim.sweep(circle, **sweep, threads=1, lanes=1) == cpmsim.sweep(circle, **sweep, threads=2)
+    with pytest.raises(cpmsim.InputError, match="--lanes 2: this machine runs lanes of"):
+        cpmsim.montecarlo(payload, runs=2, lanes=2)
