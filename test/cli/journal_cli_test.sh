@@ -11,7 +11,10 @@ cd "$TMP" || exit 2
 
 # 40 jobs of the paper's 4 s circle on 2 threads. The kills land at moments of the study's own
 # progress, whatever the machine's speed: before the journal exists, and once it holds 1, 15 and
-# 30 finished jobs (kill_after waits for that many rows, polling every 5 ms).
+# 30 finished jobs (kill_after waits for that many rows, polling every 5 ms). The killed runs go
+# one job at a time (--lanes 1: in lanes of 8, rows arrive 8 at once and the last batch could end
+# before the kill); the reference and the resumed runs use the lanes, so the bytes also match
+# across the widths.
 sweep=(sweep "$SCN/paper_circle.toml" --range robot.m4=0.3:2.3:40 --threads 2)
 moments=(0 1 15 30)
 if [ "$INSTRUMENTED" = 1 ]; then
@@ -36,7 +39,7 @@ check "sweep: a complete run leaves no journal" absent ref.csv.partial
 
 for moment in "${moments[@]}"; do
   rm -f out.csv out.json out.csv.partial
-  "$BIN" "${sweep[@]}" --csv out.csv --json out.json >/dev/null 2>&1 &
+  "$BIN" "${sweep[@]}" --lanes 1 --csv out.csv --json out.json >/dev/null 2>&1 &
   pid=$!
   kill_after KILL "$pid" out.csv.partial "$moment"
   killed=$?
@@ -50,7 +53,7 @@ done
 
 # SIGTERM (scancel, a time limit): the finished rows written, the journal kept, exit 143.
 rm -f out.csv out.csv.partial
-"$BIN" "${sweep[@]}" --csv out.csv >/dev/null 2>"$ERR" &
+"$BIN" "${sweep[@]}" --lanes 1 --csv out.csv >/dev/null 2>"$ERR" &
 pid=$!
 kill_after TERM "$pid" out.csv.partial 3
 wait "$pid"
@@ -65,7 +68,7 @@ result "sweep: --resume OUT.partial (the journal itself) completes to the refere
 
 # A journal left behind blocks a new run of the command (its rows would be lost): exit 2.
 rm -f out.csv
-"$BIN" "${sweep[@]}" --csv out.csv >/dev/null 2>&1 &
+"$BIN" "${sweep[@]}" --lanes 1 --csv out.csv >/dev/null 2>&1 &
 pid=$!
 kill_after KILL "$pid" out.csv.partial 2
 wait "$pid" 2>/dev/null
@@ -95,7 +98,7 @@ mc=(montecarlo "$SCN/montecarlo_payload.toml" --runs 40 --seed 3 --threads 2)
 "$BIN" "${mc[@]}" --json mref.json >/dev/null 2>&1
 result "montecarlo: the uninterrupted reference run" $?
 rm -f m.json m.json.partial
-"$BIN" "${mc[@]}" --json m.json >/dev/null 2>&1 &
+"$BIN" "${mc[@]}" --lanes 1 --json m.json >/dev/null 2>&1 &
 pid=$!
 kill_after KILL "$pid" m.json.partial 4
 killed=$?

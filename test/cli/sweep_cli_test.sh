@@ -128,11 +128,13 @@ result "--resume with a file of another study: exit 2" $?
 # 300 jobs of about 12 ms on one thread: 3.6 s, interrupted 1 s after the jobs start (the line
 # "running ..."; planning reads every job's scenario first). In an instrumented build
 # (CPMSIM_TEST_INSTRUMENTED=1, set by test/CMakeLists.txt) a job takes 10-15 times as long, and
-# 30 jobs are as long a run.
+# 30 jobs are as long a run. The interrupted run goes one job at a time (--lanes 1: in lanes of 8
+# the 30 instrumented jobs could end within that second); the reference and the resumed run use
+# the lanes, so the bytes also match across the widths.
 N=300
 [ "$INSTRUMENTED" = 1 ] && N=30
 "$BIN" sweep "$SCN/paper_circle.toml" --range robot.m4=0.3:2.3:$N --threads 2 --csv "$TMP/full.csv" >/dev/null 2>&1
-"$BIN" sweep "$SCN/paper_circle.toml" --range robot.m4=0.3:2.3:$N --threads 1 --csv "$TMP/int.csv" 2>"$TMP/err" >"$TMP/int.out" &
+"$BIN" sweep "$SCN/paper_circle.toml" --range robot.m4=0.3:2.3:$N --threads 1 --lanes 1 --csv "$TMP/int.csv" 2>"$TMP/err" >"$TMP/int.out" &
 pid=$!
 for _ in $(seq 600); do grep -q "running" "$TMP/int.out" "$TMP/err" 2>/dev/null && break; sleep 0.1; done
 sleep 1
