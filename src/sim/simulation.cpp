@@ -369,9 +369,7 @@ void Simulator::init() {
   period_ = repeat_period(trajectory_);
   if (const auto* circle = std::get_if<CircleTrajectory>(&trajectory_.variant())) {
     circle_ = true;
-    circle_center_ = circle->center;
-    half_turn_cos_ = std::cos(0.5 * circle->omega * options_.dt);
-    half_turn_sin_ = std::sin(0.5 * circle->omega * options_.dt);
+    circle_back_ = CircleHalfStepBack(*circle, options_.dt);
   }
 }
 
@@ -661,19 +659,9 @@ bool Simulator::step_with(P& plant, L& law) {
   bool advanced;
   if (stages_) {
     if (circle_) {
-      // On a circle q_d(t + h/2) is q_d(t + h) turned back by omega h / 2 about the centre: no
-      // second sine and cosine (equal to trajectory_.at(t_mid) to a few ulp, not bit for bit).
-      const auto back = [this](double x, double y) {
-        return Eigen::Vector2d(x * half_turn_cos_ + y * half_turn_sin_,
-                               y * half_turn_cos_ - x * half_turn_sin_);
-      };
-      const Eigen::Vector3d& c = circle_center_;
-      const Eigen::Vector2d p = back(ref_.q.x() - c.x(), ref_.q.y() - c.y());
-      ref_mid_.q = {c.x() + p.x(), c.y() + p.y(), ref_.q.z()};
-      const Eigen::Vector2d v = back(ref_.qd.x(), ref_.qd.y());
-      ref_mid_.qd = {v.x(), v.y(), ref_.qd.z()};
-      const Eigen::Vector2d a = back(ref_.qdd.x(), ref_.qdd.y());
-      ref_mid_.qdd = {a.x(), a.y(), ref_.qdd.z()};
+      // On a circle q_d(t + h/2) is q_d(t + h) turned back by omega h / 2 (no second sine
+      // and cosine).
+      ref_mid_ = circle_back_(ref_);
     } else {
       ref_mid_ = trajectory_.at(t_mid_);
     }

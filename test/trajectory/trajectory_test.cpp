@@ -59,6 +59,37 @@ TEST(Trajectory, PaperCircle) {
   EXPECT_LT((shifted.at(0.0).q - Eigen::Vector3d(0.425, 0.6, 0.3)).norm(), 1e-12);
 }
 
+// The simulators' mid-step reference on a circle is the circle's own value half a step earlier,
+// to rounding: checked against CircleTrajectory::at at steps of the paper's 1 ms and a coarse
+// 50 ms, on a circle with a phase, a centre off the origin and omega of either sign.
+TEST(Trajectory, CircleHalfStepBackIsTheCircleHalfAStepEarlier) {
+  CircleTrajectory circle;
+  circle.center = {0.41, 0.44, 0.27};
+  circle.radius = 0.12;
+  circle.phase = 0.7;
+  for (const double omega : {kPi / 2, -3.0}) {
+    circle.omega = omega;
+    for (const double h : {1e-3, 5e-2}) {
+      const CircleHalfStepBack back(circle, h);
+      for (const double t : {0.0, 0.4, 1.3, 3.95}) {
+        const TrajectoryPoint mid = back(circle.at(t));
+        const TrajectoryPoint want = circle.at(t - 0.5 * h);
+        const double w2 = omega * omega;
+        EXPECT_LT((mid.q - want.q).norm(), 1e-15) << "omega " << omega << ", h " << h << ", t " << t;
+        EXPECT_LT((mid.qd - want.qd).norm(), 1e-15 * std::abs(omega));
+        EXPECT_LT((mid.qdd - want.qdd).norm(), 1e-15 * w2);
+        EXPECT_EQ(mid.q.z(), circle.center.z());
+        EXPECT_EQ(mid.qd.z(), 0.0);
+      }
+    }
+  }
+  // No step, no turn: the point itself, bit for bit.
+  const TrajectoryPoint p = circle.at(0.9);
+  const TrajectoryPoint same = CircleHalfStepBack(circle, 0.0)(p);
+  EXPECT_EQ(same.qd, p.qd);
+  EXPECT_EQ(same.qdd, p.qdd);
+}
+
 TEST(Trajectory, QuinticBoundaryConditions) {
   const Eigen::Vector3d s0 = quintic_scaling(0.0), s1 = quintic_scaling(1.0);
   EXPECT_EQ(s0, Eigen::Vector3d(0, 0, 0));

@@ -108,9 +108,7 @@ class LaneSimulator {
   SimulationPlan plan_;
   double period_ = 0.0;
   bool circle_ = false;
-  Eigen::Vector3d circle_center_ = Eigen::Vector3d::Zero();
-  double half_turn_cos_ = 1.0;
-  double half_turn_sin_ = 0.0;
+  CircleHalfStepBack circle_back_;
   std::unique_ptr<lanes::Block> block_;
   std::vector<FrictionParams> friction_;  // per lane, read by the friction callbacks
   std::vector<SimulationResult> results_;

@@ -344,10 +344,8 @@ class alignas(64) Simulator final : private StageForce {
   LawState law_k_ = LawState::Zero();    // x' of the last stage (or evaluation)
   LawState law_sum_ = LawState::Zero();  // k1 + 2 k2 + 2 k3 + k4 so far
   LawState law_tmp_ = LawState::Zero();
-  bool circle_ = false;  // the trajectory is a circle: its centre, cos and sin of omega dt / 2
-  Eigen::Vector3d circle_center_ = Eigen::Vector3d::Zero();
-  double half_turn_cos_ = 1.0;
-  double half_turn_sin_ = 0.0;
+  bool circle_ = false;  // the trajectory is a circle, whose mid-step references circle_back_ gives
+  CircleHalfStepBack circle_back_;
   Eigen::Vector3d q0_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d qd0_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d sensed_q_ = Eigen::Vector3d::Zero();   // what the law read at its last tick

@@ -33,6 +33,24 @@ struct CircleTrajectory {
   TrajectoryPoint at(double t) const;
 };
 
+/// A circle's reference half a step earlier: q_d(t - h/2) from q_d(t), turned back by omega h / 2
+/// about the centre in the circle's plane, with no second sine and cosine. It equals
+/// CircleTrajectory::at(t - h/2) to a few ulp, not bit for bit. The simulators (sim/simulation.hpp
+/// and sim/lanes.hpp) take RK4's mid-step references from it, so both round alike.
+class CircleHalfStepBack {
+ public:
+  CircleHalfStepBack() = default;
+  /// For steps of h [s] on `circle`.
+  CircleHalfStepBack(const CircleTrajectory& circle, double h);
+  /// q_d, q_d' and q_d'' at t - h/2, given them at t.
+  TrajectoryPoint operator()(const TrajectoryPoint& end) const noexcept;
+
+ private:
+  Eigen::Vector3d center_ = Eigen::Vector3d::Zero();
+  double cos_ = 1.0;  // cos(omega h / 2)
+  double sin_ = 0.0;  // sin(omega h / 2)
+};
+
 /// Rest-to-rest straight line, s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5 with tau = t / duration;
 /// holds the end point for t > duration (and the start for t < 0).
 struct LineTrajectory {
