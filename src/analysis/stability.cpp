@@ -11,13 +11,12 @@
 
 #include "cpmsim/dynamics/dynamics.hpp"
 #include "cpmsim/error.hpp"
+#include "cpmsim/numeric.hpp"
 
 namespace cpmsim {
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kPi = 3.14159265358979323846;
 // Central-difference steps of the linearisation [m], [m/s].
 constexpr double kStep = 1e-6;
 

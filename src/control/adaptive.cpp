@@ -7,6 +7,7 @@
 
 #include "cpmsim/error.hpp"
 #include "slotine_li.hpp"
+#include "law_inputs.hpp"
 
 namespace cpmsim {
 
@@ -26,14 +27,6 @@ void check_vector(const BaseParameters& v, const char* key, bool non_negative) {
                        fmt::format("controller.{}[{}]", key, j));
     }
   }
-}
-
-// All fifteen inputs finite, in one test (as controller.cpp's).
-inline bool inputs_finite(const TrajectoryPoint& ref, const Eigen::Vector3d& q,
-                          const Eigen::Vector3d& qd) {
-  const Eigen::Vector3d z =
-      (q - q) + (qd - qd) + (ref.q - ref.q) + (ref.qd - ref.qd) + (ref.qdd - ref.qdd);
-  return z.x() == 0.0 && z.y() == 0.0 && z.z() == 0.0;
 }
 
 }  // namespace
@@ -151,7 +144,7 @@ ControlStatus AdaptiveController::compute(double /*t*/, const TrajectoryPoint& r
                                           const Eigen::Vector3d& q, const Eigen::Vector3d& qd,
                                           const DynamicsTerms* /*model_terms*/,
                                           Eigen::Vector3d& requested) {
-  if (!inputs_finite(ref, q, qd)) return ControlStatus::non_finite_input;
+  if (!detail::inputs_finite(ref, q, qd)) return ControlStatus::non_finite_input;
   const AdaptiveSettings& p = settings_;
   if (!detail::slotine_li_reference(model_, ref, q, qd, p.lambda, kin_, s_, Y_)) {
     return ControlStatus::model_unreachable;

@@ -8,6 +8,7 @@
 #include "cpmsim/control/adaptive.hpp"
 #include "cpmsim/control/sliding_mode.hpp"
 #include "cpmsim/error.hpp"
+#include "law_inputs.hpp"
 
 namespace cpmsim {
 
@@ -135,15 +136,6 @@ namespace {
 
 inline bool finite(const Eigen::Vector3d& v) { return v.allFinite(); }
 
-// All fifteen inputs finite, in one test: x - x is 0 for a finite x and NaN otherwise, and a
-// sum with a NaN is NaN.
-inline bool inputs_finite(const TrajectoryPoint& ref, const Eigen::Vector3d& q,
-                          const Eigen::Vector3d& qd) {
-  const Eigen::Vector3d z =
-      (q - q) + (qd - qd) + (ref.q - ref.q) + (ref.qd - ref.qd) + (ref.qdd - ref.qdd);
-  return z.x() == 0.0 && z.y() == 0.0 && z.z() == 0.0;
-}
-
 }  // namespace
 
 bool Controller::reference_model(const TrajectoryPoint& ref, bool with_velocity) {
@@ -166,7 +158,7 @@ bool Controller::reference_model(const TrajectoryPoint& ref, bool with_velocity)
 ControlStatus Controller::compute(double /*t*/, const TrajectoryPoint& ref,
                                   const Eigen::Vector3d& q, const Eigen::Vector3d& qd,
                                   const DynamicsTerms* model_terms, Eigen::Vector3d& requested) {
-  if (!inputs_finite(ref, q, qd)) return ControlStatus::non_finite_input;
+  if (!detail::inputs_finite(ref, q, qd)) return ControlStatus::non_finite_input;
   const Eigen::Vector3d e = ref.q - q;
   const Eigen::Vector3d edot = ref.qd - qd;
   const Eigen::Vector3d pd = params_.kp.cwiseProduct(e) + params_.kd.cwiseProduct(edot);

@@ -41,7 +41,7 @@ nlohmann::json sizing_to_json(const Metrics& m) {
   for (std::size_t i = 0; i < 3; ++i) {
     nlohmann::json a = nlohmann::json::object();
     for (std::size_t k = 0; k < names.size(); ++k) {
-      const bool per_period = k >= 8;
+      const bool per_period = k >= kRunSizingFigures;
       a[names[k]] = per_period && m.periods == 0 ? nlohmann::json(nullptr)
                                                  : nlohmann::json(sizing_value(m.actuators[i], k));
     }
@@ -137,6 +137,10 @@ std::string sizing_to_csv(const Metrics& m) {
     s += "\n";
   }
   return s;
+}
+
+nlohmann::json finite_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
 }
 
 nlohmann::json limb_number(int index) {

@@ -274,6 +274,16 @@ void append_joint_forces_csv(std::string& line, const JointForces& f) {
   }
 }
 
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) {
+    if (c == '"') q += '"';
+    q += (c == '\n' || c == '\r') ? ' ' : c;
+  }
+  return q + '"';
+}
+
 std::string trace_to_csv(const Trace& tr) { return trace_to_csv(tr, nullptr); }
 
 std::string trace_to_csv(const Trace& tr, const std::vector<JointForces>* joint_forces) {

@@ -11,6 +11,7 @@
 
 #include "cpmsim/error.hpp"
 #include "cpmsim/io/overrides.hpp"
+#include "cpmsim/numeric.hpp"
 #include "uncertainty_reader.hpp"
 
 namespace cpmsim {
@@ -24,7 +25,6 @@ std::uint64_t mix(std::uint64_t z) {
   return z ^ (z >> 31);
 }
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr std::size_t kNone = static_cast<std::size_t>(-1);
 
 // Standard normal from two uniforms (Box-Muller, cosine branch).

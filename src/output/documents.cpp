@@ -236,10 +236,6 @@ nlohmann::json size_document(const SizeResult& r) {
 
 namespace {
 
-nlohmann::json finite_or_null(double v) {
-  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
-}
-
 nlohmann::json stability_point(const StabilityPoint& p, bool margins) {
   nlohmann::json j;
   j["time"] = p.time;

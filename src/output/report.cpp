@@ -46,7 +46,6 @@ constexpr const char* kUplotCss = "uplot/dist/uPlot.min.css";
 
 json vec_json(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
 
-json finite_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
 std::string read_text(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);

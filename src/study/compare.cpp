@@ -12,6 +12,7 @@
 
 #include "cpmsim/error.hpp"
 #include "cpmsim/io/json.hpp"
+#include "cpmsim/io/output.hpp"
 #include "cpmsim/sim/chattering.hpp"
 
 namespace cpmsim {
@@ -248,7 +249,6 @@ namespace {
 
 // compare_metric_names before the actuators' figures, and the figures of each actuator there.
 constexpr std::size_t kBaseCompareMetrics = 8;
-constexpr std::size_t kSizingFigures = 8;
 
 }  // namespace
 
@@ -259,7 +259,7 @@ const std::vector<std::string>& compare_metric_names() {
                                   "rms_force",          "saturated_fraction",
                                   "chattering",         "peak_requested_force"};
     for (const char* axis : {"x", "y", "z"}) {
-      for (std::size_t k = 0; k < kSizingFigures; ++k) {
+      for (std::size_t k = 0; k < kRunSizingFigures; ++k) {
         n.push_back(std::string(axis) + "." + sizing_names()[k]);
       }
     }
@@ -277,7 +277,7 @@ std::vector<double> metric_values(const CompareRun& r) {
                            r.rms_force,          m.saturated_fraction,
                            r.chattering,         r.outcome.peak_requested_force};
   for (const ActuatorSizing& a : m.actuators) {
-    for (std::size_t k = 0; k < kSizingFigures; ++k) v.push_back(sizing_value(a, k));
+    for (std::size_t k = 0; k < kRunSizingFigures; ++k) v.push_back(sizing_value(a, k));
   }
   return v;
 }
@@ -324,16 +324,6 @@ nlohmann::json summarize(const std::vector<const CompareRun*>& runs,
   s["rank_correlation"] =
       rank_correlation_table(statuses, values, compare_metric_names(), ran_draws, keys);
   return s;
-}
-
-std::string csv_field(const std::string& s) {
-  if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
-  std::string q = "\"";
-  for (char c : s) {
-    if (c == '"') q += '"';
-    q += (c == '\n' || c == '\r') ? ' ' : c;
-  }
-  return q + '"';
 }
 
 }  // namespace

@@ -21,6 +21,7 @@
 #include "cpmsim/dynamics/joint_forces.hpp"
 #include "cpmsim/error.hpp"
 #include "cpmsim/kinematics/kinematics.hpp"
+#include "cpmsim/numeric.hpp"
 #include "cpmsim/sim/simulation.hpp"
 #include "cpmsim/study/batch.hpp"
 #include "cpmsim/study/design_journal.hpp"
@@ -32,7 +33,6 @@ namespace cpmsim {
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // The score of an infeasible design on every objective, plus its violation (module comment).
 constexpr double kInfeasible = 1e9;
 

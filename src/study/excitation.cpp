@@ -16,13 +16,13 @@
 
 #include "cpmsim/error.hpp"
 #include "cpmsim/kinematics/kinematics.hpp"
+#include "cpmsim/numeric.hpp"
 
 namespace cpmsim {
 
 namespace {
 
 constexpr double kTwoPi = 6.283185307179586;
-constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kRankTolerance = 1e-10;  // identify's threshold (solve_weighted)
 
 // Condition of the used rows W (rows x 10) with columns scaled to unit norm.
@@ -403,7 +403,7 @@ std::string toml_number(double v) {
   return s;
 }
 
-std::string_view trim(std::string_view s) {
+std::string_view trim_blanks(std::string_view s) {
   const std::size_t b = s.find_first_not_of(" \t\r");
   if (b == std::string_view::npos) return {};
   const std::size_t e = s.find_last_not_of(" \t\r");
@@ -487,8 +487,8 @@ std::string replace_trajectory(std::string_view text, const std::string& source,
   const toml::table* t = node->as_table();
   const std::uint32_t line = node->source().begin.line;
   const bool header_table = t != nullptr && !t->is_inline() && line >= 1 && line <= lines.size() &&
-                            trim(lines[line - 1]).substr(0, 1) == "[" &&
-                            trim(lines[line - 1]).substr(0, 2) != "[[";
+                            trim_blanks(lines[line - 1]).substr(0, 1) == "[" &&
+                            trim_blanks(lines[line - 1]).substr(0, 2) != "[[";
   if (!header_table) {
     throw InputError(fmt::format("{}:{}:{}: trajectory: excite replaces a [trajectory] table; "
                                  "write the trajectory as one (not inline or as dotted keys)",
@@ -500,12 +500,12 @@ std::string replace_trajectory(std::string_view text, const std::string& source,
   next_header(root, line, end);
   // Comment lines right before the next header belong to it.
   while (end - 1 > line && end - 1 <= lines.size() &&
-         (trim(lines[end - 2]).empty() || trim(lines[end - 2]).substr(0, 1) == "#")) {
+         (trim_blanks(lines[end - 2]).empty() || trim_blanks(lines[end - 2]).substr(0, 1) == "#")) {
     --end;
   }
   for (std::uint32_t k = 1; k < line; ++k) out += std::string(lines[k - 1]) + "\n";
   out += table;
-  if (end <= lines.size() && !trim(lines[end - 1]).empty()) out += "\n";
+  if (end <= lines.size() && !trim_blanks(lines[end - 1]).empty()) out += "\n";
   for (std::uint32_t k = end; k <= lines.size(); ++k) out += std::string(lines[k - 1]) + "\n";
   return out;
 }

@@ -10,6 +10,7 @@
 
 #include "cpmsim/dynamics/dynamics.hpp"
 #include "cpmsim/error.hpp"
+#include "cpmsim/numeric.hpp"
 
 namespace cpmsim {
 
@@ -27,7 +28,6 @@ const char* retime_bound_name(RetimeBound bound) {
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 // A force within this share of the limit is at the limit (the bound that binds).
 constexpr double kBindingTolerance = 1e-6;
 // The friction's fixed point: stop when no grid point's friction moves by more than this [N].

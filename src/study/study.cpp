@@ -18,6 +18,7 @@
 
 #include "cpmsim/error.hpp"
 #include "cpmsim/io/json.hpp"
+#include "cpmsim/io/output.hpp"
 #include "cpmsim/sim/lanes.hpp"
 #include "cpmsim/study/progress.hpp"
 
@@ -26,16 +27,6 @@ namespace cpmsim {
 namespace {
 
 std::string number(double v) { return fmt::format("{}", v); }
-
-std::string csv_field(const std::string& s) {
-  if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
-  std::string q = "\"";
-  for (char c : s) {
-    if (c == '"') q += '"';
-    q += (c == '\n' || c == '\r') ? ' ' : c;
-  }
-  return q + '"';
-}
 
 std::vector<std::string> csv_split(const std::string& line) {
   std::vector<std::string> out;
@@ -89,15 +80,14 @@ bool looks_json(const std::string& text) {
   return i != std::string::npos && text[i] == '{';
 }
 
-// The metrics before the actuators' sizing figures in study_metric_names, and the figures of
-// each actuator there (sizing_names' first ones: those over the run).
+// The metrics before the actuators' sizing figures in study_metric_names (each actuator's are
+// the first kRunSizingFigures of sizing_names: those over the run).
 constexpr std::size_t kBaseMetrics = 6;
-constexpr std::size_t kSizingFigures = 8;
 
 double metric(const Metrics& m, double peak_requested, std::size_t i) {
   if (i >= kBaseMetrics) {
     const std::size_t j = i - kBaseMetrics;
-    return sizing_value(m.actuators[j / kSizingFigures], j % kSizingFigures);
+    return sizing_value(m.actuators[j / kRunSizingFigures], j % kRunSizingFigures);
   }
   switch (i) {
     case 0: return m.position_rsme;
@@ -110,7 +100,7 @@ double metric(const Metrics& m, double peak_requested, std::size_t i) {
 }
 
 void set_sizing(ActuatorSizing& a, std::size_t k, double v) {
-  double* fields[kSizingFigures] = {&a.peak_force,  &a.rms_force,  &a.peak_requested_force,
+  double* fields[kRunSizingFigures] = {&a.peak_force,  &a.rms_force,  &a.peak_requested_force,
                                     &a.rms_requested_force, &a.peak_speed, &a.peak_power,
                                     &a.positive_work, &a.net_work};
   *fields[k] = v;
@@ -119,7 +109,7 @@ void set_sizing(ActuatorSizing& a, std::size_t k, double v) {
 void set_metric(StudyOutcome& o, std::size_t i, double v) {
   if (i >= kBaseMetrics) {
     const std::size_t j = i - kBaseMetrics;
-    set_sizing(o.metrics.actuators[j / kSizingFigures], j % kSizingFigures, v);
+    set_sizing(o.metrics.actuators[j / kRunSizingFigures], j % kRunSizingFigures, v);
     return;
   }
   switch (i) {
@@ -186,7 +176,7 @@ const std::vector<std::string>& study_metric_names() {
                                   "max_position_error_after_settle", "peak_force",
                                   "saturated_fraction", "peak_requested_force"};
     for (const char* axis : {"x", "y", "z"}) {
-      for (std::size_t k = 0; k < kSizingFigures; ++k) {
+      for (std::size_t k = 0; k < kRunSizingFigures; ++k) {
         n.push_back(std::string(axis) + "." + sizing_names()[k]);
       }
     }

@@ -13,6 +13,7 @@
 
 #include "cpmsim/dynamics/dynamics.hpp"
 #include "cpmsim/error.hpp"
+#include "cpmsim/numeric.hpp"
 #include "cpmsim/sim/simulation.hpp"
 #include "cpmsim/study/paper.hpp"
 #include "cpmsim/study/health.hpp"
@@ -22,7 +23,6 @@ namespace cpmsim {
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Candidates for a bracket: 1, ratio, ratio^2, ... while <= max and below cap, then the cap
 // (when it is <= max).

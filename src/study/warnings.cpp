@@ -7,12 +7,12 @@
 #include <fmt/format.h>
 
 #include "cpmsim/error.hpp"
+#include "cpmsim/numeric.hpp"
 
 namespace cpmsim {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 // "x", "x, z", "x, y, z": the axes where a gain is exactly 0.
 std::string zero_axes(const Eigen::Vector3d& gain) {

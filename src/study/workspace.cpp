@@ -10,6 +10,7 @@
 #include "cpmsim/dynamics/dynamics.hpp"
 #include "cpmsim/error.hpp"
 #include "cpmsim/kinematics/kinematics.hpp"
+#include "cpmsim/numeric.hpp"
 #include "cpmsim/sim/simulation.hpp"
 #include "cpmsim/study/batch.hpp"
 #include "cpmsim/study/feasibility.hpp"
@@ -18,7 +19,6 @@ namespace cpmsim {
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kMaxCells = 2e9;
 
 // What the classification needs: the lengths, the annulus r^2 in [r2_lo, r2_hi] of every limb

@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -53,6 +54,9 @@ nlohmann::json vec_to_json(const Eigen::Vector3d& v);
 /// 1-3, index + 1; null for -1 (none). Actuator i drives limb i's slider.
 nlohmann::json limb_number(int index);
 
+/// A finite number as itself, anything else as null (JSON has no inf or NaN).
+nlohmann::json finite_or_null(double v);
+
 /// Metrics under the keys used in every JSON output, with "actuators": {"x": {...}, "y", "z"},
 /// each actuator's sizing figures under sizing_names() (the per-period works null when the
 /// trace covers no whole period), "period" (null: not periodic) and "periods".
@@ -66,6 +70,9 @@ nlohmann::json joint_force_peaks_to_json(const JointForcePeaks& peaks);
 /// rms_force, peak_requested_force, rms_requested_force, peak_speed, peak_power,
 /// positive_work, net_work, positive_work_per_period, net_work_per_period.
 const std::vector<std::string>& sizing_names();
+/// How many of sizing_names() come first and are figures over the whole run; the rest are per
+/// period.
+inline constexpr std::size_t kRunSizingFigures = 8;
 /// Figure i of sizing_names() of an actuator.
 double sizing_value(const ActuatorSizing& actuator, std::size_t i);
 /// {"x": {...}, "y": {...}, "z": {...}} as in metrics_to_json.

@@ -46,6 +46,10 @@ void check_output_path(const std::filesystem::path& path);
 /// (spelled so; links to them are not followed).
 bool is_standard_output(const std::filesystem::path& path);
 
+/// A CSV field: s itself, or, when it holds a comma, a quote or a line break, s in quotes with
+/// its quotes doubled (RFC 4180) and its line breaks made spaces (one record, one line).
+std::string csv_field(const std::string& s);
+
 /// The trace as CSV: t, q, q_dot, q_d, q_d_dot, e, e_dot, F (applied), the six passive angles,
 /// the saturation flags, the requested force (before saturation) and the friction, with a header
 /// line; then, only for a law with an internal state, its entries (Trace::state_names: A_hat,
