@@ -505,6 +505,14 @@ int main(int argc, char** argv) {
   design->add_option("--report", de.report,
                      "Write an HTML page of the front (its 2-D projections, each member's "
                      "design, the scenario's own design) to FILE.html");
+  design->add_option("--choose", de.choose,
+                     "The front member whose usable workspace the report shows, by its index "
+                     "(front_NNN; default: the knee, the member nearest the ideal point with "
+                     "each objective normalised over the front)");
+  design->add_option("--report-resolution", de.report_resolution,
+                     "Grid of that workspace on the page [m] (default: --resolution; the page "
+                     "grows as its inverse cube)")
+      ->check(CLI::PositiveNumber);
   design->add_option("--resume", de.resume,
                      "The journal OUT.partial of an interrupted search (or OUT, the first output it "
                      "is kept beside): its evaluations are read, not computed again");

@@ -809,6 +809,11 @@ int run_design(const DesignArgs& args) {
   if (!args.json.empty()) check_output_path(args.json);
   if (!args.csv.empty()) check_output_path(args.csv);
   if (!args.report.empty()) check_output_path(args.report);
+  if (args.report.empty() && (args.choose || args.report_resolution)) {
+    throw InputError(fmt::format("{}: chooses the workspace the report shows; give --report FILE.html",
+                                 args.choose ? "--choose" : "--report-resolution"),
+                     args.choose ? "--choose" : "--report-resolution");
+  }
   namespace fs = std::filesystem;
   if (!args.scenario_out.empty()) {
     fs::path dir = fs::path(args.scenario_out).lexically_normal();
@@ -933,6 +938,53 @@ int run_design(const DesignArgs& args) {
                "workspace)\n",
                100.0 * r.baseline.violation);
   }
+  // The report's chosen member: its usable workspace as `cpmsim workspace` computes it for the
+  // member's scenario (--scenario-out's front_NNN.toml) at the design's margin and refinement.
+  std::optional<std::size_t> chosen;
+  std::string chosen_rule;
+  std::optional<Scenario> chosen_scenario;
+  std::optional<Model> chosen_model;
+  WorkspaceResult chosen_workspace;
+  WorkspacePathCheck chosen_path;
+  if (!args.report.empty() && !r.front.empty()) {
+    if (args.choose) {
+      if (*args.choose >= r.front.size()) {
+        throw InputError(
+            fmt::format("--choose {}: the front has {} member(s), 0 to {}; nothing written{}", *args.choose,
+                        r.front.size(), r.front.size() - 1,
+                        journal ? fmt::format("; the journal {} keeps the search: the same command with "
+                                              "a valid --choose and --resume {} writes it at once",
+                                              journal->path().string(), journal->path().string())
+                                : std::string()),
+            "--choose");
+      }
+      chosen = *args.choose;
+      chosen_rule = fmt::format("--choose {}", *chosen);
+    } else {
+      chosen = design_knee(o, r);
+      chosen_rule = "the knee: the member nearest the ideal point, each objective normalised over the front";
+    }
+    chosen_scenario = design_scenario(sc, o, r.front[*chosen].x);
+    WorkspaceOptions wo;
+    wo.resolution = args.report_resolution.value_or(o.resolution);
+    wo.margin = r.margin;
+    wo.refine = o.refine;
+    wo.threads = batch.threads;
+    wo.cancel = batch.cancel;
+    chosen_workspace = analyse_workspace(*chosen_scenario, wo, ForceRobot::plant);
+    if (chosen_workspace.cancelled) {
+      fmt::print(stderr, "cpmsim: design interrupted while computing the report's workspace; nothing "
+                         "written{}\n",
+                 journal ? fmt::format("; the same command with --resume {} goes on from its journal",
+                                       journal->path().string())
+                         : std::string());
+      return cancelled_code();
+    }
+    chosen_path = check_workspace_path(*chosen_scenario, chosen_workspace.margin, 400, ForceRobot::plant);
+    chosen_model.emplace(force_robot_params(*chosen_scenario, ForceRobot::plant));
+    fmt::print(summary(), "  the report shows front_{:03d}'s usable workspace ({}), on a grid of {:g} m\n",
+               *chosen, args.choose ? "--choose" : "the knee", chosen_workspace.resolution);
+  }
   nlohmann::json j = design_document(sc, o, r);
   j["warnings"] = trajectory_warnings(sc.trajectory);
   std::vector<std::pair<fs::path, std::string>> files;
@@ -965,6 +1017,13 @@ int run_design(const DesignArgs& args) {
     report.options = &o;
     report.result = &r;
     report.warnings = j["warnings"].get<std::vector<std::string>>();
+    if (chosen) {
+      report.chosen = chosen;
+      report.chosen_rule = chosen_rule;
+      report.chosen_model = &*chosen_model;
+      report.chosen_workspace = &chosen_workspace;
+      report.chosen_path = &chosen_path;
+    }
     files.emplace_back(args.report, render_design_report(report));
   }
   // All or nothing: an output that cannot be written leaves none of the others behind.

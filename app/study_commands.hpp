@@ -118,6 +118,8 @@ struct DesignArgs {
   std::string csv;
   std::string scenario_out;  // a folder: one scenario per front member
   std::string report;        // the front as an HTML page (it needs no assets)
+  std::optional<std::size_t> choose;  // the front member whose workspace the report shows; unset: the knee
+  std::optional<double> report_resolution;  // its grid [m]; unset: resolution
   std::string resume;        // the journal OUT.partial of an interrupted search, or OUT
 };
 int run_design(const DesignArgs& args);

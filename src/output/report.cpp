@@ -698,10 +698,15 @@ std::string render_report(const ReportInput& input, const fs::path& assets_dir) 
   return render_page(input.title, report_data(input), assets_dir);
 }
 
-json workspace_report_data(const WorkspaceReportInput& input) {
-  if (input.model == nullptr) throw InputError("workspace report: no model given");
-  if (input.workspace == nullptr) throw InputError("workspace report: no workspace given");
-  const WorkspaceResult& w = *input.workspace;
+namespace {
+
+// The keys a workspace page draws from: "robot_label", "model", "robot", "workspace", "points",
+// "path" (workspace_report_data's, and the chosen member's of design_report_data).
+json workspace_section_json(const std::string& robot_label, const Model* model,
+                            const WorkspaceResult* workspace, const WorkspacePathCheck* path) {
+  if (model == nullptr) throw InputError("workspace report: no model given");
+  if (workspace == nullptr) throw InputError("workspace report: no workspace given");
+  const WorkspaceResult& w = *workspace;
   if (w.cancelled) {
     throw InputError("workspace report: the workspace computation was cancelled; its figures are "
                      "partial");
@@ -712,15 +717,23 @@ json workspace_report_data(const WorkspaceReportInput& input) {
                                  w.points.size(), w.usable_points));
   }
   json j;
+  j["robot_label"] = robot_label;
+  j["model"] = model_json(*model);
+  j["robot"] = robot_json(model->params());
+  j["workspace"] = workspace_figures_json(w);
+  j["points"] = workspace_points_json(w);
+  j["path"] = path != nullptr ? workspace_path_json(*path) : json(nullptr);
+  return j;
+}
+
+}  // namespace
+
+json workspace_report_data(const WorkspaceReportInput& input) {
+  json j;
   j["schema"] = "cpmsim-workspace-report/1";
   j["title"] = input.title;
   j["description"] = input.description;
-  j["robot_label"] = input.robot_label;
-  j["model"] = model_json(*input.model);
-  j["robot"] = robot_json(input.model->params());
-  j["workspace"] = workspace_figures_json(w);
-  j["points"] = workspace_points_json(w);
-  j["path"] = input.path != nullptr ? workspace_path_json(*input.path) : json(nullptr);
+  j.update(workspace_section_json(input.robot_label, input.model, input.workspace, input.path));
   j["tool_version"] = version();
   j["command"] = input.command;
   return j;
@@ -744,12 +757,28 @@ json design_report_data(const DesignReportInput& input) {
   json units = json::object();
   for (const DesignVariable& v : o.vary) units[v.key] = design_key_unit(v.key);
   for (DesignObjective d : o.objectives) units[design_objective_name(d)] = design_objective_unit(d);
+  json chosen(nullptr);
+  if (input.chosen) {
+    const std::size_t k = *input.chosen;
+    if (k >= input.result->front.size()) {
+      throw InputError(fmt::format("design report: the chosen member {} is not on the front of {}",
+                                   k, input.result->front.size()));
+    }
+    chosen = {{"member", k},
+              {"label", fmt::format("front_{:03d}", k)},
+              {"rule", input.chosen_rule},
+              {"design", design["front"][k]["design"]},
+              {"objectives", design["front"][k]["objectives"]},
+              {"workspace", workspace_section_json("the plant's robot", input.chosen_model,
+                                                   input.chosen_workspace, input.chosen_path)}};
+  }
   json j;
   j["schema"] = "cpmsim-design-report/1";
   j["title"] = input.title;
   j["description"] = input.description;
   j["design"] = std::move(design);
   j["units"] = std::move(units);
+  j["chosen"] = std::move(chosen);
   j["tool_version"] = version();
   j["command"] = input.command;
   return j;

@@ -395,6 +395,36 @@ bool design_dominates(const std::vector<DesignObjective>& objectives, const std:
   return better;
 }
 
+std::optional<std::size_t> design_knee(const DesignOptions& o, const DesignResult& r) {
+  if (r.front.empty()) return std::nullopt;
+  const std::size_t n = r.front.size(), m = o.objectives.size();
+  std::vector<double> best(m), worst(m);
+  for (std::size_t k = 0; k < m; ++k) {
+    const double s = design_objective_maximised(o.objectives[k]) ? -1.0 : 1.0;  // minimised
+    best[k] = worst[k] = s * r.front[0].objectives[k];
+    for (const DesignEvaluation& e : r.front) {
+      best[k] = std::min(best[k], s * e.objectives[k]);
+      worst[k] = std::max(worst[k], s * e.objectives[k]);
+    }
+  }
+  std::size_t knee = 0;
+  double nearest = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < n; ++i) {
+    double d2 = 0.0;
+    for (std::size_t k = 0; k < m; ++k) {
+      if (!(worst[k] > best[k])) continue;
+      const double s = design_objective_maximised(o.objectives[k]) ? -1.0 : 1.0;
+      const double u = (s * r.front[i].objectives[k] - best[k]) / (worst[k] - best[k]);
+      d2 += u * u;
+    }
+    if (d2 < nearest) {
+      nearest = d2;
+      knee = i;
+    }
+  }
+  return knee;
+}
+
 namespace {
 
 void check_grid_options(double margin, const DesignOptions& o) {

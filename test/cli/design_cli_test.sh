@@ -185,6 +185,73 @@ assert r["command"] == d["command"] and r["tool_version"] == d["tool_version"]
 assert not re.search(r'<script[^>]+src=|<link[^>]+href=', html), "an external resource"
 PY
 result "design --report: its data are the JSON's document (same members, same values) with the units" $?
+# The chosen design's workspace on the page: by default the knee, computed here from the JSON's
+# front by the documented rule, and its embedded workspace the very data `cpmsim workspace
+# --report` embeds for that member's written scenario on the same grid (an independent run of the
+# other command, on the file), whose volume is the member's workspace_volume objective.
+"$PY" - "$TMP/d.json" "$TMP/d.html" > "$TMP/knee.txt" <<'PY'
+import json, math, re, sys
+d = json.load(open(sys.argv[1]))
+html = open(sys.argv[2]).read()
+r = json.loads(re.search(r'<script type="application/json" id="cpmsim-data">(.*?)</script>', html, re.S).group(1))
+objs = d["objectives"]
+front = d["front"]
+def u(m, o):
+    vals = [f["objectives"][o["name"]] for f in front]
+    best, worst = (max(vals), min(vals)) if o["sense"] == "max" else (min(vals), max(vals))
+    return 0.0 if best == worst else (m["objectives"][o["name"]] - best) / (worst - best)
+dist = [math.sqrt(sum(u(m, o) ** 2 for o in objs)) for m in front]
+knee = min(range(len(front)), key=lambda i: (dist[i], i))
+c = r["chosen"]
+assert c["member"] == knee and c["label"] == "front_%03d" % knee, (c["member"], knee, dist)
+assert c["design"] == front[knee]["design"] and c["objectives"] == front[knee]["objectives"]
+assert c["rule"].startswith("the knee")
+assert c["workspace"]["workspace"]["resolution"] == d["resolution"] and c["workspace"]["workspace"]["refine"] == d["refine"]
+print(knee)
+PY
+result "design --report: the chosen member is the knee of the JSON's front, named with its design" $?
+KNEE=$(cat "$TMP/knee.txt")
+run workspace "$(printf "%s/front/front_%03d.toml" "$TMP" "${KNEE:-0}")" --resolution 0.04 --refine 2 --json "$TMP/k_ws.json" --report "$TMP/k_ws.html"
+"$PY" - "$TMP/d.html" "$TMP/k_ws.html" "$TMP/k_ws.json" <<'PY'
+import json, re, sys
+def data(f):
+    html = open(f).read()
+    return json.loads(re.search(r'<script type="application/json" id="cpmsim-data">(.*?)</script>', html, re.S).group(1))
+c = data(sys.argv[1])["chosen"]
+w = data(sys.argv[2])
+assert w["schema"] == "cpmsim-workspace-report/1"
+for k in ("robot_label", "model", "robot", "workspace", "points", "path"):
+    assert c["workspace"][k] == w[k], k
+assert c["workspace"]["points"]["n"] == w["workspace"]["usable_points"] > 100
+j = json.load(open(sys.argv[3]))
+assert j["volume"] == c["objectives"]["workspace_volume"] == c["workspace"]["workspace"]["volume"]
+assert j["path"]["inside"] and c["workspace"]["path"]["inside"]
+PY
+result "design --report: the chosen member's workspace is cpmsim workspace --report's for its written scenario" $?
+# --choose: out of the front refused after the search, its journal kept; with --resume the page
+# shows that member, the search read from the journal.
+run design "$SCN/paper_circle.toml" "${DESIGN[@]}" --report "$TMP/c.html" --choose 999
+rc_is 2 && has "$ERR" "--choose 999: the front has" && has "$ERR" "--resume $TMP/c.html.partial" && absent "$TMP/c.html" \
+  && [ -f "$TMP/c.html.partial" ]
+result "design --choose 999: exit 2 after the search, nothing written, its journal kept and named" $?
+run design "$SCN/paper_circle.toml" "${DESIGN[@]}" --report "$TMP/c.html" --choose 1 --report-resolution 0.06 --resume "$TMP/c.html.partial"
+rc_is 0 && has "$OUT" "read from the journal" && has "$OUT" "the report shows front_001's usable workspace (--choose)" && absent "$TMP/c.html.partial"
+result "design --choose 1 --resume: exit 0, the evaluations read from the journal" $?
+"$PY" - "$TMP/c.html" "$TMP/d.json" <<'PY'
+import json, re, sys
+html = open(sys.argv[1]).read()
+r = json.loads(re.search(r'<script type="application/json" id="cpmsim-data">(.*?)</script>', html, re.S).group(1))
+d = json.load(open(sys.argv[2]))
+c = r["chosen"]
+assert r["design"]["front"] == d["front"]
+assert c["member"] == 1 and c["rule"] == "--choose 1" and c["design"] == d["front"][1]["design"]
+assert c["workspace"]["workspace"]["resolution"] == 0.06
+assert c["workspace"]["robot"]["L1"] == d["front"][1]["design"]["robot.L1"]
+PY
+result "design --choose 1 --report-resolution 0.06: the page shows member 1 on that grid" $?
+run design "$SCN/paper_circle.toml" "${DESIGN[@]}" --json "$TMP/nc.json" --choose 1
+rc_is 2 && has "$ERR" "--choose: chooses the workspace the report shows; give --report" && absent "$TMP/nc.json"
+result "design --choose without --report: exit 2 before the search" $?
 run design "$SCN/paper_circle.toml" "${DESIGN[@]}" --threads 1 --json "$TMP/d1.json"
 json "$TMP/d.json" "d['front'] == json.load(open('$TMP/d1.json'))['front'] and d['baseline'] == json.load(open('$TMP/d1.json'))['baseline']"
 result "design: the same front on 1 and 2 threads" $?

@@ -25,15 +25,28 @@ function sig6(v) {
 }
 const withUnit = (name) => (UNITS[name] ? `${name} [${UNITS[name]}]` : name);
 
-// One search: its JSON and its report.
+// One search: its JSON, its report and the folder of its front's scenarios.
 function search(tag, argv) {
   const json = path.join(TMP, `${tag}.json`);
   const report = path.join(TMP, `${tag}.html`);
+  const front = path.join(TMP, `${tag}_front`);
   const r = spawnSync(args.cpmsim, ['design', path.join(args.root, 'scenarios', 'paper_circle.toml'), ...argv,
-    '--resolution', '0.06', '--threads', '2', '--json', json, '--report', report], { encoding: 'utf8' });
+    '--resolution', '0.06', '--threads', '2', '--json', json, '--report', report, '--scenario-out', front], { encoding: 'utf8' });
   check(`${tag}: design --report exits 0 (rc=${r.status})`, r.status === 0, r.stderr);
   const J = fs.existsSync(json) ? JSON.parse(fs.readFileSync(json, 'utf8')) : null;
-  return { J, report: fs.existsSync(report) ? report : null };
+  return { J, report: fs.existsSync(report) ? report : null, front };
+}
+
+// The knee of the JSON's front by the documented rule: each objective normalised over the front
+// (0 at its best member, 1 at its worst), the member nearest 0, the lowest index of equals.
+function knee(J) {
+  const u = (m, o) => {
+    const v = J.front.map((f) => f.objectives[o.name]);
+    const [best, worst] = o.sense === 'max' ? [Math.max(...v), Math.min(...v)] : [Math.min(...v), Math.max(...v)];
+    return best === worst ? 0 : (m.objectives[o.name] - best) / (worst - best);
+  };
+  const d = J.front.map((m) => Math.hypot(...J.objectives.map((o) => u(m, o))));
+  return d.indexOf(Math.min(...d));
 }
 
 const three = search('three', ['--vary', 'robot.L1=0.35:0.65', '--vary', 'robot.L2=0.25:0.5',
@@ -44,9 +57,13 @@ if (!three.J || !three.report || !one.J || !one.report) {
   console.log('no report written');
   finish(1);
 }
-const size = fs.statSync(three.report).size;
-check(`the report is self-contained and small (${size} bytes, no library inlined)`, size < 300000 &&
-  !/<script[^>]+src=|<link[^>]+href=/i.test(fs.readFileSync(three.report, 'utf8')));
+// The page beyond its data (the data now hold the chosen design's workspace): the page's own
+// script and style, no library inlined (three.js alone is over 600 kB).
+const html = fs.readFileSync(three.report, 'utf8');
+const size = Buffer.byteLength(html);
+const payload = Buffer.byteLength((html.match(/<script type="application\/json" id="cpmsim-data">([\s\S]*?)<\/script>/) || ['', ''])[1]);
+check(`the report is self-contained, no library inlined (${size} bytes, ${size - payload} beyond its data)`,
+  payload > 0 && size - payload < 300000 && !/<script[^>]+src=|<link[^>]+href=/i.test(html));
 
 let browser;
 try {
@@ -156,7 +173,80 @@ async function checkPage(tag, J, report, pairs) {
   await page.close();
 }
 
+// The chosen member's workspace section against an independent run: `cpmsim workspace --csv` on
+// the member's written scenario at the search's grid. The section is there and names the knee
+// (computed here from the JSON) with its keys; each slice draws as many usable cubes as the CSV
+// has in that plane, the coloured pixels are their area, and the task path is drawn.
+async function checkWorkspace(tag, J, report, front) {
+  const k = knee(J);
+  const label = `front_${String(k).padStart(3, '0')}`;
+  const csvFile = path.join(TMP, `${tag}_chosen.csv`);
+  const wsJson = path.join(TMP, `${tag}_chosen.json`);
+  const r = spawnSync(args.cpmsim, ['workspace', path.join(front, `${label}.toml`), '--resolution', String(J.resolution),
+    '--refine', String(J.refine), '--csv', csvFile, '--json', wsJson], { encoding: 'utf8' });
+  check(`${tag}: cpmsim workspace on ${label}.toml exits 0 (rc=${r.status})`, r.status === 0, r.stderr);
+  const W = JSON.parse(fs.readFileSync(wsJson, 'utf8'));
+  const rows = fs.readFileSync(csvFile, 'utf8').trim().split('\n').slice(1).map((l) => l.split(',').map(Number));
+  const h = W.resolution;
+  const { page, consoleErrors, ready } = await openReport(browser, report);
+  check(`${tag}: the page with the chosen workspace loads`, ready, consoleErrors.join('\n'));
+  const sec = await page.evaluate(() => {
+    const s = document.getElementById('design-workspace');
+    const c = document.querySelector('#design-workspace [data-chosen]');
+    const ws = window.cpmsimReport.design.workspace;
+    return s && c && ws ? { title: s.querySelector('h2').textContent, chosen: c.getAttribute('data-chosen'), text: c.textContent,
+      member: ws.member, n: ws.points.n, volume: document.querySelector('#design-workspace [data-figure="volume"] td').textContent,
+      rings: Array.from(document.querySelectorAll('svg[data-plot] circle[data-chosen]')).map((e) => e.getAttribute('data-chosen')) } : null;
+  });
+  check(`${tag}: the workspace section is there`, sec !== null);
+  if (!sec) return;
+  const m = J.front[k];
+  const named = sec.title.includes(label) && sec.chosen === String(k) && sec.member === k && sec.text.includes(label) &&
+    J.vary.every((v) => sec.text.includes(`${v.key} = ${sig6(m.design[v.key])}`));
+  check(`${tag}: it names the knee ${label} and its design keys ('${sec.text}')`, named);
+  check(`${tag}: the knee is ringed in every plot (${sec.rings.length})`, sec.rings.length === J.objectives.length * (J.objectives.length - 1) / 2 &&
+    sec.rings.every((x) => x === String(k)));
+  check(`${tag}: ${sec.n} usable points, the CSV's ${rows.length}`, sec.n === rows.length && rows.length === W.usable_points);
+  check(`${tag}: the section's volume is workspace's (${sec.volume})`, sec.volume.includes(sig6(W.volume)));
+  const planes = [{ id: 'xy', w: 2 }, { id: 'yz', w: 0 }, { id: 'zx', w: 1 }];
+  let bad = null;
+  for (const p of planes) {
+    const counts = new Array(W.cells[p.w]).fill(0);
+    for (const row of rows) counts[Math.round((row[p.w] - W.box.min[p.w]) / h - 0.5)]++;
+    for (const i of new Set([0, Math.floor(W.cells[p.w] / 2), counts.indexOf(Math.max(...counts))])) {
+      const sl = await page.evaluate(({ id, i }) => window.cpmsimReport.design.workspace.setSlice(id, i), { id: p.id, i });
+      if (!bad && sl.cells !== counts[i]) bad = `${p.id} ${i}: ${sl.cells} cubes drawn, the CSV has ${counts[i]}`;
+    }
+  }
+  check(`${tag}: every slice tried draws the CSV's usable cubes of its plane`, !bad, bad);
+  // The task path on the slice through it, and the coloured pixels of a slice without it.
+  const zi = Math.round((0.3 - W.box.min[2]) / h - 0.5);
+  const withPath = await page.evaluate((i) => window.cpmsimReport.design.workspace.setSlice('xy', i), zi);
+  check(`${tag}: the task path drawn on the slice (${withPath.pathPoints} of the 400 samples both commands take)`, withPath.pathPoints === 400);
+  await page.evaluate(() => window.cpmsimReport.design.workspace.setPathShown(false));
+  const sl = await page.evaluate(() => window.cpmsimReport.design.workspace.slice());
+  const canvas = (await page.evaluateHandle(() => window.cpmsimReport.design.workspace.sliceCanvas)).asElement();
+  await canvas.scrollIntoViewIfNeeded();
+  const img = PNG.sync.read(await canvas.screenshot());
+  const sx = img.width / sl.width;
+  const [l, t, rr, b] = sl.plot.map((v) => Math.round(v * sx));
+  const greys = [[0xe5, 0xe7, 0xeb], [0xff, 0xff, 0xff], [0x6b, 0x72, 0x80]];
+  let coloured = 0;
+  for (let y = t + 1; y < b - 1; y++) {
+    for (let x = l + 1; x < rr - 1; x++) {
+      const o = 4 * (y * img.width + x);
+      if (!greys.some((g) => Math.hypot(img.data[o] - g[0], img.data[o + 1] - g[1], img.data[o + 2] - g[2]) < 10)) coloured++;
+    }
+  }
+  const area = sl.cells * (sl.cellPx * sx) ** 2;
+  check(`${tag}: the slice's coloured pixels are its ${sl.cells} cubes' area (${coloured} of ${area.toFixed(0)})`,
+    sl.cells > 0 && Math.abs(coloured - area) <= 0.05 * area);
+  check(`${tag}: no console errors with the workspace`, consoleErrors.length === 0, consoleErrors.join('\n'));
+  await page.close();
+}
+
 try {
+  await checkWorkspace('three objectives', three.J, three.report, three.front);
   await checkPage('three objectives', three.J, three.report,
     [['workspace_volume', 'peak_force'], ['workspace_volume', 'min_singularity'], ['peak_force', 'min_singularity']]);
   await checkPage('one objective', one.J, one.report, [['robot.L1', 'peak_force'], ['robot.L2', 'peak_force']]);

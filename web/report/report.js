@@ -1,6 +1,7 @@
 /* cpmsim HTML report: builds the page from the data embedded by src/output/report.cpp (schema
  * "cpmsim-report/2", "cpmsim-workspace-report/1" for workspace --report, or
- * "cpmsim-design-report/1" for design --report, whose SVG plots need neither library) with uPlot
+ * "cpmsim-design-report/1" for design --report, whose SVG plots and the chosen design's workspace
+ * slices, drawn by the workspace page's own code, need neither library) with uPlot
  * (plots) and three.js (3D views). Works from file:// without
  * network. window.cpmsimReport exposes the data, the plots and the 3D views (the tests read it). */
 (function () {
@@ -1871,9 +1872,9 @@
   }
 
   // The usable points: x, y, z and the CSV's columns, plus each point's grid index (gi, gj, gk).
-  function workspacePoints() {
-    const P = D.points;
-    const W = D.workspace;
+  function workspacePoints(WD = D) {
+    const P = WD.points;
+    const W = WD.workspace;
     const h = W.resolution;
     const b = W.box.min;
     const n = P.n;
@@ -1995,11 +1996,14 @@
   // by the chosen measure, the task path projected onto the plane.
   class SliceView {
     // hooks: onMeasure(m) after the measure changed, onDraw(plane, index) after every drawing.
-    constructor(parent, pts, measures, hooks) {
+    // WD: the data of the workspace drawn (keys of workspace_report_data; D on the workspace page,
+    // the chosen member's on the design page).
+    constructor(parent, pts, measures, hooks, WD = D) {
+      this.WD = WD;
       this.pts = pts;
       this.measures = measures;
       this.hooks = hooks || {};
-      const W = D.workspace;
+      const W = this.WD.workspace;
       this.cells = W.cells;
       // Per orientation, the points bucketed by their index along the held axis (CSR).
       this.buckets = [0, 1, 2].map((a) => {
@@ -2048,9 +2052,9 @@
     // The slice through the task path (its mean along the held axis) or else through the middle
     // of the usable points.
     defaultIndex(p) {
-      const W = D.workspace;
+      const W = this.WD.workspace;
       const h = W.resolution;
-      const S = D.path && D.path.samples;
+      const S = this.WD.path && this.WD.path.samples;
       let c;
       if (S && S.x.length) {
         const col = S[AXES[p.w]];
@@ -2089,13 +2093,13 @@
 
     // Centre of slice k along axis a [m].
     sliceValue(a, k) {
-      const W = D.workspace;
+      const W = this.WD.workspace;
       return W.box.min[a] + W.resolution * k + 0.5 * W.resolution;
     }
 
     draw() {
       const p = this.plane();
-      const W = D.workspace;
+      const W = this.WD.workspace;
       const h = W.resolution;
       const nu = this.cells[p.u];
       const nv = this.cells[p.v];
@@ -2177,7 +2181,7 @@
       ctx.fillText(`${AXES[p.v]} [m]`, 0, 0);
       ctx.restore();
       // The task path, projected orthogonally onto the plane.
-      const S = D.path && D.path.samples;
+      const S = this.WD.path && this.WD.path.samples;
       let pathPoints = 0;
       if (this.state.path && S && S.x.length > 0) {
         const U = S[AXES[p.u]];
@@ -2193,8 +2197,8 @@
         U.forEach((u, i) => (i === 0 ? ctx.moveTo(toX(u), toY(V[i])) : ctx.lineTo(toX(u), toY(V[i]))));
         ctx.stroke();
         pathPoints = U.length;
-        if (!D.path.inside && D.path.first_outside_point) {
-          const q = D.path.first_outside_point;
+        if (!this.WD.path.inside && this.WD.path.first_outside_point) {
+          const q = this.WD.path.first_outside_point;
           ctx.setLineDash([]);
           ctx.fillStyle = OUTSIDE_COLOR;
           ctx.beginPath();
@@ -2235,10 +2239,11 @@
   // The usable points in 3D, coloured as the slice, with the task path, the guide rods, the base
   // frame and the current slice's outline.
   class WorkspaceView {
-    constructor(parent, pts) {
+    constructor(parent, pts, WD = D) {
+      this.WD = WD;
       this.pts = pts;
-      const W = D.workspace;
-      const m = D.model;
+      const W = this.WD.workspace;
+      const m = this.WD.model;
       this.host = el('div', { class: 'view3d', 'data-view': 'workspace' });
       parent.append(this.host);
       const legend = el('div', { class: 'legend' });
@@ -2291,15 +2296,15 @@
       this.points = new THREE.Points(g, new THREE.PointsMaterial({ size: 0.8 * W.resolution, vertexColors: true, sizeAttenuation: true }));
       scene.add(this.points);
 
-      const S = D.path && D.path.samples;
+      const S = this.WD.path && this.WD.path.samples;
       if (S && S.x.length > 1) {
         this.path = lineFrom(columnsToPoints(S.x, S.y, S.z), new THREE.LineBasicMaterial({ color: PATH_COLOR, depthTest: false }));
         this.path.renderOrder = 5;
         scene.add(this.path);
       }
-      if (D.path && !D.path.inside && D.path.first_outside_point) {
+      if (this.WD.path && !this.WD.path.inside && this.WD.path.first_outside_point) {
         const mark = new THREE.Mesh(new THREE.SphereGeometry(Math.max(0.006, 0.4 * W.resolution), 16, 12), new THREE.MeshBasicMaterial({ color: OUTSIDE_COLOR }));
-        mark.position.copy(V3(D.path.first_outside_point));
+        mark.position.copy(V3(this.WD.path.first_outside_point));
         scene.add(mark);
       }
       this.outline = new THREE.LineLoop(new THREE.BufferGeometry(), new THREE.LineBasicMaterial({ color: 0xf97316 }));
@@ -2341,7 +2346,7 @@
     // The outline of the slice of axis `a` at index k: the box's rectangle in that plane; the cut
     // keeps the points up to the slice's far face.
     showSlice(p, k) {
-      const W = D.workspace;
+      const W = this.WD.workspace;
       const w = W.box.min[p.w] + W.resolution * k + 0.5 * W.resolution;
       const normal = new THREE.Vector3();
       normal.setComponent(p.w, -1);
@@ -2363,17 +2368,17 @@
   }
 
   // The headline figures: volume, grid, robot, extremes and the task path.
-  function workspaceFigures() {
-    const W = D.workspace;
-    const P = D.path;
-    const rb = D.robot;
+  function workspaceFigures(WD = D) {
+    const W = WD.workspace;
+    const P = WD.path;
+    const rb = WD.robot;
     const vec = (q) => `(${q.map((v) => fmt(v, 4)).join(', ')}) m`;
     const rows = [
       ['volume', `${fmt(W.volume, 6)} m³ ± ${fmt(W.volume_error_bound, 3)} m³`, 'volume'],
       ['enclosure', `${fmt(W.volume_lower, 6)} m³ ≤ V ≤ ${fmt(W.volume_upper, 6)} m³ (${fmt(100 * W.volume / W.box.volume, 3)}% of the bounding box)`, 'enclosure'],
       ['usable grid points', `${W.usable_points} of ${W.grid_points} (${W.cells.join(' × ')} cubes of ${fmt(W.resolution, 4)} m; boundary cubes bisected ${W.refine} times)`, 'usable_points'],
       ['margin', `every limb's |sin(th_i1 − th_i2)| ≥ ${fmt(W.margin, 4)}`, 'margin'],
-      ['robot', `${D.robot_label ? D.robot_label + ': ' : ''}L = ${rb.L}, L1 = ${rb.L1}, L2 = ${rb.L2}, D = ${rb.D} m; posture (${rb.posture.join(', ')})` +
+      ['robot', `${WD.robot_label ? WD.robot_label + ': ' : ''}L = ${rb.L}, L1 = ${rb.L1}, L2 = ${rb.L2}, D = ${rb.D} m; posture (${rb.posture.join(', ')})` +
         (rb.stroke ? `; strokes ${JSON.stringify(rb.stroke)} m` : '') + (W.max_force == null ? '; no force limit' : `; max_force ${fmt(W.max_force, 4)} N`), 'robot'],
     ];
     if (W.usable_extent) rows.push(['extent', AXES.map((a, i) => `${a} ∈ [${fmt(W.usable_extent.min[i], 4)}, ${fmt(W.usable_extent.max[i], 4)}]`).join(', ') + ' m', 'extent']);
@@ -2475,10 +2480,12 @@
   // The Pareto front of design --report: D.design is the document of design --json, D.units the
   // unit of each varied key and objective. One SVG scatter per pair of objectives (with a single
   // objective, the objective against each key), the front's members and the scenario's own
-  // design; pointing at a member shows its design and highlights it everywhere.
+  // design; pointing at a member shows its design and highlights it everywhere. D.chosen, when
+  // not null: one member's usable workspace, drawn by workspaceFigures and SliceView above.
 
   const FRONT_COLOR = '#1d4ed8';
   const BASELINE_COLOR = '#dc2626';
+  const CHOSEN_COLOR = '#f59e0b';
 
   function unitText(u) {
     return u === 'm^3' ? 'm³' : u || '';
@@ -2542,7 +2549,7 @@
       const pad = 0.06 * (hi - lo);
       return [lo - pad, hi + pad];
     };
-    const drawn = { id: spec.id, x: spec.xName, y: spec.yName, members: 0, baseline: false, points: [] };
+    const drawn = { id: spec.id, x: spec.xName, y: spec.yName, members: 0, baseline: false, chosen: null, points: [] };
     if (all.length > 0) {
       const [x0, x1] = span(all.map((p) => p.x));
       const [y0, y1] = span(all.map((p) => p.y));
@@ -2573,6 +2580,10 @@
         c.append(t);
         c.addEventListener('mouseenter', () => hover(p.index));
         c.addEventListener('mouseleave', () => hover(null));
+        if (D.chosen && D.chosen.member === p.index) {
+          svg.append(svgEl('circle', { cx: X(p.x), cy: Y(p.y), r: 9, fill: 'none', stroke: CHOSEN_COLOR, 'stroke-width': 2.5, 'data-chosen': p.index }));
+          drawn.chosen = p.index;
+        }
         svg.append(c);
         drawn.members++;
         drawn.points.push({ member: p.index, x: p.x, y: p.y, cx: X(p.x), cy: Y(p.y) });
@@ -2610,11 +2621,52 @@
       tr.addEventListener('mouseleave', () => hover(null));
       body.append(tr);
     };
-    G.front.forEach((m, i) => row(`front_${String(i).padStart(3, '0')}`, String(i), m, FRONT_COLOR));
+    G.front.forEach((m, i) => row(`front_${String(i).padStart(3, '0')}${D.chosen && D.chosen.member === i ? ' (its workspace below)' : ''}`, String(i), m, FRONT_COLOR));
     const b = G.baseline;
     row(b.feasible ? 'scenario' : 'scenario (infeasible)', 'scenario', b, BASELINE_COLOR);
     t.append(body);
     return el('div', { class: 'table-wrap' }, t);
+  }
+
+  // The chosen member's usable workspace (D.chosen.workspace: the keys of workspace_report_data),
+  // drawn by the workspace page's own figures table and slices.
+  function designWorkspaceSection(G) {
+    const C = D.chosen;
+    const WD = C.workspace;
+    const W = WD.workspace;
+    const keys = G.vary.map((v) => `${v.key} = ${valueText(v.key, C.design[v.key])}`).join(', ');
+    const objs = G.objectives.map((o) => `${o.name} = ${valueText(o.name, C.objectives[o.name])}`).join(', ');
+    const sec = section('design-workspace', `The chosen design's workspace: ${C.label}`,
+      `The usable workspace of ${C.label} (ringed in the plots), as cpmsim workspace computes it for that member's scenario ` +
+      `(--scenario-out writes it as ${C.label}.toml) on a grid of ${fmt(W.resolution, 4)} m at the search's margin ${fmt(W.margin, 4)}, boundary cubes bisected ${W.refine} times. ` +
+      'Another member: --choose N, or cpmsim workspace --report on its scenario (with the 3D view).');
+    sec.append(el('p', { 'data-chosen': String(C.member) },
+      el('strong', { text: `${C.label}` }), ` (${C.rule}): ${keys}; ${objs}.`));
+    const pts = workspacePoints(WD);
+    const measures = workspaceMeasures(pts);
+    sec.append(workspaceFigures(WD));
+    sec.append(el('h3', { text: 'Slices of its grid' }),
+      el('p', { class: 'hint' }, 'One plane of cubes at a time, the usable ones coloured by the chosen measure, the rest grey; the task path (dashed) projected onto the plane. Pick the orientation, move the slider, point at a cube for its values.'));
+    const slices = new SliceView(sec, pts, measures, {}, WD);
+    if (measures.length) colourLegend(slices.legend, measures[0]);
+    slices.setPlane('xy');
+    R.design.workspace = {
+      member: C.member,
+      label: C.label,
+      points: pts,
+      measures: measures.map((m) => ({ key: m.key, lo: m.lo, hi: m.hi, log: m.log })),
+      slice: () => Object.assign({}, slices.drawn),
+      setSlice: (plane, index) => {
+        slices.setPlane(plane, index);
+        return Object.assign({}, slices.drawn);
+      },
+      setMeasure: (key) => slices.setMeasure(key),
+      setPathShown: (on) => {
+        slices.state.path = on;
+        slices.draw();
+      },
+      sliceCanvas: slices.canvas,
+    };
   }
 
   function buildDesign() {
@@ -2627,7 +2679,8 @@
     }
     const toc = el('nav', { class: 'toc' });
     app.append(toc);
-    for (const [id, text] of [['design-settings', 'The search'], ['design-plots', 'The front'], ['design-members', 'Its members']]) toc.append(el('a', { href: '#' + id, text }));
+    for (const [id, text] of [['design-settings', 'The search'], ['design-plots', 'The front'], ['design-members', 'Its members']]
+      .concat(D.chosen ? [['design-workspace', `${D.chosen.label}'s workspace`]] : [])) toc.append(el('a', { href: '#' + id, text }));
     if (G.front.length === 0) app.append(el('div', { class: 'warning', text: 'No feasible design was found: the front is empty (exit 4).' }));
     if (!G.baseline.feasible) {
       app.append(el('div', { class: 'warning', text: `The scenario's own design is infeasible (${fmt(100 * G.baseline.violation, 3)}% of its path outside the usable workspace): it is not drawn.` }));
@@ -2657,7 +2710,7 @@
     }
     const pl = section('design-plots', 'The front',
       objs.length >= 2
-        ? `Each pair of objectives: the front's ${G.front.length} design(s) (blue dots) and the scenario's own design (red diamond). Each axis says whether its objective is maximised or minimised and which way is better. Point at a design for its keys and objectives.`
+        ? `Each pair of objectives: the front's ${G.front.length} design(s) (blue dots) and the scenario's own design (red diamond)${D.chosen ? `; ${D.chosen.label}, whose workspace is drawn below, ringed` : ''}. Each axis says whether its objective is maximised or minimised and which way is better. Point at a design for its keys and objectives.`
         : `One objective: the best design found (blue) and the scenario's own (red diamond), against each varied key. Point at a design for its keys and objective.`);
     const grid = el('div', { class: 'grid two' });
     pl.append(grid);
@@ -2682,7 +2735,8 @@
     const mt = section('design-members', 'Its members',
       `The front, by its first objective (${objs[0].name}), best first, then the scenario's own design; 6 significant digits (the JSON and CSV outputs have them all). Point at a row to find the design in the plots.`);
     mt.append(designMembersTable(G, hover));
-    app.append(el('footer', {}, 'Written by cpmsim. The plots are SVG drawn by the page itself: the file needs no library and no network.'));
+    if (D.chosen) designWorkspaceSection(G);
+    app.append(el('footer', {}, 'Written by cpmsim. The plots are SVG and canvas drawn by the page itself: the file needs no library and no network.'));
   }
 
   if (String(D.schema).startsWith('cpmsim-workspace-report/')) buildWorkspace();

@@ -151,18 +151,33 @@ struct DesignReportInput {
   const DesignOptions* options = nullptr; ///< the search's options; must outlive the call
   const DesignResult* result = nullptr;   ///< must outlive the call
   std::vector<std::string> warnings;      ///< as design --json's "warnings"
+  /// The front member whose workspace the page shows (an index of result->front); unset: none.
+  std::optional<std::size_t> chosen;
+  /// How it was chosen, in words (e.g. "the knee: ..." or "--choose 3"); shown on the page.
+  std::string chosen_rule;
+  /// The chosen member's robot (drawn from), its usable workspace (with its points) and its task
+  /// path against it, as workspace_report_data takes them; required with `chosen`.
+  const Model* chosen_model = nullptr;
+  const WorkspaceResult* chosen_workspace = nullptr;
+  const WorkspacePathCheck* chosen_path = nullptr;
 };
 
 /// The data embedded in a design report (schema "cpmsim-design-report/1"): "design", the
 /// document of design --json (design_document, with "warnings"; its numbers the same doubles),
-/// and "units": {"<varied key or objective name>": "m", "kg", "m^3", "N" or "" (a ratio)}.
-/// Throws InputError without a scenario, options or result, or for a cancelled search.
+/// "units": {"<varied key or objective name>": "m", "kg", "m^3", "N" or "" (a ratio)}, and
+/// "chosen": null, or the chosen member {"member" (index of the front), "label" ("front_003"),
+/// "rule", "design" and "objectives" (as the front's), "workspace": {"robot_label", "model",
+/// "robot", "workspace", "points", "path"}, the keys of workspace_report_data with the same
+/// content}. Throws InputError without a scenario, options or result, for a cancelled search, a
+/// chosen member off the front or without its workspace, and as workspace_report_data.
 nlohmann::json design_report_data(const DesignReportInput& input);
 
 /// The design report as one HTML document: the search's settings, the front in a table (each
 /// member's design and objectives, the scenario's own design last) and one scatter plot per
 /// pair of objectives (one per varied key with a single objective), the scenario's design
-/// marked. Its plots are SVG drawn by the page's script: no assets folder is read. Throws as
+/// marked, and the chosen member's usable workspace: its figures and its slices coloured by a
+/// measure with the task path, drawn by the workspace report's code (no 3D view). Its plots are
+/// SVG and canvas drawn by the page's script: no assets folder is read. Throws as
 /// design_report_data.
 std::string render_design_report(const DesignReportInput& input);
 

@@ -22,6 +22,7 @@
 /// candidates of a generation are scored in parallel, each by itself).
 
 #include <atomic>
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -117,6 +118,13 @@ DesignEvaluation evaluate_design(const Scenario& scenario, const DesignOptions& 
 /// True when a is at least as good as b on every objective and better on one (natural sense).
 bool design_dominates(const std::vector<DesignObjective>& objectives, const std::vector<double>& a,
                       const std::vector<double>& b);
+
+/// The front member a report shows by default: the knee, the member nearest the ideal point
+/// once each objective is normalised over the front, u_k = (best_k - v_k) / (best_k - worst_k)
+/// in [0, 1] (best and worst over the front's members in the objective's sense; u_k = 0 where all
+/// members agree), by the Euclidean norm of u; of equal norms, the lowest index. Unset when the
+/// front is empty.
+std::optional<std::size_t> design_knee(const DesignOptions& options, const DesignResult& result);
 
 /// Checks the options against the scenario as optimise_design does first, without searching.
 /// Throws InputError as optimise_design.
