@@ -8,6 +8,7 @@
 #include <iterator>
 #include <cmath>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -329,7 +330,7 @@ py::dict design_py(const PyScenario& s, const std::map<std::string, std::pair<do
                    const py::object& objectives, unsigned generations, unsigned population,
                    std::uint64_t seed, unsigned threads, double resolution, int refine,
                    std::optional<double> margin, std::optional<double> link1_density,
-                   std::optional<double> link2_density) {
+                   std::optional<double> link2_density, std::optional<std::filesystem::path> resume) {
   const Scenario& sc = s.scenario;
   DesignOptions o;
   for (const auto& [key, range] : vary) {
@@ -351,6 +352,15 @@ py::dict design_py(const PyScenario& s, const std::map<std::string, std::pair<do
   o.margin = margin;
   o.link1_density = link1_density;
   o.link2_density = link2_density;
+  // The journal (design_journal.hpp) at `resume`: what it holds is read, the rest appended; it
+  // stays after the search (the returned dict is the only other copy), so that the same call
+  // returns at once. Checked first, so that a bad option leaves no file.
+  std::unique_ptr<DesignJournal> journal;
+  if (resume) {
+    check_design_options(sc, o);
+    journal = std::make_unique<DesignJournal>(sc, o, *resume, true);
+    o.journal = journal.get();
+  }
   DesignResult r;
   {
     py::gil_scoped_release release;
@@ -359,6 +369,7 @@ py::dict design_py(const PyScenario& s, const std::map<std::string, std::pair<do
   nlohmann::json j = design_document(sc, o, r);
   j["warnings"] = trajectory_warnings(sc.trajectory);
   py::dict d(json_to_python(j));
+  if (journal) d["resumed_evaluations"] = r.resumed_evaluations;
   py::list scenarios;
   for (std::size_t i = 0; i < r.front.size(); ++i) {
     scenarios.append(make_scenario(scenario_to_toml(design_scenario(sc, o, r.front[i].x)),
@@ -512,13 +523,18 @@ void bind_studies(py::module_& m) {
         py::arg("generations") = 50, py::arg("population") = 48, py::arg("seed") = 1,
         py::arg("threads") = 0, py::arg("resolution") = 0.04, py::arg("refine") = 2,
         py::arg("margin") = py::none(), py::arg("link1_density") = py::none(),
-        py::arg("link2_density") = py::none(),
+        py::arg("link2_density") = py::none(), py::arg("resume") = py::none(),
         "Multi-objective design of the robot for the scenario's task, as `cpmsim design --json` "
         "(docs/design.md): vary {key: (min, max)} over robot.L, L1, L2, D, m1-m4; objectives "
         "names (workspace_volume, peak_force, min_singularity, mass_condition, joint_force) as a "
         "list or a comma-separated string. 'front' holds the non-dominated designs, 'baseline' "
         "the scenario's own with 'dominated_by'; 'front_scenarios' each front design's Scenario. "
-        "link1_density, link2_density [kg/m]: m1 = link1_density L1, m2 = link2_density L2.");
+        "link1_density, link2_density [kg/m]: m1 = link1_density L1, m2 = link2_density L2. "
+        "resume: the path of the search's journal (the CLI's design journal): the evaluations it "
+        "holds are read, not computed, every other one is appended, so that a call killed "
+        "part-way is completed by the same call to the same result; the file stays afterwards "
+        "(delete it when done), 'resumed_evaluations' says how many were read. A journal of "
+        "another search raises InputError.");
   m.def("workspace", &workspace_py, py::arg("scenario"), py::arg("resolution") = 0.02,
         py::arg("margin") = py::none(), py::arg("refine") = 3, py::arg("robot") = "plant",
         py::arg("threads") = 0, py::arg("points") = true, py::arg("path_samples") = 400,

@@ -184,6 +184,37 @@ def test_design_is_the_cli_json(cli_json, source_dir):
         cpmsim.design(path, vary={"robot.L1": (0.4, 0.6)}, objectives="speed")
 
 
+def test_design_resumes_from_a_truncated_journal(source_dir, tmp_path):
+    # A search with a journal, the journal cut part-way as a kill leaves it (its last line cut
+    # short), and the same call again: the result of the uninterrupted search without a journal,
+    # every key and every number, with the kept evaluations read instead of computed.
+    path = source_dir / "scenarios/paper_circle.toml"
+    kw = dict(vary={"robot.L1": (0.35, 0.65), "robot.L2": (0.25, 0.5)},
+              objectives=["workspace_volume", "peak_force"], population=8, generations=3,
+              resolution=0.08, threads=2)
+    whole = cpmsim.design(path, **kw)
+    journal = tmp_path / "design.partial"
+    first = cpmsim.design(path, resume=journal, **kw)
+    assert first.pop("resumed_evaluations") == 0 and first == whole
+    lines = journal.read_text().splitlines(keepends=True)
+    assert lines[0].startswith("# cpmsim design journal 1: ")
+    assert lines[1] == "robot.L1,robot.L2,feasible,violation,workspace_volume,peak_force\n"
+    evaluations = len(lines) - 2
+    assert evaluations == whole["evaluations"] == 8 * 4 + 1
+    kept = evaluations // 2
+    cut = lines[2 + kept]
+    journal.write_text("".join(lines[:2 + kept]) + cut[:len(cut) // 2])
+    resumed = cpmsim.design(path, resume=journal, **dict(kw, threads=1))
+    read = resumed.pop("resumed_evaluations")
+    assert kept <= read < evaluations, read
+    assert resumed == whole
+    # The journal stays, whole again: the same call reads every evaluation from it.
+    again = cpmsim.design(path, resume=journal, **kw)
+    assert again.pop("resumed_evaluations") == evaluations and again == whole
+    with pytest.raises(cpmsim.InputError, match="design.partial"):
+        cpmsim.design(path, resume=journal, **dict(kw, seed=2))
+
+
 def test_excite_is_the_cli_json_and_its_scenario_the_cli_file(cli_json, source_dir, tmp_path):
     import os
     import subprocess
