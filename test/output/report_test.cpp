@@ -656,10 +656,59 @@ TEST(DesignReport, EmbedsTheDocumentWithUnitsAndNoLibrary) {
   EXPECT_FALSE(data["design"]["baseline"]["feasible"].get<bool>());
   EXPECT_EQ(data["units"], (json{{"robot.L1", "m"}, {"robot.m1", "kg"}, {"workspace_volume", "m^3"},
                                  {"peak_force", "N"}, {"mass_condition", ""}}));
+  EXPECT_TRUE(data["chosen"].is_null());
   r.cancelled = true;
   EXPECT_THROW(design_report_data(in), InputError);
   in.result = nullptr;
   EXPECT_THROW(design_report_data(in), InputError);
+}
+
+// The chosen member's section holds that member's design and objectives and, under "workspace",
+// the very data a workspace report embeds for the same robot, workspace and path; a member off
+// the front, or one without its workspace, is refused.
+TEST(DesignReport, ChosenMemberCarriesTheWorkspaceReportsData) {
+  Scenario sc;
+  DesignOptions o;
+  o.vary = {{"robot.L1", 0.4, 0.6}};
+  o.objectives = {DesignObjective::workspace_volume, DesignObjective::peak_force};
+  DesignResult r;
+  r.front.push_back({{0.55}, true, 0.0, {1.5, 38.25}});
+  r.front.push_back({{0.45}, true, 0.0, {1.25, 37.5}});
+  r.baseline = {{0.5}, true, 0.0, {1.4, 39.0}};
+  const Model model{RobotParams{}};
+  const WorkspaceResult w = coarse_workspace();
+  WorkspacePathCheck path;
+  path.inside = true;
+  path.samples = {Eigen::Vector3d(0.6, 0.425, 0.3), Eigen::Vector3d(0.425, 0.6, 0.3)};
+  DesignReportInput in;
+  in.scenario = &sc;
+  in.options = &o;
+  in.result = &r;
+  in.chosen = 1;
+  in.chosen_rule = "--choose 1";
+  in.chosen_model = &model;
+  in.chosen_workspace = &w;
+  in.chosen_path = &path;
+  const json c = design_report_data(in)["chosen"];
+  EXPECT_EQ(c["member"], 1);
+  EXPECT_EQ(c["label"], "front_001");
+  EXPECT_EQ(c["rule"], "--choose 1");
+  EXPECT_EQ(c["design"], (json{{"robot.L1", 0.45}}));
+  EXPECT_EQ(c["objectives"], (json{{"workspace_volume", 1.25}, {"peak_force", 37.5}}));
+  WorkspaceReportInput wi;
+  wi.robot_label = "the plant's robot";
+  wi.model = &model;
+  wi.workspace = &w;
+  wi.path = &path;
+  json expected = workspace_report_data(wi);
+  for (const char* k : {"schema", "title", "description", "tool_version", "command"}) expected.erase(k);
+  EXPECT_EQ(c["workspace"], expected);
+  DesignReportInput off = in;
+  off.chosen = 2;
+  EXPECT_THROW(design_report_data(off), InputError);
+  DesignReportInput bare = in;
+  bare.chosen_workspace = nullptr;
+  EXPECT_THROW(design_report_data(bare), InputError);
 }
 
 }  // namespace
