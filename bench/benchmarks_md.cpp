@@ -176,6 +176,11 @@ const std::vector<std::pair<std::string, std::string>>& descriptions() {
       {"BM_SweepCommand/mpi:1/ways:2/runs:2/iterations:1/manual_time", "`mpirun -np 2 cpmsim sweep`, 2 runs (the command's fixed cost)"},
       {"BM_Identify60s/real_time", "identification from 60 s of 1 kHz measurements"},
       {"BM_Identify60sFromCsvText/real_time", "the same, the measurements parsed from CSV text"},
+      {"BM_Workspace/5/1", "the paper robot's usable workspace at 5 mm with the measures at every usable point (`cpmsim workspace --resolution 0.005`), 1 thread"},
+      {"BM_Workspace/20/1", "the same at 20 mm (`cpmsim workspace`'s default)"},
+      {"BM_Workspace/40/0", "the design search's workspace volume: 40 mm, refine 2, no measures"},
+      {"BM_DesignSearch/1/real_time", "`cpmsim design` of L1 and L2 for volume and peak force, 16 designs x 2 generations (49 evaluations), 1 thread"},
+      {"BM_DesignSearch/2/real_time", "the same search, 2 threads"},
       {"BM_MujocoStep", "MuJoCo mj_step, closed chain, RK4, dt = 1e-4 s (+ our controller)"},
       {"BM_MujocoForward", "MuJoCo mj_forward, closed chain"},
       {"BM_MachineAdd", "machine: scalar double additions, 8 independent chains"},
@@ -464,6 +469,8 @@ std::string render(const Args& a, const nlohmann::json& j) {
   ratio("sweep command, 800 runs, 1 MPI rank / 2 MPI ranks",
         "BM_SweepCommand/mpi:1/ways:1/runs:800/iterations:1/manual_time",
         "BM_SweepCommand/mpi:1/ways:2/runs:800/iterations:1/manual_time");
+  ratio("design search, 1 thread / 2 threads", "BM_DesignSearch/1/real_time",
+        "BM_DesignSearch/2/real_time");
   ratio("reading a scenario, reachability checked / not",
         "BM_ParseScenarioWithOverride/1", "BM_ParseScenarioWithOverride/0");
   ratio("validating the worst plan / the paper's scenario", "BM_ValidateScenario/4",

@@ -55,6 +55,9 @@ agg() {  # name time unit items_per_second
   agg BM_SweepCommand/mpi:1/ways:2/runs:800/iterations:1/repeats:7/manual_time 10 s 0
   agg BM_SweepCommand/mpi:1/ways:1/runs:2/iterations:1/manual_time 0.5 s 0
   agg BM_SweepCommand/mpi:1/ways:2/runs:2/iterations:1/manual_time 1.5 s 0
+  agg BM_Workspace/5/1 6800 ms 0
+  agg BM_DesignSearch/1/real_time 480 ms 0
+  agg BM_DesignSearch/2/real_time 300 ms 0
   echo '{"name":"BM_ForwardSolve","run_name":"BM_ForwardSolve","run_type":"iteration","real_time":5,"time_unit":"ns"}]}'
 } > "$work/run.json"
 printf 'mul 100\nadd 50\ndiv 2\nsqrt 1\nneg 4\ninstructions 400\nbackward_jumps 0\nfunctions cpmsim::compute_dynamics\n' > "$work/ops.txt"
@@ -73,6 +76,10 @@ grep -q 'CPU: test machine' "$work/B.md" || fail "machine lines"
 # Names with a benchmark's own minimum time or repetitions: found under the plain name
 # (300 / 160 = 1.875; the last sweep row below too).
 grep -q '| batch, 1 thread / 2 threads | 1.88 |' "$work/B.md" || fail "min_time in a name"
+# The design questions' benchmarks: their rows, and the second core's gain (480 / 300 = 1.60).
+grep -q '^| `BM_Workspace/5/1` | the paper robot.s usable workspace at 5 mm .* | 6.80 s |' "$work/B.md" || fail "workspace row"
+grep -q '^| `BM_DesignSearch/2/real_time` | the same search, 2 threads | 300.00 ms |' "$work/B.md" || fail "design row"
+grep -q '| design search, 1 thread / 2 threads | 1.60 |' "$work/B.md" || fail "design ratio"
 grep -q '| `BM_Batch/2/real_time` | .* | 160.00 ms |' "$work/B.md" || fail "batch row"
 grep -q '| `BM_MujocoStep` | .* | 6.00 us | 2.0% |' "$work/B.md" || fail "unit conversion"
 # The sweep command: 16 / 8.5 = 1.88 meets the 1.8x, 16.5 / 10 = 1.65 does not.
