@@ -174,6 +174,16 @@ const std::vector<std::pair<std::string, std::string>>& descriptions() {
       {"BM_SweepCommand/mpi:1/ways:1/runs:2/iterations:1/manual_time", "`mpirun -np 1 cpmsim sweep`, 2 runs (the command's fixed cost)"},
       {"BM_SweepCommand/mpi:1/ways:2/runs:800/iterations:1/manual_time", "`mpirun -np 2 cpmsim sweep`, 800 runs"},
       {"BM_SweepCommand/mpi:1/ways:2/runs:2/iterations:1/manual_time", "`mpirun -np 2 cpmsim sweep`, 2 runs (the command's fixed cost)"},
+      {"BM_Paper8Scalar/real_time", "the paper's 4 s run 8 times, one scalar run after another, 1 thread"},
+      {"BM_Paper8Lanes/1/real_time", "the same 8 runs in the lane engine, lanes of 1"},
+      {"BM_Paper8Lanes/4/real_time", "the same 8 runs in SIMD lanes of 4 (AVX2)"},
+      {"BM_Paper8Lanes/8/real_time", "the same 8 runs in SIMD lanes of 8 (AVX-512)"},
+      {"BM_MonteCarloScalar/real_time", "64 Monte Carlo draws of montecarlo_payload.toml, scalar runs, 1 thread"},
+      {"BM_MonteCarloLanes/1/real_time", "the same 64 draws in the lane engine, lanes of 1"},
+      {"BM_MonteCarloLanes/4/real_time", "the same 64 draws in SIMD lanes of 4 (AVX2)"},
+      {"BM_MonteCarloLanes/8/real_time", "the same 64 draws in SIMD lanes of 8 (AVX-512)"},
+      {"BM_MonteCarloCommand/lanes:0/iterations:1/manual_time", "the `cpmsim montecarlo` command, 1000 draws, 2 threads, in lanes (the default)"},
+      {"BM_MonteCarloCommand/lanes:1/iterations:1/manual_time", "the same command one run at a time (`--lanes 1`)"},
       {"BM_Identify60s/real_time", "identification from 60 s of 1 kHz measurements"},
       {"BM_Identify60sFromCsvText/real_time", "the same, the measurements parsed from CSV text"},
       {"BM_Workspace/5/1", "the paper robot's usable workspace at 5 mm with the measures at every usable point (`cpmsim workspace --resolution 0.005`), 1 thread"},
@@ -391,6 +401,45 @@ std::string render(const Args& a, const nlohmann::json& j) {
   };
   sweep_row("2 threads against 1", "mpi:0");
   sweep_row("2 MPI ranks against 1", "mpi:1");
+  // The lane engine (lanes_bench.cpp, one thread): the widest width this CPU ran against the
+  // scalar runs of the same jobs; and the whole montecarlo command in lanes (sweep_bench.cpp).
+  const auto widest = [&](const char* family) -> std::pair<std::string, int> {
+    for (const int w : {8, 4}) {
+      const std::string n = fmt::format("{}/{}/real_time", family, w);
+      if (figs.count(n) && figs.at(n).median_ns > 0.0) return {n, w};
+    }
+    return {"", 0};
+  };
+  const auto lanes_row = [&](const char* target, const char* family, const char* scalar,
+                             const char* what, double at_least) {
+    const auto [lanes, width] = widest(family);
+    if (lanes.empty() || !figs.count(scalar)) return;
+    const double t_s = need(figs, scalar).median_ns, t_l = need(figs, lanes).median_ns;
+    const double r = t_s / t_l;
+    md << fmt::format("| {}: at least {:.0f}x | {} vs {} for {} (lanes of {}, one thread): "
+                      "**{:.2f}x**; cv {:.1f}% and {:.1f}% | {} |\n",
+                      target, at_least, time_text(t_l), time_text(t_s), what, width, r,
+                      100.0 * need(figs, lanes).cv, 100.0 * need(figs, scalar).cv,
+                      r >= at_least ? "met" : "NOT met");
+  };
+  lanes_row("the paper's 4 s run, 8 identical copies in SIMD lanes against 8 scalar runs",
+            "BM_Paper8Lanes", "BM_Paper8Scalar/real_time", "the 8 runs", 5.0);
+  lanes_row("Monte Carlo of `montecarlo_payload.toml`, the runs per second in lanes against "
+            "`--lanes 1`",
+            "BM_MonteCarloLanes", "BM_MonteCarloScalar/real_time", "64 draws", 4.0);
+  {
+    const std::string lanes = "BM_MonteCarloCommand/lanes:0/iterations:1/manual_time";
+    const std::string one = "BM_MonteCarloCommand/lanes:1/iterations:1/manual_time";
+    if (figs.count(lanes) && figs.count(one)) {
+      const double t = need(figs, lanes).median_ns / 1e9, t1 = need(figs, one).median_ns / 1e9;
+      md << fmt::format(
+          "| `cpmsim montecarlo scenarios/montecarlo_payload.toml --runs 1000 --threads 2` under "
+          "5 s | {:.2f} s in lanes (the whole command, median of {}; cv {:.1f}%), against {:.2f} s "
+          "one run at a time (`--lanes 1`, same bytes written): {:.2f}x | {} |\n",
+          t, need(figs, lanes).repetitions, 100.0 * need(figs, lanes).cv, t1, t1 / t,
+          t < 5.0 ? "under" : "NOT under");
+    }
+  }
   md << "| whole runs allocate nothing after set-up | `test/allocation_test.cpp` (counting "
         "operator new), run by CI | tested |\n\n";
 

@@ -6,6 +6,9 @@
 // wrote, or the benchmark stops with an error: a faster sweep that computes something else is
 // no result.
 //   build/bench/cpmsim_bench --benchmark_filter=BM_SweepCommand
+// Also the whole `cpmsim montecarlo` of 1000 draws of scenarios/montecarlo_payload.toml on 2
+// threads, in SIMD lanes (the default) and one run at a time (--lanes 1), writing the same bytes
+// (BM_MonteCarloCommand).
 #include <benchmark/benchmark.h>
 #include <fcntl.h>
 #include <spawn.h>
@@ -123,5 +126,50 @@ BENCHMARK(BM_SweepCommand)
     // More repetitions than the suite's 5: a one-way run on this shared machine moves by up to
     // 50% from one repetition to the next (12.4 to 18.8 s in one run), a two-way one by 10%.
     ->Repetitions(7);
+
+// arg 0: the lane width (0: the widest this CPU runs, the default; 1: one run at a time).
+void BM_MonteCarloCommand(benchmark::State& state) {
+  const long lanes = state.range(0);
+  static std::optional<std::string> first;
+  const std::string csv = (std::filesystem::temp_directory_path() /
+                           ("cpmsim_bench_montecarlo_" + std::to_string(getpid()) + "_" +
+                            std::to_string(lanes) + ".csv"))
+                              .string();
+  const std::vector<std::string> cmd = {
+      CPMSIM_BENCH_CLI, "montecarlo",
+      std::string(CPMSIM_SOURCE_DIR) + "/scenarios/montecarlo_payload.toml", "--runs", "1000",
+      "--threads", "2", "--lanes", std::to_string(lanes), "--csv", csv};
+  double seconds = 0.0;
+  for (auto _ : state) {
+    std::filesystem::remove(csv);
+    const auto t0 = std::chrono::steady_clock::now();
+    const int code = run_quietly(cmd);
+    const auto t1 = std::chrono::steady_clock::now();
+    if (code != 0) {
+      state.SkipWithError(("the montecarlo exited with " + std::to_string(code)).c_str());
+      break;
+    }
+    const std::string bytes = slurp(csv);
+    if (!first) first = bytes;
+    if (bytes.empty() || bytes != *first) {
+      state.SkipWithError("the montecarlo wrote other bytes than the first configuration");
+      break;
+    }
+    const double s = std::chrono::duration<double>(t1 - t0).count();
+    state.SetIterationTime(s);
+    seconds += s;
+  }
+  std::filesystem::remove(csv);
+  if (seconds > 0.0) {
+    state.counters["runs_per_s"] = 1000.0 * static_cast<double>(state.iterations()) / seconds;
+  }
+}
+BENCHMARK(BM_MonteCarloCommand)
+    ->Arg(0)
+    ->Arg(1)
+    ->ArgNames({"lanes"})
+    ->Unit(benchmark::kSecond)
+    ->UseManualTime()
+    ->Iterations(1);
 
 }  // namespace

@@ -1,11 +1,13 @@
 """The cost of the bindings, measured in one run: inverse dynamics on 10^6 states from Python
 against the C++ kernel's rate (BM_InverseDynamics of build/bench/cpmsim_bench, Google Benchmark,
 run by this script), simulate() of the paper's run against the same run timed in C++,
-Scenario.with_ and one Simulator.step() per call, and identify() of a 60 s experiment sampled at
-1 kHz against `cpmsim identify` on the same CSV (the CLI's process included). Prints the rates
-and the ratios; with --check exits 1 when one misses its bound: the Python rate below half the
-kernel's, the run above 1.2 times the C++ run, with_ above 0.2 ms, a step above 2 us, identify
-above 1.2 times the CLI.
+Scenario.with_ and one Simulator.step() per call, identify() of a 60 s experiment sampled at
+1 kHz against `cpmsim identify` on the same CSV (the CLI's process included), and the speed-up of
+montecarlo() in SIMD lanes (lanes=0 against lanes=1, one thread) against the CLI's (`--lanes 0`
+against `--lanes 1`) on the same draws. Prints the rates and the ratios; with --check exits 1
+when one misses its bound: the Python rate below half the kernel's, the run above 1.2 times the
+C++ run, with_ above 0.2 ms, a step above 2 us, identify above 1.2 times the CLI, Python's lanes
+speed-up more than 10% from the CLI's.
 Run: PYTHONPATH=build/python /usr/bin/python3 examples/python/03_benchmark.py [--states N] [--check]
 """
 import argparse
@@ -102,10 +104,31 @@ def main():
     identify_ratio = py_id / cli_id
     print(f"identify, {samples} samples (60 s at 1 kHz): Python {py_id * 1e3:.1f} ms, "
           f"CLI {cli_id * 1e3:.1f} ms: {identify_ratio:.3f}x")
+
+    # Monte Carlo in lanes: the speed-up of lanes=0 over lanes=1 from Python and from the CLI, on
+    # the same 128 draws of montecarlo_payload.toml, one thread, measured alternately.
+    root = pathlib.Path(__file__).parents[2]
+    mc_file = root / "scenarios/montecarlo_payload.toml"
+    mc = cpmsim.load_scenario(mc_file)
+    mc_runs = 128
+    py_times: dict[int, float] = {}
+    cli_times: dict[int, float] = {}
+    for lanes in (1, 0):
+        py_times[lanes] = best_of(args.repeats, lambda: cpmsim.montecarlo(mc, runs=mc_runs, threads=1, lanes=lanes))
+        cli_times[lanes] = best_of(args.repeats, lambda: subprocess.run(
+            [args.cli, "montecarlo", str(mc_file), "--runs", str(mc_runs), "--threads", "1",
+             "--lanes", str(lanes)], check=True, capture_output=True))
+    py_speedup = py_times[1] / py_times[0]
+    cli_speedup = cli_times[1] / cli_times[0]
+    lanes_ratio = py_speedup / cli_speedup
+    print(f"montecarlo, {mc_runs} draws, one thread: Python {py_times[0]:.2f} s in lanes, "
+          f"{py_times[1]:.2f} s at lanes=1 ({py_speedup:.2f}x); CLI {cli_times[0]:.2f} s and "
+          f"{cli_times[1]:.2f} s ({cli_speedup:.2f}x): Python's speed-up {lanes_ratio:.3f} of the CLI's")
     if args.check and (id_ratio < 0.5 or sim_ratio > 1.2 or with_ms > 0.2 or step_us > 2.0
-                       or identify_ratio > 1.2):
+                       or identify_ratio > 1.2 or abs(lanes_ratio - 1.0) > 0.1):
         print("benchmark: a figure misses its bound (>= 0.5 of the kernel's rate, <= 1.2x the run, "
-              "with_ <= 0.2 ms, step <= 2 us, identify <= 1.2x the CLI)")
+              "with_ <= 0.2 ms, step <= 2 us, identify <= 1.2x the CLI, the lanes' speed-up "
+              "within 10% of the CLI's)")
         return 1
     return 0
 
