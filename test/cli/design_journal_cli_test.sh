@@ -27,26 +27,15 @@ if [ "$INSTRUMENTED" = 1 ]; then
   some=10
 fi
 design=("${search[@]}" --threads 2)
-# rows JOURNAL: its evaluations (the lines after the two of its head).
-rows() { echo $(( $(lines "$1") - 2 )); }
-# kill_after SIGNAL PID JOURNAL ROWS: sends SIGNAL once JOURNAL holds ROWS evaluations (0: at
-# once); returns 1 if the process ended first.
-kill_after() {
-  local signal=$1 pid=$2 journal=$3 n=$4
-  while [ "$n" -gt 0 ]; do
-    if [ -f "$journal" ] && [ "$(rows "$journal")" -ge "$n" ]; then break; fi
-    kill -0 "$pid" 2>/dev/null || return 1
-    sleep 0.005
-  done
-  kill "-$signal" "$pid" 2>/dev/null
-}
+# The journal: two lines of head (journal_rows, kill_after of lib.sh), then one evaluation a line.
+head=2
 # killed_run N: a run with --json out.json --csv out.csv killed with SIGKILL once its journal
 # holds N evaluations; returns 1 if it ended first.
 killed_run() {
   rm -rf out.json out.csv out.json.partial
   "$BIN" "${design[@]}" --json out.json --csv out.csv >/dev/null 2>&1 &
   local pid=$!
-  kill_after KILL "$pid" out.json.partial "$1"
+  kill_after KILL "$pid" out.json.partial "$1" $head
   local killed=$?
   wait "$pid" 2>/dev/null
   return $killed
@@ -61,7 +50,7 @@ for moment in "${moments[@]}"; do
   killed_run "$moment"
   killed=$?
   kept=0
-  [ -f out.json.partial ] && kept=$(rows out.json.partial)
+  [ -f out.json.partial ] && kept=$(journal_rows out.json.partial $head)
   # Nothing half-written under the outputs' names.
   [ $killed -eq 0 ] && absent out.json && absent out.csv
   result "design: SIGKILL with $kept evaluations in the journal (at least $moment) leaves no output" $?
@@ -100,7 +89,7 @@ for sig in TERM INT; do
   rm -f out.json out.csv out.json.partial
   "$BIN" "${design[@]}" --json out.json --csv out.csv >/dev/null 2>"$ERR" &
   pid=$!
-  kill_after $sig "$pid" out.json.partial $some
+  kill_after $sig "$pid" out.json.partial $some $head
   wait "$pid"
   rc=$?
   want=143

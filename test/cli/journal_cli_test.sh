@@ -22,17 +22,8 @@ if [ "$INSTRUMENTED" = 1 ]; then
   sweep=(sweep "$SCN/paper_circle.toml" --range robot.m4=0.3:2.3:12 --set simulation.duration=1 --threads 2)
   moments=(0 5)
 fi
-# kill_after SIGNAL PID JOURNAL ROWS: sends SIGNAL once JOURNAL holds ROWS finished jobs (0: at
-# once); returns 1 if the process ended first.
-kill_after() {
-  local signal=$1 pid=$2 journal=$3 rows=$4
-  while [ "$rows" -gt 0 ]; do
-    if [ -f "$journal" ] && [ "$(( $(lines "$journal") - 2 ))" -ge "$rows" ]; then break; fi
-    kill -0 "$pid" 2>/dev/null || return 1
-    sleep 0.005
-  done
-  kill "-$signal" "$pid" 2>/dev/null
-}
+# The journals here: two lines of head (journal_rows, kill_after of lib.sh), then one row a job.
+head=2
 "$BIN" "${sweep[@]}" --csv ref.csv --json ref.json >/dev/null 2>&1
 result "sweep: the uninterrupted reference run" $?
 check "sweep: a complete run leaves no journal" absent ref.csv.partial
@@ -41,11 +32,11 @@ for moment in "${moments[@]}"; do
   rm -f out.csv out.json out.csv.partial
   "$BIN" "${sweep[@]}" --lanes 1 --csv out.csv --json out.json >/dev/null 2>&1 &
   pid=$!
-  kill_after KILL "$pid" out.csv.partial "$moment"
+  kill_after KILL "$pid" out.csv.partial "$moment" $head
   killed=$?
   wait "$pid" 2>/dev/null
   kept=0
-  [ -f out.csv.partial ] && kept=$(( $(lines out.csv.partial) - 2 ))
+  [ -f out.csv.partial ] && kept=$(journal_rows out.csv.partial $head)
   run "${sweep[@]}" --resume out.csv --csv out.csv --json out.json
   [ $killed -eq 0 ] && absent ref.csv.partial && rc_is 0 && cmp -s out.csv ref.csv && cmp -s out.json ref.json && absent out.csv.partial
   result "sweep: SIGKILL with $kept finished jobs in the journal (at least $moment), then --resume: the reference's bytes, journal gone" $?
@@ -55,7 +46,7 @@ done
 rm -f out.csv out.csv.partial
 "$BIN" "${sweep[@]}" --lanes 1 --csv out.csv >/dev/null 2>"$ERR" &
 pid=$!
-kill_after TERM "$pid" out.csv.partial 3
+kill_after TERM "$pid" out.csv.partial 3 $head
 wait "$pid"
 rc=$?
 [ "$rc" -eq 143 ] && [ -f out.csv ] && [ -f out.csv.partial ] && has "$ERR" "cancelled"
@@ -70,7 +61,7 @@ result "sweep: --resume OUT.partial (the journal itself) completes to the refere
 rm -f out.csv
 "$BIN" "${sweep[@]}" --lanes 1 --csv out.csv >/dev/null 2>&1 &
 pid=$!
-kill_after KILL "$pid" out.csv.partial 2
+kill_after KILL "$pid" out.csv.partial 2 $head
 wait "$pid" 2>/dev/null
 if [ -f out.csv.partial ]; then
   cp out.csv.partial kept.partial
@@ -100,7 +91,7 @@ result "montecarlo: the uninterrupted reference run" $?
 rm -f m.json m.json.partial
 "$BIN" "${mc[@]}" --lanes 1 --json m.json >/dev/null 2>&1 &
 pid=$!
-kill_after KILL "$pid" m.json.partial 4
+kill_after KILL "$pid" m.json.partial 4 $head
 killed=$?
 wait "$pid" 2>/dev/null
 run "${mc[@]}" --resume m.json --json m.json

@@ -8,7 +8,7 @@
 # OUT and ERR ($TMP/out, $TMP/err: what `run` captures), PY (Debian's Python 3, which has numpy).
 # Checks: `check NAME COMMAND...` passes when the command succeeds, `result NAME STATUS` when
 # STATUS is 0; a failure prints the first lines of $ERR. Helpers: run, rc_is, has, absent, lines,
-# json, scenario.
+# json, scenario; for the journals' tests journal_rows and kill_after.
 
 cli_test_setup() {  # cli_test_setup NAME BIN ROOT
   local name=$1
@@ -69,4 +69,19 @@ json() {  # json FILE EXPRESSION: passes when the Python expression of d (the fi
 }
 scenario() {  # scenario NAME TOML: writes $TMP/NAME.toml
   printf '%s\n' "$2" >"$TMP/$1.toml"
+}
+journal_rows() {  # journal_rows JOURNAL HEAD: the lines of JOURNAL after its HEAD lines of head
+  echo $(( $(lines "$1") - $2 ))
+}
+# kill_after SIGNAL PID JOURNAL ROWS HEAD: sends SIGNAL to PID once JOURNAL (with HEAD lines of
+# head) holds ROWS lines of finished work (0: at once), polling every 5 ms: a moment of the
+# command's own progress, whatever the machine's speed. Returns 1 if the process ended first.
+kill_after() {
+  local signal=$1 pid=$2 journal=$3 n=$4 head=$5
+  while [ "$n" -gt 0 ]; do
+    if [ -f "$journal" ] && [ "$(journal_rows "$journal" "$head")" -ge "$n" ]; then break; fi
+    kill -0 "$pid" 2>/dev/null || return 1
+    sleep 0.005
+  done
+  kill "-$signal" "$pid" 2>/dev/null
 }
