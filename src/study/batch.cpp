@@ -113,8 +113,13 @@ std::vector<BatchOutcome> run_batch(const std::vector<BatchJob>& jobs, const Bat
   parallel_for(
       jobs.size(),
       [&](std::size_t i) {
-        SimulationResult r = simulate(jobs[i]);
         BatchOutcome& o = out[i];
+        BatchMemo* memo = keep_traces ? nullptr : options.memo;
+        if (memo != nullptr && memo->find(jobs[i], o)) {
+          o.ran = true;
+          return;
+        }
+        SimulationResult r = simulate(jobs[i]);
         o.ran = true;
         o.status = r.status;
         o.metrics = r.metrics;
@@ -122,6 +127,7 @@ std::vector<BatchOutcome> run_batch(const std::vector<BatchJob>& jobs, const Bat
         o.saturated_evaluations = r.saturated_evaluations;
         o.peak_requested_force = r.peak_requested_force;
         if (keep_traces) o.trace = std::move(r.trace);
+        if (memo != nullptr) memo->record(jobs[i], o);
       },
       options);
   return out;

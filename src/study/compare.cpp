@@ -220,7 +220,7 @@ CompareRun compare_run(const StudyPlan& plan, std::size_t job, SimulationResult*
 }  // namespace
 
 CompareResult run_compare(const ComparePlan& plan, const BatchOptions& options,
-                          bool keep_nominal_results) {
+                          bool keep_nominal_results, const CompareJournalHooks& journal) {
   CompareResult out;
   const std::size_t n_nominal = plan.entries.size();
   const std::size_t n_mc = plan.runs > 0 ? n_nominal * plan.runs : 0;
@@ -232,13 +232,16 @@ CompareResult run_compare(const ComparePlan& plan, const BatchOptions& options,
   out.ran = parallel_for(
       n_nominal + n_mc,
       [&](std::size_t i) {
+        CompareRun& run = i < n_nominal ? out.nominal[i] : out.montecarlo[i - n_nominal];
+        const bool trace = i < n_nominal && keep_nominal_results;
+        if (!trace && journal.find && journal.find(i, run)) return;
         if (i < n_nominal) {
-          out.nominal[i] = compare_run(plan.nominal[i], 0,
-                                       keep_nominal_results ? &out.nominal_results[i] : nullptr);
+          run = compare_run(plan.nominal[i], 0, trace ? &out.nominal_results[i] : nullptr);
         } else {
           const std::size_t j = i - n_nominal;
-          out.montecarlo[j] = compare_run(plan.montecarlo[j / plan.runs], j % plan.runs, nullptr);
+          run = compare_run(plan.montecarlo[j / plan.runs], j % plan.runs, nullptr);
         }
+        if (journal.record) journal.record(i, run);
       },
       options);
   return out;
@@ -387,7 +390,9 @@ nlohmann::json compare_json(const ComparePlan& plan, const CompareResult& result
         draws.emplace_back();
         study_job_overrides(plan.montecarlo[e], k, &draws.back());
       }
-      r["montecarlo"] = summarize(runs, draws, study_draw_keys(plan.montecarlo[e], 0));
+      // No summary of draws that never ran (an interrupted compare).
+      r["montecarlo"] = runs.empty() ? nlohmann::json(nullptr)
+                                     : summarize(runs, draws, study_draw_keys(plan.montecarlo[e], 0));
     }
     rows.push_back(r);
   }

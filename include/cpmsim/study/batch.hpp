@@ -23,6 +23,8 @@
 
 namespace cpmsim {
 
+class BatchMemo;  // below
+
 struct BatchOptions {
   unsigned threads = 0;   ///< worker threads; 0 = one per hardware thread
   bool progress = false;  ///< draw a progress bar with the time left on stderr, if a terminal
@@ -37,6 +39,10 @@ struct BatchOptions {
   /// (run_study): 1 one at a time (the scalar Simulator), 4 (AVX2) or 8 (AVX-512F); 0 the widest
   /// this machine runs. The results are the same bits whatever the width.
   int lanes = 1;
+  /// A memo of runs (journal.hpp's RunJournal, for tune and postures): run_batch takes a job's
+  /// outcome from it when it holds the job, and records there each job it runs. Not owned;
+  /// nullptr: none.
+  BatchMemo* memo = nullptr;
 };
 
 /// Number of threads options.threads resolves to (at least 1).
@@ -85,7 +91,19 @@ struct BatchOutcome {
   Trace trace;                        ///< empty unless keep_traces
 };
 
-/// Runs the jobs, each by simulate(job) (InputError is rethrown).
+/// Runs that finished before (a journal's): run_batch asks it before it runs a job, and tells it
+/// each job it ran, from the worker threads (record must be thread-safe).
+class BatchMemo {
+ public:
+  virtual ~BatchMemo() = default;
+  /// The outcome of a run of `job` finished before, into `outcome`; false when there is none.
+  virtual bool find(const BatchJob& job, BatchOutcome& outcome) const = 0;
+  /// A run of `job` that just finished.
+  virtual void record(const BatchJob& job, const BatchOutcome& outcome) = 0;
+};
+
+/// Runs the jobs, each by simulate(job) (InputError is rethrown); with options.memo, a job the
+/// memo holds is not run again (unless keep_traces: the memo keeps no trace).
 std::vector<BatchOutcome> run_batch(const std::vector<BatchJob>& jobs,
                                     const BatchOptions& options = {}, bool keep_traces = false);
 

@@ -16,6 +16,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -135,10 +136,20 @@ struct CompareResult {
   std::size_t ran = 0;  ///< jobs that ran (fewer after a cancellation)
 };
 
+/// A journal's hooks (the CLI's RunJournal, study/journal.hpp): `find(job, run)` gives a job's
+/// run finished before (false: none; a nominal job whose trace is kept runs again), `record(job,
+/// run)` is called with each job as it finishes, from the worker threads. Either may be empty.
+struct CompareJournalHooks {
+  std::function<bool(std::size_t, CompareRun&)> find;
+  std::function<void(std::size_t, const CompareRun&)> record;
+};
+
 /// Runs every job of both plans (parallel_for: threads, cancel, the overall progress bar, one
-/// job a step). Never throws for a failing run: it is the run's status.
+/// job a step), job i being nominal[i] for i < entries, else montecarlo[(i - entries) / runs]'s
+/// run (i - entries) % runs. Never throws for a failing run: it is the run's status.
 CompareResult run_compare(const ComparePlan& plan, const BatchOptions& options,
-                          bool keep_nominal_results = false);
+                          bool keep_nominal_results = false,
+                          const CompareJournalHooks& journal = {});
 
 /// The metrics of a compared run, in column order: position_rsme, velocity_rsme,
 /// max_position_error_after_settle, peak_force (the max over the actuators), rms_force (the
@@ -152,7 +163,8 @@ const std::vector<std::string>& compare_metric_names();
 /// JSON (schema cpmsim-compare/2): the scenario (as the first entry runs it), the laws, and
 /// `results`, one per entry: its label, type, friction_compensation, gains (kp, kd; lambda for
 /// adaptive and sliding_mode, whose kp is lambda kd), status and metrics on the scenario as written,
-/// and with runs `montecarlo` (summarize_runs of study.hpp): per metric n, mean, sd, p5, p50,
+/// and with runs `montecarlo` (null when none of the law's draws ran: an interrupted compare;
+/// else summarize_runs of study.hpp over those that ran): per metric n, mean, sd, p5, p50,
 /// p95, min, max over the runs that ended ok, the shares that stopped or were invalid, and
 /// "rank_correlation": each metric's with each drawn key over those runs (rank_correlation_table).
 nlohmann::json compare_json(const ComparePlan& plan, const CompareResult& result);
