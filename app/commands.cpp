@@ -1,5 +1,6 @@
 #include "commands.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -127,6 +128,50 @@ void add_warnings(std::vector<std::string>& all, const std::vector<std::string>&
 
 void print_warnings(const std::vector<std::string>& warnings) {
   for (const std::string& w : warnings) std::cerr << "cpmsim: warning: " << w << "\n";
+}
+
+std::filesystem::path command_journal(const std::vector<std::string>& outputs,
+                                      const std::string& resume, const std::string& command) {
+  namespace fs = std::filesystem;
+  fs::path journal;
+  std::vector<std::string> files;
+  for (const std::string& out : outputs) {
+    if (out.empty() || is_standard_output(out)) continue;
+    files.push_back(out);
+    if (journal.empty()) journal = study_journal_path(out);
+  }
+  std::error_code ec;
+  const bool exists = !journal.empty() && fs::exists(journal, ec);
+  if (!resume.empty()) {
+    if (journal.empty()) {
+      throw InputError(fmt::format("--resume {}: this {} writes no file (--json, --csv or --report), "
+                                   "so it has no journal to resume from",
+                                   resume, command),
+                       "--resume");
+    }
+    // The journal itself, or one of the outputs it stands beside.
+    const auto same = [&](const fs::path& p) {
+      std::error_code e;
+      if (fs::exists(resume, e) && fs::exists(p, e)) return fs::equivalent(resume, p, e);
+      return fs::weakly_canonical(fs::absolute(resume), e) == fs::weakly_canonical(fs::absolute(p), e);
+    };
+    if (!same(journal) && std::none_of(files.begin(), files.end(), same)) {
+      throw InputError(fmt::format("--resume {}: expected this {}'s journal, {} (or one of its "
+                                   "outputs, beside which it is kept)",
+                                   resume, command, journal.string()),
+                       "--resume");
+    }
+    if (!exists) {
+      fmt::print(stderr, "cpmsim: note: --resume {}: no journal {} yet; running the whole {}\n",
+                 resume, journal.string(), command);
+    }
+  } else if (exists) {
+    throw InputError(fmt::format(
+        "{}: the journal of an unfinished run of this {} is there (it keeps the runs that "
+        "finished before a kill): run with --resume {} to go on from it, or delete it",
+        journal.string(), command, journal.string()));
+  }
+  return journal;
 }
 
 Scenario load_scenario_with(const std::string& path, const std::vector<std::string>& set) {

@@ -3,6 +3,7 @@
 // cpmsim::InputError for bad input (exit 2, printed by main).
 
 #include <cstdio>
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
@@ -30,6 +31,15 @@ void print_warnings(const std::vector<std::string>& warnings);
 /// Reads the scenario file with the --set overrides (each "KEY=VALUE"), and prints the notes
 /// they raise on stderr ("cpmsim: note: ..."). Throws InputError.
 Scenario load_scenario_with(const std::string& path, const std::vector<std::string>& set);
+
+/// Where a command keeps its journal of runs (study/journal.hpp's RunJournal: tune, postures,
+/// compare): "<first output>.partial" beside the first of `outputs` written to a file; empty when
+/// none is. Checks `resume` (--resume; empty: not given): it must name that journal or one of
+/// the outputs, beside which it is kept; without --resume, a journal there is refused (its runs
+/// would be lost): run with --resume, or delete it. `command` names the command in messages.
+/// Throws InputError (exit 2).
+std::filesystem::path command_journal(const std::vector<std::string>& outputs,
+                                      const std::string& resume, const std::string& command);
 
 struct Table3Args {
   std::string json;

@@ -4,12 +4,16 @@
 #include <chrono>
 #include <csignal>
 #include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
 
 #include <fmt/format.h>
 
 #include "commands.hpp"
 #include "cpmsim/cpmsim.hpp"
 #include "cpmsim/study/compare.hpp"
+#include "cpmsim/study/journal.hpp"
 #include "study_commands.hpp"
 #include "provenance.hpp"
 
@@ -54,6 +58,45 @@ int run_compare(const CompareArgs& args) {
   for (const std::string& n : sc.notes) std::fprintf(stderr, "cpmsim: note: %s\n", n.c_str());
   for (const std::string& n : plan.notes) std::fprintf(stderr, "cpmsim: note: %s\n", n.c_str());
 
+  // The journal: each finished run by its job, read instead of simulated again by --resume
+  // after a kill. Its identity: every plan's (the version, the scenario's text, the fixed, the
+  // law's and the per-law overrides, the runs and the seed) and the ANFIS model's bytes.
+  Fingerprint f;
+  f.part(version());
+  f.part("compare");
+  for (const StudyPlan& p : plan.nominal) f.part(study_fingerprint(p));
+  for (const StudyPlan& p : plan.montecarlo) f.part(study_fingerprint(p));
+  for (const StudyPlan& p : plan.nominal) {
+    if (p.base.controller.type == ControllerType::anfis_pd) {
+      std::ifstream in(p.base.controller.anfis_model, std::ios::binary);
+      std::ostringstream bytes;
+      bytes << in.rdbuf();
+      f.part(bytes.str());
+    }
+  }
+  const std::filesystem::path journal_path =
+      command_journal({args.json, args.csv, args.report}, args.resume, "compare");
+  std::unique_ptr<RunJournal> journal;
+  if (!journal_path.empty()) {
+    journal = std::make_unique<RunJournal>("compare", f.hex(), sc.source, journal_path,
+                                           !args.resume.empty());
+  }
+  std::atomic<std::size_t> found{0};
+  CompareJournalHooks hooks;
+  if (journal) {
+    hooks.find = [&](std::size_t job, CompareRun& run) {
+      const std::string key = std::to_string(job);
+      const nlohmann::json* j = journal->find(key);
+      if (j == nullptr) return false;
+      run = compare_run_from_journal(*j, journal->where(key));
+      found.fetch_add(1);
+      return true;
+    };
+    hooks.record = [&](std::size_t job, const CompareRun& run) {
+      journal->record(std::to_string(job), compare_run_to_journal(run));
+    };
+  }
+
   BatchOptions batch;
   batch.threads = args.threads;
   batch.progress = true;
@@ -76,10 +119,16 @@ int run_compare(const CompareArgs& args) {
                                (i - n) % args.runs);
   };
   const auto t0 = std::chrono::steady_clock::now();
-  const CompareResult result = cpmsim::run_compare(plan, batch, !args.report.empty());
+  const CompareResult result = cpmsim::run_compare(plan, batch, !args.report.empty(), hooks);
   progress.finish();
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (journal) journal->sync();
+  if (found.load() > 0) {
+    fmt::print(stderr, "cpmsim: note: {} runs read from the journal {}\n", found.load(),
+               journal->path().string());
+  }
+  const bool complete = result.ran == jobs;
 
   fmt::print(summary(), "\n{:<22} {:>11} {:>11} | {:>8} {:>8} {:>6} {:>10} | {}\n", "controller",
              "pos RSME", "max|e|>set", "peak |F|", "RMS |F|", "sat %", "chatter", "status");
@@ -114,13 +163,23 @@ int run_compare(const CompareArgs& args) {
   }
   fmt::print(summary(), "(per actuator over the samples: N, m/s, W; W+ positive and W net work "
                         "over the run, J)\n");
-  const nlohmann::json j = compare_json(plan, result);
+  nlohmann::json j = compare_json(plan, result);
+  if (!complete) {
+    // A part: it says so, and how much of the whole it is.
+    j["complete"] = false;
+    j["jobs_finished"] = result.ran;
+    j["jobs_planned"] = jobs;
+  }
   if (args.runs > 0) {
     fmt::print(summary(), "\nover {} drawn robots (runs ended ok): max|e|>set p50, p95 [m]; pos RSME "
                           "p50; stopped, invalid\n",
                args.runs);
     for (const nlohmann::json& r : j["results"]) {
       const nlohmann::json& s = r["montecarlo"];
+      if (s.is_null()) {
+        fmt::print(summary(), "{:<22} not started (interrupted)\n", r["controller"].get<std::string>());
+        continue;
+      }
       const nlohmann::json& me = s["metrics"]["max_position_error_after_settle"];
       const nlohmann::json& pr = s["metrics"]["position_rsme"];
       if (me["n"].get<std::size_t>() == 0) {
@@ -133,7 +192,11 @@ int run_compare(const CompareArgs& args) {
                  100.0 * s["stopped"].get<double>(), 100.0 * s["invalid"].get<double>());
     }
   }
-  fmt::print(summary(), "\n{} runs in {:.2f} s\n", result.ran, seconds);
+  if (complete) {
+    fmt::print(summary(), "\n{} runs in {:.2f} s\n", result.ran, seconds);
+  } else {
+    fmt::print(summary(), "\n{} of {} runs in {:.2f} s (interrupted)\n", result.ran, jobs, seconds);
+  }
 
   std::vector<std::pair<std::filesystem::path, std::string>> files;
   if (!args.json.empty()) files.emplace_back(args.json, stamped(j).dump(2) + "\n");
@@ -142,7 +205,9 @@ int run_compare(const CompareArgs& args) {
     const Model model(sc.robot);
     ReportInput report;
     report.command = recorded_command();
-    report.title = fmt::format("cpmsim compare: {} laws on {}", plan.entries.size(), sc.source);
+    report.title = complete ? fmt::format("cpmsim compare: {} laws on {}", plan.entries.size(), sc.source)
+                            : fmt::format("cpmsim compare, interrupted: {} of {} runs of {} laws on {}",
+                                          result.ran, jobs, plan.entries.size(), sc.source);
     report.description = fmt::format("{}; +fc: with friction compensation", describe(sc.plant, sc.simulation.dt));
     report.model = &model;
     report.trajectory = sc.trajectory;
@@ -198,10 +263,17 @@ int run_compare(const CompareArgs& args) {
     files.emplace_back(args.report, render_report(report, assets));
   }
   write_files_atomic(files);
-  if (result.ran < jobs) {
-    std::fprintf(stderr, "cpmsim: compare cancelled; the runs finished are written\n");
+  if (!complete) {
+    fmt::print(stderr, "cpmsim: compare cancelled after {} of {} runs; the runs finished are "
+                       "written{}\n",
+               result.ran, jobs,
+               journal ? fmt::format("; the journal {} keeps them: the same command with --resume "
+                                     "{} goes on from them",
+                                     journal->path().string(), journal->path().string())
+                       : std::string());
     return g_compare_signal == SIGTERM ? kTerminated : kCancelled;
   }
+  if (journal) journal->remove();  // the outputs hold every run now
   return kOk;
 }
 

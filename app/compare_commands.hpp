@@ -22,6 +22,7 @@ struct CompareArgs {
   std::string report;
   std::string report_assets;
   std::string anfis_model;  // --anfis-model: the model file of anfis_pd (else the scenario's)
+  std::string resume;       // the journal of an interrupted run (or its first output)
 };
 int run_compare(const CompareArgs& args);
 

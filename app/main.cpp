@@ -337,6 +337,9 @@ int main(int argc, char** argv) {
   tune->add_option("--report-assets", tu.report_assets,
                    "Folder of the report's npm libraries (default: $CPMSIM_REPORT_ASSETS, else the "
                    "installed copy, else web/node_modules of the source tree)");
+  tune->add_option("--resume", tu.resume,
+                   "The journal OUT.partial of an interrupted tune (or OUT, the first output it is "
+                   "kept beside): its runs are read, not simulated again");
 
   FeasibilityArgs fe;
   CLI::App* feasibility = app.add_subcommand(
@@ -458,6 +461,9 @@ int main(int argc, char** argv) {
   postures->add_option("--report-assets", po.report_assets,
                        "Folder of the report's npm libraries (default: $CPMSIM_REPORT_ASSETS, else "
                        "the installed copy, else web/node_modules of the source tree)");
+  postures->add_option("--resume", po.resume,
+                       "The journal OUT.partial of an interrupted run (or OUT, the first output it "
+                       "is kept beside): its runs are read, not simulated again");
 
   KeysArgs ke;
   CLI::App* keys = app.add_subcommand(
@@ -700,6 +706,9 @@ int main(int argc, char** argv) {
                       "Write an HTML report of the laws' runs on the scenario to FILE.html");
   compare->add_option("--report-assets", cmp.report_assets,
                       "Folder of the report's npm libraries (default: see simulate --help)");
+  compare->add_option("--resume", cmp.resume,
+                      "The journal OUT.partial of an interrupted compare (or OUT, the first output "
+                      "it is kept beside): its runs are read, not simulated again");
   compare->add_option("--set", cmp.set,
                       "Override a scenario key for every law, KEY=VALUE, or for one law only, "
                       "LAW:KEY=VALUE (computed_torque:controller.kp=40000; LAW+fc: that entry "

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <csignal>
 #include <filesystem>
+#include <memory>
+#include <optional>
 #include <vector>
 
 #include <fmt/format.h>
@@ -101,6 +103,42 @@ void write_json(const std::string& path, const nlohmann::json& j) {
   if (!path.empty()) write_file_atomic(path, stamped(j).dump(2) + "\n");
 }
 
+// A number of the fingerprint by its exact bits, or "unset".
+std::string exact(const std::optional<double>& v) { return v ? journal_number(*v) : std::string("unset"); }
+
+// The journal of runs of tune or postures (with its memo for the batches), when the command
+// writes a file; a bad option that ends the command before any run leaves no new journal.
+struct CommandJournal {
+  std::unique_ptr<RunJournal> journal;
+  std::unique_ptr<RunJournalMemo> memo;
+  bool resumed = false;  // opened with --resume: kept whatever happens
+
+  CommandJournal(const std::string& command, const Fingerprint& f, const Scenario& sc,
+                 const std::vector<std::string>& outputs, const std::string& resume) {
+    const std::filesystem::path path = command_journal(outputs, resume, command);
+    if (path.empty()) return;
+    resumed = !resume.empty();
+    journal = std::make_unique<RunJournal>(command, f.hex(), sc.source, path, resumed);
+    memo = std::make_unique<RunJournalMemo>(*journal);
+  }
+  BatchMemo* batch_memo() { return memo.get(); }
+  // A note on stderr: how many runs the journal gave.
+  void note() const {
+    if (memo && memo->found() > 0) {
+      fmt::print(stderr, "cpmsim: note: {} runs read from the journal {}\n", memo->found(),
+                 journal->path().string());
+    }
+  }
+  // Once the outputs are written whole.
+  void remove() {
+    if (journal) journal->remove();
+  }
+  // A command ended by bad input before any run: a journal it made holds nothing.
+  void drop_if_new() {
+    if (journal && !resumed) journal->remove();
+  }
+};
+
 }  // namespace
 
 int run_tune(const TuneArgs& args) {
@@ -134,6 +172,22 @@ int run_tune(const TuneArgs& args) {
   opt.margins.gain = args.min_gain_margin;
   opt.margins.delay_periods = args.min_delay_margin;
   opt.batch = interruptible(args.threads);
+  // The journal: every run of the searches, so that --resume after a kill reads them instead of
+  // simulating them again (the searches are deterministic: the same runs in the same order).
+  Fingerprint f;
+  f.part(version());
+  f.part("tune");
+  f.part(sc.source);
+  f.part(scenario_to_toml(sc));
+  for (const ControllerType t : types) f.part(std::string("--controller ") + controller_name(t));
+  f.part("--objective " + args.objective);
+  f.part("--spec " + exact(opt.spec));
+  f.part("--tolerance " + exact(opt.rel_tol));
+  f.part(opt.round_gains ? "rounded" : "--no-round");
+  f.part("--min-gain-margin " + exact(opt.margins.gain));
+  f.part("--min-delay-margin " + exact(opt.margins.delay_periods));
+  CommandJournal journal("tune", f, sc, {args.json, args.report}, args.resume);
+  opt.batch.memo = journal.batch_memo();
 
   const auto start = std::chrono::steady_clock::now();
   std::vector<TuneResult> results;
@@ -148,7 +202,13 @@ int run_tune(const TuneArgs& args) {
   for (std::size_t i = 0; i < types.size(); ++i) {
     const ControllerType t = types[i];
     progress.set_label(fmt::format("tune {}/{}: {}", i + 1, types.size(), controller_name(t)));
-    TuneResult r = tune(sc, t, objective, opt);
+    TuneResult r;
+    try {
+      r = tune(sc, t, objective, opt);
+    } catch (const InputError&) {
+      journal.drop_if_new();  // a bad option (--spec, --tolerance, a margin): no run was made
+      throw;
+    }
     progress.set_total(progress.done() + (types.size() - i - 1) * (progress.done() / (i + 1)));
     if (r.cancelled) {
       // Ctrl-C: the rows finished before it are kept (printed and written).
@@ -159,6 +219,7 @@ int run_tune(const TuneArgs& args) {
   }
   progress.finish();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  journal.note();
 
   fmt::print(summary(),
              "{}: tuning ({} objective), max_force {} N, settle_time {} s\n\n", sc.source,
@@ -211,10 +272,20 @@ int run_tune(const TuneArgs& args) {
                       {"warnings", warnings}};
   add_plant_if_not_default(j, sc.plant);
   if (cancelled) {
+    // What finished: the controllers whose search ended; the journal keeps the runs of the
+    // search that was cut.
     j["cancelled"] = true;
+    j["complete"] = false;
+    j["jobs_finished"] = results.size();
+    j["jobs_planned"] = types.size();
     write_json(args.json, j);
     std::fprintf(stderr, "cpmsim: tune cancelled after %zu of %zu controllers (their rows are "
-                 "kept)\n", results.size(), types.size());
+                 "kept)%s\n", results.size(), types.size(),
+                 journal.journal ? fmt::format("; the journal {} keeps the runs made: the same "
+                                               "command with --resume {} goes on from them",
+                                               journal.journal->path().string(),
+                                               journal.journal->path().string()).c_str()
+                                 : "");
     return cancelled_code();
   }
   write_json(args.json, j);
@@ -228,6 +299,7 @@ int run_tune(const TuneArgs& args) {
   write_study_report(args.report, assets, sc,
                      fmt::format("cpmsim tune: the gains found ({} objective)", args.objective),
                      chosen);
+  journal.remove();  // the outputs hold every search now
   return all_ok ? 0 : kNoSolution;
 }
 
@@ -709,13 +781,49 @@ int run_postures(const PosturesArgs& args) {
   }
   if (args.tune) tune_opt = TuneOptions{};
   BatchOptions batch = interruptible(args.threads);
+  // The journal: every run (the 8 postures', and with --tune their searches'), read instead of
+  // simulated again by --resume after a kill.
+  Fingerprint f;
+  f.part(version());
+  f.part("postures");
+  f.part(sc.source);
+  f.part(scenario_to_toml(sc));
+  f.part(args.tune ? "--tune" : "the scenario's gains");
+  CommandJournal journal("postures", f, sc, {args.json, args.report}, args.resume);
+  batch.memo = journal.batch_memo();
   Progress progress(stderr);  // one bar for the command; study_postures sets its total
   progress.begin(8, "postures");
   batch.overall = &progress;
   const PostureStudy st = study_postures(sc, tune_opt, batch);
   progress.finish();
+  journal.note();
   if (st.cancelled) {
-    std::fprintf(stderr, "cpmsim: postures cancelled\n");
+    // The postures whose run finished, and no verdict: the best of a part is no answer.
+    std::size_t finished = 0;
+    nlohmann::json rows = nlohmann::json::array();
+    for (const PostureResult& r : st.rows) {
+      if (!r.outcome.ran) continue;
+      ++finished;
+      rows.push_back(posture_row(r, sc.simulation));
+    }
+    nlohmann::json j;
+    j["schema"] = json_schema::postures;
+    j["scenario"] = scenario_to_json(sc);
+    j["results"] = rows;
+    j["complete"] = false;
+    j["jobs_finished"] = finished;
+    j["jobs_planned"] = st.rows.size();
+    j["best"] = nullptr;
+    add_plant_if_not_default(j, sc.plant);
+    write_json(args.json, j);
+    fmt::print(stderr, "cpmsim: postures cancelled after {} of {} postures' runs{}\n", finished,
+               st.rows.size(),
+               journal.journal ? fmt::format(" (their rows are written); the journal {} keeps the "
+                                             "runs made: the same command with --resume {} goes "
+                                             "on from them",
+                                             journal.journal->path().string(),
+                                             journal.journal->path().string())
+                               : std::string());
     return cancelled_code();
   }
   fmt::print(summary(), "{}: {} controller on the 8 postures, {} gains\n\n", sc.source,
@@ -790,6 +898,7 @@ int run_postures(const PosturesArgs& args) {
                      fmt::format("cpmsim postures: the {} controller on the 8 postures",
                                  controller_name(sc.controller.type)),
                      chosen);
+  journal.remove();  // the outputs hold every posture now
   return st.best >= 0 ? 0 : kNoSolution;
 }
 

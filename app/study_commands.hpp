@@ -32,6 +32,7 @@ struct TuneArgs {
   std::string link2;
   std::string report;         // HTML report of the tuned runs, side by side
   std::string report_assets;  // folder of the report's npm libraries (see report.hpp)
+  std::string resume;         // the journal of an interrupted run (or its first output)
 };
 int run_tune(const TuneArgs& args);
 
@@ -132,6 +133,7 @@ struct PosturesArgs {
   std::string link2;
   std::string report;         // HTML report of the 8 postures' runs, side by side
   std::string report_assets;  // folder of the report's npm libraries (see report.hpp)
+  std::string resume;         // the journal of an interrupted run (or its first output)
 };
 int run_postures(const PosturesArgs& args);
 

@@ -178,6 +178,19 @@ if(TARGET cpmsim_cli)
                    ${PROJECT_SOURCE_DIR})
   cpmsim_test_kind(cli design_journal_cli)
   set_tests_properties(design_journal_cli PROPERTIES TIMEOUT 300 COST 10)
+  # Crash-safe tune and postures, and compare: SIGKILL at several moments then --resume gives the
+  # uninterrupted run's bytes; SIGTERM exits 143 writing a part marked so; other runs' journals
+  # refused.
+  add_test(NAME tune_journal_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/tune_journal_cli_test.sh $<TARGET_FILE:cpmsim_cli>
+                   ${PROJECT_SOURCE_DIR})
+  cpmsim_test_kind(cli tune_journal_cli)
+  set_tests_properties(tune_journal_cli PROPERTIES TIMEOUT 300 COST 12)
+  add_test(NAME compare_journal_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/compare_journal_cli_test.sh $<TARGET_FILE:cpmsim_cli>
+                   ${PROJECT_SOURCE_DIR})
+  cpmsim_test_kind(cli compare_journal_cli)
+  set_tests_properties(compare_journal_cli PROPERTIES TIMEOUT 300 COST 8)
   add_test(NAME progress_cli
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/progress_cli_test.sh $<TARGET_FILE:cpmsim_cli>
                    ${PROJECT_SOURCE_DIR})

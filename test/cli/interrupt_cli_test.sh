@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Ctrl-C (SIGINT) in the middle of every study command: exit 130, the message on stderr, and what
-# finished written, complete and readable (a study's finished rows), or nothing at all (postures,
-# whose eight rows come together). sweep's own interruption and --resume are sweep_cli's.
+# finished written, complete and readable (a study's finished rows, marked as a part), or
+# nothing at all (size). sweep's own interruption and --resume are sweep_cli's; the journals'
+# resumes are journal_cli's, tune_journal_cli's and compare_journal_cli's.
 # Run by ctest as: bash interrupt_cli_test.sh <cpmsim binary> <repo root>
 set -u
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
@@ -51,8 +52,9 @@ interrupt tune tune "$SCN/paper_circle.toml" --controller all --objective rsme -
 result "tune: exit 130, the controllers tuned so far in the JSON, marked cancelled" $?
 
 interrupt post postures "$SCN/paper_circle.toml" --tune --threads 1 --json "$TMP/post.json"
-[ $RC -eq 130 ] && has "$ERR" "postures cancelled" && [ ! -e "$TMP/post.json" ]
-result "postures: exit 130 and no half-written JSON" $?
+[ $RC -eq 130 ] && has "$ERR" "postures cancelled" && [ -f "$TMP/post.json.partial" ] &&
+  json "$TMP/post.json" "d['complete'] is False and d['jobs_planned'] == 8 and d['jobs_finished'] == len(d['results']) < 8 and d['best'] is None"
+result "postures: exit 130, a whole JSON of the postures' runs finished (none before the 8 searches end), marked as a part, the journal kept" $?
 
 interrupt size size "$MC" --set controller.type=pd_feedforward --runs 20 --threads 1 \
   --json "$TMP/size.json"

@@ -3,7 +3,8 @@
 # their output (OUT.partial). Killed with SIGKILL at several moments, the same command with
 # --resume completes to the bytes of an uninterrupted run; SIGTERM writes the finished rows,
 # keeps the journal and exits 143; a journal of another study is refused (exit 2), and so is a
-# new run over a journal left behind; a study that completes removes its journal.
+# new run over a journal left behind; a study that completes removes its journal. compare, tune
+# and postures: run_journal_cli_test.sh.
 # Usage: bash journal_cli_test.sh <path-to-cpmsim> <repo-root>
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 cli_test_setup journal_cli "$@"
@@ -100,17 +101,5 @@ result "montecarlo: SIGKILL with 4 runs in the journal, then --resume: the refer
 run "${mc[@]}" --seed 4 --resume m.json --json m.json
 rc_is 2
 result "montecarlo: resuming a file of another seed is refused (exit 2)" $?
-
-# SIGTERM stops the other studies as Ctrl-C does, exit 143: compare writes the laws' finished runs.
-# compare has no journal to watch for progress: the wait is long enough for runs to finish, 10
-# times longer under the sanitizers (10-15 times slower), where 1 s finished none.
-"$BIN" compare "$SCN/compare_montecarlo.toml" --runs 200 --csv c.csv >/dev/null 2>"$ERR" &
-pid=$!
-if [ "$INSTRUMENTED" = 1 ]; then sleep 10; else sleep 1; fi
-kill -TERM "$pid"
-wait "$pid"
-rc=$?
-[ "$rc" -eq 143 ] && [ -f c.csv ] && [ "$(lines c.csv)" -gt 1 ]
-result "compare: SIGTERM exits 143 (got $rc) with the finished runs written" $?
 
 cli_test_finish
