@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
-# sweep and montecarlo over MPI ranks: `mpirun -np 2` writes the same bytes as one process. Added
+# sweep and montecarlo over MPI ranks: `mpirun -np 2` writes the same bytes as one process, and
+# rank 0 journals the rows it gathers: after SIGKILL of one rank, the same command with --resume
+# (with or without mpirun) writes the bytes of the uninterrupted run. Added
 # by ctest only to a build with MPI (CPMSIM_WITH_MPI), whose configure found mpirun, so that the
 # test runs wherever the feature exists and never passes without running. Run by ctest as:
 #   bash mpi_cli_test.sh <cpmsim binary> <repo root> <mpirun>
@@ -35,5 +37,46 @@ result "montecarlo on one process (exit $RC)" $RC
 rc=$?
 [ $rc -eq 0 ] && cmp -s "$TMP/mpimc.json" "$TMP/mc1.json"
 result "mpirun -np 2 montecarlo: the same bytes as one process (exit $rc)" $?
+
+# One rank killed (SIGKILL, as a node's loss or an OOM kill does) once rank 0's journal holds a
+# few rows: mpirun ends the job; --resume completes it, on one process or on two ranks again.
+# rank_pid RANK: the process of that rank among mpirun's children (its environment says its rank).
+rank_pid() {
+  local p
+  for p in $(pgrep -P "$mpirun_pid"); do
+    if tr '\0' '\n' <"/proc/$p/environ" 2>/dev/null | grep -qx "OMPI_COMM_WORLD_RANK=$1"; then
+      echo "$p"
+      return 0
+    fi
+  done
+  return 1
+}
+for resume in one mpi; do
+  rm -f "$TMP/k.csv" "$TMP/k.json" "$TMP/k.csv.partial"
+  "${MPIRUN[@]}" "$BIN" "${SW[@]}" --csv "$TMP/k.csv" --json "$TMP/k.json" >/dev/null 2>&1 &
+  mpirun_pid=$!
+  victim=""
+  for _ in $(seq 1 2000); do
+    victim=$(rank_pid 1) && break
+    sleep 0.005
+  done
+  # Rank 0's journal: two lines of head, then a row a job.
+  [ -n "$victim" ] && kill_after KILL "$victim" "$TMP/k.csv.partial" 4 2
+  killed=$?
+  wait "$mpirun_pid" 2>/dev/null
+  rc=$?
+  kept=0
+  [ -f "$TMP/k.csv.partial" ] && kept=$(journal_rows "$TMP/k.csv.partial" 2)
+  if [ "$resume" = one ]; then
+    run "${SW[@]}" --threads 1 --resume "$TMP/k.csv" --csv "$TMP/k.csv" --json "$TMP/k.json"
+    rcr=$RC
+  else
+    "${MPIRUN[@]}" "$BIN" "${SW[@]}" --resume "$TMP/k.csv" --csv "$TMP/k.csv" --json "$TMP/k.json" >"$OUT" 2>"$ERR"
+    rcr=$?
+  fi
+  [ -n "$victim" ] && [ $killed -eq 0 ] && [ $rc -ne 0 ] && [ "$kept" -ge 4 ] && [ $rcr -eq 0 ] &&
+    cmp -s "$TMP/k.csv" "$TMP/one.csv" && cmp -s "$TMP/k.json" "$TMP/one.json" && absent "$TMP/k.csv.partial"
+  result "mpirun -np 2 sweep, rank 1 killed (SIGKILL) with $kept rows in rank 0's journal (mpirun exit $rc), then --resume on $resume: the bytes of one process (exit $rcr)" $?
+done
 
 cli_test_finish
