@@ -34,6 +34,7 @@ set(CPMSIM_TESTS
   study/feasibility_test
   study/workspace_test
   study/design_journal_test
+  study/run_journal_test
   study/retime_test
   study/size_test
   study/health_test
