@@ -193,6 +193,16 @@ StudyRun run_study_command(const SweepArgs& args, std::vector<StudyDimension> di
   return s;
 }
 
+// A cancelled study's JSON says it is a part: how many of its jobs finished, of how many.
+void mark_part(nlohmann::json& j, const StudyRun& s) {
+  if (!s.cancelled) return;
+  std::size_t done = 0;
+  for (const StudyOutcome& o : s.outcomes) done += o.ran ? 1 : 0;
+  j["complete"] = false;
+  j["jobs_finished"] = done;
+  j["jobs_planned"] = s.outcomes.size();
+}
+
 void print_counts(const StudyRun& s) {
   std::size_t ok = 0, stopped = 0, invalid = 0, done = 0;
   for (const StudyOutcome& o : s.outcomes) {
@@ -256,7 +266,9 @@ int run_sweep(const SweepArgs& args) {
   std::vector<std::pair<std::filesystem::path, std::string>> files;
   if (!args.csv.empty()) files.emplace_back(args.csv, study_csv(s.plan, s.outcomes));
   if (!args.json.empty()) {
-    files.emplace_back(args.json, stamped(study_json(s.plan, s.outcomes, json_schema::sweep)).dump(2) + "\n");
+    nlohmann::json j = study_json(s.plan, s.outcomes, json_schema::sweep);
+    mark_part(j, s);
+    files.emplace_back(args.json, stamped(j).dump(2) + "\n");
   }
   write_files_atomic(files);
   if (s.cancelled) {
@@ -286,6 +298,7 @@ int run_montecarlo(const SweepArgs& args) {
   }
   nlohmann::json j = study_json(s.plan, s.outcomes, json_schema::montecarlo);
   j["summary"] = summarize_study_rows(j["results"], spec);
+  mark_part(j, s);
   const nlohmann::json& sum = j["summary"];
   fmt::print(summary(), "\n{:<32} {:>5} {:>12} {:>12} {:>12} {:>12} {:>12}\n", "metric (runs ended ok)",
              "n", "mean", "sd", "p5", "p50", "p95");
@@ -356,8 +369,12 @@ int run_montecarlo(const SweepArgs& args) {
     const Model model(sc.robot);
     ReportInput report;
     report.command = recorded_command();
-    report.title = fmt::format("cpmsim montecarlo: {} runs of {}, the worst {}", s.plan.runs,
-                               sc.source, order.size());
+    std::size_t ran = 0;
+    for (const StudyOutcome& o : s.outcomes) ran += o.ran ? 1 : 0;
+    report.title = s.cancelled ? fmt::format("cpmsim montecarlo, interrupted: {} of {} runs of {}, the worst {}",
+                                             ran, s.plan.runs, sc.source, order.size())
+                               : fmt::format("cpmsim montecarlo: {} runs of {}, the worst {}", s.plan.runs,
+                                             sc.source, order.size());
     report.model = &model;
     report.trajectory = sc.trajectory;
     report.options = sc.simulation;

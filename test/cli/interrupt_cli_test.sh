@@ -34,14 +34,15 @@ MC="$SCN/montecarlo_payload.toml"
 interrupt mc montecarlo "$MC" --runs 300 --threads 1 --csv "$TMP/mc.csv" --json "$TMP/mc.json"
 n=$(rows "$TMP/mc.csv" 2>/dev/null || echo 0)
 [ $RC -eq 130 ] && has "$ERR" "montecarlo cancelled" && [ "$n" -gt 0 ] && [ "$n" -lt 300 ] &&
-  json "$TMP/mc.json" "len(d['results']) == $n" && has "$TMP/mc.out" "of 300 run in"
-result "montecarlo: exit 130, its $n finished rows in the CSV and the JSON, the rate over those" $?
+  json "$TMP/mc.json" "len(d['results']) == $n and d['complete'] is False and d['jobs_finished'] == $n and d['jobs_planned'] == 300" &&
+  has "$TMP/mc.out" "of 300 run in"
+result "montecarlo: exit 130, its $n finished rows in the CSV and the JSON (marked as a part of 300), the rate over those" $?
 
 interrupt cmp compare "$MC" --controllers pd_gravity,computed_torque --runs 150 --threads 1 \
   --csv "$TMP/cmp.csv" --json "$TMP/cmp.json"
 n=$(rows "$TMP/cmp.csv" 2>/dev/null || echo 0)
 [ $RC -eq 130 ] && has "$ERR" "compare cancelled" && [ "$n" -gt 0 ] && [ -s "$TMP/cmp.json" ] &&
-  json "$TMP/cmp.json" "d['schema'] == 'cpmsim-compare/2'"
+  json "$TMP/cmp.json" "d['schema'] == 'cpmsim-compare/2' and d['complete'] is False and d['jobs_finished'] == $n and d['jobs_planned'] == 604"
 result "compare: exit 130, the $n runs finished in the CSV and a whole JSON" $?
 
 # The rsme objective (NLopt COBYLA): about 3 s of work on a fast machine, where the paper's
