@@ -133,9 +133,9 @@ struct CommandJournal {
   void remove() {
     if (journal) journal->remove();
   }
-  // A command ended by bad input before any run: a journal it made holds nothing.
-  void drop_if_new() {
-    if (journal && !resumed) journal->remove();
+  // A command ended by bad input: a journal it made that holds no run goes.
+  void drop_if_empty() {
+    if (journal && !resumed && journal->recorded() == 0) journal->remove();
   }
 };
 
@@ -206,7 +206,7 @@ int run_tune(const TuneArgs& args) {
     try {
       r = tune(sc, t, objective, opt);
     } catch (const InputError&) {
-      journal.drop_if_new();  // a bad option (--spec, --tolerance, a margin): no run was made
+      journal.drop_if_empty();  // a bad option (--spec, --tolerance, a margin) stops before any run
       throw;
     }
     progress.set_total(progress.done() + (types.size() - i - 1) * (progress.done() / (i + 1)));
@@ -794,7 +794,13 @@ int run_postures(const PosturesArgs& args) {
   Progress progress(stderr);  // one bar for the command; study_postures sets its total
   progress.begin(8, "postures");
   batch.overall = &progress;
-  const PostureStudy st = study_postures(sc, tune_opt, batch);
+  PostureStudy st;
+  try {
+    st = study_postures(sc, tune_opt, batch);
+  } catch (const InputError&) {
+    journal.drop_if_empty();
+    throw;
+  }
   progress.finish();
   journal.note();
   if (st.cancelled) {

@@ -410,6 +410,7 @@ std::string RunJournal::where(const std::string& key) const {
 
 void RunJournal::record(const std::string& key, const nlohmann::json& run) {
   file_->append(key + "\t" + run.dump() + "\n");
+  recorded_.fetch_add(1);
 }
 
 nlohmann::json batch_outcome_to_journal(const BatchOutcome& o) {

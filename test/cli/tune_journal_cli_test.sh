@@ -74,6 +74,11 @@ run "${tune[@]}" --threads 2 --resume out.json.partial --json out.json
 { rc_is 0 || rc_is 4; } && same_tune out.json ref.json && absent out.json.partial
 result "tune: --resume of the journal itself, its last line cut: the reference's bytes" $?
 
+# A bad option ends the command before any run: no journal is left to block the next one.
+run "${tune[@]}" --threads 2 --tolerance 2 --json bad.json
+rc_is 2 && has "$ERR" "--tolerance" && absent bad.json.partial && absent bad.json
+result "tune: a bad --tolerance exits 2 and leaves no journal" $?
+
 # postures: the 8 postures' runs (about 1 s on 2 threads).
 postures=(postures "$SCN/paper_circle.toml")
 [ "$INSTRUMENTED" = 1 ] && postures=(postures "$SCN/paper_circle.toml" --set trajectory.duration=1)

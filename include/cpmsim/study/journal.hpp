@@ -177,6 +177,8 @@ class RunJournal {
   void record(const std::string& key, const nlohmann::json& run);
   /// Runs read from the file when it was opened.
   std::size_t resumed() const { return memo_.size(); }
+  /// Runs recorded since.
+  std::size_t recorded() const { return recorded_.load(); }
   /// "<file>:<line>" of the run recorded under `key` (for a message about it).
   std::string where(const std::string& key) const;
   /// fsync now.
@@ -190,6 +192,7 @@ class RunJournal {
 
   std::string first_line_;
   std::map<std::string, std::pair<nlohmann::json, std::size_t>> memo_;  // the run and its line
+  std::atomic<std::size_t> recorded_{0};
   std::unique_ptr<JournalFile> file_;
 };
 
