@@ -51,32 +51,33 @@ rank_pid() {
   done
   return 1
 }
-for resume in one mpi; do
-  rm -f "$TMP/k.csv" "$TMP/k.json" "$TMP/k.csv.partial"
-  "${MPIRUN[@]}" "$BIN" "${SW[@]}" --csv "$TMP/k.csv" --json "$TMP/k.json" >/dev/null 2>&1 &
-  mpirun_pid=$!
-  victim=""
-  for _ in $(seq 1 2000); do
-    victim=$(rank_pid 1) && break
-    sleep 0.005
-  done
-  # Rank 0's journal: two lines of head, then a row a job.
-  [ -n "$victim" ] && kill_after KILL "$victim" "$TMP/k.csv.partial" 4 2
-  killed=$?
-  wait "$mpirun_pid" 2>/dev/null
-  rc=$?
-  kept=0
-  [ -f "$TMP/k.csv.partial" ] && kept=$(journal_rows "$TMP/k.csv.partial" 2)
-  if [ "$resume" = one ]; then
-    run "${SW[@]}" --threads 1 --resume "$TMP/k.csv" --csv "$TMP/k.csv" --json "$TMP/k.json"
-    rcr=$RC
-  else
-    "${MPIRUN[@]}" "$BIN" "${SW[@]}" --resume "$TMP/k.csv" --csv "$TMP/k.csv" --json "$TMP/k.json" >"$OUT" 2>"$ERR"
-    rcr=$?
-  fi
-  [ -n "$victim" ] && [ $killed -eq 0 ] && [ $rc -ne 0 ] && [ "$kept" -ge 4 ] && [ $rcr -eq 0 ] &&
-    cmp -s "$TMP/k.csv" "$TMP/one.csv" && cmp -s "$TMP/k.json" "$TMP/one.json" && absent "$TMP/k.csv.partial"
-  result "mpirun -np 2 sweep, rank 1 killed (SIGKILL) with $kept rows in rank 0's journal (mpirun exit $rc), then --resume on $resume: the bytes of one process (exit $rcr)" $?
+rm -f "$TMP/k.csv" "$TMP/k.json" "$TMP/k.csv.partial"
+"${MPIRUN[@]}" "$BIN" "${SW[@]}" --csv "$TMP/k.csv" --json "$TMP/k.json" >/dev/null 2>&1 &
+mpirun_pid=$!
+victim=""
+for _ in $(seq 1 2000); do
+  victim=$(rank_pid 1) && break
+  sleep 0.005
 done
+# Rank 0's journal: two lines of head, then a row a job.
+[ -n "$victim" ] && kill_after KILL "$victim" "$TMP/k.csv.partial" 4 2
+killed=$?
+wait "$mpirun_pid" 2>/dev/null
+rc=$?
+kept=0
+[ -f "$TMP/k.csv.partial" ] && kept=$(journal_rows "$TMP/k.csv.partial" 2)
+[ -n "$victim" ] && [ $killed -eq 0 ] && [ $rc -ne 0 ] && [ "$kept" -ge 4 ]
+result "mpirun -np 2 sweep, rank 1 killed (SIGKILL): mpirun ends (exit $rc), rank 0's journal keeps $kept rows" $?
+# The journal names no output: a copy of it beside other outputs resumes as well, once on one
+# process and once on two ranks.
+cp "$TMP/k.csv.partial" "$TMP/m.csv.partial" 2>/dev/null
+run "${SW[@]}" --threads 1 --resume "$TMP/k.csv" --csv "$TMP/k.csv" --json "$TMP/k.json"
+rc_is 0 && cmp -s "$TMP/k.csv" "$TMP/one.csv" && cmp -s "$TMP/k.json" "$TMP/one.json" && absent "$TMP/k.csv.partial"
+result "then --resume on one process: the bytes of one process (exit $RC)" $?
+"${MPIRUN[@]}" "$BIN" "${SW[@]}" --resume "$TMP/m.csv" --csv "$TMP/m.csv" --json "$TMP/m.json" >"$OUT" 2>"$ERR"
+rc=$?
+[ $rc -eq 0 ] && cmp -s "$TMP/m.csv" "$TMP/one.csv" && cmp -s "$TMP/m.json" "$TMP/one.json" && absent "$TMP/m.csv.partial" &&
+  grep -q "resumed from" "$OUT"
+result "then --resume under mpirun -np 2: the bytes of one process (exit $rc)" $?
 
 cli_test_finish
