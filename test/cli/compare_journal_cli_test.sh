@@ -69,6 +69,11 @@ for i in "${!other[@]}"; do [ "${other[$i]}" = --seed ] && other[$((i + 1))]=6; 
 run "${other[@]}" --threads 2 --resume out.json --json out.json --csv out.csv
 rc_is 2 && has "$ERR" "a journal of another run" && cmp -s out.json.partial kept.partial
 result "compare: a journal of another run (--seed) is refused (exit 2) and left as it was" $?
+# A journal another version of cpmsim wrote (its first line names the version) is refused too.
+sed '1s/(cpmsim [^,]*,/(cpmsim 0.0.1,/' kept.partial >old.json.partial
+run "${cmp_args[@]}" --threads 2 --resume old.json.partial --json old.json
+rc_is 2 && has "$ERR" "a journal of another run" && has "$ERR" "cpmsim 0.0.1" && absent old.json
+result "compare: a journal of another cpmsim version is refused (exit 2)" $?
 # --resume naming the CSV (an output the journal is kept beside) goes on from it too.
 run "${cmp_args[@]}" --threads 2 --resume out.csv --json out.json --csv out.csv
 rc_is 0 && cmp -s out.json ref.json && cmp -s out.csv ref.csv && absent out.json.partial
