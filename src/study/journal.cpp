@@ -232,9 +232,9 @@ static_assert(sizeof(Metrics) == 9 * sizeof(double) + 3 * sizeof(std::size_t) + 
               "Metrics changed: update metrics_to_journal and metrics_from_journal");
 
 // A record's fields, read with the record's place in messages.
-class Reader {
+class RunRecordReader {
  public:
-  Reader(const nlohmann::json& run, const std::string& where) : run_(run), where_(where) {
+  RunRecordReader(const nlohmann::json& run, const std::string& where) : run_(run), where_(where) {
     if (!run_.is_object()) fail("the run is not a JSON object");
   }
   [[noreturn]] void fail(const std::string& why) const {
@@ -301,7 +301,7 @@ nlohmann::json metrics_to_journal(const Metrics& m) {
           {"periods", m.periods}};
 }
 
-Metrics metrics_from_journal(const Reader& r) {
+Metrics metrics_from_journal(const RunRecordReader& r) {
   Metrics out;
   const std::vector<double> v = r.numbers("metric_values", 9);
   std::size_t i = 0;
@@ -430,7 +430,7 @@ nlohmann::json batch_outcome_to_journal(const BatchOutcome& o) {
 }
 
 BatchOutcome batch_outcome_from_journal(const nlohmann::json& run, const std::string& where) {
-  const Reader r(run, where);
+  const RunRecordReader r(run, where);
   BatchOutcome o;
   o.ran = true;
   o.metrics = metrics_from_journal(r);
@@ -467,7 +467,7 @@ nlohmann::json compare_run_to_journal(const CompareRun& run) {
 }
 
 CompareRun compare_run_from_journal(const nlohmann::json& run, const std::string& where) {
-  const Reader r(run, where);
+  const RunRecordReader r(run, where);
   CompareRun c;
   StudyOutcome& o = c.outcome;
   o.ran = true;

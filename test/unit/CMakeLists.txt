@@ -34,7 +34,6 @@ set(CPMSIM_TESTS
   study/feasibility_test
   study/workspace_test
   study/design_journal_test
-  study/run_journal_test
   study/retime_test
   study/size_test
   study/health_test
@@ -42,6 +41,7 @@ set(CPMSIM_TESTS
   io/uncertainty_test
   study/study_test
   study/compare_test
+  study/run_journal_test
   plant/mjcf_test
   dynamics/friction_test
   identification/regressor_test
