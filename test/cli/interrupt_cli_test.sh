@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Ctrl-C (SIGINT) in the middle of every study command: exit 130, the message on stderr, and what
-# finished written, complete and readable (a study's finished rows), or nothing at all (postures,
-# whose eight rows come together). sweep's own interruption and --resume are sweep_cli's.
+# finished written, complete and readable (a study's finished rows, marked as a part), or
+# nothing at all (size). sweep's own interruption and --resume are sweep_cli's; the journals'
+# resumes are journal_cli's, tune_journal_cli's and compare_journal_cli's.
 # Run by ctest as: bash interrupt_cli_test.sh <cpmsim binary> <repo root>
 set -u
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
@@ -33,14 +34,15 @@ MC="$SCN/montecarlo_payload.toml"
 interrupt mc montecarlo "$MC" --runs 300 --threads 1 --csv "$TMP/mc.csv" --json "$TMP/mc.json"
 n=$(rows "$TMP/mc.csv" 2>/dev/null || echo 0)
 [ $RC -eq 130 ] && has "$ERR" "montecarlo cancelled" && [ "$n" -gt 0 ] && [ "$n" -lt 300 ] &&
-  json "$TMP/mc.json" "len(d['results']) == $n" && has "$TMP/mc.out" "of 300 run in"
-result "montecarlo: exit 130, its $n finished rows in the CSV and the JSON, the rate over those" $?
+  json "$TMP/mc.json" "len(d['results']) == $n and d['complete'] is False and d['jobs_finished'] == $n and d['jobs_planned'] == 300" &&
+  has "$TMP/mc.out" "of 300 run in"
+result "montecarlo: exit 130, its $n finished rows in the CSV and the JSON (marked as a part of 300), the rate over those" $?
 
 interrupt cmp compare "$MC" --controllers pd_gravity,computed_torque --runs 150 --threads 1 \
   --csv "$TMP/cmp.csv" --json "$TMP/cmp.json"
 n=$(rows "$TMP/cmp.csv" 2>/dev/null || echo 0)
 [ $RC -eq 130 ] && has "$ERR" "compare cancelled" && [ "$n" -gt 0 ] && [ -s "$TMP/cmp.json" ] &&
-  json "$TMP/cmp.json" "d['schema'] == 'cpmsim-compare/2'"
+  json "$TMP/cmp.json" "d['schema'] == 'cpmsim-compare/2' and d['complete'] is False and d['jobs_finished'] == $n and d['jobs_planned'] == 604"
 result "compare: exit 130, the $n runs finished in the CSV and a whole JSON" $?
 
 # The rsme objective (NLopt COBYLA): about 3 s of work on a fast machine, where the paper's
@@ -51,8 +53,9 @@ interrupt tune tune "$SCN/paper_circle.toml" --controller all --objective rsme -
 result "tune: exit 130, the controllers tuned so far in the JSON, marked cancelled" $?
 
 interrupt post postures "$SCN/paper_circle.toml" --tune --threads 1 --json "$TMP/post.json"
-[ $RC -eq 130 ] && has "$ERR" "postures cancelled" && [ ! -e "$TMP/post.json" ]
-result "postures: exit 130 and no half-written JSON" $?
+[ $RC -eq 130 ] && has "$ERR" "postures cancelled" && [ -f "$TMP/post.json.partial" ] &&
+  json "$TMP/post.json" "d['complete'] is False and d['jobs_planned'] == 8 and d['jobs_finished'] == len(d['results']) < 8 and d['best'] is None"
+result "postures: exit 130, a whole JSON of the postures' runs finished (none before the 8 searches end), marked as a part, the journal kept" $?
 
 interrupt size size "$MC" --set controller.type=pd_feedforward --runs 20 --threads 1 \
   --json "$TMP/size.json"

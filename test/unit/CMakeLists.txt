@@ -42,6 +42,7 @@ set(CPMSIM_TESTS
   io/uncertainty_test
   study/study_test
   study/compare_test
+  study/run_journal_test
   plant/mjcf_test
   dynamics/friction_test
   identification/regressor_test
