@@ -108,6 +108,11 @@ class ActuatorDynamics {
     if (tau_ > 0.0) f0_ = u_ + (f0_ - u_) * e_full_;
   }
   const Eigen::Vector3d& applied() const { return f0_; }
+  /// The lag's decays over half a step and a whole step, e^{-dt/(2 tau)} and e^{-dt/tau}
+  /// (0 without a lag), and the delay line's length in steps.
+  double decay_half() const { return e_half_; }
+  double decay_step() const { return e_full_; }
+  std::size_t delay_length() const { return delay_.size(); }
 
  private:
   double tau_ = 0.0;

@@ -60,6 +60,9 @@ class Sensors {
   void measure(const Eigen::Vector3d& q, const Eigen::Vector3d& qd);
   const Eigen::Vector3d& position() const { return q_; }
   const Eigen::Vector3d& velocity() const { return qd_; }
+  /// The control period T [s] and the low-pass gain alpha (1 without a filter).
+  double period() const { return period_; }
+  double filter_gain() const { return alpha_; }
 
  private:
   SensorParams params_;
