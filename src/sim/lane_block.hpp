@@ -92,9 +92,36 @@ struct Block {
   Vec q, qd, k1v, held, ff, z;
   // The observed kinematics (for the trace's angles): link directions per limb.
   Vec e1x, e1y, e2x, e2y;
-  // The actuators' output: requested, applied (= commanded), saturated (1/0).
-  Vec requested, force, saturated;
+  // The actuators' output: requested, commanded (saturated, held between ticks), applied
+  // (the command, or the output of the lag and delay), saturated (1/0).
+  Vec requested, commanded, force, saturated;
   Row live;  // 1 while the lane runs
+
+  // The sensors ([sensors], shared by the lanes; Sensors::measure) at the control ticks.
+  bool sensing;           // not exact: the law reads the sensed state
+  bool sense_noise;       // position_noise > 0
+  bool sense_quantise;    // position_resolution > 0
+  bool sense_difference;  // the velocity by difference of the sensed positions
+  bool sense_filter;      // ... low-passed (velocity_cutoff > 0)
+  bool sense_first;       // the next tick is the run's first
+  double noise_sigma, resolution, sense_period, sense_alpha;
+  double qd0[3];          // the run's initial velocity (the first tick's estimate)
+  Vec noise;              // the tick's standard normal draws, lane by lane (the driver's)
+  Vec sensed_q, sensed_qd;  // what the law read at the last tick (the trace's q/qd_sensed)
+  Vec sense_previous;     // the previous tick's sensed position
+
+  // The actuators' lag and delay ([plant.actuators]; ActuatorDynamics), per lane.
+  bool dynamic;      // the lanes' actuators have a lag or a delay
+  bool any_delay;    // some lane's have a delay
+  Row lag;           // 1: a lag (time_constant > 0)
+  Row e_half, e_full;  // its decays over half a step and a step, exp(-dt / (2 tau)), exp(-dt / tau)
+  Vec act_u;         // the command reaching the sliders over the step (delayed)
+  Vec act_f0;        // the lag's force at the step's start
+  // Lane l's delay line: delay_length[l] commands (x, y, z each) in a ring at delay_line[l]
+  // (the driver's storage), the next to leave at delay_next[l].
+  double* delay_line[kMaxWidth];
+  std::int64_t delay_length[kMaxWidth];
+  std::int64_t delay_next[kMaxWidth];
 
   // Per-lane counts (whole numbers in doubles, exact below 2^53) and the stop.
   Row evaluations, saturated_evaluations, steps;

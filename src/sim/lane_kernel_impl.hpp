@@ -6,13 +6,16 @@
 // Each function mirrors one of the scalar path, operation for operation and in the same order:
 // solve_limb and inverse_kinematics (kinematics.cpp), dynamics_terms and gravity_terms
 // (dynamics.cpp), forward_dynamics_from_terms, Controller::compute and reference_model
-// (controller.cpp), saturate (actuators.hpp), AnalyticPlant's evaluate, stage and advance_with,
-// and the loop's control and stop bookkeeping (simulation.cpp). Where the scalar code uses
+// (controller.cpp), saturate and ActuatorDynamics' begin, force_half, force_end and end
+// (actuators.hpp), Sensors::measure (sensors.cpp; its noise drawn by the driver), AnalyticPlant's
+// evaluate, stage and advance_with, and the loop's control and stop bookkeeping
+// (simulation.cpp). Where the scalar code uses
 // Eigen's 3x3 matrix-vector product (M q_d'' and M v of the laws), the order is Eigen's own for
 // Matrix3d * Vector3d at the library's flags: rows 0 and 1 (a + b) + c (its packet path), row 2
 // a + (b + c) (its unrolled reduction); sim/lanes_test checks the whole run bit for bit. No
 // transcendental is computed here: friction and the compensation's tanh are the driver's
-// callbacks (Block::cb), which call the scalar functions lane by lane.
+// callbacks (Block::cb), which call the scalar functions lane by lane, and the lag's decays
+// are ActuatorDynamics' own, copied into the Block.
 //
 // A lane that stops is masked: its stop is recorded once, at the first failing check in the
 // scalar order (state, reach, singularity, law, acceleration), its state is no longer updated,
@@ -41,6 +44,7 @@ inline V load(const Row& r) { return V::load_aligned(r.v); }
 inline void store(Row& r, const V& x) { x.store_aligned(r.v); }
 inline V vsqrt(const V& x) { return xsimd::sqrt(x); }
 inline V vabs(const V& x) { return xsimd::abs(x); }  // clears the sign, as std::abs
+inline V vtrunc(const V& x) { return xsimd::trunc(x); }  // exact, as std::trunc
 inline V sel(const Mask& m, const V& a, const V& b) { return xsimd::select(m, a, b); }
 // Bit l set when lane l's is: AVX-512's mask register itself, AVX2's sign bits.
 inline unsigned bits(const Mask& m) {
@@ -58,6 +62,7 @@ inline V load(const Row& r) { return r.v[0]; }
 inline void store(Row& r, V x) { r.v[0] = x; }
 inline V vsqrt(V x) { return std::sqrt(x); }
 inline V vabs(V x) { return std::fabs(x); }
+inline V vtrunc(V x) { return std::trunc(x); }
 inline V sel(Mask m, V a, V b) { return m ? a : b; }
 inline unsigned bits(Mask m) { return m ? 1u : 0u; }
 #endif
@@ -81,6 +86,15 @@ inline Mask finite3(const V3& x) {
   const V zero = splat(0.0);
   return ((x.c[0] - x.c[0]) == zero) & ((x.c[1] - x.c[1]) == zero) &
          ((x.c[2] - x.c[2]) == zero);
+}
+
+// std::round (halfway cases away from zero) in exact operations: t = trunc(x) and x - t are
+// exact (x - t is x's fraction), t +- 1 is exact where |x| < 2^52, and from 2^52 on x is a whole
+// number (fraction 0). The signs follow std::round's: -0.3 gives -0, +-inf and NaN themselves.
+inline V round_half_away(const V& x) {
+  const V t = vtrunc(x);
+  const V up = sel(x < splat(0.0), splat(-1.0), splat(1.0));
+  return sel(vabs(x - t) >= splat(0.5), t + up, t);
 }
 
 struct Limb {
@@ -387,7 +401,7 @@ inline void control(Block& b, Mask& live, double t, const Ref& ref, const V3& q,
     sat.c[i] = sel(s, splat(1.0), zero);
   }
   store3(b.requested, req);
-  store3(b.force, force);
+  store3(b.commanded, force);
   store3(b.saturated, sat);
   // The loop's counts over the lanes that run (whole numbers, exact in a double up to 2^53).
   const V one = splat(1.0);
@@ -456,17 +470,88 @@ inline V3 net_force(const Block& b, const V3& f, const V3& ff) {
            sel(has, f.c[2] - ff.c[2], f.c[2])}};
 }
 
+// Sensors::measure at a tick of the plant at (q, qd) (the noise drawn by the driver into
+// b.noise): the sensed position and velocity the law reads, kept in the lanes that run.
+inline void sense(Block& b, const Mask& live, const V3& q, const V3& qd, V3& sq, V3& sqd) {
+  sq = q;
+  if (b.sense_noise) {
+    const V sigma = splat(b.noise_sigma);
+    for (int i = 0; i < 3; ++i) sq.c[i] = sq.c[i] + sigma * load(b.noise.c[i]);
+  }
+  if (b.sense_quantise) {
+    const V r = splat(b.resolution);
+    for (int i = 0; i < 3; ++i) sq.c[i] = r * round_half_away(sq.c[i] / r);
+  }
+  if (!b.sense_difference) {
+    sqd = qd;
+  } else if (b.sense_first) {
+    sqd = splat3(b.qd0);
+  } else {
+    const V period = splat(b.sense_period);
+    const V alpha = splat(b.sense_alpha);
+    const V3 previous = load3(b.sense_previous);
+    const V3 estimate = load3(b.sensed_qd);
+    for (int i = 0; i < 3; ++i) {
+      const V v = (sq.c[i] - previous.c[i]) / period;
+      sqd.c[i] = b.sense_filter ? estimate.c[i] + alpha * (v - estimate.c[i]) : v;
+    }
+  }
+  store3(b.sense_previous, select3(live, sq, load3(b.sense_previous)));
+  b.sense_first = false;
+}
+
+// ActuatorDynamics::begin: the command now leaving each lane's delay line (the command itself
+// without one), and the force at the step's start (the lag's, or that command).
+inline V3 actuators_begin(Block& b, const Mask& live, const V3& command) {
+  V3 u = command;
+  if (b.any_delay) {
+    alignas(64) Vec c;
+    store3(c, command);
+    const unsigned run = bits(live);
+    for (int l = 0; l < W; ++l) {
+      const std::int64_t n = b.delay_length[l];
+      if (n == 0 || !(run & (1u << l))) continue;
+      double* slot = b.delay_line[l] + 3 * b.delay_next[l];
+      for (int i = 0; i < 3; ++i) {
+        const double leaving = slot[i];
+        slot[i] = c.c[i].v[l];
+        c.c[i].v[l] = leaving;
+      }
+      b.delay_next[l] = b.delay_next[l] + 1 == n ? 0 : b.delay_next[l] + 1;
+    }
+    u = load3(c);
+  }
+  const Mask lag = load(b.lag) != splat(0.0);
+  const V3 f0 = select3(lag, load3(b.act_f0), u);
+  store3(b.act_u, select3(live, u, load3(b.act_u)));
+  store3(b.act_f0, select3(live, f0, load3(b.act_f0)));
+  return f0;
+}
+
+// ActuatorDynamics::force_half / force_end (decay e_half / e_full): u + (F0 - u) e with a lag,
+// u without.
+inline V3 lag_force(const Block& b, const Row& decay) {
+  const Mask lag = load(b.lag) != splat(0.0);
+  const V e = load(decay);
+  const V3 u = load3(b.act_u), f0 = load3(b.act_f0);
+  V3 f;
+  for (int i = 0; i < 3; ++i) f.c[i] = sel(lag, u.c[i] + (f0.c[i] - u.c[i]) * e, u.c[i]);
+  return f;
+}
+
 // AnalyticPlant::stage: evaluate, the stage's force (the law at the stage, or the held one),
 // friction, q''.
-inline void stage(Block& b, Mask& live, bool stages, double t, double s, const Ref& ref,
-                  const V3& q, const V3& qd, V3& qdd) {
+inline void stage(Block& b, Mask& live, bool stages, double t, double s, bool end,
+                  const Ref& ref, const V3& q, const V3& qd, V3& qdd) {
   Kin k;
   Terms T;
   evaluate(b, live, t, q, qd, k, T);
   V3 f;
   if (stages) {
     control(b, live, t, ref, q, qd, T);
-    f = load3(b.force);
+    f = load3(b.commanded);
+  } else if (b.dynamic) {
+    f = lag_force(b, end ? b.e_full : b.e_half);
   } else {
     f = load3(b.held);
   }
@@ -491,8 +576,22 @@ bool begin_step(Block& b, double t, bool tick, const Ref& ref) {
     ff = friction(b, qd, 0.0);
     store3(b.ff, select3(live, ff, load3(b.ff)));
   }
-  if (tick) control(b, live, t, ref, q, qd, T);
-  const V3 force = load3(b.force);
+  if (tick) {
+    if (b.sensing) {
+      V3 sq, sqd;
+      sense(b, live, q, qd, sq, sqd);
+      store3(b.sensed_q, select3(live, sq, load3(b.sensed_q)));
+      store3(b.sensed_qd, select3(live, sqd, load3(b.sensed_qd)));
+      control(b, live, t, ref, sq, sqd, T);
+    } else {
+      store3(b.sensed_q, select3(live, q, load3(b.sensed_q)));
+      store3(b.sensed_qd, select3(live, qd, load3(b.sensed_qd)));
+      control(b, live, t, ref, q, qd, T);
+    }
+  }
+  const V3 command = load3(b.commanded);
+  const V3 force = b.dynamic ? actuators_begin(b, live, command) : command;
+  store3(b.force, force);
   store3(b.held, force);  // apply()
   V3 k1v;
   const V3 f = b.any_friction ? net_force(b, force, ff) : force;
@@ -513,17 +612,17 @@ void advance(Block& b, std::int64_t k, double h, bool stages, const Ref& mid, co
     qs.c[i] = q.c[i] + hh * k1q.c[i];
     k2q.c[i] = qd.c[i] + hh * k1v.c[i];
   }
-  stage(b, live, stages, t_mid, 0.5 * h, mid, qs, k2q, k2v);
+  stage(b, live, stages, t_mid, 0.5 * h, false, mid, qs, k2q, k2v);
   for (int i = 0; i < 3; ++i) {
     qs.c[i] = q.c[i] + hh * k2q.c[i];
     k3q.c[i] = qd.c[i] + hh * k2v.c[i];
   }
-  stage(b, live, stages, t_mid, 0.5 * h, mid, qs, k3q, k3v);
+  stage(b, live, stages, t_mid, 0.5 * h, false, mid, qs, k3q, k3v);
   for (int i = 0; i < 3; ++i) {
     qs.c[i] = q.c[i] + hf * k3q.c[i];
     k4q.c[i] = qd.c[i] + hf * k3v.c[i];
   }
-  stage(b, live, stages, t_end, h, end, qs, k4q, k4v);
+  stage(b, live, stages, t_end, h, true, end, qs, k4q, k4v);
   const V h6 = splat(h / 6.0), two = splat(2.0);
   V3 dq, qn, qdn;
   for (int i = 0; i < 3; ++i) {
@@ -533,6 +632,10 @@ void advance(Block& b, std::int64_t k, double h, bool stages, const Ref& mid, co
   }
   store3(b.q, select3(live, qn, q));
   store3(b.qd, select3(live, qdn, qd));
+  if (b.dynamic) {  // ActuatorDynamics::end: the lag's force at the step's end
+    const Mask lag = (load(b.lag) != splat(0.0)) & live;
+    store3(b.act_f0, select3(lag, lag_force(b, b.e_full), load3(b.act_f0)));
+  }
   if (b.lugre) {
     alignas(64) Vec d;
     store3(d, dq);

@@ -129,10 +129,6 @@ std::string lanes_unsupported(const LaneRun& run, const SimulationOptions& optio
     return fmt::format("controller.type = {}: the lanes run the paper's four laws",
                        controller_name(run.controller.type));
   }
-  if (!options.sensors.exact()) return "[sensors]: the lanes run with exact measurement only";
-  if (run.actuators.dynamic()) {
-    return "[plant.actuators]: the lanes run without actuator lag or delay";
-  }
   if (options.stop_if_error_after_settle_exceeds || options.stop_on_saturation) {
     return "a search's stop condition: the lanes run whole runs";
   }
@@ -141,6 +137,10 @@ std::string lanes_unsupported(const LaneRun& run, const SimulationOptions& optio
 
 std::string lanes_incompatible(const LaneRun& a, const LaneRun& b) {
   if (a.controller.type != b.controller.type) return "different laws (controller.type)";
+  if (a.actuators.dynamic() != b.actuators.dynamic()) {
+    // With continuous control the law is evaluated at RK4's stages only without them.
+    return "actuator lag or delay in some runs only (plant.actuators)";
+  }
   if (a.controller.friction_compensation != b.controller.friction_compensation) {
     return "friction compensation in some runs only (controller.friction_compensation)";
   }
@@ -177,6 +177,10 @@ LaneSimulator::LaneSimulator(Trajectory trajectory, const SimulationOptions& opt
     circle_back_ = CircleHalfStepBack(*circle, options_.dt);
   }
   friction_.resize(kMaxWidth);
+  rng_.resize(kMaxWidth);
+  normal_.resize(kMaxWidth);
+  actuators_.resize(kMaxWidth);
+  delay_lines_.resize(kMaxWidth);
   results_.resize(static_cast<std::size_t>(width_));
   finished_.assign(static_cast<std::size_t>(width_), true);
 }
@@ -222,12 +226,50 @@ void LaneSimulator::start(const LaneRun* runs, int count) {
   b.all_share = true;
   const Eigen::Vector3d q0 = options_.start_position(trajectory_);
   const Eigen::Vector3d qd0 = options_.start_velocity();
+  // The sensors, as the Simulator's (validated by plan_simulation): sensing other than exact
+  // comes with sampled control, and gives the law its own terms at the sensed state.
+  const SensorParams& sp = options_.sensors;
+  b.sensing = !sp.exact();
+  if (b.sensing) {
+    const Sensors sensors(sp, 1.0 / options_.control_rate);
+    b.sense_noise = sp.position_noise > 0.0;
+    b.sense_quantise = sp.position_resolution > 0.0;
+    b.sense_difference = sp.velocity == VelocitySensing::difference;
+    b.sense_filter = sp.velocity_cutoff > 0.0;
+    b.sense_first = true;
+    b.noise_sigma = sp.position_noise;
+    b.resolution = sp.position_resolution;
+    b.sense_period = sensors.period();
+    b.sense_alpha = sensors.filter_gain();
+    for (int i = 0; i < 3; ++i) b.qd0[i] = qd0[i];
+    b.all_share = false;
+  }
+  b.dynamic = runs[0].actuators.dynamic();
   for (int l = 0; l < width_; ++l) {
     // Lanes past count run a copy of run 0, masked from the start.
     const LaneRun& run = runs[l < count ? l : 0];
     // As the Simulator's set-up: the actuators, the controller (validated by its constructor)
     // and the plant of the run's robot in the model's posture, with its friction.
     validate(run.actuators);
+    if (b.dynamic) {
+      // The lane's lag and delay line (ActuatorDynamics::configure: throws InputError for a
+      // delay that is not a whole number of steps).
+      ActuatorDynamics& a = actuators_[static_cast<std::size_t>(l)];
+      a.configure(run.actuators, options_.dt);
+      b.lag.v[l] = run.actuators.time_constant > 0.0 ? 1.0 : 0.0;
+      b.e_half.v[l] = a.decay_half();
+      b.e_full.v[l] = a.decay_step();
+      std::vector<double>& line = delay_lines_[static_cast<std::size_t>(l)];
+      line.assign(3 * a.delay_length(), 0.0);
+      b.delay_line[l] = line.data();
+      b.delay_length[l] = static_cast<std::int64_t>(a.delay_length());
+      b.delay_next[l] = 0;
+      if (a.delay_length() > 0) b.any_delay = true;
+    }
+    if (b.sensing) {
+      rng_[static_cast<std::size_t>(l)].seed(sp.seed);  // Sensors::reset
+      normal_[static_cast<std::size_t>(l)].reset();
+    }
     const Model model(run.model);
     const Controller law(model, run.controller);
     RobotParams plant_params = run.plant;
@@ -256,13 +298,13 @@ void LaneSimulator::start(const LaneRun* runs, int count) {
     b.has_friction.v[l] = friction ? 1.0 : 0.0;
     if (friction) b.any_friction = true;
     if (friction && run.friction.model == FrictionModel::lugre) b.lugre = true;
-    const bool share = plant.params() == model.params();
+    const bool share = !b.sensing && plant.params() == model.params();
     b.share.v[l] = share ? 1.0 : 0.0;
     if (!share) b.all_share = false;
     set3(b.q, l, q0);
     set3(b.qd, l, qd0);
-    sensed_q_[static_cast<std::size_t>(l)] = q0;
-    sensed_qd_[static_cast<std::size_t>(l)] = qd0;
+    set3(b.sensed_q, l, q0);
+    set3(b.sensed_qd, l, qd0);
     b.live.v[l] = l < count ? 1.0 : 0.0;
     b.stop_limb[l] = -1;
   }
@@ -303,8 +345,8 @@ void LaneSimulator::record(std::int64_t /*k*/, double t) {
     tr.force.push_back(get3(b.force, l));
     tr.requested.push_back(get3(b.requested, l));
     tr.friction.push_back(get3(b.ff, l));
-    tr.q_sensed.push_back(sensed_q_[static_cast<std::size_t>(l)]);
-    tr.qd_sensed.push_back(sensed_qd_[static_cast<std::size_t>(l)]);
+    tr.q_sensed.push_back(get3(b.sensed_q, l));
+    tr.qd_sensed.push_back(get3(b.sensed_qd, l));
     PassiveAngles a;  // passive_angles()
     for (int i = 0; i < 3; ++i) {
       a.theta1[i] = std::atan2(b.e1y.c[i].v[l], b.e1x.c[i].v[l]);
@@ -362,18 +404,21 @@ bool LaneSimulator::step() {
   const double h = options_.dt;
   const double t = static_cast<double>(k) * h;
   const bool tick = plan_.steps_per_control == 0 || k % plan_.steps_per_control == 0;
+  if (tick && b.sense_noise) {
+    // The tick's noise, from each lane's own generator in Sensors::measure's order (x, y, z).
+    // A lane that stops at this step's observation draws too: its generator is not read again.
+    for (int l = 0; l < count_; ++l) {
+      if (b.live.v[l] == 0.0) continue;
+      std::mt19937_64& rng = rng_[static_cast<std::size_t>(l)];
+      std::normal_distribution<double>& normal = normal_[static_cast<std::size_t>(l)];
+      for (int i = 0; i < 3; ++i) b.noise.c[i].v[l] = normal(rng);
+    }
+  }
   const bool any = kernel_->begin_step(b, t, tick, to_ref(ref_));
   finish_stopped();
   if (!any) {
     running_ = false;
     return false;
-  }
-  if (tick) {
-    for (int l = 0; l < count_; ++l) {
-      if (b.live.v[l] == 0.0) continue;
-      sensed_q_[static_cast<std::size_t>(l)] = get3(b.q, l);
-      sensed_qd_[static_cast<std::size_t>(l)] = get3(b.qd, l);
-    }
   }
   if (k % plan_.steps_per_sample == 0) record(k, t);
   if (k == plan_.total_steps) {
@@ -387,7 +432,8 @@ bool LaneSimulator::step() {
   const double t_mid = (static_cast<double>(k) + 0.5) * h;
   const double t_end = static_cast<double>(k + 1) * h;
   ref_ = trajectory_.at(t_end);
-  const bool stages = plan_.steps_per_control == 0;
+  // With a lag or a delay the command is held over the step (Simulator::init).
+  const bool stages = plan_.steps_per_control == 0 && !b.dynamic;
   if (stages) {
     if (circle_) {
       ref_mid_ = circle_back_(ref_);  // as Simulator::step_with

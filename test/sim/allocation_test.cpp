@@ -409,17 +409,27 @@ TEST(Allocation, SteppingByHandAllocatesNothing) {
 // The lane engine (sim/lanes.hpp) at every width this CPU runs: its steps allocate nothing, with
 // every law, continuous and held control, Stribeck and LuGre friction with the laws' friction
 // compensation (at the desired velocity), and a lane that stops early (PD without gains: the
-// platform falls out of the workspace) beside lanes that do not. The set-up (start) allocates
-// the traces; it is not counted.
+// platform falls out of the workspace) beside lanes that do not; held at 1 kHz also with the
+// sensors (encoders, noise, velocity by difference, low-passed) and the actuators' lag and delay.
+// The set-up (start) allocates the traces and the delay lines; it is not counted.
 TEST(Allocation, LaneStepsAllocateNothing) {
   for (int width : {1, 4, 8}) {
     if (!lane_width_supported(width)) continue;
     for (ControllerType type : kAllControllers) {
-      for (double control_rate : {0.0, 1000.0}) {
+      // Continuous, held at 1 kHz, held at 1 kHz with sensors, lag and delay.
+      for (int mode : {0, 1, 2}) {
+        const double control_rate = mode == 0 ? 0.0 : 1000.0;
+        const bool sensed = mode == 2;
         const Scenario sc = paper_scenario(type);
         SimulationOptions o = sc.simulation;
         o.control_rate = control_rate;
         o.duration = 1.0;
+        if (sensed) {
+          o.sensors.position_resolution = 1e-6;
+          o.sensors.position_noise = 1e-6;
+          o.sensors.velocity = VelocitySensing::difference;
+          o.sensors.velocity_cutoff = 100.0;
+        }
         std::vector<LaneRun> runs;
         for (int l = 0; l < width; ++l) {
           LaneRun r;
@@ -436,6 +446,10 @@ TEST(Allocation, LaneStepsAllocateNothing) {
             r.controller.kp.setZero();
             r.controller.kd.setZero();
           }
+          if (sensed) {
+            r.actuators.time_constant = 2e-3;
+            r.actuators.delay = 3e-4;
+          }
           runs.push_back(r);
         }
         LaneSimulator sim(sc.trajectory, o, width);
@@ -448,7 +462,8 @@ TEST(Allocation, LaneStepsAllocateNothing) {
         while (sim.step()) ++steps;
         g_counting.store(false);
         EXPECT_EQ(g_allocations.load(), 0)
-            << "width " << width << " " << controller_name(type) << " " << control_rate;
+            << "width " << width << " " << controller_name(type) << " " << control_rate
+            << (sensed ? " with sensors, lag and delay" : "");
         EXPECT_EQ(steps, 10000);
         EXPECT_TRUE(sim.result(0).status.ok());
         if (width > 1 && type == ControllerType::pd) {

@@ -3,10 +3,13 @@
 // status, stop time, limb, position and measure, every sample of every trace column, every
 // field of Metrics with the per-actuator sizing, the counts), on every shipped scenario the
 // lanes take, on 200 Monte Carlo draws of montecarlo_payload.toml (plant masses and friction
-// differing lane by lane), on the four laws with and without friction compensation, Stribeck and
-// LuGre friction, continuous and held control, and on lanes that stop early beside lanes that do
-// not. Widths 1, 4 and 8 are each compared with the scalar run (so with each other); a width the
-// CPU cannot run is skipped.
+// differing lane by lane) and draws of robot_payload_friction.toml (sampled control, encoders,
+// velocity by difference), on the four laws with and without friction compensation, Stribeck and
+// LuGre friction, continuous and held control, the sensors (quantisation, its halfway cases,
+// noise, velocity by difference and low-passed), the actuators' lag and delay, and on lanes
+// that stop early beside lanes that do not. Widths 1, 4 and 8 are each compared with the scalar
+// run (so with each other); a width the CPU cannot run is skipped.
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -189,15 +192,20 @@ TEST(Lanes, WidthsOfThisMachine) {
                std::invalid_argument);
 }
 
-// Every shipped scenario: the lanes take those with the analytic plant, one of the paper's laws,
-// exact sensors and no actuator dynamics, and give the scalar run's bits, alone in its batch and
-// as W identical copies; the others say why not.
+// Every shipped scenario: the lanes take those with the analytic plant and one of the paper's
+// laws, and give the scalar run's bits, alone in its batch and as W identical copies; the others
+// say why not.
 TEST(Lanes, ShippedScenariosEqualTheScalarRunBitForBit) {
-  // Read from the files: these seven have none of [sensors], [plant.actuators] or a law beyond
-  // the paper's four.
+  // Read from the files: these have the analytic plant and one of the paper's four laws; the
+  // last ten have [sensors] (1 um encoders, velocity by difference, 1 kHz), pick_and_place also
+  // an actuator lag ([plant.actuators]).
   const std::set<std::string> expected_in_lanes{
       "line.toml", "montecarlo_payload.toml", "paper_circle.toml", "pd_circle.toml",
-      "spline.toml", "waypoints.toml", "zoh_500hz.toml"};
+      "spline.toml", "waypoints.toml", "zoh_500hz.toml",
+      "compare_exact.toml", "compare_montecarlo.toml", "compare_payload.toml",
+      "identification_experiment.toml", "identification_fourier.toml", "pick_and_place.toml",
+      "robot_exact_1khz.toml", "robot_friction.toml", "robot_payload.toml",
+      "robot_payload_friction.toml"};
   std::set<std::string> in_lanes;
   for (const auto& entry : std::filesystem::directory_iterator(kScenarios)) {
     if (entry.path().extension() != ".toml") continue;
@@ -232,9 +240,12 @@ TEST(Lanes, ShippedScenariosEqualTheScalarRunBitForBit) {
   EXPECT_EQ(in_lanes, expected_in_lanes);
 }
 
-std::vector<BatchJob> montecarlo_jobs(std::size_t runs) {
-  const std::filesystem::path path = kScenarios / "montecarlo_payload.toml";
-  const StudyPlan plan = plan_study(read_scenario_text(path), path.string(), {}, {}, runs, 1);
+std::vector<BatchJob> montecarlo_jobs(std::size_t runs,
+                                      const std::string& scenario = "montecarlo_payload.toml",
+                                      const std::string& uncertainty = "") {
+  const std::filesystem::path path = kScenarios / scenario;
+  const StudyPlan plan =
+      plan_study(read_scenario_text(path) + uncertainty, path.string(), {}, {}, runs, 1);
   std::vector<BatchJob> jobs;
   for (std::size_t j = 0; j < study_jobs(plan); ++j) {
     ScenarioChecks checks;
@@ -257,6 +268,31 @@ TEST(Lanes, MonteCarloDrawsEqualTheScalarRuns) {
   EXPECT_NE(jobs[0].plant.robot->m4, jobs[1].plant.robot->m4);
   EXPECT_NE(jobs[0].plant.friction.coulomb.x(), jobs[1].plant.friction.coulomb.x());
   expect_lanes_equal_scalar(jobs, scalar_runs(jobs), lane_width_available(), "montecarlo");
+}
+
+// Draws of a scenario with sensors (robot_payload_friction.toml: 1 kHz control, 1 um encoders,
+// velocity by difference, Stribeck friction with its peak), the plant's masses and friction
+// drawn as montecarlo_payload.toml draws them (Coulomb below the file's breakaway), at widths 1,
+// 4 and 8. kDraws / 4 (50) of them: each is a 4 s run on both paths at every width.
+TEST(Lanes, MonteCarloDrawsWithSensorsEqualTheScalarRuns) {
+  const std::string uncertainty =
+      "\n[uncertainty]\n"
+      "\"plant.m4\" = {truncated_normal = [0.8, 0.4, 0.05, 2.0]}\n"
+      "\"plant.m3\" = {uniform = [0.15, 0.25]}\n"
+      "\"plant.friction.coulomb\" = {uniform = [0, 4]}\n"
+      "\"plant.friction.viscous\" = {uniform = [0, 12]}\n";
+  const std::vector<BatchJob> jobs =
+      montecarlo_jobs(kDraws / 4, "robot_payload_friction.toml", uncertainty);
+  ASSERT_EQ(jobs.size(), kDraws / 4);
+  for (const BatchJob& j : jobs) ASSERT_EQ(lanes_unsupported(j), "");
+  ASSERT_FALSE(jobs[0].options.sensors.exact());
+  ASSERT_GT(jobs[0].options.control_rate, 0.0);
+  EXPECT_NE(jobs[0].plant.robot->m4, jobs[1].plant.robot->m4);
+  EXPECT_NE(jobs[0].plant.friction.coulomb.x(), jobs[1].plant.friction.coulomb.x());
+  const std::vector<SimulationResult> scalar = scalar_runs(jobs);
+  for (int w : widths()) {
+    if (lane_width_supported(w)) expect_lanes_equal_scalar(jobs, scalar, w, "sensors montecarlo");
+  }
 }
 
 // Widths 1, 4 and 8 on the same draws (31: the last batch of 4 and of 8 is partial), each equal to
@@ -368,9 +404,140 @@ TEST(Lanes, AStoppedLaneIsMaskedAndReportedAsTheScalarRun) {
   }
 }
 
+// Jobs of paper_circle.toml for the sensor and actuator tests: every law, 1 s, the controller's
+// model with friction (the compensation's), lane l's plant a heavier robot for odd l, and lane 3
+// (of 5) stopping early (PD-type gains far beyond RK4's stability without a force limit).
+std::vector<BatchJob> varied_jobs(ControllerType law, double control_rate, int lanes) {
+  const Scenario base = load_scenario(kScenarios / "paper_circle.toml");
+  std::vector<BatchJob> jobs;
+  for (int l = 0; l < lanes; ++l) {
+    BatchJob j = job_from_scenario(base);
+    j.controller.type = law;
+    if (law != ControllerType::computed_torque) {
+      j.controller.kp = Eigen::Vector3d::Constant(8507.0);
+      j.controller.kd = Eigen::Vector3d::Constant(436.0);
+    }
+    j.options.control_rate = control_rate;
+    j.options.duration = 1.0;
+    if (l % 2 == 1) {
+      RobotParams r = j.robot;
+      r.m4 += 0.1 * l;
+      j.plant.robot = r;
+    }
+    if (l == 3) {
+      j.controller.kp = Eigen::Vector3d::Constant(1e11);
+      j.actuators.max_force = std::numeric_limits<double>::infinity();
+    }
+    jobs.push_back(j);
+  }
+  return jobs;
+}
+
+// The sensors of [sensors] in lanes: quantisation alone (velocity by difference), noise alone
+// (velocity exact), both with the difference low-passed, and each with the friction compensation
+// at the measured (so sensed) velocity, on every law and on plants apart from the model; each
+// lane's noise is its scalar run's draws. The scalar runs' own traces show the sensing is on
+// (q_sensed differs from q), so the test cannot pass with the lanes sensing exactly.
+TEST(Lanes, SensorsEqualTheScalarRuns) {
+  for (ControllerType law : kAllControllers) {
+    for (int variant = 0; variant < 4; ++variant) {
+      std::vector<BatchJob> jobs = varied_jobs(law, 1000.0, 5);
+      for (BatchJob& j : jobs) {
+        SensorParams& s = j.options.sensors;
+        s.position_resolution = variant == 1 ? 0.0 : 1e-6;
+        s.position_noise = variant == 0 ? 0.0 : 2e-6;
+        s.velocity = variant == 1 ? VelocitySensing::exact : VelocitySensing::difference;
+        s.velocity_cutoff = variant >= 2 ? 150.0 : 0.0;
+        s.seed = 11;
+        if (variant == 3) {
+          j.controller.friction_compensation = true;
+          j.controller.friction_velocity = FrictionVelocity::measured;
+          j.robot.coulomb = Eigen::Vector3d(2.0, 3.0, 4.0);
+          j.robot.viscous = Eigen::Vector3d(8.0, 9.0, 10.0);
+          j.plant.friction.coulomb = Eigen::Vector3d(2.0, 3.0, 4.0);
+          j.plant.friction.breakaway = Eigen::Vector3d(3.0, 4.5, 6.0);
+          j.plant.friction.viscous = Eigen::Vector3d(8.0, 9.0, 10.0);
+        }
+      }
+      const std::vector<SimulationResult> scalar = scalar_runs(jobs);
+      ASSERT_GT(scalar[0].trace.size(), 2u);
+      EXPECT_FALSE(same3(scalar[0].trace.q_sensed[1], scalar[0].trace.q[1]));
+      EXPECT_FALSE(scalar[3].status.ok());
+      const std::string what =
+          std::string(controller_name(law)) + " sensors variant " + std::to_string(variant);
+      for (int w : widths()) {
+        if (lane_width_supported(w)) expect_lanes_equal_scalar(jobs, scalar, w, what);
+      }
+    }
+  }
+}
+
+// The encoder's halfway cases: a start position whose coordinates are odd multiples of half the
+// quantum r = 2^-20 m (so q / r is k + 1/2 exactly) is sensed, at the first tick, as std::round
+// rounds: away from zero. The scalar run's q_sensed there is the oracle's own check of it.
+TEST(Lanes, QuantisationRoundsHalfwayCasesAsTheScalarRun) {
+  const double r = std::ldexp(1.0, -20);
+  for (ControllerType law : kAllControllers) {
+    std::vector<BatchJob> jobs = varied_jobs(law, 1000.0, 4);
+    const Eigen::Vector3d qd = jobs[0].trajectory.at(0.0).q;
+    Eigen::Vector3d q0;
+    for (int i = 0; i < 3; ++i) q0[i] = (std::floor(qd[i] / r) + 0.5) * r;
+    for (BatchJob& j : jobs) {
+      j.options.initial_position = q0;
+      j.options.sensors.position_resolution = r;
+      j.options.sensors.velocity = VelocitySensing::difference;
+    }
+    const std::vector<SimulationResult> scalar = scalar_runs(jobs);
+    ASSERT_FALSE(scalar[0].trace.q_sensed.empty());
+    for (int i = 0; i < 3; ++i) {
+      const double k = q0[i] / r;
+      ASSERT_EQ(k - std::floor(k), 0.5);  // a halfway case indeed
+      const double away = (k > 0.0 ? std::floor(k) + 1.0 : std::floor(k)) * r;
+      EXPECT_TRUE(same(scalar[0].trace.q_sensed[0][i], away)) << i;
+    }
+    for (int w : widths()) {
+      if (lane_width_supported(w)) {
+        expect_lanes_equal_scalar(jobs, scalar, w,
+                                  std::string(controller_name(law)) + " halfway cases");
+      }
+    }
+  }
+}
+
+// The actuators' lag and delay in lanes, each lane its own (a lag alone, a delay alone, both,
+// a slower lag with a longer delay), with continuous control (the law once a step, the command
+// held) and held at 1 kHz, on every law; lane 3 stops early. At 1 kHz the sensors of
+// pick_and_place.toml too.
+TEST(Lanes, ActuatorLagAndDelayEqualTheScalarRuns) {
+  for (ControllerType law : kAllControllers) {
+    for (double rate : {0.0, 1000.0}) {
+      std::vector<BatchJob> jobs = varied_jobs(law, rate, 5);
+      for (std::size_t l = 0; l < jobs.size(); ++l) {
+        ActuatorParams& a = jobs[l].actuators;
+        a.time_constant = l % 4 == 1 ? 0.0 : 1e-3 * static_cast<double>(l + 1);
+        a.delay = l % 4 == 0 ? 0.0 : 1e-4 * static_cast<double>(l);  // l steps of dt = 1e-4 s
+        if (rate > 0.0) {
+          jobs[l].options.sensors.position_resolution = 1e-6;
+          jobs[l].options.sensors.velocity = VelocitySensing::difference;
+        }
+      }
+      const std::vector<SimulationResult> scalar = scalar_runs(jobs);
+      // The lag shows: the force applied differs from the command requested, within the limit.
+      ASSERT_GT(scalar[0].trace.size(), 2u);
+      EXPECT_FALSE(same3(scalar[0].trace.force[1], scalar[0].trace.requested[1]));
+      EXPECT_FALSE(scalar[3].status.ok());
+      const std::string what =
+          std::string(controller_name(law)) + " actuators, rate " + std::to_string(rate);
+      for (int w : widths()) {
+        if (lane_width_supported(w)) expect_lanes_equal_scalar(jobs, scalar, w, what);
+      }
+    }
+  }
+}
+
 // A study (run_study) in lanes and one at a time: the same outcomes, bit for bit, with jobs of
-// two laws in one group (the second law's jobs run alone), jobs the lanes do not take (actuator
-// lag: alone too), and jobs that stop early (a gain far beyond RK4's stability without a force
+// two laws in one group (the second law's jobs run alone), jobs with an actuator lag beside jobs
+// without (they cannot share lanes: the first's kind in a group runs in lanes), and jobs that stop early (a gain far beyond RK4's stability without a force
 // limit) beside jobs that do not. A sweep of a [simulation] key runs one at a time.
 TEST(Lanes, AStudyInLanesHasTheOutcomesOfOneRunAtATime) {
   const std::filesystem::path path = kScenarios / "paper_circle.toml";
@@ -425,13 +592,18 @@ TEST(Lanes, RefusesWhatTheLanesDoNotRun) {
   BatchJob a = j;
   a.controller.type = ControllerType::sliding_mode;
   EXPECT_NE(lanes_unsupported(a).find("controller.type = sliding_mode"), std::string::npos);
+  // Sensors, actuator lag and delay: taken.
   BatchJob s = j;
   s.options.control_rate = 1000.0;
   s.options.sensors.position_resolution = 1e-6;
-  EXPECT_NE(lanes_unsupported(s).find("[sensors]"), std::string::npos);
+  EXPECT_EQ(lanes_unsupported(s), "");
   BatchJob d = j;
   d.actuators.time_constant = 2e-3;
-  EXPECT_NE(lanes_unsupported(d).find("[plant.actuators]"), std::string::npos);
+  d.actuators.delay = 3e-4;
+  EXPECT_EQ(lanes_unsupported(d), "");
+  // ... but runs with a lag or a delay do not share a batch with runs without.
+  EXPECT_NE(lanes_incompatible(lane_run_from(j), lane_run_from(d)).find("plant.actuators"),
+            std::string::npos);
   BatchJob m = j;
   m.plant.kind = PlantKind::mujoco;
   EXPECT_NE(lanes_unsupported(m).find("plant.type = mujoco"), std::string::npos);
@@ -443,8 +615,10 @@ TEST(Lanes, RefusesWhatTheLanesDoNotRun) {
   p.controller.type = ControllerType::pd;
   const std::vector<LaneRun> mixed{lane_run_from(j), lane_run_from(p)};
   LaneSimulator sim(j.trajectory, j.options, 4 <= lane_width_available() ? 4 : 1);
+  const std::vector<LaneRun> lagged{lane_run_from(j), lane_run_from(d)};
   if (sim.width() >= 2) {
     EXPECT_THROW(sim.start(mixed.data(), 2), std::invalid_argument);
+    EXPECT_THROW(sim.start(lagged.data(), 2), std::invalid_argument);
   }
   const LaneRun bad = lane_run_from(a);
   EXPECT_THROW(sim.start(&bad, 1), InputError);

@@ -3,10 +3,12 @@
 /// The lane engine: W runs of the closed loop advanced in lockstep, one run per SIMD lane
 /// (structure of arrays), for the common case of the studies: the analytic plant with or without
 /// its slider friction, one of the paper's four laws (with its friction compensation if set),
-/// continuous or zero-order-hold, the actuators' saturation, the full trace and its Metrics, and
-/// the safety stops (non_finite, singular, left_workspace) masked per lane. The runs share the
-/// trajectory and the step plan (SimulationOptions) and differ in their parameters (each lane its
-/// plant robot, friction, controller model, gains and force limit).
+/// continuous or zero-order-hold, the sensors of [sensors] (encoder quantisation, noise,
+/// velocity by difference and its low-pass), the actuators' saturation, lag and delay, the full
+/// trace and its Metrics, and the safety stops (non_finite, singular, left_workspace) masked per
+/// lane. The runs share the trajectory, the step plan and the sensors (SimulationOptions) and
+/// differ in their parameters (each lane its plant robot, friction, controller model, gains,
+/// force limit, lag and delay).
 ///
 /// Same answers: a lane run equals the scalar Simulator's run bit for bit (status, time, limb,
 /// position, every trace sample, Metrics, counts), whatever the lane width W. The kernels do
@@ -14,7 +16,10 @@
 /// compiled without contraction into FMA (-ffp-contract=off), and every transcendental (the
 /// friction's exp and tanh, the compensation's tanh, the trace's atan2) is computed lane by lane
 /// by the same libm call the scalar path makes (Stribeck's exp is skipped where the scalar
-/// result does not depend on its bits: no Stribeck peak). Runs the lanes cannot take
+/// result does not depend on its bits: no Stribeck peak). The sensors' noise is drawn lane by
+/// lane from each lane's own generator, seeded as the scalar run's (Sensors), so each lane draws
+/// its scalar run's numbers; the rounding to the encoder's quantum is std::round's, done in exact
+/// operations. Runs the lanes cannot take
 /// (lanes_unsupported) go to the scalar Simulator.
 ///
 /// Width: 8 doubles on AVX-512, 4 on AVX2, 1 elsewhere, chosen at run time
@@ -24,6 +29,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -31,6 +37,7 @@
 #include "cpmsim/dynamics/friction.hpp"
 #include "cpmsim/model/model.hpp"
 #include "cpmsim/plant/actuators.hpp"
+#include "cpmsim/plant/sensors.hpp"
 #include "cpmsim/sim/simulation.hpp"
 #include "cpmsim/trajectory/trajectory.hpp"
 
@@ -46,13 +53,14 @@ struct LaneRun {
   ActuatorParams actuators;
 };
 
-/// Why the lanes cannot run this (empty: they can): a law other than the paper's four, sensors
-/// other than exact, actuator lag or delay, or a search's stop condition. The plant kind (MuJoCo)
-/// is the caller's to check: a LaneRun is always the analytic plant.
+/// Why the lanes cannot run this (empty: they can): a law other than the paper's four, or a
+/// search's stop condition. The plant kind (MuJoCo) is the caller's to check: a LaneRun is always
+/// the analytic plant.
 std::string lanes_unsupported(const LaneRun& run, const SimulationOptions& options);
 
 /// Why two runs cannot share one batch of lanes (empty: they can): the law, its friction
-/// compensation and the velocity it compensates at must be the same in every lane.
+/// compensation and the velocity it compensates at must be the same in every lane, and the
+/// actuators have a lag or a delay in every lane or in none.
 std::string lanes_incompatible(const LaneRun& a, const LaneRun& b);
 
 /// The widest lane width this machine runs: 8 (AVX-512F), 4 (AVX2) or 1.
@@ -117,10 +125,13 @@ class LaneSimulator {
   std::int64_t step_ = 0;
   bool running_ = false;
   TrajectoryPoint ref_, ref_mid_;
-  // What each lane's law read at its last tick (the trace's q_sensed, qd_sensed): the lanes
-  // sense exactly, so the plant's state then. 8 = lanes::kMaxWidth.
-  std::array<Eigen::Vector3d, 8> sensed_q_{};
-  std::array<Eigen::Vector3d, 8> sensed_qd_{};
+  // Per lane (lanes::kMaxWidth of each): the sensors' noise generators (Sensors' own: each lane
+  // draws its scalar run's numbers), the actuators' lag and delay as configured, and the storage
+  // of the kernels' delay lines.
+  std::vector<std::mt19937_64> rng_;
+  std::vector<std::normal_distribution<double>> normal_;
+  std::vector<ActuatorDynamics> actuators_;
+  std::vector<std::vector<double>> delay_lines_;
 };
 
 /// Runs every run, width() at a time (0: the machine's), in order; results[i] for runs[i].
