@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # montecarlo and sweep in SIMD lanes (--lanes, sim/lanes.hpp) write the same bytes as one run at
-# a time (--lanes 1): 40 runs of montecarlo_payload.toml (plant masses and friction drawn), and a
-# sweep of the controller's gains and the plant's tool mass; widths 4 and 8 where the CPU runs
+# a time (--lanes 1): 40 runs of montecarlo_payload.toml (plant masses and friction drawn), 16 of
+# compare_montecarlo.toml (with sensors), and a sweep of the controller's gains and the plant's
+# tool mass; widths 4 and 8 where the CPU runs
 # them, on 1 and 2 threads, and a shard split. A sweep of a key that moves the step plan
 # (simulation.dt) runs one at a time whatever --lanes says, with the same bytes too. A width the
 # CPU cannot run, or no width at all, is refused with exit 2.
@@ -65,6 +66,20 @@ for w in "${widths[@]}"; do
   same_files "sweep --lanes $w: CSV bytes of --lanes 1" "$TMP/sw1.csv" "$TMP/sw$w.csv"
   same_files "sweep --lanes $w: JSON bytes of --lanes 1" "$TMP/sw1.json" "$TMP/sw$w.json"
 done
+# A scenario with sensors (1 kHz control, 1 um encoders, velocity by difference; computed
+# torque on its own terms at the sensed state), 16 draws of 2 s: in lanes, the bytes of --lanes 1.
+MCS=(--runs 16 --seed 5 --set trajectory.duration=2 --threads 1)
+run montecarlo "$SCN/compare_montecarlo.toml" "${MCS[@]}" --lanes 1 --csv "$TMP/ms1.csv" --json "$TMP/ms1.json"
+result "montecarlo with sensors --lanes 1 runs" $RC
+for w in "${widths[@]}"; do
+  [ "$w" = 0 ] && continue
+  run montecarlo "$SCN/compare_montecarlo.toml" "${MCS[@]}" --lanes $w --csv "$TMP/ms$w.csv" --json "$TMP/ms$w.json"
+  result "montecarlo with sensors --lanes $w runs" $RC
+  check "montecarlo with sensors --lanes $w runs in lanes of $w" has "$OUT" "in lanes of $w"
+  same_files "montecarlo with sensors --lanes $w: CSV bytes of --lanes 1" "$TMP/ms1.csv" "$TMP/ms$w.csv"
+  same_files "montecarlo with sensors --lanes $w: JSON bytes of --lanes 1" "$TMP/ms1.json" "$TMP/ms$w.json"
+done
+
 # A key of the step plan: one run at a time, the same bytes.
 run sweep "$SCN/paper_circle.toml" --set simulation.dt=1e-4,2e-4 --lanes 1 --csv "$TMP/dt1.csv"
 result "sweep of simulation.dt --lanes 1 runs" $RC
