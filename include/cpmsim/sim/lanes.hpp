@@ -75,8 +75,8 @@ struct Kernel;
 
 /// Up to width() runs in lockstep. The constructor validates the plan as the Simulator does
 /// (throws InputError); start() sets up the lanes (validates each run as the Simulator's plant
-/// and controller would, throws InputError; allocates the traces); step() then neither allocates
-/// nor throws.
+/// and controller would, throws InputError; allocates the traces and the delay lines); step()
+/// then neither allocates nor throws.
 class LaneSimulator {
  public:
   /// width: 1, 4 or 8 (0: lane_width_available()); throws std::invalid_argument for a width
