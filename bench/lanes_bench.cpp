@@ -6,7 +6,11 @@
 //     (BM_Paper8Lanes/W);
 //   - 64 Monte Carlo draws of the same scenario (tool and slider masses, Coulomb and viscous
 //     friction), their jobs read once beforehand: one scalar run each (BM_MonteCarloScalar)
-//     against the lanes (BM_MonteCarloLanes/W).
+//     against the lanes (BM_MonteCarloLanes/W);
+//   - 32 Monte Carlo draws of scenarios/compare_montecarlo.toml (computed torque on the 10 s
+//     circle, 1 kHz control, 1 um encoders, velocity by difference: the law's own terms at the
+//     sensed state; plant masses and friction drawn): BM_MonteCarloSensorsScalar against
+//     BM_MonteCarloSensorsLanes/W.
 // A width this CPU cannot run is reported as skipped. Run with:
 //   build/bench/cpmsim_bench --benchmark_filter='Paper8|MonteCarlo' --benchmark_repetitions=3
 #include <benchmark/benchmark.h>
@@ -28,20 +32,31 @@ const cpmsim::BatchJob& paper_job() {
   return job;
 }
 
+const std::filesystem::path kSensorScenario =
+    std::filesystem::path(CPMSIM_SOURCE_DIR) / "scenarios" / "compare_montecarlo.toml";
+
+// The study's jobs of `runs` Monte Carlo draws of a scenario, read once.
+std::vector<cpmsim::BatchJob> draws_of(const std::filesystem::path& scenario, std::size_t runs) {
+  const cpmsim::StudyPlan plan = cpmsim::plan_study(cpmsim::read_scenario_text(scenario),
+                                                    scenario.string(), {}, {}, runs, 1);
+  std::vector<cpmsim::BatchJob> out;
+  for (std::size_t j = 0; j < cpmsim::study_jobs(plan); ++j) {
+    cpmsim::ScenarioChecks checks;
+    checks.uncertainty = false;
+    checks.reachability = plan.check_reachability_per_job;
+    out.push_back(cpmsim::job_from_scenario(cpmsim::parse_scenario(
+        plan.text, plan.source, cpmsim::study_job_overrides(plan, j), checks)));
+  }
+  return out;
+}
+
 const std::vector<cpmsim::BatchJob>& draws() {
-  static const std::vector<cpmsim::BatchJob> jobs = [] {
-    const cpmsim::StudyPlan plan = cpmsim::plan_study(cpmsim::read_scenario_text(kScenario),
-                                                      kScenario.string(), {}, {}, 64, 1);
-    std::vector<cpmsim::BatchJob> out;
-    for (std::size_t j = 0; j < cpmsim::study_jobs(plan); ++j) {
-      cpmsim::ScenarioChecks checks;
-      checks.uncertainty = false;
-      checks.reachability = plan.check_reachability_per_job;
-      out.push_back(cpmsim::job_from_scenario(cpmsim::parse_scenario(
-          plan.text, plan.source, cpmsim::study_job_overrides(plan, j), checks)));
-    }
-    return out;
-  }();
+  static const std::vector<cpmsim::BatchJob> jobs = draws_of(kScenario, 64);
+  return jobs;
+}
+
+const std::vector<cpmsim::BatchJob>& sensor_draws() {
+  static const std::vector<cpmsim::BatchJob> jobs = draws_of(kSensorScenario, 32);
   return jobs;
 }
 
@@ -89,6 +104,13 @@ BENCHMARK(BM_MonteCarloScalar)->Unit(benchmark::kMillisecond)->UseRealTime()->Mi
 
 void BM_MonteCarloLanes(benchmark::State& state) { run_lanes(state, draws()); }
 BENCHMARK(BM_MonteCarloLanes)
+    ->Arg(1)->Arg(4)->Arg(8)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+
+void BM_MonteCarloSensorsScalar(benchmark::State& state) { run_scalar(state, sensor_draws()); }
+BENCHMARK(BM_MonteCarloSensorsScalar)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+
+void BM_MonteCarloSensorsLanes(benchmark::State& state) { run_lanes(state, sensor_draws()); }
+BENCHMARK(BM_MonteCarloSensorsLanes)
     ->Arg(1)->Arg(4)->Arg(8)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 
 }  // namespace
