@@ -151,6 +151,14 @@ StudyRun run_study_command(const SweepArgs& args, std::vector<StudyDimension> di
   batch.lanes = args.lanes;
   // A width this machine cannot run: refused before any job.
   const int lanes = mpi_size() > 1 ? 1 : study_lane_width(s.plan, batch);
+  // What the summary says of the lanes: the first job's verdict (a job the lanes cannot take
+  // runs one at a time, whatever the width; run_study decides job by job).
+  std::string lanes_text;
+  if (lanes > 1 && !jobs.empty()) {
+    const std::string why = study_job_lanes_unsupported(s.plan, jobs.front());
+    lanes_text = why.empty() ? fmt::format(", in lanes of {}", lanes)
+                             : fmt::format(", one at a time (not in lanes: {})", why);
+  }
   batch.progress = true;
   batch.cancel = &g_cancel;
   if (mpi_rank() == 0) {
@@ -161,9 +169,7 @@ StudyRun run_study_command(const SweepArgs& args, std::vector<StudyDimension> di
                s.resumed > 0 ? fmt::format(", {} resumed from {}", s.resumed, s.resumed_from) : std::string(),
                jobs.size(),
                mpi_size() > 1 ? fmt::format("{} MPI ranks", mpi_size())
-                              : fmt::format("{} threads{}", batch_threads(batch),
-                                            lanes > 1 ? fmt::format(", in lanes of {}", lanes)
-                                                      : std::string()));
+                              : fmt::format("{} threads{}", batch_threads(batch), lanes_text));
     std::fflush(summary());  // a script watching the output sees the jobs start
   }
   // One bar for the command (on a terminal only): the jobs this process runs.

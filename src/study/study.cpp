@@ -376,6 +376,14 @@ int study_lane_width(const StudyPlan& plan, const BatchOptions& options) {
   return jobs_share_plan(plan) ? options.lanes : 1;
 }
 
+std::string study_job_lanes_unsupported(const StudyPlan& plan, std::size_t job) {
+  try {
+    return lanes_unsupported(job_from_scenario(study_job_scenario(plan, job)));
+  } catch (const std::exception&) {
+    return {};  // the job's run reports what is wrong with it
+  }
+}
+
 std::size_t run_study(const StudyPlan& plan, const std::vector<std::size_t>& jobs,
                       std::vector<StudyOutcome>& outcomes, const BatchOptions& options,
                       const std::function<void(std::size_t)>& done) {

@@ -48,6 +48,14 @@ for w in "${widths[@]}"; do
       "$TMP/mc1.json" "$TMP/mc$w.$t.json"
   done
 done
+# A law the lanes do not run: the summary says the jobs go one at a time, and why.
+if [ "${#widths[@]}" -gt 1 ]; then
+  run montecarlo "$SCN/montecarlo_payload.toml" --runs 2 --set controller.type=sliding_mode \
+    --set simulation.duration=0.2 --threads 1
+  result "montecarlo of the sliding-mode law runs" $RC
+  check "its summary says one at a time, not in lanes, and why" \
+    has "$OUT" "one at a time (not in lanes: controller.type = sliding_mode"
+fi
 # Shards in lanes, merged, give the unsharded run's rows.
 for i in 0 1; do
   run montecarlo "$SCN/montecarlo_payload.toml" --runs $RUNS --seed 3 --shard $i/2 --csv "$TMP/sh$i.csv"

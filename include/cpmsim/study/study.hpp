@@ -92,6 +92,9 @@ StudyOutcome run_study_job(const StudyPlan& plan, std::size_t job, SimulationRes
 /// options.lanes (0: the widest this machine runs). Throws InputError (key "--lanes") for a
 /// width this machine cannot run.
 int study_lane_width(const StudyPlan& plan, const BatchOptions& options);
+/// Why the plan's job would run one at a time even in lanes (lanes_unsupported of batch.hpp for
+/// its scenario; empty: the lanes take it, or its scenario is invalid, which its run reports).
+std::string study_job_lanes_unsupported(const StudyPlan& plan, std::size_t job);
 
 /// Runs the listed jobs in parallel (parallel_for: cancellable, progress bar) into
 /// outcomes[job] (resized to study_jobs); returns how many ran. `done`, if set, is called with
