@@ -6,6 +6,8 @@
 #ifdef CPMSIM_WITH_MPI
 #include <mpi.h>
 
+#include <algorithm>
+#include <cstddef>
 #include <iterator>
 
 #include <nlohmann/json.hpp>
@@ -22,9 +24,9 @@ void mpi_stop() {}
 int mpi_size() { return 1; }
 int mpi_rank() { return 0; }
 std::size_t run_study_mpi(const StudyPlan& plan, const std::vector<std::size_t>& jobs,
-                          std::vector<StudyOutcome>& outcomes,
+                          std::vector<StudyOutcome>& outcomes, const BatchOptions& options,
                           const std::function<void(std::size_t)>& done) {
-  return run_study(plan, jobs, outcomes, {}, done);
+  return run_study(plan, jobs, outcomes, options, done);
 }
 
 #else
@@ -36,9 +38,11 @@ int g_size = 1;
 int g_rank = 0;
 
 constexpr int kTag = 7;
-// Messages to rank 0: "R" (a request for a job) or "D<job>\n<outcome as JSON>" (a finished job,
-// which is also a request for the next), "F" (done: every answer received). Answers from rank
-// 0: the job index as a long long, -1 for none left.
+// The unit handed out is a chunk: `width` consecutive entries of the job list (the lane width,
+// the same on every rank: run_study runs a chunk as one group of lanes). Messages to rank 0:
+// "R" (a request for a chunk) or "D" followed by "<job>\n<outcome as JSON>\n" for each job of
+// a finished chunk that ran (also a request for the next chunk), "F" (done: every answer
+// received). Answers from rank 0: the chunk index as a long long, -1 for none left.
 
 std::string encode(std::size_t job, const StudyOutcome& o) {
   // Every sizing figure of each actuator (ActuatorSizing, sizing_names' order).
@@ -57,13 +61,17 @@ std::string encode(std::size_t job, const StudyOutcome& o) {
                              o.metrics.saturated_fraction_after_settle,
                              o.metrics.force_step_after_settle}},
                       {"samples", {o.metrics.samples, o.metrics.samples_after_settle}}};
-  return "D" + std::to_string(job) + "\n" + j.dump();
+  // dump() escapes control characters in strings: the JSON is one line.
+  return std::to_string(job) + "\n" + j.dump() + "\n";
 }
 
-std::size_t decode(const std::string& msg, StudyOutcome& o) {
-  const std::size_t nl = msg.find('\n');
-  const std::size_t job = std::stoull(msg.substr(1, nl - 1));
-  const nlohmann::json j = nlohmann::json::parse(msg.substr(nl + 1));
+// One job's outcome from `msg` at `pos` (encode's two lines); advances pos past them.
+std::size_t decode(const std::string& msg, std::size_t& pos, StudyOutcome& o) {
+  const std::size_t nl = msg.find('\n', pos);
+  const std::size_t end = msg.find('\n', nl + 1);
+  const std::size_t job = std::stoull(msg.substr(pos, nl - pos));
+  const nlohmann::json j = nlohmann::json::parse(msg.substr(nl + 1, end - nl - 1));
+  pos = end + 1;
   o.ran = true;
   o.status = j["status"];
   o.health = j["health"];
@@ -119,35 +127,61 @@ int mpi_size() { return g_size; }
 int mpi_rank() { return g_rank; }
 
 std::size_t run_study_mpi(const StudyPlan& plan, const std::vector<std::size_t>& jobs,
-                          std::vector<StudyOutcome>& outcomes,
+                          std::vector<StudyOutcome>& outcomes, const BatchOptions& options,
                           const std::function<void(std::size_t)>& done) {
   outcomes.resize(study_jobs(plan));
+  // Each rank runs a chunk on one thread, as one group of lanes (the ranks are the parallelism).
+  const std::size_t width = static_cast<std::size_t>(study_lane_width(plan, options));
+  BatchOptions chunk_options = options;
+  chunk_options.threads = 1;
+  chunk_options.progress = false;
+  chunk_options.overall = nullptr;
+  chunk_options.job_label = nullptr;
+  const std::size_t chunks = (jobs.size() + width - 1) / width;
+  const auto cancelled = [&] { return options.cancel != nullptr && options.cancel->load(); };
+  // Runs chunk c; calls each_ran with every job of it that ran (all but after a cancellation).
+  std::vector<std::size_t> chunk_jobs;
+  const auto run_chunk = [&](std::size_t c, const auto& each_ran) {
+    const std::size_t first = c * width;
+    chunk_jobs.assign(jobs.begin() + static_cast<std::ptrdiff_t>(first),
+                      jobs.begin() + static_cast<std::ptrdiff_t>(std::min(first + width, jobs.size())));
+    run_study(plan, chunk_jobs, outcomes, chunk_options, {});
+    for (const std::size_t job : chunk_jobs) {
+      if (outcomes[job].ran) each_ran(job);
+    }
+  };
   std::size_t ran = 0;
   if (g_rank != 0) {
-    // Two requests in flight: the next job is on its way while this one runs.
+    // Two requests in flight: the next chunk is on its way while this one runs.
     int outstanding = 2;
     send_text("R");
     send_text("R");
-    bool finished = false;
+    std::string msg;
     while (outstanding > 0) {
-      long long job = -1;
-      MPI_Recv(&job, 1, MPI_LONG_LONG, 0, kTag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      long long chunk = -1;
+      MPI_Recv(&chunk, 1, MPI_LONG_LONG, 0, kTag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
       --outstanding;
-      if (job < 0) {
-        finished = true;
-        continue;
-      }
-      if (finished) continue;  // cannot happen: rank 0 answers -1 only once none are left
-      const StudyOutcome o = run_study_job(plan, jobs[static_cast<std::size_t>(job)]);
-      send_text(encode(jobs[static_cast<std::size_t>(job)], o));
+      // Rank 0 answers -1 to every request once none are left. After a cancellation (mpirun
+      // sends SIGTERM to every rank) no chunk starts and no more are asked for: rank 0's
+      // output says which jobs did not run.
+      if (chunk < 0 || cancelled()) continue;
+      msg = "D";
+      run_chunk(static_cast<std::size_t>(chunk), [&](std::size_t job) {
+        msg += encode(job, outcomes[job]);
+        ++ran;
+      });
+      send_text(msg);
       ++outstanding;
-      ++ran;
     }
     send_text("F");
   } else {
-    std::size_t next = 0;
+    std::size_t next = 0;  // the next chunk to hand out
     int workers_left = g_size - 1;
     std::string buf;
+    const auto finished = [&](std::size_t job) {
+      if (done) done(job);
+      ++ran;
+    };
     const auto serve = [&](bool block) {
       for (;;) {
         int flag = 0;
@@ -172,14 +206,14 @@ std::size_t run_study_mpi(const StudyPlan& plan, const std::vector<std::size_t>&
         if (buf == "F") {
           --workers_left;
         } else {
-          if (buf[0] == 'D') {
+          for (std::size_t pos = 1; buf[0] == 'D' && pos < buf.size();) {
             StudyOutcome o;
-            const std::size_t job = decode(buf, o);
-            outcomes[job] = o;
-            if (done) done(job);
-            ++ran;
+            const std::size_t job = decode(buf, pos, o);
+            outcomes[job] = std::move(o);
+            finished(job);
           }
-          long long answer = next < jobs.size() ? static_cast<long long>(next++) : -1;
+          if (cancelled()) next = chunks;  // hand out nothing more
+          long long answer = next < chunks ? static_cast<long long>(next++) : -1;
           MPI_Send(&answer, 1, MPI_LONG_LONG, st.MPI_SOURCE, kTag, MPI_COMM_WORLD);
         }
         if (block) return;
@@ -187,11 +221,9 @@ std::size_t run_study_mpi(const StudyPlan& plan, const std::vector<std::size_t>&
     };
     for (;;) {
       serve(false);
-      if (next < jobs.size()) {
-        const std::size_t job = jobs[next++];
-        outcomes[job] = run_study_job(plan, job);
-        if (done) done(job);
-        ++ran;
+      if (cancelled()) next = chunks;
+      if (next < chunks) {
+        run_chunk(next++, finished);
       } else if (workers_left > 0) {
         serve(true);
       } else {

@@ -1,9 +1,12 @@
 #pragma once
 // The study runner over MPI ranks (built with CPMSIM_WITH_MPI; a stub otherwise). Rank 0 hands
-// out job indices one at a time to the other ranks, which ask for the next one before they
-// start the current one, and runs jobs itself between answering; the outcomes travel back to
-// rank 0, which alone writes the outputs. A job that fails is an outcome (its status), never
-// the end of the study.
+// out chunks of the job list, as many jobs as the lane width (study_lane_width), one at a time
+// to the other ranks, which ask for the next one before they start the current one, and runs
+// chunks itself between answering. Each rank runs a chunk on one thread as one group of lanes
+// (run_study), so a rank gains what a thread does from the lanes; the outcomes, the same bits
+// whatever the width, travel back to rank 0, which alone writes the outputs. A job that fails
+// is an outcome (its status), never the end of the study. After options.cancel is set, no chunk
+// starts on any rank and the jobs not run are left not run (outcome.ran false).
 
 #include <cstddef>
 #include <functional>
@@ -26,7 +29,7 @@ int mpi_rank();
 /// Every rank must call it with the same plan and jobs. Returns how many jobs ran. `done`: on
 /// rank 0, called with each job as its outcome arrives (the journal).
 std::size_t run_study_mpi(const StudyPlan& plan, const std::vector<std::size_t>& jobs,
-                          std::vector<StudyOutcome>& outcomes,
+                          std::vector<StudyOutcome>& outcomes, const BatchOptions& options,
                           const std::function<void(std::size_t)>& done = {});
 
 }  // namespace cpmsim::cli

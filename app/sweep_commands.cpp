@@ -150,7 +150,7 @@ StudyRun run_study_command(const SweepArgs& args, std::vector<StudyDimension> di
   batch.threads = args.threads;
   batch.lanes = args.lanes;
   // A width this machine cannot run: refused before any job.
-  const int lanes = mpi_size() > 1 ? 1 : study_lane_width(s.plan, batch);
+  const int lanes = study_lane_width(s.plan, batch);
   // What the summary says of the lanes: the first job's verdict (a job the lanes cannot take
   // runs one at a time, whatever the width; run_study decides job by job).
   std::string lanes_text;
@@ -168,7 +168,7 @@ StudyRun run_study_command(const SweepArgs& args, std::vector<StudyDimension> di
                shards > 1 ? fmt::format(", shard {}/{}", shard, shards) : std::string(),
                s.resumed > 0 ? fmt::format(", {} resumed from {}", s.resumed, s.resumed_from) : std::string(),
                jobs.size(),
-               mpi_size() > 1 ? fmt::format("{} MPI ranks", mpi_size())
+               mpi_size() > 1 ? fmt::format("{} MPI ranks{}", mpi_size(), lanes_text)
                               : fmt::format("{} threads{}", batch_threads(batch), lanes_text));
     std::fflush(summary());  // a script watching the output sees the jobs start
   }
@@ -187,7 +187,7 @@ StudyRun run_study_command(const SweepArgs& args, std::vector<StudyDimension> di
     if (s.journal) s.journal->append(job, s.outcomes[job]);
   };
   if (mpi_size() > 1) {
-    ran = run_study_mpi(s.plan, jobs, s.outcomes, done);
+    ran = run_study_mpi(s.plan, jobs, s.outcomes, batch, done);
   } else {
     ran = run_study(s.plan, jobs, s.outcomes, batch, done);
   }

@@ -28,6 +28,17 @@ rc=$?
 [ $rc -eq 0 ] && cmp -s "$TMP/mpi.csv" "$TMP/one.csv" && cmp -s "$TMP/mpi.json" "$TMP/one.json" &&
   grep -q "2 MPI ranks" "$OUT"
 result "mpirun -np 2 sweep: the same bytes as one process (exit $rc)" $?
+# The ranks run chunks of the job list in lanes (a chunk of the four laws mixes jobs in lanes
+# with jobs one at a time): the bytes whatever the width.
+for lanes in 1 4; do
+  "${MPIRUN[@]}" "$BIN" "${SW[@]}" --lanes $lanes --csv "$TMP/mpi$lanes.csv" --json "$TMP/mpi$lanes.json" >"$OUT" 2>"$ERR"
+  rc=$?
+  said="in lanes of $lanes"
+  [ $lanes -eq 1 ] && said="2 MPI ranks$"
+  [ $rc -eq 0 ] && cmp -s "$TMP/mpi$lanes.csv" "$TMP/one.csv" && cmp -s "$TMP/mpi$lanes.json" "$TMP/one.json" &&
+    head -1 "$OUT" | grep -q "$said"
+  result "mpirun -np 2 sweep --lanes $lanes: the same bytes as one process (exit $rc)" $?
+done
 
 MC="$TMP/mc_plant.toml"
 printf '[controller]\ntype = "pd_gravity"\n[uncertainty]\n"plant.m4" = {truncated_normal = [0.8, 0.4, 0.05, 2.0]}\n"plant.m3" = {uniform = [0.15, 0.25]}\n' >"$MC"
@@ -51,8 +62,13 @@ rank_pid() {
   done
   return 1
 }
+# A sweep of 160 payloads of one law: 20 chunks in lanes of 8 (or 40 of 4), so that the kills
+# below come while chunks are still to run whatever the machine's speed.
+KW=(sweep "$SCN/paper_circle.toml" --range robot.m4=0.3:2.3:160)
+run "${KW[@]}" --csv "$TMP/long.csv" --json "$TMP/long.json" --threads 1
+result "a longer sweep on one process (exit $RC)" $RC
 rm -f "$TMP/k.csv" "$TMP/k.json" "$TMP/k.csv.partial"
-"${MPIRUN[@]}" "$BIN" "${SW[@]}" --csv "$TMP/k.csv" --json "$TMP/k.json" >/dev/null 2>&1 &
+"${MPIRUN[@]}" "$BIN" "${KW[@]}" --csv "$TMP/k.csv" --json "$TMP/k.json" >/dev/null 2>&1 &
 mpirun_pid=$!
 victim=""
 for _ in $(seq 1 2000); do
@@ -60,24 +76,45 @@ for _ in $(seq 1 2000); do
   sleep 0.005
 done
 # Rank 0's journal: two lines of head, then a row a job.
-[ -n "$victim" ] && kill_after KILL "$victim" "$TMP/k.csv.partial" 4 2
+[ -n "$victim" ] && kill_after KILL "$victim" "$TMP/k.csv.partial" 16 2
 killed=$?
 wait "$mpirun_pid" 2>/dev/null
 rc=$?
 kept=0
 [ -f "$TMP/k.csv.partial" ] && kept=$(journal_rows "$TMP/k.csv.partial" 2)
-[ -n "$victim" ] && [ $killed -eq 0 ] && [ $rc -ne 0 ] && [ "$kept" -ge 4 ]
+[ -n "$victim" ] && [ $killed -eq 0 ] && [ $rc -ne 0 ] && [ "$kept" -ge 16 ] && [ "$kept" -lt 160 ]
 result "mpirun -np 2 sweep, rank 1 killed (SIGKILL): mpirun ends (exit $rc), rank 0's journal keeps $kept rows" $?
 # The journal names no output: a copy of it beside other outputs resumes as well, once on one
 # process and once on two ranks.
 cp "$TMP/k.csv.partial" "$TMP/m.csv.partial" 2>/dev/null
-run "${SW[@]}" --threads 1 --resume "$TMP/k.csv" --csv "$TMP/k.csv" --json "$TMP/k.json"
-rc_is 0 && cmp -s "$TMP/k.csv" "$TMP/one.csv" && cmp -s "$TMP/k.json" "$TMP/one.json" && absent "$TMP/k.csv.partial"
+run "${KW[@]}" --threads 1 --resume "$TMP/k.csv" --csv "$TMP/k.csv" --json "$TMP/k.json"
+rc_is 0 && cmp -s "$TMP/k.csv" "$TMP/long.csv" && cmp -s "$TMP/k.json" "$TMP/long.json" && absent "$TMP/k.csv.partial"
 result "then --resume on one process: the bytes of one process (exit $RC)" $?
-"${MPIRUN[@]}" "$BIN" "${SW[@]}" --resume "$TMP/m.csv" --csv "$TMP/m.csv" --json "$TMP/m.json" >"$OUT" 2>"$ERR"
+"${MPIRUN[@]}" "$BIN" "${KW[@]}" --lanes 4 --resume "$TMP/m.csv" --csv "$TMP/m.csv" --json "$TMP/m.json" >"$OUT" 2>"$ERR"
 rc=$?
-[ $rc -eq 0 ] && cmp -s "$TMP/m.csv" "$TMP/one.csv" && cmp -s "$TMP/m.json" "$TMP/one.json" && absent "$TMP/m.csv.partial" &&
+[ $rc -eq 0 ] && cmp -s "$TMP/m.csv" "$TMP/long.csv" && cmp -s "$TMP/m.json" "$TMP/long.json" && absent "$TMP/m.csv.partial" &&
   grep -q "resumed from" "$OUT"
+result "then --resume under mpirun -np 2 --lanes 4: the bytes of one process (exit $rc)" $?
+
+# SIGTERM to mpirun (what scancel and a time limit send): OpenMPI passes it to every rank; no
+# rank starts another chunk, rank 0 writes the finished rows, marked partial, and keeps the
+# journal (mpirun's own exit status is OpenMPI's: not 0); --resume completes the bytes.
+rm -f "$TMP/t.csv" "$TMP/t.json" "$TMP/t.csv.partial"
+"${MPIRUN[@]}" "$BIN" "${KW[@]}" --csv "$TMP/t.csv" --json "$TMP/t.json" >"$OUT" 2>"$ERR" &
+mpirun_pid=$!
+kill_after TERM "$mpirun_pid" "$TMP/t.csv.partial" 16 2
+killed=$?
+wait "$mpirun_pid" 2>/dev/null
+rc=$?
+finished=$("$PY" -c "import json,sys; d=json.load(open(sys.argv[1])); print(d['jobs_finished'] if d.get('complete') is False else -1)" "$TMP/t.json" 2>/dev/null)
+rows=$(( $(lines "$TMP/t.csv") - 1 ))
+[ $killed -eq 0 ] && [ $rc -ne 0 ] && [ -n "$finished" ] && [ "$finished" -ge 16 ] &&
+  [ "$finished" -lt 160 ] && [ "$rows" -eq "$finished" ] && [ -f "$TMP/t.csv.partial" ] &&
+  grep -q "cancelled" "$ERR"
+result "mpirun -np 2 sweep, SIGTERM: $finished of 160 rows written, complete: false, the journal kept (exit $rc)" $?
+"${MPIRUN[@]}" "$BIN" "${KW[@]}" --resume "$TMP/t.csv" --csv "$TMP/t.csv" --json "$TMP/t.json" >"$OUT" 2>"$ERR"
+rc=$?
+[ $rc -eq 0 ] && cmp -s "$TMP/t.csv" "$TMP/long.csv" && cmp -s "$TMP/t.json" "$TMP/long.json" && absent "$TMP/t.csv.partial"
 result "then --resume under mpirun -np 2: the bytes of one process (exit $rc)" $?
 
 cli_test_finish
