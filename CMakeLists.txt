@@ -141,10 +141,28 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
     set_property(SOURCE src/sim/lane_kernel_avx2.cpp src/sim/lane_kernel_avx512.cpp
                  APPEND PROPERTY INCLUDE_DIRECTORIES ${CPMSIM_XSIMD_INCLUDE_DIR})
   endif()
-  set_property(SOURCE src/sim/lane_kernel_avx2.cpp APPEND PROPERTY COMPILE_OPTIONS -mavx2 -ffp-contract=off)
+  set_property(SOURCE src/sim/lane_kernel_avx2.cpp APPEND PROPERTY COMPILE_OPTIONS -mavx2 -mfma -ffp-contract=off)
   set_property(SOURCE src/sim/lane_kernel_avx512.cpp APPEND PROPERTY COMPILE_OPTIONS -mavx512f -ffp-contract=off)
   set_property(SOURCE src/sim/lanes.cpp APPEND PROPERTY COMPILE_DEFINITIONS CPMSIM_LANES_X86=1)
+  # The AVX2 + FMA form of the Stribeck friction's tanh and exp (SLEEF's; friction.cpp picks it
+  # at run time).
+  target_sources(cpmsim_core PRIVATE src/dynamics/friction_math_fma.cpp)
+  set_property(SOURCE src/dynamics/friction_math_fma.cpp APPEND PROPERTY COMPILE_OPTIONS -mavx2 -mfma -ffp-contract=off)
 endif()
+# SLEEF (Debian's libsleef-dev 3.5): the Stribeck friction's tanh and exp, the same bits in the
+# scalar loop and in every lane width (dynamics/friction.hpp). No CMake package: its header and
+# library by name; the installed package's core finds it again (cmake/cpmsimConfig.cmake.in).
+find_path(CPMSIM_SLEEF_INCLUDE_DIR sleef.h)
+find_library(CPMSIM_SLEEF_LIBRARY sleef)
+if(NOT CPMSIM_SLEEF_INCLUDE_DIR OR NOT CPMSIM_SLEEF_LIBRARY)
+  message(FATAL_ERROR "SLEEF not found (apt-get install libsleef-dev): the friction models need it")
+endif()
+if(NOT CPMSIM_SLEEF_INCLUDE_DIR IN_LIST CMAKE_CXX_IMPLICIT_INCLUDE_DIRECTORIES)
+  target_include_directories(cpmsim_core PRIVATE ${CPMSIM_SLEEF_INCLUDE_DIR})
+endif()
+# By name in the installed package (-lsleef, from the system's library folders).
+target_link_libraries(cpmsim_core PRIVATE $<BUILD_INTERFACE:${CPMSIM_SLEEF_LIBRARY}>
+                                          $<INSTALL_INTERFACE:sleef>)
 # The one place the version is written: project() above.
 set_property(SOURCE src/version.cpp APPEND PROPERTY COMPILE_DEFINITIONS CPMSIM_VERSION="${PROJECT_VERSION}")
 set_target_properties(cpmsim_core PROPERTIES EXPORT_NAME core)

@@ -6,11 +6,13 @@
 // Inputs cycle through 1024 states along the paper's circle, perturbed off it, so that nothing is
 // hoisted out of the loop and the controllers' caches of the reference never hit (their worst
 // case).
+#include <random>
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 #include <vector>
 
+#include "cpmsim/dynamics/friction.hpp"
 #include "cpmsim/control/controller.hpp"
 #include "cpmsim/dynamics/dynamics.hpp"
 #include "cpmsim/kinematics/kinematics.hpp"
@@ -272,6 +274,44 @@ void BM_RealPlantStep(benchmark::State& state) {
   state.SetLabel(labels[which]);
 }
 BENCHMARK(BM_RealPlantStep)->DenseRange(0, 3);
+
+// The Stribeck friction of the three sliders at the speeds of a motion (|v| up to 0.2 m/s, a
+// Stribeck peak on every slider): range(0) = 0, cpmsim's stribeck_forces (SLEEF's tanh and exp
+// with AVX2 and FMA, one call of each for the three; what the plant calls); 1, the closed form
+// with libm's std::tanh and std::exp value by value (the code before SLEEF), for the ratio.
+void BM_StribeckFriction(benchmark::State& state) {
+  cpmsim::FrictionParams f;
+  f.coulomb = {3, 3, 4};
+  f.breakaway = {4, 4, 5};
+  f.viscous = {10, 10, 12};
+  std::vector<Eigen::Vector3d> v(1024);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> speed(-0.2, 0.2);
+  for (Eigen::Vector3d& x : v) x = {speed(rng), speed(rng), 0.1 * speed(rng)};
+  const bool libm = state.range(0) == 1;
+  std::size_t k = 0;
+  Eigen::Vector3d out;
+  for (auto _ : state) {
+    const Eigen::Vector3d& qd = v[k++ & 1023];
+    if (libm) {
+      for (int i = 0; i < 3; ++i) {
+        const double x = qd[i] / (1.4142135623730951 * f.breakaway_velocity[i]);
+        const double y = qd[i] / (0.1 * f.breakaway_velocity[i]);
+        const double peak = std::abs(x) < 8.5 ? 2.3316439815971242 * (f.breakaway[i] - f.coulomb[i]) *
+                                                    std::exp(-x * x) * x
+                                              : 0.0;
+        const double c = std::abs(y) < 19.5 ? f.coulomb[i] * std::tanh(y)
+                                            : (y > 0.0 ? f.coulomb[i] : -f.coulomb[i]);
+        out[i] = peak + c + f.viscous[i] * qd[i];
+      }
+    } else {
+      cpmsim::stribeck_forces(f, qd, out);
+    }
+    benchmark::DoNotOptimize(out);
+  }
+  state.SetLabel(libm ? "libm, value by value" : "cpmsim (SLEEF, three at once)");
+}
+BENCHMARK(BM_StribeckFriction)->Arg(0)->Arg(1);
 
 // A whole 4 s run (40000 RK4 steps, 4001 samples, metrics) of each controller.
 void BM_Run(benchmark::State& state) {

@@ -9,6 +9,8 @@ packages=(
   libgtest-dev libnlopt-dev libbenchmark-dev
   # xsimd, headers only: the lane engine's AVX2 and AVX-512 kernels (sim/lanes.hpp).
   libxsimd-dev
+  # SLEEF: the Stribeck friction's tanh and exp, the same bits in the scalar loop and the lanes.
+  libsleef-dev
   # pagmo's NSGA-II for cpmsim design (with its Boost and TBB).
   libpagmo-dev
   # MuJoCo 2.2.2 (validate, --plant mujoco); its CMake config also needs qhull's headers and

@@ -12,10 +12,15 @@
 // (simulation.cpp). Where the scalar code uses
 // Eigen's 3x3 matrix-vector product (M q_d'' and M v of the laws), the order is Eigen's own for
 // Matrix3d * Vector3d at the library's flags: rows 0 and 1 (a + b) + c (its packet path), row 2
-// a + (b + c) (its unrolled reduction); sim/lanes_test checks the whole run bit for bit. No
-// transcendental is computed here: friction and the compensation's tanh are the driver's
-// callbacks (Block::cb), which call the scalar functions lane by lane, and the lag's decays
-// are ActuatorDynamics' own, copied into the Block.
+// a + (b + c) (its unrolled reduction); sim/lanes_test checks the whole run bit for bit. The
+// Stribeck friction's exp and tanh are SLEEF's deterministic FMA functions over the whole
+// register (AVX-512F: Sleef_finz_*d8_u10avx512f, AVX2: Sleef_finz_*d4_u10avx2), which give the
+// bits of the scalar code's friction_exp4 and friction_tanh4 (dynamics/friction.hpp; the AVX2
+// kernel runs only where the CPU has FMA too); the scalar kernel takes those through the
+// driver's callbacks. No other transcendental is computed here:
+// LuGre's friction and the compensation's tanh are the driver's callbacks (Block::cb), which
+// call the scalar functions lane by lane, and the lag's decays are ActuatorDynamics' own,
+// copied into the Block.
 //
 // A lane that stops is masked: its stop is recorded once, at the first failing check in the
 // scalar order (state, reach, singularity, law, acceleration), its state is no longer updated,
@@ -27,6 +32,7 @@
 #include "lane_block.hpp"
 
 #if defined(CPMSIM_LANE_ARCH)
+#include <sleef.h>
 #include <xsimd/xsimd.hpp>
 #else
 #include <cmath>
@@ -46,6 +52,13 @@ inline V vsqrt(const V& x) { return xsimd::sqrt(x); }
 inline V vabs(const V& x) { return xsimd::abs(x); }  // clears the sign, as std::abs
 inline V vtrunc(const V& x) { return xsimd::trunc(x); }  // exact, as std::trunc
 inline V sel(const Mask& m, const V& a, const V& b) { return xsimd::select(m, a, b); }
+#if defined(__AVX512F__)  // the AVX-512F kernel
+inline V vexp(const V& x) { return V(Sleef_finz_expd8_u10avx512f(x)); }
+inline V vtanh(const V& x) { return V(Sleef_finz_tanhd8_u10avx512f(x)); }
+#else  // the AVX2 kernel
+inline V vexp(const V& x) { return V(Sleef_finz_expd4_u10avx2(x)); }
+inline V vtanh(const V& x) { return V(Sleef_finz_tanhd4_u10avx2(x)); }
+#endif
 // Bit l set when lane l's is: AVX-512's mask register itself, AVX2's sign bits.
 inline unsigned bits(const Mask& m) {
 #if defined(__AVX512F__)  // the AVX-512F kernel
@@ -417,10 +430,9 @@ inline void control(Block& b, Mask& live, double t, const Ref& ref, const V3& q,
 }
 
 // stribeck_force (dynamics/friction.hpp) of slider i in every lane, its exponential and tanh
-// taken from libm (the driver's callbacks) in the lanes where the scalar code takes them. One
-// exception, which changes no bit: without a Stribeck peak (F_brk = F_C, the scenarios'
-// default) the scalar term is (+0 e) x with e = exp(-x^2) in (0, 1] for |x| < 8.5, which is
-// (+0) x whatever e's bits, so e is not computed there (1 stands in for it).
+// SLEEF's (above; the scalar kernel: the driver's callbacks), computed over the register and
+// taken in the lanes where the scalar code takes them. As there, without a Stribeck peak
+// (F_brk = F_C, the scenarios' default) e is not computed (1 stands in for it).
 inline V stribeck(const Block& b, int i, const V& v) {
   const V zero = splat(0.0);
   const V fc = load(b.st_fc.c[i]);
@@ -430,8 +442,12 @@ inline V stribeck(const Block& b, int i, const V& v) {
   const Mask with_exp = vabs(x) < splat(8.5);
   const Mask with_tanh = vabs(y) < splat(19.5);
   const Mask exp_needed = with_exp & (peak_force != zero);
-  alignas(64) Row in, out;
   V e = splat(1.0), th = zero;
+#if defined(CPMSIM_LANE_ARCH)
+  if (bits(exp_needed) != 0u) e = sel(exp_needed, vexp(-x * x), e);
+  if (bits(with_tanh) != 0u) th = sel(with_tanh, vtanh(y), zero);
+#else
+  alignas(64) Row in, out;
   if (const unsigned lanes = bits(exp_needed)) {
     store(in, -x * x);
     b.cb.exp_lanes(in, lanes, W, out);
@@ -442,6 +458,7 @@ inline V stribeck(const Block& b, int i, const V& v) {
     b.cb.tanh_lanes(in, lanes, W, out);
     th = sel(with_tanh, load(out), zero);
   }
+#endif
   const V peak = sel(with_exp, peak_force * e * x, zero);
   const V coulomb = sel(with_tanh, fc * th, sel(y > zero, fc, -fc));
   return peak + coulomb + load(b.st_fv.c[i]) * v;

@@ -1,5 +1,7 @@
 #include "cpmsim/sim/lanes.hpp"
 
+#include <algorithm>
+
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -45,16 +47,26 @@ void lane_compensation_tanh(const Block& b, const Vec& v, Vec& out) {
   }
 }
 
-void lane_exp(const lanes::Row& x, unsigned lanes, int width, lanes::Row& out) {
-  for (int l = 0; l < width; ++l) {
-    if (lanes & (1u << l)) out.v[l] = std::exp(x.v[l]);
+// The Stribeck friction's exp and tanh for the scalar kernel, as stribeck_force takes them
+// (friction_exp4, friction_tanh4), four lanes a call (the kernel stores only its width's).
+template <void (*F)(const double*, double*)>
+void lane_fn4(const lanes::Row& x, int width, lanes::Row& out) {
+  for (int l = 0; l < width; l += 4) {
+    const int n = std::min(4, width - l);
+    alignas(32) double in[4] = {0.0, 0.0, 0.0, 0.0};
+    alignas(32) double y[4];
+    std::copy(x.v + l, x.v + l + n, in);
+    F(in, y);
+    std::copy(y, y + n, out.v + l);
   }
 }
 
-void lane_tanh(const lanes::Row& x, unsigned lanes, int width, lanes::Row& out) {
-  for (int l = 0; l < width; ++l) {
-    if (lanes & (1u << l)) out.v[l] = std::tanh(x.v[l]);
-  }
+void lane_exp(const lanes::Row& x, unsigned /*lanes*/, int width, lanes::Row& out) {
+  lane_fn4<&friction_exp4>(x, width, out);
+}
+
+void lane_tanh(const lanes::Row& x, unsigned /*lanes*/, int width, lanes::Row& out) {
+  lane_fn4<&friction_tanh4>(x, width, out);
 }
 
 // The end of AnalyticPlant::advance_with for LuGre: the bristles over the step.
@@ -113,7 +125,9 @@ const lanes::Kernel* kernel_for(int width) {
       return lanes::kernel_scalar();
 #if defined(CPMSIM_LANES_X86)
     case 4:
-      return __builtin_cpu_supports("avx2") ? lanes::kernel_avx2() : nullptr;
+      // AVX2 with FMA: the friction's SLEEF functions need it (dynamics/friction.hpp).
+      return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") ? lanes::kernel_avx2()
+                                                                             : nullptr;
     case 8:
       return __builtin_cpu_supports("avx512f") ? lanes::kernel_avx512() : nullptr;
 #endif

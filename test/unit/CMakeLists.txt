@@ -45,6 +45,7 @@ set(CPMSIM_TESTS
   study/run_journal_test
   plant/mjcf_test
   dynamics/friction_test
+  dynamics/friction_math_test
   identification/regressor_test
   identification/identify_test
   study/excitation_test)
@@ -78,6 +79,8 @@ function(cpmsim_unit_program name)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
   target_compile_options(${name} PRIVATE -Wall -Wextra)
   target_compile_definitions(${name} PRIVATE CPMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # friction_math_test calls SLEEF itself (its portable and SSE2 forms, against the library's).
+  target_link_libraries(${name} PRIVATE ${CPMSIM_SLEEF_LIBRARY})
   if(CPMSIM_WITH_MUJOCO)
     # mujoco_test also calls MuJoCo itself (loads the exported file, reads its kinematics).
     target_link_libraries(${name} PRIVATE mujoco::mujoco)

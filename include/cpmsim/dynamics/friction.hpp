@@ -70,23 +70,25 @@ inline bool operator!=(const FrictionParams& a, const FrictionParams& b) { retur
 /// bristle_stiffness > 0 and bristle_damping >= 0.
 void validate(const FrictionParams& params);
 
+/// tanh and exp of four values at once as the Stribeck model takes them. Where the CPU has AVX2
+/// and FMA (friction_math_uses_sleef): SLEEF's deterministic functions (Sleef_finz_tanhd4_u10avx2,
+/// Sleef_finz_expd4_u10avx2: at most 1 ulp from the exact value, and the same bits from every
+/// vector extension with FMA), which the lane engine's AVX2 and AVX-512 kernels take over 4 and
+/// 8 lanes, so that a lane's friction is this code's to the last bit; elsewhere libm's, value by
+/// value (no vector kernel runs there). test/dynamics/friction_math_test.cpp compares the forms.
+bool friction_math_uses_sleef();
+void friction_tanh4(const double x[4], double y[4]);
+void friction_exp4(const double x[4], double y[4]);
+
 /// The static (Stribeck) friction force of slider i at velocity v [N]. Past |v/v_St| = 8.5 the
 /// Stribeck term is below 1e-29 (F_brk - F_C) and past |v/v_C| = 19.5 tanh is 1 in double
 /// precision: both are then skipped, which leaves the result's bits as they are and saves an
-/// exponential and a tanh at the speeds of a motion.
-inline double stribeck_force(const FrictionParams& p, int i, double v) {
-  const double fc = p.coulomb[i];
-  const double vbrk = p.breakaway_velocity[i];
-  const double v_st = 1.4142135623730951 * vbrk;  // sqrt(2) v_brk
-  const double v_c = 0.1 * vbrk;
-  const double x = v / v_st;
-  const double y = v / v_c;
-  // sqrt(2 e) = 2.3316439815971242
-  const double stribeck =
-      std::abs(x) < 8.5 ? 2.3316439815971242 * (p.breakaway[i] - fc) * std::exp(-x * x) * x : 0.0;
-  const double coulomb = std::abs(y) < 19.5 ? fc * std::tanh(y) : (y > 0.0 ? fc : -fc);
-  return stribeck + coulomb + p.viscous[i] * v;
-}
+/// exponential and a tanh at the speeds of a motion; so is the exponential without a Stribeck
+/// peak (F_brk = F_C: the term is (+0 e) x, whatever e's bits).
+double stribeck_force(const FrictionParams& p, int i, double v);
+/// stribeck_force of the three sliders at velocities v, with one call of each function for the
+/// three: the same bits as three calls of stribeck_force.
+void stribeck_forces(const FrictionParams& p, const Eigen::Vector3d& v, Eigen::Vector3d& f);
 
 /// LuGre's g(v) = F_C + (F_brk - F_C) exp(-(v/v_St)^2) of slider i [N] (the exponential skipped
 /// past |v/v_St| = 8.5, where it is below 1e-31).

@@ -89,7 +89,7 @@ class alignas(64) AnalyticPlant final : public Plant {
   void friction_force(const Eigen::Vector3d& qd, double s, Eigen::Vector3d& ff) const {
     const FrictionParams& p = friction_;
     if (p.model == FrictionModel::stribeck) {
-      for (int i = 0; i < 3; ++i) ff[i] = stribeck_force(p, i, qd[i]);
+      stribeck_forces(p, qd, ff);
     } else {
       for (int i = 0; i < 3; ++i) {
         double zdot = 0.0;
