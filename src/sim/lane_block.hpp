@@ -38,8 +38,19 @@ struct Ref {
   double q[3], qd[3], qdd[3];
 };
 
-/// Law types as the kernels switch on them (ControllerType's paper four).
-enum LawKind : int { kPd = 0, kPdGravity = 1, kPdFeedforward = 2, kComputedTorque = 3 };
+/// Law types as the kernels switch on them (ControllerType's paper four, and the two laws of
+/// Slotine and Li on the regressor: sliding mode and adaptive).
+enum LawKind : int {
+  kPd = 0,
+  kPdGravity = 1,
+  kPdFeedforward = 2,
+  kComputedTorque = 3,
+  kSlidingMode = 4,
+  kAdaptive = 5
+};
+
+/// The regressor's base parameters (identification/regressor.hpp, kNumBaseParameters).
+inline constexpr int kParams = 10;
 
 /// Stop codes as the kernels record them (SimulationStatusCode's safety stops).
 enum StopCode : int { kRunning = 0, kNonFinite = 1, kSingular = 2, kLeftWorkspace = 3 };
@@ -139,6 +150,27 @@ struct Block {
   Vec ref_M[3];  // rows of M at q_d: ref_M[i].c[j] = M(i, j)
   Vec ref_Gqd, ref_K;
   Row ref_unreachable;  // 1: the controller's model cannot reach q_d
+
+  // The laws of Slotine and Li (sliding_mode.hpp, adaptive.hpp), per lane: Lambda, the
+  // controller model's direction of gravity g / |g| (0 without gravity), and theta: the model's
+  // base parameters (sliding mode) or the estimates theta_hat, the adaptive law's state.
+  Vec lambda, g_hat;
+  Row theta[kParams];
+  Vec sm_k, sm_phi;  // sliding mode: k = rho + eta, the boundary layer phi
+  // Adaptive: the gain P, the projection box, the dead zone, and theta_hat' of the last
+  // evaluation.
+  Row gain[kParams], lower[kParams], upper[kParams];
+  Row dead_zone;
+  Row theta_dot[kParams];
+  // The loop's integration of theta_hat (Simulator::law_state_before / after), its schedule
+  // shared by the lanes: RK4 over the stages (law_rk4) or Euler over each hold.
+  bool law_rk4;
+  int law_stage;             // RK4: the stage of the next evaluation after the first (0-3)
+  bool law_pending;          // Euler: an update over the hold since law_tick_step is due
+  std::int64_t law_step;     // the step now (the driver's)
+  std::int64_t law_tick_step;
+  double dt;
+  Row law_k[kParams], law_x0[kParams], law_sum[kParams];
 };
 
 /// One kernel: a width and its two halves of a step (lane_kernel_impl.hpp).

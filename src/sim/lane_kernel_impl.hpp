@@ -9,10 +9,15 @@
 // (controller.cpp), saturate and ActuatorDynamics' begin, force_half, force_end and end
 // (actuators.hpp), Sensors::measure (sensors.cpp; its noise drawn by the driver), AnalyticPlant's
 // evaluate, stage and advance_with, and the loop's control and stop bookkeeping
-// (simulation.cpp). Where the scalar code uses
+// (simulation.cpp), SlidingModeController::compute and AdaptiveController::compute with
+// slotine_li_reference and slotine_li_regressor (regressor.cpp, gamma_dot of kinematics.cpp),
+// and the loop's integration of the adaptive estimates (Simulator::law_state_before / after).
+// Where the scalar code uses
 // Eigen's 3x3 matrix-vector product (M q_d'' and M v of the laws), the order is Eigen's own for
 // Matrix3d * Vector3d at the library's flags: rows 0 and 1 (a + b) + c (its packet path), row 2
-// a + (b + c) (its unrolled reduction); sim/lanes_test checks the whole run bit for bit. No
+// a + (b + c) (its unrolled reduction); for the regressor's Y theta (3 x 10) rows 0 and 1 from
+// the first column on, row 2 by halves, and Y^T s and Gamma^T x (a + b) + c on every row;
+// sim/lanes_test checks the whole run bit for bit. No
 // transcendental is computed here: friction and the compensation's tanh are the driver's
 // callbacks (Block::cb), which call the scalar functions lane by lane, and the lag's decays
 // are ActuatorDynamics' own, copied into the Block.
@@ -303,10 +308,157 @@ inline void reference_model(Block& b, const Ref& ref, bool with_velocity) {
   b.ref_valid = true;
 }
 
+// The laws of Slotine and Li: slotine_li_reference (slotine_li.hpp) and slotine_li_regressor
+// (regressor.cpp) from the controller's kinematics at q: s, and Y(q, q', q_r', q_r'') with its
+// zero entries (their products enter Y theta and Y^T s as the scalar code's do).
+struct SlotineLi {
+  V s[3];
+  V Y[3][kParams];
+};
+
+inline void slotine_li(const Block& b, const Kin& k, const V3& e, const V3& edot, const V3& qd,
+                       const V3& rqd, const V3& rqdd, SlotineLi& out) {
+  const V zero = splat(0.0), one = splat(1.0);
+  V3 qr_d, qr_dd;
+  for (int i = 0; i < 3; ++i) {
+    const V lam = load(b.lambda.c[i]);
+    out.s[i] = edot.c[i] + lam * e.c[i];
+    qr_d.c[i] = rqd.c[i] + lam * e.c[i];
+    qr_dd.c[i] = rqdd.c[i] + lam * edot.c[i];
+  }
+  const Limb& l0 = k.limb[0];
+  const Limb& l1 = k.limb[1];
+  const Limb& l2 = k.limb[2];
+  // Gamma (inverse_kinematics' comma initialiser).
+  const V G[3][3] = {{zero, l0.gu, l0.gv}, {l1.gv, zero, l1.gu}, {l2.gu, -l2.gv, zero}};
+  // gamma_dot (kinematics.cpp): row i from limb i's plane rate w and its map (du, dv).
+  V Gd[3][3];
+  const V L1 = load(b.ctrl.L1), L2 = load(b.ctrl.L2);
+  static constexpr double du[3][3] = {{0, 1, 0}, {0, 0, 1}, {1, 0, 0}};
+  static constexpr double dv[3][3] = {{0, 0, 1}, {1, 0, 0}, {0, -1, 0}};
+  const V wu[3] = {qd.c[1], qd.c[2], qd.c[0]};
+  const V wv[3] = {qd.c[2], qd.c[0], -qd.c[1]};
+  for (int i = 0; i < 3; ++i) {
+    const Limb& l = k.limb[i];
+    const V L1s = L1 * l.s12;
+    const V th1d = -(l.e2x * wu[i] + l.e2y * wv[i]) / L1s;
+    const V th2d = (l.e1x * wu[i] + l.e1y * wv[i]) / (L2 * l.s12);
+    const V n2x = -l.e2y, n2y = l.e2x;
+    const V rate = th1d - th2d;
+    const V L1ss = L1s * l.s12;
+    for (int j = 0; j < 3; ++j) {
+      const V u = splat(du[i][j]), v = splat(dv[i][j]);
+      const V p_e2 = l.e2x * u + l.e2y * v;
+      const V p_n2 = n2x * u + n2y * v;
+      Gd[i][j] = (-p_n2) * th2d / L1s + p_e2 * l.c12 * rate / L1ss;
+    }
+  }
+  // v = Gamma q_r'' + Gamma' q_r' (each product in Eigen's order), then the columns.
+  const V3 a = times(G, qr_dd), c = times(Gd, qr_d);
+  const V3 v = {{a.c[0] + c.c[0], a.c[1] + c.c[1], a.c[2] + c.c[2]}};
+  // w_i = -along_link1_normal(g_hat, limb i) (link_normal.hpp).
+  const V gx = load(b.g_hat.c[0]), gy = load(b.g_hat.c[1]), gz = load(b.g_hat.c[2]);
+  const V w0 = -(gy * (-l0.e1y) + gz * l0.e1x);
+  const V w1 = -(gz * (-l1.e1y) + gx * l1.e1x);
+  const V w2 = -(gx * (-l2.e1y) - gy * l2.e1x);
+  const V ghat[3] = {gx, gy, gz};
+  const V two = splat(2.0);
+  for (int i = 0; i < 3; ++i) {
+    V(&Y)[kParams] = out.Y[i];
+    // Gamma^T x: (G0i x0 + G1i x1) + G2i x2 on every row (Eigen's order for the transpose).
+    Y[0] = two * qr_dd.c[i];
+    Y[1] = two * ((G[0][i] * v.c[0] + G[1][i] * v.c[1]) + G[2][i] * v.c[2]);
+    Y[2] = (G[0][i] * w0 + G[1][i] * w1) + G[2][i] * w2;
+    Y[3] = -ghat[i];
+    const V x = qd.c[i];
+    const V sign = sel(x > zero, one, sel(x < zero, -one, zero));
+    for (int m = 0; m < 3; ++m) {
+      Y[4 + m] = m == i ? x : zero;
+      Y[7 + m] = m == i ? sign : zero;
+    }
+  }
+}
+
+// Y theta (3 x 10 times 10) in Eigen's order at the library's flags: rows 0 and 1 summed from
+// the first column on, row 2 by halves ((2 + 3) + (2 + 3), each 3 as 1 + 2).
+inline V3 regressor_times(const V (&Y)[3][kParams], const V (&theta)[kParams]) {
+  V3 r;
+  for (int i = 0; i < 2; ++i) {
+    V acc = Y[i][0] * theta[0];
+    for (int j = 1; j < kParams; ++j) acc = acc + Y[i][j] * theta[j];
+    r.c[i] = acc;
+  }
+  V p[kParams];
+  for (int j = 0; j < kParams; ++j) p[j] = Y[2][j] * theta[j];
+  r.c[2] = ((p[0] + p[1]) + (p[2] + (p[3] + p[4]))) + ((p[5] + p[6]) + (p[7] + (p[8] + p[9])));
+  return r;
+}
+
+// The projection's clamp of a state set from outside (AdaptiveController::set_state).
+inline V clamp_box(const V& x, const V& lower, const V& upper) {
+  return sel(x < lower, lower, sel(x > upper, upper, x));
+}
+
+// The adaptive law's state before an evaluation (Simulator::law_state_before): RK4's stage state
+// x0 + c k, or at a tick the Euler update over the hold just ended; clamped into the box.
+inline void adaptive_state_before(Block& b) {
+  if (b.law_rk4) {
+    if (b.law_stage >= 1 && b.law_stage <= 3) {
+      const V c = splat(b.law_stage == 3 ? b.dt : 0.5 * b.dt);
+      for (int j = 0; j < kParams; ++j) {
+        store(b.theta[j], clamp_box(load(b.law_x0[j]) + c * load(b.law_k[j]), load(b.lower[j]),
+                                    load(b.upper[j])));
+      }
+    }
+    return;
+  }
+  if (b.law_pending) {
+    const V c = splat(static_cast<double>(b.law_step - b.law_tick_step) * b.dt);
+    for (int j = 0; j < kParams; ++j) {
+      store(b.theta[j], clamp_box(load(b.theta[j]) + c * load(b.law_k[j]), load(b.lower[j]),
+                                  load(b.upper[j])));
+    }
+    b.law_pending = false;
+  }
+}
+
+// ... and after it (Simulator::law_state_after): RK4's sum of the stages' derivatives and at the
+// fourth the step's new state, or the derivative kept for the next tick's Euler update.
+inline void adaptive_state_after(Block& b) {
+  for (int j = 0; j < kParams; ++j) b.law_k[j] = b.theta_dot[j];
+  if (!b.law_rk4) {
+    b.law_tick_step = b.law_step;
+    b.law_pending = true;
+    return;
+  }
+  if (b.law_stage == 0) {
+    for (int j = 0; j < kParams; ++j) {
+      b.law_x0[j] = b.theta[j];
+      b.law_sum[j] = b.law_k[j];
+    }
+    b.law_stage = 1;
+  } else if (b.law_stage <= 3) {
+    const V c = splat(b.law_stage == 3 ? 1.0 : 2.0);
+    for (int j = 0; j < kParams; ++j) {
+      store(b.law_sum[j], load(b.law_sum[j]) + c * load(b.law_k[j]));
+    }
+    if (b.law_stage == 3) {
+      const V h6 = splat(b.dt / 6.0);
+      for (int j = 0; j < kParams; ++j) {
+        store(b.theta[j], clamp_box(load(b.law_x0[j]) + h6 * load(b.law_sum[j]),
+                                    load(b.lower[j]), load(b.upper[j])));
+      }
+      b.law_stage = 0;
+    } else {
+      ++b.law_stage;
+    }
+  }
+}
+
 // The loop's control(): the law (Controller::compute), the safe command or the saturation, the
 // counts, the stops. plant: the plant's terms at (q, qd).
 inline void control(Block& b, Mask& live, double t, const Ref& ref, const V3& q, const V3& qd,
-                    const Terms& plant) {
+                    const Kin& plant_kin, const Terms& plant) {
   const V zero = splat(0.0);
   const V3 rq = splat3(ref.q), rqd = splat3(ref.qd), rqdd = splat3(ref.qdd);
   // inputs_finite.
@@ -323,6 +475,7 @@ inline void control(Block& b, Mask& live, double t, const Ref& ref, const V3& q,
     pd.c[i] = load(b.kp.c[i]) * e.c[i] + load(b.kd.c[i]) * edot.c[i];
   }
   Mask unreachable = Mask(false);
+  Mask law_bad = Mask(false);  // the adaptive law's theta_hat or theta_hat' not finite
   switch (b.law) {
     case kPd:
       req = pd;
@@ -343,6 +496,57 @@ inline void control(Block& b, Mask& live, double t, const Ref& ref, const V3& q,
       for (int i = 0; i < 3; ++i) {
         req.c[i] = req.c[i] + ((load(b.ref_Gqd.c[i]) + load(b.ref_K.c[i])) + pd.c[i]);
       }
+      break;
+    }
+    case kSlidingMode:
+    case kAdaptive: {
+      // SlidingModeController::compute, AdaptiveController::compute: the law's own kinematics
+      // at q (the plant's where every lane's model is the plant's: the same bits).
+      Kin own;
+      const Kin* kin = &plant_kin;
+      if (!b.all_share) {
+        Mask fail[3];
+        inverse_kinematics(b.ctrl, q, own, fail);
+        unreachable = fail[0] | fail[1] | fail[2];
+        kin = &own;
+      }
+      SlotineLi sl;
+      slotine_li(b, *kin, e, edot, qd, rqd, rqdd, sl);
+      if (b.law == kAdaptive) adaptive_state_before(b);
+      V theta[kParams];
+      for (int j = 0; j < kParams; ++j) theta[j] = load(b.theta[j]);
+      req = regressor_times(sl.Y, theta);
+      if (b.law == kSlidingMode) {
+        for (int i = 0; i < 3; ++i) {
+          const V s = sl.s[i];
+          const V phi = load(b.sm_phi.c[i]);
+          const V x = s / phi;
+          const V one = splat(1.0);
+          const V layer = sel(x > one, one, sel(x < -one, -one, x));
+          const V sign = sel(s > zero, one, sel(s < zero, -one, zero));
+          const V sat = sel(phi > zero, layer, sign);
+          req.c[i] = req.c[i] + (load(b.kd.c[i]) * s + load(b.sm_k.c[i]) * sat);
+        }
+        break;
+      }
+      for (int i = 0; i < 3; ++i) req.c[i] = req.c[i] + load(b.kd.c[i]) * sl.s[i];
+      // The dead zone's weight max(0, 1 - delta / |s|) where delta > 0, else 1.
+      const V dz = load(b.dead_zone);
+      const V n =
+          vsqrt((sl.s[0] * sl.s[0] + sl.s[1] * sl.s[1]) + sl.s[2] * sl.s[2]);
+      const V w = sel(dz > zero, sel(n > dz, splat(1.0) - dz / n, zero), splat(1.0));
+      Mask finite = Mask(true);
+      for (int j = 0; j < kParams; ++j) {
+        const V yts = (sl.Y[0][j] * sl.s[0] + sl.Y[1][j] * sl.s[1]) + sl.Y[2][j] * sl.s[2];
+        const V td = w * load(b.gain[j]) * yts;
+        const V th = theta[j];
+        const Mask hold =
+            ((th <= load(b.lower[j])) & (td < zero)) | ((th >= load(b.upper[j])) & (td > zero));
+        const V out = sel(hold, zero, td);
+        store(b.theta_dot[j], out);
+        finite = finite & ((out - out) == zero) & ((th - th) == zero);
+      }
+      law_bad = !finite;
       break;
     }
     case kComputedTorque:
@@ -386,7 +590,7 @@ inline void control(Block& b, Mask& live, double t, const Ref& ref, const V3& q,
   // The first failing status in Controller::compute's order.
   const Mask bad_input = !inputs_ok;
   const Mask model_fail = unreachable & inputs_ok;
-  const Mask bad_output = (!finite3(req)) & inputs_ok & (!unreachable);
+  const Mask bad_output = ((!finite3(req)) | law_bad) & inputs_ok & (!unreachable);
   const Mask failed = bad_input | model_fail | bad_output;
   // saturate(), or the safe command (no force).
   const V fmax = load(b.fmax);
@@ -414,6 +618,8 @@ inline void control(Block& b, Mask& live, double t, const Ref& ref, const V3& q,
   store(b.peak_requested, sel(live & (peak3 > old), peak3, old));
   stop(b, live, model_fail, kLeftWorkspace, t, q, -1, zero);
   stop(b, live, bad_input | bad_output, kNonFinite, t, q, -1, zero);
+  // The state's bookkeeping after the evaluation (a lane whose law failed has stopped).
+  if (b.law == kAdaptive) adaptive_state_after(b);
 }
 
 // stribeck_force (dynamics/friction.hpp) of slider i in every lane, its exponential and tanh
@@ -548,7 +754,7 @@ inline void stage(Block& b, Mask& live, bool stages, double t, double s, bool en
   evaluate(b, live, t, q, qd, k, T);
   V3 f;
   if (stages) {
-    control(b, live, t, ref, q, qd, T);
+    control(b, live, t, ref, q, qd, k, T);
     f = load3(b.commanded);
   } else if (b.dynamic) {
     f = lag_force(b, end ? b.e_full : b.e_half);
@@ -577,16 +783,17 @@ bool begin_step(Block& b, double t, bool tick, const Ref& ref) {
     store3(b.ff, select3(live, ff, load3(b.ff)));
   }
   if (tick) {
+    b.law_stage = 0;  // the adaptive law's RK4 starts at the step's first stage
     if (b.sensing) {
       V3 sq, sqd;
       sense(b, live, q, qd, sq, sqd);
       store3(b.sensed_q, select3(live, sq, load3(b.sensed_q)));
       store3(b.sensed_qd, select3(live, sqd, load3(b.sensed_qd)));
-      control(b, live, t, ref, sq, sqd, T);
+      control(b, live, t, ref, sq, sqd, k, T);
     } else {
       store3(b.sensed_q, select3(live, q, load3(b.sensed_q)));
       store3(b.sensed_qd, select3(live, qd, load3(b.sensed_qd)));
-      control(b, live, t, ref, q, qd, T);
+      control(b, live, t, ref, q, qd, k, T);
     }
   }
   const V3 command = load3(b.commanded);

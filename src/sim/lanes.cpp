@@ -6,7 +6,10 @@
 
 #include <fmt/format.h>
 
+#include "cpmsim/control/adaptive.hpp"
+#include "cpmsim/control/sliding_mode.hpp"
 #include "cpmsim/error.hpp"
+#include "cpmsim/identification/regressor.hpp"
 #include "cpmsim/sim/moves.hpp"
 #include "lane_block.hpp"
 
@@ -125,9 +128,12 @@ const lanes::Kernel* kernel_for(int width) {
 }  // namespace
 
 std::string lanes_unsupported(const LaneRun& run, const SimulationOptions& options) {
-  if (!is_paper_controller(run.controller.type)) {
-    return fmt::format("controller.type = {}: the lanes run the paper's four laws",
-                       controller_name(run.controller.type));
+  const ControllerType type = run.controller.type;
+  if (!is_paper_controller(type) && type != ControllerType::sliding_mode &&
+      type != ControllerType::adaptive) {
+    return fmt::format(
+        "controller.type = {}: the lanes run the paper's four laws, sliding_mode and adaptive",
+        controller_name(type));
   }
   if (options.stop_if_error_after_settle_exceeds || options.stop_on_saturation) {
     return "a search's stop condition: the lanes run whole runs";
@@ -141,6 +147,9 @@ std::string lanes_incompatible(const LaneRun& a, const LaneRun& b) {
     // With continuous control the law is evaluated at RK4's stages only without them.
     return "actuator lag or delay in some runs only (plant.actuators)";
   }
+  // The laws of Slotine and Li take no compensation; their settings (the boundary layer or
+  // sign(s), the adaptive gains, box and dead zone) differ lane by lane in the kernel.
+  if (!is_paper_controller(a.controller.type)) return {};
   if (a.controller.friction_compensation != b.controller.friction_compensation) {
     return "friction compensation in some runs only (controller.friction_compensation)";
   }
@@ -216,11 +225,18 @@ void LaneSimulator::start(const LaneRun* runs, int count) {
     case ControllerType::pd_feedforward:
       b.law = lanes::kPdFeedforward;
       break;
+    case ControllerType::sliding_mode:
+      b.law = lanes::kSlidingMode;
+      break;
+    case ControllerType::adaptive:
+      b.law = lanes::kAdaptive;
+      break;
     default:
       b.law = lanes::kComputedTorque;
       break;
   }
-  b.compensate = c0.friction_compensation;
+  // The laws of Slotine and Li ignore friction_compensation (it is the paper laws' key).
+  b.compensate = is_paper_controller(c0.type) && c0.friction_compensation;
   b.measured_velocity = c0.friction_velocity == FrictionVelocity::measured;
   b.cb = {&lane_friction, &lane_compensation_tanh, &lane_lugre_end, &lane_exp, &lane_tanh};
   b.all_share = true;
@@ -245,6 +261,12 @@ void LaneSimulator::start(const LaneRun* runs, int count) {
     b.all_share = false;
   }
   b.dynamic = runs[0].actuators.dynamic();
+  // The adaptive law's integration as the Simulator's (init): RK4 with the plant's stages when
+  // the law runs at them (continuous control, no lag or delay), else Euler over each hold.
+  b.law_rk4 = plan_.steps_per_control == 0 && !b.dynamic;
+  b.law_stage = 0;
+  b.law_pending = false;
+  b.dt = options_.dt;
   for (int l = 0; l < width_; ++l) {
     // Lanes past count run a copy of run 0, masked from the start.
     const LaneRun& run = runs[l < count ? l : 0];
@@ -271,7 +293,32 @@ void LaneSimulator::start(const LaneRun* runs, int count) {
       normal_[static_cast<std::size_t>(l)].reset();
     }
     const Model model(run.model);
-    const Controller law(model, run.controller);
+    // The law as the Simulator builds it (make_control_law validates it: throws InputError);
+    // the laws of Slotine and Li give their settings with the defaults filled in.
+    const std::unique_ptr<ControlLaw> law = make_control_law(model, run.controller);
+    if (const auto* sm = dynamic_cast<const SlidingModeController*>(law.get())) {
+      const SlidingModeSettings& p = sm->settings();
+      const BaseParameters theta = base_parameters(model);
+      for (int j = 0; j < lanes::kParams; ++j) b.theta[j].v[l] = theta[j];
+      set3(b.lambda, l, p.lambda);
+      set3(b.sm_k, l, p.rho + p.eta);  // as the controller's k_
+      set3(b.sm_phi, l, p.phi);
+    } else if (const auto* ad = dynamic_cast<const AdaptiveController*>(law.get())) {
+      const AdaptiveSettings& p = ad->settings();
+      for (int j = 0; j < lanes::kParams; ++j) {
+        b.theta[j].v[l] = p.initial[j];  // reset()
+        b.gain[j].v[l] = p.gain[j];
+        b.lower[j].v[l] = p.lower[j];
+        b.upper[j].v[l] = p.upper[j];
+      }
+      set3(b.lambda, l, p.lambda);
+      b.dead_zone.v[l] = p.dead_zone;
+    }
+    if (!is_paper_controller(run.controller.type)) {
+      // regressor.cpp's gravity_direction of the controller's model.
+      const double n = model.gravity().norm();
+      set3(b.g_hat, l, n > 0.0 ? Eigen::Vector3d(model.gravity() / n) : Eigen::Vector3d::Zero());
+    }
     RobotParams plant_params = run.plant;
     plant_params.posture = run.model.posture;
     const Model plant(plant_params);
@@ -314,6 +361,10 @@ void LaneSimulator::start(const LaneRun* runs, int count) {
     SimulationResult& r = results_[static_cast<std::size_t>(l)];
     r.status = SimulationStatus{};
     r.trace.clear();
+    r.trace.state_names.clear();
+    if (b.law == lanes::kAdaptive && l < count) {
+      for (int j = 0; j < lanes::kParams; ++j) r.trace.state_names.emplace_back(estimate_name(j));
+    }
     r.trace.reserve(l < count ? plan_.samples : 0);
     r.metrics = Metrics{};
     r.steps = 0;
@@ -355,6 +406,9 @@ void LaneSimulator::record(std::int64_t /*k*/, double t) {
     tr.angles.push_back(a);
     tr.saturated.push_back({b.saturated.c[0].v[l] != 0.0, b.saturated.c[1].v[l] != 0.0,
                             b.saturated.c[2].v[l] != 0.0});
+    if (b.law == lanes::kAdaptive) {  // the law's state, theta_hat
+      for (int j = 0; j < lanes::kParams; ++j) tr.state.push_back(b.theta[j].v[l]);
+    }
   }
 }
 
@@ -414,6 +468,7 @@ bool LaneSimulator::step() {
       for (int i = 0; i < 3; ++i) b.noise.c[i].v[l] = normal(rng);
     }
   }
+  b.law_step = k;
   const bool any = kernel_->begin_step(b, t, tick, to_ref(ref_));
   finish_stopped();
   if (!any) {

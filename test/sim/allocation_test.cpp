@@ -407,20 +407,28 @@ TEST(Allocation, SteppingByHandAllocatesNothing) {
 }
 
 // The lane engine (sim/lanes.hpp) at every width this CPU runs: its steps allocate nothing, with
-// every law, continuous and held control, Stribeck and LuGre friction with the laws' friction
+// every law it runs (the paper's four, sliding mode and adaptive), continuous and held control, Stribeck and LuGre friction with the laws' friction
 // compensation (at the desired velocity), and a lane that stops early (PD without gains: the
 // platform falls out of the workspace) beside lanes that do not; held at 1 kHz also with the
 // sensors (encoders, noise, velocity by difference, low-passed) and the actuators' lag and delay.
 // The set-up (start) allocates the traces and the delay lines; it is not counted.
 TEST(Allocation, LaneStepsAllocateNothing) {
+  std::vector<ControllerType> laws(kAllControllers.begin(), kAllControllers.end());
+  laws.push_back(ControllerType::sliding_mode);
+  laws.push_back(ControllerType::adaptive);
   for (int width : {1, 4, 8}) {
     if (!lane_width_supported(width)) continue;
-    for (ControllerType type : kAllControllers) {
+    for (ControllerType type : laws) {
       // Continuous, held at 1 kHz, held at 1 kHz with sensors, lag and delay.
       for (int mode : {0, 1, 2}) {
         const double control_rate = mode == 0 ? 0.0 : 1000.0;
         const bool sensed = mode == 2;
-        const Scenario sc = paper_scenario(type);
+        Scenario sc = paper_scenario(is_paper_controller(type) ? type
+                                                               : ControllerType::computed_torque);
+        if (!is_paper_controller(type)) {  // the laws of Slotine and Li, their K_D
+          sc.controller.type = type;
+          sc.controller.kd = Eigen::Vector3d::Constant(250.0);
+        }
         SimulationOptions o = sc.simulation;
         o.control_rate = control_rate;
         o.duration = 1.0;

@@ -7,8 +7,12 @@
 // velocity by difference), on the four laws with and without friction compensation, Stribeck and
 // LuGre friction, continuous and held control, the sensors (quantisation, its halfway cases,
 // noise, velocity by difference and low-passed), the actuators' lag and delay, and on lanes
-// that stop early beside lanes that do not. Widths 1, 4 and 8 are each compared with the scalar
-// run (so with each other); a width the CPU cannot run is skipped.
+// that stop early beside lanes that do not; and on the laws of Slotine and Li (sliding mode,
+// adaptive with its estimates, the trace's state, and their health at the projection bounds)
+// under all of these, their shipped scenarios and Monte Carlo draws of them. Widths 1, 4 and 8
+// are each compared with the scalar run (so with each other); a width the CPU cannot run is
+// skipped.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -22,7 +26,9 @@
 #include <cstdio>
 #include <limits>
 
+#include "cpmsim/control/adaptive.hpp"
 #include "cpmsim/error.hpp"
+#include "cpmsim/identification/regressor.hpp"
 #include "cpmsim/io/overrides.hpp"
 #include "cpmsim/io/scenario.hpp"
 #include "cpmsim/sim/lanes.hpp"
@@ -153,6 +159,9 @@ void expect_same_run(const SimulationResult& lane, const SimulationResult& scala
                              }),
             -1)
       << "saturated";
+  // The law's state (the adaptive law's estimates) at every sample.
+  EXPECT_EQ(x.state_names, y.state_names);
+  EXPECT_EQ(first_difference(x.state, y.state, eq1), -1) << "state";
   expect_same_metrics(lane.metrics, scalar.metrics, what);
 }
 
@@ -196,8 +205,9 @@ TEST(Lanes, WidthsOfThisMachine) {
 // laws, and give the scalar run's bits, alone in its batch and as W identical copies; the others
 // say why not.
 TEST(Lanes, ShippedScenariosEqualTheScalarRunBitForBit) {
-  // Read from the files: these have the analytic plant and one of the paper's four laws; the
-  // last ten have [sensors] (1 um encoders, velocity by difference, 1 kHz), pick_and_place also
+  // Read from the files: these have the analytic plant and one of the paper's four laws, or
+  // (the last two: 1 kHz control, a plant apart from the model) sliding mode and adaptive; the
+  // ten before them have [sensors] (1 um encoders, velocity by difference, 1 kHz), pick_and_place also
   // an actuator lag ([plant.actuators]).
   const std::set<std::string> expected_in_lanes{
       "line.toml", "montecarlo_payload.toml", "paper_circle.toml", "pd_circle.toml",
@@ -205,7 +215,7 @@ TEST(Lanes, ShippedScenariosEqualTheScalarRunBitForBit) {
       "compare_exact.toml", "compare_montecarlo.toml", "compare_payload.toml",
       "identification_experiment.toml", "identification_fourier.toml", "pick_and_place.toml",
       "robot_exact_1khz.toml", "robot_friction.toml", "robot_payload.toml",
-      "robot_payload_friction.toml"};
+      "robot_payload_friction.toml", "sliding_mode_payload.toml", "adaptive_payload.toml"};
   std::set<std::string> in_lanes;
   for (const auto& entry : std::filesystem::directory_iterator(kScenarios)) {
     if (entry.path().extension() != ".toml") continue;
@@ -242,10 +252,11 @@ TEST(Lanes, ShippedScenariosEqualTheScalarRunBitForBit) {
 
 std::vector<BatchJob> montecarlo_jobs(std::size_t runs,
                                       const std::string& scenario = "montecarlo_payload.toml",
-                                      const std::string& uncertainty = "") {
+                                      const std::string& uncertainty = "",
+                                      const std::vector<Override>& overrides = {}) {
   const std::filesystem::path path = kScenarios / scenario;
   const StudyPlan plan =
-      plan_study(read_scenario_text(path) + uncertainty, path.string(), {}, {}, runs, 1);
+      plan_study(read_scenario_text(path) + uncertainty, path.string(), overrides, {}, runs, 1);
   std::vector<BatchJob> jobs;
   for (std::size_t j = 0; j < study_jobs(plan); ++j) {
     ScenarioChecks checks;
@@ -585,13 +596,262 @@ TEST(Lanes, AStudyInLanesHasTheOutcomesOfOneRunAtATime) {
   EXPECT_EQ(study_lane_width(dt, widest), 1);
 }
 
+// Jobs of paper_circle.toml for the laws of Slotine and Li (sliding_mode.hpp, adaptive.hpp): 1 s,
+// lane l's plant a heavier robot for odd l and with Stribeck friction for l % 3 == 2 (the model
+// has none, so the robust term and the adaptation have an error to work on), and settings that
+// differ lane by lane in one batch: sliding mode's boundary layer (sign(s) in lane 1, phi = 0 on
+// every axis; phi = 0 on the z axis alone in lane 4), rho given in lane 2, eta; the adaptive law's
+// dead zone (lane 2), no adaptation (gain 0, lane 4), a box tight around the initial estimates
+// (lane 5: estimates driven onto their bounds). Lane 3 stops early (K_D far beyond RK4's
+// stability, no force limit).
+std::vector<BatchJob> slotine_li_jobs(ControllerType law, double control_rate, int lanes) {
+  const Scenario base = load_scenario(kScenarios / "paper_circle.toml");
+  std::vector<BatchJob> jobs;
+  for (int l = 0; l < lanes; ++l) {
+    BatchJob j = job_from_scenario(base);
+    j.controller.type = law;
+    j.controller.kd = Eigen::Vector3d::Constant(law == ControllerType::sliding_mode ? 100.0 : 250.0);
+    j.controller.lambda = Eigen::Vector3d(25.0, 25.0 + l, 30.0);
+    j.options.control_rate = control_rate;
+    j.options.duration = 1.0;
+    if (l % 2 == 1) {
+      RobotParams r = j.robot;
+      r.m4 += 0.15 * l;
+      r.m3 += 0.01 * l;
+      j.plant.robot = r;
+    }
+    if (l % 3 == 2) {
+      FrictionParams& f = j.plant.friction;
+      f.coulomb = Eigen::Vector3d(2.0, 3.0, 4.0);
+      f.breakaway = f.coulomb * 1.5;
+      f.viscous = Eigen::Vector3d(8.0, 9.0, 10.0);
+    }
+    SlidingModeParams& sm = j.controller.sliding_mode;
+    sm.eta = Eigen::Vector3d::Constant(1.0 + 0.5 * l);
+    sm.phi = Eigen::Vector3d::Constant(0.01 + 0.005 * l);
+    if (l == 1) sm.phi.setZero();
+    if (l == 4) sm.phi.z() = 0.0;
+    if (l == 2) sm.rho = Eigen::Vector3d(10.0, 12.0, 25.0);
+    AdaptiveParams& a = j.controller.adaptive;
+    if (l == 2) a.dead_zone = 0.004;
+    if (l == 4) a.gain = BaseParameters::Zero();
+    if (l == 5) {
+      const BaseParameters theta = base_parameters(Model(j.robot));
+      BaseParameters lower = theta, upper = theta;
+      for (int k = 0; k < kNumBaseParameters; ++k) {
+        const double w = 1e-3 * std::abs(theta[k]) + 1e-3;
+        upper[k] = theta[k] + w;
+        lower[k] = k == kParamA || k == kParamB ? theta[k] - 1e-3 * theta[k]
+                                                  : std::max(0.0, theta[k] - w);
+        if (k >= kParamViscous) lower[k] = 0.0;
+      }
+      a.lower = lower;
+      a.upper = upper;
+    }
+    if (l == 3) {
+      j.controller.kd = Eigen::Vector3d::Constant(1e8);
+      j.actuators.max_force = std::numeric_limits<double>::infinity();
+    }
+    jobs.push_back(j);
+  }
+  return jobs;
+}
+
+const std::vector<ControllerType>& slotine_li_laws() {
+  static const std::vector<ControllerType> laws{ControllerType::sliding_mode,
+                                                ControllerType::adaptive};
+  return laws;
+}
+
+// The oracle's own evidence that lane l's settings act: the adaptive estimates move (lane 0),
+// stay put without adaptation (lane 4), and end on a bound of the tight box (lane 5); lane 3
+// stops early.
+void expect_slotine_li_variety(ControllerType law, const std::vector<SimulationResult>& scalar) {
+  ASSERT_GE(scalar.size(), 6u);
+  EXPECT_FALSE(scalar[3].status.ok());
+  for (int l : {0, 1, 2, 4, 5}) EXPECT_TRUE(scalar[static_cast<std::size_t>(l)].status.ok()) << l;
+  if (law != ControllerType::adaptive) return;
+  const Trace& t0 = scalar[0].trace;
+  ASSERT_EQ(t0.state_names.size(), static_cast<std::size_t>(kNumBaseParameters));
+  const std::size_t last = t0.size() - 1;
+  EXPECT_NE(t0.state_at(last, kParamA), t0.state_at(0, kParamA));
+  const Trace& t4 = scalar[4].trace;
+  for (int k = 0; k < kNumBaseParameters; ++k) {
+    EXPECT_EQ(t4.state_at(t4.size() - 1, static_cast<std::size_t>(k)),
+              t4.state_at(0, static_cast<std::size_t>(k)));
+  }
+  const Trace& t5 = scalar[5].trace;
+  const BaseParameters& upper = *slotine_li_jobs(law, 0.0, 6)[5].controller.adaptive.upper;
+  const BaseParameters& lower = *slotine_li_jobs(law, 0.0, 6)[5].controller.adaptive.lower;
+  int at_bound = 0;
+  for (int k = 0; k < kNumBaseParameters; ++k) {
+    const double x = t5.state_at(t5.size() - 1, static_cast<std::size_t>(k));
+    at_bound += x == upper[k] || x == lower[k];
+  }
+  EXPECT_GT(at_bound, 0);
+}
+
+// Sliding mode and adaptive in lanes, continuous (the law at every RK4 stage; the adaptive
+// estimates integrated by RK4 over the stages) and held at 1 kHz (the estimates by Euler over
+// each hold), on plants apart from the model, with and without friction, the laws' settings
+// differing lane by lane; the estimates (the trace's state) at every sample too.
+TEST(Lanes, SlidingModeAndAdaptiveEqualTheScalarRuns) {
+  for (ControllerType law : slotine_li_laws()) {
+    for (double rate : {0.0, 1000.0}) {
+      const std::vector<BatchJob> jobs = slotine_li_jobs(law, rate, 6);
+      const std::vector<SimulationResult> scalar = scalar_runs(jobs);
+      const std::string what = std::string(controller_name(law)) + " rate " + std::to_string(rate);
+      SCOPED_TRACE(what);
+      expect_slotine_li_variety(law, scalar);
+      for (int w : widths()) {
+        if (lane_width_supported(w)) expect_lanes_equal_scalar(jobs, scalar, w, what);
+      }
+    }
+  }
+}
+
+// The same laws with the sensors of [sensors] (1 um encoders, noise, velocity by difference
+// low-passed, at 1 kHz): the law reads the sensed state, each lane its own noise.
+TEST(Lanes, SlidingModeAndAdaptiveWithSensorsEqualTheScalarRuns) {
+  for (ControllerType law : slotine_li_laws()) {
+    for (int variant = 0; variant < 2; ++variant) {
+      std::vector<BatchJob> jobs = slotine_li_jobs(law, 1000.0, 6);
+      for (BatchJob& j : jobs) {
+        SensorParams& s = j.options.sensors;
+        s.position_resolution = 1e-6;
+        s.position_noise = variant == 0 ? 0.0 : 2e-6;
+        s.velocity = VelocitySensing::difference;
+        s.velocity_cutoff = variant == 0 ? 0.0 : 150.0;
+        s.seed = 13;
+      }
+      const std::vector<SimulationResult> scalar = scalar_runs(jobs);
+      ASSERT_GT(scalar[0].trace.size(), 2u);
+      EXPECT_FALSE(same3(scalar[0].trace.q_sensed[1], scalar[0].trace.q[1]));
+      EXPECT_FALSE(scalar[3].status.ok());
+      const std::string what =
+          std::string(controller_name(law)) + " sensors variant " + std::to_string(variant);
+      for (int w : widths()) {
+        if (lane_width_supported(w)) expect_lanes_equal_scalar(jobs, scalar, w, what);
+      }
+    }
+  }
+}
+
+// ... with the actuators' lag and delay (the law once a step with continuous control, the
+// adaptive estimates then by Euler over each step), continuous and at 1 kHz.
+TEST(Lanes, SlidingModeAndAdaptiveWithActuatorLagEqualTheScalarRuns) {
+  for (ControllerType law : slotine_li_laws()) {
+    for (double rate : {0.0, 1000.0}) {
+      std::vector<BatchJob> jobs = slotine_li_jobs(law, rate, 6);
+      for (std::size_t l = 0; l < jobs.size(); ++l) {
+        ActuatorParams& a = jobs[l].actuators;
+        a.time_constant = l % 4 == 1 ? 0.0 : 1e-3 * static_cast<double>(l + 1);
+        a.delay = l % 4 == 0 ? 0.0 : 1e-4 * static_cast<double>(l);
+      }
+      const std::vector<SimulationResult> scalar = scalar_runs(jobs);
+      ASSERT_GT(scalar[0].trace.size(), 2u);
+      EXPECT_FALSE(same3(scalar[0].trace.force[1], scalar[0].trace.requested[1]));
+      EXPECT_FALSE(scalar[3].status.ok());
+      const std::string what =
+          std::string(controller_name(law)) + " actuators, rate " + std::to_string(rate);
+      for (int w : widths()) {
+        if (lane_width_supported(w)) expect_lanes_equal_scalar(jobs, scalar, w, what);
+      }
+    }
+  }
+}
+
+// Monte Carlo draws of the shipped sliding-mode and adaptive scenarios (1 kHz control, a plant
+// apart from the model) with the plant's masses and friction drawn, 2 s each, at widths 1, 4, 8.
+TEST(Lanes, SlidingModeAndAdaptiveMonteCarloDrawsEqualTheScalarRuns) {
+  const std::string uncertainty =
+      "\n[uncertainty]\n"
+      "\"plant.m4\" = {truncated_normal = [1.3, 0.4, 0.3, 2.5]}\n"
+      "\"plant.m3\" = {uniform = [0.15, 0.25]}\n"
+      "\"plant.friction.coulomb\" = {uniform = [0, 5]}\n"
+      "\"plant.friction.viscous\" = {uniform = [0, 15]}\n";
+  for (const char* scenario : {"sliding_mode_payload.toml", "adaptive_payload.toml"}) {
+    const std::vector<BatchJob> jobs =
+        montecarlo_jobs(kDraws / 8, scenario, uncertainty,
+                        {make_override("trajectory.duration", "2.0", "test")});
+    ASSERT_EQ(jobs.size(), kDraws / 8);
+    for (const BatchJob& j : jobs) ASSERT_EQ(lanes_unsupported(j), "");
+    EXPECT_NE(jobs[0].plant.robot->m4, jobs[1].plant.robot->m4);
+    EXPECT_NE(jobs[0].plant.friction.coulomb.x(), jobs[1].plant.friction.coulomb.x());
+    const std::vector<SimulationResult> scalar = scalar_runs(jobs);
+    for (int w : widths()) {
+      if (lane_width_supported(w)) expect_lanes_equal_scalar(jobs, scalar, w, scenario);
+    }
+  }
+}
+
+// A study of the adaptive law in lanes and one at a time: the same outcomes, health included,
+// with a projection box tight enough that the estimates end on their bounds (the oracle's
+// health says estimates_at_bound) beside jobs with the default box, with a dead zone and without.
+TEST(Lanes, AnAdaptiveStudyInLanesHasTheHealthOfOneRunAtATime) {
+  const std::filesystem::path path = kScenarios / "adaptive_payload.toml";
+  const BaseParameters theta = base_parameters(Model(load_scenario(path).robot));
+  const auto array = [](const BaseParameters& v) {
+    std::string out = "[";
+    for (int k = 0; k < kNumBaseParameters; ++k) {
+      char buf[40];
+      std::snprintf(buf, sizeof buf, "%.17g", v[k]);
+      out += (k > 0 ? ", " : "") + std::string(buf);
+    }
+    return out + "]";
+  };
+  BaseParameters upper = theta * 1.002;
+  for (int k = kParamViscous; k < kNumBaseParameters; ++k) upper[k] = 0.05;
+  const StudyPlan plan = plan_study(
+      read_scenario_text(path), path.string(),
+      {{make_override("trajectory.duration", "1.0", "test")}},
+      {{"controller.upper_bounds", {array(upper), "[20, 2, 100, 400, 1000, 1000, 1000, 100, 100, 100]"},
+        "--set"},
+       {"controller.dead_zone", {"0", "0.003"}, "--set"},
+       {"plant.m4", {"1.3", "0.7"}, "--set"}},
+      0, 1);
+  std::vector<std::size_t> jobs(study_jobs(plan));
+  for (std::size_t j = 0; j < jobs.size(); ++j) jobs[j] = j;
+  BatchOptions one;
+  one.threads = 1;
+  one.lanes = 1;
+  std::vector<StudyOutcome> scalar;
+  ASSERT_EQ(run_study(plan, jobs, scalar, one), jobs.size());
+  std::size_t at_bound = 0;
+  for (const StudyOutcome& o : scalar) at_bound += o.health.find("estimates_at_bound") != std::string::npos;
+  EXPECT_GT(at_bound, 0u);
+  EXPECT_LT(at_bound, jobs.size());
+  for (int w : {0, 4, 8}) {
+    if (w != 0 && !lane_width_supported(w)) continue;
+    BatchOptions lanes;
+    lanes.threads = 2;
+    lanes.lanes = w;
+    std::vector<StudyOutcome> out;
+    ASSERT_EQ(run_study(plan, jobs, out, lanes), jobs.size());
+    for (std::size_t j = 0; j < jobs.size(); ++j) {
+      const std::string what = "W = " + std::to_string(w) + ", job " + std::to_string(j);
+      EXPECT_TRUE(out[j].ran) << what;
+      EXPECT_EQ(out[j].status, scalar[j].status) << what;
+      EXPECT_EQ(out[j].health, scalar[j].health) << what;
+      EXPECT_TRUE(same(out[j].peak_requested_force, scalar[j].peak_requested_force)) << what;
+      expect_same_metrics(out[j].metrics, scalar[j].metrics, what);
+    }
+  }
+}
+
 TEST(Lanes, RefusesWhatTheLanesDoNotRun) {
   const Scenario sc = load_scenario(kScenarios / "paper_circle.toml");
   BatchJob j = job_from_scenario(sc);
   EXPECT_EQ(lanes_unsupported(j), "");
   BatchJob a = j;
-  a.controller.type = ControllerType::sliding_mode;
-  EXPECT_NE(lanes_unsupported(a).find("controller.type = sliding_mode"), std::string::npos);
+  a.controller.type = ControllerType::anfis_pd;
+  EXPECT_NE(lanes_unsupported(a).find("controller.type = anfis_pd"), std::string::npos);
+  // The laws of Slotine and Li: taken.
+  for (ControllerType law : {ControllerType::sliding_mode, ControllerType::adaptive}) {
+    BatchJob sl = j;
+    sl.controller.type = law;
+    EXPECT_EQ(lanes_unsupported(sl), "") << controller_name(law);
+  }
   // Sensors, actuator lag and delay: taken.
   BatchJob s = j;
   s.options.control_rate = 1000.0;

@@ -3,7 +3,8 @@
 /// The lane engine: W runs of the closed loop advanced in lockstep, one run per SIMD lane
 /// (structure of arrays), for the common case of the studies: the analytic plant with or without
 /// its slider friction, one of the paper's four laws (with its friction compensation if set),
-/// continuous or zero-order-hold, the sensors of [sensors] (encoder quantisation, noise,
+/// sliding mode or adaptive (its estimates, the law's state, per lane and integrated as the
+/// Simulator integrates them), continuous or zero-order-hold, the sensors of [sensors] (encoder quantisation, noise,
 /// velocity by difference and its low-pass), the actuators' saturation, lag and delay, the full
 /// trace and its Metrics, and the safety stops (non_finite, singular, left_workspace) masked per
 /// lane. The runs share the trajectory, the step plan and the sensors (SimulationOptions) and
@@ -53,14 +54,16 @@ struct LaneRun {
   ActuatorParams actuators;
 };
 
-/// Why the lanes cannot run this (empty: they can): a law other than the paper's four, or a
-/// search's stop condition. The plant kind (MuJoCo) is the caller's to check: a LaneRun is always
+/// Why the lanes cannot run this (empty: they can): a law other than the paper's four, sliding
+/// mode and adaptive (that is, ANFIS), or a search's stop condition. The plant kind (MuJoCo) is the caller's to check: a LaneRun is always
 /// the analytic plant.
 std::string lanes_unsupported(const LaneRun& run, const SimulationOptions& options);
 
 /// Why two runs cannot share one batch of lanes (empty: they can): the law, its friction
 /// compensation and the velocity it compensates at must be the same in every lane, and the
-/// actuators have a lag or a delay in every lane or in none.
+/// actuators have a lag or a delay in every lane or in none. The settings of sliding mode and
+/// adaptive (a boundary layer or sign(s), rho, eta; gains, adaptation off, box, dead zone)
+/// may differ lane by lane.
 std::string lanes_incompatible(const LaneRun& a, const LaneRun& b);
 
 /// The widest lane width this machine runs: 8 (AVX-512F), 4 (AVX2) or 1.
