@@ -38,15 +38,16 @@ struct Ref {
   double q[3], qd[3], qdd[3];
 };
 
-/// Law types as the kernels switch on them (ControllerType's paper four, and the two laws of
-/// Slotine and Li on the regressor: sliding mode and adaptive).
+/// Law types as the kernels switch on them (ControllerType's paper four, the two laws of Slotine
+/// and Li on the regressor: sliding mode and adaptive, and ANFIS + PD).
 enum LawKind : int {
   kPd = 0,
   kPdGravity = 1,
   kPdFeedforward = 2,
   kComputedTorque = 3,
   kSlidingMode = 4,
-  kAdaptive = 5
+  kAdaptive = 5,
+  kAnfisPd = 6
 };
 
 /// The regressor's base parameters (identification/regressor.hpp, kNumBaseParameters).
@@ -71,6 +72,9 @@ struct Callbacks {
   /// untouched): the Stribeck friction's transcendentals, its arithmetic being the kernel's.
   void (*exp_lanes)(const Row& x, unsigned lanes, int width, Row& out);
   void (*tanh_lanes)(const Row& x, unsigned lanes, int width, Row& out);
+  /// The ANFIS feedforward of each lane's networks at the shared reference
+  /// (AnfisPdLaw::feedforward, lane by lane; Block::anfis is the driver's).
+  void (*anfis_feedforward)(Block& b, const Ref& ref, Vec& ff);
 };
 
 struct Block {
@@ -85,6 +89,7 @@ struct Block {
   bool all_share;         // every lane's law takes its plant's terms
   Callbacks cb;
   const FrictionParams* friction;  // per lane (driver)
+  void* anfis;                     // the ANFIS law's networks per lane (driver)
 
   // Per-lane constants.
   ModelRows plant, ctrl;

@@ -11,7 +11,8 @@
 // evaluate, stage and advance_with, and the loop's control and stop bookkeeping
 // (simulation.cpp), SlidingModeController::compute and AdaptiveController::compute with
 // slotine_li_reference and slotine_li_regressor (regressor.cpp, gamma_dot of kinematics.cpp),
-// and the loop's integration of the adaptive estimates (Simulator::law_state_before / after).
+// and the loop's integration of the adaptive estimates (Simulator::law_state_before / after),
+// and AnfisPdLaw::compute (its networks the driver's callback, lane by lane).
 // Where the scalar code uses
 // Eigen's 3x3 matrix-vector product (M q_d'' and M v of the laws), the order is Eigen's own for
 // Matrix3d * Vector3d at the library's flags: rows 0 and 1 (a + b) + c (its packet path), row 2
@@ -547,6 +548,15 @@ inline void control(Block& b, Mask& live, double t, const Ref& ref, const V3& q,
         finite = finite & ((out - out) == zero) & ((th - th) == zero);
       }
       law_bad = !finite;
+      break;
+    }
+    case kAnfisPd: {
+      // AnfisPdLaw::compute: the feedforward at q_d (the driver's, lane by lane) + Kp e + Kd e'.
+      alignas(64) Vec ff;
+      b.cb.anfis_feedforward(b, ref, ff);
+      for (int i = 0; i < 3; ++i) {
+        req.c[i] = (load(ff.c[i]) + load(b.kp.c[i]) * e.c[i]) + load(b.kd.c[i]) * edot.c[i];
+      }
       break;
     }
     case kComputedTorque:

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "cpmsim/control/adaptive.hpp"
+#include "cpmsim/control/anfis.hpp"
 #include "cpmsim/control/sliding_mode.hpp"
 #include "cpmsim/error.hpp"
 #include "cpmsim/identification/regressor.hpp"
@@ -14,6 +15,22 @@
 #include "lane_block.hpp"
 
 namespace cpmsim {
+
+namespace lanes {
+
+// The ANFIS law of each lane (AnfisPdLaw, whose feedforward is the scalar code's) and the last
+// feedforward of each: a reference with the same bits as the last one's (RK4's stages 2 and 3
+// share t + h/2, stage 4 and the next step's first t + h) gives the same output, and so does a
+// lane whose networks are an earlier lane's (first[l], the lane computing them).
+struct AnfisLanes {
+  std::unique_ptr<AnfisPdLaw> law[kMaxWidth];
+  int first[kMaxWidth];
+  bool valid = false;
+  Ref last;
+  double ff[3][kMaxWidth];
+};
+
+}  // namespace lanes
 
 namespace {
 
@@ -57,6 +74,33 @@ void lane_exp(const lanes::Row& x, unsigned lanes, int width, lanes::Row& out) {
 void lane_tanh(const lanes::Row& x, unsigned lanes, int width, lanes::Row& out) {
   for (int l = 0; l < width; ++l) {
     if (lanes & (1u << l)) out.v[l] = std::tanh(x.v[l]);
+  }
+}
+
+// AnfisPdLaw::feedforward of each lane at the shared reference.
+void lane_anfis_feedforward(Block& b, const lanes::Ref& ref, Vec& ff) {
+  lanes::AnfisLanes& a = *static_cast<lanes::AnfisLanes*>(b.anfis);
+  if (!a.valid || std::memcmp(&ref, &a.last, sizeof ref) != 0) {
+    TrajectoryPoint p;
+    for (int i = 0; i < 3; ++i) {
+      p.q[i] = ref.q[i];
+      p.qd[i] = ref.qd[i];
+      p.qdd[i] = ref.qdd[i];
+    }
+    for (int l = 0; l < b.width; ++l) {
+      const int f = a.first[l];
+      if (f == l) {
+        const Eigen::Vector3d y = a.law[l]->feedforward(p);
+        for (int i = 0; i < 3; ++i) a.ff[i][l] = y[i];
+      } else {
+        for (int i = 0; i < 3; ++i) a.ff[i][l] = a.ff[i][f];
+      }
+    }
+    a.last = ref;
+    a.valid = true;
+  }
+  for (int l = 0; l < b.width; ++l) {
+    for (int i = 0; i < 3; ++i) ff.c[i].v[l] = a.ff[i][l];
   }
 }
 
@@ -128,13 +172,7 @@ const lanes::Kernel* kernel_for(int width) {
 }  // namespace
 
 std::string lanes_unsupported(const LaneRun& run, const SimulationOptions& options) {
-  const ControllerType type = run.controller.type;
-  if (!is_paper_controller(type) && type != ControllerType::sliding_mode &&
-      type != ControllerType::adaptive) {
-    return fmt::format(
-        "controller.type = {}: the lanes run the paper's four laws, sliding_mode and adaptive",
-        controller_name(type));
-  }
+  (void)run;  // every law runs in lanes
   if (options.stop_if_error_after_settle_exceeds || options.stop_on_saturation) {
     return "a search's stop condition: the lanes run whole runs";
   }
@@ -231,6 +269,9 @@ void LaneSimulator::start(const LaneRun* runs, int count) {
     case ControllerType::adaptive:
       b.law = lanes::kAdaptive;
       break;
+    case ControllerType::anfis_pd:
+      b.law = lanes::kAnfisPd;
+      break;
     default:
       b.law = lanes::kComputedTorque;
       break;
@@ -238,7 +279,12 @@ void LaneSimulator::start(const LaneRun* runs, int count) {
   // The laws of Slotine and Li ignore friction_compensation (it is the paper laws' key).
   b.compensate = is_paper_controller(c0.type) && c0.friction_compensation;
   b.measured_velocity = c0.friction_velocity == FrictionVelocity::measured;
-  b.cb = {&lane_friction, &lane_compensation_tanh, &lane_lugre_end, &lane_exp, &lane_tanh};
+  b.cb = {&lane_friction,   &lane_compensation_tanh, &lane_lugre_end,
+          &lane_exp,        &lane_tanh,              &lane_anfis_feedforward};
+  if (!anfis_) anfis_ = std::make_unique<lanes::AnfisLanes>();
+  lanes::AnfisLanes& anfis = *anfis_;
+  anfis.valid = false;
+  b.anfis = anfis_.get();
   b.all_share = true;
   const Eigen::Vector3d q0 = options_.start_position(trajectory_);
   const Eigen::Vector3d qd0 = options_.start_velocity();
@@ -295,7 +341,7 @@ void LaneSimulator::start(const LaneRun* runs, int count) {
     const Model model(run.model);
     // The law as the Simulator builds it (make_control_law validates it: throws InputError);
     // the laws of Slotine and Li give their settings with the defaults filled in.
-    const std::unique_ptr<ControlLaw> law = make_control_law(model, run.controller);
+    std::unique_ptr<ControlLaw> law = make_control_law(model, run.controller);
     if (const auto* sm = dynamic_cast<const SlidingModeController*>(law.get())) {
       const SlidingModeSettings& p = sm->settings();
       const BaseParameters theta = base_parameters(model);
@@ -303,6 +349,18 @@ void LaneSimulator::start(const LaneRun* runs, int count) {
       set3(b.lambda, l, p.lambda);
       set3(b.sm_k, l, p.rho + p.eta);  // as the controller's k_
       set3(b.sm_phi, l, p.phi);
+    } else if (run.controller.type == ControllerType::anfis_pd) {
+      // The lane's own law (its evaluators' work arrays); the networks of an earlier lane's
+      // model are evaluated once for both.
+      anfis.law[l].reset(static_cast<AnfisPdLaw*>(law.release()));
+      anfis.first[l] = l;
+      for (int m = 0; m < l; ++m) {
+        const LaneRun& other = runs[m < count ? m : 0];
+        if (other.controller.anfis == run.controller.anfis) {
+          anfis.first[l] = anfis.first[m];
+          break;
+        }
+      }
     } else if (const auto* ad = dynamic_cast<const AdaptiveController*>(law.get())) {
       const AdaptiveSettings& p = ad->settings();
       for (int j = 0; j < lanes::kParams; ++j) {

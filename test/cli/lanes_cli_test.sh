@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # montecarlo and sweep in SIMD lanes (--lanes, sim/lanes.hpp) write the same bytes as one run at
 # a time (--lanes 1): 40 runs of montecarlo_payload.toml (plant masses and friction drawn), 16 of
-# compare_montecarlo.toml (with sensors), 12 of the sliding-mode and the adaptive scenarios, and
-# a sweep of the controller's gains and the plant's
+# compare_montecarlo.toml (with sensors), 12 of the sliding-mode, adaptive and ANFIS scenarios,
+# and a sweep of the controller's gains and the plant's
 # tool mass; widths 4 and 8 where the CPU runs
 # them, on 1 and 2 threads, and a shard split. A sweep of a key that moves the step plan
 # (simulation.dt) runs one at a time whatever --lanes says, with the same bytes too. A width the
@@ -49,29 +49,38 @@ for w in "${widths[@]}"; do
       "$TMP/mc1.json" "$TMP/mc$w.$t.json"
   done
 done
-# The laws of Slotine and Li run in lanes too: 12 draws of 1 s of their shipped scenarios with an
-# [uncertainty] of the plant's masses and friction (a copy in $TMP): the summary says so, and the
-# bytes are those of --lanes 1. A law the lanes do not run (ANFIS, a sweep of the plant's tool
-# mass): the summary says the jobs go one at a time, and why.
+# The laws of Slotine and Li and ANFIS run in lanes too: 12 draws of 1 s of the shipped
+# sliding-mode and adaptive scenarios and of test/anfis/circle_anfis.toml with an [uncertainty]
+# of the plant's masses and friction (a copy in $TMP, beside a copy of the ANFIS model file it
+# names): the summary says so, and the bytes are those of --lanes 1. A job the lanes do not take
+# (a MuJoCo plant, in a build with MuJoCo): the summary says the jobs go one at a time, and why.
 if [ "${#widths[@]}" -gt 1 ]; then
-  for law in sliding_mode adaptive; do
-    { cat "$SCN/${law}_payload.toml"
+  cp "$ROOT/test/anfis/model.json" "$TMP/model.json"
+  for law in sliding_mode adaptive anfis; do
+    src="$SCN/${law}_payload.toml"
+    [ "$law" = anfis ] && src="$ROOT/test/anfis/circle_anfis.toml"
+    mc="$TMP/${law}_mc.toml"
+    { cat "$src"
       printf '\n[uncertainty]\n"plant.m4" = {uniform = [0.8, 1.8]}\n'
-      printf '"plant.friction.coulomb" = {uniform = [0, 5]}\n'; } > "$TMP/${law}_mc.toml"
+      printf '"plant.friction.coulomb" = {uniform = [0, 3.5]}\n'; } > "$mc"
     SL=(--runs 12 --seed 7 --set trajectory.duration=1 --threads 1)
-    run montecarlo "$TMP/${law}_mc.toml" "${SL[@]}" --lanes 1 --csv "$TMP/$law.1.csv" \
-      --json "$TMP/$law.1.json"
+    run montecarlo "$mc" "${SL[@]}" --lanes 1 --csv "$TMP/$law.1.csv" --json "$TMP/$law.1.json"
     result "montecarlo of $law --lanes 1 runs" $RC
-    run montecarlo "$TMP/${law}_mc.toml" "${SL[@]}" --csv "$TMP/$law.0.csv" --json "$TMP/$law.0.json"
+    run montecarlo "$mc" "${SL[@]}" --csv "$TMP/$law.0.csv" --json "$TMP/$law.0.json"
     result "montecarlo of $law in lanes runs" $RC
     check "montecarlo of $law runs in lanes of ${widths[-1]}" has "$OUT" "in lanes of ${widths[-1]}"
     same_files "montecarlo of $law in lanes: CSV bytes of --lanes 1" "$TMP/$law.1.csv" "$TMP/$law.0.csv"
     same_files "montecarlo of $law in lanes: JSON bytes of --lanes 1" "$TMP/$law.1.json" "$TMP/$law.0.json"
   done
-  run sweep "$ROOT/test/anfis/circle_anfis.toml" --set plant.m4=1,1.2 --threads 1
-  result "a sweep of the ANFIS law runs" $RC
-  check "its summary says one at a time, not in lanes, and why" \
-    has "$OUT" "one at a time (not in lanes: controller.type = anfis_pd"
+  run montecarlo "$SCN/montecarlo_payload.toml" --runs 2 --set plant.type=mujoco \
+    --set simulation.duration=0.2 --threads 1
+  if grep -q "built without MuJoCo" "$ERR"; then
+    echo "skip a MuJoCo plant runs one at a time (this cpmsim was built without MuJoCo)"
+  else
+    result "montecarlo of a MuJoCo plant runs" $RC
+    check "its summary says one at a time, not in lanes, and why" \
+      has "$OUT" "one at a time (not in lanes: plant.type = mujoco"
+  fi
 fi
 # Shards in lanes, merged, give the unsharded run's rows.
 for i in 0 1; do

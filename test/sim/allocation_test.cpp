@@ -407,15 +407,34 @@ TEST(Allocation, SteppingByHandAllocatesNothing) {
 }
 
 // The lane engine (sim/lanes.hpp) at every width this CPU runs: its steps allocate nothing, with
-// every law it runs (the paper's four, sliding mode and adaptive), continuous and held control, Stribeck and LuGre friction with the laws' friction
+// every law it runs (the paper's four, sliding mode, adaptive, ANFIS + PD), continuous and held control, Stribeck and LuGre friction with the laws' friction
 // compensation (at the desired velocity), and a lane that stops early (PD without gains: the
 // platform falls out of the workspace) beside lanes that do not; held at 1 kHz also with the
 // sensors (encoders, noise, velocity by difference, low-passed) and the actuators' lag and delay.
 // The set-up (start) allocates the traces and the delay lines; it is not counted.
+// Networks of 27 rules a joint (3 memberships on x, y, z) with made-up consequents.
+std::shared_ptr<const AnfisFeedforward> test_anfis_feedforward() {
+  Eigen::MatrixXd X(64, 5);
+  for (int s = 0; s < 64; ++s) {
+    for (int k = 0; k < 5; ++k) X(s, k) = (k < 3 ? 0.425 : 0.0) + 0.2 * std::sin(0.7 * s + 1.3 * k);
+  }
+  auto ff = std::make_shared<AnfisFeedforward>();
+  for (int i = 0; i < 3; ++i) {
+    AnfisNetwork net = anfis_grid({0, 1, 2, 3 + i, 6 + i}, {3, 3, 3, 0, 0}, X);
+    for (Eigen::Index r = 0; r < net.consequents.rows(); ++r) {
+      net.consequents.row(r) << 1.0, -2.0, 0.5, 3.0, 1.5, i == 2 ? 40.0 : 0.1 * r;
+    }
+    ff->joint[static_cast<std::size_t>(i)] = net;
+  }
+  return ff;
+}
+
 TEST(Allocation, LaneStepsAllocateNothing) {
   std::vector<ControllerType> laws(kAllControllers.begin(), kAllControllers.end());
   laws.push_back(ControllerType::sliding_mode);
   laws.push_back(ControllerType::adaptive);
+  laws.push_back(ControllerType::anfis_pd);
+  const std::shared_ptr<const AnfisFeedforward> anfis = test_anfis_feedforward();
   for (int width : {1, 4, 8}) {
     if (!lane_width_supported(width)) continue;
     for (ControllerType type : laws) {
@@ -425,9 +444,10 @@ TEST(Allocation, LaneStepsAllocateNothing) {
         const bool sensed = mode == 2;
         Scenario sc = paper_scenario(is_paper_controller(type) ? type
                                                                : ControllerType::computed_torque);
-        if (!is_paper_controller(type)) {  // the laws of Slotine and Li, their K_D
+        if (!is_paper_controller(type)) {  // the laws of Slotine and Li, their K_D; ANFIS + PD
           sc.controller.type = type;
           sc.controller.kd = Eigen::Vector3d::Constant(250.0);
+          sc.controller.anfis = anfis;
         }
         SimulationOptions o = sc.simulation;
         o.control_rate = control_rate;
@@ -621,18 +641,7 @@ TEST(Allocation, JointForcesAllocateNothing) {
 }
 
 TEST(Allocation, AnfisPdAllocatesNothing) {
-  Eigen::MatrixXd X(64, 5);
-  for (int s = 0; s < 64; ++s) {
-    for (int k = 0; k < 5; ++k) X(s, k) = (k < 3 ? 0.425 : 0.0) + 0.2 * std::sin(0.7 * s + 1.3 * k);
-  }
-  auto ff = std::make_shared<AnfisFeedforward>();
-  for (int i = 0; i < 3; ++i) {
-    AnfisNetwork net = anfis_grid({0, 1, 2, 3 + i, 6 + i}, {3, 3, 3, 0, 0}, X);
-    for (Eigen::Index r = 0; r < net.consequents.rows(); ++r) {
-      net.consequents.row(r) << 1.0, -2.0, 0.5, 3.0, 1.5, i == 2 ? 40.0 : 0.1 * r;
-    }
-    ff->joint[static_cast<std::size_t>(i)] = net;
-  }
+  const std::shared_ptr<const AnfisFeedforward> ff = test_anfis_feedforward();
   for (double control_rate : {0.0, 1000.0}) {
     Scenario sc = paper_scenario(ControllerType::pd);
     sc.controller.type = ControllerType::anfis_pd;

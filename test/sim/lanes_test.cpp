@@ -9,7 +9,8 @@
 // noise, velocity by difference and low-passed), the actuators' lag and delay, and on lanes
 // that stop early beside lanes that do not; and on the laws of Slotine and Li (sliding mode,
 // adaptive with its estimates, the trace's state, and their health at the projection bounds)
-// under all of these, their shipped scenarios and Monte Carlo draws of them. Widths 1, 4 and 8
+// under all of these, their shipped scenarios and Monte Carlo draws of them; and ANFIS + PD
+// (test/anfis/circle_anfis.toml) under these too. Widths 1, 4 and 8
 // are each compared with the scalar run (so with each other); a width the CPU cannot run is
 // skipped.
 #include <algorithm>
@@ -839,15 +840,105 @@ TEST(Lanes, AnAdaptiveStudyInLanesHasTheHealthOfOneRunAtATime) {
   }
 }
 
+// Jobs of test/anfis/circle_anfis.toml (ANFIS feedforward + PD, its networks trained on the
+// circle; a plant with Stribeck friction apart from the model): 1 s, lane l's tool mass and gains
+// its own, the networks read twice (lanes 0-2 and 4 share one copy, evaluated once for them;
+// lanes 3 and 5 the other), lane 3 stopping early (Kp far beyond RK4's stability, no force limit).
+std::vector<BatchJob> anfis_jobs(double control_rate, int lanes) {
+  const std::filesystem::path path =
+      std::filesystem::path(CPMSIM_SOURCE_DIR) / "test" / "anfis" / "circle_anfis.toml";
+  const Scenario base = load_scenario(path);
+  const Scenario again = load_scenario(path);
+  EXPECT_NE(base.controller.anfis, again.controller.anfis);
+  std::vector<BatchJob> jobs;
+  for (int l = 0; l < lanes; ++l) {
+    BatchJob j = job_from_scenario(l == 3 || l == 5 ? again : base);
+    j.options.control_rate = control_rate;
+    j.options.duration = 1.0;
+    RobotParams r = j.plant.robot_for(j.robot);
+    r.m4 += 0.1 * l;
+    j.plant.robot = r;
+    j.controller.kp = Eigen::Vector3d(3000.0 + 200.0 * l, 3500.0, 4000.0);
+    j.controller.kd = Eigen::Vector3d::Constant(150.0 + 10.0 * l);
+    if (l == 3) {
+      j.controller.kp = Eigen::Vector3d::Constant(1e11);
+      j.actuators.max_force = std::numeric_limits<double>::infinity();
+    }
+    jobs.push_back(j);
+  }
+  return jobs;
+}
+
+// ANFIS + PD in lanes: continuous (the feedforward at every RK4 stage) and held at 1 kHz, with
+// the sensors (1 um encoders, noise, velocity by difference low-passed) and with the actuators'
+// lag and delay, each lane its scalar run.
+TEST(Lanes, AnfisEqualsTheScalarRuns) {
+  for (int variant = 0; variant < 4; ++variant) {
+    const double rate = variant == 0 || variant == 3 ? 0.0 : 1000.0;
+    std::vector<BatchJob> jobs = anfis_jobs(rate, 6);
+    for (std::size_t l = 0; l < jobs.size(); ++l) {
+      BatchJob& j = jobs[l];
+      if (variant == 2) {
+        SensorParams& s = j.options.sensors;
+        s.position_resolution = 1e-6;
+        s.position_noise = 2e-6;
+        s.velocity = VelocitySensing::difference;
+        s.velocity_cutoff = 150.0;
+        s.seed = 17;
+      }
+      if (variant == 3) {
+        j.actuators.time_constant = l % 4 == 1 ? 0.0 : 1e-3 * static_cast<double>(l + 1);
+        j.actuators.delay = l % 4 == 0 ? 0.0 : 1e-4 * static_cast<double>(l);
+      }
+    }
+    const std::vector<SimulationResult> scalar = scalar_runs(jobs);
+    EXPECT_FALSE(scalar[3].status.ok());
+    for (int l : {0, 1, 2, 4, 5}) EXPECT_TRUE(scalar[static_cast<std::size_t>(l)].status.ok()) << l;
+    const std::string what = "anfis variant " + std::to_string(variant);
+    for (int w : widths()) {
+      if (lane_width_supported(w)) expect_lanes_equal_scalar(jobs, scalar, w, what);
+    }
+  }
+}
+
+// Monte Carlo draws of the ANFIS scenario (the plant's masses and friction drawn), 2 s each.
+TEST(Lanes, AnfisMonteCarloDrawsEqualTheScalarRuns) {
+  const std::string uncertainty =
+      "\n[uncertainty]\n"
+      "\"plant.m4\" = {uniform = [0.8, 1.8]}\n"
+      "\"plant.friction.coulomb\" = {uniform = [1, 3.5]}\n";
+  const std::filesystem::path path =
+      std::filesystem::path(CPMSIM_SOURCE_DIR) / "test" / "anfis" / "circle_anfis.toml";
+  const StudyPlan plan = plan_study(read_scenario_text(path) + uncertainty, path.string(),
+                                    {make_override("trajectory.duration", "2.0", "test")}, {},
+                                    kDraws / 8, 1);
+  std::vector<BatchJob> jobs;
+  for (std::size_t j = 0; j < study_jobs(plan); ++j) {
+    ScenarioChecks checks;
+    checks.uncertainty = false;
+    checks.reachability = plan.check_reachability_per_job;
+    jobs.push_back(job_from_scenario(
+        parse_scenario(plan.text, plan.source, study_job_overrides(plan, j), checks)));
+  }
+  ASSERT_EQ(jobs.size(), kDraws / 8);
+  for (const BatchJob& j : jobs) ASSERT_EQ(lanes_unsupported(j), "");
+  EXPECT_NE(jobs[0].plant.robot->m4, jobs[1].plant.robot->m4);
+  const std::vector<SimulationResult> scalar = scalar_runs(jobs);
+  for (int w : widths()) {
+    if (lane_width_supported(w)) expect_lanes_equal_scalar(jobs, scalar, w, "anfis montecarlo");
+  }
+}
+
 TEST(Lanes, RefusesWhatTheLanesDoNotRun) {
   const Scenario sc = load_scenario(kScenarios / "paper_circle.toml");
   BatchJob j = job_from_scenario(sc);
   EXPECT_EQ(lanes_unsupported(j), "");
+  // Every law: taken (an ANFIS law without its networks is refused by start(), below).
   BatchJob a = j;
   a.controller.type = ControllerType::anfis_pd;
-  EXPECT_NE(lanes_unsupported(a).find("controller.type = anfis_pd"), std::string::npos);
-  // The laws of Slotine and Li: taken.
-  for (ControllerType law : {ControllerType::sliding_mode, ControllerType::adaptive}) {
+  a.controller.anfis = nullptr;
+  for (ControllerType law : {ControllerType::sliding_mode, ControllerType::adaptive,
+                             ControllerType::anfis_pd}) {
     BatchJob sl = j;
     sl.controller.type = law;
     EXPECT_EQ(lanes_unsupported(sl), "") << controller_name(law);

@@ -4,7 +4,8 @@
 /// (structure of arrays), for the common case of the studies: the analytic plant with or without
 /// its slider friction, one of the paper's four laws (with its friction compensation if set),
 /// sliding mode or adaptive (its estimates, the law's state, per lane and integrated as the
-/// Simulator integrates them), continuous or zero-order-hold, the sensors of [sensors] (encoder quantisation, noise,
+/// Simulator integrates them), ANFIS + PD (each lane's networks evaluated by the scalar code at
+/// the shared reference), continuous or zero-order-hold, the sensors of [sensors] (encoder quantisation, noise,
 /// velocity by difference and its low-pass), the actuators' saturation, lag and delay, the full
 /// trace and its Metrics, and the safety stops (non_finite, singular, left_workspace) masked per
 /// lane. The runs share the trajectory, the step plan and the sensors (SimulationOptions) and
@@ -54,8 +55,8 @@ struct LaneRun {
   ActuatorParams actuators;
 };
 
-/// Why the lanes cannot run this (empty: they can): a law other than the paper's four, sliding
-/// mode and adaptive (that is, ANFIS), or a search's stop condition. The plant kind (MuJoCo) is the caller's to check: a LaneRun is always
+/// Why the lanes cannot run this (empty: they can): a search's stop condition (the lanes run
+/// every law: the paper's four, sliding mode, adaptive and ANFIS + PD). The plant kind (MuJoCo) is the caller's to check: a LaneRun is always
 /// the analytic plant.
 std::string lanes_unsupported(const LaneRun& run, const SimulationOptions& options);
 
@@ -74,6 +75,7 @@ bool lane_width_supported(int width);
 namespace lanes {
 struct Block;  // the kernels' structure of arrays (src/sim/lane_block.hpp)
 struct Kernel;
+struct AnfisLanes;  // the ANFIS law's networks per lane (src/sim/lanes.cpp)
 }  // namespace lanes
 
 /// Up to width() runs in lockstep. The constructor validates the plan as the Simulator does
@@ -135,6 +137,7 @@ class LaneSimulator {
   std::vector<std::normal_distribution<double>> normal_;
   std::vector<ActuatorDynamics> actuators_;
   std::vector<std::vector<double>> delay_lines_;
+  std::unique_ptr<lanes::AnfisLanes> anfis_;
 };
 
 /// Runs every run, width() at a time (0: the machine's), in order; results[i] for runs[i].
