@@ -10,13 +10,18 @@
 //   - 32 Monte Carlo draws of scenarios/compare_montecarlo.toml (computed torque on the 10 s
 //     circle, 1 kHz control, 1 um encoders, velocity by difference: the law's own terms at the
 //     sensed state; plant masses and friction drawn): BM_MonteCarloSensorsScalar against
-//     BM_MonteCarloSensorsLanes/W.
+//     BM_MonteCarloSensorsLanes/W;
+//   - 32 Monte Carlo draws of scenarios/sliding_mode_payload.toml and adaptive_payload.toml
+//     (1 kHz control, 4 s of the circle; plant masses and friction drawn by the [uncertainty]
+//     below): BM_MonteCarloSlidingModeScalar against BM_MonteCarloSlidingModeLanes/W, and
+//     BM_MonteCarloAdaptiveScalar against BM_MonteCarloAdaptiveLanes/W.
 // A width this CPU cannot run is reported as skipped. Run with:
 //   build/bench/cpmsim_bench --benchmark_filter='Paper8|MonteCarlo' --benchmark_repetitions=3
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
 
+#include "cpmsim/io/overrides.hpp"
 #include "cpmsim/io/scenario.hpp"
 #include "cpmsim/sim/lanes.hpp"
 #include "cpmsim/study/batch.hpp"
@@ -35,10 +40,13 @@ const cpmsim::BatchJob& paper_job() {
 const std::filesystem::path kSensorScenario =
     std::filesystem::path(CPMSIM_SOURCE_DIR) / "scenarios" / "compare_montecarlo.toml";
 
-// The study's jobs of `runs` Monte Carlo draws of a scenario, read once.
-std::vector<cpmsim::BatchJob> draws_of(const std::filesystem::path& scenario, std::size_t runs) {
-  const cpmsim::StudyPlan plan = cpmsim::plan_study(cpmsim::read_scenario_text(scenario),
-                                                    scenario.string(), {}, {}, runs, 1);
+// The study's jobs of `runs` Monte Carlo draws of a scenario (with `extra` text, overrides),
+// read once.
+std::vector<cpmsim::BatchJob> draws_of(const std::filesystem::path& scenario, std::size_t runs,
+                                       const std::string& extra = "",
+                                       const std::vector<cpmsim::Override>& overrides = {}) {
+  const cpmsim::StudyPlan plan = cpmsim::plan_study(cpmsim::read_scenario_text(scenario) + extra,
+                                                    scenario.string(), overrides, {}, runs, 1);
   std::vector<cpmsim::BatchJob> out;
   for (std::size_t j = 0; j < cpmsim::study_jobs(plan); ++j) {
     cpmsim::ScenarioChecks checks;
@@ -57,6 +65,27 @@ const std::vector<cpmsim::BatchJob>& draws() {
 
 const std::vector<cpmsim::BatchJob>& sensor_draws() {
   static const std::vector<cpmsim::BatchJob> jobs = draws_of(kSensorScenario, 32);
+  return jobs;
+}
+
+// The draws of the laws of Slotine and Li: the plant's masses and friction.
+std::vector<cpmsim::BatchJob> slotine_li_draws(const char* scenario) {
+  return draws_of(std::filesystem::path(CPMSIM_SOURCE_DIR) / "scenarios" / scenario, 32,
+                  "\n[uncertainty]\n"
+                  "\"plant.m4\" = {truncated_normal = [1.3, 0.4, 0.3, 2.5]}\n"
+                  "\"plant.m3\" = {uniform = [0.15, 0.25]}\n"
+                  "\"plant.friction.coulomb\" = {uniform = [0, 5]}\n"
+                  "\"plant.friction.viscous\" = {uniform = [0, 15]}\n",
+                  {cpmsim::make_override("trajectory.duration", "4.0", "bench")});
+}
+
+const std::vector<cpmsim::BatchJob>& sliding_mode_draws() {
+  static const std::vector<cpmsim::BatchJob> jobs = slotine_li_draws("sliding_mode_payload.toml");
+  return jobs;
+}
+
+const std::vector<cpmsim::BatchJob>& adaptive_draws() {
+  static const std::vector<cpmsim::BatchJob> jobs = slotine_li_draws("adaptive_payload.toml");
   return jobs;
 }
 
@@ -111,6 +140,26 @@ BENCHMARK(BM_MonteCarloSensorsScalar)->Unit(benchmark::kMillisecond)->UseRealTim
 
 void BM_MonteCarloSensorsLanes(benchmark::State& state) { run_lanes(state, sensor_draws()); }
 BENCHMARK(BM_MonteCarloSensorsLanes)
+    ->Arg(1)->Arg(4)->Arg(8)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+
+void BM_MonteCarloSlidingModeScalar(benchmark::State& state) {
+  run_scalar(state, sliding_mode_draws());
+}
+BENCHMARK(BM_MonteCarloSlidingModeScalar)
+    ->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+
+void BM_MonteCarloSlidingModeLanes(benchmark::State& state) {
+  run_lanes(state, sliding_mode_draws());
+}
+BENCHMARK(BM_MonteCarloSlidingModeLanes)
+    ->Arg(1)->Arg(4)->Arg(8)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+
+void BM_MonteCarloAdaptiveScalar(benchmark::State& state) { run_scalar(state, adaptive_draws()); }
+BENCHMARK(BM_MonteCarloAdaptiveScalar)
+    ->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+
+void BM_MonteCarloAdaptiveLanes(benchmark::State& state) { run_lanes(state, adaptive_draws()); }
+BENCHMARK(BM_MonteCarloAdaptiveLanes)
     ->Arg(1)->Arg(4)->Arg(8)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 
 }  // namespace
