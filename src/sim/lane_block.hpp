@@ -38,8 +38,20 @@ struct Ref {
   double q[3], qd[3], qdd[3];
 };
 
-/// Law types as the kernels switch on them (ControllerType's paper four).
-enum LawKind : int { kPd = 0, kPdGravity = 1, kPdFeedforward = 2, kComputedTorque = 3 };
+/// Law types as the kernels switch on them (ControllerType's paper four, the two laws of Slotine
+/// and Li on the regressor: sliding mode and adaptive, and ANFIS + PD).
+enum LawKind : int {
+  kPd = 0,
+  kPdGravity = 1,
+  kPdFeedforward = 2,
+  kComputedTorque = 3,
+  kSlidingMode = 4,
+  kAdaptive = 5,
+  kAnfisPd = 6
+};
+
+/// The regressor's base parameters (identification/regressor.hpp, kNumBaseParameters).
+inline constexpr int kParams = 10;
 
 /// Stop codes as the kernels record them (SimulationStatusCode's safety stops).
 enum StopCode : int { kRunning = 0, kNonFinite = 1, kSingular = 2, kLeftWorkspace = 3 };
@@ -60,6 +72,9 @@ struct Callbacks {
   /// untouched): the Stribeck friction's transcendentals, its arithmetic being the kernel's.
   void (*exp_lanes)(const Row& x, unsigned lanes, int width, Row& out);
   void (*tanh_lanes)(const Row& x, unsigned lanes, int width, Row& out);
+  /// The ANFIS feedforward of each lane's networks at the shared reference
+  /// (AnfisPdLaw::feedforward, lane by lane; Block::anfis is the driver's).
+  void (*anfis_feedforward)(Block& b, const Ref& ref, Vec& ff);
 };
 
 struct Block {
@@ -74,6 +89,7 @@ struct Block {
   bool all_share;         // every lane's law takes its plant's terms
   Callbacks cb;
   const FrictionParams* friction;  // per lane (driver)
+  void* anfis;                     // the ANFIS law's networks per lane (driver)
 
   // Per-lane constants.
   ModelRows plant, ctrl;
@@ -139,6 +155,27 @@ struct Block {
   Vec ref_M[3];  // rows of M at q_d: ref_M[i].c[j] = M(i, j)
   Vec ref_Gqd, ref_K;
   Row ref_unreachable;  // 1: the controller's model cannot reach q_d
+
+  // The laws of Slotine and Li (sliding_mode.hpp, adaptive.hpp), per lane: Lambda, the
+  // controller model's direction of gravity g / |g| (0 without gravity), and theta: the model's
+  // base parameters (sliding mode) or the estimates theta_hat, the adaptive law's state.
+  Vec lambda, g_hat;
+  Row theta[kParams];
+  Vec sm_k, sm_phi;  // sliding mode: k = rho + eta, the boundary layer phi
+  // Adaptive: the gain P, the projection box, the dead zone, and theta_hat' of the last
+  // evaluation.
+  Row gain[kParams], lower[kParams], upper[kParams];
+  Row dead_zone;
+  Row theta_dot[kParams];
+  // The loop's integration of theta_hat (Simulator::law_state_before / after), its schedule
+  // shared by the lanes: RK4 over the stages (law_rk4) or Euler over each hold.
+  bool law_rk4;
+  int law_stage;             // RK4: the stage of the next evaluation after the first (0-3)
+  bool law_pending;          // Euler: an update over the hold since law_tick_step is due
+  std::int64_t law_step;     // the step now (the driver's)
+  std::int64_t law_tick_step;
+  double dt;
+  Row law_k[kParams], law_x0[kParams], law_sum[kParams];
 };
 
 /// One kernel: a width and its two halves of a step (lane_kernel_impl.hpp).
