@@ -340,6 +340,9 @@ void Simulator::init() {
   const Model* lm = law_->model();
   // Sensors other than exact give the law another state than the plant's: its own terms then.
   sensing_ = !options_.sensors.exact();
+  // Exact sensing at every step of the analytic plant (whose state apply() leaves as observed):
+  // what the law read at a sample's step is the plant's state there.
+  sensed_is_state_ = !sensing_ && plan_.steps_per_control == 0 && analytic_ != nullptr;
   share_terms_ =
       !sensing_ && pm != nullptr && lm != nullptr && pm->params() == lm->params();
   dynamic_ = actuator_params_.dynamic();
@@ -410,32 +413,43 @@ bool Simulator::control(L& law, double t, const TrajectoryPoint& ref, const Eige
                         const Eigen::Vector3d& qd, const DynamicsTerms* plant_terms) {
   const ControlStatus status =
       law.compute(t, ref, q, qd, share_terms_ ? plant_terms : nullptr, out_.requested);
-  if (status != ControlStatus::ok) {
-    // Safe command: no force.
-    out_.requested.setZero();
-    out_.force.setZero();
-    out_.saturated = {false, false, false};
-  } else {
-    saturate(actuator_params_, out_);
+  if (status != ControlStatus::ok) return control_failed(status, t, q);
+  // saturate(actuator_params_, out_), with the flags kept in registers for the counts below.
+  const double fmax = actuator_params_.max_force;
+  bool any = false;
+  for (int i = 0; i < 3; ++i) {
+    const double f = out_.requested[i];
+    const bool sat = f > fmax || f < -fmax;
+    out_.saturated[static_cast<std::size_t>(i)] = sat;
+    out_.commanded[i] = sat ? (f > 0.0 ? fmax : -fmax) : f;
+    any = any || sat;
   }
+  out_.force = out_.commanded;
   ++result_.controller_evaluations;
-  if (out_.any_saturated()) ++result_.saturated_evaluations;
+  if (any) ++result_.saturated_evaluations;
   const double peak = out_.requested.cwiseAbs().maxCoeff();
   if (peak > result_.peak_requested_force) result_.peak_requested_force = peak;
-  if (status != ControlStatus::ok) {
-    stop(status == ControlStatus::model_unreachable ? SimulationStatusCode::left_workspace
-                                                    : SimulationStatusCode::non_finite,
-         t, q, -1, 0.0);
-    return false;
-  }
-  if (options_.stop_on_saturation && out_.any_saturated()) {
+  if (any && options_.stop_on_saturation) {
     stop(SimulationStatusCode::stopped_early, t, q, -1, 0.0);
     return false;
   }
   return true;
 }
 
-const TrajectoryPoint& Simulator::reference_at(double t) {
+// control()'s end when the law fails: the safe command (no force), counted as an evaluation,
+// and the stop. Out of the loop's way.
+bool Simulator::control_failed(ControlStatus status, double t, const Eigen::Vector3d& q) {
+  out_.requested.setZero();
+  out_.force.setZero();
+  out_.saturated = {false, false, false};
+  ++result_.controller_evaluations;
+  stop(status == ControlStatus::model_unreachable ? SimulationStatusCode::left_workspace
+                                                  : SimulationStatusCode::non_finite,
+       t, q, -1, 0.0);
+  return false;
+}
+
+inline const TrajectoryPoint& Simulator::reference_at(double t) {
   // The plant's stages come at the times the loop prepared (RK4: t + h/2 and t + h, computed
   // the same way); any other integrator's stage gets the trajectory at its own time.
   if (t == t_end_) return ref_;
@@ -559,8 +573,8 @@ void Simulator::record(double t, const Plant& plant) {
   tr.force.push_back(out_.force);
   tr.requested.push_back(out_.requested);
   tr.friction.push_back(plant.friction());
-  tr.q_sensed.push_back(sensed_q_);
-  tr.qd_sensed.push_back(sensed_qd_);
+  tr.q_sensed.push_back(sensed_is_state_ ? q : sensed_q_);
+  tr.qd_sensed.push_back(sensed_is_state_ ? qd : sensed_qd_);
   tr.angles.push_back(plant.angles());
   tr.saturated.push_back(out_.saturated);
   if (law_states_ > 0) {
@@ -620,8 +634,12 @@ bool Simulator::step_with(P& plant, L& law) {
       q = &sensors_.position();
       qd = &sensors_.velocity();
     }
-    sensed_q_ = *q;
-    sensed_qd_ = *qd;
+    // What the law read, for the trace; when it reads the plant's state at every step, record()
+    // takes that state itself.
+    if (!sensed_is_state_) {
+      sensed_q_ = *q;
+      sensed_qd_ = *qd;
+    }
     if constexpr (!std::is_same_v<L, Controller>) {
       if (law_states_ > 0) {
         law_stage_ = 0;

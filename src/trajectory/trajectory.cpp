@@ -54,22 +54,6 @@ CircleHalfStepBack::CircleHalfStepBack(const CircleTrajectory& circle, double h)
     : center_(circle.center), cos_(std::cos(0.5 * circle.omega * h)),
       sin_(std::sin(0.5 * circle.omega * h)) {}
 
-TrajectoryPoint CircleHalfStepBack::operator()(const TrajectoryPoint& end) const noexcept {
-  // The rotation by -omega h / 2 of the in-plane components; z is the plane's, unchanged.
-  const auto back = [this](double x, double y) {
-    return Eigen::Vector2d(x * cos_ + y * sin_, y * cos_ - x * sin_);
-  };
-  const Eigen::Vector3d& c = center_;
-  TrajectoryPoint mid;
-  const Eigen::Vector2d p = back(end.q.x() - c.x(), end.q.y() - c.y());
-  mid.q = {c.x() + p.x(), c.y() + p.y(), end.q.z()};
-  const Eigen::Vector2d v = back(end.qd.x(), end.qd.y());
-  mid.qd = {v.x(), v.y(), end.qd.z()};
-  const Eigen::Vector2d a = back(end.qdd.x(), end.qdd.y());
-  mid.qdd = {a.x(), a.y(), end.qdd.z()};
-  return mid;
-}
-
 TrajectoryPoint LineTrajectory::at(double t) const { return segment_at(start, end, duration, t); }
 
 WaypointTrajectory::WaypointTrajectory(std::vector<Eigen::Vector3d> points,

@@ -288,6 +288,7 @@ class alignas(64) Simulator final : private StageForce {
   template <class L>
   bool control(L& law, double t, const TrajectoryPoint& ref, const Eigen::Vector3d& q,
                const Eigen::Vector3d& qd, const DynamicsTerms* plant_terms);
+  bool control_failed(ControlStatus status, double t, const Eigen::Vector3d& q);
   template <class L>
   bool stage_control(L& law, double t, const Eigen::Vector3d& q, const Eigen::Vector3d& qd,
                      const DynamicsTerms* plant_terms, Eigen::Vector3d& force);
@@ -317,6 +318,7 @@ class alignas(64) Simulator final : private StageForce {
   Controller* builtin_ = nullptr;      // law_ when it is the paper's controller (fast path)
   bool share_terms_ = false;
   bool sensing_ = false;  // the law sees the sensors' measurement, not the plant's state
+  bool sensed_is_state_ = false;  // ... nor a held one: sensed_q_, sensed_qd_ are the plant's state
   bool dynamic_ = false;  // the actuators have a lag or a delay
   ActuatorDynamics actuators_;
   Sensors sensors_;

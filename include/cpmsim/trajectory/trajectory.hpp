@@ -42,8 +42,23 @@ class CircleHalfStepBack {
   CircleHalfStepBack() = default;
   /// For steps of h [s] on `circle`.
   CircleHalfStepBack(const CircleTrajectory& circle, double h);
-  /// q_d, q_d' and q_d'' at t - h/2, given them at t.
-  TrajectoryPoint operator()(const TrajectoryPoint& end) const noexcept;
+  /// q_d, q_d' and q_d'' at t - h/2, given them at t. Defined here so that the loops inline it
+  /// (once a step on their hot path).
+  TrajectoryPoint operator()(const TrajectoryPoint& end) const noexcept {
+    // The rotation by -omega h / 2 of the in-plane components; z is the plane's, unchanged.
+    const auto back = [this](double x, double y) {
+      return Eigen::Vector2d(x * cos_ + y * sin_, y * cos_ - x * sin_);
+    };
+    const Eigen::Vector3d& c = center_;
+    TrajectoryPoint mid;
+    const Eigen::Vector2d p = back(end.q.x() - c.x(), end.q.y() - c.y());
+    mid.q = {c.x() + p.x(), c.y() + p.y(), end.q.z()};
+    const Eigen::Vector2d v = back(end.qd.x(), end.qd.y());
+    mid.qd = {v.x(), v.y(), end.qd.z()};
+    const Eigen::Vector2d a = back(end.qdd.x(), end.qdd.y());
+    mid.qdd = {a.x(), a.y(), end.qdd.z()};
+    return mid;
+  }
 
  private:
   Eigen::Vector3d center_ = Eigen::Vector3d::Zero();
