@@ -414,20 +414,28 @@ bool Simulator::control(L& law, double t, const TrajectoryPoint& ref, const Eige
   const ControlStatus status =
       law.compute(t, ref, q, qd, share_terms_ ? plant_terms : nullptr, out_.requested);
   if (status != ControlStatus::ok) return control_failed(status, t, q);
-  // saturate(actuator_params_, out_), with the flags kept in registers for the counts below.
+  // saturate(actuator_params_, out_), its results kept in registers: the counts below read the
+  // flags, and the command is stored twice from them (not stored, then read back: a vector load
+  // of scalar stores just made waits for them).
+  // The request of a law that succeeded is finite, and for a finite f saturate()'s
+  // sat ? sign(f) fmax : f is f clamped to [-fmax, fmax], to the bit (-0 and +-fmax included),
+  // without branches.
   const double fmax = actuator_params_.max_force;
-  bool any = false;
-  for (int i = 0; i < 3; ++i) {
-    const double f = out_.requested[i];
-    const bool sat = f > fmax || f < -fmax;
-    out_.saturated[static_cast<std::size_t>(i)] = sat;
-    out_.commanded[i] = sat ? (f > 0.0 ? fmax : -fmax) : f;
-    any = any || sat;
-  }
-  out_.force = out_.commanded;
+  const Eigen::Vector3d& r = out_.requested;
+  const auto over = [fmax](double f) { return (f > fmax) | (f < -fmax); };
+  const auto clamp = [fmax](double f) { return std::min(std::max(f, -fmax), fmax); };
+  const bool s0 = over(r[0]);
+  const bool s1 = over(r[1]);
+  const bool s2 = over(r[2]);
+  const Eigen::Vector3d command(clamp(r[0]), clamp(r[1]), clamp(r[2]));
+  out_.saturated = {s0, s1, s2};
+  out_.commanded = command;
+  out_.force = command;
+  const bool any = s0 | s1 | s2;
   ++result_.controller_evaluations;
   if (any) ++result_.saturated_evaluations;
-  const double peak = out_.requested.cwiseAbs().maxCoeff();
+  // requested.cwiseAbs().maxCoeff(): the largest of three finite values, in any order.
+  const double peak = std::max(std::max(std::abs(r[0]), std::abs(r[1])), std::abs(r[2]));
   if (peak > result_.peak_requested_force) result_.peak_requested_force = peak;
   if (any && options_.stop_on_saturation) {
     stop(SimulationStatusCode::stopped_early, t, q, -1, 0.0);
