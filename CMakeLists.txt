@@ -77,7 +77,7 @@ message(STATUS "cpmsim: CPMSIM_WITH_MUJOCO=${CPMSIM_WITH_MUJOCO} (MuJoCo ${mujoc
 # Three libraries, one a component of the CMake package (cmake/cpmsimConfig.cmake.in):
 #   cpmsim::core    model, kinematics, dynamics, trajectory, control, the actuators, the plant
 #                   interface and the analytic plant, the MJCF export and the closed loop
-#                   (src/sim); needs Eigen alone;
+#                   (src/sim); needs Eigen and SLEEF's library (the friction's tanh and exp);
 #   cpmsim::mujoco  the MuJoCo plant (MujocoPlant, plant/mujoco_plant.hpp) on top of core; needs
 #                   MuJoCo (only when CPMSIM_WITH_MUJOCO);
 #   cpmsim::cpmsim  all of it: the plant factory (plant_spec.hpp), studies, scenario files, JSON,
