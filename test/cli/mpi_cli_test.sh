@@ -62,13 +62,15 @@ rank_pid() {
   done
   return 1
 }
-# A sweep of 160 payloads of one law: 20 chunks in lanes of 8 (or 40 of 4), so that the kills
-# below come while chunks are still to run whatever the machine's speed.
-KW=(sweep "$SCN/paper_circle.toml" --range robot.m4=0.3:2.3:160)
-run "${KW[@]}" --csv "$TMP/long.csv" --json "$TMP/long.json" --threads 1
+# A sweep of 400 payloads of one law. The killed runs go one run a chunk (--lanes 1: about 2.5 s
+# on 2 ranks here), so that the kills below come while most runs are still to run whatever the
+# machine's speed (in lanes of 8 the 400 runs take 0.6 s, less than mpirun may take to pass a
+# signal on); the resumed runs go in lanes (the bytes are the same).
+KW=(sweep "$SCN/paper_circle.toml" --range robot.m4=0.3:2.3:400)
+run "${KW[@]}" --csv "$TMP/long.csv" --json "$TMP/long.json" --threads 2
 result "a longer sweep on one process (exit $RC)" $RC
 rm -f "$TMP/k.csv" "$TMP/k.json" "$TMP/k.csv.partial"
-"${MPIRUN[@]}" "$BIN" "${KW[@]}" --csv "$TMP/k.csv" --json "$TMP/k.json" >/dev/null 2>&1 &
+"${MPIRUN[@]}" "$BIN" "${KW[@]}" --lanes 1 --csv "$TMP/k.csv" --json "$TMP/k.json" >/dev/null 2>&1 &
 mpirun_pid=$!
 victim=""
 for _ in $(seq 1 2000); do
@@ -82,7 +84,7 @@ wait "$mpirun_pid" 2>/dev/null
 rc=$?
 kept=0
 [ -f "$TMP/k.csv.partial" ] && kept=$(journal_rows "$TMP/k.csv.partial" 2)
-[ -n "$victim" ] && [ $killed -eq 0 ] && [ $rc -ne 0 ] && [ "$kept" -ge 16 ] && [ "$kept" -lt 160 ]
+[ -n "$victim" ] && [ $killed -eq 0 ] && [ $rc -ne 0 ] && [ "$kept" -ge 16 ] && [ "$kept" -lt 400 ]
 result "mpirun -np 2 sweep, rank 1 killed (SIGKILL): mpirun ends (exit $rc), rank 0's journal keeps $kept rows" $?
 # The journal names no output: a copy of it beside other outputs resumes as well, once on one
 # process and once on two ranks.
@@ -100,7 +102,7 @@ result "then --resume under mpirun -np 2 --lanes 4: the bytes of one process (ex
 # rank starts another chunk, rank 0 writes the finished rows, marked partial, and keeps the
 # journal (mpirun's own exit status is OpenMPI's: not 0); --resume completes the bytes.
 rm -f "$TMP/t.csv" "$TMP/t.json" "$TMP/t.csv.partial"
-"${MPIRUN[@]}" "$BIN" "${KW[@]}" --csv "$TMP/t.csv" --json "$TMP/t.json" >"$OUT" 2>"$ERR" &
+"${MPIRUN[@]}" "$BIN" "${KW[@]}" --lanes 1 --csv "$TMP/t.csv" --json "$TMP/t.json" >"$OUT" 2>"$ERR" &
 mpirun_pid=$!
 kill_after TERM "$mpirun_pid" "$TMP/t.csv.partial" 16 2
 killed=$?
@@ -109,9 +111,9 @@ rc=$?
 finished=$("$PY" -c "import json,sys; d=json.load(open(sys.argv[1])); print(d['jobs_finished'] if d.get('complete') is False else -1)" "$TMP/t.json" 2>/dev/null)
 rows=$(( $(lines "$TMP/t.csv") - 1 ))
 [ $killed -eq 0 ] && [ $rc -ne 0 ] && [ -n "$finished" ] && [ "$finished" -ge 16 ] &&
-  [ "$finished" -lt 160 ] && [ "$rows" -eq "$finished" ] && [ -f "$TMP/t.csv.partial" ] &&
+  [ "$finished" -lt 400 ] && [ "$rows" -eq "$finished" ] && [ -f "$TMP/t.csv.partial" ] &&
   grep -q "cancelled" "$ERR"
-result "mpirun -np 2 sweep, SIGTERM: $finished of 160 rows written, complete: false, the journal kept (exit $rc)" $?
+result "mpirun -np 2 sweep, SIGTERM: $finished of 400 rows written, complete: false, the journal kept (exit $rc)" $?
 "${MPIRUN[@]}" "$BIN" "${KW[@]}" --resume "$TMP/t.csv" --csv "$TMP/t.csv" --json "$TMP/t.json" >"$OUT" 2>"$ERR"
 rc=$?
 [ $rc -eq 0 ] && cmp -s "$TMP/t.csv" "$TMP/long.csv" && cmp -s "$TMP/t.json" "$TMP/long.json" && absent "$TMP/t.csv.partial"
