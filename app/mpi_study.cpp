@@ -126,10 +126,18 @@ void mpi_stop() {
 int mpi_size() { return g_size; }
 int mpi_rank() { return g_rank; }
 
-std::size_t run_study_mpi(const StudyPlan& plan, const std::vector<std::size_t>& jobs,
+std::size_t run_study_mpi(const StudyPlan& plan, const std::vector<std::size_t>& rank_jobs,
                           std::vector<StudyOutcome>& outcomes, const BatchOptions& options,
                           const std::function<void(std::size_t)>& done) {
   outcomes.resize(study_jobs(plan));
+  // The job list is rank 0's (only it reads what a resumed study has done): chunk c means the
+  // same jobs on every rank.
+  unsigned long long count = rank_jobs.size();
+  MPI_Bcast(&count, 1, MPI_UNSIGNED_LONG_LONG, 0, MPI_COMM_WORLD);
+  std::vector<unsigned long long> list(rank_jobs.begin(), rank_jobs.end());
+  list.resize(static_cast<std::size_t>(count));
+  MPI_Bcast(list.data(), static_cast<int>(count), MPI_UNSIGNED_LONG_LONG, 0, MPI_COMM_WORLD);
+  const std::vector<std::size_t> jobs(list.begin(), list.end());
   // Each rank runs a chunk on one thread, as one group of lanes (the ranks are the parallelism).
   const std::size_t width = static_cast<std::size_t>(study_lane_width(plan, options));
   BatchOptions chunk_options = options;

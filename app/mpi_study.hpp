@@ -26,7 +26,8 @@ int mpi_size();
 int mpi_rank();
 
 /// Runs the jobs over the ranks; on rank 0 outcomes[job] holds every job's outcome afterwards.
-/// Every rank must call it with the same plan and jobs. Returns how many jobs ran. `done`: on
+/// Every rank must call it with the same plan; the jobs are rank 0's (sent to the others, so a
+/// resumed study's list is read on rank 0 alone). Returns how many jobs ran. `done`: on
 /// rank 0, called with each job as its outcome arrives (the journal).
 std::size_t run_study_mpi(const StudyPlan& plan, const std::vector<std::size_t>& jobs,
                           std::vector<StudyOutcome>& outcomes, const BatchOptions& options,

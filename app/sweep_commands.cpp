@@ -116,7 +116,9 @@ StudyRun run_study_command(const SweepArgs& args, std::vector<StudyDimension> di
   const bool journal_exists = !journal.empty() && std::filesystem::exists(journal, ec);
   std::size_t keep = 0;  // bytes of the existing journal to append after
   std::vector<std::string> sources;  // what the resumed rows came from
-  if (!args.resume.empty()) {
+  // Under MPI only rank 0 reads what a resumed study has done (rank 0 rewrites the journal
+  // while the others would read it); run_study_mpi gives every rank rank 0's job list.
+  if (!args.resume.empty() && mpi_rank() == 0) {
     if (std::filesystem::exists(args.resume, ec)) {
       if (is_study_journal(args.resume)) {
         const std::size_t k = read_study_journal(s.plan, args.resume, s.outcomes);
