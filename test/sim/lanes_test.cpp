@@ -682,8 +682,10 @@ void expect_slotine_li_variety(ControllerType law, const std::vector<SimulationR
               t4.state_at(0, static_cast<std::size_t>(k)));
   }
   const Trace& t5 = scalar[5].trace;
-  const BaseParameters& upper = *slotine_li_jobs(law, 0.0, 6)[5].controller.adaptive.upper;
-  const BaseParameters& lower = *slotine_li_jobs(law, 0.0, 6)[5].controller.adaptive.lower;
+  // The jobs kept alive: the bounds are read through them (ASan: a temporary's were freed).
+  const auto bounds_jobs = slotine_li_jobs(law, 0.0, 6);
+  const BaseParameters upper = *bounds_jobs[5].controller.adaptive.upper;
+  const BaseParameters lower = *bounds_jobs[5].controller.adaptive.lower;
   int at_bound = 0;
   for (int k = 0; k < kNumBaseParameters; ++k) {
     const double x = t5.state_at(t5.size() - 1, static_cast<std::size_t>(k));
