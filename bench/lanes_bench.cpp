@@ -15,6 +15,9 @@
 //     (1 kHz control, 4 s of the circle; plant masses and friction drawn by the [uncertainty]
 //     below): BM_MonteCarloSlidingModeScalar against BM_MonteCarloSlidingModeLanes/W, and
 //     BM_MonteCarloAdaptiveScalar against BM_MonteCarloAdaptiveLanes/W.
+// Both sides keep what a study keeps of a run (Recording::metrics: the metrics accumulated as
+// it runs, no trace); BM_Paper8ScalarTrace and BM_Paper8LanesTrace/W keep every sample, as
+// `cpmsim simulate` does, for the trace's cost.
 // A width this CPU cannot run is reported as skipped. Run with:
 //   build/bench/cpmsim_bench --benchmark_filter='Paper8|MonteCarlo' --benchmark_repetitions=3
 #include <benchmark/benchmark.h>
@@ -89,10 +92,11 @@ const std::vector<cpmsim::BatchJob>& adaptive_draws() {
   return jobs;
 }
 
-void run_scalar(benchmark::State& state, const std::vector<cpmsim::BatchJob>& jobs) {
+void run_scalar(benchmark::State& state, const std::vector<cpmsim::BatchJob>& jobs,
+                cpmsim::Recording recording = cpmsim::Recording::metrics) {
   for (auto _ : state) {
     for (const cpmsim::BatchJob& j : jobs) {
-      cpmsim::SimulationResult r = cpmsim::simulate(j);
+      cpmsim::SimulationResult r = cpmsim::simulate(j, recording);
       benchmark::DoNotOptimize(r.metrics.position_rsme);
     }
   }
@@ -100,7 +104,8 @@ void run_scalar(benchmark::State& state, const std::vector<cpmsim::BatchJob>& jo
                                                     benchmark::Counter::kIsIterationInvariantRate);
 }
 
-void run_lanes(benchmark::State& state, const std::vector<cpmsim::BatchJob>& jobs) {
+void run_lanes(benchmark::State& state, const std::vector<cpmsim::BatchJob>& jobs,
+               cpmsim::Recording recording = cpmsim::Recording::metrics) {
   const int width = static_cast<int>(state.range(0));
   if (!cpmsim::lane_width_supported(width)) {
     state.SkipWithError("this CPU cannot run the width");
@@ -110,7 +115,8 @@ void run_lanes(benchmark::State& state, const std::vector<cpmsim::BatchJob>& job
   for (const cpmsim::BatchJob& j : jobs) runs.push_back(cpmsim::lane_run_from(j));
   for (auto _ : state) {
     std::vector<cpmsim::SimulationResult> r =
-        cpmsim::simulate_lanes(jobs.front().trajectory, jobs.front().options, runs, width);
+        cpmsim::simulate_lanes(jobs.front().trajectory, jobs.front().options, runs, width,
+                               recording);
     benchmark::DoNotOptimize(r.data());
   }
   state.counters["runs_per_s"] = benchmark::Counter(static_cast<double>(jobs.size()),
@@ -127,6 +133,16 @@ void BM_Paper8Lanes(benchmark::State& state) {
 }
 BENCHMARK(BM_Paper8Lanes)
     ->Arg(1)->Arg(4)->Arg(8)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+
+void BM_Paper8ScalarTrace(benchmark::State& state) {
+  run_scalar(state, std::vector<cpmsim::BatchJob>(8, paper_job()), cpmsim::Recording::trace);
+}
+BENCHMARK(BM_Paper8ScalarTrace)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+
+void BM_Paper8LanesTrace(benchmark::State& state) {
+  run_lanes(state, std::vector<cpmsim::BatchJob>(8, paper_job()), cpmsim::Recording::trace);
+}
+BENCHMARK(BM_Paper8LanesTrace)->Arg(8)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 
 void BM_MonteCarloScalar(benchmark::State& state) { run_scalar(state, draws()); }
 BENCHMARK(BM_MonteCarloScalar)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);

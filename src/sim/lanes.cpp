@@ -243,6 +243,7 @@ LaneSimulator::LaneSimulator(Trajectory trajectory, const SimulationOptions& opt
   actuators_.resize(kMaxWidth);
   delay_lines_.resize(kMaxWidth);
   results_.resize(static_cast<std::size_t>(width_));
+  metrics_.resize(static_cast<std::size_t>(width_));
   finished_.assign(static_cast<std::size_t>(width_), true);
 }
 
@@ -437,7 +438,14 @@ void LaneSimulator::start(const LaneRun* runs, int count) {
     if (b.law == lanes::kAdaptive && l < count) {
       for (int j = 0; j < lanes::kParams; ++j) r.trace.state_names.emplace_back(estimate_name(j));
     }
-    r.trace.reserve(l < count ? plan_.samples : 0);
+    if (recording_ == Recording::metrics && r.trace.t.capacity() > 0) {
+      Trace empty;  // a trace's storage from an earlier start() goes
+      empty.state_names = std::move(r.trace.state_names);
+      r.trace = std::move(empty);
+    }
+    r.trace.reserve(l < count && recording_ == Recording::trace ? plan_.samples : 0);
+    r.last_state.assign(b.law == lanes::kAdaptive && l < count ? lanes::kParams : 0, 0.0);
+    metrics_[static_cast<std::size_t>(l)] = MetricsAccumulator(options_.settle_time, period_);
     r.metrics = Metrics{};
     r.steps = 0;
     r.controller_evaluations = 0;
@@ -454,9 +462,23 @@ void LaneSimulator::record(std::int64_t /*k*/, double t) {
   const Block& b = *block_;
   for (int l = 0; l < count_; ++l) {
     if (b.live.v[l] == 0.0) continue;
-    Trace& tr = results_[static_cast<std::size_t>(l)].trace;
+    SimulationResult& r = results_[static_cast<std::size_t>(l)];
     const Eigen::Vector3d q = get3(b.q, l);
     const Eigen::Vector3d qd = get3(b.qd, l);
+    const std::array<bool, 3> saturated = {b.saturated.c[0].v[l] != 0.0,
+                                           b.saturated.c[1].v[l] != 0.0,
+                                           b.saturated.c[2].v[l] != 0.0};
+    const Eigen::Vector3d force = get3(b.force, l);
+    const Eigen::Vector3d requested = get3(b.requested, l);
+    metrics_[static_cast<std::size_t>(l)].add(t, ref_.q - q, ref_.qd - qd, force, requested, qd,
+                                              saturated);
+    if (b.law == lanes::kAdaptive) {  // the law's state, theta_hat
+      for (int j = 0; j < lanes::kParams; ++j) {
+        r.last_state[static_cast<std::size_t>(j)] = b.theta[j].v[l];
+      }
+    }
+    if (recording_ == Recording::metrics) continue;
+    Trace& tr = r.trace;
     tr.t.push_back(t);
     tr.q.push_back(q);
     tr.qd.push_back(qd);
@@ -465,8 +487,8 @@ void LaneSimulator::record(std::int64_t /*k*/, double t) {
     tr.qdd_des.push_back(ref_.qdd);
     tr.e.push_back(ref_.q - q);
     tr.edot.push_back(ref_.qd - qd);
-    tr.force.push_back(get3(b.force, l));
-    tr.requested.push_back(get3(b.requested, l));
+    tr.force.push_back(force);
+    tr.requested.push_back(requested);
     tr.friction.push_back(get3(b.ff, l));
     tr.q_sensed.push_back(get3(b.sensed_q, l));
     tr.qd_sensed.push_back(get3(b.sensed_qd, l));
@@ -476,8 +498,7 @@ void LaneSimulator::record(std::int64_t /*k*/, double t) {
       a.theta2[i] = std::atan2(b.e2y.c[i].v[l], b.e2x.c[i].v[l]);
     }
     tr.angles.push_back(a);
-    tr.saturated.push_back({b.saturated.c[0].v[l] != 0.0, b.saturated.c[1].v[l] != 0.0,
-                            b.saturated.c[2].v[l] != 0.0});
+    tr.saturated.push_back(saturated);
     if (b.law == lanes::kAdaptive) {  // the law's state, theta_hat
       for (int j = 0; j < lanes::kParams; ++j) tr.state.push_back(b.theta[j].v[l]);
     }
@@ -513,7 +534,7 @@ void LaneSimulator::finish_lane(int l) {
   r.saturated_evaluations = static_cast<std::int64_t>(b.saturated_evaluations.v[l]);
   r.peak_requested_force = b.peak_requested.v[l];
   r.trace.complete = s.ok();
-  r.metrics = compute_metrics(r.trace, options_.settle_time, period_);
+  r.metrics = metrics_[static_cast<std::size_t>(l)].metrics();
   finished_[static_cast<std::size_t>(l)] = true;
 }
 
@@ -587,11 +608,13 @@ void LaneSimulator::run() {
 
 std::vector<SimulationResult> simulate_lanes(const Trajectory& trajectory,
                                              const SimulationOptions& options,
-                                             const std::vector<LaneRun>& runs, int width) {
+                                             const std::vector<LaneRun>& runs, int width,
+                                             Recording recording) {
   std::vector<SimulationResult> out;
   out.reserve(runs.size());
   if (runs.empty()) return out;
   LaneSimulator sim(trajectory, options, width);
+  sim.set_recording(recording);
   const int w = sim.width();
   for (std::size_t first = 0; first < runs.size(); first += static_cast<std::size_t>(w)) {
     const int count = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(w),

@@ -100,112 +100,109 @@ void Trace::clear() {
   complete = true;
 }
 
-namespace {
-
-// The sizing figures of the trace's samples (ActuatorSizing), the per-period works over
-// [0, periods x period] when period > 0 and a sample lies at such an end.
-void compute_sizing(const Trace& trace, double period, Metrics& m) {
-  const std::size_t n = trace.size();
-  Eigen::Vector3d sum_f2 = Eigen::Vector3d::Zero(), sum_r2 = Eigen::Vector3d::Zero();
-  Eigen::Vector3d peak_f = Eigen::Vector3d::Zero(), peak_r = Eigen::Vector3d::Zero();
-  Eigen::Vector3d peak_v = Eigen::Vector3d::Zero(), peak_p = Eigen::Vector3d::Zero();
-  Eigen::Vector3d net = Eigen::Vector3d::Zero(), positive = Eigen::Vector3d::Zero();
-  Eigen::Vector3d net_at_period = Eigen::Vector3d::Zero(),
-                  positive_at_period = Eigen::Vector3d::Zero();
-  // The last whole period ending at a sample: its count, then the works up to that sample.
-  std::size_t periods = 0;
-  Eigen::Vector3d p_prev = Eigen::Vector3d::Zero();
-  for (std::size_t k = 0; k < n; ++k) {
-    const Eigen::Vector3d& F = trace.force[k];
-    const Eigen::Vector3d& v = trace.qd[k];
-    const Eigen::Vector3d p = F.cwiseProduct(v);
-    sum_f2 += F.cwiseAbs2();
-    sum_r2 += trace.requested[k].cwiseAbs2();
-    peak_f = peak_f.cwiseMax(F.cwiseAbs());
-    peak_r = peak_r.cwiseMax(trace.requested[k].cwiseAbs());
-    peak_v = peak_v.cwiseMax(v.cwiseAbs());
-    peak_p = peak_p.cwiseMax(p.cwiseAbs());
-    if (k > 0) {
-      const double h = trace.t[k] - trace.t[k - 1];
-      net += 0.5 * h * (p_prev + p);
-      positive += 0.5 * h * (p_prev.cwiseMax(0.0) + p.cwiseMax(0.0));
-    }
-    p_prev = p;
-    if (period > 0.0 && k > 0) {
-      const double r = trace.t[k] / period;
-      const double whole = std::round(r);
-      if (whole >= 1.0 && std::abs(r - whole) <= 1e-9 * whole) {
-        periods = static_cast<std::size_t>(whole);
-        net_at_period = net;
-        positive_at_period = positive;
-      }
+void MetricsAccumulator::add(double t, const Eigen::Vector3d& e, const Eigen::Vector3d& edot,
+                             const Eigen::Vector3d& force, const Eigen::Vector3d& requested,
+                             const Eigen::Vector3d& qd, const std::array<bool, 3>& saturated) {
+  const bool first = samples_ == 0;
+  // The sizing figures (ActuatorSizing), the per-period works over [0, periods x period] when
+  // period > 0 and a sample lies at such an end.
+  const Eigen::Vector3d& F = force;
+  const Eigen::Vector3d p = F.cwiseProduct(qd);
+  sum_f2_ += F.cwiseAbs2();
+  sum_r2_ += requested.cwiseAbs2();
+  peak_f_ = peak_f_.cwiseMax(F.cwiseAbs());
+  peak_r_ = peak_r_.cwiseMax(requested.cwiseAbs());
+  peak_v_ = peak_v_.cwiseMax(qd.cwiseAbs());
+  peak_p_ = peak_p_.cwiseMax(p.cwiseAbs());
+  if (!first) {
+    const double h = t - t_prev_;
+    net_ += 0.5 * h * (p_prev_ + p);
+    positive_ += 0.5 * h * (p_prev_.cwiseMax(0.0) + p.cwiseMax(0.0));
+  }
+  p_prev_ = p;
+  if (period_ > 0.0 && !first) {
+    // The last whole period ending at a sample: its count, then the works up to that sample.
+    const double r = t / period_;
+    const double whole = std::round(r);
+    if (whole >= 1.0 && std::abs(r - whole) <= 1e-9 * whole) {
+      periods_ = static_cast<std::size_t>(whole);
+      net_at_period_ = net_;
+      positive_at_period_ = positive_;
     }
   }
-  const double count = static_cast<double>(n);
-  for (int i = 0; i < 3; ++i) {
-    ActuatorSizing& a = m.actuators[static_cast<std::size_t>(i)];
-    a.peak_force = peak_f[i];
-    a.rms_force = std::sqrt(sum_f2[i] / count);
-    a.peak_requested_force = peak_r[i];
-    a.rms_requested_force = std::sqrt(sum_r2[i] / count);
-    a.peak_speed = peak_v[i];
-    a.peak_power = peak_p[i];
-    a.positive_work = positive[i];
-    a.net_work = net[i];
-    if (periods > 0) {
-      a.positive_work_per_period = positive_at_period[i] / static_cast<double>(periods);
-      a.net_work_per_period = net_at_period[i] / static_cast<double>(periods);
+  // The errors.
+  const double e2 = e.squaredNorm();
+  sum_e2_ += e2;
+  sum_v2_ += edot.squaredNorm();
+  const bool sat = saturated[0] || saturated[1] || saturated[2];
+  if (t >= settle_ - 1e-12) {
+    ++after_;
+    max_error_after_ = std::max(max_error_after_, std::sqrt(e2));
+    if (sat) ++saturated_after_;
+    if (!first && t_prev_ >= settle_ - 1e-12) {
+      // Once one sample is settled every later one is: the steps run from the sample before
+      // the first counted one to the last.
+      if (steps_ == 0) t_steps_from_ = t_prev_;
+      step_sum_ += (F - f_prev_).cwiseAbs();
+      ++steps_;
     }
   }
-  m.period = period > 0.0 ? period : 0.0;
-  m.periods = periods;
+  peak_force_ = std::max(peak_force_, F.cwiseAbs().maxCoeff());
+  if (sat) ++saturated_;
+  f_prev_ = F;
+  t_prev_ = t;
+  ++samples_;
 }
 
-}  // namespace
-
-Metrics compute_metrics(const Trace& trace, double settle_time, double period) {
+Metrics MetricsAccumulator::metrics() const {
   Metrics m;
-  m.samples = trace.size();
+  m.samples = samples_;
   if (m.samples == 0) return m;
-  compute_sizing(trace, period, m);
-  double sum_e2 = 0.0;
-  double sum_v2 = 0.0;
-  std::size_t saturated = 0, saturated_after = 0, steps = 0;
-  Eigen::Vector3d step_sum = Eigen::Vector3d::Zero();
-  for (std::size_t k = 0; k < m.samples; ++k) {
-    const double e2 = trace.e[k].squaredNorm();
-    sum_e2 += e2;
-    sum_v2 += trace.edot[k].squaredNorm();
-    const auto& s = trace.saturated[k];
-    const bool sat = s[0] || s[1] || s[2];
-    if (trace.t[k] >= settle_time - 1e-12) {
-      ++m.samples_after_settle;
-      m.max_position_error_after_settle = std::max(m.max_position_error_after_settle,
-                                                   std::sqrt(e2));
-      if (sat) ++saturated_after;
-      if (k > 0 && trace.t[k - 1] >= settle_time - 1e-12) {
-        step_sum += (trace.force[k] - trace.force[k - 1]).cwiseAbs();
-        ++steps;
-      }
+  const double count = static_cast<double>(samples_);
+  for (int i = 0; i < 3; ++i) {
+    ActuatorSizing& a = m.actuators[static_cast<std::size_t>(i)];
+    a.peak_force = peak_f_[i];
+    a.rms_force = std::sqrt(sum_f2_[i] / count);
+    a.peak_requested_force = peak_r_[i];
+    a.rms_requested_force = std::sqrt(sum_r2_[i] / count);
+    a.peak_speed = peak_v_[i];
+    a.peak_power = peak_p_[i];
+    a.positive_work = positive_[i];
+    a.net_work = net_[i];
+    if (periods_ > 0) {
+      a.positive_work_per_period = positive_at_period_[i] / static_cast<double>(periods_);
+      a.net_work_per_period = net_at_period_[i] / static_cast<double>(periods_);
     }
-    m.peak_force = std::max(m.peak_force, trace.force[k].cwiseAbs().maxCoeff());
-    if (sat) ++saturated;
   }
-  const double n = static_cast<double>(m.samples);
-  m.position_rsme = std::sqrt(sum_e2 / n);
-  m.velocity_rsme = std::sqrt(sum_v2 / n);
-  m.saturated_fraction = static_cast<double>(saturated) / n;
+  m.period = period_ > 0.0 ? period_ : 0.0;
+  m.periods = periods_;
+  m.samples_after_settle = after_;
+  m.max_position_error_after_settle = max_error_after_;
+  m.peak_force = peak_force_;
+  const double n = count;
+  m.position_rsme = std::sqrt(sum_e2_ / n);
+  m.velocity_rsme = std::sqrt(sum_v2_ / n);
+  m.saturated_fraction = static_cast<double>(saturated_) / n;
   if (m.samples_after_settle > 0) {
     m.saturated_fraction_after_settle =
-        static_cast<double>(saturated_after) / static_cast<double>(m.samples_after_settle);
+        static_cast<double>(saturated_after_) / static_cast<double>(m.samples_after_settle);
   }
-  if (steps > 0) {
-    m.force_step_after_settle = step_sum.maxCoeff() / static_cast<double>(steps);
+  if (steps_ > 0) {
+    m.force_step_after_settle = step_sum_.maxCoeff() / static_cast<double>(steps_);
     // The steps run from the first sample after settle_time to the last (chattering.hpp).
-    const double span = trace.t.back() - trace.t[m.samples - 1 - steps];
-    m.chattering = (step_sum / span).sum();
+    const double span = t_prev_ - t_steps_from_;
+    m.chattering = (step_sum_ / span).sum();
   }
   return m;
+}
+
+Metrics compute_metrics(const Trace& trace, double settle_time, double period) {
+  MetricsAccumulator acc(settle_time, period);
+  for (std::size_t k = 0; k < trace.size(); ++k) {
+    acc.add(trace.t[k], trace.e[k], trace.edot[k], trace.force[k], trace.requested[k],
+            trace.qd[k], trace.saturated[k]);
+  }
+  return acc.metrics();
 }
 
 SimulationPlan plan_simulation(const SimulationOptions& o, double trajectory_duration) {
@@ -567,9 +564,15 @@ struct Simulator::LagStages final : StageForce {
 void Simulator::record(double t, const Plant& plant) {
   // Valid right after the step's observation and control: the plant's state and angles, ref_
   // and the actuators' output belong to time t.
-  Trace& tr = result_.trace;
   const Eigen::Vector3d& q = plant.position();
   const Eigen::Vector3d& qd = plant.velocity();
+  metrics_.add(t, ref_.q - q, ref_.qd - qd, out_.force, out_.requested, qd, out_.saturated);
+  if (law_states_ > 0) {
+    law_->get_state(law_tmp_);
+    for (int i = 0; i < law_states_; ++i) result_.last_state[static_cast<std::size_t>(i)] = law_tmp_[i];
+  }
+  if (recording_ == Recording::metrics) return;
+  Trace& tr = result_.trace;
   tr.t.push_back(t);
   tr.q.push_back(q);
   tr.qd.push_back(qd);
@@ -585,10 +588,7 @@ void Simulator::record(double t, const Plant& plant) {
   tr.qd_sensed.push_back(sensed_is_state_ ? qd : sensed_qd_);
   tr.angles.push_back(plant.angles());
   tr.saturated.push_back(out_.saturated);
-  if (law_states_ > 0) {
-    law_->get_state(law_tmp_);
-    for (int i = 0; i < law_states_; ++i) tr.state.push_back(law_tmp_[i]);
-  }
+  for (int i = 0; i < law_states_; ++i) tr.state.push_back(law_tmp_[i]);
 }
 
 void Simulator::reset() {
@@ -599,7 +599,10 @@ void Simulator::reset() {
       result_.trace.state_names.emplace_back(law_->state_name(i));
     }
   }
-  result_.trace.reserve(plan_.samples);  // allocates only after release_result()
+  // Allocates only after release_result() (or for a longer recording).
+  result_.trace.reserve(recording_ == Recording::trace ? plan_.samples : 0);
+  result_.last_state.assign(static_cast<std::size_t>(law_states_), 0.0);
+  metrics_ = MetricsAccumulator(options_.settle_time, period_);
   result_.metrics = Metrics{};
   result_.steps = 0;
   result_.controller_evaluations = 0;
@@ -670,7 +673,7 @@ bool Simulator::step_with(P& plant, L& law) {
   if (k % plan_.steps_per_sample == 0) {
     record(t, plant);
     if (options_.stop_if_error_after_settle_exceeds && t >= options_.settle_time - 1e-12 &&
-        result_.trace.e.back().norm() >= *options_.stop_if_error_after_settle_exceeds) {
+        (ref_.q - plant.position()).norm() >= *options_.stop_if_error_after_settle_exceeds) {
       stop(SimulationStatusCode::stopped_early, t, plant.position(), -1, 0.0);
       return finish();
     }
@@ -718,8 +721,18 @@ bool Simulator::step_with(P& plant, L& law) {
 bool Simulator::finish() {
   finished_ = true;
   result_.trace.complete = result_.status.ok();
-  result_.metrics = compute_metrics(result_.trace, options_.settle_time, period_);
+  result_.metrics = metrics_.metrics();
   return false;
+}
+
+void Simulator::set_recording(Recording recording) {
+  recording_ = recording;
+  if (recording == Recording::metrics && result_.trace.t.capacity() > 0) {
+    // The samples' storage that the constructor reserved goes (the columns' names stay).
+    Trace empty;
+    empty.state_names = std::move(result_.trace.state_names);
+    result_.trace = std::move(empty);
+  }
 }
 
 SimulationResult Simulator::release_result() {
@@ -820,15 +833,18 @@ std::int64_t check_trajectory(const Model& model, const Trajectory& trajectory,
 
 SimulationResult simulate(const Model& model, const Trajectory& trajectory,
                           const ControllerParams& controller, const SimulationOptions& options,
-                          const ActuatorParams& actuators) {
+                          const ActuatorParams& actuators, Recording recording) {
   Simulator sim(model, trajectory, controller, options, actuators);
+  sim.set_recording(recording);
   sim.run();
   return sim.release_result();
 }
 
 SimulationResult simulate(Plant& plant, ControlLaw& law, const Trajectory& trajectory,
-                          const SimulationOptions& options, const ActuatorParams& actuators) {
+                          const SimulationOptions& options, const ActuatorParams& actuators,
+                          Recording recording) {
   Simulator sim(plant, law, trajectory, options, actuators);
+  sim.set_recording(recording);
   sim.run();
   return sim.release_result();
 }

@@ -19,16 +19,17 @@ BatchJob job_from_scenario(const Scenario& sc) {
   return j;
 }
 
-SimulationResult simulate(const BatchJob& job) {
+SimulationResult simulate(const BatchJob& job, Recording recording) {
   const Model model(job.robot);
   if (job.plant.kind == PlantKind::analytic && !job.plant.robot && !job.plant.friction.any()) {
     // The same model on both sides: the simulator owns the plant and the controller.
-    return simulate(model, job.trajectory, job.controller, job.options, job.actuators);
+    return simulate(model, job.trajectory, job.controller, job.options, job.actuators,
+                    recording);
   }
   const std::unique_ptr<Plant> plant = make_plant(
       job.plant, model, job.options.start_position(job.trajectory), job.options.dt, job.actuators);
   const std::unique_ptr<ControlLaw> law = make_control_law(model, job.controller);
-  return simulate(*plant, *law, job.trajectory, job.options, job.actuators);
+  return simulate(*plant, *law, job.trajectory, job.options, job.actuators, recording);
 }
 
 LaneRun lane_run_from(const BatchJob& job) {
@@ -119,7 +120,8 @@ std::vector<BatchOutcome> run_batch(const std::vector<BatchJob>& jobs, const Bat
           o.ran = true;
           return;
         }
-        SimulationResult r = simulate(jobs[i]);
+        SimulationResult r =
+            simulate(jobs[i], keep_traces ? Recording::trace : Recording::metrics);
         o.ran = true;
         o.status = r.status;
         o.metrics = r.metrics;

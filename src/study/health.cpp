@@ -99,11 +99,9 @@ Health assess_health(const Scenario& sc, const SimulationStatus& status, const M
 }
 
 Health assess_health(const Scenario& sc, const SimulationResult& r) {
-  std::vector<double> state;
-  const Trace& tr = r.trace;
-  if (!tr.state_names.empty() && tr.size() > 0) {
-    for (std::size_t i = 0; i < tr.state_names.size(); ++i) state.push_back(tr.state_at(tr.size() - 1, i));
-  }
+  // The law's state at the last sample, whatever the run recorded (none without a sample).
+  const std::vector<double> state =
+      r.metrics.samples > 0 ? r.last_state : std::vector<double>();
   std::vector<std::string> stab;
   std::string detail;
   try {

@@ -82,7 +82,7 @@ SizeResult size_actuators(const std::string& text, const std::string& source,
       const Scenario sc = parse_scenario(text, source, ov);
       SimulationResult r;
       try {
-        r = simulate(job_from_scenario(sc));
+        r = simulate(job_from_scenario(sc), Recording::metrics);
       } catch (const InputError& e) {
         p.status = "error";
         p.health = e.what();

@@ -357,7 +357,8 @@ bool jobs_share_plan(const StudyPlan& plan) {
 StudyOutcome run_study_job(const StudyPlan& plan, std::size_t job, SimulationResult* result) {
   return study_outcome([&](StudyOutcome& out) {
     const Scenario sc = study_job_scenario(plan, job);
-    SimulationResult r = simulate(job_from_scenario(sc));
+    SimulationResult r = simulate(job_from_scenario(sc),
+                                  result != nullptr ? Recording::trace : Recording::metrics);
     keep_run(sc, r, out);
     if (result != nullptr) *result = std::move(r);
   });
@@ -474,6 +475,7 @@ std::size_t run_study(const StudyPlan& plan, const std::vector<std::size_t>& job
         std::optional<LaneSimulator> sim;
         try {
           sim.emplace(lane_jobs.front().trajectory, lane_jobs.front().options, width);
+          sim->set_recording(Recording::metrics);  // what keep_run reads
           sim->start(runs.data(), static_cast<int>(runs.size()));
           started = true;
         } catch (const std::exception&) {

@@ -383,7 +383,8 @@ TEST(Allocation, WholeRunsAllocateNothingAfterSetUp) {
 }
 
 // A real-time loop steps the simulator itself: reset() and every step() allocate nothing, held
-// control at the paper's rate and at one tick per step.
+// control at the paper's rate and at one tick per step, recording the trace or (as a study
+// does) only the metrics.
 TEST(Allocation, SteppingByHandAllocatesNothing) {
   const Model model;
   for (ControllerType type : kAllControllers) {
@@ -392,6 +393,8 @@ TEST(Allocation, SteppingByHandAllocatesNothing) {
       SimulationOptions o = sc.simulation;
       o.control_rate = control_rate;
       Simulator sim(model, sc.trajectory, sc.controller, o);
+      // Held control keeps only the metrics.
+      if (control_rate > 0.0) sim.set_recording(Recording::metrics);
       sim.run();  // the first run may fault its pages in; none allocates
       g_allocations.store(0);
       g_counting.store(true);
@@ -411,7 +414,8 @@ TEST(Allocation, SteppingByHandAllocatesNothing) {
 // compensation (at the desired velocity), and a lane that stops early (PD without gains: the
 // platform falls out of the workspace) beside lanes that do not; held at 1 kHz also with the
 // sensors (encoders, noise, velocity by difference, low-passed) and the actuators' lag and delay.
-// The set-up (start) allocates the traces and the delay lines; it is not counted.
+// The set-up (start) allocates the traces and the delay lines; it is not counted. Held control
+// without the sensors keeps only the metrics (Recording::metrics, a study's).
 // Networks of 27 rules a joint (3 memberships on x, y, z) with made-up consequents.
 std::shared_ptr<const AnfisFeedforward> test_anfis_feedforward() {
   Eigen::MatrixXd X(64, 5);
@@ -481,6 +485,7 @@ TEST(Allocation, LaneStepsAllocateNothing) {
           runs.push_back(r);
         }
         LaneSimulator sim(sc.trajectory, o, width);
+        if (mode == 1) sim.set_recording(Recording::metrics);
         sim.start(runs.data(), width);
         sim.run();  // the first run may fault its pages in
         sim.start(runs.data(), width);

@@ -160,10 +160,41 @@ void expect_same_run(const SimulationResult& lane, const SimulationResult& scala
                              }),
             -1)
       << "saturated";
-  // The law's state (the adaptive law's estimates) at every sample.
+  // The law's state (the adaptive law's estimates) at every sample, and at the last.
   EXPECT_EQ(x.state_names, y.state_names);
   EXPECT_EQ(first_difference(x.state, y.state, eq1), -1) << "state";
+  EXPECT_EQ(first_difference(lane.last_state, scalar.last_state, eq1), -1) << "last_state";
   expect_same_metrics(lane.metrics, scalar.metrics, what);
+}
+
+// A run that recorded only its metrics (Recording::metrics) against the same run's full trace:
+// no sample kept, the same status, counts and metrics bit for bit, and the law's state at the
+// last sample is the trace's last row.
+void expect_same_outcome(const SimulationResult& only, const SimulationResult& full,
+                         const std::string& what) {
+  SCOPED_TRACE(what + ", metrics only");
+  EXPECT_EQ(only.trace.size(), 0u);
+  EXPECT_TRUE(only.trace.state.empty());
+  EXPECT_EQ(only.trace.state_names, full.trace.state_names);
+  EXPECT_EQ(status_name(only.status.code), std::string(status_name(full.status.code)));
+  EXPECT_TRUE(same(only.status.time, full.status.time)) << "status time";
+  EXPECT_EQ(only.status.limb, full.status.limb);
+  EXPECT_EQ(only.steps, full.steps);
+  EXPECT_EQ(only.controller_evaluations, full.controller_evaluations);
+  EXPECT_EQ(only.saturated_evaluations, full.saturated_evaluations);
+  EXPECT_TRUE(same(only.peak_requested_force, full.peak_requested_force));
+  const std::size_t n = full.trace.state_names.size();
+  ASSERT_EQ(only.last_state.size(), n);
+  ASSERT_EQ(full.last_state.size(), n);
+  if (n > 0 && full.trace.size() > 0) {
+    for (std::size_t i = 0; i < n; ++i) {
+      EXPECT_TRUE(same(only.last_state[i], full.trace.state_at(full.trace.size() - 1, i)))
+          << full.trace.state_names[i];
+      EXPECT_TRUE(same(full.last_state[i], full.trace.state_at(full.trace.size() - 1, i)))
+          << full.trace.state_names[i];
+    }
+  }
+  expect_same_metrics(only.metrics, full.metrics, what + ", metrics only");
 }
 
 const std::vector<int>& widths() {
@@ -180,15 +211,26 @@ void expect_lanes_equal_scalar(const std::vector<BatchJob>& jobs,
   const std::vector<SimulationResult> lanes =
       simulate_lanes(jobs.front().trajectory, jobs.front().options, runs, w);
   ASSERT_EQ(lanes.size(), jobs.size());
+  // The same lanes keeping only the metrics, as a study runs them.
+  const std::vector<SimulationResult> only = simulate_lanes(
+      jobs.front().trajectory, jobs.front().options, runs, w, Recording::metrics);
+  ASSERT_EQ(only.size(), jobs.size());
   for (std::size_t i = 0; i < jobs.size(); ++i) {
-    expect_same_run(lanes[i], scalar[i], what + ", W = " + std::to_string(w) + ", run " +
-                                             std::to_string(i));
+    const std::string run = what + ", W = " + std::to_string(w) + ", run " + std::to_string(i);
+    expect_same_run(lanes[i], scalar[i], run);
+    expect_same_outcome(only[i], scalar[i], run);
   }
 }
 
+// The scalar runs of the jobs, each also run keeping only its metrics and compared with its
+// full trace.
 std::vector<SimulationResult> scalar_runs(const std::vector<BatchJob>& jobs) {
   std::vector<SimulationResult> out;
-  for (const BatchJob& j : jobs) out.push_back(simulate(j));
+  for (const BatchJob& j : jobs) {
+    out.push_back(simulate(j));
+    expect_same_outcome(simulate(j, Recording::metrics), out.back(),
+                        "scalar run " + std::to_string(out.size() - 1));
+  }
   return out;
 }
 
@@ -238,6 +280,7 @@ TEST(Lanes, ShippedScenariosEqualTheScalarRunBitForBit) {
     in_lanes.insert(name);
     std::printf("  %-32s lanes\n", name.c_str());
     const SimulationResult scalar = simulate(job);
+    expect_same_outcome(simulate(job, Recording::metrics), scalar, name + " scalar");
     for (int w : widths()) {
       if (!lane_width_supported(w)) continue;
       const std::vector<BatchJob> copies(static_cast<std::size_t>(w), job);

@@ -93,6 +93,10 @@ class LaneSimulator {
 
   int width() const { return width_; }
   const SimulationPlan& plan() const { return plan_; }
+  /// What the runs keep of their samples (Recording::trace unless set), from the next start()
+  /// on: with Recording::metrics a lane accumulates its metrics and keeps no trace.
+  void set_recording(Recording recording) { recording_ = recording; }
+  Recording recording() const { return recording_; }
 
   /// Places count <= width() runs in the lanes at the initial state. Throws InputError for a run
   /// the lanes cannot take (lanes_unsupported) or an invalid one, std::invalid_argument for runs
@@ -125,6 +129,8 @@ class LaneSimulator {
   std::unique_ptr<lanes::Block> block_;
   std::vector<FrictionParams> friction_;  // per lane, read by the friction callbacks
   std::vector<SimulationResult> results_;
+  std::vector<MetricsAccumulator> metrics_;  // per lane
+  Recording recording_ = Recording::trace;
   std::vector<bool> finished_;
   int count_ = 0;
   std::int64_t step_ = 0;
@@ -144,6 +150,7 @@ class LaneSimulator {
 /// The runs must share one batch (lanes_incompatible) and be supported (lanes_unsupported).
 std::vector<SimulationResult> simulate_lanes(const Trajectory& trajectory,
                                              const SimulationOptions& options,
-                                             const std::vector<LaneRun>& runs, int width = 0);
+                                             const std::vector<LaneRun>& runs, int width = 0,
+                                             Recording recording = Recording::trace);
 
 }  // namespace cpmsim

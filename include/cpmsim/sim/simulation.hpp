@@ -180,10 +180,61 @@ struct Metrics {
 /// adds the per-period works over the whole periods the trace covers. Allocates nothing.
 Metrics compute_metrics(const Trace& trace, double settle_time, double period = 0.0);
 
+/// compute_metrics one sample at a time, for a run that keeps no trace: add() each sample in
+/// order, then metrics() gives the bits compute_metrics gives the trace of those samples. Holds
+/// a few running sums; allocates nothing and never throws.
+class MetricsAccumulator {
+ public:
+  MetricsAccumulator() = default;
+  MetricsAccumulator(double settle_time, double period) : settle_(settle_time), period_(period) {}
+
+  /// The sample at time t [s]: the errors e = q_d - q and e_dot, the applied and requested
+  /// forces, the platform's velocity and which actuators saturate (the trace's columns).
+  void add(double t, const Eigen::Vector3d& e, const Eigen::Vector3d& edot,
+           const Eigen::Vector3d& force, const Eigen::Vector3d& requested,
+           const Eigen::Vector3d& qd, const std::array<bool, 3>& saturated);
+  std::size_t samples() const { return samples_; }
+  Metrics metrics() const;
+
+ private:
+  double settle_ = 0.0;
+  double period_ = 0.0;
+  std::size_t samples_ = 0;
+  double t_prev_ = 0.0;
+  // The sizing sums: of F^2 and of the requested force's, the peaks, the works (all of them,
+  // then those up to the last whole period's end) and the power at the previous sample.
+  Eigen::Vector3d sum_f2_ = Eigen::Vector3d::Zero(), sum_r2_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d peak_f_ = Eigen::Vector3d::Zero(), peak_r_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d peak_v_ = Eigen::Vector3d::Zero(), peak_p_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d net_ = Eigen::Vector3d::Zero(), positive_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d net_at_period_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d positive_at_period_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d p_prev_ = Eigen::Vector3d::Zero();
+  std::size_t periods_ = 0;
+  // The errors' sums, the settled figures and the force's steps between settled samples (from
+  // the sample at t_steps_from_).
+  double sum_e2_ = 0.0, sum_v2_ = 0.0;
+  double max_error_after_ = 0.0, peak_force_ = 0.0;
+  std::size_t saturated_ = 0, saturated_after_ = 0, after_ = 0, steps_ = 0;
+  Eigen::Vector3d step_sum_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d f_prev_ = Eigen::Vector3d::Zero();
+  double t_steps_from_ = 0.0;
+};
+
+/// What a run keeps of its samples: every sample in SimulationResult::trace (the default), or
+/// only what its metrics and health need (the metrics accumulated as it runs, the law's state
+/// at the last sample: SimulationResult::last_state), which is what a study keeps of a run.
+/// The metrics are the same bits either way.
+enum class Recording { trace, metrics };
+
 struct SimulationResult {
   SimulationStatus status;
+  /// Every sample (Recording::trace), or none but the law's state_names (Recording::metrics).
   Trace trace;
   Metrics metrics;
+  /// The law's internal state at the last sample (Trace::state_names; empty for a law without
+  /// one), whatever the recording.
+  std::vector<double> last_state;
   std::int64_t steps = 0;                  ///< RK4 steps taken
   std::int64_t controller_evaluations = 0;
   std::int64_t saturated_evaluations = 0;  ///< evaluations with any actuator saturated
@@ -274,6 +325,11 @@ class alignas(64) Simulator final : private StageForce {
   /// Whether the law receives the plant's dynamics terms (same model).
   bool shares_plant_terms() const { return share_terms_; }
 
+  /// What the runs keep of their samples (Recording::trace unless set), from the next reset()
+  /// or run() on; Recording::metrics frees the trace's storage (set-up: it may allocate).
+  void set_recording(Recording recording);
+  Recording recording() const { return recording_; }
+
   const SimulationResult& result() const { return result_; }
   /// Moves the result out (no copy of the trace). The simulator keeps an empty result, and
   /// step() returns false until the next reset() or run() (which allocates the trace again).
@@ -353,6 +409,8 @@ class alignas(64) Simulator final : private StageForce {
   Eigen::Vector3d sensed_q_ = Eigen::Vector3d::Zero();   // what the law read at its last tick
   Eigen::Vector3d sensed_qd_ = Eigen::Vector3d::Zero();
   SimulationResult result_;
+  Recording recording_ = Recording::trace;
+  MetricsAccumulator metrics_;
   std::int64_t step_ = 0;
   bool finished_ = true;
 };
@@ -360,8 +418,10 @@ class alignas(64) Simulator final : private StageForce {
 /// Convenience: build a Simulator and run it.
 SimulationResult simulate(const Model& model, const Trajectory& trajectory,
                           const ControllerParams& controller, const SimulationOptions& options,
-                          const ActuatorParams& actuators = {});
+                          const ActuatorParams& actuators = {},
+                          Recording recording = Recording::trace);
 SimulationResult simulate(Plant& plant, ControlLaw& law, const Trajectory& trajectory,
-                          const SimulationOptions& options, const ActuatorParams& actuators = {});
+                          const SimulationOptions& options, const ActuatorParams& actuators = {},
+                          Recording recording = Recording::trace);
 
 }  // namespace cpmsim

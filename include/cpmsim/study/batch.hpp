@@ -70,8 +70,9 @@ struct BatchJob {
 BatchJob job_from_scenario(const Scenario& scenario);
 
 /// Builds the job's plant and controller and runs the closed loop (throws InputError for an
-/// invalid job, a plant that cannot be built or placed at the start).
-SimulationResult simulate(const BatchJob& job);
+/// invalid job, a plant that cannot be built or placed at the start); `recording`: what the
+/// result keeps of the samples.
+SimulationResult simulate(const BatchJob& job, Recording recording = Recording::trace);
 
 /// The job in the lane engine's form (sim/lanes.hpp): the plant's robot (PlantSpec::robot_for),
 /// its friction, the controller's model, the law and the actuators.
