@@ -806,9 +806,11 @@ int main(int argc, char** argv) {
     if (*merge) return run_merge(me);
   } catch (const cpmsim::InputError& e) {
     std::cerr << "cpmsim: error: " << e.what() << "\n";
+    mpi_abort_on_error(kBadInput);
     return kBadInput;
   } catch (const std::exception& e) {
     std::cerr << "cpmsim: internal error: " << e.what() << "\n";
+    mpi_abort_on_error(1);
     return 1;
   }
   return kBadInput;

@@ -1,5 +1,6 @@
 #include "mpi_study.hpp"
 
+#include <cstdio>
 #include <cstdlib>
 #include <string>
 
@@ -21,6 +22,7 @@ namespace cpmsim::cli {
 
 void mpi_start(int&, char**&, bool) {}
 void mpi_stop() {}
+void mpi_abort_on_error(int) {}
 int mpi_size() { return 1; }
 int mpi_rank() { return 0; }
 std::size_t run_study_mpi(const StudyPlan& plan, const std::vector<std::size_t>& jobs,
@@ -121,6 +123,15 @@ void mpi_start(int& argc, char**& argv, bool wanted) {
 void mpi_stop() {
   if (g_started) MPI_Finalize();
   g_started = false;
+}
+
+void mpi_abort_on_error(int code) {
+  if (!g_started || g_size <= 1) return;
+  // The other ranks may be waiting for this one (in the job list's broadcast, for a chunk or a
+  // result): MPI_Finalize would wait for them in turn. The error is printed already.
+  std::fflush(stdout);
+  std::fflush(stderr);
+  MPI_Abort(MPI_COMM_WORLD, code);
 }
 
 int mpi_size() { return g_size; }

@@ -21,6 +21,10 @@ namespace cpmsim::cli {
 void mpi_start(int& argc, char**& argv, bool wanted);
 /// Ends MPI if started.
 void mpi_stop();
+/// After an error on this rank (printed): with other ranks, ends the whole job with `code`
+/// (MPI_Abort; mpirun then stops every rank), since they may be waiting for this one and would
+/// wait forever; a no-op without MPI or with one rank.
+void mpi_abort_on_error(int code);
 /// The number of ranks (1 without MPI) and this one's (0 without MPI).
 int mpi_size();
 int mpi_rank();

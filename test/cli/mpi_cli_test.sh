@@ -119,4 +119,17 @@ rc=$?
 [ $rc -eq 0 ] && cmp -s "$TMP/t.csv" "$TMP/long.csv" && cmp -s "$TMP/t.json" "$TMP/long.json" && absent "$TMP/t.csv.partial"
 result "then --resume under mpirun -np 2: the bytes of one process (exit $rc)" $?
 
+# An error on rank 0 alone (a journal left behind, which only rank 0 reads): the job ends with
+# the error's exit status and message, within seconds, and the journal untouched, instead of
+# rank 0 waiting in MPI_Finalize for ranks that wait for its job list (it hung, found by hand).
+rm -f "$TMP/h.csv"
+printf 'not a journal\n' >"$TMP/h.csv.partial"
+start=$SECONDS
+timeout 60 "${MPIRUN[@]}" "$BIN" "${KW[@]}" --csv "$TMP/h.csv" >"$OUT" 2>"$ERR"
+rc=$?
+took=$((SECONDS - start))
+[ $rc -eq 2 ] && [ $took -lt 30 ] && grep -q "the journal of an unfinished run" "$ERR" &&
+  absent "$TMP/h.csv" && [ "$(cat "$TMP/h.csv.partial")" = "not a journal" ]
+result "mpirun -np 2 sweep, an error on rank 0 only: exit 2 in ${took} s, the journal untouched (exit $rc)" $?
+
 cli_test_finish

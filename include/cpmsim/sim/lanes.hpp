@@ -7,18 +7,20 @@
 /// Simulator integrates them), ANFIS + PD (each lane's networks evaluated by the scalar code at
 /// the shared reference), continuous or zero-order-hold, the sensors of [sensors] (encoder quantisation, noise,
 /// velocity by difference and its low-pass), the actuators' saturation, lag and delay, the full
-/// trace and its Metrics, and the safety stops (non_finite, singular, left_workspace) masked per
-/// lane. The runs share the trajectory, the step plan and the sensors (SimulationOptions) and
+/// trace or (Recording::metrics, what a study keeps) only the Metrics accumulated as the lanes
+/// run, and the safety stops (non_finite, singular, left_workspace) masked per lane. The runs share the trajectory, the step plan and the sensors (SimulationOptions) and
 /// differ in their parameters (each lane its plant robot, friction, controller model, gains,
 /// force limit, lag and delay).
 ///
 /// Same answers: a lane run equals the scalar Simulator's run bit for bit (status, time, limb,
 /// position, every trace sample, Metrics, counts), whatever the lane width W. The kernels do
 /// only IEEE-exact operations (+ - * / sqrt, comparisons, selects) in the scalar code's order,
-/// compiled without contraction into FMA (-ffp-contract=off), and every transcendental (the
-/// friction's exp and tanh, the compensation's tanh, the trace's atan2) is computed lane by lane
-/// by the same libm call the scalar path makes (Stribeck's exp is skipped where the scalar
-/// result does not depend on its bits: no Stribeck peak). The sensors' noise is drawn lane by
+/// compiled without contraction into FMA (-ffp-contract=off); the Stribeck friction's exp and
+/// tanh are SLEEF's deterministic functions, which the scalar path calls too (dynamics/
+/// friction.hpp: the same bits at every width), and every other transcendental (the
+/// compensation's tanh, LuGre's exponentials, the trace's atan2) is computed lane by lane by the
+/// same libm call the scalar path makes (Stribeck's exp is skipped where the scalar result does
+/// not depend on its bits: no Stribeck peak). The sensors' noise is drawn lane by
 /// lane from each lane's own generator, seeded as the scalar run's (Sensors), so each lane draws
 /// its scalar run's numbers; the rounding to the encoder's quantum is std::round's, done in exact
 /// operations. Runs the lanes cannot take
