@@ -470,14 +470,16 @@ void LaneSimulator::record(std::int64_t /*k*/, double t) {
                                            b.saturated.c[2].v[l] != 0.0};
     const Eigen::Vector3d force = get3(b.force, l);
     const Eigen::Vector3d requested = get3(b.requested, l);
-    metrics_[static_cast<std::size_t>(l)].add(t, ref_.q - q, ref_.qd - qd, force, requested, qd,
-                                              saturated);
-    if (b.law == lanes::kAdaptive) {  // the law's state, theta_hat
-      for (int j = 0; j < lanes::kParams; ++j) {
-        r.last_state[static_cast<std::size_t>(j)] = b.theta[j].v[l];
+    if (recording_ == Recording::metrics) {
+      metrics_[static_cast<std::size_t>(l)].add(t, ref_.q - q, ref_.qd - qd, force, requested,
+                                                qd, saturated);
+      if (b.law == lanes::kAdaptive) {  // the law's state, theta_hat
+        for (int j = 0; j < lanes::kParams; ++j) {
+          r.last_state[static_cast<std::size_t>(j)] = b.theta[j].v[l];
+        }
       }
+      continue;
     }
-    if (recording_ == Recording::metrics) continue;
     Trace& tr = r.trace;
     tr.t.push_back(t);
     tr.q.push_back(q);
@@ -534,7 +536,17 @@ void LaneSimulator::finish_lane(int l) {
   r.saturated_evaluations = static_cast<std::int64_t>(b.saturated_evaluations.v[l]);
   r.peak_requested_force = b.peak_requested.v[l];
   r.trace.complete = s.ok();
-  r.metrics = metrics_[static_cast<std::size_t>(l)].metrics();
+  if (recording_ == Recording::metrics) {
+    r.metrics = metrics_[static_cast<std::size_t>(l)].metrics();
+  } else {
+    r.metrics = compute_metrics(r.trace, options_.settle_time, period_);
+    const Trace& tr = r.trace;
+    if (tr.size() > 0) {
+      for (std::size_t j = 0; j < r.last_state.size(); ++j) {
+        r.last_state[j] = tr.state_at(tr.size() - 1, j);
+      }
+    }
+  }
   finished_[static_cast<std::size_t>(l)] = true;
 }
 

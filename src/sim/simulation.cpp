@@ -566,12 +566,13 @@ void Simulator::record(double t, const Plant& plant) {
   // and the actuators' output belong to time t.
   const Eigen::Vector3d& q = plant.position();
   const Eigen::Vector3d& qd = plant.velocity();
-  metrics_.add(t, ref_.q - q, ref_.qd - qd, out_.force, out_.requested, qd, out_.saturated);
-  if (law_states_ > 0) {
-    law_->get_state(law_tmp_);
+  if (law_states_ > 0) law_->get_state(law_tmp_);
+  if (recording_ == Recording::metrics) {
+    // The metrics as they go (finish() computes a trace's from it: one pass, vectorised).
+    metrics_.add(t, ref_.q - q, ref_.qd - qd, out_.force, out_.requested, qd, out_.saturated);
     for (int i = 0; i < law_states_; ++i) result_.last_state[static_cast<std::size_t>(i)] = law_tmp_[i];
+    return;
   }
-  if (recording_ == Recording::metrics) return;
   Trace& tr = result_.trace;
   tr.t.push_back(t);
   tr.q.push_back(q);
@@ -721,7 +722,18 @@ bool Simulator::step_with(P& plant, L& law) {
 bool Simulator::finish() {
   finished_ = true;
   result_.trace.complete = result_.status.ok();
-  result_.metrics = metrics_.metrics();
+  if (recording_ == Recording::metrics) {
+    result_.metrics = metrics_.metrics();
+  } else {
+    const Trace& tr = result_.trace;
+    result_.metrics = compute_metrics(tr, options_.settle_time, period_);
+    if (tr.size() > 0) {
+      for (int i = 0; i < law_states_; ++i) {
+        result_.last_state[static_cast<std::size_t>(i)] =
+            tr.state_at(tr.size() - 1, static_cast<std::size_t>(i));
+      }
+    }
+  }
   return false;
 }
 
