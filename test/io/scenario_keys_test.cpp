@@ -16,6 +16,7 @@
 #include "cpmsim/error.hpp"
 #include "cpmsim/io/scenario.hpp"
 #include "cpmsim/io/scenario_keys.hpp"
+#include "cpmsim/plant/plant_spec.hpp"
 
 namespace cpmsim {
 namespace {
@@ -213,8 +214,26 @@ TEST(ScenarioKeys, EveryDefaultValueIsTheReaders) {
     std::string key(k.key);
     if (k.key == "trajectory.center" && k.when == "fourier") key += " (fourier)";
     const Lines c = context(k);
-    const nlohmann::json base = understood(document(c));
     SCOPED_TRACE(key);
+    if ((k.key == "plant.type" || k.key == "plant.link2") && !plant_available(PlantKind::mujoco)) {
+      // A build without MuJoCo: the reader refuses a MuJoCo plant, naming plant.type and the
+      // build option; the analytic default still reads as the default.
+      const Lines mujoco = k.key == "plant.type" ? with(c, k, "\"mujoco\"") : c;
+      try {
+        understood(document(mujoco));
+        ADD_FAILURE() << "a MuJoCo plant was accepted by a build without MuJoCo";
+      } catch (const InputError& e) {
+        EXPECT_EQ(e.key(), "plant.type");
+        EXPECT_NE(std::string(e.what()).find("CPMSIM_WITH_MUJOCO"), std::string::npos) << e.what();
+      }
+      if (k.key == "plant.type") {
+        EXPECT_EQ(understood(document(with(c, k, std::string(k.default_value)))),
+                  understood(document(c)));
+      }
+      ++checked;
+      continue;
+    }
+    const nlohmann::json base = understood(document(c));
     EXPECT_EQ(understood(document(with(c, k, std::string(k.default_value)))), base)
         << key << " = " << k.default_value << " is not the reader's default";
     const auto other = other_values().find(std::string(k.key));
