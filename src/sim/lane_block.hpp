@@ -142,6 +142,7 @@ struct Block {
   // Per-lane counts (whole numbers in doubles, exact below 2^53) and the stop.
   Row evaluations, saturated_evaluations, steps;
   Row peak_requested;
+  int stops;  // lanes stopped since start() (each stops once): the loop finishes them
   int stop_code[kMaxWidth];
   int stop_limb[kMaxWidth];
   double stop_time[kMaxWidth];

@@ -266,6 +266,7 @@ inline void stop(Block& b, Mask& live, const Mask& m, int code, double t, const 
     b.stop_measure[l] = ms.v[l];
     for (int i = 0; i < 3; ++i) b.stop_position[i][l] = qs[i].v[l];
     b.live.v[l] = 0.0;
+    ++b.stops;
   }
   live = live & !m;
 }

@@ -454,6 +454,7 @@ void LaneSimulator::start(const LaneRun* runs, int count) {
     finished_[static_cast<std::size_t>(l)] = l >= count;
   }
   step_ = 0;
+  stops_finished_ = 0;
   running_ = true;
   ref_ = trajectory_.at(0.0);
 }
@@ -551,6 +552,8 @@ void LaneSimulator::finish_lane(int l) {
 }
 
 void LaneSimulator::finish_stopped() {
+  if (block_->stops == stops_finished_) return;  // the common case: no lane stopped
+  stops_finished_ = block_->stops;
   for (int l = 0; l < count_; ++l) {
     if (!finished_[static_cast<std::size_t>(l)] && block_->live.v[l] == 0.0) finish_lane(l);
   }
@@ -603,9 +606,7 @@ bool LaneSimulator::step() {
   }
   kernel_->advance(b, k, h, stages, to_ref(ref_mid_), to_ref(ref_));
   finish_stopped();
-  bool live = false;
-  for (int l = 0; l < count_; ++l) live = live || b.live.v[l] != 0.0;
-  if (!live) {
+  if (b.stops >= count_) {  // every lane has stopped (the lanes past count_ never ran)
     running_ = false;
     return false;
   }

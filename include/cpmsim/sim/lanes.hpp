@@ -135,6 +135,7 @@ class LaneSimulator {
   Recording recording_ = Recording::trace;
   std::vector<bool> finished_;
   int count_ = 0;
+  int stops_finished_ = 0;  // lanes stopped whose results finish_stopped() has made
   std::int64_t step_ = 0;
   bool running_ = false;
   TrajectoryPoint ref_, ref_mid_;
