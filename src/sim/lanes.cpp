@@ -438,11 +438,8 @@ void LaneSimulator::start(const LaneRun* runs, int count) {
     if (b.law == lanes::kAdaptive && l < count) {
       for (int j = 0; j < lanes::kParams; ++j) r.trace.state_names.emplace_back(estimate_name(j));
     }
-    if (recording_ == Recording::metrics && r.trace.t.capacity() > 0) {
-      Trace empty;  // a trace's storage from an earlier start() goes
-      empty.state_names = std::move(r.trace.state_names);
-      r.trace = std::move(empty);
-    }
+    // A trace's storage from an earlier start() goes.
+    if (recording_ == Recording::metrics) r.trace.release_samples();
     r.trace.reserve(l < count && recording_ == Recording::trace ? plan_.samples : 0);
     r.last_state.assign(b.law == lanes::kAdaptive && l < count ? lanes::kParams : 0, 0.0);
     metrics_[static_cast<std::size_t>(l)] = MetricsAccumulator(options_.settle_time, period_);
@@ -541,12 +538,7 @@ void LaneSimulator::finish_lane(int l) {
     r.metrics = metrics_[static_cast<std::size_t>(l)].metrics();
   } else {
     r.metrics = compute_metrics(r.trace, options_.settle_time, period_);
-    const Trace& tr = r.trace;
-    if (tr.size() > 0) {
-      for (std::size_t j = 0; j < r.last_state.size(); ++j) {
-        r.last_state[j] = tr.state_at(tr.size() - 1, j);
-      }
-    }
+    r.trace.last_state(r.last_state);
   }
   finished_[static_cast<std::size_t>(l)] = true;
 }

@@ -100,6 +100,17 @@ void Trace::clear() {
   complete = true;
 }
 
+void Trace::release_samples() {
+  Trace empty;
+  empty.state_names = std::move(state_names);
+  *this = std::move(empty);
+}
+
+void Trace::last_state(std::vector<double>& out) const {
+  if (size() == 0) return;
+  for (std::size_t i = 0; i < out.size(); ++i) out[i] = state_at(size() - 1, i);
+}
+
 void MetricsAccumulator::add(double t, const Eigen::Vector3d& e, const Eigen::Vector3d& edot,
                              const Eigen::Vector3d& force, const Eigen::Vector3d& requested,
                              const Eigen::Vector3d& qd, const std::array<bool, 3>& saturated) {
@@ -725,26 +736,16 @@ bool Simulator::finish() {
   if (recording_ == Recording::metrics) {
     result_.metrics = metrics_.metrics();
   } else {
-    const Trace& tr = result_.trace;
-    result_.metrics = compute_metrics(tr, options_.settle_time, period_);
-    if (tr.size() > 0) {
-      for (int i = 0; i < law_states_; ++i) {
-        result_.last_state[static_cast<std::size_t>(i)] =
-            tr.state_at(tr.size() - 1, static_cast<std::size_t>(i));
-      }
-    }
+    result_.metrics = compute_metrics(result_.trace, options_.settle_time, period_);
+    result_.trace.last_state(result_.last_state);
   }
   return false;
 }
 
 void Simulator::set_recording(Recording recording) {
   recording_ = recording;
-  if (recording == Recording::metrics && result_.trace.t.capacity() > 0) {
-    // The samples' storage that the constructor reserved goes (the columns' names stay).
-    Trace empty;
-    empty.state_names = std::move(result_.trace.state_names);
-    result_.trace = std::move(empty);
-  }
+  // The samples' storage that the constructor reserved goes (the columns' names stay).
+  if (recording == Recording::metrics) result_.trace.release_samples();
 }
 
 SimulationResult Simulator::release_result() {

@@ -125,6 +125,11 @@ struct Trace {
   void reserve(std::size_t n);
   /// Empties the samples (state_names, which describe the columns, stay).
   void clear();
+  /// Empties the samples and frees their storage (state_names stay).
+  void release_samples();
+  /// The law's state at the last sample into out[0, out.size()) (out.size() <= state_names'
+  /// size); out is left as it is when there is no sample.
+  void last_state(std::vector<double>& out) const;
 };
 
 /// Sizing figures of one actuator (slider i, whose speed is the platform's q_i' since the CPM's
@@ -193,7 +198,6 @@ class MetricsAccumulator {
   void add(double t, const Eigen::Vector3d& e, const Eigen::Vector3d& edot,
            const Eigen::Vector3d& force, const Eigen::Vector3d& requested,
            const Eigen::Vector3d& qd, const std::array<bool, 3>& saturated);
-  std::size_t samples() const { return samples_; }
   Metrics metrics() const;
 
  private:
